@@ -1,0 +1,57 @@
+"""Conventions fixed once for the whole product.
+
+Axes (formats.md): body x forward, y to the right wing tip, z down; origin at
+the moment reference point.  Inertial (earth) axes: x north, y east, z down;
+the air is at rest in them (no wind), so the wake is fixed in them.
+Attitude: Euler angles psi, theta, phi (3-2-1 sequence).
+Signs as in NASA reports: Cl > 0 right wing down, Cm > 0 nose up, Cn > 0 nose
+right, CY > 0 toward the right wing.  CL, CD in wind axes; Cl, Cm, Cn, CY in
+body axes about the moment reference point.
+
+Oscillations: displacement ``A sin(omega t)``; "in-phase" is the sin part,
+"out-of-phase" the cos part.  Reduced frequency k = omega b / 2V for roll and
+yaw, k = omega c_ref / 2V for pitch.  Rates: p b / 2V, q c_ref / 2V, r b / 2V.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Standard gravity per unit system [length / s^2].
+GRAVITY = {"ft-slug-s": 32.174049, "m-kg-s": 9.80665}
+
+#: Dynamic viscosity of air at sea level, ISA 15 C [force s / length^2].
+DYNAMIC_VISCOSITY_SEA_LEVEL = {"ft-slug-s": 3.737e-7, "m-kg-s": 1.7894e-5}
+
+#: Sea-level standard density [mass / length^3].
+DENSITY_SEA_LEVEL = {"ft-slug-s": 0.0023769, "m-kg-s": 1.225}
+
+#: One unit of length in metres.
+METRES_PER_LENGTH = {"ft-slug-s": 0.3048, "m-kg-s": 1.0}
+
+UNIT_LABELS = {
+    "ft-slug-s": {"length": "ft", "velocity": "ft/s", "circulation": "ft^2/s", "force": "lbf",
+                  "density": "slug/ft^3"},
+    "m-kg-s": {"length": "m", "velocity": "m/s", "circulation": "m^2/s", "force": "N",
+               "density": "kg/m^3"},
+}
+
+
+def cos_deg(angle_deg: float) -> float:
+    """Cosine of an angle in degrees, exact at multiples of 90 deg.
+
+    Exactness matters: a fin at 90 deg dihedral must lie exactly in the
+    body x-z plane, or round-off breaks the mirror symmetry of the arithmetic.
+    """
+    q, r = divmod(float(angle_deg), 90.0)
+    if r == 0.0:
+        return (1.0, 0.0, -1.0, 0.0)[int(q) % 4]
+    return math.cos(math.radians(angle_deg))
+
+
+def sin_deg(angle_deg: float) -> float:
+    """Sine of an angle in degrees, exact at multiples of 90 deg."""
+    q, r = divmod(float(angle_deg), 90.0)
+    if r == 0.0:
+        return (0.0, 1.0, 0.0, -1.0)[int(q) % 4]
+    return math.sin(math.radians(angle_deg))

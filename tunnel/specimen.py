@@ -1,0 +1,157 @@
+"""The specimen: an immutable description of the aircraft or wing under test.
+
+Lengths, masses and forces are in the specimen's own consistent unit system
+("ft-slug-s" or "m-kg-s"); the aerodynamic kernels are unit-agnostic, and only
+gravity and air viscosity need to know the system (`tunnel.conventions`).
+Angles are radians.  Only `tunnel.io.toml` knows file keys.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tunnel.sections import Section
+
+
+@dataclass(frozen=True, slots=True)
+class Surface:
+    """One lifting surface: a row of spanwise panels.
+
+    Parameters
+    ----------
+    name : str
+        Label (``"wing"``, ``"tail"``, ``"fin"``); used for output only.
+    kind : {"mirrored", "single"}
+        ``mirrored``: two halves about the body x-z plane; ``single``: one
+        straight piece from its root (the point given) to its tip.
+    root_quarter_chord : ndarray, shape (3,)
+        Quarter-chord point of the root, body axes [length].
+    span : float
+        Tip to tip (mirrored) or root to tip (single), measured along the
+        dihedral line [length].
+    dihedral, incidence, sweep : float
+        [rad].  Dihedral rotates the span line about body x (tip up positive);
+        90 deg makes a single surface a fin pointing up (-z).  Incidence is
+        leading edge up about the span line.  Sweep is of the quarter-chord
+        line, tip aft positive.
+    stations : ndarray, shape (n_half + 1,)
+        Panel edges as fractions of the half-span (mirrored) or span (single),
+        root to tip, strictly increasing from 0 to 1.
+    chords : ndarray, shape (n_panels,)
+        One chord per panel [length], in file order: left tip to right tip
+        (mirrored), root to tip (single).
+    sections : tuple of str, length n_panels
+        Section name per panel, same order as ``chords``.
+    """
+
+    name: str
+    kind: str
+    root_quarter_chord: np.ndarray
+    span: float
+    dihedral: float
+    incidence: float
+    sweep: float
+    stations: np.ndarray
+    chords: np.ndarray
+    sections: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("mirrored", "single"):
+            raise ValueError(f"kind: must be 'mirrored' or 'single' (got {self.kind!r})")
+        if not self.span > 0:
+            raise ValueError(f"span: must be > 0 (got {self.span})")
+        st = np.asarray(self.stations, dtype=float)
+        if st.ndim != 1 or st.size < 2 or st[0] != 0.0 or st[-1] != 1.0 or np.any(np.diff(st) <= 0):
+            raise ValueError("stations: must increase strictly from 0 to 1")
+        n = self.n_panels
+        if len(self.chords) != n:
+            raise ValueError(f"chords: {n} panels need {n} chords (got {len(self.chords)})")
+        if len(self.sections) != n:
+            raise ValueError(f"sections: {n} panels need {n} section names (got {len(self.sections)})")
+        for i, c in enumerate(self.chords):
+            if not c > 0:
+                raise ValueError(f"chords[{i}]: chord must be > 0 (got {c})")
+
+    @property
+    def n_half(self) -> int:
+        """Panels per half (mirrored) or in total (single)."""
+        return len(self.stations) - 1
+
+    @property
+    def n_panels(self) -> int:
+        return 2 * self.n_half if self.kind == "mirrored" else self.n_half
+
+    def with_incidence(self, incidence: float) -> "Surface":
+        """A copy at another incidence [rad] (the all-moving tail is the pitch control)."""
+        from dataclasses import replace
+
+        return replace(self, incidence=float(incidence))
+
+
+@dataclass(frozen=True, slots=True)
+class MassProperties:
+    """Mass and inertia about the moment reference point, body axes.
+
+    ``weight`` [force]; ``inertia`` Ixx, Iyy, Izz, Ixz [mass length^2]
+    (Ixz as the product of inertia with the sign convention of Etkin:
+    Ixz = integral of x z dm).
+    """
+
+    weight: float
+    Ixx: float
+    Iyy: float
+    Izz: float
+    Ixz: float = 0.0
+
+    def __post_init__(self) -> None:
+        for k in ("weight", "Ixx", "Iyy", "Izz"):
+            if not getattr(self, k) > 0:
+                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
+
+
+@dataclass(frozen=True, slots=True)
+class Specimen:
+    """An aircraft or wing under test.
+
+    ``reference_area`` S, ``reference_span`` b and ``reference_chord`` c_ref
+    normalise forces and moments (formats.md); ``moment_center`` [length]
+    is the moment reference point, body axes (the CG of a flying specimen).
+    """
+
+    name: str
+    units: str
+    reference_area: float
+    reference_span: float
+    reference_chord: float
+    moment_center: np.ndarray
+    surfaces: tuple[Surface, ...]
+    sections: dict[str, Section] = field(hash=False)
+    mass: MassProperties | None = None
+    source_text: str = ""
+    source_path: str = ""
+
+    def __post_init__(self) -> None:
+        if self.units not in ("ft-slug-s", "m-kg-s"):
+            raise ValueError(f"units: must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
+        for k in ("reference_area", "reference_span", "reference_chord"):
+            if not getattr(self, k) > 0:
+                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
+        for s in self.surfaces:
+            for name in s.sections:
+                if name not in self.sections:
+                    raise ValueError(f"surface {s.name!r}: unknown section {name!r}")
+
+    def surface_index(self, name: str) -> int:
+        for i, s in enumerate(self.surfaces):
+            if s.name == name:
+                return i
+        raise KeyError(name)
+
+    def with_surface(self, index: int, surface: Surface) -> "Specimen":
+        from dataclasses import replace
+
+        surfaces = list(self.surfaces)
+        surfaces[index] = surface
+        return replace(self, surfaces=tuple(surfaces))
