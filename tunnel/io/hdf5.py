@@ -1,0 +1,445 @@
+"""The HDF5 result file (formats.md, "Result file"): write, read, check.
+
+Layout, exactly as the contract has it::
+
+    /            attrs format="tunnel-run", schema_version=1, tunnel_version,
+                 created_utc (ISO 8601, UTC), command, rig (the rig kind),
+                 specimen_name; and unit_system (additive: the reader needs it
+                 to rebuild the `RunRecord`)
+    /specimen    attrs source_toml (verbatim), sha256 (of its UTF-8 bytes)
+    /rig         attrs: every rig parameter
+    /cases/0000, 0001, ...  attrs from `CaseRecord.attrs`; datasets time,
+                 state/*, controls/*, coefficients/*, solver/*, panels/*
+    /reduction   one 1-D dataset per column, all the same length
+    /geometry    `RunRecord.panel_geometry` (an extra group the contract allows)
+
+Every dataset has a ``units`` attribute and a ``frame`` attribute ("body",
+"wind", "earth", "panel" or "none").  ``units`` comes from ``run.units``
+(looked up as ``"<group>/<name>"`` first, e.g. ``"state/V"``, then as the bare
+name, e.g. ``"V"``), else from the defaults of `default_units`.  Text columns
+are variable-length UTF-8 strings with units "none".  The (n_t, n_panels)
+datasets are gzip + shuffle compressed.
+
+Attribute values (``/rig``, case attrs): str, bool, int, float, None (stored
+as an HDF5 empty attribute), 1-D or small n-D arrays and lists of numbers,
+bools or strings.  In ``/rig`` a nested dict becomes a subgroup and a list of
+dicts a subgroup of numbered subgroups marked ``sequence = True``; the reader
+undoes both.  On reading, numpy scalars come back as Python ``bool``, ``int``,
+``float`` and ``str``; sequences come back as numpy arrays (strings as a
+``str`` array).
+
+A file is written to ``.<name>.tmp-<pid>-<token>`` in the target directory
+and renamed onto ``path`` only when complete, so an interrupted run never
+leaves a file that looks finished, and an existing file is replaced whole or
+not at all.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import os
+import secrets
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from tunnel.conventions import UNIT_LABELS
+from tunnel.records import CaseRecord, RunRecord
+
+__all__ = ["write_run", "read_run", "read_metadata", "check_run_file", "default_units",
+           "default_frame", "FORMAT", "SCHEMA_VERSION"]
+
+FORMAT = "tunnel-run"
+SCHEMA_VERSION = 1
+
+_CASE_GROUPS = ("state", "controls", "coefficients", "solver", "panels")
+_COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+_SEQUENCE_MARK = "sequence"
+
+_LENGTH_NAMES = {"x", "y", "z", "altitude", "chord", "span", "x_le", "z_le"}
+_BODY_COEFFICIENTS = ("CY", "Cl", "Cm", "Cn")
+_WIND_COEFFICIENTS = ("CL", "CD")
+
+
+# --------------------------------------------------------------------------- units, frames
+
+def default_units(group: str, name: str, dtype: np.dtype, unit_system: str) -> str:
+    """Units attribute of a dataset that ``run.units`` does not name.
+
+    Parameters
+    ----------
+    group : str
+        "" (case-level ``time``), "state", "controls", "coefficients",
+        "solver", "panels", "reduction" or "geometry".
+    name : str
+        Dataset name.
+    dtype : numpy.dtype
+        Its dtype (bools are flags, text has no unit).
+    unit_system : {"ft-slug-s", "m-kg-s"}
+
+    Returns
+    -------
+    str
+        "deg" for ``*_deg``, "Hz" for ``*_hz``, "s" for time, "rad/s" for
+        p, q, r, the system's velocity / length / circulation / density label
+        for V and velocity / x, y, z, altitude, chord / gamma / density,
+        "1/rad" for the combined derivatives in ``/reduction``
+        (``*_plus_*``, ``*_minus_*``), "none" for text and "1" otherwise
+        (coefficients, flags, counts, ratios).
+    """
+    labels = UNIT_LABELS.get(unit_system, UNIT_LABELS["ft-slug-s"])
+    if h5py.check_string_dtype(dtype) is not None or np.dtype(dtype).kind in "USO":
+        return "none"
+    if np.dtype(dtype).kind == "b":
+        return "1"
+    if name == "time":
+        return "s"
+    if name.endswith("_deg"):
+        return "deg"
+    if name.endswith("_hz"):
+        return "Hz"
+    if name in ("p", "q", "r"):
+        return "rad/s"
+    if name in ("V", "velocity"):
+        return labels["velocity"]
+    if name in _LENGTH_NAMES:
+        return labels["length"]
+    if name == "gamma":
+        return labels["circulation"]
+    if name == "density":
+        return labels["density"]
+    if group == "reduction" and ("_plus_" in name or "_minus_" in name):
+        return "1/rad"
+    return "1"
+
+
+def default_frame(group: str, name: str) -> str:
+    """Frame attribute of a dataset: "body", "wind", "earth", "panel" or "none".
+
+    CL, CD (and reduction columns built on them) are wind axes; CY, Cl, Cm,
+    Cn, p, q, r, alpha, beta and controls body axes; x, y, altitude and the
+    Euler angles earth axes; V the wind axis; everything under ``panels/`` is
+    per panel; solver diagnostics, time and ratios have none.
+    """
+    if group == "panels":
+        return "panel"
+    if group in ("solver", "") or name == "time":
+        return "none"
+    if name.startswith(_WIND_COEFFICIENTS):
+        return "wind"
+    if name.startswith(_BODY_COEFFICIENTS):
+        return "body"
+    if name in ("p", "q", "r", "alpha_deg", "beta_deg"):
+        return "body"
+    if name in ("x", "y", "altitude", "phi_deg", "theta_deg", "psi_deg") and group == "state":
+        return "earth"
+    if name in ("V", "velocity"):
+        return "wind"
+    if group == "controls":
+        return "body"
+    if group == "geometry":
+        return "none" if name == "surface" else "body"
+    return "none"
+
+
+def _units_for(run: RunRecord, group: str, name: str, dtype: np.dtype) -> str:
+    key = f"{group}/{name}" if group else name
+    if key in run.units:
+        return str(run.units[key])
+    if name in run.units:
+        return str(run.units[name])
+    return default_units(group, name, dtype, run.unit_system)
+
+
+# --------------------------------------------------------------------------- attrs
+
+def _attr_value(key: str, value):
+    """A Python / numpy value as something h5py stores as an attribute."""
+    if value is None:
+        return h5py.Empty("f8")
+    if isinstance(value, (bool, np.bool_)):
+        return np.bool_(value)
+    if isinstance(value, (int, np.integer)):
+        return np.int64(value)
+    if isinstance(value, (float, np.floating)):
+        return np.float64(value)
+    if isinstance(value, (str, np.str_)):
+        return str(value)
+    if isinstance(value, (_dt.date, _dt.time)):
+        return value.isoformat()
+    if isinstance(value, Path):
+        return str(value)
+    array = np.asarray(value)
+    if array.dtype.kind in "US" or (array.dtype.kind == "O" and array.size
+                                   and all(isinstance(v, str) for v in array.flat)):
+        return np.array([str(v) for v in array.flat], dtype=h5py.string_dtype()).reshape(array.shape)
+    if array.dtype.kind in "biuf":
+        return array
+    raise TypeError(f"attribute {key!r}: cannot store {type(value).__name__} {value!r} in HDF5")
+
+
+def _write_attrs(node: h5py.Group, attrs: dict, nested: bool) -> None:
+    for key, value in attrs.items():
+        key = str(key)
+        if nested and isinstance(value, dict):
+            _write_attrs(node.create_group(key), value, nested)
+        elif (nested and isinstance(value, (list, tuple)) and value
+              and all(isinstance(v, dict) for v in value)):
+            group = node.create_group(key)
+            group.attrs[_SEQUENCE_MARK] = np.bool_(True)
+            for i, item in enumerate(value):
+                _write_attrs(group.create_group(f"{i:04d}"), item, nested)
+        else:
+            node.attrs[key] = _attr_value(key, value)
+
+
+def _read_value(value):
+    if isinstance(value, h5py.Empty):
+        return None
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, (bytes, np.bytes_)):
+        return value.decode("utf-8")
+    if isinstance(value, str):
+        return str(value)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "OS":
+        return np.array([v.decode("utf-8") if isinstance(v, bytes) else str(v)
+                         for v in value.flat], dtype=str).reshape(value.shape)
+    return value
+
+
+def _read_attrs(node: h5py.Group, nested: bool):
+    out = {key: _read_value(value) for key, value in node.attrs.items()}
+    if nested:
+        for key, child in node.items():
+            if isinstance(child, h5py.Group):
+                if child.attrs.get(_SEQUENCE_MARK, False):
+                    out[key] = [_read_attrs(child[name], nested) for name in sorted(child)]
+                else:
+                    out[key] = _read_attrs(child, nested)
+    return out
+
+
+# --------------------------------------------------------------------------- datasets
+
+def _write_dataset(node: h5py.Group, run: RunRecord, group: str, name: str, value) -> None:
+    array = np.asarray(value)
+    if array.dtype.kind in "USO":
+        data = np.array([str(v) for v in array.flat], dtype=object).reshape(array.shape)
+        ds = node.create_dataset(name, data=data, dtype=h5py.string_dtype("utf-8"))
+    elif array.dtype.kind in "biuf":
+        options = _COMPRESSION if array.ndim >= 2 and array.size > 0 else {}
+        ds = node.create_dataset(name, data=array, **options)
+    else:
+        raise TypeError(f"dataset {group}/{name}: cannot store dtype {array.dtype} in HDF5")
+    ds.attrs["units"] = _units_for(run, group, name, array.dtype)
+    ds.attrs["frame"] = default_frame(group, name)
+
+
+def _read_dataset(ds: h5py.Dataset) -> np.ndarray:
+    if h5py.check_string_dtype(ds.dtype) is not None:
+        return np.asarray(ds.asstr()[()], dtype=str)
+    return ds[()]
+
+
+def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
+    _write_attrs(group, case.attrs, nested=False)
+    _write_dataset(group, run, "", "time", case.time)
+    for sub in _CASE_GROUPS:
+        node = group.create_group(sub)
+        for name, value in getattr(case, sub).items():
+            _write_dataset(node, run, sub, name, value)
+
+
+def _read_case(group: h5py.Group) -> CaseRecord:
+    parts = {sub: {name: _read_dataset(ds) for name, ds in group[sub].items()}
+             for sub in _CASE_GROUPS if sub in group}
+    return CaseRecord(
+        attrs=_read_attrs(group, nested=False),
+        time=_read_dataset(group["time"]),
+        **{sub: parts.get(sub, {}) for sub in _CASE_GROUPS},
+    )
+
+
+def _check_reduction(reduction: dict) -> None:
+    lengths = {}
+    for name, value in reduction.items():
+        array = np.asarray(value)
+        if array.ndim != 1:
+            raise ValueError(f"reduction column {name!r} must be 1-D (one row per case), "
+                             f"got shape {array.shape}")
+        lengths[name] = array.size
+    if len(set(lengths.values())) > 1:
+        raise ValueError("reduction columns differ in length: "
+                         + ", ".join(f"{k}={v}" for k, v in lengths.items()))
+
+
+def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str) -> None:
+    created = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    f.attrs["format"] = FORMAT
+    f.attrs["schema_version"] = np.int64(SCHEMA_VERSION)
+    f.attrs["tunnel_version"] = str(tunnel_version)
+    f.attrs["created_utc"] = created
+    f.attrs["command"] = str(run.command)
+    f.attrs["rig"] = str(run.rig_kind)
+    f.attrs["specimen_name"] = str(run.specimen_name)
+    f.attrs["unit_system"] = str(run.unit_system)
+
+    specimen = f.create_group("specimen")
+    source = str(run.specimen_source)
+    specimen.attrs["source_toml"] = source
+    specimen.attrs["sha256"] = hashlib.sha256(source.encode("utf-8")).hexdigest()
+
+    _write_attrs(f.create_group("rig"), run.rig, nested=True)
+
+    cases = f.create_group("cases")
+    for i, case in enumerate(run.cases):
+        _write_case(cases.create_group(f"{i:04d}"), run, case)
+
+    reduction = f.create_group("reduction")
+    for name, value in run.reduction.items():
+        _write_dataset(reduction, run, "reduction", name, value)
+
+    geometry = f.create_group("geometry")
+    for name, value in run.panel_geometry.items():
+        _write_dataset(geometry, run, "geometry", name, value)
+
+
+# --------------------------------------------------------------------------- public API
+
+def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
+    """Write a run to an HDF5 result file, atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Target file; its directory is created if missing.  An existing file
+        is replaced only once the new one is complete.
+    run : RunRecord
+        The results; ``run.reduction`` columns must be 1-D of equal length.
+    tunnel_version : str
+        Stored in the root attribute ``tunnel_version``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        Reduction columns of unequal length or not 1-D.
+    TypeError
+        A value HDF5 cannot hold (the message names it).
+    Any exception leaves no temporary file and ``path`` untouched.
+    """
+    path = Path(path)
+    _check_reduction(run.reduction)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write_contents(f, run, tunnel_version)
+        with open(tmp, "rb") as handle:
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def check_run_file(path) -> None:
+    """Raise ValueError (one line, naming the file) unless ``path`` is a tunnel run file.
+
+    Checks that the file exists, is HDF5, has ``format = "tunnel-run"`` and
+    ``schema_version = 1``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
+    if not h5py.is_hdf5(path):
+        raise ValueError(f"{path}: not an HDF5 file")
+    try:
+        with h5py.File(path, "r") as f:
+            fmt = _read_value(f.attrs["format"]) if "format" in f.attrs else None
+            version = _read_value(f.attrs["schema_version"]) if "schema_version" in f.attrs else None
+            missing = [g for g in ("specimen", "rig", "cases", "reduction") if g not in f]
+    except OSError as error:
+        raise ValueError(f"{path}: unreadable HDF5 file ({error})") from None
+    if fmt is None:
+        raise ValueError(f"{path}: not a tunnel run file (no 'format' attribute)")
+    if fmt != FORMAT:
+        raise ValueError(f"{path}: not a tunnel run file (format = {fmt!r}, expected {FORMAT!r})")
+    if version is None:
+        raise ValueError(f"{path}: tunnel run file without a schema_version attribute")
+    if isinstance(version, bool) or version != SCHEMA_VERSION:
+        raise ValueError(f"{path}: unsupported schema_version {version!r} "
+                         f"(this tunnel reads {SCHEMA_VERSION})")
+    if missing:
+        raise ValueError(f"{path}: incomplete tunnel run file (missing /{', /'.join(missing)})")
+
+
+def read_metadata(path) -> dict:
+    """Root attributes of a run file (format, schema_version, tunnel_version, created_utc, ...)."""
+    check_run_file(path)
+    with h5py.File(path, "r") as f:
+        return {key: _read_value(value) for key, value in f.attrs.items()}
+
+
+def read_run(path) -> RunRecord:
+    """Read a result file written by `write_run`.
+
+    Returns
+    -------
+    RunRecord
+        Cases in group order; ``units`` holds the ``units`` attribute of every
+        dataset under ``"<group>/<name>"`` (``"time"`` for time) and, where
+        all datasets of that name agree, under the bare name too, so it is a
+        superset of the ``units`` that was written.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a tunnel run file (see `check_run_file`).
+    """
+    check_run_file(path)
+    with h5py.File(path, "r") as f:
+        cases = [_read_case(f["cases"][name]) for name in sorted(f["cases"])]
+        reduction = {name: _read_dataset(ds) for name, ds in f["reduction"].items()}
+        geometry = ({name: _read_dataset(ds) for name, ds in f["geometry"].items()}
+                    if "geometry" in f else {})
+        units: dict[str, str] = {}
+        bare: dict[str, set[str]] = {}
+
+        def collect(name: str, node) -> None:
+            if isinstance(node, h5py.Dataset) and "units" in node.attrs:
+                parts = name.split("/")
+                # cases/0000/state/V -> state/V; cases/0000/time -> time; reduction/x -> reduction/x
+                key = "/".join(parts[2:]) if parts[0] == "cases" else name
+                value = str(_read_value(node.attrs["units"]))
+                units[key] = value
+                bare.setdefault(parts[-1], set()).add(value)
+
+        f.visititems(collect)
+        for name, values in bare.items():
+            if len(values) == 1:
+                units.setdefault(name, values.pop())
+        return RunRecord(
+            command=str(_read_value(f.attrs["command"])),
+            rig_kind=str(_read_value(f.attrs["rig"])),
+            specimen_name=str(_read_value(f.attrs["specimen_name"])),
+            specimen_source=str(_read_value(f["specimen"].attrs["source_toml"])),
+            rig=_read_attrs(f["rig"], nested=True),
+            cases=cases,
+            reduction=reduction,
+            units=units,
+            panel_geometry=geometry,
+            unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
+        )
