@@ -9,10 +9,12 @@ Angles are radians.  Only `tunnel.io.toml` knows file keys.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tunnel.sections import Section
+if TYPE_CHECKING:
+    from tunnel.sections import Section
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,7 +129,7 @@ class Specimen:
     reference_chord: float
     moment_center: np.ndarray
     surfaces: tuple[Surface, ...]
-    sections: dict[str, Section] = field(hash=False)
+    sections: "dict[str, Section]" = field(hash=False)
     mass: MassProperties | None = None
     source_text: str = ""
     source_path: str = ""

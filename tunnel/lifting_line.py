@@ -1,0 +1,284 @@
+"""The nonlinear lifting-line system of one time step, and its solver.
+
+Unknowns per panel i (theory.md section 2): the circulation Gamma_i and the
+effective angle of attack alpha_i.  With V_i the relative air velocity at the
+control point (75 % chord), which is the kinematic part plus the velocity
+induced by the whole vortex system *including the bound vortices*
+(Piszkin & Levinsky 1976),
+
+    F1_i = Gamma_i - 1/2 c_i |V_N,i| cl_i(alpha_i)                    (eq. 4)
+    F2_i = alpha_i - cl_i(alpha_i) / (2 pi) - atan2(V_i.n_i, -V_i.c_i)
+
+where the second term of F2 adds back the panel's own two-dimensional
+self-induced angle Gamma/(pi c V_N) = cl/(2 pi), so that the section curve
+(which already contains it) is not counted twice.  The velocity is linear in
+the current circulations, V_i = V_fixed,i + sum_j A_ij Gamma_j, with A_ij
+the influence of panel j's bound ring (bound vortex, trailing legs to the
+shedding line and the newest shed segment) at control point i.
+
+Newton's method with the analytic Jacobian and a backtracking line search
+solves the 2N equations; a case that does not converge falls back to an
+under-relaxed fixed-point iteration (the classical lifting-line iteration)
+and is then polished by Newton again.  Every case returns whether it
+converged, its residual (max-norm over F1 / (c V_ref / 2) in lift-coefficient
+units and F2 in radians) and the iterations used.
+
+The linear solve is done in a mirror-adapted basis (sums and differences of
+mirror-image panels), in which a mirror-symmetric state has an exactly
+block-diagonal Jacobian and an exactly zero antisymmetric residual; the
+Newton step then keeps the symmetry bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tunnel.induction import mirror_sum
+
+TWO_PI = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class LiftingLineSolution:
+    """Solution of one step for every case.
+
+    circulation : (n_cases, n) [length^2/time]
+    alpha_eff : (n_cases, n) [rad]
+    lift_coefficient, lift_slope : (n_cases, n) section cl and dcl/dalpha [1/rad]
+    velocity : (n_cases, n, 3) relative air velocity at the control points, body axes
+    converged : (n_cases,) bool
+    residual : (n_cases,) max-norm of the scaled residual
+    iterations : (n_cases,) int, Newton plus relaxation iterations
+    """
+
+    circulation: np.ndarray
+    alpha_eff: np.ndarray
+    lift_coefficient: np.ndarray
+    lift_slope: np.ndarray
+    velocity: np.ndarray
+    converged: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+
+
+@dataclass(frozen=True)
+class PanelSystem:
+    """The per-geometry constants of the lifting-line system (body axes).
+
+    chord_dir, normal : (n, 3); chord : (n,); section : (n,) int
+    sections : a `tunnel.sections.SectionSet`
+    pairs, singles : mirror pairs (n_pairs, 2) and the other panels
+    basis, basis_inv : (2n, 2n) mirror-adapted basis of the unknowns
+    """
+
+    chord_dir: np.ndarray
+    normal: np.ndarray
+    chord: np.ndarray
+    section: np.ndarray
+    sections: object
+    pairs: np.ndarray
+    singles: np.ndarray
+    basis: np.ndarray
+    basis_inv: np.ndarray
+
+    @classmethod
+    def build(cls, lattice, sections) -> "PanelSystem":
+        n = lattice.n_panels
+        rows = []
+        for left, right in lattice.pairs:
+            s = np.zeros(n); s[left] = 1.0; s[right] = 1.0
+            d = np.zeros(n); d[left] = 1.0; d[right] = -1.0
+            rows += [s, d]
+        for i in np.concatenate([lattice.in_plane, lattice.lone]).astype(int):
+            e = np.zeros(n); e[i] = 1.0
+            rows.append(e)
+        t = np.array(rows)
+        basis = np.zeros((2 * n, 2 * n))
+        basis[:n, :n] = t
+        basis[n:, n:] = t
+        singles = np.concatenate([lattice.in_plane, lattice.lone]).astype(int)
+        return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
+                   lattice.pairs, singles, basis, np.linalg.inv(basis))
+
+
+def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1] + u[..., 2] * v[..., 2]
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % TWO_PI - np.pi
+
+
+class _Evaluator:
+    """Residual and Jacobian of the system for a batch of cases."""
+
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref):
+        self.s = system
+        self.v_fixed = v_fixed          # (C, n, 3)
+        self.A = influence              # (C, n, n, 3)
+        self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
+        self.v_ref = v_ref
+
+    def velocity(self, gamma, sel=slice(None)):
+        A = self.A[sel]
+        return self.v_fixed[sel] + mirror_sum(A * gamma[:, None, :, None], 2, self.s.pairs, self.s.singles)
+
+    def residual(self, g, alpha, sel=slice(None)):
+        s = self.s
+        gamma = g * self.scale[sel]
+        V = self.velocity(gamma, sel)
+        uc = -_dot3(V, s.chord_dir)
+        un = _dot3(V, s.normal)
+        vn = np.sqrt(uc * uc + un * un)
+        cl, dcl, _, _ = s.sections.evaluate(s.section, alpha)
+        f1 = g - vn * cl / self.v_ref[sel, None]
+        f2 = _wrap(alpha - cl / TWO_PI - np.arctan2(un, uc))
+        return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
+
+    def jacobian(self, aux, sel=slice(None)):
+        s = self.s
+        V, uc, un, vn, cl, dcl, _ = aux
+        A = self.A[sel]
+        ac = -_dot3(A, s.chord_dir[None, :, None, :])        # d uc_i / d Gamma_j
+        an = _dot3(A, s.normal[None, :, None, :])            # d un_i / d Gamma_j
+        sc = self.scale[sel][:, None, :]
+        dvn = (uc[..., None] * ac + un[..., None] * an) / vn[..., None] * sc
+        datan = (uc[..., None] * an - un[..., None] * ac) / (vn * vn)[..., None] * sc
+        n = uc.shape[1]
+        eye = np.eye(n)
+        vref = self.v_ref[sel][:, None]
+        J = np.empty((uc.shape[0], 2 * n, 2 * n))
+        J[:, :n, :n] = eye - (cl / vref)[..., None] * dvn
+        J[:, :n, n:] = eye * (-vn * dcl / vref)[..., None]
+        J[:, n:, :n] = -datan
+        J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
+        return J
+
+
+def _norm(f1, f2):
+    return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
+
+
+def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray,
+          alpha_guess: np.ndarray, gamma_guess: np.ndarray, *, tolerance: float = 1e-10,
+          max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15) -> LiftingLineSolution:
+    """Solve the nonlinear lifting-line system of one step for a batch of cases.
+
+    Parameters
+    ----------
+    system : PanelSystem
+    v_fixed : ndarray, shape (n_cases, n, 3)
+        Relative air velocity at the control points from the motion and the
+        already-shed wake, body axes [length/time].
+    influence : ndarray, shape (n_cases, n, n, 3)
+        Velocity at control point i per unit circulation of panel j's bound
+        ring, body axes [1/length].
+    v_ref : ndarray, shape (n_cases,)
+        Reference speed scaling the circulation residual [length/time].
+    alpha_guess, gamma_guess : ndarray, shape (n_cases, n)
+        Starting guess [rad], [length^2/time].
+    tolerance : float
+        Convergence bound on the residual max-norm.
+    """
+    ev = _Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    g = gamma_guess / ev.scale
+    alpha = np.array(alpha_guess, dtype=float)
+    n_cases, n = alpha.shape
+    iterations = np.zeros(n_cases, dtype=int)
+    f1, f2, aux = ev.residual(g, alpha)
+    res = _norm(f1, f2)
+
+    def newton(g, alpha, f1, f2, aux, res, iterations, budget):
+        B, Binv = system.basis, system.basis_inv
+        for _ in range(budget):
+            active = np.nonzero(~(res <= tolerance))[0]
+            if active.size == 0:
+                break
+            sub_aux = tuple(x[active] for x in aux)
+            J = ev.jacobian(sub_aux, active)
+            F = np.concatenate([f1[active], f2[active]], axis=1)
+            Jb = B @ J @ Binv
+            try:
+                step_b = np.linalg.solve(Jb, -(F @ B.T)[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                step_b = np.stack([np.linalg.lstsq(j, -(B @ f), rcond=None)[0] for j, f in zip(Jb, F)])
+            step = step_b @ Binv.T
+            dg, da = step[:, :n], step[:, n:]
+            lam = np.ones(active.size)
+            old = res[active]
+            best = None
+            for _ls in range(12):
+                gn = g[active] + lam[:, None] * dg
+                an = alpha[active] + lam[:, None] * da
+                nf1, nf2, naux = ev.residual(gn, an, active)
+                nres = _norm(nf1, nf2)
+                ok = (nres < old) | (nres <= tolerance) | ~np.isfinite(old)
+                if best is None:
+                    best = (gn, an, nf1, nf2, naux, nres, ok.copy())
+                else:
+                    take = ok & ~best[6]
+                    if np.any(take):
+                        bg, ba, b1, b2, baux, bres, bok = best
+                        bg[take], ba[take], b1[take], b2[take] = gn[take], an[take], nf1[take], nf2[take]
+                        baux = tuple(np.where(take.reshape((-1,) + (1,) * (x.ndim - 1)), y, x)
+                                     for x, y in zip(baux, naux))
+                        bres[take] = nres[take]
+                        bok |= take
+                        best = (bg, ba, b1, b2, baux, bres, bok)
+                if np.all(best[6]):
+                    break
+                lam = np.where(best[6], lam, lam * 0.5)
+            bg, ba, b1, b2, baux, bres, bok = best
+            g[active], alpha[active], f1[active], f2[active] = bg, ba, b1, b2
+            aux = tuple(_scatter(x, y, active) for x, y in zip(aux, baux))
+            res[active] = bres
+            iterations[active] += 1
+            stalled_ls = active[~bok]
+            if stalled_ls.size:   # no decrease along the Newton direction: leave to relaxation
+                res[stalled_ls] = np.where(res[stalled_ls] <= tolerance, res[stalled_ls], res[stalled_ls])
+                return g, alpha, f1, f2, aux, res, iterations, stalled_ls
+        return g, alpha, f1, f2, aux, res, iterations, np.nonzero(~(res <= tolerance))[0]
+
+    g, alpha, f1, f2, aux, res, iterations, failed = newton(g, alpha, f1, f2, aux, res, iterations, max_newton)
+    if failed.size:
+        g, alpha, f1, f2, aux, res, iterations = _relax(ev, system, g, alpha, f1, f2, aux, res, iterations,
+                                                        failed, tolerance, max_relaxation, relaxation)
+        g, alpha, f1, f2, aux, res, iterations, _ = newton(g, alpha, f1, f2, aux, res, iterations, max_newton)
+    V, uc, un, vn, cl, dcl, gamma = aux
+    return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
+
+
+def _scatter(full, part, index):
+    out = full.copy()
+    out[index] = part
+    return out
+
+
+def _relax(ev, system, g, alpha, f1, f2, aux, res, iterations, which, tolerance, n_iter, omega):
+    """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
+
+    Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
+    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma).
+    """
+    sel = which
+    gs, as_ = g[sel].copy(), alpha[sel].copy()
+    for _ in range(n_iter):
+        nf1, nf2, naux = ev.residual(gs, as_, sel)
+        V, uc, un, vn, cl, dcl, gamma = naux
+        a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+        clx, _, _, _ = system.sections.evaluate(system.section, a_new)
+        g_new = vn * clx / ev.v_ref[sel, None]
+        gs = gs + omega * (g_new - gs)
+        as_ = a_new
+        iterations[sel] += 1
+        if np.all(_norm(nf1, nf2) <= 1e-4):
+            break
+    nf1, nf2, naux = ev.residual(gs, as_, sel)
+    nres = _norm(nf1, nf2)
+    better = (nres < res[sel]) | ~np.isfinite(res[sel])
+    idx = sel[better]
+    g[idx], alpha[idx], f1[idx], f2[idx], res[idx] = gs[better], as_[better], nf1[better], nf2[better], nres[better]
+    aux = tuple(_scatter(x, y[better], idx) for x, y in zip(aux, naux))
+    return g, alpha, f1, f2, aux, res, iterations

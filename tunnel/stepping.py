@@ -1,0 +1,419 @@
+"""Time stepping: the wake fixed in the air, one solver step for every rig.
+
+The wake is a set of quadrilateral vortex rings ("parallelogram elements"),
+one per panel per time step, fixed in inertial space once shed.  At step n
+with shedding-line positions S(n) (see below):
+
+- the *bound ring* of panel j, circulation Gamma_j(n) (unknown): bound vortex
+  a -> b on the quarter-chord line, trailing legs back to the shedding line,
+  and the newest shed segment along S(n);
+- wake ring k = 0, 1, ...: front edge S(n) (k = 0) or the k-th stored row,
+  rear edge the (k+1)-th stored row, circulation Gamma_j(n-1-k) (known);
+- far-wake closure (default): the last retained ring continued to infinity
+  along the flight path (a ring whose far edge lies 1000 spans away), which
+  stands for the trailing vortices of the dropped part of the wake.
+
+Net vorticity: the trailing legs carry differences between neighbouring
+panels and the spanwise segments differences in time (Kelvin).
+
+Shedding line: the trailing-edge points moved back by half a step of their
+own motion through the air, S = TE - (dt/2) v_TE.  The vorticity shed during
+a step then sits at the mid-point of the path the trailing edge covered in
+that step, which makes the shed-wake convection second-order in dt; as
+dt -> 0 the wake starts at the trailing edge (docs/theory.md).
+
+Everything is batched over a leading case axis; the cases of a rig (mean
+angles, branches, frequencies) advance in lockstep.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from tunnel import lifting_line
+from tunnel.geometry import Lattice, _cross
+from tunnel.induction import mirror_sum, ring_velocity
+
+#: The far edge of the closure ring, in reference spans behind its front edge.
+CLOSURE_LENGTH_SPANS = 1000.0
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Options of the aerodynamic solver.
+
+    wake_chords : float
+        Retained wake length, in reference chords (paper: about 4 chords for
+        1 % accuracy on the wing; the tail needs the wing wake beyond itself).
+    far_wake : {"closure", "truncate"}
+        Close the retained wake with semi-infinite trailing legs, or not.
+    keep_whole_wake : bool
+        Never drop wake rings (2-D verification runs).
+    core_radius : float or None
+        Vortex core radius [length]; None takes the physical default of
+        `default_core_radius` (trailing-edge boundary-layer thickness).
+    tolerance, max_newton, max_relaxation : solver controls.
+    seed_steps : int
+        Number of steps, from ``seed_start``, with the asymmetric guess.
+    seed_start : int
+        Step index where the asymmetric seed begins (-1: never).
+    """
+
+    wake_chords: float = 8.0
+    far_wake: str = "closure"
+    keep_whole_wake: bool = False
+    core_radius: float | None = None
+    tolerance: float = 1e-10
+    max_newton: int = 30
+    max_relaxation: int = 400
+    seed_steps: int = 0
+    seed_start: int = -1
+
+    def __post_init__(self):
+        if self.far_wake not in ("closure", "truncate"):
+            raise ValueError(f"far_wake: must be 'closure' or 'truncate' (got {self.far_wake!r})")
+        if not self.wake_chords > 0:
+            raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
+
+
+def default_core_radius(chord: float, velocity: float, kinematic_viscosity: float) -> float:
+    """Vortex core radius: thickness of the turbulent boundary layer at the trailing edge.
+
+    delta / c = 0.37 Re_c^(-1/5) (turbulent flat plate, Schlichting,
+    *Boundary-Layer Theory*, eq. 21.11).  The shed vorticity leaves the
+    trailing edge as a shear layer of about this thickness; a discrete vortex
+    is given a core of that radius.  At Re 2.6e6 (AA-1, 103 ft/s, 4 ft chord)
+    it is 0.019 c.
+    """
+    re = velocity * chord / kinematic_viscosity
+    return 0.37 * re ** (-0.2) * chord
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Rigid-body state of every case at one instant.
+
+    rotation : (C, 3, 3) body -> inertial direction cosines
+    position : (C, 3) inertial position of the moment reference point [length]
+    velocity : (C, 3) its velocity through the air, body axes [length/time]
+    rates : (C, 3) body angular rates p, q, r [rad/time]
+    """
+
+    rotation: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    rates: np.ndarray
+
+
+def rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """R v for R (C, 3, 3) and v (C, ..., 3), written out (no BLAS, mirror-exact)."""
+    shape = (R.shape[0],) + (1,) * (v.ndim - 2)
+    r = R.reshape(shape + (3, 3))
+    return np.stack([r[..., i, 0] * v[..., 0] + r[..., i, 1] * v[..., 1] + r[..., i, 2] * v[..., 2]
+                     for i in range(3)], axis=-1)
+
+
+def rotate_back(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """R^T v, as `rotate`."""
+    return rotate(np.swapaxes(R, -1, -2), v)
+
+
+@dataclass(frozen=True)
+class WakeState:
+    """The shed wake of every case, inertial axes.
+
+    nodes : (C, R, n, 2, 3)   stored shedding-line rows, newest first
+                              ([..., 0, :] behind head a, [..., 1, :] behind tail b)
+    strength : (C, R, n)      circulation of the ring whose rear edge is that row
+    closed : bool             the wake stands for an infinite one (closure applies)
+    """
+
+    nodes: np.ndarray
+    strength: np.ndarray
+    closed: bool
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one step produced (per case)."""
+
+    solution: lifting_line.LiftingLineSolution
+    force: np.ndarray          # (C, 3) body axes [force]
+    moment: np.ndarray         # (C, 3) body axes, about the moment reference point
+    coefficients: dict         # CL, CD, CY, Cl, Cm, Cn: (C,)
+    stalled: np.ndarray        # (C, n) bool
+    shedding: np.ndarray       # (C, n, 2, 3) shedding line S(n), inertial
+
+
+@dataclass
+class Aerodynamics:
+    """Everything about a specimen that does not change during a run."""
+
+    lattice: Lattice
+    sections: object
+    system: lifting_line.PanelSystem
+    reference_area: float
+    reference_span: float
+    reference_chord: float
+    moment_center: np.ndarray
+    core: np.ndarray                      # (n,) core radius per panel's rings
+    options: SolverOptions
+    stall_pos: np.ndarray = field(init=False)
+    stall_neg: np.ndarray = field(init=False)
+    deep_pos: np.ndarray = field(init=False)
+    deep_neg: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        secs = [self.sections.sections[i] for i in self.lattice.section]
+        self.stall_pos = np.array([s.alpha_stall_pos for s in secs])
+        self.stall_neg = np.array([s.alpha_stall_neg for s in secs])
+        self.deep_pos = np.array([s.alpha_deep_pos for s in secs])
+        self.deep_neg = np.array([s.alpha_deep_neg for s in secs])
+        # body-axis points relative to the moment reference point
+        mc = self.moment_center
+        lat = self.lattice
+        self._points = np.concatenate([lat.control, lat.midpoint]) - mc
+        self._te = np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc
+        self._a = lat.a - mc
+        self._b = lat.b - mc
+
+    @classmethod
+    def build(cls, specimen, options: SolverOptions, velocity: float, density: float,
+              lattice: Lattice | None = None) -> "Aerodynamics":
+        from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
+        from tunnel.geometry import discretize
+        from tunnel.sections import SectionSet
+
+        lattice = lattice or discretize(specimen)
+        sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
+        system = lifting_line.PanelSystem.build(lattice, sections)
+        if options.core_radius is None:
+            nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
+            core = np.array([default_core_radius(c, velocity, nu) for c in lattice.chord])
+        else:
+            core = np.full(lattice.n_panels, float(options.core_radius))
+        return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
+                   specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options)
+
+    # ------------------------------------------------------------------ geometry
+    def wake_rows(self, speed: float, dt: float) -> int:
+        """Number of stored wake rows for the retained length at this speed and step."""
+        if self.options.keep_whole_wake:
+            return 10**9
+        return max(1, math.ceil(self.options.wake_chords * self.reference_chord / (speed * dt) - 1e-9))
+
+    def _inertial(self, pose: Pose, p_body: np.ndarray) -> np.ndarray:
+        n_cases = pose.rotation.shape[0]
+        pts = np.broadcast_to(p_body, (n_cases,) + p_body.shape)
+        extra = (1,) * (p_body.ndim - 1)
+        return pose.position.reshape((n_cases,) + extra + (3,)) + rotate(pose.rotation, pts)
+
+    def _point_velocity(self, pose: Pose, p_body: np.ndarray) -> np.ndarray:
+        """Velocity of body points through the air, body axes."""
+        n_cases = pose.rotation.shape[0]
+        extra = (1,) * (p_body.ndim - 1)
+        w = pose.rates.reshape((n_cases,) + extra + (3,))
+        v = pose.velocity.reshape((n_cases,) + extra + (3,))
+        return v + _cross(np.broadcast_to(w, (n_cases,) + p_body.shape), np.broadcast_to(p_body, (n_cases,) + p_body.shape))
+
+    def shedding_line(self, pose: Pose, dt: float) -> np.ndarray:
+        """S(n) = TE - (dt/2) v_TE, inertial, shape (C, n, 2, 3)."""
+        te_in = self._inertial(pose, self._te)
+        v_te = rotate(pose.rotation, self._point_velocity(pose, self._te))
+        return te_in - 0.5 * dt * v_te
+
+    def bound_rings(self, pose: Pose, shed: np.ndarray) -> np.ndarray:
+        a = self._inertial(pose, self._a)
+        b = self._inertial(pose, self._b)
+        return np.stack([a, b, shed[:, :, 1], shed[:, :, 0]], axis=2)   # (C, n, 4, 3)
+
+    def wake_rings(self, wake: WakeState, shed: np.ndarray, flight_dir: np.ndarray):
+        """Corners (C, R(+1), n, 4, 3) and strengths of the shed rings (and the closure)."""
+        nodes = wake.nodes
+        n_rows = nodes.shape[1]
+        corners, strength = [], []
+        if n_rows:
+            front = np.concatenate([shed[:, None], nodes[:, :-1]], axis=1)
+            corners.append(np.stack([front[..., 0, :], front[..., 1, :], nodes[..., 1, :], nodes[..., 0, :]], axis=3))
+            strength.append(wake.strength)
+        if wake.closed and self.options.far_wake == "closure":
+            last = nodes[:, -1] if n_rows else shed
+            far = CLOSURE_LENGTH_SPANS * self.reference_span * flight_dir[:, None, None, :]
+            corners.append(np.stack([last[..., 0, :], last[..., 1, :], last[..., 1, :] + far[:, :, 0],
+                                     last[..., 0, :] + far[:, :, 0]], axis=2)[:, None])
+            strength.append((wake.strength[:, -1] if n_rows else np.zeros(shed.shape[:2]))[:, None])
+        if not corners:
+            n_cases, n = shed.shape[:2]
+            return np.zeros((n_cases, 0, n, 4, 3)), np.zeros((n_cases, 0, n))
+        return np.concatenate(corners, axis=1), np.concatenate(strength, axis=1)
+
+    # ------------------------------------------------------------------ induction
+    def _ring_field(self, points, corners):
+        """Unit-strength velocities (C, P, R, n, 3) of rings (C, R, n, 4, 3) at points (C, P, 3)."""
+        C, R, n = corners.shape[:3]
+        flat = corners.reshape(C, R * n, 4, 3)
+        core = np.broadcast_to(self.core, (R, n)).reshape(R * n)
+        v = ring_velocity(points, flat, core)
+        return v.reshape(C, points.shape[1], R, n, 3)
+
+    def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
+        """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes."""
+        C, P = points.shape[:2]
+        total = np.zeros((C, P, 3))
+        lat = self.lattice
+        singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
+        for k0 in range(0, corners.shape[1], chunk_rows):
+            v = self._ring_field(points, corners[:, k0:k0 + chunk_rows])
+            w = v * strength[:, None, k0:k0 + chunk_rows, :, None]
+            per_row = mirror_sum(w, 3, lat.pairs, singles)           # (C, P, r, 3)
+            for r in range(per_row.shape[2]):
+                total = total + per_row[:, :, r]
+        return total
+
+    # ------------------------------------------------------------------ the step
+    def step(self, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, *,
+             steady: bool = False, density: float = 1.0) -> StepResult:
+        """One solver step: induce -> solve the lifting line -> loads.
+
+        ``steady``: every ring of the wake carries the current circulation (the
+        flat-wake steady solution, used for static rigs and initial conditions).
+        """
+        C = pose.rotation.shape[0]
+        n = self.lattice.n_panels
+        speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+        flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
+        shed = self.shedding_line(pose, dt)
+        points_in = self._inertial(pose, self._points)             # (C, 2n, 3)
+        bound = self.bound_rings(pose, shed)
+        corners, strength = self.wake_rings(wake, shed, flight_dir)
+        A = self._ring_field(points_in, bound[:, None])[:, :, 0]   # (C, 2n, n, 3)
+        if steady:
+            if corners.shape[1]:
+                unit = self._ring_field(points_in, corners)         # (C, 2n, R, n, 3)
+                acc = A
+                for r in range(unit.shape[2]):
+                    acc = acc + unit[:, :, r]
+                A = acc
+            w_known = np.zeros((C, 2 * n, 3))
+        else:
+            w_known = self.wake_velocity(points_in, corners, strength)
+        A_body = rotate_back(pose.rotation, A.reshape(C, 2 * n * n, 3)).reshape(C, 2 * n, n, 3)
+        w_body = rotate_back(pose.rotation, w_known)
+        kin = -self._point_velocity(pose, self._points)
+        v_fixed = kin + w_body
+        sol = lifting_line.solve(self.system, v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
+                                 tolerance=self.options.tolerance, max_newton=self.options.max_newton,
+                                 max_relaxation=self.options.max_relaxation)
+        force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
+        stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
+        return StepResult(sol, force, moment, coeffs, stalled, shed)
+
+    def loads(self, pose, sol, v_fixed_mid, A_mid, density, speed):
+        """Vector Kutta-Joukowski at the bound-vortex midpoints plus section drag and moment."""
+        lat = self.lattice
+        n = lat.n_panels
+        gamma = sol.circulation
+        singles = self.system.singles
+        # velocity at the midpoints; a segment induces nothing on its own line
+        V = v_fixed_mid + mirror_sum(A_mid * gamma[:, None, :, None], 2, lat.pairs, singles)
+        seg = self._b - self._a                                     # (n, 3)
+        f_kj = density * gamma[..., None] * _cross(V, np.broadcast_to(seg, V.shape))
+        Vc = sol.velocity
+        uc = -(Vc[..., 0] * lat.chord_dir[:, 0] + Vc[..., 1] * lat.chord_dir[:, 1] + Vc[..., 2] * lat.chord_dir[:, 2])
+        un = Vc[..., 0] * lat.normal[:, 0] + Vc[..., 1] * lat.normal[:, 1] + Vc[..., 2] * lat.normal[:, 2]
+        vn2 = uc * uc + un * un
+        _, _, cd, cm = self.sections.evaluate(lat.section, sol.alpha_eff)
+        qa = 0.5 * density * vn2 * lat.chord * lat.width
+        vn = np.sqrt(vn2)[..., None]
+        drag_dir = (-uc[..., None] * (-lat.chord_dir) + un[..., None] * lat.normal) / vn   # along the local flow
+        f_drag = (qa * cd)[..., None] * drag_dir
+        pitch_axis = _cross(lat.chord_dir, lat.normal)
+        m_sec = (qa * lat.chord * cm)[..., None] * pitch_axis
+        f = f_kj + f_drag
+        r = np.broadcast_to(lat.midpoint - self.moment_center, f.shape)
+        m = _cross(r, f) + m_sec
+        force = mirror_sum(f, 1, lat.pairs, singles)
+        moment = mirror_sum(m, 1, lat.pairs, singles)
+        v = pose.velocity
+        alpha = np.arctan2(v[:, 2], v[:, 0])
+        qs = 0.5 * density * speed**2 * self.reference_area
+        vhat = v / speed[:, None]
+        coeffs = {
+            "CL": (force[:, 0] * np.sin(alpha) - force[:, 2] * np.cos(alpha)) / qs,
+            "CD": -(force[:, 0] * vhat[:, 0] + force[:, 1] * vhat[:, 1] + force[:, 2] * vhat[:, 2]) / qs,
+            "CY": force[:, 1] / qs,
+            "Cl": moment[:, 0] / (qs * self.reference_span),
+            "Cm": moment[:, 1] / (qs * self.reference_chord),
+            "Cn": moment[:, 2] / (qs * self.reference_span),
+        }
+        return force, moment, coeffs
+
+    # ------------------------------------------------------------------ wake bookkeeping
+    def initial_wake(self, pose: Pose, dt: float, steady: bool) -> WakeState:
+        """Flat wake along the flight path behind every panel (steady), or none (impulsive)."""
+        C = pose.rotation.shape[0]
+        n = self.lattice.n_panels
+        if not steady:
+            return WakeState(np.zeros((C, 0, n, 2, 3)), np.zeros((C, 0, n)), False)
+        speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+        n_rows = self.wake_rows(float(np.max(speed)), dt)
+        if self.options.keep_whole_wake:
+            n_rows = max(1, math.ceil(self.options.wake_chords * self.reference_chord / (float(np.max(speed)) * dt)))
+        shed = self.shedding_line(pose, dt)
+        flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
+        k = np.arange(1, n_rows + 1, dtype=float)
+        offs = (k[None, :] * (speed * dt)[:, None])[:, :, None, None, None] * flight_dir[:, None, None, None, :]
+        nodes = shed[:, None] + offs
+        return WakeState(nodes, np.zeros((C, n_rows, n)), True)
+
+    def shed(self, wake: WakeState, result: StepResult, max_rows: int, steady: bool) -> WakeState:
+        """Add the newest row and drop the oldest beyond the retained length."""
+        gamma = result.solution.circulation
+        if steady:
+            strength = np.broadcast_to(gamma[:, None], wake.strength.shape).copy()
+            wake = replace(wake, strength=strength)
+        nodes = np.concatenate([result.shedding[:, None], wake.nodes], axis=1)
+        strength = np.concatenate([gamma[:, None], wake.strength], axis=1)
+        closed = wake.closed
+        if nodes.shape[1] > max_rows:
+            nodes, strength, closed = nodes[:, :max_rows], strength[:, :max_rows], True
+        return WakeState(nodes, strength, closed)
+
+    # ------------------------------------------------------------------ guesses
+    def guess(self, previous: StepResult | None, alpha_kin: np.ndarray, speed: np.ndarray,
+              asymmetric: bool = False):
+        """Starting guess: the paper's default (previous solution for unstalled
+        panels, an angle well past stall for stalled ones), optionally with the
+        asymmetric seed (right half of every mirrored surface guessed stalled)."""
+        if previous is None:
+            alpha = np.array(alpha_kin, dtype=float)
+            vn = np.broadcast_to(speed[:, None], alpha.shape)
+        else:
+            sol = previous.solution
+            alpha = sol.alpha_eff.copy()
+            alpha = np.where(previous.stalled & (sol.alpha_eff > 0), self.deep_pos, alpha)
+            alpha = np.where(previous.stalled & (sol.alpha_eff < 0), self.deep_neg, alpha)
+            V = sol.velocity
+            vn = np.sqrt(np.sum(V**2, axis=-1))
+        if asymmetric:
+            right = self.seed_panels()
+            alpha = np.where(right, np.maximum(alpha, self.deep_pos), alpha)
+        cl, _, _, _ = self.sections.evaluate(self.lattice.section, alpha)
+        gamma = 0.5 * self.lattice.chord * vn * cl
+        return alpha, gamma
+
+    def seed_panels(self) -> np.ndarray:
+        lat = self.lattice
+        kinds = np.array([lat.surface_kinds[s] for s in lat.surface])
+        return (kinds == "mirrored") & (lat.midpoint[:, 1] > 0)
+
+    def kinematic_alpha(self, pose: Pose) -> np.ndarray:
+        """Geometric angle of attack at each control point from the motion alone."""
+        n = self.lattice.n_panels
+        kin = -self._point_velocity(pose, self._points[:n])
+        uc = -np.sum(kin * self.lattice.chord_dir, axis=-1)
+        un = np.sum(kin * self.lattice.normal, axis=-1)
+        return np.arctan2(un, uc)
