@@ -1,0 +1,3 @@
+from tunnel.cli import app
+
+app(prog_name="tunnel")

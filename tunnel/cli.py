@@ -1,0 +1,450 @@
+"""The command line: `tunnel static | roll-osc | pitch-osc | fly | batch | compare | report | show | validate`.
+
+Each command parses its options, loads through `tunnel.io`, calls one runner,
+writes through `tunnel.io`, and prints a summary.  Bad input prints one line
+naming the file and key and exits with code 2; with ``--strict`` an
+unconverged solver step exits with code 3 (after the file is written, so the
+evidence is kept).
+"""
+
+from __future__ import annotations
+
+import math
+import shlex
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
+
+EXIT_INPUT = 2
+EXIT_UNCONVERGED = 3
+
+#: Defaults of each rig kind; equal to the committed rigs/*.toml (a test checks).
+DEFAULTS = {
+    "static": dict(velocity=103.0, density=0.002377, alpha="-4:24:1", beta=0.0, direction="both"),
+    "roll-osc": dict(velocity=103.0, density=0.002377, alpha="0:40:2", amplitude=15.0, frequency=0.3,
+                     cycles=3, steps_per_cycle=120),
+    "pitch-osc": dict(velocity=103.0, density=0.002377, alpha="0:20:2", amplitude=5.0, frequency=1.0,
+                      cycles=3, steps_per_cycle=120),
+}
+
+
+class Failure(Exception):
+    """A one-line user-facing error with an exit code."""
+
+    def __init__(self, message: str, code: int = EXIT_INPUT):
+        super().__init__(message)
+        self.code = code
+
+
+def _fail(message: str, code: int = EXIT_INPUT):
+    raise Failure(message, code)
+
+
+def _console():
+    from rich.console import Console
+
+    return Console(stderr=False, highlight=False)
+
+
+def _load_specimen(path: Path):
+    from tunnel.io.toml import InputError, load_specimen
+
+    try:
+        return load_specimen(path)
+    except InputError as exc:
+        _fail(str(exc))
+
+
+def _load_rig(path: Optional[Path], kind: str) -> dict:
+    """Rig file values (None where the file is silent), checked to be of this kind."""
+    if path is None:
+        return {}
+    from tunnel.io.toml import InputError, load_rig
+
+    try:
+        rig = load_rig(path)
+    except InputError as exc:
+        _fail(str(exc))
+    if rig["kind"] != kind:
+        _fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig['kind']!r})")
+    return {k: v for k, v in rig.items() if v is not None}
+
+
+def _alpha(text: Optional[str], rig: dict, default: str, option: str = "--alpha"):
+    from tunnel.io.toml import parse_alpha_list
+
+    if text is None and "alpha_deg" in rig:
+        return rig["alpha_deg"]
+    try:
+        return parse_alpha_list(text if text is not None else default)
+    except ValueError as exc:
+        _fail(f"{option}: {exc}")
+
+
+def _pick(cli_value, rig: dict, key: str, default):
+    if cli_value is not None:
+        return cli_value
+    return rig.get(key, default)
+
+
+def _solver_options(wake_chords, far_wake, rig: dict, **extra):
+    from tunnel.stepping import SolverOptions
+
+    try:
+        return SolverOptions(wake_chords=_pick(wake_chords, rig, "wake_chords", 8.0),
+                             far_wake=_pick(far_wake, rig, "far_wake", "closure"), **extra)
+    except ValueError as exc:
+        _fail(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(': ', 1)[1]}")
+
+
+def _default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
+    if out is not None:
+        return out
+    return Path("reports") / f"{specimen_path.stem}-{stem}.h5"
+
+
+def _progress(label: str, enabled: bool):
+    """A rich progress bar on a terminal; a no-op callback elsewhere."""
+    if not enabled:
+        return None, None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                   transient=True)
+    task = bar.add_task(label, total=1)
+
+    def update(done, total):
+        bar.update(task, completed=done, total=total)
+
+    return bar, update
+
+
+def _run_with_progress(label, fn, **kwargs):
+    bar, update = _progress(label, sys.stdout.isatty())
+    if bar is None:
+        return fn(progress=None, **kwargs)
+    with bar:
+        return fn(progress=update, **kwargs)
+
+
+def _write(run, out: Path, png: bool) -> list[Path]:
+    from tunnel import __version__
+    from tunnel.io.hdf5 import write_run
+
+    try:
+        write_run(out, run, __version__)
+    except OSError as exc:
+        _fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
+    written = [out]
+    if png:
+        from tunnel.io.plots import render_run
+
+        written += render_run(run, out.parent, out.stem)
+    return written
+
+
+def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str]]):
+    """Print the summary table, flag unconverged steps, apply --strict."""
+    from rich.table import Table
+
+    console = _console()
+    table = Table(title=f"{run.specimen_name} — {run.rig_kind}", show_lines=False)
+    for title, _ in columns:
+        table.add_column(title, justify="right")
+    table.add_column("solver", justify="left")
+    red = run.reduction
+    n = len(run.cases)
+    bad = 0
+    for i in range(n):
+        attrs = run.cases[i].attrs
+        cells = []
+        for _, key in columns:
+            v = red[key][i] if key in red else attrs.get(key, "")
+            cells.append(f"{v:.4f}" if isinstance(v, (float, int)) and not isinstance(v, bool) and key != "branch"
+                         else str(v))
+        if attrs["converged"]:
+            status = f"ok (it<={attrs['iterations_max']})"
+        else:
+            bad += 1
+            status = (f"[red]NOT CONVERGED[/red] {attrs.get('unconverged_steps', '?')} step(s), "
+                      f"residual {attrs['max_residual']:.1e}")
+        table.add_row(*cells, status)
+    console.print(table)
+    for p in written:
+        console.print(f"wrote {p}")
+    if bad:
+        console.print(f"[red]{bad} case(s) had solver steps that did not converge[/red] (see solver/ in the file)")
+        if strict:
+            raise Failure(f"--strict: {bad} case(s) did not converge", EXIT_UNCONVERGED)
+
+
+def _main(fn):
+    """Run a command body, turning Failures into one line and an exit code."""
+    try:
+        fn()
+    except Failure as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(exc.code)
+
+
+def _command_line() -> str:
+    return "tunnel " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+
+
+SpecimenArg = Annotated[Path, typer.Argument(help="Specimen TOML file.")]
+RigOpt = Annotated[Optional[Path], typer.Option("--rig", help="Rig TOML file (its values are the defaults).")]
+AlphaOpt = Annotated[Optional[str], typer.Option("--alpha", help="start:stop:step (stop included) or a comma list [deg].")]
+WakeOpt = Annotated[Optional[float], typer.Option("--wake-chords", help="Retained wake length [reference chords].")]
+FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure (default) or truncate.")]
+StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge.")]
+OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5).")]
+PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
+
+
+@app.command()
+def static(
+    specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
+    beta: Annotated[Optional[float], typer.Option("--beta", help="Sideslip [deg].")] = None,
+    direction: Annotated[Optional[str], typer.Option("--direction", help="up, down or both.")] = None,
+    pb2v: Annotated[Optional[float], typer.Option("--pb2v", help="Steady roll rate p b/2V (body axes).")] = None,
+    qc2v: Annotated[Optional[float], typer.Option("--qc2v", help="Steady pitch rate q c/2V.")] = None,
+    rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V.")] = None,
+    start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive.")] = None,
+    seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
+    velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
+    wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+    png: PngOpt = True,
+):
+    """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
+
+    def body():
+        from tunnel.runs import StaticParameters, run_static
+
+        spec = _load_specimen(specimen)
+        r = _load_rig(rig, "static")
+        d = DEFAULTS["static"]
+        choice = {"direction": (_pick(direction, r, "direction", d["direction"]), ("up", "down", "both")),
+                  "start": (_pick(start, r, "start", "steady"), ("steady", "impulsive")),
+                  "seed": (_pick(seed, r, "seed", "symmetric"), ("symmetric", "asymmetric"))}
+        for key, (value, allowed) in choice.items():
+            if value not in allowed:
+                _fail(f"--{key}: expected one of {', '.join(allowed)} (got {value!r})")
+        params = StaticParameters(
+            alpha_deg=_alpha(alpha, r, d["alpha"]), beta_deg=float(_pick(beta, r, "beta_deg", 0.0)),
+            direction=choice["direction"][0], pb2v=float(_pick(pb2v, r, "pb2v", 0.0)),
+            qc2v=float(_pick(qc2v, r, "qc2v", 0.0)), rb2v=float(_pick(rb2v, r, "rb2v", 0.0)),
+            start=choice["start"][0], seed=choice["seed"][0],
+            velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
+            density=float(r.get("density", d["density"])))
+        opts = _solver_options(wake_chords, far_wake, r)
+        run = _run_with_progress("static", run_static, specimen=spec, params=params, options=opts,
+                                 command=_command_line())
+        written = _write(run, _default_out(specimen, "static", out), png)
+        _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
+                                        ("CL", "CL"), ("CD", "CD"), ("Cm", "Cm"), ("Cl", "Cl"), ("Cn", "Cn")])
+
+    _main(body)
+
+
+def _positive(option: str, value) -> float:
+    value = float(value)
+    if not (value > 0 and math.isfinite(value)):
+        _fail(f"{option}: must be > 0 (got {value})")
+    return value
+
+
+def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cycles, steps_per_cycle,
+                 wake_chords, far_wake, strict, out, png, compare):
+    from tunnel.runs import OscillationParameters, run_oscillation
+
+    spec = _load_specimen(specimen)
+    r = _load_rig(rig, kind)
+    d = DEFAULTS[kind]
+    cyc = int(_pick(cycles, r, "cycles", d["cycles"]))
+    spc = int(_pick(steps_per_cycle, r, "steps_per_cycle", d["steps_per_cycle"]))
+    if cyc < 2:
+        _fail(f"--cycles: must be >= 2, the first is discarded (got {cyc})")
+    if spc < 8:
+        _fail(f"--steps-per-cycle: must be >= 8 (got {spc})")
+    params = OscillationParameters(
+        kind=kind, alpha_deg=_alpha(alpha, r, d["alpha"]),
+        amplitude_deg=_positive("--amplitude", _pick(amplitude, r, "amplitude_deg", d["amplitude"])),
+        frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
+        velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
+        density=float(r.get("density", d["density"])), cycles=cyc, steps_per_cycle=spc)
+    data = None
+    if compare is not None:
+        data = _read_data(compare)
+    opts = _solver_options(wake_chords, far_wake, r)
+    run = _run_with_progress(kind, run_oscillation, specimen=spec, params=params, options=opts,
+                             command=_command_line())
+    written = _write(run, _default_out(specimen, kind, out), png)
+    if kind == "roll-osc":
+        cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
+                ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
+                ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"), ("Cl mean", "Cl_mean"),
+                ("harm.", "harmonic_share"), ("spread", "cycle_spread")]
+    else:
+        cols = [("alpha0", "alpha_deg"), ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
+                ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"), ("CLq+CLadot", "CLq_plus_CLalphadot"),
+                ("CL mean", "CL_mean"), ("harm.", "harmonic_share"), ("spread", "cycle_spread")]
+    if data is not None:
+        written += _compare_and_print(run, data, compare, written[0])
+    _summary(run, written, strict, cols)
+
+
+def _read_data(path: Path):
+    from tunnel.io.tables import read_tunnel_csv
+
+    try:
+        return read_tunnel_csv(path)
+    except (ValueError, OSError) as exc:
+        _fail(f"{path}: {exc}")
+
+
+def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
+    from rich.table import Table
+
+    from tunnel.io.tables import compare, format_compare_table, plot_compare
+
+    try:
+        result = compare(run, data)
+    except ValueError as exc:
+        _fail(f"{data_path}: {exc}")
+    rows = format_compare_table(result)
+    table = Table(title=f"{run_path.name} vs {data_path.name}")
+    if rows:
+        for h in rows[0]:
+            table.add_column(str(h), justify="right")
+        for row in rows[1:]:
+            table.add_row(*[str(x) for x in row])
+    _console().print(table)
+    fig = plot_compare(run, data, result)
+    target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(target, dpi=110)
+    return [target]
+
+
+AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg].")]
+FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz].")]
+VelOpt = Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")]
+CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded.")]
+SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle.")]
+CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against.")]
+
+
+@app.command("roll-osc")
+def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
+             frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
+             steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
+             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+    """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
+    _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
+                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+
+
+@app.command("pitch-osc")
+def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
+              frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
+              steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
+              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+    """Forced pitch oscillation about the moment centre: pitch damping and loops."""
+    _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
+                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+
+
+def _check_run(path: Path):
+    from tunnel.io.hdf5 import check_run_file, read_run
+
+    try:
+        check_run_file(path)
+        return read_run(path)
+    except (ValueError, OSError) as exc:
+        msg = str(exc)
+        _fail(msg if msg.startswith(str(path)) else f"{path}: {msg}")
+
+
+@app.command("compare")
+def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
+                data: Annotated[Path, typer.Argument(help="Tunnel-data CSV.")],
+                out: Annotated[Optional[Path], typer.Option("--out", help="Overlay figure (PNG).")] = None):
+    """Compare a run with tabulated tunnel data: RMS and largest difference per column, overlay plot."""
+
+    def body():
+        run = _check_run(run_file)
+        table = _read_data(data)
+        for p in _compare_and_print(run, table, data, run_file, out):
+            _console().print(f"wrote {p}")
+
+    _main(body)
+
+
+@app.command()
+def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
+           out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the figures.")] = None):
+    """Redraw every figure of a run from its result file alone."""
+
+    def body():
+        from tunnel.io.plots import render_run
+
+        run = _check_run(run_file)
+        for p in render_run(run, out or run_file.parent, run_file.stem):
+            _console().print(f"wrote {p}")
+
+    _main(body)
+
+
+@app.command()
+def validate(specimen: SpecimenArg):
+    """Load and check a specimen; print its surfaces and panels."""
+
+    def body():
+        from rich.table import Table
+
+        from tunnel.geometry import discretize
+
+        spec = _load_specimen(specimen)
+        lat = discretize(spec)
+        table = Table(title=f"{spec.name} ({spec.units}): S={spec.reference_area:g}, b={spec.reference_span:g}, "
+                            f"c={spec.reference_chord:g}")
+        for h in ("surface", "kind", "panels", "span", "sections", "mirror pairs"):
+            table.add_column(h)
+        for k, s in enumerate(spec.surfaces):
+            sel = lat.surface == k
+            pairs = int(sum(1 for a, b in lat.pairs if sel[a]))
+            table.add_row(s.name, s.kind, str(s.n_panels), f"{s.span:g}", ", ".join(sorted(set(s.sections))),
+                          str(pairs))
+        _console().print(table)
+        _console().print(f"{specimen}: valid ({lat.n_panels} panels)")
+
+    _main(body)
+
+
+@app.command()
+def show(specimen: SpecimenArg,
+         out: Annotated[Optional[Path], typer.Option("--out", help="Figure file (PNG).")] = None,
+         wake_chords: WakeOpt = None,
+         alpha: Annotated[float, typer.Option("--alpha", help="Angle of attack of the initial wake [deg].")] = 10.0):
+    """Draw the panels, control points and the initial wake (paper Figs. 1-2)."""
+
+    def body():
+        from tunnel.io.geometry_plot import plot_specimen
+
+        spec = _load_specimen(specimen)
+        target = out or Path("reports") / f"{specimen.stem}-show.png"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fig = plot_specimen(spec, alpha_deg=alpha, wake_chords=wake_chords or 4.0)
+        fig.savefig(target, dpi=120)
+        _console().print(f"wrote {target}")
+
+    _main(body)
+
+
+def main():  # pragma: no cover - entry point for python -m tunnel
+    app()

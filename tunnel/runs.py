@@ -1,0 +1,264 @@
+"""Rig runners: a specimen and rig parameters in, a `RunRecord` out.
+
+Pure orchestration (no files, no printing): build the aerodynamics once,
+drive the one solver step with the rig's motion, collect time histories, and
+reduce them.  The command line and the batch runner call these.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tunnel import reduction
+from tunnel.records import CaseRecord, RunRecord
+from tunnel.rigs import FixedAttitude, PitchOscillation, RollOscillation, air_angles, euler_angles, march
+from tunnel.stepping import Aerodynamics, SolverOptions
+
+COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+
+
+@dataclass(frozen=True)
+class StaticParameters:
+    """Static rig: angles [deg] for the file, radians inside."""
+
+    alpha_deg: np.ndarray
+    beta_deg: float = 0.0
+    direction: str = "up"            # up | down | both
+    pb2v: float = 0.0
+    qc2v: float = 0.0
+    rb2v: float = 0.0
+    start: str = "steady"            # steady | impulsive
+    seed: str = "symmetric"          # symmetric | asymmetric
+    velocity: float = 103.0
+    density: float = 0.002377
+    impulsive_chords: float = 20.0   # distance travelled after an impulsive start [c_ref]
+    steps_per_chord: int = 4         # time step of an impulsive start: c_ref / (4 V)
+
+
+@dataclass(frozen=True)
+class OscillationParameters:
+    """Forced oscillation rig (roll about body x, or pitch about the moment centre)."""
+
+    kind: str                        # roll-osc | pitch-osc
+    alpha_deg: np.ndarray            # mean angles
+    amplitude_deg: float = 15.0
+    frequency_hz: float = 0.3
+    velocity: float = 103.0
+    density: float = 0.002377
+    cycles: int = 3
+    steps_per_cycle: int = 120
+    discard_cycles: int = 1
+    seed_steps: int = 0              # asymmetric seed: steps from seed_start
+    seed_start: int = 0
+
+
+def _panel_geometry(aero: Aerodynamics) -> dict:
+    lat = aero.lattice
+    return {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
+            "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
+
+
+def _units(unit_system: str) -> dict:
+    from tunnel.conventions import UNIT_LABELS
+
+    u = UNIT_LABELS[unit_system]
+    return {"V": u["velocity"], "x": u["length"], "y": u["length"], "altitude": u["length"],
+            "gamma": u["circulation"], "velocity": u["velocity"]}
+
+
+def _case_record(history, c: int, attrs: dict, reference_span: float, extra_state: dict | None = None,
+                 controls: dict | None = None) -> CaseRecord:
+    """Slice case ``c`` out of a batched history."""
+    R = np.array([p.rotation[c] for p in history.poses])
+    X = np.array([p.position[c] for p in history.poses])
+    v = np.array([p.velocity[c] for p in history.poses])
+    w = np.array([p.rates[c] for p in history.poses])
+    phi, theta, psi = euler_angles(R)
+    alpha, beta = air_angles(v)
+    state = {
+        "phi_deg": np.degrees(phi), "theta_deg": np.degrees(theta), "psi_deg": np.degrees(psi),
+        "alpha_deg": np.degrees(alpha), "beta_deg": np.degrees(beta),
+        "p": w[:, 0], "q": w[:, 1], "r": w[:, 2], "V": np.sqrt(np.sum(v**2, axis=1)),
+        "x": X[:, 0], "y": X[:, 1], "altitude": -X[:, 2],
+    }
+    if extra_state:
+        state.update(extra_state)
+    conv = history.converged[:, c]
+    attrs = dict(attrs)
+    attrs.update(converged=bool(np.all(conv)), max_residual=float(np.max(history.residual[:, c])),
+                 iterations_max=int(np.max(history.iterations[:, c])),
+                 unconverged_steps=int(np.sum(~conv)))
+    return CaseRecord(
+        attrs=attrs, time=history.time.copy(), state=state, controls=controls or {},
+        coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
+        solver={"converged": conv.copy(), "residual": history.residual[:, c].copy(),
+                "iterations": history.iterations[:, c].astype(np.int64)},
+        panels={"gamma": history.circulation[:, c].copy(), "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
+                "cl": history.cl[:, c].copy(), "stalled": history.stalled[:, c].copy()},
+    )
+
+
+# ---------------------------------------------------------------------------- static
+
+
+def run_static(specimen, params: StaticParameters, options: SolverOptions, *, command: str = "",
+               progress=None) -> RunRecord:
+    """Static rig: a steady solve per angle, continued along the sweep.
+
+    Directions and solution branches are independent cases run as one batch;
+    the angles of a sweep run in sequence (each starts from the previous
+    solution, which is what gives hysteresis).  ``seed="asymmetric"`` adds
+    branch 1, whose guess at every angle has the right half of each mirrored
+    surface stalled.  ``start="impulsive"`` instead marches every angle (as
+    one batch) from an impulsive start and keeps the time history.
+    """
+    aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
+    V = params.velocity
+    rates_nd = np.array([params.pb2v * 2 * V / specimen.reference_span,
+                         params.qc2v * 2 * V / specimen.reference_chord,
+                         params.rb2v * 2 * V / specimen.reference_span])
+    alpha_deg = np.asarray(params.alpha_deg, dtype=float)
+    beta = math.radians(params.beta_deg)
+    rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": params.beta_deg,
+                "direction": params.direction, "pb2v": params.pb2v, "qc2v": params.qc2v, "rb2v": params.rb2v,
+                "start": params.start, "seed": params.seed, "velocity": V, "density": params.density,
+                **_options_dict(options, aero)}
+    cases: list[CaseRecord] = []
+    if params.start == "impulsive":
+        dt = specimen.reference_chord / (params.steps_per_chord * V)
+        n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
+        C = len(alpha_deg)
+        rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
+        hist = march(aero, rig, dt, n_steps, params.density, start="impulsive", progress=progress)
+        for c in range(C):
+            cases.append(_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
+                                                "direction": "up", "branch": 0}, specimen.reference_span))
+        rig_dict.update(dt=dt, n_steps=n_steps)
+    else:
+        directions = {"up": ["up"], "down": ["down"], "both": ["up", "down"]}[params.direction]
+        branches = [0, 1] if params.seed == "asymmetric" else [0]
+        combos = [(d, b) for d in directions for b in branches]
+        C = len(combos)
+        order = {"up": np.sort(alpha_deg), "down": np.sort(alpha_deg)[::-1]}
+        # a steady solve needs only the first wake row when the far wake is closed
+        dt = specimen.reference_chord / (4 * V)
+        histories = []
+        prev = None
+        n_alpha = len(alpha_deg)
+        for k in range(n_alpha):
+            a = np.radians([order[d][k] for d, _ in combos])
+            rig = FixedAttitude(a, np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
+            pose = rig.pose(0.0)
+            wake = aero.initial_wake(pose, dt, True)
+            if options.far_wake == "closure":
+                wake = type(wake)(wake.nodes[:, :1], wake.strength[:, :1], True)
+            speed = np.full(C, V)
+            if prev is None:
+                ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+            else:   # continuation along the sweep
+                ag, gg = prev.solution.alpha_eff.copy(), prev.solution.circulation.copy()
+            seeded = np.array([b == 1 for _, b in combos])
+            if np.any(seeded):   # branch 1: right half of every mirrored surface guessed stalled
+                sa = np.where(aero.seed_panels(), np.maximum(ag, aero.deep_pos), ag)
+                cl, _, _, _ = aero.sections.evaluate(aero.lattice.section, sa)
+                sg = 0.5 * aero.lattice.chord * V * cl
+                ag = np.where(seeded[:, None], sa, ag)
+                gg = np.where(seeded[:, None], sg, gg)
+            res = aero.step(pose, wake, dt, ag, gg, steady=True, density=params.density)
+            histories.append((pose, res))
+            prev = res
+            if progress is not None:
+                progress(k + 1, n_alpha)
+        for c, (d, b) in enumerate(combos):
+            for k in range(n_alpha):
+                pose, res = histories[k]
+                one = _SingleStep(pose, res, c)
+                cases.append(_case_record(one, 0, {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg,
+                                                   "direction": d, "branch": b}, specimen.reference_span))
+    red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
+    for name in COEFFICIENTS:
+        red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
+    red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
+    red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
+    return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
+                     _units(specimen.units), _panel_geometry(aero), specimen.units)
+
+
+class _SingleStep:
+    """A one-sample history view of case c of one steady step (for `_case_record`)."""
+
+    def __init__(self, pose, res, c):
+        from tunnel.stepping import Pose
+
+        sol = res.solution
+        sl = slice(c, c + 1)
+        self.time = np.zeros(1)
+        self.poses = [Pose(pose.rotation[sl], pose.position[sl], pose.velocity[sl], pose.rates[sl])]
+        self.coefficients = {k: v[None, sl] for k, v in res.coefficients.items()}
+        self.circulation = sol.circulation[None, sl]
+        self.alpha_eff = sol.alpha_eff[None, sl]
+        self.cl = sol.lift_coefficient[None, sl]
+        self.stalled = res.stalled[None, sl]
+        self.converged = sol.converged[None, sl]
+        self.residual = sol.residual[None, sl]
+        self.iterations = sol.iterations[None, sl]
+
+
+def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
+    return {"wake_chords": options.wake_chords, "far_wake": options.far_wake,
+            "keep_whole_wake": options.keep_whole_wake, "core_radius": aero.core,
+            "tolerance": options.tolerance}
+
+
+# ---------------------------------------------------------------------------- oscillations
+
+
+def run_oscillation(specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "",
+                    progress=None) -> RunRecord:
+    """Forced roll (about body x) or pitch (about the moment centre) oscillation.
+
+    Every mean angle is one case; all cases advance in lockstep from the
+    steady flat-wake solution at t = 0.  The first ``discard_cycles`` cycles
+    are dropped as transient before the reduction.
+    """
+    if params.kind not in ("roll-osc", "pitch-osc"):
+        raise ValueError(f"kind: must be 'roll-osc' or 'pitch-osc' (got {params.kind!r})")
+    if params.cycles <= params.discard_cycles:
+        raise ValueError(f"cycles: must exceed the {params.discard_cycles} discarded cycle(s) (got {params.cycles})")
+    aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
+    alpha_deg = np.asarray(params.alpha_deg, dtype=float)
+    omega = 2 * math.pi * params.frequency_hz
+    amp = math.radians(params.amplitude_deg)
+    V = params.velocity
+    if params.kind == "roll-osc":
+        rig = RollOscillation(np.radians(alpha_deg), amp, omega, V)
+        k_red = omega * specimen.reference_span / (2 * V)
+    else:
+        rig = PitchOscillation(np.radians(alpha_deg), amp, omega, V)
+        k_red = omega * specimen.reference_chord / (2 * V)
+    dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
+    n_steps = params.cycles * params.steps_per_cycle
+    hist = march(aero, rig, dt, n_steps, params.density, start="steady", seed_steps=params.seed_steps,
+                 seed_start=params.seed_start, progress=progress)
+    cases = [_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}, specimen.reference_span)
+             for c in range(len(alpha_deg))]
+    t = hist.time
+    coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}      # (C, n_t)
+    if params.kind == "roll-osc":
+        red = reduction.roll_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
+    else:
+        red = reduction.pitch_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
+    C = len(alpha_deg)
+    red = {"alpha_deg": alpha_deg, "reduced_frequency": np.full(C, k_red),
+           "amplitude_deg": np.full(C, params.amplitude_deg), "frequency_hz": np.full(C, params.frequency_hz),
+           "velocity": np.full(C, V), **{k: np.asarray(v, dtype=float) for k, v in red.items()}}
+    rig_dict = {"kind": params.kind, "alpha_deg": alpha_deg, "amplitude_deg": params.amplitude_deg,
+                "frequency_hz": params.frequency_hz, "velocity": V, "density": params.density,
+                "cycles": params.cycles, "steps_per_cycle": params.steps_per_cycle,
+                "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
+                "seed_steps": params.seed_steps, "seed_start": params.seed_start, **_options_dict(options, aero)}
+    return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
+                     _units(specimen.units), _panel_geometry(aero), specimen.units)
