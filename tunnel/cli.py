@@ -48,7 +48,7 @@ def _fail(message: str, code: int = EXIT_INPUT):
 def _console():
     from rich.console import Console
 
-    return Console(stderr=False, highlight=False)
+    return Console(stderr=False, highlight=False, width=None if sys.stdout.isatty() else 160)
 
 
 def _load_specimen(path: Path):
@@ -150,10 +150,11 @@ def _write(run, out: Path, png: bool) -> list[Path]:
 
 def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str]]):
     """Print the summary table, flag unconverged steps, apply --strict."""
+    import numpy as np
     from rich.table import Table
 
     console = _console()
-    table = Table(title=f"{run.specimen_name} — {run.rig_kind}", show_lines=False)
+    table = Table(title=f"{run.specimen_name} — {run.rig_kind}", show_lines=False, box=None, pad_edge=False)
     for title, _ in columns:
         table.add_column(title, justify="right")
     table.add_column("solver", justify="left")
@@ -165,14 +166,18 @@ def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, st
         cells = []
         for _, key in columns:
             v = red[key][i] if key in red else attrs.get(key, "")
-            cells.append(f"{v:.4f}" if isinstance(v, (float, int)) and not isinstance(v, bool) and key != "branch"
-                         else str(v))
+            if key == "alpha_deg":
+                cells.append(f"{float(v):.1f}")
+            elif isinstance(v, (float, np.floating)):
+                cells.append(f"{v:.4f}")
+            else:
+                cells.append(str(v))
         if attrs["converged"]:
-            status = f"ok (it<={attrs['iterations_max']})"
+            status = f"ok ({attrs['iterations_max']} it)"
         else:
             bad += 1
             status = (f"[red]NOT CONVERGED[/red] {attrs.get('unconverged_steps', '?')} step(s), "
-                      f"residual {attrs['max_residual']:.1e}")
+                      f"res {attrs['max_residual']:.1e}")
         table.add_row(*cells, status)
     console.print(table)
     for p in written:

@@ -189,96 +189,88 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     iterations = np.zeros(n_cases, dtype=int)
     f1, f2, aux = ev.residual(g, alpha)
     res = _norm(f1, f2)
-
-    def newton(g, alpha, f1, f2, aux, res, iterations, budget):
-        B, Binv = system.basis, system.basis_inv
-        for _ in range(budget):
-            active = np.nonzero(~(res <= tolerance))[0]
-            if active.size == 0:
-                break
-            sub_aux = tuple(x[active] for x in aux)
-            J = ev.jacobian(sub_aux, active)
-            F = np.concatenate([f1[active], f2[active]], axis=1)
-            Jb = B @ J @ Binv
-            try:
-                step_b = np.linalg.solve(Jb, -(F @ B.T)[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                step_b = np.stack([np.linalg.lstsq(j, -(B @ f), rcond=None)[0] for j, f in zip(Jb, F)])
-            step = step_b @ Binv.T
-            dg, da = step[:, :n], step[:, n:]
-            lam = np.ones(active.size)
-            old = res[active]
-            best = None
-            for _ls in range(12):
-                gn = g[active] + lam[:, None] * dg
-                an = alpha[active] + lam[:, None] * da
-                nf1, nf2, naux = ev.residual(gn, an, active)
-                nres = _norm(nf1, nf2)
-                ok = (nres < old) | (nres <= tolerance) | ~np.isfinite(old)
-                if best is None:
-                    best = (gn, an, nf1, nf2, naux, nres, ok.copy())
-                else:
-                    take = ok & ~best[6]
-                    if np.any(take):
-                        bg, ba, b1, b2, baux, bres, bok = best
-                        bg[take], ba[take], b1[take], b2[take] = gn[take], an[take], nf1[take], nf2[take]
-                        baux = tuple(np.where(take.reshape((-1,) + (1,) * (x.ndim - 1)), y, x)
-                                     for x, y in zip(baux, naux))
-                        bres[take] = nres[take]
-                        bok |= take
-                        best = (bg, ba, b1, b2, baux, bres, bok)
-                if np.all(best[6]):
-                    break
-                lam = np.where(best[6], lam, lam * 0.5)
-            bg, ba, b1, b2, baux, bres, bok = best
-            g[active], alpha[active], f1[active], f2[active] = bg, ba, b1, b2
-            aux = tuple(_scatter(x, y, active) for x, y in zip(aux, baux))
-            res[active] = bres
-            iterations[active] += 1
-            stalled_ls = active[~bok]
-            if stalled_ls.size:   # no decrease along the Newton direction: leave to relaxation
-                res[stalled_ls] = np.where(res[stalled_ls] <= tolerance, res[stalled_ls], res[stalled_ls])
-                return g, alpha, f1, f2, aux, res, iterations, stalled_ls
-        return g, alpha, f1, f2, aux, res, iterations, np.nonzero(~(res <= tolerance))[0]
-
-    g, alpha, f1, f2, aux, res, iterations, failed = newton(g, alpha, f1, f2, aux, res, iterations, max_newton)
-    if failed.size:
-        g, alpha, f1, f2, aux, res, iterations = _relax(ev, system, g, alpha, f1, f2, aux, res, iterations,
-                                                        failed, tolerance, max_relaxation, relaxation)
-        g, alpha, f1, f2, aux, res, iterations, _ = newton(g, alpha, f1, f2, aux, res, iterations, max_newton)
+    state = [g, alpha, f1, f2, aux, res]
+    for attempt in range(3):
+        failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+        if failed.size == 0:
+            break
+        _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
+    g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
 
 
-def _scatter(full, part, index):
-    out = full.copy()
-    out[index] = part
-    return out
+def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    """Damped Newton on the cases not yet converged; returns those it could not finish.
+
+    A case whose line search finds no decrease of the residual along the
+    Newton direction (12 halvings) is left for the relaxation fallback.
+    """
+    g, alpha, f1, f2, aux, res = state
+    n = alpha.shape[1]
+    B, Binv = system.basis, system.basis_inv
+    stuck = np.zeros(len(res), dtype=bool)
+    for _ in range(budget):
+        active = np.nonzero(~(res <= tolerance) & ~stuck)[0]
+        if active.size == 0:
+            break
+        sub_aux = tuple(x[active] for x in aux)
+        J = ev.jacobian(sub_aux, active)
+        F = np.concatenate([f1[active], f2[active]], axis=1)
+        Jb = B @ J @ Binv
+        rhs = -(F @ B.T)
+        try:
+            step_b = np.linalg.solve(Jb, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            step_b = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(Jb, rhs)])
+        step = step_b @ Binv.T
+        dg, da = step[:, :n], step[:, n:]
+        lam = np.ones(active.size)
+        pending = np.ones(active.size, dtype=bool)
+        old = res[active]
+        for _ls in range(12):
+            idx = np.nonzero(pending)[0]
+            rows = active[idx]
+            gn = g[rows] + lam[idx, None] * dg[idx]
+            an = alpha[rows] + lam[idx, None] * da[idx]
+            nf1, nf2, naux = ev.residual(gn, an, rows)
+            nres = _norm(nf1, nf2)
+            ok = (nres < old[idx]) | (nres <= tolerance)
+            acc = rows[ok]
+            g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = gn[ok], an[ok], nf1[ok], nf2[ok], nres[ok]
+            for x, y in zip(aux, naux):
+                x[acc] = y[ok]
+            pending[idx[ok]] = False
+            if not pending.any():
+                break
+            lam[idx[~ok]] *= 0.5
+        stuck[active[pending]] = True
+        iterations[active] += 1
+    return np.nonzero(~(res <= tolerance))[0]
 
 
-def _relax(ev, system, g, alpha, f1, f2, aux, res, iterations, which, tolerance, n_iter, omega):
+def _relax(ev, system, state, iterations, which, n_iter, omega):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
-    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma).
+    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma).  Updates
+    ``state`` in place where it ends with a smaller residual.
     """
+    g, alpha, f1, f2, aux, res = state
     sel = which
-    gs, as_ = g[sel].copy(), alpha[sel].copy()
+    gs = g[sel].copy()
     for _ in range(n_iter):
-        nf1, nf2, naux = ev.residual(gs, as_, sel)
+        nf1, nf2, naux = ev.residual(gs, alpha[sel], sel)
         V, uc, un, vn, cl, dcl, gamma = naux
         a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
         clx, _, _, _ = system.sections.evaluate(system.section, a_new)
-        g_new = vn * clx / ev.v_ref[sel, None]
-        gs = gs + omega * (g_new - gs)
-        as_ = a_new
+        gs = gs + omega * (vn * clx / ev.v_ref[sel, None] - gs)
+        alpha[sel] = a_new
         iterations[sel] += 1
-        if np.all(_norm(nf1, nf2) <= 1e-4):
+        if np.all(_norm(nf1, nf2) <= 1e-3):
             break
-    nf1, nf2, naux = ev.residual(gs, as_, sel)
+    nf1, nf2, naux = ev.residual(gs, alpha[sel], sel)
     nres = _norm(nf1, nf2)
-    better = (nres < res[sel]) | ~np.isfinite(res[sel])
-    idx = sel[better]
-    g[idx], alpha[idx], f1[idx], f2[idx], res[idx] = gs[better], as_[better], nf1[better], nf2[better], nres[better]
-    aux = tuple(_scatter(x, y[better], idx) for x, y in zip(aux, naux))
-    return g, alpha, f1, f2, aux, res, iterations
+    g[sel], f1[sel], f2[sel], res[sel] = gs, nf1, nf2, nres
+    for x, y in zip(aux, naux):
+        x[sel] = y

@@ -328,7 +328,7 @@ class Aerodynamics:
         _, _, cd, cm = self.sections.evaluate(lat.section, sol.alpha_eff)
         qa = 0.5 * density * vn2 * lat.chord * lat.width
         vn = np.sqrt(vn2)[..., None]
-        drag_dir = (-uc[..., None] * (-lat.chord_dir) + un[..., None] * lat.normal) / vn   # along the local flow
+        drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn   # along the local flow
         f_drag = (qa * cd)[..., None] * drag_dir
         pitch_axis = _cross(lat.chord_dir, lat.normal)
         m_sec = (qa * lat.chord * cm)[..., None] * pitch_axis
