@@ -244,6 +244,32 @@ def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
             if not pending.any():
                 break
             lam[idx[~ok]] *= 0.5
+        if pending.any():
+            # no decrease along the Newton direction (near a fold of the solution
+            # branches): Levenberg-Marquardt steps, from Newton-like to gradient-like
+            idx = np.nonzero(pending)[0]
+            rows = active[idx]
+            Jp, Fp = Jb[idx], rhs[idx]
+            JtJ = np.swapaxes(Jp, 1, 2) @ Jp
+            Jtf = (np.swapaxes(Jp, 1, 2) @ Fp[..., None])[..., 0]
+            scale = np.einsum("cii->c", JtJ) / JtJ.shape[1]
+            eye = np.eye(JtJ.shape[1])
+            for mu in (1e-6, 1e-4, 1e-2, 1e-1, 1.0, 10.0, 100.0):
+                if idx.size == 0:
+                    break
+                sb = np.linalg.solve(JtJ + (mu * scale)[:, None, None] * eye, Jtf[..., None])[..., 0]
+                st = sb @ Binv.T
+                gn, an = g[rows] + st[:, :n], alpha[rows] + st[:, n:]
+                nf1, nf2, naux = ev.residual(gn, an, rows)
+                nres = _norm(nf1, nf2)
+                ok = nres < res[rows]
+                acc = rows[ok]
+                g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = gn[ok], an[ok], nf1[ok], nf2[ok], nres[ok]
+                for x, y in zip(aux, naux):
+                    x[acc] = y[ok]
+                pending[idx[ok]] = False
+                keep = ~ok
+                idx, rows, JtJ, Jtf, scale = idx[keep], rows[keep], JtJ[keep], Jtf[keep], scale[keep]
         stuck[active[pending]] = True
         iterations[active] += 1
     return np.nonzero(~(res <= tolerance))[0]

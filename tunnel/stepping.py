@@ -79,6 +79,20 @@ class SolverOptions:
             raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
 
 
+def _merge_solution(base, other, rows, other_rows):
+    """``base`` with cases ``rows`` replaced by cases ``other_rows`` of ``other``."""
+    fields = {}
+    for name in base.__dataclass_fields__:
+        a = getattr(base, name).copy()
+        b = getattr(other, name)
+        if name == "iterations":
+            a[rows] = a[rows] + b[other_rows]
+        else:
+            a[rows] = b[other_rows]
+        fields[name] = a
+    return lifting_line.LiftingLineSolution(**fields)
+
+
 def default_core_radius(chord: float, velocity: float, kinematic_viscosity: float) -> float:
     """Vortex core radius: thickness of the turbulent boundary layer at the trailing edge.
 
@@ -304,12 +318,45 @@ class Aerodynamics:
         w_body = rotate_back(pose.rotation, w_known)
         kin = -self._point_velocity(pose, self._points)
         v_fixed = kin + w_body
-        sol = lifting_line.solve(self.system, v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                                 tolerance=self.options.tolerance, max_newton=self.options.max_newton,
-                                 max_relaxation=self.options.max_relaxation)
+        sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
+                          self.kinematic_alpha(pose))
         force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
         stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
         return StepResult(sol, force, moment, coeffs, stalled, shed)
+
+    def _solve(self, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin):
+        """Solve, and re-solve unconverged cases from other starting guesses.
+
+        When the branch being continued has ended (a fold: Newton stalls on a
+        non-zero minimum of the residual), the cases that failed are solved
+        again, first with every panel within 2 deg of its stall angle guessed
+        past the stall (the paper's rule for stalled panels, extended to
+        panels at the stall), then from the kinematic angles.  The retry
+        guesses are functions of the current state only, so symmetric states
+        keep symmetric guesses.
+        """
+        o = self.options
+        kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+        sol = lifting_line.solve(self.system, v_fixed, A, speed, alpha_guess, gamma_guess, **kw)
+        margin = math.radians(2.0)
+        for attempt in range(2):
+            bad = np.nonzero(~sol.converged)[0]
+            if bad.size == 0:
+                break
+            a0 = alpha_guess[bad]
+            if attempt == 0:
+                a_new = np.where(a0 > self.stall_pos - margin, self.deep_pos, a0)
+                a_new = np.where(a0 < self.stall_neg + margin, self.deep_neg, a_new)
+            else:
+                a_new = alpha_kin[bad]
+            vn = np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1))
+            cl, _, _, _ = self.sections.evaluate(self.lattice.section, a_new)
+            g_new = 0.5 * self.lattice.chord * vn * cl
+            retry = lifting_line.solve(self.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new, **kw)
+            better = retry.converged | (retry.residual < sol.residual[bad])
+            if np.any(better):
+                sol = _merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
+        return sol
 
     def loads(self, pose, sol, v_fixed_mid, A_mid, density, speed):
         """Vector Kutta-Joukowski at the bound-vortex midpoints plus section drag and moment."""
