@@ -1,0 +1,815 @@
+"""Campaigns: many runs (specimens x rigs x parameter grids) on many workers.
+
+No command-line code here; `tunnel.cli_batch` adds ``tunnel batch``.
+
+A campaign file (``rigs/campaigns/*.toml``; the format is documented in
+``rigs/campaigns/README.md``) is loaded by `load_campaign`, expanded into
+independent `Task` objects by `plan` (specimens x runs x grid points of
+frequency x amplitude x velocity; the alpha list of a run stays inside one
+task because it is the solver's batched case dimension), and `execute`
+runs them:
+
+* locally (default) on a `concurrent.futures.ProcessPoolExecutor` of N
+  processes.  A `dask.distributed.LocalCluster` takes about 5 s to start on
+  the reference machine against about 0.3 s for a process pool, which is the
+  run time of a small task; a worker that dies (BrokenProcessPool) makes the
+  pool be rebuilt and the tasks that were in flight be resubmitted, at most
+  ``retries`` more times each;
+* on a Dask cluster given ``scheduler="tcp://host:port"`` through
+  ``distributed.Client(address)``, each task submitted with
+  ``retries=retries`` (a worker killed mid-task is rescheduled by Dask).
+
+Skip rule: a task whose output file exists and whose ``/rig`` attribute
+``campaign_task_id`` equals the task's id is not run again.  The id is a
+hash of the specimen text (and of its section tables), the fully expanded
+rig parameters and solver options, and ``tunnel.__version__``; change any of
+them and the task reruns.  Result files are written atomically
+(`tunnel.io.hdf5.write_run`), so an interrupted task leaves no file that
+looks finished.
+
+A task that fails (bad specimen, solver error, ``strict`` with unconverged
+steps) is reported with its one-line message; the others continue.
+`write_index` writes a static ``index.html`` linking every result with
+overlay plots of the damping curves and comparisons against tunnel data.
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import html
+import json
+import math
+import os
+import time
+import tomllib
+import traceback
+from dataclasses import dataclass, field, replace
+from itertools import product
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+import tunnel
+from tunnel.io.toml import InputError
+
+__all__ = ["Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult", "load_campaign", "plan",
+           "task_id", "run_task", "stored_task_id", "execute", "write_index"]
+
+KINDS = ("static", "roll-osc", "pitch-osc")
+
+#: Rig defaults per kind (the same as `tunnel.cli.DEFAULTS` and rigs/*.toml).
+DEFAULTS = {
+    "static": dict(velocity=103.0, density=0.002377, alpha_deg="-4:24:1", beta_deg=0.0, direction="both",
+                   pb2v=0.0, qc2v=0.0, rb2v=0.0, start="steady", seed="symmetric"),
+    "roll-osc": dict(velocity=103.0, density=0.002377, alpha_deg="0:40:2", amplitude_deg=15.0,
+                     frequency_hz=0.3, cycles=3, steps_per_cycle=120),
+    "pitch-osc": dict(velocity=103.0, density=0.002377, alpha_deg="0:20:2", amplitude_deg=5.0,
+                      frequency_hz=1.0, cycles=3, steps_per_cycle=120),
+}
+SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure"}
+
+_TOP_KEYS = ("name", "root", "out", "specimens", "png", "strict", "runs", "compare", "notes")
+_COMMON_RUN_KEYS = ("label", "rig", "kind", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
+                    "strict", "png", "notes")
+_KIND_KEYS = {
+    "static": ("beta_deg", "direction", "pb2v", "qc2v", "rb2v", "start", "seed"),
+    "roll-osc": ("frequency_hz", "amplitude_deg", "cycles", "steps_per_cycle"),
+    "pitch-osc": ("frequency_hz", "amplitude_deg", "cycles", "steps_per_cycle"),
+}
+#: Grid dimensions (a list gives one task per value) and their file-name tags.
+GRID = {"frequency_hz": "f", "amplitude_deg": "a", "velocity": "v"}
+_COMPARE_KEYS = ("data", "specimen", "run", "notes")
+_CHOICES = {"direction": ("up", "down", "both"), "start": ("steady", "impulsive"),
+            "seed": ("symmetric", "asymmetric"), "far_wake": ("closure", "truncate")}
+
+# --------------------------------------------------------------------------- data model
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One ``[[runs]]`` entry after validation: kind, label and raw parameter values.
+
+    ``params`` maps a parameter to its value (grid keys to a tuple of values);
+    rig-file values are merged under the entry's own values.
+    """
+
+    label: str
+    kind: str
+    params: dict
+    rig_path: str | None = None
+    strict: bool = False
+    png: bool = True
+
+
+@dataclass(frozen=True)
+class CompareSpec:
+    data: Path
+    specimen: str = "*"        # specimen stem or "*"
+    run: str = "*"             # run label or "*"
+
+
+@dataclass(frozen=True)
+class Campaign:
+    name: str
+    path: Path                 # the campaign file
+    root: Path                 # relative paths in the file resolve against this
+    out: Path                  # output directory
+    specimens: tuple[Path, ...]
+    runs: tuple[RunSpec, ...]
+    compare: tuple[CompareSpec, ...] = ()
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file."""
+
+    id: str                    # 16 hex digits of `inputs_sha256`
+    inputs_sha256: str
+    specimen: str              # path of the specimen file
+    specimen_stem: str
+    label: str                 # the run label
+    kind: str
+    params: dict               # every rig parameter (alpha_deg as a list of floats)
+    options: dict              # solver options: wake_chords, far_wake
+    out: str                   # result file path
+    name: str                  # <specimen-stem>-<label>[-<grid label>]
+    strict: bool = False
+    png: bool = True
+
+
+@dataclass
+class TaskResult:
+    task_id: str
+    name: str
+    status: str                # "ok" | "skipped" | "failed"
+    seconds: float = 0.0
+    message: str = ""
+    files: list[str] = field(default_factory=list)
+    attempts: int = 1
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def _got(value) -> str:
+    if isinstance(value, bool):
+        return f"boolean {str(value).lower()}"
+    if isinstance(value, (int, float)):
+        return f"number {value!r}"
+    if isinstance(value, str):
+        return f"string {value!r}"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    return type(value).__name__
+
+
+def _check_keys(table: dict, allowed, file: str, where: str):
+    for key in table:
+        if key not in allowed:
+            raise InputError(file, f"{where}{'.' if where else ''}{key}",
+                             f"unknown key {key!r} (allowed: {', '.join(allowed)})")
+
+
+def _number(value, file, key, *, positive=False, integer=False, minimum=None) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
+        raise InputError(file, key, f"expected {'an integer' if integer else 'a number'} (got {_got(value)})")
+    if not math.isfinite(value):
+        raise InputError(file, key, f"must be a finite number (got {value!r})")
+    if positive and not value > 0:
+        raise InputError(file, key, f"must be > 0 (got {value!r})")
+    if minimum is not None and value < minimum:
+        raise InputError(file, key, f"must be >= {minimum} (got {value!r})")
+    return int(value) if integer else float(value)
+
+
+def _string(value, file, key, choices=None) -> str:
+    if not isinstance(value, str) or not value:
+        raise InputError(file, key, f"expected a non-empty string (got {_got(value)})")
+    if choices and value not in choices:
+        raise InputError(file, key, f"expected one of {', '.join(choices)} (got {value!r})")
+    return value
+
+
+def _bool(value, file, key) -> bool:
+    if not isinstance(value, bool):
+        raise InputError(file, key, f"expected true or false (got {_got(value)})")
+    return value
+
+
+def _alpha(value, file, key) -> tuple[float, ...]:
+    from tunnel.io.toml import _alpha_from_file, parse_alpha_list
+
+    if isinstance(value, str):
+        try:
+            return tuple(float(a) for a in parse_alpha_list(value))
+        except ValueError as exc:
+            raise InputError(file, key, str(exc)) from None
+    return tuple(float(a) for a in _alpha_from_file(value, file, key))
+
+
+def _grid(value, file, key, positive=True) -> tuple[float, ...]:
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        raise InputError(file, key, "expected at least 1 value (got 0)")
+    out = []
+    for i, v in enumerate(values):
+        out.append(_number(v, file, f"{key}[{i}]" if isinstance(value, list) else key, positive=positive))
+    if key.endswith("amplitude_deg") and any(v > 90 for v in out):
+        raise InputError(file, key, "must be <= 90")
+    return tuple(out)
+
+
+def _check_param(kind: str, name: str, value, file: str, key: str):
+    """Validate one run parameter; returns its canonical value."""
+    if name == "alpha_deg":
+        return _alpha(value, file, key)
+    if name in GRID:
+        return _grid(value, file, key)
+    if name in ("density", "wake_chords"):
+        return _number(value, file, key, positive=True)
+    if name in ("beta_deg", "pb2v", "qc2v", "rb2v"):
+        return _number(value, file, key)
+    if name == "cycles":
+        return _number(value, file, key, integer=True, minimum=2)
+    if name == "steps_per_cycle":
+        return _number(value, file, key, integer=True, minimum=8)
+    if name in _CHOICES:
+        return _string(value, file, key, _CHOICES[name])
+    raise InputError(file, key, f"unknown parameter {name!r}")  # pragma: no cover
+
+
+def _resolve(root: Path, text: str) -> Path:
+    p = Path(os.path.expanduser(text))
+    return p if p.is_absolute() else Path(os.path.normpath(root / p))
+
+
+def load_campaign(path: str | os.PathLike) -> Campaign:
+    """Read and validate a campaign file.
+
+    Relative paths in the file (``out``, ``specimens``, ``[[runs]].rig``,
+    ``[[compare]].data``) resolve against ``root``, which is itself relative
+    to the campaign file's directory (default ``"."``: the campaign file's
+    directory).  ``out`` defaults to ``<root>/reports/<campaign-stem>``.
+
+    Raises
+    ------
+    InputError
+        Unreadable file, bad TOML, unknown key, wrong type or value, a
+        specimen path or glob that matches no file, a bad rig file, or two
+        runs with the same label.
+    """
+    from tunnel.io.toml import _read_toml, load_rig
+
+    file, _text, raw = _read_toml(path)
+    _check_keys(raw, _TOP_KEYS, file, "")
+    here = Path(file).resolve().parent
+    root = _resolve(here, _string(raw.get("root", "."), file, "root"))
+    name = _string(raw.get("name", Path(file).stem), file, "name")
+    out = _resolve(root, _string(raw["out"], file, "out")) if "out" in raw \
+        else root / "reports" / Path(file).stem
+    png = _bool(raw.get("png", True), file, "png")
+    strict = _bool(raw.get("strict", False), file, "strict")
+
+    if "specimens" not in raw:
+        raise InputError(file, "specimens", "missing key")
+    spec_list = raw["specimens"] if isinstance(raw["specimens"], list) else [raw["specimens"]]
+    if not spec_list:
+        raise InputError(file, "specimens", "expected at least 1 value (got 0)")
+    specimens: list[Path] = []
+    for i, item in enumerate(spec_list):
+        key = f"specimens[{i}]"
+        text = _string(item, file, key)
+        full = _resolve(root, text)
+        if glob.has_magic(text):
+            matches = sorted(Path(m) for m in glob.glob(str(full)))
+            if not matches:
+                raise InputError(file, key, f"the pattern {text!r} matches no file (under {root})")
+        else:
+            if not full.is_file():
+                raise InputError(file, key, f"no such file {str(full)!r}")
+            matches = [full]
+        for m in matches:
+            if m not in specimens:
+                specimens.append(m)
+
+    runs_raw = raw.get("runs")
+    if not isinstance(runs_raw, list) or not runs_raw:
+        raise InputError(file, "runs", "missing key" if runs_raw is None else "expected at least one [[runs]] table")
+    runs: list[RunSpec] = []
+    for i, entry in enumerate(runs_raw):
+        where = f"runs[{i}]"
+        if not isinstance(entry, dict):
+            raise InputError(file, where, f"expected a table (got {_got(entry)})")
+        _check_keys(entry, _COMMON_RUN_KEYS + tuple(sorted({k for v in _KIND_KEYS.values() for k in v})),
+                    file, where)
+        rig_values: dict = {}
+        rig_path = None
+        if "rig" in entry:
+            rig_path = _resolve(root, _string(entry["rig"], file, f"{where}.rig"))
+            rig = load_rig(rig_path)
+            if rig["kind"] not in KINDS:
+                raise InputError(file, f"{where}.rig", f"a campaign runs static, roll-osc or pitch-osc rigs "
+                                                       f"(got {rig['kind']!r})")
+            kind = rig["kind"]
+            if "kind" in entry and entry["kind"] != kind:
+                raise InputError(file, f"{where}.kind", f"{entry['kind']!r} contradicts the rig's kind {kind!r}")
+            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake") + _KIND_KEYS[kind]:
+                v = rig.get(k)
+                if v is None:
+                    continue
+                if k == "alpha_deg":
+                    v = tuple(float(a) for a in v)
+                elif k in GRID:
+                    v = (float(v),)
+                rig_values[k] = v
+        elif "kind" in entry:
+            kind = _string(entry["kind"], file, f"{where}.kind", KINDS)
+        else:
+            raise InputError(file, where, "needs 'rig' (a rig file) or 'kind'")
+        params = dict(rig_values)
+        for k, v in entry.items():
+            if k in ("label", "rig", "kind", "strict", "png", "notes"):
+                continue
+            if k not in _COMMON_RUN_KEYS and k not in _KIND_KEYS[kind]:
+                raise InputError(file, f"{where}.{k}", f"not a parameter of a {kind} run "
+                                                        f"(allowed: {', '.join(_KIND_KEYS[kind])}, ...)")
+            params[k] = _check_param(kind, k, v, file, f"{where}.{k}")
+        label = _string(entry.get("label", kind), file, f"{where}.label")
+        if any(c in label for c in "/\\ "):
+            raise InputError(file, f"{where}.label", f"must not contain '/', '\\' or spaces (got {label!r})")
+        if any(r.label == label for r in runs):
+            raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
+        runs.append(RunSpec(label, kind, params, str(rig_path) if rig_path else None,
+                            _bool(entry.get("strict", strict), file, f"{where}.strict"),
+                            _bool(entry.get("png", png), file, f"{where}.png")))
+
+    compares: list[CompareSpec] = []
+    cmp_raw = raw.get("compare", [])
+    if not isinstance(cmp_raw, list):
+        raise InputError(file, "compare", "expected [[compare]] tables")
+    for i, entry in enumerate(cmp_raw):
+        where = f"compare[{i}]"
+        if not isinstance(entry, dict):
+            raise InputError(file, where, f"expected a table (got {_got(entry)})")
+        _check_keys(entry, _COMPARE_KEYS, file, where)
+        if "data" not in entry:
+            raise InputError(file, f"{where}.data", "missing key")
+        data = _resolve(root, _string(entry["data"], file, f"{where}.data"))
+        spec = _string(entry.get("specimen", "*"), file, f"{where}.specimen")
+        run = _string(entry.get("run", "*"), file, f"{where}.run")
+        if run != "*" and not any(r.label == run for r in runs):
+            raise InputError(file, f"{where}.run", f"no run labelled {run!r} "
+                                                   f"(labels: {', '.join(r.label for r in runs)})")
+        compares.append(CompareSpec(data, spec, run))
+    return Campaign(name, Path(file), root, out, tuple(specimens), tuple(runs), tuple(compares))
+
+
+# --------------------------------------------------------------------------- planning
+
+
+def _inputs_text(specimen: Path) -> dict:
+    """The specimen text and its section tables' text (the inputs of a task)."""
+    try:
+        text = specimen.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        return {"specimen": f"<unreadable: {exc}>", "tables": {}}
+    tables = {}
+    try:
+        for name, sec in (tomllib.loads(text).get("sections") or {}).items():
+            table = sec.get("table") if isinstance(sec, dict) else None
+            if isinstance(table, str):
+                p = specimen.parent / table
+                try:
+                    tables[table] = hashlib.sha256(p.read_bytes()).hexdigest()
+                except OSError:
+                    tables[table] = "<missing>"
+    except (tomllib.TOMLDecodeError, AttributeError):
+        pass
+    return {"specimen": text, "tables": tables}
+
+
+def task_id(specimen: Path, kind: str, params: dict, options: dict) -> str:
+    """Full sha256 of (specimen text and tables, kind, parameters, options, tunnel version)."""
+    blob = json.dumps({"inputs": _inputs_text(Path(specimen)), "kind": kind, "params": params,
+                       "options": options, "version": tunnel.__version__}, sort_keys=True, default=float)
+    return hashlib.sha256(blob.encode("utf-8")).hexdigest()
+
+
+def _tag(value: float) -> str:
+    return f"{value:g}".replace("-", "m")
+
+
+def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]:
+    """Expand a campaign into tasks: specimens x runs x (frequency x amplitude x velocity).
+
+    The output file of a task is ``<out>/<specimen-stem>-<label>[-<grid label>].h5``;
+    the grid label lists the grid dimensions the run gives more than one value
+    (e.g. ``f0.3-a15``).  ``out`` overrides the campaign's directory.
+    """
+    out_dir = Path(out) if out is not None else campaign.out
+    tasks: list[Task] = []
+    names: dict[str, str] = {}
+    for specimen, run in product(campaign.specimens, campaign.runs):
+        d = DEFAULTS[run.kind]
+        base = {k: v for k, v in d.items()}
+        base.update({k: v for k, v in run.params.items()})
+        if isinstance(base["alpha_deg"], str):
+            base["alpha_deg"] = _alpha(base["alpha_deg"], "", "alpha_deg")
+        grid_keys = [k for k in GRID if k in d]
+        grids = [tuple(base[k]) if isinstance(base[k], tuple) else (float(base[k]),) for k in grid_keys]
+        for point in product(*grids):
+            params = dict(base)
+            params["alpha_deg"] = [float(a) for a in base["alpha_deg"]]
+            for k in ("wake_chords", "far_wake"):
+                params.pop(k, None)
+            label_parts = []
+            for k, g, v in zip(grid_keys, grids, point):
+                params[k] = float(v)
+                if len(g) > 1:
+                    label_parts.append(f"{GRID[k]}{_tag(v)}")
+            options = {k: run.params.get(k, SOLVER_DEFAULTS[k]) for k in SOLVER_DEFAULTS}
+            name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
+            if name in names:
+                raise InputError(str(campaign.path), "specimens",
+                                 f"two tasks write {name}.h5 ({names[name]} and {specimen}): "
+                                 f"specimen file stems must be distinct")
+            names[name] = str(specimen)
+            digest = task_id(specimen, run.kind, params, options)
+            tasks.append(Task(digest[:16], digest, str(specimen), specimen.stem, run.label, run.kind, params,
+                              options, str(out_dir / f"{name}.h5"), name, run.strict, run.png))
+    return tasks
+
+
+# --------------------------------------------------------------------------- running one task
+
+
+def stored_task_id(path: str | os.PathLike) -> str | None:
+    """The ``campaign_task_id`` in a result file's /rig attrs (None if absent or unreadable)."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            value = f["rig"].attrs.get("campaign_task_id")
+    except (OSError, KeyError, ValueError):
+        return None
+    if value is None:
+        return None
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def _unconverged_cases(path) -> int:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return sum(1 for g in f["cases"].values() if not bool(g.attrs.get("converged", True)))
+
+
+def _outputs(task: Task) -> list[str]:
+    out = Path(task.out)
+    files = [str(out)]
+    if task.png:
+        files += sorted(str(p) for p in out.parent.glob(f"{out.stem}-*.png")
+                        if not p.stem.startswith(f"{out.stem}-vs-"))
+    return files
+
+
+def check_done(task: Task) -> TaskResult | None:
+    """A "skipped" (or, for strict runs with unconverged cases, "failed") result if the task's
+    output exists with the same task id; None if the task must run."""
+    if not Path(task.out).is_file() or stored_task_id(task.out) != task.id:
+        return None
+    msg = "unchanged inputs, result kept"
+    status = "skipped"
+    try:
+        bad = _unconverged_cases(task.out)
+    except (OSError, KeyError):
+        return None
+    if bad and task.strict:
+        status, msg = "failed", f"strict: {bad} case(s) did not converge (existing result)"
+    elif bad:
+        msg += f"; {bad} case(s) did not converge"
+    return TaskResult(task.id, task.name, status, 0.0, msg, _outputs(task), 0)
+
+
+def run_task(task: Task) -> TaskResult:
+    """Load the specimen, run the rig, write the HDF5 (atomically) and the PNGs.
+
+    Never raises for a problem of the task's inputs or of the solver: those
+    come back as ``status="failed"`` with a one-line message.  (A worker that
+    dies is the executor's business: it retries.)
+    """
+    t0 = time.perf_counter()
+    try:
+        return _run_task(task, t0)
+    except InputError as exc:
+        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
+    except Exception as exc:  # noqa: BLE001 - one failing run must not stop the campaign
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        msg = f"{type(exc).__name__}: {exc} ({Path(where.filename).name}:{where.lineno})"
+        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, " ".join(msg.split()))
+
+
+def _run_task(task: Task, t0: float) -> TaskResult:
+    from tunnel.io.hdf5 import write_run
+    from tunnel.io.toml import load_specimen
+    from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+    from tunnel.stepping import SolverOptions
+
+    specimen = load_specimen(task.specimen)
+    options = SolverOptions(**task.options)
+    p = dict(task.params)
+    p["alpha_deg"] = np.asarray(p["alpha_deg"], dtype=float)
+    command = f"tunnel batch ({task.name})"
+    if task.kind == "static":
+        run = run_static(specimen, StaticParameters(**p), options, command=command)
+    else:
+        run = run_oscillation(specimen, OscillationParameters(kind=task.kind, **p), options, command=command)
+    run.rig["campaign_task_id"] = task.id
+    run.rig["campaign_inputs_sha256"] = task.inputs_sha256
+    run.rig["campaign_run"] = task.label
+    out = Path(task.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if task.png:   # figures first: the HDF5 (renamed last) is what marks the task done
+        from tunnel.io.plots import render_run
+
+        render_run(run, out.parent, out.stem)
+    write_run(out, run, tunnel.__version__)
+    bad = sum(1 for c in run.cases if not c.attrs.get("converged", True))
+    seconds = time.perf_counter() - t0
+    files = _outputs(task)
+    if bad and task.strict:
+        return TaskResult(task.id, task.name, "failed", seconds,
+                          f"strict: {bad} case(s) did not converge (file written)", files)
+    msg = f"{len(run.cases)} case(s)" + (f", {bad} did not converge" if bad else "")
+    return TaskResult(task.id, task.name, "ok", seconds, msg, files)
+
+
+# --------------------------------------------------------------------------- executing
+
+
+def _crashed(task: Task, exc: BaseException, attempts: int) -> TaskResult:
+    msg = f"worker lost after {attempts} attempt(s): {type(exc).__name__}: {exc}"
+    return TaskResult(task.id, task.name, "failed", 0.0, " ".join(msg.split()), [], attempts)
+
+
+def execute(campaign: Campaign | list[Task], workers: int = 1, scheduler: str | None = None,
+            progress: Callable[[Task, TaskResult], None] | None = None, *, out=None,
+            retries: int = 2, force: bool = False) -> list[TaskResult]:
+    """Run a campaign (or a task list from `plan`); results in task order.
+
+    Parameters
+    ----------
+    campaign : Campaign or list of Task
+    workers : int
+        Local worker processes (ignored with ``scheduler``).
+    scheduler : str, optional
+        Address of a Dask scheduler, e.g. ``"tcp://10.0.0.5:8786"``.
+    progress : callable(task, result), optional
+        Called in the calling process as each task finishes or is skipped.
+    out : path, optional
+        Output directory overriding the campaign's.
+    retries : int
+        Extra attempts of a task whose worker died.
+    force : bool
+        Run every task, even those whose result is up to date.
+    """
+    tasks = plan(campaign, out) if isinstance(campaign, Campaign) else list(campaign)
+    results: dict[int, TaskResult] = {}
+
+    def done(i: int, result: TaskResult):
+        results[i] = result
+        if progress is not None:
+            progress(tasks[i], result)
+
+    todo = []
+    for i, task in enumerate(tasks):
+        kept = None if force else check_done(task)
+        if kept is not None:
+            done(i, kept)
+        else:
+            todo.append(i)
+    if todo:
+        if scheduler:
+            _execute_dask(tasks, todo, scheduler, retries, done)
+        else:
+            _execute_pool(tasks, todo, max(1, int(workers)), retries, done)
+    return [results[i] for i in range(len(tasks))]
+
+
+def _execute_dask(tasks, todo, address, retries, done):
+    from distributed import Client, as_completed
+
+    with Client(address, timeout="20s") as client:
+        futures = {}
+        for i in todo:
+            fut = client.submit(run_task, tasks[i], key=f"tunnel-{tasks[i].name}-{tasks[i].id}", pure=False,
+                                retries=retries)
+            futures[fut] = i
+        for fut in as_completed(list(futures)):
+            i = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as exc:  # KilledWorker after the retries, or a scheduler problem
+                result = _crashed(tasks[i], exc, retries + 1)
+            done(i, result)
+
+
+def _execute_pool(tasks, todo, workers, retries, done):
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    ctx = multiprocessing.get_context("spawn")
+    attempts = {i: 0 for i in todo}
+    pending = list(todo)
+    while pending:
+        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as pool:
+            futures = {}
+            for i in pending:
+                attempts[i] += 1
+                futures[pool.submit(run_task, tasks[i])] = i
+            pending = []
+            broken = False
+            waiting = set(futures)
+            while waiting:
+                finished, waiting = wait(waiting, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    i = futures[fut]
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool as exc:   # a worker died: every unfinished task is lost
+                        broken = True
+                        if attempts[i] <= retries:
+                            pending.append(i)
+                        else:
+                            done(i, _crashed(tasks[i], exc, attempts[i]))
+                        continue
+                    except Exception as exc:  # noqa: BLE001 - e.g. a pickling problem
+                        done(i, _crashed(tasks[i], exc, attempts[i]))
+                        continue
+                    result.attempts = attempts[i]
+                    done(i, result)
+            if broken:
+                pool.shutdown(wait=False, cancel_futures=True)
+        pending.sort()
+
+
+# --------------------------------------------------------------------------- report index
+
+#: The damping parameter overlaid across specimens, per rig kind.
+DAMPING = {"roll-osc": "Clp_plus_Clbetadot_sin_alpha", "pitch-osc": "Cmq_plus_Cmalphadot"}
+
+
+def _rel(path, base: Path) -> str:
+    return Path(os.path.relpath(path, base)).as_posix()
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=100)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
+                warnings: list[str] | None = None) -> Path:
+    """Write ``<out_dir>/index.html``: every run with its HDF5 and PNG links, damping
+    overlays across specimens (one figure per oscillation run and grid point), and
+    comparisons with tunnel data (figure and RMS table per ``[[compare]]`` match).
+
+    A ``[[compare]]`` data file that is missing or does not match the run is a
+    warning in the page (and appended to ``warnings``), not an error.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from tunnel.io.hdf5 import read_run
+    from tunnel.io.plots import plot_damping, reduction_curve
+    from tunnel.io.tables import compare, format_compare_table, plot_compare, read_tunnel_csv
+
+    out_dir = Path(out_dir) if out_dir is not None else campaign.out
+    out_dir.mkdir(parents=True, exist_ok=True)
+    warns = warnings if warnings is not None else []
+    tasks = {t.name: t for t in plan(campaign, out_dir)}
+    by_name = {r.name: r for r in results}
+    runs: dict[str, Any] = {}
+
+    def load(name):
+        if name not in runs:
+            r = by_name.get(name)
+            t = tasks.get(name)
+            runs[name] = None
+            if r is not None and t is not None and r.status in ("ok", "skipped") and Path(t.out).is_file():
+                try:
+                    runs[name] = read_run(t.out)
+                except (OSError, ValueError, KeyError) as exc:
+                    warns.append(f"{t.out}: cannot read ({exc})")
+        return runs[name]
+
+    # damping overlays: group tasks by run label and grid point, curves across specimens
+    overlays = []
+    groups: dict[str, list[Task]] = {}
+    for t in tasks.values():
+        if t.kind in DAMPING:
+            groups.setdefault(t.name[len(t.specimen_stem) + 1:], []).append(t)
+    for key, members in groups.items():
+        curves = []
+        for t in members:
+            run = load(t.name)
+            if run is None:
+                continue
+            try:
+                alpha, values = reduction_curve(run, DAMPING[t.kind])
+            except ValueError:
+                continue
+            curves.append((run.specimen_name or t.specimen_stem, alpha, values))
+        if not curves:
+            continue
+        fig = plot_damping(curves, column=DAMPING[members[0].kind], title=f"{campaign.name}: {key}")
+        overlays.append((key, _save(fig, out_dir / f"overlay-{key}-damping.png")))
+
+    # comparisons with tunnel data
+    comparisons = []
+    for i, c in enumerate(campaign.compare):
+        matches = [t for t in tasks.values() if (c.specimen in ("*", t.specimen_stem))
+                   and (c.run in ("*", t.label))]
+        if not c.data.is_file():
+            warns.append(f"compare[{i}]: tunnel data {c.data} not found; comparison skipped")
+            continue
+        try:
+            data = read_tunnel_csv(c.data)
+        except (OSError, ValueError) as exc:
+            warns.append(f"compare[{i}]: {exc}")
+            continue
+        if not matches:
+            warns.append(f"compare[{i}]: no run matches specimen {c.specimen!r}, run {c.run!r}")
+        for t in matches:
+            run = load(t.name)
+            if run is None:
+                warns.append(f"compare[{i}]: {t.name} has no result; comparison with {c.data.name} skipped")
+                continue
+            try:
+                res = compare(run, data)
+            except ValueError as exc:
+                warns.append(f"compare[{i}]: {t.name} vs {c.data.name}: {exc}")
+                continue
+            fig = plot_compare(run, data, res)
+            png = _save(fig, out_dir / f"{t.name}-vs-{c.data.stem}.png")
+            comparisons.append((t.name, c.data, format_compare_table(res), png))
+
+    # the page
+    e = html.escape
+    css = ("body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse}"
+           "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}.failed{color:#b00}"
+           ".ok{color:#070}.skipped{color:#555}img.thumb{height:120px;margin:2px}.warn{color:#a60}")
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{e(campaign.name)}</title>"
+             f"<style>{css}</style></head><body><h1>{e(campaign.name)}</h1>",
+             f"<p>Campaign file <code>{e(str(campaign.path))}</code>; tunnel {e(tunnel.__version__)}; "
+             f"written {e(time.strftime('%Y-%m-%d %H:%M:%S'))}.</p>"]
+    n_bad = sum(r.status == "failed" for r in results)
+    parts.append(f"<p>{len(results)} run(s): {sum(r.status == 'ok' for r in results)} run, "
+                 f"{sum(r.status == 'skipped' for r in results)} kept, {n_bad} failed.</p>")
+    if warns:
+        parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li class='warn'>{e(w)}</li>" for w in warns) + "</ul>")
+    parts.append("<h2>Runs</h2><table><tr><th>run</th><th>status</th><th>seconds</th><th>message</th>"
+                 "<th>files</th></tr>")
+    for r in results:
+        t = tasks.get(r.name)
+        links = []
+        if t is not None and Path(t.out).is_file():
+            links.append(f"<a href='{e(_rel(t.out, out_dir))}'>{e(Path(t.out).name)}</a><br>")
+            for f in _outputs(t)[1:]:
+                rel = e(_rel(f, out_dir))
+                links.append(f"<a href='{rel}'><img class='thumb' src='{rel}' title='{e(Path(f).name)}'></a>")
+        parts.append(f"<tr><td>{e(r.name)}</td><td class='{r.status}'>{e(r.status)}</td>"
+                     f"<td>{r.seconds:.1f}</td><td>{e(r.message)}</td><td>{''.join(links)}</td></tr>")
+    parts.append("</table>")
+    if overlays:
+        parts.append("<h2>Damping across specimens</h2>")
+        for key, png in overlays:
+            parts.append(f"<h3>{e(key)}</h3><img src='{e(_rel(png, out_dir))}'>")
+    if comparisons:
+        parts.append("<h2>Comparison with tunnel data</h2>")
+        for name, data, rows, png in comparisons:
+            parts.append(f"<h3>{e(name)} vs {e(data.name)}</h3><table><tr>"
+                         + "".join(f"<th>{e(h)}</th>" for h in _COMPARE_HEADER()) + "</tr>")
+            for row in rows:
+                parts.append("<tr>" + "".join(f"<td>{e(str(x))}</td>" for x in row) + "</tr>")
+            parts.append(f"</table><p><img src='{e(_rel(png, out_dir))}'></p>")
+    parts.append("</body></html>\n")
+    index = out_dir / "index.html"
+    tmp = out_dir / f".index.html.tmp-{os.getpid()}"
+    tmp.write_text("\n".join(parts), encoding="utf-8")
+    os.replace(tmp, index)
+    return index
+
+
+def _COMPARE_HEADER():
+    from tunnel.io.tables import COMPARE_TABLE_COLUMNS
+
+    return COMPARE_TABLE_COLUMNS
