@@ -1,0 +1,183 @@
+"""Compiled induction kernels (tunnel.kernels) against the numpy path.
+
+- numba and numpy agree to round-off (1e-13 relative; in fact bit for bit) on
+  random rings and on a tiny wing with a synthetic wake;
+- batched and unbatched `Aerodynamics.step` agree to round-off;
+- the numba path is mirror-exact bit for bit on a mirrored configuration.
+
+The numba-specific tests are skipped when numba is not installed.  No timing
+is asserted anywhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.wings import rectangular_wing
+from tunnel import kernels
+from tunnel.induction import ring_velocity
+from tunnel.rigs import RollOscillation
+from tunnel.stepping import Aerodynamics, SolverOptions, WakeState
+
+needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+
+RTOL = 1e-13
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+
+
+def _wing_case(n_half=4, C=3, rows=6, dihedral=5.0, alpha_deg=(2.0, 6.0, 10.0), roll=True, seed=0):
+    """A rectangular wing at a rolled attitude with a synthetic, randomly loaded wake."""
+    spec = rectangular_wing(6.0, n_half, dihedral=dihedral)
+    aero = Aerodynamics.build(spec, SolverOptions(wake_chords=2.0), 30.0, 1.2)
+    amp = np.radians(15.0) if roll else 0.0
+    rig = RollOscillation(np.radians(np.array(alpha_deg[:C])), amp, 2 * np.pi * 0.3, 30.0)
+    pose = rig.pose(0.4 if roll else 0.0)
+    dt = spec.reference_chord / (4 * 30.0)
+    wake = aero.initial_wake(pose, dt, True)
+    rng = np.random.default_rng(seed)
+    wake = WakeState(wake.nodes[:, :rows], rng.normal(size=(C, rows, aero.lattice.n_panels)), True)
+    return aero, pose, wake, dt
+
+
+def _wake_inputs(aero, pose, wake, dt):
+    from tunnel.stepping import rotate
+
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
+    shed = aero.shedding_line(pose, dt)
+    points = aero._inertial(pose, aero._points)
+    corners, strength = aero.wake_rings(wake, shed, flight_dir)
+    lat = aero.lattice
+    singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
+    return points, corners, strength, singles, shed
+
+
+def test_numpy_fallback_equals_stepping():
+    """The numpy path of `wake_velocity_sum` is what `Aerodynamics.wake_velocity` computes."""
+    aero, pose, wake, dt = _wing_case()
+    points, corners, strength, singles, _ = _wake_inputs(aero, pose, wake, dt)
+    a = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    assert np.array_equal(a, aero.wake_velocity(points, corners, strength))
+
+
+@needs_numba
+def test_ring_field_random_rings():
+    rng = np.random.default_rng(1)
+    for C, P, R in ((1, 1, 1), (3, 17, 40), (2, 5, 9)):
+        pts = rng.normal(size=(C, P, 3))
+        cor = rng.normal(size=(C, R, 4, 3))
+        core = rng.uniform(0.0, 0.2, R)
+        ref = ring_velocity(pts, cor, core)
+        got = kernels.ring_field(pts, cor, core)
+        assert got.shape == (C, P, R, 3)
+        assert _rel(got, ref) <= RTOL
+        assert np.array_equal(got, ref)   # same operations, same order: bit for bit
+    # a point on a corner and on a segment (regularised, finite)
+    cor = np.array([[[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]]], float)
+    pts = np.array([[[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]])
+    got = kernels.ring_field(pts, cor, np.array([0.05]))
+    assert np.all(np.isfinite(got))
+    assert np.array_equal(got, ring_velocity(pts, cor, np.array([0.05])))
+
+
+@needs_numba
+def test_wake_velocity_sum_random_rings():
+    rng = np.random.default_rng(2)
+    C, P, K, n = 3, 11, 7, 10
+    pts = rng.normal(size=(C, P, 3))
+    cor = rng.normal(size=(C, K, n, 4, 3))
+    st = rng.normal(size=(C, K, n))
+    core = rng.uniform(0.0, 0.1, n)
+    for pairs, singles in ((np.array([[4, 5], [3, 6], [2, 7], [1, 8]]), np.array([0, 9])),
+                           (np.array([[i, 9 - i] for i in range(5)]), np.zeros(0, int)),
+                           (np.zeros((0, 2), int), np.arange(n))):
+        ref = kernels.wake_velocity_sum_numpy(pts, cor, st, core, pairs, singles)
+        got = kernels.wake_velocity_sum(pts, cor, st, core, pairs, singles)
+        assert _rel(got, ref) <= RTOL
+        assert np.array_equal(got, ref)
+    # more rows than the numpy path's chunk (64): chunks change nothing
+    cor = rng.normal(size=(1, 70, 2, 4, 3))
+    st = rng.normal(size=(1, 70, 2))
+    ref = kernels.wake_velocity_sum_numpy(pts[:1], cor, st, core[:2], np.array([[0, 1]]), np.zeros(0, int))
+    got = kernels.wake_velocity_sum(pts[:1], cor, st, core[:2], np.array([[0, 1]]), np.zeros(0, int))
+    assert np.array_equal(got, ref)
+
+
+@needs_numba
+def test_tiny_wing_numba_equals_numpy():
+    aero, pose, wake, dt = _wing_case()
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    ref = aero.wake_velocity(points, corners, strength)
+    got = kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    assert _rel(got, ref) <= RTOL
+    assert np.array_equal(got, ref)
+    bound = aero.bound_rings(pose, shed)
+    n = aero.lattice.n_panels
+    ref_b = ring_velocity(points, bound, aero.core)
+    got_b = kernels.ring_field(points, bound, aero.core)
+    assert got_b.shape == (3, 2 * n, n, 3)
+    assert np.array_equal(got_b, ref_b)
+
+
+def test_batched_step_equals_unbatched():
+    """`Aerodynamics.step` on C cases at once equals each case alone, to round-off."""
+    aero, pose, wake, dt = _wing_case(C=3)
+    from tunnel.stepping import Pose
+
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    batched = aero.step(pose, wake, dt, ag, gg, density=1.2)
+    for c in range(3):
+        s = slice(c, c + 1)
+        p1 = Pose(pose.rotation[s], pose.position[s], pose.velocity[s], pose.rates[s])
+        w1 = WakeState(wake.nodes[s], wake.strength[s], wake.closed)
+        one = aero.step(p1, w1, dt, ag[s], gg[s], density=1.2)
+        for name, value in one.coefficients.items():
+            assert abs(value[0] - batched.coefficients[name][c]) <= RTOL * (1 + abs(value[0])), name
+        assert _rel(one.solution.circulation[0], batched.solution.circulation[c]) <= 1e-12
+
+
+@needs_numba
+def test_numba_mirror_exact():
+    """Symmetric flight of a mirrored wing with a mirrored wake: the velocity at the
+    control point of panel `left` is the bitwise mirror image of that at `right`."""
+    aero, pose, wake, dt = _wing_case(C=2, roll=False, alpha_deg=(4.0, 12.0))
+    lat = aero.lattice
+    n = lat.n_panels
+    rng = np.random.default_rng(5)
+    g = rng.normal(size=wake.strength.shape)
+    g[..., lat.pairs[:, 1]] = g[..., lat.pairs[:, 0]]     # mirrored strengths
+    wake = WakeState(wake.nodes, g, True)
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    # the configuration itself is mirrored bit for bit
+    left, right = lat.pairs[:, 0], lat.pairs[:, 1]
+    assert np.array_equal(points[:, left, 0], points[:, right, 0])
+    assert np.array_equal(points[:, left, 1], -points[:, right, 1])
+    v = kernels.wake_velocity_sum(points, corners, strength, aero.core, lat.pairs, singles)
+    for idx_l, idx_r in ((left, right), (left + n, right + n)):   # control points and midpoints
+        assert np.array_equal(v[:, idx_l, 0], v[:, idx_r, 0])
+        assert np.array_equal(v[:, idx_l, 1], -v[:, idx_r, 1])
+        assert np.array_equal(v[:, idx_l, 2], v[:, idx_r, 2])
+    # the bound-ring field: ring j at point i mirrors ring mirror(j) at point mirror(i)
+    A = kernels.ring_field(points, aero.bound_rings(pose, shed), aero.core)
+    m = lat.mirror
+    pm = np.concatenate([m, m + n])
+    Am = A[:, pm][:, :, m]
+    assert np.array_equal(A[..., 0], Am[..., 0])
+    assert np.array_equal(A[..., 1], -Am[..., 1])
+    assert np.array_equal(A[..., 2], Am[..., 2])
+
+
+def test_fallback_without_numba(monkeypatch):
+    """With numba unavailable both entry points run the numpy path."""
+    monkeypatch.setattr(kernels, "AVAILABLE", False)
+    aero, pose, wake, dt = _wing_case(C=1, alpha_deg=(5.0,))
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    assert np.array_equal(kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
+                          aero.wake_velocity(points, corners, strength))
+    bound = aero.bound_rings(pose, shed)
+    assert np.array_equal(kernels.ring_field(points, bound, aero.core), ring_velocity(points, bound, aero.core))
