@@ -1,0 +1,102 @@
+"""The command line: exit codes, files written, one-line errors, rig defaults."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from tunnel.cli import DEFAULTS, app
+from tunnel.io.toml import load_rig
+
+ROOT = Path(__file__).resolve().parents[1]
+BASIC = str(ROOT / "specimens" / "basic_wing.toml")
+runner = CliRunner()
+
+
+def test_rig_defaults_equal_the_committed_rig_files():
+    for kind, name in [("static", "static"), ("roll-osc", "roll_osc"), ("pitch-osc", "pitch_osc")]:
+        rig = load_rig(ROOT / "rigs" / f"{name}.toml")
+        d = DEFAULTS[kind]
+        assert rig["velocity"] == d["velocity"] and rig["density"] == d["density"]
+        start, stop, step = (float(x) for x in d["alpha"].split(":"))
+        assert np.allclose(rig["alpha_deg"], np.arange(start, stop + step / 2, step))
+        for key, file_key in [("amplitude", "amplitude_deg"), ("frequency", "frequency_hz"), ("cycles", "cycles"),
+                              ("steps_per_cycle", "steps_per_cycle")]:
+            if key in d:
+                assert rig[file_key] == d[key]
+
+
+def test_roll_osc_writes_the_reduction(tmp_path):
+    out = tmp_path / "r.h5"
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "0,8", "--cycles", "2", "--steps-per-cycle", "16",
+                              "--out", str(out), "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        assert f.attrs["format"] == "tunnel-run" and f.attrs["rig"] == "roll-osc"
+        clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
+        assert clp.shape == (2,) and np.all(clp < 0)          # damped below the stall
+        assert f["cases/0000"].attrs["converged"]
+        assert f["cases/0001/panels/gamma"].shape == (33, 8)
+    assert "Clp" in res.output
+
+
+def test_static_sweep_both_directions(tmp_path):
+    out = tmp_path / "s.h5"
+    res = runner.invoke(app, ["static", BASIC, "--alpha", "0:20:4", "--direction", "both", "--out", str(out),
+                              "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        d = f["reduction/direction"][()]
+        assert len(d) == 12 and {x.decode() if isinstance(x, bytes) else x for x in d} == {"up", "down"}
+
+
+@pytest.mark.parametrize("args, key", [
+    (["static", "missing.toml"], "missing.toml"),
+    (["roll-osc", BASIC, "--alpha", "0:x:2"], "--alpha"),
+    (["roll-osc", BASIC, "--cycles", "1"], "--cycles"),
+    (["static", BASIC, "--direction", "sideways"], "--direction"),
+    (["static", BASIC, "--rig", str(ROOT / "rigs" / "roll_osc.toml")], "kind"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, key, tmp_path):
+    res = runner.invoke(app, args + ["--no-png", "--out", str(tmp_path / "x.h5")] if args[0] != "x" else args)
+    assert res.exit_code == 2, res.output
+    lines = [l for l in res.output.splitlines() if l.strip()]
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in res.output
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_bad_specimen_key_named(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(Path(BASIC).read_text().replace("chords = [", "chords = [-4.0, ", 1))
+    (tmp_path / "sections").symlink_to(ROOT / "specimens" / "sections")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2
+    assert "surfaces[0].chords" in res.output
+
+
+def test_existing_result_survives_a_failed_run(tmp_path):
+    """A run that fails on input leaves a previous result file untouched."""
+    out = tmp_path / "keep.h5"
+    out.write_bytes(b"previous result")
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "0:x", "--out", str(out), "--no-png"])
+    assert res.exit_code == 2
+    assert out.read_bytes() == b"previous result"
+
+
+def test_main_job_end_to_end(tmp_path):
+    """The main job, default settings, as a user runs it from the repository root."""
+    proc = subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--out",
+                           str(tmp_path / "main.h5")], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(tmp_path / "main.h5") as f:
+        alpha = f["reduction/alpha_deg"][()]
+        assert np.allclose(alpha, np.arange(0, 41, 2))
+        clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
+        assert np.all(np.isfinite(clp)) and clp[0] < -0.4
+    assert list(tmp_path.glob("main-*.png"))
