@@ -1,0 +1,127 @@
+"""Free-flight commands: ``tunnel fly`` and ``tunnel modes`` (added to the app by `register`).
+
+``tunnel fly SPECIMEN --maneuver FILE [--duration S] [--dt S] [--tail-incidence DEG]
+[--seed-steps N] [--wake-chords L] [--far-wake closure|truncate] [--strict] [--out FILE.h5] [--png/--no-png]``
+flies the maneuver (`tunnel.io.maneuver`) and writes
+``reports/<specimen-stem>-<maneuver-stem>.h5`` by default.
+
+``tunnel modes SPECIMEN --velocity V --altitude H [--mode level|glide]`` trims
+and prints the linear modes (quasi-steady aerodynamics, `tunnel.flight.linear_modes`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console, _fail,
+                        _load_specimen, _main, _positive, _run_with_progress, _solver_options, _summary, _write)
+
+
+def _load_maneuver(path: Path, specimen):
+    from tunnel.io.maneuver import load_maneuver
+    from tunnel.io.toml import InputError
+
+    try:
+        man, table = load_maneuver(path)
+    except InputError as exc:
+        _fail(str(exc))
+    if table["units"] != specimen.units:
+        _fail(f"{path}: units: the maneuver is in {table['units']!r}, the specimen in {specimen.units!r}")
+    if specimen.mass is None:
+        _fail(f"{specimen.source_path or 'specimen'}: mass: free flight needs a [mass] block")
+    return man, table
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``fly`` and ``modes`` commands to a typer app."""
+
+    @app.command()
+    def fly(specimen: SpecimenArg,
+            maneuver: Annotated[Path, typer.Option("--maneuver", help="Maneuver TOML file (kind = 'free-flight').")],
+            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s].")] = None,
+            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s].")] = None,
+            tail_incidence: Annotated[Optional[float], typer.Option(
+                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
+            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
+            wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+            png: PngOpt = True):
+        """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
+
+        def body():
+            from tunnel.flight import TrimError, run_flight
+
+            spec = _load_specimen(specimen)
+            man, table = _load_maneuver(maneuver, spec)
+            changes = {}
+            if duration is not None:
+                changes["duration"] = _positive("--duration", duration)
+            if dt is not None:
+                changes["dt"] = _positive("--dt", dt)
+            if tail_incidence is not None:
+                changes["tail_incidence_deg"] = float(tail_incidence)
+            if seed_steps is not None:
+                if seed_steps < 0:
+                    _fail(f"--seed-steps: must be >= 0 (got {seed_steps})")
+                changes["seed_steps"] = int(seed_steps)
+            man = replace(man, **changes)
+            table.update(changes)
+            opts = _solver_options(wake_chords, far_wake, table)
+            try:
+                run = _run_with_progress("fly", run_flight, specimen=spec, man=man, options=opts,
+                                         command=_command_line(), maneuver_dict=table)
+            except TrimError as exc:
+                _fail(f"{maneuver}: trim: {exc}")
+            target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
+            written = _write(run, target, png)
+            _summary(run, written, strict, [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"),
+                                            ("t_roll_90 s", "t_roll_90")])
+
+        _main(body)
+
+    @app.command()
+    def modes(specimen: SpecimenArg,
+              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
+              altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
+              mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
+              wake_chords: WakeOpt = None, far_wake: FarOpt = None):
+        """Trim at a speed and altitude and print the linear modes (eigenvalue table)."""
+
+        def body():
+            from rich.table import Table
+
+            from tunnel.flight import TrimError, linear_modes, trim
+
+            spec = _load_specimen(specimen)
+            if spec.mass is None:
+                _fail(f"{specimen}: mass: needs a [mass] block")
+            if mode not in ("level", "glide"):
+                _fail(f"--mode: expected level or glide (got {mode!r})")
+            opts = _solver_options(wake_chords, far_wake, {})
+            try:
+                tp = trim(spec, _positive("--velocity", velocity), altitude, mode=mode, options=opts)
+            except TrimError as exc:
+                _fail(f"--velocity: {exc}")
+            m = linear_modes(spec, tp, options=opts)
+            console = _console()
+            console.print(f"trim ({tp.mode}) at V = {tp.velocity:g}, altitude {tp.altitude:g}: "
+                          f"alpha {math.degrees(tp.alpha):.3f} deg, tail {tp.tail_incidence_deg:.3f} deg, "
+                          f"gamma {math.degrees(tp.gamma):.3f} deg, thrust {tp.thrust:.2f}, CL {tp.CL:.4f}, "
+                          f"CD {tp.CD:.4f}")
+            table = Table(title=f"{spec.name}: linear modes (quasi-steady aerodynamics)", box=None)
+            for h in ("mode", "eigenvalue 1/s", "period s", "damping ratio", "omega_n rad/s", "t_half s",
+                      "t_double s"):
+                table.add_column(h, justify="right")
+            f = lambda v: "-" if not math.isfinite(v) else f"{v:.3f}"
+            for md in m.modes:
+                lam = md.eigenvalue
+                ev = f"{lam.real:.4f}" + (f" ± {lam.imag:.4f}j" if lam.imag else "")
+                table.add_row(md.name, ev, f(md.period), f"{md.damping_ratio:.3f}", f(md.natural_frequency),
+                              f(md.time_to_half), f(md.time_to_double))
+            console.print(table)
+
+        _main(body)
