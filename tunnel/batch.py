@@ -71,7 +71,7 @@ DEFAULTS = {
 SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure"}
 
 _TOP_KEYS = ("name", "root", "out", "specimens", "png", "strict", "runs", "compare", "notes")
-_COMMON_RUN_KEYS = ("label", "rig", "kind", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
+_COMMON_RUN_KEYS = ("label", "rig", "kind", "specimens", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
                     "strict", "png", "notes")
 _KIND_KEYS = {
     "static": ("beta_deg", "direction", "pb2v", "qc2v", "rb2v", "start", "seed"),
@@ -101,6 +101,7 @@ class RunSpec:
     rig_path: str | None = None
     strict: bool = False
     png: bool = True
+    specimens: tuple[Path, ...] | None = None    # replaces the campaign's list for this run
 
 
 @dataclass(frozen=True)
@@ -247,6 +248,30 @@ def _resolve(root: Path, text: str) -> Path:
     return p if p.is_absolute() else Path(os.path.normpath(root / p))
 
 
+def _specimen_list(value, root: Path, file: str, where: str) -> list[Path]:
+    """Specimen paths or globs (relative to ``root``), expanded, in order, without repeats."""
+    items = value if isinstance(value, list) else [value]
+    if not items:
+        raise InputError(file, where, "expected at least 1 value (got 0)")
+    specimens: list[Path] = []
+    for i, item in enumerate(items):
+        key = f"{where}[{i}]" if isinstance(value, list) else where
+        text = _string(item, file, key)
+        full = _resolve(root, text)
+        if glob.has_magic(text):
+            matches = sorted(Path(m) for m in glob.glob(str(full)))
+            if not matches:
+                raise InputError(file, key, f"the pattern {text!r} matches no file (under {root})")
+        else:
+            if not full.is_file():
+                raise InputError(file, key, f"no such file {str(full)!r}")
+            matches = [full]
+        for m in matches:
+            if m not in specimens:
+                specimens.append(m)
+    return specimens
+
+
 def load_campaign(path: str | os.PathLike) -> Campaign:
     """Read and validate a campaign file.
 
@@ -274,27 +299,7 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
     png = _bool(raw.get("png", True), file, "png")
     strict = _bool(raw.get("strict", False), file, "strict")
 
-    if "specimens" not in raw:
-        raise InputError(file, "specimens", "missing key")
-    spec_list = raw["specimens"] if isinstance(raw["specimens"], list) else [raw["specimens"]]
-    if not spec_list:
-        raise InputError(file, "specimens", "expected at least 1 value (got 0)")
-    specimens: list[Path] = []
-    for i, item in enumerate(spec_list):
-        key = f"specimens[{i}]"
-        text = _string(item, file, key)
-        full = _resolve(root, text)
-        if glob.has_magic(text):
-            matches = sorted(Path(m) for m in glob.glob(str(full)))
-            if not matches:
-                raise InputError(file, key, f"the pattern {text!r} matches no file (under {root})")
-        else:
-            if not full.is_file():
-                raise InputError(file, key, f"no such file {str(full)!r}")
-            matches = [full]
-        for m in matches:
-            if m not in specimens:
-                specimens.append(m)
+    specimens = _specimen_list(raw["specimens"], root, file, "specimens") if "specimens" in raw else []
 
     runs_raw = raw.get("runs")
     if not isinstance(runs_raw, list) or not runs_raw:
@@ -332,7 +337,7 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             raise InputError(file, where, "needs 'rig' (a rig file) or 'kind'")
         params = dict(rig_values)
         for k, v in entry.items():
-            if k in ("label", "rig", "kind", "strict", "png", "notes"):
+            if k in ("label", "rig", "kind", "strict", "png", "notes", "specimens"):
                 continue
             if k not in _COMMON_RUN_KEYS and k not in _KIND_KEYS[kind]:
                 raise InputError(file, f"{where}.{k}", f"not a parameter of a {kind} run "
@@ -343,9 +348,13 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             raise InputError(file, f"{where}.label", f"must not contain '/', '\\' or spaces (got {label!r})")
         if any(r.label == label for r in runs):
             raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
+        own = (tuple(_specimen_list(entry["specimens"], root, file, f"{where}.specimens"))
+               if "specimens" in entry else None)
+        if own is None and not specimens:
+            raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
         runs.append(RunSpec(label, kind, params, str(rig_path) if rig_path else None,
                             _bool(entry.get("strict", strict), file, f"{where}.strict"),
-                            _bool(entry.get("png", png), file, f"{where}.png")))
+                            _bool(entry.get("png", png), file, f"{where}.png"), own))
 
     compares: list[CompareSpec] = []
     cmp_raw = raw.get("compare", [])
@@ -413,7 +422,8 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     out_dir = Path(out) if out is not None else campaign.out
     tasks: list[Task] = []
     names: dict[str, str] = {}
-    for specimen, run in product(campaign.specimens, campaign.runs):
+    pairs = [(sp, run) for run in campaign.runs for sp in (run.specimens or campaign.specimens)]
+    for specimen, run in pairs:
         d = DEFAULTS[run.kind]
         base = {k: v for k, v in d.items()}
         base.update({k: v for k, v in run.params.items()})
@@ -623,7 +633,10 @@ def _execute_pool(tasks, todo, workers, retries, done):
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    ctx = multiprocessing.get_context("spawn")
+    # fork: workers start in milliseconds with tunnel, numpy and h5py already imported, and
+    # scripts without a ``__main__`` guard work; spawn where fork does not exist.
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
     attempts = {i: 0 for i in todo}
     pending = list(todo)
     while pending:
