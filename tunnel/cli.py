@@ -453,3 +453,12 @@ def show(specimen: SpecimenArg,
 
 def main():  # pragma: no cover - entry point for python -m tunnel
     app()
+
+
+from tunnel.cli_batch import register as _register_batch  # noqa: E402  (commands defined in their own modules)
+
+_register_batch(app)
+
+from tunnel.cli_flight import register as _register_flight  # noqa: E402
+
+_register_flight(app)
