@@ -1,0 +1,486 @@
+"""tunnel benchmarks: one command, a table on stdout and a JSON file.
+
+    python benchmarks/run.py [--quick] [--json FILE]
+
+Sections (every timing next to a baseline measured in the same run):
+
+1. kernel     induction-kernel throughput (segment-point interactions per
+              second; 63 flops per interaction counted from the formula of
+              `tunnel.induction.segment_velocity`) for the numpy and the numba
+              paths, against numpy's 2000 x 2000 float64 matmul (GFLOP/s).
+2. step       `Aerodynamics.step` time per step and per case-step against
+              spanwise panels, retained wake rows and batched cases, on a
+              rectangular wing (linear section) with a synthetic wake; numpy
+              path (as shipped) and the numba kernels patched in; growth law
+              t = t0 + b * (control points x wake segments).
+3. main job   `tunnel roll-osc specimens/basic_wing.toml --no-png` as a
+              subprocess: median wall time of 3 and peak RSS (getrusage of
+              the children); also with the numba kernels patched in.
+4. steady     steady nonlinear solve of a 64-panel NACA 64(2)-415 wing at
+              alpha 10 and 16 deg (time per solve).
+5. pterasoftware  the same forced-roll rig on the same flat wing in
+              PteraSoftware 5.1.0 (UVLM, 1 chordwise panel, prescribed wake)
+              and in tunnel: Clp + Clbetadot sin(alpha) of the last cycle and
+              the ratio of set-up + solve times, one case and a 21-angle sweep
+              (PteraSoftware on a subset of the angles, extrapolated).
+
+PteraSoftware is an optional benchmark-only extra (``pip install .[bench]``);
+the product never imports it.  No timing is asserted anywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.wings import linear_section, rectangular_wing  # noqa: E402
+from tunnel import induction, kernels  # noqa: E402
+from tunnel.stepping import Aerodynamics, SolverOptions, WakeState  # noqa: E402
+
+#: flops per segment-point interaction, counted from `segment_velocity`:
+#: r1, r2 (6), r1 x r2 (9), |r1|, |r2| (2 x (5 + sqrt)), r0 (3),
+#: r0 . (r1/|r1| - r2/|r2|) (6 div + 3 sub + 5), |r0|^2 (5), |r1 x r2|^2 (5),
+#: denominator (5), f (1 div), v (3); sqrt and div counted as one flop each.
+FLOPS_PER_INTERACTION = 63
+
+
+def _best(fn, repeat=3, min_time=0.2):
+    """Best time of ``repeat`` runs of fn() (each repeated to last >= min_time)."""
+    fn()
+    n = 1
+    t = time.perf_counter()
+    fn()
+    one = time.perf_counter() - t
+    n = max(1, int(min_time / max(one, 1e-9)))
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - t) / n)
+    return best
+
+
+# ---------------------------------------------------------------------------- 1. kernel
+
+
+def bench_kernel(quick: bool) -> dict:
+    rng = np.random.default_rng(0)
+    n = 2000
+    a, b = rng.normal(size=(n, n)), rng.normal(size=(n, n))
+    t_mm = _best(lambda: a @ b, repeat=3, min_time=0.5)
+    mm = 2 * n**3 / t_mm / 1e9
+    P, R = (256, 256) if quick else (512, 1024)
+    pts = rng.normal(size=(1, P, 3))
+    cor = rng.normal(size=(1, R, 4, 3))
+    core = np.full(R, 0.05)
+    inter = P * R * 4
+    out = {"matmul_n": n, "matmul_gflops": mm, "flops_per_interaction": FLOPS_PER_INTERACTION,
+           "points": P, "rings": R, "paths": {}}
+    paths = {"numpy ring_velocity": lambda: induction.ring_velocity(pts, cor, core)}
+    if kernels.AVAILABLE:
+        kernels.warm_up()
+        paths["numba ring_field"] = lambda: kernels.ring_field(pts, cor, core)
+        K, nn = R // 16, 16
+        cw = cor.reshape(1, K, nn, 4, 3)
+        st = rng.normal(size=(1, K, nn))
+        pairs = np.array([[7 - i, 8 + i] for i in range(8)])
+        paths["numba wake_velocity_sum"] = lambda: kernels.wake_velocity_sum(pts, cw, st, core[:nn], pairs,
+                                                                               np.zeros(0, int))
+        paths["numpy wake_velocity_sum"] = lambda: kernels.wake_velocity_sum_numpy(pts, cw, st, core[:nn], pairs,
+                                                                                     np.zeros(0, int))
+    for name, fn in paths.items():
+        t = _best(fn, repeat=3)
+        rate = inter / t
+        gf = rate * FLOPS_PER_INTERACTION / 1e9
+        out["paths"][name] = {"seconds": t, "interactions_per_s": rate, "gflops": gf,
+                              "percent_of_matmul": 100 * gf / mm}
+    return out
+
+
+# ---------------------------------------------------------------------------- 2. step
+
+
+def _patch_numba(enable: bool):
+    """Swap the numba kernels into Aerodynamics (the two wiring lines), or restore."""
+    if not hasattr(_patch_numba, "orig"):
+        _patch_numba.orig = (Aerodynamics._ring_field, Aerodynamics.wake_velocity)
+    rf, wv = _patch_numba.orig
+    if not enable:
+        Aerodynamics._ring_field, Aerodynamics.wake_velocity = rf, wv
+        return
+
+    def _ring_field(self, points, corners):
+        C, R, n = corners.shape[:3]
+        flat = corners.reshape(C, R * n, 4, 3)
+        core = np.broadcast_to(self.core, (R, n)).reshape(R * n)
+        return kernels.ring_field(points, flat, core).reshape(C, points.shape[1], R, n, 3)
+
+    def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
+        lat = self.lattice
+        singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
+        return kernels.wake_velocity_sum(points, corners, strength, self.core, lat.pairs, singles)
+
+    Aerodynamics._ring_field, Aerodynamics.wake_velocity = _ring_field, wake_velocity
+
+
+def _step_setup(n_half: int, rows: int, cases: int):
+    from tunnel.rigs import RollOscillation
+
+    spec = rectangular_wing(6.0, n_half, span=10.0, dihedral=math.radians(5.0))
+    aero = Aerodynamics.build(spec, SolverOptions(), 30.0, 1.2)
+    rig = RollOscillation(np.radians(np.linspace(0.0, 10.0, cases)), math.radians(15.0), 2 * math.pi * 0.3, 30.0)
+    pose = rig.pose(0.4)
+    dt = spec.reference_chord / (4 * 30.0)
+    wake = aero.initial_wake(pose, dt, True)
+    nodes = wake.nodes
+    if nodes.shape[1] < rows:   # extend the synthetic flat wake
+        step = nodes[:, 1:2] - nodes[:, 0:1]
+        extra = nodes[:, -1:] + step * np.arange(1, rows - nodes.shape[1] + 1)[None, :, None, None, None]
+        nodes = np.concatenate([nodes, extra], axis=1)
+    nodes = nodes[:, :rows]
+    rng = np.random.default_rng(1)
+    gamma = 5.0 * (1 + 0.05 * rng.normal(size=(cases, rows, aero.lattice.n_panels)))
+    wake = WakeState(nodes, gamma, True)
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    return aero, pose, wake, dt, ag, gg
+
+
+def bench_step(quick: bool) -> dict:
+    base = dict(n_half=16, rows=32, cases=8)
+    if quick:
+        grid = ([dict(base, n_half=h) for h in (8, 16, 32)] + [dict(base, rows=r) for r in (8, 64)]
+                + [dict(base, cases=c) for c in (1, 21)])
+    else:
+        grid = ([dict(base, n_half=h, cases=1) for h in (8, 16, 32, 64, 128)]
+                + [dict(base, rows=r, cases=1) for r in (8, 16, 32, 64, 128, 256)]
+                + [dict(base, cases=c) for c in (1, 8, 21, 64)])
+    seen, rows_out = set(), []
+    for g in grid:
+        key = (g["n_half"], g["rows"], g["cases"])
+        if key in seen:
+            continue
+        seen.add(key)
+        aero, pose, wake, dt, ag, gg = _step_setup(*key)
+        n = aero.lattice.n_panels
+        rec = {"n_half": key[0], "panels": n, "rows": key[1], "cases": key[2], "points": 2 * n,
+               "segments": 4 * n * (key[1] + 1)}
+        for label, enable in (("numpy", False), ("numba", True)):
+            if enable and not kernels.AVAILABLE:
+                continue
+            _patch_numba(enable)
+            fn = lambda: aero.step(pose, wake, dt, ag, gg, density=1.2)
+            t = _best(fn, repeat=2 if quick else 3, min_time=0.05)
+            rec[f"{label}_step_s"] = t
+            rec[f"{label}_case_step_s"] = t / key[2]
+        _patch_numba(False)
+        rows_out.append(rec)
+        print(f"  step n_half={key[0]:4d} rows={key[1]:4d} cases={key[2]:3d}: numpy {rec['numpy_step_s']:.4f} s"
+              + (f", numba {rec['numba_step_s']:.4f} s" if "numba_step_s" in rec else ""), flush=True)
+    law = {}
+    for label in ("numpy", "numba"):
+        pts = [(r["points"] * r["segments"] * r["cases"], r[f"{label}_step_s"]) for r in rows_out
+               if f"{label}_step_s" in r]
+        if len(pts) < 2:
+            continue
+        x, y = np.array(pts, float).T
+        A = np.stack([np.ones_like(x), x], axis=1) / y[:, None]   # least squares on relative error
+        (t0, b), *_ = np.linalg.lstsq(A, np.ones_like(y), rcond=None)
+        pred = t0 + b * x
+        law[label] = {"t0_s": float(t0), "s_per_point_segment": float(b),
+                      "departure": [float(v) for v in (y / pred - 1)]}
+    return {"runs": rows_out, "growth_law": law}
+
+
+# ---------------------------------------------------------------------------- 3. main job
+
+
+_WIRED = ("import sys; sys.path.insert(0, {root!r}); sys.path.insert(0, {bench!r}); import run as b; "
+          "b._patch_numba(True); from tunnel.cli import app; app(prog_name='tunnel', args=sys.argv[1:])")
+
+
+def bench_main_job(quick: bool) -> dict:
+    n = 1 if quick else 3
+    out = {}
+    variants = {"numpy (as shipped)": [sys.executable, "-m", "tunnel"]}
+    if kernels.AVAILABLE:
+        variants["numba kernels patched in"] = [sys.executable, "-c",
+                                                _WIRED.format(root=str(ROOT), bench=str(ROOT / "benchmarks"))]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, cmd in variants.items():
+            walls, rss = [], []
+            for i in range(n):
+                args = cmd + ["roll-osc", str(ROOT / "specimens/basic_wing.toml"), "--no-png",
+                              "--out", os.path.join(tmp, f"out{i}.h5")]
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t = time.perf_counter()
+                p = subprocess.run(args, cwd=str(ROOT), capture_output=True, text=True)
+                wall = time.perf_counter() - t
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                if p.returncode != 0:
+                    raise RuntimeError(f"main job failed ({p.returncode}): {p.stderr[-2000:]}")
+                walls.append(wall)
+                rss.append(after.ru_maxrss / 1024)   # MiB; the max over children so far
+                cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            out[name] = {"wall_s": walls, "median_wall_s": statistics.median(walls), "last_cpu_s": cpu,
+                         "peak_rss_mib": max(rss)}
+            print(f"  main job [{name}]: median {statistics.median(walls):.2f} s of {walls}", flush=True)
+    return out
+
+
+# ---------------------------------------------------------------------------- 4. steady
+
+
+def bench_steady(quick: bool) -> dict:
+    from tunnel.rigs import FixedAttitude
+    from tunnel.sections import read_section_csv
+    from tunnel.specimen import Specimen, Surface
+
+    sec = read_section_csv(ROOT / "specimens/sections/naca_64_2-415.csv", "naca_64_2_415")
+    n_half = 32
+    span, chord = 24.46, 4.0
+    surf = Surface("wing", "mirrored", np.zeros(3), span, math.radians(5.0), math.radians(3.5), 0.0,
+                   np.linspace(0, 1, n_half + 1), np.full(2 * n_half, chord), tuple([sec.name] * 2 * n_half))
+    spec = Specimen("steady64", "ft-slug-s", span * chord, span, chord, np.zeros(3), (surf,), {sec.name: sec})
+    V, rho = 103.0, 0.002377
+    out = {"panels": 2 * n_half}
+    for label, enable in (("numpy", False), ("numba", True)):
+        if enable and not kernels.AVAILABLE:
+            continue
+        _patch_numba(enable)
+        aero = Aerodynamics.build(spec, SolverOptions(), V, rho)
+        for alpha in (10.0, 16.0):
+            rig = FixedAttitude(np.radians([alpha]), np.zeros(1), np.zeros((1, 3)), V)
+            pose = rig.pose(0.0)
+            dt = chord / (4 * V)
+
+            def solve():
+                wake = aero.initial_wake(pose, dt, True)
+                wake = WakeState(wake.nodes[:, :1], wake.strength[:, :1], True)
+                ag, gg = aero.guess(None, aero.kinematic_alpha(pose), np.full(1, V))
+                return aero.step(pose, wake, dt, ag, gg, steady=True, density=rho)
+
+            res = solve()
+            t = _best(solve, repeat=3, min_time=0.2)
+            out[f"{label}_alpha{alpha:g}"] = {"seconds": t, "CL": float(res.coefficients["CL"][0]),
+                                              "converged": bool(res.solution.converged[0]),
+                                              "iterations": int(res.solution.iterations[0])}
+    _patch_numba(False)
+    return out
+
+
+# ---------------------------------------------------------------------------- 5. PteraSoftware
+
+SPAN, CHORD, DIHEDRAL_DEG, N_HALF = 7.455, 1.2192, 5.0, 8
+V_PT, FREQ, AMP_DEG, STEPS, CYCLES, RHO = 31.39, 0.3, 15.0, 40, 3, 1.225
+
+
+def _tunnel_roll(alphas):
+    from tunnel.runs import OscillationParameters, run_oscillation
+
+    spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(),
+                            dihedral=math.radians(DIHEDRAL_DEG))
+    params = OscillationParameters("roll-osc", np.asarray(alphas, float), AMP_DEG, FREQ, V_PT, RHO, CYCLES, STEPS,
+                                   discard_cycles=CYCLES - 1)
+    t = time.perf_counter()
+    run = run_oscillation(spec, params, SolverOptions())
+    return time.perf_counter() - t, np.asarray(run.reduction["Clp_plus_Clbetadot_sin_alpha"], float)
+
+
+def _ptera_roll(ps, alpha):
+    """PteraSoftware: the flat wing rolled about the geometry x axis through the root
+    quarter chord (the body x axis), as one type-1 wing from left tip to right tip."""
+    from tunnel import reduction
+
+    t = time.perf_counter()
+    L = SPAN / 2
+    dy, dz = L * math.cos(math.radians(DIHEDRAL_DEG)), L * math.sin(math.radians(DIHEDRAL_DEG))
+    af = ps.geometry.airfoil.Airfoil(name="naca0012")     # UVLM uses the camber line only: a flat plate
+    WCS = ps.geometry.wing_cross_section.WingCrossSection
+    xs = [WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, spanwise_spacing="uniform"),
+          WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, -dz),
+              spanwise_spacing="uniform"),
+          WCS(airfoil=af, num_spanwise_panels=None, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, dz))]
+    # geometry axes: x aft, y right, z up; left-tip leading edge, root quarter chord at the CG
+    wing = ps.geometry.wing.Wing(wing_cross_sections=xs, name="wing", Ler_Gs_Cgs=(-CHORD / 4, -dy, dz),
+                                 num_chordwise_panels=1, chordwise_spacing="uniform")
+    plane = ps.geometry.airplane.Airplane(wings=[wing], name="flat", s_ref=SPAN * CHORD, c_ref=CHORD, b_ref=SPAN)
+    xsm = [ps.movements.wing_cross_section_movement.WingCrossSectionMovement(base_wing_cross_section=x) for x in xs]
+    wm = ps.movements.wing_movement.WingMovement(base_wing=wing, wing_cross_section_movements=xsm,
+                                                 ampAngles_Gs_to_Wn_ixyz=(AMP_DEG, 0, 0),
+                                                 periodAngles_Gs_to_Wn_ixyz=(1 / FREQ, 0, 0),
+                                                 rotationPointOffset_Gs_Ler=(CHORD / 4, dy, -dz))
+    am = ps.movements.airplane_movement.AirplaneMovement(base_airplane=plane, wing_movements=[wm])
+    op = ps.operating_point.OperatingPoint(rho=RHO, vCg__E=V_PT, alpha=float(alpha), beta=0.0)
+    opm = ps.movements.operating_point_movement.OperatingPointMovement(base_operating_point=op)
+    mv = ps.movements.movement.Movement(airplane_movements=[am], operating_point_movement=opm,
+                                        delta_time=1 / (FREQ * STEPS), num_cycles=CYCLES)
+    prob = ps.problems.UnsteadyProblem(movement=mv)
+    solver = ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(prob)
+    t_setup = time.perf_counter() - t
+    solver.run(prescribed_wake=True, calculate_streamlines=False, show_progress=False)
+    t_total = time.perf_counter() - t
+    C = {"Cl": [], "Cn": [], "CY": []}
+    theta = []
+    qsb = None
+    for sp in prob.steady_problems:
+        a, o = sp.airplanes[0], sp.operating_point
+        T = np.asarray(o.T_pas_W_CgP1_to_BP1_CgP1)[:3, :3]
+        MB = T @ np.asarray(a.moments_W_CgP1)
+        FB = T @ np.asarray(a.forces_W)
+        qs = o.qInf__E * SPAN * CHORD
+        # rotation +theta about geometry x (aft) = right wing up = body roll -theta:
+        # flip the sign to refer the response to phi = +A sin(omega t)
+        C["Cl"].append(-MB[0] / (qs * SPAN))
+        C["Cn"].append(-MB[2] / (qs * SPAN))
+        C["CY"].append(-FB[1] / qs)
+        theta.append(float(a.wings[0].angles_Gs_to_Wn_ixyz[0]))
+    n_t = len(theta)
+    t_s = np.arange(n_t) / (FREQ * STEPS)
+    omega = 2 * math.pi * FREQ
+    k = omega * SPAN / (2 * V_PT)
+    expected = AMP_DEG * np.sin(omega * t_s)
+    assert np.allclose(theta, expected, atol=1e-9), "PteraSoftware roll angle is not 15 sin(omega t)"
+    red = reduction.roll_oscillation_derivatives(t_s, {key: np.array(v) for key, v in C.items()},
+                                                 math.radians(AMP_DEG), omega, k, CYCLES - 1)
+    return t_setup, t_total, float(red["Clp_plus_Clbetadot_sin_alpha"])
+
+
+def bench_ptera(quick: bool) -> dict:
+    out = {"rig": {"span_m": SPAN, "chord_m": CHORD, "dihedral_deg": DIHEDRAL_DEG, "panels": 2 * N_HALF,
+                   "alpha_deg": 5.0, "amplitude_deg": AMP_DEG, "frequency_hz": FREQ, "velocity": V_PT,
+                   "steps_per_cycle": STEPS, "cycles": CYCLES}}
+    t = time.perf_counter()
+    try:
+        import pterasoftware as ps
+    except ImportError:
+        out["skipped"] = "pterasoftware not installed"
+        print("  skipped: pterasoftware not installed")
+        ps = None
+    out["pterasoftware_import_s"] = time.perf_counter() - t
+    # tunnel warm-up (imports, numba cache load) reported separately
+    t = time.perf_counter()
+    _tunnel_roll([5.0])
+    out["tunnel_warmup_s"] = time.perf_counter() - t
+    t_one, clp_one = _tunnel_roll([5.0])
+    sweep = np.arange(0.0, 41.0, 2.0)
+    t_sweep, clp_sweep = _tunnel_roll(sweep)
+    out["tunnel"] = {"one_case_s": t_one, "Clp_alpha5": float(clp_one[0]), "sweep_s": t_sweep,
+                     "sweep_alpha_deg": sweep.tolist(), "sweep_Clp": clp_sweep.tolist()}
+    if ps is None:
+        return out
+    t = time.perf_counter()
+    setup1, total1, clp1 = _ptera_roll(ps, 5.0)
+    subset = [20.0] if quick else [0.0, 20.0, 40.0]
+    sub = [(a, *_ptera_roll(ps, a)) for a in subset]
+    per_angle = statistics.mean([s[2] for s in sub] + [total1])
+    out["pterasoftware"] = {"one_case_setup_s": setup1, "one_case_s": total1, "Clp_alpha5": clp1,
+                            "subset_alpha_deg": subset, "subset_total_s": [s[2] for s in sub],
+                            "subset_Clp": [s[3] for s in sub],
+                            "sweep_s_extrapolated": per_angle * len(sweep),
+                            "note": f"sweep time extrapolated from {len(subset) + 1} runs x {len(sweep)} angles"}
+    out["ratio_one_case"] = total1 / t_one
+    out["ratio_sweep"] = per_angle * len(sweep) / t_sweep
+    out["Clp_ratio_alpha5"] = clp1 / float(clp_one[0])
+    return out
+
+
+# ---------------------------------------------------------------------------- report
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="smaller sizes, 1 main-job run, 2 PteraSoftware runs")
+    ap.add_argument("--json", default="benchmarks/results.json", help="JSON output file")
+    ap.add_argument("--only", default="kernel,step,main,steady,ptera", help="comma-separated sections")
+    args = ap.parse_args(argv)
+    only = set(args.only.split(","))
+    res = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
+                       "cpus": os.cpu_count(), "python": sys.version.split()[0], "numpy": np.__version__,
+                       "numba": kernels.AVAILABLE},
+           "quick": args.quick}
+    t_all = time.perf_counter()
+    if "kernel" in only:
+        print("kernel ...", flush=True)
+        res["kernel"] = k = bench_kernel(args.quick)
+        print(f"\n== induction kernel ({k['points']} points x {k['rings']} rings x 4 segments; "
+              f"{FLOPS_PER_INTERACTION} flops/interaction)")
+        print(f"  numpy matmul {k['matmul_n']}^2 float64: {k['matmul_gflops']:.1f} GFLOP/s")
+        print(f"  {'path':28s} {'Minter/s':>10s} {'GFLOP/s':>8s} {'% matmul':>9s}")
+        for name, v in k["paths"].items():
+            print(f"  {name:28s} {v['interactions_per_s'] / 1e6:10.1f} {v['gflops']:8.2f} {v['percent_of_matmul']:8.1f}%")
+    if "step" in only:
+        print("step ...", flush=True)
+        res["step"] = s = bench_step(args.quick)
+        print("\n== Aerodynamics.step (rectangular wing, linear section, synthetic wake)")
+        print(f"  {'n/half':>6s} {'rows':>5s} {'cases':>5s} {'P x S':>10s} {'numpy s':>9s} {'/case':>9s} "
+              f"{'numba s':>9s} {'/case':>9s} {'speed-up':>8s}")
+        for r in s["runs"]:
+            nb = r.get("numba_step_s", float("nan"))
+            print(f"  {r['n_half']:6d} {r['rows']:5d} {r['cases']:5d} {r['points'] * r['segments']:10d} "
+                  f"{r['numpy_step_s']:9.4f} {r['numpy_case_step_s']:9.4f} {nb:9.4f} "
+                  f"{r.get('numba_case_step_s', float('nan')):9.4f} {r['numpy_step_s'] / nb:8.1f}")
+        for label, law in s["growth_law"].items():
+            dep = ", ".join(f"{d:+.0%}" for d in law["departure"])
+            print(f"  growth law [{label}]: t = {law['t0_s'] * 1e3:.2f} ms + {law['s_per_point_segment'] * 1e9:.2f} ns"
+                  f" x cases x points x segments; departures: {dep}")
+    if "main" in only:
+        print("main job ...", flush=True)
+        res["main_job"] = m = bench_main_job(args.quick)
+        print("\n== main job: tunnel roll-osc specimens/basic_wing.toml --no-png (whole process)")
+        base = None
+        for name, v in m.items():
+            base = base or v["median_wall_s"]
+            print(f"  {name:28s} median wall {v['median_wall_s']:7.2f} s  (x{v['median_wall_s'] / base:.2f})  "
+                  f"peak RSS {v['peak_rss_mib']:.0f} MiB")
+    if "steady" in only:
+        print("steady ...", flush=True)
+        res["steady"] = st = bench_steady(args.quick)
+        print(f"\n== steady nonlinear solve, {st['panels']} panels, NACA 64(2)-415")
+        for key, v in st.items():
+            if isinstance(v, dict):
+                print(f"  {key:20s} {v['seconds'] * 1e3:8.1f} ms  CL {v['CL']:.4f}  it {v['iterations']}  "
+                      f"converged {v['converged']}")
+    if "ptera" in only:
+        print("pterasoftware ...", flush=True)
+        res["pterasoftware"] = p = bench_ptera(args.quick)
+        print("\n== forced roll, flat wing b 7.455 m c 1.2192 m dihedral 5 deg, 16 panels, "
+              "+-15 deg 0.3 Hz, 31.39 m/s, 40 steps/cycle, 3 cycles")
+        tu = p["tunnel"]
+        print(f"  tunnel:        one case {tu['one_case_s']:.2f} s, Clp+Clbdot sin a (alpha 5) {tu['Clp_alpha5']:.4f};"
+              f" 21-angle sweep {tu['sweep_s']:.2f} s (warm-up {p['tunnel_warmup_s']:.2f} s)")
+        if "skipped" in p:
+            print(f"  PteraSoftware: skipped: {p['skipped']}")
+        else:
+            q = p["pterasoftware"]
+            print(f"  PteraSoftware: one case {q['one_case_s']:.2f} s (set-up {q['one_case_setup_s']:.2f} s), "
+                  f"Clp+Clbdot sin a (alpha 5) {q['Clp_alpha5']:.4f}; import {p['pterasoftware_import_s']:.2f} s")
+            print(f"                 sweep {q['sweep_s_extrapolated']:.1f} s ({q['note']}); subset alpha "
+                  f"{q['subset_alpha_deg']} Clp {['%.4f' % c for c in q['subset_Clp']]}")
+            print(f"  time ratio PteraSoftware/tunnel: one case x{p['ratio_one_case']:.1f}, sweep x{p['ratio_sweep']:.1f};"
+                  f" Clp ratio (alpha 5) {p['Clp_ratio_alpha5']:.3f}")
+    res["total_s"] = time.perf_counter() - t_all
+    path = Path(args.json)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(res, indent=1, default=float))
+    print(f"\nwrote {path} ({res['total_s']:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
