@@ -9,7 +9,6 @@ flies the maneuver (`tunnel.io.maneuver`) and writes
 and prints the linear modes (quasi-steady aerodynamics, `tunnel.flight.linear_modes`).
 """
 
-from __future__ import annotations
 
 import math
 from dataclasses import replace
@@ -18,11 +17,11 @@ from typing import Annotated, Optional
 
 import typer
 
-from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console, _fail,
-                        _load_specimen, _main, _positive, _run_with_progress, _solver_options, _summary, _write)
 
 
 def _load_maneuver(path: Path, specimen):
+    from tunnel.cli import _fail
+
     from tunnel.io.maneuver import load_maneuver
     from tunnel.io.toml import InputError
 
@@ -38,7 +37,14 @@ def _load_maneuver(path: Path, specimen):
 
 
 def register(app: typer.Typer) -> None:
-    """Add the ``fly`` and ``modes`` commands to a typer app."""
+    """Add the ``fly`` and ``modes`` commands to a typer app.
+
+    `tunnel.cli` is imported here, not at module level: cli.py itself calls
+    `register` at its end (no circular import either way).
+    """
+    from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
+                            _fail, _load_specimen, _main, _positive, _run_with_progress, _solver_options, _summary,
+                            _write)
 
     @app.command()
     def fly(specimen: SpecimenArg,
