@@ -75,13 +75,11 @@ def test_trim_does_not_exist_at_low_speed(yankee):
         trim(yankee, 85.0, 3000.0, options=SHORT)
 
 
-def test_short_period_matches_linearisation(yankee, trim130):
-    """A pitch-rate kick of 3 deg/s at trim: the damped oscillation of q fits the short-period root.
-
-    Frequency within 5 % of the quasi-steady linearisation; the damping is
-    22 % higher in the marched flight (alpha-dot, see below); 1.5 s of flight (the short period is 1.75 s and halves in
-    0.46 s, so more adds nothing).
-    """
+@pytest.fixture(scope="module")
+def short_period_fit(yankee, trim130):
+    """A pitch-rate kick of 3 deg/s at trim, 1.5 s of flight (the short period is
+    1.75 s and halves in 0.46 s), q fitted by a damped cosine; with the
+    quasi-steady linearisation's short-period root."""
     from scipy.optimize import curve_fit
 
     tp, cache = trim130
@@ -97,11 +95,22 @@ def test_short_period_matches_linearisation(yankee, trim130):
 
     lam = sp.eigenvalue
     p, _ = curve_fit(model, t, q, p0=[q[0], lam.real, lam.imag, 0.0, 0.0])
+    return p, lam
+
+
+def test_short_period_frequency_matches_linearisation(short_period_fit):
+    """Frequency of the marched short period within 5 % of the linearisation (measured -0.5 %)."""
+    p, lam = short_period_fit
     assert abs(p[2] - lam.imag) / lam.imag < 0.05, (p, lam)
-    # damping: the marched flight is damped more than the quasi-steady linearisation, which
-    # neglects alpha-dot (the lag of the wing wake at the tail); measured sigma -1.83 vs -1.50 1/s
-    # (+22 %).  The 5 % bound of the brief is NOT met for the damping; the bound here records it.
-    assert 1.0 < p[1] / lam.real < 1.35, (p, lam)
+
+
+@pytest.mark.xfail(strict=True, reason="known: the marched flight is damped 22 % more than the quasi-steady "
+                   "linearisation (sigma -1.83 vs -1.50 1/s), which neglects alpha-dot (the wing-wake lag at the "
+                   "tail); the 5 % target of the issue is not met yet")
+def test_short_period_damping_matches_linearisation(short_period_fit):
+    """Damping of the marched short period within 5 % of the linearisation (the issue's target)."""
+    p, lam = short_period_fit
+    assert abs(p[1] - lam.real) / abs(lam.real) < 0.05, (p, lam)
 
 
 def test_symmetric_departure_stays_symmetric(yankee):
