@@ -79,7 +79,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from tunnel.conventions import GRAVITY, METRES_PER_LENGTH
-from tunnel.rigs import History, euler_angles
+from tunnel.rigs import History, HistoryRecorder, euler_angles
 from tunnel.stepping import Aerodynamics, Pose, SolverOptions
 
 #: kg/m^3 per slug/ft^3.
@@ -684,8 +684,8 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     wake = None
     prev = None
     last_loads = None
-    rec = {k: [] for k in ("pose", "gamma", "alpha", "cl", "stalled", "conv", "res", "it", "tail", "T", "rho", "x")}
-    coeffs: dict[str, list] = {}
+    recorder = HistoryRecorder()
+    rec = {k: [] for k in ("tail", "T", "rho", "x")}
     stall_k, t_stall = -1, math.nan
     pending_stall = False
     T = np.array([thrust, 0.0, 0.0])
@@ -724,19 +724,10 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
             wake = aero.shed(wake, res, max_rows, steady=first)
             prev = res
             F, M = res.force[0], res.moment[0]
-            sol = res.solution
-            rec["gamma"].append(sol.circulation)
-            rec["alpha"].append(sol.alpha_eff)
-            rec["cl"].append(sol.lift_coefficient)
-            rec["stalled"].append(res.stalled)
-            rec["conv"].append(sol.converged)
-            rec["res"].append(sol.residual)
-            rec["it"].append(sol.iterations)
-            for name, value in res.coefficients.items():
-                coeffs.setdefault(name, []).append(value)
         else:
+            res = None
             F, M = zero3, zero3
-        rec["pose"].append(pose)
+        recorder.append(pose, res)
         rec["tail"].append(incidence)
         rec["T"].append(thrust)
         rec["rho"].append(rho)
@@ -752,13 +743,11 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
         last_loads = (F, M)
         x = rk4(x, dt, lambda s: (F + s * dF + T, M + s * dM), mass)
     if man.aerodynamics:
-        hist = History(times, rec["pose"], {k: np.array(v) for k, v in coeffs.items()}, np.array(rec["gamma"]),
-                       np.array(rec["alpha"]), np.array(rec["cl"]), np.array(rec["stalled"]), np.array(rec["conv"]),
-                       np.array(rec["res"]), np.array(rec["it"]))
+        hist = recorder.finish(times)
     else:
         n_t = len(times)
         z = np.zeros((n_t, 1, 0))
-        hist = History(times, rec["pose"], {c: np.zeros((n_t, 1)) for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")},
+        hist = History(times, recorder.poses, {c: np.zeros((n_t, 1)) for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")},
                        z, z, z, z.astype(bool), np.ones((n_t, 1), bool), np.zeros((n_t, 1)),
                        np.zeros((n_t, 1), int))
     return FlightResult(hist, np.array(rec["x"]), np.array(rec["tail"], float), np.array(rec["T"], float),

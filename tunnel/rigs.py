@@ -141,6 +141,43 @@ class History:
     iterations: np.ndarray
 
 
+class HistoryRecorder:
+    """Collects a driver's per-step poses and `StepResult` fields into a `History`.
+
+    ``append(pose, result)`` once per step, in time order; ``result=None``
+    records the pose only (a step without aerodynamics).  ``finish(times)``
+    stacks the lists into arrays of shape (n_t, C, ...).
+    """
+
+    def __init__(self):
+        self.poses: list = []
+        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it")}
+        self._coefficients: dict[str, list] = {}
+
+    def append(self, pose: Pose, result=None) -> None:
+        self.poses.append(pose)
+        if result is None:
+            return
+        sol = result.solution
+        rec = self._fields
+        rec["gamma"].append(sol.circulation)
+        rec["alpha"].append(sol.alpha_eff)
+        rec["cl"].append(sol.lift_coefficient)
+        rec["stalled"].append(result.stalled)
+        rec["conv"].append(sol.converged)
+        rec["res"].append(sol.residual)
+        rec["it"].append(sol.iterations)
+        for name, value in result.coefficients.items():
+            self._coefficients.setdefault(name, []).append(value)
+
+    def finish(self, times: np.ndarray) -> History:
+        rec = self._fields
+        return History(times, self.poses, {k: np.array(v) for k, v in self._coefficients.items()},
+                       np.array(rec["gamma"]), np.array(rec["alpha"]), np.array(rec["cl"]),
+                       np.array(rec["stalled"]), np.array(rec["conv"]), np.array(rec["res"]),
+                       np.array(rec["it"]))
+
+
 def march(aero: Aerodynamics, rig, dt: float, n_steps: int, density: float, *, start: str = "steady",
           seed_steps: int = 0, seed_start: int = 0, progress=None) -> History:
     """Advance every case of a prescribed-motion rig through ``n_steps`` steps.
@@ -155,8 +192,7 @@ def march(aero: Aerodynamics, rig, dt: float, n_steps: int, density: float, *, s
     wake = aero.initial_wake(pose, dt, steady)
     max_rows = aero.wake_rows(float(np.max(speed)), dt)
     prev = None
-    rec = {k: [] for k in ("pose", "gamma", "alpha", "cl", "stalled", "conv", "res", "it")}
-    coeffs: dict[str, list] = {}
+    recorder = HistoryRecorder()
     times = np.arange(n_steps + 1) * dt
     for k, t in enumerate(times):
         pose = rig.pose(t)
@@ -166,19 +202,7 @@ def march(aero: Aerodynamics, rig, dt: float, n_steps: int, density: float, *, s
         res = aero.step(pose, wake, dt, ag, gg, steady=(k == 0 and steady), density=density)
         wake = aero.shed(wake, res, max_rows, steady=(k == 0 and steady))
         prev = res
-        sol = res.solution
-        rec["pose"].append(pose)
-        rec["gamma"].append(sol.circulation)
-        rec["alpha"].append(sol.alpha_eff)
-        rec["cl"].append(sol.lift_coefficient)
-        rec["stalled"].append(res.stalled)
-        rec["conv"].append(sol.converged)
-        rec["res"].append(sol.residual)
-        rec["it"].append(sol.iterations)
-        for name, value in res.coefficients.items():
-            coeffs.setdefault(name, []).append(value)
+        recorder.append(pose, res)
         if progress is not None:
             progress(k + 1, n_steps + 1)
-    return History(times, rec["pose"], {k: np.array(v) for k, v in coeffs.items()}, np.array(rec["gamma"]),
-                   np.array(rec["alpha"]), np.array(rec["cl"]), np.array(rec["stalled"]), np.array(rec["conv"]),
-                   np.array(rec["res"]), np.array(rec["it"]))
+    return recorder.finish(times)
