@@ -104,6 +104,18 @@ def test_bad_campaign_keys(tmp_path, extra, key):
     assert info.value.key == key and info.value.file == str(p)
 
 
+@pytest.mark.parametrize("extra, message", [
+    ("amplitude_deg = '15'\n", "expected a number (got string '15')"),
+    ("amplitude_deg = 1979-05-27\n", "expected a number (got date 1979-05-27)"),
+])
+def test_type_error_describes_value_as_the_rig_files_do(tmp_path, extra, message):
+    """Campaign type errors describe the value with `tunnel.io.toml`'s wording (TOML dates too)."""
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    assert info.value.key == "runs[0].amplitude_deg" and info.value.message == message
+
+
 def test_unknown_top_key_and_missing_specimen(tmp_path):
     p = tmp_path / "c.toml"
     p.write_text("speciments = []\n[[runs]]\nkind = 'roll-osc'\n")

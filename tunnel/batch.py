@@ -52,7 +52,7 @@ from typing import Any, Callable
 import numpy as np
 
 import tunnel
-from tunnel.io.toml import InputError
+from tunnel.io.toml import InputError, _got
 
 __all__ = ["Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult", "load_campaign", "plan",
            "task_id", "run_task", "stored_task_id", "execute", "write_index"]
@@ -152,20 +152,6 @@ class TaskResult:
 
 
 # --------------------------------------------------------------------------- loading
-
-
-def _got(value) -> str:
-    if isinstance(value, bool):
-        return f"boolean {str(value).lower()}"
-    if isinstance(value, (int, float)):
-        return f"number {value!r}"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if isinstance(value, list):
-        return "an array"
-    if isinstance(value, dict):
-        return "a table"
-    return type(value).__name__
 
 
 def _check_keys(table: dict, allowed, file: str, where: str):
