@@ -569,3 +569,22 @@ def test_import_loads_numpy_only():
             "print(any(m.split('.')[0] in ('scipy', 'pandas') for m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_pchip_matches_scipy():
+    """The written-out shape-preserving interpolant equals scipy's PchipInterpolator
+    (Fritsch-Butland slopes, three-point ends) to round-off: 1e-12 in value and
+    1e-10 in slope on a random table with flat runs and sign changes."""
+    from scipy.interpolate import PchipInterpolator
+
+    from tunnel.sections import _pchip
+
+    rng = np.random.default_rng(1)
+    x = np.unique(np.sort(rng.uniform(-4, 4, 50)))
+    y = rng.normal(size=x.size)
+    y[10:15] = 1.0
+    t = np.linspace(x[0], x[-1], 3001)
+    value, slope = _pchip(x, y, t)
+    ref = PchipInterpolator(x, y)
+    assert np.max(np.abs(value - ref(t))) < 1e-12
+    assert np.max(np.abs(slope - ref(t, 1))) < 1e-10

@@ -200,7 +200,58 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
 
 
+def compiled_module():
+    """The compiled solver (`tunnel._compiled`), or None without numba or with TUNNEL_NUMBA=0."""
+    global _COMPILED
+    if _COMPILED is None:
+        import os
+
+        _COMPILED = False
+        if os.environ.get("TUNNEL_NUMBA", "1") != "0":
+            try:
+                from tunnel import _compiled
+
+                _COMPILED = _compiled
+            except ImportError:
+                _COMPILED = False
+    return _COMPILED or None
+
+
+_COMPILED = None
+
+
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    compiled = compiled_module()
+    if compiled is not None:
+        try:
+            return _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
+        except np.linalg.LinAlgError:
+            pass    # a singular Jacobian: the numpy path handles it with least squares
+    return _newton_numpy(ev, system, state, iterations, tolerance, budget)
+
+
+def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    """`_newton_numpy`, compiled case by case (same iteration, same results to round-off)."""
+    from tunnel import sections as sec
+
+    g, alpha, f1, f2, aux, res = state
+    V, uc, un, vn, cl, dcl, gamma = aux
+    active = ~(res <= tolerance)
+    if not active.any():
+        return np.zeros(0, dtype=int)
+    stuck = np.zeros(len(res), dtype=bool)
+    its = iterations.astype(np.int64)
+    secs = system.sections
+    compiled.newton_batch(
+        g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
+        system.normal, system.section.astype(np.int64), secs._rows, sec._N_HALF, sec._H,
+        np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
+        system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck)
+    iterations[:] = its
+    return np.nonzero(~(res <= tolerance))[0]
+
+
+def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
     """Damped Newton on the cases not yet converged; returns those it could not finish.
 
     A case whose line search finds no decrease of the residual along the

@@ -211,18 +211,51 @@ def _periodic_pad(alpha: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndar
     return xa, ya
 
 
+def _pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Value and slope at ``t`` of the shape-preserving piecewise cubic through (x, y).
+
+    Fritsch & Butland (1984) slopes, the weighted harmonic mean of the adjacent
+    secants (zero where they differ in sign), with the one-sided three-point
+    end slopes of Fritsch & Carlson: the interpolant of
+    `scipy.interpolate.PchipInterpolator` (a test checks it), written out so
+    that building a section does not import scipy (start-up time).
+    """
+    h = np.diff(x)
+    delta = np.diff(y) / h
+    d = np.zeros_like(y)
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (np.sign(delta[:-1]) * np.sign(delta[1:])) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = (w1 + w2) / (w1 / delta[:-1] + w2 / delta[1:])
+    d[1:-1] = np.where(same, mean, 0.0)
+    for end, (h0, h1, m0, m1) in ((0, (h[0], h[1], delta[0], delta[1])), (-1, (h[-1], h[-2], delta[-1], delta[-2]))):
+        e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        if np.sign(e) != np.sign(m0):
+            e = 0.0
+        elif np.sign(m0) != np.sign(m1) and abs(e) > abs(3 * m0):
+            e = 3 * m0
+        d[end] = e
+    k = np.clip(np.searchsorted(x, t, side="right") - 1, 0, len(x) - 2)
+    hk = h[k]
+    s = (t - x[k]) / hk
+    y0, y1, d0, d1 = y[k], y[k + 1], d[k], d[k + 1]
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    value = h00 * y0 + h10 * hk * d0 + h01 * y1 + h11 * hk * d1
+    slope = ((6 * s**2 - 6 * s) * y0 + (3 * s**2 - 4 * s + 1) * hk * d0 + (-6 * s**2 + 6 * s) * y1
+             + (3 * s**2 - 2 * s) * hk * d1) / hk
+    return value, slope
+
+
 def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Cubic Hermite coefficients on the grid ``0, h, .., pi`` of the PCHIP through (x, y).
 
     Returns shape (``_N_HALF``, 4): on interval j with local s in [0, 1],
     ``value = c0 + s (c1 + s (c2 + s c3))``.
     """
-    from scipy.interpolate import PchipInterpolator
-
-    p = PchipInterpolator(x, y, extrapolate=False)
     nodes = np.arange(_N_HALF + 1) * _H
-    f = p(nodes)
-    m = p(nodes, 1) * _H
+    f, m = _pchip(x, y, nodes)
+    m = m * _H
     d = f[1:] - f[:-1]
     c = np.empty((_N_HALF, 4))
     c[:, 0] = f[:-1]

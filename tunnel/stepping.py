@@ -268,17 +268,26 @@ class Aerodynamics:
     def _ring_field(self, points, corners):
         """Unit-strength velocities (C, P, R, n, 3) of rings (C, R, n, 4, 3) at points (C, P, 3)."""
         C, R, n = corners.shape[:3]
-        flat = corners.reshape(C, R * n, 4, 3)
-        core = np.broadcast_to(self.core, (R, n)).reshape(R * n)
-        v = ring_velocity(points, flat, core)
+        flat = np.ascontiguousarray(corners.reshape(C, R * n, 4, 3))
+        core = np.ascontiguousarray(np.broadcast_to(self.core, (R, n)).reshape(R * n))
+        compiled = lifting_line.compiled_module()
+        if compiled is not None:
+            v = compiled.ring_field(np.ascontiguousarray(points), flat, core)
+        else:
+            v = ring_velocity(points, flat, core)
         return v.reshape(C, points.shape[1], R, n, 3)
 
     def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
         """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes."""
         C, P = points.shape[:2]
-        total = np.zeros((C, P, 3))
         lat = self.lattice
-        singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
+        singles = self.system.singles
+        compiled = lifting_line.compiled_module()
+        if compiled is not None:
+            return compiled.wake_velocity_sum(np.ascontiguousarray(points), np.ascontiguousarray(corners),
+                                              np.ascontiguousarray(strength), self.core,
+                                              lat.pairs.astype(np.int64), singles.astype(np.int64))
+        total = np.zeros((C, P, 3))
         for k0 in range(0, corners.shape[1], chunk_rows):
             v = self._ring_field(points, corners[:, k0:k0 + chunk_rows])
             w = v * strength[:, None, k0:k0 + chunk_rows, :, None]

@@ -1,0 +1,62 @@
+"""The compiled (numba) solver and induction agree with the numpy path.
+
+The numpy path is the reference implementation; the compiled one repeats its
+operations case by case.  Agreement is to round-off (the only difference is
+the order in which numpy's pairwise summation and the compiled loops add the
+same terms); mirror exactness holds in both (tests/test_stall_and_symmetry.py
+runs on whichever path is active).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tunnel import lifting_line
+from tunnel.io.toml import load_specimen
+from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+from tunnel.stepping import SolverOptions
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.skipif(lifting_line.compiled_module() is None, reason="numba not installed")
+
+
+@pytest.fixture
+def numpy_path(monkeypatch):
+    def use():
+        monkeypatch.setattr(lifting_line, "_COMPILED", False)
+    return use
+
+
+def _roll(spec):
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0, 14.0, 18.0]), cycles=2,
+                                   steps_per_cycle=24)
+    return run_oscillation(spec, params, SolverOptions(wake_chords=6.0))
+
+
+def test_compiled_roll_oscillation_equals_numpy(numpy_path):
+    """The whole forced-roll run, through the stall: coefficients within 1e-9 (the
+    solutions agree to the Newton tolerance, 1e-10, since both converge on the same
+    branch from the same guesses), the reduced damping within 1e-8."""
+    spec = load_specimen(ROOT / "specimens" / "yankee.toml")
+    fast = _roll(spec)
+    numpy_path()
+    slow = _roll(spec)
+    for a, b in zip(fast.cases, slow.cases):
+        assert a.attrs["converged"] and b.attrs["converged"]
+        for name in ("CL", "Cl", "Cm", "Cn", "CY"):
+            assert np.max(np.abs(a.coefficients[name] - b.coefficients[name])) < 1e-9
+    assert np.allclose(fast.reduction["Clp_plus_Clbetadot_sin_alpha"], slow.reduction["Clp_plus_Clbetadot_sin_alpha"],
+                       rtol=0, atol=1e-8)
+
+
+def test_compiled_static_sweep_equals_numpy(numpy_path):
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+    params = StaticParameters(alpha_deg=np.arange(10.0, 21.0, 2.0), direction="both", seed="asymmetric")
+    fast = run_static(spec, params, SolverOptions())
+    numpy_path()
+    slow = run_static(spec, params, SolverOptions())
+    for name in ("CL", "Cl", "Cm"):
+        assert np.max(np.abs(fast.reduction[name] - slow.reduction[name])) < 1e-9

@@ -1,0 +1,298 @@
+"""Compiled (numba) inner loops of the lifting-line solve; imported only when numba is present.
+
+`newton_batch` runs the damped Newton iteration of `tunnel.lifting_line` for
+every case of a batch in one compiled call: the same residual, the same
+analytic Jacobian, the same mirror-adapted basis, the same backtracking line
+search and Levenberg-Marquardt fallback, case by case.  What it saves is the
+interpreter: a residual of a 16-panel wing costs microseconds here against a
+quarter of a millisecond of numpy dispatch.
+
+Mirror exactness carries over: every panel sum adds each mirror pair first
+(``A[i, l] G[l] + A[i, r] G[r]``) and then the pair sums in a fixed order;
+all other operations are elementwise in a fixed order; the linear solve is
+done in the mirror-adapted basis (LAPACK through numba), as in the numpy
+path.  ``fastmath`` is off (no reassociation, no contraction).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def _section(rows, n_half, h, index, alpha):
+    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    x = abs(r)
+    u = x / h
+    j = min(math.floor(u), n_half - 1)
+    s = u - j
+    neg = r < 0.0
+    row = index * (2 * n_half) + (n_half if neg else 0) + int(j)
+    c = rows[row]
+    cl_t = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+    dcl = c[4] + s * (c[5] + s * c[6])
+    cd = c[7] + s * (c[8] + s * (c[9] + s * c[10]))
+    cm_t = c[11] + s * (c[12] + s * (c[13] + s * c[14]))
+    if neg:
+        return -cl_t, dcl, cd, -cm_t
+    return cl_t, dcl, cd, cm_t
+
+
+@njit(cache=True)
+def _wrap(a):
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+@njit(cache=True)
+def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+              f, V, uc, un, vn, cl, dcl, gamma):
+    n = g.shape[0]
+    for j in range(n):
+        gamma[j] = g[j] * scale[j]
+    for i in range(n):
+        for k in range(3):
+            acc = 0.0
+            for p in range(pairs.shape[0]):
+                left = pairs[p, 0]
+                right = pairs[p, 1]
+                acc += A[i, left, k] * gamma[left] + A[i, right, k] * gamma[right]
+            for q in range(singles.shape[0]):
+                s = singles[q]
+                acc += A[i, s, k] * gamma[s]
+            V[i, k] = vfix[i, k] + acc
+    worst = 0.0
+    for i in range(n):
+        uc[i] = -(V[i, 0] * cdir[i, 0] + V[i, 1] * cdir[i, 1] + V[i, 2] * cdir[i, 2])
+        un[i] = V[i, 0] * nrm[i, 0] + V[i, 1] * nrm[i, 1] + V[i, 2] * nrm[i, 2]
+        vn[i] = math.sqrt(uc[i] * uc[i] + un[i] * un[i])
+        c, d, _, _ = _section(rows, n_half, h, sec[i], alpha[i])
+        cl[i] = c
+        dcl[i] = d
+        f[i] = g[i] - vn[i] * c / vref
+        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
+    for m in range(2 * n):
+        a = abs(f[m])
+        if not a <= worst:
+            worst = a if a == a else np.inf
+    return worst
+
+
+@njit(cache=True)
+def _jacobian(A, cdir, nrm, scale, vref, uc, un, vn, cl, dcl, J):
+    n = uc.shape[0]
+    for i in range(n):
+        for j in range(n):
+            ac = -(A[i, j, 0] * cdir[i, 0] + A[i, j, 1] * cdir[i, 1] + A[i, j, 2] * cdir[i, 2])
+            an = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
+            dvn = (uc[i] * ac + un[i] * an) / vn[i] * scale[j]
+            datan = (uc[i] * an - un[i] * ac) / (vn[i] * vn[i]) * scale[j]
+            J[i, j] = (1.0 if i == j else 0.0) - (cl[i] / vref) * dvn
+            J[i, n + j] = 0.0
+            J[n + i, j] = -datan
+            J[n + i, n + j] = 0.0
+        J[i, n + i] = -vn[i] * dcl[i] / vref
+        J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
+
+
+@njit(cache=True)
+def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                 B, Binv, tol, budget, V, cl, dcl, gamma):
+    """Damped Newton for one case, in place.  Returns (residual, iterations, stuck)."""
+    n = g.shape[0]
+    f = np.empty(2 * n)
+    uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
+    res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    f, V, uc, un, vn, cl, dcl, gamma)
+    J = np.empty((2 * n, 2 * n))
+    gt = np.empty(n); at = np.empty(n); ft = np.empty(2 * n)
+    Vt = np.empty((n, 3)); uct = np.empty(n); unt = np.empty(n); vnt = np.empty(n)
+    clt = np.empty(n); dclt = np.empty(n); gamt = np.empty(n)
+    its = 0
+    mus = np.array([1e-6, 1e-4, 1e-2, 1e-1, 1.0, 10.0, 100.0])
+    for _ in range(budget):
+        if res <= tol:
+            return res, its, False
+        _jacobian(A, cdir, nrm, scale, vref, uc, un, vn, cl, dcl, J)
+        Jb = np.dot(np.dot(B, J), Binv)
+        rhs = -np.dot(B, f)
+        step_b = np.linalg.solve(Jb, rhs)
+        step = np.dot(Binv, step_b)
+        lam = 1.0
+        accepted = False
+        for _ls in range(12):
+            for j in range(n):
+                gt[j] = g[j] + lam * step[j]
+                at[j] = alpha[j] + lam * step[n + j]
+            nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                             ft, Vt, uct, unt, vnt, clt, dclt, gamt)
+            if nres < res or nres <= tol:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            JtJ = np.dot(Jb.T, Jb)
+            Jtf = np.dot(Jb.T, rhs)
+            sc = 0.0
+            for m in range(2 * n):
+                sc += JtJ[m, m]
+            sc /= 2 * n
+            for mu in mus:
+                M = JtJ.copy()
+                for m in range(2 * n):
+                    M[m, m] += mu * sc
+                st = np.dot(Binv, np.linalg.solve(M, Jtf))
+                for j in range(n):
+                    gt[j] = g[j] + st[j]
+                    at[j] = alpha[j] + st[n + j]
+                nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs,
+                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt)
+                if nres < res:
+                    accepted = True
+                    break
+        its += 1
+        if not accepted:
+            return res, its, True
+        g[:] = gt; alpha[:] = at; f[:] = ft; V[:, :] = Vt
+        uc[:] = uct; un[:] = unt; vn[:] = vnt; cl[:] = clt; dcl[:] = dclt; gamma[:] = gamt
+        res = nres
+    return res, its, False
+
+
+@njit(cache=True, parallel=False)
+def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+    """`_newton_case` for every active case (arrays with a leading case axis, updated in place)."""
+    for c in prange(g.shape[0]):
+        if not active[c]:
+            continue
+        r, it, st = _newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
+                                 vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+        res[c] = r
+        iterations[c] += it
+        stuck[c] = st
+
+
+# ---------------------------------------------------------------------------- induction
+# The same operations, in the same order and association, as
+# `tunnel.induction.segment_velocity` / `ring_velocity`, so the values are the
+# bits numpy computes; the corner differences, norms and r/|r| are computed
+# once per ring corner and shared by the two segments meeting there.
+
+FOUR_PI = 4.0 * math.pi
+
+
+@njit(cache=True)
+def _corner(px, py, pz, c, j, k):
+    ax = px - c[j, k, 0]
+    ay = py - c[j, k, 1]
+    az = pz - c[j, k, 2]
+    nk = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+    return ax, ay, az, ax / nk, ay / nk, az / nk
+
+
+@njit(cache=True)
+def _segment(r1x, r1y, r1z, u1x, u1y, u1z, r2x, r2y, r2z, u2x, u2y, u2z, rc2):
+    cx = r1y * r2z - r1z * r2y
+    cy = r1z * r2x - r1x * r2z
+    cz = r1x * r2y - r1y * r2x
+    r0x = r1x - r2x
+    r0y = r1y - r2y
+    r0z = r1z - r2z
+    dot = r0x * (u1x - u2x) + r0y * (u1y - u2y) + r0z * (u1z - u2z)
+    r0sq = r0x * r0x + r0y * r0y + r0z * r0z
+    f = dot / (FOUR_PI * ((cx * cx + cy * cy + cz * cz) + rc2 * r0sq) + 1e-300)
+    return cx * f, cy * f, cz * f
+
+
+@njit(cache=True)
+def _ring(px, py, pz, c, j, rc):
+    """Unit ring velocity of ring c[j] (4, 3) at p: (v01 + v23) + (v12 + v30)."""
+    a0x, a0y, a0z, u0x, u0y, u0z = _corner(px, py, pz, c, j, 0)
+    a1x, a1y, a1z, u1x, u1y, u1z = _corner(px, py, pz, c, j, 1)
+    a2x, a2y, a2z, u2x, u2y, u2z = _corner(px, py, pz, c, j, 2)
+    a3x, a3y, a3z, u3x, u3y, u3z = _corner(px, py, pz, c, j, 3)
+    rc2 = rc * rc
+    x01, y01, z01 = _segment(a0x, a0y, a0z, u0x, u0y, u0z, a1x, a1y, a1z, u1x, u1y, u1z, rc2)
+    x12, y12, z12 = _segment(a1x, a1y, a1z, u1x, u1y, u1z, a2x, a2y, a2z, u2x, u2y, u2z, rc2)
+    x23, y23, z23 = _segment(a2x, a2y, a2z, u2x, u2y, u2z, a3x, a3y, a3z, u3x, u3y, u3z, rc2)
+    x30, y30, z30 = _segment(a3x, a3y, a3z, u3x, u3y, u3z, a0x, a0y, a0z, u0x, u0y, u0z, rc2)
+    return (x01 + x23) + (x12 + x30), (y01 + y23) + (y12 + y30), (z01 + z23) + (z12 + z30)
+
+
+@njit(cache=True)
+def ring_field(points, corners, core):
+    """Unit-strength ring velocities: points (C, P, 3), corners (C, R, 4, 3), core (R,) -> (C, P, R, 3)."""
+    C, P = points.shape[0], points.shape[1]
+    R = corners.shape[1]
+    out = np.empty((C, P, R, 3))
+    for ci in range(C):
+        c = corners[ci]
+        for pi in range(P):
+            px = points[ci, pi, 0]
+            py = points[ci, pi, 1]
+            pz = points[ci, pi, 2]
+            for j in range(R):
+                vx, vy, vz = _ring(px, py, pz, c, j, core[j])
+                out[ci, pi, j, 0] = vx
+                out[ci, pi, j, 1] = vy
+                out[ci, pi, j, 2] = vz
+    return out
+
+
+@njit(cache=True)
+def wake_velocity_sum(points, corners, strength, core, pairs, singles):
+    """Velocity of rings with known strengths at points, summed as `Aerodynamics.wake_velocity`:
+    per row the mirror pairs first, ``w[left] + w[right]``, the pair sums in
+    pair order, then the other panels in order; rows accumulated in order.
+
+    points (C, P, 3), corners (C, K, n, 4, 3), strength (C, K, n), core (n,) -> (C, P, 3).
+    """
+    C, P = points.shape[0], points.shape[1]
+    K, n = corners.shape[1], corners.shape[2]
+    n_pairs = pairs.shape[0]
+    m = singles.shape[0]
+    out = np.empty((C, P, 3))
+    w = np.empty((n, 3))
+    for ci in range(C):
+        for pi in range(P):
+            px = points[ci, pi, 0]
+            py = points[ci, pi, 1]
+            pz = points[ci, pi, 2]
+            tx = 0.0
+            ty = 0.0
+            tz = 0.0
+            for k in range(K):
+                c = corners[ci, k]
+                for j in range(n):
+                    vx, vy, vz = _ring(px, py, pz, c, j, core[j])
+                    g = strength[ci, k, j]
+                    w[j, 0] = vx * g
+                    w[j, 1] = vy * g
+                    w[j, 2] = vz * g
+                rx = 0.0
+                ry = 0.0
+                rz = 0.0
+                for q in range(n_pairs):
+                    lq = pairs[q, 0]
+                    rq = pairs[q, 1]
+                    rx = rx + (w[lq, 0] + w[rq, 0])
+                    ry = ry + (w[lq, 1] + w[rq, 1])
+                    rz = rz + (w[lq, 2] + w[rq, 2])
+                for q in range(m):
+                    sq = singles[q]
+                    rx = rx + w[sq, 0]
+                    ry = ry + w[sq, 1]
+                    rz = rz + w[sq, 2]
+                tx = tx + rx
+                ty = ty + ry
+                tz = tz + rz
+            out[ci, pi, 0] = tx
+            out[ci, pi, 1] = ty
+            out[ci, pi, 2] = tz
+    return out
