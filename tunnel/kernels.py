@@ -93,17 +93,20 @@ def _build():
         x30, y30, z30 = _segment(a3x, a3y, a3z, u3x, u3y, u3z, a0x, a0y, a0z, u0x, u0y, u0z, rc2)
         return (x01 + x23) + (x12 + x30), (y01 + y23) + (y12 + y30), (z01 + z23) + (z12 + z30)
 
+    @njit(cache=True, fastmath=False)
+    def _point(points, cp, P):
+        """Case, point index and coordinates of flattened point ``cp`` of points (C, P, 3)."""
+        ci = cp // P
+        pi = cp - ci * P
+        return ci, pi, points[ci, pi, 0], points[ci, pi, 1], points[ci, pi, 2]
+
     @njit(cache=True, fastmath=False, parallel=True)
     def ring_field_nb(points, corners, core):
         C, P = points.shape[0], points.shape[1]
         R = corners.shape[1]
         out = np.empty((C, P, R, 3))
         for cp in prange(C * P):
-            ci = cp // P
-            pi = cp - ci * P
-            px = points[ci, pi, 0]
-            py = points[ci, pi, 1]
-            pz = points[ci, pi, 2]
+            ci, pi, px, py, pz = _point(points, cp, P)
             c = corners[ci]
             for j in range(R):
                 vx, vy, vz = _ring(px, py, pz, c, j, core[j])
@@ -120,11 +123,7 @@ def _build():
         m = singles.shape[0]
         out = np.empty((C, P, 3))
         for cp in prange(C * P):
-            ci = cp // P
-            pi = cp - ci * P
-            px = points[ci, pi, 0]
-            py = points[ci, pi, 1]
-            pz = points[ci, pi, 2]
+            ci, pi, px, py, pz = _point(points, cp, P)
             w = np.empty((n, 3))
             tx = 0.0
             ty = 0.0
