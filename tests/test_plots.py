@@ -274,26 +274,43 @@ def test_cycle_phase_indices_are_the_last_cycle():
 
 
 def test_span_load_cycle_strip_draws_the_last_cycle():
+    """One span-load axes per angle with the phases overlaid, plus the loop axes below."""
     run = factories.roll_osc_run()
     fig = plots.plot_span_load_cycle(run, [20.0], n_phases=4)
-    assert len(fig.axes) == 4
+    assert len(fig.axes) == 2          # span load, then the Cl-phi loop of the same cycle
+    ax, ax_loop = fig.axes
     case = run.cases[2]
     phases = plots.cycle_phase_indices(run, case, 4)
+    solid = [line for line in ax.lines if line.get_linestyle() == "-"
+             and line.get_label().startswith("ωt")]
+    assert len(solid) == 4             # one line per phase, in phase order
     stalled_seen = False
-    for ax, index in zip(fig.axes, phases["indices"]):
+    for j, (line, index) in enumerate(zip(solid, phases["indices"])):
         load = plots.span_load(run, case, int(index))["wing"]
-        blue = [line for line in ax.lines if line.get_linestyle() == "-"
-                and line.get_color() == "tab:blue"]
-        np.testing.assert_allclose(blue[0].get_ydata(), load["load"])
-        np.testing.assert_allclose(blue[0].get_xdata(), load["span_station"])
-        red = [line for line in ax.lines if line.get_color() == "tab:red"]
+        np.testing.assert_allclose(line.get_ydata(), load["load"])
+        np.testing.assert_allclose(line.get_xdata(), load["span_station"])
+        assert "ωt" in line.get_label() and "φ" in line.get_label()
         if load["stalled"].any():
             stalled_seen = True
-            np.testing.assert_allclose(red[0].get_xdata(), load["span_station"][load["stalled"]])
-        assert r"$\omega t$" in ax.get_title() and r"$\phi$" in ax.get_title()
+            # the stalled panels of a phase follow its line, as red markers
+            red = ax.lines[ax.lines.index(line) + 1]
+            assert red.get_color() == "tab:red"
+            np.testing.assert_allclose(red.get_xdata(), load["span_station"][load["stalled"]])
+            np.testing.assert_allclose(red.get_ydata(), load["load"][load["stalled"]])
     assert stalled_seen
     # the roll rig's phase 90 deg is the maximum bank: phi = +15
-    assert "+15.0°" in fig.axes[1].get_title()
+    assert "ωt = 90°" in solid[1].get_label() and "+15.0°" in solid[1].get_label()
+    # the cycle mean is drawn too
+    m, k = 16, phases["cycle"]         # factories.roll_osc_run: 16 steps per cycle
+    mean = np.mean([plots.span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)],
+                   axis=0)
+    means = [line for line in ax.lines if line.get_label() == "cycle mean"]
+    np.testing.assert_allclose(means[0].get_ydata(), mean)
+    # the loop axes mark the phases at (phi, Cl)
+    points = ax_loop.collections[0].get_offsets()
+    np.testing.assert_allclose(points[:, 0], case.state["phi_deg"][phases["indices"]])
+    np.testing.assert_allclose(points[:, 1], case.coefficients["Cl"][phases["indices"]])
+    assert ax_loop.get_xlabel() == r"$\phi$ [deg]" and ax_loop.get_ylabel() == "$C_l$"
 
 
 def test_loop_data_area_is_pi_amplitude_out_of_phase():

@@ -134,15 +134,48 @@ _LATERAL_CONTROLS = ("aileron_deg", "rudder_deg")
 
 # --------------------------------------------------------------------------- figures, labels
 
-def _figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, sharey=False):
-    """A new Figure with an Agg canvas and a (nrows, ncols) array of axes."""
+def _figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, sharey=False,
+            left: float = 0.8, right: float = 0.2, bottom: float = 0.55, top: float = 0.5,
+            wspace: float = 0.7, hspace: float = 0.45, width_ratios=None, height_ratios=None):
+    """A new Figure with an Agg canvas and a (nrows, ncols) array of axes.
+
+    The axes grid is placed with fixed margins, all in inches: ``left``,
+    ``right``, ``bottom``, ``top`` around the grid and ``wspace``/``hspace``
+    between its columns/rows.  No layout engine runs at draw time
+    (constrained layout costs more than drawing a many-axes figure), so the
+    builders size the margins for their labels.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=figsize)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False)
+    width, height = fig.get_size_inches()
+    axes_w = max((width - left - right - (ncols - 1) * wspace) / ncols, 0.1)
+    axes_h = max((height - bottom - top - (nrows - 1) * hspace) / nrows, 0.1)
+    gridspec = {"left": left / width, "right": 1.0 - right / width,
+                "bottom": bottom / height, "top": 1.0 - top / height,
+                "wspace": wspace / axes_w, "hspace": hspace / axes_h}
+    if width_ratios is not None:
+        gridspec["width_ratios"] = width_ratios
+    if height_ratios is not None:
+        gridspec["height_ratios"] = height_ratios
+    axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False,
+                        gridspec_kw=gridspec)
     return fig, axes
+
+
+_TICK_STEPS = (1, 2, 2.5, 5, 10)
+
+
+def _few_ticks(ax: "Axes", x: int | None = None, y: int | None = 5) -> None:
+    """At most ``x``/``y`` major ticks (MaxNLocator) on an axes."""
+    from matplotlib.ticker import MaxNLocator
+
+    if x:
+        ax.xaxis.set_major_locator(MaxNLocator(x, steps=_TICK_STEPS))
+    if y:
+        ax.yaxis.set_major_locator(MaxNLocator(y, steps=_TICK_STEPS))
 
 
 def unit_of(run: RunRecord | None, name: str, group: str = "") -> str:
@@ -357,8 +390,9 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
         Supplies ``panel_geometry`` and c_ref (see `reference_chord`).
     case : CaseRecord or int
         The case, or its index in ``run.cases``.
-    index : int, optional
-        Time sample (default the last); negative counts from the end.
+    index : int or array of int, optional
+        Time sample (default the last); negative counts from the end.  With
+        an array of k samples ``load`` and ``stalled`` are (k, n).
     quantity : {"cl_c", "gamma", "cl"}
         ``"cl_c"``: section lift times chord over c_ref, ``cl c / c_ref`` [1];
         ``"gamma"``: circulation [length^2/s]; ``"cl"``: section lift [1].
@@ -382,9 +416,8 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
     n_panels = source.shape[1]
     station, surface, chord, names, _ = _geometry(run, n_panels)
     values = np.asarray(source[index], dtype=float)
-    if quantity == "cl_c":
-        chord = np.ones(n_panels) * reference_chord(run) if chord is None else np.asarray(chord)
-        values = values * chord / reference_chord(run)
+    if quantity == "cl_c" and chord is not None:
+        values = values * (np.asarray(chord, dtype=float) / reference_chord(run))
     stalled_rows = _panel_rows(case, "stalled")
     stalled = (np.asarray(stalled_rows[index], dtype=bool) if stalled_rows is not None
                else np.zeros(n_panels, dtype=bool))
@@ -402,8 +435,8 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
     for k in chosen:
         panel = np.flatnonzero(surface == k)
         panel = panel[np.argsort(station[panel], kind="stable")]
-        out[names[k]] = {"span_station": station[panel], "load": values[panel],
-                         "stalled": stalled[panel], "panel": panel}
+        out[names[k]] = {"span_station": station[panel], "load": values[..., panel],
+                         "stalled": stalled[..., panel], "panel": panel}
     return out
 
 
@@ -524,7 +557,8 @@ def plot_static_coefficients(run: RunRecord,
         raise ValueError(f"the run holds none of {list(coefficients)}")
     ncols = 2 if len(present) > 1 else 1
     nrows = math.ceil(len(present) / ncols)
-    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols, 3.4 * nrows + 0.4), sharex=True)
+    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols, 3.4 * nrows + 0.4), sharex=True,
+                        left=0.75, wspace=0.75, hspace=0.55)
     for ax, coefficient in zip(axes.flat, present):
         for curve in static_curves(run, coefficient):
             ax.plot(curve["alpha_deg"], curve["values"], label=curve["label"],
@@ -587,7 +621,7 @@ def plot_static_span_loads(run: RunRecord, alphas_deg: Sequence[float] | None = 
     if not chosen:
         raise ValueError("no angle to draw a span load at")
     fig, axes = _figure(1, len(chosen), figsize=(3.6 * len(chosen) + 0.6, 3.6),
-                        sharex=True, sharey=True)
+                        sharex=True, sharey=True, left=0.75, top=0.7, wspace=0.2)
     for ax, alpha in zip(axes.flat, chosen):
         rows = [i for i in np.flatnonzero(np.isclose(alphas, alpha))]
         rows.sort(key=lambda i: (int(run.cases[i].attrs.get("branch", 0)),
@@ -606,7 +640,7 @@ def plot_static_span_loads(run: RunRecord, alphas_deg: Sequence[float] | None = 
             if any(np.any(d["stalled"]) for d in dist.values()):
                 stall_label = None
         _mark_sides(ax)
-        ax.set_title(rf"$\alpha$ = {alpha:g}°")
+        ax.set_title(f"α = {alpha:g}°", y=1.0)
         ax.set_xlabel(_station_label(run))
         ax.grid(True, alpha=0.3)
     axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity))
@@ -664,7 +698,7 @@ def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int
     main.sort(key=lambda i: float(run.cases[i].attrs.get("alpha_deg", 0.0)))
     if len(main) > max_cases:
         main = [main[j] for j in np.unique(np.round(np.linspace(0, len(main) - 1, max_cases)).astype(int))]
-    fig, axes = _figure(1, 1, figsize=(6.4, 4.2))
+    fig, axes = _figure(1, 1, figsize=(6.4, 4.2), left=0.75, top=0.4)
     ax = axes[0, 0]
     import matplotlib
 
@@ -760,13 +794,13 @@ def plot_damping(curves: Sequence[tuple[str, Any, Any]], data=None, *,
         One axes: ``ax.lines`` hold the curves in order, then the data, then
         the zero line.  Positive roll (pitch) damping parameter = unstable.
     """
-    fig, axes = _figure(1, 1, figsize=(6.4, 4.2))
+    fig, axes = _figure(1, 1, figsize=(6.4, 4.2), left=0.85, top=0.4)
     ax = axes[0, 0]
     _draw_reduction(ax, curves, data, column)
     ax.set_xlabel(quantity_label("alpha0_deg", "deg"))
     ax.set_ylabel(ylabel or quantity_label(column, unit))
     if title:
-        ax.set_title(title)
+        ax.set_title(title, y=1.0)
     if len(curves) + len(_data_series(data, column)) > 1 or (curves and curves[0][0]):
         ax.legend(fontsize=8)
     return fig
@@ -794,7 +828,8 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
         raise ValueError(f"the run's /reduction holds none of {list(columns)}")
     ncols = 2 if len(present) > 2 else 1
     nrows = math.ceil(len(present) / ncols)
-    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 2.8 * nrows + 0.6), sharex=True)
+    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 2.8 * nrows + 0.6), sharex=True,
+                        left=0.9, wspace=0.95, hspace=0.2)
     converged = np.array([bool(c.attrs.get("converged", True)) for c in run.cases])
     for ax, column in zip(axes.flat, present):
         alpha, values = reduction_curve(run, column)
@@ -806,9 +841,16 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
                     linestyle="none", marker="o", markersize=9, markerfacecolor="none",
                     color=_STALL_COLOR, label="not converged")
         ax.set_ylabel(_label(run, column, "reduction"))
-        ax.set_xlabel(quantity_label("alpha0_deg", "deg"))
+        _few_ticks(ax, y=6)
     for ax in list(axes.flat)[len(present):]:
         ax.set_visible(False)
+    # x labels under the lowest visible axes of each column (the x axis is shared)
+    for j in range(ncols):
+        visible = [i for i in range(nrows) if i * ncols + j < len(present)]
+        if visible:
+            ax = axes[visible[-1], j]
+            ax.set_xlabel(quantity_label("alpha0_deg", "deg"))
+            ax.xaxis.set_tick_params(labelbottom=True)
     if data is not None or not converged.all():
         axes.flat[0].legend(fontsize=7)
     fig.suptitle(_title(run, what))
@@ -963,7 +1005,8 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
     if not chosen:
         raise ValueError("no case to draw a loop for")
     nrows, ncols = len(coefficients), len(chosen)
-    fig, axes = _figure(nrows, ncols, figsize=(3.0 * ncols + 0.6, 2.8 * nrows + 0.6), sharex="col")
+    fig, axes = _figure(nrows, ncols, figsize=(3.0 * ncols + 0.6, 2.8 * nrows + 0.6), sharex="col",
+                        left=0.8, wspace=0.6, hspace=0.25, top=0.65)
     for j, alpha in enumerate(chosen):
         case = run.cases[case_index_at(run, alpha)]
         for i, coefficient in enumerate(coefficients):
@@ -974,11 +1017,12 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
             if x.size > 2:
                 ax.annotate("", xy=(x[2], y[2]), xytext=(x[0], y[0]),
                             arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.5})
-            ax.text(0.03, 0.97, r"$\oint C\,dx$ = " + f"{loop['area']:+.3g} deg", transform=ax.transAxes,
+            ax.text(0.03, 0.97, f"∮C dx = {loop['area']:+.3g} deg", transform=ax.transAxes,
                     fontsize=7, va="top")
+            _few_ticks(ax, x=5, y=5)
             ax.grid(True, alpha=0.3)
             if i == 0:
-                ax.set_title(rf"$\alpha_0$ = {alpha:g}°", fontsize=10)
+                ax.set_title(f"α₀ = {alpha:g}°", fontsize=10, y=1.0)
             if i == nrows - 1:
                 ax.set_xlabel(_label(run, loop["name"], "state"))
             if j == 0:
@@ -1015,7 +1059,8 @@ def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
     present = [(n,) + _series(case, n) for n in names if _series(case, n)[0] is not None]
     if not present:
         raise ValueError(f"the case holds none of {list(names)}")
-    fig, axes = _figure(len(present), 1, figsize=(7.0, 1.6 * len(present) + 0.8), sharex=True)
+    fig, axes = _figure(len(present), 1, figsize=(7.0, 1.6 * len(present) + 0.8), sharex=True,
+                        left=0.9, hspace=0.15, top=0.4)
     t = np.asarray(case.time, dtype=float)
     try:
         layout = _cycle_layout(run, case)
@@ -1027,6 +1072,7 @@ def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
         if t_discard is not None and t_discard > t[0]:
             ax.axvspan(t[0], t_discard, color="0.88", zorder=0)
         ax.set_ylabel(_label(run, name, group))
+        _few_ticks(ax, y=4)
         ax.grid(True, alpha=0.3)
     if t_discard is not None and t_discard > t[0]:
         axes[0, 0].text(0.01, 0.95, "discarded", transform=axes[0, 0].transAxes, fontsize=7,
@@ -1071,16 +1117,31 @@ def cycle_phase_indices(run: RunRecord, case, n_phases: int = 8, cycle: int = -1
     return {"indices": indices, "time": t, "phase_deg": phase, "cycle": k}
 
 
+_UNICODE_SYMBOLS = {"phi_deg": "φ", "theta_deg": "θ", "alpha_deg": "α", "beta_deg": "β",
+                    "psi_deg": "ψ"}
+
+
+def _phase_colors(n: int) -> list:
+    """Line colours of n phases of a cycle (turbo, blue to orange: no red, which marks stall)."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps["turbo"]
+    return [cmap(0.05 + 0.75 * j / max(n - 1, 1)) for j in range(n)]
+
+
 def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = None, *,
                          n_phases: int = 8, quantity: str = "cl_c", surfaces="wing") -> "Figure":
-    """Span loading through the last cycle: a strip of snapshots per mean angle.
+    """Span loading through the last cycle: one column per mean angle.
 
-    Each row is one mean angle, each column a phase of the displacement
-    (``omega t`` = 0, 45, ... deg for 8 phases).  The panel shows the load
-    against the signed span station (left wing at negative stations),
-    stalled panels as filled red markers, and the cycle-mean load as a grey
-    dotted line, so the asymmetry that drives the rolling moment stands out;
-    its title gives the phase, the displacement and the primary moment.
+    The top axes of a column overlay the load against the signed span station
+    (left wing at negative stations) at ``n_phases`` phases of the
+    displacement (``omega t`` = 0, 45, ... deg for 8 phases), one colour per
+    phase, with stalled panels as filled red markers and the cycle-mean load
+    as a black dotted line, so the asymmetry that drives the rolling moment
+    stands out.  The bottom axes show the primary moment's loop through the
+    same cycle (Cl against phi for roll, Cm against theta for pitch) with the
+    phases as markers of the same colours.  The legend gives each phase's
+    ``omega t`` and displacement.
 
     Parameters
     ----------
@@ -1089,55 +1150,91 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     alphas_deg : sequence of float, optional
         Mean angles [deg]; default `default_cycle_alphas`.
     n_phases : int
-        Snapshots per row.
+        Snapshots per cycle.
     quantity, surfaces
         See `span_load`.
+
+    Returns
+    -------
+    Figure
+        ``fig.axes`` are the span-load axes (one per angle, in order), then
+        the loop axes.  In a span-load axes the solid lines of the phases
+        come in phase order (label ``"ωt = <phase>°, <symbol> = <value>°"``,
+        in the first column only) after the cycle-mean line; each phase with
+        stalled panels adds a red marker line right after its own line.
     """
     chosen = (default_cycle_alphas(run) if alphas_deg is None
               else _nearest_distinct(_case_alphas(run), list(alphas_deg)))
     if not chosen:
         raise ValueError("no case to draw")
     primary = "Cl" if run.rig_kind == "roll-osc" else "Cm"
-    nrows = len(chosen)
-    fig, axes = _figure(nrows, n_phases, figsize=(1.75 * n_phases + 0.8, 2.1 * nrows + 0.7),
-                        sharex=True, sharey="row")
+    ncols = len(chosen)
+    fig, axes = _figure(2, ncols, figsize=(3.3 * ncols + 2.5, 6.2), sharex="row",
+                        left=0.8, right=2.2, bottom=0.5, top=0.55, wspace=0.55, hspace=0.75,
+                        height_ratios=(1.55, 1.0))
+    colors = _phase_colors(n_phases)
+    styles = ("-", "--", ":", "-.")
     stall_label = "stalled panel"
-    for i, alpha in enumerate(chosen):
+    station_label = _station_label(run)
+    for col, alpha in enumerate(chosen):
+        ax, ax_loop = axes[0, col], axes[1, col]
         case = run.cases[case_index_at(run, alpha)]
         phases = cycle_phase_indices(run, case, n_phases)
         layout = _cycle_layout(run, case)
         m, k = layout["samples_per_cycle"], phases["cycle"]
-        mean = {name: np.mean([span_load(run, case, j, quantity=quantity, surfaces=surfaces)[name]["load"]
-                               for j in range(k * m, (k + 1) * m)], axis=0)
-                for name in span_load(run, case, k * m, quantity=quantity, surfaces=surfaces)}
+        n_t = np.size(case.time)
+        cycle_rows = np.arange(k * m, min((k + 1) * m, n_t))
+        whole = span_load(run, case, cycle_rows, quantity=quantity, surfaces=surfaces)
+        snaps = span_load(run, case, phases["indices"], quantity=quantity, surfaces=surfaces)
         disp_name = _displacement_name(run, case)
         disp, _ = _series(case, disp_name)
         moment, _ = _series(case, primary)
-        for j, (index, phase) in enumerate(zip(phases["indices"], phases["phase_deg"])):
-            ax = axes[i, j]
-            dist = span_load(run, case, int(index), quantity=quantity, surfaces=surfaces)
-            for name, d in dist.items():
-                ax.plot(d["span_station"], mean[name], linestyle=":", color="0.55", linewidth=1.0,
-                        label="cycle mean" if (i == 0 and j == 0) else None)
-            _draw_span_load(ax, dist, color="tab:blue", linewidth=1.3, stall_label=stall_label)
-            if any(np.any(d["stalled"]) for d in dist.values()):
-                stall_label = None
-            _mark_sides(ax)
-            head = rf"$\omega t$ = {phase:.0f}°"
-            if disp is not None:
-                head += "\n" + rf"{_SYMBOLS.get(disp_name, disp_name)} = {_signed(disp[index], 1)}°"
-            if moment is not None:
-                head += f", {_SYMBOLS[primary]} = {_signed(moment[index], 3)}"
-            ax.set_title(head, fontsize=7)
-            ax.tick_params(labelsize=7)
-            ax.grid(True, alpha=0.3)
-            if i == nrows - 1:
-                ax.set_xlabel(_station_label(run), fontsize=7)
-        axes[i, 0].set_ylabel(rf"$\alpha_0$ = {float(case.attrs.get('alpha_deg', alpha)):g}°" + "\n"
-                              + _span_load_ylabel(run, quantity), fontsize=8)
-    handles, labels = _legend_entries(axes)
+        multi = len(snaps) > 1
+        for s_i, (name, d) in enumerate(snaps.items()):
+            ax.plot(d["span_station"], whole[name]["load"].mean(axis=0), linestyle=":",
+                    color="k", linewidth=1.5, zorder=2.5,
+                    label="cycle mean" if (col == 0 and s_i == 0) else None)
+            for j, phase in enumerate(phases["phase_deg"]):
+                label = None
+                if col == 0 and s_i == 0:
+                    label = f"ωt = {phase:.0f}°"
+                    if disp is not None:
+                        label += (f", {_UNICODE_SYMBOLS.get(disp_name, disp_name)} = "
+                                  f"{_signed(disp[phases['indices'][j]], 1)}°")
+                ax.plot(d["span_station"], d["load"][j], linestyle=styles[s_i % 4] if multi else "-",
+                        color=colors[j], linewidth=1.2, label=label)
+                stalled = d["stalled"][j]
+                if np.any(stalled):
+                    ax.plot(d["span_station"][stalled], d["load"][j][stalled], linestyle="none",
+                            marker="o", markersize=4.5, color=_STALL_COLOR, label=stall_label,
+                            zorder=3)
+                    stall_label = None
+        _mark_sides(ax)
+        _few_ticks(ax, y=5)
+        ax.set_title(f"α₀ = {float(case.attrs.get('alpha_deg', alpha)):g}°", fontsize=10, y=1.0)
+        ax.set_xlabel(station_label, fontsize=8)
+        ax.tick_params(labelsize=8)
+        ax.grid(True, alpha=0.3)
+        if disp is not None and moment is not None:
+            sel = slice(k * m, min((k + 1) * m + 1, n_t))
+            ax_loop.plot(disp[sel], moment[sel], color="0.5", linewidth=1.0)
+            idx = phases["indices"]
+            ax_loop.scatter(disp[idx], moment[idx], c=colors, s=28, zorder=3,
+                            edgecolors="k", linewidths=0.5)
+            ax_loop.set_xlabel(_label(run, disp_name, "state"), fontsize=8)
+            _few_ticks(ax_loop, x=5, y=4)
+            ax_loop.tick_params(labelsize=8)
+            ax_loop.grid(True, alpha=0.3)
+            if col == 0:
+                ax_loop.set_ylabel(_label(run, primary, "coefficients"), fontsize=9)
+        else:
+            ax_loop.set_visible(False)
+    axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity), fontsize=9)
+    handles, labels = _legend_entries(axes[0])
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncols=len(handles), fontsize=8)
+        width = fig.get_figwidth()
+        fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
+                   fontsize=8, title="last cycle", title_fontsize=8, frameon=False)
     fig.suptitle(_title(run, "span loading through the last cycle"))
     return fig
 
@@ -1179,7 +1276,7 @@ def write_span_load_animation(run: RunRecord, case, path, *, cycle: int = -1,
     disp, _ = _series(case, disp_name)
     moment, _ = _series(case, primary)
 
-    fig, axes = _figure(2, 1, figsize=(5.6, 5.6))
+    fig, axes = _figure(2, 1, figsize=(5.6, 5.6), top=0.4, hspace=0.65)
     ax, ax_loop = axes[0, 0], axes[1, 0]
     loads = np.concatenate([d["load"] for dist in dists for d in dist.values()])
     pad = 0.05 * (np.ptp(loads) or 1.0)
@@ -1281,7 +1378,8 @@ def _plot_flight(run: RunRecord, case, names: Sequence[str], what: str) -> "Figu
     present = [(n,) + _series(case, n) for n in names if _series(case, n)[0] is not None]
     if not present:
         raise ValueError(f"the flight holds none of {list(names)}")
-    fig, axes = _figure(len(present), 1, figsize=(6.4, 1.45 * len(present) + 0.9), sharex=True)
+    fig, axes = _figure(len(present), 1, figsize=(6.4, 1.45 * len(present) + 0.9), sharex=True,
+                        left=0.9, hspace=0.15, top=0.6)
     t = np.asarray(case.time, dtype=float)
     events = flight_events(case)
     for ax, (name, values, group) in zip(axes[:, 0], present):
@@ -1289,6 +1387,7 @@ def _plot_flight(run: RunRecord, case, names: Sequence[str], what: str) -> "Figu
         for label, t_event in events.items():
             ax.axvline(t_event, color=_STALL_COLOR, linestyle="--", linewidth=0.9)
         ax.set_ylabel(_label(run, name, group), fontsize=9)
+        _few_ticks(ax, y=4)
         ax.grid(True, alpha=0.3)
     for label, t_event in events.items():
         axes[0, 0].annotate(label, (t_event, 1.0), xycoords=("data", "axes fraction"),
@@ -1333,7 +1432,8 @@ def plot_span_load_snapshots(run: RunRecord, case=0, times: Sequence | None = No
     if not labelled:
         raise ValueError("no snapshot time")
     t = np.asarray(case.time, dtype=float)
-    fig, axes = _figure(1, len(labelled), figsize=(3.6 * len(labelled) + 0.6, 3.6), sharey=True)
+    fig, axes = _figure(1, len(labelled), figsize=(3.6 * len(labelled) + 0.6, 3.6), sharey=True,
+                        left=0.75, top=0.95, wspace=0.2)
     stall_label = "stalled panel"
     for ax, (label, time) in zip(axes.flat, labelled):
         index = int(np.argmin(np.abs(t - time)))
@@ -1346,7 +1446,7 @@ def plot_span_load_snapshots(run: RunRecord, case=0, times: Sequence | None = No
         for name in ("alpha_deg", "phi_deg"):
             if name in case.state:
                 head += "\n" + rf"{_SYMBOLS[name]} = {_signed(case.state[name][index], 1)}°"
-        ax.set_title(head, fontsize=9)
+        ax.set_title(head, fontsize=9, y=1.0)
         ax.set_xlabel(_station_label(run))
         ax.grid(True, alpha=0.3)
     axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity))
@@ -1458,6 +1558,5 @@ def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 100)
         fig = build()
         path = out_dir / f"{stem}-{what}.png"
         fig.savefig(path, dpi=dpi)
-        fig.clear()
         written.append(path)
     return written
