@@ -89,31 +89,24 @@ def test_grid_expansion_and_stable_ids(tmp_path):
     assert [t.id for t in plan(load_campaign(p))] == [t.id for t in tasks]
 
 
-@pytest.mark.parametrize("extra, key", [
-    ("bogus = 1\n", "runs[0].bogus"),
-    ("direction = 'up'\n", "runs[0].direction"),     # a static key in a roll run
-    ("amplitude_deg = 120\n", "runs[0].amplitude_deg"),
-    ("frequency_hz = [0.3, -1]\n", "runs[0].frequency_hz[1]"),
-    ("\n[[compare]]\ndata = 'x.csv'\nrun = 'nope'\n", "compare[0].run"),
-    ("\n[[compare]]\ndata = 'x.csv'\ncolour = 'red'\n", "compare[0].colour"),
+@pytest.mark.parametrize("extra, key, message", [
+    ("bogus = 1\n", "runs[0].bogus", None),
+    ("direction = 'up'\n", "runs[0].direction", None),     # a static key in a roll run
+    ("amplitude_deg = 120\n", "runs[0].amplitude_deg", None),
+    ("frequency_hz = [0.3, -1]\n", "runs[0].frequency_hz[1]", None),
+    ("\n[[compare]]\ndata = 'x.csv'\nrun = 'nope'\n", "compare[0].run", None),
+    ("\n[[compare]]\ndata = 'x.csv'\ncolour = 'red'\n", "compare[0].colour", None),
+    # type errors describe the value with tunnel.io.toml's wording (TOML dates too)
+    ("amplitude_deg = '15'\n", "runs[0].amplitude_deg", "expected a number (got string '15')"),
+    ("amplitude_deg = 1979-05-27\n", "runs[0].amplitude_deg", "expected a number (got date 1979-05-27)"),
 ])
-def test_bad_campaign_keys(tmp_path, extra, key):
+def test_bad_campaign_keys(tmp_path, extra, key, message):
     p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
     with pytest.raises(InputError) as info:
         load_campaign(p)
     assert info.value.key == key and info.value.file == str(p)
-
-
-@pytest.mark.parametrize("extra, message", [
-    ("amplitude_deg = '15'\n", "expected a number (got string '15')"),
-    ("amplitude_deg = 1979-05-27\n", "expected a number (got date 1979-05-27)"),
-])
-def test_type_error_describes_value_as_the_rig_files_do(tmp_path, extra, message):
-    """Campaign type errors describe the value with `tunnel.io.toml`'s wording (TOML dates too)."""
-    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
-    with pytest.raises(InputError) as info:
-        load_campaign(p)
-    assert info.value.key == "runs[0].amplitude_deg" and info.value.message == message
+    if message is not None:
+        assert info.value.message == message
 
 
 def test_unknown_top_key_and_missing_specimen(tmp_path):
