@@ -445,7 +445,7 @@ class Aerodynamics:
         panels, an angle well past stall for stalled ones), optionally with the
         asymmetric seed (right half of every mirrored surface guessed stalled)."""
         if previous is None:
-            alpha = np.array(alpha_kin, dtype=float)
+            alpha = self.first_guess(alpha_kin)
             vn = np.broadcast_to(speed[:, None], alpha.shape)
         else:
             sol = previous.solution
@@ -460,6 +460,22 @@ class Aerodynamics:
         cl, _, _, _ = self.sections.evaluate(self.lattice.section, alpha)
         gamma = 0.5 * self.lattice.chord * vn * cl
         return alpha, gamma
+
+    def first_guess(self, alpha_kin: np.ndarray) -> np.ndarray:
+        """Effective angles with no previous solution: Prandtl's uniform downwash.
+
+        alpha = alpha_kin - cl(alpha) / (pi AR), AR = b^2 / S, by five
+        fixed-point sweeps (a contraction for attached flow, since
+        dcl/dalpha / (pi AR) < 1).  Starting Newton from the kinematic angles
+        instead ignores the induced angle, which at high lift puts the guess
+        past the stall and lets Newton wander between post-stall branches.
+        """
+        k = 1.0 / (np.pi * self.reference_span**2 / self.reference_area)
+        alpha = np.array(alpha_kin, dtype=float)
+        for _ in range(5):
+            cl, _, _, _ = self.sections.evaluate(self.lattice.section, alpha)
+            alpha = alpha_kin - k * cl
+        return alpha
 
     def seed_panels(self) -> np.ndarray:
         lat = self.lattice
