@@ -100,3 +100,12 @@ def test_main_job_end_to_end(tmp_path):
         clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
         assert np.all(np.isfinite(clp)) and clp[0] < -0.4
     assert list(tmp_path.glob("main-*.png"))
+
+
+def test_show_and_validate(tmp_path):
+    out = tmp_path / "lattice.png"
+    res = runner.invoke(app, ["show", str(ROOT / "specimens" / "yankee.toml"), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert out.stat().st_size > 10_000
+    res = runner.invoke(app, ["validate", str(ROOT / "specimens" / "yankee.toml")])
+    assert res.exit_code == 0 and "valid (19 panels)" in res.output

@@ -49,22 +49,21 @@ def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, r
                 seg = body[r, p]
                 ax.plot(seg[:, i], seg[:, j], color="C2", lw=0.5)
         for p in range(lat.n_panels):
-            for side in (0, 1):
-                ax.plot(body[:, p, side, i], body[:, p, side, j], color="C2", lw=0.5)
+            for side, start in ((0, lat.a[p]), (1, lat.b[p])):
+                leg = np.vstack([start, body[:, p, side]])      # bound-ring leg, then the wake's side
+                ax.plot(leg[:, i], leg[:, j], color="C2", lw=0.5)
         ax.set_title(title)
         ax.set_aspect("equal", adjustable="datalim")
         if flip:
             ax.invert_yaxis()
         ax.set_xlabel("xyz"[i])
         ax.set_ylabel("xyz"[j] + (" (down)" if j == 2 else ""))
-    axes[0].invert_xaxis() if False else None
     axes[0].legend(loc="upper right", fontsize=8)
     info = fig.add_subplot(2, 2, 4)
     info.axis("off")
     lines = [f"{specimen.name}", f"{lat.n_panels} panels; bound vortices (red) on the quarter-chord lines",
              f"initial wake (green): steady flat rings along the free stream at alpha = {alpha_deg:g} deg,",
-             f"{body.shape[0] - 1} rows, {wake_chords:g} reference chords",
-             f"core radius (default, at V for Re): see docs/theory.md"]
+             f"{body.shape[0] - 1} rows over {wake_chords:g} reference chords, then the far-wake closure"]
     info.text(0.0, 0.9, "\n".join(lines), va="top", fontsize=10)
     fig.suptitle("Lattice and initial vortex geometry (body axes)")
     fig.tight_layout()
