@@ -1,0 +1,49 @@
+"""Roll-damping curve of the basic wing at 8, 16 and 32 panels (docs/validation.md, section 5).
+
+Run from the repository root: ``python docs/scripts/roll_damping_panels.py``.
+Prints a Markdown table and writes docs/figures/roll_damping_panels.png.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from tunnel.io.plots import plot_damping
+from tunnel.io.toml import load_specimen
+from tunnel.runs import OscillationParameters, run_oscillation
+from tunnel.stepping import SolverOptions
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def refined(spec, n_half):
+    s = spec.surfaces[0]
+    return spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_half + 1),
+                                                    chords=np.full(2 * n_half, s.chords[0]),
+                                                    sections=(s.sections[0],) * (2 * n_half)))
+
+
+def main():
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+    alpha = np.arange(0.0, 41.0, 2.0)
+    curves, rows = [], {}
+    for n_half in (4, 8, 16):
+        run = run_oscillation(refined(spec, n_half), OscillationParameters(kind="roll-osc", alpha_deg=alpha),
+                              SolverOptions())
+        values = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
+        conv = [c.attrs["converged"] for c in run.cases]
+        curves.append((f"{2 * n_half} panels", alpha, values))
+        rows[2 * n_half] = [f"{v:+.3f}" + ("" if ok else "*") for v, ok in zip(values, conv)]
+    print("| alpha0 deg | " + " | ".join(f"{k} panels" for k in rows) + " |")
+    print("|---|" + "---|" * len(rows))
+    for i, a in enumerate(alpha):
+        print(f"| {a:.0f} | " + " | ".join(rows[k][i] for k in rows) + " |")
+    fig = plot_damping(curves, title="Basic wing: Clp + Clbetadot sin(alpha) against panel count")
+    fig.savefig(ROOT / "docs" / "figures" / "roll_damping_panels.png", dpi=100)
+
+
+if __name__ == "__main__":
+    main()
