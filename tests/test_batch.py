@@ -177,7 +177,7 @@ def _kill_a_busy_worker(cluster_address: str, stop: threading.Event, killed: lis
 def test_killed_dask_worker_is_retried(tmp_path):
     distributed = pytest.importorskip("distributed")
     pytest.importorskip("psutil")
-    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=3, steps=32)
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
     camp = load_campaign(p)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
@@ -201,7 +201,7 @@ def test_killed_dask_worker_is_retried(tmp_path):
 
 def test_killed_local_worker_is_retried(tmp_path):
     psutil = pytest.importorskip("psutil")
-    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=3, steps=32)
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
     camp = load_campaign(p)
     me = psutil.Process()
     killed = []
