@@ -281,31 +281,33 @@ def test_span_load_cycle_strip_draws_the_last_cycle():
     ax, ax_loop = fig.axes
     case = run.cases[2]
     phases = plots.cycle_phase_indices(run, case, 4)
-    solid = [line for line in ax.lines if line.get_linestyle() == "-"
-             and line.get_label().startswith("ωt")]
-    assert len(solid) == 4             # one line per phase, in phase order
-    stalled_seen = False
-    for j, (line, index) in enumerate(zip(solid, phases["indices"])):
+    (collection,) = ax.collections     # the phases' lines, in phase order
+    segments = collection.get_segments()
+    assert len(segments) == 4
+    stalled_points = set()
+    for segment, index in zip(segments, phases["indices"]):
         load = plots.span_load(run, case, int(index))["wing"]
-        np.testing.assert_allclose(line.get_ydata(), load["load"])
-        np.testing.assert_allclose(line.get_xdata(), load["span_station"])
-        assert "ωt" in line.get_label() and "φ" in line.get_label()
-        if load["stalled"].any():
-            stalled_seen = True
-            # the stalled panels of a phase follow its line, as red markers
-            red = ax.lines[ax.lines.index(line) + 1]
-            assert red.get_color() == "tab:red"
-            np.testing.assert_allclose(red.get_xdata(), load["span_station"][load["stalled"]])
-            np.testing.assert_allclose(red.get_ydata(), load["load"][load["stalled"]])
-    assert stalled_seen
-    # the roll rig's phase 90 deg is the maximum bank: phi = +15
-    assert "ωt = 90°" in solid[1].get_label() and "+15.0°" in solid[1].get_label()
+        np.testing.assert_allclose(segment[:, 0], load["span_station"])
+        np.testing.assert_allclose(segment[:, 1], load["load"])
+        stalled = load["stalled"]
+        stalled_points |= set(zip(load["span_station"][stalled].round(9), load["load"][stalled].round(9)))
+    assert stalled_points, "the synthetic 20 deg case stalls"
+    # every stalled panel of every phase is a red marker
+    (red,) = [line for line in ax.lines if line.get_label() == "stalled panel"]
+    assert red.get_color() == "tab:red"
+    assert set(zip(np.round(red.get_xdata(), 9), np.round(red.get_ydata(), 9))) == stalled_points
+    # the legend names each phase with its displacement; phase 90 deg is the maximum bank
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    phase_texts = [t for t in texts if t.startswith("ωt")]
+    assert len(phase_texts) == 4 and all("φ" in t for t in phase_texts)
+    assert phase_texts[1] == "ωt = 90°, φ = +15.0°"
+    assert "stalled panel" in texts and "cycle mean" in texts
     # the cycle mean is drawn too
     m, k = 16, phases["cycle"]         # factories.roll_osc_run: 16 steps per cycle
     mean = np.mean([plots.span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)],
                    axis=0)
-    means = [line for line in ax.lines if line.get_label() == "cycle mean"]
-    np.testing.assert_allclose(means[0].get_ydata(), mean)
+    (mean_line,) = [line for line in ax.lines if line.get_label() == "cycle mean"]
+    np.testing.assert_allclose(mean_line.get_ydata(), mean)
     # the loop axes mark the phases at (phi, Cl)
     points = ax_loop.collections[0].get_offsets()
     np.testing.assert_allclose(points[:, 0], case.state["phi_deg"][phases["indices"]])

@@ -841,7 +841,7 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
                     linestyle="none", marker="o", markersize=9, markerfacecolor="none",
                     color=_STALL_COLOR, label="not converged")
         ax.set_ylabel(_label(run, column, "reduction"))
-        _few_ticks(ax, y=6)
+        _few_ticks(ax, x=6, y=5)
     for ax in list(axes.flat)[len(present):]:
         ax.set_visible(False)
     # x labels under the lowest visible axes of each column (the x axis is shared)
@@ -1019,7 +1019,7 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
                             arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.5})
             ax.text(0.03, 0.97, f"∮C dx = {loop['area']:+.3g} deg", transform=ax.transAxes,
                     fontsize=7, va="top")
-            _few_ticks(ax, x=5, y=5)
+            _few_ticks(ax, x=5, y=4)
             ax.grid(True, alpha=0.3)
             if i == 0:
                 ax.set_title(f"α₀ = {alpha:g}°", fontsize=10, y=1.0)
@@ -1079,7 +1079,7 @@ def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
                         va="top", color="0.4")
     axes[-1, 0].set_xlabel(_label(run, "time"))
     alpha_case = float(case.attrs.get("alpha_deg", alpha_deg))
-    fig.suptitle(_title(run, rf"time histories, $\alpha_0$ = {alpha_case:g}°"))
+    fig.suptitle(_title(run, f"time histories, α₀ = {alpha_case:g}°"))
     return fig
 
 
@@ -1139,8 +1139,8 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     phase, with stalled panels as filled red markers and the cycle-mean load
     as a black dotted line, so the asymmetry that drives the rolling moment
     stands out.  The bottom axes show the primary moment's loop through the
-    same cycle (Cl against phi for roll, Cm against theta for pitch) with the
-    phases as markers of the same colours.  The legend gives each phase's
+    same cycle (Cl against phi for roll, Cm against theta for pitch; one
+    moment scale for the row) with the phases as markers of the same colours.  The legend gives each phase's
     ``omega t`` and displacement.
 
     Parameters
@@ -1158,10 +1158,12 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     -------
     Figure
         ``fig.axes`` are the span-load axes (one per angle, in order), then
-        the loop axes.  In a span-load axes the solid lines of the phases
-        come in phase order (label ``"ωt = <phase>°, <symbol> = <value>°"``,
-        in the first column only) after the cycle-mean line; each phase with
-        stalled panels adds a red marker line right after its own line.
+        the loop axes.  A span-load axes holds, per surface, the cycle-mean
+        line (label ``"cycle mean"``) and a `LineCollection` of the phases in
+        phase order, then one red marker line (``"stalled panel"``) of every
+        stalled (station, load) of the phases; the figure legend names the
+        phases ``"ωt = <phase>°, <symbol> = <value>°"``.  A loop axes holds
+        the loop line and the phase points (a collection, phase order).
     """
     chosen = (default_cycle_alphas(run) if alphas_deg is None
               else _nearest_distinct(_case_alphas(run), list(alphas_deg)))
@@ -1172,10 +1174,15 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     fig, axes = _figure(2, ncols, figsize=(3.3 * ncols + 2.5, 6.2), sharex="row",
                         left=0.8, right=2.2, bottom=0.5, top=0.55, wspace=0.55, hspace=0.75,
                         height_ratios=(1.55, 1.0))
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
     colors = _phase_colors(n_phases)
     styles = ("-", "--", ":", "-.")
-    stall_label = "stalled panel"
     station_label = _station_label(run)
+    legend_phases: list[str] = []
+    surface_names: list[str] = []
+    any_stalled = False
     for col, alpha in enumerate(chosen):
         ax, ax_loop = axes[0, col], axes[1, col]
         case = run.cases[case_index_at(run, alpha)]
@@ -1189,30 +1196,35 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
         disp_name = _displacement_name(run, case)
         disp, _ = _series(case, disp_name)
         moment, _ = _series(case, primary)
+        if col == 0:
+            for j, phase in enumerate(phases["phase_deg"]):
+                label = f"ωt = {phase:.0f}°"
+                if disp is not None:
+                    label += (f", {_UNICODE_SYMBOLS.get(disp_name, disp_name)} = "
+                              f"{_signed(disp[phases['indices'][j]], 1)}°")
+                legend_phases.append(label)
         multi = len(snaps) > 1
+        surface_names = surface_names or list(snaps)
+        st_x, st_y = [], []
         for s_i, (name, d) in enumerate(snaps.items()):
             ax.plot(d["span_station"], whole[name]["load"].mean(axis=0), linestyle=":",
-                    color="k", linewidth=1.5, zorder=2.5,
-                    label="cycle mean" if (col == 0 and s_i == 0) else None)
-            for j, phase in enumerate(phases["phase_deg"]):
-                label = None
-                if col == 0 and s_i == 0:
-                    label = f"ωt = {phase:.0f}°"
-                    if disp is not None:
-                        label += (f", {_UNICODE_SYMBOLS.get(disp_name, disp_name)} = "
-                                  f"{_signed(disp[phases['indices'][j]], 1)}°")
-                ax.plot(d["span_station"], d["load"][j], linestyle=styles[s_i % 4] if multi else "-",
-                        color=colors[j], linewidth=1.2, label=label)
-                stalled = d["stalled"][j]
-                if np.any(stalled):
-                    ax.plot(d["span_station"][stalled], d["load"][j][stalled], linestyle="none",
-                            marker="o", markersize=4.5, color=_STALL_COLOR, label=stall_label,
-                            zorder=3)
-                    stall_label = None
+                    color="k", linewidth=1.5, zorder=2.5, label="cycle mean")
+            station = d["span_station"]
+            ax.add_collection(LineCollection(
+                [np.column_stack((station, load)) for load in d["load"]], colors=colors,
+                linewidths=1.2, linestyles=styles[s_i % 4] if multi else "-", label=name), autolim=True)
+            st_x.append(np.broadcast_to(station, d["stalled"].shape)[d["stalled"]])
+            st_y.append(d["load"][d["stalled"]])
+        st_x, st_y = np.concatenate(st_x), np.concatenate(st_y)
+        if st_x.size:
+            any_stalled = True
+            ax.plot(st_x, st_y, linestyle="none", marker="o", markersize=4.5, color=_STALL_COLOR,
+                    label="stalled panel", zorder=3)
+        ax.autoscale_view()
         _mark_sides(ax)
-        _few_ticks(ax, y=5)
+        _few_ticks(ax, x=5, y=4)
         ax.set_title(f"α₀ = {float(case.attrs.get('alpha_deg', alpha)):g}°", fontsize=10, y=1.0)
-        ax.set_xlabel(station_label, fontsize=8)
+        ax.set_xlabel(station_label, fontsize=9)
         ax.tick_params(labelsize=8)
         ax.grid(True, alpha=0.3)
         if disp is not None and moment is not None:
@@ -1221,20 +1233,32 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
             idx = phases["indices"]
             ax_loop.scatter(disp[idx], moment[idx], c=colors, s=28, zorder=3,
                             edgecolors="k", linewidths=0.5)
-            ax_loop.set_xlabel(_label(run, disp_name, "state"), fontsize=8)
+            ax_loop.set_xlabel(_label(run, disp_name, "state"), fontsize=9)
             _few_ticks(ax_loop, x=5, y=4)
             ax_loop.tick_params(labelsize=8)
             ax_loop.grid(True, alpha=0.3)
             if col == 0:
                 ax_loop.set_ylabel(_label(run, primary, "coefficients"), fontsize=9)
+            else:   # one moment scale for the row: the loops compare directly
+                ax_loop.sharey(axes[1, 0])
+                ax_loop.tick_params(labelleft=False)
         else:
             ax_loop.set_visible(False)
     axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity), fontsize=9)
-    handles, labels = _legend_entries(axes[0])
-    if handles:
-        width = fig.get_figwidth()
-        fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
-                   fontsize=8, title="last cycle", title_fontsize=8, frameon=False)
+    handles = [Line2D([], [], linestyle=":", color="k", linewidth=1.5)]
+    handles += [Line2D([], [], color=c, linewidth=1.2) for c in colors]
+    labels = ["cycle mean"] + legend_phases
+    if any_stalled:
+        handles.append(Line2D([], [], linestyle="none", marker="o", markersize=4.5,
+                              color=_STALL_COLOR))
+        labels.append("stalled panel")
+    if len(surface_names) > 1:
+        handles += [Line2D([], [], color="0.4", linewidth=1.2, linestyle=styles[i % 4])
+                    for i in range(len(surface_names))]
+        labels += surface_names
+    width = fig.get_figwidth()
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
+               fontsize=8, title="last cycle", title_fontsize=8, frameon=False)
     fig.suptitle(_title(run, "span loading through the last cycle"))
     return fig
 
@@ -1529,7 +1553,7 @@ def _roll_damping_figure(run: RunRecord, data) -> "Figure":
                         ylabel=_label(run, column, "reduction"), title=_title(run, "roll damping"))
 
 
-def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 100) -> list[Path]:
+def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) -> list[Path]:
     """Write every figure of the run's rig kind as ``<out_dir>/<stem>-<what>.png``.
 
     Parameters
