@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tunnel import lifting_line
+from tunnel import kernels, lifting_line
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 from tunnel.stepping import SolverOptions
@@ -26,7 +26,7 @@ pytestmark = pytest.mark.skipif(lifting_line.compiled_module() is None, reason="
 @pytest.fixture
 def numpy_path(monkeypatch):
     def use():
-        monkeypatch.setattr(lifting_line, "_COMPILED", False)
+        monkeypatch.setattr(kernels, "_MODULE", False)
     return use
 
 

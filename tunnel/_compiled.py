@@ -275,20 +275,34 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles):
                     w[j, 0] = vx * g
                     w[j, 1] = vy * g
                     w[j, 2] = vz * g
+                # pairs first, the pair sums in order, then the others in order, each
+                # sum starting from its first term: numpy's order (its pairwise summation
+                # is sequential below 8 terms), so the same bits for up to 8 pairs
                 rx = 0.0
                 ry = 0.0
                 rz = 0.0
-                for q in range(n_pairs):
-                    lq = pairs[q, 0]
-                    rq = pairs[q, 1]
-                    rx = rx + (w[lq, 0] + w[rq, 0])
-                    ry = ry + (w[lq, 1] + w[rq, 1])
-                    rz = rz + (w[lq, 2] + w[rq, 2])
-                for q in range(m):
-                    sq = singles[q]
-                    rx = rx + w[sq, 0]
-                    ry = ry + w[sq, 1]
-                    rz = rz + w[sq, 2]
+                if n_pairs:
+                    rx = w[pairs[0, 0], 0] + w[pairs[0, 1], 0]
+                    ry = w[pairs[0, 0], 1] + w[pairs[0, 1], 1]
+                    rz = w[pairs[0, 0], 2] + w[pairs[0, 1], 2]
+                    for q in range(1, n_pairs):
+                        lq = pairs[q, 0]
+                        rq = pairs[q, 1]
+                        rx = rx + (w[lq, 0] + w[rq, 0])
+                        ry = ry + (w[lq, 1] + w[rq, 1])
+                        rz = rz + (w[lq, 2] + w[rq, 2])
+                if m:
+                    qx = w[singles[0], 0]
+                    qy = w[singles[0], 1]
+                    qz = w[singles[0], 2]
+                    for q in range(1, m):
+                        sq = singles[q]
+                        qx = qx + w[sq, 0]
+                        qy = qy + w[sq, 1]
+                        qz = qz + w[sq, 2]
+                    rx = rx + qx
+                    ry = ry + qy
+                    rz = rz + qz
                 tx = tx + rx
                 ty = ty + ry
                 tz = tz + rz

@@ -1,181 +1,52 @@
-"""Compiled induction kernels (numba), bit-identical to the numpy path.
-
-Two functions, the hot path of `tunnel.stepping.Aerodynamics`:
+"""The induction kernels' entry points: compiled (numba) when available, numpy otherwise.
 
 ``ring_field(points (C, P, 3), corners (C, R, 4, 3), core (R,)) -> (C, P, R, 3)``
     Unit-strength ring velocities, equal to `tunnel.induction.ring_velocity`.
 ``wake_velocity_sum(points (C, P, 3), corners (C, K, n, 4, 3), strength (C, K, n),
 core (n,), pairs (n_pairs, 2), singles (m,)) -> (C, P, 3)``
-    Velocity of the known wake, equal to what `Aerodynamics.wake_velocity`
-    computes, in the same summation order: per ring (v01 + v23) + (v12 + v30)
-    times its strength; per row the mirror pairs first, ``w[left] + w[right]``,
-    those pair sums accumulated in pair order, then the singles accumulated in
-    order and added; rows accumulated in order onto zero.
+    Velocity of the known wake, in the summation order of the numpy path:
+    per ring (v01 + v23) + (v12 + v30) times its strength; per row the mirror
+    pairs first, ``w[left] + w[right]``, those pair sums accumulated in pair
+    order, then the others in order; rows accumulated in order onto zero.
 
-Bit-identity with numpy: every floating-point operation of
-`tunnel.induction.segment_velocity` is repeated in the same order and
-association, compiled with ``fastmath=False`` (no reassociation, no fused
-multiply-add contraction).  The corner differences ``p - c_k``, their norms
-and ``r/|r|`` are computed once per ring corner and shared by the two
-segments meeting there; the values are the same bits numpy computes twice.
-Hence the mirror symmetry (a point and its mirror image, mirrored rings and
-strengths, give bitwise mirrored results) carries over.
+The compiled kernels live in `tunnel._compiled` (module-level functions, so
+numba's on-disk cache holds between processes).  They repeat every
+floating-point operation of `tunnel.induction.segment_velocity` in the same
+order and association (``fastmath`` off: no reassociation, no contraction),
+so the values are numpy's bits, and the mirror symmetry carries over.
 
-Parallelism: ``prange`` over the flattened cases x points; every (case,
-point) owns its output and its private sums, so the result does not depend
-on the number of threads or on scheduling (deterministic).
-
-numba is optional (the ``fast`` extra).  ``AVAILABLE`` tells whether it can be
-imported; it is imported, and the kernels compiled (or loaded from the
-on-disk cache), only at the first call.  Without numba both functions run
-the numpy path (`tunnel.induction`) with the same results.
+`compiled()` decides once per process: the compiled module, or None when
+numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
 """
 
 from __future__ import annotations
 
 import importlib.util
-import math
+import os
 
 import numpy as np
 
-from tunnel.induction import FOUR_PI, mirror_sum, ring_velocity
+from tunnel.induction import mirror_sum, ring_velocity
 
 #: numba importable (checked without importing it).
 AVAILABLE: bool = importlib.util.find_spec("numba") is not None
 
-_compiled = None
+_MODULE = None
 
 
-def _build():
-    """Import numba and define the compiled kernels (once)."""
-    global _compiled
-    if _compiled is not None:
-        return _compiled
-    import numba
-    from numba import njit, prange
+def compiled():
+    """`tunnel._compiled`, or None (no numba, or ``TUNNEL_NUMBA=0``)."""
+    global _MODULE
+    if _MODULE is None:
+        _MODULE = False
+        if AVAILABLE and os.environ.get("TUNNEL_NUMBA", "1") != "0":
+            try:
+                from tunnel import _compiled
 
-    four_pi = FOUR_PI
-
-    @njit(cache=True, fastmath=False)
-    def _corner(px, py, pz, c, j, k):
-        ax = px - c[j, k, 0]
-        ay = py - c[j, k, 1]
-        az = pz - c[j, k, 2]
-        nk = math.sqrt(ax * ax + ay * ay + az * az)
-        nk = max(nk, 1e-300)
-        return ax, ay, az, ax / nk, ay / nk, az / nk
-
-    @njit(cache=True, fastmath=False)
-    def _segment(r1x, r1y, r1z, u1x, u1y, u1z, r2x, r2y, r2z, u2x, u2y, u2z, rc2):
-        cx = r1y * r2z - r1z * r2y
-        cy = r1z * r2x - r1x * r2z
-        cz = r1x * r2y - r1y * r2x
-        r0x = r1x - r2x
-        r0y = r1y - r2y
-        r0z = r1z - r2z
-        dot = r0x * (u1x - u2x) + r0y * (u1y - u2y) + r0z * (u1z - u2z)
-        r0sq = r0x * r0x + r0y * r0y + r0z * r0z
-        den = four_pi * ((cx * cx + cy * cy + cz * cz) + rc2 * r0sq) + 1e-300
-        f = dot / den
-        return cx * f, cy * f, cz * f
-
-    @njit(cache=True, fastmath=False)
-    def _ring(px, py, pz, c, j, rc):
-        """Unit ring velocity of ring c[j] (4, 3) at p: (v01 + v23) + (v12 + v30)."""
-        a0x, a0y, a0z, u0x, u0y, u0z = _corner(px, py, pz, c, j, 0)
-        a1x, a1y, a1z, u1x, u1y, u1z = _corner(px, py, pz, c, j, 1)
-        a2x, a2y, a2z, u2x, u2y, u2z = _corner(px, py, pz, c, j, 2)
-        a3x, a3y, a3z, u3x, u3y, u3z = _corner(px, py, pz, c, j, 3)
-        rc2 = rc * rc
-        x01, y01, z01 = _segment(a0x, a0y, a0z, u0x, u0y, u0z, a1x, a1y, a1z, u1x, u1y, u1z, rc2)
-        x12, y12, z12 = _segment(a1x, a1y, a1z, u1x, u1y, u1z, a2x, a2y, a2z, u2x, u2y, u2z, rc2)
-        x23, y23, z23 = _segment(a2x, a2y, a2z, u2x, u2y, u2z, a3x, a3y, a3z, u3x, u3y, u3z, rc2)
-        x30, y30, z30 = _segment(a3x, a3y, a3z, u3x, u3y, u3z, a0x, a0y, a0z, u0x, u0y, u0z, rc2)
-        return (x01 + x23) + (x12 + x30), (y01 + y23) + (y12 + y30), (z01 + z23) + (z12 + z30)
-
-    @njit(cache=True, fastmath=False)
-    def _point(points, cp, P):
-        """Case, point index and coordinates of flattened point ``cp`` of points (C, P, 3)."""
-        ci = cp // P
-        pi = cp - ci * P
-        return ci, pi, points[ci, pi, 0], points[ci, pi, 1], points[ci, pi, 2]
-
-    @njit(cache=True, fastmath=False, parallel=True)
-    def ring_field_nb(points, corners, core):
-        C, P = points.shape[0], points.shape[1]
-        R = corners.shape[1]
-        out = np.empty((C, P, R, 3))
-        for cp in prange(C * P):
-            ci, pi, px, py, pz = _point(points, cp, P)
-            c = corners[ci]
-            for j in range(R):
-                vx, vy, vz = _ring(px, py, pz, c, j, core[j])
-                out[ci, pi, j, 0] = vx
-                out[ci, pi, j, 1] = vy
-                out[ci, pi, j, 2] = vz
-        return out
-
-    @njit(cache=True, fastmath=False, parallel=True)
-    def wake_velocity_sum_nb(points, corners, strength, core, pairs, singles):
-        C, P = points.shape[0], points.shape[1]
-        K, n = corners.shape[1], corners.shape[2]
-        n_pairs = pairs.shape[0]
-        m = singles.shape[0]
-        out = np.empty((C, P, 3))
-        for cp in prange(C * P):
-            ci, pi, px, py, pz = _point(points, cp, P)
-            w = np.empty((n, 3))
-            tx = 0.0
-            ty = 0.0
-            tz = 0.0
-            for k in range(K):
-                c = corners[ci, k]
-                for j in range(n):
-                    vx, vy, vz = _ring(px, py, pz, c, j, core[j])
-                    g = strength[ci, k, j]
-                    w[j, 0] = vx * g
-                    w[j, 1] = vy * g
-                    w[j, 2] = vz * g
-                # pairs first, then pair sums in order (numpy's sum starts from the first term)
-                if n_pairs:
-                    l0 = pairs[0, 0]
-                    r0 = pairs[0, 1]
-                    rx = w[l0, 0] + w[r0, 0]
-                    ry = w[l0, 1] + w[r0, 1]
-                    rz = w[l0, 2] + w[r0, 2]
-                    for q in range(1, n_pairs):
-                        lq = pairs[q, 0]
-                        rq = pairs[q, 1]
-                        rx = rx + (w[lq, 0] + w[rq, 0])
-                        ry = ry + (w[lq, 1] + w[rq, 1])
-                        rz = rz + (w[lq, 2] + w[rq, 2])
-                else:
-                    rx = 0.0
-                    ry = 0.0
-                    rz = 0.0
-                if m:
-                    s0 = singles[0]
-                    qx = w[s0, 0]
-                    qy = w[s0, 1]
-                    qz = w[s0, 2]
-                    for q in range(1, m):
-                        sq = singles[q]
-                        qx = qx + w[sq, 0]
-                        qy = qy + w[sq, 1]
-                        qz = qz + w[sq, 2]
-                    rx = rx + qx
-                    ry = ry + qy
-                    rz = rz + qz
-                tx = tx + rx
-                ty = ty + ry
-                tz = tz + rz
-            out[ci, pi, 0] = tx
-            out[ci, pi, 1] = ty
-            out[ci, pi, 2] = tz
-        return out
-
-    _compiled = (numba, ring_field_nb, wake_velocity_sum_nb)
-    return _compiled
+                _MODULE = _compiled
+            except ImportError:
+                _MODULE = False
+    return (_MODULE or None) if AVAILABLE else None
 
 
 def _f64(a) -> np.ndarray:
@@ -237,9 +108,10 @@ def ring_field(points, corners, core) -> np.ndarray:
         Induced velocity per unit circulation [1/length]; bitwise equal to
         ``tunnel.induction.ring_velocity(points, corners, core)``.
     """
-    if not AVAILABLE:
+    mod = compiled()
+    if mod is None:
         return ring_field_numpy(points, corners, core)
-    _, f, _ = _build()
+    f = mod.ring_field
     corners = _f64(corners)
     core = _f64(np.broadcast_to(np.asarray(core, float), corners.shape[1:2]))
     return f(_f64(points), corners, core)
@@ -269,9 +141,10 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles) -> np.nda
         Induced velocity [length/time], bitwise equal to the numpy path
         (`wake_velocity_sum_numpy`, i.e. `Aerodynamics.wake_velocity`).
     """
-    if not AVAILABLE:
+    mod = compiled()
+    if mod is None:
         return wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles)
-    _, _, f = _build()
+    f = mod.wake_velocity_sum
     corners = _f64(corners)
     core = _f64(np.broadcast_to(np.asarray(core, float), corners.shape[2:3]))
     return f(_f64(points), corners, _f64(strength), core, _i64(np.asarray(pairs).reshape(-1, 2)),
@@ -283,7 +156,7 @@ def warm_up() -> float:
     import time
 
     t0 = time.perf_counter()
-    if AVAILABLE:
+    if compiled() is not None:
         pts = np.zeros((1, 1, 3))
         cor = np.ones((1, 1, 2, 4, 3)) * np.arange(4)[None, None, None, :, None]
         ring_field(pts, cor[:, 0], np.ones(2))

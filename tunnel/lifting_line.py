@@ -201,23 +201,10 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
 
 
 def compiled_module():
-    """The compiled solver (`tunnel._compiled`), or None without numba or with TUNNEL_NUMBA=0."""
-    global _COMPILED
-    if _COMPILED is None:
-        import os
+    """The compiled solver module (`tunnel.kernels.compiled`), or None."""
+    from tunnel.kernels import compiled
 
-        _COMPILED = False
-        if os.environ.get("TUNNEL_NUMBA", "1") != "0":
-            try:
-                from tunnel import _compiled
-
-                _COMPILED = _compiled
-            except ImportError:
-                _COMPILED = False
-    return _COMPILED or None
-
-
-_COMPILED = None
+    return compiled()
 
 
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:

@@ -33,9 +33,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from tunnel import lifting_line
+from tunnel import kernels, lifting_line
 from tunnel.geometry import Lattice, _cross
-from tunnel.induction import mirror_sum, ring_velocity
+from tunnel.induction import mirror_sum
 
 #: The far edge of the closure ring, in reference spans behind its front edge.
 CLOSURE_LENGTH_SPANS = 1000.0
@@ -270,11 +270,7 @@ class Aerodynamics:
         C, R, n = corners.shape[:3]
         flat = np.ascontiguousarray(corners.reshape(C, R * n, 4, 3))
         core = np.ascontiguousarray(np.broadcast_to(self.core, (R, n)).reshape(R * n))
-        compiled = lifting_line.compiled_module()
-        if compiled is not None:
-            v = compiled.ring_field(np.ascontiguousarray(points), flat, core)
-        else:
-            v = ring_velocity(points, flat, core)
+        v = kernels.ring_field(points, flat, core)
         return v.reshape(C, points.shape[1], R, n, 3)
 
     def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
@@ -282,11 +278,8 @@ class Aerodynamics:
         C, P = points.shape[:2]
         lat = self.lattice
         singles = self.system.singles
-        compiled = lifting_line.compiled_module()
-        if compiled is not None:
-            return compiled.wake_velocity_sum(np.ascontiguousarray(points), np.ascontiguousarray(corners),
-                                              np.ascontiguousarray(strength), self.core,
-                                              lat.pairs.astype(np.int64), singles.astype(np.int64))
+        if kernels.compiled() is not None:
+            return kernels.wake_velocity_sum(points, corners, strength, self.core, lat.pairs, singles)
         total = np.zeros((C, P, 3))
         for k0 in range(0, corners.shape[1], chunk_rows):
             v = self._ring_field(points, corners[:, k0:k0 + chunk_rows])
