@@ -10,12 +10,13 @@ Sections (every timing next to a baseline measured in the same run):
               paths, against numpy's 2000 x 2000 float64 matmul (GFLOP/s).
 2. step       `Aerodynamics.step` time per step and per case-step against
               spanwise panels, retained wake rows and batched cases, on a
-              rectangular wing (linear section) with a synthetic wake; numpy
-              path (as shipped) and the numba kernels patched in; growth law
+              rectangular wing (linear section) with a synthetic wake; the
+              compiled path (as shipped) and the numpy reference; growth law
               t = t0 + b * (control points x wake segments).
-3. main job   `tunnel roll-osc specimens/basic_wing.toml --no-png` as a
-              subprocess: median wall time of 3 and peak RSS (getrusage of
-              the children); also with the numba kernels patched in.
+3. main job   `tunnel roll-osc specimens/basic_wing.toml` as a subprocess,
+              as shipped (HDF5 and PNGs), without PNGs, and on the numpy path
+              (TUNNEL_NUMBA=0): median wall time of 3 and peak RSS (from
+              /usr/bin/time, which sees only the child after exec).
 4. steady     steady nonlinear solve of a 64-panel NACA 64(2)-415 wing at
               alpha 10 and 16 deg (time per solve).
 5. pterasoftware  the same forced-roll rig on the same flat wing in
@@ -35,7 +36,6 @@ import json
 import math
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -117,26 +117,8 @@ def bench_kernel(quick: bool) -> dict:
 
 
 def _patch_numba(enable: bool):
-    """Swap the numba kernels into Aerodynamics (the two wiring lines), or restore."""
-    if not hasattr(_patch_numba, "orig"):
-        _patch_numba.orig = (Aerodynamics._ring_field, Aerodynamics.wake_velocity)
-    rf, wv = _patch_numba.orig
-    if not enable:
-        Aerodynamics._ring_field, Aerodynamics.wake_velocity = rf, wv
-        return
-
-    def _ring_field(self, points, corners):
-        C, R, n = corners.shape[:3]
-        flat = corners.reshape(C, R * n, 4, 3)
-        core = np.broadcast_to(self.core, (R, n)).reshape(R * n)
-        return kernels.ring_field(points, flat, core).reshape(C, points.shape[1], R, n, 3)
-
-    def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
-        lat = self.lattice
-        singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
-        return kernels.wake_velocity_sum(points, corners, strength, self.core, lat.pairs, singles)
-
-    Aerodynamics._ring_field, Aerodynamics.wake_velocity = _ring_field, wake_velocity
+    """Select the compiled path (as shipped) or the numpy reference path in this process."""
+    kernels._MODULE = None if enable else False     # None: detect again (numba, TUNNEL_NUMBA)
 
 
 def _step_setup(n_half: int, rows: int, cases: int):
@@ -211,36 +193,31 @@ def bench_step(quick: bool) -> dict:
 # ---------------------------------------------------------------------------- 3. main job
 
 
-_WIRED = ("import sys; sys.path.insert(0, {root!r}); sys.path.insert(0, {bench!r}); import run as b; "
-          "b._patch_numba(True); from tunnel.cli import app; app(prog_name='tunnel', args=sys.argv[1:])")
-
-
 def bench_main_job(quick: bool) -> dict:
     n = 1 if quick else 3
     out = {}
-    variants = {"numpy (as shipped)": [sys.executable, "-m", "tunnel"]}
-    if kernels.AVAILABLE:
-        variants["numba kernels patched in"] = [sys.executable, "-c",
-                                                _WIRED.format(root=str(ROOT), bench=str(ROOT / "benchmarks"))]
+    variants = {"as shipped (HDF5 + PNG)": ({}, []), "as shipped, --no-png": ({}, ["--no-png"]),
+                "numpy path, --no-png (TUNNEL_NUMBA=0)": ({"TUNNEL_NUMBA": "0"}, ["--no-png"])}
+    timer = ["/usr/bin/time", "-f", "%M"] if os.path.exists("/usr/bin/time") else []
     with tempfile.TemporaryDirectory() as tmp:
-        for name, cmd in variants.items():
+        for name, (env_extra, extra) in variants.items():
+            env = dict(os.environ, **env_extra)
             walls, rss = [], []
             for i in range(n):
-                args = cmd + ["roll-osc", str(ROOT / "specimens/basic_wing.toml"), "--no-png",
-                              "--out", os.path.join(tmp, f"out{i}.h5")]
-                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                args = timer + [sys.executable, "-m", "tunnel", "roll-osc", str(ROOT / "specimens/basic_wing.toml"),
+                                "--out", os.path.join(tmp, f"out{i}.h5")] + extra
                 t = time.perf_counter()
-                p = subprocess.run(args, cwd=str(ROOT), capture_output=True, text=True)
+                p = subprocess.run(args, cwd=str(ROOT), capture_output=True, text=True, env=env)
                 wall = time.perf_counter() - t
-                after = resource.getrusage(resource.RUSAGE_CHILDREN)
                 if p.returncode != 0:
                     raise RuntimeError(f"main job failed ({p.returncode}): {p.stderr[-2000:]}")
                 walls.append(wall)
-                rss.append(after.ru_maxrss / 1024)   # MiB; the max over children so far
-                cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-            out[name] = {"wall_s": walls, "median_wall_s": statistics.median(walls), "last_cpu_s": cpu,
-                         "peak_rss_mib": max(rss)}
-            print(f"  main job [{name}]: median {statistics.median(walls):.2f} s of {walls}", flush=True)
+                if timer:
+                    rss.append(int(p.stderr.strip().splitlines()[-1]) / 1024)   # MiB
+            out[name] = {"wall_s": walls, "median_wall_s": statistics.median(walls),
+                         "peak_rss_mib": max(rss) if rss else None}
+            print(f"  main job [{name}]: median {statistics.median(walls):.2f} s of "
+                  f"{[round(w, 2) for w in walls]}, peak {out[name]['peak_rss_mib']} MiB", flush=True)
     return out
 
 

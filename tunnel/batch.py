@@ -729,7 +729,7 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
             curves.append((run.specimen_name or t.specimen_stem, alpha, values))
         if not curves:
             continue
-        fig = plot_damping(curves, column=DAMPING[members[0].kind], title=f"{campaign.name}: {key}")
+        fig = plot_damping(curves, column=DAMPING[members[0].kind], title=f"{key}: damping across specimens")
         overlays.append((key, _save(fig, out_dir / f"overlay-{key}-damping.png")))
 
     # comparisons with tunnel data
