@@ -145,11 +145,10 @@ def _figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, share
     (constrained layout costs more than drawing a many-axes figure), so the
     builders size the margins for their labels.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
+    _canvas_class()(fig)
     width, height = fig.get_size_inches()
     axes_w = max((width - left - right - (ncols - 1) * wspace) / ncols, 0.1)
     axes_h = max((height - bottom - top - (nrows - 1) * hspace) / nrows, 0.1)
@@ -163,6 +162,35 @@ def _figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, share
     axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False,
                         gridspec_kw=gridspec)
     return fig, axes
+
+
+_CANVAS: list = []
+
+
+def _canvas_class():
+    """An Agg canvas whose renderers share one mathtext parser (and its cache).
+
+    Each Agg renderer owns a `MathTextParser` whose parse cache dies with it,
+    so every figure would parse its labels (``$C_l$``, ...) again; sharing
+    one parser makes a label cost its parse once per process.
+    """
+    if not _CANVAS:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        shared: list = []
+
+        class _Canvas(FigureCanvasAgg):
+            def get_renderer(self, *args, **kwargs):
+                renderer = super().get_renderer(*args, **kwargs)
+                parser = getattr(renderer, "mathtext_parser", None)
+                if parser is not None:
+                    if not shared:
+                        shared.append(parser)
+                    renderer.mathtext_parser = shared[0]
+                return renderer
+
+        _CANVAS.append(_Canvas)
+    return _CANVAS[0]
 
 
 _TICK_STEPS = (1, 2, 2.5, 5, 10)
@@ -1581,6 +1609,7 @@ def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) 
     for what, build in _figures_for(run, data):
         fig = build()
         path = out_dir / f"{stem}-{what}.png"
-        fig.savefig(path, dpi=dpi)
+        # zlib level 1: a third less encoding time than the default 6 for ~8 % more bytes
+        fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
         written.append(path)
     return written
