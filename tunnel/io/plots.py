@@ -1186,7 +1186,8 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     -------
     Figure
         ``fig.axes`` are the span-load axes (one per angle, in order), then
-        the loop axes.  A span-load axes holds, per surface, the cycle-mean
+        the loop axes.  The displacement in the legend is about its cycle mean
+    (``Δθ`` for a pitch rig oscillating about alpha0).  A span-load axes holds, per surface, the cycle-mean
         line (label ``"cycle mean"``) and a `LineCollection` of the phases in
         phase order, then one red marker line (``"stalled panel"``) of every
         stalled (station, load) of the phases; the figure legend names the
@@ -1199,7 +1200,7 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
         raise ValueError("no case to draw")
     primary = "Cl" if run.rig_kind == "roll-osc" else "Cm"
     ncols = len(chosen)
-    fig, axes = _figure(2, ncols, figsize=(3.3 * ncols + 2.5, 6.2), sharex="row",
+    fig, axes = _figure(2, ncols, figsize=(3.3 * ncols + 2.5, 6.2),
                         left=0.8, right=2.2, bottom=0.5, top=0.55, wspace=0.55, hspace=0.75,
                         height_ratios=(1.55, 1.0))
     from matplotlib.collections import LineCollection
@@ -1213,6 +1214,8 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     any_stalled = False
     for col, alpha in enumerate(chosen):
         ax, ax_loop = axes[0, col], axes[1, col]
+        if col:     # one span axis for the row; the displacement (pitch: alpha0 + theta) differs
+            ax.sharex(axes[0, 0])
         case = run.cases[case_index_at(run, alpha)]
         phases = cycle_phase_indices(run, case, n_phases)
         layout = _cycle_layout(run, case)
@@ -1225,11 +1228,15 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
         disp, _ = _series(case, disp_name)
         moment, _ = _series(case, primary)
         if col == 0:
+            # the legend serves every column: give the displacement about its cycle
+            # mean (pitch rigs oscillate about alpha0; roll about phi = 0)
+            offset, symbol = 0.0, _UNICODE_SYMBOLS.get(disp_name, disp_name)
+            if disp is not None and run.rig_kind != "roll-osc":
+                offset, symbol = float(np.mean(disp[cycle_rows])), "Δ" + symbol
             for j, phase in enumerate(phases["phase_deg"]):
                 label = f"ωt = {phase:.0f}°"
                 if disp is not None:
-                    label += (f", {_UNICODE_SYMBOLS.get(disp_name, disp_name)} = "
-                              f"{_signed(disp[phases['indices'][j]], 1)}°")
+                    label += f", {symbol} = {_signed(disp[phases['indices'][j]] - offset, 1)}°"
                 legend_phases.append(label)
         multi = len(snaps) > 1
         surface_names = surface_names or list(snaps)

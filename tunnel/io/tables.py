@@ -371,7 +371,8 @@ def plot_compare(run: RunRecord, data, result: dict[str, dict[str, Any]] | None 
         raise ValueError("nothing to draw: no data column is in the run's /reduction")
     ncols = 1 if len(shown) == 1 else 2
     nrows = math.ceil(len(shown) / ncols)
-    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 3.3 * nrows + 0.7), sharex=True)
+    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 3.3 * nrows + 0.7), sharex=True,
+                        left=0.85, wspace=0.85, hspace=0.6, top=0.85)
     label = data.attrs.get("label", "tunnel data") if hasattr(data, "attrs") else "tunnel data"
     for ax, name in zip(axes.flat, shown):
         entry = result[name]
@@ -393,9 +394,9 @@ def plot_compare(run: RunRecord, data, result: dict[str, dict[str, Any]] | None 
                     markerfacecolor="none", color="0.6", label="outside simulated range")
         if entry["status"] == "ok":
             ax.set_title(f"RMS {entry['rms']:.3g}, max {entry['max_abs']:.3g} "
-                         f"at {entry['alpha_at_max_deg']:g}°", fontsize=9)
+                         f"at {entry['alpha_at_max_deg']:g}°", fontsize=9, y=1.0)
         else:
-            ax.set_title("no overlap with the simulated range", fontsize=9)
+            ax.set_title("no overlap with the simulated range", fontsize=9, y=1.0)
         ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
         ax.set_ylabel(_label(run, name, "reduction"))
         ax.set_xlabel(_label(run, "alpha_deg", "state"))
