@@ -288,3 +288,15 @@ def test_cli_exit_codes_and_missing_compare_warning(tmp_path):
     broken.write_text("specimens = ['specimens/basic_wing.toml']\nfoo = 1\n[[runs]]\nkind = 'roll-osc'\n")
     res = runner.invoke(_app(), ["batch", str(broken)])
     assert res.exit_code == 2 and "foo" in res.output
+
+
+def test_code_change_changes_task_ids(tmp_path, monkeypatch):
+    """The code version is part of a task's identity: other source, other ids (so a
+    re-run after a solver change recomputes instead of keeping stale results)."""
+    from tunnel import batch
+
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"])
+    before = [t.id for t in plan(load_campaign(p))]
+    monkeypatch.setattr(batch, "code_fingerprint", lambda: "another version of the source")
+    after = [t.id for t in plan(load_campaign(p))]
+    assert before != after and len(batch.code_fingerprint()) > 0

@@ -22,7 +22,8 @@ runs them:
 Skip rule: a task whose output file exists and whose ``/rig`` attribute
 ``campaign_task_id`` equals the task's id is not run again.  The id is a
 hash of the specimen text (and of its section tables), the fully expanded
-rig parameters and solver options, and ``tunnel.__version__``; change any of
+rig parameters and solver options, and the code version (`code_fingerprint`:
+the package version and a hash of its source); change any of
 them and the task reruns.  Result files are written atomically
 (`tunnel.io.hdf5.write_run`), so an interrupted task leaves no file that
 looks finished.
@@ -35,7 +36,9 @@ overlay plots of the damping curves and comparisons against tunnel data.
 
 from __future__ import annotations
 
+import functools
 import glob
+
 import hashlib
 import html
 import json
@@ -387,10 +390,25 @@ def _inputs_text(specimen: Path) -> dict:
     return {"specimen": text, "tables": tables}
 
 
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """The code version: the package version and a sha256 of every module's source.
+
+    A version string alone would keep results computed by older code of the
+    same version; the source hash makes any change of the solver rerun them.
+    """
+    h = hashlib.sha256(tunnel.__version__.encode())
+    root = Path(tunnel.__file__).resolve().parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def task_id(specimen: Path, kind: str, params: dict, options: dict) -> str:
-    """Full sha256 of (specimen text and tables, kind, parameters, options, tunnel version)."""
+    """Full sha256 of (specimen text and tables, kind, parameters, options, code version)."""
     blob = json.dumps({"inputs": _inputs_text(Path(specimen)), "kind": kind, "params": params,
-                       "options": options, "version": tunnel.__version__}, sort_keys=True, default=float)
+                       "options": options, "code": code_fingerprint()}, sort_keys=True, default=float)
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
 
