@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import functools
 import glob
-
 import hashlib
 import html
 import json
