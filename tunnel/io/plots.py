@@ -6,6 +6,11 @@ pyplot's global state, so figures can be built in threads or worker processes
 and are freed when dropped.  matplotlib is imported inside the functions that
 need it: importing this module loads numpy only.
 
+Drawing time matters (the PNGs are part of the main job): figures use fixed
+margins rather than a layout engine, few ticks, one axes per quantity rather
+than per snapshot (the span load through a cycle overlays its phases), and
+the renderers of all figures share one mathtext parser.
+
 The numbers behind the figures come from small data functions that the tests
 check directly (`static_curves`, `reduction_curve`, `span_load`,
 `cycle_phase_indices`, `loop_data`, `travelled_chords`,
@@ -1268,12 +1273,12 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
             idx = phases["indices"]
             ax_loop.scatter(disp[idx], moment[idx], c=colors, s=28, zorder=3,
                             edgecolors="k", linewidths=0.5)
-            ax_loop.set_xlabel(_label(run, disp_name, "state"), fontsize=9)
+            ax_loop.set_xlabel(_label(run, disp_name, "state"))
             _few_ticks(ax_loop, x=5, y=4)
             ax_loop.tick_params(labelsize=8)
             ax_loop.grid(True, alpha=0.3)
             if col == 0:
-                ax_loop.set_ylabel(_label(run, primary, "coefficients"), fontsize=9)
+                ax_loop.set_ylabel(_label(run, primary, "coefficients"))
             else:   # one moment scale for the row: the loops compare directly
                 ax_loop.sharey(axes[1, 0])
                 ax_loop.tick_params(labelleft=False)
@@ -1583,7 +1588,7 @@ def _roll_damping_figure(run: RunRecord, data) -> "Figure":
     frequency = run.rig.get("frequency_hz")
     label = "simulation"
     if amplitude is not None and frequency is not None:
-        label += rf" ($\phi_A$ = {float(amplitude):g}°, f = {float(frequency):g} Hz)"
+        label += f" (φ amplitude {float(amplitude):g}°, f = {float(frequency):g} Hz)"
     return plot_damping([(label, alpha, values)], data, column=column,
                         ylabel=_label(run, column, "reduction"), title=_title(run, "roll damping"))
 
@@ -1603,7 +1608,8 @@ def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) 
         Tunnel data (`tunnel.io.tables.read_tunnel_csv`) overlaid on the
         damping and derivative figures where its columns match.
     dpi : int
-        Resolution of the PNG files.
+        Resolution of the PNG files (90 keeps the labels readable and the
+        main job's five figures well under a second).
 
     Returns
     -------
