@@ -271,7 +271,8 @@ V_PT, FREQ, AMP_DEG, STEPS, CYCLES, RHO = 31.39, 0.3, 15.0, 40, 3, 1.225
 def _tunnel_roll(alphas):
     from tunnel.runs import OscillationParameters, run_oscillation
 
-    spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(),
+    # linear to 75 deg: the 40-deg mean angle plus the roll never leaves the linear range, as in the UVLM
+    spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0),
                             dihedral=math.radians(DIHEDRAL_DEG))
     params = OscillationParameters("roll-osc", np.asarray(alphas, float), AMP_DEG, FREQ, V_PT, RHO, CYCLES, STEPS,
                                    discard_cycles=CYCLES - 1)
