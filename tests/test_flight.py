@@ -98,19 +98,26 @@ def short_period_fit(yankee, trim130):
     return p, lam
 
 
-def test_short_period_frequency_matches_linearisation(short_period_fit):
-    """Frequency of the marched short period within 5 % of the linearisation (measured -0.5 %)."""
+def test_short_period_matches_linearisation(short_period_fit):
+    """A pitch-rate kick at trim (130 ft/s) oscillates with the short-period root of the
+    linearisation within 5 % in frequency and in damping (issue target).  The
+    linearisation includes the w-dot derivatives from a forced pitch oscillation of the
+    same model; measured: omega 3.571 vs 3.478 rad/s (-2.6 %), sigma -1.827 vs -1.810 1/s
+    (-0.9 %)."""
     p, lam = short_period_fit
     assert abs(p[2] - lam.imag) / lam.imag < 0.05, (p, lam)
-
-
-@pytest.mark.xfail(strict=True, reason="known: the marched flight is damped 22 % more than the quasi-steady "
-                   "linearisation (sigma -1.83 vs -1.50 1/s), which neglects alpha-dot (the wing-wake lag at the "
-                   "tail); the 5 % target of the issue is not met yet")
-def test_short_period_damping_matches_linearisation(short_period_fit):
-    """Damping of the marched short period within 5 % of the linearisation (the issue's target)."""
-    p, lam = short_period_fit
     assert abs(p[1] - lam.real) / abs(lam.real) < 0.05, (p, lam)
+
+
+def test_quasi_steady_linearisation_misses_the_wake_lag(yankee, trim130, short_period_fit):
+    """Without the w-dot derivatives the short period is 18 % less damped than the
+    marched flight (sigma -1.50 vs -1.83 1/s): the shed wake's and the tail's lag is
+    an effect of the unsteady model, which the quasi-steady derivatives leave out."""
+    p, _ = short_period_fit
+    tp, cache = trim130
+    qs = next(m for m in linear_modes(yankee, tp, options=SHORT, cache=cache, alpha_dot=False).modes
+              if m.name == "short period")
+    assert abs(p[1] - qs.eigenvalue.real) / abs(p[1]) > 0.1
 
 
 def test_symmetric_departure_stays_symmetric(yankee):

@@ -6,7 +6,7 @@ flies the maneuver (`tunnel.io.maneuver`) and writes
 ``reports/<specimen-stem>-<maneuver-stem>.h5`` by default.
 
 ``tunnel modes SPECIMEN --velocity V --altitude H [--mode level|glide]`` trims
-and prints the linear modes (quasi-steady aerodynamics, `tunnel.flight.linear_modes`).
+and prints the linear modes (stability derivatives of the same model, w-dot terms from a forced pitch oscillation; `tunnel.flight.linear_modes`).
 """
 
 
@@ -118,7 +118,7 @@ def register(app: typer.Typer) -> None:
                           f"alpha {math.degrees(tp.alpha):.3f} deg, tail {tp.tail_incidence_deg:.3f} deg, "
                           f"gamma {math.degrees(tp.gamma):.3f} deg, thrust {tp.thrust:.2f}, CL {tp.CL:.4f}, "
                           f"CD {tp.CD:.4f}")
-            table = Table(title=f"{spec.name}: linear modes (quasi-steady aerodynamics)", box=None)
+            table = Table(title=f"{spec.name}: linear modes (steady-solve derivatives + w-dot from forced pitch)", box=None)
             for h in ("mode", "eigenvalue 1/s", "period s", "damping ratio", "omega_n rad/s", "t_half s",
                       "t_double s"):
                 table.add_column(h, justify="right")

@@ -476,14 +476,20 @@ class Modes:
 
 
 def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = None,
-                 cache: AeroCache | None = None, step: float = 1e-3) -> Modes:
+                 cache: AeroCache | None = None, step: float = 1e-3, alpha_dot: bool = True) -> Modes:
     """Eigenvalues of the 9-state rigid body linearised about a trim.
 
-    Quasi-steady aerodynamics: central differences of steady solves in the
-    body velocities u, v, w (step ``step`` x V) and rates p, q, r (step
-    ``step`` x 2V/b), all 13 solves as one batch; alpha-dot and the wake's
-    lag are neglected.  The rigid-body equations (with Euler-angle
-    kinematics) are then differentiated numerically.
+    Stability derivatives from the same model: central differences of steady
+    solves in the body velocities u, v, w (step ``step`` x V) and rates p, q,
+    r (step ``step`` x 2V/b), all 13 solves as one batch.  With
+    ``alpha_dot`` (the default) the w-dot derivatives are added the way a
+    tunnel measures them: a forced pitch oscillation of the same model about
+    the trim, at the quasi-steady short-period frequency, gives the
+    out-of-phase loads (X, Z, M)_q + (X, Z, M)_alphadot; the quasi-steady q
+    derivatives are subtracted (`alpha_dot_derivatives`).  This carries the
+    lag of the shed wake and of the wing's wake at the tail, which the
+    quasi-steady derivatives miss.  The rigid-body equations (with
+    Euler-angle kinematics) are then differentiated numerically.
 
     Returns
     -------
@@ -530,6 +536,12 @@ def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = 
         sp[k] += e
         sm[k] -= e
         A[:, k] = (f(sp) - f(sm)) / (2 * e)
+    if alpha_dot:
+        lon0 = np.linalg.eigvals(A[np.ix_(LONGITUDINAL, LONGITUDINAL)])
+        fast = max((z for z in lon0 if z.imag > 0), key=abs, default=None)
+        if fast is not None:
+            loads_wdot = alpha_dot_derivatives(aero, tp, J[:, 4], omega=abs(fast.imag), density=tp.density)
+            A = _with_wdot(A, loads_wdot, mass)
     lon = np.linalg.eigvals(A[np.ix_(LONGITUDINAL, LONGITUDINAL)])
     lat = np.linalg.eigvals(A[np.ix_(LATERAL, LATERAL)])
     modes = []
@@ -557,6 +569,67 @@ def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = 
         names = [(f"lateral real {i + 1}", z) for i, z in enumerate(lreals)]
     modes += [_mode(n, z) for n, z in names]
     return Modes(tp, A, np.concatenate([lon, lat]), modes)
+
+
+def alpha_dot_derivatives(aero: Aerodynamics, tp: Trim, loads_q: np.ndarray, *, omega: float, density: float,
+                          amplitude_deg: float = 0.5, steps_per_cycle: int = 48, cycles: int = 3) -> np.ndarray:
+    """d(loads)/d(w-dot) at a trim from a forced pitch oscillation of the same model.
+
+    The airplane is pitched about the moment reference point (the CG),
+    theta = alpha0 + A sin(omega t), on a level path at the trim speed, so
+    alpha-dot = q; the out-of-phase part of the body-axis loads over the last
+    cycle is A omega ((loads)_q + (loads)_alphadot).  Subtracting the
+    quasi-steady q derivatives ``loads_q`` leaves (loads)_alphadot, and
+    w-dot = V cos(alpha0) alpha-dot.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        d(Fx, Fy, Fz, Mx, My, Mz)/d(w-dot), body axes [force s^2/length, force s^2].
+    """
+    from tunnel.reduction import harmonic_components
+    from tunnel.rigs import PitchOscillation
+
+    amp = math.radians(amplitude_deg)
+    rig = PitchOscillation(np.array([tp.alpha]), amp, omega, tp.velocity)
+    dt = 2 * math.pi / omega / steps_per_cycle
+    pose = rig.pose(0.0)
+    wake = aero.initial_wake(pose, dt, True)
+    max_rows = aero.wake_rows(tp.velocity, dt)
+    prev, loads, times = None, [], []
+    for k in range(cycles * steps_per_cycle + 1):
+        t = k * dt
+        pose = rig.pose(t)
+        speed = np.sqrt(np.sum(pose.velocity ** 2, axis=1))
+        ag, gg = aero.guess(prev, aero.kinematic_alpha(pose), speed)
+        res = aero.step(pose, wake, dt, ag, gg, steady=(k == 0), density=density)
+        wake = aero.shed(wake, res, max_rows, steady=(k == 0))
+        prev = res
+        loads.append(np.concatenate([res.force[0], res.moment[0]]))
+        times.append(t)
+    h = harmonic_components(np.array(times), np.array(loads).T, omega, cycles - 1)
+    combined = np.asarray(h["out_of_phase"]) / (amp * omega)          # (loads)_q + (loads)_alphadot
+    return (combined - loads_q) / (tp.velocity * math.cos(tp.alpha))
+
+
+def _with_wdot(A: np.ndarray, loads_wdot: np.ndarray, mass: "MassModel") -> np.ndarray:
+    """The system matrix with loads depending on w-dot (Etkin's implicit w-dot terms).
+
+    With state derivatives x' = A0 x + B L_wdot w', the w row solves
+    w' (1 - (B L_wdot)_w) = A0_w x, and every other row gains
+    (B L_wdot) w'.  B maps loads to state derivatives: 1/m for forces, the
+    inverse inertia (with Ixz) for moments.
+    """
+    Binv = np.zeros(6)
+    Binv[:3] = loads_wdot[:3] / mass.mass
+    Iinv = np.column_stack([mass.angular_acceleration(np.zeros(3), e) for e in np.eye(3)])
+    Binv[3:] = Iinv @ loads_wdot[3:]
+    A = A.copy()
+    w_row = A[2] / (1.0 - Binv[2])
+    A[2] = w_row
+    for k in (0, 1, 3, 4, 5):
+        A[k] = A[k] + Binv[k] * w_row
+    return A
 
 
 # ---------------------------------------------------------------------------- the maneuver
