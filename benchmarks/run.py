@@ -171,7 +171,7 @@ def bench_step(quick: bool) -> dict:
             t = _best(fn, repeat=2 if quick else 3, min_time=0.05)
             rec[f"{label}_step_s"] = t
             rec[f"{label}_case_step_s"] = t / key[2]
-        _patch_numba(False)
+        _patch_numba(True)       # back to the shipped path
         rows_out.append(rec)
         print(f"  step n_half={key[0]:4d} rows={key[1]:4d} cases={key[2]:3d}: numpy {rec['numpy_step_s']:.4f} s"
               + (f", numba {rec['numba_step_s']:.4f} s" if "numba_step_s" in rec else ""), flush=True)
@@ -258,7 +258,7 @@ def bench_steady(quick: bool) -> dict:
             out[f"{label}_alpha{alpha:g}"] = {"seconds": t, "CL": float(res.coefficients["CL"][0]),
                                               "converged": bool(res.solution.converged[0]),
                                               "iterations": int(res.solution.iterations[0])}
-    _patch_numba(False)
+    _patch_numba(True)           # back to the shipped path
     return out
 
 
