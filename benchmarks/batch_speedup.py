@@ -20,17 +20,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# `tunnel batch`, whether or not tunnel.cli registers it yet
-RUNNER = ("import sys\n"
-          "from tunnel.cli import app\n"
-          "from tunnel.cli_batch import register\n"
-          "if not any(c.name == 'batch' for c in app.registered_commands): register(app)\n"
-          "app(sys.argv[1:])\n")
-
 
 def timed_batch(campaign: Path, workers: int) -> float:
     with tempfile.TemporaryDirectory() as out:
-        cmd = [sys.executable, "-c", RUNNER, "batch", str(campaign), "--workers", str(workers), "--out", out]
+        cmd = [sys.executable, "-m", "tunnel", "batch", str(campaign), "--workers", str(workers), "--out", out]
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
         wall = time.perf_counter() - t0
