@@ -109,3 +109,17 @@ def test_show_and_validate(tmp_path):
     assert out.stat().st_size > 10_000
     res = runner.invoke(app, ["validate", str(ROOT / "specimens" / "yankee.toml")])
     assert res.exit_code == 0 and "valid (19 panels)" in res.output
+
+
+def test_compare_prints_rms_table(tmp_path):
+    """`tunnel compare` against the tabulated static tunnel data (formats.md CSV)."""
+    data = ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv"
+    if not data.exists():
+        pytest.skip("shared/reference not beside the clone")
+    run = tmp_path / "s.h5"
+    assert runner.invoke(app, ["static", str(ROOT / "specimens" / "yankee.toml"), "--alpha", "-10:20:5",
+                               "--direction", "up", "--out", str(run), "--no-png"]).exit_code == 0
+    out = tmp_path / "cmp.png"
+    res = runner.invoke(app, ["compare", str(run), str(data), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "RMS" in res.output and "CL" in res.output and out.stat().st_size > 10_000

@@ -315,19 +315,17 @@ def _read_data(path: Path):
 def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
     from rich.table import Table
 
-    from tunnel.io.tables import compare, format_compare_table, plot_compare
+    from tunnel.io.tables import COMPARE_TABLE_COLUMNS, compare, format_compare_table, plot_compare
 
     try:
         result = compare(run, data)
     except ValueError as exc:
         _fail(f"{data_path}: {exc}")
-    rows = format_compare_table(result)
     table = Table(title=f"{run_path.name} vs {data_path.name}")
-    if rows:
-        for h in rows[0]:
-            table.add_column(str(h), justify="right")
-        for row in rows[1:]:
-            table.add_row(*[str(x) for x in row])
+    for h in COMPARE_TABLE_COLUMNS:
+        table.add_column(h, justify="right")
+    for row in format_compare_table(result):
+        table.add_row(*[str(x) for x in row])
     _console().print(table)
     fig = plot_compare(run, data, result)
     target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")

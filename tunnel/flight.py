@@ -25,7 +25,7 @@ Density: the ISA density at the current altitude, from `ambiance`
 density back with kg/m^3 -> slug/ft^3 = 1 / 515.3788), re-evaluated every
 step; a maneuver may fix it instead (``density``).
 
-Integrator (chosen by the convergence study in docs/validation_flight.md):
+Integrator (chosen by the convergence study in docs/validation.md, section 7):
 one aerodynamic solve per step at the state of the beginning of the step
 (the paper's sequence), then a classical RK4 step of the rigid body in which
 the aerodynamic force and moment are *linearly extrapolated in time* from the
