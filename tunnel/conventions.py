@@ -55,3 +55,39 @@ def sin_deg(angle_deg: float) -> float:
     if r == 0.0:
         return (0.0, 1.0, 0.0, -1.0)[int(q) % 4]
     return math.sin(math.radians(angle_deg))
+
+
+#: Quantities measured in the unit system's length unit.
+LENGTH_NAMES = frozenset({"x", "y", "z", "altitude", "chord", "span", "span_station", "x_le", "z_le",
+                          "core_radius"})
+
+
+def quantity_unit(name: str, unit_system: str) -> str:
+    """Unit string of a named quantity (the HDF5 ``units`` attribute, axis labels).
+
+    "deg" for ``*_deg``, "Hz" for ``*_hz``, "s" for time, "rad/s" for p, q, r,
+    the system's velocity / length / circulation / density label for V and
+    velocity / lengths / gamma / density, "1/rad" for the combined
+    oscillation derivatives (``*_plus_*``, ``*_minus_*``), "1" otherwise
+    (coefficients, flags, counts, ratios).
+    """
+    labels = UNIT_LABELS.get(unit_system, UNIT_LABELS["ft-slug-s"])
+    if name == "time":
+        return "s"
+    if name.endswith("_deg"):
+        return "deg"
+    if name.endswith("_hz"):
+        return "Hz"
+    if name in ("p", "q", "r"):
+        return "rad/s"
+    if name in ("V", "velocity"):
+        return labels["velocity"]
+    if name in LENGTH_NAMES:
+        return labels["length"]
+    if name == "gamma":
+        return labels["circulation"]
+    if name == "density":
+        return labels["density"]
+    if "_plus_" in name or "_minus_" in name:
+        return "1/rad"
+    return "1"

@@ -45,7 +45,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from tunnel.conventions import UNIT_LABELS
+from tunnel.conventions import quantity_unit
 from tunnel.records import CaseRecord, RunRecord
 
 __all__ = ["write_run", "read_run", "read_metadata", "check_run_file", "default_units",
@@ -58,7 +58,6 @@ _CASE_GROUPS = ("state", "controls", "coefficients", "solver", "panels")
 _COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 _SEQUENCE_MARK = "sequence"
 
-_LENGTH_NAMES = {"x", "y", "z", "altitude", "chord", "span", "x_le", "z_le"}
 _BODY_COEFFICIENTS = ("CY", "Cl", "Cm", "Cn")
 _WIND_COEFFICIENTS = ("CL", "CD")
 
@@ -89,30 +88,11 @@ def default_units(group: str, name: str, dtype: np.dtype, unit_system: str) -> s
         (``*_plus_*``, ``*_minus_*``), "none" for text and "1" otherwise
         (coefficients, flags, counts, ratios).
     """
-    labels = UNIT_LABELS.get(unit_system, UNIT_LABELS["ft-slug-s"])
     if h5py.check_string_dtype(dtype) is not None or np.dtype(dtype).kind in "USO":
         return "none"
     if np.dtype(dtype).kind == "b":
         return "1"
-    if name == "time":
-        return "s"
-    if name.endswith("_deg"):
-        return "deg"
-    if name.endswith("_hz"):
-        return "Hz"
-    if name in ("p", "q", "r"):
-        return "rad/s"
-    if name in ("V", "velocity"):
-        return labels["velocity"]
-    if name in _LENGTH_NAMES:
-        return labels["length"]
-    if name == "gamma":
-        return labels["circulation"]
-    if name == "density":
-        return labels["density"]
-    if group == "reduction" and ("_plus_" in name or "_minus_" in name):
-        return "1/rad"
-    return "1"
+    return quantity_unit(name, unit_system)
 
 
 def default_frame(group: str, name: str) -> str:

@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from tunnel.conventions import UNIT_LABELS
+from tunnel.conventions import quantity_unit
 from tunnel.records import CaseRecord, RunRecord
 from tunnel.reduction import hysteresis_loop
 
@@ -232,25 +232,7 @@ def unit_of(run: RunRecord | None, name: str, group: str = "") -> str:
     for key in ([f"{group}/{name}"] if group else []) + [name]:
         if key in units:
             return str(units[key])
-    system = run.unit_system if run is not None else "ft-slug-s"
-    labels = UNIT_LABELS.get(system, UNIT_LABELS["ft-slug-s"])
-    if name == "time":
-        return "s"
-    if name.endswith("_deg"):
-        return "deg"
-    if name.endswith("_hz"):
-        return "Hz"
-    if name in ("p", "q", "r"):
-        return "rad/s"
-    if name in ("V", "velocity"):
-        return labels["velocity"]
-    if name in ("x", "y", "z", "altitude", "chord", "span_station"):
-        return labels["length"]
-    if name == "gamma":
-        return labels["circulation"]
-    if "_plus_" in name or "_minus_" in name:
-        return "1/rad"
-    return "1"
+    return quantity_unit(name, run.unit_system if run is not None else "ft-slug-s")
 
 
 def quantity_label(name: str, unit: str | None = None) -> str:
