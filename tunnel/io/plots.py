@@ -658,6 +658,11 @@ def plot_static_span_loads(run: RunRecord, alphas_deg: Sequence[float] | None = 
         ax.set_title(f"α = {alpha:g}°", y=1.0)
         ax.set_xlabel(_station_label(run))
         ax.grid(True, alpha=0.3)
+    return _finish_span_loads(fig, axes, run, quantity)
+
+
+def _finish_span_loads(fig, axes, run: RunRecord, quantity: str):
+    """Common ending of the span-load figures: y label, one legend, title."""
     axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity))
     handles, labels = _legend_entries(axes)
     if handles:
@@ -1495,12 +1500,7 @@ def plot_span_load_snapshots(run: RunRecord, case=0, times: Sequence | None = No
         ax.set_title(head, fontsize=9, y=1.0)
         ax.set_xlabel(_station_label(run))
         ax.grid(True, alpha=0.3)
-    axes[0, 0].set_ylabel(_span_load_ylabel(run, quantity))
-    handles, labels = _legend_entries(axes)
-    if handles:
-        axes[0, 0].legend(handles, labels, fontsize=7)
-    fig.suptitle(_title(run, "span loading"))
-    return fig
+    return _finish_span_loads(fig, axes, run, quantity)
 
 
 # --------------------------------------------------------------------------- render
