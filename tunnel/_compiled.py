@@ -245,7 +245,7 @@ def ring_field(points, corners, core):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def wake_velocity_sum(points, corners, strength, core, pairs, singles):
     """Velocity of rings with known strengths at points, summed as `Aerodynamics.wake_velocity`:
     per row the mirror pairs first, ``w[left] + w[right]``, the pair sums in
@@ -258,9 +258,11 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles):
     n_pairs = pairs.shape[0]
     m = singles.shape[0]
     out = np.empty((C, P, 3))
-    w = np.empty((n, 3))
-    for ci in range(C):
-        for pi in range(P):
+    for cp in prange(C * P):        # every (case, point) owns its sums: deterministic
+        ci = cp // P
+        pi = cp - ci * P
+        w = np.empty((n, 3))
+        if True:
             px = points[ci, pi, 0]
             py = points[ci, pi, 1]
             pz = points[ci, pi, 2]
@@ -310,3 +312,79 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles):
             out[ci, pi, 1] = ty
             out[ci, pi, 2] = tz
     return out
+
+
+# ---------------------------------------------------------------------------- step geometry and sections
+# The same elementwise operations, in the same order, as the numpy helpers of
+# `tunnel.stepping` (`rotate`, `_inertial`, `_point_velocity`,
+# `shedding_line`, `bound_rings`) and `SectionSet.evaluate`: the same bits.
+
+
+@njit(cache=True)
+def step_geometry(R, X, v, w, pts, te, a, b, dt):
+    """Inertial points, kinematic air velocity (body), shedding line and bound rings of every case.
+
+    R (C, 3, 3) body -> inertial; X, v, w (C, 3); pts (P, 3), te (n, 2, 3), a, b (n, 3)
+    body points relative to the moment centre; dt [s].
+    Returns points_in (C, P, 3), kin (C, P, 3), shed (C, n, 2, 3), bound (C, n, 4, 3).
+    """
+    C = R.shape[0]
+    P = pts.shape[0]
+    n = a.shape[0]
+    points_in = np.empty((C, P, 3))
+    kin = np.empty((C, P, 3))
+    shed = np.empty((C, n, 2, 3))
+    bound = np.empty((C, n, 4, 3))
+    h = 0.5 * dt
+    for c in range(C):
+        r = R[c]
+        for p in range(P):
+            p0, p1, p2 = pts[p, 0], pts[p, 1], pts[p, 2]
+            for i in range(3):
+                points_in[c, p, i] = X[c, i] + (r[i, 0] * p0 + r[i, 1] * p1 + r[i, 2] * p2)
+            kin[c, p, 0] = -(v[c, 0] + (w[c, 1] * p2 - w[c, 2] * p1))
+            kin[c, p, 1] = -(v[c, 1] + (w[c, 2] * p0 - w[c, 0] * p2))
+            kin[c, p, 2] = -(v[c, 2] + (w[c, 0] * p1 - w[c, 1] * p0))
+        for j in range(n):
+            for s in range(2):
+                t0, t1, t2 = te[j, s, 0], te[j, s, 1], te[j, s, 2]
+                u0 = v[c, 0] + (w[c, 1] * t2 - w[c, 2] * t1)
+                u1 = v[c, 1] + (w[c, 2] * t0 - w[c, 0] * t2)
+                u2 = v[c, 2] + (w[c, 0] * t1 - w[c, 1] * t0)
+                for i in range(3):
+                    tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
+                    vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
+                    shed[c, j, s, i] = tin - h * vin
+            for i in range(3):
+                bound[c, j, 0, i] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
+                bound[c, j, 1, i] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
+                bound[c, j, 2, i] = shed[c, j, 1, i]
+                bound[c, j, 3, i] = shed[c, j, 0, i]
+    return points_in, kin, shed, bound
+
+
+@njit(cache=True)
+def rotate_back(R, vec):
+    """R^T v for R (C, 3, 3) and vec (C, M, 3) (as `tunnel.stepping.rotate_back`)."""
+    C, M = vec.shape[0], vec.shape[1]
+    out = np.empty((C, M, 3))
+    for c in range(C):
+        r = R[c]
+        for m in range(M):
+            v0, v1, v2 = vec[c, m, 0], vec[c, m, 1], vec[c, m, 2]
+            for i in range(3):
+                out[c, m, i] = r[0, i] * v0 + r[1, i] * v1 + r[2, i] * v2
+    return out
+
+
+@njit(cache=True)
+def section_eval(rows, n_half, h, index, alpha):
+    """`SectionSet.evaluate` on flat arrays of finite angles: cl, dcl/dalpha, cd, cm."""
+    m = alpha.shape[0]
+    cl = np.empty(m)
+    dcl = np.empty(m)
+    cd = np.empty(m)
+    cm = np.empty(m)
+    for k in range(m):
+        cl[k], dcl[k], cd[k], cm[k] = _section(rows, n_half, h, index[k], alpha[k])
+    return cl, dcl, cd, cm

@@ -162,3 +162,21 @@ def warm_up() -> float:
         ring_field(pts, cor[:, 0], np.ones(2))
         wake_velocity_sum(pts, cor, np.ones((1, 1, 2)), np.ones(2), np.array([[0, 1]]), np.zeros(0, int))
     return time.perf_counter() - t0
+
+
+def section_evaluate(sections, index, alpha):
+    """`SectionSet.evaluate` (cl, dcl/dalpha, cd, cm), compiled when available.
+
+    The compiled loop repeats the same operations (the same bits); non-finite
+    angles take the numpy path, which returns NaN for them.
+    """
+    mod = compiled()
+    alpha = np.asarray(alpha, dtype=float)
+    if mod is None or not np.all(np.isfinite(alpha)):
+        return sections.evaluate(index, alpha)
+    from tunnel.sections import _H, _N_HALF
+
+    a, i = np.broadcast_arrays(alpha, np.asarray(index))
+    out = mod.section_eval(sections._rows, _N_HALF, _H, np.array(i, dtype=np.int64).ravel(),
+                           np.array(a, dtype=float).ravel())
+    return tuple(x.reshape(a.shape) for x in out)

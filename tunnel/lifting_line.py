@@ -187,8 +187,13 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    f1, f2, aux = ev.residual(g, alpha)
-    res = _norm(f1, f2)
+    if compiled_module() is not None:      # the compiled Newton evaluates the residual itself
+        f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
+        aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
+        res = np.full(n_cases, np.inf)
+    else:
+        f1, f2, aux = ev.residual(g, alpha)
+        res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
     for attempt in range(3):
         failed = _newton(ev, system, state, iterations, tolerance, max_newton)
@@ -213,7 +218,9 @@ def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
         try:
             return _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         except np.linalg.LinAlgError:
-            pass    # a singular Jacobian: the numpy path handles it with least squares
+            # a singular Jacobian: the numpy path (least squares) continues from the current state
+            state[2], state[3], state[4] = ev.residual(state[0], state[1])
+            state[5][:] = _norm(state[2], state[3])
     return _newton_numpy(ev, system, state, iterations, tolerance, budget)
 
 

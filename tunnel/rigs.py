@@ -198,7 +198,7 @@ def march(aero: Aerodynamics, rig, dt: float, n_steps: int, density: float, *, s
         pose = rig.pose(t)
         speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
         seeded = seed_steps > 0 and seed_start <= k < seed_start + seed_steps
-        ag, gg = aero.guess(prev, aero.kinematic_alpha(pose), speed, asymmetric=seeded)
+        ag, gg = aero.guess(prev, pose, speed, asymmetric=seeded)   # kinematic angles only if no prev
         res = aero.step(pose, wake, dt, ag, gg, steady=(k == 0 and steady), density=density)
         wake = aero.shed(wake, res, max_rows, steady=(k == 0 and steady))
         prev = res

@@ -301,9 +301,16 @@ class Aerodynamics:
         n = self.lattice.n_panels
         speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
         flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
-        shed = self.shedding_line(pose, dt)
-        points_in = self._inertial(pose, self._points)             # (C, 2n, 3)
-        bound = self.bound_rings(pose, shed)
+        compiled = kernels.compiled()
+        if compiled is not None:       # the same operations as below, in one compiled call
+            points_in, kin, shed, bound = compiled.step_geometry(
+                pose.rotation, pose.position, pose.velocity, pose.rates, self._points, self._te, self._a,
+                self._b, float(dt))
+        else:
+            shed = self.shedding_line(pose, dt)
+            points_in = self._inertial(pose, self._points)             # (C, 2n, 3)
+            bound = self.bound_rings(pose, shed)
+            kin = -self._point_velocity(pose, self._points)
         corners, strength = self.wake_rings(wake, shed, flight_dir)
         A = self._ring_field(points_in, bound[:, None])[:, :, 0]   # (C, 2n, n, 3)
         if steady:
@@ -316,12 +323,12 @@ class Aerodynamics:
             w_known = np.zeros((C, 2 * n, 3))
         else:
             w_known = self.wake_velocity(points_in, corners, strength)
-        A_body = rotate_back(pose.rotation, A.reshape(C, 2 * n * n, 3)).reshape(C, 2 * n, n, 3)
-        w_body = rotate_back(pose.rotation, w_known)
-        kin = -self._point_velocity(pose, self._points)
+        back = compiled.rotate_back if compiled is not None else rotate_back
+        A_body = back(pose.rotation, np.ascontiguousarray(A.reshape(C, 2 * n * n, 3))).reshape(C, 2 * n, n, 3)
+        w_body = back(pose.rotation, np.ascontiguousarray(w_known))
         v_fixed = kin + w_body
         sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                          self.kinematic_alpha(pose))
+                          lambda: self._flow_angle(kin[:, :n]))
         force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
         stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
         return StepResult(sol, force, moment, coeffs, stalled, shed)
@@ -350,9 +357,9 @@ class Aerodynamics:
                 a_new = np.where(a0 > self.stall_pos - margin, self.deep_pos, a0)
                 a_new = np.where(a0 < self.stall_neg + margin, self.deep_neg, a_new)
             else:
-                a_new = alpha_kin[bad]
+                a_new = alpha_kin()[bad]
             vn = np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1))
-            cl, _, _, _ = self.sections.evaluate(self.lattice.section, a_new)
+            cl, _, _, _ = kernels.section_evaluate(self.sections, self.lattice.section, a_new)
             g_new = 0.5 * self.lattice.chord * vn * cl
             retry = lifting_line.solve(self.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new, **kw)
             better = retry.converged | (retry.residual < sol.residual[bad])
@@ -432,12 +439,13 @@ class Aerodynamics:
         return WakeState(nodes, strength, closed)
 
     # ------------------------------------------------------------------ guesses
-    def guess(self, previous: StepResult | None, alpha_kin: np.ndarray, speed: np.ndarray,
-              asymmetric: bool = False):
+    def guess(self, previous: StepResult | None, alpha_kin, speed: np.ndarray, asymmetric: bool = False):
         """Starting guess: the paper's default (previous solution for unstalled
         panels, an angle well past stall for stalled ones), optionally with the
         asymmetric seed (right half of every mirrored surface guessed stalled)."""
         if previous is None:
+            if isinstance(alpha_kin, Pose):
+                alpha_kin = self.kinematic_alpha(alpha_kin)
             alpha = self.first_guess(alpha_kin)
             vn = np.broadcast_to(speed[:, None], alpha.shape)
         else:
@@ -450,7 +458,7 @@ class Aerodynamics:
         if asymmetric:
             right = self.seed_panels()
             alpha = np.where(right, np.maximum(alpha, self.deep_pos), alpha)
-        cl, _, _, _ = self.sections.evaluate(self.lattice.section, alpha)
+        cl, _, _, _ = kernels.section_evaluate(self.sections, self.lattice.section, alpha)
         gamma = 0.5 * self.lattice.chord * vn * cl
         return alpha, gamma
 
@@ -466,7 +474,7 @@ class Aerodynamics:
         k = 1.0 / (np.pi * self.reference_span**2 / self.reference_area)
         alpha = np.array(alpha_kin, dtype=float)
         for _ in range(5):
-            cl, _, _, _ = self.sections.evaluate(self.lattice.section, alpha)
+            cl, _, _, _ = kernels.section_evaluate(self.sections, self.lattice.section, alpha)
             alpha = alpha_kin - k * cl
         return alpha
 
@@ -478,7 +486,10 @@ class Aerodynamics:
     def kinematic_alpha(self, pose: Pose) -> np.ndarray:
         """Geometric angle of attack at each control point from the motion alone."""
         n = self.lattice.n_panels
-        kin = -self._point_velocity(pose, self._points[:n])
-        uc = -np.sum(kin * self.lattice.chord_dir, axis=-1)
-        un = np.sum(kin * self.lattice.normal, axis=-1)
+        return self._flow_angle(-self._point_velocity(pose, self._points[:n]))
+
+    def _flow_angle(self, velocity: np.ndarray) -> np.ndarray:
+        """atan2(V.n, -V.c) of air velocities (C, n, 3) at the control points, body axes."""
+        uc = -np.sum(velocity * self.lattice.chord_dir, axis=-1)
+        un = np.sum(velocity * self.lattice.normal, axis=-1)
         return np.arctan2(un, uc)
