@@ -300,3 +300,21 @@ def test_code_change_changes_task_ids(tmp_path, monkeypatch):
     monkeypatch.setattr(batch, "code_fingerprint", lambda: "another version of the source")
     after = [t.id for t in plan(load_campaign(p))]
     assert before != after and len(batch.code_fingerprint()) > 0
+
+
+def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
+    """The local pool forks; the compiled kernels' thread pool must survive that (GNU
+    OpenMP does not: its forked children terminate), so the parent runs the solver
+    first and the campaign still completes."""
+    import numpy as np
+
+    from tunnel.io.toml import load_specimen
+    from tunnel.runs import OscillationParameters, run_oscillation
+    from tunnel.stepping import SolverOptions
+
+    run_oscillation(load_specimen("specimens/basic_wing.toml"),
+                    OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2,
+                                          steps_per_cycle=8), SolverOptions())
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
+    results = execute(load_campaign(p), workers=2)
+    assert [r.status for r in results] == ["ok", "ok"]

@@ -19,7 +19,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numba
 from numba import njit, prange
+
+# numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
+# fork, and the batch runner's local workers are forked processes
+numba.config.THREADING_LAYER = "workqueue"
 
 TWO_PI = 2.0 * math.pi
 
@@ -164,10 +169,13 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     return res, its, False
 
 
-@njit(cache=True, parallel=False)
+@njit(cache=True, parallel=True)
 def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                  B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
-    """`_newton_case` for every active case (arrays with a leading case axis, updated in place)."""
+    """`_newton_case` for every active case (arrays with a leading case axis, updated in place).
+
+    Cases run in parallel; each writes only its own rows, so the result does not
+    depend on the number of threads or their scheduling."""
     for c in prange(g.shape[0]):
         if not active[c]:
             continue
@@ -225,15 +233,19 @@ def _ring(px, py, pz, c, j, rc):
     return (x01 + x23) + (x12 + x30), (y01 + y23) + (y12 + y30), (z01 + z23) + (z12 + z30)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def ring_field(points, corners, core):
-    """Unit-strength ring velocities: points (C, P, 3), corners (C, R, 4, 3), core (R,) -> (C, P, R, 3)."""
+    """Unit-strength ring velocities: points (C, P, 3), corners (C, R, 4, 3), core (R,) -> (C, P, R, 3).
+
+    Parallel over cases x points, each writing its own output row (deterministic)."""
     C, P = points.shape[0], points.shape[1]
     R = corners.shape[1]
     out = np.empty((C, P, R, 3))
-    for ci in range(C):
+    for cp in prange(C * P):
+        ci = cp // P
+        pi = cp - ci * P
         c = corners[ci]
-        for pi in range(P):
+        if True:
             px = points[ci, pi, 0]
             py = points[ci, pi, 1]
             pz = points[ci, pi, 2]
