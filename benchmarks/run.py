@@ -344,29 +344,34 @@ def bench_ptera(quick: bool) -> dict:
     out = {"rig": {"span_m": SPAN, "chord_m": CHORD, "dihedral_deg": DIHEDRAL_DEG, "panels": 2 * N_HALF,
                    "alpha_deg": 5.0, "amplitude_deg": AMP_DEG, "frequency_hz": FREQ, "velocity": V_PT,
                    "steps_per_cycle": STEPS, "cycles": CYCLES}}
-    t = time.perf_counter()
-    try:
-        import pterasoftware as ps
-    except ImportError:
+    import importlib.util
+
+    ps = importlib.util.find_spec("pterasoftware")   # imported only in its own process (below)
+    if ps is None:
         out["skipped"] = "pterasoftware not installed"
         print("  skipped: pterasoftware not installed")
-        ps = None
-    out["pterasoftware_import_s"] = time.perf_counter() - t
     # tunnel warm-up (imports, numba cache load) reported separately
+    sweep = np.arange(0.0, 41.0, 2.0)
     t = time.perf_counter()
-    _tunnel_roll([5.0])
+    _tunnel_roll([5.0])              # warm-up of both sizes, not counted (PteraSoftware gets one too)
+    _tunnel_roll(sweep)
     out["tunnel_warmup_s"] = time.perf_counter() - t
     t_one, clp_one = _tunnel_roll([5.0])
-    sweep = np.arange(0.0, 41.0, 2.0)
     t_sweep, clp_sweep = _tunnel_roll(sweep)
     out["tunnel"] = {"one_case_s": t_one, "Clp_alpha5": float(clp_one[0]), "sweep_s": t_sweep,
                      "sweep_alpha_deg": sweep.tolist(), "sweep_Clp": clp_sweep.tolist()}
     if ps is None:
         return out
-    t = time.perf_counter()
-    setup1, total1, clp1 = _ptera_roll(ps, 5.0)
+    # PteraSoftware runs in a process of its own: tunnel selects numba's workqueue
+    # threading layer for itself (fork safety), which would slow PteraSoftware's kernels
     subset = [20.0] if quick else [0.0, 20.0, 40.0]
-    sub = [(a, *_ptera_roll(ps, a)) for a in subset]
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--ptera-worker",
+                           json.dumps([5.0] + subset)], capture_output=True, text=True, check=True)
+    runs = json.loads(proc.stdout.strip().splitlines()[-1])
+    (_, setup1, total1, clp1), sub = runs["runs"][0], runs["runs"][1:]
+    out["pterasoftware_import_s"] = runs["import_s"]
+    out["pterasoftware_warmup_s"] = runs["warmup_s"]
+    out["pterasoftware_threading_layer"] = runs["threading_layer"]
     per_angle = statistics.mean([s[2] for s in sub] + [total1])
     out["pterasoftware"] = {"one_case_setup_s": setup1, "one_case_s": total1, "Clp_alpha5": clp1,
                             "subset_alpha_deg": subset, "subset_total_s": [s[2] for s in sub],
@@ -382,12 +387,31 @@ def bench_ptera(quick: bool) -> dict:
 # ---------------------------------------------------------------------------- report
 
 
+def _ptera_worker(angles) -> None:
+    """Child process: PteraSoftware alone (its own numba threading layer); prints JSON."""
+    t = time.perf_counter()
+    import numba
+    import pterasoftware as ps
+
+    import_s = time.perf_counter() - t
+    t = time.perf_counter()
+    _ptera_roll(ps, angles[0])                     # compilation / cache warm-up, not counted
+    warmup_s = time.perf_counter() - t
+    runs = [(a, *_ptera_roll(ps, a)) for a in angles]
+    print(json.dumps({"import_s": import_s, "warmup_s": warmup_s, "runs": runs,
+                      "threading_layer": numba.threading_layer()}))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes, 1 main-job run, 2 PteraSoftware runs")
     ap.add_argument("--json", default="benchmarks/results.json", help="JSON output file")
     ap.add_argument("--only", default="kernel,step,main,steady,ptera", help="comma-separated sections")
+    ap.add_argument("--ptera-worker", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.ptera_worker is not None:
+        _ptera_worker(json.loads(args.ptera_worker))
+        return
     only = set(args.only.split(","))
     res = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
                        "cpus": os.cpu_count(), "python": sys.version.split()[0], "numpy": np.__version__,
