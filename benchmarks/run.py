@@ -248,8 +248,7 @@ def bench_steady(quick: bool) -> dict:
             dt = chord / (4 * V)
 
             def solve():
-                wake = aero.initial_wake(pose, dt, True)
-                wake = WakeState(wake.nodes[:, :1], wake.strength[:, :1], True)
+                wake = aero.steady_wake(pose, dt)
                 ag, gg = aero.guess(None, aero.kinematic_alpha(pose), np.full(1, V))
                 return aero.step(pose, wake, dt, ag, gg, steady=True, density=rho)
 

@@ -284,9 +284,7 @@ def _steady_loads(aero: Aerodynamics, velocity_body: np.ndarray, rates: np.ndarr
     pose = Pose(R, np.zeros((C, 3)), np.asarray(velocity_body, float), np.asarray(rates, float))
     speed = np.sqrt(np.sum(pose.velocity ** 2, axis=1))
     dt = aero.reference_chord / (4 * float(np.max(speed)))
-    wake = aero.initial_wake(pose, dt, True)
-    if aero.options.far_wake == "closure":
-        wake = type(wake)(wake.nodes[:, :1], wake.strength[:, :1], True)
+    wake = aero.steady_wake(pose, dt)
     ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
     res = aero.step(pose, wake, dt, ag, gg, steady=True, density=density)
     return res.force, res.moment, res

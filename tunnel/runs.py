@@ -143,7 +143,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         combos = [(d, b) for d in directions for b in branches]
         C = len(combos)
         order = {"up": np.sort(alpha_deg), "down": np.sort(alpha_deg)[::-1]}
-        # a steady solve needs only the first wake row when the far wake is closed
+        # steady solves on the flat wake (`Aerodynamics.steady_wake`), step c_ref / 4V for the shedding line
         dt = specimen.reference_chord / (4 * V)
         histories = []
         prev = None
@@ -152,9 +152,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
             a = np.radians([order[d][k] for d, _ in combos])
             rig = FixedAttitude(a, np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
             pose = rig.pose(0.0)
-            wake = aero.initial_wake(pose, dt, True)
-            if options.far_wake == "closure":
-                wake = type(wake)(wake.nodes[:, :1], wake.strength[:, :1], True)
+            wake = aero.steady_wake(pose, dt)
             speed = np.full(C, V)
             if prev is None:
                 ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)

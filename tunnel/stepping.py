@@ -56,10 +56,6 @@ class SolverOptions:
         Vortex core radius [length]; None takes the physical default of
         `default_core_radius` (trailing-edge boundary-layer thickness).
     tolerance, max_newton, max_relaxation : solver controls.
-    seed_steps : int
-        Number of steps, from ``seed_start``, with the asymmetric guess.
-    seed_start : int
-        Step index where the asymmetric seed begins (-1: never).
     """
 
     wake_chords: float = 8.0
@@ -69,8 +65,6 @@ class SolverOptions:
     tolerance: float = 1e-10
     max_newton: int = 30
     max_relaxation: int = 400
-    seed_steps: int = 0
-    seed_start: int = -1
 
     def __post_init__(self):
         if self.far_wake not in ("closure", "truncate"):
@@ -424,6 +418,18 @@ class Aerodynamics:
         offs = (k[None, :] * (speed * dt)[:, None])[:, :, None, None, None] * flight_dir[:, None, None, None, :]
         nodes = shed[:, None] + offs
         return WakeState(nodes, np.zeros((C, n_rows, n)), True)
+
+    def steady_wake(self, pose: Pose, dt: float) -> WakeState:
+        """The flat wake of a steady solve (static rigs, trim, derivatives).
+
+        With the far-wake closure one row stands for all of them (in a steady
+        wake every ring has the same circulation, so their shared edges cancel);
+        truncated, the wake spans the retained length.
+        """
+        wake = self.initial_wake(pose, dt, True)
+        if self.options.far_wake == "closure":
+            wake = WakeState(wake.nodes[:, :1], wake.strength[:, :1], True)
+        return wake
 
     def shed(self, wake: WakeState, result: StepResult, max_rows: int, steady: bool) -> WakeState:
         """Add the newest row and drop the oldest beyond the retained length."""
