@@ -336,7 +336,8 @@ class Aerodynamics:
         past the stall (the paper's rule for stalled panels, extended to
         panels at the stall), then from the kinematic angles.  The retry
         guesses are functions of the current state only, so symmetric states
-        keep symmetric guesses.
+        keep symmetric guesses.  ``alpha_kin`` is a callable giving the
+        kinematic angles (C, n), evaluated only for that last retry.
         """
         o = self.options
         kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
@@ -448,7 +449,11 @@ class Aerodynamics:
     def guess(self, previous: StepResult | None, alpha_kin, speed: np.ndarray, asymmetric: bool = False):
         """Starting guess: the paper's default (previous solution for unstalled
         panels, an angle well past stall for stalled ones), optionally with the
-        asymmetric seed (right half of every mirrored surface guessed stalled)."""
+        asymmetric seed (right half of every mirrored surface guessed stalled).
+
+        ``alpha_kin``: the kinematic angles (C, n) [rad], or the Pose to take
+        them from, needed only when there is no previous solution.
+        """
         if previous is None:
             if isinstance(alpha_kin, Pose):
                 alpha_kin = self.kinematic_alpha(alpha_kin)
