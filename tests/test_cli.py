@@ -123,3 +123,18 @@ def test_compare_prints_rms_table(tmp_path):
     res = runner.invoke(app, ["compare", str(run), str(data), "--out", str(out)])
     assert res.exit_code == 0, res.output
     assert "RMS" in res.output and "CL" in res.output and out.stat().st_size > 10_000
+
+
+def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path):
+    """The drooped wing at 38 deg has steps whose residual stays near 3e-3 (a fold of
+    its long post-stall slope, docs/validation.md): flagged in the summary; with
+    --strict the run exits with code 3 after writing the evidence."""
+    out = tmp_path / "d.h5"
+    args = ["roll-osc", str(ROOT / "specimens" / "drooped_wing.toml"), "--alpha", "38", "--out", str(out), "--no-png"]
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0 and "NOT CONVERGED" in res.output
+    res = runner.invoke(app, args + ["--strict"])
+    assert res.exit_code == 3, res.output
+    with h5py.File(out) as f:
+        assert not f["cases/0000"].attrs["converged"]
+        assert not f["cases/0000/solver/converged"][()].all()
