@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tunnel import kernels, lifting_line
+from tunnel import kernels
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 from tunnel.stepping import SolverOptions
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.skipif(lifting_line.compiled_module() is None, reason="numba not installed")
+pytestmark = pytest.mark.skipif(kernels.compiled() is None, reason="numba not installed")
 
 
 @pytest.fixture

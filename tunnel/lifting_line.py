@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.induction import mirror_sum
+from tunnel.kernels import compiled
 
 TWO_PI = 2.0 * np.pi
 
@@ -187,7 +188,7 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled_module() is not None:      # the compiled Newton evaluates the residual itself
+    if compiled() is not None:      # the compiled Newton evaluates the residual itself
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -205,18 +206,11 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
 
 
-def compiled_module():
-    """The compiled solver module (`tunnel.kernels.compiled`), or None."""
-    from tunnel.kernels import compiled
-
-    return compiled()
-
-
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    compiled = compiled_module()
-    if compiled is not None:
+    mod = compiled()
+    if mod is not None:
         try:
-            return _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
+            return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)
         except np.linalg.LinAlgError:
             # a singular Jacobian: the numpy path (least squares) continues from the current state
             state[2], state[3], state[4] = ev.residual(state[0], state[1])
@@ -281,10 +275,7 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
             nf1, nf2, naux = ev.residual(gn, an, rows)
             nres = _norm(nf1, nf2)
             ok = (nres < old[idx]) | (nres <= tolerance)
-            acc = rows[ok]
-            g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = gn[ok], an[ok], nf1[ok], nf2[ok], nres[ok]
-            for x, y in zip(aux, naux):
-                x[acc] = y[ok]
+            _accept(state, rows, ok, gn, an, nf1, nf2, naux, nres)
             pending[idx[ok]] = False
             if not pending.any():
                 break
@@ -308,10 +299,7 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
                 nf1, nf2, naux = ev.residual(gn, an, rows)
                 nres = _norm(nf1, nf2)
                 ok = nres < res[rows]
-                acc = rows[ok]
-                g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = gn[ok], an[ok], nf1[ok], nf2[ok], nres[ok]
-                for x, y in zip(aux, naux):
-                    x[acc] = y[ok]
+                _accept(state, rows, ok, gn, an, nf1, nf2, naux, nres)
                 pending[idx[ok]] = False
                 keep = ~ok
                 idx, rows, JtJ, Jtf, scale = idx[keep], rows[keep], JtJ[keep], Jtf[keep], scale[keep]
@@ -320,12 +308,22 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
     return np.nonzero(~(res <= tolerance))[0]
 
 
+def _accept(state, rows, ok, g_new, alpha_new, f1_new, f2_new, aux_new, res_new) -> None:
+    """Write the trial point of cases ``rows[ok]`` into ``state`` (in place)."""
+    g, alpha, f1, f2, aux, res = state
+    acc = rows[ok]
+    g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = g_new[ok], alpha_new[ok], f1_new[ok], f2_new[ok], res_new[ok]
+    for x, y in zip(aux, aux_new):
+        x[acc] = y[ok]
+
+
 def _relax(ev, system, state, iterations, which, n_iter, omega):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
-    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma).  Updates
-    ``state`` in place where it ends with a smaller residual.
+    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), until every
+    case is within 1e-3 or ``n_iter`` sweeps.  Updates ``state`` in place, for
+    Newton to polish (or to report unconverged).
     """
     g, alpha, f1, f2, aux, res = state
     sel = which
