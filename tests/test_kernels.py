@@ -57,7 +57,8 @@ def _wake_inputs(aero, pose, wake, dt):
 
 
 def test_numpy_fallback_equals_stepping():
-    """The numpy path of `wake_velocity_sum` is what `Aerodynamics.wake_velocity` computes."""
+    """`Aerodynamics.wake_velocity` (the compiled path where numba is present) gives the
+    numpy reference path's bits."""
     aero, pose, wake, dt = _wing_case()
     points, corners, strength, singles, _ = _wake_inputs(aero, pose, wake, dt)
     a = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
@@ -111,7 +112,7 @@ def test_wake_velocity_sum_random_rings():
 def test_tiny_wing_numba_equals_numpy():
     aero, pose, wake, dt = _wing_case()
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
-    ref = aero.wake_velocity(points, corners, strength)
+    ref = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
     got = kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
     assert _rel(got, ref) <= RTOL
     assert np.array_equal(got, ref)

@@ -267,21 +267,13 @@ class Aerodynamics:
         v = kernels.ring_field(points, flat, core)
         return v.reshape(C, points.shape[1], R, n, 3)
 
-    def wake_velocity(self, points, corners, strength, chunk_rows: int = 64):
-        """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes."""
-        C, P = points.shape[:2]
-        lat = self.lattice
-        singles = self.system.singles
-        if kernels.compiled() is not None:
-            return kernels.wake_velocity_sum(points, corners, strength, self.core, lat.pairs, singles)
-        total = np.zeros((C, P, 3))
-        for k0 in range(0, corners.shape[1], chunk_rows):
-            v = self._ring_field(points, corners[:, k0:k0 + chunk_rows])
-            w = v * strength[:, None, k0:k0 + chunk_rows, :, None]
-            per_row = mirror_sum(w, 3, lat.pairs, singles)           # (C, P, r, 3)
-            for r in range(per_row.shape[2]):
-                total = total + per_row[:, :, r]
-        return total
+    def wake_velocity(self, points, corners, strength):
+        """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes.
+
+        Mirror pairs summed first, then rows in order (`tunnel.kernels.wake_velocity_sum`,
+        compiled or numpy)."""
+        return kernels.wake_velocity_sum(points, corners, strength, self.core, self.lattice.pairs,
+                                         self.system.singles)
 
     # ------------------------------------------------------------------ the step
     def step(self, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, *,
