@@ -160,9 +160,8 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
                 ag, gg = prev.solution.alpha_eff.copy(), prev.solution.circulation.copy()
             seeded = np.array([b == 1 for _, b in combos])
             if np.any(seeded):   # branch 1: right half of every mirrored surface guessed stalled
-                sa = np.where(aero.seed_panels(), np.maximum(ag, aero.deep_pos), ag)
-                cl, _, _, _ = aero.sections.evaluate(aero.lattice.section, sa)
-                sg = 0.5 * aero.lattice.chord * V * cl
+                sa = aero.seeded(ag)
+                sg = aero.circulation_for(sa, V)
                 ag = np.where(seeded[:, None], sa, ag)
                 gg = np.where(seeded[:, None], sg, gg)
             res = aero.step(pose, wake, dt, ag, gg, steady=True, density=params.density)

@@ -345,9 +345,7 @@ class Aerodynamics:
                 a_new = np.where(a0 < self.stall_neg + margin, self.deep_neg, a_new)
             else:
                 a_new = alpha_kin()[bad]
-            vn = np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1))
-            cl, _, _, _ = kernels.section_evaluate(self.sections, self.lattice.section, a_new)
-            g_new = 0.5 * self.lattice.chord * vn * cl
+            g_new = self.circulation_for(a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
             retry = lifting_line.solve(self.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new, **kw)
             better = retry.converged | (retry.residual < sol.residual[bad])
             if np.any(better):
@@ -459,11 +457,18 @@ class Aerodynamics:
             V = sol.velocity
             vn = np.sqrt(np.sum(V**2, axis=-1))
         if asymmetric:
-            right = self.seed_panels()
-            alpha = np.where(right, np.maximum(alpha, self.deep_pos), alpha)
+            alpha = self.seeded(alpha)
+        return alpha, self.circulation_for(alpha, vn)
+
+    def seeded(self, alpha: np.ndarray) -> np.ndarray:
+        """The asymmetric seed: panels of the right half of every mirrored surface
+        guessed at least at their section's deep-stall angle."""
+        return np.where(self.seed_panels(), np.maximum(alpha, self.deep_pos), alpha)
+
+    def circulation_for(self, alpha: np.ndarray, normal_speed) -> np.ndarray:
+        """Gamma = 1/2 c V_N cl(alpha) (eq. 4): the circulation that goes with guessed angles."""
         cl, _, _, _ = kernels.section_evaluate(self.sections, self.lattice.section, alpha)
-        gamma = 0.5 * self.lattice.chord * vn * cl
-        return alpha, gamma
+        return 0.5 * self.lattice.chord * normal_speed * cl
 
     def first_guess(self, alpha_kin: np.ndarray) -> np.ndarray:
         """Effective angles with no previous solution: Prandtl's uniform downwash.
