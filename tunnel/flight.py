@@ -586,26 +586,13 @@ def alpha_dot_derivatives(aero: Aerodynamics, tp: Trim, loads_q: np.ndarray, *, 
         d(Fx, Fy, Fz, Mx, My, Mz)/d(w-dot), body axes [force s^2/length, force s^2].
     """
     from tunnel.reduction import harmonic_components
-    from tunnel.rigs import PitchOscillation
+    from tunnel.rigs import PitchOscillation, march
 
     amp = math.radians(amplitude_deg)
     rig = PitchOscillation(np.array([tp.alpha]), amp, omega, tp.velocity)
     dt = 2 * math.pi / omega / steps_per_cycle
-    pose = rig.pose(0.0)
-    wake = aero.initial_wake(pose, dt, True)
-    max_rows = aero.wake_rows(tp.velocity, dt)
-    prev, loads, times = None, [], []
-    for k in range(cycles * steps_per_cycle + 1):
-        t = k * dt
-        pose = rig.pose(t)
-        speed = np.sqrt(np.sum(pose.velocity ** 2, axis=1))
-        ag, gg = aero.guess(prev, aero.kinematic_alpha(pose), speed)
-        res = aero.step(pose, wake, dt, ag, gg, steady=(k == 0), density=density)
-        wake = aero.shed(wake, res, max_rows, steady=(k == 0))
-        prev = res
-        loads.append(np.concatenate([res.force[0], res.moment[0]]))
-        times.append(t)
-    h = harmonic_components(np.array(times), np.array(loads).T, omega, cycles - 1)
+    hist = march(aero, rig, dt, cycles * steps_per_cycle, density)
+    h = harmonic_components(hist.time, hist.loads[:, 0, :].T, omega, cycles - 1)
     combined = np.asarray(h["out_of_phase"]) / (amp * omega)          # (loads)_q + (loads)_alphadot
     return (combined - loads_q) / (tp.velocity * math.cos(tp.alpha))
 

@@ -139,6 +139,7 @@ class History:
     converged: np.ndarray
     residual: np.ndarray
     iterations: np.ndarray
+    loads: np.ndarray | None = None     # (n_t, C, 6) body-axis force and moment [force, force length]
 
 
 class HistoryRecorder:
@@ -151,7 +152,7 @@ class HistoryRecorder:
 
     def __init__(self):
         self.poses: list = []
-        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it")}
+        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it", "loads")}
         self._coefficients: dict[str, list] = {}
 
     def append(self, pose: Pose, result=None) -> None:
@@ -167,6 +168,7 @@ class HistoryRecorder:
         rec["conv"].append(sol.converged)
         rec["res"].append(sol.residual)
         rec["it"].append(sol.iterations)
+        rec["loads"].append(np.concatenate([result.force, result.moment], axis=1))
         for name, value in result.coefficients.items():
             self._coefficients.setdefault(name, []).append(value)
 
@@ -175,7 +177,7 @@ class HistoryRecorder:
         return History(times, self.poses, {k: np.array(v) for k, v in self._coefficients.items()},
                        np.array(rec["gamma"]), np.array(rec["alpha"]), np.array(rec["cl"]),
                        np.array(rec["stalled"]), np.array(rec["conv"]), np.array(rec["res"]),
-                       np.array(rec["it"]))
+                       np.array(rec["it"]), np.array(rec["loads"]) if rec["loads"] else None)
 
 
 def march(aero: Aerodynamics, rig, dt: float, n_steps: int, density: float, *, start: str = "steady",
