@@ -14,7 +14,8 @@ import numpy as np
 
 from tunnel import reduction
 from tunnel.records import CaseRecord, RunRecord
-from tunnel.rigs import FixedAttitude, PitchOscillation, RollOscillation, air_angles, euler_angles, march
+from tunnel.rigs import (FixedAttitude, HistoryRecorder, PitchOscillation, RollOscillation, air_angles,
+                         euler_angles, march)
 from tunnel.stepping import Aerodynamics, SolverOptions
 
 COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
@@ -165,16 +166,16 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
                 ag = np.where(seeded[:, None], sa, ag)
                 gg = np.where(seeded[:, None], sg, gg)
             res = aero.step(pose, wake, dt, ag, gg, steady=True, density=params.density)
-            histories.append((pose, res))
+            one = HistoryRecorder()            # every angle a one-sample history of all cases
+            one.append(pose, res)
+            histories.append(one.finish(np.zeros(1)))
             prev = res
             if progress is not None:
                 progress(k + 1, n_alpha)
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
-                pose, res = histories[k]
-                one = _SingleStep(pose, res, c)
-                cases.append(_case_record(one, 0, {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg,
-                                                   "direction": d, "branch": b}, specimen.reference_span))
+                attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
+                cases.append(_case_record(histories[k], c, attrs, specimen.reference_span))
     red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
     for name in COEFFICIENTS:
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
@@ -182,26 +183,6 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
                      _units(specimen.units), _panel_geometry(aero), specimen.units)
-
-
-class _SingleStep:
-    """A one-sample history view of case c of one steady step (for `_case_record`)."""
-
-    def __init__(self, pose, res, c):
-        from tunnel.stepping import Pose
-
-        sol = res.solution
-        sl = slice(c, c + 1)
-        self.time = np.zeros(1)
-        self.poses = [Pose(pose.rotation[sl], pose.position[sl], pose.velocity[sl], pose.rates[sl])]
-        self.coefficients = {k: v[None, sl] for k, v in res.coefficients.items()}
-        self.circulation = sol.circulation[None, sl]
-        self.alpha_eff = sol.alpha_eff[None, sl]
-        self.cl = sol.lift_coefficient[None, sl]
-        self.stalled = res.stalled[None, sl]
-        self.converged = sol.converged[None, sl]
-        self.residual = sol.residual[None, sl]
-        self.iterations = sol.iterations[None, sl]
 
 
 def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
