@@ -70,8 +70,7 @@ def _units(unit_system: str) -> dict:
             "gamma": u["circulation"], "velocity": u["velocity"]}
 
 
-def _case_record(history, c: int, attrs: dict, reference_span: float, extra_state: dict | None = None,
-                 controls: dict | None = None) -> CaseRecord:
+def _case_record(history, c: int, attrs: dict) -> CaseRecord:
     """Slice case ``c`` out of a batched history."""
     R = np.array([p.rotation[c] for p in history.poses])
     X = np.array([p.position[c] for p in history.poses])
@@ -85,15 +84,13 @@ def _case_record(history, c: int, attrs: dict, reference_span: float, extra_stat
         "p": w[:, 0], "q": w[:, 1], "r": w[:, 2], "V": np.sqrt(np.sum(v**2, axis=1)),
         "x": X[:, 0], "y": X[:, 1], "altitude": -X[:, 2],
     }
-    if extra_state:
-        state.update(extra_state)
     conv = history.converged[:, c]
     attrs = dict(attrs)
     attrs.update(converged=bool(np.all(conv)), max_residual=float(np.max(history.residual[:, c])),
                  iterations_max=int(np.max(history.iterations[:, c])),
                  unconverged_steps=int(np.sum(~conv)))
     return CaseRecord(
-        attrs=attrs, time=history.time.copy(), state=state, controls=controls or {},
+        attrs=attrs, time=history.time.copy(), state=state, controls={},
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
         solver={"converged": conv.copy(), "residual": history.residual[:, c].copy(),
                 "iterations": history.iterations[:, c].astype(np.int64)},
@@ -136,7 +133,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         hist = march(aero, rig, dt, n_steps, params.density, start="impulsive", progress=progress)
         for c in range(C):
             cases.append(_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
-                                                "direction": "up", "branch": 0}, specimen.reference_span))
+                                                "direction": "up", "branch": 0}))
         rig_dict.update(dt=dt, n_steps=n_steps)
     else:
         directions = {"up": ["up"], "down": ["down"], "both": ["up", "down"]}[params.direction]
@@ -175,7 +172,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
                 attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
-                cases.append(_case_record(histories[k], c, attrs, specimen.reference_span))
+                cases.append(_case_record(histories[k], c, attrs))
     red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
     for name in COEFFICIENTS:
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
@@ -221,7 +218,7 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
     n_steps = params.cycles * params.steps_per_cycle
     hist = march(aero, rig, dt, n_steps, params.density, start="steady", seed_steps=params.seed_steps,
                  seed_start=params.seed_start, progress=progress)
-    cases = [_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}, specimen.reference_span)
+    cases = [_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0})
              for c in range(len(alpha_deg))]
     t = hist.time
     coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}      # (C, n_t)
