@@ -138,3 +138,12 @@ def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path):
     with h5py.File(out) as f:
         assert not f["cases/0000"].attrs["converged"]
         assert not f["cases/0000/solver/converged"][()].all()
+
+
+@pytest.mark.parametrize("command, unit", [("fly", "Flight time [s]."), ("roll-osc", "Frequency [Hz]."),
+                                           ("static", "Sideslip [deg].")])
+def test_help_keeps_the_units_in_brackets(command, unit):
+    """Units are written in brackets in the option help; markup parsing would swallow them."""
+    res = runner.invoke(app, [command, "--help"], terminal_width=200)
+    assert res.exit_code == 0
+    assert unit in " ".join(res.output.split())

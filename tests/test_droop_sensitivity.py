@@ -9,6 +9,17 @@ cl_max +-0.1 (the perturbations of specimens/sections/build_tables.py): at
 16 and 18 deg, where the basic wing autorotates (+0.10, +0.12), every variant
 stays damped (Clp + Clbetadot sin(alpha) < -0.3; measured -0.39 to -0.46,
 against -0.45 / -0.43 with the committed table).
+
+The free-flight conclusion (Fig. 9: with the droop and the asymmetric seed
+the outboard panels never stall and there is no wing drop) is checked in the
+same way in the weakening directions (stall angle -3 deg, cl_max -0.1, both),
+on the paper's seeded entry (rigs/departure_seeded.toml) flown coarser to
+stay cheap: dt 0.02 s, the seed kept at 0.3 s (15 steps), 4 chords of wake,
+4 s.  The same flight of the basic wing is the control: it rolls right
+through 90 deg at 3.14 s (as at dt 0.01 s with 8 chords of wake).  Every
+droop variant keeps |phi| below 30 deg (measured 8.7 deg committed, 12.1 to
+14.4 deg perturbed) and no outboard wing panel stalls (their alpha_eff
+peaks near 16 deg against a droop stall angle of 20-23 deg).
 """
 
 from __future__ import annotations
@@ -20,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tunnel.flight import ControlStep, Maneuver, flight_state, fly
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, run_oscillation
 from tunnel.stepping import SolverOptions
@@ -50,3 +62,38 @@ def test_drooped_wing_stays_damped_under_perturbed_droop(stall_shift, cl_max_shi
     sections[name] = build_tables.drooped_section(stall_shift, cl_max_shift, name=name)
     perturbed = dataclasses.replace(spec, sections=sections)
     assert np.all(_damping(perturbed) < -0.3)
+
+
+SEEDED = Maneuver(tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=15,
+                  duration=4.0, dt=0.02)
+
+
+def _flight(specimen):
+    res = fly(specimen, SEEDED, SolverOptions(wake_chords=4.0))
+    return res, flight_state(res)["phi_deg"]
+
+
+def _outboard_wing_panels(specimen):
+    from tunnel.geometry import discretize
+
+    lat = discretize(specimen)
+    wing = np.nonzero(np.asarray(lat.surface) == specimen.surface_index("wing"))[0]
+    return np.concatenate([wing[:2], wing[-2:]])      # two panels per half: the drooped ones
+
+
+def test_basic_airplane_drops_its_right_wing_on_the_coarse_seeded_entry():
+    res, phi = _flight(load_specimen(ROOT / "specimens" / "yankee.toml"))
+    assert np.max(phi) >= 90.0 and np.max(np.abs(phi)) == np.max(phi)
+
+
+@pytest.mark.parametrize("stall_shift, cl_max_shift", [(0.0, 0.0), (-3.0, 0.0), (0.0, -0.1), (-3.0, -0.1)])
+def test_drooped_airplane_does_not_drop_a_wing_under_perturbed_droop(stall_shift, cl_max_shift):
+    spec = load_specimen(ROOT / "specimens" / "yankee_drooped.toml")
+    name = next(k for k in spec.sections if "drooped" in k)
+    sections = dict(spec.sections)
+    sections[name] = build_tables.drooped_section(stall_shift, cl_max_shift, name=name)
+    perturbed = dataclasses.replace(spec, sections=sections)
+    res, phi = _flight(perturbed)
+    assert np.max(np.abs(phi)) < 30.0
+    outboard = _outboard_wing_panels(perturbed)
+    assert not np.any(res.history.stalled[:, 0, outboard])

@@ -78,7 +78,7 @@ def test_trim_does_not_exist_at_low_speed(yankee):
 @pytest.fixture(scope="module")
 def short_period_fit(yankee, trim130):
     """A pitch-rate kick of 3 deg/s at trim, 1.5 s of flight (the short period is
-    1.75 s and halves in 0.46 s), q fitted by a damped cosine; with the
+    1.81 s and halves in 0.38 s), q fitted by a damped cosine; with the
     quasi-steady linearisation's short-period root."""
     from scipy.optimize import curve_fit
 
@@ -102,16 +102,16 @@ def test_short_period_matches_linearisation(short_period_fit):
     """A pitch-rate kick at trim (130 ft/s) oscillates with the short-period root of the
     linearisation within 5 % in frequency and in damping (issue target).  The
     linearisation includes the w-dot derivatives from a forced pitch oscillation of the
-    same model; measured: omega 3.571 vs 3.478 rad/s (-2.6 %), sigma -1.827 vs -1.810 1/s
-    (-0.9 %)."""
+    same model; measured: omega 3.570 vs 3.456 rad/s (-3.2 %), sigma -1.861 vs -1.832 1/s
+    (-1.6 %)."""
     p, lam = short_period_fit
     assert abs(p[2] - lam.imag) / lam.imag < 0.05, (p, lam)
     assert abs(p[1] - lam.real) / abs(lam.real) < 0.05, (p, lam)
 
 
 def test_quasi_steady_linearisation_misses_the_wake_lag(yankee, trim130, short_period_fit):
-    """Without the w-dot derivatives the short period is 18 % less damped than the
-    marched flight (sigma -1.50 vs -1.83 1/s): the shed wake's and the tail's lag is
+    """Without the w-dot derivatives the short period is 19 % less damped than the
+    marched flight (sigma -1.50 vs -1.86 1/s): the shed wake's and the tail's lag is
     an effect of the unsteady model, which the quasi-steady derivatives leave out."""
     p, _ = short_period_fit
     tp, cache = trim130
@@ -121,28 +121,42 @@ def test_quasi_steady_linearisation_misses_the_wake_lag(yankee, trim130, short_p
 
 
 def test_symmetric_departure_stays_symmetric(yankee):
-    """Through stall penetration and the -15 deg tail step, lateral states stay below 1e-9 (they are exact zeros)."""
-    man = Maneuver(tail_incidence_deg=-11.0, schedule=(ControlStep(-15.0, event="stall"),), duration=1.5, dt=0.02)
-    res = fly(yankee, man, SHORT)
+    """The whole committed symmetric scenario (rigs/departure_symmetric.toml: 6 s at dt 0.01 s,
+    stall penetration and the -15 deg tail step, a stalled wing oscillating): the lateral states
+    stay below 1e-9 (they are exact zeros: the arithmetic is mirror-symmetric by construction)."""
+    from tunnel.io.maneuver import load_maneuver
+
+    man, _ = load_maneuver(ROOT / "rigs" / "departure_symmetric.toml")
+    res = fly(yankee, man)
     assert res.stall_step > 0
     assert res.tail_incidence_deg[-1] == -15.0
+    assert np.any(res.history.stalled[-1])
     st = flight_state(res)
     for name in ("phi_deg", "psi_deg", "p", "r", "beta_deg", "y"):
         assert np.max(np.abs(st[name])) < 1e-9, name
 
 
 def test_dt_convergence(yankee):
-    """Halving dt (0.02 -> 0.01 s) changes the first second (pre-departure) by < 0.05 deg alpha,
-    < 0.005 rad/s q, < 0.05 ft/s V (measured 0.016 deg, 0.00082 rad/s, 0.019 ft/s with 4 chords of wake)."""
-    out = {}
+    """Convergence study (docs/scripts/flight_dt_study.py, docs/validation.md section 7): the
+    paper's entry, tail -9 deg then -15 deg at stall penetration (0.52 s at every dt).  Halving
+    dt 0.02 -> 0.01 s changes the approach to the stall (t <= 0.5 s) by < 0.05 deg alpha,
+    < 0.002 rad/s q, < 0.05 ft/s V (measured 0.014 deg, 0.00027 rad/s, 0.008 ft/s; the next
+    halving gives about half: first order), and the first second, through the stall and the tail
+    step, by < 0.3 deg alpha (measured 0.149 deg, then 0.068 deg at 0.01 -> 0.005 s): the step
+    at which the stall is detected and the tail moves is resolved to within dt."""
+    out, stall = {}, {}
     for dt in (0.02, 0.01):
-        man = Maneuver(tail_incidence_deg=-9.0, duration=1.0, dt=dt)
+        man = Maneuver(tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),), duration=1.0, dt=dt)
         res = fly(yankee, man, SHORT)
         st = flight_state(res)
+        stall[dt] = res.history.time[res.stall_step]
         tc = np.arange(0.0, 1.0001, 0.02)
         out[dt] = {k: np.interp(tc, res.history.time, st[k]) for k in ("alpha_deg", "q", "V")}
-    d = {k: np.max(np.abs(out[0.02][k] - out[0.01][k])) for k in ("alpha_deg", "q", "V")}
-    assert d["alpha_deg"] < 0.05 and d["q"] < 0.005 and d["V"] < 0.05, d
+    pre = np.arange(0.0, 1.0001, 0.02) <= 0.5 + 1e-9
+    d = {k: np.max(np.abs(out[0.02][k] - out[0.01][k])[pre]) for k in ("alpha_deg", "q", "V")}
+    assert stall[0.02] == pytest.approx(stall[0.01], abs=0.02)
+    assert d["alpha_deg"] < 0.05 and d["q"] < 0.002 and d["V"] < 0.05, d
+    assert np.max(np.abs(out[0.02]["alpha_deg"] - out[0.01]["alpha_deg"])) < 0.3
 
 
 def test_seed_window_and_events(yankee):

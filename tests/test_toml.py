@@ -284,6 +284,16 @@ def test_mass_block(spec):
     assert error_line(spec, text.replace("Iyy = 2.0", "Iyy = -2.0")) == "x.toml: mass.Iyy: must be > 0 (got -2.0)"
 
 
+def test_loads_block(spec):
+    assert spec(GOOD).section_moment is True                       # default: cm included
+    text = replaced("[sections.a]", "[loads]\nsection_moment = false\n\n[sections.a]")
+    assert spec(text).section_moment is False
+    line = error_line(spec, text.replace("section_moment = false", 'section_moment = "no"'))
+    assert line.startswith("x.toml: loads.section_moment: ")
+    line = error_line(spec, text.replace("section_moment = false", "moment = false"))
+    assert line.startswith("x.toml: loads.moment: unknown key 'moment'")
+
+
 def test_duplicate_surface_name(spec):
     line = error_line(spec, replaced('name = "tail"', 'name = "wing"'))
     assert line == "x.toml: surfaces[1].name: duplicate surface name 'wing' (also surfaces[0])"

@@ -192,3 +192,28 @@ def test_rectangular_wing_lift_slope_and_roll_damping():
         clp[n_half] = red["Cl"][0] / 0.01
         assert 1.01 * glauert_clp <= clp[n_half] <= -0.435 * 0.99
     assert clp[40] > clp[4]           # less damping with more panels, toward -0.435
+
+
+def test_section_moment_switch_changes_only_the_pitching_moment():
+    """Reference: strip theory of the section moment.  A flat rectangular
+    wing (moment centre on its quarter-chord line) whose sections all carry
+    cm = -0.07 about c/4 gets Cm = cm sum(c^2 w (V_N/V)^2) / (S c_ref) from
+    them, and sum(c^2 w) = S c_ref for a rectangle, so the switch moves Cm by
+    cm (V_N/V)^2 = cm (1 - 2 alpha alpha_i + ...): within 0.5 % at 4 deg,
+    where alpha_i ~ CL / (pi AR) ~ 0.02 rad.  The circulation, lift, drag and
+    the lateral coefficients must not move at all (the moment does not enter
+    the lifting-line equations): compared bitwise."""
+    from dataclasses import replace
+
+    from tests.wings import linear_section
+    from tunnel.sections import Section
+
+    lin = linear_section()
+    sec = Section("with_cm", lin.alpha, lin.cl, lin.cd, np.full_like(lin.cl, -0.07), lin.source)
+    on = rectangular_wing(6.0, 8, section=sec)
+    off = replace(on, section_moment=False)
+    a, b = steady(on, 4.0), steady(off, 4.0)
+    for key in ("CL", "CD", "CY", "Cl", "Cn"):
+        assert np.array_equal(a[key], b[key]), key
+    assert b["Cm"][0] == pytest.approx(0.0, abs=1e-12)    # flat wing, moments about its quarter chord
+    assert a["Cm"][0] - b["Cm"][0] == pytest.approx(-0.07, rel=5e-3)

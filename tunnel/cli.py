@@ -17,7 +17,7 @@ from typing import Annotated, Optional
 
 import typer
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
 
 EXIT_INPUT = 2

@@ -120,6 +120,9 @@ class Specimen:
     ``reference_area`` S, ``reference_span`` b and ``reference_chord`` c_ref
     normalise forces and moments (formats.md); ``moment_center`` [length]
     is the moment reference point, body axes (the CG of a flying specimen).
+    ``section_moment`` says whether the panel loads include the sections'
+    pitching moment cm (the specimen file's ``[loads]``; docs/theory.md
+    section 4).
     """
 
     name: str
@@ -131,6 +134,7 @@ class Specimen:
     surfaces: tuple[Surface, ...]
     sections: "dict[str, Section]" = field(hash=False)
     mass: MassProperties | None = None
+    section_moment: bool = True
     source_text: str = ""
     source_path: str = ""
 

@@ -169,6 +169,7 @@ class Aerodynamics:
     moment_center: np.ndarray
     core: np.ndarray                      # (n,) core radius per panel's rings
     options: SolverOptions
+    section_moment: bool = True           # include the sections' cm in the loads
     stall_pos: np.ndarray = field(init=False)
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)
@@ -204,7 +205,8 @@ class Aerodynamics:
         else:
             core = np.full(lattice.n_panels, float(options.core_radius))
         return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
-                   specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options)
+                   specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
+                   specimen.section_moment)
 
     # ------------------------------------------------------------------ geometry
     def wake_rows(self, speed: float, dt: float) -> int:
@@ -375,7 +377,7 @@ class Aerodynamics:
         m_sec = (qa * lat.chord * cm)[..., None] * pitch_axis
         f = f_kj + f_drag
         r = np.broadcast_to(lat.midpoint - self.moment_center, f.shape)
-        m = _cross(r, f) + m_sec
+        m = _cross(r, f) + m_sec if self.section_moment else _cross(r, f)
         force = mirror_sum(f, 1, lat.pairs, singles)
         moment = mirror_sum(m, 1, lat.pairs, singles)
         v = pose.velocity

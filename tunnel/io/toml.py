@@ -321,11 +321,17 @@ class _Surface(_Model):
     notes: str | None = None
 
 
+class _Loads(_Model):
+    section_moment: bool = True
+    notes: str | None = None
+
+
 class _SpecimenFile(_Model):
     name: Name
     units: Literal["ft-slug-s", "m-kg-s"]
     reference: _Reference
     mass: _Mass | None = None
+    loads: _Loads = _Loads()
     sections: Annotated[dict[str, _Section], Field(min_length=1)]
     surfaces: Annotated[list[_Surface], Field(min_length=1)]
     notes: str | None = None
@@ -757,7 +763,7 @@ def load_specimen(path: str | os.PathLike):
             reference_chord=float(ref.chord),
             moment_center=np.array(ref.moment_center, dtype=float),
             surfaces=tuple(surfaces), sections=sections, mass=mass,
-            source_text=text, source_path=file,
+            section_moment=model.loads.section_moment, source_text=text, source_path=file,
         )
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))

@@ -1,0 +1,66 @@
+"""Figures of a free-flight result file for docs/validation.md section 7.
+
+    python docs/scripts/flight_summary.py reports/flight/*.h5
+
+Per flight: stall penetration, the alpha peaks and their spacing (the mush
+period), the wing panels stalled at each peak and trough (repeated stall and
+unstall), the roll direction and the first time |phi| reaches 90 deg, and the
+outboard panels' largest alpha_eff against their stall angle.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import h5py
+import numpy as np
+from scipy.signal import find_peaks
+
+
+def summary(path: str) -> None:
+    with h5py.File(path, "r") as f:
+        c = f["cases/0000"]
+        t = c["time"][()]
+        st = {k: c["state"][k][()] for k in c["state"]}
+        stalled = c["panels/stalled"][()]
+        surf = f["geometry/surface"][()]
+        names = [n.decode() if isinstance(n, bytes) else n for n in f["geometry/surface_names"][()]]
+        aeff = c["panels/alpha_eff_deg"][()]
+        t_stall = c.attrs["t_stall"]
+    wing = surf == names.index("wing")
+    n_wing = int(wing.sum())
+    a = st["alpha_deg"]
+    peaks, _ = find_peaks(a, prominence=0.5)
+    troughs, _ = find_peaks(-a, prominence=0.5)
+    print(path)
+    print(f"  stall penetration {t_stall:.2f} s; alpha max {a.max():.1f} deg")
+    print("  alpha peaks: " + ", ".join(f"{a[i]:.1f} deg at {t[i]:.2f} s ({stalled[i, wing].sum()}/{n_wing} wing panels stalled)"
+                                        for i in peaks))
+    print("  alpha troughs: " + ", ".join(f"{a[i]:.1f} deg at {t[i]:.2f} s ({stalled[i, wing].sum()}/{n_wing} stalled)"
+                                          for i in troughs))
+    if len(peaks) > 1:
+        print(f"  peak spacing {np.diff(t[peaks]).round(2).tolist()} s")
+    phi = st["phi_deg"]
+    big = np.nonzero(np.abs(phi) >= 90.0)[0]
+    if big.size:
+        k = big[0]
+        print(f"  |phi| through 90 deg at {t[k]:.2f} s ({t[k] - t_stall:.2f} s after stall penetration), "
+              f"sign {'+ (right wing down)' if phi[k] > 0 else '- (left wing down)'}")
+    else:
+        k = np.argmax(np.abs(phi))
+        print(f"  |phi| max {abs(phi[k]):.1f} deg at {t[k]:.2f} s (never 90 deg)")
+    for when in (1.0, 2.0, 3.0):
+        i = np.searchsorted(t, when)
+        if i < t.size:
+            print(f"  t {when:.0f} s: phi {phi[i]:+.1f} deg, beta {st['beta_deg'][i]:+.1f} deg, p {st['p'][i]:+.3f} rad/s")
+    lateral = max(np.max(np.abs(st[k])) for k in ("phi_deg", "psi_deg", "p", "r", "beta_deg", "y"))
+    print(f"  largest lateral state {lateral:.3g}")
+    w = np.nonzero(wing)[0]
+    outboard = np.concatenate([w[:2], w[-2:]])
+    print(f"  outboard wing panels: alpha_eff max {aeff[:, outboard].max():.1f} deg, "
+          f"steps with any outboard panel stalled {int(stalled[:, outboard].any(axis=1).sum())}/{t.size}")
+
+
+if __name__ == "__main__":
+    for p in sys.argv[1:]:
+        summary(p)
