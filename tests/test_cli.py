@@ -109,6 +109,7 @@ def test_show_and_validate(tmp_path):
     assert out.stat().st_size > 10_000
     res = runner.invoke(app, ["validate", str(ROOT / "specimens" / "yankee.toml")])
     assert res.exit_code == 0 and "valid (19 panels)" in res.output
+    assert "[loads] section_moment = false" in " ".join(res.output.split())
 
 
 def test_compare_prints_rms_table(tmp_path):

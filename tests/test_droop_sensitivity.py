@@ -16,9 +16,10 @@ same way in the weakening directions (stall angle -3 deg, cl_max -0.1, both),
 on the paper's seeded entry (rigs/departure_seeded.toml) flown coarser to
 stay cheap: dt 0.02 s, the seed kept at 0.3 s (15 steps), 4 chords of wake,
 4 s.  The same flight of the basic wing is the control: it rolls right
-through 90 deg at 3.14 s (as at dt 0.01 s with 8 chords of wake).  Every
-droop variant keeps |phi| below 30 deg (measured 8.7 deg committed, 12.1 to
-14.4 deg perturbed) and no outboard wing panel stalls (their alpha_eff
+through 90 deg at 3.56 s (3.1-4.1 s at dt 0.005-0.01 s: past the stall the
+timing of the drop depends on the step, its direction does not).  Every
+droop variant keeps |phi| below 30 deg (measured 6.2 deg committed, 12.3 to
+14.5 deg perturbed) and no outboard wing panel stalls (their alpha_eff
 peaks near 16 deg against a droop stall angle of 20-23 deg).
 """
 

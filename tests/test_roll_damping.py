@@ -39,7 +39,7 @@ def test_forced_roll_tends_to_the_quasi_steady_roll_damping():
     rolling moment equals the steady-roll-rate Clp of the static rig within 3 %
     (the remaining difference is the O(k) wake lag and the Clbetadot sin(alpha)
     term, small at 2 deg); both lie between -0.528 (Glauert) and -0.435 (lifting
-    surface) at the paper's 8 panels.  Measured: -0.5379 forced, -0.5338 static (0.8 %)."""
+    surface) at the paper's 8 panels.  Measured: -0.5370 forced, -0.5329 static (0.8 %)."""
     forced = damping(alpha=np.array([2.0]), frequency=0.05, amplitude=5.0, steps_per_cycle=720, cycles=2)[0]
     static = run_static(SPEC, StaticParameters(alpha_deg=np.array([2.0]), pb2v=0.01), SolverOptions())
     clp = static.reduction["Cl"][0] / 0.01
@@ -50,7 +50,7 @@ def test_forced_roll_tends_to_the_quasi_steady_roll_damping():
 
 def test_roll_damping_converges_in_time_step_wake_length_and_cycles():
     """Paper resolution (8 panels, 120 steps per cycle, 8-chord wake, 3 cycles), alpha0
-    0 and 10 deg.  Measured changes (docs/validation.md): 60 -> 120 steps 3.1 %,
+    0 and 10 deg.  Measured changes (docs/validation.md): 60 -> 120 steps 3.0 %,
     120 -> 240 steps 1.7 % (first order in dt): bound 2.5 %; wake 8 -> 16 chords
     0.02 %: bound 0.1 %; 3 -> 4 cycles 0.0 %: bound 0.1 %."""
     base = damping()
@@ -60,7 +60,7 @@ def test_roll_damping_converges_in_time_step_wake_length_and_cycles():
 
 
 def test_roll_damping_panel_refinement_moves_toward_lifting_surface():
-    """Doubling the panels (8 -> 16) reduces the damping magnitude by 6.8 % (measured;
+    """Doubling the panels (8 -> 16) reduces the damping magnitude by 6.9 % at most (measured;
     bound 8 %), toward the converged lifting-surface value: the known slow panel
     convergence of the rectangular wing's Clp in a 3/4-chord formulation
     (about -0.52 at 8 panels to -0.44 at 160; theory.md section 8)."""

@@ -424,6 +424,9 @@ def validate(specimen: SpecimenArg):
             table.add_row(s.name, s.kind, str(s.n_panels), f"{s.span:g}", ", ".join(sorted(set(s.sections))),
                           str(pairs))
         _console().print(table)
+        loads = "lift, section drag and section moment" if spec.section_moment else \
+            "lift and section drag (no section moment: [loads] section_moment = false)"
+        _console().print(f"panel loads: {loads}", markup=False)
         _console().print(f"{specimen}: valid ({lat.n_panels} panels)")
 
     _main(body)

@@ -570,7 +570,7 @@ def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = 
 
 
 def alpha_dot_derivatives(aero: Aerodynamics, tp: Trim, loads_q: np.ndarray, *, omega: float, density: float,
-                          amplitude_deg: float = 0.5, steps_per_cycle: int = 48, cycles: int = 3) -> np.ndarray:
+                          amplitude_deg: float = 0.5, chord_fraction: float = 0.25, cycles: int = 3) -> np.ndarray:
     """d(loads)/d(w-dot) at a trim from a forced pitch oscillation of the same model.
 
     The airplane is pitched about the moment reference point (the CG),
@@ -579,6 +579,15 @@ def alpha_dot_derivatives(aero: Aerodynamics, tp: Trim, loads_q: np.ndarray, *, 
     cycle is A omega ((loads)_q + (loads)_alphadot).  Subtracting the
     quasi-steady q derivatives ``loads_q`` leaves (loads)_alphadot, and
     w-dot = V cos(alpha0) alpha-dot.
+
+    The time step moves the airplane ``chord_fraction`` of the reference
+    chord per step, as the flight does (0.33 chord at 130 ft/s and
+    dt 0.01 s): the tail sits a few wake rows behind the wing, and the lag
+    these derivatives carry is resolved only when the rows are short.  A
+    fixed 48 steps per cycle (1.3 chords per step at the short-period
+    frequency) gave out-of-phase pitching moments that jumped by 12 % between
+    3.1 and 3.3 rad/s; a quarter chord per step agrees with an eighth within
+    1 % and is the same at both frequencies.
 
     Returns
     -------
@@ -590,6 +599,7 @@ def alpha_dot_derivatives(aero: Aerodynamics, tp: Trim, loads_q: np.ndarray, *, 
 
     amp = math.radians(amplitude_deg)
     rig = PitchOscillation(np.array([tp.alpha]), amp, omega, tp.velocity)
+    steps_per_cycle = math.ceil(2 * math.pi / omega / (chord_fraction * aero.reference_chord / tp.velocity))
     dt = 2 * math.pi / omega / steps_per_cycle
     hist = march(aero, rig, dt, cycles * steps_per_cycle, density)
     h = harmonic_components(hist.time, hist.loads[:, 0, :].T, omega, cycles - 1)

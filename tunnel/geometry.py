@@ -124,8 +124,13 @@ def _half_panels(surface: Surface, chords: np.ndarray):
     edges = root + np.outer(surface.stations * length, line)
     a, b = edges[:-1], edges[1:]
     e_x = np.array([1.0, 0.0, 0.0])
-    e_d = np.array([0.0, cd, -sd])
-    n0 = _cross(e_d, e_x)  # un-inclined "up" normal of the section plane
+    if surface.kind == "mirrored":
+        # sections parallel to the plane of symmetry: the two halves' root
+        # chords coincide, so the wing is closed at the root
+        n0 = np.array([0.0, 0.0, -1.0])
+    else:
+        # sections perpendicular to the surface's dihedral direction (a fin's are horizontal)
+        n0 = _cross(np.array([0.0, cd, -sd]), e_x)
     chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
     span_dir = _unit(b - a)
     normal = _unit(_cross(span_dir, chord_dir))

@@ -3,7 +3,7 @@
 The paper's entry (103 ft/s, alpha 10 deg, tail -9 deg, no seed) flown with
 dt = 0.02, 0.01, 0.005 s and both load-coupling orders; prints the largest
 differences in alpha, q and V between successive step sizes over the
-approach to the stall (t <= 0.5 s; stall penetration is at 0.52 s) and over
+approach to the stall (t <= 0.45 s; stall penetration is at 0.48-0.50 s) and over
 the first second (through the stall).  Usage:
 
     python docs/scripts/flight_dt_study.py [--wake-chords 4]
@@ -39,7 +39,7 @@ def main() -> None:
             st = flight_state(res)
             runs[dt] = (res, st)
             print(f"{integrator:12s} dt {dt:5.3f}: stall penetration at {res.history.time[res.stall_step]:.3f} s")
-        for window in (0.5, 1.0):
+        for window in (0.45, 1.0):
             tc = np.arange(0.0, window + 1e-9, 0.02)
             for coarse, fine in zip(steps[:-1], steps[1:]):
                 d = {}
@@ -47,7 +47,7 @@ def main() -> None:
                     a = np.interp(tc, runs[coarse][0].history.time, runs[coarse][1][k])
                     b = np.interp(tc, runs[fine][0].history.time, runs[fine][1][k])
                     d[k] = np.max(np.abs(a - b))
-                print(f"{integrator:12s} t <= {window:.1f} s, dt {coarse} -> {fine}: "
+                print(f"{integrator:12s} t <= {window:.2f} s, dt {coarse} -> {fine}: "
                       f"alpha {d['alpha_deg']:.4f} deg, q {d['q']:.5f} rad/s, V {d['V']:.4f} ft/s")
 
 
