@@ -45,6 +45,15 @@ _spec.loader.exec_module(build_tables)
 ALPHA = np.array([16.0, 18.0])
 
 
+def _perturbed(stem: str, stall_shift: float, cl_max_shift: float):
+    """The committed specimen with its droop section rebuilt with the stall angle and cl_max shifted."""
+    spec = load_specimen(ROOT / "specimens" / f"{stem}.toml")
+    name = next(k for k in spec.sections if "drooped" in k)
+    sections = dict(spec.sections)
+    sections[name] = build_tables.drooped_section(stall_shift, cl_max_shift, name=name)
+    return dataclasses.replace(spec, sections=sections)
+
+
 def _damping(specimen):
     run = run_oscillation(specimen, OscillationParameters(kind="roll-osc", alpha_deg=ALPHA), SolverOptions())
     return run.reduction["Clp_plus_Clbetadot_sin_alpha"]
@@ -57,12 +66,7 @@ def test_basic_wing_autorotates_at_these_angles():
 @pytest.mark.parametrize("stall_shift, cl_max_shift", [(-3.0, 0.0), (3.0, 0.0), (0.0, -0.1), (0.0, 0.1),
                                                        (-3.0, -0.1)])
 def test_drooped_wing_stays_damped_under_perturbed_droop(stall_shift, cl_max_shift):
-    spec = load_specimen(ROOT / "specimens" / "drooped_wing.toml")
-    name = next(k for k in spec.sections if "drooped" in k)
-    sections = dict(spec.sections)
-    sections[name] = build_tables.drooped_section(stall_shift, cl_max_shift, name=name)
-    perturbed = dataclasses.replace(spec, sections=sections)
-    assert np.all(_damping(perturbed) < -0.3)
+    assert np.all(_damping(_perturbed("drooped_wing", stall_shift, cl_max_shift)) < -0.3)
 
 
 SEEDED = Maneuver(tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=15,
@@ -89,11 +93,7 @@ def test_basic_airplane_drops_its_right_wing_on_the_coarse_seeded_entry():
 
 @pytest.mark.parametrize("stall_shift, cl_max_shift", [(0.0, 0.0), (-3.0, 0.0), (0.0, -0.1), (-3.0, -0.1)])
 def test_drooped_airplane_does_not_drop_a_wing_under_perturbed_droop(stall_shift, cl_max_shift):
-    spec = load_specimen(ROOT / "specimens" / "yankee_drooped.toml")
-    name = next(k for k in spec.sections if "drooped" in k)
-    sections = dict(spec.sections)
-    sections[name] = build_tables.drooped_section(stall_shift, cl_max_shift, name=name)
-    perturbed = dataclasses.replace(spec, sections=sections)
+    perturbed = _perturbed("yankee_drooped", stall_shift, cl_max_shift)
     res, phi = _flight(perturbed)
     assert np.max(np.abs(phi)) < 30.0
     outboard = _outboard_wing_panels(perturbed)
