@@ -126,19 +126,37 @@ def test_compare_prints_rms_table(tmp_path):
     assert "RMS" in res.output and "CL" in res.output and out.stat().st_size > 10_000
 
 
-def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path):
-    """The drooped wing at 38 deg has steps whose residual stays near 3e-3 (a fold of
-    its long post-stall slope, docs/validation.md): flagged in the summary; with
-    --strict the run exits with code 3 after writing the evidence."""
+def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkeypatch):
+    """A solver failure at one step (injected: the committed cases all converge) is flagged
+    in the summary; with --strict the run exits with code 3 after writing the evidence."""
+    import dataclasses
+
+    from tunnel.stepping import Aerodynamics
+
+    original = Aerodynamics._solve
+    calls = []
+
+    def failing_once(self, *args):
+        sol = original(self, *args)
+        calls.append(1)
+        if len(calls) == 20:
+            sol = dataclasses.replace(sol, converged=np.zeros_like(sol.converged),
+                                      residual=np.full_like(sol.residual, 3e-3))
+        return sol
+
+    monkeypatch.setattr(Aerodynamics, "_solve", failing_once)
     out = tmp_path / "d.h5"
-    args = ["roll-osc", str(ROOT / "specimens" / "drooped_wing.toml"), "--alpha", "38", "--out", str(out), "--no-png"]
+    args = ["roll-osc", BASIC, "--alpha", "4", "--out", str(out), "--no-png"]
     res = runner.invoke(app, args)
     assert res.exit_code == 0 and "NOT CONVERGED" in res.output
+    calls.clear()
     res = runner.invoke(app, args + ["--strict"])
     assert res.exit_code == 3, res.output
     with h5py.File(out) as f:
         assert not f["cases/0000"].attrs["converged"]
-        assert not f["cases/0000/solver/converged"][()].all()
+        solver = f["cases/0000/solver"]
+        assert np.sum(~solver["converged"][()].astype(bool)) == 1
+        assert np.max(solver["residual"][()]) == 3e-3
 
 
 @pytest.mark.parametrize("command, unit", [("fly", "Flight time [s]."), ("roll-osc", "Frequency [Hz]."),

@@ -123,14 +123,21 @@ def test_quasi_steady_linearisation_misses_the_wake_lag(yankee, trim130, short_p
     assert abs(p[1] - qs.eigenvalue.real) / abs(p[1]) > 0.1
 
 
-def test_symmetric_departure_stays_symmetric(yankee):
+def test_symmetric_departure_stays_symmetric(yankee, monkeypatch):
     """The whole committed symmetric scenario (rigs/departure_symmetric.toml: 6 s at dt 0.01 s,
     stall penetration and the -15 deg tail step, a stalled wing oscillating): the lateral states
-    stay below 1e-9 (they are exact zeros: the arithmetic is mirror-symmetric by construction)."""
+    stay below 1e-9 (they are exact zeros: the arithmetic is mirror-symmetric by construction).
+    Where the stalled branch of two inner wing panels ends (2.15 s) the solver's last resort,
+    the nearest-branch search, acts; its guesses flip whole mirror groups, so it stays exact."""
     from tunnel.io.maneuver import load_maneuver
 
+    from tests.test_stall_and_symmetry import _count_nearest_branch
+
+    calls = _count_nearest_branch(monkeypatch)
     man, _ = load_maneuver(ROOT / "rigs" / "departure_symmetric.toml")
     res = fly(yankee, man)
+    assert len(calls) > 0                       # the nearest-branch fallback acted, symmetrically
+    assert np.all(res.history.converged)
     assert res.stall_step > 0
     assert res.tail_incidence_deg[-1] == -15.0
     assert np.any(res.history.stalled[-1])

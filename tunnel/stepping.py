@@ -188,6 +188,14 @@ class Aerodynamics:
         self._te = np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc
         self._a = lat.a - mc
         self._b = lat.b - mc
+        # mirror groups of panels (a panel with its mirror image, or alone), for `_nearest_branch`
+        groups, seen = [], set()
+        for i in range(lat.n_panels):
+            if i not in seen:
+                grp = sorted({i, int(lat.mirror[i])} - {-1})
+                seen.update(grp)
+                groups.append(np.array(grp))
+        self._flip_groups = groups
 
     @classmethod
     def build(cls, specimen, options: SolverOptions, velocity: float, density: float,
@@ -352,6 +360,44 @@ class Aerodynamics:
             better = retry.converged | (retry.residual < sol.residual[bad])
             if np.any(better):
                 sol = _merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
+        bad = np.nonzero(~sol.converged)[0]
+        if bad.size:
+            sol = self._nearest_branch(sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw)
+        return sol
+
+    def _nearest_branch(self, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw):
+        """Last resort when the continued branch has ended: jump to the nearest solution.
+
+        For each mirror group of panels (a panel and its mirror image, or a
+        panel alone), the stall state of the guess is flipped: a panel at or
+        past the stall (within 2 deg of it) is guessed attached, 3 deg inside
+        its stall angle, and any other panel past the stall.  All groups of
+        all failed cases are solved as one batch; of the converged solutions
+        the one whose circulation is nearest the step's guess (RMS over the
+        panels) is taken: the smallest change of stall pattern that the
+        equations allow, as a flow jumps when a branch ends.  Flipping whole
+        mirror groups keeps a symmetric state's guesses symmetric.
+        """
+        groups = self._flip_groups
+        G, nb = len(groups), bad.size
+        a0 = alpha_guess[bad]
+        at_stall = (a0 > self.stall_pos - math.radians(2.0)) | (a0 < self.stall_neg + math.radians(2.0))
+        attached = np.where(a0 >= 0.0, self.stall_pos - math.radians(3.0), self.stall_neg + math.radians(3.0))
+        deep = np.where(a0 >= 0.0, self.deep_pos, self.deep_neg)
+        flipped = np.where(at_stall, attached, deep)                       # (nb, n)
+        a_new = np.repeat(a0[:, None, :], G, axis=1)                         # (nb, G, n)
+        for k, grp in enumerate(groups):
+            a_new[:, k, grp] = flipped[:, grp]
+        a_new = a_new.reshape(nb * G, -1)
+        rows = np.repeat(bad, G)
+        g_new = self.circulation_for(a_new, np.sqrt(np.sum(sol.velocity[rows] ** 2, axis=-1)))
+        cand = lifting_line.solve(self.system, v_fixed[rows], A[rows], speed[rows], a_new, g_new, **kw)
+        dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
+        dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
+        pick = np.argmin(dist, axis=1)
+        ok = np.isfinite(dist[np.arange(nb), pick])
+        if np.any(ok):
+            sol = _merge_solution(sol, cand, bad[ok], (np.arange(nb) * G + pick)[ok])
         return sol
 
     def loads(self, pose, sol, v_fixed_mid, A_mid, density, speed):
