@@ -49,6 +49,28 @@ def compiled():
     return (_MODULE or None) if AVAILABLE else None
 
 
+#: Work below which a compiled batch runs in one thread: starting numba's threads
+#: costs tens of microseconds, more than they save on a small step.  Step:
+#: (cases x points x ring rows x panels) ring evaluations; Newton: cases x (2n)^3.
+STEP_PARALLEL_WORK = 20_000
+NEWTON_PARALLEL_WORK = 200_000
+
+_THREADS = None
+
+
+def parallel_worth(work: int, threshold: int) -> bool:
+    """Whether a compiled call of this much work runs on numba's threads (the results
+    are the same either way: every case and point writes only its own output)."""
+    global _THREADS
+    if work < threshold:
+        return False
+    if _THREADS is None:
+        import numba
+
+        _THREADS = numba.get_num_threads()
+    return _THREADS > 1
+
+
 def _f64(a) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.float64)
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.induction import mirror_sum
-from tunnel.kernels import compiled
+from tunnel.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
 
 TWO_PI = 2.0 * np.pi
 
@@ -196,8 +196,34 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
         f1, f2, aux = ev.residual(g, alpha)
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None)
+
+
+def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray, g, alpha, V, cl,
+           dcl, gamma, res, iterations, *, tolerance: float = 1e-10, max_newton: int = 30, max_relaxation: int = 400,
+           relaxation: float = 0.15) -> LiftingLineSolution:
+    """`solve` after its first compiled Newton pass, run elsewhere (the fused step
+    kernel, `tunnel._compiled.fused_step_serial`), left the state ``g`` (the
+    circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess.
+    """
+    if np.all(res <= tolerance):
+        return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
+    ev = _Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    n_cases, n = alpha.shape
+    f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
+    aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
+    state = [g, alpha, f1, f2, aux, res]
+    failed = np.nonzero(~(res <= tolerance))[0]
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
+
+
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
+    """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
+    cases the first Newton pass left, when it has already run."""
     for attempt in range(3):
-        failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+        if attempt or failed is None:
+            failed = _newton(ev, system, state, iterations, tolerance, max_newton)
         if failed.size == 0:
             break
         _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
@@ -230,7 +256,10 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
     stuck = np.zeros(len(res), dtype=bool)
     its = iterations.astype(np.int64)
     secs = system.sections
-    compiled.newton_batch(
+    n = alpha.shape[1]
+    batch = compiled.newton_batch if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK) \
+        else compiled.newton_batch_serial
+    batch(
         g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
         system.normal, system.section.astype(np.int64), secs._rows, sec._N_HALF, sec._H,
         np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),

@@ -187,6 +187,17 @@ class Aerodynamics:
         self._te = np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc
         self._a = lat.a - mc
         self._b = lat.b - mc
+        # the fused step's constant arguments, in the types its compiled code takes
+        from tunnel.sections import _H, _N_HALF
+
+        self._core = np.ascontiguousarray(self.core, dtype=float)
+        self._pairs = np.ascontiguousarray(np.asarray(lat.pairs).reshape(-1, 2), dtype=np.int64)
+        self._singles = np.ascontiguousarray(self.system.singles, dtype=np.int64)
+        self._section = np.ascontiguousarray(lat.section, dtype=np.int64)
+        self._chord = np.ascontiguousarray(lat.chord, dtype=float)
+        self._cdir = np.ascontiguousarray(self.system.chord_dir, dtype=float)
+        self._normal = np.ascontiguousarray(self.system.normal, dtype=float)
+        self._n_half, self._h = int(_N_HALF), float(_H)
 
     @classmethod
     def build(cls, specimen, options: SolverOptions, velocity: float, density: float,
@@ -286,8 +297,20 @@ class Aerodynamics:
         C = pose.rotation.shape[0]
         n = self.lattice.n_panels
         speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-        flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
         compiled = kernels.compiled()
+        if compiled is not None:
+            try:
+                fused = self._fused_step(compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
+            except np.linalg.LinAlgError:
+                fused = None     # a singular Jacobian: the step again call by call, which handles it
+            if fused is not None:
+                kin, shed, A_body, v_fixed, first = fused
+                sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
+                                  lambda: self._flow_angle(kin[:, :n]), first=first)
+                force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
+                stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
+                return StepResult(sol, force, moment, coeffs, stalled, shed)
+        flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
         if compiled is not None:       # the same operations as below, in one compiled call
             points_in, kin, shed, bound = compiled.step_geometry(
                 pose.rotation, pose.position, pose.velocity, pose.rates, self._points, self._te, self._a,
@@ -319,7 +342,33 @@ class Aerodynamics:
         stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
         return StepResult(sol, force, moment, coeffs, stalled, shed)
 
-    def _solve(self, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin):
+    def _fused_step(self, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady):
+        """Geometry, induction and the first Newton pass of every case in one compiled
+        call (`tunnel._compiled.fused_step_serial`): the values of the call-by-call
+        path below.  Returns kin, shed, A_body, v_fixed (all points, body axes) and the
+        Newton state for `lifting_line.resume`."""
+        lat = self.lattice
+        system = self.system
+        C, n = alpha_guess.shape
+        P = 2 * n
+        nodes = wake.nodes
+        closure = bool(wake.closed and self.options.far_wake == "closure")
+        ring_rows = 1 + nodes.shape[1] + closure
+        parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK)
+        fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial
+        f64 = np.ascontiguousarray
+        o = self.options
+        out = fn(f64(pose.rotation, dtype=float), f64(pose.position, dtype=float), f64(pose.velocity, dtype=float),
+                 f64(pose.rates, dtype=float), speed, self._points, self._te, self._a, self._b, float(dt),
+                 f64(nodes, dtype=float), f64(wake.strength, dtype=float), closure,
+                 CLOSURE_LENGTH_SPANS * self.reference_span, self._core, self._pairs, self._singles, bool(steady),
+                 f64(alpha_guess, dtype=float), f64(gamma_guess, dtype=float), self._chord, self._cdir,
+                 self._normal, self._section, self.sections._rows, self._n_half, self._h, system.basis,
+                 system.basis_inv, float(o.tolerance), int(o.max_newton))
+        kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
+        return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
+
+    def _solve(self, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None):
         """Solve, and re-solve unconverged cases from other starting guesses.
 
         When the branch being continued has ended (a fold: Newton stalls on a
@@ -329,11 +378,15 @@ class Aerodynamics:
         panels at the stall), then from the kinematic angles.  The retry
         guesses are functions of the current state only, so symmetric states
         keep symmetric guesses.  ``alpha_kin`` is a callable giving the
-        kinematic angles (C, n), evaluated only for that last retry.
+        kinematic angles (C, n), evaluated only for that last retry.  ``first``: the
+        state the fused step's first Newton pass left (then the solve resumes from it).
         """
         o = self.options
         kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
-        sol = lifting_line.solve(self.system, v_fixed, A, speed, alpha_guess, gamma_guess, **kw)
+        if first is None:
+            sol = lifting_line.solve(self.system, v_fixed, A, speed, alpha_guess, gamma_guess, **kw)
+        else:
+            sol = lifting_line.resume(self.system, v_fixed, A, speed, *first, **kw)
         margin = math.radians(2.0)
         for attempt in range(2):
             bad = np.nonzero(~sol.converged)[0]
