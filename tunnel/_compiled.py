@@ -113,83 +113,13 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J):
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
 
 
-# ---- the mirror-adapted basis as a sparse matrix
-# Every row and column of the basis B and of its inverse has at most two
-# non-zero entries (sums and differences of mirror pairs, halved in the
-# inverse).  A dense product then adds at most two non-zero products, each
-# exact (a factor +-1 or +-0.5), to zeros: one rounding, whatever order or
-# blocking the BLAS uses.  The sparse product below rounds the same sum once,
-# so it gives the dense product's values.  Used only when every row has at
-# most two terms and the operands are finite (with an inf or a NaN the dense
-# product spreads it through zero factors; it then runs as before).
-
-
-@njit(cache=True)
-def sparse_rows(M):
-    """Column indices idx (m, 2), values val (m, 2) and count cnt (m,) of the non-zeros of
-    each row of M (m, k); ok = every row has at most two."""
-    m, k = M.shape
-    idx = np.zeros((m, 2), dtype=np.int64)
-    val = np.zeros((m, 2))
-    cnt = np.zeros(m, dtype=np.int64)
-    ok = True
-    for i in range(m):
-        for j in range(k):
-            if M[i, j] != 0.0:
-                if cnt[i] < 2:
-                    idx[i, cnt[i]] = j
-                    val[i, cnt[i]] = M[i, j]
-                else:
-                    ok = False
-                cnt[i] += 1
-    return idx, val, cnt, ok
-
-
-@njit(cache=True)
-def _all_finite(x):
-    for v in x.ravel():
-        if not math.isfinite(v):
-            return False
-    return True
-
-
-@njit(cache=True)
-def _sp_dot(idx, val, cnt, x, out):
-    """out = M x for a vector x, M given by its rows' non-zeros."""
-    for i in range(idx.shape[0]):
-        acc = 0.0
-        for t in range(cnt[i]):
-            acc = acc + val[i, t] * x[idx[i, t]]
-        out[i] = acc
-
-
-@njit(cache=True)
-def _sp_basis(bidx, bval, bcnt, cidx, cval, ccnt, J, tmp, Jb):
-    """Jb = (B J) Binv: B by its rows' non-zeros, Binv by its columns' non-zeros."""
-    m = J.shape[0]
-    for i in range(m):
-        for col in range(m):
-            acc = 0.0
-            for t in range(bcnt[i]):
-                acc = acc + bval[i, t] * J[bidx[i, t], col]
-            tmp[i, col] = acc
-    for i in range(m):
-        for col in range(m):
-            acc = 0.0
-            for t in range(ccnt[col]):
-                acc = acc + tmp[i, cidx[col, t]] * cval[col, t]
-            Jb[i, col] = acc
-
-
 @njit(cache=True)
 def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, sp_ok, bidx, bval, bcnt, cidx, cval, ccnt, ridx, rval, rcnt, tol, budget,
-                 V, cl, dcl, gamma):
+                 B, Binv, tol, budget, V, cl, dcl, gamma):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
-    control points); only the first n are read.  ``sp_ok``: the basis is sparse
-    (`sparse_rows` of B, of Binv's columns ``c*`` and of Binv's rows ``r*``)."""
+    control points); only the first n are read."""
     n = g.shape[0]
     f = np.empty(2 * n)
     uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
@@ -200,10 +130,6 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     ac = np.empty((n, n)); an = np.empty((n, n))
     _influence_dots(A, cdir, nrm, ac, an)
     J = np.empty((2 * n, 2 * n))
-    Jb = np.empty((2 * n, 2 * n))
-    tmp = np.empty((2 * n, 2 * n))
-    rhs = np.empty(2 * n)
-    step = np.empty(2 * n)
     gt = np.empty(n); at = np.empty(n); ft = np.empty(2 * n)
     Vt = np.empty((n, 3)); uct = np.empty(n); unt = np.empty(n); vnt = np.empty(n)
     clt = np.empty(n); dclt = np.empty(n); gamt = np.empty(n)
@@ -213,19 +139,10 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
         if res <= tol:
             return res, its, False
         _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J)
-        if sp_ok and _all_finite(J) and _all_finite(f):
-            _sp_basis(bidx, bval, bcnt, cidx, cval, ccnt, J, tmp, Jb)
-            _sp_dot(bidx, bval, bcnt, f, rhs)
-            for m in range(2 * n):
-                rhs[m] = -rhs[m]
-        else:
-            Jb = np.dot(np.dot(B, J), Binv)
-            rhs = -np.dot(B, f)
+        Jb = np.dot(np.dot(B, J), Binv)
+        rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
-        if sp_ok and _all_finite(step_b):
-            _sp_dot(ridx, rval, rcnt, step_b, step)
-        else:
-            step = np.dot(Binv, step_b)
+        step = np.dot(Binv, step_b)
         lam = 1.0
         accepted = False
         for _ls in range(12):
@@ -268,23 +185,12 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
 
 
 @njit(cache=True)
-def _sparse_basis(B, Binv):
-    """`sparse_rows` of B, of Binv's columns and of Binv's rows, and whether all are sparse."""
-    bidx, bval, bcnt, ok1 = sparse_rows(B)
-    cidx, cval, ccnt, ok2 = sparse_rows(np.ascontiguousarray(Binv.T))
-    ridx, rval, rcnt, ok3 = sparse_rows(Binv)
-    return ok1 and ok2 and ok3, bidx, bval, bcnt, cidx, cval, ccnt, ridx, rval, rcnt
-
-
-@njit(cache=True)
 def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                B, Binv, sp, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
     if not active[c]:
         return
-    sp_ok, bidx, bval, bcnt, cidx, cval, ccnt, ridx, rval, rcnt = sp
     r, it, st = _newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, sp_ok, bidx, bval, bcnt, cidx, cval, ccnt,
-                             ridx, rval, rcnt, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
     res[c] = r
     iterations[c] += it
     stuck[c] = st
@@ -297,10 +203,9 @@ def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
 
     Cases run in parallel; each writes only its own rows, so the result does not
     depend on the number of threads or their scheduling."""
-    sp = _sparse_basis(B, Binv)
     for c in prange(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, sp, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
 
 
 @njit(cache=True)
@@ -308,10 +213,9 @@ def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scal
                         B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
-    sp = _sparse_basis(B, Binv)
     for c in range(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, sp, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
 
 
 # ---------------------------------------------------------------------------- induction
@@ -553,9 +457,17 @@ def section_eval(rows, n_half, h, index, alpha):
 # keep the loops scalar.
 
 
+#: panels per block of the line arrays (the vector loops run over the W panels of a block)
+_W = 16
+
+
 @njit(cache=True, error_model="numpy")
-def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure, points_in, kin, shed, lines):
-    """Points, kinematic velocities, shedding line and the lines (C, L, 2, 3, n) of case c."""
+def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure, points_in, kin, shed, lines,
+                L, nb):
+    """Points, kinematic velocities, shedding line and the L lines of case c.
+
+    ``lines`` is flat: line l, block k, component m (ends a then b, x y z), panel
+    j = k W + jj at ((((c L + l) nb + k) 6 + m) W + jj); panels beyond n stay 0."""
     P = pts.shape[0]
     n = a.shape[0]
     K = nodes.shape[1]
@@ -577,13 +489,16 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
                 tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
                 vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
                 shed[c, j, s, i] = tin - h * vin
+        blk = j // _W
+        jj = j - blk * _W
         for i in range(3):
-            lines[c, 0, 0, i, j] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
-            lines[c, 0, 1, i, j] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
+            o = ((c * L * nb + blk) * 6 + i) * _W + jj          # line 0, end a, component i
+            lines[o] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
+            lines[o + 3 * _W] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
             for s in range(2):
-                lines[c, 1, s, i, j] = shed[c, j, s, i]
+                lines[o + nb * 6 * _W + 3 * s * _W] = shed[c, j, s, i]
                 for k in range(K):
-                    lines[c, 2 + k, s, i, j] = nodes[c, k, j, s, i]
+                    lines[o + (2 + k) * nb * 6 * _W + 3 * s * _W] = nodes[c, k, j, s, i]
     if closure:
         # the far edge: the last line moved 1000 spans along the flight path
         # (`Aerodynamics.wake_rings`: flight_dir = -R v / |v|, far = length * flight_dir)
@@ -591,166 +506,181 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
         for i in range(3):
             fd = -(r[i, 0] * v[c, 0] + r[i, 1] * v[c, 1] + r[i, 2] * v[c, 2]) / speed[c]
             f = far_len * fd
-            for s in range(2):
-                for j in range(n):
-                    lines[c, last + 1, s, i, j] = lines[c, last, s, i, j] + f
+            for j in range(n):
+                blk = j // _W
+                jj = j - blk * _W
+                for s in range(2):
+                    o = (((c * L + last) * nb + blk) * 6 + 3 * s + i) * _W + jj
+                    lines[o + nb * 6 * _W] = lines[o] + f
 
 
 @njit(cache=True, error_model="numpy")
-def _first_line(px, py, pz, ln, core, cd):
-    """Corner data cd (15, n) of the line ln (2, 3, n) at the point: rows 0-5 the
-    difference r and direction r/|r| of end a, rows 6-11 those of end b, rows 12-14
-    the spanwise segment a -> b."""
-    n = ln.shape[2]
-    for j in range(n):
-        ax = px - ln[0, 0, j]
-        ay = py - ln[0, 1, j]
-        az = pz - ln[0, 2, j]
-        na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
-        bx = px - ln[1, 0, j]
-        by = py - ln[1, 1, j]
-        bz = pz - ln[1, 2, j]
-        nb = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
-        uax = ax / na
-        uay = ay / na
-        uaz = az / na
-        ubx = bx / nb
-        uby = by / nb
-        ubz = bz / nb
-        sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, core[j] * core[j])
-        cd[0, j] = ax
-        cd[1, j] = ay
-        cd[2, j] = az
-        cd[3, j] = uax
-        cd[4, j] = uay
-        cd[5, j] = uaz
-        cd[6, j] = bx
-        cd[7, j] = by
-        cd[8, j] = bz
-        cd[9, j] = ubx
-        cd[10, j] = uby
-        cd[11, j] = ubz
-        cd[12, j] = sx
-        cd[13, j] = sy
-        cd[14, j] = sz
+def _first_line(px, py, pz, lines, lo, nb, core, cd):
+    """Corner data of the line at lines[lo:] (see `_step_setup`) at the point, into cd:
+    block k, row m, lane jj at (15 k + m) W + jj; rows 0-5 the difference r and
+    direction r/|r| of end a, rows 6-11 those of end b, rows 12-14 the spanwise
+    segment a -> b."""
+    for blk in range(nb):
+        li = lo + blk * 6 * _W
+        ci = blk * 15 * _W
+        for jj in range(_W):
+            ax = px - lines[li + jj]
+            ay = py - lines[li + _W + jj]
+            az = pz - lines[li + 2 * _W + jj]
+            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+            bx = px - lines[li + 3 * _W + jj]
+            by = py - lines[li + 4 * _W + jj]
+            bz = pz - lines[li + 5 * _W + jj]
+            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
+            uax = ax / na
+            uay = ay / na
+            uaz = az / na
+            ubx = bx / nb_
+            uby = by / nb_
+            ubz = bz / nb_
+            rc = core[blk * _W + jj]
+            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc * rc)
+            cd[ci + jj] = ax
+            cd[ci + _W + jj] = ay
+            cd[ci + 2 * _W + jj] = az
+            cd[ci + 3 * _W + jj] = uax
+            cd[ci + 4 * _W + jj] = uay
+            cd[ci + 5 * _W + jj] = uaz
+            cd[ci + 6 * _W + jj] = bx
+            cd[ci + 7 * _W + jj] = by
+            cd[ci + 8 * _W + jj] = bz
+            cd[ci + 9 * _W + jj] = ubx
+            cd[ci + 10 * _W + jj] = uby
+            cd[ci + 11 * _W + jj] = ubz
+            cd[ci + 12 * _W + jj] = sx
+            cd[ci + 13 * _W + jj] = sy
+            cd[ci + 14 * _W + jj] = sz
 
 
 @njit(cache=True, error_model="numpy")
-def _ring_row(px, py, pz, ln, core, fr, rr, ring):
-    """The rings from the line of corner data fr (15, n) to the line ln (2, 3, n): the
-    rear line's corner data into rr (as `_first_line`), the unit ring velocities
-    (v01 + v23) + (v12 + v30) into ring (3, n)."""
-    n = ln.shape[2]
-    for j in range(n):
-        ax = px - ln[0, 0, j]
-        ay = py - ln[0, 1, j]
-        az = pz - ln[0, 2, j]
-        na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
-        bx = px - ln[1, 0, j]
-        by = py - ln[1, 1, j]
-        bz = pz - ln[1, 2, j]
-        nb = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
-        uax = ax / na
-        uay = ay / na
-        uaz = az / na
-        ubx = bx / nb
-        uby = by / nb
-        ubz = bz / nb
-        rc2 = core[j] * core[j]
-        sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc2)
-        # v12: front b -> rear b; v30: rear a -> front a; v23 = -(rear a -> b)
-        x12, y12, z12 = _segment(fr[6, j], fr[7, j], fr[8, j], fr[9, j], fr[10, j], fr[11, j],
-                                 bx, by, bz, ubx, uby, ubz, rc2)
-        x30, y30, z30 = _segment(ax, ay, az, uax, uay, uaz,
-                                 fr[0, j], fr[1, j], fr[2, j], fr[3, j], fr[4, j], fr[5, j], rc2)
-        ring[0, j] = (fr[12, j] + (-sx)) + (x12 + x30)
-        ring[1, j] = (fr[13, j] + (-sy)) + (y12 + y30)
-        ring[2, j] = (fr[14, j] + (-sz)) + (z12 + z30)
-        rr[0, j] = ax
-        rr[1, j] = ay
-        rr[2, j] = az
-        rr[3, j] = uax
-        rr[4, j] = uay
-        rr[5, j] = uaz
-        rr[6, j] = bx
-        rr[7, j] = by
-        rr[8, j] = bz
-        rr[9, j] = ubx
-        rr[10, j] = uby
-        rr[11, j] = ubz
-        rr[12, j] = sx
-        rr[13, j] = sy
-        rr[14, j] = sz
+def _ring_row(px, py, pz, lines, lo, nb, core, fr, rr, ring):
+    """The rings from the line of corner data fr to the line at lines[lo:]: its corner
+    data into rr (as `_first_line`), the unit ring velocities (v01 + v23) + (v12 + v30)
+    into ring (block k, component m, lane jj at (3 k + m) W + jj)."""
+    for blk in range(nb):
+        li = lo + blk * 6 * _W
+        ci = blk * 15 * _W
+        ri = blk * 3 * _W
+        for jj in range(_W):
+            ax = px - lines[li + jj]
+            ay = py - lines[li + _W + jj]
+            az = pz - lines[li + 2 * _W + jj]
+            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+            bx = px - lines[li + 3 * _W + jj]
+            by = py - lines[li + 4 * _W + jj]
+            bz = pz - lines[li + 5 * _W + jj]
+            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
+            uax = ax / na
+            uay = ay / na
+            uaz = az / na
+            ubx = bx / nb_
+            uby = by / nb_
+            ubz = bz / nb_
+            rc = core[blk * _W + jj]
+            rc2 = rc * rc
+            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc2)
+            # v12: front b -> rear b; v30: rear a -> front a; v23 = -(rear a -> b)
+            x12, y12, z12 = _segment(fr[ci + 6 * _W + jj], fr[ci + 7 * _W + jj], fr[ci + 8 * _W + jj],
+                                     fr[ci + 9 * _W + jj], fr[ci + 10 * _W + jj], fr[ci + 11 * _W + jj],
+                                     bx, by, bz, ubx, uby, ubz, rc2)
+            x30, y30, z30 = _segment(ax, ay, az, uax, uay, uaz,
+                                     fr[ci + jj], fr[ci + _W + jj], fr[ci + 2 * _W + jj],
+                                     fr[ci + 3 * _W + jj], fr[ci + 4 * _W + jj], fr[ci + 5 * _W + jj], rc2)
+            ring[ri + jj] = (fr[ci + 12 * _W + jj] + (-sx)) + (x12 + x30)
+            ring[ri + _W + jj] = (fr[ci + 13 * _W + jj] + (-sy)) + (y12 + y30)
+            ring[ri + 2 * _W + jj] = (fr[ci + 14 * _W + jj] + (-sz)) + (z12 + z30)
+            rr[ci + jj] = ax
+            rr[ci + _W + jj] = ay
+            rr[ci + 2 * _W + jj] = az
+            rr[ci + 3 * _W + jj] = uax
+            rr[ci + 4 * _W + jj] = uay
+            rr[ci + 5 * _W + jj] = uaz
+            rr[ci + 6 * _W + jj] = bx
+            rr[ci + 7 * _W + jj] = by
+            rr[ci + 8 * _W + jj] = bz
+            rr[ci + 9 * _W + jj] = ubx
+            rr[ci + 10 * _W + jj] = uby
+            rr[ci + 11 * _W + jj] = ubz
+            rr[ci + 12 * _W + jj] = sx
+            rr[ci + 13 * _W + jj] = sy
+            rr[ci + 14 * _W + jj] = sz
 
 
 @njit(cache=True)
-def _point_scratch(n):
+def _point_scratch(nb):
     """Scratch of `_step_point`: two lines of corner data, ring velocities, the bound field."""
-    return np.empty((2, 15, n)), np.empty((3, n)), np.empty((3, n))
+    return np.empty(15 * _W * nb), np.empty(15 * _W * nb), np.empty(3 * _W * nb), np.empty(3 * _W * nb)
 
 
 @njit(cache=True)
-def _step_point(c, i, R, points_in, kin, lines, strength, steady, core, pairs, singles, A_body, v_fixed,
-                cd, ring, acc):
+def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core, pairs, singles, A_body,
+                v_fixed, cd0, cd1, ring, acc):
     """Bound-ring field (and on a steady step the unit wake rings) and known-wake
-    velocity at point i of case c, rotated to body axes (scratch from `_point_scratch`)."""
-    n = lines.shape[4]
-    L = lines.shape[1]
+    velocity at point i of case c, rotated to body axes (scratch from `_point_scratch`;
+    ``core`` padded to nb W panels)."""
     K = strength.shape[1]
     n_pairs = pairs.shape[0]
     m = singles.shape[0]
     px = points_in[c, i, 0]
     py = points_in[c, i, 1]
     pz = points_in[c, i, 2]
-    _first_line(px, py, pz, lines[c, 0], core, cd[0])
-    f = 0
+    step = nb * 6 * _W
+    lo = c * L * step
+    fr = cd0
+    rr = cd1
+    _first_line(px, py, pz, lines, lo, nb, core, fr)
     tx = 0.0
     ty = 0.0
     tz = 0.0
     for q in range(L - 1):
-        _ring_row(px, py, pz, lines[c, q + 1], core, cd[f], cd[1 - f], ring)
-        f = 1 - f
+        _ring_row(px, py, pz, lines, lo + (q + 1) * step, nb, core, fr, rr, ring)
+        fr, rr = rr, fr
         if q == 0:
-            for k in range(3):
-                for j in range(n):
-                    acc[k, j] = ring[k, j]
+            for t in range(3 * _W * nb):
+                acc[t] = ring[t]
         elif steady:
-            for k in range(3):
-                for j in range(n):
-                    acc[k, j] = acc[k, j] + ring[k, j]
+            for t in range(3 * _W * nb):
+                acc[t] = acc[t] + ring[t]
         else:
             # ring row q >= 1: stored row q - 1, or the closure (the last row's strength)
             row = q - 1 if q - 1 < K else K - 1
-            for k in range(3):
-                for j in range(n):
-                    g = strength[c, row, j] if K > 0 else 0.0
-                    ring[k, j] = ring[k, j] * g
+            for j in range(n):
+                g = strength[c, row, j] if K > 0 else 0.0
+                t = (j // _W) * 3 * _W + j % _W
+                ring[t] = ring[t] * g
+                ring[t + _W] = ring[t + _W] * g
+                ring[t + 2 * _W] = ring[t + 2 * _W] * g
             # pairs first, the pair sums in order, then the others in order (`wake_velocity_sum`)
             rx = 0.0
             ry = 0.0
             rz = 0.0
             if n_pairs:
-                lq = pairs[0, 0]
-                rq = pairs[0, 1]
-                rx = ring[0, lq] + ring[0, rq]
-                ry = ring[1, lq] + ring[1, rq]
-                rz = ring[2, lq] + ring[2, rq]
+                tl = (pairs[0, 0] // _W) * 3 * _W + pairs[0, 0] % _W
+                tr = (pairs[0, 1] // _W) * 3 * _W + pairs[0, 1] % _W
+                rx = ring[tl] + ring[tr]
+                ry = ring[tl + _W] + ring[tr + _W]
+                rz = ring[tl + 2 * _W] + ring[tr + 2 * _W]
                 for p in range(1, n_pairs):
-                    lq = pairs[p, 0]
-                    rq = pairs[p, 1]
-                    rx = rx + (ring[0, lq] + ring[0, rq])
-                    ry = ry + (ring[1, lq] + ring[1, rq])
-                    rz = rz + (ring[2, lq] + ring[2, rq])
+                    tl = (pairs[p, 0] // _W) * 3 * _W + pairs[p, 0] % _W
+                    tr = (pairs[p, 1] // _W) * 3 * _W + pairs[p, 1] % _W
+                    rx = rx + (ring[tl] + ring[tr])
+                    ry = ry + (ring[tl + _W] + ring[tr + _W])
+                    rz = rz + (ring[tl + 2 * _W] + ring[tr + 2 * _W])
             if m:
-                sq = singles[0]
-                qx = ring[0, sq]
-                qy = ring[1, sq]
-                qz = ring[2, sq]
+                t = (singles[0] // _W) * 3 * _W + singles[0] % _W
+                qx = ring[t]
+                qy = ring[t + _W]
+                qz = ring[t + 2 * _W]
                 for p in range(1, m):
-                    sq = singles[p]
-                    qx = qx + ring[0, sq]
-                    qy = qy + ring[1, sq]
-                    qz = qz + ring[2, sq]
+                    t = (singles[p] // _W) * 3 * _W + singles[p] % _W
+                    qx = qx + ring[t]
+                    qy = qy + ring[t + _W]
+                    qz = qz + ring[t + 2 * _W]
                 rx = rx + qx
                 ry = ry + qy
                 rz = rz + qz
@@ -759,7 +689,8 @@ def _step_point(c, i, R, points_in, kin, lines, strength, steady, core, pairs, s
             tz = tz + rz
     r = R[c]
     for j in range(n):
-        a0, a1, a2 = acc[0, j], acc[1, j], acc[2, j]
+        t = (j // _W) * 3 * _W + j % _W
+        a0, a1, a2 = acc[t], acc[t + _W], acc[t + 2 * _W]
         for k in range(3):
             A_body[c, i, j, k] = r[0, k] * a0 + r[1, k] * a1 + r[2, k] * a2
     for k in range(3):
@@ -768,17 +699,15 @@ def _step_point(c, i, R, points_in, kin, lines, strength, steady, core, pairs, s
 
 @njit(cache=True)
 def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                 B, Binv, sp, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck):
+                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck):
     """The first Newton pass of `tunnel.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
     for j in range(n):
         scale[c, j] = (0.5 * chord[j]) * vref[c]
         g[c, j] = gg[c, j] / scale[c, j]
         alpha[c, j] = ag[c, j]
-    sp_ok, bidx, bval, bcnt, cidx, cval, ccnt, ridx, rval, rcnt = sp
     r, it, st = _newton_case(g[c], alpha[c], v_fixed[c], A_body[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, sp_ok, bidx, bval, bcnt, cidx, cval, ccnt,
-                             ridx, rval, rcnt, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
     res[c] = r
     iterations[c] = it
     stuck[c] = st
@@ -787,7 +716,8 @@ def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, 
 @njit(cache=True)
 def _step_arrays(C, P, n, K, closure):
     L = 2 + K + (1 if closure else 0)
-    return (np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, n, 2, 3)), np.empty((C, L, 2, 3, n)),
+    nb = (n + _W - 1) // _W
+    return (np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, n, 2, 3)), np.zeros(C * L * nb * 6 * _W),
             np.empty((C, P, n, 3)), np.empty((C, P, 3)),
             np.empty((C, n)), np.empty((C, n)), np.empty((C, n, 3)), np.empty((C, n)), np.empty((C, n)),
             np.empty((C, n)), np.empty((C, n)), np.empty(C), np.zeros(C, dtype=np.int64),
@@ -803,17 +733,20 @@ def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, clo
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
     (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
      stuck) = _step_arrays(C, P, n, K, closure)
+    L = 2 + K + (1 if closure else 0)
+    nb = (n + _W - 1) // _W
+    corep = np.zeros(nb * _W)
+    corep[:n] = core
     for c in range(C):
         _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                    shed, lines)
-    sp = _sparse_basis(B, Binv)
-    cd, ring, acc = _point_scratch(n)
+                    shed, lines, L, nb)
+    cd0, cd1, ring, acc = _point_scratch(nb)
     for c in range(C):
         for i in range(P):
-            _step_point(c, i, R, points_in, kin, lines, strength, steady, core, pairs, singles, A_body, v_fixed,
-                        cd, ring, acc)
+            _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles, A_body,
+                        v_fixed, cd0, cd1, ring, acc)
         _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, sp, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
@@ -825,18 +758,21 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
     (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
      stuck) = _step_arrays(C, P, n, K, closure)
+    L = 2 + K + (1 if closure else 0)
+    nb = (n + _W - 1) // _W
+    corep = np.zeros(nb * _W)
+    corep[:n] = core
     for c in range(C):
         _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                    shed, lines)
-    sp = _sparse_basis(B, Binv)
+                    shed, lines, L, nb)
     chunk = 8
     for t in prange((C * P + chunk - 1) // chunk):
-        cd, ring, acc = _point_scratch(n)
+        cd0, cd1, ring, acc = _point_scratch(nb)
         for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
             c = cp // P
-            _step_point(c, cp - c * P, R, points_in, kin, lines, strength, steady, core, pairs, singles, A_body,
-                        v_fixed, cd, ring, acc)
+            _step_point(c, cp - c * P, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
+                        A_body, v_fixed, cd0, cd1, ring, acc)
     for c in prange(C):
         _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, sp, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
