@@ -182,3 +182,156 @@ def test_fallback_without_numba(monkeypatch):
                           aero.wake_velocity(points, corners, strength))
     bound = aero.bound_rings(pose, shed)
     assert np.array_equal(kernels.ring_field(points, bound, aero.core), ring_velocity(points, bound, aero.core))
+
+
+# ---------------------------------------------------------------------------- the fused step
+
+
+def _fused_cases():
+    """(aerodynamics, pose, wake, dt, steady) on mirrored and tapered wings, one and two
+    blocks of panels, with a closed, a truncated and an empty wake."""
+    from tests.wings import elliptic_wing
+
+    out = []
+    for spec, opts in ((rectangular_wing(6.0, 4, dihedral=5.0), SolverOptions(wake_chords=2.0)),
+                       (elliptic_wing(7.0, 10), SolverOptions(wake_chords=3.0, far_wake="truncate")),
+                       (rectangular_wing(5.0, 9, dihedral=-3.0), SolverOptions(wake_chords=1.0))):
+        aero = Aerodynamics.build(spec, opts, 30.0, 1.2)
+        rig = RollOscillation(np.radians(np.array([2.0, 7.0, 12.0])), np.radians(15.0), 2 * np.pi * 0.3, 30.0)
+        pose = rig.pose(0.4)
+        dt = spec.reference_chord / (4 * 30.0)
+        wake = aero.initial_wake(pose, dt, True)
+        rng = np.random.default_rng(3)
+        wake = WakeState(wake.nodes, rng.normal(size=wake.strength.shape), True)
+        out.append((aero, pose, wake, dt, False))
+        out.append((aero, pose, aero.steady_wake(pose, dt), dt, True))
+        out.append((aero, pose, aero.initial_wake(pose, dt, False), dt, False))
+    return out
+
+
+def _step(aero, pose, wake, dt, steady):
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    return aero.step(pose, wake, dt, ag, gg, steady=steady, density=1.2)
+
+
+def _same_result(a, b):
+    for name in ("circulation", "alpha_eff", "lift_coefficient", "lift_slope", "velocity", "converged",
+                 "residual", "iterations"):
+        assert np.array_equal(getattr(a.solution, name), getattr(b.solution, name)), name
+    for name in a.coefficients:
+        assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
+    assert np.array_equal(a.force, b.force) and np.array_equal(a.moment, b.moment)
+    assert np.array_equal(a.shedding, b.shedding) and np.array_equal(a.stalled, b.stalled)
+
+
+@needs_numba
+def test_fused_step_equals_call_by_call(monkeypatch):
+    """The fused compiled step (one call: geometry, induction, first Newton pass) gives the
+    call-by-call compiled path's bits, serial and threaded, on every kind of wake."""
+    mod = kernels.compiled()
+    used = []
+    for name in ("fused_step_serial", "fused_step_parallel"):
+        fn = getattr(mod, name)
+        monkeypatch.setattr(mod, name, lambda *a, fn=fn, name=name: used.append(name) or fn(*a))
+    for aero, pose, wake, dt, steady in _fused_cases():
+        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: False)
+        serial = _step(aero, pose, wake, dt, steady)
+        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: True)
+        threaded = _step(aero, pose, wake, dt, steady)
+        monkeypatch.setattr(aero, "_fused_step", lambda *args, **kw: None)
+        calls = _step(aero, pose, wake, dt, steady)
+        monkeypatch.delattr(aero, "_fused_step")
+        _same_result(serial, calls)
+        _same_result(threaded, calls)
+    assert used.count("fused_step_serial") == used.count("fused_step_parallel") == len(_fused_cases())
+
+
+@needs_numba
+def test_fused_step_batched_equals_unbatched_and_numpy(monkeypatch):
+    """The fused step on three cases equals each case alone bit for bit (every case owns
+    its arithmetic), and the numpy reference path to round-off."""
+    for aero, pose, wake, dt, steady in _fused_cases():
+        from tunnel.stepping import Pose
+
+        batched = _step(aero, pose, wake, dt, steady)
+        for c in range(3):
+            s = slice(c, c + 1)
+            p1 = Pose(pose.rotation[s], pose.position[s], pose.velocity[s], pose.rates[s])
+            w1 = WakeState(wake.nodes[s], wake.strength[s], wake.closed)
+            one = _step(aero, p1, w1, dt, steady)
+            assert np.array_equal(one.solution.circulation[0], batched.solution.circulation[c])
+            for name, value in one.coefficients.items():
+                assert np.array_equal(value[0], batched.coefficients[name][c]), name
+        monkeypatch.setattr(kernels, "_MODULE", False)
+        ref = _step(aero, pose, wake, dt, steady)
+        monkeypatch.undo()
+        assert np.all(batched.solution.converged) and np.all(ref.solution.converged)
+        assert _rel(batched.solution.circulation, ref.solution.circulation) <= 1e-9
+        for name, value in ref.coefficients.items():
+            assert np.max(np.abs(batched.coefficients[name] - value)) <= 1e-9 * (1 + np.max(np.abs(value))), name
+
+
+@needs_numba
+def test_newton_batch_serial_equals_threaded(monkeypatch):
+    """`newton_batch_serial` and `newton_batch` (threads) give the same bits."""
+    from tunnel import lifting_line
+
+    aero, pose, wake, dt, _ = _fused_cases()[0]
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    n = aero.lattice.n_panels
+    A = kernels.ring_field(points, aero.bound_rings(pose, shed), aero.core)
+    from tunnel.stepping import rotate_back
+
+    A_body = rotate_back(pose.rotation, A.reshape(3, -1, 3)).reshape(A.shape)[:, :n]
+    v = rotate_back(pose.rotation, kernels.wake_velocity_sum(points, corners, strength, aero.core,
+                                                             aero.lattice.pairs, singles))[:, :n]
+    v = v - aero._point_velocity(pose, aero._points[:n])
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    out = []
+    for flag in (False, True):
+        monkeypatch.setattr(lifting_line, "parallel_worth", lambda work, threshold, flag=flag: flag)
+        out.append(lifting_line.solve(aero.system, v, A_body, speed, ag, gg))
+    assert np.array_equal(out[0].circulation, out[1].circulation)
+    assert np.array_equal(out[0].iterations, out[1].iterations)
+
+
+@needs_numba
+def test_section_eval_panels_equals_numpy():
+    """The compiled section lookup of (C, n) angles gives `SectionSet.evaluate`'s bits, and
+    non-finite angles take the numpy path (NaN where they are)."""
+    from tunnel.sections import SectionSet
+    from tests.wings import linear_section
+
+    secs = SectionSet([linear_section(), linear_section(5.0, 12.0, name="other")])
+    rng = np.random.default_rng(4)
+    index = np.array([0, 1, 1, 0, 1], dtype=np.int64)
+    alpha = rng.uniform(-8.0, 8.0, size=(3, 5))
+    alpha[0, 0], alpha[1, 1], alpha[2, 2] = 0.0, -0.0, np.pi
+    ref = secs.evaluate(index, alpha)
+    got = kernels.section_evaluate(secs, index, alpha)
+    for r, g in zip(ref, got):
+        assert g.shape == (3, 5) and np.array_equal(r, g)
+    alpha[1, 3] = np.nan
+    ref = secs.evaluate(index, alpha)
+    got = kernels.section_evaluate(secs, index, alpha)
+    for r, g in zip(ref, got):
+        assert np.array_equal(r, g, equal_nan=True)
+
+
+def test_cross_and_rotate_equal_stacked_components():
+    """`_cross` and `rotate` assemble their components without np.stack: the same values."""
+    from tunnel.geometry import _cross
+    from tunnel.stepping import rotate
+
+    rng = np.random.default_rng(6)
+    u, v = rng.normal(size=(4, 7, 3)), rng.normal(size=(7, 3))
+    ref = np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+                    u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
+    assert np.array_equal(_cross(u, v), ref)
+    R = rng.normal(size=(4, 3, 3))
+    r = R.reshape(4, 1, 3, 3)
+    ref = np.stack([r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2]
+                    for i in range(3)], axis=-1)
+    assert np.array_equal(rotate(R, u), ref)

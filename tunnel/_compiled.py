@@ -196,7 +196,7 @@ def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vr
     stuck[c] = st
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                  B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
     """`_newton_case` for every active case (arrays with a leading case axis, updated in place).
@@ -208,7 +208,7 @@ def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
                     B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                         B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
@@ -724,7 +724,7 @@ def _step_arrays(C, P, n, K, closure):
             np.zeros(C, dtype=np.bool_))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
                       singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
     """One step of every case (see the section comment); returns
@@ -750,11 +750,13 @@ def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, clo
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
                         singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
-    """`fused_step_serial` with the points of all cases, then the cases, shared among the
-    threads; every point and every case writes only its own rows (the same results)."""
+    """`fused_step_serial` shared among the threads: with several cases, whole cases
+    (even ones, then odd ones, so that the two halves of the range carry alike
+    Newton work); with one, its points, then its Newton pass.  Every point and
+    every case writes only its own rows (the same results)."""
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
     (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
      stuck) = _step_arrays(C, P, n, K, closure)
@@ -762,17 +764,48 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
     corep[:n] = core
-    for c in range(C):
-        _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                    shed, lines, L, nb)
-    chunk = 8
-    for t in prange((C * P + chunk - 1) // chunk):
-        cd0, cd1, ring, acc = _point_scratch(nb)
-        for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
-            c = cp // P
-            _step_point(c, cp - c * P, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
-                        A_body, v_fixed, cd0, cd1, ring, acc)
-    for c in prange(C):
-        _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+    half = (C + 1) // 2
+    if C > 1:
+        for t in prange(C):
+            c = 2 * t if t < half else 2 * (t - half) + 1
+            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
+                        shed, lines, L, nb)
+            cd0, cd1, ring, acc = _point_scratch(nb)
+            for i in range(P):
+                _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
+                            A_body, v_fixed, cd0, cd1, ring, acc)
+            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+    else:
+        for c in range(C):
+            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
+                        shed, lines, L, nb)
+        chunk = 8
+        for t in prange((C * P + chunk - 1) // chunk):
+            cd0, cd1, ring, acc = _point_scratch(nb)
+            for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
+                c = cp // P
+                _step_point(c, cp - c * P, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs,
+                            singles, A_body, v_fixed, cd0, cd1, ring, acc)
+        for c in range(C):
+            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
+
+
+@njit(cache=True)
+def section_eval_panels(rows, n_half, h, index, alpha):
+    """`section_eval` of angles alpha (C, n) at the panels' sections index (n,): cl, dcl/dalpha,
+    cd, cm (C, n), and whether every angle was finite (if not, the values are not used)."""
+    C, n = alpha.shape
+    cl = np.empty((C, n))
+    dcl = np.empty((C, n))
+    cd = np.empty((C, n))
+    cm = np.empty((C, n))
+    for c in range(C):
+        for j in range(n):
+            a = alpha[c, j]
+            if not math.isfinite(a):
+                return cl, dcl, cd, cm, False
+            cl[c, j], dcl[c, j], cd[c, j], cm[c, j] = _section(rows, n_half, h, index[j], a)
+    return cl, dcl, cd, cm, True

@@ -124,15 +124,60 @@ def _progress(label: str, enabled: bool):
     return bar, update
 
 
-def _run_with_progress(label, fn, **kwargs):
+def _run_with_progress(label, fn, preload: _PreloadWriters | None = None, **kwargs):
     bar, update = _progress(label, sys.stdout.isatty())
+    if preload is not None:
+        def progress(done, total):
+            preload.start()
+            if update is not None:
+                update(done, total)
+    else:
+        progress = update
     if bar is None:
-        return fn(progress=None, **kwargs)
+        return fn(progress=progress, **kwargs)
     with bar:
-        return fn(progress=update, **kwargs)
+        return fn(progress=progress, **kwargs)
 
 
-def _write(run, out: Path, png: bool) -> list[Path]:
+class _PreloadWriters:
+    """Imports the result writers (HDF5; matplotlib for the figures) in a background
+    thread while the solver runs.  The compiled steps release the GIL, so these imports
+    overlap the time loop instead of following it.  Started at the first progress
+    report, once the first step (numba's start-up, itself interpreter-bound) is done;
+    `_write` joins it.  A failed import is left to `_write`, which imports again and
+    reports it."""
+
+    def __init__(self, png: bool):
+        self.png = png
+        self.thread = None
+
+    def _work(self):
+        try:
+            import tunnel.io.hdf5  # noqa: F401
+            if self.png:
+                import matplotlib.backends.backend_agg  # noqa: F401
+                import matplotlib.figure  # noqa: F401
+                import matplotlib.ticker  # noqa: F401
+
+                import tunnel.io.plots  # noqa: F401
+        except Exception:   # noqa: BLE001 - reported by the main thread's own import
+            pass
+
+    def start(self):
+        if self.thread is None:
+            import threading
+
+            self.thread = threading.Thread(target=self._work, name="tunnel-preload-writers", daemon=True)
+            self.thread.start()
+
+    def join(self):
+        if self.thread is not None:
+            self.thread.join()
+
+
+def _write(run, out: Path, png: bool, preload: _PreloadWriters | None = None) -> list[Path]:
+    if preload is not None:
+        preload.join()
     from tunnel import __version__
     from tunnel.io.hdf5 import write_run
 
@@ -247,9 +292,10 @@ def static(
             velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
             density=float(r.get("density", d["density"])))
         opts = _solver_options(wake_chords, far_wake, r)
-        run = _run_with_progress("static", run_static, specimen=spec, params=params, options=opts,
+        preload = _PreloadWriters(png)
+        run = _run_with_progress("static", run_static, preload, specimen=spec, params=params, options=opts,
                                  command=_command_line())
-        written = _write(run, _default_out(specimen, "static", out), png)
+        written = _write(run, _default_out(specimen, "static", out), png, preload)
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
                                         ("CL", "CL"), ("CD", "CD"), ("Cm", "Cm"), ("Cl", "Cl"), ("Cn", "Cn")])
 
@@ -286,9 +332,10 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
     if compare is not None:
         data = _read_data(compare)
     opts = _solver_options(wake_chords, far_wake, r)
-    run = _run_with_progress(kind, run_oscillation, specimen=spec, params=params, options=opts,
+    preload = _PreloadWriters(png)
+    run = _run_with_progress(kind, run_oscillation, preload, specimen=spec, params=params, options=opts,
                              command=_command_line())
-    written = _write(run, _default_out(specimen, kind, out), png)
+    written = _write(run, _default_out(specimen, kind, out), png, preload)
     if kind == "roll-osc":
         cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
                 ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),

@@ -96,14 +96,14 @@ def _exact_trig(angle: float) -> tuple[float, float]:
 
 def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Cross product written out component by component (exactly mirror-equivariant)."""
-    return np.stack(
-        [
-            u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1],
-            u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
-            u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0],
-        ],
-        axis=-1,
-    )
+    x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
+    y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
+    z = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    out = np.empty(x.shape + (3,), dtype=np.result_type(x, y, z))   # np.stack's result, assembled directly
+    out[..., 0] = x
+    out[..., 1] = y
+    out[..., 2] = z
+    return out
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

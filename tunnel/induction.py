@@ -114,8 +114,8 @@ def mirror_sum(values: np.ndarray, axis: int, pairs: np.ndarray, singles: np.nda
         Panels in the mirror plane or without a mirror image.
     """
     axis = axis % values.ndim
-    paired = np.take(values, pairs[:, 0], axis=axis) + np.take(values, pairs[:, 1], axis=axis)
-    out = np.sum(paired, axis=axis)
+    paired = values.take(pairs[:, 0], axis=axis) + values.take(pairs[:, 1], axis=axis)
+    out = paired.sum(axis=axis)
     if len(singles):
-        out = out + np.sum(np.take(values, singles, axis=axis), axis=axis)
+        out = out + values.take(singles, axis=axis).sum(axis=axis)
     return out

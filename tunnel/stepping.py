@@ -120,8 +120,11 @@ def rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     """R v for R (C, 3, 3) and v (C, ..., 3), written out (no BLAS, mirror-exact)."""
     shape = (R.shape[0],) + (1,) * (v.ndim - 2)
     r = R.reshape(shape + (3, 3))
-    return np.stack([r[..., i, 0] * v[..., 0] + r[..., i, 1] * v[..., 1] + r[..., i, 2] * v[..., 2]
-                     for i in range(3)], axis=-1)
+    parts = [r[..., i, 0] * v[..., 0] + r[..., i, 1] * v[..., 1] + r[..., i, 2] * v[..., 2] for i in range(3)]
+    out = np.empty(parts[0].shape + (3,), dtype=np.result_type(*parts))   # np.stack's result, assembled directly
+    for i in range(3):
+        out[..., i] = parts[i]
+    return out
 
 
 def rotate_back(R: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -419,7 +422,7 @@ class Aerodynamics:
         uc = -(Vc[..., 0] * lat.chord_dir[:, 0] + Vc[..., 1] * lat.chord_dir[:, 1] + Vc[..., 2] * lat.chord_dir[:, 2])
         un = Vc[..., 0] * lat.normal[:, 0] + Vc[..., 1] * lat.normal[:, 1] + Vc[..., 2] * lat.normal[:, 2]
         vn2 = uc * uc + un * un
-        _, _, cd, cm = self.sections.evaluate(lat.section, sol.alpha_eff)
+        _, _, cd, cm = kernels.section_evaluate(self.sections, lat.section, sol.alpha_eff)
         qa = 0.5 * density * vn2 * lat.chord * lat.width
         vn = np.sqrt(vn2)[..., None]
         drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn   # along the local flow
