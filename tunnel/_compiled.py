@@ -12,6 +12,10 @@ Mirror exactness carries over: every panel sum adds each mirror pair first
 all other operations are elementwise in a fixed order; the linear solve is
 done in the mirror-adapted basis (LAPACK through numba), as in the numpy
 path.  ``fastmath`` is off (no reassociation, no contraction).
+
+`fused_step_serial` / `fused_step_parallel` (at the end) are the whole step
+up to the loads in one call.  The batch entry points release the GIL
+(``nogil``), so other Python threads run while a step computes.
 """
 
 from __future__ import annotations

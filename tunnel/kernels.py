@@ -15,6 +15,12 @@ floating-point operation of `tunnel.induction.segment_velocity` in the same
 order and association (``fastmath`` off: no reassociation, no contraction),
 so the values are numpy's bits, and the mirror symmetry carries over.
 
+`Aerodynamics.step` itself calls one compiled function per step on the
+compiled path (`tunnel._compiled.fused_step_serial` / ``_parallel``: the
+geometry, both induction sums, the rotation to body axes and the first
+Newton pass, with the values of the kernels above); `parallel_worth` picks
+the threaded variant only above a work threshold, the results being the same.
+
 `compiled()` decides once per process: the compiled module, or None when
 numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
 """
