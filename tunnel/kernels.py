@@ -57,8 +57,13 @@ def compiled():
 
 #: Work below which a compiled batch runs in one thread: starting numba's threads
 #: costs tens of microseconds, more than they save on a small step.  Step:
-#: (cases x points x ring rows x panels) ring evaluations; Newton: cases x (2n)^3.
+#: (cases x points x ring rows x panels) ring evaluations, with fewer than
+#: STEP_PARALLEL_CASES cases (threads then share the points of a case, which
+#: paid only on large problems on the project's machine) STEP_PARALLEL_WORK_FEW;
+#: Newton: cases x (2n)^3.
 STEP_PARALLEL_WORK = 20_000
+STEP_PARALLEL_CASES = 4
+STEP_PARALLEL_WORK_FEW = 4_000_000
 NEWTON_PARALLEL_WORK = 200_000
 
 _THREADS = None

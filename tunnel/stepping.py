@@ -357,7 +357,8 @@ class Aerodynamics:
         nodes = wake.nodes
         closure = bool(wake.closed and self.options.far_wake == "closure")
         ring_rows = 1 + nodes.shape[1] + closure
-        parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK)
+        parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK
+                                          if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW)
         fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial
         f64 = np.ascontiguousarray
         o = self.options
