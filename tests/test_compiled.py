@@ -60,3 +60,22 @@ def test_compiled_static_sweep_equals_numpy(numpy_path):
     slow = run_static(spec, params, SolverOptions())
     for name in ("CL", "Cl", "Cm"):
         assert np.max(np.abs(fast.reduction[name] - slow.reduction[name])) < 1e-9
+
+
+def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
+    """The whole forced-roll run through the stall, where steps fall back to relaxation and
+    to the retry guesses: the fused step (resuming its first Newton pass) gives the bits
+    of the call-by-call compiled path."""
+    from tunnel.stepping import Aerodynamics
+
+    spec = load_specimen(ROOT / "specimens" / "yankee.toml")
+    fused = _roll(spec)
+    monkeypatch.setattr(Aerodynamics, "_fused_step", lambda self, *args: None)
+    calls = _roll(spec)
+    assert any(c.attrs["iterations_max"] > 30 for c in calls.cases)     # the fallbacks ran
+    for a, b in zip(fused.cases, calls.cases):
+        for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
+            assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
+        for name in ("gamma", "alpha_eff_deg", "stalled"):
+            assert np.array_equal(a.panels[name], b.panels[name]), name
+        assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
