@@ -183,6 +183,17 @@ class Aerodynamics:
         self.stall_neg = np.array([s.alpha_stall_neg for s in secs])
         self.deep_pos = np.array([s.alpha_deep_pos for s in secs])
         self.deep_neg = np.array([s.alpha_deep_neg for s in secs])
+        # the fused step's constant arguments, in the types its compiled code takes
+        from tunnel.sections import _H, _N_HALF
+
+        self._core = np.ascontiguousarray(self.core, dtype=float)
+        self._pairs = np.ascontiguousarray(np.asarray(self.lattice.pairs).reshape(-1, 2), dtype=np.int64)
+        self._singles = np.ascontiguousarray(self.system.singles, dtype=np.int64)
+        self._section = np.ascontiguousarray(self.lattice.section, dtype=np.int64)
+        self._chord = np.ascontiguousarray(self.lattice.chord, dtype=float)
+        self._cdir = np.ascontiguousarray(self.system.chord_dir, dtype=float)
+        self._normal = np.ascontiguousarray(self.system.normal, dtype=float)
+        self._n_half, self._h = int(_N_HALF), float(_H)
         # body-axis points relative to the moment reference point
         mc = self.moment_center
         lat = self.lattice
@@ -190,17 +201,6 @@ class Aerodynamics:
         self._te = np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc
         self._a = lat.a - mc
         self._b = lat.b - mc
-        # the fused step's constant arguments, in the types its compiled code takes
-        from tunnel.sections import _H, _N_HALF
-
-        self._core = np.ascontiguousarray(self.core, dtype=float)
-        self._pairs = np.ascontiguousarray(np.asarray(lat.pairs).reshape(-1, 2), dtype=np.int64)
-        self._singles = np.ascontiguousarray(self.system.singles, dtype=np.int64)
-        self._section = np.ascontiguousarray(lat.section, dtype=np.int64)
-        self._chord = np.ascontiguousarray(lat.chord, dtype=float)
-        self._cdir = np.ascontiguousarray(self.system.chord_dir, dtype=float)
-        self._normal = np.ascontiguousarray(self.system.normal, dtype=float)
-        self._n_half, self._h = int(_N_HALF), float(_H)
 
     @classmethod
     def build(cls, specimen, options: SolverOptions, velocity: float, density: float,
