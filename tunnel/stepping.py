@@ -309,7 +309,7 @@ class Aerodynamics:
             if fused is not None:
                 kin, shed, A_body, v_fixed, first = fused
                 sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                                  lambda: self._flow_angle(kin[:, :n]), first=first)
+                                  lambda: self._flow_angle(kin[:, :n]), first)
                 force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
                 stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
                 return StepResult(sol, force, moment, coeffs, stalled, shed)
