@@ -12,6 +12,10 @@ Mirror exactness carries over: every panel sum adds each mirror pair first
 all other operations are elementwise in a fixed order; the linear solve is
 done in the mirror-adapted basis (LAPACK through numba), as in the numpy
 path.  ``fastmath`` is off (no reassociation, no contraction).
+
+`fused_step_serial` / `fused_step_parallel` (at the end) are the whole step
+up to the loads in one call.  The batch entry points release the GIL
+(``nogil``), so other Python threads run while a step computes.
 """
 
 from __future__ import annotations
@@ -89,14 +93,22 @@ def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, p
 
 
 @njit(cache=True)
-def _jacobian(A, cdir, nrm, scale, vref, uc, un, vn, cl, dcl, J):
+def _influence_dots(A, cdir, nrm, ac, an):
+    """d uc_i / d Gamma_j and d un_i / d Gamma_j (the same for every Newton iteration of a step)."""
+    n = ac.shape[0]
+    for i in range(n):
+        for j in range(n):
+            ac[i, j] = -(A[i, j, 0] * cdir[i, 0] + A[i, j, 1] * cdir[i, 1] + A[i, j, 2] * cdir[i, 2])
+            an[i, j] = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
+
+
+@njit(cache=True)
+def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J):
     n = uc.shape[0]
     for i in range(n):
         for j in range(n):
-            ac = -(A[i, j, 0] * cdir[i, 0] + A[i, j, 1] * cdir[i, 1] + A[i, j, 2] * cdir[i, 2])
-            an = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
-            dvn = (uc[i] * ac + un[i] * an) / vn[i] * scale[j]
-            datan = (uc[i] * an - un[i] * ac) / (vn[i] * vn[i]) * scale[j]
+            dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+            datan = (uc[i] * an[i, j] - un[i] * ac[i, j]) / (vn[i] * vn[i]) * scale[j]
             J[i, j] = (1.0 if i == j else 0.0) - (cl[i] / vref) * dvn
             J[i, n + j] = 0.0
             J[n + i, j] = -datan
@@ -108,12 +120,19 @@ def _jacobian(A, cdir, nrm, scale, vref, uc, un, vn, cl, dcl, J):
 @njit(cache=True)
 def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                  B, Binv, tol, budget, V, cl, dcl, gamma):
-    """Damped Newton for one case, in place.  Returns (residual, iterations, stuck)."""
+    """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
+
+    A and vfix may have more rows than panels (the step's midpoints follow the
+    control points); only the first n are read."""
     n = g.shape[0]
     f = np.empty(2 * n)
     uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
     res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                     f, V, uc, un, vn, cl, dcl, gamma)
+    if res <= tol:
+        return res, 0, False
+    ac = np.empty((n, n)); an = np.empty((n, n))
+    _influence_dots(A, cdir, nrm, ac, an)
     J = np.empty((2 * n, 2 * n))
     gt = np.empty(n); at = np.empty(n); ft = np.empty(2 * n)
     Vt = np.empty((n, 3)); uct = np.empty(n); unt = np.empty(n); vnt = np.empty(n)
@@ -123,7 +142,7 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(A, cdir, nrm, scale, vref, uc, un, vn, cl, dcl, J)
+        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J)
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
@@ -169,7 +188,19 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     return res, its, False
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
+def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+    if not active[c]:
+        return
+    r, it, st = _newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+    res[c] = r
+    iterations[c] += it
+    stuck[c] = st
+
+
+@njit(cache=True, parallel=True, nogil=True)
 def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
                  B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
     """`_newton_case` for every active case (arrays with a leading case axis, updated in place).
@@ -177,13 +208,18 @@ def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     Cases run in parallel; each writes only its own rows, so the result does not
     depend on the number of threads or their scheduling."""
     for c in prange(g.shape[0]):
-        if not active[c]:
-            continue
-        r, it, st = _newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                                 vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
-        res[c] = r
-        iterations[c] += it
-        stuck[c] = st
+        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
+
+
+@njit(cache=True, nogil=True)
+def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+    """`newton_batch` in one thread (small batches, where starting the threads costs more
+    than they save); the same results."""
+    for c in range(g.shape[0]):
+        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
 
 
 # ---------------------------------------------------------------------------- induction
@@ -195,7 +231,7 @@ def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
 FOUR_PI = 4.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _corner(px, py, pz, c, j, k):
     ax = px - c[j, k, 0]
     ay = py - c[j, k, 1]
@@ -204,7 +240,7 @@ def _corner(px, py, pz, c, j, k):
     return ax, ay, az, ax / nk, ay / nk, az / nk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _segment(r1x, r1y, r1z, u1x, u1y, u1z, r2x, r2y, r2z, u2x, u2y, u2z, rc2):
     cx = r1y * r2z - r1z * r2y
     cy = r1z * r2x - r1x * r2z
@@ -218,7 +254,7 @@ def _segment(r1x, r1y, r1z, u1x, u1y, u1z, r2x, r2y, r2z, u2x, u2y, u2z, rc2):
     return cx * f, cy * f, cz * f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ring(px, py, pz, c, j, rc):
     """Unit ring velocity of ring c[j] (4, 3) at p: (v01 + v23) + (v12 + v30)."""
     a0x, a0y, a0z, u0x, u0y, u0z = _corner(px, py, pz, c, j, 0)
@@ -400,3 +436,380 @@ def section_eval(rows, n_half, h, index, alpha):
     for k in range(m):
         cl[k], dcl[k], cd[k], cm[k] = _section(rows, n_half, h, index[k], alpha[k])
     return cl, dcl, cd, cm
+
+
+# ---------------------------------------------------------------------------- the fused step
+# One call per step: the geometry of `step_geometry`, the bound-ring field of
+# `ring_field`, the known-wake velocity of `wake_velocity_sum` (or, on a steady
+# step, the unit wake rings added to the bound-ring field), the rotation back
+# to body axes of `rotate_back`, and the first Newton pass of `newton_batch`,
+# case by case, with the same operations on the same values as those kernels.
+#
+# The rings of a step form "lines" of shedding-line points: the bound vortices
+# a-b, the shedding line, the stored rows, the far edge of the closure; ring
+# row q runs from line q to line q + 1, ring j of it has the corners
+# (front a, front b, rear b, rear a).  At a field point each line's corner
+# differences and directions are computed once, for the two ring rows that
+# meet there, and so is its spanwise segment a -> b: the rear edge b -> a of
+# row q is the front edge of row q + 1 reversed, which the segment law
+# negates bit for bit (`tunnel.induction`).  The lines are stored component by
+# component (panels contiguous), so that the loops over the panels of a line
+# run on the processor's vector units; each lane does the scalar operations,
+# so the values do not change.  ``error_model="numpy"`` where every divisor
+# is bounded away from zero (|r| >= 1e-300, the segment law's denominator
+# >= 1e-300): Python's zero-division check, which never fires there, would
+# keep the loops scalar.
+
+
+#: panels per block of the line arrays (the vector loops run over the W panels of a block)
+_W = 16
+
+
+@njit(cache=True, error_model="numpy")
+def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure, points_in, kin, shed, lines,
+                L, nb):
+    """Points, kinematic velocities, shedding line and the L lines of case c.
+
+    ``lines`` is flat: line l, block k, component m (ends a then b, x y z), panel
+    j = k W + jj at ((((c L + l) nb + k) 6 + m) W + jj); panels beyond n stay 0."""
+    P = pts.shape[0]
+    n = a.shape[0]
+    K = nodes.shape[1]
+    r = R[c]
+    for p in range(P):
+        p0, p1, p2 = pts[p, 0], pts[p, 1], pts[p, 2]
+        for i in range(3):
+            points_in[c, p, i] = X[c, i] + (r[i, 0] * p0 + r[i, 1] * p1 + r[i, 2] * p2)
+        kin[c, p, 0] = -(v[c, 0] + (w[c, 1] * p2 - w[c, 2] * p1))
+        kin[c, p, 1] = -(v[c, 1] + (w[c, 2] * p0 - w[c, 0] * p2))
+        kin[c, p, 2] = -(v[c, 2] + (w[c, 0] * p1 - w[c, 1] * p0))
+    for j in range(n):
+        for s in range(2):
+            t0, t1, t2 = te[j, s, 0], te[j, s, 1], te[j, s, 2]
+            u0 = v[c, 0] + (w[c, 1] * t2 - w[c, 2] * t1)
+            u1 = v[c, 1] + (w[c, 2] * t0 - w[c, 0] * t2)
+            u2 = v[c, 2] + (w[c, 0] * t1 - w[c, 1] * t0)
+            for i in range(3):
+                tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
+                vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
+                shed[c, j, s, i] = tin - h * vin
+        blk = j // _W
+        jj = j - blk * _W
+        for i in range(3):
+            o = ((c * L * nb + blk) * 6 + i) * _W + jj          # line 0, end a, component i
+            lines[o] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
+            lines[o + 3 * _W] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
+            for s in range(2):
+                lines[o + nb * 6 * _W + 3 * s * _W] = shed[c, j, s, i]
+                for k in range(K):
+                    lines[o + (2 + k) * nb * 6 * _W + 3 * s * _W] = nodes[c, k, j, s, i]
+    if closure:
+        # the far edge: the last line moved 1000 spans along the flight path
+        # (`Aerodynamics.wake_rings`: flight_dir = -R v / |v|, far = length * flight_dir)
+        last = 1 + K
+        for i in range(3):
+            fd = -(r[i, 0] * v[c, 0] + r[i, 1] * v[c, 1] + r[i, 2] * v[c, 2]) / speed[c]
+            f = far_len * fd
+            for j in range(n):
+                blk = j // _W
+                jj = j - blk * _W
+                for s in range(2):
+                    o = (((c * L + last) * nb + blk) * 6 + 3 * s + i) * _W + jj
+                    lines[o + nb * 6 * _W] = lines[o] + f
+
+
+@njit(cache=True, error_model="numpy")
+def _first_line(px, py, pz, lines, lo, nb, core, cd):
+    """Corner data of the line at lines[lo:] (see `_step_setup`) at the point, into cd:
+    block k, row m, lane jj at (15 k + m) W + jj; rows 0-5 the difference r and
+    direction r/|r| of end a, rows 6-11 those of end b, rows 12-14 the spanwise
+    segment a -> b."""
+    for blk in range(nb):
+        li = lo + blk * 6 * _W
+        ci = blk * 15 * _W
+        for jj in range(_W):
+            ax = px - lines[li + jj]
+            ay = py - lines[li + _W + jj]
+            az = pz - lines[li + 2 * _W + jj]
+            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+            bx = px - lines[li + 3 * _W + jj]
+            by = py - lines[li + 4 * _W + jj]
+            bz = pz - lines[li + 5 * _W + jj]
+            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
+            uax = ax / na
+            uay = ay / na
+            uaz = az / na
+            ubx = bx / nb_
+            uby = by / nb_
+            ubz = bz / nb_
+            rc = core[blk * _W + jj]
+            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc * rc)
+            cd[ci + jj] = ax
+            cd[ci + _W + jj] = ay
+            cd[ci + 2 * _W + jj] = az
+            cd[ci + 3 * _W + jj] = uax
+            cd[ci + 4 * _W + jj] = uay
+            cd[ci + 5 * _W + jj] = uaz
+            cd[ci + 6 * _W + jj] = bx
+            cd[ci + 7 * _W + jj] = by
+            cd[ci + 8 * _W + jj] = bz
+            cd[ci + 9 * _W + jj] = ubx
+            cd[ci + 10 * _W + jj] = uby
+            cd[ci + 11 * _W + jj] = ubz
+            cd[ci + 12 * _W + jj] = sx
+            cd[ci + 13 * _W + jj] = sy
+            cd[ci + 14 * _W + jj] = sz
+
+
+@njit(cache=True, error_model="numpy")
+def _ring_row(px, py, pz, lines, lo, nb, core, fr, rr, ring):
+    """The rings from the line of corner data fr to the line at lines[lo:]: its corner
+    data into rr (as `_first_line`), the unit ring velocities (v01 + v23) + (v12 + v30)
+    into ring (block k, component m, lane jj at (3 k + m) W + jj)."""
+    for blk in range(nb):
+        li = lo + blk * 6 * _W
+        ci = blk * 15 * _W
+        ri = blk * 3 * _W
+        for jj in range(_W):
+            ax = px - lines[li + jj]
+            ay = py - lines[li + _W + jj]
+            az = pz - lines[li + 2 * _W + jj]
+            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+            bx = px - lines[li + 3 * _W + jj]
+            by = py - lines[li + 4 * _W + jj]
+            bz = pz - lines[li + 5 * _W + jj]
+            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
+            uax = ax / na
+            uay = ay / na
+            uaz = az / na
+            ubx = bx / nb_
+            uby = by / nb_
+            ubz = bz / nb_
+            rc = core[blk * _W + jj]
+            rc2 = rc * rc
+            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc2)
+            # v12: front b -> rear b; v30: rear a -> front a; v23 = -(rear a -> b)
+            x12, y12, z12 = _segment(fr[ci + 6 * _W + jj], fr[ci + 7 * _W + jj], fr[ci + 8 * _W + jj],
+                                     fr[ci + 9 * _W + jj], fr[ci + 10 * _W + jj], fr[ci + 11 * _W + jj],
+                                     bx, by, bz, ubx, uby, ubz, rc2)
+            x30, y30, z30 = _segment(ax, ay, az, uax, uay, uaz,
+                                     fr[ci + jj], fr[ci + _W + jj], fr[ci + 2 * _W + jj],
+                                     fr[ci + 3 * _W + jj], fr[ci + 4 * _W + jj], fr[ci + 5 * _W + jj], rc2)
+            ring[ri + jj] = (fr[ci + 12 * _W + jj] + (-sx)) + (x12 + x30)
+            ring[ri + _W + jj] = (fr[ci + 13 * _W + jj] + (-sy)) + (y12 + y30)
+            ring[ri + 2 * _W + jj] = (fr[ci + 14 * _W + jj] + (-sz)) + (z12 + z30)
+            rr[ci + jj] = ax
+            rr[ci + _W + jj] = ay
+            rr[ci + 2 * _W + jj] = az
+            rr[ci + 3 * _W + jj] = uax
+            rr[ci + 4 * _W + jj] = uay
+            rr[ci + 5 * _W + jj] = uaz
+            rr[ci + 6 * _W + jj] = bx
+            rr[ci + 7 * _W + jj] = by
+            rr[ci + 8 * _W + jj] = bz
+            rr[ci + 9 * _W + jj] = ubx
+            rr[ci + 10 * _W + jj] = uby
+            rr[ci + 11 * _W + jj] = ubz
+            rr[ci + 12 * _W + jj] = sx
+            rr[ci + 13 * _W + jj] = sy
+            rr[ci + 14 * _W + jj] = sz
+
+
+@njit(cache=True)
+def _point_scratch(nb):
+    """Scratch of `_step_point`: two lines of corner data, ring velocities, the bound field."""
+    return np.empty(15 * _W * nb), np.empty(15 * _W * nb), np.empty(3 * _W * nb), np.empty(3 * _W * nb)
+
+
+@njit(cache=True)
+def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core, pairs, singles, A_body,
+                v_fixed, cd0, cd1, ring, acc):
+    """Bound-ring field (and on a steady step the unit wake rings) and known-wake
+    velocity at point i of case c, rotated to body axes (scratch from `_point_scratch`;
+    ``core`` padded to nb W panels)."""
+    K = strength.shape[1]
+    n_pairs = pairs.shape[0]
+    m = singles.shape[0]
+    px = points_in[c, i, 0]
+    py = points_in[c, i, 1]
+    pz = points_in[c, i, 2]
+    step = nb * 6 * _W
+    lo = c * L * step
+    fr = cd0
+    rr = cd1
+    _first_line(px, py, pz, lines, lo, nb, core, fr)
+    tx = 0.0
+    ty = 0.0
+    tz = 0.0
+    for q in range(L - 1):
+        _ring_row(px, py, pz, lines, lo + (q + 1) * step, nb, core, fr, rr, ring)
+        fr, rr = rr, fr
+        if q == 0:
+            for t in range(3 * _W * nb):
+                acc[t] = ring[t]
+        elif steady:
+            for t in range(3 * _W * nb):
+                acc[t] = acc[t] + ring[t]
+        else:
+            # ring row q >= 1: stored row q - 1, or the closure (the last row's strength)
+            row = q - 1 if q - 1 < K else K - 1
+            for j in range(n):
+                g = strength[c, row, j] if K > 0 else 0.0
+                t = (j // _W) * 3 * _W + j % _W
+                ring[t] = ring[t] * g
+                ring[t + _W] = ring[t + _W] * g
+                ring[t + 2 * _W] = ring[t + 2 * _W] * g
+            # pairs first, the pair sums in order, then the others in order (`wake_velocity_sum`)
+            rx = 0.0
+            ry = 0.0
+            rz = 0.0
+            if n_pairs:
+                tl = (pairs[0, 0] // _W) * 3 * _W + pairs[0, 0] % _W
+                tr = (pairs[0, 1] // _W) * 3 * _W + pairs[0, 1] % _W
+                rx = ring[tl] + ring[tr]
+                ry = ring[tl + _W] + ring[tr + _W]
+                rz = ring[tl + 2 * _W] + ring[tr + 2 * _W]
+                for p in range(1, n_pairs):
+                    tl = (pairs[p, 0] // _W) * 3 * _W + pairs[p, 0] % _W
+                    tr = (pairs[p, 1] // _W) * 3 * _W + pairs[p, 1] % _W
+                    rx = rx + (ring[tl] + ring[tr])
+                    ry = ry + (ring[tl + _W] + ring[tr + _W])
+                    rz = rz + (ring[tl + 2 * _W] + ring[tr + 2 * _W])
+            if m:
+                t = (singles[0] // _W) * 3 * _W + singles[0] % _W
+                qx = ring[t]
+                qy = ring[t + _W]
+                qz = ring[t + 2 * _W]
+                for p in range(1, m):
+                    t = (singles[p] // _W) * 3 * _W + singles[p] % _W
+                    qx = qx + ring[t]
+                    qy = qy + ring[t + _W]
+                    qz = qz + ring[t + 2 * _W]
+                rx = rx + qx
+                ry = ry + qy
+                rz = rz + qz
+            tx = tx + rx
+            ty = ty + ry
+            tz = tz + rz
+    r = R[c]
+    for j in range(n):
+        t = (j // _W) * 3 * _W + j % _W
+        a0, a1, a2 = acc[t], acc[t + _W], acc[t + 2 * _W]
+        for k in range(3):
+            A_body[c, i, j, k] = r[0, k] * a0 + r[1, k] * a1 + r[2, k] * a2
+    for k in range(3):
+        v_fixed[c, i, k] = kin[c, i, k] + (r[0, k] * tx + r[1, k] * ty + r[2, k] * tz)
+
+
+@njit(cache=True)
+def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
+                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck):
+    """The first Newton pass of `tunnel.lifting_line.solve` for case c, from the guess (ag, gg)."""
+    n = ag.shape[1]
+    for j in range(n):
+        scale[c, j] = (0.5 * chord[j]) * vref[c]
+        g[c, j] = gg[c, j] / scale[c, j]
+        alpha[c, j] = ag[c, j]
+    r, it, st = _newton_case(g[c], alpha[c], v_fixed[c], A_body[c], cdir, nrm, sec, rows, n_half, h, scale[c],
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+    res[c] = r
+    iterations[c] = it
+    stuck[c] = st
+
+
+@njit(cache=True)
+def _step_arrays(C, P, n, K, closure):
+    L = 2 + K + (1 if closure else 0)
+    nb = (n + _W - 1) // _W
+    return (np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, n, 2, 3)), np.zeros(C * L * nb * 6 * _W),
+            np.empty((C, P, n, 3)), np.empty((C, P, 3)),
+            np.empty((C, n)), np.empty((C, n)), np.empty((C, n, 3)), np.empty((C, n)), np.empty((C, n)),
+            np.empty((C, n)), np.empty((C, n)), np.empty(C), np.zeros(C, dtype=np.int64),
+            np.zeros(C, dtype=np.bool_))
+
+
+@njit(cache=True, nogil=True)
+def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
+                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
+    """One step of every case (see the section comment); returns
+    kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
+    Newton state g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck."""
+    C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
+    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
+     stuck) = _step_arrays(C, P, n, K, closure)
+    L = 2 + K + (1 if closure else 0)
+    nb = (n + _W - 1) // _W
+    corep = np.zeros(nb * _W)
+    corep[:n] = core
+    for c in range(C):
+        _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
+                    shed, lines, L, nb)
+    cd0, cd1, ring, acc = _point_scratch(nb)
+    for c in range(C):
+        for i in range(P):
+            _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles, A_body,
+                        v_fixed, cd0, cd1, ring, acc)
+        _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
+                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+    return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
+                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
+    """`fused_step_serial` shared among the threads: with several cases, whole cases
+    (even ones, then odd ones, so that the two halves of the range carry alike
+    Newton work); with one, its points, then its Newton pass.  Every point and
+    every case writes only its own rows (the same results)."""
+    C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
+    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
+     stuck) = _step_arrays(C, P, n, K, closure)
+    L = 2 + K + (1 if closure else 0)
+    nb = (n + _W - 1) // _W
+    corep = np.zeros(nb * _W)
+    corep[:n] = core
+    half = (C + 1) // 2
+    if C > 1:
+        for t in prange(C):
+            c = 2 * t if t < half else 2 * (t - half) + 1
+            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
+                        shed, lines, L, nb)
+            cd0, cd1, ring, acc = _point_scratch(nb)
+            for i in range(P):
+                _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
+                            A_body, v_fixed, cd0, cd1, ring, acc)
+            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+    else:
+        for c in range(C):
+            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
+                        shed, lines, L, nb)
+        chunk = 8
+        for t in prange((C * P + chunk - 1) // chunk):
+            cd0, cd1, ring, acc = _point_scratch(nb)
+            for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
+                c = cp // P
+                _step_point(c, cp - c * P, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs,
+                            singles, A_body, v_fixed, cd0, cd1, ring, acc)
+        for c in range(C):
+            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+    return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
+
+
+@njit(cache=True)
+def section_eval_panels(rows, n_half, h, index, alpha):
+    """`section_eval` of angles alpha (C, n) at the panels' sections index (n,): cl, dcl/dalpha,
+    cd, cm (C, n), and whether every angle was finite (if not, the values are not used)."""
+    C, n = alpha.shape
+    cl = np.empty((C, n))
+    dcl = np.empty((C, n))
+    cd = np.empty((C, n))
+    cm = np.empty((C, n))
+    for c in range(C):
+        for j in range(n):
+            a = alpha[c, j]
+            if not math.isfinite(a):
+                return cl, dcl, cd, cm, False
+            cl[c, j], dcl[c, j], cd[c, j], cm[c, j] = _section(rows, n_half, h, index[j], a)
+    return cl, dcl, cd, cm, True

@@ -15,6 +15,12 @@ floating-point operation of `tunnel.induction.segment_velocity` in the same
 order and association (``fastmath`` off: no reassociation, no contraction),
 so the values are numpy's bits, and the mirror symmetry carries over.
 
+`Aerodynamics.step` itself calls one compiled function per step on the
+compiled path (`tunnel._compiled.fused_step_serial` / ``_parallel``: the
+geometry, both induction sums, the rotation to body axes and the first
+Newton pass, with the values of the kernels above); `parallel_worth` picks
+the threaded variant only above a work threshold, the results being the same.
+
 `compiled()` decides once per process: the compiled module, or None when
 numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
 """
@@ -47,6 +53,33 @@ def compiled():
             except ImportError:
                 _MODULE = False
     return (_MODULE or None) if AVAILABLE else None
+
+
+#: Work below which a compiled batch runs in one thread: starting numba's threads
+#: costs tens of microseconds, more than they save on a small step.  Step:
+#: (cases x points x ring rows x panels) ring evaluations, with fewer than
+#: STEP_PARALLEL_CASES cases (threads then share the points of a case, which
+#: paid only on large problems on the project's machine) STEP_PARALLEL_WORK_FEW;
+#: Newton: cases x (2n)^3.
+STEP_PARALLEL_WORK = 20_000
+STEP_PARALLEL_CASES = 4
+STEP_PARALLEL_WORK_FEW = 4_000_000
+NEWTON_PARALLEL_WORK = 200_000
+
+_THREADS = None
+
+
+def parallel_worth(work: int, threshold: int) -> bool:
+    """Whether a compiled call of this much work runs on numba's threads (the results
+    are the same either way: every case and point writes only its own output)."""
+    global _THREADS
+    if work < threshold:
+        return False
+    if _THREADS is None:
+        import numba
+
+        _THREADS = numba.get_num_threads()
+    return _THREADS > 1
 
 
 def _f64(a) -> np.ndarray:
@@ -172,11 +205,22 @@ def section_evaluate(sections, index, alpha):
     """
     mod = compiled()
     alpha = np.asarray(alpha, dtype=float)
-    if mod is None or not np.all(np.isfinite(alpha)):
+    if mod is None:
         return sections.evaluate(index, alpha)
     from tunnel.sections import _H, _N_HALF
 
-    a, i = np.broadcast_arrays(alpha, np.asarray(index))
+    index = np.asarray(index)
+    if (alpha.ndim == 2 and index.ndim == 1 and index.dtype == np.int64 and alpha.shape[1] == index.shape[0]
+            and alpha.flags.c_contiguous and len(sections) and index.size
+            and 0 <= index.min() and index.max() < len(sections)):
+        # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
+        out = mod.section_eval_panels(sections._rows, _N_HALF, _H, index, alpha)
+        if out[4]:
+            return out[:4]
+        return sections.evaluate(index, alpha)       # non-finite angles: NaN where they are
+    if not np.all(np.isfinite(alpha)):
+        return sections.evaluate(index, alpha)
+    a, i = np.broadcast_arrays(alpha, index)
     out = mod.section_eval(sections._rows, _N_HALF, _H, np.array(i, dtype=np.int64).ravel(),
                            np.array(a, dtype=float).ravel())
     return tuple(x.reshape(a.shape) for x in out)
