@@ -369,6 +369,31 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles):
 
 
 @njit(cache=True)
+def _case_points(c, R, X, v, w, pts, te, h, points_in, kin, shed):
+    """Inertial points, kinematic velocities (body axes) and shedding line of case c."""
+    P = pts.shape[0]
+    n = te.shape[0]
+    r = R[c]
+    for p in range(P):
+        p0, p1, p2 = pts[p, 0], pts[p, 1], pts[p, 2]
+        for i in range(3):
+            points_in[c, p, i] = X[c, i] + (r[i, 0] * p0 + r[i, 1] * p1 + r[i, 2] * p2)
+        kin[c, p, 0] = -(v[c, 0] + (w[c, 1] * p2 - w[c, 2] * p1))
+        kin[c, p, 1] = -(v[c, 1] + (w[c, 2] * p0 - w[c, 0] * p2))
+        kin[c, p, 2] = -(v[c, 2] + (w[c, 0] * p1 - w[c, 1] * p0))
+    for j in range(n):
+        for s in range(2):
+            t0, t1, t2 = te[j, s, 0], te[j, s, 1], te[j, s, 2]
+            u0 = v[c, 0] + (w[c, 1] * t2 - w[c, 2] * t1)
+            u1 = v[c, 1] + (w[c, 2] * t0 - w[c, 0] * t2)
+            u2 = v[c, 2] + (w[c, 0] * t1 - w[c, 1] * t0)
+            for i in range(3):
+                tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
+                vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
+                shed[c, j, s, i] = tin - h * vin
+
+
+@njit(cache=True)
 def step_geometry(R, X, v, w, pts, te, a, b, dt):
     """Inertial points, kinematic air velocity (body), shedding line and bound rings of every case.
 
@@ -385,24 +410,9 @@ def step_geometry(R, X, v, w, pts, te, a, b, dt):
     bound = np.empty((C, n, 4, 3))
     h = 0.5 * dt
     for c in range(C):
+        _case_points(c, R, X, v, w, pts, te, h, points_in, kin, shed)
         r = R[c]
-        for p in range(P):
-            p0, p1, p2 = pts[p, 0], pts[p, 1], pts[p, 2]
-            for i in range(3):
-                points_in[c, p, i] = X[c, i] + (r[i, 0] * p0 + r[i, 1] * p1 + r[i, 2] * p2)
-            kin[c, p, 0] = -(v[c, 0] + (w[c, 1] * p2 - w[c, 2] * p1))
-            kin[c, p, 1] = -(v[c, 1] + (w[c, 2] * p0 - w[c, 0] * p2))
-            kin[c, p, 2] = -(v[c, 2] + (w[c, 0] * p1 - w[c, 1] * p0))
         for j in range(n):
-            for s in range(2):
-                t0, t1, t2 = te[j, s, 0], te[j, s, 1], te[j, s, 2]
-                u0 = v[c, 0] + (w[c, 1] * t2 - w[c, 2] * t1)
-                u1 = v[c, 1] + (w[c, 2] * t0 - w[c, 0] * t2)
-                u2 = v[c, 2] + (w[c, 0] * t1 - w[c, 1] * t0)
-                for i in range(3):
-                    tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
-                    vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
-                    shed[c, j, s, i] = tin - h * vin
             for i in range(3):
                 bound[c, j, 0, i] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
                 bound[c, j, 1, i] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
@@ -472,27 +482,11 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
 
     ``lines`` is flat: line l, block k, component m (ends a then b, x y z), panel
     j = k W + jj at ((((c L + l) nb + k) 6 + m) W + jj); panels beyond n stay 0."""
-    P = pts.shape[0]
     n = a.shape[0]
     K = nodes.shape[1]
     r = R[c]
-    for p in range(P):
-        p0, p1, p2 = pts[p, 0], pts[p, 1], pts[p, 2]
-        for i in range(3):
-            points_in[c, p, i] = X[c, i] + (r[i, 0] * p0 + r[i, 1] * p1 + r[i, 2] * p2)
-        kin[c, p, 0] = -(v[c, 0] + (w[c, 1] * p2 - w[c, 2] * p1))
-        kin[c, p, 1] = -(v[c, 1] + (w[c, 2] * p0 - w[c, 0] * p2))
-        kin[c, p, 2] = -(v[c, 2] + (w[c, 0] * p1 - w[c, 1] * p0))
+    _case_points(c, R, X, v, w, pts, te, h, points_in, kin, shed)
     for j in range(n):
-        for s in range(2):
-            t0, t1, t2 = te[j, s, 0], te[j, s, 1], te[j, s, 2]
-            u0 = v[c, 0] + (w[c, 1] * t2 - w[c, 2] * t1)
-            u1 = v[c, 1] + (w[c, 2] * t0 - w[c, 0] * t2)
-            u2 = v[c, 2] + (w[c, 0] * t1 - w[c, 1] * t0)
-            for i in range(3):
-                tin = X[c, i] + (r[i, 0] * t0 + r[i, 1] * t1 + r[i, 2] * t2)
-                vin = r[i, 0] * u0 + r[i, 1] * u1 + r[i, 2] * u2
-                shed[c, j, s, i] = tin - h * vin
         blk = j // _W
         jj = j - blk * _W
         for i in range(3):
