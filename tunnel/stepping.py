@@ -202,14 +202,9 @@ class Aerodynamics:
         self._te = np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc
         self._a = lat.a - mc
         self._b = lat.b - mc
-        # mirror groups of panels (a panel with its mirror image, or alone), for `_nearest_branch`
-        groups, seen = [], set()
-        for i in range(lat.n_panels):
-            if i not in seen:
-                grp = sorted({i, int(lat.mirror[i])} - {-1})
-                seen.update(grp)
-                groups.append(np.array(grp))
-        self._flip_groups = groups
+        # mirror groups of panels (a pair, or a panel alone) in panel order, for `_nearest_branch`
+        groups = [np.sort(p) for p in lat.pairs] + [np.array([i]) for i in (*lat.in_plane, *lat.lone)]
+        self._flip_groups = sorted(groups, key=lambda g: int(g[0]))
 
     @classmethod
     def build(cls, specimen, options: SolverOptions, velocity: float, density: float,
@@ -307,22 +302,31 @@ class Aerodynamics:
         ``steady``: every ring of the wake carries the current circulation (the
         flat-wake steady solution, used for static rigs and initial conditions).
         """
-        C = pose.rotation.shape[0]
         n = self.lattice.n_panels
         speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
         compiled = kernels.compiled()
+        fused = None
         if compiled is not None:
             try:
                 fused = self._fused_step(compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
             except np.linalg.LinAlgError:
                 fused = None     # a singular Jacobian: the step again call by call, which handles it
-            if fused is not None:
-                kin, shed, A_body, v_fixed, first = fused
-                sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                                  lambda: self._flow_angle(kin[:, :n]), first)
-                force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
-                stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
-                return StepResult(sol, force, moment, coeffs, stalled, shed)
+        if fused is not None:
+            kin, shed, A_body, v_fixed, first = fused
+        else:
+            kin, shed, A_body, v_fixed = self._induce(compiled, pose, wake, dt, speed, steady)
+            first = None
+        sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
+                          lambda: self._flow_angle(kin[:, :n]), first)
+        force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
+        stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
+        return StepResult(sol, force, moment, coeffs, stalled, shed)
+
+    def _induce(self, compiled, pose, wake, dt, speed, steady):
+        """The step's geometry and induction call by call (compiled kernels or numpy):
+        kin, shed, A_body, v_fixed as `_fused_step` returns them."""
+        C = pose.rotation.shape[0]
+        n = self.lattice.n_panels
         flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
         if compiled is not None:       # the same operations as below, in one compiled call
             points_in, kin, shed, bound = compiled.step_geometry(
@@ -348,12 +352,7 @@ class Aerodynamics:
         back = compiled.rotate_back if compiled is not None else rotate_back
         A_body = back(pose.rotation, np.ascontiguousarray(A.reshape(C, 2 * n * n, 3))).reshape(C, 2 * n, n, 3)
         w_body = back(pose.rotation, np.ascontiguousarray(w_known))
-        v_fixed = kin + w_body
-        sol = self._solve(v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                          lambda: self._flow_angle(kin[:, :n]))
-        force, moment, coeffs = self.loads(pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
-        stalled = (sol.alpha_eff > self.stall_pos) | (sol.alpha_eff < self.stall_neg)
-        return StepResult(sol, force, moment, coeffs, stalled, shed)
+        return kin, shed, A_body, kin + w_body
 
     def _fused_step(self, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady):
         """Geometry, induction and the first Newton pass of every case in one compiled
@@ -476,11 +475,12 @@ class Aerodynamics:
         vn = np.sqrt(vn2)[..., None]
         drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn   # along the local flow
         f_drag = (qa * cd)[..., None] * drag_dir
-        pitch_axis = _cross(lat.chord_dir, lat.normal)
-        m_sec = (qa * lat.chord * cm)[..., None] * pitch_axis
         f = f_kj + f_drag
         r = np.broadcast_to(lat.midpoint - self.moment_center, f.shape)
-        m = _cross(r, f) + m_sec if self.section_moment else _cross(r, f)
+        m = _cross(r, f)
+        if self.section_moment:
+            pitch_axis = _cross(lat.chord_dir, lat.normal)
+            m = m + (qa * lat.chord * cm)[..., None] * pitch_axis
         force = mirror_sum(f, 1, lat.pairs, singles)
         moment = mirror_sum(m, 1, lat.pairs, singles)
         v = pose.velocity
