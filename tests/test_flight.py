@@ -58,15 +58,18 @@ def test_inverse_inertia_with_ixz():
 
 
 def test_trim_stays_trimmed(yankee, trim130):
-    """Level trim at 130 ft/s, thrust held: over 3 s alpha drifts < 0.1 deg, V < 0.3 ft/s, |q| < 0.005 rad/s."""
+    """Level trim at 130 ft/s, thrust held, flown for 10 s: alpha drifts < 0.1 deg, V < 0.3 ft/s,
+    |q| < 0.005 rad/s, altitude < 2 ft (measured 0.005 deg, 0.17 ft/s, 0.0003 rad/s, 0.64 ft:
+    the marched wake's start from the steady flat wake excites a trace of the phugoid, 19 s)."""
     tp, cache = trim130
     man = Maneuver(velocity=130.0, altitude=3000.0, density=0.0021751635, trim="level", thrust="trim",
-                   alpha_deg=0.0, duration=3.0, dt=0.02)
+                   alpha_deg=0.0, duration=10.0, dt=0.02)
     res = fly(yankee, man, SHORT, cache=cache)
     st = flight_state(res)
     assert np.max(np.abs(st["alpha_deg"] - math.degrees(tp.alpha))) < 0.1
     assert np.max(np.abs(st["V"] - 130.0)) < 0.3
     assert np.max(np.abs(st["q"])) < 0.005
+    assert np.ptp(st["altitude"]) < 2.0
     assert np.max(np.abs(st["phi_deg"])) < 1e-9
 
 
