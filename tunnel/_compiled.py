@@ -512,6 +512,44 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
                     lines[o + nb * 6 * _W] = lines[o] + f
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _line_corners(px, py, pz, lines, li, ci, jj, rc2, cd):
+    """Corner data of panel lane jj of the line block at lines[li:] (see `_step_setup`)
+    at the point, stored into cd at ci (rows as `_first_line` says) and returned:
+    the differences and directions of ends a and b, then the spanwise segment a -> b."""
+    ax = px - lines[li + jj]
+    ay = py - lines[li + _W + jj]
+    az = pz - lines[li + 2 * _W + jj]
+    na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
+    bx = px - lines[li + 3 * _W + jj]
+    by = py - lines[li + 4 * _W + jj]
+    bz = pz - lines[li + 5 * _W + jj]
+    nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
+    uax = ax / na
+    uay = ay / na
+    uaz = az / na
+    ubx = bx / nb_
+    uby = by / nb_
+    ubz = bz / nb_
+    sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc2)
+    cd[ci + jj] = ax
+    cd[ci + _W + jj] = ay
+    cd[ci + 2 * _W + jj] = az
+    cd[ci + 3 * _W + jj] = uax
+    cd[ci + 4 * _W + jj] = uay
+    cd[ci + 5 * _W + jj] = uaz
+    cd[ci + 6 * _W + jj] = bx
+    cd[ci + 7 * _W + jj] = by
+    cd[ci + 8 * _W + jj] = bz
+    cd[ci + 9 * _W + jj] = ubx
+    cd[ci + 10 * _W + jj] = uby
+    cd[ci + 11 * _W + jj] = ubz
+    cd[ci + 12 * _W + jj] = sx
+    cd[ci + 13 * _W + jj] = sy
+    cd[ci + 14 * _W + jj] = sz
+    return ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, sx, sy, sz
+
+
 @njit(cache=True, error_model="numpy")
 def _first_line(px, py, pz, lines, lo, nb, core, cd):
     """Corner data of the line at lines[lo:] (see `_step_setup`) at the point, into cd:
@@ -522,37 +560,8 @@ def _first_line(px, py, pz, lines, lo, nb, core, cd):
         li = lo + blk * 6 * _W
         ci = blk * 15 * _W
         for jj in range(_W):
-            ax = px - lines[li + jj]
-            ay = py - lines[li + _W + jj]
-            az = pz - lines[li + 2 * _W + jj]
-            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
-            bx = px - lines[li + 3 * _W + jj]
-            by = py - lines[li + 4 * _W + jj]
-            bz = pz - lines[li + 5 * _W + jj]
-            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
-            uax = ax / na
-            uay = ay / na
-            uaz = az / na
-            ubx = bx / nb_
-            uby = by / nb_
-            ubz = bz / nb_
             rc = core[blk * _W + jj]
-            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc * rc)
-            cd[ci + jj] = ax
-            cd[ci + _W + jj] = ay
-            cd[ci + 2 * _W + jj] = az
-            cd[ci + 3 * _W + jj] = uax
-            cd[ci + 4 * _W + jj] = uay
-            cd[ci + 5 * _W + jj] = uaz
-            cd[ci + 6 * _W + jj] = bx
-            cd[ci + 7 * _W + jj] = by
-            cd[ci + 8 * _W + jj] = bz
-            cd[ci + 9 * _W + jj] = ubx
-            cd[ci + 10 * _W + jj] = uby
-            cd[ci + 11 * _W + jj] = ubz
-            cd[ci + 12 * _W + jj] = sx
-            cd[ci + 13 * _W + jj] = sy
-            cd[ci + 14 * _W + jj] = sz
+            _line_corners(px, py, pz, lines, li, ci, jj, rc * rc, cd)
 
 
 @njit(cache=True, error_model="numpy")
@@ -565,23 +574,10 @@ def _ring_row(px, py, pz, lines, lo, nb, core, fr, rr, ring):
         ci = blk * 15 * _W
         ri = blk * 3 * _W
         for jj in range(_W):
-            ax = px - lines[li + jj]
-            ay = py - lines[li + _W + jj]
-            az = pz - lines[li + 2 * _W + jj]
-            na = max(math.sqrt(ax * ax + ay * ay + az * az), 1e-300)
-            bx = px - lines[li + 3 * _W + jj]
-            by = py - lines[li + 4 * _W + jj]
-            bz = pz - lines[li + 5 * _W + jj]
-            nb_ = max(math.sqrt(bx * bx + by * by + bz * bz), 1e-300)
-            uax = ax / na
-            uay = ay / na
-            uaz = az / na
-            ubx = bx / nb_
-            uby = by / nb_
-            ubz = bz / nb_
             rc = core[blk * _W + jj]
             rc2 = rc * rc
-            sx, sy, sz = _segment(ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, rc2)
+            ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, sx, sy, sz = _line_corners(
+                px, py, pz, lines, li, ci, jj, rc2, rr)
             # v12: front b -> rear b; v30: rear a -> front a; v23 = -(rear a -> b)
             x12, y12, z12 = _segment(fr[ci + 6 * _W + jj], fr[ci + 7 * _W + jj], fr[ci + 8 * _W + jj],
                                      fr[ci + 9 * _W + jj], fr[ci + 10 * _W + jj], fr[ci + 11 * _W + jj],
@@ -592,21 +588,6 @@ def _ring_row(px, py, pz, lines, lo, nb, core, fr, rr, ring):
             ring[ri + jj] = (fr[ci + 12 * _W + jj] + (-sx)) + (x12 + x30)
             ring[ri + _W + jj] = (fr[ci + 13 * _W + jj] + (-sy)) + (y12 + y30)
             ring[ri + 2 * _W + jj] = (fr[ci + 14 * _W + jj] + (-sz)) + (z12 + z30)
-            rr[ci + jj] = ax
-            rr[ci + _W + jj] = ay
-            rr[ci + 2 * _W + jj] = az
-            rr[ci + 3 * _W + jj] = uax
-            rr[ci + 4 * _W + jj] = uay
-            rr[ci + 5 * _W + jj] = uaz
-            rr[ci + 6 * _W + jj] = bx
-            rr[ci + 7 * _W + jj] = by
-            rr[ci + 8 * _W + jj] = bz
-            rr[ci + 9 * _W + jj] = ubx
-            rr[ci + 10 * _W + jj] = uby
-            rr[ci + 11 * _W + jj] = ubz
-            rr[ci + 12 * _W + jj] = sx
-            rr[ci + 13 * _W + jj] = sy
-            rr[ci + 14 * _W + jj] = sz
 
 
 @njit(cache=True)
