@@ -124,19 +124,24 @@ def _progress(label: str, enabled: bool):
     return bar, update
 
 
-def _run_with_progress(label, fn, preload: _PreloadWriters | None = None, **kwargs):
+def _run_and_write(label, fn, out: Path, png: bool, **kwargs):
+    """Run ``fn`` with a progress bar on a terminal, then write its result file (and the
+    PNGs): returns (run, written paths).  The writers are imported in the background
+    from the first progress report on (`_PreloadWriters`)."""
+    preload = _PreloadWriters(png)
     bar, update = _progress(label, sys.stdout.isatty())
-    if preload is not None:
-        def progress(done, total):
-            preload.start()
-            if update is not None:
-                update(done, total)
-    else:
-        progress = update
+
+    def progress(done, total):
+        preload.start()
+        if update is not None:
+            update(done, total)
+
     if bar is None:
-        return fn(progress=progress, **kwargs)
-    with bar:
-        return fn(progress=progress, **kwargs)
+        run = fn(progress=progress, **kwargs)
+    else:
+        with bar:
+            run = fn(progress=progress, **kwargs)
+    return run, _write(run, out, png, preload)
 
 
 class _PreloadWriters:
@@ -292,10 +297,8 @@ def static(
             velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
             density=float(r.get("density", d["density"])))
         opts = _solver_options(wake_chords, far_wake, r)
-        preload = _PreloadWriters(png)
-        run = _run_with_progress("static", run_static, preload, specimen=spec, params=params, options=opts,
-                                 command=_command_line())
-        written = _write(run, _default_out(specimen, "static", out), png, preload)
+        run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
+                                      specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
                                         ("CL", "CL"), ("CD", "CD"), ("Cm", "Cm"), ("Cl", "Cl"), ("Cn", "Cn")])
 
@@ -332,10 +335,8 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
     if compare is not None:
         data = _read_data(compare)
     opts = _solver_options(wake_chords, far_wake, r)
-    preload = _PreloadWriters(png)
-    run = _run_with_progress(kind, run_oscillation, preload, specimen=spec, params=params, options=opts,
-                             command=_command_line())
-    written = _write(run, _default_out(specimen, kind, out), png, preload)
+    run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
+                                  specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
         cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
                 ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),

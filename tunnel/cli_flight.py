@@ -43,8 +43,7 @@ def register(app: typer.Typer) -> None:
     `register` at its end (no circular import either way).
     """
     from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
-                            _fail, _load_specimen, _main, _positive, _run_with_progress, _solver_options, _summary,
-                            _write)
+                            _fail, _load_specimen, _main, _positive, _run_and_write, _solver_options, _summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -77,13 +76,12 @@ def register(app: typer.Typer) -> None:
             man = replace(man, **changes)
             table.update(changes)
             opts = _solver_options(wake_chords, far_wake, table)
+            target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             try:
-                run = _run_with_progress("fly", run_flight, specimen=spec, man=man, options=opts,
-                                         command=_command_line(), maneuver_dict=table)
+                run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
+                                              command=_command_line(), maneuver_dict=table)
             except TrimError as exc:
                 _fail(f"{maneuver}: trim: {exc}")
-            target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
-            written = _write(run, target, png)
             _summary(run, written, strict, [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"),
                                             ("t_roll_90 s", "t_roll_90")])
 
