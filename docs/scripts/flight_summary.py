@@ -12,21 +12,22 @@ from __future__ import annotations
 
 import sys
 
-import h5py
 import numpy as np
 from scipy.signal import find_peaks
 
+from tunnel.io.hdf5 import read_run
+
 
 def summary(path: str) -> None:
-    with h5py.File(path, "r") as f:
-        c = f["cases/0000"]
-        t = c["time"][()]
-        st = {k: c["state"][k][()] for k in c["state"]}
-        stalled = c["panels/stalled"][()]
-        surf = f["geometry/surface"][()]
-        names = [n.decode() if isinstance(n, bytes) else n for n in f["geometry/surface_names"][()]]
-        aeff = c["panels/alpha_eff_deg"][()]
-        t_stall = c.attrs["t_stall"]
+    run = read_run(path)
+    case = run.cases[0]
+    t = case.time
+    st = case.state
+    stalled = case.panels["stalled"]
+    aeff = case.panels["alpha_eff_deg"]
+    surf = run.panel_geometry["surface"]
+    names = [n.decode() if isinstance(n, bytes) else str(n) for n in run.panel_geometry["surface_names"]]
+    t_stall = case.attrs["t_stall"]
     wing = surf == names.index("wing")
     n_wing = int(wing.sum())
     a = st["alpha_deg"]
@@ -41,10 +42,10 @@ def summary(path: str) -> None:
     if len(peaks) > 1:
         print(f"  peak spacing {np.diff(t[peaks]).round(2).tolist()} s")
     phi = st["phi_deg"]
-    big = np.nonzero(np.abs(phi) >= 90.0)[0]
-    if big.size:
-        k = big[0]
-        print(f"  |phi| through 90 deg at {t[k]:.2f} s ({t[k] - t_stall:.2f} s after stall penetration), "
+    t90 = case.attrs["t_roll_90"]          # the run's own figure (`tunnel.flight.flight_figures`)
+    if np.isfinite(t90):
+        k = int(np.searchsorted(t, t90))
+        print(f"  |phi| through 90 deg at {t90:.2f} s ({t90 - t_stall:.2f} s after stall penetration), "
               f"sign {'+ (right wing down)' if phi[k] > 0 else '- (left wing down)'}")
     else:
         k = np.argmax(np.abs(phi))
