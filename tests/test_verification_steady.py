@@ -8,8 +8,8 @@ ratio and to Prandtl's lifting line for slender wings.  docs/theory.md states
 this; the tests below check it against a vortex lattice and Glauert's series
 written here, independently of the product's kernels.
 
-Inviscid theories have no vortex core, so these runs use a vanishing core
-(1e-6 of the chord); the product's physical core is tested elsewhere.
+Inviscid theories have no vortex core, so these runs use none (core radius 0,
+the singular law); the product's core model is tested in tests/test_core_and_units.py.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ TWO_PI = 2 * np.pi
 
 
 def steady(spec, alpha_deg, pb2v=0.0):
-    opts = SolverOptions(core_radius=1e-6 * spec.reference_chord)
+    opts = SolverOptions(core_radius=0.0)
     run = run_static(spec, StaticParameters(alpha_deg=np.atleast_1d(alpha_deg).astype(float), pb2v=pb2v,
                                             velocity=10.0, density=1.0), opts)
     assert all(c.attrs["converged"] for c in run.cases)

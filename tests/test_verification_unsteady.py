@@ -35,13 +35,13 @@ def theodorsen(k):
 
 
 def _aero(spec, **kw):
-    opts = SolverOptions(core_radius=1e-6 * spec.reference_chord, **kw)
+    opts = SolverOptions(core_radius=0.0, **kw)
     return Aerodynamics.build(spec, opts, 1.0, 1.0)
 
 
 def _steady_cl(spec, alpha):
     run = run_static(spec, StaticParameters(alpha_deg=np.array([math.degrees(alpha)]), velocity=1.0, density=1.0),
-                     SolverOptions(core_radius=1e-6 * spec.reference_chord))
+                     SolverOptions(core_radius=0.0))
     return run.reduction["CL"][0]
 
 

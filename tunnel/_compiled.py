@@ -26,6 +26,8 @@ import numpy as np
 import numba
 from numba import njit, prange
 
+from tunnel.induction import ON_LINE_SIN2
+
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
@@ -250,8 +252,11 @@ def _segment(r1x, r1y, r1z, u1x, u1y, u1z, r2x, r2y, r2z, u2x, u2y, u2z, rc2):
     r0z = r1z - r2z
     dot = r0x * (u1x - u2x) + r0y * (u1y - u2y) + r0z * (u1z - u2z)
     r0sq = r0x * r0x + r0y * r0y + r0z * r0z
-    f = dot / (FOUR_PI * ((cx * cx + cy * cy + cz * cz) + rc2 * r0sq) + 1e-300)
-    return cx * f, cy * f, cz * f
+    csq = cx * cx + cy * cy + cz * cz
+    f = dot / (FOUR_PI * (csq + rc2 * r0sq) + 1e-300)
+    # on the segment's line: nothing induced (`tunnel.induction.ON_LINE_SIN2`)
+    on = csq <= ON_LINE_SIN2 * ((r1x * r1x + r1y * r1y + r1z * r1z) * (r2x * r2x + r2y * r2y + r2z * r2z))
+    return (0.0 if on else cx * f), (0.0 if on else cy * f), (0.0 if on else cz * f)
 
 
 @njit(cache=True, error_model="numpy")

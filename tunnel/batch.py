@@ -54,6 +54,7 @@ from typing import Any, Callable
 import numpy as np
 
 import tunnel
+from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS, convert
 from tunnel.io.toml import InputError, _got
 
 __all__ = ["Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult", "load_campaign", "plan",
@@ -70,10 +71,11 @@ DEFAULTS = {
     "pitch-osc": dict(velocity=103.0, density=0.002377, alpha_deg="0:20:2", amplitude_deg=5.0,
                       frequency_hz=1.0, cycles=3, steps_per_cycle=120),
 }
-SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure"}
+SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure", "core_radius": None}   # core: None = "auto"
 
 _TOP_KEYS = ("name", "root", "out", "specimens", "png", "strict", "runs", "compare", "notes")
 _COMMON_RUN_KEYS = ("label", "rig", "kind", "specimens", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
+                    "core_radius",
                     "strict", "png", "notes")
 _KIND_KEYS = {
     "static": ("beta_deg", "direction", "pb2v", "qc2v", "rb2v", "start", "seed"),
@@ -104,6 +106,7 @@ class RunSpec:
     strict: bool = False
     png: bool = True
     specimens: tuple[Path, ...] | None = None    # replaces the campaign's list for this run
+    rig_units: str | None = None                 # the rig file's unit system (the specimen's must match)
 
 
 @dataclass(frozen=True)
@@ -220,6 +223,8 @@ def _check_param(kind: str, name: str, value, file: str, key: str):
         return _grid(value, file, key)
     if name in ("density", "wake_chords"):
         return _number(value, file, key, positive=True)
+    if name == "core_radius":     # reference chords; "auto" is the model (SolverOptions: None)
+        return None if value == "auto" else _number(value, file, key, minimum=0)
     if name in ("beta_deg", "pb2v", "qc2v", "rb2v"):
         return _number(value, file, key)
     if name == "cycles":
@@ -310,9 +315,9 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             kind = rig["kind"]
             if "kind" in entry and entry["kind"] != kind:
                 raise InputError(file, f"{where}.kind", f"{entry['kind']!r} contradicts the rig's kind {kind!r}")
-            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake") + _KIND_KEYS[kind]:
+            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake", "core_radius") + _KIND_KEYS[kind]:
                 v = rig.get(k)
-                if v is None:
+                if v is None or (k == "core_radius" and v == "auto"):
                     continue
                 if k == "alpha_deg":
                     v = tuple(float(a) for a in v)
@@ -342,7 +347,8 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
         runs.append(RunSpec(label, kind, params, str(rig_path) if rig_path else None,
                             _bool(entry.get("strict", strict), file, f"{where}.strict"),
-                            _bool(entry.get("png", png), file, f"{where}.png"), own))
+                            _bool(entry.get("png", png), file, f"{where}.png"), own,
+                            rig["units"] if rig_path else None))
 
     compares: list[CompareSpec] = []
     cmp_raw = raw.get("compare", [])
@@ -411,6 +417,15 @@ def task_id(specimen: Path, kind: str, params: dict, options: dict) -> str:
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
 
+def _specimen_units(specimen: Path) -> str | None:
+    """The ``units`` of a specimen file (None if it cannot be read: its task then fails with the reason)."""
+    try:
+        units = tomllib.loads(Path(specimen).read_text(encoding="utf-8")).get("units")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None
+    return units if units in UNIT_LABELS else None
+
+
 def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
 
@@ -425,10 +440,18 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     out_dir = Path(out) if out is not None else campaign.out
     tasks: list[Task] = []
     names: dict[str, str] = {}
-    pairs = [(sp, run) for run in campaign.runs for sp in (run.specimens or campaign.specimens)]
-    for specimen, run in pairs:
+    pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
+    for i, specimen, run in pairs:
         d = DEFAULTS[run.kind]
         base = {k: v for k, v in d.items()}
+        units = _specimen_units(specimen)
+        if units is not None:      # speed and density in the specimen's units (`conventions.flow_conditions`)
+            if run.rig_units is not None and run.rig_units != units:
+                raise InputError(str(campaign.path), f"runs[{i}].rig",
+                                 f"{run.rig_path} is in {run.rig_units!r} but the specimen {specimen} is in "
+                                 f"{units!r}; give the rig's velocity and density in the specimen's units")
+            for q in ("velocity", "density"):
+                base[q] = convert(d[q], q, RIG_DEFAULT_UNITS, units)
         base.update({k: v for k, v in run.params.items()})
         if isinstance(base["alpha_deg"], str):
             base["alpha_deg"] = _alpha(base["alpha_deg"], "", "alpha_deg")
@@ -437,7 +460,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
         for point in product(*grids):
             params = dict(base)
             params["alpha_deg"] = [float(a) for a in base["alpha_deg"]]
-            for k in ("wake_chords", "far_wake"):
+            for k in SOLVER_DEFAULTS:
                 params.pop(k, None)
             label_parts = []
             for k, g, v in zip(grid_keys, grids, point):

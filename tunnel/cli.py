@@ -92,14 +92,49 @@ def _pick(cli_value, rig: dict, key: str, default):
     return rig.get(key, default)
 
 
-def _solver_options(wake_chords, far_wake, rig: dict, **extra):
+def _core_radius(text: Optional[str], rig: dict):
+    """--core-radius (or the rig's core_radius): None for "auto", else reference chords >= 0."""
+    value = text if text is not None else rig.get("core_radius", "auto")
+    if value == "auto":
+        return None
+    try:
+        radius = float(value)
+    except ValueError:
+        _fail(f"--core-radius: expected 'auto' or a number >= 0 [reference chords] (got {value!r})")
+    if not (math.isfinite(radius) and radius >= 0):
+        _fail(f"--core-radius: expected 'auto' or a number >= 0 [reference chords] (got {value!r})")
+    return radius
+
+
+def _solver_options(wake_chords, far_wake, rig: dict, core_radius: Optional[str] = None, **extra):
     from tunnel.stepping import SolverOptions
 
     try:
         return SolverOptions(wake_chords=_pick(wake_chords, rig, "wake_chords", 8.0),
-                             far_wake=_pick(far_wake, rig, "far_wake", "closure"), **extra)
+                             far_wake=_pick(far_wake, rig, "far_wake", "closure"),
+                             core_radius=_core_radius(core_radius, rig), **extra)
     except ValueError as exc:
         _fail(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(': ', 1)[1]}")
+
+
+def _conditions(spec, specimen: Path, rig_path: Optional[Path], rig: dict, velocity, density, kind: str):
+    """Speed and density in the specimen's unit system (`tunnel.conventions.flow_conditions`):
+    the options, else the rig file (refused if its units differ), else the rig defaults
+    converted.  Prints what was converted."""
+    from tunnel.conventions import flow_conditions
+
+    d = DEFAULTS[kind]
+    try:
+        v, rho, note = flow_conditions(spec.units, velocity=velocity, density=density, rig=rig,
+                                       default_velocity=d["velocity"], default_density=d["density"])
+    except ValueError:
+        _fail(f"{rig_path}: units: the rig is in {rig['units']!r} but the specimen {specimen} is in "
+              f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
+    v = _positive("--velocity", v)
+    rho = _positive("--density", rho)
+    if note:
+        _console().print(note)
+    return v, rho
 
 
 def _default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
@@ -259,6 +294,13 @@ FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure (defa
 StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge.")]
 OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5).")]
 PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
+VelocityOpt = Annotated[Optional[float], typer.Option(
+    "--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")]
+DensityOpt = Annotated[Optional[float], typer.Option(
+    "--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's.")]
+CoreOpt = Annotated[Optional[str], typer.Option(
+    "--core-radius", help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
+                          "trailing-edge boundary layer, capped at 0.05 panel widths.")]
 
 
 @app.command()
@@ -271,9 +313,9 @@ def static(
     rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V.")] = None,
     start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive.")] = None,
     seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
-    velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
-    wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-    png: PngOpt = True,
+    velocity: VelocityOpt = None, density: DensityOpt = None,
+    wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False,
+    out: OutOpt = None, png: PngOpt = True,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -294,9 +336,8 @@ def static(
             direction=choice["direction"][0], pb2v=float(_pick(pb2v, r, "pb2v", 0.0)),
             qc2v=float(_pick(qc2v, r, "qc2v", 0.0)), rb2v=float(_pick(rb2v, r, "rb2v", 0.0)),
             start=choice["start"][0], seed=choice["seed"][0],
-            velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
-            density=float(r.get("density", d["density"])))
-        opts = _solver_options(wake_chords, far_wake, r)
+            **dict(zip(("velocity", "density"), _conditions(spec, specimen, rig, r, velocity, density, "static"))))
+        opts = _solver_options(wake_chords, far_wake, r, core_radius)
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -312,8 +353,8 @@ def _positive(option: str, value) -> float:
     return value
 
 
-def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cycles, steps_per_cycle,
-                 wake_chords, far_wake, strict, out, png, compare):
+def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
+                 wake_chords, far_wake, core_radius, strict, out, png, compare):
     from tunnel.runs import OscillationParameters, run_oscillation
 
     spec = _load_specimen(specimen)
@@ -329,12 +370,12 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
         kind=kind, alpha_deg=_alpha(alpha, r, d["alpha"]),
         amplitude_deg=_positive("--amplitude", _pick(amplitude, r, "amplitude_deg", d["amplitude"])),
         frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
-        velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
-        density=float(r.get("density", d["density"])), cycles=cyc, steps_per_cycle=spc)
+        **dict(zip(("velocity", "density"), _conditions(spec, specimen, rig, r, velocity, density, kind))),
+        cycles=cyc, steps_per_cycle=spc)
     data = None
     if compare is not None:
         data = _read_data(compare)
-    opts = _solver_options(wake_chords, far_wake, r)
+    opts = _solver_options(wake_chords, far_wake, r, core_radius)
     run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
@@ -384,7 +425,6 @@ def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional
 
 AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg].")]
 FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz].")]
-VelOpt = Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")]
 CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded.")]
 SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle.")]
 CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against.")]
@@ -392,22 +432,24 @@ CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data C
 
 @app.command("roll-osc")
 def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-             frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
-             steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+             frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
+             cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
+             far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+             png: PngOpt = True, compare: CmpOpt = None):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
-    _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+    _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
 
 
 @app.command("pitch-osc")
 def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-              frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
-              steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
+              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
+              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+              png: PngOpt = True, compare: CmpOpt = None):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
-    _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+    _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
 
 
 def _check_run(path: Path):

@@ -20,14 +20,69 @@ import math
 #: Standard gravity per unit system [length / s^2].
 GRAVITY = {"ft-slug-s": 32.174049, "m-kg-s": 9.80665}
 
-#: Dynamic viscosity of air at sea level, ISA 15 C [force s / length^2].
-DYNAMIC_VISCOSITY_SEA_LEVEL = {"ft-slug-s": 3.737e-7, "m-kg-s": 1.7894e-5}
-
-#: Sea-level standard density [mass / length^3].
-DENSITY_SEA_LEVEL = {"ft-slug-s": 0.0023769, "m-kg-s": 1.225}
-
-#: One unit of length in metres.
+#: One unit of length in metres (the international foot).
 METRES_PER_LENGTH = {"ft-slug-s": 0.3048, "m-kg-s": 1.0}
+
+#: One unit of mass in kilograms (the slug: 1 lbf s^2 / ft = 0.45359237 kg x 9.80665 m/s^2 / 0.3048 m).
+KILOGRAMS_PER_MASS = {"ft-slug-s": 0.45359237 * 9.80665 / 0.3048, "m-kg-s": 1.0}
+
+#: Dynamic viscosity of air at sea level, ISA 15 C [mass / (length time)]: 1.7894e-5 Pa s
+#: (ISO 2533), the same quantity in each system (the ft-slug-s value, 3.7372e-7 slug/(ft s),
+#: is the exact conversion, so that a specimen gives the same Reynolds number in either).
+DYNAMIC_VISCOSITY_SEA_LEVEL = {"m-kg-s": 1.7894e-5,
+                               "ft-slug-s": 1.7894e-5 / (KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"])}
+
+#: The unit system of the committed rig files (rigs/*.toml) and so of the rig defaults.
+RIG_DEFAULT_UNITS = "ft-slug-s"
+
+
+def convert(value: float, quantity: str, from_units: str, to_units: str) -> float:
+    """A velocity [length/time] or a density [mass/length^3] in another unit system.
+
+    Identity (the same float) when the systems are the same.
+    """
+    if from_units == to_units:
+        return value
+    length = METRES_PER_LENGTH[from_units] / METRES_PER_LENGTH[to_units]
+    if quantity == "velocity":
+        return value * length
+    if quantity == "density":
+        return value * (KILOGRAMS_PER_MASS[from_units] / KILOGRAMS_PER_MASS[to_units]) / length**3
+    raise ValueError(f"convert: unknown quantity {quantity!r}")
+
+
+def flow_conditions(units: str, *, velocity=None, density=None, rig: dict | None = None,
+                    default_velocity: float, default_density: float) -> tuple[float, float, str]:
+    """Speed and density of a run, in the specimen's unit system ``units``.
+
+    Each comes from the first that has it: the command line (``velocity``,
+    ``density``, read in the specimen's units), the rig file (``rig``: its
+    ``units`` must be the specimen's, else ValueError), the rig defaults
+    (given in `RIG_DEFAULT_UNITS`, converted to ``units``).  Returns
+    (velocity, density, note); the note says what was converted ("" if
+    nothing).
+    """
+    rig = rig or {}
+    if rig and rig.get("units", units) != units:
+        raise ValueError(f"the rig is in {rig['units']!r}, the specimen in {units!r}")
+    converted = []
+    if velocity is None:
+        velocity = rig.get("velocity")
+    if velocity is None:
+        velocity = convert(default_velocity, "velocity", RIG_DEFAULT_UNITS, units)
+        converted.append("velocity")
+    if density is None:
+        density = rig.get("density")
+    if density is None:
+        density = convert(default_density, "density", RIG_DEFAULT_UNITS, units)
+        converted.append("density")
+    note = ""
+    if converted and units != RIG_DEFAULT_UNITS:
+        labels = UNIT_LABELS[units]
+        values = {"velocity": f"{velocity:.6g} {labels['velocity']}", "density": f"{density:.6g} {labels['density']}"}
+        note = (f"rig defaults converted from {RIG_DEFAULT_UNITS} to {units}: "
+                + ", ".join(f"{k} {values[k]}" for k in converted))
+    return float(velocity), float(density), note
 
 UNIT_LABELS = {
     "ft-slug-s": {"length": "ft", "velocity": "ft/s", "circulation": "ft^2/s", "force": "lbf",

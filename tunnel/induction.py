@@ -9,7 +9,10 @@ r2 = p - e, r0 = e - s,
 which is the classical singular law with 1/h^2 replaced by 1/(h^2 + rc^2)
 (h the distance from the segment's line, rc the core radius): solid-body-like
 inside the core, exact outside it (Katz & Plotkin, *Low-Speed Aerodynamics*,
-2nd ed., eq. 10.115; Vatistas et al. 1991 with n = 1).
+2nd ed., eq. 10.115; Vatistas et al. 1991 with n = 1).  A point on the
+segment's line (`ON_LINE_SIN2`) gets exactly zero, whatever the core: a
+segment never induces on a point lying on itself or on its extension, so the
+result does not hang on round-off when the core vanishes.
 
 Circulation is positive right-handed about s -> e.  The expression is written
 so that swapping s and e negates it bit for bit, and reflecting every point
@@ -28,6 +31,17 @@ from __future__ import annotations
 import numpy as np
 
 FOUR_PI = 4.0 * np.pi
+
+#: A point lies on a segment's line when the sine of the angle between its
+#: directions to the two ends is below 1e-8 (the test compares squares:
+#: |r1 x r2|^2 <= 1e-16 |r1|^2 |r2|^2).  There the segment induces nothing:
+#: exactly, for the singular law on the line outside the segment; as the
+#: principal value on the segment itself; and in the limit of any core.  The
+#: threshold sits far above round-off (a point computed on the line lands
+#: within about 1e-15 |x| / |r0| of it in sine, |x| its coordinates' size,
+#: 1e-11 for a point 10 km from the origin on a 1 ft panel) and far below any
+#: physical distance (at mid-segment it is 2.5e-9 of the segment's length).
+ON_LINE_SIN2 = 1e-16
 
 
 def segment_velocity(points: np.ndarray, starts: np.ndarray, ends: np.ndarray,
@@ -53,17 +67,22 @@ def segment_velocity(points: np.ndarray, starts: np.ndarray, ends: np.ndarray,
     cx = r1y * r2z - r1z * r2y
     cy = r1z * r2x - r1x * r2z
     cz = r1x * r2y - r1y * r2x
-    n1 = np.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
-    n2 = np.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
-    n1 = np.maximum(n1, 1e-300)
-    n2 = np.maximum(n2, 1e-300)
+    r1sq = r1x * r1x + r1y * r1y + r1z * r1z
+    r2sq = r2x * r2x + r2y * r2y + r2z * r2z
+    n1 = np.maximum(np.sqrt(r1sq), 1e-300)
+    n2 = np.maximum(np.sqrt(r2sq), 1e-300)
     # r0 = r1 - r2 written symmetrically so that swapping ends only flips signs
     r0x, r0y, r0z = r1x - r2x, r1y - r2y, r1z - r2z
     dot = r0x * (r1x / n1 - r2x / n2) + r0y * (r1y / n1 - r2y / n2) + r0z * (r1z / n1 - r2z / n2)
     r0sq = r0x * r0x + r0y * r0y + r0z * r0z
-    den = FOUR_PI * ((cx * cx + cy * cy + cz * cz) + core_radius * core_radius * r0sq) + 1e-300
-    f = dot / den
-    return np.stack([cx * f, cy * f, cz * f], axis=-1)
+    csq = cx * cx + cy * cy + cz * cz
+    den = FOUR_PI * (csq + core_radius * core_radius * r0sq) + 1e-300
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        f = dot / den
+        on_line = csq <= ON_LINE_SIN2 * (r1sq * r2sq)
+        out = np.stack([np.where(on_line, 0.0, cx * f), np.where(on_line, 0.0, cy * f),
+                        np.where(on_line, 0.0, cz * f)], axis=-1)
+    return out
 
 
 def ring_velocity(points: np.ndarray, corners: np.ndarray, core_radius: np.ndarray | float) -> np.ndarray:

@@ -185,6 +185,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
 def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
     return {"wake_chords": options.wake_chords, "far_wake": options.far_wake,
             "keep_whole_wake": options.keep_whole_wake, "core_radius": aero.core,
+            "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
             "tolerance": options.tolerance}
 
 

@@ -53,8 +53,9 @@ class SolverOptions:
     keep_whole_wake : bool
         Never drop wake rings (2-D verification runs).
     core_radius : float or None
-        Vortex core radius [length]; None takes the physical default of
-        `default_core_radius` (trailing-edge boundary-layer thickness).
+        Vortex core radius in reference chords (0 allowed: the singular law);
+        None takes the model, `default_core_radius` (trailing-edge
+        boundary-layer thickness, capped by a fraction of the panel width).
     tolerance, max_newton, max_relaxation : solver controls.
     """
 
@@ -71,6 +72,8 @@ class SolverOptions:
             raise ValueError(f"far_wake: must be 'closure' or 'truncate' (got {self.far_wake!r})")
         if not self.wake_chords > 0:
             raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
+        if self.core_radius is not None and not (math.isfinite(self.core_radius) and self.core_radius >= 0):
+            raise ValueError(f"core_radius: must be 'auto' or a finite number >= 0 (got {self.core_radius})")
 
 
 def _merge_solution(base, other, rows, other_rows):
@@ -87,17 +90,32 @@ def _merge_solution(base, other, rows, other_rows):
     return lifting_line.LiftingLineSolution(**fields)
 
 
-def default_core_radius(chord: float, velocity: float, kinematic_viscosity: float) -> float:
-    """Vortex core radius: thickness of the turbulent boundary layer at the trailing edge.
+#: Largest core radius as a fraction of the panel width (`default_core_radius`).
+CORE_WIDTH_FRACTION = 0.05
 
-    delta / c = 0.37 Re_c^(-1/5) (turbulent flat plate, Schlichting,
-    *Boundary-Layer Theory*, eq. 21.11).  The shed vorticity leaves the
-    trailing edge as a shear layer of about this thickness; a discrete vortex
-    is given a core of that radius.  At Re 2.6e6 (AA-1, 103 ft/s, 4 ft chord)
-    it is 0.019 c.
+
+def default_core_radius(chord, width, velocity: float, kinematic_viscosity: float):
+    """Vortex core radius of each panel's rings [length]: the trailing-edge
+    boundary-layer thickness, capped at `CORE_WIDTH_FRACTION` of the panel width.
+
+    The physical radius is delta = 0.37 Re_c^(-1/5) c (turbulent flat plate,
+    Schlichting, *Boundary-Layer Theory*, eq. 21.11): the shed vorticity leaves
+    the trailing edge as a shear layer of about that thickness.  At Re 2.6e6
+    (AA-1, 103 ft/s, 4 ft chord) it is 0.019 c.
+
+    The cap is the lattice's resolution.  A trailing leg stands for the
+    vorticity shed across a whole panel strip, and the lifting line's
+    quadrature of the trailing sheet is exact only with the singular kernel at
+    the nearest control points, half a panel width away; a Scully core rc
+    lowers that induction by the factor 1 / (1 + (2 rc / w)^2).  With rc <=
+    0.05 w the error there is at most 1 %, so the core cannot set the answer:
+    it follows the physics on a coarse lattice and goes to zero with the panel
+    width as the lattice is refined (docs/theory.md section 3).
     """
+    chord = np.asarray(chord, dtype=float)
     re = velocity * chord / kinematic_viscosity
-    return 0.37 * re ** (-0.2) * chord
+    physical = 0.37 * re ** (-0.2) * chord
+    return np.minimum(physical, CORE_WIDTH_FRACTION * np.asarray(width, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -218,9 +236,9 @@ class Aerodynamics:
         system = lifting_line.PanelSystem.build(lattice, sections)
         if options.core_radius is None:
             nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
-            core = np.array([default_core_radius(c, velocity, nu) for c in lattice.chord])
+            core = default_core_radius(lattice.chord, lattice.width, velocity, nu)
         else:
-            core = np.full(lattice.n_panels, float(options.core_radius))
+            core = np.full(lattice.n_panels, float(options.core_radius) * specimen.reference_chord)
         return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
                    specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
                    specimen.section_moment)

@@ -346,6 +346,7 @@ class _RigBase(_Model):
     beta_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
     wake_chords: Positive | None = None
     far_wake: Literal["closure", "truncate"] | None = None
+    core_radius: Annotated[float, Field(ge=0)] | Literal["auto"] | None = None   # reference chords
     notes: str | None = None
 
 
@@ -508,7 +509,8 @@ def load_rig(path: str | os.PathLike) -> dict:
           ``alpha_deg`` / ``alpha`` (1-D float arrays, the list expanded:
           ``{start, stop, step}`` includes ``stop``; a number gives one
           value), ``beta_deg`` / ``beta`` (default 0), ``wake_chords``,
-          ``far_wake``, ``notes``;
+          ``far_wake``, ``core_radius`` ("auto" or reference chords >= 0),
+          ``notes``;
         * "static": ``direction``, ``pb2v``, ``qc2v``, ``rb2v`` (default 0),
           ``start``, ``seed``;
         * "pitch-osc", "roll-osc": ``amplitude_deg`` / ``amplitude``,
