@@ -103,7 +103,7 @@ def test_mesh_convergence_with_the_model_core():
     """The rectangular AR 6.115 wing at 16/32/64 panels per half: the model core stays within
     0.2 % of the vanishing core and its distance shrinks with the mesh (the cap), the changes
     shrink (monotone, first order: each about half the one before), and the Richardson value of
-    32 and 64 lies within 0.3 % of the one measured from 64 and 128 panels (4.2108 and -0.4424,
+    32 and 64 lies within 0.3 % of the one measured from 64 and 128 panels (4.2067 and -0.4385,
     docs/validation.md section 2b)."""
     model = [_cl_alpha_and_clp(n, None) for n in (16, 32, 64)]
     zero = [_cl_alpha_and_clp(n, 0.0) for n in (16, 32, 64)]
@@ -113,8 +113,8 @@ def test_mesh_convergence_with_the_model_core():
         for values in (model, zero):
             d1, d2 = values[1][k] - values[0][k], values[2][k] - values[1][k]
             assert abs(d2) < abs(d1) and 0.3 < d2 / d1 < 0.7
-    assert 2 * model[2][0] - model[1][0] == pytest.approx(4.2108, rel=3e-3)
-    assert 2 * model[2][1] - model[1][1] == pytest.approx(-0.4424, rel=3e-3)
+    assert 2 * model[2][0] - model[1][0] == pytest.approx(4.2067, rel=3e-3)
+    assert 2 * model[2][1] - model[1][1] == pytest.approx(-0.4385, rel=3e-3)
 
 
 # ---------------------------------------------------------------- the inviscid limit

@@ -118,8 +118,8 @@ def test_tiny_wing_numba_equals_numpy():
     assert np.array_equal(got, ref)
     bound = aero.bound_rings(pose, shed)
     n = aero.lattice.n_panels
-    ref_b = ring_velocity(points, bound, aero.core)
-    got_b = kernels.ring_field(points, bound, aero.core)
+    ref_b = aero.bound_field(points, bound, kernels.ring_field_numpy)
+    got_b = aero.bound_field(points, bound)
     assert got_b.shape == (3, 2 * n, n, 3)
     assert np.array_equal(got_b, ref_b)
 
@@ -164,7 +164,7 @@ def test_numba_mirror_exact():
         assert np.array_equal(v[:, idx_l, 1], -v[:, idx_r, 1])
         assert np.array_equal(v[:, idx_l, 2], v[:, idx_r, 2])
     # the bound-ring field: ring j at point i mirrors ring mirror(j) at point mirror(i)
-    A = kernels.ring_field(points, aero.bound_rings(pose, shed), aero.core)
+    A = aero.bound_field(points, aero.bound_rings(pose, shed))
     m = lat.mirror
     pm = np.concatenate([m, m + n])
     Am = A[:, pm][:, :, m]
@@ -181,7 +181,7 @@ def test_fallback_without_numba(monkeypatch):
     assert np.array_equal(kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
                           aero.wake_velocity(points, corners, strength))
     bound = aero.bound_rings(pose, shed)
-    assert np.array_equal(kernels.ring_field(points, bound, aero.core), ring_velocity(points, bound, aero.core))
+    assert np.array_equal(aero.bound_field(points, bound), aero.bound_field(points, bound, kernels.ring_field_numpy))
 
 
 # ---------------------------------------------------------------------------- the fused step
@@ -280,7 +280,7 @@ def test_newton_batch_serial_equals_threaded(monkeypatch):
     aero, pose, wake, dt, _ = _fused_cases()[0]
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
     n = aero.lattice.n_panels
-    A = kernels.ring_field(points, aero.bound_rings(pose, shed), aero.core)
+    A = aero.bound_field(points, aero.bound_rings(pose, shed))
     from tunnel.stepping import rotate_back
 
     A_body = rotate_back(pose.rotation, A.reshape(3, -1, 3)).reshape(A.shape)[:, :n]

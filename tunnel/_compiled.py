@@ -404,7 +404,8 @@ def step_geometry(R, X, v, w, pts, te, a, b, dt):
 
     R (C, 3, 3) body -> inertial; X, v, w (C, 3); pts (P, 3), te (n, 2, 3), a, b (n, 3)
     body points relative to the moment centre; dt [s].
-    Returns points_in (C, P, 3), kin (C, P, 3), shed (C, n, 2, 3), bound (C, n, 4, 3).
+    Returns points_in (C, P, 3), kin (C, P, 3), shed (C, n, 2, 3), bound (C, 2, n, 4, 3)
+    (the chord ring a b TE_b TE_a and the near-wake ring TE_a TE_b S_b S_a).
     """
     C = R.shape[0]
     P = pts.shape[0]
@@ -412,17 +413,23 @@ def step_geometry(R, X, v, w, pts, te, a, b, dt):
     points_in = np.empty((C, P, 3))
     kin = np.empty((C, P, 3))
     shed = np.empty((C, n, 2, 3))
-    bound = np.empty((C, n, 4, 3))
+    bound = np.empty((C, 2, n, 4, 3))
     h = 0.5 * dt
     for c in range(C):
         _case_points(c, R, X, v, w, pts, te, h, points_in, kin, shed)
         r = R[c]
         for j in range(n):
             for i in range(3):
-                bound[c, j, 0, i] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
-                bound[c, j, 1, i] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
-                bound[c, j, 2, i] = shed[c, j, 1, i]
-                bound[c, j, 3, i] = shed[c, j, 0, i]
+                ta = X[c, i] + (r[i, 0] * te[j, 0, 0] + r[i, 1] * te[j, 0, 1] + r[i, 2] * te[j, 0, 2])
+                tb = X[c, i] + (r[i, 0] * te[j, 1, 0] + r[i, 1] * te[j, 1, 1] + r[i, 2] * te[j, 1, 2])
+                bound[c, 0, j, 0, i] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
+                bound[c, 0, j, 1, i] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
+                bound[c, 0, j, 2, i] = tb
+                bound[c, 0, j, 3, i] = ta
+                bound[c, 1, j, 0, i] = ta
+                bound[c, 1, j, 1, i] = tb
+                bound[c, 1, j, 2, i] = shed[c, j, 1, i]
+                bound[c, 1, j, 3, i] = shed[c, j, 0, i]
     return points_in, kin, shed, bound
 
 
@@ -460,9 +467,10 @@ def section_eval(rows, n_half, h, index, alpha):
 # to body axes of `rotate_back`, and the first Newton pass of `newton_batch`,
 # case by case, with the same operations on the same values as those kernels.
 #
-# The rings of a step form "lines" of shedding-line points: the bound vortices
-# a-b, the shedding line, the stored rows, the far edge of the closure; ring
-# row q runs from line q to line q + 1, ring j of it has the corners
+# The rings of a step form "lines" of panel-edge points: the bound vortices
+# a-b, the trailing edge, the shedding line, the stored rows, the far edge of
+# the closure; ring row q runs from line q to line q + 1 (rows 0 and 1, the
+# chord and near-wake rings, carry the unknown circulation), ring j of it has the corners
 # (front a, front b, rear b, rear a).  At a field point each line's corner
 # differences and directions are computed once, for the two ring rows that
 # meet there, and so is its spanwise segment a -> b: the rear edge b -> a of
@@ -486,7 +494,9 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
     """Points, kinematic velocities, shedding line and the L lines of case c.
 
     ``lines`` is flat: line l, block k, component m (ends a then b, x y z), panel
-    j = k W + jj at ((((c L + l) nb + k) 6 + m) W + jj); panels beyond n stay 0."""
+    j = k W + jj at ((((c L + l) nb + k) 6 + m) W + jj); panels beyond n stay 0.
+    Line 0 is the bound vortex, 1 the trailing edge, 2 the shedding line, 3 ... the
+    stored rows, and the last the closure's far edge."""
     n = a.shape[0]
     K = nodes.shape[1]
     r = R[c]
@@ -499,13 +509,15 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
             lines[o] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
             lines[o + 3 * _W] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
             for s in range(2):
-                lines[o + nb * 6 * _W + 3 * s * _W] = shed[c, j, s, i]
+                lines[o + nb * 6 * _W + 3 * s * _W] = X[c, i] + (r[i, 0] * te[j, s, 0] + r[i, 1] * te[j, s, 1]
+                                                                 + r[i, 2] * te[j, s, 2])
+                lines[o + 2 * nb * 6 * _W + 3 * s * _W] = shed[c, j, s, i]
                 for k in range(K):
-                    lines[o + (2 + k) * nb * 6 * _W + 3 * s * _W] = nodes[c, k, j, s, i]
+                    lines[o + (3 + k) * nb * 6 * _W + 3 * s * _W] = nodes[c, k, j, s, i]
     if closure:
         # the far edge: the last line moved 1000 spans along the flight path
         # (`Aerodynamics.wake_rings`: flight_dir = -R v / |v|, far = length * flight_dir)
-        last = 1 + K
+        last = 2 + K
         for i in range(3):
             fd = -(r[i, 0] * v[c, 0] + r[i, 1] * v[c, 1] + r[i, 2] * v[c, 2]) / speed[c]
             f = far_len * fd
@@ -627,12 +639,13 @@ def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core
         if q == 0:
             for t in range(3 * _W * nb):
                 acc[t] = ring[t]
-        elif steady:
+        elif q == 1 or steady:
+            # the near-wake ring (q = 1) carries the bound circulation, as the chord ring does
             for t in range(3 * _W * nb):
                 acc[t] = acc[t] + ring[t]
         else:
-            # ring row q >= 1: stored row q - 1, or the closure (the last row's strength)
-            row = q - 1 if q - 1 < K else K - 1
+            # ring row q >= 2: stored row q - 2, or the closure (the last row's strength)
+            row = q - 2 if q - 2 < K else K - 1
             for j in range(n):
                 g = strength[c, row, j] if K > 0 else 0.0
                 t = (j // _W) * 3 * _W + j % _W
@@ -699,7 +712,7 @@ def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, 
 
 @njit(cache=True)
 def _step_arrays(C, P, n, K, closure):
-    L = 2 + K + (1 if closure else 0)
+    L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     return (np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, n, 2, 3)), np.zeros(C * L * nb * 6 * _W),
             np.empty((C, P, n, 3)), np.empty((C, P, 3)),
@@ -717,7 +730,7 @@ def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, clo
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
     (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
      stuck) = _step_arrays(C, P, n, K, closure)
-    L = 2 + K + (1 if closure else 0)
+    L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
     corep[:n] = core
@@ -744,7 +757,7 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
     (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
      stuck) = _step_arrays(C, P, n, K, closure)
-    L = 2 + K + (1 if closure else 0)
+    L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
     corep[:n] = core

@@ -4,9 +4,11 @@ The wake is a set of quadrilateral vortex rings ("parallelogram elements"),
 one per panel per time step, fixed in inertial space once shed.  At step n
 with shedding-line positions S(n) (see below):
 
-- the *bound ring* of panel j, circulation Gamma_j(n) (unknown): bound vortex
-  a -> b on the quarter-chord line, trailing legs back to the shedding line,
-  and the newest shed segment along S(n);
+- the *bound rings* of panel j, circulation Gamma_j(n) (unknown): the chord
+  ring, bound vortex a -> b on the quarter-chord line with trailing legs along
+  the chord to the trailing edge, in the panel's plane; and the near-wake ring
+  from the trailing edge to the shedding line, whose rear edge is the newest
+  shed segment along S(n) (the legs turn at the trailing edge: docs/theory.md);
 - wake ring k = 0, 1, ...: front edge S(n) (k = 0) or the k-th stored row,
   rear edge the (k+1)-th stored row, circulation Gamma_j(n-1-k) (known);
 - far-wake closure (default): the last retained ring continued to infinity
@@ -271,9 +273,23 @@ class Aerodynamics:
         return te_in - 0.5 * dt * v_te
 
     def bound_rings(self, pose: Pose, shed: np.ndarray) -> np.ndarray:
+        """The two rings of each panel's unknown circulation, inertial, (C, 2, n, 4, 3): the
+        chord ring a -> b -> TE_b -> TE_a over the panel, in its plane, and the near-wake
+        ring TE_a -> TE_b -> S_b -> S_a from the trailing edge to the shedding line (their
+        trailing-edge segments cancel: the trailing legs turn at the trailing edge)."""
         a = self._inertial(pose, self._a)
         b = self._inertial(pose, self._b)
-        return np.stack([a, b, shed[:, :, 1], shed[:, :, 0]], axis=2)   # (C, n, 4, 3)
+        te = self._inertial(pose, self._te)
+        chord = np.stack([a, b, te[:, :, 1], te[:, :, 0]], axis=2)
+        near = np.stack([te[:, :, 0], te[:, :, 1], shed[:, :, 1], shed[:, :, 0]], axis=2)
+        return np.stack([chord, near], axis=1)
+
+    def bound_field(self, points, bound, field=None) -> np.ndarray:
+        """Unit-strength velocity (C, P, n, 3) of each panel's bound rings at points (C, P, 3):
+        the chord ring's plus the near-wake ring's (``field``: a ring-field function of
+        (points, corners (C, R, 4, 3), core (R,)), default `kernels.ring_field`)."""
+        v = self._ring_field(points, bound, field)
+        return v[:, :, 0] + v[:, :, 1]
 
     def wake_rings(self, wake: WakeState, shed: np.ndarray, flight_dir: np.ndarray):
         """Corners (C, R(+1), n, 4, 3) and strengths of the shed rings (and the closure)."""
@@ -296,12 +312,12 @@ class Aerodynamics:
         return np.concatenate(corners, axis=1), np.concatenate(strength, axis=1)
 
     # ------------------------------------------------------------------ induction
-    def _ring_field(self, points, corners):
+    def _ring_field(self, points, corners, field=None):
         """Unit-strength velocities (C, P, R, n, 3) of rings (C, R, n, 4, 3) at points (C, P, 3)."""
         C, R, n = corners.shape[:3]
         flat = np.ascontiguousarray(corners.reshape(C, R * n, 4, 3))
         core = np.ascontiguousarray(np.broadcast_to(self.core, (R, n)).reshape(R * n))
-        v = kernels.ring_field(points, flat, core)
+        v = (field or kernels.ring_field)(points, flat, core)
         return v.reshape(C, points.shape[1], R, n, 3)
 
     def wake_velocity(self, points, corners, strength):
@@ -356,7 +372,7 @@ class Aerodynamics:
             bound = self.bound_rings(pose, shed)
             kin = -self._point_velocity(pose, self._points)
         corners, strength = self.wake_rings(wake, shed, flight_dir)
-        A = self._ring_field(points_in, bound[:, None])[:, :, 0]   # (C, 2n, n, 3)
+        A = self.bound_field(points_in, bound)                      # (C, 2n, n, 3)
         if steady:
             if corners.shape[1]:
                 unit = self._ring_field(points_in, corners)         # (C, 2n, R, n, 3)
@@ -383,7 +399,7 @@ class Aerodynamics:
         P = 2 * n
         nodes = wake.nodes
         closure = bool(wake.closed and self.options.far_wake == "closure")
-        ring_rows = 1 + nodes.shape[1] + closure
+        ring_rows = 2 + nodes.shape[1] + closure       # chord and near-wake rings, rows, closure
         parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK
                                           if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW)
         fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial

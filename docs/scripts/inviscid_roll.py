@@ -1,8 +1,8 @@
 """Forced roll in the inviscid limit against the steady-rate Clp (docs/validation.md section 2b).
 
-The rectangular AR 6.115 wing of tests/wings.py (linear 2 pi section), 40 panels per
-half with cosine spacing, alpha0 2 deg, +-5 deg of roll, V 30 m/s, rho 1.225 kg/m^3,
-three cycles (the first discarded).  Steady-rate Clp: steady rolling at pb/2V = +-0.02.
+The rectangular AR 6.115 wing of tests/wings.py (linear 2 pi section) with a 1 m chord,
+40 panels per half with cosine spacing, alpha0 2 deg, +-5 deg of roll, V 30 m/s,
+rho 1.225 kg/m^3, three cycles (the first discarded).  Steady-rate Clp: steady rolling at pb/2V = +-0.02.
 Run from the repository root: ``python docs/scripts/inviscid_roll.py``.
 """
 
@@ -20,7 +20,7 @@ from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation
 from tunnel.stepping import SolverOptions  # noqa: E402
 
 VELOCITY, DENSITY = 30.0, 1.225
-CASES = ((0.05, 600), (0.02, 120))     # (frequency Hz, steps per cycle)
+CASES = ((0.05, 600), (0.05, 120), (0.02, 120))     # (frequency Hz, steps per cycle): k 0.032, 0.032, 0.013
 
 
 def steady_clp(spec, opts) -> float:
@@ -39,11 +39,10 @@ def forced_roll(spec, opts, frequency, steps):
 
 
 def main():
-    spec = rectangular_wing(6.115, 40, spacing="cosine")
+    spec = rectangular_wing(6.115, 40, span=6.115, spacing="cosine")
     print("| core [c_ref] | steady-rate Clp | f [Hz], steps/cycle | k | dynamic Clp | diff | max abs(Cl) |")
     print("|---|---|---|---|---|---|---|")
-    for core, label in ((None, "model"), (1e-6 / spec.reference_chord, "1e-6 m"),
-                        (1e-9 / spec.reference_chord, "1e-9 m"), (0.0, "0")):
+    for core, label in ((None, "model"), (1e-9 / spec.reference_chord, "1e-9 m"), (0.0, "0")):
         opts = SolverOptions(core_radius=core)
         ref = steady_clp(spec, opts)
         for frequency, steps in CASES:
