@@ -132,9 +132,10 @@ def _forced_roll(spec, opts, frequency, steps, amplitude=5.0):
 @pytest.mark.parametrize("core", [None, 0.0])
 def test_forced_roll_tends_to_the_steady_rate_damping(core):
     """Quasi-steady limit (k = 0.013): the forced roll's Clp equals the steady-rate Clp within
-    1.5 %, with the model core and with none (before the on-line rule, core 0 gave +39).
-    The 1.5 % covers the remaining unsteadiness at k = 0.013 and the time step."""
-    spec = rectangular_wing(6.115, 12, spacing="cosine", dihedral=5.0)
+    1.5 %, with the model core and with none, at 12.5 chords per step.  1.5 % is the bound the
+    product promises (docs/validation.md section 2b measures 0.01 % on 40 panels per half);
+    before the on-line rule core 0 gave +39, before the legs turned at the trailing edge +10 %."""
+    spec = rectangular_wing(6.115, 12, span=6.115, spacing="cosine", dihedral=5.0)
     opts = SolverOptions(core_radius=core)
     steady = [run_static(spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=s, velocity=V_SI, density=RHO_SI),
                          opts).reduction["Cl"][0] for s in (0.02, -0.02)]
@@ -182,7 +183,7 @@ def test_unit_conversions_are_exact_inverses():
         x = convert(convert(1.2345, q, "m-kg-s", "ft-slug-s"), q, "ft-slug-s", "m-kg-s")
         assert x == pytest.approx(1.2345, rel=1e-15)
     assert convert(1.225, "density", "m-kg-s", "ft-slug-s") == pytest.approx(0.0023769, rel=1e-4)
-    assert KILOGRAMS_PER_MASS["ft-slug-s"] == pytest.approx(14.5939029, rel=1e-9)
+    assert KILOGRAMS_PER_MASS["ft-slug-s"] == pytest.approx(14.59390294, rel=1e-9)
     mu = DYNAMIC_VISCOSITY_SEA_LEVEL
     assert mu["ft-slug-s"] * KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"] == \
         pytest.approx(mu["m-kg-s"], rel=1e-15)

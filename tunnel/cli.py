@@ -120,7 +120,7 @@ def _solver_options(wake_chords, far_wake, rig: dict, core_radius: Optional[str]
 def _conditions(spec, specimen: Path, rig_path: Optional[Path], rig: dict, velocity, density, kind: str):
     """Speed and density in the specimen's unit system (`tunnel.conventions.flow_conditions`):
     the options, else the rig file (refused if its units differ), else the rig defaults
-    converted.  Prints what was converted."""
+    converted.  Returns (velocity, density, the note of what was converted or "")."""
     from tunnel.conventions import flow_conditions
 
     d = DEFAULTS[kind]
@@ -130,11 +130,7 @@ def _conditions(spec, specimen: Path, rig_path: Optional[Path], rig: dict, veloc
     except ValueError:
         _fail(f"{rig_path}: units: the rig is in {rig['units']!r} but the specimen {specimen} is in "
               f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
-    v = _positive("--velocity", v)
-    rho = _positive("--density", rho)
-    if note:
-        _console().print(note)
-    return v, rho
+    return _positive("--velocity", v), _positive("--density", rho), note
 
 
 def _default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
@@ -331,13 +327,15 @@ def static(
         for key, (value, allowed) in choice.items():
             if value not in allowed:
                 _fail(f"--{key}: expected one of {', '.join(allowed)} (got {value!r})")
+        v, rho, note = _conditions(spec, specimen, rig, r, velocity, density, "static")
         params = StaticParameters(
             alpha_deg=_alpha(alpha, r, d["alpha"]), beta_deg=float(_pick(beta, r, "beta_deg", 0.0)),
             direction=choice["direction"][0], pb2v=float(_pick(pb2v, r, "pb2v", 0.0)),
             qc2v=float(_pick(qc2v, r, "qc2v", 0.0)), rb2v=float(_pick(rb2v, r, "rb2v", 0.0)),
-            start=choice["start"][0], seed=choice["seed"][0],
-            **dict(zip(("velocity", "density"), _conditions(spec, specimen, rig, r, velocity, density, "static"))))
+            start=choice["start"][0], seed=choice["seed"][0], velocity=v, density=rho)
         opts = _solver_options(wake_chords, far_wake, r, core_radius)
+        if note:
+            _console().print(note)
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -366,16 +364,18 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, den
         _fail(f"--cycles: must be >= 2, the first is discarded (got {cyc})")
     if spc < 8:
         _fail(f"--steps-per-cycle: must be >= 8 (got {spc})")
+    v, rho, note = _conditions(spec, specimen, rig, r, velocity, density, kind)
     params = OscillationParameters(
         kind=kind, alpha_deg=_alpha(alpha, r, d["alpha"]),
         amplitude_deg=_positive("--amplitude", _pick(amplitude, r, "amplitude_deg", d["amplitude"])),
         frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
-        **dict(zip(("velocity", "density"), _conditions(spec, specimen, rig, r, velocity, density, kind))),
-        cycles=cyc, steps_per_cycle=spc)
+        velocity=v, density=rho, cycles=cyc, steps_per_cycle=spc)
     data = None
     if compare is not None:
         data = _read_data(compare)
     opts = _solver_options(wake_chords, far_wake, r, core_radius)
+    if note:
+        _console().print(note)
     run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
