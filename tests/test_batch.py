@@ -314,7 +314,7 @@ def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
 
     run_oscillation(load_specimen("specimens/basic_wing.toml"),
                     OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2,
-                                          steps_per_cycle=8), SolverOptions())
+                                          steps_per_cycle=16), SolverOptions())
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     results = execute(load_campaign(p), workers=2)
     assert [r.status for r in results] == ["ok", "ok"]

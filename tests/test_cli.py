@@ -11,25 +11,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from tunnel.cli import DEFAULTS, app
-from tunnel.io.toml import load_rig
+from tunnel.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
 BASIC = str(ROOT / "specimens" / "basic_wing.toml")
 runner = CliRunner()
-
-
-def test_rig_defaults_equal_the_committed_rig_files():
-    for kind, name in [("static", "static"), ("roll-osc", "roll_osc"), ("pitch-osc", "pitch_osc")]:
-        rig = load_rig(ROOT / "rigs" / f"{name}.toml")
-        d = DEFAULTS[kind]
-        assert rig["velocity"] == d["velocity"] and rig["density"] == d["density"]
-        start, stop, step = (float(x) for x in d["alpha"].split(":"))
-        assert np.allclose(rig["alpha_deg"], np.arange(start, stop + step / 2, step))
-        for key, file_key in [("amplitude", "amplitude_deg"), ("frequency", "frequency_hz"), ("cycles", "cycles"),
-                              ("steps_per_cycle", "steps_per_cycle")]:
-            if key in d:
-                assert rig[file_key] == d[key]
 
 
 def test_roll_osc_writes_the_reduction(tmp_path):

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tunnel.config import FlightRig, PitchOscRig, RollOscRig, StaticRig
 from tunnel.io.toml import InputError, load_rig, load_specimen, parse_alpha_list
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,26 +74,25 @@ def test_committed_specimens_load(stem):
 
 def test_committed_rigs_load():
     st = load_rig(RIGS / "static.toml")
-    assert st["kind"] == "static" and st["units"] == "ft-slug-s"
-    assert st["velocity"] == 103.0 and st["density"] == 0.002377
-    np.testing.assert_array_equal(st["alpha_deg"], np.arange(-4.0, 25.0))
-    np.testing.assert_allclose(st["alpha"], np.radians(np.arange(-4.0, 25.0)))
-    assert st["beta_deg"] == 0.0 and st["beta"] == 0.0 and st["direction"] == "both"
-    assert (st["pb2v"], st["qc2v"], st["rb2v"]) == (0.0, 0.0, 0.0)
+    assert isinstance(st, StaticRig) and st.kind == "static" and st.units == "ft-slug-s"
+    assert st.velocity == 103.0 and st.density == 0.002377
+    np.testing.assert_array_equal(st.alpha_deg, np.arange(-4.0, 25.0))
+    assert st.beta_deg == 0.0 and st.direction == "both"
+    assert (st.pb2v, st.qc2v, st.rb2v) == (0.0, 0.0, 0.0)
 
     ro = load_rig(RIGS / "roll_osc.toml")
-    assert ro["kind"] == "roll-osc"
-    assert ro["alpha_deg"].size == 21 and ro["alpha_deg"][-1] == 40.0
-    assert ro["amplitude_deg"] == 15.0 and ro["amplitude"] == pytest.approx(math.radians(15.0))
-    assert (ro["frequency_hz"], ro["cycles"], ro["steps_per_cycle"]) == (0.3, 3, 120)
-    assert ro["velocity"] == 103.0 and ro["density"] == 0.002377
+    assert isinstance(ro, RollOscRig)
+    assert len(ro.alpha_deg) == 21 and ro.alpha_deg[-1] == 40.0
+    assert ro.amplitude_deg == 15.0
+    assert (ro.frequency_hz, ro.cycles, ro.steps_per_cycle) == (0.3, 3, 120)
+    assert ro.velocity == 103.0 and ro.density == 0.002377
 
     po = load_rig(RIGS / "pitch_osc.toml")
-    assert po["kind"] == "pitch-osc"
-    np.testing.assert_array_equal(po["alpha_deg"], np.arange(0.0, 21.0, 2.0))
-    assert po["amplitude"] == pytest.approx(math.radians(5.0))
-    assert (po["frequency_hz"], po["cycles"], po["steps_per_cycle"]) == (1.0, 3, 120)
-    k = 2 * math.pi * po["frequency_hz"] * 4.0 / (2 * po["velocity"])
+    assert isinstance(po, PitchOscRig)
+    np.testing.assert_array_equal(po.alpha_deg, np.arange(0.0, 21.0, 2.0))
+    assert po.amplitude_deg == 5.0
+    assert (po.frequency_hz, po.cycles, po.steps_per_cycle) == (1.0, 3, 120)
+    k = 2 * math.pi * po.frequency_hz * 4.0 / (2 * po.velocity)
     assert k == pytest.approx(0.12, abs=0.005)
 
 
@@ -363,53 +363,63 @@ OSC = 'kind = "roll-osc"\nunits = "ft-slug-s"\nvelocity = 100.0\nalpha_deg = 10\
 
 def test_rig_values(rig):
     r = rig(OSC)
-    np.testing.assert_array_equal(r["alpha_deg"], [10.0])
-    assert r["amplitude"] == pytest.approx(math.radians(10.0))
-    assert r["cycles"] is None and r["density"] is None and r["far_wake"] is None
-    r = rig(OSC.replace("alpha_deg = 10", "alpha_deg = [0, 5.5, -2]"))
-    np.testing.assert_array_equal(r["alpha_deg"], [0.0, 5.5, -2.0])
+    assert r.alpha_deg == (10.0,) and r.amplitude_deg == 10.0
+    assert r.cycles == 3 and r.density == 0.002377 and r.far_wake is None    # the kind's defaults
+    assert rig(OSC.replace("alpha_deg = 10", "alpha_deg = [0, 5.5, -2]")).alpha_deg == (0.0, 5.5, -2.0)
     r = rig(OSC.replace("alpha_deg = 10", "alpha_deg = {start = 20, stop = 0, step = -5}"))
-    np.testing.assert_array_equal(r["alpha_deg"], [20.0, 15.0, 10.0, 5.0, 0.0])
+    assert r.alpha_deg == (20.0, 15.0, 10.0, 5.0, 0.0)
+    assert rig(OSC.replace("alpha_deg = 10", 'alpha_deg = "0:10:5"')).alpha_deg == (0.0, 5.0, 10.0)
     static = rig('kind = "static"\nunits = "m-kg-s"\nbeta_deg = 4.0\npb2v = 0.05\nfar_wake = "truncate"\n')
-    assert static["beta"] == pytest.approx(math.radians(4.0)) and static["pb2v"] == 0.05
-    assert static["alpha"] is None and static["far_wake"] == "truncate"
+    assert static.beta_deg == 4.0 and static.pb2v == 0.05 and static.units == "m-kg-s"
+    assert static.alpha_deg == StaticRig().alpha_deg and static.far_wake == "truncate"
+    with pytest.raises(ValueError, match="frozen"):    # a configuration is immutable
+        static.pb2v = 1.0
 
 
 def test_rig_errors(rig):
-    assert rig_error(rig, OSC + "cycles = 1\n") == "x.toml: cycles: must be >= 2 (got 1)"
+    assert rig_error(rig, OSC + "cycles = 1\n") == "x.toml: cycles: must be >= 2, the first 1 discarded (got 1)"
     assert rig_error(rig, OSC + "steps_per_cycle = 4\n") == "x.toml: steps_per_cycle: must be >= 8 (got 4)"
     assert rig_error(rig, OSC + "cycles = 2.5\n") == "x.toml: cycles: expected an integer (got number 2.5)"
     assert rig_error(rig, OSC.replace("velocity = 100.0", "velocity = -1.0")) == \
         "x.toml: velocity: must be > 0 (got -1.0)"
+    assert rig_error(rig, OSC.replace("velocity = 100.0", "velocity = nan")) == \
+        "x.toml: velocity: must be a finite number (got nan)"
     assert rig_error(rig, OSC + "frequency_hz = 0\n") == "x.toml: frequency_hz: must be > 0 (got 0)"
+    assert rig_error(rig, OSC.replace("amplitude_deg = 10.0", "amplitude_deg = 91.0")) == \
+        "x.toml: amplitude_deg: must be <= 90 (got 91.0)"
     assert rig_error(rig, OSC.replace('"roll-osc"', '"yaw-osc"')).startswith(
         "x.toml: kind: expected 'static', 'pitch-osc', 'roll-osc' or 'free-flight' (got string 'yaw-osc')")
     assert rig_error(rig, OSC.replace('kind = "roll-osc"\n', "")) == "x.toml: kind: missing key"
+    assert rig_error(rig, OSC.replace('units = "ft-slug-s"\n', "")) == "x.toml: units: missing key"
     assert rig_error(rig, OSC.replace('"ft-slug-s"', '"SI"')) == \
         "x.toml: units: expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"
     line = rig_error(rig, OSC.replace("roll-osc", "static"))
     assert line.startswith("x.toml: amplitude_deg: unknown key 'amplitude_deg'")
     line = rig_error(rig, OSC + 'direction = "up"\n')
     assert line.startswith("x.toml: direction: unknown key 'direction'")
+    line = rig_error(rig, OSC + "beta_deg = 5.0\n")       # an oscillation rig has no sideslip
+    assert line.startswith("x.toml: beta_deg: unknown key 'beta_deg'")
+    assert rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\nbeta_deg = 91.0\n') == \
+        "x.toml: beta_deg: must be <= 90 (got 91.0)"
     line = rig_error(rig, OSC.replace("alpha_deg = 10", "alpha_deg = {start = 0, stop = 10}"))
     assert line == "x.toml: alpha_deg.step: missing key"
     line = rig_error(rig, OSC.replace("alpha_deg = 10", "alpha_deg = {start = 0, stop = 10, step = -1}"))
     assert line.startswith("x.toml: alpha_deg: step -1 does not lead from 0 to 10")
     line = rig_error(rig, OSC.replace("alpha_deg = 10", 'alpha_deg = [0, "5"]'))
     assert line == "x.toml: alpha_deg[1]: expected a number (got string '5')"
-    line = rig_error(rig, OSC.replace("alpha_deg = 10", 'alpha_deg = "0:10:2"'))
-    assert line.startswith("x.toml: alpha_deg: expected a number, an array or {start, stop, step}")
+    line = rig_error(rig, OSC.replace("alpha_deg = 10", 'alpha_deg = "0:x:2"'))
+    assert line.startswith("x.toml: alpha_deg: not a number: 'x'")
     assert rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\ndirection = "sideways"\n') == \
         "x.toml: direction: expected 'up', 'down' or 'both' (got string 'sideways')"
     assert rig_error(rig, "kind = static\n").startswith("x.toml: line 1, column 8: invalid TOML")
 
 
-def test_free_flight_rig_is_returned_raw(rig):
-    text = 'kind = "free-flight"\nunits = "ft-slug-s"\n[initial]\nalpha_deg = 10.0\n[[controls]]\nt = 0.0\n'
-    raw = rig(text)
-    assert raw == {"kind": "free-flight", "units": "ft-slug-s", "initial": {"alpha_deg": 10.0},
-                   "controls": [{"t": 0.0}]}
+def test_free_flight_rig_is_a_flight_configuration(rig):
+    fr = rig('kind = "free-flight"\nunits = "ft-slug-s"\nalpha_deg = 12.0\ndt = 0.02\n')
+    assert isinstance(fr, FlightRig) and fr.alpha_deg == 12.0 and fr.dt == 0.02 and fr.velocity is None
     assert rig_error(rig, 'kind = "free-flight"\n') == "x.toml: units: missing key"
+    assert rig_error(rig, 'kind = "free-flight"\nunits = "ft-slug-s"\n[initial]\nalpha_deg = 10.0\n') \
+        .startswith("x.toml: initial: unknown key 'initial'")
 
 
 # --------------------------------------------------------------------------- angle lists

@@ -41,65 +41,43 @@ import glob
 import hashlib
 import html
 import json
-import math
 import os
 import time
 import tomllib
 import traceback
-from dataclasses import dataclass, field, replace
-from itertools import product
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
 
 import tunnel
-from tunnel.io.toml import InputError, _got
+from tunnel.config import override
+from tunnel.io.toml import InputError
 
 __all__ = ["Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult", "load_campaign", "plan",
            "task_id", "run_task", "stored_task_id", "execute", "write_index"]
 
 KINDS = ("static", "roll-osc", "pitch-osc")
 
-#: Rig defaults per kind (the same as `tunnel.cli.DEFAULTS` and rigs/*.toml).
-DEFAULTS = {
-    "static": dict(velocity=103.0, density=0.002377, alpha_deg="-4:24:1", beta_deg=0.0, direction="both",
-                   pb2v=0.0, qc2v=0.0, rb2v=0.0, start="steady", seed="symmetric"),
-    "roll-osc": dict(velocity=103.0, density=0.002377, alpha_deg="0:40:2", amplitude_deg=15.0,
-                     frequency_hz=0.3, cycles=3, steps_per_cycle=120),
-    "pitch-osc": dict(velocity=103.0, density=0.002377, alpha_deg="0:20:2", amplitude_deg=5.0,
-                      frequency_hz=1.0, cycles=3, steps_per_cycle=120),
-}
-SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure"}
-
-_TOP_KEYS = ("name", "root", "out", "specimens", "png", "strict", "runs", "compare", "notes")
-_COMMON_RUN_KEYS = ("label", "rig", "kind", "specimens", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
-                    "strict", "png", "notes")
-_KIND_KEYS = {
-    "static": ("beta_deg", "direction", "pb2v", "qc2v", "rb2v", "start", "seed"),
-    "roll-osc": ("frequency_hz", "amplitude_deg", "cycles", "steps_per_cycle"),
-    "pitch-osc": ("frequency_hz", "amplitude_deg", "cycles", "steps_per_cycle"),
-}
 #: Grid dimensions (a list gives one task per value) and their file-name tags.
 GRID = {"frequency_hz": "f", "amplitude_deg": "a", "velocity": "v"}
-_COMPARE_KEYS = ("data", "specimen", "run", "notes")
-_CHOICES = {"direction": ("up", "down", "both"), "start": ("steady", "impulsive"),
-            "seed": ("symmetric", "asymmetric"), "far_wake": ("closure", "truncate")}
 
 # --------------------------------------------------------------------------- data model
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One ``[[runs]]`` entry after validation: kind, label and raw parameter values.
+    """One ``[[runs]]`` entry after validation.
 
-    ``params`` maps a parameter to its value (grid keys to a tuple of values);
-    rig-file values are merged under the entry's own values.
+    ``rig`` is the base configuration (the rig file's, or the kind's
+    defaults: `tunnel.config`); ``points`` the validated changes of each grid
+    point (`tunnel.config.grid_points`), applied to it by `tunnel.config.override`.
     """
 
     label: str
     kind: str
-    params: dict
+    rig: Any
+    points: tuple[dict, ...]
     rig_path: str | None = None
     strict: bool = False
     png: bool = True
@@ -156,81 +134,6 @@ class TaskResult:
 # --------------------------------------------------------------------------- loading
 
 
-def _check_keys(table: dict, allowed, file: str, where: str):
-    for key in table:
-        if key not in allowed:
-            raise InputError(file, f"{where}{'.' if where else ''}{key}",
-                             f"unknown key {key!r} (allowed: {', '.join(allowed)})")
-
-
-def _number(value, file, key, *, positive=False, integer=False, minimum=None) -> float | int:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
-        raise InputError(file, key, f"expected {'an integer' if integer else 'a number'} (got {_got(value)})")
-    if not math.isfinite(value):
-        raise InputError(file, key, f"must be a finite number (got {value!r})")
-    if positive and not value > 0:
-        raise InputError(file, key, f"must be > 0 (got {value!r})")
-    if minimum is not None and value < minimum:
-        raise InputError(file, key, f"must be >= {minimum} (got {value!r})")
-    return int(value) if integer else float(value)
-
-
-def _string(value, file, key, choices=None) -> str:
-    if not isinstance(value, str) or not value:
-        raise InputError(file, key, f"expected a non-empty string (got {_got(value)})")
-    if choices and value not in choices:
-        raise InputError(file, key, f"expected one of {', '.join(choices)} (got {value!r})")
-    return value
-
-
-def _bool(value, file, key) -> bool:
-    if not isinstance(value, bool):
-        raise InputError(file, key, f"expected true or false (got {_got(value)})")
-    return value
-
-
-def _alpha(value, file, key) -> tuple[float, ...]:
-    from tunnel.io.toml import _alpha_from_file, parse_alpha_list
-
-    if isinstance(value, str):
-        try:
-            return tuple(float(a) for a in parse_alpha_list(value))
-        except ValueError as exc:
-            raise InputError(file, key, str(exc)) from None
-    return tuple(float(a) for a in _alpha_from_file(value, file, key))
-
-
-def _grid(value, file, key, positive=True) -> tuple[float, ...]:
-    values = value if isinstance(value, list) else [value]
-    if not values:
-        raise InputError(file, key, "expected at least 1 value (got 0)")
-    out = []
-    for i, v in enumerate(values):
-        out.append(_number(v, file, f"{key}[{i}]" if isinstance(value, list) else key, positive=positive))
-    if key.endswith("amplitude_deg") and any(v > 90 for v in out):
-        raise InputError(file, key, "must be <= 90")
-    return tuple(out)
-
-
-def _check_param(kind: str, name: str, value, file: str, key: str):
-    """Validate one run parameter; returns its canonical value."""
-    if name == "alpha_deg":
-        return _alpha(value, file, key)
-    if name in GRID:
-        return _grid(value, file, key)
-    if name in ("density", "wake_chords"):
-        return _number(value, file, key, positive=True)
-    if name in ("beta_deg", "pb2v", "qc2v", "rb2v"):
-        return _number(value, file, key)
-    if name == "cycles":
-        return _number(value, file, key, integer=True, minimum=2)
-    if name == "steps_per_cycle":
-        return _number(value, file, key, integer=True, minimum=8)
-    if name in _CHOICES:
-        return _string(value, file, key, _CHOICES[name])
-    raise InputError(file, key, f"unknown parameter {name!r}")  # pragma: no cover
-
-
 def _resolve(root: Path, text: str) -> Path:
     p = Path(os.path.expanduser(text))
     return p if p.is_absolute() else Path(os.path.normpath(root / p))
@@ -239,18 +142,17 @@ def _resolve(root: Path, text: str) -> Path:
 def _specimen_list(value, root: Path, file: str, where: str) -> list[Path]:
     """Specimen paths or globs (relative to ``root``), expanded, in order, without repeats."""
     items = value if isinstance(value, list) else [value]
-    if not items:
-        raise InputError(file, where, "expected at least 1 value (got 0)")
     specimens: list[Path] = []
-    for i, item in enumerate(items):
+    for i, text in enumerate(items):
         key = f"{where}[{i}]" if isinstance(value, list) else where
-        text = _string(item, file, key)
         full = _resolve(root, text)
         if glob.has_magic(text):
             matches = sorted(Path(m) for m in glob.glob(str(full)))
             if not matches:
                 raise InputError(file, key, f"the pattern {text!r} matches no file (under {root})")
         else:
+            if full.is_dir():
+                raise InputError(file, key, f"{str(full)!r} is a directory, not a specimen file")
             if not full.is_file():
                 raise InputError(file, key, f"no such file {str(full)!r}")
             matches = [full]
@@ -261,12 +163,15 @@ def _specimen_list(value, root: Path, file: str, where: str) -> list[Path]:
 
 
 def load_campaign(path: str | os.PathLike) -> Campaign:
-    """Read and validate a campaign file.
+    """Read and validate a campaign file (`tunnel.config.CampaignFile`).
 
     Relative paths in the file (``out``, ``specimens``, ``[[runs]].rig``,
     ``[[compare]].data``) resolve against ``root``, which is itself relative
     to the campaign file's directory (default ``"."``: the campaign file's
     directory).  ``out`` defaults to ``<root>/reports/<campaign-stem>``.
+    Each run's parameters are applied to its rig file's configuration (or
+    the kind's defaults) by `tunnel.config.override`, grid point by grid
+    point, so every rule of a rig file holds here too.
 
     Raises
     ------
@@ -275,93 +180,56 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
         specimen path or glob that matches no file, a bad rig file, or two
         runs with the same label.
     """
+    from tunnel.config import CampaignFile, ConfigError, grid_points, rig_for, validate
     from tunnel.io.toml import _read_toml, load_rig
 
     file, _text, raw = _read_toml(path)
-    _check_keys(raw, _TOP_KEYS, file, "")
+    try:
+        camp = validate(CampaignFile, raw)
+    except ConfigError as exc:
+        raise InputError(file, exc.key, exc.message) from None
     here = Path(file).resolve().parent
-    root = _resolve(here, _string(raw.get("root", "."), file, "root"))
-    name = _string(raw.get("name", Path(file).stem), file, "name")
-    out = _resolve(root, _string(raw["out"], file, "out")) if "out" in raw \
-        else root / "reports" / Path(file).stem
-    png = _bool(raw.get("png", True), file, "png")
-    strict = _bool(raw.get("strict", False), file, "strict")
+    root = _resolve(here, camp.root)
+    name = camp.name or Path(file).stem
+    out = _resolve(root, camp.out) if camp.out is not None else root / "reports" / Path(file).stem
+    specimens = _specimen_list(camp.specimens, root, file, "specimens") if camp.specimens is not None else []
 
-    specimens = _specimen_list(raw["specimens"], root, file, "specimens") if "specimens" in raw else []
-
-    runs_raw = raw.get("runs")
-    if not isinstance(runs_raw, list) or not runs_raw:
-        raise InputError(file, "runs", "missing key" if runs_raw is None else "expected at least one [[runs]] table")
     runs: list[RunSpec] = []
-    for i, entry in enumerate(runs_raw):
+    for i, entry in enumerate(camp.runs):
         where = f"runs[{i}]"
-        if not isinstance(entry, dict):
-            raise InputError(file, where, f"expected a table (got {_got(entry)})")
-        _check_keys(entry, _COMMON_RUN_KEYS + tuple(sorted({k for v in _KIND_KEYS.values() for k in v})),
-                    file, where)
-        rig_values: dict = {}
         rig_path = None
-        if "rig" in entry:
-            rig_path = _resolve(root, _string(entry["rig"], file, f"{where}.rig"))
-            rig = load_rig(rig_path)
-            if rig["kind"] not in KINDS:
+        if entry.rig is not None:
+            rig_path = _resolve(root, entry.rig)
+            base = load_rig(rig_path)
+            if base.kind not in KINDS:
                 raise InputError(file, f"{where}.rig", f"a campaign runs static, roll-osc or pitch-osc rigs "
-                                                       f"(got {rig['kind']!r})")
-            kind = rig["kind"]
-            if "kind" in entry and entry["kind"] != kind:
-                raise InputError(file, f"{where}.kind", f"{entry['kind']!r} contradicts the rig's kind {kind!r}")
-            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake") + _KIND_KEYS[kind]:
-                v = rig.get(k)
-                if v is None:
-                    continue
-                if k == "alpha_deg":
-                    v = tuple(float(a) for a in v)
-                elif k in GRID:
-                    v = (float(v),)
-                rig_values[k] = v
-        elif "kind" in entry:
-            kind = _string(entry["kind"], file, f"{where}.kind", KINDS)
+                                                       f"(got {base.kind!r})")
+            if entry.kind is not None and entry.kind != base.kind:
+                raise InputError(file, f"{where}.kind", f"{entry.kind!r} contradicts the rig's kind {base.kind!r}")
         else:
-            raise InputError(file, where, "needs 'rig' (a rig file) or 'kind'")
-        params = dict(rig_values)
-        for k, v in entry.items():
-            if k in ("label", "rig", "kind", "strict", "png", "notes", "specimens"):
-                continue
-            if k not in _COMMON_RUN_KEYS and k not in _KIND_KEYS[kind]:
-                raise InputError(file, f"{where}.{k}", f"not a parameter of a {kind} run "
-                                                        f"(allowed: {', '.join(_KIND_KEYS[kind])}, ...)")
-            params[k] = _check_param(kind, k, v, file, f"{where}.{k}")
-        label = _string(entry.get("label", kind), file, f"{where}.label")
-        if any(c in label for c in "/\\ "):
-            raise InputError(file, f"{where}.label", f"must not contain '/', '\\' or spaces (got {label!r})")
+            base = rig_for(entry.kind)
+        try:
+            points = grid_points(base, dict(entry.model_extra or {}))
+        except ConfigError as exc:
+            raise InputError(file, f"{where}.{exc.key}", exc.message) from None
+        label = entry.label or base.kind
         if any(r.label == label for r in runs):
             raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
-        own = (tuple(_specimen_list(entry["specimens"], root, file, f"{where}.specimens"))
-               if "specimens" in entry else None)
+        own = (tuple(_specimen_list(entry.specimens, root, file, f"{where}.specimens"))
+               if entry.specimens is not None else None)
         if own is None and not specimens:
             raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
-        runs.append(RunSpec(label, kind, params, str(rig_path) if rig_path else None,
-                            _bool(entry.get("strict", strict), file, f"{where}.strict"),
-                            _bool(entry.get("png", png), file, f"{where}.png"), own))
+        runs.append(RunSpec(label, base.kind, base, tuple(points), str(rig_path) if rig_path else None,
+                            camp.strict if entry.strict is None else entry.strict,
+                            camp.png if entry.png is None else entry.png, own))
 
     compares: list[CompareSpec] = []
-    cmp_raw = raw.get("compare", [])
-    if not isinstance(cmp_raw, list):
-        raise InputError(file, "compare", "expected [[compare]] tables")
-    for i, entry in enumerate(cmp_raw):
+    for i, entry in enumerate(camp.compare):
         where = f"compare[{i}]"
-        if not isinstance(entry, dict):
-            raise InputError(file, where, f"expected a table (got {_got(entry)})")
-        _check_keys(entry, _COMPARE_KEYS, file, where)
-        if "data" not in entry:
-            raise InputError(file, f"{where}.data", "missing key")
-        data = _resolve(root, _string(entry["data"], file, f"{where}.data"))
-        spec = _string(entry.get("specimen", "*"), file, f"{where}.specimen")
-        run = _string(entry.get("run", "*"), file, f"{where}.run")
-        if run != "*" and not any(r.label == run for r in runs):
-            raise InputError(file, f"{where}.run", f"no run labelled {run!r} "
+        if entry.run != "*" and not any(r.label == entry.run for r in runs):
+            raise InputError(file, f"{where}.run", f"no run labelled {entry.run!r} "
                                                    f"(labels: {', '.join(r.label for r in runs)})")
-        compares.append(CompareSpec(data, spec, run))
+        compares.append(CompareSpec(_resolve(root, entry.data), entry.specimen, entry.run))
     return Campaign(name, Path(file), root, out, tuple(specimens), tuple(runs), tuple(compares))
 
 
@@ -415,6 +283,13 @@ def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
 
 
+def _solver_options(rig):
+    """The solver options of a configuration (None values: `SolverOptions` defaults)."""
+    from tunnel.stepping import SolverOptions
+
+    return SolverOptions(**{k: getattr(rig, k) for k in ("wake_chords", "far_wake") if getattr(rig, k) is not None})
+
+
 def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]:
     """Expand a campaign into tasks: specimens x runs x (frequency x amplitude x velocity).
 
@@ -427,24 +302,13 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     names: dict[str, str] = {}
     pairs = [(sp, run) for run in campaign.runs for sp in (run.specimens or campaign.specimens)]
     for specimen, run in pairs:
-        d = DEFAULTS[run.kind]
-        base = {k: v for k, v in d.items()}
-        base.update({k: v for k, v in run.params.items()})
-        if isinstance(base["alpha_deg"], str):
-            base["alpha_deg"] = _alpha(base["alpha_deg"], "", "alpha_deg")
-        grid_keys = [k for k in GRID if k in d]
-        grids = [tuple(base[k]) if isinstance(base[k], tuple) else (float(base[k]),) for k in grid_keys]
-        for point in product(*grids):
-            params = dict(base)
-            params["alpha_deg"] = [float(a) for a in base["alpha_deg"]]
-            for k in ("wake_chords", "far_wake"):
-                params.pop(k, None)
-            label_parts = []
-            for k, g, v in zip(grid_keys, grids, point):
-                params[k] = float(v)
-                if len(g) > 1:
-                    label_parts.append(f"{GRID[k]}{_tag(v)}")
-            options = {k: run.params.get(k, SOLVER_DEFAULTS[k]) for k in SOLVER_DEFAULTS}
+        varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
+        for point in run.points:
+            rig = override(run.rig, point)
+            params = rig.model_dump(mode="json", exclude={"notes", "wake_chords", "far_wake"})
+            solver = _solver_options(rig)
+            options = {k: getattr(solver, k) for k in ("wake_chords", "far_wake")}
+            label_parts = [f"{GRID[k]}{_tag(getattr(rig, k))}" for k in varying]
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:
                 raise InputError(str(campaign.path), "specimens",
@@ -529,18 +393,19 @@ def run_task(task: Task) -> TaskResult:
 def _run_task(task: Task, t0: float) -> TaskResult:
     from tunnel.io.hdf5 import write_run
     from tunnel.io.toml import load_specimen
-    from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+    from tunnel.config import ConfigError, rig_for
+    from tunnel.runs import run_oscillation, run_static
     from tunnel.stepping import SolverOptions
 
     specimen = load_specimen(task.specimen)
     options = SolverOptions(**task.options)
-    p = dict(task.params)
-    p["alpha_deg"] = np.asarray(p["alpha_deg"], dtype=float)
+    rig = rig_for(task.kind, task.params)
     command = f"tunnel batch ({task.name})"
-    if task.kind == "static":
-        run = run_static(specimen, StaticParameters(**p), options, command=command)
-    else:
-        run = run_oscillation(specimen, OscillationParameters(kind=task.kind, **p), options, command=command)
+    runner = run_static if task.kind == "static" else run_oscillation
+    try:
+        run = runner(specimen, rig, options, command=command)
+    except ConfigError as exc:
+        raise InputError(task.specimen, exc.key, exc.message) from None
     run.rig["campaign_task_id"] = task.id
     run.rig["campaign_inputs_sha256"] = task.inputs_sha256
     run.rig["campaign_run"] = task.label

@@ -9,7 +9,6 @@ evidence is kept).
 
 from __future__ import annotations
 
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -23,14 +22,13 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
 
-#: Defaults of each rig kind; equal to the committed rigs/*.toml (a test checks).
-DEFAULTS = {
-    "static": dict(velocity=103.0, density=0.002377, alpha="-4:24:1", beta=0.0, direction="both"),
-    "roll-osc": dict(velocity=103.0, density=0.002377, alpha="0:40:2", amplitude=15.0, frequency=0.3,
-                     cycles=3, steps_per_cycle=120),
-    "pitch-osc": dict(velocity=103.0, density=0.002377, alpha="0:20:2", amplitude=5.0, frequency=1.0,
-                      cycles=3, steps_per_cycle=120),
-}
+#: The command-line option of each configuration key (`tunnel.config`), for error messages.
+OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--direction", "pb2v": "--pb2v",
+           "qc2v": "--qc2v", "rb2v": "--rb2v", "start": "--start", "seed": "--seed", "velocity": "--velocity",
+           "amplitude_deg": "--amplitude", "frequency_hz": "--frequency", "cycles": "--cycles",
+           "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
+           "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
+           "seed_steps": "--seed-steps", "altitude": "--altitude"}
 
 
 class Failure(Exception):
@@ -60,46 +58,56 @@ def _load_specimen(path: Path):
         _fail(str(exc))
 
 
-def _load_rig(path: Optional[Path], kind: str) -> dict:
-    """Rig file values (None where the file is silent), checked to be of this kind."""
-    if path is None:
-        return {}
+def _load_rig(path: Path, kind: str):
+    """The rig file's configuration, checked to be of this kind."""
     from tunnel.io.toml import InputError, load_rig
 
     try:
         rig = load_rig(path)
     except InputError as exc:
         _fail(str(exc))
-    if rig["kind"] != kind:
-        _fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig['kind']!r})")
-    return {k: v for k, v in rig.items() if v is not None}
+    if rig.kind != kind:
+        _fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig.kind!r})")
+    return rig
 
 
-def _alpha(text: Optional[str], rig: dict, default: str, option: str = "--alpha"):
-    from tunnel.io.toml import parse_alpha_list
+def _config_error(exc, changes: dict, source) -> None:
+    """A `ConfigError` as one line: the option if the key was given on the command line, else the file."""
+    field = exc.key.split("[")[0].split(".")[0]
+    if changes.get(field) is not None:
+        _fail(f"{OPTIONS.get(field, '--' + field.replace('_', '-'))}: {exc.message}")
+    _fail(f"{source}: {exc.key}: {exc.message}")
 
-    if text is None and "alpha_deg" in rig:
-        return rig["alpha_deg"]
+
+def _configure(kind: str, rig_path: Optional[Path], changes: dict, base=None):
+    """The run's configuration: the rig file (else ``base``, else the kind's defaults) with the
+    command-line ``changes`` (config key -> value; None: not given) applied by `tunnel.config.override`."""
+    from tunnel.config import ConfigError, override, rig_for
+
+    if base is None:
+        base = _load_rig(rig_path, kind) if rig_path is not None else rig_for(kind)
     try:
-        return parse_alpha_list(text if text is not None else default)
-    except ValueError as exc:
-        _fail(f"{option}: {exc}")
+        return override(base, changes)
+    except ConfigError as exc:
+        _config_error(exc, changes, rig_path or f"the {kind} defaults")
 
 
-def _pick(cli_value, rig: dict, key: str, default):
-    if cli_value is not None:
-        return cli_value
-    return rig.get(key, default)
-
-
-def _solver_options(wake_chords, far_wake, rig: dict, **extra):
+def _solver_options(rig, **extra):
+    """Solver options from a configuration's ``wake_chords`` / ``far_wake`` (None: the solver's defaults)."""
     from tunnel.stepping import SolverOptions
 
+    return SolverOptions(**{k: getattr(rig, k) for k in ("wake_chords", "far_wake") if getattr(rig, k) is not None},
+                         **extra)
+
+
+def _assess(rig, spec, options, changes: dict, source) -> list[str]:
+    """`tunnel.config.assess`: refuse what the model cannot represent, return the range notes."""
+    from tunnel.config import ConfigError, assess
+
     try:
-        return SolverOptions(wake_chords=_pick(wake_chords, rig, "wake_chords", 8.0),
-                             far_wake=_pick(far_wake, rig, "far_wake", "closure"), **extra)
-    except ValueError as exc:
-        _fail(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(': ', 1)[1]}")
+        return assess(rig, spec, options.wake_chords)
+    except ConfigError as exc:
+        _config_error(exc, changes, source)
 
 
 def _default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
@@ -230,6 +238,9 @@ def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, st
                       f"res {attrs['max_residual']:.1e}")
         table.add_row(*cells, status)
     console.print(table)
+    if run.rig.get("outside_verified_range"):
+        console.print(f"[yellow]outside the verified range[/yellow] (recorded in the file): "
+                      f"{run.rig['outside_verified_range']}")
     for p in written:
         console.print(f"wrote {p}")
     if bad:
@@ -278,25 +289,14 @@ def static(
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
     def body():
-        from tunnel.runs import StaticParameters, run_static
+        from tunnel.runs import run_static
 
         spec = _load_specimen(specimen)
-        r = _load_rig(rig, "static")
-        d = DEFAULTS["static"]
-        choice = {"direction": (_pick(direction, r, "direction", d["direction"]), ("up", "down", "both")),
-                  "start": (_pick(start, r, "start", "steady"), ("steady", "impulsive")),
-                  "seed": (_pick(seed, r, "seed", "symmetric"), ("symmetric", "asymmetric"))}
-        for key, (value, allowed) in choice.items():
-            if value not in allowed:
-                _fail(f"--{key}: expected one of {', '.join(allowed)} (got {value!r})")
-        params = StaticParameters(
-            alpha_deg=_alpha(alpha, r, d["alpha"]), beta_deg=float(_pick(beta, r, "beta_deg", 0.0)),
-            direction=choice["direction"][0], pb2v=float(_pick(pb2v, r, "pb2v", 0.0)),
-            qc2v=float(_pick(qc2v, r, "qc2v", 0.0)), rb2v=float(_pick(rb2v, r, "rb2v", 0.0)),
-            start=choice["start"][0], seed=choice["seed"][0],
-            velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
-            density=float(r.get("density", d["density"])))
-        opts = _solver_options(wake_chords, far_wake, r)
+        changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
+                       start=start, seed=seed, velocity=velocity, wake_chords=wake_chords, far_wake=far_wake)
+        params = _configure("static", rig, changes)
+        opts = _solver_options(params)
+        _assess(params, spec, opts, changes, rig or "the static defaults")
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -305,36 +305,19 @@ def static(
     _main(body)
 
 
-def _positive(option: str, value) -> float:
-    value = float(value)
-    if not (value > 0 and math.isfinite(value)):
-        _fail(f"{option}: must be > 0 (got {value})")
-    return value
-
-
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cycles, steps_per_cycle,
                  wake_chords, far_wake, strict, out, png, compare):
-    from tunnel.runs import OscillationParameters, run_oscillation
+    from tunnel.runs import run_oscillation
 
     spec = _load_specimen(specimen)
-    r = _load_rig(rig, kind)
-    d = DEFAULTS[kind]
-    cyc = int(_pick(cycles, r, "cycles", d["cycles"]))
-    spc = int(_pick(steps_per_cycle, r, "steps_per_cycle", d["steps_per_cycle"]))
-    if cyc < 2:
-        _fail(f"--cycles: must be >= 2, the first is discarded (got {cyc})")
-    if spc < 8:
-        _fail(f"--steps-per-cycle: must be >= 8 (got {spc})")
-    params = OscillationParameters(
-        kind=kind, alpha_deg=_alpha(alpha, r, d["alpha"]),
-        amplitude_deg=_positive("--amplitude", _pick(amplitude, r, "amplitude_deg", d["amplitude"])),
-        frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
-        velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
-        density=float(r.get("density", d["density"])), cycles=cyc, steps_per_cycle=spc)
+    changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
+                   cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords, far_wake=far_wake)
+    params = _configure(kind, rig, changes)
+    opts = _solver_options(params)
+    _assess(params, spec, opts, changes, rig or f"the {kind} defaults")
     data = None
     if compare is not None:
         data = _read_data(compare)
-    opts = _solver_options(wake_chords, far_wake, r)
     run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
@@ -491,9 +474,11 @@ def show(specimen: SpecimenArg,
         from tunnel.io.geometry_plot import plot_specimen
 
         spec = _load_specimen(specimen)
+        changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
+        view = _configure("static", None, changes)
         target = out or Path("reports") / f"{specimen.stem}-show.png"
+        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=view.wake_chords or 4.0)
         target.parent.mkdir(parents=True, exist_ok=True)
-        fig = plot_specimen(spec, alpha_deg=alpha, wake_chords=wake_chords or 4.0)
         fig.savefig(target, dpi=120)
         _console().print(f"wrote {target}")
 

@@ -11,7 +11,6 @@ and prints the linear modes (stability derivatives of the same model, w-dot term
 
 
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -20,20 +19,31 @@ import typer
 
 
 def _load_maneuver(path: Path, specimen):
+    """The maneuver file's configuration and table, checked against the specimen."""
     from tunnel.cli import _fail
-
-    from tunnel.io.maneuver import load_maneuver
+    from tunnel.io.maneuver import load_flight_rig
     from tunnel.io.toml import InputError
 
     try:
-        man, table = load_maneuver(path)
+        rig, table = load_flight_rig(path)
     except InputError as exc:
         _fail(str(exc))
-    if table["units"] != specimen.units:
-        _fail(f"{path}: units: the maneuver is in {table['units']!r}, the specimen in {specimen.units!r}")
+    if rig.units != specimen.units:
+        _fail(f"{path}: units: the maneuver is in {rig.units!r}, the specimen in {specimen.units!r}")
+    _needs_airplane(specimen, None)
+    return rig, table
+
+
+def _needs_airplane(specimen, tail_use: str | None) -> None:
+    """Free flight needs mass properties; a trim or a tail setting (``tail_use`` names what
+    asks for it) also needs the all-moving surface named 'tail'."""
+    from tunnel.cli import _fail
+
+    where = specimen.source_path or "specimen"
     if specimen.mass is None:
-        _fail(f"{specimen.source_path or 'specimen'}: mass: free flight needs a [mass] block")
-    return man, table
+        _fail(f"{where}: mass: free flight needs a [mass] block")
+    if tail_use is not None and not any(s.name == "tail" for s in specimen.surfaces):
+        _fail(f"{where}: surfaces: {tail_use} needs a surface named 'tail' (the all-moving tail)")
 
 
 def register(app: typer.Typer) -> None:
@@ -43,7 +53,8 @@ def register(app: typer.Typer) -> None:
     `register` at its end (no circular import either way).
     """
     from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
-                            _fail, _load_specimen, _main, _positive, _run_and_write, _solver_options, _summary)
+                            _assess, _config_error, _fail, _load_specimen, _main, _run_and_write, _solver_options,
+                            _summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -60,22 +71,24 @@ def register(app: typer.Typer) -> None:
         def body():
             from tunnel.flight import TrimError, run_flight
 
+            from tunnel.config import ConfigError, override
+            from tunnel.io.maneuver import maneuver_name
+
             spec = _load_specimen(specimen)
-            man, table = _load_maneuver(maneuver, spec)
-            changes = {}
-            if duration is not None:
-                changes["duration"] = _positive("--duration", duration)
-            if dt is not None:
-                changes["dt"] = _positive("--dt", dt)
-            if tail_incidence is not None:
-                changes["tail_incidence_deg"] = float(tail_incidence)
-            if seed_steps is not None:
-                if seed_steps < 0:
-                    _fail(f"--seed-steps: must be >= 0 (got {seed_steps})")
-                changes["seed_steps"] = int(seed_steps)
-            man = replace(man, **changes)
-            table.update(changes)
-            opts = _solver_options(wake_chords, far_wake, table)
+            rig, table = _load_maneuver(maneuver, spec)
+            changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
+                       "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake}
+            try:
+                rig = override(rig, changes)
+            except ConfigError as exc:
+                _config_error(exc, changes, maneuver)
+            man = rig.maneuver(maneuver_name(maneuver))
+            table.update({k: getattr(man, k) for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
+                          if changes[k] is not None})
+            opts = _solver_options(rig)
+            notes = _assess(rig, spec, opts, changes, maneuver)
+            if notes:
+                table["outside_verified_range"] = "; ".join(notes)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             try:
                 run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
@@ -100,14 +113,20 @@ def register(app: typer.Typer) -> None:
 
             from tunnel.flight import TrimError, linear_modes, trim
 
+            from tunnel.config import ConfigError, rig_for
+
             spec = _load_specimen(specimen)
-            if spec.mass is None:
-                _fail(f"{specimen}: mass: needs a [mass] block")
+            _needs_airplane(spec, None)
             if mode not in ("level", "glide"):
                 _fail(f"--mode: expected level or glide (got {mode!r})")
-            opts = _solver_options(wake_chords, far_wake, {})
+            changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake}
             try:
-                tp = trim(spec, _positive("--velocity", velocity), altitude, mode=mode, options=opts)
+                point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
+            except ConfigError as exc:
+                _config_error(exc, changes, specimen)
+            opts = _solver_options(point)
+            try:
+                tp = trim(spec, point.velocity, point.altitude, mode=mode, options=opts)
             except TrimError as exc:
                 _fail(f"--velocity: {exc}")
             m = linear_modes(spec, tp, options=opts)

@@ -8,11 +8,11 @@ reduce them.  The command line and the batch runner call these.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from tunnel import reduction
+from tunnel.config import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
 from tunnel.records import CaseRecord, RunRecord
 from tunnel.rigs import (FixedAttitude, HistoryRecorder, PitchOscillation, RollOscillation, air_angles,
                          euler_angles, march)
@@ -21,39 +21,16 @@ from tunnel.stepping import Aerodynamics, SolverOptions
 COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
 
-@dataclass(frozen=True)
-class StaticParameters:
-    """Static rig: angles [deg] for the file, radians inside."""
-
-    alpha_deg: np.ndarray
-    beta_deg: float = 0.0
-    direction: str = "up"            # up | down | both
-    pb2v: float = 0.0
-    qc2v: float = 0.0
-    rb2v: float = 0.0
-    start: str = "steady"            # steady | impulsive
-    seed: str = "symmetric"          # symmetric | asymmetric
-    velocity: float = 103.0
-    density: float = 0.002377
-    impulsive_chords: float = 20.0   # distance travelled after an impulsive start [c_ref]
-    steps_per_chord: int = 4         # time step of an impulsive start: c_ref / (4 V)
+#: The static rig's configuration (`tunnel.config.StaticRig`: every default written there).
+StaticParameters = StaticRig
 
 
-@dataclass(frozen=True)
-class OscillationParameters:
-    """Forced oscillation rig (roll about body x, or pitch about the moment centre)."""
-
-    kind: str                        # roll-osc | pitch-osc
-    alpha_deg: np.ndarray            # mean angles
-    amplitude_deg: float = 15.0
-    frequency_hz: float = 0.3
-    velocity: float = 103.0
-    density: float = 0.002377
-    cycles: int = 3
-    steps_per_cycle: int = 120
-    discard_cycles: int = 1
-    seed_steps: int = 0              # asymmetric seed: steps from seed_start
-    seed_start: int = 0
+def OscillationParameters(kind: str, **values) -> RollOscRig | PitchOscRig:
+    """The configuration of a forced oscillation of ``kind`` ("roll-osc" or "pitch-osc"),
+    `tunnel.config.RollOscRig` or `PitchOscRig`; unset values take that kind's defaults."""
+    if kind not in ("roll-osc", "pitch-osc"):
+        raise ValueError(f"kind: must be 'roll-osc' or 'pitch-osc' (got {kind!r})")
+    return rig_for(kind, values)
 
 
 def _panel_geometry(aero: Aerodynamics) -> dict:
@@ -113,6 +90,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     surface stalled.  ``start="impulsive"`` instead marches every angle (as
     one batch) from an impulsive start and keeps the time history.
     """
+    notes = assess(params, specimen, options.wake_chords)
     aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
     V = params.velocity
     rates_nd = np.array([params.pb2v * 2 * V / specimen.reference_span,
@@ -178,8 +156,15 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
+    _record_notes(rig_dict, notes)
     return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
                      _units(specimen.units), _panel_geometry(aero), specimen.units)
+
+
+def _record_notes(rig_dict: dict, notes: list[str]) -> None:
+    """Values outside the verified range (`tunnel.config.assess`) go into the /rig attributes."""
+    if notes:
+        rig_dict["outside_verified_range"] = "; ".join(notes)
 
 
 def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
@@ -199,10 +184,7 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
     steady flat-wake solution at t = 0.  The first ``discard_cycles`` cycles
     are dropped as transient before the reduction.
     """
-    if params.kind not in ("roll-osc", "pitch-osc"):
-        raise ValueError(f"kind: must be 'roll-osc' or 'pitch-osc' (got {params.kind!r})")
-    if params.cycles <= params.discard_cycles:
-        raise ValueError(f"cycles: must exceed the {params.discard_cycles} discarded cycle(s) (got {params.cycles})")
+    notes = assess(params, specimen, options.wake_chords)
     aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     omega = 2 * math.pi * params.frequency_hz
@@ -235,5 +217,6 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
                 "cycles": params.cycles, "steps_per_cycle": params.steps_per_cycle,
                 "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
                 "seed_steps": params.seed_steps, "seed_start": params.seed_start, **_options_dict(options, aero)}
+    _record_notes(rig_dict, notes)
     return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
                      _units(specimen.units), _panel_geometry(aero), specimen.units)

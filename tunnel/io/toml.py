@@ -43,21 +43,18 @@ import math
 import os
 import re
 import tomllib
-import types
-import typing
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
+from tunnel.config import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
+                           one_line, parse_angles, validate)
+
 __all__ = ["InputError", "load_specimen", "load_rig", "parse_alpha_list"]
 
-UNITS = ("ft-slug-s", "m-kg-s")
 RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
-
-#: Most values an angle list may expand to (guards against ``0:40:1e-9``).
-MAX_ANGLES = 100_000
 
 
 # --------------------------------------------------------------------------- errors
@@ -94,134 +91,18 @@ class InputError(Exception):
         return f"{self.file}: {self.message}"
 
 
-def _one_line(text: str) -> str:
-    return "; ".join(part.strip() for part in str(text).splitlines() if part.strip())
-
-
-def _num(x: float) -> str:
-    """A bound for a message: 0 rather than 0.0, otherwise as Python prints it."""
-    if isinstance(x, float) and x.is_integer() and abs(x) < 1e15:
-        return str(int(x))
-    return repr(x)
-
-
-def _got(value: Any) -> str:
-    """Describe a TOML value for a type error: ``string '4.0'``, ``a table`` ..."""
-    if isinstance(value, bool):
-        return f"boolean {str(value).lower()}"
-    if isinstance(value, (int, float)):
-        return f"number {value!r}"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if isinstance(value, list):
-        return "an array"
-    if isinstance(value, dict):
-        return "a table"
-    return f"{type(value).__name__} {value}"
-
-
-def _key_path(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-_EXPECTED = {
-    "float_type": "a number",
-    "float_parsing": "a number",
-    "int_type": "an integer",
-    "int_parsing": "an integer",
-    "int_from_float": "an integer",
-    "string_type": "a string",
-    "bool_type": "true or false",
-    "bool_parsing": "true or false",
-    "list_type": "an array",
-    "dict_type": "a table",
-    "model_type": "a table",
-    "model_attributes_type": "a table",
-}
-
-
-def _model_at(root: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
-    """The pydantic model that validates the table at ``loc`` (for unknown keys)."""
-    model: type[BaseModel] | None = root
-    for part in loc:
-        if model is None:
-            return None
-        if isinstance(part, int):
-            continue  # list element: handled when the field was entered
-        field = model.model_fields.get(part)
-        if field is None:
-            # a dict key (e.g. a section name): the value type was entered already
-            continue
-        model = _inner_model(field.annotation)
-    return model
-
-
-def _inner_model(annotation: Any) -> type[BaseModel] | None:
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    origin = typing.get_origin(annotation)
-    if origin is Annotated:
-        return _inner_model(typing.get_args(annotation)[0])
-    if origin in (list, dict, typing.Union, types.UnionType):
-        for arg in typing.get_args(annotation):
-            found = _inner_model(arg)
-            if found is not None:
-                return found
-    return None
-
-
-def _error_message(err: dict, root: type[BaseModel]) -> str:
-    """One pydantic error as the message part of an `InputError`."""
-    kind = err["type"]
-    value = err.get("input")
-    ctx = err.get("ctx") or {}
-    if kind == "missing":
-        return "missing key"
-    if kind == "extra_forbidden":
-        model = _model_at(root, err["loc"][:-1])
-        allowed = f" (allowed: {', '.join(model.model_fields)})" if model is not None else ""
-        return f"unknown key {err['loc'][-1]!r}{allowed}"
-    if kind in _EXPECTED:
-        return f"expected {_EXPECTED[kind]} (got {_got(value)})"
-    if kind == "literal_error":
-        return f"expected {ctx.get('expected', 'one of the allowed values')} (got {_got(value)})"
-    if kind == "finite_number":
-        return f"must be a finite number (got {value!r})"
-    bounds = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
-              "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}
-    if kind in bounds:
-        name, op = bounds[kind]
-        return f"must be {op} {_num(ctx[name])} (got {value!r})"
-    if kind in ("too_short", "too_long"):
-        lo, hi = ctx.get("min_length"), ctx.get("max_length")
-        n = ctx.get("actual_length")
-        if kind == "too_short" and ctx.get("field_type") == "String":
-            return "must not be empty"
-        if kind == "too_short":
-            return f"expected at least {lo} value{'s' if lo != 1 else ''} (got {n})"
-        return f"expected at most {hi} values (got {n})"
-    if kind in ("value_error", "assertion_error"):
-        msg = err["msg"]
-        for prefix in ("Value error, ", "Assertion failed, "):
-            if msg.startswith(prefix):
-                msg = msg[len(prefix):]
-        return msg
-    return err["msg"]
+_one_line = one_line
+_num = number_text
+_got = describe
+_key_path = key_path
 
 
 def _validate(model: type[BaseModel], data: dict, file: str) -> Any:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        raise InputError(file, _key_path(err["loc"]) or "(top level)",
-                         _error_message(err, model)) from None
+        key, msg = error_of(exc.errors()[0], model)
+        raise InputError(file, key or "(top level)", msg) from None
 
 
 def _read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
@@ -337,99 +218,17 @@ class _SpecimenFile(_Model):
     notes: str | None = None
 
 
-class _RigBase(_Model):
-    kind: str
-    units: Literal["ft-slug-s", "m-kg-s"]
-    velocity: Positive | None = None
-    density: Positive | None = None
-    alpha_deg: Any = None  # {start, stop, step}, a list or a number: checked below
-    beta_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
-    wake_chords: Positive | None = None
-    far_wake: Literal["closure", "truncate"] | None = None
-    notes: str | None = None
-
-
-class _StaticRig(_RigBase):
-    direction: Literal["up", "down", "both"] | None = None
-    pb2v: float = 0.0
-    qc2v: float = 0.0
-    rb2v: float = 0.0
-    start: Literal["steady", "impulsive"] | None = None
-    seed: Literal["symmetric", "asymmetric"] | None = None
-
-
-class _OscillationRig(_RigBase):
-    amplitude_deg: Annotated[float, Field(gt=0, le=90)] | None = None
-    frequency_hz: Positive | None = None
-    cycles: Annotated[int, Field(ge=2)] | None = None
-    steps_per_cycle: Annotated[int, Field(ge=8)] | None = None
-
-
-class _AlphaRange(_Model):
-    start: float
-    stop: float
-    step: float
-
-
 # --------------------------------------------------------------------------- angle lists
 
 
-def _angle_range(start: float, stop: float, step: float) -> np.ndarray:
-    """``start, start + step, ...`` up to and including ``stop`` [deg].
-
-    Robust to round-off: ``stop`` is included when it lies within 1e-9 steps
-    of the grid, and values are rounded to 10 decimals so that 0.1 steps give
-    0.3, not 0.30000000000000004.
-    """
-    for v in (start, stop, step):
-        if not math.isfinite(v):
-            raise ValueError(f"angles must be finite numbers (got {v})")
-    if step == 0:
-        raise ValueError("step must not be 0")
-    count = (stop - start) / step
-    if count < -1e-9:
-        raise ValueError(f"step {_num(float(step))} does not lead from {_num(float(start))} "
-                         f"to {_num(float(stop))} (use a {'negative' if step > 0 else 'positive'} step)")
-    n = int(math.floor(count + 1e-9)) + 1
-    if n > MAX_ANGLES:
-        raise ValueError(f"{n} angles is too many (at most {MAX_ANGLES})")
-    values = np.round(start + step * np.arange(n, dtype=float), 10)
-    if abs(values[-1] - stop) <= 1e-9 * max(1.0, abs(step)):
-        values[-1] = stop
-    return values + 0.0  # -0.0 -> 0.0
-
-
-def _parse_number(item: str, text: str) -> float:
-    try:
-        value = float(item.strip())
-    except ValueError:
-        raise ValueError(f"not a number: {item.strip()!r} in {text!r} "
-                         "(expected start:stop:step or a comma list)") from None
-    if not math.isfinite(value):
-        raise ValueError(f"angles must be finite numbers (got {item.strip()!r})")
-    return value
-
-
 def parse_alpha_list(text: str) -> np.ndarray:
-    """Parse an angle list as given on the command line.
+    """Parse an angle list as given on the command line: `tunnel.config.parse_angles` as an array.
 
-    Parameters
-    ----------
-    text : str
-        ``start:stop:step`` (stop included, robust to float round-off; a
-        negative step gives a downward list, e.g. ``20:0:-2``) or a comma
-        list ``0,5,10.5`` (a single number is a list of one).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        The angles [deg], in the order given.
-
-    Raises
-    ------
-    ValueError
-        On empty or malformed text, a zero step, a step of the wrong sign, a
-        non-finite number, or more than `MAX_ANGLES` values.
+    ``start:stop:step`` (stop included, robust to float round-off; a negative
+    step gives a downward list, e.g. ``20:0:-2``) or a comma list ``0,5,10.5``
+    (a single number is a list of one).  Raises ValueError on empty or
+    malformed text, a zero step, a step of the wrong sign, a non-finite
+    number, or more than `tunnel.config.MAX_ANGLES` values.
 
     Examples
     --------
@@ -438,59 +237,14 @@ def parse_alpha_list(text: str) -> np.ndarray:
     >>> parse_alpha_list("10, 0,-5").tolist()
     [10.0, 0.0, -5.0]
     """
-    if not isinstance(text, str) or not text.strip():
-        raise ValueError("empty angle list (expected start:stop:step or a comma list)")
-    s = text.strip()
-    if ":" in s:
-        parts = s.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"expected start:stop:step (got {text!r})")
-        start, stop, step = (_parse_number(p, text) for p in parts)
-        return _angle_range(start, stop, step)
-    return np.array([_parse_number(p, text) for p in s.split(",")], dtype=float)
-
-
-def _alpha_from_file(value: Any, file: str, key: str) -> np.ndarray:
-    """``alpha_deg`` of a rig file: a number, an array of numbers or {start, stop, step}."""
-    if isinstance(value, bool):
-        raise InputError(file, key, f"expected a number, an array or {{start, stop, step}} (got {_got(value)})")
-    if isinstance(value, (int, float)):
-        values = [float(value)]
-    elif isinstance(value, list):
-        if not value:
-            raise InputError(file, key, "expected at least 1 value (got 0)")
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise InputError(file, f"{key}[{i}]", f"expected a number (got {_got(v)})")
-        values = [float(v) for v in value]
-    elif isinstance(value, dict):
-        rng = _validate_sub(_AlphaRange, value, file, key)
-        try:
-            return _angle_range(rng.start, rng.stop, rng.step)
-        except ValueError as exc:
-            raise InputError(file, key, str(exc)) from None
-    else:
-        raise InputError(file, key, f"expected a number, an array or {{start, stop, step}} (got {_got(value)})")
-    for i, v in enumerate(values):
-        if not math.isfinite(v):
-            raise InputError(file, f"{key}[{i}]" if isinstance(value, list) else key,
-                             f"must be a finite number (got {v!r})")
-    return np.array(values, dtype=float)
-
-
-def _validate_sub(model: type[BaseModel], data: dict, file: str, prefix: str) -> Any:
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        raise InputError(file, _key_path((prefix, *err["loc"])), _error_message(err, model)) from None
+    return np.array(parse_angles(text), dtype=float)
 
 
 # --------------------------------------------------------------------------- rigs
 
 
-def load_rig(path: str | os.PathLike) -> dict:
-    """Read a rig file (formats.md, "Rig files").
+def load_rig(path: str | os.PathLike):
+    """Read a rig file (formats.md, "Rig files"; maneuver files too, ``kind = "free-flight"``).
 
     Parameters
     ----------
@@ -499,34 +253,19 @@ def load_rig(path: str | os.PathLike) -> dict:
 
     Returns
     -------
-    dict
-        For ``kind`` "static", "pitch-osc" and "roll-osc": every parameter of
-        that kind, with the file's degree values under their ``*_deg`` keys
-        and radians under the same key without ``_deg``:
-
-        * all kinds: ``kind``, ``units``, ``velocity``, ``density``,
-          ``alpha_deg`` / ``alpha`` (1-D float arrays, the list expanded:
-          ``{start, stop, step}`` includes ``stop``; a number gives one
-          value), ``beta_deg`` / ``beta`` (default 0), ``wake_chords``,
-          ``far_wake``, ``notes``;
-        * "static": ``direction``, ``pb2v``, ``qc2v``, ``rb2v`` (default 0),
-          ``start``, ``seed``;
-        * "pitch-osc", "roll-osc": ``amplitude_deg`` / ``amplitude``,
-          ``frequency_hz``, ``cycles``, ``steps_per_cycle``.
-
-        A key the file does not set is present with the value None (rates
-        and beta: 0); the command line or the rig decides then.
-
-        For ``kind = "free-flight"`` (maneuver files, designed elsewhere) only
-        ``kind`` and ``units`` are checked, and the parsed TOML table is
-        returned untouched.
+    StaticRig, RollOscRig, PitchOscRig or FlightRig
+        The frozen configuration of the file's ``kind`` (`tunnel.config`);
+        keys the file does not set take the configuration's defaults.
+        Angles in degrees (``alpha_deg`` expanded to a tuple: a number, an
+        array, ``{start, stop, step}`` with stop included, or
+        ``"start:stop:step"``).
 
     Raises
     ------
     InputError
         Unreadable file, bad TOML, unknown ``kind``, unknown key, wrong type
-        or out-of-range value (velocity, density, frequency, amplitude and
-        wake length > 0, cycles >= 2, steps_per_cycle >= 8, |beta| <= 90).
+        or a value that breaks a rule of `tunnel.config` (one line naming
+        the file and the key).
     """
     file, _text, raw = _read_toml(path)
     if "kind" not in raw:
@@ -535,24 +274,12 @@ def load_rig(path: str | os.PathLike) -> dict:
     if kind not in RIG_KINDS:
         expected = ", ".join(repr(k) for k in RIG_KINDS[:-1]) + f" or {RIG_KINDS[-1]!r}"
         raise InputError(file, "kind", f"expected {expected} (got {_got(kind)})")
-    if kind == "free-flight":
-        if "units" not in raw:
-            raise InputError(file, "units", "missing key")
-        if raw["units"] not in UNITS:
-            raise InputError(file, "units", f"expected 'ft-slug-s' or 'm-kg-s' (got {_got(raw['units'])})")
-        return raw
-    model = _StaticRig if kind == "static" else _OscillationRig
-    rig = _validate(model, raw, file)
-    out = rig.model_dump()
-    if rig.alpha_deg is None:
-        out["alpha_deg"] = out["alpha"] = None
-    else:
-        out["alpha_deg"] = _alpha_from_file(rig.alpha_deg, file, "alpha_deg")
-        out["alpha"] = np.radians(out["alpha_deg"])
-    out["beta"] = math.radians(rig.beta_deg)
-    if model is _OscillationRig:
-        out["amplitude"] = None if rig.amplitude_deg is None else math.radians(rig.amplitude_deg)
-    return out
+    if "units" not in raw:
+        raise InputError(file, "units", "missing key")
+    try:
+        return validate(RIGS[kind], raw)
+    except ConfigError as exc:
+        raise InputError(file, exc.key, exc.message) from None
 
 
 # --------------------------------------------------------------------------- specimens
@@ -757,7 +484,7 @@ def load_specimen(path: str | os.PathLike):
             raise InputError(file, f"mass.{key[0]}" if key else "mass", msg) from None
     ref = model.reference
     try:
-        return Specimen(
+        specimen = Specimen(
             name=model.name, units=model.units,
             reference_area=float(ref.area), reference_span=float(ref.span),
             reference_chord=float(ref.chord),
@@ -774,3 +501,4 @@ def load_specimen(path: str | os.PathLike):
         if m and m.group(1) in seen:
             where, msg = f"surfaces[{seen[m.group(1)]}].sections", m.group(2)
         raise InputError(file, where, msg) from None
+    return specimen

@@ -1,0 +1,113 @@
+"""tunnel.config: one frozen configuration per rig kind, its defaults, `override` and `assess`."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tunnel.config import (VERIFIED_REDUCED_FREQUENCY, ConfigError, FlightRig, PitchOscRig, RollOscRig, StaticRig,
+                           assess, override, rig_for)
+from tunnel.io.toml import load_rig, load_specimen
+
+ROOT = Path(__file__).resolve().parents[1]
+BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+
+
+@pytest.mark.parametrize("name, cls", [("static", StaticRig), ("roll_osc", RollOscRig), ("pitch_osc", PitchOscRig)])
+def test_committed_rig_files_state_every_default(name, cls):
+    """Each default is written once in the configuration; rigs/<kind>.toml states the same values,
+    every one of them (the solver's wake_chords / far_wake and notes excepted)."""
+    path = ROOT / "rigs" / f"{name}.toml"
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    default = cls()
+    assert load_rig(path) == default
+    stated = set(raw) - {"notes"}
+    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake"}
+    assert stated == expected, f"{path.name} does not state: {sorted(expected - stated)}"
+
+
+def test_the_oscillation_kinds_have_their_own_defaults():
+    """The pitch rig's 5 deg / 1 Hz over 0..20 deg, the roll rig's 15 deg / 0.3 Hz over 0..40 deg."""
+    assert (PitchOscRig().amplitude_deg, PitchOscRig().frequency_hz, PitchOscRig().alpha_deg[-1]) == (5.0, 1.0, 20.0)
+    assert (RollOscRig().amplitude_deg, RollOscRig().frequency_hz, RollOscRig().alpha_deg[-1]) == (15.0, 0.3, 40.0)
+    assert StaticRig().direction == "both" and StaticRig().alpha_deg == tuple(np.arange(-4.0, 25.0))
+
+
+def test_override_validates_again_and_keeps_the_original():
+    r = RollOscRig()
+    o = override(r, {"amplitude_deg": 5, "alpha_deg": "0,8", "cycles": None})
+    assert (o.amplitude_deg, o.alpha_deg, o.cycles) == (5.0, (0.0, 8.0), 3)
+    assert r.amplitude_deg == 15.0 and override(r, {}) is r
+    with pytest.raises(ValueError):
+        r.cycles = 4
+
+
+@pytest.mark.parametrize("cfg, changes, key, message", [
+    (RollOscRig(), {"amplitude_deg": 91.0}, "amplitude_deg", "must be <= 90 (got 91.0)"),
+    (RollOscRig(), {"amplitude_deg": 0.0}, "amplitude_deg", "must be > 0 (got 0.0)"),
+    (StaticRig(), {"beta_deg": 1e9}, "beta_deg", "must be <= 90 (got 1000000000.0)"),
+    (StaticRig(), {"pb2v": math.nan}, "pb2v", "must be a finite number (got nan)"),
+    (StaticRig(), {"velocity": math.inf}, "velocity", "must be a finite number (got inf)"),
+    (RollOscRig(), {"cycles": 1}, "cycles", "must be >= 2, the first 1 discarded (got 1)"),
+    (RollOscRig(), {"steps_per_cycle": 7}, "steps_per_cycle", "must be >= 8 (got 7)"),
+    (RollOscRig(), {"wake_chords": -5.0}, "wake_chords", "must be > 0 (got -5.0)"),
+    (RollOscRig(), {"far_wake": "open"}, "far_wake", "expected 'closure' or 'truncate' (got string 'open')"),
+    (StaticRig(), {"units": "SI"}, "units", "expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"),
+    (RollOscRig(), {"alpha_deg": "0:1e9:1e-9"}, "alpha_deg", None),
+    (RollOscRig(), {"alpha_deg": [0.0, math.nan]}, "alpha_deg[1]", "must be a finite number (got nan)"),
+    (FlightRig(), {"tail_incidence_deg": math.nan}, "tail_incidence_deg", "must be a finite number (got nan)"),
+    (FlightRig(), {"altitude": 1e9}, "altitude", None),
+    (FlightRig(units="m-kg-s"), {"altitude": -6000.0}, "altitude", None),
+])
+def test_every_rule_refuses_with_the_key(cfg, changes, key, message):
+    with pytest.raises(ConfigError) as info:
+        override(cfg, changes)
+    assert info.value.key == key
+    if message is not None:
+        assert info.value.message == message
+    assert "\n" not in str(info.value)
+
+
+def test_altitude_range_is_the_atmosphere_models():
+    """ambiance covers -5 km .. 81.02 km: the edges are accepted in either unit system."""
+    assert FlightRig(units="m-kg-s", altitude=-5000.0).altitude == -5000.0
+    assert FlightRig(units="ft-slug-s", altitude=81020.0 / 0.3048).altitude == pytest.approx(265813.65, rel=1e-6)
+    with pytest.raises(ValueError):
+        FlightRig(units="ft-slug-s", altitude=81021.0 / 0.3048)
+
+
+def test_a_vanishing_dynamic_pressure_is_refused():
+    """The coefficients divide by 0.5 rho V^2: 1e-300 ft/s gives 0 (underflow)."""
+    with pytest.raises(ConfigError, match="dynamic pressure"):
+        override(StaticRig(), {"velocity": 1e-300})
+
+
+def test_assess_the_main_job_is_inside_the_verified_range():
+    """Main job: k = omega c / 2V = 2 pi 0.3 x 4 / 206 = 0.037, rows 103 / 36 / 4 = 0.72 chords apart."""
+    assert assess(RollOscRig(), BASIC, 8.0) == []
+    assert assess(PitchOscRig(), BASIC, 8.0) == []      # k = 0.122
+
+
+def test_assess_refuses_a_wake_row_longer_than_the_wake():
+    """--velocity 1e30 (issue 14: Clp 2.2e24 reported "ok"): one step sheds 1e30 / 4.8 / 4 chords."""
+    with pytest.raises(ConfigError) as info:
+        assess(override(RollOscRig(), {"velocity": 1e30, "steps_per_cycle": 16}), BASIC, 8.0)
+    assert info.value.key == "steps_per_cycle" and "longer than the retained wake" in info.value.message
+
+
+def test_assess_notes_a_reduced_frequency_beyond_the_verified():
+    """--frequency 1000: k = 2 pi 1000 x 4 / 206 = 122 > the verified 0.2 (Theodorsen check)."""
+    notes = assess(override(RollOscRig(), {"frequency_hz": 1000.0}), BASIC, 8.0)
+    assert len(notes) == 1 and notes[0].startswith("frequency_hz: reduced frequency") and "122" in notes[0]
+    k_edge = VERIFIED_REDUCED_FREQUENCY * 2 * 103.0 / (2 * math.pi * 4.0)
+    assert assess(override(PitchOscRig(), {"frequency_hz": k_edge * 0.999}), BASIC, 8.0) == []
+
+
+def test_rig_for_unknown_kind():
+    with pytest.raises(ConfigError) as info:
+        rig_for("yaw-osc")
+    assert info.value.key == "kind"
