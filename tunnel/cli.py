@@ -16,8 +16,41 @@ from typing import Annotated, Optional
 
 import typer
 
+try:   # typer >= 0.25 carries its own copy of click
+    from typer._click.exceptions import NoArgsIsHelpError as _NoArgsIsHelp
+    from typer._click.exceptions import UsageError as _UsageError
+except ImportError:  # pragma: no cover - older typer on click
+    from click.exceptions import UsageError as _UsageError
+
+    _NoArgsIsHelp = ()
+from typer.core import TyperGroup
+
+
+class _OneLineUsage(TyperGroup):
+    """A usage error (unknown option, missing argument, bad value) as one line
+    ``Error: ...`` with exit code 2, instead of the usage text and a hint."""
+
+    @staticmethod
+    def _one_line(exc):
+        if isinstance(exc, _UsageError) and not isinstance(exc, _NoArgsIsHelp):
+            exc.ctx = None
+        return exc
+
+    def make_context(self, *args, **kwargs):
+        try:
+            return super().make_context(*args, **kwargs)
+        except _UsageError as exc:
+            raise self._one_line(exc)
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except _UsageError as exc:
+            raise self._one_line(exc)
+
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
-                  help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
+                  cls=_OneLineUsage, help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
 
 EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
@@ -337,10 +370,12 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
 def _read_data(path: Path):
     from tunnel.io.tables import read_tunnel_csv
 
+    if path.is_dir():
+        _fail(f"{path}: is a directory, not a tunnel-data CSV file")
     try:
         return read_tunnel_csv(path)
     except (ValueError, OSError) as exc:
-        _fail(f"{path}: {exc}")
+        _fail(_named(path, exc))
 
 
 def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
@@ -396,12 +431,27 @@ def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
 def _check_run(path: Path):
     from tunnel.io.hdf5 import check_run_file, read_run
 
+    if path.is_dir():
+        _fail(f"{path}: is a directory, not a result file")
     try:
         check_run_file(path)
-        return read_run(path)
-    except (ValueError, OSError) as exc:
-        msg = str(exc)
-        _fail(msg if msg.startswith(str(path)) else f"{path}: {msg}")
+        run = read_run(path)
+        run.check()
+        return run
+    except (ValueError, OSError, KeyError, TypeError) as exc:
+        _fail(_named(path, exc))
+
+
+def _named(path: Path, exc: Exception) -> str:
+    """``path: message`` on one line, the path only once."""
+    from tunnel.config import one_line
+
+    if isinstance(exc, KeyError) and exc.args:
+        text = str(exc.args[0])
+    else:
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    msg = one_line(text)
+    return msg if msg.startswith(str(path)) else f"{path}: {msg}"
 
 
 @app.command("compare")
@@ -411,9 +461,10 @@ def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5
     """Compare a run with tabulated tunnel data: RMS and largest difference per column, overlay plot."""
 
     def body():
+        target = _figure_target(out, None)
         run = _check_run(run_file)
         table = _read_data(data)
-        for p in _compare_and_print(run, table, data, run_file, out):
+        for p in _compare_and_print(run, table, data, run_file, target):
             _console().print(f"wrote {p}")
 
     _main(body)
@@ -427,8 +478,14 @@ def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")]
     def body():
         from tunnel.io.plots import render_run
 
+        if out is not None and out.exists() and not out.is_dir():
+            _fail(f"--out: {str(out)!r} is a file; give the directory for the figures")
         run = _check_run(run_file)
-        for p in render_run(run, out or run_file.parent, run_file.stem):
+        try:
+            written = render_run(run, out or run_file.parent, run_file.stem)
+        except ValueError as exc:
+            _fail(_named(run_file, exc))
+        for p in written:
             _console().print(f"wrote {p}")
 
     _main(body)
@@ -476,13 +533,24 @@ def show(specimen: SpecimenArg,
         spec = _load_specimen(specimen)
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
         view = _configure("static", None, changes)
-        target = out or Path("reports") / f"{specimen.stem}-show.png"
-        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=view.wake_chords or 4.0)
+        target = _figure_target(out, Path("reports") / f"{specimen.stem}-show.png")
+        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=_solver_options(view).wake_chords)
         target.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(target, dpi=120)
         _console().print(f"wrote {target}")
 
     _main(body)
+
+
+def _figure_target(out: Optional[Path], default: Path, option: str = "--out") -> Path:
+    """A PNG file to write: refuse a directory, an empty name or another format."""
+    if out is None:
+        return default
+    if str(out) in ("", ".") or out.is_dir():
+        _fail(f"{option}: {str(out)!r} is a directory; give a file name ending in .png")
+    if out.suffix.lower() != ".png":
+        _fail(f"{option}: {str(out)!r}: the figure is written as PNG; give a name ending in .png")
+    return out
 
 
 def main():  # pragma: no cover - entry point for python -m tunnel

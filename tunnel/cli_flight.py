@@ -43,7 +43,7 @@ def _needs_airplane(specimen, tail_use: str | None) -> None:
     if specimen.mass is None:
         _fail(f"{where}: mass: free flight needs a [mass] block")
     if tail_use is not None and not any(s.name == "tail" for s in specimen.surfaces):
-        _fail(f"{where}: surfaces: {tail_use} needs a surface named 'tail' (the all-moving tail)")
+        _fail(f"{where}: surfaces: no surface named 'tail' (the all-moving tail), which {tail_use} needs")
 
 
 def register(app: typer.Typer) -> None:
@@ -83,6 +83,10 @@ def register(app: typer.Typer) -> None:
             except ConfigError as exc:
                 _config_error(exc, changes, maneuver)
             man = rig.maneuver(maneuver_name(maneuver))
+            uses = [k for k, v in (("trim", man.trim), ("tail_incidence_deg", man.tail_incidence_deg),
+                                   ("tail_schedule", man.schedule)) if v not in (None, ())]
+            if uses:
+                _needs_airplane(spec, f"{maneuver}: {uses[0]}")
             table.update({k: getattr(man, k) for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
                           if changes[k] is not None})
             opts = _solver_options(rig)
@@ -116,7 +120,7 @@ def register(app: typer.Typer) -> None:
             from tunnel.config import ConfigError, rig_for
 
             spec = _load_specimen(specimen)
-            _needs_airplane(spec, None)
+            _needs_airplane(spec, "a trim (tunnel modes)")
             if mode not in ("level", "glide"):
                 _fail(f"--mode: expected level or glide (got {mode!r})")
             changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake}

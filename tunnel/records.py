@@ -67,3 +67,55 @@ class RunRecord:
     units: dict[str, str] = field(default_factory=dict)
     panel_geometry: dict[str, np.ndarray] = field(default_factory=dict)
     unit_system: str = "ft-slug-s"
+
+    def check(self) -> None:
+        """Raise ValueError (one line) unless the record is consistent in itself.
+
+        A record read from a file may have lost or changed datasets; the
+        figures and comparisons assume: a known rig kind, at least one case,
+        every time history of a case as long as its ``time``, the panel
+        histories (n_t, n_panels) with one panel count throughout and in
+        ``panel_geometry``, one ``reduction`` row per case (static and
+        oscillation runs, with ``alpha_deg``), and for an oscillation the
+        ``cycles x steps_per_cycle + 1`` samples its rig states.
+        """
+        kinds = ("static", "pitch-osc", "roll-osc", "free-flight")
+        if self.rig_kind not in kinds:
+            raise ValueError(f"unknown rig kind {self.rig_kind!r} (expected one of {', '.join(kinds)})")
+        if self.rig.get("kind", self.rig_kind) != self.rig_kind:
+            raise ValueError(f"/rig kind {self.rig.get('kind')!r} disagrees with the file's rig {self.rig_kind!r}")
+        if not self.cases:
+            raise ValueError("no cases")
+        n_panels = {np.size(v) for v in self.panel_geometry.values() if np.ndim(v) == 1
+                    and np.asarray(v).dtype.kind in "fiub"}
+        for i, case in enumerate(self.cases):
+            where = f"case {i:04d}"
+            n_t = np.size(case.time)
+            if np.ndim(case.time) != 1 or n_t == 0:
+                raise ValueError(f"{where}: time must be a non-empty 1-D array")
+            for group in ("state", "controls", "coefficients", "solver"):
+                for name, values in getattr(case, group).items():
+                    if np.shape(values)[:1] != (n_t,):
+                        raise ValueError(f"{where}: {group}/{name} has shape {np.shape(values)}, "
+                                         f"time has {n_t} samples")
+            for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
+                if name not in case.coefficients:
+                    raise ValueError(f"{where}: coefficients/{name} is missing")
+            for name, values in case.panels.items():
+                shape = np.shape(values)
+                if len(shape) != 2 or shape[0] != n_t:
+                    raise ValueError(f"{where}: panels/{name} has shape {shape}, expected ({n_t}, panels)")
+                n_panels.add(shape[1])
+            if self.rig_kind in ("pitch-osc", "roll-osc") and "cycles" in self.rig and "steps_per_cycle" in self.rig:
+                expected = int(self.rig["cycles"]) * int(self.rig["steps_per_cycle"]) + 1
+                if n_t != expected:
+                    raise ValueError(f"{where}: {n_t} samples, the rig's cycles x steps_per_cycle + 1 is {expected}")
+        if len(n_panels) > 1:
+            raise ValueError(f"the panel counts disagree ({', '.join(str(n) for n in sorted(n_panels))})")
+        if self.rig_kind != "free-flight":
+            if "alpha_deg" not in self.reduction:
+                raise ValueError("reduction/alpha_deg is missing")
+            for name, values in self.reduction.items():
+                if np.shape(values)[:1] != (len(self.cases),):
+                    raise ValueError(f"reduction/{name} has {np.shape(values)[0] if np.ndim(values) else 0} "
+                                     f"rows for {len(self.cases)} cases")

@@ -75,11 +75,15 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
         ``# source:`` line or an empty one, no header, no or duplicate
         ``alpha_deg``, duplicate or empty column names, no data column, a row
         with the wrong number of cells, a cell that is not a number (with its
-        line and column), a missing or non-finite angle, or no data rows.
+        line and column), a non-finite number (``nan``, ``inf``: leave a
+        missing value empty), a missing angle, a row repeating an earlier
+        row exactly, or no data rows.
     """
     import pandas as pd
 
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a tunnel-data CSV file")
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     try:
@@ -127,6 +131,7 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
         raise ValueError(f"{path}: line {header_line}: no data column besides alpha_deg")
 
     columns: dict[str, list[float]] = {name: [] for name in header}
+    seen_rows: dict[tuple, int] = {}
     for (number, _), cells in zip(rows[1:], parsed[1:]):
         if len(cells) != len(header):
             raise ValueError(f"{path}: line {number}: {len(cells)} cells, the header has "
@@ -145,7 +150,15 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
                                  f"({cell!r})") from None
             if name == "alpha_deg" and not math.isfinite(value):
                 raise ValueError(f"{path}: line {number}: alpha_deg must be finite (got {cell!r})")
+            if not math.isfinite(value):
+                raise ValueError(f"{path}: line {number}, column {name}: must be a finite number "
+                                 f"(got {cell!r}; leave the cell empty for a missing value)")
             columns[name].append(value)
+        row = tuple(columns[name][-1] for name in header)
+        if row in seen_rows:
+            raise ValueError(f"{path}: line {number}: the same row as line {seen_rows[row]} "
+                             "(a duplicated line?)")
+        seen_rows[row] = number
     if not columns["alpha_deg"]:
         raise ValueError(f"{path}: no data rows after the header")
 

@@ -501,4 +501,23 @@ def load_specimen(path: str | os.PathLike):
         if m and m.group(1) in seen:
             where, msg = f"surfaces[{seen[m.group(1)]}].sections", m.group(2)
         raise InputError(file, where, msg) from None
+    _check_no_coincident_panels(specimen, file)
     return specimen
+
+
+def _check_no_coincident_panels(specimen, file: str) -> None:
+    """Refuse two panels whose control points coincide (e.g. a surface given twice): their
+    influence coefficients are equal rows and the circulation system is singular."""
+    from scipy.spatial import cKDTree
+
+    from tunnel.geometry import discretize
+
+    lat = discretize(specimen)
+    tolerance = 1e-9 * max(specimen.reference_span, specimen.reference_chord)
+    pairs = cKDTree(lat.control).query_pairs(tolerance, output_type="ndarray")
+    if len(pairs):
+        i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
+        si, sj = int(lat.surface[i]), int(lat.surface[j])
+        other = f"surfaces[{si}] ({lat.surface_names[si]!r})" if si != sj else "another panel of the same surface"
+        raise InputError(file, f"surfaces[{sj}]", f"a panel's control point coincides with one of {other}: "
+                                                 "the surfaces overlap (is a surface given twice?)")
