@@ -341,7 +341,23 @@ def _start_stop_step(start: float, stop: float, step: float):
     return Field(default_factory=lambda: angle_range(start, stop, step))
 
 
-class StaticRig(_Config):
+class _Sting(_Config):
+    """What every constrained-motion rig has: the air (in the specimen's units) and the wake."""
+
+    units: Units = "ft-slug-s"
+    velocity: Positive = 103.0
+    density: Positive = 0.002377
+    wake_chords: Positive | None = None
+    far_wake: FarWake | None = None
+    notes: str | None = None
+
+    @model_validator(mode="after")
+    def _pressure(self):
+        _dynamic_pressure_ok(self.velocity, self.density)
+        return self
+
+
+class StaticRig(_Sting):
     """Static sting sweep: steady solves along alpha, up and/or down, optional steady rates.
 
     Angles in degrees; ``velocity`` and ``density`` in the specimen's units.
@@ -352,9 +368,6 @@ class StaticRig(_Config):
     """
 
     kind: Literal["static"] = "static"
-    units: Units = "ft-slug-s"
-    velocity: Positive = 103.0
-    density: Positive = 0.002377
     alpha_deg: Angles = _start_stop_step(-4.0, 24.0, 1.0)
     beta_deg: Sideslip = 0.0
     direction: Literal["up", "down", "both"] = "both"
@@ -365,28 +378,14 @@ class StaticRig(_Config):
     seed: Literal["symmetric", "asymmetric"] = "symmetric"
     impulsive_chords: Positive = 20.0
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
-    wake_chords: Positive | None = None
-    far_wake: FarWake | None = None
-    notes: str | None = None
-
-    @model_validator(mode="after")
-    def _pressure(self):
-        _dynamic_pressure_ok(self.velocity, self.density)
-        return self
 
 
-class _OscillationRig(_Config):
-    units: Units = "ft-slug-s"
-    velocity: Positive = 103.0
-    density: Positive = 0.002377
+class _OscillationRig(_Sting):
     discard_cycles: Annotated[int, Field(ge=1)] = 1
     cycles: int = 3
     steps_per_cycle: Annotated[int, Field(ge=8)] = 120
     seed_steps: Count = 0
     seed_start: Count = 0
-    wake_chords: Positive | None = None
-    far_wake: FarWake | None = None
-    notes: str | None = None
 
     @field_validator("cycles")
     @classmethod
@@ -395,11 +394,6 @@ class _OscillationRig(_Config):
         if value < discard + 1:
             raise ValueError(f"must be >= {discard + 1}, the first {discard} discarded (got {value})")
         return value
-
-    @model_validator(mode="after")
-    def _pressure(self):
-        _dynamic_pressure_ok(self.velocity, self.density)
-        return self
 
 
 class RollOscRig(_OscillationRig):
