@@ -273,8 +273,9 @@ def _tunnel_roll(alphas):
     # linear to 75 deg: the 40-deg mean angle plus the roll never leaves the linear range, as in the UVLM
     spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0),
                             dihedral=math.radians(DIHEDRAL_DEG))
-    params = OscillationParameters("roll-osc", np.asarray(alphas, float), AMP_DEG, FREQ, V_PT, RHO, CYCLES, STEPS,
-                                   discard_cycles=CYCLES - 1)
+    params = OscillationParameters("roll-osc", units="m-kg-s", alpha_deg=np.asarray(alphas, float),
+                                   amplitude_deg=AMP_DEG, frequency_hz=FREQ, velocity=V_PT, density=RHO,
+                                   cycles=CYCLES, steps_per_cycle=STEPS, discard_cycles=CYCLES - 1)
     t = time.perf_counter()
     run = run_oscillation(spec, params, SolverOptions())
     return time.perf_counter() - t, np.asarray(run.reduction["Clp_plus_Clbetadot_sin_alpha"], float)

@@ -3,7 +3,8 @@
 This is the only module that knows the file keys of formats.md.  It parses a
 file with `tomllib`, validates it with pydantic v2 models (strict types, no
 unknown keys, finite numbers), and translates it into the data model of
-`tunnel.specimen` (angles in radians) or, for a rig file, into a plain dict.
+`tunnel.specimen` (angles in radians) or, for a rig file, into the frozen
+configuration of its kind (`tunnel.config`, whose models hold the rules).
 
 Every problem with a file is raised as one `InputError` whose message is a
 single line ``<file>: <key path>: <message>``, e.g.::
