@@ -99,10 +99,19 @@ def test_assess_refuses_a_wake_row_longer_than_the_wake():
     assert info.value.key == "steps_per_cycle" and "longer than the retained wake" in info.value.message
 
 
+def test_assess_refuses_a_shed_wave_shorter_than_the_chord():
+    """--frequency 1000 (issue 14: Clp -38 reported "ok"): k = 2 pi 1000 x 4 / 206 = 122, a shed
+    wave pi/k = 0.026 chords long; 1e300 Hz asked for 1e300 wake rows."""
+    for f in (1000.0, 1e300):
+        with pytest.raises(ConfigError) as info:
+            assess(override(RollOscRig(), {"frequency_hz": f}), BASIC, 8.0)
+        assert info.value.key == "frequency_hz" and "shorter than the chord" in info.value.message
+
+
 def test_assess_notes_a_reduced_frequency_beyond_the_verified():
-    """--frequency 1000: k = 2 pi 1000 x 4 / 206 = 122 > the verified 0.2 (Theodorsen check)."""
-    notes = assess(override(RollOscRig(), {"frequency_hz": 1000.0}), BASIC, 8.0)
-    assert len(notes) == 1 and notes[0].startswith("frequency_hz: reduced frequency") and "122" in notes[0]
+    """5 Hz: k = 2 pi 5 x 4 / 206 = 0.61, legal (< pi) but above the verified 0.2."""
+    notes = assess(override(RollOscRig(), {"frequency_hz": 5.0}), BASIC, 8.0)
+    assert len(notes) == 1 and notes[0].startswith("frequency_hz: reduced frequency") and "0.61" in notes[0]
     k_edge = VERIFIED_REDUCED_FREQUENCY * 2 * 103.0 / (2 * math.pi * 4.0)
     assert assess(override(PitchOscRig(), {"frequency_hz": k_edge * 0.999}), BASIC, 8.0) == []
 

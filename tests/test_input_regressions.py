@@ -82,11 +82,19 @@ def test_static_option_outside_the_rules_is_refused(tmp_path, option, value):
             option, tmp_path)
 
 
+def test_frequency_1000_is_refused(tmp_path):
+    """roll-osc B S --frequency 1000 gave Clp -38 as "ok": k = omega c/2V = 122, a shed wave of
+    0.026 chords, which one chordwise element cannot represent."""
+    line = refused(["roll-osc", B, *TINY, "--frequency", "1000", "--out", str(tmp_path / "o.h5")], "--frequency",
+                   tmp_path)
+    assert "shorter than the chord" in line
+
+
 def test_frequency_beyond_the_verified_range_is_run_and_flagged(tmp_path):
-    """roll-osc B S --frequency 1000 (k = omega c/2V = 122): legal, but the summary says it is
+    """roll-osc B S --frequency 5 (k = omega c/2V = 0.61): legal, but the summary says it is
     outside the verified range and the file records it."""
     out = tmp_path / "o.h5"
-    res = runner.invoke(app, ["roll-osc", B, *TINY, "--frequency", "1000", "--out", str(out)])
+    res = runner.invoke(app, ["roll-osc", B, *TINY, "--frequency", "5", "--out", str(out)])
     assert res.exit_code == 0, res.output
     assert "outside the verified range" in res.output and "reduced frequency" in res.output
     with h5py.File(out) as f:

@@ -45,7 +45,7 @@ from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fi
 
 __all__ = ["ConfigError", "StaticRig", "RollOscRig", "PitchOscRig", "FlightRig", "RIGS", "Rig", "override",
            "validate", "assess", "rig_for", "angle_range", "parse_angles", "describe", "check_altitude",
-           "UNITS", "ALTITUDE_RANGE_M", "MAX_ANGLES", "VERIFIED_REDUCED_FREQUENCY", "VERIFIED_ROW_CHORDS"]
+           "UNITS", "ALTITUDE_RANGE_M", "MAX_ANGLES", "MAX_REDUCED_FREQUENCY", "VERIFIED_REDUCED_FREQUENCY", "VERIFIED_ROW_CHORDS"]
 
 UNITS = ("ft-slug-s", "m-kg-s")
 
@@ -58,6 +58,10 @@ ALTITUDE_RANGE_M = (-5000.0, 81020.0)
 #: Largest chord-based reduced frequency omega c_ref / 2V verified against Theodorsen's C(k)
 #: with a bound (docs/validation.md section 2: k = 0.05, 0.1, 0.2 within 3 %).
 VERIFIED_REDUCED_FREQUENCY = 0.2
+
+#: Largest chord-based reduced frequency the model represents: the shed wave, pi / k chords
+#: long, must be no shorter than the chord, which the lifting line lumps into one element.
+MAX_REDUCED_FREQUENCY = math.pi
 
 #: Largest wake-row spacing V dt / c_ref verified: the Theodorsen check at k = 0.05 with
 #: 40 steps per cycle sheds rows pi / (40 k) = 1.57 chords apart (docs/validation.md section 2).
@@ -556,7 +560,8 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
 
     Refuses (`ConfigError`) a time step whose shed wake row is longer than
     the retained wake (``wake_chords`` c_ref): nothing of the wake would be
-    kept and the unsteady model does not exist.  Returns notes (one line
+    kept and the unsteady model does not exist; and a reduced frequency
+    above `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
     spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.
@@ -568,6 +573,10 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
         dt = 1.0 / (f * config.steps_per_cycle)
         step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
+        if not k_c <= MAX_REDUCED_FREQUENCY:
+            raise ConfigError("frequency_hz", f"reduced frequency omega c/2V = {k_c:.3g}: the shed wave, "
+                                              f"pi/k = {math.pi / k_c:.3g} chords long, is shorter than the chord, "
+                                              "which one chordwise element cannot represent (at most pi)")
         if k_c > VERIFIED_REDUCED_FREQUENCY:
             notes.append(f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                          f"{VERIFIED_REDUCED_FREQUENCY:g}")
