@@ -20,13 +20,13 @@ BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 @pytest.mark.parametrize("name, cls", [("static", StaticRig), ("roll_osc", RollOscRig), ("pitch_osc", PitchOscRig)])
 def test_committed_rig_files_state_every_default(name, cls):
     """Each default is written once in the configuration; rigs/<kind>.toml states the same values,
-    every one of them (the solver's wake_chords / far_wake and notes excepted)."""
+    every one of them (the solver's wake_chords / far_wake / core_radius and notes excepted)."""
     path = ROOT / "rigs" / f"{name}.toml"
     raw = tomllib.loads(path.read_text(encoding="utf-8"))
     default = cls()
     assert load_rig(path) == default
     stated = set(raw) - {"notes"}
-    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake"}
+    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius"}
     assert stated == expected, f"{path.name} does not state: {sorted(expected - stated)}"
 
 
@@ -120,3 +120,23 @@ def test_rig_for_unknown_kind():
     with pytest.raises(ConfigError) as info:
         rig_for("yaw-osc")
     assert info.value.key == "kind"
+
+
+def test_defaults_in_another_unit_system_are_converted():
+    """An m-kg-s configuration that does not set speed and density gets the ft-slug-s defaults
+    converted: 103 ft/s = 31.3944 m/s, 0.002377 slug/ft^3 = 1.22505 kg/m^3."""
+    si = RollOscRig(units="m-kg-s")
+    assert si.velocity == pytest.approx(31.3944, rel=1e-12) and si.density == pytest.approx(1.225055, rel=1e-6)
+    assert override(RollOscRig(), {"units": "m-kg-s"}) == si
+    assert RollOscRig(units="m-kg-s", velocity=40.0).velocity == 40.0
+
+
+@pytest.mark.parametrize("value, ok", [("auto", "auto"), (0, 0.0), (0.05, 0.05), (-1.0, None), (math.nan, None),
+                                       ("big", None), (True, None)])
+def test_core_radius_rule(value, ok):
+    if ok is None:
+        with pytest.raises(ConfigError) as info:
+            override(StaticRig(), {"core_radius": value})
+        assert info.value.key == "core_radius" and "'auto' or a number >= 0" in info.value.message
+    else:
+        assert override(StaticRig(), {"core_radius": value}).core_radius == ok

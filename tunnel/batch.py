@@ -51,7 +51,7 @@ from typing import Any, Callable
 
 
 import tunnel
-from tunnel.config import override
+from tunnel.config import override, solver_options
 from tunnel.io.toml import InputError
 
 __all__ = ["Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult", "load_campaign", "plan",
@@ -283,11 +283,19 @@ def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
 
 
-def _solver_options(rig):
-    """The solver options of a configuration (None values: `SolverOptions` defaults)."""
-    from tunnel.stepping import SolverOptions
+#: The solver options a campaign run may set (`tunnel.config.solver_options`), kept apart from the rig.
+SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius")
 
-    return SolverOptions(**{k: getattr(rig, k) for k in ("wake_chords", "far_wake") if getattr(rig, k) is not None})
+
+def _specimen_units(specimen: Path) -> str | None:
+    """The ``units`` of a specimen file (None if it cannot be read: its task then fails with the reason)."""
+    from tunnel.config import UNITS
+
+    try:
+        units = tomllib.loads(Path(specimen).read_text(encoding="utf-8")).get("units")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None
+    return units if units in UNITS else None
 
 
 def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]:
@@ -300,14 +308,22 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     out_dir = Path(out) if out is not None else campaign.out
     tasks: list[Task] = []
     names: dict[str, str] = {}
-    pairs = [(sp, run) for run in campaign.runs for sp in (run.specimens or campaign.specimens)]
-    for specimen, run in pairs:
+    pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
+    for i, specimen, run in pairs:
         varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
+        base = run.rig
+        units = _specimen_units(specimen)
+        if units is not None and units != base.units:   # speed and density in the specimen's units
+            if run.rig_path is not None:
+                raise InputError(str(campaign.path), f"runs[{i}].rig",
+                                 f"{run.rig_path} is in {base.units!r} but the specimen {specimen} is in "
+                                 f"{units!r}; give the rig's velocity and density in the specimen's units")
+            base = override(base, {"units": units})     # the defaults converted (`tunnel.config`)
         for point in run.points:
-            rig = override(run.rig, point)
-            params = rig.model_dump(mode="json", exclude={"notes", "wake_chords", "far_wake"})
-            solver = _solver_options(rig)
-            options = {k: getattr(solver, k) for k in ("wake_chords", "far_wake")}
+            rig = override(base, point)
+            params = rig.model_dump(mode="json", exclude={"notes", *SOLVER_KEYS})
+            solver = solver_options(rig)
+            options = {k: getattr(solver, k) for k in SOLVER_KEYS}
             label_parts = [f"{GRID[k]}{_tag(getattr(rig, k))}" for k in varying]
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:

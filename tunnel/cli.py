@@ -61,7 +61,8 @@ OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--directi
            "amplitude_deg": "--amplitude", "frequency_hz": "--frequency", "cycles": "--cycles",
            "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
            "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
-           "seed_steps": "--seed-steps", "altitude": "--altitude"}
+           "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
+           "core_radius": "--core-radius"}
 
 
 class Failure(Exception):
@@ -112,25 +113,53 @@ def _config_error(exc, changes: dict, source) -> None:
     _fail(f"{source}: {exc.key}: {exc.message}")
 
 
-def _configure(kind: str, rig_path: Optional[Path], changes: dict, base=None):
-    """The run's configuration: the rig file (else ``base``, else the kind's defaults) with the
-    command-line ``changes`` (config key -> value; None: not given) applied by `tunnel.config.override`."""
-    from tunnel.config import ConfigError, override, rig_for
+def _configure(kind: str, rig_path: Optional[Path], changes: dict, spec=None, specimen_path=None):
+    """The run's configuration: the rig file (else the kind's defaults) with the command-line
+    ``changes`` (config key -> value; None: not given) applied by `tunnel.config.override`.
 
-    if base is None:
-        base = _load_rig(rig_path, kind) if rig_path is not None else rig_for(kind)
+    With a specimen: a rig file must be in the specimen's unit system (else refused, naming
+    both files); without one, the defaults are taken in the specimen's units (converted from
+    `tunnel.conventions.RIG_DEFAULT_UNITS`, and the summary says so).  Options are read in
+    the specimen's units."""
+    from tunnel.config import ConfigError, override, rig_for
+    from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
+
+    base = _load_rig(rig_path, kind) if rig_path is not None else rig_for(kind)
+    source = rig_path or f"the {kind} defaults"
+    converted = []
+    if spec is not None and base.units != spec.units:
+        if rig_path is not None:
+            _fail(f"{rig_path}: units: the rig is in {base.units!r} but the specimen {specimen_path} is in "
+                  f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
+        base = override(base, {"units": spec.units})
+        converted = [q for q in ("velocity", "density") if changes.get(q) is None]
+    changes = dict(changes, core_radius=_core_option(changes.get("core_radius")))
     try:
-        return override(base, changes)
+        config = override(base, changes)
     except ConfigError as exc:
-        _config_error(exc, changes, rig_path or f"the {kind} defaults")
+        _config_error(exc, changes, source)
+    if converted and spec.units != RIG_DEFAULT_UNITS:
+        labels = UNIT_LABELS[spec.units]
+        _console().print(f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
+                         + ", ".join(f"{q} {getattr(config, q):.6g} {labels[q]}" for q in converted), markup=False)
+    return config
+
+
+def _core_option(text: Optional[str]):
+    """--core-radius as typed: "auto", a number, or the text itself (then refused by the rule)."""
+    if text is None or text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _solver_options(rig, **extra):
-    """Solver options from a configuration's ``wake_chords`` / ``far_wake`` (None: the solver's defaults)."""
-    from tunnel.stepping import SolverOptions
+    """`tunnel.config.solver_options`: the configuration's wake and core (unset: the solver's defaults)."""
+    from tunnel.config import solver_options
 
-    return SolverOptions(**{k: getattr(rig, k) for k in ("wake_chords", "far_wake") if getattr(rig, k) is not None},
-                         **extra)
+    return solver_options(rig, **extra)
 
 
 def _assess(rig, spec, options, changes: dict, source) -> list[str]:
@@ -303,6 +332,13 @@ FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure (defa
 StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge.")]
 OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5).")]
 PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
+VelocityOpt = Annotated[Optional[float], typer.Option(
+    "--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")]
+DensityOpt = Annotated[Optional[float], typer.Option(
+    "--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's.")]
+CoreOpt = Annotated[Optional[str], typer.Option(
+    "--core-radius", help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
+                          "trailing-edge boundary layer, capped at 0.05 panel widths.")]
 
 
 @app.command()
@@ -315,9 +351,9 @@ def static(
     rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V.")] = None,
     start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive.")] = None,
     seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
-    velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
-    wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-    png: PngOpt = True,
+    velocity: VelocityOpt = None, density: DensityOpt = None,
+    wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False,
+    out: OutOpt = None, png: PngOpt = True,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -326,8 +362,9 @@ def static(
 
         spec = _load_specimen(specimen)
         changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
-                       start=start, seed=seed, velocity=velocity, wake_chords=wake_chords, far_wake=far_wake)
-        params = _configure("static", rig, changes)
+                       start=start, seed=seed, velocity=velocity, density=density, wake_chords=wake_chords,
+                       far_wake=far_wake, core_radius=core_radius)
+        params = _configure("static", rig, changes, spec, specimen)
         opts = _solver_options(params)
         _assess(params, spec, opts, changes, rig or "the static defaults")
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
@@ -338,14 +375,15 @@ def static(
     _main(body)
 
 
-def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cycles, steps_per_cycle,
-                 wake_chords, far_wake, strict, out, png, compare):
+def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
+                 wake_chords, far_wake, core_radius, strict, out, png, compare):
     from tunnel.runs import run_oscillation
 
     spec = _load_specimen(specimen)
     changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
-                   cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords, far_wake=far_wake)
-    params = _configure(kind, rig, changes)
+                   density=density, cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords,
+                   far_wake=far_wake, core_radius=core_radius)
+    params = _configure(kind, rig, changes, spec, specimen)
     opts = _solver_options(params)
     _assess(params, spec, opts, changes, rig or f"the {kind} defaults")
     data = None
@@ -402,7 +440,6 @@ def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional
 
 AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg].")]
 FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz].")]
-VelOpt = Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")]
 CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded.")]
 SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle.")]
 CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against.")]
@@ -410,22 +447,24 @@ CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data C
 
 @app.command("roll-osc")
 def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-             frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
-             steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+             frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
+             cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
+             far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+             png: PngOpt = True, compare: CmpOpt = None):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
-    _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+    _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
 
 
 @app.command("pitch-osc")
 def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-              frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
-              steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
+              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
+              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+              png: PngOpt = True, compare: CmpOpt = None):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
-    _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+    _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
 
 
 def _check_run(path: Path):

@@ -52,9 +52,9 @@ def register(app: typer.Typer) -> None:
     `tunnel.cli` is imported here, not at module level: cli.py itself calls
     `register` at its end (no circular import either way).
     """
-    from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
-                            _assess, _config_error, _fail, _load_specimen, _main, _run_and_write, _solver_options,
-                            _summary)
+    from tunnel.cli import (CoreOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _assess,
+                            _command_line, _config_error, _console, _core_option, _fail, _load_specimen, _main,
+                            _run_and_write, _solver_options, _summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -64,8 +64,8 @@ def register(app: typer.Typer) -> None:
             tail_incidence: Annotated[Optional[float], typer.Option(
                 "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
             seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
-            wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-            png: PngOpt = True):
+            wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
+            strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
@@ -77,7 +77,8 @@ def register(app: typer.Typer) -> None:
             spec = _load_specimen(specimen)
             rig, table = _load_maneuver(maneuver, spec)
             changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
-                       "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake}
+                       "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake,
+                       "core_radius": _core_option(core_radius)}
             try:
                 rig = override(rig, changes)
             except ConfigError as exc:
@@ -109,7 +110,7 @@ def register(app: typer.Typer) -> None:
               velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
               altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
-              wake_chords: WakeOpt = None, far_wake: FarOpt = None):
+              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None):
         """Trim at a speed and altitude and print the linear modes (eigenvalue table)."""
 
         def body():
@@ -123,7 +124,8 @@ def register(app: typer.Typer) -> None:
             _needs_airplane(spec, "a trim (tunnel modes)")
             if mode not in ("level", "glide"):
                 _fail(f"--mode: expected level or glide (got {mode!r})")
-            changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake}
+            changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake,
+                       "core_radius": _core_option(core_radius)}
             try:
                 point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
             except ConfigError as exc:

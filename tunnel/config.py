@@ -44,7 +44,7 @@ from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fi
                       ValidationInfo, field_validator, model_validator)
 
 __all__ = ["ConfigError", "StaticRig", "RollOscRig", "PitchOscRig", "FlightRig", "RIGS", "Rig", "override",
-           "validate", "assess", "rig_for", "angle_range", "parse_angles", "describe", "check_altitude",
+           "validate", "assess", "rig_for", "solver_options", "angle_range", "parse_angles", "describe", "check_altitude",
            "UNITS", "ALTITUDE_RANGE_M", "MAX_ANGLES", "MAX_REDUCED_FREQUENCY", "VERIFIED_REDUCED_FREQUENCY", "VERIFIED_ROW_CHORDS"]
 
 UNITS = ("ft-slug-s", "m-kg-s")
@@ -329,6 +329,19 @@ FarWake = Literal["closure", "truncate"]
 Count = Annotated[int, Field(ge=0)]
 
 
+def _core_radius(value: Any) -> Any:
+    """``core_radius``: "auto" (the model's core: `tunnel.stepping.SolverOptions` None) or
+    reference chords >= 0; None: not set (auto)."""
+    if value is None or value == "auto":
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"expected 'auto' or a number >= 0 [reference chords] (got {describe(value)})")
+    return float(value)
+
+
+CoreRadius = Annotated[Any, BeforeValidator(_core_radius)]
+
+
 def _dynamic_pressure_ok(velocity: float, density: float) -> None:
     """The dynamic pressure must be a normal positive float: the coefficients divide by it."""
     q = 0.5 * density * velocity * velocity
@@ -346,14 +359,34 @@ def _start_stop_step(start: float, stop: float, step: float):
 
 
 class _Sting(_Config):
-    """What every constrained-motion rig has: the air (in the specimen's units) and the wake."""
+    """What every constrained-motion rig has: the air and the wake.
+
+    ``velocity`` and ``density`` are in ``units``.  Their defaults are written
+    in `tunnel.conventions.RIG_DEFAULT_UNITS` (ft-slug-s, as the committed rig
+    files); a configuration in another system that does not set them gets
+    them converted (`tunnel.conventions.convert`).
+    """
 
     units: Units = "ft-slug-s"
     velocity: Positive = 103.0
     density: Positive = 0.002377
     wake_chords: Positive | None = None
     far_wake: FarWake | None = None
+    core_radius: CoreRadius = None
     notes: str | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _defaults_in_units(cls, data):
+        from tunnel.conventions import RIG_DEFAULT_UNITS, convert
+
+        if isinstance(data, dict) and data.get("units", RIG_DEFAULT_UNITS) in UNITS \
+                and data.get("units", RIG_DEFAULT_UNITS) != RIG_DEFAULT_UNITS:
+            data = dict(data)
+            for q in ("velocity", "density"):
+                if q not in data:
+                    data[q] = convert(cls.model_fields[q].default, q, RIG_DEFAULT_UNITS, data["units"])
+        return data
 
     @model_validator(mode="after")
     def _pressure(self):
@@ -475,6 +508,7 @@ class FlightRig(_Config):
     integrator: Literal["extrapolated", "frozen"] | None = None
     wake_chords: Positive | None = None
     far_wake: FarWake | None = None
+    core_radius: CoreRadius = None
 
     @field_validator("tail_schedule", mode="before")
     @classmethod
@@ -550,6 +584,16 @@ def _plain(data: dict) -> dict:
         else:
             out[k] = v
     return out
+
+
+def solver_options(config, **extra):
+    """`tunnel.stepping.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake`` and
+    ``core_radius`` where set (None, and a core of "auto": the solver's defaults)."""
+    from tunnel.stepping import SolverOptions
+
+    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius")
+              if getattr(config, k) not in (None, "auto")}
+    return SolverOptions(**values, **extra)
 
 
 # --------------------------------------------------------------------------- run-level checks
