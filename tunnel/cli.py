@@ -9,7 +9,6 @@ evidence is kept).
 
 from __future__ import annotations
 
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -17,20 +16,53 @@ from typing import Annotated, Optional
 
 import typer
 
+try:   # typer >= 0.25 carries its own copy of click
+    from typer._click.exceptions import NoArgsIsHelpError as _NoArgsIsHelp
+    from typer._click.exceptions import UsageError as _UsageError
+except ImportError:  # pragma: no cover - older typer on click
+    from click.exceptions import UsageError as _UsageError
+
+    _NoArgsIsHelp = ()
+from typer.core import TyperGroup
+
+
+class _OneLineUsage(TyperGroup):
+    """A usage error (unknown option, missing argument, bad value) as one line
+    ``Error: ...`` with exit code 2, instead of the usage text and a hint."""
+
+    @staticmethod
+    def _one_line(exc):
+        if isinstance(exc, _UsageError) and not isinstance(exc, _NoArgsIsHelp):
+            exc.ctx = None
+        return exc
+
+    def make_context(self, *args, **kwargs):
+        try:
+            return super().make_context(*args, **kwargs)
+        except _UsageError as exc:
+            raise self._one_line(exc)
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except _UsageError as exc:
+            raise self._one_line(exc)
+
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
-                  help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
+                  cls=_OneLineUsage, help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
 
 EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
 
-#: Defaults of each rig kind; equal to the committed rigs/*.toml (a test checks).
-DEFAULTS = {
-    "static": dict(velocity=103.0, density=0.002377, alpha="-4:24:1", beta=0.0, direction="both"),
-    "roll-osc": dict(velocity=103.0, density=0.002377, alpha="0:40:2", amplitude=15.0, frequency=0.3,
-                     cycles=3, steps_per_cycle=120),
-    "pitch-osc": dict(velocity=103.0, density=0.002377, alpha="0:20:2", amplitude=5.0, frequency=1.0,
-                      cycles=3, steps_per_cycle=120),
-}
+#: The command-line option of each configuration key (`tunnel.config`), for error messages.
+OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--direction", "pb2v": "--pb2v",
+           "qc2v": "--qc2v", "rb2v": "--rb2v", "start": "--start", "seed": "--seed", "velocity": "--velocity",
+           "amplitude_deg": "--amplitude", "frequency_hz": "--frequency", "cycles": "--cycles",
+           "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
+           "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
+           "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
+           "core_radius": "--core-radius"}
 
 
 class Failure(Exception):
@@ -60,77 +92,84 @@ def _load_specimen(path: Path):
         _fail(str(exc))
 
 
-def _load_rig(path: Optional[Path], kind: str) -> dict:
-    """Rig file values (None where the file is silent), checked to be of this kind."""
-    if path is None:
-        return {}
+def _load_rig(path: Path, kind: str):
+    """The rig file's configuration, checked to be of this kind."""
     from tunnel.io.toml import InputError, load_rig
 
     try:
         rig = load_rig(path)
     except InputError as exc:
         _fail(str(exc))
-    if rig["kind"] != kind:
-        _fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig['kind']!r})")
-    return {k: v for k, v in rig.items() if v is not None}
+    if rig.kind != kind:
+        _fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig.kind!r})")
+    return rig
 
 
-def _alpha(text: Optional[str], rig: dict, default: str, option: str = "--alpha"):
-    from tunnel.io.toml import parse_alpha_list
+def _config_error(exc, changes: dict, source) -> None:
+    """A `ConfigError` as one line: the option if the key was given on the command line, else the file."""
+    field = exc.key.split("[")[0].split(".")[0]
+    if changes.get(field) is not None:
+        _fail(f"{OPTIONS.get(field, '--' + field.replace('_', '-'))}: {exc.message}")
+    _fail(f"{source}: {exc.key}: {exc.message}")
 
-    if text is None and "alpha_deg" in rig:
-        return rig["alpha_deg"]
+
+def _configure(kind: str, rig_path: Optional[Path], changes: dict, spec=None, specimen_path=None):
+    """The run's configuration: the rig file (else the kind's defaults) with the command-line
+    ``changes`` (config key -> value; None: not given) applied by `tunnel.config.override`.
+
+    With a specimen: a rig file must be in the specimen's unit system (else refused, naming
+    both files); without one, the defaults are taken in the specimen's units (converted from
+    `tunnel.conventions.RIG_DEFAULT_UNITS`, and the summary says so).  Options are read in
+    the specimen's units."""
+    from tunnel.config import ConfigError, override, rig_for
+    from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
+
+    base = _load_rig(rig_path, kind) if rig_path is not None else rig_for(kind)
+    source = rig_path or f"the {kind} defaults"
+    converted = []
+    if spec is not None and base.units != spec.units:
+        if rig_path is not None:
+            _fail(f"{rig_path}: units: the rig is in {base.units!r} but the specimen {specimen_path} is in "
+                  f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
+        base = override(base, {"units": spec.units})
+        converted = [q for q in ("velocity", "density") if changes.get(q) is None]
+    changes = dict(changes, core_radius=_core_option(changes.get("core_radius")))
     try:
-        return parse_alpha_list(text if text is not None else default)
-    except ValueError as exc:
-        _fail(f"{option}: {exc}")
+        config = override(base, changes)
+    except ConfigError as exc:
+        _config_error(exc, changes, source)
+    if converted and spec.units != RIG_DEFAULT_UNITS:
+        labels = UNIT_LABELS[spec.units]
+        _console().print(f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
+                         + ", ".join(f"{q} {getattr(config, q):.6g} {labels[q]}" for q in converted), markup=False)
+    return config
 
 
-def _pick(cli_value, rig: dict, key: str, default):
-    if cli_value is not None:
-        return cli_value
-    return rig.get(key, default)
-
-
-def _core_radius(text: Optional[str], rig: dict):
-    """--core-radius (or the rig's core_radius): None for "auto", else reference chords >= 0."""
-    value = text if text is not None else rig.get("core_radius", "auto")
-    if value == "auto":
-        return None
+def _core_option(text: Optional[str]):
+    """--core-radius as typed: "auto", a number, or the text itself (then refused by the rule)."""
+    if text is None or text == "auto":
+        return text
     try:
-        radius = float(value)
+        return float(text)
     except ValueError:
-        _fail(f"--core-radius: expected 'auto' or a number >= 0 [reference chords] (got {value!r})")
-    if not (math.isfinite(radius) and radius >= 0):
-        _fail(f"--core-radius: expected 'auto' or a number >= 0 [reference chords] (got {value!r})")
-    return radius
+        return text
 
 
-def _solver_options(wake_chords, far_wake, rig: dict, core_radius: Optional[str] = None, **extra):
-    from tunnel.stepping import SolverOptions
+def _solver_options(rig, **extra):
+    """`tunnel.config.solver_options`: the configuration's wake and core (unset: the solver's defaults)."""
+    from tunnel.config import solver_options
+
+    return solver_options(rig, **extra)
+
+
+def _assess(rig, spec, options, changes: dict, source) -> list[str]:
+    """`tunnel.config.assess`: refuse what the model cannot represent, return the range notes."""
+    from tunnel.config import ConfigError, assess
 
     try:
-        return SolverOptions(wake_chords=_pick(wake_chords, rig, "wake_chords", 8.0),
-                             far_wake=_pick(far_wake, rig, "far_wake", "closure"),
-                             core_radius=_core_radius(core_radius, rig), **extra)
-    except ValueError as exc:
-        _fail(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(': ', 1)[1]}")
-
-
-def _conditions(spec, specimen: Path, rig_path: Optional[Path], rig: dict, velocity, density, kind: str):
-    """Speed and density in the specimen's unit system (`tunnel.conventions.flow_conditions`):
-    the options, else the rig file (refused if its units differ), else the rig defaults
-    converted.  Returns (velocity, density, the note of what was converted or "")."""
-    from tunnel.conventions import flow_conditions
-
-    d = DEFAULTS[kind]
-    try:
-        v, rho, note = flow_conditions(spec.units, velocity=velocity, density=density, rig=rig,
-                                       default_velocity=d["velocity"], default_density=d["density"])
-    except ValueError:
-        _fail(f"{rig_path}: units: the rig is in {rig['units']!r} but the specimen {specimen} is in "
-              f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
-    return _positive("--velocity", v), _positive("--density", rho), note
+        return assess(rig, spec, options.wake_chords)
+    except ConfigError as exc:
+        _config_error(exc, changes, source)
 
 
 def _default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
@@ -261,6 +300,9 @@ def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, st
                       f"res {attrs['max_residual']:.1e}")
         table.add_row(*cells, status)
     console.print(table)
+    if run.rig.get("outside_verified_range"):
+        console.print(f"[yellow]outside the verified range[/yellow] (recorded in the file): "
+                      f"{run.rig['outside_verified_range']}")
     for p in written:
         console.print(f"wrote {p}")
     if bad:
@@ -316,26 +358,15 @@ def static(
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
     def body():
-        from tunnel.runs import StaticParameters, run_static
+        from tunnel.runs import run_static
 
         spec = _load_specimen(specimen)
-        r = _load_rig(rig, "static")
-        d = DEFAULTS["static"]
-        choice = {"direction": (_pick(direction, r, "direction", d["direction"]), ("up", "down", "both")),
-                  "start": (_pick(start, r, "start", "steady"), ("steady", "impulsive")),
-                  "seed": (_pick(seed, r, "seed", "symmetric"), ("symmetric", "asymmetric"))}
-        for key, (value, allowed) in choice.items():
-            if value not in allowed:
-                _fail(f"--{key}: expected one of {', '.join(allowed)} (got {value!r})")
-        v, rho, note = _conditions(spec, specimen, rig, r, velocity, density, "static")
-        params = StaticParameters(
-            alpha_deg=_alpha(alpha, r, d["alpha"]), beta_deg=float(_pick(beta, r, "beta_deg", 0.0)),
-            direction=choice["direction"][0], pb2v=float(_pick(pb2v, r, "pb2v", 0.0)),
-            qc2v=float(_pick(qc2v, r, "qc2v", 0.0)), rb2v=float(_pick(rb2v, r, "rb2v", 0.0)),
-            start=choice["start"][0], seed=choice["seed"][0], velocity=v, density=rho)
-        opts = _solver_options(wake_chords, far_wake, r, core_radius)
-        if note:
-            _console().print(note)
+        changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
+                       start=start, seed=seed, velocity=velocity, density=density, wake_chords=wake_chords,
+                       far_wake=far_wake, core_radius=core_radius)
+        params = _configure("static", rig, changes, spec, specimen)
+        opts = _solver_options(params)
+        _assess(params, spec, opts, changes, rig or "the static defaults")
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -344,38 +375,20 @@ def static(
     _main(body)
 
 
-def _positive(option: str, value) -> float:
-    value = float(value)
-    if not (value > 0 and math.isfinite(value)):
-        _fail(f"{option}: must be > 0 (got {value})")
-    return value
-
-
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
                  wake_chords, far_wake, core_radius, strict, out, png, compare):
-    from tunnel.runs import OscillationParameters, run_oscillation
+    from tunnel.runs import run_oscillation
 
     spec = _load_specimen(specimen)
-    r = _load_rig(rig, kind)
-    d = DEFAULTS[kind]
-    cyc = int(_pick(cycles, r, "cycles", d["cycles"]))
-    spc = int(_pick(steps_per_cycle, r, "steps_per_cycle", d["steps_per_cycle"]))
-    if cyc < 2:
-        _fail(f"--cycles: must be >= 2, the first is discarded (got {cyc})")
-    if spc < 8:
-        _fail(f"--steps-per-cycle: must be >= 8 (got {spc})")
-    v, rho, note = _conditions(spec, specimen, rig, r, velocity, density, kind)
-    params = OscillationParameters(
-        kind=kind, alpha_deg=_alpha(alpha, r, d["alpha"]),
-        amplitude_deg=_positive("--amplitude", _pick(amplitude, r, "amplitude_deg", d["amplitude"])),
-        frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
-        velocity=v, density=rho, cycles=cyc, steps_per_cycle=spc)
+    changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
+                   density=density, cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords,
+                   far_wake=far_wake, core_radius=core_radius)
+    params = _configure(kind, rig, changes, spec, specimen)
+    opts = _solver_options(params)
+    _assess(params, spec, opts, changes, rig or f"the {kind} defaults")
     data = None
     if compare is not None:
         data = _read_data(compare)
-    opts = _solver_options(wake_chords, far_wake, r, core_radius)
-    if note:
-        _console().print(note)
     run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
@@ -395,10 +408,12 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, den
 def _read_data(path: Path):
     from tunnel.io.tables import read_tunnel_csv
 
+    if path.is_dir():
+        _fail(f"{path}: is a directory, not a tunnel-data CSV file")
     try:
         return read_tunnel_csv(path)
     except (ValueError, OSError) as exc:
-        _fail(f"{path}: {exc}")
+        _fail(_named(path, exc))
 
 
 def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
@@ -455,12 +470,27 @@ def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
 def _check_run(path: Path):
     from tunnel.io.hdf5 import check_run_file, read_run
 
+    if path.is_dir():
+        _fail(f"{path}: is a directory, not a result file")
     try:
         check_run_file(path)
-        return read_run(path)
-    except (ValueError, OSError) as exc:
-        msg = str(exc)
-        _fail(msg if msg.startswith(str(path)) else f"{path}: {msg}")
+        run = read_run(path)
+        run.check()
+        return run
+    except (ValueError, OSError, KeyError, TypeError) as exc:
+        _fail(_named(path, exc))
+
+
+def _named(path: Path, exc: Exception) -> str:
+    """``path: message`` on one line, the path only once."""
+    from tunnel.config import one_line
+
+    if isinstance(exc, KeyError) and exc.args:
+        text = str(exc.args[0])
+    else:
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    msg = one_line(text)
+    return msg if msg.startswith(str(path)) else f"{path}: {msg}"
 
 
 @app.command("compare")
@@ -470,9 +500,10 @@ def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5
     """Compare a run with tabulated tunnel data: RMS and largest difference per column, overlay plot."""
 
     def body():
+        target = _figure_target(out, None)
         run = _check_run(run_file)
         table = _read_data(data)
-        for p in _compare_and_print(run, table, data, run_file, out):
+        for p in _compare_and_print(run, table, data, run_file, target):
             _console().print(f"wrote {p}")
 
     _main(body)
@@ -486,8 +517,14 @@ def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")]
     def body():
         from tunnel.io.plots import render_run
 
+        if out is not None and out.exists() and not out.is_dir():
+            _fail(f"--out: {str(out)!r} is a file; give the directory for the figures")
         run = _check_run(run_file)
-        for p in render_run(run, out or run_file.parent, run_file.stem):
+        try:
+            written = render_run(run, out or run_file.parent, run_file.stem)
+        except ValueError as exc:
+            _fail(_named(run_file, exc))
+        for p in written:
             _console().print(f"wrote {p}")
 
     _main(body)
@@ -533,13 +570,26 @@ def show(specimen: SpecimenArg,
         from tunnel.io.geometry_plot import plot_specimen
 
         spec = _load_specimen(specimen)
-        target = out or Path("reports") / f"{specimen.stem}-show.png"
+        changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
+        view = _configure("static", None, changes)
+        target = _figure_target(out, Path("reports") / f"{specimen.stem}-show.png")
+        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=_solver_options(view).wake_chords)
         target.parent.mkdir(parents=True, exist_ok=True)
-        fig = plot_specimen(spec, alpha_deg=alpha, wake_chords=wake_chords or 4.0)
         fig.savefig(target, dpi=120)
         _console().print(f"wrote {target}")
 
     _main(body)
+
+
+def _figure_target(out: Optional[Path], default: Path, option: str = "--out") -> Path:
+    """A PNG file to write: refuse a directory, an empty name or another format."""
+    if out is None:
+        return default
+    if str(out) in ("", ".") or out.is_dir():
+        _fail(f"{option}: {str(out)!r} is a directory; give a file name ending in .png")
+    if out.suffix.lower() != ".png":
+        _fail(f"{option}: {str(out)!r}: the figure is written as PNG; give a name ending in .png")
+    return out
 
 
 def main():  # pragma: no cover - entry point for python -m tunnel

@@ -51,39 +51,6 @@ def convert(value: float, quantity: str, from_units: str, to_units: str) -> floa
     raise ValueError(f"convert: unknown quantity {quantity!r}")
 
 
-def flow_conditions(units: str, *, velocity=None, density=None, rig: dict | None = None,
-                    default_velocity: float, default_density: float) -> tuple[float, float, str]:
-    """Speed and density of a run, in the specimen's unit system ``units``.
-
-    Each comes from the first that has it: the command line (``velocity``,
-    ``density``, read in the specimen's units), the rig file (``rig``: its
-    ``units`` must be the specimen's, else ValueError), the rig defaults
-    (given in `RIG_DEFAULT_UNITS`, converted to ``units``).  Returns
-    (velocity, density, note); the note says what was converted ("" if
-    nothing).
-    """
-    rig = rig or {}
-    if rig and rig.get("units", units) != units:
-        raise ValueError(f"the rig is in {rig['units']!r}, the specimen in {units!r}")
-    converted = []
-    if velocity is None:
-        velocity = rig.get("velocity")
-    if velocity is None:
-        velocity = convert(default_velocity, "velocity", RIG_DEFAULT_UNITS, units)
-        converted.append("velocity")
-    if density is None:
-        density = rig.get("density")
-    if density is None:
-        density = convert(default_density, "density", RIG_DEFAULT_UNITS, units)
-        converted.append("density")
-    note = ""
-    if converted and units != RIG_DEFAULT_UNITS:
-        labels = UNIT_LABELS[units]
-        values = {"velocity": f"{velocity:.6g} {labels['velocity']}", "density": f"{density:.6g} {labels['density']}"}
-        note = (f"rig defaults converted from {RIG_DEFAULT_UNITS} to {units}: "
-                + ", ".join(f"{k} {values[k]}" for k in converted))
-    return float(velocity), float(density), note
-
 UNIT_LABELS = {
     "ft-slug-s": {"length": "ft", "velocity": "ft/s", "circulation": "ft^2/s", "force": "lbf",
                   "density": "slug/ft^3"},
