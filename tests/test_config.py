@@ -92,11 +92,19 @@ def test_assess_the_main_job_is_inside_the_verified_range():
     assert assess(PitchOscRig(), BASIC, 8.0) == []      # k = 0.122
 
 
-def test_assess_refuses_a_wake_row_longer_than_the_wake():
-    """--velocity 1e30 (issue 14: Clp 2.2e24 reported "ok"): one step sheds 1e30 / 4.8 / 4 chords."""
+def test_assess_refuses_a_run_too_long_to_resolve():
+    """--velocity 1e30 (issue 14: Clp 2.2e24 reported "ok"): the run flies 1e30 x 10 s / 4 ft
+    = 2.5e30 chords, and the wing's inertial coordinates lose their resolution."""
     with pytest.raises(ConfigError) as info:
         assess(override(RollOscRig(), {"velocity": 1e30, "steps_per_cycle": 16}), BASIC, 8.0)
-    assert info.value.key == "steps_per_cycle" and "longer than the retained wake" in info.value.message
+    assert info.value.key == "velocity" and "flies" in info.value.message
+
+
+def test_assess_accepts_a_wake_row_longer_than_the_wake():
+    """12.5 chords per step (issue 10's forced roll at 0.02 Hz): legal and flagged; the wake keeps
+    one row and the closure, and the quasi-steady damping is right (validation.md section 2b)."""
+    notes = assess(override(RollOscRig(), {"frequency_hz": 0.02, "steps_per_cycle": 8}), BASIC, 8.0)
+    assert any("steps_per_cycle" in n for n in notes)
 
 
 def test_assess_refuses_a_shed_wave_shorter_than_the_chord():

@@ -67,6 +67,11 @@ MAX_REDUCED_FREQUENCY = math.pi
 #: 40 steps per cycle sheds rows pi / (40 k) = 1.57 chords apart (docs/validation.md section 2).
 VERIFIED_ROW_CHORDS = math.pi / (40 * 0.05)
 
+#: Longest run, as the distance flown in reference chords: the inertial coordinates of the
+#: wing then carry round-off of at most about 1e-10 reference chords, far below any panel
+#: width and below the kernel's on-line threshold (`tunnel.induction.ON_LINE_SIN2`).
+MAX_FLOWN_CHORDS = 1e6
+
 
 # --------------------------------------------------------------------------- errors
 
@@ -602,10 +607,12 @@ def solver_options(config, **extra):
 def assess(config, specimen, wake_chords: float) -> list[str]:
     """Check a configuration against the specimen it drives.
 
-    Refuses (`ConfigError`) a time step whose shed wake row is longer than
-    the retained wake (``wake_chords`` c_ref): nothing of the wake would be
-    kept and the unsteady model does not exist; and a reduced frequency
-    above `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  Returns notes (one line
+    Refuses (`ConfigError`) a time step whose shed wake row is not a finite
+    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave
+    shorter than the chord).  A row longer than the retained wake is legal: the
+    wake keeps one row and the far-wake closure (quasi-steady forced roll at
+    12.5 chords per step is within 0.01 % of the steady-rate Clp,
+    docs/validation.md section 2b).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
     spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.
@@ -615,6 +622,7 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
         dt = 1.0 / (f * config.steps_per_cycle)
+        duration = config.cycles / f
         step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
         if not k_c <= MAX_REDUCED_FREQUENCY:
@@ -628,18 +636,24 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
         if config.start != "impulsive":
             return notes
         V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
+        duration = config.impulsive_chords * c / V
     elif isinstance(config, FlightRig):
         from tunnel.flight import Maneuver
 
         V = config.velocity if config.velocity is not None else Maneuver.velocity
         dt = config.dt if config.dt is not None else Maneuver.dt
+        duration = config.duration if config.duration is not None else Maneuver.duration
         step_key = "dt"
     else:
         return notes
     row = V * dt / c
-    if not math.isfinite(row) or row > wake_chords:
-        raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords, longer than the "
-                                    f"retained wake of {wake_chords:g} chords (velocity {V:g})")
+    if not math.isfinite(row):
+        raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
+    flown = V * duration / c
+    if not flown <= MAX_FLOWN_CHORDS:
+        raise ConfigError("velocity", f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
+                                      f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
+                                      "its panel widths")
     if row > VERIFIED_ROW_CHORDS:
         notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
     return notes
