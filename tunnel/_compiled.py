@@ -54,13 +54,37 @@ def _section(rows, n_half, h, index, alpha):
 
 
 @njit(cache=True)
+def _section_d2(rows, n_half, h, index, alpha):
+    """d2 cl / d alpha2 of one section at one angle (as `lifting_line.section_curvature`)."""
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    x = abs(r)
+    u = x / h
+    j = min(math.floor(u), n_half - 1)
+    s = u - j
+    neg = r < 0.0
+    row = index * (2 * n_half) + (n_half if neg else 0) + int(j)
+    c = rows[row]
+    d2 = (c[5] + 2.0 * s * c[6]) / h
+    return -d2 if neg else d2
+
+
+@njit(cache=True)
+def _second_difference(gamma, nbr, nbc, i):
+    """The regularised model's spanwise second difference of Gamma at panel i
+    (`lifting_line._Evaluator._second_difference`)."""
+    left = gamma[nbr[i, 0]] - gamma[i] if nbr[i, 0] >= 0 else 0.0
+    right = gamma[nbr[i, 1]] - gamma[i] if nbr[i, 1] >= 0 else 0.0
+    return nbc[i, 0] * left + nbc[i, 1] * right
+
+
+@njit(cache=True)
 def _wrap(a):
     return (a + math.pi) % TWO_PI - math.pi
 
 
 @njit(cache=True)
 def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-              f, V, uc, un, vn, cl, dcl, gamma):
+              f, V, uc, un, vn, cl, dcl, gamma, kreg, c2, nbr, nbc):
     n = g.shape[0]
     for j in range(n):
         gamma[j] = g[j] * scale[j]
@@ -85,6 +109,12 @@ def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, p
         dcl[i] = d
         f[i] = g[i] - vn[i] * c / vref
         f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
+    if kreg > 0.0:
+        # the regularised stall model's smoothing, only where the slope is negative
+        for i in range(n):
+            mu = kreg * c2[i] * max(0.0, -dcl[i])
+            if mu > 0.0:
+                f[i] = f[i] - mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -103,7 +133,8 @@ def _influence_dots(A, cdir, nrm, ac, an):
 
 
 @njit(cache=True)
-def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J):
+def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, c2, nbr, nbc, alpha, gamma, sec, rows, n_half,
+              h):
     n = uc.shape[0]
     for i in range(n):
         for j in range(n):
@@ -115,11 +146,23 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J):
             J[n + i, n + j] = 0.0
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
+    if kreg > 0.0:
+        # `lifting_line._Evaluator._smoothing_jacobian`
+        for i in range(n):
+            mu = kreg * c2[i] * max(0.0, -dcl[i])
+            if mu > 0.0:
+                for side in range(2):
+                    j = nbr[i, side]
+                    if j >= 0:
+                        J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
+                J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
+                dmu = -kreg * c2[i] * _section_d2(rows, n_half, h, sec[i], alpha[i])
+                J[i, n + i] = J[i, n + i] - dmu * _second_difference(gamma, nbr, nbc, i) / scale[i]
 
 
 @njit(cache=True)
 def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, V, cl, dcl, gamma):
+                 B, Binv, tol, budget, V, cl, dcl, gamma, kreg, c2, nbr, nbc):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
@@ -128,7 +171,7 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     f = np.empty(2 * n)
     uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
     res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    f, V, uc, un, vn, cl, dcl, gamma)
+                    f, V, uc, un, vn, cl, dcl, gamma, kreg, c2, nbr, nbc)
     if res <= tol:
         return res, 0, False
     ac = np.empty((n, n)); an = np.empty((n, n))
@@ -142,7 +185,8 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J)
+        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, c2, nbr, nbc, alpha, gamma, sec, rows, n_half,
+                  h)
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
@@ -154,7 +198,7 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
                 gt[j] = g[j] + lam * step[j]
                 at[j] = alpha[j] + lam * step[n + j]
             nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                             ft, Vt, uct, unt, vnt, clt, dclt, gamt)
+                             ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, c2, nbr, nbc)
             if nres < res or nres <= tol:
                 accepted = True
                 break
@@ -175,7 +219,7 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
                     gt[j] = g[j] + st[j]
                     at[j] = alpha[j] + st[n + j]
                 nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs,
-                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt)
+                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, c2, nbr, nbc)
                 if nres < res:
                     accepted = True
                     break
@@ -190,11 +234,12 @@ def _newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref
 
 @njit(cache=True)
 def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc):
     if not active[c]:
         return
     r, it, st = _newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
+                             kreg, c2, nbr, nbc)
     res[c] = r
     iterations[c] += it
     stuck[c] = st
@@ -202,24 +247,25 @@ def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vr
 
 @njit(cache=True, parallel=True, nogil=True)
 def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc):
     """`_newton_case` for every active case (arrays with a leading case axis, updated in place).
 
     Cases run in parallel; each writes only its own rows, so the result does not
     depend on the number of threads or their scheduling."""
     for c in prange(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc)
 
 
 @njit(cache=True, nogil=True)
 def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck):
+                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr,
+                        nbc):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
     for c in range(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc)
 
 
 # ---------------------------------------------------------------------------- induction
@@ -678,7 +724,7 @@ def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core
 
 @njit(cache=True)
 def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck):
+                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck, kreg, c2, nbr, nbc):
     """The first Newton pass of `tunnel.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
     for j in range(n):
@@ -686,7 +732,8 @@ def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, 
         g[c, j] = gg[c, j] / scale[c, j]
         alpha[c, j] = ag[c, j]
     r, it, st = _newton_case(g[c], alpha[c], v_fixed[c], A_body[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c])
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
+                             kreg, c2, nbr, nbc)
     res[c] = r
     iterations[c] = it
     stuck[c] = st
@@ -705,7 +752,7 @@ def _step_arrays(C, P, n, K, closure):
 
 @njit(cache=True, nogil=True)
 def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
+                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, c2, nbr, nbc):
     """One step of every case (see the section comment); returns
     kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
     Newton state g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck."""
@@ -725,13 +772,13 @@ def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, clo
             _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles, A_body,
                         v_fixed, cd0, cd1, ring, acc)
         _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg, c2, nbr, nbc)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
 @njit(cache=True, parallel=True, nogil=True)
 def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget):
+                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, c2, nbr, nbc):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
     (even ones, then odd ones, so that the two halves of the range carry alike
     Newton work); with one, its points, then its Newton pass.  Every point and
@@ -754,7 +801,8 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
                 _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
                             A_body, v_fixed, cd0, cd1, ring, acc)
             _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
-                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
+                         c2, nbr, nbc)
     else:
         for c in range(C):
             _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
@@ -768,7 +816,8 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
                             singles, A_body, v_fixed, cd0, cd1, ring, acc)
         for c in range(C):
             _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
-                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck)
+                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
+                         c2, nbr, nbc)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 

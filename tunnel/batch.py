@@ -71,10 +71,12 @@ DEFAULTS = {
                       frequency_hz=1.0, cycles=3, steps_per_cycle=120),
 }
 SOLVER_DEFAULTS = {"wake_chords": 8.0, "far_wake": "closure"}
+#: Solver options a run may name; when it does not, `SolverOptions` has the default.
+_SOLVER_CHOICES = ("stall_model",)
 
 _TOP_KEYS = ("name", "root", "out", "specimens", "png", "strict", "runs", "compare", "notes")
 _COMMON_RUN_KEYS = ("label", "rig", "kind", "specimens", "alpha_deg", "velocity", "density", "wake_chords", "far_wake",
-                    "strict", "png", "notes")
+                    "stall_model", "strict", "png", "notes")
 _KIND_KEYS = {
     "static": ("beta_deg", "direction", "pb2v", "qc2v", "rb2v", "start", "seed"),
     "roll-osc": ("frequency_hz", "amplitude_deg", "cycles", "steps_per_cycle"),
@@ -84,7 +86,8 @@ _KIND_KEYS = {
 GRID = {"frequency_hz": "f", "amplitude_deg": "a", "velocity": "v"}
 _COMPARE_KEYS = ("data", "specimen", "run", "notes")
 _CHOICES = {"direction": ("up", "down", "both"), "start": ("steady", "impulsive"),
-            "seed": ("symmetric", "asymmetric"), "far_wake": ("closure", "truncate")}
+            "seed": ("symmetric", "asymmetric"), "far_wake": ("closure", "truncate"),
+            "stall_model": ("paper", "regularised")}
 
 # --------------------------------------------------------------------------- data model
 
@@ -135,7 +138,7 @@ class Task:
     label: str                 # the run label
     kind: str
     params: dict               # every rig parameter (alpha_deg as a list of floats)
-    options: dict              # solver options: wake_chords, far_wake
+    options: dict              # solver options: wake_chords, far_wake (and stall_model when named)
     out: str                   # result file path
     name: str                  # <specimen-stem>-<label>[-<grid label>]
     strict: bool = False
@@ -310,7 +313,7 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             kind = rig["kind"]
             if "kind" in entry and entry["kind"] != kind:
                 raise InputError(file, f"{where}.kind", f"{entry['kind']!r} contradicts the rig's kind {kind!r}")
-            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake") + _KIND_KEYS[kind]:
+            for k in ("alpha_deg", "velocity", "density", "wake_chords", "far_wake", "stall_model") + _KIND_KEYS[kind]:
                 v = rig.get(k)
                 if v is None:
                     continue
@@ -437,7 +440,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
         for point in product(*grids):
             params = dict(base)
             params["alpha_deg"] = [float(a) for a in base["alpha_deg"]]
-            for k in ("wake_chords", "far_wake"):
+            for k in (*SOLVER_DEFAULTS, *_SOLVER_CHOICES):
                 params.pop(k, None)
             label_parts = []
             for k, g, v in zip(grid_keys, grids, point):
@@ -445,6 +448,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                 if len(g) > 1:
                     label_parts.append(f"{GRID[k]}{_tag(v)}")
             options = {k: run.params.get(k, SOLVER_DEFAULTS[k]) for k in SOLVER_DEFAULTS}
+            options.update({k: run.params[k] for k in _SOLVER_CHOICES if k in run.params})
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:
                 raise InputError(str(campaign.path), "specimens",

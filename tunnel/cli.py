@@ -92,12 +92,13 @@ def _pick(cli_value, rig: dict, key: str, default):
     return rig.get(key, default)
 
 
-def _solver_options(wake_chords, far_wake, rig: dict, **extra):
+def _solver_options(wake_chords, far_wake, rig: dict, stall_model=None, **extra):
     from tunnel.stepping import SolverOptions
 
     try:
         return SolverOptions(wake_chords=_pick(wake_chords, rig, "wake_chords", 8.0),
-                             far_wake=_pick(far_wake, rig, "far_wake", "closure"), **extra)
+                             far_wake=_pick(far_wake, rig, "far_wake", "closure"),
+                             stall_model=_pick(stall_model, rig, "stall_model", SolverOptions.stall_model), **extra)
     except ValueError as exc:
         _fail(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(': ', 1)[1]}")
 
@@ -259,6 +260,9 @@ FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure (defa
 StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge.")]
 OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5).")]
 PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
+StallOpt = Annotated[Optional[str], typer.Option(
+    "--stall-model", help="paper (the seed paper's lifting line) or regularised (smoothed on the chord above the "
+                          "stall; docs/theory.md section 2).")]
 
 
 @app.command()
@@ -272,8 +276,8 @@ def static(
     start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive.")] = None,
     seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
     velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
-    wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-    png: PngOpt = True,
+    wake_chords: WakeOpt = None, far_wake: FarOpt = None, stall_model: StallOpt = None, strict: StrictOpt = False,
+    out: OutOpt = None, png: PngOpt = True,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -296,7 +300,7 @@ def static(
             start=choice["start"][0], seed=choice["seed"][0],
             velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
             density=float(r.get("density", d["density"])))
-        opts = _solver_options(wake_chords, far_wake, r)
+        opts = _solver_options(wake_chords, far_wake, r, stall_model)
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -313,7 +317,7 @@ def _positive(option: str, value) -> float:
 
 
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cycles, steps_per_cycle,
-                 wake_chords, far_wake, strict, out, png, compare):
+                 wake_chords, far_wake, strict, out, png, compare, stall_model=None):
     from tunnel.runs import OscillationParameters, run_oscillation
 
     spec = _load_specimen(specimen)
@@ -334,7 +338,7 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
     data = None
     if compare is not None:
         data = _read_data(compare)
-    opts = _solver_options(wake_chords, far_wake, r)
+    opts = _solver_options(wake_chords, far_wake, r, stall_model)
     run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
@@ -394,20 +398,22 @@ CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data C
 def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
              frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
              steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
+             stall_model: StallOpt = None):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
     _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare, stall_model))
 
 
 @app.command("pitch-osc")
 def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
               frequency: FreqOpt = None, velocity: VelOpt = None, cycles: CycOpt = None,
               steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None, far_wake: FarOpt = None,
-              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None):
+              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
+              stall_model: StallOpt = None):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
     _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, cycles,
-                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare))
+                               steps_per_cycle, wake_chords, far_wake, strict, out, png, compare, stall_model))
 
 
 def _check_run(path: Path):

@@ -42,7 +42,7 @@ def register(app: typer.Typer) -> None:
     `tunnel.cli` is imported here, not at module level: cli.py itself calls
     `register` at its end (no circular import either way).
     """
-    from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
+    from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StallOpt, StrictOpt, WakeOpt, _command_line, _console,
                             _fail, _load_specimen, _main, _positive, _run_and_write, _solver_options, _summary)
 
     @app.command()
@@ -53,8 +53,8 @@ def register(app: typer.Typer) -> None:
             tail_incidence: Annotated[Optional[float], typer.Option(
                 "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
             seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
-            wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-            png: PngOpt = True):
+            wake_chords: WakeOpt = None, far_wake: FarOpt = None, stall_model: StallOpt = None,
+            strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
@@ -75,7 +75,7 @@ def register(app: typer.Typer) -> None:
                 changes["seed_steps"] = int(seed_steps)
             man = replace(man, **changes)
             table.update(changes)
-            opts = _solver_options(wake_chords, far_wake, table)
+            opts = _solver_options(wake_chords, far_wake, table, stall_model)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             try:
                 run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
@@ -92,7 +92,7 @@ def register(app: typer.Typer) -> None:
               velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
               altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
-              wake_chords: WakeOpt = None, far_wake: FarOpt = None):
+              wake_chords: WakeOpt = None, far_wake: FarOpt = None, stall_model: StallOpt = None):
         """Trim at a speed and altitude and print the linear modes (eigenvalue table)."""
 
         def body():
@@ -105,7 +105,7 @@ def register(app: typer.Typer) -> None:
                 _fail(f"{specimen}: mass: needs a [mass] block")
             if mode not in ("level", "glide"):
                 _fail(f"--mode: expected level or glide (got {mode!r})")
-            opts = _solver_options(wake_chords, far_wake, {})
+            opts = _solver_options(wake_chords, far_wake, {}, stall_model)
             try:
                 tp = trim(spec, _positive("--velocity", velocity), altitude, mode=mode, options=opts)
             except TrimError as exc:

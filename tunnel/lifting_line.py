@@ -16,6 +16,15 @@ the current circulations, V_i = V_fixed,i + sum_j A_ij Gamma_j, with A_ij
 the influence of panel j's bound ring (bound vortex, trailing legs to the
 shedding line and the newest shed segment) at control point i.
 
+With the regularised stall model (`PanelSystem.build(..., stall_model=
+"regularised")`, docs/theory.md section 2) F1 carries a spanwise smoothing
+term that acts only where the section slope is negative,
+
+    F1_i -= mu_i (D Gamma)_i / (1/2 c_i v_ref),   mu_i = k c_i^2 max(0, -dcl_i/dalpha),
+
+D the finite-volume second difference over the panel's real spanwise
+neighbours (zero flux across a free tip), k = `SMOOTHING_K`.
+
 Newton's method with the analytic Jacobian and a backtracking line search
 solves the 2N equations; a case that does not converge falls back to an
 under-relaxed fixed-point iteration (the classical lifting-line iteration)
@@ -39,6 +48,15 @@ from tunnel.induction import mirror_sum
 from tunnel.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
 
 TWO_PI = 2.0 * np.pi
+
+#: The stall models: the paper's lifting line, and the one regularised on the chord.
+STALL_MODELS = ("paper", "regularised")
+
+#: Smoothing coefficient k of the regularised model, mu = k c^2 max(0, -dcl/dalpha)
+#: (the implicit smoothing of Li, Gaunaa, Pirrung & Lonbaek as implemented in the
+#: Vortex Step Method, k = 0.035, with the area taken as the local chord squared;
+#: docs/theory.md section 2).
+SMOOTHING_K = 0.035
 
 
 @dataclass(frozen=True)
@@ -72,6 +90,11 @@ class PanelSystem:
     sections : a `tunnel.sections.SectionSet`
     pairs, singles : mirror pairs (n_pairs, 2) and the other panels
     basis, basis_inv : (2n, 2n) mirror-adapted basis of the unknowns
+    smoothing : k of the regularised stall model (0.0: the paper's model)
+    chord2 : (n,) chord squared
+    neighbour : (n, 2) int, the panel's spanwise neighbours on its surface (-1: none)
+    neighbour_coef : (n, 2) 1 / (d w_i), d the distance between the panels' mid-spans
+        (the mean of their widths), w_i the panel's width (0 where there is no neighbour)
     """
 
     chord_dir: np.ndarray
@@ -83,9 +106,15 @@ class PanelSystem:
     singles: np.ndarray
     basis: np.ndarray
     basis_inv: np.ndarray
+    smoothing: float = 0.0
+    chord2: np.ndarray | None = None
+    neighbour: np.ndarray | None = None
+    neighbour_coef: np.ndarray | None = None
 
     @classmethod
-    def build(cls, lattice, sections) -> "PanelSystem":
+    def build(cls, lattice, sections, stall_model: str = "paper") -> "PanelSystem":
+        if stall_model not in STALL_MODELS:
+            raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
         n = lattice.n_panels
         rows = []
         for left, right in lattice.pairs:
@@ -100,8 +129,68 @@ class PanelSystem:
         basis[:n, :n] = t
         basis[n:, n:] = t
         singles = np.concatenate([lattice.in_plane, lattice.lone]).astype(int)
+        neighbour, coef = spanwise_neighbours(lattice)
+        k = SMOOTHING_K if stall_model == "regularised" else 0.0
         return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
-                   lattice.pairs, singles, basis, np.linalg.inv(basis))
+                   lattice.pairs, singles, basis, np.linalg.inv(basis), k,
+                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef)
+
+
+def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
+    """Each panel's spanwise neighbours and second-difference coefficients.
+
+    Panels are neighbours when they follow each other on the same surface
+    (the lattice orders a mirrored surface left tip -> right tip, so the two
+    root panels are neighbours across the root; a single surface root -> tip).
+    Surfaces are separate.  A tip has no neighbour beyond it: no flux crosses
+    a free edge.  The second difference of Gamma at panel i is then the
+    finite-volume form sum_s coef[i, s] (Gamma_s - Gamma_i), with
+    coef = 1 / (d w_i), d = (w_i + w_s) / 2: for equal widths the usual
+    (Gamma_{i+1} - 2 Gamma_i + Gamma_{i-1}) / w^2.  Mirror images have equal
+    widths bit for bit, and the two terms are added in either order to the
+    same bits, so a mirror-symmetric Gamma gives a mirror-symmetric result.
+    """
+    n = lattice.n_panels
+    w = np.asarray(lattice.width, dtype=float)
+    surf = np.asarray(lattice.surface)
+    neighbour = np.full((n, 2), -1, dtype=np.int64)
+    coef = np.zeros((n, 2))
+    for i in range(n):
+        for s, j in ((0, i - 1), (1, i + 1)):
+            if 0 <= j < n and surf[j] == surf[i]:
+                neighbour[i, s] = j
+                coef[i, s] = 1.0 / ((0.5 * (w[i] + w[j])) * w[i])
+    return neighbour, coef
+
+
+def smoothing_arguments(system: PanelSystem) -> tuple:
+    """The regularised model's constants as the compiled Newton takes them: k, c^2,
+    neighbours, coefficients."""
+    return (float(system.smoothing), np.ascontiguousarray(system.chord2, dtype=float),
+            np.ascontiguousarray(system.neighbour, dtype=np.int64),
+            np.ascontiguousarray(system.neighbour_coef, dtype=float))
+
+
+def section_curvature(sections, index, alpha) -> np.ndarray:
+    """d2 cl / d alpha2 [1/rad^2] of the evaluated (piecewise cubic) section curves.
+
+    The exact derivative of `SectionSet.evaluate`'s dcl/dalpha on the same
+    interval (one-sided at a knot, where the C1 spline's curvature jumps);
+    needed by the regularised model's Jacobian.
+    """
+    from tunnel.sections import _H, _N_HALF
+
+    alpha = np.asarray(alpha, dtype=float)
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    x = np.abs(r)
+    u = x / _H
+    j = np.minimum(np.floor(u), _N_HALF - 1)
+    s = u - j
+    neg = r < 0.0
+    row = np.asarray(index).astype(np.intp) * (2 * _N_HALF) + neg * _N_HALF + j.astype(np.intp)
+    c = sections._rows[row]
+    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / _H
+    return np.where(neg, -d2, d2)
 
 
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -135,12 +224,32 @@ class _Evaluator:
         vn = np.sqrt(uc * uc + un * un)
         cl, dcl, _, _ = s.sections.evaluate(s.section, alpha)
         f1 = g - vn * cl / self.v_ref[sel, None]
+        if s.smoothing > 0.0:
+            f1 = self._smoothed(f1, dcl, gamma, sel)
         f2 = _wrap(alpha - cl / TWO_PI - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
-    def jacobian(self, aux, sel=slice(None)):
+    def _second_difference(self, gamma):
         s = self.s
-        V, uc, un, vn, cl, dcl, _ = aux
+        nb, cf = s.neighbour, s.neighbour_coef
+        left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
+        right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
+        return cf[:, 0] * left + cf[:, 1] * right
+
+    def _smoothed(self, f1, dcl, gamma, sel):
+        """F1 minus the regularised model's smoothing term, only where the slope is negative
+        (elsewhere F1 is returned bit for bit)."""
+        s = self.s
+        mu = s.smoothing * s.chord2 * np.maximum(0.0, -dcl)
+        on = mu > 0.0
+        if not on.any():
+            return f1
+        term = mu * self._second_difference(gamma) / self.scale[sel]
+        return np.where(on, f1 - term, f1)
+
+    def jacobian(self, aux, sel=slice(None), alpha=None):
+        s = self.s
+        V, uc, un, vn, cl, dcl, gamma = aux
         A = self.A[sel]
         ac = -_dot3(A, s.chord_dir[None, :, None, :])        # d uc_i / d Gamma_j
         an = _dot3(A, s.normal[None, :, None, :])            # d un_i / d Gamma_j
@@ -155,7 +264,32 @@ class _Evaluator:
         J[:, :n, n:] = eye * (-vn * dcl / vref)[..., None]
         J[:, n:, :n] = -datan
         J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
+        if s.smoothing > 0.0:
+            self._smoothing_jacobian(J, dcl, gamma, alpha, sel)
         return J
+
+    def _smoothing_jacobian(self, J, dcl, gamma, alpha, sel):
+        """Add the smoothing term's derivatives to J (in place): d/dg through the second
+        difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 max(0, -dcl_i)."""
+        s = self.s
+        mu = s.smoothing * s.chord2 * np.maximum(0.0, -dcl)          # (C, n)
+        rows_c, rows_i = np.nonzero(mu > 0.0)
+        if rows_c.size == 0:
+            return
+        n = dcl.shape[1]
+        scale = self.scale[sel]
+        d2 = section_curvature(s.sections, s.section, alpha)
+        dmu = -s.smoothing * s.chord2 * d2                            # where mu > 0
+        D = self._second_difference(gamma)
+        cf = s.neighbour_coef
+        for c, i in zip(rows_c, rows_i):
+            m = mu[c, i]
+            for side in range(2):
+                j = s.neighbour[i, side]
+                if j >= 0:
+                    J[c, i, j] -= m * cf[i, side] * scale[c, j] / scale[c, i]
+            J[c, i, i] += m * (cf[i, 0] + cf[i, 1])       # the sides' sum: the same bits either way round
+            J[c, i, n + i] -= dmu[c, i] * D[c, i] / scale[c, i]
 
 
 def _norm(f1, f2):
@@ -263,7 +397,8 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
         system.normal, system.section.astype(np.int64), secs._rows, sec._N_HALF, sec._H,
         np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
-        system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck)
+        system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck,
+        *smoothing_arguments(system))
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
 
@@ -283,7 +418,7 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
         if active.size == 0:
             break
         sub_aux = tuple(x[active] for x in aux)
-        J = ev.jacobian(sub_aux, active)
+        J = ev.jacobian(sub_aux, active, alpha[active])
         F = np.concatenate([f1[active], f2[active]], axis=1)
         Jb = B @ J @ Binv
         rhs = -(F @ B.T)

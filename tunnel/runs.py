@@ -183,7 +183,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
 
 
 def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
-    return {"wake_chords": options.wake_chords, "far_wake": options.far_wake,
+    return {"wake_chords": options.wake_chords, "far_wake": options.far_wake, "stall_model": options.stall_model,
             "keep_whole_wake": options.keep_whole_wake, "core_radius": aero.core,
             "tolerance": options.tolerance}
 

@@ -55,6 +55,9 @@ class SolverOptions:
     core_radius : float or None
         Vortex core radius [length]; None takes the physical default of
         `default_core_radius` (trailing-edge boundary-layer thickness).
+    stall_model : {"paper", "regularised"}
+        The paper's lifting line, or the one regularised on the chord above the
+        stall (`tunnel.lifting_line`, docs/theory.md section 2).
     tolerance, max_newton, max_relaxation : solver controls.
     """
 
@@ -65,12 +68,16 @@ class SolverOptions:
     tolerance: float = 1e-10
     max_newton: int = 30
     max_relaxation: int = 400
+    stall_model: str = "paper"
 
     def __post_init__(self):
         if self.far_wake not in ("closure", "truncate"):
             raise ValueError(f"far_wake: must be 'closure' or 'truncate' (got {self.far_wake!r})")
         if not self.wake_chords > 0:
             raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
+        if self.stall_model not in lifting_line.STALL_MODELS:
+            raise ValueError(f"stall_model: must be one of {', '.join(lifting_line.STALL_MODELS)} "
+                             f"(got {self.stall_model!r})")
 
 
 def _merge_solution(base, other, rows, other_rows):
@@ -195,6 +202,7 @@ class Aerodynamics:
         self._cdir = np.ascontiguousarray(self.system.chord_dir, dtype=float)
         self._normal = np.ascontiguousarray(self.system.normal, dtype=float)
         self._n_half, self._h = int(_N_HALF), float(_H)
+        self._smoothing = lifting_line.smoothing_arguments(self.system)
         # body-axis points relative to the moment reference point
         mc = self.moment_center
         lat = self.lattice
@@ -215,7 +223,7 @@ class Aerodynamics:
 
         lattice = lattice or discretize(specimen)
         sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
-        system = lifting_line.PanelSystem.build(lattice, sections)
+        system = lifting_line.PanelSystem.build(lattice, sections, options.stall_model)
         if options.core_radius is None:
             nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
             core = np.array([default_core_radius(c, velocity, nu) for c in lattice.chord])
@@ -377,7 +385,7 @@ class Aerodynamics:
                  CLOSURE_LENGTH_SPANS * self.reference_span, self._core, self._pairs, self._singles, bool(steady),
                  f64(alpha_guess, dtype=float), f64(gamma_guess, dtype=float), self._chord, self._cdir,
                  self._normal, self._section, self.sections._rows, self._n_half, self._h, system.basis,
-                 system.basis_inv, float(o.tolerance), int(o.max_newton))
+                 system.basis_inv, float(o.tolerance), int(o.max_newton), *self._smoothing)
         kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
         return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 

@@ -33,6 +33,7 @@ seed_steps             asymmetric-guess steps from stall penetration (default 0)
 duration, dt           flight time and time step [s] (default 5, 0.01)
 integrator             "extrapolated" (default) | "frozen"
 wake_chords, far_wake  solver options (the command line overrides)
+stall_model            "paper" | "regularised" (solver option; the command line overrides)
 =====================  =====================================================
 """
 
@@ -47,7 +48,8 @@ from tunnel.io.toml import InputError, _got, _read_toml
 _NUMBERS = ("velocity", "altitude", "density", "alpha_deg", "beta_deg", "gamma_deg", "phi_deg", "psi_deg",
             "tail_incidence_deg", "thrust_force", "duration", "dt", "wake_chords")
 _CHOICES = {"trim": ("level", "glide"), "thrust": ("none", "constant", "trim"),
-            "integrator": ("extrapolated", "frozen"), "far_wake": ("closure", "truncate")}
+            "integrator": ("extrapolated", "frozen"), "far_wake": ("closure", "truncate"),
+            "stall_model": ("paper", "regularised")}
 _POSITIVE = ("velocity", "density", "duration", "dt", "wake_chords")
 KNOWN = {"kind", "units", "notes", "rates_deg_s", "tail_schedule", "seed_steps", *_NUMBERS, *_CHOICES}
 
@@ -143,6 +145,7 @@ def load_maneuver(path: str | os.PathLike) -> tuple[Maneuver, dict]:
                 schedule.append(ControlStep(inc, event="stall"))
     kw.pop("wake_chords", None)
     kw.pop("far_wake", None)
+    kw.pop("stall_model", None)
     kw["schedule"] = tuple(schedule)
     kw["name"] = os.path.splitext(os.path.basename(file))[0]
     table = {k: v for k, v in raw.items() if k != "tail_schedule"}

@@ -346,6 +346,7 @@ class _RigBase(_Model):
     beta_deg: Annotated[float, Field(ge=-90, le=90)] = 0.0
     wake_chords: Positive | None = None
     far_wake: Literal["closure", "truncate"] | None = None
+    stall_model: Literal["paper", "regularised"] | None = None
     notes: str | None = None
 
 

@@ -1,0 +1,221 @@
+"""The regularised stall model (`--stall-model regularised`): its smoothing term,
+analytic Jacobian, neighbours, exactness below the stall and mirror symmetry.
+
+References: docs/theory.md section 2 (the term, k = 0.035 and its source);
+the second difference is the standard finite-volume one, whose exact action on
+sin(kappa y) over a uniform lattice is -(4 / w^2) sin^2(kappa w / 2) sin(kappa y).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tunnel import kernels, lifting_line
+from tunnel.geometry import discretize
+from tunnel.io.toml import load_specimen
+from tunnel.rigs import RollOscillation
+from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+from tunnel.stepping import Aerodynamics, SolverOptions
+
+ROOT = Path(__file__).resolve().parents[1]
+needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+
+
+def _spec(name="basic_wing"):
+    return load_specimen(ROOT / "specimens" / f"{name}.toml")
+
+
+def _refined(spec, n_half):
+    s = spec.surfaces[0]
+    return spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_half + 1),
+                                                    chords=np.full(2 * n_half, s.chords[0]),
+                                                    sections=(s.sections[0],) * (2 * n_half)))
+
+
+def test_neighbours_are_the_lattice_neighbours():
+    """Basic wing: each panel's neighbours are the next panels along the span, the two
+    root panels are neighbours across the root, the tips have none; mirror images have
+    the same coefficients bit for bit (sides swapped).  Yankee: no neighbour on another
+    surface (wing, tail and fin are separate)."""
+    lat = discretize(_spec())
+    nb, cf = lifting_line.spanwise_neighbours(lat)
+    n = lat.n_panels
+    assert nb[0, 0] == -1 and nb[n - 1, 1] == -1 and cf[0, 0] == 0.0 and cf[n - 1, 1] == 0.0
+    assert np.array_equal(nb[1:, 0], np.arange(n - 1)) and np.array_equal(nb[:-1, 1], np.arange(1, n))
+    assert nb[n // 2 - 1, 1] == n // 2 and nb[n // 2, 0] == n // 2 - 1      # across the root
+    w = lat.width[0]
+    assert np.allclose(cf[1:-1], 1.0 / w**2, rtol=1e-14, atol=0)
+    for left, right in lat.pairs:
+        assert np.array_equal(cf[left], cf[right][::-1])
+    yank = discretize(_spec("yankee"))
+    nb, _ = lifting_line.spanwise_neighbours(yank)
+    for i in range(yank.n_panels):
+        for j in nb[i]:
+            assert j < 0 or yank.surface[j] == yank.surface[i]
+
+
+def test_second_difference_is_exact_on_a_sine():
+    """On uniform panels the operator's action on sin(kappa y) is the finite-volume
+    eigenvalue -(4/w^2) sin^2(kappa w/2) (interior panels; round-off 1e-12), which tends to
+    -kappa^2 (the continuous second derivative) at second order in the width."""
+    spec = _refined(_spec(), 16)
+    aero = Aerodynamics.build(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
+    lat = aero.lattice
+    y = np.cumsum(lat.width) - lat.width / 2               # mid-spans, along the span (widths)
+    w = lat.width[0]
+    kappa = 2 * np.pi / (3 * 4.0)                          # a 3-chord wave
+    gamma = np.sin(kappa * y)[None, :]
+    ev = lifting_line._Evaluator(aero.system, np.zeros((1, lat.n_panels, 3)),
+                                 np.zeros((1, lat.n_panels, lat.n_panels, 3)), np.array([103.0]))
+    D = ev._second_difference(gamma)[0]
+    eig = -(4 / w**2) * np.sin(kappa * w / 2) ** 2
+    assert np.max(np.abs(D[1:-1] - eig * gamma[0, 1:-1])) < 1e-12
+    assert abs(eig / -kappa**2 - 1) < (kappa * w) ** 2 / 12 * 1.01
+
+
+def _post_stall_state(n_half=6, seed=1):
+    """A 2 n_half panel basic wing in roll at 17-19 deg, its influence and a state in
+    the negative-slope range (15.5-18.5 deg) with a random circulation."""
+    spec = _refined(_spec(), n_half)
+    aero = Aerodynamics.build(spec, SolverOptions(stall_model="regularised", wake_chords=2.0), 103.0, 0.002377)
+    rig = RollOscillation(np.radians(np.array([17.0, 18.0, 19.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
+    pose = rig.pose(0.4)
+    dt = spec.reference_chord / (4 * 103.0)
+    wake = aero.initial_wake(pose, dt, True)
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    kin, shed, A, v = aero._induce(None, pose, wake, dt, speed, False)
+    n = aero.lattice.n_panels
+    rng = np.random.default_rng(seed)
+    alpha = np.radians(rng.uniform(15.5, 18.5, size=(3, n)))
+    g = rng.uniform(0.8, 1.6, size=(3, n))
+    ev = lifting_line._Evaluator(aero.system, v[:, :n], A[:, :n], speed)
+    return aero, ev, g, alpha
+
+
+def test_jacobian_matches_finite_differences():
+    """The analytic Jacobian with the smoothing term (including d mu / d alpha through the
+    section's curvature) against central differences, h = 1e-6: agreement within 1e-6 of
+    the largest entry (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16/h ~ 1e-10)."""
+    aero, ev, g, alpha = _post_stall_state()
+    n = g.shape[1]
+    f1, f2, aux = ev.residual(g, alpha)
+    mu = aero.system.smoothing * aero.system.chord2 * np.maximum(0.0, -aux[5])
+    assert np.all(mu > 0.0)                      # the term is on at every panel
+    J = ev.jacobian(aux, slice(None), alpha)
+    h = 1e-6
+    fd = np.empty_like(J)
+    for k in range(2 * n):
+        dg, da = np.zeros_like(g), np.zeros_like(alpha)
+        (dg if k < n else da)[:, k % n] = h
+        p1, p2, _ = ev.residual(g + dg, alpha + da)
+        m1, m2, _ = ev.residual(g - dg, alpha - da)
+        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+    # and the term matters: the paper model's Jacobian differs from it by more than that
+    paper = lifting_line._Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref)
+    Jp = paper.jacobian(paper.residual(g, alpha)[2], slice(None), alpha)
+    assert np.max(np.abs(J - Jp)) > 1e-2 * np.max(np.abs(J))
+
+
+@needs_numba
+def test_compiled_residual_and_jacobian_equal_numpy():
+    """The compiled residual and Jacobian carry the same term: equal to the numpy ones within
+    1e-13 of the largest entry (the velocity sums are added in another order)."""
+    from tunnel import _compiled as cm
+    from tunnel import sections as sec
+
+    aero, ev, g, alpha = _post_stall_state()
+    s = aero.system
+    f1, f2, aux = ev.residual(g, alpha)
+    J = ev.jacobian(aux, slice(None), alpha)
+    n = g.shape[1]
+    args = lifting_line.smoothing_arguments(s)
+    for c in range(g.shape[0]):
+        f = np.empty(2 * n)
+        V = np.empty((n, 3)); uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
+        cl = np.empty(n); dcl = np.empty(n); gam = np.empty(n)
+        cm._residual(g[c].copy(), alpha[c].copy(), np.ascontiguousarray(ev.v_fixed[c]), np.ascontiguousarray(ev.A[c]),
+                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H,
+                     ev.scale[c].copy(), float(ev.v_ref[c]), s.pairs.astype(np.int64), s.singles.astype(np.int64),
+                     f, V, uc, un, vn, cl, dcl, gam, *args)
+        ref = np.concatenate([f1[c], f2[c]])
+        assert np.max(np.abs(f - ref)) <= 1e-13 * np.max(np.abs(ref))
+        ac = np.empty((n, n)); an = np.empty((n, n))
+        cm._influence_dots(np.ascontiguousarray(ev.A[c]), s.chord_dir, s.normal, ac, an)
+        Jc = np.empty((2 * n, 2 * n))
+        cm._jacobian(ac, an, ev.scale[c].copy(), float(ev.v_ref[c]), uc, un, vn, cl, dcl, Jc, *args, alpha[c].copy(),
+                     gam, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H)
+        assert np.max(np.abs(Jc - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
+
+
+def _same_cases(a, b):
+    for x, y in zip(a.cases, b.cases):
+        for name in x.coefficients:
+            assert np.array_equal(x.coefficients[name], y.coefficients[name]), name
+        for name in x.panels:
+            assert np.array_equal(x.panels[name], y.panels[name]), name
+        assert np.array_equal(x.solver["iterations"], y.solver["iterations"])
+
+
+def test_below_the_stall_the_models_are_bitwise_equal():
+    """Where every section slope is positive the term is exactly inactive: a static sweep
+    0..12 deg and a forced roll at 4 deg give the paper model's bits."""
+    spec = _refined(_spec(), 8)
+    params = StaticParameters(alpha_deg=np.arange(0.0, 13.0, 2.0), direction="both")
+    _same_cases(run_static(spec, params, SolverOptions()),
+                run_static(spec, params, SolverOptions(stall_model="regularised")))
+    osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
+    _same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
+                run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="regularised")))
+
+
+def test_regularised_model_is_mirror_exact_through_the_stall():
+    """Symmetric static sweep 14..22 deg, regularised, the paper's 8 panels: the term is on
+    (some panel in the negative-slope range, 15-19 deg), converged, Cl = Cn = CY = 0.0
+    exactly, and the circulation is mirror-symmetric bit for bit."""
+    spec = _spec()
+    run = run_static(spec, StaticParameters(alpha_deg=np.arange(14.0, 23.0, 1.0), direction="up"),
+                     SolverOptions(stall_model="regularised"))
+    lat = discretize(spec)
+    on = False
+    for c in run.cases:
+        assert c.attrs["converged"]
+        for name in ("Cl", "Cn", "CY"):
+            assert np.all(c.coefficients[name] == 0.0), name
+        gam = c.panels["gamma"][-1]
+        assert np.array_equal(gam[lat.pairs[:, 0]], gam[lat.pairs[:, 1]])
+        a = c.panels["alpha_eff_deg"][-1]
+        on |= bool(np.any((a > 15.0) & (a < 19.0)))
+    assert on
+    assert run.rig["stall_model"] == "regularised"          # recorded with the solver options (/rig)
+
+
+def test_stall_model_is_checked():
+    with pytest.raises(ValueError, match="stall_model"):
+        SolverOptions(stall_model="smooth")
+    with pytest.raises(ValueError, match="stall_model"):
+        lifting_line.PanelSystem.build(discretize(_spec()), None, "smooth")
+
+
+def test_cli_stall_model_option(tmp_path):
+    """`--stall-model` reaches the solver and the file; a bad value is one line, exit 2,
+    nothing written."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli import app
+    from tunnel.io.hdf5 import read_run
+
+    spec = str(ROOT / "specimens" / "basic_wing.toml")
+    bad = tmp_path / "bad.h5"
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "4", "--stall-model", "smooth", "--out", str(bad)])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert "--stall-model" in res.output and not bad.exists()
+    out = tmp_path / "ok.h5"
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "4", "--stall-model", "regularised", "--out", str(out),
+                                   "--no-png"])
+    assert res.exit_code == 0, res.output
+    assert read_run(out).rig["stall_model"] == "regularised"
