@@ -278,6 +278,9 @@ def static(
     velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
     wake_chords: WakeOpt = None, far_wake: FarOpt = None, stall_model: StallOpt = None, strict: StrictOpt = False,
     out: OutOpt = None, png: PngOpt = True,
+    branches: Annotated[bool, typer.Option(
+        "--branches", help="Map every distinct steady solution at each angle, with its stability "
+                           "(tunnel.branches), and draw the branch diagram.")] = False,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -301,12 +304,35 @@ def static(
             velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
             density=float(r.get("density", d["density"])))
         opts = _solver_options(wake_chords, far_wake, r, stall_model)
+        if branches:
+            _static_branches(spec, specimen, params, opts, out, png, strict)
+            return
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
                                         ("CL", "CL"), ("CD", "CD"), ("Cm", "Cm"), ("Cl", "Cl"), ("Cn", "Cn")])
 
     _main(body)
+
+
+def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
+    """`tunnel static --branches`: the branch map, its file and its diagram
+    (<out stem>-branches.png)."""
+    from tunnel.branches import map_branches, plot_branches
+
+    def fn(progress=None, **kw):
+        return map_branches(spec, params.alpha_deg, opts, velocity=params.velocity, density=params.density,
+                            beta_deg=params.beta_deg, command=_command_line(), progress=progress)
+
+    target = _default_out(specimen, "static-branches", out)
+    run, written = _run_and_write("branches", fn, target, False)
+    if png:
+        path = target.with_name(f"{target.stem}-branches.png")
+        plot_branches(run).savefig(path, dpi=110)
+        written.append(path)
+    _summary(run, written, strict, [("alpha", "alpha_deg"), ("branch", "branch"), ("CL", "CL"), ("Cl", "Cl"),
+                                    ("Cm", "Cm"), ("stable", "stable"), ("growth", "growth"),
+                                    ("stalled", "stalled_panels")])
 
 
 def _positive(option: str, value) -> float:

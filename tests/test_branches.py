@@ -1,0 +1,71 @@
+"""Every static branch (`tunnel.branches`, `tunnel static --branches`).
+
+References: below the stall the steady lifting line has one solution (the
+attached one; the section slope is positive everywhere, theory.md section 2);
+above it a symmetric wing in symmetric flow has unsymmetrical solutions in
+mirror-image pairs (Schairer 1939), which the mirror-exact arithmetic must
+give with opposite Cl to the bit and alike stability.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from tunnel.branches import map_branches, plot_branches
+from tunnel.io.toml import load_specimen
+from tunnel.stepping import SolverOptions
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(model="paper", alpha=(10.0, 17.0)):
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+    return map_branches(spec, np.array(alpha), SolverOptions(stall_model=model), march_chords=4.0, cells=3)
+
+
+def test_branches_below_and_above_the_stall(tmp_path):
+    run = _run()
+    red = run.reduction
+    a = red["alpha_deg"]
+    # below the stall: one branch, attached, stable
+    assert np.sum(a == 10.0) == 1
+    i = int(np.flatnonzero(a == 10.0)[0])
+    assert red["stalled_panels"][i] == 0 and red["stable"][i] and red["Cl"][i] == 0.0
+    for alpha in (17.0,):
+        sel = np.flatnonzero(a == alpha)
+        assert sel.size >= 3                                   # several stall patterns
+        assert np.all(red["residual"][sel] <= 1e-10)           # every branch converged
+        gam = [run.cases[k].panels["gamma"][-1] for k in sel]
+        for p in range(len(gam)):                              # distinct (de-duplicated)
+            for q in range(p):
+                assert np.max(np.abs(gam[p] - gam[q])) > 1e-6 * np.max(np.abs(gam[p]))
+        # unsymmetrical branches come in mirror pairs: opposite Cl bit for bit, same stability
+        cl = red["Cl"][sel]
+        for k, v in zip(sel, cl):
+            if v != 0.0:
+                twin = sel[cl == -v]
+                assert twin.size == 1
+                assert red["stable"][twin[0]] == red["stable"][k]
+                assert red["CL"][twin[0]] == red["CL"][k]
+        assert np.any(red["stable"][sel])
+    fig = plot_branches(run)
+    fig.savefig(tmp_path / "b.png")
+    assert (tmp_path / "b.png").stat().st_size > 0
+
+
+def test_cli_branches_writes_the_diagram(tmp_path):
+    from typer.testing import CliRunner
+
+    from tunnel.cli import app
+    from tunnel.io.hdf5 import read_run
+
+    out = tmp_path / "b.h5"
+    res = CliRunner().invoke(app, ["static", str(ROOT / "specimens" / "basic_wing.toml"), "--alpha", "17",
+                                   "--branches", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "b-branches.png").stat().st_size > 0
+    run = read_run(out)
+    assert run.rig["direction"] == "branches" and run.rig["stall_model"] == "paper"
+    assert "stable" in run.reduction and len(run.reduction["stable"]) == len(run.cases)

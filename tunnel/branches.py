@@ -1,0 +1,269 @@
+"""Every static branch: the distinct steady solutions at each angle, and their stability.
+
+Above the stall the steady lifting line has several solutions at one angle
+(stall patterns).  `map_branches` looks for them from a family of starting
+guesses at every angle of a sweep:
+
+- the attached guess (Prandtl's uniform downwash, `Aerodynamics.first_guess`);
+- every panel past the stall; the left half, the right half of each mirrored
+  surface past the stall;
+- single-cell seeds: a one-chord-wide group of panels past the stall, centred at
+  ``cells`` stations evenly across each surface;
+- continuation up and down: every branch found at the neighbouring angles.
+
+Each guess is solved as a steady case (the flat wake of the static rig, the
+solver's own retries included; `Aerodynamics.step`), the converged solutions are
+kept, and duplicates removed: two solutions are one branch when their
+circulations differ by at most ``same`` times the largest |Gamma| (the solver's
+tolerance, 1e-10 in the residual, puts one branch's repeats within 1e-8).
+
+Stability indicator: the wake of the branch (every ring at its circulation) is
+perturbed by ``epsilon`` times its largest |Gamma| in a pattern with both a
+symmetric and an antisymmetric part (and, separately, by its mirror image), then
+the unsteady model is marched
+``march_chords`` reference chords at the fixed attitude (steps of c/4V, the
+static rig's), each step guessed from the last as the oscillation rigs are.  The
+branch is stable when the distance to it at the end (max |Gamma - Gamma_branch|)
+is smaller than after the first step, for both patterns: the perturbation has
+died away with the wake instead of growing or moving the wing onto another
+branch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from tunnel.records import CaseRecord, RunRecord
+from tunnel.rigs import FixedAttitude, HistoryRecorder
+from tunnel.stepping import Aerodynamics, SolverOptions, WakeState
+
+COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+
+
+def _seeds(aero: Aerodynamics, alpha_att: np.ndarray, cells: int) -> list[np.ndarray]:
+    """The angle guesses (n,) of the seed family at one angle (``alpha_att``: attached)."""
+    lat = aero.lattice
+    deep = aero.deep_pos
+    seeds = [alpha_att, np.maximum(alpha_att, deep)]
+    station = lat.span_station()
+    mirrored = np.zeros(lat.n_panels, dtype=bool)
+    mirrored[np.asarray(lat.pairs).reshape(-1)] = True
+    left = mirrored & (station < 0)
+    right = mirrored & (station > 0)
+    seeds += [np.where(left, np.maximum(alpha_att, deep), alpha_att),
+              np.where(right, np.maximum(alpha_att, deep), alpha_att)]
+    for k in np.unique(lat.surface):
+        sel = np.flatnonzero(lat.surface == k)
+        y = station[sel]
+        lo, hi = float(np.min(y)), float(np.max(y))
+        for yc in np.linspace(lo, hi, cells):
+            near = np.abs(y - yc) <= 0.5 * lat.chord[sel]
+            near[np.argmin(np.abs(y - yc))] = True
+            a = alpha_att.copy()
+            a[sel[near]] = np.maximum(a[sel[near]], deep[sel[near]])
+            seeds.append(a)
+    return seeds
+
+
+def _distinct(gammas: list[np.ndarray], same: float) -> list[int]:
+    """Indices of the first of each group of equal circulations (within ``same``)."""
+    keep: list[int] = []
+    for i, g in enumerate(gammas):
+        scale = max(float(np.max(np.abs(g))), 1e-300)
+        if all(np.max(np.abs(g - gammas[j])) > same * scale for j in keep):
+            keep.append(i)
+    return keep
+
+
+def _solve(aero, alpha_rad, beta, V, dt, density, guesses_a, guesses_g):
+    C = len(guesses_a)
+    rig = FixedAttitude(np.full(C, alpha_rad), np.full(C, beta), np.zeros((C, 3)), V)
+    pose = rig.pose(0.0)
+    wake = aero.steady_wake(pose, dt)
+    res = aero.step(pose, wake, dt, np.array(guesses_a), np.array(guesses_g), steady=True, density=density)
+    return pose, res
+
+
+def _perturbation(aero: Aerodynamics) -> np.ndarray:
+    """A fixed pattern over the panels with a symmetric and an antisymmetric part, max 1."""
+    lat = aero.lattice
+    y = lat.span_station()
+    half = max(float(np.max(np.abs(y))), 1e-300)
+    p = 0.5 * np.cos(0.5 * math.pi * y / half) + 0.5 * np.sin(math.pi * y / half)
+    return p / np.max(np.abs(p))
+
+
+def stability(aero: Aerodynamics, alpha_rad: float, beta: float, V: float, density: float, gamma: np.ndarray,
+              alpha_eff: np.ndarray, *, epsilon: float = 1e-3, march_chords: float = 10.0):
+    """March perturbed branches (rows of ``gamma``/``alpha_eff``) and return
+    (stable (B,), growth (B,) = distance at the end / after the first step, end distance (B,))."""
+    B0 = gamma.shape[0]
+    # each branch twice: the pattern and its mirror image (mirror-image branches get
+    # mirror-image tests, so they come out alike)
+    gamma = np.concatenate([gamma, gamma])
+    alpha_eff = np.concatenate([alpha_eff, alpha_eff])
+    B = 2 * B0
+    dt = aero.reference_chord / (4 * V)
+    rig = FixedAttitude(np.full(B, alpha_rad), np.full(B, beta), np.zeros((B, 3)), V)
+    pose = rig.pose(0.0)
+    wake = aero.initial_wake(pose, dt, True)
+    scale = np.max(np.abs(gamma), axis=1, keepdims=True)
+    p = _perturbation(aero)
+    mirrored = p.copy()
+    pairs = np.asarray(aero.lattice.pairs).reshape(-1, 2)
+    mirrored[pairs[:, 0]], mirrored[pairs[:, 1]] = p[pairs[:, 1]], p[pairs[:, 0]]
+    pert = epsilon * scale * np.concatenate([np.tile(p, (B0, 1)), np.tile(mirrored, (B0, 1))])
+    wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(),
+                     wake.closed)
+    max_rows = aero.wake_rows(V, dt)
+    n_steps = max(2, int(math.ceil(march_chords * 4)))
+    speed = np.full(B, V)
+    ag, gg = alpha_eff.copy(), gamma.copy()
+    first = None
+    prev = None
+    for k in range(n_steps):
+        if prev is not None:
+            ag, gg = aero.guess(prev, pose, speed)
+        res = aero.step(pose, wake, dt, ag, gg, steady=False, density=density)
+        wake = aero.shed(wake, res, max_rows, steady=False)
+        d = np.max(np.abs(res.solution.circulation - gamma), axis=1)
+        if first is None:
+            first = np.maximum(d, 1e-300)
+        prev = res
+    growth = d / first
+    ok = (d < first) & res.solution.converged
+    worst = np.maximum(growth[:B0], growth[B0:])
+    return ok[:B0] & ok[B0:], worst, np.maximum(d[:B0], d[B0:])
+
+
+def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, velocity: float = 103.0,
+                 density: float = 0.002377, beta_deg: float = 0.0, cells: int = 5, same: float = 1e-6,
+                 epsilon: float = 1e-3, march_chords: float = 10.0, command: str = "",
+                 progress=None) -> RunRecord:
+    """The distinct converged static solutions at every angle, with a stability indicator.
+
+    Returns a static `RunRecord`: one case per (angle, branch), attrs ``alpha_deg``,
+    ``branch`` (0, 1, ... at each angle, in order of CL, highest first), ``direction``
+    = "branches", ``stable``, ``growth`` (perturbation at the end of the march over
+    after its first step) and the solver's ``converged`` / ``max_residual``; the
+    reduction has the coefficients and ``stable``, ``growth``, ``residual``,
+    ``stalled_panels`` per case.
+    """
+    options = options or SolverOptions()
+    aero = Aerodynamics.build(specimen, options, velocity, density)
+    alpha_deg = np.sort(np.asarray(alpha_deg, dtype=float))
+    beta = math.radians(beta_deg)
+    V = velocity
+    dt = specimen.reference_chord / (4 * V)
+    n_alpha = len(alpha_deg)
+    found: list[list[tuple]] = [[] for _ in range(n_alpha)]    # (alpha_eff, gamma) per branch
+
+    def add(k, pose, res, rows):
+        sol = res.solution
+        cand = [(sol.alpha_eff[r], sol.circulation[r], r) for r in rows if sol.converged[r]]
+        pool = found[k] + [(a, g) for a, g, _ in cand]
+        keep = _distinct([g for _, g in pool], same)
+        found[k] = [pool[i] for i in keep]
+
+    total = 2 * n_alpha
+    done = 0
+    # up: the seed family plus the branches of the angle below
+    for k, a in enumerate(alpha_deg):
+        ar = math.radians(a)
+        rig = FixedAttitude(np.array([ar]), np.array([beta]), np.zeros((1, 3)), V)
+        p1 = rig.pose(0.0)
+        att = aero.first_guess(aero.kinematic_alpha(p1))[0]
+        guesses = _seeds(aero, att, cells) + ([b[0] for b in found[k - 1]] if k else [])
+        ga = np.array(guesses)
+        gg = aero.circulation_for(ga, V)
+        pose, res = _solve(aero, ar, beta, V, dt, density, ga, gg)
+        add(k, pose, res, range(len(guesses)))
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    # down: the branches of the angle above
+    for k in range(n_alpha - 2, -1, -1):
+        up = found[k + 1]
+        if up:
+            ga = np.array([b[0] for b in up])
+            gg = np.array([b[1] for b in up])
+            pose, res = _solve(aero, math.radians(alpha_deg[k]), beta, V, dt, density, ga, gg)
+            add(k, pose, res, range(len(up)))
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    # final solve of each angle's branches (coefficients, residual), stability, records
+    from tunnel.runs import _case_record, _options_dict, _panel_geometry, _units
+
+    cases: list[CaseRecord] = []
+    for k, a in enumerate(alpha_deg):
+        br = found[k]
+        if not br:
+            continue
+        ar = math.radians(a)
+        ga = np.array([b[0] for b in br])
+        gg = np.array([b[1] for b in br])
+        pose, res = _solve(aero, ar, beta, V, dt, density, ga, gg)
+        stable, growth, _ = stability(aero, ar, beta, V, density, res.solution.circulation, res.solution.alpha_eff,
+                                      epsilon=epsilon, march_chords=march_chords)
+        rec = HistoryRecorder()
+        rec.append(pose, res)
+        hist = rec.finish(np.zeros(1))
+        order = np.argsort(-res.coefficients["CL"], kind="stable")
+        for b, c in enumerate(order):
+            cr = _case_record(hist, int(c), {"alpha_deg": float(a), "beta_deg": beta_deg, "direction": "branches",
+                                             "branch": b, "stable": bool(stable[c]), "growth": float(growth[c])})
+            cases.append(cr)
+    red = {"alpha_deg": np.array([c.attrs["alpha_deg"] for c in cases])}
+    for name in COEFFICIENTS:
+        red[name] = np.array([c.coefficients[name][-1] for c in cases])
+    red["direction"] = np.array([c.attrs["direction"] for c in cases])
+    red["branch"] = np.array([c.attrs["branch"] for c in cases], dtype=np.int64)
+    red["stable"] = np.array([c.attrs["stable"] for c in cases], dtype=bool)
+    red["growth"] = np.array([c.attrs["growth"] for c in cases])
+    red["residual"] = np.array([c.attrs["max_residual"] for c in cases])
+    red["stalled_panels"] = np.array([int(np.sum(c.panels["stalled"][-1])) for c in cases], dtype=np.int64)
+    rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": beta_deg, "direction": "branches",
+                "velocity": V, "density": density, "branch_seed_cells": cells, "branch_same": same,
+                "branch_epsilon": epsilon, "branch_march_chords": march_chords, **_options_dict(options, aero)}
+    return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
+                     _units(specimen.units), _panel_geometry(aero), specimen.units)
+
+
+def plot_branches(run: RunRecord, *, title: str | None = None):
+    """CL and Cl against alpha with every branch (a bifurcation diagram of the wing):
+    each solution is joined to the solution at the next angle whose circulation is
+    nearest (RMS, if within 5 % of the largest |Gamma|: the same branch continued),
+    solid where both are stable, dashed otherwise; stable points filled, unstable open."""
+    from tunnel.io.plots import _figure
+
+    red = run.reduction
+    a, st = red["alpha_deg"], red["stable"].astype(bool)
+    gam = [c.panels["gamma"][-1] for c in run.cases]
+    angles = np.unique(a)
+    links = []
+    for k0, k1 in zip(angles[:-1], angles[1:]):
+        i0, i1 = np.flatnonzero(a == k0), np.flatnonzero(a == k1)
+        for i in i0:
+            d = [np.sqrt(np.mean((gam[i] - gam[j]) ** 2)) for j in i1]
+            j = i1[int(np.argmin(d))]
+            if min(d) <= 0.05 * np.max(np.abs(gam[i])):
+                links.append((i, j))
+    fig, axes = _figure(1, 2, figsize=(11, 4.5), wspace=0.9)
+    for ax, name in zip(axes[0], ("CL", "Cl")):
+        v = red[name]
+        for i, j in links:
+            both = st[i] and st[j]
+            ax.plot(a[[i, j]], v[[i, j]], color="C0" if both else "C3", lw=1.2, linestyle="-" if both else "--")
+        ax.scatter(a[st], v[st], s=14, color="C0", label="stable", zorder=3)
+        ax.scatter(a[~st], v[~st], s=16, facecolors="none", edgecolors="C3", label="unstable", zorder=3)
+        ax.set_xlabel("alpha [deg]")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend()
+    model = run.rig.get("stall_model", "")
+    fig.suptitle(title or f"{run.specimen_name}: static branches ({model} stall model)")
+    return fig
