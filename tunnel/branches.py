@@ -235,23 +235,25 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
 
 def plot_branches(run: RunRecord, *, title: str | None = None):
     """CL and Cl against alpha with every branch (a bifurcation diagram of the wing):
-    each solution is joined to the solution at the next angle whose circulation is
-    nearest (RMS, if within 5 % of the largest |Gamma|: the same branch continued),
-    solid where both are stable, dashed otherwise; stable points filled, unstable open."""
+    each solution is joined to the solution at the next angle with the same stall
+    pattern (the same panels past cl_max) whose circulation is nearest (RMS): the
+    same branch continued; solid where both are stable, dashed otherwise; stable
+    points filled, unstable open."""
     from tunnel.io.plots import _figure
 
     red = run.reduction
     a, st = red["alpha_deg"], red["stable"].astype(bool)
     gam = [c.panels["gamma"][-1] for c in run.cases]
+    pattern = [c.panels["stalled"][-1] for c in run.cases]
     angles = np.unique(a)
     links = []
     for k0, k1 in zip(angles[:-1], angles[1:]):
         i0, i1 = np.flatnonzero(a == k0), np.flatnonzero(a == k1)
         for i in i0:
-            d = [np.sqrt(np.mean((gam[i] - gam[j]) ** 2)) for j in i1]
-            j = i1[int(np.argmin(d))]
-            if min(d) <= 0.05 * np.max(np.abs(gam[i])):
-                links.append((i, j))
+            same = [j for j in i1 if np.array_equal(pattern[i], pattern[j])]
+            if same:
+                d = [np.sqrt(np.mean((gam[i] - gam[j]) ** 2)) for j in same]
+                links.append((i, same[int(np.argmin(d))]))
     fig, axes = _figure(1, 2, figsize=(11, 4.5), wspace=0.9)
     for ax, name in zip(axes[0], ("CL", "Cl")):
         v = red[name]
