@@ -1,9 +1,9 @@
-"""Mesh convergence above the stall, paper and regularised stall models (docs/validation.md, section 9).
+"""Mesh convergence above the stall, paper and regularised stall models (docs/validation.md, section 8).
 
 Run from the repository root:
 
     python docs/scripts/stall_convergence.py static [--model paper|regularised]
-    python docs/scripts/stall_convergence.py roll [--model ...] [--cycles 2] [--steps 60]
+    python docs/scripts/stall_convergence.py roll [--model ...] [--cycles 2] [--steps 60] [--panels 16 32 64]
     python docs/scripts/stall_convergence.py cells [--model ...]
 
 The basic wing with uniform panels (8 / 16 / 32 / 64 across the span), everything
@@ -99,11 +99,10 @@ def static(model):
     fig.savefig(FIG / f"stall_static_{model}.png", dpi=100)
 
 
-def roll(model, cycles, steps):
+def roll(model, cycles, steps, counts=(16, 32, 64)):
     import matplotlib.pyplot as plt
 
     alpha = np.arange(0.0, 41.0, 2.0)
-    counts = (16, 32, 64)
     vals, flags = {}, {}
     for n in counts:
         t = time.time()
@@ -133,7 +132,7 @@ def roll(model, cycles, steps):
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(FIG / f"stall_roll_{model}.png", dpi=100)
+    fig.savefig(FIG / f"stall_roll_{model}-{'-'.join(map(str, counts))}.png", dpi=100)
 
 
 def cell_runs(stalled):
@@ -195,11 +194,12 @@ def main():
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
     p.add_argument("--cycles", type=int, default=2)
     p.add_argument("--steps", type=int, default=60)
+    p.add_argument("--panels", type=int, nargs="+", default=[16, 32, 64], help="roll: panel counts")
     a = p.parse_args()
     if a.part == "static":
         static(a.model)
     elif a.part == "roll":
-        roll(a.model, a.cycles, a.steps)
+        roll(a.model, a.cycles, a.steps, tuple(a.panels))
     else:
         cells(a.model)
 
