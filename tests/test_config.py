@@ -26,7 +26,7 @@ def test_committed_rig_files_state_every_default(name, cls):
     default = cls()
     assert load_rig(path) == default
     stated = set(raw) - {"notes"}
-    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius"}
+    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius", "stall_model"}
     assert stated == expected, f"{path.name} does not state: {sorted(expected - stated)}"
 
 

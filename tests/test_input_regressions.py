@@ -68,8 +68,8 @@ def short_maneuver(tmp_path):
                                            ("--frequency", "nan"), ("--velocity", "-inf")])
 def test_oscillation_option_outside_the_rules_is_refused(tmp_path, option, value):
     """roll-osc B S --amplitude 1e9 gave Clp -800763, --velocity 1e30 gave 2.2e24: refused now,
-    by the rules that already held in rig files (amplitude (0, 90]) and the wake-row rule."""
-    name = "--steps-per-cycle" if value == "1e30" else option
+    by the rules that already held in rig files (amplitude (0, 90]) and the distance-flown rule."""
+    name = option
     refused(["roll-osc", B, *TINY, option, value, "--out", str(tmp_path / "o.h5")], name, tmp_path)
 
 

@@ -62,7 +62,7 @@ OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--directi
            "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
            "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
            "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
-           "core_radius": "--core-radius"}
+           "core_radius": "--core-radius", "stall_model": "--stall-model"}
 
 
 class Failure(Exception):
@@ -336,6 +336,9 @@ VelocityOpt = Annotated[Optional[float], typer.Option(
     "--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")]
 DensityOpt = Annotated[Optional[float], typer.Option(
     "--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's.")]
+StallOpt = Annotated[Optional[str], typer.Option(
+    "--stall-model", help="paper (default: the seed paper's lifting line) or regularised (smoothed on the "
+                          "chord above the stall; docs/theory.md section 2).")]
 CoreOpt = Annotated[Optional[str], typer.Option(
     "--core-radius", help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
                           "trailing-edge boundary layer, capped at 0.05 panel widths.")]
@@ -353,7 +356,10 @@ def static(
     seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
     velocity: VelocityOpt = None, density: DensityOpt = None,
     wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False,
-    out: OutOpt = None, png: PngOpt = True,
+    out: OutOpt = None, png: PngOpt = True, stall_model: StallOpt = None,
+    branches: Annotated[bool, typer.Option(
+        "--branches", help="Map every distinct steady solution at each angle, with its stability "
+                           "(tunnel.branches), and draw the branch diagram.")] = False,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -363,10 +369,13 @@ def static(
         spec = _load_specimen(specimen)
         changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
                        start=start, seed=seed, velocity=velocity, density=density, wake_chords=wake_chords,
-                       far_wake=far_wake, core_radius=core_radius)
+                       far_wake=far_wake, core_radius=core_radius, stall_model=stall_model)
         params = _configure("static", rig, changes, spec, specimen)
         opts = _solver_options(params)
         _assess(params, spec, opts, changes, rig or "the static defaults")
+        if branches:
+            _static_branches(spec, specimen, params, opts, out, png, strict)
+            return
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -375,14 +384,34 @@ def static(
     _main(body)
 
 
+def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
+    """`tunnel static --branches`: the branch map, its file and its diagram
+    (<out stem>-branches.png)."""
+    from tunnel.branches import map_branches, plot_branches
+
+    def fn(progress=None, **kw):
+        return map_branches(spec, params.alpha_deg, opts, velocity=params.velocity, density=params.density,
+                            beta_deg=params.beta_deg, command=_command_line(), progress=progress)
+
+    target = _default_out(specimen, "static-branches", out)
+    run, written = _run_and_write("branches", fn, target, False)
+    if png:
+        path = target.with_name(f"{target.stem}-branches.png")
+        plot_branches(run).savefig(path, dpi=110)
+        written.append(path)
+    _summary(run, written, strict, [("alpha", "alpha_deg"), ("branch", "branch"), ("CL", "CL"), ("Cl", "Cl"),
+                                    ("Cm", "Cm"), ("stable", "stable"), ("growth", "growth"),
+                                    ("stalled", "stalled_panels")])
+
+
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
-                 wake_chords, far_wake, core_radius, strict, out, png, compare):
+                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None):
     from tunnel.runs import run_oscillation
 
     spec = _load_specimen(specimen)
     changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
                    density=density, cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords,
-                   far_wake=far_wake, core_radius=core_radius)
+                   far_wake=far_wake, core_radius=core_radius, stall_model=stall_model)
     params = _configure(kind, rig, changes, spec, specimen)
     opts = _solver_options(params)
     _assess(params, spec, opts, changes, rig or f"the {kind} defaults")
@@ -450,10 +479,11 @@ def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, 
              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-             png: PngOpt = True, compare: CmpOpt = None):
+             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
     _main(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
-                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
+                               stall_model))
 
 
 @app.command("pitch-osc")
@@ -461,10 +491,11 @@ def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
               frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
               cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
               far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-              png: PngOpt = True, compare: CmpOpt = None):
+              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
     _main(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
-                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare))
+                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
+                               stall_model))
 
 
 def _check_run(path: Path):

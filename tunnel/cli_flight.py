@@ -52,7 +52,7 @@ def register(app: typer.Typer) -> None:
     `tunnel.cli` is imported here, not at module level: cli.py itself calls
     `register` at its end (no circular import either way).
     """
-    from tunnel.cli import (CoreOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _assess,
+    from tunnel.cli import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _assess,
                             _command_line, _config_error, _console, _core_option, _fail, _load_specimen, _main,
                             _run_and_write, _solver_options, _summary)
 
@@ -65,7 +65,7 @@ def register(app: typer.Typer) -> None:
                 "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
             seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-            strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
+            stall_model: StallOpt = None, strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
@@ -78,7 +78,7 @@ def register(app: typer.Typer) -> None:
             rig, table = _load_maneuver(maneuver, spec)
             changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
                        "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": _core_option(core_radius)}
+                       "core_radius": _core_option(core_radius), "stall_model": stall_model}
             try:
                 rig = override(rig, changes)
             except ConfigError as exc:
@@ -110,7 +110,8 @@ def register(app: typer.Typer) -> None:
               velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
               altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
-              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None):
+              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
+              stall_model: StallOpt = None):
         """Trim at a speed and altitude and print the linear modes (eigenvalue table)."""
 
         def body():
@@ -125,7 +126,7 @@ def register(app: typer.Typer) -> None:
             if mode not in ("level", "glide"):
                 _fail(f"--mode: expected level or glide (got {mode!r})")
             changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": _core_option(core_radius)}
+                       "core_radius": _core_option(core_radius), "stall_model": stall_model}
             try:
                 point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
             except ConfigError as exc:

@@ -331,6 +331,8 @@ Sideslip = Annotated[float, Field(ge=-90, le=90)]
 AirAngle = Annotated[float, Field(gt=-90, lt=90)]
 Units = Literal["ft-slug-s", "m-kg-s"]
 FarWake = Literal["closure", "truncate"]
+#: `tunnel.stepping.SolverOptions.stall_model` (None: the solver's default, the paper's model).
+StallModel = Literal["paper", "regularised"]
 Count = Annotated[int, Field(ge=0)]
 
 
@@ -378,6 +380,7 @@ class _Sting(_Config):
     wake_chords: Positive | None = None
     far_wake: FarWake | None = None
     core_radius: CoreRadius = None
+    stall_model: StallModel | None = None
     notes: str | None = None
 
     @model_validator(mode="before")
@@ -514,6 +517,7 @@ class FlightRig(_Config):
     wake_chords: Positive | None = None
     far_wake: FarWake | None = None
     core_radius: CoreRadius = None
+    stall_model: StallModel | None = None
 
     @field_validator("tail_schedule", mode="before")
     @classmethod
@@ -592,11 +596,11 @@ def _plain(data: dict) -> dict:
 
 
 def solver_options(config, **extra):
-    """`tunnel.stepping.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake`` and
-    ``core_radius`` where set (None, and a core of "auto": the solver's defaults)."""
+    """`tunnel.stepping.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
+    ``core_radius`` and ``stall_model`` where set (None, and a core of "auto": the solver's defaults)."""
     from tunnel.stepping import SolverOptions
 
-    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius")
+    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius", "stall_model")
               if getattr(config, k) not in (None, "auto")}
     return SolverOptions(**values, **extra)
 
