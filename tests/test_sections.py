@@ -19,9 +19,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tunnel.sections import (GRID_STEP_DEG, Section, SectionSet, build_section_table, read_section_csv,
-                             section_from_table, viterna_cd_max, viterna_corrigan, viterna_zero_slope_cl,
-                             write_section_csv)
+from tunnel.section_builder import (build_section_table, viterna_cd_max, viterna_corrigan,
+                                    viterna_zero_slope_cl)
+from tunnel.sections import GRID_STEP_DEG, Section, SectionSet, read_section_csv, section_from_table, write_section_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE_DIR = ROOT / "specimens" / "sections"
@@ -415,6 +415,27 @@ def test_committed_csvs_are_what_build_tables_generates(bt, tmp_path):
         a = np.array([[float(v) for v in r.split(",")] for r in rows_new[1:]])
         b = np.array([[float(v) for v in r.split(",")] for r in rows_old[1:]])
         np.testing.assert_allclose(a, b, rtol=0, atol=1.01 * CSV_TOL)
+
+
+#: sha256 of the data rows (everything after the comment lines) of the committed tables as they
+#: were before the builder moved to tunnel.section_builder: the builder must reproduce today's
+#: tables from today's inputs bit for bit.
+DATA_SHA256 = {
+    "naca_64_2-415.csv": "b64d3bec1817fcfacb2436650740ea8a8b3042a3e76489dd96e19c86b62aa022",
+    "naca_65_1-012.csv": "bd7fe37e9e5bd3f490afac6fa1cad6fc4c990912c59af29db90a9bf619b66fd5",
+    "naca_64_2-415_drooped.csv": "b937735683144694a45e69f1502bbc6b46f8bb593c3753976f7b67568810a77d",
+}
+
+
+def test_builder_reproduces_todays_tables_bitwise(bt, tmp_path):
+    """The data rows written by build_tables.py hash to the pinned values (and so do the files)."""
+    import hashlib
+
+    bt.write_all(tmp_path)
+    for name, digest in DATA_SHA256.items():
+        for path in (tmp_path / name, TABLE_DIR / name):
+            rows = "".join(x + "\n" for x in path.read_text().splitlines() if not x.startswith("#"))
+            assert hashlib.sha256(rows.encode()).hexdigest() == digest, path
 
 
 def test_headers_state_every_input_and_its_source(bt):
