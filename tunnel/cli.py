@@ -511,3 +511,7 @@ _register_batch(app)
 from tunnel.cli_flight import register as _register_flight  # noqa: E402
 
 _register_flight(app)
+
+from tunnel.cli_sections import register as _register_sections  # noqa: E402
+
+_register_sections(app)
