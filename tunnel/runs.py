@@ -58,8 +58,11 @@ class OscillationParameters:
 
 def _panel_geometry(aero: Aerodynamics) -> dict:
     lat = aero.lattice
-    return {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
-            "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
+    out = {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
+           "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
+    if aero.reynolds_info is not None:          # Reynolds-indexed sections: each panel's Re and table
+        out.update(aero.reynolds_info)
+    return out
 
 
 def _units(unit_system: str) -> dict:

@@ -668,7 +668,11 @@ def build_from_polar(
         val = {k: float(f(x)) for k, f in interp.items()}
         der = {k: float(f(x, 1)) for k, f in interp.items()}
         # side coordinates: t = sign alpha, cl_t = sign cl, cm_t = sign cm, cd as is;
-        # d/dt = sign d/dalpha, so the slopes of cl and cm keep their sign and cd's flips with it
+        # d/dt = sign d/dalpha, so the slopes of cl and cm keep their sign and cd's flips with it.
+        # A polar that ends at its extreme lift ends at the stall: zero lift slope there (the
+        # PCHIP's three-point end slope would carry the tangent past the maximum)
+        if sign * val["cl"] >= np.max(sign * cols["cl"]):
+            der["cl"] = 0.0
         return _PolarSide(t_s=sign * x, cl_s=sign * val["cl"], dcl_s=der["cl"], cd_s=val["cd"],
                           dcd_s=sign * der["cd"], cm_s=sign * val["cm"], dcm_s=der["cm"],
                           blend=float(blend_deg), cd_max=cd_max)
@@ -692,9 +696,10 @@ def build_from_polar(
         if v[0] != v[-1]:                               # a bug, not an input error
             raise AssertionError(f"{key}: generated table not periodic ({v[0]!r} vs {v[-1]!r})")
 
-    fwd = np.abs(alpha) <= 45.0
-    i_max = int(np.argmax(np.where(fwd, tcl, -np.inf)))
-    i_min = int(np.argmin(np.where(fwd, tcl, np.inf)))
+    # the stall: the extremes over the polar and its blends (deep stall may exceed it near 45 deg)
+    near = (alpha >= a[0] - blend_deg) & (alpha <= a[-1] + blend_deg)
+    i_max = int(np.argmax(np.where(near, tcl, -np.inf)))
+    i_min = int(np.argmin(np.where(near, tcl, np.inf)))
     inputs = {
         "polar_alpha_min": (float(a[0]), "deg"), "polar_alpha_max": (float(a[-1]), "deg"),
         "polar_points": (float(a.size), ""),
@@ -723,7 +728,7 @@ def build_from_polar(
                       f"Cd_s = {p.cd_s:.6g}, Cd_max = {cd_max:.6g}, K_l = {k_l:.6g}, K_d = {k_d:.6g}; "
                       f"90..180 deg: k_cl = {k_cl:.6g}, ramp offset = {offset:.6g}, k_cd = {k_cd:.6g}")
     header.append(f"derived table: cl_max = {tcl[i_max]:.6g} at {alpha[i_max]:g} deg, "
-                  f"cl_min = {tcl[i_min]:.6g} at {alpha[i_min]:g} deg (1-deg grid, |alpha| <= 45)")
+                  f"cl_min = {tcl[i_min]:.6g} at {alpha[i_min]:g} deg (1-deg grid, over the polar and its blends)")
     header.extend(notes)
     res = {k: v for k, (v, _) in inputs.items()}
     res.update(cl_max=float(tcl[i_max]), alpha_cl_max=float(alpha[i_max]),
@@ -887,12 +892,13 @@ def cap_stall(alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float
         if not (m > 0 and 1.0 / m <= 3.0 and m <= 3.0):
             raise ValueError(f"alpha_cl_max: {alpha_cl_max:g} deg too far from the polar's "
                              f"{side * a_p:g} deg for a monotone remap")
-        a = a.copy()
         mid = (a > a_b) & (a <= a_p)
+        beyond = a > a_p
+        a = a.copy()
         s = (a[mid] - a_b) / h
         a[mid] = ((2 * s**3 - 3 * s**2 + 1) * a_b + (s**3 - 2 * s**2 + s) * h
                   + (-2 * s**3 + 3 * s**2) * t_a + (s**3 - s**2) * h)
-        a[a > a_p] += t_a - a_p
+        a[beyond] += t_a - a_p
         done.update(alpha_remap_from=side * a_b, alpha_extreme=side * t_a)
     back = np.empty_like(order)
     back[order] = np.arange(order.size)

@@ -173,6 +173,7 @@ class Aerodynamics:
     core: np.ndarray                      # (n,) core radius per panel's rings
     options: SolverOptions
     section_moment: bool = True           # include the sections' cm in the loads
+    reynolds_info: dict | None = None     # per panel Re and table, for Reynolds-indexed sections
     stall_pos: np.ndarray = field(init=False)
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)
@@ -211,19 +212,29 @@ class Aerodynamics:
               lattice: Lattice | None = None) -> "Aerodynamics":
         from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
         from tunnel.geometry import discretize
-        from tunnel.sections import SectionSet
+        from tunnel.sections import SectionSet, panel_sections
 
         lattice = lattice or discretize(specimen)
-        sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
+        nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
+        # Reynolds-indexed sections: each panel's table at its own Re (tunnel.sections.panel_sections)
+        per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord,
+                                   velocity, nu)
+        if per_panel is None:
+            sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
+            reynolds_info = None
+        else:
+            secs, index, names, reynolds, labels = per_panel
+            lattice = replace(lattice, section=index, section_names=names)
+            sections = SectionSet(secs)
+            reynolds_info = {"reynolds": reynolds, "section_table": np.array(labels, dtype=object).astype(str)}
         system = lifting_line.PanelSystem.build(lattice, sections)
         if options.core_radius is None:
-            nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
             core = np.array([default_core_radius(c, velocity, nu) for c in lattice.chord])
         else:
             core = np.full(lattice.n_panels, float(options.core_radius))
         return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
                    specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
-                   specimen.section_moment)
+                   specimen.section_moment, reynolds_info)
 
     # ------------------------------------------------------------------ geometry
     def wake_rows(self, speed: float, dt: float) -> int:

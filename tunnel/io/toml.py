@@ -298,8 +298,17 @@ class _Mass(_Model):
     notes: str | None = None
 
 
-class _Section(_Model):
+class _ReynoldsTable(_Model):
+    reynolds: Positive
     table: Name
+    roughness: Name = "smooth"
+    notes: str | None = None
+
+
+class _Section(_Model):
+    table: Name | None = None
+    tables: Annotated[list[_ReynoldsTable], Field(min_length=1)] | None = None
+    roughness: Name = "smooth"
     notes: str | None = None
 
 
@@ -686,22 +695,49 @@ def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:
     return (m.group(1), m.group(2) or ""), m.group(3)
 
 
-def _load_sections(model: _SpecimenFile, base: Path, file: str) -> dict:
+def _read_table(base: Path, table: str, name: str, file: str, key: str):
     from tunnel.sections import read_section_csv
+
+    try:
+        return read_section_csv(base / table, name)
+    except ValueError as exc:
+        msg = _one_line(str(exc))
+        if table not in msg and Path(table).name not in msg:
+            msg = f"{table}: {msg}"
+        raise InputError(file, key, msg) from None
+    except OSError as exc:
+        raise InputError(file, key, f"cannot read {table!r}: {exc.strerror or exc}") from None
+
+
+def _load_sections(model: _SpecimenFile, base: Path, file: str) -> dict:
+    """Each ``[sections.NAME]``: one ``table``, or ``tables`` (each with its ``reynolds``
+    and ``roughness``) of which those of the section's ``roughness`` are used."""
+    from tunnel.sections import ReynoldsSection
 
     out = {}
     for name, sec in model.sections.items():
-        key = f"sections.{name}.table"
-        table = base / sec.table
+        if (sec.table is None) == (sec.tables is None):
+            raise InputError(file, f"sections.{name}", "give either 'table' or 'tables', not both or neither")
+        if sec.table is not None:
+            out[name] = _read_table(base, sec.table, name, file, f"sections.{name}.table")
+            continue
+        chosen = [(i, t) for i, t in enumerate(sec.tables) if t.roughness == sec.roughness]
+        if not chosen:
+            have = ", ".join(sorted({t.roughness for t in sec.tables}))
+            raise InputError(file, f"sections.{name}.roughness",
+                             f"no table with roughness {sec.roughness!r} (the tables have: {have})")
+        chosen.sort(key=lambda it: it[1].reynolds)
+        for (i, a), (j, b) in zip(chosen, chosen[1:]):
+            if a.reynolds == b.reynolds:
+                raise InputError(file, f"sections.{name}.tables[{j}].reynolds",
+                                 f"two {sec.roughness!r} tables at Re {a.reynolds:g} (also tables[{i}])")
+        tables = [_read_table(base, t.table, f"{name}@Re={t.reynolds:.6g}", file, f"sections.{name}.tables[{i}].table")
+                  for i, t in chosen]
         try:
-            out[name] = read_section_csv(table, name)
+            out[name] = ReynoldsSection(name=name, reynolds=[t.reynolds for _, t in chosen], tables=tables,
+                                        labels=[t.table for _, t in chosen], roughness=sec.roughness)
         except ValueError as exc:
-            msg = _one_line(str(exc))
-            if sec.table not in msg and Path(sec.table).name not in msg:
-                msg = f"{sec.table}: {msg}"
-            raise InputError(file, key, msg) from None
-        except OSError as exc:
-            raise InputError(file, key, f"cannot read {sec.table!r}: {exc.strerror or exc}") from None
+            raise InputError(file, f"sections.{name}.tables", str(exc)) from None
     return out
 
 
