@@ -137,6 +137,7 @@ class Specimen:
     section_moment: bool = True
     source_text: str = ""
     source_path: str = ""
+    bodies: tuple = ()                     # tunnel.bodies.Body: optional fuselage(s), no circulation
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):

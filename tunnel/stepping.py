@@ -174,6 +174,7 @@ class Aerodynamics:
     options: SolverOptions
     section_moment: bool = True           # include the sections' cm in the loads
     reynolds_info: dict | None = None     # per panel Re and table, for Reynolds-indexed sections
+    bodies: tuple = ()                    # tunnel.bodies.Body: slender-body + crossflow loads
     stall_pos: np.ndarray = field(init=False)
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)
@@ -234,7 +235,7 @@ class Aerodynamics:
             core = np.full(lattice.n_panels, float(options.core_radius))
         return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
                    specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
-                   specimen.section_moment, reynolds_info)
+                   specimen.section_moment, reynolds_info, tuple(getattr(specimen, "bodies", ())))
 
     # ------------------------------------------------------------------ geometry
     def wake_rows(self, speed: float, dt: float) -> int:
@@ -494,6 +495,11 @@ class Aerodynamics:
             m = m + (qa * lat.chord * cm)[..., None] * pitch_axis
         force = mirror_sum(f, 1, lat.pairs, singles)
         moment = mirror_sum(m, 1, lat.pairs, singles)
+        if self.bodies:                  # fuselage: no circulation, its own loads (tunnel.bodies)
+            from tunnel.bodies import body_loads
+
+            f_b, m_b = body_loads(self.bodies, pose.velocity, pose.rates, density, self.moment_center)
+            force, moment = force + f_b, moment + m_b
         v = pose.velocity
         alpha = np.arctan2(v[:, 2], v[:, 0])
         qs = 0.5 * density * speed**2 * self.reference_area

@@ -335,6 +335,16 @@ class _Loads(_Model):
     notes: str | None = None
 
 
+class _Body(_Model):
+    name: Name
+    stations: Annotated[list[float], Field(min_length=2)]    # body-axis x, nose first
+    radii: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2)]
+    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]   # y, z of the axis
+    crossflow_cd: Annotated[float, Field(ge=0)] = 1.2
+    crossflow_eta: Annotated[float, Field(gt=0, le=1)] = 1.0
+    notes: str | None = None
+
+
 class _SpecimenFile(_Model):
     name: Name
     units: Literal["ft-slug-s", "m-kg-s"]
@@ -343,6 +353,7 @@ class _SpecimenFile(_Model):
     loads: _Loads = _Loads()
     sections: Annotated[dict[str, _Section], Field(min_length=1)]
     surfaces: Annotated[list[_Surface], Field(min_length=1)]
+    bodies: list[_Body] = []
     notes: str | None = None
 
 
@@ -791,6 +802,18 @@ def load_specimen(path: str | os.PathLike):
         except ValueError as exc:
             key, msg = _split_field_message(str(exc))
             raise InputError(file, f"mass.{key[0]}" if key else "mass", msg) from None
+    from tunnel.bodies import Body
+
+    bodies = []
+    for i, b in enumerate(model.bodies):
+        try:
+            bodies.append(Body(name=b.name, x=np.array(b.stations, float), radius=np.array(b.radii, float),
+                               y=float(b.axis[0]), z=float(b.axis[1]), cd_c=float(b.crossflow_cd),
+                               eta=float(b.crossflow_eta)))
+        except ValueError as exc:
+            key = str(exc).split(":", 1)[0].split(",")[0]
+            key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(key, key)
+            raise InputError(file, f"bodies[{i}].{key}", str(exc).split(": ", 1)[-1]) from None
     ref = model.reference
     try:
         return Specimen(
@@ -800,6 +823,7 @@ def load_specimen(path: str | os.PathLike):
             moment_center=np.array(ref.moment_center, dtype=float),
             surfaces=tuple(surfaces), sections=sections, mass=mass,
             section_moment=model.loads.section_moment, source_text=text, source_path=file,
+            bodies=tuple(bodies),
         )
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
