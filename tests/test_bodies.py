@@ -98,3 +98,19 @@ def test_body_input_checks():
         Body("b", np.array([1.0, 0.0]), np.array([0.0]))
     with pytest.raises(ValueError, match="eta"):
         Body("b", np.array([1.0, 0.0]), np.array([0.0, 0.0]), eta=1.5)
+
+
+def test_yankee_fuselage_specimen_carries_its_body_into_the_loads():
+    """specimens/yankee_fuselage.toml: one body of the stated size; Aerodynamics.build carries it
+    (Aerodynamics.loads adds body_loads for every body it carries)."""
+    from dataclasses import replace
+
+    from tunnel.io.toml import load_specimen
+    from tunnel.stepping import Aerodynamics, SolverOptions
+
+    spec = load_specimen(ROOT / "specimens" / "yankee_fuselage.toml")
+    (body,) = spec.bodies
+    assert body.name == "fuselage" and 90.0 < body.volume < 120.0     # ft^3, from the stated radii
+    aero = Aerodynamics.build(spec, SolverOptions(), 103.0, 0.0023769)
+    bare = Aerodynamics.build(replace(spec, bodies=()), SolverOptions(), 103.0, 0.0023769)
+    assert aero.bodies == spec.bodies and bare.bodies == ()

@@ -27,6 +27,7 @@ the committed files against it).
 from __future__ import annotations
 
 import sys
+from functools import lru_cache
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -60,6 +61,7 @@ DROOP_STALL_DELAY_DEG = 8.0
 DROOP_CL_MAX_RISE = 0.20
 
 
+@lru_cache(maxsize=None)
 def _nf_stall(airfoil: str, reynolds: float, **kw) -> tuple[float, float]:
     coords, _ = airfoil_coordinates(airfoil)
     p = neuralfoil_polar(coords, reynolds, **kw)
