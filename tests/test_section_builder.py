@@ -140,10 +140,19 @@ def _recipe(tmp_path, text, name="r.toml"):
 
 
 def _run(*args, cwd):
+    """The real command line, in a subprocess (used once: exit code and stderr end to end)."""
     return subprocess.run([sys.executable, "-m", "tunnel", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def test_cli_summary_recipe_reproduces_todays_wing_table(tmp_path):
+def _build(recipe, capsys):
+    """``tunnel sections build RECIPE`` in-process: (exit code, stderr lines)."""
+    from tunnel.cli_sections import run_build
+
+    code = run_build(Path(recipe))
+    return code, capsys.readouterr().err.strip().splitlines()
+
+
+def test_cli_summary_recipe_reproduces_todays_wing_table(tmp_path, capsys):
     """(a) summary values: today's wing inputs in a recipe give today's table, data rows bit for bit."""
     r = _recipe(tmp_path, """method = "summary"
 output = "wing.csv"
@@ -159,8 +168,8 @@ stall_drop_deg = 4.0
 [sources]
 cl_max = "NACA Report 824 (sections.md)"
 """)
-    out = _run("sections", "build", str(r), cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
+    code, err = _build(r, capsys)
+    assert code == 0, err
     assert (tmp_path / "wing.png").stat().st_size > 10_000
     new = [x for x in (tmp_path / "wing.csv").read_text().splitlines() if not x.startswith("#")]
     old = [x for x in (TABLE_DIR / "naca_64_2-415.csv").read_text().splitlines() if not x.startswith("#")]
@@ -168,7 +177,7 @@ cl_max = "NACA Report 824 (sections.md)"
     assert "NACA Report 824 (sections.md)" in (tmp_path / "wing.csv").read_text()
 
 
-def test_cli_polar_and_airfoil_recipes(tmp_path):
+def test_cli_polar_and_airfoil_recipes(tmp_path, capsys):
     """(b) a polar CSV and (c) a NACA designation + Re through NeuralFoil, with a stall cap:
     each writes a table that the specimen reader accepts, and its figure."""
     rows = "\n".join(f"{a:g},{c:.6f},{d:.6f},{m:.6f}" for a, c, d, m in zip(_A, _CL, _CD, _CM))
@@ -184,8 +193,8 @@ reynolds = "test"
 cl_max = "test cap"
 """, "a.toml")
     for recipe in (p, a):
-        out = _run("sections", "build", recipe.name, cwd=tmp_path)
-        assert out.returncode == 0, out.stderr
+        code, err = _build(recipe, capsys)
+        assert code == 0, err
         csv = recipe.with_suffix(".csv")
         s = read_section_csv(csv, "x")
         assert recipe.with_suffix(".png").stat().st_size > 10_000
@@ -208,13 +217,21 @@ cl_max = "test cap"
     ('method = "airfoil"\n[inputs]\nairfoil = "no-such-foil"\nreynolds = 1e6\n', "inputs.airfoil"),
     ('method = [\n', "TOML syntax"),
 ])
-def test_cli_bad_recipe_one_line_exit_2_nothing_written(tmp_path, text, match):
+def test_cli_bad_recipe_one_line_exit_2_nothing_written(tmp_path, capsys, text, match):
     r = _recipe(tmp_path, text)
-    out = _run("sections", "build", str(r), cwd=tmp_path)
-    assert out.returncode == 2
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and match in lines[0] and str(r) in lines[0], out.stderr
+    code, lines = _build(r, capsys)
+    assert code == 2
+    assert len(lines) == 1 and match in lines[0] and str(r) in lines[0], lines
     assert not list(tmp_path.glob("*.csv")) and not list(tmp_path.glob("*.png"))
+
+
+def test_cli_bad_recipe_through_the_command_line(tmp_path):
+    """The installed command: exit code 2, one line on stderr, no traceback."""
+    r = _recipe(tmp_path, 'method = "sketch"\n')
+    out = _run("sections", "build", str(r), cwd=tmp_path)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert out.stderr.strip().splitlines() == [f"error: {r}: method: expected 'summary', 'polar' or 'airfoil' "
+                                               "(got 'sketch')"]
 
 
 def test_recipe_builder_api_matches_cli_inputs(tmp_path):
