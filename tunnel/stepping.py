@@ -200,6 +200,8 @@ class Aerodynamics:
     core: np.ndarray                      # (n,) core radius per panel's rings
     options: SolverOptions
     section_moment: bool = True           # include the sections' cm in the loads
+    reynolds_info: dict | None = None     # per panel Re and table, for Reynolds-indexed sections
+    bodies: tuple = ()                    # tunnel.bodies.Body: slender-body + crossflow loads
     stall_pos: np.ndarray = field(init=False)
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)
@@ -239,19 +241,29 @@ class Aerodynamics:
               lattice: Lattice | None = None) -> "Aerodynamics":
         from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
         from tunnel.geometry import discretize
-        from tunnel.sections import SectionSet
+        from tunnel.sections import SectionSet, panel_sections
 
         lattice = lattice or discretize(specimen)
-        sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
+        nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
+        # Reynolds-indexed sections: each panel's table at its own Re (tunnel.sections.panel_sections)
+        per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord,
+                                   velocity, nu)
+        if per_panel is None:
+            sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
+            reynolds_info = None
+        else:
+            secs, index, names, reynolds, labels = per_panel
+            lattice = replace(lattice, section=index, section_names=names)
+            sections = SectionSet(secs)
+            reynolds_info = {"reynolds": reynolds, "section_table": np.array(labels, dtype=object).astype(str)}
         system = lifting_line.PanelSystem.build(lattice, sections, options.stall_model)
         if options.core_radius is None:
-            nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
             core = default_core_radius(lattice.chord, lattice.width, velocity, nu)
         else:
             core = np.full(lattice.n_panels, float(options.core_radius) * specimen.reference_chord)
         return cls(lattice, sections, system, specimen.reference_area, specimen.reference_span,
                    specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
-                   specimen.section_moment)
+                   specimen.section_moment, reynolds_info, tuple(getattr(specimen, "bodies", ())))
 
     # ------------------------------------------------------------------ geometry
     def wake_rows(self, speed: float, dt: float) -> int:
@@ -525,6 +537,11 @@ class Aerodynamics:
             m = m + (qa * lat.chord * cm)[..., None] * pitch_axis
         force = mirror_sum(f, 1, lat.pairs, singles)
         moment = mirror_sum(m, 1, lat.pairs, singles)
+        if self.bodies:                  # fuselage: no circulation, its own loads (tunnel.bodies)
+            from tunnel.bodies import body_loads
+
+            f_b, m_b = body_loads(self.bodies, pose.velocity, pose.rates, density, self.moment_center)
+            force, moment = force + f_b, moment + m_b
         v = pose.velocity
         alpha = np.arctan2(v[:, 2], v[:, 0])
         qs = 0.5 * density * speed**2 * self.reference_area
