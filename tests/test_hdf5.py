@@ -236,19 +236,26 @@ def test_failed_first_write_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_temporary_name_is_in_the_same_directory(tmp_path, monkeypatch):
+    """The file is staged in a hidden directory beside the target (same file system:
+    the final step is a rename), after its commit record."""
+    from tunnel.io import transaction
+
     seen = []
     real_replace = os.replace
 
     def spy(src, dst):
         seen.append((os.fspath(src), os.fspath(dst)))
-        assert os.path.exists(src) and h5py.is_hdf5(src)
+        assert os.path.exists(src)
         real_replace(src, dst)
 
-    monkeypatch.setattr(hdf5.os, "replace", spy)
+    monkeypatch.setattr(transaction.os, "replace", spy)
     write_run(tmp_path / "sub" / "run.h5", _run(), "0.1.0")
-    (src, dst), = seen
-    assert os.path.dirname(src) == os.path.dirname(dst) == str(tmp_path / "sub")
-    assert re.fullmatch(rf"\.run\.h5\.tmp-{os.getpid()}-[0-9a-f]+", os.path.basename(src))
+    (record_src, record_dst), (src, dst) = seen
+    assert os.path.basename(record_dst) == transaction.COMMIT_RECORD
+    staging = os.path.dirname(src)
+    assert os.path.dirname(staging) == os.path.dirname(dst) == str(tmp_path / "sub")
+    assert re.fullmatch(rf"\.run\.h5\.txn-{os.getpid()}-[0-9a-f]+", os.path.basename(staging))
+    assert h5py.is_hdf5(dst)
     assert _listing(tmp_path / "sub") == ["run.h5"]
 
 

@@ -24,9 +24,13 @@ Skip rule: a task whose output file exists and whose ``/rig`` attribute
 hash of the specimen text (and of its section tables), the fully expanded
 rig parameters and solver options, and the code version (`code_fingerprint`:
 the package version and a hash of its source); change any of
-them and the task reruns.  Result files are written atomically
-(`tunnel.io.hdf5.write_run`), so an interrupted task leaves no file that
-looks finished.
+them and the task reruns.  A task's result file and figures are one output
+transaction (`tunnel.io.transaction.write_result`, the result's lock held
+from before the run), so an interrupted task leaves the old set or the new
+one, never a file that looks finished beside figures of another run.
+`execute` locks the output directory (`DirectoryLock`): a second campaign
+writing into it is refused.  Local workers die with the process that
+started them (`_worker_init`).
 
 A task that fails (bad specimen, solver error, ``strict`` with unconverged
 steps) is reported with its one-line message; the others continue.
@@ -369,23 +373,15 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
 
 
 def _inputs_text(specimen: Path) -> dict:
-    """The specimen text and its section tables' text (the inputs of a task)."""
+    """The specimen text and its section tables' hashes (the inputs of a task;
+    `tunnel.runs.section_tables`, as the result file records them)."""
+    from tunnel.runs import section_tables
+
     try:
         text = specimen.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         return {"specimen": f"<unreadable: {exc}>", "tables": {}}
-    tables = {}
-    try:
-        for name, sec in (tomllib.loads(text).get("sections") or {}).items():
-            table = sec.get("table") if isinstance(sec, dict) else None
-            if isinstance(table, str):
-                p = specimen.parent / table
-                try:
-                    tables[table] = hashlib.sha256(p.read_bytes()).hexdigest()
-                except OSError:
-                    tables[table] = "<missing>"
-    except (tomllib.TOMLDecodeError, AttributeError):
-        pass
+    tables = {t["path"]: t["sha256"] for t in section_tables(text, str(specimen)).values()}
     return {"specimen": text, "tables": tables}
 
 
@@ -482,11 +478,14 @@ def _unconverged_cases(path) -> int:
 
 
 def _outputs(task: Task) -> list[str]:
+    """The task's result file and its figures (as the file records them)."""
+    from tunnel.io.hdf5 import previous_outputs
+
     out = Path(task.out)
     files = [str(out)]
     if task.png:
-        files += sorted(str(p) for p in out.parent.glob(f"{out.stem}-*.png")
-                        if not p.stem.startswith(f"{out.stem}-vs-"))
+        files += [str(out.parent / name) for name in previous_outputs(out)
+                  if not name.startswith(f"{out.stem}-vs-")]
     return files
 
 
@@ -527,8 +526,20 @@ def run_task(task: Task) -> TaskResult:
 
 
 def _run_task(task: Task, t0: float) -> TaskResult:
-    from tunnel.io.hdf5 import write_run
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    out = Path(task.out)
+    try:
+        txn = Transaction(out)      # the result's lock, held from before the run to its commit
+    except OutputBusy as exc:
+        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
+    with txn:
+        return _run_task_locked(task, t0, txn)
+
+
+def _run_task_locked(task: Task, t0: float, txn) -> TaskResult:
     from tunnel.io.toml import load_specimen
+    from tunnel.io.transaction import write_result
     from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
     from tunnel.stepping import SolverOptions
 
@@ -545,12 +556,7 @@ def _run_task(task: Task, t0: float) -> TaskResult:
     run.rig["campaign_inputs_sha256"] = task.inputs_sha256
     run.rig["campaign_run"] = task.label
     out = Path(task.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if task.png:   # figures first: the HDF5 (renamed last) is what marks the task done
-        from tunnel.io.plots import render_run
-
-        render_run(run, out.parent, out.stem)
-    write_run(out, run, tunnel.__version__)
+    write_result(out, run, tunnel.__version__, png=task.png, txn=txn)   # HDF5 installed last: marks it done
     bad = sum(1 for c in run.cases if not c.attrs.get("converged", True))
     seconds = time.perf_counter() - t0
     files = _outputs(task)
@@ -571,7 +577,7 @@ def _crashed(task: Task, exc: BaseException, attempts: int) -> TaskResult:
 
 def execute(campaign: Campaign | list[Task], workers: int = 1, scheduler: str | None = None,
             progress: Callable[[Task, TaskResult], None] | None = None, *, out=None,
-            retries: int = 2, force: bool = False) -> list[TaskResult]:
+            retries: int = 2, force: bool = False, lock: bool = True) -> list[TaskResult]:
     """Run a campaign (or a task list from `plan`); results in task order.
 
     Parameters
@@ -589,8 +595,21 @@ def execute(campaign: Campaign | list[Task], workers: int = 1, scheduler: str | 
         Extra attempts of a task whose worker died.
     force : bool
         Run every task, even those whose result is up to date.
+    lock : bool
+        Lock each output directory for the campaign (`DirectoryLock`;
+        `tunnel.io.transaction.OutputBusy` if another process holds it).
+        False when the caller holds the lock itself.
     """
     tasks = plan(campaign, out) if isinstance(campaign, Campaign) else list(campaign)
+    if lock:
+        from contextlib import ExitStack
+
+        from tunnel.io.transaction import DirectoryLock
+
+        with ExitStack() as stack:
+            for directory in sorted({str(Path(t.out).parent) for t in tasks}):
+                stack.enter_context(DirectoryLock(directory))
+            return execute(tasks, workers, scheduler, progress, retries=retries, force=force, lock=False)
     results: dict[int, TaskResult] = {}
 
     def done(i: int, result: TaskResult):
@@ -631,6 +650,40 @@ def _execute_dask(tasks, todo, address, retries, done):
             done(i, result)
 
 
+def _worker_init(parent: int) -> None:
+    """Start of a local worker: die with the parent, leave Ctrl-C to it.
+
+    On Linux the kernel kills the worker when its parent dies
+    (``prctl(PR_SET_PDEATHSIG, SIGKILL)``, through ctypes); elsewhere, or if
+    that call fails, a daemon thread checks the parent once a second.  A
+    parent that died before the call is caught by comparing the parent id.
+    SIGINT is ignored: the parent handles Ctrl-C and stops the workers.
+    """
+    import signal
+    import sys
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0     # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent:
+        os._exit(1)
+    if not armed:
+        def watch():
+            while os.getppid() == parent:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, name="tunnel-parent-watch", daemon=True).start()
+
+
 def _execute_pool(tasks, todo, workers, retries, done):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -643,7 +696,9 @@ def _execute_pool(tasks, todo, workers, retries, done):
     attempts = {i: 0 for i in todo}
     pending = list(todo)
     while pending:
-        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+        try:
             futures = {}
             for i in pending:
                 attempts[i] += 1
@@ -669,8 +724,14 @@ def _execute_pool(tasks, todo, workers, retries, done):
                         continue
                     result.attempts = attempts[i]
                     done(i, result)
-            if broken:
-                pool.shutdown(wait=False, cancel_futures=True)
+        except BaseException:       # Ctrl-C or an error here: stop the workers now, not after their tasks
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.kill()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        if broken:
+            pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=True)
         pending.sort()
 
 
@@ -684,12 +745,13 @@ def _rel(path, base: Path) -> str:
     return Path(os.path.relpath(path, base)).as_posix()
 
 
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=100)
+def _save(fig, txn, out_dir: Path, name: str) -> Path:
+    """Stage a figure of the index in its transaction; returns its final path."""
+    fig.savefig(txn.stage(name), dpi=100)
     import matplotlib.pyplot as plt
 
     plt.close(fig)
-    return path
+    return out_dir / name
 
 
 def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
@@ -704,12 +766,19 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
     import matplotlib
 
     matplotlib.use("Agg", force=False)
+    from tunnel.io.transaction import Transaction
+
+    out_dir = Path(out_dir) if out_dir is not None else campaign.out
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with Transaction(out_dir / "index.html") as txn:    # the page and its figures replaced together
+        return _write_index(campaign, results, out_dir, warnings, txn)
+
+
+def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     from tunnel.io.hdf5 import read_run
     from tunnel.io.plots import plot_damping, reduction_curve
     from tunnel.io.tables import compare, format_compare_table, plot_compare, read_tunnel_csv
 
-    out_dir = Path(out_dir) if out_dir is not None else campaign.out
-    out_dir.mkdir(parents=True, exist_ok=True)
     warns = warnings if warnings is not None else []
     tasks = {t.name: t for t in plan(campaign, out_dir)}
     by_name = {r.name: r for r in results}
@@ -747,7 +816,7 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
         if not curves:
             continue
         fig = plot_damping(curves, column=DAMPING[members[0].kind], title=f"{key}: damping across specimens")
-        overlays.append((key, _save(fig, out_dir / f"overlay-{key}-damping.png")))
+        overlays.append((key, _save(fig, txn, out_dir, f"overlay-{key}-damping.png")))
 
     # comparisons with tunnel data
     comparisons = []
@@ -775,7 +844,7 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
                 warns.append(f"compare[{i}]: {t.name} vs {c.data.name}: {exc}")
                 continue
             fig = plot_compare(run, data, res)
-            png = _save(fig, out_dir / f"{t.name}-vs-{c.data.stem}.png")
+            png = _save(fig, txn, out_dir, f"{t.name}-vs-{c.data.stem}.png")
             comparisons.append((t.name, c.data, format_compare_table(res), png))
 
     # the page
@@ -818,11 +887,8 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
                 parts.append("<tr>" + "".join(f"<td>{e(str(x))}</td>" for x in row) + "</tr>")
             parts.append(f"</table><p><img src='{e(_rel(png, out_dir))}'></p>")
     parts.append("</body></html>\n")
-    index = out_dir / "index.html"
-    tmp = out_dir / f".index.html.tmp-{os.getpid()}"
-    tmp.write_text("\n".join(parts), encoding="utf-8")
-    os.replace(tmp, index)
-    return index
+    txn.stage("index.html").write_text("\n".join(parts), encoding="utf-8")
+    return txn.commit()[-1]
 
 
 def _COMPARE_HEADER():

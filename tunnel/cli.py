@@ -22,6 +22,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
+EXIT_INTERRUPTED = 130
 
 #: Defaults of each rig kind; equal to the committed rigs/*.toml (a test checks).
 DEFAULTS = {
@@ -124,24 +125,116 @@ def _progress(label: str, enabled: bool):
     return bar, update
 
 
-def _run_and_write(label, fn, out: Path, png: bool, **kwargs):
-    """Run ``fn`` with a progress bar on a terminal, then write its result file (and the
-    PNGs): returns (run, written paths).  The writers are imported in the background
-    from the first progress report on (`_PreloadWriters`)."""
+class _Interrupts:
+    """Ctrl-C as one line and exit code 130, never a half-written output.
+
+    While a run computes or writes (`deferred`), SIGINT only sets a flag;
+    `check` (called from the progress callback after every solver step, and
+    between the pieces of the output) turns it into `KeyboardInterrupt` there,
+    in plain Python, instead of inside compiled code (where numba reports it
+    as a ``SystemError``).  A second Ctrl-C does not wait for the step: it
+    removes the staged output and exits at once.  Past the commit point of
+    the output transaction nothing interrupts it: the new set is completed.
+    Outside those phases SIGINT raises `KeyboardInterrupt` as usual.
+    """
+
+    def __init__(self):
+        self.count = 0
+        self.deferred = False
+        self.txn = None          # the open output transaction, if any
+        self.out: Path | None = None
+        self.existed = False     # whether ``out`` existed before the run
+
+    def install(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, self._handler)
+
+    def _handler(self, signum, frame):
+        self.count += 1
+        txn = self.txn
+        if txn is not None and txn.state == "committing":
+            return                            # finishing the commit; reported after it
+        if self.count >= 2 and self.deferred:
+            import os
+            import shutil
+
+            if txn is not None and txn.state == "open":
+                shutil.rmtree(txn.staging, ignore_errors=True)
+            sys.stderr.write(self.message() + "\n")
+            sys.stderr.flush()
+            os._exit(EXIT_INTERRUPTED)
+        if not self.deferred:
+            raise KeyboardInterrupt
+
+    def check(self):
+        if self.count:
+            raise KeyboardInterrupt
+
+    def message(self) -> str:
+        txn = self.txn
+        if txn is not None and txn.state in ("committing", "committed"):
+            return f"interrupted; {self.out} written (the run had finished)"
+        if self.out is not None and self.existed:
+            return f"interrupted; {self.out} kept as before"
+        return "interrupted; nothing written"
+
+
+_INTERRUPTS = _Interrupts()
+
+
+def _open_output(out: Path):
+    """Take the output's lock and open its transaction (before the run: a second run
+    writing the same files is refused before it computes)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    _INTERRUPTS.out, _INTERRUPTS.existed = out, out.exists()
+    try:
+        txn = Transaction(out)
+    except OutputBusy as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        _fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
+    _INTERRUPTS.txn = txn
+    return txn
+
+
+def _run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
+    """Run ``fn`` with a progress bar on a terminal, then write its result file and PNGs
+    in one transaction: returns (run, written paths).
+
+    The output's lock is taken first.  ``extra(run)`` may return more figures
+    of the result, [(file name, Figure)], written in the same transaction.
+    The writers are imported in the background from the first progress report
+    on (`_PreloadWriters`).
+    """
     preload = _PreloadWriters(png)
     bar, update = _progress(label, sys.stdout.isatty())
 
     def progress(done, total):
+        _INTERRUPTS.check()
         preload.start()
         if update is not None:
             update(done, total)
 
-    if bar is None:
-        run = fn(progress=progress, **kwargs)
-    else:
-        with bar:
-            run = fn(progress=progress, **kwargs)
-    return run, _write(run, out, png, preload)
+    _INTERRUPTS.deferred = True
+    try:
+        with _open_output(out) as txn:
+            if bar is None:
+                run = fn(progress=progress, **kwargs)
+            else:
+                with bar:
+                    run = fn(progress=progress, **kwargs)
+            _INTERRUPTS.check()
+            figures = extra(run) if extra is not None else []
+            written = _write(run, out, png, preload, txn=txn, extra=figures)
+    finally:
+        _INTERRUPTS.deferred = False
+    if _INTERRUPTS.count:
+        raise KeyboardInterrupt
+    return run, written
 
 
 class _PreloadWriters:
@@ -180,22 +273,19 @@ class _PreloadWriters:
             self.thread.join()
 
 
-def _write(run, out: Path, png: bool, preload: _PreloadWriters | None = None) -> list[Path]:
+def _write(run, out: Path, png: bool, preload: _PreloadWriters | None = None, *, txn=None,
+           extra=()) -> list[Path]:
+    """The result file, its figures and ``extra`` figures, as one transaction
+    (`tunnel.io.transaction.write_result`)."""
     if preload is not None:
         preload.join()
     from tunnel import __version__
-    from tunnel.io.hdf5 import write_run
+    from tunnel.io.transaction import write_result
 
     try:
-        write_run(out, run, __version__)
+        return write_result(out, run, __version__, png=png, extra=extra, txn=txn, check=_INTERRUPTS.check)
     except OSError as exc:
         _fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
-    written = [out]
-    if png:
-        from tunnel.io.plots import render_run
-
-        written += render_run(run, out.parent, out.stem)
-    return written
 
 
 def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str]]):
@@ -239,12 +329,18 @@ def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, st
 
 
 def _main(fn):
-    """Run a command body, turning Failures into one line and an exit code."""
+    """Run a command body, turning Failures into one line and an exit code, and Ctrl-C
+    into one line and exit code 130 (`_Interrupts`)."""
+    _INTERRUPTS.__init__()
+    _INTERRUPTS.install()
     try:
         fn()
     except Failure as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(exc.code)
+    except KeyboardInterrupt:
+        typer.echo(_INTERRUPTS.message(), err=True)
+        raise typer.Exit(EXIT_INTERRUPTED)
 
 
 def _command_line() -> str:
@@ -252,26 +348,30 @@ def _command_line() -> str:
 
 
 SpecimenArg = Annotated[Path, typer.Argument(help="Specimen TOML file.")]
-RigOpt = Annotated[Optional[Path], typer.Option("--rig", help="Rig TOML file (its values are the defaults).")]
-AlphaOpt = Annotated[Optional[str], typer.Option("--alpha", help="start:stop:step (stop included) or a comma list [deg].")]
-WakeOpt = Annotated[Optional[float], typer.Option("--wake-chords", help="Retained wake length [reference chords].")]
-FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure (default) or truncate.")]
-StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge.")]
-OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5).")]
+RigOpt = Annotated[Optional[Path], typer.Option("--rig", help="Rig TOML file (its values are the defaults). Default: none (the defaults below).")]
+AlphaOpt = Annotated[Optional[str], typer.Option("--alpha", help="start:stop:step (stop included) or a comma list [deg]. Default: the rig file's, else "
+                                               f"{DEFAULTS['static']['alpha']} (static), {DEFAULTS['roll-osc']['alpha']} (roll-osc), "
+                                               f"{DEFAULTS['pitch-osc']['alpha']} (pitch-osc).")]
+WakeOpt = Annotated[Optional[float], typer.Option("--wake-chords", help="Retained wake length [reference chords]. Default: the rig file's, else 8.")]
+FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure or truncate. Default: the rig file's, else closure.")]
+StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge. Default: off.")]
+OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5). Default: reports/<specimen-stem>-<command>.h5 "
+                                                  "(fly: reports/<specimen-stem>-<maneuver-stem>.h5).")]
 PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
 
 
 @app.command()
 def static(
     specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
-    beta: Annotated[Optional[float], typer.Option("--beta", help="Sideslip [deg].")] = None,
-    direction: Annotated[Optional[str], typer.Option("--direction", help="up, down or both.")] = None,
-    pb2v: Annotated[Optional[float], typer.Option("--pb2v", help="Steady roll rate p b/2V (body axes).")] = None,
-    qc2v: Annotated[Optional[float], typer.Option("--qc2v", help="Steady pitch rate q c/2V.")] = None,
-    rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V.")] = None,
-    start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive.")] = None,
-    seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1).")] = None,
-    velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")] = None,
+    beta: Annotated[Optional[float], typer.Option("--beta", help="Sideslip [deg]. Default: the rig file's, else 0.")] = None,
+    direction: Annotated[Optional[str], typer.Option("--direction", help="up, down or both. Default: the rig file's, else both.")] = None,
+    pb2v: Annotated[Optional[float], typer.Option("--pb2v", help="Steady roll rate p b/2V (body axes) [1]. Default: 0.")] = None,
+    qc2v: Annotated[Optional[float], typer.Option("--qc2v", help="Steady pitch rate q c/2V [1]. Default: 0.")] = None,
+    rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V [1]. Default: 0.")] = None,
+    start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive. Default: steady.")] = None,
+    seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")] = None,
+    velocity: Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units: ft/s or m/s]. Default: the rig file's, else "
+                                                                   f"{DEFAULTS['static']['velocity']:g}.")] = None,
     wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
     png: PngOpt = True,
 ):
@@ -331,11 +431,24 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
         frequency_hz=_positive("--frequency", _pick(frequency, r, "frequency_hz", d["frequency"])),
         velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
         density=float(r.get("density", d["density"])), cycles=cyc, steps_per_cycle=spc)
-    data = None
-    if compare is not None:
+    target = _default_out(specimen, kind, out)
+    data = extra = None
+    compared = {}
+    if compare is not None:     # checked before the run: a bad data file replaces nothing
+        from tunnel.io.tables import check_compare_columns
+        from tunnel.reduction import oscillation_columns
+
         data = _read_data(compare)
+        try:
+            check_compare_columns(data, oscillation_columns(kind))
+        except ValueError as exc:
+            _fail(f"{compare}: {exc}")
+
+        def extra(run):
+            compared["result"], fig = _compare(run, data, compare)
+            return [(f"{target.stem}-vs-{compare.stem}.png", fig)]
     opts = _solver_options(wake_chords, far_wake, r)
-    run, written = _run_and_write(kind, run_oscillation, _default_out(specimen, kind, out), png,
+    run, written = _run_and_write(kind, run_oscillation, target, png, extra=extra,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
         cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
@@ -347,7 +460,7 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
                 ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"), ("CLq+CLadot", "CLq_plus_CLalphadot"),
                 ("CL mean", "CL_mean"), ("harm.", "harmonic_share"), ("spread", "cycle_spread")]
     if data is not None:
-        written += _compare_and_print(run, data, compare, written[0])
+        _print_compare(compared["result"], written[0], compare)
     _summary(run, written, strict, cols)
 
 
@@ -360,34 +473,69 @@ def _read_data(path: Path):
         _fail(f"{path}: {exc}")
 
 
-def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
-    from rich.table import Table
-
-    from tunnel.io.tables import COMPARE_TABLE_COLUMNS, compare, format_compare_table, plot_compare
+def _compare(run, data, data_path: Path):
+    """(comparison, overlay figure) of a run with tunnel data; one line on a mismatch."""
+    from tunnel.io.tables import compare, plot_compare
 
     try:
         result = compare(run, data)
     except ValueError as exc:
         _fail(f"{data_path}: {exc}")
+    return result, plot_compare(run, data, result)
+
+
+def _print_compare(result, run_path: Path, data_path: Path) -> None:
+    from rich.table import Table
+
+    from tunnel.io.tables import COMPARE_TABLE_COLUMNS, format_compare_table
+
     table = Table(title=f"{run_path.name} vs {data_path.name}")
     for h in COMPARE_TABLE_COLUMNS:
         table.add_column(h, justify="right")
     for row in format_compare_table(result):
         table.add_row(*[str(x) for x in row])
     _console().print(table)
-    fig = plot_compare(run, data, result)
+
+
+def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
+    """`tunnel compare`: the table and the overlay figure, written as its own output."""
+    result, fig = _compare(run, data, data_path)
+    _print_compare(result, run_path, data_path)
     target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(target, dpi=110)
-    return [target]
+    return _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
 
 
-AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg].")]
-FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz].")]
-VelOpt = Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units].")]
-CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded.")]
-SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle.")]
-CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against.")]
+def _write_figures(key: Path, draw) -> list[Path]:
+    """Figures drawn by ``draw(staging directory)``, installed together through the
+    output transaction of ``key`` (its lock; no partial or mixed set)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    try:
+        with Transaction(key) as txn:
+            _INTERRUPTS.deferred = True
+            try:
+                draw(txn.staging)
+                _INTERRUPTS.check()
+                return txn.commit()
+            finally:
+                _INTERRUPTS.deferred = False
+    except OutputBusy as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        _fail(f"{directory}: cannot write the figures ({exc.strerror or exc})")
+
+
+AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg]. Default: the rig file's, else "
+                                                                 f"{DEFAULTS['roll-osc']['amplitude']:g} (roll-osc), {DEFAULTS['pitch-osc']['amplitude']:g} (pitch-osc).")]
+FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz]. Default: the rig file's, else "
+                                                                f"{DEFAULTS['roll-osc']['frequency']:g} (roll-osc), {DEFAULTS['pitch-osc']['frequency']:g} (pitch-osc).")]
+VelOpt = Annotated[Optional[float], typer.Option("--velocity", help="Speed [specimen units: ft/s or m/s]. Default: the rig file's, else "
+                                                               f"{DEFAULTS['roll-osc']['velocity']:g}.")]
+CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded [1]. Default: the rig file's, else "
+                                                             f"{DEFAULTS['roll-osc']['cycles']}.")]
+SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle [1]. Default: the rig file's, else "
+                                                                      f"{DEFAULTS['roll-osc']['steps_per_cycle']}.")]
+CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against (checked before the run). Default: none.")]
 
 
 @app.command("roll-osc")
@@ -424,7 +572,7 @@ def _check_run(path: Path):
 @app.command("compare")
 def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
                 data: Annotated[Path, typer.Argument(help="Tunnel-data CSV.")],
-                out: Annotated[Optional[Path], typer.Option("--out", help="Overlay figure (PNG).")] = None):
+                out: Annotated[Optional[Path], typer.Option("--out", help="Overlay figure (PNG). Default: <run-stem>-vs-<data-stem>.png beside the result file.")] = None):
     """Compare a run with tabulated tunnel data: RMS and largest difference per column, overlay plot."""
 
     def body():
@@ -438,14 +586,15 @@ def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5
 
 @app.command()
 def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
-           out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the figures.")] = None):
+           out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the figures. Default: the result file's directory.")] = None):
     """Redraw every figure of a run from its result file alone."""
 
     def body():
         from tunnel.io.plots import render_run
 
         run = _check_run(run_file)
-        for p in render_run(run, out or run_file.parent, run_file.stem):
+        target = (out or run_file.parent) / run_file.name
+        for p in _write_figures(target, lambda staging: render_run(run, staging, run_file.stem)):
             _console().print(f"wrote {p}")
 
     _main(body)
@@ -482,7 +631,7 @@ def validate(specimen: SpecimenArg):
 
 @app.command()
 def show(specimen: SpecimenArg,
-         out: Annotated[Optional[Path], typer.Option("--out", help="Figure file (PNG).")] = None,
+         out: Annotated[Optional[Path], typer.Option("--out", help="Figure file (PNG). Default: reports/<specimen-stem>-show.png.")] = None,
          wake_chords: WakeOpt = None,
          alpha: Annotated[float, typer.Option("--alpha", help="Angle of attack of the initial wake [deg].")] = 10.0):
     """Draw the panels, control points and the initial wake (paper Figs. 1-2)."""

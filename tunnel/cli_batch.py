@@ -5,7 +5,10 @@ work is in `tunnel.batch`; this module parses options, shows a rich progress
 bar with one line per finished run, prints the final table (run, status,
 seconds, message) and writes the report index.
 
-Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input.
+Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input or an
+output directory that another campaign is writing (the directory is locked for the
+whole campaign), 130 interrupted (Ctrl-C: the workers are stopped; every result is
+its complete new set or its old one).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import typer
 
 EXIT_FAILED = 1
 EXIT_INPUT = 2
+EXIT_INTERRUPTED = 130
 
 _STYLE = {"ok": "green", "skipped": "dim", "failed": "red"}
 
@@ -30,10 +34,11 @@ def register(app: typer.Typer) -> None:
     @app.command("batch")
     def batch(
         campaign: Annotated[Path, typer.Argument(help="Campaign TOML file (rigs/campaigns/*.toml).")],
-        workers: Annotated[int, typer.Option("--workers", help="Local worker processes.")] = max(1, min(4, os.cpu_count() or 1)),
+        workers: Annotated[int, typer.Option("--workers", help="Local worker processes [1].")] = max(1, min(4, os.cpu_count() or 1)),
         scheduler: Annotated[Optional[str], typer.Option(
             "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers).")] = None,
-        out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (overrides the campaign's).")] = None,
+        out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (overrides the campaign's). Default: the campaign's out, else "
+                                                                 "reports/<campaign-stem>.")] = None,
         force: Annotated[bool, typer.Option("--force", help="Rerun every task, even unchanged ones.")] = False,
     ):
         """Run a campaign (specimens x rigs x parameters) on local workers or a Dask cluster."""
@@ -75,9 +80,37 @@ def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: 
         bar.console.print(f"[{style}]{result.status:>7}[/{style}] {task.name}  {result.seconds:.1f} s{extra}")
         bar.advance(job)
 
+    from tunnel.io.transaction import DirectoryLock, OutputBusy
+
+    finished: list = []
+    try:
+        lock = DirectoryLock(out_dir).__enter__()      # held through the runs and the index
+    except OutputBusy as exc:
+        typer.echo(f"error: --out: {exc}", err=True)
+        return EXIT_INPUT
+    try:
+        return _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, progress, bar, job,
+                           finished)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted; {len(finished)} of {len(tasks)} result(s) done, the others kept as before",
+                   err=True)
+        return EXIT_INTERRUPTED
+    finally:
+        lock.__exit__(None, None, None)
+
+
+def _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, progress, bar, job, finished) -> int:
+    from rich.table import Table
+
+    from tunnel.batch import execute, write_index
+
+    def track(task, result):
+        finished.append(result)
+        progress(task, result)
+
     try:
         with bar:
-            results = execute(tasks, workers=workers, scheduler=scheduler, progress=progress, force=force)
+            results = execute(tasks, workers=workers, scheduler=scheduler, progress=track, force=force, lock=False)
     except OSError as exc:   # e.g. the scheduler cannot be reached
         typer.echo(f"error: {scheduler or 'workers'}: {exc}", err=True)
         return EXIT_FAILED

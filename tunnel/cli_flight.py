@@ -48,11 +48,12 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def fly(specimen: SpecimenArg,
             maneuver: Annotated[Path, typer.Option("--maneuver", help="Maneuver TOML file (kind = 'free-flight').")],
-            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s].")] = None,
-            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s].")] = None,
+            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s]. Default: the maneuver file's.")] = None,
+            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s]. Default: the maneuver file's.")] = None,
             tail_incidence: Annotated[Optional[float], typer.Option(
-                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
-            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
+                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file). Default: the maneuver file's, "
+                                                        "else the trim's.")] = None,
+            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")] = None,
             wake_chords: WakeOpt = None, far_wake: FarOpt = None, strict: StrictOpt = False, out: OutOpt = None,
             png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
@@ -89,7 +90,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def modes(specimen: SpecimenArg,
-              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
+              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units: ft/s or m/s].")],
               altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
               wake_chords: WakeOpt = None, far_wake: FarOpt = None):

@@ -849,7 +849,7 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
                maneuver_dict: dict | None = None, progress=None):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
     from tunnel.records import CaseRecord, RunRecord
-    from tunnel.runs import COEFFICIENTS, _options_dict, _panel_geometry, _units
+    from tunnel.runs import COEFFICIENTS, _options_dict, _panel_geometry, _units, specimen_section_tables
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
@@ -886,4 +886,4 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
 
     units["thrust"] = UNIT_LABELS[specimen.units]["force"]
     return RunRecord(command, "free-flight", specimen.name, specimen.source_text, rig, [case], {}, units,
-                     _panel_geometry(aero), specimen.units)
+                     _panel_geometry(aero), specimen.units, specimen_section_tables(specimen))

@@ -55,6 +55,9 @@ class RunRecord:
     units : dict         unit string per dataset name, for the ``units`` attributes
     panel_geometry : dict of ndarray   panel positions for span-load plots
         (``y`` [length] mid-span of each panel, ``surface`` index, ``chord``)
+    section_tables : dict   per section name used: ``path`` (as the specimen
+        gives it), ``sha256`` (of the file's bytes) and ``text`` (the table
+        itself), so that the run can be repeated from its result file alone
     """
 
     command: str
@@ -67,3 +70,4 @@ class RunRecord:
     units: dict[str, str] = field(default_factory=dict)
     panel_geometry: dict[str, np.ndarray] = field(default_factory=dict)
     unit_system: str = "ft-slug-s"
+    section_tables: dict[str, dict[str, str]] = field(default_factory=dict)

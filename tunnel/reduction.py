@@ -272,6 +272,16 @@ _PITCH_NAMES = {
 }
 
 
+def oscillation_columns(kind: str) -> list[str]:
+    """The `/reduction` columns of an oscillation run of ``kind`` ("roll-osc" or "pitch-osc"),
+    as `tunnel.runs.run_oscillation` writes them (formats.md)."""
+    names, primary = {"roll-osc": (_ROLL_NAMES, "Cl"), "pitch-osc": (_PITCH_NAMES, "Cm")}[kind]
+    out = ["alpha_deg", "reduced_frequency", "amplitude_deg", "frequency_hz", "velocity"]
+    for coefficient, pair in names.items():
+        out += [*pair, f"{coefficient}_mean"]
+    return out + ["harmonic_share", "cycle_spread"]
+
+
 def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
                                  n_discard) -> dict:
     """Combined roll derivatives from a forced roll oscillation (theory.md section 7).

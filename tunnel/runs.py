@@ -56,6 +56,45 @@ class OscillationParameters:
     seed_start: int = 0
 
 
+def section_tables(source_text: str, source_path: str, used=None) -> dict:
+    """The section tables a specimen names, for its result file and its campaign task id.
+
+    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in
+    ``used``, if given): ``path`` as the specimen gives it, ``sha256`` of the
+    file's bytes and ``text`` (the table verbatim), read relative to the
+    specimen file's directory.  A table that cannot be read gets
+    ``sha256 = "<unreadable: ...>"`` and no text (the run itself would have
+    refused it).
+    """
+    import hashlib
+    import tomllib
+    from pathlib import Path
+
+    try:
+        declared = tomllib.loads(source_text).get("sections") or {}
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return {}
+    base = Path(source_path).parent if source_path else Path(".")
+    out = {}
+    for name, sec in declared.items() if isinstance(declared, dict) else ():
+        table = sec.get("table") if isinstance(sec, dict) else None
+        if not isinstance(table, str) or (used is not None and name not in used):
+            continue
+        try:
+            data = (base / table).read_bytes()
+            out[name] = {"path": table, "sha256": hashlib.sha256(data).hexdigest(),
+                         "text": data.decode("utf-8", errors="replace")}
+        except OSError as exc:
+            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
+    return out
+
+
+def specimen_section_tables(specimen) -> dict:
+    """`section_tables` of the sections a loaded specimen's surfaces use."""
+    used = {name for s in specimen.surfaces for name in s.sections}
+    return section_tables(specimen.source_text, specimen.source_path, used)
+
+
 def _panel_geometry(aero: Aerodynamics) -> dict:
     lat = aero.lattice
     return {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
@@ -179,7 +218,8 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
-                     _units(specimen.units), _panel_geometry(aero), specimen.units)
+                     _units(specimen.units), _panel_geometry(aero), specimen.units,
+                     specimen_section_tables(specimen))
 
 
 def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
@@ -236,4 +276,5 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
                 "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
                 "seed_steps": params.seed_steps, "seed_start": params.seed_start, **_options_dict(options, aero)}
     return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
-                     _units(specimen.units), _panel_geometry(aero), specimen.units)
+                     _units(specimen.units), _panel_geometry(aero), specimen.units,
+                     specimen_section_tables(specimen))

@@ -28,18 +28,25 @@ undoes both.  On reading, numpy scalars come back as Python ``bool``, ``int``,
 ``float`` and ``str``; sequences come back as numpy arrays (strings as a
 ``str`` array).
 
-A file is written to ``.<name>.tmp-<pid>-<token>`` in the target directory
-and renamed onto ``path`` only when complete, so an interrupted run never
-leaves a file that looks finished, and an existing file is replaced whole or
-not at all.
+Two additive parts: ``/specimen/sections/<name>`` (one group per section
+table the specimen names: attrs ``path`` as the specimen gives it,
+``sha256`` of the file's bytes, ``text`` the table verbatim), so a result can
+be repeated from its file alone and a changed table is detected; and the root
+attribute ``figures``, the names of the PNG files written with this result
+(the result's output set, `previous_outputs`).
+
+`write_run` writes through `tunnel.io.transaction.Transaction` (staged in a
+hidden directory beside the target, renamed onto ``path`` only when
+complete), so an interrupted run never leaves a file that looks finished, and
+an existing file is replaced whole or not at all.  `write_file` writes the
+contents to a given path without that machinery, for a transaction that also
+holds the figures.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import hashlib
-import os
-import secrets
 from pathlib import Path
 
 import h5py
@@ -48,7 +55,7 @@ import numpy as np
 from tunnel.conventions import quantity_unit
 from tunnel.records import CaseRecord, RunRecord
 
-__all__ = ["write_run", "read_run", "read_metadata", "check_run_file", "default_units",
+__all__ = ["write_run", "write_file", "previous_outputs", "read_run", "read_metadata", "check_run_file", "default_units",
            "default_frame", "FORMAT", "SCHEMA_VERSION"]
 
 FORMAT = "tunnel-run"
@@ -260,7 +267,7 @@ def _check_reduction(reduction: dict) -> None:
                          + ", ".join(f"{k}={v}" for k, v in lengths.items()))
 
 
-def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str) -> None:
+def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str, figures=()) -> None:
     created = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     f.attrs["format"] = FORMAT
     f.attrs["schema_version"] = np.int64(SCHEMA_VERSION)
@@ -270,11 +277,18 @@ def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str) -> None:
     f.attrs["rig"] = str(run.rig_kind)
     f.attrs["specimen_name"] = str(run.specimen_name)
     f.attrs["unit_system"] = str(run.unit_system)
+    f.attrs["figures"] = np.array([str(n) for n in figures], dtype=h5py.string_dtype())
 
     specimen = f.create_group("specimen")
     source = str(run.specimen_source)
     specimen.attrs["source_toml"] = source
     specimen.attrs["sha256"] = hashlib.sha256(source.encode("utf-8")).hexdigest()
+    if run.section_tables:
+        sections = specimen.create_group("sections")
+        for name, table in run.section_tables.items():
+            node = sections.create_group(str(name))
+            for key in ("path", "sha256", "text"):
+                node.attrs[key] = str(table.get(key, ""))
 
     _write_attrs(f.create_group("rig"), run.rig, nested=True)
 
@@ -293,6 +307,21 @@ def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str) -> None:
 
 # --------------------------------------------------------------------------- public API
 
+def write_file(path, run: RunRecord, tunnel_version: str, figures=()) -> Path:
+    """Write a run's HDF5 contents to ``path`` as it is (no temporary name, no lock).
+
+    For a `tunnel.io.transaction.Transaction` staging path; `write_run` is
+    the safe writer for a final path.  ``figures`` are the names of the PNG
+    files of the same result (root attribute ``figures``).  Raises as
+    `write_run`; a failed write leaves a partial file at ``path``.
+    """
+    path = Path(path)
+    _check_reduction(run.reduction)
+    with h5py.File(path, "w") as f:
+        _write_contents(f, run, tunnel_version, figures)
+    return path
+
+
 def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
     """Write a run to an HDF5 result file, atomically.
 
@@ -300,7 +329,9 @@ def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
     ----------
     path : str or path-like
         Target file; its directory is created if missing.  An existing file
-        is replaced only once the new one is complete.
+        is replaced only once the new one is complete; figures of the old
+        result (its ``figures`` attribute) are removed with it, since they no
+        longer describe the file.
     run : RunRecord
         The results; ``run.reduction`` columns must be 1-D of equal length.
     tunnel_version : str
@@ -317,22 +348,43 @@ def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
         Reduction columns of unequal length or not 1-D.
     TypeError
         A value HDF5 cannot hold (the message names it).
+    tunnel.io.transaction.OutputBusy
+        Another process is writing the same result.
     Any exception leaves no temporary file and ``path`` untouched.
     """
+    from tunnel.io.transaction import Transaction
+
     path = Path(path)
     _check_reduction(run.reduction)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
-    try:
-        with h5py.File(tmp, "w") as f:
-            _write_contents(f, run, tunnel_version)
-        with open(tmp, "rb") as handle:
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with Transaction(path) as txn:
+        write_file(txn.stage(path.name), run, tunnel_version)
+        txn.commit(remove=previous_outputs(path))
     return path
+
+
+def previous_outputs(path) -> list[str]:
+    """Names of the files of the result now at ``path`` (its PNG figures), for replacing it.
+
+    Read from the file's ``figures`` attribute.  A file written before that
+    attribute existed gets ``<stem>-*.png`` in its directory, less any figure
+    that belongs to another result file there (``<stem>-x.h5`` owns
+    ``<stem>-x-*.png``).  Nothing if there is no readable file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return []
+    try:
+        with h5py.File(path, "r") as f:
+            if "figures" in f.attrs:
+                value = _read_value(f.attrs["figures"])
+                return [str(v) for v in np.atleast_1d(value)] if value is not None else []
+    except (OSError, ValueError):
+        return []
+    stem = path.stem
+    others = [p.stem for p in path.parent.glob(f"{stem}-*{path.suffix}") if p != path]
+    return sorted(p.name for p in path.parent.glob(f"{stem}-*.png")
+                  if not any(p.name.startswith(o + "-") for o in others))
 
 
 def check_run_file(path) -> None:
@@ -422,4 +474,7 @@ def read_run(path) -> RunRecord:
             units=units,
             panel_geometry=geometry,
             unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
+            section_tables=({name: {k: str(_read_value(v)) for k, v in node.attrs.items()}
+                             for name, node in f["specimen"]["sections"].items()}
+                            if "sections" in f["specimen"] else {}),
         )

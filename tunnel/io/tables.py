@@ -217,6 +217,30 @@ def _simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
     return unique, sums / np.maximum(counts, 1)
 
 
+def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
+    """The data columns `compare` will compare; ValueError (one line) if it cannot.
+
+    ``reduction_columns`` are the run's `/reduction` column names (before a
+    run: those its rig kind will have), so a data file can be checked before
+    the run it is compared with.
+    """
+    reduction_columns = list(reduction_columns)
+    if "alpha_deg" not in reduction_columns:
+        raise ValueError("the run's /reduction has no alpha_deg column")
+    if "alpha_deg" not in data:
+        raise ValueError("the data has no alpha_deg column")
+    names = [c for c in data.columns if c != "alpha_deg"] if columns is None else list(columns)
+    missing = [c for c in names if c not in data.columns]
+    if missing:
+        raise ValueError(f"the data has no column(s) {', '.join(missing)}")
+    matched = [c for c in names if c in reduction_columns]
+    if names and not matched:
+        available = sorted(k for k in reduction_columns if k not in ("alpha_deg", "direction", "branch"))
+        raise ValueError(f"none of the data columns ({', '.join(names)}) is in the run's "
+                         f"/reduction (it has: {', '.join(available)})")
+    return names
+
+
 def compare(run: RunRecord, data, *, direction: str | None = None, branch: int | None = None,
             columns=None) -> dict[str, dict[str, Any]]:
     """Compare a run's `/reduction` with tunnel data at the data's angles.
@@ -255,19 +279,7 @@ def compare(run: RunRecord, data, *, direction: str | None = None, branch: int |
         ``alpha_deg``, a requested column is not in the data, or none of the
         data columns is a `/reduction` column of the run.
     """
-    if "alpha_deg" not in run.reduction:
-        raise ValueError("the run's /reduction has no alpha_deg column")
-    if "alpha_deg" not in data:
-        raise ValueError("the data has no alpha_deg column")
-    names = [c for c in data.columns if c != "alpha_deg"] if columns is None else list(columns)
-    missing = [c for c in names if c not in data.columns]
-    if missing:
-        raise ValueError(f"the data has no column(s) {', '.join(missing)}")
-    matched = [c for c in names if c in run.reduction]
-    if names and not matched:
-        available = sorted(k for k in run.reduction if k not in ("alpha_deg", "direction", "branch"))
-        raise ValueError(f"none of the data columns ({', '.join(names)}) is in the run's "
-                         f"/reduction (it has: {', '.join(available)})")
+    names = check_compare_columns(data, run.reduction, columns)
     rows, selection = select_rows(run, direction, branch)
     data_alpha_all = np.asarray(data["alpha_deg"], dtype=float)
     result: dict[str, dict[str, Any]] = {}

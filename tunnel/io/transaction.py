@@ -1,0 +1,336 @@
+"""The output transaction: every file of one result replaced together, or none.
+
+A result is a set of files in one directory: the HDF5 file ``<name>`` and the
+figures beside it (``<stem>-<what>.png``).  `Transaction` writes a new set
+and installs it in place of the old one so that, whatever happens to the
+process (an exception, Ctrl-C, SIGKILL, a power cut after the commit point),
+the directory ends up holding either the old set byte for byte or the new
+set complete:
+
+1. **Lock.**  ``<dir>/.<name>.lock`` is locked with ``flock`` (exclusive,
+   non-blocking) for the life of the transaction.  A second writer of the
+   same result is refused with `OutputBusy` (one line naming the file and
+   the process that holds it).  The kernel drops the lock when its process
+   dies, however it dies, so a lock is never stale.
+2. **Recover.**  Holding the lock, leftovers of dead writers of this result
+   are finished: a staging directory with a commit record is rolled forward
+   (its files installed), one without is deleted, and stray
+   ``.<name>.tmp-*`` files are removed.
+3. **Stage.**  Every new file is written into the staging directory
+   ``<dir>/.<name>.txn-<pid>-<token>/`` (same file system, so a rename moves
+   it).  Nothing outside it is touched.
+4. **Commit.**  The staged files are flushed to disk, then the commit record
+   ``COMMIT`` (the files to install and the old files to remove) is written
+   under a temporary name and renamed: that rename is the commit point.
+   Before it, the old set stands; after it, recovery completes the new set.
+5. **Install.**  Old files that the new set does not replace are removed,
+   the new figures are renamed into place, and the HDF5 file last: a reader
+   who sees the new result file also sees its figures.  The staging
+   directory is then removed.
+
+A transaction that is abandoned before its commit (`Transaction.abort`, or
+leaving the ``with`` block by an exception) removes its staging directory
+and leaves the old set as it was.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import secrets
+import shutil
+from pathlib import Path
+
+__all__ = ["Transaction", "OutputBusy", "DirectoryLock", "recover", "COMMIT_RECORD"]
+
+COMMIT_RECORD = "COMMIT"
+
+
+class OutputBusy(Exception):
+    """Another live process is writing the same output."""
+
+
+def _lock_file(lock_path: Path, what: str):
+    """Create, open and flock ``lock_path``; returns the open file.  Raises `OutputBusy`.
+
+    The lock file is removed by its holder on release (`_unlock`); a process
+    that opened it just before may then hold a lock on a file that no longer
+    has a name, so after locking the name is checked to still be this file,
+    and the lock taken again if not.
+    """
+    import fcntl
+
+    lock_path.parent.mkdir(parents=True, exist_ok=True)
+    for _ in range(100):
+        handle = open(lock_path, "a+", encoding="utf-8")
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            handle.close()
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise OutputBusy(f"{what}: in use by {holder}; wait for it to finish or choose "
+                                 f"another output") from None
+            raise
+        try:
+            same = os.stat(lock_path).st_ino == os.fstat(handle.fileno()).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        handle.close()
+    else:   # pragma: no cover - a hundred lost races in a row
+        raise OutputBusy(f"{what}: its lock file keeps changing; another process is busy with it")
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f"tunnel process {os.getpid()}\n")
+    handle.flush()
+    handle.lock_path = lock_path
+    return handle
+
+
+def _unlock(handle) -> None:
+    """Remove the lock file (still holding it), then release it."""
+    import fcntl
+
+    if handle is None or handle.closed:
+        return
+    try:
+        Path(handle.lock_path).unlink(missing_ok=True)
+        fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+    finally:
+        handle.close()
+
+
+class DirectoryLock:
+    """An exclusive lock on a whole output directory (a campaign's), as a context manager.
+
+    ``<dir>/.tunnel-<purpose>.lock`` is flocked; `OutputBusy` if another
+    process holds it.
+    """
+
+    def __init__(self, directory, purpose: str = "batch"):
+        self.directory = Path(directory)
+        self.path = self.directory / f".tunnel-{purpose}.lock"
+        self._handle = None
+
+    def __enter__(self) -> "DirectoryLock":
+        self._handle = _lock_file(self.path, f"{self.directory}")
+        return self
+
+    def __exit__(self, *exc) -> None:
+        _unlock(self._handle)
+        self._handle = None
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _fsync_file(path: Path) -> None:
+    with open(path, "rb") as handle:
+        os.fsync(handle.fileno())
+
+
+def _install(directory: Path, staging: Path, record: dict) -> None:
+    """Carry out a commit record (idempotent: safe to repeat after a crash)."""
+    for name in record.get("remove", []):
+        (directory / name).unlink(missing_ok=True)
+    for name in record.get("install", []):
+        src = staging / name
+        if src.exists():
+            os.replace(src, directory / name)
+    _fsync_dir(directory)
+    shutil.rmtree(staging, ignore_errors=True)
+
+
+def recover(directory, name: str) -> list[str]:
+    """Finish or undo dead transactions on ``<directory>/<name>``; remove its stray temp files.
+
+    The caller must hold the result's lock (a `Transaction` does).  Returns
+    one line per action taken, for a log.
+    """
+    directory = Path(directory)
+    done = []
+    if not directory.is_dir():
+        return done
+    for entry in sorted(directory.glob(f".{name}.txn-*")):
+        if not entry.is_dir():
+            continue
+        record_path = entry / COMMIT_RECORD
+        record = None
+        if record_path.is_file():
+            try:
+                record = json.loads(record_path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                record = None      # a torn record cannot exist (it is renamed whole); be safe anyway
+        if record is not None:
+            _install(directory, entry, record)
+            done.append(f"completed the interrupted write of {directory / name}")
+        else:
+            shutil.rmtree(entry, ignore_errors=True)
+            done.append(f"removed the unfinished write {entry.name}")
+    for entry in directory.glob(f".{name}.tmp-*"):
+        if entry.is_file():
+            entry.unlink(missing_ok=True)
+            done.append(f"removed the stray temporary file {entry.name}")
+    return done
+
+
+class Transaction:
+    """Replace the files of one result together (see the module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        The result's main file (e.g. ``reports/basic_wing-roll-osc.h5``); its
+        directory is created if missing.  The lock is taken here: the
+        constructor raises `OutputBusy` if another process holds it.
+
+    Use as a context manager: leaving the block without `commit` aborts.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.directory = self.path.parent
+        self.name = self.path.name
+        self._made_directory = not self.directory.exists()
+        self._handle = _lock_file(self.directory / f".{self.name}.lock", str(self.path))
+        self.recovered = recover(self.directory, self.name)
+        self.staging = self.directory / f".{self.name}.txn-{os.getpid()}-{secrets.token_hex(4)}"
+        self.staging.mkdir()
+        self.state = "open"           # open -> committing -> committed | aborted
+
+    # -- staging
+    def stage(self, name: str) -> Path:
+        """The staging path to write the new file ``name`` to (a plain file name)."""
+        if Path(name).name != name or name in ("", ".", "..", COMMIT_RECORD):
+            raise ValueError(f"not a plain output file name: {name!r}")
+        return self.staging / name
+
+    def staged(self) -> list[str]:
+        return sorted(p.name for p in self.staging.iterdir() if p.is_file() and p.name != COMMIT_RECORD)
+
+    # -- ending
+    def commit(self, remove=()) -> list[Path]:
+        """Install every staged file; remove the old files named in ``remove`` that the
+        new set does not replace.  Returns the installed paths (the main file last)."""
+        if self.state != "open":
+            raise RuntimeError(f"transaction already {self.state}")
+        names = self.staged()
+        ordered = [n for n in names if n != self.name] + ([self.name] if self.name in names else [])
+        stale = sorted({Path(n).name for n in remove} - set(names) - {COMMIT_RECORD})
+        for n in ordered:
+            _fsync_file(self.staging / n)
+        record = {"install": ordered, "remove": stale}
+        tmp = self.staging / f".{COMMIT_RECORD}.tmp"
+        with open(tmp, "w", encoding="utf-8") as handle:
+            json.dump(record, handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        self.state = "committing"
+        os.replace(tmp, self.staging / COMMIT_RECORD)     # the commit point
+        _fsync_dir(self.staging)
+        _install(self.directory, self.staging, record)
+        self.state = "committed"
+        self.release()
+        return [self.directory / n for n in ordered]
+
+    def abort(self) -> None:
+        """Drop the staged files; the old set stays as it was."""
+        if self.state == "open":
+            shutil.rmtree(self.staging, ignore_errors=True)
+            self.state = "aborted"
+            self.release()
+            if self._made_directory:      # leave no trace of a run that wrote nothing
+                try:
+                    self.directory.rmdir()
+                except OSError:
+                    pass
+            return
+        elif self.state == "committing":       # past the commit point: finish it
+            recover(self.directory, self.name)
+            self.state = "committed"
+        self.release()
+
+    def release(self) -> None:
+        _unlock(self._handle)
+        self._handle = None
+
+    def __enter__(self) -> "Transaction":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if self.state in ("open", "committing"):
+            self.abort()
+        else:
+            self.release()
+
+
+def write_result(path, run, tunnel_version: str, *, png: bool = True, extra=(), txn: Transaction | None = None,
+                 check=None, dpi: int | None = None) -> list[Path]:
+    """Write a run's whole output set in one transaction: the figures, the HDF5 file, extra figures.
+
+    The one writer of results (command line, campaigns).
+
+    Parameters
+    ----------
+    path : path-like
+        The HDF5 result file; figures go beside it as ``<stem>-<what>.png``.
+    run : RunRecord
+    tunnel_version : str
+    png : bool
+        Draw the rig's figures (`tunnel.io.plots.render_run`).
+    extra : sequence of (file name, matplotlib Figure)
+        More figures of the same result (e.g. a comparison with tunnel data).
+    txn : Transaction, optional
+        An open transaction on ``path`` (taken before the run, so that a
+        second writer is refused before it computes); made here if None.
+    check : callable, optional
+        Called between the pieces; raising from it (e.g. on Ctrl-C) aborts
+        the transaction, leaving the old set untouched.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files installed, the HDF5 file first.
+    """
+    from tunnel.io.hdf5 import previous_outputs, write_file
+
+    path = Path(path)
+    own = txn is None
+    if own:
+        txn = Transaction(path)
+    try:
+        figures: list[str] = []
+        if png:
+            from tunnel.io.plots import render_run
+
+            kwargs = {} if dpi is None else {"dpi": dpi}
+            figures += [p.name for p in render_run(run, txn.staging, path.stem, **kwargs)]
+        for name, fig in extra:
+            if check is not None:
+                check()
+            fig.savefig(txn.stage(name), dpi=110)
+            figures.append(name)
+        if check is not None:
+            check()
+        write_file(txn.stage(path.name), run, tunnel_version, figures)
+        if check is not None:
+            check()
+        txn.commit(remove=previous_outputs(path))
+    except BaseException:
+        txn.abort()
+        raise
+    return [path] + [path.parent / name for name in figures]
