@@ -24,6 +24,31 @@ EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
 EXIT_INTERRUPTED = 130
 
+from tunnel.resources import DEFAULT_MAX_WORK as _DEFAULT_MAX_WORK  # noqa: E402  (light: math, os)
+
+#: Settings of the whole command line (`_root`): the work threshold of the resource estimate.
+_SETTINGS: dict = {}
+
+
+def _show_version(value: bool):
+    if value:
+        from tunnel import __version__
+
+        typer.echo(f"tunnel {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_show_version,
+                                          help="Print the version and exit.")] = False,
+    max_work: Annotated[float, typer.Option(
+        "--max-work", help="Warn before a run that needs more segment-point evaluations than this [1] "
+                           "(the resource estimate; tunnel.resources).")] = _DEFAULT_MAX_WORK,
+):
+    """tunnel: a virtual wind tunnel for aircraft at and beyond the stall."""
+    _SETTINGS["max_work"] = max_work
+
 #: Defaults of each rig kind; equal to the committed rigs/*.toml (a test checks).
 DEFAULTS = {
     "static": dict(velocity=103.0, density=0.002377, alpha="-4:24:1", beta=0.0, direction="both"),
@@ -201,6 +226,55 @@ def _open_output(out: Path):
     return txn
 
 
+def _guard(make_estimate):
+    """The resource estimate of the run about to start (`tunnel.resources`): refuse one that
+    does not fit in memory (one line naming the option, exit 2), warn above the work
+    threshold (``tunnel --max-work``).  Kept for the summary."""
+    from tunnel.resources import DEFAULT_MAX_WORK, ResourceError, check
+
+    est = make_estimate()
+    try:
+        warnings = check(est, _SETTINGS.get("max_work", DEFAULT_MAX_WORK))
+    except ResourceError as exc:
+        _fail(str(exc))
+    for w in warnings:
+        typer.echo(f"warning: {w}", err=True)
+    _SETTINGS["estimate"] = est
+    return est
+
+
+def _kernels_cached() -> bool:
+    """Whether numba's cache holds the compiled kernels of this installation (`tunnel._compiled`,
+    compiled with ``cache=True``): an index file per kernel, newer than the module source."""
+    import glob
+    import os
+
+    from tunnel import kernels
+
+    if kernels.compiled() is None:
+        return True                        # numpy path: nothing to compile
+    import tunnel._compiled as compiled
+
+    source = Path(compiled.__file__)
+    where = [str(source.parent / "__pycache__")]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        where.append(os.path.join(os.environ["NUMBA_CACHE_DIR"], "**"))
+    where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))
+    stamp = source.stat().st_mtime
+    for base in where:
+        found = glob.glob(os.path.join(base, "_compiled.fused_step_serial-*.nbi"), recursive=True)
+        if any(os.path.getmtime(f) >= stamp for f in found):
+            return True
+    return False
+
+
+def _first_run_notice():
+    """Say once, on the run that compiles the kernels, what the wait is."""
+    if not _kernels_cached():
+        typer.echo("compiling the solver's kernels for this installation (once; about 1-2 minutes, "
+                   "later runs start in seconds)", err=True)
+
+
 def _run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
     """Run ``fn`` with a progress bar on a terminal, then write its result file and PNGs
     in one transaction: returns (run, written paths).
@@ -210,6 +284,7 @@ def _run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
     The writers are imported in the background from the first progress report
     on (`_PreloadWriters`).
     """
+    _first_run_notice()
     preload = _PreloadWriters(png)
     bar, update = _progress(label, sys.stdout.isatty())
 
@@ -320,6 +395,9 @@ def _summary(run, written: list[Path], strict: bool, columns: list[tuple[str, st
                       f"res {attrs['max_residual']:.1e}")
         table.add_row(*cells, status)
     console.print(table)
+    est = _SETTINGS.get("estimate")
+    if est is not None:
+        console.print(f"resources: {est.summary()}", markup=False)
     for p in written:
         console.print(f"wrote {p}")
     if bad:
@@ -397,6 +475,9 @@ def static(
             velocity=_positive("--velocity", _pick(velocity, r, "velocity", d["velocity"])),
             density=float(r.get("density", d["density"])))
         opts = _solver_options(wake_chords, far_wake, r)
+        from tunnel.resources import static_estimate
+
+        _guard(lambda: static_estimate(spec, params, opts))
         run, written = _run_and_write("static", run_static, _default_out(specimen, "static", out), png,
                                       specimen=spec, params=params, options=opts, command=_command_line())
         _summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
@@ -448,6 +529,9 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, cyc
             compared["result"], fig = _compare(run, data, compare)
             return [(f"{target.stem}-vs-{compare.stem}.png", fig)]
     opts = _solver_options(wake_chords, far_wake, r)
+    from tunnel.resources import oscillation_estimate
+
+    _guard(lambda: oscillation_estimate(spec, params, opts))
     run, written = _run_and_write(kind, run_oscillation, target, png, extra=extra,
                                   specimen=spec, params=params, options=opts, command=_command_line())
     if kind == "roll-osc":
@@ -611,6 +695,7 @@ def validate(specimen: SpecimenArg):
 
         spec = _load_specimen(specimen)
         lat = discretize(spec)
+        resources = _validate_resources(spec, lat.n_panels)
         table = Table(title=f"{spec.name} ({spec.units}): S={spec.reference_area:g}, b={spec.reference_span:g}, "
                             f"c={spec.reference_chord:g}")
         for h in ("surface", "kind", "panels", "span", "sections", "mirror pairs"):
@@ -624,9 +709,45 @@ def validate(specimen: SpecimenArg):
         loads = "lift, section drag and section moment" if spec.section_moment else \
             "lift and section drag (no section moment: [loads] section_moment = false)"
         _console().print(f"panel loads: {loads}", markup=False)
+        _console().print(resources)
         _console().print(f"{specimen}: valid ({lat.n_panels} panels)")
 
     _main(body)
+
+
+def _validate_resources(spec, n_panels: int):
+    """`tunnel validate`: a table of the resource estimates of the default rigs on this
+    specimen; exit 2 if even the smallest run (one static angle) does not fit in memory."""
+    import numpy as np
+    from rich.table import Table
+
+    from tunnel.io.toml import parse_alpha_list
+    from tunnel.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
+    from tunnel.runs import OscillationParameters, StaticParameters
+    from tunnel.stepping import SolverOptions
+
+    opts = SolverOptions()
+    smallest = static_estimate(spec, StaticParameters(alpha_deg=np.zeros(1), direction="up"), opts, n_panels)
+    memory = available_memory()
+    if not smallest.memory <= memory:
+        _fail(f"{spec.source_path}: surfaces: {n_panels} panels need an estimated "
+              f"{format_bytes(smallest.memory)} of memory for a single steady solve, more than the "
+              f"{format_bytes(memory)} available")
+    table = Table(title=f"resources of the default rigs (available memory {format_bytes(memory)})", box=None)
+    for h in ("rig", "cases", "steps", "wake rows", "memory", "segment-point evaluations"):
+        table.add_column(h, justify="right")
+    d = DEFAULTS
+    rows = [("static", static_estimate(spec, StaticParameters(
+        alpha_deg=parse_alpha_list(d["static"]["alpha"]), direction=d["static"]["direction"]), opts, n_panels))]
+    for kind in ("roll-osc", "pitch-osc"):
+        k = d[kind]
+        p = OscillationParameters(kind=kind, alpha_deg=parse_alpha_list(k["alpha"]), amplitude_deg=k["amplitude"],
+                                  frequency_hz=k["frequency"], velocity=k["velocity"], cycles=k["cycles"],
+                                  steps_per_cycle=k["steps_per_cycle"])
+        rows.append((kind, oscillation_estimate(spec, p, opts, n_panels)))
+    for kind, e in rows:
+        table.add_row(kind, str(e.cases), str(e.samples), str(e.wake_rows), format_bytes(e.memory), f"{e.work:.2g}")
+    return table
 
 
 @app.command()

@@ -43,7 +43,8 @@ def register(app: typer.Typer) -> None:
     `register` at its end (no circular import either way).
     """
     from tunnel.cli import (FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _command_line, _console,
-                            _fail, _load_specimen, _main, _positive, _run_and_write, _solver_options, _summary)
+                            _fail, _guard, _load_specimen, _main, _positive, _run_and_write, _solver_options,
+                            _summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -78,6 +79,9 @@ def register(app: typer.Typer) -> None:
             table.update(changes)
             opts = _solver_options(wake_chords, far_wake, table)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
+            from tunnel.resources import flight_estimate
+
+            _guard(lambda: flight_estimate(spec, man, opts))
             try:
                 run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
                                               command=_command_line(), maneuver_dict=table)

@@ -1,0 +1,308 @@
+"""Kills, Ctrl-C and worker lifetimes: regression tests for issue 14, items 1, 8 and 10, and its kill test.
+
+* Ctrl-C while solving gives one line, exit code 130, no traceback and no partial output
+  (issue item 10: 116 lines, two tracebacks and numba's CPUDispatcher SystemError).
+* SIGKILL at every write point of the output transaction, and at random moments of a real run,
+  leaves the old output set byte-identical or the new set complete (issue item 1, the kill test).
+* SIGKILL of ``tunnel batch --workers 2`` leaves no worker running (issue item 8).
+* Two runs with the same ``--out``: the second is refused in one line (issue item 1).
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import h5py
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BASIC = str(ROOT / "specimens" / "basic_wing.toml")
+TUNNEL = [sys.executable, "-m", "tunnel"]
+# a run that solves for minutes: interrupted long before it could finish
+LONG = ["roll-osc", BASIC, "--alpha", "4", "--cycles", "100000", "--steps-per-cycle", "16", "--no-png"]
+
+
+def _snapshot(directory: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(directory.iterdir()) if p.is_file()}
+
+
+def _wait_for(predicate, timeout: float, what: str):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _solving(directory: Path, name: str):
+    """True once the run holds its output transaction (it has started solving)."""
+    return lambda: any(directory.glob(f".{name}.txn-*"))
+
+
+def _is_complete_set(directory: Path, name: str) -> bool:
+    """The result file is readable and every figure it lists is there and a whole PNG."""
+    from tunnel.io.hdf5 import previous_outputs, read_run
+
+    path = directory / name
+    read_run(path)
+    for fig in previous_outputs(path):
+        data = (directory / fig).read_bytes()
+        if not (data.startswith(b"\x89PNG") and data.endswith(b"IEND\xaeB`\x82")):
+            return False
+    return True
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+
+@pytest.mark.slow
+@pytest.mark.parametrize("existing", [False, True])
+def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
+    out = tmp_path / "o.h5"
+    if existing:
+        out.write_bytes(b"an earlier result")
+    before = _snapshot(tmp_path)
+    proc = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(_solving(tmp_path, out.name), 240, "the run to start")
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    expected = f"interrupted; {out} kept as before" if existing else "interrupted; nothing written"
+    assert stderr.strip().splitlines() == [expected]
+    assert "Traceback" not in stdout + stderr and "SystemError" not in stderr
+    assert _snapshot(tmp_path) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(before)
+
+
+@pytest.mark.slow
+def test_second_run_on_the_same_out_is_refused(tmp_path):
+    out = tmp_path / "o.h5"
+    first = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(_solving(tmp_path, out.name), 240, "the first run to start")
+        second = subprocess.run([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, capture_output=True,
+                                text=True, timeout=240)
+        assert second.returncode == 2
+        lines = second.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"error: {out}: in use by tunnel process {first.pid}")
+    finally:
+        first.kill()
+        first.wait()
+
+
+# --------------------------------------------------------------------------- kill test
+
+_KILLER = textwrap.dedent("""
+    # Write a result over an existing one, SIGKILLing this process at write event number K:
+    # every rename, file flush, figure save and HDF5 dataset write of the transaction counts.
+    import os, signal, sys
+    sys.path.insert(0, {tests!r})
+    K = int(sys.argv[1])
+    count = [0]
+
+    def tick():
+        count[0] += 1
+        if count[0] == K:
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    from tunnel.io import transaction, hdf5
+    real_replace, real_fsync = os.replace, transaction._fsync_file
+    def replace(a, b):
+        tick(); real_replace(a, b); tick()
+    def fsync(p):
+        tick(); real_fsync(p)
+    transaction.os.replace = replace
+    transaction._fsync_file = fsync
+    real_case = hdf5._write_case
+    def write_case(*a):
+        tick(); real_case(*a)
+    hdf5._write_case = write_case
+    from matplotlib.figure import Figure
+    real_save = Figure.savefig
+    def savefig(self, *a, **k):
+        tick(); real_save(self, *a, **k)
+    Figure.savefig = savefig
+
+    from factories import {factory}
+    transaction.write_result(sys.argv[2], {factory}(), "new", dpi=30)
+    print("events", count[0])
+""")
+
+
+def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
+    """The kill test, deterministic part: SIGKILL at each of the transaction's write events in
+    turn.  After the next writer's recovery the directory holds the old set byte for byte or
+    the new set complete; before recovery no figure is ever truncated."""
+    from factories import roll_osc_run
+    from tunnel.io.hdf5 import previous_outputs
+    from tunnel.io.transaction import Transaction, write_result
+
+    out_dir = tmp_path / "out"
+    base = tmp_path / "base"
+    write_result(base / "r.h5", roll_osc_run(alphas_deg=(0.0, 30.0)), "old", dpi=30)
+    old = _snapshot(base)
+    script = tmp_path / "killer.py"
+    script.write_text(_KILLER.format(tests=str(Path(__file__).parent), factory="roll_osc_run"))
+    outcomes = []
+    k = 1
+    while True:
+        if out_dir.exists():
+            for p in out_dir.iterdir():
+                if p.is_dir():
+                    import shutil
+                    shutil.rmtree(p)
+                else:
+                    p.unlink()
+        else:
+            out_dir.mkdir()
+        for name, data in old.items():
+            (out_dir / name).write_bytes(data)
+        res = subprocess.run([sys.executable, str(script), str(k), str(out_dir / "r.h5")], capture_output=True,
+                             text=True, timeout=300)
+        if res.returncode == 0:
+            assert res.stdout.startswith("events")
+            break
+        assert res.returncode == -signal.SIGKILL, res.stderr
+        visible = {n: d for n, d in _snapshot(out_dir).items()}
+        for name, data in visible.items():        # never a truncated figure, even before recovery
+            if name.endswith(".png"):
+                assert data.endswith(b"IEND\xaeB`\x82"), (k, name)
+        Transaction(out_dir / "r.h5").abort()      # the next writer: recovers, then gives up
+        after = _snapshot(out_dir)
+        if after == old:
+            outcomes.append("old")
+        else:
+            assert _is_complete_set(out_dir, "r.h5"), k
+            assert h5py.File(out_dir / "r.h5").attrs["tunnel_version"] == "new"
+            assert set(after) == {"r.h5", *previous_outputs(out_dir / "r.h5")}
+            outcomes.append("new")
+        assert not any(p.name.startswith(".") for p in out_dir.iterdir())
+        k += 1
+    assert outcomes and "old" in outcomes and "new" in outcomes      # both sides of the commit point hit
+
+
+@pytest.mark.slow
+def test_sigkill_at_random_moments_of_a_real_run(tmp_path):
+    """The kill test on the command line: the main job's roll oscillation, small (S of the issue,
+    with figures), killed at seeded random moments over its duration; each time the old complete
+    set survives byte-identical, or (after recovery) the new set is complete."""
+    from tunnel.io.transaction import Transaction
+
+    args = [*TUNNEL, "roll-osc", BASIC, "--alpha", "0,10", "--cycles", "2", "--steps-per-cycle", "16", "--out",
+            "o.h5"]
+    t0 = time.monotonic()
+    subprocess.run(args, cwd=tmp_path, check=True, capture_output=True, timeout=600)
+    duration = time.monotonic() - t0
+    old = _snapshot(tmp_path)
+    assert len(old) > 3
+    rng = random.Random(14)
+    outcomes = []
+    for _ in range(3):
+        proc = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.5, 1.0) * duration)
+        proc.kill()
+        proc.wait()
+        Transaction(tmp_path / "o.h5").abort()     # the next writer: recovers, then gives up
+        now = _snapshot(tmp_path)
+        if now == old:
+            outcomes.append("old")
+        else:
+            assert _is_complete_set(tmp_path, "o.h5")
+            outcomes.append("new")
+            old = now
+        assert not any(p.name.startswith(".") for p in tmp_path.iterdir())
+    assert len(outcomes) == 3
+
+
+# --------------------------------------------------------------------------- batch workers
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_sigkill_of_batch_leaves_no_workers(tmp_path):
+    campaign = tmp_path / "c.toml"
+    campaign.write_text(textwrap.dedent(f"""
+        name = "orphans"
+        root = "{ROOT.as_posix()}"
+        out = "{(tmp_path / 'out').as_posix()}"
+        specimens = ["specimens/basic_wing.toml"]
+        png = false
+        [[runs]]
+        rig = "rigs/roll_osc.toml"
+        alpha_deg = [4]
+        cycles = 100000
+        steps_per_cycle = 16
+        frequency_hz = [0.3, 0.4]
+    """))
+    proc = subprocess.Popen([*TUNNEL, "batch", str(campaign), "--workers", "2"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    try:
+        _wait_for(lambda: len(_children(proc.pid)) >= 2 and any((tmp_path / "out").glob(".*.txn-*")), 240,
+                  "two workers solving")
+        workers = _children(proc.pid)
+        proc.kill()
+        proc.wait()
+        _wait_for(lambda: not any(_alive(w) for w in workers), 20, "the workers to die with their parent")
+    finally:
+        proc.kill()
+        for w in _children(proc.pid):
+            os.kill(w, signal.SIGKILL)
+    # a second campaign into the same directory is not refused by a lock of the dead one
+    from tunnel.io.transaction import DirectoryLock
+
+    with DirectoryLock(tmp_path / "out"):
+        pass
+
+
+def test_two_campaigns_into_one_directory(tmp_path):
+    """Issue 14, item 3: the second campaign writing into a directory in use is refused."""
+    from tunnel.cli_batch import run_batch
+    from tunnel.io.transaction import DirectoryLock
+
+    campaign = tmp_path / "c.toml"
+    campaign.write_text(textwrap.dedent(f"""
+        name = "second"
+        root = "{ROOT.as_posix()}"
+        out = "{(tmp_path / 'out').as_posix()}"
+        specimens = ["specimens/basic_wing.toml"]
+        png = false
+        [[runs]]
+        rig = "rigs/roll_osc.toml"
+        alpha_deg = [4]
+    """))
+    with DirectoryLock(tmp_path / "out"):
+        assert run_batch(campaign, 1, None, None) == 2
+    assert not any((tmp_path / "out").glob("*.h5"))

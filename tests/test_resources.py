@@ -1,0 +1,166 @@
+"""The resource estimate (tunnel.resources) and the size guard of the command line.
+
+Regression tests for issue 14, item 7: runs that need more memory than the machine has, or
+hours of work, started anyway.  Each case of the issue is refused before anything is computed
+or written, in one line naming the option, with exit code 2.  The refused sizes exceed any
+machine by orders of magnitude (petabytes), so the tests do not depend on this machine's memory.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from tunnel.cli import app
+from tunnel.resources import (BASE_BYTES, ResourceError, check, estimate, flight_estimate, oscillation_estimate,
+                              static_estimate)
+
+ROOT = Path(__file__).resolve().parents[1]
+BASIC = str(ROOT / "specimens" / "basic_wing.toml")
+YANKEE = str(ROOT / "specimens" / "yankee.toml")
+SEEDED = str(ROOT / "rigs" / "departure_seeded.toml")
+runner = CliRunner()
+
+
+def test_estimate_terms_follow_the_array_shapes():
+    """Each term is the byte count of the arrays named in the module docstring."""
+    e = estimate(100, 3, 65, 12, compiled=True)
+    n, C, S, R = 100, 3, 65, 12
+    assert e.terms["panel system"] == 96 * n * n
+    assert e.terms["wake"] == 160 * C * R * n
+    assert e.terms["history"] == 75 * C * S * n
+    assert e.memory == BASE_BYTES + sum(e.terms.values())
+    assert e.work == C * S * 8 * n * n * (R + 2)
+    assert "steady start (numpy path)" in estimate(100, 3, 65, 12, compiled=False).terms
+
+
+def test_main_job_estimate():
+    """The main job (8 panels, 21 angles, 3 x 120 steps, 8 chords of wake at 103 ft/s and 0.3 Hz:
+    ceil(8 * 4 / (103 / 36)) = 12 rows) fits easily and is not warned about."""
+    from tunnel.io.toml import load_specimen, parse_alpha_list
+    from tunnel.runs import OscillationParameters
+    from tunnel.stepping import SolverOptions
+
+    spec = load_specimen(BASIC)
+    p = OscillationParameters(kind="roll-osc", alpha_deg=parse_alpha_list("0:40:2"))
+    e = oscillation_estimate(spec, p, SolverOptions())
+    assert (e.panels, e.cases, e.samples, e.wake_rows) == (8, 21, 361, 12)
+    assert check(e, memory=1e9) == []
+
+
+def test_refusal_names_the_option_and_the_estimate():
+    e = estimate(8, 21, 10**9 * 120 + 1, 12, drivers={"history": [("--cycles", 1e9, 3, 1), ("--alpha", 21, 21, 1)]})
+    with pytest.raises(ResourceError) as err:
+        check(e, memory=16 * 2**30)
+    msg = str(err.value)
+    assert msg.startswith("--cycles: the run needs an estimated ") and "history" in msg and "\n" not in msg
+
+
+def test_work_threshold_warns_and_can_be_raised():
+    e = estimate(400, 21, 361, 12)
+    assert e.work > 1e10
+    assert len(check(e, 1e10, memory=math.inf)) == 1
+    assert check(e, 10 * e.work, memory=math.inf) == []
+
+
+def _panels_specimen(tmp_path, panels: int) -> str:
+    text = Path(BASIC).read_text()
+    text = re.sub(r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nstations = [0.0, 1.0]\n"
+                  "station_chords = [4.0, 4.0]\n", text)
+    text = text.replace('sections = "naca_64_2_415"', 'station_sections = ["naca_64_2_415", "naca_64_2_415"]')
+    text = text.replace('table = "sections/', f'table = "{ROOT}/specimens/sections/')
+    path = tmp_path / f"wing{panels}.toml"
+    path.write_text(text)
+    return str(path)
+
+
+S = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]
+
+
+@pytest.mark.parametrize("args, option", [
+    (["roll-osc", BASIC, "--no-png", "--frequency", "1e6"], "--frequency"),
+    (["roll-osc", BASIC, "--alpha", "4", "--no-png", "--cycles", "1000000000"], "--cycles"),
+    (["roll-osc", BASIC, *S, "--wake-chords", "1e9"], "--wake-chords"),
+    (["roll-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
+    (["pitch-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
+    (["fly", YANKEE, "--maneuver", SEEDED, "--dt", "1e-9", "--no-png"], "--dt"),
+    (["fly", YANKEE, "--maneuver", SEEDED, "--duration", "1e9", "--no-png"], "--duration"),
+])
+def test_oversized_run_refused_before_it_starts(args, option, tmp_path):
+    out = tmp_path / "o.h5"
+    res = runner.invoke(app, [*args, "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    lines = [l for l in res.output.splitlines() if l.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {option}: the run needs an estimated"), res.output
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("panels", [5000, 10000])
+def test_many_panels_refused_naming_the_specimen(panels, tmp_path):
+    """Issue 14, item 7: panels = 5000 reached 11 GB in 60 s; panels = 10000 passed validate."""
+    spec = _panels_specimen(tmp_path, panels)
+    out = tmp_path / "o.h5"
+    res = runner.invoke(app, ["roll-osc", spec, "--out", str(out), "--no-png"])
+    assert res.exit_code == 2, res.output
+    assert res.output.startswith(f"error: {spec}: surfaces.panels: the run needs an estimated")
+    assert len(res.output.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_validate_shows_the_estimate(tmp_path):
+    res = runner.invoke(app, ["validate", BASIC], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    assert "resources of the default rigs" in res.output and "roll-osc" in res.output
+
+
+def test_validate_refuses_a_specimen_too_large_for_any_run(tmp_path, monkeypatch):
+    """panels = 10000 (20000 panels): one steady solve needs about 78 GiB; on a 16 GiB machine
+    validate refuses it (issue 14, item 7: it said "valid")."""
+    import tunnel.resources
+
+    monkeypatch.setattr(tunnel.resources, "available_memory", lambda: 16 * 2**30)
+    spec = _panels_specimen(tmp_path, 10000)
+    res = runner.invoke(app, ["validate", spec])
+    assert res.exit_code == 2
+    assert res.output.startswith(f"error: {spec}: surfaces: 20000 panels need an estimated")
+    assert len(res.output.strip().splitlines()) == 1
+
+
+def test_work_warning_on_the_command_line_and_its_option(tmp_path, monkeypatch):
+    """``--frequency 1e6`` with one angle and 16 steps a cycle fits in memory (5e6 wake rows,
+    about 6 GiB) but is 8e10 evaluations: warned about; ``tunnel --max-work`` raises the threshold.
+    The run itself is replaced by a stub here: only the warning is under test."""
+    import tunnel.runs
+
+    def stop(**kwargs):
+        raise SystemExit(0)
+
+    monkeypatch.setattr(tunnel.runs, "run_oscillation", stop)
+    args = ["roll-osc", BASIC, *S, "--frequency", "1e6", "--out", str(tmp_path / "o.h5")]
+    res = runner.invoke(app, args, terminal_width=300)
+    assert "warning: this run needs about 8.4e+10 segment-point evaluations" in " ".join(res.output.split())
+    res = runner.invoke(app, ["--max-work", "1e12", *args], terminal_width=300)
+    assert "warning" not in res.output
+    assert not (tmp_path / "o.h5").exists()
+
+
+def test_summary_reports_the_estimate(tmp_path):
+    out = tmp_path / "o.h5"
+    res = runner.invoke(app, ["roll-osc", BASIC, *S, "--out", str(out)], terminal_width=200)
+    assert res.exit_code == 0, res.output
+    assert "resources: 8 panels x 1 case(s) x 33 step(s)" in res.output
+
+
+def test_static_estimate_counts_directions_and_branches():
+    from tunnel.io.toml import load_specimen
+    from tunnel.runs import StaticParameters
+    from tunnel.stepping import SolverOptions
+
+    spec = load_specimen(BASIC)
+    e = static_estimate(spec, StaticParameters(alpha_deg=np.arange(5.0), direction="both", seed="asymmetric"),
+                        SolverOptions())
+    assert (e.cases, e.samples, e.wake_rows) == (4, 5, 1)
