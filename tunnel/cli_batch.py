@@ -36,7 +36,8 @@ def register(app: typer.Typer) -> None:
         campaign: Annotated[Path, typer.Argument(help="Campaign TOML file (rigs/campaigns/*.toml).")],
         workers: Annotated[int, typer.Option("--workers", help="Local worker processes [1].")] = max(1, min(4, os.cpu_count() or 1)),
         scheduler: Annotated[Optional[str], typer.Option(
-            "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers).")] = None,
+            "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers). "
+                                "Default: none (local workers).")] = None,
         out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (overrides the campaign's). Default: the campaign's out, else "
                                                                  "reports/<campaign-stem>.")] = None,
         force: Annotated[bool, typer.Option("--force", help="Rerun every task, even unchanged ones.")] = False,

@@ -3,7 +3,7 @@
 A run's size follows from four numbers: the panel count ``n``, the number of
 cases ``C`` marched together, the number of time samples ``S`` (steps + 1)
 and the number of wake rows ``R`` retained behind each panel.  From the
-arrays the solver holds (docs/theory.md, "Resource estimate"):
+arrays the solver holds (docs/theory.md section 10, "Resource estimate"):
 
 * the panel system's change of basis and its inverse, (2n, 2n) each, plus
   the inversion's copy: ``96 n^2`` bytes;
