@@ -42,9 +42,14 @@ def _wait_for(predicate, timeout: float, what: str):
     raise AssertionError(f"timed out waiting for {what}")
 
 
-def _solving(directory: Path, name: str):
-    """True once the run holds its output transaction (it has started solving)."""
-    return lambda: any(directory.glob(f".{name}.txn-*"))
+def _solving(directory: Path, name: str, proc=None):
+    """True once the run holds its output transaction (it has started solving); raises if
+    the process ended first."""
+    def started():
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f"the run ended first (exit {proc.returncode}): {proc.stderr.read()}")
+        return any(directory.glob(f".{name}.txn-*"))
+    return started
 
 
 def _is_complete_set(directory: Path, name: str) -> bool:
@@ -72,7 +77,7 @@ def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
     proc = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        _wait_for(_solving(tmp_path, out.name), 240, "the run to start")
+        _wait_for(_solving(tmp_path, out.name, proc), 240, "the run to start")
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=120)
@@ -80,7 +85,8 @@ def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
         proc.kill()
     assert proc.returncode == 130, stderr
     expected = f"interrupted; {out} kept as before" if existing else "interrupted; nothing written"
-    assert stderr.strip().splitlines() == [expected]
+    lines = [l for l in stderr.strip().splitlines() if not l.startswith("compiling the solver's kernels")]
+    assert lines == [expected]
     assert "Traceback" not in stdout + stderr and "SystemError" not in stderr
     assert _snapshot(tmp_path) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(before)
@@ -92,7 +98,7 @@ def test_second_run_on_the_same_out_is_refused(tmp_path):
     first = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     try:
-        _wait_for(_solving(tmp_path, out.name), 240, "the first run to start")
+        _wait_for(_solving(tmp_path, out.name, first), 240, "the first run to start")
         second = subprocess.run([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, capture_output=True,
                                 text=True, timeout=240)
         assert second.returncode == 2
