@@ -53,17 +53,18 @@ def register(app: typer.Typer) -> None:
     `register` at its end (no circular import either way).
     """
     from tunnel.cli import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _assess,
-                            _command_line, _config_error, _console, _core_option, _fail, _load_specimen, _main,
-                            _run_and_write, _solver_options, _summary)
+                            _command_line, _config_error, _console, _core_option, _fail, _guard, _load_specimen,
+                            _main, _run_and_write, _solver_options, _summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
             maneuver: Annotated[Path, typer.Option("--maneuver", help="Maneuver TOML file (kind = 'free-flight').")],
-            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s].")] = None,
-            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s].")] = None,
+            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s]. Default: the maneuver file's.")] = None,
+            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s]. Default: the maneuver file's.")] = None,
             tail_incidence: Annotated[Optional[float], typer.Option(
-                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file).")] = None,
-            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps.")] = None,
+                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file). Default: the maneuver file's, "
+                                         "else the trim's.")] = None,
+            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")] = None,
             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
             stall_model: StallOpt = None, strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
@@ -95,6 +96,10 @@ def register(app: typer.Typer) -> None:
             if notes:
                 table["outside_verified_range"] = "; ".join(notes)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
+            from tunnel.resources import flight_estimate
+
+            _guard(lambda: flight_estimate(spec, man, opts))
+            _assess(rig, spec, opts, changes, maneuver, distance=True)
             try:
                 run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
                                               command=_command_line(), maneuver_dict=table)
@@ -107,7 +112,7 @@ def register(app: typer.Typer) -> None:
 
     @app.command()
     def modes(specimen: SpecimenArg,
-              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units].")],
+              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units: ft/s or m/s].")],
               altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
               wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,

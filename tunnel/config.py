@@ -79,10 +79,11 @@ MAX_FLOWN_CHORDS = 1e6
 class ConfigError(ValueError):
     """A bad configuration value: ``key`` (a key path, e.g. ``alpha_deg[2]``) and a one-line message."""
 
-    def __init__(self, key: str, message: str):
+    def __init__(self, key: str, message: str, related: tuple[str, ...] = ()):
         super().__init__(key, one_line(message))
         self.key = key
         self.message = one_line(message)
+        self.related = related       # other keys whose values made the rule fail (the option to name)
 
     def __str__(self) -> str:
         return f"{self.key}: {self.message}" if self.key else self.message
@@ -608,7 +609,7 @@ def solver_options(config, **extra):
 # --------------------------------------------------------------------------- run-level checks
 
 
-def assess(config, specimen, wake_chords: float) -> list[str]:
+def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
     Refuses (`ConfigError`) a time step whose shed wake row is not a finite
@@ -619,7 +620,9 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
     docs/validation.md section 2b).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
-    spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.
+    spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.  ``distance=False`` leaves out
+    the distance rule (the command line applies it after the resource estimate, which
+    names --cycles or --duration where those make a run too long).
     """
     c = specimen.reference_chord
     notes: list[str] = []
@@ -632,7 +635,8 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
         if not k_c <= MAX_REDUCED_FREQUENCY:
             raise ConfigError("frequency_hz", f"reduced frequency omega c/2V = {k_c:.3g}: the shed wave, "
                                               f"pi/k = {math.pi / k_c:.3g} chords long, is shorter than the chord, "
-                                              "which one chordwise element cannot represent (at most pi)")
+                                              "which one chordwise element cannot represent (at most pi)",
+                              related=("velocity",))
         if k_c > VERIFIED_REDUCED_FREQUENCY:
             notes.append(f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                          f"{VERIFIED_REDUCED_FREQUENCY:g}")
@@ -654,10 +658,10 @@ def assess(config, specimen, wake_chords: float) -> list[str]:
     if not math.isfinite(row):
         raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
     flown = V * duration / c
-    if not flown <= MAX_FLOWN_CHORDS:
+    if distance and not flown <= MAX_FLOWN_CHORDS:
         raise ConfigError("velocity", f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
                                       f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
-                                      "its panel widths")
+                                      "its panel widths", related=("cycles", "frequency_hz", "duration"))
     if row > VERIFIED_ROW_CHORDS:
         notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
     return notes
