@@ -26,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 BASIC = str(ROOT / "specimens" / "basic_wing.toml")
 TUNNEL = [sys.executable, "-m", "tunnel"]
 # a run that solves for minutes: interrupted long before it could finish
-LONG = ["roll-osc", BASIC, "--alpha", "4", "--cycles", "100000", "--steps-per-cycle", "16", "--no-png"]
+# (1e6 steps, 10 wake rows; it flies 8.6e5 chords, inside the 1e6 that tunnel.config admits)
+LONG = ["roll-osc", BASIC, "--alpha", "4", "--cycles", "10000", "--steps-per-cycle", "100", "--no-png"]
 
 
 def _snapshot(directory: Path) -> dict[str, bytes]:
@@ -269,8 +270,8 @@ def test_sigkill_of_batch_leaves_no_workers(tmp_path):
         [[runs]]
         rig = "rigs/roll_osc.toml"
         alpha_deg = [4]
-        cycles = 100000
-        steps_per_cycle = 16
+        cycles = 10000
+        steps_per_cycle = 100
         frequency_hz = [0.3, 0.4]
     """))
     proc = subprocess.Popen([*TUNNEL, "batch", str(campaign), "--workers", "2"], stdout=subprocess.DEVNULL,
