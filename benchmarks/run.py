@@ -8,7 +8,7 @@ Sections (every timing next to a baseline measured in the same run):
               second; 63 flops per interaction counted from the formula of
               `tunnel.induction.segment_velocity`) for the numpy and the numba
               paths, against numpy's 2000 x 2000 float64 matmul (GFLOP/s).
-2. step       `Aerodynamics.step` time per step and per case-step against
+2. step       `tunnel.step.step` time per step and per case-step against
               spanwise panels, retained wake rows and batched cases, on a
               rectangular wing (linear section) with a synthetic wake; the
               compiled path (as shipped) and the numpy reference; growth law
@@ -50,7 +50,11 @@ sys.path.insert(0, str(ROOT))
 
 from tests.wings import linear_section, rectangular_wing  # noqa: E402
 from tunnel import induction, kernels  # noqa: E402
-from tunnel.stepping import Aerodynamics, SolverOptions, WakeState  # noqa: E402
+from tunnel import guesses  # noqa: E402
+from tunnel.model import build_model  # noqa: E402
+from tunnel.options import SolverOptions  # noqa: E402
+from tunnel.step import step as solver_step  # noqa: E402
+from tunnel.wake import WakeState, initial_wake, steady_wake  # noqa: E402
 
 #: flops per segment-point interaction, counted from `segment_velocity`:
 #: r1, r2 (6), r1 x r2 (9), |r1|, |r2| (2 x (5 + sqrt)), r0 (3),
@@ -125,11 +129,11 @@ def _step_setup(n_half: int, rows: int, cases: int):
     from tunnel.rigs import RollOscillation
 
     spec = rectangular_wing(6.0, n_half, span=10.0, dihedral=math.radians(5.0))
-    aero = Aerodynamics.build(spec, SolverOptions(), 30.0, 1.2)
+    aero = build_model(spec, SolverOptions(), 30.0, 1.2)
     rig = RollOscillation(np.radians(np.linspace(0.0, 10.0, cases)), math.radians(15.0), 2 * math.pi * 0.3, 30.0)
     pose = rig.pose(0.4)
     dt = spec.reference_chord / (4 * 30.0)
-    wake = aero.initial_wake(pose, dt, True)
+    wake = initial_wake(aero, pose, dt, True)
     nodes = wake.nodes
     if nodes.shape[1] < rows:   # extend the synthetic flat wake
         step = nodes[:, 1:2] - nodes[:, 0:1]
@@ -140,7 +144,7 @@ def _step_setup(n_half: int, rows: int, cases: int):
     gamma = 5.0 * (1 + 0.05 * rng.normal(size=(cases, rows, aero.lattice.n_panels)))
     wake = WakeState(nodes, gamma, True)
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
     return aero, pose, wake, dt, ag, gg
 
 
@@ -167,7 +171,7 @@ def bench_step(quick: bool) -> dict:
             if enable and not kernels.AVAILABLE:
                 continue
             _patch_numba(enable)
-            fn = lambda: aero.step(pose, wake, dt, ag, gg, density=1.2)
+            fn = lambda: solver_step(aero, pose, wake, dt, ag, gg, density=1.2)
             t = _best(fn, repeat=2 if quick else 3, min_time=0.05)
             rec[f"{label}_step_s"] = t
             rec[f"{label}_case_step_s"] = t / key[2]
@@ -241,16 +245,16 @@ def bench_steady(quick: bool) -> dict:
         if enable and not kernels.AVAILABLE:
             continue
         _patch_numba(enable)
-        aero = Aerodynamics.build(spec, SolverOptions(), V, rho)
+        aero = build_model(spec, SolverOptions(), V, rho)
         for alpha in (10.0, 16.0):
             rig = FixedAttitude(np.radians([alpha]), np.zeros(1), np.zeros((1, 3)), V)
             pose = rig.pose(0.0)
             dt = chord / (4 * V)
 
             def solve():
-                wake = aero.steady_wake(pose, dt)
-                ag, gg = aero.guess(None, aero.kinematic_alpha(pose), np.full(1, V))
-                return aero.step(pose, wake, dt, ag, gg, steady=True, density=rho)
+                wake = steady_wake(aero, pose, dt)
+                ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), np.full(1, V))
+                return solver_step(aero, pose, wake, dt, ag, gg, steady=True, density=rho)
 
             res = solve()
             t = _best(solve, repeat=3, min_time=0.2)
@@ -430,7 +434,7 @@ def main(argv=None):
     if "step" in only:
         print("step ...", flush=True)
         res["step"] = s = bench_step(args.quick)
-        print("\n== Aerodynamics.step (rectangular wing, linear section, synthetic wake)")
+        print("\n== tunnel.step.step (rectangular wing, linear section, synthetic wake)")
         print(f"  {'n/half':>6s} {'rows':>5s} {'cases':>5s} {'P x S':>10s} {'numpy s':>9s} {'/case':>9s} "
               f"{'numba s':>9s} {'/case':>9s} {'speed-up':>8s}")
         for r in s["runs"]:

@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 from tunnel import batch
 from tunnel.batch import execute, load_campaign, plan, stored_task_id, write_index
 from tunnel.io.toml import InputError
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 TINY = """
 name = "tiny"
@@ -310,7 +310,7 @@ def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
 
     from tunnel.io.toml import load_specimen
     from tunnel.runs import OscillationParameters, run_oscillation
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     run_oscillation(load_specimen("specimens/basic_wing.toml"),
                     OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2,

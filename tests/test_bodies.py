@@ -9,14 +9,13 @@ q eta cd_c times its planform area.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tunnel.bodies import Body, body_loads
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _spheroid(n=401, a=8.0, b=1.5, x0=2.0, **kw):
@@ -101,16 +100,17 @@ def test_body_input_checks():
 
 
 def test_yankee_fuselage_specimen_carries_its_body_into_the_loads():
-    """specimens/yankee_fuselage.toml: one body of the stated size; Aerodynamics.build carries it
-    (Aerodynamics.loads adds body_loads for every body it carries)."""
+    """specimens/yankee_fuselage.toml: one body of the stated size; `tunnel.model.build_model` carries it
+    (`tunnel.loads.loads` adds body_loads for every body it carries)."""
     from dataclasses import replace
 
     from tunnel.io.toml import load_specimen
-    from tunnel.stepping import Aerodynamics, SolverOptions
+    from tunnel.model import build_model
+    from tunnel.options import SolverOptions
 
     spec = load_specimen(ROOT / "specimens" / "yankee_fuselage.toml")
     (body,) = spec.bodies
     assert body.name == "fuselage" and 90.0 < body.volume < 120.0     # ft^3, from the stated radii
-    aero = Aerodynamics.build(spec, SolverOptions(), 103.0, 0.0023769)
-    bare = Aerodynamics.build(replace(spec, bodies=()), SolverOptions(), 103.0, 0.0023769)
+    aero = build_model(spec, SolverOptions(), 103.0, 0.0023769)
+    bare = build_model(replace(spec, bodies=()), SolverOptions(), 103.0, 0.0023769)
     assert aero.bodies == spec.bodies and bare.bodies == ()

@@ -9,15 +9,14 @@ give with opposite Cl to the bit and alike stability.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
 from tunnel.branches import map_branches, plot_branches
 from tunnel.io.toml import load_specimen
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(model="paper", alpha=(10.0, 17.0)):

@@ -12,9 +12,8 @@ import pytest
 from typer.testing import CliRunner
 
 from tunnel.cli import app
+from tests.conftest import BASIC, ROOT, TUNNEL_STATIC_CSV
 
-ROOT = Path(__file__).resolve().parents[1]
-BASIC = str(ROOT / "specimens" / "basic_wing.toml")
 runner = CliRunner()
 
 
@@ -100,9 +99,7 @@ def test_show_and_validate(tmp_path):
 
 def test_compare_prints_rms_table(tmp_path):
     """`tunnel compare` against the tabulated static tunnel data (formats.md CSV)."""
-    data = ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv"
-    if not data.exists():
-        pytest.skip("shared/reference not beside the clone")
+    data = TUNNEL_STATIC_CSV
     run = tmp_path / "s.h5"
     assert runner.invoke(app, ["static", str(ROOT / "specimens" / "yankee.toml"), "--alpha", "-10:20:5",
                                "--direction", "up", "--out", str(run), "--no-png"]).exit_code == 0
@@ -117,20 +114,20 @@ def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkey
     in the summary; with --strict the run exits with code 3 after writing the evidence."""
     import dataclasses
 
-    from tunnel.stepping import Aerodynamics
+    from tunnel import step
 
-    original = Aerodynamics._solve
+    original = step.solve_step
     calls = []
 
-    def failing_once(self, *args):
-        sol = original(self, *args)
+    def failing_once(*args):
+        sol = original(*args)
         calls.append(1)
         if len(calls) == 20:
             sol = dataclasses.replace(sol, converged=np.zeros_like(sol.converged),
                                       residual=np.full_like(sol.residual, 3e-3))
         return sol
 
-    monkeypatch.setattr(Aerodynamics, "_solve", failing_once)
+    monkeypatch.setattr(step, "solve_step", failing_once)
     out = tmp_path / "d.h5"
     args = ["roll-osc", BASIC, "--alpha", "4", "--out", str(out), "--no-png"]
     res = runner.invoke(app, args)

@@ -4,7 +4,6 @@ a result file that can be repeated from itself, --version, defaults and units in
 from __future__ import annotations
 
 import hashlib
-from pathlib import Path
 
 import h5py
 import pytest
@@ -14,9 +13,8 @@ from typer.testing import CliRunner
 from tunnel import __version__
 from tunnel.cli import app
 from tunnel.io.hdf5 import read_run
+from tests.conftest import BASIC, ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
-BASIC = str(ROOT / "specimens" / "basic_wing.toml")
 S = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]
 runner = CliRunner()
 

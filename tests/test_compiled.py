@@ -9,7 +9,6 @@ runs on whichever path is active).
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,9 +16,9 @@ import pytest
 from tunnel import kernels
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.skipif(kernels.compiled() is None, reason="numba not installed")
 
 
@@ -66,11 +65,15 @@ def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
     """The whole forced-roll run through the stall, where steps fall back to relaxation and
     to the retry guesses: the fused step (resuming its first Newton pass) gives the bits
     of the call-by-call compiled path."""
-    from tunnel.stepping import Aerodynamics
+    from tunnel import influence
 
     spec = load_specimen(ROOT / "specimens" / "yankee.toml")
     fused = _roll(spec)
-    monkeypatch.setattr(Aerodynamics, "_fused_step", lambda self, *args: None)
+
+    def no_fused(*args):
+        raise np.linalg.LinAlgError("the call-by-call path, as after a singular fused pass")
+
+    monkeypatch.setattr(influence, "induce_fused", no_fused)
     calls = _roll(spec)
     assert any(c.attrs["iterations_max"] > 30 for c in calls.cases)     # the fallbacks ran
     for a, b in zip(fused.cases, calls.cases):

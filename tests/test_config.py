@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,8 +11,8 @@ import pytest
 from tunnel.config import (VERIFIED_REDUCED_FREQUENCY, ConfigError, FlightRig, PitchOscRig, RollOscRig, StaticRig,
                            assess, override, rig_for)
 from tunnel.io.toml import load_rig, load_specimen
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 
 

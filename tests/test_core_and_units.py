@@ -19,9 +19,10 @@ from tests.wings import rectangular_wing
 from tunnel import kernels
 from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL, KILOGRAMS_PER_MASS, METRES_PER_LENGTH, convert
 from tunnel.induction import ON_LINE_SIN2, ring_velocity, segment_velocity
-from tunnel.rigs import attitude_matrix
+from tunnel.frames import attitude_matrix
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.stepping import CORE_WIDTH_FRACTION, Aerodynamics, SolverOptions, default_core_radius
+from tunnel.model import CORE_WIDTH_FRACTION, build_model, default_core_radius
+from tunnel.options import SolverOptions
 
 V_SI, RHO_SI = 30.0, 1.225
 
@@ -209,8 +210,8 @@ def test_si_and_imperial_copies_give_the_same_coefficients(core):
     v_ft = convert(V_SI, "velocity", "m-kg-s", "ft-slug-s")
     rho_ft = convert(RHO_SI, "density", "m-kg-s", "ft-slug-s")
     opts = SolverOptions(core_radius=core)
-    core_si = Aerodynamics.build(si, opts, V_SI, RHO_SI).core
-    core_ft = Aerodynamics.build(ft, opts, v_ft, rho_ft).core
+    core_si = build_model(si, opts, V_SI, RHO_SI).core
+    core_ft = build_model(ft, opts, v_ft, rho_ft).core
     assert np.allclose(core_ft * METRES_PER_LENGTH["ft-slug-s"], core_si, rtol=1e-12, atol=0)
     runs = []
     for spec, v, rho in ((si, V_SI, RHO_SI), (ft, v_ft, rho_ft)):

@@ -30,17 +30,17 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tunnel.flight import ControlStep, Maneuver, flight_state, fly
+from tunnel.flight import flight_state, fly
+from tunnel.maneuver import ControlStep, Maneuver
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, run_oscillation
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("build_tables", ROOT / "specimens" / "sections" / "build_tables.py")
 build_tables = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(build_tables)

@@ -7,17 +7,19 @@ except where a figure is being checked.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tunnel.flight import (AeroCache, ControlStep, Maneuver, MassModel, TrimError, flight_state, fly, linear_modes,
-                           mechanical_energy, trim)
+from tests.conftest import ROOT
+from tunnel.flight import flight_state, fly
 from tunnel.io.toml import InputError, load_specimen
-from tunnel.stepping import SolverOptions
+from tunnel.maneuver import ControlStep, Maneuver
+from tunnel.modes import linear_modes
+from tunnel.options import SolverOptions
+from tunnel.rigid_body import MassModel, mechanical_energy
+from tunnel.trim import AeroCache, TrimError, trim
 
-ROOT = Path(__file__).resolve().parents[1]
 SHORT = SolverOptions(wake_chords=4.0)
 
 

@@ -23,7 +23,6 @@ import json
 import math
 import os
 from collections import Counter, defaultdict
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -31,12 +30,11 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from tunnel.cli import app
+from tests.conftest import ROOT, YANKEE
 
 pytestmark = pytest.mark.slow
 
-ROOT = Path(__file__).resolve().parents[1]
 SECTIONS = (ROOT / "specimens" / "sections").as_posix()
-YANKEE = str(ROOT / "specimens" / "yankee.toml")
 #: Examples per input kind; TUNNEL_FUZZ_EXAMPLES raises it for a deeper search by hand.
 EXAMPLES = int(os.environ.get("TUNNEL_FUZZ_EXAMPLES", "30"))
 SENTINEL = b"an earlier result that a refused run must not touch"

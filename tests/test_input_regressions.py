@@ -18,8 +18,8 @@ import pytest
 from typer.testing import CliRunner
 
 from tunnel.cli import app
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 B = str(ROOT / "specimens" / "basic_wing.toml")
 Y = str(ROOT / "specimens" / "yankee.toml")
 TINY = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]

@@ -21,10 +21,8 @@ from pathlib import Path
 
 import h5py
 import pytest
+from tests.conftest import BASIC, ROOT, TUNNEL
 
-ROOT = Path(__file__).resolve().parents[1]
-BASIC = str(ROOT / "specimens" / "basic_wing.toml")
-TUNNEL = [sys.executable, "-m", "tunnel"]
 # a run that solves for minutes: interrupted long before it could finish
 # (1e6 steps, 10 wake rows; it flies 8.6e5 chords, inside the 1e6 that tunnel.config admits)
 LONG = ["roll-osc", BASIC, "--alpha", "4", "--cycles", "10000", "--steps-per-cycle", "100", "--no-png"]

@@ -2,7 +2,7 @@
 
 - numba and numpy agree to round-off (1e-13 relative; in fact bit for bit) on
   random rings and on a tiny wing with a synthetic wake;
-- batched and unbatched `Aerodynamics.step` agree to round-off;
+- batched and unbatched `tunnel.step.step` agree to round-off;
 - the numba path is mirror-exact bit for bit on a mirrored configuration.
 
 The numba-specific tests are skipped when numba is not installed.  No timing
@@ -15,10 +15,14 @@ import numpy as np
 import pytest
 
 from tests.wings import rectangular_wing
-from tunnel import kernels
+from tunnel import guesses, influence, kernels
 from tunnel.induction import ring_velocity
 from tunnel.rigs import RollOscillation
-from tunnel.stepping import Aerodynamics, SolverOptions, WakeState
+from tunnel.frames import Pose, inertial_points, point_velocity, rotate, rotate_back
+from tunnel.model import build_model
+from tunnel.options import SolverOptions
+from tunnel.step import step
+from tunnel.wake import WakeState, initial_wake, shedding_line, steady_wake, wake_rings
 
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 
@@ -32,37 +36,36 @@ def _rel(a, b):
 def _wing_case(n_half=4, C=3, rows=6, dihedral=5.0, alpha_deg=(2.0, 6.0, 10.0), roll=True, seed=0):
     """A rectangular wing at a rolled attitude with a synthetic, randomly loaded wake."""
     spec = rectangular_wing(6.0, n_half, dihedral=dihedral)
-    aero = Aerodynamics.build(spec, SolverOptions(wake_chords=2.0), 30.0, 1.2)
+    aero = build_model(spec, SolverOptions(wake_chords=2.0), 30.0, 1.2)
     amp = np.radians(15.0) if roll else 0.0
     rig = RollOscillation(np.radians(np.array(alpha_deg[:C])), amp, 2 * np.pi * 0.3, 30.0)
     pose = rig.pose(0.4 if roll else 0.0)
     dt = spec.reference_chord / (4 * 30.0)
-    wake = aero.initial_wake(pose, dt, True)
+    wake = initial_wake(aero, pose, dt, True)
     rng = np.random.default_rng(seed)
     wake = WakeState(wake.nodes[:, :rows], rng.normal(size=(C, rows, aero.lattice.n_panels)), True)
     return aero, pose, wake, dt
 
 
 def _wake_inputs(aero, pose, wake, dt):
-    from tunnel.stepping import rotate
 
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
     flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
-    shed = aero.shedding_line(pose, dt)
-    points = aero._inertial(pose, aero._points)
-    corners, strength = aero.wake_rings(wake, shed, flight_dir)
+    shed = shedding_line(aero, pose, dt)
+    points = inertial_points(pose, aero.points)
+    corners, strength = wake_rings(aero, wake, shed, flight_dir)
     lat = aero.lattice
     singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
     return points, corners, strength, singles, shed
 
 
-def test_numpy_fallback_equals_stepping():
-    """`Aerodynamics.wake_velocity` (the compiled path where numba is present) gives the
+def test_numpy_fallback_equals_the_step_path():
+    """`tunnel.influence.wake_velocity` (the compiled path where numba is present) gives the
     numpy reference path's bits."""
     aero, pose, wake, dt = _wing_case()
     points, corners, strength, singles, _ = _wake_inputs(aero, pose, wake, dt)
     a = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
-    assert np.array_equal(a, aero.wake_velocity(points, corners, strength))
+    assert np.array_equal(a, influence.wake_velocity(aero, points, corners, strength))
 
 
 @needs_numba
@@ -116,27 +119,26 @@ def test_tiny_wing_numba_equals_numpy():
     got = kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
     assert _rel(got, ref) <= RTOL
     assert np.array_equal(got, ref)
-    bound = aero.bound_rings(pose, shed)
+    bound = influence.bound_rings(aero, pose, shed)
     n = aero.lattice.n_panels
-    ref_b = aero.bound_field(points, bound, kernels.ring_field_numpy)
-    got_b = aero.bound_field(points, bound)
+    ref_b = influence.bound_field(aero, points, bound, kernels.ring_field_numpy)
+    got_b = influence.bound_field(aero, points, bound)
     assert got_b.shape == (3, 2 * n, n, 3)
     assert np.array_equal(got_b, ref_b)
 
 
 def test_batched_step_equals_unbatched():
-    """`Aerodynamics.step` on C cases at once equals each case alone, to round-off."""
+    """`tunnel.step.step` on C cases at once equals each case alone, to round-off."""
     aero, pose, wake, dt = _wing_case(C=3)
-    from tunnel.stepping import Pose
 
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
-    batched = aero.step(pose, wake, dt, ag, gg, density=1.2)
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
+    batched = step(aero, pose, wake, dt, ag, gg, density=1.2)
     for c in range(3):
         s = slice(c, c + 1)
         p1 = Pose(pose.rotation[s], pose.position[s], pose.velocity[s], pose.rates[s])
         w1 = WakeState(wake.nodes[s], wake.strength[s], wake.closed)
-        one = aero.step(p1, w1, dt, ag[s], gg[s], density=1.2)
+        one = step(aero, p1, w1, dt, ag[s], gg[s], density=1.2)
         for name, value in one.coefficients.items():
             assert abs(value[0] - batched.coefficients[name][c]) <= RTOL * (1 + abs(value[0])), name
         assert _rel(one.solution.circulation[0], batched.solution.circulation[c]) <= 1e-12
@@ -164,7 +166,7 @@ def test_numba_mirror_exact():
         assert np.array_equal(v[:, idx_l, 1], -v[:, idx_r, 1])
         assert np.array_equal(v[:, idx_l, 2], v[:, idx_r, 2])
     # the bound-ring field: ring j at point i mirrors ring mirror(j) at point mirror(i)
-    A = aero.bound_field(points, aero.bound_rings(pose, shed))
+    A = influence.bound_field(aero, points, influence.bound_rings(aero, pose, shed))
     m = lat.mirror
     pm = np.concatenate([m, m + n])
     Am = A[:, pm][:, :, m]
@@ -179,9 +181,9 @@ def test_fallback_without_numba(monkeypatch):
     aero, pose, wake, dt = _wing_case(C=1, alpha_deg=(5.0,))
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
     assert np.array_equal(kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
-                          aero.wake_velocity(points, corners, strength))
-    bound = aero.bound_rings(pose, shed)
-    assert np.array_equal(aero.bound_field(points, bound), aero.bound_field(points, bound, kernels.ring_field_numpy))
+                          influence.wake_velocity(aero, points, corners, strength))
+    bound = influence.bound_rings(aero, pose, shed)
+    assert np.array_equal(influence.bound_field(aero, points, bound), influence.bound_field(aero, points, bound, kernels.ring_field_numpy))
 
 
 # ---------------------------------------------------------------------------- the fused step
@@ -196,23 +198,33 @@ def _fused_cases():
     for spec, opts in ((rectangular_wing(6.0, 4, dihedral=5.0), SolverOptions(wake_chords=2.0)),
                        (elliptic_wing(7.0, 10), SolverOptions(wake_chords=3.0, far_wake="truncate")),
                        (rectangular_wing(5.0, 9, dihedral=-3.0), SolverOptions(wake_chords=1.0))):
-        aero = Aerodynamics.build(spec, opts, 30.0, 1.2)
+        aero = build_model(spec, opts, 30.0, 1.2)
         rig = RollOscillation(np.radians(np.array([2.0, 7.0, 12.0])), np.radians(15.0), 2 * np.pi * 0.3, 30.0)
         pose = rig.pose(0.4)
         dt = spec.reference_chord / (4 * 30.0)
-        wake = aero.initial_wake(pose, dt, True)
+        wake = initial_wake(aero, pose, dt, True)
         rng = np.random.default_rng(3)
         wake = WakeState(wake.nodes, rng.normal(size=wake.strength.shape), True)
         out.append((aero, pose, wake, dt, False))
-        out.append((aero, pose, aero.steady_wake(pose, dt), dt, True))
-        out.append((aero, pose, aero.initial_wake(pose, dt, False), dt, False))
+        out.append((aero, pose, steady_wake(aero, pose, dt), dt, True))
+        out.append((aero, pose, initial_wake(aero, pose, dt, False), dt, False))
     return out
 
 
 def _step(aero, pose, wake, dt, steady):
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
-    return aero.step(pose, wake, dt, ag, gg, steady=steady, density=1.2)
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
+    return step(aero, pose, wake, dt, ag, gg, steady=steady, density=1.2)
+
+
+def _step_call_by_call(aero, pose, wake, dt, steady):
+    """`_step` by the call-by-call compiled path (`tunnel.influence.induce` without the fused pass)."""
+    def no_fused(*args):
+        raise np.linalg.LinAlgError("the call-by-call path")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(influence, "induce_fused", no_fused)
+        return _step(aero, pose, wake, dt, steady)
 
 
 def _same_result(a, b):
@@ -239,9 +251,7 @@ def test_fused_step_equals_call_by_call(monkeypatch):
         serial = _step(aero, pose, wake, dt, steady)
         monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: True)
         threaded = _step(aero, pose, wake, dt, steady)
-        monkeypatch.setattr(aero, "_fused_step", lambda *args, **kw: None)
-        calls = _step(aero, pose, wake, dt, steady)
-        monkeypatch.delattr(aero, "_fused_step")
+        calls = _step_call_by_call(aero, pose, wake, dt, steady)
         _same_result(serial, calls)
         _same_result(threaded, calls)
     assert used.count("fused_step_serial") == used.count("fused_step_parallel") == len(_fused_cases())
@@ -252,7 +262,6 @@ def test_fused_step_batched_equals_unbatched_and_numpy(monkeypatch):
     """The fused step on three cases equals each case alone bit for bit (every case owns
     its arithmetic), and the numpy reference path to round-off."""
     for aero, pose, wake, dt, steady in _fused_cases():
-        from tunnel.stepping import Pose
 
         batched = _step(aero, pose, wake, dt, steady)
         for c in range(3):
@@ -280,15 +289,14 @@ def test_newton_batch_serial_equals_threaded(monkeypatch):
     aero, pose, wake, dt, _ = _fused_cases()[0]
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
     n = aero.lattice.n_panels
-    A = aero.bound_field(points, aero.bound_rings(pose, shed))
-    from tunnel.stepping import rotate_back
+    A = influence.bound_field(aero, points, influence.bound_rings(aero, pose, shed))
 
     A_body = rotate_back(pose.rotation, A.reshape(3, -1, 3)).reshape(A.shape)[:, :n]
     v = rotate_back(pose.rotation, kernels.wake_velocity_sum(points, corners, strength, aero.core,
                                                              aero.lattice.pairs, singles))[:, :n]
-    v = v - aero._point_velocity(pose, aero._points[:n])
+    v = v - point_velocity(pose, aero.points[:n])
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-    ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
     out = []
     for flag in (False, True):
         monkeypatch.setattr(lifting_line, "parallel_worth", lambda work, threshold, flag=flag: flag)
@@ -322,8 +330,7 @@ def test_section_eval_panels_equals_numpy():
 
 def test_cross_and_rotate_equal_stacked_components():
     """`_cross` and `rotate` assemble their components without np.stack: the same values."""
-    from tunnel.geometry import _cross
-    from tunnel.stepping import rotate
+    from tunnel.geometry import cross as _cross
 
     rng = np.random.default_rng(6)
     u, v = rng.normal(size=(4, 7, 3)), rng.normal(size=(7, 3))
@@ -335,3 +342,34 @@ def test_cross_and_rotate_equal_stacked_components():
     ref = np.stack([r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2]
                     for i in range(3)], axis=-1)
     assert np.array_equal(rotate(R, u), ref)
+
+
+def test_mirror_map_is_the_brute_force_equality_search():
+    """`geometry._mirror_map` looks panels up by their coordinates' bytes (linear time);
+    the reference is the direct search by floating-point equality over every panel (which
+    takes -0.0 == 0.0), on random lattices with coincident, in-plane and unmatched panels."""
+    from tunnel.geometry import MIRROR, mirror_map
+
+    def brute(a, b, control, chord, section):
+        mirror = np.full(len(a), -1)
+        ma, mb, mc = a * MIRROR, b * MIRROR, control * MIRROR
+        for i in range(len(a)):
+            if a[i, 1] == 0.0 and b[i, 1] == 0.0 and control[i, 1] == 0.0:
+                mirror[i] = i
+                continue
+            hit = np.nonzero(np.all(a == mb[i], axis=1) & np.all(b == ma[i], axis=1)
+                             & np.all(control == mc[i], axis=1) & (chord == chord[i]) & (section == section[i]))[0]
+            if len(hit):
+                mirror[i] = hit[0]
+        return mirror
+
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        n = int(rng.integers(1, 30))
+        pts = [rng.integers(-2, 3, (n, 3)).astype(float) for _ in range(3)]
+        a, c = (np.concatenate([p, p * MIRROR]) for p in (pts[0], pts[2]))
+        b = np.concatenate([pts[1], pts[1] * MIRROR])
+        swapped = np.concatenate([b[n:] * MIRROR, b[:n] * MIRROR])     # true mirror pairs (a <-> b)
+        chord, section = rng.integers(1, 3, 2 * n).astype(float), rng.integers(0, 2, 2 * n)
+        for bb in (b, swapped):
+            assert np.array_equal(mirror_map(a, bb, c, chord, section), brute(a, bb, c, chord, section))

@@ -9,7 +9,6 @@ sin(kappa y) over a uniform lattice is -(4 / w^2) sin^2(kappa w / 2) sin(kappa y
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,9 +18,12 @@ from tunnel.geometry import discretize
 from tunnel.io.toml import load_specimen
 from tunnel.rigs import RollOscillation
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.stepping import Aerodynamics, SolverOptions
+from tunnel.influence import induce_call_by_call
+from tunnel.model import build_model
+from tunnel.options import SolverOptions
+from tunnel.wake import initial_wake
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 
 
@@ -63,15 +65,15 @@ def test_second_difference_is_exact_on_a_sine():
     eigenvalue -(4/w^2) sin^2(kappa w/2) (interior panels; round-off 1e-12), which tends to
     -kappa^2 (the continuous second derivative) at second order in the width."""
     spec = _refined(_spec(), 16)
-    aero = Aerodynamics.build(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
+    aero = build_model(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
     lat = aero.lattice
     y = np.cumsum(lat.width) - lat.width / 2               # mid-spans, along the span (widths)
     w = lat.width[0]
     kappa = 2 * np.pi / (3 * 4.0)                          # a 3-chord wave
     gamma = np.sin(kappa * y)[None, :]
-    ev = lifting_line._Evaluator(aero.system, np.zeros((1, lat.n_panels, 3)),
+    ev = lifting_line.Evaluator(aero.system, np.zeros((1, lat.n_panels, 3)),
                                  np.zeros((1, lat.n_panels, lat.n_panels, 3)), np.array([103.0]))
-    D = ev._second_difference(gamma)[0]
+    D = ev.second_difference(gamma)[0]
     eig = -(4 / w**2) * np.sin(kappa * w / 2) ** 2
     assert np.max(np.abs(D[1:-1] - eig * gamma[0, 1:-1])) < 1e-12
     assert abs(eig / -kappa**2 - 1) < (kappa * w) ** 2 / 12 * 1.01
@@ -81,18 +83,18 @@ def _post_stall_state(n_half=6, seed=1):
     """A 2 n_half panel basic wing in roll at 17-19 deg, its influence and a state in
     the negative-slope range (15.5-18.5 deg) with a random circulation."""
     spec = _refined(_spec(), n_half)
-    aero = Aerodynamics.build(spec, SolverOptions(stall_model="regularised", wake_chords=2.0), 103.0, 0.002377)
+    aero = build_model(spec, SolverOptions(stall_model="regularised", wake_chords=2.0), 103.0, 0.002377)
     rig = RollOscillation(np.radians(np.array([17.0, 18.0, 19.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
     pose = rig.pose(0.4)
     dt = spec.reference_chord / (4 * 103.0)
-    wake = aero.initial_wake(pose, dt, True)
+    wake = initial_wake(aero, pose, dt, True)
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
-    kin, shed, A, v = aero._induce(None, pose, wake, dt, speed, False)
+    kin, shed, A, v = induce_call_by_call(aero, None, pose, wake, dt, speed, False)
     n = aero.lattice.n_panels
     rng = np.random.default_rng(seed)
     alpha = np.radians(rng.uniform(15.5, 18.5, size=(3, n)))
     g = rng.uniform(0.8, 1.6, size=(3, n))
-    ev = lifting_line._Evaluator(aero.system, v[:, :n], A[:, :n], speed)
+    ev = lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed)
     return aero, ev, g, alpha
 
 
@@ -116,7 +118,7 @@ def test_jacobian_matches_finite_differences():
         fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
     # and the term matters: the paper model's Jacobian differs from it by more than that
-    paper = lifting_line._Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref)
+    paper = lifting_line.Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref)
     Jp = paper.jacobian(paper.residual(g, alpha)[2], slice(None), alpha)
     assert np.max(np.abs(J - Jp)) > 1e-2 * np.max(np.abs(J))
 
@@ -139,7 +141,7 @@ def test_compiled_residual_and_jacobian_equal_numpy():
         V = np.empty((n, 3)); uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
         cl = np.empty(n); dcl = np.empty(n); gam = np.empty(n)
         cm._residual(g[c].copy(), alpha[c].copy(), np.ascontiguousarray(ev.v_fixed[c]), np.ascontiguousarray(ev.A[c]),
-                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H,
+                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP,
                      ev.scale[c].copy(), float(ev.v_ref[c]), s.pairs.astype(np.int64), s.singles.astype(np.int64),
                      f, V, uc, un, vn, cl, dcl, gam, *args)
         ref = np.concatenate([f1[c], f2[c]])
@@ -148,7 +150,7 @@ def test_compiled_residual_and_jacobian_equal_numpy():
         cm._influence_dots(np.ascontiguousarray(ev.A[c]), s.chord_dir, s.normal, ac, an)
         Jc = np.empty((2 * n, 2 * n))
         cm._jacobian(ac, an, ev.scale[c].copy(), float(ev.v_ref[c]), uc, un, vn, cl, dcl, Jc, *args, alpha[c].copy(),
-                     gam, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H)
+                     gam, s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP)
         assert np.max(np.abs(Jc - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
 
 

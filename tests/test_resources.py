@@ -16,13 +16,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from tests.conftest import BASIC, ROOT, YANKEE
 from tunnel.cli import app
 from tunnel.resources import (BASE_BYTES, ResourceError, check, estimate, flight_estimate, oscillation_estimate,
                               static_estimate)
 
-ROOT = Path(__file__).resolve().parents[1]
-BASIC = str(ROOT / "specimens" / "basic_wing.toml")
-YANKEE = str(ROOT / "specimens" / "yankee.toml")
 SEEDED = str(ROOT / "rigs" / "departure_seeded.toml")
 runner = CliRunner()
 
@@ -44,7 +42,7 @@ def test_main_job_estimate():
     ceil(8 * 4 / (103 / 36)) = 12 rows) fits easily and is not warned about."""
     from tunnel.io.toml import load_specimen, parse_alpha_list
     from tunnel.runs import OscillationParameters
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     spec = load_specimen(BASIC)
     p = OscillationParameters(kind="roll-osc", alpha_deg=parse_alpha_list("0:40:2"))
@@ -171,7 +169,7 @@ def test_summary_reports_the_estimate(tmp_path):
 def test_static_estimate_counts_directions_and_branches():
     from tunnel.io.toml import load_specimen
     from tunnel.runs import StaticParameters
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     spec = load_specimen(BASIC)
     e = static_estimate(spec, StaticParameters(alpha_deg=np.arange(5.0), direction="both", seed="asymmetric"),

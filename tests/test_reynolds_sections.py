@@ -7,7 +7,6 @@ exact (the table itself) at a tabulated Re, monotone between, the nearest table 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,8 @@ import pytest
 from tunnel.io.toml import InputError, load_specimen
 from tunnel.section_builder import build_section_table
 from tunnel.sections import ReynoldsSection, panel_sections, section_from_table, write_section_csv
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _table(cl_max, alpha_cl_max, cd_min):
@@ -118,24 +117,25 @@ def test_roughness_selects_the_tables(tmp_path):
 
 
 def test_aerodynamics_records_each_panels_reynolds_number_and_table(tmp_path):
-    """Aerodynamics.build: the wing's panels (chord 4 ft) at 103 ft/s, sea-level viscosity and the
+    """`tunnel.model.build_model`: the wing's panels (chord 4 ft) at 103 ft/s, sea-level viscosity and the
     run's density get Re = rho V c / mu and the interpolated table; the record carries both."""
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
-    from tunnel.runs import _panel_geometry
-    from tunnel.stepping import Aerodynamics, SolverOptions
+    from tunnel.runs import panel_geometry
+    from tunnel.model import build_model
+    from tunnel.options import SolverOptions
 
     spec = load_specimen(_specimen(tmp_path, GOOD))
     rho = 0.0023769
-    aero = Aerodynamics.build(spec, SolverOptions(), 103.0, rho)
+    aero = build_model(spec, SolverOptions(), 103.0, rho)
     re = rho * 103.0 * 4.0 / DYNAMIC_VISCOSITY_SEA_LEVEL["ft-slug-s"]
-    geo = _panel_geometry(aero)
+    geo = panel_geometry(aero)
     np.testing.assert_allclose(geo["reynolds"], re, rtol=1e-14)
     assert all("re1e+06.csv x" in x and "re3e+06.csv x" in x for x in geo["section_table"])
     expect, _ = spec.sections["naca_64_2_415"].at(re)
     assert np.array_equal(aero.sections.sections[0].cl, expect.cl)
     assert len(aero.sections) == 1
-    plain = Aerodynamics.build(load_specimen(ROOT / "specimens" / "basic_wing.toml"), SolverOptions(), 103.0, rho)
-    assert plain.reynolds_info is None and "reynolds" not in _panel_geometry(plain)
+    plain = build_model(load_specimen(ROOT / "specimens" / "basic_wing.toml"), SolverOptions(), 103.0, rho)
+    assert plain.reynolds_info is None and "reynolds" not in panel_geometry(plain)
 
 
 def test_committed_re_tables_are_what_build_re_tables_generates(tmp_path):

@@ -10,16 +10,15 @@ docs/validation.md.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SPEC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 ALPHA = np.array([0.0, 10.0])
 

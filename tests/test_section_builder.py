@@ -20,8 +20,8 @@ import pytest
 from tunnel.section_builder import (build_from_airfoil, build_from_polar, build_from_recipe, cap_stall,
                                     viterna_cd_max, viterna_corrigan)
 from tunnel.sections import read_section_csv
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 TABLE_DIR = ROOT / "specimens" / "sections"
 
 # a smooth made-up polar (points every 1.5 deg, so not all on the table's 1-deg grid)

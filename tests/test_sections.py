@@ -12,7 +12,6 @@ import importlib.util
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +21,8 @@ from hypothesis import strategies as st
 from tunnel.section_builder import (build_section_table, viterna_cd_max, viterna_corrigan,
                                     viterna_zero_slope_cl)
 from tunnel.sections import GRID_STEP_DEG, Section, SectionSet, read_section_csv, section_from_table, write_section_csv
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 TABLE_DIR = ROOT / "specimens" / "sections"
 FILES = ("naca_64_2-415.csv", "naca_65_1-012.csv", "naca_64_2-415_drooped.csv")
 CSV_TOL = 1e-6          # 6 decimals in the files (rounding error <= 5e-7)

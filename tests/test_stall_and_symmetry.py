@@ -6,15 +6,14 @@ existence of unsymmetrical solutions with a rolling moment in symmetric flight.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _spec(name):
@@ -100,8 +99,8 @@ def test_sideslip_derivatives_are_smooth_where_the_wing_wake_passes_the_fin():
     a wing open at the root gave -4.8 to +4.4 there.  Bound: |Cnbeta| < 0.3."""
     import math
 
-    from tunnel.flight import AeroCache, _steady_loads
-    from tunnel.stepping import SolverOptions
+    from tunnel.trim import AeroCache, steady_loads
+    from tunnel.options import SolverOptions
 
     spec = load_specimen(ROOT / "specimens" / "yankee.toml")
     V, rho = 103.0, 0.0021751635
@@ -110,7 +109,7 @@ def test_sideslip_derivatives_are_smooth_where_the_wing_wake_passes_the_fin():
     alphas = np.radians(np.arange(10.0, 12.01, 0.25))
     X = np.array([[V * math.cos(a) * math.cos(b), V * math.sin(b), V * math.sin(a) * math.cos(b)]
                   for a in alphas for b in (db, -db)])
-    _, M, res = _steady_loads(aero, X, np.zeros_like(X), rho)
+    _, M, res = steady_loads(aero, X, np.zeros_like(X), rho)
     assert np.all(res.solution.converged)
     qsb = 0.5 * rho * V**2 * spec.reference_area * spec.reference_span
     cn_beta = (M[0::2, 2] - M[1::2, 2]) / (2 * db) / qsb
@@ -119,17 +118,17 @@ def test_sideslip_derivatives_are_smooth_where_the_wing_wake_passes_the_fin():
 
 
 def _count_nearest_branch(monkeypatch):
-    """Count the cases that `Aerodynamics._nearest_branch` is asked to re-solve."""
-    from tunnel.stepping import Aerodynamics
+    """Count the cases that `tunnel.recovery.nearest_branch` is asked to re-solve."""
+    from tunnel import recovery
 
     calls = []
-    original = Aerodynamics._nearest_branch
+    original = recovery.nearest_branch
 
-    def counted(self, sol, bad, *args):
+    def counted(model, sol, bad, *args):
         calls.append(bad.size)
-        return original(self, sol, bad, *args)
+        return original(model, sol, bad, *args)
 
-    monkeypatch.setattr(Aerodynamics, "_nearest_branch", counted)
+    monkeypatch.setattr(recovery, "nearest_branch", counted)
     return calls
 
 

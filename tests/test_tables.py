@@ -17,11 +17,12 @@ import pandas as pd
 import pytest
 
 import factories
+from tests.conftest import TUNNEL_STATIC_CSV
 from tunnel.io import tables
 from tunnel.io.tables import (COMPARE_TABLE_COLUMNS, compare, format_compare_table, plot_compare,
                               read_tunnel_csv)
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared/reference/tunnel_static_aa1.csv"
+REFERENCE = TUNNEL_STATIC_CSV
 
 
 def _write(tmp_path, text: str, name: str = "data.csv") -> Path:
@@ -34,8 +35,6 @@ def _write(tmp_path, text: str, name: str = "data.csv") -> Path:
 
 @pytest.fixture
 def reference_csv(tmp_path) -> Path:
-    if not REFERENCE.is_file():
-        pytest.skip(f"reference data not found at {REFERENCE} (expects shared/ beside the clone)")
     return Path(shutil.copy(REFERENCE, tmp_path / REFERENCE.name))
 
 

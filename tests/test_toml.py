@@ -10,8 +10,8 @@ import pytest
 
 from tunnel.config import FlightRig, PitchOscRig, RollOscRig, StaticRig
 from tunnel.io.toml import InputError, load_rig, load_specimen, parse_alpha_list
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SPECIMENS = ROOT / "specimens"
 RIGS = ROOT / "rigs"
 

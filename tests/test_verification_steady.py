@@ -21,7 +21,7 @@ import pytest
 
 from tests.wings import elliptic_wing, rectangular_wing
 from tunnel.runs import StaticParameters, run_static
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
 
 TWO_PI = 2 * np.pi
 

@@ -20,9 +20,11 @@ import pytest
 from scipy.special import hankel2
 
 from tests.wings import elliptic_wing
-from tunnel.rigs import FixedAttitude, PitchOscillation, march
+from tunnel.march import Prescribed, march
+from tunnel.rigs import FixedAttitude, PitchOscillation
 from tunnel.runs import StaticParameters, run_static
-from tunnel.stepping import Aerodynamics, SolverOptions
+from tunnel.model import build_model
+from tunnel.options import SolverOptions
 
 
 def wagner(s):
@@ -36,7 +38,7 @@ def theodorsen(k):
 
 def _aero(spec, **kw):
     opts = SolverOptions(core_radius=0.0, **kw)
-    return Aerodynamics.build(spec, opts, 1.0, 1.0)
+    return build_model(spec, opts, 1.0, 1.0)
 
 
 def _steady_cl(spec, alpha):
@@ -55,7 +57,7 @@ def test_impulsive_start_follows_wagner():
     dt = ds * c / 2
     alpha = math.radians(2.0)
     rig = FixedAttitude(np.array([alpha]), np.zeros(1), np.zeros((1, 3)), 1.0)
-    hist = march(aero, rig, dt, int(40 / ds), 1.0, start="impulsive")
+    hist = march(Prescribed(aero, rig, dt, 1.0, start="impulsive"), np.arange(int(40 / ds) + 1) * dt)
     assert hist.converged.all()
     ratio = hist.coefficients["CL"][:, 0] / _steady_cl(spec, alpha)
     s = 2 * hist.time / c
@@ -74,7 +76,7 @@ def test_impulsive_start_settles_to_the_steady_solution():
     aero = _aero(spec, wake_chords=10.0)
     c = spec.reference_chord
     rig = FixedAttitude(np.array([0.05]), np.zeros(1), np.zeros((1, 3)), 1.0)
-    hist = march(aero, rig, c / 2, 80, 1.0, start="impulsive")
+    hist = march(Prescribed(aero, rig, c / 2, 1.0, start="impulsive"), np.arange(81) * (c / 2))
     steady = _steady_cl(spec, 0.05)
     assert hist.coefficients["CL"][-1, 0] == pytest.approx(steady, rel=5e-3)
 
@@ -92,7 +94,7 @@ def test_harmonic_pitch_follows_theodorsen(k):
     rig = PitchOscillation(np.array([0.0]), amp, omega, 1.0)
     spc, cycles = 40, 4
     dt = 2 * math.pi / omega / spc
-    hist = march(aero, rig, dt, cycles * spc, 1.0, start="steady")
+    hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * spc + 1) * dt)
     sel = slice((cycles - 1) * spc, cycles * spc)
     t = hist.time[sel]
     cl = hist.coefficients["CL"][sel, 0]

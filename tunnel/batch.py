@@ -422,7 +422,7 @@ def _run_task_locked(task: Task, t0: float, txn) -> TaskResult:
     from tunnel.config import ConfigError, rig_for
     from tunnel.io.transaction import write_result
     from tunnel.runs import run_oscillation, run_static
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     specimen = load_specimen(task.specimen)
     options = SolverOptions(**task.options)

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tunnel.geometry import cross
+
 __all__ = ["Body", "body_loads", "ALLEN_PERKINS_CD_C"]
 
 #: Crossflow drag coefficient of a circular cylinder, subcritical (poststall.md: about 1.2).
@@ -100,11 +102,6 @@ class Body:
         return float(np.sum(0.5 * (d[1:] + d[:-1]) * -np.diff(self.x)))
 
 
-def _cross(a, b):
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
 
 def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_center: np.ndarray):
     """Force and moment (body axes, about ``moment_center``) of the bodies, shape (C, 3) each.
@@ -118,7 +115,7 @@ def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_
     rho = np.broadcast_to(np.asarray(density, dtype=float), (C,))[:, None]
     for b in bodies:
         pts = np.stack([b.x, np.full_like(b.x, b.y), np.full_like(b.x, b.z)], axis=1)     # (m, 3)
-        w = -(velocity[:, None, :] + _cross(np.broadcast_to(rates[:, None, :], (C,) + pts.shape),
+        w = -(velocity[:, None, :] + cross(np.broadcast_to(rates[:, None, :], (C,) + pts.shape),
                                             np.broadcast_to(pts, (C,) + pts.shape)))      # (C, m, 3)
         u = -w[..., 0]                                # axial flow, nose -> tail positive
         wc = w.copy()
@@ -137,5 +134,5 @@ def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_
         f = f_pot + f_visc
         r = np.broadcast_to(mid - moment_center, f.shape)
         force += f.sum(axis=1)
-        moment += _cross(r, f).sum(axis=1)
+        moment += cross(r, f).sum(axis=1)
     return force, moment

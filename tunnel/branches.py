@@ -4,7 +4,7 @@ Above the stall the steady lifting line has several solutions at one angle
 (stall patterns).  `map_branches` looks for them from a family of starting
 guesses at every angle of a sweep:
 
-- the attached guess (Prandtl's uniform downwash, `Aerodynamics.first_guess`);
+- the attached guess (Prandtl's uniform downwash, `tunnel.guesses.first_guess`);
 - every panel past the stall; the left half, the right half of each mirrored
   surface past the stall;
 - single-cell seeds: a one-chord-wide group of panels past the stall, centred at
@@ -12,7 +12,7 @@ guesses at every angle of a sweep:
 - continuation up and down: every branch found at the neighbouring angles.
 
 Each guess is solved as a steady case (the flat wake of the static rig, the
-solver's own retries included; `Aerodynamics.step`), the converged solutions are
+solver's own retries included; `tunnel.march.steady_solve`), the converged solutions are
 kept, and duplicates removed: two solutions are one branch when their
 circulations differ by at most ``same`` times the largest |Gamma| (the solver's
 tolerance, 1e-10 in the residual, puts one branch's repeats within 1e-8).
@@ -32,21 +32,24 @@ branch.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
+from tunnel import guesses as guessing
+from tunnel.loads import COEFFICIENT_NAMES as COEFFICIENTS
+from tunnel.march import HistoryRecorder, Motion, march, steady_solve
+from tunnel.model import Model, build_model
+from tunnel.options import SolverOptions
 from tunnel.records import CaseRecord, RunRecord
-from tunnel.rigs import FixedAttitude, HistoryRecorder
-from tunnel.stepping import Aerodynamics, SolverOptions, WakeState
+from tunnel.rigs import FixedAttitude
+from tunnel.step import AeroState
+from tunnel.wake import WakeState, initial_wake, wake_rows
 
-COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
-
-def _seeds(aero: Aerodynamics, alpha_att: np.ndarray, cells: int) -> list[np.ndarray]:
+def _seeds(model: Model, alpha_att: np.ndarray, cells: int) -> list[np.ndarray]:
     """The angle guesses (n,) of the seed family at one angle (``alpha_att``: attached)."""
-    lat = aero.lattice
-    deep = aero.deep_pos
+    lat = model.lattice
+    deep = model.deep_pos
     seeds = [alpha_att, np.maximum(alpha_att, deep)]
     station = lat.span_station()
     mirrored = np.zeros(lat.n_panels, dtype=bool)
@@ -78,25 +81,46 @@ def _distinct(gammas: list[np.ndarray], same: float) -> list[int]:
     return keep
 
 
-def _solve(aero, alpha_rad, beta, V, dt, density, guesses_a, guesses_g):
+def _solve(model, alpha_rad, beta, V, dt, density, guesses_a, guesses_g):
     C = len(guesses_a)
     rig = FixedAttitude(np.full(C, alpha_rad), np.full(C, beta), np.zeros((C, 3)), V)
     pose = rig.pose(0.0)
-    wake = aero.steady_wake(pose, dt)
-    res = aero.step(pose, wake, dt, np.array(guesses_a), np.array(guesses_g), steady=True, density=density)
+    res = steady_solve(model, pose, density, dt=dt, guess=(np.array(guesses_a), np.array(guesses_g)))
     return pose, res
 
 
-def _perturbation(aero: Aerodynamics) -> np.ndarray:
+def _perturbation(model: Model) -> np.ndarray:
     """A fixed pattern over the panels with a symmetric and an antisymmetric part, max 1."""
-    lat = aero.lattice
+    lat = model.lattice
     y = lat.span_station()
     half = max(float(np.max(np.abs(y))), 1e-300)
     p = 0.5 * np.cos(0.5 * math.pi * y / half) + 0.5 * np.sin(math.pi * y / half)
     return p / np.max(np.abs(p))
 
 
-def stability(aero: Aerodynamics, alpha_rad: float, beta: float, V: float, density: float, gamma: np.ndarray,
+class _Held(Motion):
+    """The stability test's motion: a fixed pose, the first step guessed at the branch,
+    the others by the paper's rule."""
+
+    start = "steady"
+
+    def __init__(self, model, pose, dt, density, first_guess):
+        self._model, self._pose, self.dt, self._density, self.first = model, pose, dt, density, first_guess
+
+    def model(self, k, t):
+        return self._model
+
+    def pose(self, k, t):
+        return self._pose
+
+    def density(self, k, t):
+        return self._density
+
+    def guess(self, model, state, pose):
+        return self.first if state.previous is None else None
+
+
+def stability(model: Model, alpha_rad: float, beta: float, V: float, density: float, gamma: np.ndarray,
               alpha_eff: np.ndarray, *, epsilon: float = 1e-3, march_chords: float = 10.0):
     """March perturbed branches (rows of ``gamma``/``alpha_eff``) and return
     (stable (B,), growth (B,) = distance at the end / after the first step, end distance (B,))."""
@@ -106,35 +130,26 @@ def stability(aero: Aerodynamics, alpha_rad: float, beta: float, V: float, densi
     gamma = np.concatenate([gamma, gamma])
     alpha_eff = np.concatenate([alpha_eff, alpha_eff])
     B = 2 * B0
-    dt = aero.reference_chord / (4 * V)
+    dt = model.reference_chord / (4 * V)
     rig = FixedAttitude(np.full(B, alpha_rad), np.full(B, beta), np.zeros((B, 3)), V)
     pose = rig.pose(0.0)
-    wake = aero.initial_wake(pose, dt, True)
+    wake = initial_wake(model, pose, dt, True)
     scale = np.max(np.abs(gamma), axis=1, keepdims=True)
-    p = _perturbation(aero)
+    p = _perturbation(model)
     mirrored = p.copy()
-    pairs = np.asarray(aero.lattice.pairs).reshape(-1, 2)
+    pairs = np.asarray(model.lattice.pairs).reshape(-1, 2)
     mirrored[pairs[:, 0]], mirrored[pairs[:, 1]] = p[pairs[:, 1]], p[pairs[:, 0]]
     pert = epsilon * scale * np.concatenate([np.tile(p, (B0, 1)), np.tile(mirrored, (B0, 1))])
     wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(),
                      wake.closed)
-    max_rows = aero.wake_rows(V, dt)
     n_steps = max(2, int(math.ceil(march_chords * 4)))
-    speed = np.full(B, V)
-    ag, gg = alpha_eff.copy(), gamma.copy()
-    first = None
-    prev = None
-    for k in range(n_steps):
-        if prev is not None:
-            ag, gg = aero.guess(prev, pose, speed)
-        res = aero.step(pose, wake, dt, ag, gg, steady=False, density=density)
-        wake = aero.shed(wake, res, max_rows, steady=False)
-        d = np.max(np.abs(res.solution.circulation - gamma), axis=1)
-        if first is None:
-            first = np.maximum(d, 1e-300)
-        prev = res
+    motion = _Held(model, pose, dt, density, (alpha_eff.copy(), gamma.copy()))
+    hist = march(motion, np.arange(n_steps) * dt, state=AeroState(wake, None, wake_rows(model, V, dt)))
+    dist = np.max(np.abs(hist.circulation - gamma[None]), axis=2)      # (n_steps, B)
+    first = np.maximum(dist[0], 1e-300)
+    d = dist[-1]
     growth = d / first
-    ok = (d < first) & res.solution.converged
+    ok = (d < first) & hist.converged[-1]
     worst = np.maximum(growth[:B0], growth[B0:])
     return ok[:B0] & ok[B0:], worst, np.maximum(d[:B0], d[B0:])
 
@@ -153,7 +168,7 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
     ``stalled_panels`` per case.
     """
     options = options or SolverOptions()
-    aero = Aerodynamics.build(specimen, options, velocity, density)
+    model = build_model(specimen, options, velocity, density)
     alpha_deg = np.sort(np.asarray(alpha_deg, dtype=float))
     beta = math.radians(beta_deg)
     V = velocity
@@ -175,11 +190,11 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
         ar = math.radians(a)
         rig = FixedAttitude(np.array([ar]), np.array([beta]), np.zeros((1, 3)), V)
         p1 = rig.pose(0.0)
-        att = aero.first_guess(aero.kinematic_alpha(p1))[0]
-        guesses = _seeds(aero, att, cells) + ([b[0] for b in found[k - 1]] if k else [])
+        att = guessing.first_guess(model, guessing.kinematic_alpha(model, p1))[0]
+        guesses = _seeds(model, att, cells) + ([b[0] for b in found[k - 1]] if k else [])
         ga = np.array(guesses)
-        gg = aero.circulation_for(ga, V)
-        pose, res = _solve(aero, ar, beta, V, dt, density, ga, gg)
+        gg = guessing.circulation_for(model, ga, V)
+        pose, res = _solve(model, ar, beta, V, dt, density, ga, gg)
         add(k, pose, res, range(len(guesses)))
         done += 1
         if progress is not None:
@@ -190,13 +205,13 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
         if up:
             ga = np.array([b[0] for b in up])
             gg = np.array([b[1] for b in up])
-            pose, res = _solve(aero, math.radians(alpha_deg[k]), beta, V, dt, density, ga, gg)
+            pose, res = _solve(model, math.radians(alpha_deg[k]), beta, V, dt, density, ga, gg)
             add(k, pose, res, range(len(up)))
         done += 1
         if progress is not None:
             progress(done, total)
     # final solve of each angle's branches (coefficients, residual), stability, records
-    from tunnel.runs import _case_record, _options_dict, _panel_geometry, _units
+    from tunnel.runs import case_record, options_dict, panel_geometry, unit_labels
 
     cases: list[CaseRecord] = []
     for k, a in enumerate(alpha_deg):
@@ -206,15 +221,15 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
         ar = math.radians(a)
         ga = np.array([b[0] for b in br])
         gg = np.array([b[1] for b in br])
-        pose, res = _solve(aero, ar, beta, V, dt, density, ga, gg)
-        stable, growth, _ = stability(aero, ar, beta, V, density, res.solution.circulation, res.solution.alpha_eff,
+        pose, res = _solve(model, ar, beta, V, dt, density, ga, gg)
+        stable, growth, _ = stability(model, ar, beta, V, density, res.solution.circulation, res.solution.alpha_eff,
                                       epsilon=epsilon, march_chords=march_chords)
         rec = HistoryRecorder()
         rec.append(pose, res)
         hist = rec.finish(np.zeros(1))
         order = np.argsort(-res.coefficients["CL"], kind="stable")
         for b, c in enumerate(order):
-            cr = _case_record(hist, int(c), {"alpha_deg": float(a), "beta_deg": beta_deg, "direction": "branches",
+            cr = case_record(hist, int(c), {"alpha_deg": float(a), "beta_deg": beta_deg, "direction": "branches",
                                              "branch": b, "stable": bool(stable[c]), "growth": float(growth[c])})
             cases.append(cr)
     red = {"alpha_deg": np.array([c.attrs["alpha_deg"] for c in cases])}
@@ -228,9 +243,9 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
     red["stalled_panels"] = np.array([int(np.sum(c.panels["stalled"][-1])) for c in cases], dtype=np.int64)
     rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": beta_deg, "direction": "branches",
                 "velocity": V, "density": density, "branch_seed_cells": cells, "branch_same": same,
-                "branch_epsilon": epsilon, "branch_march_chords": march_chords, **_options_dict(options, aero)}
+                "branch_epsilon": epsilon, "branch_march_chords": march_chords, **options_dict(options, model)}
     return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
-                     _units(specimen.units), _panel_geometry(aero), specimen.units)
+                     unit_labels(specimen.units), panel_geometry(model), specimen.units)
 
 
 def plot_branches(run: RunRecord, *, title: str | None = None):

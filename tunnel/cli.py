@@ -141,28 +141,25 @@ def _config_error(exc, changes: dict, source) -> None:
 
 
 def _configure(kind: str, rig_path: Optional[Path], changes: dict, spec=None, specimen_path=None):
-    """The run's configuration: the rig file (else the kind's defaults) with the command-line
-    ``changes`` (config key -> value; None: not given) applied by `tunnel.config.override`.
+    """The run's configuration (`tunnel.api.configure`): the rig file (else the kind's
+    defaults) with the command-line ``changes`` (config key -> value; None: not given).
 
-    With a specimen: a rig file must be in the specimen's unit system (else refused, naming
-    both files); without one, the defaults are taken in the specimen's units (converted from
+    A rig file must be in the specimen's unit system (else refused, naming both files);
+    the defaults are taken in the specimen's units (converted from
     `tunnel.conventions.RIG_DEFAULT_UNITS`, and the summary says so).  Options are read in
     the specimen's units."""
-    from tunnel.config import ConfigError, override, rig_for
+    from tunnel.api import UnitsMismatch, configure
+    from tunnel.config import ConfigError
     from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
 
-    base = _load_rig(rig_path, kind) if rig_path is not None else rig_for(kind)
+    base = _load_rig(rig_path, kind) if rig_path is not None else kind
     source = rig_path or f"the {kind} defaults"
-    converted = []
-    if spec is not None and base.units != spec.units:
-        if rig_path is not None:
-            _fail(f"{rig_path}: units: the rig is in {base.units!r} but the specimen {specimen_path} is in "
-                  f"{spec.units!r}; give the rig's velocity and density in the specimen's units")
-        base = override(base, {"units": spec.units})
-        converted = [q for q in ("velocity", "density") if changes.get(q) is None]
     changes = dict(changes, core_radius=_core_option(changes.get("core_radius")))
     try:
-        config = override(base, changes)
+        config, converted = configure(base, spec, changes)
+    except UnitsMismatch as exc:
+        _fail(f"{rig_path}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
+              f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units")
     except ConfigError as exc:
         _config_error(exc, changes, source)
     if converted and spec.units != RIG_DEFAULT_UNITS:
@@ -846,7 +843,7 @@ def _validate_resources(spec, n_panels: int):
 
     from tunnel.config import override, rig_for
     from tunnel.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     opts = SolverOptions()
     smallest = static_estimate(spec, override(rig_for("static"), {"alpha_deg": "0", "direction": "up"}), opts,

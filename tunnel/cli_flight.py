@@ -6,7 +6,7 @@ flies the maneuver (`tunnel.io.maneuver`) and writes
 ``reports/<specimen-stem>-<maneuver-stem>.h5`` by default.
 
 ``tunnel modes SPECIMEN --velocity V --altitude H [--mode level|glide]`` trims
-and prints the linear modes (stability derivatives of the same model, w-dot terms from a forced pitch oscillation; `tunnel.flight.linear_modes`).
+and prints the linear modes (stability derivatives of the same model, w-dot terms from a forced pitch oscillation; `tunnel.modes.linear_modes`).
 """
 
 
@@ -70,7 +70,8 @@ def register(app: typer.Typer) -> None:
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
-            from tunnel.flight import TrimError, run_flight
+            from tunnel.flight import run_flight
+            from tunnel.trim import TrimError
 
             from tunnel.config import ConfigError, override
             from tunnel.io.maneuver import maneuver_name
@@ -122,7 +123,8 @@ def register(app: typer.Typer) -> None:
         def body():
             from rich.table import Table
 
-            from tunnel.flight import TrimError, linear_modes, trim
+            from tunnel.modes import linear_modes
+            from tunnel.trim import TrimError, trim
 
             from tunnel.config import ConfigError, rig_for
 

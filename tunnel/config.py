@@ -8,7 +8,7 @@ written once, here:
   ``rigs/static.toml``, ``rigs/roll_osc.toml`` and ``rigs/pitch_osc.toml``
   state the same defaults (``tests/test_config.py`` reads both);
 * `FlightRig` (``"free-flight"``): a maneuver file, translated into
-  `tunnel.flight.Maneuver` by `FlightRig.maneuver` (the scenario defaults
+  `tunnel.maneuver.Maneuver` by `FlightRig.maneuver` (the scenario defaults
   are those of `Maneuver`; a file or option states only what it changes).
 
 Every source of values goes through the same pydantic models: a rig or
@@ -332,13 +332,13 @@ Sideslip = Annotated[float, Field(ge=-90, le=90)]
 AirAngle = Annotated[float, Field(gt=-90, lt=90)]
 Units = Literal["ft-slug-s", "m-kg-s"]
 FarWake = Literal["closure", "truncate"]
-#: `tunnel.stepping.SolverOptions.stall_model` (None: the solver's default, the paper's model).
+#: `tunnel.options.SolverOptions.stall_model` (None: the solver's default, the paper's model).
 StallModel = Literal["paper", "regularised"]
 Count = Annotated[int, Field(ge=0)]
 
 
 def _core_radius(value: Any) -> Any:
-    """``core_radius``: "auto" (the model's core: `tunnel.stepping.SolverOptions` None) or
+    """``core_radius``: "auto" (the model's core: `tunnel.options.SolverOptions` None) or
     reference chords >= 0; None: not set (auto)."""
     if value is None or value == "auto":
         return value
@@ -410,7 +410,7 @@ class StaticRig(_Sting):
     ``impulsive_chords`` and ``steps_per_chord`` set the impulsive start
     (``start = "impulsive"``): distance travelled [c_ref] and time step
     c_ref / (steps_per_chord V).  ``wake_chords`` / ``far_wake`` None take
-    the solver's defaults (`tunnel.stepping.SolverOptions`).
+    the solver's defaults (`tunnel.options.SolverOptions`).
     """
 
     kind: Literal["static"] = "static"
@@ -492,7 +492,7 @@ def _three_rates(value):
 
 class FlightRig(_Config):
     """A free-flight maneuver file (keys: `tunnel.io.maneuver`).  None: the scenario default
-    of `tunnel.flight.Maneuver` (or, for wake_chords / far_wake, the solver's)."""
+    of `tunnel.maneuver.Maneuver` (or, for wake_chords / far_wake, the solver's)."""
 
     kind: Literal["free-flight"] = "free-flight"
     units: Units = "ft-slug-s"
@@ -541,8 +541,8 @@ class FlightRig(_Config):
         return self
 
     def maneuver(self, name: str = ""):
-        """The `tunnel.flight.Maneuver` of this file (unset keys: its defaults)."""
-        from tunnel.flight import ControlStep, Maneuver
+        """The `tunnel.maneuver.Maneuver` of this file (unset keys: its defaults)."""
+        from tunnel.maneuver import ControlStep, Maneuver
 
         kw = {k: getattr(self, k) for k in ("velocity", "altitude", "density", "alpha_deg", "beta_deg",
                                             "gamma_deg", "phi_deg", "psi_deg", "rates_deg_s", "trim",
@@ -597,9 +597,9 @@ def _plain(data: dict) -> dict:
 
 
 def solver_options(config, **extra):
-    """`tunnel.stepping.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
+    """`tunnel.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
     ``core_radius`` and ``stall_model`` where set (None, and a core of "auto": the solver's defaults)."""
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius", "stall_model")
               if getattr(config, k) not in (None, "auto")}
@@ -646,7 +646,7 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
         V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
         duration = config.impulsive_chords * c / V
     elif isinstance(config, FlightRig):
-        from tunnel.flight import Maneuver
+        from tunnel.maneuver import Maneuver
 
         V = config.velocity if config.velocity is not None else Maneuver.velocity
         dt = config.dt if config.dt is not None else Maneuver.dt

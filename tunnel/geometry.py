@@ -94,7 +94,7 @@ def _exact_trig(angle: float) -> tuple[float, float]:
     return c, s
 
 
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Cross product written out component by component (exactly mirror-equivariant)."""
     x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
     y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
@@ -130,10 +130,10 @@ def _half_panels(surface: Surface, chords: np.ndarray):
         n0 = np.array([0.0, 0.0, -1.0])
     else:
         # sections perpendicular to the surface's dihedral direction (a fin's are horizontal)
-        n0 = _cross(np.array([0.0, cd, -sd]), e_x)
+        n0 = cross(np.array([0.0, cd, -sd]), e_x)
     chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
     span_dir = _unit(b - a)
-    normal = _unit(_cross(span_dir, chord_dir))
+    normal = _unit(cross(span_dir, chord_dir))
     return a, b, chord_dir, span_dir, normal
 
 
@@ -176,7 +176,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     lvec = b - a
     lperp = lvec - np.sum(lvec * cdir, axis=1)[:, None] * cdir
     width = np.sqrt(np.sum(lperp**2, axis=1))
-    mirror = _mirror_map(a, b, control, chord, section)
+    mirror = mirror_map(a, b, control, chord, section)
     idx = np.arange(len(a))
     in_plane = idx[mirror == idx]
     lone = idx[mirror < 0]
@@ -192,19 +192,25 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     )
 
 
-def _mirror_map(a, b, control, chord, section) -> np.ndarray:
-    """Index of each panel's exact mirror image (bitwise equality), or -1."""
+def mirror_map(a, b, control, chord, section) -> np.ndarray:
+    """Index of each panel's exact mirror image (equal coordinates after y -> -y, equal chord
+    and section), or -1; the first such panel if there are several.  Panels are looked up
+    by their coordinates' bytes (with -0.0 made +0.0, so that the lookup is the
+    floating-point equality), in time linear in the panel count."""
     n = len(a)
     mirror = np.full(n, -1)
     ma, mb, mc = a * MIRROR, b * MIRROR, control * MIRROR
+
+    def key(p, q, r, i):
+        return ((p[i] + 0.0).tobytes(), (q[i] + 0.0).tobytes(), (r[i] + 0.0).tobytes(), float(chord[i]),
+                int(section[i]))
+
+    first: dict = {}
+    for i in range(n):
+        first.setdefault(key(a, b, control, i), i)
     for i in range(n):
         if a[i, 1] == 0.0 and b[i, 1] == 0.0 and control[i, 1] == 0.0:
             mirror[i] = i
             continue
-        hit = np.nonzero(
-            np.all(a == mb[i], axis=1) & np.all(b == ma[i], axis=1)
-            & np.all(control == mc[i], axis=1) & (chord == chord[i]) & (section == section[i])
-        )[0]
-        if len(hit):
-            mirror[i] = hit[0]
+        mirror[i] = first.get(key(mb, ma, mc, i), -1)
     return mirror

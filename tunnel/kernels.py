@@ -15,7 +15,7 @@ floating-point operation of `tunnel.induction.segment_velocity` in the same
 order and association (``fastmath`` off: no reassociation, no contraction),
 so the values are numpy's bits, and the mirror symmetry carries over.
 
-`Aerodynamics.step` itself calls one compiled function per step on the
+`tunnel.step.step` itself calls one compiled function per step on the
 compiled path (`tunnel._compiled.fused_step_serial` / ``_parallel``: the
 geometry, both induction sums, the rotation to body axes and the first
 Newton pass, with the values of the kernels above); `parallel_worth` picks
@@ -99,7 +99,7 @@ def ring_field_numpy(points, corners, core) -> np.ndarray:
 
 
 def wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles, chunk_rows: int = 64) -> np.ndarray:
-    """The numpy path of `wake_velocity_sum` (what `Aerodynamics.wake_velocity` does)."""
+    """The numpy path of `wake_velocity_sum` (what `tunnel.influence.wake_velocity` does)."""
     points = np.asarray(points, float)
     corners = np.asarray(corners, float)
     C, P = points.shape[:2]
@@ -172,7 +172,7 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles) -> np.nda
     -------
     ndarray, shape (C, P, 3)
         Induced velocity [length/time], bitwise equal to the numpy path
-        (`wake_velocity_sum_numpy`, i.e. `Aerodynamics.wake_velocity`).
+        (`wake_velocity_sum_numpy`, i.e. `tunnel.influence.wake_velocity`).
     """
     mod = compiled()
     if mod is None:
@@ -207,20 +207,20 @@ def section_evaluate(sections, index, alpha):
     alpha = np.asarray(alpha, dtype=float)
     if mod is None:
         return sections.evaluate(index, alpha)
-    from tunnel.sections import _H, _N_HALF
+    from tunnel.sections import TABLE_STEP, TABLE_POINTS
 
     index = np.asarray(index)
     if (alpha.ndim == 2 and index.ndim == 1 and index.dtype == np.int64 and alpha.shape[1] == index.shape[0]
             and alpha.flags.c_contiguous and len(sections) and index.size
             and 0 <= index.min() and index.max() < len(sections)):
         # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
-        out = mod.section_eval_panels(sections._rows, _N_HALF, _H, index, alpha)
+        out = mod.section_eval_panels(sections.rows, TABLE_POINTS, TABLE_STEP, index, alpha)
         if out[4]:
             return out[:4]
         return sections.evaluate(index, alpha)       # non-finite angles: NaN where they are
     if not np.all(np.isfinite(alpha)):
         return sections.evaluate(index, alpha)
     a, i = np.broadcast_arrays(alpha, index)
-    out = mod.section_eval(sections._rows, _N_HALF, _H, np.array(i, dtype=np.int64).ravel(),
+    out = mod.section_eval(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
                            np.array(a, dtype=float).ravel())
     return tuple(x.reshape(a.shape) for x in out)

@@ -178,18 +178,18 @@ def section_curvature(sections, index, alpha) -> np.ndarray:
     interval (one-sided at a knot, where the C1 spline's curvature jumps);
     needed by the regularised model's Jacobian.
     """
-    from tunnel.sections import _H, _N_HALF
+    from tunnel.sections import TABLE_STEP, TABLE_POINTS
 
     alpha = np.asarray(alpha, dtype=float)
     r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
     x = np.abs(r)
-    u = x / _H
-    j = np.minimum(np.floor(u), _N_HALF - 1)
+    u = x / TABLE_STEP
+    j = np.minimum(np.floor(u), TABLE_POINTS - 1)
     s = u - j
     neg = r < 0.0
-    row = np.asarray(index).astype(np.intp) * (2 * _N_HALF) + neg * _N_HALF + j.astype(np.intp)
-    c = sections._rows[row]
-    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / _H
+    row = np.asarray(index).astype(np.intp) * (2 * TABLE_POINTS) + neg * TABLE_POINTS + j.astype(np.intp)
+    c = sections.rows[row]
+    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / TABLE_STEP
     return np.where(neg, -d2, d2)
 
 
@@ -201,7 +201,7 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % TWO_PI - np.pi
 
 
-class _Evaluator:
+class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
     def __init__(self, system: PanelSystem, v_fixed, influence, v_ref):
@@ -229,7 +229,7 @@ class _Evaluator:
         f2 = _wrap(alpha - cl / TWO_PI - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
-    def _second_difference(self, gamma):
+    def second_difference(self, gamma):
         s = self.s
         nb, cf = s.neighbour, s.neighbour_coef
         left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
@@ -244,7 +244,7 @@ class _Evaluator:
         on = mu > 0.0
         if not on.any():
             return f1
-        term = mu * self._second_difference(gamma) / self.scale[sel]
+        term = mu * self.second_difference(gamma) / self.scale[sel]
         return np.where(on, f1 - term, f1)
 
     def jacobian(self, aux, sel=slice(None), alpha=None):
@@ -280,7 +280,7 @@ class _Evaluator:
         scale = self.scale[sel]
         d2 = section_curvature(s.sections, s.section, alpha)
         dmu = -s.smoothing * s.chord2 * d2                            # where mu > 0
-        D = self._second_difference(gamma)
+        D = self.second_difference(gamma)
         cf = s.neighbour_coef
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
@@ -317,7 +317,7 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     tolerance : float
         Convergence bound on the residual max-norm.
     """
-    ev = _Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
@@ -343,7 +343,7 @@ def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_re
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = _Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
@@ -395,7 +395,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         else compiled.newton_batch_serial
     batch(
         g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
-        system.normal, system.section.astype(np.int64), secs._rows, sec._N_HALF, sec._H,
+        system.normal, system.section.astype(np.int64), secs.rows, sec.TABLE_POINTS, sec.TABLE_STEP,
         np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
         system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck,
         *smoothing_arguments(system))

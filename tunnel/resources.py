@@ -136,7 +136,7 @@ def estimate(panels: int, cases: int, samples: int, wake_rows: int, *, drivers: 
 
 
 def _rows(wake_chords: float, chord: float, speed: float, dt: float) -> float:
-    """Wake rows retained (`tunnel.stepping.Aerodynamics.wake_rows`), as a float (no overflow)."""
+    """Wake rows retained (`tunnel.wake.wake_rows`), as a float (no overflow)."""
     if not (speed > 0 and dt > 0):
         return math.inf
     return max(1.0, math.ceil(min(wake_chords * chord / (speed * dt) - 1e-9, 1e300)))
@@ -192,7 +192,7 @@ def static_estimate(specimen, params, options, panels: int | None = None) -> Est
 
 
 def flight_estimate(specimen, man, options, panels: int | None = None) -> Estimate:
-    """A free flight (`tunnel.flight.Maneuver`): one case, ``duration / dt`` steps."""
+    """A free flight (`tunnel.maneuver.Maneuver`): one case, ``duration / dt`` steps."""
     n = _panels(specimen) if panels is None else panels
     dt, duration, V = man.dt, man.duration, man.velocity
     S = (duration / dt if dt > 0 else math.inf) + 1

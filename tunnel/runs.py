@@ -1,8 +1,7 @@
 """Rig runners: a specimen and rig parameters in, a `RunRecord` out.
 
-Pure orchestration (no files, no printing): build the aerodynamics once,
-drive the one solver step with the rig's motion, collect time histories, and
-reduce them.  The command line and the batch runner call these.
+Pure orchestration (no files, no printing): build the model once, march the
+rig's motion (`tunnel.march`), collect time histories, and reduce them.  The command line and the batch runner call these.
 """
 
 from __future__ import annotations
@@ -14,11 +13,12 @@ import numpy as np
 from tunnel import reduction
 from tunnel.config import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
 from tunnel.records import CaseRecord, RunRecord
-from tunnel.rigs import (FixedAttitude, HistoryRecorder, PitchOscillation, RollOscillation, air_angles,
-                         euler_angles, march)
-from tunnel.stepping import Aerodynamics, SolverOptions
-
-COEFFICIENTS = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
+from tunnel.frames import air_angles, euler_angles
+from tunnel.loads import COEFFICIENT_NAMES as COEFFICIENTS
+from tunnel.march import Prescribed, Sweep, march
+from tunnel.model import Model, build_model
+from tunnel.options import SolverOptions
+from tunnel.rigs import FixedAttitude, PitchOscillation, RollOscillation
 
 
 #: The static rig's configuration (`tunnel.config.StaticRig`: every default written there).
@@ -72,16 +72,17 @@ def specimen_section_tables(specimen) -> dict:
     return section_tables(specimen.source_text, specimen.source_path, used)
 
 
-def _panel_geometry(aero: Aerodynamics) -> dict:
-    lat = aero.lattice
+def panel_geometry(model: Model) -> dict:
+    """The /panel_geometry datasets of a result: span stations, surfaces, chords (and Re)."""
+    lat = model.lattice
     out = {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
            "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
-    if aero.reynolds_info is not None:          # Reynolds-indexed sections: each panel's Re and table
-        out.update(aero.reynolds_info)
+    if model.reynolds_info is not None:          # Reynolds-indexed sections: each panel's Re and table
+        out.update(model.reynolds_info)
     return out
 
 
-def _units(unit_system: str) -> dict:
+def unit_labels(unit_system: str) -> dict:
     from tunnel.conventions import UNIT_LABELS
 
     u = UNIT_LABELS[unit_system]
@@ -89,8 +90,8 @@ def _units(unit_system: str) -> dict:
             "gamma": u["circulation"], "velocity": u["velocity"]}
 
 
-def _case_record(history, c: int, attrs: dict) -> CaseRecord:
-    """Slice case ``c`` out of a batched history."""
+def case_record(history, c: int, attrs: dict) -> CaseRecord:
+    """Case ``c`` of a batched history, as the record a result file holds."""
     R = np.array([p.rotation[c] for p in history.poses])
     X = np.array([p.position[c] for p in history.poses])
     v = np.array([p.velocity[c] for p in history.poses])
@@ -133,7 +134,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     one batch) from an impulsive start and keeps the time history.
     """
     notes = assess(params, specimen, options.wake_chords)
-    aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
+    model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
     rates_nd = np.array([params.pb2v * 2 * V / specimen.reference_span,
                          params.qc2v * 2 * V / specimen.reference_chord,
@@ -143,16 +144,17 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": params.beta_deg,
                 "direction": params.direction, "pb2v": params.pb2v, "qc2v": params.qc2v, "rb2v": params.rb2v,
                 "start": params.start, "seed": params.seed, "velocity": V, "density": params.density,
-                **_options_dict(options, aero)}
+                **options_dict(options, model)}
     cases: list[CaseRecord] = []
     if params.start == "impulsive":
         dt = specimen.reference_chord / (params.steps_per_chord * V)
         n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
         C = len(alpha_deg)
         rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
-        hist = march(aero, rig, dt, n_steps, params.density, start="impulsive", progress=progress)
+        hist = march(Prescribed(model, rig, dt, params.density, start="impulsive"), np.arange(n_steps + 1) * dt,
+                     progress=progress)
         for c in range(C):
-            cases.append(_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
+            cases.append(case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
                                                 "direction": "up", "branch": 0}))
         rig_dict.update(dt=dt, n_steps=n_steps)
     else:
@@ -161,58 +163,40 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         combos = [(d, b) for d in directions for b in branches]
         C = len(combos)
         order = {"up": np.sort(alpha_deg), "down": np.sort(alpha_deg)[::-1]}
-        # steady solves on the flat wake (`Aerodynamics.steady_wake`), step c_ref / 4V for the shedding line
+        # steady solves on the flat wake (`tunnel.wake.steady_wake`), step c_ref / 4V for the shedding line
         dt = specimen.reference_chord / (4 * V)
-        histories = []
-        prev = None
         n_alpha = len(alpha_deg)
-        for k in range(n_alpha):
-            a = np.radians([order[d][k] for d, _ in combos])
-            rig = FixedAttitude(a, np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
-            pose = rig.pose(0.0)
-            wake = aero.steady_wake(pose, dt)
-            speed = np.full(C, V)
-            if prev is None:
-                ag, gg = aero.guess(None, aero.kinematic_alpha(pose), speed)
-            else:   # continuation along the sweep
-                ag, gg = prev.solution.alpha_eff.copy(), prev.solution.circulation.copy()
-            seeded = np.array([b == 1 for _, b in combos])
-            if np.any(seeded):   # branch 1: right half of every mirrored surface guessed stalled
-                sa = aero.seeded(ag)
-                sg = aero.circulation_for(sa, V)
-                ag = np.where(seeded[:, None], sa, ag)
-                gg = np.where(seeded[:, None], sg, gg)
-            res = aero.step(pose, wake, dt, ag, gg, steady=True, density=params.density)
-            one = HistoryRecorder()            # every angle a one-sample history of all cases
-            one.append(pose, res)
-            histories.append(one.finish(np.zeros(1)))
-            prev = res
-            if progress is not None:
-                progress(k + 1, n_alpha)
+        poses = [FixedAttitude(np.radians([order[d][k] for d, _ in combos]), np.full(C, beta),
+                               np.tile(rates_nd, (C, 1)), V).pose(0.0) for k in range(n_alpha)]
+        seeded = np.array([b == 1 for _, b in combos])   # branch 1: right half of every mirrored surface stalled
+        hist = march(Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha),
+                     progress=progress)
+        histories = [hist.sample(k) for k in range(n_alpha)]
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
                 attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
-                cases.append(_case_record(histories[k], c, attrs))
+                cases.append(case_record(histories[k], c, attrs))
     red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
     for name in COEFFICIENTS:
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
-    _record_notes(rig_dict, notes)
+    record_notes(rig_dict, notes)
     return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
-                     _units(specimen.units), _panel_geometry(aero), specimen.units,
+                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
                      specimen_section_tables(specimen))
 
 
-def _record_notes(rig_dict: dict, notes: list[str]) -> None:
+def record_notes(rig_dict: dict, notes: list[str]) -> None:
     """Values outside the verified range (`tunnel.config.assess`) go into the /rig attributes."""
     if notes:
         rig_dict["outside_verified_range"] = "; ".join(notes)
 
 
-def _options_dict(options: SolverOptions, aero: Aerodynamics) -> dict:
+def options_dict(options: SolverOptions, model: Model) -> dict:
+    """The solver options as the /rig attributes record them."""
     return {"wake_chords": options.wake_chords, "far_wake": options.far_wake, "stall_model": options.stall_model,
-            "keep_whole_wake": options.keep_whole_wake, "core_radius": aero.core,
+            "keep_whole_wake": options.keep_whole_wake, "core_radius": model.core,
             "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
             "tolerance": options.tolerance}
 
@@ -229,7 +213,7 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
     are dropped as transient before the reduction.
     """
     notes = assess(params, specimen, options.wake_chords)
-    aero = Aerodynamics.build(specimen, options, params.velocity, params.density)
+    model = build_model(specimen, options, params.velocity, params.density)
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     omega = 2 * math.pi * params.frequency_hz
     amp = math.radians(params.amplitude_deg)
@@ -242,9 +226,10 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
         k_red = omega * specimen.reference_chord / (2 * V)
     dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
     n_steps = params.cycles * params.steps_per_cycle
-    hist = march(aero, rig, dt, n_steps, params.density, start="steady", seed_steps=params.seed_steps,
-                 seed_start=params.seed_start, progress=progress)
-    cases = [_case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0})
+    motion = Prescribed(model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps,
+                        seed_start=params.seed_start)
+    hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
+    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0})
              for c in range(len(alpha_deg))]
     t = hist.time
     coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}      # (C, n_t)
@@ -260,8 +245,8 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
                 "frequency_hz": params.frequency_hz, "velocity": V, "density": params.density,
                 "cycles": params.cycles, "steps_per_cycle": params.steps_per_cycle,
                 "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
-                "seed_steps": params.seed_steps, "seed_start": params.seed_start, **_options_dict(options, aero)}
-    _record_notes(rig_dict, notes)
+                "seed_steps": params.seed_steps, "seed_start": params.seed_start, **options_dict(options, model)}
+    record_notes(rig_dict, notes)
     return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
-                     _units(specimen.units), _panel_geometry(aero), specimen.units,
+                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
                      specimen_section_tables(specimen))

@@ -35,8 +35,9 @@ __all__ = [
 
 #: Step of the common uniform grid every section is resampled onto [deg].
 GRID_STEP_DEG = 0.25
-_N_HALF = 720                       # grid intervals on 0..pi (180 / 0.25)
-_H = math.pi / _N_HALF              # grid step [rad]
+#: Grid intervals on 0..pi (180 / 0.25), and the grid step [rad], of every resampled table.
+TABLE_POINTS = 720
+TABLE_STEP = math.pi / TABLE_POINTS
 _TWO_PI = 2.0 * math.pi
 _PAD = 4                            # table points padded beyond +-pi for the periodic PCHIP
 _CSV_DECIMALS = 6                   # decimals written to (and assumed of) section CSV files
@@ -241,14 +242,14 @@ def _pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.
 def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Cubic Hermite coefficients on the grid ``0, h, .., pi`` of the PCHIP through (x, y).
 
-    Returns shape (``_N_HALF``, 4): on interval j with local s in [0, 1],
+    Returns shape (``TABLE_POINTS``, 4): on interval j with local s in [0, 1],
     ``value = c0 + s (c1 + s (c2 + s c3))``.
     """
-    nodes = np.arange(_N_HALF + 1) * _H
+    nodes = np.arange(TABLE_POINTS + 1) * TABLE_STEP
     f, m = _pchip(x, y, nodes)
-    m = m * _H
+    m = m * TABLE_STEP
     d = f[1:] - f[:-1]
-    c = np.empty((_N_HALF, 4))
+    c = np.empty((TABLE_POINTS, 4))
     c[:, 0] = f[:-1]
     c[:, 1] = m[:-1]
     c[:, 2] = 3.0 * d - (2.0 * m[:-1] + m[1:])
@@ -257,7 +258,7 @@ def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def _section_coefficients(s: Section) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Coefficients (2 * ``_N_HALF``, 4) of cl, cd, cm for one section.
+    """Coefficients (2 * ``TABLE_POINTS``, 4) of cl, cd, cm for one section.
 
     Rows ``0 .. N-1`` hold alpha in [0, pi]; rows ``N .. 2N-1`` hold the
     mirrored half in t = -alpha in [0, pi] with cl and cm negated (cd as is),
@@ -319,8 +320,8 @@ class SectionSet:
         # one gather-friendly row per interval: cl c0..c3, dcl/dalpha d0..d2 [1/rad],
         # cd c0..c3, cm c0..c3, shape (n_sections * 2N, 15)
         cl = self.coef_cl.reshape(-1, 4)
-        self._rows = np.ascontiguousarray(np.concatenate(
-            (cl, cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / _H,
+        self.rows = np.ascontiguousarray(np.concatenate(
+            (cl, cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / TABLE_STEP,
              self.coef_cd.reshape(-1, 4), self.coef_cm.reshape(-1, 4)), axis=1))
         for key in ("alpha_zero_lift", "alpha_stall_pos", "alpha_stall_neg", "alpha_deep_pos",
                     "alpha_deep_neg"):
@@ -371,13 +372,13 @@ class SectionSet:
             r = alpha - _TWO_PI * np.rint(alpha / _TWO_PI)
         finite = np.isfinite(r)
         x = np.where(finite, np.abs(r), 0.0)
-        u = x / _H
-        j = np.minimum(np.floor(u), _N_HALF - 1)
+        u = x / TABLE_STEP
+        j = np.minimum(np.floor(u), TABLE_POINTS - 1)
         s = u - j
         neg = r < 0.0
-        row = index.astype(np.intp) * (2 * _N_HALF) + neg * _N_HALF + j.astype(np.intp)
+        row = index.astype(np.intp) * (2 * TABLE_POINTS) + neg * TABLE_POINTS + j.astype(np.intp)
 
-        c = self._rows[row]                       # (..., 15)
+        c = self.rows[row]                       # (..., 15)
         cl_t = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
         dcl = c[..., 4] + s * (c[..., 5] + s * c[..., 6])
         cd = c[..., 7] + s * (c[..., 8] + s * (c[..., 9] + s * c[..., 10]))

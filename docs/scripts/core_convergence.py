@@ -20,7 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tests.wings import rectangular_wing  # noqa: E402
 from tunnel.runs import StaticParameters, run_static  # noqa: E402
-from tunnel.stepping import Aerodynamics, SolverOptions  # noqa: E402
+from tunnel.model import build_model  # noqa: E402
+from tunnel.options import SolverOptions  # noqa: E402
 
 ASPECT_RATIO = 6.115
 VELOCITY, DENSITY = 30.0, 1.225
@@ -38,7 +39,7 @@ def coefficients(n_half: int, spacing: str, core_radius):
                                               density=DENSITY), opts)
         assert all(c.attrs["converged"] for c in r.cases)
         cl.append(r.reduction["Cl"][0])
-    aero = Aerodynamics.build(spec, opts, VELOCITY, DENSITY)
+    aero = build_model(spec, opts, VELOCITY, DENSITY)
     ratio = float(np.max(aero.core / aero.lattice.width))
     return cl_alpha, (cl[0] - cl[1]) / 0.04, ratio
 

@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.flight import ControlStep, Maneuver, flight_state, fly
+from tunnel.flight import flight_state, fly
+from tunnel.maneuver import ControlStep, Maneuver
 from tunnel.io.toml import load_specimen
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
 
 ROOT = Path(__file__).resolve().parents[2]
 

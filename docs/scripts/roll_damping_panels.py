@@ -14,7 +14,7 @@ import numpy as np
 from tunnel.io.plots import plot_damping
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, run_oscillation
-from tunnel.stepping import SolverOptions
+from tunnel.options import SolverOptions
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -38,7 +38,7 @@ sys.path.insert(0, str(ROOT))
 from tunnel.geometry import discretize  # noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
-from tunnel.stepping import SolverOptions  # noqa: E402
+from tunnel.options import SolverOptions  # noqa: E402
 
 FIG = ROOT / "docs" / "figures"
 

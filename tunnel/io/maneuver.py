@@ -1,4 +1,4 @@
-"""Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.flight.Maneuver`.
+"""Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.maneuver.Maneuver`.
 
 Keys (every one optional except ``kind`` and ``units``; angles in degrees,
 ``*_deg``; dimensional values in the file's unit system, which must be the
@@ -87,6 +87,6 @@ def maneuver_name(path: str | os.PathLike) -> str:
 
 
 def load_maneuver(path: str | os.PathLike):
-    """Read a maneuver file: (`tunnel.flight.Maneuver`, parsed table); see `load_flight_rig`."""
+    """Read a maneuver file: (`tunnel.maneuver.Maneuver`, parsed table); see `load_flight_rig`."""
     rig, table = load_flight_rig(path)
     return rig.maneuver(maneuver_name(path)), table

@@ -1,0 +1,106 @@
+"""The lifting-line solve of a step, with recovery when the continued branch has ended.
+
+Above the stall the lifting line has several solutions, and a branch being
+followed can end (a fold: Newton stalls on a non-zero minimum of the residual).
+`solve_step` then re-solves the failed cases from other starting guesses, each a
+function of the current state only, so symmetric states keep symmetric guesses.
+What could not be recovered stays flagged (converged, residual, iterations).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tunnel import lifting_line
+from tunnel.guesses import circulation_for
+
+
+def merge_solution(base, other, rows, other_rows):
+    """``base`` with cases ``rows`` replaced by cases ``other_rows`` of ``other``
+    (the iteration counts of both are added)."""
+    fields = {}
+    for name in base.__dataclass_fields__:
+        a = getattr(base, name).copy()
+        b = getattr(other, name)
+        if name == "iterations":
+            a[rows] = a[rows] + b[other_rows]
+        else:
+            a[rows] = b[other_rows]
+        fields[name] = a
+    return lifting_line.LiftingLineSolution(**fields)
+
+
+def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None):
+    """Solve, and re-solve unconverged cases from other starting guesses.
+
+    First with every panel within 2 deg of its stall angle guessed past the stall
+    (the paper's rule for stalled panels, extended to panels at the stall), then
+    from the kinematic angles, then `nearest_branch`.  ``alpha_kin`` is a callable
+    giving the kinematic angles (C, n), evaluated only for the second retry.
+    ``first``: the state the fused step's first Newton pass left (then the solve
+    resumes from it).
+    """
+    o = model.options
+    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    if first is None:
+        sol = lifting_line.solve(model.system, v_fixed, A, speed, alpha_guess, gamma_guess, **kw)
+    else:
+        sol = lifting_line.resume(model.system, v_fixed, A, speed, *first, **kw)
+    margin = math.radians(2.0)
+    for attempt in range(2):
+        bad = np.nonzero(~sol.converged)[0]
+        if bad.size == 0:
+            break
+        a0 = alpha_guess[bad]
+        if attempt == 0:
+            a_new = np.where(a0 > model.stall_pos - margin, model.deep_pos, a0)
+            a_new = np.where(a0 < model.stall_neg + margin, model.deep_neg, a_new)
+        else:
+            a_new = alpha_kin()[bad]
+        g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
+        retry = lifting_line.solve(model.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new, **kw)
+        better = retry.converged | (retry.residual < sol.residual[bad])
+        if np.any(better):
+            sol = merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
+    bad = np.nonzero(~sol.converged)[0]
+    if bad.size:
+        sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw)
+    return sol
+
+
+def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw):
+    """Last resort when the continued branch has ended: jump to the nearest solution.
+
+    For each mirror group of panels (a panel and its mirror image, or a
+    panel alone), the stall state of the guess is flipped: a panel at or
+    past the stall (within 2 deg of it) is guessed attached, 3 deg inside
+    its stall angle, and any other panel past the stall.  All groups of
+    all failed cases are solved as one batch; of the converged solutions
+    the one whose circulation is nearest the step's guess (RMS over the
+    panels) is taken: the smallest change of stall pattern that the
+    equations allow, as a flow jumps when a branch ends.  Flipping whole
+    mirror groups keeps a symmetric state's guesses symmetric.
+    """
+    groups = model.flip_groups
+    G, nb = len(groups), bad.size
+    a0 = alpha_guess[bad]
+    at_stall = (a0 > model.stall_pos - math.radians(2.0)) | (a0 < model.stall_neg + math.radians(2.0))
+    attached = np.where(a0 >= 0.0, model.stall_pos - math.radians(3.0), model.stall_neg + math.radians(3.0))
+    deep = np.where(a0 >= 0.0, model.deep_pos, model.deep_neg)
+    flipped = np.where(at_stall, attached, deep)                       # (nb, n)
+    a_new = np.repeat(a0[:, None, :], G, axis=1)                         # (nb, G, n)
+    for k, grp in enumerate(groups):
+        a_new[:, k, grp] = flipped[:, grp]
+    a_new = a_new.reshape(nb * G, -1)
+    rows = np.repeat(bad, G)
+    g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[rows] ** 2, axis=-1)))
+    cand = lifting_line.solve(model.system, v_fixed[rows], A[rows], speed[rows], a_new, g_new, **kw)
+    dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
+    dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
+    pick = np.argmin(dist, axis=1)
+    ok = np.isfinite(dist[np.arange(nb), pick])
+    if np.any(ok):
+        sol = merge_solution(sol, cand, bad[ok], (np.arange(nb) * G + pick)[ok])
+    return sol
