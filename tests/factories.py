@@ -311,3 +311,66 @@ def free_flight_run(*, duration: float = 4.0, dt: float = 0.05, t_stall: float |
                      rig_kind="free-flight", specimen_name="Synthetic wing",
                      specimen_source=SPECIMEN_SOURCE, rig=rig, cases=[case], reduction={},
                      panel_geometry=geometry)
+
+
+# ---------------------------------------------------------------------------- file round trip
+
+ROUND_TRIP_SOURCE = '''name = "AA-1 Yankee, basic wing"  # naïve UTF-8 check: ° ±
+units = "ft-slug-s"
+[reference]
+area = 97.84
+span = 24.46
+chord = 4.0
+moment_center = [0.0, 0.0, 0.0]
+'''
+
+
+def round_trip_case(alpha_deg: float, n_t: int = 37, n_panels: int = 8, seed: int = 0) -> CaseRecord:
+    """A case with random histories and an unconverged step, for the file round trip."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_t) * 0.05
+    converged = np.ones(n_t, dtype=bool)
+    converged[3] = False
+    return CaseRecord(
+        attrs={"alpha_deg": alpha_deg, "beta_deg": 0.0, "converged": False,
+               "max_residual": 3.2e-9, "iterations_max": 14, "direction": "up", "branch": 0},
+        time=t,
+        state={name: rng.normal(size=n_t) for name in (
+            "phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg", "p", "q", "r",
+            "V", "x", "y", "altitude")},
+        controls={"tail_incidence_deg": np.full(n_t, -9.0)},
+        coefficients={name: rng.normal(size=n_t) for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn")},
+        solver={"converged": converged, "residual": rng.random(n_t),
+                "iterations": rng.integers(1, 20, n_t)},
+        panels={"gamma": rng.normal(size=(n_t, n_panels)),
+                "alpha_eff_deg": rng.normal(size=(n_t, n_panels)),
+                "cl": rng.normal(size=(n_t, n_panels)),
+                "stalled": rng.random((n_t, n_panels)) > 0.5},
+    )
+
+
+def round_trip_run() -> RunRecord:
+    """A static record with every kind of /rig attribute the writer takes (arrays, lists, nested
+    tables, None, booleans) and a UTF-8 specimen text, for the file round trip (tests/test_hdf5.py)."""
+    return RunRecord(
+        command="tunnel static specimens/basic_wing.toml --alpha 0,10 --direction both",
+        rig_kind="static",
+        specimen_name="AA-1 Yankee, basic wing",
+        specimen_source=ROUND_TRIP_SOURCE,
+        rig={"kind": "static", "units": "ft-slug-s", "velocity": 103.0, "density": 0.002377,
+             "alpha_deg": np.array([0.0, 10.0]), "alpha": np.radians([0.0, 10.0]),
+             "cycles": 3, "strict": False, "notes": None, "far_wake": "closure",
+             "sections": ["naca_64_2_415", "drooped"], "flags": np.array([True, False]),
+             "alpha_range": {"start": 0.0, "stop": 10.0, "step": 10.0},
+             "schedule": [{"time": 0.0, "tail_incidence_deg": -9.0},
+                          {"time": 1.5, "tail_incidence_deg": -15.0}]},
+        cases=[round_trip_case(0.0, seed=1), round_trip_case(10.0, seed=2)],
+        reduction={"alpha_deg": np.array([0.0, 10.0]), "CL": np.array([0.31, 1.12]),
+                   "CD": np.array([0.01, 0.05]), "CY": np.zeros(2), "Cl": np.zeros(2),
+                   "Cm": np.array([-0.02, -0.05]), "Cn": np.zeros(2),
+                   "direction": np.array(["up", "down"]), "branch": np.array([0, 1])},
+        units={"V": "ft/s", "state/x": "ft", "gamma": "ft^2/s", "residual": "ft^2/s"},
+        panel_geometry={"y": np.linspace(-11.0, 11.0, 8), "surface": np.zeros(8, dtype=int),
+                        "chord": np.full(8, 4.0)},
+        unit_system="ft-slug-s",
+    )

@@ -55,7 +55,8 @@ def test_run_gives_the_command_lines_file_bit_for_bit(tmp_path):
     a, b = _datasets(cli), _datasets(api)
     assert a.keys() == b.keys()
     for name in a:
-        assert np.array_equal(a[name], b[name]), name
+        nan = a[name].dtype.kind == "f"
+        assert np.array_equal(a[name], b[name], equal_nan=nan), name
 
 
 def test_result_tables_and_round_trip(tmp_path):
@@ -73,7 +74,8 @@ def test_result_tables_and_round_trip(tmp_path):
     result.save(path)
     again = tunnel.open(path)
     assert again.kind == "roll-osc" and again.path == path
-    assert np.array_equal(again.reduction.to_numpy(dtype=object), red.to_numpy(dtype=object))
+    for column in red:
+        assert np.array_equal(again.reduction[column], red[column], equal_nan=red[column].dtype.kind == "f"), column
     assert np.array_equal(again.case(0)["Cl"], case["Cl"])
 
 

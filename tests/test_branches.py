@@ -16,12 +16,15 @@ from tunnel.branches import map_branches, plot_branches
 from tunnel.io.toml import load_specimen
 from tunnel.options import SolverOptions
 from tests.conftest import ROOT
+from tunnel.config import rig_for
 
+STATIC = rig_for("static")          # the static rig's speed and density
 
 
 def _run(model="paper", alpha=(10.0, 17.0)):
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
-    return map_branches(spec, np.array(alpha), SolverOptions(stall_model=model), march_chords=4.0, cells=3)
+    return map_branches(spec, np.array(alpha), SolverOptions(stall_model=model), velocity=STATIC.velocity,
+                        density=STATIC.density, march_chords=4.0, cells=3)
 
 
 def test_branches_below_and_above_the_stall(tmp_path):

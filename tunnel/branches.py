@@ -154,8 +154,8 @@ def stability(model: Model, alpha_rad: float, beta: float, V: float, density: fl
     return ok[:B0] & ok[B0:], worst, np.maximum(d[:B0], d[B0:])
 
 
-def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, velocity: float = 103.0,
-                 density: float = 0.002377, beta_deg: float = 0.0, cells: int = 5, same: float = 1e-6,
+def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, velocity: float,
+                 density: float, beta_deg: float = 0.0, cells: int = 5, same: float = 1e-6,
                  epsilon: float = 1e-3, march_chords: float = 10.0, command: str = "",
                  progress=None) -> RunRecord:
     """The distinct converged static solutions at every angle, with a stability indicator.

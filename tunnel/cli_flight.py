@@ -16,20 +16,22 @@ from typing import Annotated, Optional
 
 import typer
 
+from tunnel.maneuver import Maneuver
+
 
 
 def _load_maneuver(path: Path, specimen):
     """The maneuver file's configuration and table, checked against the specimen."""
-    from tunnel.cli import _fail
+    from tunnel.cli_common import fail
     from tunnel.io.maneuver import load_flight_rig
     from tunnel.io.toml import InputError
 
     try:
         rig, table = load_flight_rig(path)
     except InputError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     if rig.units != specimen.units:
-        _fail(f"{path}: units: the maneuver is in {rig.units!r}, the specimen in {specimen.units!r}")
+        fail(f"{path}: units: the maneuver is in {rig.units!r}, the specimen in {specimen.units!r}")
     _needs_airplane(specimen, None)
     return rig, table
 
@@ -37,24 +39,23 @@ def _load_maneuver(path: Path, specimen):
 def _needs_airplane(specimen, tail_use: str | None) -> None:
     """Free flight needs mass properties; a trim or a tail setting (``tail_use`` names what
     asks for it) also needs the all-moving surface named 'tail'."""
-    from tunnel.cli import _fail
+    from tunnel.cli_common import fail
 
     where = specimen.source_path or "specimen"
     if specimen.mass is None:
-        _fail(f"{where}: mass: free flight needs a [mass] block")
+        fail(f"{where}: mass: free flight needs a [mass] block")
     if tail_use is not None and not any(s.name == "tail" for s in specimen.surfaces):
-        _fail(f"{where}: surfaces: no surface named 'tail' (the all-moving tail), which {tail_use} needs")
+        fail(f"{where}: surfaces: no surface named 'tail' (the all-moving tail), which {tail_use} needs")
 
 
 def register(app: typer.Typer) -> None:
     """Add the ``fly`` and ``modes`` commands to a typer app.
 
-    `tunnel.cli` is imported here, not at module level: cli.py itself calls
-    `register` at its end (no circular import either way).
+    The shared pieces come from `tunnel.cli_common`; cli.py calls `register` at its end.
     """
-    from tunnel.cli import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, _assess,
-                            _command_line, _config_error, _console, _core_option, _fail, _guard, _load_specimen,
-                            _main, _run_and_write, _solver_options, _summary)
+    from tunnel.cli_common import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
+                            command_line, config_error, make_console, core_option, fail, guard, load_specimen_file,
+                            run_command, run_and_write, solver_options_of, summary)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -76,15 +77,15 @@ def register(app: typer.Typer) -> None:
             from tunnel.config import ConfigError, override
             from tunnel.io.maneuver import maneuver_name
 
-            spec = _load_specimen(specimen)
+            spec = load_specimen_file(specimen)
             rig, table = _load_maneuver(maneuver, spec)
             changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
                        "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": _core_option(core_radius), "stall_model": stall_model}
+                       "core_radius": core_option(core_radius), "stall_model": stall_model}
             try:
                 rig = override(rig, changes)
             except ConfigError as exc:
-                _config_error(exc, changes, maneuver)
+                config_error(exc, changes, maneuver)
             man = rig.maneuver(maneuver_name(maneuver))
             uses = [k for k, v in (("trim", man.trim), ("tail_incidence_deg", man.tail_incidence_deg),
                                    ("tail_schedule", man.schedule)) if v not in (None, ())]
@@ -92,29 +93,30 @@ def register(app: typer.Typer) -> None:
                 _needs_airplane(spec, f"{maneuver}: {uses[0]}")
             table.update({k: getattr(man, k) for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
                           if changes[k] is not None})
-            opts = _solver_options(rig)
-            notes = _assess(rig, spec, opts, changes, maneuver)
+            opts = solver_options_of(rig)
+            notes = assess_run(rig, spec, opts, changes, maneuver)
             if notes:
                 table["outside_verified_range"] = "; ".join(notes)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             from tunnel.resources import flight_estimate
 
-            _guard(lambda: flight_estimate(spec, man, opts))
-            _assess(rig, spec, opts, changes, maneuver, distance=True)
+            guard(lambda: flight_estimate(spec, man, opts))
+            assess_run(rig, spec, opts, changes, maneuver, distance=True)
             try:
-                run, written = _run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
-                                              command=_command_line(), maneuver_dict=table)
+                run, written = run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
+                                              command=command_line(), maneuver_dict=table)
             except TrimError as exc:
-                _fail(f"{maneuver}: trim: {exc}")
-            _summary(run, written, strict, [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"),
+                fail(f"{maneuver}: trim: {exc}")
+            summary(run, written, strict, [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"),
                                             ("t_roll_90 s", "t_roll_90")])
 
-        _main(body)
+        run_command(body)
 
     @app.command()
     def modes(specimen: SpecimenArg,
               velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units: ft/s or m/s].")],
-              altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length].")] = 3000.0,
+              altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length]. Default: "
+                                                                 f"{Maneuver.altitude:g}.")] = Maneuver.altitude,
               mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
               wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
               stall_model: StallOpt = None):
@@ -128,23 +130,23 @@ def register(app: typer.Typer) -> None:
 
             from tunnel.config import ConfigError, rig_for
 
-            spec = _load_specimen(specimen)
+            spec = load_specimen_file(specimen)
             _needs_airplane(spec, "a trim (tunnel modes)")
             if mode not in ("level", "glide"):
-                _fail(f"--mode: expected level or glide (got {mode!r})")
+                fail(f"--mode: expected level or glide (got {mode!r})")
             changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": _core_option(core_radius), "stall_model": stall_model}
+                       "core_radius": core_option(core_radius), "stall_model": stall_model}
             try:
                 point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
             except ConfigError as exc:
-                _config_error(exc, changes, specimen)
-            opts = _solver_options(point)
+                config_error(exc, changes, specimen)
+            opts = solver_options_of(point)
             try:
                 tp = trim(spec, point.velocity, point.altitude, mode=mode, options=opts)
             except TrimError as exc:
-                _fail(f"--velocity: {exc}")
+                fail(f"--velocity: {exc}")
             m = linear_modes(spec, tp, options=opts)
-            console = _console()
+            console = make_console()
             console.print(f"trim ({tp.mode}) at V = {tp.velocity:g}, altitude {tp.altitude:g}: "
                           f"alpha {math.degrees(tp.alpha):.3f} deg, tail {tp.tail_incidence_deg:.3f} deg, "
                           f"gamma {math.degrees(tp.gamma):.3f} deg, thrust {tp.thrust:.2f}, CL {tp.CL:.4f}, "
@@ -161,4 +163,4 @@ def register(app: typer.Typer) -> None:
                               f(md.time_to_half), f(md.time_to_double))
             console.print(table)
 
-        _main(body)
+        run_command(body)
