@@ -915,3 +915,7 @@ _register_flight(app)
 from tunnel.cli_sections import register as _register_sections  # noqa: E402
 
 _register_sections(app)
+
+from tunnel.cli_import import register as _register_import  # noqa: E402
+
+_register_import(app)
