@@ -43,10 +43,10 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Optional[Path], typer.Option(
             "--out", help="Specimen TOML to write. Default: the AVL file's name with .toml.")] = None,
         reynolds: Annotated[Optional[float], typer.Option(
-            "--reynolds", help="Chord Reynolds number of the section tables [1]. Give this or --velocity.")] = None,
+            "--reynolds", help="Chord Reynolds number of the section tables [1]. Default: none; give this or --velocity.")] = None,
         velocity: Annotated[Optional[float], typer.Option(
             "--velocity", help="Speed [length/s of --units] giving the Reynolds number V Cref / nu at ISA sea "
-                               "level. Give this or --reynolds.")] = None,
+                               "level. Default: none; give this or --reynolds.")] = None,
         units: Annotated[str, typer.Option(
             "--units", help="Unit system of the AVL numbers (AVL has none): ft-slug-s or m-kg-s. "
                             "Default: ft-slug-s.")] = "ft-slug-s",
