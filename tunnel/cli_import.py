@@ -100,8 +100,9 @@ def run_import_avl(file: Path, out: Optional[Path], reynolds: Optional[float], v
         return EXIT_INPUT
     for n in notices:
         typer.echo(f"notice: {n}")
-    typer.echo(f"wrote {target} ({written['surfaces']} surfaces, {written['panels']} panels) and "
-               f"{len(requests)} section table(s) in {target.parent / 'sections'}")
+    n_s, n_t = written["surfaces"], len(requests)
+    typer.echo(f"wrote {target} ({n_s} surface{'s' if n_s != 1 else ''}, {written['panels']} panels) and "
+               f"{n_t} section table{'s' if n_t != 1 else ''} in {target.parent / 'sections'}")
     return 0
 
 
