@@ -18,6 +18,9 @@ runs them:
 * on a Dask cluster given ``scheduler="tcp://host:port"`` through
   ``distributed.Client(address)``, each task submitted with
   ``retries=retries`` (a worker killed mid-task is rescheduled by Dask).
+  A task whose client is gone (``tunnel batch`` killed or interrupted) is
+  stopped between two solver steps, its output left as before
+  (`run_task_on_dask`): Dask itself lets a running task finish.
 
 Skip rule: a task whose output file exists and whose ``/rig`` attribute
 ``campaign_task_id`` equals the task's id is not run again.  The id is a
@@ -519,8 +522,8 @@ def _execute_dask(tasks, todo, address, retries, done):
     with Client(address, timeout="20s") as client:
         futures = {}
         for i in todo:
-            fut = client.submit(run_task, tasks[i], key=f"tunnel-{tasks[i].name}-{tasks[i].id}", pure=False,
-                                retries=retries)
+            fut = client.submit(run_task_on_dask, tasks[i], key=f"tunnel-{tasks[i].name}-{tasks[i].id}",
+                                pure=False, retries=retries)
             futures[fut] = i
         for fut in as_completed(list(futures)):
             i = futures[fut]
@@ -529,6 +532,86 @@ def _execute_dask(tasks, todo, address, retries, done):
             except Exception as exc:  # KilledWorker after the retries, or a scheduler problem
                 result = _crashed(tasks[i], exc, retries + 1)
             done(i, result)
+
+
+class TaskCancelled(BaseException):
+    """Raised in a Dask task's thread when the scheduler no longer wants the task (its client,
+    the ``tunnel batch`` that submitted it, is gone or cancelled it).  A BaseException, so that
+    `run_task`'s one-line failure report does not swallow it: the output transaction is
+    abandoned and the old set stays."""
+
+
+class _DaskCancelWatch:
+    """While a task runs on a Dask worker, stop it once the worker marks it cancelled or
+    released (what the scheduler does to the tasks of a client that disconnects: a SIGKILLed
+    or interrupted ``tunnel batch``).  A Dask worker cannot stop a running task itself, so a
+    watching thread raises `TaskCancelled` in the task's thread
+    (``PyThreadState_SetAsyncExc``), which takes effect between two solver steps.  Outside a
+    Dask worker it does nothing."""
+
+    POLL_S = 0.5
+
+    def __init__(self):
+        import threading
+
+        self._lock = threading.Lock()
+        self._done = threading.Event()
+        self._fired = False
+        self._thread = threading.get_ident()
+        try:
+            from distributed import get_worker
+
+            self._worker = get_worker()
+            self._key = self._worker.get_current_task()
+        except Exception:  # noqa: BLE001 - not on a Dask worker (or an older distributed): no watch
+            self._worker = None
+
+    def _wanted(self) -> bool:
+        ts = self._worker.state.tasks.get(self._key)
+        return ts is not None and ts.state not in ("cancelled", "released", "forgotten")
+
+    def _watch(self):
+        import ctypes
+
+        while not self._done.wait(self.POLL_S):
+            try:
+                wanted = self._wanted()
+            except Exception:  # noqa: BLE001 - the worker is shutting down: its own business
+                return
+            if not wanted:
+                with self._lock:
+                    if not self._done.is_set():
+                        self._fired = True
+                        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread),
+                                                                   ctypes.py_object(TaskCancelled))
+                return
+
+    def __enter__(self):
+        if self._worker is not None:
+            import threading
+
+            threading.Thread(target=self._watch, name="tunnel-dask-cancel-watch", daemon=True).start()
+        return self
+
+    def __exit__(self, *exc):
+        import ctypes
+
+        with self._lock:
+            self._done.set()
+            if self._fired:     # raised, or still pending: clear a pending one so that it cannot land later
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread), None)
+        return False
+
+
+def run_task_on_dask(task: Task) -> TaskResult:
+    """`run_task` on a Dask worker, stopped when its client is gone (`_DaskCancelWatch`)."""
+    t0 = time.perf_counter()
+    try:
+        with _DaskCancelWatch():
+            return run_task(task)
+    except TaskCancelled:
+        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0,
+                          "cancelled: the campaign that submitted it is gone; the old result is kept")
 
 
 def _worker_init(parent: int) -> None:
