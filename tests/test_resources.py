@@ -35,7 +35,11 @@ def test_estimate_terms_follow_the_array_shapes():
     assert e.terms["wake"] == 160 * C * R * n
     assert e.terms["history"] == 75 * C * S * n
     assert e.memory == BASE_BYTES + sum(e.terms.values())
-    assert e.work == C * S * 8 * n * n * (R + 2)
+    # work: induction 8 n^2 (R + 2) and the Newton solve, 4 iterations of 56/3 n^3 multiply-adds
+    # at 40 multiply-adds per evaluation, per step and case
+    assert e.work_terms["induction"] == C * S * 8 * n * n * (R + 2)
+    assert e.work_terms["newton"] == pytest.approx(C * S * 4 * (56 / 3) * n**3 / 40, rel=1e-15)
+    assert e.work == e.work_terms["induction"] + e.work_terms["newton"]
     assert "steady start (numpy path)" in estimate(100, 3, 65, 12, compiled=False).terms
 
 
@@ -59,6 +63,17 @@ def test_refusal_names_the_option_and_the_estimate():
         check(e, memory=16 * 2**30)
     msg = str(err.value)
     assert msg.startswith("--cycles: the run needs an estimated ") and "history" in msg and "\n" not in msg
+
+
+def test_newton_work_dominates_a_many_panel_steady_solve():
+    """One steady solve on 2000 panels (R = 1): the induction is 8 n^2 (R + 2) = 9.6e7 per
+    solve, the Newton algebra 4 x 56/3 n^3 / 40 = 1.5e10 evaluation-equivalents; on the main
+    job's 8 panels with 12 wake rows it is a small share (955 against 7168 per step)."""
+    big = estimate(2000, 1, 1, 1, compiled=True)
+    assert big.work_terms["newton"] > 100 * big.work_terms["induction"]
+    small = estimate(8, 1, 1, 12, compiled=True)
+    assert small.work_terms["newton"] == pytest.approx(955.7, rel=1e-3)
+    assert small.work_terms["induction"] == 7168
 
 
 def test_work_threshold_warns_and_can_be_raised():

@@ -22,9 +22,18 @@ arrays the solver holds (docs/theory.md section 10, "Resource estimate"):
   ``BASE_BYTES``.
 
 Work is counted in segment-point evaluations (one Biot-Savart evaluation of
-one straight vortex segment at one point): per step and case, 2n points
-(control points and load points) see 4n bound segments, 4n segments per
-wake row and one closure row, ``8 n^2 (R + 2)``; times ``C S``.
+one straight vortex segment at one point, about `SEGMENT_MULTIPLY_ADDS`
+multiply-adds in `tunnel._compiled._segment` with its corner) and has two
+terms, per step and case (times ``C S``):
+
+* induction: 2n points (control points and load points) see 4n bound
+  segments, 4n segments per wake row and one closure row, ``8 n^2 (R + 2)``;
+* the Newton solve of the 2n equations, ``NEWTON_ITERATIONS`` iterations,
+  each the change of basis of the (2n, 2n) Jacobian (two dense products,
+  ``16 n^3`` multiply-adds) and its LU solve (``(2n)^3 / 3``): ``56/3 n^3``
+  multiply-adds, counted as ``56/3 n^3 / SEGMENT_MULTIPLY_ADDS``
+  evaluations, about ``0.47 n^3``.  It is the larger term from about
+  n = 17 (R + 2) / I panels on: a many-panel steady solve is Newton work.
 
 `check` refuses a run whose memory estimate exceeds what the machine has
 available (`available_memory`), naming the option that drives the largest
@@ -39,12 +48,23 @@ import os
 from dataclasses import dataclass, field
 
 __all__ = ["Estimate", "estimate", "available_memory", "check", "ResourceError", "format_bytes",
-           "DEFAULT_MAX_WORK", "BASE_BYTES", "oscillation_estimate", "static_estimate", "flight_estimate"]
+           "DEFAULT_MAX_WORK", "BASE_BYTES", "NEWTON_ITERATIONS", "SEGMENT_MULTIPLY_ADDS", "oscillation_estimate", "static_estimate", "flight_estimate"]
 
 #: The interpreter with the package's libraries loaded (numpy, numba and its compiled kernels,
 #: h5py): peak resident size of `tunnel static specimens/basic_wing.toml --alpha 4 --direction up
 #: --no-png`, 193 MiB on the reference machine, rounded up.
 BASE_BYTES = 200 * 2**20
+
+#: Multiply-adds of one segment-point evaluation: `tunnel._compiled._segment` (cross and dot
+#: products, norms, core factor, the on-line test: 28 products and a division) and its share of
+#: the corner normalisation (one corner per evaluation in a ring: 3 products, a square root and
+#: 3 divisions), a division or a square root counted as two: about 40.
+SEGMENT_MULTIPLY_ADDS = 40.0
+
+#: Newton iterations per step and case counted: attached-flow steps converge in 2-5 (the
+#: ``solver`` column of the run summaries; tolerance 1e-10 from the previous step's solution).
+#: Steps at and past the stall take more, so there the count is a lower bound.
+NEWTON_ITERATIONS = 4
 
 #: Work above which a run is warned about [segment-point evaluations]: about 200 times the main
 #: job's 5.4e7 (which runs in about 3 s); at the 1e8 per second seen on the reference machine
@@ -75,6 +95,7 @@ class Estimate:
     work: float
     terms: dict = field(default_factory=dict)
     drivers: dict = field(default_factory=dict)
+    work_terms: dict = field(default_factory=dict)     # "induction", "newton" [evaluations]
 
     def summary(self) -> str:
         return (f"{self.panels} panels x {self.cases} case(s) x {self.samples} step(s), "
@@ -130,9 +151,11 @@ def estimate(panels: int, cases: int, samples: int, wake_rows: int, *, drivers: 
     if not compiled:
         terms["steady start (numpy path)"] = 48 * C * R * n * n
     memory = BASE_BYTES + sum(terms.values())
-    work = C * S * 8 * n * n * (R + 2)
+    work_terms = {"induction": C * S * 8 * n * n * (R + 2),
+                  "newton": C * S * NEWTON_ITERATIONS * (56.0 / 3.0) * n**3 / SEGMENT_MULTIPLY_ADDS}
+    work = work_terms["induction"] + work_terms["newton"]
     return Estimate(int(panels), int(cases), int(min(samples, 2**62)), int(min(wake_rows, 2**62)), memory, work,
-                    terms, drivers or {})
+                    terms, drivers or {}, work_terms)
 
 
 def _rows(wake_chords: float, chord: float, speed: float, dt: float) -> float:
