@@ -5,6 +5,8 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py static [--model paper|regularised]
     python docs/scripts/stall_convergence.py roll [--model ...] [--cycles 2] [--steps 60] [--panels 16 32 64]
     python docs/scripts/stall_convergence.py cells [--model ...]
+    python docs/scripts/stall_convergence.py branches [--model ...]
+    python docs/scripts/stall_convergence.py fold [--model ...]
 
 The basic wing with uniform panels (8 / 16 / 32 / 64 across the span), everything
 else as the main job (rigs/roll_osc.toml, rigs/static.toml: 103 ft/s, sea level,
@@ -18,7 +20,15 @@ Markdown table and writes its figure to docs/figures/.
 - cells: the stall cells (runs of adjacent panels past the section's cl_max
   angle) of the static up-sweep at 16, 20 and 30 deg, their count and widths in
   chords, next to the lifting-line stall-cell spacing lambda = pi c |cl'| / 4
-  (docs/theory.md section 2) with the section's steepest and mean post-stall slope.
+  (docs/theory.md section 2) with the section's steepest and mean post-stall slope;
+- branches: every static branch at 32 panels from 14 to 20 deg (`tunnel.branches.map_branches`:
+  count, stable, symmetric, CL range), then each stable 32-panel branch as the
+  starting guess of a 64-panel steady solve (its angles on the two panels that
+  halve each panel): does it converge, does it keep its stall pattern in space,
+  and how far does its CL move (the branch's own mesh convergence);
+- fold: where the up-sweep leaves the attached branch, from a 0.1-deg sweep
+  from 12 to 16 deg at 8 / 16 / 32 / 64 panels: the last angle with every
+  panel at or below the section's cl_max angle, and the largest alpha_eff there.
 """
 
 from __future__ import annotations
@@ -188,9 +198,65 @@ def cells(model):
             print(f"| {a:g} | {n} | {len(runs)} | " + ", ".join(f"{w:.2f}" for w in widths) + " |")
 
 
+def branches(model):
+    from tunnel.branches import _solve, map_branches
+    from tunnel.stepping import Aerodynamics
+
+    V, rho = 103.0, 0.002377
+    t = time.time()
+    run = map_branches(refined(_spec(), 32), np.arange(14.0, 21.0, 1.0), SolverOptions(stall_model=model))
+    print(f"# map: {time.time() - t:.0f} s", file=sys.stderr)
+    red = run.reduction
+    a = red["alpha_deg"]
+    st = red["stable"].astype(bool)
+    sym = np.abs(red["Cl"]) < 1e-12
+    print(f"Static branches of the basic wing at 32 panels, `--stall-model {model}`\n")
+    print("| alpha deg | branches | stable | stable symmetric | CL of the stable ones | stalled panels |")
+    print("|---|---|---|---|---|---|")
+    for x in np.unique(a):
+        m = a == x
+        ns = red["stalled_panels"][m]
+        cl = red["CL"][m & st]
+        print(f"| {x:g} | {m.sum()} | {(m & st).sum()} | {(m & st & sym).sum()} | {cl.min():.3f} - {cl.max():.3f} | "
+              f"{ns.min()} - {ns.max()} |")
+    spec = refined(_spec(), 64)
+    aero = Aerodynamics.build(spec, SolverOptions(stall_model=model), V, rho)
+    dt = spec.reference_chord / (4 * V)
+    stall = math.radians(15.0)      # the section's cl_max angle (NACA 64(2)-415 table)
+    print("\nThe stable 32-panel branches as 64-panel starting guesses\n")
+    print("| alpha deg | stable at 32 | converged at 64 | same stall pattern | \\|CL64 - CL32\\| median | max |")
+    print("|---|---|---|---|---|---|")
+    for x in (14.0, 16.0, 18.0, 20.0):
+        idx = np.flatnonzero((a == x) & st)
+        ga = np.repeat(np.radians(np.array([run.cases[i].panels["alpha_eff_deg"][-1] for i in idx])), 2, axis=1)
+        pose, res = _solve(aero, math.radians(x), 0.0, V, dt, rho, ga, aero.circulation_for(ga, V))
+        sol = res.solution
+        same = np.array([np.array_equal(np.repeat(run.cases[i].panels["stalled"][-1], 2), sol.alpha_eff[r] > stall)
+                         for r, i in enumerate(idx)])
+        ok = sol.converged & same
+        d = np.abs(res.coefficients["CL"] - red["CL"][idx])[ok]
+        print(f"| {x:g} | {idx.size} | {int(sol.converged.sum())} | {int(ok.sum())} | {np.median(d):.4f} | {d.max():.4f} |")
+
+
+def fold(model):
+    alpha = np.round(np.arange(12.0, 16.001, 0.1), 3)
+    print(f"Where the up-sweep leaves the attached branch, `--stall-model {model}`\n")
+    print("| panels | last attached alpha deg | CL there | largest alpha_eff deg (panel) | CL at 16 deg |")
+    print("|---|---|---|---|---|")
+    for n in (8, 16, 32, 64):
+        spec, run = _static(model, n, alpha)
+        stall = next(iter(spec.sections.values())).alpha_stall_pos
+        last = None
+        for case in run.cases:
+            ae = case.panels["alpha_eff_deg"][-1]
+            if np.all(np.radians(ae) <= stall):
+                last = (case.attrs["alpha_deg"], case.coefficients["CL"][-1], ae.max(), int(np.argmax(ae)))
+        print(f"| {n} | {last[0]:.1f} | {last[1]:.4f} | {last[2]:.3f} ({last[3]}) | {run.reduction['CL'][-1]:.4f} |")
+
+
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("part", choices=("static", "roll", "cells"))
+    p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
     p.add_argument("--cycles", type=int, default=2)
     p.add_argument("--steps", type=int, default=60)
@@ -200,8 +266,12 @@ def main():
         static(a.model)
     elif a.part == "roll":
         roll(a.model, a.cycles, a.steps, tuple(a.panels))
-    else:
+    elif a.part == "cells":
         cells(a.model)
+    elif a.part == "branches":
+        branches(a.model)
+    else:
+        fold(a.model)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,88 @@
+"""The paper's four departure scenarios under a stall model, at the paper's 8 wing panels and at 16
+(docs/validation.md section 10, "Free flight").
+
+Run from the repository root:
+
+    python docs/scripts/flight_stall_models.py [--model regularised|paper] [--wing-panels 8 16]
+
+Each wing panel of the specimen is split into ``wing-panels / 8`` equal panels
+(same chord, same section: the drooped airplane keeps its droop on the outboard
+half of each semi-span); the tail, the fin and everything else are the
+specimens' (specimens/yankee.toml, yankee_drooped.toml) and the maneuvers'
+(rigs/departure_*.toml: 6 s at dt 0.01 s).  Prints one Markdown row per flight:
+stall penetration, the roll outcome (the first time |phi| reaches 90 deg, or
+the largest |phi|), the largest alpha, and the solver's unconverged steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from tunnel.config import override, solver_options  # noqa: E402
+from tunnel.flight import run_flight  # noqa: E402
+from tunnel.io.maneuver import load_flight_rig, maneuver_name  # noqa: E402
+from tunnel.io.toml import load_specimen  # noqa: E402
+
+SCENARIOS = (("(a) symmetric", "yankee", "departure_symmetric"),
+             ("(b) seeded", "yankee", "departure_seeded"),
+             ("(c) beta -5 deg", "yankee", "departure_sideslip"),
+             ("(d) drooped, seeded", "yankee_drooped", "departure_seeded"))
+
+
+def split_wing(spec, factor: int):
+    """The specimen with each wing panel split into ``factor`` equal panels."""
+    if factor == 1:
+        return spec
+    k = [s.name for s in spec.surfaces].index("wing")
+    s = spec.surfaces[k]
+    st = np.asarray(s.stations, dtype=float)
+    fine = np.concatenate([np.linspace(a, b, factor + 1)[:-1] for a, b in zip(st[:-1], st[1:])] + [st[-1:]])
+    return spec.with_surface(k, dataclasses.replace(s, stations=fine, chords=np.repeat(np.asarray(s.chords), factor),
+                                                    sections=tuple(x for x in s.sections for _ in range(factor))))
+
+
+def outcome(case) -> str:
+    a = case.attrs
+    st = case.state
+    t90 = a["t_roll_90"]
+    if np.isfinite(t90):
+        k = int(np.searchsorted(case.time, t90))
+        side = "right" if st["phi_deg"][min(k, case.time.size - 1)] > 0 else "left"
+        return f"drop to the {side}, through 90 deg at {t90:.2f} s"
+    phi = np.abs(st["phi_deg"])
+    return f"no drop, largest \\|phi\\| {phi.max():.1f} deg"
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
+    p.add_argument("--wing-panels", type=int, nargs="+", default=[8, 16])
+    args = p.parse_args()
+    print(f"| scenario | wing panels | stall model | t_stall s | outcome | alpha max deg | unconverged steps |")
+    print("|---|---|---|---|---|---|---|")
+    for label, spec_name, man_name in SCENARIOS:
+        for n in args.wing_panels:
+            t = time.time()
+            spec = load_specimen(ROOT / "specimens" / f"{spec_name}.toml")
+            spec = split_wing(spec, n // 8)
+            path = ROOT / "rigs" / f"{man_name}.toml"
+            rig, _ = load_flight_rig(path)
+            rig = override(rig, {"stall_model": args.model})
+            run = run_flight(spec, rig.maneuver(maneuver_name(path)), solver_options(rig))
+            case = run.cases[0]
+            print(f"| {label} | {n} | {args.model} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
+                  f"{np.max(case.state['alpha_deg']):.1f} | {case.attrs['unconverged_steps']} |", flush=True)
+            print(f"# {label} {n}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
+
+
+if __name__ == "__main__":
+    main()
