@@ -11,7 +11,9 @@ half of each semi-span); the tail, the fin and everything else are the
 specimens' (specimens/yankee.toml, yankee_drooped.toml) and the maneuvers'
 (rigs/departure_*.toml: 6 s at dt 0.01 s).  Prints one Markdown row per flight:
 stall penetration, the roll outcome (the first time |phi| reaches 90 deg, or
-the largest |phi|), the largest alpha, and the solver's unconverged steps.
+the largest |phi|), the alpha peaks (their number, the first, their mean
+spacing, the last trough: a mush stalls and unstalls), and the solver's
+unconverged steps.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.signal import find_peaks
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
@@ -62,12 +65,29 @@ def outcome(case) -> str:
     return f"no drop, largest \\|phi\\| {phi.max():.1f} deg"
 
 
+def mush(case) -> str:
+    """The alpha peaks (prominence 0.5 deg, as flight_summary.py) and the wing panels stalled at
+    the first peak and at the last trough: the repeated stall and unstall of a mush."""
+    a = case.state["alpha_deg"]
+    t = case.time
+    peaks, _ = find_peaks(a, prominence=0.5)
+    troughs, _ = find_peaks(-a, prominence=0.5)
+    if peaks.size == 0:
+        return "no alpha peak"
+    out = f"{peaks.size} peaks, first {a[peaks[0]]:.1f} deg at {t[peaks[0]]:.2f} s"
+    if peaks.size > 1:
+        out += f", spacing {np.diff(t[peaks]).mean():.2f} s"
+    if troughs.size:
+        out += f"; trough {a[troughs[-1]]:.1f} deg"
+    return out
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
     p.add_argument("--wing-panels", type=int, nargs="+", default=[8, 16])
     args = p.parse_args()
-    print(f"| scenario | wing panels | stall model | t_stall s | outcome | alpha max deg | unconverged steps |")
+    print(f"| scenario | wing panels | stall model | t_stall s | roll | alpha | unconverged steps |")
     print("|---|---|---|---|---|---|---|")
     for label, spec_name, man_name in SCENARIOS:
         for n in args.wing_panels:
@@ -80,7 +100,7 @@ def main():
             run = run_flight(spec, rig.maneuver(maneuver_name(path)), solver_options(rig))
             case = run.cases[0]
             print(f"| {label} | {n} | {args.model} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
-                  f"{np.max(case.state['alpha_deg']):.1f} | {case.attrs['unconverged_steps']} |", flush=True)
+                  f"{mush(case)} | {case.attrs['unconverged_steps']} |", flush=True)
             print(f"# {label} {n}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
 
