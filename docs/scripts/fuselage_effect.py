@@ -1,4 +1,4 @@
-"""What the fuselage changes (docs/validation.md section 9).
+"""What the fuselage changes (docs/validation.md section 12).
 
     python docs/scripts/fuselage_effect.py
 
@@ -7,7 +7,9 @@ the same with the section moment, and specimens/yankee_fuselage.toml (the same p
 slender-body fuselage, section moment kept): the static sweep -10..40 deg against NASA TM-86309
 Table III (RMS of CL, CD, Cm; CL_max; Cm at 0 deg and the slope dCm/dalpha from -4 to 4 deg),
 the roll-damping curve of the main job's rig (Fig. 6), and the trim and modes at 130 ft/s,
-3000 ft (`tunnel modes`).
+3000 ft (`tunnel modes`).  Then the static sweep and the modes with every radius of the fuselage
+10 % smaller and 10 % larger (temporary copies of the specimen), since the radii are stated
+assumptions (the specimen's comments).
 """
 
 from __future__ import annotations
@@ -38,10 +40,19 @@ def main() -> None:
     with_cm.write_text(base.read_text().replace("section_moment = false", "section_moment = true"))
     specs = {"no fuselage": base, "no fuselage, section moment": with_cm,
              "fuselage, section moment": ROOT / "specimens" / "yankee_fuselage.toml"}
+    fus = ROOT / "specimens" / "yankee_fuselage.toml"
+    scaled = {}
+    for f in (0.9, 1.1):
+        text = fus.read_text()
+        line = next(x for x in text.splitlines() if x.startswith("radii"))
+        values = [float(v) for v in line.split("[")[1].split("]")[0].split(",")]
+        q = ROOT / "specimens" / f"_yankee_fuselage_radii_x{f:.1f}.toml"
+        q.write_text(text.replace(line, "radii = [" + ", ".join(f"{v * f:.4f}" for v in values) + "]"))
+        scaled[f"fuselage, radii x {f:.1f}"] = q
     rows, fig6, modes = {}, {}, {}
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            for label, spec in specs.items():
+            for label, spec in {**specs, **scaled}.items():
                 st = Path(tmp) / f"{spec.stem}-static.h5"
                 _tunnel("static", str(spec), "--alpha", "-10:40:1", "--direction", "up", "--out", str(st), "--no-png")
                 run = read_run(st)
@@ -51,6 +62,9 @@ def main() -> None:
                 lin = (a >= -4) & (a <= 4)
                 rows[label] = (res["CL"]["rms"], res["CD"]["rms"], res["Cm"]["rms"], cl.max(), a[np.argmax(cl)],
                                float(cm[a == 0][0]), float(np.polyfit(a[lin], cm[lin], 1)[0]))
+                if label in scaled:
+                    modes[label] = _tunnel("modes", str(spec), "--velocity", "130", "--altitude", "3000")
+                    continue
                 ro = Path(tmp) / f"{spec.stem}-roll-osc.h5"
                 _tunnel("roll-osc", str(spec), "--out", str(ro), "--no-png")
                 osc = read_run(ro)
@@ -63,6 +77,8 @@ def main() -> None:
                     modes[label] = f"modes failed: {exc.stderr.strip().splitlines()[-1] if exc.stderr else exc}"
     finally:
         with_cm.unlink()
+        for q in scaled.values():
+            q.unlink()
     print("| configuration | CL RMS | CD RMS | Cm RMS | CL_max (at) | Cm(0) | dCm/dalpha per deg |")
     print("|---|---|---|---|---|---|---|")
     for k, (a, b, c, m, at, cm0, slope) in rows.items():
