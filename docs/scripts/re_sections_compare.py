@@ -1,5 +1,5 @@
 """Static comparison and Fig. 6 for the paper's sections and the tunnel-Re sections
-(docs/validation.md section 8).
+(docs/validation.md section 11).
 
     python docs/scripts/re_sections_compare.py [--jobs N]
 
