@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.branches import map_branches, plot_branches
+from tunnel.branches import map_branches
+from tunnel.plots.static import plot_branches
 from tunnel.io.toml import load_specimen
 from tunnel.stepping import SolverOptions
 

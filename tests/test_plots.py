@@ -1,4 +1,5 @@
-"""Figures of a run (tunnel.io.plots): the files render_run writes and the data behind them.
+"""Figures of a run (tunnel.plots): the files render_run writes and the data behind them
+(tunnel.plot_data, tunnel.span_loads).
 
 Following conventions.md we test the data behind the plots, not pixels: the
 data functions against the synthetic truth of `tests/factories.py`, and the
@@ -16,7 +17,8 @@ import numpy as np
 import pytest
 
 import factories
-from tunnel.io import plots
+from tunnel import plot_data, plots
+from tunnel.span_loads import span_load
 from tunnel.io.hdf5 import read_run, write_run
 
 DPI = 60
@@ -82,7 +84,7 @@ def test_render_run_rejects_unknown_kind(tmp_path):
 
 
 def test_importing_plots_loads_no_matplotlib():
-    code = ("import sys, tunnel.io.plots, tunnel.io.tables; "
+    code = ("import sys, tunnel.plots, tunnel.plot_data, tunnel.span_loads, tunnel.io.tables; "
             "print('matplotlib' in sys.modules, 'pandas' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
@@ -103,9 +105,9 @@ def test_units_and_reference_chord():
     run.unit_system = "m-kg-s"
     assert plots.unit_of(run, "altitude", "state") == "m"
     # c_ref from the stored specimen TOML, overridden by the rig
-    assert plots.reference_chord(run) == factories.C_REF
+    assert plot_data.reference_chord(run) == factories.C_REF
     run.rig["reference_chord"] = 3.5
-    assert plots.reference_chord(run) == 3.5
+    assert plot_data.reference_chord(run) == 3.5
 
 
 def test_figure_labels_carry_units_and_specimen_name():
@@ -125,7 +127,7 @@ def test_figure_labels_carry_units_and_specimen_name():
 
 def test_static_curves_one_per_branch_and_direction_in_sweep_order():
     run = factories.static_run(branches=(0, 1))
-    curves = plots.static_curves(run, "CL")
+    curves = plot_data.static_curves(run, "CL")
     assert [(c["branch"], c["direction"]) for c in curves] == [(0, "up"), (0, "down"),
                                                                (1, "up"), (1, "down")]
     up, down = curves[0], curves[1]
@@ -152,35 +154,35 @@ def test_static_curves_one_per_branch_and_direction_in_sweep_order():
 def test_static_curves_fall_back_to_the_cases():
     run = factories.static_run()
     run.reduction = {}
-    curves = plots.static_curves(run, "CL")
+    curves = plot_data.static_curves(run, "CL")
     assert [(c["branch"], c["direction"]) for c in curves] == [(0, "up"), (0, "down")]
     np.testing.assert_allclose(curves[0]["values"], factories.static_lift(curves[0]["alpha_deg"]))
 
 
 def test_static_span_load_angles_default_and_rig_override():
     # max CL of the up sweep at 16 deg; the top is 30: 16 + 14/3 -> 20, 16 + 28/3 -> 26
-    assert plots.static_span_load_alphas(factories.static_run()) == [16.0, 20.0, 26.0]
+    assert plot_data.static_span_load_alphas(factories.static_run()) == [16.0, 20.0, 26.0]
     run = factories.static_run(span_load_alpha_deg=[3.1, 10.0])
-    assert plots.static_span_load_alphas(run) == [4.0, 10.0]
+    assert plot_data.static_span_load_alphas(run) == [4.0, 10.0]
 
 
 def test_span_load_is_cl_c_over_cref_per_surface():
     run = factories.static_run()
-    case = run.cases[plots.case_index_at(run, 20.0)]   # up sweep, stalled outboard
+    case = run.cases[plot_data.case_index_at(run, 20.0)]   # up sweep, stalled outboard
     cl = case.panels["cl"][-1]
-    wing = plots.span_load(run, case)
+    wing = span_load(run, case)
     assert list(wing) == ["wing"]
     np.testing.assert_allclose(wing["wing"]["load"], cl[:8] * factories.C_REF / factories.C_REF)
     assert np.all(np.diff(wing["wing"]["span_station"]) > 0)
     np.testing.assert_array_equal(wing["wing"]["stalled"], case.panels["stalled"][-1][:8])
     assert wing["wing"]["stalled"].any() and not wing["wing"]["stalled"].all()
-    tail = plots.span_load(run, case, surfaces=["htail"])["htail"]
+    tail = span_load(run, case, surfaces=["htail"])["htail"]
     np.testing.assert_allclose(tail["load"], cl[8:] * 1.0 / factories.C_REF)
-    gamma = plots.span_load(run, case, quantity="gamma", surfaces="all")
+    gamma = span_load(run, case, quantity="gamma", surfaces="all")
     assert list(gamma) == ["wing", "htail"]
     np.testing.assert_allclose(gamma["wing"]["load"], case.panels["gamma"][-1][:8])
     with pytest.raises(ValueError, match="unknown surface"):
-        plots.span_load(run, case, surfaces=["fin"])
+        span_load(run, case, surfaces=["fin"])
 
 
 def test_static_span_load_figure_draws_each_case_at_the_angle():
@@ -197,7 +199,7 @@ def test_static_span_load_figure_draws_each_case_at_the_angle():
 
 def test_impulsive_start_against_chords_travelled():
     run = factories.static_run(alphas_deg=[0.0, 8.0], impulsive=True, n_t_impulsive=11)
-    np.testing.assert_allclose(plots.travelled_chords(run, 0), np.linspace(0.0, 10.0, 11))
+    np.testing.assert_allclose(plot_data.travelled_chords(run, 0), np.linspace(0.0, 10.0, 11))
     fig = plots.plot_impulsive_start(run)
     line = fig.axes[0].lines[1]
     np.testing.assert_allclose(line.get_xdata(), np.linspace(0.0, 10.0, 11))
@@ -208,7 +210,7 @@ def test_impulsive_start_against_chords_travelled():
 
 def test_roll_damping_curve_recovers_the_truth():
     run = factories.roll_osc_run()
-    alpha, values = plots.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")
+    alpha, values = plot_data.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")
     np.testing.assert_array_equal(alpha, [0.0, 10.0, 20.0])
     np.testing.assert_allclose(values, factories.roll_damping(alpha), atol=1e-10)
 
@@ -235,10 +237,10 @@ def test_plot_damping_uses_the_given_arrays():
 
 def test_rendered_roll_damping_figure_holds_the_reduction(tmp_path):
     run = factories.roll_osc_run()
-    fig = plots._roll_damping_figure(run, None)
+    fig = plots.roll_damping_figure(run, None)
     line = fig.axes[0].lines[0]
     np.testing.assert_array_equal(line.get_ydata(),
-                                  plots.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")[1])
+                                  plot_data.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")[1])
     assert "Synthetic wing" in fig.axes[0].get_title()
 
 
@@ -254,23 +256,23 @@ def test_reduction_columns_figure_for_pitch():
 def test_default_angles_include_the_least_damped():
     run = factories.roll_osc_run(alphas_deg=(0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 24.0))
     # damping -0.45 + 0.0275 alpha: most positive at 24, last damped (< 0) at 16
-    assert plots.default_cycle_alphas(run) == [0.0, 16.0, 24.0]
-    assert 24.0 in plots.default_loop_alphas(run)
-    assert plots.default_loop_alphas(factories.roll_osc_run()) == [0.0, 10.0, 20.0]
+    assert plot_data.default_cycle_alphas(run) == [0.0, 16.0, 24.0]
+    assert 24.0 in plot_data.default_loop_alphas(run)
+    assert plot_data.default_loop_alphas(factories.roll_osc_run()) == [0.0, 10.0, 20.0]
 
 
 def test_cycle_phase_indices_are_the_last_cycle():
     run = factories.roll_osc_run(cycles=3, steps_per_cycle=16)
-    phases = plots.cycle_phase_indices(run, 0, n_phases=8)
+    phases = plot_data.cycle_phase_indices(run, 0, n_phases=8)
     period = 1.0 / run.rig["frequency_hz"]
     np.testing.assert_array_equal(phases["indices"], 32 + 2 * np.arange(8))
     assert phases["cycle"] == 2
     assert np.all(phases["time"] >= 2 * period - 1e-12) and np.all(phases["time"] < 3 * period)
     np.testing.assert_allclose(phases["phase_deg"], 45.0 * np.arange(8), atol=1e-9)
-    first = plots.cycle_phase_indices(run, 0, n_phases=4, cycle=0)
+    first = plot_data.cycle_phase_indices(run, 0, n_phases=4, cycle=0)
     np.testing.assert_array_equal(first["indices"], [0, 4, 8, 12])
     with pytest.raises(ValueError, match="out of range"):
-        plots.cycle_phase_indices(run, 0, cycle=3)
+        plot_data.cycle_phase_indices(run, 0, cycle=3)
 
 
 def test_span_load_cycle_strip_draws_the_last_cycle():
@@ -280,13 +282,13 @@ def test_span_load_cycle_strip_draws_the_last_cycle():
     assert len(fig.axes) == 2          # span load, then the Cl-phi loop of the same cycle
     ax, ax_loop = fig.axes
     case = run.cases[2]
-    phases = plots.cycle_phase_indices(run, case, 4)
+    phases = plot_data.cycle_phase_indices(run, case, 4)
     (collection,) = ax.collections     # the phases' lines, in phase order
     segments = collection.get_segments()
     assert len(segments) == 4
     stalled_points = set()
     for segment, index in zip(segments, phases["indices"]):
-        load = plots.span_load(run, case, int(index))["wing"]
+        load = span_load(run, case, int(index))["wing"]
         np.testing.assert_allclose(segment[:, 0], load["span_station"])
         np.testing.assert_allclose(segment[:, 1], load["load"])
         stalled = load["stalled"]
@@ -304,7 +306,7 @@ def test_span_load_cycle_strip_draws_the_last_cycle():
     assert "stalled panel" in texts and "cycle mean" in texts
     # the cycle mean is drawn too
     m, k = 16, phases["cycle"]         # factories.roll_osc_run: 16 steps per cycle
-    mean = np.mean([plots.span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)],
+    mean = np.mean([span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)],
                    axis=0)
     (mean_line,) = [line for line in ax.lines if line.get_label() == "cycle mean"]
     np.testing.assert_allclose(mean_line.get_ydata(), mean)
@@ -319,18 +321,18 @@ def test_loop_data_area_is_pi_amplitude_out_of_phase():
     run = factories.roll_osc_run()
     k = run.reduction["reduced_frequency"][0]
     for j, alpha in enumerate((0.0, 10.0, 20.0)):
-        loop = plots.loop_data(run, j, "Cl")
+        loop = plot_data.loop_data(run, j, "Cl")
         c_out = math.radians(15.0) * k * float(factories.roll_damping(alpha))
         assert loop["area"] == pytest.approx(math.pi * 15.0 * c_out, rel=1e-9)
         assert loop["name"] == "phi_deg" and loop["n_cycles_used"] == 2
         assert loop["displacement"].size == 2 * 16 + 1
-    assert plots.loop_data(run, 0, "Cl")["area"] < 0.0     # damped at alpha 0
+    assert plot_data.loop_data(run, 0, "Cl")["area"] < 0.0     # damped at alpha 0
 
 
 def test_hysteresis_loop_figures():
     run = factories.roll_osc_run()
     fig = plots.plot_hysteresis_loops(run, [10.0])
-    loop = plots.loop_data(run, 1, "Cl")
+    loop = plot_data.loop_data(run, 1, "Cl")
     np.testing.assert_allclose(fig.axes[0].lines[0].get_xdata(), loop["displacement"])
     np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), loop["signal"])
     assert fig.axes[0].get_xlabel() == r"$\phi$ [deg]"
@@ -362,16 +364,16 @@ def test_span_load_animation_writes_a_gif(tmp_path):
 
 def test_flight_snapshot_times_default_to_stall_and_peak_roll_rate():
     run = factories.free_flight_run()
-    assert plots.flight_snapshot_times(run) == [("stall", 2.0),
+    assert plot_data.flight_snapshot_times(run) == [("stall", 2.0),
                                                 ("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
     no_stall = factories.free_flight_run(t_stall=None)
-    assert plots.flight_snapshot_times(no_stall) == [("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
+    assert plot_data.flight_snapshot_times(no_stall) == [("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
     fig = plots.plot_span_load_snapshots(run)
     assert [ax.get_title().splitlines()[0] for ax in fig.axes] == ["t = 2.00 s (stall)",
                                                                    "t = 3.00 s (peak |p|)"]
     index = int(np.argmin(np.abs(run.cases[0].time - 3.0)))
     np.testing.assert_allclose(fig.axes[1].lines[0].get_ydata(),
-                               plots.span_load(run, 0, index)["wing"]["load"])
+                               span_load(run, 0, index)["wing"]["load"])
     custom = plots.plot_span_load_snapshots(run, times=[0.5, ("late", 3.9)])
     assert custom.axes[1].get_title().startswith("t = 3.90 s (late)")
 
@@ -379,14 +381,14 @@ def test_flight_snapshot_times_default_to_stall_and_peak_roll_rate():
 def test_flight_events_tolerate_missing_and_malformed_attrs():
     run = factories.free_flight_run(t_stall=None)
     case = run.cases[0]
-    assert plots.flight_events(case) == {}
+    assert plot_data.flight_events(case) == {}
     case.attrs.update(t_spin="soon", t_nan=float("nan"), t_flag=True,
                       events={"t_recovery": 3.5, "bad": None})
-    assert plots.flight_events(case) == {"recovery": 3.5}
+    assert plot_data.flight_events(case) == {"recovery": 3.5}
     for key in ("p", "V", "altitude"):
         del case.state[key]
     case.controls = {}
-    assert plots.flight_snapshot_times(run) == [("end", float(case.time[-1]))]
+    assert plot_data.flight_snapshot_times(run) == [("end", float(case.time[-1]))]
     fig = plots.plot_flight_lateral(run)
     assert [ax.get_ylabel() for ax in fig.axes] == [r"$\beta$ [deg]", r"$\phi$ [deg]",
                                                     "$r$ [rad/s]", r"$\psi$ [deg]"]

@@ -18,8 +18,8 @@ import pytest
 
 import factories
 from tunnel.io import tables
-from tunnel.io.tables import (COMPARE_TABLE_COLUMNS, compare, format_compare_table, plot_compare,
-                              read_tunnel_csv)
+from tunnel.io.tables import COMPARE_TABLE_COLUMNS, compare, format_compare_table, read_tunnel_csv
+from tunnel.plots.comparison import plot_compare
 
 REFERENCE = Path(__file__).resolve().parents[2] / "shared/reference/tunnel_static_aa1.csv"
 

@@ -657,8 +657,10 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
 
 def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     from tunnel.io.hdf5 import read_run
-    from tunnel.io.plots import plot_damping, reduction_curve
-    from tunnel.io.tables import compare, format_compare_table, plot_compare, read_tunnel_csv
+    from tunnel.io.tables import compare, format_compare_table, read_tunnel_csv
+    from tunnel.plot_data import reduction_curve
+    from tunnel.plots.comparison import plot_compare
+    from tunnel.plots.oscillation import plot_damping
 
     warns = warnings if warnings is not None else []
     tasks = {t.name: t for t in plan(campaign, out_dir)}

@@ -233,16 +233,12 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
                      _units(specimen.units), _panel_geometry(aero), specimen.units)
 
 
-def plot_branches(run: RunRecord, *, title: str | None = None):
-    """CL and Cl against alpha with every branch (a bifurcation diagram of the wing):
-    each solution is joined to the solution at the next angle with the same stall
-    pattern (the same panels past cl_max) whose circulation is nearest (RMS): the
-    same branch continued; solid where both are stable, dashed otherwise; stable
-    points filled, unstable open."""
-    from tunnel.io.plots import _figure
-
-    red = run.reduction
-    a, st = red["alpha_deg"], red["stable"].astype(bool)
+def branch_links(run: RunRecord) -> list[tuple[int, int]]:
+    """Pairs (i, j) of cases that continue one branch of a `map_branches` run from one angle
+    to the next: each solution is joined to the solution at the next angle with the same
+    stall pattern (the same panels past cl_max) whose circulation is nearest (RMS).  The
+    branch diagram (`tunnel.plots.static.plot_branches`) draws them."""
+    a = run.reduction["alpha_deg"]
     gam = [c.panels["gamma"][-1] for c in run.cases]
     pattern = [c.panels["stalled"][-1] for c in run.cases]
     angles = np.unique(a)
@@ -254,18 +250,4 @@ def plot_branches(run: RunRecord, *, title: str | None = None):
             if same:
                 d = [np.sqrt(np.mean((gam[i] - gam[j]) ** 2)) for j in same]
                 links.append((i, same[int(np.argmin(d))]))
-    fig, axes = _figure(1, 2, figsize=(11, 4.5), wspace=0.9)
-    for ax, name in zip(axes[0], ("CL", "Cl")):
-        v = red[name]
-        for i, j in links:
-            both = st[i] and st[j]
-            ax.plot(a[[i, j]], v[[i, j]], color="C0" if both else "C3", lw=1.2, linestyle="-" if both else "--")
-        ax.scatter(a[st], v[st], s=14, color="C0", label="stable", zorder=3)
-        ax.scatter(a[~st], v[~st], s=16, facecolors="none", edgecolors="C3", label="unstable", zorder=3)
-        ax.set_xlabel("alpha [deg]")
-        ax.set_ylabel(name)
-        ax.grid(alpha=0.3)
-    axes[0][0].legend()
-    model = run.rig.get("stall_model", "")
-    fig.suptitle(title or f"{run.specimen_name}: static branches ({model} stall model)")
-    return fig
+    return links

@@ -404,7 +404,7 @@ class _PreloadWriters:
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
 
-                import tunnel.io.plots  # noqa: F401
+                import tunnel.plots  # noqa: F401
         except Exception:   # noqa: BLE001 - reported by the main thread's own import
             pass
 
@@ -582,7 +582,8 @@ def static(
 def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
     """`tunnel static --branches`: the branch map, its file and its diagram
     (<out stem>-branches.png)."""
-    from tunnel.branches import map_branches, plot_branches
+    from tunnel.branches import map_branches
+    from tunnel.plots.static import plot_branches
 
     def fn(progress=None, **kw):
         return map_branches(spec, params.alpha_deg, opts, velocity=params.velocity, density=params.density,
@@ -659,7 +660,8 @@ def _read_data(path: Path):
 
 def _compare(run, data, data_path: Path):
     """(comparison, overlay figure) of a run with tunnel data; one line on a mismatch."""
-    from tunnel.io.tables import compare, plot_compare
+    from tunnel.io.tables import compare
+    from tunnel.plots.comparison import plot_compare
 
     try:
         result = compare(run, data)
@@ -792,7 +794,7 @@ def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")]
     """Redraw every figure of a run from its result file alone."""
 
     def body():
-        from tunnel.io.plots import render_run
+        from tunnel.plots.render import render_run
 
         if out is not None and out.exists() and not out.is_dir():
             _fail(f"--out: {str(out)!r} is a file; give the directory for the figures")

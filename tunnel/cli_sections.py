@@ -1,8 +1,8 @@
 """``tunnel sections build RECIPE.toml [--out CSV]``: build a -180..180 deg section table.
 
 `register(app)` adds the ``sections`` command group to a typer app (tunnel.cli
-calls it).  The work is in `tunnel.section_builder` (`build_from_recipe`,
-`plot_section_table`); this module writes the CSV (`tunnel.sections.write_section_csv`)
+calls it).  The work is in `tunnel.section_builder` (`build_from_recipe`) and the figure
+in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV (`tunnel.sections.write_section_csv`)
 and its figure (same name, ``.png``) and prints what it wrote.
 
 Exit codes: 0 written, 2 bad recipe or input (one line naming the file and
@@ -41,7 +41,8 @@ def run_build(recipe: Path, out: Optional[Path] = None) -> int:
     import tempfile
 
     from tunnel.io.toml import InputError
-    from tunnel.section_builder import build_from_recipe, plot_section_table
+    from tunnel.plots.sections import plot_section_table
+    from tunnel.section_builder import build_from_recipe
     from tunnel.sections import write_section_csv
 
     try:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.io.plots import plot_damping
+from tunnel.plots.oscillation import plot_damping
 from tunnel.io.toml import load_specimen
 from tunnel.runs import OscillationParameters, run_oscillation
 from tunnel.stepping import SolverOptions

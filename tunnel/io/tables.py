@@ -1,4 +1,4 @@
-"""Tabulated tunnel data (formats.md, "Tabulated tunnel data"): read, compare, draw.
+"""Tabulated tunnel data (formats.md, "Tabulated tunnel data"): read and compare.
 
 A tunnel-data file is a CSV whose leading ``#`` lines say where the numbers
 come from (a ``# source:`` line is required) and which configuration and
@@ -15,7 +15,8 @@ columns named exactly as the `/reduction` datasets they compare with::
 the simulation linearly onto the data's angles and reports, per column, the
 RMS and the largest of ``simulation - data``; data angles outside the
 simulated range are excluded and listed.  Empty cells are missing values and
-are skipped.  pandas and matplotlib are imported inside the functions.
+are skipped.  pandas is imported inside the functions; the overlay figure is
+`tunnel.plots.comparison.plot_compare`.
 """
 
 from __future__ import annotations
@@ -32,10 +33,9 @@ from tunnel.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
-    from matplotlib.figure import Figure
 
-__all__ = ["read_tunnel_csv", "compare", "select_rows", "plot_compare", "format_compare_table",
-           "COMPARE_TABLE_COLUMNS"]
+__all__ = ["read_tunnel_csv", "compare", "select_rows", "simulation_curve", "check_compare_columns",
+           "format_compare_table", "COMPARE_TABLE_COLUMNS"]
 
 #: Header of the rows `format_compare_table` returns.
 COMPARE_TABLE_COLUMNS = ("column", "n", "RMS", "max |diff|", "at alpha [deg]", "mean diff",
@@ -218,7 +218,7 @@ def select_rows(run: RunRecord, direction: str | None = None,
     return rows, {"direction": str(direction), "branch": int(branch)}
 
 
-def _simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
+def simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
     """Sorted, finite (alpha, value) of a reduction column; repeated angles averaged."""
     alpha = np.asarray(run.reduction["alpha_deg"], dtype=float)[rows]
     values = np.asarray(run.reduction[column], dtype=float)[rows]
@@ -307,7 +307,7 @@ def compare(run: RunRecord, data, *, direction: str | None = None, branch: int |
         result[name] = entry
         if name not in run.reduction:
             continue
-        sim_alpha, sim_values = _simulation_curve(run, name, rows)
+        sim_alpha, sim_values = simulation_curve(run, name, rows)
         values = np.asarray(data[name], dtype=float)
         present = np.isfinite(values)
         alpha, values = data_alpha_all[present], values[present]
@@ -368,70 +368,3 @@ def format_compare_table(result: dict[str, dict[str, Any]]) -> list[tuple[str, .
                      _number(entry["alpha_at_max_deg"]), _number(entry["mean_difference"]),
                      excluded))
     return rows
-
-
-def plot_compare(run: RunRecord, data, result: dict[str, dict[str, Any]] | None = None, *,
-                 direction: str | None = None, branch: int | None = None) -> "Figure":
-    """Simulation (line) and tunnel data (markers), one subplot per compared column.
-
-    Data points outside the simulated range are drawn as grey open markers;
-    each subplot's title gives the RMS and largest difference.
-
-    Parameters
-    ----------
-    run : RunRecord
-    data : pandas.DataFrame
-        From `read_tunnel_csv`.
-    result : dict, optional
-        From `compare` (computed with ``direction``/``branch`` if omitted).
-    direction, branch : optional
-        See `select_rows`.
-    """
-    from tunnel.io.plots import _figure, _label, _title
-
-    if result is None:
-        result = compare(run, data, direction=direction, branch=branch)
-    shown = [name for name, entry in result.items() if entry["status"] != "not in run"]
-    if not shown:
-        raise ValueError("nothing to draw: no data column is in the run's /reduction")
-    ncols = 1 if len(shown) == 1 else 2
-    nrows = math.ceil(len(shown) / ncols)
-    fig, axes = _figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 3.3 * nrows + 0.7), sharex=True,
-                        left=0.85, wspace=0.85, hspace=0.6, top=0.85)
-    label = data.attrs.get("label", "tunnel data") if hasattr(data, "attrs") else "tunnel data"
-    for ax, name in zip(axes.flat, shown):
-        entry = result[name]
-        selection = entry["selection"]
-        rows, _ = select_rows(run, selection.get("direction"), selection.get("branch"))
-        sim_alpha, sim_values = _simulation_curve(run, name, rows)
-        sim_label = "simulation"
-        if selection:
-            sim_label += f" ({selection['direction']}, branch {selection['branch']})"
-        ax.plot(sim_alpha, sim_values, "-", marker=".", color="tab:blue", label=sim_label)
-        ax.plot(entry["alpha_deg"], entry["data"], linestyle="none", marker="s", markersize=5,
-                markerfacecolor="none", color="k", label=label)
-        excluded = np.asarray(entry["excluded_alpha_deg"], dtype=float)
-        if excluded.size:
-            all_alpha = np.asarray(data["alpha_deg"], dtype=float)
-            all_values = np.asarray(data[name], dtype=float)
-            mask = np.isin(all_alpha, excluded) & np.isfinite(all_values)
-            ax.plot(all_alpha[mask], all_values[mask], linestyle="none", marker="s", markersize=5,
-                    markerfacecolor="none", color="0.6", label="outside simulated range")
-        if entry["status"] == "ok":
-            ax.set_title(f"RMS {entry['rms']:.3g}, max {entry['max_abs']:.3g} "
-                         f"at {entry['alpha_at_max_deg']:g}°", fontsize=9, y=1.0)
-        else:
-            ax.set_title("no overlap with the simulated range", fontsize=9, y=1.0)
-        ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
-        ax.set_ylabel(_label(run, name, "reduction"))
-        ax.set_xlabel(_label(run, "alpha_deg", "state"))
-        ax.grid(True, alpha=0.3)
-    for ax in list(axes.flat)[len(shown):]:
-        ax.set_visible(False)
-    axes.flat[0].legend(fontsize=7)
-    source = str(data.attrs.get("source", "")) if hasattr(data, "attrs") else ""
-    if len(source) > 90:
-        source = source[:87] + "..."
-    fig.suptitle(_title(run, "simulation and tunnel data") + (f"\n{source}" if source else ""),
-                 fontsize=10)
-    return fig

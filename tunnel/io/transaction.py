@@ -291,7 +291,7 @@ def write_result(path, run, tunnel_version: str, *, png: bool = True, extra=(), 
     run : RunRecord
     tunnel_version : str
     png : bool
-        Draw the rig's figures (`tunnel.io.plots.render_run`).
+        Draw the rig's figures (`tunnel.plots.render.render_run`).
     extra : sequence of (file name, matplotlib Figure)
         More figures of the same result (e.g. a comparison with tunnel data).
     txn : Transaction, optional
@@ -315,7 +315,7 @@ def write_result(path, run, tunnel_version: str, *, png: bool = True, extra=(), 
     try:
         figures: list[str] = []
         if png:
-            from tunnel.io.plots import render_run
+            from tunnel.plots.render import render_run
 
             kwargs = {} if dpi is None else {"dpi": dpi}
             figures += [p.name for p in render_run(run, txn.staging, path.stem, **kwargs)]
