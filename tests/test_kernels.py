@@ -321,15 +321,15 @@ def test_section_eval_panels_equals_numpy():
 
 
 def test_cross_and_rotate_equal_stacked_components():
-    """`_cross` and `rotate` assemble their components without np.stack: the same values."""
-    from tunnel.geometry import _cross
+    """`cross` and `rotate` assemble their components without np.stack: the same values."""
+    from tunnel.geometry import cross
     from tunnel.stepping import rotate
 
     rng = np.random.default_rng(6)
     u, v = rng.normal(size=(4, 7, 3)), rng.normal(size=(7, 3))
     ref = np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
                     u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
-    assert np.array_equal(_cross(u, v), ref)
+    assert np.array_equal(cross(u, v), ref)
     R = rng.normal(size=(4, 3, 3))
     r = R.reshape(4, 1, 3, 3)
     ref = np.stack([r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2]

@@ -139,7 +139,7 @@ def test_compiled_residual_and_jacobian_equal_numpy():
         V = np.empty((n, 3)); uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
         cl = np.empty(n); dcl = np.empty(n); gam = np.empty(n)
         cm._residual(g[c].copy(), alpha[c].copy(), np.ascontiguousarray(ev.v_fixed[c]), np.ascontiguousarray(ev.A[c]),
-                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H,
+                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections.rows, sec.GRID_INTERVALS, sec.GRID_STEP_RAD,
                      ev.scale[c].copy(), float(ev.v_ref[c]), s.pairs.astype(np.int64), s.singles.astype(np.int64),
                      f, V, uc, un, vn, cl, dcl, gam, *args)
         ref = np.concatenate([f1[c], f2[c]])
@@ -148,7 +148,7 @@ def test_compiled_residual_and_jacobian_equal_numpy():
         cm._influence_dots(np.ascontiguousarray(ev.A[c]), s.chord_dir, s.normal, ac, an)
         Jc = np.empty((2 * n, 2 * n))
         cm._jacobian(ac, an, ev.scale[c].copy(), float(ev.v_ref[c]), uc, un, vn, cl, dcl, Jc, *args, alpha[c].copy(),
-                     gam, s.section.astype(np.int64), s.sections._rows, sec._N_HALF, sec._H)
+                     gam, s.section.astype(np.int64), s.sections.rows, sec.GRID_INTERVALS, sec.GRID_STEP_RAD)
         assert np.max(np.abs(Jc - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
 
 

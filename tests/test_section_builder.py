@@ -57,9 +57,9 @@ def test_polar_blend_is_c1():
     """C1 at both ends of the blend: on a fine grid of the same construction, the slope just
     before and just after each join differ by O(h) only.  Built with a 0.5-deg polar end so
     that the joins fall between 1-deg table points, checked through the pieces' formulas."""
-    from tunnel.section_builder import _PolarSide
+    from tunnel.section_builder import PolarSide
 
-    side = _PolarSide(t_s=15.0, cl_s=1.4, dcl_s=-0.03, cd_s=0.03, dcd_s=0.004, cm_s=-0.05, dcm_s=-0.002,
+    side = PolarSide(t_s=15.0, cl_s=1.4, dcl_s=-0.03, cd_s=0.03, dcd_s=0.004, cm_s=-0.05, dcm_s=-0.002,
                       blend=5.0, cd_max=2.01)
     h = 1e-6
     for join in (15.0, 20.0):

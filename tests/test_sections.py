@@ -598,14 +598,14 @@ def test_pchip_matches_scipy():
     1e-10 in slope on a random table with flat runs and sign changes."""
     from scipy.interpolate import PchipInterpolator
 
-    from tunnel.sections import _pchip
+    from tunnel.sections import pchip
 
     rng = np.random.default_rng(1)
     x = np.unique(np.sort(rng.uniform(-4, 4, 50)))
     y = rng.normal(size=x.size)
     y[10:15] = 1.0
     t = np.linspace(x[0], x[-1], 3001)
-    value, slope = _pchip(x, y, t)
+    value, slope = pchip(x, y, t)
     ref = PchipInterpolator(x, y)
     assert np.max(np.abs(value - ref(t))) < 1e-12
     assert np.max(np.abs(slope - ref(t, 1))) < 1e-10

@@ -94,7 +94,7 @@ def _exact_trig(angle: float) -> tuple[float, float]:
     return c, s
 
 
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Cross product written out component by component (exactly mirror-equivariant)."""
     x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
     y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
@@ -104,6 +104,9 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     out[..., 1] = y
     out[..., 2] = z
     return out
+
+
+_cross = cross      # the name tunnel.stepping imports (to be switched)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -130,10 +133,10 @@ def _half_panels(surface: Surface, chords: np.ndarray):
         n0 = np.array([0.0, 0.0, -1.0])
     else:
         # sections perpendicular to the surface's dihedral direction (a fin's are horizontal)
-        n0 = _cross(np.array([0.0, cd, -sd]), e_x)
+        n0 = cross(np.array([0.0, cd, -sd]), e_x)
     chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
     span_dir = _unit(b - a)
-    normal = _unit(_cross(span_dir, chord_dir))
+    normal = _unit(cross(span_dir, chord_dir))
     return a, b, chord_dir, span_dir, normal
 
 

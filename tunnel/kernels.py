@@ -207,20 +207,20 @@ def section_evaluate(sections, index, alpha):
     alpha = np.asarray(alpha, dtype=float)
     if mod is None:
         return sections.evaluate(index, alpha)
-    from tunnel.sections import _H, _N_HALF
+    from tunnel.sections import GRID_INTERVALS, GRID_STEP_RAD
 
     index = np.asarray(index)
     if (alpha.ndim == 2 and index.ndim == 1 and index.dtype == np.int64 and alpha.shape[1] == index.shape[0]
             and alpha.flags.c_contiguous and len(sections) and index.size
             and 0 <= index.min() and index.max() < len(sections)):
         # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
-        out = mod.section_eval_panels(sections._rows, _N_HALF, _H, index, alpha)
+        out = mod.section_eval_panels(sections.rows, GRID_INTERVALS, GRID_STEP_RAD, index, alpha)
         if out[4]:
             return out[:4]
         return sections.evaluate(index, alpha)       # non-finite angles: NaN where they are
     if not np.all(np.isfinite(alpha)):
         return sections.evaluate(index, alpha)
     a, i = np.broadcast_arrays(alpha, index)
-    out = mod.section_eval(sections._rows, _N_HALF, _H, np.array(i, dtype=np.int64).ravel(),
+    out = mod.section_eval(sections.rows, GRID_INTERVALS, GRID_STEP_RAD, np.array(i, dtype=np.int64).ravel(),
                            np.array(a, dtype=float).ravel())
     return tuple(x.reshape(a.shape) for x in out)

@@ -178,18 +178,18 @@ def section_curvature(sections, index, alpha) -> np.ndarray:
     interval (one-sided at a knot, where the C1 spline's curvature jumps);
     needed by the regularised model's Jacobian.
     """
-    from tunnel.sections import _H, _N_HALF
+    from tunnel.sections import GRID_INTERVALS, GRID_STEP_RAD
 
     alpha = np.asarray(alpha, dtype=float)
     r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
     x = np.abs(r)
-    u = x / _H
-    j = np.minimum(np.floor(u), _N_HALF - 1)
+    u = x / GRID_STEP_RAD
+    j = np.minimum(np.floor(u), GRID_INTERVALS - 1)
     s = u - j
     neg = r < 0.0
-    row = np.asarray(index).astype(np.intp) * (2 * _N_HALF) + neg * _N_HALF + j.astype(np.intp)
-    c = sections._rows[row]
-    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / _H
+    row = np.asarray(index).astype(np.intp) * (2 * GRID_INTERVALS) + neg * GRID_INTERVALS + j.astype(np.intp)
+    c = sections.rows[row]
+    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / GRID_STEP_RAD
     return np.where(neg, -d2, d2)
 
 
@@ -395,7 +395,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         else compiled.newton_batch_serial
     batch(
         g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
-        system.normal, system.section.astype(np.int64), secs._rows, sec._N_HALF, sec._H,
+        system.normal, system.section.astype(np.int64), secs.rows, sec.GRID_INTERVALS, sec.GRID_STEP_RAD,
         np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
         system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck,
         *smoothing_arguments(system))

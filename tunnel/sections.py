@@ -24,6 +24,10 @@ import numpy as np
 
 __all__ = [
     "GRID_STEP_DEG",
+    "GRID_INTERVALS",
+    "GRID_STEP_RAD",
+    "TABLE_COLUMNS",
+    "pchip",
     "ReynoldsSection",
     "Section",
     "SectionSet",
@@ -35,8 +39,10 @@ __all__ = [
 
 #: Step of the common uniform grid every section is resampled onto [deg].
 GRID_STEP_DEG = 0.25
-_N_HALF = 720                       # grid intervals on 0..pi (180 / 0.25)
-_H = math.pi / _N_HALF              # grid step [rad]
+#: Grid intervals on 0..pi (180 / GRID_STEP_DEG) and the grid step [rad].
+GRID_INTERVALS = 720
+GRID_STEP_RAD = math.pi / GRID_INTERVALS
+_N_HALF, _H = GRID_INTERVALS, GRID_STEP_RAD     # the names tunnel.stepping imports (to be switched)
 _TWO_PI = 2.0 * math.pi
 _PAD = 4                            # table points padded beyond +-pi for the periodic PCHIP
 _CSV_DECIMALS = 6                   # decimals written to (and assumed of) section CSV files
@@ -202,7 +208,7 @@ def _periodic_pad(alpha: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndar
     return xa, ya
 
 
-def _pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Value and slope at ``t`` of the shape-preserving piecewise cubic through (x, y).
 
     Fritsch & Butland (1984) slopes, the weighted harmonic mean of the adjacent
@@ -241,14 +247,14 @@ def _pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.
 def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Cubic Hermite coefficients on the grid ``0, h, .., pi`` of the PCHIP through (x, y).
 
-    Returns shape (``_N_HALF``, 4): on interval j with local s in [0, 1],
+    Returns shape (``GRID_INTERVALS``, 4): on interval j with local s in [0, 1],
     ``value = c0 + s (c1 + s (c2 + s c3))``.
     """
-    nodes = np.arange(_N_HALF + 1) * _H
-    f, m = _pchip(x, y, nodes)
-    m = m * _H
+    nodes = np.arange(GRID_INTERVALS + 1) * GRID_STEP_RAD
+    f, m = pchip(x, y, nodes)
+    m = m * GRID_STEP_RAD
     d = f[1:] - f[:-1]
-    c = np.empty((_N_HALF, 4))
+    c = np.empty((GRID_INTERVALS, 4))
     c[:, 0] = f[:-1]
     c[:, 1] = m[:-1]
     c[:, 2] = 3.0 * d - (2.0 * m[:-1] + m[1:])
@@ -257,7 +263,7 @@ def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def _section_coefficients(s: Section) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Coefficients (2 * ``_N_HALF``, 4) of cl, cd, cm for one section.
+    """Coefficients (2 * ``GRID_INTERVALS``, 4) of cl, cd, cm for one section.
 
     Rows ``0 .. N-1`` hold alpha in [0, pi]; rows ``N .. 2N-1`` hold the
     mirrored half in t = -alpha in [0, pi] with cl and cm negated (cd as is),
@@ -298,6 +304,9 @@ class SectionSet:
         Hermite coefficients in the local coordinate s in [0, 1] of each
         0.25-deg interval: rows 0..719 for alpha in [0, pi], rows
         720..1439 for -alpha in [0, pi] with cl and cm negated.
+    rows : ndarray, shape (n_sections * 2 * 720, 15)
+        One row per interval, for the compiled lookups: cl c0..c3, dcl/dalpha
+        d0..d2 [1/rad], cd c0..c3, cm c0..c3.
     alpha_zero_lift, alpha_stall_pos, alpha_stall_neg, alpha_deep_pos, alpha_deep_neg : ndarray, shape (n_sections,)
         The sections' derived angles [rad] (see `Section`).
     """
@@ -319,9 +328,10 @@ class SectionSet:
         # one gather-friendly row per interval: cl c0..c3, dcl/dalpha d0..d2 [1/rad],
         # cd c0..c3, cm c0..c3, shape (n_sections * 2N, 15)
         cl = self.coef_cl.reshape(-1, 4)
-        self._rows = np.ascontiguousarray(np.concatenate(
-            (cl, cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / _H,
+        self.rows = np.ascontiguousarray(np.concatenate(
+            (cl, cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / GRID_STEP_RAD,
              self.coef_cd.reshape(-1, 4), self.coef_cm.reshape(-1, 4)), axis=1))
+        self._rows = self.rows      # the name tunnel.stepping reads (to be switched)
         for key in ("alpha_zero_lift", "alpha_stall_pos", "alpha_stall_neg", "alpha_deep_pos",
                     "alpha_deep_neg"):
             setattr(self, key, np.array([getattr(s, key) for s in self.sections]))
@@ -371,13 +381,13 @@ class SectionSet:
             r = alpha - _TWO_PI * np.rint(alpha / _TWO_PI)
         finite = np.isfinite(r)
         x = np.where(finite, np.abs(r), 0.0)
-        u = x / _H
-        j = np.minimum(np.floor(u), _N_HALF - 1)
+        u = x / GRID_STEP_RAD
+        j = np.minimum(np.floor(u), GRID_INTERVALS - 1)
         s = u - j
         neg = r < 0.0
-        row = index.astype(np.intp) * (2 * _N_HALF) + neg * _N_HALF + j.astype(np.intp)
+        row = index.astype(np.intp) * (2 * GRID_INTERVALS) + neg * GRID_INTERVALS + j.astype(np.intp)
 
-        c = self._rows[row]                       # (..., 15)
+        c = self.rows[row]                       # (..., 15)
         cl_t = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
         dcl = c[..., 4] + s * (c[..., 5] + s * c[..., 6])
         cd = c[..., 7] + s * (c[..., 8] + s * (c[..., 9] + s * c[..., 10]))
@@ -393,7 +403,7 @@ class SectionSet:
 # CSV files
 # --------------------------------------------------------------------------------------------
 
-_COLUMNS = ("alpha_deg", "cl", "cd", "cm")
+TABLE_COLUMNS = ("alpha_deg", "cl", "cd", "cm")
 
 
 def _make_section(name: str, alpha_deg: np.ndarray, cl, cd, cm, source: str) -> Section:
@@ -456,7 +466,7 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
         if header is None:
             header = cells
             for col in header:
-                if col not in _COLUMNS:
+                if col not in TABLE_COLUMNS:
                     raise ValueError(f"line {lineno}: unknown column {col!r} "
                                      f"(expected alpha_deg, cl and optionally cd, cm)")
             if len(set(header)) != len(header):
@@ -525,9 +535,9 @@ def write_section_csv(path: str | os.PathLike, table, header_lines: Sequence[str
     appears); alpha with up to 10 significant digits.  Lines end with
     ``\\n``.
     """
-    cols = [np.asarray(table[k], dtype=float) for k in _COLUMNS]
+    cols = [np.asarray(table[k], dtype=float) for k in TABLE_COLUMNS]
     lines = [f"# {h}".rstrip() for h in header_lines]
-    lines.append(",".join(_COLUMNS))
+    lines.append(",".join(TABLE_COLUMNS))
     a = cols[0] + 0.0
     vals = [_rounded(c) for c in cols[1:]]
     for i in range(a.size):
