@@ -11,8 +11,9 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from tunnel import batch
-from tunnel.batch import execute, load_campaign, plan, stored_task_id, write_index
+from tunnel.batch import execute, stored_task_id
+from tunnel.campaign import load_campaign, plan
+from tunnel.io.index_page import write_index
 from tunnel.io.toml import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -293,13 +294,13 @@ def test_cli_exit_codes_and_missing_compare_warning(tmp_path):
 def test_code_change_changes_task_ids(tmp_path, monkeypatch):
     """The code version is part of a task's identity: other source, other ids (so a
     re-run after a solver change recomputes instead of keeping stale results)."""
-    from tunnel import batch
+    from tunnel import campaign
 
     p = _campaign(tmp_path, ["specimens/basic_wing.toml"])
     before = [t.id for t in plan(load_campaign(p))]
-    monkeypatch.setattr(batch, "code_fingerprint", lambda: "another version of the source")
+    monkeypatch.setattr(campaign, "code_fingerprint", lambda: "another version of the source")
     after = [t.id for t in plan(load_campaign(p))]
-    assert before != after and len(batch.code_fingerprint()) > 0
+    assert before != after and len(campaign.code_fingerprint()) > 0
 
 
 def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):

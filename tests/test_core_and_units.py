@@ -308,7 +308,7 @@ def test_rig_in_other_units_is_refused_naming_both_files(tmp_path):
 def test_campaign_converts_defaults_and_refuses_a_rig_in_other_units(tmp_path):
     from pathlib import Path
 
-    from tunnel.batch import load_campaign, plan
+    from tunnel.campaign import load_campaign, plan
     from tunnel.io.toml import InputError
 
     root = Path(__file__).resolve().parents[1]

@@ -877,7 +877,7 @@ def show(specimen: SpecimenArg,
     """Draw the panels, control points and the initial wake (paper Figs. 1-2)."""
 
     def body():
-        from tunnel.io.geometry_plot import plot_specimen
+        from tunnel.plots.geometry import plot_specimen
 
         spec = _load_specimen(specimen)
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}

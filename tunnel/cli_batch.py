@@ -1,7 +1,8 @@
 """``tunnel batch CAMPAIGN.toml [--workers N] [--scheduler ADDRESS] [--out DIR]``.
 
 `register(app)` adds the command to a typer app (tunnel.cli calls it).  The
-work is in `tunnel.batch`; this module parses options, shows a rich progress
+work is in `tunnel.campaign` (loading, planning), `tunnel.batch` (running) and
+`tunnel.io.index_page` (the report index); this module parses options, shows a rich progress
 bar with one line per finished run, prints the final table (run, status,
 seconds, message) and writes the report index.
 
@@ -53,7 +54,9 @@ def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from tunnel.batch import execute, load_campaign, plan, write_index
+    from tunnel.batch import execute
+    from tunnel.campaign import load_campaign, plan
+    from tunnel.io.index_page import write_index
     from tunnel.io.toml import InputError
 
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
@@ -103,7 +106,8 @@ def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: 
 def _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, progress, bar, job, finished) -> int:
     from rich.table import Table
 
-    from tunnel.batch import execute, write_index
+    from tunnel.batch import execute
+    from tunnel.io.index_page import write_index
 
     def track(task, result):
         finished.append(result)

@@ -13,7 +13,7 @@ written once, here:
 
 Every source of values goes through the same pydantic models: a rig or
 maneuver file (`tunnel.io.toml.load_rig`, `tunnel.io.maneuver`), a campaign
-run (`tunnel.batch`) and command-line options (`tunnel.cli`), the last two
+run (`tunnel.campaign`) and command-line options (`tunnel.cli`), the last two
 with `override`, the one function that applies changes to a configuration
 and validates the result.  Each rule therefore exists once: finite numbers
 only, velocity and density > 0, amplitude in (0, 90] deg, |beta| <= 90 deg,

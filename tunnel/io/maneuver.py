@@ -41,7 +41,8 @@ from __future__ import annotations
 import os
 
 from tunnel.config import ConfigError, FlightRig, validate
-from tunnel.io.toml import InputError, _got, _read_toml
+from tunnel.config import describe
+from tunnel.io.toml import InputError, read_toml
 
 
 def load_flight_rig(path: str | os.PathLike) -> tuple[FlightRig, dict]:
@@ -61,9 +62,9 @@ def load_flight_rig(path: str | os.PathLike) -> tuple[FlightRig, dict]:
         of range (altitude outside the atmosphere model, |alpha|, |beta|
         >= 90 deg, ...), bad schedule entry.
     """
-    file, _text, raw = _read_toml(path)
+    file, _text, raw = read_toml(path)
     if raw.get("kind") != "free-flight":
-        raise InputError(file, "kind", f"expected 'free-flight' (got {_got(raw['kind']) if 'kind' in raw else 'nothing'})")
+        raise InputError(file, "kind", f"expected 'free-flight' (got {describe(raw['kind']) if 'kind' in raw else 'nothing'})")
     if "units" not in raw:
         raise InputError(file, "units", "missing key")
     try:

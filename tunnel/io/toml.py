@@ -1,8 +1,9 @@
 """Specimen and rig files (TOML): reading, validating, translating.
 
-This is the only module that knows the file keys of formats.md.  It parses a
-file with `tomllib`, validates it with pydantic v2 models (strict types, no
-unknown keys, finite numbers), and translates it into the data model of
+With its schema (`tunnel.io.specimen_schema`) this is the only module that
+knows the file keys of formats.md.  It parses a file with `tomllib`,
+validates it with pydantic v2 models (strict types, no unknown keys, finite
+numbers), and translates it into the data model of
 `tunnel.specimen` (angles in radians) or, for a rig file, into the frozen
 configuration of its kind (`tunnel.config`, whose models hold the rules).
 
@@ -45,13 +46,14 @@ import os
 import re
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ValidationError
 
 from tunnel.config import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
                            one_line, parse_angles, validate)
+from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
 __all__ = ["InputError", "load_specimen", "load_rig", "parse_alpha_list"]
 
@@ -106,7 +108,7 @@ def _validate(model: type[BaseModel], data: dict, file: str) -> Any:
         raise InputError(file, key or "(top level)", msg) from None
 
 
-def _read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
+def read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
     """Read and parse a TOML file; returns (file as given, text, table)."""
     file = os.fspath(path)
     try:
@@ -136,107 +138,6 @@ def _read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
             raise InputError(file, "end of file", f"invalid TOML: {m.group(1)}") from None
         raise InputError(file, "", f"invalid TOML: {msg}") from None
     return file, text, table
-
-
-# --------------------------------------------------------------------------- models
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False)
-
-
-def _positive_chord(value: float) -> float:
-    if not value > 0:
-        raise ValueError(f"chord must be > 0 (got {value!r})")
-    return value
-
-
-def _three(value: list[float]) -> list[float]:
-    if len(value) != 3:
-        raise ValueError(f"expected 3 values, x y z (got {len(value)})")
-    return value
-
-
-Positive = Annotated[float, Field(gt=0)]
-Vector3 = Annotated[list[float], AfterValidator(_three)]
-Chord = Annotated[float, AfterValidator(_positive_chord)]
-Name = Annotated[str, Field(min_length=1)]
-
-
-class _Reference(_Model):
-    area: Positive
-    span: Positive
-    chord: Positive
-    moment_center: Vector3
-    notes: str | None = None
-
-
-class _Mass(_Model):
-    weight: Positive
-    Ixx: Positive
-    Iyy: Positive
-    Izz: Positive
-    Ixz: float = 0.0
-    notes: str | None = None
-
-
-class _ReynoldsTable(_Model):
-    reynolds: Positive
-    table: Name
-    roughness: Name = "smooth"
-    notes: str | None = None
-
-
-class _Section(_Model):
-    table: Name | None = None
-    tables: Annotated[list[_ReynoldsTable], Field(min_length=1)] | None = None
-    roughness: Name = "smooth"
-    notes: str | None = None
-
-
-class _Surface(_Model):
-    name: Name
-    kind: Literal["mirrored", "single"]
-    root_quarter_chord: Vector3
-    span: Positive
-    dihedral_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
-    incidence_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
-    sweep_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
-    chords: Annotated[list[Chord], Field(min_length=1)] | None = None
-    panels: Annotated[int, Field(ge=1, le=10_000)] | None = None
-    spacing: Literal["cosine", "uniform"] | None = None
-    stations: Annotated[list[float], Field(min_length=2)] | None = None
-    station_chords: Annotated[list[Chord], Field(min_length=2)] | None = None
-    station_sections: Annotated[list[Name], Field(min_length=2)] | None = None
-    sections: Any = None  # a name or a list of names: checked in translation
-    notes: str | None = None
-
-
-class _Loads(_Model):
-    section_moment: bool = True
-    notes: str | None = None
-
-
-class _Body(_Model):
-    name: Name
-    stations: Annotated[list[float], Field(min_length=2)]    # body-axis x, nose first
-    radii: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2)]
-    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]   # y, z of the axis
-    crossflow_cd: Annotated[float, Field(ge=0)] = 1.2
-    crossflow_eta: Annotated[float, Field(gt=0, le=1)] = 1.0
-    notes: str | None = None
-
-
-class _SpecimenFile(_Model):
-    name: Name
-    units: Literal["ft-slug-s", "m-kg-s"]
-    reference: _Reference
-    mass: _Mass | None = None
-    loads: _Loads = _Loads()
-    sections: Annotated[dict[str, _Section], Field(min_length=1)]
-    surfaces: Annotated[list[_Surface], Field(min_length=1)]
-    bodies: list[_Body] = []
-    notes: str | None = None
 
 
 # --------------------------------------------------------------------------- angle lists
@@ -288,7 +189,7 @@ def load_rig(path: str | os.PathLike):
         or a value that breaks a rule of `tunnel.config` (one line naming
         the file and the key).
     """
-    file, _text, raw = _read_toml(path)
+    file, _text, raw = read_toml(path)
     if "kind" not in raw:
         raise InputError(file, "kind", "missing key")
     kind = raw["kind"]
@@ -342,7 +243,7 @@ def _check_known(names: list[str], known: dict, file: str, key: str, indexed: bo
                              f"unknown section {name!r} (known: {', '.join(known)})")
 
 
-def _surface(s: _Surface, i: int, known: dict, file: str):
+def _surface(s: SurfaceTable, i: int, known: dict, file: str):
     """Translate one validated ``[[surfaces]]`` table into a `Surface`."""
     from tunnel.specimen import Surface
 
@@ -448,7 +349,7 @@ def _read_table(base: Path, table: str, name: str, file: str, key: str):
         raise InputError(file, key, f"cannot read {table!r}: {exc.strerror or exc}") from None
 
 
-def _load_sections(model: _SpecimenFile, base: Path, file: str) -> dict:
+def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
     """Each ``[sections.NAME]``: one ``table``, or ``tables`` (each with its ``reynolds``
     and ``roughness``) of which those of the section's ``roughness`` are used."""
     from tunnel.sections import ReynoldsSection
@@ -511,8 +412,8 @@ def load_specimen(path: str | os.PathLike):
     """
     from tunnel.specimen import MassProperties, Specimen
 
-    file, text, raw = _read_toml(path)
-    model = _validate(_SpecimenFile, raw, file)
+    file, text, raw = read_toml(path)
+    model = _validate(SpecimenFile, raw, file)
     sections = _load_sections(model, Path(file).parent, file)
     surfaces = []
     seen: dict[str, int] = {}

@@ -1,10 +1,15 @@
-"""A picture of the panels, control points and the initial wake (paper Figs. 1-2)."""
+"""A picture of the panels, control points and the initial wake (paper Figs. 1-2).
+
+The wake rows come from `tunnel.initial_wake.initial_wake_rows`; this module only draws.
+"""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+
+from tunnel.initial_wake import initial_wake_rows
+
+__all__ = ["plot_specimen"]
 
 
 def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, rows_per_chord: float = 1.0):
@@ -16,23 +21,7 @@ def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, r
     """
     from matplotlib.figure import Figure
 
-    from tunnel.geometry import discretize
-    from tunnel.rigs import FixedAttitude
-    from tunnel.stepping import Aerodynamics, SolverOptions, rotate_back
-
-    lat = discretize(specimen)
-    V = 1.0
-    c = specimen.reference_chord
-    dt = c / (rows_per_chord * V)
-    opts = SolverOptions(wake_chords=wake_chords, core_radius=0.0)
-    aero = Aerodynamics.build(specimen, opts, V, 1.0, lattice=lat)
-    rig = FixedAttitude(np.array([math.radians(alpha_deg)]), np.zeros(1), np.zeros((1, 3)), V)
-    pose = rig.pose(0.0)
-    wake = aero.initial_wake(pose, dt, True)
-    shed = aero.shedding_line(pose, dt)
-    rows = np.concatenate([shed[:, None], wake.nodes], axis=1)[0]          # (R+1, n, 2, 3) inertial
-    rel = rows - pose.position[0]
-    body = rotate_back(pose.rotation, rel.reshape(1, -1, 3)).reshape(rel.shape) + aero.moment_center
+    lat, body = initial_wake_rows(specimen, alpha_deg, wake_chords, rows_per_chord)
     fig = Figure(figsize=(12, 8))
     views = [("top view (x forward, y right)", 1, 0, False), ("front view", 1, 2, True), ("side view", 0, 2, True)]
     axes = [fig.add_subplot(2, 2, k + 1) for k in range(3)]

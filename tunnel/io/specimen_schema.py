@@ -1,0 +1,114 @@
+"""The specimen file's schema (formats.md): one pydantic model per TOML table.
+
+Strict types, no unknown keys, finite numbers; `tunnel.io.toml.load_specimen`
+validates a file against `SpecimenFile` and translates it into the data model
+of `tunnel.specimen`.  The rules that need more than one key (chords or
+panels, section names, coincident panels) are checked in the translation.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+
+__all__ = ["StrictModel", "Positive", "Vector3", "Chord", "Name", "ReferenceTable", "MassTable", "ReynoldsTableEntry",
+           "SectionEntry", "SurfaceTable", "LoadsTable", "BodyTable", "SpecimenFile"]
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False)
+
+
+def positive_chord(value: float) -> float:
+    if not value > 0:
+        raise ValueError(f"chord must be > 0 (got {value!r})")
+    return value
+
+
+def three_values(value: list[float]) -> list[float]:
+    if len(value) != 3:
+        raise ValueError(f"expected 3 values, x y z (got {len(value)})")
+    return value
+
+
+Positive = Annotated[float, Field(gt=0)]
+Vector3 = Annotated[list[float], AfterValidator(three_values)]
+Chord = Annotated[float, AfterValidator(positive_chord)]
+Name = Annotated[str, Field(min_length=1)]
+
+
+class ReferenceTable(StrictModel):
+    area: Positive
+    span: Positive
+    chord: Positive
+    moment_center: Vector3
+    notes: str | None = None
+
+
+class MassTable(StrictModel):
+    weight: Positive
+    Ixx: Positive
+    Iyy: Positive
+    Izz: Positive
+    Ixz: float = 0.0
+    notes: str | None = None
+
+
+class ReynoldsTableEntry(StrictModel):
+    reynolds: Positive
+    table: Name
+    roughness: Name = "smooth"
+    notes: str | None = None
+
+
+class SectionEntry(StrictModel):
+    table: Name | None = None
+    tables: Annotated[list[ReynoldsTableEntry], Field(min_length=1)] | None = None
+    roughness: Name = "smooth"
+    notes: str | None = None
+
+
+class SurfaceTable(StrictModel):
+    name: Name
+    kind: Literal["mirrored", "single"]
+    root_quarter_chord: Vector3
+    span: Positive
+    dihedral_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
+    incidence_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
+    sweep_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
+    chords: Annotated[list[Chord], Field(min_length=1)] | None = None
+    panels: Annotated[int, Field(ge=1, le=10_000)] | None = None
+    spacing: Literal["cosine", "uniform"] | None = None
+    stations: Annotated[list[float], Field(min_length=2)] | None = None
+    station_chords: Annotated[list[Chord], Field(min_length=2)] | None = None
+    station_sections: Annotated[list[Name], Field(min_length=2)] | None = None
+    sections: Any = None  # a name or a list of names: checked in translation
+    notes: str | None = None
+
+
+class LoadsTable(StrictModel):
+    section_moment: bool = True
+    notes: str | None = None
+
+
+class BodyTable(StrictModel):
+    name: Name
+    stations: Annotated[list[float], Field(min_length=2)]    # body-axis x, nose first
+    radii: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2)]
+    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]   # y, z of the axis
+    crossflow_cd: Annotated[float, Field(ge=0)] = 1.2
+    crossflow_eta: Annotated[float, Field(gt=0, le=1)] = 1.0
+    notes: str | None = None
+
+
+class SpecimenFile(StrictModel):
+    name: Name
+    units: Literal["ft-slug-s", "m-kg-s"]
+    reference: ReferenceTable
+    mass: MassTable | None = None
+    loads: LoadsTable = LoadsTable()
+    sections: Annotated[dict[str, SectionEntry], Field(min_length=1)]
+    surfaces: Annotated[list[SurfaceTable], Field(min_length=1)]
+    bodies: list[BodyTable] = []
+    notes: str | None = None
