@@ -1,126 +1,152 @@
-"""Layer order of the modules around the solver: domain code, figures, runners, command line.
+"""The package's layers: every module imports only its own layer and the layers below.
 
-Lowest first:
+docs/architecture.md names the layers and what each module does.  Two checks:
 
-1. domain: records, reduction, the plot data (`tunnel.plot_data`, `tunnel.span_loads`),
-   section tables (`tunnel.sections`, `tunnel.section_builder`), campaign files
-   (`tunnel.campaign`), input files (`tunnel.io.toml`, ...), tunnel data (`tunnel.io.tables`),
-   the branch map;
-2. figures: `tunnel.plots` (draws what layer 1 computes);
-3. runners and pages: `tunnel.batch`, `tunnel.io.index_page`;
-4. the command line: `tunnel.cli*`.
-
-Each layer is imported in a fresh interpreter in which the layers above it cannot be
-imported (a meta-path finder refuses them), and the source of each layer is searched for
-imports of a higher layer anywhere, including inside functions (the lazy imports that keep
-start-up light).  A module that reached upwards fails here with the name it reached for.
+- every ``import`` of a tunnel module anywhere in the package (at the top of a file or
+  inside a function) goes to the same or a lower layer, and the modules import no
+  private (underscore) name of another module, and there is no import cycle;
+- each layer imports (its modules at module level) with every higher layer's modules
+  made unimportable, in a fresh interpreter.
 """
 
 from __future__ import annotations
 
 import ast
+import fnmatch
 import subprocess
 import sys
-from pathlib import Path
+import textwrap
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parents[1] / "tunnel"
+from tests.conftest import ROOT
 
-DOMAIN = ["tunnel.records", "tunnel.reduction", "tunnel.plot_data", "tunnel.span_loads", "tunnel.sections",
-          "tunnel.section_builder", "tunnel.section_builder.post_stall", "tunnel.section_builder.table",
-          "tunnel.section_builder.summary", "tunnel.section_builder.polar", "tunnel.section_builder.airfoil",
-          "tunnel.section_builder.recipe", "tunnel.campaign", "tunnel.io.tables", "tunnel.io.toml",
-          "tunnel.io.specimen_schema", "tunnel.io.maneuver", "tunnel.branches", "tunnel.initial_wake"]
-FIGURES = ["tunnel.plots", "tunnel.plots.style", "tunnel.plots.static", "tunnel.plots.oscillation",
-           "tunnel.plots.flight", "tunnel.plots.span_loads", "tunnel.plots.comparison", "tunnel.plots.sections",
-           "tunnel.plots.render", "tunnel.plots.geometry"]
-RUNNERS = ["tunnel.batch", "tunnel.io.index_page"]
-COMMAND_LINE = ["tunnel.cli", "tunnel.cli_batch", "tunnel.cli_flight", "tunnel.cli_sections"]
-
-#: (layer, the packages above it)
+#: Lowest first; a module's layer is the first whose patterns match its dotted name.
 LAYERS = [
-    (DOMAIN, FIGURES[:1] + RUNNERS + COMMAND_LINE),
-    (FIGURES, RUNNERS + COMMAND_LINE),
-    (RUNNERS, COMMAND_LINE),
+    ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel.kernels",
+                     "tunnel.sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
+                     "tunnel.lifting_line", "tunnel.options", "tunnel.frames", "tunnel.records",
+                     "tunnel.reduction", "tunnel.maneuver", "tunnel.atmosphere", "tunnel.rigid_body",
+                     "tunnel.dynamic_stall"]),
+    ("aerodynamics", ["tunnel.model", "tunnel.wake", "tunnel.influence", "tunnel.guesses", "tunnel.recovery",
+                      "tunnel.loads", "tunnel.step"]),
+    ("motion", ["tunnel.march", "tunnel.rigs"]),
+    ("configuration", ["tunnel.config", "tunnel.resources"]),
+    ("runs", ["tunnel.runs", "tunnel.trim", "tunnel.modes", "tunnel.flight", "tunnel.branches",
+              "tunnel.section_builder", "tunnel.section_builder.*", "tunnel.sectionbuild*", "tunnel.plot_data",
+              "tunnel.plot_data.*", "tunnel.span_loads", "tunnel.initial_wake"]),
+    ("files", ["tunnel.io", "tunnel.io.*", "tunnel.campaign", "tunnel.plots", "tunnel.plots.*"]),
+    ("interface", ["tunnel.api", "tunnel.batch", "tunnel.batch.*"]),
+    ("command line", ["tunnel.cli", "tunnel.cli_*", "tunnel.cli.*", "tunnel.__main__"]),
 ]
 
-_REFUSE = """
-import importlib, importlib.abc, sys
-above = {above!r}
-class Refuse(importlib.abc.MetaPathFinder):
-    def find_spec(self, name, path=None, target=None):
-        if any(name == a or name.startswith(a + ".") for a in above):
-            raise ImportError("import of " + name + " refused: it is above this layer")
-        return None
-sys.meta_path.insert(0, Refuse())
-for name in {layer!r}:
-    importlib.import_module(name)
-print("imported", len({layer!r}))
-"""
+
+def _modules() -> dict[str, ast.Module]:
+    out = {}
+    for path in sorted((ROOT / "tunnel").rglob("*.py")):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        out[name] = ast.parse(path.read_text(encoding="utf-8"))
+    return out
 
 
-@pytest.mark.parametrize("layer, above", LAYERS, ids=["domain", "figures", "runners"])
-def test_each_layer_imports_without_the_layers_above(layer, above):
-    out = subprocess.run([sys.executable, "-c", _REFUSE.format(layer=layer, above=above)],
-                         capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr.strip().splitlines()[-1:]
-    assert out.stdout.split() == ["imported", str(len(layer))]
+MODULES = _modules()
 
 
-def _source(module: str) -> Path:
-    path = PACKAGE.parent / Path(*module.split("."))
-    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+def _layer(name: str) -> int:
+    for i, (_, patterns) in enumerate(LAYERS):
+        if any(fnmatch.fnmatchcase(name, p) for p in patterns):
+            return i
+    raise AssertionError(f"{name} is in no layer: add it to tests/test_layers.py and docs/architecture.md")
 
 
-def _imported(module: str) -> set[str]:
-    """Every module a source file imports, at any depth (absolute names)."""
-    tree = ast.parse(_source(module).read_text(encoding="utf-8"))
-    names = set()
+def _target(name: str) -> str | None:
+    """The package module an imported dotted name lives in."""
+    while name not in MODULES and "." in name:
+        name = name.rsplit(".", 1)[0]
+    return name if name in MODULES and name != "tunnel" else None
+
+
+def _imports(tree: ast.Module):
+    """(module imported, names imported from it) of every tunnel import in a module."""
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module)
-            names.update(f"{node.module}.{a.name}" for a in node.names)
-    return names
+            for a in node.names:
+                if a.name.startswith("tunnel"):
+                    yield a.name, []
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("tunnel"):
+            names = [a.name for a in node.names]
+            if node.module == "tunnel":       # `from tunnel import kernels`: the submodules
+                for a in names:
+                    yield f"tunnel.{a}", []
+            else:
+                yield node.module, names
 
 
-@pytest.mark.parametrize("layer, above", LAYERS, ids=["domain", "figures", "runners"])
-def test_no_lazy_import_reaches_a_higher_layer(layer, above):
-    bad = {m: sorted(n for n in _imported(m) if any(n == a or n.startswith(a + ".") for a in above))
-           for m in layer}
-    assert not {m: v for m, v in bad.items() if v}
+def test_every_module_has_a_layer():
+    for name in MODULES:
+        if name != "tunnel":
+            _layer(name)
 
 
-#: Private names still imported across modules, by files being restructured elsewhere
-#: (issue 11 items 2-3); each is to be switched to a public name and removed from this list.
-KNOWN_PRIVATE_IMPORTS = {
-    ("tunnel/stepping.py", "tunnel.geometry", "_cross"),
-    ("tunnel/stepping.py", "tunnel.sections", "_H"),
-    ("tunnel/stepping.py", "tunnel.sections", "_N_HALF"),
-    ("tunnel/branches.py", "tunnel.runs", "_case_record"),
-    ("tunnel/branches.py", "tunnel.runs", "_options_dict"),
-    ("tunnel/branches.py", "tunnel.runs", "_panel_geometry"),
-    ("tunnel/branches.py", "tunnel.runs", "_units"),
-    ("tunnel/flight.py", "tunnel.runs", "_options_dict"),
-    ("tunnel/flight.py", "tunnel.runs", "_panel_geometry"),
-    ("tunnel/flight.py", "tunnel.runs", "_units"),
-} | {("tunnel/cli_flight.py", "tunnel.cli", name) for name in (
-    "_assess", "_command_line", "_config_error", "_console", "_core_option", "_fail", "_guard", "_load_specimen",
-    "_main", "_run_and_write", "_solver_options", "_summary")}
+def test_imports_go_down_the_layers_and_never_to_private_names():
+    bad = []
+    for name, tree in MODULES.items():
+        if name == "tunnel":
+            continue                 # the package re-exports tunnel.api lazily
+        here = _layer(name)
+        for module, names in _imports(tree):
+            target = _target(module)
+            if target is None or target == name:
+                continue
+            if _layer(target) > here:
+                bad.append(f"{name} ({LAYERS[here][0]}) imports {target} ({LAYERS[_layer(target)][0]})")
+            private = [n for n in names if n.startswith("_") and n != "__version__"]
+            if private:
+                bad.append(f"{name} imports private {', '.join(private)} from {target}")
+    assert not bad, "\n".join(bad)
 
 
-def test_no_module_imports_another_modules_private_names():
-    """``from tunnel.x import _name`` across modules (private modules such as
-    `tunnel._compiled` are imported whole, as modules)."""
-    found = set()
-    for path in sorted(PACKAGE.rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("tunnel"):
-                for alias in node.names:
-                    if (alias.name.startswith("_") and not alias.name.startswith("__")
-                            and (node.module + "." + alias.name) != "tunnel._compiled"):
-                        found.add((path.relative_to(PACKAGE.parent).as_posix(), node.module, alias.name))
-    assert found - KNOWN_PRIVATE_IMPORTS == set()
-    assert KNOWN_PRIVATE_IMPORTS - found == set(), "switched: remove from KNOWN_PRIVATE_IMPORTS"
+def test_no_import_cycles():
+    graph = {name: {t for m, _ in _imports(tree) if (t := _target(m)) and t != name}
+             for name, tree in MODULES.items() if name != "tunnel"}
+    state: dict[str, int] = {}
+    cycle: list[str] = []
+
+    def visit(node, path):
+        state[node] = 1
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                cycle.extend(path[path.index(nxt):] + [nxt] if nxt in path else [node, nxt])
+                return True
+            if state.get(nxt) is None and visit(nxt, path + [nxt]):
+                return True
+        state[node] = 2
+        return False
+
+    for node in sorted(graph):
+        if state.get(node) is None and visit(node, [node]):
+            break
+    assert not cycle, " -> ".join(cycle)
+
+
+@pytest.mark.parametrize("k", range(len(LAYERS)))
+def test_each_layer_imports_without_the_layers_above(k):
+    """In a fresh interpreter, imports of the higher layers' modules raise; the layer's
+    own modules still import."""
+    above = sorted(n for n in MODULES if n != "tunnel" and _layer(n) > k)
+    mine = sorted(n for n in MODULES if n != "tunnel" and _layer(n) <= k and n != "tunnel.__main__")
+    code = textwrap.dedent(f"""
+        import importlib, importlib.abc, sys
+        BLOCKED = set({above!r})
+        class Block(importlib.abc.MetaPathFinder):
+            def find_spec(self, name, path=None, target=None):
+                if name in BLOCKED:
+                    raise ImportError(f"{{name}} is above the layer")
+                return None
+        sys.meta_path.insert(0, Block())
+        for name in {mine!r}:
+            importlib.import_module(name)
+    """)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, f"layer {LAYERS[k][0]}: {res.stderr.strip().splitlines()[-1:]}"

@@ -1,7 +1,7 @@
 """``tunnel sections build RECIPE.toml [--out CSV]``: build a -180..180 deg section table.
 
 `register(app)` adds the ``sections`` command group to a typer app (tunnel.cli
-calls it).  The work is in `tunnel.section_builder` (`build_from_recipe`) and the figure
+calls it).  The work is in `tunnel.io.section_recipe` (`build_from_recipe`) and the figure
 in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV (`tunnel.sections.write_section_csv`)
 and its figure (same name, ``.png``) and prints what it wrote.
 
@@ -42,7 +42,7 @@ def run_build(recipe: Path, out: Optional[Path] = None) -> int:
 
     from tunnel.io.toml import InputError
     from tunnel.plots.sections import plot_section_table
-    from tunnel.section_builder import build_from_recipe
+    from tunnel.io.section_recipe import build_from_recipe
     from tunnel.sections import write_section_csv
 
     try:

@@ -34,21 +34,24 @@ def initial_wake_rows(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.
         The shedding line, then each wake row: the two trailing corners of
         each panel's ring, in body axes about the specimen's origin.
     """
+    from tunnel.frames import rotate_back
     from tunnel.geometry import discretize
+    from tunnel.model import build_model
+    from tunnel.options import SolverOptions
     from tunnel.rigs import FixedAttitude
-    from tunnel.stepping import Aerodynamics, SolverOptions, rotate_back
+    from tunnel.wake import initial_wake, shedding_line
 
     lat = discretize(specimen)
     V = 1.0
     c = specimen.reference_chord
     dt = c / (rows_per_chord * V)
     opts = SolverOptions(wake_chords=wake_chords, core_radius=0.0)
-    aero = Aerodynamics.build(specimen, opts, V, 1.0, lattice=lat)
+    model = build_model(specimen, opts, V, 1.0, lattice=lat)
     rig = FixedAttitude(np.array([math.radians(alpha_deg)]), np.zeros(1), np.zeros((1, 3)), V)
     pose = rig.pose(0.0)
-    wake = aero.initial_wake(pose, dt, True)
-    shed = aero.shedding_line(pose, dt)
+    wake = initial_wake(model, pose, dt, True)
+    shed = shedding_line(model, pose, dt)
     rows = np.concatenate([shed[:, None], wake.nodes], axis=1)[0]          # (R+1, n, 2, 3) inertial
     rel = rows - pose.position[0]
-    body = rotate_back(pose.rotation, rel.reshape(1, -1, 3)).reshape(rel.shape) + aero.moment_center
+    body = rotate_back(pose.rotation, rel.reshape(1, -1, 3)).reshape(rel.shape) + model.moment_center
     return lat, body

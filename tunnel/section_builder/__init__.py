@@ -9,7 +9,7 @@ module                                       builds a table from
                                              (`build_from_polar`)
 `tunnel.section_builder.airfoil`             an airfoil and a Reynolds number through
                                              NeuralFoil (`build_from_airfoil`)
-`tunnel.section_builder.recipe`              a recipe file (`build_from_recipe`,
+`tunnel.io.section_recipe`                   a recipe file (`build_from_recipe`,
                                              ``tunnel sections build``)
 ===========================================  ==========================================
 
@@ -33,7 +33,6 @@ from tunnel.section_builder.airfoil import (AIRFOIL_ALPHA_DEG, AIRFOIL_MIN_CONFI
 from tunnel.section_builder.polar import POLAR_BLEND_DEG, PolarSide, build_from_polar
 from tunnel.section_builder.post_stall import (SHELDAHL_ALPHA_DEG, SHELDAHL_CD, SHELDAHL_CL, viterna_cd_max,
                                                viterna_corrigan, viterna_zero_slope_cl)
-from tunnel.section_builder.recipe import build_from_recipe, read_polar_csv
 from tunnel.section_builder.summary import build_section_table
 from tunnel.section_builder.table import SectionTable
 
@@ -57,6 +56,4 @@ __all__ = [
     "attached_range",
     "cap_stall",
     "build_from_airfoil",
-    "read_polar_csv",
-    "build_from_recipe",
 ]

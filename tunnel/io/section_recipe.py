@@ -1,5 +1,6 @@
 """Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build its table
-by the method it names (summary values, a polar CSV, an airfoil through NeuralFoil)."""
+by the method it names (summary values, a polar CSV, an airfoil through NeuralFoil; the
+builders are `tunnel.section_builder`)."""
 
 from __future__ import annotations
 
