@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import tunnel.io.hdf5 as hdf5
-from tunnel.io.hdf5 import check_run_file, read_metadata, read_run, write_run
+from tunnel.io.hdf5 import check_run_file, read_metadata, read_run
+from tunnel.io.transaction import write_run
 from tunnel.records import CaseRecord, RunRecord
 
 SOURCE = '''name = "AA-1 Yankee, basic wing"  # naïve UTF-8 check: ° ±

@@ -19,7 +19,8 @@ import pytest
 import factories
 from tunnel import plot_data, plots
 from tunnel.span_loads import span_load
-from tunnel.io.hdf5 import read_run, write_run
+from tunnel.io.hdf5 import read_run
+from tunnel.io.transaction import write_run
 
 DPI = 60
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

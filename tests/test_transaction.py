@@ -19,8 +19,8 @@ import pytest
 
 from factories import roll_osc_run, static_run
 from tunnel.io import transaction
-from tunnel.io.hdf5 import previous_outputs, read_run, write_run
-from tunnel.io.transaction import DirectoryLock, OutputBusy, Transaction, recover, write_result
+from tunnel.io.hdf5 import previous_outputs, read_run
+from tunnel.io.transaction import DirectoryLock, OutputBusy, Transaction, recover, write_result, write_run
 
 
 def _listing(directory: Path) -> list[str]:

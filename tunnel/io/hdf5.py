@@ -35,12 +35,12 @@ be repeated from its file alone and a changed table is detected; and the root
 attribute ``figures``, the names of the PNG files written with this result
 (the result's output set, `previous_outputs`).
 
-`write_run` writes through `tunnel.io.transaction.Transaction` (staged in a
-hidden directory beside the target, renamed onto ``path`` only when
-complete), so an interrupted run never leaves a file that looks finished, and
-an existing file is replaced whole or not at all.  `write_file` writes the
-contents to a given path without that machinery, for a transaction that also
-holds the figures.
+`tunnel.io.transaction.write_run` writes through a
+`tunnel.io.transaction.Transaction` (staged in a hidden directory beside the
+target, renamed onto ``path`` only when complete), so an interrupted run
+never leaves a file that looks finished, and an existing file is replaced
+whole or not at all.  `write_file` here writes the contents to a given path
+without that machinery, for the transaction.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ import numpy as np
 from tunnel.conventions import quantity_unit
 from tunnel.records import CaseRecord, RunRecord
 
-__all__ = ["write_run", "write_file", "previous_outputs", "read_run", "read_metadata", "check_run_file", "default_units",
+__all__ = ["check_reduction", "write_file", "previous_outputs", "read_run", "read_metadata", "check_run_file", "default_units",
            "default_frame", "FORMAT", "SCHEMA_VERSION"]
 
 FORMAT = "tunnel-run"
@@ -254,7 +254,7 @@ def _read_case(group: h5py.Group) -> CaseRecord:
     )
 
 
-def _check_reduction(reduction: dict) -> None:
+def check_reduction(reduction: dict) -> None:
     lengths = {}
     for name, value in reduction.items():
         array = np.asarray(value)
@@ -310,56 +310,15 @@ def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str, figures=(
 def write_file(path, run: RunRecord, tunnel_version: str, figures=()) -> Path:
     """Write a run's HDF5 contents to ``path`` as it is (no temporary name, no lock).
 
-    For a `tunnel.io.transaction.Transaction` staging path; `write_run` is
+    For a `tunnel.io.transaction.Transaction` staging path; `tunnel.io.transaction.write_run` is
     the safe writer for a final path.  ``figures`` are the names of the PNG
     files of the same result (root attribute ``figures``).  Raises as
-    `write_run`; a failed write leaves a partial file at ``path``.
+    `tunnel.io.transaction.write_run`; a failed write leaves a partial file at ``path``.
     """
     path = Path(path)
-    _check_reduction(run.reduction)
+    check_reduction(run.reduction)
     with h5py.File(path, "w") as f:
         _write_contents(f, run, tunnel_version, figures)
-    return path
-
-
-def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
-    """Write a run to an HDF5 result file, atomically.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Target file; its directory is created if missing.  An existing file
-        is replaced only once the new one is complete; figures of the old
-        result (its ``figures`` attribute) are removed with it, since they no
-        longer describe the file.
-    run : RunRecord
-        The results; ``run.reduction`` columns must be 1-D of equal length.
-    tunnel_version : str
-        Stored in the root attribute ``tunnel_version``.
-
-    Returns
-    -------
-    pathlib.Path
-        The path written.
-
-    Raises
-    ------
-    ValueError
-        Reduction columns of unequal length or not 1-D.
-    TypeError
-        A value HDF5 cannot hold (the message names it).
-    tunnel.io.transaction.OutputBusy
-        Another process is writing the same result.
-    Any exception leaves no temporary file and ``path`` untouched.
-    """
-    from tunnel.io.transaction import Transaction
-
-    path = Path(path)
-    _check_reduction(run.reduction)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with Transaction(path) as txn:
-        write_file(txn.stage(path.name), run, tunnel_version)
-        txn.commit(remove=previous_outputs(path))
     return path
 
 
@@ -426,7 +385,7 @@ def read_metadata(path) -> dict:
 
 
 def read_run(path) -> RunRecord:
-    """Read a result file written by `write_run`.
+    """Read a result file written by `tunnel.io.transaction.write_run` (or `write_result`).
 
     Returns
     -------

@@ -41,8 +41,12 @@ import os
 import secrets
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-__all__ = ["Transaction", "OutputBusy", "DirectoryLock", "recover", "COMMIT_RECORD"]
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.records import RunRecord
+
+__all__ = ["Transaction", "OutputBusy", "DirectoryLock", "recover", "COMMIT_RECORD", "write_run", "write_result"]
 
 COMMIT_RECORD = "COMMIT"
 
@@ -334,3 +338,44 @@ def write_result(path, run, tunnel_version: str, *, png: bool = True, extra=(), 
         txn.abort()
         raise
     return [path] + [path.parent / name for name in figures]
+
+
+def write_run(path, run: RunRecord, tunnel_version: str) -> Path:
+    """Write a run to an HDF5 result file, atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Target file; its directory is created if missing.  An existing file
+        is replaced only once the new one is complete; figures of the old
+        result (its ``figures`` attribute) are removed with it, since they no
+        longer describe the file.
+    run : RunRecord
+        The results; ``run.reduction`` columns must be 1-D of equal length.
+    tunnel_version : str
+        Stored in the root attribute ``tunnel_version``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        Reduction columns of unequal length or not 1-D.
+    TypeError
+        A value HDF5 cannot hold (the message names it).
+    OutputBusy
+        Another process is writing the same result.
+    Any exception leaves no temporary file and ``path`` untouched.
+    """
+    from tunnel.io.hdf5 import check_reduction, previous_outputs, write_file
+
+    path = Path(path)
+    check_reduction(run.reduction)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with Transaction(path) as txn:
+        write_file(txn.stage(path.name), run, tunnel_version)
+        txn.commit(remove=previous_outputs(path))
+    return path
