@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnel.branches import map_branches, plot_branches
+from tunnel.branches import map_branches
+from tunnel.plots.static import plot_branches
 from tunnel.io.toml import load_specimen
 from tunnel.options import SolverOptions
 from tests.conftest import ROOT

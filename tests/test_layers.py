@@ -34,8 +34,8 @@ LAYERS = [
     ("configuration", ["tunnel.config", "tunnel.resources"]),
     ("runs", ["tunnel.runs", "tunnel.trim", "tunnel.modes", "tunnel.flight", "tunnel.branches",
               "tunnel.section_builder", "tunnel.section_builder.*", "tunnel.sectionbuild*", "tunnel.plot_data",
-              "tunnel.plot_data.*", "tunnel.campaign"]),
-    ("files", ["tunnel.io", "tunnel.io.*", "tunnel.plots", "tunnel.plots.*"]),
+              "tunnel.plot_data.*", "tunnel.span_loads", "tunnel.initial_wake"]),
+    ("files", ["tunnel.io", "tunnel.io.*", "tunnel.campaign", "tunnel.plots", "tunnel.plots.*"]),
     ("interface", ["tunnel.api", "tunnel.batch", "tunnel.batch.*"]),
     ("command line", ["tunnel.cli", "tunnel.cli_*", "tunnel.cli.*", "tunnel.__main__"]),
 ]

@@ -19,8 +19,8 @@ import pytest
 import factories
 from tests.conftest import TUNNEL_STATIC_CSV
 from tunnel.io import tables
-from tunnel.io.tables import (COMPARE_TABLE_COLUMNS, compare, format_compare_table, plot_compare,
-                              read_tunnel_csv)
+from tunnel.io.tables import COMPARE_TABLE_COLUMNS, compare, format_compare_table, read_tunnel_csv
+from tunnel.plots.comparison import plot_compare
 
 REFERENCE = TUNNEL_STATIC_CSV
 

@@ -122,7 +122,8 @@ def static(
 def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
     """`tunnel static --branches`: the branch map, its file and its diagram
     (<out stem>-branches.png)."""
-    from tunnel.branches import map_branches, plot_branches
+    from tunnel.branches import map_branches
+    from tunnel.plots.static import plot_branches
 
     def fn(progress=None, **kw):
         return map_branches(spec, params.alpha_deg, opts, velocity=params.velocity, density=params.density,
@@ -199,7 +200,8 @@ def _read_data(path: Path):
 
 def _compare(run, data, data_path: Path):
     """(comparison, overlay figure) of a run with tunnel data; one line on a mismatch."""
-    from tunnel.io.tables import compare, plot_compare
+    from tunnel.io.tables import compare
+    from tunnel.plots.comparison import plot_compare
 
     try:
         result = compare(run, data)
@@ -332,7 +334,7 @@ def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")]
     """Redraw every figure of a run from its result file alone."""
 
     def body():
-        from tunnel.io.plots import render_run
+        from tunnel.plots.render import render_run
 
         if out is not None and out.exists() and not out.is_dir():
             fail(f"--out: {str(out)!r} is a file; give the directory for the figures")
@@ -415,7 +417,7 @@ def show(specimen: SpecimenArg,
     """Draw the panels, control points and the initial wake (paper Figs. 1-2)."""
 
     def body():
-        from tunnel.io.geometry_plot import plot_specimen
+        from tunnel.plots.geometry import plot_specimen
 
         spec = load_specimen_file(specimen)
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}

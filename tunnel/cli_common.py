@@ -346,7 +346,7 @@ class PreloadWriters:
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
 
-                import tunnel.io.plots  # noqa: F401
+                import tunnel.plots  # noqa: F401
         except Exception:   # noqa: BLE001 - reported by the main thread's own import
             pass
 

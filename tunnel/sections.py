@@ -24,6 +24,8 @@ import numpy as np
 
 __all__ = [
     "GRID_STEP_DEG",
+    "TABLE_COLUMNS",
+    "pchip",
     "ReynoldsSection",
     "Section",
     "SectionSet",
@@ -203,7 +205,7 @@ def _periodic_pad(alpha: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndar
     return xa, ya
 
 
-def _pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Value and slope at ``t`` of the shape-preserving piecewise cubic through (x, y).
 
     Fritsch & Butland (1984) slopes, the weighted harmonic mean of the adjacent
@@ -246,7 +248,7 @@ def _half_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     ``value = c0 + s (c1 + s (c2 + s c3))``.
     """
     nodes = np.arange(TABLE_POINTS + 1) * TABLE_STEP
-    f, m = _pchip(x, y, nodes)
+    f, m = pchip(x, y, nodes)
     m = m * TABLE_STEP
     d = f[1:] - f[:-1]
     c = np.empty((TABLE_POINTS, 4))
@@ -299,6 +301,9 @@ class SectionSet:
         Hermite coefficients in the local coordinate s in [0, 1] of each
         0.25-deg interval: rows 0..719 for alpha in [0, pi], rows
         720..1439 for -alpha in [0, pi] with cl and cm negated.
+    rows : ndarray, shape (n_sections * 2 * 720, 15)
+        One row per interval, for the compiled lookups: cl c0..c3, dcl/dalpha
+        d0..d2 [1/rad], cd c0..c3, cm c0..c3.
     alpha_zero_lift, alpha_stall_pos, alpha_stall_neg, alpha_deep_pos, alpha_deep_neg : ndarray, shape (n_sections,)
         The sections' derived angles [rad] (see `Section`).
     """
@@ -394,7 +399,7 @@ class SectionSet:
 # CSV files
 # --------------------------------------------------------------------------------------------
 
-_COLUMNS = ("alpha_deg", "cl", "cd", "cm")
+TABLE_COLUMNS = ("alpha_deg", "cl", "cd", "cm")
 
 
 def _make_section(name: str, alpha_deg: np.ndarray, cl, cd, cm, source: str) -> Section:
@@ -457,7 +462,7 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
         if header is None:
             header = cells
             for col in header:
-                if col not in _COLUMNS:
+                if col not in TABLE_COLUMNS:
                     raise ValueError(f"line {lineno}: unknown column {col!r} "
                                      f"(expected alpha_deg, cl and optionally cd, cm)")
             if len(set(header)) != len(header):
@@ -526,9 +531,9 @@ def write_section_csv(path: str | os.PathLike, table, header_lines: Sequence[str
     appears); alpha with up to 10 significant digits.  Lines end with
     ``\\n``.
     """
-    cols = [np.asarray(table[k], dtype=float) for k in _COLUMNS]
+    cols = [np.asarray(table[k], dtype=float) for k in TABLE_COLUMNS]
     lines = [f"# {h}".rstrip() for h in header_lines]
-    lines.append(",".join(_COLUMNS))
+    lines.append(",".join(TABLE_COLUMNS))
     a = cols[0] + 0.0
     vals = [_rounded(c) for c in cols[1:]]
     for i in range(a.size):
