@@ -230,7 +230,7 @@ def bench_main_job(quick: bool) -> dict:
 
 def bench_steady(quick: bool) -> dict:
     from tunnel.rigs import FixedAttitude
-    from tunnel.sections import read_section_csv
+    from tunnel.section_files import read_section_csv
     from tunnel.specimen import Specimen, Surface
 
     sec = read_section_csv(ROOT / "specimens/sections/naca_64_2-415.csv", "naca_64_2_415")

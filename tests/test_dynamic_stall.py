@@ -18,7 +18,8 @@ import pytest
 
 from tunnel.dynamic_stall import (KirchhoffSections, SeparationLag, TimeConstants, lag_step,
                                   published_time_constants)
-from tunnel.sections import SectionSet, read_section_csv
+from tunnel.sections import SectionSet
+from tunnel.section_files import read_section_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,6 +23,7 @@ import json
 import math
 import os
 from collections import Counter, defaultdict
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings

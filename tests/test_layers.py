@@ -24,14 +24,14 @@ from tests.conftest import ROOT
 #: Lowest first; a module's layer is the first whose patterns match its dotted name.
 LAYERS = [
     ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel.kernels",
-                     "tunnel.sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
+                     "tunnel.sections", "tunnel.section_files", "tunnel.reynolds_sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
                      "tunnel.lifting_line", "tunnel.options", "tunnel.frames", "tunnel.records",
                      "tunnel.reduction", "tunnel.maneuver", "tunnel.atmosphere", "tunnel.rigid_body",
                      "tunnel.dynamic_stall"]),
     ("aerodynamics", ["tunnel.model", "tunnel.wake", "tunnel.influence", "tunnel.guesses", "tunnel.recovery",
                       "tunnel.loads", "tunnel.step"]),
     ("motion", ["tunnel.march", "tunnel.rigs"]),
-    ("configuration", ["tunnel.config", "tunnel.resources"]),
+    ("configuration", ["tunnel.validation", "tunnel.config", "tunnel.campaign_config", "tunnel.resources"]),
     ("runs", ["tunnel.runs", "tunnel.trim", "tunnel.modes", "tunnel.flight", "tunnel.branches",
               "tunnel.section_builder", "tunnel.section_builder.*", "tunnel.sectionbuild*", "tunnel.plot_data",
               "tunnel.plot_data.*", "tunnel.span_loads", "tunnel.initial_wake"]),

@@ -1,4 +1,4 @@
-"""Reynolds-number-indexed sections (tunnel.sections.ReynoldsSection, specimen ``tables``).
+"""Reynolds-number-indexed sections (tunnel.reynolds_sections.ReynoldsSection, specimen ``tables``).
 
 Interpolation is linear in ln(Re) between neighbouring tables, per coefficient and knot:
 exact (the table itself) at a tabulated Re, monotone between, the nearest table outside.
@@ -7,13 +7,15 @@ exact (the table itself) at a tabulated Re, monotone between, the nearest table 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from tunnel.io.toml import InputError, load_specimen
 from tunnel.section_builder import build_section_table
-from tunnel.sections import ReynoldsSection, panel_sections, section_from_table, write_section_csv
+from tunnel.section_files import section_from_table, write_section_csv
+from tunnel.reynolds_sections import ReynoldsSection, panel_sections
 from tests.conftest import ROOT
 
 
@@ -161,7 +163,7 @@ def test_committed_re_tables_are_what_build_re_tables_generates(tmp_path):
 def test_re_tables_carry_report_824_stall_at_6e6_and_lower_stall_below():
     """The smooth 6e6 tables reproduce Report 824's cl_max and its angle (sections.md); the
     tunnel-Re wing table stalls lower (NeuralFoil's Re trend), the rough one 19 % lower still."""
-    from tunnel.sections import read_section_csv
+    from tunnel.section_files import read_section_csv
 
     d = ROOT / "specimens" / "sections" / "re"
 

@@ -19,7 +19,7 @@ import pytest
 
 from tunnel.io.section_recipe import build_from_recipe
 from tunnel.section_builder import build_from_airfoil, build_from_polar, cap_stall, viterna_cd_max, viterna_corrigan
-from tunnel.sections import read_section_csv
+from tunnel.section_files import read_section_csv
 from tests.conftest import ROOT
 
 TABLE_DIR = ROOT / "specimens" / "sections"

@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 
 from tunnel.section_builder import (build_section_table, viterna_cd_max, viterna_corrigan,
                                     viterna_zero_slope_cl)
-from tunnel.sections import GRID_STEP_DEG, Section, SectionSet, read_section_csv, section_from_table, write_section_csv
+from tunnel.sections import GRID_STEP_DEG, Section, SectionSet
+from tunnel.section_files import read_section_csv, section_from_table, write_section_csv
 from tests.conftest import ROOT
 
 TABLE_DIR = ROOT / "specimens" / "sections"

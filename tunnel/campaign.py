@@ -2,7 +2,7 @@
 
 A campaign file (``rigs/campaigns/*.toml``; the format is documented in
 ``rigs/campaigns/README.md``) is loaded and validated by `load_campaign`
-(`tunnel.config.CampaignFile`) and expanded into independent `Task` objects
+(`tunnel.campaign_config.CampaignFile`) and expanded into independent `Task` objects
 by `plan` (specimens x runs x grid points of frequency x amplitude x
 velocity; the alpha list of a run stays inside one task because it is the
 solver's batched case dimension).  `tunnel.batch` runs the tasks and
@@ -47,7 +47,7 @@ class RunSpec:
 
     ``rig`` is the base configuration (the rig file's, or the kind's
     defaults: `tunnel.config`); ``points`` the validated changes of each grid
-    point (`tunnel.config.grid_points`), applied to it by `tunnel.config.override`.
+    point (`tunnel.campaign_config.grid_points`), applied to it by `tunnel.config.override`.
     """
 
     label: str
@@ -139,7 +139,7 @@ def _specimen_list(value, root: Path, file: str, where: str) -> list[Path]:
 
 
 def load_campaign(path: str | os.PathLike) -> Campaign:
-    """Read and validate a campaign file (`tunnel.config.CampaignFile`).
+    """Read and validate a campaign file (`tunnel.campaign_config.CampaignFile`).
 
     Relative paths in the file (``out``, ``specimens``, ``[[runs]].rig``,
     ``[[compare]].data``) resolve against ``root``, which is itself relative
@@ -156,7 +156,8 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
         specimen path or glob that matches no file, a bad rig file, or two
         runs with the same label.
     """
-    from tunnel.config import CampaignFile, ConfigError, grid_points, rig_for, validate
+    from tunnel.campaign_config import CampaignFile, grid_points
+    from tunnel.config import ConfigError, rig_for, validate
     from tunnel.io.toml import read_toml, load_rig
 
     file, _text, raw = read_toml(path)

@@ -114,7 +114,7 @@ def _stage_and_install(avl_file: Path, target: Path, text: str, requests, re_num
 
     try:
         from tunnel.section_builder import build_from_airfoil
-        from tunnel.sections import write_section_csv
+        from tunnel.section_files import write_section_csv
     except ImportError as exc:               # pragma: no cover - NeuralFoil is a dependency
         raise _Refused(f"the section builder needs NeuralFoil and AeroSandbox: {exc}") from None
     parent = target.parent if str(target.parent) else Path(".")

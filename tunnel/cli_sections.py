@@ -2,7 +2,7 @@
 
 `register(app)` adds the ``sections`` command group to a typer app (tunnel.cli
 calls it).  The work is in `tunnel.io.section_recipe` (`build_from_recipe`) and the figure
-in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV (`tunnel.sections.write_section_csv`)
+in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV (`tunnel.section_files.write_section_csv`)
 and its figure (same name, ``.png``) and prints what it wrote.
 
 Exit codes: 0 written, 2 bad recipe or input (one line naming the file and
@@ -43,7 +43,7 @@ def run_build(recipe: Path, out: Optional[Path] = None) -> int:
     from tunnel.io.toml import InputError
     from tunnel.plots.sections import plot_section_table
     from tunnel.io.section_recipe import build_from_recipe
-    from tunnel.sections import write_section_csv
+    from tunnel.section_files import write_section_csv
 
     try:
         table, path = build_from_recipe(recipe)

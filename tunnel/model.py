@@ -136,16 +136,17 @@ def build_model(specimen, options: SolverOptions, velocity: float, density: floa
     Reynolds number: it picks the core radius (`default_core_radius`, unless
     ``options.core_radius`` fixes it, in reference chords) and, for
     Reynolds-indexed sections, the table each panel takes
-    (`tunnel.sections.panel_sections`).  ``lattice``: a lattice to use instead of
+    (`tunnel.reynolds_sections.panel_sections`).  ``lattice``: a lattice to use instead of
     `tunnel.geometry.discretize` of the specimen.
     """
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
     from tunnel.geometry import discretize
-    from tunnel.sections import SectionSet, panel_sections
+    from tunnel.sections import SectionSet
+    from tunnel.reynolds_sections import panel_sections
 
     lattice = lattice or discretize(specimen)
     nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
-    # Reynolds-indexed sections: each panel's table at its own Re (tunnel.sections.panel_sections)
+    # Reynolds-indexed sections: each panel's table at its own Re (tunnel.reynolds_sections.panel_sections)
     per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord,
                                velocity, nu)
     if per_panel is None:

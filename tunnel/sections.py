@@ -5,8 +5,9 @@ quarter-chord pitching moment coefficients against the section angle of
 attack; a `SectionSet` evaluates many sections in one vectorised call for the
 nonlinear lifting-line solver, which needs ``cl`` and its exact derivative
 ``dcl/dalpha`` (Newton) at any real angle.  Section tables are read from and
-written to CSV files here; they are *built* (from summary values, a polar or
-an airfoil) by `tunnel.section_builder`.
+written to CSV files by `tunnel.section_files`; they are *built* (from summary
+values, a polar or an airfoil) by `tunnel.section_builder`; several tables of one
+section at different Reynolds numbers are a `tunnel.reynolds_sections.ReynoldsSection`.
 
 Angles are radians in `Section` and `SectionSet`, degrees (``*_deg``) in CSV
 files.  Importing this module loads numpy only; scipy is imported when a
@@ -16,7 +17,6 @@ files.  Importing this module loads numpy only; scipy is imported when a
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -24,15 +24,9 @@ import numpy as np
 
 __all__ = [
     "GRID_STEP_DEG",
-    "TABLE_COLUMNS",
     "pchip",
-    "ReynoldsSection",
     "Section",
     "SectionSet",
-    "panel_sections",
-    "read_section_csv",
-    "section_from_table",
-    "write_section_csv",
 ]
 
 #: Step of the common uniform grid every section is resampled onto [deg].
@@ -42,7 +36,6 @@ TABLE_POINTS = 720
 TABLE_STEP = math.pi / TABLE_POINTS
 _TWO_PI = 2.0 * math.pi
 _PAD = 4                            # table points padded beyond +-pi for the periodic PCHIP
-_CSV_DECIMALS = 6                   # decimals written to (and assumed of) section CSV files
 
 
 # --------------------------------------------------------------------------------------------
@@ -393,274 +386,3 @@ class SectionSet:
         if not np.all(finite):
             cl, dcl, cd, cm = (np.where(finite, v, np.nan) for v in (cl, dcl, cd, cm))
         return np.asarray(cl), np.asarray(dcl), np.asarray(cd), np.asarray(cm)
-
-
-# --------------------------------------------------------------------------------------------
-# CSV files
-# --------------------------------------------------------------------------------------------
-
-TABLE_COLUMNS = ("alpha_deg", "cl", "cd", "cm")
-
-
-def _make_section(name: str, alpha_deg: np.ndarray, cl, cd, cm, source: str) -> Section:
-    """A Section from a degree table; the end knots are set to exactly -pi and pi."""
-    alpha = np.radians(np.asarray(alpha_deg, dtype=float))
-    alpha[0], alpha[-1] = -math.pi, math.pi
-    return Section(name=name, alpha=alpha, cl=cl, cd=cd, cm=cm, source=source)
-
-
-def read_section_csv(path: str | os.PathLike, name: str) -> Section:
-    """Read a section table (formats.md, "Specimen file").
-
-    The file has comment lines starting with ``#`` (at least one of them
-    containing the word "source" and saying where the numbers come from), a
-    header line naming the columns ``alpha_deg,cl`` and optionally ``cd``,
-    ``cm`` (missing ones are zeros), and one row per angle, ``alpha_deg``
-    strictly increasing from exactly -180 to exactly 180 deg, the rows at
-    -180 and 180 equal (the section is periodic).
-
-    Parameters
-    ----------
-    path : str or path-like
-    name : str
-        The section's name.
-
-    Returns
-    -------
-    Section
-        ``source`` holds the comment lines without their leading ``"# "``.
-
-    Raises
-    ------
-    ValueError
-        One line, without the path (the caller prefixes the file and key):
-        unreadable or malformed file, missing or unknown columns, a value
-        that is not a number or not finite, non-increasing alpha, a table not
-        covering -180..180 deg (naming the range it covers), rows at -180 and
-        180 that differ, or no source comment.
-    """
-    try:
-        with open(path, encoding="utf-8-sig") as f:
-            text = f.read()
-    except UnicodeDecodeError:
-        raise ValueError("cannot read table: not a UTF-8 text file") from None
-    except OSError as exc:
-        raise ValueError(f"cannot read table: {exc.strerror or type(exc).__name__}") from None
-
-    comments: list[str] = []
-    header: list[str] | None = None
-    rows: list[list[float]] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("#"):
-            c = raw.lstrip()[1:]
-            comments.append(c[1:] if c.startswith(" ") else c)
-            continue
-        cells = [v.strip() for v in line.split(",")]
-        if header is None:
-            header = cells
-            for col in header:
-                if col not in TABLE_COLUMNS:
-                    raise ValueError(f"line {lineno}: unknown column {col!r} "
-                                     f"(expected alpha_deg, cl and optionally cd, cm)")
-            if len(set(header)) != len(header):
-                raise ValueError(f"line {lineno}: a column is named twice")
-            for col in ("alpha_deg", "cl"):
-                if col not in header:
-                    raise ValueError(f"missing column {col!r} (header line {lineno}: {line!r})")
-            continue
-        if len(cells) != len(header):
-            raise ValueError(f"line {lineno}: {len(cells)} values for {len(header)} columns")
-        row = []
-        for col, v in zip(header, cells):
-            try:
-                x = float(v)
-            except ValueError:
-                raise ValueError(f"line {lineno}: column {col!r}: cannot read {v!r} as a number") from None
-            if not math.isfinite(x):
-                raise ValueError(f"line {lineno}: column {col!r}: non-finite value {v!r}")
-            row.append(x)
-        if rows and row[header.index("alpha_deg")] <= rows[-1][header.index("alpha_deg")]:
-            raise ValueError(f"line {lineno}: alpha_deg must increase strictly "
-                             f"({row[header.index('alpha_deg')]:g} after {rows[-1][header.index('alpha_deg')]:g})")
-        rows.append(row)
-    if header is None:
-        raise ValueError("no header line (expected alpha_deg,cl[,cd][,cm])")
-    if len(rows) < 3:
-        raise ValueError(f"only {len(rows)} data rows")
-    data = np.array(rows)
-    cols = {col: data[:, i] for i, col in enumerate(header)}
-    alpha_deg = cols["alpha_deg"]
-    if alpha_deg[0] != -180.0 or alpha_deg[-1] != 180.0:
-        raise ValueError(f"table covers {alpha_deg[0]:g}..{alpha_deg[-1]:g} deg, needs -180..180")
-    zeros = np.zeros_like(alpha_deg)
-    cl, cd, cm = cols["cl"], cols.get("cd", zeros), cols.get("cm", zeros)
-    for col, v in (("cl", cl), ("cd", cd), ("cm", cm)):
-        if v[0] != v[-1]:
-            raise ValueError(f"column {col!r}: rows at -180 and 180 deg differ ({v[0]:g} vs {v[-1]:g}); "
-                             "the table is periodic")
-    if not any("source" in c.lower() and c.lower().replace("source", "").strip(" :-") for c in comments):
-        raise ValueError("no comment saying where the numbers come from "
-                         "(expected a line like '# source: NACA Report 824, ...')")
-    return _make_section(name, alpha_deg, cl, cd, cm, "\n".join(comments))
-
-
-def _rounded(v: np.ndarray) -> np.ndarray:
-    """Values as written to and read back from a CSV (``_CSV_DECIMALS`` decimals, no -0)."""
-    return np.round(np.asarray(v, dtype=float), _CSV_DECIMALS) + 0.0
-
-
-def write_section_csv(path: str | os.PathLike, table, header_lines: Sequence[str]) -> None:
-    """Write a section table that `read_section_csv` reads back.
-
-    Parameters
-    ----------
-    path : str or path-like
-    table : SectionTable or mapping
-        Arrays ``alpha_deg`` [deg], ``cl``, ``cd``, ``cm`` (a `SectionTable`,
-        a dict or a pandas DataFrame).
-    header_lines : sequence of str
-        Comment lines, written as ``# line``; one must contain "source".
-
-    Notes
-    -----
-    Coefficients are written with 6 decimals (``%.6f`` after rounding, so
-    that x and -x are written as exact negatives and no ``-0.000000``
-    appears); alpha with up to 10 significant digits.  Lines end with
-    ``\\n``.
-    """
-    cols = [np.asarray(table[k], dtype=float) for k in TABLE_COLUMNS]
-    lines = [f"# {h}".rstrip() for h in header_lines]
-    lines.append(",".join(TABLE_COLUMNS))
-    a = cols[0] + 0.0
-    vals = [_rounded(c) for c in cols[1:]]
-    for i in range(a.size):
-        lines.append(f"{a[i]:.10g}," + ",".join(f"{v[i]:.{_CSV_DECIMALS}f}" for v in vals))
-    with open(path, "w", encoding="utf-8", newline="\n") as f:
-        f.write("\n".join(lines) + "\n")
-
-
-def section_from_table(table, header_lines: Sequence[str], name: str) -> Section:
-    """The Section that writing ``table`` with `write_section_csv` and reading it back gives.
-
-    Coefficients are rounded exactly as in the file, so an in-memory table
-    (e.g. a perturbed assumption in a test) and its CSV give identical results.
-    """
-    return _make_section(name, np.asarray(table["alpha_deg"], dtype=float),
-                         *(_rounded(table[k]) for k in ("cl", "cd", "cm")), "\n".join(header_lines))
-
-
-# --------------------------------------------------------------------------------------------
-# Reynolds-number-indexed sections
-# --------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True, eq=False)
-class ReynoldsSection:
-    """One section given by several tables, each at its chord Reynolds number.
-
-    Parameters
-    ----------
-    name : str
-    reynolds : sequence of float
-        Strictly increasing, > 0.
-    tables : sequence of Section
-        One per Reynolds number, all on the same alpha knots.
-    labels : sequence of str
-        Where each table comes from (its file), for the output record.
-    roughness : str
-        The surface condition all the tables are for (``"smooth"``, ``"standard"``, ...).
-
-    Notes
-    -----
-    `at` interpolates each coefficient at each knot linearly in ln(Re) between the two
-    neighbouring tables: exactly the table at a tabulated Re (the table itself is returned),
-    and between two tables every value moves monotonically from one to the other.  Outside
-    the tabulated range the nearest table is used (no extrapolation) and the label says so.
-    """
-
-    name: str
-    reynolds: tuple
-    tables: tuple
-    labels: tuple
-    roughness: str = "smooth"
-
-    def __post_init__(self) -> None:
-        re = tuple(float(r) for r in self.reynolds)
-        object.__setattr__(self, "reynolds", re)
-        object.__setattr__(self, "tables", tuple(self.tables))
-        object.__setattr__(self, "labels", tuple(self.labels))
-        if not re:
-            raise ValueError("tables: at least one table")
-        if len(self.tables) != len(re) or len(self.labels) != len(re):
-            raise ValueError("tables: one table and one label per Reynolds number")
-        if not all(r > 0 and math.isfinite(r) for r in re):
-            raise ValueError("reynolds: must be finite and > 0")
-        if any(b <= a for a, b in zip(re, re[1:])):
-            raise ValueError("reynolds: must increase strictly from table to table")
-        for i, t in enumerate(self.tables[1:], start=1):
-            if not np.array_equal(t.alpha, self.tables[0].alpha):
-                raise ValueError(f"tables[{i}]: alpha knots differ from those of tables[0]; the tables "
-                                 "of one section must share their angles")
-
-    def at(self, reynolds: float) -> tuple[Section, str]:
-        """The section at ``reynolds`` and a label saying which tables made it."""
-        re = self.reynolds
-        r = float(reynolds)
-        if not (r > 0 and math.isfinite(r)):
-            raise ValueError(f"reynolds: must be finite and > 0 (got {r})")
-        if r <= re[0] or r >= re[-1]:
-            k = 0 if r <= re[0] else len(re) - 1
-            exact = r == re[k]
-            note = "" if exact else f" (Re {r:.4g} outside the tables' {re[0]:.4g}..{re[-1]:.4g}: nearest used)"
-            return self.tables[k], self.labels[k] + note
-        for k in range(len(re)):
-            if r == re[k]:
-                return self.tables[k], self.labels[k]
-        k = int(np.searchsorted(re, r)) - 1
-        w = (math.log(r) - math.log(re[k])) / (math.log(re[k + 1]) - math.log(re[k]))
-        a, b = self.tables[k], self.tables[k + 1]
-        mix = {key: (1.0 - w) * getattr(a, key) + w * getattr(b, key) for key in ("cl", "cd", "cm")}
-        label = f"{self.labels[k]} x {1.0 - w:.4f} + {self.labels[k + 1]} x {w:.4f} (ln Re)"
-        s = Section(name=f"{self.name}@Re={r:.6g}", alpha=a.alpha, **mix,
-                    source=f"interpolated in ln(Re) at Re {r:.6g}: {label}")
-        return s, label
-
-
-def panel_sections(sections: dict, names: Sequence[str], index: np.ndarray, chord: np.ndarray,
-                   velocity: float, kinematic_viscosity: float):
-    """Per-panel sections when some are Reynolds-indexed; None when none is (nothing changes).
-
-    Each panel of a `ReynoldsSection` takes it at its own ``Re = velocity chord / nu``.
-    Returns ``(section_list, new_index, new_names, reynolds, labels)``: the sections in
-    the order of ``new_index`` (one per distinct name and Re), and per panel its Re and
-    the table label.
-    """
-    if not any(isinstance(sections[n], ReynoldsSection) for n in names):
-        return None
-    out, keys, new_index = [], {}, np.empty(len(index), dtype=np.int64)
-    reynolds = np.empty(len(index))
-    labels = []
-    for i, (k, c) in enumerate(zip(index, chord)):
-        name = names[int(k)]
-        sec = sections[name]
-        re = float(velocity) * float(c) / float(kinematic_viscosity)
-        reynolds[i] = re
-        if isinstance(sec, ReynoldsSection):
-            key = (name, re)
-            if key not in keys:
-                s, label = sec.at(re)
-                keys[key] = (len(out), label)
-                out.append(s)
-            j, label = keys[key]
-        else:
-            key = (name, None)
-            if key not in keys:
-                keys[key] = (len(out), name)
-                out.append(sec)
-            j, label = keys[key]
-        new_index[i] = j
-        labels.append(label)
-    new_names = tuple(s.name for s in out)
-    return out, new_index, new_names, reynolds, labels

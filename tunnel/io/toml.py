@@ -336,7 +336,7 @@ def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:
 
 
 def _read_table(base: Path, table: str, name: str, file: str, key: str):
-    from tunnel.sections import read_section_csv
+    from tunnel.section_files import read_section_csv
 
     try:
         return read_section_csv(base / table, name)
@@ -352,7 +352,7 @@ def _read_table(base: Path, table: str, name: str, file: str, key: str):
 def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
     """Each ``[sections.NAME]``: one ``table``, or ``tables`` (each with its ``reynolds``
     and ``roughness``) of which those of the section's ``roughness`` are used."""
-    from tunnel.sections import ReynoldsSection
+    from tunnel.reynolds_sections import ReynoldsSection
 
     out = {}
     for name, sec in model.sections.items():
@@ -389,7 +389,7 @@ def load_specimen(path: str | os.PathLike):
     path : str or path-like
         The specimen TOML; shown as given in error messages.  Section tables
         are read relative to its directory with
-        `tunnel.sections.read_section_csv`.
+        `tunnel.section_files.read_section_csv`.
 
     Returns
     -------

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.sections import TABLE_COLUMNS
+from tunnel.section_files import TABLE_COLUMNS
 
 __all__ = ["SectionTable"]
 
