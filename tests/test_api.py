@@ -69,7 +69,8 @@ def test_result_tables_and_round_trip(tmp_path):
     assert case.attrs["units"]["phi_deg"] == "deg" and case.attrs["units"]["V"] == "ft/s"
     assert case.attrs["case"]["converged"]
     gamma = result.panels(0)
-    assert gamma.shape == (33, 16)
+    n_panels = len(result.record.panel_geometry["span_station"])
+    assert gamma.shape == (33, n_panels) and list(gamma.columns) == list(result.record.panel_geometry["span_station"])
     path = tmp_path / "r.h5"
     result.save(path)
     again = tunnel.open(path)
