@@ -99,19 +99,20 @@ def _perturbation(model: Model) -> np.ndarray:
 
 
 class _Held(Motion):
-    """The stability test's motion: a fixed pose, the first step guessed at the branch,
-    the others by the paper's rule."""
+    """The stability test's motion: the fixed attitude of the branch, flown along the path
+    at the rig's speed (the wake is shed behind the wing as it moves), the first step
+    guessed at the branch, the others by the paper's rule."""
 
     start = "steady"
 
-    def __init__(self, model, pose, dt, density, first_guess):
-        self._model, self._pose, self.dt, self._density, self.first = model, pose, dt, density, first_guess
+    def __init__(self, model, rig, dt, density, first_guess):
+        self._model, self.rig, self.dt, self._density, self.first = model, rig, dt, density, first_guess
 
     def model(self, k, t):
         return self._model
 
     def pose(self, k, t):
-        return self._pose
+        return self.rig.pose(t)
 
     def density(self, k, t):
         return self._density
@@ -143,7 +144,7 @@ def stability(model: Model, alpha_rad: float, beta: float, V: float, density: fl
     wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(),
                      wake.closed)
     n_steps = max(2, int(math.ceil(march_chords * 4)))
-    motion = _Held(model, pose, dt, density, (alpha_eff.copy(), gamma.copy()))
+    motion = _Held(model, rig, dt, density, (alpha_eff.copy(), gamma.copy()))
     hist = march(motion, np.arange(n_steps) * dt, state=AeroState(wake, None, wake_rows(model, V, dt)))
     dist = np.max(np.abs(hist.circulation - gamma[None]), axis=2)      # (n_steps, B)
     first = np.maximum(dist[0], 1e-300)
