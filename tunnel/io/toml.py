@@ -207,7 +207,7 @@ def load_rig(path: str | os.PathLike):
 # --------------------------------------------------------------------------- specimens
 
 
-def _panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
+def panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
     """Panel-edge fractions root -> tip (see the module notes on spacing)."""
     t = np.arange(n + 1, dtype=float) / n
     if spacing == "uniform":
@@ -283,7 +283,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         if len(s.station_chords) != m:
             raise InputError(file, f"{p}.station_chords",
                              f"expected {m} chords, one per station (got {len(s.station_chords)})")
-        stations = _panel_edges(s.panels, s.spacing or "cosine", s.kind)
+        stations = panel_edges(s.panels, s.spacing or "cosine", s.kind)
         mid = 0.5 * (stations[:-1] + stations[1:])
         half_chords = np.interp(mid, st, np.array(s.station_chords, dtype=float))
         n_total = 2 * s.panels if s.kind == "mirrored" else s.panels
