@@ -38,7 +38,7 @@ except ModuleNotFoundError:        # run from a checkout without installing the 
 
 from tunnel.section_builder import (SectionTable, airfoil_coordinates, attached_range, build_from_airfoil,
                                     neuralfoil_polar)
-from tunnel.sections import write_section_csv
+from tunnel.section_files import write_section_csv
 
 #: Reynolds numbers of the tables: the AA-1's tail and fin (chords 1.8-3.0 ft at 100 ft/s: 1.2-2.0e6)
 #: and wing (4 ft: 2.6e6) in the tunnel, and Report 824's 6e6.

@@ -29,7 +29,7 @@ except ModuleNotFoundError:        # run from a checkout without installing the 
     sys.path.insert(0, str(HERE.parents[1]))
 
 from tunnel.section_builder import SectionTable, build_section_table, viterna_cd_max, viterna_corrigan
-from tunnel.sections import section_from_table, write_section_csv
+from tunnel.section_files import section_from_table, write_section_csv
 
 R824 = "T2: NACA Report 824 summary values, third-party transcription (reference/sections.md)"
 R824_RE = R824 + "; Re not stated there, Report 824 summaries are usually quoted near Re 6e6"
