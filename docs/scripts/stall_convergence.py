@@ -200,7 +200,8 @@ def cells(model):
 
 def branches(model):
     from tunnel.branches import _solve, map_branches
-    from tunnel.stepping import Aerodynamics
+    from tunnel.guesses import circulation_for
+    from tunnel.model import build_model
 
     V, rho = 103.0, 0.002377
     t = time.time()
@@ -220,7 +221,7 @@ def branches(model):
         print(f"| {x:g} | {m.sum()} | {(m & st).sum()} | {(m & st & sym).sum()} | {cl.min():.3f} - {cl.max():.3f} | "
               f"{ns.min()} - {ns.max()} |")
     spec = refined(_spec(), 64)
-    aero = Aerodynamics.build(spec, SolverOptions(stall_model=model), V, rho)
+    model_64 = build_model(spec, SolverOptions(stall_model=model), V, rho)
     dt = spec.reference_chord / (4 * V)
     stall = math.radians(15.0)      # the section's cl_max angle (NACA 64(2)-415 table)
     print("\nThe stable 32-panel branches as 64-panel starting guesses\n")
@@ -229,7 +230,7 @@ def branches(model):
     for x in (14.0, 16.0, 18.0, 20.0):
         idx = np.flatnonzero((a == x) & st)
         ga = np.repeat(np.radians(np.array([run.cases[i].panels["alpha_eff_deg"][-1] for i in idx])), 2, axis=1)
-        pose, res = _solve(aero, math.radians(x), 0.0, V, dt, rho, ga, aero.circulation_for(ga, V))
+        pose, res = _solve(model_64, math.radians(x), 0.0, V, dt, rho, ga, circulation_for(model_64, ga, V))
         sol = res.solution
         same = np.array([np.array_equal(np.repeat(run.cases[i].panels["stalled"][-1], 2), sol.alpha_eff[r] > stall)
                          for r, i in enumerate(idx)])
