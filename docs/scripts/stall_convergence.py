@@ -205,7 +205,8 @@ def branches(model):
 
     V, rho = 103.0, 0.002377
     t = time.time()
-    run = map_branches(refined(_spec(), 32), np.arange(14.0, 21.0, 1.0), SolverOptions(stall_model=model))
+    run = map_branches(refined(_spec(), 32), np.arange(14.0, 21.0, 1.0), SolverOptions(stall_model=model),
+                       velocity=V, density=rho)
     print(f"# map: {time.time() - t:.0f} s", file=sys.stderr)
     red = run.reduction
     a = red["alpha_deg"]
