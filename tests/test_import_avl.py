@@ -172,7 +172,7 @@ def test_imported_wing_has_the_lifting_line_lift_slope(imported):
     theory, which lies below Prandtl's lifting line (docs/theory.md section 8: 5.5 % at AR 6.1,
     less at AR 8), so the bound is 6 % below and 1 % above Glauert."""
     from tunnel.runs import StaticParameters, run_static
-    from tunnel.stepping import SolverOptions
+    from tunnel.options import SolverOptions
 
     toml, spec = imported["hand_tapered"]
     sec = spec.sections["naca_0012"]

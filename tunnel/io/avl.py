@@ -487,7 +487,7 @@ def _placed(s: AvlSurface, sec: AvlSection, geom: AvlGeometry, mirror_about: flo
 
 def _pieces(geom: AvlGeometry, s: AvlSurface, kind: str, names: dict, mirror_about: float | None):
     """The specimen surfaces (as dicts of TOML values and a comment) of one AVL surface."""
-    from tunnel.io.toml import _panel_edges
+    from tunnel.io.toml import panel_edges
 
     out = []
     for k in range(len(s.sections) - 1):
@@ -538,7 +538,7 @@ def _pieces(geom: AvlGeometry, s: AvlSurface, kind: str, names: dict, mirror_abo
                              station_sections=[n0, n1, n1])
             out.append((f"{s.name} {k + 1}", piece, f"{where}: AVL Sspace {_g(sspace) if sspace is not None else 'none'}"))
             continue
-        edges = _panel_edges(nspan, spacing, kind if p0[1] == 0.0 else "single")
+        edges = panel_edges(nspan, spacing, kind if p0[1] == 0.0 else "single")
         for j in range(nspan):
             e0, e1 = float(edges[j]), float(edges[j + 1])
             mid = 0.5 * (e0 + e1)

@@ -53,7 +53,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 from tunnel.config import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
                            one_line, parse_angles, validate)
 
-__all__ = ["InputError", "load_specimen", "load_rig", "parse_alpha_list"]
+__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
 
 RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
 
@@ -306,7 +306,7 @@ def load_rig(path: str | os.PathLike):
 # --------------------------------------------------------------------------- specimens
 
 
-def _panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
+def panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
     """Panel-edge fractions root -> tip (see the module notes on spacing)."""
     t = np.arange(n + 1, dtype=float) / n
     if spacing == "uniform":
@@ -382,7 +382,7 @@ def _surface(s: _Surface, i: int, known: dict, file: str):
         if len(s.station_chords) != m:
             raise InputError(file, f"{p}.station_chords",
                              f"expected {m} chords, one per station (got {len(s.station_chords)})")
-        stations = _panel_edges(s.panels, s.spacing or "cosine", s.kind)
+        stations = panel_edges(s.panels, s.spacing or "cosine", s.kind)
         mid = 0.5 * (stations[:-1] + stations[1:])
         half_chords = np.interp(mid, st, np.array(s.station_chords, dtype=float))
         n_total = 2 * s.panels if s.kind == "mirrored" else s.panels
