@@ -1,6 +1,6 @@
 """The resource estimate (tunnel.resources) against measured peak memory and run time.
 
-Runs the basic wing re-panelled to N panels per half (cosine spacing, the paper's section) as
+Runs the basic wing re-panelled to N equal panels per half (the paper's section) as
 separate processes, reads each process's peak resident size (``wait4``'s ``ru_maxrss``) and
 its CPU time, and prints them beside the estimate `tunnel validate` and the run summary show:
 
@@ -27,8 +27,8 @@ BASIC = ROOT / "specimens" / "basic_wing.toml"
 
 def specimen(directory: Path, panels: int) -> Path:
     text = BASIC.read_text(encoding="utf-8")
-    text = re.sub(r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nstations = [0.0, 1.0]\n"
-                  "station_chords = [4.0, 4.0]\n", text)
+    text = re.sub(r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nspacing = \"uniform\"\n"
+                  "stations = [0.0, 1.0]\nstation_chords = [4.0, 4.0]\n", text)
     text = text.replace('table = "sections/', f'table = "{ROOT.as_posix()}/specimens/sections/')
     path = directory / f"wing{panels}.toml"
     path.write_text(text, encoding="utf-8")
@@ -72,7 +72,7 @@ def main(argv: list[str]) -> int:
     from tunnel.resources import format_bytes
 
     kind = argv[1] if len(argv) > 1 else "static"
-    sizes = [int(a) for a in argv[2:]] or ([100, 300, 500] if kind == "static" else [50, 150, 300])
+    sizes = [int(a) for a in argv[2:]] or ([100, 200, 400] if kind == "static" else [25, 50, 100])
     print(f"{'panels':>7} {'estimate':>10} {'peak RSS':>10} {'est/peak':>8} {'work':>9} {'newton':>9} "
           f"{'CPU s':>7} {'wall s':>7}")
     with tempfile.TemporaryDirectory() as tmp:
