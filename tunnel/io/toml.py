@@ -55,7 +55,7 @@ from tunnel.config import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error
                            one_line, parse_angles, validate)
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
-__all__ = ["InputError", "load_specimen", "load_rig", "parse_alpha_list"]
+__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
 
 RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
 
