@@ -23,7 +23,7 @@ from tests.conftest import ROOT
 
 #: Lowest first; a module's layer is the first whose patterns match its dotted name.
 LAYERS = [
-    ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel.kernels",
+    ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel._compiled_*", "tunnel.kernels",
                      "tunnel.sections", "tunnel.section_files", "tunnel.reynolds_sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
                      "tunnel.lifting_line", "tunnel.options", "tunnel.frames", "tunnel.records",
                      "tunnel.reduction", "tunnel.maneuver", "tunnel.atmosphere", "tunnel.rigid_body",

@@ -127,7 +127,7 @@ def test_jacobian_matches_finite_differences():
 def test_compiled_residual_and_jacobian_equal_numpy():
     """The compiled residual and Jacobian carry the same term: equal to the numpy ones within
     1e-13 of the largest entry (the velocity sums are added in another order)."""
-    from tunnel import _compiled as cm
+    from tunnel import _compiled_newton as cm
     from tunnel import sections as sec
 
     aero, ev, g, alpha = _post_stall_state()

@@ -259,7 +259,8 @@ def guard(make_estimate):
 
 def kernels_cached() -> bool:
     """Whether numba's cache holds the compiled kernels of this installation (`tunnel._compiled`,
-    compiled with ``cache=True``): an index file per kernel, newer than the module source."""
+    compiled with ``cache=True``): an index file per kernel, newer than its module's source (the
+    fused step's, `tunnel._compiled_step`, stands for all)."""
     import glob
     import os
 
@@ -267,7 +268,7 @@ def kernels_cached() -> bool:
 
     if kernels.compiled() is None:
         return True                        # numpy path: nothing to compile
-    import tunnel._compiled as compiled
+    import tunnel._compiled_step as compiled
 
     source = Path(compiled.__file__)
     where = [str(source.parent / "__pycache__")]
@@ -276,7 +277,7 @@ def kernels_cached() -> bool:
     where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))
     stamp = source.stat().st_mtime
     for base in where:
-        found = glob.glob(os.path.join(base, "_compiled.fused_step_serial-*.nbi"), recursive=True)
+        found = glob.glob(os.path.join(base, "_compiled_step.fused_step_serial-*.nbi"), recursive=True)
         if any(os.path.getmtime(f) >= stamp for f in found):
             return True
     return False

@@ -23,7 +23,7 @@ arrays the solver holds (docs/theory.md section 10, "Resource estimate"):
 
 Work is counted in segment-point evaluations (one Biot-Savart evaluation of
 one straight vortex segment at one point, about `SEGMENT_MULTIPLY_ADDS`
-multiply-adds in `tunnel._compiled._segment` with its corner) and has two
+multiply-adds in `tunnel._compiled_induction.segment` with its corner) and has two
 terms, per step and case (times ``C S``):
 
 * induction: 2n points (control points and load points) see 4n bound
@@ -55,7 +55,7 @@ __all__ = ["Estimate", "estimate", "available_memory", "check", "ResourceError",
 #: --no-png`, 193 MiB on the reference machine, rounded up.
 BASE_BYTES = 200 * 2**20
 
-#: Multiply-adds of one segment-point evaluation: `tunnel._compiled._segment` (cross and dot
+#: Multiply-adds of one segment-point evaluation: `tunnel._compiled_induction.segment` (cross and dot
 #: products, norms, core factor, the on-line test: 28 products and a division) and its share of
 #: the corner normalisation (one corner per evaluation in a ring: 3 products, a square root and
 #: 3 divisions), a division or a square root counted as two: about 40.
