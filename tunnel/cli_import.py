@@ -1,7 +1,7 @@
 """``tunnel import avl FILE.avl [--out SPECIMEN.toml] [--reynolds RE | --velocity V] [--units U]``.
 
 `register(app)` adds the ``import`` command group to a typer app (tunnel.cli
-calls it).  The reading and the mapping are in `tunnel.io.avl`; this module
+calls it).  The reading is `tunnel.io.avl`, the mapping `tunnel.io.avl_specimen`; this module
 builds the section tables (`tunnel.section_builder.build_from_airfoil`,
 NeuralFoil), checks the specimen by loading it (`tunnel.io.toml.load_specimen`)
 and installs the files: the tables under ``sections/`` beside the specimen
@@ -77,7 +77,8 @@ def _reynolds(geom, reynolds, velocity, units) -> tuple[float, str]:
 def run_import_avl(file: Path, out: Optional[Path], reynolds: Optional[float], velocity: Optional[float],
                    units: str = "ft-slug-s") -> int:
     """The body of ``tunnel import avl``; returns the exit code."""
-    from tunnel.io.avl import parse_avl, specimen_toml
+    from tunnel.io.avl import parse_avl
+    from tunnel.io.avl_specimen import specimen_toml
     from tunnel.io.toml import InputError
 
     try:
