@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 
 import pytest
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 CLUSTER = textwrap.dedent("""
     import sys
     from distributed import LocalCluster

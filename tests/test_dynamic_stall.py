@@ -11,7 +11,6 @@ it on the downstroke, a loop of positive area.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +19,8 @@ from tunnel.dynamic_stall import (KirchhoffSections, SeparationLag, TimeConstant
                                   published_time_constants)
 from tunnel.sections import SectionSet
 from tunnel.section_files import read_section_csv
+from tests.conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")

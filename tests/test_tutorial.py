@@ -18,9 +18,9 @@ import h5py
 import pytest
 from typer.testing import CliRunner
 
+from tests.conftest import ROOT
 from tunnel.cli import app
 
-ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "docs" / "scripts"))
 import tutorial  # noqa: E402
 

@@ -45,7 +45,7 @@ import numpy as np
 
 #: Hansen, Gaunaa & Madsen (Risoe-R-1354, 2004): the separation-point lag T_f and the
 #: pressure lag T_p in units of the half-chord time c / (2 V) (the flat-plate values
-#: collected in /work/shared/reference/poststall.md: T_f = 6, T_p = 1.5 to 3; the low
+#: collected in the project's reference notes on post-stall models: T_f = 6, T_p = 1.5 to 3; the low
 #: end of T_p is taken, the one closest to the model's pressure response being a
 #: first-order lag on top of the wake's own lag).
 HGM_TF_SEMICHORDS = 6.0

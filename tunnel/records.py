@@ -54,7 +54,8 @@ class RunRecord:
     reduction : dict of ndarray, one row per case (formats.md /reduction)
     units : dict         unit string per dataset name, for the ``units`` attributes
     panel_geometry : dict of ndarray   panel positions for span-load plots
-        (``y`` [length] mid-span of each panel, ``surface`` index, ``chord``)
+        (``span_station`` [length] of each panel's mid-span, ``surface`` index, ``chord``,
+        ``surface_names``; ``reynolds`` and ``section_table`` for Reynolds-indexed sections)
     section_tables : dict   per section name used: ``path`` (as the specimen
         gives it), ``sha256`` (of the file's bytes) and ``text`` (the table
         itself), so that the run can be repeated from its result file alone

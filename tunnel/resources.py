@@ -171,6 +171,16 @@ def _panels(specimen) -> int:
     return int(discretize(specimen).n_panels)
 
 
+def _defaults(kind: str):
+    """The rig kind's defaults and the solver's wake length: the scale each option is measured
+    against when the estimate names what makes a run large (their one definitions:
+    `tunnel.config`, `tunnel.options.SolverOptions`)."""
+    from tunnel.config import rig_for
+    from tunnel.options import SolverOptions
+
+    return rig_for(kind), SolverOptions().wake_chords
+
+
 def _panel_drivers(specimen, n):
     key = f"{specimen.source_path or 'specimen'}: surfaces.panels"
     return [(key, n, 200.0, 1.0)]
@@ -184,9 +194,12 @@ def oscillation_estimate(specimen, params, options, panels: int | None = None) -
     dt = 1.0 / (f * spc) if f > 0 and spc > 0 else 0.0
     S = cycles * spc + 1
     R = _rows(options.wake_chords, specimen.reference_chord, V, dt)
-    steps = [("--cycles", cycles, 3, 1), ("--steps-per-cycle", spc, 120, 1), ("--alpha", C, 21, 1)]
-    wake = [("--wake-chords", options.wake_chords, 8.0, 1), ("--frequency", f, 1.0, 1),
-            ("--velocity", V, 103.0, -1), ("--steps-per-cycle", spc, 120, 1), ("--alpha", C, 21, 1)]
+    d, w = _defaults(params.kind)
+    steps = [("--cycles", cycles, d.cycles, 1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+             ("--alpha", C, len(d.alpha_deg), 1)]
+    wake = [("--wake-chords", options.wake_chords, w, 1), ("--frequency", f, d.frequency_hz, 1),
+            ("--velocity", V, d.velocity, -1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+            ("--alpha", C, len(d.alpha_deg), 1)]
     pd = _panel_drivers(specimen, n)
     drivers = {"history": steps + pd, "wake": wake + pd, "panel system": pd, "influence matrices": pd + steps[2:],
                "steady start (numpy path)": wake + pd}
@@ -207,10 +220,11 @@ def static_estimate(specimen, params, options, panels: int | None = None) -> Est
         C = (2 if params.direction == "both" else 1) * (2 if params.seed == "asymmetric" else 1)
         S = A
         R = 1 if options.far_wake == "closure" else _rows(options.wake_chords, specimen.reference_chord, 1.0, 0.25)
-    alpha = [("--alpha", A, 29, 1)]
-    drivers = {"history": alpha + pd, "wake": [("--wake-chords", options.wake_chords, 8.0, 1)] + alpha + pd,
+    d, w = _defaults("static")
+    alpha = [("--alpha", A, len(d.alpha_deg), 1)]
+    drivers = {"history": alpha + pd, "wake": [("--wake-chords", options.wake_chords, w, 1)] + alpha + pd,
                "panel system": pd, "influence matrices": pd + alpha,
-               "steady start (numpy path)": [("--wake-chords", options.wake_chords, 8.0, 1)] + pd}
+               "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd}
     return estimate(n, C, S, R, drivers=drivers)
 
 

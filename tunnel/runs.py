@@ -136,9 +136,10 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     notes = assess(params, specimen, options.wake_chords)
     model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
-    rates_nd = np.array([params.pb2v * 2 * V / specimen.reference_span,
-                         params.qc2v * 2 * V / specimen.reference_chord,
-                         params.rb2v * 2 * V / specimen.reference_span])
+    # body rates [rad/s] from pb/2V, qc/2V, rb/2V
+    rates = np.array([params.pb2v * 2 * V / specimen.reference_span,
+                      params.qc2v * 2 * V / specimen.reference_chord,
+                      params.rb2v * 2 * V / specimen.reference_span])
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     beta = math.radians(params.beta_deg)
     rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": params.beta_deg,
@@ -150,7 +151,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         dt = specimen.reference_chord / (params.steps_per_chord * V)
         n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
         C = len(alpha_deg)
-        rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates_nd, (C, 1)), V)
+        rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates, (C, 1)), V)
         hist = march(Prescribed(model, rig, dt, params.density, start="impulsive"), np.arange(n_steps + 1) * dt,
                      progress=progress)
         for c in range(C):
@@ -167,7 +168,7 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         dt = specimen.reference_chord / (4 * V)
         n_alpha = len(alpha_deg)
         poses = [FixedAttitude(np.radians([order[d][k] for d, _ in combos]), np.full(C, beta),
-                               np.tile(rates_nd, (C, 1)), V).pose(0.0) for k in range(n_alpha)]
+                               np.tile(rates, (C, 1)), V).pose(0.0) for k in range(n_alpha)]
         seeded = np.array([b == 1 for _, b in combos])   # branch 1: right half of every mirrored surface stalled
         hist = march(Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha),
                      progress=progress)
