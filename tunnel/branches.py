@@ -37,7 +37,7 @@ import numpy as np
 
 from tunnel import guesses as guessing
 from tunnel.loads import COEFFICIENT_NAMES as COEFFICIENTS
-from tunnel.march import HistoryRecorder, Motion, march, steady_solve
+from tunnel.march import HistoryRecorder, Prescribed, march, steady_solve
 from tunnel.model import Model, build_model
 from tunnel.options import SolverOptions
 from tunnel.records import CaseRecord, RunRecord
@@ -98,24 +98,13 @@ def _perturbation(model: Model) -> np.ndarray:
     return p / np.max(np.abs(p))
 
 
-class _Held(Motion):
-    """The stability test's motion: the fixed attitude of the branch, flown along the path
-    at the rig's speed (the wake is shed behind the wing as it moves), the first step
-    guessed at the branch, the others by the paper's rule."""
-
-    start = "steady"
+class _Held(Prescribed):
+    """The stability test's motion: the branch's fixed attitude flown along the path at the
+    rig's speed, the first step guessed at the branch, the others by the paper's rule."""
 
     def __init__(self, model, rig, dt, density, first_guess):
-        self._model, self.rig, self.dt, self._density, self.first = model, rig, dt, density, first_guess
-
-    def model(self, k, t):
-        return self._model
-
-    def pose(self, k, t):
-        return self.rig.pose(t)
-
-    def density(self, k, t):
-        return self._density
+        super().__init__(model, rig, dt, density)
+        self.first = first_guess
 
     def guess(self, model, state, pose):
         return self.first if state.previous is None else None
