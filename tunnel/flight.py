@@ -54,6 +54,7 @@ import numpy as np
 
 from tunnel.atmosphere import density_at
 from tunnel.frames import euler_angles
+from tunnel.loads import COEFFICIENT_NAMES
 from tunnel.maneuver import Maneuver
 from tunnel.march import History, Motion, march
 from tunnel.model import Model
@@ -216,7 +217,7 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     if not man.aerodynamics:
         n_t = len(times)
         z = np.zeros((n_t, 1, 0))
-        hist = History(times, hist.poses, {c: np.zeros((n_t, 1)) for c in ("CL", "CD", "CY", "Cl", "Cm", "Cn")},
+        hist = History(times, hist.poses, {c: np.zeros((n_t, 1)) for c in COEFFICIENT_NAMES},
                        z, z, z, z.astype(bool), np.ones((n_t, 1), bool), np.zeros((n_t, 1)),
                        np.zeros((n_t, 1), int))
     rec = motion.record
@@ -251,7 +252,7 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
                maneuver_dict: dict | None = None, progress=None):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
     from tunnel.records import CaseRecord, RunRecord
-    from tunnel.runs import COEFFICIENTS, options_dict, panel_geometry, specimen_section_tables, unit_labels
+    from tunnel.runs import options_dict, panel_geometry, specimen_section_tables, unit_labels
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
@@ -269,7 +270,7 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
     case = CaseRecord(
         attrs=attrs, time=hist.time.copy(), state=st,
         controls={"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust},
-        coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENTS},
+        coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
         solver={"converged": conv.copy(), "residual": hist.residual[:, 0].copy(),
                 "iterations": hist.iterations[:, 0].astype(np.int64)},
         panels={"gamma": hist.circulation[:, 0].copy(), "alpha_eff_deg": np.degrees(hist.alpha_eff[:, 0]),

@@ -26,10 +26,6 @@ from tunnel.frames import Pose, speeds
 from tunnel.step import AeroState, StepResult, advance, start_state
 from tunnel.wake import steady_wake
 
-#: How the aerodynamic state of a motion starts.
-STARTS = ("steady", "impulsive", "sweep")
-
-
 @dataclass
 class History:
     """Time histories collected by `march`, arrays (n_t, C, ...)."""
@@ -85,10 +81,6 @@ class HistoryRecorder:
         for name, value in result.coefficients.items():
             self._coefficients.setdefault(name, []).append(value)
 
-    @property
-    def has_results(self) -> bool:
-        return bool(self._fields["gamma"])
-
     def finish(self, times: np.ndarray) -> History:
         rec = self._fields
         return History(times, self.poses, {k: np.array(v) for k, v in self._coefficients.items()},
@@ -100,7 +92,9 @@ class HistoryRecorder:
 class Motion:
     """What `march` asks of a motion at step k, time t (override what differs).
 
-    Attributes: ``dt`` (the step, [time]) and ``start``, one of `STARTS`.
+    Attributes: ``dt`` (the step, [time]) and ``start``: "steady" (the flat-wake steady
+    solution at step 0), "impulsive" (no wake at step 0) or "sweep" (every step its own
+    steady solve, `Sweep`).
     """
 
     dt: float

@@ -123,10 +123,6 @@ class Model:
         groups = [np.sort(p) for p in lat.pairs] + [np.array([i]) for i in (*lat.in_plane, *lat.lone)]
         set_(self, "flip_groups", sorted(groups, key=lambda g: int(g[0])))
 
-    @property
-    def n_panels(self) -> int:
-        return self.lattice.n_panels
-
 
 def build_model(specimen, options: SolverOptions, velocity: float, density: float,
                 lattice: Lattice | None = None) -> Model:
