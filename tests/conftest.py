@@ -8,7 +8,6 @@ wings from `tests.wings`.
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -23,30 +22,6 @@ YANKEE = str(SPECIMENS / "yankee.toml")
 TUNNEL_STATIC_CSV = ROOT / "tests" / "data" / "tunnel_static_aa1.csv"
 #: The command line in a subprocess (the installed package of this interpreter).
 TUNNEL = [sys.executable, "-m", "tunnel"]
-
-
-def wait_for(predicate, timeout: float, what: str) -> None:
-    """Poll ``predicate`` every 0.05 s until it is true; AssertionError after ``timeout`` s."""
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
-def child_pids(pid: int) -> list[int]:
-    """The processes whose parent is ``pid`` (Linux: read from /proc)."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                out.append(int(entry.name))
-    return out
 
 
 @pytest.fixture(scope="session")

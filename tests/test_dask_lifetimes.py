@@ -17,10 +17,11 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
-from tests.conftest import ROOT, child_pids, wait_for
+from tests.conftest import ROOT
 
 CLUSTER = textwrap.dedent("""
     import sys
@@ -33,8 +34,26 @@ CLUSTER = textwrap.dedent("""
 """)
 
 
+def _wait_for(predicate, timeout: float, what: str):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if predicate():
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}")
 
 
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
 
 
 @pytest.mark.slow
@@ -67,11 +86,11 @@ def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
         batch = subprocess.Popen([sys.executable, "-m", "tunnel", "batch", str(campaign), "--scheduler", address],
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         staging = lambda: list(out.glob(".*.txn-*")) if out.is_dir() else []   # noqa: E731
-        wait_for(lambda: staging(), 240, "the task solving on the Dask worker")
-        workers = [p for p in child_pids(cluster.pid) if "spawn_main" in Path(f"/proc/{p}/cmdline").read_text()]
+        _wait_for(lambda: staging(), 240, "the task solving on the Dask worker")
+        workers = [p for p in _children(cluster.pid) if "spawn_main" in Path(f"/proc/{p}/cmdline").read_text()]
         batch.kill()
         batch.wait()
-        wait_for(lambda: not staging(), 20, "the Dask task to stop after its client was killed")
+        _wait_for(lambda: not staging(), 20, "the Dask task to stop after its client was killed")
         result = out / "basic_wing-roll-osc.h5"
         with Transaction(result):          # the task's lock is free
             pass
@@ -86,6 +105,6 @@ def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
         try:
             cluster.wait(timeout=30)
         except subprocess.TimeoutExpired:
-            for p in child_pids(cluster.pid):
+            for p in _children(cluster.pid):
                 os.kill(p, signal.SIGKILL)
             cluster.kill()

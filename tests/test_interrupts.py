@@ -21,7 +21,7 @@ from pathlib import Path
 
 import h5py
 import pytest
-from tests.conftest import BASIC, ROOT, TUNNEL, child_pids, wait_for
+from tests.conftest import BASIC, ROOT, TUNNEL
 
 # a run that solves for minutes: interrupted long before it could finish
 # (1e6 steps, 10 wake rows; it flies 8.6e5 chords, inside the 1e6 that tunnel.config admits)
@@ -32,6 +32,13 @@ def _snapshot(directory: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(directory.iterdir()) if p.is_file()}
 
 
+def _wait_for(predicate, timeout: float, what: str):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
 
 
 def _solving(directory: Path, name: str, proc=None):
@@ -69,7 +76,7 @@ def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
     proc = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        wait_for(_solving(tmp_path, out.name, proc), 240, "the run to start")
+        _wait_for(_solving(tmp_path, out.name, proc), 240, "the run to start")
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
         stdout, stderr = proc.communicate(timeout=120)
@@ -90,7 +97,7 @@ def test_second_run_on_the_same_out_is_refused(tmp_path):
     first = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     try:
-        wait_for(_solving(tmp_path, out.name, first), 240, "the first run to start")
+        _wait_for(_solving(tmp_path, out.name, first), 240, "the first run to start")
         second = subprocess.run([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, capture_output=True,
                                 text=True, timeout=240)
         assert second.returncode == 2
@@ -227,6 +234,17 @@ def test_sigkill_at_random_moments_of_a_real_run(tmp_path):
 
 # --------------------------------------------------------------------------- batch workers
 
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
 
 
 def _alive(pid: int) -> bool:
@@ -257,15 +275,15 @@ def test_sigkill_of_batch_leaves_no_workers(tmp_path):
     proc = subprocess.Popen([*TUNNEL, "batch", str(campaign), "--workers", "2"], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
-        wait_for(lambda: len(child_pids(proc.pid)) >= 2 and any((tmp_path / "out").glob(".*.txn-*")), 240,
+        _wait_for(lambda: len(_children(proc.pid)) >= 2 and any((tmp_path / "out").glob(".*.txn-*")), 240,
                   "two workers solving")
-        workers = child_pids(proc.pid)
+        workers = _children(proc.pid)
         proc.kill()
         proc.wait()
-        wait_for(lambda: not any(_alive(w) for w in workers), 20, "the workers to die with their parent")
+        _wait_for(lambda: not any(_alive(w) for w in workers), 20, "the workers to die with their parent")
     finally:
         proc.kill()
-        for w in child_pids(proc.pid):
+        for w in _children(proc.pid):
             os.kill(w, signal.SIGKILL)
     # a second campaign into the same directory is not refused by a lock of the dead one
     from tunnel.io.transaction import DirectoryLock
