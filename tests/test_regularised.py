@@ -79,9 +79,16 @@ def test_second_difference_is_exact_on_a_sine():
     assert abs(eig / -kappa**2 - 1) < (kappa * w) ** 2 / 12 * 1.01
 
 
-def _post_stall_state(n_half=6, seed=1):
-    """A 2 n_half panel basic wing in roll at 17-19 deg, its influence and a state in
-    the negative-slope range (15.5-18.5 deg) with a random circulation."""
+#: Post-stall ranges of the random states [deg]: the concave drop after cl_max (15-19 deg,
+#: where the tangent slope is the steeper), past the drop (the Viterna-Corrigan deep-stall
+#: branch, positive tangent slope: the secant from the stall point acts), and past the
+#: negative stall (the secant from the negative stall point).
+POST_STALL_RANGES = ((15.5, 18.5), (20.0, 40.0), (-40.0, -21.0))
+
+
+def _post_stall_state(n_half=6, seed=1, band=POST_STALL_RANGES[0]):
+    """A 2 n_half panel basic wing in roll at 17-19 deg, its influence and a state with
+    every panel's angle in ``band`` [deg] and a random circulation."""
     spec = _refined(_spec(), n_half)
     aero = build_model(spec, SolverOptions(stall_model="regularised", wake_chords=2.0), 103.0, 0.002377)
     rig = RollOscillation(np.radians(np.array([17.0, 18.0, 19.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
@@ -92,20 +99,22 @@ def _post_stall_state(n_half=6, seed=1):
     kin, shed, A, v = induce_call_by_call(aero, None, pose, wake, dt, speed, False)
     n = aero.lattice.n_panels
     rng = np.random.default_rng(seed)
-    alpha = np.radians(rng.uniform(15.5, 18.5, size=(3, n)))
+    alpha = np.radians(rng.uniform(*band, size=(3, n)))
     g = rng.uniform(0.8, 1.6, size=(3, n))
     ev = lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed)
     return aero, ev, g, alpha
 
 
-def test_jacobian_matches_finite_differences():
+@pytest.mark.parametrize("band", POST_STALL_RANGES)
+def test_jacobian_matches_finite_differences(band):
     """The analytic Jacobian with the smoothing term (including d mu / d alpha through the
-    section's curvature) against central differences, h = 1e-6: agreement within 1e-6 of
+    section's curvature, or through the secant past the drop) against central
+    differences, h = 1e-6: agreement within 1e-6 of
     the largest entry (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16/h ~ 1e-10)."""
-    aero, ev, g, alpha = _post_stall_state()
+    aero, ev, g, alpha = _post_stall_state(band=band)
     n = g.shape[1]
     f1, f2, aux = ev.residual(g, alpha)
-    mu = aero.system.smoothing * aero.system.chord2 * np.maximum(0.0, -aux[5])
+    mu, _ = ev.smoothing_coefficient(alpha, aux[4], aux[5])
     assert np.all(mu > 0.0)                      # the term is on at every panel
     J = ev.jacobian(aux, slice(None), alpha)
     h = 1e-6
@@ -124,13 +133,14 @@ def test_jacobian_matches_finite_differences():
 
 
 @needs_numba
-def test_compiled_residual_and_jacobian_equal_numpy():
+@pytest.mark.parametrize("band", POST_STALL_RANGES)
+def test_compiled_residual_and_jacobian_equal_numpy(band):
     """The compiled residual and Jacobian carry the same term: equal to the numpy ones within
     1e-13 of the largest entry (the velocity sums are added in another order)."""
     from tunnel import _compiled_newton as cm
     from tunnel import sections as sec
 
-    aero, ev, g, alpha = _post_stall_state()
+    aero, ev, g, alpha = _post_stall_state(band=band)
     s = aero.system
     f1, f2, aux = ev.residual(g, alpha)
     J = ev.jacobian(aux, slice(None), alpha)
@@ -221,3 +231,83 @@ def test_cli_stall_model_option(tmp_path):
                                    "--no-png"])
     assert res.exit_code == 0, res.output
     assert read_run(out).rig["stall_model"] == "regularised"
+
+
+def test_post_stall_slope_is_the_tangent_then_the_secant():
+    """`lifting_line.stall_slope` on the basic wing's section (NACA 64(2)-415, stalls at
+    15 and -20 deg), every 0.01 deg from -60 to 60 deg:
+    - exactly 0 between the two stalls (positive slope there): the paper model's bits;
+    - -cl' in the concave drop after each stall, where the tangent is the steeper;
+    - past the drop, -(cl - cl_stall) / (alpha - alpha_stall), the secant from the stall
+      point, positive although the deep-stall tangent slope is positive again;
+    - continuous: no jump between neighbouring samples larger than the tangent slope's
+      own largest change over 0.01 deg (no jump at the stalls or at the switches between
+      tangent and secant);
+    - dm/dalpha against central differences of m (h = 1e-7 rad) to 1e-5 relative, away
+      from the switches and the table knots, where m is not differentiable."""
+    spec = _spec()
+    aero = build_model(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
+    s = aero.system
+    a = np.radians(np.arange(-60.0, 60.0, 0.01))
+    idx = np.zeros(a.size, dtype=int)
+    stall = np.repeat(s.stall[:1], a.size, axis=0)
+
+    def slope(x):
+        cl, dcl, _, _ = s.sections.evaluate(idx[:x.size], x)
+        return lifting_line.stall_slope(stall[:x.size], x, cl, dcl,
+                                        lifting_line.section_curvature(s.sections, idx[:x.size], x))
+
+    m, dm = slope(a)
+    a_pos, cl_pos, a_neg, cl_neg = s.stall[0]
+    assert np.degrees(a_pos) == pytest.approx(15.0) and np.degrees(a_neg) == pytest.approx(-20.0)
+    between = (a >= a_neg) & (a <= a_pos)
+    cl, dcl, _, _ = s.sections.evaluate(idx, a)
+    assert np.all(m[between & (dcl >= 0.0)] == 0.0)
+    deep = np.radians(30.0)
+    k = np.argmin(np.abs(a - deep))
+    assert dcl[k] > 0.0                                   # the deep-stall tangent is positive
+    assert m[k] == pytest.approx(-(cl[k] - cl_pos) / (a[k] - a_pos), rel=1e-12) and m[k] > 1.0
+    drop = (a > a_pos) & (a < np.radians(17.0))
+    assert np.allclose(m[drop], -dcl[drop], rtol=0, atol=0)
+    assert np.max(np.abs(np.diff(m))) <= np.max(np.abs(np.diff(dcl)))
+    h = 1e-7
+    mp, _ = slope(a + h)
+    mm, _ = slope(a - h)
+    fd = (mp - mm) / (2 * h)
+    knot = np.abs(np.degrees(a) / 0.25 - np.rint(np.degrees(a) / 0.25)) < 1e-3
+    tangent_p = -slope_tangent(s, idx, a + h)
+    tangent_m = -slope_tangent(s, idx, a - h)
+    same_side = np.sign(mp - tangent_p) == np.sign(mm - tangent_m)
+    ok = ~knot & same_side & (m > 0.0)
+    assert ok.sum() > 0.5 * np.sum(m > 0.0)
+    assert np.max(np.abs(fd[ok] - dm[ok])) < 1e-5 * np.max(np.abs(dm[ok]))
+
+
+def slope_tangent(system, idx, alpha):
+    return system.sections.evaluate(idx[:alpha.size], alpha)[1]
+
+
+def test_no_one_panel_stall_cells_under_the_regularised_model():
+    """The defect the secant removes: at 32 panels across the span the paper model's static
+    up-sweep (14-30 deg) has stall cells one panel (0.19 c) wide, panels past the drop
+    (above 19 deg, where the tangent slope is positive again) between attached neighbours;
+    they were solutions of the tangent-only smoothing too, which is off at every panel of
+    such a cell.  Under the regularised model every cell (a run of panels past cl_max)
+    that holds a panel past the drop is at least three panels (0.57 c) wide: twice the
+    smoothing length c sqrt(k |s|) ~ 0.3-0.5 c (docs/theory.md section 2)."""
+    spec = _refined(_spec(), 16)
+    params = StaticParameters(alpha_deg=np.arange(14.0, 31.0, 1.0), direction="up")
+    widths = {}
+    for model in ("paper", "regularised"):
+        run = run_static(spec, params, SolverOptions(stall_model=model))
+        w = []
+        for c in run.cases:
+            a = c.panels["alpha_eff_deg"][-1]
+            past = np.concatenate([[False], a > 15.0, [False]])
+            edges = np.flatnonzero(np.diff(past.astype(int)))
+            for lo, hi in zip(edges[::2], edges[1::2]):
+                if np.any(a[lo:hi] > 19.0):
+                    w.append(hi - lo)
+        widths[model] = w
+    assert min(widths["paper"]) == 1
+    assert min(widths["regularised"]) >= 3

@@ -55,6 +55,33 @@ def _section_d2(rows, n_half, h, index, alpha):
 
 
 @njit(cache=True)
+def _stall_slope(reg, i, alpha, cl, dcl, d2):
+    """The regularised model's post-stall slope m and dm/dalpha at panel i
+    (`lifting_line.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
+    alpha_stall_neg, cl there."""
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    sec = 0.0
+    dsec = 0.0
+    if r > reg[i, 1]:
+        da = r - reg[i, 1]
+        sec = (cl - reg[i, 2]) / da
+        dsec = (dcl - sec) / da
+    elif r < reg[i, 3]:
+        da = r - reg[i, 3]
+        sec = (cl - reg[i, 4]) / da
+        dsec = (dcl - sec) / da
+    if -dcl >= -sec:
+        m = -dcl
+        dm = -d2
+    else:
+        m = -sec
+        dm = -dsec
+    if m > 0.0:
+        return m, dm
+    return 0.0, 0.0
+
+
+@njit(cache=True)
 def _second_difference(gamma, nbr, nbc, i):
     """The regularised model's spanwise second difference of Gamma at panel i
     (`lifting_line._Evaluator._second_difference`)."""
@@ -70,7 +97,7 @@ def _wrap(a):
 
 @njit(cache=True)
 def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-              f, V, uc, un, vn, cl, dcl, gamma, kreg, c2, nbr, nbc):
+              f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc):
     n = g.shape[0]
     for j in range(n):
         gamma[j] = g[j] * scale[j]
@@ -96,9 +123,10 @@ def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, p
         f[i] = g[i] - vn[i] * c / vref
         f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
     if kreg > 0.0:
-        # the regularised stall model's smoothing, only where the slope is negative
+        # the regularised stall model's smoothing, only past the stall
         for i in range(n):
-            mu = kreg * c2[i] * max(0.0, -dcl[i])
+            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+            mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 f[i] = f[i] - mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
     for m in range(2 * n):
@@ -119,7 +147,7 @@ def _influence_dots(A, cdir, nrm, ac, an):
 
 
 @njit(cache=True)
-def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, c2, nbr, nbc, alpha, gamma, sec, rows, n_half,
+def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
               h):
     n = uc.shape[0]
     for i in range(n):
@@ -135,20 +163,22 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, c2, nbr, nbc, a
     if kreg > 0.0:
         # `lifting_line._Evaluator._smoothing_jacobian`
         for i in range(n):
-            mu = kreg * c2[i] * max(0.0, -dcl[i])
+            d2 = _section_d2(rows, n_half, h, sec[i], alpha[i])
+            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+            mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 for side in range(2):
                     j = nbr[i, side]
                     if j >= 0:
                         J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
                 J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = -kreg * c2[i] * _section_d2(rows, n_half, h, sec[i], alpha[i])
+                dmu = kreg * reg[i, 0] * dm
                 J[i, n + i] = J[i, n + i] - dmu * _second_difference(gamma, nbr, nbc, i) / scale[i]
 
 
 @njit(cache=True)
 def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, V, cl, dcl, gamma, kreg, c2, nbr, nbc):
+                 B, Binv, tol, budget, V, cl, dcl, gamma, kreg, reg, nbr, nbc):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
@@ -157,7 +187,7 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
     f = np.empty(2 * n)
     uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
     res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    f, V, uc, un, vn, cl, dcl, gamma, kreg, c2, nbr, nbc)
+                    f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc)
     if res <= tol:
         return res, 0, False
     ac = np.empty((n, n)); an = np.empty((n, n))
@@ -171,7 +201,7 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, c2, nbr, nbc, alpha, gamma, sec, rows, n_half,
+        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
                   h)
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
@@ -184,7 +214,7 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
                 gt[j] = g[j] + lam * step[j]
                 at[j] = alpha[j] + lam * step[n + j]
             nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                             ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, c2, nbr, nbc)
+                             ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
             if nres < res or nres <= tol:
                 accepted = True
                 break
@@ -205,7 +235,7 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
                     gt[j] = g[j] + st[j]
                     at[j] = alpha[j] + st[n + j]
                 nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs,
-                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, c2, nbr, nbc)
+                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
                 if nres < res:
                     accepted = True
                     break
@@ -220,12 +250,12 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
 
 @njit(cache=True)
 def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc):
+                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
     if not active[c]:
         return
     r, it, st = newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
                              vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
-                             kreg, c2, nbr, nbc)
+                             kreg, reg, nbr, nbc)
     res[c] = r
     iterations[c] += it
     stuck[c] = st
@@ -233,22 +263,22 @@ def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vr
 
 @njit(cache=True, parallel=True, nogil=True)
 def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc):
+                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
     Cases run in parallel; each writes only its own rows, so the result does not
     depend on the number of threads or their scheduling."""
     for c in prange(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)
 
 
 @njit(cache=True, nogil=True)
 def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr,
+                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr,
                         nbc):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
     for c in range(g.shape[0]):
         _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, c2, nbr, nbc)
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)

@@ -345,7 +345,7 @@ def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core
 
 @njit(cache=True)
 def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck, kreg, c2, nbr, nbc):
+                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck, kreg, reg, nbr, nbc):
     """The first Newton pass of `tunnel.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
     for j in range(n):
@@ -354,7 +354,7 @@ def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, 
         alpha[c, j] = ag[c, j]
     r, it, st = newton_case(g[c], alpha[c], v_fixed[c], A_body[c], cdir, nrm, sec, rows, n_half, h, scale[c],
                              vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
-                             kreg, c2, nbr, nbc)
+                             kreg, reg, nbr, nbc)
     res[c] = r
     iterations[c] = it
     stuck[c] = st
@@ -373,7 +373,7 @@ def _step_arrays(C, P, n, K, closure):
 
 @njit(cache=True, nogil=True)
 def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, c2, nbr, nbc):
+                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, reg, nbr, nbc):
     """One step of every case (see the section comment); returns
     kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
     Newton state g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck."""
@@ -393,13 +393,13 @@ def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, clo
             _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles, A_body,
                         v_fixed, cd0, cd1, ring, acc)
         _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg, c2, nbr, nbc)
+                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg, reg, nbr, nbc)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
 @njit(cache=True, parallel=True, nogil=True)
 def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, c2, nbr, nbc):
+                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, reg, nbr, nbc):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
     (even ones, then odd ones, so that the two halves of the range carry alike
     Newton work); with one, its points, then its Newton pass.  Every point and
@@ -423,7 +423,7 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
                             A_body, v_fixed, cd0, cd1, ring, acc)
             _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
                          singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
-                         c2, nbr, nbc)
+                         reg, nbr, nbc)
     else:
         for c in range(C):
             _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
@@ -438,7 +438,7 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
         for c in range(C):
             _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
                          singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
-                         c2, nbr, nbc)
+                         reg, nbr, nbc)
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 

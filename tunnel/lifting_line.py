@@ -95,6 +95,8 @@ class PanelSystem:
     neighbour : (n, 2) int, the panel's spanwise neighbours on its surface (-1: none)
     neighbour_coef : (n, 2) 1 / (d w_i), d the distance between the panels' mid-spans
         (the mean of their widths), w_i the panel's width (0 where there is no neighbour)
+    stall : (n, 4) each panel's section stall points: alpha_stall_pos, cl there,
+        alpha_stall_neg, cl there [rad, -] (the regularised model's secant slope)
     """
 
     chord_dir: np.ndarray
@@ -110,6 +112,7 @@ class PanelSystem:
     chord2: np.ndarray | None = None
     neighbour: np.ndarray | None = None
     neighbour_coef: np.ndarray | None = None
+    stall: np.ndarray | None = None
 
     @classmethod
     def build(cls, lattice, sections, stall_model: str = "paper") -> "PanelSystem":
@@ -133,7 +136,46 @@ class PanelSystem:
         k = SMOOTHING_K if stall_model == "regularised" else 0.0
         return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
                    lattice.pairs, singles, basis, np.linalg.inv(basis), k,
-                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef)
+                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef,
+                   stall_points(sections, lattice.section))
+
+
+def stall_points(sections, index) -> np.ndarray:
+    """(n, 4): alpha_stall_pos, cl there, alpha_stall_neg, cl there of each panel's section
+    (the extrema of the evaluated curve: the tables' PCHIP has its extrema at knots)."""
+    index = np.asarray(index).astype(np.intp)
+    a_pos = np.asarray(sections.alpha_stall_pos, dtype=float)[index]
+    a_neg = np.asarray(sections.alpha_stall_neg, dtype=float)[index]
+    cl_pos = sections.evaluate(index, a_pos)[0]
+    cl_neg = sections.evaluate(index, a_neg)[0]
+    return np.ascontiguousarray(np.stack([a_pos, cl_pos, a_neg, cl_neg], axis=1))
+
+
+def stall_slope(stall, alpha, cl, dcl, d2) -> tuple[np.ndarray, np.ndarray]:
+    """The regularised model's post-stall slope m = max(0, -cl', -s) and dm/dalpha.
+
+    s is the slope of the section's secant from its stall point,
+    (cl - cl_stall) / (alpha - alpha_stall), beyond the stall on either side
+    (0 between the two stalls).  Where the tangent is the steeper (the
+    concave drop after cl_max) m is -cl'; past the drop, where the deep-stall
+    tangent turns positive again, the secant keeps the term on.  Below the
+    stall on both sides and with a positive tangent, m = 0 exactly.
+    ``alpha`` is wrapped as the section lookup wraps it.
+    """
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    a_pos, cl_pos, a_neg, cl_neg = (stall[:, k] for k in range(4))
+    up = r > a_pos
+    down = r < a_neg
+    ref_a = np.where(up, a_pos, np.where(down, a_neg, 0.0))
+    ref_cl = np.where(up, cl_pos, np.where(down, cl_neg, 0.0))
+    beyond = up | down
+    da = np.where(beyond, r - ref_a, 1.0)
+    sec = np.where(beyond, (cl - ref_cl) / da, 0.0)
+    dsec = np.where(beyond, (dcl - sec) / da, 0.0)
+    tangent = -dcl >= -sec
+    m = np.maximum(0.0, np.where(tangent, -dcl, -sec))
+    dm = np.where(m > 0.0, np.where(tangent, -d2, -dsec), 0.0)
+    return m, dm
 
 
 def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
@@ -166,7 +208,8 @@ def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
 def smoothing_arguments(system: PanelSystem) -> tuple:
     """The regularised model's constants as the compiled Newton takes them: k, c^2,
     neighbours, coefficients."""
-    return (float(system.smoothing), np.ascontiguousarray(system.chord2, dtype=float),
+    return (float(system.smoothing),
+            np.ascontiguousarray(np.concatenate([system.chord2[:, None], system.stall], axis=1), dtype=float),
             np.ascontiguousarray(system.neighbour, dtype=np.int64),
             np.ascontiguousarray(system.neighbour_coef, dtype=float))
 
@@ -225,7 +268,7 @@ class Evaluator:
         cl, dcl, _, _ = s.sections.evaluate(s.section, alpha)
         f1 = g - vn * cl / self.v_ref[sel, None]
         if s.smoothing > 0.0:
-            f1 = self._smoothed(f1, dcl, gamma, sel)
+            f1 = self._smoothed(f1, alpha, cl, dcl, gamma, sel)
         f2 = _wrap(alpha - cl / TWO_PI - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
@@ -236,11 +279,18 @@ class Evaluator:
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
 
-    def _smoothed(self, f1, dcl, gamma, sel):
-        """F1 minus the regularised model's smoothing term, only where the slope is negative
+    def smoothing_coefficient(self, alpha, cl, dcl):
+        """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`)."""
+        s = self.s
+        d2 = section_curvature(s.sections, s.section, alpha)
+        m, dm = stall_slope(s.stall, alpha, cl, dcl, d2)
+        return s.smoothing * s.chord2 * m, s.smoothing * s.chord2 * dm
+
+    def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):
+        """F1 minus the regularised model's smoothing term, only past the stall
         (elsewhere F1 is returned bit for bit)."""
         s = self.s
-        mu = s.smoothing * s.chord2 * np.maximum(0.0, -dcl)
+        mu, _ = self.smoothing_coefficient(alpha, cl, dcl)
         on = mu > 0.0
         if not on.any():
             return f1
@@ -265,21 +315,19 @@ class Evaluator:
         J[:, n:, :n] = -datan
         J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
         if s.smoothing > 0.0:
-            self._smoothing_jacobian(J, dcl, gamma, alpha, sel)
+            self._smoothing_jacobian(J, cl, dcl, gamma, alpha, sel)
         return J
 
-    def _smoothing_jacobian(self, J, dcl, gamma, alpha, sel):
+    def _smoothing_jacobian(self, J, cl, dcl, gamma, alpha, sel):
         """Add the smoothing term's derivatives to J (in place): d/dg through the second
-        difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 max(0, -dcl_i)."""
+        difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
-        mu = s.smoothing * s.chord2 * np.maximum(0.0, -dcl)          # (C, n)
+        mu, dmu = self.smoothing_coefficient(alpha, cl, dcl)         # (C, n)
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
         n = dcl.shape[1]
         scale = self.scale[sel]
-        d2 = section_curvature(s.sections, s.section, alpha)
-        dmu = -s.smoothing * s.chord2 * d2                            # where mu > 0
         D = self.second_difference(gamma)
         cf = s.neighbour_coef
         for c, i in zip(rows_c, rows_i):
