@@ -72,3 +72,46 @@ def test_cli_branches_writes_the_diagram(tmp_path):
     run = read_run(out)
     assert run.rig["direction"] == "branches" and run.rig["stall_model"] == "paper"
     assert "stable" in run.reduction and len(run.reduction["stable"]) == len(run.cases)
+
+
+def test_roll_oscillation_records_its_nearest_static_branch(tmp_path):
+    """`tunnel roll-osc --branches`: the static branches over the angles the cycle passes
+    through, and the nearest one of every step, in the file and its figure.
+    - at 4 deg (below the stall: one steady solution, the attached one) every step is
+      on it: branch 0 of its angle, no panel's stall state differs, and the recorded Cl
+      is that branch's (0: the static map is at beta = 0 and symmetric);
+    - at 18 deg every step has a branch of the nearest whole degree of its angle of
+      attack, and where it reports no mismatch its stall pattern is that branch's,
+      panel for panel (checked against the map in the file);
+    - the file reads back what was computed (round trip of /cases/NNNN/branch and
+      /branch_map)."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli import app
+    from tunnel.io.hdf5 import read_run
+
+    out = tmp_path / "r.h5"
+    res = CliRunner().invoke(app, ["roll-osc", str(ROOT / "specimens" / "basic_wing.toml"), "--alpha", "4,18",
+                                   "--cycles", "2", "--steps-per-cycle", "16", "--branches", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "r-branches.png").stat().st_size > 0
+    run = read_run(out)
+    bm = run.branch_map
+    assert set(bm) >= {"alpha_deg", "branch", "CL", "Cl", "stable", "stalled_panels"}
+    low, high = run.cases
+    assert np.all(low.branch["branch"] == 0) and np.all(low.branch["mismatch"] == 0)
+    assert np.all(low.branch["Cl"] == 0.0)
+    alpha = high.state["alpha_deg"]
+    assert np.all(high.branch["branch"] >= 0)
+    assert np.all(np.abs(high.branch["map_alpha_deg"] - alpha) <= 0.5)
+    assert np.all(high.branch["map_alpha_deg"] == np.rint(alpha))
+    n_map = int(np.sum(bm["alpha_deg"] == 18.0))
+    assert n_map >= 2                                     # several static branches at 18 deg
+    exact = np.flatnonzero(high.branch["mismatch"] == 0)
+    assert exact.size > 0
+    for t in exact:
+        row = np.flatnonzero((bm["alpha_deg"] == high.branch["map_alpha_deg"][t])
+                             & (bm["branch"] == high.branch["branch"][t]))
+        assert row.size == 1
+        assert bm["stalled_panels"][row[0]] == np.count_nonzero(high.panels["stalled"][t])
+        assert high.branch["Cl"][t] == bm["Cl"][row[0]]

@@ -256,3 +256,66 @@ def branch_links(run: RunRecord) -> list[tuple[int, int]]:
                 d = [np.sqrt(np.mean((gam[i] - gam[j]) ** 2)) for j in same]
                 links.append((i, same[int(np.argmin(d))]))
     return links
+
+
+def nearest_branches(branch_map: RunRecord, case: CaseRecord) -> dict[str, np.ndarray]:
+    """Step by step, the static branch of ``branch_map`` (a `map_branches` run) that a
+    case of an oscillation or a flight is nearest.
+
+    At each step the map's angle nearest the step's angle of attack is taken; of its
+    branches, the one whose stall pattern (the panels past the stall) differs from the
+    step's in the fewest panels, ties broken by the RMS difference of circulation.  A
+    step more than half a map interval outside the mapped angles has none (-1).  A
+    change of ``branch`` between two steps at one map angle is a jump of the stall
+    pattern; ``mismatch`` > 0 says the step's pattern is none of the static ones (a
+    dynamic state, or a sideslip the map, at beta = 0, does not have).
+
+    Returns (n_t,) arrays: ``map_alpha_deg`` [deg] (NaN where none), ``branch`` (the
+    map's branch number at that angle, highest CL first; -1 where none), ``stable``,
+    ``mismatch`` (panels whose stall state differs), and the branch's ``CL``, ``Cl``.
+    """
+    a_map = np.asarray(branch_map.reduction["alpha_deg"], dtype=float)
+    angles = np.unique(a_map)
+    half = 0.5 * (float(np.min(np.diff(angles))) if angles.size > 1 else 1.0)
+    by_angle = [np.flatnonzero(a_map == a) for a in angles]
+    pattern = [np.asarray(c.panels["stalled"][-1], dtype=bool) for c in branch_map.cases]
+    gamma = [np.asarray(c.panels["gamma"][-1], dtype=float) for c in branch_map.cases]
+    alpha = np.asarray(case.state["alpha_deg"], dtype=float)
+    stalled = np.asarray(case.panels["stalled"], dtype=bool)
+    gam = np.asarray(case.panels["gamma"], dtype=float)
+    n_t = alpha.size
+    out = {"map_alpha_deg": np.full(n_t, np.nan), "branch": np.full(n_t, -1, dtype=np.int64),
+           "stable": np.zeros(n_t, dtype=bool), "mismatch": np.full(n_t, -1, dtype=np.int64),
+           "CL": np.full(n_t, np.nan), "Cl": np.full(n_t, np.nan)}
+    for t in range(n_t):
+        k = int(np.argmin(np.abs(angles - alpha[t])))
+        if not abs(angles[k] - alpha[t]) <= half + 1e-9:
+            continue
+        rows = by_angle[k]
+        miss = np.array([np.count_nonzero(pattern[i] != stalled[t]) for i in rows])
+        rms = np.array([np.sqrt(np.mean((gamma[i] - gam[t]) ** 2)) for i in rows])
+        j = rows[np.lexsort((rms, miss))[0]]
+        out["map_alpha_deg"][t] = angles[k]
+        out["branch"][t] = int(branch_map.cases[j].attrs["branch"])
+        out["stable"][t] = bool(branch_map.cases[j].attrs["stable"])
+        out["mismatch"][t] = int(np.count_nonzero(pattern[j] != stalled[t]))
+        out["CL"][t] = float(branch_map.cases[j].coefficients["CL"][-1])
+        out["Cl"][t] = float(branch_map.cases[j].coefficients["Cl"][-1])
+    return out
+
+
+def map_angles(run: RunRecord) -> np.ndarray:
+    """The whole degrees spanning every step's angle of attack in ``run`` [deg]."""
+    alpha = np.concatenate([np.asarray(c.state["alpha_deg"], dtype=float) for c in run.cases])
+    return np.arange(math.floor(np.min(alpha)), math.ceil(np.max(alpha)) + 1.0, 1.0)
+
+
+def record_nearest_branches(run: RunRecord, branch_map: RunRecord) -> RunRecord:
+    """``run`` with every case's `nearest_branches` and the map's branches (one row each:
+    alpha_deg, branch, CL, Cl, stable, stalled_panels) as ``run.branch_map``."""
+    for case in run.cases:
+        case.branch = nearest_branches(branch_map, case)
+    red = branch_map.reduction
+    run.branch_map = {name: np.asarray(red[name]) for name in
+                      ("alpha_deg", "branch", "CL", "Cl", "stable", "stalled_panels")}
+    return run

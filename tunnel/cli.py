@@ -25,8 +25,8 @@ from typer.core import TyperGroup
 
 from tunnel.cli_common import (
     DEFAULT_MAX_WORK, INTERRUPTS, SETTINGS, assess_run, command_line, configure_run, default_of, default_out,
-    fail, guard, load_specimen_file, make_console, run_and_write, run_command, solver_options_of, summary,
-    AlphaOpt, CoreOpt, DensityOpt, FarOpt, OutOpt, PngOpt, RigOpt, SpecimenArg, StallOpt, StrictOpt,
+    fail, guard, load_specimen_file, make_console, run_and_write, run_command, solver_options_of, summary, with_branches,
+    AlphaOpt, BranchesOpt, CoreOpt, DensityOpt, FarOpt, OutOpt, PngOpt, RigOpt, SpecimenArg, StallOpt, StrictOpt,
     VelocityOpt, WakeOpt)
 
 
@@ -141,7 +141,7 @@ def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict:
 
 
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
-                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None):
+                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None, branches=False):
     from tunnel.runs import run_oscillation
 
     spec = load_specimen_file(specimen)
@@ -171,7 +171,8 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, den
 
     guard(lambda: oscillation_estimate(spec, params, opts))
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
-    run, written = run_and_write(kind, run_oscillation, target, png, extra=extra,
+    runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
+    run, written = run_and_write(kind, runner, target, png, extra=extra,
                                   specimen=spec, params=params, options=opts, command=command_line())
     if kind == "roll-osc":
         cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
@@ -267,11 +268,11 @@ def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, 
              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
+             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, branches: BranchesOpt = False):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
     run_command(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model))
+                               stall_model, branches))
 
 
 @app.command("pitch-osc")
@@ -279,11 +280,11 @@ def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
               frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
               cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
               far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
+              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, branches: BranchesOpt = False):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
     run_command(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model))
+                               stall_model, branches))
 
 
 def _check_run(path: Path):

@@ -290,6 +290,20 @@ def first_run_notice():
                    "later runs start in seconds)", err=True)
 
 
+def with_branches(fn, velocity: float, density: float):
+    """``fn`` (a runner taking ``specimen`` and ``options``) followed by the static branch
+    map over the angles its run passed through, at ``velocity`` and ``density``, and the
+    nearest branch of every step (`tunnel.branches.record_nearest_branches`)."""
+    def run(progress=None, **kwargs):
+        from tunnel.branches import map_angles, map_branches, record_nearest_branches
+
+        result = fn(progress=progress, **kwargs)
+        bmap = map_branches(kwargs["specimen"], map_angles(result), kwargs["options"], velocity=velocity,
+                            density=density)
+        return record_nearest_branches(result, bmap)
+    return run
+
+
 def run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
     """Run ``fn`` with a progress bar on a terminal, then write its result file and PNGs
     in one transaction: returns (run, written paths).
@@ -475,6 +489,9 @@ VelocityOpt = Annotated[Optional[float], typer.Option(
     "--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")]
 DensityOpt = Annotated[Optional[float], typer.Option(
     "--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's.")]
+BranchesOpt = Annotated[bool, typer.Option(
+    "--branches", help="Also map the static branches over the angles the run passes through and record, "
+                       "step by step, which one the solution is nearest (/cases/NNNN/branch, /branch_map).")]
 StallOpt = Annotated[Optional[str], typer.Option(
     "--stall-model", help="paper (default: the seed paper's lifting line) or regularised (smoothed on the "
                           "chord above the stall; docs/theory.md section 2).")]

@@ -53,9 +53,9 @@ def register(app: typer.Typer) -> None:
 
     The shared pieces come from `tunnel.cli_common`; cli.py calls `register` at its end.
     """
-    from tunnel.cli_common import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
+    from tunnel.cli_common import (BranchesOpt, CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
                             command_line, config_error, make_console, core_option, fail, guard, load_specimen_file,
-                            run_command, run_and_write, solver_options_of, summary)
+                            run_command, run_and_write, solver_options_of, summary, with_branches)
 
     @app.command()
     def fly(specimen: SpecimenArg,
@@ -67,7 +67,8 @@ def register(app: typer.Typer) -> None:
                                          "else the trim's.")] = None,
             seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")] = None,
             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-            stall_model: StallOpt = None, strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
+            stall_model: StallOpt = None, branches: BranchesOpt = False, strict: StrictOpt = False, out: OutOpt = None,
+            png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
@@ -103,7 +104,13 @@ def register(app: typer.Typer) -> None:
             guard(lambda: flight_estimate(spec, man, opts))
             assess_run(rig, spec, opts, changes, maneuver, distance=True)
             try:
-                run, written = run_and_write("fly", run_flight, target, png, specimen=spec, man=man, options=opts,
+                runner = run_flight
+                if branches:     # mapped at the maneuver's initial speed and density
+                    from tunnel.atmosphere import density_at
+
+                    rho = density_at(man.altitude, spec.units) if man.density is None else float(man.density)
+                    runner = with_branches(run_flight, man.velocity, rho)
+                run, written = run_and_write("fly", runner, target, png, specimen=spec, man=man, options=opts,
                                               command=command_line(), maneuver_dict=table)
             except TrimError as exc:
                 fail(f"{maneuver}: trim: {exc}")

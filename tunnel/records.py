@@ -31,6 +31,9 @@ class CaseRecord:
         converged (bool), residual (max-norm), iterations (int).
     panels : dict of ndarray (n_t, n_panels)
         gamma [circulation], alpha_eff_deg [deg], cl, stalled (bool).
+    branch : dict of ndarray (n_t,), optional
+        The static branch each step is nearest (`tunnel.branches.nearest_branches`):
+        map_alpha_deg, branch, stable, mismatch, CL, Cl; empty unless asked for.
     """
 
     attrs: dict
@@ -40,6 +43,7 @@ class CaseRecord:
     coefficients: dict[str, np.ndarray]
     solver: dict[str, np.ndarray]
     panels: dict[str, np.ndarray]
+    branch: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass
@@ -56,6 +60,9 @@ class RunRecord:
     panel_geometry : dict of ndarray   panel positions for span-load plots
         (``span_station`` [length] of each panel's mid-span, ``surface`` index, ``chord``,
         ``surface_names``; ``reynolds`` and ``section_table`` for Reynolds-indexed sections)
+    branch_map : dict of ndarray   the static branches the cases' ``branch`` data refer to,
+        one row per branch (alpha_deg, branch, CL, Cl, stable, stalled_panels); empty
+        unless asked for
     section_tables : dict   per section name used: ``path`` (as the specimen
         gives it), ``sha256`` (of the file's bytes) and ``text`` (the table
         itself), so that the run can be repeated from its result file alone
@@ -72,6 +79,7 @@ class RunRecord:
     panel_geometry: dict[str, np.ndarray] = field(default_factory=dict)
     unit_system: str = "ft-slug-s"
     section_tables: dict[str, dict[str, str]] = field(default_factory=dict)
+    branch_map: dict[str, np.ndarray] = field(default_factory=dict)
 
     def check(self) -> None:
         """Raise ValueError (one line) unless the record is consistent in itself.

@@ -12,6 +12,9 @@ Layout, exactly as the contract has it::
                  state/*, controls/*, coefficients/*, solver/*, panels/*
     /reduction   one 1-D dataset per column, all the same length
     /geometry    `RunRecord.panel_geometry` (an extra group the contract allows)
+    /branch_map  and /cases/NNNN/branch/*: the static branches and the one each step
+                 is nearest (`RunRecord.branch_map`, `CaseRecord.branch`), only in
+                 runs that map them (``--branches`` of the oscillation and flight rigs)
 
 Every dataset has a ``units`` attribute and a ``frame`` attribute ("body",
 "wind", "earth", "panel" or "none").  ``units`` comes from ``run.units``
@@ -242,6 +245,10 @@ def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
         node = group.create_group(sub)
         for name, value in getattr(case, sub).items():
             _write_dataset(node, run, sub, name, value)
+    if case.branch:            # additive, only when the run maps its static branches
+        node = group.create_group("branch")
+        for name, value in case.branch.items():
+            _write_dataset(node, run, "branch", name, value)
 
 
 def _read_case(group: h5py.Group) -> CaseRecord:
@@ -251,6 +258,7 @@ def _read_case(group: h5py.Group) -> CaseRecord:
         attrs=_read_attrs(group, nested=False),
         time=_read_dataset(group["time"]),
         **{sub: parts.get(sub, {}) for sub in _CASE_GROUPS},
+        branch=({name: _read_dataset(ds) for name, ds in group["branch"].items()} if "branch" in group else {}),
     )
 
 
@@ -303,6 +311,11 @@ def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str, figures=(
     geometry = f.create_group("geometry")
     for name, value in run.panel_geometry.items():
         _write_dataset(geometry, run, "geometry", name, value)
+
+    if run.branch_map:
+        node = f.create_group("branch_map")
+        for name, value in run.branch_map.items():
+            _write_dataset(node, run, "branch_map", name, value)
 
 
 # --------------------------------------------------------------------------- public API
@@ -432,6 +445,8 @@ def read_run(path) -> RunRecord:
             reduction=reduction,
             units=units,
             panel_geometry=geometry,
+            branch_map=({name: _read_dataset(ds) for name, ds in f["branch_map"].items()}
+                        if "branch_map" in f else {}),
             unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
             section_tables=({name: {k: str(_read_value(v)) for k, v in node.attrs.items()}
                              for name, node in f["specimen"]["sections"].items()}

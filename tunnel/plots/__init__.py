@@ -45,6 +45,9 @@ pitch-osc     ``damping``, ``derivatives``, ``loops``, ``time-history``,
 free-flight   ``longitudinal``, ``lateral``, ``span-load``
 ============  ===========================================================
 
+A run made with ``--branches`` (the oscillations, free flight) also gets
+``branches``: the nearest static branch of every step (`plot_nearest_branches`).
+
 A figure whose data the run does not hold (no panels, no ``/reduction``
 column) is skipped with a log message, not drawn empty.
 
@@ -62,7 +65,7 @@ from tunnel.plots.render import render_run
 from tunnel.plots.span_loads import (plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads,
                                      write_span_load_animation)
 from tunnel.plots.sections import plot_section_table
-from tunnel.plots.static import plot_branches, plot_impulsive_start, plot_static_coefficients
+from tunnel.plots.static import plot_branches, plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
 from tunnel.plots.style import quantity_label, unit_of
 
 __all__ = [
@@ -70,6 +73,7 @@ __all__ = [
     "unit_of",
     "plot_static_coefficients",
     "plot_branches",
+    "plot_nearest_branches",
     "plot_static_span_loads",
     "plot_impulsive_start",
     "plot_damping",

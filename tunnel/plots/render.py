@@ -13,7 +13,7 @@ from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
 from tunnel.plots.oscillation import (plot_hysteresis_loops, plot_reduction_columns, plot_time_histories,
                                       roll_damping_figure)
 from tunnel.plots.span_loads import plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads
-from tunnel.plots.static import plot_impulsive_start, plot_static_coefficients
+from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
 from tunnel.records import RunRecord
 
 __all__ = ["render_run"]
@@ -80,6 +80,8 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
                 out.append(("span-load", lambda: plot_span_load_snapshots(run)))
     else:
         raise ValueError(f"unknown rig kind {kind!r}")
+    if kind != "static" and any(c.branch for c in run.cases):
+        out.append(("branches", lambda: plot_nearest_branches(run)))
     return out
 
 

@@ -121,3 +121,32 @@ def plot_branches(run: RunRecord, *, title: str | None = None) -> "Figure":
     model = run.rig.get("stall_model", "")
     fig.suptitle(title or f"{run.specimen_name}: static branches ({model} stall model)")
     return fig
+
+
+def plot_nearest_branches(run: RunRecord, *, max_cases: int = 8) -> "Figure":
+    """Where a cycle or a flight jumps between static branches: for each case with
+    ``branch`` data (`tunnel.branches.nearest_branches`), the number of the nearest
+    static branch against time (left; a step is a jump of the stall pattern) and the
+    step's Cl against the branch's (right: the branch's Cl dotted), with the steps whose
+    stall pattern is none of the static ones (``mismatch`` > 0) marked."""
+    cases = [c for c in run.cases if c.branch][:max_cases]
+    fig, axes = new_figure(1, 2, figsize=(11, 4.5), wspace=0.9)
+    left, right = axes[0]
+    for k, c in enumerate(cases):
+        b, t = c.branch, np.asarray(c.time)
+        label = f"alpha0 {c.attrs.get('alpha_deg', float('nan')):g}" if run.rig_kind != "free-flight" else None
+        off = b["mismatch"] > 0
+        left.step(t, b["branch"], where="post", color=f"C{k}", lw=1.0, label=label)
+        left.scatter(t[off], b["branch"][off], s=8, color=f"C{k}", marker="x")
+        right.plot(t, c.coefficients["Cl"], color=f"C{k}", lw=1.0)
+        right.plot(t, b["Cl"], color=f"C{k}", lw=1.0, linestyle=":")
+    left.set_xlabel("time [s]")
+    left.set_ylabel("nearest static branch (x: pattern not static)")
+    right.set_xlabel("time [s]")
+    right.set_ylabel("Cl (dotted: the nearest branch's)")
+    for ax in (left, right):
+        ax.grid(alpha=0.3)
+    if cases and cases[0].attrs.get("alpha_deg") is not None and run.rig_kind != "free-flight":
+        left.legend(fontsize=7)
+    fig.suptitle(f"{run.specimen_name}: the static branch of every step ({run.rig.get('stall_model', '')} stall model)")
+    return fig
