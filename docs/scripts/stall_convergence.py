@@ -7,6 +7,8 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py cells [--model ...]
     python docs/scripts/stall_convergence.py branches [--model ...]
     python docs/scripts/stall_convergence.py fold [--model ...]
+    python docs/scripts/stall_convergence.py steps [--model ...] [--panels 32 64]
+    python docs/scripts/stall_convergence.py patterns [--model ...] [--panels 32]
 
 The basic wing with uniform panels (8 / 16 / 32 / 64 across the span), everything
 else as the main job (rigs/roll_osc.toml, rigs/static.toml: 103 ft/s, sea level,
@@ -28,7 +30,11 @@ Markdown table and writes its figure to docs/figures/.
   and how far does its CL move (the branch's own mesh convergence);
 - fold: where the up-sweep leaves the attached branch, from a 0.1-deg sweep
   from 12 to 16 deg at 8 / 16 / 32 / 64 panels: the last angle with every
-  panel at or below the section's cl_max angle, and the largest alpha_eff there.
+  panel at or below the section's cl_max angle, and the largest alpha_eff there;
+- patterns: the up-sweep's stall pattern at each whole degree 14..30 at one panel
+  count (default 32), a character per panel;
+- steps: the up-sweep's CL at the whole degrees 14..30 when the sweep advances in
+  increments of 1, 0.5, 0.25, 0.1 and 0.05 deg, at each panel count.
 """
 
 from __future__ import annotations
@@ -256,18 +262,72 @@ def fold(model):
         print(f"| {n} | {last[0]:.1f} | {last[1]:.4f} | {last[2]:.3f} ({last[3]}) | {run.reduction['CL'][-1]:.4f} |")
 
 
+def steps(model, counts=(32, 64), increments=(1.0, 0.5, 0.25, 0.1, 0.05)):
+    """The up-sweep's dependence on its own angle increment: 0..30 deg in steps of each
+    ``increments`` at each panel count, CL at the whole degrees 14..30, the largest
+    difference between successive increments and between successive panel counts at
+    the finest two increments."""
+    whole = np.arange(14.0, 31.0, 1.0)
+    cl = {}
+    for n in counts:
+        for inc in increments:
+            t = time.time()
+            alpha = np.round(np.arange(0.0, 30.0 + inc / 2, inc), 6)
+            _, run = _static(model, n, alpha)
+            bad = sum(not c.attrs["converged"] for c in run.cases)
+            red = dict(zip(np.round(alpha, 6), run.reduction["CL"]))
+            cl[n, inc] = np.array([red[a] for a in whole])
+            print(f"# {n} panels, {inc:g} deg: {time.time() - t:.0f} s, {bad} unconverged", file=sys.stderr)
+    print(f"Static up-sweep CL against the sweep's angle increment, basic wing, `--stall-model {model}`\n")
+    for n in counts:
+        print(f"{n} panels:\n")
+        _table([f"{inc:g} deg" for inc in increments], whole, [cl[n, inc] for inc in increments],
+               lambda v: f"{v:.4f}")
+        print("\nlargest difference between successive increments: " + ", ".join(
+            f"{a:g} -> {b:g}: {np.max(np.abs(cl[n, b] - cl[n, a])):.4f}"
+            for a, b in zip(increments[:-1], increments[1:])) + "\n")
+    for inc in increments[-2:]:
+        print(f"increment {inc:g} deg, largest difference between panel counts: " + ", ".join(
+            f"{a} -> {b}: {np.max(np.abs(cl[b, inc] - cl[a, inc])):.4f}"
+            f" (at {whole[np.argmax(np.abs(cl[b, inc] - cl[a, inc]))]:g} deg)"
+            for a, b in zip(counts[:-1], counts[1:])))
+
+
+def patterns(model, n_panels=32):
+    """The static up-sweep's stall pattern at each whole degree 14..30, one character per
+    panel from the left tip: '.' attached (alpha_eff below the section's cl_max angle,
+    15 deg), 'd' in the drop (15-19 deg, negative tangent slope), 'S' past the drop."""
+    alpha = np.arange(0.0, 31.0, 1.0)
+    _, run = _static(model, n_panels, alpha)
+    print(f"Static up-sweep stall patterns, basic wing, {n_panels} panels, `--stall-model {model}`\n")
+    print("| alpha deg | CL | pattern |")
+    print("|---|---|---|")
+    for a, case in zip(alpha, run.cases):
+        if a < 14:
+            continue
+        ae = case.panels["alpha_eff_deg"][-1]
+        pat = "".join("." if x < 15.0 else ("d" if x < 19.0 else "S") for x in ae)
+        print(f"| {a:g} | {case.coefficients['CL'][-1]:.4f} | `{pat}` |")
+
+
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold"))
+    p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
+                                            "patterns"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
     p.add_argument("--cycles", type=int, default=2)
     p.add_argument("--steps", type=int, default=60)
-    p.add_argument("--panels", type=int, nargs="+", default=[16, 32, 64], help="roll: panel counts")
+    p.add_argument("--panels", type=int, nargs="+", default=None,
+                   help="roll: panel counts (16 32 64); steps: (32 64)")
     a = p.parse_args()
     if a.part == "static":
         static(a.model)
     elif a.part == "roll":
-        roll(a.model, a.cycles, a.steps, tuple(a.panels))
+        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)))
+    elif a.part == "patterns":
+        patterns(a.model, (a.panels or [32])[0])
+    elif a.part == "steps":
+        steps(a.model, tuple(a.panels or (32, 64)))
     elif a.part == "cells":
         cells(a.model)
     elif a.part == "branches":
