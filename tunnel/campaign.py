@@ -89,7 +89,7 @@ class Task:
     label: str                 # the run label
     kind: str
     params: dict               # every rig parameter (alpha_deg as a list of floats)
-    options: dict              # solver options: wake_chords, far_wake
+    options: dict              # solver options (SOLVER_KEYS)
     out: str                   # result file path
     name: str                  # <specimen-stem>-<label>[-<grid label>]
     strict: bool = False
@@ -253,7 +253,7 @@ def _tag(value: float) -> str:
 
 
 #: The solver options a campaign run may set (`tunnel.config.solver_options`), kept apart from the rig.
-SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius")
+SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model")
 
 
 def _specimen_units(specimen: Path) -> str | None:
