@@ -19,13 +19,13 @@ BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 @pytest.mark.parametrize("name, cls", [("static", StaticRig), ("roll_osc", RollOscRig), ("pitch_osc", PitchOscRig)])
 def test_committed_rig_files_state_every_default(name, cls):
     """Each default is written once in the configuration; rigs/<kind>.toml states the same values,
-    every one of them (the solver's wake_chords / far_wake / core_radius and notes excepted)."""
+    every one of them (the solver options and notes excepted)."""
     path = ROOT / "rigs" / f"{name}.toml"
     raw = tomllib.loads(path.read_text(encoding="utf-8"))
     default = cls()
     assert load_rig(path) == default
     stated = set(raw) - {"notes"}
-    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius", "stall_model"}
+    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius", "stall_model", "separation"}
     assert stated == expected, f"{path.name} does not state: {sorted(expected - stated)}"
 
 

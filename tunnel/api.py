@@ -102,7 +102,7 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
         ``progress(done, total)`` after every step.
     **overrides
         Configuration keys, e.g. ``alpha_deg=[0, 10]``, ``cycles=2``, ``velocity=...``,
-        ``wake_chords=...``, ``core_radius=0.0``, ``stall_model="regularised"``.
+        ``wake_chords=...``, ``core_radius=0.0``, ``stall_model="regularised"``, ``separation="memory"``.
 
     Returns
     -------
@@ -194,8 +194,9 @@ class Result:
         return df
 
     def panels(self, i: int, name: str = "gamma"):
-        """Case ``i``'s panel history ``name`` (gamma, alpha_eff_deg, cl, stalled) as a
-        DataFrame: one row per step (index: time), one column per panel (its span station)."""
+        """Case ``i``'s panel history ``name`` (gamma, alpha_eff_deg, cl, stalled; with separation
+        memory, separation) as a DataFrame: one row per step (index: time), one column per
+        panel (its span station)."""
         import pandas as pd
 
         c = self.record.cases[i]

@@ -253,7 +253,7 @@ def _tag(value: float) -> str:
 
 
 #: The solver options a campaign run may set (`tunnel.config.solver_options`), kept apart from the rig.
-SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model")
+SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
 
 
 def _specimen_units(specimen: Path) -> str | None:

@@ -26,7 +26,7 @@ from typer.core import TyperGroup
 from tunnel.cli_common import (
     DEFAULT_MAX_WORK, INTERRUPTS, SETTINGS, assess_run, command_line, configure_run, default_of, default_out,
     fail, guard, load_specimen_file, make_console, run_and_write, run_command, solver_options_of, summary,
-    AlphaOpt, CoreOpt, DensityOpt, FarOpt, OutOpt, PngOpt, RigOpt, SpecimenArg, StallOpt, StrictOpt,
+    AlphaOpt, CoreOpt, DensityOpt, FarOpt, OutOpt, PngOpt, RigOpt, SepOpt, SpecimenArg, StallOpt, StrictOpt,
     VelocityOpt, WakeOpt)
 
 
@@ -87,7 +87,7 @@ def static(
     seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")] = None,
     velocity: VelocityOpt = None, density: DensityOpt = None,
     wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False,
-    out: OutOpt = None, png: PngOpt = True, stall_model: StallOpt = None,
+    out: OutOpt = None, png: PngOpt = True, stall_model: StallOpt = None, separation: SepOpt = None,
     branches: Annotated[bool, typer.Option(
         "--branches", help="Map every distinct steady solution at each angle, with its stability "
                            "(tunnel.branches), and draw the branch diagram.")] = False,
@@ -100,7 +100,8 @@ def static(
         spec = load_specimen_file(specimen)
         changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
                        start=start, seed=seed, velocity=velocity, density=density, wake_chords=wake_chords,
-                       far_wake=far_wake, core_radius=core_radius, stall_model=stall_model)
+                       far_wake=far_wake, core_radius=core_radius, stall_model=stall_model,
+                       separation=separation)
         params = configure_run("static", rig, changes, spec, specimen)
         opts = solver_options_of(params)
         assess_run(params, spec, opts, changes, rig or "the static defaults")
@@ -141,13 +142,13 @@ def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict:
 
 
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
-                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None):
+                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None, separation=None):
     from tunnel.runs import run_oscillation
 
     spec = load_specimen_file(specimen)
     changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
                    density=density, cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords,
-                   far_wake=far_wake, core_radius=core_radius, stall_model=stall_model)
+                   far_wake=far_wake, core_radius=core_radius, stall_model=stall_model, separation=separation)
     params = configure_run(kind, rig, changes, spec, specimen)
     opts = solver_options_of(params)
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults")
@@ -267,11 +268,11 @@ def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, 
              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
+             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, separation: SepOpt = None):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
     run_command(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model))
+                               stall_model, separation))
 
 
 @app.command("pitch-osc")
@@ -279,11 +280,11 @@ def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
               frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
               cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
               far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None):
+              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, separation: SepOpt = None):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
     run_command(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model))
+                               stall_model, separation))
 
 
 def _check_run(path: Path):

@@ -33,7 +33,7 @@ OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--directi
            "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
            "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
            "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
-           "core_radius": "--core-radius", "stall_model": "--stall-model"}
+           "core_radius": "--core-radius", "stall_model": "--stall-model", "separation": "--separation"}
 
 
 class Failure(Exception):
@@ -478,6 +478,10 @@ DensityOpt = Annotated[Optional[float], typer.Option(
 StallOpt = Annotated[Optional[str], typer.Option(
     "--stall-model", help="paper (default: the seed paper's lifting line) or regularised (smoothed on the "
                           "chord above the stall; docs/theory.md section 2).")]
+SepOpt = Annotated[Optional[str], typer.Option(
+    "--separation", help="static (default: the section table's lift) or memory (the separation point lags "
+                         "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
+                         "unsteady step; solved on the numpy path, slower; docs/theory.md section 2).")]
 CoreOpt = Annotated[Optional[str], typer.Option(
     "--core-radius", help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
                           "trailing-edge boundary layer, capped at 0.05 panel widths.")]

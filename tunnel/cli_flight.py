@@ -53,7 +53,7 @@ def register(app: typer.Typer) -> None:
 
     The shared pieces come from `tunnel.cli_common`; cli.py calls `register` at its end.
     """
-    from tunnel.cli_common import (CoreOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
+    from tunnel.cli_common import (CoreOpt, SepOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
                             command_line, config_error, make_console, core_option, fail, guard, load_specimen_file,
                             run_command, run_and_write, solver_options_of, summary)
 
@@ -67,7 +67,8 @@ def register(app: typer.Typer) -> None:
                                          "else the trim's.")] = None,
             seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")] = None,
             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-            stall_model: StallOpt = None, strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
+            stall_model: StallOpt = None, separation: SepOpt = None, strict: StrictOpt = False, out: OutOpt = None,
+            png: PngOpt = True):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
@@ -81,7 +82,8 @@ def register(app: typer.Typer) -> None:
             rig, table = _load_maneuver(maneuver, spec)
             changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
                        "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": core_option(core_radius), "stall_model": stall_model}
+                       "core_radius": core_option(core_radius), "stall_model": stall_model,
+                       "separation": separation}
             try:
                 rig = override(rig, changes)
             except ConfigError as exc:

@@ -83,6 +83,8 @@ Units = Literal["ft-slug-s", "m-kg-s"]
 FarWake = Literal["closure", "truncate"]
 #: `tunnel.options.SolverOptions.stall_model` (None: the solver's default, the paper's model).
 StallModel = Literal["paper", "regularised"]
+#: `tunnel.options.SolverOptions.separation` (None: the solver's default, the table's lift).
+Separation = Literal["static", "memory"]
 Count = Annotated[int, Field(ge=0)]
 
 
@@ -131,6 +133,7 @@ class _Sting(ConfigModel):
     far_wake: FarWake | None = None
     core_radius: CoreRadius = None
     stall_model: StallModel | None = None
+    separation: Separation | None = None
     notes: str | None = None
 
     @model_validator(mode="before")
@@ -268,6 +271,7 @@ class FlightRig(ConfigModel):
     far_wake: FarWake | None = None
     core_radius: CoreRadius = None
     stall_model: StallModel | None = None
+    separation: Separation | None = None
 
     @field_validator("tail_schedule", mode="before")
     @classmethod
@@ -347,10 +351,11 @@ def _plain(data: dict) -> dict:
 
 def solver_options(config, **extra):
     """`tunnel.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
-    ``core_radius`` and ``stall_model`` where set (None, and a core of "auto": the solver's defaults)."""
+    ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
+    solver's defaults)."""
     from tunnel.options import SolverOptions
 
-    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius", "stall_model")
+    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
               if getattr(config, k) not in (None, "auto")}
     return SolverOptions(**values, **extra)
 

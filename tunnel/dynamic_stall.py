@@ -33,7 +33,9 @@ circulations in the lifting line's Newton iteration, and
 total derivative with respect to the new angle (the state's response
 included) for the Jacobian.  With tau1 = tau2 = 0 the model is the table.
 
-The module stands alone: nothing in the step loop calls it yet.
+`SolverOptions.separation = "memory"` puts it in the step (`tunnel.step`,
+`StepMemory`): every unsteady step's lifting line takes its section lift
+from `SeparationLag.section_lift`.
 """
 
 from __future__ import annotations
@@ -50,6 +52,9 @@ import numpy as np
 #: first-order lag on top of the wake's own lag).
 HGM_TF_SEMICHORDS = 6.0
 HGM_TP_SEMICHORDS = 1.5
+
+#: `tunnel.options.SolverOptions.separation`: the table's lift ("static") or the lag's ("memory").
+SEPARATIONS = ("static", "memory")
 
 #: A section is attached (f_st = 1) where its cl is at least cl_inv less this (round-off
 #: of the evaluated table, whose attached range is exactly linear).
@@ -246,3 +251,31 @@ class SeparationLag:
         f_new, df = self.step(index, f_old, alpha_old, alpha_new, ds)
         cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, df)
         return cl, dcl, f_new
+
+
+@dataclass(frozen=True)
+class StepMemory:
+    """The separation state of a batch of cases before an unsteady step, for its solve.
+
+    lag : the model (`SeparationLag`); index : (n,) each panel's section
+    f_old, alpha_old : (C, n) separation point and effective angle [rad] at the end of the
+        previous step
+    ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
+
+    `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
+    (a slice or index array of the batch), so that the lifting line's Newton
+    iteration takes cl and its total derivative from the state advanced with the step.
+    """
+
+    lag: SeparationLag
+    index: np.ndarray
+    f_old: np.ndarray
+    alpha_old: np.ndarray
+    ds: np.ndarray
+
+    def section_lift(self, alpha_new, sel=slice(None)):
+        return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel])
+
+    def take(self, rows) -> "StepMemory":
+        """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
+        return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows])

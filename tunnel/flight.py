@@ -252,7 +252,7 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
                maneuver_dict: dict | None = None, progress=None):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
     from tunnel.records import CaseRecord, RunRecord
-    from tunnel.runs import options_dict, panel_geometry, specimen_section_tables, unit_labels
+    from tunnel.runs import options_dict, panel_geometry, panel_histories, specimen_section_tables, unit_labels
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
@@ -273,8 +273,7 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
         coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
         solver={"converged": conv.copy(), "residual": hist.residual[:, 0].copy(),
                 "iterations": hist.iterations[:, 0].astype(np.int64)},
-        panels={"gamma": hist.circulation[:, 0].copy(), "alpha_eff_deg": np.degrees(hist.alpha_eff[:, 0]),
-                "cl": hist.cl[:, 0].copy(), "stalled": hist.stalled[:, 0].copy()},
+        panels=panel_histories(hist, 0),
     )
     rig = {"kind": "free-flight", **{k: v for k, v in (maneuver_dict or {}).items() if v is not None}}
     rig.update(velocity=man.velocity, altitude=man.altitude, dt=man.dt, duration=man.duration,

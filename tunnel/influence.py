@@ -132,12 +132,15 @@ def induce_fused(model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
-def induce(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool):
+def induce(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool,
+           fused: bool = True):
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
-    the call-by-call path ran (then the solve starts from the guesses)."""
+    the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
+    the call-by-call path only (the fused pass's Newton knows the table's lift only, not
+    the separation memory)."""
     compiled = kernels.compiled()
-    if compiled is not None:
+    if compiled is not None and fused:
         try:
             return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
         except np.linalg.LinAlgError:

@@ -25,6 +25,13 @@ term that acts only where the section slope is negative,
 D the finite-volume second difference over the panel's real spanwise
 neighbours (zero flux across a free tip), k = `SMOOTHING_K`.
 
+With separation memory (``memory``: a `tunnel.dynamic_stall.StepMemory`) the
+section lift cl_i and its slope are those of the separation point advanced with
+the step (`tunnel.dynamic_stall.SeparationLag.section_lift`: the new cl and its
+total derivative d cl / d alpha_i), in F1, F2, the Jacobian and the relaxation
+alike; the smoothing coefficient keeps the table's slope.  The compiled Newton
+does not know the lag: with memory the numpy Newton runs.
+
 Newton's method with the analytic Jacobian and a backtracking line search
 solves the 2N equations; a case that does not converge falls back to an
 under-relaxed fixed-point iteration (the classical lifting-line iteration)
@@ -247,12 +254,31 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref):
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None):
         self.s = system
         self.v_fixed = v_fixed          # (C, n, 3)
         self.A = influence              # (C, n, n, 3)
         self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
         self.v_ref = v_ref
+        self.memory = memory            # tunnel.dynamic_stall.StepMemory, or None: the table
+
+    def lift(self, alpha, sel=slice(None)):
+        """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
+        table's, or with memory the lift of the separation point advanced with the step
+        and its total derivative."""
+        if self.memory is None:
+            cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
+            return cl, dcl
+        cl, dcl, _ = self.memory.section_lift(alpha, sel)
+        return cl, dcl
+
+    def _table(self, alpha, cl, dcl):
+        """The table's cl and slope (the smoothing coefficient's): ``cl``, ``dcl`` themselves
+        without memory."""
+        if self.memory is None:
+            return cl, dcl
+        cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
+        return cl, dcl
 
     def velocity(self, gamma, sel=slice(None)):
         A = self.A[sel]
@@ -265,7 +291,7 @@ class Evaluator:
         uc = -_dot3(V, s.chord_dir)
         un = _dot3(V, s.normal)
         vn = np.sqrt(uc * uc + un * un)
-        cl, dcl, _, _ = s.sections.evaluate(s.section, alpha)
+        cl, dcl = self.lift(alpha, sel)
         f1 = g - vn * cl / self.v_ref[sel, None]
         if s.smoothing > 0.0:
             f1 = self._smoothed(f1, alpha, cl, dcl, gamma, sel)
@@ -290,7 +316,7 @@ class Evaluator:
         """F1 minus the regularised model's smoothing term, only past the stall
         (elsewhere F1 is returned bit for bit)."""
         s = self.s
-        mu, _ = self.smoothing_coefficient(alpha, cl, dcl)
+        mu, _ = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl))
         on = mu > 0.0
         if not on.any():
             return f1
@@ -322,7 +348,7 @@ class Evaluator:
         """Add the smoothing term's derivatives to J (in place): d/dg through the second
         difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
-        mu, dmu = self.smoothing_coefficient(alpha, cl, dcl)         # (C, n)
+        mu, dmu = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl))     # (C, n)
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -346,7 +372,8 @@ def _norm(f1, f2):
 
 def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray,
           alpha_guess: np.ndarray, gamma_guess: np.ndarray, *, tolerance: float = 1e-10,
-          max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15) -> LiftingLineSolution:
+          max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15,
+          memory=None) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
     Parameters
@@ -364,13 +391,16 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
         Starting guess [rad], [length^2/time].
     tolerance : float
         Convergence bound on the residual max-norm.
+    memory : tunnel.dynamic_stall.StepMemory or None
+        The separation state before the step (n_cases rows): the section lift with
+        memory, solved on the numpy path.  None: the table.
     """
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled() is not None:      # the compiled Newton evaluates the residual itself
+    if compiled() is not None and memory is None:      # the compiled Newton evaluates the residual itself
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -415,7 +445,7 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
 
 
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    mod = compiled()
+    mod = compiled() if ev.memory is None else None       # the compiled Newton knows the table only
     if mod is not None:
         try:
             return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)
@@ -544,7 +574,7 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
         nf1, nf2, naux = ev.residual(gs, alpha[sel], sel)
         V, uc, un, vn, cl, dcl, gamma = naux
         a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
-        clx, _, _, _ = system.sections.evaluate(system.section, a_new)
+        clx, _ = ev.lift(a_new, sel)
         gs = gs + omega * (vn * clx / ev.v_ref[sel, None] - gs)
         alpha[sel] = a_new
         iterations[sel] += 1

@@ -41,6 +41,7 @@ class History:
     residual: np.ndarray
     iterations: np.ndarray
     loads: np.ndarray | None = None     # (n_t, C, 6) body-axis force and moment [force, force length]
+    separation: np.ndarray | None = None   # (n_t, C, n) separation point f, with separation memory only
 
     def sample(self, k: int) -> "History":
         """Step ``k`` alone, as a one-sample history at time 0 (a static sweep's angle)."""
@@ -48,7 +49,8 @@ class History:
         return History(np.zeros(1), [self.poses[k]], {name: v[one] for name, v in self.coefficients.items()},
                        self.circulation[one], self.alpha_eff[one], self.cl[one], self.stalled[one],
                        self.converged[one], self.residual[one], self.iterations[one],
-                       None if self.loads is None else self.loads[one])
+                       None if self.loads is None else self.loads[one],
+                       None if self.separation is None else self.separation[one])
 
 
 class HistoryRecorder:
@@ -61,7 +63,7 @@ class HistoryRecorder:
 
     def __init__(self):
         self.poses: list = []
-        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it", "loads")}
+        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it", "loads", "f")}
         self._coefficients: dict[str, list] = {}
 
     def append(self, pose: Pose, result: StepResult | None = None) -> None:
@@ -78,6 +80,8 @@ class HistoryRecorder:
         rec["res"].append(sol.residual)
         rec["it"].append(sol.iterations)
         rec["loads"].append(np.concatenate([result.force, result.moment], axis=1))
+        if result.separation is not None:
+            rec["f"].append(result.separation)
         for name, value in result.coefficients.items():
             self._coefficients.setdefault(name, []).append(value)
 
@@ -86,7 +90,8 @@ class HistoryRecorder:
         return History(times, self.poses, {k: np.array(v) for k, v in self._coefficients.items()},
                        np.array(rec["gamma"]), np.array(rec["alpha"]), np.array(rec["cl"]),
                        np.array(rec["stalled"]), np.array(rec["conv"]), np.array(rec["res"]),
-                       np.array(rec["it"]), np.array(rec["loads"]) if rec["loads"] else None)
+                       np.array(rec["it"]), np.array(rec["loads"]) if rec["loads"] else None,
+                       np.array(rec["f"]) if rec["f"] else None)
 
 
 class Motion:

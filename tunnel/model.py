@@ -76,6 +76,7 @@ class Model:
     section_moment: bool = True           # include the sections' cm in the loads
     reynolds_info: dict | None = None     # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()                    # tunnel.bodies.Body: slender-body + crossflow loads
+    separation_lag: object = None         # tunnel.dynamic_stall.SeparationLag with memory, else None
     stall_pos: np.ndarray = field(init=False)    # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)     # (n,) angles well past the stall (the stalled guess)
@@ -154,10 +155,15 @@ def build_model(specimen, options: SolverOptions, velocity: float, density: floa
         sections = SectionSet(secs)
         reynolds_info = {"reynolds": reynolds, "section_table": np.array(labels, dtype=object).astype(str)}
     system = lifting_line.PanelSystem.build(lattice, sections, options.stall_model)
+    lag = None
+    if options.separation == "memory":
+        from tunnel.dynamic_stall import SeparationLag
+
+        lag = SeparationLag(sections)
     if options.core_radius is None:
         core = default_core_radius(lattice.chord, lattice.width, velocity, nu)
     else:
         core = np.full(lattice.n_panels, float(options.core_radius) * specimen.reference_chord)
     return Model(lattice, sections, system, specimen.reference_area, specimen.reference_span,
                  specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
-                 specimen.section_moment, reynolds_info, tuple(getattr(specimen, "bodies", ())))
+                 specimen.section_moment, reynolds_info, tuple(getattr(specimen, "bodies", ())), lag)

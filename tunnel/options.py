@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tunnel import lifting_line
+from tunnel import dynamic_stall, lifting_line
 
 
 @dataclass(frozen=True)
@@ -30,6 +30,11 @@ class SolverOptions:
     stall_model : {"paper", "regularised"}
         The paper's lifting line, or the one regularised on the chord above the
         stall (`tunnel.lifting_line`, docs/theory.md section 2).
+    separation : {"static", "memory"}
+        The section lift from the table (the flow separation in equilibrium with
+        the angle), or with the one-state separation lag of `tunnel.dynamic_stall`
+        in every unsteady step (docs/theory.md section 2, "Separation with
+        memory"); memory takes the numpy Newton path.
     tolerance, max_newton, max_relaxation : solver controls.
     """
 
@@ -41,6 +46,7 @@ class SolverOptions:
     max_newton: int = 30
     max_relaxation: int = 400
     stall_model: str = "paper"
+    separation: str = "static"
 
     def __post_init__(self):
         if self.far_wake not in ("closure", "truncate"):
@@ -52,3 +58,6 @@ class SolverOptions:
         if self.stall_model not in lifting_line.STALL_MODELS:
             raise ValueError(f"stall_model: must be one of {', '.join(lifting_line.STALL_MODELS)} "
                              f"(got {self.stall_model!r})")
+        if self.separation not in dynamic_stall.SEPARATIONS:
+            raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "
+                             f"(got {self.separation!r})")

@@ -32,7 +32,7 @@ def merge_solution(base, other, rows, other_rows):
     return lifting_line.LiftingLineSolution(**fields)
 
 
-def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None):
+def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
     """Solve, and re-solve unconverged cases from other starting guesses.
 
     First with every panel within 2 deg of its stall angle guessed past the stall
@@ -40,12 +40,13 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     from the kinematic angles, then `nearest_branch`.  ``alpha_kin`` is a callable
     giving the kinematic angles (C, n), evaluated only for the second retry.
     ``first``: the state the fused step's first Newton pass left (then the solve
-    resumes from it).
+    resumes from it).  ``memory``: the separation state before the step
+    (`tunnel.dynamic_stall.StepMemory`), for every solve of the step, retries included.
     """
     o = model.options
     kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
     if first is None:
-        sol = lifting_line.solve(model.system, v_fixed, A, speed, alpha_guess, gamma_guess, **kw)
+        sol = lifting_line.solve(model.system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
         sol = lifting_line.resume(model.system, v_fixed, A, speed, *first, **kw)
     margin = math.radians(2.0)
@@ -60,17 +61,18 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
         else:
             a_new = alpha_kin()[bad]
         g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
-        retry = lifting_line.solve(model.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new, **kw)
+        retry = lifting_line.solve(model.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new,
+                                   memory=None if memory is None else memory.take(bad), **kw)
         better = retry.converged | (retry.residual < sol.residual[bad])
         if np.any(better):
             sol = merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
     bad = np.nonzero(~sol.converged)[0]
     if bad.size:
-        sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw)
+        sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory)
     return sol
 
 
-def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw):
+def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None):
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -96,7 +98,8 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     a_new = a_new.reshape(nb * G, -1)
     rows = np.repeat(bad, G)
     g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[rows] ** 2, axis=-1)))
-    cand = lifting_line.solve(model.system, v_fixed[rows], A[rows], speed[rows], a_new, g_new, **kw)
+    cand = lifting_line.solve(model.system, v_fixed[rows], A[rows], speed[rows], a_new, g_new,
+                              memory=None if memory is None else memory.take(rows), **kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
     pick = np.argmin(dist, axis=1)

@@ -114,9 +114,18 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
         solver={"converged": conv.copy(), "residual": history.residual[:, c].copy(),
                 "iterations": history.iterations[:, c].astype(np.int64)},
-        panels={"gamma": history.circulation[:, c].copy(), "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
-                "cl": history.cl[:, c].copy(), "stalled": history.stalled[:, c].copy()},
+        panels=panel_histories(history, c),
     )
+
+
+def panel_histories(history, c: int) -> dict:
+    """Case ``c``'s (n_t, n_panels) datasets of a history: gamma, alpha_eff_deg, cl, stalled,
+    and with separation memory the separation point f (``separation``)."""
+    out = {"gamma": history.circulation[:, c].copy(), "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
+           "cl": history.cl[:, c].copy(), "stalled": history.stalled[:, c].copy()}
+    if history.separation is not None:
+        out["separation"] = history.separation[:, c].copy()
+    return out
 
 
 # ---------------------------------------------------------------------------- static
@@ -197,6 +206,7 @@ def record_notes(rig_dict: dict, notes: list[str]) -> None:
 def options_dict(options: SolverOptions, model: Model) -> dict:
     """The solver options as the /rig attributes record them."""
     return {"wake_chords": options.wake_chords, "far_wake": options.far_wake, "stall_model": options.stall_model,
+            "separation": options.separation,
             "keep_whole_wake": options.keep_whole_wake, "core_radius": model.core,
             "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
             "tolerance": options.tolerance}

@@ -1,0 +1,276 @@
+"""Separation with memory in the step (`--separation memory`, docs/theory.md section 2).
+
+References: the quasi-static limit (tau1 = tau2 = 0 is the table, so the run is
+the table's run); the analytic Jacobian against central differences; exact
+mirror symmetry (docs/theory.md section 2); and in the 2-D limit (the elliptic
+AR 100 wing of tests/test_verification_unsteady.py) the standalone model's own
+expectations (tests/test_dynamic_stall.py, Hansen, Gaunaa & Madsen, Risoe-R-1354,
+2004): a pitch loop through the stall above the static curve on the upstroke and
+below it on the downstroke, and a slow pitch within the first-order expansion
+cl - cl_st = -(tau1 + tau2) f_st' (cl_inv - cl_fs) dalpha/ds of the static curve.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from tunnel import dynamic_stall, kernels, lifting_line
+from tunnel.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
+from tunnel.geometry import discretize
+from tunnel.influence import induce_call_by_call, kinematic_velocity
+from tunnel.io.toml import load_specimen
+from tunnel.march import Prescribed, march
+from tunnel.model import build_model
+from tunnel.options import SolverOptions
+from tunnel.rigs import PitchOscillation, RollOscillation
+from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+from tunnel.section_files import read_section_csv
+from tunnel.wake import initial_wake
+from tests.conftest import ROOT
+from tests.wings import elliptic_wing
+
+
+@pytest.fixture
+def numpy_path(monkeypatch):
+    """The numpy reference path for the rest of the test (the table's run on the same path)."""
+    monkeypatch.setattr(kernels, "_MODULE", False)
+
+
+def _spec():
+    return load_specimen(ROOT / "specimens" / "basic_wing.toml")
+
+
+def _same_cases(a, b):
+    for x, y in zip(a.cases, b.cases, strict=True):
+        for name in x.coefficients:
+            assert np.array_equal(x.coefficients[name], y.coefficients[name]), name
+        for name in ("gamma", "alpha_eff_deg", "cl", "stalled"):
+            assert np.array_equal(x.panels[name], y.panels[name]), name
+        assert np.array_equal(x.solver["iterations"], y.solver["iterations"])
+
+
+def test_option_is_checked_and_recorded():
+    assert SolverOptions().separation == "static"
+    with pytest.raises(ValueError, match="separation"):
+        SolverOptions(separation="dynamic")
+    assert build_model(_spec(), SolverOptions(), 103.0, 0.002377).separation_lag is None
+
+
+@pytest.mark.parametrize("stall_model", ["paper", "regularised"])
+def test_zero_time_constants_give_the_tables_run(numpy_path, monkeypatch, stall_model):
+    """tau1 = tau2 = 0: f = f_st(alpha_new) exactly and the lift is the table's bit for bit
+    (tests/test_dynamic_stall.py), so a pitch oscillation through the stall (15 +- 10 deg,
+    the basic wing) and a static sweep are the table's runs bit for bit on the numpy path;
+    the memory run records f, the static f_st of its angles.  (The separation memory keeps the
+    table's bits without the lag: the test of `separation="static"` against the code before the
+    option is the HDF5 comparison of docs/validation.md section 10.)"""
+    monkeypatch.setattr(dynamic_stall, "published_time_constants", lambda: TimeConstants(0.0, 0.0))
+    spec = _spec()
+    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
+                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    table = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model))
+    memory = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model, separation="memory"))
+    assert np.max(memory.cases[0].panels["alpha_eff_deg"]) > 17.0          # through the drop
+    _same_cases(table, memory)
+    assert "separation" not in table.cases[0].panels
+    lag = SeparationLag(build_model(spec, SolverOptions(), 103.0, 0.002377).sections)
+    c = memory.cases[0]
+    # (the file's angles are in degrees: the round trip costs 1e-16 rad, times |f_st'| < 10)
+    f_st = lag.initial_state(0, np.radians(c.panels["alpha_eff_deg"]))
+    assert np.max(np.abs(c.panels["separation"] - f_st)) < 1e-13 and np.min(f_st) < 0.5
+    assert memory.rig["separation"] == "memory" and table.rig["separation"] == "static"
+    sweep = StaticParameters(alpha_deg=np.arange(12.0, 21.0, 2.0), direction="up")
+    _same_cases(run_static(spec, sweep, SolverOptions(stall_model=stall_model)),
+                run_static(spec, sweep, SolverOptions(stall_model=stall_model, separation="memory")))
+
+
+def _memory_state(stall_model, seed=3):
+    """The basic wing at 12 panels in roll at 16-18 deg, its influence, a random state past the
+    stall and a separation state before the step (f between f_st and 1: lagging behind a
+    pitch-up), with the published constants."""
+    spec = _spec()
+    s = spec.surfaces[0]
+    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 7), chords=np.full(12, s.chords[0]),
+                                                    sections=(s.sections[0],) * 12))
+    aero = build_model(spec, SolverOptions(stall_model=stall_model, wake_chords=2.0, separation="memory"),
+                       103.0, 0.002377)
+    rig = RollOscillation(np.radians(np.array([16.0, 17.0, 18.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
+    pose = rig.pose(0.4)
+    dt = spec.reference_chord / (4 * 103.0)
+    wake = initial_wake(aero, pose, dt, True)
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    kin, shed, A, v = induce_call_by_call(aero, None, pose, wake, dt, speed, False)
+    n = aero.lattice.n_panels
+    rng = np.random.default_rng(seed)
+    alpha = np.radians(rng.uniform(15.5, 22.0, size=(3, n)))
+    g = rng.uniform(0.8, 1.6, size=(3, n))
+    alpha_old = alpha - np.radians(rng.uniform(0.2, 1.0, size=(3, n)))
+    lag = aero.separation_lag
+    f_st = lag.initial_state(aero.section_index, alpha_old)
+    f_old = f_st + rng.uniform(0.2, 0.8, size=(3, n)) * (1.0 - f_st)
+    memory = StepMemory(lag, aero.section_index, f_old, alpha_old, np.full((3, n), 0.25))
+    return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
+
+
+@pytest.mark.parametrize("stall_model", ["paper", "regularised"])
+def test_jacobian_with_memory_matches_finite_differences(stall_model):
+    """The analytic Jacobian with the lift of the advanced state (its total derivative, the
+    state's response included) against central differences, h = 1e-6: within 1e-6 of the
+    largest entry (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16 / h ~ 1e-10; away from the
+    section table's knots, where the curve is only C1, no sample lies within h).  The
+    state's response matters: the Jacobian with f held fixed differs by more than that."""
+    aero, ev, g, alpha = _memory_state(stall_model)
+    n = g.shape[1]
+    f1, f2, aux = ev.residual(g, alpha)
+    J = ev.jacobian(aux, slice(None), alpha)
+    h = 1e-6
+    fd = np.empty_like(J)
+    for k in range(2 * n):
+        dg, da = np.zeros_like(g), np.zeros_like(alpha)
+        (dg if k < n else da)[:, k % n] = h
+        p1, p2, _ = ev.residual(g + dg, alpha + da)
+        m1, m2, _ = ev.residual(g - dg, alpha - da)
+        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+    # the lift differs from the table's, and so does the slope
+    cl_t, dcl_t, _, _ = aero.sections.evaluate(aero.section_index, alpha)
+    assert np.max(np.abs(aux[4] - cl_t)) > 0.05
+    frozen = aero.separation_lag.kirchhoff.lift(aero.section_index, alpha, ev.memory.section_lift(alpha)[2])[1]
+    assert np.max(np.abs(aux[5] - frozen)) > 0.1
+
+
+def test_memory_is_mirror_exact_through_the_stall():
+    """Symmetric pitch oscillation 15 +- 10 deg of the basic wing with memory (and
+    regularised): Cl = Cn = CY = 0.0 exactly at every step, and the circulation and the
+    separation point are mirror-symmetric bit for bit."""
+    spec = _spec()
+    lat = discretize(spec)
+    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
+                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    for model in ("paper", "regularised"):
+        run = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=model, separation="memory"))
+        c = run.cases[0]
+        assert c.attrs["converged"]
+        for name in ("Cl", "Cn", "CY"):
+            assert np.all(c.coefficients[name] == 0.0), name
+        for name in ("gamma", "separation"):
+            v = c.panels[name]
+            assert np.array_equal(v[:, lat.pairs[:, 0]], v[:, lat.pairs[:, 1]]), name
+        f = c.panels["separation"]
+        assert np.min(f) < 0.5 and np.max(f) <= 1.0       # the lag is working through the stall
+
+
+def _two_d_pitch(k, separation, steps, cycles):
+    """The elliptic AR 100 wing (4 panels per half, the basic wing's section) in pitch about
+    its quarter chord, 15 +- 10 deg at k = omega c / 2V, 8-chord wake: the last cycle's
+    (alpha_eff, cl, f) of a root panel, CL, and each step's ds = V dt / c there (V the
+    kinematic speed at the control point in the section plane, as the step takes it)."""
+    sec = read_section_csv(ROOT / "specimens" / "sections" / "naca_64_2-415.csv", "naca_64_2_415")
+    spec = elliptic_wing(100.0, 4, span=100.0, section=sec)
+    aero = build_model(spec, SolverOptions(core_radius=0.0, separation=separation), 1.0, 1.0)
+    c = spec.reference_chord
+    omega = 2 * k / c
+    rig = PitchOscillation(np.radians(np.array([15.0])), np.radians(10.0), omega, 1.0)
+    dt = 2 * math.pi / omega / steps
+    hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * steps + 1) * dt)
+    assert hist.converged.all()
+    last = slice((cycles - 1) * steps, None)
+    p = 4                                        # a root panel
+    f = None if hist.separation is None else hist.separation[last, 0, p]
+    kin = np.array([kinematic_velocity(aero, pose)[0, p] for pose in hist.poses[last]])
+    vn = np.hypot(kin @ aero.chord_dir[p], kin @ aero.normal[p])
+    return (hist.alpha_eff[last, 0, p], hist.cl[last, 0, p], f, hist.coefficients["CL"][last, 0],
+            vn * dt / aero.chord[p], aero)
+
+
+def test_two_d_pitch_loop_through_the_stall():
+    """15 +- 10 deg at k = 0.1 (60 steps a cycle, 3 cycles), the published constants: the
+    section's loop has the standalone model's dynamic-stall shape (tests/test_dynamic_stall.py):
+    cl above the static cl_max (1.65) by a clear margin, upstroke above and downstroke below
+    the static curve through the drop (16-19 deg), a loop of positive area; the wing's CL
+    peaks above the table run's.  And the recorded f is the standalone model driven by the
+    run's own effective angles (the state is carried from step to step)."""
+    alpha, cl, f, CL, ds, aero = _two_d_pitch(0.1, "memory", 60, 3)
+    _, _, _, CL_table, _, _ = _two_d_pitch(0.1, "static", 60, 3)
+    cl_st = aero.sections.evaluate(0, alpha)[0]
+    up = np.gradient(alpha) > 0
+    assert cl.max() > 1.65 + 0.1
+    assert np.sum(0.5 * (cl[1:] + cl[:-1]) * np.diff(alpha)) > 0.02
+    band = (np.degrees(alpha) > 16.0) & (np.degrees(alpha) < 19.0)
+    assert band.sum() >= 4
+    assert np.all(cl[band & up] > cl_st[band & up])
+    assert np.all(cl[band & ~up] < cl_st[band & ~up])
+    assert CL.max() > CL_table.max() + 0.05
+    lag = SeparationLag(aero.sections, published_time_constants())
+    cl_re, _, f_re = lag.section_lift(0, f[:-1], alpha[:-1], alpha[1:], ds[1:])
+    assert np.max(np.abs(f_re - f[1:])) < 1e-12 and np.max(np.abs(cl_re - cl[1:])) < 1e-12
+
+
+def test_two_d_slow_pitch_is_first_order_in_the_rate():
+    """k = 0.002 and 0.004 (100 steps a cycle: ds = 16 and 7.9 chords; the standalone model's
+    step is exact for a linear input, tests/test_dynamic_stall.py): the section's departure
+    from the static curve halves with the rate, and follows
+    the first-order expansion -(tau1 + tau2) f_st' (cl_inv - cl_fs) dalpha/ds to 10 % away from
+    the kinks of f_st (the rate from the run's own effective angles, central differences)."""
+    c = published_time_constants()
+    dev = []
+    for k in (0.002, 0.004):
+        alpha, cl, _, _, ds, aero = _two_d_pitch(k, "memory", 100, 2)
+        st = aero.separation_lag.kirchhoff.static(0, alpha)
+        rate = np.gradient(alpha) / ds
+        pred = -(c.tau1 + c.tau2) * st.df * st.delta * rate
+        deg = np.degrees(alpha)
+        smooth = (((deg > 9.5) & (deg < 14.5)) | ((deg > 20.0) & (deg < 24.0)))
+        smooth[[0, -1]] = False
+        err = np.max(np.abs(cl - st.cl - pred)[smooth]) / np.max(np.abs(pred[smooth]))
+        dev.append((np.max(np.abs(cl - st.cl)), err))
+    print(dev)
+    assert dev[0][0] / dev[1][0] == pytest.approx(0.5, abs=0.05)
+    assert dev[1][1] < 0.1 and dev[0][1] < dev[1][1]
+
+
+def test_cli_separation_option(tmp_path):
+    """`--separation` reaches the solver and the file (/rig attribute, panels/separation); a bad
+    value is one line naming the option, exit 2, nothing written."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli import app
+    from tunnel.io.hdf5 import read_run
+
+    spec = str(ROOT / "specimens" / "basic_wing.toml")
+    bad = tmp_path / "bad.h5"
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "4", "--separation", "lagged", "--out", str(bad)])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert "--separation" in res.output and len(res.output.strip().splitlines()) == 1 and not bad.exists()
+    out = tmp_path / "ok.h5"
+    res = CliRunner().invoke(app, ["pitch-osc", spec, "--alpha", "10", "--cycles", "2", "--steps-per-cycle", "8",
+                                   "--wake-chords", "2", "--separation", "memory", "--out", str(out), "--no-png"])
+    assert res.exit_code == 0, res.output
+    run = read_run(out)
+    assert run.rig["separation"] == "memory"
+    f = run.cases[0].panels["separation"]
+    assert f.shape == run.cases[0].panels["gamma"].shape and np.all((f >= 0.0) & (f <= 1.0))
+
+
+def test_campaign_carries_the_solver_options(tmp_path):
+    """A campaign run's stall_model and separation are solver options of its tasks (the batch
+    builds `SolverOptions` from them), and a bad value names the campaign key."""
+    from tunnel.campaign import load_campaign, plan
+    from tunnel.io.toml import InputError
+
+    text = (f'name = "c"\nroot = "{ROOT.as_posix()}"\nout = "{(tmp_path / "out").as_posix()}"\n'
+            'specimens = ["specimens/basic_wing.toml"]\npng = false\n\n[[runs]]\nrig = "rigs/roll_osc.toml"\n'
+            'alpha_deg = [10]\nstall_model = "regularised"\nseparation = "{sep}"\n')
+    p = tmp_path / "c.toml"
+    p.write_text(text.replace("{sep}", "memory"), encoding="utf-8")
+    task, = plan(load_campaign(p))
+    assert SolverOptions(**task.options) == SolverOptions(stall_model="regularised", separation="memory")
+    assert "separation" not in task.params and "stall_model" not in task.params
+    p.write_text(text.replace("{sep}", "lagged"), encoding="utf-8")
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    assert info.value.key == "runs[0].separation"
