@@ -234,8 +234,9 @@ def test_two_d_slow_pitch_is_first_order_in_the_rate():
 
 
 def test_cli_separation_option(tmp_path):
-    """`--separation` reaches the solver and the file (/rig attribute, panels/separation); a bad
-    value is one line naming the option, exit 2, nothing written."""
+    """`--separation` reaches the solver, the file (/rig attribute, panels/separation) and the
+    figures (the separation point through the cycle); a bad value is one line naming the
+    option, exit 2, nothing written."""
     from typer.testing import CliRunner
 
     from tunnel.cli import app
@@ -248,8 +249,9 @@ def test_cli_separation_option(tmp_path):
     assert "--separation" in res.output and len(res.output.strip().splitlines()) == 1 and not bad.exists()
     out = tmp_path / "ok.h5"
     res = CliRunner().invoke(app, ["pitch-osc", spec, "--alpha", "10", "--cycles", "2", "--steps-per-cycle", "8",
-                                   "--wake-chords", "2", "--separation", "memory", "--out", str(out), "--no-png"])
+                                   "--wake-chords", "2", "--separation", "memory", "--out", str(out)])
     assert res.exit_code == 0, res.output
+    assert (tmp_path / "ok-separation-cycle.png").is_file()      # the separation point's figure
     run = read_run(out)
     assert run.rig["separation"] == "memory"
     f = run.cases[0].panels["separation"]

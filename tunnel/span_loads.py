@@ -78,9 +78,10 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
     index : int or array of int, optional
         Time sample (default the last); negative counts from the end.  With
         an array of k samples ``load`` and ``stalled`` are (k, n).
-    quantity : {"cl_c", "gamma", "cl"}
+    quantity : {"cl_c", "gamma", "cl", "separation"}
         ``"cl_c"``: section lift times chord over c_ref, ``cl c / c_ref`` [1];
-        ``"gamma"``: circulation [length^2/s]; ``"cl"``: section lift [1].
+        ``"gamma"``: circulation [length^2/s]; ``"cl"``: section lift [1];
+        ``"separation"``: the separation point f [1] (runs with separation memory).
     surfaces : "wing", "all" or sequence of str
         Which surfaces: the wing (`wing_surface`), all, or those named.
 
@@ -91,13 +92,12 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
         ``stalled`` (n,) bool, ``panel`` (n,) int, sorted by span station.
     """
     case = as_case(run, case)
-    cl = panel_rows(case, "cl")
-    gamma = panel_rows(case, "gamma")
-    source = gamma if quantity == "gamma" else cl
-    if quantity not in ("cl_c", "gamma", "cl"):
-        raise ValueError(f"quantity must be 'cl_c', 'gamma' or 'cl', got {quantity!r}")
+    if quantity not in ("cl_c", "gamma", "cl", "separation"):
+        raise ValueError(f"quantity must be 'cl_c', 'gamma', 'cl' or 'separation', got {quantity!r}")
+    dataset = {"gamma": "gamma", "separation": "separation"}.get(quantity, "cl")
+    source = panel_rows(case, dataset)
     if source is None:
-        raise ValueError(f"the case has no panels/{'gamma' if quantity == 'gamma' else 'cl'}")
+        raise ValueError(f"the case has no panels/{dataset}")
     n_panels = source.shape[1]
     station, surface, chord, names = panel_layout(run, n_panels)
     values = np.asarray(source[index], dtype=float)

@@ -28,8 +28,10 @@ undoes both.  On reading, numpy scalars come back as Python ``bool``, ``int``,
 ``float`` and ``str``; sequences come back as numpy arrays (strings as a
 ``str`` array).
 
-Two additive parts: ``/specimen/sections/<name>`` (one group per section
-table the specimen names: attrs ``path`` as the specimen gives it,
+Additive parts: ``panels/separation`` (n_t, n_panels), each panel's
+separation point f (1 attached, 0 separated) per step, in the runs with
+separation memory only (`tunnel.options.SolverOptions.separation`);
+``/specimen/sections/<name>`` (one group per section table the specimen names: attrs ``path`` as the specimen gives it,
 ``sha256`` of the file's bytes, ``text`` the table verbatim), so a result can
 be repeated from its file alone and a changed table is detected; and the root
 attribute ``figures``, the names of the PNG files written with this result

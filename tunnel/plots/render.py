@@ -70,6 +70,8 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
                 out.append(("span-load-cycle", lambda: plot_span_load_cycle(run)))
             else:
                 skip("span-load-cycle", "no panels/cl")
+            if has_panels(run, "separation"):       # separation memory: the separation point through the cycle
+                out.append(("separation-cycle", lambda: plot_span_load_cycle(run, quantity="separation")))
         else:
             skip("loops", "no frequency_hz")
     elif kind == "free-flight":
@@ -78,6 +80,8 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
             out.append(("lateral", lambda: plot_flight_lateral(run)))
             if has_panels(run):
                 out.append(("span-load", lambda: plot_span_load_snapshots(run)))
+            if has_panels(run, "separation"):
+                out.append(("separation", lambda: plot_span_load_snapshots(run, quantity="separation")))
     else:
         raise ValueError(f"unknown rig kind {kind!r}")
     return out

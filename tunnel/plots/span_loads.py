@@ -35,6 +35,8 @@ def span_load_ylabel(run: RunRecord, quantity: str) -> str:
         return axis_label(run, "gamma", "panels")
     if quantity == "cl":
         return "$c_l$"
+    if quantity == "separation":
+        return "separation point $f$"
     return r"$c_l\,c\,/\,c_{ref}$"
 
 
@@ -105,7 +107,7 @@ def finish_span_loads(fig, axes, run: RunRecord, quantity: str):
     handles, labels = legend_entries(axes)
     if handles:
         axes[0, 0].legend(handles, labels, fontsize=7)
-    fig.suptitle(figure_title(run, "span loading"))
+    fig.suptitle(figure_title(run, "separation point" if quantity == "separation" else "span loading"))
     return fig
 
 
@@ -246,7 +248,8 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     width = fig.get_figwidth()
     fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
                fontsize=8, title="last cycle", title_fontsize=8, frameon=False)
-    fig.suptitle(figure_title(run, "span loading through the last cycle"))
+    fig.suptitle(figure_title(run, ("separation point" if quantity == "separation" else "span loading")
+                              + " through the last cycle"))
     return fig
 
 
