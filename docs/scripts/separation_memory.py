@@ -19,7 +19,8 @@ Run from the repository root:
   main job's rig, rigs/roll_osc.toml: 0-40 deg, 15 deg, 0.3 Hz) shortened to ``--cycles``
   cycles of ``--steps`` steps (the first cycle discarded), at the paper's 8 panels and at
   uniform panels (`stall_convergence.refined`), for the paper and the regularised stall
-  model with and without memory; draws docs/figures/separation_memory_roll.png.
+  model with and without memory (``--models``); draws
+  docs/figures/separation_memory_roll-<models>-<panels>.png.
 - flights: the four departure scenarios of docs/validation.md section 7
   (`flight_stall_models.py`'s specimens, maneuvers and summaries) at 8 wing panels, with
   and without memory.
@@ -106,13 +107,13 @@ def loops():
     fig.savefig(FIG / "separation_memory_loops.png", dpi=100)
 
 
-def roll(panels, cycles, steps):
+def roll(panels, cycles, steps, models=("paper", "regularised")):
     import matplotlib.pyplot as plt
     from stall_convergence import refined
 
     alpha = np.arange(0.0, 41.0, 2.0)
     base = load_specimen(ROOT / "specimens" / "basic_wing.toml")
-    rows = [(m, s) for m in ("paper", "regularised") for s in SEPARATIONS]
+    rows = [(m, s) for m in models for s in SEPARATIONS]
     vals = {}
     for n in panels:
         spec = base if n == 8 else refined(base, n)
@@ -124,7 +125,8 @@ def roll(panels, cycles, steps):
             flags = np.array([c.attrs["converged"] for c in run.cases])
             vals[n, model, sep] = (run.reduction["Clp_plus_Clbetadot_sin_alpha"], flags)
             print(f"# {n} panels, {model}, {sep}: {time.time() - t:.0f} s, {np.sum(~flags)} cases with "
-                  "unconverged steps", file=sys.stderr, flush=True)
+                  "unconverged steps: " + " ".join(f"{v:+.3f}" for v in vals[n, model, sep][0]),
+                  file=sys.stderr, flush=True)
     print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, {cycles} cycles of {steps} steps "
           "(* = a step unconverged)\n")
     keys = [(n, m, s) for n in panels for m, s in rows]
@@ -136,7 +138,8 @@ def roll(panels, cycles, steps):
         print(f"| {a:g} | " + " | ".join(cells) + " |")
     fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
     for ax, n in zip(axes[0], panels):
-        for (model, sep), colour in zip(rows, ("tab:blue", "tab:blue", "tab:red", "tab:red")):
+        for model, sep in rows:
+            colour = "tab:blue" if model == "paper" else "tab:red"
             ax.plot(alpha, vals[n, model, sep][0], "-" if sep == "memory" else ":", marker="o", ms=3,
                     color=colour, label=f"{model}, {sep}")
         ax.axhline(0.0, color="k", lw=0.6)
@@ -146,7 +149,7 @@ def roll(panels, cycles, steps):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(FIG / "separation_memory_roll.png", dpi=100)
+    fig.savefig(FIG / f"separation_memory_roll-{'-'.join(models)}-{'-'.join(map(str, panels))}.png", dpi=100)
 
 
 def flights(model):
@@ -179,11 +182,13 @@ def main():
     p.add_argument("--cycles", type=int, default=2)
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--model", default="paper", choices=("paper", "regularised"), help="flights: stall model")
+    p.add_argument("--models", nargs="+", default=["paper", "regularised"], choices=("paper", "regularised"),
+                   help="roll: stall models")
     args = p.parse_args()
     if args.part == "loops":
         loops()
     elif args.part == "roll":
-        roll(args.panels, args.cycles, args.steps)
+        roll(args.panels, args.cycles, args.steps, tuple(args.models))
     else:
         flights(args.model)
 
