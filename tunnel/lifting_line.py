@@ -315,7 +315,6 @@ class Evaluator:
     def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):
         """F1 minus the regularised model's smoothing term, only past the stall
         (elsewhere F1 is returned bit for bit)."""
-        s = self.s
         mu, _ = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl))
         on = mu > 0.0
         if not on.any():
