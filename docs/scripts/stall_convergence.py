@@ -4,6 +4,7 @@ Run from the repository root:
 
     python docs/scripts/stall_convergence.py static [--model paper|regularised]
     python docs/scripts/stall_convergence.py roll [--model ...] [--cycles 2] [--steps 60] [--panels 16 32 64]
+        [--alpha 0 2 ... 40]
     python docs/scripts/stall_convergence.py cells [--model ...]
     python docs/scripts/stall_convergence.py branches [--model ...]
     python docs/scripts/stall_convergence.py fold [--model ...]
@@ -115,10 +116,10 @@ def static(model):
     fig.savefig(FIG / f"stall_static_{model}.png", dpi=100)
 
 
-def roll(model, cycles, steps, counts=(16, 32, 64)):
+def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None):
     import matplotlib.pyplot as plt
 
-    alpha = np.arange(0.0, 41.0, 2.0)
+    alpha = np.arange(0.0, 41.0, 2.0) if alpha is None else np.asarray(alpha, dtype=float)
     vals, flags = {}, {}
     for n in counts:
         t = time.time()
@@ -319,11 +320,12 @@ def main():
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--panels", type=int, nargs="+", default=None,
                    help="roll: panel counts (16 32 64); steps: (32 64)")
+    p.add_argument("--alpha", type=float, nargs="+", default=None, help="roll: mean angles [deg] (0 2 ... 40)")
     a = p.parse_args()
     if a.part == "static":
         static(a.model)
     elif a.part == "roll":
-        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)))
+        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha)
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
