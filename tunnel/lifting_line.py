@@ -18,10 +18,11 @@ shedding line and the newest shed segment) at control point i.
 
 With the regularised stall model (`PanelSystem.build(..., stall_model=
 "regularised")`, docs/theory.md section 2) F1 carries a spanwise smoothing
-term that acts only where the section slope is negative,
+term that acts only past the stall,
 
-    F1_i -= mu_i (D Gamma)_i / (1/2 c_i v_ref),   mu_i = k c_i^2 max(0, -dcl_i/dalpha),
+    F1_i -= mu_i (D Gamma)_i / (1/2 c_i v_ref),   mu_i = k c_i^2 m_i,  m_i = max(0, -dcl_i/dalpha, -s_i),
 
+s_i the secant slope from the section's stall point past either stall (`stall_slope`),
 D the finite-volume second difference over the panel's real spanwise
 neighbours (zero flux across a free tip), k = `SMOOTHING_K`.
 
@@ -59,7 +60,7 @@ TWO_PI = 2.0 * np.pi
 #: The stall models: the paper's lifting line, and the one regularised on the chord.
 STALL_MODELS = ("paper", "regularised")
 
-#: Smoothing coefficient k of the regularised model, mu = k c^2 max(0, -dcl/dalpha)
+#: Smoothing coefficient k of the regularised model, mu = k c^2 m (m the post-stall slope, `stall_slope`)
 #: (the implicit smoothing of Li, Gaunaa, Pirrung & Lonbaek as implemented in the
 #: Vortex Step Method, k = 0.035, with the area taken as the local chord squared;
 #: docs/theory.md section 2).
