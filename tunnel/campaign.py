@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import tunnel
-from tunnel.config import override, solver_options
+from tunnel.config import SOLVER_KEYS, override, solver_options
 from tunnel.io.toml import InputError
 
 __all__ = ["KINDS", "GRID", "SOLVER_KEYS", "Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult",
@@ -250,10 +250,6 @@ def task_id(specimen: Path, kind: str, params: dict, options: dict) -> str:
 
 def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
-
-
-#: The solver options a campaign run may set (`tunnel.config.solver_options`), kept apart from the rig.
-SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
 
 
 def _specimen_units(specimen: Path) -> str | None:

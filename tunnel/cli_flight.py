@@ -107,10 +107,9 @@ def register(app: typer.Typer) -> None:
             try:
                 runner = run_flight
                 if branches:     # mapped at the maneuver's initial speed and density
-                    from tunnel.atmosphere import density_at
+                    from tunnel.flight import initial_density
 
-                    rho = density_at(man.altitude, spec.units) if man.density is None else float(man.density)
-                    runner = with_branches(run_flight, man.velocity, rho)
+                    runner = with_branches(run_flight, man.velocity, initial_density(man, spec.units))
                 run, written = run_and_write("fly", runner, target, png, specimen=spec, man=man, options=opts,
                                               command=command_line(), maneuver_dict=table)
             except TrimError as exc:

@@ -349,14 +349,18 @@ def _plain(data: dict) -> dict:
     return out
 
 
+#: The solver options a rig, maneuver or campaign run may set (`solver_options`); a campaign
+#: keeps them apart from the rig parameters (`tunnel.campaign`).
+SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
+
+
 def solver_options(config, **extra):
     """`tunnel.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
     ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
     solver's defaults)."""
     from tunnel.options import SolverOptions
 
-    values = {k: getattr(config, k) for k in ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
-              if getattr(config, k) not in (None, "auto")}
+    values = {k: getattr(config, k) for k in SOLVER_KEYS if getattr(config, k) not in (None, "auto")}
     return SolverOptions(**values, **extra)
 
 

@@ -172,6 +172,12 @@ class RigidBodyFlight(Motion):
         self.x = rk4(self.x, self.dt, lambda s: (F + s * dF + T, M + s * dM), self.mass)
 
 
+def initial_density(man: Maneuver, units: str) -> float:
+    """The density at the maneuver's start: its fixed ``density``, else the ISA density at
+    its initial altitude (`tunnel.atmosphere.density_at`)."""
+    return density_at(man.altitude, units) if man.density is None else float(man.density)
+
+
 def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progress=None,
         cache: AeroCache | None = None) -> FlightResult:
     """Integrate a free flight.
@@ -188,7 +194,7 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     """
     options = options or SolverOptions()
     mass = MassModel.from_specimen(specimen)
-    rho0 = density_at(man.altitude, specimen.units) if man.density is None else float(man.density)
+    rho0 = initial_density(man, specimen.units)
     cache = cache or AeroCache(specimen, options, man.velocity, rho0)
     tr = None
     alpha, gamma = math.radians(man.alpha_deg), math.radians(man.gamma_deg)

@@ -306,17 +306,19 @@ class Evaluator:
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
 
-    def smoothing_coefficient(self, alpha, cl, dcl):
-        """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`)."""
+    def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
+        """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`).
+        ``derivative=False`` (the residual's case): mu only, without the section curvature
+        lookup that only d mu / d alpha needs (the second value is then None)."""
         s = self.s
-        d2 = section_curvature(s.sections, s.section, alpha)
+        d2 = section_curvature(s.sections, s.section, alpha) if derivative else 0.0
         m, dm = stall_slope(s.stall, alpha, cl, dcl, d2)
-        return s.smoothing * s.chord2 * m, s.smoothing * s.chord2 * dm
+        return s.smoothing * s.chord2 * m, (s.smoothing * s.chord2 * dm if derivative else None)
 
     def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):
         """F1 minus the regularised model's smoothing term, only past the stall
         (elsewhere F1 is returned bit for bit)."""
-        mu, _ = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl))
+        mu, _ = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl), derivative=False)
         on = mu > 0.0
         if not on.any():
             return f1
