@@ -255,7 +255,7 @@ def test_post_stall_slope_is_the_tangent_then_the_secant():
     def slope(x):
         cl, dcl, _, _ = s.sections.evaluate(idx[:x.size], x)
         return lifting_line.stall_slope(stall[:x.size], x, cl, dcl,
-                                        lifting_line.section_curvature(s.sections, idx[:x.size], x))
+                                        s.sections.curvature(idx[:x.size], x))
 
     m, dm = slope(a)
     a_pos, cl_pos, a_neg, cl_neg = s.stall[0]

@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pytest
 
-from tunnel import dynamic_stall, kernels, lifting_line
+from tunnel import dynamic_stall, kernels, lifting_line, recovery
 from tunnel.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
 from tunnel.geometry import discretize
 from tunnel.influence import induce_call_by_call, kinematic_velocity
@@ -63,11 +63,16 @@ def test_option_is_checked_and_recorded():
 @pytest.mark.parametrize("stall_model", ["paper", "regularised"])
 def test_zero_time_constants_give_the_tables_run(numpy_path, monkeypatch, stall_model):
     """tau1 = tau2 = 0: f = f_st(alpha_new) exactly and the lift is the table's bit for bit
-    (tests/test_dynamic_stall.py), so a pitch oscillation through the stall (15 +- 10 deg,
-    the basic wing) and a static sweep are the table's runs bit for bit on the numpy path;
-    the memory run records f, the static f_st of its angles.  (The separation memory keeps the
-    table's bits without the lag: the test of `separation="static"` against the code before the
-    option is the HDF5 comparison of docs/validation.md section 10.)"""
+    (tests/test_dynamic_stall.py), so under the paper model a pitch oscillation through the
+    stall (15 +- 10 deg, the basic wing) is the table's run bit for bit on the numpy path, and
+    a static sweep (which settles at each angle) the table's sweep to the Newton tolerance; the
+    memory run records f, the static f_st of its angles.  (The regularised model's runs are not
+    the table's even at tau = 0: with memory its smoothing coefficient is the state's before the
+    step, `lifting_line.Evaluator.step_coefficient`, docs/theory.md section 2, and where the
+    table's model jumps at a fold the two land on different branches.  The
+    separation memory keeps the table's bits without the lag: the test of
+    `separation="static"` against the code before the option is the HDF5 comparison of
+    docs/validation.md section 10.)"""
     monkeypatch.setattr(dynamic_stall, "published_time_constants", lambda: TimeConstants(0.0, 0.0))
     spec = _spec()
     osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
@@ -75,7 +80,8 @@ def test_zero_time_constants_give_the_tables_run(numpy_path, monkeypatch, stall_
     table = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model))
     memory = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model, separation="memory"))
     assert np.max(memory.cases[0].panels["alpha_eff_deg"]) > 17.0          # through the drop
-    _same_cases(table, memory)
+    if stall_model == "paper":
+        _same_cases(table, memory)
     assert "separation" not in table.cases[0].panels
     lag = SeparationLag(build_model(spec, SolverOptions(), 103.0, 0.002377).sections)
     c = memory.cases[0]
@@ -83,9 +89,17 @@ def test_zero_time_constants_give_the_tables_run(numpy_path, monkeypatch, stall_
     f_st = lag.initial_state(0, np.radians(c.panels["alpha_eff_deg"]))
     assert np.max(np.abs(c.panels["separation"] - f_st)) < 1e-13 and np.min(f_st) < 0.5
     assert memory.rig["separation"] == "memory" and table.rig["separation"] == "static"
+    # a static sweep with memory settles at each angle (tunnel.step.settle_separation); with
+    # tau1 = 0 its first pseudo-step is the table's solve from the same continuation guess and
+    # the state is then at rest: the same solution, to the Newton tolerance (the final solve
+    # restarts from the converged state, so the bits need not agree)
     sweep = StaticParameters(alpha_deg=np.arange(12.0, 21.0, 2.0), direction="up")
-    _same_cases(run_static(spec, sweep, SolverOptions(stall_model=stall_model)),
-                run_static(spec, sweep, SolverOptions(stall_model=stall_model, separation="memory")))
+    a = run_static(spec, sweep, SolverOptions(stall_model=stall_model))
+    b = run_static(spec, sweep, SolverOptions(stall_model=stall_model, separation="memory"))
+    assert all(c.attrs["converged"] for c in b.cases)
+    if stall_model == "paper":
+        for name in ("CL", "Cl", "Cm"):
+            assert np.max(np.abs(a.reduction[name] - b.reduction[name])) < 1e-9, name
 
 
 def _memory_state(stall_model, seed=3):
@@ -276,3 +290,122 @@ def test_campaign_carries_the_solver_options(tmp_path):
     with pytest.raises(InputError) as info:
         load_campaign(p)
     assert info.value.key == "runs[0].separation"
+
+
+def test_with_memory_the_smoothing_coefficient_is_the_state_before_the_step():
+    """Regularised with memory: the smoothing coefficient of an unsteady step is that of the
+    state before it (the table's slope at ``memory.alpha_old``), a constant of the step like
+    the separation state, so the residual's smoothing term is linear in the circulation
+    within the step.  (Taken at the new angles instead, the term's steep dependence on the
+    angle past the stall left Newton on a non-zero minimum of the residual, docs/theory.md
+    section 2.)"""
+    aero, ev, g, alpha = _memory_state("regularised")
+    mu, dmu = ev.step_coefficient(alpha, *ev.lift(alpha), slice(None))
+    a_old = ev.memory.alpha_old
+    cl_old, dcl_old, _, _ = aero.sections.evaluate(aero.section_index, a_old)
+    assert np.array_equal(mu, ev.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)[0])
+    assert np.all(dmu == 0.0) and np.any(mu > 0.0)
+    # the residual moves with the new angles only through the lift (F1) and F2
+    f1, _, _ = ev.residual(g, alpha)
+    f1_other, _, _ = ev.residual(g, alpha + np.radians(0.5))
+    plain = lifting_line.Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref,
+                                   ev.memory)
+    p1, _, _ = plain.residual(g, alpha)
+    p1_other, _, _ = plain.residual(g, alpha + np.radians(0.5))
+    assert np.max(np.abs((f1 - p1) - (f1_other - p1_other))) < 1e-13
+
+
+def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
+    """The basic wing at 32 panels in the forced roll at 18 deg (2 cycles of 60 steps),
+    regularised with memory: Newton alone converges every step with memory, with neither the
+    relaxation fallback nor the nearest-branch retry (with the coefficient at the new angles,
+    this run fell to both from the first cycle on; the steady start at step 0 is the table's
+    solve, without memory, and may need them)."""
+    calls = {"relax": 0, "nearest": 0}
+    relax, nearest = lifting_line._relax, recovery.nearest_branch
+
+    def counted_relax(ev, *a, **k):
+        calls["relax"] += ev.memory is not None
+        return relax(ev, *a, **k)
+
+    def counted_nearest(*a, **k):
+        calls["nearest"] += (a[9] if len(a) > 9 else k.get("memory")) is not None
+        return nearest(*a, **k)
+
+    monkeypatch.setattr(lifting_line, "_relax", counted_relax)
+    monkeypatch.setattr(recovery, "nearest_branch", counted_nearest)
+    spec = _spec()
+    s = spec.surfaces[0]
+    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 17), chords=np.full(32, s.chords[0]),
+                                                    sections=(s.sections[0],) * 32))
+    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([18.0]), cycles=2,
+                                                      steps_per_cycle=60),
+                          SolverOptions(stall_model="regularised", separation="memory"))
+    assert run.cases[0].attrs["converged"]
+    assert np.max(run.cases[0].panels["alpha_eff_deg"]) > 20.0          # well past the stall
+    assert calls == {"relax": 0, "nearest": 0}
+
+
+def _settled_sweep(alpha, **options):
+    return run_static(_spec(), StaticParameters(alpha_deg=alpha, direction="up"),
+                      SolverOptions(stall_model="regularised", separation="memory", **options))
+
+
+def test_settled_sweep_is_a_steady_solution_of_the_table():
+    """A static up-sweep with memory holds each angle until the separation state settles
+    (tunnel.step.settle_separation), 8 panels (the paper's mesh), 10-24 deg: every angle
+    settles and converges; each result is a steady solution of the table's model (its own
+    steady solve from it converges at once to the same CL, 1e-9: the Newton tolerance) with
+    the separation point at its static value; below the stall (10-13 deg) it is the sweep
+    without memory's solution; the symmetric wing stays exactly symmetric (Cl = 0.0)."""
+    from tunnel.march import steady_solve
+    from tunnel.rigs import FixedAttitude
+
+    alpha = np.arange(10.0, 25.0, 1.0)
+    run = _settled_sweep(alpha)
+    table = run_static(_spec(), StaticParameters(alpha_deg=alpha, direction="up"),
+                       SolverOptions(stall_model="regularised"))
+    assert all(c.attrs["converged"] for c in run.cases)
+    assert np.all(run.reduction["Cl"] == 0.0)
+    below = alpha < 14.0
+    assert np.max(np.abs(run.reduction["CL"] - table.reduction["CL"])[below]) < 1e-9
+    aero = build_model(_spec(), SolverOptions(stall_model="regularised"), 103.0, run.rig["density"])
+    for c in run.cases:
+        pose = FixedAttitude(np.radians([c.attrs["alpha_deg"]]), np.zeros(1), np.zeros((1, 3)), 103.0).pose(0.0)
+        a_eff = np.radians(c.panels["alpha_eff_deg"][-1:])
+        again = steady_solve(aero, pose, run.rig["density"], guess=(a_eff, c.panels["gamma"][-1:]))
+        assert again.solution.converged[0] and again.solution.iterations[0] <= 2
+        assert abs(again.coefficients["CL"][0] - c.coefficients["CL"][-1]) < 1e-9
+        f_st = aero_lag(aero).initial_state(aero.section_index, a_eff)
+        assert np.max(np.abs(c.panels["separation"][-1:] - f_st)) < 1e-12
+    assert np.max(run.reduction["CL"]) - run.reduction["CL"][-1] > 0.2      # through the stall
+
+
+def aero_lag(aero):
+    return SeparationLag(aero.sections, published_time_constants())
+
+
+def test_settled_sweep_does_not_depend_on_its_pseudo_step(monkeypatch):
+    """Halving the settle's pseudo-step (0.25 -> 0.125 reference chords) and tightening its
+    tolerance tenfold lands every angle of the 8-panel sweep (10-24 deg) on the same steady
+    solution: CL within 1e-6 (the settle tolerance's reach, 1e-5 in f)."""
+    from tunnel import step as step_module
+
+    alpha = np.arange(10.0, 25.0, 1.0)
+    a = _settled_sweep(alpha).reduction["CL"]
+    monkeypatch.setattr(step_module, "SETTLE_STEP", 0.125)
+    monkeypatch.setattr(step_module, "SETTLE_TOLERANCE", 1e-6)
+    b = _settled_sweep(alpha).reduction["CL"]
+    assert np.max(np.abs(a - b)) < 1e-6
+
+
+def test_an_unsettled_angle_is_reported(monkeypatch):
+    """An angle whose separation state has not settled within SETTLE_MAX_STEPS pseudo-steps
+    is flagged unconverged (with 3 allowed: every post-stall angle), not one whose sections
+    all stay on the table's attached line (f_st = 1 up to 8 deg of alpha_eff, so that the
+    state is at rest from the first pseudo-step)."""
+    from tunnel import step as step_module
+
+    monkeypatch.setattr(step_module, "SETTLE_MAX_STEPS", 3)
+    run = _settled_sweep(np.array([2.0, 4.0, 18.0, 20.0]))
+    assert [c.attrs["converged"] for c in run.cases] == [True, True, False, False]

@@ -41,7 +41,7 @@ def section_at(rows, n_half, h, index, alpha):
 
 @njit(cache=True)
 def _section_d2(rows, n_half, h, index, alpha):
-    """d2 cl / d alpha2 of one section at one angle (as `lifting_line.section_curvature`)."""
+    """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.SectionSet.curvature`)."""
     r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
     x = abs(r)
     u = x / h

@@ -30,7 +30,8 @@ With separation memory (``memory``: a `tunnel.dynamic_stall.StepMemory`) the
 section lift cl_i and its slope are those of the separation point advanced with
 the step (`tunnel.dynamic_stall.SeparationLag.section_lift`: the new cl and its
 total derivative d cl / d alpha_i), in F1, F2, the Jacobian and the relaxation
-alike; the smoothing coefficient keeps the table's slope.  The compiled Newton
+alike; the smoothing coefficient keeps the table's slope, at the angles of the
+state before the step (`Evaluator.step_coefficient`).  The compiled Newton
 does not know the lag: with memory the numpy Newton runs.
 
 Newton's method with the analytic Jacobian and a backtracking line search
@@ -222,28 +223,6 @@ def smoothing_arguments(system: PanelSystem) -> tuple:
             np.ascontiguousarray(system.neighbour_coef, dtype=float))
 
 
-def section_curvature(sections, index, alpha) -> np.ndarray:
-    """d2 cl / d alpha2 [1/rad^2] of the evaluated (piecewise cubic) section curves.
-
-    The exact derivative of `SectionSet.evaluate`'s dcl/dalpha on the same
-    interval (one-sided at a knot, where the C1 spline's curvature jumps);
-    needed by the regularised model's Jacobian.
-    """
-    from tunnel.sections import TABLE_STEP, TABLE_POINTS
-
-    alpha = np.asarray(alpha, dtype=float)
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
-    x = np.abs(r)
-    u = x / TABLE_STEP
-    j = np.minimum(np.floor(u), TABLE_POINTS - 1)
-    s = u - j
-    neg = r < 0.0
-    row = np.asarray(index).astype(np.intp) * (2 * TABLE_POINTS) + neg * TABLE_POINTS + j.astype(np.intp)
-    c = sections.rows[row]
-    d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / TABLE_STEP
-    return np.where(neg, -d2, d2)
-
-
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1] + u[..., 2] * v[..., 2]
 
@@ -271,14 +250,6 @@ class Evaluator:
             cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
             return cl, dcl
         cl, dcl, _ = self.memory.section_lift(alpha, sel)
-        return cl, dcl
-
-    def _table(self, alpha, cl, dcl):
-        """The table's cl and slope (the smoothing coefficient's): ``cl``, ``dcl`` themselves
-        without memory."""
-        if self.memory is None:
-            return cl, dcl
-        cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
         return cl, dcl
 
     def velocity(self, gamma, sel=slice(None)):
@@ -311,14 +282,26 @@ class Evaluator:
         ``derivative=False`` (the residual's case): mu only, without the section curvature
         lookup that only d mu / d alpha needs (the second value is then None)."""
         s = self.s
-        d2 = section_curvature(s.sections, s.section, alpha) if derivative else 0.0
+        d2 = s.sections.curvature(s.section, alpha) if derivative else 0.0
         m, dm = stall_slope(s.stall, alpha, cl, dcl, d2)
         return s.smoothing * s.chord2 * m, (s.smoothing * s.chord2 * dm if derivative else None)
+
+    def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
+        """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
+        at the step's angles without memory; with memory that of the state before the
+        step (the table's slope at ``memory.alpha_old``), a constant of the step like the
+        state itself (derivative 0)."""
+        if self.memory is None:
+            return self.smoothing_coefficient(alpha, cl, dcl, derivative)
+        a_old = self.memory.alpha_old[sel]
+        cl_old, dcl_old, _, _ = self.s.sections.evaluate(self.s.section, a_old)
+        mu, _ = self.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)
+        return mu, (np.zeros_like(mu) if derivative else None)
 
     def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):
         """F1 minus the regularised model's smoothing term, only past the stall
         (elsewhere F1 is returned bit for bit)."""
-        mu, _ = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl), derivative=False)
+        mu, _ = self.step_coefficient(alpha, cl, dcl, sel, derivative=False)
         on = mu > 0.0
         if not on.any():
             return f1
@@ -350,7 +333,7 @@ class Evaluator:
         """Add the smoothing term's derivatives to J (in place): d/dg through the second
         difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
-        mu, dmu = self.smoothing_coefficient(alpha, *self._table(alpha, cl, dcl))     # (C, n)
+        mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)     # (C, n)
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -571,19 +554,18 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     """
     g, alpha, f1, f2, aux, res = state
     sel = which
-    gs = g[sel].copy()
-    for _ in range(n_iter):
-        nf1, nf2, naux = ev.residual(gs, alpha[sel], sel)
-        V, uc, un, vn, cl, dcl, gamma = naux
-        a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
-        clx, _ = ev.lift(a_new, sel)
-        gs = gs + omega * (vn * clx / ev.v_ref[sel, None] - gs)
-        alpha[sel] = a_new
-        iterations[sel] += 1
-        if np.all(_norm(nf1, nf2) <= 1e-3):
-            break
-    nf1, nf2, naux = ev.residual(gs, alpha[sel], sel)
+    gs, als = g[sel].copy(), alpha[sel].copy()
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(n_iter):
+            nf1, nf2, naux = ev.residual(gs, als, sel)
+            V, uc, un, vn, cl, dcl, gamma = naux
+            als = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            clx, _ = ev.lift(np.where(np.isfinite(als), als, 0.0), sel)
+            gs = gs + omega * (vn * clx / ev.v_ref[sel, None] - gs)
+            iterations[sel] += 1
+            if np.all(_norm(nf1, nf2) <= 1e-3):
+                break
+        nf1, nf2, naux = ev.residual(gs, als, sel)
     nres = _norm(nf1, nf2)
-    g[sel], f1[sel], f2[sel], res[sel] = gs, nf1, nf2, nres
-    for x, y in zip(aux, naux):
-        x[sel] = y
+    # a case the iteration has thrown out of range (not finite) stays where Newton left it
+    _accept(state, sel, np.isfinite(nres), gs, als, nf1, nf2, naux, nres)

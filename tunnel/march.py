@@ -206,9 +206,11 @@ def march(motion: Motion, times: np.ndarray, *, state: AeroState | None = None, 
             steady = sweep or (k == 0 and steady_start and not given)
             before = state
             result, state = advance(model, before, pose, dt, density, steady=steady,
-                                    asymmetric=motion.asymmetric(k), guess=motion.guess(model, before, pose))
+                                    asymmetric=motion.asymmetric(k), guess=motion.guess(model, before, pose),
+                                    settle=sweep)
             if motion.retry(k, t, result):
-                result, state = advance(model, before, pose, dt, density, steady=steady, asymmetric=True)
+                result, state = advance(model, before, pose, dt, density, steady=steady, asymmetric=True,
+                                        settle=sweep)
         recorder.append(pose, result)
         motion.feed(k, t, result)
         if progress is not None:

@@ -359,6 +359,29 @@ class SectionSet:
         array.  The wrap ``r = alpha - 2 pi rint(alpha / 2 pi)`` and the
         evaluation on ``|r|`` are exactly symmetric under alpha -> -alpha.
         """
+        c, s, neg, finite = self._locate(index, alpha)
+        cl_t = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
+        dcl = c[..., 4] + s * (c[..., 5] + s * c[..., 6])
+        cd = c[..., 7] + s * (c[..., 8] + s * (c[..., 9] + s * c[..., 10]))
+        cm_t = c[..., 11] + s * (c[..., 12] + s * (c[..., 13] + s * c[..., 14]))
+        cl = np.where(neg, -cl_t, cl_t)
+        cm = np.where(neg, -cm_t, cm_t)
+        if not np.all(finite):
+            cl, dcl, cd, cm = (np.where(finite, v, np.nan) for v in (cl, dcl, cd, cm))
+        return np.asarray(cl), np.asarray(dcl), np.asarray(cd), np.asarray(cm)
+
+    def curvature(self, index, alpha) -> np.ndarray:
+        """d2 cl / d alpha2 [1/rad^2] of the evaluated curves: the exact derivative of
+        `evaluate`'s dcl/dalpha on the same interval (one-sided at a knot, where the C1
+        spline's curvature jumps); non-finite input gives NaN."""
+        c, s, neg, finite = self._locate(index, alpha)
+        d2 = (c[..., 5] + 2.0 * s * c[..., 6]) / TABLE_STEP
+        d2 = np.where(neg, -d2, d2)
+        return np.asarray(d2 if np.all(finite) else np.where(finite, d2, np.nan))
+
+    def _locate(self, index, alpha):
+        """The table row of each (index, alpha), the position s in its interval, the sign
+        (alpha < 0 evaluates the mirrored curve) and whether alpha is finite."""
         alpha = np.asarray(alpha, dtype=float)
         index = np.asarray(index)
         if index.dtype.kind not in "iu":
@@ -375,14 +398,4 @@ class SectionSet:
         s = u - j
         neg = r < 0.0
         row = index.astype(np.intp) * (2 * TABLE_POINTS) + neg * TABLE_POINTS + j.astype(np.intp)
-
-        c = self.rows[row]                       # (..., 15)
-        cl_t = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
-        dcl = c[..., 4] + s * (c[..., 5] + s * c[..., 6])
-        cd = c[..., 7] + s * (c[..., 8] + s * (c[..., 9] + s * c[..., 10]))
-        cm_t = c[..., 11] + s * (c[..., 12] + s * (c[..., 13] + s * c[..., 14]))
-        cl = np.where(neg, -cl_t, cl_t)
-        cm = np.where(neg, -cm_t, cm_t)
-        if not np.all(finite):
-            cl, dcl, cd, cm = (np.where(finite, v, np.nan) for v in (cl, dcl, cd, cm))
-        return np.asarray(cl), np.asarray(dcl), np.asarray(cd), np.asarray(cm)
+        return self.rows[row], s, neg, finite                  # rows: (..., 15)

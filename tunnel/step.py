@@ -17,6 +17,8 @@ angle (docs/theory.md section 2).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,23 +45,37 @@ class StepResult:
 
 
 def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, *,
-         steady: bool = False, density: float = 1.0, previous=None) -> StepResult:
+         steady: bool = False, density: float = 1.0, previous=None, settle: bool = False) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
 
     ``steady``: every ring of the wake carries the current circulation (the
     flat-wake steady solution, used for static rigs and initial conditions).
     ``previous``: the previous step's result, whose separation state the step
     advances (with the model's ``separation_lag``, unsteady steps only).
+    ``settle`` (a steady step with separation memory and a previous state: the
+    static sweep's): the separation state is marched from ``previous`` at this
+    pose until it settles (`settle_separation`), and the step is the steady
+    solution it settles on.
     """
     n = model.lattice.n_panels
     speed = speeds(pose)
     lag = model.separation_lag
-    lagged = lag is not None and not steady and previous is not None and previous.separation is not None
+    held = lag is not None and previous is not None and previous.separation is not None
+    lagged = held and not steady
+    settling = held and steady and settle
     kin, shed_line, A_body, v_fixed, first = induce(model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady,
-                                                    fused=not lagged)
-    memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
-    sol = solve_step(model, v_fixed[:, :n], A_body[:, :n], speed, alpha_guess, gamma_guess,
-                     lambda: guesses.flow_angle(model, kin[:, :n]), first, memory)
+                                                    fused=not (lagged or settling))
+    if settling:    # the pseudo-step of the settle: SETTLE_STEP reference chords travelled
+        memory = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
+    else:
+        memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
+    solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed,
+                              alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n]))
+    if settling:
+        sol = settle_separation(model, solve, memory, alpha_guess, gamma_guess)
+        memory = None
+    else:
+        sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
     separation = None
@@ -70,10 +86,61 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation)
 
 
-def step_memory(model, previous: StepResult, kin, dt: float):
+#: `settle_separation`: the pseudo-step, in reference chords travelled (a twelfth of the
+#: separation lag's tau1 = 3 chords; tests/test_separation_memory.py shows that halving
+#: it does not change the sweep).
+SETTLE_STEP = 0.25
+#: `settle_separation`: the state has settled when no panel's separation point moves
+#: by more than this in a pseudo-step; then the table's steady solve polishes it.
+SETTLE_TOLERANCE = 1e-5
+#: `settle_separation`: pseudo-steps before a case is reported unsettled (500 chords
+#: travelled: over 150 separation time constants).
+SETTLE_MAX_STEPS = 2000
+
+
+def settle_separation(model, solve, memory, alpha_guess, gamma_guess):
+    """The steady solution a held attitude settles on, from the separation state ``memory``.
+
+    The attitude is held and the separation point of every panel relaxes by the
+    one-state lag (`tunnel.dynamic_stall`), step ``memory.ds`` after step, each
+    pseudo-step a lifting-line solve with the lift of the advanced state and the
+    wake in its steady (flat) state.  Within a pseudo-step the lagged lift has one
+    solution near the state, so where a branch of the table's steady solutions has
+    ended the state moves to the branch the separation dynamics lead to, not to
+    the one a Newton iteration happens to reach.  Once no separation point moves by
+    more than SETTLE_TOLERANCE in a pseudo-step, the table's steady solve (from
+    the settled state) gives the step.  A case that has not settled after
+    SETTLE_MAX_STEPS pseudo-steps, or with a pseudo-step that did not converge,
+    is reported unconverged.  The iterations reported are those of every solve.
+    """
+    from tunnel.dynamic_stall import StepMemory
+
+    lag, ds = memory.lag, memory.ds
+    f, a_prev = memory.f_old, memory.alpha_old
+    ag, gg = alpha_guess, gamma_guess
+    iterations = np.zeros(len(f), dtype=np.int64)
+    settled = np.zeros(len(f), dtype=bool)
+    solved = np.ones(len(f), dtype=bool)
+    for _ in range(SETTLE_MAX_STEPS):
+        mem = StepMemory(lag, memory.index, f, a_prev, ds)
+        sol = solve(ag, gg, memory=mem)
+        iterations += sol.iterations
+        solved &= sol.converged
+        f_new = lag.step(mem.index, f, a_prev, sol.alpha_eff, ds)[0]
+        settled = np.max(np.abs(f_new - f), axis=1) <= SETTLE_TOLERANCE
+        f, a_prev, ag, gg = f_new, sol.alpha_eff, sol.alpha_eff, sol.circulation
+        if np.all(settled):
+            break
+    sol = solve(ag, gg)
+    return dataclasses.replace(sol, converged=sol.converged & settled & solved,
+                               iterations=sol.iterations + iterations)
+
+
+def step_memory(model, previous: StepResult, kin, dt):
     """The separation state before an unsteady step (`tunnel.dynamic_stall.StepMemory`):
     the previous step's f and alpha_eff, and ds = V dt / c per panel, V the kinematic air
-    speed at the control point (``kin`` (C, n, 3), body axes) in the section plane."""
+    speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
+    (``dt``: a number, or (C, 1) per case)."""
     from tunnel.dynamic_stall import StepMemory
 
     cd, nd = model.chord_dir, model.normal
@@ -102,17 +169,17 @@ def start_state(model, pose: Pose, dt: float, steady: bool) -> AeroState:
 
 
 def advance(model, state: AeroState, pose: Pose, dt: float, density: float, *, steady: bool = False,
-            asymmetric: bool = False, guess=None) -> tuple[StepResult, AeroState]:
+            asymmetric: bool = False, guess=None, settle: bool = False) -> tuple[StepResult, AeroState]:
     """One step of the aerodynamic state in ``pose``: the solve and the state after it.
 
     ``guess``: the starting (alpha, circulation), by default the paper's rule from the
     previous solution (`tunnel.guesses.guess`, with the asymmetric seed if
     ``asymmetric``).  ``steady``: a flat-wake steady solve (the wake's rings all take
-    the step's circulation).
+    the step's circulation).  ``settle``: see `step`.
     """
     if guess is None:
         guess = guesses.guess(model, state.previous, pose, speeds(pose), asymmetric=asymmetric)
     result = step(model, pose, state.wake, dt, guess[0], guess[1], steady=steady, density=density,
-                  previous=state.previous)
+                  previous=state.previous, settle=settle)
     wake = shed(state.wake, result.solution.circulation, result.shedding, state.max_rows, steady)
     return result, AeroState(wake, result, state.max_rows)

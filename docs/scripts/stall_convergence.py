@@ -72,9 +72,10 @@ def _spec():
     return load_specimen(ROOT / "specimens" / "basic_wing.toml")
 
 
-def _static(model, n_panels, alpha):
+def _static(model, n_panels, alpha, separation="static"):
     spec = refined(_spec(), n_panels)
-    return spec, run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"), SolverOptions(stall_model=model))
+    return spec, run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"),
+                            SolverOptions(stall_model=model, separation=separation))
 
 
 def _table(header, alpha, columns, fmt):
@@ -84,19 +85,23 @@ def _table(header, alpha, columns, fmt):
         print(f"| {a:g} | " + " | ".join(fmt(col[i]) for col in columns) + " |")
 
 
-def static(model):
+def static(model, separation="static", increment=1.0):
     import matplotlib.pyplot as plt
 
-    alpha = np.arange(0.0, 31.0, 1.0)
+    sweep = np.round(np.arange(0.0, 30.0 + 1e-9, increment), 9)
+    whole = np.isclose(sweep, np.round(sweep))
+    alpha = sweep[whole]
     counts = (8, 16, 32, 64)
     cls, flags = {}, {}
     for n in counts:
         t = time.time()
-        _, run = _static(model, n, alpha)
-        cls[n] = run.reduction["CL"]
-        flags[n] = np.array([c.attrs["converged"] for c in run.cases])
-        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} unconverged", file=sys.stderr)
-    print(f"Static up-sweep CL, basic wing, `--stall-model {model}` (* = unconverged)\n")
+        _, run = _static(model, n, sweep, separation)
+        cls[n] = run.reduction["CL"][whole]
+        flags[n] = np.array([c.attrs["converged"] for c in run.cases])[whole]
+        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} unconverged: "
+              + " ".join(f"{a:g}:{v:.4f}" for a, v in zip(alpha, cls[n])), file=sys.stderr, flush=True)
+    print(f"Static up-sweep CL, basic wing, `--stall-model {model} --separation {separation}`, "
+          f"increments of {increment:g} deg (* = unconverged)\n")
     cols = [[f"{v:.4f}" + ("" if ok else "*") for v, ok in zip(cls[n], flags[n])] for n in counts]
     diffs = [np.abs(cls[b] - cls[a]) for a, b in zip(counts[:-1], counts[1:])]
     cols += [[f"{d:.4f}" for d in dd] for dd in diffs]
@@ -109,14 +114,15 @@ def static(model):
         ax.plot(alpha, cls[n], marker=".", label=f"{n} panels")
     ax.set_xlabel("alpha [deg]")
     ax.set_ylabel("CL")
-    ax.set_title(f"Basic wing, static up-sweep, {model} stall model")
+    ax.set_title(f"Basic wing, static up-sweep, {model} stall model, {separation} separation")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(FIG / f"stall_static_{model}.png", dpi=100)
+    memory = "" if separation == "static" else f"-{separation}"
+    fig.savefig(FIG / f"stall_static_{model}{memory}.png", dpi=100)
 
 
-def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None):
+def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static"):
     import matplotlib.pyplot as plt
 
     alpha = np.arange(0.0, 41.0, 2.0) if alpha is None else np.asarray(alpha, dtype=float)
@@ -125,12 +131,13 @@ def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None):
         t = time.time()
         run = run_oscillation(refined(_spec(), n), OscillationParameters(kind="roll-osc", alpha_deg=alpha,
                                                                           cycles=cycles, steps_per_cycle=steps),
-                              SolverOptions(stall_model=model))
+                              SolverOptions(stall_model=model, separation=separation))
         vals[n] = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
         flags[n] = np.array([c.attrs["converged"] for c in run.cases])
-        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} cases with unconverged steps",
-              file=sys.stderr)
-    print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, `--stall-model {model}`, "
+        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} cases with unconverged steps: "
+              + " ".join(f"{a:g}:{v:+.3f}" for a, v in zip(alpha, vals[n])), file=sys.stderr, flush=True)
+    print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, `--stall-model {model}"
+          f" --separation {separation}`, "
           f"{cycles} cycles of {steps} steps (* = a step unconverged)\n")
     cols = [[f"{v:+.3f}" + ("" if ok else "*") for v, ok in zip(vals[n], flags[n])] for n in counts]
     diffs = [np.abs(vals[b] - vals[a]) for a, b in zip(counts[:-1], counts[1:])]
@@ -145,11 +152,12 @@ def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None):
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel("alpha0 [deg]")
     ax.set_ylabel("Clp + Clbetadot sin(alpha)")
-    ax.set_title(f"Basic wing, forced roll, {model} stall model")
+    ax.set_title(f"Basic wing, forced roll, {model} stall model, {separation} separation")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(FIG / f"stall_roll_{model}-{'-'.join(map(str, counts))}.png", dpi=100)
+    memory = "" if separation == "static" else f"-{separation}"
+    fig.savefig(FIG / f"stall_roll_{model}{memory}-{'-'.join(map(str, counts))}.png", dpi=100)
 
 
 def cell_runs(stalled):
@@ -321,11 +329,14 @@ def main():
     p.add_argument("--panels", type=int, nargs="+", default=None,
                    help="roll: panel counts (16 32 64); steps: (32 64)")
     p.add_argument("--alpha", type=float, nargs="+", default=None, help="roll: mean angles [deg] (0 2 ... 40)")
+    p.add_argument("--increment", type=float, default=1.0, help="static: the sweep's increment [deg] (1)")
+    p.add_argument("--separation", default="static", choices=("static", "memory"),
+                   help="static, roll: the separation option (memory: a static sweep settles at each angle)")
     a = p.parse_args()
     if a.part == "static":
-        static(a.model)
+        static(a.model, a.separation, a.increment)
     elif a.part == "roll":
-        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha)
+        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation)
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
