@@ -315,12 +315,15 @@ def test_with_memory_the_smoothing_coefficient_is_the_state_before_the_step():
     assert np.max(np.abs((f1 - p1) - (f1_other - p1_other))) < 1e-13
 
 
-def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
-    """The basic wing at 32 panels in the forced roll at 18 deg (2 cycles of 60 steps),
-    regularised with memory: Newton alone converges every step with memory, with neither the
-    relaxation fallback nor the nearest-branch retry (with the coefficient at the new angles,
-    this run fell to both from the first cycle on; the steady start at step 0 is the table's
-    solve, without memory, and may need them)."""
+@pytest.mark.parametrize("n_panels, alpha0", [(32, 18.0), (64, 16.0)])
+def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch, n_panels, alpha0):
+    """The basic wing in the forced roll (2 cycles of 60 steps), regularised with memory:
+    Newton alone converges every step with memory, with neither the relaxation fallback nor
+    the nearest-branch retry.  At 32 panels and 18 deg, with the smoothing coefficient at the
+    new angles, the run fell to both from the first cycle on; at 64 panels and 16 deg, with the
+    paper's guess (stalled panels guessed at the deep stall), Newton diverged from the guess
+    (residual 8 after its first iteration) and the step fell to both.  (The steady start at
+    step 0 is the table's solve, without memory, and may need them.)"""
     calls = {"relax": 0, "nearest": 0}
     relax, nearest = lifting_line._relax, recovery.nearest_branch
 
@@ -336,13 +339,14 @@ def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
     monkeypatch.setattr(recovery, "nearest_branch", counted_nearest)
     spec = _spec()
     s = spec.surfaces[0]
-    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 17), chords=np.full(32, s.chords[0]),
-                                                    sections=(s.sections[0],) * 32))
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([18.0]), cycles=2,
+    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_panels // 2 + 1),
+                                                    chords=np.full(n_panels, s.chords[0]),
+                                                    sections=(s.sections[0],) * n_panels))
+    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha0]), cycles=2,
                                                       steps_per_cycle=60),
                           SolverOptions(stall_model="regularised", separation="memory"))
     assert run.cases[0].attrs["converged"]
-    assert np.max(run.cases[0].panels["alpha_eff_deg"]) > 20.0          # well past the stall
+    assert np.max(run.cases[0].panels["alpha_eff_deg"]) > 17.0          # well past the stall (15 deg)
     assert calls == {"relax": 0, "nearest": 0}
 
 
@@ -409,3 +413,29 @@ def test_an_unsettled_angle_is_reported(monkeypatch):
     monkeypatch.setattr(step_module, "SETTLE_MAX_STEPS", 3)
     run = _settled_sweep(np.array([2.0, 4.0, 18.0, 20.0]))
     assert [c.attrs["converged"] for c in run.cases] == [True, True, False, False]
+
+
+def test_with_memory_the_guess_is_the_previous_solution():
+    """An unsteady step after a step with a separation state starts Newton from the previous
+    solution as it is; with tau1 = 0 (no memory), or without a state, from the paper's rule
+    (stalled panels at the deep stall)."""
+    from tunnel import guesses
+    from tunnel.step import StepResult
+
+    aero, ev, g, alpha = _memory_state("paper")
+    n = alpha.shape[1]
+    sol = lifting_line.LiftingLineSolution(g * ev.scale, alpha, *ev.lift(alpha), ev.v_fixed, np.ones(3, bool),
+                                           np.zeros(3), np.zeros(3, int))
+    stalled = alpha > aero.stall_pos
+    assert stalled.any()
+    f = aero.separation_lag.initial_state(aero.section_index, alpha)
+    prev = StepResult(sol, np.zeros((3, 3)), np.zeros((3, 3)), {}, stalled, np.zeros((3, n, 2, 3)), f)
+    speed = np.full(3, 103.0)
+    a, c = guesses.guess(aero, prev, None, speed)
+    assert np.array_equal(a, alpha) and np.array_equal(c, sol.circulation)
+    table = dataclasses.replace(aero, separation_lag=None)
+    a_t, _ = guesses.guess(table, dataclasses.replace(prev, separation=None), None, speed)
+    deep = np.broadcast_to(aero.deep_pos, alpha.shape)
+    assert np.array_equal(a_t[stalled], deep[stalled]) and np.array_equal(a_t[~stalled], alpha[~stalled])
+    instant = dataclasses.replace(aero, separation_lag=SeparationLag(aero.sections, TimeConstants(0.0, 0.0)))
+    assert np.array_equal(guesses.guess(instant, prev, None, speed)[0], a_t)
