@@ -119,8 +119,8 @@ def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkey
     original = step.solve_step
     calls = []
 
-    def failing_once(*args):
-        sol = original(*args)
+    def failing_once(*args, **kwargs):
+        sol = original(*args, **kwargs)
         calls.append(1)
         if len(calls) == 20:
             sol = dataclasses.replace(sol, converged=np.zeros_like(sol.converged),

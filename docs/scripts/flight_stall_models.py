@@ -4,6 +4,7 @@
 Run from the repository root:
 
     python docs/scripts/flight_stall_models.py [--model regularised|paper] [--wing-panels 8 16]
+        [--separation static|memory]
 
 Each wing panel of the specimen is split into ``wing-panels / 8`` equal panels
 (same chord, same section: the drooped airplane keeps its droop on the outboard
@@ -86,9 +87,10 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
     p.add_argument("--wing-panels", type=int, nargs="+", default=[8, 16])
+    p.add_argument("--separation", default="static", choices=("static", "memory"))
     args = p.parse_args()
-    print(f"| scenario | wing panels | stall model | t_stall s | roll | alpha | unconverged steps |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scenario | wing panels | stall model | separation | t_stall s | roll | alpha | unconverged steps |")
+    print("|---|---|---|---|---|---|---|---|")
     for label, spec_name, man_name in SCENARIOS:
         for n in args.wing_panels:
             t = time.time()
@@ -96,10 +98,10 @@ def main():
             spec = split_wing(spec, n // 8)
             path = ROOT / "rigs" / f"{man_name}.toml"
             rig, _ = load_flight_rig(path)
-            rig = override(rig, {"stall_model": args.model})
+            rig = override(rig, {"stall_model": args.model, "separation": args.separation})
             run = run_flight(spec, rig.maneuver(maneuver_name(path)), solver_options(rig))
             case = run.cases[0]
-            print(f"| {label} | {n} | {args.model} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
+            print(f"| {label} | {n} | {args.model} | {args.separation} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
                   f"{mush(case)} | {case.attrs['unconverged_steps']} |", flush=True)
             print(f"# {label} {n}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
