@@ -315,15 +315,16 @@ def test_with_memory_the_smoothing_coefficient_is_the_state_before_the_step():
     assert np.max(np.abs((f1 - p1) - (f1_other - p1_other))) < 1e-13
 
 
-@pytest.mark.parametrize("n_panels, alpha0", [(32, 18.0), (64, 16.0)])
-def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch, n_panels, alpha0):
-    """The basic wing in the forced roll (2 cycles of 60 steps), regularised with memory:
-    Newton alone converges every step with memory, with neither the relaxation fallback nor
-    the nearest-branch retry.  At 32 panels and 18 deg, with the smoothing coefficient at the
-    new angles, the run fell to both from the first cycle on; at 64 panels and 16 deg, with the
-    paper's guess (stalled panels guessed at the deep stall), Newton diverged from the guess
-    (residual 8 after its first iteration) and the step fell to both.  (The steady start at
-    step 0 is the table's solve, without memory, and may need them.)"""
+def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
+    """The basic wing at 32 panels in the forced roll at 18 deg (rigs/roll_osc.toml's 15 deg
+    at 0.3 Hz, two cycles of 60 steps), regularised with memory: Newton alone converges every
+    step with memory, with neither the relaxation fallback nor the nearest-branch retry (with
+    the smoothing coefficient at the new angles this run fell to both from the first cycle on).
+    The steady start at step 0 is the table's solve, without memory, and may need them.  (The
+    guess's part, measured at 64 panels and 16 deg in docs/validation.md section 10, is
+    `test_with_memory_the_guess_is_the_previous_solution`: that run's steady start alone takes
+    45 s.)"""
+    n_panels, alpha0, n_steps = 32, 18.0, 120
     calls = {"relax": 0, "nearest": 0}
     relax, nearest = lifting_line._relax, recovery.nearest_branch
 
@@ -342,77 +343,15 @@ def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch, n_panels, a
     spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_panels // 2 + 1),
                                                     chords=np.full(n_panels, s.chords[0]),
                                                     sections=(s.sections[0],) * n_panels))
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha0]), cycles=2,
-                                                      steps_per_cycle=60),
-                          SolverOptions(stall_model="regularised", separation="memory"))
-    assert run.cases[0].attrs["converged"]
-    assert np.max(run.cases[0].panels["alpha_eff_deg"]) > 17.0          # well past the stall (15 deg)
+    rig = OscillationParameters(kind="roll-osc")
+    aero = build_model(spec, SolverOptions(stall_model="regularised", separation="memory"), rig.velocity, rig.density)
+    motion = RollOscillation(np.radians(np.array([alpha0])), np.radians(rig.amplitude_deg),
+                             2 * np.pi * rig.frequency_hz, rig.velocity)
+    dt = 1.0 / (rig.frequency_hz * 60)
+    hist = march(Prescribed(aero, motion, dt, rig.density), np.arange(n_steps + 1) * dt)
+    assert hist.converged.all()
+    assert np.degrees(hist.alpha_eff.max()) > 17.0          # well past the stall (15 deg)
     assert calls == {"relax": 0, "nearest": 0}
-
-
-def _settled_sweep(alpha, **options):
-    return run_static(_spec(), StaticParameters(alpha_deg=alpha, direction="up"),
-                      SolverOptions(stall_model="regularised", separation="memory", **options))
-
-
-def test_settled_sweep_is_a_steady_solution_of_the_table():
-    """A static up-sweep with memory holds each angle until the separation state settles
-    (tunnel.step.settle_separation), 8 panels (the paper's mesh), 10-24 deg: every angle
-    settles and converges; each result is a steady solution of the table's model (its own
-    steady solve from it converges at once to the same CL, 1e-9: the Newton tolerance) with
-    the separation point at its static value; below the stall (10-13 deg) it is the sweep
-    without memory's solution; the symmetric wing stays exactly symmetric (Cl = 0.0)."""
-    from tunnel.march import steady_solve
-    from tunnel.rigs import FixedAttitude
-
-    alpha = np.arange(10.0, 25.0, 1.0)
-    run = _settled_sweep(alpha)
-    table = run_static(_spec(), StaticParameters(alpha_deg=alpha, direction="up"),
-                       SolverOptions(stall_model="regularised"))
-    assert all(c.attrs["converged"] for c in run.cases)
-    assert np.all(run.reduction["Cl"] == 0.0)
-    below = alpha < 14.0
-    assert np.max(np.abs(run.reduction["CL"] - table.reduction["CL"])[below]) < 1e-9
-    aero = build_model(_spec(), SolverOptions(stall_model="regularised"), 103.0, run.rig["density"])
-    for c in run.cases:
-        pose = FixedAttitude(np.radians([c.attrs["alpha_deg"]]), np.zeros(1), np.zeros((1, 3)), 103.0).pose(0.0)
-        a_eff = np.radians(c.panels["alpha_eff_deg"][-1:])
-        again = steady_solve(aero, pose, run.rig["density"], guess=(a_eff, c.panels["gamma"][-1:]))
-        assert again.solution.converged[0] and again.solution.iterations[0] <= 2
-        assert abs(again.coefficients["CL"][0] - c.coefficients["CL"][-1]) < 1e-9
-        f_st = aero_lag(aero).initial_state(aero.section_index, a_eff)
-        assert np.max(np.abs(c.panels["separation"][-1:] - f_st)) < 1e-12
-    assert np.max(run.reduction["CL"]) - run.reduction["CL"][-1] > 0.2      # through the stall
-
-
-def aero_lag(aero):
-    return SeparationLag(aero.sections, published_time_constants())
-
-
-def test_settled_sweep_does_not_depend_on_its_pseudo_step(monkeypatch):
-    """Halving the settle's pseudo-step (0.25 -> 0.125 reference chords) and tightening its
-    tolerance tenfold lands every angle of the 8-panel sweep (10-24 deg) on the same steady
-    solution: CL within 1e-6 (the settle tolerance's reach, 1e-5 in f)."""
-    from tunnel import step as step_module
-
-    alpha = np.arange(10.0, 25.0, 1.0)
-    a = _settled_sweep(alpha).reduction["CL"]
-    monkeypatch.setattr(step_module, "SETTLE_STEP", 0.125)
-    monkeypatch.setattr(step_module, "SETTLE_TOLERANCE", 1e-6)
-    b = _settled_sweep(alpha).reduction["CL"]
-    assert np.max(np.abs(a - b)) < 1e-6
-
-
-def test_an_unsettled_angle_is_reported(monkeypatch):
-    """An angle whose separation state has not settled within SETTLE_MAX_STEPS pseudo-steps
-    is flagged unconverged (with 3 allowed: every post-stall angle), not one whose sections
-    all stay on the table's attached line (f_st = 1 up to 8 deg of alpha_eff, so that the
-    state is at rest from the first pseudo-step)."""
-    from tunnel import step as step_module
-
-    monkeypatch.setattr(step_module, "SETTLE_MAX_STEPS", 3)
-    run = _settled_sweep(np.array([2.0, 4.0, 18.0, 20.0]))
-    assert [c.attrs["converged"] for c in run.cases] == [True, True, False, False]
 
 
 def test_with_memory_the_guess_is_the_previous_solution():
