@@ -1,10 +1,11 @@
-"""Mesh convergence above the stall, paper and regularised stall models (docs/validation.md, section 8).
+"""Mesh convergence above the stall, paper and regularised stall models (docs/validation.md, section 10).
 
 Run from the repository root:
 
-    python docs/scripts/stall_convergence.py static [--model paper|regularised]
-    python docs/scripts/stall_convergence.py roll [--model ...] [--cycles 2] [--steps 60] [--panels 16 32 64]
-        [--alpha 0 2 ... 40]
+    python docs/scripts/stall_convergence.py static [--model paper|regularised] [--separation static|memory]
+        [--increment 1]
+    python docs/scripts/stall_convergence.py roll [--model ...] [--separation ...] [--cycles 2] [--steps 60]
+        [--panels 16 32 64] [--alpha 0 2 ... 40]
     python docs/scripts/stall_convergence.py cells [--model ...]
     python docs/scripts/stall_convergence.py branches [--model ...]
     python docs/scripts/stall_convergence.py fold [--model ...]
