@@ -12,7 +12,9 @@ its lifting line with the section lift of f advanced with the step
 ds = V dt / c with V the panel's kinematic speed in its section plane at the
 new pose); a steady solve, and the first step of an impulsive start, use the
 table, and their state is the static f_st(alpha_eff) of a section held at its
-angle (docs/theory.md section 2).
+angle (docs/theory.md section 2).  A static sweep's steady step after a step with
+a state settles instead (`settle_separation`): the state relaxes at the held
+attitude, and the table's steady solve from where it settles gives the step.
 """
 
 from __future__ import annotations
