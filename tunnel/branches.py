@@ -294,11 +294,12 @@ def nearest_branches(branch_map: RunRecord, case: CaseRecord) -> dict[str, np.nd
         rows = by_angle[k]
         miss = np.array([np.count_nonzero(pattern[i] != stalled[t]) for i in rows])
         rms = np.array([np.sqrt(np.mean((gamma[i] - gam[t]) ** 2)) for i in rows])
-        j = rows[np.lexsort((rms, miss))[0]]
+        best = np.lexsort((rms, miss))[0]
+        j = rows[best]
         out["map_alpha_deg"][t] = angles[k]
         out["branch"][t] = int(branch_map.cases[j].attrs["branch"])
         out["stable"][t] = bool(branch_map.cases[j].attrs["stable"])
-        out["mismatch"][t] = int(np.count_nonzero(pattern[j] != stalled[t]))
+        out["mismatch"][t] = int(miss[best])
         out["CL"][t] = float(branch_map.cases[j].coefficients["CL"][-1])
         out["Cl"][t] = float(branch_map.cases[j].coefficients["Cl"][-1])
     return out

@@ -241,6 +241,7 @@ class Evaluator:
         self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
         self.v_ref = v_ref
         self.memory = memory            # tunnel.dynamic_stall.StepMemory, or None: the table
+        self._mu_before = None          # with memory, `step_coefficient` of every case, once computed
 
     def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
@@ -293,9 +294,11 @@ class Evaluator:
         state itself (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
-        a_old = self.memory.alpha_old[sel]
-        cl_old, dcl_old, _, _ = self.s.sections.evaluate(self.s.section, a_old)
-        mu, _ = self.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)
+        if self._mu_before is None:     # once per step: the state before it is fixed
+            a_old = self.memory.alpha_old
+            cl_old, dcl_old, _, _ = self.s.sections.evaluate(self.s.section, a_old)
+            self._mu_before = self.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)[0]
+        mu = self._mu_before[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
     def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):

@@ -67,16 +67,14 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     settling = held and steady and settle
     kin, shed_line, A_body, v_fixed, first = induce(model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady,
                                                     fused=not (lagged or settling))
-    if settling:    # the pseudo-step of the settle: SETTLE_STEP reference chords travelled
-        memory = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
-    else:
-        memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
     solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed,
                               alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n]))
-    if settling:
-        sol = settle_separation(model, solve, memory, alpha_guess, gamma_guess)
-        memory = None
+    memory = None
+    if settling:    # pseudo-steps of SETTLE_STEP reference chords travelled
+        held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
+        sol = settle_separation(solve, held_state, alpha_guess, gamma_guess)
     else:
+        memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
@@ -89,7 +87,7 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
 
 
 #: `settle_separation`: the pseudo-step, in reference chords travelled (a twelfth of the
-#: separation lag's tau1 = 3 chords; tests/test_separation_memory.py shows that halving
+#: separation lag's tau1 = 3 chords; tests/test_settled_sweep.py shows that halving
 #: it does not change the sweep).
 SETTLE_STEP = 0.25
 #: `settle_separation`: the state has settled when no panel's separation point moves
@@ -100,7 +98,7 @@ SETTLE_TOLERANCE = 1e-5
 SETTLE_MAX_STEPS = 2000
 
 
-def settle_separation(model, solve, memory, alpha_guess, gamma_guess):
+def settle_separation(solve, memory, alpha_guess, gamma_guess):
     """The steady solution a held attitude settles on, from the separation state ``memory``.
 
     The attitude is held and the separation point of every panel relaxes by the
@@ -115,22 +113,17 @@ def settle_separation(model, solve, memory, alpha_guess, gamma_guess):
     SETTLE_MAX_STEPS pseudo-steps, or with a pseudo-step that did not converge,
     is reported unconverged.  The iterations reported are those of every solve.
     """
-    from tunnel.dynamic_stall import StepMemory
-
-    lag, ds = memory.lag, memory.ds
-    f, a_prev = memory.f_old, memory.alpha_old
-    ag, gg = alpha_guess, gamma_guess
-    iterations = np.zeros(len(f), dtype=np.int64)
-    settled = np.zeros(len(f), dtype=bool)
-    solved = np.ones(len(f), dtype=bool)
+    mem, ag, gg = memory, alpha_guess, gamma_guess
+    iterations = np.zeros(len(mem.f_old), dtype=np.int64)
+    solved = np.ones(len(mem.f_old), dtype=bool)
     for _ in range(SETTLE_MAX_STEPS):
-        mem = StepMemory(lag, memory.index, f, a_prev, ds)
         sol = solve(ag, gg, memory=mem)
         iterations += sol.iterations
         solved &= sol.converged
-        f_new = lag.step(mem.index, f, a_prev, sol.alpha_eff, ds)[0]
-        settled = np.max(np.abs(f_new - f), axis=1) <= SETTLE_TOLERANCE
-        f, a_prev, ag, gg = f_new, sol.alpha_eff, sol.alpha_eff, sol.circulation
+        f_new = mem.lag.step(mem.index, mem.f_old, mem.alpha_old, sol.alpha_eff, mem.ds)[0]
+        settled = np.max(np.abs(f_new - mem.f_old), axis=1) <= SETTLE_TOLERANCE
+        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff)
+        ag, gg = sol.alpha_eff, sol.circulation
         if np.all(settled):
             break
     sol = solve(ag, gg)

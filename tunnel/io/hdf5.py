@@ -243,24 +243,20 @@ def _read_dataset(ds: h5py.Dataset) -> np.ndarray:
 def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
     _write_attrs(group, case.attrs, nested=False)
     _write_dataset(group, run, "", "time", case.time)
-    for sub in _CASE_GROUPS:
+    # "branch" is additive: written only when the run maps its static branches
+    for sub in _CASE_GROUPS + (("branch",) if case.branch else ()):
         node = group.create_group(sub)
         for name, value in getattr(case, sub).items():
             _write_dataset(node, run, sub, name, value)
-    if case.branch:            # additive, only when the run maps its static branches
-        node = group.create_group("branch")
-        for name, value in case.branch.items():
-            _write_dataset(node, run, "branch", name, value)
 
 
 def _read_case(group: h5py.Group) -> CaseRecord:
-    parts = {sub: {name: _read_dataset(ds) for name, ds in group[sub].items()}
-             for sub in _CASE_GROUPS if sub in group}
+    subs = _CASE_GROUPS + ("branch",)
+    parts = {sub: {name: _read_dataset(ds) for name, ds in group[sub].items()} for sub in subs if sub in group}
     return CaseRecord(
         attrs=_read_attrs(group, nested=False),
         time=_read_dataset(group["time"]),
-        **{sub: parts.get(sub, {}) for sub in _CASE_GROUPS},
-        branch=({name: _read_dataset(ds) for name, ds in group["branch"].items()} if "branch" in group else {}),
+        **{sub: parts.get(sub, {}) for sub in subs},
     )
 
 
