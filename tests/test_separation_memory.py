@@ -292,19 +292,35 @@ def test_campaign_carries_the_solver_options(tmp_path):
     assert info.value.key == "runs[0].separation"
 
 
-def test_with_memory_the_smoothing_coefficient_is_the_state_before_the_step():
-    """Regularised with memory: the smoothing coefficient of an unsteady step is that of the
-    state before it (the table's slope at ``memory.alpha_old``), a constant of the step like
-    the separation state, so the residual's smoothing term is linear in the circulation
-    within the step.  (Taken at the new angles instead, the term's steep dependence on the
-    angle past the stall left Newton on a non-zero minimum of the residual, docs/theory.md
-    section 2.)"""
+def test_with_memory_the_smoothing_coefficient_is_a_state_of_the_step():
+    """Regularised with memory: the smoothing coefficient of an unsteady step is a state
+    known before it, a constant of the step like the separation state, so the residual's
+    smoothing term is linear in the circulation within the step.  Without a coefficient
+    state (after a steady step) it is the table's k c^2 m at ``memory.alpha_old``; with one
+    it relaxes from it towards that value with the separation lag over the step,
+    mu_old e + target (1 - e), e = exp(-ds / tau1) (docs/theory.md section 2).  (Taken at the
+    new angles, the term's steep dependence on the angle past the stall left Newton on a
+    non-zero minimum of the residual; taken at the old angles without the lag, the
+    coefficient fed back on the next step's angles within the step and a held attitude
+    flip-flopped between two states, docs/validation.md section 10.)"""
     aero, ev, g, alpha = _memory_state("regularised")
     mu, dmu = ev.step_coefficient(alpha, *ev.lift(alpha), slice(None))
     a_old = ev.memory.alpha_old
     cl_old, dcl_old, _, _ = aero.sections.evaluate(aero.section_index, a_old)
-    assert np.array_equal(mu, ev.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)[0])
+    target = ev.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)[0]
+    assert np.array_equal(mu, target)
     assert np.all(dmu == 0.0) and np.any(mu > 0.0)
+    mu_old = np.random.default_rng(5).uniform(0.0, 2.0, size=target.shape) * np.max(target)
+    lagged = lifting_line.Evaluator(aero.system, ev.v_fixed, ev.A, ev.v_ref,
+                                    dataclasses.replace(ev.memory, mu_old=mu_old))
+    e = np.exp(-ev.memory.ds / published_time_constants().tau1)
+    mu_lag, dmu_lag = lagged.step_coefficient(alpha, *lagged.lift(alpha), slice(None))
+    assert np.allclose(mu_lag, mu_old * e + target * (1.0 - e), rtol=1e-14, atol=0.0)
+    assert np.all(dmu_lag == 0.0)
+    held = dataclasses.replace(ev.memory, mu_old=target)          # a held attitude's fixed point
+    assert np.allclose(lifting_line.memory_coefficient(aero.system, held), target, rtol=1e-15, atol=0.0)
+    no_lag = dataclasses.replace(ev.memory, mu_old=mu_old, lag=SeparationLag(aero.sections, TimeConstants(0.0, 0.0)))
+    assert np.array_equal(lifting_line.memory_coefficient(aero.system, no_lag), target)
     # the residual moves with the new angles only through the lift (F1) and F2
     f1, _, _ = ev.residual(g, alpha)
     f1_other, _, _ = ev.residual(g, alpha + np.radians(0.5))

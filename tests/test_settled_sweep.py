@@ -9,6 +9,8 @@ it does not move the result); an angle that does not settle is reported.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from tunnel.dynamic_stall import SeparationLag, published_time_constants
@@ -87,3 +89,22 @@ def test_an_unsettled_angle_is_reported(monkeypatch):
     monkeypatch.setattr(step_module, "SETTLE_MAX_STEPS", 3)
     run = _settled_sweep(np.array([2.0, 4.0, 18.0, 20.0]))
     assert [c.attrs["converged"] for c in run.cases] == [True, True, False, False]
+
+
+def test_settle_at_the_fold_does_not_flip_flop():
+    """The basic wing at 32 panels, swept up in 0.25-deg steps to the attached branch's fold
+    (14-15 deg): every angle settles.  With the smoothing coefficient of the angles before
+    each pseudo-step and no lag, 14.75 and 15 deg did not: the coefficient fed back on the
+    next pseudo-step's angles, and the separation state alternated between two states
+    (1e-2 in f every pseudo-step for all 2000 pseudo-steps, docs/validation.md section 10).
+    With the coefficient relaxing with the separation lag the loop gain per pseudo-step is
+    1 - exp(-ds / tau1) = 0.08 of it, and the state settles."""
+    spec = _spec()
+    s = spec.surfaces[0]
+    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 17), chords=np.full(32, s.chords[0]),
+                                                    sections=(s.sections[0],) * 32))
+    alpha = np.concatenate([np.arange(0.0, 14.0, 1.0), np.arange(14.0, 15.01, 0.25)])
+    run = run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"),
+                     SolverOptions(stall_model="regularised", separation="memory"))
+    assert all(c.attrs["converged"] for c in run.cases)
+    assert run.cases[-1].panels["stalled"][-1].any()             # past the section's stall

@@ -245,6 +245,12 @@ class SeparationLag:
         df = w_old * s_old.df * (-c) + w_new * s_new.df * (1.0 - c)
         return f_new, df
 
+    def relax(self, x_old, target, ds):
+        """A quantity of the separated flow advanced over a step of ``ds`` chords with the
+        separation lag tau1, towards ``target`` held over the step: the same lag as f's,
+        x_new = e x_old + (1 - e) target, e = exp(-ds / tau1) (``target`` itself for tau1 = 0)."""
+        return lag_step(x_old, target, target, ds, self.constants.tau1)[0]
+
     def section_lift(self, index, f_old, alpha_old, alpha_new, ds):
         """(cl, d cl / d alpha_new, f_new) at the new step: the lift of the state advanced
         with the step, and its total derivative (the state's response included)."""
@@ -261,6 +267,9 @@ class StepMemory:
     f_old, alpha_old : (C, n) separation point and effective angle [rad] at the end of the
         previous step
     ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
+    mu_old : (C, n) the regularised model's smoothing coefficient at the end of the
+        previous step (`tunnel.lifting_line.memory_coefficient`), or None: that of a
+        section held at alpha_old
 
     `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
     (a slice or index array of the batch), so that the lifting line's Newton
@@ -272,10 +281,12 @@ class StepMemory:
     f_old: np.ndarray
     alpha_old: np.ndarray
     ds: np.ndarray
+    mu_old: np.ndarray | None = None
 
     def section_lift(self, alpha_new, sel=slice(None)):
         return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel])
 
     def take(self, rows) -> "StepMemory":
         """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
-        return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows])
+        return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows],
+                          None if self.mu_old is None else self.mu_old[rows])

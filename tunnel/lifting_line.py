@@ -223,6 +223,33 @@ def smoothing_arguments(system: PanelSystem) -> tuple:
             np.ascontiguousarray(system.neighbour_coef, dtype=float))
 
 
+def smoothing_coefficient(system: PanelSystem, alpha, cl, dcl, derivative: bool = True):
+    """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`).
+    ``derivative=False`` (the residual's case): mu only, without the section curvature
+    lookup that only d mu / d alpha needs (the second value is then None)."""
+    d2 = system.sections.curvature(system.section, alpha) if derivative else 0.0
+    m, dm = stall_slope(system.stall, alpha, cl, dcl, d2)
+    return system.smoothing * system.chord2 * m, (system.smoothing * system.chord2 * dm if derivative else None)
+
+
+def memory_coefficient(system: PanelSystem, memory):
+    """With separation memory, the smoothing coefficient of a step (C, n), or None for the
+    paper model: a state of the separated flow like f.  It relaxes with the separation
+    lag over the step (`SeparationLag.relax`) from ``memory.mu_old`` towards
+    `smoothing_coefficient` at the angles before the step, ``memory.alpha_old``
+    (without ``mu_old``: that value itself, a section held at its angle).  Held
+    attitudes settle on mu = k c^2 m(alpha), the coefficient without memory
+    (docs/theory.md section 2)."""
+    if system.smoothing <= 0.0:
+        return None
+    a_old = memory.alpha_old
+    cl_old, dcl_old, _, _ = system.sections.evaluate(system.section, a_old)
+    target = smoothing_coefficient(system, a_old, cl_old, dcl_old, derivative=False)[0]
+    if memory.mu_old is None:
+        return target
+    return memory.lag.relax(memory.mu_old, target, memory.ds)
+
+
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1] + u[..., 2] * v[..., 2]
 
@@ -279,25 +306,16 @@ class Evaluator:
         return cf[:, 0] * left + cf[:, 1] * right
 
     def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
-        """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`).
-        ``derivative=False`` (the residual's case): mu only, without the section curvature
-        lookup that only d mu / d alpha needs (the second value is then None)."""
-        s = self.s
-        d2 = s.sections.curvature(s.section, alpha) if derivative else 0.0
-        m, dm = stall_slope(s.stall, alpha, cl, dcl, d2)
-        return s.smoothing * s.chord2 * m, (s.smoothing * s.chord2 * dm if derivative else None)
+        return smoothing_coefficient(self.s, alpha, cl, dcl, derivative)
 
     def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
         """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
-        at the step's angles without memory; with memory that of the state before the
-        step (the table's slope at ``memory.alpha_old``), a constant of the step like the
-        state itself (derivative 0)."""
+        at the step's angles without memory; with memory `memory_coefficient`, a
+        constant of the step like the separation state itself (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
         if self._mu_before is None:     # once per step: the state before it is fixed
-            a_old = self.memory.alpha_old
-            cl_old, dcl_old, _, _ = self.s.sections.evaluate(self.s.section, a_old)
-            self._mu_before = self.smoothing_coefficient(a_old, cl_old, dcl_old, derivative=False)[0]
+            self._mu_before = memory_coefficient(self.s, self.memory)
         mu = self._mu_before[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 

@@ -44,6 +44,7 @@ class StepResult:
     stalled: np.ndarray        # (C, n) bool
     shedding: np.ndarray       # (C, n, 2, 3) shedding line S(n), inertial
     separation: np.ndarray | None = None   # (C, n) separation point f at the step's end (memory only)
+    smoothing: np.ndarray | None = None    # (C, n) the smoothing coefficient of an unsteady step with memory
 
 
 def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, *,
@@ -72,18 +73,20 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     memory = None
     if settling:    # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
-        sol = settle_separation(solve, held_state, alpha_guess, gamma_guess)
+        sol = settle_separation(solve, held_state, alpha_guess, gamma_guess,
+                                functools.partial(lifting_line.memory_coefficient, model.system))
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
-    separation = None
+    separation = smoothing = None
     if memory is not None:      # the state at the solution: the same evaluation as the residual's last
         separation = lag.step(memory.index, memory.f_old, memory.alpha_old, sol.alpha_eff, memory.ds)[0]
-    elif lag is not None:       # a section held at its angle
+        smoothing = lifting_line.memory_coefficient(model.system, memory)
+    elif lag is not None:       # a section held at its angle (its coefficient: that of its angle)
         separation = lag.initial_state(model.section_index, sol.alpha_eff)
-    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation)
+    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
 
 
 #: `settle_separation`: the pseudo-step, in reference chords travelled (a twelfth of the
@@ -98,7 +101,7 @@ SETTLE_TOLERANCE = 1e-5
 SETTLE_MAX_STEPS = 2000
 
 
-def settle_separation(solve, memory, alpha_guess, gamma_guess):
+def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     """The steady solution a held attitude settles on, from the separation state ``memory``.
 
     The attitude is held and the separation point of every panel relaxes by the
@@ -107,7 +110,9 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess):
     wake in its steady (flat) state.  Within a pseudo-step the lagged lift has one
     solution near the state, so where a branch of the table's steady solutions has
     ended the state moves to the branch the separation dynamics lead to, not to
-    the one a Newton iteration happens to reach.  Once no separation point moves by
+    the one a Newton iteration happens to reach.  The smoothing coefficient relaxes
+    with the state (``coefficient(memory)``: `tunnel.lifting_line.memory_coefficient`
+    of the system, for the regularised model).  Once no separation point moves by
     more than SETTLE_TOLERANCE in a pseudo-step, the table's steady solve (from
     the settled state) gives the step.  A case that has not settled after
     SETTLE_MAX_STEPS pseudo-steps, or with a pseudo-step that did not converge,
@@ -122,7 +127,7 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess):
         solved &= sol.converged
         f_new = mem.lag.step(mem.index, mem.f_old, mem.alpha_old, sol.alpha_eff, mem.ds)[0]
         settled = np.max(np.abs(f_new - mem.f_old), axis=1) <= SETTLE_TOLERANCE
-        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff)
+        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff, mu_old=coefficient(mem))
         ag, gg = sol.alpha_eff, sol.circulation
         if np.all(settled):
             break
@@ -133,9 +138,9 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess):
 
 def step_memory(model, previous: StepResult, kin, dt):
     """The separation state before an unsteady step (`tunnel.dynamic_stall.StepMemory`):
-    the previous step's f and alpha_eff, and ds = V dt / c per panel, V the kinematic air
-    speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
-    (``dt``: a number, or (C, 1) per case)."""
+    the previous step's f, alpha_eff and smoothing coefficient, and ds = V dt / c per
+    panel, V the kinematic air speed at the control point (``kin`` (C, n, 3), body axes)
+    in the section plane (``dt``: a number, or (C, 1) per case)."""
     from tunnel.dynamic_stall import StepMemory
 
     cd, nd = model.chord_dir, model.normal
@@ -143,7 +148,7 @@ def step_memory(model, previous: StepResult, kin, dt):
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
     return StepMemory(model.separation_lag, model.section_index, previous.separation,
-                      previous.solution.alpha_eff, ds)
+                      previous.solution.alpha_eff, ds, previous.smoothing)
 
 
 @dataclass(frozen=True)
