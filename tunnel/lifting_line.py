@@ -30,8 +30,9 @@ With separation memory (``memory``: a `tunnel.dynamic_stall.StepMemory`) the
 section lift cl_i and its slope are those of the separation point advanced with
 the step (`tunnel.dynamic_stall.SeparationLag.section_lift`: the new cl and its
 total derivative d cl / d alpha_i), in F1, F2, the Jacobian and the relaxation
-alike; the smoothing coefficient keeps the table's slope, at the angles of the
-state before the step (`Evaluator.step_coefficient`).  The compiled Newton
+alike; the smoothing coefficient keeps the table's slope and is a state of the
+step, relaxed with the separation lag from the angles before it
+(`memory_coefficient`, `Evaluator.step_coefficient`).  The compiled Newton
 does not know the lag: with memory the numpy Newton runs.
 
 Newton's method with the analytic Jacobian and a backtracking line search
