@@ -126,7 +126,9 @@ def _memory_state(stall_model, seed=3):
     lag = aero.separation_lag
     f_st = lag.initial_state(aero.section_index, alpha_old)
     f_old = f_st + rng.uniform(0.2, 0.8, size=(3, n)) * (1.0 - f_st)
-    memory = StepMemory(lag, aero.section_index, f_old, alpha_old, np.full((3, n), 0.25))
+    ds = np.full((3, n), 0.25)
+    memory = StepMemory(lag, aero.section_index, f_old, alpha_old, ds,
+                        lifting_line.memory_coefficient(aero.system, lag, alpha_old, ds))
     return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
 
 
@@ -311,16 +313,17 @@ def test_with_memory_the_smoothing_coefficient_is_a_state_of_the_step():
     assert np.array_equal(mu, target)
     assert np.all(dmu == 0.0) and np.any(mu > 0.0)
     mu_old = np.random.default_rng(5).uniform(0.0, 2.0, size=target.shape) * np.max(target)
-    lagged = lifting_line.Evaluator(aero.system, ev.v_fixed, ev.A, ev.v_ref,
-                                    dataclasses.replace(ev.memory, mu_old=mu_old))
-    e = np.exp(-ev.memory.ds / published_time_constants().tau1)
+    lag, ds = ev.memory.lag, ev.memory.ds
+    lagged = lifting_line.Evaluator(aero.system, ev.v_fixed, ev.A, ev.v_ref, dataclasses.replace(
+        ev.memory, mu=lifting_line.memory_coefficient(aero.system, lag, a_old, ds, mu_old)))
+    e = np.exp(-ds / published_time_constants().tau1)
     mu_lag, dmu_lag = lagged.step_coefficient(alpha, *lagged.lift(alpha), slice(None))
     assert np.allclose(mu_lag, mu_old * e + target * (1.0 - e), rtol=1e-14, atol=0.0)
     assert np.all(dmu_lag == 0.0)
-    held = dataclasses.replace(ev.memory, mu_old=target)          # a held attitude's fixed point
-    assert np.allclose(lifting_line.memory_coefficient(aero.system, held), target, rtol=1e-15, atol=0.0)
-    no_lag = dataclasses.replace(ev.memory, mu_old=mu_old, lag=SeparationLag(aero.sections, TimeConstants(0.0, 0.0)))
-    assert np.array_equal(lifting_line.memory_coefficient(aero.system, no_lag), target)
+    held = lifting_line.memory_coefficient(aero.system, lag, a_old, ds, target)   # a held attitude's fixed point
+    assert np.allclose(held, target, rtol=1e-15, atol=0.0)
+    no_lag = SeparationLag(aero.sections, TimeConstants(0.0, 0.0))
+    assert np.array_equal(lifting_line.memory_coefficient(aero.system, no_lag, a_old, ds, mu_old), target)
     # the residual moves with the new angles only through the lift (F1) and F2
     f1, _, _ = ev.residual(g, alpha)
     f1_other, _, _ = ev.residual(g, alpha + np.radians(0.5))

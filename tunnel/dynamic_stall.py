@@ -267,9 +267,8 @@ class StepMemory:
     f_old, alpha_old : (C, n) separation point and effective angle [rad] at the end of the
         previous step
     ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
-    mu_old : (C, n) the regularised model's smoothing coefficient at the end of the
-        previous step (`tunnel.lifting_line.memory_coefficient`), or None: that of a
-        section held at alpha_old
+    mu : (C, n) the regularised model's smoothing coefficient of the step, a constant of
+        it (`tunnel.lifting_line.memory_coefficient`), or None (the paper model)
 
     `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
     (a slice or index array of the batch), so that the lifting line's Newton
@@ -281,7 +280,7 @@ class StepMemory:
     f_old: np.ndarray
     alpha_old: np.ndarray
     ds: np.ndarray
-    mu_old: np.ndarray | None = None
+    mu: np.ndarray | None = None
 
     def section_lift(self, alpha_new, sel=slice(None)):
         return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel])
@@ -289,4 +288,4 @@ class StepMemory:
     def take(self, rows) -> "StepMemory":
         """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
         return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows],
-                          None if self.mu_old is None else self.mu_old[rows])
+                          None if self.mu is None else self.mu[rows])

@@ -233,22 +233,21 @@ def smoothing_coefficient(system: PanelSystem, alpha, cl, dcl, derivative: bool 
     return system.smoothing * system.chord2 * m, (system.smoothing * system.chord2 * dm if derivative else None)
 
 
-def memory_coefficient(system: PanelSystem, memory):
+def memory_coefficient(system: PanelSystem, lag, alpha_old, ds, mu_old=None):
     """With separation memory, the smoothing coefficient of a step (C, n), or None for the
     paper model: a state of the separated flow like f.  It relaxes with the separation
-    lag over the step (`SeparationLag.relax`) from ``memory.mu_old`` towards
-    `smoothing_coefficient` at the angles before the step, ``memory.alpha_old``
-    (without ``mu_old``: that value itself, a section held at its angle).  Held
-    attitudes settle on mu = k c^2 m(alpha), the coefficient without memory
+    lag ``lag`` over the step of ``ds`` chords (`SeparationLag.relax`) from ``mu_old``,
+    the previous step's, towards `smoothing_coefficient` at the angles before the step,
+    ``alpha_old`` (without ``mu_old``: that value itself, a section held at its angle).
+    Held attitudes settle on mu = k c^2 m(alpha), the coefficient without memory
     (docs/theory.md section 2)."""
     if system.smoothing <= 0.0:
         return None
-    a_old = memory.alpha_old
-    cl_old, dcl_old, _, _ = system.sections.evaluate(system.section, a_old)
-    target = smoothing_coefficient(system, a_old, cl_old, dcl_old, derivative=False)[0]
-    if memory.mu_old is None:
+    cl_old, dcl_old, _, _ = system.sections.evaluate(system.section, alpha_old)
+    target = smoothing_coefficient(system, alpha_old, cl_old, dcl_old, derivative=False)[0]
+    if mu_old is None:
         return target
-    return memory.lag.relax(memory.mu_old, target, memory.ds)
+    return lag.relax(mu_old, target, ds)
 
 
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -269,7 +268,6 @@ class Evaluator:
         self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
         self.v_ref = v_ref
         self.memory = memory            # tunnel.dynamic_stall.StepMemory, or None: the table
-        self._mu_before = None          # with memory, `step_coefficient` of every case, once computed
 
     def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
@@ -311,13 +309,12 @@ class Evaluator:
 
     def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
         """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
-        at the step's angles without memory; with memory `memory_coefficient`, a
-        constant of the step like the separation state itself (derivative 0)."""
+        at the step's angles without memory; with memory the step's own, ``memory.mu``
+        (`memory_coefficient`), a constant of the step like the separation state itself
+        (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
-        if self._mu_before is None:     # once per step: the state before it is fixed
-            self._mu_before = memory_coefficient(self.s, self.memory)
-        mu = self._mu_before[sel]
+        mu = self.memory.mu[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
     def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):

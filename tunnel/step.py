@@ -74,7 +74,7 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     if settling:    # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
         sol = settle_separation(solve, held_state, alpha_guess, gamma_guess,
-                                functools.partial(lifting_line.memory_coefficient, model.system))
+                                functools.partial(lifting_line.memory_coefficient, model.system, held_state.lag))
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
@@ -83,7 +83,7 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     separation = smoothing = None
     if memory is not None:      # the state at the solution: the same evaluation as the residual's last
         separation = lag.step(memory.index, memory.f_old, memory.alpha_old, sol.alpha_eff, memory.ds)[0]
-        smoothing = lifting_line.memory_coefficient(model.system, memory)
+        smoothing = memory.mu
     elif lag is not None:       # a section held at its angle (its coefficient: that of its angle)
         separation = lag.initial_state(model.section_index, sol.alpha_eff)
     return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
@@ -111,10 +111,10 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     solution near the state, so where a branch of the table's steady solutions has
     ended the state moves to the branch the separation dynamics lead to, not to
     the one a Newton iteration happens to reach.  The smoothing coefficient relaxes
-    with the state (``coefficient(memory)``: `tunnel.lifting_line.memory_coefficient`
-    of the system, for the regularised model).  Once no separation point moves by
-    more than SETTLE_TOLERANCE in a pseudo-step, the table's steady solve (from
-    the settled state) gives the step.  A case that has not settled after
+    with the state (``coefficient(alpha_old, ds, mu_old)``: the next pseudo-step's,
+    `tunnel.lifting_line.memory_coefficient` of the system and lag).  Once no
+    separation point moves by more than SETTLE_TOLERANCE in a pseudo-step, the
+    table's steady solve (from the settled state) gives the step.  A case that has not settled after
     SETTLE_MAX_STEPS pseudo-steps, or with a pseudo-step that did not converge,
     is reported unconverged.  The iterations reported are those of every solve.
     """
@@ -127,7 +127,8 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
         solved &= sol.converged
         f_new = mem.lag.step(mem.index, mem.f_old, mem.alpha_old, sol.alpha_eff, mem.ds)[0]
         settled = np.max(np.abs(f_new - mem.f_old), axis=1) <= SETTLE_TOLERANCE
-        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff, mu_old=coefficient(mem))
+        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff,
+                                  mu=coefficient(sol.alpha_eff, mem.ds, mem.mu))
         ag, gg = sol.alpha_eff, sol.circulation
         if np.all(settled):
             break
@@ -138,17 +139,19 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
 
 def step_memory(model, previous: StepResult, kin, dt):
     """The separation state before an unsteady step (`tunnel.dynamic_stall.StepMemory`):
-    the previous step's f, alpha_eff and smoothing coefficient, and ds = V dt / c per
-    panel, V the kinematic air speed at the control point (``kin`` (C, n, 3), body axes)
-    in the section plane (``dt``: a number, or (C, 1) per case)."""
+    the previous step's f and alpha_eff, ds = V dt / c per panel, V the kinematic air
+    speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
+    (``dt``: a number, or (C, 1) per case), and the step's smoothing coefficient, relaxed
+    from the previous step's (`tunnel.lifting_line.memory_coefficient`)."""
     from tunnel.dynamic_stall import StepMemory
 
     cd, nd = model.chord_dir, model.normal
     uc = kin[..., 0] * cd[:, 0] + kin[..., 1] * cd[:, 1] + kin[..., 2] * cd[:, 2]
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
-    return StepMemory(model.separation_lag, model.section_index, previous.separation,
-                      previous.solution.alpha_eff, ds, previous.smoothing)
+    lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
+    mu = lifting_line.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
+    return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu)
 
 
 @dataclass(frozen=True)
