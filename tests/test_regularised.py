@@ -31,11 +31,24 @@ def _spec(name="basic_wing"):
     return load_specimen(ROOT / "specimens" / f"{name}.toml")
 
 
-def _refined(spec, n_half):
-    s = spec.surfaces[0]
-    return spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_half + 1),
-                                                    chords=np.full(2 * n_half, s.chords[0]),
-                                                    sections=(s.sections[0],) * (2 * n_half)))
+def test_uniform_panels_keep_the_wing_and_refuse_a_tapered_one():
+    """The mesh studies' refinement: the basic wing at 16 equal panels keeps its span,
+    chord, section and reference data (so the planform area is the same to round-off);
+    an elliptic (tapered) wing is refused rather than re-gridded into another planform."""
+    from tests.wings import elliptic_wing
+
+    base = _spec()
+    fine = base.with_uniform_panels(0, 16)
+    s0, s1 = base.surfaces[0], fine.surfaces[0]
+    assert s1.n_panels == 32
+    np.testing.assert_allclose(np.diff(s1.stations), 1 / 16, rtol=0, atol=1e-15)
+    assert set(s1.chords) == {s0.chords[0]} and set(s1.sections) == {s0.sections[0]}
+    area = lambda s: s.span * np.sum(np.diff(s.stations) * s.chords[: s.n_half])
+    assert area(s1) == pytest.approx(area(s0), rel=1e-14)
+    assert (s1.span, s1.dihedral, s1.incidence, fine.reference_area) == (s0.span, s0.dihedral, s0.incidence,
+                                                                         base.reference_area)
+    with pytest.raises(ValueError, match="one chord and one section"):
+        elliptic_wing(6.0, 8).with_uniform_panels(0, 16)
 
 
 def test_neighbours_are_the_lattice_neighbours():
@@ -64,7 +77,7 @@ def test_second_difference_is_exact_on_a_sine():
     """On uniform panels the operator's action on sin(kappa y) is the finite-volume
     eigenvalue -(4/w^2) sin^2(kappa w/2) (interior panels; round-off 1e-12), which tends to
     -kappa^2 (the continuous second derivative) at second order in the width."""
-    spec = _refined(_spec(), 16)
+    spec = _spec().with_uniform_panels(0, 16)
     aero = build_model(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
     lat = aero.lattice
     y = np.cumsum(lat.width) - lat.width / 2               # mid-spans, along the span (widths)
@@ -89,7 +102,7 @@ POST_STALL_RANGES = ((15.5, 18.5), (20.0, 40.0), (-40.0, -21.0))
 def _post_stall_state(n_half=6, seed=1, band=POST_STALL_RANGES[0]):
     """A 2 n_half panel basic wing in roll at 17-19 deg, its influence and a state with
     every panel's angle in ``band`` [deg] and a random circulation."""
-    spec = _refined(_spec(), n_half)
+    spec = _spec().with_uniform_panels(0, n_half)
     aero = build_model(spec, SolverOptions(stall_model="regularised", wake_chords=2.0), 103.0, 0.002377)
     rig = RollOscillation(np.radians(np.array([17.0, 18.0, 19.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
     pose = rig.pose(0.4)
@@ -176,7 +189,7 @@ def _same_cases(a, b):
 def test_below_the_stall_the_models_are_bitwise_equal():
     """Where every section slope is positive the term is exactly inactive: a static sweep
     0..12 deg and a forced roll at 4 deg give the paper model's bits."""
-    spec = _refined(_spec(), 8)
+    spec = _spec().with_uniform_panels(0, 8)
     params = StaticParameters(alpha_deg=np.arange(0.0, 13.0, 2.0), direction="both")
     _same_cases(run_static(spec, params, SolverOptions()),
                 run_static(spec, params, SolverOptions(stall_model="regularised")))
@@ -295,7 +308,7 @@ def test_no_one_panel_stall_cells_under_the_regularised_model():
     such a cell.  Under the regularised model every cell (a run of panels past cl_max)
     that holds a panel past the drop is at least three panels (0.57 c) wide: twice the
     smoothing length c sqrt(k |s|) ~ 0.3-0.5 c (docs/theory.md section 2)."""
-    spec = _refined(_spec(), 16)
+    spec = _spec().with_uniform_panels(0, 16)
     params = StaticParameters(alpha_deg=np.arange(14.0, 31.0, 1.0), direction="up")
     widths = {}
     for model in ("paper", "regularised"):

@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 
 from tests.conftest import BASIC, ROOT, YANKEE
 from tunnel.cli import app
-from tunnel.resources import (BASE_BYTES, ResourceError, check, estimate, flight_estimate, oscillation_estimate,
+from tunnel.resources import (BASE_BYTES, ResourceError, check, estimate, oscillation_estimate,
                               static_estimate)
 
 SEEDED = str(ROOT / "rigs" / "departure_seeded.toml")

@@ -9,7 +9,6 @@ docs/validation.md.
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
@@ -63,10 +62,7 @@ def test_roll_damping_panel_refinement_moves_toward_lifting_surface():
     bound 8 %), toward the converged lifting-surface value: the known slow panel
     convergence of the rectangular wing's Clp in a 3/4-chord formulation
     (about -0.52 at 8 panels to -0.44 at 160; theory.md section 8)."""
-    s = SPEC.surfaces[0]
-    n = 2 * s.n_half
-    fine = SPEC.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n + 1), chords=np.full(2 * n, 4.0),
-                                                    sections=(s.sections[0],) * (2 * n)))
+    fine = SPEC.with_uniform_panels(0, 2 * SPEC.surfaces[0].n_half)
     base = damping()
     refined = damping(spec=fine)
     change = refined / base - 1

@@ -106,10 +106,7 @@ def _memory_state(stall_model, seed=3):
     """The basic wing at 12 panels in roll at 16-18 deg, its influence, a random state past the
     stall and a separation state before the step (f between f_st and 1: lagging behind a
     pitch-up), with the published constants."""
-    spec = _spec()
-    s = spec.surfaces[0]
-    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 7), chords=np.full(12, s.chords[0]),
-                                                    sections=(s.sections[0],) * 12))
+    spec = _spec().with_uniform_panels(0, 6)
     aero = build_model(spec, SolverOptions(stall_model=stall_model, wake_chords=2.0, separation="memory"),
                        103.0, 0.002377)
     rig = RollOscillation(np.radians(np.array([16.0, 17.0, 18.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
@@ -357,11 +354,7 @@ def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
 
     monkeypatch.setattr(lifting_line, "_relax", counted_relax)
     monkeypatch.setattr(recovery, "nearest_branch", counted_nearest)
-    spec = _spec()
-    s = spec.surfaces[0]
-    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_panels // 2 + 1),
-                                                    chords=np.full(n_panels, s.chords[0]),
-                                                    sections=(s.sections[0],) * n_panels))
+    spec = _spec().with_uniform_panels(0, n_panels // 2)
     rig = OscillationParameters(kind="roll-osc")
     aero = build_model(spec, SolverOptions(stall_model="regularised", separation="memory"), rig.velocity, rig.density)
     motion = RollOscillation(np.radians(np.array([alpha0])), np.radians(rig.amplitude_deg),

@@ -9,7 +9,6 @@ it does not move the result); an angle that does not settle is reported.
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 
@@ -99,10 +98,7 @@ def test_settle_at_the_fold_does_not_flip_flop():
     (1e-2 in f every pseudo-step for all 2000 pseudo-steps, docs/validation.md section 10).
     With the coefficient relaxing with the separation lag the loop gain per pseudo-step is
     1 - exp(-ds / tau1) = 0.08 of it, and the state settles."""
-    spec = _spec()
-    s = spec.surfaces[0]
-    spec = spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, 17), chords=np.full(32, s.chords[0]),
-                                                    sections=(s.sections[0],) * 32))
+    spec = _spec().with_uniform_panels(0, 16)
     alpha = np.concatenate([np.arange(0.0, 14.0, 1.0), np.arange(14.0, 15.01, 0.25)])
     run = run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"),
                      SolverOptions(stall_model="regularised", separation="memory"))

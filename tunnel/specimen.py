@@ -85,6 +85,21 @@ class Surface:
     def n_panels(self) -> int:
         return 2 * self.n_half if self.kind == "mirrored" else self.n_half
 
+    def with_uniform_panels(self, n_half: int) -> "Surface":
+        """A copy with ``n_half`` equal panels per half (mirrored) or in all (single).
+
+        Defined for a surface of one chord and one section only (the mesh studies
+        refine the basic wing this way); anything else raises ValueError, since
+        re-gridding a tapered or mixed surface would change its geometry.
+        """
+        from dataclasses import replace
+
+        if len(set(self.sections)) != 1 or np.ptp(np.asarray(self.chords, dtype=float)) != 0.0:
+            raise ValueError(f"surface {self.name!r}: uniform panels need one chord and one section")
+        n = 2 * n_half if self.kind == "mirrored" else n_half
+        return replace(self, stations=np.linspace(0.0, 1.0, n_half + 1), chords=np.full(n, float(self.chords[0])),
+                       sections=(self.sections[0],) * n)
+
     def with_incidence(self, incidence: float) -> "Surface":
         """A copy at another incidence [rad] (the all-moving tail is the pitch control)."""
         from dataclasses import replace
@@ -155,6 +170,11 @@ class Specimen:
             if s.name == name:
                 return i
         raise KeyError(name)
+
+    def with_uniform_panels(self, index: int, n_half: int) -> "Specimen":
+        """A copy whose surface ``index`` has ``n_half`` equal panels per half
+        (`Surface.with_uniform_panels`)."""
+        return self.with_surface(index, self.surfaces[index].with_uniform_panels(n_half))
 
     def with_surface(self, index: int, surface: Surface) -> "Specimen":
         from dataclasses import replace

@@ -6,7 +6,6 @@ Prints a Markdown table and writes docs/figures/roll_damping_panels.png.
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -19,19 +18,12 @@ from tunnel.options import SolverOptions
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def refined(spec, n_half):
-    s = spec.surfaces[0]
-    return spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_half + 1),
-                                                    chords=np.full(2 * n_half, s.chords[0]),
-                                                    sections=(s.sections[0],) * (2 * n_half)))
-
-
 def main():
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
     alpha = np.arange(0.0, 41.0, 2.0)
     curves, rows = [], {}
     for n_half in (4, 8, 16):
-        run = run_oscillation(refined(spec, n_half), OscillationParameters(kind="roll-osc", alpha_deg=alpha),
+        run = run_oscillation(spec.with_uniform_panels(0, n_half), OscillationParameters(kind="roll-osc", alpha_deg=alpha),
                               SolverOptions())
         values = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
         conv = [c.attrs["converged"] for c in run.cases]

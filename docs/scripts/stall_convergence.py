@@ -42,7 +42,6 @@ Markdown table and writes its figure to docs/figures/.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 import time
@@ -62,11 +61,8 @@ FIG = ROOT / "docs" / "figures"
 
 
 def refined(spec, n_panels):
-    s = spec.surfaces[0]
-    n_half = n_panels // 2
-    return spec.with_surface(0, dataclasses.replace(s, stations=np.linspace(0, 1, n_half + 1),
-                                                    chords=np.full(2 * n_half, s.chords[0]),
-                                                    sections=(s.sections[0],) * (2 * n_half)))
+    """The wing with ``n_panels`` equal panels across the span."""
+    return spec.with_uniform_panels(0, n_panels // 2)
 
 
 def _spec():
