@@ -145,6 +145,9 @@ def test_default_units_for_oscillation_columns():
     assert du("reduction", "velocity", np.dtype(float), "m-kg-s") == "m/s"
     assert du("reduction", "frequency_hz", np.dtype(float), "m-kg-s") == "Hz"
     assert du("reduction", "harmonic_share", np.dtype(float), "m-kg-s") == "1"
+    # A derivative's standard error carries the derivative's units and frame.
+    assert du("reduction", "Cmq_plus_Cmalphadot_sem", np.dtype(float), "ft-slug-s") == "1/rad"
+    assert hdf5.default_frame("reduction", "Clp_plus_Clbetadot_sin_alpha_sem") == "body"
     assert hdf5.default_frame("reduction", "CLq_plus_CLalphadot") == "wind"
     assert hdf5.default_frame("reduction", "Clp_plus_Clbetadot_sin_alpha") == "body"
     assert hdf5.default_frame("reduction", "Cl_mean") == "body"

@@ -26,6 +26,7 @@ from hypothesis import strategies as st
 from tunnel.reduction import (
     harmonic_components,
     hysteresis_loop,
+    oscillation_columns,
     pitch_oscillation_derivatives,
     roll_oscillation_derivatives,
 )
@@ -115,10 +116,30 @@ def test_cycle_spread_measures_unsettled_response():
     assert h["harmonic_share"] < TOL
 
 
+def test_standard_error_of_the_cycle_mean():
+    """Four retained cycles whose out-of-phase (cos) parts are 1, 2, 4, 5 and in-phase (sin)
+    parts 3, 3, 3, 3: the window's C_out is their mean 3 and its standard error is the
+    sample standard deviation sqrt(10/3) over sqrt(4); C_in's is zero.  In the roll
+    derivative the same error is divided by k phi_A like the derivative itself."""
+    t, omega = _time(steps_per_cycle=40, cycles=5)
+    cycle = np.arange(t.size) // 40
+    out_j = np.choose(np.minimum(cycle, 4), [9.0, 1.0, 2.0, 4.0, 5.0])
+    c = 3.0 * np.sin(omega * t) + out_j * np.cos(omega * t)
+    h = harmonic_components(t, c, omega, 1)
+    assert abs(h["out_of_phase"] - 3.0) < TOL
+    assert abs(h["out_of_phase_sem"] - math.sqrt(10.0 / 3.0) / 2.0) < TOL
+    assert h["in_phase_sem"] < TOL
+    k, amplitude = 0.05, 0.25
+    r = roll_oscillation_derivatives(t, {"Cl": c, "Cn": c, "CY": c}, amplitude, omega, k, 1)
+    assert abs(r["Clp_plus_Clbetadot_sin_alpha_sem"] - math.sqrt(10.0 / 3.0) / 2.0 / (k * amplitude)) < TOL
+    assert r["Clbeta_sin_alpha_minus_k2_Clpdot_sem"] < TOL
+
+
 def test_single_retained_cycle_has_no_spread():
     t, omega = _time(cycles=2)
     h = harmonic_components(t, np.sin(omega * t), omega, 1)
     assert math.isnan(h["cycle_spread"])
+    assert math.isnan(h["in_phase_sem"]) and math.isnan(h["out_of_phase_sem"])
     assert abs(h["in_phase"] - 1.0) < TOL
 
 
@@ -270,7 +291,9 @@ def test_roll_derivative_formulas():
         "Clp_plus_Clbetadot_sin_alpha", "Clbeta_sin_alpha_minus_k2_Clpdot",
         "Cnp_plus_Cnbetadot_sin_alpha", "Cnbeta_sin_alpha_minus_k2_Cnpdot",
         "CYp_plus_CYbetadot_sin_alpha", "CYbeta_sin_alpha_minus_k2_CYpdot",
-        "Cl_mean", "Cn_mean", "CY_mean", "harmonic_share", "cycle_spread"}
+        "Cl_mean", "Cn_mean", "CY_mean", "harmonic_share", "cycle_spread",
+        "Clp_plus_Clbetadot_sin_alpha_sem", "Clbeta_sin_alpha_minus_k2_Clpdot_sem"}
+    assert set(r) == set(oscillation_columns("roll-osc")[5:])
 
 
 def test_derivative_scaling_with_k_and_amplitude():
@@ -306,9 +329,11 @@ def test_pitch_derivative_formulas():
     amplitude_cm = theta_a * math.hypot(cm_alpha, k * cm_q)
     assert abs(r["harmonic_share"] - 0.004 / amplitude_cm) < TOL
     assert r["cycle_spread"] < TOL
+    # Every cycle the same: the standard errors are round-off.
+    assert abs(r["Cmq_plus_Cmalphadot_sem"]) < TOL and abs(r["Cmalpha_minus_k2_Cmqdot_sem"]) < TOL
     assert set(r) == {"Cmq_plus_Cmalphadot", "Cmalpha_minus_k2_Cmqdot", "CLq_plus_CLalphadot",
                       "CLalpha_minus_k2_CLqdot", "CL_mean", "Cm_mean", "harmonic_share",
-                      "cycle_spread"}
+                      "cycle_spread", "Cmq_plus_Cmalphadot_sem", "Cmalpha_minus_k2_Cmqdot_sem"}
 
 
 def test_derivatives_reject_bad_inputs():

@@ -180,11 +180,13 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, den
         cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
                 ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
                 ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"), ("Cl mean", "Cl_mean"),
-                ("harm.", "harmonic_share"), ("spread", "cycle_spread")]
+                ("harm.", "harmonic_share"), ("spread", "cycle_spread"),
+                ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem")]
     else:
         cols = [("alpha0", "alpha_deg"), ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
                 ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"), ("CLq+CLadot", "CLq_plus_CLalphadot"),
-                ("CL mean", "CL_mean"), ("harm.", "harmonic_share"), ("spread", "cycle_spread")]
+                ("CL mean", "CL_mean"), ("harm.", "harmonic_share"), ("spread", "cycle_spread"),
+                ("damp. s.e.", "Cmq_plus_Cmalphadot_sem")]
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols)

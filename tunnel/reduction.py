@@ -34,6 +34,15 @@ cycle spread
     difference between two retained cycles' first harmonics, relative to the
     first-harmonic amplitude.  Zero for a settled (periodic) response; NaN
     when only one cycle is retained (no second cycle to compare with).
+standard error
+    ``std_j(C_in,j) / sqrt(n)`` (and the same of ``C_out,j``): the sample
+    standard deviation (``ddof = 1``) of the ``n`` retained cycles' own
+    first-harmonic parts over the square root of their number, i.e. the
+    standard error of the window's ``C_in`` and ``C_out``, which are the means
+    of the per-cycle values.  It treats the cycles as independent samples, so
+    it is a lower bound where successive cycles are correlated (a response
+    that wanders slowly).  Zero to round-off for a periodic response; NaN
+    when only one cycle is retained.
 
 When the first-harmonic amplitude is zero to round-off (at most 1e-12 of the
 largest ``|C|`` in the retained window) both ratios are 0 if their numerator is
@@ -169,6 +178,9 @@ def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> di
             the displacement.
         ``harmonic_share``, ``cycle_spread`` : ndarray, shape (...)
             Dimensionless; defined in the module docstring.
+        ``in_phase_sem``, ``out_of_phase_sem`` : ndarray, shape (...)
+            Standard errors of ``in_phase`` and ``out_of_phase`` over the
+            retained cycles [signal units] (module docstring).
         ``mean_per_cycle``, ``in_phase_per_cycle``, ``out_of_phase_per_cycle``
             : ndarray, shape (..., n_cycles_used)
             The same quadrature over each retained cycle alone.
@@ -211,8 +223,11 @@ def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> di
         z = in_j + 1j * out_j
         spread = np.abs(z[..., :, None] - z[..., None, :]).max(axis=(-2, -1))
         cycle_spread = _ratio(spread, amplitude, floor)
+        in_sem = in_j.std(axis=-1, ddof=1) / math.sqrt(n)
+        out_sem = out_j.std(axis=-1, ddof=1) / math.sqrt(n)
     else:
         cycle_spread = np.full(np.shape(amplitude), np.nan)[()]
+        in_sem = out_sem = cycle_spread
 
     return {
         "mean": mean,
@@ -222,6 +237,8 @@ def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> di
         "phase": np.arctan2(c_out, c_in),
         "harmonic_share": harmonic_share,
         "cycle_spread": cycle_spread,
+        "in_phase_sem": in_sem,
+        "out_of_phase_sem": out_sem,
         "mean_per_cycle": mean_j,
         "in_phase_per_cycle": in_j,
         "out_of_phase_per_cycle": out_j,
@@ -257,6 +274,9 @@ def _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_freq
         if coefficient == primary:
             out["harmonic_share"] = h["harmonic_share"]
             out["cycle_spread"] = h["cycle_spread"]
+            sem = {f"{out_name}_sem": h["out_of_phase_sem"] / (k * amplitude_rad),
+                   f"{in_name}_sem": h["in_phase_sem"] / amplitude_rad}
+    out.update(sem)
     return out
 
 
@@ -279,7 +299,7 @@ def oscillation_columns(kind: str) -> list[str]:
     out = ["alpha_deg", "reduced_frequency", "amplitude_deg", "frequency_hz", "velocity"]
     for coefficient, pair in names.items():
         out += [*pair, f"{coefficient}_mean"]
-    return out + ["harmonic_share", "cycle_spread"]
+    return out + ["harmonic_share", "cycle_spread"] + [f"{name}_sem" for name in names[primary]]
 
 
 def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
@@ -315,8 +335,10 @@ def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_
         ``Clbeta_sin_alpha_minus_k2_Clpdot = Cl_in / phi_A``, likewise
         ``Cnp_plus_...``, ``Cnbeta_...``, ``CYp_plus_...``, ``CYbeta_...``;
         ``Cl_mean``, ``Cn_mean``, ``CY_mean``; ``harmonic_share`` and
-        ``cycle_spread`` of Cl.  A damped roll gives
-        ``Clp_plus_Clbetadot_sin_alpha < 0``.
+        ``cycle_spread`` of Cl; the standard errors of Cl's two derivatives over
+        the retained cycles, ``Clp_plus_Clbetadot_sin_alpha_sem`` and
+        ``Clbeta_sin_alpha_minus_k2_Clpdot_sem`` (module docstring).  A damped
+        roll gives ``Clp_plus_Clbetadot_sin_alpha < 0``.
     """
     return _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
                                     n_discard, _ROLL_NAMES, "Cl")
@@ -353,7 +375,8 @@ def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced
         ``Cmalpha_minus_k2_Cmqdot = Cm_in / theta_A``,
         ``CLq_plus_CLalphadot = CL_out / (k theta_A)``,
         ``CLalpha_minus_k2_CLqdot = CL_in / theta_A``, ``CL_mean``,
-        ``Cm_mean``; ``harmonic_share`` and ``cycle_spread`` of Cm.
+        ``Cm_mean``; ``harmonic_share`` and ``cycle_spread`` of Cm; the standard
+        errors ``Cmq_plus_Cmalphadot_sem`` and ``Cmalpha_minus_k2_Cmqdot_sem``.
     """
     return _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
                                     n_discard, _PITCH_NAMES, "Cm")
