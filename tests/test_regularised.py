@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from tunnel import kernels, lifting_line
+from tunnel import kernels, lifting_line, stall_model
 from tunnel.geometry import discretize
 from tunnel.io.toml import load_specimen
 from tunnel.rigs import RollOscillation
@@ -57,7 +57,7 @@ def test_neighbours_are_the_lattice_neighbours():
     the same coefficients bit for bit (sides swapped).  Yankee: no neighbour on another
     surface (wing, tail and fin are separate)."""
     lat = discretize(_spec())
-    nb, cf = lifting_line.spanwise_neighbours(lat)
+    nb, cf = stall_model.spanwise_neighbours(lat)
     n = lat.n_panels
     assert nb[0, 0] == -1 and nb[n - 1, 1] == -1 and cf[0, 0] == 0.0 and cf[n - 1, 1] == 0.0
     assert np.array_equal(nb[1:, 0], np.arange(n - 1)) and np.array_equal(nb[:-1, 1], np.arange(1, n))
@@ -67,7 +67,7 @@ def test_neighbours_are_the_lattice_neighbours():
     for left, right in lat.pairs:
         assert np.array_equal(cf[left], cf[right][::-1])
     yank = discretize(_spec("yankee"))
-    nb, _ = lifting_line.spanwise_neighbours(yank)
+    nb, _ = stall_model.spanwise_neighbours(yank)
     for i in range(yank.n_panels):
         for j in nb[i]:
             assert j < 0 or yank.surface[j] == yank.surface[i]
@@ -158,7 +158,7 @@ def test_compiled_residual_and_jacobian_equal_numpy(band):
     f1, f2, aux = ev.residual(g, alpha)
     J = ev.jacobian(aux, slice(None), alpha)
     n = g.shape[1]
-    args = lifting_line.smoothing_arguments(s)
+    args = stall_model.smoothing_arguments(s)
     for c in range(g.shape[0]):
         f = np.empty(2 * n)
         V = np.empty((n, 3)); uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
@@ -247,7 +247,7 @@ def test_cli_stall_model_option(tmp_path):
 
 
 def test_post_stall_slope_is_the_tangent_then_the_secant():
-    """`lifting_line.stall_slope` on the basic wing's section (NACA 64(2)-415, stalls at
+    """`stall_model.stall_slope` on the basic wing's section (NACA 64(2)-415, stalls at
     15 and -20 deg), every 0.01 deg from -60 to 60 deg:
     - exactly 0 between the two stalls (positive slope there): the paper model's bits;
     - -cl' in the concave drop after each stall, where the tangent is the steeper;
@@ -267,7 +267,7 @@ def test_post_stall_slope_is_the_tangent_then_the_secant():
 
     def slope(x):
         cl, dcl, _, _ = s.sections.evaluate(idx[:x.size], x)
-        return lifting_line.stall_slope(stall[:x.size], x, cl, dcl,
+        return stall_model.stall_slope(stall[:x.size], x, cl, dcl,
                                         s.sections.curvature(idx[:x.size], x))
 
     m, dm = slope(a)

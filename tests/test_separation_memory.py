@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from tunnel import dynamic_stall, kernels, lifting_line, recovery
+from tunnel.stall_model import memory_coefficient
 from tunnel.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
 from tunnel.geometry import discretize
 from tunnel.influence import induce_call_by_call, kinematic_velocity
@@ -125,7 +126,7 @@ def _memory_state(stall_model, seed=3):
     f_old = f_st + rng.uniform(0.2, 0.8, size=(3, n)) * (1.0 - f_st)
     ds = np.full((3, n), 0.25)
     memory = StepMemory(lag, aero.section_index, f_old, alpha_old, ds,
-                        lifting_line.memory_coefficient(aero.system, lag, alpha_old, ds))
+                        memory_coefficient(aero.system, lag, alpha_old, ds))
     return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
 
 
@@ -312,15 +313,15 @@ def test_with_memory_the_smoothing_coefficient_is_a_state_of_the_step():
     mu_old = np.random.default_rng(5).uniform(0.0, 2.0, size=target.shape) * np.max(target)
     lag, ds = ev.memory.lag, ev.memory.ds
     lagged = lifting_line.Evaluator(aero.system, ev.v_fixed, ev.A, ev.v_ref, dataclasses.replace(
-        ev.memory, mu=lifting_line.memory_coefficient(aero.system, lag, a_old, ds, mu_old)))
+        ev.memory, mu=memory_coefficient(aero.system, lag, a_old, ds, mu_old)))
     e = np.exp(-ds / published_time_constants().tau1)
     mu_lag, dmu_lag = lagged.step_coefficient(alpha, *lagged.lift(alpha), slice(None))
     assert np.allclose(mu_lag, mu_old * e + target * (1.0 - e), rtol=1e-14, atol=0.0)
     assert np.all(dmu_lag == 0.0)
-    held = lifting_line.memory_coefficient(aero.system, lag, a_old, ds, target)   # a held attitude's fixed point
+    held = memory_coefficient(aero.system, lag, a_old, ds, target)   # a held attitude's fixed point
     assert np.allclose(held, target, rtol=1e-15, atol=0.0)
     no_lag = SeparationLag(aero.sections, TimeConstants(0.0, 0.0))
-    assert np.array_equal(lifting_line.memory_coefficient(aero.system, no_lag, a_old, ds, mu_old), target)
+    assert np.array_equal(memory_coefficient(aero.system, no_lag, a_old, ds, mu_old), target)
     # the residual moves with the new angles only through the lift (F1) and F2
     f1, _, _ = ev.residual(g, alpha)
     f1_other, _, _ = ev.residual(g, alpha + np.radians(0.5))

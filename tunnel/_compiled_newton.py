@@ -57,7 +57,7 @@ def _section_d2(rows, n_half, h, index, alpha):
 @njit(cache=True)
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
-    (`lifting_line.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
+    (`tunnel.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
     alpha_stall_neg, cl there."""
     r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
     sec = 0.0

@@ -268,7 +268,7 @@ class StepMemory:
         previous step
     ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
     mu : (C, n) the regularised model's smoothing coefficient of the step, a constant of
-        it (`tunnel.lifting_line.memory_coefficient`), or None (the paper model)
+        it (`tunnel.stall_model.memory_coefficient`), or None (the paper model)
 
     `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
     (a slice or index array of the batch), so that the lifting line's Newton

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from tunnel import lifting_line
+from tunnel import lifting_line, stall_model
 from tunnel.geometry import Lattice
 from tunnel.options import SolverOptions
 
@@ -115,7 +115,7 @@ class Model:
         set_(self, "normal", np.ascontiguousarray(self.system.normal, dtype=float))
         set_(self, "table_points", int(TABLE_POINTS))
         set_(self, "table_step", float(TABLE_STEP))
-        set_(self, "smoothing", lifting_line.smoothing_arguments(self.system))
+        set_(self, "smoothing", stall_model.smoothing_arguments(self.system))
         mc = self.moment_center
         set_(self, "points", np.concatenate([lat.control, lat.midpoint]) - mc)
         set_(self, "trailing_edge", np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tunnel import dynamic_stall, lifting_line
+from tunnel import dynamic_stall, stall_model
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,7 @@ class SolverOptions:
         boundary-layer thickness, capped by a fraction of the panel width).
     stall_model : {"paper", "regularised"}
         The paper's lifting line, or the one regularised on the chord above the
-        stall (`tunnel.lifting_line`, docs/theory.md section 2).
+        stall (`tunnel.stall_model`, docs/theory.md section 2).
     separation : {"static", "memory"}
         The section lift from the table (the flow separation in equilibrium with
         the angle), or with the one-state separation lag of `tunnel.dynamic_stall`
@@ -55,8 +55,8 @@ class SolverOptions:
             raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
         if self.core_radius is not None and not (math.isfinite(self.core_radius) and self.core_radius >= 0):
             raise ValueError(f"core_radius: must be 'auto' or a finite number >= 0 (got {self.core_radius})")
-        if self.stall_model not in lifting_line.STALL_MODELS:
-            raise ValueError(f"stall_model: must be one of {', '.join(lifting_line.STALL_MODELS)} "
+        if self.stall_model not in stall_model.STALL_MODELS:
+            raise ValueError(f"stall_model: must be one of {', '.join(stall_model.STALL_MODELS)} "
                              f"(got {self.stall_model!r})")
         if self.separation not in dynamic_stall.SEPARATIONS:
             raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "

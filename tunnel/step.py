@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel import guesses, lifting_line
+from tunnel import guesses, lifting_line, stall_model
 from tunnel.frames import Pose, speeds
 from tunnel.influence import induce
 from tunnel.loads import loads
@@ -74,7 +74,7 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     if settling:    # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
         sol = settle_separation(solve, held_state, alpha_guess, gamma_guess,
-                                functools.partial(lifting_line.memory_coefficient, model.system, held_state.lag))
+                                functools.partial(stall_model.memory_coefficient, model.system, held_state.lag))
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
@@ -112,7 +112,7 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     ended the state moves to the branch the separation dynamics lead to, not to
     the one a Newton iteration happens to reach.  The smoothing coefficient relaxes
     with the state (``coefficient(alpha_old, ds, mu_old)``: the next pseudo-step's,
-    `tunnel.lifting_line.memory_coefficient` of the system and lag).  Once no
+    `tunnel.stall_model.memory_coefficient` of the system and lag).  Once no
     separation point moves by more than SETTLE_TOLERANCE in a pseudo-step, the
     table's steady solve (from the settled state) gives the step.  A case that has not settled after
     SETTLE_MAX_STEPS pseudo-steps, or with a pseudo-step that did not converge,
@@ -142,7 +142,7 @@ def step_memory(model, previous: StepResult, kin, dt):
     the previous step's f and alpha_eff, ds = V dt / c per panel, V the kinematic air
     speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
     (``dt``: a number, or (C, 1) per case), and the step's smoothing coefficient, relaxed
-    from the previous step's (`tunnel.lifting_line.memory_coefficient`)."""
+    from the previous step's (`tunnel.stall_model.memory_coefficient`)."""
     from tunnel.dynamic_stall import StepMemory
 
     cd, nd = model.chord_dir, model.normal
@@ -150,7 +150,7 @@ def step_memory(model, previous: StepResult, kin, dt):
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
-    mu = lifting_line.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
+    mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
     return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu)
 
 

@@ -1,0 +1,129 @@
+"""The regularised stall model: spanwise smoothing of the circulation past the stall.
+
+With ``stall_model = "regularised"`` (docs/theory.md section 2) the lifting line's
+F1 (`tunnel.lifting_line`) carries the term
+
+    - mu_i (D Gamma)_i,   mu_i = k c_i^2 m_i,   m_i = max(0, -dcl_i/dalpha, -s_i),
+
+s_i the secant slope from the section's stall point past either stall (`stall_slope`),
+D the finite-volume second difference over the panel's real spanwise neighbours
+(`spanwise_neighbours`: zero flux across a free tip), k = `SMOOTHING_K`.  With
+separation memory the coefficient is a state of the step (`memory_coefficient`).
+The compiled Newton carries the same formulas (`tunnel._compiled_newton`).  ``system``
+below is a `tunnel.lifting_line.PanelSystem`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+TWO_PI = 2.0 * np.pi
+
+#: The stall models: the paper's lifting line, and the one regularised on the chord.
+STALL_MODELS = ("paper", "regularised")
+
+#: Smoothing coefficient k of the regularised model, mu = k c^2 m (m the post-stall slope, `stall_slope`)
+#: (the implicit smoothing of Li, Gaunaa, Pirrung & Lonbaek as implemented in the
+#: Vortex Step Method, k = 0.035, with the area taken as the local chord squared;
+#: docs/theory.md section 2).
+SMOOTHING_K = 0.035
+
+
+def stall_points(sections, index) -> np.ndarray:
+    """(n, 4): alpha_stall_pos, cl there, alpha_stall_neg, cl there of each panel's section
+    (the extrema of the evaluated curve: the tables' PCHIP has its extrema at knots)."""
+    index = np.asarray(index).astype(np.intp)
+    a_pos = np.asarray(sections.alpha_stall_pos, dtype=float)[index]
+    a_neg = np.asarray(sections.alpha_stall_neg, dtype=float)[index]
+    cl_pos = sections.evaluate(index, a_pos)[0]
+    cl_neg = sections.evaluate(index, a_neg)[0]
+    return np.ascontiguousarray(np.stack([a_pos, cl_pos, a_neg, cl_neg], axis=1))
+
+
+def stall_slope(stall, alpha, cl, dcl, d2) -> tuple[np.ndarray, np.ndarray]:
+    """The regularised model's post-stall slope m = max(0, -cl', -s) and dm/dalpha.
+
+    s is the slope of the section's secant from its stall point,
+    (cl - cl_stall) / (alpha - alpha_stall), beyond the stall on either side
+    (0 between the two stalls).  Where the tangent is the steeper (the
+    concave drop after cl_max) m is -cl'; past the drop, where the deep-stall
+    tangent turns positive again, the secant keeps the term on.  Below the
+    stall on both sides and with a positive tangent, m = 0 exactly.
+    ``alpha`` is wrapped as the section lookup wraps it.
+    """
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    a_pos, cl_pos, a_neg, cl_neg = (stall[:, k] for k in range(4))
+    up = r > a_pos
+    down = r < a_neg
+    ref_a = np.where(up, a_pos, np.where(down, a_neg, 0.0))
+    ref_cl = np.where(up, cl_pos, np.where(down, cl_neg, 0.0))
+    beyond = up | down
+    da = np.where(beyond, r - ref_a, 1.0)
+    sec = np.where(beyond, (cl - ref_cl) / da, 0.0)
+    dsec = np.where(beyond, (dcl - sec) / da, 0.0)
+    tangent = -dcl >= -sec
+    m = np.maximum(0.0, np.where(tangent, -dcl, -sec))
+    dm = np.where(m > 0.0, np.where(tangent, -d2, -dsec), 0.0)
+    return m, dm
+
+
+def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
+    """Each panel's spanwise neighbours and second-difference coefficients.
+
+    Panels are neighbours when they follow each other on the same surface
+    (the lattice orders a mirrored surface left tip -> right tip, so the two
+    root panels are neighbours across the root; a single surface root -> tip).
+    Surfaces are separate.  A tip has no neighbour beyond it: no flux crosses
+    a free edge.  The second difference of Gamma at panel i is then the
+    finite-volume form sum_s coef[i, s] (Gamma_s - Gamma_i), with
+    coef = 1 / (d w_i), d = (w_i + w_s) / 2: for equal widths the usual
+    (Gamma_{i+1} - 2 Gamma_i + Gamma_{i-1}) / w^2.  Mirror images have equal
+    widths bit for bit, and the two terms are added in either order to the
+    same bits, so a mirror-symmetric Gamma gives a mirror-symmetric result.
+    """
+    n = lattice.n_panels
+    w = np.asarray(lattice.width, dtype=float)
+    surf = np.asarray(lattice.surface)
+    neighbour = np.full((n, 2), -1, dtype=np.int64)
+    coef = np.zeros((n, 2))
+    for i in range(n):
+        for s, j in ((0, i - 1), (1, i + 1)):
+            if 0 <= j < n and surf[j] == surf[i]:
+                neighbour[i, s] = j
+                coef[i, s] = 1.0 / ((0.5 * (w[i] + w[j])) * w[i])
+    return neighbour, coef
+
+
+def smoothing_arguments(system) -> tuple:
+    """The regularised model's constants as the compiled Newton takes them: k, c^2,
+    neighbours, coefficients."""
+    return (float(system.smoothing),
+            np.ascontiguousarray(np.concatenate([system.chord2[:, None], system.stall], axis=1), dtype=float),
+            np.ascontiguousarray(system.neighbour, dtype=np.int64),
+            np.ascontiguousarray(system.neighbour_coef, dtype=float))
+
+
+def smoothing_coefficient(system, alpha, cl, dcl, derivative: bool = True):
+    """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`).
+    ``derivative=False`` (the residual's case): mu only, without the section curvature
+    lookup that only d mu / d alpha needs (the second value is then None)."""
+    d2 = system.sections.curvature(system.section, alpha) if derivative else 0.0
+    m, dm = stall_slope(system.stall, alpha, cl, dcl, d2)
+    return system.smoothing * system.chord2 * m, (system.smoothing * system.chord2 * dm if derivative else None)
+
+
+def memory_coefficient(system, lag, alpha_old, ds, mu_old=None):
+    """With separation memory, the smoothing coefficient of a step (C, n), or None for the
+    paper model: a state of the separated flow like f.  It relaxes with the separation
+    lag ``lag`` over the step of ``ds`` chords (`SeparationLag.relax`) from ``mu_old``,
+    the previous step's, towards `smoothing_coefficient` at the angles before the step,
+    ``alpha_old`` (without ``mu_old``: that value itself, a section held at its angle).
+    Held attitudes settle on mu = k c^2 m(alpha), the coefficient without memory
+    (docs/theory.md section 2)."""
+    if system.smoothing <= 0.0:
+        return None
+    cl_old, dcl_old, _, _ = system.sections.evaluate(system.section, alpha_old)
+    target = smoothing_coefficient(system, alpha_old, cl_old, dcl_old, derivative=False)[0]
+    if mu_old is None:
+        return target
+    return lag.relax(mu_old, target, ds)
