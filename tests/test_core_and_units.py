@@ -185,6 +185,13 @@ def test_unit_conversions_are_exact_inverses():
         assert x == pytest.approx(1.2345, rel=1e-15)
     assert convert(1.225, "density", "m-kg-s", "ft-slug-s") == pytest.approx(0.0023769, rel=1e-4)
     assert KILOGRAMS_PER_MASS["ft-slug-s"] == pytest.approx(14.59390294, rel=1e-9)
+    # The ISA density uses the same conversion: one definition of the slug per cubic foot
+    # (ISA sea level 1.225 kg/m^3 = 0.0023769 slug/ft^3, the rig files' 0.002377).
+    from tunnel.atmosphere import density_at
+    for h_ft in (0.0, 3000.0):
+        assert density_at(h_ft, "ft-slug-s") == convert(density_at(h_ft * 0.3048, "m-kg-s"), "density",
+                                                        "m-kg-s", "ft-slug-s")
+    assert density_at(0.0, "ft-slug-s") == pytest.approx(0.0023769, rel=1e-4)
     mu = DYNAMIC_VISCOSITY_SEA_LEVEL
     assert mu["ft-slug-s"] * KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"] == \
         pytest.approx(mu["m-kg-s"], rel=1e-15)

@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnel.conventions import METRES_PER_LENGTH
-
-#: kg/m^3 per slug/ft^3.
-KG_M3_PER_SLUG_FT3 = 515.378818
+from tunnel.conventions import METRES_PER_LENGTH, convert
 
 
 def density_at(altitude: float, units: str) -> float:
@@ -28,4 +25,4 @@ def density_at(altitude: float, units: str) -> float:
 
     h_m = float(altitude) * METRES_PER_LENGTH[units]
     rho = float(np.asarray(Atmosphere(h_m).density).ravel()[0])
-    return rho / KG_M3_PER_SLUG_FT3 if units == "ft-slug-s" else rho
+    return convert(rho, "density", "m-kg-s", units)

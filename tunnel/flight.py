@@ -9,7 +9,7 @@ The rigid body, its state vector and its equations of motion are `tunnel.rigid_b
 
 Density: the ISA density at the current altitude, from `ambiance`
 (altitude converted to metres with `tunnel.conventions.METRES_PER_LENGTH`,
-density back with kg/m^3 -> slug/ft^3 = 1 / 515.3788), re-evaluated every
+density back with `tunnel.conventions.convert`), re-evaluated every
 step; a maneuver may fix it instead (``density``).
 
 Integrator (chosen by the convergence study in docs/validation.md, section 7):
