@@ -31,6 +31,25 @@ def test_roll_osc_writes_the_reduction(tmp_path):
     assert "Clp" in res.output
 
 
+def test_discard_cycles_option_sets_the_reduction_window(tmp_path):
+    """--discard-cycles is the rig key discard_cycles: recorded in /rig, and the reduction is
+    that of the stored Cl over the cycles after it (2 of 4 here), with its standard error."""
+    from tunnel.reduction import harmonic_components
+
+    out = tmp_path / "r.h5"
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "4", "--cycles", "4", "--discard-cycles", "2",
+                              "--steps-per-cycle", "16", "--out", str(out), "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        assert f["rig"].attrs["discard_cycles"] == 2 and f["rig"].attrs["cycles"] == 4
+        k, amp = f["rig"].attrs["reduced_frequency"], np.radians(f["rig"].attrs["amplitude_deg"])
+        h = harmonic_components(f["cases/0000/time"][()], f["cases/0000/coefficients/Cl"][()],
+                                2 * np.pi * f["rig"].attrs["frequency_hz"], 2)
+        assert h["n_cycles_used"] == 2
+        assert f["reduction/Clp_plus_Clbetadot_sin_alpha"][0] == h["out_of_phase"] / (k * amp)
+        assert f["reduction/Clp_plus_Clbetadot_sin_alpha_sem"][0] == h["out_of_phase_sem"] / (k * amp)
+
+
 def test_static_sweep_both_directions(tmp_path):
     out = tmp_path / "s.h5"
     res = runner.invoke(app, ["static", BASIC, "--alpha", "0:20:4", "--direction", "both", "--out", str(out),
@@ -45,6 +64,8 @@ def test_static_sweep_both_directions(tmp_path):
     (["static", "missing.toml"], "missing.toml"),
     (["roll-osc", BASIC, "--alpha", "0:x:2"], "--alpha"),
     (["roll-osc", BASIC, "--cycles", "1"], "--cycles"),
+    (["roll-osc", BASIC, "--cycles", "3", "--discard-cycles", "3"], "--cycles"),
+    (["pitch-osc", BASIC, "--discard-cycles", "0"], "--discard-cycles"),
     (["static", BASIC, "--direction", "sideways"], "--direction"),
     (["static", BASIC, "--rig", str(ROOT / "rigs" / "roll_osc.toml")], "kind"),
 ])

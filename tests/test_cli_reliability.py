@@ -76,5 +76,5 @@ def test_every_help_shows_defaults(name):
 
 #: Options that hold a quantity: their help gives its unit in brackets.
 _QUANTITIES = {"--velocity", "--density", "--amplitude", "--frequency", "--alpha", "--beta", "--duration", "--dt",
-               "--wake-chords", "--altitude", "--tail-incidence", "--pb2v", "--qc2v", "--rb2v", "--cycles",
+               "--wake-chords", "--altitude", "--tail-incidence", "--pb2v", "--qc2v", "--rb2v", "--cycles", "--discard-cycles",
                "--steps-per-cycle", "--core-radius", "--workers"}

@@ -143,13 +143,14 @@ def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict:
 
 def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
                  wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None, separation=None,
-                 branches=False):
+                 branches=False, discard_cycles=None):
     from tunnel.runs import run_oscillation
 
     spec = load_specimen_file(specimen)
     changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
-                   density=density, cycles=cycles, steps_per_cycle=steps_per_cycle, wake_chords=wake_chords,
-                   far_wake=far_wake, core_radius=core_radius, stall_model=stall_model, separation=separation)
+                   density=density, cycles=cycles, discard_cycles=discard_cycles, steps_per_cycle=steps_per_cycle,
+                   wake_chords=wake_chords, far_wake=far_wake, core_radius=core_radius, stall_model=stall_model,
+                   separation=separation)
     params = configure_run(kind, rig, changes, spec, specimen)
     opts = solver_options_of(params)
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults")
@@ -260,8 +261,11 @@ AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillatio
                                                                  f"{default_of('roll-osc', 'amplitude_deg'):g} (roll-osc), {default_of('pitch-osc', 'amplitude_deg'):g} (pitch-osc).")]
 FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz]. Default: the rig file's, else "
                                                                 f"{default_of('roll-osc', 'frequency_hz'):g} (roll-osc), {default_of('pitch-osc', 'frequency_hz'):g} (pitch-osc).")]
-CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles; the first is discarded [1]. Default: the rig file's, else "
+CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles, the discarded ones included [1]. Default: the rig file's, else "
                                                              f"{default_of('roll-osc', 'cycles')}.")]
+DiscardOpt = Annotated[Optional[int], typer.Option("--discard-cycles", help="Leading cycles dropped as transient before the reduction [1]. "
+                                                                     "Default: the rig file's, else "
+                                                                     f"{default_of('roll-osc', 'discard_cycles')}.")]
 SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle [1]. Default: the rig file's, else "
                                                                       f"{default_of('roll-osc', 'steps_per_cycle')}.")]
 CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against (checked before the run). Default: none.")]
@@ -270,27 +274,27 @@ CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data C
 @app.command("roll-osc")
 def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
-             cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
-             far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-             png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, separation: SepOpt = None,
-             branches: BranchesOpt = False):
+             cycles: CycOpt = None, discard_cycles: DiscardOpt = None, steps_per_cycle: SpcOpt = None,
+             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
+             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
+             stall_model: StallOpt = None, separation: SepOpt = None, branches: BranchesOpt = False):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
     run_command(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model, separation, branches))
+                               stall_model, separation, branches, discard_cycles))
 
 
 @app.command("pitch-osc")
 def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
               frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
-              cycles: CycOpt = None, steps_per_cycle: SpcOpt = None, wake_chords: WakeOpt = None,
-              far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False, out: OutOpt = None,
-              png: PngOpt = True, compare: CmpOpt = None, stall_model: StallOpt = None, separation: SepOpt = None,
-              branches: BranchesOpt = False):
+              cycles: CycOpt = None, discard_cycles: DiscardOpt = None, steps_per_cycle: SpcOpt = None,
+              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
+              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
+              stall_model: StallOpt = None, separation: SepOpt = None, branches: BranchesOpt = False):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
     run_command(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
                                steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model, separation, branches))
+                               stall_model, separation, branches, discard_cycles))
 
 
 def _check_run(path: Path):

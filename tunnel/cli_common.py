@@ -30,6 +30,7 @@ SETTINGS: dict = {}
 OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--direction", "pb2v": "--pb2v",
            "qc2v": "--qc2v", "rb2v": "--rb2v", "start": "--start", "seed": "--seed", "velocity": "--velocity",
            "amplitude_deg": "--amplitude", "frequency_hz": "--frequency", "cycles": "--cycles",
+           "discard_cycles": "--discard-cycles",
            "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
            "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
            "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
