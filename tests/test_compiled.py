@@ -9,6 +9,7 @@ runs on whichever path is active).
 
 from __future__ import annotations
 
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -82,3 +83,23 @@ def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
         for name in ("gamma", "alpha_eff_deg", "stalled"):
             assert np.array_equal(a.panels[name], b.panels[name]), name
         assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
+
+
+@pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+def test_kernel_cache_is_named_by_every_kernel_source(tmp_path):
+    """numba keys a cached function on its own file only: the fused step, which calls the
+    Newton iteration in another module, kept the old iteration after that module changed
+    (found when the F2 own-angle term was added).  The cache directory is named by a hash
+    of all the kernel sources, so a change in any of them gives a new one."""
+    import shutil
+
+    from tunnel import _compiled
+
+    here = Path(_compiled.__file__).resolve().parent
+    for path in here.glob("_compiled*.py"):
+        shutil.copy(path, tmp_path / path.name)
+    before = _compiled._cache_dir(tmp_path)
+    assert before == _compiled._cache_dir(tmp_path) and Path(before).parent == tmp_path / "__pycache__"
+    newton = tmp_path / "_compiled_newton.py"
+    newton.write_text(newton.read_text() + "\n# changed\n")
+    assert _compiled._cache_dir(tmp_path) != before

@@ -25,11 +25,34 @@ The kernels live in three modules, this one gathers them (`tunnel.kernels` loads
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numba
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
+
+
+def _cache_dir(here: Path | None = None) -> str:
+    """The on-disk cache of the kernels, named by a hash of their sources.
+
+    numba keys a cached function on its own file only, so a kernel that calls into
+    another module (the fused step into the Newton iteration) would keep the old
+    callee after that module changed.  One directory per state of all the kernel
+    sources makes every change of any of them compile everything afresh.  An
+    unwritable directory makes numba fall back to its default locations."""
+    here = Path(__file__).resolve().parent if here is None else here
+    digest = hashlib.sha256()
+    for path in sorted(here.glob("_compiled*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return str(here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}")
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):          # a user's own choice stands
+    numba.config.CACHE_DIR = _cache_dir()
 
 from tunnel._compiled_induction import ring_field, segment, wake_velocity_sum  # noqa: E402,F401
 from tunnel._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at  # noqa: E402,F401
