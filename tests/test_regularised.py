@@ -200,8 +200,9 @@ def test_below_the_stall_the_models_are_bitwise_equal():
 
 def test_regularised_model_is_mirror_exact_through_the_stall():
     """Symmetric static sweep 14..22 deg, regularised, the paper's 8 panels: the term is on
-    (some panel in the negative-slope range, 15-19 deg), converged, Cl = Cn = CY = 0.0
-    exactly, and the circulation is mirror-symmetric bit for bit."""
+    (some panel past the section's stall at 15 deg: the tangent slope in the drop, the
+    secant past it), converged, Cl = Cn = CY = 0.0 exactly, and the circulation is
+    mirror-symmetric bit for bit."""
     spec = _spec()
     run = run_static(spec, StaticParameters(alpha_deg=np.arange(14.0, 23.0, 1.0), direction="up"),
                      SolverOptions(stall_model="regularised"))
@@ -214,7 +215,7 @@ def test_regularised_model_is_mirror_exact_through_the_stall():
         gam = c.panels["gamma"][-1]
         assert np.array_equal(gam[lat.pairs[:, 0]], gam[lat.pairs[:, 1]])
         a = c.panels["alpha_eff_deg"][-1]
-        on |= bool(np.any((a > 15.0) & (a < 19.0)))
+        on |= bool(np.any(a > 15.0))
     assert on
     assert run.rig["stall_model"] == "regularised"          # recorded with the solver options (/rig)
 
@@ -305,9 +306,11 @@ def test_no_one_panel_stall_cells_under_the_regularised_model():
     up-sweep (14-30 deg) has stall cells one panel (0.19 c) wide, panels past the drop
     (above 19 deg, where the tangent slope is positive again) between attached neighbours;
     they were solutions of the tangent-only smoothing too, which is off at every panel of
-    such a cell.  Under the regularised model every cell (a run of panels past cl_max)
-    that holds a panel past the drop is at least three panels (0.57 c) wide: twice the
-    smoothing length c sqrt(k |s|) ~ 0.3-0.5 c (docs/theory.md section 2)."""
+    such a cell.  Under the regularised model no cell (a run of panels past cl_max) that
+    holds a panel past the drop is one panel wide; the narrowest are two panels (0.38 c,
+    at 15 deg, where the sweep crosses the fold), of the order of the smoothing
+    length c sqrt(k m) ~ 0.3-0.5 c (docs/theory.md section 2).  (Three panels before F2
+    took the own induced angle with the term; measured.)"""
     spec = _spec().with_uniform_panels(0, 16)
     params = StaticParameters(alpha_deg=np.arange(14.0, 31.0, 1.0), direction="up")
     widths = {}
@@ -323,4 +326,4 @@ def test_no_one_panel_stall_cells_under_the_regularised_model():
                     w.append(hi - lo)
         widths[model] = w
     assert min(widths["paper"]) == 1
-    assert min(widths["regularised"]) >= 3
+    assert min(widths["regularised"]) >= 2

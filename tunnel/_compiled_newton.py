@@ -123,12 +123,16 @@ def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, p
         f[i] = g[i] - vn[i] * c / vref
         f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
     if kreg > 0.0:
-        # the regularised stall model's smoothing, only past the stall
+        # the regularised stall model's smoothing, only past the stall, in F1 and in the
+        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
         for i in range(n):
             m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
             mu = kreg * reg[i, 0] * m
             if mu > 0.0:
-                f[i] = f[i] - mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+                t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+                f[i] = f[i] - t
+                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i]))
+                                 - math.atan2(un[i], uc[i]))
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -161,19 +165,28 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
     if kreg > 0.0:
-        # `lifting_line._Evaluator._smoothing_jacobian`
+        # `lifting_line.Evaluator._smoothing_jacobian`
         for i in range(n):
             d2 = _section_d2(rows, n_half, h, sec[i], alpha[i])
             m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
             mu = kreg * reg[i, 0] * m
             if mu > 0.0:
+                q = vref / (TWO_PI * vn[i])
+                D = _second_difference(gamma, nbr, nbc, i)
+                t = mu * D / scale[i]
+                for j in range(n):
+                    dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+                    J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
                 for side in range(2):
                     j = nbr[i, side]
                     if j >= 0:
                         J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
+                        J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
                 J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
+                J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
                 dmu = kreg * reg[i, 0] * dm
-                J[i, n + i] = J[i, n + i] - dmu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+                J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
+                J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
 
 
 @njit(cache=True)

@@ -182,9 +182,10 @@ class Evaluator:
         vn = np.sqrt(uc * uc + un * un)
         cl, dcl = self.lift(alpha, sel)
         f1 = g - vn * cl / self.v_ref[sel, None]
+        own = cl / TWO_PI
         if s.smoothing > 0.0:
-            f1 = self._smoothed(f1, alpha, cl, dcl, gamma, sel)
-        f2 = _wrap(alpha - cl / TWO_PI - np.arctan2(un, uc))
+            f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
+        f2 = _wrap(alpha - own - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
     def second_difference(self, gamma):
@@ -207,15 +208,21 @@ class Evaluator:
         mu = self.memory.mu[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
-    def _smoothed(self, f1, alpha, cl, dcl, gamma, sel):
-        """F1 minus the regularised model's smoothing term, only past the stall
-        (elsewhere F1 is returned bit for bit)."""
+    def _smoothed(self, f1, own, alpha, cl, dcl, gamma, vn, sel):
+        """F1 minus the regularised model's smoothing term t, and the panel's own induced
+        angle in F2 with it, only past the stall (elsewhere both are returned bit for bit).
+
+        F2 adds back the angle the panel's own bound vortex induces at its control point,
+        Gamma / (pi c |V_N|).  Without the term F1 makes that cl / 2 pi; with it Gamma is
+        1/2 c |V_N| cl + mu D Gamma, so the angle is cl / 2 pi + t v_ref / (2 pi |V_N|)
+        (docs/theory.md section 2)."""
         mu, _ = self.step_coefficient(alpha, cl, dcl, sel, derivative=False)
         on = mu > 0.0
         if not on.any():
-            return f1
+            return f1, own
         term = mu * self.second_difference(gamma) / self.scale[sel]
-        return np.where(on, f1 - term, f1)
+        return (np.where(on, f1 - term, f1),
+                np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
 
     def jacobian(self, aux, sel=slice(None), alpha=None):
         s = self.s
@@ -235,12 +242,13 @@ class Evaluator:
         J[:, n:, :n] = -datan
         J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
         if s.smoothing > 0.0:
-            self._smoothing_jacobian(J, cl, dcl, gamma, alpha, sel)
+            self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
         return J
 
-    def _smoothing_jacobian(self, J, cl, dcl, gamma, alpha, sel):
-        """Add the smoothing term's derivatives to J (in place): d/dg through the second
-        difference (frozen mu), and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
+    def _smoothing_jacobian(self, J, cl, dcl, gamma, vn, dvn, alpha, sel):
+        """Add the smoothing term's derivatives to J (in place): in F1 and, through the own
+        induced angle t v_ref / (2 pi |V_N|), in F2; d/dg through the second difference
+        (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
         mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)     # (C, n)
         rows_c, rows_i = np.nonzero(mu > 0.0)
@@ -248,16 +256,23 @@ class Evaluator:
             return
         n = dcl.shape[1]
         scale = self.scale[sel]
+        vref = self.v_ref[sel]
         D = self.second_difference(gamma)
         cf = s.neighbour_coef
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
+            q = vref[c] / (TWO_PI * vn[c, i])              # d(own angle) / dt
+            t = m * D[c, i] / scale[c, i]
+            J[c, n + i, :n] += (t * q / vn[c, i]) * dvn[c, i]
             for side in range(2):
                 j = s.neighbour[i, side]
                 if j >= 0:
                     J[c, i, j] -= m * cf[i, side] * scale[c, j] / scale[c, i]
+                    J[c, n + i, j] -= q * m * cf[i, side] * scale[c, j] / scale[c, i]
             J[c, i, i] += m * (cf[i, 0] + cf[i, 1])       # the sides' sum: the same bits either way round
+            J[c, n + i, i] += q * m * (cf[i, 0] + cf[i, 1])
             J[c, i, n + i] -= dmu[c, i] * D[c, i] / scale[c, i]
+            J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
 
 
 def _norm(f1, f2):
