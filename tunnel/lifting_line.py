@@ -22,7 +22,9 @@ term that acts only past the stall,
 
     F1_i -= mu_i (D Gamma)_i / (1/2 c_i v_ref),
 
-its coefficient mu and the second difference D defined in `tunnel.stall_model`.
+its coefficient mu and the second difference D defined in `tunnel.stall_model`; F2's
+own induced angle then carries the term too, mu_i (D Gamma)_i / (pi c_i |V_N,i|)
+(`Evaluator._smoothed`), so that it stays Gamma_i / (pi c_i |V_N,i|).
 
 With separation memory (``memory``: a `tunnel.dynamic_stall.StepMemory`) the
 section lift cl_i and its slope are those of the separation point advanced with
