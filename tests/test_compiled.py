@@ -103,3 +103,15 @@ def test_kernel_cache_is_named_by_every_kernel_source(tmp_path):
     newton = tmp_path / "_compiled_newton.py"
     newton.write_text(newton.read_text() + "\n# changed\n")
     assert _compiled._cache_dir(tmp_path) != before
+
+
+@pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+def test_compiled_kernels_are_found_in_their_cache():
+    """Once the kernels are compiled, the first-run notice's check finds them in the cache
+    directory `tunnel._compiled` names (a check that looked elsewhere would print the
+    "compiling" notice on every run)."""
+    from tunnel.cli_common import kernels_cached
+
+    run_static(load_specimen(ROOT / "specimens" / "basic_wing.toml"),
+               StaticParameters(alpha_deg=np.array([4.0])), SolverOptions())      # the fused step, compiled
+    assert kernels_cached()

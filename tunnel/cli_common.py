@@ -271,10 +271,13 @@ def kernels_cached() -> bool:
         return True                        # numpy path: nothing to compile
     import tunnel._compiled_step as compiled
 
+    import numba
+
     source = Path(compiled.__file__)
-    where = [str(source.parent / "__pycache__")]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        where.append(os.path.join(os.environ["NUMBA_CACHE_DIR"], "**"))
+    where = []
+    if numba.config.CACHE_DIR:             # `tunnel._compiled` names it by the kernel sources, or the user's own
+        where.append(os.path.join(numba.config.CACHE_DIR, "**"))
+    where.append(str(source.parent / "__pycache__"))
     where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))
     stamp = source.stat().st_mtime
     for base in where:
