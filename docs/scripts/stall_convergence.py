@@ -11,6 +11,8 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py fold [--model ...]
     python docs/scripts/stall_convergence.py steps [--model ...] [--panels 32 64]
     python docs/scripts/stall_convergence.py patterns [--model ...] [--panels 32]
+    python docs/scripts/stall_convergence.py settled [--model ...] [--separation ...] [--cycles 12]
+        [--discard 4] [--steps 60] [--panels 16 32 64] [--alpha 16 18 20] [--seeds 0 5]
 
 The basic wing with uniform panels (8 / 16 / 32 / 64 across the span), everything
 else as the main job (rigs/roll_osc.toml, rigs/static.toml: 103 ft/s, sea level,
@@ -36,7 +38,12 @@ Markdown table and writes its figure to docs/figures/.
 - patterns: the up-sweep's stall pattern at each whole degree 14..30 at one panel
   count (default 32), a character per panel;
 - steps: the up-sweep's CL at the whole degrees 14..30 when the sweep advances in
-  increments of 1, 0.5, 0.25, 0.1 and 0.05 deg, at each panel count.
+  increments of 1, 0.5, 0.25, 0.1 and 0.05 deg, at each panel count;
+- settled: the forced roll's damping once the response has settled (``--cycles`` cycles,
+  the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
+  the kept cycles, its standard error, and the response's period in rig periods.
+
+``static --panels 64 128`` sweeps other panel counts (the figure's name then carries them).
 """
 
 from __future__ import annotations
@@ -82,13 +89,12 @@ def _table(header, alpha, columns, fmt):
         print(f"| {a:g} | " + " | ".join(fmt(col[i]) for col in columns) + " |")
 
 
-def static(model, separation="static", increment=1.0):
+def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64)):
     import matplotlib.pyplot as plt
 
     sweep = np.round(np.arange(0.0, 30.0 + 1e-9, increment), 9)
     whole = np.isclose(sweep, np.round(sweep))
     alpha = sweep[whole]
-    counts = (8, 16, 32, 64)
     cls, flags = {}, {}
     for n in counts:
         t = time.time()
@@ -116,7 +122,8 @@ def static(model, separation="static", increment=1.0):
     ax.legend()
     fig.tight_layout()
     memory = "" if separation == "static" else f"-{separation}"
-    fig.savefig(FIG / f"stall_static_{model}{memory}.png", dpi=100)
+    tag = "" if tuple(counts) == (8, 16, 32, 64) else "-" + "-".join(str(n) for n in counts)
+    fig.savefig(FIG / f"stall_static_{model}{memory}{tag}.png", dpi=100)
 
 
 def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static"):
@@ -316,24 +323,63 @@ def patterns(model, n_panels=32):
         print(f"| {a:g} | {case.coefficients['CL'][-1]:.4f} | `{pat}` |")
 
 
+def settled(model, separation, cycles, discard, steps, counts, alpha, seeds):
+    """The forced roll's damping once the response has settled: ``cycles`` cycles, the first
+    ``discard`` dropped, for each panel count and asymmetric seed (steps from the start); the
+    mean over the kept cycles, its standard error over them, and the response's period in
+    rig periods (the smallest p with every kept cycle's damping equal, within 2e-3, to the
+    one p cycles before; '-' if none up to 4)."""
+    from tunnel.reduction import harmonic_components
+
+    alpha = np.array([16.0, 18.0, 20.0]) if alpha is None else np.asarray(alpha, dtype=float)
+    print(f"Settled forced roll, basic wing, `--stall-model {model} --separation {separation}`, "
+          f"{cycles} cycles of {steps} steps, the first {discard} discarded\n")
+    print("| panels | seed | " + " | ".join(f"{a:g} deg" for a in alpha) + " |")
+    print("|---|---|" + "---|" * len(alpha))
+    for n in counts:
+        for seed in seeds:
+            t = time.time()
+            params = OscillationParameters(kind="roll-osc", alpha_deg=alpha, cycles=cycles, discard_cycles=discard,
+                                           steps_per_cycle=steps, seed_steps=seed)
+            run = run_oscillation(refined(_spec(), n), params, SolverOptions(stall_model=model, separation=separation))
+            red = run.reduction
+            k, amp = red["reduced_frequency"][0], np.radians(red["amplitude_deg"][0])
+            cl = np.stack([c.coefficients["Cl"] for c in run.cases])
+            per = harmonic_components(run.cases[0].time, cl, 2 * np.pi * red["frequency_hz"][0],
+                                      discard)["out_of_phase_per_cycle"] / (k * amp)
+            cells = []
+            for value, sem, pc, case in zip(red["Clp_plus_Clbetadot_sin_alpha"],
+                                            red["Clp_plus_Clbetadot_sin_alpha_sem"], per, run.cases):
+                period = next((q for q in range(1, 5) if q < pc.size and np.max(np.abs(pc[q:] - pc[:-q])) < 2e-3), None)
+                cells.append(f"{value:+.3f}{'' if case.attrs['converged'] else '*'} (s.e. {sem:.3f}, "
+                             f"period {period or '-'})")
+            print(f"| {n} | {seed} | " + " | ".join(cells) + " |", flush=True)
+            print(f"# {n} panels, seed {seed}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
-                                            "patterns"))
+                                            "patterns", "settled"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
-    p.add_argument("--cycles", type=int, default=2)
+    p.add_argument("--cycles", type=int, default=None, help="roll: cycles (2); settled: (12)")
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--panels", type=int, nargs="+", default=None,
-                   help="roll: panel counts (16 32 64); steps: (32 64)")
+                   help="static: panel counts (8 16 32 64); roll, settled: (16 32 64); steps: (32 64)")
     p.add_argument("--alpha", type=float, nargs="+", default=None, help="roll: mean angles [deg] (0 2 ... 40)")
     p.add_argument("--increment", type=float, default=1.0, help="static: the sweep's increment [deg] (1)")
+    p.add_argument("--discard", type=int, default=4, help="settled: leading cycles discarded (4)")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 5], help="settled: asymmetric-seed steps (0 5)")
     p.add_argument("--separation", default="static", choices=("static", "memory"),
                    help="static, roll: the separation option (memory: a static sweep settles at each angle)")
     a = p.parse_args()
     if a.part == "static":
-        static(a.model, a.separation, a.increment)
+        static(a.model, a.separation, a.increment, tuple(a.panels or (8, 16, 32, 64)))
+    elif a.part == "settled":
+        settled(a.model, a.separation, a.cycles or 12, a.discard, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha,
+                a.seeds)
     elif a.part == "roll":
-        roll(a.model, a.cycles, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation)
+        roll(a.model, a.cycles or 2, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation)
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
