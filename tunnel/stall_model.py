@@ -1,7 +1,8 @@
 """The regularised stall model: spanwise smoothing of the circulation past the stall.
 
 With ``stall_model = "regularised"`` (docs/theory.md section 2) the lifting line's
-F1 (`tunnel.lifting_line`) carries the term
+F1 (`tunnel.lifting_line`) carries the term, and F2's own induced angle carries it
+divided by pi c |V_N| (`tunnel.lifting_line.Evaluator._smoothed`),
 
     - mu_i (D Gamma)_i,   mu_i = k c_i^2 m_i,   m_i = max(0, -dcl_i/dalpha, -s_i),
 
