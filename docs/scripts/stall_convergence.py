@@ -43,7 +43,10 @@ Markdown table and writes its figure to docs/figures/.
   the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
   the kept cycles, its standard error, and the response's period in rig periods.
 
-``static --panels 64 128`` sweeps other panel counts (the figure's name then carries them).
+``static --panels 64 128`` sweeps other panel counts (the figure's name then carries them);
+``static --increment 0.25 --fine-from 13`` sweeps 0, 4, 8, 12 deg and then 13-30 deg by 0.25
+deg (the table keeps the whole degrees; stderr counts the angles from 15 deg whose pattern
+holds a one-panel cell past the drop).
 """
 
 from __future__ import annotations
@@ -89,11 +92,24 @@ def _table(header, alpha, columns, fmt):
         print(f"| {a:g} | " + " | ".join(fmt(col[i]) for col in columns) + " |")
 
 
-def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64)):
+def one_panel_cells(alpha_eff_deg):
+    """Whether a stall pattern holds a cell (a run of panels past cl_max, 15 deg) one panel
+    wide with its panel past the drop (19 deg), and the number of cells."""
+    past = np.concatenate([[False], alpha_eff_deg > 15.0, [False]])
+    edges = np.flatnonzero(np.diff(past.astype(int)))
+    runs = list(zip(edges[::2], edges[1::2]))
+    return any(hi - lo == 1 and alpha_eff_deg[lo] > 19.0 for lo, hi in runs), len(runs)
+
+
+def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fine_from=None):
     import matplotlib.pyplot as plt
 
-    sweep = np.round(np.arange(0.0, 30.0 + 1e-9, increment), 9)
-    whole = np.isclose(sweep, np.round(sweep))
+    if fine_from is None:
+        sweep = np.round(np.arange(0.0, 30.0 + 1e-9, increment), 9)
+    else:   # 0, 4, 8, ... below ``fine_from`` (the attached branch, unique there), then ``increment``
+        sweep = np.round(np.concatenate([np.arange(0.0, fine_from - 1e-9, 4.0),
+                                         np.arange(fine_from, 30.0 + 1e-9, increment)]), 9)
+    whole = np.isclose(sweep, np.round(sweep)) & (sweep >= (0.0 if fine_from is None else fine_from))
     alpha = sweep[whole]
     cls, flags = {}, {}
     for n in counts:
@@ -101,10 +117,15 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64)):
         _, run = _static(model, n, sweep, separation)
         cls[n] = run.reduction["CL"][whole]
         flags[n] = np.array([c.attrs["converged"] for c in run.cases])[whole]
-        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} unconverged: "
+        pats = [one_panel_cells(c.panels["alpha_eff_deg"][-1]) for c in run.cases]
+        post = sweep >= 15.0
+        print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} unconverged, one-panel cells past the "
+              f"drop at {sum(p[0] for p, q in zip(pats, post) if q)} of {int(post.sum())} angles from 15 deg, "
+              f"up to {max(p[1] for p in pats)} cells: "
               + " ".join(f"{a:g}:{v:.4f}" for a, v in zip(alpha, cls[n])), file=sys.stderr, flush=True)
     print(f"Static up-sweep CL, basic wing, `--stall-model {model} --separation {separation}`, "
-          f"increments of {increment:g} deg (* = unconverged)\n")
+          f"increments of {increment:g} deg" + ("" if fine_from is None else f" from {fine_from:g} deg")
+          + " (* = unconverged)\n")
     cols = [[f"{v:.4f}" + ("" if ok else "*") for v, ok in zip(cls[n], flags[n])] for n in counts]
     diffs = [np.abs(cls[b] - cls[a]) for a, b in zip(counts[:-1], counts[1:])]
     cols += [[f"{d:.4f}" for d in dd] for dd in diffs]
@@ -123,6 +144,7 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64)):
     fig.tight_layout()
     memory = "" if separation == "static" else f"-{separation}"
     tag = "" if tuple(counts) == (8, 16, 32, 64) else "-" + "-".join(str(n) for n in counts)
+    tag += "" if increment == 1.0 else f"-inc{increment:g}"
     fig.savefig(FIG / f"stall_static_{model}{memory}{tag}.png", dpi=100)
 
 
@@ -368,13 +390,15 @@ def main():
                    help="static: panel counts (8 16 32 64); roll, settled: (16 32 64); steps: (32 64)")
     p.add_argument("--alpha", type=float, nargs="+", default=None, help="roll: mean angles [deg] (0 2 ... 40)")
     p.add_argument("--increment", type=float, default=1.0, help="static: the sweep's increment [deg] (1)")
+    p.add_argument("--fine-from", type=float, default=None,
+                   help="static: sweep 0, 4, 8, ... below this angle [deg], then by --increment")
     p.add_argument("--discard", type=int, default=4, help="settled: leading cycles discarded (4)")
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 5], help="settled: asymmetric-seed steps (0 5)")
     p.add_argument("--separation", default="static", choices=("static", "memory"),
                    help="static, roll: the separation option (memory: a static sweep settles at each angle)")
     a = p.parse_args()
     if a.part == "static":
-        static(a.model, a.separation, a.increment, tuple(a.panels or (8, 16, 32, 64)))
+        static(a.model, a.separation, a.increment, tuple(a.panels or (8, 16, 32, 64)), a.fine_from)
     elif a.part == "settled":
         settled(a.model, a.separation, a.cycles or 12, a.discard, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha,
                 a.seeds)
