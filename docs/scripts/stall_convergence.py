@@ -93,12 +93,10 @@ def _table(header, alpha, columns, fmt):
 
 
 def one_panel_cells(alpha_eff_deg):
-    """Whether a stall pattern holds a cell (a run of panels past cl_max, 15 deg) one panel
-    wide with its panel past the drop (19 deg), and the number of cells."""
-    past = np.concatenate([[False], alpha_eff_deg > 15.0, [False]])
-    edges = np.flatnonzero(np.diff(past.astype(int)))
-    runs = list(zip(edges[::2], edges[1::2]))
-    return any(hi - lo == 1 and alpha_eff_deg[lo] > 19.0 for lo, hi in runs), len(runs)
+    """Whether a stall pattern holds a cell (a run of panels past cl_max, 15 deg, `cell_runs`)
+    one panel wide with its panel past the drop (19 deg), and the number of cells."""
+    runs = cell_runs(alpha_eff_deg > 15.0)
+    return any(length == 1 and alpha_eff_deg[start] > 19.0 for start, length in runs), len(runs)
 
 
 def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fine_from=None):
@@ -111,6 +109,7 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
                                          np.arange(fine_from, 30.0 + 1e-9, increment)]), 9)
     whole = np.isclose(sweep, np.round(sweep)) & (sweep >= (0.0 if fine_from is None else fine_from))
     alpha = sweep[whole]
+    post = sweep >= 15.0
     cls, flags = {}, {}
     for n in counts:
         t = time.time()
@@ -118,7 +117,6 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
         cls[n] = run.reduction["CL"][whole]
         flags[n] = np.array([c.attrs["converged"] for c in run.cases])[whole]
         pats = [one_panel_cells(c.panels["alpha_eff_deg"][-1]) for c in run.cases]
-        post = sweep >= 15.0
         print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} unconverged, one-panel cells past the "
               f"drop at {sum(p[0] for p, q in zip(pats, post) if q)} of {int(post.sum())} angles from 15 deg, "
               f"up to {max(p[1] for p in pats)} cells: "
