@@ -2,8 +2,9 @@
 
 * Ctrl-C while solving gives one line, exit code 130, no traceback and no partial output
   (issue item 10: 116 lines, two tracebacks and numba's CPUDispatcher SystemError).
-* SIGKILL at every write point of the output transaction, and at random moments of a real run,
-  leaves the old output set byte-identical or the new set complete (issue item 1, the kill test).
+* A kill at every write point of the output transaction (the state it leaves copied at each event,
+  and real SIGKILLs on both sides of the commit point), and SIGKILL at random moments of a real run,
+  leave the old output set byte-identical or the new set complete (issue item 1, the kill test).
 * SIGKILL of ``tunnel batch --workers 2`` leaves no worker running (issue item 8).
 * Two runs with the same ``--out``: the second is refused in one line (issue item 1).
 """
@@ -111,16 +112,22 @@ def test_second_run_on_the_same_out_is_refused(tmp_path):
 # --------------------------------------------------------------------------- kill test
 
 _KILLER = textwrap.dedent("""
-    # Write a result over an existing one, SIGKILLing this process at write event number K:
-    # every rename, file flush, figure save and HDF5 dataset write of the transaction counts.
-    import os, signal, sys
+    # Write a result over an existing one, with an action at each write event of the transaction:
+    # every rename, file flush, figure save and HDF5 dataset write counts.  K > 0: SIGKILL this
+    # process at event number K.  K = 0: at every event copy the output directory, as it stands,
+    # to <argv[3]>/<event>: what a SIGKILL at that event would leave (the process is stopped
+    # while it copies; data it still holds in its own buffers is in neither).
+    import os, shutil, signal, sys
     sys.path.insert(0, {tests!r})
     K = int(sys.argv[1])
+    out = sys.argv[2]
     count = [0]
 
     def tick():
         count[0] += 1
-        if count[0] == K:
+        if K == 0:
+            shutil.copytree(os.path.dirname(out), os.path.join(sys.argv[3], str(count[0])), symlinks=True)
+        elif count[0] == K:
             os.kill(os.getpid(), signal.SIGKILL)
 
     from tunnel.io import transaction, hdf5
@@ -142,61 +149,75 @@ _KILLER = textwrap.dedent("""
     Figure.savefig = savefig
 
     from factories import {factory}
-    transaction.write_result(sys.argv[2], {factory}(), "new", dpi=30)
+    transaction.write_result(out, {factory}(), "new", dpi=30)
     print("events", count[0])
 """)
 
 
-def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
-    """The kill test, deterministic part: SIGKILL at each of the transaction's write events in
-    turn.  After the next writer's recovery the directory holds the old set byte for byte or
-    the new set complete; before recovery no figure is ever truncated."""
-    from factories import roll_osc_run
+def _recovered_outcome(directory: Path, old: dict[str, bytes], where) -> str:
+    """Check the directory a killed writer left, recover it as the next writer does, and say
+    which set it holds: "old" (byte for byte) or "new" (complete)."""
     from tunnel.io.hdf5 import previous_outputs
-    from tunnel.io.transaction import Transaction, write_result
+    from tunnel.io.transaction import Transaction
 
-    out_dir = tmp_path / "out"
+    for name, data in _snapshot(directory).items():     # never a truncated figure, even before recovery
+        if name.endswith(".png"):
+            assert data.endswith(b"IEND\xaeB`\x82"), (where, name)
+    Transaction(directory / "r.h5").abort()              # the next writer: recovers, then gives up
+    after = _snapshot(directory)
+    assert not any(p.name.startswith(".") for p in directory.iterdir()), where
+    if after == old:
+        return "old"
+    assert _is_complete_set(directory, "r.h5"), where
+    assert h5py.File(directory / "r.h5").attrs["tunnel_version"] == "new", where
+    assert set(after) == {"r.h5", *previous_outputs(directory / "r.h5")}, where
+    return "new"
+
+
+def _fresh_copy(directory: Path, old: dict[str, bytes]) -> None:
+    import shutil
+    if directory.exists():
+        shutil.rmtree(directory)
+    directory.mkdir()
+    for name, data in old.items():
+        (directory / name).write_bytes(data)
+
+
+def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
+    """The kill test, deterministic part: a kill at each of the transaction's write events in
+    turn.  After the next writer's recovery the directory holds the old set byte for byte or
+    the new set complete; before recovery no figure is ever truncated.
+
+    One writer copies the directory at every event (the state a SIGKILL there leaves, recovered
+    and checked one copy at a time), and real SIGKILLs at the last event that leaves the old set
+    and the first that leaves the new one must give the same outcomes as the copies."""
+    from factories import roll_osc_run
+    from tunnel.io.transaction import write_result
+
     base = tmp_path / "base"
     write_result(base / "r.h5", roll_osc_run(alphas_deg=(0.0, 30.0)), "old", dpi=30)
     old = _snapshot(base)
     script = tmp_path / "killer.py"
     script.write_text(_KILLER.format(tests=str(Path(__file__).parent), factory="roll_osc_run"))
-    outcomes = []
-    k = 1
-    while True:
-        if out_dir.exists():
-            for p in out_dir.iterdir():
-                if p.is_dir():
-                    import shutil
-                    shutil.rmtree(p)
-                else:
-                    p.unlink()
-        else:
-            out_dir.mkdir()
-        for name, data in old.items():
-            (out_dir / name).write_bytes(data)
+
+    out_dir, states = tmp_path / "out", tmp_path / "states"
+    _fresh_copy(out_dir, old)
+    res = subprocess.run([sys.executable, str(script), "0", str(out_dir / "r.h5"), str(states)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and res.stdout.startswith("events"), res.stderr
+    events = int(res.stdout.split()[1])
+    assert sorted(int(p.name) for p in states.iterdir()) == list(range(1, events + 1))
+    outcomes = [_recovered_outcome(states / str(k), old, k) for k in range(1, events + 1)]
+    assert "old" in outcomes and "new" in outcomes      # both sides of the commit point hit
+    assert outcomes == sorted(outcomes, reverse=True)   # the old set up to the commit point, the new after it
+
+    last_old = outcomes.index("new")                    # event numbers start at 1
+    for k in (last_old, last_old + 1):
+        _fresh_copy(out_dir, old)
         res = subprocess.run([sys.executable, str(script), str(k), str(out_dir / "r.h5")], capture_output=True,
                              text=True, timeout=300)
-        if res.returncode == 0:
-            assert res.stdout.startswith("events")
-            break
         assert res.returncode == -signal.SIGKILL, res.stderr
-        visible = {n: d for n, d in _snapshot(out_dir).items()}
-        for name, data in visible.items():        # never a truncated figure, even before recovery
-            if name.endswith(".png"):
-                assert data.endswith(b"IEND\xaeB`\x82"), (k, name)
-        Transaction(out_dir / "r.h5").abort()      # the next writer: recovers, then gives up
-        after = _snapshot(out_dir)
-        if after == old:
-            outcomes.append("old")
-        else:
-            assert _is_complete_set(out_dir, "r.h5"), k
-            assert h5py.File(out_dir / "r.h5").attrs["tunnel_version"] == "new"
-            assert set(after) == {"r.h5", *previous_outputs(out_dir / "r.h5")}
-            outcomes.append("new")
-        assert not any(p.name.startswith(".") for p in out_dir.iterdir())
-        k += 1
-    assert outcomes and "old" in outcomes and "new" in outcomes      # both sides of the commit point hit
+        assert _recovered_outcome(out_dir, old, f"SIGKILL at event {k}") == outcomes[k - 1]
 
 
 @pytest.mark.slow
