@@ -129,7 +129,10 @@ def solver_options_of(rig, **extra):
     """`tunnel.config.solver_options`: the configuration's wake and core (unset: the solver's defaults)."""
     from tunnel.config import solver_options
 
-    return solver_options(rig, **extra)
+    try:
+        return solver_options(rig, **extra)
+    except ValueError as exc:       # a combination the options refuse (each key alone is validated before)
+        fail(f"--stall-model / --separation (or the rig's stall_model / separation): {exc}")
 
 
 def assess_run(rig, spec, options, changes: dict, source, distance: bool = False) -> list[str]:
@@ -497,8 +500,10 @@ BranchesOpt = Annotated[bool, typer.Option(
     "--branches", help="Also map the static branches over the angles the run passes through and record, "
                        "step by step, which one the solution is nearest (/cases/NNNN/branch, /branch_map).")]
 StallOpt = Annotated[Optional[str], typer.Option(
-    "--stall-model", help="paper (default: the seed paper's lifting line) or regularised (smoothed on the "
-                          "chord above the stall; docs/theory.md section 2).")]
+    "--stall-model", help="paper (default: the seed paper's lifting line), regularised (the circulation "
+                          "smoothed on the chord above the stall) or spread (the separation past the stall "
+                          "shared along the span over half a chord; numpy path, static separation only); "
+                          "docs/theory.md section 2.")]
 SepOpt = Annotated[Optional[str], typer.Option(
     "--separation", help="static (default: the section table's lift) or memory (the separation point lags "
                          "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "

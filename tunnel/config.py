@@ -82,7 +82,7 @@ AirAngle = Annotated[float, Field(gt=-90, lt=90)]
 Units = Literal["ft-slug-s", "m-kg-s"]
 FarWake = Literal["closure", "truncate"]
 #: `tunnel.options.SolverOptions.stall_model` (None: the solver's default, the paper's model).
-StallModel = Literal["paper", "regularised"]
+StallModel = Literal["paper", "regularised", "spread"]
 #: `tunnel.options.SolverOptions.separation` (None: the solver's default, the table's lift).
 Separation = Literal["static", "memory"]
 Count = Annotated[int, Field(ge=0)]

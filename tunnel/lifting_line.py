@@ -56,8 +56,8 @@ import numpy as np
 
 from tunnel.induction import mirror_sum
 from tunnel.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
-from tunnel.stall_model import (STALL_MODELS, SMOOTHING_K, smoothing_arguments, smoothing_coefficient,
-                                spanwise_neighbours, stall_points)
+from tunnel.stall_model import (STALL_MODELS, SMOOTHING_K, SeparationSpread, smoothing_arguments,
+                                smoothing_coefficient, spanwise_neighbours, spread_lift, stall_points)
 
 TWO_PI = 2.0 * np.pi
 
@@ -99,6 +99,7 @@ class PanelSystem:
         (the mean of their widths), w_i the panel's width (0 where there is no neighbour)
     stall : (n, 4) each panel's section stall points: alpha_stall_pos, cl there,
         alpha_stall_neg, cl there [rad, -] (the regularised model's secant slope)
+    spread : the spread model's `tunnel.stall_model.SeparationSpread`, or None
     """
 
     chord_dir: np.ndarray
@@ -115,6 +116,7 @@ class PanelSystem:
     neighbour: np.ndarray | None = None
     neighbour_coef: np.ndarray | None = None
     stall: np.ndarray | None = None
+    spread: SeparationSpread | None = None
 
     @classmethod
     def build(cls, lattice, sections, stall_model: str = "paper") -> "PanelSystem":
@@ -136,10 +138,11 @@ class PanelSystem:
         singles = np.concatenate([lattice.in_plane, lattice.lone]).astype(int)
         neighbour, coef = spanwise_neighbours(lattice)
         k = SMOOTHING_K if stall_model == "regularised" else 0.0
+        stall = stall_points(sections, lattice.section)
+        spread = SeparationSpread(lattice, sections, stall) if stall_model == "spread" else None
         return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
                    lattice.pairs, singles, basis, np.linalg.inv(basis), k,
-                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef,
-                   stall_points(sections, lattice.section))
+                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef, stall, spread)
 
 
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -166,6 +169,8 @@ class Evaluator:
         table's, or with memory the lift of the separation point advanced with the step
         and its total derivative."""
         if self.memory is None:
+            if self.s.spread is not None:
+                return spread_lift(self.s, alpha)
             cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
             return cl, dcl
         cl, dcl, _ = self.memory.section_lift(alpha, sel)
@@ -245,6 +250,10 @@ class Evaluator:
         J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
         if s.smoothing > 0.0:
             self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
+        if s.spread is not None:        # the section lift depends on every panel's angle
+            D = spread_lift(s, alpha, matrix=True)[1]
+            J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
+            J[:, n:, n:] = eye - D / TWO_PI
         return J
 
     def _smoothing_jacobian(self, J, cl, dcl, gamma, vn, dvn, alpha, sel):
@@ -311,7 +320,7 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled() is not None and memory is None:      # the compiled Newton evaluates the residual itself
+    if compiled() is not None and memory is None and system.spread is None:   # the compiled Newton evaluates it
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -356,7 +365,8 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
 
 
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    mod = compiled() if ev.memory is None else None       # the compiled Newton knows the table only
+    # the compiled Newton knows the table's lift only (neither memory nor the spread model's)
+    mod = compiled() if ev.memory is None and system.spread is None else None
     if mod is not None:
         try:
             return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)

@@ -94,6 +94,7 @@ class Model:
     table_points: int = field(init=False)        # the tables' samples per half turn, and their spacing
     table_step: float = field(init=False)
     smoothing: tuple = field(init=False)         # the regularised stall model's arguments
+    table_system: lifting_line.PanelSystem = field(init=False)   # the table's lift (spread: the first solve)
     flip_groups: list = field(init=False)        # mirror groups of panels in panel order
 
     def __post_init__(self):
@@ -116,6 +117,8 @@ class Model:
         set_(self, "table_points", int(TABLE_POINTS))
         set_(self, "table_step", float(TABLE_STEP))
         set_(self, "smoothing", stall_model.smoothing_arguments(self.system))
+        set_(self, "table_system", self.system if self.system.spread is None
+             else replace(self.system, spread=None))
         mc = self.moment_center
         set_(self, "points", np.concatenate([lat.control, lat.midpoint]) - mc)
         set_(self, "trailing_edge", np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc)

@@ -27,9 +27,10 @@ class SolverOptions:
         Vortex core radius in reference chords (0 allowed: the singular law);
         None takes the model, `default_core_radius` (trailing-edge
         boundary-layer thickness, capped by a fraction of the panel width).
-    stall_model : {"paper", "regularised"}
-        The paper's lifting line, or the one regularised on the chord above the
-        stall (`tunnel.stall_model`, docs/theory.md section 2).
+    stall_model : {"paper", "regularised", "spread"}
+        The paper's lifting line, the one regularised on the chord above the
+        stall, or the one whose separation past the stall is shared along the
+        span over half a chord (`tunnel.stall_model`, docs/theory.md section 2).
     separation : {"static", "memory"}
         The section lift from the table (the flow separation in equilibrium with
         the angle), or with the one-state separation lag of `tunnel.dynamic_stall`
@@ -61,3 +62,6 @@ class SolverOptions:
         if self.separation not in dynamic_stall.SEPARATIONS:
             raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "
                              f"(got {self.separation!r})")
+        if self.stall_model == "spread" and self.separation == "memory":
+            raise ValueError("stall_model: 'spread' shares the static separation point along the span; "
+                             "with separation 'memory' it is not implemented (use 'regularised' for memory)")

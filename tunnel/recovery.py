@@ -15,6 +15,7 @@ import numpy as np
 
 from tunnel import lifting_line
 from tunnel.guesses import circulation_for
+from tunnel.stall_model import past_stall
 
 
 def merge_solution(base, other, rows, other_rows):
@@ -33,7 +34,30 @@ def merge_solution(base, other, rows, other_rows):
 
 
 def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
-    """Solve, and re-solve unconverged cases from other starting guesses.
+    """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
+
+    Under the spread stall model the table's lift is solved first, exactly as under the
+    paper model (the fused pass ``first`` included), and its solution is kept for every
+    case that converged with no panel past a stall: there the two models' equations are the
+    same bit for bit (`tunnel.stall_model.spread_lift`).  The other cases are solved again
+    with the spread lift from the step's guesses (on the numpy path); their iterations are
+    those of both solves.
+    """
+    if model.system.spread is None:
+        return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first,
+                            memory)
+    sol = solve_system(model, model.table_system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first)
+    rows = np.nonzero(~sol.converged | np.any(past_stall(model.system, sol.alpha_eff), axis=1))[0]
+    if rows.size == 0:
+        return sol
+    own = solve_system(model, model.system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
+                       gamma_guess[rows], lambda: alpha_kin()[rows])
+    return merge_solution(sol, own, rows, np.arange(rows.size))
+
+
+def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
+    """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
+    re-solve unconverged cases from other starting guesses.
 
     First with every panel within 2 deg of its stall angle guessed past the stall
     (the paper's rule for stalled panels, extended to panels at the stall), then
@@ -46,9 +70,9 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     o = model.options
     kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
     if first is None:
-        sol = lifting_line.solve(model.system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
+        sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
-        sol = lifting_line.resume(model.system, v_fixed, A, speed, *first, **kw)
+        sol = lifting_line.resume(system, v_fixed, A, speed, *first, **kw)
     margin = math.radians(2.0)
     for attempt in range(2):
         bad = np.nonzero(~sol.converged)[0]
@@ -61,18 +85,18 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
         else:
             a_new = alpha_kin()[bad]
         g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
-        retry = lifting_line.solve(model.system, v_fixed[bad], A[bad], speed[bad], a_new, g_new,
+        retry = lifting_line.solve(system, v_fixed[bad], A[bad], speed[bad], a_new, g_new,
                                    memory=None if memory is None else memory.take(bad), **kw)
         better = retry.converged | (retry.residual < sol.residual[bad])
         if np.any(better):
             sol = merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
     bad = np.nonzero(~sol.converged)[0]
     if bad.size:
-        sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory)
+        sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
     return sol
 
 
-def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None):
+def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -98,7 +122,8 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     a_new = a_new.reshape(nb * G, -1)
     rows = np.repeat(bad, G)
     g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[rows] ** 2, axis=-1)))
-    cand = lifting_line.solve(model.system, v_fixed[rows], A[rows], speed[rows], a_new, g_new,
+    cand = lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
+                              a_new, g_new,
                               memory=None if memory is None else memory.take(rows), **kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)

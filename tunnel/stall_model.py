@@ -20,14 +20,22 @@ import numpy as np
 
 TWO_PI = 2.0 * np.pi
 
-#: The stall models: the paper's lifting line, and the one regularised on the chord.
-STALL_MODELS = ("paper", "regularised")
+#: The stall models: the paper's lifting line, the one regularised on the chord (a smoothing of
+#: the circulation), and the one whose separation spreads along the span over a chord (`spread_lift`).
+STALL_MODELS = ("paper", "regularised", "spread")
 
 #: Smoothing coefficient k of the regularised model, mu = k c^2 m (m the post-stall slope, `stall_slope`)
 #: (the implicit smoothing of Li, Gaunaa, Pirrung & Lonbaek as implemented in the
 #: Vortex Step Method, k = 0.035, with the area taken as the local chord squared;
 #: docs/theory.md section 2).
 SMOOTHING_K = 0.035
+
+#: The spread model's Gaussian: its standard deviation in local chords (docs/theory.md section 2,
+#: "The separation spread over a chord").  The lifting line is a theory of spanwise variations
+#: long against the chord; at sigma = c/2 the Gaussian passes a wave of 4 chords at 73 %, cuts one
+#: of 2 chords to 29 % and one of a chord to 0.7 %: the separated flow is not resolved below the
+#: chord, the scale of the separated region itself.
+SPREAD_SIGMA_CHORDS = 0.5
 
 
 def stall_points(sections, index) -> np.ndarray:
@@ -128,3 +136,94 @@ def memory_coefficient(system, lag, alpha_old, ds, mu_old=None):
     if mu_old is None:
         return target
     return lag.relax(mu_old, target, ds)
+
+
+class SeparationSpread:
+    """The spread model's constants: each panel's Gaussian weights over its surface, in an
+    order that mirror images share, the same weights as a dense matrix, Kirchhoff's
+    separation point of every section and its value at the two stalls.
+
+    order : (n, n) int, row i: the panels in the order of their distance from panel i (3-D,
+        between mid-spans), the inboard one first at equal distances, then the other surfaces'
+    weight : (n, n) the normalised weights in that order, w_j exp(-d^2 / (2 sigma_i^2)),
+        sigma_i = SPREAD_SIGMA_CHORDS c_i, w_j the panel width; 0 on other surfaces
+    kernel : (n, n) the same weights by panel (kernel[i, order[i, k]] = weight[i, k])
+    kirchhoff : `tunnel.dynamic_stall.KirchhoffSections`
+    f_stall : (n, 2) f_st at the positive and the negative stall angle of each panel's section
+
+    Sums over a row are taken in ``order``: mirror images then add the same numbers in the
+    same order, so a mirror-symmetric state gives mirror-symmetric sums bit for bit.
+    """
+
+    def __init__(self, lattice, sections, stall, sigma_chords: float | None = None):
+        from tunnel.dynamic_stall import KirchhoffSections
+
+        sigma_chords = SPREAD_SIGMA_CHORDS if sigma_chords is None else sigma_chords
+        mid = np.asarray(lattice.midpoint, dtype=float)
+        surf = np.asarray(lattice.surface)
+        width = np.asarray(lattice.width, dtype=float)
+        chord = np.asarray(lattice.chord, dtype=float)
+        n = len(surf)
+        order = np.zeros((n, n), dtype=np.int64)
+        weight = np.zeros((n, n))
+        for i in range(n):
+            same = surf == surf[i]
+            dist = np.linalg.norm(mid - mid[i], axis=1)
+            outboard = np.sign(mid[i, 1]) * (mid[:, 1] - mid[i, 1]) > 0.0
+            # this surface nearest first (inboard first at equal distance), then the others
+            order[i] = np.lexsort((outboard, dist, ~same))
+            d = dist[order[i]]
+            g = np.where(same[order[i]], width[order[i]] * np.exp(-0.5 * (d / (sigma_chords * chord[i])) ** 2), 0.0)
+            weight[i] = g / np.sum(g)
+        kernel = np.zeros((n, n))
+        np.put_along_axis(kernel, order, weight, axis=1)
+        self.sigma_chords = float(sigma_chords)
+        self.order, self.weight, self.kernel = order, weight, kernel
+        self.kirchhoff = KirchhoffSections(sections)
+        index = np.asarray(lattice.section)
+        self.f_stall = np.stack([self.kirchhoff.static(index, stall[:, 0]).f,
+                                 self.kirchhoff.static(index, stall[:, 2]).f], axis=1)
+
+
+def _beyond(system, r):
+    return r > system.stall[:, 0], r < system.stall[:, 2]
+
+
+def past_stall(system, alpha) -> np.ndarray:
+    """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it)."""
+    up, down = _beyond(system, alpha - TWO_PI * np.rint(alpha / TWO_PI))
+    return up | down
+
+
+def spread_lift(system, alpha, matrix: bool = False):
+    """The spread model's section lift at the angles ``alpha`` (C, n) and its derivative.
+
+    The separation deficit past the stall, d_j = f_st(alpha_stall) - f_st(alpha_j) (the
+    separation point's fall from its value at the stall, 0 between the two stalls), is
+    shared over the span: each section's separation point is f_st(alpha_i) + d_i - (G d)_i,
+    G the Gaussian of `SeparationSpread`, and its lift Kirchhoff's at that point,
+
+        cl_i = cl_st(alpha_i) + (d_i - (G d)_i) delta(alpha_i),   delta = cl_inv - cl_fs,
+
+    (`tunnel.dynamic_stall.KirchhoffSections.lift`).  The section's own angle still sets its
+    lift at a fixed separation point (a positive slope); only the separation is shared.
+    Where no panel is past a stall, d = 0 and cl is the table's bit for bit.
+
+    Returns cl and d cl_i / d alpha_i (C, n); with ``matrix``: cl and d cl_i / d alpha_j (C, n, n).
+    """
+    sp = system.spread
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    st = sp.kirchhoff.static(system.section, r)
+    up, down = _beyond(system, r)
+    beyond = up | down
+    d = np.where(beyond, np.where(up, sp.f_stall[:, 0], sp.f_stall[:, 1]) - st.f, 0.0)
+    dd = np.where(beyond, -st.df, 0.0)
+    lag = d - np.sum(sp.weight * np.take(d, sp.order, axis=-1), axis=-1)
+    cl = st.cl + lag * st.delta
+    own = st.dcl + lag * st.ddelta + dd * st.delta
+    if not matrix:
+        return cl, own - st.delta * np.diagonal(sp.kernel) * dd
+    D = -(st.delta[..., :, None] * sp.kernel * dd[..., None, :])
+    idx = np.arange(alpha.shape[-1])
+    D[..., idx, idx] += own
+    return cl, D

@@ -3,7 +3,7 @@
 
 Run from the repository root:
 
-    python docs/scripts/flight_stall_models.py [--model regularised|paper] [--wing-panels 8 16]
+    python docs/scripts/flight_stall_models.py [--model regularised|paper|spread] [--wing-panels 8 16]
         [--separation static|memory]
 
 Each wing panel of the specimen is split into ``wing-panels / 8`` equal panels
@@ -85,7 +85,7 @@ def mush(case) -> str:
 
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
+    p.add_argument("--model", default="regularised", choices=("paper", "regularised", "spread"))
     p.add_argument("--wing-panels", type=int, nargs="+", default=[8, 16])
     p.add_argument("--separation", default="static", choices=("static", "memory"))
     args = p.parse_args()

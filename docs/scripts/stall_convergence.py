@@ -1,8 +1,8 @@
-"""Mesh convergence above the stall, paper and regularised stall models (docs/validation.md, section 10).
+"""Mesh convergence above the stall, paper, regularised and spread stall models (docs/validation.md, section 10).
 
 Run from the repository root:
 
-    python docs/scripts/stall_convergence.py static [--model paper|regularised] [--separation static|memory]
+    python docs/scripts/stall_convergence.py static [--model paper|regularised|spread] [--separation static|memory]
         [--increment 1]
     python docs/scripts/stall_convergence.py roll [--model ...] [--separation ...] [--cycles 2] [--steps 60]
         [--panels 16 32 64] [--alpha 0 2 ... 40]
@@ -43,6 +43,8 @@ Markdown table and writes its figure to docs/figures/.
   the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
   the kept cycles, its standard error, and the response's period in rig periods.
 
+``--spread-sigma S`` runs the spread model with its Gaussian's sigma S chords instead of 0.5 (a
+sensitivity study; its figures carry ``-sigmaS``).
 ``static --panels 64 128`` sweeps other panel counts (the figure's name then carries them);
 ``static --increment 0.25 --fine-from 13`` sweeps 0, 4, 8, 12 deg and then 13-30 deg by 0.25
 deg (the table keeps the whole degrees; stderr counts the angles from 15 deg whose pattern
@@ -68,6 +70,8 @@ from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation
 from tunnel.options import SolverOptions  # noqa: E402
 
 FIG = ROOT / "docs" / "figures"
+#: The figures' suffix for a run with ``--spread-sigma`` (a sensitivity study of the spread model's width).
+SIGMA_TAG = ""
 
 
 def refined(spec, n_panels):
@@ -143,7 +147,7 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
     memory = "" if separation == "static" else f"-{separation}"
     tag = "" if tuple(counts) == (8, 16, 32, 64) else "-" + "-".join(str(n) for n in counts)
     tag += "" if increment == 1.0 else f"-inc{increment:g}"
-    fig.savefig(FIG / f"stall_static_{model}{memory}{tag}.png", dpi=100)
+    fig.savefig(FIG / f"stall_static_{model}{memory}{tag}{SIGMA_TAG}.png", dpi=100)
 
 
 def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static"):
@@ -181,7 +185,7 @@ def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="stat
     ax.legend()
     fig.tight_layout()
     memory = "" if separation == "static" else f"-{separation}"
-    fig.savefig(FIG / f"stall_roll_{model}{memory}-{'-'.join(map(str, counts))}.png", dpi=100)
+    fig.savefig(FIG / f"stall_roll_{model}{memory}-{'-'.join(map(str, counts))}{SIGMA_TAG}.png", dpi=100)
 
 
 def cell_runs(stalled):
@@ -381,7 +385,7 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
                                             "patterns", "settled"))
-    p.add_argument("--model", default="regularised", choices=("paper", "regularised"))
+    p.add_argument("--model", default="regularised", choices=("paper", "regularised", "spread"))
     p.add_argument("--cycles", type=int, default=None, help="roll: cycles (2); settled: (12)")
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--panels", type=int, nargs="+", default=None,
@@ -394,7 +398,15 @@ def main():
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 5], help="settled: asymmetric-seed steps (0 5)")
     p.add_argument("--separation", default="static", choices=("static", "memory"),
                    help="static, roll: the separation option (memory: a static sweep settles at each angle)")
+    p.add_argument("--spread-sigma", type=float, default=None,
+                   help="spread model: the Gaussian's sigma in chords, for a sensitivity study (the model's: 0.5)")
     a = p.parse_args()
+    if a.spread_sigma is not None:
+        global SIGMA_TAG
+        from tunnel import stall_model
+        stall_model.SPREAD_SIGMA_CHORDS = a.spread_sigma
+        SIGMA_TAG = f"-sigma{a.spread_sigma:g}"
+        print(f"# spread model with sigma = {a.spread_sigma:g} chords (a sensitivity study)", file=sys.stderr)
     if a.part == "static":
         static(a.model, a.separation, a.increment, tuple(a.panels or (8, 16, 32, 64)), a.fine_from)
     elif a.part == "settled":

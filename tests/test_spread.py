@@ -1,0 +1,171 @@
+"""The spread stall model (`--stall-model spread`): the separation deficit past the stall shared
+along the span by a Gaussian of half a chord (docs/theory.md section 2, "The separation spread
+over a chord"; `tunnel.stall_model.spread_lift`).
+
+References: Kirchhoff's separation point as in `tunnel.dynamic_stall` (its own tests); the
+Gaussian's moments; central differences for the Jacobian; the issue's static bound (32 -> 64
+panels within 0.02 in CL) for the mesh convergence, measured in docs/validation.md section 10.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tunnel import stall_model
+from tunnel.geometry import discretize
+from tunnel.options import SolverOptions
+from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+from tests.conftest import ROOT
+from tests import test_regularised as reg
+
+
+def _spec(name="basic_wing"):
+    from tunnel.io.toml import load_specimen
+    return load_specimen(ROOT / "specimens" / f"{name}.toml")
+
+
+def _system(spec):
+    from tunnel.model import build_model
+    return build_model(spec, SolverOptions(stall_model="spread"), 103.0, 0.002377)
+
+
+def test_gaussian_weights():
+    """Each row sums to 1 (to round-off), is zero on the other surfaces, and at mid-semispan
+    on a fine wing its second moment is sigma^2 = (c/2)^2 to 1 % (the discrete Gaussian's
+    moment on panels of 0.095 c differs from the continuous one by about (w/sigma)^2 / 12 = 0.3 %).
+    Mirror images have the same weights in the same order, bit for bit."""
+    aero = _system(_spec("yankee"))
+    sp, lat = aero.system.spread, aero.lattice
+    assert np.allclose(sp.weight.sum(axis=1), 1.0, rtol=0, atol=1e-14)
+    surf = np.asarray(lat.surface)
+    assert np.all(sp.kernel[surf[:, None] != surf[None, :]] == 0.0)
+    for a, b in lat.pairs:
+        assert np.array_equal(sp.weight[a], sp.weight[b])
+        assert np.array_equal(sp.order[a], lat.mirror[sp.order[b]]) or np.array_equal(
+            np.asarray(lat.midpoint)[sp.order[a], 0], np.asarray(lat.midpoint)[sp.order[b], 0])
+    fine = _system(_spec().with_uniform_panels(0, 32)).system.spread
+    lat = discretize(_spec().with_uniform_panels(0, 32))
+    i = 16                                                     # mid-semispan of the left wing
+    mid = np.asarray(lat.midpoint)
+    m2 = np.sum(fine.kernel[i] * np.sum((mid - mid[i]) ** 2, axis=1))    # distances in 3-D (the dihedral)
+    sigma = stall_model.SPREAD_SIGMA_CHORDS * lat.chord[i]
+    assert abs(m2 / sigma**2 - 1.0) < 0.01
+
+
+@pytest.mark.parametrize("band", [(15.5, 18.5), (20.0, 40.0), (5.0, 25.0), (-40.0, -21.0)])
+def test_jacobian_matches_finite_differences(band, monkeypatch):
+    """The full d cl_i / d alpha_j of the shared separation in the Newton Jacobian, against
+    central differences of the residual, h = 1e-6: within 1e-6 of the largest entry
+    (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16 / h ~ 1e-10; the kink of the deficit
+    at the stall angle is avoided by the random angles, which miss it)."""
+    real = reg.build_model
+    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
+        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    aero, ev, g, alpha = reg._post_stall_state(band=band)
+    n = g.shape[1]
+    f1, f2, aux = ev.residual(g, alpha)
+    J = ev.jacobian(aux, slice(None), alpha)
+    h = 1e-6
+    fd = np.empty_like(J)
+    for k in range(2 * n):
+        dg, da = np.zeros_like(g), np.zeros_like(alpha)
+        (dg if k < n else da)[:, k % n] = h
+        p1, p2, _ = ev.residual(g + dg, alpha + da)
+        m1, m2, _ = ev.residual(g - dg, alpha - da)
+        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+    off = J[:, :n, n:].copy()
+    off[:, np.arange(n), np.arange(n)] = 0.0
+    assert np.max(np.abs(off)) > 0.0 or band == (5.0, 25.0)   # the lift couples the panels' angles
+
+
+def test_below_the_stall_the_models_are_bitwise_equal():
+    """Where no panel is past a stall the deficit is zero: the spread lift is the table's bit
+    for bit, and the step keeps the table's solve (the paper model's, compiled where numba
+    is), so a static sweep 0..12 deg both ways and a forced roll at 4 deg give the paper
+    model's bits."""
+    spec = _spec().with_uniform_panels(0, 8)
+    params = StaticParameters(alpha_deg=np.arange(0.0, 13.0, 2.0), direction="both")
+    reg._same_cases(run_static(spec, params, SolverOptions()),
+                    run_static(spec, params, SolverOptions(stall_model="spread")))
+    osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
+    reg._same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
+                    run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread")))
+
+
+def test_spread_lift_below_the_stall_is_the_table():
+    """The lift itself: angles between the stalls give the table's cl and slope bit for bit."""
+    aero = _system(_spec())
+    s = aero.system
+    alpha = np.radians(np.random.default_rng(3).uniform(-10.0, 14.0, size=(4, aero.lattice.n_panels)))
+    cl, dcl = stall_model.spread_lift(s, alpha)
+    ref_cl, ref_dcl, _, _ = s.sections.evaluate(s.section, alpha)
+    assert np.array_equal(cl, ref_cl) and np.array_equal(dcl, ref_dcl)
+
+
+def test_spread_model_is_mirror_exact_through_the_stall():
+    """Symmetric static sweep 14..24 deg at the paper's 8 panels: past the stall, converged,
+    Cl = Cn = CY = 0.0 exactly and the circulation mirror-symmetric bit for bit (the rows'
+    sums in the mirror-invariant order)."""
+    spec = _spec()
+    run = run_static(spec, StaticParameters(alpha_deg=np.arange(14.0, 25.0, 1.0), direction="up"),
+                     SolverOptions(stall_model="spread"))
+    lat = discretize(spec)
+    past = False
+    for c in run.cases:
+        assert c.attrs["converged"]
+        for name in ("Cl", "Cn", "CY"):
+            assert np.all(c.coefficients[name] == 0.0), name
+        gam = c.panels["gamma"][-1]
+        assert np.array_equal(gam[lat.pairs[:, 0]], gam[lat.pairs[:, 1]])
+        past |= bool(np.any(c.panels["stalled"][-1]))
+    assert past
+    assert run.rig["stall_model"] == "spread"
+
+
+@pytest.mark.slow
+def test_static_sweep_converges_with_the_mesh_and_has_one_cell():
+    """The up-sweep 0..30 deg at 32 and 64 panels across the basic wing: CL within 0.02 at every
+    angle (the issue's bound; measured 0.0113, and 0.0110 below the stall, where it is the
+    attached lifting line's own discretisation error: docs/validation.md section 10), every
+    angle converged, and at every angle one stall cell, a single run of panels past cl_max
+    about the root, as the lifting-line cell spacing of 6.7-10.7 chords allows on the
+    6.1-chord span (docs/theory.md section 2)."""
+    cl = {}
+    for n in (32, 64):
+        run = run_static(_spec().with_uniform_panels(0, n // 2), StaticParameters(
+            alpha_deg=np.arange(0.0, 31.0, 1.0), direction="up"), SolverOptions(stall_model="spread"))
+        assert all(c.attrs["converged"] for c in run.cases)
+        cl[n] = run.reduction["CL"]
+        for c in run.cases:
+            s = np.concatenate([[0], c.panels["stalled"][-1].astype(int), [0]])
+            assert np.count_nonzero(np.diff(s) == 1) <= 1, c.attrs["alpha_deg"]
+        assert np.any(run.cases[-1].panels["stalled"][-1])
+    assert np.max(np.abs(cl[32] - cl[64])) < 0.02
+
+
+def test_spread_with_memory_is_refused():
+    with pytest.raises(ValueError, match="stall_model: 'spread'"):
+        SolverOptions(stall_model="spread", separation="memory")
+
+
+def test_cli_stall_model_spread(tmp_path):
+    """`--stall-model spread` reaches the file; with `--separation memory` it is one line,
+    exit 2, nothing written."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli import app
+    from tunnel.io.hdf5 import read_run
+
+    spec = str(ROOT / "specimens" / "basic_wing.toml")
+    out = tmp_path / "ok.h5"
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--out", str(out),
+                                   "--no-png"])
+    assert res.exit_code == 0, res.output
+    assert read_run(out).rig["stall_model"] == "spread"
+    bad = tmp_path / "bad.h5"
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--separation",
+                                   "memory", "--out", str(bad)])
+    assert res.exit_code == 2 and "Traceback" not in res.output and not bad.exists()
+    assert len(res.output.strip().splitlines()) == 1, res.output
