@@ -36,23 +36,49 @@ def merge_solution(base, other, rows, other_rows):
 def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
     """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
 
-    Under the spread stall model the table's lift is solved first, exactly as under the
-    paper model (the fused pass ``first`` included), and its solution is kept for every
-    case that converged with no panel past a stall: there the two models' equations are the
-    same bit for bit (`tunnel.stall_model.spread_lift`).  The other cases are solved again
-    with the spread lift from the step's guesses (on the numpy path); their iterations are
-    those of both solves.
+    Under the spread stall model a case whose guess has no panel past a stall is solved
+    with the table's lift first, exactly as under the paper model (the fused pass
+    ``first`` included), and that solution is kept if it converged with no panel past a
+    stall: there the two models' equations are the same bit for bit
+    (`tunnel.stall_model.spread_lift`).  Every other case, and every case whose guess is
+    past the stall, is solved with the spread lift from the step's guesses (on the numpy
+    path); a case solved both ways reports the iterations of both.
     """
     if model.system.spread is None:
         return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first,
                             memory)
-    sol = solve_system(model, model.table_system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first)
-    rows = np.nonzero(~sol.converged | np.any(past_stall(model.system, sol.alpha_eff), axis=1))[0]
-    if rows.size == 0:
-        return sol
-    own = solve_system(model, model.system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
-                       gamma_guess[rows], lambda: alpha_kin()[rows])
-    return merge_solution(sol, own, rows, np.arange(rows.size))
+    C = alpha_guess.shape[0]
+    rows = np.nonzero(~np.any(past_stall(model.system, alpha_guess), axis=1))[0]
+    parts, own = [], np.ones(C, dtype=bool)
+    if rows.size:
+        sub = None if first is None else tuple(x[rows] for x in first)
+        table = solve_system(model, model.table_system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
+                             gamma_guess[rows], lambda: alpha_kin()[rows], sub)
+        if rows.size == C and np.all(table.converged) and not np.any(past_stall(model.system, table.alpha_eff)):
+            return table
+        parts.append((table, rows))
+        own[rows] = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
+    rows = np.nonzero(own)[0]
+    parts.append((solve_system(model, model.system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
+                               gamma_guess[rows], lambda: alpha_kin()[rows]), rows))
+    return _assemble(C, parts)
+
+
+def _assemble(C, parts):
+    """One solution of C cases from solutions of some of them, ``(solution, rows)`` in order:
+    a later part's case replaces an earlier one's, and their iterations add up."""
+    fields = {}
+    for name in lifting_line.LiftingLineSolution.__dataclass_fields__:
+        first = getattr(parts[0][0], name)
+        out = np.zeros((C,) + first.shape[1:], dtype=first.dtype)
+        for k, (sol, rows) in enumerate(parts):
+            value = getattr(sol, name)
+            if name == "iterations" and k:
+                out[rows] += value
+            else:
+                out[rows] = value
+        fields[name] = out
+    return lifting_line.LiftingLineSolution(**fields)
 
 
 def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
