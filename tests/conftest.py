@@ -7,8 +7,16 @@ wings from `tests.wings`.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
+
+# One BLAS thread in each test process and the runs it starts (unless set already): the numpy
+# Newton path solves many small systems, and with the two worker processes on the two cores
+# BLAS threads only contend (a 32-panel spread-model sweep beside two busy processes: 43.7 s
+# with OpenBLAS's default threads, 11.3 s with one).  OpenBLAS reads it when numpy loads, which
+# is after this module in the test processes.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest
 
