@@ -42,8 +42,7 @@ def test_gaussian_weights():
     assert np.all(sp.kernel[surf[:, None] != surf[None, :]] == 0.0)
     for a, b in lat.pairs:
         assert np.array_equal(sp.weight[a], sp.weight[b])
-        assert np.array_equal(sp.order[a], lat.mirror[sp.order[b]]) or np.array_equal(
-            np.asarray(lat.midpoint)[sp.order[a], 0], np.asarray(lat.midpoint)[sp.order[b], 0])
+        assert np.array_equal(sp.order[a], lat.mirror[sp.order[b]])
     fine = _system(_spec().with_uniform_panels(0, 32)).system.spread
     lat = discretize(_spec().with_uniform_panels(0, 32))
     i = 16                                                     # mid-semispan of the left wing

@@ -21,15 +21,25 @@ from tunnel.stall_model import past_stall
 def merge_solution(base, other, rows, other_rows):
     """``base`` with cases ``rows`` replaced by cases ``other_rows`` of ``other``
     (the iteration counts of both are added)."""
+    everything = np.arange(base.converged.shape[0])
+    return _assemble(everything.size, [(base, everything, everything), (other, rows, other_rows)])
+
+
+def _assemble(C, parts):
+    """One solution of C cases from parts ``(solution, rows, its_rows)``, in order: the
+    solution's cases ``its_rows`` become cases ``rows``; a later part's case replaces an
+    earlier one's, and their iteration counts add up."""
     fields = {}
-    for name in base.__dataclass_fields__:
-        a = getattr(base, name).copy()
-        b = getattr(other, name)
-        if name == "iterations":
-            a[rows] = a[rows] + b[other_rows]
-        else:
-            a[rows] = b[other_rows]
-        fields[name] = a
+    for name in lifting_line.LiftingLineSolution.__dataclass_fields__:
+        first = getattr(parts[0][0], name)
+        out = np.zeros((C,) + first.shape[1:], dtype=first.dtype)
+        for k, (sol, rows, its_rows) in enumerate(parts):
+            value = getattr(sol, name)[its_rows]
+            if name == "iterations" and k:
+                out[rows] += value
+            else:
+                out[rows] = value
+        fields[name] = out
     return lifting_line.LiftingLineSolution(**fields)
 
 
@@ -54,31 +64,15 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
         sub = None if first is None else tuple(x[rows] for x in first)
         table = solve_system(model, model.table_system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
                              gamma_guess[rows], lambda: alpha_kin()[rows], sub)
-        if rows.size == C and np.all(table.converged) and not np.any(past_stall(model.system, table.alpha_eff)):
+        redo = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
+        if rows.size == C and not redo.any():
             return table
-        parts.append((table, rows))
-        own[rows] = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
+        parts.append((table, rows, slice(None)))
+        own[rows] = redo
     rows = np.nonzero(own)[0]
     parts.append((solve_system(model, model.system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
-                               gamma_guess[rows], lambda: alpha_kin()[rows]), rows))
+                               gamma_guess[rows], lambda: alpha_kin()[rows]), rows, slice(None)))
     return _assemble(C, parts)
-
-
-def _assemble(C, parts):
-    """One solution of C cases from solutions of some of them, ``(solution, rows)`` in order:
-    a later part's case replaces an earlier one's, and their iterations add up."""
-    fields = {}
-    for name in lifting_line.LiftingLineSolution.__dataclass_fields__:
-        first = getattr(parts[0][0], name)
-        out = np.zeros((C,) + first.shape[1:], dtype=first.dtype)
-        for k, (sol, rows) in enumerate(parts):
-            value = getattr(sol, name)
-            if name == "iterations" and k:
-                out[rows] += value
-            else:
-                out[rows] = value
-        fields[name] = out
-    return lifting_line.LiftingLineSolution(**fields)
 
 
 def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):

@@ -38,6 +38,16 @@ SMOOTHING_K = 0.035
 SPREAD_SIGMA_CHORDS = 0.5
 
 
+def _wrapped(alpha):
+    """``alpha`` wrapped to [-pi, pi] as the section lookup wraps it."""
+    return alpha - TWO_PI * np.rint(alpha / TWO_PI)
+
+
+def _beyond(stall, r):
+    """Past the positive and past the negative stall angle (``stall``: `stall_points`)."""
+    return r > stall[:, 0], r < stall[:, 2]
+
+
 def stall_points(sections, index) -> np.ndarray:
     """(n, 4): alpha_stall_pos, cl there, alpha_stall_neg, cl there of each panel's section
     (the extrema of the evaluated curve: the tables' PCHIP has its extrema at knots)."""
@@ -60,10 +70,9 @@ def stall_slope(stall, alpha, cl, dcl, d2) -> tuple[np.ndarray, np.ndarray]:
     stall on both sides and with a positive tangent, m = 0 exactly.
     ``alpha`` is wrapped as the section lookup wraps it.
     """
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    r = _wrapped(alpha)
     a_pos, cl_pos, a_neg, cl_neg = (stall[:, k] for k in range(4))
-    up = r > a_pos
-    down = r < a_neg
+    up, down = _beyond(stall, r)
     ref_a = np.where(up, a_pos, np.where(down, a_neg, 0.0))
     ref_cl = np.where(up, cl_pos, np.where(down, cl_neg, 0.0))
     beyond = up | down
@@ -177,7 +186,6 @@ class SeparationSpread:
             weight[i] = g / np.sum(g)
         kernel = np.zeros((n, n))
         np.put_along_axis(kernel, order, weight, axis=1)
-        self.sigma_chords = float(sigma_chords)
         self.order, self.weight, self.kernel = order, weight, kernel
         self.kirchhoff = KirchhoffSections(sections)
         index = np.asarray(lattice.section)
@@ -185,13 +193,9 @@ class SeparationSpread:
                                  self.kirchhoff.static(index, stall[:, 2]).f], axis=1)
 
 
-def _beyond(system, r):
-    return r > system.stall[:, 0], r < system.stall[:, 2]
-
-
 def past_stall(system, alpha) -> np.ndarray:
     """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it)."""
-    up, down = _beyond(system, alpha - TWO_PI * np.rint(alpha / TWO_PI))
+    up, down = _beyond(system.stall, _wrapped(alpha))
     return up | down
 
 
@@ -212,9 +216,9 @@ def spread_lift(system, alpha, matrix: bool = False):
     Returns cl and d cl_i / d alpha_i (C, n); with ``matrix``: cl and d cl_i / d alpha_j (C, n, n).
     """
     sp = system.spread
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    r = _wrapped(alpha)
     st = sp.kirchhoff.static(system.section, r)
-    up, down = _beyond(system, r)
+    up, down = _beyond(system.stall, r)
     beyond = up | down
     d = np.where(beyond, np.where(up, sp.f_stall[:, 0], sp.f_stall[:, 1]) - st.f, 0.0)
     dd = np.where(beyond, -st.df, 0.0)
