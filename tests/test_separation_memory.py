@@ -126,17 +126,21 @@ def _memory_state(stall_model, seed=3):
     f_old = f_st + rng.uniform(0.2, 0.8, size=(3, n)) * (1.0 - f_st)
     ds = np.full((3, n), 0.25)
     memory = StepMemory(lag, aero.section_index, f_old, alpha_old, ds,
-                        memory_coefficient(aero.system, lag, alpha_old, ds))
+                        memory_coefficient(aero.system, lag, alpha_old, ds),
+                        aero.system if stall_model == "spread" else None)
     return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
 
 
-@pytest.mark.parametrize("stall_model", ["paper", "regularised"])
+@pytest.mark.parametrize("stall_model", ["paper", "regularised", "spread"])
 def test_jacobian_with_memory_matches_finite_differences(stall_model):
     """The analytic Jacobian with the lift of the advanced state (its total derivative, the
     state's response included) against central differences, h = 1e-6: within 1e-6 of the
     largest entry (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16 / h ~ 1e-10; away from the
     section table's knots, where the curve is only C1, no sample lies within h).  The
-    state's response matters: the Jacobian with f held fixed differs by more than that."""
+    state's response matters: the Jacobian with f held fixed differs by more than that.
+    Under the spread model the lag's input is the shared separation point, so each panel's
+    lift depends on the angles of its neighbours on the surface: the off-diagonal
+    d cl_i / d alpha_j are checked too, and they are not zero (they are under the others)."""
     aero, ev, g, alpha = _memory_state(stall_model)
     n = g.shape[1]
     f1, f2, aux = ev.residual(g, alpha)
@@ -155,17 +159,20 @@ def test_jacobian_with_memory_matches_finite_differences(stall_model):
     assert np.max(np.abs(aux[4] - cl_t)) > 0.05
     frozen = aero.separation_lag.kirchhoff.lift(aero.section_index, alpha, ev.memory.section_lift(alpha)[2])[1]
     assert np.max(np.abs(aux[5] - frozen)) > 0.1
+    off = J[:, :n, n:].copy()
+    off[:, np.arange(n), np.arange(n)] = 0.0
+    assert (np.max(np.abs(off)) > 1e-3 * np.max(np.abs(J))) == (stall_model == "spread")
 
 
 def test_memory_is_mirror_exact_through_the_stall():
-    """Symmetric pitch oscillation 15 +- 10 deg of the basic wing with memory (and
-    regularised): Cl = Cn = CY = 0.0 exactly at every step, and the circulation and the
+    """Symmetric pitch oscillation 15 +- 10 deg of the basic wing with memory (paper,
+    regularised and spread): Cl = Cn = CY = 0.0 exactly at every step, and the circulation and the
     separation point are mirror-symmetric bit for bit."""
     spec = _spec()
     lat = discretize(spec)
     osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
                                 frequency_hz=1.0, cycles=2, steps_per_cycle=16)
-    for model in ("paper", "regularised"):
+    for model in ("paper", "regularised", "spread"):
         run = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=model, separation="memory"))
         c = run.cases[0]
         assert c.attrs["converged"]

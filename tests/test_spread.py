@@ -144,27 +144,66 @@ def test_static_sweep_converges_with_the_mesh_and_has_one_cell():
     assert np.max(np.abs(cl[32] - cl[64])) < 0.02
 
 
-def test_spread_with_memory_is_refused():
-    with pytest.raises(ValueError, match="stall_model: 'spread'"):
-        SolverOptions(stall_model="spread", separation="memory")
+def test_spread_with_memory_below_the_stall_is_the_paper_model_with_memory():
+    """With separation memory the lag's input is the spread separation point; where no panel's
+    angle (nor its lagged angle) is past a stall the deficit is zero, the input is f_st and the
+    lagged lift and its Jacobian are the paper model's with memory bit for bit: a forced roll at
+    4 deg at 16 panels, both ways (numpy path, memory)."""
+    spec = _spec().with_uniform_panels(0, 8)
+    osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
+    reg._same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, separation="memory")),
+                    run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread",
+                                                             separation="memory")))
+
+
+def test_spread_with_memory_and_zero_time_constants_is_the_static_spread(monkeypatch):
+    """tau1 = tau2 = 0: the lag returns its input, the spread separation point of the new angles,
+    so a pitch oscillation through the stall (15 +- 10 deg, the paper's 8 panels) is the static
+    spread model's run to the Newton tolerance (1e-10 in the residual; the lift is the same
+    expression regrouped, cl_st + ((f_st + d - G d) - f_st) delta against cl_st + (d - G d) delta,
+    so the bits differ at round-off), and the recorded separation is
+    `tunnel.stall_model.spread_separation` of the recorded angles (their round trip through
+    degrees costs 1e-16 rad, times |du/dalpha| < 10)."""
+    from tunnel import dynamic_stall
+    from tunnel.dynamic_stall import TimeConstants
+    from tunnel.model import build_model
+
+    monkeypatch.setattr(dynamic_stall, "published_time_constants", lambda: TimeConstants(0.0, 0.0))
+    spec = _spec()
+    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
+                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    static = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread"))
+    memory = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread", separation="memory"))
+    a, b = static.cases[0], memory.cases[0]
+    assert a.attrs["converged"] and b.attrs["converged"]
+    assert np.max(b.panels["alpha_eff_deg"]) > 19.0                       # past the drop
+    for name in ("CL", "Cm"):
+        assert np.max(np.abs(a.coefficients[name] - b.coefficients[name])) < 1e-8, name
+    aero = build_model(spec, SolverOptions(stall_model="spread"), 103.0, 0.002377)
+    u = stall_model.spread_separation(aero.system, np.radians(b.panels["alpha_eff_deg"]))[0]
+    assert np.max(np.abs(b.panels["separation"] - u)) < 1e-12
+    f_st = aero.system.spread.kirchhoff.static(aero.section_index, np.radians(b.panels["alpha_eff_deg"])).f
+    assert np.max(np.abs(u - f_st)) > 0.05                                 # the shared point is not f_st
+    assert memory.rig["separation"] == "memory" and memory.rig["stall_model"] == "spread"
 
 
 def test_cli_stall_model_spread(tmp_path):
-    """`--stall-model spread` reaches the file; with `--separation memory` it is one line,
-    exit 2, nothing written."""
+    """`--stall-model spread` reaches the file, with `--separation memory` too; an unknown
+    model is one line, exit 2, nothing written."""
     from typer.testing import CliRunner
 
     from tunnel.cli import app
     from tunnel.io.hdf5 import read_run
 
     spec = str(ROOT / "specimens" / "basic_wing.toml")
-    out = tmp_path / "ok.h5"
-    res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--out", str(out),
-                                   "--no-png"])
-    assert res.exit_code == 0, res.output
-    assert read_run(out).rig["stall_model"] == "spread"
+    for sep in ("static", "memory"):
+        out = tmp_path / f"ok-{sep}.h5"
+        res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--separation",
+                                       sep, "--out", str(out), "--no-png"])
+        assert res.exit_code == 0, res.output
+        rig = read_run(out).rig
+        assert rig["stall_model"] == "spread" and rig["separation"] == sep
     bad = tmp_path / "bad.h5"
-    res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--separation",
-                                   "memory", "--out", str(bad)])
+    res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spreading", "--out", str(bad)])
     assert res.exit_code == 2 and "Traceback" not in res.output and not bad.exists()
     assert len(res.output.strip().splitlines()) == 1, res.output

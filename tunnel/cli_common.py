@@ -502,7 +502,7 @@ BranchesOpt = Annotated[bool, typer.Option(
 StallOpt = Annotated[Optional[str], typer.Option(
     "--stall-model", help="paper (default: the seed paper's lifting line), regularised (the circulation "
                           "smoothed on the chord above the stall) or spread (the separation past the stall "
-                          "shared along the span over half a chord; numpy path, static separation only); "
+                          "shared along the span over half a chord; numpy path); "
                           "docs/theory.md section 2.")]
 SepOpt = Annotated[Optional[str], typer.Option(
     "--separation", help="static (default: the section table's lift) or memory (the separation point lags "

@@ -221,18 +221,26 @@ class SeparationLag:
         """The static separation point: the state of a section held at ``alpha``."""
         return self.kirchhoff.static(index, alpha).f
 
-    def step(self, index, f_old, alpha_old, alpha_new, ds):
+    def step(self, index, f_old, alpha_old, alpha_new, ds, spread=None, matrix: bool = False):
         """f at the new step and d f_new / d alpha_new.
 
         The angle is taken linear over the step (rate (alpha_new - alpha_old) / ds),
         so the input f_st(alpha - tau2 rate) is evaluated at both ends with the
         same rate; `lag_step` is exact for it when it is linear over the step.
+
+        ``spread``: the `tunnel.lifting_line.PanelSystem` of the spread stall model, or None.
+        With it the input is the spread model's separation point at the lagged angles
+        (`tunnel.stall_model.spread_separation`), which depends on every panel's angle:
+        the derivative is then d f_new,i / d alpha_new,j (C, n, n) with ``matrix``, and its
+        diagonal without.
         """
         tau1, tau2 = self.constants.tau1, self.constants.tau2
         alpha_old = np.asarray(alpha_old, dtype=float)
         alpha_new = np.asarray(alpha_new, dtype=float)
         ds = np.asarray(ds, dtype=float)
         rate = (alpha_new - alpha_old) / ds
+        if spread is not None:
+            return self._spread_step(spread, f_old, alpha_old, alpha_new, ds, rate, matrix)
         k = self.kirchhoff
         if tau2 > 0.0:
             s_old = k.static(index, alpha_old - tau2 * rate)
@@ -245,18 +253,56 @@ class SeparationLag:
         df = w_old * s_old.df * (-c) + w_new * s_new.df * (1.0 - c)
         return f_new, df
 
+    def _spread_step(self, system, f_old, alpha_old, alpha_new, ds, rate, matrix):
+        """`step` with the spread model's separation point as the lag's input: u(alpha - tau2 rate)
+        at both ends of the step, u_i depending on every panel's lagged angle through
+        du_i / dalpha_j = own_i delta_ij - G_ij d'_j (`tunnel.stall_model.spread_separation`).
+        The lagged angle alpha_j - tau2 rate_j moves with alpha_new,j at -c_j (the step's
+        start) and 1 - c_j (its end), c = tau2 / ds."""
+        from tunnel.stall_model import spread_separation
+
+        tau1, tau2 = self.constants.tau1, self.constants.tau2
+        if tau2 > 0.0:
+            u_old, own_old, dd_old = spread_separation(system, alpha_old - tau2 * rate)
+            u_new, own_new, dd_new = spread_separation(system, alpha_new - tau2 * rate)
+        else:
+            u_old, own_old, dd_old = spread_separation(system, alpha_old)
+            u_new, own_new, dd_new = spread_separation(system, alpha_new)
+        f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, tau1)
+        c = tau2 / ds
+        own = w_old * own_old * (-c) + w_new * own_new * (1.0 - c)
+        # the shared part: -w_old,i G_ij d'_old,j (-c_j) - w_new,i G_ij d'_new,j (1 - c_j)
+        g_old, g_new = dd_old * (-c), dd_new * (1.0 - c)
+        kernel = system.spread.kernel
+        if not matrix:
+            return f_new, own - np.diagonal(kernel) * (w_old * g_old + w_new * g_new)
+        F = -(w_old[..., :, None] * kernel * g_old[..., None, :] + w_new[..., :, None] * kernel * g_new[..., None, :])
+        idx = np.arange(F.shape[-1])
+        F[..., idx, idx] += own
+        return f_new, F
+
     def relax(self, x_old, target, ds):
         """A quantity of the separated flow advanced over a step of ``ds`` chords with the
         separation lag tau1, towards ``target`` held over the step: the same lag as f's,
         x_new = e x_old + (1 - e) target, e = exp(-ds / tau1) (``target`` itself for tau1 = 0)."""
         return lag_step(x_old, target, target, ds, self.constants.tau1)[0]
 
-    def section_lift(self, index, f_old, alpha_old, alpha_new, ds):
+    def section_lift(self, index, f_old, alpha_old, alpha_new, ds, spread=None, matrix: bool = False):
         """(cl, d cl / d alpha_new, f_new) at the new step: the lift of the state advanced
-        with the step, and its total derivative (the state's response included)."""
-        f_new, df = self.step(index, f_old, alpha_old, alpha_new, ds)
-        cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, df)
-        return cl, dcl, f_new
+        with the step, and its total derivative (the state's response included).
+        ``spread``, ``matrix``: as `step`; with ``matrix`` the derivative is
+        d cl_i / d alpha_new,j (C, n, n)."""
+        if not matrix:
+            f_new, df = self.step(index, f_old, alpha_old, alpha_new, ds, spread)
+            cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, df)
+            return cl, dcl, f_new
+        f_new, F = self.step(index, f_old, alpha_old, alpha_new, ds, spread, matrix=True)
+        idx = np.arange(F.shape[-1])
+        cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, F[..., idx, idx])
+        st = self.kirchhoff.static(index, alpha_new)
+        D = st.delta[..., :, None] * F
+        D[..., idx, idx] = dcl
+        return cl, D, f_new
 
 
 @dataclass(frozen=True)
@@ -269,6 +315,8 @@ class StepMemory:
     ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
     mu : (C, n) the regularised model's smoothing coefficient of the step, a constant of
         it (`tunnel.stall_model.memory_coefficient`), or None (the paper model)
+    spread : the `tunnel.lifting_line.PanelSystem` of the spread stall model (the lag's input
+        is then its shared separation point, `SeparationLag.step`), or None
 
     `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
     (a slice or index array of the batch), so that the lifting line's Newton
@@ -281,11 +329,17 @@ class StepMemory:
     alpha_old: np.ndarray
     ds: np.ndarray
     mu: np.ndarray | None = None
+    spread: object = None
 
-    def section_lift(self, alpha_new, sel=slice(None)):
-        return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel])
+    def section_lift(self, alpha_new, sel=slice(None), matrix: bool = False):
+        return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel],
+                                     self.spread, matrix)
+
+    def advance(self, alpha_new) -> np.ndarray:
+        """The separation point at the step's end, at the angles ``alpha_new`` of every case."""
+        return self.lag.step(self.index, self.f_old, self.alpha_old, alpha_new, self.ds, self.spread)[0]
 
     def take(self, rows) -> "StepMemory":
         """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
         return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows],
-                          None if self.mu is None else self.mu[rows])
+                          None if self.mu is None else self.mu[rows], self.spread)

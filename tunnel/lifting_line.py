@@ -32,7 +32,9 @@ the step (`tunnel.dynamic_stall.SeparationLag.section_lift`: the new cl and its
 total derivative d cl / d alpha_i), in F1, F2, the Jacobian and the relaxation
 alike; the smoothing coefficient keeps the table's slope and is a state of the
 step, relaxed with the separation lag from the angles before it
-(`tunnel.stall_model.memory_coefficient`, `Evaluator.step_coefficient`).  The compiled Newton
+(`tunnel.stall_model.memory_coefficient`, `Evaluator.step_coefficient`).  Under the spread
+stall model the lag's input is the shared separation point, so the lagged lift too depends on
+every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton
 does not know the lag: with memory the numpy Newton runs.
 
 Newton's method with the analytic Jacobian and a backtracking line search
@@ -251,7 +253,8 @@ class Evaluator:
         if s.smoothing > 0.0:
             self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
         if s.spread is not None:        # the section lift depends on every panel's angle
-            D = spread_lift(s, alpha, matrix=True)[1]
+            D = (spread_lift(s, alpha, matrix=True) if self.memory is None
+                 else self.memory.section_lift(alpha, sel, matrix=True))[1]
             J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
             J[:, n:, n:] = eye - D / TWO_PI
         return J

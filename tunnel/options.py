@@ -62,6 +62,3 @@ class SolverOptions:
         if self.separation not in dynamic_stall.SEPARATIONS:
             raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "
                              f"(got {self.separation!r})")
-        if self.stall_model == "spread" and self.separation == "memory":
-            raise ValueError("stall_model: 'spread' shares the static separation point along the span; "
-                             "with separation 'memory' it is not implemented (use 'regularised' for memory)")

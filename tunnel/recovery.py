@@ -52,9 +52,10 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     stall: there the two models' equations are the same bit for bit
     (`tunnel.stall_model.spread_lift`).  Every other case, and every case whose guess is
     past the stall, is solved with the spread lift from the step's guesses (on the numpy
-    path); a case solved both ways reports the iterations of both.
+    path); a case solved both ways reports the iterations of both.  With separation memory
+    (``memory``) every case is solved with the lagged spread lift (the numpy path either way).
     """
-    if model.system.spread is None:
+    if model.system.spread is None or memory is not None:
         return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first,
                             memory)
     C = alpha_guess.shape[0]

@@ -199,6 +199,34 @@ def past_stall(system, alpha) -> np.ndarray:
     return up | down
 
 
+def _shared_deficit(system, alpha):
+    """Kirchhoff's static quantities at ``alpha`` (C, n), the slope of the separation deficit
+    d' (0 between the two stalls) and the separation point's departure from the static one,
+    d - G d (`spread_lift`; row sums in the mirror-invariant order of `SeparationSpread`)."""
+    sp = system.spread
+    r = _wrapped(alpha)
+    st = sp.kirchhoff.static(system.section, r)
+    up, down = _beyond(system.stall, r)
+    beyond = up | down
+    d = np.where(beyond, np.where(up, sp.f_stall[:, 0], sp.f_stall[:, 1]) - st.f, 0.0)
+    dd = np.where(beyond, -st.df, 0.0)
+    return st, dd, d - np.sum(sp.weight * np.take(d, sp.order, axis=-1), axis=-1)
+
+
+def spread_separation(system, alpha):
+    """The spread model's separation point at the angles ``alpha`` (C, n),
+    u_i = f_st(alpha_i) + d_i - (G d)_i (`spread_lift`), and its derivatives:
+    du_i / dalpha_j = own_i delta_ij - G_ij d'_j with own = f_st' + d' (0 past a stall, where the
+    section's own deficit cancels its f_st'; f_st' between the stalls).
+
+    Returns u, own and d' (C, n).  Where no panel is past a stall, u is f_st bit for bit.
+    This is the static target of the separation lag with memory (`tunnel.dynamic_stall.SeparationLag`):
+    a section held at its angle settles on the spread model's static separation point.
+    """
+    st, dd, lag = _shared_deficit(system, alpha)
+    return st.f + lag, st.df + dd, dd
+
+
 def spread_lift(system, alpha, matrix: bool = False):
     """The spread model's section lift at the angles ``alpha`` (C, n) and its derivative.
 
@@ -216,13 +244,7 @@ def spread_lift(system, alpha, matrix: bool = False):
     Returns cl and d cl_i / d alpha_i (C, n); with ``matrix``: cl and d cl_i / d alpha_j (C, n, n).
     """
     sp = system.spread
-    r = _wrapped(alpha)
-    st = sp.kirchhoff.static(system.section, r)
-    up, down = _beyond(system.stall, r)
-    beyond = up | down
-    d = np.where(beyond, np.where(up, sp.f_stall[:, 0], sp.f_stall[:, 1]) - st.f, 0.0)
-    dd = np.where(beyond, -st.df, 0.0)
-    lag = d - np.sum(sp.weight * np.take(d, sp.order, axis=-1), axis=-1)
+    st, dd, lag = _shared_deficit(system, alpha)
     cl = st.cl + lag * st.delta
     own = st.dcl + lag * st.ddelta + dd * st.delta
     if not matrix:

@@ -82,10 +82,10 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
     separation = smoothing = None
     if memory is not None:      # the state at the solution: the same evaluation as the residual's last
-        separation = lag.step(memory.index, memory.f_old, memory.alpha_old, sol.alpha_eff, memory.ds)[0]
+        separation = memory.advance(sol.alpha_eff)
         smoothing = memory.mu
     elif lag is not None:       # a section held at its angle (its coefficient: that of its angle)
-        separation = lag.initial_state(model.section_index, sol.alpha_eff)
+        separation = held_separation(model, sol.alpha_eff)
     return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
 
 
@@ -125,7 +125,7 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
         sol = solve(ag, gg, memory=mem)
         iterations += sol.iterations
         solved &= sol.converged
-        f_new = mem.lag.step(mem.index, mem.f_old, mem.alpha_old, sol.alpha_eff, mem.ds)[0]
+        f_new = mem.advance(sol.alpha_eff)
         settled = np.max(np.abs(f_new - mem.f_old), axis=1) <= SETTLE_TOLERANCE
         mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff,
                                   mu=coefficient(sol.alpha_eff, mem.ds, mem.mu))
@@ -135,6 +135,15 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     sol = solve(ag, gg)
     return dataclasses.replace(sol, converged=sol.converged & settled & solved,
                                iterations=sol.iterations + iterations)
+
+
+def held_separation(model, alpha):
+    """The separation state of sections held at the angles ``alpha`` (C, n): the static
+    separation point (`tunnel.dynamic_stall.SeparationLag.initial_state`), under the spread
+    stall model the shared one (`tunnel.stall_model.spread_separation`)."""
+    if model.system.spread is not None:
+        return stall_model.spread_separation(model.system, alpha)[0]
+    return model.separation_lag.initial_state(model.section_index, alpha)
 
 
 def step_memory(model, previous: StepResult, kin, dt):
@@ -151,7 +160,8 @@ def step_memory(model, previous: StepResult, kin, dt):
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
-    return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu)
+    return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu,
+                      model.system if model.system.spread is not None else None)
 
 
 @dataclass(frozen=True)
