@@ -4,7 +4,8 @@ Run from the repository root:
 
     python docs/scripts/separation_memory.py loops
     python docs/scripts/separation_memory.py roll [--panels 8 32] [--cycles 2] [--steps 60]
-    python docs/scripts/separation_memory.py flights [--model paper|regularised]
+        [--models paper regularised spread]
+    python docs/scripts/separation_memory.py flights [--model paper|regularised|spread]
 
 - loops: the 2-D limit.  The elliptic AR 100 wing of docs/validation.md section 2
   (4 panels per half, whole span 100 chords, core 0) with the basic wing's section
@@ -18,8 +19,8 @@ Run from the repository root:
 - roll: paper Fig. 6, Clp + Clbetadot sin(alpha) of the basic wing in forced roll (the
   main job's rig, rigs/roll_osc.toml: 0-40 deg, 15 deg, 0.3 Hz) shortened to ``--cycles``
   cycles of ``--steps`` steps (the first cycle discarded), at the paper's 8 panels and at
-  uniform panels (`stall_convergence.refined`), for the paper and the regularised stall
-  model with and without memory (``--models``); draws
+  uniform panels (`stall_convergence.refined`), for the paper, the regularised or the spread
+  stall model with and without memory (``--models``); draws
   docs/figures/separation_memory_roll-<models>-<panels>.png.
 - flights: the four departure scenarios of docs/validation.md section 7
   (`flight_stall_models.py`'s specimens, maneuvers and summaries) at 8 wing panels, with
@@ -139,7 +140,7 @@ def roll(panels, cycles, steps, models=("paper", "regularised")):
     fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
     for ax, n in zip(axes[0], panels):
         for model, sep in rows:
-            colour = "tab:blue" if model == "paper" else "tab:red"
+            colour = {"paper": "tab:blue", "regularised": "tab:red", "spread": "tab:green"}[model]
             ax.plot(alpha, vals[n, model, sep][0], "-" if sep == "memory" else ":", marker="o", ms=3,
                     color=colour, label=f"{model}, {sep}")
         ax.axhline(0.0, color="k", lw=0.6)
@@ -181,8 +182,8 @@ def main():
     p.add_argument("--panels", type=int, nargs="+", default=[8, 32], help="roll: panel counts")
     p.add_argument("--cycles", type=int, default=2)
     p.add_argument("--steps", type=int, default=60)
-    p.add_argument("--model", default="paper", choices=("paper", "regularised"), help="flights: stall model")
-    p.add_argument("--models", nargs="+", default=["paper", "regularised"], choices=("paper", "regularised"),
+    p.add_argument("--model", default="paper", choices=("paper", "regularised", "spread"), help="flights: stall model")
+    p.add_argument("--models", nargs="+", default=["paper", "regularised"], choices=("paper", "regularised", "spread"),
                    help="roll: stall models")
     args = p.parse_args()
     if args.part == "loops":
