@@ -187,6 +187,35 @@ def test_spread_with_memory_and_zero_time_constants_is_the_static_spread(monkeyp
     assert memory.rig["separation"] == "memory" and memory.rig["stall_model"] == "spread"
 
 
+def test_a_symmetric_fold_keeps_the_symmetry(monkeypatch):
+    """A step of the symmetric departure at 16 wing panels (tests/data/spread_symmetric_fold.npz,
+    written by make_spread_symmetric_fold.py) whose branch ends at a fold: Newton, the
+    relaxation and both retries fail, and `nearest_branch` re-solves it.  Its system and guess
+    are mirror-symmetric bit for bit; the candidates that flip a fin panel (in the mirror
+    plane) converge on an asymmetric solution nearer the guess than the symmetric ones
+    (RMS 40 against 57, measured), and are not taken: the step's circulation is
+    mirror-symmetric bit for bit, the fin's zero (the symmetric candidates all reach the
+    attached branch)."""
+    from tunnel import recovery
+    from tunnel.atmosphere import density_at
+    from tunnel.trim import AeroCache
+
+    data = np.load(ROOT / "tests" / "data" / "spread_symmetric_fold.npz")
+    spec = _spec("yankee").with_split_panels("wing", 2)
+    model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0,
+                      density_at(3000.0, spec.units)).get(-15.0)      # the maneuver's, its tail after the stall
+    lat = model.lattice
+    v_fixed, A, ag, gg = data["v_fixed"], data["influence"], data["alpha_guess"], data["gamma_guess"]
+    assert recovery.mirror_symmetric(lat, v_fixed, A, ag, gg).all() and np.any(ag > model.stall_pos)
+    calls = []
+    original = recovery.nearest_branch
+    monkeypatch.setattr(recovery, "nearest_branch", lambda model, sol, bad, *a: calls.append(bad.size) or original(
+        model, sol, bad, *a))
+    sol = recovery.solve_step(model, v_fixed, A, data["speed"], ag, gg, lambda: data["alpha_kin"])
+    assert calls == [1] and sol.converged.all()
+    assert recovery.mirror_symmetric(lat, v_fixed, A, sol.alpha_eff, sol.circulation).all()
+
+
 def test_cli_stall_model_spread(tmp_path):
     """`--stall-model spread` reaches the file, with `--separation memory` too; an unknown
     model is one line, exit 2, nothing written."""

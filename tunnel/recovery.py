@@ -128,7 +128,11 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     the one whose circulation is nearest the step's guess (RMS over the
     panels) is taken: the smallest change of stall pattern that the
     equations allow, as a flow jumps when a branch ends.  Flipping whole
-    mirror groups keeps a symmetric state's guesses symmetric.
+    mirror groups keeps a symmetric state's guesses symmetric, except for a
+    panel in the mirror plane (a fin), which a symmetric state holds at zero:
+    flipping it seeds an asymmetric solution, so in a case that is its own
+    mirror image (`mirror_symmetric`) those candidates are solved but never
+    taken, and the case keeps a symmetric solution bit for bit.
     """
     groups = model.flip_groups
     G, nb = len(groups), bad.size
@@ -148,8 +152,34 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
                               memory=None if memory is None else memory.take(rows), **kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
+    lat = model.lattice
+    odd = np.array([np.isin(grp, lat.in_plane).any() for grp in groups])
+    if odd.any():
+        sym = mirror_symmetric(lat, v_fixed[bad], A[bad], a0, gamma_guess[bad])
+        dist = np.where(sym[:, None] & odd[None, :], np.inf, dist)
     pick = np.argmin(dist, axis=1)
     ok = np.isfinite(dist[np.arange(nb), pick])
     if np.any(ok):
         sol = merge_solution(sol, cand, bad[ok], (np.arange(nb) * G + pick)[ok])
     return sol
+
+
+def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
+    """(C,) bool: the cases whose system and guess are their own mirror image bit for bit.
+
+    ``v_fixed`` (C, n, 3) and the influence ``A`` (C, n, n, 3) in body axes, ``alpha`` and
+    ``gamma`` (C, n).  Reflected (y -> -y), the velocity at panel i is that at its mirror
+    image m(i); the influence of ring j at i is that of ring m(j) at m(i), reversed for a
+    ring in the mirror plane (its own image with the opposite circulation); the angle and
+    circulation of i are those of m(i), and zero in the mirror plane.  A lattice with
+    panels that have no mirror image has no symmetric case.
+    """
+    C = alpha.shape[0]
+    if len(lattice.lone):
+        return np.zeros(C, dtype=bool)
+    m = np.asarray(lattice.mirror)
+    odd = np.where(m == np.arange(m.size), -1.0, 1.0)
+    refl = np.array([1.0, -1.0, 1.0])
+    return (np.all(alpha[:, m] * odd == alpha, axis=1) & np.all(gamma[:, m] * odd == gamma, axis=1)
+            & np.all(v_fixed[:, m] * refl == v_fixed, axis=(1, 2))
+            & np.all(A[:, m][:, :, m] * refl * odd[:, None] == A, axis=(1, 2, 3)))

@@ -100,6 +100,18 @@ class Surface:
         return replace(self, stations=np.linspace(0.0, 1.0, n_half + 1), chords=np.full(n, float(self.chords[0])),
                        sections=(self.sections[0],) * n)
 
+    def with_split_panels(self, factor: int) -> "Surface":
+        """A copy with each panel split into ``factor`` equal panels, each keeping its panel's
+        chord and section (the geometry unchanged: a tapered or mixed surface stays itself)."""
+        from dataclasses import replace
+
+        if factor == 1:
+            return self
+        st = np.asarray(self.stations, dtype=float)
+        fine = np.concatenate([np.linspace(a, b, factor + 1)[:-1] for a, b in zip(st[:-1], st[1:])] + [st[-1:]])
+        return replace(self, stations=fine, chords=np.repeat(np.asarray(self.chords), factor),
+                       sections=tuple(x for x in self.sections for _ in range(factor)))
+
     def with_incidence(self, incidence: float) -> "Surface":
         """A copy at another incidence [rad] (the all-moving tail is the pitch control)."""
         from dataclasses import replace
@@ -175,6 +187,12 @@ class Specimen:
         """A copy whose surface ``index`` has ``n_half`` equal panels per half
         (`Surface.with_uniform_panels`)."""
         return self.with_surface(index, self.surfaces[index].with_uniform_panels(n_half))
+
+    def with_split_panels(self, name: str, factor: int) -> "Specimen":
+        """A copy whose surface ``name`` has each panel split into ``factor`` equal panels
+        (`Surface.with_split_panels`)."""
+        k = [s.name for s in self.surfaces].index(name)
+        return self.with_surface(k, self.surfaces[k].with_split_panels(factor))
 
     def with_surface(self, index: int, surface: Surface) -> "Specimen":
         from dataclasses import replace

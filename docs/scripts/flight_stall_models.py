@@ -20,7 +20,6 @@ unconverged steps.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -40,18 +39,6 @@ SCENARIOS = (("(a) symmetric", "yankee", "departure_symmetric"),
              ("(b) seeded", "yankee", "departure_seeded"),
              ("(c) beta -5 deg", "yankee", "departure_sideslip"),
              ("(d) drooped, seeded", "yankee_drooped", "departure_seeded"))
-
-
-def split_wing(spec, factor: int):
-    """The specimen with each wing panel split into ``factor`` equal panels."""
-    if factor == 1:
-        return spec
-    k = [s.name for s in spec.surfaces].index("wing")
-    s = spec.surfaces[k]
-    st = np.asarray(s.stations, dtype=float)
-    fine = np.concatenate([np.linspace(a, b, factor + 1)[:-1] for a, b in zip(st[:-1], st[1:])] + [st[-1:]])
-    return spec.with_surface(k, dataclasses.replace(s, stations=fine, chords=np.repeat(np.asarray(s.chords), factor),
-                                                    sections=tuple(x for x in s.sections for _ in range(factor))))
 
 
 def outcome(case) -> str:
@@ -95,7 +82,7 @@ def main():
         for n in args.wing_panels:
             t = time.time()
             spec = load_specimen(ROOT / "specimens" / f"{spec_name}.toml")
-            spec = split_wing(spec, n // 8)
+            spec = spec.with_split_panels("wing", n // 8)
             path = ROOT / "rigs" / f"{man_name}.toml"
             rig, _ = load_flight_rig(path)
             rig = override(rig, {"stall_model": args.model, "separation": args.separation})
