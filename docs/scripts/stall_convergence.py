@@ -11,6 +11,7 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py fold [--model ...]
     python docs/scripts/stall_convergence.py steps [--model ...] [--panels 32 64]
     python docs/scripts/stall_convergence.py patterns [--model ...] [--panels 32]
+    python docs/scripts/stall_convergence.py tips [--model ...] [--separation ...] [--panels 32 64] [--alpha 34 36 38]
     python docs/scripts/stall_convergence.py settled [--model ...] [--separation ...] [--cycles 12]
         [--discard 4] [--steps 60] [--panels 16 32 64] [--alpha 16 18 20] [--seeds 0 5]
 
@@ -39,6 +40,9 @@ Markdown table and writes its figure to docs/figures/.
   count (default 32), a character per panel;
 - steps: the up-sweep's CL at the whole degrees 14..30 when the sweep advances in
   increments of 1, 0.5, 0.25, 0.1 and 0.05 deg, at each panel count;
+- tips: the forced roll at ``--alpha`` (34 36 38) and ``--panels`` (32 64): where along the span
+  the damping's in-phase moment sits, and what the three tip panels' angles do over the cycle
+  (`tips`);
 - settled: the forced roll's damping once the response has settled (``--cycles`` cycles,
   the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
   the kept cycles, its standard error, and the response's period in rig periods.
@@ -381,10 +385,51 @@ def settled(model, separation, cycles, discard, steps, counts, alpha, seeds):
             print(f"# {n} panels, seed {seed}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
 
+#: `tips`: the regions of each semi-span, in |y| / (b/2).
+TIP_REGIONS = ((0.0, 0.5), (0.5, 0.8), (0.8, 0.9), (0.9, 1.0))
+
+
+def tips(model, separation, steps, counts, alpha):
+    """Where along the span the forced roll's damping moves with the mesh, and what the tip
+    panels do: per mean angle and panel count (the last of 2 cycles), the part of the bound
+    circulation's roll moment sum_i Gamma_i y_i w_i in phase with the roll rate
+    (p = A omega cos omega t) from each region of `TIP_REGIONS`, the outermost three panels'
+    angles over the cycle, the largest change of a panel's angle from one step to the next
+    and the panels where it exceeds 2.5 deg, and the panel-steps in the drop (15-19 deg) and
+    in its negative fixed-separation-slope band (17.23-18.64 deg, docs/theory.md section 2)."""
+    for n in counts:
+        spec = refined(_spec(), n)
+        lat = discretize(spec)
+        y = np.asarray(lat.midpoint, dtype=float)[:, 1]
+        w = np.asarray(lat.width, dtype=float)
+        eta = np.abs(y) / (0.5 * spec.reference_span)
+        run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.asarray(alpha, dtype=float),
+                                                          cycles=2, steps_per_cycle=steps),
+                              SolverOptions(stall_model=model, separation=separation))
+        for k, a0 in enumerate(alpha):
+            c = run.cases[k]
+            g = c.panels["gamma"][-steps:]
+            ae = c.panels["alpha_eff_deg"][-steps:]
+            ph = 2.0 * np.pi * np.arange(1, steps + 1) / steps
+            basis = np.stack([np.ones(steps), np.sin(ph), np.cos(ph)], axis=1)
+            parts = []
+            for lo, hi in TIP_REGIONS:
+                sel = (eta >= lo) & (eta < hi) if hi < 1.0 else (eta >= lo)
+                coef = np.linalg.lstsq(basis, (g[:, sel] * y[sel] * w[sel]).sum(axis=1), rcond=None)[0]
+                parts.append(f"{lo:g}-{hi:g}: {coef[2]:+.1f}")
+            jump = np.abs(np.diff(c.panels["alpha_eff_deg"][-steps - 1:], axis=0))
+            where = np.nonzero(np.any(jump > 2.5, axis=0))[0]
+            print(f"| {a0:g} | {n} | {run.reduction['Clp_plus_Clbetadot_sin_alpha'][k]:+.3f} | "
+                  + "; ".join(parts) + f" | {ae[:, 0].min():.1f}-{ae[:, 0].max():.1f}, {ae[:, 1].min():.1f}-{ae[:, 1].max():.1f}, "
+                  f"{ae[:, 2].min():.1f}-{ae[:, 2].max():.1f} | {jump.max():.1f} ({', '.join(map(str, where)) or 'none'}) | "
+                  f"{int(np.sum((ae > 15.0) & (ae < 19.0)))} / {int(np.sum((ae > 17.23) & (ae < 18.64)))} of {ae.size} |",
+                  flush=True)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
-                                            "patterns", "settled"))
+                                            "patterns", "settled", "tips"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised", "spread"))
     p.add_argument("--cycles", type=int, default=None, help="roll: cycles (2); settled: (12)")
     p.add_argument("--steps", type=int, default=60)
@@ -414,6 +459,15 @@ def main():
                 a.seeds)
     elif a.part == "roll":
         roll(a.model, a.cycles or 2, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation)
+    elif a.part == "tips":
+        print(f"Forced roll, `--stall-model {a.model} --separation {a.separation}`, the second of 2 cycles of "
+              f"{a.steps} steps: the bound circulation's roll moment in phase with the rate by region of |y|/(b/2), "
+              "the three tip panels' angle ranges [deg], the largest step-to-step change of a panel's angle "
+              "(panels over 2.5 deg, 0 = the left tip), and panel-steps in the drop / in 17.23-18.64 deg\n")
+        print("| alpha0 deg | panels | damping | in-phase moment by region | tip panels 1, 2, 3 | largest jump deg "
+              "(panels) | in the drop / band |")
+        print("|---|---|---|---|---|---|---|")
+        tips(a.model, a.separation, a.steps, tuple(a.panels or (32, 64)), a.alpha or [34.0, 36.0, 38.0])
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
