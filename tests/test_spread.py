@@ -236,3 +236,39 @@ def test_cli_stall_model_spread(tmp_path):
     res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spreading", "--out", str(bad)])
     assert res.exit_code == 2 and "Traceback" not in res.output and not bad.exists()
     assert len(res.output.strip().splitlines()) == 1, res.output
+
+
+def test_a_case_does_not_depend_on_its_batch(monkeypatch):
+    """The numpy Newton solves each case of a batch as if alone, bit for bit: three post-stall
+    states of the spread model solved together and each one by itself give the same
+    circulation and angles (a (C, k) @ (k, m) product's rows depend on C at round-off, which a
+    post-stall roll amplifies: `tunnel.lifting_line._rowwise`)."""
+    from tunnel import lifting_line
+
+    real = reg.build_model
+    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
+        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    aero, ev, g, alpha = reg._post_stall_state(n_half=16, band=(20.0, 34.0))
+    gamma = g * ev.scale
+    both = lifting_line.solve(aero.system, ev.v_fixed, ev.A, ev.v_ref, alpha, gamma)
+    assert both.converged.all()
+    for c in range(alpha.shape[0]):
+        one = lifting_line.solve(aero.system, ev.v_fixed[c:c + 1], ev.A[c:c + 1], ev.v_ref[c:c + 1],
+                                 alpha[c:c + 1], gamma[c:c + 1])
+        assert np.array_equal(one.circulation[0], both.circulation[c])
+        assert np.array_equal(one.alpha_eff[0], both.alpha_eff[c])
+
+
+def test_rowwise_products_do_not_depend_on_the_batch():
+    """`tunnel.lifting_line._rowwise`, the Newton step's change of basis: each row of a batch
+    gives the bits of the same row multiplied alone, at the sizes of a 64-panel wing
+    (k = m = 128) and batches of 1 to 21 cases (a plain (C, k) @ (k, m) product does not, on
+    the BLAS measured here: other kernels for other C)."""
+    from tunnel.lifting_line import _rowwise
+
+    rng = np.random.default_rng(0)
+    M = rng.standard_normal((128, 128))
+    X = rng.standard_normal((21, 128))
+    full = _rowwise(X, M)
+    for C in (1, 2, 3, 5, 21):
+        assert np.array_equal(_rowwise(X[:C], M), full[:C])

@@ -423,12 +423,12 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
         J = ev.jacobian(sub_aux, active, alpha[active])
         F = np.concatenate([f1[active], f2[active]], axis=1)
         Jb = B @ J @ Binv
-        rhs = -(F @ B.T)
+        rhs = -_rowwise(F, B.T)
         try:
             step_b = np.linalg.solve(Jb, rhs[..., None])[..., 0]
         except np.linalg.LinAlgError:
             step_b = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(Jb, rhs)])
-        step = step_b @ Binv.T
+        step = _rowwise(step_b, Binv.T)
         dg, da = step[:, :n], step[:, n:]
         lam = np.ones(active.size)
         pending = np.ones(active.size, dtype=bool)
@@ -460,7 +460,7 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
                 if idx.size == 0:
                     break
                 sb = np.linalg.solve(JtJ + (mu * scale)[:, None, None] * eye, Jtf[..., None])[..., 0]
-                st = sb @ Binv.T
+                st = _rowwise(sb, Binv.T)
                 gn, an = g[rows] + st[:, :n], alpha[rows] + st[:, n:]
                 nf1, nf2, naux = ev.residual(gn, an, rows)
                 nres = _norm(nf1, nf2)
@@ -472,6 +472,13 @@ def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarra
         stuck[active[pending]] = True
         iterations[active] += 1
     return np.nonzero(~(res <= tolerance))[0]
+
+
+def _rowwise(X, M):
+    """Each row of ``X`` (C, k) times ``M`` (k, m), one product per case: a (C, k) @ (k, m)
+    product's rows depend at round-off on C (BLAS takes other kernels for other shapes),
+    and a case's solution must not depend on the cases solved beside it."""
+    return (X[:, None, :] @ M)[:, 0, :]
 
 
 def _accept(state, rows, ok, g_new, alpha_new, f1_new, f2_new, aux_new, res_new) -> None:
@@ -487,22 +494,28 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
-    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), until every
-    case is within 1e-3 or ``n_iter`` sweeps.  Updates ``state`` in place, for
-    Newton to polish (or to report unconverged).
+    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), each case
+    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  Each
+    case stops on its own, so its result does not depend on the cases relaxed
+    beside it.  Updates ``state`` in place, for Newton to polish (or to report
+    unconverged).
     """
     g, alpha, f1, f2, aux, res = state
     sel = which
     gs, als = g[sel].copy(), alpha[sel].copy()
+    live = np.arange(len(sel))
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(n_iter):
-            nf1, nf2, naux = ev.residual(gs, als, sel)
+            rows = sel[live]
+            nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
             V, uc, un, vn, cl, dcl, gamma = naux
-            als = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
-            clx, _ = ev.lift(np.where(np.isfinite(als), als, 0.0), sel)
-            gs = gs + omega * (vn * clx / ev.v_ref[sel, None] - gs)
-            iterations[sel] += 1
-            if np.all(_norm(nf1, nf2) <= 1e-3):
+            a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
+            gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
+            als[live] = a_new
+            iterations[rows] += 1
+            live = live[~(_norm(nf1, nf2) <= 1e-3)]
+            if live.size == 0:
                 break
         nf1, nf2, naux = ev.residual(gs, als, sel)
     nres = _norm(nf1, nf2)
