@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from tunnel import dynamic_stall, kernels, lifting_line, recovery
-from tunnel.stall_model import memory_coefficient
+from tunnel.stall_model import SharedSeparation, memory_coefficient
 from tunnel.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
 from tunnel.geometry import discretize
 from tunnel.influence import induce_call_by_call, kinematic_velocity
@@ -127,7 +127,7 @@ def _memory_state(stall_model, seed=3):
     ds = np.full((3, n), 0.25)
     memory = StepMemory(lag, aero.section_index, f_old, alpha_old, ds,
                         memory_coefficient(aero.system, lag, alpha_old, ds),
-                        aero.system if stall_model == "spread" else None)
+                        SharedSeparation(aero.system) if stall_model == "spread" else None)
     return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
 
 

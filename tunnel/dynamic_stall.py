@@ -228,9 +228,9 @@ class SeparationLag:
         so the input f_st(alpha - tau2 rate) is evaluated at both ends with the
         same rate; `lag_step` is exact for it when it is linear over the step.
 
-        ``spread``: the `tunnel.lifting_line.PanelSystem` of the spread stall model, or None.
-        With it the input is the spread model's separation point at the lagged angles
-        (`tunnel.stall_model.spread_separation`), which depends on every panel's angle:
+        ``spread``: the spread stall model's separation point (`tunnel.stall_model.SharedSeparation`),
+        or None.  With it the input is that point at the lagged angles, which depends on every
+        panel's angle:
         the derivative is then d f_new,i / d alpha_new,j (C, n, n) with ``matrix``, and its
         diagonal without.
         """
@@ -253,27 +253,25 @@ class SeparationLag:
         df = w_old * s_old.df * (-c) + w_new * s_new.df * (1.0 - c)
         return f_new, df
 
-    def _spread_step(self, system, f_old, alpha_old, alpha_new, ds, rate, matrix):
+    def _spread_step(self, spread, f_old, alpha_old, alpha_new, ds, rate, matrix):
         """`step` with the spread model's separation point as the lag's input: u(alpha - tau2 rate)
         at both ends of the step, u_i depending on every panel's lagged angle through
         du_i / dalpha_j = own_i delta_ij - G_ij d'_j (`tunnel.stall_model.spread_separation`).
         The lagged angle alpha_j - tau2 rate_j moves with alpha_new,j at -c_j (the step's
         start) and 1 - c_j (its end), c = tau2 / ds."""
-        from tunnel.stall_model import spread_separation
-
         tau1, tau2 = self.constants.tau1, self.constants.tau2
         if tau2 > 0.0:
-            u_old, own_old, dd_old = spread_separation(system, alpha_old - tau2 * rate)
-            u_new, own_new, dd_new = spread_separation(system, alpha_new - tau2 * rate)
+            u_old, own_old, dd_old = spread(alpha_old - tau2 * rate)
+            u_new, own_new, dd_new = spread(alpha_new - tau2 * rate)
         else:
-            u_old, own_old, dd_old = spread_separation(system, alpha_old)
-            u_new, own_new, dd_new = spread_separation(system, alpha_new)
+            u_old, own_old, dd_old = spread(alpha_old)
+            u_new, own_new, dd_new = spread(alpha_new)
         f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, tau1)
         c = tau2 / ds
         own = w_old * own_old * (-c) + w_new * own_new * (1.0 - c)
         # the shared part: -w_old,i G_ij d'_old,j (-c_j) - w_new,i G_ij d'_new,j (1 - c_j)
         g_old, g_new = dd_old * (-c), dd_new * (1.0 - c)
-        kernel = system.spread.kernel
+        kernel = spread.kernel
         if not matrix:
             return f_new, own - np.diagonal(kernel) * (w_old * g_old + w_new * g_new)
         F = -(w_old[..., :, None] * kernel * g_old[..., None, :] + w_new[..., :, None] * kernel * g_new[..., None, :])
@@ -315,8 +313,8 @@ class StepMemory:
     ds : (C, n) the step's distance travelled in each panel's chords, V dt / c
     mu : (C, n) the regularised model's smoothing coefficient of the step, a constant of
         it (`tunnel.stall_model.memory_coefficient`), or None (the paper model)
-    spread : the `tunnel.lifting_line.PanelSystem` of the spread stall model (the lag's input
-        is then its shared separation point, `SeparationLag.step`), or None
+    spread : the spread stall model's shared separation point, the lag's input
+        (`tunnel.stall_model.SharedSeparation`, `SeparationLag.step`), or None
 
     `section_lift(alpha_new, sel)` is `SeparationLag.section_lift` of cases ``sel``
     (a slice or index array of the batch), so that the lifting line's Newton

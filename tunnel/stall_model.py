@@ -227,6 +227,19 @@ def spread_separation(system, alpha):
     return st.f + lag, st.df + dd, dd
 
 
+class SharedSeparation:
+    """The spread model's separation point as the separation lag's input
+    (`tunnel.dynamic_stall.SeparationLag.step`): called with angles (C, n) it returns
+    `spread_separation` of them; ``kernel`` is the Gaussian by panel (`SeparationSpread`)."""
+
+    def __init__(self, system):
+        self.system = system
+        self.kernel = system.spread.kernel
+
+    def __call__(self, alpha):
+        return spread_separation(self.system, alpha)
+
+
 def spread_lift(system, alpha, matrix: bool = False):
     """The spread model's section lift at the angles ``alpha`` (C, n) and its derivative.
 

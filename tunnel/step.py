@@ -161,7 +161,7 @@ def step_memory(model, previous: StepResult, kin, dt):
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
     return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu,
-                      model.system if model.system.spread is not None else None)
+                      stall_model.SharedSeparation(model.system) if model.system.spread is not None else None)
 
 
 @dataclass(frozen=True)
