@@ -266,7 +266,8 @@ def branches(model):
         m = a == x
         ns = red["stalled_panels"][m]
         cl = red["CL"][m & st]
-        print(f"| {x:g} | {m.sum()} | {(m & st).sum()} | {(m & st & sym).sum()} | {cl.min():.3f} - {cl.max():.3f} | "
+        span = f"{cl.min():.3f} - {cl.max():.3f}" if cl.size else "(none stable)"
+        print(f"| {x:g} | {m.sum()} | {(m & st).sum()} | {(m & st & sym).sum()} | {span} | "
               f"{ns.min()} - {ns.max()} |")
     spec = refined(_spec(), 64)
     model_64 = build_model(spec, SolverOptions(stall_model=model), V, rho)
@@ -277,6 +278,9 @@ def branches(model):
     print("|---|---|---|---|---|---|")
     for x in (14.0, 16.0, 18.0, 20.0):
         idx = np.flatnonzero((a == x) & st)
+        if idx.size == 0:
+            print(f"| {x:g} | 0 | - | - | - | - |")
+            continue
         ga = np.repeat(np.radians(np.array([run.cases[i].panels["alpha_eff_deg"][-1] for i in idx])), 2, axis=1)
         pose, res = _solve(model_64, math.radians(x), 0.0, V, dt, rho, ga, circulation_for(model_64, ga, V))
         sol = res.solution
@@ -284,7 +288,8 @@ def branches(model):
                          for r, i in enumerate(idx)])
         ok = sol.converged & same
         d = np.abs(res.coefficients["CL"] - red["CL"][idx])[ok]
-        print(f"| {x:g} | {idx.size} | {int(sol.converged.sum())} | {int(ok.sum())} | {np.median(d):.4f} | {d.max():.4f} |")
+        gap = f"{np.median(d):.4f} | {d.max():.4f}" if d.size else "- | -"
+        print(f"| {x:g} | {idx.size} | {int(sol.converged.sum())} | {int(ok.sum())} | {gap} |")
 
 
 def fold(model):
