@@ -189,15 +189,16 @@ class KirchhoffSections:
         ddelta = np.where(forward, ddelta, 0.0)
         return StaticSeparation(f, df, cl, dcl, delta, ddelta)
 
-    def lift(self, index, alpha, f, df_dalpha=None):
+    def lift(self, index, alpha, f, df_dalpha=None, static=None):
         """cl at separation point ``f`` and d cl / d alpha.
 
         ``df_dalpha``: the derivative of f with respect to alpha (None: f held fixed).
         Written about the static curve, cl_st + (f - f_st) delta and
         cl_st' + (df - f_st') delta + (f - f_st) delta', so that f = f_st with
-        df = f_st' returns the table's cl and slope bit for bit.
+        df = f_st' returns the table's cl and slope bit for bit.  ``static``: `static` at
+        these angles, when the caller has it already.
         """
-        st = self.static(index, alpha)
+        st = self.static(index, alpha) if static is None else static
         f = np.asarray(f, dtype=float)
         lag = f - st.f
         df = 0.0 if df_dalpha is None else np.asarray(df_dalpha, dtype=float)
@@ -230,44 +231,34 @@ class SeparationLag:
 
         ``spread``: the spread stall model's separation point (`tunnel.stall_model.SharedSeparation`),
         or None.  With it the input is that point at the lagged angles, which depends on every
-        panel's angle:
-        the derivative is then d f_new,i / d alpha_new,j (C, n, n) with ``matrix``, and its
-        diagonal without.
+        panel's angle: the derivative is then d f_new,i / d alpha_new,j (C, n, n) with
+        ``matrix``, and its diagonal without.
         """
         tau1, tau2 = self.constants.tau1, self.constants.tau2
         alpha_old = np.asarray(alpha_old, dtype=float)
         alpha_new = np.asarray(alpha_new, dtype=float)
         ds = np.asarray(ds, dtype=float)
-        rate = (alpha_new - alpha_old) / ds
-        if spread is not None:
-            return self._spread_step(spread, f_old, alpha_old, alpha_new, ds, rate, matrix)
-        k = self.kirchhoff
-        if tau2 > 0.0:
-            s_old = k.static(index, alpha_old - tau2 * rate)
-            s_new = k.static(index, alpha_new - tau2 * rate)
-        else:
-            s_old = k.static(index, alpha_old)
-            s_new = k.static(index, alpha_new)
-        f_new, w_old, w_new = lag_step(f_old, s_old.f, s_new.f, ds, tau1)
+        if tau2 > 0.0:      # the input's angles at the step's two ends
+            rate = (alpha_new - alpha_old) / ds
+            alpha_old, alpha_new = alpha_old - tau2 * rate, alpha_new - tau2 * rate
         c = tau2 / ds
+        if spread is not None:
+            return self._spread_step(spread, f_old, alpha_old, alpha_new, ds, c, matrix)
+        s_old = self.kirchhoff.static(index, alpha_old)
+        s_new = self.kirchhoff.static(index, alpha_new)
+        f_new, w_old, w_new = lag_step(f_old, s_old.f, s_new.f, ds, tau1)
         df = w_old * s_old.df * (-c) + w_new * s_new.df * (1.0 - c)
         return f_new, df
 
-    def _spread_step(self, spread, f_old, alpha_old, alpha_new, ds, rate, matrix):
-        """`step` with the spread model's separation point as the lag's input: u(alpha - tau2 rate)
-        at both ends of the step, u_i depending on every panel's lagged angle through
-        du_i / dalpha_j = own_i delta_ij - G_ij d'_j (`tunnel.stall_model.spread_separation`).
-        The lagged angle alpha_j - tau2 rate_j moves with alpha_new,j at -c_j (the step's
-        start) and 1 - c_j (its end), c = tau2 / ds."""
-        tau1, tau2 = self.constants.tau1, self.constants.tau2
-        if tau2 > 0.0:
-            u_old, own_old, dd_old = spread(alpha_old - tau2 * rate)
-            u_new, own_new, dd_new = spread(alpha_new - tau2 * rate)
-        else:
-            u_old, own_old, dd_old = spread(alpha_old)
-            u_new, own_new, dd_new = spread(alpha_new)
-        f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, tau1)
-        c = tau2 / ds
+    def _spread_step(self, spread, f_old, alpha_old, alpha_new, ds, c, matrix):
+        """`step` with the spread model's separation point as the lag's input: u at the lagged
+        angles ``alpha_old``, ``alpha_new`` of the step's two ends, u_i depending on every
+        panel's lagged angle through du_i / dalpha_j = own_i delta_ij - G_ij d'_j
+        (`tunnel.stall_model.spread_separation`).  The lagged angle alpha_j - tau2 rate_j moves
+        with alpha_new,j at -c_j (the step's start) and 1 - c_j (its end), c = tau2 / ds."""
+        u_old, own_old, dd_old = spread(alpha_old)
+        u_new, own_new, dd_new = spread(alpha_new)
+        f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, self.constants.tau1)
         own = w_old * own_old * (-c) + w_new * own_new * (1.0 - c)
         # the shared part: -w_old,i G_ij d'_old,j (-c_j) - w_new,i G_ij d'_new,j (1 - c_j)
         g_old, g_new = dd_old * (-c), dd_new * (1.0 - c)
@@ -296,8 +287,8 @@ class SeparationLag:
             return cl, dcl, f_new
         f_new, F = self.step(index, f_old, alpha_old, alpha_new, ds, spread, matrix=True)
         idx = np.arange(F.shape[-1])
-        cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, F[..., idx, idx])
         st = self.kirchhoff.static(index, alpha_new)
+        cl, dcl = self.kirchhoff.lift(index, alpha_new, f_new, F[..., idx, idx], static=st)
         D = st.delta[..., :, None] * F
         D[..., idx, idx] = dcl
         return cl, D, f_new
