@@ -96,6 +96,7 @@ class Model:
     smoothing: tuple = field(init=False)         # the regularised stall model's arguments
     table_system: lifting_line.PanelSystem = field(init=False)   # the table's lift (spread: the first solve)
     flip_groups: list = field(init=False)        # mirror groups of panels in panel order
+    flip_in_plane: np.ndarray = field(init=False)  # (len(flip_groups),) bool: the group is a panel in the mirror plane
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -126,6 +127,7 @@ class Model:
         set_(self, "bound_b", lat.b - mc)
         groups = [np.sort(p) for p in lat.pairs] + [np.array([i]) for i in (*lat.in_plane, *lat.lone)]
         set_(self, "flip_groups", sorted(groups, key=lambda g: int(g[0])))
+        set_(self, "flip_in_plane", np.array([np.isin(g, lat.in_plane).any() for g in self.flip_groups], dtype=bool))
 
 
 def build_model(specimen, options: SolverOptions, velocity: float, density: float,

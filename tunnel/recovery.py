@@ -152,10 +152,9 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
                               memory=None if memory is None else memory.take(rows), **kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
-    lat = model.lattice
-    odd = np.array([np.isin(grp, lat.in_plane).any() for grp in groups])
+    odd = model.flip_in_plane
     if odd.any():
-        sym = mirror_symmetric(lat, v_fixed[bad], A[bad], a0, gamma_guess[bad])
+        sym = mirror_symmetric(model.lattice, v_fixed[bad], A[bad], a0, gamma_guess[bad])
         dist = np.where(sym[:, None] & odd[None, :], np.inf, dist)
     pick = np.argmin(dist, axis=1)
     ok = np.isfinite(dist[np.arange(nb), pick])
