@@ -23,6 +23,7 @@ from tunnel.model import build_model
 from tunnel.options import SolverOptions
 from tunnel.wake import initial_wake
 from tests.conftest import ROOT
+from tests.jacobians import central_differences
 
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 
@@ -125,19 +126,12 @@ def test_jacobian_matches_finite_differences(band):
     differences, h = 1e-6: agreement within 1e-6 of
     the largest entry (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16/h ~ 1e-10)."""
     aero, ev, g, alpha = _post_stall_state(band=band)
-    n = g.shape[1]
     f1, f2, aux = ev.residual(g, alpha)
     mu, _ = ev.smoothing_coefficient(alpha, aux[4], aux[5])
     assert np.all(mu > 0.0)                      # the term is on at every panel
     J = ev.jacobian(aux, slice(None), alpha)
-    h = 1e-6
-    fd = np.empty_like(J)
-    for k in range(2 * n):
-        dg, da = np.zeros_like(g), np.zeros_like(alpha)
-        (dg if k < n else da)[:, k % n] = h
-        p1, p2, _ = ev.residual(g + dg, alpha + da)
-        m1, m2, _ = ev.residual(g - dg, alpha - da)
-        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    fd = central_differences(ev, g, alpha, h=1e-6)
+    assert fd.shape == J.shape
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
     # and the term matters: the paper model's Jacobian differs from it by more than that
     paper = lifting_line.Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref)

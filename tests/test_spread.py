@@ -17,6 +17,7 @@ from tunnel.geometry import discretize
 from tunnel.options import SolverOptions
 from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 from tests.conftest import ROOT
+from tests.jacobians import central_differences
 from tests import test_regularised as reg
 
 
@@ -65,14 +66,8 @@ def test_jacobian_matches_finite_differences(band, monkeypatch):
     n = g.shape[1]
     f1, f2, aux = ev.residual(g, alpha)
     J = ev.jacobian(aux, slice(None), alpha)
-    h = 1e-6
-    fd = np.empty_like(J)
-    for k in range(2 * n):
-        dg, da = np.zeros_like(g), np.zeros_like(alpha)
-        (dg if k < n else da)[:, k % n] = h
-        p1, p2, _ = ev.residual(g + dg, alpha + da)
-        m1, m2, _ = ev.residual(g - dg, alpha - da)
-        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    fd = central_differences(ev, g, alpha, h=1e-6)
+    assert fd.shape == J.shape
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
     off = J[:, :n, n:].copy()
     off[:, np.arange(n), np.arange(n)] = 0.0
