@@ -182,16 +182,19 @@ def test_spread_with_memory_and_zero_time_constants_is_the_static_spread(monkeyp
     assert memory.rig["separation"] == "memory" and memory.rig["stall_model"] == "spread"
 
 
-def test_a_symmetric_fold_keeps_the_symmetry(monkeypatch):
+def test_a_symmetric_fold_keeps_the_symmetry():
     """A step of the symmetric departure at 16 wing panels (tests/data/spread_symmetric_fold.npz,
-    written by make_spread_symmetric_fold.py) whose branch ends at a fold: Newton, the
-    relaxation and both retries fail, and `nearest_branch` re-solves it.  Its system and guess
-    are mirror-symmetric bit for bit; the candidates that flip a fin panel (in the mirror
-    plane) converge on an asymmetric solution nearer the guess than the symmetric ones
-    (RMS 40 against 57, measured), and are not taken: the step's circulation is
-    mirror-symmetric bit for bit, the fin's zero (the symmetric candidates all reach the
-    attached branch)."""
-    from tunnel import recovery
+    written by make_spread_symmetric_fold.py) that Newton, the relaxation and both retries
+    leave unconverged.  Its system and guess are mirror-symmetric bit for bit.
+
+    - `nearest_branch` on it: the candidates that flip a fin panel (in the mirror plane)
+      converge on an asymmetric solution nearer the guess than the symmetric ones (RMS 40
+      against 57, measured), and are not taken: the circulation is mirror-symmetric bit for
+      bit, the fin's zero (the symmetric candidates all reach the attached branch).
+    - The whole recovery (`solve_step`) converges there before the branch search, through
+      the solve with the stall sides held (`fixed_regimes`), on a symmetric solution too.
+    """
+    from tunnel import lifting_line, recovery
     from tunnel.atmosphere import density_at
     from tunnel.trim import AeroCache
 
@@ -200,15 +203,115 @@ def test_a_symmetric_fold_keeps_the_symmetry(monkeypatch):
     model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0,
                       density_at(3000.0, spec.units)).get(-15.0)      # the maneuver's, its tail after the stall
     lat = model.lattice
-    v_fixed, A, ag, gg = data["v_fixed"], data["influence"], data["alpha_guess"], data["gamma_guess"]
+    v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     assert recovery.mirror_symmetric(lat, v_fixed, A, ag, gg).all() and np.any(ag > model.stall_pos)
-    calls = []
-    original = recovery.nearest_branch
-    monkeypatch.setattr(recovery, "nearest_branch", lambda model, sol, bad, *a: calls.append(bad.size) or original(
-        model, sol, bad, *a))
-    sol = recovery.solve_step(model, v_fixed, A, data["speed"], ag, gg, lambda: data["alpha_kin"])
-    assert calls == [1] and sol.converged.all()
+    o = model.options
+    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
+    assert not plain.converged[0]
+    jumped = recovery.nearest_branch(model, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw)
+    assert jumped.converged.all()
+    assert recovery.mirror_symmetric(lat, v_fixed, A, jumped.alpha_eff, jumped.circulation).all()
+    sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
+    assert sol.converged.all()
     assert recovery.mirror_symmetric(lat, v_fixed, A, sol.alpha_eff, sol.circulation).all()
+
+
+def test_held_regimes_lift_and_jacobian(monkeypatch):
+    """The spread lift with each panel's side of its stalls held (`stall_model.regimes`): held
+    at the angles' own sides it is the lift bit for bit; held across the stall it continues the
+    deficit's formula smoothly, and the Newton Jacobian with the held sides matches central
+    differences (h = 1e-6, within 1e-6 of the largest entry, as above) on angles within 1 deg
+    of the stall on both sides, where the model's own lift has its kink."""
+    from tunnel import lifting_line
+
+    real = reg.build_model
+    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
+        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    aero, ev, g, alpha = reg._post_stall_state(band=(14.0, 16.0))
+    s = aero.system
+    own = stall_model.regimes(s, alpha)
+    assert np.any(own == 1) and np.any(own == 0)
+    for a, b in zip(stall_model.spread_lift(s, alpha, matrix=True),
+                    stall_model.spread_lift(s, alpha, matrix=True, regime=own)):
+        assert np.array_equal(a, b)
+    flipped = np.where(own == 1, 0, 1).astype(np.int8)       # every panel held on the other side
+    held = lifting_line.Evaluator(s, ev.v_fixed, ev.A, ev.v_ref, regime=flipped)
+    f1, f2, aux = held.residual(g, alpha)
+    assert not np.array_equal(aux[4], ev.residual(g, alpha)[2][4])
+    J = held.jacobian(aux, slice(None), alpha)
+    fd = central_differences(held, g, alpha, h=1e-6)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+    with pytest.raises(ValueError):
+        lifting_line.Evaluator(aero.table_system, ev.v_fixed, ev.A, ev.v_ref, regime=own)
+
+
+def test_a_step_across_the_kink_converges():
+    """A step of the forced roll (basic wing, 16 uniform panels, 14 deg, the spread model;
+    tests/data/spread_kink_step.npz, written by make_spread_kink_step.py) that Newton, the
+    relaxation and both retries leave at a residual of 6.6e-4: it cycles over the kink of the
+    spread lift at the stall angle.  Solved with each panel's side of its stalls held
+    (`tunnel.recovery.fixed_regimes`), it converges: to a solution of the model's own
+    equations (the residual evaluated afresh within the tolerance) with the stall pattern
+    of the step's guess, the continued branch."""
+    from tunnel import lifting_line, recovery
+    from tunnel.model import build_model
+
+    data = np.load(ROOT / "tests" / "data" / "spread_kink_step.npz")
+    spec = _spec().with_uniform_panels(0, 8)
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([14.0]))
+    model = build_model(spec, SolverOptions(stall_model="spread"), params.velocity, params.density)
+    v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    o = model.options
+    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
+    assert not plain.converged[0] and plain.residual[0] > 1e-4
+    sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
+    assert sol.converged[0]
+    ev = lifting_line.Evaluator(model.system, v_fixed, A, speed)
+    f1, f2, _ = ev.residual(sol.circulation / ev.scale, sol.alpha_eff)
+    assert max(np.abs(f1).max(), np.abs(f2).max()) <= o.tolerance
+    assert np.array_equal(stall_model.regimes(model.system, sol.alpha_eff), stall_model.regimes(model.system, ag))
+    assert sol.iterations[0] > plain.iterations[0]          # every solve's iterations are counted
+
+
+def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
+    """A step of the forced roll (basic wing, 32 uniform panels, 30 deg, the spread model;
+    tests/data/spread_tip_fold.npz, written by make_spread_tip_fold.py) whose branch ends
+    at a panel's stall angle: the panel at the edge of the right tip's attached zone.
+
+    - Newton stops on a residual of 2e-4 with that panel at its stall angle, and the
+      solve with the sides held (`fixed_regimes`) finds no solution there: held past its
+      stall the panel's solution is below it, held below it is past it (a fold at the kink).
+    - No flip of the step's guess converges.  The same flips of the state the solve
+      stopped at do (`nearest_branch`), and the one taken is the smallest jump: the edge
+      panel falls back from its stall angle by more than 1 deg (measured: 15.0 to 13.7 deg)
+      while every other panel moves by less than 0.2 deg.
+    """
+    from tunnel import lifting_line, recovery
+    from tunnel.model import build_model
+
+    data = np.load(ROOT / "tests" / "data" / "spread_tip_fold.npz")
+    spec = _spec().with_uniform_panels(0, 16)
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([30.0]))
+    model = build_model(spec, SolverOptions(stall_model="spread"), params.velocity, params.density)
+    v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    o = model.options
+    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
+    assert not plain.converged[0] and plain.residual[0] > 1e-5
+    edge = int(np.argmin(np.abs(plain.alpha_eff[0] - model.stall_pos)))
+    assert abs(np.degrees(plain.alpha_eff[0, edge] - model.stall_pos[edge])) < 0.05
+    held = recovery.fixed_regimes(model.system, plain, np.array([0]), v_fixed, A, speed, plain.alpha_eff,
+                                  plain.circulation, kw)
+    assert not held.converged[0]
+    guess_only = recovery._jump(model, plain, np.array([0]), ag, np.zeros(1, dtype=bool), v_fixed, A, speed, gg, kw,
+                                None, None)[1]
+    assert not guess_only[0]
+    sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
+    assert sol.converged[0]
+    moved = np.degrees(sol.alpha_eff[0] - plain.alpha_eff[0])
+    assert moved[edge] < -1.0 and np.max(np.abs(np.delete(moved, edge))) < 0.2
 
 
 def test_cli_stall_model_spread(tmp_path):

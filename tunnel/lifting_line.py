@@ -158,13 +158,16 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None):
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
         self.s = system
         self.v_fixed = v_fixed          # (C, n, 3)
         self.A = influence              # (C, n, n, 3)
         self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
         self.v_ref = v_ref
         self.memory = memory            # tunnel.dynamic_stall.StepMemory, or None: the table
+        if regime is not None and (system.spread is None or memory is not None):
+            raise ValueError("regime: only for the spread stall model without memory")
+        self.regime = regime            # (C, n) the spread model's stall sides held fixed, or None
 
     def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
@@ -172,7 +175,7 @@ class Evaluator:
         and its total derivative."""
         if self.memory is None:
             if self.s.spread is not None:
-                return spread_lift(self.s, alpha)
+                return spread_lift(self.s, alpha, regime=None if self.regime is None else self.regime[sel])
             cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
             return cl, dcl
         cl, dcl, _ = self.memory.section_lift(alpha, sel)
@@ -253,7 +256,8 @@ class Evaluator:
         if s.smoothing > 0.0:
             self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
         if s.spread is not None:        # the section lift depends on every panel's angle
-            D = (spread_lift(s, alpha, matrix=True) if self.memory is None
+            D = (spread_lift(s, alpha, matrix=True, regime=None if self.regime is None else self.regime[sel])
+                 if self.memory is None
                  else self.memory.section_lift(alpha, sel, matrix=True))[1]
             J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
             J[:, n:, n:] = eye - D / TWO_PI
@@ -296,7 +300,7 @@ def _norm(f1, f2):
 def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray,
           alpha_guess: np.ndarray, gamma_guess: np.ndarray, *, tolerance: float = 1e-10,
           max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15,
-          memory=None) -> LiftingLineSolution:
+          memory=None, regime=None) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
     Parameters
@@ -317,8 +321,11 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
     memory : tunnel.dynamic_stall.StepMemory or None
         The separation state before the step (n_cases rows): the section lift with
         memory, solved on the numpy path.  None: the table.
+    regime : ndarray, shape (n_cases, n), int8, or None
+        The spread model's side of the stalls of each panel, held fixed
+        (`tunnel.stall_model.regimes`; `tunnel.recovery.fixed_regimes`).  None: from the angles.
     """
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape

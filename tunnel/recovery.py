@@ -15,7 +15,7 @@ import numpy as np
 
 from tunnel import lifting_line
 from tunnel.guesses import circulation_for
-from tunnel.stall_model import past_stall
+from tunnel.stall_model import past_stall, regimes
 
 
 def merge_solution(base, other, rows, other_rows):
@@ -112,8 +112,57 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
         if np.any(better):
             sol = merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
     bad = np.nonzero(~sol.converged)[0]
+    if bad.size and system.spread is not None and memory is None:
+        sol = fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw)
+        bad = np.nonzero(~sol.converged)[0]
     if bad.size:
         sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
+    return sol
+
+
+#: `fixed_regimes`: the most rounds of solves with the stall sides held fixed.
+REGIME_ROUNDS = 6
+
+
+def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, rounds: int = REGIME_ROUNDS):
+    """The continued branch across the spread model's kink at the stall (`tunnel.stall_model.spread_lift`).
+
+    The spread lift's separation deficit is 0 on one side of a section's stall angle and
+    f_s - f_st(alpha) on the other, so its derivative jumps there, and Newton can cycle
+    across the kink without converging while a solution lies next to it.  Held on one
+    side (`tunnel.stall_model.regimes`) each panel's equations are smooth, and Newton
+    solves them.  From the step's guess: solve with each panel's side of its stalls held
+    as at the guess, then solve the model's own equations from that solution; if they do
+    not converge, hold the sides of that solution and repeat, at most ``rounds`` times.
+    Only a solution of the model's own equations is taken (the held solve is a starting
+    point), so a case this recovers is an exact solution of the step, the one reached
+    from its guess; the iterations of every solve are counted.
+    """
+    a, g = alpha_guess[bad].copy(), gamma_guess[bad].copy()
+    spent = np.zeros(bad.size, dtype=int)
+    live = np.arange(bad.size)
+    for _ in range(rounds):
+        rows = bad[live]
+        regime = regimes(system, a[live])
+        held = lifting_line.solve(system, v_fixed[rows], A[rows], speed[rows], a[live], g[live], regime=regime, **kw)
+        spent[live] += held.iterations
+        ok = held.converged
+        if not ok.any():
+            break
+        own = lifting_line.solve(system, v_fixed[rows[ok]], A[rows[ok]], speed[rows[ok]], held.alpha_eff[ok],
+                                 held.circulation[ok], **kw)
+        spent[live[ok]] += own.iterations
+        done = own.converged
+        if done.any():
+            own.iterations[:] = spent[live[ok]]
+            sol = merge_solution(sol, own, rows[ok][done], np.nonzero(done)[0])
+        # the held solve moved some panels across their stalls: hold the new sides
+        again = np.nonzero(ok)[0][~done]
+        again = again[np.any(regimes(system, held.alpha_eff[again]) != regime[again], axis=1)]
+        a[live[again]], g[live[again]] = held.alpha_eff[again], held.circulation[again]
+        live = live[again]
+        if live.size == 0:
+            break
     return sol
 
 
@@ -127,16 +176,34 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     all failed cases are solved as one batch; of the converged solutions
     the one whose circulation is nearest the step's guess (RMS over the
     panels) is taken: the smallest change of stall pattern that the
-    equations allow, as a flow jumps when a branch ends.  Flipping whole
+    equations allow, as a flow jumps when a branch ends.  A case none of
+    whose candidates converges gets the same flips of the state its solve
+    stopped at (``sol``: the end of the branch, where the residual has its
+    least value), and the nearest of those converged is taken the same way.
+    Flipping whole
     mirror groups keeps a symmetric state's guesses symmetric, except for a
     panel in the mirror plane (a fin), which a symmetric state holds at zero:
     flipping it seeds an asymmetric solution, so in a case that is its own
     mirror image (`mirror_symmetric`) those candidates are solved but never
     taken, and the case keeps a symmetric solution bit for bit.
     """
+    odd = model.flip_in_plane
+    sym = (mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad]) if odd.any()
+           else np.zeros(bad.size, dtype=bool))
+    sol, ok = _jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory, system)
+    if not ok.all():
+        left = bad[~ok]
+        sol, _ = _jump(model, sol, left, sol.alpha_eff[left], sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
+                       system)
+    return sol
+
+
+def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system):
+    """`nearest_branch`'s flips of the angles ``a0`` (one row per case of ``bad``), solved as
+    one batch; ``sym``: the cases that are their own mirror image.  Returns the solution with
+    each case's nearest converged candidate merged in, and which cases got one."""
     groups = model.flip_groups
     G, nb = len(groups), bad.size
-    a0 = alpha_guess[bad]
     at_stall = (a0 > model.stall_pos - math.radians(2.0)) | (a0 < model.stall_neg + math.radians(2.0))
     attached = np.where(a0 >= 0.0, model.stall_pos - math.radians(3.0), model.stall_neg + math.radians(3.0))
     deep = np.where(a0 >= 0.0, model.deep_pos, model.deep_neg)
@@ -152,15 +219,12 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
                               memory=None if memory is None else memory.take(rows), **kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
-    odd = model.flip_in_plane
-    if odd.any():
-        sym = mirror_symmetric(model.lattice, v_fixed[bad], A[bad], a0, gamma_guess[bad])
-        dist = np.where(sym[:, None] & odd[None, :], np.inf, dist)
+    dist = np.where(sym[:, None] & model.flip_in_plane[None, :], np.inf, dist)
     pick = np.argmin(dist, axis=1)
     ok = np.isfinite(dist[np.arange(nb), pick])
     if np.any(ok):
         sol = merge_solution(sol, cand, bad[ok], (np.arange(nb) * G + pick)[ok])
-    return sol
+    return sol, ok
 
 
 def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:

@@ -199,14 +199,27 @@ def past_stall(system, alpha) -> np.ndarray:
     return up | down
 
 
-def _shared_deficit(system, alpha):
+def regimes(system, alpha) -> np.ndarray:
+    """Each panel's side of its section's stalls at ``alpha`` (C, n): int8, +1 past the
+    positive stall, -1 past the negative one, 0 between (the spread model's deficit is
+    0 there and its formula changes at each stall: `spread_lift`)."""
+    up, down = _beyond(system.stall, _wrapped(alpha))
+    return up.astype(np.int8) - down.astype(np.int8)
+
+
+def _shared_deficit(system, alpha, regime=None):
     """Kirchhoff's static quantities at ``alpha`` (C, n), the slope of the separation deficit
     d' (0 between the two stalls) and the separation point's departure from the static one,
-    d - G d (`spread_lift`; row sums in the mirror-invariant order of `SeparationSpread`)."""
+    d - G d (`spread_lift`; row sums in the mirror-invariant order of `SeparationSpread`).
+    ``regime`` (C, n) (`regimes`): each panel's side of its stalls held fixed instead of
+    taken from ``alpha`` (the deficit's formula then continues smoothly across the stall)."""
     sp = system.spread
     r = _wrapped(alpha)
     st = sp.kirchhoff.static(system.section, r)
-    up, down = _beyond(system.stall, r)
+    if regime is None:
+        up, down = _beyond(system.stall, r)
+    else:
+        up, down = regime > 0, regime < 0
     beyond = up | down
     d = np.where(beyond, np.where(up, sp.f_stall[:, 0], sp.f_stall[:, 1]) - st.f, 0.0)
     dd = np.where(beyond, -st.df, 0.0)
@@ -240,7 +253,7 @@ class SharedSeparation:
         return spread_separation(self.system, alpha)
 
 
-def spread_lift(system, alpha, matrix: bool = False):
+def spread_lift(system, alpha, matrix: bool = False, regime=None):
     """The spread model's section lift at the angles ``alpha`` (C, n) and its derivative.
 
     The separation deficit past the stall, d_j = f_st(alpha_stall) - f_st(alpha_j) (the
@@ -255,9 +268,12 @@ def spread_lift(system, alpha, matrix: bool = False):
     Where no panel is past a stall, d = 0 and cl is the table's bit for bit.
 
     Returns cl and d cl_i / d alpha_i (C, n); with ``matrix``: cl and d cl_i / d alpha_j (C, n, n).
+    ``regime`` (C, n): each panel's side of its stalls held fixed (`regimes`), for the
+    solve that steps over the deficit's kink at the stall (`tunnel.recovery.fixed_regimes`);
+    None: from ``alpha``.
     """
     sp = system.spread
-    st, dd, lag = _shared_deficit(system, alpha)
+    st, dd, lag = _shared_deficit(system, alpha, regime)
     cl = st.cl + lag * st.delta
     own = st.dcl + lag * st.ddelta + dd * st.delta
     if not matrix:

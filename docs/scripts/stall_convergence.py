@@ -12,6 +12,7 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py steps [--model ...] [--panels 32 64]
     python docs/scripts/stall_convergence.py patterns [--model ...] [--panels 32]
     python docs/scripts/stall_convergence.py tips [--model ...] [--separation ...] [--panels 32 64] [--alpha 34 36 38]
+    python docs/scripts/stall_convergence.py tipzone [--model ...] [--panels 32 64 128 256] [--alpha 34 36 38]
     python docs/scripts/stall_convergence.py settled [--model ...] [--separation ...] [--cycles 12]
         [--discard 4] [--steps 60] [--panels 16 32 64] [--alpha 16 18 20] [--seeds 0 5]
 
@@ -43,6 +44,9 @@ Markdown table and writes its figure to docs/figures/.
 - tips: the forced roll at ``--alpha`` (34 36 38) and ``--panels`` (32 64): where along the span
   the damping's in-phase moment sits, and what the three tip panels' angles do over the cycle
   (`tips`);
+- tipzone: the static attached zone at the tip at ``--alpha`` (34 36 38) and ``--panels``
+  (32 64 128 256): its width in panels and chords, each finer mesh solved from the coarser
+  one's solution (`tipzone`);
 - settled: the forced roll's damping once the response has settled (``--cycles`` cycles,
   the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
   the kept cycles, its standard error, and the response's period in rig periods.
@@ -431,10 +435,61 @@ def tips(model, separation, steps, counts, alpha):
                   flush=True)
 
 
+def tipzone(model, alpha, counts=(32, 64, 128, 256)):
+    """The static tip zone at ``alpha`` and each panel count: the up-sweep from 0 deg in 1-deg
+    steps at up to 64 panels (seconds), and above that the steady solve from the previous
+    count's solution (each panel's angle on the two panels that halve it; an up-sweep at
+    128 panels takes half an hour).  Per angle and count:
+    the lift coefficient, converged or not, the attached zone at the right tip (the
+    panels from the tip inward below the section's cl_max angle, 15 deg) in panels and in
+    chords, and the four outermost panels' effective angles."""
+    from tunnel.branches import _solve
+    from tunnel.guesses import circulation_for
+    from tunnel.model import build_model
+
+    V, rho = 103.0, 0.002377
+    stall = 15.0                    # the section's cl_max angle (NACA 64(2)-415 table)
+    alpha = list(alpha)
+    print(f"Static tip zone, basic wing, `--stall-model {model}`\n")
+    print("| alpha deg | panels | CL | converged | tip zone, panels | tip zone, chords | outer four alpha_eff deg |")
+    print("|---|---|---|---|---|---|---|")
+    prev = {}
+    for n in counts:
+        t = time.time()
+        spec = refined(_spec(), n)
+        lat = discretize(spec)
+        y = np.asarray(lat.midpoint, dtype=float)[:, 1]
+        right = np.flatnonzero(y > 0)[np.argsort(y[y > 0])]
+        w = np.asarray(lat.width, dtype=float)[right] / spec.reference_chord
+        if n <= 64 or not prev:
+            sweep = np.arange(0.0, max(alpha) + 0.5, 1.0)
+            run = run_static(spec, StaticParameters(alpha_deg=sweep, direction="up"), SolverOptions(stall_model=model))
+            rows = [run.cases[int(np.argmin(np.abs(sweep - a)))] for a in alpha]
+            out = [(np.radians(c.panels["alpha_eff_deg"][-1]), c.coefficients["CL"][-1], bool(c.attrs["converged"]))
+                   for c in rows]
+        else:
+            aero = build_model(spec, SolverOptions(stall_model=model), V, rho)
+            dt = spec.reference_chord / (4 * V)
+            out = []
+            for a in alpha:
+                ga = np.repeat(prev[a][None], n // prev[a].size, axis=1)
+                _, res = _solve(aero, math.radians(a), 0.0, V, dt, rho, ga, circulation_for(aero, ga, V))
+                out.append((res.solution.alpha_eff[0], res.coefficients["CL"][0], bool(res.solution.converged[0])))
+        for a, (ae, cl, conv) in zip(alpha, out):
+            prev[a] = ae
+            deg = np.degrees(ae[right])
+            m = 0
+            while m < deg.size and deg[::-1][m] < stall:
+                m += 1
+            print(f"| {a:g} | {n} | {cl:.4f} | {'yes' if conv else 'no'} | {m} | {w[::-1][:m].sum():.2f} | "
+                  + ", ".join(f"{x:.1f}" for x in deg[-4:]) + " |", flush=True)
+        print(f"# {n} panels: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
-                                            "patterns", "settled", "tips"))
+                                            "patterns", "settled", "tips", "tipzone"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised", "spread"))
     p.add_argument("--cycles", type=int, default=None, help="roll: cycles (2); settled: (12)")
     p.add_argument("--steps", type=int, default=60)
@@ -473,6 +528,8 @@ def main():
               "(panels) | in the drop / band |")
         print("|---|---|---|---|---|---|---|")
         tips(a.model, a.separation, a.steps, tuple(a.panels or (32, 64)), a.alpha or [34.0, 36.0, 38.0])
+    elif a.part == "tipzone":
+        tipzone(a.model, a.alpha or [34.0, 36.0, 38.0], tuple(a.panels or (32, 64, 128, 256)))
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
