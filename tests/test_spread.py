@@ -305,9 +305,8 @@ def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
     held = recovery.fixed_regimes(model.system, plain, np.array([0]), v_fixed, A, speed, plain.alpha_eff,
                                   plain.circulation, kw)
     assert not held.converged[0]
-    guess_only = recovery._jump(model, plain, np.array([0]), ag, np.zeros(1, dtype=bool), v_fixed, A, speed, gg, kw,
-                                None, None)[1]
-    assert not guess_only[0]
+    guess_only = recovery.nearest_branch(model, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw, from_end=False)
+    assert not guess_only.converged[0]
     sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
     assert sol.converged[0]
     moved = np.degrees(sol.alpha_eff[0] - plain.alpha_eff[0])

@@ -166,7 +166,8 @@ def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     return sol
 
 
-def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
+def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None,
+                   from_end: bool = True):
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -179,7 +180,8 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     equations allow, as a flow jumps when a branch ends.  A case none of
     whose candidates converges gets the same flips of the state its solve
     stopped at (``sol``: the end of the branch, where the residual has its
-    least value), and the nearest of those converged is taken the same way.
+    least value), and the nearest of those converged is taken the same way
+    (``from_end=False``: the flips of the guess only).
     Flipping whole
     mirror groups keeps a symmetric state's guesses symmetric, except for a
     panel in the mirror plane (a fin), which a symmetric state holds at zero:
@@ -191,7 +193,7 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     sym = (mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad]) if odd.any()
            else np.zeros(bad.size, dtype=bool))
     sol, ok = _jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory, system)
-    if not ok.all():
+    if from_end and not ok.all():
         left = bad[~ok]
         sol, _ = _jump(model, sol, left, sol.alpha_eff[left], sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
                        system)

@@ -29,15 +29,10 @@ class Found(Exception):
     pass
 
 
-def guess_flips_only(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
-    sym = np.zeros(bad.size, dtype=bool)
-    return recovery._jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory,
-                          system)[0]
-
-
 def main():
     out = Path(__file__).with_name("spread_tip_fold.npz")
-    recovery.nearest_branch = guess_flips_only
+    nearest_branch = recovery.nearest_branch
+    recovery.nearest_branch = lambda *a, **k: nearest_branch(*a, **k, from_end=False)
     solve_step = step.solve_step
 
     def watched(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
