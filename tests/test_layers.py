@@ -25,7 +25,7 @@ from tests.conftest import ROOT
 LAYERS = [
     ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel._compiled_*", "tunnel.kernels",
                      "tunnel.sections", "tunnel.section_files", "tunnel.reynolds_sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
-                     "tunnel.lifting_line", "tunnel.stall_model", "tunnel.options", "tunnel.frames", "tunnel.records",
+                     "tunnel.lifting_line", "tunnel.blas", "tunnel.stall_model", "tunnel.options", "tunnel.frames", "tunnel.records",
                      "tunnel.reduction", "tunnel.maneuver", "tunnel.atmosphere", "tunnel.rigid_body",
                      "tunnel.dynamic_stall"]),
     ("aerodynamics", ["tunnel.model", "tunnel.wake", "tunnel.influence", "tunnel.guesses", "tunnel.recovery",

@@ -58,6 +58,7 @@ import numpy as np
 
 from tunnel.induction import mirror_sum
 from tunnel.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
+from tunnel.blas import one_blas_thread
 from tunnel.stall_model import (STALL_MODELS, SMOOTHING_K, SeparationSpread, smoothing_arguments,
                                 smoothing_coefficient, spanwise_neighbours, spread_lift, stall_points)
 
@@ -325,6 +326,13 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.stall_model.regimes`; `tunnel.recovery.fixed_regimes`).  None: from the angles.
     """
+    with one_blas_thread():
+        return _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton,
+                      max_relaxation, relaxation, memory, regime)
+
+
+def _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton, max_relaxation,
+           relaxation, memory, regime) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
@@ -357,7 +365,8 @@ def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_re
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
     state = [g, alpha, f1, f2, aux, res]
     failed = np.nonzero(~(res <= tolerance))[0]
-    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
+    with one_blas_thread():
+        return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
 
 
 def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
