@@ -205,8 +205,7 @@ def test_a_symmetric_fold_keeps_the_symmetry():
     lat = model.lattice
     v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     assert recovery.mirror_symmetric(lat, v_fixed, A, ag, gg).all() and np.any(ag > model.stall_pos)
-    o = model.options
-    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    kw = recovery.solver_keywords(model.options)
     plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
     assert not plain.converged[0]
     jumped = recovery.nearest_branch(model, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw)
@@ -246,38 +245,48 @@ def test_held_regimes_lift_and_jacobian(monkeypatch):
         lifting_line.Evaluator(aero.table_system, ev.v_fixed, ev.A, ev.v_ref, regime=own)
 
 
+def _stored_roll_step(name, n_half, alpha_deg):
+    """A stored step of the basic wing's forced roll under the spread model (tests/data/
+    ``name``.npz, written by make_spread_roll_steps.py at ``n_half`` uniform panels per half
+    and ``alpha_deg``): the model of that roll, the stored inputs, the solver's keywords."""
+    from tunnel import recovery
+    from tunnel.model import build_model
+
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha_deg]))
+    model = build_model(_spec().with_uniform_panels(0, n_half), SolverOptions(stall_model="spread"),
+                        params.velocity, params.density)
+    return model, np.load(ROOT / "tests" / "data" / f"{name}.npz"), recovery.solver_keywords(model.options)
+
+
 def test_a_step_across_the_kink_converges():
     """A step of the forced roll (basic wing, 16 uniform panels, 14 deg, the spread model;
-    tests/data/spread_kink_step.npz, written by make_spread_kink_step.py) that Newton, the
+    tests/data/spread_kink_step.npz, written by make_spread_roll_steps.py) that Newton, the
     relaxation and both retries leave at a residual of 6.6e-4: it cycles over the kink of the
     spread lift at the stall angle.  Solved with each panel's side of its stalls held
     (`tunnel.recovery.fixed_regimes`), it converges: to a solution of the model's own
     equations (the residual evaluated afresh within the tolerance) with the stall pattern
-    of the step's guess, the continued branch."""
+    of the step's guess, the continued branch, and that is the step's solution (the
+    branch search's jump from the branch's end, which comes after, would converge it too)."""
     from tunnel import lifting_line, recovery
-    from tunnel.model import build_model
 
-    data = np.load(ROOT / "tests" / "data" / "spread_kink_step.npz")
-    spec = _spec().with_uniform_panels(0, 8)
-    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([14.0]))
-    model = build_model(spec, SolverOptions(stall_model="spread"), params.velocity, params.density)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
     v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
-    o = model.options
-    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
     plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
     assert not plain.converged[0] and plain.residual[0] > 1e-4
+    held = recovery.fixed_regimes(model.system, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw)
+    assert held.converged[0]
     sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
-    assert sol.converged[0]
+    assert sol.converged[0] and np.array_equal(sol.circulation, held.circulation)   # the step takes that solution
     ev = lifting_line.Evaluator(model.system, v_fixed, A, speed)
     f1, f2, _ = ev.residual(sol.circulation / ev.scale, sol.alpha_eff)
-    assert max(np.abs(f1).max(), np.abs(f2).max()) <= o.tolerance
+    assert max(np.abs(f1).max(), np.abs(f2).max()) <= model.options.tolerance
     assert np.array_equal(stall_model.regimes(model.system, sol.alpha_eff), stall_model.regimes(model.system, ag))
     assert sol.iterations[0] > plain.iterations[0]          # every solve's iterations are counted
 
 
 def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
     """A step of the forced roll (basic wing, 32 uniform panels, 30 deg, the spread model;
-    tests/data/spread_tip_fold.npz, written by make_spread_tip_fold.py) whose branch ends
+    tests/data/spread_tip_fold.npz, written by make_spread_roll_steps.py) whose branch ends
     at a panel's stall angle: the panel at the edge of the right tip's attached zone.
 
     - Newton stops on a residual of 2e-4 with that panel at its stall angle, and the
@@ -289,15 +298,9 @@ def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
       while every other panel moves by less than 0.2 deg.
     """
     from tunnel import lifting_line, recovery
-    from tunnel.model import build_model
 
-    data = np.load(ROOT / "tests" / "data" / "spread_tip_fold.npz")
-    spec = _spec().with_uniform_panels(0, 16)
-    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([30.0]))
-    model = build_model(spec, SolverOptions(stall_model="spread"), params.velocity, params.density)
+    model, data, kw = _stored_roll_step("spread_tip_fold", 16, 30.0)
     v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
-    o = model.options
-    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
     plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
     assert not plain.converged[0] and plain.residual[0] > 1e-5
     edge = int(np.argmin(np.abs(plain.alpha_eff[0] - model.stall_pos)))

@@ -56,9 +56,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tunnel.blas import one_blas_thread
 from tunnel.induction import mirror_sum
 from tunnel.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
-from tunnel.blas import one_blas_thread
 from tunnel.stall_model import (STALL_MODELS, SMOOTHING_K, SeparationSpread, smoothing_arguments,
                                 smoothing_coefficient, spanwise_neighbours, spread_lift, stall_points)
 
@@ -176,11 +176,15 @@ class Evaluator:
         and its total derivative."""
         if self.memory is None:
             if self.s.spread is not None:
-                return spread_lift(self.s, alpha, regime=None if self.regime is None else self.regime[sel])
+                return spread_lift(self.s, alpha, regime=self._held(sel))
             cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
             return cl, dcl
         cl, dcl, _ = self.memory.section_lift(alpha, sel)
         return cl, dcl
+
+    def _held(self, sel):
+        """The held stall sides of cases ``sel`` (`tunnel.stall_model.regimes`), or None."""
+        return None if self.regime is None else self.regime[sel]
 
     def velocity(self, gamma, sel=slice(None)):
         A = self.A[sel]
@@ -257,8 +261,7 @@ class Evaluator:
         if s.smoothing > 0.0:
             self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
         if s.spread is not None:        # the section lift depends on every panel's angle
-            D = (spread_lift(s, alpha, matrix=True, regime=None if self.regime is None else self.regime[sel])
-                 if self.memory is None
+            D = (spread_lift(s, alpha, matrix=True, regime=self._held(sel)) if self.memory is None
                  else self.memory.section_lift(alpha, sel, matrix=True))[1]
             J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
             J[:, n:, n:] = eye - D / TWO_PI

@@ -43,6 +43,11 @@ def _assemble(C, parts):
     return lifting_line.LiftingLineSolution(**fields)
 
 
+def solver_keywords(options) -> dict:
+    """The keywords of `tunnel.lifting_line.solve` that ``options`` (`tunnel.options.SolverOptions`) set."""
+    return dict(tolerance=options.tolerance, max_newton=options.max_newton, max_relaxation=options.max_relaxation)
+
+
 def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
     """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
 
@@ -88,8 +93,7 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
     resumes from it).  ``memory``: the separation state before the step
     (`tunnel.dynamic_stall.StepMemory`), for every solve of the step, retries included.
     """
-    o = model.options
-    kw = dict(tolerance=o.tolerance, max_newton=o.max_newton, max_relaxation=o.max_relaxation)
+    kw = solver_keywords(model.options)
     if first is None:
         sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
