@@ -33,3 +33,31 @@ def test_the_numpy_solve_does_not_depend_on_the_blas_threads(monkeypatch):
     two = _solve_with_blas_threads(2, aero, ev, g, alpha)
     for name in ("circulation", "alpha_eff", "residual", "iterations", "converged"):
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
+
+
+
+def _blas_in_fresh_process(code):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="2")
+    code += ("import json, threadpoolctl\n"
+             "print(json.dumps({l['filepath']: l['num_threads'] for l in threadpoolctl.threadpool_info()\n"
+             "                  if l['user_api'] == 'blas'}))\n")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.splitlines()[-1])
+
+
+def test_the_limit_holds_for_numpy_and_scipy_whatever_was_imported_first():
+    """A fresh process imports `tunnel.blas` before numpy or scipy and enters the limit:
+    the BLAS libraries a fresh scan then finds are those numpy and scipy load (compared
+    with a process that imports just those two), and every one runs on one thread.  The
+    libraries are found once, at the first call, so those the solve calls must be loaded
+    by then; before the fix the first call found none and limited nothing."""
+    theirs = _blas_in_fresh_process("import numpy.linalg, scipy.linalg\n")
+    ours = _blas_in_fresh_process("from tunnel.blas import one_blas_thread\n"
+                                  "ctx = one_blas_thread()\nctx.__enter__()\n")
+    assert theirs and set(ours) == set(theirs), (ours, theirs)
+    assert all(n == 1 for n in ours.values()), ours

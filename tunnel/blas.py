@@ -12,12 +12,22 @@ compiled path calls LAPACK on one case at a time and was bitwise the same either
 
 from __future__ import annotations
 
+# The libraries the solve calls, loaded before the first call finds them: numpy's
+# (`numpy.linalg`, the numpy path) and scipy's (its LAPACK, which the compiled path calls
+# through numba).  Found once, they stay the ones the solve uses; a BLAS loaded later by
+# other code is not the solve's.
+import numpy.linalg
+import scipy.linalg
+
+_SOLVE_LIBRARIES = (numpy.linalg, scipy.linalg)
+
 _controller = None
 
 
 def one_blas_thread():
-    """A context in which every BLAS library loaded in the process runs on one thread
-    (`threadpoolctl`; the libraries are found once, at the first call)."""
+    """A context in which the BLAS libraries of numpy and scipy (and any other loaded
+    before the first call) run on one thread (`threadpoolctl`; found once, at the first
+    call)."""
     global _controller
     if _controller is None:
         from threadpoolctl import ThreadpoolController

@@ -194,9 +194,9 @@ class SeparationSpread:
 
 
 def past_stall(system, alpha) -> np.ndarray:
-    """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it)."""
-    up, down = _beyond(system.stall, _wrapped(alpha))
-    return up | down
+    """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it):
+    those whose side of the stalls (`regimes`) is not 0."""
+    return regimes(system, alpha) != 0
 
 
 def regimes(system, alpha) -> np.ndarray:
