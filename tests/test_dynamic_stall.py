@@ -92,6 +92,40 @@ def test_kirchhoff_reproduces_the_table(sections):
     assert np.array_equal(cl, sections.evaluate(0, alpha)[0])
 
 
+def test_compiled_static_is_the_numpy_static_bit_for_bit(sections, monkeypatch):
+    """`KirchhoffSections.static` compiled (`tunnel.kernels.kirchhoff_static`) against its numpy
+    code: the same bits for every angle of a fine sweep over both turns, the knots of the
+    table, the zero-lift angle and its neighbours (the 0/0 of r), both stalls and the r = 1
+    and r = 1/4 edges; each field, and the 2-section, 2-d broadcast of a spread solve."""
+    from tunnel import dynamic_stall, kernels
+    from tunnel.sections import TABLE_STEP
+
+    if kernels.compiled() is None:
+        pytest.skip("numba not available: the numpy path is the only one")
+    two = SectionSet([sections.sections[0], read_section_csv(
+        ROOT / "specimens" / "sections" / "naca_64_2-415.csv", "copy")])
+    k = KirchhoffSections(two)
+    a0 = k.alpha_0[0]
+    knots = np.arange(-int(np.pi / TABLE_STEP) - 1, int(np.pi / TABLE_STEP) + 2) * TABLE_STEP
+    edges = np.concatenate([np.radians(np.linspace(-400.0, 400.0, 16001)), knots,
+                            a0 + np.array([0.0, 1e-300, -1e-300, 1e-15, -1e-15, 1e-9]),
+                            np.nextafter(knots, np.inf), np.nextafter(knots, -np.inf),
+                            two.alpha_stall_pos, two.alpha_stall_neg, [np.pi, -np.pi, 0.5 * np.pi + a0]])
+    f = k.static(0, edges).f
+    jumps = np.flatnonzero(np.diff(np.signbit(f - 1.0)) | np.diff(np.signbit(f - 0.0)))
+    alpha = np.concatenate([edges, edges[jumps], np.nextafter(edges[jumps], np.inf)])
+    index = np.arange(alpha.size) % 2
+    for idx, ang in ((index, alpha), (np.array([0, 1, 1, 0]), alpha[:4 * (alpha.size // 4)].reshape(-1, 4))):
+        fast = k.static(idx, ang)
+        monkeypatch.setattr(dynamic_stall, "kirchhoff_static", lambda *a: None)
+        slow = k.static(idx, ang)
+        monkeypatch.undo()
+        for name in ("f", "df", "cl", "dcl", "delta", "ddelta"):
+            assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+            assert getattr(fast, name).shape == np.broadcast_shapes(np.shape(idx), ang.shape)
+    assert np.any((fast.f > 0.0) & (fast.f < 1.0)) and np.any(fast.f == 0.0)
+
+
 def test_derivatives_against_central_differences(sections):
     k = KirchhoffSections(sections)
     # angles away from the kinks of f_st (r = 1 and r = 1/4) and from the table's knots' slope jumps

@@ -56,5 +56,5 @@ if not os.environ.get("NUMBA_CACHE_DIR"):          # a user's own choice stands
 
 from tunnel._compiled_induction import ring_field, segment, wake_velocity_sum  # noqa: E402,F401
 from tunnel._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at  # noqa: E402,F401
-from tunnel._compiled_step import (fused_step_parallel, fused_step_serial, rotate_back, section_eval,  # noqa: E402,F401
-                                   section_eval_panels, step_geometry)
+from tunnel._compiled_step import (fused_step_parallel, fused_step_serial, kirchhoff_static,  # noqa: E402,F401
+                                   rotate_back, section_eval, section_eval_panels, step_geometry)

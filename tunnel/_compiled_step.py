@@ -109,6 +109,53 @@ def section_eval(rows, n_half, h, index, alpha):
     return cl, dcl, cd, cm
 
 
+
+@njit(cache=True)
+def kirchhoff_static(rows, n_half, h, index, alpha, alpha_0, cl_alpha, attached_tol):
+    """`tunnel.dynamic_stall.KirchhoffSections.static` on flat arrays of finite angles: the
+    rows f, df, cl, dcl, delta, ddelta (6, m), with its operations in its order."""
+    m = alpha.shape[0]
+    out = np.empty((6, m))
+    half_pi = 0.5 * math.pi
+    for k in range(m):
+        a = alpha[k]
+        i = index[k]
+        cl, dcl, _, _ = section_at(rows, n_half, h, i, a)
+        cla = cl_alpha[i]
+        x = (a - alpha_0[i] + math.pi) % (2.0 * math.pi) - math.pi
+        forward = abs(x) <= half_pi
+        cl_inv = cla * x
+        if cl_inv != 0.0:
+            r = cl / cl_inv
+            dr = (dcl * cl_inv - cl * cla) / (cl_inv * cl_inv)
+        else:
+            r = 1.0
+            dr = 0.0
+        sign = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+        full = forward and ((r >= 1.0) or ((cl - cl_inv) * sign >= -attached_tol))
+        mid = forward and not full and r > 0.25 and r < 1.0
+        sr = math.sqrt(r) if mid else 1.0
+        q = 2.0 * sr - 1.0
+        dq = dr / sr if mid else 0.0
+        onep = 1.0 + q
+        g = (3.0 + q) / (4.0 * onep)
+        dg = -1.0 / (2.0 * (onep * onep))
+        if not forward:
+            f, df, delta, ddelta = 0.0, 0.0, 0.0, 0.0
+        elif full:
+            f, df, delta, ddelta = 1.0, 0.0, 0.5 * cl_inv, 0.5 * cla
+        elif mid:
+            f, df, delta, ddelta = q * q, 2.0 * q * dq, cl_inv * g, cla * g + cl_inv * dg * dq
+        else:
+            f, df, delta, ddelta = 0.0, 0.0, cl_inv - cl, cla - dcl
+        out[0, k] = f
+        out[1, k] = df
+        out[2, k] = cl
+        out[3, k] = dcl
+        out[4, k] = delta
+        out[5, k] = ddelta
+    return out
+
 # ---------------------------------------------------------------------------- the fused step
 # One call per step: the geometry of `step_geometry`, the bound-ring field of
 # `ring_field`, the known-wake velocity of `wake_velocity_sum` (or, on a steady

@@ -45,6 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tunnel.kernels import kirchhoff_static
+
 #: Hansen, Gaunaa & Madsen (Risoe-R-1354, 2004): the separation-point lag T_f and the
 #: pressure lag T_p in units of the half-chord time c / (2 V) (the flat-plate values
 #: collected in the project's reference notes on post-stall models: T_f = 6, T_p = 1.5 to 3; the low
@@ -160,6 +162,12 @@ class KirchhoffSections:
                              f"({self.cl_alpha[i]:g} /rad); Kirchhoff's separation point needs an attached range")
 
     def static(self, index, alpha) -> StaticSeparation:
+        """f_st, its slope, the table's cl and slope, and delta and its slope at the angles
+        ``alpha`` [rad] of the sections ``index`` (broadcast): compiled when available
+        (`tunnel.kernels.kirchhoff_static`, the same bits), this numpy code otherwise."""
+        out = kirchhoff_static(self.sections, self.alpha_0, self.cl_alpha, ATTACHED_TOL, index, alpha)
+        if out is not None:
+            return StaticSeparation(*out)
         index = np.asarray(index)
         alpha = np.asarray(alpha, dtype=float)
         alpha, index = np.broadcast_arrays(alpha, index)

@@ -224,3 +224,25 @@ def section_evaluate(sections, index, alpha):
     out = mod.section_eval(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
                            np.array(a, dtype=float).ravel())
     return tuple(x.reshape(a.shape) for x in out)
+
+
+def kirchhoff_static(sections, alpha_0, cl_alpha, attached_tol, index, alpha):
+    """The six arrays of `tunnel.dynamic_stall.KirchhoffSections.static` (f, df, cl, dcl,
+    delta, ddelta, each of the broadcast shape) from the compiled loop, which repeats its
+    operations (the same bits), or None where the numpy path is to be taken: no compiled
+    module, 0-d or empty input, non-finite angles, or an index that is not a valid
+    integer section index (the numpy path then returns NaN or raises as it does)."""
+    mod = compiled()
+    if mod is None:
+        return None
+    index = np.asarray(index)
+    alpha = np.asarray(alpha, dtype=float)
+    a, i = np.broadcast_arrays(alpha, index)
+    if (not a.ndim or not a.size or i.dtype.kind not in "iu" or i.min() < 0 or i.max() >= len(sections)
+            or not np.all(np.isfinite(a))):
+        return None
+    from tunnel.sections import TABLE_STEP, TABLE_POINTS
+
+    out = mod.kirchhoff_static(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
+                               np.array(a, dtype=float).ravel(), alpha_0, cl_alpha, attached_tol)
+    return tuple(x.reshape(a.shape) for x in out)
