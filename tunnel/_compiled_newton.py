@@ -20,16 +20,22 @@ TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def section_at(rows, n_half, h, index, alpha):
-    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
+def _table_row(rows, n_half, h, index, alpha):
+    """The table row of one section at one angle, the position in its interval and whether
+    the angle is negative (its mirrored curve), as `tunnel.sections.SectionSet._locate`."""
     r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
     x = abs(r)
     u = x / h
     j = min(math.floor(u), n_half - 1)
     s = u - j
     neg = r < 0.0
-    row = index * (2 * n_half) + (n_half if neg else 0) + int(j)
-    c = rows[row]
+    return rows[index * (2 * n_half) + (n_half if neg else 0) + int(j)], s, neg
+
+
+@njit(cache=True)
+def section_at(rows, n_half, h, index, alpha):
+    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
+    c, s, neg = _table_row(rows, n_half, h, index, alpha)
     cl_t = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
     dcl = c[4] + s * (c[5] + s * c[6])
     cd = c[7] + s * (c[8] + s * (c[9] + s * c[10]))
@@ -42,14 +48,7 @@ def section_at(rows, n_half, h, index, alpha):
 @njit(cache=True)
 def _section_d2(rows, n_half, h, index, alpha):
     """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.SectionSet.curvature`)."""
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
-    x = abs(r)
-    u = x / h
-    j = min(math.floor(u), n_half - 1)
-    s = u - j
-    neg = r < 0.0
-    row = index * (2 * n_half) + (n_half if neg else 0) + int(j)
-    c = rows[row]
+    c, s, neg = _table_row(rows, n_half, h, index, alpha)
     d2 = (c[5] + 2.0 * s * c[6]) / h
     return -d2 if neg else d2
 
