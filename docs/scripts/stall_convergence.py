@@ -5,7 +5,7 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py static [--model paper|regularised|spread] [--separation static|memory]
         [--increment 1]
     python docs/scripts/stall_convergence.py roll [--model ...] [--separation ...] [--cycles 2] [--steps 60]
-        [--panels 16 32 64] [--alpha 0 2 ... 40]
+        [--panels 16 32 64] [--alpha 0 2 ... 40] [--refine-tips C]
     python docs/scripts/stall_convergence.py cells [--model ...]
     python docs/scripts/stall_convergence.py branches [--model ...]
     python docs/scripts/stall_convergence.py fold [--model ...]
@@ -13,6 +13,8 @@ Run from the repository root:
     python docs/scripts/stall_convergence.py patterns [--model ...] [--panels 32]
     python docs/scripts/stall_convergence.py tips [--model ...] [--separation ...] [--panels 32 64] [--alpha 34 36 38]
     python docs/scripts/stall_convergence.py tipzone [--model ...] [--panels 32 64 128 256] [--alpha 34 36 38]
+    python docs/scripts/stall_convergence.py tiprefine [--model ...] [--panels 32 64] [--alpha 34 36 38]
+        [--tip-chords 0.2 0.4 0.8]
     python docs/scripts/stall_convergence.py settled [--model ...] [--separation ...] [--cycles 12]
         [--discard 4] [--steps 60] [--panels 16 32 64] [--alpha 16 18 20] [--seeds 0 5]
 
@@ -24,7 +26,8 @@ Markdown table and writes its figure to docs/figures/.
 
 - static: the up-sweep CL from 0 to 30 deg (continuation from 0 deg), and the
   largest difference between successive panel counts;
-- roll: Clp + Clbetadot sin(alpha) from 0 to 40 deg at 16 / 32 / 64 panels;
+- roll: Clp + Clbetadot sin(alpha) from 0 to 40 deg at 16 / 32 / 64 panels (``--refine-tips C``:
+  each mesh with its panels within C chords of the tips halved, `tip_refined`);
 - cells: the stall cells (runs of adjacent panels past the section's cl_max
   angle) of the static up-sweep at 16, 20 and 30 deg, their count and widths in
   chords, next to the lifting-line stall-cell spacing lambda = pi c |cl'| / 4
@@ -47,6 +50,9 @@ Markdown table and writes its figure to docs/figures/.
 - tipzone: the static attached zone at the tip at ``--alpha`` (34 36 38) and ``--panels``
   (32 64 128 256): its width in panels and chords, each finer mesh solved from the coarser
   one's solution (`tipzone`);
+- tiprefine: the forced roll at ``--alpha`` (34 36 38) on ``--panels`` (32 64) uniform panels and
+  on the same meshes with every panel within ``--tip-chords`` (0.2 0.4 0.8) chords of each tip
+  halved (`tip_refined`): which part of the span the damping's mesh dependence comes from;
 - settled: the forced roll's damping once the response has settled (``--cycles`` cycles,
   the first ``--discard`` dropped), per panel count and asymmetric seed: the mean over
   the kept cycles, its standard error, and the response's period in rig periods.
@@ -85,6 +91,50 @@ SIGMA_TAG = ""
 def refined(spec, n_panels):
     """The wing with ``n_panels`` equal panels across the span."""
     return spec.with_uniform_panels(0, n_panels // 2)
+
+
+def tip_refined(spec, n_panels, tip_chords):
+    """The wing with ``n_panels`` equal panels across the span, and each panel whose inner
+    edge lies within ``tip_chords`` chords of its tip cut in two halves."""
+    from dataclasses import replace
+
+    spec = refined(spec, n_panels)
+    s0 = spec.surfaces[0]
+    st = np.asarray(s0.stations, dtype=float)
+    semispan_chords = 0.5 * spec.reference_span / spec.reference_chord
+    cut = (1.0 - st[:-1]) * semispan_chords <= tip_chords + 1e-9
+    edges = [st[0]]
+    for k in range(len(st) - 1):
+        if cut[k]:
+            edges.append(0.5 * (st[k] + st[k + 1]))
+        edges.append(st[k + 1])
+    n = 2 * (len(edges) - 1)
+    return spec.with_surface(0, replace(s0, stations=np.array(edges), chords=np.full(n, s0.chords[0]),
+                                        sections=[s0.sections[0]] * n))
+
+
+def tiprefine(model, separation, steps, counts, alpha, tip_chords):
+    """The forced roll's damping on uniform meshes and on the same meshes refined near the tips."""
+    print(f"Forced roll, `--stall-model {model} --separation {separation}`, 2 cycles of {steps} steps "
+          "(the first discarded): Clp + Clbetadot sin(alpha) on uniform panels and with the panels "
+          "within a distance of each tip halved (* = a step unconverged)\n")
+    print("| mesh | panels across the span | tip panel, c | " + " | ".join(f"{a:g} deg" for a in alpha) + " |")
+    print("|---|---|---|" + "---|" * len(alpha))
+    for n in counts:
+        for tc in (0.0,) + tuple(tip_chords):
+            spec = tip_refined(_spec(), n, tc) if tc > 0.0 else refined(_spec(), n)
+            st = spec.surfaces[0].stations
+            t = time.time()
+            run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.asarray(alpha, float),
+                                                              cycles=2, steps_per_cycle=steps),
+                                  SolverOptions(stall_model=model, separation=separation))
+            vals = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
+            ok = [c.attrs["converged"] for c in run.cases]
+            name = f"{n} uniform" if tc == 0.0 else f"{n}, halved within {tc:g} c of the tips"
+            tip = (st[-1] - st[-2]) * 0.5 * spec.reference_span / spec.reference_chord
+            print(f"| {name} | {2 * (len(st) - 1)} | {tip:.3f} | "
+                  + " | ".join(f"{v:+.3f}" + ("" if k else "*") for v, k in zip(vals, ok)) + " |", flush=True)
+            print(f"# {name}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
 
 def _spec():
@@ -158,23 +208,26 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
     fig.savefig(FIG / f"stall_static_{model}{memory}{tag}{SIGMA_TAG}.png", dpi=100)
 
 
-def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static"):
+def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static", refine_tips=None):
     import matplotlib.pyplot as plt
 
     alpha = np.arange(0.0, 41.0, 2.0) if alpha is None else np.asarray(alpha, dtype=float)
     vals, flags = {}, {}
     for n in counts:
         t = time.time()
-        run = run_oscillation(refined(_spec(), n), OscillationParameters(kind="roll-osc", alpha_deg=alpha,
+        spec = refined(_spec(), n) if refine_tips is None else tip_refined(_spec(), n, refine_tips)
+        run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=alpha,
                                                                           cycles=cycles, steps_per_cycle=steps),
                               SolverOptions(stall_model=model, separation=separation))
         vals[n] = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
         flags[n] = np.array([c.attrs["converged"] for c in run.cases])
         print(f"# {n} panels: {time.time() - t:.0f} s, {np.sum(~flags[n])} cases with unconverged steps: "
               + " ".join(f"{a:g}:{v:+.3f}" for a, v in zip(alpha, vals[n])), file=sys.stderr, flush=True)
+    mesh = ("" if refine_tips is None else f", each mesh's panels within {refine_tips:g} c of the tips halved "
+            "(the column names the uniform mesh)")
     print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, `--stall-model {model}"
           f" --separation {separation}`, "
-          f"{cycles} cycles of {steps} steps (* = a step unconverged)\n")
+          f"{cycles} cycles of {steps} steps{mesh} (* = a step unconverged)\n")
     cols = [[f"{v:+.3f}" + ("" if ok else "*") for v, ok in zip(vals[n], flags[n])] for n in counts]
     diffs = [np.abs(vals[b] - vals[a]) for a, b in zip(counts[:-1], counts[1:])]
     cols += [[f"{d:.3f}" for d in dd] for dd in diffs]
@@ -188,12 +241,14 @@ def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="stat
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel("alpha0 [deg]")
     ax.set_ylabel("Clp + Clbetadot sin(alpha)")
-    ax.set_title(f"Basic wing, forced roll, {model} stall model, {separation} separation")
+    ax.set_title(f"Basic wing, forced roll, {model} stall model, {separation} separation"
+                 + ("" if refine_tips is None else f",\npanels within {refine_tips:g} c of the tips halved"))
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
     memory = "" if separation == "static" else f"-{separation}"
-    fig.savefig(FIG / f"stall_roll_{model}{memory}-{'-'.join(map(str, counts))}{SIGMA_TAG}.png", dpi=100)
+    tips = "" if refine_tips is None else f"-tips{refine_tips:g}"
+    fig.savefig(FIG / f"stall_roll_{model}{memory}-{'-'.join(map(str, counts))}{tips}{SIGMA_TAG}.png", dpi=100)
 
 
 def cell_runs(stalled):
@@ -489,7 +544,7 @@ def tipzone(model, alpha, counts=(32, 64, 128, 256)):
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("part", choices=("static", "roll", "cells", "branches", "fold", "steps",
-                                            "patterns", "settled", "tips", "tipzone"))
+                                            "patterns", "settled", "tips", "tipzone", "tiprefine"))
     p.add_argument("--model", default="regularised", choices=("paper", "regularised", "spread"))
     p.add_argument("--cycles", type=int, default=None, help="roll: cycles (2); settled: (12)")
     p.add_argument("--steps", type=int, default=60)
@@ -503,6 +558,10 @@ def main():
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 5], help="settled: asymmetric-seed steps (0 5)")
     p.add_argument("--separation", default="static", choices=("static", "memory"),
                    help="static, roll: the separation option (memory: a static sweep settles at each angle)")
+    p.add_argument("--tip-chords", type=float, nargs="+", default=[0.2, 0.4, 0.8],
+                   help="tiprefine: halve the panels within these distances of the tips [chords] (0.2 0.4 0.8)")
+    p.add_argument("--refine-tips", type=float, default=None,
+                   help="roll: halve each mesh's panels within this distance of the tips [chords] (`tip_refined`)")
     p.add_argument("--spread-sigma", type=float, default=None,
                    help="spread model: the Gaussian's sigma in chords, for a sensitivity study (the model's: 0.5)")
     a = p.parse_args()
@@ -518,7 +577,7 @@ def main():
         settled(a.model, a.separation, a.cycles or 12, a.discard, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha,
                 a.seeds)
     elif a.part == "roll":
-        roll(a.model, a.cycles or 2, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation)
+        roll(a.model, a.cycles or 2, a.steps, tuple(a.panels or (16, 32, 64)), a.alpha, a.separation, a.refine_tips)
     elif a.part == "tips":
         print(f"Forced roll, `--stall-model {a.model} --separation {a.separation}`, the second of 2 cycles of "
               f"{a.steps} steps: the bound circulation's roll moment in phase with the rate by region of |y|/(b/2), "
@@ -530,6 +589,9 @@ def main():
         tips(a.model, a.separation, a.steps, tuple(a.panels or (32, 64)), a.alpha or [34.0, 36.0, 38.0])
     elif a.part == "tipzone":
         tipzone(a.model, a.alpha or [34.0, 36.0, 38.0], tuple(a.panels or (32, 64, 128, 256)))
+    elif a.part == "tiprefine":
+        tiprefine(a.model, a.separation, a.steps, tuple(a.panels or (32, 64)), a.alpha or [34.0, 36.0, 38.0],
+                  a.tip_chords)
     elif a.part == "patterns":
         patterns(a.model, (a.panels or [32])[0])
     elif a.part == "steps":
