@@ -109,7 +109,6 @@ def section_eval(rows, n_half, h, index, alpha):
     return cl, dcl, cd, cm
 
 
-
 @njit(cache=True)
 def kirchhoff_static(rows, n_half, h, index, alpha, alpha_0, cl_alpha, attached_tol):
     """`tunnel.dynamic_stall.KirchhoffSections.static` on flat arrays of finite angles: the
@@ -155,6 +154,7 @@ def kirchhoff_static(rows, n_half, h, index, alpha, alpha_0, cl_alpha, attached_
         out[4, k] = delta
         out[5, k] = ddelta
     return out
+
 
 # ---------------------------------------------------------------------------- the fused step
 # One call per step: the geometry of `step_geometry`, the bound-ring field of
