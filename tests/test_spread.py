@@ -372,3 +372,47 @@ def test_rowwise_products_do_not_depend_on_the_batch():
     full = _rowwise(X, M)
     for C in (1, 2, 3, 5, 21):
         assert np.array_equal(_rowwise(X[:C], M), full[:C])
+
+
+def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
+    """Spread + memory, forced roll at 28 deg on the basic wing with 16 uniform panels a side
+    and the two outer ones halved (docs/validation.md section 10, `tiprefine`): at the 5th step
+    a panel at 17.96 deg, in the band where the lift at a fixed separation point falls, reaches
+    a fold.  Newton from the step's guess stalls near it (measured: residual 2.2e-3), and the
+    relaxation that follows throws the case off the branch (measured: 2.7e6, angles to -134 deg).
+
+    - The branch search jumps from the end of the branch (`recovery.branch_end`: Newton from
+      the guess without the relaxation), not from the failed solve's final state: the end lies
+      within 1 deg of the guess at every panel and its residual is below 1e-2.
+    - With that, every step of the roll converges.  With the jump taken from the failed
+      solve's final state instead, two steps stay unconverged and this test fails (checked).
+    """
+    from dataclasses import replace
+
+    from tunnel import recovery
+
+    spec = _spec().with_uniform_panels(0, 16)
+    s0 = spec.surfaces[0]
+    st = np.asarray(s0.stations, dtype=float)
+    st = np.concatenate([st[:-3], [st[-3], 0.5 * (st[-3] + st[-2]), st[-2], 0.5 * (st[-2] + st[-1]), 1.0]])
+    spec = spec.with_surface(0, replace(s0, stations=st, chords=np.full(36, s0.chords[0]),
+                                        sections=(s0.sections[0],) * 36))
+    seen = []
+    real = recovery.nearest_branch
+
+    def watched(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None, **k):
+        if not seen:
+            seen.append((model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system))
+        return real(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system, **k)
+
+    monkeypatch.setattr(recovery, "nearest_branch", watched)
+    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([28.0]), cycles=2,
+                                                      steps_per_cycle=60),
+                          SolverOptions(stall_model="spread", separation="memory"))
+    assert run.cases[0].attrs["converged"]
+    assert seen, "the fold was not reached: the test no longer exercises the branch search"
+    model, sol, bad, v_fixed, A, speed, ag, gg, kw, memory, system = seen[0]
+    assert not (sol.residual[bad] < 1.0).any()             # the failed solve's final state is off the branch
+    end = recovery.branch_end(model, bad, v_fixed, A, speed, ag, gg, kw, memory, system)
+    assert np.all(end.residual < 1e-2)
+    assert np.degrees(np.max(np.abs(end.alpha_eff - ag[bad]))) < 1.0

@@ -182,10 +182,10 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     the one whose circulation is nearest the step's guess (RMS over the
     panels) is taken: the smallest change of stall pattern that the
     equations allow, as a flow jumps when a branch ends.  A case none of
-    whose candidates converges gets the same flips of the state its solve
-    stopped at (``sol``: the end of the branch, where the residual has its
-    least value), and the nearest of those converged is taken the same way
-    (``from_end=False``: the flips of the guess only).
+    whose candidates converges gets the same flips of the end of its branch
+    (`branch_end`: where Newton from the guess stalls, the residual's least
+    value along the branch), and the nearest of those converged is taken the
+    same way (``from_end=False``: the flips of the guess only).
     Flipping whole
     mirror groups keeps a symmetric state's guesses symmetric, except for a
     panel in the mirror plane (a fin), which a symmetric state holds at zero:
@@ -199,15 +199,28 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     sol, ok = _jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory, system)
     if from_end and not ok.all():
         left = bad[~ok]
-        sol, _ = _jump(model, sol, left, sol.alpha_eff[left], sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
-                       system)
+        end = branch_end(model, left, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
+        sol.iterations[left] += end.iterations          # every solve's iterations are counted
+        sol, _ = _jump(model, sol, left, end.alpha_eff, sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
+                       system, end.velocity)
     return sol
 
 
-def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system):
+def branch_end(model, rows, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
+    """Where the continued branch of cases ``rows`` ends: Newton from the step's guess, without
+    the relaxation, until it stalls (a fold: the least residual along the branch).  The
+    failed solve's own final state is not that point when its relaxation threw the case
+    off the branch (at a fold of spread + memory, to a residual of 2.7e6 from 2.2e-3)."""
+    return lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
+                              alpha_guess[rows], gamma_guess[rows],
+                              memory=None if memory is None else memory.take(rows), **dict(kw, max_relaxation=0))
+
+
+def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system, velocity=None):
     """`nearest_branch`'s flips of the angles ``a0`` (one row per case of ``bad``), solved as
-    one batch; ``sym``: the cases that are their own mirror image.  Returns the solution with
-    each case's nearest converged candidate merged in, and which cases got one."""
+    one batch; ``sym``: the cases that are their own mirror image; ``velocity`` (one row per
+    case) the flow the flips' circulations are guessed from (None: ``sol``'s).  Returns the
+    solution with each case's nearest converged candidate merged in, and which cases got one."""
     groups = model.flip_groups
     G, nb = len(groups), bad.size
     at_stall = (a0 > model.stall_pos - math.radians(2.0)) | (a0 < model.stall_neg + math.radians(2.0))
@@ -219,7 +232,8 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
         a_new[:, k, grp] = flipped[:, grp]
     a_new = a_new.reshape(nb * G, -1)
     rows = np.repeat(bad, G)
-    g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[rows] ** 2, axis=-1)))
+    v = sol.velocity[rows] if velocity is None else np.repeat(velocity, G, axis=0)
+    g_new = circulation_for(model, a_new, np.sqrt(np.sum(v ** 2, axis=-1)))
     cand = lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
                               a_new, g_new,
                               memory=None if memory is None else memory.take(rows), **kw)

@@ -110,7 +110,7 @@ def tip_refined(spec, n_panels, tip_chords):
         edges.append(st[k + 1])
     n = 2 * (len(edges) - 1)
     return spec.with_surface(0, replace(s0, stations=np.array(edges), chords=np.full(n, s0.chords[0]),
-                                        sections=[s0.sections[0]] * n))
+                                        sections=(s0.sections[0],) * n))
 
 
 def tiprefine(model, separation, steps, counts, alpha, tip_chords):
