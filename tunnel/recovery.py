@@ -10,6 +10,7 @@ What could not be recovered stays flagged (converged, residual, iterations).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -200,7 +201,9 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     if from_end and not ok.all():
         left = bad[~ok]
         end = branch_end(model, left, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
-        sol.iterations[left] += end.iterations          # every solve's iterations are counted
+        its = sol.iterations.copy()
+        its[left] += end.iterations                     # every solve's iterations are counted
+        sol = replace(sol, iterations=its)              # (a new solution: the caller's is left as it was)
         sol, _ = _jump(model, sol, left, end.alpha_eff, sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
                        system, end.velocity)
     return sol
@@ -211,9 +214,15 @@ def branch_end(model, rows, v_fixed, A, speed, alpha_guess, gamma_guess, kw, mem
     the relaxation, until it stalls (a fold: the least residual along the branch).  The
     failed solve's own final state is not that point when its relaxation threw the case
     off the branch (at a fold of spread + memory, to a residual of 2.7e6 from 2.2e-3)."""
+    return _solve_rows(model, system, rows, v_fixed, A, speed, alpha_guess[rows], gamma_guess[rows], memory,
+                       dict(kw, max_relaxation=0))
+
+
+def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw):
+    """`lifting_line.solve` of the cases ``rows`` (repeats allowed) from ``alpha``, ``gamma``
+    (one row each), on ``system`` (None: the model's), with their separation state."""
     return lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
-                              alpha_guess[rows], gamma_guess[rows],
-                              memory=None if memory is None else memory.take(rows), **dict(kw, max_relaxation=0))
+                              alpha, gamma, memory=None if memory is None else memory.take(rows), **kw)
 
 
 def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system, velocity=None):
@@ -234,9 +243,7 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     rows = np.repeat(bad, G)
     v = sol.velocity[rows] if velocity is None else np.repeat(velocity, G, axis=0)
     g_new = circulation_for(model, a_new, np.sqrt(np.sum(v ** 2, axis=-1)))
-    cand = lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
-                              a_new, g_new,
-                              memory=None if memory is None else memory.take(rows), **kw)
+    cand = _solve_rows(model, system, rows, v_fixed, A, speed, a_new, g_new, memory, kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
     dist = np.where(sym[:, None] & model.flip_in_plane[None, :], np.inf, dist)
