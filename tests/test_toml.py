@@ -471,3 +471,39 @@ def test_data_model_errors_map_to_key_paths(spec, monkeypatch):
     monkeypatch.setattr(model, "MassProperties", raising("Izz: must be > 0 (got 0.0)"))
     text = replaced("[sections.a]", "[mass]\nweight = 100.0\nIxx = 1.0\nIyy = 2.0\nIzz = 3.0\n\n[sections.a]")
     assert error_line(spec, text) == "x.toml: mass.Izz: must be > 0 (got 0.0)"
+
+
+def test_tip_refinement(spec):
+    """``tip_refinement_chords``: each panel whose inner edge lies within that many tip chords
+    of a tip is cut into two equal panels with its chord and section (the tip zone of the
+    deep stall, docs/validation.md section 10); both tips of a mirrored surface, the tip of
+    a single one; 0 (the default) is the surface itself."""
+    from tunnel.geometry import discretize
+
+    text = replaced(TAIL_CHORDS, PLANFORM).replace('sections = "b"\n', "")
+    plain = spec(text).surfaces[1]
+    zero = spec(text.replace("station_sections", "tip_refinement_chords = 0.0\nstation_sections")).surfaces[1]
+    assert np.array_equal(zero.stations, plain.stations) and np.array_equal(zero.chords, plain.chords)
+    # half-span 1.0, tip chord 1.25: 0.5 tip chords reach the inner edges at 0.5 and 0.75
+    sp = spec(text.replace("station_sections", "tip_refinement_chords = 0.5\nstation_sections"))
+    tail = sp.surfaces[1]
+    np.testing.assert_array_equal(tail.stations, [0.0, 0.25, 0.5, 0.625, 0.75, 0.875, 1.0])
+    half = [2.0, 2.0, 1.75, 1.75, 1.25, 1.25]
+    np.testing.assert_array_equal(tail.chords, half[::-1] + half)
+    assert tail.sections == tuple(["b"] * 4 + ["a"] * 4 + ["b"] * 4)
+    lat = discretize(sp)
+    tail_rows = np.arange(lat.n_panels)[-12:]
+    widths = lat.width[tail_rows]
+    np.testing.assert_allclose(widths, widths[::-1], rtol=0, atol=1e-15)   # the halves mirror each other
+    np.testing.assert_allclose(widths.sum(), 2.0, rtol=1e-14)               # the span is unchanged
+
+    single = spec(text.replace('kind = "mirrored"\nroot_quarter_chord = [-4.0',
+                               'kind = "single"\nroot_quarter_chord = [-4.0').replace(
+        "station_sections", "tip_refinement_chords = 0.45\nstation_sections")).surfaces[1]
+    # span 2.0, tip chord 1.25: 0.5625 from the tip reaches the last panel's inner edge (0.5 from it) only
+    np.testing.assert_array_equal(single.stations, [0.0, 0.25, 0.5, 0.75, 0.875, 1.0])
+    np.testing.assert_array_equal(single.chords, [2.0, 2.0, 1.75, 1.25, 1.25])
+
+    line = error_line(spec, text.replace("station_sections", "tip_refinement_chords = -1.0\nstation_sections"))
+    assert line.startswith("x.toml: surfaces[1].tip_refinement_chords: ")
+    assert "-1.0" in line

@@ -112,6 +112,35 @@ class Surface:
         return replace(self, stations=fine, chords=np.repeat(np.asarray(self.chords), factor),
                        sections=tuple(x for x in self.sections for _ in range(factor)))
 
+    def with_tips_refined(self, tip_chords: float) -> "Surface":
+        """A copy with each panel whose inner edge lies within ``tip_chords`` tip chords of its
+        tip cut into two equal panels, each keeping its panel's chord and section.
+
+        The distance is along the span line, in the chord of the tip panel; a mirrored
+        surface is refined at both tips, a single one at its tip (station 1).  This is
+        the specimen key ``tip_refinement_chords``: past the stall the tip vortex holds an
+        attached zone a fifth of a chord wide at the tip, which the forced roll's damping
+        needs resolved (docs/validation.md section 10).  ``tip_chords <= 0`` returns the
+        surface itself.
+        """
+        from dataclasses import replace
+
+        if not tip_chords > 0.0:
+            return self
+        st = np.asarray(self.stations, dtype=float)
+        chords = np.asarray(self.chords, dtype=float)
+        length = 0.5 * self.span if self.kind == "mirrored" else self.span
+        cut = (1.0 - st[:-1]) * (length / float(chords[-1])) <= tip_chords + 1e-9
+        edges = [st[0]]
+        for k in range(len(st) - 1):
+            if cut[k]:
+                edges.append(0.5 * (st[k] + st[k + 1]))
+            edges.append(st[k + 1])
+        # file order: left tip -> right tip (mirrored: half panel k is n_half + k and n_half - 1 - k)
+        times = np.where(np.concatenate([cut[::-1], cut]) if self.kind == "mirrored" else cut, 2, 1)
+        return replace(self, stations=np.array(edges), chords=np.repeat(chords, times),
+                       sections=tuple(x for x, t in zip(self.sections, times) for _ in range(t)))
+
     def with_incidence(self, incidence: float) -> "Surface":
         """A copy at another incidence [rad] (the all-moving tail is the pitch control)."""
         from dataclasses import replace

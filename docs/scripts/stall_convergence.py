@@ -86,6 +86,8 @@ from tunnel.options import SolverOptions  # noqa: E402
 FIG = ROOT / "docs" / "figures"
 #: The figures' suffix for a run with ``--spread-sigma`` (a sensitivity study of the spread model's width).
 SIGMA_TAG = ""
+#: ``--refine-tips C``: static, cells and branches run on `tip_refined` meshes (None: uniform panels).
+REFINE_TIPS = None
 
 
 def refined(spec, n_panels):
@@ -95,22 +97,10 @@ def refined(spec, n_panels):
 
 def tip_refined(spec, n_panels, tip_chords):
     """The wing with ``n_panels`` equal panels across the span, and each panel whose inner
-    edge lies within ``tip_chords`` chords of its tip cut in two halves."""
-    from dataclasses import replace
-
+    edge lies within ``tip_chords`` chords of its tip cut in two halves (the specimen key
+    ``tip_refinement_chords``, `Surface.with_tips_refined`)."""
     spec = refined(spec, n_panels)
-    s0 = spec.surfaces[0]
-    st = np.asarray(s0.stations, dtype=float)
-    semispan_chords = 0.5 * spec.reference_span / spec.reference_chord
-    cut = (1.0 - st[:-1]) * semispan_chords <= tip_chords + 1e-9
-    edges = [st[0]]
-    for k in range(len(st) - 1):
-        if cut[k]:
-            edges.append(0.5 * (st[k] + st[k + 1]))
-        edges.append(st[k + 1])
-    n = 2 * (len(edges) - 1)
-    return spec.with_surface(0, replace(s0, stations=np.array(edges), chords=np.full(n, s0.chords[0]),
-                                        sections=(s0.sections[0],) * n))
+    return spec.with_surface(0, spec.surfaces[0].with_tips_refined(tip_chords))
 
 
 def tiprefine(model, separation, steps, counts, alpha, tip_chords):
@@ -141,8 +131,23 @@ def _spec():
     return load_specimen(ROOT / "specimens" / "basic_wing.toml")
 
 
+def mesh(spec, n_panels):
+    """The static parts' mesh: ``n_panels`` uniform panels, or with ``--refine-tips`` the
+    `tip_refined` mesh built on them."""
+    return refined(spec, n_panels) if REFINE_TIPS is None else tip_refined(spec, n_panels, REFINE_TIPS)
+
+
+def _mesh_text():
+    return ("" if REFINE_TIPS is None else
+            f", each mesh's panels within {REFINE_TIPS:g} c of the tips halved (the column's count is before halving)")
+
+
+def _tips_tag():
+    return "" if REFINE_TIPS is None else f"-tips{REFINE_TIPS:g}"
+
+
 def _static(model, n_panels, alpha, separation="static"):
-    spec = refined(_spec(), n_panels)
+    spec = mesh(_spec(), n_panels)
     return spec, run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"),
                             SolverOptions(stall_model=model, separation=separation))
 
@@ -185,7 +190,7 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
               + " ".join(f"{a:g}:{v:.4f}" for a, v in zip(alpha, cls[n])), file=sys.stderr, flush=True)
     print(f"Static up-sweep CL, basic wing, `--stall-model {model} --separation {separation}`, "
           f"increments of {increment:g} deg" + ("" if fine_from is None else f" from {fine_from:g} deg")
-          + " (* = unconverged)\n")
+          + _mesh_text() + " (* = unconverged)\n")
     cols = [[f"{v:.4f}" + ("" if ok else "*") for v, ok in zip(cls[n], flags[n])] for n in counts]
     diffs = [np.abs(cls[b] - cls[a]) for a, b in zip(counts[:-1], counts[1:])]
     cols += [[f"{d:.4f}" for d in dd] for dd in diffs]
@@ -205,7 +210,7 @@ def static(model, separation="static", increment=1.0, counts=(8, 16, 32, 64), fi
     memory = "" if separation == "static" else f"-{separation}"
     tag = "" if tuple(counts) == (8, 16, 32, 64) else "-" + "-".join(str(n) for n in counts)
     tag += "" if increment == 1.0 else f"-inc{increment:g}"
-    fig.savefig(FIG / f"stall_static_{model}{memory}{tag}{SIGMA_TAG}.png", dpi=100)
+    fig.savefig(FIG / f"stall_static_{model}{memory}{tag}{_tips_tag()}{SIGMA_TAG}.png", dpi=100)
 
 
 def roll(model, cycles, steps, counts=(16, 32, 64), alpha=None, separation="static", refine_tips=None):
@@ -286,7 +291,7 @@ def cells(model):
     print(f"Section: dcl/dalpha < 0 from {lo:.1f} to {hi:.1f} deg; steepest {steep:.2f}/rad, mean {mean:.2f}/rad; "
           f"spacing pi c |cl'|/4 = {math.pi * steep / 4:.1f} c (steepest), {math.pi * mean / 4:.1f} c (mean); "
           f"span 6.1 c\n")
-    print(f"Stall cells of the static up-sweep, `--stall-model {model}` (runs of adjacent panels past cl_max; "
+    print(f"Stall cells of the static up-sweep, `--stall-model {model}`{_mesh_text()} (runs of adjacent panels past cl_max; "
           f"widths in chords, left to right)\n")
     print("| alpha deg | panels | cells | widths [c] |")
     print("|---|---|---|---|")
@@ -311,14 +316,14 @@ def branches(model):
 
     V, rho = 103.0, 0.002377
     t = time.time()
-    run = map_branches(refined(_spec(), 32), np.arange(14.0, 21.0, 1.0), SolverOptions(stall_model=model),
+    run = map_branches(mesh(_spec(), 32), np.arange(14.0, 21.0, 1.0), SolverOptions(stall_model=model),
                        velocity=V, density=rho)
     print(f"# map: {time.time() - t:.0f} s", file=sys.stderr)
     red = run.reduction
     a = red["alpha_deg"]
     st = red["stable"].astype(bool)
     sym = np.abs(red["Cl"]) < 1e-12
-    print(f"Static branches of the basic wing at 32 panels, `--stall-model {model}`\n")
+    print(f"Static branches of the basic wing at 32 panels, `--stall-model {model}`{_mesh_text()}\n")
     print("| alpha deg | branches | stable | stable symmetric | CL of the stable ones | stalled panels |")
     print("|---|---|---|---|---|---|")
     for x in np.unique(a):
@@ -328,7 +333,7 @@ def branches(model):
         span = f"{cl.min():.3f} - {cl.max():.3f}" if cl.size else "(none stable)"
         print(f"| {x:g} | {m.sum()} | {(m & st).sum()} | {(m & st & sym).sum()} | {span} | "
               f"{ns.min()} - {ns.max()} |")
-    spec = refined(_spec(), 64)
+    spec = mesh(_spec(), 64)
     model_64 = build_model(spec, SolverOptions(stall_model=model), V, rho)
     dt = spec.reference_chord / (4 * V)
     stall = math.radians(15.0)      # the section's cl_max angle (NACA 64(2)-415 table)
@@ -340,11 +345,19 @@ def branches(model):
         if idx.size == 0:
             print(f"| {x:g} | 0 | - | - | - | - |")
             continue
-        ga = np.repeat(np.radians(np.array([run.cases[i].panels["alpha_eff_deg"][-1] for i in idx])), 2, axis=1)
+        ga = np.radians(np.array([run.cases[i].panels["alpha_eff_deg"][-1] for i in idx]))
+        if REFINE_TIPS is None:     # each 32-panel angle on its two halves
+            ga = np.repeat(ga, 2, axis=1)
+        else:                       # interpolated at the finer mesh's mid-spans
+            y32, y64 = (discretize(m).midpoint[:, 1] for m in (mesh(_spec(), 32), spec))
+            ga = np.array([np.interp(y64, y32, g) for g in ga])
         pose, res = _solve(model_64, math.radians(x), 0.0, V, dt, rho, ga, circulation_for(model_64, ga, V))
         sol = res.solution
-        same = np.array([np.array_equal(np.repeat(run.cases[i].panels["stalled"][-1], 2), sol.alpha_eff[r] > stall)
-                         for r, i in enumerate(idx)])
+        if REFINE_TIPS is None:
+            same = np.array([np.array_equal(np.repeat(run.cases[i].panels["stalled"][-1], 2),
+                                            sol.alpha_eff[r] > stall) for r, i in enumerate(idx)])
+        else:
+            same = np.array([np.array_equal(ga[r] > stall, sol.alpha_eff[r] > stall) for r in range(idx.size)])
         ok = sol.converged & same
         d = np.abs(res.coefficients["CL"] - red["CL"][idx])[ok]
         gap = f"{np.median(d):.4f} | {d.max():.4f}" if d.size else "- | -"
@@ -561,7 +574,8 @@ def main():
     p.add_argument("--tip-chords", type=float, nargs="+", default=[0.2, 0.4, 0.8],
                    help="tiprefine: halve the panels within these distances of the tips [chords] (0.2 0.4 0.8)")
     p.add_argument("--refine-tips", type=float, default=None,
-                   help="roll: halve each mesh's panels within this distance of the tips [chords] (`tip_refined`)")
+                   help="roll, static, cells, branches: halve each mesh's panels within this distance of the "
+                        "tips [chords] (`tip_refined`)")
     p.add_argument("--spread-sigma", type=float, default=None,
                    help="spread model: the Gaussian's sigma in chords, for a sensitivity study (the model's: 0.5)")
     a = p.parse_args()
@@ -571,6 +585,9 @@ def main():
         stall_model.SPREAD_SIGMA_CHORDS = a.spread_sigma
         SIGMA_TAG = f"-sigma{a.spread_sigma:g}"
         print(f"# spread model with sigma = {a.spread_sigma:g} chords (a sensitivity study)", file=sys.stderr)
+    if a.refine_tips is not None and a.part != "roll":
+        global REFINE_TIPS
+        REFINE_TIPS = a.refine_tips
     if a.part == "static":
         static(a.model, a.separation, a.increment, tuple(a.panels or (8, 16, 32, 64)), a.fine_from)
     elif a.part == "settled":

@@ -34,6 +34,10 @@ mirrored surface, root -> tip for a single one) and ``panels`` (with
 * each panel's section is that of the nearest station at or inboard of the
   panel's mid-span fraction.
 
+Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
+edge lies within that many tip chords of a tip is then cut into two equal
+panels with its chord and section (`tunnel.specimen.Surface.with_tips_refined`).
+
 ``dihedral_deg``, ``incidence_deg`` and ``sweep_deg`` default to 0.  A
 ``notes`` string is allowed at the top level and in ``[reference]``,
 ``[mass]``, each ``[sections.NAME]`` and each ``[[surfaces]]``.
@@ -306,7 +310,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         chords = np.concatenate([half_chords[::-1], half_chords]) if s.kind == "mirrored" else half_chords
         chord_key = f"{p}.station_chords"
     try:
-        return Surface(
+        surface = Surface(
             name=s.name, kind=s.kind,
             root_quarter_chord=np.array(s.root_quarter_chord, dtype=float),
             span=float(s.span),
@@ -315,6 +319,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             sweep=math.radians(s.sweep_deg),
             stations=stations, chords=chords, sections=tuple(sections),
         )
+        return surface.with_tips_refined(s.tip_refinement_chords)
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
         keymap = {"kind": f"{p}.kind", "span": f"{p}.span",
