@@ -416,3 +416,39 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
     end = recovery.branch_end(model, bad, v_fixed, A, speed, ag, gg, kw, memory, system)
     assert np.all(end.residual < 1e-2)
     assert np.degrees(np.max(np.abs(end.alpha_eff - ag[bad]))) < 1.0
+
+
+def test_the_tip_refined_specimen_is_the_studys_mesh():
+    """specimens/basic_wing_tips.toml is basic_wing.toml's geometry on the mesh of the tip
+    study (docs/scripts/stall_convergence.py `tip_refined(spec, 32, 0.4)`), bit for bit."""
+    base, tips = _spec(), _spec("basic_wing_tips")
+    study = base.with_uniform_panels(0, 16)
+    study = study.with_surface(0, study.surfaces[0].with_tips_refined(0.4))
+    a, b = tips.surfaces[0], study.surfaces[0]
+    assert a.n_panels == 36
+    for k in ("stations", "chords", "root_quarter_chord"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
+    assert (a.sections, a.span, a.dihedral, a.incidence, a.sweep) == (b.sections, b.span, b.dihedral, b.incidence,
+                                                                       b.sweep)
+    assert (tips.reference_area, tips.reference_span, tips.reference_chord, tips.mass) == (
+        base.reference_area, base.reference_span, base.reference_chord, base.mass)
+
+
+def test_deep_stall_damping_needs_the_tips_resolved():
+    """Spread + memory forced roll (the main job's rig, 2 cycles of 60 steps) at 34 and 40 deg,
+    where 32 uniform panels miss the 64-panel damping by 0.042 (docs/validation.md section 10):
+    with the panels within 0.4 c of the tips halved (`tip_refinement_chords`, 36 panels) the
+    damping is the 64-uniform-panel value within 0.004, the agreement validation.md states for
+    32-40 deg (measured 0.0003 / 0.0001 here).  The 32-uniform difference (> 0.03) shows the
+    test tells the meshes apart: the refinement does the work."""
+    base = _spec()
+    rig = OscillationParameters(kind="roll-osc", alpha_deg=np.array([34.0, 40.0]), cycles=2, steps_per_cycle=60)
+    opts = SolverOptions(stall_model="spread", separation="memory")
+    damping = {}
+    for name, spec in (("tips", _spec("basic_wing_tips")), ("64", base.with_uniform_panels(0, 32)),
+                       ("32", base.with_uniform_panels(0, 16))):
+        run = run_oscillation(spec, rig, opts)
+        assert all(c.attrs["converged"] for c in run.cases), name
+        damping[name] = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
+    assert np.max(np.abs(damping["tips"] - damping["64"])) < 0.004
+    assert np.min(np.abs(damping["32"] - damping["64"])) > 0.03
