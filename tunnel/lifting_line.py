@@ -375,12 +375,16 @@ def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_re
 def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
     """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
     cases the first Newton pass left, when it has already run."""
-    for attempt in range(3):
-        if attempt or failed is None:
-            failed = _newton(ev, system, state, iterations, tolerance, max_newton)
-        if failed.size == 0:
-            break
-        _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
+    # a case thrown far off (a flip of the branch search that diverges) overflows in its own
+    # rows; the iteration judges those by their residual (non-finite: not converged), so the
+    # floating-point warnings would only be noise on the user's terminal
+    with np.errstate(over="ignore", invalid="ignore"):
+        for attempt in range(3):
+            if attempt or failed is None:
+                failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+            if failed.size == 0:
+                break
+            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
     g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
