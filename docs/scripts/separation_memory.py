@@ -4,7 +4,7 @@ Run from the repository root:
 
     python docs/scripts/separation_memory.py loops
     python docs/scripts/separation_memory.py roll [--panels 8 32] [--cycles 2] [--steps 60]
-        [--models paper regularised spread]
+        [--models paper regularised spread] [--refine-tips C]
     python docs/scripts/separation_memory.py flights [--model paper|regularised|spread]
 
 - loops: the 2-D limit.  The elliptic AR 100 wing of docs/validation.md section 2
@@ -108,16 +108,16 @@ def loops():
     fig.savefig(FIG / "separation_memory_loops.png", dpi=100)
 
 
-def roll(panels, cycles, steps, models=("paper", "regularised")):
+def roll(panels, cycles, steps, models=("paper", "regularised"), refine_tips=None):
     import matplotlib.pyplot as plt
-    from stall_convergence import refined
+    from stall_convergence import refined, tip_refined
 
     alpha = np.arange(0.0, 41.0, 2.0)
     base = load_specimen(ROOT / "specimens" / "basic_wing.toml")
     rows = [(m, s) for m in models for s in SEPARATIONS]
     vals = {}
     for n in panels:
-        spec = base if n == 8 else refined(base, n)
+        spec = base if n == 8 else refined(base, n) if refine_tips is None else tip_refined(base, n, refine_tips)
         for model, sep in rows:
             t = time.time()
             run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=alpha, cycles=cycles,
@@ -128,8 +128,9 @@ def roll(panels, cycles, steps, models=("paper", "regularised")):
             print(f"# {n} panels, {model}, {sep}: {time.time() - t:.0f} s, {np.sum(~flags)} cases with "
                   "unconverged steps: " + " ".join(f"{v:+.3f}" for v in vals[n, model, sep][0]),
                   file=sys.stderr, flush=True)
-    print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, {cycles} cycles of {steps} steps "
-          "(* = a step unconverged)\n")
+    print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, {cycles} cycles of {steps} steps"
+          + ("" if refine_tips is None else f", the panels within {refine_tips:g} c of the tips halved (`tip_refined`)")
+          + " (* = a step unconverged)\n")
     keys = [(n, m, s) for n in panels for m, s in rows]
     header = [f"{n}, {m}, {s}" for n, m, s in keys]
     print("| alpha deg | " + " | ".join(header) + " |")
@@ -150,7 +151,8 @@ def roll(panels, cycles, steps, models=("paper", "regularised")):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(FIG / f"separation_memory_roll-{'-'.join(models)}-{'-'.join(map(str, panels))}.png", dpi=100)
+    tips = "" if refine_tips is None else f"-tips{refine_tips:g}"
+    fig.savefig(FIG / f"separation_memory_roll-{'-'.join(models)}-{'-'.join(map(str, panels))}{tips}.png", dpi=100)
 
 
 def flights(model):
@@ -181,6 +183,9 @@ def main():
     p.add_argument("part", choices=("loops", "roll", "flights"))
     p.add_argument("--panels", type=int, nargs="+", default=[8, 32], help="roll: panel counts")
     p.add_argument("--cycles", type=int, default=2)
+    p.add_argument("--refine-tips", type=float, default=None,
+                   help="roll: the meshes above 8 panels with their panels within this distance of the tips "
+                        "halved [chords] (`tip_refined`)")
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--model", default="paper", choices=("paper", "regularised", "spread"), help="flights: stall model")
     p.add_argument("--models", nargs="+", default=["paper", "regularised"], choices=("paper", "regularised", "spread"),
@@ -189,7 +194,7 @@ def main():
     if args.part == "loops":
         loops()
     elif args.part == "roll":
-        roll(args.panels, args.cycles, args.steps, tuple(args.models))
+        roll(args.panels, args.cycles, args.steps, tuple(args.models), args.refine_tips)
     else:
         flights(args.model)
 
