@@ -4,7 +4,8 @@ Run from the repository root: ``python docs/scripts/fig6_table.py``.  Runs the
 main job's rig on specimens/basic_wing.toml, drooped_wing.toml and
 yankee.toml (the same as ``tunnel roll-osc SPECIMEN``), prints the Markdown
 table (``*`` marks angles with unconverged steps) and copies the damping
-figures to docs/figures/.
+figures to docs/figures/; the basic wing's span load through a cycle and its loops are
+drawn from the same rig at 60 steps per cycle, where 18 deg autorotates.
 """
 
 from __future__ import annotations
@@ -33,10 +34,16 @@ def main():
                 values = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
                 conv = [bool(f[f"cases/{k}"].attrs["converged"]) for k in sorted(f["cases"])]
             columns[stem] = [f"{v:+.3f}" + ("" if ok else "*") for v, ok in zip(values, conv)]
-            for what in ("damping", "span-load-cycle", "loops"):
-                png = Path(tmp) / f"{stem}-roll-osc-{what}.png"
-                if png.exists() and (what == "damping" or stem == "basic_wing"):
-                    shutil.copy(png, ROOT / "docs" / "figures" / png.name)
+            png = Path(tmp) / f"{stem}-roll-osc-damping.png"
+            shutil.copy(png, ROOT / "docs" / "figures" / png.name)
+        # the span load through a cycle and the loops: the basic wing at 60 steps per cycle, where
+        # 18 deg takes the autorotative branch (+0.154; at the main job's 120 steps it stays damped)
+        out = Path(tmp) / "60" / "basic_wing-roll-osc.h5"
+        out.parent.mkdir()
+        subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--steps-per-cycle",
+                        "60", "--out", str(out)], cwd=ROOT, check=True, capture_output=True)
+        for what in ("span-load-cycle", "loops"):
+            shutil.copy(out.parent / f"basic_wing-roll-osc-{what}.png", ROOT / "docs" / "figures")
     print("| alpha0 deg | basic wing | drooped outboard wing | complete configuration |")
     print("|---|---|---|---|")
     for i, a in enumerate(alpha):
