@@ -110,8 +110,8 @@ def test_short_period_matches_linearisation(short_period_fit):
     """A pitch-rate kick at trim (130 ft/s) oscillates with the short-period root of the
     linearisation within 5 % in frequency and in damping (issue target).  The
     linearisation includes the w-dot derivatives from a forced pitch oscillation of the
-    same model; measured: omega 3.302 (marched) vs 3.223 rad/s (-2.4 %), sigma -1.826 vs
-    -1.788 1/s (-2.1 %)."""
+    same model; measured: omega 3.301 (marched) vs 3.223 rad/s (-2.4 %), sigma -1.822 vs
+    -1.785 1/s (-2.0 %)."""
     p, lam = short_period_fit
     assert abs(p[2] - lam.imag) / lam.imag < 0.05, (p, lam)
     assert abs(p[1] - lam.real) / abs(lam.real) < 0.05, (p, lam)
