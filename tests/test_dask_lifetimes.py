@@ -61,6 +61,11 @@ def _children(pid: int) -> list[int]:
 def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
     from tunnel.io.transaction import DirectoryLock, Transaction
 
+    # the kernels compiled and cached first: with a cold cache the worker's first step compiles
+    # them (about 40 s here), and a stop by the progress check waits for that step
+    subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--alpha", "4",
+                    "--cycles", "2", "--steps-per-cycle", "8", "--no-png", "--out",
+                    str(tmp_path / "warm.h5")], cwd=ROOT, check=True, capture_output=True)
     script = tmp_path / "cluster.py"
     script.write_text(CLUSTER)
     cluster = subprocess.Popen([sys.executable, str(script)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
@@ -108,3 +113,39 @@ def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
             for p in _children(cluster.pid):
                 os.kill(p, signal.SIGKILL)
             cluster.kill()
+
+
+def test_a_lost_cancellation_stops_the_task_between_two_steps(monkeypatch):
+    """The watch's fallback (`tunnel.batch._DaskCancelWatch`): when the exception raised into
+    the task's thread is lost, as it was in about one run in three while a Dask worker compiled
+    its kernels, the run's progress check stops the task at the next solver step.  Here the
+    raise is made a no-op and the worker's task state is a stand-in: the task is marked
+    cancelled 0.5 s into a roll of 10000 cycles, and `TaskCancelled` must come within the
+    poll, the fallback's wait and one step (2.5 s plus a margin for a loaded machine)."""
+    import ctypes
+    import threading
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from tunnel import batch
+    from tunnel.io.toml import load_specimen
+    from tunnel.options import SolverOptions
+    from tunnel.runs import OscillationParameters, run_oscillation
+
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+    run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2,
+                                                steps_per_cycle=8), SolverOptions())   # the kernels compiled first
+    task_state = SimpleNamespace(state="executing")
+    watch = batch._DaskCancelWatch()
+    watch._worker = SimpleNamespace(state=SimpleNamespace(tasks={"k": task_state}))
+    watch._key = "k"
+    monkeypatch.setattr(ctypes.pythonapi, "PyThreadState_SetAsyncExc", lambda *args: 0)   # the raise is lost
+    threading.Timer(0.5, lambda: setattr(task_state, "state", "cancelled")).start()
+    rig = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=10000, steps_per_cycle=100)
+    t0 = time.monotonic()
+    with pytest.raises(batch.TaskCancelled):
+        with watch:
+            run_oscillation(spec, rig, SolverOptions(), progress=watch.check)
+    assert time.monotonic() - t0 < 10.0
+

@@ -90,16 +90,18 @@ def check_done(task: Task) -> TaskResult | None:
     return TaskResult(task.id, task.name, status, 0.0, msg, task_outputs(task), 0)
 
 
-def run_task(task: Task) -> TaskResult:
+def run_task(task: Task, progress=None) -> TaskResult:
     """Load the specimen, run the rig, write the HDF5 (atomically) and the PNGs.
 
     Never raises for a problem of the task's inputs or of the solver: those
     come back as ``status="failed"`` with a one-line message.  (A worker that
-    dies is the executor's business: it retries.)
+    dies is the executor's business: it retries.)  ``progress(done, total)`` is
+    called after every solver step; what it raises outside `Exception` (a
+    `TaskCancelled`) stops the run, its output left as before.
     """
     t0 = time.perf_counter()
     try:
-        return _run_task(task, t0)
+        return _run_task(task, t0, progress)
     except InputError as exc:
         return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
     except Exception as exc:  # noqa: BLE001 - one failing run must not stop the campaign
@@ -108,7 +110,7 @@ def run_task(task: Task) -> TaskResult:
         return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, " ".join(msg.split()))
 
 
-def _run_task(task: Task, t0: float) -> TaskResult:
+def _run_task(task: Task, t0: float, progress=None) -> TaskResult:
     from tunnel.io.transaction import OutputBusy, Transaction
 
     out = Path(task.out)
@@ -117,10 +119,10 @@ def _run_task(task: Task, t0: float) -> TaskResult:
     except OutputBusy as exc:
         return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
     with txn:
-        return _run_task_locked(task, t0, txn)
+        return _run_task_locked(task, t0, txn, progress)
 
 
-def _run_task_locked(task: Task, t0: float, txn) -> TaskResult:
+def _run_task_locked(task: Task, t0: float, txn, progress=None) -> TaskResult:
     from tunnel.io.toml import load_specimen
     from tunnel.config import ConfigError, rig_for
     from tunnel.io.transaction import write_result
@@ -133,7 +135,7 @@ def _run_task_locked(task: Task, t0: float, txn) -> TaskResult:
     command = f"tunnel batch ({task.name})"
     runner = run_static if task.kind == "static" else run_oscillation
     try:
-        run = runner(specimen, rig, options, command=command)
+        run = runner(specimen, rig, options, command=command, progress=progress)
     except ConfigError as exc:
         raise InputError(task.specimen, exc.key, exc.message) from None
     run.rig["campaign_task_id"] = task.id
@@ -245,17 +247,28 @@ class _DaskCancelWatch:
     """While a task runs on a Dask worker, stop it once the worker marks it cancelled or
     released (what the scheduler does to the tasks of a client that disconnects: a SIGKILLed
     or interrupted ``tunnel batch``).  A Dask worker cannot stop a running task itself, so a
-    watching thread raises `TaskCancelled` in the task's thread
-    (``PyThreadState_SetAsyncExc``), which takes effect between two solver steps.  Outside a
-    Dask worker it does nothing."""
+    watching thread polls the task's state, and once the task is no longer wanted:
+
+    - raises `TaskCancelled` in the task's thread (``PyThreadState_SetAsyncExc``), which
+      takes effect at its next Python instruction, within a solver step;
+    - if the task is still running ``FALLBACK_S`` later, sets a flag that the run's
+      progress callback (`check`, called after every solver step) turns into
+      `TaskCancelled` in the task's own thread.  The exception raised into the thread
+      was lost in about one run in three while the worker compiled the kernels (a cold
+      kernel cache): the task then solved on for hours, holding its output's lock
+      (tests/test_dask_lifetimes.py).  The check stops it between two solver steps.
+
+    Outside a Dask worker it does nothing."""
 
     POLL_S = 0.5
+    FALLBACK_S = 2.0
 
     def __init__(self):
         import threading
 
         self._lock = threading.Lock()
         self._done = threading.Event()
+        self._cancelled = threading.Event()
         self._fired = False
         self._thread = threading.get_ident()
         try:
@@ -280,11 +293,20 @@ class _DaskCancelWatch:
                 return
             if not wanted:
                 with self._lock:
-                    if not self._done.is_set():
-                        self._fired = True
-                        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread),
-                                                                   ctypes.py_object(TaskCancelled))
+                    if self._done.is_set():
+                        return
+                    self._fired = True
+                    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread),
+                                                               ctypes.py_object(TaskCancelled))
+                if not self._done.wait(self.FALLBACK_S):     # still running: the exception was lost
+                    self._cancelled.set()
                 return
+
+    def check(self, done=None, total=None):
+        """The run's progress callback: raise `TaskCancelled` once the task is no longer wanted
+        and the exception raised into its thread has not stopped it."""
+        if self._cancelled.is_set():
+            raise TaskCancelled()
 
     def __enter__(self):
         if self._worker is not None:
@@ -307,8 +329,8 @@ def run_task_on_dask(task: Task) -> TaskResult:
     """`run_task` on a Dask worker, stopped when its client is gone (`_DaskCancelWatch`)."""
     t0 = time.perf_counter()
     try:
-        with _DaskCancelWatch():
-            return run_task(task)
+        with _DaskCancelWatch() as watch:
+            return run_task(task, progress=watch.check)
     except TaskCancelled:
         return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0,
                           "cancelled: the campaign that submitted it is gone; the old result is kept")
