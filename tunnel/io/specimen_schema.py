@@ -84,7 +84,7 @@ class SurfaceTable(StrictModel):
     station_chords: Annotated[list[Chord], Field(min_length=2)] | None = None
     station_sections: Annotated[list[Name], Field(min_length=2)] | None = None
     sections: Any = None  # a name or a list of names: checked in translation
-    tip_refinement_chords: Annotated[float, Field(ge=0, le=1000)] = 0.0
+    tip_refinement_chords: Annotated[float, Field(ge=0)] = 0.0
     notes: str | None = None
 
 
