@@ -47,9 +47,10 @@ def _steady_cl(spec, alpha):
     return run.reduction["CL"][0]
 
 
-def test_impulsive_start_follows_wagner():
-    """Lift after an impulsive start / steady lift within 3 % of Wagner for s >= 3
-    semichords (4 panels per half, ds = 0.5 semichord, 40 semichords, whole wake)."""
+def impulsive_start():
+    """The impulsive start of the 2-D-limit wing (4 panels per half, ds = 0.5 semichord, 40
+    semichords, whole wake): semichords travelled s, lift / steady lift, and whether every
+    step converged (also docs/scripts/verification_tables.py)."""
     spec = elliptic_wing(100.0, 4, span=100.0)
     aero = _aero(spec, keep_whole_wake=True, far_wake="truncate")
     c = spec.reference_chord
@@ -58,9 +59,36 @@ def test_impulsive_start_follows_wagner():
     alpha = math.radians(2.0)
     rig = FixedAttitude(np.array([alpha]), np.zeros(1), np.zeros((1, 3)), 1.0)
     hist = march(Prescribed(aero, rig, dt, 1.0, start="impulsive"), np.arange(int(40 / ds) + 1) * dt)
-    assert hist.converged.all()
     ratio = hist.coefficients["CL"][:, 0] / _steady_cl(spec, alpha)
-    s = 2 * hist.time / c
+    return 2 * hist.time / c, ratio, bool(hist.converged.all())
+
+
+def pitch_response(k):
+    """Circulatory lift of the 2-D-limit wing pitching about the quarter chord at reduced
+    frequency ``k`` (40 steps per cycle, 4 cycles, the last kept) over the quasi-steady
+    amplitude CL_alpha (alpha + c/2V alpha_dot): a complex ratio, C(k) in the 2-D limit
+    (also docs/scripts/verification_tables.py)."""
+    spec = elliptic_wing(100.0, 4, span=100.0)
+    aero = _aero(spec, keep_whole_wake=True)
+    c = spec.reference_chord
+    omega = 2 * k / c
+    amp = math.radians(1.0)
+    rig = PitchOscillation(np.array([0.0]), amp, omega, 1.0)
+    spc, cycles = 40, 4
+    dt = 2 * math.pi / omega / spc
+    hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * spc + 1) * dt)
+    sel = slice((cycles - 1) * spc, cycles * spc)
+    t = hist.time[sel]
+    cl = hist.coefficients["CL"][sel, 0]
+    response = 2 * np.mean(cl * np.sin(omega * t)) + 2j * np.mean(cl * np.cos(omega * t))
+    return response / (_steady_cl(spec, amp) * (1 + 1j * k))
+
+
+def test_impulsive_start_follows_wagner():
+    """Lift after an impulsive start / steady lift within 3 % of Wagner for s >= 3
+    semichords (4 panels per half, ds = 0.5 semichord, 40 semichords, whole wake)."""
+    s, ratio, converged = impulsive_start()
+    assert converged
     late = s >= 3
     assert np.max(np.abs(ratio[late] / wagner(s[late]) - 1)) < 0.03
     assert 1 / 3 - 0.01 < ratio[0] < 0.5          # the discrete wake's start
@@ -86,21 +114,7 @@ def test_harmonic_pitch_follows_theodorsen(k):
     """Circulatory lift of a pitch oscillation about the quarter chord, normalised by
     the quasi-steady amplitude CL_alpha (alpha + c/2V alpha_dot): amplitude within
     5 % and phase within 3 deg of C(k) (40 steps per cycle, 4 cycles, last kept)."""
-    spec = elliptic_wing(100.0, 4, span=100.0)
-    aero = _aero(spec, keep_whole_wake=True)
-    c = spec.reference_chord
-    omega = 2 * k / c
-    amp = math.radians(1.0)
-    rig = PitchOscillation(np.array([0.0]), amp, omega, 1.0)
-    spc, cycles = 40, 4
-    dt = 2 * math.pi / omega / spc
-    hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * spc + 1) * dt)
-    sel = slice((cycles - 1) * spc, cycles * spc)
-    t = hist.time[sel]
-    cl = hist.coefficients["CL"][sel, 0]
-    response = 2 * np.mean(cl * np.sin(omega * t)) + 2j * np.mean(cl * np.cos(omega * t))
-    quasi_steady = _steady_cl(spec, amp) * (1 + 1j * k)
-    ratio = response / quasi_steady
+    ratio = pitch_response(k)
     ck = theodorsen(k)
     assert abs(ratio) == pytest.approx(abs(ck), rel=0.05)
     assert abs(math.degrees(np.angle(ratio / ck))) < 3.0

@@ -20,8 +20,6 @@ sys.path.insert(0, str(ROOT))
 from tests import test_verification_steady as vs  # noqa: E402
 from tests import test_verification_unsteady as vu  # noqa: E402
 from tests.wings import elliptic_wing, rectangular_wing  # noqa: E402
-from tunnel.march import Prescribed, march  # noqa: E402
-from tunnel.rigs import FixedAttitude, PitchOscillation  # noqa: E402
 
 
 def steady_table():
@@ -57,16 +55,7 @@ def steady_table():
 
 
 def unsteady():
-    spec = elliptic_wing(100.0, 4, span=100.0)
-    aero = vu._aero(spec, keep_whole_wake=True, far_wake="truncate")
-    c = spec.reference_chord
-    ds = 0.5
-    dt = ds * c / 2
-    alpha = math.radians(2.0)
-    rig = FixedAttitude(np.array([alpha]), np.zeros(1), np.zeros((1, 3)), 1.0)
-    hist = march(Prescribed(aero, rig, dt, 1.0, start="impulsive"), np.arange(int(40 / ds) + 1) * dt)
-    ratio = hist.coefficients["CL"][:, 0] / vu._steady_cl(spec, alpha)
-    s = 2 * hist.time / c
+    s, ratio, _ = vu.impulsive_start()
     print("\nImpulsive start, lift / steady lift against Wagner:")
     for x in (0.0, 1.0, 3.0, 10.0, 20.0):
         k = int(np.argmin(np.abs(s - x)))
@@ -76,17 +65,7 @@ def unsteady():
     print(f"  largest relative difference for s >= 3: {100 * np.max(np.abs(ratio[late] / vu.wagner(s[late]) - 1)):.1f} %")
     print("\n| k | amplitude error | phase difference |\n|---|---|---|")
     for k in (0.05, 0.1, 0.2, 0.5):
-        aero = vu._aero(spec, keep_whole_wake=True)
-        omega = 2 * k / c
-        amp = math.radians(1.0)
-        spc, cycles = 40, 4
-        dt = 2 * math.pi / omega / spc
-        hist = march(Prescribed(aero, PitchOscillation(np.array([0.0]), amp, omega, 1.0), dt, 1.0),
-                     np.arange(cycles * spc + 1) * dt)
-        sel = slice((cycles - 1) * spc, cycles * spc)
-        t, cl = hist.time[sel], hist.coefficients["CL"][sel, 0]
-        response = 2 * np.mean(cl * np.sin(omega * t)) + 2j * np.mean(cl * np.cos(omega * t))
-        r = response / (vu._steady_cl(spec, amp) * (1 + 1j * k)) / vu.theodorsen(k)
+        r = vu.pitch_response(k) / vu.theodorsen(k)
         print(f"| {k:g} | {100 * (abs(r) - 1):+.1f} % | {math.degrees(np.angle(r)):+.1f} deg |")
 
 
