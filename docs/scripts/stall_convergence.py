@@ -337,6 +337,7 @@ def branches(model):
     model_64 = build_model(spec, SolverOptions(stall_model=model), V, rho)
     dt = spec.reference_chord / (4 * V)
     stall = math.radians(15.0)      # the section's cl_max angle (NACA 64(2)-415 table)
+    y32, y64 = (discretize(m).midpoint[:, 1] for m in (mesh(_spec(), 32), spec))   # the panels' mid-spans
     print("\nThe stable 32-panel branches as 64-panel starting guesses\n")
     print("| alpha deg | stable at 32 | converged at 64 | same stall pattern | \\|CL64 - CL32\\| median | max |")
     print("|---|---|---|---|---|---|")
@@ -349,7 +350,6 @@ def branches(model):
         if REFINE_TIPS is None:     # each 32-panel angle on its two halves
             ga = np.repeat(ga, 2, axis=1)
         else:                       # interpolated at the finer mesh's mid-spans
-            y32, y64 = (discretize(m).midpoint[:, 1] for m in (mesh(_spec(), 32), spec))
             ga = np.array([np.interp(y64, y32, g) for g in ga])
         pose, res = _solve(model_64, math.radians(x), 0.0, V, dt, rho, ga, circulation_for(model_64, ga, V))
         sol = res.solution
