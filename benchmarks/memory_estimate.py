@@ -1,4 +1,4 @@
-"""The resource estimate (tunnel.resources) against measured peak memory and run time.
+"""The resource estimate (tunnel.config.resources) against measured peak memory and run time.
 
 Runs the basic wing re-panelled to N equal panels per half (the paper's section) as
 separate processes, reads each process's peak resident size (``wait4``'s ``ru_maxrss``) and
@@ -42,10 +42,10 @@ ARGS = {
 
 
 def estimate(kind: str, spec: Path):
-    from tunnel.config import override, rig_for
+    from tunnel.config.rigs import override, rig_for
     from tunnel.io.toml import load_specimen
-    from tunnel.resources import oscillation_estimate, static_estimate
-    from tunnel.options import SolverOptions
+    from tunnel.config.resources import oscillation_estimate, static_estimate
+    from tunnel.aero.options import SolverOptions
 
     s = load_specimen(spec)
     if kind == "static":
@@ -69,7 +69,7 @@ def measure(kind: str, spec: Path, out: Path) -> tuple[float, float, float]:
 
 
 def main(argv: list[str]) -> int:
-    from tunnel.resources import format_bytes
+    from tunnel.config.resources import format_bytes
 
     kind = argv[1] if len(argv) > 1 else "static"
     sizes = [int(a) for a in argv[2:]] or ([100, 200, 400] if kind == "static" else [25, 50, 100])

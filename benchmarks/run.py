@@ -6,9 +6,9 @@ Sections (every timing next to a baseline measured in the same run):
 
 1. kernel     induction-kernel throughput (segment-point interactions per
               second; 63 flops per interaction counted from the formula of
-              `tunnel.induction.segment_velocity`) for the numpy and the numba
+              `tunnel.aero.induction.segment_velocity`) for the numpy and the numba
               paths, against numpy's 2000 x 2000 float64 matmul (GFLOP/s).
-2. step       `tunnel.step.step` time per step and per case-step against
+2. step       `tunnel.aero.step.step` time per step and per case-step against
               spanwise panels, retained wake rows and batched cases, on a
               rectangular wing (linear section) with a synthetic wake; the
               compiled path (as shipped) and the numpy reference; growth law
@@ -49,12 +49,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.wings import linear_section, rectangular_wing  # noqa: E402
-from tunnel import induction, kernels  # noqa: E402
-from tunnel import guesses  # noqa: E402
-from tunnel.model import build_model  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
-from tunnel.step import step as solver_step  # noqa: E402
-from tunnel.wake import WakeState, initial_wake, steady_wake  # noqa: E402
+from tunnel.aero import induction, kernels# noqa: E402
+from tunnel.aero import guesses# noqa: E402
+from tunnel.aero.model import build_model  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.aero.step import step as solver_step  # noqa: E402
+from tunnel.aero.wake import WakeState, initial_wake, steady_wake  # noqa: E402
 
 #: flops per segment-point interaction, counted from `segment_velocity`:
 #: r1, r2 (6), r1 x r2 (9), |r1|, |r2| (2 x (5 + sqrt)), r0 (3),
@@ -126,7 +126,7 @@ def _patch_numba(enable: bool):
 
 
 def _step_setup(n_half: int, rows: int, cases: int):
-    from tunnel.rigs import RollOscillation
+    from tunnel.rigs.motions import RollOscillation
 
     spec = rectangular_wing(6.0, n_half, span=10.0, dihedral=math.radians(5.0))
     aero = build_model(spec, SolverOptions(), 30.0, 1.2)
@@ -229,8 +229,8 @@ def bench_main_job(quick: bool) -> dict:
 
 
 def bench_steady(quick: bool) -> dict:
-    from tunnel.rigs import FixedAttitude
-    from tunnel.section_files import read_section_csv
+    from tunnel.rigs.motions import FixedAttitude
+    from tunnel.sections.files import read_section_csv
     from tunnel.specimen import Specimen, Surface
 
     sec = read_section_csv(ROOT / "specimens/sections/naca_64_2-415.csv", "naca_64_2_415")
@@ -272,7 +272,7 @@ V_PT, FREQ, AMP_DEG, STEPS, CYCLES, RHO = 31.39, 0.3, 15.0, 40, 3, 1.225
 
 
 def _tunnel_roll(alphas):
-    from tunnel.runs import OscillationParameters, run_oscillation
+    from tunnel.rigs.runs import OscillationParameters, run_oscillation
 
     # linear to 75 deg: the 40-deg mean angle plus the roll never leaves the linear range, as in the UVLM
     spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0),
@@ -288,7 +288,7 @@ def _tunnel_roll(alphas):
 def _ptera_roll(ps, alpha):
     """PteraSoftware: the flat wing rolled about the geometry x axis through the root
     quarter chord (the body x axis), as one type-1 wing from left tip to right tip."""
-    from tunnel import reduction
+    from tunnel.results import reduction
 
     t = time.perf_counter()
     L = SPAN / 2
@@ -434,7 +434,7 @@ def main(argv=None):
     if "step" in only:
         print("step ...", flush=True)
         res["step"] = s = bench_step(args.quick)
-        print("\n== tunnel.step.step (rectangular wing, linear section, synthetic wake)")
+        print("\n== tunnel.aero.step.step (rectangular wing, linear section, synthetic wake)")
         print(f"  {'n/half':>6s} {'rows':>5s} {'cases':>5s} {'P x S':>10s} {'numpy s':>9s} {'/case':>9s} "
               f"{'numba s':>9s} {'/case':>9s} {'speed-up':>8s}")
         for r in s["runs"]:

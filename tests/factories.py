@@ -1,7 +1,7 @@
 """Small synthetic `RunRecord`s of every rig kind, for tests that need a run.
 
 The numbers are made up but consistent: the `/reduction` of the oscillation
-runs is computed from their time histories by `tunnel.reduction`, and every
+runs is computed from their time histories by `tunnel.results.reduction`, and every
 run carries the truth it was built from (module functions below), so tests
 can check figures and comparisons against known values.  Runs are tiny (a
 few panels, 16 samples per cycle) to keep tests fast; every factory takes
@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from tunnel.records import CaseRecord, RunRecord
-from tunnel.reduction import pitch_oscillation_derivatives, roll_oscillation_derivatives
+from tunnel.results.records import CaseRecord, RunRecord
+from tunnel.results.reduction import pitch_oscillation_derivatives, roll_oscillation_derivatives
 
 SPECIMEN_SOURCE = '''name = "Synthetic wing"
 units = "ft-slug-s"
@@ -178,7 +178,7 @@ def roll_osc_run(alphas_deg=(0.0, 10.0, 20.0), *, cycles: int = 3, steps_per_cyc
     ``phi = A sin(omega t)``; ``Cl = A (I sin + k D cos)`` with ``D`` =
     `roll_damping`, ``I`` = `roll_in_phase`, A in radians; Cn and CY are a
     third and a tenth of it with a phase shift.  ``/reduction`` comes from
-    `tunnel.reduction.roll_oscillation_derivatives`, so it recovers ``D``.
+    `tunnel.results.reduction.roll_oscillation_derivatives`, so it recovers ``D``.
     """
     alphas = np.asarray(alphas_deg, dtype=float)
     t = _oscillation_time(cycles, steps_per_cycle, frequency_hz)
@@ -351,7 +351,7 @@ def round_trip_case(alpha_deg: float, n_t: int = 37, n_panels: int = 8, seed: in
 
 def round_trip_run() -> RunRecord:
     """A static record with every kind of /rig attribute the writer takes (arrays, lists, nested
-    tables, None, booleans) and a UTF-8 specimen text, for the file round trip (tests/test_hdf5.py)."""
+    tables, None, booleans) and a UTF-8 specimen text, for the file round trip (tests/io/test_hdf5.py)."""
     return RunRecord(
         command="tunnel static specimens/basic_wing.toml --alpha 0,10 --direction both",
         rig_kind="static",

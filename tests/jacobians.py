@@ -6,7 +6,7 @@ import numpy as np
 
 
 def central_differences(ev, g, alpha, h: float = 1e-6) -> np.ndarray:
-    """d(F1, F2) / d(Gamma, alpha) of ``ev.residual`` (`tunnel.lifting_line.Evaluator`) at
+    """d(F1, F2) / d(Gamma, alpha) of ``ev.residual`` (`tunnel.aero.lifting_line.Evaluator`) at
     circulations ``g`` and angles ``alpha`` (C, n), by central differences of step ``h`` in
     each unknown: (C, 2n, 2n), the columns in the order of ``ev.jacobian`` (the n
     circulations, then the n angles).  The error is truncation h^2 |F'''| / 6 plus

@@ -17,7 +17,7 @@ import pytest
 
 import tunnel
 from tests.conftest import BASIC, ROOT
-from tunnel.config import ConfigError
+from tunnel.config.rigs import ConfigError
 
 CHEAP = dict(alpha_deg=[4.0], cycles=2, steps_per_cycle=16)
 

@@ -1,10 +1,15 @@
-"""The package's layers: every module imports only its own layer and the layers below.
+"""The package's layers: every package imports only its own layer and the layers below.
 
-docs/architecture.md names the layers and what each module does.  Two checks:
+The layers are the table "Packages by layer" of docs/architecture.md, read here: one row per
+package or top-level module, lowest layer first, so the page and this test cannot disagree.
+Four checks:
 
+- every module of the package belongs to a row of the table, and every row names modules
+  that exist;
 - every ``import`` of a tunnel module anywhere in the package (at the top of a file or
-  inside a function) goes to the same or a lower layer, and the modules import no
-  private (underscore) name of another module, and there is no import cycle;
+  inside a function) goes to the same or a lower layer; no module imports another
+  module's private (underscore) name, nor an underscore module of another package;
+- there is no import cycle, between the packages' modules or inside a package;
 - each layer imports (its modules at module level) with every higher layer's modules
   made unimportable, in a fresh interpreter.
 """
@@ -12,7 +17,7 @@ docs/architecture.md names the layers and what each module does.  Two checks:
 from __future__ import annotations
 
 import ast
-import fnmatch
+import re
 import subprocess
 import sys
 import textwrap
@@ -21,24 +26,21 @@ import pytest
 
 from tests.conftest import ROOT
 
-#: Lowest first; a module's layer is the first whose patterns match its dotted name.
-LAYERS = [
-    ("foundations", ["tunnel.conventions", "tunnel.induction", "tunnel._compiled", "tunnel._compiled_*", "tunnel.kernels",
-                     "tunnel.sections", "tunnel.section_files", "tunnel.reynolds_sections", "tunnel.specimen", "tunnel.geometry", "tunnel.bodies",
-                     "tunnel.lifting_line", "tunnel.blas", "tunnel.stall_model", "tunnel.options", "tunnel.frames", "tunnel.records",
-                     "tunnel.reduction", "tunnel.maneuver", "tunnel.atmosphere", "tunnel.rigid_body",
-                     "tunnel.dynamic_stall"]),
-    ("aerodynamics", ["tunnel.model", "tunnel.wake", "tunnel.influence", "tunnel.guesses", "tunnel.recovery",
-                      "tunnel.loads", "tunnel.step"]),
-    ("motion", ["tunnel.march", "tunnel.rigs"]),
-    ("configuration", ["tunnel.validation", "tunnel.config", "tunnel.campaign_config", "tunnel.resources"]),
-    ("runs", ["tunnel.runs", "tunnel.trim", "tunnel.modes", "tunnel.flight", "tunnel.branches",
-              "tunnel.section_builder", "tunnel.section_builder.*", "tunnel.sectionbuild*", "tunnel.plot_data",
-              "tunnel.plot_data.*", "tunnel.span_loads", "tunnel.initial_wake"]),
-    ("files", ["tunnel.io", "tunnel.io.*", "tunnel.campaign", "tunnel.plots", "tunnel.plots.*"]),
-    ("interface", ["tunnel.api", "tunnel.batch", "tunnel.batch.*"]),
-    ("command line", ["tunnel.cli", "tunnel.cli_*", "tunnel.cli.*", "tunnel.__main__"]),
-]
+ARCHITECTURE = ROOT / "docs" / "architecture.md"
+
+
+def _layers() -> list[tuple[str, list[str]]]:
+    """(layer name, its packages and top-level modules), lowest first, from the page's table."""
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    section = text.split("## Packages by layer", 1)[1].split("\n## ", 1)[0]
+    layers: dict[str, list[str]] = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) < 3 or not cells[1].startswith("`tunnel"):
+            continue
+        layer = cells[0] or list(layers)[-1]
+        layers.setdefault(layer, []).extend(re.findall(r"`(tunnel[\w.]*)`", cells[1]))
+    return list(layers.items())
 
 
 def _modules() -> dict[str, ast.Module]:
@@ -50,14 +52,22 @@ def _modules() -> dict[str, ast.Module]:
     return out
 
 
+LAYERS = _layers()
 MODULES = _modules()
 
 
+def _unit(name: str) -> str:
+    """The row of the table a module belongs to: its package (``tunnel.<package>``) or itself."""
+    for _, units in LAYERS:
+        for unit in sorted(units, key=len, reverse=True):
+            if name == unit or (unit != "tunnel" and name.startswith(unit + ".")):
+                return unit
+    raise AssertionError(f"{name} is in no row of docs/architecture.md, 'Packages by layer'")
+
+
 def _layer(name: str) -> int:
-    for i, (_, patterns) in enumerate(LAYERS):
-        if any(fnmatch.fnmatchcase(name, p) for p in patterns):
-            return i
-    raise AssertionError(f"{name} is in no layer: add it to tests/test_layers.py and docs/architecture.md")
+    unit = _unit(name)
+    return next(i for i, (_, units) in enumerate(LAYERS) if unit in units)
 
 
 def _target(name: str) -> str | None:
@@ -68,7 +78,8 @@ def _target(name: str) -> str | None:
 
 
 def _imports(tree: ast.Module):
-    """(module imported, names imported from it) of every tunnel import in a module."""
+    """(module imported, names imported from it) of every tunnel import in a module; a name
+    imported from a package that is itself a module is reported as that module."""
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for a in node.names:
@@ -76,17 +87,27 @@ def _imports(tree: ast.Module):
                     yield a.name, []
         elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("tunnel"):
             names = [a.name for a in node.names]
-            if node.module == "tunnel":       # `from tunnel import kernels`: the submodules
-                for a in names:
-                    yield f"tunnel.{a}", []
-            else:
-                yield node.module, names
+            submodules = [n for n in names if f"{node.module}.{n}" in MODULES]
+            for n in submodules:
+                yield f"{node.module}.{n}", []
+            rest = [n for n in names if n not in submodules]
+            if node.module != "tunnel" and (rest or not submodules):
+                yield node.module, rest
 
 
-def test_every_module_has_a_layer():
+def test_the_table_lists_every_module_and_only_modules_that_exist():
+    listed = [u for _, units in LAYERS for u in units]
+    assert len(LAYERS) >= 8 and "tunnel.aero" in listed, "the layer table of docs/architecture.md was not read"
+    assert sorted(set(listed)) == sorted(listed), "a package is listed twice"
+    missing = [u for u in listed if u not in MODULES]
+    assert not missing, f"docs/architecture.md lists modules that do not exist: {missing}"
     for name in MODULES:
-        if name != "tunnel":
-            _layer(name)
+        _unit(name)
+
+
+def test_at_most_eight_modules_at_the_top():
+    top = sorted(p.name for p in (ROOT / "tunnel").glob("*.py"))
+    assert len(top) <= 8, top
 
 
 def test_imports_go_down_the_layers_and_never_to_private_names():
@@ -104,7 +125,30 @@ def test_imports_go_down_the_layers_and_never_to_private_names():
             private = [n for n in names if n.startswith("_") and n != "__version__"]
             if private:
                 bad.append(f"{name} imports private {', '.join(private)} from {target}")
+            leaf, parent = target.rsplit(".", 1)[1], target.rsplit(".", 1)[0]
+            if leaf.startswith("_") and not leaf.startswith("__") and name != parent and not name.startswith(parent + "."):
+                bad.append(f"{name} imports {target}, a private module of another package")
     assert not bad, "\n".join(bad)
+
+
+def test_inside_a_package_names_come_from_their_own_module():
+    """A module never imports a name through its own package's ``__init__`` (the package
+    re-exports what its modules define, so that import would run in a circle)."""
+    bad = []
+    for name, tree in MODULES.items():
+        for module, names in _imports(tree):
+            if names and name.startswith(module + ".") and module != "tunnel":
+                bad.append(f"{name} imports {', '.join(names)} from its package {module}")
+    assert not bad, "\n".join(bad)
+
+
+def test_the_private_module_rule_catches_a_back_door():
+    """The rule above on a made-up import: a command-line module reaching into the kernels."""
+    tree = ast.parse("import tunnel.aero.kernels._compiled_step as compiled\n")
+    (module, _), = list(_imports(tree))
+    target = _target(module)
+    parent = target.rsplit(".", 1)[0]
+    assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.common".startswith(parent + ".")
 
 
 def test_no_import_cycles():

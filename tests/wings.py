@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnel.sections import Section
+from tunnel.sections.tables import Section
 from tunnel.specimen import Specimen, Surface
 
 TWO_PI = 2 * np.pi

@@ -1,3 +1,3 @@
-from tunnel.cli import app
+from tunnel.cli.main import app
 
 app(prog_name="tunnel")

@@ -8,8 +8,8 @@
 
 The command line is a thin layer over these functions: the same configuration
 (`configure`: a rig file or the kind's defaults, overrides applied by
-`tunnel.config.override`, the unit-system rule), the same checks
-(`tunnel.config.assess`, the resource estimate of `tunnel.resources`), the same
+`tunnel.config.rigs.override`, the unit-system rule), the same checks
+(`tunnel.config.rigs.assess`, the resource estimate of `tunnel.config.resources`), the same
 runners and the same writer (`tunnel.io.transaction.write_result`).
 """
 
@@ -19,7 +19,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from tunnel.config import ConfigError
+from tunnel.config.rigs import ConfigError
 
 #: The rig kinds `run` takes by name.
 KINDS = ("static", "roll-osc", "pitch-osc", "free-flight")
@@ -42,7 +42,7 @@ def load_specimen(path: str | os.PathLike):
 
 
 def load_rig(path: str | os.PathLike):
-    """A rig or maneuver TOML file as its frozen configuration (`tunnel.config.StaticRig`,
+    """A rig or maneuver TOML file as its frozen configuration (`tunnel.config.rigs.StaticRig`,
     `RollOscRig`, `PitchOscRig` or `FlightRig`; `tunnel.io.toml.load_rig`)."""
     from tunnel.io.toml import load_rig as load
 
@@ -57,9 +57,9 @@ def configure(rig, specimen, overrides: dict | None = None):
     kind's defaults, whose velocity and density are then converted from
     `tunnel.conventions.RIG_DEFAULT_UNITS` (returned as the second value, the names
     not overridden).  ``overrides``: configuration keys (None values ignored), applied by
-    `tunnel.config.override`; raises `tunnel.config.ConfigError` naming the key.
+    `tunnel.config.rigs.override`; raises `tunnel.config.rigs.ConfigError` naming the key.
     """
-    from tunnel.config import override, rig_for
+    from tunnel.config.rigs import override, rig_for
 
     overrides = dict(overrides or {})
     if isinstance(rig, str) and rig in KINDS:
@@ -78,8 +78,8 @@ def configure(rig, specimen, overrides: dict | None = None):
 
 
 def estimate(config, specimen, options):
-    """The resource estimate (`tunnel.resources.Estimate`) of a run of ``config``."""
-    from tunnel import resources
+    """The resource estimate (`tunnel.config.resources.Estimate`) of a run of ``config``."""
+    from tunnel.config import resources
 
     if config.kind == "static":
         return resources.static_estimate(specimen, config, options)
@@ -107,12 +107,12 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
     Returns
     -------
     Result
-        Raises `tunnel.config.ConfigError` (a bad value, naming its key),
-        `tunnel.resources.ResourceError` (a run that does not fit in memory) or
-        `tunnel.trim.TrimError`.
+        Raises `tunnel.config.rigs.ConfigError` (a bad value, naming its key),
+        `tunnel.config.resources.ResourceError` (a run that does not fit in memory) or
+        `tunnel.flight.trim.TrimError`.
     """
-    from tunnel import resources
-    from tunnel.config import assess, solver_options
+    from tunnel.config import resources
+    from tunnel.config.rigs import assess, solver_options
 
     if isinstance(specimen, (str, os.PathLike)):
         specimen = load_specimen(specimen)
@@ -123,18 +123,18 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
     resources.check(estimate(config, specimen, options))
     assess(config, specimen, options.wake_chords, distance=True)
     if config.kind == "static":
-        from tunnel.runs import run_static
+        from tunnel.rigs.runs import run_static
 
         record = run_static(specimen, config, options, command=command, progress=progress)
     elif config.kind == "free-flight":
-        from tunnel.flight import run_flight
+        from tunnel.flight.free_flight import run_flight
         from tunnel.io.maneuver import flight_table
 
         table = flight_table(config, config.model_dump(exclude_none=True))
         record = run_flight(specimen, config.maneuver(name), options, command=command, progress=progress,
                             maneuver_dict=table)
     else:
-        from tunnel.runs import run_oscillation
+        from tunnel.rigs.runs import run_oscillation
 
         record = run_oscillation(specimen, config, options, command=command, progress=progress)
     return Result(record)
@@ -149,7 +149,7 @@ def open(path: str | os.PathLike) -> "Result":  # noqa: A001 - tunnel.open, as t
 
 @dataclass
 class Result:
-    """A run's result: the `tunnel.records.RunRecord` and tables of it.
+    """A run's result: the `tunnel.results.records.RunRecord` and tables of it.
 
     ``path``: the file it was read from or last saved to (None: in memory only).
     """

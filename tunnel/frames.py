@@ -11,7 +11,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.geometry import cross
+
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Cross product written out component by component (exactly mirror-equivariant)."""
+    x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
+    y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
+    z = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    out = np.empty(x.shape + (3,), dtype=np.result_type(x, y, z))   # np.stack's result, assembled directly
+    out[..., 0] = x
+    out[..., 1] = y
+    out[..., 2] = z
+    return out
+
+
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from tunnel.sections import Section
+    from tunnel.sections.tables import Section
 
 
 @dataclass(frozen=True, slots=True)
@@ -193,7 +193,7 @@ class Specimen:
     section_moment: bool = True
     source_text: str = ""
     source_path: str = ""
-    bodies: tuple = ()                     # tunnel.bodies.Body: optional fuselage(s), no circulation
+    bodies: tuple = ()                     # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):

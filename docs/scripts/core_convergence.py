@@ -19,9 +19,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tests.wings import rectangular_wing  # noqa: E402
-from tunnel.runs import StaticParameters, run_static  # noqa: E402
-from tunnel.model import build_model  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import StaticParameters, run_static  # noqa: E402
+from tunnel.aero.model import build_model  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
 
 ASPECT_RATIO = 6.115
 VELOCITY, DENSITY = 30.0, 1.225

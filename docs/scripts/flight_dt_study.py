@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.flight import flight_state, fly
-from tunnel.maneuver import ControlStep, Maneuver
+from tunnel.flight.free_flight import flight_state, fly
+from tunnel.config.maneuver import ControlStep, Maneuver
 from tunnel.io.toml import load_specimen
-from tunnel.options import SolverOptions
+from tunnel.aero.options import SolverOptions
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -30,8 +30,8 @@ from scipy.signal import find_peaks
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel.config import override, solver_options  # noqa: E402
-from tunnel.flight import run_flight  # noqa: E402
+from tunnel.config.rigs import override, solver_options  # noqa: E402
+from tunnel.flight.free_flight import run_flight  # noqa: E402
 from tunnel.io.maneuver import load_flight_rig, maneuver_name  # noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
 

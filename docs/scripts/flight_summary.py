@@ -42,7 +42,7 @@ def summary(path: str) -> None:
     if len(peaks) > 1:
         print(f"  peak spacing {np.diff(t[peaks]).round(2).tolist()} s")
     phi = st["phi_deg"]
-    t90 = case.attrs["t_roll_90"]          # the run's own figure (`tunnel.flight.flight_figures`)
+    t90 = case.attrs["t_roll_90"]          # the run's own figure (`tunnel.flight.free_flight.flight_figures`)
     if np.isfinite(t90):
         k = int(np.searchsorted(t, t90))
         print(f"  |phi| through 90 deg at {t90:.2f} s ({t90 - t_stall:.2f} s after stall penetration), "

@@ -32,7 +32,8 @@ def _tunnel(*args) -> str:
 
 def main() -> None:
     from tunnel.io.hdf5 import read_run
-    from tunnel.io.tables import compare, read_tunnel_csv
+    from tunnel.io.tables import read_tunnel_csv
+    from tunnel.results.comparison import compare
 
     data = read_tunnel_csv(DATA)
     base = ROOT / "specimens" / "yankee_re.toml"

@@ -16,8 +16,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tests.wings import rectangular_wing  # noqa: E402
-from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
 
 VELOCITY, DENSITY = 30.0, 1.225
 CASES = ((0.05, 600), (0.05, 120), (0.02, 120))     # (frequency Hz, steps per cycle): k 0.032, 0.032, 0.013

@@ -11,7 +11,7 @@ temporary copy with ``roughness = "standard"``) -- runs
     tunnel static SPECIMEN --alpha -10:40:1 --direction up
     tunnel roll-osc SPECIMEN                (the main job's rig: the paper's Fig. 6)
 
-compares the static sweep with NASA TM-86309 Table III (`tunnel.io.tables.compare`; the data
+compares the static sweep with NASA TM-86309 Table III (`tunnel.results.comparison.compare`; the data
 are the complete airplane's, so for the wing-alone specimens the figures say how far a wing
 alone stands from the airplane), and prints the Markdown tables: RMS of CL, CD, Cm, the model's
 CL_max and its angle, and the roll-damping curve ``Clp + Clbetadot sin alpha`` (``*`` marks an
@@ -52,7 +52,8 @@ def _run(args, cwd=ROOT):
 
 def main() -> None:
     from tunnel.io.hdf5 import read_run
-    from tunnel.io.tables import compare, read_tunnel_csv
+    from tunnel.io.tables import read_tunnel_csv
+    from tunnel.results.comparison import compare
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--jobs", type=int, default=2)

@@ -12,8 +12,8 @@ import numpy as np
 
 from tunnel.plots.oscillation import plot_damping
 from tunnel.io.toml import load_specimen
-from tunnel.runs import OscillationParameters, run_oscillation
-from tunnel.options import SolverOptions
+from tunnel.rigs.runs import OscillationParameters, run_oscillation
+from tunnel.aero.options import SolverOptions
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -42,8 +42,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "docs" / "scripts"))
 
 from tunnel.io.toml import load_specimen  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
-from tunnel.runs import OscillationParameters, run_oscillation  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
 
 FIG = ROOT / "docs" / "figures"
 SEPARATIONS = ("static", "memory")
@@ -51,10 +51,10 @@ SEPARATIONS = ("static", "memory")
 
 def _two_d(k, separation, steps=60, cycles=3):
     from tests.wings import elliptic_wing
-    from tunnel.march import Prescribed, march
-    from tunnel.model import build_model
-    from tunnel.rigs import PitchOscillation
-    from tunnel.section_files import read_section_csv
+    from tunnel.rigs.march import Prescribed, march
+    from tunnel.aero.model import build_model
+    from tunnel.rigs.motions import PitchOscillation
+    from tunnel.sections.files import read_section_csv
 
     sec = read_section_csv(ROOT / "specimens" / "sections" / "naca_64_2-415.csv", "naca_64_2_415")
     spec = elliptic_wing(100.0, 4, span=100.0, section=sec)
@@ -158,8 +158,8 @@ def roll(panels, cycles, steps, models=("paper", "regularised"), refine_tips=Non
 def flights(model):
     from flight_stall_models import SCENARIOS, mush, outcome
 
-    from tunnel.config import override, solver_options
-    from tunnel.flight import run_flight
+    from tunnel.config.rigs import override, solver_options
+    from tunnel.flight.free_flight import run_flight
     from tunnel.io.maneuver import load_flight_rig, maneuver_name
 
     print("| scenario | stall model | separation | t_stall s | roll | alpha | unconverged steps |")

@@ -32,7 +32,7 @@ Markdown table and writes its figure to docs/figures/.
   angle) of the static up-sweep at 16, 20 and 30 deg, their count and widths in
   chords, next to the lifting-line stall-cell spacing lambda = pi c |cl'| / 4
   (docs/theory.md section 2) with the section's steepest and mean post-stall slope;
-- branches: every static branch at 32 panels from 14 to 20 deg (`tunnel.branches.map_branches`:
+- branches: every static branch at 32 panels from 14 to 20 deg (`tunnel.rigs.branches.map_branches`:
   count, stable, symmetric, CL range), then each stable 32-panel branch as the
   starting guess of a 64-panel steady solve (its angles on the two panels that
   halve each panel): does it converge, does it keep its stall pattern in space,
@@ -78,10 +78,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel.geometry import discretize  # noqa: E402
+from tunnel.aero.geometry import discretize  # noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
-from tunnel.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
 
 FIG = ROOT / "docs" / "figures"
 #: The figures' suffix for a run with ``--spread-sigma`` (a sensitivity study of the spread model's width).
@@ -310,9 +310,9 @@ def cells(model):
 
 
 def branches(model):
-    from tunnel.branches import _solve, map_branches
-    from tunnel.guesses import circulation_for
-    from tunnel.model import build_model
+    from tunnel.rigs.branches import _solve, map_branches
+    from tunnel.aero.guesses import circulation_for
+    from tunnel.aero.model import build_model
 
     V, rho = 103.0, 0.002377
     t = time.time()
@@ -434,7 +434,7 @@ def settled(model, separation, cycles, discard, steps, counts, alpha, seeds):
     mean over the kept cycles, its standard error over them, and the response's period in
     rig periods (the smallest p with every kept cycle's damping equal, within 2e-3, to the
     one p cycles before; '-' if none up to 4)."""
-    from tunnel.reduction import harmonic_components
+    from tunnel.results.reduction import harmonic_components
 
     alpha = np.array([16.0, 18.0, 20.0]) if alpha is None else np.asarray(alpha, dtype=float)
     print(f"Settled forced roll, basic wing, `--stall-model {model} --separation {separation}`, "
@@ -511,9 +511,9 @@ def tipzone(model, alpha, counts=(32, 64, 128, 256)):
     the lift coefficient, converged or not, the attached zone at the right tip (the
     panels from the tip inward below the section's cl_max angle, 15 deg) in panels and in
     chords, and the four outermost panels' effective angles."""
-    from tunnel.branches import _solve
-    from tunnel.guesses import circulation_for
-    from tunnel.model import build_model
+    from tunnel.rigs.branches import _solve
+    from tunnel.aero.guesses import circulation_for
+    from tunnel.aero.model import build_model
 
     V, rho = 103.0, 0.002377
     stall = 15.0                    # the section's cl_max angle (NACA 64(2)-415 table)
@@ -581,7 +581,7 @@ def main():
     a = p.parse_args()
     if a.spread_sigma is not None:
         global SIGMA_TAG
-        from tunnel import stall_model
+        from tunnel.aero import stall_model
         stall_model.SPREAD_SIGMA_CHORDS = a.spread_sigma
         SIGMA_TAG = f"-sigma{a.spread_sigma:g}"
         print(f"# spread model with sigma = {a.spread_sigma:g} chords (a sensitivity study)", file=sys.stderr)

@@ -3,7 +3,7 @@
 The tutorial is the single source: this script reads docs/tutorial.md, writes every file
 it shows (a code block preceded by ``<!-- file: NAME -->``), runs every command of its
 ``bash`` blocks in order (``pip`` lines are skipped: the package is installed already) and
-copies the figures the tutorial shows into docs/figures.  tests/test_tutorial.py runs the
+copies the figures the tutorial shows into docs/figures.  tests/cli/test_tutorial.py runs the
 same commands in a cheap form (`cheap`: fewer angles, shorter oscillations), so that the
 tutorial cannot drift from the program.
 
@@ -32,7 +32,7 @@ FIGURES = {
     "reports/my_wing-roll-osc-loops.png": "tutorial-roll-loops.png",
 }
 
-#: The cheap form of the tutorial's long options (tests/test_tutorial.py).
+#: The cheap form of the tutorial's long options (tests/cli/test_tutorial.py).
 CHEAP = {
     "--alpha -4:24:2": "--alpha 0,8",
     "--alpha 0:24:4": "--alpha 0,12 --cycles 2 --steps-per-cycle 16",

@@ -2,7 +2,7 @@
 theory and the unsteady 2-D limit, computed as the verification tests compute them.
 
 Run from the repository root: ``python docs/scripts/verification_tables.py``.  The
-tests (tests/test_verification_steady.py, tests/test_verification_unsteady.py) check
+tests (tests/aero/test_verification_steady.py, tests/aero/test_verification_unsteady.py) check
 these against their bounds; this script prints the values the record quotes.
 """
 

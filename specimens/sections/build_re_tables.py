@@ -2,7 +2,7 @@
 
     python specimens/sections/build_re_tables.py [OUT_DIR]
 
-Each table is built by `tunnel.section_builder.build_from_airfoil` (NeuralFoil on the
+Each table is built by `tunnel.sections.builder.build_from_airfoil` (NeuralFoil on the
 section's coordinates at the table's Reynolds number) with its stall moved to a value derived
 from 2-D measurements only:
 
@@ -36,9 +36,9 @@ try:
 except ModuleNotFoundError:        # run from a checkout without installing the package
     sys.path.insert(0, str(HERE.parents[1]))
 
-from tunnel.section_builder import (SectionTable, airfoil_coordinates, attached_range, build_from_airfoil,
+from tunnel.sections.builder import (SectionTable, airfoil_coordinates, attached_range, build_from_airfoil,
                                     neuralfoil_polar)
-from tunnel.section_files import write_section_csv
+from tunnel.sections.files import write_section_csv
 
 #: Reynolds numbers of the tables: the AA-1's tail and fin (chords 1.8-3.0 ft at 100 ft/s: 1.2-2.0e6)
 #: and wing (4 ft: 2.6e6) in the tunnel, and Report 824's 6e6.
@@ -97,7 +97,7 @@ def table(name: str, reynolds: float, roughness: str = "smooth", drooped: bool =
                      "its stall is the basic section's moved by the paper variant's stated assumptions.")
     title = (f"{what}{', DROOPED LEADING EDGE (no data: assumptions)' if drooped else ''}, Re {reynolds:.3g}, "
              f"{roughness}: -180..180 deg table built by specimens/sections/build_re_tables.py "
-             "(tunnel.section_builder.build_from_airfoil); regenerate, do not edit")
+             "(tunnel.sections.builder.build_from_airfoil); regenerate, do not edit")
     return build_from_airfoil(airfoil, reynolds, cl_max=cl_max, alpha_cl_max=a_max, reference_cl_max=cl_824,
                               sources=sources, title=title, notes=notes)
 

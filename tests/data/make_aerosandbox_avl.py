@@ -6,7 +6,7 @@ Run from this directory:  python make_aerosandbox_avl.py
 
 The airplane: a tapered wing with a dihedral break and 2 deg washout at the tip, a
 horizontal tail and a vertical fin, lengths in feet.  The numbers are chosen for the
-test of ``tunnel import avl`` (tests/test_import_avl.py), which checks the specimen
+test of ``tunnel import avl`` (tests/io/test_import_avl.py), which checks the specimen
 against them.
 """
 

@@ -4,7 +4,7 @@ the main job's rig otherwise) that the solve's recovery once left unconverged.
 
 - `spread_kink_step.npz`, 16 panels at 14 deg: Newton, the relaxation, both retries and the
   branch search's flips of the guess fail; Newton cycles over the kink of the spread lift at
-  the stall angle (`tunnel.recovery.fixed_regimes` is switched off here).
+  the stall angle (`tunnel.aero.recovery.fixed_regimes` is switched off here).
 - `spread_tip_fold.npz`, 32 panels at 30 deg: the branch ends with the panel at the edge of
   the right tip's attached zone at its stall angle, and no flip of the step's guess converges.
 
@@ -23,10 +23,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel import recovery, step  # noqa: E402
+from tunnel.aero import recovery, step# noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
-from tunnel.options import SolverOptions  # noqa: E402
-from tunnel.runs import OscillationParameters, run_oscillation  # noqa: E402
+from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
 
 
 class Found(Exception):

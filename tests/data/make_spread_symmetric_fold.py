@@ -4,7 +4,7 @@ the spread stall model) whose continued branch ends at a fold, so that `nearest_
 re-solves it from a mirror-symmetric system and guess.
 
 Candidates that flip a panel in the mirror plane are let through here (as
-`tunnel.recovery.mirror_symmetric` answering no), and the flight is stopped at the first
+`tunnel.aero.recovery.mirror_symmetric` answering no), and the flight is stopped at the first
 step whose mirror-symmetric inputs then give an asymmetric circulation.  Run from the
 repository root: ``python tests/data/make_spread_symmetric_fold.py`` (about 30 s).
 """
@@ -19,9 +19,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel import recovery, step  # noqa: E402
-from tunnel.config import override, solver_options  # noqa: E402
-from tunnel.flight import run_flight  # noqa: E402
+from tunnel.aero import recovery, step# noqa: E402
+from tunnel.config.rigs import override, solver_options  # noqa: E402
+from tunnel.flight.free_flight import run_flight  # noqa: E402
 from tunnel.io.maneuver import load_flight_rig, maneuver_name  # noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
 

@@ -1,1 +1,78 @@
-"""File formats at the edge of the product: TOML in, HDF5, CSV and PNG out (formats.md)."""
+"""File formats at the edge of the product: TOML in, HDF5, CSV and PNG out (docs/formats.md).
+
+===========================  ==============================================================================================
+module                       what it is
+===========================  ==============================================================================================
+`tunnel.io.avl`              AVL geometry files: reading one, and converting it into a specimen.
+`tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: surfaces, sections, mirroring, references, and the
+`tunnel.io.hdf5`             The HDF5 result file (formats.md, "Result file"): write, read, check.
+`tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
+`tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build its table
+`tunnel.io.specimen_schema`  The specimen file's schema (formats.md): one pydantic model per TOML table.
+`tunnel.io.tables`           Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a file.
+`tunnel.io.toml`             Specimen and rig files (TOML): reading, validating, translating.
+`tunnel.io.transaction`      The output transaction: every file of one result replaced together, or none.
+===========================  ==============================================================================================
+"""
+
+#: Each public name and the module that defines it (imported on first use).
+_EXPORTS = {
+    "AvlGeometry": "tunnel.io.avl",
+    "AvlSection": "tunnel.io.avl",
+    "AvlSurface": "tunnel.io.avl",
+    "TableRequest": "tunnel.io.avl",
+    "parse_avl": "tunnel.io.avl",
+    "specimen_toml": "tunnel.io.avl_specimen",
+    "check_reduction": "tunnel.io.hdf5",
+    "write_file": "tunnel.io.hdf5",
+    "previous_outputs": "tunnel.io.hdf5",
+    "read_run": "tunnel.io.hdf5",
+    "read_metadata": "tunnel.io.hdf5",
+    "check_run_file": "tunnel.io.hdf5",
+    "default_units": "tunnel.io.hdf5",
+    "default_frame": "tunnel.io.hdf5",
+    "FORMAT": "tunnel.io.hdf5",
+    "SCHEMA_VERSION": "tunnel.io.hdf5",
+    "load_flight_rig": "tunnel.io.maneuver",
+    "flight_table": "tunnel.io.maneuver",
+    "maneuver_name": "tunnel.io.maneuver",
+    "load_maneuver": "tunnel.io.maneuver",
+    "read_polar_csv": "tunnel.io.section_recipe",
+    "build_from_recipe": "tunnel.io.section_recipe",
+    "StrictModel": "tunnel.io.specimen_schema",
+    "Positive": "tunnel.io.specimen_schema",
+    "Vector3": "tunnel.io.specimen_schema",
+    "Chord": "tunnel.io.specimen_schema",
+    "Name": "tunnel.io.specimen_schema",
+    "ReferenceTable": "tunnel.io.specimen_schema",
+    "MassTable": "tunnel.io.specimen_schema",
+    "ReynoldsTableEntry": "tunnel.io.specimen_schema",
+    "SectionEntry": "tunnel.io.specimen_schema",
+    "SurfaceTable": "tunnel.io.specimen_schema",
+    "LoadsTable": "tunnel.io.specimen_schema",
+    "BodyTable": "tunnel.io.specimen_schema",
+    "SpecimenFile": "tunnel.io.specimen_schema",
+    "read_tunnel_csv": "tunnel.io.tables",
+    "InputError": "tunnel.io.toml",
+    "load_specimen": "tunnel.io.toml",
+    "load_rig": "tunnel.io.toml",
+    "panel_edges": "tunnel.io.toml",
+    "parse_alpha_list": "tunnel.io.toml",
+    "Transaction": "tunnel.io.transaction",
+    "OutputBusy": "tunnel.io.transaction",
+    "DirectoryLock": "tunnel.io.transaction",
+    "recover": "tunnel.io.transaction",
+    "COMMIT_RECORD": "tunnel.io.transaction",
+    "write_run": "tunnel.io.transaction",
+    "write_result": "tunnel.io.transaction",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        import importlib
+
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -180,7 +180,7 @@ def specimen_toml(geom: AvlGeometry, *, stem: str, units: str, reynolds: float, 
         "# is split into one-panel surfaces, at the incidence interpolated at each panel's mid-span;",
         "# panels take the airfoil of the nearer SECTION",
         "# (docs/theory.md, \"Importing AVL geometry\").",
-        f"# Sections: built by tunnel.section_builder (NeuralFoil) at Re {reynolds:.4g} ({reynolds_source});",
+        f"# Sections: built by tunnel.sections.builder (NeuralFoil) at Re {reynolds:.4g} ({reynolds_source});",
         "# a SECTION without an airfoil is the NACA 0012 (a section that stalls; a flat 2 pi section does not).",
         "# No [mass]: AVL keeps it in a separate .mass file; add one for free flight.",
     ]

@@ -33,7 +33,7 @@ undoes both.  On reading, numpy scalars come back as Python ``bool``, ``int``,
 
 Additive parts: ``panels/separation`` (n_t, n_panels), each panel's
 separation point f (1 attached, 0 separated) per step, in the runs with
-separation memory only (`tunnel.options.SolverOptions.separation`);
+separation memory only (`tunnel.aero.options.SolverOptions.separation`);
 ``/specimen/sections/<name>`` (one group per section table the specimen names: attrs ``path`` as the specimen gives it,
 ``sha256`` of the file's bytes, ``text`` the table verbatim), so a result can
 be repeated from its file alone and a changed table is detected; and the root
@@ -58,7 +58,7 @@ import h5py
 import numpy as np
 
 from tunnel.conventions import quantity_unit
-from tunnel.records import CaseRecord, RunRecord
+from tunnel.results.records import CaseRecord, RunRecord
 
 __all__ = ["check_reduction", "write_file", "previous_outputs", "read_run", "read_metadata", "check_run_file", "default_units",
            "default_frame", "FORMAT", "SCHEMA_VERSION"]

@@ -1,4 +1,4 @@
-"""Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.maneuver.Maneuver`.
+"""Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
 
 Keys (every one optional except ``kind`` and ``units``; angles in degrees,
 ``*_deg``; dimensional values in the file's unit system, which must be the
@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import os
 
-from tunnel.config import ConfigError, FlightRig, validate
-from tunnel.config import describe
+from tunnel.config.rigs import ConfigError, FlightRig, validate
+from tunnel.config.rigs import describe
 from tunnel.io.toml import InputError, read_toml
 
 
@@ -51,7 +51,7 @@ def load_flight_rig(path: str | os.PathLike) -> tuple[FlightRig, dict]:
     Returns
     -------
     (FlightRig, dict)
-        The validated configuration (`tunnel.config.FlightRig`) and the
+        The validated configuration (`tunnel.config.rigs.FlightRig`) and the
         parsed table (every key as in the file), for the run record's
         ``/rig`` attributes.
 
@@ -88,6 +88,6 @@ def maneuver_name(path: str | os.PathLike) -> str:
 
 
 def load_maneuver(path: str | os.PathLike):
-    """Read a maneuver file: (`tunnel.maneuver.Maneuver`, parsed table); see `load_flight_rig`."""
+    """Read a maneuver file: (`tunnel.config.maneuver.Maneuver`, parsed table); see `load_flight_rig`."""
     rig, table = load_flight_rig(path)
     return rig.maneuver(maneuver_name(path)), table

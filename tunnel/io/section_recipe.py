@@ -1,15 +1,15 @@
 """Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build its table
 by the method it names (summary values, a polar CSV, an airfoil through NeuralFoil; the
-builders are `tunnel.section_builder`)."""
+builders are `tunnel.sections.builder`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from tunnel.section_builder.airfoil import build_from_airfoil
-from tunnel.section_builder.polar import build_from_polar
-from tunnel.section_builder.summary import build_section_table
-from tunnel.section_builder.table import SectionTable
+from tunnel.sections.builder.airfoil import build_from_airfoil
+from tunnel.sections.builder.polar import build_from_polar
+from tunnel.sections.builder.summary import build_section_table
+from tunnel.sections.builder.table import SectionTable
 
 __all__ = ["read_polar_csv", "build_from_recipe"]
 

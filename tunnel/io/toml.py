@@ -5,7 +5,7 @@ knows the file keys of formats.md.  It parses a file with `tomllib`,
 validates it with pydantic v2 models (strict types, no unknown keys, finite
 numbers), and translates it into the data model of
 `tunnel.specimen` (angles in radians) or, for a rig file, into the frozen
-configuration of its kind (`tunnel.config`, whose models hold the rules).
+configuration of its kind (`tunnel.config.rigs`, whose models hold the rules).
 
 Every problem with a file is raised as one `InputError` whose message is a
 single line ``<file>: <key path>: <message>``, e.g.::
@@ -55,7 +55,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
-from tunnel.config import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
+from tunnel.config.rigs import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
                            one_line, parse_angles, validate)
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
@@ -148,13 +148,13 @@ def read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
 
 
 def parse_alpha_list(text: str) -> np.ndarray:
-    """Parse an angle list as given on the command line: `tunnel.config.parse_angles` as an array.
+    """Parse an angle list as given on the command line: `tunnel.config.rigs.parse_angles` as an array.
 
     ``start:stop:step`` (stop included, robust to float round-off; a negative
     step gives a downward list, e.g. ``20:0:-2``) or a comma list ``0,5,10.5``
     (a single number is a list of one).  Raises ValueError on empty or
     malformed text, a zero step, a step of the wrong sign, a non-finite
-    number, or more than `tunnel.config.MAX_ANGLES` values.
+    number, or more than `tunnel.config.rigs.MAX_ANGLES` values.
 
     Examples
     --------
@@ -180,7 +180,7 @@ def load_rig(path: str | os.PathLike):
     Returns
     -------
     StaticRig, RollOscRig, PitchOscRig or FlightRig
-        The frozen configuration of the file's ``kind`` (`tunnel.config`);
+        The frozen configuration of the file's ``kind`` (`tunnel.config.rigs`);
         keys the file does not set take the configuration's defaults.
         Angles in degrees (``alpha_deg`` expanded to a tuple: a number, an
         array, ``{start, stop, step}`` with stop included, or
@@ -190,7 +190,7 @@ def load_rig(path: str | os.PathLike):
     ------
     InputError
         Unreadable file, bad TOML, unknown ``kind``, unknown key, wrong type
-        or a value that breaks a rule of `tunnel.config` (one line naming
+        or a value that breaks a rule of `tunnel.config.rigs` (one line naming
         the file and the key).
     """
     file, _text, raw = read_toml(path)
@@ -341,7 +341,7 @@ def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:
 
 
 def _read_table(base: Path, table: str, name: str, file: str, key: str):
-    from tunnel.section_files import read_section_csv
+    from tunnel.sections.files import read_section_csv
 
     try:
         return read_section_csv(base / table, name)
@@ -357,7 +357,7 @@ def _read_table(base: Path, table: str, name: str, file: str, key: str):
 def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
     """Each ``[sections.NAME]``: one ``table``, or ``tables`` (each with its ``reynolds``
     and ``roughness``) of which those of the section's ``roughness`` are used."""
-    from tunnel.reynolds_sections import ReynoldsSection
+    from tunnel.sections.reynolds import ReynoldsSection
 
     out = {}
     for name, sec in model.sections.items():
@@ -394,7 +394,7 @@ def load_specimen(path: str | os.PathLike):
     path : str or path-like
         The specimen TOML; shown as given in error messages.  Section tables
         are read relative to its directory with
-        `tunnel.section_files.read_section_csv`.
+        `tunnel.sections.files.read_section_csv`.
 
     Returns
     -------
@@ -436,7 +436,7 @@ def load_specimen(path: str | os.PathLike):
         except ValueError as exc:
             key, msg = _split_field_message(str(exc))
             raise InputError(file, f"mass.{key[0]}" if key else "mass", msg) from None
-    from tunnel.bodies import Body
+    from tunnel.aero.bodies import Body
 
     bodies = []
     for i, b in enumerate(model.bodies):
@@ -477,7 +477,7 @@ def _check_no_coincident_panels(specimen, file: str) -> None:
     influence coefficients are equal rows and the circulation system is singular."""
     from scipy.spatial import cKDTree
 
-    from tunnel.geometry import discretize
+    from tunnel.aero.geometry import discretize
 
     lat = discretize(specimen)
     tolerance = 1e-9 * max(specimen.reference_span, specimen.reference_chord)

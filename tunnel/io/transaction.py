@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.records import RunRecord
+    from tunnel.results.records import RunRecord
 
 __all__ = ["Transaction", "OutputBusy", "DirectoryLock", "recover", "COMMIT_RECORD", "write_run", "write_result"]
 

@@ -17,8 +17,8 @@ module                       figures
 ===========================  ==================================================
 
 The plotting modules only draw: the numbers behind the figures come from the
-domain modules `tunnel.plot_data` (curves, loops, cycle phases, events) and
-`tunnel.span_loads`, which the tests check directly.
+domain modules `tunnel.results.plot_data` (curves, loops, cycle phases, events) and
+`tunnel.results.span_loads`, which the tests check directly.
 
 Every public ``plot_*`` function takes arrays or a `RunRecord` and returns a
 new `matplotlib.figure.Figure` with an Agg canvas attached; nothing touches
@@ -53,7 +53,7 @@ column) is skipped with a log message, not drawn empty.
 
 Span loads are ``cl c / c_ref`` (or ``gamma``) against the signed span station
 of each panel; stalled panels are drawn as filled red markers
-(`tunnel.span_loads`).
+(`tunnel.results.span_loads`).
 """
 
 from tunnel.plots.comparison import plot_compare

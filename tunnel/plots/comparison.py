@@ -1,7 +1,7 @@
 """Comparison figures: a run against tunnel data, and damping curves of several runs overlaid.
 
-The numbers are `tunnel.io.tables.compare` (RMS and largest difference per
-column) and `tunnel.plot_data.reduction_curve`; this module only draws.
+The numbers are `tunnel.results.comparison.compare` (RMS and largest difference per
+column) and `tunnel.results.plot_data.reduction_curve`; this module only draws.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tunnel.io.tables import compare, select_rows, simulation_curve
+from tunnel.results.comparison import compare, select_rows, simulation_curve
 from tunnel.plots.style import axis_label, figure_title, new_figure
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -32,11 +32,11 @@ def plot_compare(run: RunRecord, data, result: dict[str, dict[str, Any]] | None 
     ----------
     run : RunRecord
     data : pandas.DataFrame
-        From `tunnel.io.tables.read_tunnel_csv`.
+        From `tunnel.results.comparison.read_tunnel_csv`.
     result : dict, optional
-        From `tunnel.io.tables.compare` (computed with ``direction``/``branch`` if omitted).
+        From `tunnel.results.comparison.compare` (computed with ``direction``/``branch`` if omitted).
     direction, branch : optional
-        See `tunnel.io.tables.select_rows`.
+        See `tunnel.results.comparison.select_rows`.
     """
     if result is None:
         result = compare(run, data, direction=direction, branch=branch)

@@ -9,9 +9,9 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from tunnel.plot_data import as_case, case_series, flight_events
+from tunnel.results.plot_data import as_case, case_series, flight_events
 from tunnel.plots.style import STALL_COLOR, axis_label, few_ticks, figure_title, new_figure
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure

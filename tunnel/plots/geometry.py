@@ -1,13 +1,13 @@
 """A picture of the panels, control points and the initial wake (paper Figs. 1-2).
 
-The wake rows come from `tunnel.initial_wake.initial_wake_rows`; this module only draws.
+The wake rows come from `tunnel.rigs.initial_wake.initial_wake_rows`; this module only draws.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from tunnel.initial_wake import initial_wake_rows
+from tunnel.rigs.initial_wake import initial_wake_rows
 
 __all__ = ["plot_specimen"]
 

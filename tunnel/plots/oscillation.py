@@ -1,6 +1,6 @@
 """Oscillation-rig figures: damping and derivative curves, hysteresis loops, time histories.
 
-The numbers come from `tunnel.plot_data` (`reduction_curve`, `loop_data`,
+The numbers come from `tunnel.results.plot_data` (`reduction_curve`, `loop_data`,
 ...); the span loads through a cycle are in `tunnel.plots.span_loads`.
 """
 
@@ -11,11 +11,11 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from tunnel.plot_data import (DAMPING_COLUMN, case_alphas, case_index_at, case_series, cycle_layout,
+from tunnel.results.plot_data import (DAMPING_COLUMN, case_alphas, case_index_at, case_series, cycle_layout,
                               data_series, default_loop_alphas, displacement_name, least_damped_alpha,
                               loop_data, nearest_distinct, reduction_curve)
 from tunnel.plots.style import STALL_COLOR, axis_label, few_ticks, figure_title, new_figure, quantity_label
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from tunnel.plot_data import DAMPING_COLUMN, has_panels, static_curves
+from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
 from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
 from tunnel.plots.oscillation import (plot_hysteresis_loops, plot_reduction_columns, plot_time_histories,
                                       roll_damping_figure)
 from tunnel.plots.span_loads import plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads
 from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 __all__ = ["render_run"]
 

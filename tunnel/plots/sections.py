@@ -1,5 +1,5 @@
 """Section-table figure: cl, cd and cm against alpha over -180..180 deg, each piece shaded
-with what it is and where it comes from (`tunnel.section_builder.SectionTable.ranges`)."""
+with what it is and where it comes from (`tunnel.sections.builder.SectionTable.ranges`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.section_builder import SectionTable
+    from tunnel.sections.builder import SectionTable
 
 __all__ = ["plot_section_table"]
 

@@ -1,6 +1,6 @@
 """Span-load figures: static angles, through an oscillation cycle (and its GIF), flight snapshots.
 
-Span loads (`tunnel.span_loads.span_load`) are drawn against the signed span
+Span loads (`tunnel.results.span_loads.span_load`) are drawn against the signed span
 station, the left wing at negative stations; stalled panels are filled red
 markers.
 """
@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from tunnel.plot_data import (DIRECTION_ORDER, as_case, case_alphas, case_index_at, case_series,
+from tunnel.results.plot_data import (DIRECTION_ORDER, as_case, case_alphas, case_index_at, case_series,
                               cycle_layout, cycle_phase_indices, default_cycle_alphas, displacement_name,
                               flight_snapshot_times, nearest_distinct, static_span_load_alphas)
 from tunnel.plots.style import (BRANCH_COLORS, STALL_COLOR, SYMBOLS, UNICODE_SYMBOLS, axis_label, curve_style,
                                 few_ticks, figure_title, legend_entries, mark_sides, new_figure, phase_colors,
                                 signed, station_label)
-from tunnel.records import RunRecord
-from tunnel.span_loads import span_load
+from tunnel.results.records import RunRecord
+from tunnel.results.span_loads import span_load
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

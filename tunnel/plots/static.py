@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from tunnel.plot_data import static_curves, travelled_chords
+from tunnel.results.plot_data import static_curves, travelled_chords
 from tunnel.plots.style import BRANCH_COLORS, axis_label, curve_style, figure_title, new_figure
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -96,12 +96,12 @@ def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int
 def plot_branches(run: RunRecord, *, title: str | None = None) -> "Figure":
     """CL and Cl against alpha with every branch (a bifurcation diagram of the wing).
 
-    Each solution of a `tunnel.branches.map_branches` run is joined to the
-    same branch continued at the next angle (`tunnel.branches.branch_links`);
+    Each solution of a `tunnel.rigs.branches.map_branches` run is joined to the
+    same branch continued at the next angle (`tunnel.rigs.branches.branch_links`);
     solid where both are stable, dashed otherwise; stable points filled,
     unstable open.
     """
-    from tunnel.branches import branch_links
+    from tunnel.rigs.branches import branch_links
 
     red = run.reduction
     a, st = red["alpha_deg"], red["stable"].astype(bool)
@@ -125,7 +125,7 @@ def plot_branches(run: RunRecord, *, title: str | None = None) -> "Figure":
 
 def plot_nearest_branches(run: RunRecord, *, max_cases: int = 8) -> "Figure":
     """Where a cycle or a flight jumps between static branches: for each case with
-    ``branch`` data (`tunnel.branches.nearest_branches`), the number of the nearest
+    ``branch`` data (`tunnel.rigs.branches.nearest_branches`), the number of the nearest
     static branch against time (left; a step is a jump of the stall pattern) and the
     step's Cl against the branch's (right: the branch's Cl dotted), with the steps whose
     stall pattern is none of the static ones (``mismatch`` > 0) marked."""

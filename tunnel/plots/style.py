@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from tunnel.conventions import quantity_unit
-from tunnel.records import RunRecord
+from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

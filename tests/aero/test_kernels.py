@@ -1,0 +1,375 @@
+"""Compiled induction kernels (tunnel.aero.kernels) against the numpy path.
+
+- numba and numpy agree to round-off (1e-13 relative; in fact bit for bit) on
+  random rings and on a tiny wing with a synthetic wake;
+- batched and unbatched `tunnel.aero.step.step` agree to round-off;
+- the numba path is mirror-exact bit for bit on a mirrored configuration.
+
+The numba-specific tests are skipped when numba is not installed.  No timing
+is asserted anywhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests.wings import rectangular_wing
+from tunnel.aero import guesses, influence, kernels
+from tunnel.aero.induction import ring_velocity
+from tunnel.rigs.motions import RollOscillation
+from tunnel.frames import Pose, inertial_points, point_velocity, rotate, rotate_back
+from tunnel.aero.model import build_model
+from tunnel.aero.options import SolverOptions
+from tunnel.aero.step import step
+from tunnel.aero.wake import WakeState, initial_wake, shedding_line, steady_wake, wake_rings
+
+needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+
+RTOL = 1e-13
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+
+
+def _wing_case(n_half=4, C=3, rows=6, dihedral=5.0, alpha_deg=(2.0, 6.0, 10.0), roll=True, seed=0):
+    """A rectangular wing at a rolled attitude with a synthetic, randomly loaded wake."""
+    spec = rectangular_wing(6.0, n_half, dihedral=dihedral)
+    aero = build_model(spec, SolverOptions(wake_chords=2.0), 30.0, 1.2)
+    amp = np.radians(15.0) if roll else 0.0
+    rig = RollOscillation(np.radians(np.array(alpha_deg[:C])), amp, 2 * np.pi * 0.3, 30.0)
+    pose = rig.pose(0.4 if roll else 0.0)
+    dt = spec.reference_chord / (4 * 30.0)
+    wake = initial_wake(aero, pose, dt, True)
+    rng = np.random.default_rng(seed)
+    wake = WakeState(wake.nodes[:, :rows], rng.normal(size=(C, rows, aero.lattice.n_panels)), True)
+    return aero, pose, wake, dt
+
+
+def _wake_inputs(aero, pose, wake, dt):
+
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    flight_dir = -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
+    shed = shedding_line(aero, pose, dt)
+    points = inertial_points(pose, aero.points)
+    corners, strength = wake_rings(aero, wake, shed, flight_dir)
+    lat = aero.lattice
+    singles = np.concatenate([lat.in_plane, lat.lone]).astype(int)
+    return points, corners, strength, singles, shed
+
+
+def test_numpy_fallback_equals_the_step_path():
+    """`tunnel.aero.influence.wake_velocity` (the compiled path where numba is present) gives the
+    numpy reference path's bits."""
+    aero, pose, wake, dt = _wing_case()
+    points, corners, strength, singles, _ = _wake_inputs(aero, pose, wake, dt)
+    a = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    assert np.array_equal(a, influence.wake_velocity(aero, points, corners, strength))
+
+
+@needs_numba
+def test_ring_field_random_rings():
+    rng = np.random.default_rng(1)
+    for C, P, R in ((1, 1, 1), (3, 17, 40), (2, 5, 9)):
+        pts = rng.normal(size=(C, P, 3))
+        cor = rng.normal(size=(C, R, 4, 3))
+        core = rng.uniform(0.0, 0.2, R)
+        ref = ring_velocity(pts, cor, core)
+        got = kernels.ring_field(pts, cor, core)
+        assert got.shape == (C, P, R, 3)
+        assert _rel(got, ref) <= RTOL
+        assert np.array_equal(got, ref)   # same operations, same order: bit for bit
+    # a point on a corner and on a segment (regularised, finite)
+    cor = np.array([[[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]]], float)
+    pts = np.array([[[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]])
+    got = kernels.ring_field(pts, cor, np.array([0.05]))
+    assert np.all(np.isfinite(got))
+    assert np.array_equal(got, ring_velocity(pts, cor, np.array([0.05])))
+
+
+@needs_numba
+def test_wake_velocity_sum_random_rings():
+    rng = np.random.default_rng(2)
+    C, P, K, n = 3, 11, 7, 10
+    pts = rng.normal(size=(C, P, 3))
+    cor = rng.normal(size=(C, K, n, 4, 3))
+    st = rng.normal(size=(C, K, n))
+    core = rng.uniform(0.0, 0.1, n)
+    for pairs, singles in ((np.array([[4, 5], [3, 6], [2, 7], [1, 8]]), np.array([0, 9])),
+                           (np.array([[i, 9 - i] for i in range(5)]), np.zeros(0, int)),
+                           (np.zeros((0, 2), int), np.arange(n))):
+        ref = kernels.wake_velocity_sum_numpy(pts, cor, st, core, pairs, singles)
+        got = kernels.wake_velocity_sum(pts, cor, st, core, pairs, singles)
+        assert _rel(got, ref) <= RTOL
+        assert np.array_equal(got, ref)
+    # more rows than the numpy path's chunk (64): chunks change nothing
+    cor = rng.normal(size=(1, 70, 2, 4, 3))
+    st = rng.normal(size=(1, 70, 2))
+    ref = kernels.wake_velocity_sum_numpy(pts[:1], cor, st, core[:2], np.array([[0, 1]]), np.zeros(0, int))
+    got = kernels.wake_velocity_sum(pts[:1], cor, st, core[:2], np.array([[0, 1]]), np.zeros(0, int))
+    assert np.array_equal(got, ref)
+
+
+@needs_numba
+def test_tiny_wing_numba_equals_numpy():
+    aero, pose, wake, dt = _wing_case()
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    ref = kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    got = kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    assert _rel(got, ref) <= RTOL
+    assert np.array_equal(got, ref)
+    bound = influence.bound_rings(aero, pose, shed)
+    n = aero.lattice.n_panels
+    ref_b = influence.bound_field(aero, points, bound, kernels.ring_field_numpy)
+    got_b = influence.bound_field(aero, points, bound)
+    assert got_b.shape == (3, 2 * n, n, 3)
+    assert np.array_equal(got_b, ref_b)
+
+
+def test_batched_step_equals_unbatched():
+    """`tunnel.aero.step.step` on C cases at once equals each case alone, to round-off."""
+    aero, pose, wake, dt = _wing_case(C=3)
+
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
+    batched = step(aero, pose, wake, dt, ag, gg, density=1.2)
+    for c in range(3):
+        s = slice(c, c + 1)
+        p1 = Pose(pose.rotation[s], pose.position[s], pose.velocity[s], pose.rates[s])
+        w1 = WakeState(wake.nodes[s], wake.strength[s], wake.closed)
+        one = step(aero, p1, w1, dt, ag[s], gg[s], density=1.2)
+        for name, value in one.coefficients.items():
+            assert abs(value[0] - batched.coefficients[name][c]) <= RTOL * (1 + abs(value[0])), name
+        assert _rel(one.solution.circulation[0], batched.solution.circulation[c]) <= 1e-12
+
+
+@needs_numba
+def test_numba_mirror_exact():
+    """Symmetric flight of a mirrored wing with a mirrored wake: the velocity at the
+    control point of panel `left` is the bitwise mirror image of that at `right`."""
+    aero, pose, wake, dt = _wing_case(C=2, roll=False, alpha_deg=(4.0, 12.0))
+    lat = aero.lattice
+    n = lat.n_panels
+    rng = np.random.default_rng(5)
+    g = rng.normal(size=wake.strength.shape)
+    g[..., lat.pairs[:, 1]] = g[..., lat.pairs[:, 0]]     # mirrored strengths
+    wake = WakeState(wake.nodes, g, True)
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    # the configuration itself is mirrored bit for bit
+    left, right = lat.pairs[:, 0], lat.pairs[:, 1]
+    assert np.array_equal(points[:, left, 0], points[:, right, 0])
+    assert np.array_equal(points[:, left, 1], -points[:, right, 1])
+    v = kernels.wake_velocity_sum(points, corners, strength, aero.core, lat.pairs, singles)
+    for idx_l, idx_r in ((left, right), (left + n, right + n)):   # control points and midpoints
+        assert np.array_equal(v[:, idx_l, 0], v[:, idx_r, 0])
+        assert np.array_equal(v[:, idx_l, 1], -v[:, idx_r, 1])
+        assert np.array_equal(v[:, idx_l, 2], v[:, idx_r, 2])
+    # the bound-ring field: ring j at point i mirrors ring mirror(j) at point mirror(i)
+    A = influence.bound_field(aero, points, influence.bound_rings(aero, pose, shed))
+    m = lat.mirror
+    pm = np.concatenate([m, m + n])
+    Am = A[:, pm][:, :, m]
+    assert np.array_equal(A[..., 0], Am[..., 0])
+    assert np.array_equal(A[..., 1], -Am[..., 1])
+    assert np.array_equal(A[..., 2], Am[..., 2])
+
+
+def test_fallback_without_numba(monkeypatch):
+    """With numba unavailable both entry points run the numpy path."""
+    monkeypatch.setattr(kernels, "AVAILABLE", False)
+    aero, pose, wake, dt = _wing_case(C=1, alpha_deg=(5.0,))
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    assert np.array_equal(kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
+                          influence.wake_velocity(aero, points, corners, strength))
+    bound = influence.bound_rings(aero, pose, shed)
+    assert np.array_equal(influence.bound_field(aero, points, bound), influence.bound_field(aero, points, bound, kernels.ring_field_numpy))
+
+
+# ---------------------------------------------------------------------------- the fused step
+
+
+def _fused_cases():
+    """(aerodynamics, pose, wake, dt, steady) on mirrored and tapered wings, one and two
+    blocks of panels, with a closed, a truncated and an empty wake."""
+    from tests.wings import elliptic_wing
+
+    out = []
+    for spec, opts in ((rectangular_wing(6.0, 4, dihedral=5.0), SolverOptions(wake_chords=2.0)),
+                       (elliptic_wing(7.0, 10), SolverOptions(wake_chords=3.0, far_wake="truncate")),
+                       (rectangular_wing(5.0, 9, dihedral=-3.0), SolverOptions(wake_chords=1.0))):
+        aero = build_model(spec, opts, 30.0, 1.2)
+        rig = RollOscillation(np.radians(np.array([2.0, 7.0, 12.0])), np.radians(15.0), 2 * np.pi * 0.3, 30.0)
+        pose = rig.pose(0.4)
+        dt = spec.reference_chord / (4 * 30.0)
+        wake = initial_wake(aero, pose, dt, True)
+        rng = np.random.default_rng(3)
+        wake = WakeState(wake.nodes, rng.normal(size=wake.strength.shape), True)
+        out.append((aero, pose, wake, dt, False))
+        out.append((aero, pose, steady_wake(aero, pose, dt), dt, True))
+        out.append((aero, pose, initial_wake(aero, pose, dt, False), dt, False))
+    return out
+
+
+def _step(aero, pose, wake, dt, steady):
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
+    return step(aero, pose, wake, dt, ag, gg, steady=steady, density=1.2)
+
+
+def _step_call_by_call(aero, pose, wake, dt, steady):
+    """`_step` by the call-by-call compiled path (`tunnel.aero.influence.induce` without the fused pass)."""
+    def no_fused(*args):
+        raise np.linalg.LinAlgError("the call-by-call path")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(influence, "induce_fused", no_fused)
+        return _step(aero, pose, wake, dt, steady)
+
+
+def _same_result(a, b):
+    for name in ("circulation", "alpha_eff", "lift_coefficient", "lift_slope", "velocity", "converged",
+                 "residual", "iterations"):
+        assert np.array_equal(getattr(a.solution, name), getattr(b.solution, name)), name
+    for name in a.coefficients:
+        assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
+    assert np.array_equal(a.force, b.force) and np.array_equal(a.moment, b.moment)
+    assert np.array_equal(a.shedding, b.shedding) and np.array_equal(a.stalled, b.stalled)
+
+
+@needs_numba
+def test_fused_step_equals_call_by_call(monkeypatch):
+    """The fused compiled step (one call: geometry, induction, first Newton pass) gives the
+    call-by-call compiled path's bits, serial and threaded, on every kind of wake."""
+    mod = kernels.compiled()
+    used = []
+    for name in ("fused_step_serial", "fused_step_parallel"):
+        fn = getattr(mod, name)
+        monkeypatch.setattr(mod, name, lambda *a, fn=fn, name=name: used.append(name) or fn(*a))
+    for aero, pose, wake, dt, steady in _fused_cases():
+        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: False)
+        serial = _step(aero, pose, wake, dt, steady)
+        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: True)
+        threaded = _step(aero, pose, wake, dt, steady)
+        calls = _step_call_by_call(aero, pose, wake, dt, steady)
+        _same_result(serial, calls)
+        _same_result(threaded, calls)
+    assert used.count("fused_step_serial") == used.count("fused_step_parallel") == len(_fused_cases())
+
+
+@needs_numba
+def test_fused_step_batched_equals_unbatched_and_numpy(monkeypatch):
+    """The fused step on three cases equals each case alone bit for bit (every case owns
+    its arithmetic), and the numpy reference path to round-off."""
+    for aero, pose, wake, dt, steady in _fused_cases():
+
+        batched = _step(aero, pose, wake, dt, steady)
+        for c in range(3):
+            s = slice(c, c + 1)
+            p1 = Pose(pose.rotation[s], pose.position[s], pose.velocity[s], pose.rates[s])
+            w1 = WakeState(wake.nodes[s], wake.strength[s], wake.closed)
+            one = _step(aero, p1, w1, dt, steady)
+            assert np.array_equal(one.solution.circulation[0], batched.solution.circulation[c])
+            for name, value in one.coefficients.items():
+                assert np.array_equal(value[0], batched.coefficients[name][c]), name
+        monkeypatch.setattr(kernels, "_MODULE", False)
+        ref = _step(aero, pose, wake, dt, steady)
+        monkeypatch.undo()
+        assert np.all(batched.solution.converged) and np.all(ref.solution.converged)
+        assert _rel(batched.solution.circulation, ref.solution.circulation) <= 1e-9
+        for name, value in ref.coefficients.items():
+            assert np.max(np.abs(batched.coefficients[name] - value)) <= 1e-9 * (1 + np.max(np.abs(value))), name
+
+
+@needs_numba
+def test_newton_batch_serial_equals_threaded(monkeypatch):
+    """`newton_batch_serial` and `newton_batch` (threads) give the same bits."""
+    from tunnel.aero import lifting_line
+
+    aero, pose, wake, dt, _ = _fused_cases()[0]
+    points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
+    n = aero.lattice.n_panels
+    A = influence.bound_field(aero, points, influence.bound_rings(aero, pose, shed))
+
+    A_body = rotate_back(pose.rotation, A.reshape(3, -1, 3)).reshape(A.shape)[:, :n]
+    v = rotate_back(pose.rotation, kernels.wake_velocity_sum(points, corners, strength, aero.core,
+                                                             aero.lattice.pairs, singles))[:, :n]
+    v = v - point_velocity(pose, aero.points[:n])
+    speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
+    ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
+    out = []
+    for flag in (False, True):
+        monkeypatch.setattr(lifting_line, "parallel_worth", lambda work, threshold, flag=flag: flag)
+        out.append(lifting_line.solve(aero.system, v, A_body, speed, ag, gg))
+    assert np.array_equal(out[0].circulation, out[1].circulation)
+    assert np.array_equal(out[0].iterations, out[1].iterations)
+
+
+@needs_numba
+def test_section_eval_panels_equals_numpy():
+    """The compiled section lookup of (C, n) angles gives `SectionSet.evaluate`'s bits, and
+    non-finite angles take the numpy path (NaN where they are)."""
+    from tunnel.sections.tables import SectionSet
+    from tests.wings import linear_section
+
+    secs = SectionSet([linear_section(), linear_section(5.0, 12.0, name="other")])
+    rng = np.random.default_rng(4)
+    index = np.array([0, 1, 1, 0, 1], dtype=np.int64)
+    alpha = rng.uniform(-8.0, 8.0, size=(3, 5))
+    alpha[0, 0], alpha[1, 1], alpha[2, 2] = 0.0, -0.0, np.pi
+    ref = secs.evaluate(index, alpha)
+    got = kernels.section_evaluate(secs, index, alpha)
+    for r, g in zip(ref, got):
+        assert g.shape == (3, 5) and np.array_equal(r, g)
+    alpha[1, 3] = np.nan
+    ref = secs.evaluate(index, alpha)
+    got = kernels.section_evaluate(secs, index, alpha)
+    for r, g in zip(ref, got):
+        assert np.array_equal(r, g, equal_nan=True)
+
+
+def test_cross_and_rotate_equal_stacked_components():
+    """`cross` and `rotate` assemble their components without np.stack: the same values."""
+    from tunnel.frames import cross
+
+    rng = np.random.default_rng(6)
+    u, v = rng.normal(size=(4, 7, 3)), rng.normal(size=(7, 3))
+    ref = np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+                    u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
+    assert np.array_equal(cross(u, v), ref)
+    R = rng.normal(size=(4, 3, 3))
+    r = R.reshape(4, 1, 3, 3)
+    ref = np.stack([r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2]
+                    for i in range(3)], axis=-1)
+    assert np.array_equal(rotate(R, u), ref)
+
+
+def test_mirror_map_is_the_brute_force_equality_search():
+    """`geometry._mirror_map` looks panels up by their coordinates' bytes (linear time);
+    the reference is the direct search by floating-point equality over every panel (which
+    takes -0.0 == 0.0), on random lattices with coincident, in-plane and unmatched panels."""
+    from tunnel.aero.geometry import MIRROR, mirror_map
+
+    def brute(a, b, control, chord, section):
+        mirror = np.full(len(a), -1)
+        ma, mb, mc = a * MIRROR, b * MIRROR, control * MIRROR
+        for i in range(len(a)):
+            if a[i, 1] == 0.0 and b[i, 1] == 0.0 and control[i, 1] == 0.0:
+                mirror[i] = i
+                continue
+            hit = np.nonzero(np.all(a == mb[i], axis=1) & np.all(b == ma[i], axis=1)
+                             & np.all(control == mc[i], axis=1) & (chord == chord[i]) & (section == section[i]))[0]
+            if len(hit):
+                mirror[i] = hit[0]
+        return mirror
+
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        n = int(rng.integers(1, 30))
+        pts = [rng.integers(-2, 3, (n, 3)).astype(float) for _ in range(3)]
+        a, c = (np.concatenate([p, p * MIRROR]) for p in (pts[0], pts[2]))
+        b = np.concatenate([pts[1], pts[1] * MIRROR])
+        swapped = np.concatenate([b[n:] * MIRROR, b[:n] * MIRROR])     # true mirror pairs (a <-> b)
+        chord, section = rng.integers(1, 3, 2 * n).astype(float), rng.integers(0, 2, 2 * n)
+        for bb in (b, swapped):
+            assert np.array_equal(mirror_map(a, bb, c, chord, section), brute(a, bb, c, chord, section))

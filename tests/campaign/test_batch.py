@@ -1,0 +1,321 @@
+"""tunnel batch: campaign files, planning, local and Dask execution, retries, skip/rerun."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from tunnel.campaign.batch import execute, stored_task_id
+from tunnel.campaign.plan import load_campaign, plan
+from tunnel.campaign.index_page import write_index
+from tunnel.io.toml import InputError
+from tests.conftest import ROOT
+
+
+TINY = """
+name = "tiny"
+root = "{root}"
+out = "{out}"
+specimens = [{specimens}]
+png = false
+
+[[runs]]
+rig = "rigs/roll_osc.toml"
+alpha_deg = [0, 10]
+cycles = {cycles}
+steps_per_cycle = {steps}
+"""
+
+
+def _campaign(tmp_path: Path, specimens: list[str], *, cycles=2, steps=16, extra="", name="c.toml") -> Path:
+    path = tmp_path / name
+    text = TINY.format(root=ROOT.as_posix(), out=(tmp_path / "out").as_posix(), cycles=cycles, steps=steps,
+                       specimens=", ".join(f'"{s}"' for s in specimens)) + extra
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _bad_specimen(tmp_path: Path) -> str:
+    bad = tmp_path / "bad_wing.toml"
+    text = (ROOT / "specimens" / "basic_wing.toml").read_text(encoding="utf-8")
+    text = text.replace('table = "sections/', f'table = "{(ROOT / "specimens" / "sections").as_posix()}/')
+    bad.write_text(text.replace("chords = [4.0", "chords = [-4.0", 1), encoding="utf-8")
+    return bad.as_posix()
+
+
+def _copy_specimen(tmp_path: Path, stem: str) -> Path:
+    """A specimen copied into tmp_path (section tables referenced absolutely) that a test may edit."""
+    text = (ROOT / "specimens" / "basic_wing.toml").read_text(encoding="utf-8")
+    text = text.replace('table = "sections/', f'table = "{(ROOT / "specimens" / "sections").as_posix()}/')
+    p = tmp_path / f"{stem}.toml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _by_name(results):
+    return {r.name: r for r in results}
+
+
+# --------------------------------------------------------------------------- file format
+
+
+def test_committed_campaigns_load_and_plan():
+    c = load_campaign(ROOT / "rigs" / "campaigns" / "paper.toml")
+    tasks = plan(c)
+    names = [t.name for t in tasks]
+    assert names == ["basic_wing-roll-osc", "drooped_wing-roll-osc", "yankee-roll-osc", "yankee-static"]
+    roll = tasks[0]
+    assert roll.params["alpha_deg"] == [float(a) for a in range(0, 41, 2)]  # one task, 21 cases
+    assert (roll.params["amplitude_deg"], roll.params["frequency_hz"], roll.params["cycles"],
+            roll.params["steps_per_cycle"]) == (15.0, 0.3, 3, 120)
+    assert c.out == ROOT / "reports" / "paper"
+    assert c.compare[0].data == (ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv")
+    plan(load_campaign(ROOT / "benchmarks" / "campaign_speedup.toml"))
+
+
+def test_grid_expansion_and_stable_ids(tmp_path):
+    extra = "frequency_hz = [0.3, 0.6]\namplitude_deg = [5, 15]\n"
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
+    tasks = plan(load_campaign(p))
+    assert [t.name for t in tasks] == ["basic_wing-roll-osc-f0.3-a5", "basic_wing-roll-osc-f0.3-a15",
+                                       "basic_wing-roll-osc-f0.6-a5", "basic_wing-roll-osc-f0.6-a15"]
+    assert all(t.params["alpha_deg"] == [0.0, 10.0] for t in tasks)
+    assert len({t.id for t in tasks}) == 4
+    assert [t.id for t in plan(load_campaign(p))] == [t.id for t in tasks]
+
+
+@pytest.mark.parametrize("extra, key, message", [
+    ("bogus = 1\n", "runs[0].bogus", None),
+    ("direction = 'up'\n", "runs[0].direction", None),     # a static key in a roll run
+    ("amplitude_deg = 120\n", "runs[0].amplitude_deg", None),
+    ("frequency_hz = [0.3, -1]\n", "runs[0].frequency_hz[1]", None),
+    ("\n[[compare]]\ndata = 'x.csv'\nrun = 'nope'\n", "compare[0].run", None),
+    ("\n[[compare]]\ndata = 'x.csv'\ncolour = 'red'\n", "compare[0].colour", None),
+    # type errors describe the value with tunnel.io.toml's wording (TOML dates too)
+    ("amplitude_deg = '15'\n", "runs[0].amplitude_deg", "expected a number (got string '15')"),
+    ("amplitude_deg = 1979-05-27\n", "runs[0].amplitude_deg", "expected a number (got date 1979-05-27)"),
+])
+def test_bad_campaign_keys(tmp_path, extra, key, message):
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    assert info.value.key == key and info.value.file == str(p)
+    if message is not None:
+        assert info.value.message == message
+
+
+def test_unknown_top_key_and_missing_specimen(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text("speciments = []\n[[runs]]\nkind = 'roll-osc'\n")
+    with pytest.raises(InputError, match="speciments"):
+        load_campaign(p)
+    p.write_text("specimens = ['nothere/*.toml']\n[[runs]]\nkind = 'roll-osc'\n")
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    assert info.value.key == "specimens[0]"
+
+
+# --------------------------------------------------------------------------- execution
+
+
+def test_local_workers_failure_reported_others_done(tmp_path):
+    bad = _bad_specimen(tmp_path)
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml", bad])
+    camp = load_campaign(p)
+    seen = []
+    results = execute(camp, workers=2, progress=lambda t, r: seen.append(r.name))
+    r = _by_name(results)
+    assert r["basic_wing-roll-osc"].status == "ok" and r["drooped_wing-roll-osc"].status == "ok"
+    assert r["bad_wing-roll-osc"].status == "failed"
+    assert "chords" in r["bad_wing-roll-osc"].message and "bad_wing.toml" in r["bad_wing-roll-osc"].message
+    assert sorted(seen) == sorted(r)
+    for t in plan(camp):
+        if t.specimen_stem != "bad_wing":
+            assert stored_task_id(t.out) == t.id
+    index = write_index(camp, results)
+    page = index.read_text()
+    assert "basic_wing-roll-osc.h5" in page and "overlay-roll-osc-damping.png" in page
+    assert (camp.out / "overlay-roll-osc-damping.png").is_file()
+
+
+def test_dask_scheduler_two_workers(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    bad = _bad_specimen(tmp_path)
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml", bad])
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        results = execute(load_campaign(p), scheduler=cluster.scheduler_address)
+    r = _by_name(results)
+    assert [r[k].status for k in ("basic_wing-roll-osc", "drooped_wing-roll-osc", "bad_wing-roll-osc")] == \
+        ["ok", "ok", "failed"]
+
+
+def _kill_a_busy_worker(cluster_address: str, stop: threading.Event, killed: list):
+    """Kill the process of a Dask worker that is running a task (once)."""
+    import psutil
+    from distributed import Client
+
+    with Client(cluster_address) as client:
+        pids = client.run(os.getpid)
+        while not stop.is_set() and not killed:
+            busy = [addr for addr, keys in client.processing().items() if keys]
+            if busy:
+                time.sleep(0.8)    # let the task get going
+                busy = [addr for addr, keys in client.processing().items() if keys]
+                if busy and busy[0] in pids:
+                    psutil.Process(pids[busy[0]]).kill()
+                    killed.append(pids[busy[0]])
+                    return
+            time.sleep(0.05)
+
+
+def test_killed_dask_worker_is_retried(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    pytest.importorskip("psutil")
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
+    camp = load_campaign(p)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        stop, killed = threading.Event(), []
+        killer = threading.Thread(target=_kill_a_busy_worker, args=(cluster.scheduler_address, stop, killed))
+        killer.start()
+        try:
+            results = execute(camp, scheduler=cluster.scheduler_address)
+        finally:
+            stop.set()
+            killer.join(30)
+    assert killed, "no worker was killed (the tasks finished too fast?)"
+    assert [r.status for r in results] == ["ok", "ok"]
+    from tunnel.io.hdf5 import read_run
+
+    for t in plan(camp):
+        run = read_run(t.out)            # intact, complete files
+        assert len(run.cases) == 2 and stored_task_id(t.out) == t.id
+    assert not list(camp.out.glob(".*tmp*"))
+
+
+def test_killed_local_worker_is_retried(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
+    camp = load_campaign(p)
+    me = psutil.Process()
+    killed = []
+
+    def killer():
+        deadline = time.time() + 30
+        while time.time() < deadline and not killed:
+            kids = [c for c in me.children(recursive=True) if c.cpu_percent(interval=0.2) > 20]
+            if kids:
+                kids[0].kill()
+                killed.append(kids[0].pid)
+                return
+
+    th = threading.Thread(target=killer)
+    th.start()
+    results = execute(camp, workers=2)
+    th.join()
+    assert killed
+    assert [r.status for r in results] == ["ok", "ok"]
+    assert max(r.attempts for r in results) >= 2
+
+
+def test_rerun_runs_only_missing_and_changed(tmp_path):
+    a = _copy_specimen(tmp_path, "wing_a")
+    b = _copy_specimen(tmp_path, "wing_b")
+    p = _campaign(tmp_path, [a.as_posix(), b.as_posix(), "specimens/drooped_wing.toml"])
+    camp = load_campaign(p)
+    first = execute(camp, workers=2)
+    assert [r.status for r in first] == ["ok", "ok", "ok"]
+    tasks = {t.name: t for t in plan(camp)}
+
+    # interrupted campaign: one output missing -> only that task runs
+    Path(tasks["wing_b-roll-osc"].out).unlink()
+    second = _by_name(execute(camp, workers=2))
+    assert {k: v.status for k, v in second.items()} == {
+        "wing_a-roll-osc": "skipped", "wing_b-roll-osc": "ok", "drooped_wing-roll-osc": "skipped"}
+
+    # inputs change -> that task reruns (new id)
+    a.write_text(a.read_text().replace("incidence_deg = 3.5", "incidence_deg = 2.0"), encoding="utf-8")
+    camp = load_campaign(p)
+    new_id = {t.name: t.id for t in plan(camp)}
+    assert new_id["wing_a-roll-osc"] != tasks["wing_a-roll-osc"].id
+    assert new_id["wing_b-roll-osc"] == tasks["wing_b-roll-osc"].id
+    third = _by_name(execute(camp, workers=1))
+    assert {k: v.status for k, v in third.items()} == {
+        "wing_a-roll-osc": "ok", "wing_b-roll-osc": "skipped", "drooped_wing-roll-osc": "skipped"}
+    assert stored_task_id(tasks["wing_a-roll-osc"].out) == new_id["wing_a-roll-osc"]
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def _app():
+    from tunnel.cli.batch import register
+
+    app = typer.Typer(add_completion=False)
+
+    @app.callback()
+    def _root():
+        pass
+
+    register(app)
+    return app
+
+
+def test_cli_exit_codes_and_missing_compare_warning(tmp_path):
+    bad = _bad_specimen(tmp_path)
+    extra = "\n[[compare]]\ndata = '/nonexistent/tunnel.csv'\nspecimen = '*'\n"
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", bad], extra=extra)
+    runner = CliRunner()
+    res = runner.invoke(_app(), ["batch", str(p), "--workers", "2"])
+    assert res.exit_code == 1, res.output
+    assert "failed" in res.output and "basic_wing-roll-osc" in res.output and "chords" in res.output
+    assert "not found" in res.output
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert "not found" in page
+
+    good = _campaign(tmp_path, ["specimens/basic_wing.toml"], name="good.toml")
+    res = runner.invoke(_app(), ["batch", str(good), "--out", str(tmp_path / "o2")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "o2" / "basic_wing-roll-osc.h5").is_file()
+
+    broken = tmp_path / "broken.toml"
+    broken.write_text("specimens = ['specimens/basic_wing.toml']\nfoo = 1\n[[runs]]\nkind = 'roll-osc'\n")
+    res = runner.invoke(_app(), ["batch", str(broken)])
+    assert res.exit_code == 2 and "foo" in res.output
+
+
+def test_code_change_changes_task_ids(tmp_path, monkeypatch):
+    """The code version is part of a task's identity: other source, other ids (so a
+    re-run after a solver change recomputes instead of keeping stale results)."""
+    from tunnel.campaign import plan as campaign
+
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"])
+    before = [t.id for t in plan(load_campaign(p))]
+    monkeypatch.setattr(campaign, "code_fingerprint", lambda: "another version of the source")
+    after = [t.id for t in plan(load_campaign(p))]
+    assert before != after and len(campaign.code_fingerprint()) > 0
+
+
+def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
+    """The local pool forks; the compiled kernels' thread pool must survive that (GNU
+    OpenMP does not: its forked children terminate), so the parent runs the solver
+    first and the campaign still completes."""
+    import numpy as np
+
+    from tunnel.io.toml import load_specimen
+    from tunnel.rigs.runs import OscillationParameters, run_oscillation
+    from tunnel.aero.options import SolverOptions
+
+    run_oscillation(load_specimen("specimens/basic_wing.toml"),
+                    OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2,
+                                          steps_per_cycle=16), SolverOptions())
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
+    results = execute(load_campaign(p), workers=2)
+    assert [r.status for r in results] == ["ok", "ok"]

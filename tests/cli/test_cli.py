@@ -1,0 +1,172 @@
+"""The command line: exit codes, files written, one-line errors, rig defaults."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from tunnel.cli.main import app
+from tests.conftest import BASIC, ROOT, TUNNEL_STATIC_CSV
+
+runner = CliRunner()
+
+
+def test_roll_osc_writes_the_reduction(tmp_path):
+    out = tmp_path / "r.h5"
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "0,8", "--cycles", "2", "--steps-per-cycle", "16",
+                              "--out", str(out), "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        assert f.attrs["format"] == "tunnel-run" and f.attrs["rig"] == "roll-osc"
+        clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
+        assert clp.shape == (2,) and np.all(clp < 0)          # damped below the stall
+        assert f["cases/0000"].attrs["converged"]
+        assert f["cases/0001/panels/gamma"].shape == (33, 8)
+    assert "Clp" in res.output
+
+
+def test_discard_cycles_option_sets_the_reduction_window(tmp_path):
+    """--discard-cycles is the rig key discard_cycles: recorded in /rig, and the reduction is
+    that of the stored Cl over the cycles after it (2 of 4 here), with its standard error."""
+    from tunnel.results.reduction import harmonic_components
+
+    out = tmp_path / "r.h5"
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "4", "--cycles", "4", "--discard-cycles", "2",
+                              "--steps-per-cycle", "16", "--out", str(out), "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        assert f["rig"].attrs["discard_cycles"] == 2 and f["rig"].attrs["cycles"] == 4
+        k, amp = f["rig"].attrs["reduced_frequency"], np.radians(f["rig"].attrs["amplitude_deg"])
+        h = harmonic_components(f["cases/0000/time"][()], f["cases/0000/coefficients/Cl"][()],
+                                2 * np.pi * f["rig"].attrs["frequency_hz"], 2)
+        assert h["n_cycles_used"] == 2
+        assert f["reduction/Clp_plus_Clbetadot_sin_alpha"][0] == h["out_of_phase"] / (k * amp)
+        assert f["reduction/Clp_plus_Clbetadot_sin_alpha_sem"][0] == h["out_of_phase_sem"] / (k * amp)
+
+
+def test_static_sweep_both_directions(tmp_path):
+    out = tmp_path / "s.h5"
+    res = runner.invoke(app, ["static", BASIC, "--alpha", "0:20:4", "--direction", "both", "--out", str(out),
+                              "--no-png"])
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        d = f["reduction/direction"][()]
+        assert len(d) == 12 and {x.decode() if isinstance(x, bytes) else x for x in d} == {"up", "down"}
+
+
+@pytest.mark.parametrize("args, key", [
+    (["static", "missing.toml"], "missing.toml"),
+    (["roll-osc", BASIC, "--alpha", "0:x:2"], "--alpha"),
+    (["roll-osc", BASIC, "--cycles", "1"], "--cycles"),
+    (["roll-osc", BASIC, "--cycles", "3", "--discard-cycles", "3"], "--cycles"),
+    (["pitch-osc", BASIC, "--discard-cycles", "0"], "--discard-cycles"),
+    (["static", BASIC, "--direction", "sideways"], "--direction"),
+    (["static", BASIC, "--rig", str(ROOT / "rigs" / "roll_osc.toml")], "kind"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, key, tmp_path):
+    res = runner.invoke(app, args + ["--no-png", "--out", str(tmp_path / "x.h5")] if args[0] != "x" else args)
+    assert res.exit_code == 2, res.output
+    lines = [l for l in res.output.splitlines() if l.strip()]
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in res.output
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_bad_specimen_key_named(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(Path(BASIC).read_text().replace("chords = [", "chords = [-4.0, ", 1))
+    (tmp_path / "sections").symlink_to(ROOT / "specimens" / "sections")
+    res = runner.invoke(app, ["validate", str(bad)])
+    assert res.exit_code == 2
+    assert "surfaces[0].chords" in res.output
+
+
+def test_existing_result_survives_a_failed_run(tmp_path):
+    """A run that fails on input leaves a previous result file untouched."""
+    out = tmp_path / "keep.h5"
+    out.write_bytes(b"previous result")
+    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "0:x", "--out", str(out), "--no-png"])
+    assert res.exit_code == 2
+    assert out.read_bytes() == b"previous result"
+
+
+def test_main_job_end_to_end(tmp_path):
+    """The main job, default settings, as a user runs it from the repository root."""
+    proc = subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--out",
+                           str(tmp_path / "main.h5")], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(tmp_path / "main.h5") as f:
+        alpha = f["reduction/alpha_deg"][()]
+        assert np.allclose(alpha, np.arange(0, 41, 2))
+        clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
+        assert np.all(np.isfinite(clp)) and clp[0] < -0.4
+    assert list(tmp_path.glob("main-*.png"))
+
+
+def test_show_and_validate(tmp_path):
+    out = tmp_path / "lattice.png"
+    res = runner.invoke(app, ["show", str(ROOT / "specimens" / "yankee.toml"), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert out.stat().st_size > 10_000
+    res = runner.invoke(app, ["validate", str(ROOT / "specimens" / "yankee.toml")])
+    assert res.exit_code == 0 and "valid (19 panels)" in res.output
+    assert "[loads] section_moment = false" in " ".join(res.output.split())
+
+
+def test_compare_prints_rms_table(tmp_path):
+    """`tunnel compare` against the tabulated static tunnel data (formats.md CSV)."""
+    data = TUNNEL_STATIC_CSV
+    run = tmp_path / "s.h5"
+    assert runner.invoke(app, ["static", str(ROOT / "specimens" / "yankee.toml"), "--alpha", "-10:20:5",
+                               "--direction", "up", "--out", str(run), "--no-png"]).exit_code == 0
+    out = tmp_path / "cmp.png"
+    res = runner.invoke(app, ["compare", str(run), str(data), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "RMS" in res.output and "CL" in res.output and out.stat().st_size > 10_000
+
+
+def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkeypatch):
+    """A solver failure at one step (injected: the committed cases all converge) is flagged
+    in the summary; with --strict the run exits with code 3 after writing the evidence."""
+    import dataclasses
+
+    from tunnel.aero import step
+
+    original = step.solve_step
+    calls = []
+
+    def failing_once(*args, **kwargs):
+        sol = original(*args, **kwargs)
+        calls.append(1)
+        if len(calls) == 20:
+            sol = dataclasses.replace(sol, converged=np.zeros_like(sol.converged),
+                                      residual=np.full_like(sol.residual, 3e-3))
+        return sol
+
+    monkeypatch.setattr(step, "solve_step", failing_once)
+    out = tmp_path / "d.h5"
+    args = ["roll-osc", BASIC, "--alpha", "4", "--out", str(out), "--no-png"]
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0 and "NOT CONVERGED" in res.output
+    calls.clear()
+    res = runner.invoke(app, args + ["--strict"])
+    assert res.exit_code == 3, res.output
+    with h5py.File(out) as f:
+        assert not f["cases/0000"].attrs["converged"]
+        solver = f["cases/0000/solver"]
+        assert np.sum(~solver["converged"][()].astype(bool)) == 1
+        assert np.max(solver["residual"][()]) == 3e-3
+
+
+@pytest.mark.parametrize("command, unit", [("fly", "Flight time [s]."), ("roll-osc", "Frequency [Hz]."),
+                                           ("static", "Sideslip [deg].")])
+def test_help_keeps_the_units_in_brackets(command, unit):
+    """Units are written in brackets in the option help; markup parsing would swallow them."""
+    res = runner.invoke(app, [command, "--help"], terminal_width=200)
+    assert res.exit_code == 0
+    assert unit in " ".join(res.output.split())

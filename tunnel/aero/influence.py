@@ -1,0 +1,148 @@
+"""The step's geometry and induction: the bound rings, the wake's velocity, and the two kernel paths.
+
+Each panel's unknown circulation Gamma_j(n) is carried by two rings: the chord
+ring, bound vortex a -> b on the quarter-chord line with trailing legs along the
+chord to the trailing edge, in the panel's plane; and the near-wake ring from the
+trailing edge to the shedding line, whose rear edge is the newest shed segment
+(the legs turn at the trailing edge: docs/theory.md).
+
+`induce` is the one entry: the fused compiled step (geometry, induction and the
+first Newton pass in one call) where the compiled kernels exist, the call-by-call
+path otherwise, and the call-by-call path again when the fused pass meets a
+singular Jacobian.  The two paths give the same values (tests/aero/test_kernels.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tunnel.aero import kernels
+from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
+from tunnel.aero.wake import CLOSURE_LENGTH_SPANS, WakeState, flight_direction, shedding_line, wake_rings
+
+
+def bound_rings(model, pose: Pose, shed: np.ndarray) -> np.ndarray:
+    """The two rings of each panel's unknown circulation, inertial, (C, 2, n, 4, 3): the
+    chord ring a -> b -> TE_b -> TE_a over the panel, in its plane, and the near-wake
+    ring TE_a -> TE_b -> S_b -> S_a from the trailing edge to the shedding line (their
+    trailing-edge segments cancel: the trailing legs turn at the trailing edge)."""
+    a = inertial_points(pose, model.bound_a)
+    b = inertial_points(pose, model.bound_b)
+    te = inertial_points(pose, model.trailing_edge)
+    chord = np.stack([a, b, te[:, :, 1], te[:, :, 0]], axis=2)
+    near = np.stack([te[:, :, 0], te[:, :, 1], shed[:, :, 1], shed[:, :, 0]], axis=2)
+    return np.stack([chord, near], axis=1)
+
+
+def ring_field(model, points, corners, field=None):
+    """Unit-strength velocities (C, P, R, n, 3) of rings (C, R, n, 4, 3) at points (C, P, 3),
+    each ring with its panel's core (``field``: a ring-field function of (points, corners
+    (C, R, 4, 3), core (R,)), default `kernels.ring_field`)."""
+    C, R, n = corners.shape[:3]
+    flat = np.ascontiguousarray(corners.reshape(C, R * n, 4, 3))
+    core = np.ascontiguousarray(np.broadcast_to(model.core, (R, n)).reshape(R * n))
+    v = (field or kernels.ring_field)(points, flat, core)
+    return v.reshape(C, points.shape[1], R, n, 3)
+
+
+def bound_field(model, points, bound, field=None) -> np.ndarray:
+    """Unit-strength velocity (C, P, n, 3) of each panel's bound rings at points (C, P, 3):
+    the chord ring's plus the near-wake ring's."""
+    v = ring_field(model, points, bound, field)
+    return v[:, :, 0] + v[:, :, 1]
+
+
+def wake_velocity(model, points, corners, strength):
+    """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes.
+
+    Mirror pairs summed first, then rows in order (`tunnel.aero.kernels.wake_velocity_sum`,
+    compiled or numpy)."""
+    return kernels.wake_velocity_sum(points, corners, strength, model.core, model.lattice.pairs,
+                                     model.system.singles)
+
+
+def kinematic_velocity(model, pose: Pose) -> np.ndarray:
+    """Air velocity (C, 2n, 3) at the control points and midpoints from the motion alone, body axes."""
+    return -point_velocity(pose, model.points)
+
+
+def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float, speed, steady: bool):
+    """The step's geometry and induction call by call (compiled kernels, or numpy when
+    ``compiled`` is None).
+
+    Returns kin (C, 2n, 3): the kinematic air velocity at the control points and
+    midpoints; shed (C, n, 2, 3): the shedding line; A_body (C, 2n, n, 3): the
+    unit-strength velocity of each panel's bound rings (and, steady, its whole flat
+    wake) there; v_fixed (C, 2n, 3): kin plus the known wake's velocity; body axes.
+    """
+    C = pose.rotation.shape[0]
+    n = model.lattice.n_panels
+    flight_dir = flight_direction(pose, speed)
+    if compiled is not None:       # the same operations as below, in one compiled call
+        points_in, kin, shed, bound = compiled.step_geometry(
+            pose.rotation, pose.position, pose.velocity, pose.rates, model.points, model.trailing_edge,
+            model.bound_a, model.bound_b, float(dt))
+    else:
+        shed = shedding_line(model, pose, dt)
+        points_in = inertial_points(pose, model.points)             # (C, 2n, 3)
+        bound = bound_rings(model, pose, shed)
+        kin = kinematic_velocity(model, pose)
+    corners, strength = wake_rings(model, wake, shed, flight_dir)
+    A = bound_field(model, points_in, bound)                       # (C, 2n, n, 3)
+    if steady:
+        if corners.shape[1]:
+            unit = ring_field(model, points_in, corners)           # (C, 2n, R, n, 3)
+            acc = A
+            for r in range(unit.shape[2]):
+                acc = acc + unit[:, :, r]
+            A = acc
+        w_known = np.zeros((C, 2 * n, 3))
+    else:
+        w_known = wake_velocity(model, points_in, corners, strength)
+    back = compiled.rotate_back if compiled is not None else rotate_back
+    A_body = back(pose.rotation, np.ascontiguousarray(A.reshape(C, 2 * n * n, 3))).reshape(C, 2 * n, n, 3)
+    w_body = back(pose.rotation, np.ascontiguousarray(w_known))
+    return kin, shed, A_body, kin + w_body
+
+
+def induce_fused(model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed,
+                 steady: bool):
+    """Geometry, induction and the first Newton pass of every case in one compiled
+    call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
+    and the Newton state for `lifting_line.resume`."""
+    system = model.system
+    C, n = alpha_guess.shape
+    P = 2 * n
+    nodes = wake.nodes
+    closure = bool(wake.closed and model.options.far_wake == "closure")
+    ring_rows = 2 + nodes.shape[1] + closure       # chord and near-wake rings, rows, closure
+    parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK
+                                      if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW)
+    fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial
+    f64 = np.ascontiguousarray
+    o = model.options
+    out = fn(f64(pose.rotation, dtype=float), f64(pose.position, dtype=float), f64(pose.velocity, dtype=float),
+             f64(pose.rates, dtype=float), speed, model.points, model.trailing_edge, model.bound_a, model.bound_b,
+             float(dt), f64(nodes, dtype=float), f64(wake.strength, dtype=float), closure,
+             CLOSURE_LENGTH_SPANS * model.reference_span, model.core, model.pairs, model.singles, bool(steady),
+             f64(alpha_guess, dtype=float), f64(gamma_guess, dtype=float), model.chord, model.chord_dir,
+             model.normal, model.section_index, model.sections.rows, model.table_points, model.table_step,
+             system.basis, system.basis_inv, float(o.tolerance), int(o.max_newton), *model.smoothing)
+    kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
+    return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
+
+
+def induce(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool,
+           fused: bool = True):
+    """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
+    `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
+    the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
+    the call-by-call path only (the fused pass's Newton knows the table's lift only, not
+    the separation memory)."""
+    compiled = kernels.compiled()
+    if compiled is not None and fused:
+        try:
+            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
+        except np.linalg.LinAlgError:
+            pass      # a singular Jacobian: the step again call by call, which handles it
+    return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

@@ -1,0 +1,275 @@
+"""The induction kernels' entry points: compiled (numba) when available, numpy otherwise.
+
+``ring_field(points (C, P, 3), corners (C, R, 4, 3), core (R,)) -> (C, P, R, 3)``
+    Unit-strength ring velocities, equal to `tunnel.aero.induction.ring_velocity`.
+``wake_velocity_sum(points (C, P, 3), corners (C, K, n, 4, 3), strength (C, K, n),
+core (n,), pairs (n_pairs, 2), singles (m,)) -> (C, P, 3)``
+    Velocity of the known wake, in the summation order of the numpy path:
+    per ring (v01 + v23) + (v12 + v30) times its strength; per row the mirror
+    pairs first, ``w[left] + w[right]``, those pair sums accumulated in pair
+    order, then the others in order; rows accumulated in order onto zero.
+
+The compiled kernels live in `tunnel.aero.kernels._compiled` (module-level functions, so
+numba's on-disk cache holds between processes).  They repeat every
+floating-point operation of `tunnel.aero.induction.segment_velocity` in the same
+order and association (``fastmath`` off: no reassociation, no contraction),
+so the values are numpy's bits, and the mirror symmetry carries over.
+
+`tunnel.aero.step.step` itself calls one compiled function per step on the
+compiled path (`tunnel.aero.kernels._compiled.fused_step_serial` / ``_parallel``: the
+geometry, both induction sums, the rotation to body axes and the first
+Newton pass, with the values of the kernels above); `parallel_worth` picks
+the threaded variant only above a work threshold, the results being the same.
+
+`compiled()` decides once per process: the compiled module, or None when
+numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from pathlib import Path
+
+import numpy as np
+
+from tunnel.aero.induction import mirror_sum, ring_velocity
+
+#: numba importable (checked without importing it).
+AVAILABLE: bool = importlib.util.find_spec("numba") is not None
+
+_MODULE = None
+
+
+def compiled():
+    """`tunnel.aero.kernels._compiled`, or None (no numba, or ``TUNNEL_NUMBA=0``)."""
+    global _MODULE
+    if _MODULE is None:
+        _MODULE = False
+        if AVAILABLE and os.environ.get("TUNNEL_NUMBA", "1") != "0":
+            try:
+                from tunnel.aero.kernels import _compiled
+
+                _MODULE = _compiled
+            except ImportError:
+                _MODULE = False
+    return (_MODULE or None) if AVAILABLE else None
+
+
+#: Work below which a compiled batch runs in one thread: starting numba's threads
+#: costs tens of microseconds, more than they save on a small step.  Step:
+#: (cases x points x ring rows x panels) ring evaluations, with fewer than
+#: STEP_PARALLEL_CASES cases (threads then share the points of a case, which
+#: paid only on large problems on the project's machine) STEP_PARALLEL_WORK_FEW;
+#: Newton: cases x (2n)^3.
+STEP_PARALLEL_WORK = 20_000
+STEP_PARALLEL_CASES = 4
+STEP_PARALLEL_WORK_FEW = 4_000_000
+NEWTON_PARALLEL_WORK = 200_000
+
+_THREADS = None
+
+
+def parallel_worth(work: int, threshold: int) -> bool:
+    """Whether a compiled call of this much work runs on numba's threads (the results
+    are the same either way: every case and point writes only its own output)."""
+    global _THREADS
+    if work < threshold:
+        return False
+    if _THREADS is None:
+        import numba
+
+        _THREADS = numba.get_num_threads()
+    return _THREADS > 1
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _i64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+# ---------------------------------------------------------------------------- numpy reference path
+
+
+def ring_field_numpy(points, corners, core) -> np.ndarray:
+    """The numpy path of `ring_field` (`tunnel.aero.induction.ring_velocity`)."""
+    return ring_velocity(np.asarray(points, float), np.asarray(corners, float), np.asarray(core, float))
+
+
+def wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles, chunk_rows: int = 64) -> np.ndarray:
+    """The numpy path of `wake_velocity_sum` (what `tunnel.aero.influence.wake_velocity` does)."""
+    points = np.asarray(points, float)
+    corners = np.asarray(corners, float)
+    C, P = points.shape[:2]
+    K, n = corners.shape[1:3]
+    core = np.asarray(core, float)
+    pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
+    singles = np.asarray(singles, dtype=int)
+    total = np.zeros((C, P, 3))
+    for k0 in range(0, K, chunk_rows):
+        sub = corners[:, k0:k0 + chunk_rows]
+        r = sub.shape[1]
+        rc = np.broadcast_to(core, (r, n)).reshape(r * n)
+        v = ring_velocity(points, sub.reshape(C, r * n, 4, 3), rc).reshape(C, P, r, n, 3)
+        w = v * strength[:, None, k0:k0 + chunk_rows, :, None]
+        per_row = mirror_sum(w, 3, pairs, singles)
+        for i in range(r):
+            total = total + per_row[:, :, i]
+    return total
+
+
+# ---------------------------------------------------------------------------- public API
+
+
+def ring_field(points, corners, core) -> np.ndarray:
+    """Unit-strength velocities of rings at points.
+
+    Parameters
+    ----------
+    points : ndarray, shape (C, P, 3)
+        Field points per case [length].
+    corners : ndarray, shape (C, R, 4, 3)
+        Ring corners c0..c3 [length], circulation right-handed about c0->c1->c2->c3.
+    core : ndarray, shape (R,)
+        Core radius of each ring [length].
+
+    Returns
+    -------
+    ndarray, shape (C, P, R, 3)
+        Induced velocity per unit circulation [1/length]; bitwise equal to
+        ``tunnel.aero.induction.ring_velocity(points, corners, core)``.
+    """
+    mod = compiled()
+    if mod is None:
+        return ring_field_numpy(points, corners, core)
+    f = mod.ring_field
+    corners = _f64(corners)
+    core = _f64(np.broadcast_to(np.asarray(core, float), corners.shape[1:2]))
+    return f(_f64(points), corners, core)
+
+
+def wake_velocity_sum(points, corners, strength, core, pairs, singles) -> np.ndarray:
+    """Velocity induced at points by wake rings of known strength.
+
+    Parameters
+    ----------
+    points : ndarray, shape (C, P, 3)
+        Field points per case [length].
+    corners : ndarray, shape (C, K, n, 4, 3)
+        Ring corners, K rows of n rings [length].
+    strength : ndarray, shape (C, K, n)
+        Ring circulations [length^2/time].
+    core : ndarray, shape (n,)
+        Core radius of the rings of each panel [length].
+    pairs : ndarray, shape (n_pairs, 2) int
+        (left, right) mirror pairs of panels, summed first.
+    singles : ndarray, shape (m,) int
+        Remaining panels, summed after the pairs.
+
+    Returns
+    -------
+    ndarray, shape (C, P, 3)
+        Induced velocity [length/time], bitwise equal to the numpy path
+        (`wake_velocity_sum_numpy`, i.e. `tunnel.aero.influence.wake_velocity`).
+    """
+    mod = compiled()
+    if mod is None:
+        return wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles)
+    f = mod.wake_velocity_sum
+    corners = _f64(corners)
+    core = _f64(np.broadcast_to(np.asarray(core, float), corners.shape[2:3]))
+    return f(_f64(points), corners, _f64(strength), core, _i64(np.asarray(pairs).reshape(-1, 2)),
+             _i64(singles))
+
+
+def warm_up() -> float:
+    """Compile (or load from cache) both kernels on a tiny problem; returns seconds taken."""
+    import time
+
+    t0 = time.perf_counter()
+    if compiled() is not None:
+        pts = np.zeros((1, 1, 3))
+        cor = np.ones((1, 1, 2, 4, 3)) * np.arange(4)[None, None, None, :, None]
+        ring_field(pts, cor[:, 0], np.ones(2))
+        wake_velocity_sum(pts, cor, np.ones((1, 1, 2)), np.ones(2), np.array([[0, 1]]), np.zeros(0, int))
+    return time.perf_counter() - t0
+
+
+def section_evaluate(sections, index, alpha):
+    """`SectionSet.evaluate` (cl, dcl/dalpha, cd, cm), compiled when available.
+
+    The compiled loop repeats the same operations (the same bits); non-finite
+    angles take the numpy path, which returns NaN for them.
+    """
+    mod = compiled()
+    alpha = np.asarray(alpha, dtype=float)
+    if mod is None:
+        return sections.evaluate(index, alpha)
+    from tunnel.sections.tables import TABLE_STEP, TABLE_POINTS
+
+    index = np.asarray(index)
+    if (alpha.ndim == 2 and index.ndim == 1 and index.dtype == np.int64 and alpha.shape[1] == index.shape[0]
+            and alpha.flags.c_contiguous and len(sections) and index.size
+            and 0 <= index.min() and index.max() < len(sections)):
+        # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
+        out = mod.section_eval_panels(sections.rows, TABLE_POINTS, TABLE_STEP, index, alpha)
+        if out[4]:
+            return out[:4]
+        return sections.evaluate(index, alpha)       # non-finite angles: NaN where they are
+    if not np.all(np.isfinite(alpha)):
+        return sections.evaluate(index, alpha)
+    a, i = np.broadcast_arrays(alpha, index)
+    out = mod.section_eval(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
+                           np.array(a, dtype=float).ravel())
+    return tuple(x.reshape(a.shape) for x in out)
+
+
+def kirchhoff_static(sections, alpha_0, cl_alpha, attached_tol, index, alpha):
+    """The six arrays of `tunnel.aero.dynamic_stall.KirchhoffSections.static` (f, df, cl, dcl,
+    delta, ddelta, each of the broadcast shape) from the compiled loop, which repeats its
+    operations (the same bits), or None where the numpy path is to be taken: no compiled
+    module, 0-d or empty input, non-finite angles, or an index that is not a valid
+    integer section index (the numpy path then returns NaN or raises as it does)."""
+    mod = compiled()
+    if mod is None:
+        return None
+    index = np.asarray(index)
+    alpha = np.asarray(alpha, dtype=float)
+    a, i = np.broadcast_arrays(alpha, index)
+    if (not a.ndim or not a.size or i.dtype.kind not in "iu" or i.min() < 0 or i.max() >= len(sections)
+            or not np.all(np.isfinite(a))):
+        return None
+    from tunnel.sections.tables import TABLE_STEP, TABLE_POINTS
+
+    out = mod.kirchhoff_static(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
+                               np.array(a, dtype=float).ravel(), alpha_0, cl_alpha, attached_tol)
+    return tuple(x.reshape(a.shape) for x in out)
+
+
+def cached() -> bool:
+    """Whether numba's cache holds the compiled kernels of this installation (`tunnel.aero.kernels._compiled`,
+    compiled with ``cache=True``): an index file per kernel, newer than its module's source (the
+    fused step's, `tunnel.aero.kernels._compiled_step`, stands for all)."""
+    import glob
+
+    if compiled() is None:
+        return True                        # numpy path: nothing to compile
+    from tunnel.aero.kernels import _compiled_step as step
+
+    import numba
+
+    source = Path(step.__file__)
+    where = []
+    if numba.config.CACHE_DIR:             # `tunnel.aero.kernels._compiled` names it by the kernel sources, or the user's own
+        where.append(os.path.join(numba.config.CACHE_DIR, "**"))
+    where.append(str(source.parent / "__pycache__"))
+    where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))
+    stamp = source.stat().st_mtime
+    for base in where:
+        found = glob.glob(os.path.join(base, "_compiled_step.fused_step_serial-*.nbi"), recursive=True)
+        if any(os.path.getmtime(f) >= stamp for f in found):
+            return True
+    return False

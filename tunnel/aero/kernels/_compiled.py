@@ -1,0 +1,60 @@
+"""Compiled (numba) inner loops of the solver; imported only when numba is present.
+
+`newton_batch` runs the damped Newton iteration of `tunnel.aero.lifting_line` for
+every case of a batch in one compiled call: the same residual, the same
+analytic Jacobian, the same mirror-adapted basis, the same backtracking line
+search and Levenberg-Marquardt fallback, case by case.  What it saves is the
+interpreter: a residual of a 16-panel wing costs microseconds here against a
+quarter of a millisecond of numpy dispatch.
+
+Mirror exactness carries over: every panel sum adds each mirror pair first
+(``A[i, l] G[l] + A[i, r] G[r]``) and then the pair sums in a fixed order;
+all other operations are elementwise in a fixed order; the linear solve is
+done in the mirror-adapted basis (LAPACK through numba), as in the numpy
+path.  ``fastmath`` is off (no reassociation, no contraction).
+
+`fused_step_serial` / `fused_step_parallel` (at the end) are the whole step
+up to the loads in one call.  The batch entry points release the GIL
+(``nogil``), so other Python threads run while a step computes.
+
+The kernels live in three modules, this one gathers them (`tunnel.aero.kernels` loads it):
+`tunnel.aero.kernels._compiled_newton` (the Newton iteration and the section lookup),
+`tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
+`tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the fused step).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+# numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
+# fork, and the batch runner's local workers are forked processes
+numba.config.THREADING_LAYER = "workqueue"
+
+
+def _cache_dir(here: Path | None = None) -> str:
+    """The on-disk cache of the kernels, named by a hash of their sources.
+
+    numba keys a cached function on its own file only, so a kernel that calls into
+    another module (the fused step into the Newton iteration) would keep the old
+    callee after that module changed.  One directory per state of all the kernel
+    sources makes every change of any of them compile everything afresh.  An
+    unwritable directory makes numba fall back to its default locations."""
+    here = Path(__file__).resolve().parent if here is None else here
+    digest = hashlib.sha256()
+    for path in sorted(here.glob("_compiled*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return str(here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}")
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):          # a user's own choice stands
+    numba.config.CACHE_DIR = _cache_dir()
+
+from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum  # noqa: E402,F401
+from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at  # noqa: E402,F401
+from tunnel.aero.kernels._compiled_step import (fused_step_parallel, fused_step_serial, kirchhoff_static,  # noqa: E402,F401
+                                   rotate_back, section_eval, section_eval_panels, step_geometry)

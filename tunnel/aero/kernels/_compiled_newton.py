@@ -1,0 +1,296 @@
+"""Compiled (numba) Newton iteration of the lifting line, case by case (`tunnel.aero.kernels._compiled`).
+
+The same residual, analytic Jacobian, mirror-adapted basis, line search and
+Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, and the section lookup.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numba
+from numba import njit, prange
+
+# numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
+# fork, and the batch runner's local workers are forked processes
+numba.config.THREADING_LAYER = "workqueue"
+
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def _table_row(rows, n_half, h, index, alpha):
+    """The table row of one section at one angle, the position in its interval and whether
+    the angle is negative (its mirrored curve), as `tunnel.sections.tables.SectionSet._locate`."""
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    x = abs(r)
+    u = x / h
+    j = min(math.floor(u), n_half - 1)
+    s = u - j
+    neg = r < 0.0
+    return rows[index * (2 * n_half) + (n_half if neg else 0) + int(j)], s, neg
+
+
+@njit(cache=True)
+def section_at(rows, n_half, h, index, alpha):
+    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
+    c, s, neg = _table_row(rows, n_half, h, index, alpha)
+    cl_t = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+    dcl = c[4] + s * (c[5] + s * c[6])
+    cd = c[7] + s * (c[8] + s * (c[9] + s * c[10]))
+    cm_t = c[11] + s * (c[12] + s * (c[13] + s * c[14]))
+    if neg:
+        return -cl_t, dcl, cd, -cm_t
+    return cl_t, dcl, cd, cm_t
+
+
+@njit(cache=True)
+def _section_d2(rows, n_half, h, index, alpha):
+    """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.tables.SectionSet.curvature`)."""
+    c, s, neg = _table_row(rows, n_half, h, index, alpha)
+    d2 = (c[5] + 2.0 * s * c[6]) / h
+    return -d2 if neg else d2
+
+
+@njit(cache=True)
+def _stall_slope(reg, i, alpha, cl, dcl, d2):
+    """The regularised model's post-stall slope m and dm/dalpha at panel i
+    (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
+    alpha_stall_neg, cl there."""
+    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
+    sec = 0.0
+    dsec = 0.0
+    if r > reg[i, 1]:
+        da = r - reg[i, 1]
+        sec = (cl - reg[i, 2]) / da
+        dsec = (dcl - sec) / da
+    elif r < reg[i, 3]:
+        da = r - reg[i, 3]
+        sec = (cl - reg[i, 4]) / da
+        dsec = (dcl - sec) / da
+    if -dcl >= -sec:
+        m = -dcl
+        dm = -d2
+    else:
+        m = -sec
+        dm = -dsec
+    if m > 0.0:
+        return m, dm
+    return 0.0, 0.0
+
+
+@njit(cache=True)
+def _second_difference(gamma, nbr, nbc, i):
+    """The regularised model's spanwise second difference of Gamma at panel i
+    (`lifting_line._Evaluator._second_difference`)."""
+    left = gamma[nbr[i, 0]] - gamma[i] if nbr[i, 0] >= 0 else 0.0
+    right = gamma[nbr[i, 1]] - gamma[i] if nbr[i, 1] >= 0 else 0.0
+    return nbc[i, 0] * left + nbc[i, 1] * right
+
+
+@njit(cache=True)
+def _wrap(a):
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+@njit(cache=True)
+def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+              f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc):
+    n = g.shape[0]
+    for j in range(n):
+        gamma[j] = g[j] * scale[j]
+    for i in range(n):
+        for k in range(3):
+            acc = 0.0
+            for p in range(pairs.shape[0]):
+                left = pairs[p, 0]
+                right = pairs[p, 1]
+                acc += A[i, left, k] * gamma[left] + A[i, right, k] * gamma[right]
+            for q in range(singles.shape[0]):
+                s = singles[q]
+                acc += A[i, s, k] * gamma[s]
+            V[i, k] = vfix[i, k] + acc
+    worst = 0.0
+    for i in range(n):
+        uc[i] = -(V[i, 0] * cdir[i, 0] + V[i, 1] * cdir[i, 1] + V[i, 2] * cdir[i, 2])
+        un[i] = V[i, 0] * nrm[i, 0] + V[i, 1] * nrm[i, 1] + V[i, 2] * nrm[i, 2]
+        vn[i] = math.sqrt(uc[i] * uc[i] + un[i] * un[i])
+        c, d, _, _ = section_at(rows, n_half, h, sec[i], alpha[i])
+        cl[i] = c
+        dcl[i] = d
+        f[i] = g[i] - vn[i] * c / vref
+        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
+    if kreg > 0.0:
+        # the regularised stall model's smoothing, only past the stall, in F1 and in the
+        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
+        for i in range(n):
+            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+            mu = kreg * reg[i, 0] * m
+            if mu > 0.0:
+                t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+                f[i] = f[i] - t
+                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i]))
+                                 - math.atan2(un[i], uc[i]))
+    for m in range(2 * n):
+        a = abs(f[m])
+        if not a <= worst:
+            worst = a if a == a else np.inf
+    return worst
+
+
+@njit(cache=True)
+def _influence_dots(A, cdir, nrm, ac, an):
+    """d uc_i / d Gamma_j and d un_i / d Gamma_j (the same for every Newton iteration of a step)."""
+    n = ac.shape[0]
+    for i in range(n):
+        for j in range(n):
+            ac[i, j] = -(A[i, j, 0] * cdir[i, 0] + A[i, j, 1] * cdir[i, 1] + A[i, j, 2] * cdir[i, 2])
+            an[i, j] = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
+
+
+@njit(cache=True)
+def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
+              h):
+    n = uc.shape[0]
+    for i in range(n):
+        for j in range(n):
+            dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+            datan = (uc[i] * an[i, j] - un[i] * ac[i, j]) / (vn[i] * vn[i]) * scale[j]
+            J[i, j] = (1.0 if i == j else 0.0) - (cl[i] / vref) * dvn
+            J[i, n + j] = 0.0
+            J[n + i, j] = -datan
+            J[n + i, n + j] = 0.0
+        J[i, n + i] = -vn[i] * dcl[i] / vref
+        J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
+    if kreg > 0.0:
+        # `lifting_line.Evaluator._smoothing_jacobian`
+        for i in range(n):
+            d2 = _section_d2(rows, n_half, h, sec[i], alpha[i])
+            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+            mu = kreg * reg[i, 0] * m
+            if mu > 0.0:
+                q = vref / (TWO_PI * vn[i])
+                D = _second_difference(gamma, nbr, nbc, i)
+                t = mu * D / scale[i]
+                for j in range(n):
+                    dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+                    J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
+                for side in range(2):
+                    j = nbr[i, side]
+                    if j >= 0:
+                        J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
+                        J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
+                J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
+                J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
+                dmu = kreg * reg[i, 0] * dm
+                J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
+                J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+
+
+@njit(cache=True)
+def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                 B, Binv, tol, budget, V, cl, dcl, gamma, kreg, reg, nbr, nbc):
+    """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
+
+    A and vfix may have more rows than panels (the step's midpoints follow the
+    control points); only the first n are read."""
+    n = g.shape[0]
+    f = np.empty(2 * n)
+    uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
+    res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc)
+    if res <= tol:
+        return res, 0, False
+    ac = np.empty((n, n)); an = np.empty((n, n))
+    _influence_dots(A, cdir, nrm, ac, an)
+    J = np.empty((2 * n, 2 * n))
+    gt = np.empty(n); at = np.empty(n); ft = np.empty(2 * n)
+    Vt = np.empty((n, 3)); uct = np.empty(n); unt = np.empty(n); vnt = np.empty(n)
+    clt = np.empty(n); dclt = np.empty(n); gamt = np.empty(n)
+    its = 0
+    mus = np.array([1e-6, 1e-4, 1e-2, 1e-1, 1.0, 10.0, 100.0])
+    for _ in range(budget):
+        if res <= tol:
+            return res, its, False
+        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
+                  h)
+        Jb = np.dot(np.dot(B, J), Binv)
+        rhs = -np.dot(B, f)
+        step_b = np.linalg.solve(Jb, rhs)
+        step = np.dot(Binv, step_b)
+        lam = 1.0
+        accepted = False
+        for _ls in range(12):
+            for j in range(n):
+                gt[j] = g[j] + lam * step[j]
+                at[j] = alpha[j] + lam * step[n + j]
+            nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                             ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
+            if nres < res or nres <= tol:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            JtJ = np.dot(Jb.T, Jb)
+            Jtf = np.dot(Jb.T, rhs)
+            sc = 0.0
+            for m in range(2 * n):
+                sc += JtJ[m, m]
+            sc /= 2 * n
+            for mu in mus:
+                M = JtJ.copy()
+                for m in range(2 * n):
+                    M[m, m] += mu * sc
+                st = np.dot(Binv, np.linalg.solve(M, Jtf))
+                for j in range(n):
+                    gt[j] = g[j] + st[j]
+                    at[j] = alpha[j] + st[n + j]
+                nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs,
+                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
+                if nres < res:
+                    accepted = True
+                    break
+        its += 1
+        if not accepted:
+            return res, its, True
+        g[:] = gt; alpha[:] = at; f[:] = ft; V[:, :] = Vt
+        uc[:] = uct; un[:] = unt; vn[:] = vnt; cl[:] = clt; dcl[:] = dclt; gamma[:] = gamt
+        res = nres
+    return res, its, False
+
+
+@njit(cache=True)
+def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
+    if not active[c]:
+        return
+    r, it, st = newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
+                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
+                             kreg, reg, nbr, nbc)
+    res[c] = r
+    iterations[c] += it
+    stuck[c] = st
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
+    """`newton_case` for every active case (arrays with a leading case axis, updated in place).
+
+    Cases run in parallel; each writes only its own rows, so the result does not
+    depend on the number of threads or their scheduling."""
+    for c in prange(g.shape[0]):
+        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)
+
+
+@njit(cache=True, nogil=True)
+def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr,
+                        nbc):
+    """`newton_batch` in one thread (small batches, where starting the threads costs more
+    than they save); the same results."""
+    for c in range(g.shape[0]):
+        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
+                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)

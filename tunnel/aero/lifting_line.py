@@ -1,0 +1,546 @@
+"""The nonlinear lifting-line system of one time step, and its solver.
+
+Unknowns per panel i (theory.md section 2): the circulation Gamma_i and the
+effective angle of attack alpha_i.  With V_i the relative air velocity at the
+control point (75 % chord), which is the kinematic part plus the velocity
+induced by the whole vortex system *including the bound vortices*
+(Piszkin & Levinsky 1976),
+
+    F1_i = Gamma_i - 1/2 c_i |V_N,i| cl_i(alpha_i)                    (eq. 4)
+    F2_i = alpha_i - cl_i(alpha_i) / (2 pi) - atan2(V_i.n_i, -V_i.c_i)
+
+where the second term of F2 adds back the panel's own two-dimensional
+self-induced angle Gamma/(pi c V_N) = cl/(2 pi), so that the section curve
+(which already contains it) is not counted twice.  The velocity is linear in
+the current circulations, V_i = V_fixed,i + sum_j A_ij Gamma_j, with A_ij
+the influence of panel j's bound ring (bound vortex, trailing legs to the
+shedding line and the newest shed segment) at control point i.
+
+With the regularised stall model (`PanelSystem.build(..., stall_model=
+"regularised")`, docs/theory.md section 2) F1 carries a spanwise smoothing
+term that acts only past the stall,
+
+    F1_i -= mu_i (D Gamma)_i / (1/2 c_i v_ref),
+
+its coefficient mu and the second difference D defined in `tunnel.aero.stall_model`; F2's
+own induced angle then carries the term too, mu_i (D Gamma)_i / (pi c_i |V_N,i|)
+(`Evaluator._smoothed`), so that it stays Gamma_i / (pi c_i |V_N,i|).
+
+With separation memory (``memory``: a `tunnel.aero.dynamic_stall.StepMemory`) the
+section lift cl_i and its slope are those of the separation point advanced with
+the step (`tunnel.aero.dynamic_stall.SeparationLag.section_lift`: the new cl and its
+total derivative d cl / d alpha_i), in F1, F2, the Jacobian and the relaxation
+alike; the smoothing coefficient keeps the table's slope and is a state of the
+step, relaxed with the separation lag from the angles before it
+(`tunnel.aero.stall_model.memory_coefficient`, `Evaluator.step_coefficient`).  Under the spread
+stall model the lag's input is the shared separation point, so the lagged lift too depends on
+every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton
+does not know the lag: with memory the numpy Newton runs.
+
+Newton's method with the analytic Jacobian and a backtracking line search
+solves the 2N equations; a case that does not converge falls back to an
+under-relaxed fixed-point iteration (the classical lifting-line iteration)
+and is then polished by Newton again.  Every case returns whether it
+converged, its residual (max-norm over F1 / (c V_ref / 2) in lift-coefficient
+units and F2 in radians) and the iterations used.
+
+The linear solve is done in a mirror-adapted basis (sums and differences of
+mirror-image panels), in which a mirror-symmetric state has an exactly
+block-diagonal Jacobian and an exactly zero antisymmetric residual; the
+Newton step then keeps the symmetry bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tunnel.aero.blas import one_blas_thread
+from tunnel.aero.induction import mirror_sum
+from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
+from tunnel.aero.stall_model import (STALL_MODELS, SMOOTHING_K, SeparationSpread, smoothing_arguments,
+                                smoothing_coefficient, spanwise_neighbours, spread_lift, stall_points)
+
+TWO_PI = 2.0 * np.pi
+
+@dataclass(frozen=True)
+class LiftingLineSolution:
+    """Solution of one step for every case.
+
+    circulation : (n_cases, n) [length^2/time]
+    alpha_eff : (n_cases, n) [rad]
+    lift_coefficient, lift_slope : (n_cases, n) section cl and dcl/dalpha [1/rad]
+    velocity : (n_cases, n, 3) relative air velocity at the control points, body axes
+    converged : (n_cases,) bool
+    residual : (n_cases,) max-norm of the scaled residual
+    iterations : (n_cases,) int, Newton plus relaxation iterations
+    """
+
+    circulation: np.ndarray
+    alpha_eff: np.ndarray
+    lift_coefficient: np.ndarray
+    lift_slope: np.ndarray
+    velocity: np.ndarray
+    converged: np.ndarray
+    residual: np.ndarray
+    iterations: np.ndarray
+
+
+@dataclass(frozen=True)
+class PanelSystem:
+    """The per-geometry constants of the lifting-line system (body axes).
+
+    chord_dir, normal : (n, 3); chord : (n,); section : (n,) int
+    sections : a `tunnel.sections.tables.SectionSet`
+    pairs, singles : mirror pairs (n_pairs, 2) and the other panels
+    basis, basis_inv : (2n, 2n) mirror-adapted basis of the unknowns
+    smoothing : k of the regularised stall model (0.0: the paper's model)
+    chord2 : (n,) chord squared
+    neighbour : (n, 2) int, the panel's spanwise neighbours on its surface (-1: none)
+    neighbour_coef : (n, 2) 1 / (d w_i), d the distance between the panels' mid-spans
+        (the mean of their widths), w_i the panel's width (0 where there is no neighbour)
+    stall : (n, 4) each panel's section stall points: alpha_stall_pos, cl there,
+        alpha_stall_neg, cl there [rad, -] (the regularised model's secant slope)
+    spread : the spread model's `tunnel.aero.stall_model.SeparationSpread`, or None
+    """
+
+    chord_dir: np.ndarray
+    normal: np.ndarray
+    chord: np.ndarray
+    section: np.ndarray
+    sections: object
+    pairs: np.ndarray
+    singles: np.ndarray
+    basis: np.ndarray
+    basis_inv: np.ndarray
+    smoothing: float = 0.0
+    chord2: np.ndarray | None = None
+    neighbour: np.ndarray | None = None
+    neighbour_coef: np.ndarray | None = None
+    stall: np.ndarray | None = None
+    spread: SeparationSpread | None = None
+
+    @classmethod
+    def build(cls, lattice, sections, stall_model: str = "paper") -> "PanelSystem":
+        if stall_model not in STALL_MODELS:
+            raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
+        n = lattice.n_panels
+        rows = []
+        for left, right in lattice.pairs:
+            s = np.zeros(n); s[left] = 1.0; s[right] = 1.0
+            d = np.zeros(n); d[left] = 1.0; d[right] = -1.0
+            rows += [s, d]
+        for i in np.concatenate([lattice.in_plane, lattice.lone]).astype(int):
+            e = np.zeros(n); e[i] = 1.0
+            rows.append(e)
+        t = np.array(rows)
+        basis = np.zeros((2 * n, 2 * n))
+        basis[:n, :n] = t
+        basis[n:, n:] = t
+        singles = np.concatenate([lattice.in_plane, lattice.lone]).astype(int)
+        neighbour, coef = spanwise_neighbours(lattice)
+        k = SMOOTHING_K if stall_model == "regularised" else 0.0
+        stall = stall_points(sections, lattice.section)
+        spread = SeparationSpread(lattice, sections, stall) if stall_model == "spread" else None
+        return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
+                   lattice.pairs, singles, basis, np.linalg.inv(basis), k,
+                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef, stall, spread)
+
+
+def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1] + u[..., 2] * v[..., 2]
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % TWO_PI - np.pi
+
+
+class Evaluator:
+    """Residual and Jacobian of the system for a batch of cases."""
+
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
+        self.s = system
+        self.v_fixed = v_fixed          # (C, n, 3)
+        self.A = influence              # (C, n, n, 3)
+        self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
+        self.v_ref = v_ref
+        self.memory = memory            # tunnel.aero.dynamic_stall.StepMemory, or None: the table
+        if regime is not None and (system.spread is None or memory is not None):
+            raise ValueError("regime: only for the spread stall model without memory")
+        self.regime = regime            # (C, n) the spread model's stall sides held fixed, or None
+
+    def lift(self, alpha, sel=slice(None)):
+        """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
+        table's, or with memory the lift of the separation point advanced with the step
+        and its total derivative."""
+        if self.memory is None:
+            if self.s.spread is not None:
+                return spread_lift(self.s, alpha, regime=self._held(sel))
+            cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
+            return cl, dcl
+        cl, dcl, _ = self.memory.section_lift(alpha, sel)
+        return cl, dcl
+
+    def _held(self, sel):
+        """The held stall sides of cases ``sel`` (`tunnel.aero.stall_model.regimes`), or None."""
+        return None if self.regime is None else self.regime[sel]
+
+    def velocity(self, gamma, sel=slice(None)):
+        A = self.A[sel]
+        return self.v_fixed[sel] + mirror_sum(A * gamma[:, None, :, None], 2, self.s.pairs, self.s.singles)
+
+    def residual(self, g, alpha, sel=slice(None)):
+        s = self.s
+        gamma = g * self.scale[sel]
+        V = self.velocity(gamma, sel)
+        uc = -_dot3(V, s.chord_dir)
+        un = _dot3(V, s.normal)
+        vn = np.sqrt(uc * uc + un * un)
+        cl, dcl = self.lift(alpha, sel)
+        f1 = g - vn * cl / self.v_ref[sel, None]
+        own = cl / TWO_PI
+        if s.smoothing > 0.0:
+            f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
+        f2 = _wrap(alpha - own - np.arctan2(un, uc))
+        return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
+
+    def second_difference(self, gamma):
+        s = self.s
+        nb, cf = s.neighbour, s.neighbour_coef
+        left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
+        right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
+        return cf[:, 0] * left + cf[:, 1] * right
+
+    def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
+        return smoothing_coefficient(self.s, alpha, cl, dcl, derivative)
+
+    def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
+        """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
+        at the step's angles without memory; with memory the step's own, ``memory.mu``
+        (`memory_coefficient`), a constant of the step like the separation state itself
+        (derivative 0)."""
+        if self.memory is None:
+            return self.smoothing_coefficient(alpha, cl, dcl, derivative)
+        mu = self.memory.mu[sel]
+        return mu, (np.zeros_like(mu) if derivative else None)
+
+    def _smoothed(self, f1, own, alpha, cl, dcl, gamma, vn, sel):
+        """F1 minus the regularised model's smoothing term t, and the panel's own induced
+        angle in F2 with it, only past the stall (elsewhere both are returned bit for bit).
+
+        F2 adds back the angle the panel's own bound vortex induces at its control point,
+        Gamma / (pi c |V_N|).  Without the term F1 makes that cl / 2 pi; with it Gamma is
+        1/2 c |V_N| cl + mu D Gamma, so the angle is cl / 2 pi + t v_ref / (2 pi |V_N|)
+        (docs/theory.md section 2)."""
+        mu, _ = self.step_coefficient(alpha, cl, dcl, sel, derivative=False)
+        on = mu > 0.0
+        if not on.any():
+            return f1, own
+        term = mu * self.second_difference(gamma) / self.scale[sel]
+        return (np.where(on, f1 - term, f1),
+                np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
+
+    def jacobian(self, aux, sel=slice(None), alpha=None):
+        s = self.s
+        V, uc, un, vn, cl, dcl, gamma = aux
+        A = self.A[sel]
+        ac = -_dot3(A, s.chord_dir[None, :, None, :])        # d uc_i / d Gamma_j
+        an = _dot3(A, s.normal[None, :, None, :])            # d un_i / d Gamma_j
+        sc = self.scale[sel][:, None, :]
+        dvn = (uc[..., None] * ac + un[..., None] * an) / vn[..., None] * sc
+        datan = (uc[..., None] * an - un[..., None] * ac) / (vn * vn)[..., None] * sc
+        n = uc.shape[1]
+        eye = np.eye(n)
+        vref = self.v_ref[sel][:, None]
+        J = np.empty((uc.shape[0], 2 * n, 2 * n))
+        J[:, :n, :n] = eye - (cl / vref)[..., None] * dvn
+        J[:, :n, n:] = eye * (-vn * dcl / vref)[..., None]
+        J[:, n:, :n] = -datan
+        J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
+        if s.smoothing > 0.0:
+            self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
+        if s.spread is not None:        # the section lift depends on every panel's angle
+            D = (spread_lift(s, alpha, matrix=True, regime=self._held(sel)) if self.memory is None
+                 else self.memory.section_lift(alpha, sel, matrix=True))[1]
+            J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
+            J[:, n:, n:] = eye - D / TWO_PI
+        return J
+
+    def _smoothing_jacobian(self, J, cl, dcl, gamma, vn, dvn, alpha, sel):
+        """Add the smoothing term's derivatives to J (in place): in F1 and, through the own
+        induced angle t v_ref / (2 pi |V_N|), in F2; d/dg through the second difference
+        (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
+        s = self.s
+        mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)     # (C, n)
+        rows_c, rows_i = np.nonzero(mu > 0.0)
+        if rows_c.size == 0:
+            return
+        n = dcl.shape[1]
+        scale = self.scale[sel]
+        vref = self.v_ref[sel]
+        D = self.second_difference(gamma)
+        cf = s.neighbour_coef
+        for c, i in zip(rows_c, rows_i):
+            m = mu[c, i]
+            q = vref[c] / (TWO_PI * vn[c, i])              # d(own angle) / dt
+            t = m * D[c, i] / scale[c, i]
+            J[c, n + i, :n] += (t * q / vn[c, i]) * dvn[c, i]
+            for side in range(2):
+                j = s.neighbour[i, side]
+                if j >= 0:
+                    J[c, i, j] -= m * cf[i, side] * scale[c, j] / scale[c, i]
+                    J[c, n + i, j] -= q * m * cf[i, side] * scale[c, j] / scale[c, i]
+            J[c, i, i] += m * (cf[i, 0] + cf[i, 1])       # the sides' sum: the same bits either way round
+            J[c, n + i, i] += q * m * (cf[i, 0] + cf[i, 1])
+            J[c, i, n + i] -= dmu[c, i] * D[c, i] / scale[c, i]
+            J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
+
+
+def _norm(f1, f2):
+    return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
+
+
+def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray,
+          alpha_guess: np.ndarray, gamma_guess: np.ndarray, *, tolerance: float = 1e-10,
+          max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15,
+          memory=None, regime=None) -> LiftingLineSolution:
+    """Solve the nonlinear lifting-line system of one step for a batch of cases.
+
+    Parameters
+    ----------
+    system : PanelSystem
+    v_fixed : ndarray, shape (n_cases, n, 3)
+        Relative air velocity at the control points from the motion and the
+        already-shed wake, body axes [length/time].
+    influence : ndarray, shape (n_cases, n, n, 3)
+        Velocity at control point i per unit circulation of panel j's bound
+        ring, body axes [1/length].
+    v_ref : ndarray, shape (n_cases,)
+        Reference speed scaling the circulation residual [length/time].
+    alpha_guess, gamma_guess : ndarray, shape (n_cases, n)
+        Starting guess [rad], [length^2/time].
+    tolerance : float
+        Convergence bound on the residual max-norm.
+    memory : tunnel.aero.dynamic_stall.StepMemory or None
+        The separation state before the step (n_cases rows): the section lift with
+        memory, solved on the numpy path.  None: the table.
+    regime : ndarray, shape (n_cases, n), int8, or None
+        The spread model's side of the stalls of each panel, held fixed
+        (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
+    """
+    with one_blas_thread():
+        return _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton,
+                      max_relaxation, relaxation, memory, regime)
+
+
+def _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton, max_relaxation,
+           relaxation, memory, regime) -> LiftingLineSolution:
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
+    g = gamma_guess / ev.scale
+    alpha = np.array(alpha_guess, dtype=float)
+    n_cases, n = alpha.shape
+    iterations = np.zeros(n_cases, dtype=int)
+    if compiled() is not None and memory is None and system.spread is None:   # the compiled Newton evaluates it
+        f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
+        aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
+        res = np.full(n_cases, np.inf)
+    else:
+        f1, f2, aux = ev.residual(g, alpha)
+        res = _norm(f1, f2)
+    state = [g, alpha, f1, f2, aux, res]
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None)
+
+
+def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray, g, alpha, V, cl,
+           dcl, gamma, res, iterations, *, tolerance: float = 1e-10, max_newton: int = 30, max_relaxation: int = 400,
+           relaxation: float = 0.15) -> LiftingLineSolution:
+    """`solve` after its first compiled Newton pass, run elsewhere (the fused step
+    kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
+    circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess.
+    """
+    if np.all(res <= tolerance):
+        return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    n_cases, n = alpha.shape
+    f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
+    aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
+    state = [g, alpha, f1, f2, aux, res]
+    failed = np.nonzero(~(res <= tolerance))[0]
+    with one_blas_thread():
+        return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
+
+
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
+    """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
+    cases the first Newton pass left, when it has already run."""
+    # a case thrown far off (a flip of the branch search that diverges) overflows in its own
+    # rows; the iteration judges those by their residual (non-finite: not converged), so the
+    # floating-point warnings would only be noise on the user's terminal
+    with np.errstate(over="ignore", invalid="ignore"):
+        for attempt in range(3):
+            if attempt or failed is None:
+                failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+            if failed.size == 0:
+                break
+            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
+    g, alpha, f1, f2, aux, res = state
+    V, uc, un, vn, cl, dcl, gamma = aux
+    return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
+
+
+def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    # the compiled Newton knows the table's lift only (neither memory nor the spread model's)
+    mod = compiled() if ev.memory is None and system.spread is None else None
+    if mod is not None:
+        try:
+            return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)
+        except np.linalg.LinAlgError:
+            # a singular Jacobian: the numpy path (least squares) continues from the current state
+            state[2], state[3], state[4] = ev.residual(state[0], state[1])
+            state[5][:] = _norm(state[2], state[3])
+    return _newton_numpy(ev, system, state, iterations, tolerance, budget)
+
+
+def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    """`_newton_numpy`, compiled case by case (same iteration, same results to round-off)."""
+    from tunnel.sections import tables as sec
+
+    g, alpha, f1, f2, aux, res = state
+    V, uc, un, vn, cl, dcl, gamma = aux
+    active = ~(res <= tolerance)
+    if not active.any():
+        return np.zeros(0, dtype=int)
+    stuck = np.zeros(len(res), dtype=bool)
+    its = iterations.astype(np.int64)
+    secs = system.sections
+    n = alpha.shape[1]
+    batch = compiled.newton_batch if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK) \
+        else compiled.newton_batch_serial
+    batch(
+        g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
+        system.normal, system.section.astype(np.int64), secs.rows, sec.TABLE_POINTS, sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
+        system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck,
+        *smoothing_arguments(system))
+    iterations[:] = its
+    return np.nonzero(~(res <= tolerance))[0]
+
+
+def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    """Damped Newton on the cases not yet converged; returns those it could not finish.
+
+    A case whose line search finds no decrease of the residual along the
+    Newton direction (12 halvings) is left for the relaxation fallback.
+    """
+    g, alpha, f1, f2, aux, res = state
+    n = alpha.shape[1]
+    B, Binv = system.basis, system.basis_inv
+    stuck = np.zeros(len(res), dtype=bool)
+    for _ in range(budget):
+        active = np.nonzero(~(res <= tolerance) & ~stuck)[0]
+        if active.size == 0:
+            break
+        sub_aux = tuple(x[active] for x in aux)
+        J = ev.jacobian(sub_aux, active, alpha[active])
+        F = np.concatenate([f1[active], f2[active]], axis=1)
+        Jb = B @ J @ Binv
+        rhs = -_rowwise(F, B.T)
+        try:
+            step_b = np.linalg.solve(Jb, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            step_b = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(Jb, rhs)])
+        step = _rowwise(step_b, Binv.T)
+        dg, da = step[:, :n], step[:, n:]
+        lam = np.ones(active.size)
+        pending = np.ones(active.size, dtype=bool)
+        old = res[active]
+        for _ls in range(12):
+            idx = np.nonzero(pending)[0]
+            rows = active[idx]
+            gn = g[rows] + lam[idx, None] * dg[idx]
+            an = alpha[rows] + lam[idx, None] * da[idx]
+            nf1, nf2, naux = ev.residual(gn, an, rows)
+            nres = _norm(nf1, nf2)
+            ok = (nres < old[idx]) | (nres <= tolerance)
+            _accept(state, rows, ok, gn, an, nf1, nf2, naux, nres)
+            pending[idx[ok]] = False
+            if not pending.any():
+                break
+            lam[idx[~ok]] *= 0.5
+        if pending.any():
+            # no decrease along the Newton direction (near a fold of the solution
+            # branches): Levenberg-Marquardt steps, from Newton-like to gradient-like
+            idx = np.nonzero(pending)[0]
+            rows = active[idx]
+            Jp, Fp = Jb[idx], rhs[idx]
+            JtJ = np.swapaxes(Jp, 1, 2) @ Jp
+            Jtf = (np.swapaxes(Jp, 1, 2) @ Fp[..., None])[..., 0]
+            scale = np.einsum("cii->c", JtJ) / JtJ.shape[1]
+            eye = np.eye(JtJ.shape[1])
+            for mu in (1e-6, 1e-4, 1e-2, 1e-1, 1.0, 10.0, 100.0):
+                if idx.size == 0:
+                    break
+                sb = np.linalg.solve(JtJ + (mu * scale)[:, None, None] * eye, Jtf[..., None])[..., 0]
+                st = _rowwise(sb, Binv.T)
+                gn, an = g[rows] + st[:, :n], alpha[rows] + st[:, n:]
+                nf1, nf2, naux = ev.residual(gn, an, rows)
+                nres = _norm(nf1, nf2)
+                ok = nres < res[rows]
+                _accept(state, rows, ok, gn, an, nf1, nf2, naux, nres)
+                pending[idx[ok]] = False
+                keep = ~ok
+                idx, rows, JtJ, Jtf, scale = idx[keep], rows[keep], JtJ[keep], Jtf[keep], scale[keep]
+        stuck[active[pending]] = True
+        iterations[active] += 1
+    return np.nonzero(~(res <= tolerance))[0]
+
+
+def _rowwise(X, M):
+    """Each row of ``X`` (C, k) times ``M`` (k, m), one product per case: a (C, k) @ (k, m)
+    product's rows depend at round-off on C (BLAS takes other kernels for other shapes),
+    and a case's solution must not depend on the cases solved beside it."""
+    return (X[:, None, :] @ M)[:, 0, :]
+
+
+def _accept(state, rows, ok, g_new, alpha_new, f1_new, f2_new, aux_new, res_new) -> None:
+    """Write the trial point of cases ``rows[ok]`` into ``state`` (in place)."""
+    g, alpha, f1, f2, aux, res = state
+    acc = rows[ok]
+    g[acc], alpha[acc], f1[acc], f2[acc], res[acc] = g_new[ok], alpha_new[ok], f1_new[ok], f2_new[ok], res_new[ok]
+    for x, y in zip(aux, aux_new):
+        x[acc] = y[ok]
+
+
+def _relax(ev, system, state, iterations, which, n_iter, omega):
+    """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
+
+    Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
+    1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), each case
+    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  Each
+    case stops on its own, so its result does not depend on the cases relaxed
+    beside it.  Updates ``state`` in place, for Newton to polish (or to report
+    unconverged).
+    """
+    g, alpha, f1, f2, aux, res = state
+    sel = which
+    gs, als = g[sel].copy(), alpha[sel].copy()
+    live = np.arange(len(sel))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(n_iter):
+            rows = sel[live]
+            nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
+            V, uc, un, vn, cl, dcl, gamma = naux
+            a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
+            gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
+            als[live] = a_new
+            iterations[rows] += 1
+            live = live[~(_norm(nf1, nf2) <= 1e-3)]
+            if live.size == 0:
+                break
+        nf1, nf2, naux = ev.residual(gs, als, sel)
+    nres = _norm(nf1, nf2)
+    # a case the iteration has thrown out of range (not finite) stays where Newton left it
+    _accept(state, sel, np.isfinite(nres), gs, als, nf1, nf2, naux, nres)

@@ -1,0 +1,64 @@
+"""The solver's options: wake length, far wake, vortex core, stall model and Newton controls.
+
+One frozen object, built from the command line, a rig file or a campaign by
+`tunnel.config.rigs.solver_options`, and recorded in every result file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tunnel.aero import dynamic_stall, stall_model
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Options of the aerodynamic solver.
+
+    wake_chords : float
+        Retained wake length, in reference chords (paper: about 4 chords for
+        1 % accuracy on the wing; the tail needs the wing wake beyond itself).
+    far_wake : {"closure", "truncate"}
+        Close the retained wake with semi-infinite trailing legs, or not.
+    keep_whole_wake : bool
+        Never drop wake rings (2-D verification runs).
+    core_radius : float or None
+        Vortex core radius in reference chords (0 allowed: the singular law);
+        None takes the model, `default_core_radius` (trailing-edge
+        boundary-layer thickness, capped by a fraction of the panel width).
+    stall_model : {"paper", "regularised", "spread"}
+        The paper's lifting line, the one regularised on the chord above the
+        stall, or the one whose separation past the stall is shared along the
+        span over half a chord (`tunnel.aero.stall_model`, docs/theory.md section 2).
+    separation : {"static", "memory"}
+        The section lift from the table (the flow separation in equilibrium with
+        the angle), or with the one-state separation lag of `tunnel.aero.dynamic_stall`
+        in every unsteady step (docs/theory.md section 2, "Separation with
+        memory"); memory takes the numpy Newton path.
+    tolerance, max_newton, max_relaxation : solver controls.
+    """
+
+    wake_chords: float = 8.0
+    far_wake: str = "closure"
+    keep_whole_wake: bool = False
+    core_radius: float | None = None
+    tolerance: float = 1e-10
+    max_newton: int = 30
+    max_relaxation: int = 400
+    stall_model: str = "paper"
+    separation: str = "static"
+
+    def __post_init__(self):
+        if self.far_wake not in ("closure", "truncate"):
+            raise ValueError(f"far_wake: must be 'closure' or 'truncate' (got {self.far_wake!r})")
+        if not self.wake_chords > 0:
+            raise ValueError(f"wake_chords: must be > 0 (got {self.wake_chords})")
+        if self.core_radius is not None and not (math.isfinite(self.core_radius) and self.core_radius >= 0):
+            raise ValueError(f"core_radius: must be 'auto' or a finite number >= 0 (got {self.core_radius})")
+        if self.stall_model not in stall_model.STALL_MODELS:
+            raise ValueError(f"stall_model: must be one of {', '.join(stall_model.STALL_MODELS)} "
+                             f"(got {self.stall_model!r})")
+        if self.separation not in dynamic_stall.SEPARATIONS:
+            raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "
+                             f"(got {self.separation!r})")

@@ -1,0 +1,291 @@
+"""The resource estimate of a run: memory and work, before it starts.
+
+A run's size follows from four numbers: the panel count ``n``, the number of
+cases ``C`` marched together, the number of time samples ``S`` (steps + 1)
+and the number of wake rows ``R`` retained behind each panel.  From the
+arrays the solver holds (docs/theory.md section 10, "Resource estimate"):
+
+* the panel system's change of basis and its inverse, (2n, 2n) each, plus
+  the inversion's copy: ``96 n^2`` bytes;
+* one step's influence matrices, (C, 2n, n, 3) floats, and the Newton
+  Jacobian, (2n, 2n) per thread: ``48 C n^2 + 32 n^2 T`` bytes;
+* the wake: its nodes (C, R, n, 2, 3) twice (the old and the new row set
+  while a row is shed), its strengths and the compiled step's per-line
+  data (about the same size as the nodes): ``160 C R n`` bytes;
+* the recorded history: circulation, effective angle and lift coefficient
+  (floats) and the stall flag (a byte) per panel, case and sample, held
+  three times at the peak (the step lists, the stacked arrays and the
+  per-case records): ``75 C S n`` bytes;
+* without the compiled kernels (``TUNNEL_NUMBA=0``), the steady start's
+  per-row influence, (C, 2n, R, n, 3) floats: ``48 C R n^2`` bytes;
+* the interpreter with numpy, numba, h5py and matplotlib loaded: a fixed
+  ``BASE_BYTES``.
+
+Work is counted in segment-point evaluations (one Biot-Savart evaluation of
+one straight vortex segment at one point, about `SEGMENT_MULTIPLY_ADDS`
+multiply-adds in `tunnel.aero.kernels._compiled_induction.segment` with its corner) and has two
+terms, per step and case (times ``C S``):
+
+* induction: 2n points (control points and load points) see 4n bound
+  segments, 4n segments per wake row and one closure row, ``8 n^2 (R + 2)``;
+* the Newton solve of the 2n equations, ``NEWTON_ITERATIONS`` iterations,
+  each the change of basis of the (2n, 2n) Jacobian (two dense products,
+  ``16 n^3`` multiply-adds) and its LU solve (``(2n)^3 / 3``): ``56/3 n^3``
+  multiply-adds, counted as ``56/3 n^3 / SEGMENT_MULTIPLY_ADDS``
+  evaluations, about ``0.47 n^3``.  It is the larger term from about
+  n = 17 (R + 2) / I panels on: a many-panel steady solve is Newton work.
+
+`check` refuses a run whose memory estimate exceeds what the machine has
+available (`available_memory`), naming the option that drives the largest
+term, and warns above a work threshold (`DEFAULT_MAX_WORK`, raised with
+``tunnel --max-work N``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+__all__ = ["Estimate", "estimate", "available_memory", "check", "ResourceError", "format_bytes",
+           "DEFAULT_MAX_WORK", "BASE_BYTES", "NEWTON_ITERATIONS", "SEGMENT_MULTIPLY_ADDS", "oscillation_estimate", "static_estimate", "flight_estimate"]
+
+#: The interpreter with the package's libraries loaded (numpy, numba and its compiled kernels,
+#: h5py): peak resident size of `tunnel static specimens/basic_wing.toml --alpha 4 --direction up
+#: --no-png`, 193 MiB on the reference machine, rounded up.
+BASE_BYTES = 200 * 2**20
+
+#: Multiply-adds of one segment-point evaluation: `tunnel.aero.kernels._compiled_induction.segment` (cross and dot
+#: products, norms, core factor, the on-line test: 28 products and a division) and its share of
+#: the corner normalisation (one corner per evaluation in a ring: 3 products, a square root and
+#: 3 divisions), a division or a square root counted as two: about 40.
+SEGMENT_MULTIPLY_ADDS = 40.0
+
+#: Newton iterations per step and case counted: attached-flow steps converge in 2-5 (the
+#: ``solver`` column of the run summaries; tolerance 1e-10 from the previous step's solution).
+#: Steps at and past the stall take more, so there the count is a lower bound.
+NEWTON_ITERATIONS = 4
+
+#: Work above which a run is warned about [segment-point evaluations]: about 200 times the main
+#: job's 5.4e7 (which runs in about 3 s); at the 1e8 per second seen on the reference machine
+#: with large wakes, a run of a few minutes or more.
+DEFAULT_MAX_WORK = 1e10
+
+
+class ResourceError(Exception):
+    """A run that would not fit in the machine's memory (one line naming the option)."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Memory [bytes] and work [segment-point evaluations] of a run, with its inputs.
+
+    ``terms`` holds the memory of each part (bytes); ``drivers`` maps each
+    term to the options that scale it, as (option, value, reference value,
+    exponent): the option whose value is furthest above its reference (in
+    the direction that grows the term) is the one named when the run is
+    refused.
+    """
+
+    panels: int
+    cases: int
+    samples: int
+    wake_rows: int
+    memory: float
+    work: float
+    terms: dict = field(default_factory=dict)
+    drivers: dict = field(default_factory=dict)
+    work_terms: dict = field(default_factory=dict)     # "induction", "newton" [evaluations]
+
+    def summary(self) -> str:
+        return (f"{self.panels} panels x {self.cases} case(s) x {self.samples} step(s), "
+                f"{self.wake_rows} wake row(s): about {format_bytes(self.memory)} of memory, "
+                f"{self.work:.2g} segment-point evaluations")
+
+    def largest_term(self) -> str:
+        return max(self.terms, key=self.terms.get)
+
+    def culprit(self) -> str:
+        """The option (or specimen key) most responsible for the largest memory term."""
+        best, score = "", -math.inf
+        for option, value, reference, exponent in self.drivers.get(self.largest_term(), ()):
+            if not (value > 0 and reference > 0):
+                continue
+            s = exponent * math.log(value / reference)
+            if s > score:
+                best, score = option, s
+        return best
+
+
+def format_bytes(n: float) -> str:
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 2**10:.3g} KiB"
+
+
+def _threads() -> int:
+    try:
+        import numba
+
+        return int(numba.config.NUMBA_NUM_THREADS)
+    except Exception:  # noqa: BLE001 - numba missing: one thread
+        return 1
+
+
+def estimate(panels: int, cases: int, samples: int, wake_rows: int, *, drivers: dict | None = None,
+             compiled: bool | None = None) -> Estimate:
+    """The estimate of a run of ``cases`` x ``samples`` steps on ``panels`` panels with
+    ``wake_rows`` retained wake rows (see the module docstring for the terms)."""
+    n, C, S, R = (float(max(0, x)) for x in (panels, cases, samples, wake_rows))
+    if compiled is None:
+        from tunnel.aero import kernels
+
+        compiled = kernels.compiled() is not None
+    terms = {
+        "panel system": 96 * n * n,
+        "influence matrices": 48 * C * n * n + 32 * n * n * _threads(),
+        "wake": 160 * C * R * n,
+        "history": 75 * C * S * n,
+    }
+    if not compiled:
+        terms["steady start (numpy path)"] = 48 * C * R * n * n
+    memory = BASE_BYTES + sum(terms.values())
+    work_terms = {"induction": C * S * 8 * n * n * (R + 2),
+                  "newton": C * S * NEWTON_ITERATIONS * (56.0 / 3.0) * n**3 / SEGMENT_MULTIPLY_ADDS}
+    work = work_terms["induction"] + work_terms["newton"]
+    return Estimate(int(panels), int(cases), int(min(samples, 2**62)), int(min(wake_rows, 2**62)), memory, work,
+                    terms, drivers or {}, work_terms)
+
+
+def _rows(wake_chords: float, chord: float, speed: float, dt: float) -> float:
+    """Wake rows retained (`tunnel.aero.wake.wake_rows`), as a float (no overflow)."""
+    if not (speed > 0 and dt > 0):
+        return math.inf
+    return max(1.0, math.ceil(min(wake_chords * chord / (speed * dt) - 1e-9, 1e300)))
+
+
+def _panels(specimen) -> int:
+    from tunnel.aero.geometry import discretize
+
+    return int(discretize(specimen).n_panels)
+
+
+def _defaults(kind: str):
+    """The rig kind's defaults and the solver's wake length: the scale each option is measured
+    against when the estimate names what makes a run large (their one definitions:
+    `tunnel.config.rigs`, `tunnel.aero.options.SolverOptions`)."""
+    from tunnel.config.rigs import rig_for
+    from tunnel.aero.options import SolverOptions
+
+    return rig_for(kind), SolverOptions().wake_chords
+
+
+def _panel_drivers(specimen, n):
+    key = f"{specimen.source_path or 'specimen'}: surfaces.panels"
+    return [(key, n, 200.0, 1.0)]
+
+
+def oscillation_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
+    """A forced oscillation (`tunnel.rigs.runs.OscillationParameters`, `SolverOptions`)."""
+    n = _panels(specimen) if panels is None else panels
+    C = len(params.alpha_deg)
+    f, spc, cycles, V = params.frequency_hz, params.steps_per_cycle, params.cycles, params.velocity
+    dt = 1.0 / (f * spc) if f > 0 and spc > 0 else 0.0
+    S = cycles * spc + 1
+    R = _rows(options.wake_chords, specimen.reference_chord, V, dt)
+    d, w = _defaults(params.kind)
+    steps = [("--cycles", cycles, d.cycles, 1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+             ("--alpha", C, len(d.alpha_deg), 1)]
+    wake = [("--wake-chords", options.wake_chords, w, 1), ("--frequency", f, d.frequency_hz, 1),
+            ("--velocity", V, d.velocity, -1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+            ("--alpha", C, len(d.alpha_deg), 1)]
+    pd = _panel_drivers(specimen, n)
+    drivers = {"history": steps + pd, "wake": wake + pd, "panel system": pd, "influence matrices": pd + steps[2:],
+               "steady start (numpy path)": wake + pd}
+    return estimate(n, C, S, R, drivers=drivers)
+
+
+def static_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
+    """A static sweep (`tunnel.rigs.runs.StaticParameters`): steady solves, or impulsive starts."""
+    n = _panels(specimen) if panels is None else panels
+    A = len(params.alpha_deg)
+    pd = _panel_drivers(specimen, n)
+    if params.start == "impulsive":
+        C = A
+        S = int(math.ceil(params.impulsive_chords * params.steps_per_chord)) + 1
+        dt = specimen.reference_chord / (params.steps_per_chord * params.velocity)
+        R = _rows(options.wake_chords, specimen.reference_chord, params.velocity, dt)
+    else:
+        C = (2 if params.direction == "both" else 1) * (2 if params.seed == "asymmetric" else 1)
+        S = A
+        R = 1 if options.far_wake == "closure" else _rows(options.wake_chords, specimen.reference_chord, 1.0, 0.25)
+    d, w = _defaults("static")
+    alpha = [("--alpha", A, len(d.alpha_deg), 1)]
+    drivers = {"history": alpha + pd, "wake": [("--wake-chords", options.wake_chords, w, 1)] + alpha + pd,
+               "panel system": pd, "influence matrices": pd + alpha,
+               "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd}
+    return estimate(n, C, S, R, drivers=drivers)
+
+
+def flight_estimate(specimen, man, options, panels: int | None = None) -> Estimate:
+    """A free flight (`tunnel.config.maneuver.Maneuver`): one case, ``duration / dt`` steps."""
+    n = _panels(specimen) if panels is None else panels
+    dt, duration, V = man.dt, man.duration, man.velocity
+    S = (duration / dt if dt > 0 else math.inf) + 1
+    R = _rows(options.wake_chords, specimen.reference_chord, V, dt)
+    pd = _panel_drivers(specimen, n)
+    steps = [("--duration", duration, 10.0, 1), ("--dt", dt, 0.01, -1)]
+    wake = [("--wake-chords", options.wake_chords, 8.0, 1), ("--dt", dt, 0.01, -1),
+            ("maneuver velocity", V, 100.0, -1)]
+    drivers = {"history": steps + pd, "wake": wake + pd, "panel system": pd, "influence matrices": pd,
+               "steady start (numpy path)": wake + pd}
+    return estimate(n, 1, S, R, drivers=drivers)
+
+
+def available_memory() -> float:
+    """Bytes this process can still take: the lesser of the system's available memory
+    (``MemAvailable`` in /proc/meminfo, else the physical memory) and the cgroup's
+    remaining limit (``memory.max`` less ``memory.current``), where they exist."""
+    limits = []
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    limits.append(float(line.split()[1]) * 1024)
+                    break
+    except OSError:
+        pass
+    if not limits:
+        try:
+            limits.append(float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")))
+        except (ValueError, OSError, AttributeError):
+            pass
+    try:
+        with open("/sys/fs/cgroup/memory.max", encoding="ascii") as f:
+            text = f.read().strip()
+        if text != "max":
+            with open("/sys/fs/cgroup/memory.current", encoding="ascii") as f:
+                used = float(f.read().strip())
+            limits.append(float(text) - used)
+    except (OSError, ValueError):
+        pass
+    return min(limits) if limits else math.inf
+
+
+def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | None = None) -> list[str]:
+    """Refuse (`ResourceError`) a run that needs more memory than ``memory`` (default:
+    `available_memory`); return warnings (one line each) for work above ``max_work``."""
+    memory = available_memory() if memory is None else memory
+    if not est.memory <= memory:
+        term = est.largest_term()
+        who = est.culprit() or "the run"
+        raise ResourceError(f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
+                            f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} case(s), "
+                            f"{est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than the "
+                            f"{format_bytes(memory)} available")
+    warnings = []
+    if est.work > max_work:
+        warnings.append(f"this run needs about {est.work:.2g} segment-point evaluations, above the "
+                        f"{max_work:.2g} threshold (it may take long; tunnel --max-work N raises the threshold)")
+    return warnings

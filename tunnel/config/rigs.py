@@ -1,0 +1,425 @@
+"""Run configurations: one frozen, typed object per rig kind, validated by one mechanism.
+
+A configuration holds every parameter of one kind of run, with its default
+written once, here:
+
+* `StaticRig` (``kind = "static"``), `RollOscRig` (``"roll-osc"``) and
+  `PitchOscRig` (``"pitch-osc"``): the constrained-motion rigs.  The committed
+  ``rigs/static.toml``, ``rigs/roll_osc.toml`` and ``rigs/pitch_osc.toml``
+  state the same defaults (``tests/config/test_config.py`` reads both);
+* `FlightRig` (``"free-flight"``): a maneuver file, translated into
+  `tunnel.config.maneuver.Maneuver` by `FlightRig.maneuver` (the scenario defaults
+  are those of `Maneuver`; a file or option states only what it changes).
+
+Every source of values goes through the same pydantic models: a rig or
+maneuver file (`tunnel.io.toml.load_rig`, `tunnel.io.maneuver`), a campaign
+run (`tunnel.campaign.plan`) and command-line options (`tunnel.cli.main`), the last two
+with `override`, the one function that applies changes to a configuration
+and validates the result.  Each rule therefore exists once: finite numbers
+only, velocity and density > 0, amplitude in (0, 90] deg, |beta| <= 90 deg,
+cycles above the discarded ones, at least 8 steps per cycle, the choice lists,
+the unit-system names, altitude inside the atmosphere model.
+
+Rules that need the specimen (the wake row shed per step against the
+retained wake, the reduced frequency) are `assess`: it refuses what the model
+cannot represent and returns notes for values that are legal but outside
+the verified range (docs/validation.md); the runners record those notes in
+the result file (``/rig`` attribute ``outside_verified_range``) and the
+command line prints them.
+
+A problem is a `ConfigError` carrying the key path (``cycles``,
+``alpha_deg[2]``, ``alpha_deg.step``) and a one-line message; the caller
+adds the file or option name.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+
+# re-exported: the validation mechanism every configuration goes through (tunnel.config.validation)
+from tunnel.config.validation import (MAX_ANGLES, ConfigError, SubKeyError, angle_range, angle_values,  # noqa: F401
+                               describe, error_of, key_path, number_text, one_line, parse_angles, validate)
+
+__all__ = ["ConfigError", "StaticRig", "RollOscRig", "PitchOscRig", "FlightRig", "RIGS", "Rig", "override",
+           "validate", "assess", "rig_for", "solver_options", "angle_range", "parse_angles", "describe", "check_altitude",
+           "UNITS", "ALTITUDE_RANGE_M", "MAX_ANGLES", "MAX_REDUCED_FREQUENCY", "VERIFIED_REDUCED_FREQUENCY", "VERIFIED_ROW_CHORDS"]
+
+UNITS = ("ft-slug-s", "m-kg-s")
+
+#: Geopotential altitude range of the atmosphere model (`ambiance`, ISA 1976 to 81 km) [m].
+ALTITUDE_RANGE_M = (-5000.0, 81020.0)
+
+#: Largest chord-based reduced frequency omega c_ref / 2V verified against Theodorsen's C(k)
+#: with a bound (docs/validation.md section 2: k = 0.05, 0.1, 0.2 within 3 %).
+VERIFIED_REDUCED_FREQUENCY = 0.2
+
+#: Largest chord-based reduced frequency the model represents: the shed wave, pi / k chords
+#: long, must be no shorter than the chord, which the lifting line lumps into one element.
+MAX_REDUCED_FREQUENCY = math.pi
+
+#: Largest wake-row spacing V dt / c_ref verified: the Theodorsen check at k = 0.05 with
+#: 40 steps per cycle sheds rows pi / (40 k) = 1.57 chords apart (docs/validation.md section 2).
+VERIFIED_ROW_CHORDS = math.pi / (40 * 0.05)
+
+#: Longest run, as the distance flown in reference chords: the inertial coordinates of the
+#: wing then carry round-off of at most about 1e-10 reference chords, far below any panel
+#: width and below the kernel's on-line threshold (`tunnel.aero.induction.ON_LINE_SIN2`).
+MAX_FLOWN_CHORDS = 1e6
+
+
+# --------------------------------------------------------------------------- value types
+
+Finite = float
+Positive = Annotated[float, Field(gt=0)]
+Angles = Annotated[tuple[float, ...], BeforeValidator(angle_values), Field(min_length=1)]
+Amplitude = Annotated[float, Field(gt=0, le=90)]
+Sideslip = Annotated[float, Field(ge=-90, le=90)]
+AirAngle = Annotated[float, Field(gt=-90, lt=90)]
+Units = Literal["ft-slug-s", "m-kg-s"]
+FarWake = Literal["closure", "truncate"]
+#: `tunnel.aero.options.SolverOptions.stall_model` (None: the solver's default, the paper's model).
+StallModel = Literal["paper", "regularised", "spread"]
+#: `tunnel.aero.options.SolverOptions.separation` (None: the solver's default, the table's lift).
+Separation = Literal["static", "memory"]
+Count = Annotated[int, Field(ge=0)]
+
+
+def _core_radius(value: Any) -> Any:
+    """``core_radius``: "auto" (the model's core: `tunnel.aero.options.SolverOptions` None) or
+    reference chords >= 0; None: not set (auto)."""
+    if value is None or value == "auto":
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"expected 'auto' or a number >= 0 [reference chords] (got {describe(value)})")
+    return float(value)
+
+
+CoreRadius = Annotated[Any, BeforeValidator(_core_radius)]
+
+
+def _dynamic_pressure_ok(velocity: float, density: float) -> None:
+    """The dynamic pressure must be a normal positive float: the coefficients divide by it."""
+    q = 0.5 * density * velocity * velocity
+    if not (math.isfinite(q) and q >= np.finfo(float).tiny):
+        raise ConfigError("velocity", f"the dynamic pressure 0.5 rho V^2 = {q:g} is not a usable number "
+                                      f"(velocity {velocity!r}, density {density!r})")
+
+
+class ConfigModel(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+def _start_stop_step(start: float, stop: float, step: float):
+    return Field(default_factory=lambda: angle_range(start, stop, step))
+
+
+class _Sting(ConfigModel):
+    """What every constrained-motion rig has: the air and the wake.
+
+    ``velocity`` and ``density`` are in ``units``.  Their defaults are written
+    in `tunnel.conventions.RIG_DEFAULT_UNITS` (ft-slug-s, as the committed rig
+    files); a configuration in another system that does not set them gets
+    them converted (`tunnel.conventions.convert`).
+    """
+
+    units: Units = "ft-slug-s"
+    velocity: Positive = 103.0
+    density: Positive = 0.002377
+    wake_chords: Positive | None = None
+    far_wake: FarWake | None = None
+    core_radius: CoreRadius = None
+    stall_model: StallModel | None = None
+    separation: Separation | None = None
+    notes: str | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _defaults_in_units(cls, data):
+        from tunnel.conventions import RIG_DEFAULT_UNITS, convert
+
+        if isinstance(data, dict) and data.get("units", RIG_DEFAULT_UNITS) in UNITS \
+                and data.get("units", RIG_DEFAULT_UNITS) != RIG_DEFAULT_UNITS:
+            data = dict(data)
+            for q in ("velocity", "density"):
+                if q not in data:
+                    data[q] = convert(cls.model_fields[q].default, q, RIG_DEFAULT_UNITS, data["units"])
+        return data
+
+    @model_validator(mode="after")
+    def _pressure(self):
+        _dynamic_pressure_ok(self.velocity, self.density)
+        return self
+
+
+class StaticRig(_Sting):
+    """Static sting sweep: steady solves along alpha, up and/or down, optional steady rates.
+
+    Angles in degrees; ``velocity`` and ``density`` in the specimen's units.
+    ``impulsive_chords`` and ``steps_per_chord`` set the impulsive start
+    (``start = "impulsive"``): distance travelled [c_ref] and time step
+    c_ref / (steps_per_chord V).  ``wake_chords`` / ``far_wake`` None take
+    the solver's defaults (`tunnel.aero.options.SolverOptions`).
+    """
+
+    kind: Literal["static"] = "static"
+    alpha_deg: Angles = _start_stop_step(-4.0, 24.0, 1.0)
+    beta_deg: Sideslip = 0.0
+    direction: Literal["up", "down", "both"] = "both"
+    pb2v: float = 0.0
+    qc2v: float = 0.0
+    rb2v: float = 0.0
+    start: Literal["steady", "impulsive"] = "steady"
+    seed: Literal["symmetric", "asymmetric"] = "symmetric"
+    impulsive_chords: Positive = 20.0
+    steps_per_chord: Annotated[int, Field(ge=1)] = 4
+
+
+class _OscillationRig(_Sting):
+    discard_cycles: Annotated[int, Field(ge=1)] = 1
+    cycles: int = 3
+    steps_per_cycle: Annotated[int, Field(ge=8)] = 120
+    seed_steps: Count = 0
+    seed_start: Count = 0
+
+    @field_validator("cycles")
+    @classmethod
+    def _more_than_discarded(cls, value: int, info: ValidationInfo) -> int:
+        discard = info.data.get("discard_cycles", 1)
+        if value < discard + 1:
+            raise ValueError(f"must be >= {discard + 1}, the first {discard} discarded (got {value})")
+        return value
+
+
+class RollOscRig(_OscillationRig):
+    """Forced roll oscillation about body x: phi = A sin(2 pi f t) at each mean alpha."""
+
+    kind: Literal["roll-osc"] = "roll-osc"
+    alpha_deg: Angles = _start_stop_step(0.0, 40.0, 2.0)
+    amplitude_deg: Amplitude = 15.0
+    frequency_hz: Positive = 0.3
+
+
+class PitchOscRig(_OscillationRig):
+    """Forced pitch oscillation about the moment centre: theta = alpha0 + A sin(2 pi f t)."""
+
+    kind: Literal["pitch-osc"] = "pitch-osc"
+    alpha_deg: Angles = _start_stop_step(0.0, 20.0, 2.0)
+    amplitude_deg: Amplitude = 5.0
+    frequency_hz: Positive = 1.0
+
+
+def check_altitude(altitude: float, units: str) -> None:
+    """Refuse an altitude outside the atmosphere model (`ALTITUDE_RANGE_M`), in the given units."""
+    from tunnel.conventions import METRES_PER_LENGTH
+
+    lo, hi = (v / METRES_PER_LENGTH[units] for v in ALTITUDE_RANGE_M)
+    if not (math.isfinite(altitude) and lo <= altitude <= hi):
+        raise ValueError(f"must be within the atmosphere model's {lo:.6g} .. {hi:.6g} "
+                         f"{'ft' if units == 'ft-slug-s' else 'm'} (got {altitude!r})")
+
+
+class _ScheduleStep(ConfigModel):
+    tail_incidence_deg: float
+    time: Annotated[float, Field(ge=0)] | None = None
+    event: Literal["stall"] | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.time is None) == (self.event is None):
+            raise ValueError("give exactly one of 'time' and 'event'")
+        return self
+
+
+def _three_rates(value):
+    if isinstance(value, (list, tuple)):
+        if len(value) != 3:
+            raise ValueError(f"expected [p, q, r] (got {len(value)} values)")
+        return tuple(value)
+    return value
+
+
+class FlightRig(ConfigModel):
+    """A free-flight maneuver file (keys: `tunnel.io.maneuver`).  None: the scenario default
+    of `tunnel.config.maneuver.Maneuver` (or, for wake_chords / far_wake, the solver's)."""
+
+    kind: Literal["free-flight"] = "free-flight"
+    units: Units = "ft-slug-s"
+    notes: str | None = None
+    velocity: Positive | None = None
+    altitude: float | None = None
+    density: Positive | None = None
+    alpha_deg: AirAngle | None = None
+    beta_deg: AirAngle | None = None
+    gamma_deg: float | None = None
+    phi_deg: float | None = None
+    psi_deg: float | None = None
+    rates_deg_s: Annotated[tuple[float, float, float], BeforeValidator(_three_rates)] | None = None
+    trim: Literal["level", "glide"] | None = None
+    tail_incidence_deg: Annotated[float, Field(gt=-90, lt=90)] | None = None
+    tail_schedule: tuple[_ScheduleStep, ...] | None = Field(default=None)
+    thrust: Literal["none", "constant", "trim"] | None = None
+    thrust_force: float | None = None
+    seed_steps: Count | None = None
+    duration: Positive | None = None
+    dt: Positive | None = None
+    integrator: Literal["extrapolated", "frozen"] | None = None
+    wake_chords: Positive | None = None
+    far_wake: FarWake | None = None
+    core_radius: CoreRadius = None
+    stall_model: StallModel | None = None
+    separation: Separation | None = None
+
+    @field_validator("tail_schedule", mode="before")
+    @classmethod
+    def _schedule_tuple(cls, value):
+        return tuple(value) if isinstance(value, list) else value
+
+    @field_validator("altitude")
+    @classmethod
+    def _altitude(cls, value, info: ValidationInfo):
+        if value is not None:
+            check_altitude(value, info.data.get("units", "ft-slug-s"))
+        return value
+
+    @model_validator(mode="after")
+    def _thrust(self):
+        if self.thrust == "constant" and self.thrust_force is None:
+            raise ConfigError("thrust_force", "required with thrust = 'constant'")
+        if self.thrust_force is not None and self.thrust != "constant":
+            raise ConfigError("thrust_force", "only used with thrust = 'constant'")
+        return self
+
+    def maneuver(self, name: str = ""):
+        """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
+        from tunnel.config.maneuver import ControlStep, Maneuver
+
+        kw = {k: getattr(self, k) for k in ("velocity", "altitude", "density", "alpha_deg", "beta_deg",
+                                            "gamma_deg", "phi_deg", "psi_deg", "rates_deg_s", "trim",
+                                            "tail_incidence_deg", "thrust", "thrust_force", "seed_steps",
+                                            "duration", "dt", "integrator")
+              if getattr(self, k) is not None}
+        kw["schedule"] = tuple(ControlStep(s.tail_incidence_deg, time=s.time) if s.time is not None
+                               else ControlStep(s.tail_incidence_deg, event=s.event)
+                               for s in (self.tail_schedule or ()))
+        return Maneuver(name=name, **kw)
+
+
+Rig = Union[StaticRig, RollOscRig, PitchOscRig, FlightRig]
+
+#: The configuration class of each rig kind.
+RIGS: dict[str, type[BaseModel]] = {"static": StaticRig, "roll-osc": RollOscRig, "pitch-osc": PitchOscRig,
+                                    "free-flight": FlightRig}
+
+
+def rig_for(kind: str, values: dict | None = None):
+    """The configuration of ``kind`` from ``values`` (missing keys: the defaults)."""
+    if kind not in RIGS:
+        expected = ", ".join(repr(k) for k in RIGS)
+        raise ConfigError("kind", f"expected one of {expected} (got {describe(kind)})")
+    return validate(RIGS[kind], {"kind": kind, **(values or {})})
+
+
+def override(config, changes: dict):
+    """``config`` with ``changes`` applied (None values are ignored), validated again.
+
+    The one way a command line or a campaign run changes a configuration.
+    Raises `ConfigError` with the key path of the first bad value.
+    """
+    changes = {k: v for k, v in changes.items() if v is not None}
+    if not changes:
+        return config
+    data = {k: getattr(config, k) for k in type(config).model_fields if k in config.model_fields_set}
+    data.update(changes)
+    data["kind"] = config.kind
+    return validate(type(config), _plain(data))
+
+
+def _plain(data: dict) -> dict:
+    """Nested models back to plain tables (for re-validation in strict mode)."""
+    out = {}
+    for k, v in data.items():
+        if isinstance(v, tuple) and v and isinstance(v[0], BaseModel):
+            out[k] = [m.model_dump(exclude_none=True) for m in v]
+        else:
+            out[k] = v
+    return out
+
+
+#: The solver options a rig, maneuver or campaign run may set (`solver_options`); a campaign
+#: keeps them apart from the rig parameters (`tunnel.campaign.plan`).
+SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
+
+
+def solver_options(config, **extra):
+    """`tunnel.aero.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
+    ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
+    solver's defaults)."""
+    from tunnel.aero.options import SolverOptions
+
+    values = {k: getattr(config, k) for k in SOLVER_KEYS if getattr(config, k) not in (None, "auto")}
+    return SolverOptions(**values, **extra)
+
+
+# --------------------------------------------------------------------------- run-level checks
+
+
+def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
+    """Check a configuration against the specimen it drives.
+
+    Refuses (`ConfigError`) a time step whose shed wake row is not a finite
+    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave
+    shorter than the chord).  A row longer than the retained wake is legal: the
+    wake keeps one row and the far-wake closure (quasi-steady forced roll at
+    12.5 chords per step is within 0.01 % of the steady-rate Clp,
+    docs/validation.md section 2b).  Returns notes (one line
+    each) for legal values outside the verified range: the chord-based
+    reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
+    spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.  ``distance=False`` leaves out
+    the distance rule (the command line applies it after the resource estimate, which
+    names --cycles or --duration where those make a run too long).
+    """
+    c = specimen.reference_chord
+    notes: list[str] = []
+    if isinstance(config, (RollOscRig, PitchOscRig)):
+        V, f = config.velocity, config.frequency_hz
+        dt = 1.0 / (f * config.steps_per_cycle)
+        duration = config.cycles / f
+        step_key = "steps_per_cycle"
+        k_c = 2 * math.pi * f * c / (2 * V)
+        if not k_c <= MAX_REDUCED_FREQUENCY:
+            raise ConfigError("frequency_hz", f"reduced frequency omega c/2V = {k_c:.3g}: the shed wave, "
+                                              f"pi/k = {math.pi / k_c:.3g} chords long, is shorter than the chord, "
+                                              "which one chordwise element cannot represent (at most pi)",
+                              related=("velocity",))
+        if k_c > VERIFIED_REDUCED_FREQUENCY:
+            notes.append(f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
+                         f"{VERIFIED_REDUCED_FREQUENCY:g}")
+    elif isinstance(config, StaticRig):
+        if config.start != "impulsive":
+            return notes
+        V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
+        duration = config.impulsive_chords * c / V
+    elif isinstance(config, FlightRig):
+        from tunnel.config.maneuver import Maneuver
+
+        V = config.velocity if config.velocity is not None else Maneuver.velocity
+        dt = config.dt if config.dt is not None else Maneuver.dt
+        duration = config.duration if config.duration is not None else Maneuver.duration
+        step_key = "dt"
+    else:
+        return notes
+    row = V * dt / c
+    if not math.isfinite(row):
+        raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
+    flown = V * duration / c
+    if distance and not flown <= MAX_FLOWN_CHORDS:
+        raise ConfigError("velocity", f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
+                                      f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
+                                      "its panel widths", related=("cycles", "frequency_hz", "duration"))
+    if row > VERIFIED_ROW_CHORDS:
+        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
+    return notes

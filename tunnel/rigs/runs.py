@@ -1,0 +1,263 @@
+"""Rig runners: a specimen and rig parameters in, a `RunRecord` out.
+
+Pure orchestration (no files, no printing): build the model once, march the
+rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  The command line and the batch runner call these.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tunnel.results import reduction
+from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
+from tunnel.results.records import CaseRecord, RunRecord
+from tunnel.frames import air_angles, euler_angles
+from tunnel.aero.loads import COEFFICIENT_NAMES as COEFFICIENTS
+from tunnel.rigs.march import Prescribed, Sweep, march
+from tunnel.aero.model import Model, build_model
+from tunnel.aero.options import SolverOptions
+from tunnel.rigs.motions import FixedAttitude, PitchOscillation, RollOscillation
+
+
+#: The static rig's configuration (`tunnel.config.rigs.StaticRig`: every default written there).
+StaticParameters = StaticRig
+
+
+def OscillationParameters(kind: str, **values) -> RollOscRig | PitchOscRig:
+    """The configuration of a forced oscillation of ``kind`` ("roll-osc" or "pitch-osc"),
+    `tunnel.config.rigs.RollOscRig` or `PitchOscRig`; unset values take that kind's defaults."""
+    if kind not in ("roll-osc", "pitch-osc"):
+        raise ValueError(f"kind: must be 'roll-osc' or 'pitch-osc' (got {kind!r})")
+    return rig_for(kind, values)
+
+
+def section_tables(source_text: str, source_path: str, used=None) -> dict:
+    """The section tables a specimen names, for its result file and its campaign task id.
+
+    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in
+    ``used``, if given): ``path`` as the specimen gives it, ``sha256`` of the
+    file's bytes and ``text`` (the table verbatim), read relative to the
+    specimen file's directory.  A table that cannot be read gets
+    ``sha256 = "<unreadable: ...>"`` and no text (the run itself would have
+    refused it).
+    """
+    import hashlib
+    import tomllib
+    from pathlib import Path
+
+    try:
+        declared = tomllib.loads(source_text).get("sections") or {}
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return {}
+    base = Path(source_path).parent if source_path else Path(".")
+    out = {}
+    for name, sec in declared.items() if isinstance(declared, dict) else ():
+        table = sec.get("table") if isinstance(sec, dict) else None
+        if not isinstance(table, str) or (used is not None and name not in used):
+            continue
+        try:
+            data = (base / table).read_bytes()
+            out[name] = {"path": table, "sha256": hashlib.sha256(data).hexdigest(),
+                         "text": data.decode("utf-8", errors="replace")}
+        except OSError as exc:
+            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
+    return out
+
+
+def specimen_section_tables(specimen) -> dict:
+    """`section_tables` of the sections a loaded specimen's surfaces use."""
+    used = {name for s in specimen.surfaces for name in s.sections}
+    return section_tables(specimen.source_text, specimen.source_path, used)
+
+
+def panel_geometry(model: Model) -> dict:
+    """The /panel_geometry datasets of a result: span stations, surfaces, chords (and Re)."""
+    lat = model.lattice
+    out = {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
+           "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
+    if model.reynolds_info is not None:          # Reynolds-indexed sections: each panel's Re and table
+        out.update(model.reynolds_info)
+    return out
+
+
+def unit_labels(unit_system: str) -> dict:
+    from tunnel.conventions import UNIT_LABELS
+
+    u = UNIT_LABELS[unit_system]
+    return {"V": u["velocity"], "x": u["length"], "y": u["length"], "altitude": u["length"],
+            "gamma": u["circulation"], "velocity": u["velocity"]}
+
+
+def case_record(history, c: int, attrs: dict) -> CaseRecord:
+    """Case ``c`` of a batched history, as the record a result file holds."""
+    R = np.array([p.rotation[c] for p in history.poses])
+    X = np.array([p.position[c] for p in history.poses])
+    v = np.array([p.velocity[c] for p in history.poses])
+    w = np.array([p.rates[c] for p in history.poses])
+    phi, theta, psi = euler_angles(R)
+    alpha, beta = air_angles(v)
+    state = {
+        "phi_deg": np.degrees(phi), "theta_deg": np.degrees(theta), "psi_deg": np.degrees(psi),
+        "alpha_deg": np.degrees(alpha), "beta_deg": np.degrees(beta),
+        "p": w[:, 0], "q": w[:, 1], "r": w[:, 2], "V": np.sqrt(np.sum(v**2, axis=1)),
+        "x": X[:, 0], "y": X[:, 1], "altitude": -X[:, 2],
+    }
+    conv = history.converged[:, c]
+    attrs = dict(attrs)
+    attrs.update(converged=bool(np.all(conv)), max_residual=float(np.max(history.residual[:, c])),
+                 iterations_max=int(np.max(history.iterations[:, c])),
+                 unconverged_steps=int(np.sum(~conv)))
+    return CaseRecord(
+        attrs=attrs, time=history.time.copy(), state=state, controls={},
+        coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
+        solver={"converged": conv.copy(), "residual": history.residual[:, c].copy(),
+                "iterations": history.iterations[:, c].astype(np.int64)},
+        panels=panel_histories(history, c),
+    )
+
+
+def panel_histories(history, c: int) -> dict:
+    """Case ``c``'s (n_t, n_panels) datasets of a history: gamma, alpha_eff_deg, cl, stalled,
+    and with separation memory the separation point f (``separation``)."""
+    out = {"gamma": history.circulation[:, c].copy(), "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
+           "cl": history.cl[:, c].copy(), "stalled": history.stalled[:, c].copy()}
+    if history.separation is not None:
+        out["separation"] = history.separation[:, c].copy()
+    return out
+
+
+# ---------------------------------------------------------------------------- static
+
+
+def run_static(specimen, params: StaticParameters, options: SolverOptions, *, command: str = "",
+               progress=None) -> RunRecord:
+    """Static rig: a steady solve per angle, continued along the sweep.
+
+    Directions and solution branches are independent cases run as one batch;
+    the angles of a sweep run in sequence (each starts from the previous
+    solution, which is what gives hysteresis).  ``seed="asymmetric"`` adds
+    branch 1, whose guess at every angle has the right half of each mirrored
+    surface stalled.  ``start="impulsive"`` instead marches every angle (as
+    one batch) from an impulsive start and keeps the time history.
+    """
+    notes = assess(params, specimen, options.wake_chords)
+    model = build_model(specimen, options, params.velocity, params.density)
+    V = params.velocity
+    # body rates [rad/s] from pb/2V, qc/2V, rb/2V
+    rates = np.array([params.pb2v * 2 * V / specimen.reference_span,
+                      params.qc2v * 2 * V / specimen.reference_chord,
+                      params.rb2v * 2 * V / specimen.reference_span])
+    alpha_deg = np.asarray(params.alpha_deg, dtype=float)
+    beta = math.radians(params.beta_deg)
+    rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": params.beta_deg,
+                "direction": params.direction, "pb2v": params.pb2v, "qc2v": params.qc2v, "rb2v": params.rb2v,
+                "start": params.start, "seed": params.seed, "velocity": V, "density": params.density,
+                **options_dict(options, model)}
+    cases: list[CaseRecord] = []
+    if params.start == "impulsive":
+        dt = specimen.reference_chord / (params.steps_per_chord * V)
+        n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
+        C = len(alpha_deg)
+        rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates, (C, 1)), V)
+        hist = march(Prescribed(model, rig, dt, params.density, start="impulsive"), np.arange(n_steps + 1) * dt,
+                     progress=progress)
+        for c in range(C):
+            cases.append(case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
+                                                "direction": "up", "branch": 0}))
+        rig_dict.update(dt=dt, n_steps=n_steps)
+    else:
+        directions = {"up": ["up"], "down": ["down"], "both": ["up", "down"]}[params.direction]
+        branches = [0, 1] if params.seed == "asymmetric" else [0]
+        combos = [(d, b) for d in directions for b in branches]
+        C = len(combos)
+        order = {"up": np.sort(alpha_deg), "down": np.sort(alpha_deg)[::-1]}
+        # steady solves on the flat wake (`tunnel.aero.wake.steady_wake`), step c_ref / 4V for the shedding line
+        dt = specimen.reference_chord / (4 * V)
+        n_alpha = len(alpha_deg)
+        poses = [FixedAttitude(np.radians([order[d][k] for d, _ in combos]), np.full(C, beta),
+                               np.tile(rates, (C, 1)), V).pose(0.0) for k in range(n_alpha)]
+        seeded = np.array([b == 1 for _, b in combos])   # branch 1: right half of every mirrored surface stalled
+        hist = march(Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha),
+                     progress=progress)
+        histories = [hist.sample(k) for k in range(n_alpha)]
+        for c, (d, b) in enumerate(combos):
+            for k in range(n_alpha):
+                attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
+                cases.append(case_record(histories[k], c, attrs))
+    red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
+    for name in COEFFICIENTS:
+        red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
+    red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
+    red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
+    record_notes(rig_dict, notes)
+    return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
+                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
+                     specimen_section_tables(specimen))
+
+
+def record_notes(rig_dict: dict, notes: list[str]) -> None:
+    """Values outside the verified range (`tunnel.config.rigs.assess`) go into the /rig attributes."""
+    if notes:
+        rig_dict["outside_verified_range"] = "; ".join(notes)
+
+
+def options_dict(options: SolverOptions, model: Model) -> dict:
+    """The solver options as the /rig attributes record them."""
+    return {"wake_chords": options.wake_chords, "far_wake": options.far_wake, "stall_model": options.stall_model,
+            "separation": options.separation,
+            "keep_whole_wake": options.keep_whole_wake, "core_radius": model.core,
+            "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
+            "tolerance": options.tolerance}
+
+
+# ---------------------------------------------------------------------------- oscillations
+
+
+def run_oscillation(specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "",
+                    progress=None) -> RunRecord:
+    """Forced roll (about body x) or pitch (about the moment centre) oscillation.
+
+    Every mean angle is one case; all cases advance in lockstep from the
+    steady flat-wake solution at t = 0.  The first ``discard_cycles`` cycles
+    are dropped as transient before the reduction.
+    """
+    notes = assess(params, specimen, options.wake_chords)
+    model = build_model(specimen, options, params.velocity, params.density)
+    alpha_deg = np.asarray(params.alpha_deg, dtype=float)
+    omega = 2 * math.pi * params.frequency_hz
+    amp = math.radians(params.amplitude_deg)
+    V = params.velocity
+    if params.kind == "roll-osc":
+        rig = RollOscillation(np.radians(alpha_deg), amp, omega, V)
+        k_red = omega * specimen.reference_span / (2 * V)
+    else:
+        rig = PitchOscillation(np.radians(alpha_deg), amp, omega, V)
+        k_red = omega * specimen.reference_chord / (2 * V)
+    dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
+    n_steps = params.cycles * params.steps_per_cycle
+    motion = Prescribed(model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps,
+                        seed_start=params.seed_start)
+    hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
+    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0})
+             for c in range(len(alpha_deg))]
+    t = hist.time
+    coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}      # (C, n_t)
+    if params.kind == "roll-osc":
+        red = reduction.roll_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
+    else:
+        red = reduction.pitch_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
+    C = len(alpha_deg)
+    red = {"alpha_deg": alpha_deg, "reduced_frequency": np.full(C, k_red),
+           "amplitude_deg": np.full(C, params.amplitude_deg), "frequency_hz": np.full(C, params.frequency_hz),
+           "velocity": np.full(C, V), **{k: np.asarray(v, dtype=float) for k, v in red.items()}}
+    rig_dict = {"kind": params.kind, "alpha_deg": alpha_deg, "amplitude_deg": params.amplitude_deg,
+                "frequency_hz": params.frequency_hz, "velocity": V, "density": params.density,
+                "cycles": params.cycles, "steps_per_cycle": params.steps_per_cycle,
+                "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
+                "seed_steps": params.seed_steps, "seed_start": params.seed_start, **options_dict(options, model)}
+    record_notes(rig_dict, notes)
+    return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
+                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
+                     specimen_section_tables(specimen))
