@@ -27,8 +27,11 @@ BASIC = ROOT / "specimens" / "basic_wing.toml"
 
 def specimen(directory: Path, panels: int) -> Path:
     text = BASIC.read_text(encoding="utf-8")
-    text = re.sub(r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nspacing = \"uniform\"\n"
-                  "stations = [0.0, 1.0]\nstation_chords = [4.0, 4.0]\n", text)
+    text = re.sub(
+        r"chords = \[[^\]]*\].*\n",
+        f'panels = {panels}\nspacing = "uniform"\nstations = [0.0, 1.0]\nstation_chords = [4.0, 4.0]\n',
+        text,
+    )
     text = text.replace('table = "sections/', f'table = "{ROOT.as_posix()}/specimens/sections/')
     path = directory / f"wing{panels}.toml"
     path.write_text(text, encoding="utf-8")
@@ -42,10 +45,10 @@ ARGS = {
 
 
 def estimate(kind: str, spec: Path):
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.resources import oscillation_estimate, static_estimate
     from tunnel.config.rigs import override, rig_for
     from tunnel.io.toml import load_specimen
-    from tunnel.config.resources import oscillation_estimate, static_estimate
-    from tunnel.aero.options import SolverOptions
 
     s = load_specimen(spec)
     if kind == "static":
@@ -58,8 +61,11 @@ def estimate(kind: str, spec: Path):
 def measure(kind: str, spec: Path, out: Path) -> tuple[float, float, float]:
     """Peak RSS [bytes], CPU seconds (user + system) and wall seconds of one run."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "tunnel", ARGS[kind][0], str(spec), *ARGS[kind][1:],
-                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tunnel", ARGS[kind][0], str(spec), *ARGS[kind][1:], "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
     proc.returncode = os.waitstatus_to_exitcode(status)
@@ -73,15 +79,20 @@ def main(argv: list[str]) -> int:
 
     kind = argv[1] if len(argv) > 1 else "static"
     sizes = [int(a) for a in argv[2:]] or ([100, 200, 400] if kind == "static" else [25, 50, 100])
-    print(f"{'panels':>7} {'estimate':>10} {'peak RSS':>10} {'est/peak':>8} {'work':>9} {'newton':>9} "
-          f"{'CPU s':>7} {'wall s':>7}")
+    print(
+        f"{'panels':>7} {'estimate':>10} {'peak RSS':>10} {'est/peak':>8} {'work':>9} {'newton':>9} "
+        f"{'CPU s':>7} {'wall s':>7}"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         for n_half in sizes:
             spec = specimen(Path(tmp), n_half)
             e = estimate(kind, spec)
             rss, cpu, wall = measure(kind, spec, Path(tmp) / f"o{n_half}.h5")
-            print(f"{e.panels:>7} {format_bytes(e.memory):>10} {format_bytes(rss):>10} {e.memory / rss:>8.2f} "
-                  f"{e.work:>9.2g} {e.work_terms.get('newton', 0.0):>9.2g} {cpu:>7.1f} {wall:>7.1f}", flush=True)
+            print(
+                f"{e.panels:>7} {format_bytes(e.memory):>10} {format_bytes(rss):>10} {e.memory / rss:>8.2f} "
+                f"{e.work:>9.2g} {e.work_terms.get('newton', 0.0):>9.2g} {cpu:>7.1f} {wall:>7.1f}",
+                flush=True,
+            )
     return 0
 
 

@@ -34,34 +34,155 @@ def commands(out: Path, quick: bool) -> list[tuple[str, list[str]]]:
     cmds = [
         ("main", ["roll-osc", f"{s}/basic_wing.toml", *osc, "--out", f"{out}/main.h5"]),
         ("static", ["static", f"{s}/yankee.toml", "--alpha", "-10:40:2", "--out", f"{out}/static.h5"]),
-        ("static-rates", ["static", f"{s}/basic_wing.toml", "--alpha", "0:20:4", "--pb2v", "0.05",
-                          "--beta", "5", "--direction", "up", "--out", f"{out}/static-rates.h5"]),
-        ("pitch", ["pitch-osc", f"{s}/yankee.toml", "--alpha", "0:30:6", "--cycles", "2",
-                   "--steps-per-cycle", "60", "--out", f"{out}/pitch.h5"]),
-        ("roll-branches", ["roll-osc", f"{s}/basic_wing.toml", "--alpha", "14,18", "--cycles", "2",
-                           "--steps-per-cycle", "60", "--branches", "--out", f"{out}/roll-branches.h5"]),
-        ("static-branches", ["static", f"{s}/basic_wing.toml", "--alpha", "14:20:2", "--branches",
-                             "--out", f"{out}/static-branches.h5"]),
-        ("spread-memory", ["roll-osc", f"{s}/basic_wing_tips.toml", "--alpha", "14,20,30,38", "--cycles", "2",
-                           "--steps-per-cycle", "60", "--stall-model", "spread", "--separation", "memory",
-                           "--out", f"{out}/spread-memory.h5"]),
-        ("spread", ["roll-osc", f"{s}/yankee.toml", "--alpha", "16,24,34", "--cycles", "2",
-                    "--steps-per-cycle", "60", "--stall-model", "spread", "--out", f"{out}/spread.h5"]),
-        ("regularised", ["static", f"{s}/basic_wing.toml", "--alpha", "10:30:4", "--stall-model", "regularised",
-                         "--separation", "memory", "--direction", "up", "--out", f"{out}/regularised.h5"]),
-        ("fly-seeded", ["fly", f"{s}/yankee.toml", "--maneuver", "rigs/departure_seeded.toml",
-                        "--duration", "2" if quick else "6", "--out", f"{out}/fly-seeded.h5"]),
-        ("fly-trim", ["fly", f"{s}/yankee.toml", "--maneuver", "rigs/trim_130.toml", "--duration", "1",
-                      "--out", f"{out}/fly-trim.h5"]),
+        (
+            "static-rates",
+            [
+                "static",
+                f"{s}/basic_wing.toml",
+                "--alpha",
+                "0:20:4",
+                "--pb2v",
+                "0.05",
+                "--beta",
+                "5",
+                "--direction",
+                "up",
+                "--out",
+                f"{out}/static-rates.h5",
+            ],
+        ),
+        (
+            "pitch",
+            [
+                "pitch-osc",
+                f"{s}/yankee.toml",
+                "--alpha",
+                "0:30:6",
+                "--cycles",
+                "2",
+                "--steps-per-cycle",
+                "60",
+                "--out",
+                f"{out}/pitch.h5",
+            ],
+        ),
+        (
+            "roll-branches",
+            [
+                "roll-osc",
+                f"{s}/basic_wing.toml",
+                "--alpha",
+                "14,18",
+                "--cycles",
+                "2",
+                "--steps-per-cycle",
+                "60",
+                "--branches",
+                "--out",
+                f"{out}/roll-branches.h5",
+            ],
+        ),
+        (
+            "static-branches",
+            [
+                "static",
+                f"{s}/basic_wing.toml",
+                "--alpha",
+                "14:20:2",
+                "--branches",
+                "--out",
+                f"{out}/static-branches.h5",
+            ],
+        ),
+        (
+            "spread-memory",
+            [
+                "roll-osc",
+                f"{s}/basic_wing_tips.toml",
+                "--alpha",
+                "14,20,30,38",
+                "--cycles",
+                "2",
+                "--steps-per-cycle",
+                "60",
+                "--stall-model",
+                "spread",
+                "--separation",
+                "memory",
+                "--out",
+                f"{out}/spread-memory.h5",
+            ],
+        ),
+        (
+            "spread",
+            [
+                "roll-osc",
+                f"{s}/yankee.toml",
+                "--alpha",
+                "16,24,34",
+                "--cycles",
+                "2",
+                "--steps-per-cycle",
+                "60",
+                "--stall-model",
+                "spread",
+                "--out",
+                f"{out}/spread.h5",
+            ],
+        ),
+        (
+            "regularised",
+            [
+                "static",
+                f"{s}/basic_wing.toml",
+                "--alpha",
+                "10:30:4",
+                "--stall-model",
+                "regularised",
+                "--separation",
+                "memory",
+                "--direction",
+                "up",
+                "--out",
+                f"{out}/regularised.h5",
+            ],
+        ),
+        (
+            "fly-seeded",
+            [
+                "fly",
+                f"{s}/yankee.toml",
+                "--maneuver",
+                "rigs/departure_seeded.toml",
+                "--duration",
+                "2" if quick else "6",
+                "--out",
+                f"{out}/fly-seeded.h5",
+            ],
+        ),
+        (
+            "fly-trim",
+            [
+                "fly",
+                f"{s}/yankee.toml",
+                "--maneuver",
+                "rigs/trim_130.toml",
+                "--duration",
+                "1",
+                "--out",
+                f"{out}/fly-trim.h5",
+            ],
+        ),
         ("re", ["static", f"{s}/yankee_re.toml", "--alpha", "0:30:5", "--out", f"{out}/re.h5"]),
         ("fuselage", ["static", f"{s}/yankee_fuselage.toml", "--alpha", "0:30:10", "--out", f"{out}/fuselage.h5"]),
-        ("compare", ["compare", f"{out}/static.h5", "tests/data/tunnel_static_aa1.csv",
-                     "--out", f"{out}/compare.png"]),
+        ("compare", ["compare", f"{out}/static.h5", "tests/data/tunnel_static_aa1.csv", "--out", f"{out}/compare.png"]),
         ("show", ["show", f"{s}/yankee.toml", "--out", f"{out}/show.png"]),
         ("modes", ["modes", f"{s}/yankee.toml", "--velocity", "130", "--altitude", "3000"]),
         ("validate", ["validate", f"{s}/yankee_drooped.toml"]),
-        ("import", ["import", "avl", "tests/data/hand_tapered.avl", "--out", f"{out}/imported.toml",
-                    "--reynolds", "2e6"]),
+        (
+            "import",
+            ["import", "avl", "tests/data/hand_tapered.avl", "--out", f"{out}/imported.toml", "--reynolds", "2e6"],
+        ),
         ("batch", ["batch", f"{out}/campaign.toml", "--workers", "2", "--out", f"{out}/batch"]),
     ]
     return cmds
@@ -107,8 +228,9 @@ def _same_array(a: np.ndarray, b: np.ndarray) -> bool:
     if a.dtype != b.dtype or a.shape != b.shape:
         return False
     if a.dtype.kind in "fc":
-        return a.tobytes() == b.tobytes() or bool(np.array_equal(a, b, equal_nan=True)
-                                                  and np.array_equal(np.signbit(a), np.signbit(b)))
+        return a.tobytes() == b.tobytes() or bool(
+            np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
+        )
     return bool(np.array_equal(a, b))
 
 
@@ -134,8 +256,9 @@ def compare_h5(a: Path, b: Path, rel: str) -> list[str]:
             if isinstance(na, h5py.Dataset) != isinstance(nb, h5py.Dataset):
                 diffs.append(f"{rel}: {name} is a dataset in one file only")
                 continue
-            if isinstance(na, h5py.Dataset) and not _same_array(na[()] if na.shape else np.asarray(na[()]),
-                                                                nb[()] if nb.shape else np.asarray(nb[()])):
+            if isinstance(na, h5py.Dataset) and not _same_array(
+                na[()] if na.shape else np.asarray(na[()]), nb[()] if nb.shape else np.asarray(nb[()])
+            ):
                 diffs.append(f"{rel}: {name} differs")
             keys = (set(na.attrs) | set(nb.attrs)) - IGNORED_ATTRS
             for key in sorted(keys):
@@ -158,8 +281,9 @@ def _text(path: Path, top: Path) -> str:
 def compare(a: Path, b: Path) -> int:
     files_a = {p.relative_to(a) for p in a.rglob("*") if p.is_file()}
     files_b = {p.relative_to(b) for p in b.rglob("*") if p.is_file()}
-    diffs = [f"{p}: only in {'A' if p in files_a else 'B'}" for p in sorted(files_a ^ files_b)
-             if not p.name.startswith(".")]
+    diffs = [
+        f"{p}: only in {'A' if p in files_a else 'B'}" for p in sorted(files_a ^ files_b) if not p.name.startswith(".")
+    ]
     checked = 0
     for rel in sorted(files_a & files_b):
         if rel.name.startswith("."):
@@ -169,7 +293,7 @@ def compare(a: Path, b: Path) -> int:
         if rel.suffix == ".h5":
             diffs += compare_h5(pa, pb, str(rel))
         elif rel.suffix == ".html" or rel.name == "campaign.toml":
-            continue                # the index page names its times; the campaign names its root
+            continue  # the index page names its times; the campaign names its root
         elif rel.suffix in (".txt", ".csv", ".toml"):
             if _text(pa, a) != _text(pb, b):
                 diffs.append(f"{rel}: text differs")

@@ -32,6 +32,7 @@ the product never imports it.  No timing is asserted anywhere.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -49,8 +50,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.wings import linear_section, rectangular_wing  # noqa: E402
-from tunnel.aero import induction, kernels# noqa: E402
-from tunnel.aero import guesses# noqa: E402
+from tunnel.aero import (  # noqa: E402
+    guesses,  # noqa: E402
+    induction,
+    kernels,
+)
 from tunnel.aero.model import build_model  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
 from tunnel.aero.step import step as solver_step  # noqa: E402
@@ -94,8 +98,14 @@ def bench_kernel(quick: bool) -> dict:
     cor = rng.normal(size=(1, R, 4, 3))
     core = np.full(R, 0.05)
     inter = P * R * 4
-    out = {"matmul_n": n, "matmul_gflops": mm, "flops_per_interaction": FLOPS_PER_INTERACTION,
-           "points": P, "rings": R, "paths": {}}
+    out = {
+        "matmul_n": n,
+        "matmul_gflops": mm,
+        "flops_per_interaction": FLOPS_PER_INTERACTION,
+        "points": P,
+        "rings": R,
+        "paths": {},
+    }
     paths = {"numpy ring_velocity": lambda: induction.ring_velocity(pts, cor, core)}
     if kernels.AVAILABLE:
         kernels.warm_up()
@@ -104,16 +114,22 @@ def bench_kernel(quick: bool) -> dict:
         cw = cor.reshape(1, K, nn, 4, 3)
         st = rng.normal(size=(1, K, nn))
         pairs = np.array([[7 - i, 8 + i] for i in range(8)])
-        paths["numba wake_velocity_sum"] = lambda: kernels.wake_velocity_sum(pts, cw, st, core[:nn], pairs,
-                                                                               np.zeros(0, int))
-        paths["numpy wake_velocity_sum"] = lambda: kernels.wake_velocity_sum_numpy(pts, cw, st, core[:nn], pairs,
-                                                                                     np.zeros(0, int))
+        paths["numba wake_velocity_sum"] = lambda: kernels.wake_velocity_sum(
+            pts, cw, st, core[:nn], pairs, np.zeros(0, int)
+        )
+        paths["numpy wake_velocity_sum"] = lambda: kernels.wake_velocity_sum_numpy(
+            pts, cw, st, core[:nn], pairs, np.zeros(0, int)
+        )
     for name, fn in paths.items():
         t = _best(fn, repeat=3)
         rate = inter / t
         gf = rate * FLOPS_PER_INTERACTION / 1e9
-        out["paths"][name] = {"seconds": t, "interactions_per_s": rate, "gflops": gf,
-                              "percent_of_matmul": 100 * gf / mm}
+        out["paths"][name] = {
+            "seconds": t,
+            "interactions_per_s": rate,
+            "gflops": gf,
+            "percent_of_matmul": 100 * gf / mm,
+        }
     return out
 
 
@@ -122,7 +138,7 @@ def bench_kernel(quick: bool) -> dict:
 
 def _patch_numba(enable: bool):
     """Select the compiled path (as shipped) or the numpy reference path in this process."""
-    kernels._MODULE = None if enable else False     # None: detect again (numba, TUNNEL_NUMBA)
+    kernels._MODULE = None if enable else False  # None: detect again (numba, TUNNEL_NUMBA)
 
 
 def _step_setup(n_half: int, rows: int, cases: int):
@@ -135,7 +151,7 @@ def _step_setup(n_half: int, rows: int, cases: int):
     dt = spec.reference_chord / (4 * 30.0)
     wake = initial_wake(aero, pose, dt, True)
     nodes = wake.nodes
-    if nodes.shape[1] < rows:   # extend the synthetic flat wake
+    if nodes.shape[1] < rows:  # extend the synthetic flat wake
         step = nodes[:, 1:2] - nodes[:, 0:1]
         extra = nodes[:, -1:] + step * np.arange(1, rows - nodes.shape[1] + 1)[None, :, None, None, None]
         nodes = np.concatenate([nodes, extra], axis=1)
@@ -151,12 +167,17 @@ def _step_setup(n_half: int, rows: int, cases: int):
 def bench_step(quick: bool) -> dict:
     base = dict(n_half=16, rows=32, cases=8)
     if quick:
-        grid = ([dict(base, n_half=h) for h in (8, 16, 32)] + [dict(base, rows=r) for r in (8, 64)]
-                + [dict(base, cases=c) for c in (1, 21)])
+        grid = (
+            [dict(base, n_half=h) for h in (8, 16, 32)]
+            + [dict(base, rows=r) for r in (8, 64)]
+            + [dict(base, cases=c) for c in (1, 21)]
+        )
     else:
-        grid = ([dict(base, n_half=h, cases=1) for h in (8, 16, 32, 64, 128)]
-                + [dict(base, rows=r, cases=1) for r in (8, 16, 32, 64, 128, 256)]
-                + [dict(base, cases=c) for c in (1, 8, 21, 64)])
+        grid = (
+            [dict(base, n_half=h, cases=1) for h in (8, 16, 32, 64, 128)]
+            + [dict(base, rows=r, cases=1) for r in (8, 16, 32, 64, 128, 256)]
+            + [dict(base, cases=c) for c in (1, 8, 21, 64)]
+        )
     seen, rows_out = set(), []
     for g in grid:
         key = (g["n_half"], g["rows"], g["cases"])
@@ -165,32 +186,45 @@ def bench_step(quick: bool) -> dict:
         seen.add(key)
         aero, pose, wake, dt, ag, gg = _step_setup(*key)
         n = aero.lattice.n_panels
-        rec = {"n_half": key[0], "panels": n, "rows": key[1], "cases": key[2], "points": 2 * n,
-               "segments": 4 * n * (key[1] + 1)}
+        rec = {
+            "n_half": key[0],
+            "panels": n,
+            "rows": key[1],
+            "cases": key[2],
+            "points": 2 * n,
+            "segments": 4 * n * (key[1] + 1),
+        }
         for label, enable in (("numpy", False), ("numba", True)):
             if enable and not kernels.AVAILABLE:
                 continue
             _patch_numba(enable)
-            fn = lambda: solver_step(aero, pose, wake, dt, ag, gg, density=1.2)
+            fn = functools.partial(solver_step, aero, pose, wake, dt, ag, gg, density=1.2)
             t = _best(fn, repeat=2 if quick else 3, min_time=0.05)
             rec[f"{label}_step_s"] = t
             rec[f"{label}_case_step_s"] = t / key[2]
-        _patch_numba(True)       # back to the shipped path
+        _patch_numba(True)  # back to the shipped path
         rows_out.append(rec)
-        print(f"  step n_half={key[0]:4d} rows={key[1]:4d} cases={key[2]:3d}: numpy {rec['numpy_step_s']:.4f} s"
-              + (f", numba {rec['numba_step_s']:.4f} s" if "numba_step_s" in rec else ""), flush=True)
+        print(
+            f"  step n_half={key[0]:4d} rows={key[1]:4d} cases={key[2]:3d}: numpy {rec['numpy_step_s']:.4f} s"
+            + (f", numba {rec['numba_step_s']:.4f} s" if "numba_step_s" in rec else ""),
+            flush=True,
+        )
     law = {}
     for label in ("numpy", "numba"):
-        pts = [(r["points"] * r["segments"] * r["cases"], r[f"{label}_step_s"]) for r in rows_out
-               if f"{label}_step_s" in r]
+        pts = [
+            (r["points"] * r["segments"] * r["cases"], r[f"{label}_step_s"]) for r in rows_out if f"{label}_step_s" in r
+        ]
         if len(pts) < 2:
             continue
         x, y = np.array(pts, float).T
-        A = np.stack([np.ones_like(x), x], axis=1) / y[:, None]   # least squares on relative error
+        A = np.stack([np.ones_like(x), x], axis=1) / y[:, None]  # least squares on relative error
         (t0, b), *_ = np.linalg.lstsq(A, np.ones_like(y), rcond=None)
         pred = t0 + b * x
-        law[label] = {"t0_s": float(t0), "s_per_point_segment": float(b),
-                      "departure": [float(v) for v in (y / pred - 1)]}
+        law[label] = {
+            "t0_s": float(t0),
+            "s_per_point_segment": float(b),
+            "departure": [float(v) for v in (y / pred - 1)],
+        }
     return {"runs": rows_out, "growth_law": law}
 
 
@@ -200,16 +234,30 @@ def bench_step(quick: bool) -> dict:
 def bench_main_job(quick: bool) -> dict:
     n = 1 if quick else 3
     out = {}
-    variants = {"as shipped (HDF5 + PNG)": ({}, []), "as shipped, --no-png": ({}, ["--no-png"]),
-                "numpy path, --no-png (TUNNEL_NUMBA=0)": ({"TUNNEL_NUMBA": "0"}, ["--no-png"])}
+    variants = {
+        "as shipped (HDF5 + PNG)": ({}, []),
+        "as shipped, --no-png": ({}, ["--no-png"]),
+        "numpy path, --no-png (TUNNEL_NUMBA=0)": ({"TUNNEL_NUMBA": "0"}, ["--no-png"]),
+    }
     timer = ["/usr/bin/time", "-f", "%M"] if os.path.exists("/usr/bin/time") else []
     with tempfile.TemporaryDirectory() as tmp:
         for name, (env_extra, extra) in variants.items():
             env = dict(os.environ, **env_extra)
             walls, rss = [], []
             for i in range(n):
-                args = timer + [sys.executable, "-m", "tunnel", "roll-osc", str(ROOT / "specimens/basic_wing.toml"),
-                                "--out", os.path.join(tmp, f"out{i}.h5")] + extra
+                args = (
+                    timer
+                    + [
+                        sys.executable,
+                        "-m",
+                        "tunnel",
+                        "roll-osc",
+                        str(ROOT / "specimens/basic_wing.toml"),
+                        "--out",
+                        os.path.join(tmp, f"out{i}.h5"),
+                    ]
+                    + extra
+                )
                 t = time.perf_counter()
                 p = subprocess.run(args, cwd=str(ROOT), capture_output=True, text=True, env=env)
                 wall = time.perf_counter() - t
@@ -217,11 +265,17 @@ def bench_main_job(quick: bool) -> dict:
                     raise RuntimeError(f"main job failed ({p.returncode}): {p.stderr[-2000:]}")
                 walls.append(wall)
                 if timer:
-                    rss.append(int(p.stderr.strip().splitlines()[-1]) / 1024)   # MiB
-            out[name] = {"wall_s": walls, "median_wall_s": statistics.median(walls),
-                         "peak_rss_mib": max(rss) if rss else None}
-            print(f"  main job [{name}]: median {statistics.median(walls):.2f} s of "
-                  f"{[round(w, 2) for w in walls]}, peak {out[name]['peak_rss_mib']} MiB", flush=True)
+                    rss.append(int(p.stderr.strip().splitlines()[-1]) / 1024)  # MiB
+            out[name] = {
+                "wall_s": walls,
+                "median_wall_s": statistics.median(walls),
+                "peak_rss_mib": max(rss) if rss else None,
+            }
+            print(
+                f"  main job [{name}]: median {statistics.median(walls):.2f} s of "
+                f"{[round(w, 2) for w in walls]}, peak {out[name]['peak_rss_mib']} MiB",
+                flush=True,
+            )
     return out
 
 
@@ -236,8 +290,18 @@ def bench_steady(quick: bool) -> dict:
     sec = read_section_csv(ROOT / "specimens/sections/naca_64_2-415.csv", "naca_64_2_415")
     n_half = 32
     span, chord = 24.46, 4.0
-    surf = Surface("wing", "mirrored", np.zeros(3), span, math.radians(5.0), math.radians(3.5), 0.0,
-                   np.linspace(0, 1, n_half + 1), np.full(2 * n_half, chord), tuple([sec.name] * 2 * n_half))
+    surf = Surface(
+        "wing",
+        "mirrored",
+        np.zeros(3),
+        span,
+        math.radians(5.0),
+        math.radians(3.5),
+        0.0,
+        np.linspace(0, 1, n_half + 1),
+        np.full(2 * n_half, chord),
+        tuple([sec.name] * 2 * n_half),
+    )
     spec = Specimen("steady64", "ft-slug-s", span * chord, span, chord, np.zeros(3), (surf,), {sec.name: sec})
     V, rho = 103.0, 0.002377
     out = {"panels": 2 * n_half}
@@ -251,17 +315,20 @@ def bench_steady(quick: bool) -> dict:
             pose = rig.pose(0.0)
             dt = chord / (4 * V)
 
-            def solve():
+            def solve(aero=aero, pose=pose, dt=dt):
                 wake = steady_wake(aero, pose, dt)
                 ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), np.full(1, V))
                 return solver_step(aero, pose, wake, dt, ag, gg, steady=True, density=rho)
 
             res = solve()
             t = _best(solve, repeat=3, min_time=0.2)
-            out[f"{label}_alpha{alpha:g}"] = {"seconds": t, "CL": float(res.coefficients["CL"][0]),
-                                              "converged": bool(res.solution.converged[0]),
-                                              "iterations": int(res.solution.iterations[0])}
-    _patch_numba(True)           # back to the shipped path
+            out[f"{label}_alpha{alpha:g}"] = {
+                "seconds": t,
+                "CL": float(res.coefficients["CL"][0]),
+                "converged": bool(res.solution.converged[0]),
+                "iterations": int(res.solution.iterations[0]),
+            }
+    _patch_numba(True)  # back to the shipped path
     return out
 
 
@@ -275,11 +342,21 @@ def _tunnel_roll(alphas):
     from tunnel.rigs.runs import OscillationParameters, run_oscillation
 
     # linear to 75 deg: the 40-deg mean angle plus the roll never leaves the linear range, as in the UVLM
-    spec = rectangular_wing(SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0),
-                            dihedral=math.radians(DIHEDRAL_DEG))
-    params = OscillationParameters("roll-osc", units="m-kg-s", alpha_deg=np.asarray(alphas, float),
-                                   amplitude_deg=AMP_DEG, frequency_hz=FREQ, velocity=V_PT, density=RHO,
-                                   cycles=CYCLES, steps_per_cycle=STEPS, discard_cycles=CYCLES - 1)
+    spec = rectangular_wing(
+        SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0), dihedral=math.radians(DIHEDRAL_DEG)
+    )
+    params = OscillationParameters(
+        "roll-osc",
+        units="m-kg-s",
+        alpha_deg=np.asarray(alphas, float),
+        amplitude_deg=AMP_DEG,
+        frequency_hz=FREQ,
+        velocity=V_PT,
+        density=RHO,
+        cycles=CYCLES,
+        steps_per_cycle=STEPS,
+        discard_cycles=CYCLES - 1,
+    )
     t = time.perf_counter()
     run = run_oscillation(spec, params, SolverOptions())
     return time.perf_counter() - t, np.asarray(run.reduction["Clp_plus_Clbetadot_sin_alpha"], float)
@@ -293,26 +370,38 @@ def _ptera_roll(ps, alpha):
     t = time.perf_counter()
     L = SPAN / 2
     dy, dz = L * math.cos(math.radians(DIHEDRAL_DEG)), L * math.sin(math.radians(DIHEDRAL_DEG))
-    af = ps.geometry.airfoil.Airfoil(name="naca0012")     # UVLM uses the camber line only: a flat plate
+    af = ps.geometry.airfoil.Airfoil(name="naca0012")  # UVLM uses the camber line only: a flat plate
     WCS = ps.geometry.wing_cross_section.WingCrossSection
-    xs = [WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, spanwise_spacing="uniform"),
-          WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, -dz),
-              spanwise_spacing="uniform"),
-          WCS(airfoil=af, num_spanwise_panels=None, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, dz))]
+    xs = [
+        WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, spanwise_spacing="uniform"),
+        WCS(
+            airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, -dz), spanwise_spacing="uniform"
+        ),
+        WCS(airfoil=af, num_spanwise_panels=None, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, dz)),
+    ]
     # geometry axes: x aft, y right, z up; left-tip leading edge, root quarter chord at the CG
-    wing = ps.geometry.wing.Wing(wing_cross_sections=xs, name="wing", Ler_Gs_Cgs=(-CHORD / 4, -dy, dz),
-                                 num_chordwise_panels=1, chordwise_spacing="uniform")
+    wing = ps.geometry.wing.Wing(
+        wing_cross_sections=xs,
+        name="wing",
+        Ler_Gs_Cgs=(-CHORD / 4, -dy, dz),
+        num_chordwise_panels=1,
+        chordwise_spacing="uniform",
+    )
     plane = ps.geometry.airplane.Airplane(wings=[wing], name="flat", s_ref=SPAN * CHORD, c_ref=CHORD, b_ref=SPAN)
     xsm = [ps.movements.wing_cross_section_movement.WingCrossSectionMovement(base_wing_cross_section=x) for x in xs]
-    wm = ps.movements.wing_movement.WingMovement(base_wing=wing, wing_cross_section_movements=xsm,
-                                                 ampAngles_Gs_to_Wn_ixyz=(AMP_DEG, 0, 0),
-                                                 periodAngles_Gs_to_Wn_ixyz=(1 / FREQ, 0, 0),
-                                                 rotationPointOffset_Gs_Ler=(CHORD / 4, dy, -dz))
+    wm = ps.movements.wing_movement.WingMovement(
+        base_wing=wing,
+        wing_cross_section_movements=xsm,
+        ampAngles_Gs_to_Wn_ixyz=(AMP_DEG, 0, 0),
+        periodAngles_Gs_to_Wn_ixyz=(1 / FREQ, 0, 0),
+        rotationPointOffset_Gs_Ler=(CHORD / 4, dy, -dz),
+    )
     am = ps.movements.airplane_movement.AirplaneMovement(base_airplane=plane, wing_movements=[wm])
     op = ps.operating_point.OperatingPoint(rho=RHO, vCg__E=V_PT, alpha=float(alpha), beta=0.0)
     opm = ps.movements.operating_point_movement.OperatingPointMovement(base_operating_point=op)
-    mv = ps.movements.movement.Movement(airplane_movements=[am], operating_point_movement=opm,
-                                        delta_time=1 / (FREQ * STEPS), num_cycles=CYCLES)
+    mv = ps.movements.movement.Movement(
+        airplane_movements=[am], operating_point_movement=opm, delta_time=1 / (FREQ * STEPS), num_cycles=CYCLES
+    )
     prob = ps.problems.UnsteadyProblem(movement=mv)
     solver = ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(prob)
     t_setup = time.perf_counter() - t
@@ -320,7 +409,6 @@ def _ptera_roll(ps, alpha):
     t_total = time.perf_counter() - t
     C = {"Cl": [], "Cn": [], "CY": []}
     theta = []
-    qsb = None
     for sp in prob.steady_problems:
         a, o = sp.airplanes[0], sp.operating_point
         T = np.asarray(o.T_pas_W_CgP1_to_BP1_CgP1)[:3, :3]
@@ -339,49 +427,75 @@ def _ptera_roll(ps, alpha):
     k = omega * SPAN / (2 * V_PT)
     expected = AMP_DEG * np.sin(omega * t_s)
     assert np.allclose(theta, expected, atol=1e-9), "PteraSoftware roll angle is not 15 sin(omega t)"
-    red = reduction.roll_oscillation_derivatives(t_s, {key: np.array(v) for key, v in C.items()},
-                                                 math.radians(AMP_DEG), omega, k, CYCLES - 1)
+    red = reduction.roll_oscillation_derivatives(
+        t_s, {key: np.array(v) for key, v in C.items()}, math.radians(AMP_DEG), omega, k, CYCLES - 1
+    )
     return t_setup, t_total, float(red["Clp_plus_Clbetadot_sin_alpha"])
 
 
 def bench_ptera(quick: bool) -> dict:
-    out = {"rig": {"span_m": SPAN, "chord_m": CHORD, "dihedral_deg": DIHEDRAL_DEG, "panels": 2 * N_HALF,
-                   "alpha_deg": 5.0, "amplitude_deg": AMP_DEG, "frequency_hz": FREQ, "velocity": V_PT,
-                   "steps_per_cycle": STEPS, "cycles": CYCLES}}
+    out = {
+        "rig": {
+            "span_m": SPAN,
+            "chord_m": CHORD,
+            "dihedral_deg": DIHEDRAL_DEG,
+            "panels": 2 * N_HALF,
+            "alpha_deg": 5.0,
+            "amplitude_deg": AMP_DEG,
+            "frequency_hz": FREQ,
+            "velocity": V_PT,
+            "steps_per_cycle": STEPS,
+            "cycles": CYCLES,
+        }
+    }
     import importlib.util
 
-    ps = importlib.util.find_spec("pterasoftware")   # imported only in its own process (below)
+    ps = importlib.util.find_spec("pterasoftware")  # imported only in its own process (below)
     if ps is None:
         out["skipped"] = "pterasoftware not installed"
         print("  skipped: pterasoftware not installed")
     # tunnel warm-up (imports, numba cache load) reported separately
     sweep = np.arange(0.0, 41.0, 2.0)
     t = time.perf_counter()
-    _tunnel_roll([5.0])              # warm-up of both sizes, not counted (PteraSoftware gets one too)
+    _tunnel_roll([5.0])  # warm-up of both sizes, not counted (PteraSoftware gets one too)
     _tunnel_roll(sweep)
     out["tunnel_warmup_s"] = time.perf_counter() - t
     t_one, clp_one = _tunnel_roll([5.0])
     t_sweep, clp_sweep = _tunnel_roll(sweep)
-    out["tunnel"] = {"one_case_s": t_one, "Clp_alpha5": float(clp_one[0]), "sweep_s": t_sweep,
-                     "sweep_alpha_deg": sweep.tolist(), "sweep_Clp": clp_sweep.tolist()}
+    out["tunnel"] = {
+        "one_case_s": t_one,
+        "Clp_alpha5": float(clp_one[0]),
+        "sweep_s": t_sweep,
+        "sweep_alpha_deg": sweep.tolist(),
+        "sweep_Clp": clp_sweep.tolist(),
+    }
     if ps is None:
         return out
     # PteraSoftware runs in a process of its own: tunnel selects numba's workqueue
     # threading layer for itself (fork safety), which would slow PteraSoftware's kernels
     subset = [20.0] if quick else [0.0, 20.0, 40.0]
-    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--ptera-worker",
-                           json.dumps([5.0] + subset)], capture_output=True, text=True, check=True)
+    proc = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--ptera-worker", json.dumps([5.0] + subset)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     runs = json.loads(proc.stdout.strip().splitlines()[-1])
     (_, setup1, total1, clp1), sub = runs["runs"][0], runs["runs"][1:]
     out["pterasoftware_import_s"] = runs["import_s"]
     out["pterasoftware_warmup_s"] = runs["warmup_s"]
     out["pterasoftware_threading_layer"] = runs["threading_layer"]
     per_angle = statistics.mean([s[2] for s in sub] + [total1])
-    out["pterasoftware"] = {"one_case_setup_s": setup1, "one_case_s": total1, "Clp_alpha5": clp1,
-                            "subset_alpha_deg": subset, "subset_total_s": [s[2] for s in sub],
-                            "subset_Clp": [s[3] for s in sub],
-                            "sweep_s_extrapolated": per_angle * len(sweep),
-                            "note": f"sweep time extrapolated from {len(subset) + 1} runs x {len(sweep)} angles"}
+    out["pterasoftware"] = {
+        "one_case_setup_s": setup1,
+        "one_case_s": total1,
+        "Clp_alpha5": clp1,
+        "subset_alpha_deg": subset,
+        "subset_total_s": [s[2] for s in sub],
+        "subset_Clp": [s[3] for s in sub],
+        "sweep_s_extrapolated": per_angle * len(sweep),
+        "note": f"sweep time extrapolated from {len(subset) + 1} runs x {len(sweep)} angles",
+    }
     out["ratio_one_case"] = total1 / t_one
     out["ratio_sweep"] = per_angle * len(sweep) / t_sweep
     out["Clp_ratio_alpha5"] = clp1 / float(clp_one[0])
@@ -399,11 +513,14 @@ def _ptera_worker(angles) -> None:
 
     import_s = time.perf_counter() - t
     t = time.perf_counter()
-    _ptera_roll(ps, angles[0])                     # compilation / cache warm-up, not counted
+    _ptera_roll(ps, angles[0])  # compilation / cache warm-up, not counted
     warmup_s = time.perf_counter() - t
     runs = [(a, *_ptera_roll(ps, a)) for a in angles]
-    print(json.dumps({"import_s": import_s, "warmup_s": warmup_s, "runs": runs,
-                      "threading_layer": numba.threading_layer()}))
+    print(
+        json.dumps(
+            {"import_s": import_s, "warmup_s": warmup_s, "runs": runs, "threading_layer": numba.threading_layer()}
+        )
+    )
 
 
 def main(argv=None):
@@ -417,35 +534,52 @@ def main(argv=None):
         _ptera_worker(json.loads(args.ptera_worker))
         return
     only = set(args.only.split(","))
-    res = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
-                       "cpus": os.cpu_count(), "python": sys.version.split()[0], "numpy": np.__version__,
-                       "numba": kernels.AVAILABLE},
-           "quick": args.quick}
+    res = {
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "cpus": os.cpu_count(),
+            "python": sys.version.split()[0],
+            "numpy": np.__version__,
+            "numba": kernels.AVAILABLE,
+        },
+        "quick": args.quick,
+    }
     t_all = time.perf_counter()
     if "kernel" in only:
         print("kernel ...", flush=True)
         res["kernel"] = k = bench_kernel(args.quick)
-        print(f"\n== induction kernel ({k['points']} points x {k['rings']} rings x 4 segments; "
-              f"{FLOPS_PER_INTERACTION} flops/interaction)")
+        print(
+            f"\n== induction kernel ({k['points']} points x {k['rings']} rings x 4 segments; "
+            f"{FLOPS_PER_INTERACTION} flops/interaction)"
+        )
         print(f"  numpy matmul {k['matmul_n']}^2 float64: {k['matmul_gflops']:.1f} GFLOP/s")
         print(f"  {'path':28s} {'Minter/s':>10s} {'GFLOP/s':>8s} {'% matmul':>9s}")
         for name, v in k["paths"].items():
-            print(f"  {name:28s} {v['interactions_per_s'] / 1e6:10.1f} {v['gflops']:8.2f} {v['percent_of_matmul']:8.1f}%")
+            print(
+                f"  {name:28s} {v['interactions_per_s'] / 1e6:10.1f} {v['gflops']:8.2f} {v['percent_of_matmul']:8.1f}%"
+            )
     if "step" in only:
         print("step ...", flush=True)
         res["step"] = s = bench_step(args.quick)
         print("\n== tunnel.aero.step.step (rectangular wing, linear section, synthetic wake)")
-        print(f"  {'n/half':>6s} {'rows':>5s} {'cases':>5s} {'P x S':>10s} {'numpy s':>9s} {'/case':>9s} "
-              f"{'numba s':>9s} {'/case':>9s} {'speed-up':>8s}")
+        print(
+            f"  {'n/half':>6s} {'rows':>5s} {'cases':>5s} {'P x S':>10s} {'numpy s':>9s} {'/case':>9s} "
+            f"{'numba s':>9s} {'/case':>9s} {'speed-up':>8s}"
+        )
         for r in s["runs"]:
             nb = r.get("numba_step_s", float("nan"))
-            print(f"  {r['n_half']:6d} {r['rows']:5d} {r['cases']:5d} {r['points'] * r['segments']:10d} "
-                  f"{r['numpy_step_s']:9.4f} {r['numpy_case_step_s']:9.4f} {nb:9.4f} "
-                  f"{r.get('numba_case_step_s', float('nan')):9.4f} {r['numpy_step_s'] / nb:8.1f}")
+            print(
+                f"  {r['n_half']:6d} {r['rows']:5d} {r['cases']:5d} {r['points'] * r['segments']:10d} "
+                f"{r['numpy_step_s']:9.4f} {r['numpy_case_step_s']:9.4f} {nb:9.4f} "
+                f"{r.get('numba_case_step_s', float('nan')):9.4f} {r['numpy_step_s'] / nb:8.1f}"
+            )
         for label, law in s["growth_law"].items():
             dep = ", ".join(f"{d:+.0%}" for d in law["departure"])
-            print(f"  growth law [{label}]: t = {law['t0_s'] * 1e3:.2f} ms + {law['s_per_point_segment'] * 1e9:.2f} ns"
-                  f" x cases x points x segments; departures: {dep}")
+            print(
+                f"  growth law [{label}]: t = {law['t0_s'] * 1e3:.2f} ms + {law['s_per_point_segment'] * 1e9:.2f} ns"
+                f" x cases x points x segments; departures: {dep}"
+            )
     if "main" in only:
         print("main job ...", flush=True)
         res["main_job"] = m = bench_main_job(args.quick)
@@ -453,34 +587,48 @@ def main(argv=None):
         base = None
         for name, v in m.items():
             base = base or v["median_wall_s"]
-            print(f"  {name:28s} median wall {v['median_wall_s']:7.2f} s  (x{v['median_wall_s'] / base:.2f})  "
-                  f"peak RSS {v['peak_rss_mib']:.0f} MiB")
+            print(
+                f"  {name:28s} median wall {v['median_wall_s']:7.2f} s  (x{v['median_wall_s'] / base:.2f})  "
+                f"peak RSS {v['peak_rss_mib']:.0f} MiB"
+            )
     if "steady" in only:
         print("steady ...", flush=True)
         res["steady"] = st = bench_steady(args.quick)
         print(f"\n== steady nonlinear solve, {st['panels']} panels, NACA 64(2)-415")
         for key, v in st.items():
             if isinstance(v, dict):
-                print(f"  {key:20s} {v['seconds'] * 1e3:8.1f} ms  CL {v['CL']:.4f}  it {v['iterations']}  "
-                      f"converged {v['converged']}")
+                print(
+                    f"  {key:20s} {v['seconds'] * 1e3:8.1f} ms  CL {v['CL']:.4f}  it {v['iterations']}  "
+                    f"converged {v['converged']}"
+                )
     if "ptera" in only:
         print("pterasoftware ...", flush=True)
         res["pterasoftware"] = p = bench_ptera(args.quick)
-        print("\n== forced roll, flat wing b 7.455 m c 1.2192 m dihedral 5 deg, 16 panels, "
-              "+-15 deg 0.3 Hz, 31.39 m/s, 40 steps/cycle, 3 cycles")
+        print(
+            "\n== forced roll, flat wing b 7.455 m c 1.2192 m dihedral 5 deg, 16 panels, "
+            "+-15 deg 0.3 Hz, 31.39 m/s, 40 steps/cycle, 3 cycles"
+        )
         tu = p["tunnel"]
-        print(f"  tunnel:        one case {tu['one_case_s']:.2f} s, Clp+Clbdot sin a (alpha 5) {tu['Clp_alpha5']:.4f};"
-              f" 21-angle sweep {tu['sweep_s']:.2f} s (warm-up {p['tunnel_warmup_s']:.2f} s)")
+        print(
+            f"  tunnel:        one case {tu['one_case_s']:.2f} s, Clp+Clbdot sin a (alpha 5) {tu['Clp_alpha5']:.4f};"
+            f" 21-angle sweep {tu['sweep_s']:.2f} s (warm-up {p['tunnel_warmup_s']:.2f} s)"
+        )
         if "skipped" in p:
             print(f"  PteraSoftware: skipped: {p['skipped']}")
         else:
             q = p["pterasoftware"]
-            print(f"  PteraSoftware: one case {q['one_case_s']:.2f} s (set-up {q['one_case_setup_s']:.2f} s), "
-                  f"Clp+Clbdot sin a (alpha 5) {q['Clp_alpha5']:.4f}; import {p['pterasoftware_import_s']:.2f} s")
-            print(f"                 sweep {q['sweep_s_extrapolated']:.1f} s ({q['note']}); subset alpha "
-                  f"{q['subset_alpha_deg']} Clp {['%.4f' % c for c in q['subset_Clp']]}")
-            print(f"  time ratio PteraSoftware/tunnel: one case x{p['ratio_one_case']:.1f}, sweep x{p['ratio_sweep']:.1f};"
-                  f" Clp ratio (alpha 5) {p['Clp_ratio_alpha5']:.3f}")
+            print(
+                f"  PteraSoftware: one case {q['one_case_s']:.2f} s (set-up {q['one_case_setup_s']:.2f} s), "
+                f"Clp+Clbdot sin a (alpha 5) {q['Clp_alpha5']:.4f}; import {p['pterasoftware_import_s']:.2f} s"
+            )
+            print(
+                f"                 sweep {q['sweep_s_extrapolated']:.1f} s ({q['note']}); subset alpha "
+                f"{q['subset_alpha_deg']} Clp {[f'{c:.4f}' for c in q['subset_Clp']]}"
+            )
+            print(
+                f"  time ratio PteraSoftware/tunnel: one case x{p['ratio_one_case']:.1f}, "
+                f"sweep x{p['ratio_sweep']:.1f}; Clp ratio (alpha 5) {p['Clp_ratio_alpha5']:.3f}"
+            )
     res["total_s"] = time.perf_counter() - t_all
     path = Path(args.json)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -15,7 +15,6 @@ from tunnel.aero.wake import initial_wake
 from tunnel.io.toml import load_specimen
 from tunnel.rigs.motions import RollOscillation
 
-
 #: Post-stall ranges of the random states [deg]: the concave drop after cl_max (15-19 deg,
 #: where the tangent slope is the steeper), past the drop (the Viterna-Corrigan deep-stall
 #: branch, positive tangent slope: the secant from the stall point acts), and past the

@@ -17,7 +17,7 @@ import pytest
 
 import tunnel
 from tests.conftest import BASIC, ROOT
-from tunnel.config.rigs import ConfigError
+from tunnel.config.validation import ConfigError
 
 CHEAP = dict(alpha_deg=[4.0], cycles=2, steps_per_cycle=16)
 
@@ -46,9 +46,27 @@ def test_readme_example_runs_as_printed(tmp_path):
 def test_run_gives_the_command_lines_file_bit_for_bit(tmp_path):
     """`tunnel.run(...).save` and `tunnel roll-osc` with the same values: every dataset equal."""
     cli = tmp_path / "cli.h5"
-    res = subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", str(BASIC), "--alpha", "4", "--cycles", "2",
-                          "--steps-per-cycle", "16", "--no-png", "--out", str(cli)],
-                         capture_output=True, text=True, timeout=600)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tunnel",
+            "roll-osc",
+            str(BASIC),
+            "--alpha",
+            "4",
+            "--cycles",
+            "2",
+            "--steps-per-cycle",
+            "16",
+            "--no-png",
+            "--out",
+            str(cli),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     api = tmp_path / "api.h5"
     tunnel.run(BASIC, "roll-osc", **CHEAP).save(api)

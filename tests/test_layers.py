@@ -114,7 +114,7 @@ def test_imports_go_down_the_layers_and_never_to_private_names():
     bad = []
     for name, tree in MODULES.items():
         if name == "tunnel":
-            continue                 # the package re-exports tunnel.api lazily
+            continue  # the package re-exports tunnel.api lazily
         here = _layer(name)
         for module, names in _imports(tree):
             target = _target(module)
@@ -126,7 +126,12 @@ def test_imports_go_down_the_layers_and_never_to_private_names():
             if private:
                 bad.append(f"{name} imports private {', '.join(private)} from {target}")
             leaf, parent = target.rsplit(".", 1)[1], target.rsplit(".", 1)[0]
-            if leaf.startswith("_") and not leaf.startswith("__") and name != parent and not name.startswith(parent + "."):
+            if (
+                leaf.startswith("_")
+                and not leaf.startswith("__")
+                and name != parent
+                and not name.startswith(parent + ".")
+            ):
                 bad.append(f"{name} imports {target}, a private module of another package")
     assert not bad, "\n".join(bad)
 
@@ -145,15 +150,18 @@ def test_inside_a_package_names_come_from_their_own_module():
 def test_the_private_module_rule_catches_a_back_door():
     """The rule above on a made-up import: a command-line module reaching into the kernels."""
     tree = ast.parse("import tunnel.aero.kernels._compiled_step as compiled\n")
-    (module, _), = list(_imports(tree))
+    ((module, _),) = list(_imports(tree))
     target = _target(module)
     parent = target.rsplit(".", 1)[0]
     assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.common".startswith(parent + ".")
 
 
 def test_no_import_cycles():
-    graph = {name: {t for m, _ in _imports(tree) if (t := _target(m)) and t != name}
-             for name, tree in MODULES.items() if name != "tunnel"}
+    graph = {
+        name: {t for m, _ in _imports(tree) if (t := _target(m)) and t != name}
+        for name, tree in MODULES.items()
+        if name != "tunnel"
+    }
     state: dict[str, int] = {}
     cycle: list[str] = []
 
@@ -161,7 +169,7 @@ def test_no_import_cycles():
         state[node] = 1
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == 1:
-                cycle.extend(path[path.index(nxt):] + [nxt] if nxt in path else [node, nxt])
+                cycle.extend(path[path.index(nxt) :] + [nxt] if nxt in path else [node, nxt])
                 return True
             if state.get(nxt) is None and visit(nxt, path + [nxt]):
                 return True
@@ -194,3 +202,14 @@ def test_each_layer_imports_without_the_layers_above(k):
     """)
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, f"layer {LAYERS[k][0]}: {res.stderr.strip().splitlines()[-1:]}"
+
+
+def test_ci_runs_the_linter_of_the_lint_extra():
+    """.ci/run installs the ruff that pyproject.toml's ``lint`` extra pins, and runs it first."""
+    import tomllib
+
+    pins = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["lint"]
+    ruff = next(p for p in pins if p.startswith("ruff=="))
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert f'"{ruff}"' in ci
+    assert ci.index("ruff check .") < ci.index("pytest")

@@ -37,14 +37,21 @@ def elliptic_wing(aspect_ratio: float, n_half: int, span: float = 10.0, section:
     c0 = 4 * span / (np.pi * aspect_ratio)
     half = _elliptic_chords(stations, c0)
     chords = np.concatenate([half[::-1], half])
-    surf = Surface("wing", "mirrored", np.zeros(3), span, 0.0, 0.0, 0.0, stations, chords,
-                   tuple([sec.name] * len(chords)))
+    surf = Surface(
+        "wing", "mirrored", np.zeros(3), span, 0.0, 0.0, 0.0, stations, chords, tuple([sec.name] * len(chords))
+    )
     area = np.pi * span * c0 / 4
     return Specimen("elliptic", "m-kg-s", area, span, area / span, np.zeros(3), (surf,), {sec.name: sec})
 
 
-def rectangular_wing(aspect_ratio: float, n_half: int, span: float = 10.0, section: Section | None = None,
-                     dihedral: float = 0.0, spacing: str = "uniform") -> Specimen:
+def rectangular_wing(
+    aspect_ratio: float,
+    n_half: int,
+    span: float = 10.0,
+    section: Section | None = None,
+    dihedral: float = 0.0,
+    spacing: str = "uniform",
+) -> Specimen:
     sec = section or linear_section()
     if spacing == "uniform":
         stations = np.linspace(0, 1, n_half + 1)
@@ -52,6 +59,16 @@ def rectangular_wing(aspect_ratio: float, n_half: int, span: float = 10.0, secti
         stations = np.sin(np.linspace(0, np.pi / 2, n_half + 1))
         stations[0], stations[-1] = 0.0, 1.0
     c = span / aspect_ratio
-    surf = Surface("wing", "mirrored", np.zeros(3), span, dihedral, 0.0, 0.0, stations, np.full(2 * n_half, c),
-                   tuple([sec.name] * 2 * n_half))
+    surf = Surface(
+        "wing",
+        "mirrored",
+        np.zeros(3),
+        span,
+        dihedral,
+        0.0,
+        0.0,
+        stations,
+        np.full(2 * n_half, c),
+        tuple([sec.name] * 2 * n_half),
+    )
     return Specimen("rectangular", "m-kg-s", span * c, span, c, np.zeros(3), (surf,), {sec.name: sec})

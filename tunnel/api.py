@@ -19,7 +19,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from tunnel.config.rigs import ConfigError
+from tunnel.config.validation import ConfigError
 
 #: The rig kinds `run` takes by name.
 KINDS = ("static", "roll-osc", "pitch-osc", "free-flight")
@@ -53,9 +53,9 @@ def configure(rig, specimen, overrides: dict | None = None):
     """The configuration a run uses, and the quantities converted to the specimen's units.
 
     ``rig``: a configuration, a rig file path, or a kind of `KINDS` (its defaults).
-    ``specimen``: None skips the unit-system rule.  A configuration in another unit system is refused (`UnitsMismatch`) unless it is a
-    kind's defaults, whose velocity and density are then converted from
-    `tunnel.conventions.RIG_DEFAULT_UNITS` (returned as the second value, the names
+    ``specimen``: None skips the unit-system rule.  A configuration in another unit
+    system is refused (`UnitsMismatch`) unless it is a kind's defaults, whose velocity
+    and density are then converted from `tunnel.conventions.RIG_DEFAULT_UNITS` (returned as the second value, the names
     not overridden).  ``overrides``: configuration keys (None values ignored), applied by
     `tunnel.config.rigs.override`; raises `tunnel.config.rigs.ConfigError` naming the key.
     """
@@ -88,7 +88,7 @@ def estimate(config, specimen, options):
     return resources.oscillation_estimate(specimen, config, options)
 
 
-def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrides) -> "Result":
+def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrides) -> Result:
     """Run a rig on a specimen.
 
     Parameters
@@ -131,8 +131,9 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
         from tunnel.io.maneuver import flight_table
 
         table = flight_table(config, config.model_dump(exclude_none=True))
-        record = run_flight(specimen, config.maneuver(name), options, command=command, progress=progress,
-                            maneuver_dict=table)
+        record = run_flight(
+            specimen, config.maneuver(name), options, command=command, progress=progress, maneuver_dict=table
+        )
     else:
         from tunnel.rigs.runs import run_oscillation
 
@@ -140,7 +141,7 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
     return Result(record)
 
 
-def open(path: str | os.PathLike) -> "Result":  # noqa: A001 - tunnel.open, as the issue names it
+def open(path: str | os.PathLike) -> Result:  # noqa: A001 - tunnel.open, as the issue names it
     """An existing result file (`tunnel.io.hdf5.read_run`)."""
     from tunnel.io.hdf5 import read_run
 

@@ -29,8 +29,10 @@ KILOGRAMS_PER_MASS = {"ft-slug-s": 0.45359237 * 9.80665 / 0.3048, "m-kg-s": 1.0}
 #: Dynamic viscosity of air at sea level, ISA 15 C [mass / (length time)]: 1.7894e-5 Pa s
 #: (ISO 2533), the same quantity in each system (the ft-slug-s value, 3.7372e-7 slug/(ft s),
 #: is the exact conversion, so that a specimen gives the same Reynolds number in either).
-DYNAMIC_VISCOSITY_SEA_LEVEL = {"m-kg-s": 1.7894e-5,
-                               "ft-slug-s": 1.7894e-5 / (KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"])}
+DYNAMIC_VISCOSITY_SEA_LEVEL = {
+    "m-kg-s": 1.7894e-5,
+    "ft-slug-s": 1.7894e-5 / (KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"]),
+}
 
 #: The unit system of the committed rig files (rigs/*.toml) and so of the rig defaults.
 RIG_DEFAULT_UNITS = "ft-slug-s"
@@ -52,10 +54,8 @@ def convert(value: float, quantity: str, from_units: str, to_units: str) -> floa
 
 
 UNIT_LABELS = {
-    "ft-slug-s": {"length": "ft", "velocity": "ft/s", "circulation": "ft^2/s", "force": "lbf",
-                  "density": "slug/ft^3"},
-    "m-kg-s": {"length": "m", "velocity": "m/s", "circulation": "m^2/s", "force": "N",
-               "density": "kg/m^3"},
+    "ft-slug-s": {"length": "ft", "velocity": "ft/s", "circulation": "ft^2/s", "force": "lbf", "density": "slug/ft^3"},
+    "m-kg-s": {"length": "m", "velocity": "m/s", "circulation": "m^2/s", "force": "N", "density": "kg/m^3"},
 }
 
 
@@ -80,8 +80,7 @@ def sin_deg(angle_deg: float) -> float:
 
 
 #: Quantities measured in the unit system's length unit.
-LENGTH_NAMES = frozenset({"x", "y", "z", "altitude", "chord", "span", "span_station", "x_le", "z_le",
-                          "core_radius"})
+LENGTH_NAMES = frozenset({"x", "y", "z", "altitude", "chord", "span", "span_station", "x_le", "z_le", "core_radius"})
 
 
 def quantity_unit(name: str, unit_system: str) -> str:

@@ -17,13 +17,11 @@ def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     x = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
     y = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
     z = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-    out = np.empty(x.shape + (3,), dtype=np.result_type(x, y, z))   # np.stack's result, assembled directly
+    out = np.empty(x.shape + (3,), dtype=np.result_type(x, y, z))  # np.stack's result, assembled directly
     out[..., 0] = x
     out[..., 1] = y
     out[..., 2] = z
     return out
-
-
 
 
 @dataclass(frozen=True)
@@ -47,7 +45,7 @@ def rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     shape = (R.shape[0],) + (1,) * (v.ndim - 2)
     r = R.reshape(shape + (3, 3))
     parts = [r[..., i, 0] * v[..., 0] + r[..., i, 1] * v[..., 1] + r[..., i, 2] * v[..., 2] for i in range(3)]
-    out = np.empty(parts[0].shape + (3,), dtype=np.result_type(*parts))   # np.stack's result, assembled directly
+    out = np.empty(parts[0].shape + (3,), dtype=np.result_type(*parts))  # np.stack's result, assembled directly
     for i in range(3):
         out[..., i] = parts[i]
     return out

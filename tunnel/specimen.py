@@ -85,7 +85,7 @@ class Surface:
     def n_panels(self) -> int:
         return 2 * self.n_half if self.kind == "mirrored" else self.n_half
 
-    def with_uniform_panels(self, n_half: int) -> "Surface":
+    def with_uniform_panels(self, n_half: int) -> Surface:
         """A copy with ``n_half`` equal panels per half (mirrored) or in all (single).
 
         Defined for a surface of one chord and one section only (the mesh studies
@@ -97,10 +97,14 @@ class Surface:
         if len(set(self.sections)) != 1 or np.ptp(np.asarray(self.chords, dtype=float)) != 0.0:
             raise ValueError(f"surface {self.name!r}: uniform panels need one chord and one section")
         n = 2 * n_half if self.kind == "mirrored" else n_half
-        return replace(self, stations=np.linspace(0.0, 1.0, n_half + 1), chords=np.full(n, float(self.chords[0])),
-                       sections=(self.sections[0],) * n)
+        return replace(
+            self,
+            stations=np.linspace(0.0, 1.0, n_half + 1),
+            chords=np.full(n, float(self.chords[0])),
+            sections=(self.sections[0],) * n,
+        )
 
-    def with_split_panels(self, factor: int) -> "Surface":
+    def with_split_panels(self, factor: int) -> Surface:
         """A copy with each panel split into ``factor`` equal panels, each keeping its panel's
         chord and section (the geometry unchanged: a tapered or mixed surface stays itself)."""
         from dataclasses import replace
@@ -109,10 +113,14 @@ class Surface:
             return self
         st = np.asarray(self.stations, dtype=float)
         fine = np.concatenate([np.linspace(a, b, factor + 1)[:-1] for a, b in zip(st[:-1], st[1:])] + [st[-1:]])
-        return replace(self, stations=fine, chords=np.repeat(np.asarray(self.chords), factor),
-                       sections=tuple(x for x in self.sections for _ in range(factor)))
+        return replace(
+            self,
+            stations=fine,
+            chords=np.repeat(np.asarray(self.chords), factor),
+            sections=tuple(x for x in self.sections for _ in range(factor)),
+        )
 
-    def with_tips_refined(self, tip_chords: float) -> "Surface":
+    def with_tips_refined(self, tip_chords: float) -> Surface:
         """A copy with each panel whose inner edge lies within ``tip_chords`` tip chords of its
         tip cut into two equal panels, each keeping its panel's chord and section.
 
@@ -138,10 +146,14 @@ class Surface:
             edges.append(st[k + 1])
         # file order: left tip -> right tip (mirrored: half panel k is n_half + k and n_half - 1 - k)
         times = np.where(np.concatenate([cut[::-1], cut]) if self.kind == "mirrored" else cut, 2, 1)
-        return replace(self, stations=np.array(edges), chords=np.repeat(chords, times),
-                       sections=tuple(x for x, t in zip(self.sections, times) for _ in range(t)))
+        return replace(
+            self,
+            stations=np.array(edges),
+            chords=np.repeat(chords, times),
+            sections=tuple(x for x, t in zip(self.sections, times) for _ in range(t)),
+        )
 
-    def with_incidence(self, incidence: float) -> "Surface":
+    def with_incidence(self, incidence: float) -> Surface:
         """A copy at another incidence [rad] (the all-moving tail is the pitch control)."""
         from dataclasses import replace
 
@@ -188,12 +200,12 @@ class Specimen:
     reference_chord: float
     moment_center: np.ndarray
     surfaces: tuple[Surface, ...]
-    sections: "dict[str, Section]" = field(hash=False)
+    sections: dict[str, Section] = field(hash=False)
     mass: MassProperties | None = None
     section_moment: bool = True
     source_text: str = ""
     source_path: str = ""
-    bodies: tuple = ()                     # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
+    bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):
@@ -212,18 +224,18 @@ class Specimen:
                 return i
         raise KeyError(name)
 
-    def with_uniform_panels(self, index: int, n_half: int) -> "Specimen":
+    def with_uniform_panels(self, index: int, n_half: int) -> Specimen:
         """A copy whose surface ``index`` has ``n_half`` equal panels per half
         (`Surface.with_uniform_panels`)."""
         return self.with_surface(index, self.surfaces[index].with_uniform_panels(n_half))
 
-    def with_split_panels(self, name: str, factor: int) -> "Specimen":
+    def with_split_panels(self, name: str, factor: int) -> Specimen:
         """A copy whose surface ``name`` has each panel split into ``factor`` equal panels
         (`Surface.with_split_panels`)."""
         k = [s.name for s in self.surfaces].index(name)
         return self.with_surface(k, self.surfaces[k].with_split_panels(factor))
 
-    def with_surface(self, index: int, surface: Surface) -> "Specimen":
+    def with_surface(self, index: int, surface: Surface) -> Specimen:
         from dataclasses import replace
 
         surfaces = list(self.surfaces)

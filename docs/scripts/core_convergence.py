@@ -19,9 +19,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tests.wings import rectangular_wing  # noqa: E402
-from tunnel.rigs.runs import StaticParameters, run_static  # noqa: E402
 from tunnel.aero.model import build_model  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import StaticParameters, run_static  # noqa: E402
 
 ASPECT_RATIO = 6.115
 VELOCITY, DENSITY = 30.0, 1.225
@@ -32,11 +32,12 @@ def coefficients(n_half: int, spacing: str, core_radius):
     spec = rectangular_wing(ASPECT_RATIO, n_half, spacing=spacing)
     opts = SolverOptions(core_radius=core_radius)
     run = run_static(spec, StaticParameters(alpha_deg=np.array([2.0]), velocity=VELOCITY, density=DENSITY), opts)
-    cl_alpha = run.reduction["CL"][0] / math.radians(2.0)     # CL(0) = 0: symmetric section, no twist
+    cl_alpha = run.reduction["CL"][0] / math.radians(2.0)  # CL(0) = 0: symmetric section, no twist
     cl = []
     for pb2v in (0.02, -0.02):
-        r = run_static(spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=pb2v, velocity=VELOCITY,
-                                              density=DENSITY), opts)
+        r = run_static(
+            spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=pb2v, velocity=VELOCITY, density=DENSITY), opts
+        )
         assert all(c.attrs["converged"] for c in r.cases)
         cl.append(r.reduction["Cl"][0])
     aero = build_model(spec, opts, VELOCITY, DENSITY)
@@ -45,24 +46,29 @@ def coefficients(n_half: int, spacing: str, core_radius):
 
 
 def main():
-    meshes = [(8, "uniform"), (16, "uniform"), (32, "uniform"), (64, "uniform"), (128, "uniform"),
-              (64, "cosine")]
+    meshes = [(8, "uniform"), (16, "uniform"), (32, "uniform"), (64, "uniform"), (128, "uniform"), (64, "cosine")]
     rows = {}
     for n_half, spacing in meshes:
         rows[(n_half, spacing)] = (coefficients(n_half, spacing, None), coefficients(n_half, spacing, 0.0))
-    print("| panels/half, spacing | CL_alpha, model core | CL_alpha, core 0 | diff | "
-          "Clp, model core | Clp, core 0 | diff | max rc/w |")
+    print(
+        "| panels/half, spacing | CL_alpha, model core | CL_alpha, core 0 | diff | "
+        "Clp, model core | Clp, core 0 | diff | max rc/w |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for (n_half, spacing), ((a, p, ratio), (a0, p0, _)) in rows.items():
-        print(f"| {n_half} {spacing} | {a:.4f} | {a0:.4f} | {100 * (a / a0 - 1):+.2f} % | {p:.4f} | {p0:.4f} | "
-              f"{100 * (p / p0 - 1):+.2f} % | {ratio:.3f} |")
+        print(
+            f"| {n_half} {spacing} | {a:.4f} | {a0:.4f} | {100 * (a / a0 - 1):+.2f} % | {p:.4f} | {p0:.4f} | "
+            f"{100 * (p / p0 - 1):+.2f} % | {ratio:.3f} |"
+        )
     for label, k in (("model core", 0), ("core 0", 1)):
         a64, p64 = rows[(64, "uniform")][k][:2]
         a128, p128 = rows[(128, "uniform")][k][:2]
         a32, p32 = rows[(32, "uniform")][k][:2]
-        print(f"\n{label}: changes 32->64 / 64->128: CL_alpha {a64 - a32:+.4f} / {a128 - a64:+.4f}, "
-              f"Clp {p64 - p32:+.4f} / {p128 - p64:+.4f}; Richardson (first order, 64 and 128): "
-              f"CL_alpha {2 * a128 - a64:.4f}, Clp {2 * p128 - p64:.4f}")
+        print(
+            f"\n{label}: changes 32->64 / 64->128: CL_alpha {a64 - a32:+.4f} / {a128 - a64:+.4f}, "
+            f"Clp {p64 - p32:+.4f} / {p128 - p64:+.4f}; Richardson (first order, 64 and 128): "
+            f"CL_alpha {2 * a128 - a64:.4f}, Clp {2 * p128 - p64:.4f}"
+        )
 
 
 if __name__ == "__main__":

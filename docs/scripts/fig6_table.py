@@ -27,8 +27,12 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for stem in SPECIMENS:
             out = Path(tmp) / f"{stem}-roll-osc.h5"
-            subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", f"specimens/{stem}.toml", "--out", str(out)],
-                           cwd=ROOT, check=True, capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "tunnel", "roll-osc", f"specimens/{stem}.toml", "--out", str(out)],
+                cwd=ROOT,
+                check=True,
+                capture_output=True,
+            )
             with h5py.File(out) as f:
                 alpha = f["reduction/alpha_deg"][()]
                 values = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
@@ -40,8 +44,22 @@ def main():
         # 18 deg takes the autorotative branch (+0.154; at the main job's 120 steps it stays damped)
         out = Path(tmp) / "60" / "basic_wing-roll-osc.h5"
         out.parent.mkdir()
-        subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--steps-per-cycle",
-                        "60", "--out", str(out)], cwd=ROOT, check=True, capture_output=True)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "tunnel",
+                "roll-osc",
+                "specimens/basic_wing.toml",
+                "--steps-per-cycle",
+                "60",
+                "--out",
+                str(out),
+            ],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
         for what in ("span-load-cycle", "loops"):
             shutil.copy(out.parent / f"basic_wing-roll-osc-{what}.png", ROOT / "docs" / "figures")
     print("| alpha0 deg | basic wing | drooped outboard wing | complete configuration |")

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.flight.free_flight import flight_state, fly
-from tunnel.config.maneuver import ControlStep, Maneuver
-from tunnel.io.toml import load_specimen
 from tunnel.aero.options import SolverOptions
+from tunnel.config.maneuver import ControlStep, Maneuver
+from tunnel.flight.free_flight import flight_state, fly
+from tunnel.io.toml import load_specimen
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,8 +34,13 @@ def main() -> None:
     for integrator in ("extrapolated", "frozen"):
         runs = {}
         for dt in steps:
-            man = Maneuver(tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),),
-                           duration=1.0, dt=dt, integrator=integrator)
+            man = Maneuver(
+                tail_incidence_deg=-9.0,
+                schedule=(ControlStep(-15.0, event="stall"),),
+                duration=1.0,
+                dt=dt,
+                integrator=integrator,
+            )
             res = fly(yankee, man, opts)
             st = flight_state(res)
             runs[dt] = (res, st)
@@ -48,8 +53,10 @@ def main() -> None:
                     a = np.interp(tc, runs[coarse][0].history.time, runs[coarse][1][k])
                     b = np.interp(tc, runs[fine][0].history.time, runs[fine][1][k])
                     d[k] = np.max(np.abs(a - b))
-                print(f"{integrator:12s} t <= {window:.2f} s, dt {coarse} -> {fine}: "
-                      f"alpha {d['alpha_deg']:.4f} deg, q {d['q']:.5f} rad/s, V {d['V']:.4f} ft/s")
+                print(
+                    f"{integrator:12s} t <= {window:.2f} s, dt {coarse} -> {fine}: "
+                    f"alpha {d['alpha_deg']:.4f} deg, q {d['q']:.5f} rad/s, V {d['V']:.4f} ft/s"
+                )
 
 
 if __name__ == "__main__":

@@ -35,10 +35,12 @@ from tunnel.flight.free_flight import run_flight  # noqa: E402
 from tunnel.io.maneuver import load_flight_rig, maneuver_name  # noqa: E402
 from tunnel.io.toml import load_specimen  # noqa: E402
 
-SCENARIOS = (("(a) symmetric", "yankee", "departure_symmetric"),
-             ("(b) seeded", "yankee", "departure_seeded"),
-             ("(c) beta -5 deg", "yankee", "departure_sideslip"),
-             ("(d) drooped, seeded", "yankee_drooped", "departure_seeded"))
+SCENARIOS = (
+    ("(a) symmetric", "yankee", "departure_symmetric"),
+    ("(b) seeded", "yankee", "departure_seeded"),
+    ("(c) beta -5 deg", "yankee", "departure_sideslip"),
+    ("(d) drooped, seeded", "yankee_drooped", "departure_seeded"),
+)
 
 
 def outcome(case) -> str:
@@ -88,8 +90,11 @@ def main():
             rig = override(rig, {"stall_model": args.model, "separation": args.separation})
             run = run_flight(spec, rig.maneuver(maneuver_name(path)), solver_options(rig))
             case = run.cases[0]
-            print(f"| {label} | {n} | {args.model} | {args.separation} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
-                  f"{mush(case)} | {case.attrs['unconverged_steps']} |", flush=True)
+            print(
+                f"| {label} | {n} | {args.model} | {args.separation} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
+                f"{mush(case)} | {case.attrs['unconverged_steps']} |",
+                flush=True,
+            )
             print(f"# {label} {n}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
 

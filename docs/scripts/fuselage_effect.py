@@ -26,8 +26,9 @@ DATA = ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv"
 
 
 def _tunnel(*args) -> str:
-    return subprocess.run([sys.executable, "-m", "tunnel", *args], cwd=ROOT, check=True, capture_output=True,
-                          text=True).stdout
+    return subprocess.run(
+        [sys.executable, "-m", "tunnel", *args], cwd=ROOT, check=True, capture_output=True, text=True
+    ).stdout
 
 
 def main() -> None:
@@ -39,8 +40,11 @@ def main() -> None:
     base = ROOT / "specimens" / "yankee_re.toml"
     with_cm = ROOT / "specimens" / "_yankee_re_section_moment.toml"
     with_cm.write_text(base.read_text().replace("section_moment = false", "section_moment = true"))
-    specs = {"no fuselage": base, "no fuselage, section moment": with_cm,
-             "fuselage, section moment": ROOT / "specimens" / "yankee_fuselage.toml"}
+    specs = {
+        "no fuselage": base,
+        "no fuselage, section moment": with_cm,
+        "fuselage, section moment": ROOT / "specimens" / "yankee_fuselage.toml",
+    }
     fus = ROOT / "specimens" / "yankee_fuselage.toml"
     scaled = {}
     for f in (0.9, 1.1):
@@ -61,17 +65,28 @@ def main() -> None:
                 a = np.asarray(run.reduction["alpha_deg"])
                 cl, cm = np.asarray(run.reduction["CL"]), np.asarray(run.reduction["Cm"])
                 lin = (a >= -4) & (a <= 4)
-                rows[label] = (res["CL"]["rms"], res["CD"]["rms"], res["Cm"]["rms"], cl.max(), a[np.argmax(cl)],
-                               float(cm[a == 0][0]), float(np.polyfit(a[lin], cm[lin], 1)[0]))
+                rows[label] = (
+                    res["CL"]["rms"],
+                    res["CD"]["rms"],
+                    res["Cm"]["rms"],
+                    cl.max(),
+                    a[np.argmax(cl)],
+                    float(cm[a == 0][0]),
+                    float(np.polyfit(a[lin], cm[lin], 1)[0]),
+                )
                 if label in scaled:
                     modes[label] = _tunnel("modes", str(spec), "--velocity", "130", "--altitude", "3000")
                     continue
                 ro = Path(tmp) / f"{spec.stem}-roll-osc.h5"
                 _tunnel("roll-osc", str(spec), "--out", str(ro), "--no-png")
                 osc = read_run(ro)
-                fig6[label] = (np.asarray(osc.reduction["alpha_deg"]),
-                               [f"{x:+.3f}" + ("" if c.attrs.get("converged", True) else "*")
-                                for x, c in zip(osc.reduction["Clp_plus_Clbetadot_sin_alpha"], osc.cases)])
+                fig6[label] = (
+                    np.asarray(osc.reduction["alpha_deg"]),
+                    [
+                        f"{x:+.3f}" + ("" if c.attrs.get("converged", True) else "*")
+                        for x, c in zip(osc.reduction["Clp_plus_Clbetadot_sin_alpha"], osc.cases)
+                    ],
+                )
                 try:
                     modes[label] = _tunnel("modes", str(spec), "--velocity", "130", "--altitude", "3000")
                 except subprocess.CalledProcessError as exc:
@@ -86,7 +101,10 @@ def main() -> None:
         print(f"| {k} | {a:.3f} | {b:.3f} | {c:.3f} | {m:.2f} ({at:.0f} deg) | {cm0:+.3f} | {slope:+.4f} |")
     data_lin = data[(data["alpha_deg"] >= -4) & (data["alpha_deg"] <= 4)]
     if len(data_lin) >= 2:
-        print(f"\ntunnel data dCm/dalpha (-4..4 deg): {np.polyfit(data_lin['alpha_deg'], data_lin['Cm'], 1)[0]:+.4f} per deg")
+        print(
+            "\ntunnel data dCm/dalpha (-4..4 deg): "
+            f"{np.polyfit(data_lin['alpha_deg'], data_lin['Cm'], 1)[0]:+.4f} per deg"
+        )
     print("\n| alpha0 deg | " + " | ".join(fig6) + " |")
     print("|---|" + "---|" * len(fig6))
     alpha = next(iter(fig6.values()))[0]

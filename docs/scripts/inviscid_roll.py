@@ -16,26 +16,45 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from tests.wings import rectangular_wing  # noqa: E402
-from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static  # noqa: E402
 
 VELOCITY, DENSITY = 30.0, 1.225
-CASES = ((0.05, 600), (0.05, 120), (0.02, 120))     # (frequency Hz, steps per cycle): k 0.032, 0.032, 0.013
+CASES = ((0.05, 600), (0.05, 120), (0.02, 120))  # (frequency Hz, steps per cycle): k 0.032, 0.032, 0.013
 
 
 def steady_clp(spec, opts) -> float:
-    cl = [run_static(spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=s, velocity=VELOCITY, density=DENSITY),
-                     opts).reduction["Cl"][0] for s in (0.02, -0.02)]
+    cl = [
+        run_static(
+            spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=s, velocity=VELOCITY, density=DENSITY), opts
+        ).reduction["Cl"][0]
+        for s in (0.02, -0.02)
+    ]
     return (cl[0] - cl[1]) / 0.04
 
 
 def forced_roll(spec, opts, frequency, steps):
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([2.0]), amplitude_deg=5.0,
-                                                      frequency_hz=frequency, velocity=VELOCITY, density=DENSITY,
-                                                      cycles=3, steps_per_cycle=steps), opts)
+    run = run_oscillation(
+        spec,
+        OscillationParameters(
+            kind="roll-osc",
+            alpha_deg=np.array([2.0]),
+            amplitude_deg=5.0,
+            frequency_hz=frequency,
+            velocity=VELOCITY,
+            density=DENSITY,
+            cycles=3,
+            steps_per_cycle=steps,
+        ),
+        opts,
+    )
     case = run.cases[0]
-    return (float(run.reduction["Clp_plus_Clbetadot_sin_alpha"][0]), float(np.max(np.abs(case.coefficients["Cl"]))),
-            float(run.reduction["reduced_frequency"][0]), bool(case.attrs["converged"]))
+    return (
+        float(run.reduction["Clp_plus_Clbetadot_sin_alpha"][0]),
+        float(np.max(np.abs(case.coefficients["Cl"]))),
+        float(run.reduction["reduced_frequency"][0]),
+        bool(case.attrs["converged"]),
+    )
 
 
 def main():
@@ -47,8 +66,10 @@ def main():
         ref = steady_clp(spec, opts)
         for frequency, steps in CASES:
             clp, cl_max, k, ok = forced_roll(spec, opts, frequency, steps)
-            print(f"| {label} | {ref:.4f} | {frequency}, {steps} | {k:.3f} | {clp:.4f}{'' if ok else '*'} | "
-                  f"{100 * (clp / ref - 1):+.2f} % | {cl_max:.4f} |")
+            print(
+                f"| {label} | {ref:.4f} | {frequency}, {steps} | {k:.3f} | {clp:.4f}{'' if ok else '*'} | "
+                f"{100 * (clp / ref - 1):+.2f} % | {cl_max:.4f} |"
+            )
 
 
 if __name__ == "__main__":

@@ -41,7 +41,7 @@ def _specimen(stem: str, variant: str) -> Path:
     p = ROOT / "specimens" / f"{stem}_re.toml"
     if variant == "re smooth":
         return p
-    q = ROOT / "specimens" / f"_{stem}_re_standard.toml"       # beside it, so its tables resolve
+    q = ROOT / "specimens" / f"_{stem}_re_standard.toml"  # beside it, so its tables resolve
     q.write_text(p.read_text().replace('roughness = "smooth"             #', 'roughness = "standard"           #'))
     return q
 
@@ -68,8 +68,14 @@ def main() -> None:
                 if spec.name.startswith("_"):
                     made.append(spec)
                 tag = f"{stem}-{v.replace(' ', '_')}"
-                tasks.append(("static", spec, Path(tmp) / f"{tag}-static.h5",
-                              ["--alpha", "-10:40:1", "--direction", "up", "--no-png"]))
+                tasks.append(
+                    (
+                        "static",
+                        spec,
+                        Path(tmp) / f"{tag}-static.h5",
+                        ["--alpha", "-10:40:1", "--direction", "up", "--no-png"],
+                    )
+                )
                 tasks.append(("roll-osc", spec, Path(tmp) / f"{tag}-roll-osc.h5", ["--no-png"]))
         try:
             with ThreadPoolExecutor(jobs) as ex:
@@ -85,13 +91,22 @@ def main() -> None:
                 res = compare(run, data, columns=["CL", "CD", "Cm"])
                 cl = np.asarray(run.reduction["CL"])
                 i = int(np.argmax(cl))
-                static[stem, v] = (res["CL"]["rms"], res["CD"]["rms"], res["Cm"]["rms"], cl[i],
-                                   float(run.reduction["alpha_deg"][i]))
+                static[stem, v] = (
+                    res["CL"]["rms"],
+                    res["CD"]["rms"],
+                    res["Cm"]["rms"],
+                    cl[i],
+                    float(run.reduction["alpha_deg"][i]),
+                )
                 osc = read_run(Path(tmp) / f"{tag}-roll-osc.h5")
                 conv = [bool(c.attrs.get("converged", True)) for c in osc.cases]
-                fig6[stem, v] = (np.asarray(osc.reduction["alpha_deg"]),
-                                 [f"{x:+.3f}" + ("" if ok else "*") for x, ok in
-                                  zip(osc.reduction["Clp_plus_Clbetadot_sin_alpha"], conv)])
+                fig6[stem, v] = (
+                    np.asarray(osc.reduction["alpha_deg"]),
+                    [
+                        f"{x:+.3f}" + ("" if ok else "*")
+                        for x, ok in zip(osc.reduction["Clp_plus_Clbetadot_sin_alpha"], conv)
+                    ],
+                )
     tunnel_clmax = float(np.nanmax(data["CL"]))
     print(f"Static, -10..40 deg up, against NASA TM-86309 Table III (tunnel CL_max {tunnel_clmax:.2f}):\n")
     print("| specimen | sections | CL RMS | CD RMS | Cm RMS | CL_max (at alpha) |")

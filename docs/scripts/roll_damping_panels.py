@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.plots.oscillation import plot_damping
-from tunnel.io.toml import load_specimen
-from tunnel.rigs.runs import OscillationParameters, run_oscillation
 from tunnel.aero.options import SolverOptions
+from tunnel.io.toml import load_specimen
+from tunnel.plots.oscillation import plot_damping
+from tunnel.rigs.runs import OscillationParameters, run_oscillation
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -23,8 +23,11 @@ def main():
     alpha = np.arange(0.0, 41.0, 2.0)
     curves, rows = [], {}
     for n_half in (4, 8, 16):
-        run = run_oscillation(spec.with_uniform_panels(0, n_half), OscillationParameters(kind="roll-osc", alpha_deg=alpha),
-                              SolverOptions())
+        run = run_oscillation(
+            spec.with_uniform_panels(0, n_half),
+            OscillationParameters(kind="roll-osc", alpha_deg=alpha),
+            SolverOptions(),
+        )
         values = run.reduction["Clp_plus_Clbetadot_sin_alpha"]
         conv = [c.attrs["converged"] for c in run.cases]
         curves.append((f"{2 * n_half} panels", alpha, values))

@@ -41,8 +41,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "docs" / "scripts"))
 
-from tunnel.io.toml import load_specimen  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.io.toml import load_specimen  # noqa: E402
 from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
 
 FIG = ROOT / "docs" / "figures"
@@ -51,8 +51,8 @@ SEPARATIONS = ("static", "memory")
 
 def _two_d(k, separation, steps=60, cycles=3):
     from tests.wings import elliptic_wing
-    from tunnel.rigs.march import Prescribed, march
     from tunnel.aero.model import build_model
+    from tunnel.rigs.march import Prescribed, march
     from tunnel.rigs.motions import PitchOscillation
     from tunnel.sections.files import read_section_csv
 
@@ -65,8 +65,14 @@ def _two_d(k, separation, steps=60, cycles=3):
     hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * steps + 1) * dt)
     last = slice((cycles - 1) * steps, None)
     alpha_geo = np.array([math.atan2(p.velocity[0, 2], p.velocity[0, 0]) for p in hist.poses])[last]
-    return (aero, hist.alpha_eff[last, 0, 4], hist.cl[last, 0, 4], alpha_geo, hist.coefficients["CL"][last, 0],
-            bool(hist.converged.all()))
+    return (
+        aero,
+        hist.alpha_eff[last, 0, 4],
+        hist.cl[last, 0, 4],
+        alpha_geo,
+        hist.coefficients["CL"][last, 0],
+        bool(hist.converged.all()),
+    )
 
 
 def loops():
@@ -74,8 +80,10 @@ def loops():
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
     print("2-D limit: elliptic AR 100, NACA 64(2)-415, pitch 15 +- 10 deg, root panel (cl_max static 1.65)\n")
-    print("| k | separation | cl max | loop area [rad] | max above static, 16-19 deg up | "
-          "max below static, 16-19 deg down | wing CL max | converged |")
+    print(
+        "| k | separation | cl max | loop area [rad] | max above static, 16-19 deg up | "
+        "max below static, 16-19 deg down | wing CL max | converged |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     grid = np.radians(np.linspace(4.0, 26.0, 441))
     for k, colour in ((0.05, "tab:green"), (0.1, "tab:blue"), (0.2, "tab:red")):
@@ -87,8 +95,11 @@ def loops():
             area = float(np.sum(0.5 * (cl[1:] + cl[:-1]) * np.diff(a)))
             above = np.max((cl - st)[band & up]) if np.any(band & up) else math.nan
             below = np.max((st - cl)[band & ~up]) if np.any(band & ~up) else math.nan
-            print(f"| {k:g} | {sep} | {cl.max():.3f} | {area:+.3f} | {above:+.3f} | {below:+.3f} | "
-                  f"{CL.max():.3f} | {ok} |", flush=True)
+            print(
+                f"| {k:g} | {sep} | {cl.max():.3f} | {area:+.3f} | {above:+.3f} | {below:+.3f} | "
+                f"{CL.max():.3f} | {ok} |",
+                flush=True,
+            )
             style = "-" if sep == "memory" else ":"
             if sep == "memory":
                 ax1.plot(np.degrees(a), cl, style, color=colour, label=f"memory, k = {k:g}")
@@ -120,17 +131,24 @@ def roll(panels, cycles, steps, models=("paper", "regularised"), refine_tips=Non
         spec = base if n == 8 else refined(base, n) if refine_tips is None else tip_refined(base, n, refine_tips)
         for model, sep in rows:
             t = time.time()
-            run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=alpha, cycles=cycles,
-                                                              steps_per_cycle=steps),
-                                  SolverOptions(stall_model=model, separation=sep))
+            run = run_oscillation(
+                spec,
+                OscillationParameters(kind="roll-osc", alpha_deg=alpha, cycles=cycles, steps_per_cycle=steps),
+                SolverOptions(stall_model=model, separation=sep),
+            )
             flags = np.array([c.attrs["converged"] for c in run.cases])
             vals[n, model, sep] = (run.reduction["Clp_plus_Clbetadot_sin_alpha"], flags)
-            print(f"# {n} panels, {model}, {sep}: {time.time() - t:.0f} s, {np.sum(~flags)} cases with "
-                  "unconverged steps: " + " ".join(f"{v:+.3f}" for v in vals[n, model, sep][0]),
-                  file=sys.stderr, flush=True)
-    print(f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, {cycles} cycles of {steps} steps"
-          + ("" if refine_tips is None else f", the panels within {refine_tips:g} c of the tips halved (`tip_refined`)")
-          + " (* = a step unconverged)\n")
+            print(
+                f"# {n} panels, {model}, {sep}: {time.time() - t:.0f} s, {np.sum(~flags)} cases with "
+                "unconverged steps: " + " ".join(f"{v:+.3f}" for v in vals[n, model, sep][0]),
+                file=sys.stderr,
+                flush=True,
+            )
+    print(
+        f"Roll oscillation Clp + Clbetadot sin(alpha), basic wing, {cycles} cycles of {steps} steps"
+        + ("" if refine_tips is None else f", the panels within {refine_tips:g} c of the tips halved (`tip_refined`)")
+        + " (* = a step unconverged)\n"
+    )
     keys = [(n, m, s) for n in panels for m, s in rows]
     header = [f"{n}, {m}, {s}" for n, m, s in keys]
     print("| alpha deg | " + " | ".join(header) + " |")
@@ -142,8 +160,15 @@ def roll(panels, cycles, steps, models=("paper", "regularised"), refine_tips=Non
     for ax, n in zip(axes[0], panels):
         for model, sep in rows:
             colour = {"paper": "tab:blue", "regularised": "tab:red", "spread": "tab:green"}[model]
-            ax.plot(alpha, vals[n, model, sep][0], "-" if sep == "memory" else ":", marker="o", ms=3,
-                    color=colour, label=f"{model}, {sep}")
+            ax.plot(
+                alpha,
+                vals[n, model, sep][0],
+                "-" if sep == "memory" else ":",
+                marker="o",
+                ms=3,
+                color=colour,
+                label=f"{model}, {sep}",
+            )
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_xlabel("alpha0 [deg]")
         ax.set_ylabel("Clp + Clbetadot sin(alpha)")
@@ -173,8 +198,11 @@ def flights(model):
             rig = override(rig, {"stall_model": model, "separation": sep})
             run = run_flight(spec, rig.maneuver(maneuver_name(path)), solver_options(rig))
             case = run.cases[0]
-            print(f"| {label} | {model} | {sep} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
-                  f"{mush(case)} | {case.attrs['unconverged_steps']} |", flush=True)
+            print(
+                f"| {label} | {model} | {sep} | {case.attrs['t_stall']:.2f} | {outcome(case)} | "
+                f"{mush(case)} | {case.attrs['unconverged_steps']} |",
+                flush=True,
+            )
             print(f"# {label} {sep}: {time.time() - t:.0f} s", file=sys.stderr, flush=True)
 
 
@@ -183,13 +211,22 @@ def main():
     p.add_argument("part", choices=("loops", "roll", "flights"))
     p.add_argument("--panels", type=int, nargs="+", default=[8, 32], help="roll: panel counts")
     p.add_argument("--cycles", type=int, default=2)
-    p.add_argument("--refine-tips", type=float, default=None,
-                   help="roll: the meshes above 8 panels with their panels within this distance of the tips "
-                        "halved [chords] (`tip_refined`)")
+    p.add_argument(
+        "--refine-tips",
+        type=float,
+        default=None,
+        help="roll: the meshes above 8 panels with their panels within this distance of the tips "
+        "halved [chords] (`tip_refined`)",
+    )
     p.add_argument("--steps", type=int, default=60)
     p.add_argument("--model", default="paper", choices=("paper", "regularised", "spread"), help="flights: stall model")
-    p.add_argument("--models", nargs="+", default=["paper", "regularised"], choices=("paper", "regularised", "spread"),
-                   help="roll: stall models")
+    p.add_argument(
+        "--models",
+        nargs="+",
+        default=["paper", "regularised"],
+        choices=("paper", "regularised", "spread"),
+        help="roll: stall models",
+    )
     args = p.parse_args()
     if args.part == "loops":
         loops()

@@ -23,8 +23,7 @@ DATA = ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv"
 
 
 def _tunnel(*args: str) -> str:
-    done = subprocess.run([sys.executable, "-m", "tunnel", *args], cwd=ROOT, check=True, capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-m", "tunnel", *args], cwd=ROOT, check=True, capture_output=True, text=True)
     return done.stdout
 
 
@@ -37,11 +36,12 @@ def main() -> None:
     variant.write_text(text.replace("section_moment = false", "section_moment = true"), encoding="utf-8")
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            for spec, figure in ((committed, "yankee-static-vs-tunnel.png"),
-                                 (variant, "yankee-static-vs-tunnel-section-moment.png")):
+            for spec, figure in (
+                (committed, "yankee-static-vs-tunnel.png"),
+                (variant, "yankee-static-vs-tunnel-section-moment.png"),
+            ):
                 out = Path(tmp) / f"{spec.stem}-static.h5"
-                _tunnel("static", str(spec), "--alpha", "-10:40:1", "--direction", "up", "--out", str(out),
-                        "--no-png")
+                _tunnel("static", str(spec), "--alpha", "-10:40:1", "--direction", "up", "--out", str(out), "--no-png")
                 print(f"== {spec.name}")
                 print(_tunnel("compare", str(out), str(DATA), "--out", str(ROOT / "docs" / "figures" / figure)))
     finally:

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tunnel.aero.options import SolverOptions
 from tests import stall_states as reg
+from tunnel.aero.options import SolverOptions
 
 threadpoolctl = pytest.importorskip("threadpoolctl")
 
@@ -26,14 +26,14 @@ def test_the_numpy_solve_does_not_depend_on_the_blas_threads(monkeypatch):
     process's thread count instead, the two differed (measured: in the roll at 64 panels
     the case histories moved by 8.8e-4 in Cl)."""
     real = reg.build_model
-    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
-        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    monkeypatch.setattr(
+        reg, "build_model", lambda spec, opts, *a: real(spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a)
+    )
     aero, ev, g, alpha = reg.post_stall_state(n_half=32, band=(20.0, 40.0))
     one = _solve_with_blas_threads(1, aero, ev, g, alpha)
     two = _solve_with_blas_threads(2, aero, ev, g, alpha)
     for name in ("circulation", "alpha_eff", "residual", "iterations", "converged"):
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
-
 
 
 def _blas_in_fresh_process(code):
@@ -43,9 +43,11 @@ def _blas_in_fresh_process(code):
     import sys
 
     env = dict(os.environ, OPENBLAS_NUM_THREADS="2")
-    code += ("import json, threadpoolctl\n"
-             "print(json.dumps({l['filepath']: l['num_threads'] for l in threadpoolctl.threadpool_info()\n"
-             "                  if l['user_api'] == 'blas'}))\n")
+    code += (
+        "import json, threadpoolctl\n"
+        "print(json.dumps({l['filepath']: l['num_threads'] for l in threadpoolctl.threadpool_info()\n"
+        "                  if l['user_api'] == 'blas'}))\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.splitlines()[-1])
 
@@ -57,7 +59,8 @@ def test_the_limit_holds_for_numpy_and_scipy_whatever_was_imported_first():
     libraries are found once, at the first call, so those the solve calls must be loaded
     by then; before the fix the first call found none and limited nothing."""
     theirs = _blas_in_fresh_process("import numpy.linalg, scipy.linalg\n")
-    ours = _blas_in_fresh_process("from tunnel.aero.blas import one_blas_thread\n"
-                                  "ctx = one_blas_thread()\nctx.__enter__()\n")
+    ours = _blas_in_fresh_process(
+        "from tunnel.aero.blas import one_blas_thread\nctx = one_blas_thread()\nctx.__enter__()\n"
+    )
     assert theirs and set(ours) == set(theirs), (ours, theirs)
     assert all(n == 1 for n in ours.values()), ours

@@ -13,15 +13,14 @@ import math
 import numpy as np
 import pytest
 
-from tunnel.aero.bodies import Body, body_loads
 from tests.conftest import ROOT
-
+from tunnel.aero.bodies import Body, body_loads
 
 
 def _spheroid(n=401, a=8.0, b=1.5, x0=2.0, **kw):
     """Prolate spheroid, semi-axes a (along x) and b, centre at x0: V = 4/3 pi a b^2."""
     t = np.linspace(0.0, math.pi, n)
-    x = x0 + a * np.cos(t)                          # nose at x0 + a, tail at x0 - a
+    x = x0 + a * np.cos(t)  # nose at x0 + a, tail at x0 - a
     r = b * np.sin(t)
     r[0] = r[-1] = 0.0
     return Body("s", x, r, **kw)
@@ -45,7 +44,7 @@ def test_munk_pitching_moment_slope():
     f, m = _loads(body, a)
     cm_alpha = m[0, 1] / (q * S * c) / a
     assert cm_alpha == pytest.approx(2.0 * v_exact / (S * c), rel=2e-4)
-    assert abs(f[0, 2]) < 1e-9 * q * S                # no net potential normal force
+    assert abs(f[0, 2]) < 1e-9 * q * S  # no net potential normal force
     # with crossflow on, the small-alpha slope is the same (crossflow ~ alpha^2)
     f2, m2 = _loads(_spheroid(), a)
     assert m2[0, 1] / (q * S * c) / a == pytest.approx(cm_alpha, rel=1e-3)
@@ -57,10 +56,10 @@ def test_crossflow_drag_at_90_deg_is_cd_c_times_planform_area():
     q = 0.5 * 0.002 * 100.0**2
     body = _spheroid(cd_c=1.2, eta=0.7)
     f, _ = _loads(body, math.pi / 2)
-    drag = -f[0, 2]                                   # the flow comes from below (-z force is up... drag along W)
+    drag = -f[0, 2]  # the flow comes from below (-z force is up... drag along W)
     assert abs(f[0, 0]) < 1e-12 and abs(f[0, 1]) < 1e-12
     assert abs(drag) == pytest.approx(q * 1.2 * 0.7 * body.planform_area, rel=1e-12)
-    assert body.planform_area == pytest.approx(math.pi * 8.0 * 1.5, rel=1e-4)   # spheroid side area pi a b
+    assert body.planform_area == pytest.approx(math.pi * 8.0 * 1.5, rel=1e-4)  # spheroid side area pi a b
 
 
 def test_sideslip_mirrors_incidence_and_symmetry():
@@ -104,13 +103,13 @@ def test_yankee_fuselage_specimen_carries_its_body_into_the_loads():
     (`tunnel.aero.loads.loads` adds body_loads for every body it carries)."""
     from dataclasses import replace
 
-    from tunnel.io.toml import load_specimen
     from tunnel.aero.model import build_model
     from tunnel.aero.options import SolverOptions
+    from tunnel.io.toml import load_specimen
 
     spec = load_specimen(ROOT / "specimens" / "yankee_fuselage.toml")
     (body,) = spec.bodies
-    assert body.name == "fuselage" and 90.0 < body.volume < 120.0     # ft^3, from the stated radii
+    assert body.name == "fuselage" and 90.0 < body.volume < 120.0  # ft^3, from the stated radii
     aero = build_model(spec, SolverOptions(), 103.0, 0.0023769)
     bare = build_model(replace(spec, bodies=()), SolverOptions(), 103.0, 0.0023769)
     assert aero.bodies == spec.bodies and bare.bodies == ()

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import ROOT
 from tunnel.aero import kernels
+from tunnel.aero.options import SolverOptions
 from tunnel.io.toml import load_specimen
 from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.aero.options import SolverOptions
-from tests.conftest import ROOT
 
 pytestmark = pytest.mark.skipif(kernels.compiled() is None, reason="numba not installed")
 
@@ -27,12 +27,12 @@ pytestmark = pytest.mark.skipif(kernels.compiled() is None, reason="numba not in
 def numpy_path(monkeypatch):
     def use():
         monkeypatch.setattr(kernels, "_MODULE", False)
+
     return use
 
 
 def _roll(spec):
-    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0, 14.0, 18.0]), cycles=2,
-                                   steps_per_cycle=24)
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0, 14.0, 18.0]), cycles=2, steps_per_cycle=24)
     return run_oscillation(spec, params, SolverOptions(wake_chords=6.0))
 
 
@@ -48,8 +48,12 @@ def test_compiled_roll_oscillation_equals_numpy(numpy_path):
         assert a.attrs["converged"] and b.attrs["converged"]
         for name in ("CL", "Cl", "Cm", "Cn", "CY"):
             assert np.max(np.abs(a.coefficients[name] - b.coefficients[name])) < 1e-9
-    assert np.allclose(fast.reduction["Clp_plus_Clbetadot_sin_alpha"], slow.reduction["Clp_plus_Clbetadot_sin_alpha"],
-                       rtol=0, atol=1e-8)
+    assert np.allclose(
+        fast.reduction["Clp_plus_Clbetadot_sin_alpha"],
+        slow.reduction["Clp_plus_Clbetadot_sin_alpha"],
+        rtol=0,
+        atol=1e-8,
+    )
 
 
 def test_compiled_static_sweep_equals_numpy(numpy_path):
@@ -76,7 +80,7 @@ def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
 
     monkeypatch.setattr(influence, "induce_fused", no_fused)
     calls = _roll(spec)
-    assert any(c.attrs["iterations_max"] > 30 for c in calls.cases)     # the fallbacks ran
+    assert any(c.attrs["iterations_max"] > 30 for c in calls.cases)  # the fallbacks ran
     for a, b in zip(fused.cases, calls.cases):
         for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
             assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
@@ -112,6 +116,9 @@ def test_compiled_kernels_are_found_in_their_cache():
     "compiling" notice on every run)."""
     from tunnel.aero.kernels import cached as kernels_cached
 
-    run_static(load_specimen(ROOT / "specimens" / "basic_wing.toml"),
-               StaticParameters(alpha_deg=np.array([4.0])), SolverOptions())      # the fused step, compiled
+    run_static(
+        load_specimen(ROOT / "specimens" / "basic_wing.toml"),
+        StaticParameters(alpha_deg=np.array([4.0])),
+        SolverOptions(),
+    )  # the fused step, compiled
     assert kernels_cached()

@@ -18,17 +18,18 @@ import pytest
 from tests.conftest import ROOT
 from tests.wings import rectangular_wing
 from tunnel.aero import kernels
-from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL, KILOGRAMS_PER_MASS, METRES_PER_LENGTH, convert
 from tunnel.aero.induction import ON_LINE_SIN2, ring_velocity, segment_velocity
-from tunnel.frames import attitude_matrix
-from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 from tunnel.aero.model import CORE_WIDTH_FRACTION, build_model, default_core_radius
 from tunnel.aero.options import SolverOptions
+from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL, KILOGRAMS_PER_MASS, METRES_PER_LENGTH, convert
+from tunnel.frames import attitude_matrix
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 
 V_SI, RHO_SI = 30.0, 1.225
 
 
 # ---------------------------------------------------------------- the kernel on a segment's line
+
 
 def _rotated_segment_points():
     """A segment, its midpoint and points on its extension, all rotated and moved far from
@@ -47,9 +48,9 @@ def test_no_segment_induces_on_its_own_line(core):
     a, b, pts = _rotated_segment_points()
     r1, r2 = pts - a, pts - b
     sin2 = np.sum(np.cross(r1, r2) ** 2, -1) / (np.sum(r1 * r1, -1) * np.sum(r2 * r2, -1))
-    assert np.any(sin2 > 0) and np.all(sin2 <= ON_LINE_SIN2)      # off the line by round-off only
+    assert np.any(sin2 > 0) and np.all(sin2 <= ON_LINE_SIN2)  # off the line by round-off only
     v = segment_velocity(pts, a[None], b[None], core)
-    assert np.array_equal(v, np.zeros_like(v))                      # exactly zero, any core
+    assert np.array_equal(v, np.zeros_like(v))  # exactly zero, any core
 
 
 def test_on_line_rule_leaves_every_other_point_alone():
@@ -74,17 +75,19 @@ def test_compiled_kernel_takes_the_same_rule_bit_for_bit():
     pts = np.concatenate([pts, pts + 1e-3])
     for core in (0.0, 1e-2):
         want = ring_velocity(pts[None], corners[None], np.array([core]))
-        got = compiled.ring_field(np.ascontiguousarray(pts[None]), np.ascontiguousarray(corners[None]),
-                                  np.array([core]))
+        got = compiled.ring_field(
+            np.ascontiguousarray(pts[None]), np.ascontiguousarray(corners[None]), np.array([core])
+        )
         assert np.array_equal(want, got)
 
 
 # ---------------------------------------------------------------- the core model
 
+
 def test_core_is_physical_on_a_coarse_lattice_and_capped_on_a_fine_one():
     nu = DYNAMIC_VISCOSITY_SEA_LEVEL["m-kg-s"] / RHO_SI
     chord = 1.0
-    physical = 0.37 * (V_SI * chord / nu) ** -0.2 * chord           # Schlichting eq. 21.11
+    physical = 0.37 * (V_SI * chord / nu) ** -0.2 * chord  # Schlichting eq. 21.11
     coarse = default_core_radius(np.array([chord]), np.array([10.0]), V_SI, nu)
     fine = default_core_radius(np.array([chord]), np.array([0.05]), V_SI, nu)
     assert coarse[0] == pytest.approx(physical, rel=1e-15)
@@ -121,11 +124,22 @@ def test_mesh_convergence_with_the_model_core():
 
 # ---------------------------------------------------------------- the inviscid limit
 
+
 def _forced_roll(spec, opts, frequency, steps, amplitude=5.0):
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([2.0]),
-                                                      amplitude_deg=amplitude, frequency_hz=frequency,
-                                                      velocity=V_SI, density=RHO_SI, cycles=3,
-                                                      steps_per_cycle=steps), opts)
+    run = run_oscillation(
+        spec,
+        OscillationParameters(
+            kind="roll-osc",
+            alpha_deg=np.array([2.0]),
+            amplitude_deg=amplitude,
+            frequency_hz=frequency,
+            velocity=V_SI,
+            density=RHO_SI,
+            cycles=3,
+            steps_per_cycle=steps,
+        ),
+        opts,
+    )
     assert run.cases[0].attrs["converged"]
     return run
 
@@ -139,8 +153,12 @@ def test_forced_roll_tends_to_the_steady_rate_damping(core):
     before the on-line rule core 0 gave +39, before the legs turned at the trailing edge +10 %."""
     spec = rectangular_wing(6.115, 12, span=6.115, spacing="cosine", dihedral=5.0)
     opts = SolverOptions(core_radius=core)
-    steady = [run_static(spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=s, velocity=V_SI, density=RHO_SI),
-                         opts).reduction["Cl"][0] for s in (0.02, -0.02)]
+    steady = [
+        run_static(
+            spec, StaticParameters(alpha_deg=np.array([2.0]), pb2v=s, velocity=V_SI, density=RHO_SI), opts
+        ).reduction["Cl"][0]
+        for s in (0.02, -0.02)
+    ]
     clp_steady = (steady[0] - steady[1]) / 0.04
     run = _forced_roll(spec, opts, 0.02, 120)
     assert run.reduction["reduced_frequency"][0] == pytest.approx(0.0128, abs=1e-4)
@@ -165,20 +183,36 @@ def test_moving_wing_without_core_has_finite_loads_bounded_by_the_steady_ones():
     roll = _forced_roll(spec, opts, 0.05, 60, amplitude=5.0)
     cl = roll.cases[0].coefficients["Cl"]
     assert np.all(np.isfinite(cl))
-    pb2v_max = math.radians(5.0) * 2 * math.pi * 0.05 * spec.reference_span / (2 * V_SI)   # A omega b / 2V
+    pb2v_max = math.radians(5.0) * 2 * math.pi * 0.05 * spec.reference_span / (2 * V_SI)  # A omega b / 2V
     assert np.max(np.abs(cl)) <= 1.25 * abs(clp) * pb2v_max
-    pitch = run_oscillation(spec, OscillationParameters(kind="pitch-osc", alpha_deg=np.array([4.0]),
-                                                        amplitude_deg=2.0, frequency_hz=0.1, velocity=V_SI,
-                                                        density=RHO_SI, cycles=3, steps_per_cycle=60), opts)
+    pitch = run_oscillation(
+        spec,
+        OscillationParameters(
+            kind="pitch-osc",
+            alpha_deg=np.array([4.0]),
+            amplitude_deg=2.0,
+            frequency_hz=0.1,
+            velocity=V_SI,
+            density=RHO_SI,
+            cycles=3,
+            steps_per_cycle=60,
+        ),
+        opts,
+    )
     c = pitch.cases[0].coefficients
     assert all(np.all(np.isfinite(c[k])) for k in c)
-    cl_steady = [run_static(spec, StaticParameters(alpha_deg=np.array([a]), velocity=V_SI, density=RHO_SI),
-                            opts).reduction["CL"][0] for a in (2.0, 6.0)]
+    cl_steady = [
+        run_static(spec, StaticParameters(alpha_deg=np.array([a]), velocity=V_SI, density=RHO_SI), opts).reduction[
+            "CL"
+        ][0]
+        for a in (2.0, 6.0)
+    ]
     assert np.max(c["CL"]) <= 1.25 * cl_steady[1] and np.min(c["CL"]) >= cl_steady[0] / 1.25
     assert np.max(np.abs(c["Cl"])) < 1e-6
 
 
 # ---------------------------------------------------------------- the unit system
+
 
 def test_unit_conversions_are_exact_inverses():
     for q in ("velocity", "density"):
@@ -189,13 +223,16 @@ def test_unit_conversions_are_exact_inverses():
     # The ISA density uses the same conversion: one definition of the slug per cubic foot
     # (ISA sea level 1.225 kg/m^3 = 0.0023769 slug/ft^3, the rig files' 0.002377).
     from tunnel.flight.atmosphere import density_at
+
     for h_ft in (0.0, 3000.0):
-        assert density_at(h_ft, "ft-slug-s") == convert(density_at(h_ft * 0.3048, "m-kg-s"), "density",
-                                                        "m-kg-s", "ft-slug-s")
+        assert density_at(h_ft, "ft-slug-s") == convert(
+            density_at(h_ft * 0.3048, "m-kg-s"), "density", "m-kg-s", "ft-slug-s"
+        )
     assert density_at(0.0, "ft-slug-s") == pytest.approx(0.0023769, rel=1e-4)
     mu = DYNAMIC_VISCOSITY_SEA_LEVEL
-    assert mu["ft-slug-s"] * KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"] == \
-        pytest.approx(mu["m-kg-s"], rel=1e-15)
+    assert mu["ft-slug-s"] * KILOGRAMS_PER_MASS["ft-slug-s"] / METRES_PER_LENGTH["ft-slug-s"] == pytest.approx(
+        mu["m-kg-s"], rel=1e-15
+    )
 
 
 def _in_feet(spec_si):
@@ -203,11 +240,21 @@ def _in_feet(spec_si):
     import dataclasses
 
     f = 1.0 / METRES_PER_LENGTH["ft-slug-s"]
-    surfaces = tuple(dataclasses.replace(s, root_quarter_chord=np.asarray(s.root_quarter_chord) * f, span=s.span * f,
-                                         chords=np.asarray(s.chords) * f) for s in spec_si.surfaces)
-    return dataclasses.replace(spec_si, units="ft-slug-s", reference_area=spec_si.reference_area * f * f,
-                               reference_span=spec_si.reference_span * f, reference_chord=spec_si.reference_chord * f,
-                               moment_center=np.asarray(spec_si.moment_center) * f, surfaces=surfaces)
+    surfaces = tuple(
+        dataclasses.replace(
+            s, root_quarter_chord=np.asarray(s.root_quarter_chord) * f, span=s.span * f, chords=np.asarray(s.chords) * f
+        )
+        for s in spec_si.surfaces
+    )
+    return dataclasses.replace(
+        spec_si,
+        units="ft-slug-s",
+        reference_area=spec_si.reference_area * f * f,
+        reference_span=spec_si.reference_span * f,
+        reference_chord=spec_si.reference_chord * f,
+        moment_center=np.asarray(spec_si.moment_center) * f,
+        surfaces=surfaces,
+    )
 
 
 @pytest.mark.parametrize("core", [None, 0.0])
@@ -223,27 +270,43 @@ def test_si_and_imperial_copies_give_the_same_coefficients(core):
     assert np.allclose(core_ft * METRES_PER_LENGTH["ft-slug-s"], core_si, rtol=1e-12, atol=0)
     runs = []
     for spec, v, rho in ((si, V_SI, RHO_SI), (ft, v_ft, rho_ft)):
-        runs.append(run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]),
-                                                                amplitude_deg=10.0, frequency_hz=0.5, velocity=v,
-                                                                density=rho, cycles=2, steps_per_cycle=24), opts))
+        runs.append(
+            run_oscillation(
+                spec,
+                OscillationParameters(
+                    kind="roll-osc",
+                    alpha_deg=np.array([4.0]),
+                    amplitude_deg=10.0,
+                    frequency_hz=0.5,
+                    velocity=v,
+                    density=rho,
+                    cycles=2,
+                    steps_per_cycle=24,
+                ),
+                opts,
+            )
+        )
     a, b = (r.cases[0].coefficients for r in runs)
     for k in a:
         assert np.allclose(a[k], b[k], rtol=0, atol=1e-10), k
-    assert runs[0].reduction["reduced_frequency"][0] == pytest.approx(runs[1].reduction["reduced_frequency"][0],
-                                                                      rel=1e-14)
+    assert runs[0].reduction["reduced_frequency"][0] == pytest.approx(
+        runs[1].reduction["reduced_frequency"][0], rel=1e-14
+    )
 
 
 # ---------------------------------------------------------------- the command line and campaigns
 
+
 def _si_wing(tmp_path):
     """The basic wing's geometry in metres (an SI specimen of the same section table)."""
-    from pathlib import Path
 
     root = ROOT
     text = (root / "specimens" / "basic_wing.toml").read_text()
     text = text.replace('units = "ft-slug-s"', 'units = "m-kg-s"')
-    text = text.replace('table = "sections/naca_64_2-415.csv"',
-                        f'table = "{(root / "specimens" / "sections" / "naca_64_2-415.csv").as_posix()}"')
+    text = text.replace(
+        'table = "sections/naca_64_2-415.csv"',
+        f'table = "{(root / "specimens" / "sections" / "naca_64_2-415.csv").as_posix()}"',
+    )
     path = tmp_path / "si_wing.toml"
     path.write_text(text)
     return path
@@ -256,8 +319,9 @@ def test_si_specimen_without_rig_runs_at_si_conditions(tmp_path):
     from tunnel.cli.main import app
 
     out = tmp_path / "s.h5"
-    res = CliRunner().invoke(app, ["static", str(_si_wing(tmp_path)), "--alpha", "2", "--direction", "up",
-                                   "--out", str(out), "--no-png"])
+    res = CliRunner().invoke(
+        app, ["static", str(_si_wing(tmp_path)), "--alpha", "2", "--direction", "up", "--out", str(out), "--no-png"]
+    )
     assert res.exit_code == 0, res.output
     assert "rig defaults converted from ft-slug-s to m-kg-s" in res.output
     with h5py.File(out) as f:
@@ -273,9 +337,26 @@ def test_density_and_core_radius_options_are_recorded(tmp_path):
     from tunnel.cli.main import app
 
     out = tmp_path / "s.h5"
-    res = CliRunner().invoke(app, ["static", str(_si_wing(tmp_path)), "--alpha", "2", "--direction", "up",
-                                   "--velocity", "40", "--density", "1.0", "--core-radius", "0", "--out", str(out),
-                                   "--no-png"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "static",
+            str(_si_wing(tmp_path)),
+            "--alpha",
+            "2",
+            "--direction",
+            "up",
+            "--velocity",
+            "40",
+            "--density",
+            "1.0",
+            "--core-radius",
+            "0",
+            "--out",
+            str(out),
+            "--no-png",
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert "converted" not in res.output
     with h5py.File(out) as f:
@@ -290,14 +371,25 @@ def test_bad_core_radius_is_one_line(tmp_path, value):
 
     from tunnel.cli.main import app
 
-    res = CliRunner().invoke(app, ["static", str(_si_wing(tmp_path)), "--alpha", "2", "--core-radius", value,
-                                   "--out", str(tmp_path / "x.h5"), "--no-png"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "static",
+            str(_si_wing(tmp_path)),
+            "--alpha",
+            "2",
+            "--core-radius",
+            value,
+            "--out",
+            str(tmp_path / "x.h5"),
+            "--no-png",
+        ],
+    )
     assert res.exit_code == 2 and "--core-radius" in res.output and len(res.output.strip().splitlines()) == 1
     assert not (tmp_path / "x.h5").exists()
 
 
 def test_rig_in_other_units_is_refused_naming_both_files(tmp_path):
-    from pathlib import Path
 
     from typer.testing import CliRunner
 
@@ -305,8 +397,7 @@ def test_rig_in_other_units_is_refused_naming_both_files(tmp_path):
 
     rig = ROOT / "rigs" / "static.toml"
     spec = _si_wing(tmp_path)
-    res = CliRunner().invoke(app, ["static", str(spec), "--rig", str(rig), "--out", str(tmp_path / "x.h5"),
-                                   "--no-png"])
+    res = CliRunner().invoke(app, ["static", str(spec), "--rig", str(rig), "--out", str(tmp_path / "x.h5"), "--no-png"])
     assert res.exit_code == 2
     line = res.output.strip()
     assert len(line.splitlines()) == 1
@@ -315,7 +406,6 @@ def test_rig_in_other_units_is_refused_naming_both_files(tmp_path):
 
 
 def test_campaign_converts_defaults_and_refuses_a_rig_in_other_units(tmp_path):
-    from pathlib import Path
 
     from tunnel.campaign.plan import load_campaign, plan
     from tunnel.io.toml import InputError
@@ -323,13 +413,16 @@ def test_campaign_converts_defaults_and_refuses_a_rig_in_other_units(tmp_path):
     root = ROOT
     spec = _si_wing(tmp_path)
     good = tmp_path / "good.toml"
-    good.write_text(f'specimens = ["{spec.as_posix()}"]\n[[runs]]\nkind = "static"\nalpha_deg = [2.0]\n'
-                    f'core_radius = 0.0\n')
+    good.write_text(
+        f'specimens = ["{spec.as_posix()}"]\n[[runs]]\nkind = "static"\nalpha_deg = [2.0]\ncore_radius = 0.0\n'
+    )
     (task,) = plan(load_campaign(good))
     assert task.params["velocity"] == pytest.approx(31.3944, rel=1e-12)
     assert task.params["density"] == pytest.approx(1.225055, rel=1e-6)
     assert task.options["core_radius"] == 0.0
     bad = tmp_path / "bad.toml"
-    bad.write_text(f'specimens = ["{spec.as_posix()}"]\n[[runs]]\nrig = "{(root / "rigs" / "static.toml").as_posix()}"\n')
+    bad.write_text(
+        f'specimens = ["{spec.as_posix()}"]\n[[runs]]\nrig = "{(root / "rigs" / "static.toml").as_posix()}"\n'
+    )
     with pytest.raises(InputError, match="runs\\[0\\].rig.*'ft-slug-s'.*'m-kg-s'"):
         plan(load_campaign(bad))

@@ -15,12 +15,16 @@ import math
 import numpy as np
 import pytest
 
-from tunnel.aero.dynamic_stall import (KirchhoffSections, SeparationLag, TimeConstants, lag_step,
-                                  published_time_constants)
-from tunnel.sections.tables import SectionSet
-from tunnel.sections.files import read_section_csv
 from tests.conftest import ROOT
-
+from tunnel.aero.dynamic_stall import (
+    KirchhoffSections,
+    SeparationLag,
+    TimeConstants,
+    lag_step,
+    published_time_constants,
+)
+from tunnel.sections.files import read_section_csv
+from tunnel.sections.tables import SectionSet
 
 
 @pytest.fixture(scope="module")
@@ -57,11 +61,11 @@ def test_lag_harmonic_response_second_order():
     tau, w = 1.5, 0.8
     amp, ph = 1.0 / math.hypot(1.0, w * tau), math.atan(w * tau)
     errors = []
-    for n in (40, 80, 160):                 # steps per period
+    for n in (40, 80, 160):  # steps per period
         ds = 2.0 * math.pi / w / n
         x, s = 0.0, 0.0
         err = 0.0
-        for k in range(12 * n):             # 12 periods: the start decays by exp(-12 * 7.85 / 1.5)
+        for k in range(12 * n):  # 12 periods: the start decays by exp(-12 * 7.85 / 1.5)
             x, _, _ = lag_step(x, math.sin(w * s), math.sin(w * (s + ds)), ds, tau)
             s += ds
             if k >= 11 * n:
@@ -102,20 +106,29 @@ def test_compiled_static_is_the_numpy_static_bit_for_bit(sections, monkeypatch):
 
     if kernels.compiled() is None:
         pytest.skip("numba not available: the numpy path is the only one")
-    two = SectionSet([sections.sections[0], read_section_csv(
-        ROOT / "specimens" / "sections" / "naca_64_2-415.csv", "copy")])
+    two = SectionSet(
+        [sections.sections[0], read_section_csv(ROOT / "specimens" / "sections" / "naca_64_2-415.csv", "copy")]
+    )
     k = KirchhoffSections(two)
     a0 = k.alpha_0[0]
     knots = np.arange(-int(np.pi / TABLE_STEP) - 1, int(np.pi / TABLE_STEP) + 2) * TABLE_STEP
-    edges = np.concatenate([np.radians(np.linspace(-400.0, 400.0, 16001)), knots,
-                            a0 + np.array([0.0, 1e-300, -1e-300, 1e-15, -1e-15, 1e-9]),
-                            np.nextafter(knots, np.inf), np.nextafter(knots, -np.inf),
-                            two.alpha_stall_pos, two.alpha_stall_neg, [np.pi, -np.pi, 0.5 * np.pi + a0]])
+    edges = np.concatenate(
+        [
+            np.radians(np.linspace(-400.0, 400.0, 16001)),
+            knots,
+            a0 + np.array([0.0, 1e-300, -1e-300, 1e-15, -1e-15, 1e-9]),
+            np.nextafter(knots, np.inf),
+            np.nextafter(knots, -np.inf),
+            two.alpha_stall_pos,
+            two.alpha_stall_neg,
+            [np.pi, -np.pi, 0.5 * np.pi + a0],
+        ]
+    )
     f = k.static(0, edges).f
     jumps = np.flatnonzero(np.diff(np.signbit(f - 1.0)) | np.diff(np.signbit(f - 0.0)))
     alpha = np.concatenate([edges, edges[jumps], np.nextafter(edges[jumps], np.inf)])
     index = np.arange(alpha.size) % 2
-    for idx, ang in ((index, alpha), (np.array([0, 1, 1, 0]), alpha[:4 * (alpha.size // 4)].reshape(-1, 4))):
+    for idx, ang in ((index, alpha), (np.array([0, 1, 1, 0]), alpha[: 4 * (alpha.size // 4)].reshape(-1, 4))):
         fast = k.static(idx, ang)
         monkeypatch.setattr(dynamic_stall, "kirchhoff_static", lambda *a: None)
         slow = k.static(idx, ang)

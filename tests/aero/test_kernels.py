@@ -17,12 +17,12 @@ import pytest
 from tests.wings import rectangular_wing
 from tunnel.aero import guesses, influence, kernels
 from tunnel.aero.induction import ring_velocity
-from tunnel.rigs.motions import RollOscillation
-from tunnel.frames import Pose, inertial_points, point_velocity, rotate, rotate_back
 from tunnel.aero.model import build_model
 from tunnel.aero.options import SolverOptions
 from tunnel.aero.step import step
 from tunnel.aero.wake import WakeState, initial_wake, shedding_line, steady_wake, wake_rings
+from tunnel.frames import Pose, inertial_points, point_velocity, rotate, rotate_back
+from tunnel.rigs.motions import RollOscillation
 
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 
@@ -79,7 +79,7 @@ def test_ring_field_random_rings():
         got = kernels.ring_field(pts, cor, core)
         assert got.shape == (C, P, R, 3)
         assert _rel(got, ref) <= RTOL
-        assert np.array_equal(got, ref)   # same operations, same order: bit for bit
+        assert np.array_equal(got, ref)  # same operations, same order: bit for bit
     # a point on a corner and on a segment (regularised, finite)
     cor = np.array([[[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]]], float)
     pts = np.array([[[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]])
@@ -96,9 +96,11 @@ def test_wake_velocity_sum_random_rings():
     cor = rng.normal(size=(C, K, n, 4, 3))
     st = rng.normal(size=(C, K, n))
     core = rng.uniform(0.0, 0.1, n)
-    for pairs, singles in ((np.array([[4, 5], [3, 6], [2, 7], [1, 8]]), np.array([0, 9])),
-                           (np.array([[i, 9 - i] for i in range(5)]), np.zeros(0, int)),
-                           (np.zeros((0, 2), int), np.arange(n))):
+    for pairs, singles in (
+        (np.array([[4, 5], [3, 6], [2, 7], [1, 8]]), np.array([0, 9])),
+        (np.array([[i, 9 - i] for i in range(5)]), np.zeros(0, int)),
+        (np.zeros((0, 2), int), np.arange(n)),
+    ):
         ref = kernels.wake_velocity_sum_numpy(pts, cor, st, core, pairs, singles)
         got = kernels.wake_velocity_sum(pts, cor, st, core, pairs, singles)
         assert _rel(got, ref) <= RTOL
@@ -153,7 +155,7 @@ def test_numba_mirror_exact():
     n = lat.n_panels
     rng = np.random.default_rng(5)
     g = rng.normal(size=wake.strength.shape)
-    g[..., lat.pairs[:, 1]] = g[..., lat.pairs[:, 0]]     # mirrored strengths
+    g[..., lat.pairs[:, 1]] = g[..., lat.pairs[:, 0]]  # mirrored strengths
     wake = WakeState(wake.nodes, g, True)
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
     # the configuration itself is mirrored bit for bit
@@ -161,7 +163,7 @@ def test_numba_mirror_exact():
     assert np.array_equal(points[:, left, 0], points[:, right, 0])
     assert np.array_equal(points[:, left, 1], -points[:, right, 1])
     v = kernels.wake_velocity_sum(points, corners, strength, aero.core, lat.pairs, singles)
-    for idx_l, idx_r in ((left, right), (left + n, right + n)):   # control points and midpoints
+    for idx_l, idx_r in ((left, right), (left + n, right + n)):  # control points and midpoints
         assert np.array_equal(v[:, idx_l, 0], v[:, idx_r, 0])
         assert np.array_equal(v[:, idx_l, 1], -v[:, idx_r, 1])
         assert np.array_equal(v[:, idx_l, 2], v[:, idx_r, 2])
@@ -180,10 +182,14 @@ def test_fallback_without_numba(monkeypatch):
     monkeypatch.setattr(kernels, "AVAILABLE", False)
     aero, pose, wake, dt = _wing_case(C=1, alpha_deg=(5.0,))
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
-    assert np.array_equal(kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
-                          influence.wake_velocity(aero, points, corners, strength))
+    assert np.array_equal(
+        kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
+        influence.wake_velocity(aero, points, corners, strength),
+    )
     bound = influence.bound_rings(aero, pose, shed)
-    assert np.array_equal(influence.bound_field(aero, points, bound), influence.bound_field(aero, points, bound, kernels.ring_field_numpy))
+    assert np.array_equal(
+        influence.bound_field(aero, points, bound), influence.bound_field(aero, points, bound, kernels.ring_field_numpy)
+    )
 
 
 # ---------------------------------------------------------------------------- the fused step
@@ -195,9 +201,11 @@ def _fused_cases():
     from tests.wings import elliptic_wing
 
     out = []
-    for spec, opts in ((rectangular_wing(6.0, 4, dihedral=5.0), SolverOptions(wake_chords=2.0)),
-                       (elliptic_wing(7.0, 10), SolverOptions(wake_chords=3.0, far_wake="truncate")),
-                       (rectangular_wing(5.0, 9, dihedral=-3.0), SolverOptions(wake_chords=1.0))):
+    for spec, opts in (
+        (rectangular_wing(6.0, 4, dihedral=5.0), SolverOptions(wake_chords=2.0)),
+        (elliptic_wing(7.0, 10), SolverOptions(wake_chords=3.0, far_wake="truncate")),
+        (rectangular_wing(5.0, 9, dihedral=-3.0), SolverOptions(wake_chords=1.0)),
+    ):
         aero = build_model(spec, opts, 30.0, 1.2)
         rig = RollOscillation(np.radians(np.array([2.0, 7.0, 12.0])), np.radians(15.0), 2 * np.pi * 0.3, 30.0)
         pose = rig.pose(0.4)
@@ -219,6 +227,7 @@ def _step(aero, pose, wake, dt, steady):
 
 def _step_call_by_call(aero, pose, wake, dt, steady):
     """`_step` by the call-by-call compiled path (`tunnel.aero.influence.induce` without the fused pass)."""
+
     def no_fused(*args):
         raise np.linalg.LinAlgError("the call-by-call path")
 
@@ -228,8 +237,16 @@ def _step_call_by_call(aero, pose, wake, dt, steady):
 
 
 def _same_result(a, b):
-    for name in ("circulation", "alpha_eff", "lift_coefficient", "lift_slope", "velocity", "converged",
-                 "residual", "iterations"):
+    for name in (
+        "circulation",
+        "alpha_eff",
+        "lift_coefficient",
+        "lift_slope",
+        "velocity",
+        "converged",
+        "residual",
+        "iterations",
+    ):
         assert np.array_equal(getattr(a.solution, name), getattr(b.solution, name)), name
     for name in a.coefficients:
         assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
@@ -262,7 +279,6 @@ def test_fused_step_batched_equals_unbatched_and_numpy(monkeypatch):
     """The fused step on three cases equals each case alone bit for bit (every case owns
     its arithmetic), and the numpy reference path to round-off."""
     for aero, pose, wake, dt, steady in _fused_cases():
-
         batched = _step(aero, pose, wake, dt, steady)
         for c in range(3):
             s = slice(c, c + 1)
@@ -292,8 +308,9 @@ def test_newton_batch_serial_equals_threaded(monkeypatch):
     A = influence.bound_field(aero, points, influence.bound_rings(aero, pose, shed))
 
     A_body = rotate_back(pose.rotation, A.reshape(3, -1, 3)).reshape(A.shape)[:, :n]
-    v = rotate_back(pose.rotation, kernels.wake_velocity_sum(points, corners, strength, aero.core,
-                                                             aero.lattice.pairs, singles))[:, :n]
+    v = rotate_back(
+        pose.rotation, kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+    )[:, :n]
     v = v - point_velocity(pose, aero.points[:n])
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
     ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
@@ -309,8 +326,8 @@ def test_newton_batch_serial_equals_threaded(monkeypatch):
 def test_section_eval_panels_equals_numpy():
     """The compiled section lookup of (C, n) angles gives `SectionSet.evaluate`'s bits, and
     non-finite angles take the numpy path (NaN where they are)."""
-    from tunnel.sections.tables import SectionSet
     from tests.wings import linear_section
+    from tunnel.sections.tables import SectionSet
 
     secs = SectionSet([linear_section(), linear_section(5.0, 12.0, name="other")])
     rng = np.random.default_rng(4)
@@ -334,13 +351,20 @@ def test_cross_and_rotate_equal_stacked_components():
 
     rng = np.random.default_rng(6)
     u, v = rng.normal(size=(4, 7, 3)), rng.normal(size=(7, 3))
-    ref = np.stack([u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1], u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
-                    u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]], axis=-1)
+    ref = np.stack(
+        [
+            u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1],
+            u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+            u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0],
+        ],
+        axis=-1,
+    )
     assert np.array_equal(cross(u, v), ref)
     R = rng.normal(size=(4, 3, 3))
     r = R.reshape(4, 1, 3, 3)
-    ref = np.stack([r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2]
-                    for i in range(3)], axis=-1)
+    ref = np.stack(
+        [r[..., i, 0] * u[..., 0] + r[..., i, 1] * u[..., 1] + r[..., i, 2] * u[..., 2] for i in range(3)], axis=-1
+    )
     assert np.array_equal(rotate(R, u), ref)
 
 
@@ -357,8 +381,13 @@ def test_mirror_map_is_the_brute_force_equality_search():
             if a[i, 1] == 0.0 and b[i, 1] == 0.0 and control[i, 1] == 0.0:
                 mirror[i] = i
                 continue
-            hit = np.nonzero(np.all(a == mb[i], axis=1) & np.all(b == ma[i], axis=1)
-                             & np.all(control == mc[i], axis=1) & (chord == chord[i]) & (section == section[i]))[0]
+            hit = np.nonzero(
+                np.all(a == mb[i], axis=1)
+                & np.all(b == ma[i], axis=1)
+                & np.all(control == mc[i], axis=1)
+                & (chord == chord[i])
+                & (section == section[i])
+            )[0]
             if len(hit):
                 mirror[i] = hit[0]
         return mirror
@@ -369,7 +398,7 @@ def test_mirror_map_is_the_brute_force_equality_search():
         pts = [rng.integers(-2, 3, (n, 3)).astype(float) for _ in range(3)]
         a, c = (np.concatenate([p, p * MIRROR]) for p in (pts[0], pts[2]))
         b = np.concatenate([pts[1], pts[1] * MIRROR])
-        swapped = np.concatenate([b[n:] * MIRROR, b[:n] * MIRROR])     # true mirror pairs (a <-> b)
+        swapped = np.concatenate([b[n:] * MIRROR, b[:n] * MIRROR])  # true mirror pairs (a <-> b)
         chord, section = rng.integers(1, 3, 2 * n).astype(float), rng.integers(0, 2, 2 * n)
         for bb in (b, swapped):
             assert np.array_equal(mirror_map(a, bb, c, chord, section), brute(a, bb, c, chord, section))

@@ -13,18 +13,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from tunnel.aero import kernels, lifting_line, stall_model
-from tunnel.aero.geometry import discretize
-from tunnel.io.toml import load_specimen
-from tunnel.rigs.motions import RollOscillation
-from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.aero.influence import induce_call_by_call
-from tunnel.aero.model import build_model
-from tunnel.aero.options import SolverOptions
-from tunnel.aero.wake import initial_wake
 from tests.conftest import ROOT
 from tests.jacobians import central_differences
 from tests.stall_states import POST_STALL_RANGES, post_stall_state, same_cases
+from tunnel.aero import kernels, lifting_line, stall_model
+from tunnel.aero.geometry import discretize
+from tunnel.aero.model import build_model
+from tunnel.aero.options import SolverOptions
+from tunnel.io.toml import load_specimen
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 
@@ -47,8 +44,12 @@ def test_uniform_panels_keep_the_wing_and_refuse_a_tapered_one():
     assert set(s1.chords) == {s0.chords[0]} and set(s1.sections) == {s0.sections[0]}
     area = lambda s: s.span * np.sum(np.diff(s.stations) * s.chords[: s.n_half])
     assert area(s1) == pytest.approx(area(s0), rel=1e-14)
-    assert (s1.span, s1.dihedral, s1.incidence, fine.reference_area) == (s0.span, s0.dihedral, s0.incidence,
-                                                                         base.reference_area)
+    assert (s1.span, s1.dihedral, s1.incidence, fine.reference_area) == (
+        s0.span,
+        s0.dihedral,
+        s0.incidence,
+        base.reference_area,
+    )
     with pytest.raises(ValueError, match="one chord and one section"):
         elliptic_wing(6.0, 8).with_uniform_panels(0, 16)
 
@@ -63,7 +64,7 @@ def test_neighbours_are_the_lattice_neighbours():
     n = lat.n_panels
     assert nb[0, 0] == -1 and nb[n - 1, 1] == -1 and cf[0, 0] == 0.0 and cf[n - 1, 1] == 0.0
     assert np.array_equal(nb[1:, 0], np.arange(n - 1)) and np.array_equal(nb[:-1, 1], np.arange(1, n))
-    assert nb[n // 2 - 1, 1] == n // 2 and nb[n // 2, 0] == n // 2 - 1      # across the root
+    assert nb[n // 2 - 1, 1] == n // 2 and nb[n // 2, 0] == n // 2 - 1  # across the root
     w = lat.width[0]
     assert np.allclose(cf[1:-1], 1.0 / w**2, rtol=1e-14, atol=0)
     for left, right in lat.pairs:
@@ -82,16 +83,17 @@ def test_second_difference_is_exact_on_a_sine():
     spec = _spec().with_uniform_panels(0, 16)
     aero = build_model(spec, SolverOptions(stall_model="regularised"), 103.0, 0.002377)
     lat = aero.lattice
-    y = np.cumsum(lat.width) - lat.width / 2               # mid-spans, along the span (widths)
+    y = np.cumsum(lat.width) - lat.width / 2  # mid-spans, along the span (widths)
     w = lat.width[0]
-    kappa = 2 * np.pi / (3 * 4.0)                          # a 3-chord wave
+    kappa = 2 * np.pi / (3 * 4.0)  # a 3-chord wave
     gamma = np.sin(kappa * y)[None, :]
-    ev = lifting_line.Evaluator(aero.system, np.zeros((1, lat.n_panels, 3)),
-                                 np.zeros((1, lat.n_panels, lat.n_panels, 3)), np.array([103.0]))
+    ev = lifting_line.Evaluator(
+        aero.system, np.zeros((1, lat.n_panels, 3)), np.zeros((1, lat.n_panels, lat.n_panels, 3)), np.array([103.0])
+    )
     D = ev.second_difference(gamma)[0]
     eig = -(4 / w**2) * np.sin(kappa * w / 2) ** 2
     assert np.max(np.abs(D[1:-1] - eig * gamma[0, 1:-1])) < 1e-12
-    assert abs(eig / -kappa**2 - 1) < (kappa * w) ** 2 / 12 * 1.01
+    assert abs(eig / -(kappa**2) - 1) < (kappa * w) ** 2 / 12 * 1.01
 
 
 @pytest.mark.parametrize("band", POST_STALL_RANGES)
@@ -103,7 +105,7 @@ def test_jacobian_matches_finite_differences(band):
     aero, ev, g, alpha = post_stall_state(band=band)
     f1, f2, aux = ev.residual(g, alpha)
     mu, _ = ev.smoothing_coefficient(alpha, aux[4], aux[5])
-    assert np.all(mu > 0.0)                      # the term is on at every panel
+    assert np.all(mu > 0.0)  # the term is on at every panel
     J = ev.jacobian(aux, slice(None), alpha)
     fd = central_differences(ev, g, alpha, h=1e-6)
     assert fd.shape == J.shape
@@ -130,19 +132,63 @@ def test_compiled_residual_and_jacobian_equal_numpy(band):
     args = stall_model.smoothing_arguments(s)
     for c in range(g.shape[0]):
         f = np.empty(2 * n)
-        V = np.empty((n, 3)); uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
-        cl = np.empty(n); dcl = np.empty(n); gam = np.empty(n)
-        cm._residual(g[c].copy(), alpha[c].copy(), np.ascontiguousarray(ev.v_fixed[c]), np.ascontiguousarray(ev.A[c]),
-                     s.chord_dir, s.normal, s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP,
-                     ev.scale[c].copy(), float(ev.v_ref[c]), s.pairs.astype(np.int64), s.singles.astype(np.int64),
-                     f, V, uc, un, vn, cl, dcl, gam, *args)
+        V = np.empty((n, 3))
+        uc = np.empty(n)
+        un = np.empty(n)
+        vn = np.empty(n)
+        cl = np.empty(n)
+        dcl = np.empty(n)
+        gam = np.empty(n)
+        cm._residual(
+            g[c].copy(),
+            alpha[c].copy(),
+            np.ascontiguousarray(ev.v_fixed[c]),
+            np.ascontiguousarray(ev.A[c]),
+            s.chord_dir,
+            s.normal,
+            s.section.astype(np.int64),
+            s.sections.rows,
+            sec.TABLE_POINTS,
+            sec.TABLE_STEP,
+            ev.scale[c].copy(),
+            float(ev.v_ref[c]),
+            s.pairs.astype(np.int64),
+            s.singles.astype(np.int64),
+            f,
+            V,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            gam,
+            *args,
+        )
         ref = np.concatenate([f1[c], f2[c]])
         assert np.max(np.abs(f - ref)) <= 1e-13 * np.max(np.abs(ref))
-        ac = np.empty((n, n)); an = np.empty((n, n))
+        ac = np.empty((n, n))
+        an = np.empty((n, n))
         cm._influence_dots(np.ascontiguousarray(ev.A[c]), s.chord_dir, s.normal, ac, an)
         Jc = np.empty((2 * n, 2 * n))
-        cm._jacobian(ac, an, ev.scale[c].copy(), float(ev.v_ref[c]), uc, un, vn, cl, dcl, Jc, *args, alpha[c].copy(),
-                     gam, s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP)
+        cm._jacobian(
+            ac,
+            an,
+            ev.scale[c].copy(),
+            float(ev.v_ref[c]),
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            Jc,
+            *args,
+            alpha[c].copy(),
+            gam,
+            s.section.astype(np.int64),
+            s.sections.rows,
+            sec.TABLE_POINTS,
+            sec.TABLE_STEP,
+        )
         assert np.max(np.abs(Jc - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
 
 
@@ -151,11 +197,14 @@ def test_below_the_stall_the_models_are_bitwise_equal():
     0..12 deg and a forced roll at 4 deg give the paper model's bits."""
     spec = _spec().with_uniform_panels(0, 8)
     params = StaticParameters(alpha_deg=np.arange(0.0, 13.0, 2.0), direction="both")
-    same_cases(run_static(spec, params, SolverOptions()),
-                run_static(spec, params, SolverOptions(stall_model="regularised")))
+    same_cases(
+        run_static(spec, params, SolverOptions()), run_static(spec, params, SolverOptions(stall_model="regularised"))
+    )
     osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
-    same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
-                run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="regularised")))
+    same_cases(
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="regularised")),
+    )
 
 
 def test_regularised_model_is_mirror_exact_through_the_stall():
@@ -164,8 +213,11 @@ def test_regularised_model_is_mirror_exact_through_the_stall():
     secant past it), converged, Cl = Cn = CY = 0.0 exactly, and the circulation is
     mirror-symmetric bit for bit."""
     spec = _spec()
-    run = run_static(spec, StaticParameters(alpha_deg=np.arange(14.0, 23.0, 1.0), direction="up"),
-                     SolverOptions(stall_model="regularised"))
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=np.arange(14.0, 23.0, 1.0), direction="up"),
+        SolverOptions(stall_model="regularised"),
+    )
     lat = discretize(spec)
     on = False
     for c in run.cases:
@@ -177,7 +229,7 @@ def test_regularised_model_is_mirror_exact_through_the_stall():
         a = c.panels["alpha_eff_deg"][-1]
         on |= bool(np.any(a > 15.0))
     assert on
-    assert run.rig["stall_model"] == "regularised"          # recorded with the solver options (/rig)
+    assert run.rig["stall_model"] == "regularised"  # recorded with the solver options (/rig)
 
 
 def test_stall_model_is_checked():
@@ -201,8 +253,9 @@ def test_cli_stall_model_option(tmp_path):
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert "--stall-model" in res.output and not bad.exists()
     out = tmp_path / "ok.h5"
-    res = CliRunner().invoke(app, ["static", spec, "--alpha", "4", "--stall-model", "regularised", "--out", str(out),
-                                   "--no-png"])
+    res = CliRunner().invoke(
+        app, ["static", spec, "--alpha", "4", "--stall-model", "regularised", "--out", str(out), "--no-png"]
+    )
     assert res.exit_code == 0, res.output
     assert read_run(out).rig["stall_model"] == "regularised"
 
@@ -227,9 +280,8 @@ def test_post_stall_slope_is_the_tangent_then_the_secant():
     stall = np.repeat(s.stall[:1], a.size, axis=0)
 
     def slope(x):
-        cl, dcl, _, _ = s.sections.evaluate(idx[:x.size], x)
-        return stall_model.stall_slope(stall[:x.size], x, cl, dcl,
-                                        s.sections.curvature(idx[:x.size], x))
+        cl, dcl, _, _ = s.sections.evaluate(idx[: x.size], x)
+        return stall_model.stall_slope(stall[: x.size], x, cl, dcl, s.sections.curvature(idx[: x.size], x))
 
     m, dm = slope(a)
     a_pos, cl_pos, a_neg, cl_neg = s.stall[0]
@@ -239,7 +291,7 @@ def test_post_stall_slope_is_the_tangent_then_the_secant():
     assert np.all(m[between & (dcl >= 0.0)] == 0.0)
     deep = np.radians(30.0)
     k = np.argmin(np.abs(a - deep))
-    assert dcl[k] > 0.0                                   # the deep-stall tangent is positive
+    assert dcl[k] > 0.0  # the deep-stall tangent is positive
     assert m[k] == pytest.approx(-(cl[k] - cl_pos) / (a[k] - a_pos), rel=1e-12) and m[k] > 1.0
     drop = (a > a_pos) & (a < np.radians(17.0))
     assert np.allclose(m[drop], -dcl[drop], rtol=0, atol=0)
@@ -258,7 +310,7 @@ def test_post_stall_slope_is_the_tangent_then_the_secant():
 
 
 def slope_tangent(system, idx, alpha):
-    return system.sections.evaluate(idx[:alpha.size], alpha)[1]
+    return system.sections.evaluate(idx[: alpha.size], alpha)[1]
 
 
 def test_no_one_panel_stall_cells_under_the_regularised_model():

@@ -18,22 +18,22 @@ import math
 import numpy as np
 import pytest
 
-from tunnel.aero import dynamic_stall, kernels, lifting_line, recovery
-from tunnel.aero.stall_model import SharedSeparation, memory_coefficient
-from tunnel.aero.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
-from tunnel.aero.geometry import discretize
-from tunnel.aero.influence import induce_call_by_call, kinematic_velocity
-from tunnel.io.toml import load_specimen
-from tunnel.rigs.march import Prescribed, march
-from tunnel.aero.model import build_model
-from tunnel.aero.options import SolverOptions
-from tunnel.rigs.motions import PitchOscillation, RollOscillation
-from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.sections.files import read_section_csv
-from tunnel.aero.wake import initial_wake
 from tests.conftest import ROOT
 from tests.jacobians import central_differences
 from tests.wings import elliptic_wing
+from tunnel.aero import dynamic_stall, kernels, lifting_line, recovery
+from tunnel.aero.dynamic_stall import SeparationLag, StepMemory, TimeConstants, published_time_constants
+from tunnel.aero.geometry import discretize
+from tunnel.aero.influence import induce_call_by_call, kinematic_velocity
+from tunnel.aero.model import build_model
+from tunnel.aero.options import SolverOptions
+from tunnel.aero.stall_model import SharedSeparation, memory_coefficient
+from tunnel.aero.wake import initial_wake
+from tunnel.io.toml import load_specimen
+from tunnel.rigs.march import Prescribed, march
+from tunnel.rigs.motions import PitchOscillation, RollOscillation
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
+from tunnel.sections.files import read_section_csv
 
 
 @pytest.fixture
@@ -77,11 +77,12 @@ def test_zero_time_constants_give_the_tables_run(numpy_path, monkeypatch, stall_
     docs/validation.md section 10.)"""
     monkeypatch.setattr(dynamic_stall, "published_time_constants", lambda: TimeConstants(0.0, 0.0))
     spec = _spec()
-    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
-                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    osc = OscillationParameters(
+        kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0, frequency_hz=1.0, cycles=2, steps_per_cycle=16
+    )
     table = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model))
     memory = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=stall_model, separation="memory"))
-    assert np.max(memory.cases[0].panels["alpha_eff_deg"]) > 17.0          # through the drop
+    assert np.max(memory.cases[0].panels["alpha_eff_deg"]) > 17.0  # through the drop
     if stall_model == "paper":
         _same_cases(table, memory)
     assert "separation" not in table.cases[0].panels
@@ -109,8 +110,9 @@ def _memory_state(stall_model, seed=3):
     stall and a separation state before the step (f between f_st and 1: lagging behind a
     pitch-up), with the published constants."""
     spec = _spec().with_uniform_panels(0, 6)
-    aero = build_model(spec, SolverOptions(stall_model=stall_model, wake_chords=2.0, separation="memory"),
-                       103.0, 0.002377)
+    aero = build_model(
+        spec, SolverOptions(stall_model=stall_model, wake_chords=2.0, separation="memory"), 103.0, 0.002377
+    )
     rig = RollOscillation(np.radians(np.array([16.0, 17.0, 18.0])), np.radians(15.0), 2 * np.pi * 0.3, 103.0)
     pose = rig.pose(0.4)
     dt = spec.reference_chord / (4 * 103.0)
@@ -126,9 +128,15 @@ def _memory_state(stall_model, seed=3):
     f_st = lag.initial_state(aero.section_index, alpha_old)
     f_old = f_st + rng.uniform(0.2, 0.8, size=(3, n)) * (1.0 - f_st)
     ds = np.full((3, n), 0.25)
-    memory = StepMemory(lag, aero.section_index, f_old, alpha_old, ds,
-                        memory_coefficient(aero.system, lag, alpha_old, ds),
-                        SharedSeparation(aero.system) if stall_model == "spread" else None)
+    memory = StepMemory(
+        lag,
+        aero.section_index,
+        f_old,
+        alpha_old,
+        ds,
+        memory_coefficient(aero.system, lag, alpha_old, ds),
+        SharedSeparation(aero.system) if stall_model == "spread" else None,
+    )
     return aero, lifting_line.Evaluator(aero.system, v[:, :n], A[:, :n], speed, memory), g, alpha
 
 
@@ -165,8 +173,9 @@ def test_memory_is_mirror_exact_through_the_stall():
     separation point are mirror-symmetric bit for bit."""
     spec = _spec()
     lat = discretize(spec)
-    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
-                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    osc = OscillationParameters(
+        kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0, frequency_hz=1.0, cycles=2, steps_per_cycle=16
+    )
     for model in ("paper", "regularised", "spread"):
         run = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model=model, separation="memory"))
         c = run.cases[0]
@@ -177,7 +186,7 @@ def test_memory_is_mirror_exact_through_the_stall():
             v = c.panels[name]
             assert np.array_equal(v[:, lat.pairs[:, 0]], v[:, lat.pairs[:, 1]]), name
         f = c.panels["separation"]
-        assert np.min(f) < 0.5 and np.max(f) <= 1.0       # the lag is working through the stall
+        assert np.min(f) < 0.5 and np.max(f) <= 1.0  # the lag is working through the stall
 
 
 def _two_d_pitch(k, separation, steps, cycles):
@@ -195,12 +204,18 @@ def _two_d_pitch(k, separation, steps, cycles):
     hist = march(Prescribed(aero, rig, dt, 1.0), np.arange(cycles * steps + 1) * dt)
     assert hist.converged.all()
     last = slice((cycles - 1) * steps, None)
-    p = 4                                        # a root panel
+    p = 4  # a root panel
     f = None if hist.separation is None else hist.separation[last, 0, p]
     kin = np.array([kinematic_velocity(aero, pose)[0, p] for pose in hist.poses[last]])
     vn = np.hypot(kin @ aero.chord_dir[p], kin @ aero.normal[p])
-    return (hist.alpha_eff[last, 0, p], hist.cl[last, 0, p], f, hist.coefficients["CL"][last, 0],
-            vn * dt / aero.chord[p], aero)
+    return (
+        hist.alpha_eff[last, 0, p],
+        hist.cl[last, 0, p],
+        f,
+        hist.coefficients["CL"][last, 0],
+        vn * dt / aero.chord[p],
+        aero,
+    )
 
 
 def test_two_d_pitch_loop_through_the_stall():
@@ -240,7 +255,7 @@ def test_two_d_slow_pitch_is_first_order_in_the_rate():
         rate = np.gradient(alpha) / ds
         pred = -(c.tau1 + c.tau2) * st.df * st.delta * rate
         deg = np.degrees(alpha)
-        smooth = (((deg > 9.5) & (deg < 14.5)) | ((deg > 20.0) & (deg < 24.0)))
+        smooth = ((deg > 9.5) & (deg < 14.5)) | ((deg > 20.0) & (deg < 24.0))
         smooth[[0, -1]] = False
         err = np.max(np.abs(cl - st.cl - pred)[smooth]) / np.max(np.abs(pred[smooth]))
         dev.append((np.max(np.abs(cl - st.cl)), err))
@@ -264,10 +279,27 @@ def test_cli_separation_option(tmp_path):
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert "--separation" in res.output and len(res.output.strip().splitlines()) == 1 and not bad.exists()
     out = tmp_path / "ok.h5"
-    res = CliRunner().invoke(app, ["pitch-osc", spec, "--alpha", "10", "--cycles", "2", "--steps-per-cycle", "8",
-                                   "--wake-chords", "2", "--separation", "memory", "--out", str(out)])
+    res = CliRunner().invoke(
+        app,
+        [
+            "pitch-osc",
+            spec,
+            "--alpha",
+            "10",
+            "--cycles",
+            "2",
+            "--steps-per-cycle",
+            "8",
+            "--wake-chords",
+            "2",
+            "--separation",
+            "memory",
+            "--out",
+            str(out),
+        ],
+    )
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "ok-separation-cycle.png").is_file()      # the separation point's figure
+    assert (tmp_path / "ok-separation-cycle.png").is_file()  # the separation point's figure
     run = read_run(out)
     assert run.rig["separation"] == "memory"
     f = run.cases[0].panels["separation"]
@@ -280,12 +312,14 @@ def test_campaign_carries_the_solver_options(tmp_path):
     from tunnel.campaign.plan import load_campaign, plan
     from tunnel.io.toml import InputError
 
-    text = (f'name = "c"\nroot = "{ROOT.as_posix()}"\nout = "{(tmp_path / "out").as_posix()}"\n'
-            'specimens = ["specimens/basic_wing.toml"]\npng = false\n\n[[runs]]\nrig = "rigs/roll_osc.toml"\n'
-            'alpha_deg = [10]\nstall_model = "regularised"\nseparation = "{sep}"\n')
+    text = (
+        f'name = "c"\nroot = "{ROOT.as_posix()}"\nout = "{(tmp_path / "out").as_posix()}"\n'
+        'specimens = ["specimens/basic_wing.toml"]\npng = false\n\n[[runs]]\nrig = "rigs/roll_osc.toml"\n'
+        'alpha_deg = [10]\nstall_model = "regularised"\nseparation = "{sep}"\n'
+    )
     p = tmp_path / "c.toml"
     p.write_text(text.replace("{sep}", "memory"), encoding="utf-8")
-    task, = plan(load_campaign(p))
+    (task,) = plan(load_campaign(p))
     assert SolverOptions(**task.options) == SolverOptions(stall_model="regularised", separation="memory")
     assert "separation" not in task.params and "stall_model" not in task.params
     p.write_text(text.replace("{sep}", "lagged"), encoding="utf-8")
@@ -314,21 +348,27 @@ def test_with_memory_the_smoothing_coefficient_is_a_state_of_the_step():
     assert np.all(dmu == 0.0) and np.any(mu > 0.0)
     mu_old = np.random.default_rng(5).uniform(0.0, 2.0, size=target.shape) * np.max(target)
     lag, ds = ev.memory.lag, ev.memory.ds
-    lagged = lifting_line.Evaluator(aero.system, ev.v_fixed, ev.A, ev.v_ref, dataclasses.replace(
-        ev.memory, mu=memory_coefficient(aero.system, lag, a_old, ds, mu_old)))
+    lagged = lifting_line.Evaluator(
+        aero.system,
+        ev.v_fixed,
+        ev.A,
+        ev.v_ref,
+        dataclasses.replace(ev.memory, mu=memory_coefficient(aero.system, lag, a_old, ds, mu_old)),
+    )
     e = np.exp(-ds / published_time_constants().tau1)
     mu_lag, dmu_lag = lagged.step_coefficient(alpha, *lagged.lift(alpha), slice(None))
     assert np.allclose(mu_lag, mu_old * e + target * (1.0 - e), rtol=1e-14, atol=0.0)
     assert np.all(dmu_lag == 0.0)
-    held = memory_coefficient(aero.system, lag, a_old, ds, target)   # a held attitude's fixed point
+    held = memory_coefficient(aero.system, lag, a_old, ds, target)  # a held attitude's fixed point
     assert np.allclose(held, target, rtol=1e-15, atol=0.0)
     no_lag = SeparationLag(aero.sections, TimeConstants(0.0, 0.0))
     assert np.array_equal(memory_coefficient(aero.system, no_lag, a_old, ds, mu_old), target)
     # the residual moves with the new angles only through the lift (F1) and F2
     f1, _, _ = ev.residual(g, alpha)
     f1_other, _, _ = ev.residual(g, alpha + np.radians(0.5))
-    plain = lifting_line.Evaluator(dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref,
-                                   ev.memory)
+    plain = lifting_line.Evaluator(
+        dataclasses.replace(aero.system, smoothing=0.0), ev.v_fixed, ev.A, ev.v_ref, ev.memory
+    )
     p1, _, _ = plain.residual(g, alpha)
     p1_other, _, _ = plain.residual(g, alpha + np.radians(0.5))
     assert np.max(np.abs((f1 - p1) - (f1_other - p1_other))) < 1e-13
@@ -360,12 +400,13 @@ def test_regularised_roll_with_memory_needs_no_fallback(monkeypatch):
     spec = _spec().with_uniform_panels(0, n_panels // 2)
     rig = OscillationParameters(kind="roll-osc")
     aero = build_model(spec, SolverOptions(stall_model="regularised", separation="memory"), rig.velocity, rig.density)
-    motion = RollOscillation(np.radians(np.array([alpha0])), np.radians(rig.amplitude_deg),
-                             2 * np.pi * rig.frequency_hz, rig.velocity)
+    motion = RollOscillation(
+        np.radians(np.array([alpha0])), np.radians(rig.amplitude_deg), 2 * np.pi * rig.frequency_hz, rig.velocity
+    )
     dt = 1.0 / (rig.frequency_hz * 60)
     hist = march(Prescribed(aero, motion, dt, rig.density), np.arange(n_steps + 1) * dt)
     assert hist.converged.all()
-    assert np.degrees(hist.alpha_eff.max()) > 17.0          # well past the stall (15 deg)
+    assert np.degrees(hist.alpha_eff.max()) > 17.0  # well past the stall (15 deg)
     assert calls == {"relax": 0, "nearest": 0}
 
 
@@ -378,8 +419,9 @@ def test_with_memory_the_guess_is_the_previous_solution():
 
     aero, ev, g, alpha = _memory_state("paper")
     n = alpha.shape[1]
-    sol = lifting_line.LiftingLineSolution(g * ev.scale, alpha, *ev.lift(alpha), ev.v_fixed, np.ones(3, bool),
-                                           np.zeros(3), np.zeros(3, int))
+    sol = lifting_line.LiftingLineSolution(
+        g * ev.scale, alpha, *ev.lift(alpha), ev.v_fixed, np.ones(3, bool), np.zeros(3), np.zeros(3, int)
+    )
     stalled = alpha > aero.stall_pos
     assert stalled.any()
     f = aero.separation_lag.initial_state(aero.section_index, alpha)

@@ -12,22 +12,24 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tests import stall_states as reg
+from tests.conftest import ROOT
+from tests.jacobians import central_differences
 from tunnel.aero import stall_model
 from tunnel.aero.geometry import discretize
 from tunnel.aero.options import SolverOptions
 from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tests.conftest import ROOT
-from tests.jacobians import central_differences
-from tests import stall_states as reg
 
 
 def _spec(name="basic_wing"):
     from tunnel.io.toml import load_specimen
+
     return load_specimen(ROOT / "specimens" / f"{name}.toml")
 
 
 def _system(spec):
     from tunnel.aero.model import build_model
+
     return build_model(spec, SolverOptions(stall_model="spread"), 103.0, 0.002377)
 
 
@@ -46,9 +48,9 @@ def test_gaussian_weights():
         assert np.array_equal(sp.order[a], lat.mirror[sp.order[b]])
     fine = _system(_spec().with_uniform_panels(0, 32)).system.spread
     lat = discretize(_spec().with_uniform_panels(0, 32))
-    i = 16                                                     # mid-semispan of the left wing
+    i = 16  # mid-semispan of the left wing
     mid = np.asarray(lat.midpoint)
-    m2 = np.sum(fine.kernel[i] * np.sum((mid - mid[i]) ** 2, axis=1))    # distances in 3-D (the dihedral)
+    m2 = np.sum(fine.kernel[i] * np.sum((mid - mid[i]) ** 2, axis=1))  # distances in 3-D (the dihedral)
     sigma = stall_model.SPREAD_SIGMA_CHORDS * lat.chord[i]
     assert abs(m2 / sigma**2 - 1.0) < 0.01
 
@@ -60,8 +62,9 @@ def test_jacobian_matches_finite_differences(band, monkeypatch):
     (truncation h^2 |F'''| ~ 1e-11, round-off 1e-16 / h ~ 1e-10; the kink of the deficit
     at the stall angle is avoided by the random angles, which miss it)."""
     real = reg.build_model
-    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
-        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    monkeypatch.setattr(
+        reg, "build_model", lambda spec, opts, *a: real(spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a)
+    )
     aero, ev, g, alpha = reg.post_stall_state(band=band)
     n = g.shape[1]
     f1, f2, aux = ev.residual(g, alpha)
@@ -71,7 +74,7 @@ def test_jacobian_matches_finite_differences(band, monkeypatch):
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
     off = J[:, :n, n:].copy()
     off[:, np.arange(n), np.arange(n)] = 0.0
-    assert np.max(np.abs(off)) > 0.0 or band == (5.0, 25.0)   # the lift couples the panels' angles
+    assert np.max(np.abs(off)) > 0.0 or band == (5.0, 25.0)  # the lift couples the panels' angles
 
 
 def test_below_the_stall_the_models_are_bitwise_equal():
@@ -81,11 +84,14 @@ def test_below_the_stall_the_models_are_bitwise_equal():
     model's bits."""
     spec = _spec().with_uniform_panels(0, 8)
     params = StaticParameters(alpha_deg=np.arange(0.0, 13.0, 2.0), direction="both")
-    reg.same_cases(run_static(spec, params, SolverOptions()),
-                    run_static(spec, params, SolverOptions(stall_model="spread")))
+    reg.same_cases(
+        run_static(spec, params, SolverOptions()), run_static(spec, params, SolverOptions(stall_model="spread"))
+    )
     osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
-    reg.same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
-                    run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread")))
+    reg.same_cases(
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0)),
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread")),
+    )
 
 
 def test_spread_lift_below_the_stall_is_the_table():
@@ -103,8 +109,11 @@ def test_spread_model_is_mirror_exact_through_the_stall():
     Cl = Cn = CY = 0.0 exactly and the circulation mirror-symmetric bit for bit (the rows'
     sums in the mirror-invariant order)."""
     spec = _spec()
-    run = run_static(spec, StaticParameters(alpha_deg=np.arange(14.0, 25.0, 1.0), direction="up"),
-                     SolverOptions(stall_model="spread"))
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=np.arange(14.0, 25.0, 1.0), direction="up"),
+        SolverOptions(stall_model="spread"),
+    )
     lat = discretize(spec)
     past = False
     for c in run.cases:
@@ -128,8 +137,11 @@ def test_static_sweep_converges_with_the_mesh_and_has_one_cell():
     6.1-chord span (docs/theory.md section 2)."""
     cl = {}
     for n in (32, 64):
-        run = run_static(_spec().with_uniform_panels(0, n // 2), StaticParameters(
-            alpha_deg=np.arange(0.0, 31.0, 1.0), direction="up"), SolverOptions(stall_model="spread"))
+        run = run_static(
+            _spec().with_uniform_panels(0, n // 2),
+            StaticParameters(alpha_deg=np.arange(0.0, 31.0, 1.0), direction="up"),
+            SolverOptions(stall_model="spread"),
+        )
         assert all(c.attrs["converged"] for c in run.cases)
         cl[n] = run.reduction["CL"]
         for c in run.cases:
@@ -146,9 +158,10 @@ def test_spread_with_memory_below_the_stall_is_the_paper_model_with_memory():
     4 deg at 16 panels, both ways (numpy path, memory)."""
     spec = _spec().with_uniform_panels(0, 8)
     osc = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=24)
-    reg.same_cases(run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, separation="memory")),
-                    run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread",
-                                                             separation="memory")))
+    reg.same_cases(
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, separation="memory")),
+        run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread", separation="memory")),
+    )
 
 
 def test_spread_with_memory_and_zero_time_constants_is_the_static_spread(monkeypatch):
@@ -165,20 +178,21 @@ def test_spread_with_memory_and_zero_time_constants_is_the_static_spread(monkeyp
 
     monkeypatch.setattr(dynamic_stall, "published_time_constants", lambda: TimeConstants(0.0, 0.0))
     spec = _spec()
-    osc = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0,
-                                frequency_hz=1.0, cycles=2, steps_per_cycle=16)
+    osc = OscillationParameters(
+        kind="pitch-osc", alpha_deg=np.array([15.0]), amplitude_deg=10.0, frequency_hz=1.0, cycles=2, steps_per_cycle=16
+    )
     static = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread"))
     memory = run_oscillation(spec, osc, SolverOptions(wake_chords=4.0, stall_model="spread", separation="memory"))
     a, b = static.cases[0], memory.cases[0]
     assert a.attrs["converged"] and b.attrs["converged"]
-    assert np.max(b.panels["alpha_eff_deg"]) > 19.0                       # past the drop
+    assert np.max(b.panels["alpha_eff_deg"]) > 19.0  # past the drop
     for name in ("CL", "Cm"):
         assert np.max(np.abs(a.coefficients[name] - b.coefficients[name])) < 1e-8, name
     aero = build_model(spec, SolverOptions(stall_model="spread"), 103.0, 0.002377)
     u = stall_model.spread_separation(aero.system, np.radians(b.panels["alpha_eff_deg"]))[0]
     assert np.max(np.abs(b.panels["separation"] - u)) < 1e-12
     f_st = aero.system.spread.kirchhoff.static(aero.section_index, np.radians(b.panels["alpha_eff_deg"])).f
-    assert np.max(np.abs(u - f_st)) > 0.05                                 # the shared point is not f_st
+    assert np.max(np.abs(u - f_st)) > 0.05  # the shared point is not f_st
     assert memory.rig["separation"] == "memory" and memory.rig["stall_model"] == "spread"
 
 
@@ -200,8 +214,9 @@ def test_a_symmetric_fold_keeps_the_symmetry():
 
     data = np.load(ROOT / "tests" / "data" / "spread_symmetric_fold.npz")
     spec = _spec("yankee").with_split_panels("wing", 2)
-    model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0,
-                      density_at(3000.0, spec.units)).get(-15.0)      # the maneuver's, its tail after the stall
+    model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0, density_at(3000.0, spec.units)).get(
+        -15.0
+    )  # the maneuver's, its tail after the stall
     lat = model.lattice
     v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     assert recovery.mirror_symmetric(lat, v_fixed, A, ag, gg).all() and np.any(ag > model.stall_pos)
@@ -225,16 +240,18 @@ def test_held_regimes_lift_and_jacobian(monkeypatch):
     from tunnel.aero import lifting_line
 
     real = reg.build_model
-    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
-        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    monkeypatch.setattr(
+        reg, "build_model", lambda spec, opts, *a: real(spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a)
+    )
     aero, ev, g, alpha = reg.post_stall_state(band=(14.0, 16.0))
     s = aero.system
     own = stall_model.regimes(s, alpha)
     assert np.any(own == 1) and np.any(own == 0)
-    for a, b in zip(stall_model.spread_lift(s, alpha, matrix=True),
-                    stall_model.spread_lift(s, alpha, matrix=True, regime=own)):
+    for a, b in zip(
+        stall_model.spread_lift(s, alpha, matrix=True), stall_model.spread_lift(s, alpha, matrix=True, regime=own)
+    ):
         assert np.array_equal(a, b)
-    flipped = np.where(own == 1, 0, 1).astype(np.int8)       # every panel held on the other side
+    flipped = np.where(own == 1, 0, 1).astype(np.int8)  # every panel held on the other side
     held = lifting_line.Evaluator(s, ev.v_fixed, ev.A, ev.v_ref, regime=flipped)
     f1, f2, aux = held.residual(g, alpha)
     assert not np.array_equal(aux[4], ev.residual(g, alpha)[2][4])
@@ -253,8 +270,9 @@ def _stored_roll_step(name, n_half, alpha_deg):
     from tunnel.aero.model import build_model
 
     params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha_deg]))
-    model = build_model(_spec().with_uniform_panels(0, n_half), SolverOptions(stall_model="spread"),
-                        params.velocity, params.density)
+    model = build_model(
+        _spec().with_uniform_panels(0, n_half), SolverOptions(stall_model="spread"), params.velocity, params.density
+    )
     return model, np.load(ROOT / "tests" / "data" / f"{name}.npz"), recovery.solver_keywords(model.options)
 
 
@@ -276,12 +294,12 @@ def test_a_step_across_the_kink_converges():
     held = recovery.fixed_regimes(model.system, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw)
     assert held.converged[0]
     sol = recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
-    assert sol.converged[0] and np.array_equal(sol.circulation, held.circulation)   # the step takes that solution
+    assert sol.converged[0] and np.array_equal(sol.circulation, held.circulation)  # the step takes that solution
     ev = lifting_line.Evaluator(model.system, v_fixed, A, speed)
     f1, f2, _ = ev.residual(sol.circulation / ev.scale, sol.alpha_eff)
     assert max(np.abs(f1).max(), np.abs(f2).max()) <= model.options.tolerance
     assert np.array_equal(stall_model.regimes(model.system, sol.alpha_eff), stall_model.regimes(model.system, ag))
-    assert sol.iterations[0] > plain.iterations[0]          # every solve's iterations are counted
+    assert sol.iterations[0] > plain.iterations[0]  # every solve's iterations are counted
 
 
 def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
@@ -305,8 +323,9 @@ def test_a_branch_that_ends_at_the_stall_angle_jumps_from_its_end():
     assert not plain.converged[0] and plain.residual[0] > 1e-5
     edge = int(np.argmin(np.abs(plain.alpha_eff[0] - model.stall_pos)))
     assert abs(np.degrees(plain.alpha_eff[0, edge] - model.stall_pos[edge])) < 0.05
-    held = recovery.fixed_regimes(model.system, plain, np.array([0]), v_fixed, A, speed, plain.alpha_eff,
-                                  plain.circulation, kw)
+    held = recovery.fixed_regimes(
+        model.system, plain, np.array([0]), v_fixed, A, speed, plain.alpha_eff, plain.circulation, kw
+    )
     assert not held.converged[0]
     guess_only = recovery.nearest_branch(model, plain, np.array([0]), v_fixed, A, speed, ag, gg, kw, from_end=False)
     assert not guess_only.converged[0]
@@ -327,8 +346,22 @@ def test_cli_stall_model_spread(tmp_path):
     spec = str(ROOT / "specimens" / "basic_wing.toml")
     for sep in ("static", "memory"):
         out = tmp_path / f"ok-{sep}.h5"
-        res = CliRunner().invoke(app, ["static", spec, "--alpha", "18", "--stall-model", "spread", "--separation",
-                                       sep, "--out", str(out), "--no-png"])
+        res = CliRunner().invoke(
+            app,
+            [
+                "static",
+                spec,
+                "--alpha",
+                "18",
+                "--stall-model",
+                "spread",
+                "--separation",
+                sep,
+                "--out",
+                str(out),
+                "--no-png",
+            ],
+        )
         assert res.exit_code == 0, res.output
         rig = read_run(out).rig
         assert rig["stall_model"] == "spread" and rig["separation"] == sep
@@ -346,15 +379,17 @@ def test_a_case_does_not_depend_on_its_batch(monkeypatch):
     from tunnel.aero import lifting_line
 
     real = reg.build_model
-    monkeypatch.setattr(reg, "build_model", lambda spec, opts, *a: real(
-        spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a))
+    monkeypatch.setattr(
+        reg, "build_model", lambda spec, opts, *a: real(spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a)
+    )
     aero, ev, g, alpha = reg.post_stall_state(n_half=16, band=(20.0, 34.0))
     gamma = g * ev.scale
     both = lifting_line.solve(aero.system, ev.v_fixed, ev.A, ev.v_ref, alpha, gamma)
     assert both.converged.all()
     for c in range(alpha.shape[0]):
-        one = lifting_line.solve(aero.system, ev.v_fixed[c:c + 1], ev.A[c:c + 1], ev.v_ref[c:c + 1],
-                                 alpha[c:c + 1], gamma[c:c + 1])
+        one = lifting_line.solve(
+            aero.system, ev.v_fixed[c : c + 1], ev.A[c : c + 1], ev.v_ref[c : c + 1], alpha[c : c + 1], gamma[c : c + 1]
+        )
         assert np.array_equal(one.circulation[0], both.circulation[c])
         assert np.array_equal(one.alpha_eff[0], both.alpha_eff[c])
 
@@ -395,8 +430,9 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
     s0 = spec.surfaces[0]
     st = np.asarray(s0.stations, dtype=float)
     st = np.concatenate([st[:-3], [st[-3], 0.5 * (st[-3] + st[-2]), st[-2], 0.5 * (st[-2] + st[-1]), 1.0]])
-    spec = spec.with_surface(0, replace(s0, stations=st, chords=np.full(36, s0.chords[0]),
-                                        sections=(s0.sections[0],) * 36))
+    spec = spec.with_surface(
+        0, replace(s0, stations=st, chords=np.full(36, s0.chords[0]), sections=(s0.sections[0],) * 36)
+    )
     seen = []
     real = recovery.nearest_branch
 
@@ -406,13 +442,15 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
         return real(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system, **k)
 
     monkeypatch.setattr(recovery, "nearest_branch", watched)
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([28.0]), cycles=2,
-                                                      steps_per_cycle=60),
-                          SolverOptions(stall_model="spread", separation="memory"))
+    run = run_oscillation(
+        spec,
+        OscillationParameters(kind="roll-osc", alpha_deg=np.array([28.0]), cycles=2, steps_per_cycle=60),
+        SolverOptions(stall_model="spread", separation="memory"),
+    )
     assert run.cases[0].attrs["converged"]
     assert seen, "the fold was not reached: the test no longer exercises the branch search"
     model, sol, bad, v_fixed, A, speed, ag, gg, kw, memory, system = seen[0]
-    assert not (sol.residual[bad] < 1.0).any()             # the failed solve's final state is off the branch
+    assert not (sol.residual[bad] < 1.0).any()  # the failed solve's final state is off the branch
     end = recovery.branch_end(model, bad, v_fixed, A, speed, ag, gg, kw, memory, system)
     assert np.all(end.residual < 1e-2)
     assert np.degrees(np.max(np.abs(end.alpha_eff - ag[bad]))) < 1.0
@@ -428,10 +466,19 @@ def test_the_tip_refined_specimen_is_the_studys_mesh():
     assert a.n_panels == 36
     for k in ("stations", "chords", "root_quarter_chord"):
         np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
-    assert (a.sections, a.span, a.dihedral, a.incidence, a.sweep) == (b.sections, b.span, b.dihedral, b.incidence,
-                                                                       b.sweep)
+    assert (a.sections, a.span, a.dihedral, a.incidence, a.sweep) == (
+        b.sections,
+        b.span,
+        b.dihedral,
+        b.incidence,
+        b.sweep,
+    )
     assert (tips.reference_area, tips.reference_span, tips.reference_chord, tips.mass) == (
-        base.reference_area, base.reference_span, base.reference_chord, base.mass)
+        base.reference_area,
+        base.reference_span,
+        base.reference_chord,
+        base.mass,
+    )
 
 
 def test_deep_stall_damping_needs_the_tips_resolved():
@@ -445,8 +492,11 @@ def test_deep_stall_damping_needs_the_tips_resolved():
     rig = OscillationParameters(kind="roll-osc", alpha_deg=np.array([34.0, 40.0]), cycles=2, steps_per_cycle=60)
     opts = SolverOptions(stall_model="spread", separation="memory")
     damping = {}
-    for name, spec in (("tips", _spec("basic_wing_tips")), ("64", base.with_uniform_panels(0, 32)),
-                       ("32", base.with_uniform_panels(0, 16))):
+    for name, spec in (
+        ("tips", _spec("basic_wing_tips")),
+        ("64", base.with_uniform_panels(0, 32)),
+        ("32", base.with_uniform_panels(0, 16)),
+    ):
         run = run_oscillation(spec, rig, opts)
         assert all(c.attrs["converged"] for c in run.cases), name
         damping[name] = run.reduction["Clp_plus_Clbetadot_sin_alpha"]

@@ -6,15 +6,13 @@ existence of unsymmetrical solutions with a rolling moment in symmetric flight.
 
 from __future__ import annotations
 
-
 import numpy as np
 
-from tunnel.io.toml import load_specimen
-from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.aero.options import SolverOptions
 from tests.conftest import ROOT
 from tests.stall_states import count_nearest_branch
-
+from tunnel.aero.options import SolverOptions
+from tunnel.io.toml import load_specimen
+from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
 
 
 def _spec(name):
@@ -29,8 +27,11 @@ def test_basic_wing_has_symmetric_and_asymmetric_solutions_above_stall():
     on: at 18 deg one stalled panel on the left against two on the right nearly
     balance (|Cl| 0.005); at 17, 19 and 20 deg it is of aileron size (0.03;
     Schairer), and the test asks that at least there (|Cl| > 0.01)."""
-    run = run_static(_spec("basic_wing"), StaticParameters(alpha_deg=np.arange(8.0, 21.0), direction="up",
-                                                           seed="asymmetric"), SolverOptions())
+    run = run_static(
+        _spec("basic_wing"),
+        StaticParameters(alpha_deg=np.arange(8.0, 21.0), direction="up", seed="asymmetric"),
+        SolverOptions(),
+    )
     red = run.reduction
     assert all(c.attrs["converged"] for c in run.cases)
     sym = red["branch"] == 0
@@ -44,15 +45,16 @@ def test_basic_wing_has_symmetric_and_asymmetric_solutions_above_stall():
             pattern = c.panels["stalled"][-1]
             assert not np.array_equal(pattern, pattern[::-1]), c.attrs["alpha_deg"]
     below = asym & (red["alpha_deg"] <= 10)
-    assert np.all(np.abs(red["Cl"][below]) < 1e-9)        # no asymmetric solution before the stall
+    assert np.all(np.abs(red["Cl"][below]) < 1e-9)  # no asymmetric solution before the stall
 
 
 def test_sweeping_up_and_down_gives_lift_hysteresis():
     """Continuation along the sweep: the up sweep stays attached past the angle where
     the down sweep is still stalled, so CL differs between directions above stall
     (by more than 0.1), and coincides below (the unique attached solution)."""
-    run = run_static(_spec("basic_wing"), StaticParameters(alpha_deg=np.arange(8.0, 25.0), direction="both"),
-                     SolverOptions())
+    run = run_static(
+        _spec("basic_wing"), StaticParameters(alpha_deg=np.arange(8.0, 25.0), direction="both"), SolverOptions()
+    )
     red = run.reduction
     up = {a: cl for a, cl, d in zip(red["alpha_deg"], red["CL"], red["direction"]) if d == "up"}
     down = {a: cl for a, cl, d in zip(red["alpha_deg"], red["CL"], red["direction"]) if d == "down"}
@@ -65,18 +67,24 @@ def test_complete_configuration_stays_exactly_symmetric_through_the_stall():
     """Symmetric specimen (wing, tail, fin on the centreline) in symmetric pitch
     oscillation through the stall: roll, yaw and side force stay below 1e-9 at every
     step (they are exactly zero: round-off asymmetry would itself seed a wing drop)."""
-    params = OscillationParameters(kind="pitch-osc", alpha_deg=np.array([12.0, 16.0]), amplitude_deg=6.0,
-                                   frequency_hz=1.0, cycles=2, steps_per_cycle=24)
+    params = OscillationParameters(
+        kind="pitch-osc",
+        alpha_deg=np.array([12.0, 16.0]),
+        amplitude_deg=6.0,
+        frequency_hz=1.0,
+        cycles=2,
+        steps_per_cycle=24,
+    )
     run = run_oscillation(_spec("yankee"), params, SolverOptions(wake_chords=6.0))
     for case in run.cases:
         assert case.attrs["converged"]
         for name in ("Cl", "Cn", "CY"):
             assert np.max(np.abs(case.coefficients[name])) < 1e-9
         stalled = case.panels["stalled"]
-        assert stalled.any()                                # the run does go through the stall
+        assert stalled.any()  # the run does go through the stall
         gamma = case.panels["gamma"]
         n_wing = 8
-        assert np.array_equal(gamma[:, :n_wing], gamma[:, :n_wing][:, ::-1])   # bitwise mirror
+        assert np.array_equal(gamma[:, :n_wing], gamma[:, :n_wing][:, ::-1])  # bitwise mirror
 
 
 def test_mirrored_wing_is_closed_at_the_root():
@@ -100,22 +108,27 @@ def test_sideslip_derivatives_are_smooth_where_the_wing_wake_passes_the_fin():
     a wing open at the root gave -4.8 to +4.4 there.  Bound: |Cnbeta| < 0.3."""
     import math
 
-    from tunnel.flight.trim import AeroCache, steady_loads
     from tunnel.aero.options import SolverOptions
+    from tunnel.flight.trim import AeroCache, steady_loads
 
     spec = load_specimen(ROOT / "specimens" / "yankee.toml")
     V, rho = 103.0, 0.0021751635
     aero = AeroCache(spec, SolverOptions(), V, rho).get(-5.19)
     db = math.radians(0.05)
     alphas = np.radians(np.arange(10.0, 12.01, 0.25))
-    X = np.array([[V * math.cos(a) * math.cos(b), V * math.sin(b), V * math.sin(a) * math.cos(b)]
-                  for a in alphas for b in (db, -db)])
+    X = np.array(
+        [
+            [V * math.cos(a) * math.cos(b), V * math.sin(b), V * math.sin(a) * math.cos(b)]
+            for a in alphas
+            for b in (db, -db)
+        ]
+    )
     _, M, res = steady_loads(aero, X, np.zeros_like(X), rho)
     assert np.all(res.solution.converged)
     qsb = 0.5 * rho * V**2 * spec.reference_area * spec.reference_span
     cn_beta = (M[0::2, 2] - M[1::2, 2]) / (2 * db) / qsb
     assert np.all(np.abs(cn_beta) < 0.3), cn_beta
-    assert np.all(cn_beta > 0.0), cn_beta          # weathercock stable, as the fin makes it
+    assert np.all(cn_beta > 0.0), cn_beta  # weathercock stable, as the fin makes it
 
 
 def test_a_solution_is_found_where_the_continued_branch_ends(monkeypatch):
@@ -127,7 +140,8 @@ def test_a_solution_is_found_where_the_continued_branch_ends(monkeypatch):
     stall state of one mirror group of panels finds the nearest solution.  Every step
     converges, and the fallback is exercised (12 times, measured)."""
     calls = count_nearest_branch(monkeypatch)
-    run = run_oscillation(_spec("drooped_wing"), OscillationParameters(kind="roll-osc", alpha_deg=np.array([30.0, 38.0])),
-                          SolverOptions())
+    run = run_oscillation(
+        _spec("drooped_wing"), OscillationParameters(kind="roll-osc", alpha_deg=np.array([30.0, 38.0])), SolverOptions()
+    )
     assert all(c.attrs["converged"] for c in run.cases)
     assert len(calls) > 0

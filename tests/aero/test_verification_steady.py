@@ -20,16 +20,19 @@ import numpy as np
 import pytest
 
 from tests.wings import elliptic_wing, rectangular_wing
-from tunnel.rigs.runs import StaticParameters, run_static
 from tunnel.aero.options import SolverOptions
+from tunnel.rigs.runs import StaticParameters, run_static
 
 TWO_PI = 2 * np.pi
 
 
 def steady(spec, alpha_deg, pb2v=0.0):
     opts = SolverOptions(core_radius=0.0)
-    run = run_static(spec, StaticParameters(alpha_deg=np.atleast_1d(alpha_deg).astype(float), pb2v=pb2v,
-                                            velocity=10.0, density=1.0), opts)
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=np.atleast_1d(alpha_deg).astype(float), pb2v=pb2v, velocity=10.0, density=1.0),
+        opts,
+    )
     assert all(c.attrs["converged"] for c in run.cases)
     return run.reduction
 
@@ -41,15 +44,19 @@ def lift_slope(spec):
 
 # ---------------------------------------------------------------- independent references
 
+
 def _horseshoe_velocity(p, a, b):
     """Singular Biot-Savart of horseshoes (bound a->b, legs to +infinity along +x) at points p.
 
     p (P,3), a, b (H,3) -> (P,H,3) per unit circulation.  Written here, apart
     from the product's kernels."""
+
     def seg(p, s, e):
-        r1 = p[:, None] - s[None]; r2 = p[:, None] - e[None]
+        r1 = p[:, None] - s[None]
+        r2 = p[:, None] - e[None]
         c = np.cross(r1, r2)
-        n1 = np.linalg.norm(r1, axis=-1); n2 = np.linalg.norm(r2, axis=-1)
+        n1 = np.linalg.norm(r1, axis=-1)
+        n2 = np.linalg.norm(r2, axis=-1)
         r0 = e - s
         f = np.einsum("hk,phk->ph", r0, r1 / n1[..., None] - r2 / n2[..., None]) / (4 * np.pi * np.sum(c * c, -1))
         return c * f[..., None]
@@ -86,9 +93,11 @@ def _lattice(half_chord_fn, span, n_span, n_chord):
     for j in range(n_span):
         for ya, yb in [(ys[j], ys[j + 1])]:
             for i in range(n_chord):
+
                 def x_at(y, frac):
                     c = chord_at(y)
-                    return 0.25 * c - frac * c   # leading edge at +c/4 of the quarter-chord line
+                    return 0.25 * c - frac * c  # leading edge at +c/4 of the quarter-chord line
+
                 f0, f1 = i / n_chord, (i + 1) / n_chord
                 a_pts.append([x_at(ya, f0 + 0.25 * (f1 - f0)), ya, 0.0])
                 b_pts.append([x_at(yb, f0 + 0.25 * (f1 - f0)), yb, 0.0])
@@ -116,14 +125,15 @@ def glauert_rectangular(aspect_ratio, n_terms=40, a0=TWO_PI):
     t = np.linspace(0, np.pi, n_terms + 2)[1:-1]
     n = np.arange(1, n_terms + 1)
     M = np.sin(np.outer(t, n)) * (mu * n[None, :] + np.sin(t)[:, None])
-    A_sym = np.linalg.solve(M, mu * np.sin(t))                   # alpha = 1
-    A_roll = np.linalg.solve(M, mu * np.cos(t) * np.sin(t))      # pb/2V = 1, right wing down: alpha = -cos t ... sign below
+    A_sym = np.linalg.solve(M, mu * np.sin(t))  # alpha = 1
+    A_roll = np.linalg.solve(M, mu * np.cos(t) * np.sin(t))  # pb/2V = 1, right wing down: alpha = -cos t ... sign below
     cla = np.pi * aspect_ratio * A_sym[0]
     clp = -(np.pi * aspect_ratio / 4) * abs(A_roll[1])
     return cla, clp
 
 
 # ---------------------------------------------------------------- tests
+
 
 def test_independent_references_reproduce_published_values():
     """The test's own references against the values quoted in theory.md section 8:
@@ -136,7 +146,9 @@ def test_independent_references_reproduce_published_values():
     for ar, ref in [(4, 3.73), (6, 4.39)]:
         span = 10.0
         c0 = 4 * span / (np.pi * ar)
-        vlm = vortex_lattice_lift_slope(lambda y: c0 * np.sqrt(np.clip(1 - (2 * y / span) ** 2, 0, None)), span)
+        vlm = vortex_lattice_lift_slope(
+            lambda y, c0=c0, span=span: c0 * np.sqrt(np.clip(1 - (2 * y / span) ** 2, 0, None)), span
+        )
         assert vlm == pytest.approx(ref, rel=1e-2)
 
 
@@ -191,7 +203,7 @@ def test_rectangular_wing_lift_slope_and_roll_damping():
         red = steady(rectangular_wing(ar, n_half, span=span), 0.0, pb2v=0.01)
         clp[n_half] = red["Cl"][0] / 0.01
         assert 1.01 * glauert_clp <= clp[n_half] <= -0.435 * 0.99
-    assert clp[40] > clp[4]           # less damping with more panels, toward -0.435
+    assert clp[40] > clp[4]  # less damping with more panels, toward -0.435
 
 
 def test_section_moment_switch_changes_only_the_pitching_moment():
@@ -215,5 +227,5 @@ def test_section_moment_switch_changes_only_the_pitching_moment():
     a, b = steady(on, 4.0), steady(off, 4.0)
     for key in ("CL", "CD", "CY", "Cl", "Cn"):
         assert np.array_equal(a[key], b[key]), key
-    assert b["Cm"][0] == pytest.approx(0.0, abs=1e-12)    # flat wing, moments about its quarter chord
+    assert b["Cm"][0] == pytest.approx(0.0, abs=1e-12)  # flat wing, moments about its quarter chord
     assert a["Cm"][0] - b["Cm"][0] == pytest.approx(-0.07, rel=5e-3)

@@ -20,11 +20,11 @@ import pytest
 from scipy.special import hankel2
 
 from tests.wings import elliptic_wing
+from tunnel.aero.model import build_model
+from tunnel.aero.options import SolverOptions
 from tunnel.rigs.march import Prescribed, march
 from tunnel.rigs.motions import FixedAttitude, PitchOscillation
 from tunnel.rigs.runs import StaticParameters, run_static
-from tunnel.aero.model import build_model
-from tunnel.aero.options import SolverOptions
 
 
 def wagner(s):
@@ -42,8 +42,11 @@ def _aero(spec, **kw):
 
 
 def _steady_cl(spec, alpha):
-    run = run_static(spec, StaticParameters(alpha_deg=np.array([math.degrees(alpha)]), velocity=1.0, density=1.0),
-                     SolverOptions(core_radius=0.0))
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=np.array([math.degrees(alpha)]), velocity=1.0, density=1.0),
+        SolverOptions(core_radius=0.0),
+    )
     return run.reduction["CL"][0]
 
 
@@ -91,7 +94,7 @@ def test_impulsive_start_follows_wagner():
     assert converged
     late = s >= 3
     assert np.max(np.abs(ratio[late] / wagner(s[late]) - 1)) < 0.03
-    assert 1 / 3 - 0.01 < ratio[0] < 0.5          # the discrete wake's start
+    assert 1 / 3 - 0.01 < ratio[0] < 0.5  # the discrete wake's start
 
 
 def test_impulsive_start_settles_to_the_steady_solution():

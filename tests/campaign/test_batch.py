@@ -11,12 +11,11 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from tunnel.campaign.batch import execute, stored_task_id
-from tunnel.campaign.plan import load_campaign, plan
-from tunnel.campaign.index_page import write_index
-from tunnel.io.toml import InputError
 from tests.conftest import ROOT
-
+from tunnel.campaign.batch import execute, stored_task_id
+from tunnel.campaign.index_page import write_index
+from tunnel.campaign.plan import load_campaign, plan
+from tunnel.io.toml import InputError
 
 TINY = """
 name = "tiny"
@@ -35,8 +34,16 @@ steps_per_cycle = {steps}
 
 def _campaign(tmp_path: Path, specimens: list[str], *, cycles=2, steps=16, extra="", name="c.toml") -> Path:
     path = tmp_path / name
-    text = TINY.format(root=ROOT.as_posix(), out=(tmp_path / "out").as_posix(), cycles=cycles, steps=steps,
-                       specimens=", ".join(f'"{s}"' for s in specimens)) + extra
+    text = (
+        TINY.format(
+            root=ROOT.as_posix(),
+            out=(tmp_path / "out").as_posix(),
+            cycles=cycles,
+            steps=steps,
+            specimens=", ".join(f'"{s}"' for s in specimens),
+        )
+        + extra
+    )
     path.write_text(text, encoding="utf-8")
     return path
 
@@ -72,8 +79,12 @@ def test_committed_campaigns_load_and_plan():
     assert names == ["basic_wing-roll-osc", "drooped_wing-roll-osc", "yankee-roll-osc", "yankee-static"]
     roll = tasks[0]
     assert roll.params["alpha_deg"] == [float(a) for a in range(0, 41, 2)]  # one task, 21 cases
-    assert (roll.params["amplitude_deg"], roll.params["frequency_hz"], roll.params["cycles"],
-            roll.params["steps_per_cycle"]) == (15.0, 0.3, 3, 120)
+    assert (
+        roll.params["amplitude_deg"],
+        roll.params["frequency_hz"],
+        roll.params["cycles"],
+        roll.params["steps_per_cycle"],
+    ) == (15.0, 0.3, 3, 120)
     assert c.out == ROOT / "reports" / "paper"
     assert c.compare[0].data == (ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv")
     plan(load_campaign(ROOT / "benchmarks" / "campaign_speedup.toml"))
@@ -83,24 +94,31 @@ def test_grid_expansion_and_stable_ids(tmp_path):
     extra = "frequency_hz = [0.3, 0.6]\namplitude_deg = [5, 15]\n"
     p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
     tasks = plan(load_campaign(p))
-    assert [t.name for t in tasks] == ["basic_wing-roll-osc-f0.3-a5", "basic_wing-roll-osc-f0.3-a15",
-                                       "basic_wing-roll-osc-f0.6-a5", "basic_wing-roll-osc-f0.6-a15"]
+    assert [t.name for t in tasks] == [
+        "basic_wing-roll-osc-f0.3-a5",
+        "basic_wing-roll-osc-f0.3-a15",
+        "basic_wing-roll-osc-f0.6-a5",
+        "basic_wing-roll-osc-f0.6-a15",
+    ]
     assert all(t.params["alpha_deg"] == [0.0, 10.0] for t in tasks)
     assert len({t.id for t in tasks}) == 4
     assert [t.id for t in plan(load_campaign(p))] == [t.id for t in tasks]
 
 
-@pytest.mark.parametrize("extra, key, message", [
-    ("bogus = 1\n", "runs[0].bogus", None),
-    ("direction = 'up'\n", "runs[0].direction", None),     # a static key in a roll run
-    ("amplitude_deg = 120\n", "runs[0].amplitude_deg", None),
-    ("frequency_hz = [0.3, -1]\n", "runs[0].frequency_hz[1]", None),
-    ("\n[[compare]]\ndata = 'x.csv'\nrun = 'nope'\n", "compare[0].run", None),
-    ("\n[[compare]]\ndata = 'x.csv'\ncolour = 'red'\n", "compare[0].colour", None),
-    # type errors describe the value with tunnel.io.toml's wording (TOML dates too)
-    ("amplitude_deg = '15'\n", "runs[0].amplitude_deg", "expected a number (got string '15')"),
-    ("amplitude_deg = 1979-05-27\n", "runs[0].amplitude_deg", "expected a number (got date 1979-05-27)"),
-])
+@pytest.mark.parametrize(
+    "extra, key, message",
+    [
+        ("bogus = 1\n", "runs[0].bogus", None),
+        ("direction = 'up'\n", "runs[0].direction", None),  # a static key in a roll run
+        ("amplitude_deg = 120\n", "runs[0].amplitude_deg", None),
+        ("frequency_hz = [0.3, -1]\n", "runs[0].frequency_hz[1]", None),
+        ("\n[[compare]]\ndata = 'x.csv'\nrun = 'nope'\n", "compare[0].run", None),
+        ("\n[[compare]]\ndata = 'x.csv'\ncolour = 'red'\n", "compare[0].colour", None),
+        # type errors describe the value with tunnel.io.toml's wording (TOML dates too)
+        ("amplitude_deg = '15'\n", "runs[0].amplitude_deg", "expected a number (got string '15')"),
+        ("amplitude_deg = 1979-05-27\n", "runs[0].amplitude_deg", "expected a number (got date 1979-05-27)"),
+    ],
+)
 def test_bad_campaign_keys(tmp_path, extra, key, message):
     p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
     with pytest.raises(InputError) as info:
@@ -148,12 +166,16 @@ def test_dask_scheduler_two_workers(tmp_path):
     distributed = pytest.importorskip("distributed")
     bad = _bad_specimen(tmp_path)
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml", bad])
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
         results = execute(load_campaign(p), scheduler=cluster.scheduler_address)
     r = _by_name(results)
-    assert [r[k].status for k in ("basic_wing-roll-osc", "drooped_wing-roll-osc", "bad_wing-roll-osc")] == \
-        ["ok", "ok", "failed"]
+    assert [r[k].status for k in ("basic_wing-roll-osc", "drooped_wing-roll-osc", "bad_wing-roll-osc")] == [
+        "ok",
+        "ok",
+        "failed",
+    ]
 
 
 def _kill_a_busy_worker(cluster_address: str, stop: threading.Event, killed: list):
@@ -166,7 +188,7 @@ def _kill_a_busy_worker(cluster_address: str, stop: threading.Event, killed: lis
         while not stop.is_set() and not killed:
             busy = [addr for addr, keys in client.processing().items() if keys]
             if busy:
-                time.sleep(0.8)    # let the task get going
+                time.sleep(0.8)  # let the task get going
                 busy = [addr for addr, keys in client.processing().items() if keys]
                 if busy and busy[0] in pids:
                     psutil.Process(pids[busy[0]]).kill()
@@ -180,8 +202,9 @@ def test_killed_dask_worker_is_retried(tmp_path):
     pytest.importorskip("psutil")
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
     camp = load_campaign(p)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
         stop, killed = threading.Event(), []
         killer = threading.Thread(target=_kill_a_busy_worker, args=(cluster.scheduler_address, stop, killed))
         killer.start()
@@ -195,7 +218,7 @@ def test_killed_dask_worker_is_retried(tmp_path):
     from tunnel.io.hdf5 import read_run
 
     for t in plan(camp):
-        run = read_run(t.out)            # intact, complete files
+        run = read_run(t.out)  # intact, complete files
         assert len(run.cases) == 2 and stored_task_id(t.out) == t.id
     assert not list(camp.out.glob(".*tmp*"))
 
@@ -238,7 +261,10 @@ def test_rerun_runs_only_missing_and_changed(tmp_path):
     Path(tasks["wing_b-roll-osc"].out).unlink()
     second = _by_name(execute(camp, workers=2))
     assert {k: v.status for k, v in second.items()} == {
-        "wing_a-roll-osc": "skipped", "wing_b-roll-osc": "ok", "drooped_wing-roll-osc": "skipped"}
+        "wing_a-roll-osc": "skipped",
+        "wing_b-roll-osc": "ok",
+        "drooped_wing-roll-osc": "skipped",
+    }
 
     # inputs change -> that task reruns (new id)
     a.write_text(a.read_text().replace("incidence_deg = 3.5", "incidence_deg = 2.0"), encoding="utf-8")
@@ -248,7 +274,10 @@ def test_rerun_runs_only_missing_and_changed(tmp_path):
     assert new_id["wing_b-roll-osc"] == tasks["wing_b-roll-osc"].id
     third = _by_name(execute(camp, workers=1))
     assert {k: v.status for k, v in third.items()} == {
-        "wing_a-roll-osc": "ok", "wing_b-roll-osc": "skipped", "drooped_wing-roll-osc": "skipped"}
+        "wing_a-roll-osc": "ok",
+        "wing_b-roll-osc": "skipped",
+        "drooped_wing-roll-osc": "skipped",
+    }
     assert stored_task_id(tasks["wing_a-roll-osc"].out) == new_id["wing_a-roll-osc"]
 
 
@@ -309,13 +338,15 @@ def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
     first and the campaign still completes."""
     import numpy as np
 
+    from tunnel.aero.options import SolverOptions
     from tunnel.io.toml import load_specimen
     from tunnel.rigs.runs import OscillationParameters, run_oscillation
-    from tunnel.aero.options import SolverOptions
 
-    run_oscillation(load_specimen("specimens/basic_wing.toml"),
-                    OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2,
-                                          steps_per_cycle=16), SolverOptions())
+    run_oscillation(
+        load_specimen("specimens/basic_wing.toml"),
+        OscillationParameters(kind="roll-osc", alpha_deg=np.array([0.0, 4.0]), cycles=2, steps_per_cycle=16),
+        SolverOptions(),
+    )
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     results = execute(load_campaign(p), workers=2)
     assert [r.status for r in results] == ["ok", "ok"]

@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from tests.conftest import ROOT
 
 CLUSTER = textwrap.dedent("""
@@ -63,20 +64,45 @@ def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
 
     # the kernels compiled and cached first: with a cold cache the worker's first step compiles
     # them (about 40 s here), and a stop by the progress check waits for that step
-    subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--alpha", "4",
-                    "--cycles", "2", "--steps-per-cycle", "8", "--no-png", "--out",
-                    str(tmp_path / "warm.h5")], cwd=ROOT, check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tunnel",
+            "roll-osc",
+            "specimens/basic_wing.toml",
+            "--alpha",
+            "4",
+            "--cycles",
+            "2",
+            "--steps-per-cycle",
+            "8",
+            "--no-png",
+            "--out",
+            str(tmp_path / "warm.h5"),
+        ],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+    )
     script = tmp_path / "cluster.py"
     script.write_text(CLUSTER)
-    cluster = subprocess.Popen([sys.executable, str(script)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                               stderr=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    cluster = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        cwd=tmp_path,
+    )
     batch = None
     try:
         address = cluster.stdout.readline().strip()
         assert address.startswith("tcp://"), address
         out = tmp_path / "out"
         campaign = tmp_path / "c.toml"
-        campaign.write_text(textwrap.dedent(f"""
+        campaign.write_text(
+            textwrap.dedent(f"""
             name = "dask-orphans"
             root = "{ROOT.as_posix()}"
             out = "{out.as_posix()}"
@@ -87,17 +113,21 @@ def test_sigkill_of_batch_stops_its_dask_tasks(tmp_path):
             alpha_deg = [4]
             cycles = 10000
             steps_per_cycle = 100
-        """))
-        batch = subprocess.Popen([sys.executable, "-m", "tunnel", "batch", str(campaign), "--scheduler", address],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        staging = lambda: list(out.glob(".*.txn-*")) if out.is_dir() else []   # noqa: E731
+        """)
+        )
+        batch = subprocess.Popen(
+            [sys.executable, "-m", "tunnel", "batch", str(campaign), "--scheduler", address],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        staging = lambda: list(out.glob(".*.txn-*")) if out.is_dir() else []  # noqa: E731
         _wait_for(lambda: staging(), 240, "the task solving on the Dask worker")
         workers = [p for p in _children(cluster.pid) if "spawn_main" in Path(f"/proc/{p}/cmdline").read_text()]
         batch.kill()
         batch.wait()
         _wait_for(lambda: not staging(), 20, "the Dask task to stop after its client was killed")
         result = out / "basic_wing-roll-osc.h5"
-        with Transaction(result):          # the task's lock is free
+        with Transaction(result):  # the task's lock is free
             pass
         assert not result.exists()
         with DirectoryLock(out):
@@ -128,19 +158,22 @@ def test_a_lost_cancellation_stops_the_task_between_two_steps(monkeypatch):
 
     import numpy as np
 
+    from tunnel.aero.options import SolverOptions
     from tunnel.campaign import batch
     from tunnel.io.toml import load_specimen
-    from tunnel.aero.options import SolverOptions
     from tunnel.rigs.runs import OscillationParameters, run_oscillation
 
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
-    run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2,
-                                                steps_per_cycle=8), SolverOptions())   # the kernels compiled first
+    run_oscillation(
+        spec,
+        OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=2, steps_per_cycle=8),
+        SolverOptions(),
+    )  # the kernels compiled first
     task_state = SimpleNamespace(state="executing")
     watch = batch._DaskCancelWatch()
     watch._worker = SimpleNamespace(state=SimpleNamespace(tasks={"k": task_state}))
     watch._key = "k"
-    monkeypatch.setattr(ctypes.pythonapi, "PyThreadState_SetAsyncExc", lambda *args: 0)   # the raise is lost
+    monkeypatch.setattr(ctypes.pythonapi, "PyThreadState_SetAsyncExc", lambda *args: 0)  # the raise is lost
     threading.Timer(0.5, lambda: setattr(task_state, "state", "cancelled")).start()
     rig = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0]), cycles=10000, steps_per_cycle=100)
     t0 = time.monotonic()
@@ -148,4 +181,3 @@ def test_a_lost_cancellation_stops_the_task_between_two_steps(monkeypatch):
         with watch:
             run_oscillation(spec, rig, SolverOptions(), progress=watch.check)
     assert time.monotonic() - t0 < 10.0
-

@@ -11,21 +11,35 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from tunnel.cli.main import app
 from tests.conftest import BASIC, ROOT, TUNNEL_STATIC_CSV
+from tunnel.cli.main import app
 
 runner = CliRunner()
 
 
 def test_roll_osc_writes_the_reduction(tmp_path):
     out = tmp_path / "r.h5"
-    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "0,8", "--cycles", "2", "--steps-per-cycle", "16",
-                              "--out", str(out), "--no-png"])
+    res = runner.invoke(
+        app,
+        [
+            "roll-osc",
+            BASIC,
+            "--alpha",
+            "0,8",
+            "--cycles",
+            "2",
+            "--steps-per-cycle",
+            "16",
+            "--out",
+            str(out),
+            "--no-png",
+        ],
+    )
     assert res.exit_code == 0, res.output
     with h5py.File(out) as f:
         assert f.attrs["format"] == "tunnel-run" and f.attrs["rig"] == "roll-osc"
         clp = f["reduction/Clp_plus_Clbetadot_sin_alpha"][()]
-        assert clp.shape == (2,) and np.all(clp < 0)          # damped below the stall
+        assert clp.shape == (2,) and np.all(clp < 0)  # damped below the stall
         assert f["cases/0000"].attrs["converged"]
         assert f["cases/0001/panels/gamma"].shape == (33, 8)
     assert "Clp" in res.output
@@ -37,14 +51,31 @@ def test_discard_cycles_option_sets_the_reduction_window(tmp_path):
     from tunnel.results.reduction import harmonic_components
 
     out = tmp_path / "r.h5"
-    res = runner.invoke(app, ["roll-osc", BASIC, "--alpha", "4", "--cycles", "4", "--discard-cycles", "2",
-                              "--steps-per-cycle", "16", "--out", str(out), "--no-png"])
+    res = runner.invoke(
+        app,
+        [
+            "roll-osc",
+            BASIC,
+            "--alpha",
+            "4",
+            "--cycles",
+            "4",
+            "--discard-cycles",
+            "2",
+            "--steps-per-cycle",
+            "16",
+            "--out",
+            str(out),
+            "--no-png",
+        ],
+    )
     assert res.exit_code == 0, res.output
     with h5py.File(out) as f:
         assert f["rig"].attrs["discard_cycles"] == 2 and f["rig"].attrs["cycles"] == 4
         k, amp = f["rig"].attrs["reduced_frequency"], np.radians(f["rig"].attrs["amplitude_deg"])
-        h = harmonic_components(f["cases/0000/time"][()], f["cases/0000/coefficients/Cl"][()],
-                                2 * np.pi * f["rig"].attrs["frequency_hz"], 2)
+        h = harmonic_components(
+            f["cases/0000/time"][()], f["cases/0000/coefficients/Cl"][()], 2 * np.pi * f["rig"].attrs["frequency_hz"], 2
+        )
         assert h["n_cycles_used"] == 2
         assert f["reduction/Clp_plus_Clbetadot_sin_alpha"][0] == h["out_of_phase"] / (k * amp)
         assert f["reduction/Clp_plus_Clbetadot_sin_alpha_sem"][0] == h["out_of_phase_sem"] / (k * amp)
@@ -52,23 +83,27 @@ def test_discard_cycles_option_sets_the_reduction_window(tmp_path):
 
 def test_static_sweep_both_directions(tmp_path):
     out = tmp_path / "s.h5"
-    res = runner.invoke(app, ["static", BASIC, "--alpha", "0:20:4", "--direction", "both", "--out", str(out),
-                              "--no-png"])
+    res = runner.invoke(
+        app, ["static", BASIC, "--alpha", "0:20:4", "--direction", "both", "--out", str(out), "--no-png"]
+    )
     assert res.exit_code == 0, res.output
     with h5py.File(out) as f:
         d = f["reduction/direction"][()]
         assert len(d) == 12 and {x.decode() if isinstance(x, bytes) else x for x in d} == {"up", "down"}
 
 
-@pytest.mark.parametrize("args, key", [
-    (["static", "missing.toml"], "missing.toml"),
-    (["roll-osc", BASIC, "--alpha", "0:x:2"], "--alpha"),
-    (["roll-osc", BASIC, "--cycles", "1"], "--cycles"),
-    (["roll-osc", BASIC, "--cycles", "3", "--discard-cycles", "3"], "--cycles"),
-    (["pitch-osc", BASIC, "--discard-cycles", "0"], "--discard-cycles"),
-    (["static", BASIC, "--direction", "sideways"], "--direction"),
-    (["static", BASIC, "--rig", str(ROOT / "rigs" / "roll_osc.toml")], "kind"),
-])
+@pytest.mark.parametrize(
+    "args, key",
+    [
+        (["static", "missing.toml"], "missing.toml"),
+        (["roll-osc", BASIC, "--alpha", "0:x:2"], "--alpha"),
+        (["roll-osc", BASIC, "--cycles", "1"], "--cycles"),
+        (["roll-osc", BASIC, "--cycles", "3", "--discard-cycles", "3"], "--cycles"),
+        (["pitch-osc", BASIC, "--discard-cycles", "0"], "--discard-cycles"),
+        (["static", BASIC, "--direction", "sideways"], "--direction"),
+        (["static", BASIC, "--rig", str(ROOT / "rigs" / "roll_osc.toml")], "kind"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(args, key, tmp_path):
     res = runner.invoke(app, args + ["--no-png", "--out", str(tmp_path / "x.h5")] if args[0] != "x" else args)
     assert res.exit_code == 2, res.output
@@ -97,8 +132,13 @@ def test_existing_result_survives_a_failed_run(tmp_path):
 
 def test_main_job_end_to_end(tmp_path):
     """The main job, default settings, as a user runs it from the repository root."""
-    proc = subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--out",
-                           str(tmp_path / "main.h5")], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tunnel", "roll-osc", "specimens/basic_wing.toml", "--out", str(tmp_path / "main.h5")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     with h5py.File(tmp_path / "main.h5") as f:
         alpha = f["reduction/alpha_deg"][()]
@@ -122,8 +162,23 @@ def test_compare_prints_rms_table(tmp_path):
     """`tunnel compare` against the tabulated static tunnel data (formats.md CSV)."""
     data = TUNNEL_STATIC_CSV
     run = tmp_path / "s.h5"
-    assert runner.invoke(app, ["static", str(ROOT / "specimens" / "yankee.toml"), "--alpha", "-10:20:5",
-                               "--direction", "up", "--out", str(run), "--no-png"]).exit_code == 0
+    assert (
+        runner.invoke(
+            app,
+            [
+                "static",
+                str(ROOT / "specimens" / "yankee.toml"),
+                "--alpha",
+                "-10:20:5",
+                "--direction",
+                "up",
+                "--out",
+                str(run),
+                "--no-png",
+            ],
+        ).exit_code
+        == 0
+    )
     out = tmp_path / "cmp.png"
     res = runner.invoke(app, ["compare", str(run), str(data), "--out", str(out)])
     assert res.exit_code == 0, res.output
@@ -144,8 +199,9 @@ def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkey
         sol = original(*args, **kwargs)
         calls.append(1)
         if len(calls) == 20:
-            sol = dataclasses.replace(sol, converged=np.zeros_like(sol.converged),
-                                      residual=np.full_like(sol.residual, 3e-3))
+            sol = dataclasses.replace(
+                sol, converged=np.zeros_like(sol.converged), residual=np.full_like(sol.residual, 3e-3)
+            )
         return sol
 
     monkeypatch.setattr(step, "solve_step", failing_once)
@@ -163,8 +219,9 @@ def test_strict_exits_3_on_unconverged_steps_and_keeps_the_file(tmp_path, monkey
         assert np.max(solver["residual"][()]) == 3e-3
 
 
-@pytest.mark.parametrize("command, unit", [("fly", "Flight time [s]."), ("roll-osc", "Frequency [Hz]."),
-                                           ("static", "Sideslip [deg].")])
+@pytest.mark.parametrize(
+    "command, unit", [("fly", "Flight time [s]."), ("roll-osc", "Frequency [Hz]."), ("static", "Sideslip [deg].")]
+)
 def test_help_keeps_the_units_in_brackets(command, unit):
     """Units are written in brackets in the option help; markup parsing would swallow them."""
     res = runner.invoke(app, [command, "--help"], terminal_width=200)

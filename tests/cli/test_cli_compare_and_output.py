@@ -10,10 +10,10 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
+from tests.conftest import BASIC, ROOT
 from tunnel import __version__
 from tunnel.cli.main import app
 from tunnel.io.hdf5 import read_run
-from tests.conftest import BASIC, ROOT
 
 S = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]
 runner = CliRunner()
@@ -45,7 +45,7 @@ def test_result_file_holds_its_section_tables(tmp_path):
     assert entry["path"] == "sections/naca_64_2-415.csv"
     assert entry["text"] == table.read_text(encoding="utf-8")
     assert entry["sha256"] == hashlib.sha256(table.read_bytes()).hexdigest()
-    with h5py.File(out) as f:          # beside the specimen text, as formats.md has it
+    with h5py.File(out) as f:  # beside the specimen text, as formats.md has it
         assert "sections/naca_64_2_415" in f["specimen"]
 
 
@@ -68,13 +68,31 @@ def test_every_help_shows_defaults(name):
         if param.param_type_name != "option" or param.name == "help":
             continue
         text = param.help or ""
-        shown = param.show_default is not False and param.default is not None   # a flag: off unless given
+        shown = param.show_default is not False and param.default is not None  # a flag: off unless given
         assert param.required or shown or "default" in text.lower(), f"{name} {param.opts[0]}: {text!r}"
         if param.opts[0] in _QUANTITIES:
             assert "[" in text, f"{name} {param.opts[0]}: no unit in {text!r}"
 
 
 #: Options that hold a quantity: their help gives its unit in brackets.
-_QUANTITIES = {"--velocity", "--density", "--amplitude", "--frequency", "--alpha", "--beta", "--duration", "--dt",
-               "--wake-chords", "--altitude", "--tail-incidence", "--pb2v", "--qc2v", "--rb2v", "--cycles", "--discard-cycles",
-               "--steps-per-cycle", "--core-radius", "--workers"}
+_QUANTITIES = {
+    "--velocity",
+    "--density",
+    "--amplitude",
+    "--frequency",
+    "--alpha",
+    "--beta",
+    "--duration",
+    "--dt",
+    "--wake-chords",
+    "--altitude",
+    "--tail-incidence",
+    "--pb2v",
+    "--qc2v",
+    "--rb2v",
+    "--cycles",
+    "--discard-cycles",
+    "--steps-per-cycle",
+    "--core-radius",
+    "--workers",
+}

@@ -17,8 +17,8 @@ import h5py
 import pytest
 from typer.testing import CliRunner
 
-from tunnel.cli.main import app
 from tests.conftest import ROOT
+from tunnel.cli.main import app
 
 B = str(ROOT / "specimens" / "basic_wing.toml")
 Y = str(ROOT / "specimens" / "yankee.toml")
@@ -50,6 +50,7 @@ def result(tmp_path_factory):
 @pytest.fixture
 def short_maneuver(tmp_path):
     """The seeded departure cut to 0.1 s (issue 14 item 6)."""
+
     def make(**replace):
         text = (ROOT / "rigs" / "departure_seeded.toml").read_text(encoding="utf-8")
         text = text.replace("duration = 6.0", "duration = 0.1")
@@ -58,14 +59,25 @@ def short_maneuver(tmp_path):
         path = tmp_path / "short.toml"
         path.write_text(text, encoding="utf-8")
         return str(path)
+
     return make
 
 
 # --------------------------------------------------------------------------- item 2: wrong numbers as "ok"
 
-@pytest.mark.parametrize("option, value", [("--amplitude", "1e9"), ("--amplitude", "91"), ("--amplitude", "0"),
-                                           ("--velocity", "1e30"), ("--wake-chords", "inf"),
-                                           ("--frequency", "nan"), ("--velocity", "-inf")])
+
+@pytest.mark.parametrize(
+    "option, value",
+    [
+        ("--amplitude", "1e9"),
+        ("--amplitude", "91"),
+        ("--amplitude", "0"),
+        ("--velocity", "1e30"),
+        ("--wake-chords", "inf"),
+        ("--frequency", "nan"),
+        ("--velocity", "-inf"),
+    ],
+)
 def test_oscillation_option_outside_the_rules_is_refused(tmp_path, option, value):
     """roll-osc B S --amplitude 1e9 gave Clp -800763, --velocity 1e30 gave 2.2e24: refused now,
     by the rules that already held in rig files (amplitude (0, 90]) and the distance-flown rule."""
@@ -73,20 +85,29 @@ def test_oscillation_option_outside_the_rules_is_refused(tmp_path, option, value
     refused(["roll-osc", B, *TINY, option, value, "--out", str(tmp_path / "o.h5")], name, tmp_path)
 
 
-@pytest.mark.parametrize("option, value", [("--beta", "1e9"), ("--beta", "nan"), ("--beta", "inf"),
-                                           ("--pb2v", "nan"), ("--qc2v", "inf"), ("--velocity", "1e-300")])
+@pytest.mark.parametrize(
+    "option, value",
+    [
+        ("--beta", "1e9"),
+        ("--beta", "nan"),
+        ("--beta", "inf"),
+        ("--pb2v", "nan"),
+        ("--qc2v", "inf"),
+        ("--velocity", "1e-300"),
+    ],
+)
 def test_static_option_outside_the_rules_is_refused(tmp_path, option, value):
     """static B --pb2v nan ran to NaN with exit 0; --beta 1e9 was accepted; --velocity 1e-300
     gave a traceback (the dynamic pressure underflows to 0)."""
-    refused(["static", B, "--alpha", "4", "--no-png", option, value, "--out", str(tmp_path / "o.h5")],
-            option, tmp_path)
+    refused(["static", B, "--alpha", "4", "--no-png", option, value, "--out", str(tmp_path / "o.h5")], option, tmp_path)
 
 
 def test_frequency_1000_is_refused(tmp_path):
     """roll-osc B S --frequency 1000 gave Clp -38 as "ok": k = omega c/2V = 122, a shed wave of
     0.026 chords, which one chordwise element cannot represent."""
-    line = refused(["roll-osc", B, *TINY, "--frequency", "1000", "--out", str(tmp_path / "o.h5")], "--frequency",
-                   tmp_path)
+    line = refused(
+        ["roll-osc", B, *TINY, "--frequency", "1000", "--out", str(tmp_path / "o.h5")], "--frequency", tmp_path
+    )
     assert "shorter than the chord" in line
 
 
@@ -103,13 +124,30 @@ def test_frequency_beyond_the_verified_range_is_run_and_flagged(tmp_path):
 
 # --------------------------------------------------------------------------- item 6: the segfault
 
+
 @pytest.mark.parametrize("value", ["nan", "inf"])
 def test_fly_tail_incidence_nan_or_inf(tmp_path, short_maneuver, value):
     """fly Y --maneuver <seeded, 0.1 s> --tail-incidence nan gave exit 139 (inf a traceback);
     run as a process, so that a crash would show as its signal."""
-    proc = subprocess.run([sys.executable, "-m", "tunnel", "fly", Y, "--maneuver", short_maneuver(),
-                           "--tail-incidence", value, "--no-png", "--out", str(tmp_path / "o.h5")],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tunnel",
+            "fly",
+            Y,
+            "--maneuver",
+            short_maneuver(),
+            "--tail-incidence",
+            value,
+            "--no-png",
+            "--out",
+            str(tmp_path / "o.h5"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 2, proc.stderr
     lines = [line for line in (proc.stdout + proc.stderr).splitlines() if line.strip()]
     assert len(lines) == 1 and "--tail-incidence" in lines[0] and "finite" in lines[0]
@@ -118,33 +156,40 @@ def test_fly_tail_incidence_nan_or_inf(tmp_path, short_maneuver, value):
 
 # --------------------------------------------------------------------------- item 9: tracebacks
 
+
 def test_two_identical_surfaces_are_refused_by_validate(tmp_path):
     """Two identical surfaces: LinAlgError (singular matrix) in a run while validate said valid."""
-    text = Path(B).read_text(encoding="utf-8").replace('table = "sections/',
-                                                       f'table = "{(ROOT / "specimens" / "sections").as_posix()}/')
+    text = (
+        Path(B)
+        .read_text(encoding="utf-8")
+        .replace('table = "sections/', f'table = "{(ROOT / "specimens" / "sections").as_posix()}/')
+    )
     start = text.index("[[surfaces]]")
     twin = text + "\n" + text[start:].replace('name = "wing"', 'name = "wing_copy"', 1)
     path = tmp_path / "twin.toml"
     path.write_text(twin, encoding="utf-8")
     line = refused(["validate", str(path)], "twin.toml: surfaces[1]")
     assert "coincides" in line and "surfaces[0]" in line
-    refused(["static", str(path), "--alpha", "4", "--no-png", "--out", str(tmp_path / "o.h5")], "surfaces[1]",
-            tmp_path)
+    refused(["static", str(path), "--alpha", "4", "--no-png", "--out", str(tmp_path / "o.h5")], "surfaces[1]", tmp_path)
 
 
 @pytest.mark.parametrize("altitude", ["1e9", "-1e6"])
 def test_maneuver_altitude_outside_the_atmosphere_model(tmp_path, short_maneuver, altitude):
     """Maneuver altitude 1e9 or -1e6 ft: the atmosphere model covers -5..81 km."""
     path = short_maneuver(**{"altitude = 3000.0": f"altitude = {altitude}"})
-    line = refused(["fly", Y, "--maneuver", path, "--no-png", "--out", str(tmp_path / "o.h5")],
-                   "short.toml: altitude", tmp_path)
+    line = refused(
+        ["fly", Y, "--maneuver", path, "--no-png", "--out", str(tmp_path / "o.h5")], "short.toml: altitude", tmp_path
+    )
     assert "atmosphere" in line
 
 
 def test_fly_and_modes_on_a_wing_only_specimen(tmp_path, short_maneuver):
     """fly / modes on the basic wing (no tail): tracebacks before."""
-    line = refused(["fly", B, "--maneuver", short_maneuver(), "--no-png", "--out", str(tmp_path / "o.h5")],
-                   "basic_wing.toml: surfaces", tmp_path)
+    line = refused(
+        ["fly", B, "--maneuver", short_maneuver(), "--no-png", "--out", str(tmp_path / "o.h5")],
+        "basic_wing.toml: surfaces",
+        tmp_path,
+    )
     assert "tail" in line
     refused(["modes", B, "--velocity", "130"], "basic_wing.toml: surfaces")
 
@@ -168,14 +213,17 @@ def _shorten_time(f):
     f["cases/0000/time"] = t[:5]
 
 
-@pytest.mark.parametrize("name, change, says", [
-    ("no_reduction_alpha.h5", lambda f: f.__delitem__("reduction/alpha_deg"), "reduction/alpha_deg"),
-    ("no_cl.h5", lambda f: f.__delitem__("cases/0000/coefficients/CL"), "coefficients/CL"),
-    ("no_cases.h5", lambda f: f.__delitem__("cases/0000"), "no cases"),
-    ("short_time.h5", _shorten_time, "time has 5 samples"),
-    ("no_datasets.h5", lambda f: [f.__delitem__(k) for k in list(f)], "incomplete"),
-    ("other_kind.h5", lambda f: f.attrs.__setitem__("rig", "pitch-osc"), "disagrees"),
-])
+@pytest.mark.parametrize(
+    "name, change, says",
+    [
+        ("no_reduction_alpha.h5", lambda f: f.__delitem__("reduction/alpha_deg"), "reduction/alpha_deg"),
+        ("no_cl.h5", lambda f: f.__delitem__("cases/0000/coefficients/CL"), "coefficients/CL"),
+        ("no_cases.h5", lambda f: f.__delitem__("cases/0000"), "no cases"),
+        ("short_time.h5", _shorten_time, "time has 5 samples"),
+        ("no_datasets.h5", lambda f: [f.__delitem__(k) for k in list(f)], "incomplete"),
+        ("other_kind.h5", lambda f: f.attrs.__setitem__("rig", "pitch-osc"), "disagrees"),
+    ],
+)
 def test_report_on_an_inconsistent_result_file(result, tmp_path, name, change, says):
     """report on a dataset-less or inconsistent HDF5: tracebacks or figures of nonsense before."""
     line = refused(["report", _damaged(result, tmp_path, name, change), "--out", str(tmp_path / "figs")], name)
@@ -196,12 +244,15 @@ def test_report_out_naming_an_existing_file(result, tmp_path):
     assert existing.read_text(encoding="utf-8") == "keep"
 
 
-@pytest.mark.parametrize("args, name", [
-    (["--alpha", "nan"], "--alpha"),
-    (["--wake-chords", "-5"], "--wake-chords"),
-    (["--out", "s.xyz"], "--out"),
-    (["--out", ""], "--out"),
-])
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["--alpha", "nan"], "--alpha"),
+        (["--wake-chords", "-5"], "--wake-chords"),
+        (["--out", "s.xyz"], "--out"),
+        (["--out", ""], "--out"),
+    ],
+)
 def test_show_bad_options(tmp_path, monkeypatch, args, name):
     monkeypatch.chdir(tmp_path)
     refused(["show", B, *args], name)
@@ -209,6 +260,7 @@ def test_show_bad_options(tmp_path, monkeypatch, args, name):
 
 
 # --------------------------------------------------------------------------- item 11: unclear messages
+
 
 def test_show_out_naming_a_directory(tmp_path, monkeypatch):
     """show Y --out out (a directory) wrote ./out.png and said 'wrote out'."""
@@ -238,11 +290,14 @@ def test_a_directory_given_as_a_file(result, tmp_path, command):
     assert "directory" in line.lower()
 
 
-@pytest.mark.parametrize("rows, says", [
-    ("0,0.1\n5,inf\n", "line 4, column CL: must be a finite number"),
-    ("0,nan\n5,0.5\n", "line 3, column CL: must be a finite number"),
-    ("0,0.1\n5,0.5\n5,0.5\n", "line 5: the same row as line 4"),
-])
+@pytest.mark.parametrize(
+    "rows, says",
+    [
+        ("0,0.1\n5,inf\n", "line 4, column CL: must be a finite number"),
+        ("0,nan\n5,0.5\n", "line 3, column CL: must be a finite number"),
+        ("0,0.1\n5,0.5\n5,0.5\n", "line 5: the same row as line 4"),
+    ],
+)
 def test_tunnel_csv_with_inf_nan_or_duplicate_rows(result, tmp_path, rows, says):
     """inf/NaN/duplicate rows of a tunnel-data CSV were silently dropped or used; refused now
     (an empty cell still marks a missing value)."""
@@ -254,8 +309,9 @@ def test_tunnel_csv_with_inf_nan_or_duplicate_rows(result, tmp_path, rows, says)
 
 def test_a_usage_error_is_one_line():
     """A usage error printed 4 lines (usage, hint, blank, error)."""
-    proc = subprocess.run([sys.executable, "-m", "tunnel", "roll-osc", B, "--bogus", "1"],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tunnel", "roll-osc", B, "--bogus", "1"], capture_output=True, text=True, timeout=120
+    )
     lines = [line for line in (proc.stdout + proc.stderr).splitlines() if line.strip()]
     assert proc.returncode == 2 and len(lines) == 1 and "--bogus" in lines[0], proc.stderr
     res = runner.invoke(app, ["roll-osc", B, "--cycles", "two"])

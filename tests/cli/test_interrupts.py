@@ -22,6 +22,7 @@ from pathlib import Path
 
 import h5py
 import pytest
+
 from tests.conftest import BASIC, ROOT, TUNNEL
 
 # a run that solves for minutes: interrupted long before it could finish
@@ -45,10 +46,12 @@ def _wait_for(predicate, timeout: float, what: str):
 def _solving(directory: Path, name: str, proc=None):
     """True once the run holds its output transaction (it has started solving); raises if
     the process ended first."""
+
     def started():
         if proc is not None and proc.poll() is not None:
             raise AssertionError(f"the run ended first (exit {proc.returncode}): {proc.stderr.read()}")
         return any(directory.glob(f".{name}.txn-*"))
+
     return started
 
 
@@ -67,6 +70,7 @@ def _is_complete_set(directory: Path, name: str) -> bool:
 
 # --------------------------------------------------------------------------- Ctrl-C
 
+
 @pytest.mark.slow
 @pytest.mark.parametrize("existing", [False, True])
 def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
@@ -74,8 +78,9 @@ def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
     if existing:
         out.write_bytes(b"an earlier result")
     before = _snapshot(tmp_path)
-    proc = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         _wait_for(_solving(tmp_path, out.name, proc), 240, "the run to start")
         time.sleep(1.0)
@@ -95,12 +100,14 @@ def test_ctrl_c_while_solving_is_one_line_and_exit_130(tmp_path, existing):
 @pytest.mark.slow
 def test_second_run_on_the_same_out_is_refused(tmp_path):
     out = tmp_path / "o.h5"
-    first = subprocess.Popen([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+    first = subprocess.Popen(
+        [*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         _wait_for(_solving(tmp_path, out.name, first), 240, "the first run to start")
-        second = subprocess.run([*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, capture_output=True,
-                                text=True, timeout=240)
+        second = subprocess.run(
+            [*TUNNEL, *LONG, "--out", str(out)], cwd=tmp_path, capture_output=True, text=True, timeout=240
+        )
         assert second.returncode == 2
         lines = second.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith(f"error: {out}: in use by tunnel process {first.pid}")
@@ -160,10 +167,10 @@ def _recovered_outcome(directory: Path, old: dict[str, bytes], where) -> str:
     from tunnel.io.hdf5 import previous_outputs
     from tunnel.io.transaction import Transaction
 
-    for name, data in _snapshot(directory).items():     # never a truncated figure, even before recovery
+    for name, data in _snapshot(directory).items():  # never a truncated figure, even before recovery
         if name.endswith(".png"):
             assert data.endswith(b"IEND\xaeB`\x82"), (where, name)
-    Transaction(directory / "r.h5").abort()              # the next writer: recovers, then gives up
+    Transaction(directory / "r.h5").abort()  # the next writer: recovers, then gives up
     after = _snapshot(directory)
     assert not any(p.name.startswith(".") for p in directory.iterdir()), where
     if after == old:
@@ -176,6 +183,7 @@ def _recovered_outcome(directory: Path, old: dict[str, bytes], where) -> str:
 
 def _fresh_copy(directory: Path, old: dict[str, bytes]) -> None:
     import shutil
+
     if directory.exists():
         shutil.rmtree(directory)
     directory.mkdir()
@@ -192,6 +200,7 @@ def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
     and checked one copy at a time), and real SIGKILLs at the last event that leaves the old set
     and the first that leaves the new one must give the same outcomes as the copies."""
     from factories import roll_osc_run
+
     from tunnel.io.transaction import write_result
 
     base = tmp_path / "base"
@@ -202,20 +211,25 @@ def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
 
     out_dir, states = tmp_path / "out", tmp_path / "states"
     _fresh_copy(out_dir, old)
-    res = subprocess.run([sys.executable, str(script), "0", str(out_dir / "r.h5"), str(states)],
-                         capture_output=True, text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, str(script), "0", str(out_dir / "r.h5"), str(states)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert res.returncode == 0 and res.stdout.startswith("events"), res.stderr
     events = int(res.stdout.split()[1])
     assert sorted(int(p.name) for p in states.iterdir()) == list(range(1, events + 1))
     outcomes = [_recovered_outcome(states / str(k), old, k) for k in range(1, events + 1)]
-    assert "old" in outcomes and "new" in outcomes      # both sides of the commit point hit
-    assert outcomes == sorted(outcomes, reverse=True)   # the old set up to the commit point, the new after it
+    assert "old" in outcomes and "new" in outcomes  # both sides of the commit point hit
+    assert outcomes == sorted(outcomes, reverse=True)  # the old set up to the commit point, the new after it
 
-    last_old = outcomes.index("new")                    # event numbers start at 1
+    last_old = outcomes.index("new")  # event numbers start at 1
     for k in (last_old, last_old + 1):
         _fresh_copy(out_dir, old)
-        res = subprocess.run([sys.executable, str(script), str(k), str(out_dir / "r.h5")], capture_output=True,
-                             text=True, timeout=300)
+        res = subprocess.run(
+            [sys.executable, str(script), str(k), str(out_dir / "r.h5")], capture_output=True, text=True, timeout=300
+        )
         assert res.returncode == -signal.SIGKILL, res.stderr
         assert _recovered_outcome(out_dir, old, f"SIGKILL at event {k}") == outcomes[k - 1]
 
@@ -227,8 +241,7 @@ def test_sigkill_at_random_moments_of_a_real_run(tmp_path):
     set survives byte-identical, or (after recovery) the new set is complete."""
     from tunnel.io.transaction import Transaction
 
-    args = [*TUNNEL, "roll-osc", BASIC, "--alpha", "0,10", "--cycles", "2", "--steps-per-cycle", "16", "--out",
-            "o.h5"]
+    args = [*TUNNEL, "roll-osc", BASIC, "--alpha", "0,10", "--cycles", "2", "--steps-per-cycle", "16", "--out", "o.h5"]
     t0 = time.monotonic()
     subprocess.run(args, cwd=tmp_path, check=True, capture_output=True, timeout=600)
     duration = time.monotonic() - t0
@@ -241,7 +254,7 @@ def test_sigkill_at_random_moments_of_a_real_run(tmp_path):
         time.sleep(rng.uniform(0.5, 1.0) * duration)
         proc.kill()
         proc.wait()
-        Transaction(tmp_path / "o.h5").abort()     # the next writer: recovers, then gives up
+        Transaction(tmp_path / "o.h5").abort()  # the next writer: recovers, then gives up
         now = _snapshot(tmp_path)
         if now == old:
             outcomes.append("old")
@@ -254,6 +267,7 @@ def test_sigkill_at_random_moments_of_a_real_run(tmp_path):
 
 
 # --------------------------------------------------------------------------- batch workers
+
 
 def _children(pid: int) -> list[int]:
     out = []
@@ -280,10 +294,11 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_batch_leaves_no_workers(tmp_path):
     campaign = tmp_path / "c.toml"
-    campaign.write_text(textwrap.dedent(f"""
+    campaign.write_text(
+        textwrap.dedent(f"""
         name = "orphans"
         root = "{ROOT.as_posix()}"
-        out = "{(tmp_path / 'out').as_posix()}"
+        out = "{(tmp_path / "out").as_posix()}"
         specimens = ["specimens/basic_wing.toml"]
         png = false
         [[runs]]
@@ -292,12 +307,17 @@ def test_sigkill_of_batch_leaves_no_workers(tmp_path):
         cycles = 10000
         steps_per_cycle = 100
         frequency_hz = [0.3, 0.4]
-    """))
-    proc = subprocess.Popen([*TUNNEL, "batch", str(campaign), "--workers", "2"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    """)
+    )
+    proc = subprocess.Popen(
+        [*TUNNEL, "batch", str(campaign), "--workers", "2"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     try:
-        _wait_for(lambda: len(_children(proc.pid)) >= 2 and any((tmp_path / "out").glob(".*.txn-*")), 240,
-                  "two workers solving")
+        _wait_for(
+            lambda: len(_children(proc.pid)) >= 2 and any((tmp_path / "out").glob(".*.txn-*")),
+            240,
+            "two workers solving",
+        )
         workers = _children(proc.pid)
         proc.kill()
         proc.wait()
@@ -319,16 +339,18 @@ def test_two_campaigns_into_one_directory(tmp_path):
     from tunnel.io.transaction import DirectoryLock
 
     campaign = tmp_path / "c.toml"
-    campaign.write_text(textwrap.dedent(f"""
+    campaign.write_text(
+        textwrap.dedent(f"""
         name = "second"
         root = "{ROOT.as_posix()}"
-        out = "{(tmp_path / 'out').as_posix()}"
+        out = "{(tmp_path / "out").as_posix()}"
         specimens = ["specimens/basic_wing.toml"]
         png = false
         [[runs]]
         rig = "rigs/roll_osc.toml"
         alpha_deg = [4]
-    """))
+    """)
+    )
     with DirectoryLock(tmp_path / "out"):
         assert run_batch(campaign, 1, None, None) == 2
     assert not any((tmp_path / "out").glob("*.h5"))

@@ -43,7 +43,16 @@ def test_tutorial_lists_its_steps():
     commands = [c for kind, c, _ in steps if kind == "run"]
     assert files == ["naca2412.toml", "my_wing.toml", "read_result.py", "my_wing.avl"]
     assert [c.split()[1] if c.startswith("tunnel") else c for c in commands] == [
-        "sections", "show", "validate", "static", "roll-osc", "python read_result.py", "report", "import", "validate"]
+        "sections",
+        "show",
+        "validate",
+        "static",
+        "roll-osc",
+        "python read_result.py",
+        "report",
+        "import",
+        "validate",
+    ]
     assert all(tutorial.cheap(c) != c for c in commands if c.split()[1:2] in (["static"], ["roll-osc"]))
 
 

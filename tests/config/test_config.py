@@ -8,10 +8,19 @@ import tomllib
 import numpy as np
 import pytest
 
-from tunnel.config.rigs import (VERIFIED_REDUCED_FREQUENCY, ConfigError, FlightRig, PitchOscRig, RollOscRig, StaticRig,
-                           assess, override, rig_for)
-from tunnel.io.toml import load_rig, load_specimen
 from tests.conftest import ROOT
+from tunnel.config.rigs import (
+    VERIFIED_REDUCED_FREQUENCY,
+    FlightRig,
+    PitchOscRig,
+    RollOscRig,
+    StaticRig,
+    assess,
+    override,
+    rig_for,
+)
+from tunnel.config.validation import ConfigError
+from tunnel.io.toml import load_rig, load_specimen
 
 BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 
@@ -45,23 +54,26 @@ def test_override_validates_again_and_keeps_the_original():
         r.cycles = 4
 
 
-@pytest.mark.parametrize("cfg, changes, key, message", [
-    (RollOscRig(), {"amplitude_deg": 91.0}, "amplitude_deg", "must be <= 90 (got 91.0)"),
-    (RollOscRig(), {"amplitude_deg": 0.0}, "amplitude_deg", "must be > 0 (got 0.0)"),
-    (StaticRig(), {"beta_deg": 1e9}, "beta_deg", "must be <= 90 (got 1000000000.0)"),
-    (StaticRig(), {"pb2v": math.nan}, "pb2v", "must be a finite number (got nan)"),
-    (StaticRig(), {"velocity": math.inf}, "velocity", "must be a finite number (got inf)"),
-    (RollOscRig(), {"cycles": 1}, "cycles", "must be >= 2, the first 1 discarded (got 1)"),
-    (RollOscRig(), {"steps_per_cycle": 7}, "steps_per_cycle", "must be >= 8 (got 7)"),
-    (RollOscRig(), {"wake_chords": -5.0}, "wake_chords", "must be > 0 (got -5.0)"),
-    (RollOscRig(), {"far_wake": "open"}, "far_wake", "expected 'closure' or 'truncate' (got string 'open')"),
-    (StaticRig(), {"units": "SI"}, "units", "expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"),
-    (RollOscRig(), {"alpha_deg": "0:1e9:1e-9"}, "alpha_deg", None),
-    (RollOscRig(), {"alpha_deg": [0.0, math.nan]}, "alpha_deg[1]", "must be a finite number (got nan)"),
-    (FlightRig(), {"tail_incidence_deg": math.nan}, "tail_incidence_deg", "must be a finite number (got nan)"),
-    (FlightRig(), {"altitude": 1e9}, "altitude", None),
-    (FlightRig(units="m-kg-s"), {"altitude": -6000.0}, "altitude", None),
-])
+@pytest.mark.parametrize(
+    "cfg, changes, key, message",
+    [
+        (RollOscRig(), {"amplitude_deg": 91.0}, "amplitude_deg", "must be <= 90 (got 91.0)"),
+        (RollOscRig(), {"amplitude_deg": 0.0}, "amplitude_deg", "must be > 0 (got 0.0)"),
+        (StaticRig(), {"beta_deg": 1e9}, "beta_deg", "must be <= 90 (got 1000000000.0)"),
+        (StaticRig(), {"pb2v": math.nan}, "pb2v", "must be a finite number (got nan)"),
+        (StaticRig(), {"velocity": math.inf}, "velocity", "must be a finite number (got inf)"),
+        (RollOscRig(), {"cycles": 1}, "cycles", "must be >= 2, the first 1 discarded (got 1)"),
+        (RollOscRig(), {"steps_per_cycle": 7}, "steps_per_cycle", "must be >= 8 (got 7)"),
+        (RollOscRig(), {"wake_chords": -5.0}, "wake_chords", "must be > 0 (got -5.0)"),
+        (RollOscRig(), {"far_wake": "open"}, "far_wake", "expected 'closure' or 'truncate' (got string 'open')"),
+        (StaticRig(), {"units": "SI"}, "units", "expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"),
+        (RollOscRig(), {"alpha_deg": "0:1e9:1e-9"}, "alpha_deg", None),
+        (RollOscRig(), {"alpha_deg": [0.0, math.nan]}, "alpha_deg[1]", "must be a finite number (got nan)"),
+        (FlightRig(), {"tail_incidence_deg": math.nan}, "tail_incidence_deg", "must be a finite number (got nan)"),
+        (FlightRig(), {"altitude": 1e9}, "altitude", None),
+        (FlightRig(units="m-kg-s"), {"altitude": -6000.0}, "altitude", None),
+    ],
+)
 def test_every_rule_refuses_with_the_key(cfg, changes, key, message):
     with pytest.raises(ConfigError) as info:
         override(cfg, changes)
@@ -88,7 +100,7 @@ def test_a_vanishing_dynamic_pressure_is_refused():
 def test_assess_the_main_job_is_inside_the_verified_range():
     """Main job: k = omega c / 2V = 2 pi 0.3 x 4 / 206 = 0.037, rows 103 / 36 / 4 = 0.72 chords apart."""
     assert assess(RollOscRig(), BASIC, 8.0) == []
-    assert assess(PitchOscRig(), BASIC, 8.0) == []      # k = 0.122
+    assert assess(PitchOscRig(), BASIC, 8.0) == []  # k = 0.122
 
 
 def test_assess_refuses_a_run_too_long_to_resolve():
@@ -138,8 +150,9 @@ def test_defaults_in_another_unit_system_are_converted():
     assert RollOscRig(units="m-kg-s", velocity=40.0).velocity == 40.0
 
 
-@pytest.mark.parametrize("value, ok", [("auto", "auto"), (0, 0.0), (0.05, 0.05), (-1.0, None), (math.nan, None),
-                                       ("big", None), (True, None)])
+@pytest.mark.parametrize(
+    "value, ok", [("auto", "auto"), (0, 0.0), (0.05, 0.05), (-1.0, None), (math.nan, None), ("big", None), (True, None)]
+)
 def test_core_radius_rule(value, ok):
     if ok is None:
         with pytest.raises(ConfigError) as info:

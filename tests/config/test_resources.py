@@ -18,8 +18,7 @@ from typer.testing import CliRunner
 
 from tests.conftest import BASIC, ROOT, YANKEE
 from tunnel.cli.main import app
-from tunnel.config.resources import (BASE_BYTES, ResourceError, check, estimate, oscillation_estimate,
-                              static_estimate)
+from tunnel.config.resources import BASE_BYTES, ResourceError, check, estimate, oscillation_estimate, static_estimate
 
 SEEDED = str(ROOT / "rigs" / "departure_seeded.toml")
 runner = CliRunner()
@@ -44,9 +43,9 @@ def test_estimate_terms_follow_the_array_shapes():
 def test_main_job_estimate():
     """The main job (8 panels, 21 angles, 3 x 120 steps, 8 chords of wake at 103 ft/s and 0.3 Hz:
     ceil(8 * 4 / (103 / 36)) = 12 rows) fits easily and is not warned about."""
+    from tunnel.aero.options import SolverOptions
     from tunnel.io.toml import load_specimen, parse_alpha_list
     from tunnel.rigs.runs import OscillationParameters
-    from tunnel.aero.options import SolverOptions
 
     spec = load_specimen(BASIC)
     p = OscillationParameters(kind="roll-osc", alpha_deg=parse_alpha_list("0:40:2"))
@@ -83,8 +82,9 @@ def test_work_threshold_warns_and_can_be_raised():
 
 def _panels_specimen(tmp_path, panels: int) -> str:
     text = Path(BASIC).read_text()
-    text = re.sub(r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nstations = [0.0, 1.0]\n"
-                  "station_chords = [4.0, 4.0]\n", text)
+    text = re.sub(
+        r"chords = \[[^\]]*\].*\n", f"panels = {panels}\nstations = [0.0, 1.0]\nstation_chords = [4.0, 4.0]\n", text
+    )
     text = text.replace('sections = "naca_64_2_415"', 'station_sections = ["naca_64_2_415", "naca_64_2_415"]')
     text = text.replace('table = "sections/', f'table = "{ROOT}/specimens/sections/')
     path = tmp_path / f"wing{panels}.toml"
@@ -105,14 +105,17 @@ def test_frequency_too_high_refused_before_it_starts(tmp_path):
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("args, option", [
-    (["roll-osc", BASIC, "--alpha", "4", "--no-png", "--cycles", "1000000000"], "--cycles"),
-    (["roll-osc", BASIC, *S, "--wake-chords", "1e9"], "--wake-chords"),
-    (["roll-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
-    (["pitch-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
-    (["fly", YANKEE, "--maneuver", SEEDED, "--dt", "1e-9", "--no-png"], "--dt"),
-    (["fly", YANKEE, "--maneuver", SEEDED, "--duration", "1e9", "--no-png"], "--duration"),
-])
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["roll-osc", BASIC, "--alpha", "4", "--no-png", "--cycles", "1000000000"], "--cycles"),
+        (["roll-osc", BASIC, *S, "--wake-chords", "1e9"], "--wake-chords"),
+        (["roll-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
+        (["pitch-osc", BASIC, *S, "--velocity", "1e-6"], "--velocity"),
+        (["fly", YANKEE, "--maneuver", SEEDED, "--dt", "1e-9", "--no-png"], "--dt"),
+        (["fly", YANKEE, "--maneuver", SEEDED, "--duration", "1e9", "--no-png"], "--duration"),
+    ],
+)
 def test_oversized_run_refused_before_it_starts(args, option, tmp_path):
     out = tmp_path / "o.h5"
     res = runner.invoke(app, [*args, "--out", str(out)])
@@ -165,8 +168,19 @@ def test_work_warning_on_the_command_line_and_its_option(tmp_path, monkeypatch):
         raise SystemExit(0)
 
     monkeypatch.setattr(tunnel.rigs.runs, "run_oscillation", stop)
-    args = ["roll-osc", BASIC, "--alpha", "4", "--cycles", "2", "--steps-per-cycle", "20000", "--no-png",
-            "--out", str(tmp_path / "o.h5")]
+    args = [
+        "roll-osc",
+        BASIC,
+        "--alpha",
+        "4",
+        "--cycles",
+        "2",
+        "--steps-per-cycle",
+        "20000",
+        "--no-png",
+        "--out",
+        str(tmp_path / "o.h5"),
+    ]
     res = runner.invoke(app, args, terminal_width=300)
     assert "warning: this run needs about 3.8e+10 segment-point evaluations" in " ".join(res.output.split())
     res = runner.invoke(app, ["--max-work", "1e12", *args], terminal_width=300)
@@ -182,11 +196,12 @@ def test_summary_reports_the_estimate(tmp_path):
 
 
 def test_static_estimate_counts_directions_and_branches():
+    from tunnel.aero.options import SolverOptions
     from tunnel.io.toml import load_specimen
     from tunnel.rigs.runs import StaticParameters
-    from tunnel.aero.options import SolverOptions
 
     spec = load_specimen(BASIC)
-    e = static_estimate(spec, StaticParameters(alpha_deg=np.arange(5.0), direction="both", seed="asymmetric"),
-                        SolverOptions())
+    e = static_estimate(
+        spec, StaticParameters(alpha_deg=np.arange(5.0), direction="both", seed="asymmetric"), SolverOptions()
+    )
     assert (e.cases, e.samples, e.wake_rows) == (4, 5, 1)

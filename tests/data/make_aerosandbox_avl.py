@@ -37,8 +37,14 @@ fin = asb.Wing(
         asb.WingXSec(xyz_le=[15.2, 0.0, 4.0], chord=1.6, twist=0.0, airfoil=asb.Airfoil("naca0012")),
     ],
 )
-airplane = asb.Airplane(name="Glider", xyz_ref=[1.0, 0.0, 0.0], wings=[wing, htail, fin],
-                        s_ref=wing.area(), c_ref=wing.mean_aerodynamic_chord(), b_ref=wing.span())
+airplane = asb.Airplane(
+    name="Glider",
+    xyz_ref=[1.0, 0.0, 0.0],
+    wings=[wing, htail, fin],
+    s_ref=wing.area(),
+    c_ref=wing.mean_aerodynamic_chord(),
+    b_ref=wing.span(),
+)
 
 if __name__ == "__main__":
     airplane.export_AVL("aerosandbox_glider.avl")

@@ -23,9 +23,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel.aero import recovery, step# noqa: E402
-from tunnel.io.toml import load_specimen  # noqa: E402
+from tunnel.aero import recovery, step  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.io.toml import load_specimen  # noqa: E402
 from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
 
 
@@ -42,8 +42,16 @@ def write_first_unconverged(out: Path, n_half: int, alpha_deg: float, hold_sides
     def watched(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
         sol = solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
         if not sol.converged.all():
-            np.savez_compressed(out, v_fixed=v_fixed, influence=A, speed=speed, alpha_guess=alpha_guess,
-                                gamma_guess=gamma_guess, alpha_kin=alpha_kin(), residual=sol.residual)
+            np.savez_compressed(
+                out,
+                v_fixed=v_fixed,
+                influence=A,
+                speed=speed,
+                alpha_guess=alpha_guess,
+                gamma_guess=gamma_guess,
+                alpha_kin=alpha_kin(),
+                residual=sol.residual,
+            )
             raise Found
         return sol
 

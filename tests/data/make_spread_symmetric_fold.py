@@ -19,7 +19,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from tunnel.aero import recovery, step# noqa: E402
+from tunnel.aero import recovery, step  # noqa: E402
 from tunnel.config.rigs import override, solver_options  # noqa: E402
 from tunnel.flight.free_flight import run_flight  # noqa: E402
 from tunnel.io.maneuver import load_flight_rig, maneuver_name  # noqa: E402
@@ -39,10 +39,19 @@ def main():
     def watched(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
         sol = solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
         lat = model.lattice
-        if (is_symmetric(lat, v_fixed, A, alpha_guess, gamma_guess)[0]
-                and not is_symmetric(lat, v_fixed, A, sol.alpha_eff, sol.circulation)[0]):
-            np.savez_compressed(out, v_fixed=v_fixed, influence=A, speed=speed, alpha_guess=alpha_guess,
-                                gamma_guess=gamma_guess, alpha_kin=alpha_kin())
+        if (
+            is_symmetric(lat, v_fixed, A, alpha_guess, gamma_guess)[0]
+            and not is_symmetric(lat, v_fixed, A, sol.alpha_eff, sol.circulation)[0]
+        ):
+            np.savez_compressed(
+                out,
+                v_fixed=v_fixed,
+                influence=A,
+                speed=speed,
+                alpha_guess=alpha_guess,
+                gamma_guess=gamma_guess,
+                alpha_kin=alpha_kin(),
+            )
             raise Found
         return sol
 
@@ -51,8 +60,11 @@ def main():
     rig, _ = load_flight_rig(path)
     rig = override(rig, {"stall_model": "spread", "separation": "static"})
     try:
-        run_flight(load_specimen(ROOT / "specimens" / "yankee.toml").with_split_panels("wing", 2),
-                   rig.maneuver(maneuver_name(path)), solver_options(rig))
+        run_flight(
+            load_specimen(ROOT / "specimens" / "yankee.toml").with_split_panels("wing", 2),
+            rig.maneuver(maneuver_name(path)),
+            solver_options(rig),
+        )
     except Found:
         print(f"wrote {out}")
         return

@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from tests.conftest import ROOT
-from tunnel.flight.free_flight import flight_state, fly
-from tunnel.io.toml import InputError, load_specimen
-from tunnel.config.maneuver import ControlStep, Maneuver
-from tunnel.flight.modes import linear_modes
 from tunnel.aero.options import SolverOptions
+from tunnel.config.maneuver import ControlStep, Maneuver
+from tunnel.flight.free_flight import flight_state, fly
+from tunnel.flight.modes import linear_modes
 from tunnel.flight.rigid_body import MassModel, mechanical_energy
 from tunnel.flight.trim import AeroCache, TrimError, trim
+from tunnel.io.toml import InputError, load_specimen
 
 SHORT = SolverOptions(wake_chords=4.0)
 
@@ -37,8 +37,19 @@ def trim130(yankee):
 
 def test_ballistic_energy_and_parabola(yankee):
     """Aerodynamics off: a tumbling rigid body in vacuum. Energy to 1e-10 relative, the CG on the parabola."""
-    man = Maneuver(velocity=100.0, altitude=3000.0, alpha_deg=20.0, beta_deg=10.0, gamma_deg=15.0, phi_deg=30.0,
-                   rates_deg_s=(40.0, -20.0, 30.0), duration=3.0, dt=0.01, aerodynamics=False, density=0.002)
+    man = Maneuver(
+        velocity=100.0,
+        altitude=3000.0,
+        alpha_deg=20.0,
+        beta_deg=10.0,
+        gamma_deg=15.0,
+        phi_deg=30.0,
+        rates_deg_s=(40.0, -20.0, 30.0),
+        duration=3.0,
+        dt=0.01,
+        aerodynamics=False,
+        density=0.002,
+    )
     res = fly(yankee, man)
     mass = res.mass
     e = np.array([mechanical_energy(x, mass) for x in res.states])
@@ -46,7 +57,7 @@ def test_ballistic_energy_and_parabola(yankee):
     t = res.history.time
     R0 = res.history.poses[0].rotation[0]
     v0 = R0 @ res.states[0, 3:6]
-    X = res.states[0, :3] + np.outer(t, v0) + 0.5 * np.outer(t ** 2, [0.0, 0.0, mass.gravity])
+    X = res.states[0, :3] + np.outer(t, v0) + 0.5 * np.outer(t**2, [0.0, 0.0, mass.gravity])
     assert np.max(np.abs(res.states[:, :3] - X)) < 1e-8 * np.max(np.abs(X))
 
 
@@ -64,8 +75,16 @@ def test_trim_stays_trimmed(yankee, trim130):
     |q| < 0.005 rad/s, altitude < 2 ft (measured 0.005 deg, 0.17 ft/s, 0.0003 rad/s, 0.64 ft:
     the marched wake's start from the steady flat wake excites a trace of the phugoid, 19 s)."""
     tp, cache = trim130
-    man = Maneuver(velocity=130.0, altitude=3000.0, density=0.0021751635, trim="level", thrust="trim",
-                   alpha_deg=0.0, duration=10.0, dt=0.02)
+    man = Maneuver(
+        velocity=130.0,
+        altitude=3000.0,
+        density=0.0021751635,
+        trim="level",
+        thrust="trim",
+        alpha_deg=0.0,
+        duration=10.0,
+        dt=0.02,
+    )
     res = fly(yankee, man, SHORT, cache=cache)
     st = flight_state(res)
     assert np.max(np.abs(st["alpha_deg"] - math.degrees(tp.alpha))) < 0.1
@@ -92,8 +111,17 @@ def short_period_fit(yankee, trim130):
 
     tp, cache = trim130
     sp = next(m for m in linear_modes(yankee, tp, options=SHORT, cache=cache).modes if m.name == "short period")
-    man = Maneuver(velocity=130.0, altitude=3000.0, density=0.0021751635, trim="level", thrust="trim",
-                   alpha_deg=0.0, rates_deg_s=(0.0, 3.0, 0.0), duration=3.0, dt=0.01)
+    man = Maneuver(
+        velocity=130.0,
+        altitude=3000.0,
+        density=0.0021751635,
+        trim="level",
+        thrust="trim",
+        alpha_deg=0.0,
+        rates_deg_s=(0.0, 3.0, 0.0),
+        duration=3.0,
+        dt=0.01,
+    )
     res = fly(yankee, man, SHORT, cache=cache)
     st = flight_state(res)
     t, q = res.history.time, st["q"]
@@ -123,8 +151,11 @@ def test_quasi_steady_linearisation_misses_the_wake_lag(yankee, trim130, short_p
     an effect of the unsteady model, which the quasi-steady derivatives leave out."""
     p, _ = short_period_fit
     tp, cache = trim130
-    qs = next(m for m in linear_modes(yankee, tp, options=SHORT, cache=cache, alpha_dot=False).modes
-              if m.name == "short period")
+    qs = next(
+        m
+        for m in linear_modes(yankee, tp, options=SHORT, cache=cache, alpha_dot=False).modes
+        if m.name == "short period"
+    )
     assert abs(p[1] - qs.eigenvalue.real) / abs(p[1]) > 0.1
 
 
@@ -134,14 +165,13 @@ def test_symmetric_departure_stays_symmetric(yankee, monkeypatch):
     stay below 1e-9 (they are exact zeros: the arithmetic is mirror-symmetric by construction).
     Where the stalled branch of two inner wing panels ends (2.15 s) the solver's last resort,
     the nearest-branch search, acts; its guesses flip whole mirror groups, so it stays exact."""
-    from tunnel.io.maneuver import load_maneuver
-
     from tests.stall_states import count_nearest_branch
+    from tunnel.io.maneuver import load_maneuver
 
     calls = count_nearest_branch(monkeypatch)
     man, _ = load_maneuver(ROOT / "rigs" / "departure_symmetric.toml")
     res = fly(yankee, man)
-    assert len(calls) > 0                       # the nearest-branch fallback acted, symmetrically
+    assert len(calls) > 0  # the nearest-branch fallback acted, symmetrically
     assert np.all(res.history.converged)
     assert res.stall_step > 0
     assert res.tail_incidence_deg[-1] == -15.0
@@ -178,8 +208,9 @@ def test_seed_window_and_events(yankee):
     """The seed window starts at stall penetration; the stall time and the roll figures are recorded."""
     from tunnel.flight.free_flight import flight_figures
 
-    man = Maneuver(tail_incidence_deg=-11.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=5,
-                   duration=0.8, dt=0.02)
+    man = Maneuver(
+        tail_incidence_deg=-11.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=5, duration=0.8, dt=0.02
+    )
     res = fly(yankee, man, SHORT)
     figs = flight_figures(res)
     assert math.isfinite(figs["t_stall"]) and figs["t_stall"] == pytest.approx(res.stall_step * 0.02)
@@ -199,18 +230,21 @@ def _write(tmp_path, text):
     return p
 
 
-@pytest.mark.parametrize("text, key", [
-    ("velocity = 103.0\nbogus = 1\n", "bogus"),
-    ("velocity = -3.0\n", "velocity"),
-    ('alpha_deg = "ten"\n', "alpha_deg"),
-    ('thrust = "jet"\n', "thrust"),
-    ("seed_steps = 2.5\n", "seed_steps"),
-    ('tail_schedule = [{ event = "spin", tail_incidence_deg = -15.0 }]\n', "tail_schedule[0].event"),
-    ("tail_schedule = [{ time = 1.0, event = \"stall\", tail_incidence_deg = -15.0 }]\n", "tail_schedule[0]"),
-    ("tail_schedule = [{ time = 1.0 }]\n", "tail_schedule[0].tail_incidence_deg"),
-    ("rates_deg_s = [1.0, 2.0]\n", "rates_deg_s"),
-    ('thrust = "constant"\n', "thrust_force"),
-])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("velocity = 103.0\nbogus = 1\n", "bogus"),
+        ("velocity = -3.0\n", "velocity"),
+        ('alpha_deg = "ten"\n', "alpha_deg"),
+        ('thrust = "jet"\n', "thrust"),
+        ("seed_steps = 2.5\n", "seed_steps"),
+        ('tail_schedule = [{ event = "spin", tail_incidence_deg = -15.0 }]\n', "tail_schedule[0].event"),
+        ('tail_schedule = [{ time = 1.0, event = "stall", tail_incidence_deg = -15.0 }]\n', "tail_schedule[0]"),
+        ("tail_schedule = [{ time = 1.0 }]\n", "tail_schedule[0].tail_incidence_deg"),
+        ("rates_deg_s = [1.0, 2.0]\n", "rates_deg_s"),
+        ('thrust = "constant"\n', "thrust_force"),
+    ],
+)
 def test_maneuver_errors(tmp_path, text, key):
     from tunnel.io.maneuver import load_maneuver
 
@@ -243,9 +277,24 @@ def test_cli_fly_writes_run(tmp_path):
     app = typer.Typer()
     register(app)
     out = tmp_path / "f.h5"
-    r = CliRunner().invoke(app, ["fly", str(ROOT / "specimens" / "yankee.toml"), "--maneuver",
-                                 str(ROOT / "rigs" / "departure_symmetric.toml"), "--duration", "0.1", "--dt", "0.02",
-                                 "--wake-chords", "3", "--no-png", "--out", str(out)])
+    r = CliRunner().invoke(
+        app,
+        [
+            "fly",
+            str(ROOT / "specimens" / "yankee.toml"),
+            "--maneuver",
+            str(ROOT / "rigs" / "departure_symmetric.toml"),
+            "--duration",
+            "0.1",
+            "--dt",
+            "0.02",
+            "--wake-chords",
+            "3",
+            "--no-png",
+            "--out",
+            str(out),
+        ],
+    )
     assert r.exit_code == 0, r.output
     run = read_run(out)
     assert run.rig_kind == "free-flight" and len(run.cases) == 1

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import tunnel.io.hdf5 as hdf5
+from tests import factories
 from tunnel.io.hdf5 import check_run_file, read_metadata, read_run
 from tunnel.io.transaction import write_run
-from tests import factories
 from tunnel.results.records import RunRecord
 
 SOURCE = factories.ROUND_TRIP_SOURCE
@@ -117,21 +117,32 @@ def test_every_dataset_has_units_and_frame(tmp_path):
     c = "cases/0000/"
     expected = {
         c + "time": ("s", "none"),
-        c + "state/phi_deg": ("deg", "earth"), c + "state/alpha_deg": ("deg", "body"),
-        c + "state/p": ("rad/s", "body"), c + "state/V": ("ft/s", "wind"),
-        c + "state/x": ("ft", "earth"), c + "state/altitude": ("ft", "earth"),
+        c + "state/phi_deg": ("deg", "earth"),
+        c + "state/alpha_deg": ("deg", "body"),
+        c + "state/p": ("rad/s", "body"),
+        c + "state/V": ("ft/s", "wind"),
+        c + "state/x": ("ft", "earth"),
+        c + "state/altitude": ("ft", "earth"),
         c + "controls/tail_incidence_deg": ("deg", "body"),
-        c + "coefficients/CL": ("1", "wind"), c + "coefficients/CD": ("1", "wind"),
-        c + "coefficients/CY": ("1", "body"), c + "coefficients/Cl": ("1", "body"),
-        c + "coefficients/Cm": ("1", "body"), c + "coefficients/Cn": ("1", "body"),
-        c + "solver/converged": ("1", "none"), c + "solver/residual": ("ft^2/s", "none"),
+        c + "coefficients/CL": ("1", "wind"),
+        c + "coefficients/CD": ("1", "wind"),
+        c + "coefficients/CY": ("1", "body"),
+        c + "coefficients/Cl": ("1", "body"),
+        c + "coefficients/Cm": ("1", "body"),
+        c + "coefficients/Cn": ("1", "body"),
+        c + "solver/converged": ("1", "none"),
+        c + "solver/residual": ("ft^2/s", "none"),
         c + "solver/iterations": ("1", "none"),
-        c + "panels/gamma": ("ft^2/s", "panel"), c + "panels/alpha_eff_deg": ("deg", "panel"),
+        c + "panels/gamma": ("ft^2/s", "panel"),
+        c + "panels/alpha_eff_deg": ("deg", "panel"),
         c + "panels/stalled": ("1", "panel"),
-        "reduction/CL": ("1", "wind"), "reduction/Cm": ("1", "body"),
-        "reduction/alpha_deg": ("deg", "body"), "reduction/direction": ("none", "none"),
+        "reduction/CL": ("1", "wind"),
+        "reduction/Cm": ("1", "body"),
+        "reduction/alpha_deg": ("deg", "body"),
+        "reduction/direction": ("none", "none"),
         "reduction/branch": ("1", "none"),
-        "geometry/y": ("ft", "body"), "geometry/surface": ("1", "none"),
+        "geometry/y": ("ft", "body"),
+        "geometry/surface": ("1", "none"),
     }
     for name, value in expected.items():
         assert seen[name] == value, name
@@ -259,8 +270,15 @@ def test_check_run_file(tmp_path):
 
 
 def test_empty_run(tmp_path):
-    run = RunRecord(command="tunnel fly x.toml", rig_kind="free-flight", specimen_name="x",
-                    specimen_source="", rig={}, cases=[], unit_system="m-kg-s")
+    run = RunRecord(
+        command="tunnel fly x.toml",
+        rig_kind="free-flight",
+        specimen_name="x",
+        specimen_source="",
+        rig={},
+        cases=[],
+        unit_system="m-kg-s",
+    )
     back = read_run(write_run(tmp_path / "empty.h5", run, "0.1.0"))
     assert back.cases == [] and back.reduction == {} and back.panel_geometry == {}
     assert back.rig == {} and back.unit_system == "m-kg-s"

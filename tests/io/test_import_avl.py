@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,9 +23,9 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from tests.conftest import ROOT
-from tunnel.cli.main import app
-from tunnel.cli.imports import run_import_avl
 from tunnel.aero.geometry import discretize
+from tunnel.cli.imports import run_import_avl
+from tunnel.cli.main import app
 from tunnel.io.toml import load_specimen
 
 DATA = ROOT / "tests" / "data"
@@ -172,15 +171,18 @@ def test_imported_wing_has_the_lifting_line_lift_slope(imported):
     built (fitted over -4..4 deg).  The product's 3/4-chord method tends to lifting-surface
     theory, which lies below Prandtl's lifting line (docs/theory.md section 8: 5.5 % at AR 6.1,
     less at AR 8), so the bound is 6 % below and 1 % above Glauert."""
-    from tunnel.rigs.runs import StaticParameters, run_static
     from tunnel.aero.options import SolverOptions
+    from tunnel.rigs.runs import StaticParameters, run_static
 
     toml, spec = imported["hand_tapered"]
     sec = spec.sections["naca_0012"]
     a = np.radians(np.arange(-4.0, 4.5, 1.0))
     a0 = np.polyfit(a, sec.evaluate(a)[0], 1)[0]
-    run = run_static(spec, StaticParameters(alpha_deg=np.array([-1.0, 1.0]), velocity=100.0, density=0.002377,
-                                            direction="up"), SolverOptions())
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=np.array([-1.0, 1.0]), velocity=100.0, density=0.002377, direction="up"),
+        SolverOptions(),
+    )
     assert all(c.attrs["converged"] for c in run.cases)
     cl = run.reduction["CL"]
     cla = (cl[1] - cl[0]) / math.radians(2.0)
@@ -205,7 +207,10 @@ MALFORMED = [
     (GOOD.replace("0 6 0 1 0", "0 6 0 -1 0"), "line 14: SECTION: Chord"),
     (GOOD.replace("0 6 0 1 0", "0 6 0 1 95"), "line 14: SECTION: Ainc"),
     (GOOD.replace("0 6 0 1 0", "0 0 0 1 0"), "line 14: SECTION: at the same y and z"),
-    (GOOD.replace("0 6 0 1 0", "0 -6 0 1 0").replace("0 0 0 2 0", "0 6 0 2 0"), "line 14: SECTION: this segment crosses"),
+    (
+        GOOD.replace("0 6 0 1 0", "0 -6 0 1 0").replace("0 0 0 2 0", "0 6 0 2 0"),
+        "line 14: SECTION: this segment crosses",
+    ),
     (GOOD.replace("8 1.0 6 1.0", "8 1.0"), "line 12: SECTION: no Nspan"),
     (GOOD + "NACA\n23012\n", "line 16: NACA"),
     (GOOD + "AFILE\nmissing.dat\n", "line 16: AFILE"),
@@ -234,14 +239,17 @@ def test_malformed_avl_file_is_one_line_and_writes_nothing(tmp_path, text, expec
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.avl"]
 
 
-@pytest.mark.parametrize("args, expected", [
-    ([], "--reynolds RE or --velocity V"),
-    (["--reynolds", "1e6", "--velocity", "100"], "--reynolds RE or --velocity V"),
-    (["--reynolds", "nan"], "--reynolds"),
-    (["--velocity", "-3"], "--velocity"),
-    (["--reynolds", "1e6", "--units", "furlongs"], "--units"),
-    (["--reynolds", "1e6", "--out", "x.csv"], "--out"),
-])
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        ([], "--reynolds RE or --velocity V"),
+        (["--reynolds", "1e6", "--velocity", "100"], "--reynolds RE or --velocity V"),
+        (["--reynolds", "nan"], "--reynolds"),
+        (["--velocity", "-3"], "--velocity"),
+        (["--reynolds", "1e6", "--units", "furlongs"], "--units"),
+        (["--reynolds", "1e6", "--out", "x.csv"], "--out"),
+    ],
+)
 def test_bad_import_option_is_one_line(tmp_path, args, expected):
     src = tmp_path / "w.avl"
     src.write_text(GOOD, encoding="utf-8")
@@ -251,10 +259,18 @@ def test_bad_import_option_is_one_line(tmp_path, args, expected):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.avl"]
 
 
-@settings(max_examples=25, deadline=None, derandomize=True, database=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-@given(edits=st.lists(st.tuples(st.integers(0, 15), st.sampled_from(["drop", "dup", "swap", "junk", "num"])),
-                      min_size=1, max_size=3))
+@settings(
+    max_examples=25,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(
+    edits=st.lists(
+        st.tuples(st.integers(0, 15), st.sampled_from(["drop", "dup", "swap", "junk", "num"])), min_size=1, max_size=3
+    )
+)
 def test_fuzz_avl_lines(tmp_path_factory, edits):
     """Random line edits of a small valid file (fixed seed, 25 examples): exit 0 or 2, no
     traceback, one line on exit 2 and then nothing written; on exit 0 the specimen loads."""

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import ROOT
 from tunnel.config.rigs import FlightRig, PitchOscRig, RollOscRig, StaticRig
 from tunnel.io.toml import InputError, load_rig, load_specimen, parse_alpha_list
-from tests.conftest import ROOT
 
 SPECIMENS = ROOT / "specimens"
 RIGS = ROOT / "rigs"
@@ -101,8 +101,7 @@ def test_committed_rigs_load():
 
 def write_table(path: Path, lo: float = -180.0, hi: float = 180.0, step: float = 5.0) -> None:
     """A smooth synthetic section table covering lo..hi deg."""
-    lines = ["# source: synthetic table written by tests/io/test_toml.py (not an airfoil)",
-             "alpha_deg,cl,cd,cm"]
+    lines = ["# source: synthetic table written by tests/io/test_toml.py (not an airfoil)", "alpha_deg,cl,cd,cm"]
     for a in np.arange(lo, hi + step / 2, step):
         r = math.radians(a)
         lines.append(f"{a:.1f},{math.sin(2 * r):.6f},{0.01 + math.sin(r) ** 2:.6f},{-0.1 * math.sin(r):.6f}")
@@ -199,10 +198,13 @@ def test_wrong_type(spec):
     assert line == "x.toml: surfaces[1].span: expected a number (got string '2.0')"
     line = error_line(spec, replaced("moment_center = [0.0, 0.0, 0.0]", "moment_center = [0.0, 0.0]"))
     assert line == "x.toml: reference.moment_center: expected 3 values, x y z (got 2)"
-    line = error_line(spec, replaced("[sections.b]\n", "[sections.b]\ntable = 3\n", GOOD.replace('table = "b.csv"\n', "")))
+    line = error_line(
+        spec, replaced("[sections.b]\n", "[sections.b]\ntable = 3\n", GOOD.replace('table = "b.csv"\n', ""))
+    )
     assert line == "x.toml: sections.b.table: expected a string (got number 3)"
-    line = error_line(spec, replaced('kind = "mirrored"\nroot_quarter_chord = [-4.0',
-                                     'kind = "double"\nroot_quarter_chord = [-4.0'))
+    line = error_line(
+        spec, replaced('kind = "mirrored"\nroot_quarter_chord = [-4.0', 'kind = "double"\nroot_quarter_chord = [-4.0')
+    )
     assert line == "x.toml: surfaces[1].kind: expected 'mirrored' or 'single' (got string 'double')"
     assert error_line(spec, replaced("area = 10.0", "area = 0.0")) == "x.toml: reference.area: must be > 0 (got 0.0)"
 
@@ -256,8 +258,11 @@ def test_planform_form(spec):
     cosine = spec(text.replace('"uniform"', '"cosine"')).surfaces[1]
     np.testing.assert_allclose(cosine.stations, np.sin(np.pi / 2 * np.arange(5) / 4))
     assert cosine.stations[-1] == 1.0
-    single = spec(text.replace('"uniform"', '"cosine"').replace(
-        'kind = "mirrored"\nroot_quarter_chord = [-4.0', 'kind = "single"\nroot_quarter_chord = [-4.0'))
+    single = spec(
+        text.replace('"uniform"', '"cosine"').replace(
+            'kind = "mirrored"\nroot_quarter_chord = [-4.0', 'kind = "single"\nroot_quarter_chord = [-4.0'
+        )
+    )
     fin = single.surfaces[1]
     assert fin.n_panels == 4 and len(fin.chords) == 4
     np.testing.assert_allclose(fin.stations, 0.5 * (1 - np.cos(np.pi * np.arange(5) / 4)))
@@ -285,7 +290,7 @@ def test_mass_block(spec):
 
 
 def test_loads_block(spec):
-    assert spec(GOOD).section_moment is True                       # default: cm included
+    assert spec(GOOD).section_moment is True  # default: cm included
     text = replaced("[sections.a]", "[loads]\nsection_moment = false\n\n[sections.a]")
     assert spec(text).section_moment is False
     line = error_line(spec, text.replace("section_moment = false", 'section_moment = "no"'))
@@ -364,7 +369,7 @@ OSC = 'kind = "roll-osc"\nunits = "ft-slug-s"\nvelocity = 100.0\nalpha_deg = 10\
 def test_rig_values(rig):
     r = rig(OSC)
     assert r.alpha_deg == (10.0,) and r.amplitude_deg == 10.0
-    assert r.cycles == 3 and r.density == 0.002377 and r.far_wake is None    # the kind's defaults
+    assert r.cycles == 3 and r.density == 0.002377 and r.far_wake is None  # the kind's defaults
     assert rig(OSC.replace("alpha_deg = 10", "alpha_deg = [0, 5.5, -2]")).alpha_deg == (0.0, 5.5, -2.0)
     r = rig(OSC.replace("alpha_deg = 10", "alpha_deg = {start = 20, stop = 0, step = -5}"))
     assert r.alpha_deg == (20.0, 15.0, 10.0, 5.0, 0.0)
@@ -372,7 +377,7 @@ def test_rig_values(rig):
     static = rig('kind = "static"\nunits = "m-kg-s"\nbeta_deg = 4.0\npb2v = 0.05\nfar_wake = "truncate"\n')
     assert static.beta_deg == 4.0 and static.pb2v == 0.05 and static.units == "m-kg-s"
     assert static.alpha_deg == StaticRig().alpha_deg and static.far_wake == "truncate"
-    with pytest.raises(ValueError, match="frozen"):    # a configuration is immutable
+    with pytest.raises(ValueError, match="frozen"):  # a configuration is immutable
         static.pb2v = 1.0
 
 
@@ -380,27 +385,37 @@ def test_rig_errors(rig):
     assert rig_error(rig, OSC + "cycles = 1\n") == "x.toml: cycles: must be >= 2, the first 1 discarded (got 1)"
     assert rig_error(rig, OSC + "steps_per_cycle = 4\n") == "x.toml: steps_per_cycle: must be >= 8 (got 4)"
     assert rig_error(rig, OSC + "cycles = 2.5\n") == "x.toml: cycles: expected an integer (got number 2.5)"
-    assert rig_error(rig, OSC.replace("velocity = 100.0", "velocity = -1.0")) == \
-        "x.toml: velocity: must be > 0 (got -1.0)"
-    assert rig_error(rig, OSC.replace("velocity = 100.0", "velocity = nan")) == \
-        "x.toml: velocity: must be a finite number (got nan)"
+    assert (
+        rig_error(rig, OSC.replace("velocity = 100.0", "velocity = -1.0")) == "x.toml: velocity: must be > 0 (got -1.0)"
+    )
+    assert (
+        rig_error(rig, OSC.replace("velocity = 100.0", "velocity = nan"))
+        == "x.toml: velocity: must be a finite number (got nan)"
+    )
     assert rig_error(rig, OSC + "frequency_hz = 0\n") == "x.toml: frequency_hz: must be > 0 (got 0)"
-    assert rig_error(rig, OSC.replace("amplitude_deg = 10.0", "amplitude_deg = 91.0")) == \
-        "x.toml: amplitude_deg: must be <= 90 (got 91.0)"
+    assert (
+        rig_error(rig, OSC.replace("amplitude_deg = 10.0", "amplitude_deg = 91.0"))
+        == "x.toml: amplitude_deg: must be <= 90 (got 91.0)"
+    )
     assert rig_error(rig, OSC.replace('"roll-osc"', '"yaw-osc"')).startswith(
-        "x.toml: kind: expected 'static', 'pitch-osc', 'roll-osc' or 'free-flight' (got string 'yaw-osc')")
+        "x.toml: kind: expected 'static', 'pitch-osc', 'roll-osc' or 'free-flight' (got string 'yaw-osc')"
+    )
     assert rig_error(rig, OSC.replace('kind = "roll-osc"\n', "")) == "x.toml: kind: missing key"
     assert rig_error(rig, OSC.replace('units = "ft-slug-s"\n', "")) == "x.toml: units: missing key"
-    assert rig_error(rig, OSC.replace('"ft-slug-s"', '"SI"')) == \
-        "x.toml: units: expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"
+    assert (
+        rig_error(rig, OSC.replace('"ft-slug-s"', '"SI"'))
+        == "x.toml: units: expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"
+    )
     line = rig_error(rig, OSC.replace("roll-osc", "static"))
     assert line.startswith("x.toml: amplitude_deg: unknown key 'amplitude_deg'")
     line = rig_error(rig, OSC + 'direction = "up"\n')
     assert line.startswith("x.toml: direction: unknown key 'direction'")
-    line = rig_error(rig, OSC + "beta_deg = 5.0\n")       # an oscillation rig has no sideslip
+    line = rig_error(rig, OSC + "beta_deg = 5.0\n")  # an oscillation rig has no sideslip
     assert line.startswith("x.toml: beta_deg: unknown key 'beta_deg'")
-    assert rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\nbeta_deg = 91.0\n') == \
-        "x.toml: beta_deg: must be <= 90 (got 91.0)"
+    assert (
+        rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\nbeta_deg = 91.0\n')
+        == "x.toml: beta_deg: must be <= 90 (got 91.0)"
+    )
     line = rig_error(rig, OSC.replace("alpha_deg = 10", "alpha_deg = {start = 0, stop = 10}"))
     assert line == "x.toml: alpha_deg.step: missing key"
     line = rig_error(rig, OSC.replace("alpha_deg = 10", "alpha_deg = {start = 0, stop = 10, step = -1}"))
@@ -409,8 +424,10 @@ def test_rig_errors(rig):
     assert line == "x.toml: alpha_deg[1]: expected a number (got string '5')"
     line = rig_error(rig, OSC.replace("alpha_deg = 10", 'alpha_deg = "0:x:2"'))
     assert line.startswith("x.toml: alpha_deg: not a number: 'x'")
-    assert rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\ndirection = "sideways"\n') == \
-        "x.toml: direction: expected 'up', 'down' or 'both' (got string 'sideways')"
+    assert (
+        rig_error(rig, 'kind = "static"\nunits = "m-kg-s"\ndirection = "sideways"\n')
+        == "x.toml: direction: expected 'up', 'down' or 'both' (got string 'sideways')"
+    )
     assert rig_error(rig, "kind = static\n").startswith("x.toml: line 1, column 8: invalid TOML")
 
 
@@ -418,8 +435,9 @@ def test_free_flight_rig_is_a_flight_configuration(rig):
     fr = rig('kind = "free-flight"\nunits = "ft-slug-s"\nalpha_deg = 12.0\ndt = 0.02\n')
     assert isinstance(fr, FlightRig) and fr.alpha_deg == 12.0 and fr.dt == 0.02 and fr.velocity is None
     assert rig_error(rig, 'kind = "free-flight"\n') == "x.toml: units: missing key"
-    assert rig_error(rig, 'kind = "free-flight"\nunits = "ft-slug-s"\n[initial]\nalpha_deg = 10.0\n') \
-        .startswith("x.toml: initial: unknown key 'initial'")
+    assert rig_error(rig, 'kind = "free-flight"\nunits = "ft-slug-s"\n[initial]\nalpha_deg = 10.0\n').startswith(
+        "x.toml: initial: unknown key 'initial'"
+    )
 
 
 # --------------------------------------------------------------------------- angle lists
@@ -441,8 +459,24 @@ def test_parse_alpha_list():
     assert not np.signbit(parse_alpha_list("2:0:-1")[-1])
 
 
-@pytest.mark.parametrize("text", ["", "  ", "0:40", "0:40:2:1", "0:40:0", "0:40:-2", "40:0:2",
-                                  "a,b", "1,,2", "0:x:1", "nan", "0:inf:1", "0:1e9:1e-9"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "",
+        "  ",
+        "0:40",
+        "0:40:2:1",
+        "0:40:0",
+        "0:40:-2",
+        "40:0:2",
+        "a,b",
+        "1,,2",
+        "0:x:1",
+        "nan",
+        "0:inf:1",
+        "0:1e9:1e-9",
+    ],
+)
 def test_parse_alpha_list_rejects(text):
     with pytest.raises(ValueError):
         parse_alpha_list(text)
@@ -457,6 +491,7 @@ def test_data_model_errors_map_to_key_paths(spec, monkeypatch):
     def raising(message):
         def build(*args, **kwargs):
             raise ValueError(message)
+
         return build
 
     monkeypatch.setattr(model, "Surface", raising("chords[2]: chord must be > 0 (got 0.0)"))
@@ -494,12 +529,14 @@ def test_tip_refinement(spec):
     lat = discretize(sp)
     tail_rows = np.arange(lat.n_panels)[-12:]
     widths = lat.width[tail_rows]
-    np.testing.assert_allclose(widths, widths[::-1], rtol=0, atol=1e-15)   # the halves mirror each other
-    np.testing.assert_allclose(widths.sum(), 2.0, rtol=1e-14)               # the span is unchanged
+    np.testing.assert_allclose(widths, widths[::-1], rtol=0, atol=1e-15)  # the halves mirror each other
+    np.testing.assert_allclose(widths.sum(), 2.0, rtol=1e-14)  # the span is unchanged
 
-    single = spec(text.replace('kind = "mirrored"\nroot_quarter_chord = [-4.0',
-                               'kind = "single"\nroot_quarter_chord = [-4.0').replace(
-        "station_sections", "tip_refinement_chords = 0.45\nstation_sections")).surfaces[1]
+    single = spec(
+        text.replace(
+            'kind = "mirrored"\nroot_quarter_chord = [-4.0', 'kind = "single"\nroot_quarter_chord = [-4.0'
+        ).replace("station_sections", "tip_refinement_chords = 0.45\nstation_sections")
+    ).surfaces[1]
     # span 2.0, tip chord 1.25: 0.5625 from the tip reaches the last panel's inner edge (0.5 from it) only
     np.testing.assert_array_equal(single.stations, [0.0, 0.25, 0.5, 0.75, 0.875, 1.0])
     np.testing.assert_array_equal(single.chords, [2.0, 2.0, 1.75, 1.25, 1.25])

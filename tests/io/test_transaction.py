@@ -37,8 +37,8 @@ def test_result_and_figures_installed_together(tmp_path):
     assert written[0] == out
     names = [p.name for p in written[1:]]
     assert names and all(n.startswith("r-") and n.endswith(".png") for n in names)
-    assert _listing(tmp_path) == sorted(["r.h5", *names])       # no lock, staging or temporary left
-    assert previous_outputs(out) == names                        # the file records its figures
+    assert _listing(tmp_path) == sorted(["r.h5", *names])  # no lock, staging or temporary left
+    assert previous_outputs(out) == names  # the file records its figures
 
 
 def test_new_result_without_figures_removes_the_old_figures(tmp_path):
@@ -95,7 +95,7 @@ def test_second_writer_is_refused_in_one_line(tmp_path):
             Transaction(out)
         assert str(out) in str(err.value) and "\n" not in str(err.value)
         assert f"process {os.getpid()}" in str(err.value)
-    with Transaction(out) as txn:      # released: the next writer gets it
+    with Transaction(out) as txn:  # released: the next writer gets it
         txn.abort()
     assert _listing(tmp_path) == []
 
@@ -117,7 +117,7 @@ def test_lock_is_released_when_its_process_is_killed(tmp_path):
     finally:
         proc.kill()
         proc.wait()
-    with Transaction(out) as txn:      # the kernel dropped the dead process's lock
+    with Transaction(out) as txn:  # the kernel dropped the dead process's lock
         assert txn.staging.is_dir()
     # the dead writer's staging directory was removed by recovery
     assert _listing(tmp_path) == []
@@ -161,7 +161,7 @@ def test_recovery_rolls_an_uncommitted_set_back(tmp_path):
 def test_stray_temporary_files_cleaned_by_the_next_write(tmp_path):
     """Issue 14, item 11: stray ``.X.h5.tmp-*`` files after a kill were never cleaned up."""
     (tmp_path / ".r.h5.tmp-123-0a0b0c0d").write_bytes(b"x")
-    (tmp_path / ".other.h5.tmp-123-0a0b0c0d").write_bytes(b"x")   # another result's: not ours to touch
+    (tmp_path / ".other.h5.tmp-123-0a0b0c0d").write_bytes(b"x")  # another result's: not ours to touch
     write_run(tmp_path / "r.h5", static_run(), "test")
     assert _listing(tmp_path) == [".other.h5.tmp-123-0a0b0c0d", "r.h5"]
 
@@ -182,7 +182,12 @@ def test_commit_installs_the_result_file_last(tmp_path, monkeypatch):
 
 def test_section_tables_round_trip(tmp_path):
     run = roll_osc_run()
-    run.section_tables = {"basic": {"path": "sections/basic.csv", "sha256": "ab" * 32,
-                                    "text": "# source: test\nalpha_deg,cl\n-180,0\n180,0\n"}}
+    run.section_tables = {
+        "basic": {
+            "path": "sections/basic.csv",
+            "sha256": "ab" * 32,
+            "text": "# source: test\nalpha_deg,cl\n-180,0\n180,0\n",
+        }
+    }
     back = read_run(write_run(tmp_path / "r.h5", run, "test"))
     assert back.section_tables == run.section_tables

@@ -18,10 +18,10 @@ import pytest
 
 from tests import factories
 from tests.conftest import TUNNEL_STATIC_CSV
-from tunnel.results import comparison
 from tunnel.io.tables import read_tunnel_csv
-from tunnel.results.comparison import COMPARE_TABLE_COLUMNS, compare, format_compare_table
 from tunnel.plots.comparison import plot_compare
+from tunnel.results import comparison
+from tunnel.results.comparison import COMPARE_TABLE_COLUMNS, compare, format_compare_table
 
 REFERENCE = TUNNEL_STATIC_CSV
 
@@ -33,6 +33,7 @@ def _write(tmp_path, text: str, name: str = "data.csv") -> Path:
 
 
 # --------------------------------------------------------------------------- reading
+
 
 @pytest.fixture
 def reference_csv(tmp_path) -> Path:
@@ -59,20 +60,23 @@ def test_empty_cells_are_missing_values_and_skipped(tmp_path):
     assert result["CL"]["n"] == 2 and result["Cm"]["n"] == 2
 
 
-@pytest.mark.parametrize("text, message", [
-    ("alpha_deg,CL\n0,0.1\n", "no '# source:' comment line"),
-    ("# source:   \nalpha_deg,CL\n0,0.1\n", "the '# source:' line is empty"),
-    ("# source: x\n", "no header line"),
-    ("# source: x\nalpha,CL\n0,0.1\n", "line 2: no alpha_deg column (header: alpha,CL)"),
-    ("# source: x\nalpha_deg\n0\n", "no data column besides alpha_deg"),
-    ("# source: x\nalpha_deg,CL,CL\n0,1,2\n", "duplicate column(s) CL"),
-    ("# source: x\nalpha_deg,,CL\n0,1,2\n", "empty column name"),
-    ("# source: x\nalpha_deg,CL\n", "no data rows after the header"),
-    ("# source: x\n# note\nalpha_deg,CL\n0,0.1\n2,abc\n", "line 5, column CL: not a number ('abc')"),
-    ("# source: x\nalpha_deg,CL\n0,0.1,7\n", "line 3: 3 cells, the header has 2"),
-    ("# source: x\nalpha_deg,CL\n,0.1\n", "line 3: alpha_deg is empty"),
-    ("# source: x\nalpha_deg,CL\ninf,0.1\n", "alpha_deg must be finite"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("alpha_deg,CL\n0,0.1\n", "no '# source:' comment line"),
+        ("# source:   \nalpha_deg,CL\n0,0.1\n", "the '# source:' line is empty"),
+        ("# source: x\n", "no header line"),
+        ("# source: x\nalpha,CL\n0,0.1\n", "line 2: no alpha_deg column (header: alpha,CL)"),
+        ("# source: x\nalpha_deg\n0\n", "no data column besides alpha_deg"),
+        ("# source: x\nalpha_deg,CL,CL\n0,1,2\n", "duplicate column(s) CL"),
+        ("# source: x\nalpha_deg,,CL\n0,1,2\n", "empty column name"),
+        ("# source: x\nalpha_deg,CL\n", "no data rows after the header"),
+        ("# source: x\n# note\nalpha_deg,CL\n0,0.1\n2,abc\n", "line 5, column CL: not a number ('abc')"),
+        ("# source: x\nalpha_deg,CL\n0,0.1,7\n", "line 3: 3 cells, the header has 2"),
+        ("# source: x\nalpha_deg,CL\n,0.1\n", "line 3: alpha_deg is empty"),
+        ("# source: x\nalpha_deg,CL\ninf,0.1\n", "alpha_deg must be finite"),
+    ],
+)
 def test_bad_csv_one_line_error_naming_file_and_problem(tmp_path, text, message):
     path = _write(tmp_path, text, "bad.csv")
     with pytest.raises(ValueError) as error:
@@ -99,6 +103,7 @@ def test_unknown_column_names_are_accepted_on_reading(tmp_path):
 
 # --------------------------------------------------------------------------- comparing
 
+
 def _up_values(run, column, alphas):
     red = run.reduction
     rows = (red["direction"] == "up") & (red["branch"] == 0)
@@ -106,12 +111,12 @@ def _up_values(run, column, alphas):
 
 
 def test_known_offset_gives_rms_equal_to_offset_and_out_of_range_reported():
-    run = factories.static_run()              # -4 .. 30 deg, up and down
+    run = factories.static_run()  # -4 .. 30 deg, up and down
     inside = np.array([-4.0, 0.0, 3.0, 7.0, 10.0, 12.0, 30.0])
     alphas = np.concatenate([[-10.0], inside, [35.0, 40.0]])
-    data = pd.DataFrame({"alpha_deg": alphas,
-                         "CL": _up_values(run, "CL", alphas) + 0.05,
-                         "Cm": _up_values(run, "Cm", alphas) - 0.02})
+    data = pd.DataFrame(
+        {"alpha_deg": alphas, "CL": _up_values(run, "CL", alphas) + 0.05, "Cm": _up_values(run, "Cm", alphas) - 0.02}
+    )
     result = compare(run, data)
     for column, offset in (("CL", 0.05), ("Cm", -0.02)):
         entry = result[column]
@@ -140,15 +145,14 @@ def test_largest_difference_and_its_angle():
 def test_static_selection_of_direction_and_branch():
     run = factories.static_run(branches=(0, 1))
     alphas = np.array([10.0, 14.0, 20.0])
-    data = pd.DataFrame({"alpha_deg": alphas, "CL": factories.static_lift(alphas, "down"),
-                         "Cl": np.full(3, 0.0)})
+    data = pd.DataFrame({"alpha_deg": alphas, "CL": factories.static_lift(alphas, "down"), "Cl": np.full(3, 0.0)})
     up = compare(run, data)
     down = compare(run, data, direction="down")
     assert down["CL"]["rms"] == pytest.approx(0.0, abs=1e-12)
     assert up["CL"]["max_abs"] > 0.1 and up["CL"]["alpha_at_max_deg"] == 14.0
     assert down["CL"]["selection"] == {"direction": "down", "branch": 0}
     asym = compare(run, data, direction="up", branch=1)
-    assert asym["Cl"]["max_abs"] == pytest.approx(0.02, abs=1e-12)    # asymmetric branch rolls
+    assert asym["Cl"]["max_abs"] == pytest.approx(0.02, abs=1e-12)  # asymmetric branch rolls
     with pytest.raises(ValueError, match=r"no 'sideways' sweep in the run \(directions: down, up\)"):
         compare(run, data, direction="sideways")
     with pytest.raises(ValueError, match=r"no branch 3 in the run \(branches: 0, 1\)"):
@@ -160,11 +164,10 @@ def test_static_selection_of_direction_and_branch():
 def test_roll_damping_comparison():
     run = factories.roll_osc_run(alphas_deg=(0.0, 10.0, 20.0))
     alphas = np.array([0.0, 5.0, 15.0, 20.0, 25.0])
-    data = pd.DataFrame({"alpha_deg": alphas,
-                         "Clp_plus_Clbetadot_sin_alpha": factories.roll_damping(alphas) + 0.1})
+    data = pd.DataFrame({"alpha_deg": alphas, "Clp_plus_Clbetadot_sin_alpha": factories.roll_damping(alphas) + 0.1})
     entry = compare(run, data)["Clp_plus_Clbetadot_sin_alpha"]
     assert entry["n"] == 4 and entry["excluded_alpha_deg"] == [25.0]
-    assert entry["rms"] == pytest.approx(0.1, abs=1e-9)    # reduction recovers the truth to ~1e-12
+    assert entry["rms"] == pytest.approx(0.1, abs=1e-9)  # reduction recovers the truth to ~1e-12
     assert entry["selection"] == {}
     with pytest.raises(ValueError, match="select static sweeps"):
         compare(run, data, direction="up")
@@ -186,8 +189,9 @@ def test_columns_not_in_the_run_and_no_overlap():
 
 def test_format_compare_table_rows():
     run = factories.static_run()
-    data = pd.DataFrame({"alpha_deg": [0.0, 4.0, 40.0], "CL": [0.14, 0.47, 1.0],
-                         "Clp": [0.0, 0.0, 0.0], "CD": [np.nan, np.nan, 1.0]})
+    data = pd.DataFrame(
+        {"alpha_deg": [0.0, 4.0, 40.0], "CL": [0.14, 0.47, 1.0], "Clp": [0.0, 0.0, 0.0], "CD": [np.nan, np.nan, 1.0]}
+    )
     rows = format_compare_table(compare(run, data))
     assert all(len(row) == len(COMPARE_TABLE_COLUMNS) for row in rows)
     assert all(isinstance(cell, str) for row in rows for cell in row)
@@ -210,12 +214,18 @@ def test_compare_with_reference_data(reference_csv):
 def test_plot_compare_overlays_simulation_and_data(tmp_path):
     run = factories.static_run()
     alphas = np.array([-10.0, 0.0, 6.0, 12.0])
-    data = pd.DataFrame({"alpha_deg": alphas, "CL": _up_values(run, "CL", alphas) + 0.05,
-                         "Cm": _up_values(run, "Cm", alphas), "Clp": np.zeros(4)})
+    data = pd.DataFrame(
+        {
+            "alpha_deg": alphas,
+            "CL": _up_values(run, "CL", alphas) + 0.05,
+            "Cm": _up_values(run, "Cm", alphas),
+            "Clp": np.zeros(4),
+        }
+    )
     data.attrs.update(label="tunnel", source="synthetic offset data")
     result = compare(run, data)
     fig = plot_compare(run, data, result)
-    assert len([ax for ax in fig.axes if ax.get_visible()]) == 2    # CL, Cm; Clp not in run
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 2  # CL, Cm; Clp not in run
     ax = fig.axes[0]
     sim, markers, excluded = ax.lines[:3]
     red = run.reduction
@@ -229,7 +239,7 @@ def test_plot_compare_overlays_simulation_and_data(tmp_path):
     assert "synthetic offset data" in fig.get_suptitle()
     fig.savefig(tmp_path / "compare.png", dpi=60)
     assert (tmp_path / "compare.png").stat().st_size > 1000
-    assert len(plot_compare(run, data).axes) == 2          # computes the result itself
+    assert len(plot_compare(run, data).axes) == 2  # computes the result itself
 
 
 def test_select_rows_for_oscillation_runs_is_every_row():

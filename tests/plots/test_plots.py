@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 
 from tests import factories
-from tunnel.results import plot_data
 from tunnel import plots
-from tunnel.results.span_loads import span_load
 from tunnel.io.hdf5 import read_run
 from tunnel.io.transaction import write_run
+from tunnel.results import plot_data
+from tunnel.results.span_loads import span_load
 
 DPI = 60
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -36,8 +36,7 @@ EXPECTED = {
 
 BUILDERS = {
     "static": lambda: factories.static_run(branches=(0, 1)),
-    "static-impulsive": lambda: factories.static_run(alphas_deg=np.arange(0.0, 25.0, 4.0),
-                                                     impulsive=True),
+    "static-impulsive": lambda: factories.static_run(alphas_deg=np.arange(0.0, 25.0, 4.0), impulsive=True),
     "roll-osc": factories.roll_osc_run,
     "pitch-osc": lambda: factories.pitch_osc_run(alphas_deg=(0.0, 12.0)),
     "free-flight": factories.free_flight_run,
@@ -53,6 +52,7 @@ def _assert_pngs(paths, directory, stem, whats):
 
 
 # --------------------------------------------------------------------------- render_run
+
 
 @pytest.mark.parametrize("kind", list(EXPECTED))
 def test_render_run_writes_every_figure_of_the_kind(kind, tmp_path):
@@ -86,13 +86,16 @@ def test_render_run_rejects_unknown_kind(tmp_path):
 
 
 def test_importing_plots_loads_no_matplotlib():
-    code = ("import sys, tunnel.plots, tunnel.results.plot_data, tunnel.results.span_loads, tunnel.io.tables; "
-            "print('matplotlib' in sys.modules, 'pandas' in sys.modules)")
+    code = (
+        "import sys, tunnel.plots, tunnel.results.plot_data, tunnel.results.span_loads, tunnel.io.tables; "
+        "print('matplotlib' in sys.modules, 'pandas' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
 
 
 # --------------------------------------------------------------------------- labels and units
+
 
 def test_units_and_reference_chord():
     run = factories.free_flight_run()
@@ -118,8 +121,13 @@ def test_figure_labels_carry_units_and_specimen_name():
     fig = plots.plot_flight_longitudinal(run)
     axes = fig.axes
     assert [ax.get_ylabel() for ax in axes] == [
-        "$V$ [kt]", r"$\alpha$ [deg]", r"$\theta$ [deg]", "$q$ [rad/s]", "altitude [ft]",
-        "$i_t$ [deg]"]
+        "$V$ [kt]",
+        r"$\alpha$ [deg]",
+        r"$\theta$ [deg]",
+        "$q$ [rad/s]",
+        "altitude [ft]",
+        "$i_t$ [deg]",
+    ]
     assert axes[-1].get_xlabel() == "$t$ [s]"
     assert "Synthetic wing" in fig.get_suptitle()
     assert axes[0].get_shared_x_axes().joined(axes[0], axes[-1])
@@ -127,11 +135,11 @@ def test_figure_labels_carry_units_and_specimen_name():
 
 # --------------------------------------------------------------------------- static
 
+
 def test_static_curves_one_per_branch_and_direction_in_sweep_order():
     run = factories.static_run(branches=(0, 1))
     curves = plot_data.static_curves(run, "CL")
-    assert [(c["branch"], c["direction"]) for c in curves] == [(0, "up"), (0, "down"),
-                                                               (1, "up"), (1, "down")]
+    assert [(c["branch"], c["direction"]) for c in curves] == [(0, "up"), (0, "down"), (1, "up"), (1, "down")]
     up, down = curves[0], curves[1]
     np.testing.assert_array_equal(up["alpha_deg"], np.arange(-4.0, 31.0, 2.0))
     np.testing.assert_array_equal(down["alpha_deg"], np.arange(30.0, -5.0, -2.0))
@@ -170,7 +178,7 @@ def test_static_span_load_angles_default_and_rig_override():
 
 def test_span_load_is_cl_c_over_cref_per_surface():
     run = factories.static_run()
-    case = run.cases[plot_data.case_index_at(run, 20.0)]   # up sweep, stalled outboard
+    case = run.cases[plot_data.case_index_at(run, 20.0)]  # up sweep, stalled outboard
     cl = case.panels["cl"][-1]
     wing = span_load(run, case)
     assert list(wing) == ["wing"]
@@ -192,8 +200,9 @@ def test_static_span_load_figure_draws_each_case_at_the_angle():
     fig = plots.plot_static_span_loads(run, [14.0])
     ax = fig.axes[0]
     labelled = {line.get_label(): line for line in ax.lines}
-    up = run.cases[[i for i, c in enumerate(run.cases)
-                    if c.attrs["alpha_deg"] == 14.0 and c.attrs["direction"] == "up"][0]]
+    up = run.cases[
+        [i for i, c in enumerate(run.cases) if c.attrs["alpha_deg"] == 14.0 and c.attrs["direction"] == "up"][0]
+    ]
     np.testing.assert_allclose(labelled["up, symmetric"].get_ydata(), up.panels["cl"][-1][:8])
     assert "down, symmetric" in labelled and "stalled panel" in labelled
     assert ax.get_xlabel() == "span station [ft]"
@@ -210,6 +219,7 @@ def test_impulsive_start_against_chords_travelled():
 
 # --------------------------------------------------------------------------- oscillations
 
+
 def test_roll_damping_curve_recovers_the_truth():
     run = factories.roll_osc_run()
     alpha, values = plot_data.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")
@@ -225,7 +235,7 @@ def test_plot_damping_uses_the_given_arrays():
     fig = plots.plot_damping([("run A", alpha, first), ("run B", alpha, second)], data)
     ax = fig.axes[0]
     a, b, markers = ax.lines[:3]
-    np.testing.assert_array_equal(a.get_xdata(), [0.0, 10.0, 20.0])   # sorted by angle
+    np.testing.assert_array_equal(a.get_xdata(), [0.0, 10.0, 20.0])  # sorted by angle
     np.testing.assert_array_equal(a.get_ydata(), [-0.45, -0.2, 0.1])
     np.testing.assert_array_equal(b.get_ydata(), [-0.4, -0.25, 0.05])
     assert a.get_marker() == "o" and a.get_linestyle() == "-"
@@ -241,8 +251,7 @@ def test_rendered_roll_damping_figure_holds_the_reduction(tmp_path):
     run = factories.roll_osc_run()
     fig = plots.roll_damping_figure(run, None)
     line = fig.axes[0].lines[0]
-    np.testing.assert_array_equal(line.get_ydata(),
-                                  plot_data.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")[1])
+    np.testing.assert_array_equal(line.get_ydata(), plot_data.reduction_curve(run, "Clp_plus_Clbetadot_sin_alpha")[1])
     assert "Synthetic wing" in fig.axes[0].get_title()
 
 
@@ -250,8 +259,7 @@ def test_reduction_columns_figure_for_pitch():
     run = factories.pitch_osc_run()
     fig = plots.plot_reduction_columns(run, ("Cmq_plus_Cmalphadot", "CLq_plus_CLalphadot"))
     assert len(fig.axes) == 2
-    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(),
-                               factories.pitch_damping([0.0, 8.0, 16.0]), atol=1e-9)
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), factories.pitch_damping([0.0, 8.0, 16.0]), atol=1e-9)
     assert fig.axes[1].get_ylabel() == r"$C_{L_q} + C_{L_{\dot\alpha}}$ [1/rad]"
 
 
@@ -281,11 +289,11 @@ def test_span_load_cycle_strip_draws_the_last_cycle():
     """One span-load axes per angle with the phases overlaid, plus the loop axes below."""
     run = factories.roll_osc_run()
     fig = plots.plot_span_load_cycle(run, [20.0], n_phases=4)
-    assert len(fig.axes) == 2          # span load, then the Cl-phi loop of the same cycle
+    assert len(fig.axes) == 2  # span load, then the Cl-phi loop of the same cycle
     ax, ax_loop = fig.axes
     case = run.cases[2]
     phases = plot_data.cycle_phase_indices(run, case, 4)
-    (collection,) = ax.collections     # the phases' lines, in phase order
+    (collection,) = ax.collections  # the phases' lines, in phase order
     segments = collection.get_segments()
     assert len(segments) == 4
     stalled_points = set()
@@ -307,9 +315,8 @@ def test_span_load_cycle_strip_draws_the_last_cycle():
     assert phase_texts[1] == "ωt = 90°, φ = +15.0°"
     assert "stalled panel" in texts and "cycle mean" in texts
     # the cycle mean is drawn too
-    m, k = 16, phases["cycle"]         # factories.roll_osc_run: 16 steps per cycle
-    mean = np.mean([span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)],
-                   axis=0)
+    m, k = 16, phases["cycle"]  # factories.roll_osc_run: 16 steps per cycle
+    mean = np.mean([span_load(run, case, j)["wing"]["load"] for j in range(k * m, (k + 1) * m)], axis=0)
     (mean_line,) = [line for line in ax.lines if line.get_label() == "cycle mean"]
     np.testing.assert_allclose(mean_line.get_ydata(), mean)
     # the loop axes mark the phases at (phi, Cl)
@@ -328,7 +335,7 @@ def test_loop_data_area_is_pi_amplitude_out_of_phase():
         assert loop["area"] == pytest.approx(math.pi * 15.0 * c_out, rel=1e-9)
         assert loop["name"] == "phi_deg" and loop["n_cycles_used"] == 2
         assert loop["displacement"].size == 2 * 16 + 1
-    assert plot_data.loop_data(run, 0, "Cl")["area"] < 0.0     # damped at alpha 0
+    assert plot_data.loop_data(run, 0, "Cl")["area"] < 0.0  # damped at alpha 0
 
 
 def test_hysteresis_loop_figures():
@@ -364,18 +371,16 @@ def test_span_load_animation_writes_a_gif(tmp_path):
 
 # --------------------------------------------------------------------------- free flight
 
+
 def test_flight_snapshot_times_default_to_stall_and_peak_roll_rate():
     run = factories.free_flight_run()
-    assert plot_data.flight_snapshot_times(run) == [("stall", 2.0),
-                                                ("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
+    assert plot_data.flight_snapshot_times(run) == [("stall", 2.0), ("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
     no_stall = factories.free_flight_run(t_stall=None)
     assert plot_data.flight_snapshot_times(no_stall) == [("peak |p|", factories.FLIGHT_PEAK_P_TIME)]
     fig = plots.plot_span_load_snapshots(run)
-    assert [ax.get_title().splitlines()[0] for ax in fig.axes] == ["t = 2.00 s (stall)",
-                                                                   "t = 3.00 s (peak |p|)"]
+    assert [ax.get_title().splitlines()[0] for ax in fig.axes] == ["t = 2.00 s (stall)", "t = 3.00 s (peak |p|)"]
     index = int(np.argmin(np.abs(run.cases[0].time - 3.0)))
-    np.testing.assert_allclose(fig.axes[1].lines[0].get_ydata(),
-                               span_load(run, 0, index)["wing"]["load"])
+    np.testing.assert_allclose(fig.axes[1].lines[0].get_ydata(), span_load(run, 0, index)["wing"]["load"])
     custom = plots.plot_span_load_snapshots(run, times=[0.5, ("late", 3.9)])
     assert custom.axes[1].get_title().startswith("t = 3.90 s (late)")
 
@@ -384,14 +389,12 @@ def test_flight_events_tolerate_missing_and_malformed_attrs():
     run = factories.free_flight_run(t_stall=None)
     case = run.cases[0]
     assert plot_data.flight_events(case) == {}
-    case.attrs.update(t_spin="soon", t_nan=float("nan"), t_flag=True,
-                      events={"t_recovery": 3.5, "bad": None})
+    case.attrs.update(t_spin="soon", t_nan=float("nan"), t_flag=True, events={"t_recovery": 3.5, "bad": None})
     assert plot_data.flight_events(case) == {"recovery": 3.5}
     for key in ("p", "V", "altitude"):
         del case.state[key]
     case.controls = {}
     assert plot_data.flight_snapshot_times(run) == [("end", float(case.time[-1]))]
     fig = plots.plot_flight_lateral(run)
-    assert [ax.get_ylabel() for ax in fig.axes] == [r"$\beta$ [deg]", r"$\phi$ [deg]",
-                                                    "$r$ [rad/s]", r"$\psi$ [deg]"]
+    assert [ax.get_ylabel() for ax in fig.axes] == [r"$\beta$ [deg]", r"$\phi$ [deg]", "$r$ [rad/s]", r"$\psi$ [deg]"]
     assert len(plots.plot_flight_longitudinal(run).axes) == 3

@@ -42,8 +42,7 @@ def _time(frequency_hz=0.3, steps_per_cycle=120, cycles=3, endpoint=False, t0=0.
     return t0 + dt * np.arange(n), 2.0 * math.pi * frequency_hz
 
 
-def _synthetic(t, omega, mean, c_in, c_out, harmonics=(), transient_cycles=1,
-               steps_per_cycle=120, rng=None):
+def _synthetic(t, omega, mean, c_in, c_out, harmonics=(), transient_cycles=1, steps_per_cycle=120, rng=None):
     """mean + c_in sin + c_out cos + sum a_h sin(h w t) + b_h cos(h w t) + transient.
 
     The transient (a decaying exponential plus noise) is nonzero only on the
@@ -88,9 +87,20 @@ def test_transient_is_really_discarded():
 def test_vectorised_over_cases():
     t, omega = _time(steps_per_cycle=64, cycles=4)
     params = [(0.1, 1.0, -0.5), (-2.0, 0.25, 3.0), (0.0, -4.0, 0.0)]
-    c = np.stack([_synthetic(t, omega, *p, harmonics=[(2, 0.1 * i, 0.2)], steps_per_cycle=64,
-                             transient_cycles=2, rng=np.random.default_rng(i))
-                  for i, p in enumerate(params)])
+    c = np.stack(
+        [
+            _synthetic(
+                t,
+                omega,
+                *p,
+                harmonics=[(2, 0.1 * i, 0.2)],
+                steps_per_cycle=64,
+                transient_cycles=2,
+                rng=np.random.default_rng(i),
+            )
+            for i, p in enumerate(params)
+        ]
+    )
     h = harmonic_components(t, c, omega, 2)
     assert h["mean"].shape == (3,)
     assert h["in_phase_per_cycle"].shape == (3, 2)
@@ -155,23 +165,34 @@ def test_zero_first_harmonic_ratios():
 
 @settings(max_examples=200, deadline=None)
 @given(
-    c_in=st.floats(-10, 10), c_out=st.floats(-10, 10), mean=st.floats(-5, 5),
-    a2=st.floats(-3, 3), phase2=st.floats(0, 2 * math.pi),
-    a3=st.floats(-3, 3), phase3=st.floats(0, 2 * math.pi),
-    quarter=st.integers(2, 40), frequency_hz=st.floats(0.05, 20.0),
-    cycles=st.integers(2, 5), endpoint=st.booleans(),
+    c_in=st.floats(-10, 10),
+    c_out=st.floats(-10, 10),
+    mean=st.floats(-5, 5),
+    a2=st.floats(-3, 3),
+    phase2=st.floats(0, 2 * math.pi),
+    a3=st.floats(-3, 3),
+    phase3=st.floats(0, 2 * math.pi),
+    quarter=st.integers(2, 40),
+    frequency_hz=st.floats(0.05, 20.0),
+    cycles=st.integers(2, 5),
+    endpoint=st.booleans(),
 )
-def test_quarter_period_shift_swaps_in_and_out_of_phase(c_in, c_out, mean, a2, phase2, a3,
-                                                        phase3, quarter, frequency_hz, cycles,
-                                                        endpoint):
+def test_quarter_period_shift_swaps_in_and_out_of_phase(
+    c_in, c_out, mean, a2, phase2, a3, phase3, quarter, frequency_hz, cycles, endpoint
+):
     """C'(t) = C(t + T/4): sin -> cos and cos -> -sin, so in' = -out and out' = in."""
     m = 4 * quarter
     t, omega = _time(frequency_hz, m, cycles, endpoint)
     period = 2 * math.pi / omega
 
     def signal(time):
-        return (mean + c_in * np.sin(omega * time) + c_out * np.cos(omega * time)
-                + a2 * np.sin(2 * omega * time + phase2) + a3 * np.sin(3 * omega * time + phase3))
+        return (
+            mean
+            + c_in * np.sin(omega * time)
+            + c_out * np.cos(omega * time)
+            + a2 * np.sin(2 * omega * time + phase2)
+            + a3 * np.sin(3 * omega * time + phase3)
+        )
 
     h = harmonic_components(t, signal(t), omega, 1)
     s = harmonic_components(t, signal(t + period / 4), omega, 1)
@@ -231,8 +252,7 @@ def test_loop_area_is_pi_amplitude_out_of_phase(endpoint, pass_omega):
     t, omega = _time(steps_per_cycle=72, cycles=3, endpoint=endpoint)
     amplitude, offset = 15.0, 10.0
     x = offset + amplitude * np.sin(omega * t)
-    c = _synthetic(t, omega, 0.2, 0.03, -0.012, harmonics=[(2, 0.01, 0.004), (3, 0.0, 0.002)],
-                   steps_per_cycle=72)
+    c = _synthetic(t, omega, 0.2, 0.03, -0.012, harmonics=[(2, 0.01, 0.004), (3, 0.0, 0.002)], steps_per_cycle=72)
     loop = hysteresis_loop(t, x, c, 1, omega if pass_omega else None)
     assert abs(loop["area"] - math.pi * amplitude * (-0.012)) < TOL
     np.testing.assert_allclose(loop["area_per_cycle"], math.pi * amplitude * (-0.012), atol=TOL)
@@ -252,8 +272,7 @@ def test_loop_vectorised_and_consistent_with_out_of_phase():
     amplitude = math.radians(15.0)
     x = amplitude * np.sin(omega * t)
     outs = np.array([-0.4, 0.0, 0.25])
-    c = np.stack([_synthetic(t, omega, 0.1, 0.5, b, harmonics=[(2, 0.2, 0.1)],
-                             steps_per_cycle=48) for b in outs])
+    c = np.stack([_synthetic(t, omega, 0.1, 0.5, b, harmonics=[(2, 0.2, 0.1)], steps_per_cycle=48) for b in outs])
     loop = hysteresis_loop(t, x, c, 1, omega)
     h = harmonic_components(t, c, omega, 1)
     np.testing.assert_allclose(loop["area"], math.pi * amplitude * h["out_of_phase"], atol=TOL)
@@ -269,10 +288,12 @@ def test_roll_derivative_formulas():
     targets = {"Cl": (-0.47, -0.05, 0.01), "Cn": (0.02, 0.06, -0.003), "CY": (0.3, -0.1, 0.0)}
     coefficients = {}
     for name, (y, x, mean) in targets.items():
-        coefficients[name] = np.stack([
-            _synthetic(t, omega, mean, a * x, a * kk * y, harmonics=[(2, 0.02, 0.01)],
-                       rng=np.random.default_rng(j))
-            for j, (a, kk) in enumerate(zip(amplitude, k))])
+        coefficients[name] = np.stack(
+            [
+                _synthetic(t, omega, mean, a * x, a * kk * y, harmonics=[(2, 0.02, 0.01)], rng=np.random.default_rng(j))
+                for j, (a, kk) in enumerate(zip(amplitude, k))
+            ]
+        )
     r = roll_oscillation_derivatives(t, coefficients, amplitude, omega, k, 1)
     np.testing.assert_allclose(r["Clp_plus_Clbetadot_sin_alpha"], -0.47, atol=TOL)
     np.testing.assert_allclose(r["Clbeta_sin_alpha_minus_k2_Clpdot"], -0.05, atol=TOL)
@@ -288,11 +309,20 @@ def test_roll_derivative_formulas():
     np.testing.assert_allclose(r["harmonic_share"], h["harmonic_share"], atol=TOL)
     np.testing.assert_allclose(r["cycle_spread"], h["cycle_spread"], atol=TOL)
     assert set(r) == {
-        "Clp_plus_Clbetadot_sin_alpha", "Clbeta_sin_alpha_minus_k2_Clpdot",
-        "Cnp_plus_Cnbetadot_sin_alpha", "Cnbeta_sin_alpha_minus_k2_Cnpdot",
-        "CYp_plus_CYbetadot_sin_alpha", "CYbeta_sin_alpha_minus_k2_CYpdot",
-        "Cl_mean", "Cn_mean", "CY_mean", "harmonic_share", "cycle_spread",
-        "Clp_plus_Clbetadot_sin_alpha_sem", "Clbeta_sin_alpha_minus_k2_Clpdot_sem"}
+        "Clp_plus_Clbetadot_sin_alpha",
+        "Clbeta_sin_alpha_minus_k2_Clpdot",
+        "Cnp_plus_Cnbetadot_sin_alpha",
+        "Cnbeta_sin_alpha_minus_k2_Cnpdot",
+        "CYp_plus_CYbetadot_sin_alpha",
+        "CYbeta_sin_alpha_minus_k2_CYpdot",
+        "Cl_mean",
+        "Cn_mean",
+        "CY_mean",
+        "harmonic_share",
+        "cycle_spread",
+        "Clp_plus_Clbetadot_sin_alpha_sem",
+        "Clbeta_sin_alpha_minus_k2_Clpdot_sem",
+    }
     assert set(r) == set(oscillation_columns("roll-osc")[5:])
 
 
@@ -316,10 +346,26 @@ def test_pitch_derivative_formulas():
     t, omega = _time(frequency_hz=2.0, steps_per_cycle=96, cycles=4, endpoint=True)
     theta_a, k = math.radians(2.0), 0.08
     cm_q, cm_alpha, cl_q, cl_alpha = -12.0, -0.9, 6.0, 4.4
-    cm = _synthetic(t, omega, 0.03, theta_a * cm_alpha, theta_a * k * cm_q,
-                    harmonics=[(2, 0.004, 0.0)], transient_cycles=2, steps_per_cycle=96)
-    cl = _synthetic(t, omega, 0.5, theta_a * cl_alpha, theta_a * k * cl_q,
-                    harmonics=[(3, 0.0, 0.05)], transient_cycles=2, steps_per_cycle=96)
+    cm = _synthetic(
+        t,
+        omega,
+        0.03,
+        theta_a * cm_alpha,
+        theta_a * k * cm_q,
+        harmonics=[(2, 0.004, 0.0)],
+        transient_cycles=2,
+        steps_per_cycle=96,
+    )
+    cl = _synthetic(
+        t,
+        omega,
+        0.5,
+        theta_a * cl_alpha,
+        theta_a * k * cl_q,
+        harmonics=[(3, 0.0, 0.05)],
+        transient_cycles=2,
+        steps_per_cycle=96,
+    )
     r = pitch_oscillation_derivatives(t, {"Cm": cm, "CL": cl, "CD": cl}, theta_a, omega, k, 2)
     assert abs(r["Cmq_plus_Cmalphadot"] - cm_q) < TOL
     assert abs(r["Cmalpha_minus_k2_Cmqdot"] - cm_alpha) < TOL
@@ -331,9 +377,18 @@ def test_pitch_derivative_formulas():
     assert r["cycle_spread"] < TOL
     # Every cycle the same: the standard errors are round-off.
     assert abs(r["Cmq_plus_Cmalphadot_sem"]) < TOL and abs(r["Cmalpha_minus_k2_Cmqdot_sem"]) < TOL
-    assert set(r) == {"Cmq_plus_Cmalphadot", "Cmalpha_minus_k2_Cmqdot", "CLq_plus_CLalphadot",
-                      "CLalpha_minus_k2_CLqdot", "CL_mean", "Cm_mean", "harmonic_share",
-                      "cycle_spread", "Cmq_plus_Cmalphadot_sem", "Cmalpha_minus_k2_Cmqdot_sem"}
+    assert set(r) == {
+        "Cmq_plus_Cmalphadot",
+        "Cmalpha_minus_k2_Cmqdot",
+        "CLq_plus_CLalphadot",
+        "CLalpha_minus_k2_CLqdot",
+        "CL_mean",
+        "Cm_mean",
+        "harmonic_share",
+        "cycle_spread",
+        "Cmq_plus_Cmalphadot_sem",
+        "Cmalpha_minus_k2_Cmqdot_sem",
+    }
 
 
 def test_derivatives_reject_bad_inputs():
@@ -348,8 +403,10 @@ def test_derivatives_reject_bad_inputs():
 
 
 def test_reduction_imports_numpy_only():
-    code = ("import sys, tunnel.results.reduction; "
-            "bad = [m for m in ('h5py', 'matplotlib', 'pandas', 'scipy', 'typer', 'rich') "
-            "if m in sys.modules]; print(bad)")
+    code = (
+        "import sys, tunnel.results.reduction; "
+        "bad = [m for m in ('h5py', 'matplotlib', 'pandas', 'scipy', 'typer', 'rich') "
+        "if m in sys.modules]; print(bad)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -9,23 +9,29 @@ give with opposite Cl to the bit and alike stability.
 
 from __future__ import annotations
 
-
 import numpy as np
 
-from tunnel.rigs.branches import map_branches
-from tunnel.plots.static import plot_branches
-from tunnel.io.toml import load_specimen
-from tunnel.aero.options import SolverOptions
 from tests.conftest import ROOT
+from tunnel.aero.options import SolverOptions
 from tunnel.config.rigs import rig_for
+from tunnel.io.toml import load_specimen
+from tunnel.plots.static import plot_branches
+from tunnel.rigs.branches import map_branches
 
-STATIC = rig_for("static")          # the static rig's speed and density
+STATIC = rig_for("static")  # the static rig's speed and density
 
 
 def _run(model="paper", alpha=(10.0, 17.0)):
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
-    return map_branches(spec, np.array(alpha), SolverOptions(stall_model=model), velocity=STATIC.velocity,
-                        density=STATIC.density, march_chords=4.0, cells=3)
+    return map_branches(
+        spec,
+        np.array(alpha),
+        SolverOptions(stall_model=model),
+        velocity=STATIC.velocity,
+        density=STATIC.density,
+        march_chords=4.0,
+        cells=3,
+    )
 
 
 def test_branches_below_and_above_the_stall(tmp_path):
@@ -38,10 +44,10 @@ def test_branches_below_and_above_the_stall(tmp_path):
     assert red["stalled_panels"][i] == 0 and red["stable"][i] and red["Cl"][i] == 0.0
     for alpha in (17.0,):
         sel = np.flatnonzero(a == alpha)
-        assert sel.size >= 3                                   # several stall patterns
-        assert np.all(red["residual"][sel] <= 1e-10)           # every branch converged
+        assert sel.size >= 3  # several stall patterns
+        assert np.all(red["residual"][sel] <= 1e-10)  # every branch converged
         gam = [run.cases[k].panels["gamma"][-1] for k in sel]
-        for p in range(len(gam)):                              # distinct (de-duplicated)
+        for p in range(len(gam)):  # distinct (de-duplicated)
             for q in range(p):
                 assert np.max(np.abs(gam[p] - gam[q])) > 1e-6 * np.max(np.abs(gam[p]))
         # unsymmetrical branches come in mirror pairs: opposite Cl bit for bit, same stability
@@ -65,8 +71,9 @@ def test_cli_branches_writes_the_diagram(tmp_path):
     from tunnel.io.hdf5 import read_run
 
     out = tmp_path / "b.h5"
-    res = CliRunner().invoke(app, ["static", str(ROOT / "specimens" / "basic_wing.toml"), "--alpha", "17",
-                                   "--branches", "--out", str(out)])
+    res = CliRunner().invoke(
+        app, ["static", str(ROOT / "specimens" / "basic_wing.toml"), "--alpha", "17", "--branches", "--out", str(out)]
+    )
     assert res.exit_code == 0, res.output
     assert (tmp_path / "b-branches.png").stat().st_size > 0
     run = read_run(out)
@@ -91,8 +98,22 @@ def test_roll_oscillation_records_its_nearest_static_branch(tmp_path):
     from tunnel.io.hdf5 import read_run
 
     out = tmp_path / "r.h5"
-    res = CliRunner().invoke(app, ["roll-osc", str(ROOT / "specimens" / "basic_wing.toml"), "--alpha", "4,18",
-                                   "--cycles", "2", "--steps-per-cycle", "16", "--branches", "--out", str(out)])
+    res = CliRunner().invoke(
+        app,
+        [
+            "roll-osc",
+            str(ROOT / "specimens" / "basic_wing.toml"),
+            "--alpha",
+            "4,18",
+            "--cycles",
+            "2",
+            "--steps-per-cycle",
+            "16",
+            "--branches",
+            "--out",
+            str(out),
+        ],
+    )
     assert res.exit_code == 0, res.output
     assert (tmp_path / "r-branches.png").stat().st_size > 0
     run = read_run(out)
@@ -106,12 +127,13 @@ def test_roll_oscillation_records_its_nearest_static_branch(tmp_path):
     assert np.all(np.abs(high.branch["map_alpha_deg"] - alpha) <= 0.5)
     assert np.all(high.branch["map_alpha_deg"] == np.rint(alpha))
     n_map = int(np.sum(bm["alpha_deg"] == 18.0))
-    assert n_map >= 2                                     # several static branches at 18 deg
+    assert n_map >= 2  # several static branches at 18 deg
     exact = np.flatnonzero(high.branch["mismatch"] == 0)
     assert exact.size > 0
     for t in exact:
-        row = np.flatnonzero((bm["alpha_deg"] == high.branch["map_alpha_deg"][t])
-                             & (bm["branch"] == high.branch["branch"][t]))
+        row = np.flatnonzero(
+            (bm["alpha_deg"] == high.branch["map_alpha_deg"][t]) & (bm["branch"] == high.branch["branch"][t])
+        )
         assert row.size == 1
         assert bm["stalled_panels"][row[0]] == np.count_nonzero(high.panels["stalled"][t])
         assert high.branch["Cl"][t] == bm["Cl"][row[0]]

@@ -34,12 +34,12 @@ import importlib.util
 import numpy as np
 import pytest
 
-from tunnel.flight.free_flight import flight_state, fly
+from tests.conftest import ROOT
+from tunnel.aero.options import SolverOptions
 from tunnel.config.maneuver import ControlStep, Maneuver
+from tunnel.flight.free_flight import flight_state, fly
 from tunnel.io.toml import load_specimen
 from tunnel.rigs.runs import OscillationParameters, run_oscillation
-from tunnel.aero.options import SolverOptions
-from tests.conftest import ROOT
 
 _spec = importlib.util.spec_from_file_location("build_tables", ROOT / "specimens" / "sections" / "build_tables.py")
 build_tables = importlib.util.module_from_spec(_spec)
@@ -59,8 +59,11 @@ def _perturbed(stem: str, stall_shift: float, cl_max_shift: float):
 
 
 def _damping(specimen):
-    run = run_oscillation(specimen, OscillationParameters(kind="roll-osc", alpha_deg=ALPHA,
-                                                          steps_per_cycle=STEPS_PER_CYCLE), SolverOptions())
+    run = run_oscillation(
+        specimen,
+        OscillationParameters(kind="roll-osc", alpha_deg=ALPHA, steps_per_cycle=STEPS_PER_CYCLE),
+        SolverOptions(),
+    )
     return run.reduction["Clp_plus_Clbetadot_sin_alpha"]
 
 
@@ -68,14 +71,14 @@ def test_basic_wing_autorotates_at_these_angles():
     assert np.all(_damping(load_specimen(ROOT / "specimens" / "basic_wing.toml")) > 0.0)
 
 
-@pytest.mark.parametrize("stall_shift, cl_max_shift", [(-3.0, 0.0), (3.0, 0.0), (0.0, -0.1), (0.0, 0.1),
-                                                       (-3.0, -0.1)])
+@pytest.mark.parametrize("stall_shift, cl_max_shift", [(-3.0, 0.0), (3.0, 0.0), (0.0, -0.1), (0.0, 0.1), (-3.0, -0.1)])
 def test_drooped_wing_stays_damped_under_perturbed_droop(stall_shift, cl_max_shift):
     assert np.all(_damping(_perturbed("drooped_wing", stall_shift, cl_max_shift)) < -0.3)
 
 
-SEEDED = Maneuver(tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=15,
-                  duration=4.0, dt=0.02)
+SEEDED = Maneuver(
+    tail_incidence_deg=-9.0, schedule=(ControlStep(-15.0, event="stall"),), seed_steps=15, duration=4.0, dt=0.02
+)
 
 
 def _flight(specimen):
@@ -88,7 +91,7 @@ def _outboard_wing_panels(specimen):
 
     lat = discretize(specimen)
     wing = np.nonzero(np.asarray(lat.surface) == specimen.surface_index("wing"))[0]
-    return np.concatenate([wing[:2], wing[-2:]])      # two panels per half: the drooped ones
+    return np.concatenate([wing[:2], wing[-2:]])  # two panels per half: the drooped ones
 
 
 def test_basic_airplane_drops_its_right_wing_on_the_coarse_seeded_entry():

@@ -9,24 +9,31 @@ docs/validation.md.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
+from tests.conftest import ROOT
+from tunnel.aero.options import SolverOptions
 from tunnel.io.toml import load_specimen
 from tunnel.rigs.runs import OscillationParameters, StaticParameters, run_oscillation, run_static
-from tunnel.aero.options import SolverOptions
-from tests.conftest import ROOT
 
 SPEC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 ALPHA = np.array([0.0, 10.0])
 
 
 def damping(spec=SPEC, alpha=ALPHA, steps_per_cycle=120, wake_chords=8.0, cycles=3, frequency=0.3, amplitude=15.0):
-    run = run_oscillation(spec, OscillationParameters(kind="roll-osc", alpha_deg=alpha, cycles=cycles,
-                                                      steps_per_cycle=steps_per_cycle, frequency_hz=frequency,
-                                                      amplitude_deg=amplitude),
-                          SolverOptions(wake_chords=wake_chords))
+    run = run_oscillation(
+        spec,
+        OscillationParameters(
+            kind="roll-osc",
+            alpha_deg=alpha,
+            cycles=cycles,
+            steps_per_cycle=steps_per_cycle,
+            frequency_hz=frequency,
+            amplitude_deg=amplitude,
+        ),
+        SolverOptions(wake_chords=wake_chords),
+    )
     assert all(c.attrs["converged"] for c in run.cases)
     return run.reduction["Clp_plus_Clbetadot_sin_alpha"]
 

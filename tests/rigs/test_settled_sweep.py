@@ -9,15 +9,14 @@ it does not move the result); an angle that does not settle is reported.
 
 from __future__ import annotations
 
-
 import numpy as np
 
+from tests.conftest import ROOT
 from tunnel.aero.dynamic_stall import SeparationLag, published_time_constants
-from tunnel.io.toml import load_specimen
 from tunnel.aero.model import build_model
 from tunnel.aero.options import SolverOptions
+from tunnel.io.toml import load_specimen
 from tunnel.rigs.runs import StaticParameters, run_static
-from tests.conftest import ROOT
 
 
 def _spec():
@@ -25,8 +24,11 @@ def _spec():
 
 
 def _settled_sweep(alpha, **options):
-    return run_static(_spec(), StaticParameters(alpha_deg=alpha, direction="up"),
-                      SolverOptions(stall_model="regularised", separation="memory", **options))
+    return run_static(
+        _spec(),
+        StaticParameters(alpha_deg=alpha, direction="up"),
+        SolverOptions(stall_model="regularised", separation="memory", **options),
+    )
 
 
 def test_settled_sweep_is_a_steady_solution_of_the_table():
@@ -42,8 +44,9 @@ def test_settled_sweep_is_a_steady_solution_of_the_table():
     alpha = np.arange(10.0, 23.0, 2.0)
     run = _settled_sweep(alpha)
     below = alpha < 13.0
-    table = run_static(_spec(), StaticParameters(alpha_deg=alpha[below], direction="up"),
-                       SolverOptions(stall_model="regularised"))
+    table = run_static(
+        _spec(), StaticParameters(alpha_deg=alpha[below], direction="up"), SolverOptions(stall_model="regularised")
+    )
     assert all(c.attrs["converged"] for c in run.cases)
     assert np.all(run.reduction["Cl"] == 0.0)
     assert np.max(np.abs(run.reduction["CL"][below] - table.reduction["CL"])) < 1e-9
@@ -56,7 +59,7 @@ def test_settled_sweep_is_a_steady_solution_of_the_table():
         assert abs(again.coefficients["CL"][0] - c.coefficients["CL"][-1]) < 1e-9
         f_st = aero_lag(aero).initial_state(aero.section_index, a_eff)
         assert np.max(np.abs(c.panels["separation"][-1:] - f_st)) < 1e-12
-    assert np.max(run.reduction["CL"]) - run.reduction["CL"][-1] > 0.2      # through the stall
+    assert np.max(run.reduction["CL"]) - run.reduction["CL"][-1] > 0.2  # through the stall
 
 
 def aero_lag(aero):
@@ -100,7 +103,10 @@ def test_settle_at_the_fold_does_not_flip_flop():
     1 - exp(-ds / tau1) = 0.08 of it, and the state settles."""
     spec = _spec().with_uniform_panels(0, 16)
     alpha = np.concatenate([np.arange(0.0, 14.0, 1.0), np.arange(14.0, 15.01, 0.25)])
-    run = run_static(spec, StaticParameters(alpha_deg=alpha, direction="up"),
-                     SolverOptions(stall_model="regularised", separation="memory"))
+    run = run_static(
+        spec,
+        StaticParameters(alpha_deg=alpha, direction="up"),
+        SolverOptions(stall_model="regularised", separation="memory"),
+    )
     assert all(c.attrs["converged"] for c in run.cases)
-    assert run.cases[-1].panels["stalled"][-1].any()             # past the section's stall
+    assert run.cases[-1].panels["stalled"][-1].any()  # past the section's stall

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import ROOT
 from tunnel.io.section_recipe import build_from_recipe
 from tunnel.sections.builder import build_from_airfoil, build_from_polar, cap_stall, viterna_cd_max, viterna_corrigan
 from tunnel.sections.files import read_section_csv
-from tests.conftest import ROOT
 
 TABLE_DIR = ROOT / "specimens" / "sections"
 
@@ -59,13 +59,14 @@ def test_polar_blend_is_c1():
     that the joins fall between 1-deg table points, checked through the pieces' formulas."""
     from tunnel.sections.builder import PolarSide
 
-    side = PolarSide(t_s=15.0, cl_s=1.4, dcl_s=-0.03, cd_s=0.03, dcd_s=0.004, cm_s=-0.05, dcm_s=-0.002,
-                      blend=5.0, cd_max=2.01)
+    side = PolarSide(
+        t_s=15.0, cl_s=1.4, dcl_s=-0.03, cd_s=0.03, dcd_s=0.004, cm_s=-0.05, dcm_s=-0.002, blend=5.0, cd_max=2.01
+    )
     h = 1e-6
     for join in (15.0, 20.0):
         t = np.array([join - 2 * h, join - h, join, join + h, join + 2 * h])
         cl, cd, cm = side.forward(np.maximum(t, 15.0))
-        if join == 15.0:   # left of the start: the polar's tangent line
+        if join == 15.0:  # left of the start: the polar's tangent line
             lin = {"cl": 1.4 + -0.03 * (t - 15.0), "cd": 0.03 + 0.004 * (t - 15.0), "cm": -0.05 - 0.002 * (t - 15.0)}
             for key, v in (("cl", cl), ("cd", cd), ("cm", cm)):
                 v = np.where(t < 15.0, lin[key], v)
@@ -80,7 +81,7 @@ def test_polar_blend_is_c1():
 def test_polar_input_errors():
     with pytest.raises(ValueError, match="increase"):
         build_from_polar(_A[::-1], _CL, _CD, _CM)
-    with pytest.raises(ValueError, match="negative side"):     # does not reach below zero lift
+    with pytest.raises(ValueError, match="negative side"):  # does not reach below zero lift
         build_from_polar(_A[_A > 0], _CL[_A > 0], _CD[_A > 0], _CM[_A > 0])
     with pytest.raises(ValueError, match="at least 4"):
         build_from_polar(_A[:3], _CL[:3], _CD[:3], _CM[:3])
@@ -90,7 +91,7 @@ def test_cap_stall_moves_the_extreme_and_stays_monotone_and_c1():
     """cap_stall: the extreme becomes exactly the measured value at the measured angle; the
     rising branch stays increasing; below the remap start nothing changes."""
     a = np.arange(-10.0, 22.01, 0.25)
-    cl = 1.8 * np.sin(np.radians(5.2 * (a + 3.0)))          # extreme 1.8 at a = 14.3 deg
+    cl = 1.8 * np.sin(np.radians(5.2 * (a + 3.0)))  # extreme 1.8 at a = 14.3 deg
     a2, cl2, done = cap_stall(a, cl, cl_max=1.6, alpha_cl_max=12.0)
     i = int(np.argmax(cl2))
     assert cl2[i] == pytest.approx(1.6, abs=1e-12) and a2[i] == pytest.approx(12.0, abs=0.3)
@@ -109,19 +110,25 @@ def test_cap_stall_moves_the_extreme_and_stays_monotone_and_c1():
         cap_stall(a, cl, cl_max=0.5)
 
 
-@pytest.mark.parametrize("airfoil, slope, alpha_l0, cl_max", [
-    ("64(2)-415", 0.115, -2.8, 1.65),     # Report 824 row (sections.md)
-    ("64(2)-015", 0.112, 0.0, 1.48),
-])
+@pytest.mark.parametrize(
+    "airfoil, slope, alpha_l0, cl_max",
+    [
+        ("64(2)-415", 0.115, -2.8, 1.65),  # Report 824 row (sections.md)
+        ("64(2)-015", 0.112, 0.0, 1.48),
+    ],
+)
 def test_neuralfoil_tables_reproduce_report_824_attached_range(airfoil, slope, alpha_l0, cl_max):
     """NeuralFoil at Re 6e6 (Report 824's summary values are usually quoted near Re 6e6): lift
     slope within 5 % and zero-lift angle within 0.5 deg (the issue's tolerances), from a
     least-squares line through the table's 1-deg points from -4 to 4 deg (inside every section's
     linear range in sections.md).  The distance of cl_max from Report 824's is recorded in the
     header (XFOIL, NeuralFoil's teacher, over-predicts it)."""
-    t = build_from_airfoil(airfoil, 6e6, reference_cl_max=cl_max,
-                           sources={"reynolds": "Report 824 summaries near Re 6e6",
-                                    "reference_cl_max": "Report 824 (sections.md)"})
+    t = build_from_airfoil(
+        airfoil,
+        6e6,
+        reference_cl_max=cl_max,
+        sources={"reynolds": "Report 824 summaries near Re 6e6", "reference_cl_max": "Report 824 (sections.md)"},
+    )
     i = (t.alpha_deg >= -4) & (t.alpha_deg <= 4)
     p = np.polyfit(t.alpha_deg[i], t.cl[i], 1)
     assert p[0] == pytest.approx(slope, rel=0.05)
@@ -154,7 +161,9 @@ def _build(recipe, capsys):
 
 def test_cli_summary_recipe_reproduces_todays_wing_table(tmp_path, capsys):
     """(a) summary values: today's wing inputs in a recipe give today's table, data rows bit for bit."""
-    r = _recipe(tmp_path, """method = "summary"
+    r = _recipe(
+        tmp_path,
+        """method = "summary"
 output = "wing.csv"
 [inputs]
 alpha_l0 = -2.8
@@ -167,7 +176,8 @@ cd_min = 0.008
 stall_drop_deg = 4.0
 [sources]
 cl_max = "NACA Report 824 (sections.md)"
-""")
+""",
+    )
     code, err = _build(r, capsys)
     assert code == 0, err
     assert (tmp_path / "wing.png").stat().st_size > 10_000
@@ -183,7 +193,9 @@ def test_cli_polar_and_airfoil_recipes(tmp_path, capsys):
     rows = "\n".join(f"{a:g},{c:.6f},{d:.6f},{m:.6f}" for a, c, d, m in zip(_A, _CL, _CD, _CM))
     (tmp_path / "polar.csv").write_text("# a made-up polar\nalpha_deg,cl,cd,cm\n" + rows + "\n")
     p = _recipe(tmp_path, 'method = "polar"\n[inputs]\nfile = "polar.csv"\n[sources]\nfile = "a test"\n', "p.toml")
-    a = _recipe(tmp_path, """method = "airfoil"
+    a = _recipe(
+        tmp_path,
+        """method = "airfoil"
 [inputs]
 airfoil = "64(2)-415"
 reynolds = 2.6e6
@@ -191,7 +203,9 @@ cl_max = 1.55
 [sources]
 reynolds = "test"
 cl_max = "test cap"
-""", "a.toml")
+""",
+        "a.toml",
+    )
     for recipe in (p, a):
         code, err = _build(recipe, capsys)
         assert code == 0, err
@@ -208,15 +222,18 @@ cl_max = "test cap"
     assert "a test" in p.with_suffix(".csv").read_text()
 
 
-@pytest.mark.parametrize("text, match", [
-    ('method = "sketch"\n', "method: expected"),
-    ('method = "summary"\n[inputs]\nalpha_l0 = -2.8\n', "inputs.cl_alpha: missing key"),
-    ('method = "summary"\n[inputs]\ncl_maximum = 1\n', "inputs.cl_maximum: unknown input"),
-    ('method = "polar"\n[inputs]\nfile = "none.csv"\n[sources]\nfile = "x"\n', "inputs.file: none.csv"),
-    ('method = "polar"\n[inputs]\nfile = "none.csv"\n', "sources.file: missing"),
-    ('method = "airfoil"\n[inputs]\nairfoil = "no-such-foil"\nreynolds = 1e6\n', "inputs.airfoil"),
-    ('method = [\n', "TOML syntax"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ('method = "sketch"\n', "method: expected"),
+        ('method = "summary"\n[inputs]\nalpha_l0 = -2.8\n', "inputs.cl_alpha: missing key"),
+        ('method = "summary"\n[inputs]\ncl_maximum = 1\n', "inputs.cl_maximum: unknown input"),
+        ('method = "polar"\n[inputs]\nfile = "none.csv"\n[sources]\nfile = "x"\n', "inputs.file: none.csv"),
+        ('method = "polar"\n[inputs]\nfile = "none.csv"\n', "sources.file: missing"),
+        ('method = "airfoil"\n[inputs]\nairfoil = "no-such-foil"\nreynolds = 1e6\n', "inputs.airfoil"),
+        ("method = [\n", "TOML syntax"),
+    ],
+)
 def test_cli_bad_recipe_one_line_exit_2_nothing_written(tmp_path, capsys, text, match):
     r = _recipe(tmp_path, text)
     code, lines = _build(r, capsys)
@@ -230,14 +247,18 @@ def test_cli_bad_recipe_through_the_command_line(tmp_path):
     r = _recipe(tmp_path, 'method = "sketch"\n')
     out = _run("sections", "build", str(r), cwd=tmp_path)
     assert out.returncode == 2 and "Traceback" not in out.stderr
-    assert out.stderr.strip().splitlines() == [f"error: {r}: method: expected 'summary', 'polar' or 'airfoil' "
-                                               "(got 'sketch')"]
+    assert out.stderr.strip().splitlines() == [
+        f"error: {r}: method: expected 'summary', 'polar' or 'airfoil' (got 'sketch')"
+    ]
 
 
 def test_recipe_builder_api_matches_cli_inputs(tmp_path):
-    r = _recipe(tmp_path, 'method = "summary"\naspect_ratio = 6.1\n[inputs]\nalpha_l0 = 0\ncl_alpha = 0.11\n'
-                          'alpha_linear_end = 10\nalpha_cl_max = 14\ncl_max = 1.4\ncm_ac = 0\ncd_min = 0.008\n'
-                          'stall_drop_deg = 4\n')
+    r = _recipe(
+        tmp_path,
+        'method = "summary"\naspect_ratio = 6.1\n[inputs]\nalpha_l0 = 0\ncl_alpha = 0.11\n'
+        "alpha_linear_end = 10\nalpha_cl_max = 14\ncl_max = 1.4\ncm_ac = 0\ncd_min = 0.008\n"
+        "stall_drop_deg = 4\n",
+    )
     t, out = build_from_recipe(r)
     assert out == tmp_path / "r.csv"
     assert t.cd[180 + 90] == pytest.approx(1.11 + 0.018 * 6.1)

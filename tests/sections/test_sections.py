@@ -18,15 +18,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tunnel.sections.builder import (build_section_table, viterna_cd_max, viterna_corrigan,
-                                    viterna_zero_slope_cl)
-from tunnel.sections.tables import GRID_STEP_DEG, Section, SectionSet
-from tunnel.sections.files import read_section_csv, section_from_table, write_section_csv
 from tests.conftest import ROOT
+from tunnel.sections.builder import build_section_table, viterna_cd_max, viterna_corrigan, viterna_zero_slope_cl
+from tunnel.sections.files import read_section_csv, section_from_table, write_section_csv
+from tunnel.sections.tables import GRID_STEP_DEG, Section, SectionSet
 
 TABLE_DIR = ROOT / "specimens" / "sections"
 FILES = ("naca_64_2-415.csv", "naca_65_1-012.csv", "naca_64_2-415_drooped.csv")
-CSV_TOL = 1e-6          # 6 decimals in the files (rounding error <= 5e-7)
+CSV_TOL = 1e-6  # 6 decimals in the files (rounding error <= 5e-7)
 DEG = math.pi / 180.0
 
 
@@ -77,6 +76,7 @@ def _viterna_reference(a_deg, a_s_deg, cl_s, cd_s, cd_max):
 # the committed tables
 # ---------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", FILES)
 def test_tables_cover_full_circle_on_1deg_grid(name):
     """formats.md: a section table covers -180..180 deg; the product's are on a 1-deg grid."""
@@ -84,8 +84,8 @@ def test_tables_cover_full_circle_on_1deg_grid(name):
     assert s.alpha[0] == -math.pi and s.alpha[-1] == math.pi
     np.testing.assert_allclose(np.degrees(s.alpha), np.arange(-180.0, 181.0), atol=1e-12)
     for v in (s.cl, s.cd, s.cm):
-        assert v[0] == v[-1]                       # periodic
-    assert s.cl[0] == 0.0                          # cl(+-180) = 0 (method)
+        assert v[0] == v[-1]  # periodic
+    assert s.cl[0] == 0.0  # cl(+-180) = 0 (method)
     assert np.all(s.cd > 0)
     assert "source" in s.source.lower() and "input cl_max" in s.source
 
@@ -113,8 +113,7 @@ def test_linear_range_reproduces_report_824(basic, tail, drooped):
     The tables are exactly linear there, so only the 6-decimal rounding
     matters: 1e-5 deg on alpha_L0, 1e-4 relative on the slope.
     """
-    for s, a0, slope, end in ((basic, -2.8, 0.115, 8.0), (tail, 0.0, 0.111, 11.0),
-                              (drooped, -2.8, 0.115, 10.0)):
+    for s, a0, slope, end in ((basic, -2.8, 0.115, 8.0), (tail, 0.0, 0.111, 11.0), (drooped, -2.8, 0.115, 10.0)):
         assert math.degrees(s.alpha_zero_lift) == pytest.approx(a0, abs=1e-5)
         a = np.linspace(math.radians(a0) + 0.01, math.radians(end) - 0.02, 50)
         _, dcl, _, _ = s.evaluate(a)
@@ -132,8 +131,11 @@ def test_cl_max_and_its_angle(basic, tail, drooped):
     (PCHIP is shape preserving).
     """
     fine = np.radians(np.arange(-180.0, 180.0, 0.01))
-    for s, a_max, c_max, tol in ((basic, 15.0, 1.65, CSV_TOL), (drooped, 23.0, 1.85, CSV_TOL),
-                                 (tail, 14.5, 1.45, 0.01)):
+    for s, a_max, c_max, tol in (
+        (basic, 15.0, 1.65, CSV_TOL),
+        (drooped, 23.0, 1.85, CSV_TOL),
+        (tail, 14.5, 1.45, 0.01),
+    ):
         assert math.degrees(s.alpha_stall_pos) == pytest.approx(a_max, abs=0.5 if tol > CSV_TOL else 1e-9)
         assert s.cl.max() == pytest.approx(c_max, abs=tol) and s.cl.max() <= c_max + CSV_TOL
         cl, _, _, _ = s.evaluate(fine)
@@ -142,9 +144,14 @@ def test_cl_max_and_its_angle(basic, tail, drooped):
     assert tail.cl.min() == -tail.cl.max()
 
 
-@pytest.mark.parametrize("name, builder, a_s", [("naca_64_2-415.csv", "basic_table", 19.0),
-                                                ("naca_65_1-012.csv", "tail_table", 18.5),
-                                                ("naca_64_2-415_drooped.csv", "drooped_table", 40.0)])
+@pytest.mark.parametrize(
+    "name, builder, a_s",
+    [
+        ("naca_64_2-415.csv", "basic_table", 19.0),
+        ("naca_65_1-012.csv", "tail_table", 18.5),
+        ("naca_64_2-415_drooped.csv", "drooped_table", 40.0),
+    ],
+)
 def test_viterna_corrigan_reproduced(bt, name, builder, a_s):
     """Post-stall to 90 deg follows Viterna & Corrigan (NASA CP-2230; formulas of sections.md),
     started at the end of the stall drop (Cl_s, Cd_s as built) with the 2-D Cd_max = 2.01;
@@ -153,7 +160,7 @@ def test_viterna_corrigan_reproduced(bt, name, builder, a_s):
     inputs = getattr(bt, builder)().inputs
     assert inputs["alpha_cl_max"] + inputs["stall_drop_deg"] == a_s
     cl_s, cd_s = inputs["cl_after_drop"], inputs["cd_after_drop"]
-    assert cd_s == pytest.approx(2.01 * math.sin(math.radians(a_s)) ** 2, rel=1e-14)   # K_d = 0
+    assert cd_s == pytest.approx(2.01 * math.sin(math.radians(a_s)) ** 2, rel=1e-14)  # K_d = 0
     angles = np.array([a for a in (25.0, 30.0, 45.0, 60.0, 75.0, 89.0) if a > a_s])
     cl_ref, cd_ref = _viterna_reference(angles, a_s, cl_s, cd_s, 2.01)
     rows = np.array([_table(s, a) for a in angles])
@@ -185,7 +192,7 @@ def test_reversed_flow_follows_sheldahl_shape(basic):
     k_cl = cl(45)/1.05 plus a ramp vanishing at 180 deg, cd by 2.01/1.80; cl(180) = 0."""
     cl45 = _table(basic, 45.0)[0]
     k_cl = cl45 / 1.05
-    offset = 0.0 - k_cl * 0.09                      # cl(90) = 0 from Viterna-Corrigan
+    offset = 0.0 - k_cl * 0.09  # cl(90) = 0 from Viterna-Corrigan
     for a, s_cl, s_cd in ((135.0, -0.93, 1.085), (150.0, -0.77, 0.575), (170.0, -0.85, 0.14)):
         cl, cd, _ = _table(basic, a)
         # k_cl uses the table's (rounded) cl(45): a few 1e-6
@@ -197,6 +204,7 @@ def test_reversed_flow_follows_sheldahl_shape(basic):
 # ---------------------------------------------------------------------------------------------
 # symmetry, derivative, wrap, determinism
 # ---------------------------------------------------------------------------------------------
+
 
 def test_symmetric_section_exactly_odd_in_table(tail, bt):
     """64(1)-012 (symmetric): cl and cm exactly odd, cd exactly even, bit for bit, cl(0) = 0.0."""
@@ -210,9 +218,25 @@ def test_symmetric_section_exactly_odd_in_table(tail, bt):
 
 def _special_angles():
     rng = np.random.default_rng(7)
-    return np.concatenate((rng.uniform(-math.pi, math.pi, 5000), rng.uniform(-60.0, 60.0, 2000),
-                           [0.0, math.pi, math.pi / 2, 1e-300, 0.25 * DEG, 14.5 * DEG, 2 * math.pi,
-                            3 * math.pi, 1e4, math.nextafter(math.pi, 0.0), math.nextafter(math.pi, 4.0)]))
+    return np.concatenate(
+        (
+            rng.uniform(-math.pi, math.pi, 5000),
+            rng.uniform(-60.0, 60.0, 2000),
+            [
+                0.0,
+                math.pi,
+                math.pi / 2,
+                1e-300,
+                0.25 * DEG,
+                14.5 * DEG,
+                2 * math.pi,
+                3 * math.pi,
+                1e4,
+                math.nextafter(math.pi, 0.0),
+                math.nextafter(math.pi, 4.0),
+            ],
+        )
+    )
 
 
 def test_symmetric_section_exactly_odd_through_evaluate(tail, basic):
@@ -294,8 +318,13 @@ def test_section_set_matches_single_sections_and_is_deterministic(basic, tail, d
         for g, o, al in zip(got, own, alone):
             assert np.array_equal(g[idx == i], o[idx == i]) and np.array_equal(o, al)
     x = 0.3172
-    probes = [np.float64(x), np.full(7, x), np.concatenate((a.ravel()[:101], [x], a.ravel()[101:])),
-              np.full((6, 5), x)[::2, 1::3], np.full(1000, x)]
+    probes = [
+        np.float64(x),
+        np.full(7, x),
+        np.concatenate((a.ravel()[:101], [x], a.ravel()[101:])),
+        np.full((6, 5), x)[::2, 1::3],
+        np.full(1000, x),
+    ]
     ref = tuple(float(v) for v in sset.evaluate(2, x))
     for p in probes:
         res = sset.evaluate(2, p)
@@ -303,8 +332,9 @@ def test_section_set_matches_single_sections_and_is_deterministic(basic, tail, d
         for r, v in zip(ref, res):
             assert np.all(np.asarray(v)[mask] == r)
     # the derived angles are exposed per section
-    np.testing.assert_array_equal(sset.alpha_stall_pos, [basic.alpha_stall_pos, tail.alpha_stall_pos,
-                                                         drooped.alpha_stall_pos])
+    np.testing.assert_array_equal(
+        sset.alpha_stall_pos, [basic.alpha_stall_pos, tail.alpha_stall_pos, drooped.alpha_stall_pos]
+    )
 
 
 def test_section_pickles_without_its_cache(basic):
@@ -335,6 +365,7 @@ def test_section_set_input_checks(basic):
 # stall and deep-stall angles
 # ---------------------------------------------------------------------------------------------
 
+
 def test_stall_and_deep_angles_of_basic_section(basic):
     """Stall at cl_max (15 deg, Report 824); the deep guess at the end of the assumed 4-deg drop
     (19 deg), beyond the stall, with negative dcl/dalpha in between (the region that makes the
@@ -344,13 +375,13 @@ def test_stall_and_deep_angles_of_basic_section(basic):
     a = np.linspace(basic.alpha_stall_pos, basic.alpha_deep_pos, 60)[1:-1]
     assert np.all(basic.evaluate(a)[1] < 0)
     assert basic.alpha_deep_neg < basic.alpha_stall_neg < basic.alpha_zero_lift < basic.alpha_stall_pos
-    assert math.degrees(basic.alpha_stall_neg) == pytest.approx(-20.6, abs=1.0)   # mirror about -2.8
+    assert math.degrees(basic.alpha_stall_neg) == pytest.approx(-20.6, abs=1.0)  # mirror about -2.8
 
 
 def test_deep_angle_fallback():
     """No local minimum within 40 deg after the stall -> stall + 10 deg (Section docstring)."""
     a = np.radians(np.arange(-180.0, 181.0))
-    cl = 0.8 * np.sin(a)                     # maximum at 90 deg, minimum at -90 deg
+    cl = 0.8 * np.sin(a)  # maximum at 90 deg, minimum at -90 deg
     cl[0] = cl[-1] = 0.0
     s = Section("sine", a, cl, np.zeros_like(a), np.zeros_like(a), "source: test")
     assert math.degrees(s.alpha_stall_pos) == pytest.approx(90.0)
@@ -377,7 +408,7 @@ def test_drooped_section_stalls_later(basic, drooped):
     assert np.array_equal(drooped.cl[i], basic.cl[i]) and np.array_equal(drooped.cd[i], basic.cd[i])
     # the negative side is the basic one
     assert drooped.alpha_stall_neg == basic.alpha_stall_neg
-    assert np.array_equal(drooped.cl[:180 - 14], basic.cl[:180 - 14])
+    assert np.array_equal(drooped.cl[: 180 - 14], basic.cl[: 180 - 14])
 
 
 @pytest.mark.parametrize("dstall", [-3.0, 0.0, 3.0])
@@ -393,13 +424,14 @@ def test_drooped_perturbations(bt, basic, dstall, dcl):
     assert s.alpha_stall_pos > basic.alpha_stall_pos
     assert np.abs(np.diff(s.cl)).max() < 0.25
     join = int(23 + dstall + 17)
-    assert np.allclose(s.cl[join + 180:271], basic.cl[join + 180:271], atol=CSV_TOL)
+    assert np.allclose(s.cl[join + 180 : 271], basic.cl[join + 180 : 271], atol=CSV_TOL)
     assert ("PERTURBED" in t.header_lines[0]) == (dstall != 0.0 or dcl != 0.0)
 
 
 # ---------------------------------------------------------------------------------------------
 # the builder and the files
 # ---------------------------------------------------------------------------------------------
+
 
 def test_committed_csvs_are_what_build_tables_generates(bt, tmp_path):
     """Regenerate into tmp_path: the header text is identical and the numbers agree to one unit of
@@ -466,8 +498,17 @@ def test_in_memory_table_equals_its_csv(bt, tmp_path):
 def test_builder_generic_properties():
     """A user's section: periodic, continuous, cl(+-180) = 0, C1 at the join of the rounding,
     linear range exact; the default negative side is the point mirror about alpha_l0."""
-    t = build_section_table(alpha_l0=-2.0, cl_alpha=0.1, alpha_linear_end=9.0, alpha_cl_max=16.0,
-                            cl_max=1.5, cm_ac=-0.05, cd_min=0.007, stall_drop_deg=5.0, aspect_ratio=8.0)
+    t = build_section_table(
+        alpha_l0=-2.0,
+        cl_alpha=0.1,
+        alpha_linear_end=9.0,
+        alpha_cl_max=16.0,
+        cl_max=1.5,
+        cm_ac=-0.05,
+        cd_min=0.007,
+        stall_drop_deg=5.0,
+        aspect_ratio=8.0,
+    )
     assert t.cl[0] == t.cl[-1] == 0.0 and t.cd[0] == t.cd[-1] and t.cm[0] == t.cm[-1]
     assert np.abs(np.diff(t.cl)).max() < 0.25
     i = np.arange(-2, 10) + 180
@@ -481,19 +522,30 @@ def test_builder_generic_properties():
     assert list(frame.columns) == ["alpha_deg", "cl", "cd", "cm"] and len(frame) == 361
 
 
-@pytest.mark.parametrize("change, match", [
-    (dict(cl_max=2.5), "extension"),                       # above the linear lift at 15 deg
-    (dict(cl_max=1.0), "linear lift at the end"),          # below the linear lift at 8 deg
-    (dict(alpha_linear_end=16.0), "end of linear range"),
-    (dict(stall_drop_deg=0.0), "stall_drop_deg"),
-    (dict(cd_min=0.0), "cd_min"),
-    (dict(cl_after_drop=1.9), "after the drop"),
-    (dict(alpha_cl_min=-40.0, cl_min=-1.0), "negative side"),
-    (dict(sources={"cl_maximum": "x"}), "unknown input"),
-])
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (dict(cl_max=2.5), "extension"),  # above the linear lift at 15 deg
+        (dict(cl_max=1.0), "linear lift at the end"),  # below the linear lift at 8 deg
+        (dict(alpha_linear_end=16.0), "end of linear range"),
+        (dict(stall_drop_deg=0.0), "stall_drop_deg"),
+        (dict(cd_min=0.0), "cd_min"),
+        (dict(cl_after_drop=1.9), "after the drop"),
+        (dict(alpha_cl_min=-40.0, cl_min=-1.0), "negative side"),
+        (dict(sources={"cl_maximum": "x"}), "unknown input"),
+    ],
+)
 def test_builder_rejects_bad_inputs(change, match):
-    kw = dict(alpha_l0=-2.8, cl_alpha=0.115, alpha_linear_end=8.0, alpha_cl_max=15.0, cl_max=1.65,
-              cm_ac=-0.07, cd_min=0.008, stall_drop_deg=4.0)
+    kw = dict(
+        alpha_l0=-2.8,
+        cl_alpha=0.115,
+        alpha_linear_end=8.0,
+        alpha_cl_max=15.0,
+        cl_max=1.65,
+        cm_ac=-0.07,
+        cd_min=0.008,
+        stall_drop_deg=4.0,
+    )
     kw.update(change)
     with pytest.raises(ValueError, match=match):
         build_section_table(**kw)
@@ -502,6 +554,7 @@ def test_builder_rejects_bad_inputs(change, match):
 # ---------------------------------------------------------------------------------------------
 # the reader
 # ---------------------------------------------------------------------------------------------
+
 
 def _csv(rows, header="alpha_deg,cl,cd,cm", comments=("# source: a test table",)):
     return "\n".join([*comments, header, *rows]) + "\n"
@@ -512,8 +565,11 @@ def _full_rows(n=361, cd=True, cm=True, bad=None):
     cl = np.sin(np.radians(2 * a)) * 0.9
     rows = []
     for i, x in enumerate(a):
-        cells = [f"{x:g}", f"{cl[i]:.6f}"] + ([f"{0.01 + abs(cl[i]) * 0.1:.6f}"] if cd else []) \
+        cells = (
+            [f"{x:g}", f"{cl[i]:.6f}"]
+            + ([f"{0.01 + abs(cl[i]) * 0.1:.6f}"] if cd else [])
             + (["-0.050000" if abs(x) < 170 else "0.000000"] if cm else [])
+        )
         rows.append(",".join(cells))
     if bad:
         rows = bad(rows)
@@ -522,36 +578,51 @@ def _full_rows(n=361, cd=True, cm=True, bad=None):
 
 def test_reader_accepts_a_good_table_and_defaults_cd_cm(tmp_path):
     p = tmp_path / "ok.csv"
-    p.write_text(_csv(_full_rows(cd=False, cm=False), header="alpha_deg,cl",
-                      comments=("# source: made up for a test", "#second line")))
+    p.write_text(
+        _csv(
+            _full_rows(cd=False, cm=False),
+            header="alpha_deg,cl",
+            comments=("# source: made up for a test", "#second line"),
+        )
+    )
     s = read_section_csv(p, "ok")
     assert s.name == "ok" and np.all(s.cd == 0.0) and np.all(s.cm == 0.0)
     assert s.source == "source: made up for a test\nsecond line"
     assert s.alpha[0] == -math.pi and s.alpha[-1] == math.pi
     with pytest.raises(ValueError):
-        s.cl[3] = 1.0                                     # read-only arrays
+        s.cl[3] = 1.0  # read-only arrays
 
 
-@pytest.mark.parametrize("content, match", [
-    (None, "cannot read table"),
-    (_csv(_full_rows(), header="alpha_deg,cd,cm"), "missing column 'cl'"),
-    (_csv(_full_rows(cd=False, cm=False), header="cl,cd"), "unknown column 'cd'|missing column"),
-    (_csv(_full_rows(cm=False), header="alpha_deg,cl,cdd"), "unknown column 'cdd'"),
-    (_csv(_full_rows(bad=lambda r: r[:5] + ["1.0,abc,0.1,0.0"] + r[6:])), "cannot read 'abc' as a number"),
-    (_csv(_full_rows(bad=lambda r: r[:5] + ["1.0,0.1"] + r[6:])), "2 values for 4 columns"),
-    (_csv(_full_rows(bad=lambda r: r[:5] + [r[4]] + r[6:])), "alpha_deg must increase strictly"),
-    (_csv(_full_rows(bad=lambda r: r[:5] + [r[5].replace("-175", "nan", 1).split(",")[0] + ",0.1,0.1,0"]
-                     + r[6:])), "non-finite"),
-    (_csv(_full_rows(bad=lambda r: r[:7] + ["-173,inf,0.1,0"] + r[8:])), "non-finite value 'inf'"),
-    (_csv([f"{a},{0.1 * a:.4f},0.01,0.0" for a in range(-10, 31)]), r"table covers -10\.\.30 deg, needs -180\.\.180"),
-    (_csv(_full_rows(bad=lambda r: r[:-1])), r"table covers -180\.\.179 deg"),
-    (_csv(_full_rows(bad=lambda r: r[:-1] + ["180,0.5,0.01,0.0"])), "rows at -180 and 180 deg differ"),
-    (_csv(_full_rows(), comments=("# a table",)), "where the numbers come from"),
-    (_csv(_full_rows(), comments=()), "where the numbers come from"),
-    (_csv([], header="alpha_deg,cl"), "only 0 data rows"),
-    ("# source: x\n", "no header line"),
-    (_csv(_full_rows(), header="alpha_deg,cl,cl,cm"), "named twice"),
-])
+@pytest.mark.parametrize(
+    "content, match",
+    [
+        (None, "cannot read table"),
+        (_csv(_full_rows(), header="alpha_deg,cd,cm"), "missing column 'cl'"),
+        (_csv(_full_rows(cd=False, cm=False), header="cl,cd"), "unknown column 'cd'|missing column"),
+        (_csv(_full_rows(cm=False), header="alpha_deg,cl,cdd"), "unknown column 'cdd'"),
+        (_csv(_full_rows(bad=lambda r: r[:5] + ["1.0,abc,0.1,0.0"] + r[6:])), "cannot read 'abc' as a number"),
+        (_csv(_full_rows(bad=lambda r: r[:5] + ["1.0,0.1"] + r[6:])), "2 values for 4 columns"),
+        (_csv(_full_rows(bad=lambda r: r[:5] + [r[4]] + r[6:])), "alpha_deg must increase strictly"),
+        (
+            _csv(
+                _full_rows(bad=lambda r: r[:5] + [r[5].replace("-175", "nan", 1).split(",")[0] + ",0.1,0.1,0"] + r[6:])
+            ),
+            "non-finite",
+        ),
+        (_csv(_full_rows(bad=lambda r: r[:7] + ["-173,inf,0.1,0"] + r[8:])), "non-finite value 'inf'"),
+        (
+            _csv([f"{a},{0.1 * a:.4f},0.01,0.0" for a in range(-10, 31)]),
+            r"table covers -10\.\.30 deg, needs -180\.\.180",
+        ),
+        (_csv(_full_rows(bad=lambda r: r[:-1])), r"table covers -180\.\.179 deg"),
+        (_csv(_full_rows(bad=lambda r: r[:-1] + ["180,0.5,0.01,0.0"])), "rows at -180 and 180 deg differ"),
+        (_csv(_full_rows(), comments=("# a table",)), "where the numbers come from"),
+        (_csv(_full_rows(), comments=()), "where the numbers come from"),
+        (_csv([], header="alpha_deg,cl"), "only 0 data rows"),
+        ("# source: x\n", "no header line"),
+        (_csv(_full_rows(), header="alpha_deg,cl,cl,cm"), "named twice"),
+    ],
+)
 def test_reader_error_messages(tmp_path, content, match):
     """Each bad input gives a one-line ValueError that does not contain the path."""
     p = tmp_path / "bad_table.csv"
@@ -586,8 +657,7 @@ def test_section_validation():
 
 def test_import_loads_numpy_only():
     """conventions.md: kernels import nothing heavier than numpy (scipy only when a SectionSet is built)."""
-    code = ("import sys, tunnel.sections.tables; "
-            "print(any(m.split('.')[0] in ('scipy', 'pandas') for m in sys.modules))")
+    code = "import sys, tunnel.sections.tables; print(any(m.split('.')[0] in ('scipy', 'pandas') for m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert out.stdout.strip() == "False"
 

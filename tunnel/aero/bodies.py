@@ -102,7 +102,6 @@ class Body:
         return float(np.sum(0.5 * (d[1:] + d[:-1]) * -np.diff(self.x)))
 
 
-
 def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_center: np.ndarray):
     """Force and moment (body axes, about ``moment_center``) of the bodies, shape (C, 3) each.
 
@@ -114,20 +113,22 @@ def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_
     moment = np.zeros((C, 3))
     rho = np.broadcast_to(np.asarray(density, dtype=float), (C,))[:, None]
     for b in bodies:
-        pts = np.stack([b.x, np.full_like(b.x, b.y), np.full_like(b.x, b.z)], axis=1)     # (m, 3)
-        w = -(velocity[:, None, :] + cross(np.broadcast_to(rates[:, None, :], (C,) + pts.shape),
-                                            np.broadcast_to(pts, (C,) + pts.shape)))      # (C, m, 3)
-        u = -w[..., 0]                                # axial flow, nose -> tail positive
+        pts = np.stack([b.x, np.full_like(b.x, b.y), np.full_like(b.x, b.z)], axis=1)  # (m, 3)
+        w = -(
+            velocity[:, None, :]
+            + cross(np.broadcast_to(rates[:, None, :], (C,) + pts.shape), np.broadcast_to(pts, (C,) + pts.shape))
+        )  # (C, m, 3)
+        u = -w[..., 0]  # axial flow, nose -> tail positive
         wc = w.copy()
-        wc[..., 0] = 0.0                              # crossflow
+        wc[..., 0] = 0.0  # crossflow
         wc_mag = np.sqrt(wc[..., 1] ** 2 + wc[..., 2] ** 2)
         A = b.area
-        ds = -np.diff(b.x)                            # element lengths (> 0)
-        mid = 0.5 * (pts[1:] + pts[:-1])              # element midpoints
+        ds = -np.diff(b.x)  # element lengths (> 0)
+        mid = 0.5 * (pts[1:] + pts[:-1])  # element midpoints
         # slender body: rho u d(A W_c)/ds integrated over each element -> rho u_mid [A W_c]
         AW = A[None, :, None] * wc
         u_mid = 0.5 * (u[:, 1:] + u[:, :-1])
-        f_pot = rho[..., None] * u_mid[..., None] * (AW[:, 1:] - AW[:, :-1])             # (C, m-1, 3)
+        f_pot = rho[..., None] * u_mid[..., None] * (AW[:, 1:] - AW[:, :-1])  # (C, m-1, 3)
         # viscous crossflow on each element, trapezoidal in r w_c W_c
         g = (b.radius[None, :] * wc_mag)[..., None] * wc
         f_visc = rho[..., None] * b.eta * b.cd_c * 0.5 * (g[:, 1:] + g[:, :-1]) * ds[None, :, None]

@@ -158,8 +158,10 @@ class KirchhoffSections:
         self.cl_alpha = np.array([float(sections.evaluate(i, a0[i])[1]) for i in range(n)])
         if np.any(self.cl_alpha <= 0.0):
             i = int(np.flatnonzero(self.cl_alpha <= 0.0)[0])
-            raise ValueError(f"section {sections.names[i]!r}: lift slope at zero lift is not positive "
-                             f"({self.cl_alpha[i]:g} /rad); Kirchhoff's separation point needs an attached range")
+            raise ValueError(
+                f"section {sections.names[i]!r}: lift slope at zero lift is not positive "
+                f"({self.cl_alpha[i]:g} /rad); Kirchhoff's separation point needs an attached range"
+            )
 
     def static(self, index, alpha) -> StaticSeparation:
         """f_st, its slope, the table's cl and slope, and delta and its slope at the angles
@@ -174,7 +176,7 @@ class KirchhoffSections:
         cl, dcl, _, _ = self.sections.evaluate(index, alpha)
         a0 = self.alpha_0[index]
         cla = self.cl_alpha[index]
-        x = (alpha - a0 + math.pi) % (2.0 * math.pi) - math.pi      # alpha - alpha_0, wrapped
+        x = (alpha - a0 + math.pi) % (2.0 * math.pi) - math.pi  # alpha - alpha_0, wrapped
         forward = np.abs(x) <= 0.5 * math.pi
         cl_inv = cla * x
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -189,7 +191,7 @@ class KirchhoffSections:
         dq = np.where(mid, dr / sr, 0.0)
         f = np.where(full, 1.0, np.where(mid, q * q, 0.0))
         df = np.where(mid, 2.0 * q * dq, 0.0)
-        g = (3.0 + q) / (4.0 * (1.0 + q))                 # (cl_inv - cl_fs) / cl_inv on the mid range
+        g = (3.0 + q) / (4.0 * (1.0 + q))  # (cl_inv - cl_fs) / cl_inv on the mid range
         dg = -1.0 / (2.0 * (1.0 + q) ** 2)
         delta = np.where(full, 0.5 * cl_inv, np.where(mid, cl_inv * g, cl_inv - cl))
         ddelta = np.where(full, 0.5 * cla, np.where(mid, cla * g + cl_inv * dg * dq, cla - dcl))
@@ -246,7 +248,7 @@ class SeparationLag:
         alpha_old = np.asarray(alpha_old, dtype=float)
         alpha_new = np.asarray(alpha_new, dtype=float)
         ds = np.asarray(ds, dtype=float)
-        if tau2 > 0.0:      # the input's angles at the step's two ends
+        if tau2 > 0.0:  # the input's angles at the step's two ends
             rate = (alpha_new - alpha_old) / ds
             alpha_old, alpha_new = alpha_old - tau2 * rate, alpha_new - tau2 * rate
         c = tau2 / ds
@@ -329,14 +331,22 @@ class StepMemory:
     spread: object = None
 
     def section_lift(self, alpha_new, sel=slice(None), matrix: bool = False):
-        return self.lag.section_lift(self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel],
-                                     self.spread, matrix)
+        return self.lag.section_lift(
+            self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel], self.spread, matrix
+        )
 
     def advance(self, alpha_new) -> np.ndarray:
         """The separation point at the step's end, at the angles ``alpha_new`` of every case."""
         return self.lag.step(self.index, self.f_old, self.alpha_old, alpha_new, self.ds, self.spread)[0]
 
-    def take(self, rows) -> "StepMemory":
+    def take(self, rows) -> StepMemory:
         """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
-        return StepMemory(self.lag, self.index, self.f_old[rows], self.alpha_old[rows], self.ds[rows],
-                          None if self.mu is None else self.mu[rows], self.spread)
+        return StepMemory(
+            self.lag,
+            self.index,
+            self.f_old[rows],
+            self.alpha_old[rows],
+            self.ds[rows],
+            None if self.mu is None else self.mu[rows],
+            self.spread,
+        )

@@ -145,8 +145,13 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
             # left half, tip -> root: mirror of the right half, reversed, head/tail swapped
             la, lb = (b * MIRROR)[::-1], (a * MIRROR)[::-1]
             lc, ls, ln = (cdir * MIRROR)[::-1], (-sdir * MIRROR)[::-1], (nrm * MIRROR)[::-1]
-            parts = (np.vstack([la, a]), np.vstack([lb, b]), np.vstack([lc, cdir]),
-                     np.vstack([ls, sdir]), np.vstack([ln, nrm]))
+            parts = (
+                np.vstack([la, a]),
+                np.vstack([lb, b]),
+                np.vstack([lc, cdir]),
+                np.vstack([ls, sdir]),
+                np.vstack([ln, nrm]),
+            )
         else:
             parts = _half_panels(surf, chords)
         for key, arr in zip(("a", "b", "chord_dir", "span_dir", "normal"), parts):
@@ -172,10 +177,24 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     left = idx[(mirror >= 0) & (mirror != idx) & (mid[:, 1] < 0)]
     pairs = np.stack([left, mirror[left]], axis=1) if len(left) else np.zeros((0, 2), int)
     return Lattice(
-        a=a, b=b, control=control, midpoint=mid, trailing_a=te_a, trailing_b=te_b,
-        chord_dir=cdir, span_dir=sdir, normal=nrm, chord=chord, width=width,
-        section=section, surface=surface, mirror=mirror, pairs=pairs,
-        in_plane=in_plane, lone=lone, section_names=names,
+        a=a,
+        b=b,
+        control=control,
+        midpoint=mid,
+        trailing_a=te_a,
+        trailing_b=te_b,
+        chord_dir=cdir,
+        span_dir=sdir,
+        normal=nrm,
+        chord=chord,
+        width=width,
+        section=section,
+        surface=surface,
+        mirror=mirror,
+        pairs=pairs,
+        in_plane=in_plane,
+        lone=lone,
+        section_names=names,
         surface_names=tuple(s.name for s in specimen.surfaces),
         surface_kinds=tuple(s.kind for s in specimen.surfaces),
     )
@@ -191,8 +210,13 @@ def mirror_map(a, b, control, chord, section) -> np.ndarray:
     ma, mb, mc = a * MIRROR, b * MIRROR, control * MIRROR
 
     def key(p, q, r, i):
-        return ((p[i] + 0.0).tobytes(), (q[i] + 0.0).tobytes(), (r[i] + 0.0).tobytes(), float(chord[i]),
-                int(section[i]))
+        return (
+            (p[i] + 0.0).tobytes(),
+            (q[i] + 0.0).tobytes(),
+            (r[i] + 0.0).tobytes(),
+            float(chord[i]),
+            int(section[i]),
+        )
 
     first: dict = {}
     for i in range(n):

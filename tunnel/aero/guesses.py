@@ -73,8 +73,13 @@ def guess(model, previous, alpha_kin, speed: np.ndarray, asymmetric: bool = Fals
     would start Newton far from it (docs/theory.md section 2).
     """
     lag = model.separation_lag
-    if (previous is not None and previous.separation is not None and lag is not None
-            and lag.constants.tau1 > 0.0 and not asymmetric):
+    if (
+        previous is not None
+        and previous.separation is not None
+        and lag is not None
+        and lag.constants.tau1 > 0.0
+        and not asymmetric
+    ):
         return previous.solution.alpha_eff.copy(), previous.solution.circulation.copy()
     if previous is None:
         if isinstance(alpha_kin, Pose):

@@ -44,8 +44,9 @@ FOUR_PI = 4.0 * np.pi
 ON_LINE_SIN2 = 1e-16
 
 
-def segment_velocity(points: np.ndarray, starts: np.ndarray, ends: np.ndarray,
-                     core_radius: np.ndarray | float) -> np.ndarray:
+def segment_velocity(
+    points: np.ndarray, starts: np.ndarray, ends: np.ndarray, core_radius: np.ndarray | float
+) -> np.ndarray:
     """Velocity induced per unit circulation by straight vortex segments.
 
     Parameters
@@ -80,8 +81,9 @@ def segment_velocity(points: np.ndarray, starts: np.ndarray, ends: np.ndarray,
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         f = dot / den
         on_line = csq <= ON_LINE_SIN2 * (r1sq * r2sq)
-        out = np.stack([np.where(on_line, 0.0, cx * f), np.where(on_line, 0.0, cy * f),
-                        np.where(on_line, 0.0, cz * f)], axis=-1)
+        out = np.stack(
+            [np.where(on_line, 0.0, cx * f), np.where(on_line, 0.0, cy * f), np.where(on_line, 0.0, cz * f)], axis=-1
+        )
     return out
 
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from tunnel.aero import kernels
-from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
 from tunnel.aero.wake import CLOSURE_LENGTH_SPANS, WakeState, flight_direction, shedding_line, wake_rings
+from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
 
 
 def bound_rings(model, pose: Pose, shed: np.ndarray) -> np.ndarray:
@@ -57,8 +57,7 @@ def wake_velocity(model, points, corners, strength):
 
     Mirror pairs summed first, then rows in order (`tunnel.aero.kernels.wake_velocity_sum`,
     compiled or numpy)."""
-    return kernels.wake_velocity_sum(points, corners, strength, model.core, model.lattice.pairs,
-                                     model.system.singles)
+    return kernels.wake_velocity_sum(points, corners, strength, model.core, model.lattice.pairs, model.system.singles)
 
 
 def kinematic_velocity(model, pose: Pose) -> np.ndarray:
@@ -78,20 +77,28 @@ def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float,
     C = pose.rotation.shape[0]
     n = model.lattice.n_panels
     flight_dir = flight_direction(pose, speed)
-    if compiled is not None:       # the same operations as below, in one compiled call
+    if compiled is not None:  # the same operations as below, in one compiled call
         points_in, kin, shed, bound = compiled.step_geometry(
-            pose.rotation, pose.position, pose.velocity, pose.rates, model.points, model.trailing_edge,
-            model.bound_a, model.bound_b, float(dt))
+            pose.rotation,
+            pose.position,
+            pose.velocity,
+            pose.rates,
+            model.points,
+            model.trailing_edge,
+            model.bound_a,
+            model.bound_b,
+            float(dt),
+        )
     else:
         shed = shedding_line(model, pose, dt)
-        points_in = inertial_points(pose, model.points)             # (C, 2n, 3)
+        points_in = inertial_points(pose, model.points)  # (C, 2n, 3)
         bound = bound_rings(model, pose, shed)
         kin = kinematic_velocity(model, pose)
     corners, strength = wake_rings(model, wake, shed, flight_dir)
-    A = bound_field(model, points_in, bound)                       # (C, 2n, n, 3)
+    A = bound_field(model, points_in, bound)  # (C, 2n, n, 3)
     if steady:
         if corners.shape[1]:
-            unit = ring_field(model, points_in, corners)           # (C, 2n, R, n, 3)
+            unit = ring_field(model, points_in, corners)  # (C, 2n, R, n, 3)
             acc = A
             for r in range(unit.shape[2]):
                 acc = acc + unit[:, :, r]
@@ -105,8 +112,9 @@ def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float,
     return kin, shed, A_body, kin + w_body
 
 
-def induce_fused(model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed,
-                 steady: bool):
+def induce_fused(
+    model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool
+):
     """Geometry, induction and the first Newton pass of every case in one compiled
     call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
     and the Newton state for `lifting_line.resume`."""
@@ -115,25 +123,55 @@ def induce_fused(model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_
     P = 2 * n
     nodes = wake.nodes
     closure = bool(wake.closed and model.options.far_wake == "closure")
-    ring_rows = 2 + nodes.shape[1] + closure       # chord and near-wake rings, rows, closure
-    parallel = kernels.parallel_worth(C * P * ring_rows * n, kernels.STEP_PARALLEL_WORK
-                                      if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW)
+    ring_rows = 2 + nodes.shape[1] + closure  # chord and near-wake rings, rows, closure
+    parallel = kernels.parallel_worth(
+        C * P * ring_rows * n,
+        kernels.STEP_PARALLEL_WORK if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW,
+    )
     fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial
     f64 = np.ascontiguousarray
     o = model.options
-    out = fn(f64(pose.rotation, dtype=float), f64(pose.position, dtype=float), f64(pose.velocity, dtype=float),
-             f64(pose.rates, dtype=float), speed, model.points, model.trailing_edge, model.bound_a, model.bound_b,
-             float(dt), f64(nodes, dtype=float), f64(wake.strength, dtype=float), closure,
-             CLOSURE_LENGTH_SPANS * model.reference_span, model.core, model.pairs, model.singles, bool(steady),
-             f64(alpha_guess, dtype=float), f64(gamma_guess, dtype=float), model.chord, model.chord_dir,
-             model.normal, model.section_index, model.sections.rows, model.table_points, model.table_step,
-             system.basis, system.basis_inv, float(o.tolerance), int(o.max_newton), *model.smoothing)
+    out = fn(
+        f64(pose.rotation, dtype=float),
+        f64(pose.position, dtype=float),
+        f64(pose.velocity, dtype=float),
+        f64(pose.rates, dtype=float),
+        speed,
+        model.points,
+        model.trailing_edge,
+        model.bound_a,
+        model.bound_b,
+        float(dt),
+        f64(nodes, dtype=float),
+        f64(wake.strength, dtype=float),
+        closure,
+        CLOSURE_LENGTH_SPANS * model.reference_span,
+        model.core,
+        model.pairs,
+        model.singles,
+        bool(steady),
+        f64(alpha_guess, dtype=float),
+        f64(gamma_guess, dtype=float),
+        model.chord,
+        model.chord_dir,
+        model.normal,
+        model.section_index,
+        model.sections.rows,
+        model.table_points,
+        model.table_step,
+        system.basis,
+        system.basis_inv,
+        float(o.tolerance),
+        int(o.max_newton),
+        *model.smoothing,
+    )
     kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
-def induce(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool,
-           fused: bool = True):
+def induce(
+    model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool, fused: bool = True
+):
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
@@ -144,5 +182,5 @@ def induce(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_gue
         try:
             return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
         except np.linalg.LinAlgError:
-            pass      # a singular Jacobian: the step again call by call, which handles it
+            pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

@@ -59,10 +59,19 @@ import numpy as np
 from tunnel.aero.blas import one_blas_thread
 from tunnel.aero.induction import mirror_sum
 from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
-from tunnel.aero.stall_model import (STALL_MODELS, SMOOTHING_K, SeparationSpread, smoothing_arguments,
-                                smoothing_coefficient, spanwise_neighbours, spread_lift, stall_points)
+from tunnel.aero.stall_model import (
+    SMOOTHING_K,
+    STALL_MODELS,
+    SeparationSpread,
+    smoothing_arguments,
+    smoothing_coefficient,
+    spanwise_neighbours,
+    spread_lift,
+    stall_points,
+)
 
 TWO_PI = 2.0 * np.pi
+
 
 @dataclass(frozen=True)
 class LiftingLineSolution:
@@ -122,17 +131,22 @@ class PanelSystem:
     spread: SeparationSpread | None = None
 
     @classmethod
-    def build(cls, lattice, sections, stall_model: str = "paper") -> "PanelSystem":
+    def build(cls, lattice, sections, stall_model: str = "paper") -> PanelSystem:
         if stall_model not in STALL_MODELS:
             raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
         n = lattice.n_panels
         rows = []
         for left, right in lattice.pairs:
-            s = np.zeros(n); s[left] = 1.0; s[right] = 1.0
-            d = np.zeros(n); d[left] = 1.0; d[right] = -1.0
+            s = np.zeros(n)
+            s[left] = 1.0
+            s[right] = 1.0
+            d = np.zeros(n)
+            d[left] = 1.0
+            d[right] = -1.0
             rows += [s, d]
         for i in np.concatenate([lattice.in_plane, lattice.lone]).astype(int):
-            e = np.zeros(n); e[i] = 1.0
+            e = np.zeros(n)
+            e[i] = 1.0
             rows.append(e)
         t = np.array(rows)
         basis = np.zeros((2 * n, 2 * n))
@@ -143,9 +157,23 @@ class PanelSystem:
         k = SMOOTHING_K if stall_model == "regularised" else 0.0
         stall = stall_points(sections, lattice.section)
         spread = SeparationSpread(lattice, sections, stall) if stall_model == "spread" else None
-        return cls(lattice.chord_dir, lattice.normal, lattice.chord, lattice.section, sections,
-                   lattice.pairs, singles, basis, np.linalg.inv(basis), k,
-                   np.ascontiguousarray(lattice.chord * lattice.chord), neighbour, coef, stall, spread)
+        return cls(
+            lattice.chord_dir,
+            lattice.normal,
+            lattice.chord,
+            lattice.section,
+            sections,
+            lattice.pairs,
+            singles,
+            basis,
+            np.linalg.inv(basis),
+            k,
+            np.ascontiguousarray(lattice.chord * lattice.chord),
+            neighbour,
+            coef,
+            stall,
+            spread,
+        )
 
 
 def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -161,14 +189,14 @@ class Evaluator:
 
     def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
         self.s = system
-        self.v_fixed = v_fixed          # (C, n, 3)
-        self.A = influence              # (C, n, n, 3)
-        self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]   # Gamma = scale * g
+        self.v_fixed = v_fixed  # (C, n, 3)
+        self.A = influence  # (C, n, n, 3)
+        self.scale = 0.5 * system.chord[None, :] * v_ref[:, None]  # Gamma = scale * g
         self.v_ref = v_ref
-        self.memory = memory            # tunnel.aero.dynamic_stall.StepMemory, or None: the table
+        self.memory = memory  # tunnel.aero.dynamic_stall.StepMemory, or None: the table
         if regime is not None and (system.spread is None or memory is not None):
             raise ValueError("regime: only for the spread stall model without memory")
-        self.regime = regime            # (C, n) the spread model's stall sides held fixed, or None
+        self.regime = regime  # (C, n) the spread model's stall sides held fixed, or None
 
     def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
@@ -238,15 +266,14 @@ class Evaluator:
         if not on.any():
             return f1, own
         term = mu * self.second_difference(gamma) / self.scale[sel]
-        return (np.where(on, f1 - term, f1),
-                np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
+        return (np.where(on, f1 - term, f1), np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
 
     def jacobian(self, aux, sel=slice(None), alpha=None):
         s = self.s
         V, uc, un, vn, cl, dcl, gamma = aux
         A = self.A[sel]
-        ac = -_dot3(A, s.chord_dir[None, :, None, :])        # d uc_i / d Gamma_j
-        an = _dot3(A, s.normal[None, :, None, :])            # d un_i / d Gamma_j
+        ac = -_dot3(A, s.chord_dir[None, :, None, :])  # d uc_i / d Gamma_j
+        an = _dot3(A, s.normal[None, :, None, :])  # d un_i / d Gamma_j
         sc = self.scale[sel][:, None, :]
         dvn = (uc[..., None] * ac + un[..., None] * an) / vn[..., None] * sc
         datan = (uc[..., None] * an - un[..., None] * ac) / (vn * vn)[..., None] * sc
@@ -260,10 +287,13 @@ class Evaluator:
         J[:, n:, n:] = eye * (1.0 - dcl / TWO_PI)[..., None]
         if s.smoothing > 0.0:
             self._smoothing_jacobian(J, cl, dcl, gamma, vn, dvn, alpha, sel)
-        if s.spread is not None:        # the section lift depends on every panel's angle
-            D = (spread_lift(s, alpha, matrix=True, regime=self._held(sel)) if self.memory is None
-                 else self.memory.section_lift(alpha, sel, matrix=True))[1]
-            J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]      # the paper's order on the diagonal
+        if s.spread is not None:  # the section lift depends on every panel's angle
+            D = (
+                spread_lift(s, alpha, matrix=True, regime=self._held(sel))
+                if self.memory is None
+                else self.memory.section_lift(alpha, sel, matrix=True)
+            )[1]
+            J[:, :n, n:] = (-vn)[..., None] * D / vref[..., None]  # the paper's order on the diagonal
             J[:, n:, n:] = eye - D / TWO_PI
         return J
 
@@ -272,7 +302,7 @@ class Evaluator:
         induced angle t v_ref / (2 pi |V_N|), in F2; d/dg through the second difference
         (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
-        mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)     # (C, n)
+        mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)  # (C, n)
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -283,7 +313,7 @@ class Evaluator:
         cf = s.neighbour_coef
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
-            q = vref[c] / (TWO_PI * vn[c, i])              # d(own angle) / dt
+            q = vref[c] / (TWO_PI * vn[c, i])  # d(own angle) / dt
             t = m * D[c, i] / scale[c, i]
             J[c, n + i, :n] += (t * q / vn[c, i]) * dvn[c, i]
             for side in range(2):
@@ -291,7 +321,7 @@ class Evaluator:
                 if j >= 0:
                     J[c, i, j] -= m * cf[i, side] * scale[c, j] / scale[c, i]
                     J[c, n + i, j] -= q * m * cf[i, side] * scale[c, j] / scale[c, i]
-            J[c, i, i] += m * (cf[i, 0] + cf[i, 1])       # the sides' sum: the same bits either way round
+            J[c, i, i] += m * (cf[i, 0] + cf[i, 1])  # the sides' sum: the same bits either way round
             J[c, n + i, i] += q * m * (cf[i, 0] + cf[i, 1])
             J[c, i, n + i] -= dmu[c, i] * D[c, i] / scale[c, i]
             J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
@@ -301,10 +331,21 @@ def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
 
-def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray,
-          alpha_guess: np.ndarray, gamma_guess: np.ndarray, *, tolerance: float = 1e-10,
-          max_newton: int = 30, max_relaxation: int = 400, relaxation: float = 0.15,
-          memory=None, regime=None) -> LiftingLineSolution:
+def solve(
+    system: PanelSystem,
+    v_fixed: np.ndarray,
+    influence: np.ndarray,
+    v_ref: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    *,
+    tolerance: float = 1e-10,
+    max_newton: int = 30,
+    max_relaxation: int = 400,
+    relaxation: float = 0.15,
+    memory=None,
+    regime=None,
+) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
     Parameters
@@ -330,18 +371,42 @@ def solve(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
     """
     with one_blas_thread():
-        return _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton,
-                      max_relaxation, relaxation, memory, regime)
+        return _solve(
+            system,
+            v_fixed,
+            influence,
+            v_ref,
+            alpha_guess,
+            gamma_guess,
+            tolerance,
+            max_newton,
+            max_relaxation,
+            relaxation,
+            memory,
+            regime,
+        )
 
 
-def _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, tolerance, max_newton, max_relaxation,
-           relaxation, memory, regime) -> LiftingLineSolution:
+def _solve(
+    system,
+    v_fixed,
+    influence,
+    v_ref,
+    alpha_guess,
+    gamma_guess,
+    tolerance,
+    max_newton,
+    max_relaxation,
+    relaxation,
+    memory,
+    regime,
+) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled() is not None and memory is None and system.spread is None:   # the compiled Newton evaluates it
+    if compiled() is not None and memory is None and system.spread is None:  # the compiled Newton evaluates it
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -352,9 +417,25 @@ def _solve(system, v_fixed, influence, v_ref, alpha_guess, gamma_guess, toleranc
     return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None)
 
 
-def resume(system: PanelSystem, v_fixed: np.ndarray, influence: np.ndarray, v_ref: np.ndarray, g, alpha, V, cl,
-           dcl, gamma, res, iterations, *, tolerance: float = 1e-10, max_newton: int = 30, max_relaxation: int = 400,
-           relaxation: float = 0.15) -> LiftingLineSolution:
+def resume(
+    system: PanelSystem,
+    v_fixed: np.ndarray,
+    influence: np.ndarray,
+    v_ref: np.ndarray,
+    g,
+    alpha,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    *,
+    tolerance: float = 1e-10,
+    max_newton: int = 30,
+    max_relaxation: int = 400,
+    relaxation: float = 0.15,
+) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
@@ -416,14 +497,40 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
     its = iterations.astype(np.int64)
     secs = system.sections
     n = alpha.shape[1]
-    batch = compiled.newton_batch if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK) \
+    batch = (
+        compiled.newton_batch
+        if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK)
         else compiled.newton_batch_serial
+    )
     batch(
-        g, alpha, np.ascontiguousarray(ev.v_fixed), np.ascontiguousarray(ev.A), system.chord_dir,
-        system.normal, system.section.astype(np.int64), secs.rows, sec.TABLE_POINTS, sec.TABLE_STEP,
-        np.ascontiguousarray(ev.scale), ev.v_ref, system.pairs.astype(np.int64), system.singles.astype(np.int64),
-        system.basis, system.basis_inv, float(tolerance), int(budget), active, V, cl, dcl, gamma, res, its, stuck,
-        *smoothing_arguments(system))
+        g,
+        alpha,
+        np.ascontiguousarray(ev.v_fixed),
+        np.ascontiguousarray(ev.A),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        secs.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale),
+        ev.v_ref,
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+        system.basis,
+        system.basis_inv,
+        float(tolerance),
+        int(budget),
+        active,
+        V,
+        cl,
+        dcl,
+        gamma,
+        res,
+        its,
+        stuck,
+        *smoothing_arguments(system),
+    )
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
 

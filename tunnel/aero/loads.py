@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from tunnel.aero import kernels
-from tunnel.frames import cross
 from tunnel.aero.induction import mirror_sum
+from tunnel.frames import cross
 
 #: The force and moment coefficients every step gives, wind axes for the forces.
 COEFFICIENT_NAMES = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
@@ -25,7 +25,7 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     gamma = sol.circulation
     singles = model.system.singles
     V = v_fixed_mid + mirror_sum(A_mid * gamma[:, None, :, None], 2, lat.pairs, singles)
-    seg = model.bound_b - model.bound_a                             # (n, 3)
+    seg = model.bound_b - model.bound_a  # (n, 3)
     f_kj = density * gamma[..., None] * cross(V, np.broadcast_to(seg, V.shape))
     Vc = sol.velocity
     uc = -(Vc[..., 0] * lat.chord_dir[:, 0] + Vc[..., 1] * lat.chord_dir[:, 1] + Vc[..., 2] * lat.chord_dir[:, 2])
@@ -34,7 +34,7 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
     qa = 0.5 * density * vn2 * lat.chord * lat.width
     vn = np.sqrt(vn2)[..., None]
-    drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn   # along the local flow
+    drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn  # along the local flow
     f_drag = (qa * cd)[..., None] * drag_dir
     f = f_kj + f_drag
     r = np.broadcast_to(lat.midpoint - model.moment_center, f.shape)
@@ -44,7 +44,7 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
         m = m + (qa * lat.chord * cm)[..., None] * pitch_axis
     force = mirror_sum(f, 1, lat.pairs, singles)
     moment = mirror_sum(m, 1, lat.pairs, singles)
-    if model.bodies:                  # fuselage: no circulation, its own loads (tunnel.aero.bodies)
+    if model.bodies:  # fuselage: no circulation, its own loads (tunnel.aero.bodies)
         from tunnel.aero.bodies import body_loads
 
         f_b, m_b = body_loads(model.bodies, pose.velocity, pose.rates, density, model.moment_center)

@@ -65,37 +65,37 @@ class Model:
     """
 
     lattice: Lattice
-    sections: object                      # tunnel.sections.tables.SectionSet, one table per lattice.section index
+    sections: object  # tunnel.sections.tables.SectionSet, one table per lattice.section index
     system: lifting_line.PanelSystem
     reference_area: float
     reference_span: float
     reference_chord: float
     moment_center: np.ndarray
-    core: np.ndarray                      # (n,) core radius of each panel's rings [length]
+    core: np.ndarray  # (n,) core radius of each panel's rings [length]
     options: SolverOptions
-    section_moment: bool = True           # include the sections' cm in the loads
-    reynolds_info: dict | None = None     # per panel Re and table, for Reynolds-indexed sections
-    bodies: tuple = ()                    # tunnel.aero.bodies.Body: slender-body + crossflow loads
-    separation_lag: object = None         # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
-    stall_pos: np.ndarray = field(init=False)    # (n,) each panel's positive and negative stall angles
+    section_moment: bool = True  # include the sections' cm in the loads
+    reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
+    bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
+    separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
+    stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
-    deep_pos: np.ndarray = field(init=False)     # (n,) angles well past the stall (the stalled guess)
+    deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
     deep_neg: np.ndarray = field(init=False)
-    points: np.ndarray = field(init=False)       # (2n, 3) control points, then midpoints
+    points: np.ndarray = field(init=False)  # (2n, 3) control points, then midpoints
     trailing_edge: np.ndarray = field(init=False)  # (n, 2, 3) trailing-edge points behind a and b
-    bound_a: np.ndarray = field(init=False)      # (n, 3) bound-vortex ends
+    bound_a: np.ndarray = field(init=False)  # (n, 3) bound-vortex ends
     bound_b: np.ndarray = field(init=False)
-    pairs: np.ndarray = field(init=False)        # (P, 2) int64 mirror pairs of panels
-    singles: np.ndarray = field(init=False)      # int64 panels without a mirror image
+    pairs: np.ndarray = field(init=False)  # (P, 2) int64 mirror pairs of panels
+    singles: np.ndarray = field(init=False)  # int64 panels without a mirror image
     section_index: np.ndarray = field(init=False)  # (n,) int64 table of each panel
     chord: np.ndarray = field(init=False)
     chord_dir: np.ndarray = field(init=False)
     normal: np.ndarray = field(init=False)
-    table_points: int = field(init=False)        # the tables' samples per half turn, and their spacing
+    table_points: int = field(init=False)  # the tables' samples per half turn, and their spacing
     table_step: float = field(init=False)
-    smoothing: tuple = field(init=False)         # the regularised stall model's arguments
-    table_system: lifting_line.PanelSystem = field(init=False)   # the table's lift (spread: the first solve)
-    flip_groups: list = field(init=False)        # mirror groups of panels in panel order
+    smoothing: tuple = field(init=False)  # the regularised stall model's arguments
+    table_system: lifting_line.PanelSystem = field(init=False)  # the table's lift (spread: the first solve)
+    flip_groups: list = field(init=False)  # mirror groups of panels in panel order
     flip_in_plane: np.ndarray = field(init=False)  # (len(flip_groups),) bool: the group is a panel in the mirror plane
 
     def __post_init__(self):
@@ -105,7 +105,7 @@ class Model:
         set_(self, "stall_neg", np.array([s.alpha_stall_neg for s in secs]))
         set_(self, "deep_pos", np.array([s.alpha_deep_pos for s in secs]))
         set_(self, "deep_neg", np.array([s.alpha_deep_neg for s in secs]))
-        from tunnel.sections.tables import TABLE_STEP, TABLE_POINTS
+        from tunnel.sections.tables import TABLE_POINTS, TABLE_STEP
 
         lat = self.lattice
         set_(self, "core", np.ascontiguousarray(self.core, dtype=float))
@@ -118,8 +118,7 @@ class Model:
         set_(self, "table_points", int(TABLE_POINTS))
         set_(self, "table_step", float(TABLE_STEP))
         set_(self, "smoothing", stall_model.smoothing_arguments(self.system))
-        set_(self, "table_system", self.system if self.system.spread is None
-             else replace(self.system, spread=None))
+        set_(self, "table_system", self.system if self.system.spread is None else replace(self.system, spread=None))
         mc = self.moment_center
         set_(self, "points", np.concatenate([lat.control, lat.midpoint]) - mc)
         set_(self, "trailing_edge", np.stack([lat.trailing_a, lat.trailing_b], axis=1) - mc)
@@ -130,8 +129,9 @@ class Model:
         set_(self, "flip_in_plane", np.array([np.isin(g, lat.in_plane).any() for g in self.flip_groups], dtype=bool))
 
 
-def build_model(specimen, options: SolverOptions, velocity: float, density: float,
-                lattice: Lattice | None = None) -> Model:
+def build_model(
+    specimen, options: SolverOptions, velocity: float, density: float, lattice: Lattice | None = None
+) -> Model:
     """The model of ``specimen`` for a run at ``velocity`` and ``density``.
 
     The speed and density (with the unit system's viscosity) set each panel's
@@ -141,16 +141,15 @@ def build_model(specimen, options: SolverOptions, velocity: float, density: floa
     (`tunnel.sections.reynolds.panel_sections`).  ``lattice``: a lattice to use instead of
     `tunnel.aero.geometry.discretize` of the specimen.
     """
-    from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
     from tunnel.aero.geometry import discretize
-    from tunnel.sections.tables import SectionSet
+    from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
     from tunnel.sections.reynolds import panel_sections
+    from tunnel.sections.tables import SectionSet
 
     lattice = lattice or discretize(specimen)
     nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
     # Reynolds-indexed sections: each panel's table at its own Re (tunnel.sections.reynolds.panel_sections)
-    per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord,
-                               velocity, nu)
+    per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord, velocity, nu)
     if per_panel is None:
         sections = SectionSet([specimen.sections[name] for name in lattice.section_names])
         reynolds_info = None
@@ -169,6 +168,18 @@ def build_model(specimen, options: SolverOptions, velocity: float, density: floa
         core = default_core_radius(lattice.chord, lattice.width, velocity, nu)
     else:
         core = np.full(lattice.n_panels, float(options.core_radius) * specimen.reference_chord)
-    return Model(lattice, sections, system, specimen.reference_area, specimen.reference_span,
-                 specimen.reference_chord, np.asarray(specimen.moment_center, float), core, options,
-                 specimen.section_moment, reynolds_info, tuple(getattr(specimen, "bodies", ())), lag)
+    return Model(
+        lattice,
+        sections,
+        system,
+        specimen.reference_area,
+        specimen.reference_span,
+        specimen.reference_chord,
+        np.asarray(specimen.moment_center, float),
+        core,
+        options,
+        specimen.section_moment,
+        reynolds_info,
+        tuple(getattr(specimen, "bodies", ())),
+        lag,
+    )

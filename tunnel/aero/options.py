@@ -57,8 +57,10 @@ class SolverOptions:
         if self.core_radius is not None and not (math.isfinite(self.core_radius) and self.core_radius >= 0):
             raise ValueError(f"core_radius: must be 'auto' or a finite number >= 0 (got {self.core_radius})")
         if self.stall_model not in stall_model.STALL_MODELS:
-            raise ValueError(f"stall_model: must be one of {', '.join(stall_model.STALL_MODELS)} "
-                             f"(got {self.stall_model!r})")
+            raise ValueError(
+                f"stall_model: must be one of {', '.join(stall_model.STALL_MODELS)} (got {self.stall_model!r})"
+            )
         if self.separation not in dynamic_stall.SEPARATIONS:
-            raise ValueError(f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} "
-                             f"(got {self.separation!r})")
+            raise ValueError(
+                f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} (got {self.separation!r})"
+            )

@@ -62,23 +62,45 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     (``memory``) every case is solved with the lagged spread lift (the numpy path either way).
     """
     if model.system.spread is None or memory is not None:
-        return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first,
-                            memory)
+        return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
     C = alpha_guess.shape[0]
     rows = np.nonzero(~np.any(past_stall(model.system, alpha_guess), axis=1))[0]
     parts, own = [], np.ones(C, dtype=bool)
     if rows.size:
         sub = None if first is None else tuple(x[rows] for x in first)
-        table = solve_system(model, model.table_system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
-                             gamma_guess[rows], lambda: alpha_kin()[rows], sub)
+        table = solve_system(
+            model,
+            model.table_system,
+            v_fixed[rows],
+            A[rows],
+            speed[rows],
+            alpha_guess[rows],
+            gamma_guess[rows],
+            lambda: alpha_kin()[rows],
+            sub,
+        )
         redo = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
         if rows.size == C and not redo.any():
             return table
         parts.append((table, rows, slice(None)))
         own[rows] = redo
     rows = np.nonzero(own)[0]
-    parts.append((solve_system(model, model.system, v_fixed[rows], A[rows], speed[rows], alpha_guess[rows],
-                               gamma_guess[rows], lambda: alpha_kin()[rows]), rows, slice(None)))
+    parts.append(
+        (
+            solve_system(
+                model,
+                model.system,
+                v_fixed[rows],
+                A[rows],
+                speed[rows],
+                alpha_guess[rows],
+                gamma_guess[rows],
+                lambda: alpha_kin()[rows],
+            ),
+            rows,
+            slice(None),
+        )
+    )
     return _assemble(C, parts)
 
 
@@ -111,8 +133,16 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
         else:
             a_new = alpha_kin()[bad]
         g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
-        retry = lifting_line.solve(system, v_fixed[bad], A[bad], speed[bad], a_new, g_new,
-                                   memory=None if memory is None else memory.take(bad), **kw)
+        retry = lifting_line.solve(
+            system,
+            v_fixed[bad],
+            A[bad],
+            speed[bad],
+            a_new,
+            g_new,
+            memory=None if memory is None else memory.take(bad),
+            **kw,
+        )
         better = retry.converged | (retry.residual < sol.residual[bad])
         if np.any(better):
             sol = merge_solution(sol, retry, bad[better], np.nonzero(better)[0])
@@ -154,8 +184,9 @@ def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
         ok = held.converged
         if not ok.any():
             break
-        own = lifting_line.solve(system, v_fixed[rows[ok]], A[rows[ok]], speed[rows[ok]], held.alpha_eff[ok],
-                                 held.circulation[ok], **kw)
+        own = lifting_line.solve(
+            system, v_fixed[rows[ok]], A[rows[ok]], speed[rows[ok]], held.alpha_eff[ok], held.circulation[ok], **kw
+        )
         spent[live[ok]] += own.iterations
         done = own.converged
         if done.any():
@@ -171,8 +202,9 @@ def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     return sol
 
 
-def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None,
-                   from_end: bool = True):
+def nearest_branch(
+    model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None, from_end: bool = True
+):
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -195,17 +227,21 @@ def nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     taken, and the case keeps a symmetric solution bit for bit.
     """
     odd = model.flip_in_plane
-    sym = (mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad]) if odd.any()
-           else np.zeros(bad.size, dtype=bool))
+    sym = (
+        mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad])
+        if odd.any()
+        else np.zeros(bad.size, dtype=bool)
+    )
     sol, ok = _jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory, system)
     if from_end and not ok.all():
         left = bad[~ok]
         end = branch_end(model, left, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
         its = sol.iterations.copy()
-        its[left] += end.iterations                     # every solve's iterations are counted
-        sol = replace(sol, iterations=its)              # (a new solution: the caller's is left as it was)
-        sol, _ = _jump(model, sol, left, end.alpha_eff, sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory,
-                       system, end.velocity)
+        its[left] += end.iterations  # every solve's iterations are counted
+        sol = replace(sol, iterations=its)  # (a new solution: the caller's is left as it was)
+        sol, _ = _jump(
+            model, sol, left, end.alpha_eff, sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory, system, end.velocity
+        )
     return sol
 
 
@@ -214,15 +250,24 @@ def branch_end(model, rows, v_fixed, A, speed, alpha_guess, gamma_guess, kw, mem
     the relaxation, until it stalls (a fold: the least residual along the branch).  The
     failed solve's own final state is not that point when its relaxation threw the case
     off the branch (at a fold of spread + memory, to a residual of 2.7e6 from 2.2e-3)."""
-    return _solve_rows(model, system, rows, v_fixed, A, speed, alpha_guess[rows], gamma_guess[rows], memory,
-                       dict(kw, max_relaxation=0))
+    return _solve_rows(
+        model, system, rows, v_fixed, A, speed, alpha_guess[rows], gamma_guess[rows], memory, dict(kw, max_relaxation=0)
+    )
 
 
 def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw):
     """`lifting_line.solve` of the cases ``rows`` (repeats allowed) from ``alpha``, ``gamma``
     (one row each), on ``system`` (None: the model's), with their separation state."""
-    return lifting_line.solve(model.system if system is None else system, v_fixed[rows], A[rows], speed[rows],
-                              alpha, gamma, memory=None if memory is None else memory.take(rows), **kw)
+    return lifting_line.solve(
+        model.system if system is None else system,
+        v_fixed[rows],
+        A[rows],
+        speed[rows],
+        alpha,
+        gamma,
+        memory=None if memory is None else memory.take(rows),
+        **kw,
+    )
 
 
 def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system, velocity=None):
@@ -235,14 +280,14 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     at_stall = (a0 > model.stall_pos - math.radians(2.0)) | (a0 < model.stall_neg + math.radians(2.0))
     attached = np.where(a0 >= 0.0, model.stall_pos - math.radians(3.0), model.stall_neg + math.radians(3.0))
     deep = np.where(a0 >= 0.0, model.deep_pos, model.deep_neg)
-    flipped = np.where(at_stall, attached, deep)                       # (nb, n)
-    a_new = np.repeat(a0[:, None, :], G, axis=1)                         # (nb, G, n)
+    flipped = np.where(at_stall, attached, deep)  # (nb, n)
+    a_new = np.repeat(a0[:, None, :], G, axis=1)  # (nb, G, n)
     for k, grp in enumerate(groups):
         a_new[:, k, grp] = flipped[:, grp]
     a_new = a_new.reshape(nb * G, -1)
     rows = np.repeat(bad, G)
     v = sol.velocity[rows] if velocity is None else np.repeat(velocity, G, axis=0)
-    g_new = circulation_for(model, a_new, np.sqrt(np.sum(v ** 2, axis=-1)))
+    g_new = circulation_for(model, a_new, np.sqrt(np.sum(v**2, axis=-1)))
     cand = _solve_rows(model, system, rows, v_fixed, A, speed, a_new, g_new, memory, kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
@@ -270,6 +315,9 @@ def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
     m = np.asarray(lattice.mirror)
     odd = np.where(m == np.arange(m.size), -1.0, 1.0)
     refl = np.array([1.0, -1.0, 1.0])
-    return (np.all(alpha[:, m] * odd == alpha, axis=1) & np.all(gamma[:, m] * odd == gamma, axis=1)
-            & np.all(v_fixed[:, m] * refl == v_fixed, axis=(1, 2))
-            & np.all(A[:, m][:, :, m] * refl * odd[:, None] == A, axis=(1, 2, 3)))
+    return (
+        np.all(alpha[:, m] * odd == alpha, axis=1)
+        & np.all(gamma[:, m] * odd == gamma, axis=1)
+        & np.all(v_fixed[:, m] * refl == v_fixed, axis=(1, 2))
+        & np.all(A[:, m][:, :, m] * refl * odd[:, None] == A, axis=(1, 2, 3))
+    )

@@ -115,10 +115,12 @@ def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
 def smoothing_arguments(system) -> tuple:
     """The regularised model's constants as the compiled Newton takes them: k, c^2,
     neighbours, coefficients."""
-    return (float(system.smoothing),
-            np.ascontiguousarray(np.concatenate([system.chord2[:, None], system.stall], axis=1), dtype=float),
-            np.ascontiguousarray(system.neighbour, dtype=np.int64),
-            np.ascontiguousarray(system.neighbour_coef, dtype=float))
+    return (
+        float(system.smoothing),
+        np.ascontiguousarray(np.concatenate([system.chord2[:, None], system.stall], axis=1), dtype=float),
+        np.ascontiguousarray(system.neighbour, dtype=np.int64),
+        np.ascontiguousarray(system.neighbour_coef, dtype=float),
+    )
 
 
 def smoothing_coefficient(system, alpha, cl, dcl, derivative: bool = True):
@@ -189,8 +191,9 @@ class SeparationSpread:
         self.order, self.weight, self.kernel = order, weight, kernel
         self.kirchhoff = KirchhoffSections(sections)
         index = np.asarray(lattice.section)
-        self.f_stall = np.stack([self.kirchhoff.static(index, stall[:, 0]).f,
-                                 self.kirchhoff.static(index, stall[:, 2]).f], axis=1)
+        self.f_stall = np.stack(
+            [self.kirchhoff.static(index, stall[:, 0]).f, self.kirchhoff.static(index, stall[:, 2]).f], axis=1
+        )
 
 
 def past_stall(system, alpha) -> np.ndarray:

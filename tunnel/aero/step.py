@@ -26,11 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.aero import guesses, lifting_line, stall_model
-from tunnel.frames import Pose, speeds
 from tunnel.aero.influence import induce
 from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
+from tunnel.frames import Pose, speeds
 
 
 @dataclass(frozen=True)
@@ -38,17 +38,28 @@ class StepResult:
     """What one step produced (per case)."""
 
     solution: lifting_line.LiftingLineSolution
-    force: np.ndarray          # (C, 3) body axes [force]
-    moment: np.ndarray         # (C, 3) body axes, about the moment reference point
-    coefficients: dict         # CL, CD, CY, Cl, Cm, Cn: (C,)
-    stalled: np.ndarray        # (C, n) bool
-    shedding: np.ndarray       # (C, n, 2, 3) shedding line S(n), inertial
-    separation: np.ndarray | None = None   # (C, n) separation point f at the step's end (memory only)
-    smoothing: np.ndarray | None = None    # (C, n) the smoothing coefficient of an unsteady step with memory
+    force: np.ndarray  # (C, 3) body axes [force]
+    moment: np.ndarray  # (C, 3) body axes, about the moment reference point
+    coefficients: dict  # CL, CD, CY, Cl, Cm, Cn: (C,)
+    stalled: np.ndarray  # (C, n) bool
+    shedding: np.ndarray  # (C, n, 2, 3) shedding line S(n), inertial
+    separation: np.ndarray | None = None  # (C, n) separation point f at the step's end (memory only)
+    smoothing: np.ndarray | None = None  # (C, n) the smoothing coefficient of an unsteady step with memory
 
 
-def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, *,
-         steady: bool = False, density: float = 1.0, previous=None, settle: bool = False) -> StepResult:
+def step(
+    model,
+    pose: Pose,
+    wake: WakeState,
+    dt: float,
+    alpha_guess,
+    gamma_guess,
+    *,
+    steady: bool = False,
+    density: float = 1.0,
+    previous=None,
+    settle: bool = False,
+) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
 
     ``steady``: every ring of the wake carries the current circulation (the
@@ -66,25 +77,32 @@ def step(model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
     settling = held and steady and settle
-    kin, shed_line, A_body, v_fixed, first = induce(model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady,
-                                                    fused=not (lagged or settling))
-    solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed,
-                              alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n]))
+    kin, shed_line, A_body, v_fixed, first = induce(
+        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling)
+    )
+    solve = functools.partial(
+        solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n])
+    )
     memory = None
-    if settling:    # pseudo-steps of SETTLE_STEP reference chords travelled
+    if settling:  # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
-        sol = settle_separation(solve, held_state, alpha_guess, gamma_guess,
-                                functools.partial(stall_model.memory_coefficient, model.system, held_state.lag))
+        sol = settle_separation(
+            solve,
+            held_state,
+            alpha_guess,
+            gamma_guess,
+            functools.partial(stall_model.memory_coefficient, model.system, held_state.lag),
+        )
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
     separation = smoothing = None
-    if memory is not None:      # the state at the solution: the same evaluation as the residual's last
+    if memory is not None:  # the state at the solution: the same evaluation as the residual's last
         separation = memory.advance(sol.alpha_eff)
         smoothing = memory.mu
-    elif lag is not None:       # a section held at its angle (its coefficient: that of its angle)
+    elif lag is not None:  # a section held at its angle (its coefficient: that of its angle)
         separation = held_separation(model, sol.alpha_eff)
     return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
 
@@ -127,14 +145,14 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
         solved &= sol.converged
         f_new = mem.advance(sol.alpha_eff)
         settled = np.max(np.abs(f_new - mem.f_old), axis=1) <= SETTLE_TOLERANCE
-        mem = dataclasses.replace(mem, f_old=f_new, alpha_old=sol.alpha_eff,
-                                  mu=coefficient(sol.alpha_eff, mem.ds, mem.mu))
+        mem = dataclasses.replace(
+            mem, f_old=f_new, alpha_old=sol.alpha_eff, mu=coefficient(sol.alpha_eff, mem.ds, mem.mu)
+        )
         ag, gg = sol.alpha_eff, sol.circulation
         if np.all(settled):
             break
     sol = solve(ag, gg)
-    return dataclasses.replace(sol, converged=sol.converged & settled & solved,
-                               iterations=sol.iterations + iterations)
+    return dataclasses.replace(sol, converged=sol.converged & settled & solved, iterations=sol.iterations + iterations)
 
 
 def held_separation(model, alpha):
@@ -160,8 +178,15 @@ def step_memory(model, previous: StepResult, kin, dt):
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
-    return StepMemory(lag, model.section_index, previous.separation, alpha_old, ds, mu,
-                      stall_model.SharedSeparation(model.system) if model.system.spread is not None else None)
+    return StepMemory(
+        lag,
+        model.section_index,
+        previous.separation,
+        alpha_old,
+        ds,
+        mu,
+        stall_model.SharedSeparation(model.system) if model.system.spread is not None else None,
+    )
 
 
 @dataclass(frozen=True)
@@ -177,12 +202,21 @@ class AeroState:
 def start_state(model, pose: Pose, dt: float, steady: bool) -> AeroState:
     """The state before step 0: a flat wake along the flight path (``steady``, the
     steady start of paper Fig. 2) or none (an impulsive start)."""
-    return AeroState(initial_wake(model, pose, dt, steady), None,
-                     wake_rows(model, float(np.max(speeds(pose))), dt))
+    return AeroState(initial_wake(model, pose, dt, steady), None, wake_rows(model, float(np.max(speeds(pose))), dt))
 
 
-def advance(model, state: AeroState, pose: Pose, dt: float, density: float, *, steady: bool = False,
-            asymmetric: bool = False, guess=None, settle: bool = False) -> tuple[StepResult, AeroState]:
+def advance(
+    model,
+    state: AeroState,
+    pose: Pose,
+    dt: float,
+    density: float,
+    *,
+    steady: bool = False,
+    asymmetric: bool = False,
+    guess=None,
+    settle: bool = False,
+) -> tuple[StepResult, AeroState]:
     """One step of the aerodynamic state in ``pose``: the solve and the state after it.
 
     ``guess``: the starting (alpha, circulation), by default the paper's rule from the
@@ -192,7 +226,17 @@ def advance(model, state: AeroState, pose: Pose, dt: float, density: float, *, s
     """
     if guess is None:
         guess = guesses.guess(model, state.previous, pose, speeds(pose), asymmetric=asymmetric)
-    result = step(model, pose, state.wake, dt, guess[0], guess[1], steady=steady, density=density,
-                  previous=state.previous, settle=settle)
+    result = step(
+        model,
+        pose,
+        state.wake,
+        dt,
+        guess[0],
+        guess[1],
+        steady=steady,
+        density=density,
+        previous=state.previous,
+        settle=settle,
+    )
     wake = shed(state.wake, result.solution.circulation, result.shedding, state.max_rows, steady)
     return result, AeroState(wake, result, state.max_rows)

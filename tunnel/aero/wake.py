@@ -79,8 +79,12 @@ def wake_rings(model, wake: WakeState, shed: np.ndarray, flight_dir: np.ndarray)
     if wake.closed and model.options.far_wake == "closure":
         last = nodes[:, -1] if n_rows else shed
         far = CLOSURE_LENGTH_SPANS * model.reference_span * flight_dir[:, None, None, :]
-        corners.append(np.stack([last[..., 0, :], last[..., 1, :], last[..., 1, :] + far[:, :, 0],
-                                 last[..., 0, :] + far[:, :, 0]], axis=2)[:, None])
+        corners.append(
+            np.stack(
+                [last[..., 0, :], last[..., 1, :], last[..., 1, :] + far[:, :, 0], last[..., 0, :] + far[:, :, 0]],
+                axis=2,
+            )[:, None]
+        )
         strength.append((wake.strength[:, -1] if n_rows else np.zeros(shed.shape[:2]))[:, None])
     if not corners:
         n_cases, n = shed.shape[:2]
@@ -119,8 +123,7 @@ def steady_wake(model, pose: Pose, dt: float) -> WakeState:
     return wake
 
 
-def shed(wake: WakeState, circulation: np.ndarray, shedding: np.ndarray, max_rows: int,
-         steady: bool) -> WakeState:
+def shed(wake: WakeState, circulation: np.ndarray, shedding: np.ndarray, max_rows: int, steady: bool) -> WakeState:
     """The wake after a step: the newest row (at the step's shedding line, with the step's
     circulation) added, and the oldest beyond ``max_rows`` dropped.  ``steady``: the
     step was a flat-wake steady solve, so every stored ring takes its circulation."""

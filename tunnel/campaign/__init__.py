@@ -1,13 +1,17 @@
 """Campaigns: the plan of a campaign file, its tasks on many workers, and its index page.
 
-============================  =============================================================================================
+============================  ======================================================================================
 module                        what it is
-============================  =============================================================================================
+============================  ======================================================================================
 `tunnel.campaign.batch`       Campaigns run: the tasks of a campaign on many workers, with the skip rule.
-`tunnel.campaign.config`      Campaign files: which specimens, rigs and grids a batch runs, and what it compares against.
+`tunnel.campaign.config`      Campaign files: which specimens, rigs and grids a batch runs, and what it compares
+                              against.
 `tunnel.campaign.index_page`  The campaign's ``index.html``: every run with its HDF5 and PNG links, damping overlays
-`tunnel.campaign.plan`        Campaign files: validation, the data model and the plan (specimens x rigs x parameter grids).
-============================  =============================================================================================
+                              across specimens, and comparisons with tunnel data (figure and RMS table per
+                              ``[[compare]]``).
+`tunnel.campaign.plan`        Campaign files: validation, the data model and the plan (specimens x rigs x parameter
+                              grids).
+============================  ======================================================================================
 """
 
 #: Each public name and the module that defines it (imported on first use).

@@ -38,9 +38,8 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
-
 
 import tunnel
 from tunnel.campaign.plan import Campaign, Task, TaskResult, plan, task_outputs
@@ -115,7 +114,7 @@ def _run_task(task: Task, t0: float, progress=None) -> TaskResult:
 
     out = Path(task.out)
     try:
-        txn = Transaction(out)      # the result's lock, held from before the run to its commit
+        txn = Transaction(out)  # the result's lock, held from before the run to its commit
     except OutputBusy as exc:
         return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
     with txn:
@@ -123,11 +122,12 @@ def _run_task(task: Task, t0: float, progress=None) -> TaskResult:
 
 
 def _run_task_locked(task: Task, t0: float, txn, progress=None) -> TaskResult:
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.rigs import rig_for
+    from tunnel.config.validation import ConfigError
     from tunnel.io.toml import load_specimen
-    from tunnel.config.rigs import ConfigError, rig_for
     from tunnel.io.transaction import write_result
     from tunnel.rigs.runs import run_oscillation, run_static
-    from tunnel.aero.options import SolverOptions
 
     specimen = load_specimen(task.specimen)
     options = SolverOptions(**task.options)
@@ -142,13 +142,14 @@ def _run_task_locked(task: Task, t0: float, txn, progress=None) -> TaskResult:
     run.rig["campaign_inputs_sha256"] = task.inputs_sha256
     run.rig["campaign_run"] = task.label
     out = Path(task.out)
-    write_result(out, run, tunnel.__version__, png=task.png, txn=txn)   # HDF5 installed last: marks it done
+    write_result(out, run, tunnel.__version__, png=task.png, txn=txn)  # HDF5 installed last: marks it done
     bad = sum(1 for c in run.cases if not c.attrs.get("converged", True))
     seconds = time.perf_counter() - t0
     files = task_outputs(task)
     if bad and task.strict:
-        return TaskResult(task.id, task.name, "failed", seconds,
-                          f"strict: {bad} case(s) did not converge (file written)", files)
+        return TaskResult(
+            task.id, task.name, "failed", seconds, f"strict: {bad} case(s) did not converge (file written)", files
+        )
     msg = f"{len(run.cases)} case(s)" + (f", {bad} did not converge" if bad else "")
     return TaskResult(task.id, task.name, "ok", seconds, msg, files)
 
@@ -161,9 +162,17 @@ def _crashed(task: Task, exc: BaseException, attempts: int) -> TaskResult:
     return TaskResult(task.id, task.name, "failed", 0.0, " ".join(msg.split()), [], attempts)
 
 
-def execute(campaign: Campaign | list[Task], workers: int = 1, scheduler: str | None = None,
-            progress: Callable[[Task, TaskResult], None] | None = None, *, out=None,
-            retries: int = 2, force: bool = False, lock: bool = True) -> list[TaskResult]:
+def execute(
+    campaign: Campaign | list[Task],
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: Callable[[Task, TaskResult], None] | None = None,
+    *,
+    out=None,
+    retries: int = 2,
+    force: bool = False,
+    lock: bool = True,
+) -> list[TaskResult]:
     """Run a campaign (or a task list from `plan`); results in task order.
 
     Parameters
@@ -224,8 +233,9 @@ def _execute_dask(tasks, todo, address, retries, done):
     with Client(address, timeout="20s") as client:
         futures = {}
         for i in todo:
-            fut = client.submit(run_task_on_dask, tasks[i], key=f"tunnel-{tasks[i].name}-{tasks[i].id}",
-                                pure=False, retries=retries)
+            fut = client.submit(
+                run_task_on_dask, tasks[i], key=f"tunnel-{tasks[i].name}-{tasks[i].id}", pure=False, retries=retries
+            )
             futures[fut] = i
         for fut in as_completed(list(futures)):
             i = futures[fut]
@@ -296,9 +306,10 @@ class _DaskCancelWatch:
                     if self._done.is_set():
                         return
                     self._fired = True
-                    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread),
-                                                               ctypes.py_object(TaskCancelled))
-                if not self._done.wait(self.FALLBACK_S):     # still running: the exception was lost
+                    ctypes.pythonapi.PyThreadState_SetAsyncExc(
+                        ctypes.c_ulong(self._thread), ctypes.py_object(TaskCancelled)
+                    )
+                if not self._done.wait(self.FALLBACK_S):  # still running: the exception was lost
                     self._cancelled.set()
                 return
 
@@ -320,7 +331,7 @@ class _DaskCancelWatch:
 
         with self._lock:
             self._done.set()
-            if self._fired:     # raised, or still pending: clear a pending one so that it cannot land later
+            if self._fired:  # raised, or still pending: clear a pending one so that it cannot land later
                 ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._thread), None)
         return False
 
@@ -332,8 +343,13 @@ def run_task_on_dask(task: Task) -> TaskResult:
         with _DaskCancelWatch() as watch:
             return run_task(task, progress=watch.check)
     except TaskCancelled:
-        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0,
-                          "cancelled: the campaign that submitted it is gone; the old result is kept")
+        return TaskResult(
+            task.id,
+            task.name,
+            "failed",
+            time.perf_counter() - t0,
+            "cancelled: the campaign that submitted it is gone; the old result is kept",
+        )
 
 
 def _worker_init(parent: int) -> None:
@@ -356,12 +372,13 @@ def _worker_init(parent: int) -> None:
             import ctypes
 
             libc = ctypes.CDLL(None, use_errno=True)
-            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0     # 1 = PR_SET_PDEATHSIG
+            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0  # 1 = PR_SET_PDEATHSIG
         except (OSError, AttributeError):
             armed = False
     if os.getppid() != parent:
         os._exit(1)
     if not armed:
+
         def watch():
             while os.getppid() == parent:
                 time.sleep(1.0)
@@ -382,8 +399,9 @@ def _execute_pool(tasks, todo, workers, retries, done):
     attempts = {i: 0 for i in todo}
     pending = list(todo)
     while pending:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
-                                   initializer=_worker_init, initargs=(os.getpid(),))
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(pending)), mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
+        )
         try:
             futures = {}
             for i in pending:
@@ -398,7 +416,7 @@ def _execute_pool(tasks, todo, workers, retries, done):
                     i = futures[fut]
                     try:
                         result = fut.result()
-                    except BrokenProcessPool as exc:   # a worker died: every unfinished task is lost
+                    except BrokenProcessPool as exc:  # a worker died: every unfinished task is lost
                         broken = True
                         if attempts[i] <= retries:
                             pending.append(i)
@@ -410,7 +428,7 @@ def _execute_pool(tasks, todo, workers, retries, done):
                         continue
                     result.attempts = attempts[i]
                     done(i, result)
-        except BaseException:       # Ctrl-C or an error here: stop the workers now, not after their tasks
+        except BaseException:  # Ctrl-C or an error here: stop the workers now, not after their tasks
             for process in list(getattr(pool, "_processes", {}).values()):
                 process.kill()
             pool.shutdown(wait=False, cancel_futures=True)

@@ -6,7 +6,7 @@ and run by `tunnel.campaign.plan` and `tunnel.campaign.batch`.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
@@ -16,7 +16,7 @@ from tunnel.config.validation import ConfigError
 # --------------------------------------------------------------------------- campaigns
 
 Name = Annotated[str, Field(min_length=1)]
-Names = Union[Name, Annotated[list[Name], Field(min_length=1)]]
+Names = Name | Annotated[list[Name], Field(min_length=1)]
 
 #: Rig parameters a campaign run may give as a list: one task per combination.
 GRID = ("frequency_hz", "amplitude_deg", "velocity")
@@ -67,10 +67,12 @@ class CampaignFile(ConfigModel):
     specimens: Names | None = None
     png: bool = True
     strict: bool = False
-    runs: Annotated[tuple[CampaignRun, ...], BeforeValidator(lambda v: tuple(v) if isinstance(v, list) else v),
-                    Field(min_length=1)]
-    compare: Annotated[tuple[CampaignCompare, ...], BeforeValidator(
-        lambda v: tuple(v) if isinstance(v, list) else v)] = ()
+    runs: Annotated[
+        tuple[CampaignRun, ...], BeforeValidator(lambda v: tuple(v) if isinstance(v, list) else v), Field(min_length=1)
+    ]
+    compare: Annotated[
+        tuple[CampaignCompare, ...], BeforeValidator(lambda v: tuple(v) if isinstance(v, list) else v)
+    ] = ()
     notes: str | None = None
 
 

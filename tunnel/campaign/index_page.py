@@ -33,8 +33,7 @@ def _save(fig, txn, out_dir: Path, name: str) -> Path:
     return out_dir / name
 
 
-def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
-                warnings: list[str] | None = None) -> Path:
+def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None, warnings: list[str] | None = None) -> Path:
     """Write ``<out_dir>/index.html``: every run with its HDF5 and PNG links, damping
     overlays across specimens (one figure per oscillation run and grid point), and
     comparisons with tunnel data (figure and RMS table per ``[[compare]]`` match).
@@ -49,17 +48,17 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None,
 
     out_dir = Path(out_dir) if out_dir is not None else campaign.out
     out_dir.mkdir(parents=True, exist_ok=True)
-    with Transaction(out_dir / "index.html") as txn:    # the page and its figures replaced together
+    with Transaction(out_dir / "index.html") as txn:  # the page and its figures replaced together
         return _write_index(campaign, results, out_dir, warnings, txn)
 
 
 def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     from tunnel.io.hdf5 import read_run
     from tunnel.io.tables import read_tunnel_csv
-    from tunnel.results.comparison import compare, format_compare_table
-    from tunnel.results.plot_data import reduction_curve
     from tunnel.plots.comparison import plot_compare
     from tunnel.plots.oscillation import plot_damping
+    from tunnel.results.comparison import compare, format_compare_table
+    from tunnel.results.plot_data import reduction_curve
 
     warns = warnings if warnings is not None else []
     tasks = {t.name: t for t in plan(campaign, out_dir)}
@@ -83,7 +82,7 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     groups: dict[str, list[Task]] = {}
     for t in tasks.values():
         if t.kind in DAMPING_COLUMN:
-            groups.setdefault(t.name[len(t.specimen_stem) + 1:], []).append(t)
+            groups.setdefault(t.name[len(t.specimen_stem) + 1 :], []).append(t)
     for key, members in groups.items():
         curves = []
         for t in members:
@@ -103,8 +102,7 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     # comparisons with tunnel data
     comparisons = []
     for i, c in enumerate(campaign.compare):
-        matches = [t for t in tasks.values() if (c.specimen in ("*", t.specimen_stem))
-                   and (c.run in ("*", t.label))]
+        matches = [t for t in tasks.values() if (c.specimen in ("*", t.specimen_stem)) and (c.run in ("*", t.label))]
         if not c.data.is_file():
             warns.append(f"compare[{i}]: tunnel data {c.data} not found; comparison skipped")
             continue
@@ -131,20 +129,27 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
 
     # the page
     e = html.escape
-    css = ("body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse}"
-           "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}.failed{color:#b00}"
-           ".ok{color:#070}.skipped{color:#555}img.thumb{height:120px;margin:2px}.warn{color:#a60}")
-    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{e(campaign.name)}</title>"
-             f"<style>{css}</style></head><body><h1>{e(campaign.name)}</h1>",
-             f"<p>Campaign file <code>{e(str(campaign.path))}</code>; tunnel {e(tunnel.__version__)}; "
-             f"written {e(time.strftime('%Y-%m-%d %H:%M:%S'))}.</p>"]
+    css = (
+        "body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}.failed{color:#b00}"
+        ".ok{color:#070}.skipped{color:#555}img.thumb{height:120px;margin:2px}.warn{color:#a60}"
+    )
+    parts = [
+        f"<!doctype html><html><head><meta charset='utf-8'><title>{e(campaign.name)}</title>"
+        f"<style>{css}</style></head><body><h1>{e(campaign.name)}</h1>",
+        f"<p>Campaign file <code>{e(str(campaign.path))}</code>; tunnel {e(tunnel.__version__)}; "
+        f"written {e(time.strftime('%Y-%m-%d %H:%M:%S'))}.</p>",
+    ]
     n_bad = sum(r.status == "failed" for r in results)
-    parts.append(f"<p>{len(results)} run(s): {sum(r.status == 'ok' for r in results)} run, "
-                 f"{sum(r.status == 'skipped' for r in results)} kept, {n_bad} failed.</p>")
+    parts.append(
+        f"<p>{len(results)} run(s): {sum(r.status == 'ok' for r in results)} run, "
+        f"{sum(r.status == 'skipped' for r in results)} kept, {n_bad} failed.</p>"
+    )
     if warns:
         parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li class='warn'>{e(w)}</li>" for w in warns) + "</ul>")
-    parts.append("<h2>Runs</h2><table><tr><th>run</th><th>status</th><th>seconds</th><th>message</th>"
-                 "<th>files</th></tr>")
+    parts.append(
+        "<h2>Runs</h2><table><tr><th>run</th><th>status</th><th>seconds</th><th>message</th><th>files</th></tr>"
+    )
     for r in results:
         t = tasks.get(r.name)
         links = []
@@ -153,8 +158,10 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
             for f in task_outputs(t)[1:]:
                 rel = e(_rel(f, out_dir))
                 links.append(f"<a href='{rel}'><img class='thumb' src='{rel}' title='{e(Path(f).name)}'></a>")
-        parts.append(f"<tr><td>{e(r.name)}</td><td class='{r.status}'>{e(r.status)}</td>"
-                     f"<td>{r.seconds:.1f}</td><td>{e(r.message)}</td><td>{''.join(links)}</td></tr>")
+        parts.append(
+            f"<tr><td>{e(r.name)}</td><td class='{r.status}'>{e(r.status)}</td>"
+            f"<td>{r.seconds:.1f}</td><td>{e(r.message)}</td><td>{''.join(links)}</td></tr>"
+        )
     parts.append("</table>")
     if overlays:
         parts.append("<h2>Damping across specimens</h2>")
@@ -163,8 +170,11 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     if comparisons:
         parts.append("<h2>Comparison with tunnel data</h2>")
         for name, data, rows, png in comparisons:
-            parts.append(f"<h3>{e(name)} vs {e(data.name)}</h3><table><tr>"
-                         + "".join(f"<th>{e(h)}</th>" for h in _COMPARE_HEADER()) + "</tr>")
+            parts.append(
+                f"<h3>{e(name)} vs {e(data.name)}</h3><table><tr>"
+                + "".join(f"<th>{e(h)}</th>" for h in _COMPARE_HEADER())
+                + "</tr>"
+            )
             for row in rows:
                 parts.append("<tr>" + "".join(f"<td>{e(str(x))}</td>" for x in row) + "</tr>")
             parts.append(f"</table><p><img src='{e(_rel(png, out_dir))}'></p>")

@@ -30,8 +30,21 @@ import tunnel
 from tunnel.config.rigs import SOLVER_KEYS, override, solver_options
 from tunnel.io.toml import InputError
 
-__all__ = ["KINDS", "GRID", "SOLVER_KEYS", "Campaign", "RunSpec", "CompareSpec", "Task", "TaskResult",
-           "load_campaign", "plan", "task_id", "code_fingerprint", "task_outputs"]
+__all__ = [
+    "KINDS",
+    "GRID",
+    "SOLVER_KEYS",
+    "Campaign",
+    "RunSpec",
+    "CompareSpec",
+    "Task",
+    "TaskResult",
+    "load_campaign",
+    "plan",
+    "task_id",
+    "code_fingerprint",
+    "task_outputs",
+]
 
 KINDS = ("static", "roll-osc", "pitch-osc")
 
@@ -57,22 +70,22 @@ class RunSpec:
     rig_path: str | None = None
     strict: bool = False
     png: bool = True
-    specimens: tuple[Path, ...] | None = None    # replaces the campaign's list for this run
+    specimens: tuple[Path, ...] | None = None  # replaces the campaign's list for this run
 
 
 @dataclass(frozen=True)
 class CompareSpec:
     data: Path
-    specimen: str = "*"        # specimen stem or "*"
-    run: str = "*"             # run label or "*"
+    specimen: str = "*"  # specimen stem or "*"
+    run: str = "*"  # run label or "*"
 
 
 @dataclass(frozen=True)
 class Campaign:
     name: str
-    path: Path                 # the campaign file
-    root: Path                 # relative paths in the file resolve against this
-    out: Path                  # output directory
+    path: Path  # the campaign file
+    root: Path  # relative paths in the file resolve against this
+    out: Path  # output directory
     specimens: tuple[Path, ...]
     runs: tuple[RunSpec, ...]
     compare: tuple[CompareSpec, ...] = ()
@@ -82,16 +95,16 @@ class Campaign:
 class Task:
     """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file."""
 
-    id: str                    # 16 hex digits of `inputs_sha256`
+    id: str  # 16 hex digits of `inputs_sha256`
     inputs_sha256: str
-    specimen: str              # path of the specimen file
+    specimen: str  # path of the specimen file
     specimen_stem: str
-    label: str                 # the run label
+    label: str  # the run label
     kind: str
-    params: dict               # every rig parameter (alpha_deg as a list of floats)
-    options: dict              # solver options (SOLVER_KEYS)
-    out: str                   # result file path
-    name: str                  # <specimen-stem>-<label>[-<grid label>]
+    params: dict  # every rig parameter (alpha_deg as a list of floats)
+    options: dict  # solver options (SOLVER_KEYS)
+    out: str  # result file path
+    name: str  # <specimen-stem>-<label>[-<grid label>]
     strict: bool = False
     png: bool = True
 
@@ -100,7 +113,7 @@ class Task:
 class TaskResult:
     task_id: str
     name: str
-    status: str                # "ok" | "skipped" | "failed"
+    status: str  # "ok" | "skipped" | "failed"
     seconds: float = 0.0
     message: str = ""
     files: list[str] = field(default_factory=list)
@@ -157,8 +170,9 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
         runs with the same label.
     """
     from tunnel.campaign.config import CampaignFile, grid_points
-    from tunnel.config.rigs import ConfigError, rig_for, validate
-    from tunnel.io.toml import read_toml, load_rig
+    from tunnel.config.rigs import rig_for
+    from tunnel.config.validation import ConfigError, validate
+    from tunnel.io.toml import load_rig, read_toml
 
     file, _text, raw = read_toml(path)
     try:
@@ -179,8 +193,9 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             rig_path = _resolve(root, entry.rig)
             base = load_rig(rig_path)
             if base.kind not in KINDS:
-                raise InputError(file, f"{where}.rig", f"a campaign runs static, roll-osc or pitch-osc rigs "
-                                                       f"(got {base.kind!r})")
+                raise InputError(
+                    file, f"{where}.rig", f"a campaign runs static, roll-osc or pitch-osc rigs (got {base.kind!r})"
+                )
             if entry.kind is not None and entry.kind != base.kind:
                 raise InputError(file, f"{where}.kind", f"{entry.kind!r} contradicts the rig's kind {base.kind!r}")
         else:
@@ -192,20 +207,33 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
         label = entry.label or base.kind
         if any(r.label == label for r in runs):
             raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
-        own = (tuple(_specimen_list(entry.specimens, root, file, f"{where}.specimens"))
-               if entry.specimens is not None else None)
+        own = (
+            tuple(_specimen_list(entry.specimens, root, file, f"{where}.specimens"))
+            if entry.specimens is not None
+            else None
+        )
         if own is None and not specimens:
             raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
-        runs.append(RunSpec(label, base.kind, base, tuple(points), str(rig_path) if rig_path else None,
-                            camp.strict if entry.strict is None else entry.strict,
-                            camp.png if entry.png is None else entry.png, own))
+        runs.append(
+            RunSpec(
+                label,
+                base.kind,
+                base,
+                tuple(points),
+                str(rig_path) if rig_path else None,
+                camp.strict if entry.strict is None else entry.strict,
+                camp.png if entry.png is None else entry.png,
+                own,
+            )
+        )
 
     compares: list[CompareSpec] = []
     for i, entry in enumerate(camp.compare):
         where = f"compare[{i}]"
         if entry.run != "*" and not any(r.label == entry.run for r in runs):
-            raise InputError(file, f"{where}.run", f"no run labelled {entry.run!r} "
-                                                   f"(labels: {', '.join(r.label for r in runs)})")
+            raise InputError(
+                file, f"{where}.run", f"no run labelled {entry.run!r} (labels: {', '.join(r.label for r in runs)})"
+            )
         compares.append(CompareSpec(_resolve(root, entry.data), entry.specimen, entry.run))
     return Campaign(name, Path(file), root, out, tuple(specimens), tuple(runs), tuple(compares))
 
@@ -243,8 +271,17 @@ def code_fingerprint() -> str:
 
 def task_id(specimen: Path, kind: str, params: dict, options: dict) -> str:
     """Full sha256 of (specimen text and tables, kind, parameters, options, code version)."""
-    blob = json.dumps({"inputs": _inputs_text(Path(specimen)), "kind": kind, "params": params,
-                       "options": options, "code": code_fingerprint()}, sort_keys=True, default=float)
+    blob = json.dumps(
+        {
+            "inputs": _inputs_text(Path(specimen)),
+            "kind": kind,
+            "params": params,
+            "options": options,
+            "code": code_fingerprint(),
+        },
+        sort_keys=True,
+        default=float,
+    )
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
 
@@ -278,12 +315,15 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
         varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
         base = run.rig
         units = _specimen_units(specimen)
-        if units is not None and units != base.units:   # speed and density in the specimen's units
+        if units is not None and units != base.units:  # speed and density in the specimen's units
             if run.rig_path is not None:
-                raise InputError(str(campaign.path), f"runs[{i}].rig",
-                                 f"{run.rig_path} is in {base.units!r} but the specimen {specimen} is in "
-                                 f"{units!r}; give the rig's velocity and density in the specimen's units")
-            base = override(base, {"units": units})     # the defaults converted (`tunnel.config.rigs`)
+                raise InputError(
+                    str(campaign.path),
+                    f"runs[{i}].rig",
+                    f"{run.rig_path} is in {base.units!r} but the specimen {specimen} is in "
+                    f"{units!r}; give the rig's velocity and density in the specimen's units",
+                )
+            base = override(base, {"units": units})  # the defaults converted (`tunnel.config.rigs`)
         for point in run.points:
             rig = override(base, point)
             params = rig.model_dump(mode="json", exclude={"notes", *SOLVER_KEYS})
@@ -292,13 +332,29 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
             label_parts = [f"{GRID[k]}{_tag(getattr(rig, k))}" for k in varying]
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:
-                raise InputError(str(campaign.path), "specimens",
-                                 f"two tasks write {name}.h5 ({names[name]} and {specimen}): "
-                                 f"specimen file stems must be distinct")
+                raise InputError(
+                    str(campaign.path),
+                    "specimens",
+                    f"two tasks write {name}.h5 ({names[name]} and {specimen}): specimen file stems must be distinct",
+                )
             names[name] = str(specimen)
             digest = task_id(specimen, run.kind, params, options)
-            tasks.append(Task(digest[:16], digest, str(specimen), specimen.stem, run.label, run.kind, params,
-                              options, str(out_dir / f"{name}.h5"), name, run.strict, run.png))
+            tasks.append(
+                Task(
+                    digest[:16],
+                    digest,
+                    str(specimen),
+                    specimen.stem,
+                    run.label,
+                    run.kind,
+                    params,
+                    options,
+                    str(out_dir / f"{name}.h5"),
+                    name,
+                    run.strict,
+                    run.png,
+                )
+            )
     return tasks
 
 
@@ -309,6 +365,5 @@ def task_outputs(task: Task) -> list[str]:
     out = Path(task.out)
     files = [str(out)]
     if task.png:
-        files += [str(out.parent / name) for name in previous_outputs(out)
-                  if not name.startswith(f"{out.stem}-vs-")]
+        files += [str(out.parent / name) for name in previous_outputs(out) if not name.startswith(f"{out.stem}-vs-")]
     return files

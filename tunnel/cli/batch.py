@@ -18,7 +18,7 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -35,28 +35,37 @@ def register(app: typer.Typer) -> None:
     @app.command("batch")
     def batch(
         campaign: Annotated[Path, typer.Argument(help="Campaign TOML file (rigs/campaigns/*.toml).")],
-        workers: Annotated[int, typer.Option("--workers", help="Local worker processes [1].")] = max(1, min(4, os.cpu_count() or 1)),
-        scheduler: Annotated[Optional[str], typer.Option(
-            "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers). "
-                                "Default: none (local workers).")] = None,
-        out: Annotated[Optional[Path], typer.Option("--out", help="Output directory (overrides the campaign's). Default: the campaign's out, else "
-                                                                 "reports/<campaign-stem>.")] = None,
+        workers: Annotated[int, typer.Option("--workers", help="Local worker processes [1].")] = max(
+            1, min(4, os.cpu_count() or 1)
+        ),
+        scheduler: Annotated[
+            str | None,
+            typer.Option(
+                "--scheduler",
+                help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers). "
+                "Default: none (local workers).",
+            ),
+        ] = None,
+        out: Annotated[
+            Path | None,
+            typer.Option(
+                "--out",
+                help="Output directory (overrides the campaign's). Default: the campaign's out, else "
+                "reports/<campaign-stem>.",
+            ),
+        ] = None,
         force: Annotated[bool, typer.Option("--force", help="Rerun every task, even unchanged ones.")] = False,
     ):
         """Run a campaign (specimens x rigs x parameters) on local workers or a Dask cluster."""
         raise typer.Exit(run_batch(campaign, workers, scheduler, out, force))
 
 
-def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: Optional[Path],
-              force: bool = False) -> int:
+def run_batch(campaign_path: Path, workers: int, scheduler: str | None, out: Path | None, force: bool = False) -> int:
     """The body of ``tunnel batch``; returns the exit code."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-    from rich.table import Table
 
-    from tunnel.campaign.batch import execute
     from tunnel.campaign.plan import load_campaign, plan
-    from tunnel.campaign.index_page import write_index
     from tunnel.io.toml import InputError
 
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
@@ -74,8 +83,15 @@ def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: 
     console.print(f"{camp.name}: {len(tasks)} run(s) on {where} -> {out_dir}")
 
     t0 = time.perf_counter()
-    bar = Progress(TextColumn("batch"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   console=console, transient=True, disable=not console.is_terminal)
+    bar = Progress(
+        TextColumn("batch"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+        disable=not console.is_terminal,
+    )
     job = bar.add_task("batch", total=len(tasks))
 
     def progress(task, result):
@@ -88,16 +104,14 @@ def run_batch(campaign_path: Path, workers: int, scheduler: Optional[str], out: 
 
     finished: list = []
     try:
-        lock = DirectoryLock(out_dir).__enter__()      # held through the runs and the index
+        lock = DirectoryLock(out_dir).__enter__()  # held through the runs and the index
     except OutputBusy as exc:
         typer.echo(f"error: --out: {exc}", err=True)
         return EXIT_INPUT
     try:
-        return _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, progress, bar, job,
-                           finished)
+        return _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, progress, bar, job, finished)
     except KeyboardInterrupt:
-        typer.echo(f"interrupted; {len(finished)} of {len(tasks)} result(s) done, the others kept as before",
-                   err=True)
+        typer.echo(f"interrupted; {len(finished)} of {len(tasks)} result(s) done, the others kept as before", err=True)
         return EXIT_INTERRUPTED
     finally:
         lock.__exit__(None, None, None)
@@ -116,7 +130,7 @@ def _run_locked(camp, tasks, workers, scheduler, force, out_dir, console, t0, pr
     try:
         with bar:
             results = execute(tasks, workers=workers, scheduler=scheduler, progress=track, force=force, lock=False)
-    except OSError as exc:   # e.g. the scheduler cannot be reached
+    except OSError as exc:  # e.g. the scheduler cannot be reached
         typer.echo(f"error: {scheduler or 'workers'}: {exc}", err=True)
         return EXIT_FAILED
     wall = time.perf_counter() - t0

@@ -11,11 +11,12 @@ from __future__ import annotations
 import shlex
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
 from tunnel.aero.options import SolverOptions
+
 EXIT_INPUT = 2
 EXIT_UNCONVERGED = 3
 EXIT_INTERRUPTED = 130
@@ -27,14 +28,33 @@ SETTINGS: dict = {}
 
 
 #: The command-line option of each configuration key (`tunnel.config.rigs`), for error messages.
-OPTIONS = {"alpha_deg": "--alpha", "beta_deg": "--beta", "direction": "--direction", "pb2v": "--pb2v",
-           "qc2v": "--qc2v", "rb2v": "--rb2v", "start": "--start", "seed": "--seed", "velocity": "--velocity",
-           "amplitude_deg": "--amplitude", "frequency_hz": "--frequency", "cycles": "--cycles",
-           "discard_cycles": "--discard-cycles",
-           "steps_per_cycle": "--steps-per-cycle", "wake_chords": "--wake-chords", "far_wake": "--far-wake",
-           "duration": "--duration", "dt": "--dt", "tail_incidence_deg": "--tail-incidence",
-           "seed_steps": "--seed-steps", "altitude": "--altitude", "density": "--density",
-           "core_radius": "--core-radius", "stall_model": "--stall-model", "separation": "--separation"}
+OPTIONS = {
+    "alpha_deg": "--alpha",
+    "beta_deg": "--beta",
+    "direction": "--direction",
+    "pb2v": "--pb2v",
+    "qc2v": "--qc2v",
+    "rb2v": "--rb2v",
+    "start": "--start",
+    "seed": "--seed",
+    "velocity": "--velocity",
+    "amplitude_deg": "--amplitude",
+    "frequency_hz": "--frequency",
+    "cycles": "--cycles",
+    "discard_cycles": "--discard-cycles",
+    "steps_per_cycle": "--steps-per-cycle",
+    "wake_chords": "--wake-chords",
+    "far_wake": "--far-wake",
+    "duration": "--duration",
+    "dt": "--dt",
+    "tail_incidence_deg": "--tail-incidence",
+    "seed_steps": "--seed-steps",
+    "altitude": "--altitude",
+    "density": "--density",
+    "core_radius": "--core-radius",
+    "stall_model": "--stall-model",
+    "separation": "--separation",
+}
 
 
 class Failure(Exception):
@@ -86,7 +106,7 @@ def config_error(exc, changes: dict, source) -> None:
     fail(f"{source}: {exc.key}: {exc.message}")
 
 
-def configure_run(kind: str, rig_path: Optional[Path], changes: dict, spec=None, specimen_path=None):
+def configure_run(kind: str, rig_path: Path | None, changes: dict, spec=None, specimen_path=None):
     """The run's configuration (`tunnel.api.configure`): the rig file (else the kind's
     defaults) with the command-line ``changes`` (config key -> value; None: not given).
 
@@ -95,7 +115,7 @@ def configure_run(kind: str, rig_path: Optional[Path], changes: dict, spec=None,
     `tunnel.conventions.RIG_DEFAULT_UNITS`, and the summary says so).  Options are read in
     the specimen's units."""
     from tunnel.api import UnitsMismatch, configure
-    from tunnel.config.rigs import ConfigError
+    from tunnel.config.validation import ConfigError
     from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
 
     base = load_rig_file(rig_path, kind) if rig_path is not None else kind
@@ -104,18 +124,23 @@ def configure_run(kind: str, rig_path: Optional[Path], changes: dict, spec=None,
     try:
         config, converted = configure(base, spec, changes)
     except UnitsMismatch as exc:
-        fail(f"{rig_path}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
-              f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units")
+        fail(
+            f"{rig_path}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
+            f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units"
+        )
     except ConfigError as exc:
         config_error(exc, changes, source)
     if converted and spec.units != RIG_DEFAULT_UNITS:
         labels = UNIT_LABELS[spec.units]
-        make_console().print(f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
-                         + ", ".join(f"{q} {getattr(config, q):.6g} {labels[q]}" for q in converted), markup=False)
+        make_console().print(
+            f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
+            + ", ".join(f"{q} {getattr(config, q):.6g} {labels[q]}" for q in converted),
+            markup=False,
+        )
     return config
 
 
-def core_option(text: Optional[str]):
+def core_option(text: str | None):
     """--core-radius as typed: "auto", a number, or the text itself (then refused by the rule)."""
     if text is None or text == "auto":
         return text
@@ -131,14 +156,15 @@ def solver_options_of(rig, **extra):
 
     try:
         return solver_options(rig, **extra)
-    except ValueError as exc:       # a combination the options refuse (each key alone is validated before)
+    except ValueError as exc:  # a combination the options refuse (each key alone is validated before)
         fail(f"--stall-model / --separation (or the rig's stall_model / separation): {exc}")
 
 
 def assess_run(rig, spec, options, changes: dict, source, distance: bool = False) -> list[str]:
     """`tunnel.config.rigs.assess`: refuse what the model cannot represent, return the range notes
     (``distance``: the distance-flown rule too, applied after the resource estimate)."""
-    from tunnel.config.rigs import ConfigError, assess
+    from tunnel.config.rigs import assess
+    from tunnel.config.validation import ConfigError
 
     try:
         return assess(rig, spec, options.wake_chords, distance=distance)
@@ -146,7 +172,7 @@ def assess_run(rig, spec, options, changes: dict, source, distance: bool = False
         config_error(exc, changes, source)
 
 
-def default_out(specimen_path: Path, stem: str, out: Optional[Path]) -> Path:
+def default_out(specimen_path: Path, stem: str, out: Path | None) -> Path:
     if out is not None:
         return out
     return Path("reports") / f"{specimen_path.stem}-{stem}.h5"
@@ -158,8 +184,9 @@ def progress_bar(label: str, enabled: bool):
         return None, None
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    bar = Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
-                   transient=True)
+    bar = Progress(
+        TextColumn(label), BarColumn(), TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(), transient=True
+    )
     task = bar.add_task(label, total=1)
 
     def update(done, total):
@@ -184,9 +211,9 @@ class Interrupts:
     def __init__(self):
         self.count = 0
         self.deferred = False
-        self.txn = None          # the open output transaction, if any
+        self.txn = None  # the open output transaction, if any
         self.out: Path | None = None
-        self.existed = False     # whether ``out`` existed before the run
+        self.existed = False  # whether ``out`` existed before the run
 
     def install(self):
         import signal
@@ -199,7 +226,7 @@ class Interrupts:
         self.count += 1
         txn = self.txn
         if txn is not None and txn.state == "committing":
-            return                            # finishing the commit; reported after it
+            return  # finishing the commit; reported after it
         if self.count >= 2 and self.deferred:
             import os
             import shutil
@@ -266,21 +293,27 @@ def first_run_notice():
     from tunnel.aero import kernels
 
     if not kernels.cached():
-        typer.echo("compiling the solver's kernels for this installation (once; about 1-2 minutes, "
-                   "later runs start in seconds)", err=True)
+        typer.echo(
+            "compiling the solver's kernels for this installation (once; about 1-2 minutes, "
+            "later runs start in seconds)",
+            err=True,
+        )
 
 
 def with_branches(fn, velocity: float, density: float):
     """``fn`` (a runner taking ``specimen`` and ``options``) followed by the static branch
     map over the angles its run passed through, at ``velocity`` and ``density``, and the
     nearest branch of every step (`tunnel.rigs.branches.record_nearest_branches`)."""
+
     def run(progress=None, **kwargs):
         from tunnel.rigs.branches import map_angles, map_branches, record_nearest_branches
 
         result = fn(progress=progress, **kwargs)
-        bmap = map_branches(kwargs["specimen"], map_angles(result), kwargs["options"], velocity=velocity,
-                            density=density)
+        bmap = map_branches(
+            kwargs["specimen"], map_angles(result), kwargs["options"], velocity=velocity, density=density
+        )
         return record_nearest_branches(result, bmap)
+
     return run
 
 
@@ -336,13 +369,14 @@ class PreloadWriters:
     def _work(self):
         try:
             import tunnel.io.hdf5  # noqa: F401
+
             if self.png:
                 import matplotlib.backends.backend_agg  # noqa: F401
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
 
                 import tunnel.plots  # noqa: F401
-        except Exception:   # noqa: BLE001 - reported by the main thread's own import
+        except Exception:  # noqa: BLE001 - reported by the main thread's own import
             pass
 
     def start(self):
@@ -357,8 +391,9 @@ class PreloadWriters:
             self.thread.join()
 
 
-def write_outputs(run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None,
-           extra=()) -> list[Path]:
+def write_outputs(
+    run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=()
+) -> list[Path]:
     """The result file, its figures and ``extra`` figures, as one transaction
     (`tunnel.io.transaction.write_result`)."""
     if preload is not None:
@@ -400,13 +435,16 @@ def summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str
             status = f"ok ({attrs['iterations_max']} it)"
         else:
             bad += 1
-            status = (f"[red]NOT CONVERGED[/red] {attrs.get('unconverged_steps', '?')} step(s), "
-                      f"res {attrs['max_residual']:.1e}")
+            status = (
+                f"[red]NOT CONVERGED[/red] {attrs.get('unconverged_steps', '?')} step(s), "
+                f"res {attrs['max_residual']:.1e}"
+            )
         table.add_row(*cells, status)
     console.print(table)
     if run.rig.get("outside_verified_range"):
-        console.print(f"[yellow]outside the verified range[/yellow] (recorded in the file): "
-                      f"{run.rig['outside_verified_range']}")
+        console.print(
+            f"[yellow]outside the verified range[/yellow] (recorded in the file): {run.rig['outside_verified_range']}"
+        )
     est = SETTINGS.get("estimate")
     if est is not None:
         console.print(f"resources: {est.summary()}", markup=False)
@@ -427,10 +465,10 @@ def run_command(fn):
         fn()
     except Failure as exc:
         typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(exc.code)
+        raise typer.Exit(exc.code) from None
     except KeyboardInterrupt:
         typer.echo(INTERRUPTS.message(), err=True)
-        raise typer.Exit(EXIT_INTERRUPTED)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
 
 
 def default_of(kind: str, key: str):
@@ -453,36 +491,81 @@ def command_line() -> str:
 _SOLVER = SolverOptions()
 
 SpecimenArg = Annotated[Path, typer.Argument(help="Specimen TOML file.")]
-RigOpt = Annotated[Optional[Path], typer.Option("--rig", help="Rig TOML file (its values are the defaults). Default: none (the defaults below).")]
-AlphaOpt = Annotated[Optional[str], typer.Option("--alpha", help="start:stop:step (stop included) or a comma list [deg]. Default: the rig file's, else "
-                                               f"{default_of('static', 'alpha_deg')} (static), {default_of('roll-osc', 'alpha_deg')} (roll-osc), "
-                                               f"{default_of('pitch-osc', 'alpha_deg')} (pitch-osc).")]
-WakeOpt = Annotated[Optional[float], typer.Option("--wake-chords", help="Retained wake length [reference chords]. Default: the rig file's, else "
-                                                  f"{_SOLVER.wake_chords:g}.")]
-FarOpt = Annotated[Optional[str], typer.Option("--far-wake", help="closure or truncate. Default: the rig file's, else "
-                                                f"{_SOLVER.far_wake}.")]
-StrictOpt = Annotated[bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge. Default: off.")]
-OutOpt = Annotated[Optional[Path], typer.Option("--out", help="Result file (HDF5). Default: reports/<specimen-stem>-<command>.h5 "
-                                                  "(fly: reports/<specimen-stem>-<maneuver-stem>.h5).")]
+RigOpt = Annotated[
+    Path | None,
+    typer.Option("--rig", help="Rig TOML file (its values are the defaults). Default: none (the defaults below)."),
+]
+AlphaOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--alpha",
+        help="start:stop:step (stop included) or a comma list [deg]. Default: the rig file's, else "
+        f"{default_of('static', 'alpha_deg')} (static), {default_of('roll-osc', 'alpha_deg')} (roll-osc), "
+        f"{default_of('pitch-osc', 'alpha_deg')} (pitch-osc).",
+    ),
+]
+WakeOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--wake-chords",
+        help=f"Retained wake length [reference chords]. Default: the rig file's, else {_SOLVER.wake_chords:g}.",
+    ),
+]
+FarOpt = Annotated[
+    str | None,
+    typer.Option("--far-wake", help=f"closure or truncate. Default: the rig file's, else {_SOLVER.far_wake}."),
+]
+StrictOpt = Annotated[
+    bool, typer.Option("--strict", help="Exit with code 3 if any solver step did not converge. Default: off.")
+]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="Result file (HDF5). Default: reports/<specimen-stem>-<command>.h5 "
+        "(fly: reports/<specimen-stem>-<maneuver-stem>.h5).",
+    ),
+]
 PngOpt = Annotated[bool, typer.Option("--png/--no-png", help="Write PNG figures beside the result file.")]
-VelocityOpt = Annotated[Optional[float], typer.Option(
-    "--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")]
-DensityOpt = Annotated[Optional[float], typer.Option(
-    "--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's.")]
-BranchesOpt = Annotated[bool, typer.Option(
-    "--branches", help="Also map the static branches over the angles the run passes through and record, "
-                       "step by step, which one the solution is nearest (/cases/NNNN/branch, /branch_map).")]
-StallOpt = Annotated[Optional[str], typer.Option(
-    "--stall-model", help="paper (default: the seed paper's lifting line), regularised (the circulation "
-                          "smoothed on the chord above the stall) or spread (the separation past the stall "
-                          "shared along the span over half a chord; numpy path); "
-                          "docs/theory.md section 2.")]
-SepOpt = Annotated[Optional[str], typer.Option(
-    "--separation", help="static (default: the section table's lift) or memory (the separation point lags "
-                         "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
-                         "unsteady step; solved on the numpy path, slower; docs/theory.md section 2).")]
-CoreOpt = Annotated[Optional[str], typer.Option(
-    "--core-radius", help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
-                          "trailing-edge boundary layer, capped at 0.05 panel widths.")]
-
-
+VelocityOpt = Annotated[
+    float | None, typer.Option("--velocity", help="Speed [specimen units: ft/s or m/s]; default the rig's.")
+]
+DensityOpt = Annotated[
+    float | None,
+    typer.Option("--density", help="Air density [specimen units: slug/ft^3 or kg/m^3]; default the rig's."),
+]
+BranchesOpt = Annotated[
+    bool,
+    typer.Option(
+        "--branches",
+        help="Also map the static branches over the angles the run passes through and record, "
+        "step by step, which one the solution is nearest (/cases/NNNN/branch, /branch_map).",
+    ),
+]
+StallOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--stall-model",
+        help="paper (default: the seed paper's lifting line), regularised (the circulation "
+        "smoothed on the chord above the stall) or spread (the separation past the stall "
+        "shared along the span over half a chord; numpy path); "
+        "docs/theory.md section 2.",
+    ),
+]
+SepOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--separation",
+        help="static (default: the section table's lift) or memory (the separation point lags "
+        "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
+        "unsteady step; solved on the numpy path, slower; docs/theory.md section 2).",
+    ),
+]
+CoreOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--core-radius",
+        help="Vortex core radius [reference chords], 0 allowed; 'auto' (default): the "
+        "trailing-edge boundary layer, capped at 0.05 panel widths.",
+    ),
+]

@@ -6,18 +6,17 @@ flies the maneuver (`tunnel.io.maneuver`) and writes
 ``reports/<specimen-stem>-<maneuver-stem>.h5`` by default.
 
 ``tunnel modes SPECIMEN --velocity V --altitude H [--mode level|glide]`` trims
-and prints the linear modes (stability derivatives of the same model, w-dot terms from a forced pitch oscillation; `tunnel.flight.modes.linear_modes`).
+and prints the linear modes (stability derivatives of the same model, w-dot terms
+from a forced pitch oscillation; `tunnel.flight.modes.linear_modes`).
 """
-
 
 import math
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
 from tunnel.config.maneuver import Maneuver
-
 
 
 def _load_maneuver(path: Path, specimen):
@@ -53,48 +52,106 @@ def register(app: typer.Typer) -> None:
 
     The shared pieces come from `tunnel.cli.common`; cli.py calls `register` at its end.
     """
-    from tunnel.cli.common import (BranchesOpt, CoreOpt, SepOpt, StallOpt, FarOpt, OutOpt, PngOpt, SpecimenArg, StrictOpt, WakeOpt, assess_run,
-                            command_line, config_error, make_console, core_option, fail, guard, load_specimen_file,
-                            run_command, run_and_write, solver_options_of, summary, with_branches)
+    from tunnel.cli.common import (
+        BranchesOpt,
+        CoreOpt,
+        FarOpt,
+        OutOpt,
+        PngOpt,
+        SepOpt,
+        SpecimenArg,
+        StallOpt,
+        StrictOpt,
+        WakeOpt,
+        assess_run,
+        command_line,
+        config_error,
+        core_option,
+        fail,
+        guard,
+        load_specimen_file,
+        make_console,
+        run_and_write,
+        run_command,
+        solver_options_of,
+        summary,
+        with_branches,
+    )
 
     @app.command()
-    def fly(specimen: SpecimenArg,
-            maneuver: Annotated[Path, typer.Option("--maneuver", help="Maneuver TOML file (kind = 'free-flight').")],
-            duration: Annotated[Optional[float], typer.Option("--duration", help="Flight time [s]. Default: the maneuver file's.")] = None,
-            dt: Annotated[Optional[float], typer.Option("--dt", help="Time step [s]. Default: the maneuver file's.")] = None,
-            tail_incidence: Annotated[Optional[float], typer.Option(
-                "--tail-incidence", help="Initial tail incidence [deg] (overrides the file). Default: the maneuver file's, "
-                                         "else the trim's.")] = None,
-            seed_steps: Annotated[Optional[int], typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")] = None,
-            wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-            stall_model: StallOpt = None, separation: SepOpt = None, branches: BranchesOpt = False,
-            strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True):
+    def fly(
+        specimen: SpecimenArg,
+        maneuver: Annotated[Path, typer.Option("--maneuver", help="Maneuver TOML file (kind = 'free-flight').")],
+        duration: Annotated[
+            float | None, typer.Option("--duration", help="Flight time [s]. Default: the maneuver file's.")
+        ] = None,
+        dt: Annotated[float | None, typer.Option("--dt", help="Time step [s]. Default: the maneuver file's.")] = None,
+        tail_incidence: Annotated[
+            float | None,
+            typer.Option(
+                "--tail-incidence",
+                help="Initial tail incidence [deg] (overrides the file). Default: the maneuver file's, "
+                "else the trim's.",
+            ),
+        ] = None,
+        seed_steps: Annotated[
+            int | None, typer.Option("--seed-steps", help="Asymmetric seed steps [1]. Default: the maneuver file's.")
+        ] = None,
+        wake_chords: WakeOpt = None,
+        far_wake: FarOpt = None,
+        core_radius: CoreOpt = None,
+        stall_model: StallOpt = None,
+        separation: SepOpt = None,
+        branches: BranchesOpt = False,
+        strict: StrictOpt = False,
+        out: OutOpt = None,
+        png: PngOpt = True,
+    ):
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
+            from tunnel.config.rigs import override
+            from tunnel.config.validation import ConfigError
             from tunnel.flight.free_flight import run_flight
             from tunnel.flight.trim import TrimError
-
-            from tunnel.config.rigs import ConfigError, override
             from tunnel.io.maneuver import maneuver_name
 
             spec = load_specimen_file(specimen)
             rig, table = _load_maneuver(maneuver, spec)
-            changes = {"duration": duration, "dt": dt, "tail_incidence_deg": tail_incidence,
-                       "seed_steps": seed_steps, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": core_option(core_radius), "stall_model": stall_model,
-                       "separation": separation}
+            changes = {
+                "duration": duration,
+                "dt": dt,
+                "tail_incidence_deg": tail_incidence,
+                "seed_steps": seed_steps,
+                "wake_chords": wake_chords,
+                "far_wake": far_wake,
+                "core_radius": core_option(core_radius),
+                "stall_model": stall_model,
+                "separation": separation,
+            }
             try:
                 rig = override(rig, changes)
             except ConfigError as exc:
                 config_error(exc, changes, maneuver)
             man = rig.maneuver(maneuver_name(maneuver))
-            uses = [k for k, v in (("trim", man.trim), ("tail_incidence_deg", man.tail_incidence_deg),
-                                   ("tail_schedule", man.schedule)) if v not in (None, ())]
+            uses = [
+                k
+                for k, v in (
+                    ("trim", man.trim),
+                    ("tail_incidence_deg", man.tail_incidence_deg),
+                    ("tail_schedule", man.schedule),
+                )
+                if v not in (None, ())
+            ]
             if uses:
                 _needs_airplane(spec, f"{maneuver}: {uses[0]}")
-            table.update({k: getattr(man, k) for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
-                          if changes[k] is not None})
+            table.update(
+                {
+                    k: getattr(man, k)
+                    for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
+                    if changes[k] is not None
+                }
+            )
             opts = solver_options_of(rig)
             notes = assess_run(rig, spec, opts, changes, maneuver)
             if notes:
@@ -106,43 +163,67 @@ def register(app: typer.Typer) -> None:
             assess_run(rig, spec, opts, changes, maneuver, distance=True)
             try:
                 runner = run_flight
-                if branches:     # mapped at the maneuver's initial speed and density
+                if branches:  # mapped at the maneuver's initial speed and density
                     from tunnel.flight.free_flight import initial_density
 
                     runner = with_branches(run_flight, man.velocity, initial_density(man, spec.units))
-                run, written = run_and_write("fly", runner, target, png, specimen=spec, man=man, options=opts,
-                                              command=command_line(), maneuver_dict=table)
+                run, written = run_and_write(
+                    "fly",
+                    runner,
+                    target,
+                    png,
+                    specimen=spec,
+                    man=man,
+                    options=opts,
+                    command=command_line(),
+                    maneuver_dict=table,
+                )
             except TrimError as exc:
                 fail(f"{maneuver}: trim: {exc}")
-            summary(run, written, strict, [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"),
-                                            ("t_roll_90 s", "t_roll_90")])
+            summary(
+                run,
+                written,
+                strict,
+                [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")],
+            )
 
         run_command(body)
 
     @app.command()
-    def modes(specimen: SpecimenArg,
-              velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units: ft/s or m/s].")],
-              altitude: Annotated[float, typer.Option("--altitude", help="Altitude [specimen length]. Default: "
-                                                                 f"{Maneuver.altitude:g}.")] = Maneuver.altitude,
-              mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
-              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-              stall_model: StallOpt = None):
+    def modes(
+        specimen: SpecimenArg,
+        velocity: Annotated[float, typer.Option("--velocity", help="True airspeed [specimen units: ft/s or m/s].")],
+        altitude: Annotated[
+            float, typer.Option("--altitude", help=f"Altitude [specimen length]. Default: {Maneuver.altitude:g}.")
+        ] = Maneuver.altitude,
+        mode: Annotated[str, typer.Option("--mode", help="level (thrust) or glide (power off).")] = "level",
+        wake_chords: WakeOpt = None,
+        far_wake: FarOpt = None,
+        core_radius: CoreOpt = None,
+        stall_model: StallOpt = None,
+    ):
         """Trim at a speed and altitude and print the linear modes (eigenvalue table)."""
 
         def body():
             from rich.table import Table
 
+            from tunnel.config.rigs import rig_for
+            from tunnel.config.validation import ConfigError
             from tunnel.flight.modes import linear_modes
             from tunnel.flight.trim import TrimError, trim
-
-            from tunnel.config.rigs import ConfigError, rig_for
 
             spec = load_specimen_file(specimen)
             _needs_airplane(spec, "a trim (tunnel modes)")
             if mode not in ("level", "glide"):
                 fail(f"--mode: expected level or glide (got {mode!r})")
-            changes = {"velocity": velocity, "altitude": altitude, "wake_chords": wake_chords, "far_wake": far_wake,
-                       "core_radius": core_option(core_radius), "stall_model": stall_model}
+            changes = {
+                "velocity": velocity,
+                "altitude": altitude,
+                "wake_chords": wake_chords,
+                "far_wake": far_wake,
+                "core_radius": core_option(core_radius),
+                "stall_model": stall_model,
+            }
             try:
                 point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
             except ConfigError as exc:
@@ -154,20 +235,30 @@ def register(app: typer.Typer) -> None:
                 fail(f"--velocity: {exc}")
             m = linear_modes(spec, tp, options=opts)
             console = make_console()
-            console.print(f"trim ({tp.mode}) at V = {tp.velocity:g}, altitude {tp.altitude:g}: "
-                          f"alpha {math.degrees(tp.alpha):.3f} deg, tail {tp.tail_incidence_deg:.3f} deg, "
-                          f"gamma {math.degrees(tp.gamma):.3f} deg, thrust {tp.thrust:.2f}, CL {tp.CL:.4f}, "
-                          f"CD {tp.CD:.4f}")
-            table = Table(title=f"{spec.name}: linear modes (steady-solve derivatives + w-dot from forced pitch)", box=None)
-            for h in ("mode", "eigenvalue 1/s", "period s", "damping ratio", "omega_n rad/s", "t_half s",
-                      "t_double s"):
+            console.print(
+                f"trim ({tp.mode}) at V = {tp.velocity:g}, altitude {tp.altitude:g}: "
+                f"alpha {math.degrees(tp.alpha):.3f} deg, tail {tp.tail_incidence_deg:.3f} deg, "
+                f"gamma {math.degrees(tp.gamma):.3f} deg, thrust {tp.thrust:.2f}, CL {tp.CL:.4f}, "
+                f"CD {tp.CD:.4f}"
+            )
+            table = Table(
+                title=f"{spec.name}: linear modes (steady-solve derivatives + w-dot from forced pitch)", box=None
+            )
+            for h in ("mode", "eigenvalue 1/s", "period s", "damping ratio", "omega_n rad/s", "t_half s", "t_double s"):
                 table.add_column(h, justify="right")
             f = lambda v: "-" if not math.isfinite(v) else f"{v:.3f}"
             for md in m.modes:
                 lam = md.eigenvalue
                 ev = f"{lam.real:.4f}" + (f" ± {lam.imag:.4f}j" if lam.imag else "")
-                table.add_row(md.name, ev, f(md.period), f"{md.damping_ratio:.3f}", f(md.natural_frequency),
-                              f(md.time_to_half), f(md.time_to_double))
+                table.add_row(
+                    md.name,
+                    ev,
+                    f(md.period),
+                    f"{md.damping_ratio:.3f}",
+                    f(md.natural_frequency),
+                    f(md.time_to_half),
+                    f(md.time_to_double),
+                )
             console.print(table)
 
         run_command(body)

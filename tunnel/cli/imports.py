@@ -19,7 +19,7 @@ import math
 import os
 import shutil
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -40,16 +40,32 @@ def register(app: typer.Typer) -> None:
     @group.command("avl")
     def avl(
         file: Annotated[Path, typer.Argument(help="AVL geometry file (.avl).")],
-        out: Annotated[Optional[Path], typer.Option(
-            "--out", help="Specimen TOML to write. Default: the AVL file's name with .toml.")] = None,
-        reynolds: Annotated[Optional[float], typer.Option(
-            "--reynolds", help="Chord Reynolds number of the section tables [1]. Default: none; give this or --velocity.")] = None,
-        velocity: Annotated[Optional[float], typer.Option(
-            "--velocity", help="Speed [length/s of --units] giving the Reynolds number V Cref / nu at ISA sea "
-                               "level. Default: none; give this or --reynolds.")] = None,
-        units: Annotated[str, typer.Option(
-            "--units", help="Unit system of the AVL numbers (AVL has none): ft-slug-s or m-kg-s. "
-                            "Default: ft-slug-s.")] = "ft-slug-s",
+        out: Annotated[
+            Path | None,
+            typer.Option("--out", help="Specimen TOML to write. Default: the AVL file's name with .toml."),
+        ] = None,
+        reynolds: Annotated[
+            float | None,
+            typer.Option(
+                "--reynolds",
+                help="Chord Reynolds number of the section tables [1]. Default: none; give this or --velocity.",
+            ),
+        ] = None,
+        velocity: Annotated[
+            float | None,
+            typer.Option(
+                "--velocity",
+                help="Speed [length/s of --units] giving the Reynolds number V Cref / nu at ISA sea "
+                "level. Default: none; give this or --reynolds.",
+            ),
+        ] = None,
+        units: Annotated[
+            str,
+            typer.Option(
+                "--units",
+                help="Unit system of the AVL numbers (AVL has none): ft-slug-s or m-kg-s. Default: ft-slug-s.",
+            ),
+        ] = "ft-slug-s",
     ):
         """Write a specimen TOML and its section tables from an AVL geometry file."""
         raise typer.Exit(run_import_avl(file, out, reynolds, velocity, units))
@@ -61,8 +77,9 @@ def _reynolds(geom, reynolds, velocity, units) -> tuple[float, str]:
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL, convert
 
     if (reynolds is None) == (velocity is None):
-        raise _Refused("give one of --reynolds RE or --velocity V (the section tables are built at one "
-                       "Reynolds number)")
+        raise _Refused(
+            "give one of --reynolds RE or --velocity V (the section tables are built at one Reynolds number)"
+        )
     if reynolds is not None:
         if not (math.isfinite(reynolds) and reynolds > 0):
             raise _Refused(f"--reynolds: must be a finite number > 0 (got {reynolds!r})")
@@ -74,8 +91,9 @@ def _reynolds(geom, reynolds, velocity, units) -> tuple[float, str]:
     return re, f"V Cref / nu with --velocity {velocity:g}, Cref {geom.cref:g} and ISA sea-level air"
 
 
-def run_import_avl(file: Path, out: Optional[Path], reynolds: Optional[float], velocity: Optional[float],
-                   units: str = "ft-slug-s") -> int:
+def run_import_avl(
+    file: Path, out: Path | None, reynolds: float | None, velocity: float | None, units: str = "ft-slug-s"
+) -> int:
     """The body of ``tunnel import avl``; returns the exit code."""
     from tunnel.io.avl import parse_avl
     from tunnel.io.avl_specimen import specimen_toml
@@ -93,8 +111,9 @@ def run_import_avl(file: Path, out: Optional[Path], reynolds: Optional[float], v
             raise _Refused(f"--out: {str(target)!r}: a specimen is a TOML file; give a name ending in .toml")
         from tunnel import __version__
 
-        text, requests, notices = specimen_toml(geom, stem=target.stem, units=units, reynolds=re_number,
-                                                reynolds_source=re_source, version=__version__)
+        text, requests, notices = specimen_toml(
+            geom, stem=target.stem, units=units, reynolds=re_number, reynolds_source=re_source, version=__version__
+        )
         written = _stage_and_install(file, target, text, requests, re_number, re_source)
     except (InputError, _Refused) as exc:
         typer.echo(f"error: {exc}", err=True)
@@ -102,8 +121,10 @@ def run_import_avl(file: Path, out: Optional[Path], reynolds: Optional[float], v
     for n in notices:
         typer.echo(f"notice: {n}")
     n_s, n_t = written["surfaces"], len(requests)
-    typer.echo(f"wrote {target} ({n_s} surface{'s' if n_s != 1 else ''}, {written['panels']} panels) and "
-               f"{n_t} section table{'s' if n_t != 1 else ''} in {target.parent / 'sections'}")
+    typer.echo(
+        f"wrote {target} ({n_s} surface{'s' if n_s != 1 else ''}, {written['panels']} panels) and "
+        f"{n_t} section table{'s' if n_t != 1 else ''} in {target.parent / 'sections'}"
+    )
     return 0
 
 
@@ -116,7 +137,7 @@ def _stage_and_install(avl_file: Path, target: Path, text: str, requests, re_num
     try:
         from tunnel.sections.builder import build_from_airfoil
         from tunnel.sections.files import write_section_csv
-    except ImportError as exc:               # pragma: no cover - NeuralFoil is a dependency
+    except ImportError as exc:  # pragma: no cover - NeuralFoil is a dependency
         raise _Refused(f"the section builder needs NeuralFoil and AeroSandbox: {exc}") from None
     parent = target.parent if str(target.parent) else Path(".")
     stage = parent / f".{target.name}.import-{os.getpid()}-{secrets.token_hex(4)}"
@@ -136,10 +157,12 @@ def _stage_and_install(avl_file: Path, target: Path, text: str, requests, re_num
                 airfoil = str(dat)
             try:
                 table = build_from_airfoil(
-                    airfoil, re_number,
+                    airfoil,
+                    re_number,
                     title=f"{r.source}: section table at Re {re_number:.4g}, built by tunnel import avl from "
-                          f"{avl_file} through NeuralFoil",
-                    sources={"reynolds": re_source, "airfoil": r.source})
+                    f"{avl_file} through NeuralFoil",
+                    sources={"reynolds": re_source, "airfoil": r.source},
+                )
             except ValueError as exc:
                 raise _Refused(f"{avl_file}: {r.source}: cannot build the section table: {exc}") from None
             write_section_csv(stage / "sections" / f"{name}.csv", table, table.header_lines)
@@ -152,8 +175,9 @@ def _stage_and_install(avl_file: Path, target: Path, text: str, requests, re_num
             spec = load_specimen(staged)
             lattice = discretize(spec)
         except InputError as exc:
-            raise _Refused(f"{avl_file}: the converted specimen is refused: "
-                           f"{str(exc).replace(str(staged), str(target))}") from None
+            raise _Refused(
+                f"{avl_file}: the converted specimen is refused: {str(exc).replace(str(staged), str(target))}"
+            ) from None
         (parent / "sections").mkdir(exist_ok=True)
         for rel in files:
             os.replace(stage / rel, parent / rel)

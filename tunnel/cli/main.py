@@ -10,11 +10,11 @@ evidence is kept).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
-try:   # typer >= 0.25 carries its own copy of click
+try:  # typer >= 0.25 carries its own copy of click
     from typer._click.exceptions import NoArgsIsHelpError as _NoArgsIsHelp
     from typer._click.exceptions import UsageError as _UsageError
 except ImportError:  # pragma: no cover - older typer on click
@@ -24,10 +24,38 @@ except ImportError:  # pragma: no cover - older typer on click
 from typer.core import TyperGroup
 
 from tunnel.cli.common import (
-    DEFAULT_MAX_WORK, INTERRUPTS, SETTINGS, assess_run, command_line, configure_run, default_of, default_out,
-    fail, guard, load_specimen_file, make_console, run_and_write, run_command, solver_options_of, summary, with_branches,
-    AlphaOpt, BranchesOpt, CoreOpt, DensityOpt, FarOpt, OutOpt, PngOpt, RigOpt, SpecimenArg, SepOpt, StallOpt, StrictOpt,
-    VelocityOpt, WakeOpt)
+    DEFAULT_MAX_WORK,
+    INTERRUPTS,
+    SETTINGS,
+    AlphaOpt,
+    BranchesOpt,
+    CoreOpt,
+    DensityOpt,
+    FarOpt,
+    OutOpt,
+    PngOpt,
+    RigOpt,
+    SepOpt,
+    SpecimenArg,
+    StallOpt,
+    StrictOpt,
+    VelocityOpt,
+    WakeOpt,
+    assess_run,
+    command_line,
+    configure_run,
+    default_of,
+    default_out,
+    fail,
+    guard,
+    load_specimen_file,
+    make_console,
+    run_and_write,
+    run_command,
+    solver_options_of,
+    summary,
+    with_branches,
+)
 
 
 class _OneLineUsage(TyperGroup):
@@ -44,17 +72,24 @@ class _OneLineUsage(TyperGroup):
         try:
             return super().make_context(*args, **kwargs)
         except _UsageError as exc:
-            raise self._one_line(exc)
+            raise self._one_line(exc) from None
 
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except _UsageError as exc:
-            raise self._one_line(exc)
+            raise self._one_line(exc) from None
 
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
-                  cls=_OneLineUsage, help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.")
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    cls=_OneLineUsage,
+    help="tunnel: a virtual wind tunnel for aircraft at and beyond the stall.",
+)
+
 
 def _show_version(value: bool):
     if value:
@@ -66,31 +101,60 @@ def _show_version(value: bool):
 
 @app.callback()
 def _root(
-    version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_show_version,
-                                          help="Print the version and exit.")] = False,
-    max_work: Annotated[float, typer.Option(
-        "--max-work", help="Warn before a run that needs more segment-point evaluations than this [1] "
-                           "(the resource estimate; tunnel.config.resources).")] = DEFAULT_MAX_WORK,
+    version: Annotated[
+        bool, typer.Option("--version", is_eager=True, callback=_show_version, help="Print the version and exit.")
+    ] = False,
+    max_work: Annotated[
+        float,
+        typer.Option(
+            "--max-work",
+            help="Warn before a run that needs more segment-point evaluations than this [1] "
+            "(the resource estimate; tunnel.config.resources).",
+        ),
+    ] = DEFAULT_MAX_WORK,
 ):
     """tunnel: a virtual wind tunnel for aircraft at and beyond the stall."""
     SETTINGS["max_work"] = max_work
 
+
 @app.command()
 def static(
-    specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None,
-    beta: Annotated[Optional[float], typer.Option("--beta", help="Sideslip [deg]. Default: the rig file's, else 0.")] = None,
-    direction: Annotated[Optional[str], typer.Option("--direction", help="up, down or both. Default: the rig file's, else both.")] = None,
-    pb2v: Annotated[Optional[float], typer.Option("--pb2v", help="Steady roll rate p b/2V (body axes) [1]. Default: 0.")] = None,
-    qc2v: Annotated[Optional[float], typer.Option("--qc2v", help="Steady pitch rate q c/2V [1]. Default: 0.")] = None,
-    rb2v: Annotated[Optional[float], typer.Option("--rb2v", help="Steady yaw rate r b/2V [1]. Default: 0.")] = None,
-    start: Annotated[Optional[str], typer.Option("--start", help="steady or impulsive. Default: steady.")] = None,
-    seed: Annotated[Optional[str], typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")] = None,
-    velocity: VelocityOpt = None, density: DensityOpt = None,
-    wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None, strict: StrictOpt = False,
-    out: OutOpt = None, png: PngOpt = True, stall_model: StallOpt = None, separation: SepOpt = None,
-    branches: Annotated[bool, typer.Option(
-        "--branches", help="Map every distinct steady solution at each angle, with its stability "
-                           "(tunnel.rigs.branches), and draw the branch diagram.")] = False,
+    specimen: SpecimenArg,
+    rig: RigOpt = None,
+    alpha: AlphaOpt = None,
+    beta: Annotated[
+        float | None, typer.Option("--beta", help="Sideslip [deg]. Default: the rig file's, else 0.")
+    ] = None,
+    direction: Annotated[
+        str | None, typer.Option("--direction", help="up, down or both. Default: the rig file's, else both.")
+    ] = None,
+    pb2v: Annotated[
+        float | None, typer.Option("--pb2v", help="Steady roll rate p b/2V (body axes) [1]. Default: 0.")
+    ] = None,
+    qc2v: Annotated[float | None, typer.Option("--qc2v", help="Steady pitch rate q c/2V [1]. Default: 0.")] = None,
+    rb2v: Annotated[float | None, typer.Option("--rb2v", help="Steady yaw rate r b/2V [1]. Default: 0.")] = None,
+    start: Annotated[str | None, typer.Option("--start", help="steady or impulsive. Default: steady.")] = None,
+    seed: Annotated[
+        str | None, typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")
+    ] = None,
+    velocity: VelocityOpt = None,
+    density: DensityOpt = None,
+    wake_chords: WakeOpt = None,
+    far_wake: FarOpt = None,
+    core_radius: CoreOpt = None,
+    strict: StrictOpt = False,
+    out: OutOpt = None,
+    png: PngOpt = True,
+    stall_model: StallOpt = None,
+    separation: SepOpt = None,
+    branches: Annotated[
+        bool,
+        typer.Option(
+            "--branches",
+            help="Map every distinct steady solution at each angle, with its stability "
+            "(tunnel.rigs.branches), and draw the branch diagram.",
+        ),
+    ] = False,
 ):
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
@@ -98,10 +162,23 @@ def static(
         from tunnel.rigs.runs import run_static
 
         spec = load_specimen_file(specimen)
-        changes = dict(alpha_deg=alpha, beta_deg=beta, direction=direction, pb2v=pb2v, qc2v=qc2v, rb2v=rb2v,
-                       start=start, seed=seed, velocity=velocity, density=density, wake_chords=wake_chords,
-                       far_wake=far_wake, core_radius=core_radius, stall_model=stall_model,
-                       separation=separation)
+        changes = dict(
+            alpha_deg=alpha,
+            beta_deg=beta,
+            direction=direction,
+            pb2v=pb2v,
+            qc2v=qc2v,
+            rb2v=rb2v,
+            start=start,
+            seed=seed,
+            velocity=velocity,
+            density=density,
+            wake_chords=wake_chords,
+            far_wake=far_wake,
+            core_radius=core_radius,
+            stall_model=stall_model,
+            separation=separation,
+        )
         params = configure_run("static", rig, changes, spec, specimen)
         opts = solver_options_of(params)
         assess_run(params, spec, opts, changes, rig or "the static defaults")
@@ -112,10 +189,31 @@ def static(
         if branches:
             _static_branches(spec, specimen, params, opts, out, png, strict)
             return
-        run, written = run_and_write("static", run_static, default_out(specimen, "static", out), png,
-                                      specimen=spec, params=params, options=opts, command=command_line())
-        summary(run, written, strict, [("alpha", "alpha_deg"), ("dir", "direction"), ("branch", "branch"),
-                                        ("CL", "CL"), ("CD", "CD"), ("Cm", "Cm"), ("Cl", "Cl"), ("Cn", "Cn")])
+        run, written = run_and_write(
+            "static",
+            run_static,
+            default_out(specimen, "static", out),
+            png,
+            specimen=spec,
+            params=params,
+            options=opts,
+            command=command_line(),
+        )
+        summary(
+            run,
+            written,
+            strict,
+            [
+                ("alpha", "alpha_deg"),
+                ("dir", "direction"),
+                ("branch", "branch"),
+                ("CL", "CL"),
+                ("CD", "CD"),
+                ("Cm", "Cm"),
+                ("Cl", "Cl"),
+                ("Cn", "Cn"),
+            ],
+        )
 
     run_command(body)
 
@@ -123,12 +221,20 @@ def static(
 def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
     """`tunnel static --branches`: the branch map, its file and its diagram
     (<out stem>-branches.png)."""
-    from tunnel.rigs.branches import map_branches
     from tunnel.plots.static import plot_branches
+    from tunnel.rigs.branches import map_branches
 
     def fn(progress=None, **kw):
-        return map_branches(spec, params.alpha_deg, opts, velocity=params.velocity, density=params.density,
-                            beta_deg=params.beta_deg, command=command_line(), progress=progress)
+        return map_branches(
+            spec,
+            params.alpha_deg,
+            opts,
+            velocity=params.velocity,
+            density=params.density,
+            beta_deg=params.beta_deg,
+            command=command_line(),
+            progress=progress,
+        )
 
     target = default_out(specimen, "static-branches", out)
     run, written = run_and_write("branches", fn, target, False)
@@ -136,28 +242,71 @@ def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict:
         path = target.with_name(f"{target.stem}-branches.png")
         plot_branches(run).savefig(path, dpi=110)
         written.append(path)
-    summary(run, written, strict, [("alpha", "alpha_deg"), ("branch", "branch"), ("CL", "CL"), ("Cl", "Cl"),
-                                    ("Cm", "Cm"), ("stable", "stable"), ("growth", "growth"),
-                                    ("stalled", "stalled_panels")])
+    summary(
+        run,
+        written,
+        strict,
+        [
+            ("alpha", "alpha_deg"),
+            ("branch", "branch"),
+            ("CL", "CL"),
+            ("Cl", "Cl"),
+            ("Cm", "Cm"),
+            ("stable", "stable"),
+            ("growth", "growth"),
+            ("stalled", "stalled_panels"),
+        ],
+    )
 
 
-def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, density, cycles, steps_per_cycle,
-                 wake_chords, far_wake, core_radius, strict, out, png, compare, stall_model=None, separation=None,
-                 branches=False, discard_cycles=None):
+def _oscillation(
+    kind,
+    specimen,
+    rig,
+    alpha,
+    amplitude,
+    frequency,
+    velocity,
+    density,
+    cycles,
+    steps_per_cycle,
+    wake_chords,
+    far_wake,
+    core_radius,
+    strict,
+    out,
+    png,
+    compare,
+    stall_model=None,
+    separation=None,
+    branches=False,
+    discard_cycles=None,
+):
     from tunnel.rigs.runs import run_oscillation
 
     spec = load_specimen_file(specimen)
-    changes = dict(alpha_deg=alpha, amplitude_deg=amplitude, frequency_hz=frequency, velocity=velocity,
-                   density=density, cycles=cycles, discard_cycles=discard_cycles, steps_per_cycle=steps_per_cycle,
-                   wake_chords=wake_chords, far_wake=far_wake, core_radius=core_radius, stall_model=stall_model,
-                   separation=separation)
+    changes = dict(
+        alpha_deg=alpha,
+        amplitude_deg=amplitude,
+        frequency_hz=frequency,
+        velocity=velocity,
+        density=density,
+        cycles=cycles,
+        discard_cycles=discard_cycles,
+        steps_per_cycle=steps_per_cycle,
+        wake_chords=wake_chords,
+        far_wake=far_wake,
+        core_radius=core_radius,
+        stall_model=stall_model,
+        separation=separation,
+    )
     params = configure_run(kind, rig, changes, spec, specimen)
     opts = solver_options_of(params)
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults")
     target = default_out(specimen, kind, out)
     data = extra = None
     compared = {}
-    if compare is not None:     # checked before the run: a bad data file replaces nothing
+    if compare is not None:  # checked before the run: a bad data file replaces nothing
         from tunnel.results.comparison import check_compare_columns
         from tunnel.results.reduction import oscillation_columns
 
@@ -170,24 +319,37 @@ def _oscillation(kind, specimen, rig, alpha, amplitude, frequency, velocity, den
         def extra(run):
             compared["result"], fig = _compare(run, data, compare)
             return [(f"{target.stem}-vs-{compare.stem}.png", fig)]
+
     from tunnel.config.resources import oscillation_estimate
 
     guard(lambda: oscillation_estimate(spec, params, opts))
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
     runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
-    run, written = run_and_write(kind, runner, target, png, extra=extra,
-                                  specimen=spec, params=params, options=opts, command=command_line())
+    run, written = run_and_write(
+        kind, runner, target, png, extra=extra, specimen=spec, params=params, options=opts, command=command_line()
+    )
     if kind == "roll-osc":
-        cols = [("alpha0", "alpha_deg"), ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
-                ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
-                ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"), ("Cl mean", "Cl_mean"),
-                ("harm.", "harmonic_share"), ("spread", "cycle_spread"),
-                ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem")]
+        cols = [
+            ("alpha0", "alpha_deg"),
+            ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
+            ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
+            ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"),
+            ("Cl mean", "Cl_mean"),
+            ("harm.", "harmonic_share"),
+            ("spread", "cycle_spread"),
+            ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem"),
+        ]
     else:
-        cols = [("alpha0", "alpha_deg"), ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
-                ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"), ("CLq+CLadot", "CLq_plus_CLalphadot"),
-                ("CL mean", "CL_mean"), ("harm.", "harmonic_share"), ("spread", "cycle_spread"),
-                ("damp. s.e.", "Cmq_plus_Cmalphadot_sem")]
+        cols = [
+            ("alpha0", "alpha_deg"),
+            ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
+            ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"),
+            ("CLq+CLadot", "CLq_plus_CLalphadot"),
+            ("CL mean", "CL_mean"),
+            ("harm.", "harmonic_share"),
+            ("spread", "cycle_spread"),
+            ("damp. s.e.", "Cmq_plus_Cmalphadot_sem"),
+        ]
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols)
@@ -206,8 +368,8 @@ def _read_data(path: Path):
 
 def _compare(run, data, data_path: Path):
     """(comparison, overlay figure) of a run with tunnel data; one line on a mismatch."""
-    from tunnel.results.comparison import compare
     from tunnel.plots.comparison import plot_compare
+    from tunnel.results.comparison import compare
 
     try:
         result = compare(run, data)
@@ -229,7 +391,7 @@ def _print_compare(result, run_path: Path, data_path: Path) -> None:
     make_console().print(table)
 
 
-def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Optional[Path] = None) -> list[Path]:
+def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Path | None = None) -> list[Path]:
     """`tunnel compare`: the table and the overlay figure, written as its own output."""
     result, fig = _compare(run, data, data_path)
     _print_compare(result, run_path, data_path)
@@ -257,44 +419,154 @@ def _write_figures(key: Path, draw) -> list[Path]:
         fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")
 
 
-AmpOpt = Annotated[Optional[float], typer.Option("--amplitude", help="Oscillation amplitude [deg]. Default: the rig file's, else "
-                                                                 f"{default_of('roll-osc', 'amplitude_deg'):g} (roll-osc), {default_of('pitch-osc', 'amplitude_deg'):g} (pitch-osc).")]
-FreqOpt = Annotated[Optional[float], typer.Option("--frequency", help="Frequency [Hz]. Default: the rig file's, else "
-                                                                f"{default_of('roll-osc', 'frequency_hz'):g} (roll-osc), {default_of('pitch-osc', 'frequency_hz'):g} (pitch-osc).")]
-CycOpt = Annotated[Optional[int], typer.Option("--cycles", help="Simulated cycles, the discarded ones included [1]. Default: the rig file's, else "
-                                                             f"{default_of('roll-osc', 'cycles')}.")]
-DiscardOpt = Annotated[Optional[int], typer.Option("--discard-cycles", help="Leading cycles dropped as transient before the reduction [1]. "
-                                                                     "Default: the rig file's, else "
-                                                                     f"{default_of('roll-osc', 'discard_cycles')}.")]
-SpcOpt = Annotated[Optional[int], typer.Option("--steps-per-cycle", help="Time steps per cycle [1]. Default: the rig file's, else "
-                                                                      f"{default_of('roll-osc', 'steps_per_cycle')}.")]
-CmpOpt = Annotated[Optional[Path], typer.Option("--compare", help="Tunnel-data CSV to compare against (checked before the run). Default: none.")]
+AmpOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--amplitude",
+        help="Oscillation amplitude [deg]. Default: the rig file's, else "
+        f"{default_of('roll-osc', 'amplitude_deg'):g} (roll-osc), "
+        f"{default_of('pitch-osc', 'amplitude_deg'):g} (pitch-osc).",
+    ),
+]
+FreqOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--frequency",
+        help="Frequency [Hz]. Default: the rig file's, else "
+        f"{default_of('roll-osc', 'frequency_hz'):g} (roll-osc), "
+        f"{default_of('pitch-osc', 'frequency_hz'):g} (pitch-osc).",
+    ),
+]
+CycOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--cycles",
+        help="Simulated cycles, the discarded ones included [1]. Default: the rig file's, else "
+        f"{default_of('roll-osc', 'cycles')}.",
+    ),
+]
+DiscardOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--discard-cycles",
+        help="Leading cycles dropped as transient before the reduction [1]. "
+        "Default: the rig file's, else "
+        f"{default_of('roll-osc', 'discard_cycles')}.",
+    ),
+]
+SpcOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--steps-per-cycle",
+        help=f"Time steps per cycle [1]. Default: the rig file's, else {default_of('roll-osc', 'steps_per_cycle')}.",
+    ),
+]
+CmpOpt = Annotated[
+    Path | None,
+    typer.Option("--compare", help="Tunnel-data CSV to compare against (checked before the run). Default: none."),
+]
 
 
 @app.command("roll-osc")
-def roll_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-             frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
-             cycles: CycOpt = None, discard_cycles: DiscardOpt = None, steps_per_cycle: SpcOpt = None,
-             wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-             strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
-             stall_model: StallOpt = None, separation: SepOpt = None, branches: BranchesOpt = False):
+def roll_osc(
+    specimen: SpecimenArg,
+    rig: RigOpt = None,
+    alpha: AlphaOpt = None,
+    amplitude: AmpOpt = None,
+    frequency: FreqOpt = None,
+    velocity: VelocityOpt = None,
+    density: DensityOpt = None,
+    cycles: CycOpt = None,
+    discard_cycles: DiscardOpt = None,
+    steps_per_cycle: SpcOpt = None,
+    wake_chords: WakeOpt = None,
+    far_wake: FarOpt = None,
+    core_radius: CoreOpt = None,
+    strict: StrictOpt = False,
+    out: OutOpt = None,
+    png: PngOpt = True,
+    compare: CmpOpt = None,
+    stall_model: StallOpt = None,
+    separation: SepOpt = None,
+    branches: BranchesOpt = False,
+):
     """Forced roll oscillation about the body x axis: the damping-in-roll curve."""
-    run_command(lambda: _oscillation("roll-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
-                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model, separation, branches, discard_cycles))
+    run_command(
+        lambda: _oscillation(
+            "roll-osc",
+            specimen,
+            rig,
+            alpha,
+            amplitude,
+            frequency,
+            velocity,
+            density,
+            cycles,
+            steps_per_cycle,
+            wake_chords,
+            far_wake,
+            core_radius,
+            strict,
+            out,
+            png,
+            compare,
+            stall_model,
+            separation,
+            branches,
+            discard_cycles,
+        )
+    )
 
 
 @app.command("pitch-osc")
-def pitch_osc(specimen: SpecimenArg, rig: RigOpt = None, alpha: AlphaOpt = None, amplitude: AmpOpt = None,
-              frequency: FreqOpt = None, velocity: VelocityOpt = None, density: DensityOpt = None,
-              cycles: CycOpt = None, discard_cycles: DiscardOpt = None, steps_per_cycle: SpcOpt = None,
-              wake_chords: WakeOpt = None, far_wake: FarOpt = None, core_radius: CoreOpt = None,
-              strict: StrictOpt = False, out: OutOpt = None, png: PngOpt = True, compare: CmpOpt = None,
-              stall_model: StallOpt = None, separation: SepOpt = None, branches: BranchesOpt = False):
+def pitch_osc(
+    specimen: SpecimenArg,
+    rig: RigOpt = None,
+    alpha: AlphaOpt = None,
+    amplitude: AmpOpt = None,
+    frequency: FreqOpt = None,
+    velocity: VelocityOpt = None,
+    density: DensityOpt = None,
+    cycles: CycOpt = None,
+    discard_cycles: DiscardOpt = None,
+    steps_per_cycle: SpcOpt = None,
+    wake_chords: WakeOpt = None,
+    far_wake: FarOpt = None,
+    core_radius: CoreOpt = None,
+    strict: StrictOpt = False,
+    out: OutOpt = None,
+    png: PngOpt = True,
+    compare: CmpOpt = None,
+    stall_model: StallOpt = None,
+    separation: SepOpt = None,
+    branches: BranchesOpt = False,
+):
     """Forced pitch oscillation about the moment centre: pitch damping and loops."""
-    run_command(lambda: _oscillation("pitch-osc", specimen, rig, alpha, amplitude, frequency, velocity, density, cycles,
-                               steps_per_cycle, wake_chords, far_wake, core_radius, strict, out, png, compare,
-                               stall_model, separation, branches, discard_cycles))
+    run_command(
+        lambda: _oscillation(
+            "pitch-osc",
+            specimen,
+            rig,
+            alpha,
+            amplitude,
+            frequency,
+            velocity,
+            density,
+            cycles,
+            steps_per_cycle,
+            wake_chords,
+            far_wake,
+            core_radius,
+            strict,
+            out,
+            png,
+            compare,
+            stall_model,
+            separation,
+            branches,
+            discard_cycles,
+        )
+    )
 
 
 def _check_run(path: Path):
@@ -313,7 +585,7 @@ def _check_run(path: Path):
 
 def _named(path: Path, exc: Exception) -> str:
     """``path: message`` on one line, the path only once."""
-    from tunnel.config.rigs import one_line
+    from tunnel.config.validation import one_line
 
     if isinstance(exc, KeyError) and exc.args:
         text = str(exc.args[0])
@@ -324,9 +596,16 @@ def _named(path: Path, exc: Exception) -> str:
 
 
 @app.command("compare")
-def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
-                data: Annotated[Path, typer.Argument(help="Tunnel-data CSV.")],
-                out: Annotated[Optional[Path], typer.Option("--out", help="Overlay figure (PNG). Default: <run-stem>-vs-<data-stem>.png beside the result file.")] = None):
+def compare_cmd(
+    run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
+    data: Annotated[Path, typer.Argument(help="Tunnel-data CSV.")],
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out", help="Overlay figure (PNG). Default: <run-stem>-vs-<data-stem>.png beside the result file."
+        ),
+    ] = None,
+):
     """Compare a run with tabulated tunnel data: RMS and largest difference per column, overlay plot."""
 
     def body():
@@ -340,8 +619,12 @@ def compare_cmd(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5
 
 
 @app.command()
-def report(run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
-           out: Annotated[Optional[Path], typer.Option("--out", help="Directory for the figures. Default: the result file's directory.")] = None):
+def report(
+    run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Directory for the figures. Default: the result file's directory.")
+    ] = None,
+):
     """Redraw every figure of a run from its result file alone."""
 
     def body():
@@ -373,18 +656,24 @@ def validate(specimen: SpecimenArg):
         spec = load_specimen_file(specimen)
         lat = discretize(spec)
         resources = _validate_resources(spec, lat.n_panels)
-        table = Table(title=f"{spec.name} ({spec.units}): S={spec.reference_area:g}, b={spec.reference_span:g}, "
-                            f"c={spec.reference_chord:g}")
+        table = Table(
+            title=f"{spec.name} ({spec.units}): S={spec.reference_area:g}, b={spec.reference_span:g}, "
+            f"c={spec.reference_chord:g}"
+        )
         for h in ("surface", "kind", "panels", "span", "sections", "mirror pairs"):
             table.add_column(h)
         for k, s in enumerate(spec.surfaces):
             sel = lat.surface == k
             pairs = int(sum(1 for a, b in lat.pairs if sel[a]))
-            table.add_row(s.name, s.kind, str(s.n_panels), f"{s.span:g}", ", ".join(sorted(set(s.sections))),
-                          str(pairs))
+            table.add_row(
+                s.name, s.kind, str(s.n_panels), f"{s.span:g}", ", ".join(sorted(set(s.sections))), str(pairs)
+            )
         make_console().print(table)
-        loads = "lift, section drag and section moment" if spec.section_moment else \
-            "lift and section drag (no section moment: [loads] section_moment = false)"
+        loads = (
+            "lift, section drag and section moment"
+            if spec.section_moment
+            else "lift and section drag (no section moment: [loads] section_moment = false)"
+        )
         make_console().print(f"panel loads: {loads}", markup=False)
         make_console().print(resources)
         make_console().print(f"{specimen}: valid ({lat.n_panels} panels)")
@@ -397,18 +686,19 @@ def _validate_resources(spec, n_panels: int):
     specimen; exit 2 if even the smallest run (one static angle) does not fit in memory."""
     from rich.table import Table
 
-    from tunnel.config.rigs import override, rig_for
-    from tunnel.config.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
     from tunnel.aero.options import SolverOptions
+    from tunnel.config.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
+    from tunnel.config.rigs import override, rig_for
 
     opts = SolverOptions()
-    smallest = static_estimate(spec, override(rig_for("static"), {"alpha_deg": "0", "direction": "up"}), opts,
-                               n_panels)
+    smallest = static_estimate(spec, override(rig_for("static"), {"alpha_deg": "0", "direction": "up"}), opts, n_panels)
     memory = available_memory()
     if not smallest.memory <= memory:
-        fail(f"{spec.source_path}: surfaces: {n_panels} panels need an estimated "
-              f"{format_bytes(smallest.memory)} of memory for a single steady solve, more than the "
-              f"{format_bytes(memory)} available")
+        fail(
+            f"{spec.source_path}: surfaces: {n_panels} panels need an estimated "
+            f"{format_bytes(smallest.memory)} of memory for a single steady solve, more than the "
+            f"{format_bytes(memory)} available"
+        )
     table = Table(title=f"resources of the default rigs (available memory {format_bytes(memory)})", box=None)
     for h in ("rig", "cases", "steps", "wake rows", "memory", "segment-point evaluations"):
         table.add_column(h, justify="right")
@@ -421,10 +711,14 @@ def _validate_resources(spec, n_panels: int):
 
 
 @app.command()
-def show(specimen: SpecimenArg,
-         out: Annotated[Optional[Path], typer.Option("--out", help="Figure file (PNG). Default: reports/<specimen-stem>-show.png.")] = None,
-         wake_chords: WakeOpt = None,
-         alpha: Annotated[float, typer.Option("--alpha", help="Angle of attack of the initial wake [deg].")] = 10.0):
+def show(
+    specimen: SpecimenArg,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Figure file (PNG). Default: reports/<specimen-stem>-show.png.")
+    ] = None,
+    wake_chords: WakeOpt = None,
+    alpha: Annotated[float, typer.Option("--alpha", help="Angle of attack of the initial wake [deg].")] = 10.0,
+):
     """Draw the panels, control points and the initial wake (paper Figs. 1-2)."""
 
     def body():
@@ -442,7 +736,7 @@ def show(specimen: SpecimenArg,
     run_command(body)
 
 
-def _figure_target(out: Optional[Path], default: Path, option: str = "--out") -> Path:
+def _figure_target(out: Path | None, default: Path, option: str = "--out") -> Path:
     """A PNG file to write: refuse a directory, an empty name or another format."""
     if out is None:
         return default

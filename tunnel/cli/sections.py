@@ -2,8 +2,8 @@
 
 `register(app)` adds the ``sections`` command group to a typer app (tunnel.cli.main
 calls it).  The work is in `tunnel.io.section_recipe` (`build_from_recipe`) and the figure
-in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV (`tunnel.sections.files.write_section_csv`)
-and its figure (same name, ``.png``) and prints what it wrote.
+in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV
+(`tunnel.sections.files.write_section_csv`) and its figure (same name, ``.png``) and prints what it wrote.
 
 Exit codes: 0 written, 2 bad recipe or input (one line naming the file and
 key; nothing is written).
@@ -12,7 +12,7 @@ key; nothing is written).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -21,13 +21,14 @@ EXIT_INPUT = 2
 
 def register(app: typer.Typer) -> None:
     """Add ``sections build`` to ``app``."""
-    sections = typer.Typer(help="Section tables: build one from summary values, a polar or an airfoil.",
-                           no_args_is_help=True)
+    sections = typer.Typer(
+        help="Section tables: build one from summary values, a polar or an airfoil.", no_args_is_help=True
+    )
 
     @sections.command("build")
     def build(
         recipe: Annotated[Path, typer.Argument(help="Recipe TOML (method, inputs, sources).")],
-        out: Annotated[Optional[Path], typer.Option("--out", help="Output CSV (overrides the recipe's).")] = None,
+        out: Annotated[Path | None, typer.Option("--out", help="Output CSV (overrides the recipe's).")] = None,
     ):
         """Write a section CSV (with its sources in the header) and a PNG figure beside it."""
         raise typer.Exit(run_build(recipe, out))
@@ -35,14 +36,14 @@ def register(app: typer.Typer) -> None:
     app.add_typer(sections, name="sections")
 
 
-def run_build(recipe: Path, out: Optional[Path] = None) -> int:
+def run_build(recipe: Path, out: Path | None = None) -> int:
     """The body of ``tunnel sections build``; returns the exit code."""
     import os
     import tempfile
 
+    from tunnel.io.section_recipe import build_from_recipe
     from tunnel.io.toml import InputError
     from tunnel.plots.sections import plot_section_table
-    from tunnel.io.section_recipe import build_from_recipe
     from tunnel.sections.files import write_section_csv
 
     try:
@@ -55,8 +56,10 @@ def run_build(recipe: Path, out: Optional[Path] = None) -> int:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         # write beside the target and rename: an existing table is never left half-written
-        for target, write in ((path, lambda p: write_section_csv(p, table, table.header_lines)),
-                              (png, lambda p: plot_section_table(table, p))):
+        for target, write in (
+            (path, lambda p: write_section_csv(p, table, table.header_lines)),
+            (png, lambda p: plot_section_table(table, p)),
+        ):
             fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=target.suffix)
             os.close(fd)
             try:

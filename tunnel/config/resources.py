@@ -47,8 +47,21 @@ import math
 import os
 from dataclasses import dataclass, field
 
-__all__ = ["Estimate", "estimate", "available_memory", "check", "ResourceError", "format_bytes",
-           "DEFAULT_MAX_WORK", "BASE_BYTES", "NEWTON_ITERATIONS", "SEGMENT_MULTIPLY_ADDS", "oscillation_estimate", "static_estimate", "flight_estimate"]
+__all__ = [
+    "Estimate",
+    "estimate",
+    "available_memory",
+    "check",
+    "ResourceError",
+    "format_bytes",
+    "DEFAULT_MAX_WORK",
+    "BASE_BYTES",
+    "NEWTON_ITERATIONS",
+    "SEGMENT_MULTIPLY_ADDS",
+    "oscillation_estimate",
+    "static_estimate",
+    "flight_estimate",
+]
 
 #: The interpreter with the package's libraries loaded (numpy, numba and its compiled kernels,
 #: h5py): peak resident size of `tunnel static specimens/basic_wing.toml --alpha 4 --direction up
@@ -95,12 +108,14 @@ class Estimate:
     work: float
     terms: dict = field(default_factory=dict)
     drivers: dict = field(default_factory=dict)
-    work_terms: dict = field(default_factory=dict)     # "induction", "newton" [evaluations]
+    work_terms: dict = field(default_factory=dict)  # "induction", "newton" [evaluations]
 
     def summary(self) -> str:
-        return (f"{self.panels} panels x {self.cases} case(s) x {self.samples} step(s), "
-                f"{self.wake_rows} wake row(s): about {format_bytes(self.memory)} of memory, "
-                f"{self.work:.2g} segment-point evaluations")
+        return (
+            f"{self.panels} panels x {self.cases} case(s) x {self.samples} step(s), "
+            f"{self.wake_rows} wake row(s): about {format_bytes(self.memory)} of memory, "
+            f"{self.work:.2g} segment-point evaluations"
+        )
 
     def largest_term(self) -> str:
         return max(self.terms, key=self.terms.get)
@@ -133,8 +148,9 @@ def _threads() -> int:
         return 1
 
 
-def estimate(panels: int, cases: int, samples: int, wake_rows: int, *, drivers: dict | None = None,
-             compiled: bool | None = None) -> Estimate:
+def estimate(
+    panels: int, cases: int, samples: int, wake_rows: int, *, drivers: dict | None = None, compiled: bool | None = None
+) -> Estimate:
     """The estimate of a run of ``cases`` x ``samples`` steps on ``panels`` panels with
     ``wake_rows`` retained wake rows (see the module docstring for the terms)."""
     n, C, S, R = (float(max(0, x)) for x in (panels, cases, samples, wake_rows))
@@ -151,11 +167,22 @@ def estimate(panels: int, cases: int, samples: int, wake_rows: int, *, drivers: 
     if not compiled:
         terms["steady start (numpy path)"] = 48 * C * R * n * n
     memory = BASE_BYTES + sum(terms.values())
-    work_terms = {"induction": C * S * 8 * n * n * (R + 2),
-                  "newton": C * S * NEWTON_ITERATIONS * (56.0 / 3.0) * n**3 / SEGMENT_MULTIPLY_ADDS}
+    work_terms = {
+        "induction": C * S * 8 * n * n * (R + 2),
+        "newton": C * S * NEWTON_ITERATIONS * (56.0 / 3.0) * n**3 / SEGMENT_MULTIPLY_ADDS,
+    }
     work = work_terms["induction"] + work_terms["newton"]
-    return Estimate(int(panels), int(cases), int(min(samples, 2**62)), int(min(wake_rows, 2**62)), memory, work,
-                    terms, drivers or {}, work_terms)
+    return Estimate(
+        int(panels),
+        int(cases),
+        int(min(samples, 2**62)),
+        int(min(wake_rows, 2**62)),
+        memory,
+        work,
+        terms,
+        drivers or {},
+        work_terms,
+    )
 
 
 def _rows(wake_chords: float, chord: float, speed: float, dt: float) -> float:
@@ -175,8 +202,8 @@ def _defaults(kind: str):
     """The rig kind's defaults and the solver's wake length: the scale each option is measured
     against when the estimate names what makes a run large (their one definitions:
     `tunnel.config.rigs`, `tunnel.aero.options.SolverOptions`)."""
-    from tunnel.config.rigs import rig_for
     from tunnel.aero.options import SolverOptions
+    from tunnel.config.rigs import rig_for
 
     return rig_for(kind), SolverOptions().wake_chords
 
@@ -195,14 +222,26 @@ def oscillation_estimate(specimen, params, options, panels: int | None = None) -
     S = cycles * spc + 1
     R = _rows(options.wake_chords, specimen.reference_chord, V, dt)
     d, w = _defaults(params.kind)
-    steps = [("--cycles", cycles, d.cycles, 1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
-             ("--alpha", C, len(d.alpha_deg), 1)]
-    wake = [("--wake-chords", options.wake_chords, w, 1), ("--frequency", f, d.frequency_hz, 1),
-            ("--velocity", V, d.velocity, -1), ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
-            ("--alpha", C, len(d.alpha_deg), 1)]
+    steps = [
+        ("--cycles", cycles, d.cycles, 1),
+        ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+        ("--alpha", C, len(d.alpha_deg), 1),
+    ]
+    wake = [
+        ("--wake-chords", options.wake_chords, w, 1),
+        ("--frequency", f, d.frequency_hz, 1),
+        ("--velocity", V, d.velocity, -1),
+        ("--steps-per-cycle", spc, d.steps_per_cycle, 1),
+        ("--alpha", C, len(d.alpha_deg), 1),
+    ]
     pd = _panel_drivers(specimen, n)
-    drivers = {"history": steps + pd, "wake": wake + pd, "panel system": pd, "influence matrices": pd + steps[2:],
-               "steady start (numpy path)": wake + pd}
+    drivers = {
+        "history": steps + pd,
+        "wake": wake + pd,
+        "panel system": pd,
+        "influence matrices": pd + steps[2:],
+        "steady start (numpy path)": wake + pd,
+    }
     return estimate(n, C, S, R, drivers=drivers)
 
 
@@ -222,9 +261,13 @@ def static_estimate(specimen, params, options, panels: int | None = None) -> Est
         R = 1 if options.far_wake == "closure" else _rows(options.wake_chords, specimen.reference_chord, 1.0, 0.25)
     d, w = _defaults("static")
     alpha = [("--alpha", A, len(d.alpha_deg), 1)]
-    drivers = {"history": alpha + pd, "wake": [("--wake-chords", options.wake_chords, w, 1)] + alpha + pd,
-               "panel system": pd, "influence matrices": pd + alpha,
-               "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd}
+    drivers = {
+        "history": alpha + pd,
+        "wake": [("--wake-chords", options.wake_chords, w, 1)] + alpha + pd,
+        "panel system": pd,
+        "influence matrices": pd + alpha,
+        "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd,
+    }
     return estimate(n, C, S, R, drivers=drivers)
 
 
@@ -236,10 +279,14 @@ def flight_estimate(specimen, man, options, panels: int | None = None) -> Estima
     R = _rows(options.wake_chords, specimen.reference_chord, V, dt)
     pd = _panel_drivers(specimen, n)
     steps = [("--duration", duration, 10.0, 1), ("--dt", dt, 0.01, -1)]
-    wake = [("--wake-chords", options.wake_chords, 8.0, 1), ("--dt", dt, 0.01, -1),
-            ("maneuver velocity", V, 100.0, -1)]
-    drivers = {"history": steps + pd, "wake": wake + pd, "panel system": pd, "influence matrices": pd,
-               "steady start (numpy path)": wake + pd}
+    wake = [("--wake-chords", options.wake_chords, 8.0, 1), ("--dt", dt, 0.01, -1), ("maneuver velocity", V, 100.0, -1)]
+    drivers = {
+        "history": steps + pd,
+        "wake": wake + pd,
+        "panel system": pd,
+        "influence matrices": pd,
+        "steady start (numpy path)": wake + pd,
+    }
     return estimate(n, 1, S, R, drivers=drivers)
 
 
@@ -280,12 +327,16 @@ def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | Non
     if not est.memory <= memory:
         term = est.largest_term()
         who = est.culprit() or "the run"
-        raise ResourceError(f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
-                            f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} case(s), "
-                            f"{est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than the "
-                            f"{format_bytes(memory)} available")
+        raise ResourceError(
+            f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
+            f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} case(s), "
+            f"{est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than the "
+            f"{format_bytes(memory)} available"
+        )
     warnings = []
     if est.work > max_work:
-        warnings.append(f"this run needs about {est.work:.2g} segment-point evaluations, above the "
-                        f"{max_work:.2g} threshold (it may take long; tunnel --max-work N raises the threshold)")
+        warnings.append(
+            f"this run needs about {est.work:.2g} segment-point evaluations, above the "
+            f"{max_work:.2g} threshold (it may take long; tunnel --max-work N raises the threshold)"
+        )
     return warnings

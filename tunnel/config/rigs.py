@@ -35,18 +35,46 @@ adds the file or option name.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
-# re-exported: the validation mechanism every configuration goes through (tunnel.config.validation)
-from tunnel.config.validation import (MAX_ANGLES, ConfigError, SubKeyError, angle_range, angle_values,  # noqa: F401
-                               describe, error_of, key_path, number_text, one_line, parse_angles, validate)
+# the validation mechanism every configuration goes through
+from tunnel.config.validation import (
+    MAX_ANGLES,
+    ConfigError,
+    angle_range,
+    angle_values,
+    describe,
+    parse_angles,
+    validate,
+)
 
-__all__ = ["ConfigError", "StaticRig", "RollOscRig", "PitchOscRig", "FlightRig", "RIGS", "Rig", "override",
-           "validate", "assess", "rig_for", "solver_options", "angle_range", "parse_angles", "describe", "check_altitude",
-           "UNITS", "ALTITUDE_RANGE_M", "MAX_ANGLES", "MAX_REDUCED_FREQUENCY", "VERIFIED_REDUCED_FREQUENCY", "VERIFIED_ROW_CHORDS"]
+__all__ = [
+    "ConfigError",
+    "StaticRig",
+    "RollOscRig",
+    "PitchOscRig",
+    "FlightRig",
+    "RIGS",
+    "Rig",
+    "override",
+    "validate",
+    "assess",
+    "rig_for",
+    "solver_options",
+    "angle_range",
+    "parse_angles",
+    "describe",
+    "check_altitude",
+    "UNITS",
+    "ALTITUDE_RANGE_M",
+    "MAX_ANGLES",
+    "MAX_REDUCED_FREQUENCY",
+    "VERIFIED_REDUCED_FREQUENCY",
+    "VERIFIED_ROW_CHORDS",
+]
 
 UNITS = ("ft-slug-s", "m-kg-s")
 
@@ -105,8 +133,11 @@ def _dynamic_pressure_ok(velocity: float, density: float) -> None:
     """The dynamic pressure must be a normal positive float: the coefficients divide by it."""
     q = 0.5 * density * velocity * velocity
     if not (math.isfinite(q) and q >= np.finfo(float).tiny):
-        raise ConfigError("velocity", f"the dynamic pressure 0.5 rho V^2 = {q:g} is not a usable number "
-                                      f"(velocity {velocity!r}, density {density!r})")
+        raise ConfigError(
+            "velocity",
+            f"the dynamic pressure 0.5 rho V^2 = {q:g} is not a usable number "
+            f"(velocity {velocity!r}, density {density!r})",
+        )
 
 
 class ConfigModel(BaseModel):
@@ -141,8 +172,11 @@ class _Sting(ConfigModel):
     def _defaults_in_units(cls, data):
         from tunnel.conventions import RIG_DEFAULT_UNITS, convert
 
-        if isinstance(data, dict) and data.get("units", RIG_DEFAULT_UNITS) in UNITS \
-                and data.get("units", RIG_DEFAULT_UNITS) != RIG_DEFAULT_UNITS:
+        if (
+            isinstance(data, dict)
+            and data.get("units", RIG_DEFAULT_UNITS) in UNITS
+            and data.get("units", RIG_DEFAULT_UNITS) != RIG_DEFAULT_UNITS
+        ):
             data = dict(data)
             for q in ("velocity", "density"):
                 if q not in data:
@@ -218,8 +252,10 @@ def check_altitude(altitude: float, units: str) -> None:
 
     lo, hi = (v / METRES_PER_LENGTH[units] for v in ALTITUDE_RANGE_M)
     if not (math.isfinite(altitude) and lo <= altitude <= hi):
-        raise ValueError(f"must be within the atmosphere model's {lo:.6g} .. {hi:.6g} "
-                         f"{'ft' if units == 'ft-slug-s' else 'm'} (got {altitude!r})")
+        raise ValueError(
+            f"must be within the atmosphere model's {lo:.6g} .. {hi:.6g} "
+            f"{'ft' if units == 'ft-slug-s' else 'm'} (got {altitude!r})"
+        )
 
 
 class _ScheduleStep(ConfigModel):
@@ -297,22 +333,47 @@ class FlightRig(ConfigModel):
         """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
         from tunnel.config.maneuver import ControlStep, Maneuver
 
-        kw = {k: getattr(self, k) for k in ("velocity", "altitude", "density", "alpha_deg", "beta_deg",
-                                            "gamma_deg", "phi_deg", "psi_deg", "rates_deg_s", "trim",
-                                            "tail_incidence_deg", "thrust", "thrust_force", "seed_steps",
-                                            "duration", "dt", "integrator")
-              if getattr(self, k) is not None}
-        kw["schedule"] = tuple(ControlStep(s.tail_incidence_deg, time=s.time) if s.time is not None
-                               else ControlStep(s.tail_incidence_deg, event=s.event)
-                               for s in (self.tail_schedule or ()))
+        kw = {
+            k: getattr(self, k)
+            for k in (
+                "velocity",
+                "altitude",
+                "density",
+                "alpha_deg",
+                "beta_deg",
+                "gamma_deg",
+                "phi_deg",
+                "psi_deg",
+                "rates_deg_s",
+                "trim",
+                "tail_incidence_deg",
+                "thrust",
+                "thrust_force",
+                "seed_steps",
+                "duration",
+                "dt",
+                "integrator",
+            )
+            if getattr(self, k) is not None
+        }
+        kw["schedule"] = tuple(
+            ControlStep(s.tail_incidence_deg, time=s.time)
+            if s.time is not None
+            else ControlStep(s.tail_incidence_deg, event=s.event)
+            for s in (self.tail_schedule or ())
+        )
         return Maneuver(name=name, **kw)
 
 
-Rig = Union[StaticRig, RollOscRig, PitchOscRig, FlightRig]
+Rig = StaticRig | RollOscRig | PitchOscRig | FlightRig
 
 #: The configuration class of each rig kind.
-RIGS: dict[str, type[BaseModel]] = {"static": StaticRig, "roll-osc": RollOscRig, "pitch-osc": PitchOscRig,
-                                    "free-flight": FlightRig}
+RIGS: dict[str, type[BaseModel]] = {
+    "static": StaticRig,
+    "roll-osc": RollOscRig,
+    "pitch-osc": PitchOscRig,
+    "free-flight": FlightRig,
+}
 
 
 def rig_for(kind: str, values: dict | None = None):
@@ -371,8 +432,8 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
     """Check a configuration against the specimen it drives.
 
     Refuses (`ConfigError`) a time step whose shed wake row is not a finite
-    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave
-    shorter than the chord).  A row longer than the retained wake is legal: the
+    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above
+    `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  A row longer than the retained wake is legal: the
     wake keeps one row and the far-wake closure (quasi-steady forced roll at
     12.5 chords per step is within 0.01 % of the steady-rate Clp,
     docs/validation.md section 2b).  Returns notes (one line
@@ -391,13 +452,18 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
         step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
         if not k_c <= MAX_REDUCED_FREQUENCY:
-            raise ConfigError("frequency_hz", f"reduced frequency omega c/2V = {k_c:.3g}: the shed wave, "
-                                              f"pi/k = {math.pi / k_c:.3g} chords long, is shorter than the chord, "
-                                              "which one chordwise element cannot represent (at most pi)",
-                              related=("velocity",))
+            raise ConfigError(
+                "frequency_hz",
+                f"reduced frequency omega c/2V = {k_c:.3g}: the shed wave, "
+                f"pi/k = {math.pi / k_c:.3g} chords long, is shorter than the chord, "
+                "which one chordwise element cannot represent (at most pi)",
+                related=("velocity",),
+            )
         if k_c > VERIFIED_REDUCED_FREQUENCY:
-            notes.append(f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
-                         f"{VERIFIED_REDUCED_FREQUENCY:g}")
+            notes.append(
+                f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
+                f"{VERIFIED_REDUCED_FREQUENCY:g}"
+            )
     elif isinstance(config, StaticRig):
         if config.start != "impulsive":
             return notes
@@ -417,9 +483,13 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
         raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
     flown = V * duration / c
     if distance and not flown <= MAX_FLOWN_CHORDS:
-        raise ConfigError("velocity", f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
-                                      f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
-                                      "its panel widths", related=("cycles", "frequency_hz", "duration"))
+        raise ConfigError(
+            "velocity",
+            f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
+            f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
+            "its panel widths",
+            related=("cycles", "frequency_hz", "duration"),
+        )
     if row > VERIFIED_ROW_CHORDS:
         notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
     return notes

@@ -31,7 +31,7 @@ class ConfigError(ValueError):
         super().__init__(key, one_line(message))
         self.key = key
         self.message = one_line(message)
-        self.related = related       # other keys whose values made the rule fail (the option to name)
+        self.related = related  # other keys whose values made the rule fail (the option to name)
 
     def __str__(self) -> str:
         return f"{self.key}: {self.message}" if self.key else self.message
@@ -84,10 +84,18 @@ def key_path(loc: tuple) -> str:
 
 
 _EXPECTED = {
-    "float_type": "a number", "float_parsing": "a number", "int_type": "an integer",
-    "int_parsing": "an integer", "int_from_float": "an integer", "string_type": "a string",
-    "bool_type": "true or false", "bool_parsing": "true or false", "list_type": "an array",
-    "tuple_type": "an array", "dict_type": "a table", "model_type": "a table",
+    "float_type": "a number",
+    "float_parsing": "a number",
+    "int_type": "an integer",
+    "int_parsing": "an integer",
+    "int_from_float": "an integer",
+    "string_type": "a string",
+    "bool_type": "true or false",
+    "bool_parsing": "true or false",
+    "list_type": "an array",
+    "tuple_type": "an array",
+    "dict_type": "a table",
+    "model_type": "a table",
     "model_attributes_type": "a table",
 }
 
@@ -139,8 +147,12 @@ def error_of(err: dict, root: type[BaseModel]) -> tuple[str, str]:
         return key_path(loc), f"expected {ctx.get('expected', 'one of the allowed values')} (got {describe(value)})"
     if kind == "finite_number":
         return key_path(loc), f"must be a finite number (got {value!r})"
-    bounds = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
-              "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}
+    bounds = {
+        "greater_than": ("gt", ">"),
+        "greater_than_equal": ("ge", ">="),
+        "less_than": ("lt", "<"),
+        "less_than_equal": ("le", "<="),
+    }
     if kind in bounds:
         name, op = bounds[kind]
         return key_path(loc), f"must be {op} {number_text(ctx[name])} (got {value!r})"
@@ -162,7 +174,7 @@ def error_of(err: dict, root: type[BaseModel]) -> tuple[str, str]:
         msg = err["msg"]
         for prefix in ("Value error, ", "Assertion failed, "):
             if msg.startswith(prefix):
-                msg = msg[len(prefix):]
+                msg = msg[len(prefix) :]
         return path, one_line(msg)
     return key_path(loc), one_line(err["msg"])
 
@@ -200,8 +212,10 @@ def angle_range(start: float, stop: float, step: float) -> tuple[float, ...]:
         raise ValueError("step must not be 0")
     count = (stop - start) / step
     if count < -1e-9:
-        raise ValueError(f"step {number_text(float(step))} does not lead from {number_text(float(start))} "
-                         f"to {number_text(float(stop))} (use a {'negative' if step > 0 else 'positive'} step)")
+        raise ValueError(
+            f"step {number_text(float(step))} does not lead from {number_text(float(start))} "
+            f"to {number_text(float(stop))} (use a {'negative' if step > 0 else 'positive'} step)"
+        )
     if not count < MAX_ANGLES:
         raise ValueError(f"{count + 1:.0f} angles is too many (at most {MAX_ANGLES})")
     n = int(math.floor(count + 1e-9)) + 1
@@ -215,8 +229,9 @@ def _parse_number(item: str, text: str) -> float:
     try:
         value = float(item.strip())
     except ValueError:
-        raise ValueError(f"not a number: {item.strip()!r} in {text!r} "
-                         "(expected start:stop:step or a comma list)") from None
+        raise ValueError(
+            f"not a number: {item.strip()!r} in {text!r} (expected start:stop:step or a comma list)"
+        ) from None
     if not math.isfinite(value):
         raise ValueError(f"angles must be finite numbers (got {item.strip()!r})")
     return value
@@ -238,8 +253,9 @@ def parse_angles(text: str) -> tuple[float, ...]:
 def angle_values(value: Any) -> Any:
     """An angle list from a number, an array, ``{start, stop, step}`` or ``"start:stop:step"``."""
     if isinstance(value, bool):
-        raise ValueError(f"expected a number, an array, {{start, stop, step}} or 'start:stop:step' "
-                         f"(got {describe(value)})")
+        raise ValueError(
+            f"expected a number, an array, {{start, stop, step}} or 'start:stop:step' (got {describe(value)})"
+        )
     if isinstance(value, (int, float)):
         return (value,)
     if isinstance(value, str):
@@ -266,5 +282,4 @@ def angle_values(value: Any) -> Any:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise SubKeyError(k, f"expected a number (got {describe(v)})")
         return angle_range(float(value["start"]), float(value["stop"]), float(value["step"]))
-    raise ValueError(f"expected a number, an array, {{start, stop, step}} or 'start:stop:step' "
-                     f"(got {describe(value)})")
+    raise ValueError(f"expected a number, an array, {{start, stop, step}} or 'start:stop:step' (got {describe(value)})")

@@ -52,15 +52,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.flight.atmosphere import density_at
-from tunnel.frames import euler_angles
 from tunnel.aero.loads import COEFFICIENT_NAMES
-from tunnel.config.maneuver import Maneuver
-from tunnel.rigs.march import History, Motion, march
 from tunnel.aero.model import Model
 from tunnel.aero.options import SolverOptions
+from tunnel.config.maneuver import Maneuver
+from tunnel.flight.atmosphere import density_at
 from tunnel.flight.rigid_body import QUAT, VEL, MassModel, initial_state, pose_of, quaternion_matrix, rk4
 from tunnel.flight.trim import AeroCache, Trim, trim, wing_panels
+from tunnel.frames import euler_angles
+from tunnel.rigs.march import History, Motion, march
 
 
 @dataclass
@@ -68,7 +68,7 @@ class FlightResult:
     """Time histories of one flight (a `History` with C = 1) plus its controls and events."""
 
     history: History
-    states: np.ndarray           # (n_t, 13)
+    states: np.ndarray  # (n_t, 13)
     tail_incidence_deg: np.ndarray
     thrust: np.ndarray
     density: np.ndarray
@@ -97,8 +97,18 @@ class RigidBodyFlight(Motion):
 
     start = "steady"
 
-    def __init__(self, specimen, man: "Maneuver", cache: AeroCache, x0: np.ndarray, incidence: float,
-                 thrust: float, rho0: float, mass: MassModel, n_steps: int):
+    def __init__(
+        self,
+        specimen,
+        man: Maneuver,
+        cache: AeroCache,
+        x0: np.ndarray,
+        incidence: float,
+        thrust: float,
+        rho0: float,
+        mass: MassModel,
+        n_steps: int,
+    ):
         self.specimen, self.man, self.cache, self.mass = specimen, man, cache, mass
         self.dt = man.dt
         self.x = x0
@@ -146,7 +156,7 @@ class RigidBodyFlight(Motion):
     def retry(self, k, t, result):
         if self.stall_k < 0 and stall_step(self._model, result):
             self.stall_k, self.t_stall, self.pending_stall = k, float(t), bool(self.on_stall)
-            return self.man.seed_steps > 0        # the seed window begins at the stall step itself
+            return self.man.seed_steps > 0  # the seed window begins at the stall step itself
         self.pending_stall = False
         return False
 
@@ -178,8 +188,9 @@ def initial_density(man: Maneuver, units: str) -> float:
     return density_at(man.altitude, units) if man.density is None else float(man.density)
 
 
-def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progress=None,
-        cache: AeroCache | None = None) -> FlightResult:
+def fly(
+    specimen, man: Maneuver, options: SolverOptions | None = None, *, progress=None, cache: AeroCache | None = None
+) -> FlightResult:
     """Integrate a free flight.
 
     Step k (t = k dt): the pose of state x_k is solved (`tunnel.rigs.march.march` of a
@@ -201,8 +212,15 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     incidence = man.tail_incidence_deg
     thrust = 0.0
     if man.trim is not None or man.thrust == "trim":
-        tr = trim(specimen, man.velocity, man.altitude, mode=man.trim or "level", density=man.density,
-                  options=options, cache=cache)
+        tr = trim(
+            specimen,
+            man.velocity,
+            man.altitude,
+            mode=man.trim or "level",
+            density=man.density,
+            options=options,
+            cache=cache,
+        )
     if man.trim is not None:
         alpha, gamma = tr.alpha + alpha, tr.gamma + gamma
         if incidence is None:
@@ -214,8 +232,16 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     if incidence is None:
         incidence = cache.file_incidence_deg()
     rates = np.radians(np.asarray(man.rates_deg_s, float))
-    x = initial_state(man.velocity, alpha, math.radians(man.beta_deg), alpha + gamma, math.radians(man.phi_deg),
-                      math.radians(man.psi_deg), man.altitude, rates)
+    x = initial_state(
+        man.velocity,
+        alpha,
+        math.radians(man.beta_deg),
+        alpha + gamma,
+        math.radians(man.phi_deg),
+        math.radians(man.psi_deg),
+        man.altitude,
+        rates,
+    )
     n_steps = int(round(man.duration / man.dt))
     times = np.arange(n_steps + 1) * man.dt
     motion = RigidBodyFlight(specimen, man, cache, x, incidence, thrust, rho0, mass, n_steps)
@@ -223,12 +249,30 @@ def fly(specimen, man: Maneuver, options: SolverOptions | None = None, *, progre
     if not man.aerodynamics:
         n_t = len(times)
         z = np.zeros((n_t, 1, 0))
-        hist = History(times, hist.poses, {c: np.zeros((n_t, 1)) for c in COEFFICIENT_NAMES},
-                       z, z, z, z.astype(bool), np.ones((n_t, 1), bool), np.zeros((n_t, 1)),
-                       np.zeros((n_t, 1), int))
+        hist = History(
+            times,
+            hist.poses,
+            {c: np.zeros((n_t, 1)) for c in COEFFICIENT_NAMES},
+            z,
+            z,
+            z,
+            z.astype(bool),
+            np.ones((n_t, 1), bool),
+            np.zeros((n_t, 1)),
+            np.zeros((n_t, 1), int),
+        )
     rec = motion.record
-    return FlightResult(hist, np.array(rec["x"]), np.array(rec["tail"], float), np.array(rec["T"], float),
-                        np.array(rec["rho"], float), motion.t_stall, motion.stall_k, tr, mass)
+    return FlightResult(
+        hist,
+        np.array(rec["x"]),
+        np.array(rec["tail"], float),
+        np.array(rec["T"], float),
+        np.array(rec["rho"], float),
+        motion.t_stall,
+        motion.stall_k,
+        tr,
+        mass,
+    )
 
 
 def flight_state(result: FlightResult) -> dict:
@@ -237,11 +281,21 @@ def flight_state(result: FlightResult) -> dict:
     R = np.array([quaternion_matrix(q) for q in xs[:, QUAT]])
     phi, theta, psi = euler_angles(R)
     v = xs[:, VEL]
-    V = np.sqrt(np.sum(v ** 2, axis=1))
-    return {"phi_deg": np.degrees(phi), "theta_deg": np.degrees(theta), "psi_deg": np.degrees(psi),
-            "alpha_deg": np.degrees(np.arctan2(v[:, 2], v[:, 0])), "beta_deg": np.degrees(np.arcsin(v[:, 1] / V)),
-            "p": xs[:, 10], "q": xs[:, 11], "r": xs[:, 12], "V": V, "x": xs[:, 0], "y": xs[:, 1],
-            "altitude": -xs[:, 2]}
+    V = np.sqrt(np.sum(v**2, axis=1))
+    return {
+        "phi_deg": np.degrees(phi),
+        "theta_deg": np.degrees(theta),
+        "psi_deg": np.degrees(psi),
+        "alpha_deg": np.degrees(np.arctan2(v[:, 2], v[:, 0])),
+        "beta_deg": np.degrees(np.arcsin(v[:, 1] / V)),
+        "p": xs[:, 10],
+        "q": xs[:, 11],
+        "r": xs[:, 12],
+        "V": V,
+        "x": xs[:, 0],
+        "y": xs[:, 1],
+        "altitude": -xs[:, 2],
+    }
 
 
 def flight_figures(result: FlightResult) -> dict:
@@ -250,12 +304,22 @@ def flight_figures(result: FlightResult) -> dict:
     t = result.history.time
     phi = np.abs(st["phi_deg"])
     over = np.nonzero(phi > 90.0)[0]
-    return {"t_stall": result.t_stall, "phi_max_deg": float(np.max(phi)),
-            "t_roll_90": float(t[over[0]]) if over.size else math.nan}
+    return {
+        "t_stall": result.t_stall,
+        "phi_max_deg": float(np.max(phi)),
+        "t_roll_90": float(t[over[0]]) if over.size else math.nan,
+    }
 
 
-def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *, command: str = "",
-               maneuver_dict: dict | None = None, progress=None):
+def run_flight(
+    specimen,
+    man: Maneuver,
+    options: SolverOptions | None = None,
+    *,
+    command: str = "",
+    maneuver_dict: dict | None = None,
+    progress=None,
+):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
     from tunnel.results.records import CaseRecord, RunRecord
     from tunnel.rigs.runs import options_dict, panel_geometry, panel_histories, specimen_section_tables, unit_labels
@@ -266,25 +330,48 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
     st = flight_state(res)
     figs = flight_figures(res)
     conv = hist.converged[:, 0]
-    attrs = {"alpha_deg": float(st["alpha_deg"][0]), "beta_deg": float(st["beta_deg"][0]),
-             "converged": bool(np.all(conv)), "max_residual": float(np.max(hist.residual[:, 0])),
-             "iterations_max": int(np.max(hist.iterations[:, 0])), "unconverged_steps": int(np.sum(~conv)),
-             "stall_step": int(res.stall_step), **figs}
+    attrs = {
+        "alpha_deg": float(st["alpha_deg"][0]),
+        "beta_deg": float(st["beta_deg"][0]),
+        "converged": bool(np.all(conv)),
+        "max_residual": float(np.max(hist.residual[:, 0])),
+        "iterations_max": int(np.max(hist.iterations[:, 0])),
+        "unconverged_steps": int(np.sum(~conv)),
+        "stall_step": int(res.stall_step),
+        **figs,
+    }
     if res.trim is not None:
-        attrs.update(trim_alpha_deg=math.degrees(res.trim.alpha), trim_tail_incidence_deg=res.trim.tail_incidence_deg,
-                     trim_gamma_deg=math.degrees(res.trim.gamma), trim_thrust=res.trim.thrust)
+        attrs.update(
+            trim_alpha_deg=math.degrees(res.trim.alpha),
+            trim_tail_incidence_deg=res.trim.tail_incidence_deg,
+            trim_gamma_deg=math.degrees(res.trim.gamma),
+            trim_thrust=res.trim.thrust,
+        )
     case = CaseRecord(
-        attrs=attrs, time=hist.time.copy(), state=st,
+        attrs=attrs,
+        time=hist.time.copy(),
+        state=st,
         controls={"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust},
         coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
-        solver={"converged": conv.copy(), "residual": hist.residual[:, 0].copy(),
-                "iterations": hist.iterations[:, 0].astype(np.int64)},
+        solver={
+            "converged": conv.copy(),
+            "residual": hist.residual[:, 0].copy(),
+            "iterations": hist.iterations[:, 0].astype(np.int64),
+        },
         panels=panel_histories(hist, 0),
     )
     rig = {"kind": "free-flight", **{k: v for k, v in (maneuver_dict or {}).items() if v is not None}}
-    rig.update(velocity=man.velocity, altitude=man.altitude, dt=man.dt, duration=man.duration,
-               seed_steps=man.seed_steps, thrust=man.thrust, integrator=man.integrator,
-               reference_chord=specimen.reference_chord, density=float(res.density[0]))
+    rig.update(
+        velocity=man.velocity,
+        altitude=man.altitude,
+        dt=man.dt,
+        duration=man.duration,
+        seed_steps=man.seed_steps,
+        thrust=man.thrust,
+        integrator=man.integrator,
+        reference_chord=specimen.reference_chord,
+        density=float(res.density[0]),
+    )
     rig.pop("schedule", None)
     cache = AeroCache(specimen, options, man.velocity, float(res.density[0]))
     model = cache.get(None)
@@ -293,5 +380,16 @@ def run_flight(specimen, man: Maneuver, options: SolverOptions | None = None, *,
     from tunnel.conventions import UNIT_LABELS
 
     units["thrust"] = UNIT_LABELS[specimen.units]["force"]
-    return RunRecord(command, "free-flight", specimen.name, specimen.source_text, rig, [case], {}, units,
-                     panel_geometry(model), specimen.units, specimen_section_tables(specimen))
+    return RunRecord(
+        command,
+        "free-flight",
+        specimen.name,
+        specimen.source_text,
+        rig,
+        [case],
+        {},
+        units,
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )

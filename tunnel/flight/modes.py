@@ -16,15 +16,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.frames import cross
-from tunnel.rigs.march import march
 from tunnel.aero.model import Model
 from tunnel.aero.options import SolverOptions
 from tunnel.flight.rigid_body import MassModel
 from tunnel.flight.trim import AeroCache, Trim, steady_loads
+from tunnel.frames import cross
+from tunnel.rigs.march import march
 
-LONGITUDINAL = (0, 2, 4, 7)   # u, w, q, theta in [u, v, w, p, q, r, phi, theta, psi]
-LATERAL = (1, 3, 5, 6, 8)     # v, p, r, phi, psi
+LONGITUDINAL = (0, 2, 4, 7)  # u, w, q, theta in [u, v, w, p, q, r, phi, theta, psi]
+LATERAL = (1, 3, 5, 6, 8)  # v, p, r, phi, psi
 STATE_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi")
 
 
@@ -34,19 +34,25 @@ class Mode:
 
     name: str
     eigenvalue: complex
-    period: float          # [s], inf for a real root
-    damping_ratio: float   # -Re / |lambda| (1 or -1 for a real root)
-    natural_frequency: float   # |lambda| [rad/s]
-    time_to_half: float    # [s], inf if not convergent
+    period: float  # [s], inf for a real root
+    damping_ratio: float  # -Re / |lambda| (1 or -1 for a real root)
+    natural_frequency: float  # |lambda| [rad/s]
+    time_to_half: float  # [s], inf if not convergent
     time_to_double: float  # [s], inf if not divergent
 
 
 def _mode(name: str, lam: complex) -> Mode:
     re, im = float(np.real(lam)), abs(float(np.imag(lam)))
     wn = abs(lam)
-    return Mode(name, complex(re, im), 2 * math.pi / im if im > 0 else math.inf,
-                -re / wn if wn > 0 else 0.0, wn, math.log(2) / -re if re < 0 else math.inf,
-                math.log(2) / re if re > 0 else math.inf)
+    return Mode(
+        name,
+        complex(re, im),
+        2 * math.pi / im if im > 0 else math.inf,
+        -re / wn if wn > 0 else 0.0,
+        wn,
+        math.log(2) / -re if re < 0 else math.inf,
+        math.log(2) / re if re > 0 else math.inf,
+    )
 
 
 @dataclass(frozen=True)
@@ -59,8 +65,15 @@ class Modes:
     modes: list
 
 
-def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = None,
-                 cache: AeroCache | None = None, step: float = 1e-3, alpha_dot: bool = True) -> Modes:
+def linear_modes(
+    specimen,
+    trim_point: Trim,
+    *,
+    options: SolverOptions | None = None,
+    cache: AeroCache | None = None,
+    step: float = 1e-3,
+    alpha_dot: bool = True,
+) -> Modes:
     """Eigenvalues of the 9-state rigid body linearised about a trim.
 
     Stability derivatives from the same model: central differences of steady
@@ -94,9 +107,9 @@ def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = 
         X[1 + 2 * k, k] += h[k]
         X[2 + 2 * k, k] -= h[k]
     F, M, _ = steady_loads(model, X[:, :3], X[:, 3:], tp.density)
-    L = np.concatenate([F, M], axis=1)     # (13, 6)
+    L = np.concatenate([F, M], axis=1)  # (13, 6)
     L0 = L[0]
-    J = np.column_stack([(L[1 + 2 * k] - L[2 + 2 * k]) / (2 * h[k]) for k in range(6)])   # d loads / d x
+    J = np.column_stack([(L[1 + 2 * k] - L[2 + 2 * k]) / (2 * h[k]) for k in range(6)])  # d loads / d x
     thrust = np.array([tp.thrust, 0.0, 0.0])
 
     def f(s):
@@ -155,8 +168,17 @@ def linear_modes(specimen, trim_point: Trim, *, options: SolverOptions | None = 
     return Modes(tp, A, np.concatenate([lon, lat]), modes)
 
 
-def alpha_dot_derivatives(model: Model, tp: Trim, loads_q: np.ndarray, *, omega: float, density: float,
-                          amplitude_deg: float = 0.5, chord_fraction: float = 0.25, cycles: int = 3) -> np.ndarray:
+def alpha_dot_derivatives(
+    model: Model,
+    tp: Trim,
+    loads_q: np.ndarray,
+    *,
+    omega: float,
+    density: float,
+    amplitude_deg: float = 0.5,
+    chord_fraction: float = 0.25,
+    cycles: int = 3,
+) -> np.ndarray:
     """d(loads)/d(w-dot) at a trim from a forced pitch oscillation of the same model.
 
     The airplane is pitched about the moment reference point (the CG),
@@ -180,8 +202,8 @@ def alpha_dot_derivatives(model: Model, tp: Trim, loads_q: np.ndarray, *, omega:
     ndarray, shape (6,)
         d(Fx, Fy, Fz, Mx, My, Mz)/d(w-dot), body axes [force s^2/length, force s^2].
     """
-    from tunnel.rigs.march import Prescribed
     from tunnel.results.reduction import harmonic_components
+    from tunnel.rigs.march import Prescribed
     from tunnel.rigs.motions import PitchOscillation
 
     amp = math.radians(amplitude_deg)
@@ -190,11 +212,11 @@ def alpha_dot_derivatives(model: Model, tp: Trim, loads_q: np.ndarray, *, omega:
     dt = 2 * math.pi / omega / steps_per_cycle
     hist = march(Prescribed(model, rig, dt, density), np.arange(cycles * steps_per_cycle + 1) * dt)
     h = harmonic_components(hist.time, hist.loads[:, 0, :].T, omega, cycles - 1)
-    combined = np.asarray(h["out_of_phase"]) / (amp * omega)          # (loads)_q + (loads)_alphadot
+    combined = np.asarray(h["out_of_phase"]) / (amp * omega)  # (loads)_q + (loads)_alphadot
     return (combined - loads_q) / (tp.velocity * math.cos(tp.alpha))
 
 
-def _with_wdot(A: np.ndarray, loads_wdot: np.ndarray, mass: "MassModel") -> np.ndarray:
+def _with_wdot(A: np.ndarray, loads_wdot: np.ndarray, mass: MassModel) -> np.ndarray:
     """The system matrix with loads depending on w-dot (Etkin's implicit w-dot terms).
 
     With state derivatives x' = A0 x + B L_wdot w', the w row solves

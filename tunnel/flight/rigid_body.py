@@ -22,26 +22,34 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.conventions import GRAVITY
-from tunnel.frames import Pose
-from tunnel.frames import cross
+from tunnel.frames import Pose, cross
+
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> np.ndarray:
     """Unit quaternion (q0, q1, q2, q3) of the 3-2-1 Euler angles [rad]."""
     cf, sf = math.cos(phi / 2), math.sin(phi / 2)
     ct, st = math.cos(theta / 2), math.sin(theta / 2)
     cp, sp = math.cos(psi / 2), math.sin(psi / 2)
-    return np.array([cf * ct * cp + sf * st * sp, sf * ct * cp - cf * st * sp,
-                     cf * st * cp + sf * ct * sp, cf * ct * sp - sf * st * cp])
+    return np.array(
+        [
+            cf * ct * cp + sf * st * sp,
+            sf * ct * cp - cf * st * sp,
+            cf * st * cp + sf * ct * sp,
+            cf * ct * sp - sf * st * cp,
+        ]
+    )
 
 
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:
     """Body -> inertial direction cosines (3, 3) of a unit quaternion, written out."""
     q0, q1, q2, q3 = q
-    return np.array([
-        [1 - 2 * (q2 * q2 + q3 * q3), 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
-        [2 * (q1 * q2 + q0 * q3), 1 - 2 * (q1 * q1 + q3 * q3), 2 * (q2 * q3 - q0 * q1)],
-        [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2)]])
-
+    return np.array(
+        [
+            [1 - 2 * (q2 * q2 + q3 * q3), 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2)],
+            [2 * (q1 * q2 + q0 * q3), 1 - 2 * (q1 * q1 + q3 * q3), 2 * (q2 * q3 - q0 * q1)],
+            [2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), 1 - 2 * (q1 * q1 + q2 * q2)],
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -56,7 +64,7 @@ class MassModel:
     gravity: float
 
     @classmethod
-    def from_specimen(cls, specimen) -> "MassModel":
+    def from_specimen(cls, specimen) -> MassModel:
         if specimen.mass is None:
             raise ValueError("mass: the specimen has no [mass] block (free flight needs weight and inertia)")
         g = GRAVITY[specimen.units]
@@ -88,13 +96,14 @@ def derivative(x: np.ndarray, force: np.ndarray, moment: np.ndarray, mass: MassM
     """
     v, q, w = x[VEL], x[QUAT], x[RATES]
     R = quaternion_matrix(q)
-    g_body = mass.gravity * R[2]          # R^T (0, 0, g)
+    g_body = mass.gravity * R[2]  # R^T (0, 0, g)
     dX = np.array([R[i, 0] * v[0] + R[i, 1] * v[1] + R[i, 2] * v[2] for i in range(3)])
     dv = force / mass.mass + g_body - cross(w, v)
     q0, q1, q2, q3 = q
     p, qq, r = w
-    dq = 0.5 * np.array([-q1 * p - q2 * qq - q3 * r, q0 * p + q2 * r - q3 * qq,
-                         q0 * qq + q3 * p - q1 * r, q0 * r + q1 * qq - q2 * p])
+    dq = 0.5 * np.array(
+        [-q1 * p - q2 * qq - q3 * r, q0 * p + q2 * r - q3 * qq, q0 * qq + q3 * p - q1 * r, q0 * r + q1 * qq - q2 * p]
+    )
     dw = mass.angular_acceleration(w, moment)
     return np.concatenate([dX, dv, dq, dw])
 
@@ -121,11 +130,24 @@ def pose_of(x: np.ndarray) -> Pose:
     return Pose(quaternion_matrix(x[QUAT])[None], x[POS][None].copy(), x[VEL][None].copy(), x[RATES][None].copy())
 
 
-def initial_state(velocity: float, alpha: float, beta: float, theta: float, phi: float = 0.0,
-                  psi: float = 0.0, altitude: float = 0.0, rates=(0.0, 0.0, 0.0)) -> np.ndarray:
+def initial_state(
+    velocity: float,
+    alpha: float,
+    beta: float,
+    theta: float,
+    phi: float = 0.0,
+    psi: float = 0.0,
+    altitude: float = 0.0,
+    rates=(0.0, 0.0, 0.0),
+) -> np.ndarray:
     """State vector of a speed [velocity], air angles, attitude [rad], altitude [length], rates [rad/s]."""
-    v = np.array([velocity * math.cos(alpha) * math.cos(beta), velocity * math.sin(beta),
-                  velocity * math.sin(alpha) * math.cos(beta)])
+    v = np.array(
+        [
+            velocity * math.cos(alpha) * math.cos(beta),
+            velocity * math.sin(beta),
+            velocity * math.sin(alpha) * math.cos(beta),
+        ]
+    )
     if beta == 0.0:
         v[1] = 0.0
     return np.concatenate([[0.0, 0.0, -altitude], v, quaternion_from_euler(phi, theta, psi), np.asarray(rates, float)])

@@ -16,12 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.flight.atmosphere import density_at
-from tunnel.frames import Pose
-from tunnel.rigs.march import steady_solve
 from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
+from tunnel.flight.atmosphere import density_at
 from tunnel.flight.rigid_body import MassModel
+from tunnel.frames import Pose
+from tunnel.rigs.march import steady_solve
 
 
 class TrimError(ValueError):
@@ -41,8 +41,9 @@ class AeroCache:
         Name of the all-moving surface (``"tail"``).
     """
 
-    def __init__(self, specimen, options: SolverOptions, velocity: float, density: float,
-                 control_surface: str = "tail"):
+    def __init__(
+        self, specimen, options: SolverOptions, velocity: float, density: float, control_surface: str = "tail"
+    ):
         self.specimen = specimen
         self.options = options
         self.velocity = velocity
@@ -112,9 +113,18 @@ class Trim:
         return self.alpha + self.gamma
 
 
-def trim(specimen, velocity: float, altitude: float, *, mode: str = "level", density: float | None = None,
-         options: SolverOptions | None = None, cache: AeroCache | None = None, tolerance: float = 1e-7,
-         max_iterations: int = 25) -> Trim:
+def trim(
+    specimen,
+    velocity: float,
+    altitude: float,
+    *,
+    mode: str = "level",
+    density: float | None = None,
+    options: SolverOptions | None = None,
+    cache: AeroCache | None = None,
+    tolerance: float = 1e-7,
+    max_iterations: int = 25,
+) -> Trim:
     """Wings-level equilibrium at a speed and altitude by Newton on steady solves.
 
     Parameters
@@ -152,7 +162,7 @@ def trim(specimen, velocity: float, altitude: float, *, mode: str = "level", den
     options = options or SolverOptions()
     cache = cache or AeroCache(specimen, options, velocity, rho)
     S, c = specimen.reference_area, specimen.reference_chord
-    qS = 0.5 * rho * velocity ** 2 * S
+    qS = 0.5 * rho * velocity**2 * S
     W = mass.weight
     # maximum lift of a steady sweep, tail at 0 deg
     model0 = cache.get(0.0)
@@ -164,9 +174,11 @@ def trim(specimen, velocity: float, altitude: float, *, mode: str = "level", den
     CLmax = float(np.max(CL))
     CLreq = W / qS
     if CLreq > CLmax:
-        raise TrimError(f"no equilibrium at {velocity:g} {'ft/s' if specimen.units == 'ft-slug-s' else 'm/s'}: "
-                        f"CL needed {CLreq:.3f} exceeds the maximum {CLmax:.3f} (steady sweep, tail at 0 deg, "
-                        f"at alpha {math.degrees(sweep[int(np.argmax(CL))]):.0f} deg)")
+        raise TrimError(
+            f"no equilibrium at {velocity:g} {'ft/s' if specimen.units == 'ft-slug-s' else 'm/s'}: "
+            f"CL needed {CLreq:.3f} exceeds the maximum {CLmax:.3f} (steady sweep, tail at 0 deg, "
+            f"at alpha {math.degrees(sweep[int(np.argmax(CL))]):.0f} deg)"
+        )
     unstalled = ~np.any(res.stalled[:, wing], axis=1)
     k_ok = np.nonzero(unstalled)[0]
     a_hi = sweep[k_ok[-1]] if k_ok.size else sweep[0]
@@ -186,7 +198,7 @@ def trim(specimen, velocity: float, altitude: float, *, mode: str = "level", den
         return np.array([r1, My / (W * c)]), (Fx, Fz, My, r, stalled)
 
     da, di = 1e-5, 1e-4
-    for n in range(1, max_iterations + 1):
+    for n in range(1, max_iterations + 1):  # noqa: B007 - n is reported after the loop
         f, info = residual(alpha, it_deg)
         if np.max(np.abs(f)) < tolerance:
             break
@@ -202,19 +214,35 @@ def trim(specimen, velocity: float, altitude: float, *, mode: str = "level", den
         alpha += step[0]
         it_deg += step[1]
         if alpha > a_hi + math.radians(2.0) or abs(it_deg) > 30.0:
-            raise TrimError(f"no equilibrium at {velocity:g}: Newton left the unstalled range "
-                            f"(alpha {math.degrees(alpha):.1f} deg, tail {it_deg:.1f} deg)")
+            raise TrimError(
+                f"no equilibrium at {velocity:g}: Newton left the unstalled range "
+                f"(alpha {math.degrees(alpha):.1f} deg, tail {it_deg:.1f} deg)"
+            )
     else:
-        raise TrimError(f"no equilibrium found at {velocity:g}: trim Newton did not converge "
-                        f"(residual {np.max(np.abs(f)):.1e})")
+        raise TrimError(
+            f"no equilibrium found at {velocity:g}: trim Newton did not converge (residual {np.max(np.abs(f)):.1e})"
+        )
     Fx, Fz, My, r, stalled = info
     if stalled:
-        raise TrimError(f"no unstalled equilibrium at {velocity:g}: the trim at alpha "
-                        f"{math.degrees(alpha):.1f} deg has stalled wing panels")
+        raise TrimError(
+            f"no unstalled equilibrium at {velocity:g}: the trim at alpha "
+            f"{math.degrees(alpha):.1f} deg has stalled wing panels"
+        )
     if mode == "level":
         gamma, thrust = 0.0, W * math.sin(alpha) - Fx
     else:
         theta = math.atan2(Fx, -Fz)
         gamma, thrust = theta - alpha, 0.0
-    return Trim(mode, velocity, rho, altitude, alpha, it_deg, gamma, thrust, float(r.coefficients["CL"][0]),
-                float(r.coefficients["CD"][0]), n)
+    return Trim(
+        mode,
+        velocity,
+        rho,
+        altitude,
+        alpha,
+        it_deg,
+        gamma,
+        thrust,
+        float(r.coefficients["CL"][0]),
+        float(r.coefficients["CD"][0]),
+        n,
+    )

@@ -1,18 +1,23 @@
 """File formats at the edge of the product: TOML in, HDF5, CSV and PNG out (docs/formats.md).
 
-===========================  ==============================================================================================
+===========================  ======================================================================================
 module                       what it is
-===========================  ==============================================================================================
+===========================  ======================================================================================
 `tunnel.io.avl`              AVL geometry files: reading one, and converting it into a specimen.
 `tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: surfaces, sections, mirroring, references, and the
+                             section tables to build (`tunnel.io.avl` reads the file; docs/theory.md section 11
+                             states the mapping).
 `tunnel.io.hdf5`             The HDF5 result file (formats.md, "Result file"): write, read, check.
 `tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
-`tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build its table
+`tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build
+                             its table by the method it names (summary values, a polar CSV, an airfoil through
+                             NeuralFoil; the builders are `tunnel.sections.builder`).
 `tunnel.io.specimen_schema`  The specimen file's schema (formats.md): one pydantic model per TOML table.
-`tunnel.io.tables`           Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a file.
+`tunnel.io.tables`           Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a
+                             file.
 `tunnel.io.toml`             Specimen and rig files (TOML): reading, validating, translating.
 `tunnel.io.transaction`      The output transaction: every file of one result replaced together, or none.
-===========================  ==============================================================================================
+===========================  ======================================================================================
 """
 
 #: Each public name and the module that defines it (imported on first use).

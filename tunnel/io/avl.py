@@ -66,10 +66,26 @@ __all__ = ["AvlGeometry", "AvlSection", "AvlSurface", "TableRequest", "parse_avl
 
 #: AVL keywords by their first four letters -> the name used in messages.
 KEYWORDS = {
-    "SURF": "SURFACE", "COMP": "COMPONENT", "INDE": "INDEX", "YDUP": "YDUPLICATE", "SCAL": "SCALE",
-    "TRAN": "TRANSLATE", "ANGL": "ANGLE", "NOWA": "NOWAKE", "NOAL": "NOALBE", "NOLO": "NOLOAD",
-    "SECT": "SECTION", "NACA": "NACA", "AIRF": "AIRFOIL", "AFIL": "AFILE", "CLAF": "CLAF",
-    "CDCL": "CDCL", "CONT": "CONTROL", "DESI": "DESIGN", "BODY": "BODY", "BFIL": "BFILE",
+    "SURF": "SURFACE",
+    "COMP": "COMPONENT",
+    "INDE": "INDEX",
+    "YDUP": "YDUPLICATE",
+    "SCAL": "SCALE",
+    "TRAN": "TRANSLATE",
+    "ANGL": "ANGLE",
+    "NOWA": "NOWAKE",
+    "NOAL": "NOALBE",
+    "NOLO": "NOLOAD",
+    "SECT": "SECTION",
+    "NACA": "NACA",
+    "AIRF": "AIRFOIL",
+    "AFIL": "AFILE",
+    "CLAF": "CLAF",
+    "CDCL": "CDCL",
+    "CONT": "CONTROL",
+    "DESI": "DESIGN",
+    "BODY": "BODY",
+    "BFIL": "BFILE",
 }
 
 #: Why each keyword that has no counterpart in the specimen is not mapped.
@@ -105,7 +121,7 @@ class AvlSection:
     ainc: float
     nspan: float | None = None
     sspace: float | None = None
-    airfoil: tuple | None = None           # ("naca", digits) | ("file", Path, as written) | ("inline", coords)
+    airfoil: tuple | None = None  # ("naca", digits) | ("file", Path, as written) | ("inline", coords)
     airfoil_line: int | None = None
 
 
@@ -139,7 +155,7 @@ class AvlGeometry:
     ref: tuple
     cdp: float
     surfaces: list
-    unmapped: dict                         # keyword -> line numbers where it occurs
+    unmapped: dict  # keyword -> line numbers where it occurs
 
 
 @dataclass(frozen=True)
@@ -318,8 +334,11 @@ def parse_avl(path: str | os.PathLike) -> AvlGeometry:
             surface.ydup = _numbers(file, m, kw, data, (1,), "Ydupl")[0]
             surface.ydup_line = n
             if geom.iysym != 0:
-                raise InputError(file, f"line {n}", f"{kw}: the header's iYsym = {geom.iysym} already mirrors "
-                                                    "every surface about y = 0")
+                raise InputError(
+                    file,
+                    f"line {n}",
+                    f"{kw}: the header's iYsym = {geom.iysym} already mirrors every surface about y = 0",
+                )
         elif kw in ("SCALE", "TRANSLATE"):
             need_surface(n, kw)
             if surface.sections:
@@ -328,7 +347,9 @@ def parse_avl(path: str | os.PathLike) -> AvlGeometry:
             vals = tuple(_numbers(file, m, kw, data, (3,), "x y z"))
             if kw == "SCALE":
                 if not all(v > 0 for v in vals):
-                    raise InputError(file, f"line {m}", f"{kw}: factors must be > 0 (got {' '.join(f'{v:g}' for v in vals)})")
+                    raise InputError(
+                        file, f"line {m}", f"{kw}: factors must be > 0 (got {' '.join(f'{v:g}' for v in vals)})"
+                    )
                 surface.scale = vals
             else:
                 surface.translate = vals
@@ -345,15 +366,20 @@ def parse_avl(path: str | os.PathLike) -> AvlGeometry:
             vals = _numbers(file, m, kw, data, (5, 7), "Xle Yle Zle Chord Ainc [Nspan Sspace]")
             section = AvlSection(m, *vals[:5], *(vals[5:7] if len(vals) == 7 else (None, None)))
             if not section.chord > 0:
-                raise InputError(file, f"line {m}", f"{kw}: Chord must be > 0 (got {section.chord:g}): a lifting "
-                                                    "line needs a chord at every section")
+                raise InputError(
+                    file,
+                    f"line {m}",
+                    f"{kw}: Chord must be > 0 (got {section.chord:g}): a lifting line needs a chord at every section",
+                )
             if section.nspan is not None and not (section.nspan >= 1 and section.nspan == int(section.nspan)):
                 raise InputError(file, f"line {m}", f"{kw}: Nspan must be a whole number >= 1 (got {section.nspan:g})")
             surface.sections.append(section)
         elif kw in ("NACA", "AIRFOIL", "AFILE"):
             need_section(n, kw)
             if section.airfoil is not None:
-                raise InputError(file, f"line {n}", f"{kw}: this SECTION already has an airfoil (line {section.airfoil_line})")
+                raise InputError(
+                    file, f"line {n}", f"{kw}: this SECTION already has an airfoil (line {section.airfoil_line})"
+                )
             if args:
                 _numbers(file, n, kw, " ".join(args), (2,), "X1 X2")
                 note("range", n)
@@ -371,8 +397,9 @@ def parse_avl(path: str | os.PathLike) -> AvlGeometry:
             else:
                 pts = _read_coordinates(lines, file)
                 if len(pts) < 10:
-                    raise InputError(file, f"line {n}", f"{kw}: expected at least 10 coordinate lines x z "
-                                                        f"(got {len(pts)})")
+                    raise InputError(
+                        file, f"line {n}", f"{kw}: expected at least 10 coordinate lines x z (got {len(pts)})"
+                    )
                 section.airfoil = ("inline", tuple(pts))
             section.airfoil_line = n
         elif kw == "CLAF":
@@ -396,12 +423,14 @@ def parse_avl(path: str | os.PathLike) -> AvlGeometry:
         raise InputError(file, "", "no SURFACE: nothing to import")
     for s in geom.surfaces:
         if len(s.sections) < 2:
-            raise InputError(file, f"line {s.line}", f"SURFACE: {s.name!r} needs at least two SECTIONs "
-                                                     f"(got {len(s.sections)})")
+            raise InputError(
+                file, f"line {s.line}", f"SURFACE: {s.name!r} needs at least two SECTIONs (got {len(s.sections)})"
+            )
         for sec in s.sections[:-1]:
             if sec.nspan is None and s.nspan is None:
-                raise InputError(file, f"line {sec.line}", "SECTION: no Nspan here and none on the SURFACE line "
-                                                           f"(line {s.line})")
+                raise InputError(
+                    file, f"line {sec.line}", f"SECTION: no Nspan here and none on the SURFACE line (line {s.line})"
+                )
     if geom.mach != 0:
         note("Mach", header[0][0])
     if geom.cdp != 0:

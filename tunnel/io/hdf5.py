@@ -60,8 +60,18 @@ import numpy as np
 from tunnel.conventions import quantity_unit
 from tunnel.results.records import CaseRecord, RunRecord
 
-__all__ = ["check_reduction", "write_file", "previous_outputs", "read_run", "read_metadata", "check_run_file", "default_units",
-           "default_frame", "FORMAT", "SCHEMA_VERSION"]
+__all__ = [
+    "check_reduction",
+    "write_file",
+    "previous_outputs",
+    "read_run",
+    "read_metadata",
+    "check_run_file",
+    "default_units",
+    "default_frame",
+    "FORMAT",
+    "SCHEMA_VERSION",
+]
 
 FORMAT = "tunnel-run"
 SCHEMA_VERSION = 1
@@ -75,6 +85,7 @@ _WIND_COEFFICIENTS = ("CL", "CD")
 
 
 # --------------------------------------------------------------------------- units, frames
+
 
 def default_units(group: str, name: str, dtype: np.dtype, unit_system: str) -> str:
     """Units attribute of a dataset that ``run.units`` does not name.
@@ -147,6 +158,7 @@ def _units_for(run: RunRecord, group: str, name: str, dtype: np.dtype) -> str:
 
 # --------------------------------------------------------------------------- attrs
 
+
 def _attr_value(key: str, value):
     """A Python / numpy value as something h5py stores as an attribute."""
     if value is None:
@@ -164,8 +176,9 @@ def _attr_value(key: str, value):
     if isinstance(value, Path):
         return str(value)
     array = np.asarray(value)
-    if array.dtype.kind in "US" or (array.dtype.kind == "O" and array.size
-                                   and all(isinstance(v, str) for v in array.flat)):
+    if array.dtype.kind in "US" or (
+        array.dtype.kind == "O" and array.size and all(isinstance(v, str) for v in array.flat)
+    ):
         return np.array([str(v) for v in array.flat], dtype=h5py.string_dtype()).reshape(array.shape)
     if array.dtype.kind in "biuf":
         return array
@@ -177,8 +190,7 @@ def _write_attrs(node: h5py.Group, attrs: dict, nested: bool) -> None:
         key = str(key)
         if nested and isinstance(value, dict):
             _write_attrs(node.create_group(key), value, nested)
-        elif (nested and isinstance(value, (list, tuple)) and value
-              and all(isinstance(v, dict) for v in value)):
+        elif nested and isinstance(value, (list, tuple)) and value and all(isinstance(v, dict) for v in value):
             group = node.create_group(key)
             group.attrs[_SEQUENCE_MARK] = np.bool_(True)
             for i, item in enumerate(value):
@@ -201,8 +213,9 @@ def _read_value(value):
     if isinstance(value, str):
         return str(value)
     if isinstance(value, np.ndarray) and value.dtype.kind in "OS":
-        return np.array([v.decode("utf-8") if isinstance(v, bytes) else str(v)
-                         for v in value.flat], dtype=str).reshape(value.shape)
+        return np.array([v.decode("utf-8") if isinstance(v, bytes) else str(v) for v in value.flat], dtype=str).reshape(
+            value.shape
+        )
     return value
 
 
@@ -219,6 +232,7 @@ def _read_attrs(node: h5py.Group, nested: bool):
 
 
 # --------------------------------------------------------------------------- datasets
+
 
 def _write_dataset(node: h5py.Group, run: RunRecord, group: str, name: str, value) -> None:
     array = np.asarray(value)
@@ -265,16 +279,14 @@ def check_reduction(reduction: dict) -> None:
     for name, value in reduction.items():
         array = np.asarray(value)
         if array.ndim != 1:
-            raise ValueError(f"reduction column {name!r} must be 1-D (one row per case), "
-                             f"got shape {array.shape}")
+            raise ValueError(f"reduction column {name!r} must be 1-D (one row per case), got shape {array.shape}")
         lengths[name] = array.size
     if len(set(lengths.values())) > 1:
-        raise ValueError("reduction columns differ in length: "
-                         + ", ".join(f"{k}={v}" for k, v in lengths.items()))
+        raise ValueError("reduction columns differ in length: " + ", ".join(f"{k}={v}" for k, v in lengths.items()))
 
 
 def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str, figures=()) -> None:
-    created = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    created = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     f.attrs["format"] = FORMAT
     f.attrs["schema_version"] = np.int64(SCHEMA_VERSION)
     f.attrs["tunnel_version"] = str(tunnel_version)
@@ -318,6 +330,7 @@ def _write_contents(f: h5py.File, run: RunRecord, tunnel_version: str, figures=(
 
 # --------------------------------------------------------------------------- public API
 
+
 def write_file(path, run: RunRecord, tunnel_version: str, figures=()) -> Path:
     """Write a run's HDF5 contents to ``path`` as it is (no temporary name, no lock).
 
@@ -353,8 +366,9 @@ def previous_outputs(path) -> list[str]:
         return []
     stem = path.stem
     others = [p.stem for p in path.parent.glob(f"{stem}-*{path.suffix}") if p != path]
-    return sorted(p.name for p in path.parent.glob(f"{stem}-*.png")
-                  if not any(p.name.startswith(o + "-") for o in others))
+    return sorted(
+        p.name for p in path.parent.glob(f"{stem}-*.png") if not any(p.name.startswith(o + "-") for o in others)
+    )
 
 
 def check_run_file(path) -> None:
@@ -382,8 +396,7 @@ def check_run_file(path) -> None:
     if version is None:
         raise ValueError(f"{path}: tunnel run file without a schema_version attribute")
     if isinstance(version, bool) or version != SCHEMA_VERSION:
-        raise ValueError(f"{path}: unsupported schema_version {version!r} "
-                         f"(this tunnel reads {SCHEMA_VERSION})")
+        raise ValueError(f"{path}: unsupported schema_version {version!r} (this tunnel reads {SCHEMA_VERSION})")
     if missing:
         raise ValueError(f"{path}: incomplete tunnel run file (missing /{', /'.join(missing)})")
 
@@ -415,8 +428,7 @@ def read_run(path) -> RunRecord:
     with h5py.File(path, "r") as f:
         cases = [_read_case(f["cases"][name]) for name in sorted(f["cases"])]
         reduction = {name: _read_dataset(ds) for name, ds in f["reduction"].items()}
-        geometry = ({name: _read_dataset(ds) for name, ds in f["geometry"].items()}
-                    if "geometry" in f else {})
+        geometry = {name: _read_dataset(ds) for name, ds in f["geometry"].items()} if "geometry" in f else {}
         units: dict[str, str] = {}
         bare: dict[str, set[str]] = {}
 
@@ -443,10 +455,14 @@ def read_run(path) -> RunRecord:
             reduction=reduction,
             units=units,
             panel_geometry=geometry,
-            branch_map=({name: _read_dataset(ds) for name, ds in f["branch_map"].items()}
-                        if "branch_map" in f else {}),
+            branch_map=({name: _read_dataset(ds) for name, ds in f["branch_map"].items()} if "branch_map" in f else {}),
             unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
-            section_tables=({name: {k: str(_read_value(v)) for k, v in node.attrs.items()}
-                             for name, node in f["specimen"]["sections"].items()}
-                            if "sections" in f["specimen"] else {}),
+            section_tables=(
+                {
+                    name: {k: str(_read_value(v)) for k, v in node.attrs.items()}
+                    for name, node in f["specimen"]["sections"].items()
+                }
+                if "sections" in f["specimen"]
+                else {}
+            ),
         )

@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import os
 
-from tunnel.config.rigs import ConfigError, FlightRig, validate
-from tunnel.config.rigs import describe
+from tunnel.config.rigs import FlightRig
+from tunnel.config.validation import ConfigError, describe, validate
 from tunnel.io.toml import InputError, read_toml
 
 
@@ -64,7 +64,9 @@ def load_flight_rig(path: str | os.PathLike) -> tuple[FlightRig, dict]:
     """
     file, _text, raw = read_toml(path)
     if raw.get("kind") != "free-flight":
-        raise InputError(file, "kind", f"expected 'free-flight' (got {describe(raw['kind']) if 'kind' in raw else 'nothing'})")
+        raise InputError(
+            file, "kind", f"expected 'free-flight' (got {describe(raw['kind']) if 'kind' in raw else 'nothing'})"
+        )
     if "units" not in raw:
         raise InputError(file, "units", "missing key")
     try:
@@ -79,7 +81,8 @@ def flight_table(rig: FlightRig, raw: dict) -> dict:
     table = {k: v for k, v in raw.items() if k != "tail_schedule"}
     table["tail_schedule"] = "; ".join(
         f"{'t=' + format(s.time, 'g') if s.time is not None else s.event}: {s.tail_incidence_deg:g} deg"
-        for s in (rig.tail_schedule or ()))
+        for s in (rig.tail_schedule or ())
+    )
     return table
 
 

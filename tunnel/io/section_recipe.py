@@ -13,12 +13,39 @@ from tunnel.sections.builder.table import SectionTable
 
 __all__ = ["read_polar_csv", "build_from_recipe"]
 
-_SUMMARY_KEYS = ("alpha_l0", "cl_alpha", "alpha_linear_end", "alpha_cl_max", "cl_max", "cm_ac", "cd_min",
-                 "stall_drop_deg", "cl_after_drop", "cd_stall", "cd_after_drop", "alpha_linear_start",
-                 "alpha_cl_min", "cl_min", "stall_drop_deg_neg", "cl_after_drop_neg")
+_SUMMARY_KEYS = (
+    "alpha_l0",
+    "cl_alpha",
+    "alpha_linear_end",
+    "alpha_cl_max",
+    "cl_max",
+    "cm_ac",
+    "cd_min",
+    "stall_drop_deg",
+    "cl_after_drop",
+    "cd_stall",
+    "cd_after_drop",
+    "alpha_linear_start",
+    "alpha_cl_min",
+    "cl_min",
+    "stall_drop_deg_neg",
+    "cl_after_drop_neg",
+)
 _SUMMARY_REQUIRED = _SUMMARY_KEYS[:8]
-_AIRFOIL_KEYS = ("airfoil", "reynolds", "n_crit", "xtr_upper", "xtr_lower", "model_size", "cl_max", "alpha_cl_max",
-                 "cl_min", "alpha_cl_min", "reference_cl_max", "post_stall_deg")
+_AIRFOIL_KEYS = (
+    "airfoil",
+    "reynolds",
+    "n_crit",
+    "xtr_upper",
+    "xtr_lower",
+    "model_size",
+    "cl_max",
+    "alpha_cl_max",
+    "cl_min",
+    "alpha_cl_min",
+    "reference_cl_max",
+    "post_stall_deg",
+)
 _TOP_KEYS = ("title", "method", "output", "aspect_ratio", "blend_deg", "notes", "inputs", "sources")
 
 
@@ -64,7 +91,7 @@ def read_polar_csv(path) -> dict:
     return out
 
 
-def build_from_recipe(path) -> tuple[SectionTable, "object"]:
+def build_from_recipe(path) -> tuple[SectionTable, object]:
     """Read a recipe TOML and build its table; returns (table, output CSV path).
 
     The recipe: ``method`` = ``"summary"`` | ``"polar"`` | ``"airfoil"``; ``[inputs]`` the
@@ -139,8 +166,9 @@ def build_from_recipe(path) -> tuple[SectionTable, "object"]:
             kw = {k: number(k) for k in inputs}
             if "blend_deg" in common:
                 raise InputError(file, "blend_deg", "only for the 'polar' and 'airfoil' methods")
-            table = build_section_table(**kw, **common, sources=sources, notes=notes,
-                                        **({"title": title} if title else {}))
+            table = build_section_table(
+                **kw, **common, sources=sources, notes=notes, **({"title": title} if title else {})
+            )
         elif method == "polar":
             if set(inputs) != {"file"} or not isinstance(inputs.get("file"), str):
                 raise InputError(file, "inputs.file", "expected one key 'file', the polar CSV's path")
@@ -151,10 +179,17 @@ def build_from_recipe(path) -> tuple[SectionTable, "object"]:
                 polar = read_polar_csv(p.parent / inputs["file"])
             except ValueError as exc:
                 raise InputError(file, "inputs.file", f"{inputs['file']}: {exc}") from None
-            table = build_from_polar(polar["alpha_deg"], polar["cl"], polar["cd"], polar["cm"], **common,
-                                     title=title or f"section table built from the polar {inputs['file']}",
-                                     polar_source=f"{inputs['file']}: {src}", sources=sources,
-                                     notes=[*(f"polar file comment: {c}" for c in polar["comments"]), *notes])
+            table = build_from_polar(
+                polar["alpha_deg"],
+                polar["cl"],
+                polar["cd"],
+                polar["cm"],
+                **common,
+                title=title or f"section table built from the polar {inputs['file']}",
+                polar_source=f"{inputs['file']}: {src}",
+                sources=sources,
+                notes=[*(f"polar file comment: {c}" for c in polar["comments"]), *notes],
+            )
         else:
             for k in inputs:
                 if k not in _AIRFOIL_KEYS:
@@ -168,14 +203,14 @@ def build_from_recipe(path) -> tuple[SectionTable, "object"]:
                     raise InputError(file, f"inputs.{k}", "expected a string")
             airfoil = kw.pop("airfoil")
             reynolds = kw.pop("reynolds")
-            table = build_from_airfoil(airfoil, reynolds, **kw, **common, title=title, sources=sources,
-                                       notes=notes)
+            table = build_from_airfoil(airfoil, reynolds, **kw, **common, title=title, sources=sources, notes=notes)
     except InputError:
         raise
     except ValueError as exc:
         msg = str(exc)
         key = msg.split(":", 1)[0] if ":" in msg else ""
-        where = f"inputs.{key}" if key in inputs else (key if key in ("sources", "aspect_ratio", "blend_deg")
-                                                       else "inputs")
+        where = (
+            f"inputs.{key}" if key in inputs else (key if key in ("sources", "aspect_ratio", "blend_deg") else "inputs")
+        )
         raise InputError(file, where, msg) from None
     return table, out

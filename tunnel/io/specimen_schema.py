@@ -12,8 +12,21 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
-__all__ = ["StrictModel", "Positive", "Vector3", "Chord", "Name", "ReferenceTable", "MassTable", "ReynoldsTableEntry",
-           "SectionEntry", "SurfaceTable", "LoadsTable", "BodyTable", "SpecimenFile"]
+__all__ = [
+    "StrictModel",
+    "Positive",
+    "Vector3",
+    "Chord",
+    "Name",
+    "ReferenceTable",
+    "MassTable",
+    "ReynoldsTableEntry",
+    "SectionEntry",
+    "SurfaceTable",
+    "LoadsTable",
+    "BodyTable",
+    "SpecimenFile",
+]
 
 
 class StrictModel(BaseModel):
@@ -95,9 +108,9 @@ class LoadsTable(StrictModel):
 
 class BodyTable(StrictModel):
     name: Name
-    stations: Annotated[list[float], Field(min_length=2)]    # body-axis x, nose first
+    stations: Annotated[list[float], Field(min_length=2)]  # body-axis x, nose first
     radii: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2)]
-    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]   # y, z of the axis
+    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]  # y, z of the axis
     crossflow_cd: Annotated[float, Field(ge=0)] = 1.2
     crossflow_eta: Annotated[float, Field(gt=0, le=1)] = 1.0
     notes: str | None = None

@@ -36,7 +36,8 @@ _KEY_VALUE = re.compile(r"^#\s*([A-Za-z][\w -]*?)\s*:\s*(.*?)\s*$")
 
 # --------------------------------------------------------------------------- reading
 
-def read_tunnel_csv(path) -> "pd.DataFrame":
+
+def read_tunnel_csv(path) -> pd.DataFrame:
     """Read a tunnel-data CSV (formats.md).
 
     Parameters
@@ -111,8 +112,7 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
     if duplicates:
         raise ValueError(f"{path}: line {header_line}: duplicate column(s) {', '.join(duplicates)}")
     if "alpha_deg" not in header:
-        raise ValueError(f"{path}: line {header_line}: no alpha_deg column "
-                         f"(header: {','.join(header)})")
+        raise ValueError(f"{path}: line {header_line}: no alpha_deg column (header: {','.join(header)})")
     if len(header) < 2:
         raise ValueError(f"{path}: line {header_line}: no data column besides alpha_deg")
 
@@ -120,8 +120,7 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
     seen_rows: dict[tuple, int] = {}
     for (number, _), cells in zip(rows[1:], parsed[1:]):
         if len(cells) != len(header):
-            raise ValueError(f"{path}: line {number}: {len(cells)} cells, the header has "
-                             f"{len(header)}")
+            raise ValueError(f"{path}: line {number}: {len(cells)} cells, the header has {len(header)}")
         for name, cell in zip(header, cells):
             cell = cell.strip()
             if not cell:
@@ -132,23 +131,22 @@ def read_tunnel_csv(path) -> "pd.DataFrame":
             try:
                 value = float(cell)
             except ValueError:
-                raise ValueError(f"{path}: line {number}, column {name}: not a number "
-                                 f"({cell!r})") from None
+                raise ValueError(f"{path}: line {number}, column {name}: not a number ({cell!r})") from None
             if name == "alpha_deg" and not math.isfinite(value):
                 raise ValueError(f"{path}: line {number}: alpha_deg must be finite (got {cell!r})")
             if not math.isfinite(value):
-                raise ValueError(f"{path}: line {number}, column {name}: must be a finite number "
-                                 f"(got {cell!r}; leave the cell empty for a missing value)")
+                raise ValueError(
+                    f"{path}: line {number}, column {name}: must be a finite number "
+                    f"(got {cell!r}; leave the cell empty for a missing value)"
+                )
             columns[name].append(value)
         row = tuple(columns[name][-1] for name in header)
         if row in seen_rows:
-            raise ValueError(f"{path}: line {number}: the same row as line {seen_rows[row]} "
-                             "(a duplicated line?)")
+            raise ValueError(f"{path}: line {number}: the same row as line {seen_rows[row]} (a duplicated line?)")
         seen_rows[row] = number
     if not columns["alpha_deg"]:
         raise ValueError(f"{path}: no data rows after the header")
 
     frame = pd.DataFrame({name: np.asarray(values, dtype=float) for name, values in columns.items()})
-    frame.attrs.update(source=source, comments=comments, metadata=metadata, path=str(path),
-                       label=path.stem)
+    frame.attrs.update(source=source, comments=comments, metadata=metadata, path=str(path), label=path.stem)
     return frame

@@ -55,8 +55,17 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
-from tunnel.config.rigs import (MAX_ANGLES, RIGS, UNITS, ConfigError, describe, error_of, key_path, number_text,  # noqa: F401
-                           one_line, parse_angles, validate)
+from tunnel.config.rigs import RIGS
+from tunnel.config.validation import (
+    ConfigError,
+    describe,
+    error_of,
+    key_path,
+    number_text,
+    one_line,
+    parse_angles,
+    validate,
+)
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
 __all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
@@ -135,8 +144,9 @@ def read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
             if len(shown) > 60:
                 shown = shown[:57] + "..."
             detail = f" in {shown!r}" if shown else ""
-            raise InputError(file, f"line {line_no}, column {m.group(3)}",
-                             f"invalid TOML: {m.group(1)}{detail}") from None
+            raise InputError(
+                file, f"line {line_no}, column {m.group(3)}", f"invalid TOML: {m.group(1)}{detail}"
+            ) from None
         m = re.match(r"^(.*) \(at end of document\)$", msg)
         if m:
             raise InputError(file, "end of file", f"invalid TOML: {m.group(1)}") from None
@@ -243,8 +253,9 @@ def _section_names(value: Any, n: int, file: str, key: str) -> list[str]:
 def _check_known(names: list[str], known: dict, file: str, key: str, indexed: bool) -> None:
     for i, name in enumerate(names):
         if name not in known:
-            raise InputError(file, f"{key}[{i}]" if indexed else key,
-                             f"unknown section {name!r} (known: {', '.join(known)})")
+            raise InputError(
+                file, f"{key}[{i}]" if indexed else key, f"unknown section {name!r} (known: {', '.join(known)})"
+            )
 
 
 def _surface(s: SurfaceTable, i: int, known: dict, file: str):
@@ -254,19 +265,24 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
     p = f"surfaces[{i}]"
     planform_keys = ("spacing", "stations", "station_chords", "station_sections")
     if s.chords is not None and s.panels is not None:
-        raise InputError(file, p, "give either 'chords' or 'panels' (with 'stations' and "
-                                  "'station_chords'), not both")
+        raise InputError(file, p, "give either 'chords' or 'panels' (with 'stations' and 'station_chords'), not both")
     if s.chords is None and s.panels is None:
-        raise InputError(file, f"{p}.chords", "missing key (give 'chords', one per panel, or "
-                                              "'panels' with 'stations' and 'station_chords')")
+        raise InputError(
+            file,
+            f"{p}.chords",
+            "missing key (give 'chords', one per panel, or 'panels' with 'stations' and 'station_chords')",
+        )
     if s.chords is not None:
         for k in planform_keys:
             if getattr(s, k) is not None:
                 raise InputError(file, f"{p}.{k}", "only with 'panels' (this surface gives 'chords')")
         n = len(s.chords)
         if s.kind == "mirrored" and n % 2:
-            raise InputError(file, f"{p}.chords", "a mirrored surface needs an even number of "
-                                                  f"chords, left tip to right tip (got {n})")
+            raise InputError(
+                file,
+                f"{p}.chords",
+                f"a mirrored surface needs an even number of chords, left tip to right tip (got {n})",
+            )
         n_half = n // 2 if s.kind == "mirrored" else n
         stations = np.linspace(0.0, 1.0, n_half + 1)
         chords = np.array(s.chords, dtype=float)
@@ -281,23 +297,25 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
                 raise InputError(file, f"{p}.{k}", "missing key (required with 'panels')")
         st = np.array(s.stations, dtype=float)
         if st[0] != 0.0 or st[-1] != 1.0 or np.any(np.diff(st) <= 0):
-            raise InputError(file, f"{p}.stations", "must increase strictly from 0 to 1 "
-                                                    f"(got {list(s.stations)})")
+            raise InputError(file, f"{p}.stations", f"must increase strictly from 0 to 1 (got {list(s.stations)})")
         m = len(st)
         if len(s.station_chords) != m:
-            raise InputError(file, f"{p}.station_chords",
-                             f"expected {m} chords, one per station (got {len(s.station_chords)})")
+            raise InputError(
+                file, f"{p}.station_chords", f"expected {m} chords, one per station (got {len(s.station_chords)})"
+            )
         stations = panel_edges(s.panels, s.spacing or "cosine", s.kind)
         mid = 0.5 * (stations[:-1] + stations[1:])
         half_chords = np.interp(mid, st, np.array(s.station_chords, dtype=float))
         n_total = 2 * s.panels if s.kind == "mirrored" else s.panels
         if s.station_sections is not None and s.sections is not None:
-            raise InputError(file, f"{p}.sections",
-                             "give either 'sections' or 'station_sections', not both")
+            raise InputError(file, f"{p}.sections", "give either 'sections' or 'station_sections', not both")
         if s.station_sections is not None:
             if len(s.station_sections) != m:
-                raise InputError(file, f"{p}.station_sections",
-                                 f"expected {m} names, one per station (got {len(s.station_sections)})")
+                raise InputError(
+                    file,
+                    f"{p}.station_sections",
+                    f"expected {m} names, one per station (got {len(s.station_sections)})",
+                )
             _check_known(list(s.station_sections), known, file, f"{p}.station_sections", True)
             idx = np.searchsorted(st, mid, side="right") - 1
             half_sections = [s.station_sections[k] for k in idx]
@@ -311,21 +329,27 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         chord_key = f"{p}.station_chords"
     try:
         surface = Surface(
-            name=s.name, kind=s.kind,
+            name=s.name,
+            kind=s.kind,
             root_quarter_chord=np.array(s.root_quarter_chord, dtype=float),
             span=float(s.span),
             dihedral=math.radians(s.dihedral_deg),
             incidence=math.radians(s.incidence_deg),
             sweep=math.radians(s.sweep_deg),
-            stations=stations, chords=chords, sections=tuple(sections),
+            stations=stations,
+            chords=chords,
+            sections=tuple(sections),
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
-        keymap = {"kind": f"{p}.kind", "span": f"{p}.span",
-                  "stations": f"{p}.stations" if s.panels is not None else f"{p}.chords",
-                  "chords": chord_key,
-                  "sections": f"{p}.sections" if s.station_sections is None else f"{p}.station_sections"}
+        keymap = {
+            "kind": f"{p}.kind",
+            "span": f"{p}.span",
+            "stations": f"{p}.stations" if s.panels is not None else f"{p}.chords",
+            "chords": chord_key,
+            "sections": f"{p}.sections" if s.station_sections is None else f"{p}.station_sections",
+        }
         base = keymap.get(key[0], p) if key else p
         if key and key[1] and base == f"{p}.chords":
             base += key[1]
@@ -369,18 +393,31 @@ def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
         chosen = [(i, t) for i, t in enumerate(sec.tables) if t.roughness == sec.roughness]
         if not chosen:
             have = ", ".join(sorted({t.roughness for t in sec.tables}))
-            raise InputError(file, f"sections.{name}.roughness",
-                             f"no table with roughness {sec.roughness!r} (the tables have: {have})")
+            raise InputError(
+                file,
+                f"sections.{name}.roughness",
+                f"no table with roughness {sec.roughness!r} (the tables have: {have})",
+            )
         chosen.sort(key=lambda it: it[1].reynolds)
         for (i, a), (j, b) in zip(chosen, chosen[1:]):
             if a.reynolds == b.reynolds:
-                raise InputError(file, f"sections.{name}.tables[{j}].reynolds",
-                                 f"two {sec.roughness!r} tables at Re {a.reynolds:g} (also tables[{i}])")
-        tables = [_read_table(base, t.table, f"{name}@Re={t.reynolds:.6g}", file, f"sections.{name}.tables[{i}].table")
-                  for i, t in chosen]
+                raise InputError(
+                    file,
+                    f"sections.{name}.tables[{j}].reynolds",
+                    f"two {sec.roughness!r} tables at Re {a.reynolds:g} (also tables[{i}])",
+                )
+        tables = [
+            _read_table(base, t.table, f"{name}@Re={t.reynolds:.6g}", file, f"sections.{name}.tables[{i}].table")
+            for i, t in chosen
+        ]
         try:
-            out[name] = ReynoldsSection(name=name, reynolds=[t.reynolds for _, t in chosen], tables=tables,
-                                        labels=[t.table for _, t in chosen], roughness=sec.roughness)
+            out[name] = ReynoldsSection(
+                name=name,
+                reynolds=[t.reynolds for _, t in chosen],
+                tables=tables,
+                labels=[t.table for _, t in chosen],
+                roughness=sec.roughness,
+            )
         except ValueError as exc:
             raise InputError(file, f"sections.{name}.tables", str(exc)) from None
     return out
@@ -424,8 +461,9 @@ def load_specimen(path: str | os.PathLike):
     seen: dict[str, int] = {}
     for i, s in enumerate(model.surfaces):
         if s.name in seen:
-            raise InputError(file, f"surfaces[{i}].name",
-                             f"duplicate surface name {s.name!r} (also surfaces[{seen[s.name]}])")
+            raise InputError(
+                file, f"surfaces[{i}].name", f"duplicate surface name {s.name!r} (also surfaces[{seen[s.name]}])"
+            )
         seen[s.name] = i
         surfaces.append(_surface(s, i, sections, file))
     mass = None
@@ -441,9 +479,17 @@ def load_specimen(path: str | os.PathLike):
     bodies = []
     for i, b in enumerate(model.bodies):
         try:
-            bodies.append(Body(name=b.name, x=np.array(b.stations, float), radius=np.array(b.radii, float),
-                               y=float(b.axis[0]), z=float(b.axis[1]), cd_c=float(b.crossflow_cd),
-                               eta=float(b.crossflow_eta)))
+            bodies.append(
+                Body(
+                    name=b.name,
+                    x=np.array(b.stations, float),
+                    radius=np.array(b.radii, float),
+                    y=float(b.axis[0]),
+                    z=float(b.axis[1]),
+                    cd_c=float(b.crossflow_cd),
+                    eta=float(b.crossflow_eta),
+                )
+            )
         except ValueError as exc:
             key = str(exc).split(":", 1)[0].split(",")[0]
             key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(key, key)
@@ -451,18 +497,28 @@ def load_specimen(path: str | os.PathLike):
     ref = model.reference
     try:
         specimen = Specimen(
-            name=model.name, units=model.units,
-            reference_area=float(ref.area), reference_span=float(ref.span),
+            name=model.name,
+            units=model.units,
+            reference_area=float(ref.area),
+            reference_span=float(ref.span),
             reference_chord=float(ref.chord),
             moment_center=np.array(ref.moment_center, dtype=float),
-            surfaces=tuple(surfaces), sections=sections, mass=mass,
-            section_moment=model.loads.section_moment, source_text=text, source_path=file,
+            surfaces=tuple(surfaces),
+            sections=sections,
+            mass=mass,
+            section_moment=model.loads.section_moment,
+            source_text=text,
+            source_path=file,
             bodies=tuple(bodies),
         )
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
-        keymap = {"units": "units", "reference_area": "reference.area",
-                  "reference_span": "reference.span", "reference_chord": "reference.chord"}
+        keymap = {
+            "units": "units",
+            "reference_area": "reference.area",
+            "reference_span": "reference.span",
+            "reference_chord": "reference.chord",
+        }
         where = keymap.get(key[0], "") if key else ""
         m = re.match(r"^surface '(.*)': (.*)$", str(exc))
         if m and m.group(1) in seen:
@@ -486,5 +542,8 @@ def _check_no_coincident_panels(specimen, file: str) -> None:
         i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
         si, sj = int(lat.surface[i]), int(lat.surface[j])
         other = f"surfaces[{si}] ({lat.surface_names[si]!r})" if si != sj else "another panel of the same surface"
-        raise InputError(file, f"surfaces[{sj}]", f"a panel's control point coincides with one of {other}: "
-                                                 "the surfaces overlap (is a surface given twice?)")
+        raise InputError(
+            file,
+            f"surfaces[{sj}]",
+            f"a panel's control point coincides with one of {other}: the surfaces overlap (is a surface given twice?)",
+        )

@@ -75,8 +75,9 @@ def _lock_file(lock_path: Path, what: str):
             holder = handle.read().strip() or "another process"
             handle.close()
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise OutputBusy(f"{what}: in use by {holder}; wait for it to finish or choose "
-                                 f"another output") from None
+                raise OutputBusy(
+                    f"{what}: in use by {holder}; wait for it to finish or choose another output"
+                ) from None
             raise
         try:
             same = os.stat(lock_path).st_ino == os.fstat(handle.fileno()).st_ino
@@ -85,7 +86,7 @@ def _lock_file(lock_path: Path, what: str):
         if same:
             break
         handle.close()
-    else:   # pragma: no cover - a hundred lost races in a row
+    else:  # pragma: no cover - a hundred lost races in a row
         raise OutputBusy(f"{what}: its lock file keeps changing; another process is busy with it")
     handle.seek(0)
     handle.truncate()
@@ -120,7 +121,7 @@ class DirectoryLock:
         self.path = self.directory / f".tunnel-{purpose}.lock"
         self._handle = None
 
-    def __enter__(self) -> "DirectoryLock":
+    def __enter__(self) -> DirectoryLock:
         self._handle = _lock_file(self.path, f"{self.directory}")
         return self
 
@@ -178,7 +179,7 @@ def recover(directory, name: str) -> list[str]:
             try:
                 record = json.loads(record_path.read_text(encoding="utf-8"))
             except (OSError, ValueError):
-                record = None      # a torn record cannot exist (it is renamed whole); be safe anyway
+                record = None  # a torn record cannot exist (it is renamed whole); be safe anyway
         if record is not None:
             _install(directory, entry, record)
             done.append(f"completed the interrupted write of {directory / name}")
@@ -214,7 +215,7 @@ class Transaction:
         self.recovered = recover(self.directory, self.name)
         self.staging = self.directory / f".{self.name}.txn-{os.getpid()}-{secrets.token_hex(4)}"
         self.staging.mkdir()
-        self.state = "open"           # open -> committing -> committed | aborted
+        self.state = "open"  # open -> committing -> committed | aborted
 
     # -- staging
     def stage(self, name: str) -> Path:
@@ -244,7 +245,7 @@ class Transaction:
             handle.flush()
             os.fsync(handle.fileno())
         self.state = "committing"
-        os.replace(tmp, self.staging / COMMIT_RECORD)     # the commit point
+        os.replace(tmp, self.staging / COMMIT_RECORD)  # the commit point
         _fsync_dir(self.staging)
         _install(self.directory, self.staging, record)
         self.state = "committed"
@@ -257,13 +258,13 @@ class Transaction:
             shutil.rmtree(self.staging, ignore_errors=True)
             self.state = "aborted"
             self.release()
-            if self._made_directory:      # leave no trace of a run that wrote nothing
+            if self._made_directory:  # leave no trace of a run that wrote nothing
                 try:
                     self.directory.rmdir()
                 except OSError:
                     pass
             return
-        elif self.state == "committing":       # past the commit point: finish it
+        elif self.state == "committing":  # past the commit point: finish it
             recover(self.directory, self.name)
             self.state = "committed"
         self.release()
@@ -272,7 +273,7 @@ class Transaction:
         _unlock(self._handle)
         self._handle = None
 
-    def __enter__(self) -> "Transaction":
+    def __enter__(self) -> Transaction:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
@@ -282,8 +283,17 @@ class Transaction:
             self.release()
 
 
-def write_result(path, run, tunnel_version: str, *, png: bool = True, extra=(), txn: Transaction | None = None,
-                 check=None, dpi: int | None = None) -> list[Path]:
+def write_result(
+    path,
+    run,
+    tunnel_version: str,
+    *,
+    png: bool = True,
+    extra=(),
+    txn: Transaction | None = None,
+    check=None,
+    dpi: int | None = None,
+) -> list[Path]:
     """Write a run's whole output set in one transaction: the figures, the HDF5 file, extra figures.
 
     The one writer of results (command line, campaigns).

@@ -59,12 +59,21 @@ of each panel; stalled panels are drawn as filled red markers
 from tunnel.plots.comparison import plot_compare
 from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
 from tunnel.plots.geometry import plot_specimen
-from tunnel.plots.oscillation import (plot_damping, plot_hysteresis_loops, plot_reduction_columns,
-                                      plot_time_histories, roll_damping_figure)
+from tunnel.plots.oscillation import (
+    plot_damping,
+    plot_hysteresis_loops,
+    plot_reduction_columns,
+    plot_time_histories,
+    roll_damping_figure,
+)
 from tunnel.plots.render import render_run
-from tunnel.plots.span_loads import (plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads,
-                                     write_span_load_animation)
 from tunnel.plots.sections import plot_section_table
+from tunnel.plots.span_loads import (
+    plot_span_load_cycle,
+    plot_span_load_snapshots,
+    plot_static_span_loads,
+    write_span_load_animation,
+)
 from tunnel.plots.static import plot_branches, plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
 from tunnel.plots.style import quantity_label, unit_of
 

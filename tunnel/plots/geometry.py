@@ -29,7 +29,9 @@ def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, r
     te = -0.75 * lat.chord[:, None] * lat.chord_dir
     for ax, (title, i, j, flip) in zip(axes, views):
         for p in range(lat.n_panels):
-            outline = np.array([lat.a[p] + le[p], lat.b[p] + le[p], lat.b[p] + te[p], lat.a[p] + te[p], lat.a[p] + le[p]])
+            outline = np.array(
+                [lat.a[p] + le[p], lat.b[p] + le[p], lat.b[p] + te[p], lat.a[p] + te[p], lat.a[p] + le[p]]
+            )
             ax.plot(outline[:, i], outline[:, j], color="0.6", lw=0.6)
             ax.plot([lat.a[p, i], lat.b[p, i]], [lat.a[p, j], lat.b[p, j]], color="C3", lw=1.4)
         ax.plot(lat.control[:, i], lat.control[:, j], "o", color="C0", ms=3, label="control points (75 % c)")
@@ -39,7 +41,7 @@ def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, r
                 ax.plot(seg[:, i], seg[:, j], color="C2", lw=0.5)
         for p in range(lat.n_panels):
             for side, start in ((0, lat.a[p]), (1, lat.b[p])):
-                leg = np.vstack([start, body[:, p, side]])      # bound-ring leg, then the wake's side
+                leg = np.vstack([start, body[:, p, side]])  # bound-ring leg, then the wake's side
                 ax.plot(leg[:, i], leg[:, j], color="C2", lw=0.5)
         ax.set_title(title)
         ax.set_aspect("equal", adjustable="datalim")
@@ -50,9 +52,12 @@ def plot_specimen(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.0, r
     axes[0].legend(loc="upper right", fontsize=8)
     info = fig.add_subplot(2, 2, 4)
     info.axis("off")
-    lines = [f"{specimen.name}", f"{lat.n_panels} panels; bound vortices (red) on the quarter-chord lines",
-             f"initial wake (green): steady flat rings along the free stream at alpha = {alpha_deg:g} deg,",
-             f"{body.shape[0] - 1} rows over {wake_chords:g} reference chords, then the far-wake closure"]
+    lines = [
+        f"{specimen.name}",
+        f"{lat.n_panels} panels; bound vortices (red) on the quarter-chord lines",
+        f"initial wake (green): steady flat rings along the free stream at alpha = {alpha_deg:g} deg,",
+        f"{body.shape[0] - 1} rows over {wake_chords:g} reference chords, then the far-wake closure",
+    ]
     info.text(0.0, 0.9, "\n".join(lines), va="top", fontsize=10)
     fig.suptitle("Lattice and initial vortex geometry (body axes)")
     fig.tight_layout()

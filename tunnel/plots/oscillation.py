@@ -7,39 +7,72 @@ The numbers come from `tunnel.results.plot_data` (`reduction_curve`, `loop_data`
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tunnel.results.plot_data import (DAMPING_COLUMN, case_alphas, case_index_at, case_series, cycle_layout,
-                              data_series, default_loop_alphas, displacement_name, least_damped_alpha,
-                              loop_data, nearest_distinct, reduction_curve)
 from tunnel.plots.style import STALL_COLOR, axis_label, few_ticks, figure_title, new_figure, quantity_label
+from tunnel.results.plot_data import (
+    DAMPING_COLUMN,
+    case_alphas,
+    case_index_at,
+    case_series,
+    cycle_layout,
+    data_series,
+    default_loop_alphas,
+    displacement_name,
+    least_damped_alpha,
+    loop_data,
+    nearest_distinct,
+    reduction_curve,
+)
 from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["draw_reduction", "plot_damping", "plot_reduction_columns", "roll_damping_figure",
-           "plot_hysteresis_loops", "plot_time_histories"]
+__all__ = [
+    "draw_reduction",
+    "plot_damping",
+    "plot_reduction_columns",
+    "roll_damping_figure",
+    "plot_hysteresis_loops",
+    "plot_time_histories",
+]
 
 
-def draw_reduction(ax: "Axes", curves, data, column: str) -> None:
+def draw_reduction(ax: Axes, curves, data, column: str) -> None:
     for label, alpha, values in curves:
         alpha, values = np.asarray(alpha, dtype=float), np.asarray(values, dtype=float)
         order = np.argsort(alpha, kind="stable")
         ax.plot(alpha[order], values[order], marker="o", markersize=4, linewidth=1.4, label=label)
     for j, (label, alpha, values) in enumerate(data_series(data, column)):
-        ax.plot(alpha, values, linestyle="none", marker=("s", "D", "^", "v")[j % 4], markersize=5,
-                markerfacecolor="none", markeredgewidth=1.2, color="k", label=label)
+        ax.plot(
+            alpha,
+            values,
+            linestyle="none",
+            marker=("s", "D", "^", "v")[j % 4],
+            markersize=5,
+            markerfacecolor="none",
+            markeredgewidth=1.2,
+            color="k",
+            label=label,
+        )
     ax.axhline(0.0, color="k", linewidth=0.8, zorder=0)
     ax.grid(True, alpha=0.3)
 
 
-def plot_damping(curves: Sequence[tuple[str, Any, Any]], data=None, *,
-                 column: str = "Clp_plus_Clbetadot_sin_alpha", ylabel: str | None = None,
-                 title: str | None = None, unit: str = "1/rad") -> "Figure":
+def plot_damping(
+    curves: Sequence[tuple[str, Any, Any]],
+    data=None,
+    *,
+    column: str = "Clp_plus_Clbetadot_sin_alpha",
+    ylabel: str | None = None,
+    title: str | None = None,
+    unit: str = "1/rad",
+) -> Figure:
     """A damping parameter against mean angle of attack, several runs overlaid.
 
     Parameters
@@ -75,8 +108,9 @@ def plot_damping(curves: Sequence[tuple[str, Any, Any]], data=None, *,
     return fig
 
 
-def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
-                           what: str = "forced-oscillation parameters") -> "Figure":
+def plot_reduction_columns(
+    run: RunRecord, columns: Sequence[str], data=None, *, what: str = "forced-oscillation parameters"
+) -> Figure:
     """Several `/reduction` columns against mean angle, one subplot each.
 
     Cases that did not converge at every step are ringed in red.
@@ -97,8 +131,9 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
         raise ValueError(f"the run's /reduction holds none of {list(columns)}")
     ncols = 2 if len(present) > 2 else 1
     nrows = math.ceil(len(present) / ncols)
-    fig, axes = new_figure(nrows, ncols, figsize=(5.0 * ncols + 0.4, 2.8 * nrows + 0.6), sharex=True,
-                        left=0.9, wspace=0.95, hspace=0.2)
+    fig, axes = new_figure(
+        nrows, ncols, figsize=(5.0 * ncols + 0.4, 2.8 * nrows + 0.6), sharex=True, left=0.9, wspace=0.95, hspace=0.2
+    )
     converged = np.array([bool(c.attrs.get("converged", True)) for c in run.cases])
     for ax, column in zip(axes.flat, present):
         alpha, values = reduction_curve(run, column)
@@ -106,12 +141,19 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
         red_alpha = np.asarray(run.reduction["alpha_deg"], dtype=float)
         if converged.size == red_alpha.size and not converged.all():
             bad = ~converged
-            ax.plot(red_alpha[bad], np.asarray(run.reduction[column], dtype=float)[bad],
-                    linestyle="none", marker="o", markersize=9, markerfacecolor="none",
-                    color=STALL_COLOR, label="not converged")
+            ax.plot(
+                red_alpha[bad],
+                np.asarray(run.reduction[column], dtype=float)[bad],
+                linestyle="none",
+                marker="o",
+                markersize=9,
+                markerfacecolor="none",
+                color=STALL_COLOR,
+                label="not converged",
+            )
         ax.set_ylabel(axis_label(run, column, "reduction"))
         few_ticks(ax, x=6, y=5)
-    for ax in list(axes.flat)[len(present):]:
+    for ax in list(axes.flat)[len(present) :]:
         ax.set_visible(False)
     # x labels under the lowest visible axes of each column (the x axis is shared)
     for j in range(ncols):
@@ -126,7 +168,7 @@ def plot_reduction_columns(run: RunRecord, columns: Sequence[str], data=None, *,
     return fig
 
 
-def roll_damping_figure(run: RunRecord, data) -> "Figure":
+def roll_damping_figure(run: RunRecord, data) -> Figure:
     column = DAMPING_COLUMN["roll-osc"]
     alpha, values = reduction_curve(run, column)
     amplitude = run.rig.get("amplitude_deg")
@@ -134,13 +176,22 @@ def roll_damping_figure(run: RunRecord, data) -> "Figure":
     label = "simulation"
     if amplitude is not None and frequency is not None:
         label += f" (φ amplitude {float(amplitude):g}°, f = {float(frequency):g} Hz)"
-    return plot_damping([(label, alpha, values)], data, column=column,
-                        ylabel=axis_label(run, column, "reduction"), title=figure_title(run, "roll damping"))
+    return plot_damping(
+        [(label, alpha, values)],
+        data,
+        column=column,
+        ylabel=axis_label(run, column, "reduction"),
+        title=figure_title(run, "roll damping"),
+    )
 
 
-def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = None, *,
-                          coefficients: Sequence[str] | None = None,
-                          displacement: str | None = None) -> "Figure":
+def plot_hysteresis_loops(
+    run: RunRecord,
+    alphas_deg: Sequence[float] | None = None,
+    *,
+    coefficients: Sequence[str] | None = None,
+    displacement: str | None = None,
+) -> Figure:
     """Hysteresis loops of the retained cycles, one column per mean angle.
 
     Parameters
@@ -162,13 +213,20 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
     """
     if coefficients is None:
         coefficients = ("Cl",) if run.rig_kind == "roll-osc" else ("CL", "Cm")
-    chosen = (default_loop_alphas(run) if alphas_deg is None
-              else nearest_distinct(case_alphas(run), list(alphas_deg)))
+    chosen = default_loop_alphas(run) if alphas_deg is None else nearest_distinct(case_alphas(run), list(alphas_deg))
     if not chosen:
         raise ValueError("no case to draw a loop for")
     nrows, ncols = len(coefficients), len(chosen)
-    fig, axes = new_figure(nrows, ncols, figsize=(3.0 * ncols + 0.6, 2.8 * nrows + 0.6), sharex="col",
-                        left=0.8, wspace=0.6, hspace=0.25, top=0.65)
+    fig, axes = new_figure(
+        nrows,
+        ncols,
+        figsize=(3.0 * ncols + 0.6, 2.8 * nrows + 0.6),
+        sharex="col",
+        left=0.8,
+        wspace=0.6,
+        hspace=0.25,
+        top=0.65,
+    )
     for j, alpha in enumerate(chosen):
         case = run.cases[case_index_at(run, alpha)]
         for i, coefficient in enumerate(coefficients):
@@ -177,10 +235,13 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
             x, y = loop["displacement"], loop["signal"]
             ax.plot(x, y, linewidth=1.2, color="tab:blue")
             if x.size > 2:
-                ax.annotate("", xy=(x[2], y[2]), xytext=(x[0], y[0]),
-                            arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.5})
-            ax.text(0.03, 0.97, f"∮C dx = {loop['area']:+.3g} deg", transform=ax.transAxes,
-                    fontsize=7, va="top")
+                ax.annotate(
+                    "",
+                    xy=(x[2], y[2]),
+                    xytext=(x[0], y[0]),
+                    arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.5},
+                )
+            ax.text(0.03, 0.97, f"∮C dx = {loop['area']:+.3g} deg", transform=ax.transAxes, fontsize=7, va="top")
             few_ticks(ax, x=5, y=4)
             ax.grid(True, alpha=0.3)
             if i == 0:
@@ -193,8 +254,9 @@ def plot_hysteresis_loops(run: RunRecord, alphas_deg: Sequence[float] | None = N
     return fig
 
 
-def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
-                        names: Sequence[str] | None = None) -> "Figure":
+def plot_time_histories(
+    run: RunRecord, alpha_deg: float | None = None, *, names: Sequence[str] | None = None
+) -> Figure:
     """Stacked time histories of one oscillation case, discarded cycles shaded.
 
     Parameters
@@ -211,13 +273,17 @@ def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
         alpha_deg = least_damped_alpha(run)
     case = run.cases[case_index_at(run, alpha_deg)]
     if names is None:
-        names = (("phi_deg", "Cl", "Cn", "CY") if run.rig_kind == "roll-osc"
-                 else (displacement_name(run, case), "CL", "Cm", "CD"))
+        names = (
+            ("phi_deg", "Cl", "Cn", "CY")
+            if run.rig_kind == "roll-osc"
+            else (displacement_name(run, case), "CL", "Cm", "CD")
+        )
     present = [(n,) + case_series(case, n) for n in names if case_series(case, n)[0] is not None]
     if not present:
         raise ValueError(f"the case holds none of {list(names)}")
-    fig, axes = new_figure(len(present), 1, figsize=(7.0, 1.6 * len(present) + 0.8), sharex=True,
-                        left=0.9, hspace=0.15, top=0.4)
+    fig, axes = new_figure(
+        len(present), 1, figsize=(7.0, 1.6 * len(present) + 0.8), sharex=True, left=0.9, hspace=0.15, top=0.4
+    )
     t = np.asarray(case.time, dtype=float)
     try:
         layout = cycle_layout(run, case)
@@ -232,8 +298,7 @@ def plot_time_histories(run: RunRecord, alpha_deg: float | None = None, *,
         few_ticks(ax, y=4)
         ax.grid(True, alpha=0.3)
     if t_discard is not None and t_discard > t[0]:
-        axes[0, 0].text(0.01, 0.95, "discarded", transform=axes[0, 0].transAxes, fontsize=7,
-                        va="top", color="0.4")
+        axes[0, 0].text(0.01, 0.95, "discarded", transform=axes[0, 0].transAxes, fontsize=7, va="top", color="0.4")
     axes[-1, 0].set_xlabel(axis_label(run, "time"))
     alpha_case = float(case.attrs.get("alpha_deg", alpha_deg))
     fig.suptitle(figure_title(run, f"time histories, α₀ = {alpha_case:g}°"))

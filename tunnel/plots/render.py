@@ -8,12 +8,16 @@ from typing import Any
 
 import numpy as np
 
-from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
 from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
-from tunnel.plots.oscillation import (plot_hysteresis_loops, plot_reduction_columns, plot_time_histories,
-                                      roll_damping_figure)
+from tunnel.plots.oscillation import (
+    plot_hysteresis_loops,
+    plot_reduction_columns,
+    plot_time_histories,
+    roll_damping_figure,
+)
 from tunnel.plots.span_loads import plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads
 from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
+from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
 from tunnel.results.records import RunRecord
 
 __all__ = ["render_run"]
@@ -22,8 +26,12 @@ log = logging.getLogger(__name__)
 
 #: Secondary `/reduction` columns drawn in the ``derivatives`` figure.
 _SECONDARY_COLUMNS = {
-    "roll-osc": ("Clbeta_sin_alpha_minus_k2_Clpdot", "Cnp_plus_Cnbetadot_sin_alpha",
-                 "CYp_plus_CYbetadot_sin_alpha", "Cnbeta_sin_alpha_minus_k2_Cnpdot"),
+    "roll-osc": (
+        "Clbeta_sin_alpha_minus_k2_Clpdot",
+        "Cnp_plus_Cnbetadot_sin_alpha",
+        "CYp_plus_CYbetadot_sin_alpha",
+        "Cnbeta_sin_alpha_minus_k2_Cnpdot",
+    ),
     "pitch-osc": ("Cmalpha_minus_k2_Cmqdot", "CLalpha_minus_k2_CLqdot"),
 }
 _PITCH_DAMPING_COLUMNS = ("Cmq_plus_Cmalphadot", "CLq_plus_CLalphadot")
@@ -46,23 +54,29 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
             out.append(("span-load", lambda: plot_static_span_loads(run)))
         else:
             skip("span-load", "no panels/cl")
-        if (run.rig.get("start") == "impulsive"
-                and any(np.size(c.time) > 1 and "CL" in c.coefficients for c in run.cases)):
+        if run.rig.get("start") == "impulsive" and any(
+            np.size(c.time) > 1 and "CL" in c.coefficients for c in run.cases
+        ):
             out.append(("impulsive-start", lambda: plot_impulsive_start(run)))
     elif kind in ("roll-osc", "pitch-osc"):
-        damping = ([DAMPING_COLUMN[kind]] if kind == "roll-osc" else list(_PITCH_DAMPING_COLUMNS))
+        damping = [DAMPING_COLUMN[kind]] if kind == "roll-osc" else list(_PITCH_DAMPING_COLUMNS)
         if any(c in run.reduction for c in damping) and "alpha_deg" in run.reduction:
             if kind == "roll-osc":
                 out.append(("damping", lambda: roll_damping_figure(run, data)))
             else:
-                out.append(("damping", lambda: plot_reduction_columns(
-                    run, _PITCH_DAMPING_COLUMNS, data, what="pitch damping")))
+                out.append(
+                    ("damping", lambda: plot_reduction_columns(run, _PITCH_DAMPING_COLUMNS, data, what="pitch damping"))
+                )
         else:
             skip("damping", "no damping column in /reduction")
         secondary = _SECONDARY_COLUMNS[kind]
         if any(c in run.reduction for c in secondary) and "alpha_deg" in run.reduction:
-            out.append(("derivatives", lambda: plot_reduction_columns(
-                run, secondary, data, what="in-phase and cross parameters")))
+            out.append(
+                (
+                    "derivatives",
+                    lambda: plot_reduction_columns(run, secondary, data, what="in-phase and cross parameters"),
+                )
+            )
         if run.cases and (run.rig.get("frequency_hz") is not None or "frequency_hz" in run.reduction):
             out.append(("loops", lambda: plot_hysteresis_loops(run)))
             out.append(("time-history", lambda: plot_time_histories(run)))
@@ -70,7 +84,7 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
                 out.append(("span-load-cycle", lambda: plot_span_load_cycle(run)))
             else:
                 skip("span-load-cycle", "no panels/cl")
-            if has_panels(run, "separation"):       # separation memory: the separation point through the cycle
+            if has_panels(run, "separation"):  # separation memory: the separation point through the cycle
                 out.append(("separation-cycle", lambda: plot_span_load_cycle(run, quantity="separation")))
         else:
             skip("loops", "no frequency_hz")

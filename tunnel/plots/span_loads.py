@@ -8,17 +8,42 @@ markers.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tunnel.results.plot_data import (DIRECTION_ORDER, as_case, case_alphas, case_index_at, case_series,
-                              cycle_layout, cycle_phase_indices, default_cycle_alphas, displacement_name,
-                              flight_snapshot_times, nearest_distinct, static_span_load_alphas)
-from tunnel.plots.style import (BRANCH_COLORS, STALL_COLOR, SYMBOLS, UNICODE_SYMBOLS, axis_label, curve_style,
-                                few_ticks, figure_title, legend_entries, mark_sides, new_figure, phase_colors,
-                                signed, station_label)
+from tunnel.plots.style import (
+    BRANCH_COLORS,
+    STALL_COLOR,
+    SYMBOLS,
+    UNICODE_SYMBOLS,
+    axis_label,
+    curve_style,
+    few_ticks,
+    figure_title,
+    legend_entries,
+    mark_sides,
+    new_figure,
+    phase_colors,
+    signed,
+    station_label,
+)
+from tunnel.results.plot_data import (
+    DIRECTION_ORDER,
+    as_case,
+    case_alphas,
+    case_index_at,
+    case_series,
+    cycle_layout,
+    cycle_phase_indices,
+    default_cycle_alphas,
+    displacement_name,
+    flight_snapshot_times,
+    nearest_distinct,
+    static_span_load_alphas,
+)
 from tunnel.results.records import RunRecord
 from tunnel.results.span_loads import span_load
 
@@ -26,8 +51,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["span_load_ylabel", "draw_span_load", "finish_span_loads", "plot_static_span_loads",
-           "plot_span_load_cycle", "write_span_load_animation", "plot_span_load_snapshots"]
+__all__ = [
+    "span_load_ylabel",
+    "draw_span_load",
+    "finish_span_loads",
+    "plot_static_span_loads",
+    "plot_span_load_cycle",
+    "write_span_load_animation",
+    "plot_span_load_snapshots",
+]
 
 
 def span_load_ylabel(run: RunRecord, quantity: str) -> str:
@@ -40,25 +72,51 @@ def span_load_ylabel(run: RunRecord, quantity: str) -> str:
     return r"$c_l\,c\,/\,c_{ref}$"
 
 
-def draw_span_load(ax: "Axes", distribution: dict, *, color=None, label=None,
-                    linestyle="-", marker="o", stall_label=None, linewidth=1.4) -> None:
+def draw_span_load(
+    ax: Axes,
+    distribution: dict,
+    *,
+    color=None,
+    label=None,
+    linestyle="-",
+    marker="o",
+    stall_label=None,
+    linewidth=1.4,
+) -> None:
     """Lines of a `span_load` result; stalled panels as filled red markers."""
     multi = len(distribution) > 1
     styles = ("-", "--", ":", "-.")
     for j, (name, d) in enumerate(distribution.items()):
         line_label = f"{label}, {name}" if (multi and label) else (label or (name if multi else None))
-        (line,) = ax.plot(d["span_station"], d["load"], linestyle=styles[j % 4] if multi else linestyle,
-                          marker=marker, markersize=3, markerfacecolor="none", color=color,
-                          linewidth=linewidth, label=line_label)
+        (line,) = ax.plot(
+            d["span_station"],
+            d["load"],
+            linestyle=styles[j % 4] if multi else linestyle,
+            marker=marker,
+            markersize=3,
+            markerfacecolor="none",
+            color=color,
+            linewidth=linewidth,
+            label=line_label,
+        )
         stalled = d["stalled"]
         if np.any(stalled):
-            ax.plot(d["span_station"][stalled], d["load"][stalled], linestyle="none", marker="o",
-                    markersize=5, color=STALL_COLOR, label=stall_label, zorder=3)
+            ax.plot(
+                d["span_station"][stalled],
+                d["load"][stalled],
+                linestyle="none",
+                marker="o",
+                markersize=5,
+                color=STALL_COLOR,
+                label=stall_label,
+                zorder=3,
+            )
             stall_label = None
 
 
-def plot_static_span_loads(run: RunRecord, alphas_deg: Sequence[float] | None = None, *,
-                           quantity: str = "cl_c", surfaces="wing") -> "Figure":
+def plot_static_span_loads(
+    run: RunRecord, alphas_deg: Sequence[float] | None = None, *, quantity: str = "cl_c", surfaces="wing"
+) -> Figure:
     """Span loading at a few angles, one line per (branch, direction) case there.
 
     Parameters
@@ -71,27 +129,36 @@ def plot_static_span_loads(run: RunRecord, alphas_deg: Sequence[float] | None = 
         See `span_load`.
     """
     alphas = case_alphas(run)
-    chosen = (static_span_load_alphas(run) if alphas_deg is None
-              else nearest_distinct(alphas, list(alphas_deg)))
+    chosen = static_span_load_alphas(run) if alphas_deg is None else nearest_distinct(alphas, list(alphas_deg))
     if not chosen:
         raise ValueError("no angle to draw a span load at")
-    fig, axes = new_figure(1, len(chosen), figsize=(3.6 * len(chosen) + 0.6, 3.6),
-                        sharex=True, sharey=True, left=0.75, top=0.7, wspace=0.2)
+    fig, axes = new_figure(
+        1, len(chosen), figsize=(3.6 * len(chosen) + 0.6, 3.6), sharex=True, sharey=True, left=0.75, top=0.7, wspace=0.2
+    )
     for ax, alpha in zip(axes.flat, chosen):
         rows = [i for i in np.flatnonzero(np.isclose(alphas, alpha))]
-        rows.sort(key=lambda i: (int(run.cases[i].attrs.get("branch", 0)),
-                                 DIRECTION_ORDER.get(str(run.cases[i].attrs.get("direction", "up")), 2)))
+        rows.sort(
+            key=lambda i: (
+                int(run.cases[i].attrs.get("branch", 0)),
+                DIRECTION_ORDER.get(str(run.cases[i].attrs.get("direction", "up")), 2),
+            )
+        )
         stall_label = "stalled panel"
         for i in rows:
             case = run.cases[i]
-            curve = {"branch": int(case.attrs.get("branch", 0)),
-                     "direction": str(case.attrs.get("direction", "up"))}
+            curve = {"branch": int(case.attrs.get("branch", 0)), "direction": str(case.attrs.get("direction", "up"))}
             style = curve_style(curve, BRANCH_COLORS)
             kind = {0: "symmetric", 1: "asymmetric"}.get(curve["branch"], f"branch {curve['branch']}")
             dist = span_load(run, case, -1, quantity=quantity, surfaces=surfaces)
-            draw_span_load(ax, dist, color=style["color"], linestyle=style["linestyle"],
-                            marker=style["marker"], label=f"{curve['direction']}, {kind}",
-                            stall_label=stall_label)
+            draw_span_load(
+                ax,
+                dist,
+                color=style["color"],
+                linestyle=style["linestyle"],
+                marker=style["marker"],
+                label=f"{curve['direction']}, {kind}",
+                stall_label=stall_label,
+            )
             if any(np.any(d["stalled"]) for d in dist.values()):
                 stall_label = None
         mark_sides(ax)
@@ -111,8 +178,14 @@ def finish_span_loads(fig, axes, run: RunRecord, quantity: str):
     return fig
 
 
-def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = None, *,
-                         n_phases: int = 8, quantity: str = "cl_c", surfaces="wing") -> "Figure":
+def plot_span_load_cycle(
+    run: RunRecord,
+    alphas_deg: Sequence[float] | None = None,
+    *,
+    n_phases: int = 8,
+    quantity: str = "cl_c",
+    surfaces="wing",
+) -> Figure:
     """Span loading through the last cycle: one column per mean angle.
 
     The top axes of a column overlay the load against the signed span station
@@ -148,15 +221,23 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
         phases ``"ωt = <phase>°, <symbol> = <value>°"``.  A loop axes holds
         the loop line and the phase points (a collection, phase order).
     """
-    chosen = (default_cycle_alphas(run) if alphas_deg is None
-              else nearest_distinct(case_alphas(run), list(alphas_deg)))
+    chosen = default_cycle_alphas(run) if alphas_deg is None else nearest_distinct(case_alphas(run), list(alphas_deg))
     if not chosen:
         raise ValueError("no case to draw")
     primary = "Cl" if run.rig_kind == "roll-osc" else "Cm"
     ncols = len(chosen)
-    fig, axes = new_figure(2, ncols, figsize=(3.3 * ncols + 2.5, 6.2),
-                        left=0.8, right=2.2, bottom=0.5, top=0.55, wspace=0.55, hspace=0.75,
-                        height_ratios=(1.55, 1.0))
+    fig, axes = new_figure(
+        2,
+        ncols,
+        figsize=(3.3 * ncols + 2.5, 6.2),
+        left=0.8,
+        right=2.2,
+        bottom=0.5,
+        top=0.55,
+        wspace=0.55,
+        hspace=0.75,
+        height_ratios=(1.55, 1.0),
+    )
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
 
@@ -168,7 +249,7 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     any_stalled = False
     for col, alpha in enumerate(chosen):
         ax, ax_loop = axes[0, col], axes[1, col]
-        if col:     # one span axis for the row; the displacement (pitch: alpha0 + theta) differs
+        if col:  # one span axis for the row; the displacement (pitch: alpha0 + theta) differs
             ax.sharex(axes[0, 0])
         case = run.cases[case_index_at(run, alpha)]
         phases = cycle_phase_indices(run, case, n_phases)
@@ -196,19 +277,41 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
         surface_names = surface_names or list(snaps)
         st_x, st_y = [], []
         for s_i, (name, d) in enumerate(snaps.items()):
-            ax.plot(d["span_station"], whole[name]["load"].mean(axis=0), linestyle=":",
-                    color="k", linewidth=1.5, zorder=2.5, label="cycle mean")
+            ax.plot(
+                d["span_station"],
+                whole[name]["load"].mean(axis=0),
+                linestyle=":",
+                color="k",
+                linewidth=1.5,
+                zorder=2.5,
+                label="cycle mean",
+            )
             station = d["span_station"]
-            ax.add_collection(LineCollection(
-                [np.column_stack((station, load)) for load in d["load"]], colors=colors,
-                linewidths=1.2, linestyles=styles[s_i % 4] if multi else "-", label=name), autolim=True)
+            ax.add_collection(
+                LineCollection(
+                    [np.column_stack((station, load)) for load in d["load"]],
+                    colors=colors,
+                    linewidths=1.2,
+                    linestyles=styles[s_i % 4] if multi else "-",
+                    label=name,
+                ),
+                autolim=True,
+            )
             st_x.append(np.broadcast_to(station, d["stalled"].shape)[d["stalled"]])
             st_y.append(d["load"][d["stalled"]])
         st_x, st_y = np.concatenate(st_x), np.concatenate(st_y)
         if st_x.size:
             any_stalled = True
-            ax.plot(st_x, st_y, linestyle="none", marker="o", markersize=4.5, color=STALL_COLOR,
-                    label="stalled panel", zorder=3)
+            ax.plot(
+                st_x,
+                st_y,
+                linestyle="none",
+                marker="o",
+                markersize=4.5,
+                color=STALL_COLOR,
+                label="stalled panel",
+                zorder=3,
+            )
         ax.autoscale_view()
         mark_sides(ax)
         few_ticks(ax, x=5, y=4)
@@ -220,15 +323,14 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
             sel = slice(k * m, min((k + 1) * m + 1, n_t))
             ax_loop.plot(disp[sel], moment[sel], color="0.5", linewidth=1.0)
             idx = phases["indices"]
-            ax_loop.scatter(disp[idx], moment[idx], c=colors, s=28, zorder=3,
-                            edgecolors="k", linewidths=0.5)
+            ax_loop.scatter(disp[idx], moment[idx], c=colors, s=28, zorder=3, edgecolors="k", linewidths=0.5)
             ax_loop.set_xlabel(axis_label(run, disp_name, "state"))
             few_ticks(ax_loop, x=5, y=4)
             ax_loop.tick_params(labelsize=8)
             ax_loop.grid(True, alpha=0.3)
             if col == 0:
                 ax_loop.set_ylabel(axis_label(run, primary, "coefficients"))
-            else:   # one moment scale for the row: the loops compare directly
+            else:  # one moment scale for the row: the loops compare directly
                 ax_loop.sharey(axes[1, 0])
                 ax_loop.tick_params(labelleft=False)
         else:
@@ -238,24 +340,43 @@ def plot_span_load_cycle(run: RunRecord, alphas_deg: Sequence[float] | None = No
     handles += [Line2D([], [], color=c, linewidth=1.2) for c in colors]
     labels = ["cycle mean"] + legend_phases
     if any_stalled:
-        handles.append(Line2D([], [], linestyle="none", marker="o", markersize=4.5,
-                              color=STALL_COLOR))
+        handles.append(Line2D([], [], linestyle="none", marker="o", markersize=4.5, color=STALL_COLOR))
         labels.append("stalled panel")
     if len(surface_names) > 1:
-        handles += [Line2D([], [], color="0.4", linewidth=1.2, linestyle=styles[i % 4])
-                    for i in range(len(surface_names))]
+        handles += [
+            Line2D([], [], color="0.4", linewidth=1.2, linestyle=styles[i % 4]) for i in range(len(surface_names))
+        ]
         labels += surface_names
     width = fig.get_figwidth()
-    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
-               fontsize=8, title="last cycle", title_fontsize=8, frameon=False)
-    fig.suptitle(figure_title(run, ("separation point" if quantity == "separation" else "span loading")
-                              + " through the last cycle"))
+    fig.legend(
+        handles,
+        labels,
+        loc="upper left",
+        bbox_to_anchor=(1.0 - 2.05 / width, 0.91),
+        fontsize=8,
+        title="last cycle",
+        title_fontsize=8,
+        frameon=False,
+    )
+    fig.suptitle(
+        figure_title(
+            run, ("separation point" if quantity == "separation" else "span loading") + " through the last cycle"
+        )
+    )
     return fig
 
 
-def write_span_load_animation(run: RunRecord, case, path, *, cycle: int = -1,
-                              quantity: str = "cl_c", surfaces="wing", fps: int = 12,
-                              dpi: int = 80) -> Path:
+def write_span_load_animation(
+    run: RunRecord,
+    case,
+    path,
+    *,
+    cycle: int = -1,
+    quantity: str = "cl_c",
+    surfaces="wing",
+    fps: int = 12,
+    dpi: int = 80,
+) -> Path:
     """An animated GIF of the span loading through one cycle (Pillow writer).
 
     The top axes show the span load (stalled panels red), the bottom axes the
@@ -302,8 +423,9 @@ def write_span_load_animation(run: RunRecord, case, path, *, cycle: int = -1,
     ax.set_xlabel(station_label(run))
     ax.set_ylabel(span_load_ylabel(run, quantity))
     ax.grid(True, alpha=0.3)
-    lines = {name: ax.plot([], [], "-o", markersize=3, markerfacecolor="none", color="tab:blue")[0]
-             for name in dists[0]}
+    lines = {
+        name: ax.plot([], [], "-o", markersize=3, markerfacecolor="none", color="tab:blue")[0] for name in dists[0]
+    }
     stalled_marks = ax.plot([], [], "o", color=STALL_COLOR, markersize=5)[0]
     title = ax.set_title("")
     point = None
@@ -328,8 +450,13 @@ def write_span_load_animation(run: RunRecord, case, path, *, cycle: int = -1,
         stalled_marks.set_data(np.concatenate(st_x), np.concatenate(st_y))
         j = frames[f]
         phase = math.degrees(layout["omega"] * t[j]) % 360.0
-        title.set_text(figure_title(run, rf"$\alpha_0$ = {float(case.attrs.get('alpha_deg', np.nan)):g}°, "
-                                  rf"$\omega t$ = {phase:.0f}°"))
+        title.set_text(
+            figure_title(
+                run,
+                rf"$\alpha_0$ = {float(case.attrs.get('alpha_deg', np.nan)):g}°, "
+                rf"$\omega t$ = {phase:.0f}°",
+            )
+        )
         if point is not None:
             point.set_data([disp[j]], [moment[j]])
         return list(lines.values()) + [stalled_marks, title] + ([point] if point else [])
@@ -341,8 +468,9 @@ def write_span_load_animation(run: RunRecord, case, path, *, cycle: int = -1,
     return path
 
 
-def plot_span_load_snapshots(run: RunRecord, case=0, times: Sequence | None = None, *,
-                             quantity: str = "cl_c", surfaces="wing") -> "Figure":
+def plot_span_load_snapshots(
+    run: RunRecord, case=0, times: Sequence | None = None, *, quantity: str = "cl_c", surfaces="wing"
+) -> Figure:
     """Span loading at given times of a flight (nearest samples), one panel each.
 
     Parameters
@@ -360,8 +488,9 @@ def plot_span_load_snapshots(run: RunRecord, case=0, times: Sequence | None = No
     if not labelled:
         raise ValueError("no snapshot time")
     t = np.asarray(case.time, dtype=float)
-    fig, axes = new_figure(1, len(labelled), figsize=(3.6 * len(labelled) + 0.6, 3.6), sharey=True,
-                        left=0.75, top=0.95, wspace=0.2)
+    fig, axes = new_figure(
+        1, len(labelled), figsize=(3.6 * len(labelled) + 0.6, 3.6), sharey=True, left=0.75, top=0.95, wspace=0.2
+    )
     stall_label = "stalled panel"
     for ax, (label, time) in zip(axes.flat, labelled):
         index = int(np.argmin(np.abs(t - time)))

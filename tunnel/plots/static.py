@@ -4,12 +4,13 @@ the branch diagram."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tunnel.results.plot_data import static_curves, travelled_chords
 from tunnel.plots.style import BRANCH_COLORS, axis_label, curve_style, figure_title, new_figure
+from tunnel.results.plot_data import static_curves, travelled_chords
 from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -18,8 +19,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["plot_static_coefficients", "plot_impulsive_start", "plot_branches"]
 
 
-def plot_static_coefficients(run: RunRecord,
-                             coefficients: Sequence[str] = ("CL", "CD", "Cm", "Cl")) -> "Figure":
+def plot_static_coefficients(run: RunRecord, coefficients: Sequence[str] = ("CL", "CD", "Cm", "Cl")) -> Figure:
     """Static coefficients against alpha, one line per (branch, direction).
 
     Up sweeps are solid lines with filled circles, down sweeps dashed with
@@ -38,24 +38,24 @@ def plot_static_coefficients(run: RunRecord,
         raise ValueError(f"the run holds none of {list(coefficients)}")
     ncols = 2 if len(present) > 1 else 1
     nrows = math.ceil(len(present) / ncols)
-    fig, axes = new_figure(nrows, ncols, figsize=(5.0 * ncols, 3.4 * nrows + 0.4), sharex=True,
-                        left=0.75, wspace=0.75, hspace=0.55)
+    fig, axes = new_figure(
+        nrows, ncols, figsize=(5.0 * ncols, 3.4 * nrows + 0.4), sharex=True, left=0.75, wspace=0.75, hspace=0.55
+    )
     for ax, coefficient in zip(axes.flat, present):
         for curve in static_curves(run, coefficient):
-            ax.plot(curve["alpha_deg"], curve["values"], label=curve["label"],
-                    **curve_style(curve, BRANCH_COLORS))
+            ax.plot(curve["alpha_deg"], curve["values"], label=curve["label"], **curve_style(curve, BRANCH_COLORS))
         ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
         ax.set_ylabel(axis_label(run, coefficient, "coefficients"))
         ax.set_xlabel(axis_label(run, "alpha_deg", "state"))
         ax.grid(True, alpha=0.3)
-    for ax in list(axes.flat)[len(present):]:
+    for ax in list(axes.flat)[len(present) :]:
         ax.set_visible(False)
     axes.flat[0].legend(fontsize=8, title="sweep, branch", title_fontsize=8)
     fig.suptitle(figure_title(run, "static coefficients"))
     return fig
 
 
-def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int = 8) -> "Figure":
+def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int = 8) -> Figure:
     """A coefficient against chords travelled after an impulsive start.
 
     Parameters
@@ -70,8 +70,11 @@ def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int
     rows = [i for i, c in enumerate(run.cases) if np.size(c.time) > 1 and coefficient in c.coefficients]
     if not rows:
         raise ValueError("no case has a time history")
-    main = [i for i in rows if str(run.cases[i].attrs.get("direction", "up")) == "up"
-            and int(run.cases[i].attrs.get("branch", 0)) == 0] or rows
+    main = [
+        i
+        for i in rows
+        if str(run.cases[i].attrs.get("direction", "up")) == "up" and int(run.cases[i].attrs.get("branch", 0)) == 0
+    ] or rows
     main.sort(key=lambda i: float(run.cases[i].attrs.get("alpha_deg", 0.0)))
     if len(main) > max_cases:
         main = [main[j] for j in np.unique(np.round(np.linspace(0, len(main) - 1, max_cases)).astype(int))]
@@ -82,9 +85,12 @@ def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int
     cmap = matplotlib.colormaps["viridis"]
     for j, i in enumerate(main):
         case = run.cases[i]
-        ax.plot(travelled_chords(run, case), case.coefficients[coefficient],
-                color=cmap(j / max(len(main) - 1, 1)),
-                label=rf"$\alpha$ = {float(case.attrs.get('alpha_deg', np.nan)):g}°")
+        ax.plot(
+            travelled_chords(run, case),
+            case.coefficients[coefficient],
+            color=cmap(j / max(len(main) - 1, 1)),
+            label=rf"$\alpha$ = {float(case.attrs.get('alpha_deg', np.nan)):g}°",
+        )
     ax.set_xlabel(r"chords travelled, $\int V\,dt\,/\,c_{ref}$")
     ax.set_ylabel(axis_label(run, coefficient, "coefficients"))
     ax.grid(True, alpha=0.3)
@@ -93,7 +99,7 @@ def plot_impulsive_start(run: RunRecord, coefficient: str = "CL", max_cases: int
     return fig
 
 
-def plot_branches(run: RunRecord, *, title: str | None = None) -> "Figure":
+def plot_branches(run: RunRecord, *, title: str | None = None) -> Figure:
     """CL and Cl against alpha with every branch (a bifurcation diagram of the wing).
 
     Each solution of a `tunnel.rigs.branches.map_branches` run is joined to the
@@ -123,7 +129,7 @@ def plot_branches(run: RunRecord, *, title: str | None = None) -> "Figure":
     return fig
 
 
-def plot_nearest_branches(run: RunRecord, *, max_cases: int = 8) -> "Figure":
+def plot_nearest_branches(run: RunRecord, *, max_cases: int = 8) -> Figure:
     """Where a cycle or a flight jumps between static branches: for each case with
     ``branch`` data (`tunnel.rigs.branches.nearest_branches`), the number of the nearest
     static branch against time (left; a step is a jump of the stall pattern) and the

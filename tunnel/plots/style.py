@@ -9,7 +9,8 @@ need it: importing this module loads numpy only.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,14 +21,32 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
 __all__ = [
-    "SYMBOLS", "UNICODE_SYMBOLS", "STALL_COLOR", "BRANCH_COLORS", "new_figure", "few_ticks", "unit_of",
-    "quantity_label", "axis_label", "figure_title", "signed", "legend_entries", "station_label",
-    "mark_sides", "curve_style", "phase_colors",
+    "SYMBOLS",
+    "UNICODE_SYMBOLS",
+    "STALL_COLOR",
+    "BRANCH_COLORS",
+    "new_figure",
+    "few_ticks",
+    "unit_of",
+    "quantity_label",
+    "axis_label",
+    "figure_title",
+    "signed",
+    "legend_entries",
+    "station_label",
+    "mark_sides",
+    "curve_style",
+    "phase_colors",
 ]
 
 #: Axis-label symbol of each quantity (mathtext).
 SYMBOLS = {
-    "CL": "$C_L$", "CD": "$C_D$", "CY": "$C_Y$", "Cl": "$C_l$", "Cm": "$C_m$", "Cn": "$C_n$",
+    "CL": "$C_L$",
+    "CD": "$C_D$",
+    "CY": "$C_Y$",
+    "Cl": "$C_l$",
+    "Cm": "$C_m$",
+    "Cn": "$C_n$",
     "Clp_plus_Clbetadot_sin_alpha": r"$C_{l_p} + C_{l_{\dot\beta}}\,\sin\alpha$",
     "Clbeta_sin_alpha_minus_k2_Clpdot": r"$C_{l_\beta}\,\sin\alpha - k^2 C_{l_{\dot p}}$",
     "Cnp_plus_Cnbetadot_sin_alpha": r"$C_{n_p} + C_{n_{\dot\beta}}\,\sin\alpha$",
@@ -38,12 +57,27 @@ SYMBOLS = {
     "Cmalpha_minus_k2_Cmqdot": r"$C_{m_\alpha} - k^2 C_{m_{\dot q}}$",
     "CLq_plus_CLalphadot": r"$C_{L_q} + C_{L_{\dot\alpha}}$",
     "CLalpha_minus_k2_CLqdot": r"$C_{L_\alpha} - k^2 C_{L_{\dot q}}$",
-    "Cl_mean": r"$\overline{C_l}$", "Cn_mean": r"$\overline{C_n}$", "CY_mean": r"$\overline{C_Y}$",
-    "CL_mean": r"$\overline{C_L}$", "Cm_mean": r"$\overline{C_m}$",
-    "alpha_deg": r"$\alpha$", "beta_deg": r"$\beta$", "phi_deg": r"$\phi$",
-    "theta_deg": r"$\theta$", "psi_deg": r"$\psi$", "p": "$p$", "q": "$q$", "r": "$r$",
-    "V": "$V$", "altitude": "altitude", "x": "$x$", "y": "$y$", "time": "$t$",
-    "tail_incidence_deg": r"$i_t$", "gamma": r"$\Gamma$", "alpha0_deg": r"$\alpha_0$",
+    "Cl_mean": r"$\overline{C_l}$",
+    "Cn_mean": r"$\overline{C_n}$",
+    "CY_mean": r"$\overline{C_Y}$",
+    "CL_mean": r"$\overline{C_L}$",
+    "Cm_mean": r"$\overline{C_m}$",
+    "alpha_deg": r"$\alpha$",
+    "beta_deg": r"$\beta$",
+    "phi_deg": r"$\phi$",
+    "theta_deg": r"$\theta$",
+    "psi_deg": r"$\psi$",
+    "p": "$p$",
+    "q": "$q$",
+    "r": "$r$",
+    "V": "$V$",
+    "altitude": "altitude",
+    "x": "$x$",
+    "y": "$y$",
+    "time": "$t$",
+    "tail_incidence_deg": r"$i_t$",
+    "gamma": r"$\Gamma$",
+    "alpha0_deg": r"$\alpha_0$",
 }
 
 _DIRECTION_STYLE = {
@@ -55,9 +89,23 @@ STALL_COLOR = "tab:red"
 
 # --------------------------------------------------------------------------- figures, labels
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, sharey=False,
-            left: float = 0.8, right: float = 0.2, bottom: float = 0.55, top: float = 0.5,
-            wspace: float = 0.7, hspace: float = 0.45, width_ratios=None, height_ratios=None):
+
+def new_figure(
+    nrows: int = 1,
+    ncols: int = 1,
+    *,
+    figsize=None,
+    sharex=False,
+    sharey=False,
+    left: float = 0.8,
+    right: float = 0.2,
+    bottom: float = 0.55,
+    top: float = 0.5,
+    wspace: float = 0.7,
+    hspace: float = 0.45,
+    width_ratios=None,
+    height_ratios=None,
+):
     """A new Figure with an Agg canvas and a (nrows, ncols) array of axes.
 
     The axes grid is placed with fixed margins, all in inches: ``left``,
@@ -73,15 +121,19 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=None, sharex=False, sh
     width, height = fig.get_size_inches()
     axes_w = max((width - left - right - (ncols - 1) * wspace) / ncols, 0.1)
     axes_h = max((height - bottom - top - (nrows - 1) * hspace) / nrows, 0.1)
-    gridspec = {"left": left / width, "right": 1.0 - right / width,
-                "bottom": bottom / height, "top": 1.0 - top / height,
-                "wspace": wspace / axes_w, "hspace": hspace / axes_h}
+    gridspec = {
+        "left": left / width,
+        "right": 1.0 - right / width,
+        "bottom": bottom / height,
+        "top": 1.0 - top / height,
+        "wspace": wspace / axes_w,
+        "hspace": hspace / axes_h,
+    }
     if width_ratios is not None:
         gridspec["width_ratios"] = width_ratios
     if height_ratios is not None:
         gridspec["height_ratios"] = height_ratios
-    axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False,
-                        gridspec_kw=gridspec)
+    axes = fig.subplots(nrows, ncols, sharex=sharex, sharey=sharey, squeeze=False, gridspec_kw=gridspec)
     return fig, axes
 
 
@@ -117,7 +169,7 @@ def _canvas_class():
 _TICK_STEPS = (1, 2, 2.5, 5, 10)
 
 
-def few_ticks(ax: "Axes", x: int | None = None, y: int | None = 5) -> None:
+def few_ticks(ax: Axes, x: int | None = None, y: int | None = 5) -> None:
     """At most ``x``/``y`` major ticks (MaxNLocator) on an axes."""
     from matplotlib.ticker import MaxNLocator
 
@@ -200,7 +252,7 @@ def station_label(run: RunRecord) -> str:
     return "panel index"
 
 
-def mark_sides(ax: "Axes") -> None:
+def mark_sides(ax: Axes) -> None:
     ax.axvline(0.0, color="0.6", linewidth=0.6, zorder=0)
     kwargs = {"transform": ax.transAxes, "fontsize": 7, "color": "0.35", "va": "bottom"}
     ax.text(0.02, 0.02, "left", ha="left", **kwargs)
@@ -210,15 +262,19 @@ def mark_sides(ax: "Axes") -> None:
 def curve_style(curve: dict, colors: Sequence[str]) -> dict:
     style = _DIRECTION_STYLE.get(curve["direction"], {"linestyle": ":", "marker": "s", "filled": True})
     color = colors[curve["branch"] % len(colors)]
-    return {"color": color, "linestyle": style["linestyle"], "marker": style["marker"],
-            "markerfacecolor": color if style["filled"] else "none", "markersize": 4}
+    return {
+        "color": color,
+        "linestyle": style["linestyle"],
+        "marker": style["marker"],
+        "markerfacecolor": color if style["filled"] else "none",
+        "markersize": 4,
+    }
 
 
 BRANCH_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
 
 
-UNICODE_SYMBOLS = {"phi_deg": "φ", "theta_deg": "θ", "alpha_deg": "α", "beta_deg": "β",
-                    "psi_deg": "ψ"}
+UNICODE_SYMBOLS = {"phi_deg": "φ", "theta_deg": "θ", "alpha_deg": "α", "beta_deg": "β", "psi_deg": "ψ"}
 
 
 def phase_colors(n: int) -> list:

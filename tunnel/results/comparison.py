@@ -14,19 +14,25 @@ import numpy as np
 
 from tunnel.results.records import RunRecord
 
-__all__ = ["compare", "select_rows", "simulation_curve", "check_compare_columns", "format_compare_table",
-           "COMPARE_TABLE_COLUMNS"]
+__all__ = [
+    "compare",
+    "select_rows",
+    "simulation_curve",
+    "check_compare_columns",
+    "format_compare_table",
+    "COMPARE_TABLE_COLUMNS",
+]
 
 #: Header of the rows `format_compare_table` returns.
-COMPARE_TABLE_COLUMNS = ("column", "n", "RMS", "max |diff|", "at alpha [deg]", "mean diff",
-                         "excluded alpha [deg]")
+COMPARE_TABLE_COLUMNS = ("column", "n", "RMS", "max |diff|", "at alpha [deg]", "mean diff", "excluded alpha [deg]")
 
 #: Relative slack on the simulated angle range (round-off in angle lists).
 _RANGE_RTOL = 1e-9
 
 
-def select_rows(run: RunRecord, direction: str | None = None,
-                branch: int | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+def select_rows(
+    run: RunRecord, direction: str | None = None, branch: int | None = None
+) -> tuple[np.ndarray, dict[str, Any]]:
     """Rows of ``run.reduction`` a comparison uses.
 
     For a static run with ``direction`` / ``branch`` columns, the rows of one
@@ -50,11 +56,9 @@ def select_rows(run: RunRecord, direction: str | None = None,
     if run.rig_kind != "static" or ("direction" not in red and "branch" not in red):
         if direction is not None or branch is not None:
             if run.rig_kind != "static":
-                raise ValueError(f"direction/branch select static sweeps; this is a "
-                                 f"{run.rig_kind} run")
+                raise ValueError(f"direction/branch select static sweeps; this is a {run.rig_kind} run")
         return np.arange(n), {}
-    directions = (np.asarray(red["direction"]).astype(str) if "direction" in red
-                  else np.full(n, "up"))
+    directions = np.asarray(red["direction"]).astype(str) if "direction" in red else np.full(n, "up")
     branches = np.asarray(red["branch"]).astype(int) if "branch" in red else np.zeros(n, dtype=int)
     present_d = sorted(set(directions.tolist()))
     present_b = sorted(set(branches.tolist()))
@@ -65,8 +69,7 @@ def select_rows(run: RunRecord, direction: str | None = None,
     if branch is None:
         branch = 0 if 0 in present_b else (present_b[0] if present_b else 0)
     elif int(branch) not in present_b:
-        raise ValueError(f"no branch {branch} in the run (branches: "
-                         f"{', '.join(map(str, present_b))})")
+        raise ValueError(f"no branch {branch} in the run (branches: {', '.join(map(str, present_b))})")
     rows = np.flatnonzero((directions == direction) & (branches == int(branch)))
     if rows.size == 0:
         raise ValueError(f"the run has no rows for direction {direction!r}, branch {branch}")
@@ -104,13 +107,15 @@ def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
     matched = [c for c in names if c in reduction_columns]
     if names and not matched:
         available = sorted(k for k in reduction_columns if k not in ("alpha_deg", "direction", "branch"))
-        raise ValueError(f"none of the data columns ({', '.join(names)}) is in the run's "
-                         f"/reduction (it has: {', '.join(available)})")
+        raise ValueError(
+            f"none of the data columns ({', '.join(names)}) is in the run's /reduction (it has: {', '.join(available)})"
+        )
     return names
 
 
-def compare(run: RunRecord, data, *, direction: str | None = None, branch: int | None = None,
-            columns=None) -> dict[str, dict[str, Any]]:
+def compare(
+    run: RunRecord, data, *, direction: str | None = None, branch: int | None = None, columns=None
+) -> dict[str, dict[str, Any]]:
     """Compare a run's `/reduction` with tunnel data at the data's angles.
 
     Parameters
@@ -153,10 +158,18 @@ def compare(run: RunRecord, data, *, direction: str | None = None, branch: int |
     result: dict[str, dict[str, Any]] = {}
     for name in names:
         entry: dict[str, Any] = {
-            "status": "not in run", "n": 0, "rms": math.nan, "max_abs": math.nan,
-            "alpha_at_max_deg": math.nan, "mean_difference": math.nan,
-            "excluded_alpha_deg": [], "simulated_range_deg": None, "selection": dict(selection),
-            "alpha_deg": np.empty(0), "simulation": np.empty(0), "data": np.empty(0),
+            "status": "not in run",
+            "n": 0,
+            "rms": math.nan,
+            "max_abs": math.nan,
+            "alpha_at_max_deg": math.nan,
+            "mean_difference": math.nan,
+            "excluded_alpha_deg": [],
+            "simulated_range_deg": None,
+            "selection": dict(selection),
+            "alpha_deg": np.empty(0),
+            "simulation": np.empty(0),
+            "data": np.empty(0),
             "difference": np.empty(0),
         }
         result[name] = entry
@@ -182,12 +195,16 @@ def compare(run: RunRecord, data, *, direction: str | None = None, branch: int |
         difference = simulated - values
         worst = int(np.argmax(np.abs(difference)))
         entry.update(
-            status="ok", n=int(alpha.size),
+            status="ok",
+            n=int(alpha.size),
             rms=float(np.sqrt(np.mean(difference**2))),
             max_abs=float(abs(difference[worst])),
             alpha_at_max_deg=float(alpha[worst]),
             mean_difference=float(np.mean(difference)),
-            alpha_deg=alpha, simulation=simulated, data=values, difference=difference,
+            alpha_deg=alpha,
+            simulation=simulated,
+            data=values,
+            difference=difference,
         )
     return result
 
@@ -219,7 +236,15 @@ def format_compare_table(result: dict[str, dict[str, Any]]) -> list[tuple[str, .
             excluded = "not in run"
         elif entry["status"] == "no overlap":
             excluded = f"no overlap: {excluded}"
-        rows.append((name, str(entry["n"]), _number(entry["rms"]), _number(entry["max_abs"]),
-                     _number(entry["alpha_at_max_deg"]), _number(entry["mean_difference"]),
-                     excluded))
+        rows.append(
+            (
+                name,
+                str(entry["n"]),
+                _number(entry["rms"]),
+                _number(entry["max_abs"]),
+                _number(entry["alpha_at_max_deg"]),
+                _number(entry["mean_difference"]),
+                excluded,
+            )
+        )
     return rows

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import math
 import tomllib
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -54,6 +55,7 @@ DIRECTION_ORDER = {"up": 0, "down": 1}
 
 
 # --------------------------------------------------------------------------- cases
+
 
 def as_case(run: RunRecord, case) -> CaseRecord:
     if isinstance(case, CaseRecord):
@@ -127,6 +129,7 @@ def nearest_distinct(available: np.ndarray, targets: Sequence[float]) -> list[fl
 
 # --------------------------------------------------------------------------- static
 
+
 def _column(values, n: int, default) -> np.ndarray:
     if values is None:
         return np.array([default] * n)
@@ -165,18 +168,34 @@ def static_curves(run: RunRecord, coefficient: str = "CL") -> list[dict[str, Any
         if not cases:
             return []
         alpha = np.array([float(c.attrs.get("alpha_deg", np.nan)) for c in run.cases], dtype=float)
-        values = np.array([float(np.asarray(c.coefficients[coefficient]).reshape(-1)[-1])
-                           if coefficient in c.coefficients else np.nan for c in run.cases])
+        values = np.array(
+            [
+                float(np.asarray(c.coefficients[coefficient]).reshape(-1)[-1])
+                if coefficient in c.coefficients
+                else np.nan
+                for c in run.cases
+            ]
+        )
         direction = np.array([str(c.attrs.get("direction", "up")) for c in run.cases])
         branch = np.array([int(c.attrs.get("branch", 0)) for c in run.cases])
-    keys = sorted({(int(b), str(d)) for b, d in zip(branch, direction)},
-                  key=lambda bd: (bd[0], DIRECTION_ORDER.get(bd[1], 2), bd[1]))
+    keys = sorted(
+        {(int(b), str(d)) for b, d in zip(branch, direction)},
+        key=lambda bd: (bd[0], DIRECTION_ORDER.get(bd[1], 2), bd[1]),
+    )
     curves = []
     for b, d in keys:
         rows = np.flatnonzero((branch == b) & (direction == d))
         kind = {0: "symmetric", 1: "asymmetric"}.get(b, f"branch {b}")
-        curves.append({"label": f"{d}, {kind}", "branch": b, "direction": d,
-                       "alpha_deg": alpha[rows], "values": values[rows], "rows": rows})
+        curves.append(
+            {
+                "label": f"{d}, {kind}",
+                "branch": b,
+                "direction": d,
+                "alpha_deg": alpha[rows],
+                "values": values[rows],
+                "rows": rows,
+            }
+        )
     return curves
 
 
@@ -236,6 +255,7 @@ def travelled_chords(run: RunRecord, case) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- oscillation: reduction
+
 
 def reduction_curve(run: RunRecord, column: str) -> tuple[np.ndarray, np.ndarray]:
     """A `/reduction` column against ``alpha_deg``, sorted by angle.
@@ -318,7 +338,6 @@ def default_cycle_alphas(run: RunRecord) -> list[float]:
     return nearest_distinct(alphas, targets)
 
 
-
 def least_damped_alpha(run: RunRecord) -> float:
     """Mean angle [deg] where the rig's damping parameter (`DAMPING_COLUMN`) is most positive
     (least damped); the first angle if the column holds no finite value, the lowest case angle
@@ -329,7 +348,9 @@ def least_damped_alpha(run: RunRecord) -> float:
         return float(a[np.nanargmax(v)]) if np.any(np.isfinite(v)) else float(a[0])
     return float(np.nanmin(case_alphas(run)))
 
+
 # --------------------------------------------------------------------------- oscillation: histories
+
 
 def cycle_layout(run: RunRecord, case: CaseRecord) -> dict:
     """omega [rad/s], samples per cycle m, whole cycles, discarded cycles of a case."""
@@ -393,8 +414,9 @@ def loop_data(run: RunRecord, case, coefficient: str, displacement: str | None =
     """
     case = as_case(run, case)
     if displacement is None:
-        displacement = "phi_deg" if run.rig_kind == "roll-osc" else (
-            "alpha_deg" if "alpha_deg" in case.state else "theta_deg")
+        displacement = (
+            "phi_deg" if run.rig_kind == "roll-osc" else ("alpha_deg" if "alpha_deg" in case.state else "theta_deg")
+        )
     layout = cycle_layout(run, case)
     x, _ = case_series(case, displacement)
     c, _ = case_series(case, coefficient)
@@ -440,6 +462,7 @@ def cycle_phase_indices(run: RunRecord, case, n_phases: int = 8, cycle: int = -1
 
 
 # --------------------------------------------------------------------------- free flight
+
 
 def flight_events(case) -> dict[str, float]:
     """Named event times [s] of a flight case, from its attributes.

@@ -99,8 +99,9 @@ class RunRecord:
             raise ValueError(f"/rig kind {self.rig.get('kind')!r} disagrees with the file's rig {self.rig_kind!r}")
         if not self.cases:
             raise ValueError("no cases")
-        n_panels = {np.size(v) for v in self.panel_geometry.values() if np.ndim(v) == 1
-                    and np.asarray(v).dtype.kind in "fiub"}
+        n_panels = {
+            np.size(v) for v in self.panel_geometry.values() if np.ndim(v) == 1 and np.asarray(v).dtype.kind in "fiub"
+        }
         for i, case in enumerate(self.cases):
             where = f"case {i:04d}"
             n_t = np.size(case.time)
@@ -109,8 +110,9 @@ class RunRecord:
             for group in ("state", "controls", "coefficients", "solver"):
                 for name, values in getattr(case, group).items():
                     if np.shape(values)[:1] != (n_t,):
-                        raise ValueError(f"{where}: {group}/{name} has shape {np.shape(values)}, "
-                                         f"time has {n_t} samples")
+                        raise ValueError(
+                            f"{where}: {group}/{name} has shape {np.shape(values)}, time has {n_t} samples"
+                        )
             for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
                 if name not in case.coefficients:
                     raise ValueError(f"{where}: coefficients/{name} is missing")
@@ -130,5 +132,7 @@ class RunRecord:
                 raise ValueError("reduction/alpha_deg is missing")
             for name, values in self.reduction.items():
                 if np.shape(values)[:1] != (len(self.cases),):
-                    raise ValueError(f"reduction/{name} has {np.shape(values)[0] if np.ndim(values) else 0} "
-                                     f"rows for {len(self.cases)} cases")
+                    raise ValueError(
+                        f"reduction/{name} has {np.shape(values)[0] if np.ndim(values) else 0} "
+                        f"rows for {len(self.cases)} cases"
+                    )

@@ -84,8 +84,7 @@ class _Window:
     endpoint: bool
 
 
-def _window(t: np.ndarray, omega: float, n_discard_cycles: int,
-            n_cycles: int | None) -> _Window:
+def _window(t: np.ndarray, omega: float, n_discard_cycles: int, n_cycles: int | None) -> _Window:
     """Locate the retained whole cycles of a uniformly sampled record.
 
     Cycles are counted from ``t[0]``: cycle ``j`` holds samples
@@ -107,31 +106,39 @@ def _window(t: np.ndarray, omega: float, n_discard_cycles: int,
     dt = (t[-1] - t[0]) / (n_t - 1)
     steps = np.diff(t)
     if not dt > 0.0 or np.max(np.abs(steps - dt)) > _SPACING_RTOL * dt:
-        raise ValueError("t must be uniformly spaced and increasing "
-                         f"(steps range {steps.min():.6g}..{steps.max():.6g} s)")
+        raise ValueError(
+            f"t must be uniformly spaced and increasing (steps range {steps.min():.6g}..{steps.max():.6g} s)"
+        )
     period = 2.0 * math.pi / omega
     ratio = period / dt
     m = int(round(ratio))
     if m < 3 or abs(ratio - m) > _SPACING_RTOL * ratio:
-        raise ValueError(f"the period 2 pi / omega = {period:.9g} s is not a whole number "
-                         f"(>= 3) of time steps dt = {dt:.9g} s (ratio {ratio:.9g})")
+        raise ValueError(
+            f"the period 2 pi / omega = {period:.9g} s is not a whole number "
+            f"(>= 3) of time steps dt = {dt:.9g} s (ratio {ratio:.9g})"
+        )
     if n_t % m == 0:
         total, endpoint = n_t // m, False
     elif (n_t - 1) % m == 0:
         total, endpoint = (n_t - 1) // m, True
     else:
-        raise ValueError(f"t does not cover whole cycles: {n_t} samples at {m} samples per "
-                         f"cycle ({n_t / m:.4g} cycles), with or without the final endpoint")
+        raise ValueError(
+            f"t does not cover whole cycles: {n_t} samples at {m} samples per "
+            f"cycle ({n_t / m:.4g} cycles), with or without the final endpoint"
+        )
     if n_cycles is not None:
         if int(n_cycles) != n_cycles or n_cycles != total:
-            raise ValueError(f"n_cycles = {n_cycles!r} but t covers {total} whole cycles "
-                             f"of {m} samples")
+            raise ValueError(f"n_cycles = {n_cycles!r} but t covers {total} whole cycles of {m} samples")
     if n_discard_cycles >= total:
-        raise ValueError(f"discarding {n_discard_cycles} of {total} cycles leaves no whole "
-                         "cycle to reduce")
-    return _Window(start=n_discard_cycles * m, stop=total * m, samples_per_cycle=m,
-                   n_cycles_total=total, n_cycles_used=total - n_discard_cycles,
-                   endpoint=endpoint)
+        raise ValueError(f"discarding {n_discard_cycles} of {total} cycles leaves no whole cycle to reduce")
+    return _Window(
+        start=n_discard_cycles * m,
+        stop=total * m,
+        samples_per_cycle=m,
+        n_cycles_total=total,
+        n_cycles_used=total - n_discard_cycles,
+        endpoint=endpoint,
+    )
 
 
 def _ratio(numerator: np.ndarray, denominator: np.ndarray, floor: np.ndarray) -> np.ndarray:
@@ -200,8 +207,8 @@ def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> di
         raise ValueError(f"signal's last axis must match t: signal {signal.shape}, t {t.shape}")
     w = _window(t, omega, n_discard_cycles, n_cycles)
     m, n = w.samples_per_cycle, w.n_cycles_used
-    tw = t[w.start:w.stop].reshape(n, m)
-    cw = signal[..., w.start:w.stop].reshape(*signal.shape[:-1], n, m)
+    tw = t[w.start : w.stop].reshape(n, m)
+    cw = signal[..., w.start : w.stop].reshape(*signal.shape[:-1], n, m)
     sin_wt, cos_wt = np.sin(omega * tw), np.cos(omega * tw)
 
     mean_j = cw.mean(axis=-1)
@@ -212,8 +219,7 @@ def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> di
 
     # Higher harmonics of the phase-averaged cycle (cycle-to-cycle variation excluded).
     cycle = cw.mean(axis=-2)
-    residual = (cycle - mean[..., None] - c_in[..., None] * sin_wt.mean(axis=0)
-                - c_out[..., None] * cos_wt.mean(axis=0))
+    residual = cycle - mean[..., None] - c_in[..., None] * sin_wt.mean(axis=0) - c_out[..., None] * cos_wt.mean(axis=0)
     rms_residual = np.sqrt(np.mean(residual**2, axis=-1))
     # Round-off floor: a first harmonic below it is "zero" (module docstring).
     floor = _ZERO_RTOL * np.max(np.abs(cw), axis=(-2, -1))
@@ -257,8 +263,9 @@ def _check_positive(name: str, value) -> np.ndarray:
     return value
 
 
-def _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
-                             n_discard, names, primary) -> dict:
+def _oscillation_derivatives(
+    t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard, names, primary
+) -> dict:
     amplitude_rad = _check_positive("amplitude_rad", amplitude_rad)
     k = _check_positive("reduced_frequency", reduced_frequency)
     missing = [c for c in names if c not in coefficients]
@@ -274,8 +281,10 @@ def _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_freq
         if coefficient == primary:
             out["harmonic_share"] = h["harmonic_share"]
             out["cycle_spread"] = h["cycle_spread"]
-            sem = {f"{out_name}_sem": h["out_of_phase_sem"] / (k * amplitude_rad),
-                   f"{in_name}_sem": h["in_phase_sem"] / amplitude_rad}
+            sem = {
+                f"{out_name}_sem": h["out_of_phase_sem"] / (k * amplitude_rad),
+                f"{in_name}_sem": h["in_phase_sem"] / amplitude_rad,
+            }
     out.update(sem)
     return out
 
@@ -302,8 +311,7 @@ def oscillation_columns(kind: str) -> list[str]:
     return out + ["harmonic_share", "cycle_spread"] + [f"{name}_sem" for name in names[primary]]
 
 
-def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
-                                 n_discard) -> dict:
+def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
     """Combined roll derivatives from a forced roll oscillation (theory.md section 7).
 
     The rig rolls about the body x axis, ``phi(t) = phi_A sin(omega t)``, with
@@ -340,12 +348,12 @@ def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_
         ``Clbeta_sin_alpha_minus_k2_Clpdot_sem`` (module docstring).  A damped
         roll gives ``Clp_plus_Clbetadot_sin_alpha < 0``.
     """
-    return _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
-                                    n_discard, _ROLL_NAMES, "Cl")
+    return _oscillation_derivatives(
+        t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard, _ROLL_NAMES, "Cl"
+    )
 
 
-def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
-                                  n_discard) -> dict:
+def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
     """Combined pitch derivatives from a forced pitch oscillation (theory.md section 7).
 
     ``theta(t) = alpha0 + theta_A sin(omega t)`` about the moment center.
@@ -378,8 +386,9 @@ def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced
         ``Cm_mean``; ``harmonic_share`` and ``cycle_spread`` of Cm; the standard
         errors ``Cmq_plus_Cmalphadot_sem`` and ``Cmalpha_minus_k2_Cmqdot_sem``.
     """
-    return _oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency,
-                                    n_discard, _PITCH_NAMES, "Cm")
+    return _oscillation_derivatives(
+        t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard, _PITCH_NAMES, "Cm"
+    )
 
 
 def _infer_omega(t: np.ndarray, displacement: np.ndarray) -> float:
@@ -392,7 +401,7 @@ def _infer_omega(t: np.ndarray, displacement: np.ndarray) -> float:
     dt = (t[-1] - t[0]) / (t.size - 1)
     best = None
     for n_used in (t.size, t.size - 1):
-        spectrum = np.abs(np.fft.rfft(x[:n_used] - x[:n_used].mean()))**2
+        spectrum = np.abs(np.fft.rfft(x[:n_used] - x[:n_used].mean())) ** 2
         spectrum[0] = 0.0
         j = int(np.argmax(spectrum))
         total = spectrum.sum()
@@ -402,8 +411,7 @@ def _infer_omega(t: np.ndarray, displacement: np.ndarray) -> float:
         if best is None or leakage < best[0]:
             best = (leakage, 2.0 * math.pi * j / (n_used * dt))
     if best is None or best[0] > 1e-6:
-        raise ValueError("cannot infer omega: the displacement is not a sinusoid over whole "
-                         "cycles; pass omega")
+        raise ValueError("cannot infer omega: the displacement is not a sinusoid over whole cycles; pass omega")
     return best[1]
 
 
@@ -457,8 +465,8 @@ def hysteresis_loop(t, displacement, signal, n_discard, omega=None) -> dict:
         omega = _infer_omega(t, displacement)
     w = _window(t, omega, n_discard, None)
     m, n = w.samples_per_cycle, w.n_cycles_used
-    x = displacement[..., w.start:w.stop]
-    c = signal[..., w.start:w.stop]
+    x = displacement[..., w.start : w.stop]
+    c = signal[..., w.start : w.stop]
 
     # Spectral time derivative of the periodic displacement over the window.
     n_w = n * m

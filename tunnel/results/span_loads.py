@@ -18,6 +18,7 @@ __all__ = ["panel_layout", "wing_surface", "panel_rows", "span_load"]
 
 # --------------------------------------------------------------------------- span loads
 
+
 def panel_layout(run: RunRecord, n_panels: int):
     """Span station (n,) [length] (the panel index if the run stores none), surface index (n,),
     chord (n,) or None, and the surface names of a run's ``n_panels`` panels.
@@ -29,18 +30,18 @@ def panel_layout(run: RunRecord, n_panels: int):
     """
     geo = run.panel_geometry
     station = geo.get("span_station", geo.get("y"))
-    station = (np.asarray(station, dtype=float) if station is not None
-               else np.arange(n_panels, dtype=float))
+    station = np.asarray(station, dtype=float) if station is not None else np.arange(n_panels, dtype=float)
     surface = np.asarray(geo.get("surface", np.zeros(n_panels, dtype=int)), dtype=int)
     chord = geo.get("chord")
     names = geo.get("surface_names")
     n_surfaces = int(surface.max()) + 1 if surface.size else 1
-    names = ([str(n) for n in np.atleast_1d(names)] if names is not None
-             else [f"surface {k}" for k in range(n_surfaces)])
+    names = [str(n) for n in np.atleast_1d(names)] if names is not None else [f"surface {k}" for k in range(n_surfaces)]
     names += [f"surface {k}" for k in range(len(names), n_surfaces)]
     if station.shape != (n_panels,) or surface.shape != (n_panels,):
-        raise ValueError(f"panel_geometry does not match the panels: {n_panels} panels, "
-                         f"span_station {station.shape}, surface {surface.shape}")
+        raise ValueError(
+            f"panel_geometry does not match the panels: {n_panels} panels, "
+            f"span_station {station.shape}, surface {surface.shape}"
+        )
     return station, surface, chord, names
 
 
@@ -65,8 +66,9 @@ def panel_rows(case: CaseRecord, name: str) -> np.ndarray | None:
     return value[None, :] if value.ndim == 1 else value
 
 
-def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
-              surfaces="wing") -> dict[str, dict[str, np.ndarray]]:
+def span_load(
+    run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c", surfaces="wing"
+) -> dict[str, dict[str, np.ndarray]]:
     """Span loading of one sample of a case, per surface.
 
     Parameters
@@ -104,8 +106,9 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
     if quantity == "cl_c" and chord is not None:
         values = values * (np.asarray(chord, dtype=float) / reference_chord(run))
     stalled_rows = panel_rows(case, "stalled")
-    stalled = (np.asarray(stalled_rows[index], dtype=bool) if stalled_rows is not None
-               else np.zeros(n_panels, dtype=bool))
+    stalled = (
+        np.asarray(stalled_rows[index], dtype=bool) if stalled_rows is not None else np.zeros(n_panels, dtype=bool)
+    )
     if isinstance(surfaces, str) and surfaces == "wing":
         chosen = [wing_surface(names, surface)]
     elif isinstance(surfaces, str) and surfaces == "all":
@@ -120,6 +123,10 @@ def span_load(run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c",
     for k in chosen:
         panel = np.flatnonzero(surface == k)
         panel = panel[np.argsort(station[panel], kind="stable")]
-        out[names[k]] = {"span_station": station[panel], "load": values[..., panel],
-                         "stalled": stalled[..., panel], "panel": panel}
+        out[names[k]] = {
+            "span_station": station[panel],
+            "load": values[..., panel],
+            "stalled": stalled[..., panel],
+            "panel": panel,
+        }
     return out

@@ -37,13 +37,13 @@ import numpy as np
 
 from tunnel.aero import guesses as guessing
 from tunnel.aero.loads import COEFFICIENT_NAMES as COEFFICIENTS
-from tunnel.rigs.march import HistoryRecorder, Prescribed, march, steady_solve
 from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
-from tunnel.results.records import CaseRecord, RunRecord
-from tunnel.rigs.motions import FixedAttitude
 from tunnel.aero.step import AeroState
 from tunnel.aero.wake import WakeState, initial_wake, wake_rows
+from tunnel.results.records import CaseRecord, RunRecord
+from tunnel.rigs.march import HistoryRecorder, Prescribed, march, steady_solve
+from tunnel.rigs.motions import FixedAttitude
 
 
 def _seeds(model: Model, alpha_att: np.ndarray, cells: int) -> list[np.ndarray]:
@@ -56,8 +56,10 @@ def _seeds(model: Model, alpha_att: np.ndarray, cells: int) -> list[np.ndarray]:
     mirrored[np.asarray(lat.pairs).reshape(-1)] = True
     left = mirrored & (station < 0)
     right = mirrored & (station > 0)
-    seeds += [np.where(left, np.maximum(alpha_att, deep), alpha_att),
-              np.where(right, np.maximum(alpha_att, deep), alpha_att)]
+    seeds += [
+        np.where(left, np.maximum(alpha_att, deep), alpha_att),
+        np.where(right, np.maximum(alpha_att, deep), alpha_att),
+    ]
     for k in np.unique(lat.surface):
         sel = np.flatnonzero(lat.surface == k)
         y = station[sel]
@@ -110,8 +112,18 @@ class _Held(Prescribed):
         return self.first if state.previous is None else None
 
 
-def stability(model: Model, alpha_rad: float, beta: float, V: float, density: float, gamma: np.ndarray,
-              alpha_eff: np.ndarray, *, epsilon: float = 1e-3, march_chords: float = 10.0):
+def stability(
+    model: Model,
+    alpha_rad: float,
+    beta: float,
+    V: float,
+    density: float,
+    gamma: np.ndarray,
+    alpha_eff: np.ndarray,
+    *,
+    epsilon: float = 1e-3,
+    march_chords: float = 10.0,
+):
     """March perturbed branches (rows of ``gamma``/``alpha_eff``) and return
     (stable (B,), growth (B,) = distance at the end / after the first step, end distance (B,))."""
     B0 = gamma.shape[0]
@@ -130,12 +142,11 @@ def stability(model: Model, alpha_rad: float, beta: float, V: float, density: fl
     pairs = np.asarray(model.lattice.pairs).reshape(-1, 2)
     mirrored[pairs[:, 0]], mirrored[pairs[:, 1]] = p[pairs[:, 1]], p[pairs[:, 0]]
     pert = epsilon * scale * np.concatenate([np.tile(p, (B0, 1)), np.tile(mirrored, (B0, 1))])
-    wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(),
-                     wake.closed)
+    wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(), wake.closed)
     n_steps = max(2, int(math.ceil(march_chords * 4)))
     motion = _Held(model, rig, dt, density, (alpha_eff.copy(), gamma.copy()))
     hist = march(motion, np.arange(n_steps) * dt, state=AeroState(wake, None, wake_rows(model, V, dt)))
-    dist = np.max(np.abs(hist.circulation - gamma[None]), axis=2)      # (n_steps, B)
+    dist = np.max(np.abs(hist.circulation - gamma[None]), axis=2)  # (n_steps, B)
     first = np.maximum(dist[0], 1e-300)
     d = dist[-1]
     growth = d / first
@@ -144,10 +155,21 @@ def stability(model: Model, alpha_rad: float, beta: float, V: float, density: fl
     return ok[:B0] & ok[B0:], worst, np.maximum(d[:B0], d[B0:])
 
 
-def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, velocity: float,
-                 density: float, beta_deg: float = 0.0, cells: int = 5, same: float = 1e-6,
-                 epsilon: float = 1e-3, march_chords: float = 10.0, command: str = "",
-                 progress=None) -> RunRecord:
+def map_branches(
+    specimen,
+    alpha_deg,
+    options: SolverOptions | None = None,
+    *,
+    velocity: float,
+    density: float,
+    beta_deg: float = 0.0,
+    cells: int = 5,
+    same: float = 1e-6,
+    epsilon: float = 1e-3,
+    march_chords: float = 10.0,
+    command: str = "",
+    progress=None,
+) -> RunRecord:
     """The distinct converged static solutions at every angle, with a stability indicator.
 
     Returns a static `RunRecord`: one case per (angle, branch), attrs ``alpha_deg``,
@@ -164,7 +186,7 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
     V = velocity
     dt = specimen.reference_chord / (4 * V)
     n_alpha = len(alpha_deg)
-    found: list[list[tuple]] = [[] for _ in range(n_alpha)]    # (alpha_eff, gamma) per branch
+    found: list[list[tuple]] = [[] for _ in range(n_alpha)]  # (alpha_eff, gamma) per branch
 
     def add(k, pose, res, rows):
         sol = res.solution
@@ -212,15 +234,34 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
         ga = np.array([b[0] for b in br])
         gg = np.array([b[1] for b in br])
         pose, res = _solve(model, ar, beta, V, dt, density, ga, gg)
-        stable, growth, _ = stability(model, ar, beta, V, density, res.solution.circulation, res.solution.alpha_eff,
-                                      epsilon=epsilon, march_chords=march_chords)
+        stable, growth, _ = stability(
+            model,
+            ar,
+            beta,
+            V,
+            density,
+            res.solution.circulation,
+            res.solution.alpha_eff,
+            epsilon=epsilon,
+            march_chords=march_chords,
+        )
         rec = HistoryRecorder()
         rec.append(pose, res)
         hist = rec.finish(np.zeros(1))
         order = np.argsort(-res.coefficients["CL"], kind="stable")
         for b, c in enumerate(order):
-            cr = case_record(hist, int(c), {"alpha_deg": float(a), "beta_deg": beta_deg, "direction": "branches",
-                                             "branch": b, "stable": bool(stable[c]), "growth": float(growth[c])})
+            cr = case_record(
+                hist,
+                int(c),
+                {
+                    "alpha_deg": float(a),
+                    "beta_deg": beta_deg,
+                    "direction": "branches",
+                    "branch": b,
+                    "stable": bool(stable[c]),
+                    "growth": float(growth[c]),
+                },
+            )
             cases.append(cr)
     red = {"alpha_deg": np.array([c.attrs["alpha_deg"] for c in cases])}
     for name in COEFFICIENTS:
@@ -231,11 +272,31 @@ def map_branches(specimen, alpha_deg, options: SolverOptions | None = None, *, v
     red["growth"] = np.array([c.attrs["growth"] for c in cases])
     red["residual"] = np.array([c.attrs["max_residual"] for c in cases])
     red["stalled_panels"] = np.array([int(np.sum(c.panels["stalled"][-1])) for c in cases], dtype=np.int64)
-    rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": beta_deg, "direction": "branches",
-                "velocity": V, "density": density, "branch_seed_cells": cells, "branch_same": same,
-                "branch_epsilon": epsilon, "branch_march_chords": march_chords, **options_dict(options, model)}
-    return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
-                     unit_labels(specimen.units), panel_geometry(model), specimen.units)
+    rig_dict = {
+        "kind": "static",
+        "alpha_deg": alpha_deg,
+        "beta_deg": beta_deg,
+        "direction": "branches",
+        "velocity": V,
+        "density": density,
+        "branch_seed_cells": cells,
+        "branch_same": same,
+        "branch_epsilon": epsilon,
+        "branch_march_chords": march_chords,
+        **options_dict(options, model),
+    }
+    return RunRecord(
+        command,
+        "static",
+        specimen.name,
+        specimen.source_text,
+        rig_dict,
+        cases,
+        red,
+        unit_labels(specimen.units),
+        panel_geometry(model),
+        specimen.units,
+    )
 
 
 def branch_links(run: RunRecord) -> list[tuple[int, int]]:
@@ -284,9 +345,14 @@ def nearest_branches(branch_map: RunRecord, case: CaseRecord) -> dict[str, np.nd
     stalled = np.asarray(case.panels["stalled"], dtype=bool)
     gam = np.asarray(case.panels["gamma"], dtype=float)
     n_t = alpha.size
-    out = {"map_alpha_deg": np.full(n_t, np.nan), "branch": np.full(n_t, -1, dtype=np.int64),
-           "stable": np.zeros(n_t, dtype=bool), "mismatch": np.full(n_t, -1, dtype=np.int64),
-           "CL": np.full(n_t, np.nan), "Cl": np.full(n_t, np.nan)}
+    out = {
+        "map_alpha_deg": np.full(n_t, np.nan),
+        "branch": np.full(n_t, -1, dtype=np.int64),
+        "stable": np.zeros(n_t, dtype=bool),
+        "mismatch": np.full(n_t, -1, dtype=np.int64),
+        "CL": np.full(n_t, np.nan),
+        "Cl": np.full(n_t, np.nan),
+    }
     for t in range(n_t):
         k = int(np.argmin(np.abs(angles - alpha[t])))
         if not abs(angles[k] - alpha[t]) <= half + 1e-9:
@@ -317,6 +383,7 @@ def record_nearest_branches(run: RunRecord, branch_map: RunRecord) -> RunRecord:
     for case in run.cases:
         case.branch = nearest_branches(branch_map, case)
     red = branch_map.reduction
-    run.branch_map = {name: np.asarray(red[name]) for name in
-                      ("alpha_deg", "branch", "CL", "Cl", "stable", "stalled_panels")}
+    run.branch_map = {
+        name: np.asarray(red[name]) for name in ("alpha_deg", "branch", "CL", "Cl", "stable", "stalled_panels")
+    }
     return run

@@ -34,12 +34,12 @@ def initial_wake_rows(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.
         The shedding line, then each wake row: the two trailing corners of
         each panel's ring, in body axes about the specimen's origin.
     """
-    from tunnel.frames import rotate_back
     from tunnel.aero.geometry import discretize
     from tunnel.aero.model import build_model
     from tunnel.aero.options import SolverOptions
-    from tunnel.rigs.motions import FixedAttitude
     from tunnel.aero.wake import initial_wake, shedding_line
+    from tunnel.frames import rotate_back
+    from tunnel.rigs.motions import FixedAttitude
 
     lat = discretize(specimen)
     V = 1.0
@@ -51,7 +51,7 @@ def initial_wake_rows(specimen, alpha_deg: float = 10.0, wake_chords: float = 4.
     pose = rig.pose(0.0)
     wake = initial_wake(model, pose, dt, True)
     shed = shedding_line(model, pose, dt)
-    rows = np.concatenate([shed[:, None], wake.nodes], axis=1)[0]          # (R+1, n, 2, 3) inertial
+    rows = np.concatenate([shed[:, None], wake.nodes], axis=1)[0]  # (R+1, n, 2, 3) inertial
     rel = rows - pose.position[0]
     body = rotate_back(pose.rotation, rel.reshape(1, -1, 3)).reshape(rel.shape) + model.moment_center
     return lat, body

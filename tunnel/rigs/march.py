@@ -22,9 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.aero import guesses
-from tunnel.frames import Pose, speeds
 from tunnel.aero.step import AeroState, StepResult, advance, start_state
 from tunnel.aero.wake import steady_wake
+from tunnel.frames import Pose, speeds
+
 
 @dataclass
 class History:
@@ -40,17 +41,26 @@ class History:
     converged: np.ndarray
     residual: np.ndarray
     iterations: np.ndarray
-    loads: np.ndarray | None = None     # (n_t, C, 6) body-axis force and moment [force, force length]
-    separation: np.ndarray | None = None   # (n_t, C, n) separation point f, with separation memory only
+    loads: np.ndarray | None = None  # (n_t, C, 6) body-axis force and moment [force, force length]
+    separation: np.ndarray | None = None  # (n_t, C, n) separation point f, with separation memory only
 
-    def sample(self, k: int) -> "History":
+    def sample(self, k: int) -> History:
         """Step ``k`` alone, as a one-sample history at time 0 (a static sweep's angle)."""
         one = slice(k, k + 1)
-        return History(np.zeros(1), [self.poses[k]], {name: v[one] for name, v in self.coefficients.items()},
-                       self.circulation[one], self.alpha_eff[one], self.cl[one], self.stalled[one],
-                       self.converged[one], self.residual[one], self.iterations[one],
-                       None if self.loads is None else self.loads[one],
-                       None if self.separation is None else self.separation[one])
+        return History(
+            np.zeros(1),
+            [self.poses[k]],
+            {name: v[one] for name, v in self.coefficients.items()},
+            self.circulation[one],
+            self.alpha_eff[one],
+            self.cl[one],
+            self.stalled[one],
+            self.converged[one],
+            self.residual[one],
+            self.iterations[one],
+            None if self.loads is None else self.loads[one],
+            None if self.separation is None else self.separation[one],
+        )
 
 
 class HistoryRecorder:
@@ -87,11 +97,20 @@ class HistoryRecorder:
 
     def finish(self, times: np.ndarray) -> History:
         rec = self._fields
-        return History(times, self.poses, {k: np.array(v) for k, v in self._coefficients.items()},
-                       np.array(rec["gamma"]), np.array(rec["alpha"]), np.array(rec["cl"]),
-                       np.array(rec["stalled"]), np.array(rec["conv"]), np.array(rec["res"]),
-                       np.array(rec["it"]), np.array(rec["loads"]) if rec["loads"] else None,
-                       np.array(rec["f"]) if rec["f"] else None)
+        return History(
+            times,
+            self.poses,
+            {k: np.array(v) for k, v in self._coefficients.items()},
+            np.array(rec["gamma"]),
+            np.array(rec["alpha"]),
+            np.array(rec["cl"]),
+            np.array(rec["stalled"]),
+            np.array(rec["conv"]),
+            np.array(rec["res"]),
+            np.array(rec["it"]),
+            np.array(rec["loads"]) if rec["loads"] else None,
+            np.array(rec["f"]) if rec["f"] else None,
+        )
 
 
 class Motion:
@@ -135,8 +154,9 @@ class Prescribed(Motion):
     """A rig's prescribed pose against time (`tunnel.rigs.motions`), from a steady or impulsive
     start; ``seed_steps`` steps from ``seed_start`` take the asymmetric seed."""
 
-    def __init__(self, model, rig, dt: float, density: float, *, start: str = "steady", seed_steps: int = 0,
-                 seed_start: int = 0):
+    def __init__(
+        self, model, rig, dt: float, density: float, *, start: str = "steady", seed_steps: int = 0, seed_start: int = 0
+    ):
         self._model, self.rig, self.dt, self._density = model, rig, dt, density
         self.start, self.seed_steps, self.seed_start = start, seed_steps, seed_start
 
@@ -205,12 +225,19 @@ def march(motion: Motion, times: np.ndarray, *, state: AeroState | None = None, 
                 state = start_state(model, pose, dt, steady_start)
             steady = sweep or (k == 0 and steady_start and not given)
             before = state
-            result, state = advance(model, before, pose, dt, density, steady=steady,
-                                    asymmetric=motion.asymmetric(k), guess=motion.guess(model, before, pose),
-                                    settle=sweep)
+            result, state = advance(
+                model,
+                before,
+                pose,
+                dt,
+                density,
+                steady=steady,
+                asymmetric=motion.asymmetric(k),
+                guess=motion.guess(model, before, pose),
+                settle=sweep,
+            )
             if motion.retry(k, t, result):
-                result, state = advance(model, before, pose, dt, density, steady=steady, asymmetric=True,
-                                        settle=sweep)
+                result, state = advance(model, before, pose, dt, density, steady=steady, asymmetric=True, settle=sweep)
         recorder.append(pose, result)
         motion.feed(k, t, result)
         if progress is not None:

@@ -35,9 +35,9 @@ def flight_pose(R, t, speed, rates) -> Pose:
 class RollOscillation:
     """Sting pitched at theta = alpha0, roll phi = A sin(omega t) about body x."""
 
-    alpha0: np.ndarray       # (C,) [rad]
-    amplitude: float         # [rad]
-    omega: float             # [rad/s]
+    alpha0: np.ndarray  # (C,) [rad]
+    amplitude: float  # [rad]
+    omega: float  # [rad/s]
     speed: float
 
     def displacement(self, t):
@@ -77,9 +77,9 @@ class PitchOscillation:
 class FixedAttitude:
     """A fixed angle of attack and sideslip with steady body rates (static rig)."""
 
-    alpha: np.ndarray        # (C,) [rad]
-    beta: np.ndarray         # (C,) [rad]
-    rates: np.ndarray        # (C, 3) [rad/s]
+    alpha: np.ndarray  # (C,) [rad]
+    beta: np.ndarray  # (C,) [rad]
+    rates: np.ndarray  # (C, 3) [rad/s]
     speed: float
 
     def pose(self, t: float) -> Pose:

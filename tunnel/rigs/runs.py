@@ -1,7 +1,8 @@
 """Rig runners: a specimen and rig parameters in, a `RunRecord` out.
 
 Pure orchestration (no files, no printing): build the model once, march the
-rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  The command line and the batch runner call these.
+rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  The command
+line and the batch runner call these.
 """
 
 from __future__ import annotations
@@ -10,16 +11,15 @@ import math
 
 import numpy as np
 
-from tunnel.results import reduction
-from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
-from tunnel.results.records import CaseRecord, RunRecord
-from tunnel.frames import air_angles, euler_angles
 from tunnel.aero.loads import COEFFICIENT_NAMES as COEFFICIENTS
-from tunnel.rigs.march import Prescribed, Sweep, march
 from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
+from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
+from tunnel.frames import air_angles, euler_angles
+from tunnel.results import reduction
+from tunnel.results.records import CaseRecord, RunRecord
+from tunnel.rigs.march import Prescribed, Sweep, march
 from tunnel.rigs.motions import FixedAttitude, PitchOscillation, RollOscillation
-
 
 #: The static rig's configuration (`tunnel.config.rigs.StaticRig`: every default written there).
 StaticParameters = StaticRig
@@ -59,8 +59,11 @@ def section_tables(source_text: str, source_path: str, used=None) -> dict:
             continue
         try:
             data = (base / table).read_bytes()
-            out[name] = {"path": table, "sha256": hashlib.sha256(data).hexdigest(),
-                         "text": data.decode("utf-8", errors="replace")}
+            out[name] = {
+                "path": table,
+                "sha256": hashlib.sha256(data).hexdigest(),
+                "text": data.decode("utf-8", errors="replace"),
+            }
         except OSError as exc:
             out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
     return out
@@ -75,9 +78,13 @@ def specimen_section_tables(specimen) -> dict:
 def panel_geometry(model: Model) -> dict:
     """The /panel_geometry datasets of a result: span stations, surfaces, chords (and Re)."""
     lat = model.lattice
-    out = {"span_station": lat.span_station(), "surface": lat.surface.astype(np.int64),
-           "chord": lat.chord, "surface_names": np.array(lat.surface_names, dtype=object).astype(str)}
-    if model.reynolds_info is not None:          # Reynolds-indexed sections: each panel's Re and table
+    out = {
+        "span_station": lat.span_station(),
+        "surface": lat.surface.astype(np.int64),
+        "chord": lat.chord,
+        "surface_names": np.array(lat.surface_names, dtype=object).astype(str),
+    }
+    if model.reynolds_info is not None:  # Reynolds-indexed sections: each panel's Re and table
         out.update(model.reynolds_info)
     return out
 
@@ -86,8 +93,14 @@ def unit_labels(unit_system: str) -> dict:
     from tunnel.conventions import UNIT_LABELS
 
     u = UNIT_LABELS[unit_system]
-    return {"V": u["velocity"], "x": u["length"], "y": u["length"], "altitude": u["length"],
-            "gamma": u["circulation"], "velocity": u["velocity"]}
+    return {
+        "V": u["velocity"],
+        "x": u["length"],
+        "y": u["length"],
+        "altitude": u["length"],
+        "gamma": u["circulation"],
+        "velocity": u["velocity"],
+    }
 
 
 def case_record(history, c: int, attrs: dict) -> CaseRecord:
@@ -99,21 +112,38 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
     phi, theta, psi = euler_angles(R)
     alpha, beta = air_angles(v)
     state = {
-        "phi_deg": np.degrees(phi), "theta_deg": np.degrees(theta), "psi_deg": np.degrees(psi),
-        "alpha_deg": np.degrees(alpha), "beta_deg": np.degrees(beta),
-        "p": w[:, 0], "q": w[:, 1], "r": w[:, 2], "V": np.sqrt(np.sum(v**2, axis=1)),
-        "x": X[:, 0], "y": X[:, 1], "altitude": -X[:, 2],
+        "phi_deg": np.degrees(phi),
+        "theta_deg": np.degrees(theta),
+        "psi_deg": np.degrees(psi),
+        "alpha_deg": np.degrees(alpha),
+        "beta_deg": np.degrees(beta),
+        "p": w[:, 0],
+        "q": w[:, 1],
+        "r": w[:, 2],
+        "V": np.sqrt(np.sum(v**2, axis=1)),
+        "x": X[:, 0],
+        "y": X[:, 1],
+        "altitude": -X[:, 2],
     }
     conv = history.converged[:, c]
     attrs = dict(attrs)
-    attrs.update(converged=bool(np.all(conv)), max_residual=float(np.max(history.residual[:, c])),
-                 iterations_max=int(np.max(history.iterations[:, c])),
-                 unconverged_steps=int(np.sum(~conv)))
+    attrs.update(
+        converged=bool(np.all(conv)),
+        max_residual=float(np.max(history.residual[:, c])),
+        iterations_max=int(np.max(history.iterations[:, c])),
+        unconverged_steps=int(np.sum(~conv)),
+    )
     return CaseRecord(
-        attrs=attrs, time=history.time.copy(), state=state, controls={},
+        attrs=attrs,
+        time=history.time.copy(),
+        state=state,
+        controls={},
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
-        solver={"converged": conv.copy(), "residual": history.residual[:, c].copy(),
-                "iterations": history.iterations[:, c].astype(np.int64)},
+        solver={
+            "converged": conv.copy(),
+            "residual": history.residual[:, c].copy(),
+            "iterations": history.iterations[:, c].astype(np.int64),
+        },
         panels=panel_histories(history, c),
     )
 
@@ -121,8 +151,12 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
 def panel_histories(history, c: int) -> dict:
     """Case ``c``'s (n_t, n_panels) datasets of a history: gamma, alpha_eff_deg, cl, stalled,
     and with separation memory the separation point f (``separation``)."""
-    out = {"gamma": history.circulation[:, c].copy(), "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
-           "cl": history.cl[:, c].copy(), "stalled": history.stalled[:, c].copy()}
+    out = {
+        "gamma": history.circulation[:, c].copy(),
+        "alpha_eff_deg": np.degrees(history.alpha_eff[:, c]),
+        "cl": history.cl[:, c].copy(),
+        "stalled": history.stalled[:, c].copy(),
+    }
     if history.separation is not None:
         out["separation"] = history.separation[:, c].copy()
     return out
@@ -131,8 +165,9 @@ def panel_histories(history, c: int) -> dict:
 # ---------------------------------------------------------------------------- static
 
 
-def run_static(specimen, params: StaticParameters, options: SolverOptions, *, command: str = "",
-               progress=None) -> RunRecord:
+def run_static(
+    specimen, params: StaticParameters, options: SolverOptions, *, command: str = "", progress=None
+) -> RunRecord:
     """Static rig: a steady solve per angle, continued along the sweep.
 
     Directions and solution branches are independent cases run as one batch;
@@ -146,26 +181,48 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
     # body rates [rad/s] from pb/2V, qc/2V, rb/2V
-    rates = np.array([params.pb2v * 2 * V / specimen.reference_span,
-                      params.qc2v * 2 * V / specimen.reference_chord,
-                      params.rb2v * 2 * V / specimen.reference_span])
+    rates = np.array(
+        [
+            params.pb2v * 2 * V / specimen.reference_span,
+            params.qc2v * 2 * V / specimen.reference_chord,
+            params.rb2v * 2 * V / specimen.reference_span,
+        ]
+    )
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     beta = math.radians(params.beta_deg)
-    rig_dict = {"kind": "static", "alpha_deg": alpha_deg, "beta_deg": params.beta_deg,
-                "direction": params.direction, "pb2v": params.pb2v, "qc2v": params.qc2v, "rb2v": params.rb2v,
-                "start": params.start, "seed": params.seed, "velocity": V, "density": params.density,
-                **options_dict(options, model)}
+    rig_dict = {
+        "kind": "static",
+        "alpha_deg": alpha_deg,
+        "beta_deg": params.beta_deg,
+        "direction": params.direction,
+        "pb2v": params.pb2v,
+        "qc2v": params.qc2v,
+        "rb2v": params.rb2v,
+        "start": params.start,
+        "seed": params.seed,
+        "velocity": V,
+        "density": params.density,
+        **options_dict(options, model),
+    }
     cases: list[CaseRecord] = []
     if params.start == "impulsive":
         dt = specimen.reference_chord / (params.steps_per_chord * V)
         n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
         C = len(alpha_deg)
         rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates, (C, 1)), V)
-        hist = march(Prescribed(model, rig, dt, params.density, start="impulsive"), np.arange(n_steps + 1) * dt,
-                     progress=progress)
+        hist = march(
+            Prescribed(model, rig, dt, params.density, start="impulsive"),
+            np.arange(n_steps + 1) * dt,
+            progress=progress,
+        )
         for c in range(C):
-            cases.append(case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg,
-                                                "direction": "up", "branch": 0}))
+            cases.append(
+                case_record(
+                    hist,
+                    c,
+                    {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg, "direction": "up", "branch": 0},
+                )
+            )
         rig_dict.update(dt=dt, n_steps=n_steps)
     else:
         directions = {"up": ["up"], "down": ["down"], "both": ["up", "down"]}[params.direction]
@@ -176,11 +233,16 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
         # steady solves on the flat wake (`tunnel.aero.wake.steady_wake`), step c_ref / 4V for the shedding line
         dt = specimen.reference_chord / (4 * V)
         n_alpha = len(alpha_deg)
-        poses = [FixedAttitude(np.radians([order[d][k] for d, _ in combos]), np.full(C, beta),
-                               np.tile(rates, (C, 1)), V).pose(0.0) for k in range(n_alpha)]
-        seeded = np.array([b == 1 for _, b in combos])   # branch 1: right half of every mirrored surface stalled
-        hist = march(Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha),
-                     progress=progress)
+        poses = [
+            FixedAttitude(
+                np.radians([order[d][k] for d, _ in combos]), np.full(C, beta), np.tile(rates, (C, 1)), V
+            ).pose(0.0)
+            for k in range(n_alpha)
+        ]
+        seeded = np.array([b == 1 for _, b in combos])  # branch 1: right half of every mirrored surface stalled
+        hist = march(
+            Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha), progress=progress
+        )
         histories = [hist.sample(k) for k in range(n_alpha)]
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
@@ -192,9 +254,19 @@ def run_static(specimen, params: StaticParameters, options: SolverOptions, *, co
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     record_notes(rig_dict, notes)
-    return RunRecord(command, "static", specimen.name, specimen.source_text, rig_dict, cases, red,
-                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
-                     specimen_section_tables(specimen))
+    return RunRecord(
+        command,
+        "static",
+        specimen.name,
+        specimen.source_text,
+        rig_dict,
+        cases,
+        red,
+        unit_labels(specimen.units),
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )
 
 
 def record_notes(rig_dict: dict, notes: list[str]) -> None:
@@ -205,18 +277,24 @@ def record_notes(rig_dict: dict, notes: list[str]) -> None:
 
 def options_dict(options: SolverOptions, model: Model) -> dict:
     """The solver options as the /rig attributes record them."""
-    return {"wake_chords": options.wake_chords, "far_wake": options.far_wake, "stall_model": options.stall_model,
-            "separation": options.separation,
-            "keep_whole_wake": options.keep_whole_wake, "core_radius": model.core,
-            "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
-            "tolerance": options.tolerance}
+    return {
+        "wake_chords": options.wake_chords,
+        "far_wake": options.far_wake,
+        "stall_model": options.stall_model,
+        "separation": options.separation,
+        "keep_whole_wake": options.keep_whole_wake,
+        "core_radius": model.core,
+        "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
+        "tolerance": options.tolerance,
+    }
 
 
 # ---------------------------------------------------------------------------- oscillations
 
 
-def run_oscillation(specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "",
-                    progress=None) -> RunRecord:
+def run_oscillation(
+    specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "", progress=None
+) -> RunRecord:
     """Forced roll (about body x) or pitch (about the moment centre) oscillation.
 
     Every mean angle is one case; all cases advance in lockstep from the
@@ -237,27 +315,53 @@ def run_oscillation(specimen, params: OscillationParameters, options: SolverOpti
         k_red = omega * specimen.reference_chord / (2 * V)
     dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
     n_steps = params.cycles * params.steps_per_cycle
-    motion = Prescribed(model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps,
-                        seed_start=params.seed_start)
+    motion = Prescribed(
+        model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps, seed_start=params.seed_start
+    )
     hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
-    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0})
-             for c in range(len(alpha_deg))]
+    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}) for c in range(len(alpha_deg))]
     t = hist.time
-    coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}      # (C, n_t)
+    coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}  # (C, n_t)
     if params.kind == "roll-osc":
         red = reduction.roll_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
     else:
         red = reduction.pitch_oscillation_derivatives(t, coeffs, amp, omega, k_red, params.discard_cycles)
     C = len(alpha_deg)
-    red = {"alpha_deg": alpha_deg, "reduced_frequency": np.full(C, k_red),
-           "amplitude_deg": np.full(C, params.amplitude_deg), "frequency_hz": np.full(C, params.frequency_hz),
-           "velocity": np.full(C, V), **{k: np.asarray(v, dtype=float) for k, v in red.items()}}
-    rig_dict = {"kind": params.kind, "alpha_deg": alpha_deg, "amplitude_deg": params.amplitude_deg,
-                "frequency_hz": params.frequency_hz, "velocity": V, "density": params.density,
-                "cycles": params.cycles, "steps_per_cycle": params.steps_per_cycle,
-                "discard_cycles": params.discard_cycles, "reduced_frequency": k_red, "dt": dt,
-                "seed_steps": params.seed_steps, "seed_start": params.seed_start, **options_dict(options, model)}
+    red = {
+        "alpha_deg": alpha_deg,
+        "reduced_frequency": np.full(C, k_red),
+        "amplitude_deg": np.full(C, params.amplitude_deg),
+        "frequency_hz": np.full(C, params.frequency_hz),
+        "velocity": np.full(C, V),
+        **{k: np.asarray(v, dtype=float) for k, v in red.items()},
+    }
+    rig_dict = {
+        "kind": params.kind,
+        "alpha_deg": alpha_deg,
+        "amplitude_deg": params.amplitude_deg,
+        "frequency_hz": params.frequency_hz,
+        "velocity": V,
+        "density": params.density,
+        "cycles": params.cycles,
+        "steps_per_cycle": params.steps_per_cycle,
+        "discard_cycles": params.discard_cycles,
+        "reduced_frequency": k_red,
+        "dt": dt,
+        "seed_steps": params.seed_steps,
+        "seed_start": params.seed_start,
+        **options_dict(options, model),
+    }
     record_notes(rig_dict, notes)
-    return RunRecord(command, params.kind, specimen.name, specimen.source_text, rig_dict, cases, red,
-                     unit_labels(specimen.units), panel_geometry(model), specimen.units,
-                     specimen_section_tables(specimen))
+    return RunRecord(
+        command,
+        params.kind,
+        specimen.name,
+        specimen.source_text,
+        rig_dict,
+        cases,
+        red,
+        unit_labels(specimen.units),
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -81,8 +81,9 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
             header = cells
             for col in header:
                 if col not in TABLE_COLUMNS:
-                    raise ValueError(f"line {lineno}: unknown column {col!r} "
-                                     f"(expected alpha_deg, cl and optionally cd, cm)")
+                    raise ValueError(
+                        f"line {lineno}: unknown column {col!r} (expected alpha_deg, cl and optionally cd, cm)"
+                    )
             if len(set(header)) != len(header):
                 raise ValueError(f"line {lineno}: a column is named twice")
             for col in ("alpha_deg", "cl"):
@@ -101,8 +102,10 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
                 raise ValueError(f"line {lineno}: column {col!r}: non-finite value {v!r}")
             row.append(x)
         if rows and row[header.index("alpha_deg")] <= rows[-1][header.index("alpha_deg")]:
-            raise ValueError(f"line {lineno}: alpha_deg must increase strictly "
-                             f"({row[header.index('alpha_deg')]:g} after {rows[-1][header.index('alpha_deg')]:g})")
+            raise ValueError(
+                f"line {lineno}: alpha_deg must increase strictly "
+                f"({row[header.index('alpha_deg')]:g} after {rows[-1][header.index('alpha_deg')]:g})"
+            )
         rows.append(row)
     if header is None:
         raise ValueError("no header line (expected alpha_deg,cl[,cd][,cm])")
@@ -117,11 +120,13 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
     cl, cd, cm = cols["cl"], cols.get("cd", zeros), cols.get("cm", zeros)
     for col, v in (("cl", cl), ("cd", cd), ("cm", cm)):
         if v[0] != v[-1]:
-            raise ValueError(f"column {col!r}: rows at -180 and 180 deg differ ({v[0]:g} vs {v[-1]:g}); "
-                             "the table is periodic")
+            raise ValueError(
+                f"column {col!r}: rows at -180 and 180 deg differ ({v[0]:g} vs {v[-1]:g}); the table is periodic"
+            )
     if not any("source" in c.lower() and c.lower().replace("source", "").strip(" :-") for c in comments):
-        raise ValueError("no comment saying where the numbers come from "
-                         "(expected a line like '# source: NACA Report 824, ...')")
+        raise ValueError(
+            "no comment saying where the numbers come from (expected a line like '# source: NACA Report 824, ...')"
+        )
     return _make_section(name, alpha_deg, cl, cd, cm, "\n".join(comments))
 
 
@@ -166,5 +171,9 @@ def section_from_table(table, header_lines: Sequence[str], name: str) -> Section
     Coefficients are rounded exactly as in the file, so an in-memory table
     (e.g. a perturbed assumption in a test) and its CSV give identical results.
     """
-    return _make_section(name, np.asarray(table["alpha_deg"], dtype=float),
-                         *(_rounded(table[k]) for k in ("cl", "cd", "cm")), "\n".join(header_lines))
+    return _make_section(
+        name,
+        np.asarray(table["alpha_deg"], dtype=float),
+        *(_rounded(table[k]) for k in ("cl", "cd", "cm")),
+        "\n".join(header_lines),
+    )

@@ -4,12 +4,13 @@ and each panel's table at its own Reynolds number."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
 from tunnel.sections.tables import Section
+
 
 @dataclass(frozen=True, eq=False)
 class ReynoldsSection:
@@ -56,8 +57,10 @@ class ReynoldsSection:
             raise ValueError("reynolds: must increase strictly from table to table")
         for i, t in enumerate(self.tables[1:], start=1):
             if not np.array_equal(t.alpha, self.tables[0].alpha):
-                raise ValueError(f"tables[{i}]: alpha knots differ from those of tables[0]; the tables "
-                                 "of one section must share their angles")
+                raise ValueError(
+                    f"tables[{i}]: alpha knots differ from those of tables[0]; the tables "
+                    "of one section must share their angles"
+                )
 
     def at(self, reynolds: float) -> tuple[Section, str]:
         """The section at ``reynolds`` and a label saying which tables made it."""
@@ -78,13 +81,23 @@ class ReynoldsSection:
         a, b = self.tables[k], self.tables[k + 1]
         mix = {key: (1.0 - w) * getattr(a, key) + w * getattr(b, key) for key in ("cl", "cd", "cm")}
         label = f"{self.labels[k]} x {1.0 - w:.4f} + {self.labels[k + 1]} x {w:.4f} (ln Re)"
-        s = Section(name=f"{self.name}@Re={r:.6g}", alpha=a.alpha, **mix,
-                    source=f"interpolated in ln(Re) at Re {r:.6g}: {label}")
+        s = Section(
+            name=f"{self.name}@Re={r:.6g}",
+            alpha=a.alpha,
+            **mix,
+            source=f"interpolated in ln(Re) at Re {r:.6g}: {label}",
+        )
         return s, label
 
 
-def panel_sections(sections: dict, names: Sequence[str], index: np.ndarray, chord: np.ndarray,
-                   velocity: float, kinematic_viscosity: float):
+def panel_sections(
+    sections: dict,
+    names: Sequence[str],
+    index: np.ndarray,
+    chord: np.ndarray,
+    velocity: float,
+    kinematic_viscosity: float,
+):
     """Per-panel sections when some are Reynolds-indexed; None when none is (nothing changes).
 
     Each panel of a `ReynoldsSection` takes it at its own ``Re = velocity chord / nu``.

@@ -17,8 +17,8 @@ files.  Importing this module loads numpy only; scipy is imported when a
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -35,12 +35,13 @@ GRID_STEP_DEG = 0.25
 TABLE_POINTS = 720
 TABLE_STEP = math.pi / TABLE_POINTS
 _TWO_PI = 2.0 * math.pi
-_PAD = 4                            # table points padded beyond +-pi for the periodic PCHIP
+_PAD = 4  # table points padded beyond +-pi for the periodic PCHIP
 
 
 # --------------------------------------------------------------------------------------------
 # Section
 # --------------------------------------------------------------------------------------------
+
 
 def _forward_stall(alpha: np.ndarray, cl: np.ndarray) -> tuple[float, float, float]:
     """Zero-lift, stall and deep-stall angles in the direction of increasing alpha [rad].
@@ -59,7 +60,7 @@ def _forward_stall(alpha: np.ndarray, cl: np.ndarray) -> tuple[float, float, flo
     alpha_l0 = float(a0[np.argmin(np.abs(a0))])
 
     # periodic neighbours: the row at +180 is the row at -180
-    prev = np.concatenate((cl[n - 2:n - 1], cl[:-1]))
+    prev = np.concatenate((cl[n - 2 : n - 1], cl[:-1]))
     nxt = np.concatenate((cl[1:], cl[1:2]))
     is_max = (cl >= prev) & (cl > nxt)
     is_min = (cl < prev) & (cl <= nxt)
@@ -153,13 +154,16 @@ class Section:
         if np.any(np.diff(alpha) <= 0.0):
             raise ValueError("alpha: knots must increase strictly")
         if alpha[0] != -math.pi or alpha[-1] != math.pi:
-            raise ValueError(f"alpha: table covers {math.degrees(alpha[0]):g}..{math.degrees(alpha[-1]):g} deg, "
-                             "needs exactly -180..180")
+            raise ValueError(
+                f"alpha: table covers {math.degrees(alpha[0]):g}..{math.degrees(alpha[-1]):g} deg, "
+                "needs exactly -180..180"
+            )
         for key in ("cl", "cd", "cm"):
             v = getattr(self, key)
             if v[0] != v[-1]:
-                raise ValueError(f"{key}: rows at -180 and 180 deg differ ({v[0]:g} vs {v[-1]:g}); "
-                                 "the table is periodic")
+                raise ValueError(
+                    f"{key}: rows at -180 and 180 deg differ ({v[0]:g} vs {v[-1]:g}); the table is periodic"
+                )
         alpha_l0, stall_pos, deep_pos = _forward_stall(alpha, self.cl)
         _, stall_neg, deep_neg = _forward_stall(-alpha[::-1], -self.cl[::-1])
         object.__setattr__(self, "alpha_zero_lift", alpha_l0)
@@ -189,12 +193,13 @@ class Section:
 # SectionSet: vectorised evaluation
 # --------------------------------------------------------------------------------------------
 
+
 def _periodic_pad(alpha: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Extend a periodic table by ``_PAD`` knots beyond each end."""
     n = alpha.size
     p = min(_PAD, n - 2)
-    xa = np.concatenate((alpha[n - 1 - p:n - 1] - _TWO_PI, alpha, alpha[1:p + 1] + _TWO_PI))
-    ya = np.concatenate((y[n - 1 - p:n - 1], y, y[1:p + 1]))
+    xa = np.concatenate((alpha[n - 1 - p : n - 1] - _TWO_PI, alpha, alpha[1 : p + 1] + _TWO_PI))
+    ya = np.concatenate((y[n - 1 - p : n - 1], y, y[1 : p + 1]))
     return xa, ya
 
 
@@ -229,8 +234,12 @@ def pchip(x: np.ndarray, y: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.n
     y0, y1, d0, d1 = y[k], y[k + 1], d[k], d[k + 1]
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
     value = h00 * y0 + h10 * hk * d0 + h01 * y1 + h11 * hk * d1
-    slope = ((6 * s**2 - 6 * s) * y0 + (3 * s**2 - 4 * s + 1) * hk * d0 + (-6 * s**2 + 6 * s) * y1
-             + (3 * s**2 - 2 * s) * hk * d1) / hk
+    slope = (
+        (6 * s**2 - 6 * s) * y0
+        + (3 * s**2 - 4 * s + 1) * hk * d0
+        + (-6 * s**2 + 6 * s) * y1
+        + (3 * s**2 - 2 * s) * hk * d1
+    ) / hk
     return value, slope
 
 
@@ -318,11 +327,18 @@ class SectionSet:
         # one gather-friendly row per interval: cl c0..c3, dcl/dalpha d0..d2 [1/rad],
         # cd c0..c3, cm c0..c3, shape (n_sections * 2N, 15)
         cl = self.coef_cl.reshape(-1, 4)
-        self.rows = np.ascontiguousarray(np.concatenate(
-            (cl, cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / TABLE_STEP,
-             self.coef_cd.reshape(-1, 4), self.coef_cm.reshape(-1, 4)), axis=1))
-        for key in ("alpha_zero_lift", "alpha_stall_pos", "alpha_stall_neg", "alpha_deep_pos",
-                    "alpha_deep_neg"):
+        self.rows = np.ascontiguousarray(
+            np.concatenate(
+                (
+                    cl,
+                    cl[:, 1:] * np.array([1.0, 2.0, 3.0]) / TABLE_STEP,
+                    self.coef_cd.reshape(-1, 4),
+                    self.coef_cm.reshape(-1, 4),
+                ),
+                axis=1,
+            )
+        )
+        for key in ("alpha_zero_lift", "alpha_stall_pos", "alpha_stall_neg", "alpha_deep_pos", "alpha_deep_neg"):
             setattr(self, key, np.array([getattr(s, key) for s in self.sections]))
 
     def __len__(self) -> int:
@@ -398,4 +414,4 @@ class SectionSet:
         s = u - j
         neg = r < 0.0
         row = index.astype(np.intp) * (2 * TABLE_POINTS) + neg * TABLE_POINTS + j.astype(np.intp)
-        return self.rows[row], s, neg, finite                  # rows: (..., 15)
+        return self.rows[row], s, neg, finite  # rows: (..., 15)

@@ -110,11 +110,11 @@ def wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles, chu
     singles = np.asarray(singles, dtype=int)
     total = np.zeros((C, P, 3))
     for k0 in range(0, K, chunk_rows):
-        sub = corners[:, k0:k0 + chunk_rows]
+        sub = corners[:, k0 : k0 + chunk_rows]
         r = sub.shape[1]
         rc = np.broadcast_to(core, (r, n)).reshape(r * n)
         v = ring_velocity(points, sub.reshape(C, r * n, 4, 3), rc).reshape(C, P, r, n, 3)
-        w = v * strength[:, None, k0:k0 + chunk_rows, :, None]
+        w = v * strength[:, None, k0 : k0 + chunk_rows, :, None]
         per_row = mirror_sum(w, 3, pairs, singles)
         for i in range(r):
             total = total + per_row[:, :, i]
@@ -181,8 +181,7 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles) -> np.nda
     f = mod.wake_velocity_sum
     corners = _f64(corners)
     core = _f64(np.broadcast_to(np.asarray(core, float), corners.shape[2:3]))
-    return f(_f64(points), corners, _f64(strength), core, _i64(np.asarray(pairs).reshape(-1, 2)),
-             _i64(singles))
+    return f(_f64(points), corners, _f64(strength), core, _i64(np.asarray(pairs).reshape(-1, 2)), _i64(singles))
 
 
 def warm_up() -> float:
@@ -208,22 +207,31 @@ def section_evaluate(sections, index, alpha):
     alpha = np.asarray(alpha, dtype=float)
     if mod is None:
         return sections.evaluate(index, alpha)
-    from tunnel.sections.tables import TABLE_STEP, TABLE_POINTS
+    from tunnel.sections.tables import TABLE_POINTS, TABLE_STEP
 
     index = np.asarray(index)
-    if (alpha.ndim == 2 and index.ndim == 1 and index.dtype == np.int64 and alpha.shape[1] == index.shape[0]
-            and alpha.flags.c_contiguous and len(sections) and index.size
-            and 0 <= index.min() and index.max() < len(sections)):
+    if (
+        alpha.ndim == 2
+        and index.ndim == 1
+        and index.dtype == np.int64
+        and alpha.shape[1] == index.shape[0]
+        and alpha.flags.c_contiguous
+        and len(sections)
+        and index.size
+        and 0 <= index.min()
+        and index.max() < len(sections)
+    ):
         # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
         out = mod.section_eval_panels(sections.rows, TABLE_POINTS, TABLE_STEP, index, alpha)
         if out[4]:
             return out[:4]
-        return sections.evaluate(index, alpha)       # non-finite angles: NaN where they are
+        return sections.evaluate(index, alpha)  # non-finite angles: NaN where they are
     if not np.all(np.isfinite(alpha)):
         return sections.evaluate(index, alpha)
     a, i = np.broadcast_arrays(alpha, index)
-    out = mod.section_eval(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
-                           np.array(a, dtype=float).ravel())
+    out = mod.section_eval(
+        sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(), np.array(a, dtype=float).ravel()
+    )
     return tuple(x.reshape(a.shape) for x in out)
 
 
@@ -239,13 +247,27 @@ def kirchhoff_static(sections, alpha_0, cl_alpha, attached_tol, index, alpha):
     index = np.asarray(index)
     alpha = np.asarray(alpha, dtype=float)
     a, i = np.broadcast_arrays(alpha, index)
-    if (not a.ndim or not a.size or i.dtype.kind not in "iu" or i.min() < 0 or i.max() >= len(sections)
-            or not np.all(np.isfinite(a))):
+    if (
+        not a.ndim
+        or not a.size
+        or i.dtype.kind not in "iu"
+        or i.min() < 0
+        or i.max() >= len(sections)
+        or not np.all(np.isfinite(a))
+    ):
         return None
-    from tunnel.sections.tables import TABLE_STEP, TABLE_POINTS
+    from tunnel.sections.tables import TABLE_POINTS, TABLE_STEP
 
-    out = mod.kirchhoff_static(sections.rows, TABLE_POINTS, TABLE_STEP, np.array(i, dtype=np.int64).ravel(),
-                               np.array(a, dtype=float).ravel(), alpha_0, cl_alpha, attached_tol)
+    out = mod.kirchhoff_static(
+        sections.rows,
+        TABLE_POINTS,
+        TABLE_STEP,
+        np.array(i, dtype=np.int64).ravel(),
+        np.array(a, dtype=float).ravel(),
+        alpha_0,
+        cl_alpha,
+        attached_tol,
+    )
     return tuple(x.reshape(a.shape) for x in out)
 
 
@@ -256,14 +278,14 @@ def cached() -> bool:
     import glob
 
     if compiled() is None:
-        return True                        # numpy path: nothing to compile
-    from tunnel.aero.kernels import _compiled_step as step
-
+        return True  # numpy path: nothing to compile
     import numba
+
+    from tunnel.aero.kernels import _compiled_step as step
 
     source = Path(step.__file__)
     where = []
-    if numba.config.CACHE_DIR:             # `tunnel.aero.kernels._compiled` names it by the kernel sources, or the user's own
+    if numba.config.CACHE_DIR:  # `tunnel.aero.kernels._compiled` names it by the kernel sources, or the user's own
         where.append(os.path.join(numba.config.CACHE_DIR, "**"))
     where.append(str(source.parent / "__pycache__"))
     where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))

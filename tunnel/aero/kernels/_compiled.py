@@ -51,10 +51,35 @@ def _cache_dir(here: Path | None = None) -> str:
     return str(here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}")
 
 
-if not os.environ.get("NUMBA_CACHE_DIR"):          # a user's own choice stands
+if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
     numba.config.CACHE_DIR = _cache_dir()
 
-from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum  # noqa: E402,F401
-from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at  # noqa: E402,F401
-from tunnel.aero.kernels._compiled_step import (fused_step_parallel, fused_step_serial, kirchhoff_static,  # noqa: E402,F401
-                                   rotate_back, section_eval, section_eval_panels, step_geometry)
+from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
+from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at
+from tunnel.aero.kernels._compiled_step import (
+    fused_step_parallel,
+    fused_step_serial,
+    kirchhoff_static,
+    rotate_back,
+    section_eval,
+    section_eval_panels,
+    step_geometry,
+)
+
+#: The kernels the package calls (`tunnel.aero.kernels`, `tunnel.aero.step`, ...), from their modules.
+__all__ = [
+    "fused_step_parallel",
+    "fused_step_serial",
+    "kirchhoff_static",
+    "newton_batch",
+    "newton_batch_serial",
+    "newton_case",
+    "ring_field",
+    "rotate_back",
+    "section_at",
+    "section_eval",
+    "section_eval_panels",
+    "segment",
+    "step_geometry",
+    "wake_velocity_sum",
+]

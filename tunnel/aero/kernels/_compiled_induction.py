@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import numba
+import numpy as np
 from numba import njit, prange
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
@@ -102,7 +102,7 @@ def wake_velocity_sum(points, corners, strength, core, pairs, singles):
     n_pairs = pairs.shape[0]
     m = singles.shape[0]
     out = np.empty((C, P, 3))
-    for cp in prange(C * P):        # every (case, point) owns its sums: deterministic
+    for cp in prange(C * P):  # every (case, point) owns its sums: deterministic
         ci = cp // P
         pi = cp - ci * P
         w = np.empty((n, 3))

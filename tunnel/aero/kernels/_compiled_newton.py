@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import numba
+import numpy as np
 from numba import njit, prange
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
@@ -95,8 +95,34 @@ def _wrap(a):
 
 
 @njit(cache=True)
-def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-              f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc):
+def _residual(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    f,
+    V,
+    uc,
+    un,
+    vn,
+    cl,
+    dcl,
+    gamma,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     n = g.shape[0]
     for j in range(n):
         gamma[j] = g[j] * scale[j]
@@ -130,8 +156,7 @@ def _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, p
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
-                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i]))
-                                 - math.atan2(un[i], uc[i]))
+                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]))
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -150,8 +175,7 @@ def _influence_dots(A, cdir, nrm, ac, an):
 
 
 @njit(cache=True)
-def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
-              h):
+def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h):
     n = uc.shape[0]
     for i in range(n):
         for j in range(n):
@@ -189,32 +213,93 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
 
 
 @njit(cache=True)
-def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, V, cl, dcl, gamma, kreg, reg, nbr, nbc):
+def newton_case(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    V,
+    cl,
+    dcl,
+    gamma,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
     control points); only the first n are read."""
     n = g.shape[0]
     f = np.empty(2 * n)
-    uc = np.empty(n); un = np.empty(n); vn = np.empty(n)
-    res = _residual(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    f, V, uc, un, vn, cl, dcl, gamma, kreg, reg, nbr, nbc)
+    uc = np.empty(n)
+    un = np.empty(n)
+    vn = np.empty(n)
+    res = _residual(
+        g,
+        alpha,
+        vfix,
+        A,
+        cdir,
+        nrm,
+        sec,
+        rows,
+        n_half,
+        h,
+        scale,
+        vref,
+        pairs,
+        singles,
+        f,
+        V,
+        uc,
+        un,
+        vn,
+        cl,
+        dcl,
+        gamma,
+        kreg,
+        reg,
+        nbr,
+        nbc,
+    )
     if res <= tol:
         return res, 0, False
-    ac = np.empty((n, n)); an = np.empty((n, n))
+    ac = np.empty((n, n))
+    an = np.empty((n, n))
     _influence_dots(A, cdir, nrm, ac, an)
     J = np.empty((2 * n, 2 * n))
-    gt = np.empty(n); at = np.empty(n); ft = np.empty(2 * n)
-    Vt = np.empty((n, 3)); uct = np.empty(n); unt = np.empty(n); vnt = np.empty(n)
-    clt = np.empty(n); dclt = np.empty(n); gamt = np.empty(n)
+    gt = np.empty(n)
+    at = np.empty(n)
+    ft = np.empty(2 * n)
+    Vt = np.empty((n, 3))
+    uct = np.empty(n)
+    unt = np.empty(n)
+    vnt = np.empty(n)
+    clt = np.empty(n)
+    dclt = np.empty(n)
+    gamt = np.empty(n)
     its = 0
     mus = np.array([1e-6, 1e-4, 1e-2, 1e-1, 1.0, 10.0, 100.0])
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half,
-                  h)
+        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h)
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
@@ -225,8 +310,34 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
             for j in range(n):
                 gt[j] = g[j] + lam * step[j]
                 at[j] = alpha[j] + lam * step[n + j]
-            nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                             ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
+            nres = _residual(
+                gt,
+                at,
+                vfix,
+                A,
+                cdir,
+                nrm,
+                sec,
+                rows,
+                n_half,
+                h,
+                scale,
+                vref,
+                pairs,
+                singles,
+                ft,
+                Vt,
+                uct,
+                unt,
+                vnt,
+                clt,
+                dclt,
+                gamt,
+                kreg,
+                reg,
+                nbr,
+                nbc,
+            )
             if nres < res or nres <= tol:
                 accepted = True
                 break
@@ -246,51 +357,262 @@ def newton_case(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref,
                 for j in range(n):
                     gt[j] = g[j] + st[j]
                     at[j] = alpha[j] + st[n + j]
-                nres = _residual(gt, at, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs,
-                                 singles, ft, Vt, uct, unt, vnt, clt, dclt, gamt, kreg, reg, nbr, nbc)
+                nres = _residual(
+                    gt,
+                    at,
+                    vfix,
+                    A,
+                    cdir,
+                    nrm,
+                    sec,
+                    rows,
+                    n_half,
+                    h,
+                    scale,
+                    vref,
+                    pairs,
+                    singles,
+                    ft,
+                    Vt,
+                    uct,
+                    unt,
+                    vnt,
+                    clt,
+                    dclt,
+                    gamt,
+                    kreg,
+                    reg,
+                    nbr,
+                    nbc,
+                )
                 if nres < res:
                     accepted = True
                     break
         its += 1
         if not accepted:
             return res, its, True
-        g[:] = gt; alpha[:] = at; f[:] = ft; V[:, :] = Vt
-        uc[:] = uct; un[:] = unt; vn[:] = vnt; cl[:] = clt; dcl[:] = dclt; gamma[:] = gamt
+        g[:] = gt
+        alpha[:] = at
+        f[:] = ft
+        V[:, :] = Vt
+        uc[:] = uct
+        un[:] = unt
+        vn[:] = vnt
+        cl[:] = clt
+        dcl[:] = dclt
+        gamma[:] = gamt
         res = nres
     return res, its, False
 
 
 @njit(cache=True)
-def _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
+def _newton_one(
+    c,
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    active,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    stuck,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     if not active[c]:
         return
-    r, it, st = newton_case(g[c], alpha[c], vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
-                             kreg, reg, nbr, nbc)
+    r, it, st = newton_case(
+        g[c],
+        alpha[c],
+        vfix[c],
+        A[c],
+        cdir,
+        nrm,
+        sec,
+        rows,
+        n_half,
+        h,
+        scale[c],
+        vref[c],
+        pairs,
+        singles,
+        B,
+        Binv,
+        tol,
+        budget,
+        V[c],
+        cl[c],
+        dcl[c],
+        gamma[c],
+        kreg,
+        reg,
+        nbr,
+        nbc,
+    )
     res[c] = r
     iterations[c] += it
     stuck[c] = st
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def newton_batch(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                 B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc):
+def newton_batch(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    active,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    stuck,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
     Cases run in parallel; each writes only its own rows, so the result does not
     depend on the number of threads or their scheduling."""
     for c in prange(g.shape[0]):
-        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)
+        _newton_one(
+            c,
+            g,
+            alpha,
+            vfix,
+            A,
+            cdir,
+            nrm,
+            sec,
+            rows,
+            n_half,
+            h,
+            scale,
+            vref,
+            pairs,
+            singles,
+            B,
+            Binv,
+            tol,
+            budget,
+            active,
+            V,
+            cl,
+            dcl,
+            gamma,
+            res,
+            iterations,
+            stuck,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+        )
 
 
 @njit(cache=True, nogil=True)
-def newton_batch_serial(g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                        B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr,
-                        nbc):
+def newton_batch_serial(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    active,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    stuck,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
     for c in range(g.shape[0]):
-        _newton_one(c, g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-                    B, Binv, tol, budget, active, V, cl, dcl, gamma, res, iterations, stuck, kreg, reg, nbr, nbc)
+        _newton_one(
+            c,
+            g,
+            alpha,
+            vfix,
+            A,
+            cdir,
+            nrm,
+            sec,
+            rows,
+            n_half,
+            h,
+            scale,
+            vref,
+            pairs,
+            singles,
+            B,
+            Binv,
+            tol,
+            budget,
+            active,
+            V,
+            cl,
+            dcl,
+            gamma,
+            res,
+            iterations,
+            stuck,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+        )

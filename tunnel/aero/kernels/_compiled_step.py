@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import numba
+import numpy as np
 from numba import njit, prange
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
@@ -185,8 +185,7 @@ _W = 16
 
 
 @njit(cache=True, error_model="numpy")
-def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure, points_in, kin, shed, lines,
-                L, nb):
+def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure, points_in, kin, shed, lines, L, nb):
     """Points, kinematic velocities, shedding line and the L lines of case c.
 
     ``lines`` is flat: line l, block k, component m (ends a then b, x y z), panel
@@ -201,12 +200,13 @@ def _step_setup(c, R, X, v, w, speed, pts, te, a, b, h, nodes, far_len, closure,
         blk = j // _W
         jj = j - blk * _W
         for i in range(3):
-            o = ((c * L * nb + blk) * 6 + i) * _W + jj          # line 0, end a, component i
+            o = ((c * L * nb + blk) * 6 + i) * _W + jj  # line 0, end a, component i
             lines[o] = X[c, i] + (r[i, 0] * a[j, 0] + r[i, 1] * a[j, 1] + r[i, 2] * a[j, 2])
             lines[o + 3 * _W] = X[c, i] + (r[i, 0] * b[j, 0] + r[i, 1] * b[j, 1] + r[i, 2] * b[j, 2])
             for s in range(2):
-                lines[o + nb * 6 * _W + 3 * s * _W] = X[c, i] + (r[i, 0] * te[j, s, 0] + r[i, 1] * te[j, s, 1]
-                                                                 + r[i, 2] * te[j, s, 2])
+                lines[o + nb * 6 * _W + 3 * s * _W] = X[c, i] + (
+                    r[i, 0] * te[j, s, 0] + r[i, 1] * te[j, s, 1] + r[i, 2] * te[j, s, 2]
+                )
                 lines[o + 2 * nb * 6 * _W + 3 * s * _W] = shed[c, j, s, i]
                 for k in range(K):
                     lines[o + (3 + k) * nb * 6 * _W + 3 * s * _W] = nodes[c, k, j, s, i]
@@ -290,14 +290,39 @@ def _ring_row(px, py, pz, lines, lo, nb, core, fr, rr, ring):
             rc = core[blk * _W + jj]
             rc2 = rc * rc
             ax, ay, az, uax, uay, uaz, bx, by, bz, ubx, uby, ubz, sx, sy, sz = _line_corners(
-                px, py, pz, lines, li, ci, jj, rc2, rr)
+                px, py, pz, lines, li, ci, jj, rc2, rr
+            )
             # v12: front b -> rear b; v30: rear a -> front a; v23 = -(rear a -> b)
-            x12, y12, z12 = segment(fr[ci + 6 * _W + jj], fr[ci + 7 * _W + jj], fr[ci + 8 * _W + jj],
-                                     fr[ci + 9 * _W + jj], fr[ci + 10 * _W + jj], fr[ci + 11 * _W + jj],
-                                     bx, by, bz, ubx, uby, ubz, rc2)
-            x30, y30, z30 = segment(ax, ay, az, uax, uay, uaz,
-                                     fr[ci + jj], fr[ci + _W + jj], fr[ci + 2 * _W + jj],
-                                     fr[ci + 3 * _W + jj], fr[ci + 4 * _W + jj], fr[ci + 5 * _W + jj], rc2)
+            x12, y12, z12 = segment(
+                fr[ci + 6 * _W + jj],
+                fr[ci + 7 * _W + jj],
+                fr[ci + 8 * _W + jj],
+                fr[ci + 9 * _W + jj],
+                fr[ci + 10 * _W + jj],
+                fr[ci + 11 * _W + jj],
+                bx,
+                by,
+                bz,
+                ubx,
+                uby,
+                ubz,
+                rc2,
+            )
+            x30, y30, z30 = segment(
+                ax,
+                ay,
+                az,
+                uax,
+                uay,
+                uaz,
+                fr[ci + jj],
+                fr[ci + _W + jj],
+                fr[ci + 2 * _W + jj],
+                fr[ci + 3 * _W + jj],
+                fr[ci + 4 * _W + jj],
+                fr[ci + 5 * _W + jj],
+                rc2,
+            )
             ring[ri + jj] = (fr[ci + 12 * _W + jj] + (-sx)) + (x12 + x30)
             ring[ri + _W + jj] = (fr[ci + 13 * _W + jj] + (-sy)) + (y12 + y30)
             ring[ri + 2 * _W + jj] = (fr[ci + 14 * _W + jj] + (-sz)) + (z12 + z30)
@@ -310,8 +335,28 @@ def _point_scratch(nb):
 
 
 @njit(cache=True)
-def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core, pairs, singles, A_body,
-                v_fixed, cd0, cd1, ring, acc):
+def _step_point(
+    c,
+    i,
+    R,
+    points_in,
+    kin,
+    lines,
+    L,
+    nb,
+    n,
+    strength,
+    steady,
+    core,
+    pairs,
+    singles,
+    A_body,
+    v_fixed,
+    cd0,
+    cd1,
+    ring,
+    acc,
+):
     """Bound-ring field (and on a steady step the unit wake rings) and known-wake
     velocity at point i of case c, rotated to body axes (scratch from `_point_scratch`;
     ``core`` padded to nb W panels)."""
@@ -391,17 +436,75 @@ def _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, core
 
 
 @njit(cache=True)
-def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                 B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck, kreg, reg, nbr, nbc):
+def _step_newton(
+    c,
+    ag,
+    gg,
+    chord,
+    vref,
+    A_body,
+    v_fixed,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    g,
+    alpha,
+    V,
+    cl,
+    dcl,
+    gamma,
+    scale,
+    res,
+    iterations,
+    stuck,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
     for j in range(n):
         scale[c, j] = (0.5 * chord[j]) * vref[c]
         g[c, j] = gg[c, j] / scale[c, j]
         alpha[c, j] = ag[c, j]
-    r, it, st = newton_case(g[c], alpha[c], v_fixed[c], A_body[c], cdir, nrm, sec, rows, n_half, h, scale[c],
-                             vref[c], pairs, singles, B, Binv, tol, budget, V[c], cl[c], dcl[c], gamma[c],
-                             kreg, reg, nbr, nbc)
+    r, it, st = newton_case(
+        g[c],
+        alpha[c],
+        v_fixed[c],
+        A_body[c],
+        cdir,
+        nrm,
+        sec,
+        rows,
+        n_half,
+        h,
+        scale[c],
+        vref[c],
+        pairs,
+        singles,
+        B,
+        Binv,
+        tol,
+        budget,
+        V[c],
+        cl[c],
+        dcl[c],
+        gamma[c],
+        kreg,
+        reg,
+        nbr,
+        nbc,
+    )
     res[c] = r
     iterations[c] = it
     stuck[c] = st
@@ -411,49 +514,188 @@ def _step_newton(c, ag, gg, chord, vref, A_body, v_fixed, cdir, nrm, sec, rows, 
 def _step_arrays(C, P, n, K, closure):
     L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
-    return (np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, n, 2, 3)), np.zeros(C * L * nb * 6 * _W),
-            np.empty((C, P, n, 3)), np.empty((C, P, 3)),
-            np.empty((C, n)), np.empty((C, n)), np.empty((C, n, 3)), np.empty((C, n)), np.empty((C, n)),
-            np.empty((C, n)), np.empty((C, n)), np.empty(C), np.zeros(C, dtype=np.int64),
-            np.zeros(C, dtype=np.bool_))
+    return (
+        np.empty((C, P, 3)),
+        np.empty((C, P, 3)),
+        np.empty((C, n, 2, 3)),
+        np.zeros(C * L * nb * 6 * _W),
+        np.empty((C, P, n, 3)),
+        np.empty((C, P, 3)),
+        np.empty((C, n)),
+        np.empty((C, n)),
+        np.empty((C, n, 3)),
+        np.empty((C, n)),
+        np.empty((C, n)),
+        np.empty((C, n)),
+        np.empty((C, n)),
+        np.empty(C),
+        np.zeros(C, dtype=np.int64),
+        np.zeros(C, dtype=np.bool_),
+    )
 
 
 @njit(cache=True, nogil=True)
-def fused_step_serial(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                      singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, reg, nbr, nbc):
+def fused_step_serial(
+    R,
+    X,
+    v,
+    w,
+    speed,
+    pts,
+    te,
+    a,
+    b,
+    dt,
+    nodes,
+    strength,
+    closure,
+    far_len,
+    core,
+    pairs,
+    singles,
+    steady,
+    ag,
+    gg,
+    chord,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    B,
+    Binv,
+    tol,
+    budget,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """One step of every case (see the section comment); returns
     kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
     Newton state g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck."""
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
-    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
-     stuck) = _step_arrays(C, P, n, K, closure)
+    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck) = _step_arrays(
+        C, P, n, K, closure
+    )
     L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
     corep[:n] = core
     for c in range(C):
-        _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                    shed, lines, L, nb)
+        _step_setup(
+            c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin, shed, lines, L, nb
+        )
     cd0, cd1, ring, acc = _point_scratch(nb)
     for c in range(C):
         for i in range(P):
-            _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles, A_body,
-                        v_fixed, cd0, cd1, ring, acc)
-        _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs, singles,
-                     B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg, reg, nbr, nbc)
+            _step_point(
+                c,
+                i,
+                R,
+                points_in,
+                kin,
+                lines,
+                L,
+                nb,
+                n,
+                strength,
+                steady,
+                corep,
+                pairs,
+                singles,
+                A_body,
+                v_fixed,
+                cd0,
+                cd1,
+                ring,
+                acc,
+            )
+        _step_newton(
+            c,
+            ag,
+            gg,
+            chord,
+            speed,
+            A_body,
+            v_fixed,
+            cdir,
+            nrm,
+            sec,
+            rows,
+            n_half,
+            h,
+            pairs,
+            singles,
+            B,
+            Binv,
+            tol,
+            budget,
+            g,
+            alpha,
+            V,
+            cl,
+            dcl,
+            gamma,
+            scale,
+            res,
+            its,
+            stuck,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+        )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, closure, far_len, core, pairs,
-                        singles, steady, ag, gg, chord, cdir, nrm, sec, rows, n_half, h, B, Binv, tol, budget, kreg, reg, nbr, nbc):
+def fused_step_parallel(
+    R,
+    X,
+    v,
+    w,
+    speed,
+    pts,
+    te,
+    a,
+    b,
+    dt,
+    nodes,
+    strength,
+    closure,
+    far_len,
+    core,
+    pairs,
+    singles,
+    steady,
+    ag,
+    gg,
+    chord,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    B,
+    Binv,
+    tol,
+    budget,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
     (even ones, then odd ones, so that the two halves of the range carry alike
     Newton work); with one, its points, then its Newton pass.  Every point and
     every case writes only its own rows (the same results)."""
     C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
-    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its,
-     stuck) = _step_arrays(C, P, n, K, closure)
+    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck) = _step_arrays(
+        C, P, n, K, closure
+    )
     L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
@@ -462,30 +704,174 @@ def fused_step_parallel(R, X, v, w, speed, pts, te, a, b, dt, nodes, strength, c
     if C > 1:
         for t in prange(C):
             c = 2 * t if t < half else 2 * (t - half) + 1
-            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                        shed, lines, L, nb)
+            _step_setup(
+                c,
+                R,
+                X,
+                v,
+                w,
+                speed,
+                pts,
+                te,
+                a,
+                b,
+                0.5 * dt,
+                nodes,
+                far_len,
+                closure,
+                points_in,
+                kin,
+                shed,
+                lines,
+                L,
+                nb,
+            )
             cd0, cd1, ring, acc = _point_scratch(nb)
             for i in range(P):
-                _step_point(c, i, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs, singles,
-                            A_body, v_fixed, cd0, cd1, ring, acc)
-            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
-                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
-                         reg, nbr, nbc)
+                _step_point(
+                    c,
+                    i,
+                    R,
+                    points_in,
+                    kin,
+                    lines,
+                    L,
+                    nb,
+                    n,
+                    strength,
+                    steady,
+                    corep,
+                    pairs,
+                    singles,
+                    A_body,
+                    v_fixed,
+                    cd0,
+                    cd1,
+                    ring,
+                    acc,
+                )
+            _step_newton(
+                c,
+                ag,
+                gg,
+                chord,
+                speed,
+                A_body,
+                v_fixed,
+                cdir,
+                nrm,
+                sec,
+                rows,
+                n_half,
+                h,
+                pairs,
+                singles,
+                B,
+                Binv,
+                tol,
+                budget,
+                g,
+                alpha,
+                V,
+                cl,
+                dcl,
+                gamma,
+                scale,
+                res,
+                its,
+                stuck,
+                kreg,
+                reg,
+                nbr,
+                nbc,
+            )
     else:
         for c in range(C):
-            _step_setup(c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin,
-                        shed, lines, L, nb)
+            _step_setup(
+                c,
+                R,
+                X,
+                v,
+                w,
+                speed,
+                pts,
+                te,
+                a,
+                b,
+                0.5 * dt,
+                nodes,
+                far_len,
+                closure,
+                points_in,
+                kin,
+                shed,
+                lines,
+                L,
+                nb,
+            )
         chunk = 8
         for t in prange((C * P + chunk - 1) // chunk):
             cd0, cd1, ring, acc = _point_scratch(nb)
             for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
                 c = cp // P
-                _step_point(c, cp - c * P, R, points_in, kin, lines, L, nb, n, strength, steady, corep, pairs,
-                            singles, A_body, v_fixed, cd0, cd1, ring, acc)
+                _step_point(
+                    c,
+                    cp - c * P,
+                    R,
+                    points_in,
+                    kin,
+                    lines,
+                    L,
+                    nb,
+                    n,
+                    strength,
+                    steady,
+                    corep,
+                    pairs,
+                    singles,
+                    A_body,
+                    v_fixed,
+                    cd0,
+                    cd1,
+                    ring,
+                    acc,
+                )
         for c in range(C):
-            _step_newton(c, ag, gg, chord, speed, A_body, v_fixed, cdir, nrm, sec, rows, n_half, h, pairs,
-                         singles, B, Binv, tol, budget, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck, kreg,
-                         reg, nbr, nbc)
+            _step_newton(
+                c,
+                ag,
+                gg,
+                chord,
+                speed,
+                A_body,
+                v_fixed,
+                cdir,
+                nrm,
+                sec,
+                rows,
+                n_half,
+                h,
+                pairs,
+                singles,
+                B,
+                Binv,
+                tol,
+                budget,
+                g,
+                alpha,
+                V,
+                cl,
+                dcl,
+                gamma,
+                scale,
+                res,
+                its,
+                stuck,
+                kreg,
+                reg,
+                nbr,
+                nbc,
+            )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 

@@ -27,12 +27,25 @@ table is `tunnel.plots.sections.plot_section_table`.
 Angles are degrees here.
 """
 
-from tunnel.sections.builder.airfoil import (AIRFOIL_ALPHA_DEG, AIRFOIL_MIN_CONFIDENCE, AIRFOIL_POST_STALL_DEG,
-                                            airfoil_coordinates, attached_range, build_from_airfoil, cap_stall,
-                                            neuralfoil_polar)
+from tunnel.sections.builder.airfoil import (
+    AIRFOIL_ALPHA_DEG,
+    AIRFOIL_MIN_CONFIDENCE,
+    AIRFOIL_POST_STALL_DEG,
+    airfoil_coordinates,
+    attached_range,
+    build_from_airfoil,
+    cap_stall,
+    neuralfoil_polar,
+)
 from tunnel.sections.builder.polar import POLAR_BLEND_DEG, PolarSide, build_from_polar
-from tunnel.sections.builder.post_stall import (SHELDAHL_ALPHA_DEG, SHELDAHL_CD, SHELDAHL_CL, viterna_cd_max,
-                                               viterna_corrigan, viterna_zero_slope_cl)
+from tunnel.sections.builder.post_stall import (
+    SHELDAHL_ALPHA_DEG,
+    SHELDAHL_CD,
+    SHELDAHL_CL,
+    viterna_cd_max,
+    viterna_corrigan,
+    viterna_zero_slope_cl,
+)
 from tunnel.sections.builder.summary import build_section_table
 from tunnel.sections.builder.table import SectionTable
 

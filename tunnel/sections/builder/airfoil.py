@@ -5,15 +5,23 @@ measurement says so (`cap_stall`), extended by `build_from_polar`.  Angles in de
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from tunnel.sections.builder.polar import POLAR_BLEND_DEG, build_from_polar
 from tunnel.sections.builder.table import SectionTable
 
-__all__ = ["AIRFOIL_ALPHA_DEG", "AIRFOIL_MIN_CONFIDENCE", "AIRFOIL_POST_STALL_DEG", "airfoil_coordinates",
-           "neuralfoil_polar", "attached_range", "cap_stall", "build_from_airfoil"]
+__all__ = [
+    "AIRFOIL_ALPHA_DEG",
+    "AIRFOIL_MIN_CONFIDENCE",
+    "AIRFOIL_POST_STALL_DEG",
+    "airfoil_coordinates",
+    "neuralfoil_polar",
+    "attached_range",
+    "cap_stall",
+    "build_from_airfoil",
+]
 
 #: NeuralFoil's evaluation grid [deg] and the confidence below which its points are not used.
 AIRFOIL_ALPHA_DEG = np.arange(-25.0, 25.01, 0.5)
@@ -53,7 +61,7 @@ def airfoil_coordinates(airfoil: str) -> tuple[np.ndarray, str]:
     short = short[4:] if short.startswith("naca") else short
     names = ["naca" + digits if digits.isdigit() else key, "n" + digits, key, "n" + short, "naca" + short]
     tried = []
-    for i, name in enumerate(dict.fromkeys(names)):
+    for name in dict.fromkeys(names):
         tried.append(name)
         db = Path(asb.__file__).parent / "geometry" / "airfoil" / "airfoil_database" / f"{name}.dat"
         title = db.read_text(errors="replace").splitlines()[0].strip() if db.is_file() else ""
@@ -68,28 +76,51 @@ def airfoil_coordinates(airfoil: str) -> tuple[np.ndarray, str]:
             else:
                 where = f"AeroSandbox {asb.__version__} generated NACA coordinates for {name!r}"
             return np.asarray(af.coordinates, dtype=float), where
-    raise ValueError(f"airfoil: {airfoil!r} not found (tried {', '.join(tried)} in AeroSandbox's "
-                     "database and NACA generator); give a .dat coordinate file instead")
+    raise ValueError(
+        f"airfoil: {airfoil!r} not found (tried {', '.join(tried)} in AeroSandbox's "
+        "database and NACA generator); give a .dat coordinate file instead"
+    )
 
 
-def neuralfoil_polar(coordinates: np.ndarray, reynolds: float, *, n_crit: float = 9.0,
-                     xtr_upper: float = 1.0, xtr_lower: float = 1.0, model_size: str = "xlarge",
-                     alpha_deg: np.ndarray = AIRFOIL_ALPHA_DEG) -> dict:
+def neuralfoil_polar(
+    coordinates: np.ndarray,
+    reynolds: float,
+    *,
+    n_crit: float = 9.0,
+    xtr_upper: float = 1.0,
+    xtr_lower: float = 1.0,
+    model_size: str = "xlarge",
+    alpha_deg: np.ndarray = AIRFOIL_ALPHA_DEG,
+) -> dict:
     """NeuralFoil's cl, cd, cm (c/4) and analysis confidence at ``alpha_deg`` [deg]."""
     import neuralfoil as nf
 
     if not reynolds > 0:
         raise ValueError(f"reynolds: must be > 0 (got {reynolds})")
-    r = nf.get_aero_from_coordinates(np.asarray(coordinates, dtype=float), alpha=np.asarray(alpha_deg, float),
-                                     Re=float(reynolds), n_crit=float(n_crit), xtr_upper=float(xtr_upper),
-                                     xtr_lower=float(xtr_lower), model_size=model_size)
-    return {"alpha_deg": np.asarray(alpha_deg, float), "cl": np.asarray(r["CL"], float),
-            "cd": np.asarray(r["CD"], float), "cm": np.asarray(r["CM"], float),
-            "confidence": np.asarray(r["analysis_confidence"], float), "version": nf.__version__}
+    r = nf.get_aero_from_coordinates(
+        np.asarray(coordinates, dtype=float),
+        alpha=np.asarray(alpha_deg, float),
+        Re=float(reynolds),
+        n_crit=float(n_crit),
+        xtr_upper=float(xtr_upper),
+        xtr_lower=float(xtr_lower),
+        model_size=model_size,
+    )
+    return {
+        "alpha_deg": np.asarray(alpha_deg, float),
+        "cl": np.asarray(r["CL"], float),
+        "cd": np.asarray(r["CD"], float),
+        "cm": np.asarray(r["CM"], float),
+        "confidence": np.asarray(r["analysis_confidence"], float),
+        "version": nf.__version__,
+    }
 
 
-def attached_range(polar: Mapping[str, np.ndarray], post_stall_deg: float = AIRFOIL_POST_STALL_DEG,
-                   min_confidence: float = AIRFOIL_MIN_CONFIDENCE) -> np.ndarray:
+def attached_range(
+    polar: Mapping[str, np.ndarray],
+    post_stall_deg: float = AIRFOIL_POST_STALL_DEG,
+    min_confidence: float = AIRFOIL_MIN_CONFIDENCE,
+) -> np.ndarray:
     """Boolean mask of the polar points kept: the contiguous run around zero incidence where the
     confidence is at least ``min_confidence``, cut ``post_stall_deg`` beyond each cl extreme."""
     a, cl, conf = (np.asarray(polar[k], float) for k in ("alpha_deg", "cl", "confidence"))
@@ -103,15 +134,16 @@ def attached_range(polar: Mapping[str, np.ndarray], post_stall_deg: float = AIRF
     while hi < a.size - 1 and conf[hi + 1] >= min_confidence:
         hi += 1
     keep = np.zeros(a.size, bool)
-    keep[lo:hi + 1] = True
-    i_max = lo + int(np.argmax(cl[lo:hi + 1]))
-    i_min = lo + int(np.argmin(cl[lo:hi + 1]))
+    keep[lo : hi + 1] = True
+    i_max = lo + int(np.argmax(cl[lo : hi + 1]))
+    i_min = lo + int(np.argmin(cl[lo : hi + 1]))
     keep &= (a <= a[i_max] + post_stall_deg) & (a >= a[i_min] - post_stall_deg)
     return keep
 
 
-def cap_stall(alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float | None = None,
-              side: float = 1.0) -> tuple[np.ndarray, np.ndarray, dict]:
+def cap_stall(
+    alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float | None = None, side: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Move one side's stall of a polar to measured values, C1 and monotone.
 
     ``cl_max`` (a cap, or a raise): cl values c above ``c_b = c_p - 3 |c_p - cl_max|`` on the
@@ -145,8 +177,10 @@ def cap_stall(alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float
         if d != 0.0:
             c_b = c_p - 3.0 * abs(d)
             if not c_b > 0:
-                raise ValueError(f"cl_max: {cl_max:g} too far from the polar's {side * c_p:g} for a "
-                                 "monotone remap (needs |change| < a third of it)")
+                raise ValueError(
+                    f"cl_max: {cl_max:g} too far from the polar's {side * c_p:g} for a "
+                    "monotone remap (needs |change| < a third of it)"
+                )
             aa = (c_p - c_b) / (t - c_b)
             sel = on & (c > c_b)
             x = (c[sel] - c_b) / (c_p - c_b)
@@ -159,14 +193,19 @@ def cap_stall(alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float
         h = a_p - a_b
         m = (t_a - a_b) / h
         if not (m > 0 and 1.0 / m <= 3.0 and m <= 3.0):
-            raise ValueError(f"alpha_cl_max: {alpha_cl_max:g} deg too far from the polar's "
-                             f"{side * a_p:g} deg for a monotone remap")
+            raise ValueError(
+                f"alpha_cl_max: {alpha_cl_max:g} deg too far from the polar's {side * a_p:g} deg for a monotone remap"
+            )
         mid = (a > a_b) & (a <= a_p)
         beyond = a > a_p
         a = a.copy()
         s = (a[mid] - a_b) / h
-        a[mid] = ((2 * s**3 - 3 * s**2 + 1) * a_b + (s**3 - 2 * s**2 + s) * h
-                  + (-2 * s**3 + 3 * s**2) * t_a + (s**3 - s**2) * h)
+        a[mid] = (
+            (2 * s**3 - 3 * s**2 + 1) * a_b
+            + (s**3 - 2 * s**2 + s) * h
+            + (-2 * s**3 + 3 * s**2) * t_a
+            + (s**3 - s**2) * h
+        )
         a[beyond] += t_a - a_p
         done.update(alpha_remap_from=side * a_b, alpha_extreme=side * t_a)
     back = np.empty_like(order)
@@ -175,14 +214,24 @@ def cap_stall(alpha_deg, cl, *, cl_max: float | None = None, alpha_cl_max: float
 
 
 def build_from_airfoil(
-    airfoil: str, reynolds: float, *,
-    n_crit: float = 9.0, xtr_upper: float = 1.0, xtr_lower: float = 1.0, model_size: str = "xlarge",
-    cl_max: float | None = None, alpha_cl_max: float | None = None,
-    cl_min: float | None = None, alpha_cl_min: float | None = None,
+    airfoil: str,
+    reynolds: float,
+    *,
+    n_crit: float = 9.0,
+    xtr_upper: float = 1.0,
+    xtr_lower: float = 1.0,
+    model_size: str = "xlarge",
+    cl_max: float | None = None,
+    alpha_cl_max: float | None = None,
+    cl_min: float | None = None,
+    alpha_cl_min: float | None = None,
     reference_cl_max: float | None = None,
     post_stall_deg: float = AIRFOIL_POST_STALL_DEG,
-    aspect_ratio: float = math.inf, blend_deg: float = POLAR_BLEND_DEG,
-    title: str | None = None, sources: Mapping[str, str] | None = None, notes: Sequence[str] = (),
+    aspect_ratio: float = math.inf,
+    blend_deg: float = POLAR_BLEND_DEG,
+    title: str | None = None,
+    sources: Mapping[str, str] | None = None,
+    notes: Sequence[str] = (),
 ) -> SectionTable:
     """Build a full table from an airfoil at a Reynolds number through NeuralFoil.
 
@@ -210,8 +259,9 @@ def build_from_airfoil(
         ``blend_deg``.
     """
     coords, where = airfoil_coordinates(airfoil)
-    polar = neuralfoil_polar(coords, reynolds, n_crit=n_crit, xtr_upper=xtr_upper, xtr_lower=xtr_lower,
-                             model_size=model_size)
+    polar = neuralfoil_polar(
+        coords, reynolds, n_crit=n_crit, xtr_upper=xtr_upper, xtr_lower=xtr_lower, model_size=model_size
+    )
     keep = attached_range(polar, post_stall_deg)
     a, cl, cd, cm = (polar[k][keep] for k in ("alpha_deg", "cl", "cd", "cm"))
     raw_max = float(cl.max()), float(a[np.argmax(cl)])
@@ -222,9 +272,18 @@ def build_from_airfoil(
     if cl_min is not None or alpha_cl_min is not None:
         a, cl, done_neg = cap_stall(a, cl, cl_max=cl_min, alpha_cl_max=alpha_cl_min, side=-1.0)
     sources = dict(sources or {})
-    given = {"reynolds": reynolds, "n_crit": n_crit, "xtr_upper": xtr_upper, "xtr_lower": xtr_lower,
-             "cl_max": cl_max, "alpha_cl_max": alpha_cl_max, "cl_min": cl_min, "alpha_cl_min": alpha_cl_min,
-             "reference_cl_max": reference_cl_max, "post_stall_deg": post_stall_deg}
+    given = {
+        "reynolds": reynolds,
+        "n_crit": n_crit,
+        "xtr_upper": xtr_upper,
+        "xtr_lower": xtr_lower,
+        "cl_max": cl_max,
+        "alpha_cl_max": alpha_cl_max,
+        "cl_min": cl_min,
+        "alpha_cl_min": alpha_cl_min,
+        "reference_cl_max": reference_cl_max,
+        "post_stall_deg": post_stall_deg,
+    }
     unknown = set(sources) - set(given) - {"airfoil", "aspect_ratio", "blend_deg"}
     if unknown:
         raise ValueError(f"sources: unknown input name(s) {', '.join(sorted(unknown))}")
@@ -238,37 +297,65 @@ def build_from_airfoil(
     ]
     for name, done in (("positive", done_pos), ("negative", done_neg)):
         if "cl_extreme" in done:
-            method.append(f"method:   {name} stall CAPPED/SHIFTED from measured data (tunnel.sections.builder.cap_stall): "
-                          f"cl extreme {done['polar_cl_extreme']:.4g} -> {done['cl_extreme']:.4g}, remapped C1 "
-                          f"and monotone above cl {done['cl_remap_from']:.4g};")
+            method.append(
+                f"method:   {name} stall CAPPED/SHIFTED from measured data (tunnel.sections.builder.cap_stall): "
+                f"cl extreme {done['polar_cl_extreme']:.4g} -> {done['cl_extreme']:.4g}, remapped C1 "
+                f"and monotone above cl {done['cl_remap_from']:.4g};"
+            )
         if "alpha_extreme" in done:
-            method.append(f"method:   {name} stall angle SHIFTED from measured data: {done['polar_alpha_extreme']:g} -> "
-                          f"{done['alpha_extreme']:g} deg (cubic Hermite remap of alpha above "
-                          f"{done['alpha_remap_from']:.4g} deg, unit end slopes);")
+            method.append(
+                f"method:   {name} stall angle SHIFTED from measured data: {done['polar_alpha_extreme']:g} -> "
+                f"{done['alpha_extreme']:g} deg (cubic Hermite remap of alpha above "
+                f"{done['alpha_remap_from']:.4g} deg, unit end slopes);"
+            )
     inputs_lines = []
     for key, v in given.items():
         if v is None:
             continue
-        default = {"n_crit": "default: e^9, a clean wind tunnel (XFOIL's standard)",
-                   "xtr_upper": "default: free transition", "xtr_lower": "default: free transition",
-                   "post_stall_deg": "default [D]: Viterna-Corrigan from the stall (NASA CP-2230); XFOIL-trained post-stall not used"}.get(key)
+        default = {
+            "n_crit": "default: e^9, a clean wind tunnel (XFOIL's standard)",
+            "xtr_upper": "default: free transition",
+            "xtr_lower": "default: free transition",
+            "post_stall_deg": "default [D]: Viterna-Corrigan from the stall (NASA CP-2230); "
+            "XFOIL-trained post-stall not used",
+        }.get(key)
         inputs_lines.append(f"input {key} = {float(v):.6g}  [{sources.get(key) or default or '(source not stated)'}]")
     t = build_from_polar(
-        a, cl, cd, cm, aspect_ratio=aspect_ratio, blend_deg=blend_deg,
-        title=title or f"NACA/airfoil {airfoil} at Re {reynolds:.3g}: -180..180 deg table built by tunnel sections "
-                       "build from NeuralFoil",
+        a,
+        cl,
+        cd,
+        cm,
+        aspect_ratio=aspect_ratio,
+        blend_deg=blend_deg,
+        title=title
+        or f"NACA/airfoil {airfoil} at Re {reynolds:.3g}: -180..180 deg table built by tunnel sections "
+        "build from NeuralFoil",
         polar_source=f"NeuralFoil {polar['version']} at Re {reynolds:.4g}",
         sources={k: v for k, v in sources.items() if k in ("aspect_ratio", "blend_deg")},
-        method_lines=(*method, *inputs_lines), notes=notes)
+        method_lines=(*method, *inputs_lines),
+        notes=notes,
+    )
     extra = []
     if reference_cl_max is not None:
-        extra.append(f"derived: table cl_max {t.inputs['cl_max']:.4g} stands {t.inputs['cl_max'] - reference_cl_max:+.4g} "
-                     f"from the reference cl_max {reference_cl_max:.4g} "
-                     f"[{sources.get('reference_cl_max') or '(source not stated)'}]")
+        extra.append(
+            f"derived: table cl_max {t.inputs['cl_max']:.4g} stands {t.inputs['cl_max'] - reference_cl_max:+.4g} "
+            f"from the reference cl_max {reference_cl_max:.4g} "
+            f"[{sources.get('reference_cl_max') or '(source not stated)'}]"
+        )
     inputs = dict(t.inputs)
     inputs.update({k: v for k, v in given.items() if v is not None})
-    inputs.update(neuralfoil_cl_max=raw_max[0], neuralfoil_alpha_cl_max=raw_max[1],
-                  neuralfoil_cl_min=raw_min[0], neuralfoil_alpha_cl_min=raw_min[1])
-    return SectionTable(alpha_deg=t.alpha_deg, cl=t.cl, cd=t.cd, cm=t.cm,
-                        header_lines=t.header_lines[:len(t.header_lines) - len(notes)] + tuple(extra) + tuple(notes),
-                        inputs=inputs, ranges=t.ranges)
+    inputs.update(
+        neuralfoil_cl_max=raw_max[0],
+        neuralfoil_alpha_cl_max=raw_max[1],
+        neuralfoil_cl_min=raw_min[0],
+        neuralfoil_alpha_cl_min=raw_min[1],
+    )
+    return SectionTable(
+        alpha_deg=t.alpha_deg,
+        cl=t.cl,
+        cd=t.cd,
+        cm=t.cm,
+        header_lines=t.header_lines[: len(t.header_lines) - len(notes)] + tuple(extra) + tuple(notes),
+        inputs=inputs,
+        ranges=t.ranges,
+    )

@@ -4,13 +4,20 @@ blended C1 into Viterna & Corrigan's curves and the reversed-flow shape.  Angles
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
-from tunnel.sections.builder.post_stall import (cosd, reversed_cm, reversed_flow, reversed_flow_scale, sind,
-                                               viterna_cd_max, viterna_corrigan)
+from tunnel.sections.builder.post_stall import (
+    cosd,
+    reversed_cm,
+    reversed_flow,
+    reversed_flow_scale,
+    sind,
+    viterna_cd_max,
+    viterna_corrigan,
+)
 from tunnel.sections.builder.table import SectionTable
 
 __all__ = ["POLAR_BLEND_DEG", "PolarSide", "build_from_polar"]
@@ -48,15 +55,21 @@ class PolarSide:
 
     def check(self, side: str) -> None:
         if not 0.0 < self.t_s < 90.0 - self.blend:
-            raise ValueError(f"{side} side: the polar must end between 0 and {90.0 - self.blend:g} deg "
-                             f"from zero incidence (ends at {self.t_s:g} deg in side coordinates)")
+            raise ValueError(
+                f"{side} side: the polar must end between 0 and {90.0 - self.blend:g} deg "
+                f"from zero incidence (ends at {self.t_s:g} deg in side coordinates)"
+            )
         if not self.cl_s > 0.0:
-            raise ValueError(f"{side} side: cl at the end of the polar must be of the side's sign "
-                             f"(got {self.cl_s:g} in side coordinates): the polar must reach past the "
-                             "zero-lift angle on both sides")
+            raise ValueError(
+                f"{side} side: cl at the end of the polar must be of the side's sign "
+                f"(got {self.cl_s:g} in side coordinates): the polar must reach past the "
+                "zero-lift angle on both sides"
+            )
         if not 0.0 < self.cd_s < self.cd_max:
-            raise ValueError(f"{side} side: cd at the end of the polar must lie between 0 and Cd_max "
-                             f"{self.cd_max:g} (got {self.cd_s:g})")
+            raise ValueError(
+                f"{side} side: cd at the end of the polar must lie between 0 and Cd_max "
+                f"{self.cd_max:g} (got {self.cd_s:g})"
+            )
 
     def forward(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """cl, cd, cm for t_s <= t <= 90 deg."""
@@ -105,7 +118,11 @@ _POLAR_METHOD_LINES = (
 
 
 def build_from_polar(
-    alpha_deg, cl, cd, cm, *,
+    alpha_deg,
+    cl,
+    cd,
+    cm,
+    *,
     aspect_ratio: float = math.inf,
     blend_deg: float = POLAR_BLEND_DEG,
     title: str = "section table built from a polar",
@@ -152,8 +169,7 @@ def build_from_polar(
     from scipy.interpolate import PchipInterpolator
 
     a = np.asarray(alpha_deg, dtype=float)
-    cols = {"cl": np.asarray(cl, dtype=float), "cd": np.asarray(cd, dtype=float),
-            "cm": np.asarray(cm, dtype=float)}
+    cols = {"cl": np.asarray(cl, dtype=float), "cd": np.asarray(cd, dtype=float), "cm": np.asarray(cm, dtype=float)}
     if a.ndim != 1 or a.size < 4:
         raise ValueError(f"polar: need at least 4 points (got {a.size})")
     for k, v in {"alpha_deg": a, **cols}.items():
@@ -178,9 +194,17 @@ def build_from_polar(
         # PCHIP's three-point end slope would carry the tangent past the maximum)
         if sign * val["cl"] >= np.max(sign * cols["cl"]):
             der["cl"] = 0.0
-        return PolarSide(t_s=sign * x, cl_s=sign * val["cl"], dcl_s=der["cl"], cd_s=val["cd"],
-                          dcd_s=sign * der["cd"], cm_s=sign * val["cm"], dcm_s=der["cm"],
-                          blend=float(blend_deg), cd_max=cd_max)
+        return PolarSide(
+            t_s=sign * x,
+            cl_s=sign * val["cl"],
+            dcl_s=der["cl"],
+            cd_s=val["cd"],
+            dcd_s=sign * der["cd"],
+            cm_s=sign * val["cm"],
+            dcm_s=der["cm"],
+            blend=float(blend_deg),
+            cd_max=cd_max,
+        )
 
     pos, neg = end(-1, 1.0), end(0, -1.0)
     pos.check("positive")
@@ -198,7 +222,7 @@ def build_from_polar(
     out["cl"][dn], out["cd"][dn], out["cm"][dn] = -cln, cdn, -cmn
     tcl, tcd, tcm = (out[k] + 0.0 for k in ("cl", "cd", "cm"))
     for key, v in (("cl", tcl), ("cd", tcd), ("cm", tcm)):
-        if v[0] != v[-1]:                               # a bug, not an input error
+        if v[0] != v[-1]:  # a bug, not an input error
             raise AssertionError(f"{key}: generated table not periodic ({v[0]!r} vs {v[-1]!r})")
 
     # the stall: the extremes over the polar and its blends (deep stall may exceed it near 45 deg)
@@ -206,16 +230,19 @@ def build_from_polar(
     i_max = int(np.argmax(np.where(near, tcl, -np.inf)))
     i_min = int(np.argmin(np.where(near, tcl, np.inf)))
     inputs = {
-        "polar_alpha_min": (float(a[0]), "deg"), "polar_alpha_max": (float(a[-1]), "deg"),
+        "polar_alpha_min": (float(a[0]), "deg"),
+        "polar_alpha_max": (float(a[-1]), "deg"),
         "polar_points": (float(a.size), ""),
-        "aspect_ratio": (float(aspect_ratio), ""), "blend_deg": (float(blend_deg), "deg"),
+        "aspect_ratio": (float(aspect_ratio), ""),
+        "blend_deg": (float(blend_deg), "deg"),
     }
     sources = dict(sources or {})
     unknown = set(sources) - set(inputs)
     if unknown:
         raise ValueError(f"sources: unknown input name(s) {', '.join(sorted(unknown))}")
     defaults = {
-        "polar_alpha_min": f"the polar: {polar_source}", "polar_alpha_max": f"the polar: {polar_source}",
+        "polar_alpha_min": f"the polar: {polar_source}",
+        "polar_alpha_max": f"the polar: {polar_source}",
         "polar_points": f"the polar: {polar_source}",
         "aspect_ratio": math.isinf(aspect_ratio) and "default: 2-D section (AR > 50 -> Cd_max 2.01)",
         "blend_deg": blend_deg == POLAR_BLEND_DEG and "default: numerical C1 join width [D]",
@@ -229,19 +256,31 @@ def build_from_polar(
         ss, cs = float(sind(p.t_s)), float(cosd(p.t_s))
         k_l = (p.cl_s - cd_max * ss * cs) * ss / cs**2
         k_d = (p.cd_s - cd_max * ss**2) / cs
-        header.append(f"derived {name} side: Viterna a_s = {sign * p.t_s:.6g} deg, Cl_s = {sign * p.cl_s:.6g}, "
-                      f"Cd_s = {p.cd_s:.6g}, Cd_max = {cd_max:.6g}, K_l = {k_l:.6g}, K_d = {k_d:.6g}; "
-                      f"90..180 deg: k_cl = {k_cl:.6g}, ramp offset = {offset:.6g}, k_cd = {k_cd:.6g}")
-    header.append(f"derived table: cl_max = {tcl[i_max]:.6g} at {alpha[i_max]:g} deg, "
-                  f"cl_min = {tcl[i_min]:.6g} at {alpha[i_min]:g} deg (1-deg grid, over the polar and its blends)")
+        header.append(
+            f"derived {name} side: Viterna a_s = {sign * p.t_s:.6g} deg, Cl_s = {sign * p.cl_s:.6g}, "
+            f"Cd_s = {p.cd_s:.6g}, Cd_max = {cd_max:.6g}, K_l = {k_l:.6g}, K_d = {k_d:.6g}; "
+            f"90..180 deg: k_cl = {k_cl:.6g}, ramp offset = {offset:.6g}, k_cd = {k_cd:.6g}"
+        )
+    header.append(
+        f"derived table: cl_max = {tcl[i_max]:.6g} at {alpha[i_max]:g} deg, "
+        f"cl_min = {tcl[i_min]:.6g} at {alpha[i_min]:g} deg (1-deg grid, over the polar and its blends)"
+    )
     header.extend(notes)
     res = {k: v for k, (v, _) in inputs.items()}
-    res.update(cl_max=float(tcl[i_max]), alpha_cl_max=float(alpha[i_max]),
-               cl_min=float(tcl[i_min]), alpha_cl_min=float(alpha[i_min]))
+    res.update(
+        cl_max=float(tcl[i_max]),
+        alpha_cl_max=float(alpha[i_max]),
+        cl_min=float(tcl[i_min]),
+        alpha_cl_min=float(alpha[i_min]),
+    )
     ranges = [(float(a[0]), float(a[-1]), f"polar: {polar_source}")]
     for p, sign in ((pos, 1.0), (neg, -1.0)):
-        for lo, hi, what in ((p.t_s, p.t_s + p.blend, "C1 blend"), (p.t_s + p.blend, 90.0, "Viterna-Corrigan"),
-                             (90.0, 180.0, "Sheldahl-Klimas shape")):
+        for lo, hi, what in (
+            (p.t_s, p.t_s + p.blend, "C1 blend"),
+            (p.t_s + p.blend, 90.0, "Viterna-Corrigan"),
+            (90.0, 180.0, "Sheldahl-Klimas shape"),
+        ):
             ranges.append(tuple(sorted((sign * lo, sign * hi))) + (what,))
-    return SectionTable(alpha_deg=alpha, cl=tcl, cd=tcd, cm=tcm, header_lines=tuple(header), inputs=res,
-                        ranges=tuple(ranges))
+    return SectionTable(
+        alpha_deg=alpha, cl=tcl, cd=tcd, cm=tcm, header_lines=tuple(header), inputs=res, ranges=tuple(ranges)
+    )

@@ -8,8 +8,20 @@ import math
 
 import numpy as np
 
-__all__ = ["sind", "cosd", "viterna_cd_max", "viterna_corrigan", "viterna_zero_slope_cl", "SHELDAHL_ALPHA_DEG",
-           "SHELDAHL_CL", "SHELDAHL_CD", "sheldahl_shape", "reversed_flow_scale", "reversed_flow", "reversed_cm"]
+__all__ = [
+    "sind",
+    "cosd",
+    "viterna_cd_max",
+    "viterna_corrigan",
+    "viterna_zero_slope_cl",
+    "SHELDAHL_ALPHA_DEG",
+    "SHELDAHL_CL",
+    "SHELDAHL_CD",
+    "sheldahl_shape",
+    "reversed_flow_scale",
+    "reversed_flow",
+    "reversed_cm",
+]
 
 
 def sind(a) -> np.ndarray:
@@ -38,8 +50,9 @@ def viterna_cd_max(aspect_ratio: float = math.inf) -> float:
     return 1.11 + 0.018 * aspect_ratio if aspect_ratio <= 50.0 else 2.01
 
 
-def viterna_corrigan(alpha_deg, alpha_s_deg: float, cl_s: float, cd_s: float,
-                     cd_max: float) -> tuple[np.ndarray, np.ndarray]:
+def viterna_corrigan(
+    alpha_deg, alpha_s_deg: float, cl_s: float, cd_s: float, cd_max: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Viterna & Corrigan's post-stall extrapolation (NASA CP-2230, 1981).
 
     Parameters
@@ -85,14 +98,79 @@ def viterna_zero_slope_cl(alpha_s_deg: float, cd_max: float) -> float:
 #: Sheldahl & Klimas, SAND80-2114 (1981), NACA 0015 at Re 1.6e5, alpha 30..180 deg step 5
 #: (sections.md, T2): the flat-plate-like shape used from 90 to 180 deg.
 SHELDAHL_ALPHA_DEG = np.arange(30.0, 181.0, 5.0)
-SHELDAHL_CL = np.array([
-    .8550, .9800, 1.0350, 1.0500, 1.0200, .9550, .8750, .7600, .6300, .5000, .3650, .2300, .0900,
-    -.0500, -.1850, -.3200, -.4500, -.5750, -.6700, -.7600, -.8500, -.9300, -.9800, -.9000, -.7700,
-    -.6700, -.6350, -.6800, -.8500, -.6600, -.0000]) + 0.0
-SHELDAHL_CD = np.array([
-    .5700, .7450, .9200, 1.0750, 1.2150, 1.3450, 1.4700, 1.5750, 1.6650, 1.7350, 1.7800, 1.8000,
-    1.8000, 1.7800, 1.7500, 1.7000, 1.6350, 1.5550, 1.4650, 1.3509, 1.2250, 1.0850, .9250, .7550,
-    .5750, .4200, .3200, .2300, .1400, .0550, .0250])
+SHELDAHL_CL = (
+    np.array(
+        [
+            0.8550,
+            0.9800,
+            1.0350,
+            1.0500,
+            1.0200,
+            0.9550,
+            0.8750,
+            0.7600,
+            0.6300,
+            0.5000,
+            0.3650,
+            0.2300,
+            0.0900,
+            -0.0500,
+            -0.1850,
+            -0.3200,
+            -0.4500,
+            -0.5750,
+            -0.6700,
+            -0.7600,
+            -0.8500,
+            -0.9300,
+            -0.9800,
+            -0.9000,
+            -0.7700,
+            -0.6700,
+            -0.6350,
+            -0.6800,
+            -0.8500,
+            -0.6600,
+            -0.0000,
+        ]
+    )
+    + 0.0
+)
+SHELDAHL_CD = np.array(
+    [
+        0.5700,
+        0.7450,
+        0.9200,
+        1.0750,
+        1.2150,
+        1.3450,
+        1.4700,
+        1.5750,
+        1.6650,
+        1.7350,
+        1.7800,
+        1.8000,
+        1.8000,
+        1.7800,
+        1.7500,
+        1.7000,
+        1.6350,
+        1.5550,
+        1.4650,
+        1.3509,
+        1.2250,
+        1.0850,
+        0.9250,
+        0.7550,
+        0.5750,
+        0.4200,
+        0.3200,
+        0.2300,
+        0.1400,
+        0.0550,
+        0.0250,
+    ]
+)
 
 
 def sheldahl_shape(alpha_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -5,13 +5,21 @@ curve, a C1 rounding to cl_max, a monotone post-stall drop, then the shared post
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
-from tunnel.sections.builder.post_stall import (cosd, reversed_cm, reversed_flow, reversed_flow_scale, sind,
-                                               viterna_cd_max, viterna_corrigan, viterna_zero_slope_cl)
+from tunnel.sections.builder.post_stall import (
+    cosd,
+    reversed_cm,
+    reversed_flow,
+    reversed_flow_scale,
+    sind,
+    viterna_cd_max,
+    viterna_corrigan,
+    viterna_zero_slope_cl,
+)
 from tunnel.sections.builder.table import SectionTable
 
 __all__ = ["build_section_table"]
@@ -25,38 +33,45 @@ class _Side:
     described by the same formulas as the positive one.
     """
 
-    t_l0: float       # zero-lift angle
-    slope: float      # lift-curve slope [1/deg]
-    t_le: float       # end of the linear range
-    t_max: float      # angle of the extreme lift
-    c_max: float      # extreme lift (positive)
-    t_de: float       # end of the post-stall drop
-    c_de: float       # lift at the end of the drop
-    cm_ac: float      # pre-stall moment
+    t_l0: float  # zero-lift angle
+    slope: float  # lift-curve slope [1/deg]
+    t_le: float  # end of the linear range
+    t_max: float  # angle of the extreme lift
+    c_max: float  # extreme lift (positive)
+    t_de: float  # end of the post-stall drop
+    c_de: float  # lift at the end of the drop
+    cm_ac: float  # pre-stall moment
     cd_min: float
-    cd_stall: float   # drag at t_max
-    cd_de: float      # drag at t_de (Viterna's Cd_s)
-    cd_max: float     # Viterna's Cd_max
+    cd_stall: float  # drag at t_max
+    cd_de: float  # drag at t_de (Viterna's Cd_s)
+    cd_max: float  # Viterna's Cd_max
 
     def check(self, side: str) -> None:
         def bad(msg: str) -> ValueError:
             return ValueError(f"{side} side: {msg}")
+
         if not self.slope > 0:
             raise bad(f"cl_alpha must be > 0 (got {self.slope})")
         if not self.t_l0 < self.t_le < self.t_max < self.t_de < 90.0:
-            raise bad("need zero-lift angle < end of linear range < angle of cl extreme < end of drop "
-                      f"< 90 deg (got {self.t_l0:g}, {self.t_le:g}, {self.t_max:g}, {self.t_de:g} in "
-                      "side coordinates)")
+            raise bad(
+                "need zero-lift angle < end of linear range < angle of cl extreme < end of drop "
+                f"< 90 deg (got {self.t_l0:g}, {self.t_le:g}, {self.t_max:g}, {self.t_de:g} in "
+                "side coordinates)"
+            )
         c_le = self.slope * (self.t_le - self.t_l0)
         c_ext = self.slope * (self.t_max - self.t_l0)
         if not c_le < self.c_max < c_ext:
-            raise bad(f"|cl extreme| {self.c_max:g} must lie between the linear lift at the end of the "
-                      f"linear range ({c_le:g}) and its extension to the stall angle ({c_ext:g})")
+            raise bad(
+                f"|cl extreme| {self.c_max:g} must lie between the linear lift at the end of the "
+                f"linear range ({c_le:g}) and its extension to the stall angle ({c_ext:g})"
+            )
         if not 0.0 < self.c_de < self.c_max:
             raise bad(f"|cl after the drop| {self.c_de:g} must lie between 0 and {self.c_max:g}")
         if not 0.0 < self.cd_min <= self.cd_stall <= self.cd_de < self.cd_max:
-            raise bad("need 0 < cd_min <= cd at stall <= cd after the drop < Cd_max "
-                      f"(got {self.cd_min:g}, {self.cd_stall:g}, {self.cd_de:g}, {self.cd_max:g})")
+            raise bad(
+                "need 0 < cd_min <= cd at stall <= cd after the drop < Cd_max "
+                f"(got {self.cd_min:g}, {self.cd_stall:g}, {self.cd_de:g}, {self.cd_max:g})"
+            )
 
     def forward(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """cl, cd for t_l0 <= t <= 90 deg."""
@@ -83,8 +98,7 @@ class _Side:
         cl[drp] = self.c_de + (self.c_max - self.c_de) * w
         # drag: quadratic bucket to the stall, cosine rise through the drop
         pre = t <= self.t_max
-        cd[pre] = self.cd_min + (self.cd_stall - self.cd_min) * (
-            (t[pre] - self.t_l0) / (self.t_max - self.t_l0)) ** 2
+        cd[pre] = self.cd_min + (self.cd_stall - self.cd_min) * ((t[pre] - self.t_l0) / (self.t_max - self.t_l0)) ** 2
         cd[drp] = self.cd_de + (self.cd_stall - self.cd_de) * w
         # Viterna-Corrigan from the end of the drop
         cl[vit], cd[vit] = viterna_corrigan(t[vit], self.t_de, self.c_de, self.cd_de, self.cd_max)
@@ -244,13 +258,26 @@ def build_section_table(
         t_de = t_max + drop
         if c_de is None:
             if not t_de < 90.0:
-                raise ValueError(f"{'positive' if sign > 0 else 'negative'} side: the drop must end "
-                                 f"below 90 deg (ends at {sign * t_de:g})")
+                raise ValueError(
+                    f"{'positive' if sign > 0 else 'negative'} side: the drop must end "
+                    f"below 90 deg (ends at {sign * t_de:g})"
+                )
             c_de = viterna_zero_slope_cl(t_de, cd_max)
         cd_de = cd_max * float(sind(t_de)) ** 2 if cd_after_drop is None else float(cd_after_drop)
-        p = _Side(t_l0=t_l0, slope=float(cl_alpha), t_le=t_le, t_max=t_max, c_max=c_max, t_de=t_de,
-                  c_de=float(c_de), cm_ac=sign * float(cm_ac), cd_min=float(cd_min),
-                  cd_stall=cd_stall_v, cd_de=cd_de, cd_max=cd_max)
+        p = _Side(
+            t_l0=t_l0,
+            slope=float(cl_alpha),
+            t_le=t_le,
+            t_max=t_max,
+            c_max=c_max,
+            t_de=t_de,
+            c_de=float(c_de),
+            cm_ac=sign * float(cm_ac),
+            cd_min=float(cd_min),
+            cd_stall=cd_stall_v,
+            cd_de=cd_de,
+            cd_max=cd_max,
+        )
         p.check("positive" if sign > 0 else "negative")
         return p
 
@@ -262,8 +289,15 @@ def build_section_table(
         c_de_n = -float(cl_after_drop_neg)
     else:
         c_de_n = None if cl_after_drop is None else float(cl_after_drop)
-    pos = side(float(alpha_l0), float(alpha_linear_end), float(alpha_cl_max), float(cl_max),
-               float(stall_drop_deg), cl_after_drop, +1.0)
+    pos = side(
+        float(alpha_l0),
+        float(alpha_linear_end),
+        float(alpha_cl_max),
+        float(cl_max),
+        float(stall_drop_deg),
+        cl_after_drop,
+        +1.0,
+    )
     neg = side(0.0 - float(alpha_l0), -a_ls, -a_cmin, -c_min, drop_n, c_de_n, -1.0)
 
     alpha = np.arange(-180, 181).astype(float)
@@ -274,20 +308,30 @@ def build_section_table(
     cl[on_pos], cd[on_pos], cm[on_pos] = pos.curves(alpha[on_pos])
     cln, cdn, cmn = neg.curves(-alpha[~on_pos])
     cl[~on_pos], cd[~on_pos], cm[~on_pos] = -cln, cdn, -cmn
-    cl, cd, cm = cl + 0.0, cd + 0.0, cm + 0.0          # no negative zeros
+    cl, cd, cm = cl + 0.0, cd + 0.0, cm + 0.0  # no negative zeros
     for key, v in (("cl", cl), ("cd", cd), ("cm", cm)):
-        if v[0] != v[-1]:                               # a bug, not an input error
+        if v[0] != v[-1]:  # a bug, not an input error
             raise AssertionError(f"{key}: generated table not periodic ({v[0]!r} vs {v[-1]!r})")
 
     inputs = {
-        "alpha_l0": (float(alpha_l0), "deg"), "cl_alpha": (float(cl_alpha), "1/deg"),
-        "alpha_linear_end": (float(alpha_linear_end), "deg"), "alpha_cl_max": (float(alpha_cl_max), "deg"),
-        "cl_max": (float(cl_max), ""), "cm_ac": (float(cm_ac), ""), "cd_min": (float(cd_min), ""),
-        "stall_drop_deg": (float(stall_drop_deg), "deg"), "cl_after_drop": (pos.c_de, ""),
-        "cd_stall": (cd_stall_v, ""), "cd_after_drop": (pos.cd_de, ""),
-        "alpha_linear_start": (a_ls, "deg"), "alpha_cl_min": (a_cmin, "deg"), "cl_min": (c_min, ""),
-        "stall_drop_deg_neg": (drop_n, "deg"), "cl_after_drop_neg": (-neg.c_de, ""),
-        "cd_after_drop_neg": (neg.cd_de, ""), "aspect_ratio": (float(aspect_ratio), ""),
+        "alpha_l0": (float(alpha_l0), "deg"),
+        "cl_alpha": (float(cl_alpha), "1/deg"),
+        "alpha_linear_end": (float(alpha_linear_end), "deg"),
+        "alpha_cl_max": (float(alpha_cl_max), "deg"),
+        "cl_max": (float(cl_max), ""),
+        "cm_ac": (float(cm_ac), ""),
+        "cd_min": (float(cd_min), ""),
+        "stall_drop_deg": (float(stall_drop_deg), "deg"),
+        "cl_after_drop": (pos.c_de, ""),
+        "cd_stall": (cd_stall_v, ""),
+        "cd_after_drop": (pos.cd_de, ""),
+        "alpha_linear_start": (a_ls, "deg"),
+        "alpha_cl_min": (a_cmin, "deg"),
+        "cl_min": (c_min, ""),
+        "stall_drop_deg_neg": (drop_n, "deg"),
+        "cl_after_drop_neg": (-neg.c_de, ""),
+        "cd_after_drop_neg": (neg.cd_de, ""),
+        "aspect_ratio": (float(aspect_ratio), ""),
     }
     defaults = {
         "cl_after_drop": cl_after_drop is None and "default: zero-slope join with Viterna-Corrigan [D]",
@@ -298,9 +342,12 @@ def build_section_table(
         "alpha_cl_min": alpha_cl_min is None and "default: mirror about alpha_l0 [D]",
         "cl_min": cl_min is None and "default: -cl_max (point mirror about alpha_l0) [D]",
         "stall_drop_deg_neg": stall_drop_deg_neg is None and "default: as the positive side [D]",
-        "cl_after_drop_neg": cl_after_drop_neg is None and (
-            "default: -cl_after_drop" if cl_after_drop is not None
-            else "default: zero-slope join with Viterna-Corrigan [D]"),
+        "cl_after_drop_neg": cl_after_drop_neg is None
+        and (
+            "default: -cl_after_drop"
+            if cl_after_drop is not None
+            else "default: zero-slope join with Viterna-Corrigan [D]"
+        ),
         "aspect_ratio": math.isinf(aspect_ratio) and "default: 2-D section (AR > 50 -> Cd_max 2.01)",
     }
     sources = dict(sources or {})
@@ -316,15 +363,28 @@ def build_section_table(
         ss, cs = float(sind(p.t_de)), float(cosd(p.t_de))
         k_l = (p.c_de - cd_max * ss * cs) * ss / cs**2
         k_d = (p.cd_de - cd_max * ss**2) / cs
-        header.append(f"derived {name} side: Viterna a_s = {sign * p.t_de:.6g} deg, Cl_s = {sign * p.c_de:.6g}, "
-                      f"Cd_s = {p.cd_de:.6g}, Cd_max = {cd_max:.6g}, K_l = {k_l:.6g}, K_d = {k_d:.6g}; "
-                      f"90..180 deg: k_cl = {k_cl:.6g}, ramp offset = {offset:.6g}, k_cd = {k_cd:.6g}")
+        header.append(
+            f"derived {name} side: Viterna a_s = {sign * p.t_de:.6g} deg, Cl_s = {sign * p.c_de:.6g}, "
+            f"Cd_s = {p.cd_de:.6g}, Cd_max = {cd_max:.6g}, K_l = {k_l:.6g}, K_d = {k_d:.6g}; "
+            f"90..180 deg: k_cl = {k_cl:.6g}, ramp offset = {offset:.6g}, k_cd = {k_cd:.6g}"
+        )
     header.extend(notes)
     ranges = []
     for p, sign in ((pos, 1.0), (neg, -1.0)):
-        for lo, hi, what in ((p.t_l0, p.t_le, "summary values: linear lift"),
-                             (p.t_le, p.t_max, "C1 rounding to cl_max"), (p.t_max, p.t_de, "post-stall drop"),
-                             (p.t_de, 90.0, "Viterna-Corrigan"), (90.0, 180.0, "Sheldahl-Klimas shape")):
+        for lo, hi, what in (
+            (p.t_l0, p.t_le, "summary values: linear lift"),
+            (p.t_le, p.t_max, "C1 rounding to cl_max"),
+            (p.t_max, p.t_de, "post-stall drop"),
+            (p.t_de, 90.0, "Viterna-Corrigan"),
+            (90.0, 180.0, "Sheldahl-Klimas shape"),
+        ):
             ranges.append(tuple(sorted((sign * lo, sign * hi))) + (what,))
-    return SectionTable(alpha_deg=alpha, cl=cl, cd=cd, cm=cm, header_lines=tuple(header),
-                        inputs={k: v for k, (v, _) in inputs.items()}, ranges=tuple(ranges))
+    return SectionTable(
+        alpha_deg=alpha,
+        cl=cl,
+        cd=cd,
+        cm=cm,
+        header_lines=tuple(header),
+        inputs={k: v for k, (v, _) in inputs.items()},
+        ranges=tuple(ranges),
+    )
