@@ -186,7 +186,7 @@ class Specimen:
     """An aircraft or wing under test.
 
     ``reference_area`` S, ``reference_span`` b and ``reference_chord`` c_ref
-    normalise forces and moments (formats.md); ``moment_center`` [length]
+    normalise forces and moments (docs/formats.md); ``moment_center`` [length]
     is the moment reference point, body axes (the CG of a flying specimen).
     ``section_moment`` says whether the panel loads include the sections'
     pitching moment cm (the specimen file's ``[loads]``; docs/theory.md

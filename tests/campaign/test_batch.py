@@ -11,7 +11,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, TUNNEL_STATIC_CSV
 from tunnel.campaign.batch import execute, stored_task_id
 from tunnel.campaign.index_page import write_index
 from tunnel.campaign.plan import load_campaign, plan
@@ -86,7 +86,7 @@ def test_committed_campaigns_load_and_plan():
         roll.params["steps_per_cycle"],
     ) == (15.0, 0.3, 3, 120)
     assert c.out == ROOT / "reports" / "paper"
-    assert c.compare[0].data == (ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv")
+    assert c.compare[0].data == TUNNEL_STATIC_CSV  # the vendored copy, inside the clone
     plan(load_campaign(ROOT / "benchmarks" / "campaign_speedup.toml"))
 
 

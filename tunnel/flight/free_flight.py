@@ -276,7 +276,7 @@ def fly(
 
 
 def flight_state(result: FlightResult) -> dict:
-    """State histories (formats.md names) of a flight: degrees, rad/s, velocity, length."""
+    """State histories (docs/formats.md names) of a flight: degrees, rad/s, velocity, length."""
     xs = result.states
     R = np.array([quaternion_matrix(q) for q in xs[:, QUAT]])
     phi, theta, psi = euler_angles(R)

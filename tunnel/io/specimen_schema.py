@@ -1,4 +1,4 @@
-"""The specimen file's schema (formats.md): one pydantic model per TOML table.
+"""The specimen file's schema (docs/formats.md): one pydantic model per TOML table.
 
 Strict types, no unknown keys, finite numbers; `tunnel.io.toml.load_specimen`
 validates a file against `SpecimenFile` and translates it into the data model

@@ -1,4 +1,4 @@
-"""Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a file.
+"""Tabulated tunnel data (docs/formats.md, "Tabulated tunnel data"): reading and checking a file.
 
 A tunnel-data file is a CSV whose leading ``#`` lines say where the numbers
 come from (a ``# source:`` line is required) and which configuration and
@@ -38,7 +38,7 @@ _KEY_VALUE = re.compile(r"^#\s*([A-Za-z][\w -]*?)\s*:\s*(.*?)\s*$")
 
 
 def read_tunnel_csv(path) -> pd.DataFrame:
-    """Read a tunnel-data CSV (formats.md).
+    """Read a tunnel-data CSV (docs/formats.md).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Specimen and rig files (TOML): reading, validating, translating.
 
 With its schema (`tunnel.io.specimen_schema`) this is the only module that
-knows the file keys of formats.md.  It parses a file with `tomllib`,
+knows the file keys of docs/formats.md.  It parses a file with `tomllib`,
 validates it with pydantic v2 models (strict types, no unknown keys, finite
 numbers), and translates it into the data model of
 `tunnel.specimen` (angles in radians) or, for a rig file, into the frozen
@@ -180,7 +180,7 @@ def parse_alpha_list(text: str) -> np.ndarray:
 
 
 def load_rig(path: str | os.PathLike):
-    """Read a rig file (formats.md, "Rig files"; maneuver files too, ``kind = "free-flight"``).
+    """Read a rig file (docs/formats.md, "Rig files"; maneuver files too, ``kind = "free-flight"``).
 
     Parameters
     ----------
@@ -424,7 +424,7 @@ def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
 
 
 def load_specimen(path: str | os.PathLike):
-    """Read a specimen file (formats.md, "Specimen file").
+    """Read a specimen file (docs/formats.md, "Specimen file").
 
     Parameters
     ----------

@@ -303,7 +303,7 @@ _PITCH_NAMES = {
 
 def oscillation_columns(kind: str) -> list[str]:
     """The `/reduction` columns of an oscillation run of ``kind`` ("roll-osc" or "pitch-osc"),
-    as `tunnel.rigs.runs.run_oscillation` writes them (formats.md)."""
+    as `tunnel.rigs.runs.run_oscillation` writes them (docs/formats.md)."""
     names, primary = {"roll-osc": (_ROLL_NAMES, "Cl"), "pitch-osc": (_PITCH_NAMES, "Cm")}[kind]
     out = ["alpha_deg", "reduced_frequency", "amplitude_deg", "frequency_hz", "velocity"]
     for coefficient, pair in names.items():
@@ -337,7 +337,7 @@ def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_
     Returns
     -------
     dict of ndarray, shape (...)
-        The formats.md ``/reduction`` columns for roll-osc [1/rad for the
+        The docs/formats.md ``/reduction`` columns for roll-osc [1/rad for the
         derivatives, 1 otherwise]:
         ``Clp_plus_Clbetadot_sin_alpha = Cl_out / (k phi_A)``,
         ``Clbeta_sin_alpha_minus_k2_Clpdot = Cl_in / phi_A``, likewise
@@ -377,7 +377,7 @@ def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced
     Returns
     -------
     dict of ndarray, shape (...)
-        The formats.md ``/reduction`` columns for pitch-osc [1/rad for the
+        The docs/formats.md ``/reduction`` columns for pitch-osc [1/rad for the
         derivatives, 1 otherwise]:
         ``Cmq_plus_Cmalphadot = Cm_out / (k theta_A)``,
         ``Cmalpha_minus_k2_Cmqdot = Cm_in / theta_A``,

@@ -1,0 +1,76 @@
+"""The documentation inside the repository, checked against the code.
+
+- No tracked file names a path outside the repository: a user's clone has nothing beside it.
+  The committed campaigns, rigs and specimens resolve every path they name inside the clone.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+
+# --------------------------------------------------------------------------- paths
+
+
+def _tracked_files() -> list[Path]:
+    try:
+        res = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout: the tracked files are unknown")
+    return [ROOT / name for name in res.stdout.decode().split("\0") if name]
+
+
+#: Paths that lead out of a clone: the sibling directory of the development machine and its
+#: absolute root (written in two parts, so that this file does not match itself).
+OUTSIDE = re.compile(r"\.\./shared|" + "/wo" + "rk/")
+
+
+def test_no_tracked_file_names_a_path_outside_the_repository():
+    hits = []
+    for path in _tracked_files():
+        if not path.is_file():
+            continue
+        data = path.read_bytes()
+        if b"\0" in data[:8192]:  # figures, arrays: not text
+            continue
+        for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), start=1):
+            if OUTSIDE.search(line):
+                hits.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()[:100]}")
+    assert not hits, "paths outside the repository (cite the publication, or vendor the file):\n" + "\n".join(hits)
+
+
+def _inside(path: Path) -> bool:
+    return path.resolve().is_relative_to(ROOT.resolve())
+
+
+def test_committed_campaigns_resolve_inside_the_repository():
+    """Every specimen, rig and data file a committed campaign names exists inside the clone."""
+    campaigns = sorted((ROOT / "rigs" / "campaigns").glob("*.toml"))
+    assert campaigns
+    for file in campaigns:
+        table = tomllib.loads(file.read_text())
+        root = file.parent / table.get("root", ".")
+        named = list(table.get("specimens", []))
+        for run in table.get("runs", []):
+            named += [run["rig"]] if "rig" in run else []
+            named += run.get("specimens", [])
+        named += [c["data"] for c in table.get("compare", [])]
+        for name in named:
+            path = root / name
+            assert _inside(path) and path.exists(), f"{file.relative_to(ROOT)}: {name}"
+
+
+def test_committed_specimens_read_their_tables_inside_the_repository():
+    for file in sorted((ROOT / "specimens").glob("*.toml")):
+        table = tomllib.loads(file.read_text())
+        for name, section in table["sections"].items():
+            paths = [section["table"]] if "table" in section else [t["table"] for t in section["tables"]]
+            for p in paths:
+                path = file.parent / p
+                assert _inside(path) and path.is_file(), f"{file.relative_to(ROOT)}: sections.{name}: {p}"
