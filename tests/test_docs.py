@@ -1,5 +1,7 @@
 """The documentation inside the repository, checked against the code.
 
+- docs/cli.md is what docs/scripts/cli_reference.py writes from the typer application now,
+  and every argument and option has a help text (the page is made of them).
 - No tracked file names a path outside the repository: a user's clone has nothing beside it.
   The committed campaigns, rigs and specimens resolve every path they name inside the clone.
 """
@@ -8,12 +10,42 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
 import pytest
 
 from tests.conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "docs" / "scripts"))
+import cli_reference  # noqa: E402
+
+# --------------------------------------------------------------------------- docs/cli.md
+
+
+def test_cli_reference_is_current():
+    """docs/cli.md against the page the typer application gives now."""
+    page = ROOT / "docs" / "cli.md"
+    if not page.is_file() or page.read_text(encoding="utf-8") != cli_reference.render():
+        pytest.fail("docs/cli.md is out of date: run python docs/scripts/cli_reference.py", pytrace=False)
+
+
+def test_every_command_argument_and_option_has_a_help_text():
+    missing = []
+
+    def walk(path, command):
+        if not (command.help or "").strip():
+            missing.append(" ".join(path))
+        for param in command.params:
+            if not (getattr(param, "help", None) or "").strip():
+                missing.append(f"{' '.join(path)} {param.opts[0] if param.opts else param.name}")
+        for name, sub in (getattr(command, "commands", None) or {}).items():
+            walk([*path, name], sub)
+
+    walk(["tunnel"], cli_reference._cli())
+    assert not missing, "without a help text: " + ", ".join(missing)
+
 
 # --------------------------------------------------------------------------- paths
 
