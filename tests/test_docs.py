@@ -5,6 +5,8 @@
   a rig or maneuver: writing the documented default changes nothing in the configuration the
   run uses), and the result-file tables (``<!-- hdf5: ... -->``) list exactly the datasets,
   units, frames and attributes that small runs of every kind write.
+- README.md stays one page: its two set-up commands (the second is .ci/run's, verbatim), a
+  synopsis naming every command, at most 130 lines.
 - docs/cli.md is what docs/scripts/cli_reference.py writes from the typer application now,
   and every argument and option has a help text (the page is made of them).
 - No tracked file names a path outside the repository: a user's clone has nothing beside it.
@@ -491,6 +493,43 @@ def test_every_command_argument_and_option_has_a_help_text():
 
     walk(["tunnel"], cli_reference._cli())
     assert not missing, "without a help text: " + ", ".join(missing)
+
+
+# --------------------------------------------------------------------------- README.md
+
+README = ROOT / "README.md"
+INSTALL_AND_RUN = "pip install . && tunnel roll-osc specimens/basic_wing.toml"
+INSTALL_AND_TEST = 'pip install -e ".[test]" && python -m pytest -q'
+
+
+def test_readme_is_one_page():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 130, f"README.md has {len(lines)} lines: details go to docs/ (cli.md, formats.md, ...)"
+
+
+def test_readme_gives_the_two_commands_and_ci_runs_the_second():
+    text = README.read_text(encoding="utf-8")
+    assert INSTALL_AND_RUN in text and INSTALL_AND_TEST in text
+    assert INSTALL_AND_TEST in (ROOT / ".ci" / "run").read_text().splitlines()
+
+
+def test_readme_synopsis_names_every_command():
+    text = README.read_text(encoding="utf-8")
+    synopsis = re.search(r"## Commands\n+```\n(.*?)```", text, re.S).group(1)
+    missing = []
+
+    def walk(path, command):
+        subcommands = getattr(command, "commands", None)
+        if not subcommands:
+            if "tunnel " + " ".join(path) not in " ".join(synopsis.split()):
+                missing.append(" ".join(path))
+            return
+        for name, sub in subcommands.items():
+            if not sub.hidden:
+                walk([*path, name], sub)
+
+    walk([], cli_reference._cli())
+    assert not missing, f"README.md's command synopsis lacks: {', '.join(missing)}"
 
 
 # --------------------------------------------------------------------------- paths
