@@ -564,6 +564,51 @@ def test_every_link_of_the_documentation_resolves():
     assert not broken, "broken links:\n" + "\n".join(broken)
 
 
+# --------------------------------------------------------------------------- names
+
+#: The pages that describe the product as it is (docs/notes/ is history: it may name what
+#: no longer exists).
+CURRENT_PAGES = ("README.md", "docs/*.md", "benchmarks/README.md", "specimens/README.md", "rigs/campaigns/README.md")
+
+REPO_PATH = re.compile(r"(?<![\w/.-])((?:tunnel|tests|docs|benchmarks|specimens|rigs)/[\w./-]*\w)")
+DOTTED = re.compile(r"(?<![\w.-])(tunnel(?:\.[A-Za-z_]\w*)+)")
+
+
+def _exists(dotted: str) -> bool:
+    parts = dotted.split(".")
+    for n in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:n]))
+        except ImportError:
+            continue
+        for name in parts[n:]:
+            if not hasattr(obj, name):
+                return False
+            obj = getattr(obj, name)
+        return True
+    return False
+
+
+def test_the_documentation_names_only_files_and_objects_that_exist():
+    """Every repository path (``tunnel/aero/step.py``) and dotted name (``tunnel.aero.step.step``)
+    that a current page names exists: after a module moves, its documentation follows."""
+    stale = []
+    for pattern in CURRENT_PAGES:
+        for page in sorted(ROOT.glob(pattern)):
+            text = page.read_text(encoding="utf-8")
+            for m in REPO_PATH.finditer(text):
+                path = m.group(1).rstrip(".")
+                if re.search(r"[*<>]|/[A-Z]+[._]|/x\.toml$", path):  # globs and placeholders
+                    continue
+                if not (ROOT / path).exists() and not path.startswith("benchmarks/results"):
+                    stale.append(f"{page.relative_to(ROOT)}: {path}")
+            for m in DOTTED.finditer(text):
+                name = m.group(1).rstrip(".")
+                if "__main__" not in name and not _exists(name):
+                    stale.append(f"{page.relative_to(ROOT)}: {name}")
+    assert not stale, "names of nothing:\n" + "\n".join(sorted(set(stale)))
+
+
 # --------------------------------------------------------------------------- paths
 
 
