@@ -8,6 +8,7 @@ Angles are radians.  Only `tunnel.io.toml` knows file keys.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -15,6 +16,60 @@ import numpy as np
 
 if TYPE_CHECKING:
     from tunnel.sections.tables import Section
+
+
+@dataclass(frozen=True, slots=True)
+class ControlSurface:
+    """A trailing-edge control surface (plain flap) over a span range of its surface.
+
+    Parameters
+    ----------
+    name : str
+        The control's name; the same name on several surfaces is one control (one
+        deflection moves them all, each with its gain).
+    span_start, span_end : float
+        Its span range as fractions of the half-span (mirrored: on each half) or of
+        the span (single), root to tip, 0 <= start < end <= 1.
+    chord_fraction : float
+        Flap chord over the local chord, E = c_f / c in (0, 0.5] (hinge at x / c = 1 - E;
+        the range of the large-deflection factor, `tunnel.sections.flaps.k_prime`).
+    gain : float
+        Deflection of the surface per unit of the control's deflection on a single
+        surface and on the right half of a mirrored one [-].  Positive: the trailing
+        edge moves against the panel normal (down on a wing, towards +y on a fin built
+        bottom to top), which raises the section's lift.
+    left_gain : float
+        The same on the left half of a mirrored surface (an aileron: -gain).
+    """
+
+    name: str
+    span_start: float
+    span_end: float
+    chord_fraction: float
+    gain: float = 1.0
+    left_gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError("name: must not be empty")
+        for k in ("span_start", "span_end", "chord_fraction", "gain", "left_gain"):
+            if not math.isfinite(getattr(self, k)):
+                raise ValueError(f"{k}: must be finite (got {getattr(self, k)!r})")
+        if not (0.0 <= self.span_start < self.span_end <= 1.0):
+            raise ValueError(
+                f"span: the control must lie on its surface, 0 <= start < end <= 1 of the span "
+                f"(got {self.span_start:g} to {self.span_end:g})"
+            )
+        if not (0.0 < self.chord_fraction <= 0.5):
+            raise ValueError(f"chord_fraction: must be in (0, 0.5] (got {self.chord_fraction!r})")
+
+    def panel_weights(self, stations: np.ndarray) -> np.ndarray:
+        """The fraction of each panel's width ``stations`` (edges, root to tip) that the control
+        covers, (n_half,)."""
+        st = np.asarray(stations, dtype=float)
+        lo = np.maximum(st[:-1], self.span_start)
+        hi = np.minimum(st[1:], self.span_end)
+        return np.maximum(hi - lo, 0.0) / (st[1:] - st[:-1])
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,6 +101,8 @@ class Surface:
         (mirrored), root to tip (single).
     sections : tuple of str, length n_panels
         Section name per panel, same order as ``chords``.
+    controls : tuple of ControlSurface
+        Its trailing-edge control surfaces (none by default).
     """
 
     name: str
@@ -58,6 +115,7 @@ class Surface:
     stations: np.ndarray
     chords: np.ndarray
     sections: tuple[str, ...]
+    controls: tuple[ControlSurface, ...] = ()
 
     def __post_init__(self) -> None:
         if self.kind not in ("mirrored", "single"):
@@ -75,6 +133,11 @@ class Surface:
         for i, c in enumerate(self.chords):
             if not c > 0:
                 raise ValueError(f"chords[{i}]: chord must be > 0 (got {c})")
+        seen = set()
+        for i, c in enumerate(self.controls):
+            if c.name in seen:
+                raise ValueError(f"controls[{i}]: the control {c.name!r} is given twice on this surface")
+            seen.add(c.name)
 
     @property
     def n_half(self) -> int:
@@ -217,6 +280,14 @@ class Specimen:
             for name in s.sections:
                 if name not in self.sections:
                     raise ValueError(f"surface {s.name!r}: unknown section {name!r}")
+
+    @property
+    def control_names(self) -> tuple[str, ...]:
+        """The names of the controls of every surface, in file order, each once."""
+        names: list[str] = []
+        for s in self.surfaces:
+            names += [c.name for c in s.controls if c.name not in names]
+        return tuple(names)
 
     def surface_index(self, name: str) -> int:
         for i, s in enumerate(self.surfaces):

@@ -113,11 +113,14 @@ def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float,
 
 
 def induce_fused(
-    model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool
+    model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool, shift=None
 ):
     """Geometry, induction and the first Newton pass of every case in one compiled
     call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
-    and the Newton state for `lifting_line.resume`."""
+    and the Newton state for `lifting_line.resume` (``shift``: the controls' angle offsets
+    (C, n), `tunnel.aero.lifting_line.solve`)."""
+    from tunnel.aero.lifting_line import shift_argument
+
     system = model.system
     C, n = alpha_guess.shape
     P = 2 * n
@@ -164,23 +167,33 @@ def induce_fused(
         float(o.tolerance),
         int(o.max_newton),
         *model.smoothing,
+        shift_argument(shift, (C, n)),
     )
     kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
 def induce(
-    model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool, fused: bool = True
+    model,
+    pose: Pose,
+    wake: WakeState,
+    dt: float,
+    alpha_guess,
+    gamma_guess,
+    speed,
+    steady: bool,
+    fused: bool = True,
+    shift=None,
 ):
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
     the call-by-call path only (the fused pass's Newton knows the table's lift only, not
-    the separation memory)."""
+    the separation memory).  ``shift``: the controls' angle offsets of the fused pass's Newton."""
     compiled = kernels.compiled()
     if compiled is not None and fused:
         try:
-            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
+            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, shift)
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

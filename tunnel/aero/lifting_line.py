@@ -187,7 +187,7 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None, shift=None):
         self.s = system
         self.v_fixed = v_fixed  # (C, n, 3)
         self.A = influence  # (C, n, n, 3)
@@ -197,6 +197,7 @@ class Evaluator:
         if regime is not None and (system.spread is None or memory is not None):
             raise ValueError("regime: only for the spread stall model without memory")
         self.regime = regime  # (C, n) the spread model's stall sides held fixed, or None
+        self.shift = shift  # (C, n) the controls' angle offsets (tunnel.aero.controls), or None: none
 
     def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
@@ -230,7 +231,10 @@ class Evaluator:
         own = cl / TWO_PI
         if s.smoothing > 0.0:
             f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
-        f2 = _wrap(alpha - own - np.arctan2(un, uc))
+        if self.shift is None:
+            f2 = _wrap(alpha - own - np.arctan2(un, uc))
+        else:  # the section angle is the flow's plus the flaps' equivalent angle
+            f2 = _wrap(alpha - own - np.arctan2(un, uc) - self.shift[sel])
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
     def second_difference(self, gamma):
@@ -327,6 +331,14 @@ class Evaluator:
             J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
 
 
+def shift_argument(shift, shape) -> np.ndarray:
+    """The compiled Newton's ``shift`` input: the controls' angle offsets (C, n), zeros
+    without them (subtracting +0.0 leaves every residual's bits as they are)."""
+    if shift is None:
+        return np.zeros(shape)
+    return np.ascontiguousarray(shift, dtype=float)
+
+
 def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
@@ -345,6 +357,7 @@ def solve(
     relaxation: float = 0.15,
     memory=None,
     regime=None,
+    shift=None,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -369,6 +382,10 @@ def solve(
     regime : ndarray, shape (n_cases, n), int8, or None
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
+    shift : ndarray, shape (n_cases, n), or None
+        The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
+        to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
+        equivalent angle.  None: no deflection.
     """
     with one_blas_thread():
         return _solve(
@@ -384,6 +401,7 @@ def solve(
             relaxation,
             memory,
             regime,
+            shift,
         )
 
 
@@ -400,8 +418,9 @@ def _solve(
     relaxation,
     memory,
     regime,
+    shift=None,
 ) -> LiftingLineSolution:
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
@@ -435,15 +454,16 @@ def resume(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
+    shift=None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
-    ``res`` and ``iterations``: the same solution `solve` gives from the same guess.
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess (``shift``: as `solve`).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), shift=shift)
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
@@ -530,6 +550,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         its,
         stuck,
         *smoothing_arguments(system),
+        shift_argument(ev.shift, alpha.shape),
     )
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
@@ -640,6 +661,8 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
             V, uc, un, vn, cl, dcl, gamma = naux
             a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            if ev.shift is not None:
+                a_new = a_new + ev.shift[rows]
             clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
             gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
             als[live] = a_new

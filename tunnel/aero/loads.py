@@ -13,9 +13,13 @@ from tunnel.frames import cross
 COEFFICIENT_NAMES = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
 
-def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
+def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed, increments=None):
     """Body-axis force (C, 3), moment (C, 3) about the moment reference point, and
     coefficients, of the solution ``sol`` (`tunnel.aero.lifting_line.LiftingLineSolution`).
+
+    ``increments``: the control surfaces' section drag and moment increments
+    (`tunnel.aero.controls.Increments`, added to the table's cd and cm at the solved angle),
+    or None.
 
     ``v_fixed_mid`` (C, n, 3) and ``A_mid`` (C, n, n, 3): the known velocity and the
     bound rings' unit-strength velocities at the midpoints, body axes.  A segment
@@ -32,6 +36,8 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     un = Vc[..., 0] * lat.normal[:, 0] + Vc[..., 1] * lat.normal[:, 1] + Vc[..., 2] * lat.normal[:, 2]
     vn2 = uc * uc + un * un
     _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
+    if increments is not None:
+        cd, cm = cd + increments.cd, cm + increments.cm
     qa = 0.5 * density * vn2 * lat.chord * lat.width
     vn = np.sqrt(vn2)[..., None]
     drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn  # along the local flow

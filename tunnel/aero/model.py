@@ -77,6 +77,7 @@ class Model:
     reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
     separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
+    controls: object = None  # tunnel.aero.controls.ControlMap of the specimen's control surfaces, or None
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -141,6 +142,7 @@ def build_model(
     (`tunnel.sections.reynolds.panel_sections`).  ``lattice``: a lattice to use instead of
     `tunnel.aero.geometry.discretize` of the specimen.
     """
+    from tunnel.aero.controls import ControlMap
     from tunnel.aero.geometry import discretize
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
     from tunnel.sections.reynolds import panel_sections
@@ -182,4 +184,5 @@ def build_model(
         reynolds_info,
         tuple(getattr(specimen, "bodies", ())),
         lag,
+        ControlMap.build(specimen, lattice, sections),
     )

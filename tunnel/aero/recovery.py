@@ -49,7 +49,7 @@ def solver_keywords(options) -> dict:
     return dict(tolerance=options.tolerance, max_newton=options.max_newton, max_relaxation=options.max_relaxation)
 
 
-def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
+def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None, shift=None):
     """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
 
     Under the spread stall model a case whose guess has no panel past a stall is solved
@@ -60,9 +60,12 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     past the stall, is solved with the spread lift from the step's guesses (on the numpy
     path); a case solved both ways reports the iterations of both.  With separation memory
     (``memory``) every case is solved with the lagged spread lift (the numpy path either way).
+    ``shift``: the control surfaces' angle offsets (C, n) of every solve (`tunnel.aero.lifting_line.solve`).
     """
     if model.system.spread is None or memory is not None:
-        return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
+        return solve_system(
+            model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory, shift
+        )
     C = alpha_guess.shape[0]
     rows = np.nonzero(~np.any(past_stall(model.system, alpha_guess), axis=1))[0]
     parts, own = [], np.ones(C, dtype=bool)
@@ -78,6 +81,7 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
             gamma_guess[rows],
             lambda: alpha_kin()[rows],
             sub,
+            shift=_rows(shift, rows),
         )
         redo = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
         if rows.size == C and not redo.any():
@@ -96,6 +100,7 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
                 alpha_guess[rows],
                 gamma_guess[rows],
                 lambda: alpha_kin()[rows],
+                shift=_rows(shift, rows),
             ),
             rows,
             slice(None),
@@ -104,7 +109,21 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     return _assemble(C, parts)
 
 
-def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
+def _take(kw: dict, rows) -> dict:
+    """The solve keywords ``kw`` for the cases ``rows``: the per-case ``shift`` taken at them."""
+    if kw.get("shift") is None:
+        return kw
+    return dict(kw, shift=kw["shift"][rows])
+
+
+def _rows(x, rows):
+    """``x[rows]``, or None for None (the optional per-case arrays of a solve)."""
+    return None if x is None else x[rows]
+
+
+def solve_system(
+    model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None, shift=None
+):
     """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
     re-solve unconverged cases from other starting guesses.
 
@@ -115,8 +134,11 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
     ``first``: the state the fused step's first Newton pass left (then the solve
     resumes from it).  ``memory``: the separation state before the step
     (`tunnel.aero.dynamic_stall.StepMemory`), for every solve of the step, retries included.
+    ``shift``: the control surfaces' angle offsets (C, n), for every solve too.
     """
     kw = solver_keywords(model.options)
+    if shift is not None:
+        kw["shift"] = shift
     if first is None:
         sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
@@ -141,7 +163,7 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
             a_new,
             g_new,
             memory=None if memory is None else memory.take(bad),
-            **kw,
+            **_take(kw, bad),
         )
         better = retry.converged | (retry.residual < sol.residual[bad])
         if np.any(better):
@@ -179,13 +201,21 @@ def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
     for _ in range(rounds):
         rows = bad[live]
         regime = regimes(system, a[live])
-        held = lifting_line.solve(system, v_fixed[rows], A[rows], speed[rows], a[live], g[live], regime=regime, **kw)
+        held = lifting_line.solve(
+            system, v_fixed[rows], A[rows], speed[rows], a[live], g[live], regime=regime, **_take(kw, rows)
+        )
         spent[live] += held.iterations
         ok = held.converged
         if not ok.any():
             break
         own = lifting_line.solve(
-            system, v_fixed[rows[ok]], A[rows[ok]], speed[rows[ok]], held.alpha_eff[ok], held.circulation[ok], **kw
+            system,
+            v_fixed[rows[ok]],
+            A[rows[ok]],
+            speed[rows[ok]],
+            held.alpha_eff[ok],
+            held.circulation[ok],
+            **_take(kw, rows[ok]),
         )
         spent[live[ok]] += own.iterations
         done = own.converged
@@ -228,7 +258,9 @@ def nearest_branch(
     """
     odd = model.flip_in_plane
     sym = (
-        mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad])
+        mirror_symmetric(
+            model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad], _take(kw, bad).get("shift")
+        )
         if odd.any()
         else np.zeros(bad.size, dtype=bool)
     )
@@ -266,7 +298,7 @@ def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw
         alpha,
         gamma,
         memory=None if memory is None else memory.take(rows),
-        **kw,
+        **_take(kw, rows),
     )
 
 
@@ -299,7 +331,7 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     return sol, ok
 
 
-def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
+def mirror_symmetric(lattice, v_fixed, A, alpha, gamma, shift=None) -> np.ndarray:
     """(C,) bool: the cases whose system and guess are their own mirror image bit for bit.
 
     ``v_fixed`` (C, n, 3) and the influence ``A`` (C, n, n, 3) in body axes, ``alpha`` and
@@ -307,7 +339,8 @@ def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
     image m(i); the influence of ring j at i is that of ring m(j) at m(i), reversed for a
     ring in the mirror plane (its own image with the opposite circulation); the angle and
     circulation of i are those of m(i), and zero in the mirror plane.  A lattice with
-    panels that have no mirror image has no symmetric case.
+    panels that have no mirror image has no symmetric case.  ``shift`` (C, n): the controls'
+    angle offsets, mirrored as the angles are (None: none).
     """
     C = alpha.shape[0]
     if len(lattice.lone):
@@ -315,8 +348,10 @@ def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
     m = np.asarray(lattice.mirror)
     odd = np.where(m == np.arange(m.size), -1.0, 1.0)
     refl = np.array([1.0, -1.0, 1.0])
+    same = np.ones(C, dtype=bool) if shift is None else np.all(shift[:, m] * odd == shift, axis=1)
     return (
-        np.all(alpha[:, m] * odd == alpha, axis=1)
+        same
+        & np.all(alpha[:, m] * odd == alpha, axis=1)
         & np.all(gamma[:, m] * odd == gamma, axis=1)
         & np.all(v_fixed[:, m] * refl == v_fixed, axis=(1, 2))
         & np.all(A[:, m][:, :, m] * refl * odd[:, None] == A, axis=(1, 2, 3))

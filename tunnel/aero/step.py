@@ -45,6 +45,8 @@ class StepResult:
     shedding: np.ndarray  # (C, n, 2, 3) shedding line S(n), inertial
     separation: np.ndarray | None = None  # (C, n) separation point f at the step's end (memory only)
     smoothing: np.ndarray | None = None  # (C, n) the smoothing coefficient of an unsteady step with memory
+    deflection: np.ndarray | None = None  # (C, K) the controls' deflections [rad] (None: none given)
+    increments: object = None  # tunnel.aero.controls.Increments of the deflections (None: all zero)
 
 
 def step(
@@ -59,6 +61,7 @@ def step(
     density: float = 1.0,
     previous=None,
     settle: bool = False,
+    increments=None,
 ) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
 
@@ -69,20 +72,26 @@ def step(
     ``settle`` (a steady step with separation memory and a previous state: the
     static sweep's): the separation state is marched from ``previous`` at this
     pose until it settles (`settle_separation`), and the step is the steady
-    solution it settles on.
+    solution it settles on.  ``increments``: the control surfaces' per-panel
+    increments (`tunnel.aero.controls.Increments`; None: no deflection), the angle
+    offsets in every solve of the step and the moment and drag in its loads.
     """
     n = model.lattice.n_panels
+    shift = None if increments is None else increments.alpha
     speed = speeds(pose)
     lag = model.separation_lag
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
     settling = held and steady and settle
     kin, shed_line, A_body, v_fixed, first = induce(
-        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling)
+        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling), shift=shift
     )
-    solve = functools.partial(
-        solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n])
-    )
+
+    def alpha_kin():  # the kinematic section angles: the flow's, plus the flaps' equivalent angle
+        flow = guesses.flow_angle(model, kin[:, :n])
+        return flow if shift is None else flow + shift
+
+    solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=alpha_kin, shift=shift)
     memory = None
     if settling:  # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
@@ -96,7 +105,7 @@ def step(
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
-    force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
+    force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed, increments)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
     separation = smoothing = None
     if memory is not None:  # the state at the solution: the same evaluation as the residual's last
@@ -104,7 +113,7 @@ def step(
         smoothing = memory.mu
     elif lag is not None:  # a section held at its angle (its coefficient: that of its angle)
         separation = held_separation(model, sol.alpha_eff)
-    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
+    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing, None, increments)
 
 
 #: `settle_separation`: the pseudo-step, in reference chords travelled (a twelfth of the
@@ -216,16 +225,29 @@ def advance(
     asymmetric: bool = False,
     guess=None,
     settle: bool = False,
+    deflection=None,
 ) -> tuple[StepResult, AeroState]:
     """One step of the aerodynamic state in ``pose``: the solve and the state after it.
 
     ``guess``: the starting (alpha, circulation), by default the paper's rule from the
     previous solution (`tunnel.aero.guesses.guess`, with the asymmetric seed if
     ``asymmetric``).  ``steady``: a flat-wake steady solve (the wake's rings all take
-    the step's circulation).  ``settle``: see `step`.
+    the step's circulation).  ``settle``: see `step`.  ``deflection``: the controls'
+    deflections (C, K) [rad] in the order of the model's `tunnel.aero.controls.ControlMap`
+    (None: none); the guess's angles move by the change of the controls' angle offsets
+    since the previous step.
     """
     if guess is None:
         guess = guesses.guess(model, state.previous, pose, speeds(pose), asymmetric=asymmetric)
+    increments = None
+    if deflection is not None:
+        if model.controls is None:
+            raise ValueError("deflection: the model has no control surfaces")
+        increments = model.controls.increments(deflection)
+    before = None if state.previous is None else state.previous.increments
+    if increments is not None or before is not None:
+        now = 0.0 if increments is None else increments.alpha
+        guess = (guess[0] + (now - (0.0 if before is None else before.alpha)), guess[1])
     result = step(
         model,
         pose,
@@ -237,6 +259,9 @@ def advance(
         density=density,
         previous=state.previous,
         settle=settle,
+        increments=increments,
     )
+    if deflection is not None:
+        result = dataclasses.replace(result, deflection=np.asarray(deflection, dtype=float))
     wake = shed(state.wake, result.solution.circulation, result.shedding, state.max_rows, steady)
     return result, AeroState(wake, result, state.max_rows)

@@ -22,6 +22,7 @@ __all__ = [
     "MassTable",
     "ReynoldsTableEntry",
     "SectionEntry",
+    "ControlTable",
     "SurfaceTable",
     "LoadsTable",
     "BodyTable",
@@ -82,6 +83,32 @@ class SectionEntry(StrictModel):
     notes: str | None = None
 
 
+def two_values(value: list[float]) -> list[float]:
+    if len(value) != 2:
+        raise ValueError(f"expected 2 values, from and to (got {len(value)})")
+    return value
+
+
+Pair = Annotated[list[float], AfterValidator(two_values)]
+
+
+class ControlTable(StrictModel):
+    """One ``[[surfaces.controls]]`` table: a trailing-edge control surface (`tunnel.specimen.ControlSurface`).
+
+    The span range is ``span_fractions`` (of the half-span of a mirrored surface, of the
+    span of a single one, root to tip) or ``span_stations`` (the same as distances from
+    the root along the span line [length]); the rules that need the surface are checked
+    in the translation."""
+
+    name: Name
+    span_fractions: Pair | None = None
+    span_stations: Pair | None = None
+    chord_fraction: Annotated[float, Field(gt=0, le=0.5)]
+    gain: float = 1.0
+    left_gain: float | None = None
+    notes: str | None = None
+
+
 class SurfaceTable(StrictModel):
     name: Name
     kind: Literal["mirrored", "single"]
@@ -98,6 +125,7 @@ class SurfaceTable(StrictModel):
     station_sections: Annotated[list[Name], Field(min_length=2)] | None = None
     sections: Any = None  # a name or a list of names: checked in translation
     tip_refinement_chords: Annotated[float, Field(ge=0)] = 0.0
+    controls: list[ControlTable] = []
     notes: str | None = None
 
 

@@ -327,6 +327,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             raise InputError(file, f"{p}.station_sections", "missing key (or give 'sections')")
         chords = np.concatenate([half_chords[::-1], half_chords]) if s.kind == "mirrored" else half_chords
         chord_key = f"{p}.station_chords"
+    controls = _controls(s, p, file)
     try:
         surface = Surface(
             name=s.name,
@@ -339,6 +340,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             stations=stations,
             chords=chords,
             sections=tuple(sections),
+            controls=controls,
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
     except ValueError as exc:
@@ -354,6 +356,59 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         if key and key[1] and base == f"{p}.chords":
             base += key[1]
         raise InputError(file, base, msg) from None
+
+
+def _controls(s: SurfaceTable, p: str, file: str) -> tuple:
+    """The surface's ``controls`` as `tunnel.specimen.ControlSurface` (span fractions root ->
+    tip); a range outside the surface, or given both ways or neither, is refused."""
+    from tunnel.specimen import ControlSurface
+
+    if s.kind == "single" and any(c.left_gain is not None for c in s.controls):
+        k = next(i for i, c in enumerate(s.controls) if c.left_gain is not None)
+        raise InputError(file, f"{p}.controls[{k}].left_gain", "only on a mirrored surface (this one is single)")
+    length = 0.5 * s.span if s.kind == "mirrored" else s.span
+    out = []
+    for k, c in enumerate(s.controls):
+        q = f"{p}.controls[{k}]"
+        if (c.span_fractions is None) == (c.span_stations is None):
+            raise InputError(
+                file,
+                q,
+                "give the span range as either 'span_fractions' (of the "
+                + ("half-span" if s.kind == "mirrored" else "span")
+                + ") or 'span_stations' (distances from the root), not both or neither",
+            )
+        if c.span_fractions is not None:
+            lo, hi = c.span_fractions
+            key, scale, unit = f"{q}.span_fractions", 1.0, ""
+        else:
+            lo, hi = (x / length for x in c.span_stations)
+            key, scale, unit = f"{q}.span_stations", length, " (length)"
+        if not (0.0 <= lo < hi <= 1.0 + 1e-12):
+            raise InputError(
+                file,
+                key,
+                f"the control lies outside its surface: from {lo * scale:g} to {hi * scale:g}{unit} "
+                f"(the surface runs from 0 to {scale:g}{unit}, and from must be below to)",
+            )
+        try:
+            out.append(
+                ControlSurface(
+                    c.name,
+                    float(lo),
+                    float(min(hi, 1.0)),
+                    float(c.chord_fraction),
+                    float(c.gain),
+                    float(c.gain if c.left_gain is None else c.left_gain),
+                )
+            )
+        except ValueError as exc:
+            raise InputError(file, q, str(exc)) from None
+    names = [c.name for c in out]
+    for k, name in enumerate(names):
+        if name in names[:k]:
+            raise InputError(file, f"{p}.controls[{k}].name", f"the control {name!r} is given twice on this surface")
+    return tuple(out)
 
 
 def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:

@@ -122,6 +122,7 @@ def _residual(
     reg,
     nbr,
     nbc,
+    shift,
 ):
     n = g.shape[0]
     for j in range(n):
@@ -146,7 +147,8 @@ def _residual(
         cl[i] = c
         dcl[i] = d
         f[i] = g[i] - vn[i] * c / vref
-        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
+        # shift: the control surfaces' angle offsets (`lifting_line.Evaluator.residual`); 0 without them
+        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
     if kreg > 0.0:
         # the regularised stall model's smoothing, only past the stall, in F1 and in the
         # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
@@ -156,7 +158,9 @@ def _residual(
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
-                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]))
+                f[n + i] = _wrap(
+                    alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
+                )
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -240,11 +244,13 @@ def newton_case(
     reg,
     nbr,
     nbc,
+    shift,
 ):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
-    control points); only the first n are read."""
+    control points); only the first n are read.  ``shift`` (n,): the control surfaces'
+    angle offsets in F2 (zeros without them)."""
     n = g.shape[0]
     f = np.empty(2 * n)
     uc = np.empty(n)
@@ -277,6 +283,7 @@ def newton_case(
         reg,
         nbr,
         nbc,
+        shift,
     )
     if res <= tol:
         return res, 0, False
@@ -337,6 +344,7 @@ def newton_case(
                 reg,
                 nbr,
                 nbc,
+                shift,
             )
             if nres < res or nres <= tol:
                 accepted = True
@@ -384,6 +392,7 @@ def newton_case(
                     reg,
                     nbr,
                     nbc,
+                    shift,
                 )
                 if nres < res:
                     accepted = True
@@ -438,6 +447,7 @@ def _newton_one(
     reg,
     nbr,
     nbc,
+    shift,
 ):
     if not active[c]:
         return
@@ -468,6 +478,7 @@ def _newton_one(
         reg,
         nbr,
         nbc,
+        shift[c],
     )
     res[c] = r
     iterations[c] += it
@@ -506,6 +517,7 @@ def newton_batch(
     reg,
     nbr,
     nbc,
+    shift,
 ):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
@@ -544,6 +556,7 @@ def newton_batch(
             reg,
             nbr,
             nbc,
+            shift,
         )
 
 
@@ -579,6 +592,7 @@ def newton_batch_serial(
     reg,
     nbr,
     nbc,
+    shift,
 ):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
@@ -615,4 +629,5 @@ def newton_batch_serial(
             reg,
             nbr,
             nbc,
+            shift,
         )
