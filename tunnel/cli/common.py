@@ -54,6 +54,7 @@ OPTIONS = {
     "core_radius": "--core-radius",
     "stall_model": "--stall-model",
     "separation": "--separation",
+    "controls": "--control",
 }
 
 
@@ -138,6 +139,27 @@ def configure_run(kind: str, rig_path: Path | None, changes: dict, spec=None, sp
             markup=False,
         )
     return config
+
+
+def control_option(items: list[str] | None) -> dict | None:
+    """--control NAME=DEG (repeatable) as the rig's ``controls`` (name -> deg); None when not given.
+    A malformed item is one line naming the option (exit 2)."""
+    if not items:
+        return None
+    out: dict = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        try:
+            deg = float(value)
+        except ValueError:
+            deg = None
+        if not sep or not name or deg is None:
+            fail(f"--control: expected NAME=DEG, a control of the specimen and its deflection in deg (got {item!r})")
+        if name in out:
+            fail(f"--control: {name!r} given twice")
+        out[name] = deg
+    return out
 
 
 def core_option(text: str | None):
@@ -559,6 +581,16 @@ SepOpt = Annotated[
         help="static (default: the section table's lift) or memory (the separation point lags "
         "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
         "unsteady step; solved on the numpy path, slower; docs/theory.md section 2).",
+    ),
+]
+ControlOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--control",
+        help="NAME=DEG: deflect the specimen's control surface NAME (its [[surfaces.controls]]) by DEG "
+        "[deg], trailing edge down (against the panel normal) positive, held through the run; "
+        "repeatable, |DEG| < 90. Default: the rig file's controls (any --control replaces them all), "
+        "else none (every control at 0).",
     ),
 ]
 CoreOpt = Annotated[

@@ -29,6 +29,7 @@ from tunnel.cli.common import (
     SETTINGS,
     AlphaOpt,
     BranchesOpt,
+    ControlOpt,
     CoreOpt,
     DensityOpt,
     FarOpt,
@@ -44,6 +45,7 @@ from tunnel.cli.common import (
     assess_run,
     command_line,
     configure_run,
+    control_option,
     default_of,
     default_out,
     fail,
@@ -139,6 +141,7 @@ def static(
     ] = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     wake_chords: WakeOpt = None,
     far_wake: FarOpt = None,
     core_radius: CoreOpt = None,
@@ -178,6 +181,7 @@ def static(
             core_radius=core_radius,
             stall_model=stall_model,
             separation=separation,
+            controls=control_option(control),
         )
         params = configure_run("static", rig, changes, spec, specimen)
         opts = solver_options_of(params)
@@ -281,6 +285,7 @@ def _oscillation(
     separation=None,
     branches=False,
     discard_cycles=None,
+    control=None,
 ):
     from tunnel.rigs.runs import run_oscillation
 
@@ -299,6 +304,7 @@ def _oscillation(
         core_radius=core_radius,
         stall_model=stall_model,
         separation=separation,
+        controls=control_option(control),
     )
     params = configure_run(kind, rig, changes, spec, specimen)
     opts = solver_options_of(params)
@@ -476,6 +482,7 @@ def roll_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -514,6 +521,7 @@ def roll_osc(
             separation,
             branches,
             discard_cycles,
+            control,
         )
     )
 
@@ -527,6 +535,7 @@ def pitch_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -565,6 +574,7 @@ def pitch_osc(
             separation,
             branches,
             discard_cycles,
+            control,
         )
     )
 

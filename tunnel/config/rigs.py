@@ -38,7 +38,16 @@ import math
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 # the validation mechanism every configuration goes through
 from tunnel.config.validation import (
@@ -68,6 +77,7 @@ __all__ = [
     "parse_angles",
     "describe",
     "check_altitude",
+    "check_controls",
     "UNITS",
     "ALTITUDE_RANGE_M",
     "MAX_ANGLES",
@@ -114,6 +124,31 @@ StallModel = Literal["paper", "regularised", "spread"]
 #: `tunnel.aero.options.SolverOptions.separation` (None: the solver's default, the table's lift).
 Separation = Literal["static", "memory"]
 Count = Annotated[int, Field(ge=0)]
+
+#: A control deflection is below this in magnitude [deg] (`tunnel.aero.controls.MAX_DEFLECTION_DEG`:
+#: a flap at 90 deg or more no longer trails).
+MAX_CONTROL_DEG = 90.0
+
+
+def _deflection_deg(value: float) -> float:
+    if not abs(value) < MAX_CONTROL_DEG:
+        raise ValueError(f"a deflection must be below {MAX_CONTROL_DEG:g} deg in magnitude (got {value!r})")
+    return value
+
+
+#: One control's deflection [deg], trailing edge down (against the panel normal) positive.
+Deflection = Annotated[float, AfterValidator(_deflection_deg)]
+
+
+def _control_names(value: dict) -> dict:
+    for name in value:
+        if not name:
+            raise ValueError("a control name must not be empty")
+    return value
+
+
+#: The rigs' ``controls``: control name -> deflection [deg], held through the run (none: all at 0).
+Controls = Annotated[dict[str, Deflection], AfterValidator(_control_names)]
 
 
 def _core_radius(value: Any) -> Any:
@@ -165,6 +200,7 @@ class _Sting(ConfigModel):
     core_radius: CoreRadius = None
     stall_model: StallModel | None = None
     separation: Separation | None = None
+    controls: Controls = {}
     notes: str | None = None
 
     @model_validator(mode="before")
@@ -258,15 +294,57 @@ def check_altitude(altitude: float, units: str) -> None:
         )
 
 
+#: The events of a flight a control change may follow: the stall penetration, and the wing
+#: drop (the first step whose bank magnitude exceeds the maneuver's ``drop_bank_deg``).
+Event = Literal["stall", "drop"]
+
+
 class _ScheduleStep(ConfigModel):
     tail_incidence_deg: float
     time: Annotated[float, Field(ge=0)] | None = None
-    event: Literal["stall"] | None = None
+    event: Event | None = None
+    delay: Annotated[float, Field(ge=0)] | None = None
 
     @model_validator(mode="after")
     def _one(self):
         if (self.time is None) == (self.event is None):
             raise ValueError("give exactly one of 'time' and 'event'")
+        if self.delay is not None and self.event is None:
+            raise ConfigError("delay", "only with 'event' (the time after the event) [s]")
+        return self
+
+
+class _ControlHistory(ConfigModel):
+    """One ``[[controls]]`` table of a maneuver: a control's deflection against time, piecewise
+    linear through the points (``time`` [s], ``deflection_deg`` [deg]), held before the first
+    and after the last; with ``event`` the times count from that event, and before it the
+    first deflection holds."""
+
+    name: Annotated[str, Field(min_length=1)]
+    time: Annotated[tuple[Annotated[float, Field(ge=0)], ...], Field(min_length=1)]
+    deflection_deg: Annotated[tuple[Deflection, ...], Field(min_length=1)]
+    event: Event | None = None
+    notes: str | None = None
+
+    @field_validator("time", "deflection_deg", mode="before")
+    @classmethod
+    def _as_tuple(cls, value):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return (value,)
+        return tuple(value) if isinstance(value, list) else value
+
+    @model_validator(mode="after")
+    def _points(self):
+        if len(self.time) != len(self.deflection_deg):
+            raise ConfigError(
+                "deflection_deg",
+                f"expected {len(self.time)} values, one per time (got {len(self.deflection_deg)})",
+            )
+        for i in range(1, len(self.time)):
+            if not self.time[i] > self.time[i - 1]:
+                raise ConfigError(
+                    f"time[{i}]", f"times must increase strictly (got {self.time[i]!r} after {self.time[i - 1]!r})"
+                )
         return self
 
 
@@ -297,6 +375,8 @@ class FlightRig(ConfigModel):
     trim: Literal["level", "glide"] | None = None
     tail_incidence_deg: Annotated[float, Field(gt=-90, lt=90)] | None = None
     tail_schedule: tuple[_ScheduleStep, ...] | None = Field(default=None)
+    controls: tuple[_ControlHistory, ...] | None = Field(default=None)
+    drop_bank_deg: Annotated[float, Field(gt=0, lt=180)] | None = None
     thrust: Literal["none", "constant", "trim"] | None = None
     thrust_force: float | None = None
     seed_steps: Count | None = None
@@ -309,10 +389,21 @@ class FlightRig(ConfigModel):
     stall_model: StallModel | None = None
     separation: Separation | None = None
 
-    @field_validator("tail_schedule", mode="before")
+    @field_validator("tail_schedule", "controls", mode="before")
     @classmethod
     def _schedule_tuple(cls, value):
         return tuple(value) if isinstance(value, list) else value
+
+    @model_validator(mode="after")
+    def _drop_event(self):
+        for key, items in (("tail_schedule", self.tail_schedule), ("controls", self.controls)):
+            for i, item in enumerate(items or ()):
+                if item.event == "drop" and self.drop_bank_deg is None:
+                    raise ConfigError(
+                        f"{key}[{i}].event",
+                        "the 'drop' event needs the maneuver's drop_bank_deg (the bank [deg] that marks the wing drop)",
+                    )
+        return self
 
     @field_validator("altitude")
     @classmethod
@@ -331,7 +422,7 @@ class FlightRig(ConfigModel):
 
     def maneuver(self, name: str = ""):
         """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
-        from tunnel.config.maneuver import ControlStep, Maneuver
+        from tunnel.config.maneuver import ControlHistory, ControlStep, Maneuver
 
         kw = {
             k: getattr(self, k)
@@ -359,9 +450,12 @@ class FlightRig(ConfigModel):
         kw["schedule"] = tuple(
             ControlStep(s.tail_incidence_deg, time=s.time)
             if s.time is not None
-            else ControlStep(s.tail_incidence_deg, event=s.event)
+            else ControlStep(s.tail_incidence_deg, event=s.event, delay=s.delay or 0.0)
             for s in (self.tail_schedule or ())
         )
+        kw["controls"] = tuple(ControlHistory(c.name, c.time, c.deflection_deg, c.event) for c in (self.controls or ()))
+        if self.drop_bank_deg is not None:
+            kw["drop_bank_deg"] = self.drop_bank_deg
         return Maneuver(name=name, **kw)
 
 
@@ -428,10 +522,34 @@ def solver_options(config, **extra):
 # --------------------------------------------------------------------------- run-level checks
 
 
+def check_controls(config, specimen) -> None:
+    """Refuse (`ConfigError`) a control the specimen does not have, and a deflection that moves a
+    surface by `MAX_CONTROL_DEG` or more (the command times the surface's gain): a rig's
+    ``controls.NAME``, a maneuver's ``controls[i].name`` / ``controls[i].deflection_deg``."""
+    from tunnel.aero.controls import check_deflection
+
+    given = getattr(config, "controls", None) or {}
+    if isinstance(given, dict):
+        for name, deg in given.items():
+            problem = check_deflection(specimen, name, deg)
+            if problem is not None:
+                raise ConfigError(f"controls.{name}", problem)
+        return
+    for i, h in enumerate(given):
+        problem = check_deflection(specimen, h.name, 0.0)
+        if problem is not None:
+            raise ConfigError(f"controls[{i}].name", problem)
+        for j, deg in enumerate(h.deflection_deg):
+            problem = check_deflection(specimen, h.name, deg)
+            if problem is not None:
+                raise ConfigError(f"controls[{i}].deflection_deg[{j}]", problem)
+
+
 def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
-    Refuses (`ConfigError`) a time step whose shed wake row is not a finite
+    Refuses (`ConfigError`) a control the specimen does not have or a deflection of 90 deg
+    or more (`check_controls`), a time step whose shed wake row is not a finite
     length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above
     `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  A row longer than the retained wake is legal: the
     wake keeps one row and the far-wake closure (quasi-steady forced roll at
@@ -443,6 +561,7 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
     the distance rule (the command line applies it after the resource estimate, which
     names --cycles or --duration where those make a run too long).
     """
+    check_controls(config, specimen)
     c = specimen.reference_chord
     notes: list[str] = []
     if isinstance(config, (RollOscRig, PitchOscRig)):

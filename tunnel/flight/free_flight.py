@@ -76,6 +76,8 @@ class FlightResult:
     stall_step: int
     trim: Trim | None
     mass: MassModel
+    t_drop: float = math.nan  # the "drop" event's time [s] (the maneuver's drop_bank_deg first exceeded)
+    control_names: tuple = ()  # the controls of ``history.deflection``, in its order
 
 
 def stall_step(model: Model, res) -> bool:
@@ -117,10 +119,12 @@ class RigidBodyFlight(Motion):
         self.rho0 = rho0
         self.n_steps = n_steps
         self.timed = sorted([s for s in man.schedule if s.time is not None], key=lambda s: s.time)
-        self.on_stall = [s for s in man.schedule if s.event == "stall"]
+        self.on_event = [s for s in man.schedule if s.event is not None]
+        self.applied: set[int] = set()  # the event steps of the schedule already taken
         self._model = cache.get(incidence) if man.aerodynamics else None
         self.stall_k, self.t_stall = -1, math.nan
-        self.pending_stall = False
+        self.events: dict[str, tuple[int, float]] = {}  # event -> (step, time) once it has happened
+        self.names = () if self._model is None or self._model.controls is None else self._model.controls.names
         self.changed = False
         self.last_loads = None
         self.rho = rho0
@@ -133,9 +137,11 @@ class RigidBodyFlight(Motion):
         for s in self.timed:
             if s.time <= t + 1e-9 * self.dt:
                 new_inc = s.tail_incidence_deg
-        if self.pending_stall:
-            for s in self.on_stall:
+        for i, s in enumerate(self.on_event):  # from the step after the event, ``delay`` after it
+            seen = self.events.get(s.event)
+            if i not in self.applied and seen is not None and k > seen[0] and t >= seen[1] + s.delay - 1e-9 * self.dt:
                 new_inc = s.tail_incidence_deg
+                self.applied.add(i)
         if new_inc != self.incidence:
             self.incidence, self.changed = new_inc, True
             if self.man.aerodynamics:
@@ -150,14 +156,25 @@ class RigidBodyFlight(Motion):
     def density(self, k, t):
         return self.rho
 
+    def deflection(self, k, t):
+        """The controls' deflections (1, K) [rad] at time t (`tunnel.config.maneuver.ControlHistory`), or
+        None for a maneuver without controls."""
+        if not self.man.controls or not self.names:
+            return None
+        out = np.zeros((1, len(self.names)))
+        for h in self.man.controls:
+            seen = self.events.get(h.event) if h.event is not None else None
+            out[0, self.names.index(h.name)] = math.radians(h.at(t, None if seen is None else seen[1]))
+        return out
+
     def asymmetric(self, k):
         return self.stall_k >= 0 and self.man.seed_steps > 0 and k < self.stall_k + self.man.seed_steps
 
     def retry(self, k, t, result):
         if self.stall_k < 0 and stall_step(self._model, result):
-            self.stall_k, self.t_stall, self.pending_stall = k, float(t), bool(self.on_stall)
+            self.stall_k, self.t_stall = k, float(t)
+            self.events["stall"] = (k, float(t))
             return self.man.seed_steps > 0  # the seed window begins at the stall step itself
-        self.pending_stall = False
         return False
 
     def feed(self, k, t, result):
@@ -171,6 +188,10 @@ class RigidBodyFlight(Motion):
         rec["T"].append(self.thrust)
         rec["rho"].append(self.rho)
         rec["x"].append(self.x.copy())
+        if self.man.drop_bank_deg is not None and "drop" not in self.events:
+            phi = euler_angles(quaternion_matrix(self.x[QUAT]))[0]
+            if abs(math.degrees(float(phi))) > self.man.drop_bank_deg:
+                self.events["drop"] = (k, float(t))
         if k == self.n_steps:
             return
         if self.man.integrator == "extrapolated" and self.last_loads is not None and not self.changed:
@@ -272,6 +293,8 @@ def fly(
         motion.stall_k,
         tr,
         mass,
+        motion.events["drop"][1] if "drop" in motion.events else math.nan,
+        motion.names if hist.deflection is not None else (),
     )
 
 
@@ -322,7 +345,14 @@ def run_flight(
 ):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
     from tunnel.results.records import CaseRecord, RunRecord
-    from tunnel.rigs.runs import options_dict, panel_geometry, panel_histories, specimen_section_tables, unit_labels
+    from tunnel.rigs.runs import (
+        control_histories,
+        options_dict,
+        panel_geometry,
+        panel_histories,
+        specimen_section_tables,
+        unit_labels,
+    )
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
@@ -340,6 +370,8 @@ def run_flight(
         "stall_step": int(res.stall_step),
         **figs,
     }
+    if man.drop_bank_deg is not None:
+        attrs["t_drop"] = res.t_drop
     if res.trim is not None:
         attrs.update(
             trim_alpha_deg=math.degrees(res.trim.alpha),
@@ -351,7 +383,11 @@ def run_flight(
         attrs=attrs,
         time=hist.time.copy(),
         state=st,
-        controls={"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust},
+        controls={
+            "tail_incidence_deg": res.tail_incidence_deg,
+            "thrust": res.thrust,
+            **control_histories(hist, res.control_names, 0),
+        },
         coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
         solver={
             "converged": conv.copy(),
@@ -373,6 +409,7 @@ def run_flight(
         density=float(res.density[0]),
     )
     rig.pop("schedule", None)
+    rig.pop("controls", None)
     cache = AeroCache(specimen, options, man.velocity, float(res.density[0]))
     model = cache.get(None)
     rig.update(options_dict(options, model))

@@ -103,8 +103,9 @@ def unit_labels(unit_system: str) -> dict:
     }
 
 
-def case_record(history, c: int, attrs: dict) -> CaseRecord:
-    """Case ``c`` of a batched history, as the record a result file holds."""
+def case_record(history, c: int, attrs: dict, control_names: tuple = ()) -> CaseRecord:
+    """Case ``c`` of a batched history, as the record a result file holds (``control_names``:
+    the controls of ``history.deflection``, recorded as ``controls/<name>_deg`` per step)."""
     R = np.array([p.rotation[c] for p in history.poses])
     X = np.array([p.position[c] for p in history.poses])
     v = np.array([p.velocity[c] for p in history.poses])
@@ -137,7 +138,7 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
         attrs=attrs,
         time=history.time.copy(),
         state=state,
-        controls={},
+        controls=control_histories(history, control_names, c),
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
         solver={
             "converged": conv.copy(),
@@ -146,6 +147,34 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
         },
         panels=panel_histories(history, c),
     )
+
+
+def control_histories(history, names, c: int) -> dict:
+    """Case ``c``'s control deflections, ``<name>_deg`` (n_t,) [deg] per control (empty without)."""
+    if history.deflection is None:
+        return {}
+    return {f"{name}_deg": np.degrees(history.deflection[:, c, k]) for k, name in enumerate(names)}
+
+
+def rig_deflection(model: Model, params, n_cases: int):
+    """The rig's ``controls`` (name -> deg, held) as the step loop's deflections (C, K) [rad]
+    in the model's control order (`tunnel.aero.controls.deflection_array`), or None when the rig
+    gives none; with the names they are recorded under."""
+    from tunnel.aero.controls import deflection_array
+
+    given = dict(getattr(params, "controls", None) or {})
+    if not given:
+        return None, ()
+    if model.controls is None:
+        raise ValueError(f"controls: the specimen has no control surfaces (given: {', '.join(given)})")
+    return deflection_array(model.controls.names, given, n_cases), model.controls.names
+
+
+def record_controls(rig_dict: dict, params) -> None:
+    """The rig's control deflections as one /rig attribute, ``controls = "name=deg; ..."``."""
+    given = getattr(params, "controls", None) or {}
+    if given:
+        rig_dict["controls"] = "; ".join(f"{k}={v:g}" for k, v in given.items())
 
 
 def panel_histories(history, c: int) -> dict:
@@ -210,8 +239,9 @@ def run_static(
         n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
         C = len(alpha_deg)
         rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates, (C, 1)), V)
+        deflection, names = rig_deflection(model, params, C)
         hist = march(
-            Prescribed(model, rig, dt, params.density, start="impulsive"),
+            Prescribed(model, rig, dt, params.density, start="impulsive", deflection=deflection),
             np.arange(n_steps + 1) * dt,
             progress=progress,
         )
@@ -221,6 +251,7 @@ def run_static(
                     hist,
                     c,
                     {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg, "direction": "up", "branch": 0},
+                    names,
                 )
             )
         rig_dict.update(dt=dt, n_steps=n_steps)
@@ -240,20 +271,24 @@ def run_static(
             for k in range(n_alpha)
         ]
         seeded = np.array([b == 1 for _, b in combos])  # branch 1: right half of every mirrored surface stalled
+        deflection, names = rig_deflection(model, params, C)
         hist = march(
-            Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha), progress=progress
+            Sweep(model, poses, dt, params.density, np.full(C, V), seeded, deflection),
+            np.zeros(n_alpha),
+            progress=progress,
         )
         histories = [hist.sample(k) for k in range(n_alpha)]
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
                 attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
-                cases.append(case_record(histories[k], c, attrs))
+                cases.append(case_record(histories[k], c, attrs, names))
     red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
     for name in COEFFICIENTS:
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     record_notes(rig_dict, notes)
+    record_controls(rig_dict, params)
     return RunRecord(
         command,
         "static",
@@ -315,11 +350,21 @@ def run_oscillation(
         k_red = omega * specimen.reference_chord / (2 * V)
     dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
     n_steps = params.cycles * params.steps_per_cycle
+    deflection, names = rig_deflection(model, params, len(alpha_deg))
     motion = Prescribed(
-        model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps, seed_start=params.seed_start
+        model,
+        rig,
+        dt,
+        params.density,
+        start="steady",
+        seed_steps=params.seed_steps,
+        seed_start=params.seed_start,
+        deflection=deflection,
     )
     hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
-    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}) for c in range(len(alpha_deg))]
+    cases = [
+        case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}, names) for c in range(len(alpha_deg))
+    ]
     t = hist.time
     coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}  # (C, n_t)
     if params.kind == "roll-osc":
@@ -352,6 +397,7 @@ def run_oscillation(
         **options_dict(options, model),
     }
     record_notes(rig_dict, notes)
+    record_controls(rig_dict, params)
     return RunRecord(
         command,
         params.kind,
