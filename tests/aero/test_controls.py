@@ -210,7 +210,7 @@ def test_aileron_rolling_moment_against_avl(tmp_path):
     loaded as at an angle of attack; a lifting surface loads the flap's chord aft, where the
     trailing vortices' downwash is weaker, so its three-dimensional flap effectiveness is a few
     per cent above the lifting line's (and AVL's own value still rises with the chordwise
-    panels, by 4.7 % from 8 to 16)."""
+    panels, by 4.9 % from 8 to 16)."""
     optvl = pytest.importorskip("optvl")
     geo = tmp_path / "wing.avl"
     geo.write_text(AVL_WING.format(nc=16, ns=8))

@@ -3,7 +3,7 @@
 A specimen's control surfaces (`tunnel.specimen.ControlSurface`) cover span ranges of
 their surfaces; `ControlMap.build` finds the panels each covers and the fraction of
 each panel's width it covers.  At a step, `ControlMap.increments` turns the controls'
-deflections (C, K) into per-panel increments (`Increments`, docs/theory.md section 13):
+deflections (C, K) into per-panel increments (`Increments`, docs/theory.md, "Control surfaces"):
 
 - the angle offset, sum over the controls of w tau K'(|g delta|) g delta
   (`tunnel.sections.flaps.equivalent_angle`), which the lifting line adds in its angle

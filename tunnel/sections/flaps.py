@@ -14,7 +14,7 @@ would, by the flap's equivalent angle, plus a moment and a drag of its own:
   The solver applies the increment as the angle offset tau K' delta
   (`equivalent_angle`) in the lifting line's angle equation, so the section's own
   cl_alpha multiplies it and the whole cl curve shifts in angle
-  (docs/theory.md section 13).
+  (docs/theory.md, "Control surfaces").
 - **Moment** about the quarter chord: thin-airfoil theory,
   dcm = -(1/2) sin theta_f (1 - cos theta_f) delta (Houghton & Carpenter sec. 4.5;
   a down flap pitches the nose down), with the same factor K' (`moment_increment`).
