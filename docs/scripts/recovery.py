@@ -79,7 +79,7 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
-    for label, res, s in runs:
+    for label, res, _ in runs:
         c = res.record.cases[0]
         t = c.time
         axes[0].plot(t, c.state["phi_deg"], label=label)

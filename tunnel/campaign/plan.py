@@ -305,7 +305,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
 
     The output file of a task is ``<out>/<specimen-stem>-<label>[-<grid label>].h5``;
     the grid label lists the grid dimensions the run gives more than one value
-    (e.g. ``f0.3-a15``).  ``out`` overrides the campaign's directory.
+    (e.g. ``f0.3-a15``; a control axis ``aileron5``).  ``out`` overrides the campaign's directory.
     """
     out_dir = Path(out) if out is not None else campaign.out
     tasks: list[Task] = []
@@ -313,6 +313,8 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
     for i, specimen, run in pairs:
         varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
+        cnames = list(dict.fromkeys(n for p in run.points for n in (p.get("controls") or {})))
+        moving = [n for n in cnames if len({repr((p.get("controls") or {}).get(n)) for p in run.points}) > 1]
         base = run.rig
         units = _specimen_units(specimen)
         if units is not None and units != base.units:  # speed and density in the specimen's units
@@ -330,6 +332,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
             solver = solver_options(rig)
             options = {k: getattr(solver, k) for k in SOLVER_KEYS}
             label_parts = [f"{GRID[k]}{_tag(getattr(rig, k))}" for k in varying]
+            label_parts += [f"{n}{_tag(rig.controls.get(n, 0.0))}" for n in moving]
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:
                 raise InputError(
