@@ -163,6 +163,11 @@ def register(app: typer.Typer) -> None:
             assess_run(rig, spec, opts, changes, maneuver, distance=True)
             try:
                 runner = run_flight
+                if branches and man.controls:
+                    fail(
+                        f"--branches: the branch map is of the specimen without deflections; {maneuver} "
+                        "deflects its controls (run without --branches)"
+                    )
                 if branches:  # mapped at the maneuver's initial speed and density
                     from tunnel.flight.free_flight import initial_density
 

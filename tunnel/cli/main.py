@@ -191,6 +191,7 @@ def static(
         guard(lambda: static_estimate(spec, params, opts))
         assess_run(params, spec, opts, changes, rig or "the static defaults", distance=True)
         if branches:
+            _no_branches_with_controls(params, rig or "the static defaults")
             _static_branches(spec, specimen, params, opts, out, png, strict)
             return
         run, written = run_and_write(
@@ -330,6 +331,8 @@ def _oscillation(
 
     guard(lambda: oscillation_estimate(spec, params, opts))
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
+    if branches:
+        _no_branches_with_controls(params, rig or f"the {kind} defaults")
     runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
     run, written = run_and_write(
         kind, runner, target, png, extra=extra, specimen=spec, params=params, options=opts, command=command_line()
@@ -359,6 +362,16 @@ def _oscillation(
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols)
+
+
+def _no_branches_with_controls(params, source) -> None:
+    """--branches maps the undeflected specimen's branches: refused with control deflections
+    (one line, exit 2) rather than compared against the wrong map."""
+    if getattr(params, "controls", None):
+        fail(
+            f"--branches: the branch map is of the specimen without deflections; {source} or --control deflects "
+            f"{', '.join(params.controls)} (run without --branches, or without the deflections)"
+        )
 
 
 def _read_data(path: Path):

@@ -189,7 +189,9 @@ class _Sting(ConfigModel):
     ``velocity`` and ``density`` are in ``units``.  Their defaults are written
     in `tunnel.conventions.RIG_DEFAULT_UNITS` (ft-slug-s, as the committed rig
     files); a configuration in another system that does not set them gets
-    them converted (`tunnel.conventions.convert`).
+    them converted (`tunnel.conventions.convert`).  ``controls``: the specimen's
+    control surfaces' deflections [deg] held through the run (name -> deg; none: all
+    at 0; `tunnel.aero.controls`).
     """
 
     units: Units = "ft-slug-s"

@@ -38,6 +38,13 @@ Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
 panels with its chord and section (`tunnel.specimen.Surface.with_tips_refined`).
 
+A surface may list ``[[surfaces.controls]]``: trailing-edge control surfaces, each
+with ``name``, ``span_fractions`` (of the half-span of a mirrored surface, of the span
+of a single one, root to tip) or ``span_stations`` (the same as distances from the root
+along the span line), ``chord_fraction`` in (0, 0.5], ``gain`` (default 1) and on a
+mirrored surface ``left_gain`` (default ``gain``; an aileron: -gain)
+(`tunnel.specimen.ControlSurface`).
+
 ``dihedral_deg``, ``incidence_deg`` and ``sweep_deg`` default to 0.  A
 ``notes`` string is allowed at the top level and in ``[reference]``,
 ``[mass]``, each ``[sections.NAME]`` and each ``[[surfaces]]``.
