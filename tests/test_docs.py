@@ -333,7 +333,8 @@ def test_formats_section_table_columns():
 
 #: Small runs of every kind, between them writing every dataset and attribute of the result
 #: file: static (a Reynolds-indexed specimen; an impulsive start; separation memory; the
-#: branch map), roll with separation memory and the branches, pitch, and a flight.
+#: branch map), roll with separation memory and the branches, pitch, a flight, and a static
+#: sweep and a flight with control deflections.
 PROBE_RUNS = {
     "static-re": ["static", "specimens/basic_wing_re.toml", "--alpha", "4", "--direction", "up"],
     "static-impulsive": [
@@ -372,6 +373,24 @@ PROBE_RUNS = {
     ],
     "pitch": ["pitch-osc", "specimens/basic_wing.toml", "--alpha", "4", "--cycles", "2", "--steps-per-cycle", "8"],
     "flight": ["fly", "specimens/yankee.toml", "--maneuver", "rigs/departure_seeded.toml", "--duration", "0.02"],
+    "static-controls": [
+        "static",
+        "specimens/yankee.toml",
+        "--alpha",
+        "4",
+        "--direction",
+        "up",
+        "--control",
+        "aileron=5",
+    ],
+    "flight-controls": [
+        "fly",
+        "specimens/yankee.toml",
+        "--maneuver",
+        "rigs/recovery_seeded.toml",
+        "--duration",
+        "0.02",
+    ],
 }
 
 #: Documented attributes that only `tunnel batch` writes (a campaign is too long a probe; the
@@ -382,6 +401,7 @@ NOT_PROBED = {("/rig", "campaign_task_id"), ("/rig", "campaign_inputs_sha256"), 
 def _node(name: str) -> str:
     name = "/" + name.strip("/")
     name = re.sub(r"^/cases/\d{4}", "/cases/NNNN", name)
+    name = re.sub(r"^(/cases/NNNN/controls/)(?!tail_incidence_deg$)[^/]+_deg$", r"\1NAME_deg", name)
     return re.sub(r"^/specimen/sections/[^/]+", "/specimen/sections/NAME", name)
 
 

@@ -29,6 +29,7 @@ from tunnel.cli.common import (
     SETTINGS,
     AlphaOpt,
     BranchesOpt,
+    ControlOpt,
     CoreOpt,
     DensityOpt,
     FarOpt,
@@ -44,6 +45,7 @@ from tunnel.cli.common import (
     assess_run,
     command_line,
     configure_run,
+    control_option,
     default_of,
     default_out,
     fail,
@@ -139,6 +141,7 @@ def static(
     ] = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     wake_chords: WakeOpt = None,
     far_wake: FarOpt = None,
     core_radius: CoreOpt = None,
@@ -178,6 +181,7 @@ def static(
             core_radius=core_radius,
             stall_model=stall_model,
             separation=separation,
+            controls=control_option(control),
         )
         params = configure_run("static", rig, changes, spec, specimen)
         opts = solver_options_of(params)
@@ -187,6 +191,7 @@ def static(
         guard(lambda: static_estimate(spec, params, opts))
         assess_run(params, spec, opts, changes, rig or "the static defaults", distance=True)
         if branches:
+            _no_branches_with_controls(params, rig or "the static defaults")
             _static_branches(spec, specimen, params, opts, out, png, strict)
             return
         run, written = run_and_write(
@@ -281,6 +286,7 @@ def _oscillation(
     separation=None,
     branches=False,
     discard_cycles=None,
+    control=None,
 ):
     from tunnel.rigs.runs import run_oscillation
 
@@ -299,6 +305,7 @@ def _oscillation(
         core_radius=core_radius,
         stall_model=stall_model,
         separation=separation,
+        controls=control_option(control),
     )
     params = configure_run(kind, rig, changes, spec, specimen)
     opts = solver_options_of(params)
@@ -324,6 +331,8 @@ def _oscillation(
 
     guard(lambda: oscillation_estimate(spec, params, opts))
     assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
+    if branches:
+        _no_branches_with_controls(params, rig or f"the {kind} defaults")
     runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
     run, written = run_and_write(
         kind, runner, target, png, extra=extra, specimen=spec, params=params, options=opts, command=command_line()
@@ -353,6 +362,16 @@ def _oscillation(
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols)
+
+
+def _no_branches_with_controls(params, source) -> None:
+    """--branches maps the undeflected specimen's branches: refused with control deflections
+    (one line, exit 2) rather than compared against the wrong map."""
+    if getattr(params, "controls", None):
+        fail(
+            f"--branches: the branch map is of the specimen without deflections; {source} or --control deflects "
+            f"{', '.join(params.controls)} (run without --branches, or without the deflections)"
+        )
 
 
 def _read_data(path: Path):
@@ -476,6 +495,7 @@ def roll_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -514,6 +534,7 @@ def roll_osc(
             separation,
             branches,
             discard_cycles,
+            control,
         )
     )
 
@@ -527,6 +548,7 @@ def pitch_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
+    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -565,6 +587,7 @@ def pitch_osc(
             separation,
             branches,
             discard_cycles,
+            control,
         )
     )
 
