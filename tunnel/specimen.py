@@ -181,6 +181,45 @@ class MassProperties:
                 raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class AxialForceTable:
+    """The specimen's axial force coefficient against its angle of attack, from a static test.
+
+    The paper's drag model ("the axial force coefficients obtained from static wind
+    tunnel tests were used"): with it each panel's force along body x is its share of
+    ``CA(alpha)`` instead of the body-x component of its lifting-line and section-drag
+    force (docs/theory.md section 4, "Axial force from a static table").
+
+    ``alpha_deg`` [deg] strictly increasing; ``ca`` the axial force coefficient on the
+    reference area, positive aft (along -x); outside the table's angles the end values
+    hold.  ``path`` as the specimen names it, ``sha256`` of the file, ``source`` its
+    ``# source:`` line.
+    """
+
+    alpha_deg: np.ndarray
+    ca: np.ndarray
+    path: str = ""
+    sha256: str = ""
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.alpha_deg, dtype=float)
+        c = np.asarray(self.ca, dtype=float)
+        if a.ndim != 1 or a.size < 2 or a.shape != c.shape:
+            raise ValueError("alpha_deg, CA: need two or more angles, one CA each")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(c))):
+            raise ValueError("alpha_deg, CA: non-finite value")
+        if np.any(np.diff(a) <= 0):
+            k = int(np.flatnonzero(np.diff(a) <= 0)[0])
+            raise ValueError(f"alpha_deg: must increase strictly ({a[k]:g} then {a[k + 1]:g})")
+        object.__setattr__(self, "alpha_deg", a)
+        object.__setattr__(self, "ca", c)
+
+    def __call__(self, alpha_rad: np.ndarray) -> np.ndarray:
+        """CA at angles of attack [rad] (the end values beyond the table)."""
+        return np.interp(np.degrees(alpha_rad), self.alpha_deg, self.ca)
+
+
 @dataclass(frozen=True, slots=True)
 class Specimen:
     """An aircraft or wing under test.
@@ -190,7 +229,8 @@ class Specimen:
     is the moment reference point, body axes (the CG of a flying specimen).
     ``section_moment`` says whether the panel loads include the sections'
     pitching moment cm (the specimen file's ``[loads]``; docs/theory.md
-    section 4).
+    section 4); ``axial_force``, if given, is the axial force table that replaces
+    the panels' force along body x (`AxialForceTable`).
     """
 
     name: str
@@ -206,6 +246,7 @@ class Specimen:
     source_text: str = ""
     source_path: str = ""
     bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
+    axial_force: AxialForceTable | None = None  # [loads] axial_force: the paper's drag model
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):

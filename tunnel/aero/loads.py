@@ -37,6 +37,8 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn  # along the local flow
     f_drag = (qa * cd)[..., None] * drag_dir
     f = f_kj + f_drag
+    if model.axial_force is not None:  # the paper's drag: the body-x force from the static table
+        f = axial_force(model, pose, f, density)
     r = np.broadcast_to(lat.midpoint - model.moment_center, f.shape)
     m = cross(r, f)
     if model.section_moment:
@@ -50,6 +52,28 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
         f_b, m_b = body_loads(model.bodies, pose.velocity, pose.rates, density, model.moment_center)
         force, moment = force + f_b, moment + m_b
     return force, moment, coefficients(model, pose, force, moment, density, speed)
+
+
+def axial_force(model, pose, f, density):
+    """The panel forces ``f`` (C, n, 3) with their body-x components replaced by the static
+    table's axial force (`tunnel.specimen.AxialForceTable`): panel i carries
+    ``-q_i S (A_i / A) CA(alpha_i)``, A_i its area and A that of every panel, alpha_i and q_i the
+    angle of attack (atan2 of the body z and x components) and dynamic pressure of its
+    midpoint's motion through the air (rates included, induction not).  In a static test
+    the panels' shares add up to the table's axial force, ``q S CA(alpha)``
+    (docs/theory.md section 4)."""
+    from tunnel.frames import point_velocity
+
+    lat = model.lattice
+    n = lat.n_panels
+    v = point_velocity(pose, model.points[n:])  # (C, n, 3): the midpoints' motion through the air
+    alpha = np.arctan2(v[..., 2], v[..., 0])
+    q = 0.5 * density * (v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)
+    area = lat.chord * lat.width
+    share = model.reference_area * area / float(np.sum(area))
+    out = np.array(f, dtype=float, copy=True)
+    out[..., 0] = -q * share * model.axial_force(alpha)
+    return out
 
 
 def coefficients(model, pose, force, moment, density, speed) -> dict:

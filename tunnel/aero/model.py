@@ -77,6 +77,7 @@ class Model:
     reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
     separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
+    axial_force: object = None  # tunnel.specimen.AxialForceTable: the panels' body-x force from a static table
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -182,4 +183,5 @@ def build_model(
         reynolds_info,
         tuple(getattr(specimen, "bodies", ())),
         lag,
+        getattr(specimen, "axial_force", None),
     )

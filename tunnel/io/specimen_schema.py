@@ -103,6 +103,7 @@ class SurfaceTable(StrictModel):
 
 class LoadsTable(StrictModel):
     section_moment: bool = True
+    axial_force: Name | None = None  # a tunnel-data CSV (alpha_deg, CA), relative to the specimen
     notes: str | None = None
 
 

@@ -494,6 +494,7 @@ def load_specimen(path: str | os.PathLike):
             key = str(exc).split(":", 1)[0].split(",")[0]
             key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(key, key)
             raise InputError(file, f"bodies[{i}].{key}", str(exc).split(": ", 1)[-1]) from None
+    axial = _axial_force(model.loads.axial_force, file) if model.loads.axial_force else None
     ref = model.reference
     try:
         specimen = Specimen(
@@ -510,6 +511,7 @@ def load_specimen(path: str | os.PathLike):
             source_text=text,
             source_path=file,
             bodies=tuple(bodies),
+            axial_force=axial,
         )
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
@@ -526,6 +528,34 @@ def load_specimen(path: str | os.PathLike):
         raise InputError(file, where, msg) from None
     _check_no_coincident_panels(specimen, file)
     return specimen
+
+
+def _axial_force(name: str, file: str):
+    """The ``[loads] axial_force`` table: a tunnel-data CSV (`tunnel.io.tables.read_tunnel_csv`)
+    with ``alpha_deg`` strictly increasing and ``CA``, read relative to the specimen file."""
+    import hashlib
+
+    from tunnel.io.tables import read_tunnel_csv
+    from tunnel.specimen import AxialForceTable
+
+    path = Path(file).parent / name
+    try:
+        frame = read_tunnel_csv(path)
+    except ValueError as exc:
+        raise InputError(file, "loads.axial_force", str(exc)) from None
+    if "CA" not in frame:
+        raise InputError(file, "loads.axial_force", f"{path}: no CA column (the axial force coefficient)")
+    keep = np.isfinite(np.asarray(frame["CA"], dtype=float))
+    try:
+        return AxialForceTable(
+            np.asarray(frame["alpha_deg"], dtype=float)[keep],
+            np.asarray(frame["CA"], dtype=float)[keep],
+            name,
+            hashlib.sha256(path.read_bytes()).hexdigest(),
+            frame.attrs.get("source", ""),
+        )
+    except ValueError as exc:
+        raise InputError(file, "loads.axial_force", f"{path}: {exc}") from None
 
 
 def _check_no_coincident_panels(specimen, file: str) -> None:

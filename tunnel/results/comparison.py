@@ -100,7 +100,7 @@ def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
         raise ValueError("the run's /reduction has no alpha_deg column")
     if "alpha_deg" not in data:
         raise ValueError("the data has no alpha_deg column")
-    names = [c for c in data.columns if c != "alpha_deg"] if columns is None else list(columns)
+    names = [c for c in data.columns if c not in ("alpha_deg", "direction")] if columns is None else list(columns)
     missing = [c for c in names if c not in data.columns]
     if missing:
         raise ValueError(f"the data has no column(s) {', '.join(missing)}")
@@ -154,6 +154,8 @@ def compare(
     """
     names = check_compare_columns(data, run.reduction, columns)
     rows, selection = select_rows(run, direction, branch)
+    if "direction" in data.columns and "direction" in selection:  # the data's rows of that sweep
+        data = data[np.asarray(data["direction"]).astype(str) == selection["direction"]]
     data_alpha_all = np.asarray(data["alpha_deg"], dtype=float)
     result: dict[str, dict[str, Any]] = {}
     for name in names:

@@ -276,8 +276,17 @@ def record_notes(rig_dict: dict, notes: list[str]) -> None:
 
 
 def options_dict(options: SolverOptions, model: Model) -> dict:
-    """The solver options as the /rig attributes record them."""
+    """The solver options as the /rig attributes record them; with the axial force table of
+    the specimen's ``[loads]`` also ``drag = "axial force table"`` and the table's path and
+    sha256 (without them the drag is the sections')."""
+    axial = getattr(model, "axial_force", None)
+    extra = (
+        {}
+        if axial is None
+        else {"drag": "axial force table", "axial_force_table": axial.path, "axial_force_sha256": axial.sha256}
+    )
     return {
+        **extra,
         "wake_chords": options.wake_chords,
         "far_wake": options.far_wake,
         "stall_model": options.stall_model,
