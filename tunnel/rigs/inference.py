@@ -75,6 +75,8 @@ TRUST_START = 0.1
 TRUST_MAX = 0.3
 #: Trial steps (each a re-solve) per inner iteration before it gives up on a sweep's branches.
 TRIALS = 8
+#: The fractions of the inner iterations' step that the sweeps try, in turn.
+LINE_SEARCH = (1.0, 0.5, 0.25, 0.125)
 #: Measured coefficients the inference uses, and the section function each one speaks of
 #: first (a section's cl moves every coefficient; cd and cm enter the loads directly).
 COEFFICIENT_FUNCTION = {"CL": "cl", "CD": "cd", "Cm": "cm"}
@@ -131,7 +133,7 @@ class InferenceSettings:
     smoothing_deg: float = 3.0
     step_deg: float = 1.0
     shift: float = 0.02
-    max_sweeps: int = 8
+    max_sweeps: int = 16
     max_inner: int = 40
     tolerance: float = 2e-3
 
@@ -660,7 +662,7 @@ def infer_sections(
     sweeps_run, inner_total = 1, 0
     best = (problem.misfit(swept) + float(x @ Q @ x), x.copy(), tables, swept)
     final = None
-    while True:
+    while sweeps_run < settings.max_sweeps:
         # inner iterations on the branches of the last sweep
         state = swept
         phi = problem.misfit(state) + float(x @ Q @ x)
@@ -705,22 +707,33 @@ def infer_sections(
                 break
         if moved <= settings.tolerance:  # the sweep's own branches are a fixed point
             converged = True
-            final = (problem.misfit(swept) + float(x @ Q @ x), x.copy(), tables, swept)
+            final = best
             break
-        if sweeps_run >= settings.max_sweeps:
+        # sweeps with the new tables pick each angle's branch again: along the inner step,
+        # halved until a sweep lowers the objective (misfit of the sweep plus prior)
+        x_acc = best[1]
+        improved = False
+        for fraction in LINE_SEARCH:
+            if sweeps_run >= settings.max_sweeps:
+                break
+            x_t = x_acc + fraction * (x - x_acc)
+            t_t = _tables_from(prior, unknowns, split(x_t))
+            t_s = time.perf_counter()
+            try:
+                s_t = problem.sweep(t_t)
+            except ValueError:
+                continue
+            sweeps_run += 1
+            phi_t = problem.misfit(s_t) + float(x_t @ Q @ x_t)
+            note("sweep", sweeps_run - 1, phi_t < best[0], s_t, x_t, moved * fraction, t_s, {"fraction": fraction})
+            if phi_t < best[0]:
+                best = (phi_t, x_t.copy(), t_t, s_t)
+                improved = True
+                break
+        if not improved:
             break
-        # a sweep with the new tables picks each angle's branch again
-        t_s = time.perf_counter()
-        try:
-            swept_new = problem.sweep(tables)
-        except ValueError:
-            break
-        sweeps_run += 1
-        note("sweep", sweeps_run - 1, True, swept_new, x, moved, t_s, {"inner_objective": phi})
-        phi_sweep = problem.misfit(swept_new) + float(x @ Q @ x)
-        if phi_sweep < best[0]:
-            best = (phi_sweep, x.copy(), tables, swept_new)
-        swept = swept_new
+        phi, x, tables, swept = best
+        swept = best[3]
 
     if final is None:
         final = best
