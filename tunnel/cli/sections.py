@@ -63,6 +63,13 @@ def register(app: typer.Typer) -> None:
                 "section, <section>-band.csv, inference.png, inference.json.",
             ),
         ] = None,
+        alpha: Annotated[
+            str | None,
+            typer.Option(
+                "--alpha",
+                help="START:STOP [deg]: the angles to fit (the data must cover them; default: all the data's).",
+            ),
+        ] = None,
         stall_model: Annotated[
             str, typer.Option("--stall-model", help="paper | regularised | spread: the model the sweeps run with.")
         ] = "paper",
@@ -101,6 +108,7 @@ def register(app: typer.Typer) -> None:
                 data,
                 surface,
                 out,
+                alpha=alpha,
                 stall_model=stall_model,
                 separation=separation,
                 velocity=velocity,
@@ -168,6 +176,7 @@ def run_infer(
     surfaces: list[str],
     out: Path | None = None,
     *,
+    alpha: str | None = None,
     stall_model: str = "paper",
     separation: str = "static",
     velocity: float | None = None,
@@ -209,6 +218,30 @@ def run_infer(
     except ValueError as exc:
         echo(f"error: {exc}", err=True)
         return EXIT_INPUT
+    if alpha is not None:
+        try:
+            a_lo, a_hi = (float(v) for v in alpha.split(":"))
+            if not (math.isfinite(a_lo) and math.isfinite(a_hi) and a_lo < a_hi):
+                raise ValueError
+        except ValueError:
+            echo(f"error: --alpha: expected START:STOP in degrees, START < STOP (got {alpha!r})", err=True)
+            return EXIT_INPUT
+        for direction, a, _ in raw:
+            if a.min() > a_lo + 1e-9 or a.max() < a_hi - 1e-9:
+                echo(
+                    f"error: {data_path}: alpha_deg: the {direction} sweep covers {a.min():g}..{a.max():g} deg, "
+                    f"not the --alpha range {a_lo:g}..{a_hi:g} deg",
+                    err=True,
+                )
+                return EXIT_INPUT
+        raw = [
+            (
+                d,
+                a[(a >= a_lo - 1e-9) & (a <= a_hi + 1e-9)],
+                {k: v[(a >= a_lo - 1e-9) & (a <= a_hi + 1e-9)] for k, v in vals.items()},
+            )
+            for d, a, vals in raw
+        ]
     sweeps, axial_rows = [], []
     for direction, alpha, values in raw:
         values = dict(values)

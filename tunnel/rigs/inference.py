@@ -63,6 +63,7 @@ __all__ = [
     "table_grid",
     "unknowns_for",
     "check_sweep_data",
+    "slope_band",
 ]
 
 #: The knots of every inferred table [deg] (the project's 1-deg -180..180 grid).
@@ -184,7 +185,8 @@ class InferenceResult:
         The same of the prior tables.
     band : dict
         Section name -> function -> dict ``sigma`` (posterior standard deviation on
-        `ACTIVE_DEG`), ``prior_sigma`` (the prior's), ``determined`` (bool).
+        `ACTIVE_DEG`), ``covariance`` (the posterior's, knots by knots), ``prior_sigma``
+        (the prior's), ``determined`` (bool).
     undetermined : dict
         Section name -> function -> list of (from, to) [deg] where the data do not
         determine the function (posterior sigma above half the prior's).
@@ -611,7 +613,7 @@ def infer_sections(
     for c in coefficients:
         if c not in settings.sigma_data:
             raise InferenceError("sigma_data", f"sigma_data: no repeatability for {c}")
-    unknowns = unknowns_for(specimen, surfaces, coefficients, source)
+    unknowns = unknowns_for(specimen, surfaces, coefficients, specimen.source_path or "the specimen")
     problem = _Problem(specimen, sweeps, coefficients, options, velocity, density, settings)
     prior = {name: table_grid(specimen.sections[name]) for name in {u.section for u in unknowns}}
     model0 = build_model(specimen, options, velocity, density)
@@ -752,6 +754,7 @@ def infer_sections(
         determined = s_post <= 0.5 * np.maximum(prior_sd[ui], 1e-12)
         band.setdefault(u.section, {})[u.function] = {
             "alpha_deg": ACTIVE_DEG.copy(),
+            "covariance": cov[ui * n : (ui + 1) * n, ui * n : (ui + 1) * n].copy(),
             "sigma": s_post,
             "prior_sigma": prior_sd[ui],
             "determined": determined,
@@ -775,3 +778,16 @@ def infer_sections(
         objective=phi,
         solver_unconverged=int(np.count_nonzero(~final.converged)),
     )
+
+
+def slope_band(band: dict, lo_deg: float, hi_deg: float) -> float:
+    """Two posterior standard deviations of the mean slope [per deg] of a function's
+    correction between ``lo_deg`` and ``hi_deg`` (knots of `ACTIVE_DEG`): the linear
+    functional ``(delta(hi) - delta(lo)) / (hi - lo)`` of the posterior ``band["covariance"]``.
+    A prediction that hangs on the section's slope (the roll damping below the stall)
+    moves by about its response to a tilt of the table by this much."""
+    a = band["alpha_deg"]
+    g = np.zeros(a.size)
+    g[int(np.flatnonzero(a == hi_deg)[0])] = 1.0 / (hi_deg - lo_deg)
+    g[int(np.flatnonzero(a == lo_deg)[0])] = -1.0 / (hi_deg - lo_deg)
+    return 2.0 * float(np.sqrt(max(g @ band["covariance"] @ g, 0.0)))
