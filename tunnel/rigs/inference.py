@@ -135,7 +135,7 @@ class InferenceSettings:
     step_deg: float = 1.0
     shift: float = 0.02
     max_sweeps: int = 16
-    max_inner: int = 40
+    max_inner: int = 20
     tolerance: float = 2e-3
 
     def __post_init__(self):
@@ -669,9 +669,11 @@ def infer_sections(
         state = swept
         phi = problem.misfit(state) + float(x @ Q @ x)
         damping, trust, moved = 1e-3, TRUST_START, 0.0
+        resp = None
         for _ in range(settings.max_inner):
             t_it = time.perf_counter()
-            resp = problem.responses(tables, state, unknowns)
+            if resp is None:  # the 3-D responses once per sweep; the panels' angles every step
+                resp = problem.responses(tables, state, unknowns)
             J = _jacobian(model0, state, unknowns, resp, coefficients, specimen)
             ok = problem.present
             Jw = J[ok] / problem.weight[ok, None]
