@@ -270,10 +270,15 @@ def run_infer(
     hi = max(float(np.max(sw.alpha_deg)) for sw in sweeps)
 
     def progress(entry):
+        rms = ", ".join(f"{k} {v:.4f}" for k, v in entry["rms"].items())
         if entry["kind"] == "sweep":
-            rms = ", ".join(f"{k} {v:.4f}" for k, v in entry["rms"].items())
             echo(
                 f"sweep {entry['iteration']}: objective {entry['objective']:.4g}, RMS {rms} ({entry['seconds']:.1f} s)"
+            )
+        else:
+            echo(
+                f"  step {entry['iteration']} on the sweep's branches: objective {entry['objective']:.4g}, RMS {rms}"
+                f"{'' if entry['accepted'] else ' (no step lowers it)'} ({entry['seconds']:.1f} s)"
             )
 
     try:
