@@ -16,7 +16,10 @@ basic table plus the paper variant's droop increment,
     cl_droop,tunnel(a) = cl_tunnel(a) + (cl_droop,paper(a) - cl_basic,paper(a))   (and cd, cm),
 
 so the drooped panels keep their increment (no drooped-wing data are in the reference set).
-Regenerate, do not edit the tables.
+It then writes the specimens that use them: specimens/yankee_tunnel.toml (yankee_tips.toml with
+the inferred tables), specimens/basic_wing_tunnel.toml and specimens/drooped_wing_tunnel.toml
+(basic_wing_tips.toml's mesh with the inferred wing section, and with the drooped outer half
+of each semi-span).  Regenerate, do not edit the tables or those specimens.
 """
 
 from __future__ import annotations
@@ -86,7 +89,68 @@ def main(argv=None) -> int:
     ]
     write_section_csv(OUT / "naca_64_2-415_drooped.csv", table, header)
     print(f"wrote {OUT}: naca_64_2-415.csv, naca_65_1-012.csv, naca_64_2-415_drooped.csv (and the bands)")
+    for name, text in specimens().items():
+        (ROOT / "specimens" / name).write_text(text)
+        print(f"wrote specimens/{name}")
     return 0
+
+
+HEADER = """# {what}, with {whose} inferred from the complete airplane's own static tunnel data,
+# NASA TM-86309 Table III (tests/data/tunnel_static_aa1.csv), under the prediction model, by
+#   tunnel sections infer specimens/yankee_tips.toml tests/data/tunnel_static_aa1.csv \\
+#       --surface wing --surface tail --stall-model spread --separation memory
+# (specimens/sections/build_tunnel_tables.py wrote this file; docs/notes/infer.md).  Run it with the
+# model the tables were inferred under: --stall-model spread --separation memory.  Geometry, mass
+# and mesh: {base} (whose comments give the sources).
+"""
+
+
+def specimens() -> dict:
+    """The specimens of the inferred tables, written from yankee_tips.toml and basic_wing_tips.toml."""
+    spec = ROOT / "specimens"
+    y = (spec / "yankee_tips.toml").read_text()
+    y = (
+        HEADER.format(
+            what="AA-1 Yankee, complete configuration",
+            whose="its wing and tail (and fin) sections",
+            base="yankee_tips.toml",
+        )
+        + y[y.index("name = ") :]
+    )
+    y = y.replace(
+        'name = "AA-1 Yankee, complete configuration, tip-resolving mesh"',
+        'name = "AA-1 Yankee, complete configuration, sections from its static tunnel data"',
+    )
+    y = y.replace('table = "sections/naca_64_2-415.csv"', 'table = "sections/tunnel/naca_64_2-415.csv"')
+    y = y.replace('table = "sections/naca_65_1-012.csv"', 'table = "sections/tunnel/naca_65_1-012.csv"')
+    w = (spec / "basic_wing_tips.toml").read_text()
+    body = w[w.index("name = ") :].replace(
+        'table = "sections/naca_64_2-415.csv"', 'table = "sections/tunnel/naca_64_2-415.csv"'
+    )
+    basic = HEADER.format(
+        what="AA-1 Yankee, basic wing alone", whose="its wing section", base="basic_wing_tips.toml"
+    ) + body.replace(
+        'name = "AA-1 Yankee, basic wing, tip-refined mesh"',
+        'name = "AA-1 Yankee, basic wing, section from the static tunnel data"',
+    )
+    names = ['"naca_64_2_415_drooped"'] * 8 + ['"naca_64_2_415"'] * 16 + ['"naca_64_2_415_drooped"'] * 8
+    listed = "sections = [\n    " + ",\n    ".join(", ".join(names[k : k + 4]) for k in range(0, 32, 4)) + ",\n]"
+    droop = HEADER.format(
+        what="AA-1 Yankee, wing with the drooped outboard leading edge\n"
+        "# (the outer half of each semi-span, the paper's model)",
+        whose="its basic section (the drooped panels keep the paper variant's increment)",
+        base="basic_wing_tips.toml",
+    ) + body.replace(
+        'name = "AA-1 Yankee, basic wing, tip-refined mesh"',
+        'name = "AA-1 Yankee, drooped outboard wing, sections from the static tunnel data"',
+    ).replace(
+        'sections = "naca_64_2_415"', listed + "  # left tip -> right tip: drooped on the outer 8 of 16 per half"
+    ).replace(
+        "[[surfaces]]",
+        '[sections.naca_64_2_415_drooped]\ntable = "sections/tunnel/naca_64_2-415_drooped.csv"\n\n[[surfaces]]',
+        1,
+    )
+    return {"yankee_tunnel.toml": y, "basic_wing_tunnel.toml": basic, "drooped_wing_tunnel.toml": droop}
 
 
 if __name__ == "__main__":
