@@ -268,3 +268,22 @@ def test_the_command_writes_tables_that_a_specimen_reads(tmp_path):
     text = spec.read_text().replace("prior_wing.csv", "out/naca_64_2_415.csv")
     (tmp_path / "inferred.toml").write_text(text)
     load_specimen(tmp_path / "inferred.toml")
+
+
+def test_read_sweeps_splits_up_and_down(tmp_path):
+    """A tunnel-data CSV with a direction column holds both sweeps of a static test; each
+    must be monotone in file order (a down sweep decreasing), and each comes back increasing."""
+    from tunnel.io.tables import read_sweeps
+
+    path = tmp_path / "both.csv"
+    path.write_text(
+        "# source: synthetic\nalpha_deg,direction,CL\n0,up,0.4\n5,up,0.8\n10,up,1.1\n"
+        "20,down,0.9\n10,down,1.0\n0,down,0.4\n"
+    )
+    sweeps = read_sweeps(path)
+    assert [d for d, _, _ in sweeps] == ["up", "down"]
+    d, a, v = sweeps[1]
+    assert list(a) == [0.0, 10.0, 20.0] and list(v["CL"]) == [0.4, 1.0, 0.9]
+    path.write_text("# source: synthetic\nalpha_deg,direction,CL\n0,up,0.4\n5,sideways,0.8\n")
+    with pytest.raises(ValueError, match="line 4, column direction: must be 'up' or 'down'"):
+        read_sweeps(path)
