@@ -188,7 +188,7 @@ class AxialForceTable:
     The paper's drag model ("the axial force coefficients obtained from static wind
     tunnel tests were used"): with it each panel's force along body x is its share of
     ``CA(alpha)`` instead of the body-x component of its lifting-line and section-drag
-    force (docs/theory.md section 12, "The axial force from a static table").
+    force (docs/theory.md section 13, "The axial force from a static table").
 
     ``alpha_deg`` [deg] strictly increasing; ``ca`` the axial force coefficient on the
     reference area, positive aft (along -x); outside the table's angles the end values

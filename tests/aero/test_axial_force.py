@@ -1,6 +1,6 @@
 """`[loads] axial_force`: the paper's drag, each panel's body-x force from a static table.
 
-Reference: the definition itself (docs/theory.md section 12).  In a static test every panel
+Reference: the definition itself (docs/theory.md section 13).  In a static test every panel
 moves through the air at the airplane's angle of attack and dynamic pressure, so the panels'
 shares add up to the table's axial force: CD cos(alpha) - CL sin(alpha) = CA(alpha) to
 round-off, whatever the lift.

@@ -61,7 +61,7 @@ def axial_force(model, pose, f, density):
     angle of attack (atan2 of the body z and x components) and dynamic pressure of its
     midpoint's motion through the air (rates included, induction not).  In a static test
     the panels' shares add up to the table's axial force, ``q S CA(alpha)``
-    (docs/theory.md section 12)."""
+    (docs/theory.md section 13)."""
     from tunnel.frames import point_velocity
 
     lat = model.lattice

@@ -355,7 +355,7 @@ def run_infer(
                     f"source: inferred by tunnel sections infer from {data_path.name} (sha256 {data_sha}), "
                     f"the static sweep of {Path(specimen_path).name} (sha256 {spec_sha}, {spec.name!r}), "
                     f"surfaces {', '.join(users)}; the model's own sweep reproduces the data "
-                    "(docs/theory.md section 12)",
+                    "(docs/theory.md section 13)",
                     f"data: {result_line(result)}",
                     model_line,
                     f"inferred: {', '.join(funcs)} from -89 to 89 deg; the rest is the prior's",

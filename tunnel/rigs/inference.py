@@ -3,7 +3,7 @@
 The inverse of the static rig: given the measured CL (and CD, Cm where present) of the
 specimen against alpha, find the section tables of the named sections for which the
 model's own static sweep (its stall model, mesh and separation setting) reproduces the
-measurements.  docs/theory.md section 12 states the method; in short:
+measurements.  docs/theory.md section 13 states the method; in short:
 
 - **Unknowns.**  For each unknown section, the correction ``delta = table - prior`` of its
   cl (and of its cd, cm where the data and the loads determine them) at the 1-deg knots
