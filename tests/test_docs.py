@@ -334,7 +334,8 @@ def test_formats_section_table_columns():
 #: Small runs of every kind, between them writing every dataset and attribute of the result
 #: file: static (a Reynolds-indexed specimen; an impulsive start; separation memory; the
 #: branch map), roll with separation memory and the branches, pitch, a flight, and a static
-#: sweep and a flight with control deflections.
+#: sweep and a flight with control deflections, and a static sweep with the axial-force drag
+#: (``{axial}``: specimens/yankee.toml with ``[loads] axial_force``, written by the fixture).
 PROBE_RUNS = {
     "static-re": ["static", "specimens/basic_wing_re.toml", "--alpha", "4", "--direction", "up"],
     "static-impulsive": [
@@ -391,6 +392,7 @@ PROBE_RUNS = {
         "--duration",
         "0.02",
     ],
+    "static-axial": ["static", "{axial}", "--alpha", "4", "--direction", "up"],
 }
 
 #: Documented attributes that only `tunnel batch` writes (a campaign is too long a probe; the
@@ -413,10 +415,16 @@ def probe_files(tmp_path_factory):
     from tunnel.cli.main import app
 
     out = tmp_path_factory.mktemp("probe")
+    text = (ROOT / "specimens/yankee.toml").read_text().replace('"sections/', f'"{ROOT}/specimens/sections/')
+    text = text.replace("section_moment = false ", 'section_moment = false\naxial_force = "axial.csv"  ', 1)
+    assert "axial_force" in text
+    (out / "axial.csv").write_text("# source: a probe table\nalpha_deg,CA\n-20,0.08\n0,0.03\n25,0.05\n")
+    (out / "axial.toml").write_text(text)
     runner = CliRunner()
     files = {}
     for name, args in PROBE_RUNS.items():
         args = [str(ROOT / a) if a.startswith(("specimens/", "rigs/")) else a for a in args]
+        args = [str(out / "axial.toml") if a == "{axial}" else a for a in args]
         path = out / f"{name}.h5"
         res = runner.invoke(app, [*args, "--no-png", "--out", str(path)])
         assert res.exit_code == 0, f"{' '.join(args)}: exit {res.exit_code}\n{res.output}"

@@ -78,6 +78,7 @@ class Model:
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
     separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
     controls: object = None  # tunnel.aero.controls.ControlMap of the specimen's control surfaces, or None
+    axial_force: object = None  # tunnel.specimen.AxialForceTable: the panels' body-x force from a static table
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -185,4 +186,5 @@ def build_model(
         tuple(getattr(specimen, "bodies", ())),
         lag,
         ControlMap.build(specimen, lattice, sections),
+        getattr(specimen, "axial_force", None),
     )
