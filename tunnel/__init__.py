@@ -18,7 +18,7 @@ The Python interface (`tunnel.api`)::
 __version__ = "0.1.0"
 
 #: What `tunnel` re-exports from `tunnel.api` (imported on first use).
-__all__ = ["load_specimen", "load_rig", "run", "open", "configure", "Result", "__version__"]
+__all__ = ["load_specimen", "load_rig", "prepare", "Prepared", "run", "open", "configure", "Result", "__version__"]
 
 
 def __getattr__(name):

@@ -350,3 +350,16 @@ def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     results = execute(load_campaign(p), workers=2)
     assert [r.status for r in results] == ["ok", "ok"]
+
+
+def test_the_resource_guard_covers_batch_tasks(tmp_path, monkeypatch):
+    """A task is prepared as a command-line run is (`tunnel.api.prepare`): one that does not
+    fit in memory fails with the estimate's one line, nothing written, the others unaffected."""
+    import tunnel.config.resources
+    from tunnel.campaign.batch import run_task
+
+    (task,) = plan(load_campaign(_campaign(tmp_path, ["specimens/basic_wing.toml"])))
+    monkeypatch.setattr(tunnel.config.resources, "available_memory", lambda: 1e6)
+    result = run_task(task)
+    assert result.status == "failed" and "of memory" in result.message and "more than the" in result.message
+    assert not Path(task.out).exists()

@@ -27,7 +27,9 @@ from pathlib import Path
 from typing import Any
 
 import tunnel
-from tunnel.config.rigs import SOLVER_KEYS, override, solver_options
+from tunnel.api import UnitsMismatch, configure
+from tunnel.config.rigs import SOLVER_KEYS, solver_options
+from tunnel.config.validation import ConfigError
 from tunnel.io.toml import InputError
 
 __all__ = [
@@ -93,7 +95,14 @@ class Campaign:
 
 @dataclass(frozen=True)
 class Task:
-    """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file."""
+    """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file.
+
+    ``params`` and ``options`` are the configuration the run gets (`tunnel.api.configure`,
+    as `tunnel.api.prepare` makes it), hashed into the task's id; ``rig`` (the rig file's
+    configuration, None for the kind's defaults) and ``changes`` (the campaign's keys of the
+    task's run and grid point) are what `tunnel.campaign.batch.run_task` prepares the run
+    from, so that the campaign's keys are recorded as such.
+    """
 
     id: str  # 16 hex digits of `inputs_sha256`
     inputs_sha256: str
@@ -107,6 +116,8 @@ class Task:
     name: str  # <specimen-stem>-<label>[-<grid label>]
     strict: bool = False
     png: bool = True
+    rig: Any = None
+    changes: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -289,15 +300,22 @@ def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
 
 
-def _specimen_units(specimen: Path) -> str | None:
-    """The ``units`` of a specimen file (None if it cannot be read: its task then fails with the reason)."""
-    from tunnel.config.rigs import UNITS
+def _specimen_settings(specimen: Path) -> tuple[str | None, dict]:
+    """The ``units`` and the ``[model]`` settings of a specimen file (None and {} where they cannot
+    be read: its task then fails with the reason when it loads the specimen)."""
+    from typing import get_args
+
+    from tunnel.config.rigs import UNITS, Separation, StallModel
 
     try:
-        units = tomllib.loads(Path(specimen).read_text(encoding="utf-8")).get("units")
+        table = tomllib.loads(Path(specimen).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return None
-    return units if units in UNITS else None
+        return None, {}
+    units = table.get("units")
+    stated = table.get("model") if isinstance(table.get("model"), dict) else {}
+    choices = {"stall_model": get_args(StallModel), "separation": get_args(Separation)}
+    model = {k: stated[k] for k, allowed in choices.items() if stated.get(k) in allowed}
+    return (units if units in UNITS else None), model
 
 
 def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]:
@@ -313,19 +331,20 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
     for i, specimen, run in pairs:
         varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
-        base = run.rig
-        units = _specimen_units(specimen)
-        if units is not None and units != base.units:  # speed and density in the specimen's units
-            if run.rig_path is not None:
+        base = run.rig if run.rig_path is not None else None
+        units, model = _specimen_settings(specimen)
+        for point in run.points:
+            try:  # the unit-system rule and the specimen's [model], as `tunnel.api.prepare` applies them
+                rig = configure(run.kind if base is None else base, units, point, origin="campaign", model=model).config
+            except UnitsMismatch as exc:
                 raise InputError(
                     str(campaign.path),
                     f"runs[{i}].rig",
-                    f"{run.rig_path} is in {base.units!r} but the specimen {specimen} is in "
-                    f"{units!r}; give the rig's velocity and density in the specimen's units",
-                )
-            base = override(base, {"units": units})  # the defaults converted (`tunnel.config.rigs`)
-        for point in run.points:
-            rig = override(base, point)
+                    f"{run.rig_path} is in {exc.rig_units!r} but the specimen {specimen} is in "
+                    f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units",
+                ) from None
+            except ConfigError as exc:
+                raise InputError(str(campaign.path), f"runs[{i}].{exc.key}", exc.message) from None
             params = rig.model_dump(mode="json", exclude={"notes", *SOLVER_KEYS})
             solver = solver_options(rig)
             options = {k: getattr(solver, k) for k in SOLVER_KEYS}
@@ -353,6 +372,8 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                     name,
                     run.strict,
                     run.png,
+                    base,
+                    dict(point),
                 )
             )
     return tasks

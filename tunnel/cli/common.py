@@ -84,60 +84,80 @@ def load_specimen_file(path: Path):
         fail(str(exc))
 
 
-def load_rig_file(path: Path, kind: str):
-    """The rig file's configuration, checked to be of this kind."""
-    from tunnel.io.toml import InputError, load_rig
+def option_name(key: str) -> str:
+    """The command-line option of a configuration key (`OPTIONS`)."""
+    return OPTIONS.get(key, "--" + key.replace("_", "-"))
+
+
+def config_failure(exc, source) -> None:
+    """A `ConfigError` as one line: the option if an option is responsible (``exc.override``),
+    else the file (``exc.file``, else ``source``) and the key."""
+    if exc.override is not None:
+        fail(f"{option_name(exc.override)}: {exc.message}")
+    fail(f"{exc.file or source}: {exc.key}: {exc.message}")
+
+
+def configure_view(kind: str, changes: dict, source):
+    """A configuration that is not a run (`tunnel show`, `tunnel modes`): the kind's defaults
+    with the options applied (`tunnel.api.configure`); a bad value is one line naming the
+    option, else ``source``."""
+    from tunnel.api import configure
+    from tunnel.config.validation import ConfigError
 
     try:
-        rig = load_rig(path)
-    except InputError as exc:
-        fail(str(exc))
-    if rig.kind != kind:
-        fail(f"{path}: kind: this command needs a {kind!r} rig (got {rig.kind!r})")
-    return rig
+        return configure(kind, None, changes).config
+    except ConfigError as exc:
+        config_failure(exc, source)
 
 
-def config_error(exc, changes: dict, source) -> None:
-    """A `ConfigError` as one line: the option if the key was given on the command line, else the file."""
-    field = exc.key.split("[")[0].split(".")[0]
-    for name in (field, *getattr(exc, "related", ())):
-        if changes.get(name) is not None:
-            fail(f"{OPTIONS.get(name, '--' + name.replace('_', '-'))}: {exc.message}")
-    fail(f"{source}: {exc.key}: {exc.message}")
+def prepare_run(kind: str, specimen_path: Path, rig_path: Path | None, changes: dict, spec=None):
+    """The run the command starts (`tunnel.api.prepare`): the specimen, the rig file (else the
+    kind's defaults) with the options ``changes`` (config key -> value; None: not given), and
+    every check before the run.
 
-
-def configure_run(kind: str, rig_path: Path | None, changes: dict, spec=None, specimen_path=None):
-    """The run's configuration (`tunnel.api.configure`): the rig file (else the kind's
-    defaults) with the command-line ``changes`` (config key -> value; None: not given).
-
-    A rig file must be in the specimen's unit system (else refused, naming both files);
-    the defaults are taken in the specimen's units (converted from
-    `tunnel.conventions.RIG_DEFAULT_UNITS`, and the summary says so).  Options are read in
-    the specimen's units."""
-    from tunnel.api import UnitsMismatch, configure
+    A problem is one line naming the option or the file and key (exit 2).  A rig file must
+    be in the specimen's unit system (else refused, naming both files); the defaults are
+    taken in the specimen's units (converted from `tunnel.conventions.RIG_DEFAULT_UNITS`,
+    and the command says so).  The estimate's warnings (``tunnel --max-work``) go to stderr."""
+    from tunnel.api import UnitsMismatch, prepare
+    from tunnel.config.resources import ResourceError
     from tunnel.config.validation import ConfigError
     from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
+    from tunnel.io.toml import InputError
 
-    base = load_rig_file(rig_path, kind) if rig_path is not None else kind
-    source = rig_path or f"the {kind} defaults"
+    spec = spec if spec is not None else load_specimen_file(specimen_path)
     changes = dict(changes, core_radius=core_option(changes.get("core_radius")))
     try:
-        config, converted = configure(base, spec, changes)
+        prepared = prepare(
+            spec,
+            rig_path if rig_path is not None else kind,
+            kind=kind,
+            max_work=SETTINGS.get("max_work", DEFAULT_MAX_WORK),
+            **changes,
+        )
+    except InputError as exc:
+        fail(str(exc))
     except UnitsMismatch as exc:
+        if kind == "free-flight":
+            fail(f"{exc.file}: units: the maneuver is in {exc.rig_units!r}, the specimen in {exc.specimen_units!r}")
         fail(
-            f"{rig_path}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
+            f"{exc.file}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
             f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units"
         )
     except ConfigError as exc:
-        config_error(exc, changes, source)
-    if converted and spec.units != RIG_DEFAULT_UNITS:
+        config_failure(exc, rig_path or f"the {kind} defaults")
+    except ResourceError as exc:
+        fail(str(exc))
+    if prepared.converted and spec.units != RIG_DEFAULT_UNITS:
         labels = UNIT_LABELS[spec.units]
         make_console().print(
             f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
-            + ", ".join(f"{q} {getattr(config, q):.6g} {labels[q]}" for q in converted),
+            + ", ".join(f"{q} {getattr(prepared.config, q):.6g} {labels[q]}" for q in prepared.converted),
             markup=False,
         )
-    return config
+    for w in prepared.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return prepared
 
 
 def core_option(text: str | None):
@@ -148,28 +168,6 @@ def core_option(text: str | None):
         return float(text)
     except ValueError:
         return text
-
-
-def solver_options_of(rig, **extra):
-    """`tunnel.config.rigs.solver_options`: the configuration's wake and core (unset: the solver's defaults)."""
-    from tunnel.config.rigs import solver_options
-
-    try:
-        return solver_options(rig, **extra)
-    except ValueError as exc:  # a combination the options refuse (each key alone is validated before)
-        fail(f"--stall-model / --separation (or the rig's stall_model / separation): {exc}")
-
-
-def assess_run(rig, spec, options, changes: dict, source, distance: bool = False) -> list[str]:
-    """`tunnel.config.rigs.assess`: refuse what the model cannot represent, return the range notes
-    (``distance``: the distance-flown rule too, applied after the resource estimate)."""
-    from tunnel.config.rigs import assess
-    from tunnel.config.validation import ConfigError
-
-    try:
-        return assess(rig, spec, options.wake_chords, distance=distance)
-    except ConfigError as exc:
-        config_error(exc, changes, source)
 
 
 def default_out(specimen_path: Path, stem: str, out: Path | None) -> Path:
@@ -271,23 +269,6 @@ def open_output(out: Path):
     return txn
 
 
-def guard(make_estimate):
-    """The resource estimate of the run about to start (`tunnel.config.resources`): refuse one that
-    does not fit in memory (one line naming the option, exit 2), warn above the work
-    threshold (``tunnel --max-work``).  Kept for the summary."""
-    from tunnel.config.resources import ResourceError, check
-
-    est = make_estimate()
-    try:
-        warnings = check(est, SETTINGS.get("max_work", DEFAULT_MAX_WORK))
-    except ResourceError as exc:
-        fail(str(exc))
-    for w in warnings:
-        typer.echo(f"warning: {w}", err=True)
-    SETTINGS["estimate"] = est
-    return est
-
-
 def first_run_notice():
     """Say once, on the run that compiles the kernels, what the wait is."""
     from tunnel.aero import kernels
@@ -300,32 +281,18 @@ def first_run_notice():
         )
 
 
-def with_branches(fn, velocity: float, density: float):
-    """``fn`` (a runner taking ``specimen`` and ``options``) followed by the static branch
-    map over the angles its run passed through, at ``velocity`` and ``density``, and the
-    nearest branch of every step (`tunnel.rigs.branches.record_nearest_branches`)."""
-
-    def run(progress=None, **kwargs):
-        from tunnel.rigs.branches import map_angles, map_branches, record_nearest_branches
-
-        result = fn(progress=progress, **kwargs)
-        bmap = map_branches(
-            kwargs["specimen"], map_angles(result), kwargs["options"], velocity=velocity, density=density
-        )
-        return record_nearest_branches(result, bmap)
-
-    return run
-
-
-def run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
-    """Run ``fn`` with a progress bar on a terminal, then write its result file and PNGs
-    in one transaction: returns (run, written paths).
+def run_and_write(label: str, prepared, out: Path, png: bool, extra=None, branches: bool = False):
+    """Run a prepared run (`tunnel.run`) with a progress bar on a terminal and the interrupt
+    check as its progress callback, then write its result file and PNGs in one transaction:
+    returns (run record, written paths).
 
     The output's lock is taken first.  ``extra(run)`` may return more figures
     of the result, [(file name, Figure)], written in the same transaction.
     The writers are imported in the background from the first progress report
     on (`PreloadWriters`).
     """
+    import tunnel
+
     first_run_notice()
     preload = PreloadWriters(png)
     bar, update = progress_bar(label, sys.stdout.isatty())
@@ -340,10 +307,10 @@ def run_and_write(label, fn, out: Path, png: bool, extra=None, **kwargs):
     try:
         with open_output(out) as txn:
             if bar is None:
-                run = fn(progress=progress, **kwargs)
+                run = tunnel.run(prepared, progress=progress, command=command_line(), branches=branches).record
             else:
                 with bar:
-                    run = fn(progress=progress, **kwargs)
+                    run = tunnel.run(prepared, progress=progress, command=command_line(), branches=branches).record
             INTERRUPTS.check()
             figures = extra(run) if extra is not None else []
             written = write_outputs(run, out, png, preload, txn=txn, extra=figures)
@@ -407,8 +374,9 @@ def write_outputs(
         fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
 
 
-def summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str]]):
-    """Print the summary table, flag unconverged steps, apply --strict."""
+def summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str]], estimate=None):
+    """Print the summary table (and the run's resource ``estimate``), flag unconverged steps,
+    apply --strict."""
     import numpy as np
     from rich.table import Table
 
@@ -445,9 +413,8 @@ def summary(run, written: list[Path], strict: bool, columns: list[tuple[str, str
         console.print(
             f"[yellow]outside the verified range[/yellow] (recorded in the file): {run.rig['outside_verified_range']}"
         )
-    est = SETTINGS.get("estimate")
-    if est is not None:
-        console.print(f"resources: {est.summary()}", markup=False)
+    if estimate is not None:
+        console.print(f"resources: {estimate.summary()}", markup=False)
     for p in written:
         console.print(f"wrote {p}")
     if bad:

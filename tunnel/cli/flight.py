@@ -19,32 +19,16 @@ import typer
 from tunnel.config.maneuver import Maneuver
 
 
-def _load_maneuver(path: Path, specimen):
-    """The maneuver file's configuration and table, checked against the specimen."""
+def _needs_airplane(specimen, tail_use: str | None) -> None:
+    """`tunnel.api.check_airplane` as one line and exit code 2."""
+    from tunnel.api import check_airplane
     from tunnel.cli.common import fail
-    from tunnel.io.maneuver import load_flight_rig
     from tunnel.io.toml import InputError
 
     try:
-        rig, table = load_flight_rig(path)
+        check_airplane(specimen, tail_use)
     except InputError as exc:
         fail(str(exc))
-    if rig.units != specimen.units:
-        fail(f"{path}: units: the maneuver is in {rig.units!r}, the specimen in {specimen.units!r}")
-    _needs_airplane(specimen, None)
-    return rig, table
-
-
-def _needs_airplane(specimen, tail_use: str | None) -> None:
-    """Free flight needs mass properties; a trim or a tail setting (``tail_use`` names what
-    asks for it) also needs the all-moving surface named 'tail'."""
-    from tunnel.cli.common import fail
-
-    where = specimen.source_path or "specimen"
-    if specimen.mass is None:
-        fail(f"{where}: mass: free flight needs a [mass] block")
-    if tail_use is not None and not any(s.name == "tail" for s in specimen.surfaces):
-        fail(f"{where}: surfaces: no surface named 'tail' (the all-moving tail), which {tail_use} needs")
 
 
 def register(app: typer.Typer) -> None:
@@ -63,19 +47,15 @@ def register(app: typer.Typer) -> None:
         StallOpt,
         StrictOpt,
         WakeOpt,
-        assess_run,
-        command_line,
-        config_error,
+        configure_view,
         core_option,
         fail,
-        guard,
         load_specimen_file,
         make_console,
+        prepare_run,
         run_and_write,
         run_command,
-        solver_options_of,
         summary,
-        with_branches,
     )
 
     @app.command()
@@ -110,14 +90,8 @@ def register(app: typer.Typer) -> None:
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
-            from tunnel.config.rigs import override
-            from tunnel.config.validation import ConfigError
-            from tunnel.flight.free_flight import run_flight
             from tunnel.flight.trim import TrimError
-            from tunnel.io.maneuver import maneuver_name
 
-            spec = load_specimen_file(specimen)
-            rig, table = _load_maneuver(maneuver, spec)
             changes = {
                 "duration": duration,
                 "dt": dt,
@@ -125,59 +99,14 @@ def register(app: typer.Typer) -> None:
                 "seed_steps": seed_steps,
                 "wake_chords": wake_chords,
                 "far_wake": far_wake,
-                "core_radius": core_option(core_radius),
+                "core_radius": core_radius,
                 "stall_model": stall_model,
                 "separation": separation,
             }
-            try:
-                rig = override(rig, changes)
-            except ConfigError as exc:
-                config_error(exc, changes, maneuver)
-            man = rig.maneuver(maneuver_name(maneuver))
-            uses = [
-                k
-                for k, v in (
-                    ("trim", man.trim),
-                    ("tail_incidence_deg", man.tail_incidence_deg),
-                    ("tail_schedule", man.schedule),
-                )
-                if v not in (None, ())
-            ]
-            if uses:
-                _needs_airplane(spec, f"{maneuver}: {uses[0]}")
-            table.update(
-                {
-                    k: getattr(man, k)
-                    for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
-                    if changes[k] is not None
-                }
-            )
-            opts = solver_options_of(rig)
-            notes = assess_run(rig, spec, opts, changes, maneuver)
-            if notes:
-                table["outside_verified_range"] = "; ".join(notes)
+            prepared = prepare_run("free-flight", specimen, maneuver, changes)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
-            from tunnel.config.resources import flight_estimate
-
-            guard(lambda: flight_estimate(spec, man, opts))
-            assess_run(rig, spec, opts, changes, maneuver, distance=True)
             try:
-                runner = run_flight
-                if branches:  # mapped at the maneuver's initial speed and density
-                    from tunnel.flight.free_flight import initial_density
-
-                    runner = with_branches(run_flight, man.velocity, initial_density(man, spec.units))
-                run, written = run_and_write(
-                    "fly",
-                    runner,
-                    target,
-                    png,
-                    specimen=spec,
-                    man=man,
-                    options=opts,
-                    command=command_line(),
-                    maneuver_dict=table,
-                )
+                run, written = run_and_write("fly", prepared, target, png, branches=branches)
             except TrimError as exc:
                 fail(f"{maneuver}: trim: {exc}")
             summary(
@@ -185,6 +114,7 @@ def register(app: typer.Typer) -> None:
                 written,
                 strict,
                 [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")],
+                prepared.estimate,
             )
 
         run_command(body)
@@ -207,8 +137,7 @@ def register(app: typer.Typer) -> None:
         def body():
             from rich.table import Table
 
-            from tunnel.config.rigs import rig_for
-            from tunnel.config.validation import ConfigError
+            from tunnel.config.rigs import solver_options
             from tunnel.flight.modes import linear_modes
             from tunnel.flight.trim import TrimError, trim
 
@@ -224,11 +153,8 @@ def register(app: typer.Typer) -> None:
                 "core_radius": core_option(core_radius),
                 "stall_model": stall_model,
             }
-            try:
-                point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
-            except ConfigError as exc:
-                config_error(exc, changes, specimen)
-            opts = solver_options_of(point)
+            point = configure_view("free-flight", {"units": spec.units, "trim": mode, **changes}, specimen)
+            opts = solver_options(point)
             try:
                 tp = trim(spec, point.velocity, point.altitude, mode=mode, options=opts)
             except TrimError as exc:

@@ -41,20 +41,16 @@ from tunnel.cli.common import (
     StrictOpt,
     VelocityOpt,
     WakeOpt,
-    assess_run,
-    command_line,
-    configure_run,
+    configure_view,
     default_of,
     default_out,
     fail,
-    guard,
     load_specimen_file,
     make_console,
+    prepare_run,
     run_and_write,
     run_command,
-    solver_options_of,
     summary,
-    with_branches,
 )
 
 
@@ -159,9 +155,6 @@ def static(
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
     def body():
-        from tunnel.rigs.runs import run_static
-
-        spec = load_specimen_file(specimen)
         changes = dict(
             alpha_deg=alpha,
             beta_deg=beta,
@@ -179,26 +172,11 @@ def static(
             stall_model=stall_model,
             separation=separation,
         )
-        params = configure_run("static", rig, changes, spec, specimen)
-        opts = solver_options_of(params)
-        assess_run(params, spec, opts, changes, rig or "the static defaults")
-        from tunnel.config.resources import static_estimate
-
-        guard(lambda: static_estimate(spec, params, opts))
-        assess_run(params, spec, opts, changes, rig or "the static defaults", distance=True)
+        prepared = prepare_run("static", specimen, rig, changes)
         if branches:
-            _static_branches(spec, specimen, params, opts, out, png, strict)
+            _static_branches(prepared, specimen, out, png, strict)
             return
-        run, written = run_and_write(
-            "static",
-            run_static,
-            default_out(specimen, "static", out),
-            png,
-            specimen=spec,
-            params=params,
-            options=opts,
-            command=command_line(),
-        )
+        run, written = run_and_write("static", prepared, default_out(specimen, "static", out), png)
         summary(
             run,
             written,
@@ -213,31 +191,19 @@ def static(
                 ("Cl", "Cl"),
                 ("Cn", "Cn"),
             ],
+            prepared.estimate,
         )
 
     run_command(body)
 
 
-def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
+def _static_branches(prepared, specimen: Path, out, png: bool, strict: bool):
     """`tunnel static --branches`: the branch map, its file and its diagram
     (<out stem>-branches.png)."""
     from tunnel.plots.static import plot_branches
-    from tunnel.rigs.branches import map_branches
-
-    def fn(progress=None, **kw):
-        return map_branches(
-            spec,
-            params.alpha_deg,
-            opts,
-            velocity=params.velocity,
-            density=params.density,
-            beta_deg=params.beta_deg,
-            command=command_line(),
-            progress=progress,
-        )
 
     target = default_out(specimen, "static-branches", out)
-    run, written = run_and_write("branches", fn, target, False)
+    run, written = run_and_write("branches", prepared, target, False, branches=True)
     if png:
         path = target.with_name(f"{target.stem}-branches.png")
         plot_branches(run).savefig(path, dpi=110)
@@ -256,6 +222,7 @@ def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict:
             ("growth", "growth"),
             ("stalled", "stalled_panels"),
         ],
+        prepared.estimate,
     )
 
 
@@ -282,9 +249,6 @@ def _oscillation(
     branches=False,
     discard_cycles=None,
 ):
-    from tunnel.rigs.runs import run_oscillation
-
-    spec = load_specimen_file(specimen)
     changes = dict(
         alpha_deg=alpha,
         amplitude_deg=amplitude,
@@ -300,9 +264,7 @@ def _oscillation(
         stall_model=stall_model,
         separation=separation,
     )
-    params = configure_run(kind, rig, changes, spec, specimen)
-    opts = solver_options_of(params)
-    assess_run(params, spec, opts, changes, rig or f"the {kind} defaults")
+    prepared = prepare_run(kind, specimen, rig, changes)
     target = default_out(specimen, kind, out)
     data = extra = None
     compared = {}
@@ -320,14 +282,7 @@ def _oscillation(
             compared["result"], fig = _compare(run, data, compare)
             return [(f"{target.stem}-vs-{compare.stem}.png", fig)]
 
-    from tunnel.config.resources import oscillation_estimate
-
-    guard(lambda: oscillation_estimate(spec, params, opts))
-    assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
-    runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
-    run, written = run_and_write(
-        kind, runner, target, png, extra=extra, specimen=spec, params=params, options=opts, command=command_line()
-    )
+    run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches)
     if kind == "roll-osc":
         cols = [
             ("alpha0", "alpha_deg"),
@@ -352,7 +307,7 @@ def _oscillation(
         ]
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
-    summary(run, written, strict, cols)
+    summary(run, written, strict, cols, prepared.estimate)
 
 
 def _read_data(path: Path):
@@ -725,10 +680,12 @@ def show(
         from tunnel.plots.geometry import plot_specimen
 
         spec = load_specimen_file(specimen)
+        from tunnel.config.rigs import solver_options
+
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
-        view = configure_run("static", None, changes)
+        view = configure_view("static", changes, "the static defaults")
         target = _figure_target(out, Path("reports") / f"{specimen.stem}-show.png")
-        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=solver_options_of(view).wake_chords)
+        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=solver_options(view).wake_chords)
         target.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(target, dpi=120)
         make_console().print(f"wrote {target}")

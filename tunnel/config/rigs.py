@@ -62,6 +62,7 @@ __all__ = [
     "override",
     "validate",
     "assess",
+    "check_distance",
     "rig_for",
     "solver_options",
     "angle_range",
@@ -428,28 +429,48 @@ def solver_options(config, **extra):
 # --------------------------------------------------------------------------- run-level checks
 
 
+def _time_stepping(config, specimen) -> tuple[float, float, float, str] | None:
+    """(velocity, time step, duration, the key that sets the step) of a marched run; None for
+    a steady static sweep, which marches nothing."""
+    c = specimen.reference_chord
+    if isinstance(config, (RollOscRig, PitchOscRig)):
+        f = config.frequency_hz
+        return config.velocity, 1.0 / (f * config.steps_per_cycle), config.cycles / f, "steps_per_cycle"
+    if isinstance(config, StaticRig):
+        if config.start != "impulsive":
+            return None
+        V = config.velocity
+        return V, c / (config.steps_per_chord * V), config.impulsive_chords * c / V, "steps_per_chord"
+    if isinstance(config, FlightRig):
+        from tunnel.config.maneuver import Maneuver
+
+        V = config.velocity if config.velocity is not None else Maneuver.velocity
+        dt = config.dt if config.dt is not None else Maneuver.dt
+        duration = config.duration if config.duration is not None else Maneuver.duration
+        return V, dt, duration, "dt"
+    return None
+
+
 def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
     Refuses (`ConfigError`) a time step whose shed wake row is not a finite
-    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above
-    `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  A row longer than the retained wake is legal: the
+    length, a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave shorter
+    than the chord) and, with ``distance``, a run that flies more than
+    `MAX_FLOWN_CHORDS` (`check_distance`).  A row longer than the retained wake is legal: the
     wake keeps one row and the far-wake closure (quasi-steady forced roll at
     12.5 chords per step is within 0.01 % of the steady-rate Clp,
     docs/validation.md section 2b).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
     spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.  ``distance=False`` leaves out
-    the distance rule (the command line applies it after the resource estimate, which
-    names --cycles or --duration where those make a run too long).
+    the distance rule: `tunnel.api.prepare` applies it (`check_distance`) after the
+    resource estimate, which names --cycles or --duration where those make a run too long.
     """
     c = specimen.reference_chord
     notes: list[str] = []
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
-        dt = 1.0 / (f * config.steps_per_cycle)
-        duration = config.cycles / f
-        step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
         if not k_c <= MAX_REDUCED_FREQUENCY:
             raise ConfigError(
@@ -464,25 +485,29 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
                 f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                 f"{VERIFIED_REDUCED_FREQUENCY:g}"
             )
-    elif isinstance(config, StaticRig):
-        if config.start != "impulsive":
-            return notes
-        V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
-        duration = config.impulsive_chords * c / V
-    elif isinstance(config, FlightRig):
-        from tunnel.config.maneuver import Maneuver
-
-        V = config.velocity if config.velocity is not None else Maneuver.velocity
-        dt = config.dt if config.dt is not None else Maneuver.dt
-        duration = config.duration if config.duration is not None else Maneuver.duration
-        step_key = "dt"
-    else:
+    stepping = _time_stepping(config, specimen)
+    if stepping is None:
         return notes
+    V, dt, _, step_key = stepping
     row = V * dt / c
     if not math.isfinite(row):
         raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
-    flown = V * duration / c
-    if distance and not flown <= MAX_FLOWN_CHORDS:
+    if distance:
+        check_distance(config, specimen)
+    if row > VERIFIED_ROW_CHORDS:
+        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
+    return notes
+
+
+def check_distance(config, specimen) -> None:
+    """Refuse (`ConfigError`) a run that flies more than `MAX_FLOWN_CHORDS` reference chords:
+    beyond it the round-off of the wing's inertial coordinates reaches its panel widths."""
+    stepping = _time_stepping(config, specimen)
+    if stepping is None:
+        return
+    V, _, duration, _ = stepping
+    flown = V * duration / specimen.reference_chord
+    if not flown <= MAX_FLOWN_CHORDS:
         raise ConfigError(
             "velocity",
             f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
@@ -490,6 +515,3 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
             "its panel widths",
             related=("cycles", "frequency_hz", "duration"),
         )
-    if row > VERIFIED_ROW_CHORDS:
-        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
-    return notes

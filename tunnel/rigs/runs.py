@@ -8,6 +8,7 @@ line and the batch runner call these.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -166,7 +167,13 @@ def panel_histories(history, c: int) -> dict:
 
 
 def run_static(
-    specimen, params: StaticParameters, options: SolverOptions, *, command: str = "", progress=None
+    specimen,
+    params: StaticParameters,
+    options: SolverOptions,
+    *,
+    command: str = "",
+    progress=None,
+    notes: Sequence[str] | None = None,
 ) -> RunRecord:
     """Static rig: a steady solve per angle, continued along the sweep.
 
@@ -175,9 +182,11 @@ def run_static(
     solution, which is what gives hysteresis).  ``seed="asymmetric"`` adds
     branch 1, whose guess at every angle has the right half of each mirrored
     surface stalled.  ``start="impulsive"`` instead marches every angle (as
-    one batch) from an impulsive start and keeps the time history.
+    one batch) from an impulsive start and keeps the time history.  ``notes``: the range
+    notes of `tunnel.config.rigs.assess` (as `tunnel.api.prepare` made them; None: assessed
+    here), recorded in ``/rig``.
     """
-    notes = assess(params, specimen, options.wake_chords)
+    notes = assess(params, specimen, options.wake_chords) if notes is None else list(notes)
     model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
     # body rates [rad/s] from pb/2V, qc/2V, rb/2V
@@ -293,15 +302,21 @@ def options_dict(options: SolverOptions, model: Model) -> dict:
 
 
 def run_oscillation(
-    specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "", progress=None
+    specimen,
+    params: RollOscRig | PitchOscRig,
+    options: SolverOptions,
+    *,
+    command: str = "",
+    progress=None,
+    notes: Sequence[str] | None = None,
 ) -> RunRecord:
     """Forced roll (about body x) or pitch (about the moment centre) oscillation.
 
     Every mean angle is one case; all cases advance in lockstep from the
     steady flat-wake solution at t = 0.  The first ``discard_cycles`` cycles
-    are dropped as transient before the reduction.
+    are dropped as transient before the reduction.  ``notes``: as `run_static`'s.
     """
-    notes = assess(params, specimen, options.wake_chords)
+    notes = assess(params, specimen, options.wake_chords) if notes is None else list(notes)
     model = build_model(specimen, options, params.velocity, params.density)
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     omega = 2 * math.pi * params.frequency_hz
