@@ -153,7 +153,7 @@ def test_the_private_module_rule_catches_a_back_door():
     ((module, _),) = list(_imports(tree))
     target = _target(module)
     parent = target.rsplit(".", 1)[0]
-    assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.common".startswith(parent + ".")
+    assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.first_run".startswith(parent + ".")
 
 
 def test_no_import_cycles():

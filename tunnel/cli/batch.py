@@ -22,9 +22,10 @@ from typing import Annotated
 
 import typer
 
+from tunnel.cli.exits import EXIT_INPUT, EXIT_INTERRUPTED
+
+#: Exit code of a campaign with a failed run.
 EXIT_FAILED = 1
-EXIT_INPUT = 2
-EXIT_INTERRUPTED = 130
 
 _STYLE = {"ok": "green", "skipped": "dim", "failed": "red"}
 

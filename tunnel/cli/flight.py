@@ -22,7 +22,7 @@ from tunnel.config.maneuver import Maneuver
 def _needs_airplane(specimen, tail_use: str | None) -> None:
     """`tunnel.api.check_airplane` as one line and exit code 2."""
     from tunnel.api import check_airplane
-    from tunnel.cli.common import fail
+    from tunnel.cli.exits import fail
     from tunnel.io.toml import InputError
 
     try:
@@ -34,9 +34,13 @@ def _needs_airplane(specimen, tail_use: str | None) -> None:
 def register(app: typer.Typer) -> None:
     """Add the ``fly`` and ``modes`` commands to a typer app.
 
-    The shared pieces come from `tunnel.cli.common`; cli.py calls `register` at its end.
+    The shared pieces come from the command line's modules (`tunnel.cli.options`,
+    `tunnel.cli.setup`, `tunnel.cli.execute`, ...); `tunnel.cli.main` calls `register` at its end.
     """
-    from tunnel.cli.common import (
+    from tunnel.cli.console import make_console
+    from tunnel.cli.execute import run_and_write
+    from tunnel.cli.exits import fail, run_command
+    from tunnel.cli.options import (
         BranchesOpt,
         CoreOpt,
         FarOpt,
@@ -47,16 +51,10 @@ def register(app: typer.Typer) -> None:
         StallOpt,
         StrictOpt,
         WakeOpt,
-        configure_view,
         core_option,
-        fail,
-        load_specimen_file,
-        make_console,
-        prepare_run,
-        run_and_write,
-        run_command,
-        summary,
     )
+    from tunnel.cli.setup import configure_view, load_specimen_file, prepare_run
+    from tunnel.cli.summary import summary
 
     @app.command()
     def fly(

@@ -23,7 +23,7 @@ from typing import Annotated
 
 import typer
 
-EXIT_INPUT = 2
+from tunnel.cli.exits import EXIT_INPUT
 
 #: ISA sea-level density, ISO 2533 [kg/m^3], for a Reynolds number from --velocity.
 SEA_LEVEL_DENSITY_SI = 1.225

@@ -23,10 +23,10 @@ except ImportError:  # pragma: no cover - older typer on click
     _NoArgsIsHelp = ()
 from typer.core import TyperGroup
 
-from tunnel.cli.common import (
-    DEFAULT_MAX_WORK,
-    INTERRUPTS,
-    SETTINGS,
+from tunnel.cli.console import make_console
+from tunnel.cli.execute import run_and_write
+from tunnel.cli.exits import fail, run_command
+from tunnel.cli.options import (
     AlphaOpt,
     BranchesOpt,
     CoreOpt,
@@ -41,17 +41,12 @@ from tunnel.cli.common import (
     StrictOpt,
     VelocityOpt,
     WakeOpt,
-    configure_view,
     default_of,
-    default_out,
-    fail,
-    load_specimen_file,
-    make_console,
-    prepare_run,
-    run_and_write,
-    run_command,
-    summary,
 )
+from tunnel.cli.output import write_figures
+from tunnel.cli.setup import SETTINGS, configure_view, default_out, load_specimen_file, prepare_run
+from tunnel.cli.summary import summary
+from tunnel.config.resources import DEFAULT_MAX_WORK
 
 
 class _OneLineUsage(TyperGroup):
@@ -351,27 +346,7 @@ def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Path | N
     result, fig = _compare(run, data, data_path)
     _print_compare(result, run_path, data_path)
     target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
-    return _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
-
-
-def _write_figures(key: Path, draw) -> list[Path]:
-    """Figures drawn by ``draw(staging directory)``, installed together through the
-    output transaction of ``key`` (its lock; no partial or mixed set)."""
-    from tunnel.io.transaction import OutputBusy, Transaction
-
-    try:
-        with Transaction(key) as txn:
-            INTERRUPTS.deferred = True
-            try:
-                draw(txn.staging)
-                INTERRUPTS.check()
-                return txn.commit()
-            finally:
-                INTERRUPTS.deferred = False
-    except OutputBusy as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")
+    return write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
 
 
 AmpOpt = Annotated[
@@ -590,7 +565,7 @@ def report(
         run = _check_run(run_file)
         target = (out or run_file.parent) / run_file.name
         try:
-            written = list(_write_figures(target, lambda staging: render_run(run, staging, run_file.stem)))
+            written = list(write_figures(target, lambda staging: render_run(run, staging, run_file.stem)))
         except ValueError as exc:
             fail(_named(run_file, exc))
         for p in written:

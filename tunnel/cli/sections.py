@@ -16,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-EXIT_INPUT = 2
+from tunnel.cli.exits import EXIT_INPUT
 
 
 def register(app: typer.Typer) -> None:

@@ -1,0 +1,62 @@
+"""The run-and-write step of a command: a prepared run through `tunnel.run`, its progress bar
+and interrupt check as the callback, then its outputs as one transaction."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from tunnel.cli.console import progress_bar
+from tunnel.cli.first_run import first_run_notice
+from tunnel.cli.interrupts import INTERRUPTS
+from tunnel.cli.output import PreloadWriters, open_output, write_outputs
+from tunnel.cli.setup import command_line
+
+
+def run_and_write(
+    label: str,
+    prepared: Any,
+    out: Path,
+    png: bool,
+    extra: Callable[[Any], list] | None = None,
+    branches: bool = False,
+) -> tuple[Any, list[Path]]:
+    """Run a prepared run (`tunnel.run`) with a progress bar on a terminal and the interrupt
+    check as its progress callback, then write its result file and PNGs in one transaction:
+    returns (run record, written paths).
+
+    The output's lock is taken first.  ``extra(run)`` may return more figures
+    of the result, [(file name, Figure)], written in the same transaction.
+    The writers are imported in the background from the first progress report
+    on (`PreloadWriters`).
+    """
+    import tunnel
+
+    first_run_notice()
+    preload = PreloadWriters(png)
+    bar, update = progress_bar(label, sys.stdout.isatty())
+
+    def progress(done, total):
+        INTERRUPTS.check()
+        preload.start()
+        if update is not None:
+            update(done, total)
+
+    INTERRUPTS.deferred = True
+    try:
+        with open_output(out) as txn:
+            if bar is None:
+                run = tunnel.run(prepared, progress=progress, command=command_line(), branches=branches).record
+            else:
+                with bar:
+                    run = tunnel.run(prepared, progress=progress, command=command_line(), branches=branches).record
+            INTERRUPTS.check()
+            figures = extra(run) if extra is not None else []
+            written = write_outputs(run, out, png, preload, txn=txn, extra=figures)
+    finally:
+        INTERRUPTS.deferred = False
+    if INTERRUPTS.count:
+        raise KeyboardInterrupt
+    return run, written

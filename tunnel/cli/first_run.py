@@ -1,0 +1,17 @@
+"""The first-run notice: the run that compiles the solver's kernels says so, once."""
+
+from __future__ import annotations
+
+import typer
+
+
+def first_run_notice() -> None:
+    """Say once, on the run that compiles the kernels, what the wait is."""
+    from tunnel.aero import kernels
+
+    if not kernels.cached():
+        typer.echo(
+            "compiling the solver's kernels for this installation (once; about 1-2 minutes, "
+            "later runs start in seconds)",
+            err=True,
+        )

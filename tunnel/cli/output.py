@@ -1,0 +1,99 @@
+"""A command's output: its lock, its transaction, and the writers preloaded while it runs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from tunnel.cli.exits import fail
+from tunnel.cli.interrupts import INTERRUPTS
+
+
+def open_output(out: Path) -> Any:
+    """Take the output's lock and open its transaction (before the run: a second run
+    writing the same files is refused before it computes)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    INTERRUPTS.out, INTERRUPTS.existed = out, out.exists()
+    try:
+        txn = Transaction(out)
+    except OutputBusy as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
+    INTERRUPTS.txn = txn
+    return txn
+
+
+class PreloadWriters:
+    """Imports the result writers (HDF5; matplotlib for the figures) in a background
+    thread while the solver runs.  The compiled steps release the GIL, so these imports
+    overlap the time loop instead of following it.  Started at the first progress
+    report, once the first step (numba's start-up, itself interpreter-bound) is done;
+    `write_outputs` joins it.  A failed import is left to `write_outputs`, which imports again and
+    reports it."""
+
+    def __init__(self, png: bool):
+        self.png = png
+        self.thread = None
+
+    def _work(self):
+        try:
+            import tunnel.io.hdf5  # noqa: F401
+
+            if self.png:
+                import matplotlib.backends.backend_agg  # noqa: F401
+                import matplotlib.figure  # noqa: F401
+                import matplotlib.ticker  # noqa: F401
+
+                import tunnel.plots  # noqa: F401
+        except Exception:  # noqa: BLE001 - reported by the main thread's own import
+            pass
+
+    def start(self):
+        if self.thread is None:
+            import threading
+
+            self.thread = threading.Thread(target=self._work, name="tunnel-preload-writers", daemon=True)
+            self.thread.start()
+
+    def join(self):
+        if self.thread is not None:
+            self.thread.join()
+
+
+def write_outputs(
+    run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=()
+) -> list[Path]:
+    """The result file, its figures and ``extra`` figures, as one transaction
+    (`tunnel.io.transaction.write_result`)."""
+    if preload is not None:
+        preload.join()
+    from tunnel import __version__
+    from tunnel.io.transaction import write_result
+
+    try:
+        return write_result(out, run, __version__, png=png, extra=extra, txn=txn, check=INTERRUPTS.check)
+    except OSError as exc:
+        fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
+
+
+def write_figures(key: Path, draw: Callable[[Path], Any]) -> list[Path]:
+    """Figures drawn by ``draw(staging directory)``, installed together through the
+    output transaction of ``key`` (its lock; no partial or mixed set)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    try:
+        with Transaction(key) as txn:
+            INTERRUPTS.deferred = True
+            try:
+                draw(txn.staging)
+                INTERRUPTS.check()
+                return txn.commit()
+            finally:
+                INTERRUPTS.deferred = False
+    except OutputBusy as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")

@@ -1,0 +1,151 @@
+"""From the command line to a prepared run: the specimen, the rig, the options, the checks.
+
+Every command that runs calls `prepare_run`, which is `tunnel.api.prepare` with its errors
+as one line naming the option or the file and key (exit code 2).
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from tunnel.cli.console import make_console
+from tunnel.cli.exits import fail
+from tunnel.cli.options import core_option
+from tunnel.config.resources import DEFAULT_MAX_WORK
+
+#: Settings of the whole command line (`tunnel.cli.main`'s root callback): ``max_work``, the work
+#: threshold of the resource estimate (``tunnel --max-work``).
+SETTINGS: dict = {}
+
+
+#: The command-line option of each configuration key (`tunnel.config.rigs`), for error messages.
+OPTIONS = {
+    "alpha_deg": "--alpha",
+    "beta_deg": "--beta",
+    "direction": "--direction",
+    "pb2v": "--pb2v",
+    "qc2v": "--qc2v",
+    "rb2v": "--rb2v",
+    "start": "--start",
+    "seed": "--seed",
+    "velocity": "--velocity",
+    "amplitude_deg": "--amplitude",
+    "frequency_hz": "--frequency",
+    "cycles": "--cycles",
+    "discard_cycles": "--discard-cycles",
+    "steps_per_cycle": "--steps-per-cycle",
+    "wake_chords": "--wake-chords",
+    "far_wake": "--far-wake",
+    "duration": "--duration",
+    "dt": "--dt",
+    "tail_incidence_deg": "--tail-incidence",
+    "seed_steps": "--seed-steps",
+    "altitude": "--altitude",
+    "density": "--density",
+    "core_radius": "--core-radius",
+    "stall_model": "--stall-model",
+    "separation": "--separation",
+}
+
+
+def load_specimen_file(path: Path) -> Any:
+    """The specimen file (`tunnel.io.toml.load_specimen`); a problem is one line, exit 2."""
+    from tunnel.io.toml import InputError, load_specimen
+
+    try:
+        return load_specimen(path)
+    except InputError as exc:
+        fail(str(exc))
+
+
+def option_name(key: str) -> str:
+    """The command-line option of a configuration key (`OPTIONS`)."""
+    return OPTIONS.get(key, "--" + key.replace("_", "-"))
+
+
+def config_failure(exc, source) -> None:
+    """A `ConfigError` as one line: the option if an option is responsible (``exc.override``),
+    else the file (``exc.file``, else ``source``) and the key."""
+    if exc.override is not None:
+        fail(f"{option_name(exc.override)}: {exc.message}")
+    fail(f"{exc.file or source}: {exc.key}: {exc.message}")
+
+
+def configure_view(kind: str, changes: dict, source: Any) -> Any:
+    """A configuration that is not a run (`tunnel show`, `tunnel modes`): the kind's defaults
+    with the options applied (`tunnel.api.configure`); a bad value is one line naming the
+    option, else ``source``."""
+    from tunnel.api import configure
+    from tunnel.config.validation import ConfigError
+
+    try:
+        return configure(kind, None, changes).config
+    except ConfigError as exc:
+        config_failure(exc, source)
+
+
+def prepare_run(kind: str, specimen_path: Path, rig_path: Path | None, changes: dict, spec: Any = None) -> Any:
+    """The run the command starts (`tunnel.api.prepare`): the specimen, the rig file (else the
+    kind's defaults) with the options ``changes`` (config key -> value; None: not given), and
+    every check before the run.
+
+    A problem is one line naming the option or the file and key (exit 2).  A rig file must
+    be in the specimen's unit system (else refused, naming both files); the defaults are
+    taken in the specimen's units (converted from `tunnel.conventions.RIG_DEFAULT_UNITS`,
+    and the command says so).  The estimate's warnings (``tunnel --max-work``) go to stderr."""
+    from tunnel.api import UnitsMismatch, prepare
+    from tunnel.config.resources import ResourceError
+    from tunnel.config.validation import ConfigError
+    from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
+    from tunnel.io.toml import InputError
+
+    spec = spec if spec is not None else load_specimen_file(specimen_path)
+    changes = dict(changes, core_radius=core_option(changes.get("core_radius")))
+    try:
+        prepared = prepare(
+            spec,
+            rig_path if rig_path is not None else kind,
+            kind=kind,
+            max_work=SETTINGS.get("max_work", DEFAULT_MAX_WORK),
+            **changes,
+        )
+    except InputError as exc:
+        fail(str(exc))
+    except UnitsMismatch as exc:
+        if kind == "free-flight":
+            fail(f"{exc.file}: units: the maneuver is in {exc.rig_units!r}, the specimen in {exc.specimen_units!r}")
+        fail(
+            f"{exc.file}: units: the rig is in {exc.rig_units!r} but the specimen {specimen_path} is in "
+            f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units"
+        )
+    except ConfigError as exc:
+        config_failure(exc, rig_path or f"the {kind} defaults")
+    except ResourceError as exc:
+        fail(str(exc))
+    if prepared.converted and spec.units != RIG_DEFAULT_UNITS:
+        labels = UNIT_LABELS[spec.units]
+        make_console().print(
+            f"rig defaults converted from {RIG_DEFAULT_UNITS} to {spec.units}: "
+            + ", ".join(f"{q} {getattr(prepared.config, q):.6g} {labels[q]}" for q in prepared.converted),
+            markup=False,
+        )
+    for w in prepared.warnings:
+        typer.echo(f"warning: {w}", err=True)
+    return prepared
+
+
+def command_line() -> str:
+    """The command as typed (recorded in the result file)."""
+    return "tunnel " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+
+
+def default_out(specimen_path: Path, stem: str, out: Path | None) -> Path:
+    """``out``, else ``reports/<specimen-stem>-<stem>.h5``."""
+    if out is not None:
+        return out
+    return Path("reports") / f"{specimen_path.stem}-{stem}.h5"
