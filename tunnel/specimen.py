@@ -17,6 +17,37 @@ if TYPE_CHECKING:
     from tunnel.sections.tables import Section
 
 
+class FieldError(ValueError):
+    """A bad value of a specimen's field, carried as data.
+
+    Attributes
+    ----------
+    field : str
+        The field (``chords``, ``span``, ``reference_area``, ``Ixx``, ...).
+    message : str
+        What is wrong, one line.
+    index : int or None
+        The element of an array field, if one is at fault.
+    surface : str or None
+        The surface whose field it is, where the field belongs to the specimen's
+        surfaces as a whole (an unknown section name).
+
+    The specimen loader turns it into the file's key path (`tunnel.io.toml`).
+    """
+
+    def __init__(self, field: str, message: str, *, index: int | None = None, surface: str | None = None) -> None:
+        self.field, self.message, self.index, self.surface = field, message, index, surface
+        super().__init__(self._text())
+
+    def _text(self) -> str:
+        if self.surface is not None:
+            return f"surface {self.surface!r}: {self.message}"
+        return f"{self.field}{'' if self.index is None else f'[{self.index}]'}: {self.message}"
+
+    def __str__(self) -> str:
+        return self._text()
+
+
 @dataclass(frozen=True, slots=True)
 class Surface:
     """One lifting surface: a row of spanwise panels.
@@ -61,20 +92,20 @@ class Surface:
 
     def __post_init__(self) -> None:
         if self.kind not in ("mirrored", "single"):
-            raise ValueError(f"kind: must be 'mirrored' or 'single' (got {self.kind!r})")
+            raise FieldError("kind", f"must be 'mirrored' or 'single' (got {self.kind!r})")
         if not self.span > 0:
-            raise ValueError(f"span: must be > 0 (got {self.span})")
+            raise FieldError("span", f"must be > 0 (got {self.span})")
         st = np.asarray(self.stations, dtype=float)
         if st.ndim != 1 or st.size < 2 or st[0] != 0.0 or st[-1] != 1.0 or np.any(np.diff(st) <= 0):
-            raise ValueError("stations: must increase strictly from 0 to 1")
+            raise FieldError("stations", "must increase strictly from 0 to 1")
         n = self.n_panels
         if len(self.chords) != n:
-            raise ValueError(f"chords: {n} panels need {n} chords (got {len(self.chords)})")
+            raise FieldError("chords", f"{n} panels need {n} chords (got {len(self.chords)})")
         if len(self.sections) != n:
-            raise ValueError(f"sections: {n} panels need {n} section names (got {len(self.sections)})")
+            raise FieldError("sections", f"{n} panels need {n} section names (got {len(self.sections)})")
         for i, c in enumerate(self.chords):
             if not c > 0:
-                raise ValueError(f"chords[{i}]: chord must be > 0 (got {c})")
+                raise FieldError("chords", f"chord must be > 0 (got {c})", index=i)
 
     @property
     def n_half(self) -> int:
@@ -178,7 +209,7 @@ class MassProperties:
     def __post_init__(self) -> None:
         for k in ("weight", "Ixx", "Iyy", "Izz"):
             if not getattr(self, k) > 0:
-                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
+                raise FieldError(k, f"must be > 0 (got {getattr(self, k)})")
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,7 +221,9 @@ class Specimen:
     is the moment reference point, body axes (the CG of a flying specimen).
     ``section_moment`` says whether the panel loads include the sections'
     pitching moment cm (the specimen file's ``[loads]``; docs/theory.md
-    section 4).
+    section 4).  ``section_files`` records the provenance of the section tables the
+    surfaces use, as the specimen loader read them (`tunnel.io.toml.section_files`: per
+    section name its ``path``, ``sha256`` and ``text``); every result file holds it.
     """
 
     name: str
@@ -206,17 +239,18 @@ class Specimen:
     source_text: str = ""
     source_path: str = ""
     bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
+    section_files: dict = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):
-            raise ValueError(f"units: must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
+            raise FieldError("units", f"must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
         for k in ("reference_area", "reference_span", "reference_chord"):
             if not getattr(self, k) > 0:
-                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
+                raise FieldError(k, f"must be > 0 (got {getattr(self, k)})")
         for s in self.surfaces:
             for name in s.sections:
                 if name not in self.sections:
-                    raise ValueError(f"surface {s.name!r}: unknown section {name!r}")
+                    raise FieldError("sections", f"unknown section {name!r}", surface=s.name)
 
     def surface_index(self, name: str) -> int:
         for i, s in enumerate(self.surfaces):

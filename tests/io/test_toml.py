@@ -483,29 +483,46 @@ def test_parse_alpha_list_rejects(text):
 
 
 def test_data_model_errors_map_to_key_paths(spec, monkeypatch):
-    """A ValueError of the dataclasses (message starting with a field name) names the file key."""
+    """A `tunnel.specimen.FieldError` of the dataclasses carries its field (and element, or
+    surface) as data; the loader names the file key from those attributes, not from the text."""
     import tunnel.specimen as model
+    from tunnel.specimen import FieldError
 
     real_surface = model.Surface
 
-    def raising(message):
+    def raising(field, message, **where):
         def build(*args, **kwargs):
-            raise ValueError(message)
+            raise FieldError(field, message, **where)
 
         return build
 
-    monkeypatch.setattr(model, "Surface", raising("chords[2]: chord must be > 0 (got 0.0)"))
-    assert error_line(spec, GOOD) == "x.toml: surfaces[0].chords[2]: chord must be > 0 (got 0.0)"
-    monkeypatch.setattr(model, "Surface", raising("span: must be > 0 (got 0.0)"))
+    # the attributes decide the key: a message that reads like another field changes nothing
+    monkeypatch.setattr(model, "Surface", raising("chords", "span: chord must be > 0 (got 0.0)", index=2))
+    assert error_line(spec, GOOD) == "x.toml: surfaces[0].chords[2]: span: chord must be > 0 (got 0.0)"
+    monkeypatch.setattr(model, "Surface", raising("span", "must be > 0 (got 0.0)"))
     assert error_line(spec, GOOD) == "x.toml: surfaces[0].span: must be > 0 (got 0.0)"
     monkeypatch.setattr(model, "Surface", real_surface)
-    monkeypatch.setattr(model, "Specimen", raising("reference_chord: must be > 0 (got 0.0)"))
+    monkeypatch.setattr(model, "Specimen", raising("reference_chord", "must be > 0 (got 0.0)"))
     assert error_line(spec, GOOD) == "x.toml: reference.chord: must be > 0 (got 0.0)"
-    monkeypatch.setattr(model, "Specimen", raising("surface 'tail': unknown section 'q'"))
+    monkeypatch.setattr(model, "Specimen", raising("sections", "unknown section 'q'", surface="tail"))
     assert error_line(spec, GOOD) == "x.toml: surfaces[1].sections: unknown section 'q'"
-    monkeypatch.setattr(model, "MassProperties", raising("Izz: must be > 0 (got 0.0)"))
+    monkeypatch.setattr(model, "MassProperties", raising("Izz", "must be > 0 (got 0.0)"))
     text = replaced("[sections.a]", "[mass]\nweight = 100.0\nIxx = 1.0\nIyy = 2.0\nIzz = 3.0\n\n[sections.a]")
     assert error_line(spec, text) == "x.toml: mass.Izz: must be > 0 (got 0.0)"
+
+
+def test_field_errors_of_the_data_model_carry_their_field():
+    """The dataclasses' own checks raise `FieldError` with the field and element as attributes."""
+    import numpy as np
+
+    from tunnel.specimen import FieldError, Surface
+
+    with pytest.raises(FieldError) as err:
+        Surface(
+            "w", "single", np.zeros(3), 1.0, 0.0, 0.0, 0.0, np.array([0.0, 0.5, 1.0]), np.array([1.0, 0.0]), ("a",) * 2
+        )
+    assert (err.value.field, err.value.index, err.value.message) == ("chords", 1, "chord must be > 0 (got 0.0)")
+    assert str(err.value) == "chords[1]: chord must be > 0 (got 0.0)"
 
 
 def test_tip_refinement(spec):

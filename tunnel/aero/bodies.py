@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.frames import cross
+from tunnel.specimen import FieldError
 
 __all__ = ["Body", "body_loads", "ALLEN_PERKINS_CD_C"]
 
@@ -72,19 +73,19 @@ class Body:
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "radius", r)
         if x.ndim != 1 or x.size < 2:
-            raise ValueError("stations: need at least 2")
+            raise FieldError("stations", "need at least 2")
         if r.shape != x.shape:
-            raise ValueError(f"radii: {x.size} stations need {x.size} radii (got {r.size})")
+            raise FieldError("radii", f"{x.size} stations need {x.size} radii (got {r.size})")
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(r))):
-            raise ValueError("stations, radii: must be finite")
+            raise FieldError("stations", "must be finite")
         if np.any(np.diff(x) >= 0):
-            raise ValueError("stations: body-axis x must decrease strictly from the nose to the tail")
+            raise FieldError("stations", "body-axis x must decrease strictly from the nose to the tail")
         if np.any(r < 0):
-            raise ValueError("radii: must be >= 0")
+            raise FieldError("radii", "must be >= 0")
         if not self.cd_c >= 0:
-            raise ValueError(f"cd_c: must be >= 0 (got {self.cd_c})")
+            raise FieldError("cd_c", f"must be >= 0 (got {self.cd_c})")
         if not 0 < self.eta <= 1:
-            raise ValueError(f"eta: must be in (0, 1] (got {self.eta})")
+            raise FieldError("eta", f"must be in (0, 1] (got {self.eta})")
 
     @property
     def area(self) -> np.ndarray:

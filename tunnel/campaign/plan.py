@@ -254,14 +254,14 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
 
 def _inputs_text(specimen: Path) -> dict:
     """The specimen text and its section tables' hashes (the inputs of a task;
-    `tunnel.rigs.runs.section_tables`, as the result file records them)."""
-    from tunnel.rigs.runs import section_tables
+    `tunnel.io.toml.section_files`, as the result file records them)."""
+    from tunnel.io.toml import section_files
 
     try:
         text = specimen.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         return {"specimen": f"<unreadable: {exc}>", "tables": {}}
-    tables = {t["path"]: t["sha256"] for t in section_tables(text, str(specimen)).values()}
+    tables = {t["path"]: t["sha256"] for t in section_files(text, str(specimen)).values()}
     return {"specimen": text, "tables": tables}
 
 

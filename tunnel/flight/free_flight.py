@@ -321,24 +321,18 @@ def run_flight(
     progress=None,
 ):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
-    from tunnel.results.records import CaseRecord, RunRecord
-    from tunnel.rigs.runs import options_dict, panel_geometry, panel_histories, specimen_section_tables, unit_labels
+    from tunnel.conventions import UNIT_LABELS
+    from tunnel.rigs.runs import case_record, options_dict, run_record
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
     hist = res.history
     st = flight_state(res)
-    figs = flight_figures(res)
-    conv = hist.converged[:, 0]
     attrs = {
         "alpha_deg": float(st["alpha_deg"][0]),
         "beta_deg": float(st["beta_deg"][0]),
-        "converged": bool(np.all(conv)),
-        "max_residual": float(np.max(hist.residual[:, 0])),
-        "iterations_max": int(np.max(hist.iterations[:, 0])),
-        "unconverged_steps": int(np.sum(~conv)),
         "stall_step": int(res.stall_step),
-        **figs,
+        **flight_figures(res),
     }
     if res.trim is not None:
         attrs.update(
@@ -347,19 +341,8 @@ def run_flight(
             trim_gamma_deg=math.degrees(res.trim.gamma),
             trim_thrust=res.trim.thrust,
         )
-    case = CaseRecord(
-        attrs=attrs,
-        time=hist.time.copy(),
-        state=st,
-        controls={"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust},
-        coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
-        solver={
-            "converged": conv.copy(),
-            "residual": hist.residual[:, 0].copy(),
-            "iterations": hist.iterations[:, 0].astype(np.int64),
-        },
-        panels=panel_histories(hist, 0),
-    )
+    controls = {"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust}
+    case = case_record(hist, 0, attrs, state=st, controls=controls)
     rig = {"kind": "free-flight", **{k: v for k, v in (maneuver_dict or {}).items() if v is not None}}
     rig.update(
         velocity=man.velocity,
@@ -376,20 +359,5 @@ def run_flight(
     cache = AeroCache(specimen, options, man.velocity, float(res.density[0]))
     model = cache.get(None)
     rig.update(options_dict(options, model))
-    units = unit_labels(specimen.units)
-    from tunnel.conventions import UNIT_LABELS
-
-    units["thrust"] = UNIT_LABELS[specimen.units]["force"]
-    return RunRecord(
-        command,
-        "free-flight",
-        specimen.name,
-        specimen.source_text,
-        rig,
-        [case],
-        {},
-        units,
-        panel_geometry(model),
-        specimen.units,
-        specimen_section_tables(specimen),
-    )
+    units = {"thrust": UNIT_LABELS[specimen.units]["force"]}
+    return run_record(specimen, model, "free-flight", rig, [case], {}, command, units)

@@ -60,6 +60,7 @@ _EXPORTS = {
     "read_tunnel_csv": "tunnel.io.tables",
     "InputError": "tunnel.io.toml",
     "load_specimen": "tunnel.io.toml",
+    "section_files": "tunnel.io.toml",
     "load_rig": "tunnel.io.toml",
     "panel_edges": "tunnel.io.toml",
     "parse_alpha_list": "tunnel.io.toml",

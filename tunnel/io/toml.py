@@ -68,7 +68,7 @@ from tunnel.config.validation import (
 )
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
-__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
+__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list", "section_files"]
 
 RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
 
@@ -221,6 +221,41 @@ def load_rig(path: str | os.PathLike):
 # --------------------------------------------------------------------------- specimens
 
 
+def section_files(source_text: str, source_path: str, used=None) -> dict:
+    """The section tables a specimen file names, with their provenance.
+
+    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in ``used``, if
+    given): ``path`` as the specimen gives it, ``sha256`` of the file's bytes and ``text``
+    (the table verbatim), read relative to the specimen file's directory.  A table that
+    cannot be read gets ``sha256 = "<unreadable: ...>"`` and no text (a run would have
+    refused it).  `load_specimen` records it on the specimen (`Specimen.section_files`),
+    every result file holds it, and a campaign task's id hashes it
+    (`tunnel.campaign.plan.task_id`).
+    """
+    import hashlib
+
+    try:
+        declared = tomllib.loads(source_text).get("sections") or {}
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return {}
+    base = Path(source_path).parent if source_path else Path(".")
+    out = {}
+    for name, sec in declared.items() if isinstance(declared, dict) else ():
+        table = sec.get("table") if isinstance(sec, dict) else None
+        if not isinstance(table, str) or (used is not None and name not in used):
+            continue
+        try:
+            data = (base / table).read_bytes()
+            out[name] = {
+                "path": table,
+                "sha256": hashlib.sha256(data).hexdigest(),
+                "text": data.decode("utf-8", errors="replace"),
+            }
+        except OSError as exc:
+            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
+    return out
+
+
 def panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
     """Panel-edge fractions root -> tip (see the module notes on spacing)."""
     t = np.arange(n + 1, dtype=float) / n
@@ -260,7 +295,7 @@ def _check_known(names: list[str], known: dict, file: str, key: str, indexed: bo
 
 def _surface(s: SurfaceTable, i: int, known: dict, file: str):
     """Translate one validated ``[[surfaces]]`` table into a `Surface`."""
-    from tunnel.specimen import Surface
+    from tunnel.specimen import FieldError, Surface
 
     p = f"surfaces[{i}]"
     planform_keys = ("spacing", "stations", "station_chords", "station_sections")
@@ -341,8 +376,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             sections=tuple(sections),
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
-    except ValueError as exc:
-        key, msg = _split_field_message(str(exc))
+    except FieldError as exc:  # the field as data (`tunnel.specimen.FieldError`): its key in the file
         keymap = {
             "kind": f"{p}.kind",
             "span": f"{p}.span",
@@ -350,18 +384,12 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             "chords": chord_key,
             "sections": f"{p}.sections" if s.station_sections is None else f"{p}.station_sections",
         }
-        base = keymap.get(key[0], p) if key else p
-        if key and key[1] and base == f"{p}.chords":
-            base += key[1]
-        raise InputError(file, base, msg) from None
-
-
-def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:
-    """Split ``"chords[3]: chord must be > 0"`` into (("chords", "[3]"), message)."""
-    m = re.match(r"^([A-Za-z_]\w*)(\[\d+\])?: (.*)$", text)
-    if not m:
-        return None, text
-    return (m.group(1), m.group(2) or ""), m.group(3)
+        base = keymap.get(exc.field, p)
+        if exc.index is not None and base == f"{p}.chords":
+            base += f"[{exc.index}]"
+        raise InputError(file, base, exc.message) from None
+    except ValueError as exc:  # a rule without a field of its own: the surface
+        raise InputError(file, p, str(exc)) from None
 
 
 def _read_table(base: Path, table: str, name: str, file: str, key: str):
@@ -452,7 +480,7 @@ def load_specimen(path: str | os.PathLike):
         ``panels`` (or neither), counts that do not add up, or a section
         table that `read_section_csv` refuses (key ``sections.NAME.table``).
     """
-    from tunnel.specimen import MassProperties, Specimen
+    from tunnel.specimen import FieldError, MassProperties, Specimen
 
     file, text, raw = read_toml(path)
     model = _validate(SpecimenFile, raw, file)
@@ -471,9 +499,8 @@ def load_specimen(path: str | os.PathLike):
         m = model.mass
         try:
             mass = MassProperties(weight=m.weight, Ixx=m.Ixx, Iyy=m.Iyy, Izz=m.Izz, Ixz=m.Ixz)
-        except ValueError as exc:
-            key, msg = _split_field_message(str(exc))
-            raise InputError(file, f"mass.{key[0]}" if key else "mass", msg) from None
+        except FieldError as exc:
+            raise InputError(file, f"mass.{exc.field}", exc.message) from None
     from tunnel.aero.bodies import Body
 
     bodies = []
@@ -490,10 +517,9 @@ def load_specimen(path: str | os.PathLike):
                     eta=float(b.crossflow_eta),
                 )
             )
-        except ValueError as exc:
-            key = str(exc).split(":", 1)[0].split(",")[0]
-            key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(key, key)
-            raise InputError(file, f"bodies[{i}].{key}", str(exc).split(": ", 1)[-1]) from None
+        except FieldError as exc:
+            key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(exc.field, exc.field)
+            raise InputError(file, f"bodies[{i}].{key}", exc.message) from None
     ref = model.reference
     try:
         specimen = Specimen(
@@ -510,20 +536,20 @@ def load_specimen(path: str | os.PathLike):
             source_text=text,
             source_path=file,
             bodies=tuple(bodies),
+            section_files=section_files(text, file, {name for s in surfaces for name in s.sections}),
         )
-    except ValueError as exc:
-        key, msg = _split_field_message(str(exc))
+    except FieldError as exc:
         keymap = {
             "units": "units",
             "reference_area": "reference.area",
             "reference_span": "reference.span",
             "reference_chord": "reference.chord",
         }
-        where = keymap.get(key[0], "") if key else ""
-        m = re.match(r"^surface '(.*)': (.*)$", str(exc))
-        if m and m.group(1) in seen:
-            where, msg = f"surfaces[{seen[m.group(1)]}].sections", m.group(2)
-        raise InputError(file, where, msg) from None
+        if exc.surface in seen:
+            raise InputError(file, f"surfaces[{seen[exc.surface]}].sections", exc.message) from None
+        if exc.surface is not None:
+            raise InputError(file, "", str(exc)) from None
+        raise InputError(file, keymap.get(exc.field, ""), exc.message) from None
     _check_no_coincident_panels(specimen, file)
     return specimen
 

@@ -1,8 +1,9 @@
 """Rig runners: a specimen and rig parameters in, a `RunRecord` out.
 
 Pure orchestration (no files, no printing): build the model once, march the
-rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  The command
-line and the batch runner call these.
+rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  `case_record`
+and `run_record` assemble what a result file holds, for these runners and for free flight
+(`tunnel.flight.free_flight.run_flight`).  `tunnel.run` calls them.
 """
 
 from __future__ import annotations
@@ -34,48 +35,6 @@ def OscillationParameters(kind: str, **values) -> RollOscRig | PitchOscRig:
     return rig_for(kind, values)
 
 
-def section_tables(source_text: str, source_path: str, used=None) -> dict:
-    """The section tables a specimen names, for its result file and its campaign task id.
-
-    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in
-    ``used``, if given): ``path`` as the specimen gives it, ``sha256`` of the
-    file's bytes and ``text`` (the table verbatim), read relative to the
-    specimen file's directory.  A table that cannot be read gets
-    ``sha256 = "<unreadable: ...>"`` and no text (the run itself would have
-    refused it).
-    """
-    import hashlib
-    import tomllib
-    from pathlib import Path
-
-    try:
-        declared = tomllib.loads(source_text).get("sections") or {}
-    except (tomllib.TOMLDecodeError, AttributeError):
-        return {}
-    base = Path(source_path).parent if source_path else Path(".")
-    out = {}
-    for name, sec in declared.items() if isinstance(declared, dict) else ():
-        table = sec.get("table") if isinstance(sec, dict) else None
-        if not isinstance(table, str) or (used is not None and name not in used):
-            continue
-        try:
-            data = (base / table).read_bytes()
-            out[name] = {
-                "path": table,
-                "sha256": hashlib.sha256(data).hexdigest(),
-                "text": data.decode("utf-8", errors="replace"),
-            }
-        except OSError as exc:
-            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
-    return out
-
-
-def specimen_section_tables(specimen) -> dict:
-    """`section_tables` of the sections a loaded specimen's surfaces use."""
-    used = {name for s in specimen.surfaces for name in s.sections}
-    return section_tables(specimen.source_text, specimen.source_path, used)
-
-
 def panel_geometry(model: Model) -> dict:
     """The /panel_geometry datasets of a result: span stations, surfaces, chords (and Re)."""
     lat = model.lattice
@@ -104,15 +63,16 @@ def unit_labels(unit_system: str) -> dict:
     }
 
 
-def case_record(history, c: int, attrs: dict) -> CaseRecord:
-    """Case ``c`` of a batched history, as the record a result file holds."""
+def pose_state(history, c: int) -> dict:
+    """Case ``c``'s state histories (formats.md names) from the poses of a history: degrees,
+    rad/s, velocity, length."""
     R = np.array([p.rotation[c] for p in history.poses])
     X = np.array([p.position[c] for p in history.poses])
     v = np.array([p.velocity[c] for p in history.poses])
     w = np.array([p.rates[c] for p in history.poses])
     phi, theta, psi = euler_angles(R)
     alpha, beta = air_angles(v)
-    state = {
+    return {
         "phi_deg": np.degrees(phi),
         "theta_deg": np.degrees(theta),
         "psi_deg": np.degrees(psi),
@@ -126,6 +86,18 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
         "y": X[:, 1],
         "altitude": -X[:, 2],
     }
+
+
+def case_record(history, c: int, attrs: dict, *, state: dict | None = None, controls: dict | None = None) -> CaseRecord:
+    """Case ``c`` of a batched history, as the record a result file holds.
+
+    ``attrs`` gain the solver's status (``converged``, ``max_residual``, ``iterations_max``,
+    ``unconverged_steps``).  ``state``: the state histories (default: `pose_state`, from the
+    poses; a free flight gives its rigid body's); ``controls``: the control histories
+    (default none).
+    """
+    if state is None:
+        state = pose_state(history, c)
     conv = history.converged[:, c]
     attrs = dict(attrs)
     attrs.update(
@@ -138,7 +110,7 @@ def case_record(history, c: int, attrs: dict) -> CaseRecord:
         attrs=attrs,
         time=history.time.copy(),
         state=state,
-        controls={},
+        controls={} if controls is None else controls,
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
         solver={
             "converged": conv.copy(),
@@ -161,6 +133,29 @@ def panel_histories(history, c: int) -> dict:
     if history.separation is not None:
         out["separation"] = history.separation[:, c].copy()
     return out
+
+
+def run_record(
+    specimen, model: Model, kind: str, rig: dict, cases: list, reduced: dict, command: str, units: dict | None = None
+) -> RunRecord:
+    """The `RunRecord` of a run of ``kind`` on ``specimen``: its ``rig`` attributes, its cases and
+    reduction, the panel geometry of ``model``, the unit labels (``units``: more of them) and the
+    section tables the specimen was loaded with (`tunnel.specimen.Specimen.section_files`)."""
+    labels = unit_labels(specimen.units)
+    labels.update(units or {})
+    return RunRecord(
+        command,
+        kind,
+        specimen.name,
+        specimen.source_text,
+        rig,
+        cases,
+        reduced,
+        labels,
+        panel_geometry(model),
+        specimen.units,
+        dict(specimen.section_files),
+    )
 
 
 # ---------------------------------------------------------------------------- static
@@ -263,19 +258,7 @@ def run_static(
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     record_notes(rig_dict, notes)
-    return RunRecord(
-        command,
-        "static",
-        specimen.name,
-        specimen.source_text,
-        rig_dict,
-        cases,
-        red,
-        unit_labels(specimen.units),
-        panel_geometry(model),
-        specimen.units,
-        specimen_section_tables(specimen),
-    )
+    return run_record(specimen, model, "static", rig_dict, cases, red, command)
 
 
 def record_notes(rig_dict: dict, notes: list[str]) -> None:
@@ -367,16 +350,4 @@ def run_oscillation(
         **options_dict(options, model),
     }
     record_notes(rig_dict, notes)
-    return RunRecord(
-        command,
-        params.kind,
-        specimen.name,
-        specimen.source_text,
-        rig_dict,
-        cases,
-        red,
-        unit_labels(specimen.units),
-        panel_geometry(model),
-        specimen.units,
-        specimen_section_tables(specimen),
-    )
+    return run_record(specimen, model, params.kind, rig_dict, cases, red, command)
