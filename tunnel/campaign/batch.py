@@ -231,6 +231,9 @@ def execute(
 
 
 def _execute_dask(tasks, todo, address, retries, done):
+    from tunnel.extras import require
+
+    require("batch", "a campaign on a Dask cluster")
     from distributed import Client, as_completed
 
     with Client(address, timeout="20s") as client:

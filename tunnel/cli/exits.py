@@ -35,7 +35,9 @@ def fail(message: str, code: int = EXIT_INPUT) -> NoReturn:
 
 def run_command(fn: Callable[[], None]) -> None:
     """Run a command body, turning Failures into one line and an exit code, and Ctrl-C
-    into one line and exit code 130 (`tunnel.cli.interrupts.Interrupts`)."""
+    into one line and exit code 130 (`tunnel.cli.interrupts.Interrupts`), and a missing
+    optional extra (`tunnel.extras.MissingExtra`) into one line naming it, exit code 2."""
+    from tunnel.extras import MissingExtra
 
     INTERRUPTS.__init__()
     INTERRUPTS.install()
@@ -44,6 +46,9 @@ def run_command(fn: Callable[[], None]) -> None:
     except Failure as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(exc.code) from None
+    except MissingExtra as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(EXIT_INPUT) from None
     except KeyboardInterrupt:
         typer.echo(INTERRUPTS.message(), err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None

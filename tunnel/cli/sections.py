@@ -6,7 +6,8 @@ in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV
 (`tunnel.sections.files.write_section_csv`) and its figure (same name, ``.png``) and prints what it wrote.
 
 Exit codes: 0 written, 2 bad recipe or input (one line naming the file and
-key; nothing is written).
+key; nothing is written), or a recipe whose method needs the ``[sections]`` extra
+(NeuralFoil, AeroSandbox) when it is not installed.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
     import os
     import tempfile
 
+    from tunnel.extras import MissingExtra
     from tunnel.io.section_recipe import build_from_recipe
     from tunnel.io.toml import InputError
     from tunnel.plots.sections import plot_section_table
@@ -50,6 +52,9 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
         table, path = build_from_recipe(recipe)
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
+        return EXIT_INPUT
+    except MissingExtra as exc:
+        typer.echo(f"error: {recipe}: method: {exc}", err=True)
         return EXIT_INPUT
     path = Path(out) if out is not None else Path(path)
     png = path.with_suffix(".png")
