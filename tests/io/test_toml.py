@@ -455,8 +455,18 @@ def test_parse_alpha_list():
     np.testing.assert_array_equal(parse_alpha_list("7:7:1"), [7.0])
     np.testing.assert_array_equal(parse_alpha_list(" 10, 0 ,-5.5"), [10.0, 0.0, -5.5])
     np.testing.assert_array_equal(parse_alpha_list("12"), [12.0])
-    assert not np.signbit(parse_alpha_list("-2:0:1")).any() or parse_alpha_list("-2:0:1")[-1] == 0.0
-    assert not np.signbit(parse_alpha_list("2:0:-1")[-1])
+
+
+@pytest.mark.parametrize("text", ["-0.9:0.9:0.3", "-2.1:0.7:0.35", "0.9:-0.9:-0.15", "-2:0:1", "2:0:-1"])
+def test_a_grid_through_zero_holds_positive_zero(text):
+    """The zero of a start:stop:step grid is +0.0, never -0.0 (which would print as "-0" in a
+    file or a table).  -0.9 + 3 * 0.3 is -1.1e-16 in floating point, which the rounding to 10
+    decimals makes -0.0: the first two grids give -0.0 without the guard of
+    `tunnel.config.validation.angle_range`.  (``-0.0 == 0.0`` is true, so only the sign bit
+    can tell them apart.)"""
+    values = parse_alpha_list(text)
+    zeros = values[values == 0.0]
+    assert zeros.size == 1 and not np.signbit(zeros[0])
 
 
 @pytest.mark.parametrize(
