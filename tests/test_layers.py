@@ -205,11 +205,14 @@ def test_each_layer_imports_without_the_layers_above(k):
 
 
 def test_ci_runs_the_linter_of_the_lint_extra():
-    """.ci/run installs the ruff that pyproject.toml's ``lint`` extra pins, and runs it first."""
+    """.ci/run installs the ruff and the mypy that pyproject.toml's ``lint`` extra pins, and runs
+    them before the tests, the README's test command last and verbatim."""
     import tomllib
 
     pins = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["lint"]
-    ruff = next(p for p in pins if p.startswith("ruff=="))
     ci = (ROOT / ".ci" / "run").read_text()
-    assert f'"{ruff}"' in ci
-    assert ci.index("ruff check .") < ci.index("pytest")
+    for tool in ("ruff", "mypy"):
+        pin = next(p for p in pins if p.startswith(f"{tool}=="))
+        assert f'"{pin}"' in ci
+    assert ci.index("ruff check .") < ci.index("\nmypy\n") < ci.index("pytest")
+    assert ci.rstrip().endswith('pip install -e ".[test]" && python -m pytest -q')

@@ -134,7 +134,9 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     mirrored surface is built as the exact reflection of the right half.
     """
     names = tuple(specimen.sections)
-    cols = {k: [] for k in ("a", "b", "chord_dir", "span_dir", "normal", "chord", "section", "surface")}
+    cols: dict[str, list] = {
+        k: [] for k in ("a", "b", "chord_dir", "span_dir", "normal", "chord", "section", "surface")
+    }
     for k_surf, surf in enumerate(specimen.surfaces):
         chords = np.asarray(surf.chords, dtype=float)
         sec = np.array([names.index(s) for s in surf.sections])

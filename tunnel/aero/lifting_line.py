@@ -53,6 +53,7 @@ Newton step then keeps the symmetry bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -69,6 +70,9 @@ from tunnel.aero.stall_model import (
     spread_lift,
     stall_points,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.sections.tables import SectionSet
 
 TWO_PI = 2.0 * np.pi
 
@@ -118,7 +122,7 @@ class PanelSystem:
     normal: np.ndarray
     chord: np.ndarray
     section: np.ndarray
-    sections: object
+    sections: SectionSet
     pairs: np.ndarray
     singles: np.ndarray
     basis: np.ndarray
@@ -236,6 +240,7 @@ class Evaluator:
     def second_difference(self, gamma):
         s = self.s
         nb, cf = s.neighbour, s.neighbour_coef
+        assert nb is not None and cf is not None  # the regularised model's neighbours
         left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
@@ -311,6 +316,7 @@ class Evaluator:
         vref = self.v_ref[sel]
         D = self.second_difference(gamma)
         cf = s.neighbour_coef
+        assert cf is not None and s.neighbour is not None  # the regularised model's neighbours
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
             q = vref[c] / (TWO_PI * vn[c, i])  # d(own angle) / dt

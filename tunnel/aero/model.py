@@ -10,12 +10,16 @@ step (`tunnel.aero.step`) and its parts (`tunnel.aero.wake`, `tunnel.aero.influe
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tunnel.aero import lifting_line, stall_model
 from tunnel.aero.geometry import Lattice
 from tunnel.aero.options import SolverOptions
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.sections.tables import SectionSet
 
 #: Largest core radius as a fraction of the panel width (`default_core_radius`).
 CORE_WIDTH_FRACTION = 0.05
@@ -65,7 +69,7 @@ class Model:
     """
 
     lattice: Lattice
-    sections: object  # tunnel.sections.tables.SectionSet, one table per lattice.section index
+    sections: SectionSet  # one table per lattice.section index
     system: lifting_line.PanelSystem
     reference_area: float
     reference_span: float

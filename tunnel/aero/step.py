@@ -177,6 +177,7 @@ def step_memory(model, previous: StepResult, kin, dt):
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
+    assert previous.separation is not None  # a step with memory after a step with a state
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
     return StepMemory(
         lag,

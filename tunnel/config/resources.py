@@ -118,7 +118,7 @@ class Estimate:
         )
 
     def largest_term(self) -> str:
-        return max(self.terms, key=self.terms.get)
+        return max(self.terms, key=lambda term: self.terms[term])
 
     def culprit(self) -> str:
         """The option (or specimen key) most responsible for the largest memory term."""
@@ -149,7 +149,13 @@ def _threads() -> int:
 
 
 def estimate(
-    panels: int, cases: int, samples: int, wake_rows: int, *, drivers: dict | None = None, compiled: bool | None = None
+    panels: int,
+    cases: int,
+    samples: float,
+    wake_rows: float,
+    *,
+    drivers: dict | None = None,
+    compiled: bool | None = None,
 ) -> Estimate:
     """The estimate of a run of ``cases`` x ``samples`` steps on ``panels`` panels with
     ``wake_rows`` retained wake rows (see the module docstring for the terms)."""

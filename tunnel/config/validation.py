@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import types
 import typing
+from collections.abc import Mapping
 from typing import Annotated, Any
 
 import numpy as np
@@ -148,7 +149,7 @@ def _model_at(root: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
     return model
 
 
-def error_of(err: dict, root: type[BaseModel]) -> tuple[str, str]:
+def error_of(err: Mapping[str, Any], root: type[BaseModel]) -> tuple[str, str]:
     """One pydantic error as (key path, one-line message)."""
     kind = err["type"]
     value = err.get("input")

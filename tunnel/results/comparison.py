@@ -229,7 +229,7 @@ def format_compare_table(result: dict[str, dict[str, Any]]) -> list[tuple[str, .
         excluded angles ("-" if none); a column the run lacks says
         "not in run" in the last cell, one without overlap "no overlap: ...".
     """
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for name, entry in result.items():
         excluded = ", ".join(f"{a:g}" for a in entry.get("excluded_alpha_deg", [])) or "-"
         if entry["status"] == "not in run":

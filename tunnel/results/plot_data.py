@@ -113,7 +113,7 @@ def case_index_at(run: RunRecord, alpha_deg: float) -> int:
     return int(np.nanargmin(np.abs(alphas - float(alpha_deg))))
 
 
-def nearest_distinct(available: np.ndarray, targets: Sequence[float]) -> list[float]:
+def nearest_distinct(available: np.ndarray, targets: Sequence[float] | np.ndarray) -> list[float]:
     """Each target snapped to the nearest available value; duplicates dropped, sorted."""
     available = np.asarray(available, dtype=float)
     available = available[np.isfinite(available)]

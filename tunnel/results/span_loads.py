@@ -33,9 +33,11 @@ def panel_layout(run: RunRecord, n_panels: int):
     station = np.asarray(station, dtype=float) if station is not None else np.arange(n_panels, dtype=float)
     surface = np.asarray(geo.get("surface", np.zeros(n_panels, dtype=int)), dtype=int)
     chord = geo.get("chord")
-    names = geo.get("surface_names")
+    stored = geo.get("surface_names")
     n_surfaces = int(surface.max()) + 1 if surface.size else 1
-    names = [str(n) for n in np.atleast_1d(names)] if names is not None else [f"surface {k}" for k in range(n_surfaces)]
+    names = (
+        [str(n) for n in np.atleast_1d(stored)] if stored is not None else [f"surface {k}" for k in range(n_surfaces)]
+    )
     names += [f"surface {k}" for k in range(len(names), n_surfaces)]
     if station.shape != (n_panels,) or surface.shape != (n_panels,):
         raise ValueError(

@@ -30,6 +30,7 @@ from __future__ import annotations
 import importlib.util
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -38,7 +39,7 @@ from tunnel.aero.induction import mirror_sum, ring_velocity
 #: numba importable (checked without importing it).
 AVAILABLE: bool = importlib.util.find_spec("numba") is not None
 
-_MODULE = None
+_MODULE: Any = None  # the compiled module, False (none), or None (not decided yet)
 
 
 def compiled():
