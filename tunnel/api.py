@@ -184,7 +184,7 @@ def configure(
     base, defaults, file, table = _base(rig, kind)
     units = specimen if isinstance(specimen, str) or specimen is None else specimen.units
     if model is None:
-        model = {} if isinstance(specimen, str) or specimen is None else dict(getattr(specimen, "model", {}) or {})
+        model = {} if isinstance(specimen, str) or specimen is None else dict(specimen.model)
     keys = [k for k in type(base).model_fields if k not in ("kind", "units", "notes")]
     sources = {k: "rig" if not defaults and k in base.model_fields_set else "default" for k in keys}
     converted: list[str] = []
@@ -444,7 +444,7 @@ def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: 
     if config.kind == "static" and branches:
         from tunnel.rigs.branches import map_branches
 
-        return map_branches(
+        branch_map = map_branches(
             spec,
             config.alpha_deg,
             options,
@@ -454,6 +454,7 @@ def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: 
             command=command,
             progress=progress,
         )
+        return _with_sources(branch_map, p)
     if config.kind == "static":
         from tunnel.rigs import runs
 
@@ -481,6 +482,13 @@ def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: 
         record = record_nearest_branches(
             record, map_branches(spec, map_angles(record), options, velocity=velocity, density=density)
         )
+    return _with_sources(record, p)
+
+
+def _with_sources(record: RunRecord, p: Prepared) -> RunRecord:
+    """``record`` with the source of each `MODEL_KEYS` setting in its ``/rig`` attributes
+    (``stall_model_source``, ``separation_source``: one of `SOURCES`)."""
+    record.rig.update({f"{k}_source": p.sources.get(k, "default") for k in MODEL_KEYS})
     return record
 
 

@@ -224,6 +224,10 @@ class Specimen:
     section 4).  ``section_files`` records the provenance of the section tables the
     surfaces use, as the specimen loader read them (`tunnel.io.toml.section_files`: per
     section name its ``path``, ``sha256`` and ``text``); every result file holds it.
+    ``model`` holds the settings of the file's ``[model]`` table (``stall_model``,
+    ``separation``: the model the specimen is meant to be run with, where it states one);
+    a rig, maneuver or campaign key, or a command-line option, overrides each
+    (`tunnel.api.configure`).
     """
 
     name: str
@@ -240,6 +244,7 @@ class Specimen:
     source_path: str = ""
     bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
     section_files: dict = field(default_factory=dict, hash=False)
+    model: dict = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):

@@ -605,6 +605,9 @@ def validate(specimen: SpecimenArg):
             else "lift and section drag (no section moment: [loads] section_moment = false)"
         )
         make_console().print(f"panel loads: {loads}", markup=False)
+        if spec.model:
+            stated = ", ".join(f"{k} = {v!r}" for k, v in spec.model.items())
+            make_console().print(f"model: {stated} ([model]; a rig key or an option overrides it)", markup=False)
         make_console().print(resources)
         make_console().print(f"{specimen}: valid ({lat.n_panels} panels)")
 

@@ -95,19 +95,21 @@ StallOpt = Annotated[
     str | None,
     typer.Option(
         "--stall-model",
-        help="paper (default: the seed paper's lifting line), regularised (the circulation "
+        help="paper (the seed paper's lifting line), regularised (the circulation "
         "smoothed on the chord above the stall) or spread (the separation past the stall "
         "shared along the span over half a chord; numpy path); "
-        "docs/theory.md section 2.",
+        "docs/theory.md section 2. Default: the rig file's stall_model, else the specimen's "
+        "[model] stall_model, else paper.",
     ),
 ]
 SepOpt = Annotated[
     str | None,
     typer.Option(
         "--separation",
-        help="static (default: the section table's lift) or memory (the separation point lags "
+        help="static (the section table's lift) or memory (the separation point lags "
         "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
-        "unsteady step; solved on the numpy path, slower; docs/theory.md section 2).",
+        "unsteady step; solved on the numpy path, slower; docs/theory.md section 2). "
+        "Default: the rig file's separation, else the specimen's [model] separation, else static.",
     ),
 ]
 CoreOpt = Annotated[

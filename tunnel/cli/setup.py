@@ -134,6 +134,16 @@ def prepare_run(kind: str, specimen_path: Path, rig_path: Path | None, changes: 
             + ", ".join(f"{q} {getattr(prepared.config, q):.6g} {labels[q]}" for q in prepared.converted),
             markup=False,
         )
+    stated = [k for k in ("stall_model", "separation") if prepared.sources.get(k) == "specimen"]
+    if stated:
+        make_console().print(
+            "model from the specimen's [model]: "
+            + ", ".join(f"{k} {getattr(prepared.options, k)}" for k in stated)
+            + " ("
+            + " / ".join(option_name(k) for k in stated)
+            + " override it)",
+            markup=False,
+        )
     for w in prepared.warnings:
         typer.echo(f"warning: {w}", err=True)
     return prepared

@@ -12,6 +12,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
+from tunnel.config.rigs import Separation, StallModel
+
 __all__ = [
     "StrictModel",
     "Positive",
@@ -24,6 +26,7 @@ __all__ = [
     "SectionEntry",
     "SurfaceTable",
     "LoadsTable",
+    "ModelTable",
     "BodyTable",
     "SpecimenFile",
 ]
@@ -106,6 +109,15 @@ class LoadsTable(StrictModel):
     notes: str | None = None
 
 
+class ModelTable(StrictModel):
+    """``[model]``: the model the specimen is meant to be run with; a rig, maneuver or
+    campaign key, or a command-line option, overrides each (`tunnel.api.configure`)."""
+
+    stall_model: StallModel | None = None
+    separation: Separation | None = None
+    notes: str | None = None
+
+
 class BodyTable(StrictModel):
     name: Name
     stations: Annotated[list[float], Field(min_length=2)]  # body-axis x, nose first
@@ -122,6 +134,7 @@ class SpecimenFile(StrictModel):
     reference: ReferenceTable
     mass: MassTable | None = None
     loads: LoadsTable = LoadsTable()
+    model: ModelTable = ModelTable()
     sections: Annotated[dict[str, SectionEntry], Field(min_length=1)]
     surfaces: Annotated[list[SurfaceTable], Field(min_length=1)]
     bodies: list[BodyTable] = []

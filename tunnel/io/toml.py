@@ -537,6 +537,7 @@ def load_specimen(path: str | os.PathLike):
             source_path=file,
             bodies=tuple(bodies),
             section_files=section_files(text, file, {name for s in surfaces for name in s.sections}),
+            model=model.model.model_dump(exclude_none=True, exclude={"notes"}),
         )
     except FieldError as exc:
         keymap = {
