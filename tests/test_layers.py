@@ -9,7 +9,8 @@ Four checks:
 - every ``import`` of a tunnel module anywhere in the package (at the top of a file or
   inside a function) goes to the same or a lower layer; no module imports another
   module's private (underscore) name, nor an underscore module of another package;
-- there is no import cycle, between the packages' modules or inside a package;
+- there is no import cycle, between the packages' modules or inside a package (among the
+  imports that run: those under ``if TYPE_CHECKING:`` are read by the type check only);
 - each layer imports (its modules at module level) with every higher layer's modules
   made unimportable, in a fresh interpreter.
 """
@@ -77,10 +78,26 @@ def _target(name: str) -> str | None:
     return name if name in MODULES and name != "tunnel" else None
 
 
-def _imports(tree: ast.Module):
-    """(module imported, names imported from it) of every tunnel import in a module; a name
-    imported from a package that is itself a module is reported as that module."""
+def _type_only(tree: ast.Module) -> set[int]:
+    """The ids of the import nodes under ``if TYPE_CHECKING:`` (read by the type check only)."""
+    out: set[int] = set()
     for node in ast.walk(tree):
+        if isinstance(node, ast.If) and (
+            (isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING")
+            or (isinstance(node.test, ast.Attribute) and node.test.attr == "TYPE_CHECKING")
+        ):
+            out.update(id(n) for stmt in node.body for n in ast.walk(stmt))
+    return out
+
+
+def _imports(tree: ast.Module, runtime: bool = False):
+    """(module imported, names imported from it) of every tunnel import in a module; a name
+    imported from a package that is itself a module is reported as that module.
+    ``runtime``: leave out the imports under ``if TYPE_CHECKING:``, which never run."""
+    skip = _type_only(tree) if runtime else set()
+    for node in ast.walk(tree):
+        if id(node) in skip:
+            continue
         if isinstance(node, ast.Import):
             for a in node.names:
                 if a.name.startswith("tunnel"):
@@ -157,8 +174,8 @@ def test_the_private_module_rule_catches_a_back_door():
 
 
 def test_no_import_cycles():
-    graph = {
-        name: {t for m, _ in _imports(tree) if (t := _target(m)) and t != name}
+    graph = {  # the imports that run (a type-only import may close a loop: it never runs)
+        name: {t for m, _ in _imports(tree, runtime=True) if (t := _target(m)) and t != name}
         for name, tree in MODULES.items()
         if name != "tunnel"
     }

@@ -26,6 +26,7 @@ crossflow load at element midpoints (trapezoidal in effect, second-order accurat
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,7 +104,13 @@ class Body:
         return float(np.sum(0.5 * (d[1:] + d[:-1]) * -np.diff(self.x)))
 
 
-def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_center: np.ndarray):
+def body_loads(
+    bodies: Sequence[Body],
+    velocity: np.ndarray,
+    rates: np.ndarray,
+    density: float | np.ndarray,
+    moment_center: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Force and moment (body axes, about ``moment_center``) of the bodies, shape (C, 3) each.
 
     ``velocity``, ``rates``: (C, 3) the body's velocity through the air and angular rates,

@@ -202,7 +202,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     )
 
 
-def mirror_map(a, b, control, chord, section) -> np.ndarray:
+def mirror_map(a: np.ndarray, b: np.ndarray, control: np.ndarray, chord: np.ndarray, section: np.ndarray) -> np.ndarray:
     """Index of each panel's exact mirror image (equal coordinates after y -> -y, equal chord
     and section), or -1; the first such panel if there are several.  Panels are looked up
     by their coordinates' bytes (with -0.0 made +0.0, so that the lookup is the

@@ -53,7 +53,7 @@ Newton step then keeps the symmetry bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -72,6 +72,8 @@ from tunnel.aero.stall_model import (
 )
 
 if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.dynamic_stall import StepMemory
+    from tunnel.aero.geometry import Lattice
     from tunnel.sections.tables import SectionSet
 
 TWO_PI = 2.0 * np.pi
@@ -135,7 +137,7 @@ class PanelSystem:
     spread: SeparationSpread | None = None
 
     @classmethod
-    def build(cls, lattice, sections, stall_model: str = "paper") -> PanelSystem:
+    def build(cls, lattice: Lattice, sections: SectionSet, stall_model: str = "paper") -> PanelSystem:
         if stall_model not in STALL_MODELS:
             raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
         n = lattice.n_panels
@@ -191,7 +193,15 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
+    def __init__(
+        self,
+        system: PanelSystem,
+        v_fixed: np.ndarray,
+        influence: np.ndarray,
+        v_ref: np.ndarray,
+        memory: StepMemory | None = None,
+        regime: np.ndarray | None = None,
+    ) -> None:
         self.s = system
         self.v_fixed = v_fixed  # (C, n, 3)
         self.A = influence  # (C, n, n, 3)
@@ -202,7 +212,7 @@ class Evaluator:
             raise ValueError("regime: only for the spread stall model without memory")
         self.regime = regime  # (C, n) the spread model's stall sides held fixed, or None
 
-    def lift(self, alpha, sel=slice(None)):
+    def lift(self, alpha: np.ndarray, sel: Any = slice(None)) -> tuple[np.ndarray, np.ndarray]:
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
         table's, or with memory the lift of the separation point advanced with the step
         and its total derivative."""
@@ -218,11 +228,13 @@ class Evaluator:
         """The held stall sides of cases ``sel`` (`tunnel.aero.stall_model.regimes`), or None."""
         return None if self.regime is None else self.regime[sel]
 
-    def velocity(self, gamma, sel=slice(None)):
+    def velocity(self, gamma: np.ndarray, sel: Any = slice(None)) -> np.ndarray:
         A = self.A[sel]
         return self.v_fixed[sel] + mirror_sum(A * gamma[:, None, :, None], 2, self.s.pairs, self.s.singles)
 
-    def residual(self, g, alpha, sel=slice(None)):
+    def residual(
+        self, g: np.ndarray, alpha: np.ndarray, sel: Any = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, tuple]:
         s = self.s
         gamma = g * self.scale[sel]
         V = self.velocity(gamma, sel)
@@ -237,7 +249,7 @@ class Evaluator:
         f2 = _wrap(alpha - own - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
-    def second_difference(self, gamma):
+    def second_difference(self, gamma: np.ndarray) -> np.ndarray:
         s = self.s
         nb, cf = s.neighbour, s.neighbour_coef
         assert nb is not None and cf is not None  # the regularised model's neighbours
@@ -245,16 +257,21 @@ class Evaluator:
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
 
-    def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
+    def smoothing_coefficient(
+        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, derivative: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         return smoothing_coefficient(self.s, alpha, cl, dcl, derivative)
 
-    def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
+    def step_coefficient(
+        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, sel: Any, derivative: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
         at the step's angles without memory; with memory the step's own, ``memory.mu``
         (`memory_coefficient`), a constant of the step like the separation state itself
         (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
+        assert self.memory.mu is not None  # the regularised model's step coefficient
         mu = self.memory.mu[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
@@ -273,7 +290,7 @@ class Evaluator:
         term = mu * self.second_difference(gamma) / self.scale[sel]
         return (np.where(on, f1 - term, f1), np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
 
-    def jacobian(self, aux, sel=slice(None), alpha=None):
+    def jacobian(self, aux: tuple, sel: Any = slice(None), alpha: Any = None) -> np.ndarray:
         s = self.s
         V, uc, un, vn, cl, dcl, gamma = aux
         A = self.A[sel]
@@ -308,6 +325,7 @@ class Evaluator:
         (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
         mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)  # (C, n)
+        assert dmu is not None  # asked for
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -349,8 +367,8 @@ def solve(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
-    memory=None,
-    regime=None,
+    memory: StepMemory | None = None,
+    regime: np.ndarray | None = None,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -428,14 +446,14 @@ def resume(
     v_fixed: np.ndarray,
     influence: np.ndarray,
     v_ref: np.ndarray,
-    g,
-    alpha,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
+    g: np.ndarray,
+    alpha: np.ndarray,
+    V: np.ndarray,
+    cl: np.ndarray,
+    dcl: np.ndarray,
+    gamma: np.ndarray,
+    res: np.ndarray,
+    iterations: np.ndarray,
     *,
     tolerance: float = 1e-10,
     max_newton: int = 30,

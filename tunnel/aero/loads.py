@@ -3,17 +3,32 @@ sections' drag and moment along the local flow, the bodies' loads, and coefficie
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from tunnel.aero import kernels
 from tunnel.aero.induction import mirror_sum
 from tunnel.frames import cross
 
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.lifting_line import LiftingLineSolution
+    from tunnel.aero.model import Model
+    from tunnel.frames import Pose
+
 #: The force and moment coefficients every step gives, wind axes for the forces.
 COEFFICIENT_NAMES = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
 
-def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
+def loads(
+    model: Model,
+    pose: Pose,
+    sol: LiftingLineSolution,
+    v_fixed_mid: np.ndarray,
+    A_mid: np.ndarray,
+    density: float,
+    speed: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Body-axis force (C, 3), moment (C, 3) about the moment reference point, and
     coefficients, of the solution ``sol`` (`tunnel.aero.lifting_line.LiftingLineSolution`).
 
@@ -52,7 +67,9 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     return force, moment, coefficients(model, pose, force, moment, density, speed)
 
 
-def coefficients(model, pose, force, moment, density, speed) -> dict:
+def coefficients(
+    model: Model, pose: Pose, force: np.ndarray, moment: np.ndarray, density: float, speed: np.ndarray
+) -> dict:
     """CL, CD (wind axes of each case's velocity), CY, Cl, Cm, Cn (body axes), each (C,)."""
     v = pose.velocity
     alpha = np.arctan2(v[:, 2], v[:, 0])

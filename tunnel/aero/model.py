@@ -19,13 +19,17 @@ from tunnel.aero.geometry import Lattice
 from tunnel.aero.options import SolverOptions
 
 if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.dynamic_stall import SeparationLag
     from tunnel.sections.tables import SectionSet
+    from tunnel.specimen import Specimen
 
 #: Largest core radius as a fraction of the panel width (`default_core_radius`).
 CORE_WIDTH_FRACTION = 0.05
 
 
-def default_core_radius(chord, width, velocity: float, kinematic_viscosity: float):
+def default_core_radius(
+    chord: np.ndarray | float, width: np.ndarray | float, velocity: float, kinematic_viscosity: float
+) -> np.ndarray:
     """Vortex core radius of each panel's rings [length]: the trailing-edge
     boundary-layer thickness, capped at `CORE_WIDTH_FRACTION` of the panel width.
 
@@ -80,7 +84,7 @@ class Model:
     section_moment: bool = True  # include the sections' cm in the loads
     reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
-    separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
+    separation_lag: SeparationLag | None = None  # with memory, else None
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -134,7 +138,7 @@ class Model:
 
 
 def build_model(
-    specimen, options: SolverOptions, velocity: float, density: float, lattice: Lattice | None = None
+    specimen: Specimen, options: SolverOptions, velocity: float, density: float, lattice: Lattice | None = None
 ) -> Model:
     """The model of ``specimen`` for a run at ``velocity`` and ``density``.
 

@@ -10,7 +10,9 @@ What could not be recovered stays flagged (converged, residual, iterations).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,8 +20,17 @@ from tunnel.aero import lifting_line
 from tunnel.aero.guesses import circulation_for
 from tunnel.aero.stall_model import past_stall, regimes
 
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.dynamic_stall import StepMemory
+    from tunnel.aero.geometry import Lattice
+    from tunnel.aero.lifting_line import LiftingLineSolution
+    from tunnel.aero.model import Model
+    from tunnel.aero.options import SolverOptions
 
-def merge_solution(base, other, rows, other_rows):
+
+def merge_solution(
+    base: LiftingLineSolution, other: LiftingLineSolution, rows: np.ndarray, other_rows: np.ndarray
+) -> LiftingLineSolution:
     """``base`` with cases ``rows`` replaced by cases ``other_rows`` of ``other``
     (the iteration counts of both are added)."""
     everything = np.arange(base.converged.shape[0])
@@ -44,12 +55,22 @@ def _assemble(C, parts):
     return lifting_line.LiftingLineSolution(**fields)
 
 
-def solver_keywords(options) -> dict:
+def solver_keywords(options: SolverOptions) -> dict:
     """The keywords of `tunnel.aero.lifting_line.solve` that ``options`` (`tunnel.aero.options.SolverOptions`) set."""
     return dict(tolerance=options.tolerance, max_newton=options.max_newton, max_relaxation=options.max_relaxation)
 
 
-def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
+def solve_step(
+    model: Model,
+    v_fixed: np.ndarray,
+    A: np.ndarray,
+    speed: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    alpha_kin: Callable[[], np.ndarray],
+    first: tuple | None = None,
+    memory: StepMemory | None = None,
+) -> LiftingLineSolution:
     """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
 
     Under the spread stall model a case whose guess has no panel past a stall is solved
@@ -104,7 +125,18 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     return _assemble(C, parts)
 
 
-def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
+def solve_system(
+    model: Model,
+    system: lifting_line.PanelSystem,
+    v_fixed: np.ndarray,
+    A: np.ndarray,
+    speed: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    alpha_kin: Callable[[], np.ndarray],
+    first: tuple | None = None,
+    memory: StepMemory | None = None,
+) -> LiftingLineSolution:
     """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
     re-solve unconverged cases from other starting guesses.
 
@@ -159,7 +191,18 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
 REGIME_ROUNDS = 6
 
 
-def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, rounds: int = REGIME_ROUNDS):
+def fixed_regimes(
+    system: lifting_line.PanelSystem,
+    sol: LiftingLineSolution,
+    bad: np.ndarray,
+    v_fixed: np.ndarray,
+    A: np.ndarray,
+    speed: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    kw: dict,
+    rounds: int = REGIME_ROUNDS,
+) -> LiftingLineSolution:
     """The continued branch across the spread model's kink at the stall (`tunnel.aero.stall_model.spread_lift`).
 
     The spread lift's separation deficit is 0 on one side of a section's stall angle and
@@ -203,8 +246,19 @@ def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess,
 
 
 def nearest_branch(
-    model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None, from_end: bool = True
-):
+    model: Model,
+    sol: LiftingLineSolution,
+    bad: np.ndarray,
+    v_fixed: np.ndarray,
+    A: np.ndarray,
+    speed: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    kw: dict,
+    memory: StepMemory | None = None,
+    system: lifting_line.PanelSystem | None = None,
+    from_end: bool = True,
+) -> LiftingLineSolution:
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -245,7 +299,18 @@ def nearest_branch(
     return sol
 
 
-def branch_end(model, rows, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
+def branch_end(
+    model: Model,
+    rows: np.ndarray,
+    v_fixed: np.ndarray,
+    A: np.ndarray,
+    speed: np.ndarray,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    kw: dict,
+    memory: StepMemory | None = None,
+    system: lifting_line.PanelSystem | None = None,
+) -> LiftingLineSolution:
     """Where the continued branch of cases ``rows`` ends: Newton from the step's guess, without
     the relaxation, until it stalls (a fold: the least residual along the branch).  The
     failed solve's own final state is not that point when its relaxation threw the case
@@ -299,7 +364,9 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     return sol, ok
 
 
-def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
+def mirror_symmetric(
+    lattice: Lattice, v_fixed: np.ndarray, A: np.ndarray, alpha: np.ndarray, gamma: np.ndarray
+) -> np.ndarray:
     """(C,) bool: the cases whose system and guess are their own mirror image bit for bit.
 
     ``v_fixed`` (C, n, 3) and the influence ``A`` (C, n, n, 3) in body axes, ``alpha`` and

@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +33,10 @@ from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
 from tunnel.frames import Pose, speeds
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.dynamic_stall import StepMemory
+    from tunnel.aero.model import Model
 
 
 @dataclass(frozen=True)
@@ -48,16 +54,16 @@ class StepResult:
 
 
 def step(
-    model,
+    model: Model,
     pose: Pose,
     wake: WakeState,
     dt: float,
-    alpha_guess,
-    gamma_guess,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
     *,
     steady: bool = False,
     density: float = 1.0,
-    previous=None,
+    previous: StepResult | None = None,
     settle: bool = False,
 ) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
@@ -119,7 +125,13 @@ SETTLE_TOLERANCE = 1e-5
 SETTLE_MAX_STEPS = 2000
 
 
-def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
+def settle_separation(
+    solve: Callable[..., lifting_line.LiftingLineSolution],
+    memory: StepMemory,
+    alpha_guess: np.ndarray,
+    gamma_guess: np.ndarray,
+    coefficient: Callable[..., Any],
+) -> lifting_line.LiftingLineSolution:
     """The steady solution a held attitude settles on, from the separation state ``memory``.
 
     The attitude is held and the separation point of every panel relaxes by the
@@ -155,16 +167,17 @@ def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     return dataclasses.replace(sol, converged=sol.converged & settled & solved, iterations=sol.iterations + iterations)
 
 
-def held_separation(model, alpha):
+def held_separation(model: Model, alpha: np.ndarray) -> np.ndarray:
     """The separation state of sections held at the angles ``alpha`` (C, n): the static
     separation point (`tunnel.aero.dynamic_stall.SeparationLag.initial_state`), under the spread
     stall model the shared one (`tunnel.aero.stall_model.spread_separation`)."""
     if model.system.spread is not None:
         return stall_model.spread_separation(model.system, alpha)[0]
+    assert model.separation_lag is not None  # held sections with memory
     return model.separation_lag.initial_state(model.section_index, alpha)
 
 
-def step_memory(model, previous: StepResult, kin, dt):
+def step_memory(model: Model, previous: StepResult | None, kin: np.ndarray, dt: float | np.ndarray) -> StepMemory:
     """The separation state before an unsteady step (`tunnel.aero.dynamic_stall.StepMemory`):
     the previous step's f and alpha_eff, ds = V dt / c per panel, V the kinematic air
     speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
@@ -176,8 +189,9 @@ def step_memory(model, previous: StepResult, kin, dt):
     uc = kin[..., 0] * cd[:, 0] + kin[..., 1] * cd[:, 1] + kin[..., 2] * cd[:, 2]
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
+    # a step with memory after a step with a state
+    assert previous is not None and previous.separation is not None and model.separation_lag is not None
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
-    assert previous.separation is not None  # a step with memory after a step with a state
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
     return StepMemory(
         lag,
@@ -200,14 +214,14 @@ class AeroState:
     max_rows: int
 
 
-def start_state(model, pose: Pose, dt: float, steady: bool) -> AeroState:
+def start_state(model: Model, pose: Pose, dt: float, steady: bool) -> AeroState:
     """The state before step 0: a flat wake along the flight path (``steady``, the
     steady start of paper Fig. 2) or none (an impulsive start)."""
     return AeroState(initial_wake(model, pose, dt, steady), None, wake_rows(model, float(np.max(speeds(pose))), dt))
 
 
 def advance(
-    model,
+    model: Model,
     state: AeroState,
     pose: Pose,
     dt: float,
@@ -215,7 +229,7 @@ def advance(
     *,
     steady: bool = False,
     asymmetric: bool = False,
-    guess=None,
+    guess: tuple[np.ndarray, np.ndarray] | None = None,
     settle: bool = False,
 ) -> tuple[StepResult, AeroState]:
     """One step of the aerodynamic state in ``pose``: the solve and the state after it.

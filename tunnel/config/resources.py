@@ -46,6 +46,13 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.maneuver import Maneuver
+    from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig
+    from tunnel.specimen import Specimen
 
 __all__ = [
     "Estimate",
@@ -219,7 +226,9 @@ def _panel_drivers(specimen, n):
     return [(key, n, 200.0, 1.0)]
 
 
-def oscillation_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
+def oscillation_estimate(
+    specimen: Specimen, params: RollOscRig | PitchOscRig, options: SolverOptions, panels: int | None = None
+) -> Estimate:
     """A forced oscillation (`tunnel.rigs.runs.OscillationParameters`, `SolverOptions`)."""
     n = _panels(specimen) if panels is None else panels
     C = len(params.alpha_deg)
@@ -251,7 +260,9 @@ def oscillation_estimate(specimen, params, options, panels: int | None = None) -
     return estimate(n, C, S, R, drivers=drivers)
 
 
-def static_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
+def static_estimate(
+    specimen: Specimen, params: StaticRig, options: SolverOptions, panels: int | None = None
+) -> Estimate:
     """A static sweep (`tunnel.rigs.runs.StaticParameters`): steady solves, or impulsive starts."""
     n = _panels(specimen) if panels is None else panels
     A = len(params.alpha_deg)
@@ -277,7 +288,7 @@ def static_estimate(specimen, params, options, panels: int | None = None) -> Est
     return estimate(n, C, S, R, drivers=drivers)
 
 
-def flight_estimate(specimen, man, options, panels: int | None = None) -> Estimate:
+def flight_estimate(specimen: Specimen, man: Maneuver, options: SolverOptions, panels: int | None = None) -> Estimate:
     """A free flight (`tunnel.config.maneuver.Maneuver`): one case, ``duration / dt`` steps."""
     n = _panels(specimen) if panels is None else panels
     dt, duration, V = man.dt, man.duration, man.velocity

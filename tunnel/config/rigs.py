@@ -35,7 +35,7 @@ adds the file or option name.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator, model_validator
@@ -50,6 +50,11 @@ from tunnel.config.validation import (
     parse_angles,
     validate,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.maneuver import Maneuver
+    from tunnel.specimen import Specimen
 
 __all__ = [
     "ConfigError",
@@ -330,7 +335,7 @@ class FlightRig(ConfigModel):
             raise ConfigError("thrust_force", "only used with thrust = 'constant'")
         return self
 
-    def maneuver(self, name: str = ""):
+    def maneuver(self, name: str = "") -> Maneuver:
         """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
         from tunnel.config.maneuver import ControlStep, Maneuver
 
@@ -377,7 +382,7 @@ RIGS: dict[str, type[BaseModel]] = {
 }
 
 
-def rig_for(kind: str, values: dict | None = None):
+def rig_for(kind: str, values: dict | None = None) -> Any:
     """The configuration of ``kind`` from ``values`` (missing keys: the defaults)."""
     if kind not in RIGS:
         expected = ", ".join(repr(k) for k in RIGS)
@@ -385,7 +390,7 @@ def rig_for(kind: str, values: dict | None = None):
     return validate(RIGS[kind], {"kind": kind, **(values or {})})
 
 
-def override(config, changes: dict):
+def override(config: Any, changes: dict) -> Any:
     """``config`` with ``changes`` applied (None values are ignored), validated again.
 
     The one way a command line or a campaign run changes a configuration.
@@ -416,7 +421,7 @@ def _plain(data: dict) -> dict:
 SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
 
 
-def solver_options(config, **extra):
+def solver_options(config: Any, **extra: Any) -> SolverOptions:
     """`tunnel.aero.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
     ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
     solver's defaults)."""
@@ -429,7 +434,7 @@ def solver_options(config, **extra):
 # --------------------------------------------------------------------------- run-level checks
 
 
-def _time_stepping(config, specimen) -> tuple[float, float, float, str] | None:
+def _time_stepping(config: Any, specimen: Specimen) -> tuple[float, float, float, str] | None:
     """(velocity, time step, duration, the key that sets the step) of a marched run; None for
     a steady static sweep, which marches nothing."""
     c = specimen.reference_chord
@@ -451,7 +456,7 @@ def _time_stepping(config, specimen) -> tuple[float, float, float, str] | None:
     return None
 
 
-def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
+def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
     Refuses (`ConfigError`) a time step whose shed wake row is not a finite
@@ -499,7 +504,7 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
     return notes
 
 
-def check_distance(config, specimen) -> None:
+def check_distance(config: Any, specimen: Specimen) -> None:
     """Refuse (`ConfigError`) a run that flies more than `MAX_FLOWN_CHORDS` reference chords:
     beyond it the round-off of the wing's inertial coordinates reaches its panel widths."""
     stepping = _time_stepping(config, specimen)

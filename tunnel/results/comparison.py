@@ -8,6 +8,7 @@ empty cells are skipped.  The overlay figure is `tunnel.plots.comparison.plot_co
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -76,7 +77,7 @@ def select_rows(
     return rows, {"direction": str(direction), "branch": int(branch)}
 
 
-def simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
+def simulation_curve(run: RunRecord, column: str, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sorted, finite (alpha, value) of a reduction column; repeated angles averaged."""
     alpha = np.asarray(run.reduction["alpha_deg"], dtype=float)[rows]
     values = np.asarray(run.reduction[column], dtype=float)[rows]
@@ -88,7 +89,9 @@ def simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
     return unique, sums / np.maximum(counts, 1)
 
 
-def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
+def check_compare_columns(
+    data: Any, reduction_columns: Iterable[str], columns: Sequence[str] | None = None
+) -> list[str]:
     """The data columns `compare` will compare; ValueError (one line) if it cannot.
 
     ``reduction_columns`` are the run's `/reduction` column names (before a
@@ -114,7 +117,12 @@ def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
 
 
 def compare(
-    run: RunRecord, data, *, direction: str | None = None, branch: int | None = None, columns=None
+    run: RunRecord,
+    data: Any,
+    *,
+    direction: str | None = None,
+    branch: int | None = None,
+    columns: Sequence[str] | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Compare a run's `/reduction` with tunnel data at the data's angles.
 

@@ -151,7 +151,9 @@ def _ratio(numerator: np.ndarray, denominator: np.ndarray, floor: np.ndarray) ->
     return np.where(zero_den, np.where(zero_num, 0.0, np.inf), out)[()]
 
 
-def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> dict:
+def harmonic_components(
+    t: np.ndarray, signal: np.ndarray, omega: float, n_discard_cycles: int, n_cycles: int | None = None
+) -> dict:
     """Mean, first harmonic, higher-harmonic share and cycle spread of a signal.
 
     Parameters
@@ -311,7 +313,14 @@ def oscillation_columns(kind: str) -> list[str]:
     return out + ["harmonic_share", "cycle_spread"] + [f"{name}_sem" for name in names[primary]]
 
 
-def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
+def roll_oscillation_derivatives(
+    t: np.ndarray,
+    coefficients: dict[str, np.ndarray],
+    amplitude_rad: float,
+    omega: float,
+    reduced_frequency: float,
+    n_discard: int,
+) -> dict:
     """Combined roll derivatives from a forced roll oscillation (theory.md section 7).
 
     The rig rolls about the body x axis, ``phi(t) = phi_A sin(omega t)``, with
@@ -353,7 +362,14 @@ def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_
     )
 
 
-def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
+def pitch_oscillation_derivatives(
+    t: np.ndarray,
+    coefficients: dict[str, np.ndarray],
+    amplitude_rad: float,
+    omega: float,
+    reduced_frequency: float,
+    n_discard: int,
+) -> dict:
     """Combined pitch derivatives from a forced pitch oscillation (theory.md section 7).
 
     ``theta(t) = alpha0 + theta_A sin(omega t)`` about the moment center.
@@ -415,7 +431,9 @@ def _infer_omega(t: np.ndarray, displacement: np.ndarray) -> float:
     return best[1]
 
 
-def hysteresis_loop(t, displacement, signal, n_discard, omega=None) -> dict:
+def hysteresis_loop(
+    t: np.ndarray, displacement: np.ndarray, signal: np.ndarray, n_discard: int, omega: float | None = None
+) -> dict:
     """The retained cycles' loop ``signal`` versus ``displacement`` and its area.
 
     Parameters

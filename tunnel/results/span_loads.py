@@ -9,6 +9,8 @@ stalled flag of each panel.  ``c_ref`` is `tunnel.results.plot_data.reference_ch
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from tunnel.results.plot_data import as_case, reference_chord
@@ -19,7 +21,7 @@ __all__ = ["panel_layout", "wing_surface", "panel_rows", "span_load"]
 # --------------------------------------------------------------------------- span loads
 
 
-def panel_layout(run: RunRecord, n_panels: int):
+def panel_layout(run: RunRecord, n_panels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[str]]:
     """Span station (n,) [length] (the panel index if the run stores none), surface index (n,),
     chord (n,) or None, and the surface names of a run's ``n_panels`` panels.
 
@@ -69,7 +71,12 @@ def panel_rows(case: CaseRecord, name: str) -> np.ndarray | None:
 
 
 def span_load(
-    run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c", surfaces="wing"
+    run: RunRecord,
+    case: int | CaseRecord,
+    index: int = -1,
+    *,
+    quantity: str = "cl_c",
+    surfaces: str | Sequence[str] = "wing",
 ) -> dict[str, dict[str, np.ndarray]]:
     """Span loading of one sample of a case, per surface.
 
