@@ -29,8 +29,9 @@ def test_the_extras_are_those_of_pyproject():
     for extra, modules in EXTRAS.items():
         named = {p.split(">")[0].split("=")[0].split("[")[0].lower() for p in extras[extra]}
         assert named == set(modules), extra
-    # the README's test command installs the test extra: it must pull in every other extra
-    assert f"tunnel[{','.join(sorted(EXTRAS))}]" in extras["test"]
+    # the README's test command installs the test extra: it must pull in every extra (itself named)
+    pulled = [p for p in extras["test"] if p.startswith("tunnel[")]
+    assert len(pulled) == 1 and set(EXTRAS) <= set(pulled[0][len("tunnel[") : -1].split(","))
 
 
 def test_require_names_the_extra(monkeypatch):
@@ -84,3 +85,23 @@ def test_batch_on_a_dask_cluster_without_dask(tmp_path, monkeypatch):
         "error: --scheduler: a campaign on a Dask cluster needs the optional extra [batch] "
         "(distributed is not installed): pip install 'tunnel[batch]'"
     )
+
+
+def test_the_core_install_runs_without_the_extras(tmp_path):
+    """``pip install .`` alone (no extras): a rig runs and writes its result file; the
+    extras' libraries are never imported (each made unimportable in a fresh interpreter)."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "r.h5"
+    code = (
+        "import sys\n"
+        "for m in ('dask', 'distributed', 'neuralfoil', 'aerosandbox'):\n"
+        "    sys.modules[m] = None\n"
+        "from tunnel.cli import app\n"
+        f"app(['roll-osc', {str(ROOT / 'specimens' / 'basic_wing.toml')!r}, '--alpha', '4', '--cycles', '2',"
+        f" '--steps-per-cycle', '16', '--no-png', '--out', {str(out)!r}], standalone_mode=False)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert out.is_file()
