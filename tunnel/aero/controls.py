@@ -23,10 +23,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tunnel.sections import flaps
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.geometry import Lattice
+    from tunnel.sections.tables import SectionSet
+    from tunnel.specimen import Specimen
 
 __all__ = ["MAX_DEFLECTION_DEG", "ControlMap", "Increments", "deflection_array"]
 
@@ -68,7 +74,7 @@ class ControlMap:
     n_panels: int
 
     @classmethod
-    def build(cls, specimen, lattice, sections) -> ControlMap | None:
+    def build(cls, specimen: Specimen, lattice: Lattice, sections: SectionSet) -> ControlMap | None:
         """The map of ``specimen``'s controls on ``lattice`` (`tunnel.aero.geometry.discretize` of it)
         with the panels' ``sections`` (a `tunnel.sections.tables.SectionSet`), or None when it has none."""
         names = specimen.control_names
@@ -103,7 +109,7 @@ class ControlMap:
             lattice.n_panels,
         )
 
-    def increments(self, deflection) -> Increments | None:
+    def increments(self, deflection: np.ndarray | None) -> Increments | None:
         """The panels' increments for the controls' deflections (C, K) [rad], or None when
         every deflection is zero.  Each panel sums its controls' parts in control order."""
         if deflection is None:
@@ -124,7 +130,7 @@ class ControlMap:
                 acc[:, i] += part[:, m]
         return Increments(*out)
 
-    def panel_deflection(self, deflection) -> np.ndarray:
+    def panel_deflection(self, deflection: np.ndarray) -> np.ndarray:
         """Each panel's surface deflection (C, n) [rad]: the covered-width mean of g delta over its
         controls (for the record and the figures)."""
         d = np.asarray(deflection, dtype=float)
@@ -134,7 +140,7 @@ class ControlMap:
         return out
 
 
-def least_drag(sections, index) -> np.ndarray:
+def least_drag(sections: SectionSet, index: np.ndarray) -> np.ndarray:
     """Each panel's least section cd between its section's negative and positive stall angles."""
     out = np.empty(len(index))
     for i, s in enumerate(index):
@@ -155,7 +161,7 @@ def deflection_array(names: tuple[str, ...], values: dict, n_cases: int) -> np.n
     return out
 
 
-def check_deflection(specimen, name: str, command_deg: float) -> str | None:
+def check_deflection(specimen: Specimen, name: str, command_deg: float) -> str | None:
     """A one-line problem with commanding the control ``name`` of ``specimen`` to ``command_deg``
     [deg], or None: an unknown name, a non-finite value, or a surface deflection (the command
     times a gain) of `MAX_DEFLECTION_DEG` or more."""

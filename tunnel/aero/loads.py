@@ -3,17 +3,34 @@ sections' drag and moment along the local flow, the bodies' loads, and coefficie
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from tunnel.aero import kernels
 from tunnel.aero.induction import mirror_sum
 from tunnel.frames import cross
 
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.controls import Increments
+    from tunnel.aero.lifting_line import LiftingLineSolution
+    from tunnel.aero.model import Model
+    from tunnel.frames import Pose
+
 #: The force and moment coefficients every step gives, wind axes for the forces.
 COEFFICIENT_NAMES = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
 
-def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed, increments=None):
+def loads(
+    model: Model,
+    pose: Pose,
+    sol: LiftingLineSolution,
+    v_fixed_mid: np.ndarray,
+    A_mid: np.ndarray,
+    density: float,
+    speed: np.ndarray,
+    increments: Increments | None = None,
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Body-axis force (C, 3), moment (C, 3) about the moment reference point, and
     coefficients, of the solution ``sol`` (`tunnel.aero.lifting_line.LiftingLineSolution`).
 
@@ -60,7 +77,7 @@ def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed, increments=None)
     return force, moment, coefficients(model, pose, force, moment, density, speed)
 
 
-def axial_force(model, pose, f, density):
+def axial_force(model: Model, pose: Pose, f: np.ndarray, density: float) -> np.ndarray:
     """The panel forces ``f`` (C, n, 3) with their body-x components replaced by the static
     table's axial force (`tunnel.specimen.AxialForceTable`): panel i carries
     ``-q_i S (A_i / A) CA(alpha_i)``, A_i its area and A that of every panel, alpha_i and q_i the
@@ -77,12 +94,16 @@ def axial_force(model, pose, f, density):
     q = 0.5 * density * (v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)
     area = lat.chord * lat.width
     share = model.reference_area * area / float(np.sum(area))
+    table = model.axial_force
+    assert table is not None, "axial_force: the model has no axial force table"
     out = np.array(f, dtype=float, copy=True)
-    out[..., 0] = -q * share * model.axial_force(alpha)
+    out[..., 0] = -q * share * table(alpha)
     return out
 
 
-def coefficients(model, pose, force, moment, density, speed) -> dict:
+def coefficients(
+    model: Model, pose: Pose, force: np.ndarray, moment: np.ndarray, density: float, speed: np.ndarray
+) -> dict:
     """CL, CD (wind axes of each case's velocity), CY, Cl, Cm, Cn (body axes), each (C,)."""
     v = pose.velocity
     alpha = np.arctan2(v[:, 2], v[:, 0])

@@ -8,7 +8,8 @@ in `tunnel.plots.sections` (`plot_section_table`); this module writes the CSV
 (`tunnel.sections.files.write_section_csv`) and its figure (same name, ``.png``) and prints what it wrote.
 
 Exit codes: 0 written, 2 bad recipe or input (one line naming the file and
-key; nothing is written).
+key; nothing is written), or a recipe whose method needs the ``[sections]`` extra
+(NeuralFoil, AeroSandbox) when it is not installed.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from typing import Annotated
 
 import typer
 
-EXIT_INPUT = 2
+from tunnel.cli.exits import EXIT_INPUT
 
 
 def register(app: typer.Typer) -> None:
@@ -71,11 +72,21 @@ def register(app: typer.Typer) -> None:
             ),
         ] = None,
         stall_model: Annotated[
-            str, typer.Option("--stall-model", help="paper | regularised | spread: the model the sweeps run with.")
-        ] = "paper",
+            str | None,
+            typer.Option(
+                "--stall-model",
+                help="paper | regularised | spread: the model the sweeps run with. Default: the specimen's "
+                "[model] table, else paper.",
+            ),
+        ] = None,
         separation: Annotated[
-            str, typer.Option("--separation", help="static | memory: the separation setting of the sweeps.")
-        ] = "static",
+            str | None,
+            typer.Option(
+                "--separation",
+                help="static | memory: the separation setting of the sweeps. Default: the specimen's "
+                "[model] table, else static.",
+            ),
+        ] = None,
         velocity: Annotated[
             float | None,
             typer.Option("--velocity", help="Sweep speed, specimen units (default: the static rig's, 103 ft/s)."),
@@ -129,6 +140,7 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
     import os
     import tempfile
 
+    from tunnel.extras import MissingExtra
     from tunnel.io.section_recipe import build_from_recipe
     from tunnel.io.toml import InputError
     from tunnel.plots.sections import plot_section_table
@@ -138,6 +150,9 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
         table, path = build_from_recipe(recipe)
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
+        return EXIT_INPUT
+    except MissingExtra as exc:
+        typer.echo(f"error: {recipe}: method: {exc}", err=True)
         return EXIT_INPUT
     path = Path(out) if out is not None else Path(path)
     png = path.with_suffix(".png")
@@ -177,8 +192,8 @@ def run_infer(
     out: Path | None = None,
     *,
     alpha: str | None = None,
-    stall_model: str = "paper",
-    separation: str = "static",
+    stall_model: str | None = None,
+    separation: str | None = None,
     velocity: float | None = None,
     density: float | None = None,
     step: float = 1.0,
@@ -195,21 +210,22 @@ def run_infer(
 
     import numpy as np
 
-    from tunnel.cli.common import Failure, configure_run, load_specimen_file, solver_options_of
+    from tunnel.cli.exits import Failure
+    from tunnel.cli.setup import load_specimen_file, prepare_run
     from tunnel.io.tables import read_sweeps
     from tunnel.rigs.inference import InferenceError, InferenceSettings, SweepData, infer_sections
 
     echo = echo or typer.echo
     try:
         spec = load_specimen_file(specimen_path)
-        cfg = configure_run(
+        prepared = prepare_run(
             "static",
+            specimen_path,
             None,
             {"velocity": velocity, "density": density, "stall_model": stall_model, "separation": separation},
-            spec,
-            specimen_path,
+            spec=spec,
         )
-        options = solver_options_of(cfg)
+        cfg, options = prepared.config, prepared.options
     except Failure as exc:
         echo(f"error: {exc}", err=True)
         return exc.code

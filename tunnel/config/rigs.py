@@ -35,7 +35,7 @@ adds the file or option name.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
@@ -60,6 +60,11 @@ from tunnel.config.validation import (
     validate,
 )
 
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.maneuver import Maneuver
+    from tunnel.specimen import Specimen
+
 __all__ = [
     "ConfigError",
     "StaticRig",
@@ -71,6 +76,7 @@ __all__ = [
     "override",
     "validate",
     "assess",
+    "check_distance",
     "rig_for",
     "solver_options",
     "angle_range",
@@ -398,9 +404,13 @@ class FlightRig(ConfigModel):
 
     @model_validator(mode="after")
     def _drop_event(self):
-        for key, items in (("tail_schedule", self.tail_schedule), ("controls", self.controls)):
-            for i, item in enumerate(items or ()):
-                if item.event == "drop" and self.drop_bank_deg is None:
+        events = (
+            ("tail_schedule", [s.event for s in self.tail_schedule or ()]),
+            ("controls", [c.event for c in self.controls or ()]),
+        )
+        for key, items in events:
+            for i, event in enumerate(items):
+                if event == "drop" and self.drop_bank_deg is None:
                     raise ConfigError(
                         f"{key}[{i}].event",
                         "the 'drop' event needs the maneuver's drop_bank_deg (the bank [deg] that marks the wing drop)",
@@ -422,7 +432,7 @@ class FlightRig(ConfigModel):
             raise ConfigError("thrust_force", "only used with thrust = 'constant'")
         return self
 
-    def maneuver(self, name: str = ""):
+    def maneuver(self, name: str = "") -> Maneuver:
         """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
         from tunnel.config.maneuver import ControlHistory, ControlStep, Maneuver
 
@@ -472,7 +482,7 @@ RIGS: dict[str, type[BaseModel]] = {
 }
 
 
-def rig_for(kind: str, values: dict | None = None):
+def rig_for(kind: str, values: dict | None = None) -> Any:
     """The configuration of ``kind`` from ``values`` (missing keys: the defaults)."""
     if kind not in RIGS:
         expected = ", ".join(repr(k) for k in RIGS)
@@ -480,7 +490,7 @@ def rig_for(kind: str, values: dict | None = None):
     return validate(RIGS[kind], {"kind": kind, **(values or {})})
 
 
-def override(config, changes: dict):
+def override(config: Any, changes: dict) -> Any:
     """``config`` with ``changes`` applied (None values are ignored), validated again.
 
     The one way a command line or a campaign run changes a configuration.
@@ -511,7 +521,7 @@ def _plain(data: dict) -> dict:
 SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
 
 
-def solver_options(config, **extra):
+def solver_options(config: Any, **extra: Any) -> SolverOptions:
     """`tunnel.aero.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
     ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
     solver's defaults)."""
@@ -524,7 +534,7 @@ def solver_options(config, **extra):
 # --------------------------------------------------------------------------- run-level checks
 
 
-def check_controls(config, specimen) -> None:
+def check_controls(config: Any, specimen: Specimen) -> None:
     """Refuse (`ConfigError`) a control the specimen does not have, and a deflection that moves a
     surface by `MAX_CONTROL_DEG` or more (the command times the surface's gain): a rig's
     ``controls.NAME``, a maneuver's ``controls[i].name`` / ``controls[i].deflection_deg``."""
@@ -547,30 +557,50 @@ def check_controls(config, specimen) -> None:
                 raise ConfigError(f"controls[{i}].deflection_deg[{j}]", problem)
 
 
-def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
+def _time_stepping(config: Any, specimen: Specimen) -> tuple[float, float, float, str] | None:
+    """(velocity, time step, duration, the key that sets the step) of a marched run; None for
+    a steady static sweep, which marches nothing."""
+    c = specimen.reference_chord
+    if isinstance(config, (RollOscRig, PitchOscRig)):
+        f = config.frequency_hz
+        return config.velocity, 1.0 / (f * config.steps_per_cycle), config.cycles / f, "steps_per_cycle"
+    if isinstance(config, StaticRig):
+        if config.start != "impulsive":
+            return None
+        V = config.velocity
+        return V, c / (config.steps_per_chord * V), config.impulsive_chords * c / V, "steps_per_chord"
+    if isinstance(config, FlightRig):
+        from tunnel.config.maneuver import Maneuver
+
+        V = config.velocity if config.velocity is not None else Maneuver.velocity
+        dt = config.dt if config.dt is not None else Maneuver.dt
+        duration = config.duration if config.duration is not None else Maneuver.duration
+        return V, dt, duration, "dt"
+    return None
+
+
+def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
     Refuses (`ConfigError`) a control the specimen does not have or a deflection of 90 deg
     or more (`check_controls`), a time step whose shed wake row is not a finite
-    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above
-    `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  A row longer than the retained wake is legal: the
+    length, a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave shorter
+    than the chord) and, with ``distance``, a run that flies more than
+    `MAX_FLOWN_CHORDS` (`check_distance`).  A row longer than the retained wake is legal: the
     wake keeps one row and the far-wake closure (quasi-steady forced roll at
     12.5 chords per step is within 0.01 % of the steady-rate Clp,
     docs/validation.md section 2b).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
     spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.  ``distance=False`` leaves out
-    the distance rule (the command line applies it after the resource estimate, which
-    names --cycles or --duration where those make a run too long).
+    the distance rule: `tunnel.api.prepare` applies it (`check_distance`) after the
+    resource estimate, which names --cycles or --duration where those make a run too long.
     """
     check_controls(config, specimen)
     c = specimen.reference_chord
     notes: list[str] = []
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
-        dt = 1.0 / (f * config.steps_per_cycle)
-        duration = config.cycles / f
-        step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
         if not k_c <= MAX_REDUCED_FREQUENCY:
             raise ConfigError(
@@ -585,25 +615,29 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
                 f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                 f"{VERIFIED_REDUCED_FREQUENCY:g}"
             )
-    elif isinstance(config, StaticRig):
-        if config.start != "impulsive":
-            return notes
-        V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
-        duration = config.impulsive_chords * c / V
-    elif isinstance(config, FlightRig):
-        from tunnel.config.maneuver import Maneuver
-
-        V = config.velocity if config.velocity is not None else Maneuver.velocity
-        dt = config.dt if config.dt is not None else Maneuver.dt
-        duration = config.duration if config.duration is not None else Maneuver.duration
-        step_key = "dt"
-    else:
+    stepping = _time_stepping(config, specimen)
+    if stepping is None:
         return notes
+    V, dt, _, step_key = stepping
     row = V * dt / c
     if not math.isfinite(row):
         raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
-    flown = V * duration / c
-    if distance and not flown <= MAX_FLOWN_CHORDS:
+    if distance:
+        check_distance(config, specimen)
+    if row > VERIFIED_ROW_CHORDS:
+        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
+    return notes
+
+
+def check_distance(config: Any, specimen: Specimen) -> None:
+    """Refuse (`ConfigError`) a run that flies more than `MAX_FLOWN_CHORDS` reference chords:
+    beyond it the round-off of the wing's inertial coordinates reaches its panel widths."""
+    stepping = _time_stepping(config, specimen)
+    if stepping is None:
+        return
+    V, _, duration, _ = stepping
+    flown = V * duration / specimen.reference_chord
+    if not flown <= MAX_FLOWN_CHORDS:
         raise ConfigError(
             "velocity",
             f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
@@ -611,6 +645,3 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
             "its panel widths",
             related=("cycles", "frequency_hz", "duration"),
         )
-    if row > VERIFIED_ROW_CHORDS:
-        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
-    return notes
