@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import importlib.util
 import os
-from pathlib import Path
 
 import numpy as np
 
@@ -272,26 +271,23 @@ def kirchhoff_static(sections, alpha_0, cl_alpha, attached_tol, index, alpha):
 
 
 def cached() -> bool:
-    """Whether numba's cache holds the compiled kernels of this installation (`tunnel.aero.kernels._compiled`,
-    compiled with ``cache=True``): an index file per kernel, newer than its module's source (the
-    fused step's, `tunnel.aero.kernels._compiled_step`, stands for all)."""
-    import glob
+    """Whether numba's cache holds the fused step of this installation (either variant of
+    `tunnel.aero.kernels._compiled_step.fused_step_serial`), where numba itself looks for it
+    (`tunnel.aero.kernels._cache.choose_directory`).
 
+    A caller that gets False is expected to tell the user that the kernels compile; the
+    kernels' own notice (printed when numba is about to compile one,
+    `tunnel.aero.kernels._cache.announce_compile`) then stays quiet in this process."""
     if compiled() is None:
         return True  # numpy path: nothing to compile
-    import numba
+    from tunnel.aero.kernels import _cache, _compiled
 
-    from tunnel.aero.kernels import _compiled_step as step
-
-    source = Path(step.__file__)
-    where = []
-    if numba.config.CACHE_DIR:  # `tunnel.aero.kernels._compiled` names it by the kernel sources, or the user's own
-        where.append(os.path.join(numba.config.CACHE_DIR, "**"))
-    where.append(str(source.parent / "__pycache__"))
-    where.append(os.path.join(os.path.expanduser("~"), ".cache", "numba", "**"))
-    stamp = source.stat().st_mtime
-    for base in where:
-        found = glob.glob(os.path.join(base, "_compiled_step.fused_step_serial-*.nbi"), recursive=True)
-        if any(os.path.getmtime(f) >= stamp for f in found):
-            return True
-    return False
+    found = False
+    for kernel in (_compiled.fused_step_serial, _compiled.fused_step_parallel):
+        try:
+            found = found or os.path.exists(kernel._cache._cache_file._index_path)
+        except AttributeError:  # caching off (a numba without it): nothing is kept
+            pass
+    if not found:
+        _cache.note_announced()
+    return found

@@ -25,11 +25,12 @@ The kernels live in three modules, this one gathers them (`tunnel.aero.kernels` 
 
 from __future__ import annotations
 
-import hashlib
 import os
 from pathlib import Path
 
 import numba
+
+from tunnel.aero.kernels import _cache
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -37,23 +38,23 @@ numba.config.THREADING_LAYER = "workqueue"
 
 
 def _cache_dir(here: Path | None = None) -> str:
-    """The on-disk cache of the kernels, named by a hash of their sources.
+    """The on-disk cache of the kernels beside them, named by a hash of their sources.
 
     numba keys a cached function on its own file only, so a kernel that calls into
     another module (the fused step into the Newton iteration) would keep the old
     callee after that module changed.  One directory per state of all the kernel
-    sources makes every change of any of them compile everything afresh.  An
-    unwritable directory makes numba fall back to its default locations."""
+    sources makes every change of any of them compile everything afresh.  Where it
+    cannot be written, `tunnel.aero.kernels._cache.choose_directory` takes the user's own
+    cache directory instead."""
     here = Path(__file__).resolve().parent if here is None else here
-    digest = hashlib.sha256()
-    for path in sorted(here.glob("_compiled*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    return str(here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}")
+    return str(here / "__pycache__" / f"numba-{_cache.source_digest(here)}")
 
 
 if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
-    numba.config.CACHE_DIR = _cache_dir()
+    numba.config.CACHE_DIR, _where = _cache.choose_directory(Path(__file__).resolve().parent)
+    _cache.set_location(numba.config.CACHE_DIR, _where)
 
+from tunnel.aero.kernels import _compiled_induction, _compiled_newton, _compiled_step
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
 from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at
 from tunnel.aero.kernels._compiled_step import (
@@ -64,6 +65,14 @@ from tunnel.aero.kernels._compiled_step import (
     section_eval,
     section_eval_panels,
     step_geometry,
+)
+
+# a damaged cache file is a miss, a failed write a notice (`tunnel.aero.kernels._cache`)
+_cache.install(
+    value
+    for module in (_compiled_induction, _compiled_newton, _compiled_step)
+    for value in vars(module).values()
+    if isinstance(value, numba.core.registry.CPUDispatcher)
 )
 
 #: The kernels the package calls (`tunnel.aero.kernels`, `tunnel.aero.step`, ...), from their modules.

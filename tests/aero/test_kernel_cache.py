@@ -1,0 +1,172 @@
+"""The compiled kernels' cache: where it is, and that no state of it locks a user out.
+
+Each test runs the package from a copy of its tree in a subprocess (its own kernel
+cache, so the installation's is never touched) and compiles one small kernel
+(`tunnel.aero.kernels._compiled_newton.section_at` and the table lookup it calls), which
+goes through the same cache as every kernel.  The main job on a damaged cache is in the
+opt-in lane (it compiles every kernel the job uses).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import BASIC, ROOT
+from tunnel.aero import kernels
+from tunnel.aero.kernels import _cache
+
+needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
+
+#: One small kernel through the cache: the section lookup of a one-row table.
+SMALL = """
+import numpy as np
+import numba
+import tunnel
+from tunnel.aero.kernels import _compiled
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)  # one section, 4 intervals each side
+print(tunnel.__file__)
+print(numba.config.CACHE_DIR)
+print(_compiled.section_at(rows, 4, 0.1, 0, 0.05))
+"""
+
+
+def _tree(tmp_path: Path) -> Path:
+    """A copy of the package (no caches) under tmp_path; returns the directory to put on the path."""
+    root = tmp_path / "install"
+    shutil.copytree(ROOT / "tunnel", root / "tunnel", ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def _run(root: Path, tmp_path: Path, code: str = SMALL, **env_extra) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "TUNNEL_NUMBA")}
+    env.update(PYTHONPATH=str(root), HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"), **env_extra)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+    )
+    assert "Traceback" not in proc.stderr, proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert Path(lines[0]).resolve().is_relative_to(root.resolve()), lines[0]  # the copy ran, not the installation
+    return proc
+
+
+def _kernel_files(directory: Path) -> list[Path]:
+    return sorted(p for p in directory.rglob("*") if p.suffix in (".nbi", ".nbc"))
+
+
+def test_user_cache_root_by_platform():
+    """The per-user cache directory of each platform's convention (XDG base directory
+    specification on Linux: a relative XDG_CACHE_HOME is ignored)."""
+    env = {"HOME": "/home/u", "XDG_CACHE_HOME": "/var/cache/u", "LOCALAPPDATA": r"C:\Users\u\AppData\Local"}
+    assert _cache.user_cache_root("linux", env) == Path("/var/cache/u/tunnel")
+    assert _cache.user_cache_root("linux", {**env, "XDG_CACHE_HOME": "rel"}) == Path("/home/u/.cache/tunnel")
+    assert _cache.user_cache_root("linux", {"HOME": "/home/u"}) == Path("/home/u/.cache/tunnel")
+    assert _cache.user_cache_root("darwin", env) == Path("/home/u/Library/Caches/tunnel")
+    assert _cache.user_cache_root("win32", env) == Path(r"C:\Users\u\AppData\Local") / "tunnel" / "Cache"
+
+
+@needs_numba
+def test_cache_beside_the_kernels_when_writable(tmp_path):
+    root = _tree(tmp_path)
+    first = _run(root, tmp_path)
+    where = Path(first.stdout.splitlines()[1])
+    kernels_dir = root / "tunnel" / "aero" / "kernels"
+    assert where.parent == kernels_dir / "__pycache__" and where.name.startswith("numba-")
+    assert _kernel_files(where)
+    assert first.stderr.startswith(_cache.COMPILING) and len(first.stderr.splitlines()) == 1
+    second = _run(root, tmp_path)
+    assert second.stderr == ""  # loaded from the cache: no notice
+    assert second.stdout == first.stdout
+
+
+@needs_numba
+def test_unwritable_install_falls_back_to_the_user_cache(tmp_path):
+    """An installation the user cannot write (a system-wide install): the kernels are
+    cached in the user's own cache directory, and the second run loads them from there."""
+    root = _tree(tmp_path)
+    kernels_dir = root / "tunnel" / "aero" / "kernels"
+    # the __pycache__ directory cannot be made: a file in its place stops even root, and
+    # without write permission on the directory an ordinary user cannot make one either
+    (kernels_dir / "__pycache__").write_text("")
+    kernels_dir.chmod(0o555)
+    try:
+        first = _run(root, tmp_path)
+        second = _run(root, tmp_path)
+    finally:
+        kernels_dir.chmod(0o755)
+    where = Path(first.stdout.splitlines()[1])
+    assert where.parent == tmp_path / "xdg" / "tunnel" and where.name.startswith("numba-")
+    assert _kernel_files(where)
+    assert first.stderr.startswith(_cache.COMPILING) and f"in {where}" in first.stderr
+    assert second.stderr == "" and second.stdout == first.stdout
+
+
+@needs_numba
+@pytest.mark.parametrize("damage", ["every file", "data files"])
+def test_damaged_cache_recompiles_with_one_line(tmp_path, damage):
+    """Truncated cache files (a full disk, a partial copy) made every later run fail with an
+    UnpicklingError traceback until the user deleted the cache by hand.  Now the run
+    says so in one line, compiles again, and the run after it loads the repaired cache."""
+    root = _tree(tmp_path)
+    first = _run(root, tmp_path)
+    where = Path(first.stdout.splitlines()[1])
+    files = _kernel_files(where)
+    assert any(p.suffix == ".nbi" for p in files) and any(p.suffix == ".nbc" for p in files)
+    for path in files:
+        if damage == "every file" or path.suffix == ".nbc":
+            data = path.read_bytes()
+            path.write_bytes(data[: len(data) // 2])
+    second = _run(root, tmp_path)
+    lines = second.stderr.splitlines()
+    assert len(lines) == 1 and "damaged" in lines[0] and "recompiling" in lines[0], second.stderr
+    assert second.stdout == first.stdout
+    third = _run(root, tmp_path)
+    assert third.stderr == "" and third.stdout == first.stdout
+
+
+@needs_numba
+def test_failed_cache_write_is_a_notice(tmp_path):
+    """A cache write that fails (here: the disk is full) leaves the run with its kernels and
+    one line; the next run compiles again."""
+    root = _tree(tmp_path)
+    full_disk = (
+        "import errno\nfrom numba.core import caching\n"
+        "def full(self, path):\n    raise OSError(errno.ENOSPC, 'No space left on device')\n"
+        "caching.IndexDataCacheFile._open_for_write = full\n"
+    )
+    proc = _run(root, tmp_path, full_disk + SMALL)
+    lines = proc.stderr.splitlines()
+    assert lines[0].startswith(_cache.COMPILING)
+    assert len(lines) == 2 and "could not be saved" in lines[1] and "No space left" in lines[1], proc.stderr
+    assert not _kernel_files(Path(proc.stdout.splitlines()[1]))
+    again = _run(root, tmp_path)
+    assert again.stderr.startswith(_cache.COMPILING) and again.stdout.splitlines()[2] == proc.stdout.splitlines()[2]
+
+
+@needs_numba
+@pytest.mark.slow
+def test_main_job_on_a_truncated_cache(tmp_path):
+    """The issue's case: the main job on an installation whose kernel cache was truncated
+    (every file cut to half) runs, with one line, and writes the same result as before."""
+    root = _tree(tmp_path)
+    job = (
+        "import sys\nimport tunnel\nprint(tunnel.__file__)\n"
+        "from tunnel.cli import app\n"
+        f"sys.argv = ['tunnel', 'roll-osc', {BASIC!r}, '--no-png', '--out', 'out.h5']\n"
+        "try:\n    app()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+    )
+    first = _run(root, tmp_path, job)
+    where = next((root / "tunnel" / "aero" / "kernels" / "__pycache__").glob("numba-*"))
+    for path in _kernel_files(where):
+        data = path.read_bytes()
+        path.write_bytes(data[: len(data) // 2])
+    again = _run(root, tmp_path, job)
+    notes = [l for l in again.stderr.splitlines() if "kernel" in l]
+    assert len(notes) == 1 and "damaged" in notes[0], again.stderr
+    assert again.stdout == first.stdout  # the same table, to the digits printed

@@ -1,0 +1,212 @@
+"""Where the compiled kernels are cached, and a cache that a damaged file cannot break.
+
+numba keeps each compiled kernel in an index file (``.nbi``) and a data file per signature
+(``.nbc``).  Two things went wrong with its own handling:
+
+- a truncated or otherwise damaged file (a full disk, a partial copy of an installation)
+  made every later run fail with an ``UnpicklingError`` traceback, since numba unpickles
+  the files without a guard; `GuardedCache` treats such a file as a miss: it removes the
+  function's index, says so in one line, and the kernel is compiled and saved afresh;
+- a write that fails (a full disk) raised out of the run that had just compiled; it is
+  now reported in one line and the run goes on (the kernels are compiled again next run).
+
+`choose_directory` picks the cache directory: beside the kernels
+(``tunnel/aero/kernels/__pycache__/numba-<hash>``) when that can be written, else the
+user's own cache directory (``$XDG_CACHE_HOME/tunnel`` or ``~/.cache/tunnel`` on Linux,
+``~/Library/Caches/tunnel`` on macOS, ``%LOCALAPPDATA%\\tunnel\\Cache`` on Windows), else a
+temporary directory for this process only.  The ``<hash>`` is that of all the kernel
+sources, so that a change of any of them compiles everything afresh (numba keys a cached
+function on its own file only).
+
+`announce_compile` prints the first-run notice when numba is about to compile a kernel
+that is not in the cache, once per process, unless the command line has already said it
+(`note_announced`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+#: The first words of the compilation notice (the command line's notice starts the same way).
+COMPILING = "compiling the solver's kernels"
+
+_STATE = {"announced": False, "damaged": False, "unsaved": False, "where": None}
+
+
+def source_digest(here: Path) -> str:
+    """The first 16 hex digits of the SHA-256 of every kernel source (``_compiled*.py``) in ``here``."""
+    digest = hashlib.sha256()
+    for path in sorted(here.glob("_compiled*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def user_cache_root(platform: str | None = None, environ=None) -> Path:
+    """The per-user cache directory of the package on this platform.
+
+    Parameters
+    ----------
+    platform : str, optional
+        ``sys.platform`` by default.
+    environ : mapping, optional
+        ``os.environ`` by default.
+
+    Returns
+    -------
+    Path
+        ``%LOCALAPPDATA%/tunnel/Cache`` (Windows), ``~/Library/Caches/tunnel`` (macOS),
+        else ``$XDG_CACHE_HOME/tunnel`` (an absolute XDG_CACHE_HOME) or ``~/.cache/tunnel``.
+    """
+    platform = sys.platform if platform is None else platform
+    environ = os.environ if environ is None else environ
+    home = Path(environ.get("HOME") or os.path.expanduser("~"))
+    if platform.startswith("win"):
+        base = environ.get("LOCALAPPDATA") or str(home / "AppData" / "Local")
+        return Path(base) / "tunnel" / "Cache"
+    if platform == "darwin":
+        return home / "Library" / "Caches" / "tunnel"
+    xdg = environ.get("XDG_CACHE_HOME", "")
+    return (Path(xdg) if os.path.isabs(xdg) else home / ".cache") / "tunnel"
+
+
+def writable(path: Path) -> bool:
+    """Whether ``path`` exists or can be made, and a file can be created in it (as numba checks)."""
+    try:
+        os.makedirs(path, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+    except OSError:
+        return False
+    return True
+
+
+def choose_directory(here: Path) -> tuple[str, str]:
+    """The cache directory of the kernels in ``here`` and which kind it is.
+
+    Returns
+    -------
+    (str, str)
+        The directory, and ``"install"`` (beside the kernels), ``"user"`` (the per-user
+        cache, `user_cache_root`) or ``"temporary"`` (neither can be written: a directory
+        for this process, removed by the system's temporary-file cleaning).
+    """
+    name = f"numba-{source_digest(here)}"
+    install = here / "__pycache__" / name
+    if writable(install):
+        return str(install), "install"
+    user = user_cache_root() / name
+    if writable(user):
+        return str(user), "user"
+    return tempfile.mkdtemp(prefix=f"tunnel-{name}-"), "temporary"
+
+
+def _say(text: str) -> None:
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
+def note_announced() -> None:
+    """The caller has told the user that the kernels compile (`announce_compile` stays quiet)."""
+    _STATE["announced"] = True
+
+
+def announce_compile() -> None:
+    """The first-run notice, once per process: a kernel is about to be compiled."""
+    if _STATE["announced"]:
+        return
+    _STATE["announced"] = True
+    where = _STATE["where"]
+    tail = "" if where in (None, "install") else f", in {where}"
+    _say(f"{COMPILING} for this installation (once; under a minute, later runs start in seconds{tail})")
+
+
+def set_location(directory: str, kind: str) -> None:
+    """Record where the kernels are cached (for the notices); a temporary directory is said at once."""
+    _STATE["where"] = directory
+    if kind == "temporary":
+        _say(
+            f"the kernel cache cannot be written beside the package nor in {user_cache_root()}: "
+            "the kernels are compiled for this run only"
+        )
+
+
+def _index_files(cache) -> list[Path]:
+    """The index file of a numba cache object and its data files."""
+    index = Path(cache._cache_file._index_path)
+    stem = index.name[: -len(".nbi")]
+    return [index, *index.parent.glob(stem + ".*.nbc")]
+
+
+def install(dispatchers) -> None:
+    """Give every cached numba dispatcher in ``dispatchers`` the guarded cache (`GuardedCache`).
+
+    The class of each dispatcher's cache object is switched in place, so nothing is
+    located or hashed again."""
+    from numba.core.caching import FunctionCache
+
+    guarded = _guarded_class(FunctionCache)
+    for d in dispatchers:
+        cache = getattr(d, "_cache", None)
+        if type(cache) is FunctionCache:
+            cache.__class__ = guarded
+
+
+_GUARDED = None
+
+
+def _guarded_class(base):
+    global _GUARDED
+    if _GUARDED is not None:
+        return _GUARDED
+
+    class GuardedCache(base):
+        """numba's function cache, with a damaged file a miss and a failed write a notice."""
+
+        def load_overload(self, sig, target_context):
+            try:
+                data = super().load_overload(sig, target_context)
+            except Exception as exc:  # noqa: BLE001 - any unreadable entry: compile afresh
+                _discard(self, exc)
+                data = None
+            if data is None:
+                announce_compile()
+            return data
+
+        def save_overload(self, sig, data):
+            try:
+                super().save_overload(sig, data)
+            except Exception as exc:  # noqa: BLE001 - the run has its kernel; the cache only lacks it
+                if not _STATE["unsaved"]:
+                    _STATE["unsaved"] = True
+                    _say(
+                        f"the compiled kernels could not be saved in {self._cache_path} "
+                        f"({_reason(exc)}); the next run compiles them again"
+                    )
+
+    _GUARDED = GuardedCache
+    return GuardedCache
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+
+
+def _discard(cache, exc: BaseException) -> None:
+    """Remove a kernel's damaged cache files and say so, once per process."""
+    files = _index_files(cache)
+    for path in files:
+        try:
+            path.unlink()
+        except OSError:
+            pass
+    if not _STATE["damaged"]:
+        _STATE["damaged"] = True
+        _say(
+            f"the kernel cache in {files[0].parent} was damaged ({files[0].name}: {_reason(exc)}); "
+            "recompiling the kernels"
+        )
+        _STATE["announced"] = True  # this line says that the kernels compile
