@@ -70,38 +70,6 @@ def test_render_run_after_hdf5_round_trip(kind, tmp_path):
     _assert_pngs(paths, tmp_path, "rt", EXPECTED[kind])
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the figure process is forked on Linux only")
-def test_render_run_in_two_processes_writes_the_same_bytes(tmp_path, monkeypatch):
-    """The figures drawn by a forked process and this one are the bytes of one process's
-    drawing (the same code on the same data); a child that fails is replaced here; the
-    ``meanwhile`` call runs once either way."""
-    from tunnel.plots import render
-
-    run = factories.roll_osc_run()
-    one, two, bad = tmp_path / "one", tmp_path / "two", tmp_path / "bad"
-    calls = []
-    serial = plots.render_run(run, one, "r", dpi=DPI, processes=1, meanwhile=lambda: calls.append(1))
-    forked = plots.render_run(run, two, "r", dpi=DPI, processes=2, meanwhile=lambda: calls.append(2))
-    assert calls == [1, 2]
-    assert [p.name for p in serial] == [p.name for p in forked] == render.figure_names(run, "r")
-    for a, b in zip(serial, forked):
-        assert a.read_bytes() == b.read_bytes(), a.name
-    import os
-
-    parent = os.getpid()
-    draw = render._draw
-
-    def failing_child(figures, paths, which, dpi):
-        if os.getpid() != parent:
-            raise RuntimeError("the child fails")
-        draw(figures, paths, which, dpi)
-
-    monkeypatch.setattr(render, "_draw", failing_child)
-    again = plots.render_run(run, bad, "r", dpi=DPI, processes=2)
-    for a, b in zip(serial, again):
-        assert a.read_bytes() == b.read_bytes(), a.name
-
-
 def test_render_run_skips_span_load_without_panels(tmp_path):
     run = factories.static_run()
     for case in run.cases:

@@ -329,27 +329,18 @@ def write_result(
     try:
         figures: list[str] = []
         if png:
-            from tunnel.plots.render import figure_names
-
-            figures += figure_names(run, path.stem)
-        figures += [name for name, _ in extra]
-
-        def hdf5():
-            if check is not None:
-                check()
-            write_file(txn.stage(path.name), run, tunnel_version, figures)
-
-        if png:  # the figures drawn while the HDF5 file is written (render_run's meanwhile)
             from tunnel.plots.render import render_run
 
             kwargs = {} if dpi is None else {"dpi": dpi}
-            render_run(run, txn.staging, path.stem, meanwhile=hdf5, **kwargs)
-        else:
-            hdf5()
+            figures += [p.name for p in render_run(run, txn.staging, path.stem, **kwargs)]
         for name, fig in extra:
             if check is not None:
                 check()
             fig.savefig(txn.stage(name), dpi=110)
+            figures.append(name)
+        if check is not None:
+            check()
+        write_file(txn.stage(path.name), run, tunnel_version, figures)
         if check is not None:
             check()
         txn.commit(remove=previous_outputs(path))

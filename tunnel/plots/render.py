@@ -20,7 +20,7 @@ from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plo
 from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
 from tunnel.results.records import RunRecord
 
-__all__ = ["figure_names", "render_run"]
+__all__ = ["render_run"]
 
 log = logging.getLogger(__name__)
 
@@ -103,28 +103,7 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
     return out
 
 
-def figure_names(run: RunRecord, stem: str, *, data=None) -> list[str]:
-    """The file names `render_run` writes for this run, in order (``<stem>-<what>.png``)."""
-    return [f"{stem}-{what}.png" for what, _ in _figures_for(run, data)]
-
-
-def _can_fork() -> bool:
-    """A second process for figures: Linux (fork is safe with the solver's threads idle there;
-    elsewhere fork beside threads is not) with two or more processors available."""
-    import os
-    import sys
-
-    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
-        return False
-    try:
-        return len(os.sched_getaffinity(0)) > 1
-    except OSError:
-        return False
-
-
-def render_run(
-    run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90, meanwhile=None, processes: int | None = None
-) -> list[Path]:
+def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) -> list[Path]:
     """Write every figure of the run's rig kind as ``<out_dir>/<stem>-<what>.png``.
 
     Parameters
@@ -141,14 +120,6 @@ def render_run(
     dpi : int
         Resolution of the PNG files (90 keeps the labels readable and the
         main job's five figures well under a second).
-    meanwhile : callable, optional
-        Called with no arguments while the figures are drawn (the result file's write).
-    processes : int, optional
-        1: every figure in this process.  2 (the default where `_can_fork`: Linux, two or
-        more processors): a forked process draws the first, third, ... figure while this
-        one calls ``meanwhile`` and draws the others; the files are the same bytes
-        (the same code on the same data).  A child that fails is replaced by drawing its
-        figures here.
 
     Returns
     -------
@@ -157,50 +128,11 @@ def render_run(
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    figures = _figures_for(run, data)
-    paths = [out_dir / f"{stem}-{what}.png" for what, _ in figures]
-    if processes is None:
-        processes = 2 if _can_fork() else 1
-    if processes < 2 or len(figures) < 2:
-        if meanwhile is not None:
-            meanwhile()
-        _draw(figures, paths, range(len(figures)), dpi)
-        return paths
-    import os
-    import signal
-
-    theirs, mine = range(0, len(figures), 2), range(1, len(figures), 2)
-    pid = os.fork()
-    if pid == 0:  # the child: its figures, then out without the parent's exit handlers
-        code = 1
-        try:
-            signal.signal(signal.SIGINT, signal.SIG_DFL)
-            _draw(figures, paths, theirs, dpi)
-            code = 0
-        finally:
-            os._exit(code)
-    done = False
-    try:
-        if meanwhile is not None:
-            meanwhile()
-        _draw(figures, paths, mine, dpi)
-        _, status = os.waitpid(pid, 0)
-        done = True
-        if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
-            log.warning("the figure process failed (status %s); drawing its figures here", status)
-            _draw(figures, paths, theirs, dpi)
-    finally:
-        if not done:  # an exception here (or Ctrl-C): the child stops before the output is cleared
-            try:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-            except OSError:
-                pass
-    return paths
-
-
-def _draw(figures, paths, which, dpi: int) -> None:
-    for i in which:
-        fig = figures[i][1]()
+    written = []
+    for what, build in _figures_for(run, data):
+        fig = build()
+        path = out_dir / f"{stem}-{what}.png"
         # zlib level 1: a third less encoding time than the default 6 for ~8 % more bytes
-        fig.savefig(paths[i], dpi=dpi, pil_kwargs={"compress_level": 1})
+        fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
+        written.append(path)
+    return written
