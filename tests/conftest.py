@@ -31,6 +31,45 @@ TUNNEL_STATIC_CSV = ROOT / "tests" / "data" / "tunnel_static_aa1.csv"
 #: The command line in a subprocess (the installed package of this interpreter).
 TUNNEL = [sys.executable, "-m", "tunnel"]
 
+# ---------------------------------------------------------------------------- the lanes
+#
+# CI (``python -m pytest -q``) runs every test not marked ``slow``; the tests marked ``slow``
+# (long studies, the deep fuzz search, the command line's whole-job subprocess checks) are
+# an opt-in lane: ``python -m pytest -q --runslow`` runs everything, ``-m slow`` the slow
+# ones alone.  The developer's lane ``-m "not slow and not cli"`` also leaves out the tests
+# of tests/cli/ (each of which drives the command line, most in a subprocess).
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--runslow",
+        action="store_true",
+        default=False,
+        help="also run the tests marked slow (the opt-in lane: long studies, the deep fuzz search)",
+    )
+
+
+def _runs_slow(config) -> bool:
+    """--runslow, or a -m expression that names the marker (``-m slow``; ``-m "not slow"`` deselects anyway)."""
+    return bool(config.getoption("--runslow") or "slow" in (config.getoption("markexpr") or ""))
+
+
+def pytest_configure(config):
+    # the fuzz tests' depth per input kind (tests/cli/test_fuzz.py): a few draws in CI, the
+    # full search in the slow lane; TUNNEL_FUZZ_EXAMPLES set by hand stands
+    os.environ.setdefault("TUNNEL_FUZZ_EXAMPLES", "30" if _runs_slow(config) else "3")
+
+
+def pytest_collection_modifyitems(config, items):
+    cli = Path(__file__).resolve().parent / "cli"
+    skip = pytest.mark.skip(reason="slow: the opt-in lane (python -m pytest --runslow, or -m slow)")
+    runs_slow = _runs_slow(config)
+    for item in items:
+        if Path(str(item.fspath)).resolve().is_relative_to(cli):
+            item.add_marker(pytest.mark.cli)
+        if not runs_slow and "slow" in item.keywords:
+            item.add_marker(skip)
+
 
 @pytest.fixture(scope="session")
 def basic_wing():

@@ -72,20 +72,6 @@ def test_user_cache_root_by_platform():
 
 
 @needs_numba
-def test_cache_beside_the_kernels_when_writable(tmp_path):
-    root = _tree(tmp_path)
-    first = _run(root, tmp_path)
-    where = Path(first.stdout.splitlines()[1])
-    kernels_dir = root / "tunnel" / "aero" / "kernels"
-    assert where.parent == kernels_dir / "__pycache__" and where.name.startswith("numba-")
-    assert _kernel_files(where)
-    assert first.stderr.startswith(_cache.COMPILING) and len(first.stderr.splitlines()) == 1
-    second = _run(root, tmp_path)
-    assert second.stderr == ""  # loaded from the cache: no notice
-    assert second.stdout == first.stdout
-
-
-@needs_numba
 def test_unwritable_install_falls_back_to_the_user_cache(tmp_path):
     """An installation the user cannot write (a system-wide install): the kernels are
     cached in the user's own cache directory, and the second run loads them from there."""
@@ -108,14 +94,18 @@ def test_unwritable_install_falls_back_to_the_user_cache(tmp_path):
 
 
 @needs_numba
-@pytest.mark.parametrize("damage", ["every file", "data files"])
+@pytest.mark.parametrize("damage", ["every file", pytest.param("data files", marks=pytest.mark.slow)])
 def test_damaged_cache_recompiles_with_one_line(tmp_path, damage):
     """Truncated cache files (a full disk, a partial copy) made every later run fail with an
     UnpicklingError traceback until the user deleted the cache by hand.  Now the run
-    says so in one line, compiles again, and the run after it loads the repaired cache."""
+    says so in one line, compiles again, and the run after it loads the repaired cache.
+    The first run also shows where a writable installation keeps its cache (beside the
+    kernels) and the one-line first-run notice."""
     root = _tree(tmp_path)
     first = _run(root, tmp_path)
     where = Path(first.stdout.splitlines()[1])
+    assert where.parent == root / "tunnel" / "aero" / "kernels" / "__pycache__" and where.name.startswith("numba-")
+    assert first.stderr.startswith(_cache.COMPILING) and len(first.stderr.splitlines()) == 1
     files = _kernel_files(where)
     assert any(p.suffix == ".nbi" for p in files) and any(p.suffix == ".nbc" for p in files)
     for path in files:

@@ -11,9 +11,11 @@ input it asserts what the issue asks:
 * exit 2 prints exactly one non-empty line;
 * exit 2 leaves the output file that was there before byte-identical.
 
-The seed is fixed (``derandomize``) and the budget small (`EXAMPLES` per input kind), so the
-suite takes about 90 s on two cores and reruns the same inputs every time.  A deeper search
-by hand: ``TUNNEL_FUZZ_EXAMPLES=200 TUNNEL_FUZZ_RANDOM=1 python -m pytest tests/cli/test_fuzz.py``.
+The seed is fixed and the budget small (`EXAMPLES` per input kind, besides each kind's legal
+example), so every run draws the same inputs: 3 per kind in CI, 30 in the opt-in lane
+(``python -m pytest --runslow``, about 90 s on two cores; tests/conftest.py sets
+TUNNEL_FUZZ_EXAMPLES by the lane).  A deeper search by hand:
+``TUNNEL_FUZZ_EXAMPLES=200 TUNNEL_FUZZ_RANDOM=1 python -m pytest tests/cli/test_fuzz.py``.
 """
 
 from __future__ import annotations
@@ -33,11 +35,9 @@ from typer.testing import CliRunner
 from tests.conftest import ROOT, YANKEE
 from tunnel.cli.main import app
 
-pytestmark = pytest.mark.slow
-
 SECTIONS = (ROOT / "specimens" / "sections").as_posix()
 #: Examples per input kind; TUNNEL_FUZZ_EXAMPLES raises it for a deeper search by hand.
-EXAMPLES = int(os.environ.get("TUNNEL_FUZZ_EXAMPLES", "30"))
+EXAMPLES = int(os.environ.get("TUNNEL_FUZZ_EXAMPLES", "3"))
 SENTINEL = b"an earlier result that a refused run must not touch"
 
 #: The draws are seeded (not derived from each test's source, so that reformatting a test
@@ -424,7 +424,7 @@ MANEUVER_KEYS = {
 }
 
 
-@fuzz(EXAMPLES // 2)
+@fuzz(max(EXAMPLES // 2, 1))
 @given(
     table=mutate(MANEUVER, MANEUVER_KEYS),
     options=st.lists(
@@ -453,7 +453,7 @@ CAMPAIGN_KEYS = {
 }
 
 
-@fuzz(EXAMPLES // 3)
+@fuzz(max(EXAMPLES // 3, 1))
 @given(
     run=mutate(CAMPAIGN_RUN, CAMPAIGN_KEYS),
     top=st.sampled_from([{}, {"png": "yes"}, {"strict": 1}, {"speciments": []}, {"root": ""}]),
