@@ -228,23 +228,34 @@ def test_killed_local_worker_is_retried(tmp_path):
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
     camp = load_campaign(p)
     me = psutil.Process()
-    killed = []
+    stop, killed = threading.Event(), []
+
+    def cpu_seconds(proc) -> float:
+        try:
+            return proc.cpu_times().user
+        except psutil.Error:  # gone meanwhile
+            return 0.0
 
     def killer():
-        deadline = time.time() + 30
-        while time.time() < deadline and not killed:
-            kids = [c for c in me.children(recursive=True) if c.cpu_percent(interval=0.2) > 20]
-            if kids:
-                kids[0].kill()
-                killed.append(kids[0].pid)
+        # A worker that has used 2 s of CPU is past its imports and inside a task (each task is
+        # 4 cycles of 600 steps): the CPU it has used, not its share of a busy machine, says so.
+        while not stop.is_set() and not killed:
+            busy = [c for c in me.children(recursive=True) if cpu_seconds(c) > 2.0]
+            if busy:
+                busy[0].kill()
+                killed.append(busy[0].pid)
                 return
+            time.sleep(0.2)
 
     th = threading.Thread(target=killer)
     th.start()
-    results = execute(camp, workers=2)
-    th.join()
-    assert killed
-    assert [r.status for r in results] == ["ok", "ok"]
+    try:
+        results = execute(camp, workers=2)
+    finally:
+        stop.set()
+        th.join()
+    assert killed, "no worker was killed (the tasks finished before one had used 2 s of CPU?)"
+    assert [r.status for r in results] == ["ok", "ok"], [r.message for r in results]
     assert max(r.attempts for r in results) >= 2
 
 

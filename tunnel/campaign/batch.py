@@ -393,6 +393,10 @@ def _worker_init(parent: int) -> None:
         threading.Thread(target=watch, name="tunnel-parent-watch", daemon=True).start()
 
 
+#: Seconds a broken pool's surviving workers get to exit on SIGTERM before they are killed.
+_BROKEN_GRACE_S = 10.0
+
+
 def _execute_pool(tasks, todo, workers, retries, done):
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -440,6 +444,16 @@ def _execute_pool(tasks, todo, workers, retries, done):
             pool.shutdown(wait=False, cancel_futures=True)
             raise
         if broken:
+            # The pool stops its surviving workers (SIGTERM) after it has failed their futures;
+            # a task resubmitted before its old worker is gone finds its output locked by it.
+            # So wait for every old worker to exit (SIGKILL after a grace period) first.
+            survivors = list(getattr(pool, "_processes", {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
-        pool.shutdown(wait=True)
+            for process in survivors:
+                process.join(_BROKEN_GRACE_S)
+                if process.is_alive():
+                    process.kill()
+                    process.join()
+        else:
+            pool.shutdown(wait=True)
         pending.sort()
