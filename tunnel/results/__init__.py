@@ -8,7 +8,8 @@ module                       what it is
                              summary table of it.
 `tunnel.results.plot_data`   The numbers behind the figures of a run: curves, loops, cycle phases, events.
 `tunnel.results.records`     In-memory results of a run: what the HDF5 file holds (formats.md), as arrays.
-`tunnel.results.reduction`   Data reduction of forced-oscillation time histories (theory.md section 7).
+`tunnel.results.reduction`   Data reduction of forced-oscillation time histories (theory.md section 7), and the
+                             characteristics of a lift loop through the stall (`stall_loop`).
 `tunnel.results.span_loads`  Span loads of a run: section lift (or circulation) against the signed span station.
 ===========================  ======================================================================================
 """
@@ -53,6 +54,7 @@ from tunnel.results.reduction import (
     hysteresis_loop,
     pitch_oscillation_derivatives,
     roll_oscillation_derivatives,
+    stall_loop,
 )
 from tunnel.results.span_loads import panel_layout, panel_rows, span_load, wing_surface
 
@@ -93,6 +95,7 @@ __all__ = [
     "roll_oscillation_derivatives",
     "pitch_oscillation_derivatives",
     "hysteresis_loop",
+    "stall_loop",
     "panel_layout",
     "wing_surface",
     "panel_rows",

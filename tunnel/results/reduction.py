@@ -63,6 +63,7 @@ __all__ = [
     "roll_oscillation_derivatives",
     "pitch_oscillation_derivatives",
     "hysteresis_loop",
+    "stall_loop",
 ]
 
 #: Relative tolerance on uniform spacing and on "period = whole number of steps".
@@ -490,4 +491,120 @@ def hysteresis_loop(t, displacement, signal, n_discard, omega=None) -> dict:
         "area_per_cycle": area_per_cycle,
         "samples_per_cycle": m,
         "n_cycles_used": n,
+    }
+
+
+#: `stall_loop`: a downstroke is separated when its lift falls below the static curve by at
+#: least this much somewhere (the attached-flow lag of the loops in docs/notes/memory2d.md
+#: is a few hundredths at most); only then is a reattachment angle defined.
+STALL_LOOP_MIN_DEFICIT = 0.1
+
+
+def _interp_crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
+    """The first x at which the samples ``y`` (in order) reach ``level`` from above, linearly
+    interpolated between the two samples that bracket it; NaN if they never do."""
+    below = np.flatnonzero(y <= level)
+    if below.size == 0:
+        return math.nan
+    j = int(below[0])
+    if j == 0:
+        return float(x[0])
+    y0, y1 = y[j - 1], y[j]
+    w = (y0 - level) / (y0 - y1) if y0 != y1 else 1.0
+    return float(x[j - 1] + w * (x[j] - x[j - 1]))
+
+
+def stall_loop(alpha_deg, cl, static_alpha_deg, static_cl, min_deficit: float = STALL_LOOP_MIN_DEFICIT) -> dict:
+    """The characteristics of one pitch cycle's lift loop through the stall, against the static curve.
+
+    The same numbers for a measured and a computed loop (docs/notes/memory2d.md): the loop's
+    largest lift and its overshoot over the static maximum, the enclosed area, the lift at the
+    top and at the bottom of the motion, the least lift of the downstroke and the reattachment
+    angle.
+
+    Parameters
+    ----------
+    alpha_deg, cl : array_like, shape (n,)
+        One cycle in time order (any starting phase; the loop is closed from the last sample
+        back to the first): angle of attack [deg] and lift coefficient [1].  At least 4 samples.
+    static_alpha_deg, static_cl : array_like, shape (m,)
+        The static curve, ``static_alpha_deg`` strictly increasing [deg], evaluated by linear
+        interpolation; it must cover the loop's angles.
+    min_deficit : float
+        The least lift deficit below the static curve for which a downstroke counts as
+        separated (`STALL_LOOP_MIN_DEFICIT`).
+
+    Returns
+    -------
+    dict of float
+        ``cl_max``, ``alpha_cl_max`` [deg]: the loop's largest lift and its angle;
+        ``static_cl_max``: the static curve's largest lift over the loop's angle range;
+        ``overshoot``: ``cl_max - static_cl_max``;
+        ``area`` [rad]: ``oint cl dalpha`` over the closed cycle (trapezoids, alpha in rad),
+        positive for a clockwise loop (the upstroke above the downstroke), as
+        `hysteresis_loop`'s;
+        ``alpha_top``, ``cl_top``: the sample of the largest angle, and its lift;
+        ``alpha_bottom``, ``cl_bottom``: the same at the smallest angle;
+        ``cl_min_down``, ``alpha_cl_min_down``: the least lift from the top to the bottom of
+        the motion (the downstroke) and its angle;
+        ``max_deficit``, ``alpha_max_deficit``: the downstroke's largest deficit
+        ``cl_static - cl`` and its angle;
+        ``alpha_reattach`` [deg]: below the angle of the largest deficit, the first angle of
+        the downstroke at which the deficit has fallen to half of it (linear interpolation
+        between samples); NaN if the downstroke is not separated (largest deficit below
+        ``min_deficit``) or does not recover half of it before the bottom.
+
+    Raises
+    ------
+    ValueError
+        Fewer than 4 samples, arrays of different lengths, non-finite values, or a static
+        curve that is not increasing or does not cover the loop.
+    """
+    a = np.asarray(alpha_deg, dtype=float)
+    c = np.asarray(cl, dtype=float)
+    sa = np.asarray(static_alpha_deg, dtype=float)
+    sc = np.asarray(static_cl, dtype=float)
+    if a.ndim != 1 or a.size < 4 or c.shape != a.shape:
+        raise ValueError(f"alpha_deg, cl: one cycle of at least 4 samples each (got {a.shape}, {c.shape})")
+    if sa.ndim != 1 or sa.size < 2 or sc.shape != sa.shape:
+        raise ValueError(f"static_alpha_deg, static_cl: equal lengths of at least 2 (got {sa.shape}, {sc.shape})")
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(c)) and np.all(np.isfinite(sa)) and np.all(np.isfinite(sc))):
+        raise ValueError("stall_loop: non-finite value")
+    if np.any(np.diff(sa) <= 0.0):
+        raise ValueError("static_alpha_deg: must increase strictly")
+    if a.min() < sa[0] or a.max() > sa[-1]:
+        raise ValueError(
+            f"static curve ({sa[0]:g}..{sa[-1]:g} deg) does not cover the loop ({a.min():g}..{a.max():g} deg)"
+        )
+    n = a.size
+    i_top, i_bottom = int(np.argmax(a)), int(np.argmin(a))
+    closed_a, closed_c = np.append(a, a[0]), np.append(c, c[0])
+    area = float(np.sum(0.5 * (closed_c[1:] + closed_c[:-1]) * np.diff(np.radians(closed_a))))
+    # the downstroke: from the top of the motion to its bottom, in time order
+    down = (i_top + np.arange((i_bottom - i_top) % n + 1)) % n
+    da, dc = a[down], c[down]
+    deficit = np.interp(da, sa, sc) - dc
+    j = int(np.argmax(deficit))
+    alpha_reattach = math.nan
+    if deficit[j] >= min_deficit:
+        alpha_reattach = _interp_crossing(da[j:], deficit[j:], 0.5 * deficit[j])
+    k = int(np.argmax(c))
+    inside = (sa >= a.min()) & (sa <= a.max())
+    static_max = float(max(np.max(sc[inside]) if inside.any() else -np.inf, *np.interp([a.min(), a.max()], sa, sc)))
+    m = int(np.argmin(dc))
+    return {
+        "cl_max": float(c[k]),
+        "alpha_cl_max": float(a[k]),
+        "static_cl_max": static_max,
+        "overshoot": float(c[k]) - static_max,
+        "area": area,
+        "alpha_top": float(a[i_top]),
+        "cl_top": float(c[i_top]),
+        "alpha_bottom": float(a[i_bottom]),
+        "cl_bottom": float(c[i_bottom]),
+        "cl_min_down": float(dc[m]),
+        "alpha_cl_min_down": float(da[m]),
+        "max_deficit": float(deficit[j]),
+        "alpha_max_deficit": float(da[j]),
+        "alpha_reattach": alpha_reattach,
     }
