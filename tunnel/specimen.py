@@ -182,6 +182,23 @@ class MassProperties:
 
 
 @dataclass(frozen=True, slots=True)
+class SectionMemory:
+    """The separation-memory time constants a specimen section states (its ``[sections.NAME]``
+    keys ``tau_separation`` and ``tau_pressure``), in semichords travelled (units of c / (2 V));
+    None where the section leaves a constant to its default (docs/theory.md section 2,
+    "Separation with memory": the Hansen-Gaunaa-Madsen values)."""
+
+    tau_separation: float | None = None
+    tau_pressure: float | None = None
+
+    def __post_init__(self) -> None:
+        for k in ("tau_separation", "tau_pressure"):
+            v = getattr(self, k)
+            if v is not None and not (np.isfinite(v) and v >= 0.0):
+                raise ValueError(f"{k}: must be a finite number >= 0 (got {v!r})")
+
+
+@dataclass(frozen=True, slots=True)
 class Specimen:
     """An aircraft or wing under test.
 
@@ -190,7 +207,9 @@ class Specimen:
     is the moment reference point, body axes (the CG of a flying specimen).
     ``section_moment`` says whether the panel loads include the sections'
     pitching moment cm (the specimen file's ``[loads]``; docs/theory.md
-    section 4).
+    section 4).  ``section_memory``: section name -> `SectionMemory`, the time
+    constants of the separation memory the sections state (those absent take
+    the defaults).
     """
 
     name: str
@@ -206,8 +225,12 @@ class Specimen:
     source_text: str = ""
     source_path: str = ""
     bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
+    section_memory: dict = field(default_factory=dict, hash=False)  # name -> SectionMemory
 
     def __post_init__(self) -> None:
+        for name in self.section_memory:
+            if name not in self.sections:
+                raise ValueError(f"section_memory: unknown section {name!r}")
         if self.units not in ("ft-slug-s", "m-kg-s"):
             raise ValueError(f"units: must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
         for k in ("reference_area", "reference_span", "reference_chord"):

@@ -41,6 +41,7 @@ from tunnel.aero.dynamic_stall import (
     TimeConstants,
     lag_step,
     published_time_constants,
+    section_time_constants,
 )
 from tunnel.aero.geometry import MIRROR, Lattice, discretize, mirror_map
 from tunnel.aero.guesses import (
@@ -131,6 +132,7 @@ __all__ = [
     "ATTACHED_TOL",
     "TimeConstants",
     "published_time_constants",
+    "section_time_constants",
     "lag_step",
     "StaticSeparation",
     "KirchhoffSections",

@@ -23,7 +23,9 @@ cl_inv = cl_alpha (alpha - alpha_0), cl_fs the fully separated lift (docs/theory
 "Separation with memory").  The time constants are the Hansen-Gaunaa-Madsen
 values (`published_time_constants`): the separation lag tau1 = T_f and, as
 Goman and Khrabrov's rate term, the pressure lag tau2 = T_p (to first order a
-lag by T_p is alpha - T_p dalpha/ds).
+lag by T_p is alpha - T_p dalpha/ds).  A specimen section may state its own
+(``tau_separation``, ``tau_pressure`` in semichords: `section_time_constants`);
+`SeparationLag` then holds one pair per section.
 
 The step is exact for an input that varies linearly over the step
 (`lag_step`), so the state at the new time is a function of the new angle
@@ -41,6 +43,7 @@ from `SeparationLag.section_lift`.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,6 +87,31 @@ class TimeConstants:
 def published_time_constants() -> TimeConstants:
     """tau1 = T_f = 3 c/V, tau2 = T_p = 0.75 c/V (Hansen, Gaunaa & Madsen 2004, flat plate)."""
     return TimeConstants(0.5 * HGM_TF_SEMICHORDS, 0.5 * HGM_TP_SEMICHORDS)
+
+
+def section_time_constants(tau_separation: float | None = None, tau_pressure: float | None = None) -> TimeConstants:
+    """The time constants of a section that states them in semichords (a specimen's
+    ``[sections.NAME]`` keys ``tau_separation`` and ``tau_pressure``, units of c / (2 V)).
+
+    Parameters
+    ----------
+    tau_separation : float or None
+        The separation-point lag T_f [semichords]; None: `published_time_constants`'s
+        (`HGM_TF_SEMICHORDS`).
+    tau_pressure : float or None
+        The pressure lag T_p, taken as Goman and Khrabrov's delay [semichords]; None:
+        `published_time_constants`'s (`HGM_TP_SEMICHORDS`).
+
+    Returns
+    -------
+    TimeConstants
+        tau1 = T_f / 2, tau2 = T_p / 2 [chords]; with both None, `published_time_constants`
+        bit for bit.
+    """
+    default = published_time_constants()
+    tau1 = default.tau1 if tau_separation is None else 0.5 * float(tau_separation)
+    tau2 = default.tau2 if tau_pressure is None else 0.5 * float(tau_pressure)
+    return TimeConstants(tau1, tau2)
 
 
 def lag_step(x_old, u_old, u_new, ds, tau):
@@ -222,11 +250,29 @@ class SeparationLag:
     Per section (panel) the state is (f, alpha) at the end of the last step.
     ``ds`` is the step's distance travelled in the section's own chords,
     V_N dt / c.
+
+    ``constants``: one `TimeConstants` for every section of the set (None: the published
+    ones), or a sequence of one per section.  ``tau1``, ``tau2`` are then arrays with one
+    value per section of the set, taken at the ``index`` of every call.
     """
 
-    def __init__(self, sections, constants: TimeConstants | None = None):
+    def __init__(self, sections, constants: TimeConstants | Sequence[TimeConstants] | None = None):
         self.kirchhoff = KirchhoffSections(sections)
-        self.constants = constants or published_time_constants()
+        if constants is None:
+            constants = published_time_constants()
+        if isinstance(constants, TimeConstants):
+            constants = (constants,) * len(sections)
+        constants = tuple(constants)
+        if len(constants) != len(sections) or not all(isinstance(c, TimeConstants) for c in constants):
+            raise ValueError(f"constants: one TimeConstants per section ({len(sections)}), got {len(constants)}")
+        self.constants = constants
+        self.tau1 = np.array([c.tau1 for c in constants], dtype=float)
+        self.tau2 = np.array([c.tau2 for c in constants], dtype=float)
+
+    @property
+    def has_memory(self) -> bool:
+        """Whether any section lags (tau1 > 0); without, the model is the table's."""
+        return bool(np.any(self.tau1 > 0.0))
 
     def initial_state(self, index, alpha) -> np.ndarray:
         """The static separation point: the state of a section held at ``alpha``."""
@@ -244,23 +290,23 @@ class SeparationLag:
         panel's angle: the derivative is then d f_new,i / d alpha_new,j (C, n, n) with
         ``matrix``, and its diagonal without.
         """
-        tau1, tau2 = self.constants.tau1, self.constants.tau2
+        tau1, tau2 = self.tau1[index], self.tau2[index]
         alpha_old = np.asarray(alpha_old, dtype=float)
         alpha_new = np.asarray(alpha_new, dtype=float)
         ds = np.asarray(ds, dtype=float)
-        if tau2 > 0.0:  # the input's angles at the step's two ends
+        if np.any(tau2 > 0.0):  # the input's angles at the step's two ends
             rate = (alpha_new - alpha_old) / ds
             alpha_old, alpha_new = alpha_old - tau2 * rate, alpha_new - tau2 * rate
         c = tau2 / ds
         if spread is not None:
-            return self._spread_step(spread, f_old, alpha_old, alpha_new, ds, c, matrix)
+            return self._spread_step(spread, f_old, alpha_old, alpha_new, ds, c, tau1, matrix)
         s_old = self.kirchhoff.static(index, alpha_old)
         s_new = self.kirchhoff.static(index, alpha_new)
         f_new, w_old, w_new = lag_step(f_old, s_old.f, s_new.f, ds, tau1)
         df = w_old * s_old.df * (-c) + w_new * s_new.df * (1.0 - c)
         return f_new, df
 
-    def _spread_step(self, spread, f_old, alpha_old, alpha_new, ds, c, matrix):
+    def _spread_step(self, spread, f_old, alpha_old, alpha_new, ds, c, tau1, matrix):
         """`step` with the spread model's separation point as the lag's input: u at the lagged
         angles ``alpha_old``, ``alpha_new`` of the step's two ends, u_i depending on every
         panel's lagged angle through du_i / dalpha_j = own_i delta_ij - G_ij d'_j
@@ -268,7 +314,7 @@ class SeparationLag:
         with alpha_new,j at -c_j (the step's start) and 1 - c_j (its end), c = tau2 / ds."""
         u_old, own_old, dd_old = spread(alpha_old)
         u_new, own_new, dd_new = spread(alpha_new)
-        f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, self.constants.tau1)
+        f_new, w_old, w_new = lag_step(f_old, u_old, u_new, ds, tau1)
         own = w_old * own_old * (-c) + w_new * own_new * (1.0 - c)
         # the shared part: -w_old,i G_ij d'_old,j (-c_j) - w_new,i G_ij d'_new,j (1 - c_j)
         g_old, g_new = dd_old * (-c), dd_new * (1.0 - c)
@@ -280,11 +326,18 @@ class SeparationLag:
         F[..., idx, idx] += own
         return f_new, F
 
-    def relax(self, x_old, target, ds):
+    def relax(self, x_old, target, ds, index=None):
         """A quantity of the separated flow advanced over a step of ``ds`` chords with the
         separation lag tau1, towards ``target`` held over the step: the same lag as f's,
-        x_new = e x_old + (1 - e) target, e = exp(-ds / tau1) (``target`` itself for tau1 = 0)."""
-        return lag_step(x_old, target, target, ds, self.constants.tau1)[0]
+        x_new = e x_old + (1 - e) target, e = exp(-ds / tau1) (``target`` itself for tau1 = 0).
+        ``index``: each panel's section (None: every section has the same tau1)."""
+        if index is None:
+            if np.any(self.tau1 != self.tau1[0]):
+                raise ValueError("relax: the sections' tau1 differ; give each panel's section index")
+            tau1 = self.tau1[0]
+        else:
+            tau1 = self.tau1[index]
+        return lag_step(x_old, target, target, ds, tau1)[0]
 
     def section_lift(self, index, f_old, alpha_old, alpha_new, ds, spread=None, matrix: bool = False):
         """(cl, d cl / d alpha_new, f_new) at the new step: the lift of the state advanced

@@ -67,7 +67,7 @@ def guess(model, previous, alpha_kin, speed: np.ndarray, asymmetric: bool = Fals
     kinematic angles (C, n) [rad], or the Pose to take them from, needed only when
     there is no previous solution (then Prandtl's downwash, `first_guess`).
 
-    With separation memory (a lag with tau1 > 0 and a previous state) the guess is the
+    With separation memory (a lag with tau1 > 0 on some section, and a previous state) the guess is the
     previous solution as it is: the lift is continuous in the state, so the step's
     solution is within the step's change of it, and an angle moved to the deep stall
     would start Newton far from it (docs/theory.md section 2).
@@ -77,7 +77,7 @@ def guess(model, previous, alpha_kin, speed: np.ndarray, asymmetric: bool = Fals
         previous is not None
         and previous.separation is not None
         and lag is not None
-        and lag.constants.tau1 > 0.0
+        and lag.has_memory
         and not asymmetric
     ):
         return previous.solution.alpha_eff.copy(), previous.solution.circulation.copy()

@@ -77,6 +77,8 @@ class Model:
     reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
     separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
+    lag_tau1: np.ndarray | None = field(init=False)  # (n,) each panel's tau1, tau2 [chords] with memory, else None
+    lag_tau2: np.ndarray | None = field(init=False)
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -127,6 +129,10 @@ class Model:
         groups = [np.sort(p) for p in lat.pairs] + [np.array([i]) for i in (*lat.in_plane, *lat.lone)]
         set_(self, "flip_groups", sorted(groups, key=lambda g: int(g[0])))
         set_(self, "flip_in_plane", np.array([np.isin(g, lat.in_plane).any() for g in self.flip_groups], dtype=bool))
+        lag = self.separation_lag
+        for key in ("tau1", "tau2"):
+            per_panel = None if lag is None else np.ascontiguousarray(getattr(lag, key)[self.section_index])
+            set_(self, f"lag_{key}", per_panel)
 
 
 def build_model(
@@ -140,6 +146,11 @@ def build_model(
     Reynolds-indexed sections, the table each panel takes
     (`tunnel.sections.reynolds.panel_sections`).  ``lattice``: a lattice to use instead of
     `tunnel.aero.geometry.discretize` of the specimen.
+
+    With ``options.separation == "memory"`` every table of the model's section set takes the
+    time constants its specimen section states (``specimen.section_memory``,
+    `tunnel.aero.dynamic_stall.section_time_constants`; unstated ones the published
+    defaults), so a Reynolds-indexed section's tables share its constants.
     """
     from tunnel.aero.geometry import discretize
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
@@ -147,6 +158,7 @@ def build_model(
     from tunnel.sections.tables import SectionSet
 
     lattice = lattice or discretize(specimen)
+    specimen_names = [lattice.section_names[int(k)] for k in lattice.section]  # each panel's specimen section
     nu = DYNAMIC_VISCOSITY_SEA_LEVEL[specimen.units] / density
     # Reynolds-indexed sections: each panel's table at its own Re (tunnel.sections.reynolds.panel_sections)
     per_panel = panel_sections(specimen.sections, lattice.section_names, lattice.section, lattice.chord, velocity, nu)
@@ -161,9 +173,19 @@ def build_model(
     system = lifting_line.PanelSystem.build(lattice, sections, options.stall_model)
     lag = None
     if options.separation == "memory":
-        from tunnel.aero.dynamic_stall import SeparationLag
+        from tunnel.aero.dynamic_stall import SeparationLag, section_time_constants
 
-        lag = SeparationLag(sections)
+        stated = getattr(specimen, "section_memory", None) or {}
+        of_table = dict(zip((int(k) for k in lattice.section), specimen_names))
+        constants = []
+        for j in range(len(sections)):
+            times = stated.get(of_table.get(j))
+            constants.append(
+                section_time_constants()
+                if times is None
+                else section_time_constants(times.tau_separation, times.tau_pressure)
+            )
+        lag = SeparationLag(sections, constants)
     if options.core_radius is None:
         core = default_core_radius(lattice.chord, lattice.width, velocity, nu)
     else:

@@ -146,7 +146,7 @@ def memory_coefficient(system, lag, alpha_old, ds, mu_old=None):
     target = smoothing_coefficient(system, alpha_old, cl_old, dcl_old, derivative=False)[0]
     if mu_old is None:
         return target
-    return lag.relax(mu_old, target, ds)
+    return lag.relax(mu_old, target, ds, system.section)
 
 
 class SeparationSpread:

@@ -79,6 +79,8 @@ class SectionEntry(StrictModel):
     table: Name | None = None
     tables: Annotated[list[ReynoldsTableEntry], Field(min_length=1)] | None = None
     roughness: Name = "smooth"
+    tau_separation: Annotated[float, Field(ge=0)] | None = None  # semichords; None: the default
+    tau_pressure: Annotated[float, Field(ge=0)] | None = None  # semichords; None: the default
     notes: str | None = None
 
 

@@ -38,6 +38,10 @@ Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
 panels with its chord and section (`tunnel.specimen.Surface.with_tips_refined`).
 
+A ``[sections.NAME]`` table may state the separation memory's time constants of its
+section, ``tau_separation`` and ``tau_pressure`` (semichords, >= 0; `tunnel.specimen.SectionMemory`),
+else the defaults of `tunnel.aero.dynamic_stall` apply.
+
 ``dihedral_deg``, ``incidence_deg`` and ``sweep_deg`` default to 0.  A
 ``notes`` string is allowed at the top level and in ``[reference]``,
 ``[mass]``, each ``[sections.NAME]`` and each ``[[surfaces]]``.
@@ -452,7 +456,7 @@ def load_specimen(path: str | os.PathLike):
         ``panels`` (or neither), counts that do not add up, or a section
         table that `read_section_csv` refuses (key ``sections.NAME.table``).
     """
-    from tunnel.specimen import MassProperties, Specimen
+    from tunnel.specimen import MassProperties, SectionMemory, Specimen
 
     file, text, raw = read_toml(path)
     model = _validate(SpecimenFile, raw, file)
@@ -510,6 +514,11 @@ def load_specimen(path: str | os.PathLike):
             source_text=text,
             source_path=file,
             bodies=tuple(bodies),
+            section_memory={
+                name: SectionMemory(sec.tau_separation, sec.tau_pressure)
+                for name, sec in model.sections.items()
+                if sec.tau_separation is not None or sec.tau_pressure is not None
+            },
         )
     except ValueError as exc:
         key, msg = _split_field_message(str(exc))
