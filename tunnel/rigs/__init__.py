@@ -8,6 +8,7 @@ module                      what it is
 `tunnel.rigs.march`         The one step loop: a motion, stepped in time over `tunnel.aero.step.advance`.
 `tunnel.rigs.motions`       Rigs: prescribed motions, the pose of every case against time.
 `tunnel.rigs.runs`          Rig runners: a specimen and rig parameters in, a `RunRecord` out.
+`tunnel.rigs.section_loop`  One section in sinusoidal pitch through the lifting line's 2-D limit (`pitch_loop`).
 ==========================  ======================================================================================
 """
 
@@ -36,8 +37,12 @@ from tunnel.rigs.runs import (
     specimen_section_tables,
     unit_labels,
 )
+from tunnel.rigs.section_loop import SectionLoop, pitch_loop, two_d_specimen
 
 __all__ = [
+    "SectionLoop",
+    "pitch_loop",
+    "two_d_specimen",
     "stability",
     "map_branches",
     "branch_links",
