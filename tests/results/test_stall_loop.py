@@ -104,3 +104,17 @@ def test_bad_input(args, match):
         stall_loop(*args, STATIC_A, STATIC_CL)
     with pytest.raises(ValueError, match="increase"):
         stall_loop([1.0, 2.0, 3.0, 4.0], [1.0, 2.0, 3.0, 4.0], STATIC_A[::-1], STATIC_CL)
+
+
+def test_a_top_between_two_samples_is_the_same_whichever_round_off_picks():
+    # 102 samples a cycle from phase 0: the top lies half-way between samples 25 and 26, whose
+    # angles are equal to round-off; the lift at the top is their mean either way
+    alpha, cl = _ellipse(102, 0.4, start=0.0)
+    a = stall_loop(alpha, cl, STATIC_A, STATIC_CL)
+    nudged = alpha.copy()
+    nudged[26 if alpha[25] >= alpha[26] else 25] += 1e-12
+    b = stall_loop(nudged, cl, STATIC_A, STATIC_CL)
+    assert a["cl_top"] == pytest.approx(0.5 * (cl[25] + cl[26]), abs=1e-9)
+    assert b["cl_top"] == pytest.approx(a["cl_top"], abs=1e-9)
+    # the parabola's vertex is the top of the motion to O(h^3) (h the phase step)
+    assert a["alpha_top"] == pytest.approx(25.0, abs=10.0 * (2.0 * math.pi / 102) ** 3)

@@ -514,6 +514,19 @@ def _interp_crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
     return float(x[j - 1] + w * (x[j] - x[j - 1]))
 
 
+def _at_extreme(a: np.ndarray, c: np.ndarray, i: int) -> tuple[float, float]:
+    """The angle and the lift at the extreme of the motion near sample ``i`` of a closed cycle:
+    the vertex of the parabola through the angles of samples i-1, i, i+1 (cyclically), the lift
+    interpolated linearly there (so that two samples straddling the turn symmetrically give
+    their mean, whichever of the two round-off makes the extreme sample)."""
+    n = a.size
+    am, a0, ap = a[(i - 1) % n], a[i], a[(i + 1) % n]
+    curvature = am - 2.0 * a0 + ap
+    d = 0.0 if curvature == 0.0 else float(np.clip(0.5 * (am - ap) / curvature, -0.5, 0.5))
+    j = (i + (1 if d > 0 else -1)) % n
+    return float(a0 - 0.25 * (am - ap) * d), float(c[i] + abs(d) * (c[j] - c[i]))
+
+
 def stall_loop(alpha_deg, cl, static_alpha_deg, static_cl, min_deficit: float = STALL_LOOP_MIN_DEFICIT) -> dict:
     """The characteristics of one pitch cycle's lift loop through the stall, against the static curve.
 
@@ -543,8 +556,10 @@ def stall_loop(alpha_deg, cl, static_alpha_deg, static_cl, min_deficit: float = 
         ``area`` [rad]: ``oint cl dalpha`` over the closed cycle (trapezoids, alpha in rad),
         positive for a clockwise loop (the upstroke above the downstroke), as
         `hysteresis_loop`'s;
-        ``alpha_top``, ``cl_top``: the sample of the largest angle, and its lift;
-        ``alpha_bottom``, ``cl_bottom``: the same at the smallest angle;
+        ``alpha_top``, ``cl_top``: the top of the motion and the lift there (`_at_extreme`: the
+        vertex of a parabola through the largest angle's sample and its neighbours, the lift
+        interpolated linearly to it);
+        ``alpha_bottom``, ``cl_bottom``: the same at the bottom;
         ``cl_min_down``, ``alpha_cl_min_down``: the least lift from the top to the bottom of
         the motion (the downstroke) and its angle;
         ``max_deficit``, ``alpha_max_deficit``: the downstroke's largest deficit
@@ -592,16 +607,18 @@ def stall_loop(alpha_deg, cl, static_alpha_deg, static_cl, min_deficit: float = 
     inside = (sa >= a.min()) & (sa <= a.max())
     static_max = float(max(np.max(sc[inside]) if inside.any() else -np.inf, *np.interp([a.min(), a.max()], sa, sc)))
     m = int(np.argmin(dc))
+    alpha_top, cl_top = _at_extreme(a, c, i_top)
+    alpha_bottom, cl_bottom = _at_extreme(a, c, i_bottom)
     return {
         "cl_max": float(c[k]),
         "alpha_cl_max": float(a[k]),
         "static_cl_max": static_max,
         "overshoot": float(c[k]) - static_max,
         "area": area,
-        "alpha_top": float(a[i_top]),
-        "cl_top": float(c[i_top]),
-        "alpha_bottom": float(a[i_bottom]),
-        "cl_bottom": float(c[i_bottom]),
+        "alpha_top": alpha_top,
+        "cl_top": cl_top,
+        "alpha_bottom": alpha_bottom,
+        "cl_bottom": cl_bottom,
         "cl_min_down": float(dc[m]),
         "alpha_cl_min_down": float(da[m]),
         "max_deficit": float(deficit[j]),
