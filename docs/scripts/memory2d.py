@@ -126,8 +126,8 @@ def table(args) -> None:
     for name, cases in selected(args.sets).items():
         print(f"\n**{name}** (static polar: {cases[0].polar.how}; T_f = {args.tf:g}, T_p = {args.tp:g})\n")
         head = " | ".join(f"{h} meas. / comp." for _, h, _ in COLUMNS)
-        print(f"| k | {head} | apparent-mass area | loop RMS | note |")
-        print("|---" * (len(COLUMNS) + 4) + "|")
+        print(f"| k | motion [deg] | {head} | apparent-mass area | loop RMS | note |")
+        print("|---" * (len(COLUMNS) + 5) + "|")
         for case in cases:
             loop = computed(case, memory)
             m, c = measured_metrics(case), computed_metrics(case, loop)
@@ -141,7 +141,9 @@ def table(args) -> None:
             if c["settled"] > 0.01:
                 note += f" not periodic ({c['settled']:.3f})"
             rms = loop_rms(case, loop)
-            print(f"| {case.loop.k:.3f} | {' | '.join(cells)} | {apparent_mass_area(case):.3f} | {rms:.3f} | {note} |")
+            motion = f"{case.loop.mean_deg:.1f} +- {case.loop.amplitude_deg:.1f}"
+            am = apparent_mass_area(case)
+            print(f"| {case.loop.k:.3f} | {motion} | {' | '.join(cells)} | {am:.3f} | {rms:.3f} | {note} |")
             rows.append(
                 {
                     "set": name,
