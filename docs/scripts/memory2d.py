@@ -6,7 +6,7 @@ set's own quasi-static data (or given polar, tests/dynamic_stall_data.py), and m
 computed loops are reduced alike (`tunnel.results.reduction.stall_loop`).
 
     python docs/scripts/memory2d.py table [--tf 6 --tp 1.5] [--sets glasgow,nasa,osu] [--csv FILE]
-    python docs/scripts/memory2d.py figures [--out docs/figures]
+    python docs/scripts/memory2d.py figures [--tf 9 --tp 3] [--out docs/figures]
     python docs/scripts/memory2d.py fit SET [--tf 3,6,9,12,18] [--tp 0,1.5,3,6] [--kmax 0.1]
     python docs/scripts/memory2d.py fig6 [--variants 6,1.5 3,0.75 12,3] [--alpha 0:40:2]
 
@@ -19,7 +19,7 @@ of constants given to the wing's section (`[sections.naca_64_2_415]` keys ``tau_
 ``tau_pressure``): Clp + Clbetadot sin(alpha) of specimens/basic_wing_tips.toml in forced roll
 (the main job's rig shortened to 2 cycles of 60 steps, the first discarded), spread + memory;
 it draws docs/figures/memory2d_fig6.png.  Run from the repository root; about 5 minutes for
-the table on one core, one minute for each Fig. 6 variant.
+the table on one core, about two minutes for each Fig. 6 variant.
 """
 
 from __future__ import annotations
