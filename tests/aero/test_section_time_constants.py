@@ -102,6 +102,7 @@ def test_reynolds_indexed_tables_share_their_sections_constants(specimen_file):
         ("tau_separation = -1.0", "sections.naca_64_2_415.tau_separation"),
         ('tau_pressure = "fast"', "sections.naca_64_2_415.tau_pressure"),
         ("tau_pressure = nan", "sections.naca_64_2_415.tau_pressure"),
+        ("tau_separation = inf", "sections.naca_64_2_415.tau_separation"),
         ("tau_seperation = 4.0", "sections.naca_64_2_415.tau_seperation"),
     ],
 )
