@@ -545,7 +545,13 @@ def _at_extreme(a: np.ndarray, c: np.ndarray, i: int) -> tuple[float, float]:
     return float(a0 - 0.25 * (am - ap) * d), float(c[i] + abs(d) * (c[j] - c[i]))
 
 
-def stall_loop(alpha_deg, cl, static_alpha_deg, static_cl, min_deficit: float = STALL_LOOP_MIN_DEFICIT) -> dict:
+def stall_loop(
+    alpha_deg: np.ndarray,
+    cl: np.ndarray,
+    static_alpha_deg: np.ndarray,
+    static_cl: np.ndarray,
+    min_deficit: float = STALL_LOOP_MIN_DEFICIT,
+) -> dict[str, float]:
     """The characteristics of one pitch cycle's lift loop through the stall, against the static curve.
 
     The same numbers for a measured and a computed loop (docs/notes/memory2d.md): the loop's
