@@ -315,6 +315,23 @@ class AxialForceTable:
 
 
 @dataclass(frozen=True, slots=True)
+class SectionMemory:
+    """The separation-memory time constants a specimen section states (its ``[sections.NAME]``
+    keys ``tau_separation`` and ``tau_pressure``), in semichords travelled (units of c / (2 V));
+    None where the section leaves a constant to its default (docs/theory.md section 2,
+    "Separation with memory": the Hansen-Gaunaa-Madsen values)."""
+
+    tau_separation: float | None = None
+    tau_pressure: float | None = None
+
+    def __post_init__(self) -> None:
+        for k in ("tau_separation", "tau_pressure"):
+            v = getattr(self, k)
+            if v is not None and not (np.isfinite(v) and v >= 0.0):
+                raise FieldError(k, f"must be a finite number >= 0 (got {v!r})")
+
+
+@dataclass(frozen=True, slots=True)
 class Specimen:
     """An aircraft or wing under test.
 
@@ -330,7 +347,9 @@ class Specimen:
     ``text``); every result file holds it.  ``model`` holds the settings of the file's
     ``[model]`` table (``stall_model``, ``separation``: the model the specimen is meant to be
     run with, where it states one); a rig, maneuver or campaign key, or a command-line
-    option, overrides each (`tunnel.api.configure`).
+    option, overrides each (`tunnel.api.configure`).  ``section_memory``: section name ->
+    `SectionMemory`, the time constants of the separation memory the sections state (those
+    absent take the defaults).
     """
 
     name: str
@@ -349,8 +368,12 @@ class Specimen:
     axial_force: AxialForceTable | None = None  # [loads] axial_force: the paper's drag model
     section_files: dict = field(default_factory=dict, hash=False)
     model: dict = field(default_factory=dict, hash=False)
+    section_memory: dict = field(default_factory=dict, hash=False)  # name -> SectionMemory
 
     def __post_init__(self) -> None:
+        for name in self.section_memory:
+            if name not in self.sections:
+                raise FieldError("section_memory", f"unknown section {name!r}")
         if self.units not in ("ft-slug-s", "m-kg-s"):
             raise FieldError("units", f"must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
         for k in ("reference_area", "reference_span", "reference_chord"):

@@ -167,7 +167,7 @@ def memory_coefficient(
     if mu_old is None:
         return target
     assert lag is not None  # a previous step's coefficient exists only with memory
-    return lag.relax(mu_old, target, ds)
+    return lag.relax(mu_old, target, ds, system.section)
 
 
 class SeparationSpread:

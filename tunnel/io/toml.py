@@ -38,6 +38,10 @@ Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
 panels with its chord and section (`tunnel.specimen.Surface.with_tips_refined`).
 
+A ``[sections.NAME]`` table may state the separation memory's time constants of its
+section, ``tau_separation`` and ``tau_pressure`` (semichords, >= 0; `tunnel.specimen.SectionMemory`),
+else the defaults of `tunnel.aero.dynamic_stall` apply.
+
 A surface may list ``[[surfaces.controls]]``: trailing-edge control surfaces, each
 with ``name``, ``span_fractions`` (of the half-span of a mirrored surface, of the span
 of a single one, root to tip) or ``span_stations`` (the same as distances from the root
@@ -542,7 +546,7 @@ def load_specimen(path: str | os.PathLike):
         ``panels`` (or neither), counts that do not add up, or a section
         table that `read_section_csv` refuses (key ``sections.NAME.table``).
     """
-    from tunnel.specimen import FieldError, MassProperties, Specimen
+    from tunnel.specimen import FieldError, MassProperties, SectionMemory, Specimen
 
     file, text, raw = read_toml(path)
     model = _validate(SpecimenFile, raw, file)
@@ -583,6 +587,14 @@ def load_specimen(path: str | os.PathLike):
             key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(exc.field, exc.field)
             raise InputError(file, f"bodies[{i}].{key}", exc.message) from None
     axial = _axial_force(model.loads.axial_force, file) if model.loads.axial_force else None
+    section_memory = {}
+    for name, sec in model.sections.items():
+        if sec.tau_separation is None and sec.tau_pressure is None:
+            continue
+        try:
+            section_memory[name] = SectionMemory(sec.tau_separation, sec.tau_pressure)
+        except FieldError as exc:
+            raise InputError(file, f"sections.{name}.{exc.field}", exc.message) from None
     ref = model.reference
     try:
         specimen = Specimen(
@@ -599,6 +611,7 @@ def load_specimen(path: str | os.PathLike):
             source_text=text,
             source_path=file,
             bodies=tuple(bodies),
+            section_memory=section_memory,
             axial_force=axial,
             section_files=section_files(text, file, {name for s in surfaces for name in s.sections}),
             model=model.model.model_dump(exclude_none=True, exclude={"notes"}),
