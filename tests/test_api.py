@@ -106,60 +106,11 @@ def test_configure_applies_the_unit_rule():
 
     spec = tunnel.load_specimen(BASIC)
     si = dataclasses.replace(spec, units="m-kg-s")
-    made = configure("roll-osc", si, {"cycles": 2})
-    config = made.config
-    assert config.units == "m-kg-s" and made.converted == ("velocity", "density")
+    config, converted = configure("roll-osc", si, {"cycles": 2})
+    assert config.units == "m-kg-s" and converted == ["velocity", "density"]
     assert config.velocity == pytest.approx(31.3944, rel=1e-12)
-    assert made.sources["cycles"] == "option" and made.sources["amplitude_deg"] == "default"
     with pytest.raises(UnitsMismatch):
         configure(ROOT / "rigs" / "roll_osc.toml", si)
     with pytest.raises(ConfigError) as err:
         tunnel.run(spec, "roll-osc", amplitude_deg=91.0)
     assert err.value.key == "amplitude_deg"
-
-
-def test_prepare_holds_everything_a_run_needs():
-    """`tunnel.prepare`: the configuration, the solver options, the notes, the estimate and
-    where each setting came from (default, rig file, option), checked before any solve."""
-    p = tunnel.prepare(BASIC, ROOT / "rigs" / "roll_osc.toml", cycles=2, wake_chords=6.0)
-    assert p.kind == "roll-osc" and p.config.cycles == 2 and p.options.wake_chords == 6.0
-    assert p.notes == () and p.estimate.panels == 8 and p.estimate.cases == 21
-    assert p.file == str(ROOT / "rigs" / "roll_osc.toml")
-    assert p.sources["cycles"] == "option" and p.sources["amplitude_deg"] == "rig"
-    assert p.sources["stall_model"] == "default"
-    # outside the verified range: noted, not refused (omega c/2V = 2 pi 10 Hz 4 ft / (2 103 ft/s) = 1.22)
-    fast = tunnel.prepare(BASIC, "roll-osc", alpha_deg=[4.0], frequency_hz=10.0)
-    assert fast.notes == ("frequency_hz: reduced frequency omega c/2V = 1.22 is above the verified 0.2",)
-
-
-def test_assess_runs_once_per_run(monkeypatch):
-    """A run is checked once (`prepare`), not again by its runner."""
-    import tunnel.config.rigs
-    import tunnel.rigs.runs
-
-    calls = []
-    real = tunnel.config.rigs.assess
-
-    def counted(*args, **kwargs):
-        calls.append(kwargs.get("distance", True))
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(tunnel.config.rigs, "assess", counted)
-    monkeypatch.setattr(tunnel.rigs.runs, "assess", counted)
-    tunnel.run(BASIC, "roll-osc", **CHEAP)
-    assert calls == [False]
-
-
-def test_errors_carry_their_file_key_and_option(tmp_path):
-    """A bad value names its key as data, with the file it is in or the override responsible."""
-    rig = tmp_path / "fast.toml"
-    rig.write_text((ROOT / "rigs" / "roll_osc.toml").read_text().replace("frequency_hz = 0.3", "frequency_hz = 500.0"))
-    with pytest.raises(ConfigError) as err:
-        tunnel.api.prepare(BASIC, rig)
-    assert (err.value.key, err.value.file, err.value.override) == ("frequency_hz", str(rig), None)
-    with pytest.raises(ConfigError) as err:
-        tunnel.api.prepare(BASIC, "roll-osc", velocity=0.01)  # the same rule, caused by the override
-    assert (err.value.key, err.value.file, err.value.override) == ("frequency_hz", None, "velocity")
-    with pytest.raises(ConfigError) as err:
-        tunnel.api.prepare(BASIC, rig, cycles=0)
-    assert (err.value.key, err.value.override) == ("cycles", "cycles")

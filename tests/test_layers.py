@@ -9,8 +9,7 @@ Four checks:
 - every ``import`` of a tunnel module anywhere in the package (at the top of a file or
   inside a function) goes to the same or a lower layer; no module imports another
   module's private (underscore) name, nor an underscore module of another package;
-- there is no import cycle, between the packages' modules or inside a package (among the
-  imports that run: those under ``if TYPE_CHECKING:`` are read by the type check only);
+- there is no import cycle, between the packages' modules or inside a package;
 - each layer imports (its modules at module level) with every higher layer's modules
   made unimportable, in a fresh interpreter.
 """
@@ -78,26 +77,10 @@ def _target(name: str) -> str | None:
     return name if name in MODULES and name != "tunnel" else None
 
 
-def _type_only(tree: ast.Module) -> set[int]:
-    """The ids of the import nodes under ``if TYPE_CHECKING:`` (read by the type check only)."""
-    out: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and (
-            (isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING")
-            or (isinstance(node.test, ast.Attribute) and node.test.attr == "TYPE_CHECKING")
-        ):
-            out.update(id(n) for stmt in node.body for n in ast.walk(stmt))
-    return out
-
-
-def _imports(tree: ast.Module, runtime: bool = False):
+def _imports(tree: ast.Module):
     """(module imported, names imported from it) of every tunnel import in a module; a name
-    imported from a package that is itself a module is reported as that module.
-    ``runtime``: leave out the imports under ``if TYPE_CHECKING:``, which never run."""
-    skip = _type_only(tree) if runtime else set()
+    imported from a package that is itself a module is reported as that module."""
     for node in ast.walk(tree):
-        if id(node) in skip:
-            continue
         if isinstance(node, ast.Import):
             for a in node.names:
                 if a.name.startswith("tunnel"):
@@ -170,12 +153,12 @@ def test_the_private_module_rule_catches_a_back_door():
     ((module, _),) = list(_imports(tree))
     target = _target(module)
     parent = target.rsplit(".", 1)[0]
-    assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.first_run".startswith(parent + ".")
+    assert target.rsplit(".", 1)[1].startswith("_") and not "tunnel.cli.common".startswith(parent + ".")
 
 
 def test_no_import_cycles():
-    graph = {  # the imports that run (a type-only import may close a loop: it never runs)
-        name: {t for m, _ in _imports(tree, runtime=True) if (t := _target(m)) and t != name}
+    graph = {
+        name: {t for m, _ in _imports(tree) if (t := _target(m)) and t != name}
         for name, tree in MODULES.items()
         if name != "tunnel"
     }
@@ -222,14 +205,11 @@ def test_each_layer_imports_without_the_layers_above(k):
 
 
 def test_ci_runs_the_linter_of_the_lint_extra():
-    """.ci/run installs the ruff and the mypy that pyproject.toml's ``lint`` extra pins, and runs
-    them before the tests, the README's test command last and verbatim."""
+    """.ci/run installs the ruff that pyproject.toml's ``lint`` extra pins, and runs it first."""
     import tomllib
 
     pins = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["lint"]
+    ruff = next(p for p in pins if p.startswith("ruff=="))
     ci = (ROOT / ".ci" / "run").read_text()
-    for tool in ("ruff", "mypy"):
-        pin = next(p for p in pins if p.startswith(f"{tool}=="))
-        assert f'"{pin}"' in ci
-    assert ci.index("ruff check .") < ci.index("\nmypy\n") < ci.index("pytest")
-    assert ci.rstrip().endswith('pip install -e ".[test]" && python -m pytest -q')
+    assert f'"{ruff}"' in ci
+    assert ci.index("ruff check .") < ci.index("pytest")

@@ -15,35 +15,14 @@ The Python interface (`tunnel.api`)::
     result.save("wing.h5")      # tunnel.open("wing.h5") reads it back
 """
 
-#: What `tunnel` re-exports from `tunnel.api` (imported on first use), and the version.
-__all__ = ["load_specimen", "load_rig", "prepare", "Prepared", "run", "open", "configure", "Result", "__version__"]
+__version__ = "0.1.0"
+
+#: What `tunnel` re-exports from `tunnel.api` (imported on first use).
+__all__ = ["load_specimen", "load_rig", "run", "open", "configure", "Result", "__version__"]
 
 
-def _version() -> str:
-    """The version, written once, in pyproject.toml: the installed distribution's metadata
-    (`importlib.metadata`), else (a checkout on ``sys.path``, not installed) the
-    pyproject.toml beside the package."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("tunnel")
-    except PackageNotFoundError:
-        import tomllib
-        from pathlib import Path
-
-        try:
-            project = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())["project"]
-        except (OSError, KeyError, tomllib.TOMLDecodeError):
-            return "0+unknown"
-        return str(project["version"]) if project.get("name") == "tunnel" else "0+unknown"
-
-
-def __getattr__(name: str):
-    if name == "__version__":
-        value = _version()
-        globals()["__version__"] = value  # looked up once
-        return value
-    if name in __all__:
+def __getattr__(name):
+    if name in __all__ and name != "__version__":
         from tunnel import api
 
         return getattr(api, name)

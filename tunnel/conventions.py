@@ -1,6 +1,6 @@
 """Conventions fixed once for the whole product.
 
-Axes (docs/formats.md): body x forward, y to the right wing tip, z down; origin at
+Axes (formats.md): body x forward, y to the right wing tip, z down; origin at
 the moment reference point.  Inertial (earth) axes: x north, y east, z down;
 the air is at rest in them (no wind), so the wake is fixed in them.
 Attitude: Euler angles psi, theta, phi (3-2-1 sequence).

@@ -8,7 +8,6 @@ Angles are radians.  Only `tunnel.io.toml` knows file keys.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -16,91 +15,6 @@ import numpy as np
 
 if TYPE_CHECKING:
     from tunnel.sections.tables import Section
-
-
-class FieldError(ValueError):
-    """A bad value of a specimen's field, carried as data.
-
-    Attributes
-    ----------
-    field : str
-        The field (``chords``, ``span``, ``reference_area``, ``Ixx``, ...).
-    message : str
-        What is wrong, one line.
-    index : int or None
-        The element of an array field, if one is at fault.
-    surface : str or None
-        The surface whose field it is, where the field belongs to the specimen's
-        surfaces as a whole (an unknown section name).
-
-    The specimen loader turns it into the file's key path (`tunnel.io.toml`).
-    """
-
-    def __init__(self, field: str, message: str, *, index: int | None = None, surface: str | None = None) -> None:
-        self.field, self.message, self.index, self.surface = field, message, index, surface
-        super().__init__(self._text())
-
-    def _text(self) -> str:
-        if self.surface is not None:
-            return f"surface {self.surface!r}: {self.message}"
-        return f"{self.field}{'' if self.index is None else f'[{self.index}]'}: {self.message}"
-
-    def __str__(self) -> str:
-        return self._text()
-
-
-@dataclass(frozen=True, slots=True)
-class ControlSurface:
-    """A trailing-edge control surface (plain flap) over a span range of its surface.
-
-    Parameters
-    ----------
-    name : str
-        The control's name; the same name on several surfaces is one control (one
-        deflection moves them all, each with its gain).
-    span_start, span_end : float
-        Its span range as fractions of the half-span (mirrored: on each half) or of
-        the span (single), root to tip, 0 <= start < end <= 1.
-    chord_fraction : float
-        Flap chord over the local chord, E = c_f / c in (0, 0.5] (hinge at x / c = 1 - E;
-        the range of the large-deflection factor, `tunnel.sections.flaps.k_prime`).
-    gain : float
-        Deflection of the surface per unit of the control's deflection on a single
-        surface and on the right half of a mirrored one [-].  Positive: the trailing
-        edge moves against the panel normal (down on a wing, towards +y on a fin built
-        bottom to top), which raises the section's lift.
-    left_gain : float
-        The same on the left half of a mirrored surface (an aileron: -gain).
-    """
-
-    name: str
-    span_start: float
-    span_end: float
-    chord_fraction: float
-    gain: float = 1.0
-    left_gain: float = 1.0
-
-    def __post_init__(self) -> None:
-        if not self.name:
-            raise ValueError("name: must not be empty")
-        for k in ("span_start", "span_end", "chord_fraction", "gain", "left_gain"):
-            if not math.isfinite(getattr(self, k)):
-                raise ValueError(f"{k}: must be finite (got {getattr(self, k)!r})")
-        if not (0.0 <= self.span_start < self.span_end <= 1.0):
-            raise ValueError(
-                f"span: the control must lie on its surface, 0 <= start < end <= 1 of the span "
-                f"(got {self.span_start:g} to {self.span_end:g})"
-            )
-        if not (0.0 < self.chord_fraction <= 0.5):
-            raise ValueError(f"chord_fraction: must be in (0, 0.5] (got {self.chord_fraction!r})")
-
-    def panel_weights(self, stations: np.ndarray) -> np.ndarray:
-        """The fraction of each panel's width ``stations`` (edges, root to tip) that the control
-        covers, (n_half,)."""
-        st = np.asarray(stations, dtype=float)
-        lo = np.maximum(st[:-1], self.span_start)
-        hi = np.minimum(st[1:], self.span_end)
-        return np.maximum(hi - lo, 0.0) / (st[1:] - st[:-1])
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,8 +46,9 @@ class Surface:
         (mirrored), root to tip (single).
     sections : tuple of str, length n_panels
         Section name per panel, same order as ``chords``.
-    controls : tuple of ControlSurface
-        Its trailing-edge control surfaces (none by default).
+    twist : ndarray, shape (n_panels,), optional
+        Each panel's incidence added to ``incidence`` [rad], same order as ``chords``; on a
+        mirrored surface the left half mirrors the right.  None: an untwisted surface.
     """
 
     name: str
@@ -146,29 +61,32 @@ class Surface:
     stations: np.ndarray
     chords: np.ndarray
     sections: tuple[str, ...]
-    controls: tuple[ControlSurface, ...] = ()
+    twist: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("mirrored", "single"):
-            raise FieldError("kind", f"must be 'mirrored' or 'single' (got {self.kind!r})")
+            raise ValueError(f"kind: must be 'mirrored' or 'single' (got {self.kind!r})")
         if not self.span > 0:
-            raise FieldError("span", f"must be > 0 (got {self.span})")
+            raise ValueError(f"span: must be > 0 (got {self.span})")
         st = np.asarray(self.stations, dtype=float)
         if st.ndim != 1 or st.size < 2 or st[0] != 0.0 or st[-1] != 1.0 or np.any(np.diff(st) <= 0):
-            raise FieldError("stations", "must increase strictly from 0 to 1")
+            raise ValueError("stations: must increase strictly from 0 to 1")
         n = self.n_panels
         if len(self.chords) != n:
-            raise FieldError("chords", f"{n} panels need {n} chords (got {len(self.chords)})")
+            raise ValueError(f"chords: {n} panels need {n} chords (got {len(self.chords)})")
         if len(self.sections) != n:
-            raise FieldError("sections", f"{n} panels need {n} section names (got {len(self.sections)})")
+            raise ValueError(f"sections: {n} panels need {n} section names (got {len(self.sections)})")
         for i, c in enumerate(self.chords):
             if not c > 0:
-                raise FieldError("chords", f"chord must be > 0 (got {c})", index=i)
-        seen = set()
-        for i, c in enumerate(self.controls):
-            if c.name in seen:
-                raise FieldError("controls", f"the control {c.name!r} is given twice on this surface", index=i)
-            seen.add(c.name)
+                raise ValueError(f"chords[{i}]: chord must be > 0 (got {c})")
+        if self.twist is not None:
+            tw = np.asarray(self.twist, dtype=float)
+            if tw.shape != (n,):
+                raise ValueError(f"twist: {n} panels need {n} twist angles (got {tw.size})")
+            if not np.all(np.isfinite(tw)):
+                raise ValueError("twist: finite angles only")
+            if self.kind == "mirrored" and not np.array_equal(tw[: n // 2][::-1], tw[n // 2 :]):
+                raise ValueError("twist: the left half of a mirrored surface must mirror the right")
 
     @property
     def n_half(self) -> int:
@@ -190,12 +108,15 @@ class Surface:
 
         if len(set(self.sections)) != 1 or np.ptp(np.asarray(self.chords, dtype=float)) != 0.0:
             raise ValueError(f"surface {self.name!r}: uniform panels need one chord and one section")
+        if self.twist is not None and np.any(np.asarray(self.twist) != 0.0):
+            raise ValueError(f"surface {self.name!r}: uniform panels need an untwisted surface")
         n = 2 * n_half if self.kind == "mirrored" else n_half
         return replace(
             self,
             stations=np.linspace(0.0, 1.0, n_half + 1),
             chords=np.full(n, float(self.chords[0])),
             sections=(self.sections[0],) * n,
+            twist=None,
         )
 
     def with_split_panels(self, factor: int) -> Surface:
@@ -212,6 +133,7 @@ class Surface:
             stations=fine,
             chords=np.repeat(np.asarray(self.chords), factor),
             sections=tuple(x for x in self.sections for _ in range(factor)),
+            twist=None if self.twist is None else np.repeat(np.asarray(self.twist, dtype=float), factor),
         )
 
     def with_tips_refined(self, tip_chords: float) -> Surface:
@@ -245,6 +167,7 @@ class Surface:
             stations=np.array(edges),
             chords=np.repeat(chords, times),
             sections=tuple(x for x, t in zip(self.sections, times) for _ in range(t)),
+            twist=None if self.twist is None else np.repeat(np.asarray(self.twist, dtype=float), times),
         )
 
     def with_incidence(self, incidence: float) -> Surface:
@@ -272,46 +195,7 @@ class MassProperties:
     def __post_init__(self) -> None:
         for k in ("weight", "Ixx", "Iyy", "Izz"):
             if not getattr(self, k) > 0:
-                raise FieldError(k, f"must be > 0 (got {getattr(self, k)})")
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class AxialForceTable:
-    """The specimen's axial force coefficient against its angle of attack, from a static test.
-
-    The paper's drag model ("the axial force coefficients obtained from static wind
-    tunnel tests were used"): with it each panel's force along body x is its share of
-    ``CA(alpha)`` instead of the body-x component of its lifting-line and section-drag
-    force (docs/theory.md section 13, "The axial force from a static table").
-
-    ``alpha_deg`` [deg] strictly increasing; ``ca`` the axial force coefficient on the
-    reference area, positive aft (along -x); outside the table's angles the end values
-    hold.  ``path`` as the specimen names it, ``sha256`` of the file, ``source`` its
-    ``# source:`` line.
-    """
-
-    alpha_deg: np.ndarray
-    ca: np.ndarray
-    path: str = ""
-    sha256: str = ""
-    source: str = ""
-
-    def __post_init__(self) -> None:
-        a = np.asarray(self.alpha_deg, dtype=float)
-        c = np.asarray(self.ca, dtype=float)
-        if a.ndim != 1 or a.size < 2 or a.shape != c.shape:
-            raise ValueError("alpha_deg, CA: need two or more angles, one CA each")
-        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(c))):
-            raise ValueError("alpha_deg, CA: non-finite value")
-        if np.any(np.diff(a) <= 0):
-            k = int(np.flatnonzero(np.diff(a) <= 0)[0])
-            raise ValueError(f"alpha_deg: must increase strictly ({a[k]:g} then {a[k + 1]:g})")
-        object.__setattr__(self, "alpha_deg", a)
-        object.__setattr__(self, "ca", c)
-
-    def __call__(self, alpha_rad: np.ndarray) -> np.ndarray:
-        """CA at angles of attack [rad] (the end values beyond the table)."""
-        return np.interp(np.degrees(alpha_rad), self.alpha_deg, self.ca)
+                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
 
 
 @dataclass(frozen=True, slots=True)
@@ -319,18 +203,11 @@ class Specimen:
     """An aircraft or wing under test.
 
     ``reference_area`` S, ``reference_span`` b and ``reference_chord`` c_ref
-    normalise forces and moments (docs/formats.md); ``moment_center`` [length]
+    normalise forces and moments (formats.md); ``moment_center`` [length]
     is the moment reference point, body axes (the CG of a flying specimen).
     ``section_moment`` says whether the panel loads include the sections'
     pitching moment cm (the specimen file's ``[loads]``; docs/theory.md
-    section 4); ``axial_force``, if given, is the axial force table that replaces
-    the panels' force along body x (`AxialForceTable`).  ``section_files`` records the
-    provenance of the section tables the surfaces use, as the specimen loader read them
-    (`tunnel.io.toml.section_files`: per section name its ``path``, ``sha256`` and
-    ``text``); every result file holds it.  ``model`` holds the settings of the file's
-    ``[model]`` table (``stall_model``, ``separation``: the model the specimen is meant to be
-    run with, where it states one); a rig, maneuver or campaign key, or a command-line
-    option, overrides each (`tunnel.api.configure`).
+    section 4).
     """
 
     name: str
@@ -346,28 +223,17 @@ class Specimen:
     source_text: str = ""
     source_path: str = ""
     bodies: tuple = ()  # tunnel.aero.bodies.Body: optional fuselage(s), no circulation
-    axial_force: AxialForceTable | None = None  # [loads] axial_force: the paper's drag model
-    section_files: dict = field(default_factory=dict, hash=False)
-    model: dict = field(default_factory=dict, hash=False)
 
     def __post_init__(self) -> None:
         if self.units not in ("ft-slug-s", "m-kg-s"):
-            raise FieldError("units", f"must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
+            raise ValueError(f"units: must be 'ft-slug-s' or 'm-kg-s' (got {self.units!r})")
         for k in ("reference_area", "reference_span", "reference_chord"):
             if not getattr(self, k) > 0:
-                raise FieldError(k, f"must be > 0 (got {getattr(self, k)})")
+                raise ValueError(f"{k}: must be > 0 (got {getattr(self, k)})")
         for s in self.surfaces:
             for name in s.sections:
                 if name not in self.sections:
-                    raise FieldError("sections", f"unknown section {name!r}", surface=s.name)
-
-    @property
-    def control_names(self) -> tuple[str, ...]:
-        """The names of the controls of every surface, in file order, each once."""
-        names: list[str] = []
-        for s in self.surfaces:
-            names += [c.name for c in s.controls if c.name not in names]
-        return tuple(names)
+                    raise ValueError(f"surface {s.name!r}: unknown section {name!r}")
 
     def surface_index(self, name: str) -> int:
         for i, s in enumerate(self.surfaces):

@@ -5,7 +5,7 @@
 writes ``naca_64_2-415.csv``, ``naca_65_1-012.csv`` and
 ``naca_64_2-415_drooped.csv`` (default: this directory) with
 `tunnel.sections.builder.build_section_table`.  Every input value, its source and
-trust tag (T tabulated in the source, T2 a table as
+trust tag (``/work/shared/reference/README.md``: T tabulated, T2 table as
 transcribed by a third party, D derived here, ? assumption / unconfirmed) is
 in the header of each file.  Do not edit the CSV files by hand: change this
 script and regenerate (a test checks that the committed files are what it

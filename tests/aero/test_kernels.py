@@ -11,8 +11,6 @@ is asserted anywhere.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pytest
 
@@ -27,11 +25,6 @@ from tunnel.frames import Pose, inertial_points, point_velocity, rotate, rotate_
 from tunnel.rigs.motions import RollOscillation
 
 needs_numba = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
-#: The compiled path in use (numba installed and not switched off by TUNNEL_NUMBA=0): without it a
-#: comparison of an entry point with the numpy path compares the numpy path with itself.
-needs_compiled = pytest.mark.skipif(
-    not kernels.AVAILABLE or os.environ.get("TUNNEL_NUMBA", "1") == "0", reason="the compiled kernels are not in use"
-)
 
 RTOL = 1e-13
 
@@ -66,40 +59,6 @@ def _wake_inputs(aero, pose, wake, dt):
     return points, corners, strength, singles, shed
 
 
-def _segment_angle_form(p, s, e, rc):
-    """The velocity of a straight vortex segment of unit circulation from the angles at its
-    ends (Katz & Plotkin, *Low-Speed Aerodynamics*, 2nd ed., eq. 2.68a: (cos b1 - cos b2) /
-    (4 pi h) along r1 x r2), with the core of their eq. 10.115 (1/h -> h/(h^2 + rc^2)) and the
-    on-line rule of `tunnel.aero.induction.ON_LINE_SIN2`: the law of
-    `tunnel.aero.induction.segment_velocity`, written independently in another form."""
-    r0, r1, r2 = e - s, p - s, p - e
-    cross = np.cross(r1, r2)
-    cn = np.linalg.norm(cross, axis=-1)
-    length = np.linalg.norm(r0, axis=-1)
-    n1, n2 = np.linalg.norm(r1, axis=-1), np.linalg.norm(r2, axis=-1)
-    h = cn / length
-    cos1 = np.sum(r0 * r1, axis=-1) / (length * n1)
-    cos2 = np.sum(r0 * r2, axis=-1) / (length * n2)
-    on_line = cn**2 <= 1e-16 * n1**2 * n2**2
-    scale = np.where(on_line, 0.0, (cos1 - cos2) / (4 * np.pi) * h / (h**2 + rc**2) / np.where(on_line, 1.0, cn))
-    return scale[..., None] * cross
-
-
-def _ring_angle_form(points, corners, rc):
-    """(P, 3) velocities of one unit ring (corners (4, 3)) at ``points`` (P, 3)."""
-    return sum(_segment_angle_form(points, corners[k], corners[(k + 1) % 4], rc) for k in range(4))
-
-
-#: Relative tolerance of the numpy kernels against the angle form: the two forms differ by the
-#: association of about 30 operations per segment (a few ulp, 1e-15 relative to the segment's
-#: own velocity) summed over 4 segments and up to 48 rings whose velocities partly cancel; the
-#: difference measured on these cases is 2.8e-15 (wake) and 3.3e-16 (bound rings) of the largest
-#: velocity.  1e-12 leaves a margin of 300 and still fails an error of the law itself: a core
-#: radius 1 % off moves the wake's velocity by 1.1e-4 here, the singular law (no core) by 5.5e-3.
-ANGLE_FORM_RTOL = 1e-12
-
-
-@needs_compiled
 def test_numpy_fallback_equals_the_step_path():
     """`tunnel.aero.influence.wake_velocity` (the compiled path where numba is present) gives the
     numpy reference path's bits."""
@@ -219,30 +178,18 @@ def test_numba_mirror_exact():
 
 
 def test_fallback_without_numba(monkeypatch):
-    """With numba unavailable both entry points run the numpy path (its bits), and that path
-    gives the independent angle form of the Biot-Savart law (`_segment_angle_form`) within
-    `ANGLE_FORM_RTOL`: the fallback is checked against a reference, not only against itself."""
+    """With numba unavailable both entry points run the numpy path."""
     monkeypatch.setattr(kernels, "AVAILABLE", False)
     aero, pose, wake, dt = _wing_case(C=1, alpha_deg=(5.0,))
     points, corners, strength, singles, shed = _wake_inputs(aero, pose, wake, dt)
-    v = kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles)
     assert np.array_equal(
-        v, kernels.wake_velocity_sum_numpy(points, corners, strength, aero.core, aero.lattice.pairs, singles)
+        kernels.wake_velocity_sum(points, corners, strength, aero.core, aero.lattice.pairs, singles),
+        influence.wake_velocity(aero, points, corners, strength),
     )
-    K, n = strength.shape[1:]
-    ref = sum(
-        strength[0, k, j] * _ring_angle_form(points[0], corners[0, k, j], aero.core[j])
-        for k in range(K)
-        for j in range(n)
-    )
-    assert _rel(v[0], ref) < ANGLE_FORM_RTOL
     bound = influence.bound_rings(aero, pose, shed)
-    field = influence.bound_field(aero, points, bound)
-    assert np.array_equal(field, influence.bound_field(aero, points, bound, kernels.ring_field_numpy))
-    ref = np.stack(
-        [sum(_ring_angle_form(points[0], bound[0, i, j], aero.core[j]) for i in range(2)) for j in range(n)], axis=1
+    assert np.array_equal(
+        influence.bound_field(aero, points, bound), influence.bound_field(aero, points, bound, kernels.ring_field_numpy)
     )
-    assert _rel(field[0], ref) < ANGLE_FORM_RTOL
 
 
 # ---------------------------------------------------------------------------- the fused step

@@ -163,7 +163,6 @@ def test_compiled_residual_and_jacobian_equal_numpy(band):
             dcl,
             gam,
             *args,
-            np.zeros(n),  # no control deflections (`lifting_line.shift_argument`)
         )
         ref = np.concatenate([f1[c], f2[c]])
         assert np.max(np.abs(f - ref)) <= 1e-13 * np.max(np.abs(ref))

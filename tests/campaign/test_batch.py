@@ -11,7 +11,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from tests.conftest import ROOT, TUNNEL_STATIC_CSV
+from tests.conftest import ROOT
 from tunnel.campaign.batch import execute, stored_task_id
 from tunnel.campaign.index_page import write_index
 from tunnel.campaign.plan import load_campaign, plan
@@ -86,7 +86,7 @@ def test_committed_campaigns_load_and_plan():
         roll.params["steps_per_cycle"],
     ) == (15.0, 0.3, 3, 120)
     assert c.out == ROOT / "reports" / "paper"
-    assert c.compare[0].data == TUNNEL_STATIC_CSV  # the vendored copy, inside the clone
+    assert c.compare[0].data == (ROOT.parent / "shared" / "reference" / "tunnel_static_aa1.csv")
     plan(load_campaign(ROOT / "benchmarks" / "campaign_speedup.toml"))
 
 
@@ -350,16 +350,3 @@ def test_local_workers_fork_after_the_parent_ran_the_solver(tmp_path):
     p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     results = execute(load_campaign(p), workers=2)
     assert [r.status for r in results] == ["ok", "ok"]
-
-
-def test_the_resource_guard_covers_batch_tasks(tmp_path, monkeypatch):
-    """A task is prepared as a command-line run is (`tunnel.api.prepare`): one that does not
-    fit in memory fails with the estimate's one line, nothing written, the others unaffected."""
-    import tunnel.config.resources
-    from tunnel.campaign.batch import run_task
-
-    (task,) = plan(load_campaign(_campaign(tmp_path, ["specimens/basic_wing.toml"])))
-    monkeypatch.setattr(tunnel.config.resources, "available_memory", lambda: 1e6)
-    result = run_task(task)
-    assert result.status == "failed" and "of memory" in result.message and "more than the" in result.message
-    assert not Path(task.out).exists()

@@ -159,7 +159,7 @@ def test_show_and_validate(tmp_path):
 
 
 def test_compare_prints_rms_table(tmp_path):
-    """`tunnel compare` against the tabulated static tunnel data (docs/formats.md CSV)."""
+    """`tunnel compare` against the tabulated static tunnel data (formats.md CSV)."""
     data = TUNNEL_STATIC_CSV
     run = tmp_path / "s.h5"
     assert (

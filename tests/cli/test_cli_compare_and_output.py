@@ -45,7 +45,7 @@ def test_result_file_holds_its_section_tables(tmp_path):
     assert entry["path"] == "sections/naca_64_2-415.csv"
     assert entry["text"] == table.read_text(encoding="utf-8")
     assert entry["sha256"] == hashlib.sha256(table.read_bytes()).hexdigest()
-    with h5py.File(out) as f:  # beside the specimen text, as docs/formats.md has it
+    with h5py.File(out) as f:  # beside the specimen text, as formats.md has it
         assert "sections/naca_64_2_415" in f["specimen"]
 
 

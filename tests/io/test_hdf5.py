@@ -1,4 +1,4 @@
-"""HDF5 result file: the docs/formats.md layout, round trip, attributes, atomic write."""
+"""HDF5 result file: the formats.md layout, round trip, attributes, atomic write."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tunnel-data CSV (docs/formats.md) and the simulation/data comparison (tunnel.io.tables).
+"""Tunnel-data CSV (formats.md) and the simulation/data comparison (tunnel.io.tables).
 
 The comparison tests use the synthetic runs of `tests/factories.py`, whose
 `/reduction` values are known; where data are the simulation plus a constant

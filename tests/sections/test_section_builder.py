@@ -1,10 +1,10 @@
 """The section-table builder (tunnel.sections.builder) and ``tunnel sections build``.
 
-References: NACA Report 824 summary values (Abbott, von Doenhoff & Stivers, 1945); Viterna &
-Corrigan, NASA CP-2230, 1981.  NeuralFoil (PyPI ``neuralfoil``, trained on XFOIL) is the
+References: /work/shared/reference/sections.md (NACA Report 824 summary values; Viterna &
+Corrigan, NASA CP-2230, 1981).  NeuralFoil (PyPI ``neuralfoil``, trained on XFOIL) is the
 third input kind; its attached-range lift slope and zero-lift angle are checked against Report
 824 with the issue's tolerances (5 %, 0.5 deg), its cl_max is only recorded (XFOIL over-predicts
-it).
+it, poststall.md).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Section tables and their evaluation (tunnel.sections.tables, specimens/sections/).
 
-References: NACA Report 824 summary values (Abbott, von Doenhoff & Stivers,
-1945); Viterna & Corrigan, NASA CP-2230, 1981; Sheldahl & Klimas,
-SAND80-2114, 1981.  The committed CSVs carry 6 decimals, so comparisons of
+References: /work/shared/reference/sections.md (NACA Report 824 summary
+values; Viterna & Corrigan, NASA CP-2230, 1981; Sheldahl & Klimas,
+SAND80-2114, 1981).  The committed CSVs carry 6 decimals, so comparisons of
 table values with formulas allow 1e-6 (one unit of the last written digit).
 """
 
@@ -79,7 +79,7 @@ def _viterna_reference(a_deg, a_s_deg, cl_s, cd_s, cd_max):
 
 @pytest.mark.parametrize("name", FILES)
 def test_tables_cover_full_circle_on_1deg_grid(name):
-    """docs/formats.md: a section table covers -180..180 deg; the product's are on a 1-deg grid."""
+    """formats.md: a section table covers -180..180 deg; the product's are on a 1-deg grid."""
     s = read_section_csv(TABLE_DIR / name, name)
     assert s.alpha[0] == -math.pi and s.alpha[-1] == math.pi
     np.testing.assert_allclose(np.degrees(s.alpha), np.arange(-180.0, 181.0), atol=1e-12)

@@ -6,8 +6,6 @@ module                       what it is
 `tunnel.aero.blas`           One BLAS thread for the lifting-line solve on the numpy path.
 `tunnel.aero.bodies`         Slender bodies of revolution (a fuselage): slender-body potential loads plus viscous
                              crossflow.
-`tunnel.aero.controls`       Control surfaces on the panels: from the deflections of a step to each panel's
-                             increments.
 `tunnel.aero.dynamic_stall`  Separation with memory: a one-state dynamic-stall model per section.
 `tunnel.aero.geometry`       Panel geometry in body axes: bound vortices, control points, panel frames.
 `tunnel.aero.guesses`        Starting guesses for the lifting-line solve: kinematic angles, Prandtl's downwash, the

@@ -12,8 +12,6 @@ compiled path calls LAPACK on one case at a time and was bitwise the same either
 
 from __future__ import annotations
 
-from typing import Any
-
 # The libraries the solve calls, loaded before the first call finds them: numpy's
 # (`numpy.linalg`, the numpy path) and scipy's (its LAPACK, which the compiled path calls
 # through numba).  Found once, they stay the ones the solve uses; a BLAS loaded later by
@@ -26,7 +24,7 @@ _SOLVE_LIBRARIES = (numpy.linalg, scipy.linalg)
 _controller = None
 
 
-def one_blas_thread() -> Any:
+def one_blas_thread():
     """A context in which the BLAS libraries of numpy and scipy (and any other loaded
     before the first call) run on one thread (`threadpoolctl`; found once, at the first
     call)."""

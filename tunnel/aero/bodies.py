@@ -26,13 +26,11 @@ crossflow load at element midpoints (trapezoidal in effect, second-order accurat
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from tunnel.frames import cross
-from tunnel.specimen import FieldError
 
 __all__ = ["Body", "body_loads", "ALLEN_PERKINS_CD_C"]
 
@@ -74,19 +72,19 @@ class Body:
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "radius", r)
         if x.ndim != 1 or x.size < 2:
-            raise FieldError("stations", "need at least 2")
+            raise ValueError("stations: need at least 2")
         if r.shape != x.shape:
-            raise FieldError("radii", f"{x.size} stations need {x.size} radii (got {r.size})")
+            raise ValueError(f"radii: {x.size} stations need {x.size} radii (got {r.size})")
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(r))):
-            raise FieldError("stations", "must be finite")
+            raise ValueError("stations, radii: must be finite")
         if np.any(np.diff(x) >= 0):
-            raise FieldError("stations", "body-axis x must decrease strictly from the nose to the tail")
+            raise ValueError("stations: body-axis x must decrease strictly from the nose to the tail")
         if np.any(r < 0):
-            raise FieldError("radii", "must be >= 0")
+            raise ValueError("radii: must be >= 0")
         if not self.cd_c >= 0:
-            raise FieldError("cd_c", f"must be >= 0 (got {self.cd_c})")
+            raise ValueError(f"cd_c: must be >= 0 (got {self.cd_c})")
         if not 0 < self.eta <= 1:
-            raise FieldError("eta", f"must be in (0, 1] (got {self.eta})")
+            raise ValueError(f"eta: must be in (0, 1] (got {self.eta})")
 
     @property
     def area(self) -> np.ndarray:
@@ -104,13 +102,7 @@ class Body:
         return float(np.sum(0.5 * (d[1:] + d[:-1]) * -np.diff(self.x)))
 
 
-def body_loads(
-    bodies: Sequence[Body],
-    velocity: np.ndarray,
-    rates: np.ndarray,
-    density: float | np.ndarray,
-    moment_center: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+def body_loads(bodies, velocity: np.ndarray, rates: np.ndarray, density, moment_center: np.ndarray):
     """Force and moment (body axes, about ``moment_center``) of the bodies, shape (C, 3) each.
 
     ``velocity``, ``rates``: (C, 3) the body's velocity through the air and angular rates,

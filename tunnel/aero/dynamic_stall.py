@@ -42,14 +42,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tunnel.aero.kernels import kirchhoff_static
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.sections.tables import SectionSet
 
 #: Hansen, Gaunaa & Madsen (Risoe-R-1354, 2004): the separation-point lag T_f and the
 #: pressure lag T_p in units of the half-chord time c / (2 V) (the flat-plate values
@@ -90,9 +86,7 @@ def published_time_constants() -> TimeConstants:
     return TimeConstants(0.5 * HGM_TF_SEMICHORDS, 0.5 * HGM_TP_SEMICHORDS)
 
 
-def lag_step(
-    x_old: np.ndarray, u_old: np.ndarray, u_new: np.ndarray, ds: np.ndarray | float, tau: np.ndarray | float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def lag_step(x_old, u_old, u_new, ds, tau):
     """One step of tau dx/ds + x = u(s), exact when u is linear in s over the step.
 
     Returns (x_new, dx_new/du_old, dx_new/du_new).  tau = 0 gives x_new = u_new
@@ -150,7 +144,7 @@ class KirchhoffSections:
     point is 0 and a lagging f carries no lift (delta = 0), the lift is the table's.
     """
 
-    def __init__(self, sections: SectionSet) -> None:
+    def __init__(self, sections):
         self.sections = sections
         n = len(sections)
         a0 = np.asarray(sections.alpha_zero_lift, dtype=float).copy()
@@ -169,7 +163,7 @@ class KirchhoffSections:
                 f"({self.cl_alpha[i]:g} /rad); Kirchhoff's separation point needs an attached range"
             )
 
-    def static(self, index: np.ndarray, alpha: np.ndarray) -> StaticSeparation:
+    def static(self, index, alpha) -> StaticSeparation:
         """f_st, its slope, the table's cl and slope, and delta and its slope at the angles
         ``alpha`` [rad] of the sections ``index`` (broadcast): compiled when available
         (`tunnel.aero.kernels.kirchhoff_static`, the same bits), this numpy code otherwise."""
@@ -205,14 +199,7 @@ class KirchhoffSections:
         ddelta = np.where(forward, ddelta, 0.0)
         return StaticSeparation(f, df, cl, dcl, delta, ddelta)
 
-    def lift(
-        self,
-        index: np.ndarray,
-        alpha: np.ndarray,
-        f: np.ndarray,
-        df_dalpha: np.ndarray | None = None,
-        static: StaticSeparation | None = None,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def lift(self, index, alpha, f, df_dalpha=None, static=None):
         """cl at separation point ``f`` and d cl / d alpha.
 
         ``df_dalpha``: the derivative of f with respect to alpha (None: f held fixed).
@@ -237,24 +224,15 @@ class SeparationLag:
     V_N dt / c.
     """
 
-    def __init__(self, sections: SectionSet, constants: TimeConstants | None = None) -> None:
+    def __init__(self, sections, constants: TimeConstants | None = None):
         self.kirchhoff = KirchhoffSections(sections)
         self.constants = constants or published_time_constants()
 
-    def initial_state(self, index: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    def initial_state(self, index, alpha) -> np.ndarray:
         """The static separation point: the state of a section held at ``alpha``."""
         return self.kirchhoff.static(index, alpha).f
 
-    def step(
-        self,
-        index: np.ndarray,
-        f_old: np.ndarray,
-        alpha_old: np.ndarray,
-        alpha_new: np.ndarray,
-        ds: np.ndarray,
-        spread: Any = None,
-        matrix: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, index, f_old, alpha_old, alpha_new, ds, spread=None, matrix: bool = False):
         """f at the new step and d f_new / d alpha_new.
 
         The angle is taken linear over the step (rate (alpha_new - alpha_old) / ds),
@@ -302,22 +280,13 @@ class SeparationLag:
         F[..., idx, idx] += own
         return f_new, F
 
-    def relax(self, x_old: np.ndarray, target: np.ndarray, ds: np.ndarray) -> np.ndarray:
+    def relax(self, x_old, target, ds):
         """A quantity of the separated flow advanced over a step of ``ds`` chords with the
         separation lag tau1, towards ``target`` held over the step: the same lag as f's,
         x_new = e x_old + (1 - e) target, e = exp(-ds / tau1) (``target`` itself for tau1 = 0)."""
         return lag_step(x_old, target, target, ds, self.constants.tau1)[0]
 
-    def section_lift(
-        self,
-        index: np.ndarray,
-        f_old: np.ndarray,
-        alpha_old: np.ndarray,
-        alpha_new: np.ndarray,
-        ds: np.ndarray,
-        spread: Any = None,
-        matrix: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def section_lift(self, index, f_old, alpha_old, alpha_new, ds, spread=None, matrix: bool = False):
         """(cl, d cl / d alpha_new, f_new) at the new step: the lift of the state advanced
         with the step, and its total derivative (the state's response included).
         ``spread``, ``matrix``: as `step`; with ``matrix`` the derivative is
@@ -361,18 +330,16 @@ class StepMemory:
     mu: np.ndarray | None = None
     spread: object = None
 
-    def section_lift(
-        self, alpha_new: np.ndarray, sel: Any = slice(None), matrix: bool = False
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def section_lift(self, alpha_new, sel=slice(None), matrix: bool = False):
         return self.lag.section_lift(
             self.index, self.f_old[sel], self.alpha_old[sel], alpha_new, self.ds[sel], self.spread, matrix
         )
 
-    def advance(self, alpha_new: np.ndarray) -> np.ndarray:
+    def advance(self, alpha_new) -> np.ndarray:
         """The separation point at the step's end, at the angles ``alpha_new`` of every case."""
         return self.lag.step(self.index, self.f_old, self.alpha_old, alpha_new, self.ds, self.spread)[0]
 
-    def take(self, rows: np.ndarray) -> StepMemory:
+    def take(self, rows) -> StepMemory:
         """The state of cases ``rows`` (an index array: repeated rows are repeated)."""
         return StepMemory(
             self.lag,

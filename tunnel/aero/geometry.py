@@ -99,9 +99,10 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.sqrt(v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)[..., None]
 
 
-def _half_panels(surface: Surface, chords: np.ndarray):
+def _half_panels(surface: Surface, chords: np.ndarray, twist: np.ndarray | None = None):
     """Panels of one straight piece running from the root point outward.
 
+    ``twist``: each panel's incidence added to the surface's [rad] (None: untwisted).
     Returns a, b (inner and outer quarter-chord points), chord_dir, normal.
     """
     cd, sd = _exact_trig(surface.dihedral)
@@ -120,7 +121,11 @@ def _half_panels(surface: Surface, chords: np.ndarray):
     else:
         # sections perpendicular to the surface's dihedral direction (a fin's are horizontal)
         n0 = cross(np.array([0.0, cd, -sd]), e_x)
-    chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
+    if twist is None:
+        chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
+    else:
+        trig = np.array([_exact_trig(surface.incidence + float(t)) for t in twist]).reshape(-1, 2)
+        chord_dir = trig[:, :1] * e_x + trig[:, 1:] * n0
     span_dir = _unit(b - a)
     normal = _unit(cross(span_dir, chord_dir))
     return a, b, chord_dir, span_dir, normal
@@ -134,16 +139,15 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     mirrored surface is built as the exact reflection of the right half.
     """
     names = tuple(specimen.sections)
-    cols: dict[str, list] = {
-        k: [] for k in ("a", "b", "chord_dir", "span_dir", "normal", "chord", "section", "surface")
-    }
+    cols = {k: [] for k in ("a", "b", "chord_dir", "span_dir", "normal", "chord", "section", "surface")}
     for k_surf, surf in enumerate(specimen.surfaces):
         chords = np.asarray(surf.chords, dtype=float)
         sec = np.array([names.index(s) for s in surf.sections])
         n = surf.n_half
         if surf.kind == "mirrored":
             right = slice(n, 2 * n)
-            a, b, cdir, sdir, nrm = _half_panels(surf, chords[right])
+            twist = None if surf.twist is None else np.asarray(surf.twist, dtype=float)[right]
+            a, b, cdir, sdir, nrm = _half_panels(surf, chords[right], twist)
             # left half, tip -> root: mirror of the right half, reversed, head/tail swapped
             la, lb = (b * MIRROR)[::-1], (a * MIRROR)[::-1]
             lc, ls, ln = (cdir * MIRROR)[::-1], (-sdir * MIRROR)[::-1], (nrm * MIRROR)[::-1]
@@ -155,7 +159,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
                 np.vstack([ln, nrm]),
             )
         else:
-            parts = _half_panels(surf, chords)
+            parts = _half_panels(surf, chords, None if surf.twist is None else np.asarray(surf.twist, dtype=float))
         for key, arr in zip(("a", "b", "chord_dir", "span_dir", "normal"), parts):
             cols[key].append(arr)
         cols["chord"].append(chords)
@@ -202,7 +206,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     )
 
 
-def mirror_map(a: np.ndarray, b: np.ndarray, control: np.ndarray, chord: np.ndarray, section: np.ndarray) -> np.ndarray:
+def mirror_map(a, b, control, chord, section) -> np.ndarray:
     """Index of each panel's exact mirror image (equal coordinates after y -> -y, equal chord
     and section), or -1; the first such panel if there are several.  Panels are looked up
     by their coordinates' bytes (with -0.0 made +0.0, so that the lookup is the

@@ -3,37 +3,32 @@ the paper's continuation rule, and the asymmetric seed."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
 import numpy as np
 
 from tunnel.aero import kernels
 from tunnel.frames import Pose, point_velocity
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.model import Model
 
-
-def flow_angle(model: Model, velocity: np.ndarray) -> np.ndarray:
+def flow_angle(model, velocity: np.ndarray) -> np.ndarray:
     """atan2(V.n, -V.c) of air velocities (C, n, 3) at the control points, body axes."""
     uc = -np.sum(velocity * model.lattice.chord_dir, axis=-1)
     un = np.sum(velocity * model.lattice.normal, axis=-1)
     return np.arctan2(un, uc)
 
 
-def kinematic_alpha(model: Model, pose: Pose) -> np.ndarray:
+def kinematic_alpha(model, pose: Pose) -> np.ndarray:
     """Geometric angle of attack (C, n) at each control point from the motion alone [rad]."""
     n = model.lattice.n_panels
     return flow_angle(model, -point_velocity(pose, model.points[:n]))
 
 
-def circulation_for(model: Model, alpha: np.ndarray, normal_speed: np.ndarray) -> np.ndarray:
+def circulation_for(model, alpha: np.ndarray, normal_speed) -> np.ndarray:
     """Gamma = 1/2 c V_N cl(alpha) (eq. 4): the circulation that goes with guessed angles."""
     cl, _, _, _ = kernels.section_evaluate(model.sections, model.lattice.section, alpha)
     return 0.5 * model.lattice.chord * normal_speed * cl
 
 
-def first_guess(model: Model, alpha_kin: np.ndarray) -> np.ndarray:
+def first_guess(model, alpha_kin: np.ndarray) -> np.ndarray:
     """Effective angles with no previous solution: Prandtl's uniform downwash.
 
     alpha = alpha_kin - cl(alpha) / (pi AR), AR = b^2 / S, by five
@@ -50,22 +45,20 @@ def first_guess(model: Model, alpha_kin: np.ndarray) -> np.ndarray:
     return alpha
 
 
-def seed_panels(model: Model) -> np.ndarray:
+def seed_panels(model) -> np.ndarray:
     """(n,) bool: the panels of the right half of every mirrored surface."""
     lat = model.lattice
     kinds = np.array([lat.surface_kinds[s] for s in lat.surface])
     return (kinds == "mirrored") & (lat.midpoint[:, 1] > 0)
 
 
-def seeded(model: Model, alpha: np.ndarray) -> np.ndarray:
+def seeded(model, alpha: np.ndarray) -> np.ndarray:
     """The asymmetric seed: panels of the right half of every mirrored surface
     guessed at least at their section's deep-stall angle."""
     return np.where(seed_panels(model), np.maximum(alpha, model.deep_pos), alpha)
 
 
-def guess(
-    model: Model, previous: Any, alpha_kin: np.ndarray | Pose, speed: np.ndarray, asymmetric: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
+def guess(model, previous, alpha_kin, speed: np.ndarray, asymmetric: bool = False):
     """Starting guess (alpha (C, n) [rad], circulation (C, n)): the paper's default
     (the previous step's solution for unstalled panels, an angle well past the stall
     for stalled ones), optionally with the asymmetric seed.
@@ -105,9 +98,7 @@ def guess(
     return alpha, circulation_for(model, alpha, vn)
 
 
-def continuation(
-    model: Model, previous: Any, pose: Pose, speed: np.ndarray, seeded_cases: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
+def continuation(model, previous, pose: Pose, speed: np.ndarray, seeded_cases=None):
     """The static sweep's guess: the previous angle's solution as it is (continuation
     along the sweep; Prandtl's downwash at the first angle), with the cases flagged in
     ``seeded_cases`` (C,) bool given the asymmetric seed at the sweep's speed."""

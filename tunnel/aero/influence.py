@@ -14,20 +14,14 @@ singular Jacobian.  The two paths give the same values (tests/aero/test_kernels.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
-
 import numpy as np
 
 from tunnel.aero import kernels
 from tunnel.aero.wake import CLOSURE_LENGTH_SPANS, WakeState, flight_direction, shedding_line, wake_rings
 from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.model import Model
 
-
-def bound_rings(model: Model, pose: Pose, shed: np.ndarray) -> np.ndarray:
+def bound_rings(model, pose: Pose, shed: np.ndarray) -> np.ndarray:
     """The two rings of each panel's unknown circulation, inertial, (C, 2, n, 4, 3): the
     chord ring a -> b -> TE_b -> TE_a over the panel, in its plane, and the near-wake
     ring TE_a -> TE_b -> S_b -> S_a from the trailing edge to the shedding line (their
@@ -40,9 +34,7 @@ def bound_rings(model: Model, pose: Pose, shed: np.ndarray) -> np.ndarray:
     return np.stack([chord, near], axis=1)
 
 
-def ring_field(
-    model: Model, points: np.ndarray, corners: np.ndarray, field: Callable[..., np.ndarray] | None = None
-) -> np.ndarray:
+def ring_field(model, points, corners, field=None):
     """Unit-strength velocities (C, P, R, n, 3) of rings (C, R, n, 4, 3) at points (C, P, 3),
     each ring with its panel's core (``field``: a ring-field function of (points, corners
     (C, R, 4, 3), core (R,)), default `kernels.ring_field`)."""
@@ -53,16 +45,14 @@ def ring_field(
     return v.reshape(C, points.shape[1], R, n, 3)
 
 
-def bound_field(
-    model: Model, points: np.ndarray, bound: np.ndarray, field: Callable[..., np.ndarray] | None = None
-) -> np.ndarray:
+def bound_field(model, points, bound, field=None) -> np.ndarray:
     """Unit-strength velocity (C, P, n, 3) of each panel's bound rings at points (C, P, 3):
     the chord ring's plus the near-wake ring's."""
     v = ring_field(model, points, bound, field)
     return v[:, :, 0] + v[:, :, 1]
 
 
-def wake_velocity(model: Model, points: np.ndarray, corners: np.ndarray, strength: np.ndarray) -> np.ndarray:
+def wake_velocity(model, points, corners, strength):
     """Velocity induced at points (C, P, 3) by rings with known strengths, inertial axes.
 
     Mirror pairs summed first, then rows in order (`tunnel.aero.kernels.wake_velocity_sum`,
@@ -70,14 +60,12 @@ def wake_velocity(model: Model, points: np.ndarray, corners: np.ndarray, strengt
     return kernels.wake_velocity_sum(points, corners, strength, model.core, model.lattice.pairs, model.system.singles)
 
 
-def kinematic_velocity(model: Model, pose: Pose) -> np.ndarray:
+def kinematic_velocity(model, pose: Pose) -> np.ndarray:
     """Air velocity (C, 2n, 3) at the control points and midpoints from the motion alone, body axes."""
     return -point_velocity(pose, model.points)
 
 
-def induce_call_by_call(
-    model: Model, compiled: Any, pose: Pose, wake: WakeState, dt: float, speed: np.ndarray, steady: bool
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float, speed, steady: bool):
     """The step's geometry and induction call by call (compiled kernels, or numpy when
     ``compiled`` is None).
 
@@ -125,23 +113,11 @@ def induce_call_by_call(
 
 
 def induce_fused(
-    model: Model,
-    compiled: Any,
-    pose: Pose,
-    wake: WakeState,
-    dt: float,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    speed: np.ndarray,
-    steady: bool,
-    shift: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
+    model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool
+):
     """Geometry, induction and the first Newton pass of every case in one compiled
     call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
-    and the Newton state for `lifting_line.resume` (``shift``: the controls' angle offsets
-    (C, n), `tunnel.aero.lifting_line.solve`)."""
-    from tunnel.aero.lifting_line import shift_argument
-
+    and the Newton state for `lifting_line.resume`."""
     system = model.system
     C, n = alpha_guess.shape
     P = 2 * n
@@ -188,33 +164,23 @@ def induce_fused(
         float(o.tolerance),
         int(o.max_newton),
         *model.smoothing,
-        shift_argument(shift, (C, n)),
     )
     kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
 def induce(
-    model: Model,
-    pose: Pose,
-    wake: WakeState,
-    dt: float,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    speed: np.ndarray,
-    steady: bool,
-    fused: bool = True,
-    shift: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
+    model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool, fused: bool = True
+):
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
     the call-by-call path only (the fused pass's Newton knows the table's lift only, not
-    the separation memory).  ``shift``: the controls' angle offsets of the fused pass's Newton."""
+    the separation memory)."""
     compiled = kernels.compiled()
     if compiled is not None and fused:
         try:
-            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, shift)
+            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

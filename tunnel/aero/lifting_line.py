@@ -53,7 +53,6 @@ Newton step then keeps the symmetry bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -70,11 +69,6 @@ from tunnel.aero.stall_model import (
     spread_lift,
     stall_points,
 )
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.dynamic_stall import StepMemory
-    from tunnel.aero.geometry import Lattice
-    from tunnel.sections.tables import SectionSet
 
 TWO_PI = 2.0 * np.pi
 
@@ -124,7 +118,7 @@ class PanelSystem:
     normal: np.ndarray
     chord: np.ndarray
     section: np.ndarray
-    sections: SectionSet
+    sections: object
     pairs: np.ndarray
     singles: np.ndarray
     basis: np.ndarray
@@ -137,7 +131,7 @@ class PanelSystem:
     spread: SeparationSpread | None = None
 
     @classmethod
-    def build(cls, lattice: Lattice, sections: SectionSet, stall_model: str = "paper") -> PanelSystem:
+    def build(cls, lattice, sections, stall_model: str = "paper") -> PanelSystem:
         if stall_model not in STALL_MODELS:
             raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
         n = lattice.n_panels
@@ -193,16 +187,7 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(
-        self,
-        system: PanelSystem,
-        v_fixed: np.ndarray,
-        influence: np.ndarray,
-        v_ref: np.ndarray,
-        memory: StepMemory | None = None,
-        regime: np.ndarray | None = None,
-        shift: np.ndarray | None = None,
-    ) -> None:
+    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
         self.s = system
         self.v_fixed = v_fixed  # (C, n, 3)
         self.A = influence  # (C, n, n, 3)
@@ -212,9 +197,8 @@ class Evaluator:
         if regime is not None and (system.spread is None or memory is not None):
             raise ValueError("regime: only for the spread stall model without memory")
         self.regime = regime  # (C, n) the spread model's stall sides held fixed, or None
-        self.shift = shift  # (C, n) the controls' angle offsets (tunnel.aero.controls), or None: none
 
-    def lift(self, alpha: np.ndarray, sel: Any = slice(None)) -> tuple[np.ndarray, np.ndarray]:
+    def lift(self, alpha, sel=slice(None)):
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
         table's, or with memory the lift of the separation point advanced with the step
         and its total derivative."""
@@ -230,13 +214,11 @@ class Evaluator:
         """The held stall sides of cases ``sel`` (`tunnel.aero.stall_model.regimes`), or None."""
         return None if self.regime is None else self.regime[sel]
 
-    def velocity(self, gamma: np.ndarray, sel: Any = slice(None)) -> np.ndarray:
+    def velocity(self, gamma, sel=slice(None)):
         A = self.A[sel]
         return self.v_fixed[sel] + mirror_sum(A * gamma[:, None, :, None], 2, self.s.pairs, self.s.singles)
 
-    def residual(
-        self, g: np.ndarray, alpha: np.ndarray, sel: Any = slice(None)
-    ) -> tuple[np.ndarray, np.ndarray, tuple]:
+    def residual(self, g, alpha, sel=slice(None)):
         s = self.s
         gamma = g * self.scale[sel]
         V = self.velocity(gamma, sel)
@@ -248,35 +230,26 @@ class Evaluator:
         own = cl / TWO_PI
         if s.smoothing > 0.0:
             f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
-        if self.shift is None:
-            f2 = _wrap(alpha - own - np.arctan2(un, uc))
-        else:  # the section angle is the flow's plus the flaps' equivalent angle
-            f2 = _wrap(alpha - own - np.arctan2(un, uc) - self.shift[sel])
+        f2 = _wrap(alpha - own - np.arctan2(un, uc))
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
-    def second_difference(self, gamma: np.ndarray) -> np.ndarray:
+    def second_difference(self, gamma):
         s = self.s
         nb, cf = s.neighbour, s.neighbour_coef
-        assert nb is not None and cf is not None  # the regularised model's neighbours
         left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
 
-    def smoothing_coefficient(
-        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, derivative: bool = True
-    ) -> tuple[np.ndarray, np.ndarray | None]:
+    def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
         return smoothing_coefficient(self.s, alpha, cl, dcl, derivative)
 
-    def step_coefficient(
-        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, sel: Any, derivative: bool = True
-    ) -> tuple[np.ndarray, np.ndarray | None]:
+    def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
         """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
         at the step's angles without memory; with memory the step's own, ``memory.mu``
         (`memory_coefficient`), a constant of the step like the separation state itself
         (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
-        assert self.memory.mu is not None  # the regularised model's step coefficient
         mu = self.memory.mu[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
@@ -295,7 +268,7 @@ class Evaluator:
         term = mu * self.second_difference(gamma) / self.scale[sel]
         return (np.where(on, f1 - term, f1), np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
 
-    def jacobian(self, aux: tuple, sel: Any = slice(None), alpha: Any = None) -> np.ndarray:
+    def jacobian(self, aux, sel=slice(None), alpha=None):
         s = self.s
         V, uc, un, vn, cl, dcl, gamma = aux
         A = self.A[sel]
@@ -330,7 +303,6 @@ class Evaluator:
         (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
         mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)  # (C, n)
-        assert dmu is not None  # asked for
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -339,7 +311,6 @@ class Evaluator:
         vref = self.v_ref[sel]
         D = self.second_difference(gamma)
         cf = s.neighbour_coef
-        assert cf is not None and s.neighbour is not None  # the regularised model's neighbours
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
             q = vref[c] / (TWO_PI * vn[c, i])  # d(own angle) / dt
@@ -354,14 +325,6 @@ class Evaluator:
             J[c, n + i, i] += q * m * (cf[i, 0] + cf[i, 1])
             J[c, i, n + i] -= dmu[c, i] * D[c, i] / scale[c, i]
             J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
-
-
-def shift_argument(shift: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
-    """The compiled Newton's ``shift`` input: the controls' angle offsets (C, n), zeros
-    without them (subtracting +0.0 leaves every residual's bits as they are)."""
-    if shift is None:
-        return np.zeros(shape)
-    return np.ascontiguousarray(shift, dtype=float)
 
 
 def _norm(f1, f2):
@@ -380,9 +343,8 @@ def solve(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
-    memory: StepMemory | None = None,
-    regime: np.ndarray | None = None,
-    shift: np.ndarray | None = None,
+    memory=None,
+    regime=None,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -407,10 +369,6 @@ def solve(
     regime : ndarray, shape (n_cases, n), int8, or None
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
-    shift : ndarray, shape (n_cases, n), or None
-        The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
-        to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
-        equivalent angle.  None: no deflection.
     """
     with one_blas_thread():
         return _solve(
@@ -426,7 +384,6 @@ def solve(
             relaxation,
             memory,
             regime,
-            shift,
         )
 
 
@@ -443,9 +400,8 @@ def _solve(
     relaxation,
     memory,
     regime,
-    shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
@@ -466,29 +422,28 @@ def resume(
     v_fixed: np.ndarray,
     influence: np.ndarray,
     v_ref: np.ndarray,
-    g: np.ndarray,
-    alpha: np.ndarray,
-    V: np.ndarray,
-    cl: np.ndarray,
-    dcl: np.ndarray,
-    gamma: np.ndarray,
-    res: np.ndarray,
-    iterations: np.ndarray,
+    g,
+    alpha,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
     *,
     tolerance: float = 1e-10,
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
-    shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
-    ``res`` and ``iterations``: the same solution `solve` gives from the same guess (``shift``: as `solve`).
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess.
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), shift=shift)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
@@ -575,7 +530,6 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         its,
         stuck,
         *smoothing_arguments(system),
-        shift_argument(ev.shift, alpha.shape),
     )
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
@@ -686,8 +640,6 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
             V, uc, un, vn, cl, dcl, gamma = naux
             a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
-            if ev.shift is not None:
-                a_new = a_new + ev.shift[rows]
             clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
             gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
             als[live] = a_new

@@ -3,40 +3,19 @@ sections' drag and moment along the local flow, the bodies' loads, and coefficie
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from tunnel.aero import kernels
 from tunnel.aero.induction import mirror_sum
 from tunnel.frames import cross
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.controls import Increments
-    from tunnel.aero.lifting_line import LiftingLineSolution
-    from tunnel.aero.model import Model
-    from tunnel.frames import Pose
-
 #: The force and moment coefficients every step gives, wind axes for the forces.
 COEFFICIENT_NAMES = ("CL", "CD", "CY", "Cl", "Cm", "Cn")
 
 
-def loads(
-    model: Model,
-    pose: Pose,
-    sol: LiftingLineSolution,
-    v_fixed_mid: np.ndarray,
-    A_mid: np.ndarray,
-    density: float,
-    speed: np.ndarray,
-    increments: Increments | None = None,
-) -> tuple[np.ndarray, np.ndarray, dict]:
+def loads(model, pose, sol, v_fixed_mid, A_mid, density, speed):
     """Body-axis force (C, 3), moment (C, 3) about the moment reference point, and
     coefficients, of the solution ``sol`` (`tunnel.aero.lifting_line.LiftingLineSolution`).
-
-    ``increments``: the control surfaces' section drag and moment increments
-    (`tunnel.aero.controls.Increments`, added to the table's cd and cm at the solved angle),
-    or None.
 
     ``v_fixed_mid`` (C, n, 3) and ``A_mid`` (C, n, n, 3): the known velocity and the
     bound rings' unit-strength velocities at the midpoints, body axes.  A segment
@@ -53,15 +32,11 @@ def loads(
     un = Vc[..., 0] * lat.normal[:, 0] + Vc[..., 1] * lat.normal[:, 1] + Vc[..., 2] * lat.normal[:, 2]
     vn2 = uc * uc + un * un
     _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
-    if increments is not None:
-        cd, cm = cd + increments.cd, cm + increments.cm
     qa = 0.5 * density * vn2 * lat.chord * lat.width
     vn = np.sqrt(vn2)[..., None]
     drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn  # along the local flow
     f_drag = (qa * cd)[..., None] * drag_dir
     f = f_kj + f_drag
-    if model.axial_force is not None:  # the paper's drag: the body-x force from the static table
-        f = axial_force(model, pose, f, density)
     r = np.broadcast_to(lat.midpoint - model.moment_center, f.shape)
     m = cross(r, f)
     if model.section_moment:
@@ -77,33 +52,7 @@ def loads(
     return force, moment, coefficients(model, pose, force, moment, density, speed)
 
 
-def axial_force(model: Model, pose: Pose, f: np.ndarray, density: float) -> np.ndarray:
-    """The panel forces ``f`` (C, n, 3) with their body-x components replaced by the static
-    table's axial force (`tunnel.specimen.AxialForceTable`): panel i carries
-    ``-q_i S (A_i / A) CA(alpha_i)``, A_i its area and A that of every panel, alpha_i and q_i the
-    angle of attack (atan2 of the body z and x components) and dynamic pressure of its
-    midpoint's motion through the air (rates included, induction not).  In a static test
-    the panels' shares add up to the table's axial force, ``q S CA(alpha)``
-    (docs/theory.md section 13)."""
-    from tunnel.frames import point_velocity
-
-    lat = model.lattice
-    n = lat.n_panels
-    v = point_velocity(pose, model.points[n:])  # (C, n, 3): the midpoints' motion through the air
-    alpha = np.arctan2(v[..., 2], v[..., 0])
-    q = 0.5 * density * (v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)
-    area = lat.chord * lat.width
-    share = model.reference_area * area / float(np.sum(area))
-    table = model.axial_force
-    assert table is not None, "axial_force: the model has no axial force table"
-    out = np.array(f, dtype=float, copy=True)
-    out[..., 0] = -q * share * table(alpha)
-    return out
-
-
-def coefficients(
-    model: Model, pose: Pose, force: np.ndarray, moment: np.ndarray, density: float, speed: np.ndarray
-) -> dict:
+def coefficients(model, pose, force, moment, density, speed) -> dict:
     """CL, CD (wind axes of each case's velocity), CY, Cl, Cm, Cn (body axes), each (C,)."""
     v = pose.velocity
     alpha = np.arctan2(v[:, 2], v[:, 0])

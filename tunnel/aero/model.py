@@ -10,7 +10,6 @@ step (`tunnel.aero.step`) and its parts (`tunnel.aero.wake`, `tunnel.aero.influe
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,19 +17,11 @@ from tunnel.aero import lifting_line, stall_model
 from tunnel.aero.geometry import Lattice
 from tunnel.aero.options import SolverOptions
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.controls import ControlMap
-    from tunnel.aero.dynamic_stall import SeparationLag
-    from tunnel.sections.tables import SectionSet
-    from tunnel.specimen import AxialForceTable, Specimen
-
 #: Largest core radius as a fraction of the panel width (`default_core_radius`).
 CORE_WIDTH_FRACTION = 0.05
 
 
-def default_core_radius(
-    chord: np.ndarray | float, width: np.ndarray | float, velocity: float, kinematic_viscosity: float
-) -> np.ndarray:
+def default_core_radius(chord, width, velocity: float, kinematic_viscosity: float):
     """Vortex core radius of each panel's rings [length]: the trailing-edge
     boundary-layer thickness, capped at `CORE_WIDTH_FRACTION` of the panel width.
 
@@ -74,7 +65,7 @@ class Model:
     """
 
     lattice: Lattice
-    sections: SectionSet  # one table per lattice.section index
+    sections: object  # tunnel.sections.tables.SectionSet, one table per lattice.section index
     system: lifting_line.PanelSystem
     reference_area: float
     reference_span: float
@@ -85,9 +76,7 @@ class Model:
     section_moment: bool = True  # include the sections' cm in the loads
     reynolds_info: dict | None = None  # per panel Re and table, for Reynolds-indexed sections
     bodies: tuple = ()  # tunnel.aero.bodies.Body: slender-body + crossflow loads
-    separation_lag: SeparationLag | None = None  # with memory, else None
-    controls: ControlMap | None = None  # the specimen's control surfaces on the panels, or None
-    axial_force: AxialForceTable | None = None  # the panels' body-x force from a static table, or None
+    separation_lag: object = None  # tunnel.aero.dynamic_stall.SeparationLag with memory, else None
     stall_pos: np.ndarray = field(init=False)  # (n,) each panel's positive and negative stall angles
     stall_neg: np.ndarray = field(init=False)
     deep_pos: np.ndarray = field(init=False)  # (n,) angles well past the stall (the stalled guess)
@@ -141,7 +130,7 @@ class Model:
 
 
 def build_model(
-    specimen: Specimen, options: SolverOptions, velocity: float, density: float, lattice: Lattice | None = None
+    specimen, options: SolverOptions, velocity: float, density: float, lattice: Lattice | None = None
 ) -> Model:
     """The model of ``specimen`` for a run at ``velocity`` and ``density``.
 
@@ -152,7 +141,6 @@ def build_model(
     (`tunnel.sections.reynolds.panel_sections`).  ``lattice``: a lattice to use instead of
     `tunnel.aero.geometry.discretize` of the specimen.
     """
-    from tunnel.aero.controls import ControlMap
     from tunnel.aero.geometry import discretize
     from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL
     from tunnel.sections.reynolds import panel_sections
@@ -194,6 +182,4 @@ def build_model(
         reynolds_info,
         tuple(getattr(specimen, "bodies", ())),
         lag,
-        ControlMap.build(specimen, lattice, sections),
-        getattr(specimen, "axial_force", None),
     )

@@ -10,9 +10,7 @@ What could not be recovered stays flagged (converged, residual, iterations).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,17 +18,8 @@ from tunnel.aero import lifting_line
 from tunnel.aero.guesses import circulation_for
 from tunnel.aero.stall_model import past_stall, regimes
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.dynamic_stall import StepMemory
-    from tunnel.aero.geometry import Lattice
-    from tunnel.aero.lifting_line import LiftingLineSolution
-    from tunnel.aero.model import Model
-    from tunnel.aero.options import SolverOptions
 
-
-def merge_solution(
-    base: LiftingLineSolution, other: LiftingLineSolution, rows: np.ndarray, other_rows: np.ndarray
-) -> LiftingLineSolution:
+def merge_solution(base, other, rows, other_rows):
     """``base`` with cases ``rows`` replaced by cases ``other_rows`` of ``other``
     (the iteration counts of both are added)."""
     everything = np.arange(base.converged.shape[0])
@@ -55,23 +44,12 @@ def _assemble(C, parts):
     return lifting_line.LiftingLineSolution(**fields)
 
 
-def solver_keywords(options: SolverOptions) -> dict:
+def solver_keywords(options) -> dict:
     """The keywords of `tunnel.aero.lifting_line.solve` that ``options`` (`tunnel.aero.options.SolverOptions`) set."""
     return dict(tolerance=options.tolerance, max_newton=options.max_newton, max_relaxation=options.max_relaxation)
 
 
-def solve_step(
-    model: Model,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    speed: np.ndarray,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    alpha_kin: Callable[[], np.ndarray],
-    first: tuple | None = None,
-    memory: StepMemory | None = None,
-    shift: np.ndarray | None = None,
-) -> LiftingLineSolution:
+def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
     """Solve, and re-solve unconverged cases from other starting guesses (`solve_system`).
 
     Under the spread stall model a case whose guess has no panel past a stall is solved
@@ -82,12 +60,9 @@ def solve_step(
     past the stall, is solved with the spread lift from the step's guesses (on the numpy
     path); a case solved both ways reports the iterations of both.  With separation memory
     (``memory``) every case is solved with the lagged spread lift (the numpy path either way).
-    ``shift``: the control surfaces' angle offsets (C, n) of every solve (`tunnel.aero.lifting_line.solve`).
     """
     if model.system.spread is None or memory is not None:
-        return solve_system(
-            model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory, shift
-        )
+        return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
     C = alpha_guess.shape[0]
     rows = np.nonzero(~np.any(past_stall(model.system, alpha_guess), axis=1))[0]
     parts, own = [], np.ones(C, dtype=bool)
@@ -103,7 +78,6 @@ def solve_step(
             gamma_guess[rows],
             lambda: alpha_kin()[rows],
             sub,
-            shift=_rows(shift, rows),
         )
         redo = ~table.converged | np.any(past_stall(model.system, table.alpha_eff), axis=1)
         if rows.size == C and not redo.any():
@@ -122,7 +96,6 @@ def solve_step(
                 alpha_guess[rows],
                 gamma_guess[rows],
                 lambda: alpha_kin()[rows],
-                shift=_rows(shift, rows),
             ),
             rows,
             slice(None),
@@ -131,31 +104,7 @@ def solve_step(
     return _assemble(C, parts)
 
 
-def _take(kw: dict, rows: np.ndarray) -> dict:
-    """The solve keywords ``kw`` for the cases ``rows``: the per-case ``shift`` taken at them."""
-    if kw.get("shift") is None:
-        return kw
-    return dict(kw, shift=kw["shift"][rows])
-
-
-def _rows(x: np.ndarray | None, rows: np.ndarray) -> np.ndarray | None:
-    """``x[rows]``, or None for None (the optional per-case arrays of a solve)."""
-    return None if x is None else x[rows]
-
-
-def solve_system(
-    model: Model,
-    system: lifting_line.PanelSystem,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    speed: np.ndarray,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    alpha_kin: Callable[[], np.ndarray],
-    first: tuple | None = None,
-    memory: StepMemory | None = None,
-    shift: np.ndarray | None = None,
-) -> LiftingLineSolution:
+def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first=None, memory=None):
     """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
     re-solve unconverged cases from other starting guesses.
 
@@ -166,11 +115,8 @@ def solve_system(
     ``first``: the state the fused step's first Newton pass left (then the solve
     resumes from it).  ``memory``: the separation state before the step
     (`tunnel.aero.dynamic_stall.StepMemory`), for every solve of the step, retries included.
-    ``shift``: the control surfaces' angle offsets (C, n), for every solve too.
     """
     kw = solver_keywords(model.options)
-    if shift is not None:
-        kw["shift"] = shift
     if first is None:
         sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
@@ -195,7 +141,7 @@ def solve_system(
             a_new,
             g_new,
             memory=None if memory is None else memory.take(bad),
-            **_take(kw, bad),
+            **kw,
         )
         better = retry.converged | (retry.residual < sol.residual[bad])
         if np.any(better):
@@ -213,18 +159,7 @@ def solve_system(
 REGIME_ROUNDS = 6
 
 
-def fixed_regimes(
-    system: lifting_line.PanelSystem,
-    sol: LiftingLineSolution,
-    bad: np.ndarray,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    speed: np.ndarray,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    kw: dict,
-    rounds: int = REGIME_ROUNDS,
-) -> LiftingLineSolution:
+def fixed_regimes(system, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, rounds: int = REGIME_ROUNDS):
     """The continued branch across the spread model's kink at the stall (`tunnel.aero.stall_model.spread_lift`).
 
     The spread lift's separation deficit is 0 on one side of a section's stall angle and
@@ -244,21 +179,13 @@ def fixed_regimes(
     for _ in range(rounds):
         rows = bad[live]
         regime = regimes(system, a[live])
-        held = lifting_line.solve(
-            system, v_fixed[rows], A[rows], speed[rows], a[live], g[live], regime=regime, **_take(kw, rows)
-        )
+        held = lifting_line.solve(system, v_fixed[rows], A[rows], speed[rows], a[live], g[live], regime=regime, **kw)
         spent[live] += held.iterations
         ok = held.converged
         if not ok.any():
             break
         own = lifting_line.solve(
-            system,
-            v_fixed[rows[ok]],
-            A[rows[ok]],
-            speed[rows[ok]],
-            held.alpha_eff[ok],
-            held.circulation[ok],
-            **_take(kw, rows[ok]),
+            system, v_fixed[rows[ok]], A[rows[ok]], speed[rows[ok]], held.alpha_eff[ok], held.circulation[ok], **kw
         )
         spent[live[ok]] += own.iterations
         done = own.converged
@@ -276,19 +203,8 @@ def fixed_regimes(
 
 
 def nearest_branch(
-    model: Model,
-    sol: LiftingLineSolution,
-    bad: np.ndarray,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    speed: np.ndarray,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    kw: dict,
-    memory: StepMemory | None = None,
-    system: lifting_line.PanelSystem | None = None,
-    from_end: bool = True,
-) -> LiftingLineSolution:
+    model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None, from_end: bool = True
+):
     """Last resort when the continued branch has ended: jump to the nearest solution.
 
     For each mirror group of panels (a panel and its mirror image, or a
@@ -312,9 +228,7 @@ def nearest_branch(
     """
     odd = model.flip_in_plane
     sym = (
-        mirror_symmetric(
-            model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad], _take(kw, bad).get("shift")
-        )
+        mirror_symmetric(model.lattice, v_fixed[bad], A[bad], alpha_guess[bad], gamma_guess[bad])
         if odd.any()
         else np.zeros(bad.size, dtype=bool)
     )
@@ -331,18 +245,7 @@ def nearest_branch(
     return sol
 
 
-def branch_end(
-    model: Model,
-    rows: np.ndarray,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    speed: np.ndarray,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    kw: dict,
-    memory: StepMemory | None = None,
-    system: lifting_line.PanelSystem | None = None,
-) -> LiftingLineSolution:
+def branch_end(model, rows, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory=None, system=None):
     """Where the continued branch of cases ``rows`` ends: Newton from the step's guess, without
     the relaxation, until it stalls (a fold: the least residual along the branch).  The
     failed solve's own final state is not that point when its relaxation threw the case
@@ -363,7 +266,7 @@ def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw
         alpha,
         gamma,
         memory=None if memory is None else memory.take(rows),
-        **_take(kw, rows),
+        **kw,
     )
 
 
@@ -396,14 +299,7 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     return sol, ok
 
 
-def mirror_symmetric(
-    lattice: Lattice,
-    v_fixed: np.ndarray,
-    A: np.ndarray,
-    alpha: np.ndarray,
-    gamma: np.ndarray,
-    shift: np.ndarray | None = None,
-) -> np.ndarray:
+def mirror_symmetric(lattice, v_fixed, A, alpha, gamma) -> np.ndarray:
     """(C,) bool: the cases whose system and guess are their own mirror image bit for bit.
 
     ``v_fixed`` (C, n, 3) and the influence ``A`` (C, n, n, 3) in body axes, ``alpha`` and
@@ -411,8 +307,7 @@ def mirror_symmetric(
     image m(i); the influence of ring j at i is that of ring m(j) at m(i), reversed for a
     ring in the mirror plane (its own image with the opposite circulation); the angle and
     circulation of i are those of m(i), and zero in the mirror plane.  A lattice with
-    panels that have no mirror image has no symmetric case.  ``shift`` (C, n): the controls'
-    angle offsets, mirrored as the angles are (None: none).
+    panels that have no mirror image has no symmetric case.
     """
     C = alpha.shape[0]
     if len(lattice.lone):
@@ -420,10 +315,8 @@ def mirror_symmetric(
     m = np.asarray(lattice.mirror)
     odd = np.where(m == np.arange(m.size), -1.0, 1.0)
     refl = np.array([1.0, -1.0, 1.0])
-    same = np.ones(C, dtype=bool) if shift is None else np.all(shift[:, m] * odd == shift, axis=1)
     return (
-        same
-        & np.all(alpha[:, m] * odd == alpha, axis=1)
+        np.all(alpha[:, m] * odd == alpha, axis=1)
         & np.all(gamma[:, m] * odd == gamma, axis=1)
         & np.all(v_fixed[:, m] * refl == v_fixed, axis=(1, 2))
         & np.all(A[:, m][:, :, m] * refl * odd[:, None] == A, axis=(1, 2, 3))

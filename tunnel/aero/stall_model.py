@@ -16,15 +16,7 @@ below is a `tunnel.aero.lifting_line.PanelSystem`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.dynamic_stall import SeparationLag
-    from tunnel.aero.geometry import Lattice
-    from tunnel.aero.lifting_line import PanelSystem
-    from tunnel.sections.tables import SectionSet
 
 TWO_PI = 2.0 * np.pi
 
@@ -56,7 +48,7 @@ def _beyond(stall, r):
     return r > stall[:, 0], r < stall[:, 2]
 
 
-def stall_points(sections: SectionSet, index: np.ndarray) -> np.ndarray:
+def stall_points(sections, index) -> np.ndarray:
     """(n, 4): alpha_stall_pos, cl there, alpha_stall_neg, cl there of each panel's section
     (the extrema of the evaluated curve: the tables' PCHIP has its extrema at knots)."""
     index = np.asarray(index).astype(np.intp)
@@ -67,9 +59,7 @@ def stall_points(sections: SectionSet, index: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.stack([a_pos, cl_pos, a_neg, cl_neg], axis=1))
 
 
-def stall_slope(
-    stall: np.ndarray, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, d2: np.ndarray | float
-) -> tuple[np.ndarray, np.ndarray]:
+def stall_slope(stall, alpha, cl, dcl, d2) -> tuple[np.ndarray, np.ndarray]:
     """The regularised model's post-stall slope m = max(0, -cl', -s) and dm/dalpha.
 
     s is the slope of the section's secant from its stall point,
@@ -95,7 +85,7 @@ def stall_slope(
     return m, dm
 
 
-def spanwise_neighbours(lattice: Lattice) -> tuple[np.ndarray, np.ndarray]:
+def spanwise_neighbours(lattice) -> tuple[np.ndarray, np.ndarray]:
     """Each panel's spanwise neighbours and second-difference coefficients.
 
     Panels are neighbours when they follow each other on the same surface
@@ -122,10 +112,9 @@ def spanwise_neighbours(lattice: Lattice) -> tuple[np.ndarray, np.ndarray]:
     return neighbour, coef
 
 
-def smoothing_arguments(system: PanelSystem) -> tuple:
+def smoothing_arguments(system) -> tuple:
     """The regularised model's constants as the compiled Newton takes them: k, c^2,
     neighbours, coefficients."""
-    assert system.chord2 is not None and system.stall is not None  # set with the regularised model
     return (
         float(system.smoothing),
         np.ascontiguousarray(np.concatenate([system.chord2[:, None], system.stall], axis=1), dtype=float),
@@ -134,25 +123,16 @@ def smoothing_arguments(system: PanelSystem) -> tuple:
     )
 
 
-def smoothing_coefficient(
-    system: PanelSystem, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, derivative: bool = True
-) -> tuple[np.ndarray, np.ndarray | None]:
+def smoothing_coefficient(system, alpha, cl, dcl, derivative: bool = True):
     """mu = k c^2 m and d mu / d alpha, m the post-stall slope (`stall_slope`).
     ``derivative=False`` (the residual's case): mu only, without the section curvature
     lookup that only d mu / d alpha needs (the second value is then None)."""
-    assert system.chord2 is not None and system.stall is not None  # set with the regularised model
     d2 = system.sections.curvature(system.section, alpha) if derivative else 0.0
     m, dm = stall_slope(system.stall, alpha, cl, dcl, d2)
     return system.smoothing * system.chord2 * m, (system.smoothing * system.chord2 * dm if derivative else None)
 
 
-def memory_coefficient(
-    system: PanelSystem,
-    lag: SeparationLag | None,
-    alpha_old: np.ndarray,
-    ds: np.ndarray,
-    mu_old: np.ndarray | None = None,
-) -> np.ndarray | None:
+def memory_coefficient(system, lag, alpha_old, ds, mu_old=None):
     """With separation memory, the smoothing coefficient of a step (C, n), or None for the
     paper model: a state of the separated flow like f.  It relaxes with the separation
     lag ``lag`` over the step of ``ds`` chords (`SeparationLag.relax`) from ``mu_old``,
@@ -166,7 +146,6 @@ def memory_coefficient(
     target = smoothing_coefficient(system, alpha_old, cl_old, dcl_old, derivative=False)[0]
     if mu_old is None:
         return target
-    assert lag is not None  # a previous step's coefficient exists only with memory
     return lag.relax(mu_old, target, ds)
 
 
@@ -187,9 +166,7 @@ class SeparationSpread:
     same order, so a mirror-symmetric state gives mirror-symmetric sums bit for bit.
     """
 
-    def __init__(
-        self, lattice: Lattice, sections: SectionSet, stall: np.ndarray, sigma_chords: float | None = None
-    ) -> None:
+    def __init__(self, lattice, sections, stall, sigma_chords: float | None = None):
         from tunnel.aero.dynamic_stall import KirchhoffSections
 
         sigma_chords = SPREAD_SIGMA_CHORDS if sigma_chords is None else sigma_chords
@@ -219,13 +196,13 @@ class SeparationSpread:
         )
 
 
-def past_stall(system: PanelSystem, alpha: np.ndarray) -> np.ndarray:
+def past_stall(system, alpha) -> np.ndarray:
     """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it):
     those whose side of the stalls (`regimes`) is not 0."""
     return regimes(system, alpha) != 0
 
 
-def regimes(system: PanelSystem, alpha: np.ndarray) -> np.ndarray:
+def regimes(system, alpha) -> np.ndarray:
     """Each panel's side of its section's stalls at ``alpha`` (C, n): int8, +1 past the
     positive stall, -1 past the negative one, 0 between (the spread model's deficit is
     0 there and its formula changes at each stall: `spread_lift`)."""
@@ -252,7 +229,7 @@ def _shared_deficit(system, alpha, regime=None):
     return st, dd, d - np.sum(sp.weight * np.take(d, sp.order, axis=-1), axis=-1)
 
 
-def spread_separation(system: PanelSystem, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def spread_separation(system, alpha):
     """The spread model's separation point at the angles ``alpha`` (C, n),
     u_i = f_st(alpha_i) + d_i - (G d)_i (`spread_lift`), and its derivatives:
     du_i / dalpha_j = own_i delta_ij - G_ij d'_j with own = f_st' + d' (0 past a stall, where the
@@ -271,18 +248,15 @@ class SharedSeparation:
     (`tunnel.aero.dynamic_stall.SeparationLag.step`): called with angles (C, n) it returns
     `spread_separation` of them; ``kernel`` is the Gaussian by panel (`SeparationSpread`)."""
 
-    def __init__(self, system: PanelSystem) -> None:
+    def __init__(self, system):
         self.system = system
-        assert system.spread is not None  # the spread model's
         self.kernel = system.spread.kernel
 
     def __call__(self, alpha):
         return spread_separation(self.system, alpha)
 
 
-def spread_lift(
-    system: PanelSystem, alpha: np.ndarray, matrix: bool = False, regime: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
+def spread_lift(system, alpha, matrix: bool = False, regime=None):
     """The spread model's section lift at the angles ``alpha`` (C, n) and its derivative.
 
     The separation deficit past the stall, d_j = f_st(alpha_stall) - f_st(alpha_j) (the
@@ -302,7 +276,6 @@ def spread_lift(
     None: from ``alpha``.
     """
     sp = system.spread
-    assert sp is not None  # the spread model's
     st, dd, lag = _shared_deficit(system, alpha, regime)
     cl = st.cl + lag * st.delta
     own = st.dcl + lag * st.ddelta + dd * st.delta

@@ -21,9 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,11 +31,6 @@ from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
 from tunnel.frames import Pose, speeds
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.controls import Increments
-    from tunnel.aero.dynamic_stall import StepMemory
-    from tunnel.aero.model import Model
 
 
 @dataclass(frozen=True)
@@ -52,23 +45,20 @@ class StepResult:
     shedding: np.ndarray  # (C, n, 2, 3) shedding line S(n), inertial
     separation: np.ndarray | None = None  # (C, n) separation point f at the step's end (memory only)
     smoothing: np.ndarray | None = None  # (C, n) the smoothing coefficient of an unsteady step with memory
-    deflection: np.ndarray | None = None  # (C, K) the controls' deflections [rad] (None: none given)
-    increments: Increments | None = None  # of the control deflections (None: all zero)
 
 
 def step(
-    model: Model,
+    model,
     pose: Pose,
     wake: WakeState,
     dt: float,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
+    alpha_guess,
+    gamma_guess,
     *,
     steady: bool = False,
     density: float = 1.0,
-    previous: StepResult | None = None,
+    previous=None,
     settle: bool = False,
-    increments: Increments | None = None,
 ) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
 
@@ -79,26 +69,20 @@ def step(
     ``settle`` (a steady step with separation memory and a previous state: the
     static sweep's): the separation state is marched from ``previous`` at this
     pose until it settles (`settle_separation`), and the step is the steady
-    solution it settles on.  ``increments``: the control surfaces' per-panel
-    increments (`tunnel.aero.controls.Increments`; None: no deflection), the angle
-    offsets in every solve of the step and the moment and drag in its loads.
+    solution it settles on.
     """
     n = model.lattice.n_panels
-    shift = None if increments is None else increments.alpha
     speed = speeds(pose)
     lag = model.separation_lag
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
     settling = held and steady and settle
     kin, shed_line, A_body, v_fixed, first = induce(
-        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling), shift=shift
+        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling)
     )
-
-    def alpha_kin():  # the kinematic section angles: the flow's, plus the flaps' equivalent angle
-        flow = guesses.flow_angle(model, kin[:, :n])
-        return flow if shift is None else flow + shift
-
-    solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=alpha_kin, shift=shift)
+    solve = functools.partial(
+        solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n])
+    )
     memory = None
     if settling:  # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
@@ -112,7 +96,7 @@ def step(
     else:
         memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
-    force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed, increments)
+    force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)
     separation = smoothing = None
     if memory is not None:  # the state at the solution: the same evaluation as the residual's last
@@ -120,7 +104,7 @@ def step(
         smoothing = memory.mu
     elif lag is not None:  # a section held at its angle (its coefficient: that of its angle)
         separation = held_separation(model, sol.alpha_eff)
-    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing, None, increments)
+    return StepResult(sol, force, moment, coeffs, stalled, shed_line, separation, smoothing)
 
 
 #: `settle_separation`: the pseudo-step, in reference chords travelled (a twelfth of the
@@ -135,13 +119,7 @@ SETTLE_TOLERANCE = 1e-5
 SETTLE_MAX_STEPS = 2000
 
 
-def settle_separation(
-    solve: Callable[..., lifting_line.LiftingLineSolution],
-    memory: StepMemory,
-    alpha_guess: np.ndarray,
-    gamma_guess: np.ndarray,
-    coefficient: Callable[..., Any],
-) -> lifting_line.LiftingLineSolution:
+def settle_separation(solve, memory, alpha_guess, gamma_guess, coefficient):
     """The steady solution a held attitude settles on, from the separation state ``memory``.
 
     The attitude is held and the separation point of every panel relaxes by the
@@ -177,17 +155,16 @@ def settle_separation(
     return dataclasses.replace(sol, converged=sol.converged & settled & solved, iterations=sol.iterations + iterations)
 
 
-def held_separation(model: Model, alpha: np.ndarray) -> np.ndarray:
+def held_separation(model, alpha):
     """The separation state of sections held at the angles ``alpha`` (C, n): the static
     separation point (`tunnel.aero.dynamic_stall.SeparationLag.initial_state`), under the spread
     stall model the shared one (`tunnel.aero.stall_model.spread_separation`)."""
     if model.system.spread is not None:
         return stall_model.spread_separation(model.system, alpha)[0]
-    assert model.separation_lag is not None  # held sections with memory
     return model.separation_lag.initial_state(model.section_index, alpha)
 
 
-def step_memory(model: Model, previous: StepResult | None, kin: np.ndarray, dt: float | np.ndarray) -> StepMemory:
+def step_memory(model, previous: StepResult, kin, dt):
     """The separation state before an unsteady step (`tunnel.aero.dynamic_stall.StepMemory`):
     the previous step's f and alpha_eff, ds = V dt / c per panel, V the kinematic air
     speed at the control point (``kin`` (C, n, 3), body axes) in the section plane
@@ -199,8 +176,6 @@ def step_memory(model: Model, previous: StepResult | None, kin: np.ndarray, dt: 
     uc = kin[..., 0] * cd[:, 0] + kin[..., 1] * cd[:, 1] + kin[..., 2] * cd[:, 2]
     un = kin[..., 0] * nd[:, 0] + kin[..., 1] * nd[:, 1] + kin[..., 2] * nd[:, 2]
     ds = np.sqrt(uc * uc + un * un) * dt / model.chord
-    # a step with memory after a step with a state
-    assert previous is not None and previous.separation is not None and model.separation_lag is not None
     lag, alpha_old = model.separation_lag, previous.solution.alpha_eff
     mu = stall_model.memory_coefficient(model.system, lag, alpha_old, ds, previous.smoothing)
     return StepMemory(
@@ -224,14 +199,14 @@ class AeroState:
     max_rows: int
 
 
-def start_state(model: Model, pose: Pose, dt: float, steady: bool) -> AeroState:
+def start_state(model, pose: Pose, dt: float, steady: bool) -> AeroState:
     """The state before step 0: a flat wake along the flight path (``steady``, the
     steady start of paper Fig. 2) or none (an impulsive start)."""
     return AeroState(initial_wake(model, pose, dt, steady), None, wake_rows(model, float(np.max(speeds(pose))), dt))
 
 
 def advance(
-    model: Model,
+    model,
     state: AeroState,
     pose: Pose,
     dt: float,
@@ -239,31 +214,18 @@ def advance(
     *,
     steady: bool = False,
     asymmetric: bool = False,
-    guess: tuple[np.ndarray, np.ndarray] | None = None,
+    guess=None,
     settle: bool = False,
-    deflection: np.ndarray | None = None,
 ) -> tuple[StepResult, AeroState]:
     """One step of the aerodynamic state in ``pose``: the solve and the state after it.
 
     ``guess``: the starting (alpha, circulation), by default the paper's rule from the
     previous solution (`tunnel.aero.guesses.guess`, with the asymmetric seed if
     ``asymmetric``).  ``steady``: a flat-wake steady solve (the wake's rings all take
-    the step's circulation).  ``settle``: see `step`.  ``deflection``: the controls'
-    deflections (C, K) [rad] in the order of the model's `tunnel.aero.controls.ControlMap`
-    (None: none); the guess's angles move by the change of the controls' angle offsets
-    since the previous step.
+    the step's circulation).  ``settle``: see `step`.
     """
     if guess is None:
         guess = guesses.guess(model, state.previous, pose, speeds(pose), asymmetric=asymmetric)
-    increments = None
-    if deflection is not None:
-        if model.controls is None:
-            raise ValueError("deflection: the model has no control surfaces")
-        increments = model.controls.increments(deflection)
-    before = None if state.previous is None else state.previous.increments
-    if increments is not None or before is not None:
-        now = 0.0 if increments is None else increments.alpha
-        guess = (guess[0] + (now - (0.0 if before is None else before.alpha)), guess[1])
     result = step(
         model,
         pose,
@@ -275,9 +237,6 @@ def advance(
         density=density,
         previous=state.previous,
         settle=settle,
-        increments=increments,
     )
-    if deflection is not None:
-        result = dataclasses.replace(result, deflection=np.asarray(deflection, dtype=float))
     wake = shed(state.wake, result.solution.circulation, result.shedding, state.max_rows, steady)
     return result, AeroState(wake, result, state.max_rows)

@@ -24,14 +24,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from tunnel.frames import Pose, inertial_points, point_velocity, rotate, speeds
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.model import Model
 
 #: The far edge of the closure ring, in reference spans behind its front edge.
 CLOSURE_LENGTH_SPANS = 1000.0
@@ -52,7 +48,7 @@ class WakeState:
     closed: bool
 
 
-def wake_rows(model: Model, speed: float, dt: float) -> int:
+def wake_rows(model, speed: float, dt: float) -> int:
     """Number of stored wake rows for the retained length at this speed and step."""
     if model.options.keep_whole_wake:
         return 10**9
@@ -64,16 +60,14 @@ def flight_direction(pose: Pose, speed: np.ndarray) -> np.ndarray:
     return -rotate(pose.rotation, pose.velocity[:, None, :])[:, 0] / speed[:, None]
 
 
-def shedding_line(model: Model, pose: Pose, dt: float) -> np.ndarray:
+def shedding_line(model, pose: Pose, dt: float) -> np.ndarray:
     """S(n) = TE - (dt/2) v_TE, inertial, shape (C, n, 2, 3)."""
     te_in = inertial_points(pose, model.trailing_edge)
     v_te = rotate(pose.rotation, point_velocity(pose, model.trailing_edge))
     return te_in - 0.5 * dt * v_te
 
 
-def wake_rings(
-    model: Model, wake: WakeState, shed: np.ndarray, flight_dir: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def wake_rings(model, wake: WakeState, shed: np.ndarray, flight_dir: np.ndarray):
     """Corners (C, R(+1), n, 4, 3) and strengths of the shed rings (and the closure)."""
     nodes = wake.nodes
     n_rows = nodes.shape[1]
@@ -98,7 +92,7 @@ def wake_rings(
     return np.concatenate(corners, axis=1), np.concatenate(strength, axis=1)
 
 
-def initial_wake(model: Model, pose: Pose, dt: float, steady: bool) -> WakeState:
+def initial_wake(model, pose: Pose, dt: float, steady: bool) -> WakeState:
     """Flat wake along the flight path behind every panel (steady), or none (impulsive)."""
     C = pose.rotation.shape[0]
     n = model.lattice.n_panels
@@ -116,7 +110,7 @@ def initial_wake(model: Model, pose: Pose, dt: float, steady: bool) -> WakeState
     return WakeState(nodes, np.zeros((C, n_rows, n)), True)
 
 
-def steady_wake(model: Model, pose: Pose, dt: float) -> WakeState:
+def steady_wake(model, pose: Pose, dt: float) -> WakeState:
     """The flat wake of a steady solve (static rigs, trim, derivatives).
 
     With the far-wake closure one row stands for all of them (in a steady

@@ -122,38 +122,35 @@ def _run_task(task: Task, t0: float, progress=None) -> TaskResult:
 
 
 def _run_task_locked(task: Task, t0: float, txn, progress=None) -> TaskResult:
-    from tunnel.api import prepare, run
-    from tunnel.config.resources import ResourceError
+    from tunnel.aero.options import SolverOptions
+    from tunnel.config.rigs import rig_for
     from tunnel.config.validation import ConfigError
     from tunnel.io.toml import load_specimen
     from tunnel.io.transaction import write_result
+    from tunnel.rigs.runs import run_oscillation, run_static
 
     specimen = load_specimen(task.specimen)
-    try:  # the one way into a run: the configuration, its checks and the resource estimate
-        prepared = prepare(specimen, task.kind if task.rig is None else task.rig, origin="campaign", **task.changes)
-    except ConfigError as exc:
-        raise InputError(task.specimen, exc.key, exc.message) from None
-    except ResourceError as exc:
-        return TaskResult(task.id, task.name, "failed", time.perf_counter() - t0, str(exc))
+    options = SolverOptions(**task.options)
+    rig = rig_for(task.kind, task.params)
     command = f"tunnel batch ({task.name})"
+    runner = run_static if task.kind == "static" else run_oscillation
     try:
-        run_ = run(prepared, progress=progress, command=command).record
+        run = runner(specimen, rig, options, command=command, progress=progress)
     except ConfigError as exc:
         raise InputError(task.specimen, exc.key, exc.message) from None
-    run_.rig["campaign_task_id"] = task.id
-    run_.rig["campaign_inputs_sha256"] = task.inputs_sha256
-    run_.rig["campaign_run"] = task.label
+    run.rig["campaign_task_id"] = task.id
+    run.rig["campaign_inputs_sha256"] = task.inputs_sha256
+    run.rig["campaign_run"] = task.label
     out = Path(task.out)
-    write_result(out, run_, tunnel.__version__, png=task.png, txn=txn)  # HDF5 installed last: marks it done
-    bad = sum(1 for c in run_.cases if not c.attrs.get("converged", True))
+    write_result(out, run, tunnel.__version__, png=task.png, txn=txn)  # HDF5 installed last: marks it done
+    bad = sum(1 for c in run.cases if not c.attrs.get("converged", True))
     seconds = time.perf_counter() - t0
     files = task_outputs(task)
     if bad and task.strict:
         return TaskResult(
             task.id, task.name, "failed", seconds, f"strict: {bad} case(s) did not converge (file written)", files
         )
-    msg = f"{len(run_.cases)} case(s)" + (f", {bad} did not converge" if bad else "")
-    msg += "".join(f"; warning: {w}" for w in prepared.warnings)
+    msg = f"{len(run.cases)} case(s)" + (f", {bad} did not converge" if bad else "")
     return TaskResult(task.id, task.name, "ok", seconds, msg, files)
 
 
@@ -231,9 +228,6 @@ def execute(
 
 
 def _execute_dask(tasks, todo, address, retries, done):
-    from tunnel.extras import require
-
-    require("batch", "a campaign on a Dask cluster")
     from distributed import Client, as_completed
 
     with Client(address, timeout="20s") as client:

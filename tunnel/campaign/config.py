@@ -79,8 +79,7 @@ class CampaignFile(ConfigModel):
 def grid_points(config, values: dict) -> list[dict]:
     """Expand a campaign run's parameters into its grid points and validate each against ``config``.
 
-    ``values`` maps rig keys to values; a `GRID` key may hold a list, and so may each
-    control of ``controls`` (one point per deflection).  Returns
+    ``values`` maps rig keys to values; a `GRID` key may hold a list.  Returns
     one dict of changes per point (grid keys in `GRID` order, the last
     varying fastest).  Raises `ConfigError` with the key path of the first bad
     value (``frequency_hz[1]`` for a list element).
@@ -98,19 +97,7 @@ def grid_points(config, values: dict) -> list[dict]:
             if not v:
                 raise ConfigError(k, "expected at least 1 value (got 0)")
             axes.append([(k, i, x) for i, x in enumerate(v)])
-    controls = values.get("controls")
-    held: dict = {}
-    if isinstance(controls, dict):  # a control given a list of deflections is an axis too
-        for name, v in controls.items():
-            if isinstance(v, list):
-                if not v:
-                    raise ConfigError(f"controls.{name}", "expected at least 1 value (got 0)")
-                axes.append([(f"controls.{name}", i, x) for i, x in enumerate(v)])
-            else:
-                held[name] = v
     scalars = {k: v for k, v in values.items() if not (k in GRID and isinstance(v, list))}
-    if isinstance(controls, dict):
-        scalars["controls"] = held
     try:
         override(config, scalars)
     except ConfigError as exc:
@@ -118,15 +105,11 @@ def grid_points(config, values: dict) -> list[dict]:
     points = []
     for combo in product(*axes):
         changes = dict(scalars)
-        changes.update({k: x for k, _, x in combo if not k.startswith("controls.")})
-        if isinstance(controls, dict):  # the axes' values in the file's order of the controls
-            point = {k[len("controls.") :]: x for k, _, x in combo if k.startswith("controls.")}
-            changes["controls"] = {name: point.get(name, held.get(name)) for name in controls}
+        changes.update({k: x for k, _, x in combo})
         try:
             override(config, changes)
         except ConfigError as exc:
-            field = exc.key.split("[")[0]
-            field = field if field.startswith("controls.") else field.split(".")[0]
+            field = exc.key.split("[")[0].split(".")[0]
             where = {k: i for k, i, _ in combo}
             if field in where:
                 raise ConfigError(f"{exc.key}[{where[field]}]", exc.message) from None

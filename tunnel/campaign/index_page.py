@@ -1,9 +1,8 @@
 """The campaign's ``index.html``: every run with its HDF5 and PNG links, damping overlays
 across specimens, and comparisons with tunnel data (figure and RMS table per ``[[compare]]``).
 
-The page and its figures are one output transaction (`tunnel.io.transaction`).  The
-figures are drawn by `tunnel.plots.comparison` (`plot_damping_overlay`: the damping
-parameter of each rig kind, `tunnel.results.plot_data.DAMPING_COLUMN`; `plot_compare`).
+The page and its figures are one output transaction (`tunnel.io.transaction`).
+The damping parameter overlaid per rig kind is `tunnel.results.plot_data.DAMPING_COLUMN`.
 """
 
 from __future__ import annotations
@@ -26,9 +25,11 @@ def _rel(path, base: Path) -> str:
 
 
 def _save(fig, txn, out_dir: Path, name: str) -> Path:
-    """Stage a figure of the index (drawn by `tunnel.plots`) in its transaction; returns its
-    final path."""
+    """Stage a figure of the index in its transaction; returns its final path."""
     fig.savefig(txn.stage(name), dpi=100)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
     return out_dir / name
 
 
@@ -40,6 +41,9 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None, war
     A ``[[compare]]`` data file that is missing or does not match the run is a
     warning in the page (and appended to ``warnings``), not an error.
     """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
     from tunnel.io.transaction import Transaction
 
     out_dir = Path(out_dir) if out_dir is not None else campaign.out
@@ -51,8 +55,10 @@ def write_index(campaign: Campaign, results: list[TaskResult], out_dir=None, war
 def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
     from tunnel.io.hdf5 import read_run
     from tunnel.io.tables import read_tunnel_csv
-    from tunnel.plots.comparison import plot_compare, plot_damping_overlay
+    from tunnel.plots.comparison import plot_compare
+    from tunnel.plots.oscillation import plot_damping
     from tunnel.results.comparison import compare, format_compare_table
+    from tunnel.results.plot_data import reduction_curve
 
     warns = warnings if warnings is not None else []
     tasks = {t.name: t for t in plan(campaign, out_dir)}
@@ -78,10 +84,19 @@ def _write_index(campaign, results, out_dir: Path, warnings, txn) -> Path:
         if t.kind in DAMPING_COLUMN:
             groups.setdefault(t.name[len(t.specimen_stem) + 1 :], []).append(t)
     for key, members in groups.items():
-        runs_ = [(run.specimen_name or t.specimen_stem, run) for t in members if (run := load(t.name)) is not None]
-        fig = plot_damping_overlay(runs_, members[0].kind, title=f"{key}: damping across specimens")
-        if fig is None:
+        curves = []
+        for t in members:
+            run = load(t.name)
+            if run is None:
+                continue
+            try:
+                alpha, values = reduction_curve(run, DAMPING_COLUMN[t.kind])
+            except ValueError:
+                continue
+            curves.append((run.specimen_name or t.specimen_stem, alpha, values))
+        if not curves:
             continue
+        fig = plot_damping(curves, column=DAMPING_COLUMN[members[0].kind], title=f"{key}: damping across specimens")
         overlays.append((key, _save(fig, txn, out_dir, f"overlay-{key}-damping.png")))
 
     # comparisons with tunnel data

@@ -27,9 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import tunnel
-from tunnel.api import UnitsMismatch, configure
-from tunnel.config.rigs import SOLVER_KEYS, solver_options
-from tunnel.config.validation import ConfigError
+from tunnel.config.rigs import SOLVER_KEYS, override, solver_options
 from tunnel.io.toml import InputError
 
 __all__ = [
@@ -95,14 +93,7 @@ class Campaign:
 
 @dataclass(frozen=True)
 class Task:
-    """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file.
-
-    ``params`` and ``options`` are the configuration the run gets (`tunnel.api.configure`,
-    as `tunnel.api.prepare` makes it), hashed into the task's id; ``rig`` (the rig file's
-    configuration, None for the kind's defaults) and ``changes`` (the campaign's keys of the
-    task's run and grid point) are what `tunnel.campaign.batch.run_task` prepares the run
-    from, so that the campaign's keys are recorded as such.
-    """
+    """One run: a specimen, a kind and fully expanded parameters -> one HDF5 file."""
 
     id: str  # 16 hex digits of `inputs_sha256`
     inputs_sha256: str
@@ -116,8 +107,6 @@ class Task:
     name: str  # <specimen-stem>-<label>[-<grid label>]
     strict: bool = False
     png: bool = True
-    rig: Any = None
-    changes: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -254,14 +243,14 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
 
 def _inputs_text(specimen: Path) -> dict:
     """The specimen text and its section tables' hashes (the inputs of a task;
-    `tunnel.io.toml.section_files`, as the result file records them)."""
-    from tunnel.io.toml import section_files
+    `tunnel.rigs.runs.section_tables`, as the result file records them)."""
+    from tunnel.rigs.runs import section_tables
 
     try:
         text = specimen.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         return {"specimen": f"<unreadable: {exc}>", "tables": {}}
-    tables = {t["path"]: t["sha256"] for t in section_files(text, str(specimen)).values()}
+    tables = {t["path"]: t["sha256"] for t in section_tables(text, str(specimen)).values()}
     return {"specimen": text, "tables": tables}
 
 
@@ -300,22 +289,15 @@ def _tag(value: float) -> str:
     return f"{value:g}".replace("-", "m")
 
 
-def _specimen_settings(specimen: Path) -> tuple[str | None, dict]:
-    """The ``units`` and the ``[model]`` settings of a specimen file (None and {} where they cannot
-    be read: its task then fails with the reason when it loads the specimen)."""
-    from typing import get_args
-
-    from tunnel.config.rigs import UNITS, Separation, StallModel
+def _specimen_units(specimen: Path) -> str | None:
+    """The ``units`` of a specimen file (None if it cannot be read: its task then fails with the reason)."""
+    from tunnel.config.rigs import UNITS
 
     try:
-        table = tomllib.loads(Path(specimen).read_text(encoding="utf-8"))
+        units = tomllib.loads(Path(specimen).read_text(encoding="utf-8")).get("units")
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return None, {}
-    units = table.get("units")
-    stated = table.get("model") if isinstance(table.get("model"), dict) else {}
-    choices = {"stall_model": get_args(StallModel), "separation": get_args(Separation)}
-    model = {k: stated[k] for k, allowed in choices.items() if stated.get(k) in allowed}
-    return (units if units in UNITS else None), model
+        return None
+    return units if units in UNITS else None
 
 
 def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]:
@@ -323,7 +305,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
 
     The output file of a task is ``<out>/<specimen-stem>-<label>[-<grid label>].h5``;
     the grid label lists the grid dimensions the run gives more than one value
-    (e.g. ``f0.3-a15``; a control axis ``aileron5``).  ``out`` overrides the campaign's directory.
+    (e.g. ``f0.3-a15``).  ``out`` overrides the campaign's directory.
     """
     out_dir = Path(out) if out is not None else campaign.out
     tasks: list[Task] = []
@@ -331,27 +313,23 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
     for i, specimen, run in pairs:
         varying = [k for k in GRID if len({repr(p.get(k)) for p in run.points}) > 1]
-        cnames = list(dict.fromkeys(n for p in run.points for n in (p.get("controls") or {})))
-        moving = [n for n in cnames if len({repr((p.get("controls") or {}).get(n)) for p in run.points}) > 1]
-        base = run.rig if run.rig_path is not None else None
-        units, model = _specimen_settings(specimen)
-        for point in run.points:
-            try:  # the unit-system rule and the specimen's [model], as `tunnel.api.prepare` applies them
-                rig = configure(run.kind if base is None else base, units, point, origin="campaign", model=model).config
-            except UnitsMismatch as exc:
+        base = run.rig
+        units = _specimen_units(specimen)
+        if units is not None and units != base.units:  # speed and density in the specimen's units
+            if run.rig_path is not None:
                 raise InputError(
                     str(campaign.path),
                     f"runs[{i}].rig",
-                    f"{run.rig_path} is in {exc.rig_units!r} but the specimen {specimen} is in "
-                    f"{exc.specimen_units!r}; give the rig's velocity and density in the specimen's units",
-                ) from None
-            except ConfigError as exc:
-                raise InputError(str(campaign.path), f"runs[{i}].{exc.key}", exc.message) from None
+                    f"{run.rig_path} is in {base.units!r} but the specimen {specimen} is in "
+                    f"{units!r}; give the rig's velocity and density in the specimen's units",
+                )
+            base = override(base, {"units": units})  # the defaults converted (`tunnel.config.rigs`)
+        for point in run.points:
+            rig = override(base, point)
             params = rig.model_dump(mode="json", exclude={"notes", *SOLVER_KEYS})
             solver = solver_options(rig)
             options = {k: getattr(solver, k) for k in SOLVER_KEYS}
             label_parts = [f"{GRID[k]}{_tag(getattr(rig, k))}" for k in varying]
-            label_parts += [f"{n}{_tag(rig.controls.get(n, 0.0))}" for n in moving]
             name = f"{specimen.stem}-{run.label}" + ("-" + "-".join(label_parts) if label_parts else "")
             if name in names:
                 raise InputError(
@@ -375,8 +353,6 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                     name,
                     run.strict,
                     run.png,
-                    base,
-                    dict(point),
                 )
             )
     return tasks

@@ -1,28 +1,5 @@
 """The command line: ``tunnel static | roll-osc | pitch-osc | fly | modes | batch | compare | report | show | validate |
-sections | import``; `app` is the typer application (`tunnel.cli:app`).
-
-A layer over the interface: a command that runs prepares its run with `tunnel.api.prepare`
-and runs it with `tunnel.run`, its progress bar and interrupt check as the callback.
-
-=========================  =========================================================================================
-module                     what it is
-=========================  =========================================================================================
-`tunnel.cli.main`          the application and the rig, compare, report, show and validate commands
-`tunnel.cli.flight`        ``fly`` and ``modes``
-`tunnel.cli.batch`         ``batch``
-`tunnel.cli.sections`      ``sections build``
-`tunnel.cli.imports`       ``import avl``
-`tunnel.cli.options`       the options the commands share (typer types, help with defaults and units)
-`tunnel.cli.setup`         from the options to a prepared run (`tunnel.api.prepare`, errors as one line)
-`tunnel.cli.execute`       the run-and-write step (`tunnel.run` with the progress bar and interrupt check)
-`tunnel.cli.output`        the output's lock and transaction, the writers preloaded during the run
-`tunnel.cli.summary`       the summary table after a run, --strict
-`tunnel.cli.console`       the console and the progress bar
-`tunnel.cli.interrupts`    Ctrl-C: one line, exit code 130, never a half-written output
-`tunnel.cli.exits`         exit codes and one line per error (`Failure`, `run_command`)
-`tunnel.cli.first_run`     the notice of the run that compiles the kernels
-=========================  =========================================================================================
-"""
+sections | import``, one module per group of commands; `app` is the typer application (`tunnel.cli:app`)."""
 
 from tunnel.cli.main import app
 

@@ -6,8 +6,7 @@ work is in `tunnel.campaign.plan` (loading, planning), `tunnel.campaign.batch` (
 bar with one line per finished run, prints the final table (run, status,
 seconds, message) and writes the report index.
 
-Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input, a
-Dask scheduler without the ``[batch]`` extra (dask, distributed) installed, or an
+Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input or an
 output directory that another campaign is writing (the directory is locked for the
 whole campaign), 130 interrupted (Ctrl-C: the workers are stopped; every result is
 its complete new set or its old one).
@@ -23,10 +22,9 @@ from typing import Annotated
 
 import typer
 
-from tunnel.cli.exits import EXIT_INPUT, EXIT_INTERRUPTED
-
-#: Exit code of a campaign with a failed run.
 EXIT_FAILED = 1
+EXIT_INPUT = 2
+EXIT_INTERRUPTED = 130
 
 _STYLE = {"ok": "green", "skipped": "dim", "failed": "red"}
 
@@ -74,14 +72,6 @@ def run_batch(campaign_path: Path, workers: int, scheduler: str | None, out: Pat
     if workers < 1:
         typer.echo(f"error: --workers: must be >= 1 (got {workers})", err=True)
         return EXIT_INPUT
-    if scheduler is not None:
-        from tunnel.extras import MissingExtra, require
-
-        try:
-            require("batch", "a campaign on a Dask cluster")
-        except MissingExtra as exc:
-            typer.echo(f"error: --scheduler: {exc}", err=True)
-            return EXIT_INPUT
     try:
         camp = load_campaign(campaign_path)
         tasks = plan(camp, out)

@@ -19,28 +19,40 @@ import typer
 from tunnel.config.maneuver import Maneuver
 
 
-def _needs_airplane(specimen, tail_use: str | None) -> None:
-    """`tunnel.api.check_airplane` as one line and exit code 2."""
-    from tunnel.api import check_airplane
-    from tunnel.cli.exits import fail
+def _load_maneuver(path: Path, specimen):
+    """The maneuver file's configuration and table, checked against the specimen."""
+    from tunnel.cli.common import fail
+    from tunnel.io.maneuver import load_flight_rig
     from tunnel.io.toml import InputError
 
     try:
-        check_airplane(specimen, tail_use)
+        rig, table = load_flight_rig(path)
     except InputError as exc:
         fail(str(exc))
+    if rig.units != specimen.units:
+        fail(f"{path}: units: the maneuver is in {rig.units!r}, the specimen in {specimen.units!r}")
+    _needs_airplane(specimen, None)
+    return rig, table
+
+
+def _needs_airplane(specimen, tail_use: str | None) -> None:
+    """Free flight needs mass properties; a trim or a tail setting (``tail_use`` names what
+    asks for it) also needs the all-moving surface named 'tail'."""
+    from tunnel.cli.common import fail
+
+    where = specimen.source_path or "specimen"
+    if specimen.mass is None:
+        fail(f"{where}: mass: free flight needs a [mass] block")
+    if tail_use is not None and not any(s.name == "tail" for s in specimen.surfaces):
+        fail(f"{where}: surfaces: no surface named 'tail' (the all-moving tail), which {tail_use} needs")
 
 
 def register(app: typer.Typer) -> None:
     """Add the ``fly`` and ``modes`` commands to a typer app.
 
-    The shared pieces come from the command line's modules (`tunnel.cli.options`,
-    `tunnel.cli.setup`, `tunnel.cli.execute`, ...); `tunnel.cli.main` calls `register` at its end.
+    The shared pieces come from `tunnel.cli.common`; cli.py calls `register` at its end.
     """
-    from tunnel.cli.console import make_console
-    from tunnel.cli.execute import run_and_write
-    from tunnel.cli.exits import fail, run_command
-    from tunnel.cli.options import (
+    from tunnel.cli.common import (
         BranchesOpt,
         CoreOpt,
         FarOpt,
@@ -51,10 +63,20 @@ def register(app: typer.Typer) -> None:
         StallOpt,
         StrictOpt,
         WakeOpt,
+        assess_run,
+        command_line,
+        config_error,
         core_option,
+        fail,
+        guard,
+        load_specimen_file,
+        make_console,
+        run_and_write,
+        run_command,
+        solver_options_of,
+        summary,
+        with_branches,
     )
-    from tunnel.cli.setup import configure_view, load_specimen_file, prepare_run
-    from tunnel.cli.summary import summary
 
     @app.command()
     def fly(
@@ -88,8 +110,14 @@ def register(app: typer.Typer) -> None:
         """Free flight: 6-DoF rigid body flown by the lifting-line aerodynamics (paper Figs. 7-9)."""
 
         def body():
+            from tunnel.config.rigs import override
+            from tunnel.config.validation import ConfigError
+            from tunnel.flight.free_flight import run_flight
             from tunnel.flight.trim import TrimError
+            from tunnel.io.maneuver import maneuver_name
 
+            spec = load_specimen_file(specimen)
+            rig, table = _load_maneuver(maneuver, spec)
             changes = {
                 "duration": duration,
                 "dt": dt,
@@ -97,19 +125,59 @@ def register(app: typer.Typer) -> None:
                 "seed_steps": seed_steps,
                 "wake_chords": wake_chords,
                 "far_wake": far_wake,
-                "core_radius": core_radius,
+                "core_radius": core_option(core_radius),
                 "stall_model": stall_model,
                 "separation": separation,
             }
-            prepared = prepare_run("free-flight", specimen, maneuver, changes)
-            target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             try:
-                if branches and prepared.maneuver.controls:
-                    fail(
-                        f"--branches: the branch map is of the specimen without deflections; {maneuver} "
-                        "deflects its controls (run without --branches)"
-                    )
-                run, written = run_and_write("fly", prepared, target, png, branches=branches)
+                rig = override(rig, changes)
+            except ConfigError as exc:
+                config_error(exc, changes, maneuver)
+            man = rig.maneuver(maneuver_name(maneuver))
+            uses = [
+                k
+                for k, v in (
+                    ("trim", man.trim),
+                    ("tail_incidence_deg", man.tail_incidence_deg),
+                    ("tail_schedule", man.schedule),
+                )
+                if v not in (None, ())
+            ]
+            if uses:
+                _needs_airplane(spec, f"{maneuver}: {uses[0]}")
+            table.update(
+                {
+                    k: getattr(man, k)
+                    for k in ("duration", "dt", "tail_incidence_deg", "seed_steps")
+                    if changes[k] is not None
+                }
+            )
+            opts = solver_options_of(rig)
+            notes = assess_run(rig, spec, opts, changes, maneuver)
+            if notes:
+                table["outside_verified_range"] = "; ".join(notes)
+            target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
+            from tunnel.config.resources import flight_estimate
+
+            guard(lambda: flight_estimate(spec, man, opts))
+            assess_run(rig, spec, opts, changes, maneuver, distance=True)
+            try:
+                runner = run_flight
+                if branches:  # mapped at the maneuver's initial speed and density
+                    from tunnel.flight.free_flight import initial_density
+
+                    runner = with_branches(run_flight, man.velocity, initial_density(man, spec.units))
+                run, written = run_and_write(
+                    "fly",
+                    runner,
+                    target,
+                    png,
+                    specimen=spec,
+                    man=man,
+                    options=opts,
+                    command=command_line(),
+                    maneuver_dict=table,
+                )
             except TrimError as exc:
                 fail(f"{maneuver}: trim: {exc}")
             summary(
@@ -117,7 +185,6 @@ def register(app: typer.Typer) -> None:
                 written,
                 strict,
                 [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")],
-                prepared.estimate,
             )
 
         run_command(body)
@@ -140,7 +207,8 @@ def register(app: typer.Typer) -> None:
         def body():
             from rich.table import Table
 
-            from tunnel.config.rigs import solver_options
+            from tunnel.config.rigs import rig_for
+            from tunnel.config.validation import ConfigError
             from tunnel.flight.modes import linear_modes
             from tunnel.flight.trim import TrimError, trim
 
@@ -156,8 +224,11 @@ def register(app: typer.Typer) -> None:
                 "core_radius": core_option(core_radius),
                 "stall_model": stall_model,
             }
-            point = configure_view("free-flight", {"units": spec.units, "trim": mode, **changes}, specimen)
-            opts = solver_options(point)
+            try:
+                point = rig_for("free-flight", {"units": spec.units, "trim": mode, **changes})
+            except ConfigError as exc:
+                config_error(exc, changes, specimen)
+            opts = solver_options_of(point)
             try:
                 tp = trim(spec, point.velocity, point.altitude, mode=mode, options=opts)
             except TrimError as exc:

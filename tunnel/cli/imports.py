@@ -10,8 +10,7 @@ specimen last.  Everything is first written into a hidden staging directory
 beside the output and checked, so a refused import writes nothing.
 
 Exit codes: 0 written, 2 bad AVL file or option (one line naming the file, the
-line and the keyword; nothing written), or the ``[sections]`` extra (NeuralFoil,
-AeroSandbox) not installed.
+line and the keyword; nothing written).
 """
 
 from __future__ import annotations
@@ -24,7 +23,7 @@ from typing import Annotated
 
 import typer
 
-from tunnel.cli.exits import EXIT_INPUT
+EXIT_INPUT = 2
 
 #: ISA sea-level density, ISO 2533 [kg/m^3], for a Reynolds number from --velocity.
 SEA_LEVEL_DENSITY_SI = 1.225
@@ -96,13 +95,11 @@ def run_import_avl(
     file: Path, out: Path | None, reynolds: float | None, velocity: float | None, units: str = "ft-slug-s"
 ) -> int:
     """The body of ``tunnel import avl``; returns the exit code."""
-    from tunnel.extras import MissingExtra, require
     from tunnel.io.avl import parse_avl
     from tunnel.io.avl_specimen import specimen_toml
     from tunnel.io.toml import InputError
 
     try:
-        require("sections", "tunnel import avl (its section tables, through NeuralFoil)")
         if units not in ("ft-slug-s", "m-kg-s"):
             raise _Refused(f"--units: expected 'ft-slug-s' or 'm-kg-s' (got {units!r})")
         geom = parse_avl(file)
@@ -118,7 +115,7 @@ def run_import_avl(
             geom, stem=target.stem, units=units, reynolds=re_number, reynolds_source=re_source, version=__version__
         )
         written = _stage_and_install(file, target, text, requests, re_number, re_source)
-    except (InputError, _Refused, MissingExtra) as exc:
+    except (InputError, _Refused) as exc:
         typer.echo(f"error: {exc}", err=True)
         return EXIT_INPUT
     for n in notices:
@@ -136,9 +133,12 @@ def _stage_and_install(avl_file: Path, target: Path, text: str, requests, re_num
     import secrets
 
     from tunnel.io.toml import InputError, load_specimen
-    from tunnel.sections.builder import build_from_airfoil
-    from tunnel.sections.files import write_section_csv
 
+    try:
+        from tunnel.sections.builder import build_from_airfoil
+        from tunnel.sections.files import write_section_csv
+    except ImportError as exc:  # pragma: no cover - NeuralFoil is a dependency
+        raise _Refused(f"the section builder needs NeuralFoil and AeroSandbox: {exc}") from None
     parent = target.parent if str(target.parent) else Path(".")
     stage = parent / f".{target.name}.import-{os.getpid()}-{secrets.token_hex(4)}"
     try:

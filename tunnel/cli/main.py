@@ -23,13 +23,12 @@ except ImportError:  # pragma: no cover - older typer on click
     _NoArgsIsHelp = ()
 from typer.core import TyperGroup
 
-from tunnel.cli.console import make_console
-from tunnel.cli.execute import run_and_write
-from tunnel.cli.exits import fail, run_command
-from tunnel.cli.options import (
+from tunnel.cli.common import (
+    DEFAULT_MAX_WORK,
+    INTERRUPTS,
+    SETTINGS,
     AlphaOpt,
     BranchesOpt,
-    ControlOpt,
     CoreOpt,
     DensityOpt,
     FarOpt,
@@ -42,13 +41,21 @@ from tunnel.cli.options import (
     StrictOpt,
     VelocityOpt,
     WakeOpt,
-    control_option,
+    assess_run,
+    command_line,
+    configure_run,
     default_of,
+    default_out,
+    fail,
+    guard,
+    load_specimen_file,
+    make_console,
+    run_and_write,
+    run_command,
+    solver_options_of,
+    summary,
+    with_branches,
 )
-from tunnel.cli.output import write_figures
-from tunnel.cli.setup import SETTINGS, configure_view, default_out, load_specimen_file, prepare_run
-from tunnel.cli.summary import summary
-from tunnel.config.resources import DEFAULT_MAX_WORK
 
 
 class _OneLineUsage(TyperGroup):
@@ -132,7 +139,6 @@ def static(
     ] = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
-    control: ControlOpt = None,
     wake_chords: WakeOpt = None,
     far_wake: FarOpt = None,
     core_radius: CoreOpt = None,
@@ -153,6 +159,9 @@ def static(
     """Static rig: alpha (and beta) sweeps, up and down, steady rates, impulsive starts."""
 
     def body():
+        from tunnel.rigs.runs import run_static
+
+        spec = load_specimen_file(specimen)
         changes = dict(
             alpha_deg=alpha,
             beta_deg=beta,
@@ -169,14 +178,27 @@ def static(
             core_radius=core_radius,
             stall_model=stall_model,
             separation=separation,
-            controls=control_option(control),
         )
-        prepared = prepare_run("static", specimen, rig, changes)
+        params = configure_run("static", rig, changes, spec, specimen)
+        opts = solver_options_of(params)
+        assess_run(params, spec, opts, changes, rig or "the static defaults")
+        from tunnel.config.resources import static_estimate
+
+        guard(lambda: static_estimate(spec, params, opts))
+        assess_run(params, spec, opts, changes, rig or "the static defaults", distance=True)
         if branches:
-            _no_branches_with_controls(prepared.config, str(rig) if rig else "the static defaults")
-            _static_branches(prepared, specimen, out, png, strict)
+            _static_branches(spec, specimen, params, opts, out, png, strict)
             return
-        run, written = run_and_write("static", prepared, default_out(specimen, "static", out), png)
+        run, written = run_and_write(
+            "static",
+            run_static,
+            default_out(specimen, "static", out),
+            png,
+            specimen=spec,
+            params=params,
+            options=opts,
+            command=command_line(),
+        )
         summary(
             run,
             written,
@@ -191,19 +213,31 @@ def static(
                 ("Cl", "Cl"),
                 ("Cn", "Cn"),
             ],
-            prepared.estimate,
         )
 
     run_command(body)
 
 
-def _static_branches(prepared, specimen: Path, out, png: bool, strict: bool):
+def _static_branches(spec, specimen: Path, params, opts, out, png: bool, strict: bool):
     """`tunnel static --branches`: the branch map, its file and its diagram
     (<out stem>-branches.png)."""
     from tunnel.plots.static import plot_branches
+    from tunnel.rigs.branches import map_branches
+
+    def fn(progress=None, **kw):
+        return map_branches(
+            spec,
+            params.alpha_deg,
+            opts,
+            velocity=params.velocity,
+            density=params.density,
+            beta_deg=params.beta_deg,
+            command=command_line(),
+            progress=progress,
+        )
 
     target = default_out(specimen, "static-branches", out)
-    run, written = run_and_write("branches", prepared, target, False, branches=True)
+    run, written = run_and_write("branches", fn, target, False)
     if png:
         path = target.with_name(f"{target.stem}-branches.png")
         plot_branches(run).savefig(path, dpi=110)
@@ -222,7 +256,6 @@ def _static_branches(prepared, specimen: Path, out, png: bool, strict: bool):
             ("growth", "growth"),
             ("stalled", "stalled_panels"),
         ],
-        prepared.estimate,
     )
 
 
@@ -248,8 +281,10 @@ def _oscillation(
     separation=None,
     branches=False,
     discard_cycles=None,
-    control=None,
 ):
+    from tunnel.rigs.runs import run_oscillation
+
+    spec = load_specimen_file(specimen)
     changes = dict(
         alpha_deg=alpha,
         amplitude_deg=amplitude,
@@ -264,9 +299,10 @@ def _oscillation(
         core_radius=core_radius,
         stall_model=stall_model,
         separation=separation,
-        controls=control_option(control),
     )
-    prepared = prepare_run(kind, specimen, rig, changes)
+    params = configure_run(kind, rig, changes, spec, specimen)
+    opts = solver_options_of(params)
+    assess_run(params, spec, opts, changes, rig or f"the {kind} defaults")
     target = default_out(specimen, kind, out)
     data = extra = None
     compared = {}
@@ -284,9 +320,14 @@ def _oscillation(
             compared["result"], fig = _compare(run, data, compare)
             return [(f"{target.stem}-vs-{compare.stem}.png", fig)]
 
-    if branches:
-        _no_branches_with_controls(prepared.config, str(rig) if rig else f"the {kind} defaults")
-    run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches)
+    from tunnel.config.resources import oscillation_estimate
+
+    guard(lambda: oscillation_estimate(spec, params, opts))
+    assess_run(params, spec, opts, changes, rig or f"the {kind} defaults", distance=True)
+    runner = with_branches(run_oscillation, params.velocity, params.density) if branches else run_oscillation
+    run, written = run_and_write(
+        kind, runner, target, png, extra=extra, specimen=spec, params=params, options=opts, command=command_line()
+    )
     if kind == "roll-osc":
         cols = [
             ("alpha0", "alpha_deg"),
@@ -311,17 +352,7 @@ def _oscillation(
         ]
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
-    summary(run, written, strict, cols, prepared.estimate)
-
-
-def _no_branches_with_controls(params, source: str) -> None:
-    """--branches maps the undeflected specimen's branches: refused with control deflections
-    (one line, exit 2) rather than compared against the wrong map."""
-    if getattr(params, "controls", None):
-        fail(
-            f"--branches: the branch map is of the specimen without deflections; {source} or --control deflects "
-            f"{', '.join(params.controls)} (run without --branches, or without the deflections)"
-        )
+    summary(run, written, strict, cols)
 
 
 def _read_data(path: Path):
@@ -365,7 +396,27 @@ def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Path | N
     result, fig = _compare(run, data, data_path)
     _print_compare(result, run_path, data_path)
     target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
-    return write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
+    return _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
+
+
+def _write_figures(key: Path, draw) -> list[Path]:
+    """Figures drawn by ``draw(staging directory)``, installed together through the
+    output transaction of ``key`` (its lock; no partial or mixed set)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    try:
+        with Transaction(key) as txn:
+            INTERRUPTS.deferred = True
+            try:
+                draw(txn.staging)
+                INTERRUPTS.check()
+                return txn.commit()
+            finally:
+                INTERRUPTS.deferred = False
+    except OutputBusy as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")
 
 
 AmpOpt = Annotated[
@@ -425,7 +476,6 @@ def roll_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
-    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -464,7 +514,6 @@ def roll_osc(
             separation,
             branches,
             discard_cycles,
-            control,
         )
     )
 
@@ -478,7 +527,6 @@ def pitch_osc(
     frequency: FreqOpt = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
-    control: ControlOpt = None,
     cycles: CycOpt = None,
     discard_cycles: DiscardOpt = None,
     steps_per_cycle: SpcOpt = None,
@@ -517,7 +565,6 @@ def pitch_osc(
             separation,
             branches,
             discard_cycles,
-            control,
         )
     )
 
@@ -588,7 +635,7 @@ def report(
         run = _check_run(run_file)
         target = (out or run_file.parent) / run_file.name
         try:
-            written = list(write_figures(target, lambda staging: render_run(run, staging, run_file.stem)))
+            written = list(_write_figures(target, lambda staging: render_run(run, staging, run_file.stem)))
         except ValueError as exc:
             fail(_named(run_file, exc))
         for p in written:
@@ -628,9 +675,6 @@ def validate(specimen: SpecimenArg):
             else "lift and section drag (no section moment: [loads] section_moment = false)"
         )
         make_console().print(f"panel loads: {loads}", markup=False)
-        if spec.model:
-            stated = ", ".join(f"{k} = {v!r}" for k, v in spec.model.items())
-            make_console().print(f"model: {stated} ([model]; a rig key or an option overrides it)", markup=False)
         make_console().print(resources)
         make_console().print(f"{specimen}: valid ({lat.n_panels} panels)")
 
@@ -681,12 +725,10 @@ def show(
         from tunnel.plots.geometry import plot_specimen
 
         spec = load_specimen_file(specimen)
-        from tunnel.config.rigs import solver_options
-
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
-        view = configure_view("static", changes, "the static defaults")
+        view = configure_run("static", None, changes)
         target = _figure_target(out, Path("reports") / f"{specimen.stem}-show.png")
-        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=solver_options(view).wake_chords)
+        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=solver_options_of(view).wake_chords)
         target.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(target, dpi=120)
         make_console().print(f"wrote {target}")

@@ -46,13 +46,6 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.options import SolverOptions
-    from tunnel.config.maneuver import Maneuver
-    from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig
-    from tunnel.specimen import Specimen
 
 __all__ = [
     "Estimate",
@@ -125,7 +118,7 @@ class Estimate:
         )
 
     def largest_term(self) -> str:
-        return max(self.terms, key=lambda term: self.terms[term])
+        return max(self.terms, key=self.terms.get)
 
     def culprit(self) -> str:
         """The option (or specimen key) most responsible for the largest memory term."""
@@ -156,13 +149,7 @@ def _threads() -> int:
 
 
 def estimate(
-    panels: int,
-    cases: int,
-    samples: float,
-    wake_rows: float,
-    *,
-    drivers: dict | None = None,
-    compiled: bool | None = None,
+    panels: int, cases: int, samples: int, wake_rows: int, *, drivers: dict | None = None, compiled: bool | None = None
 ) -> Estimate:
     """The estimate of a run of ``cases`` x ``samples`` steps on ``panels`` panels with
     ``wake_rows`` retained wake rows (see the module docstring for the terms)."""
@@ -226,9 +213,7 @@ def _panel_drivers(specimen, n):
     return [(key, n, 200.0, 1.0)]
 
 
-def oscillation_estimate(
-    specimen: Specimen, params: RollOscRig | PitchOscRig, options: SolverOptions, panels: int | None = None
-) -> Estimate:
+def oscillation_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
     """A forced oscillation (`tunnel.rigs.runs.OscillationParameters`, `SolverOptions`)."""
     n = _panels(specimen) if panels is None else panels
     C = len(params.alpha_deg)
@@ -260,9 +245,7 @@ def oscillation_estimate(
     return estimate(n, C, S, R, drivers=drivers)
 
 
-def static_estimate(
-    specimen: Specimen, params: StaticRig, options: SolverOptions, panels: int | None = None
-) -> Estimate:
+def static_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
     """A static sweep (`tunnel.rigs.runs.StaticParameters`): steady solves, or impulsive starts."""
     n = _panels(specimen) if panels is None else panels
     A = len(params.alpha_deg)
@@ -288,7 +271,7 @@ def static_estimate(
     return estimate(n, C, S, R, drivers=drivers)
 
 
-def flight_estimate(specimen: Specimen, man: Maneuver, options: SolverOptions, panels: int | None = None) -> Estimate:
+def flight_estimate(specimen, man, options, panels: int | None = None) -> Estimate:
     """A free flight (`tunnel.config.maneuver.Maneuver`): one case, ``duration / dt`` steps."""
     n = _panels(specimen) if panels is None else panels
     dt, duration, V = man.dt, man.duration, man.velocity

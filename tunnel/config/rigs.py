@@ -35,19 +35,10 @@ adds the file or option name.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import (
-    AfterValidator,
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Field,
-    ValidationInfo,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 # the validation mechanism every configuration goes through
 from tunnel.config.validation import (
@@ -60,11 +51,6 @@ from tunnel.config.validation import (
     validate,
 )
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.options import SolverOptions
-    from tunnel.config.maneuver import Maneuver
-    from tunnel.specimen import Specimen
-
 __all__ = [
     "ConfigError",
     "StaticRig",
@@ -76,14 +62,12 @@ __all__ = [
     "override",
     "validate",
     "assess",
-    "check_distance",
     "rig_for",
     "solver_options",
     "angle_range",
     "parse_angles",
     "describe",
     "check_altitude",
-    "check_controls",
     "UNITS",
     "ALTITUDE_RANGE_M",
     "MAX_ANGLES",
@@ -131,31 +115,6 @@ StallModel = Literal["paper", "regularised", "spread"]
 Separation = Literal["static", "memory"]
 Count = Annotated[int, Field(ge=0)]
 
-#: A control deflection is below this in magnitude [deg] (`tunnel.aero.controls.MAX_DEFLECTION_DEG`:
-#: a flap at 90 deg or more no longer trails).
-MAX_CONTROL_DEG = 90.0
-
-
-def _deflection_deg(value: float) -> float:
-    if not abs(value) < MAX_CONTROL_DEG:
-        raise ValueError(f"a deflection must be below {MAX_CONTROL_DEG:g} deg in magnitude (got {value!r})")
-    return value
-
-
-#: One control's deflection [deg], trailing edge down (against the panel normal) positive.
-Deflection = Annotated[float, AfterValidator(_deflection_deg)]
-
-
-def _control_names(value: dict) -> dict:
-    for name in value:
-        if not name:
-            raise ValueError("a control name must not be empty")
-    return value
-
-
-#: The rigs' ``controls``: control name -> deflection [deg], held through the run (none: all at 0).
-Controls = Annotated[dict[str, Deflection], AfterValidator(_control_names)]
-
 
 def _core_radius(value: Any) -> Any:
     """``core_radius``: "auto" (the model's core: `tunnel.aero.options.SolverOptions` None) or
@@ -195,9 +154,7 @@ class _Sting(ConfigModel):
     ``velocity`` and ``density`` are in ``units``.  Their defaults are written
     in `tunnel.conventions.RIG_DEFAULT_UNITS` (ft-slug-s, as the committed rig
     files); a configuration in another system that does not set them gets
-    them converted (`tunnel.conventions.convert`).  ``controls``: the specimen's
-    control surfaces' deflections [deg] held through the run (name -> deg; none: all
-    at 0; `tunnel.aero.controls`).
+    them converted (`tunnel.conventions.convert`).
     """
 
     units: Units = "ft-slug-s"
@@ -208,7 +165,6 @@ class _Sting(ConfigModel):
     core_radius: CoreRadius = None
     stall_model: StallModel | None = None
     separation: Separation | None = None
-    controls: Controls = {}
     notes: str | None = None
 
     @model_validator(mode="before")
@@ -302,57 +258,15 @@ def check_altitude(altitude: float, units: str) -> None:
         )
 
 
-#: The events of a flight a control change may follow: the stall penetration, and the wing
-#: drop (the first step whose bank magnitude exceeds the maneuver's ``drop_bank_deg``).
-Event = Literal["stall", "drop"]
-
-
 class _ScheduleStep(ConfigModel):
     tail_incidence_deg: float
     time: Annotated[float, Field(ge=0)] | None = None
-    event: Event | None = None
-    delay: Annotated[float, Field(ge=0)] | None = None
+    event: Literal["stall"] | None = None
 
     @model_validator(mode="after")
     def _one(self):
         if (self.time is None) == (self.event is None):
             raise ValueError("give exactly one of 'time' and 'event'")
-        if self.delay is not None and self.event is None:
-            raise ConfigError("delay", "only with 'event' (the time after the event) [s]")
-        return self
-
-
-class _ControlHistory(ConfigModel):
-    """One ``[[controls]]`` table of a maneuver: a control's deflection against time, piecewise
-    linear through the points (``time`` [s], ``deflection_deg`` [deg]), held before the first
-    and after the last; with ``event`` the times count from that event, and before it the
-    first deflection holds."""
-
-    name: Annotated[str, Field(min_length=1)]
-    time: Annotated[tuple[Annotated[float, Field(ge=0)], ...], Field(min_length=1)]
-    deflection_deg: Annotated[tuple[Deflection, ...], Field(min_length=1)]
-    event: Event | None = None
-    notes: str | None = None
-
-    @field_validator("time", "deflection_deg", mode="before")
-    @classmethod
-    def _as_tuple(cls, value):
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return (value,)
-        return tuple(value) if isinstance(value, list) else value
-
-    @model_validator(mode="after")
-    def _points(self):
-        if len(self.time) != len(self.deflection_deg):
-            raise ConfigError(
-                "deflection_deg",
-                f"expected {len(self.time)} values, one per time (got {len(self.deflection_deg)})",
-            )
-        for i in range(1, len(self.time)):
-            if not self.time[i] > self.time[i - 1]:
-                raise ConfigError(
-                    f"time[{i}]", f"times must increase strictly (got {self.time[i]!r} after {self.time[i - 1]!r})"
-                )
         return self
 
 
@@ -383,8 +297,6 @@ class FlightRig(ConfigModel):
     trim: Literal["level", "glide"] | None = None
     tail_incidence_deg: Annotated[float, Field(gt=-90, lt=90)] | None = None
     tail_schedule: tuple[_ScheduleStep, ...] | None = Field(default=None)
-    controls: tuple[_ControlHistory, ...] | None = Field(default=None)
-    drop_bank_deg: Annotated[float, Field(gt=0, lt=180)] | None = None
     thrust: Literal["none", "constant", "trim"] | None = None
     thrust_force: float | None = None
     seed_steps: Count | None = None
@@ -397,25 +309,10 @@ class FlightRig(ConfigModel):
     stall_model: StallModel | None = None
     separation: Separation | None = None
 
-    @field_validator("tail_schedule", "controls", mode="before")
+    @field_validator("tail_schedule", mode="before")
     @classmethod
     def _schedule_tuple(cls, value):
         return tuple(value) if isinstance(value, list) else value
-
-    @model_validator(mode="after")
-    def _drop_event(self):
-        events = (
-            ("tail_schedule", [s.event for s in self.tail_schedule or ()]),
-            ("controls", [c.event for c in self.controls or ()]),
-        )
-        for key, items in events:
-            for i, event in enumerate(items):
-                if event == "drop" and self.drop_bank_deg is None:
-                    raise ConfigError(
-                        f"{key}[{i}].event",
-                        "the 'drop' event needs the maneuver's drop_bank_deg (the bank [deg] that marks the wing drop)",
-                    )
-        return self
 
     @field_validator("altitude")
     @classmethod
@@ -432,9 +329,9 @@ class FlightRig(ConfigModel):
             raise ConfigError("thrust_force", "only used with thrust = 'constant'")
         return self
 
-    def maneuver(self, name: str = "") -> Maneuver:
+    def maneuver(self, name: str = ""):
         """The `tunnel.config.maneuver.Maneuver` of this file (unset keys: its defaults)."""
-        from tunnel.config.maneuver import ControlHistory, ControlStep, Maneuver
+        from tunnel.config.maneuver import ControlStep, Maneuver
 
         kw = {
             k: getattr(self, k)
@@ -462,12 +359,9 @@ class FlightRig(ConfigModel):
         kw["schedule"] = tuple(
             ControlStep(s.tail_incidence_deg, time=s.time)
             if s.time is not None
-            else ControlStep(s.tail_incidence_deg, event=s.event, delay=s.delay or 0.0)
+            else ControlStep(s.tail_incidence_deg, event=s.event)
             for s in (self.tail_schedule or ())
         )
-        kw["controls"] = tuple(ControlHistory(c.name, c.time, c.deflection_deg, c.event) for c in (self.controls or ()))
-        if self.drop_bank_deg is not None:
-            kw["drop_bank_deg"] = self.drop_bank_deg
         return Maneuver(name=name, **kw)
 
 
@@ -482,7 +376,7 @@ RIGS: dict[str, type[BaseModel]] = {
 }
 
 
-def rig_for(kind: str, values: dict | None = None) -> Any:
+def rig_for(kind: str, values: dict | None = None):
     """The configuration of ``kind`` from ``values`` (missing keys: the defaults)."""
     if kind not in RIGS:
         expected = ", ".join(repr(k) for k in RIGS)
@@ -490,7 +384,7 @@ def rig_for(kind: str, values: dict | None = None) -> Any:
     return validate(RIGS[kind], {"kind": kind, **(values or {})})
 
 
-def override(config: Any, changes: dict) -> Any:
+def override(config, changes: dict):
     """``config`` with ``changes`` applied (None values are ignored), validated again.
 
     The one way a command line or a campaign run changes a configuration.
@@ -521,7 +415,7 @@ def _plain(data: dict) -> dict:
 SOLVER_KEYS = ("wake_chords", "far_wake", "core_radius", "stall_model", "separation")
 
 
-def solver_options(config: Any, **extra: Any) -> SolverOptions:
+def solver_options(config, **extra):
     """`tunnel.aero.options.SolverOptions` of a configuration: its ``wake_chords``, ``far_wake``,
     ``core_radius``, ``stall_model`` and ``separation`` where set (None, and a core of "auto": the
     solver's defaults)."""
@@ -534,73 +428,28 @@ def solver_options(config: Any, **extra: Any) -> SolverOptions:
 # --------------------------------------------------------------------------- run-level checks
 
 
-def check_controls(config: Any, specimen: Specimen) -> None:
-    """Refuse (`ConfigError`) a control the specimen does not have, and a deflection that moves a
-    surface by `MAX_CONTROL_DEG` or more (the command times the surface's gain): a rig's
-    ``controls.NAME``, a maneuver's ``controls[i].name`` / ``controls[i].deflection_deg``."""
-    from tunnel.aero.controls import check_deflection
-
-    given = getattr(config, "controls", None) or {}
-    if isinstance(given, dict):
-        for name, deg in given.items():
-            problem = check_deflection(specimen, name, deg)
-            if problem is not None:
-                raise ConfigError(f"controls.{name}", problem)
-        return
-    for i, h in enumerate(given):
-        problem = check_deflection(specimen, h.name, 0.0)
-        if problem is not None:
-            raise ConfigError(f"controls[{i}].name", problem)
-        for j, deg in enumerate(h.deflection_deg):
-            problem = check_deflection(specimen, h.name, deg)
-            if problem is not None:
-                raise ConfigError(f"controls[{i}].deflection_deg[{j}]", problem)
-
-
-def _time_stepping(config: Any, specimen: Specimen) -> tuple[float, float, float, str] | None:
-    """(velocity, time step, duration, the key that sets the step) of a marched run; None for
-    a steady static sweep, which marches nothing."""
-    c = specimen.reference_chord
-    if isinstance(config, (RollOscRig, PitchOscRig)):
-        f = config.frequency_hz
-        return config.velocity, 1.0 / (f * config.steps_per_cycle), config.cycles / f, "steps_per_cycle"
-    if isinstance(config, StaticRig):
-        if config.start != "impulsive":
-            return None
-        V = config.velocity
-        return V, c / (config.steps_per_chord * V), config.impulsive_chords * c / V, "steps_per_chord"
-    if isinstance(config, FlightRig):
-        from tunnel.config.maneuver import Maneuver
-
-        V = config.velocity if config.velocity is not None else Maneuver.velocity
-        dt = config.dt if config.dt is not None else Maneuver.dt
-        duration = config.duration if config.duration is not None else Maneuver.duration
-        return V, dt, duration, "dt"
-    return None
-
-
-def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
+def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> list[str]:
     """Check a configuration against the specimen it drives.
 
-    Refuses (`ConfigError`) a control the specimen does not have or a deflection of 90 deg
-    or more (`check_controls`), a time step whose shed wake row is not a finite
-    length, a reduced frequency above `MAX_REDUCED_FREQUENCY` (a shed wave shorter
-    than the chord) and, with ``distance``, a run that flies more than
-    `MAX_FLOWN_CHORDS` (`check_distance`).  A row longer than the retained wake is legal: the
+    Refuses (`ConfigError`) a time step whose shed wake row is not a finite
+    length, a run that flies more than `MAX_FLOWN_CHORDS`, and a reduced frequency above
+    `MAX_REDUCED_FREQUENCY` (a shed wave shorter than the chord).  A row longer than the retained wake is legal: the
     wake keeps one row and the far-wake closure (quasi-steady forced roll at
     12.5 chords per step is within 0.01 % of the steady-rate Clp,
     docs/validation.md section 2b).  Returns notes (one line
     each) for legal values outside the verified range: the chord-based
     reduced frequency above `VERIFIED_REDUCED_FREQUENCY`, the wake-row
     spacing V dt / c_ref above `VERIFIED_ROW_CHORDS`.  ``distance=False`` leaves out
-    the distance rule: `tunnel.api.prepare` applies it (`check_distance`) after the
-    resource estimate, which names --cycles or --duration where those make a run too long.
+    the distance rule (the command line applies it after the resource estimate, which
+    names --cycles or --duration where those make a run too long).
     """
-    check_controls(config, specimen)
     c = specimen.reference_chord
     notes: list[str] = []
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
+        dt = 1.0 / (f * config.steps_per_cycle)
+        duration = config.cycles / f
+        step_key = "steps_per_cycle"
         k_c = 2 * math.pi * f * c / (2 * V)
         if not k_c <= MAX_REDUCED_FREQUENCY:
             raise ConfigError(
@@ -615,29 +464,25 @@ def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: boo
                 f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                 f"{VERIFIED_REDUCED_FREQUENCY:g}"
             )
-    stepping = _time_stepping(config, specimen)
-    if stepping is None:
+    elif isinstance(config, StaticRig):
+        if config.start != "impulsive":
+            return notes
+        V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
+        duration = config.impulsive_chords * c / V
+    elif isinstance(config, FlightRig):
+        from tunnel.config.maneuver import Maneuver
+
+        V = config.velocity if config.velocity is not None else Maneuver.velocity
+        dt = config.dt if config.dt is not None else Maneuver.dt
+        duration = config.duration if config.duration is not None else Maneuver.duration
+        step_key = "dt"
+    else:
         return notes
-    V, dt, _, step_key = stepping
     row = V * dt / c
     if not math.isfinite(row):
         raise ConfigError(step_key, f"one time step sheds a wake row of {row:.3g} chords (velocity {V:g})")
-    if distance:
-        check_distance(config, specimen)
-    if row > VERIFIED_ROW_CHORDS:
-        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
-    return notes
-
-
-def check_distance(config: Any, specimen: Specimen) -> None:
-    """Refuse (`ConfigError`) a run that flies more than `MAX_FLOWN_CHORDS` reference chords:
-    beyond it the round-off of the wing's inertial coordinates reaches its panel widths."""
-    stepping = _time_stepping(config, specimen)
-    if stepping is None:
-        return
-    V, _, duration, _ = stepping
-    flown = V * duration / specimen.reference_chord
-    if not flown <= MAX_FLOWN_CHORDS:
+    flown = V * duration / c
+    if distance and not flown <= MAX_FLOWN_CHORDS:
         raise ConfigError(
             "velocity",
             f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
@@ -645,3 +490,6 @@ def check_distance(config: Any, specimen: Specimen) -> None:
             "its panel widths",
             related=("cycles", "frequency_hz", "duration"),
         )
+    if row > VERIFIED_ROW_CHORDS:
+        notes.append(f"{step_key}: wake rows {row:.3g} chords apart, above the verified {VERIFIED_ROW_CHORDS:.3g}")
+    return notes

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import types
 import typing
-from collections.abc import Mapping
 from typing import Annotated, Any
 
 import numpy as np
@@ -26,32 +25,13 @@ MAX_ANGLES = 100_000
 
 
 class ConfigError(ValueError):
-    """A bad configuration value: ``key`` (a key path, e.g. ``alpha_deg[2]``) and a one-line message.
+    """A bad configuration value: ``key`` (a key path, e.g. ``alpha_deg[2]``) and a one-line message."""
 
-    Attributes
-    ----------
-    key, message : str
-    related : tuple of str
-        Other keys whose values made the rule fail (the option to name).
-    file : str or None
-        The file whose value it is (a rig, maneuver or campaign file); None where the value
-        is a default or an override.  Set by `tunnel.api.prepare`.
-    override : str or None
-        The override (command-line option or keyword argument) responsible, by its
-        configuration key; None where no override is.  Set by `tunnel.api.prepare`.
-    """
-
-    def __init__(self, key: str, message: str, related: tuple[str, ...] = ()) -> None:
+    def __init__(self, key: str, message: str, related: tuple[str, ...] = ()):
         super().__init__(key, one_line(message))
         self.key = key
         self.message = one_line(message)
-        self.related = related
-        self.file: str | None = None
-        self.override: str | None = None
-
-    def field(self) -> str:
-        """The configuration key at the head of the key path (``alpha_deg`` of ``alpha_deg[2]``)."""
-        return self.key.split("[")[0].split(".")[0]
+        self.related = related  # other keys whose values made the rule fail (the option to name)
 
     def __str__(self) -> str:
         return f"{self.key}: {self.message}" if self.key else self.message
@@ -149,7 +129,7 @@ def _model_at(root: type[BaseModel], loc: tuple) -> type[BaseModel] | None:
     return model
 
 
-def error_of(err: Mapping[str, Any], root: type[BaseModel]) -> tuple[str, str]:
+def error_of(err: dict, root: type[BaseModel]) -> tuple[str, str]:
     """One pydantic error as (key path, one-line message)."""
     kind = err["type"]
     value = err.get("input")

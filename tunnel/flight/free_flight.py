@@ -76,8 +76,6 @@ class FlightResult:
     stall_step: int
     trim: Trim | None
     mass: MassModel
-    t_drop: float = math.nan  # the "drop" event's time [s] (the maneuver's drop_bank_deg first exceeded)
-    control_names: tuple = ()  # the controls of ``history.deflection``, in its order
 
 
 def stall_step(model: Model, res) -> bool:
@@ -119,12 +117,10 @@ class RigidBodyFlight(Motion):
         self.rho0 = rho0
         self.n_steps = n_steps
         self.timed = sorted([s for s in man.schedule if s.time is not None], key=lambda s: s.time)
-        self.on_event = [s for s in man.schedule if s.event is not None]
-        self.applied: set[int] = set()  # the event steps of the schedule already taken
+        self.on_stall = [s for s in man.schedule if s.event == "stall"]
         self._model = cache.get(incidence) if man.aerodynamics else None
         self.stall_k, self.t_stall = -1, math.nan
-        self.events: dict[str, tuple[int, float]] = {}  # event -> (step, time) once it has happened
-        self.names = () if self._model is None or self._model.controls is None else self._model.controls.names
+        self.pending_stall = False
         self.changed = False
         self.last_loads = None
         self.rho = rho0
@@ -137,11 +133,9 @@ class RigidBodyFlight(Motion):
         for s in self.timed:
             if s.time <= t + 1e-9 * self.dt:
                 new_inc = s.tail_incidence_deg
-        for i, s in enumerate(self.on_event):  # from the step after the event, ``delay`` after it
-            seen = self.events.get(s.event)
-            if i not in self.applied and seen is not None and k > seen[0] and t >= seen[1] + s.delay - 1e-9 * self.dt:
+        if self.pending_stall:
+            for s in self.on_stall:
                 new_inc = s.tail_incidence_deg
-                self.applied.add(i)
         if new_inc != self.incidence:
             self.incidence, self.changed = new_inc, True
             if self.man.aerodynamics:
@@ -156,25 +150,14 @@ class RigidBodyFlight(Motion):
     def density(self, k, t):
         return self.rho
 
-    def deflection(self, k, t):
-        """The controls' deflections (1, K) [rad] at time t (`tunnel.config.maneuver.ControlHistory`), or
-        None for a maneuver without controls."""
-        if not self.man.controls or not self.names:
-            return None
-        out = np.zeros((1, len(self.names)))
-        for h in self.man.controls:
-            seen = self.events.get(h.event) if h.event is not None else None
-            out[0, self.names.index(h.name)] = math.radians(h.at(t, None if seen is None else seen[1]))
-        return out
-
     def asymmetric(self, k):
         return self.stall_k >= 0 and self.man.seed_steps > 0 and k < self.stall_k + self.man.seed_steps
 
     def retry(self, k, t, result):
         if self.stall_k < 0 and stall_step(self._model, result):
-            self.stall_k, self.t_stall = k, float(t)
-            self.events["stall"] = (k, float(t))
+            self.stall_k, self.t_stall, self.pending_stall = k, float(t), bool(self.on_stall)
             return self.man.seed_steps > 0  # the seed window begins at the stall step itself
+        self.pending_stall = False
         return False
 
     def feed(self, k, t, result):
@@ -188,10 +171,6 @@ class RigidBodyFlight(Motion):
         rec["T"].append(self.thrust)
         rec["rho"].append(self.rho)
         rec["x"].append(self.x.copy())
-        if self.man.drop_bank_deg is not None and "drop" not in self.events:
-            phi = euler_angles(quaternion_matrix(self.x[QUAT]))[0]
-            if abs(math.degrees(float(phi))) > self.man.drop_bank_deg:
-                self.events["drop"] = (k, float(t))
         if k == self.n_steps:
             return
         if self.man.integrator == "extrapolated" and self.last_loads is not None and not self.changed:
@@ -293,13 +272,11 @@ def fly(
         motion.stall_k,
         tr,
         mass,
-        motion.events["drop"][1] if "drop" in motion.events else math.nan,
-        motion.names if hist.deflection is not None else (),
     )
 
 
 def flight_state(result: FlightResult) -> dict:
-    """State histories (docs/formats.md names) of a flight: degrees, rad/s, velocity, length."""
+    """State histories (formats.md names) of a flight: degrees, rad/s, velocity, length."""
     xs = result.states
     R = np.array([quaternion_matrix(q) for q in xs[:, QUAT]])
     phi, theta, psi = euler_angles(R)
@@ -344,21 +321,25 @@ def run_flight(
     progress=None,
 ):
     """A free flight as a `RunRecord` (rig_kind "free-flight", one case)."""
-    from tunnel.conventions import UNIT_LABELS
-    from tunnel.rigs.runs import case_record, options_dict, run_record
+    from tunnel.results.records import CaseRecord, RunRecord
+    from tunnel.rigs.runs import options_dict, panel_geometry, panel_histories, specimen_section_tables, unit_labels
 
     options = options or SolverOptions()
     res = fly(specimen, man, options, progress=progress)
     hist = res.history
     st = flight_state(res)
+    figs = flight_figures(res)
+    conv = hist.converged[:, 0]
     attrs = {
         "alpha_deg": float(st["alpha_deg"][0]),
         "beta_deg": float(st["beta_deg"][0]),
+        "converged": bool(np.all(conv)),
+        "max_residual": float(np.max(hist.residual[:, 0])),
+        "iterations_max": int(np.max(hist.iterations[:, 0])),
+        "unconverged_steps": int(np.sum(~conv)),
         "stall_step": int(res.stall_step),
-        **flight_figures(res),
+        **figs,
     }
-    if man.drop_bank_deg is not None:
-        attrs["t_drop"] = res.t_drop
     if res.trim is not None:
         attrs.update(
             trim_alpha_deg=math.degrees(res.trim.alpha),
@@ -366,8 +347,19 @@ def run_flight(
             trim_gamma_deg=math.degrees(res.trim.gamma),
             trim_thrust=res.trim.thrust,
         )
-    controls = {"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust}
-    case = case_record(hist, 0, attrs, state=st, controls=controls, control_names=res.control_names)
+    case = CaseRecord(
+        attrs=attrs,
+        time=hist.time.copy(),
+        state=st,
+        controls={"tail_incidence_deg": res.tail_incidence_deg, "thrust": res.thrust},
+        coefficients={k: hist.coefficients[k][:, 0].copy() for k in COEFFICIENT_NAMES},
+        solver={
+            "converged": conv.copy(),
+            "residual": hist.residual[:, 0].copy(),
+            "iterations": hist.iterations[:, 0].astype(np.int64),
+        },
+        panels=panel_histories(hist, 0),
+    )
     rig = {"kind": "free-flight", **{k: v for k, v in (maneuver_dict or {}).items() if v is not None}}
     rig.update(
         velocity=man.velocity,
@@ -381,9 +373,23 @@ def run_flight(
         density=float(res.density[0]),
     )
     rig.pop("schedule", None)
-    rig.pop("controls", None)
     cache = AeroCache(specimen, options, man.velocity, float(res.density[0]))
     model = cache.get(None)
     rig.update(options_dict(options, model))
-    units = {"thrust": UNIT_LABELS[specimen.units]["force"]}
-    return run_record(specimen, model, "free-flight", rig, [case], {}, command, units)
+    units = unit_labels(specimen.units)
+    from tunnel.conventions import UNIT_LABELS
+
+    units["thrust"] = UNIT_LABELS[specimen.units]["force"]
+    return RunRecord(
+        command,
+        "free-flight",
+        specimen.name,
+        specimen.source_text,
+        rig,
+        [case],
+        {},
+        units,
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )

@@ -7,14 +7,14 @@ module                       what it is
 `tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: surfaces, sections, mirroring, references, and the
                              section tables to build (`tunnel.io.avl` reads the file; docs/theory.md section 11
                              states the mapping).
-`tunnel.io.hdf5`             The HDF5 result file (docs/formats.md, "Result file"): write, read, check.
+`tunnel.io.hdf5`             The HDF5 result file (formats.md, "Result file"): write, read, check.
 `tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
 `tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build
                              its table by the method it names (summary values, a polar CSV, an airfoil through
                              NeuralFoil; the builders are `tunnel.sections.builder`).
-`tunnel.io.specimen_schema`  The specimen file's schema (docs/formats.md): one pydantic model per TOML table.
-`tunnel.io.tables`           Tabulated tunnel data (docs/formats.md, "Tabulated tunnel data"): reading and checking
-                             a file.
+`tunnel.io.specimen_schema`  The specimen file's schema (formats.md): one pydantic model per TOML table.
+`tunnel.io.tables`           Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a
+                             file.
 `tunnel.io.toml`             Specimen and rig files (TOML): reading, validating, translating.
 `tunnel.io.transaction`      The output transaction: every file of one result replaced together, or none.
 ===========================  ======================================================================================
@@ -60,7 +60,6 @@ _EXPORTS = {
     "read_tunnel_csv": "tunnel.io.tables",
     "InputError": "tunnel.io.toml",
     "load_specimen": "tunnel.io.toml",
-    "section_files": "tunnel.io.toml",
     "load_rig": "tunnel.io.toml",
     "panel_edges": "tunnel.io.toml",
     "parse_alpha_list": "tunnel.io.toml",

@@ -10,7 +10,7 @@ and ``!`` start a comment anywhere on a line.  Every problem is one
     wing.avl: line 14: SECTION: expected 5 or 7 numbers Xle Yle Zle Chord Ainc [Nspan Sspace] (got 4)
 
 `specimen_toml` turns the parsed geometry into the text of a specimen file
-(docs/formats.md) and the list of section tables it needs; `tunnel.cli.imports`
+(formats.md) and the list of section tables it needs; `tunnel.cli.imports`
 builds those tables (`tunnel.sections.builder.build_from_airfoil`, NeuralFoil)
 and writes the files.
 

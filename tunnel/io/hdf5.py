@@ -1,4 +1,4 @@
-"""The HDF5 result file (docs/formats.md, "Result file"): write, read, check.
+"""The HDF5 result file (formats.md, "Result file"): write, read, check.
 
 Layout, exactly as the contract has it::
 

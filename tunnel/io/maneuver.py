@@ -23,19 +23,8 @@ trim                   "level" | "glide": start from the equilibrium at
 tail_incidence_deg     initial incidence of the all-moving tail [deg]
                        (default: the trim's with ``trim``, else the specimen's)
 tail_schedule          array of tables ``{ time = s, tail_incidence_deg = d }``
-                       or ``{ event = "stall" | "drop", tail_incidence_deg = d }``
-                       with an optional ``delay = s`` after the event (an event
-                       step acts from the step after the event, at the earliest)
-controls               array of tables ``{ name = "aileron", time = [s, ...],
-                       deflection_deg = [d, ...] }``: a control surface's
-                       deflection (the specimen's ``[[surfaces.controls]]``),
-                       piecewise linear through the points, held before the
-                       first and after the last; with ``event = "stall" |
-                       "drop"`` the times count from the event (before it the
-                       first value holds).  |deflection| < 90 deg; an unknown
-                       name is refused
-drop_bank_deg          the bank magnitude [deg] whose first crossing is the
-                       "drop" event (needed by any ``event = "drop"``)
+                       or ``{ event = "stall", tail_incidence_deg = d }``
+                       (an event step acts from the step after the event)
 thrust                 "none" | "constant" | "trim" (default "none"; "trim":
                        the level-flight trim thrust at velocity and altitude,
                        held; along body x through the CG)
@@ -89,21 +78,11 @@ def load_flight_rig(path: str | os.PathLike) -> tuple[FlightRig, dict]:
 
 def flight_table(rig: FlightRig, raw: dict) -> dict:
     """The ``/rig`` attributes of a flight: the file's keys, the schedule as one line."""
-    table = {k: v for k, v in raw.items() if k not in ("tail_schedule", "controls")}
+    table = {k: v for k, v in raw.items() if k != "tail_schedule"}
     table["tail_schedule"] = "; ".join(
-        f"{'t=' + format(s.time, 'g') if s.time is not None else s.event}"
-        + (f"+{s.delay:g} s" if s.delay else "")
-        + f": {s.tail_incidence_deg:g} deg"
+        f"{'t=' + format(s.time, 'g') if s.time is not None else s.event}: {s.tail_incidence_deg:g} deg"
         for s in (rig.tail_schedule or ())
     )
-    if rig.controls:
-        table["controls"] = "; ".join(
-            f"{c.name}"
-            + (f" after {c.event}" if c.event else "")
-            + ": "
-            + ", ".join(f"t={t:g} s {d:g} deg" for t, d in zip(c.time, c.deflection_deg))
-            for c in rig.controls
-        )
     return table
 
 

@@ -1,4 +1,4 @@
-"""The specimen file's schema (docs/formats.md): one pydantic model per TOML table.
+"""The specimen file's schema (formats.md): one pydantic model per TOML table.
 
 Strict types, no unknown keys, finite numbers; `tunnel.io.toml.load_specimen`
 validates a file against `SpecimenFile` and translates it into the data model
@@ -12,8 +12,6 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
-from tunnel.config.rigs import Separation, StallModel
-
 __all__ = [
     "StrictModel",
     "Positive",
@@ -24,10 +22,8 @@ __all__ = [
     "MassTable",
     "ReynoldsTableEntry",
     "SectionEntry",
-    "ControlTable",
     "SurfaceTable",
     "LoadsTable",
-    "ModelTable",
     "BodyTable",
     "SpecimenFile",
 ]
@@ -86,32 +82,6 @@ class SectionEntry(StrictModel):
     notes: str | None = None
 
 
-def two_values(value: list[float]) -> list[float]:
-    if len(value) != 2:
-        raise ValueError(f"expected 2 values, from and to (got {len(value)})")
-    return value
-
-
-Pair = Annotated[list[float], AfterValidator(two_values)]
-
-
-class ControlTable(StrictModel):
-    """One ``[[surfaces.controls]]`` table: a trailing-edge control surface (`tunnel.specimen.ControlSurface`).
-
-    The span range is ``span_fractions`` (of the half-span of a mirrored surface, of the
-    span of a single one, root to tip) or ``span_stations`` (the same as distances from
-    the root along the span line [length]); the rules that need the surface are checked
-    in the translation."""
-
-    name: Name
-    span_fractions: Pair | None = None
-    span_stations: Pair | None = None
-    chord_fraction: Annotated[float, Field(gt=0, le=0.5)]
-    gain: float = 1.0
-    left_gain: float | None = None
-    notes: str | None = None
-
-
 class SurfaceTable(StrictModel):
     name: Name
     kind: Literal["mirrored", "single"]
@@ -121,6 +91,8 @@ class SurfaceTable(StrictModel):
     incidence_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
     sweep_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
     chords: Annotated[list[Chord], Field(min_length=1)] | None = None
+    panel_edges: Annotated[list[float], Field(min_length=2)] | None = None
+    twist_deg: Annotated[list[Annotated[float, Field(gt=-90, lt=90)]], Field(min_length=1)] | None = None
     panels: Annotated[int, Field(ge=1, le=10_000)] | None = None
     spacing: Literal["cosine", "uniform"] | None = None
     stations: Annotated[list[float], Field(min_length=2)] | None = None
@@ -128,22 +100,11 @@ class SurfaceTable(StrictModel):
     station_sections: Annotated[list[Name], Field(min_length=2)] | None = None
     sections: Any = None  # a name or a list of names: checked in translation
     tip_refinement_chords: Annotated[float, Field(ge=0)] = 0.0
-    controls: list[ControlTable] = []
     notes: str | None = None
 
 
 class LoadsTable(StrictModel):
     section_moment: bool = True
-    axial_force: Name | None = None  # a tunnel-data CSV (alpha_deg, CA), relative to the specimen
-    notes: str | None = None
-
-
-class ModelTable(StrictModel):
-    """``[model]``: the model the specimen is meant to be run with; a rig, maneuver or
-    campaign key, or a command-line option, overrides each (`tunnel.api.configure`)."""
-
-    stall_model: StallModel | None = None
-    separation: Separation | None = None
     notes: str | None = None
 
 
@@ -163,7 +124,6 @@ class SpecimenFile(StrictModel):
     reference: ReferenceTable
     mass: MassTable | None = None
     loads: LoadsTable = LoadsTable()
-    model: ModelTable = ModelTable()
     sections: Annotated[dict[str, SectionEntry], Field(min_length=1)]
     surfaces: Annotated[list[SurfaceTable], Field(min_length=1)]
     bodies: list[BodyTable] = []

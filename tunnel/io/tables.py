@@ -1,4 +1,4 @@
-"""Tabulated tunnel data (docs/formats.md, "Tabulated tunnel data"): reading and checking a file.
+"""Tabulated tunnel data (formats.md, "Tabulated tunnel data"): reading and checking a file.
 
 A tunnel-data file is a CSV whose leading ``#`` lines say where the numbers
 come from (a ``# source:`` line is required) and which configuration and
@@ -12,8 +12,7 @@ columns named exactly as the `/reduction` datasets they compare with::
 
 `read_tunnel_csv` checks the layout and the numbers (not the column names:
 `tunnel.results.comparison.compare` reports the columns a run does not hold).
-Empty cells are missing values.  An optional ``direction`` column (``up`` or ``down``)
-says which sweep of a static test a row belongs to (`read_sweeps`).  pandas is imported inside the functions.
+Empty cells are missing values.  pandas is imported inside the functions.
 """
 
 from __future__ import annotations
@@ -29,10 +28,7 @@ import numpy as np
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-__all__ = ["read_tunnel_csv", "read_sweeps", "DIRECTION"]
-
-#: The optional column that says which sweep a row belongs to ("up" or "down").
-DIRECTION = "direction"
+__all__ = ["read_tunnel_csv"]
 
 _SOURCE = re.compile(r"^#\s*source\s*:\s*(.*?)\s*$", re.IGNORECASE)
 _KEY_VALUE = re.compile(r"^#\s*([A-Za-z][\w -]*?)\s*:\s*(.*?)\s*$")
@@ -42,7 +38,7 @@ _KEY_VALUE = re.compile(r"^#\s*([A-Za-z][\w -]*?)\s*:\s*(.*?)\s*$")
 
 
 def read_tunnel_csv(path) -> pd.DataFrame:
-    """Read a tunnel-data CSV (docs/formats.md).
+    """Read a tunnel-data CSV (formats.md).
 
     Parameters
     ----------
@@ -117,25 +113,16 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         raise ValueError(f"{path}: line {header_line}: duplicate column(s) {', '.join(duplicates)}")
     if "alpha_deg" not in header:
         raise ValueError(f"{path}: line {header_line}: no alpha_deg column (header: {','.join(header)})")
-    if len([name for name in header if name != DIRECTION]) < 2:
+    if len(header) < 2:
         raise ValueError(f"{path}: line {header_line}: no data column besides alpha_deg")
 
-    columns: dict[str, list] = {name: [] for name in header}
+    columns: dict[str, list[float]] = {name: [] for name in header}
     seen_rows: dict[tuple, int] = {}
-    lines: list[int] = []
     for (number, _), cells in zip(rows[1:], parsed[1:]):
         if len(cells) != len(header):
             raise ValueError(f"{path}: line {number}: {len(cells)} cells, the header has {len(header)}")
-        lines.append(number)
         for name, cell in zip(header, cells):
             cell = cell.strip()
-            if name == DIRECTION:
-                if cell.lower() not in ("up", "down"):
-                    raise ValueError(
-                        f"{path}: line {number}, column {DIRECTION}: must be 'up' or 'down' (got {cell!r})"
-                    )
-                columns[name].append(cell.lower())
-                continue
             if not cell:
                 if name == "alpha_deg":
                     raise ValueError(f"{path}: line {number}: alpha_deg is empty")
@@ -160,55 +147,6 @@ def read_tunnel_csv(path) -> pd.DataFrame:
     if not columns["alpha_deg"]:
         raise ValueError(f"{path}: no data rows after the header")
 
-    frame = pd.DataFrame(
-        {name: np.asarray(values, dtype=object if name == DIRECTION else float) for name, values in columns.items()}
-    )
-    frame.attrs.update(
-        source=source, comments=comments, metadata=metadata, path=str(path), label=path.stem, lines=lines
-    )
+    frame = pd.DataFrame({name: np.asarray(values, dtype=float) for name, values in columns.items()})
+    frame.attrs.update(source=source, comments=comments, metadata=metadata, path=str(path), label=path.stem)
     return frame
-
-
-def read_sweeps(path) -> list[tuple[str, np.ndarray, dict[str, np.ndarray]]]:
-    """The measured static sweeps of a tunnel-data CSV, for `tunnel sections infer`.
-
-    Rows with ``direction`` "up" form the up sweep and rows with "down" the down sweep;
-    without a ``direction`` column every row is the up sweep.  Within a sweep the angles
-    must be strictly monotone in file order (either way); each sweep is returned with
-    its angles increasing.
-
-    Returns
-    -------
-    list of (direction, alpha_deg, {column: values})
-        Up first.  Values are NaN where a cell is empty.
-
-    Raises
-    ------
-    ValueError
-        One line naming the file, the line and ``alpha_deg``: a sweep whose angles are
-        not strictly monotone; and everything `read_tunnel_csv` refuses.
-    """
-    frame = read_tunnel_csv(path)
-    lines = frame.attrs["lines"]
-    if DIRECTION in frame:
-        direction = np.asarray(frame[DIRECTION]).astype(str)
-    else:
-        direction = np.full(len(frame), "up")
-    out = []
-    columns = [c for c in frame.columns if c not in ("alpha_deg", DIRECTION)]
-    for d in ("up", "down"):
-        rows = np.flatnonzero(direction == d)
-        if not rows.size:
-            continue
-        a = np.asarray(frame["alpha_deg"], dtype=float)[rows]
-        steps = np.diff(a)
-        if steps.size and not (np.all(steps > 0) or np.all(steps < 0)):
-            sign = np.sign(steps[0]) if steps[0] != 0 else 1.0
-            k = int(np.flatnonzero(np.sign(steps) != sign)[0]) + 1
-            raise ValueError(
-                f"{path}: line {lines[rows[k]]}: alpha_deg: the {d} sweep is not monotone "
-                f"({a[k - 1]:g} then {a[k]:g} deg; a sweep's angles must increase or decrease strictly)"
-            )
-        order = np.argsort(a)
-        out.append((d, a[order], {c: np.asarray(frame[c], dtype=float)[rows][order] for c in columns}))
-    return out

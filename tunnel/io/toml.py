@@ -1,7 +1,7 @@
 """Specimen and rig files (TOML): reading, validating, translating.
 
 With its schema (`tunnel.io.specimen_schema`) this is the only module that
-knows the file keys of docs/formats.md.  It parses a file with `tomllib`,
+knows the file keys of formats.md.  It parses a file with `tomllib`,
 validates it with pydantic v2 models (strict types, no unknown keys, finite
 numbers), and translates it into the data model of
 `tunnel.specimen` (angles in radians) or, for a rig file, into the frozen
@@ -18,8 +18,8 @@ with code 2.
 
 Specimen translation rules
 --------------------------
-``chords`` (one per panel, equal panel spans; left tip -> right tip for a
-mirrored surface, root -> tip for a single one) and ``panels`` (with
+``chords`` (one per panel, equal panel spans unless ``panel_edges`` gives them; left tip ->
+right tip for a mirrored surface, root -> tip for a single one) and ``panels`` (with
 ``spacing``, ``stations``, ``station_chords`` and ``station_sections`` or
 ``sections``) are mutually exclusive.  For the planform form:
 
@@ -34,16 +34,14 @@ mirrored surface, root -> tip for a single one) and ``panels`` (with
 * each panel's section is that of the nearest station at or inboard of the
   panel's mid-span fraction.
 
+With ``chords``, ``panel_edges`` (optional) are the panel edges as fractions of the half-span
+(mirrored) or span (single), root to tip, strictly increasing from 0 to 1, one more than the
+panels per half; ``twist_deg`` (optional) is each panel's incidence added to ``incidence_deg``,
+one per panel in the order of ``chords`` (a mirrored surface's left half mirroring its right).
+
 Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
 panels with its chord and section (`tunnel.specimen.Surface.with_tips_refined`).
-
-A surface may list ``[[surfaces.controls]]``: trailing-edge control surfaces, each
-with ``name``, ``span_fractions`` (of the half-span of a mirrored surface, of the span
-of a single one, root to tip) or ``span_stations`` (the same as distances from the root
-along the span line), ``chord_fraction`` in (0, 0.5], ``gain`` (default 1) and on a
-mirrored surface ``left_gain`` (default ``gain``; an aileron: -gain)
-(`tunnel.specimen.ControlSurface`).
 
 ``dihedral_deg``, ``incidence_deg`` and ``sweep_deg`` default to 0.  A
 ``notes`` string is allowed at the top level and in ``[reference]``,
@@ -75,7 +73,7 @@ from tunnel.config.validation import (
 )
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
-__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list", "section_files"]
+__all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
 
 RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
 
@@ -187,7 +185,7 @@ def parse_alpha_list(text: str) -> np.ndarray:
 
 
 def load_rig(path: str | os.PathLike):
-    """Read a rig file (docs/formats.md, "Rig files"; maneuver files too, ``kind = "free-flight"``).
+    """Read a rig file (formats.md, "Rig files"; maneuver files too, ``kind = "free-flight"``).
 
     Parameters
     ----------
@@ -226,41 +224,6 @@ def load_rig(path: str | os.PathLike):
 
 
 # --------------------------------------------------------------------------- specimens
-
-
-def section_files(source_text: str, source_path: str, used=None) -> dict:
-    """The section tables a specimen file names, with their provenance.
-
-    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in ``used``, if
-    given): ``path`` as the specimen gives it, ``sha256`` of the file's bytes and ``text``
-    (the table verbatim), read relative to the specimen file's directory.  A table that
-    cannot be read gets ``sha256 = "<unreadable: ...>"`` and no text (a run would have
-    refused it).  `load_specimen` records it on the specimen (`Specimen.section_files`),
-    every result file holds it, and a campaign task's id hashes it
-    (`tunnel.campaign.plan.task_id`).
-    """
-    import hashlib
-
-    try:
-        declared = tomllib.loads(source_text).get("sections") or {}
-    except (tomllib.TOMLDecodeError, AttributeError):
-        return {}
-    base = Path(source_path).parent if source_path else Path(".")
-    out = {}
-    for name, sec in declared.items() if isinstance(declared, dict) else ():
-        table = sec.get("table") if isinstance(sec, dict) else None
-        if not isinstance(table, str) or (used is not None and name not in used):
-            continue
-        try:
-            data = (base / table).read_bytes()
-            out[name] = {
-                "path": table,
-                "sha256": hashlib.sha256(data).hexdigest(),
-                "text": data.decode("utf-8", errors="replace"),
-            }
-        except OSError as exc:
-            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
-    return out
 
 
 def panel_edges(n: int, spacing: str, kind: str) -> np.ndarray:
@@ -302,7 +265,7 @@ def _check_known(names: list[str], known: dict, file: str, key: str, indexed: bo
 
 def _surface(s: SurfaceTable, i: int, known: dict, file: str):
     """Translate one validated ``[[surfaces]]`` table into a `Surface`."""
-    from tunnel.specimen import FieldError, Surface
+    from tunnel.specimen import Surface
 
     p = f"surfaces[{i}]"
     planform_keys = ("spacing", "stations", "station_chords", "station_sections")
@@ -314,6 +277,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             f"{p}.chords",
             "missing key (give 'chords', one per panel, or 'panels' with 'stations' and 'station_chords')",
         )
+    twist = None
     if s.chords is not None:
         for k in planform_keys:
             if getattr(s, k) is not None:
@@ -326,7 +290,29 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
                 f"a mirrored surface needs an even number of chords, left tip to right tip (got {n})",
             )
         n_half = n // 2 if s.kind == "mirrored" else n
-        stations = np.linspace(0.0, 1.0, n_half + 1)
+        if s.panel_edges is None:
+            stations = np.linspace(0.0, 1.0, n_half + 1)
+        else:
+            stations = np.array(s.panel_edges, dtype=float)
+            if len(stations) != n_half + 1:
+                raise InputError(
+                    file,
+                    f"{p}.panel_edges",
+                    f"{n_half} panels{' per half' if s.kind == 'mirrored' else ''} need {n_half + 1} edges "
+                    f"(got {len(stations)})",
+                )
+            if stations[0] != 0.0 or stations[-1] != 1.0 or np.any(np.diff(stations) <= 0):
+                raise InputError(
+                    file, f"{p}.panel_edges", f"must increase strictly from 0 to 1 (got {list(s.panel_edges)})"
+                )
+        if s.twist_deg is not None:
+            if len(s.twist_deg) != n:
+                raise InputError(file, f"{p}.twist_deg", f"{n} panels need {n} angles (got {len(s.twist_deg)})")
+            twist = np.radians(np.array(s.twist_deg, dtype=float))
+            if s.kind == "mirrored" and list(s.twist_deg[: n // 2][::-1]) != list(s.twist_deg[n // 2 :]):
+                raise InputError(
+                    file, f"{p}.twist_deg", "a mirrored surface's left half (the first half) must mirror its right"
+                )
         chords = np.array(s.chords, dtype=float)
         if s.sections is None:
             raise InputError(file, f"{p}.sections", "missing key")
@@ -334,6 +320,9 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         _check_known(sections, known, file, f"{p}.sections", isinstance(s.sections, list))
         chord_key = f"{p}.chords"
     else:
+        for k in ("panel_edges", "twist_deg"):
+            if getattr(s, k) is not None:
+                raise InputError(file, f"{p}.{k}", "only with 'chords' (this surface gives 'panels')")
         for k in ("stations", "station_chords"):
             if getattr(s, k) is None:
                 raise InputError(file, f"{p}.{k}", "missing key (required with 'panels')")
@@ -369,7 +358,6 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             raise InputError(file, f"{p}.station_sections", "missing key (or give 'sections')")
         chords = np.concatenate([half_chords[::-1], half_chords]) if s.kind == "mirrored" else half_chords
         chord_key = f"{p}.station_chords"
-    controls = _controls(s, p, file)
     try:
         surface = Surface(
             name=s.name,
@@ -382,10 +370,11 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             stations=stations,
             chords=chords,
             sections=tuple(sections),
-            controls=controls,
+            twist=twist,
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
-    except FieldError as exc:  # the field as data (`tunnel.specimen.FieldError`): its key in the file
+    except ValueError as exc:
+        key, msg = _split_field_message(str(exc))
         keymap = {
             "kind": f"{p}.kind",
             "span": f"{p}.span",
@@ -393,65 +382,18 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             "chords": chord_key,
             "sections": f"{p}.sections" if s.station_sections is None else f"{p}.station_sections",
         }
-        base = keymap.get(exc.field, p)
-        if exc.index is not None and base == f"{p}.chords":
-            base += f"[{exc.index}]"
-        raise InputError(file, base, exc.message) from None
-    except ValueError as exc:  # a rule without a field of its own: the surface
-        raise InputError(file, p, str(exc)) from None
+        base = keymap.get(key[0], p) if key else p
+        if key and key[1] and base == f"{p}.chords":
+            base += key[1]
+        raise InputError(file, base, msg) from None
 
 
-def _controls(s: SurfaceTable, p: str, file: str) -> tuple:
-    """The surface's ``controls`` as `tunnel.specimen.ControlSurface` (span fractions root ->
-    tip); a range outside the surface, or given both ways or neither, is refused."""
-    from tunnel.specimen import ControlSurface
-
-    if s.kind == "single" and any(c.left_gain is not None for c in s.controls):
-        k = next(i for i, c in enumerate(s.controls) if c.left_gain is not None)
-        raise InputError(file, f"{p}.controls[{k}].left_gain", "only on a mirrored surface (this one is single)")
-    length = 0.5 * s.span if s.kind == "mirrored" else s.span
-    out = []
-    for k, c in enumerate(s.controls):
-        q = f"{p}.controls[{k}]"
-        if (c.span_fractions is None) == (c.span_stations is None):
-            raise InputError(
-                file,
-                q,
-                "give the span range as either 'span_fractions' (of the "
-                + ("half-span" if s.kind == "mirrored" else "span")
-                + ") or 'span_stations' (distances from the root), not both or neither",
-            )
-        if c.span_fractions is not None:
-            lo, hi = c.span_fractions
-            key, scale, unit = f"{q}.span_fractions", 1.0, ""
-        else:
-            lo, hi = (x / length for x in c.span_stations)
-            key, scale, unit = f"{q}.span_stations", length, " (length)"
-        if not (0.0 <= lo < hi <= 1.0 + 1e-12):
-            raise InputError(
-                file,
-                key,
-                f"the control lies outside its surface: from {lo * scale:g} to {hi * scale:g}{unit} "
-                f"(the surface runs from 0 to {scale:g}{unit}, and from must be below to)",
-            )
-        try:
-            out.append(
-                ControlSurface(
-                    c.name,
-                    float(lo),
-                    float(min(hi, 1.0)),
-                    float(c.chord_fraction),
-                    float(c.gain),
-                    float(c.gain if c.left_gain is None else c.left_gain),
-                )
-            )
-        except ValueError as exc:
-            raise InputError(file, q, str(exc)) from None
-    names = [c.name for c in out]
-    for k, name in enumerate(names):
-        if name in names[:k]:
-            raise InputError(file, f"{p}.controls[{k}].name", f"the control {name!r} is given twice on this surface")
-    return tuple(out)
+def _split_field_message(text: str) -> tuple[tuple[str, str] | None, str]:
+    """Split ``"chords[3]: chord must be > 0"`` into (("chords", "[3]"), message)."""
+    m = re.match(r"^([A-Za-z_]\w*)(\[\d+\])?: (.*)$", text)
+    if not m:
+        return None, text
+    return (m.group(1), m.group(2) or ""), m.group(3)
 
 
 def _read_table(base: Path, table: str, name: str, file: str, key: str):
@@ -514,7 +456,7 @@ def _load_sections(model: SpecimenFile, base: Path, file: str) -> dict:
 
 
 def load_specimen(path: str | os.PathLike):
-    """Read a specimen file (docs/formats.md, "Specimen file").
+    """Read a specimen file (formats.md, "Specimen file").
 
     Parameters
     ----------
@@ -542,7 +484,7 @@ def load_specimen(path: str | os.PathLike):
         ``panels`` (or neither), counts that do not add up, or a section
         table that `read_section_csv` refuses (key ``sections.NAME.table``).
     """
-    from tunnel.specimen import FieldError, MassProperties, Specimen
+    from tunnel.specimen import MassProperties, Specimen
 
     file, text, raw = read_toml(path)
     model = _validate(SpecimenFile, raw, file)
@@ -561,8 +503,9 @@ def load_specimen(path: str | os.PathLike):
         m = model.mass
         try:
             mass = MassProperties(weight=m.weight, Ixx=m.Ixx, Iyy=m.Iyy, Izz=m.Izz, Ixz=m.Ixz)
-        except FieldError as exc:
-            raise InputError(file, f"mass.{exc.field}", exc.message) from None
+        except ValueError as exc:
+            key, msg = _split_field_message(str(exc))
+            raise InputError(file, f"mass.{key[0]}" if key else "mass", msg) from None
     from tunnel.aero.bodies import Body
 
     bodies = []
@@ -579,10 +522,10 @@ def load_specimen(path: str | os.PathLike):
                     eta=float(b.crossflow_eta),
                 )
             )
-        except FieldError as exc:
-            key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(exc.field, exc.field)
-            raise InputError(file, f"bodies[{i}].{key}", exc.message) from None
-    axial = _axial_force(model.loads.axial_force, file) if model.loads.axial_force else None
+        except ValueError as exc:
+            key = str(exc).split(":", 1)[0].split(",")[0]
+            key = {"cd_c": "crossflow_cd", "eta": "crossflow_eta"}.get(key, key)
+            raise InputError(file, f"bodies[{i}].{key}", str(exc).split(": ", 1)[-1]) from None
     ref = model.reference
     try:
         specimen = Specimen(
@@ -599,52 +542,22 @@ def load_specimen(path: str | os.PathLike):
             source_text=text,
             source_path=file,
             bodies=tuple(bodies),
-            axial_force=axial,
-            section_files=section_files(text, file, {name for s in surfaces for name in s.sections}),
-            model=model.model.model_dump(exclude_none=True, exclude={"notes"}),
         )
-    except FieldError as exc:
+    except ValueError as exc:
+        key, msg = _split_field_message(str(exc))
         keymap = {
             "units": "units",
             "reference_area": "reference.area",
             "reference_span": "reference.span",
             "reference_chord": "reference.chord",
         }
-        if exc.surface in seen:
-            raise InputError(file, f"surfaces[{seen[exc.surface]}].sections", exc.message) from None
-        if exc.surface is not None:
-            raise InputError(file, "", str(exc)) from None
-        raise InputError(file, keymap.get(exc.field, ""), exc.message) from None
+        where = keymap.get(key[0], "") if key else ""
+        m = re.match(r"^surface '(.*)': (.*)$", str(exc))
+        if m and m.group(1) in seen:
+            where, msg = f"surfaces[{seen[m.group(1)]}].sections", m.group(2)
+        raise InputError(file, where, msg) from None
     _check_no_coincident_panels(specimen, file)
     return specimen
-
-
-def _axial_force(name: str, file: str):
-    """The ``[loads] axial_force`` table: a tunnel-data CSV (`tunnel.io.tables.read_tunnel_csv`)
-    with ``alpha_deg`` strictly increasing and ``CA``, read relative to the specimen file."""
-    import hashlib
-
-    from tunnel.io.tables import read_tunnel_csv
-    from tunnel.specimen import AxialForceTable
-
-    path = Path(file).parent / name
-    try:
-        frame = read_tunnel_csv(path)
-    except ValueError as exc:
-        raise InputError(file, "loads.axial_force", str(exc)) from None
-    if "CA" not in frame:
-        raise InputError(file, "loads.axial_force", f"{path}: no CA column (the axial force coefficient)")
-    keep = np.isfinite(np.asarray(frame["CA"], dtype=float))
-    try:
-        return AxialForceTable(
-            np.asarray(frame["alpha_deg"], dtype=float)[keep],
-            np.asarray(frame["CA"], dtype=float)[keep],
-            name,
-            hashlib.sha256(path.read_bytes()).hexdigest(),
-            frame.attrs.get("source", ""),
-        )
-    except ValueError as exc:
-        raise InputError(file, "loads.axial_force", f"{path}: {exc}") from None
 
 
 def _check_no_coincident_panels(specimen, file: str) -> None:

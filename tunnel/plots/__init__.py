@@ -56,7 +56,7 @@ of each panel; stalled panels are drawn as filled red markers
 (`tunnel.results.span_loads`).
 """
 
-from tunnel.plots.comparison import plot_compare, plot_damping_overlay
+from tunnel.plots.comparison import plot_compare
 from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
 from tunnel.plots.geometry import plot_specimen
 from tunnel.plots.oscillation import (
@@ -96,7 +96,6 @@ __all__ = [
     "plot_flight_lateral",
     "plot_span_load_snapshots",
     "plot_compare",
-    "plot_damping_overlay",
     "plot_section_table",
     "plot_specimen",
     "render_run",

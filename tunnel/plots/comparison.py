@@ -7,21 +7,18 @@ column) and `tunnel.results.plot_data.reduction_curve`; this module only draws.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tunnel.plots.oscillation import plot_damping
 from tunnel.plots.style import axis_label, figure_title, new_figure
 from tunnel.results.comparison import compare, select_rows, simulation_curve
-from tunnel.results.plot_data import DAMPING_COLUMN, reduction_curve
 from tunnel.results.records import RunRecord
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["plot_compare", "plot_damping_overlay"]
+__all__ = ["plot_compare"]
 
 
 def plot_compare(
@@ -119,34 +116,3 @@ def plot_compare(
         source = source[:87] + "..."
     fig.suptitle(figure_title(run, "simulation and tunnel data") + (f"\n{source}" if source else ""), fontsize=10)
     return fig
-
-
-def plot_damping_overlay(runs: Sequence[tuple[str, RunRecord]], kind: str, title: str | None = None) -> Figure | None:
-    """The damping parameter of several runs of one rig kind against mean angle, overlaid
-    (a campaign's index page: one run label and grid point across its specimens).
-
-    Parameters
-    ----------
-    runs : sequence of (label, RunRecord)
-        The runs, each drawn as one curve under its label; a run without the parameter in
-        its ``/reduction`` is left out.
-    kind : {"roll-osc", "pitch-osc"}
-        The rig kind, whose damping parameter (`tunnel.results.plot_data.DAMPING_COLUMN`) is drawn.
-    title : str, optional
-
-    Returns
-    -------
-    Figure or None
-        `plot_damping`'s figure; None if no run holds the parameter.
-    """
-    column = DAMPING_COLUMN[kind]
-    curves = []
-    for label, run in runs:
-        try:
-            alpha, values = reduction_curve(run, column)
-        except ValueError:
-            continue
-        curves.append((label, alpha, values))
-    if not curves:
-        return None
-    return plot_damping(curves, column=column, title=title)

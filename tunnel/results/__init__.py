@@ -7,7 +7,7 @@ module                       what it is
                              onto the data's angles, the RMS and largest difference per column (`compare`), and the
                              summary table of it.
 `tunnel.results.plot_data`   The numbers behind the figures of a run: curves, loops, cycle phases, events.
-`tunnel.results.records`     In-memory results of a run: what the HDF5 file holds (docs/formats.md), as arrays.
+`tunnel.results.records`     In-memory results of a run: what the HDF5 file holds (formats.md), as arrays.
 `tunnel.results.reduction`   Data reduction of forced-oscillation time histories (theory.md section 7).
 `tunnel.results.span_loads`  Span loads of a run: section lift (or circulation) against the signed span station.
 ===========================  ======================================================================================

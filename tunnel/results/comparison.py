@@ -8,7 +8,6 @@ empty cells are skipped.  The overlay figure is `tunnel.plots.comparison.plot_co
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -77,7 +76,7 @@ def select_rows(
     return rows, {"direction": str(direction), "branch": int(branch)}
 
 
-def simulation_curve(run: RunRecord, column: str, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def simulation_curve(run: RunRecord, column: str, rows: np.ndarray):
     """Sorted, finite (alpha, value) of a reduction column; repeated angles averaged."""
     alpha = np.asarray(run.reduction["alpha_deg"], dtype=float)[rows]
     values = np.asarray(run.reduction[column], dtype=float)[rows]
@@ -89,9 +88,7 @@ def simulation_curve(run: RunRecord, column: str, rows: np.ndarray) -> tuple[np.
     return unique, sums / np.maximum(counts, 1)
 
 
-def check_compare_columns(
-    data: Any, reduction_columns: Iterable[str], columns: Sequence[str] | None = None
-) -> list[str]:
+def check_compare_columns(data, reduction_columns, columns=None) -> list[str]:
     """The data columns `compare` will compare; ValueError (one line) if it cannot.
 
     ``reduction_columns`` are the run's `/reduction` column names (before a
@@ -103,7 +100,7 @@ def check_compare_columns(
         raise ValueError("the run's /reduction has no alpha_deg column")
     if "alpha_deg" not in data:
         raise ValueError("the data has no alpha_deg column")
-    names = [c for c in data.columns if c not in ("alpha_deg", "direction")] if columns is None else list(columns)
+    names = [c for c in data.columns if c != "alpha_deg"] if columns is None else list(columns)
     missing = [c for c in names if c not in data.columns]
     if missing:
         raise ValueError(f"the data has no column(s) {', '.join(missing)}")
@@ -117,12 +114,7 @@ def check_compare_columns(
 
 
 def compare(
-    run: RunRecord,
-    data: Any,
-    *,
-    direction: str | None = None,
-    branch: int | None = None,
-    columns: Sequence[str] | None = None,
+    run: RunRecord, data, *, direction: str | None = None, branch: int | None = None, columns=None
 ) -> dict[str, dict[str, Any]]:
     """Compare a run's `/reduction` with tunnel data at the data's angles.
 
@@ -162,8 +154,6 @@ def compare(
     """
     names = check_compare_columns(data, run.reduction, columns)
     rows, selection = select_rows(run, direction, branch)
-    if "direction" in data.columns and "direction" in selection:  # the data's rows of that sweep
-        data = data[np.asarray(data["direction"]).astype(str) == selection["direction"]]
     data_alpha_all = np.asarray(data["alpha_deg"], dtype=float)
     result: dict[str, dict[str, Any]] = {}
     for name in names:
@@ -239,7 +229,7 @@ def format_compare_table(result: dict[str, dict[str, Any]]) -> list[tuple[str, .
         excluded angles ("-" if none); a column the run lacks says
         "not in run" in the last cell, one without overlap "no overlap: ...".
     """
-    rows: list[tuple[str, ...]] = []
+    rows = []
     for name, entry in result.items():
         excluded = ", ".join(f"{a:g}" for a in entry.get("excluded_alpha_deg", [])) or "-"
         if entry["status"] == "not in run":

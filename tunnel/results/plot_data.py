@@ -57,13 +57,13 @@ DIRECTION_ORDER = {"up": 0, "down": 1}
 # --------------------------------------------------------------------------- cases
 
 
-def as_case(run: RunRecord, case: int | CaseRecord) -> CaseRecord:
+def as_case(run: RunRecord, case) -> CaseRecord:
     if isinstance(case, CaseRecord):
         return case
     return run.cases[int(case)]
 
 
-def finite_or_none(value: Any) -> float | None:
+def finite_or_none(value) -> float | None:
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -113,7 +113,7 @@ def case_index_at(run: RunRecord, alpha_deg: float) -> int:
     return int(np.nanargmin(np.abs(alphas - float(alpha_deg))))
 
 
-def nearest_distinct(available: np.ndarray, targets: Sequence[float] | np.ndarray) -> list[float]:
+def nearest_distinct(available: np.ndarray, targets: Sequence[float]) -> list[float]:
     """Each target snapped to the nearest available value; duplicates dropped, sorted."""
     available = np.asarray(available, dtype=float)
     available = available[np.isfinite(available)]
@@ -227,7 +227,7 @@ def static_span_load_alphas(run: RunRecord) -> list[float]:
     return nearest_distinct(alphas, targets)
 
 
-def travelled_chords(run: RunRecord, case: int | CaseRecord) -> np.ndarray:
+def travelled_chords(run: RunRecord, case) -> np.ndarray:
     """Distance travelled since the start in reference chords, ``s = int V dt / c_ref``.
 
     Parameters
@@ -282,7 +282,7 @@ def reduction_curve(run: RunRecord, column: str) -> tuple[np.ndarray, np.ndarray
     return alpha[order], values[order]
 
 
-def data_series(data: Any, column: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
+def data_series(data, column: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Tunnel data as (label, alpha, values) triples: DataFrame/mapping or triples."""
     if data is None:
         return []
@@ -393,7 +393,7 @@ def case_series(case: CaseRecord, name: str) -> tuple[np.ndarray | None, str]:
     return None, ""
 
 
-def loop_data(run: RunRecord, case: int | CaseRecord, coefficient: str, displacement: str | None = None) -> dict:
+def loop_data(run: RunRecord, case, coefficient: str, displacement: str | None = None) -> dict:
     """The retained cycles' hysteresis loop of a coefficient (via `hysteresis_loop`).
 
     Parameters
@@ -427,7 +427,7 @@ def loop_data(run: RunRecord, case: int | CaseRecord, coefficient: str, displace
     return loop
 
 
-def cycle_phase_indices(run: RunRecord, case: int | CaseRecord, n_phases: int = 8, cycle: int = -1) -> dict:
+def cycle_phase_indices(run: RunRecord, case, n_phases: int = 8, cycle: int = -1) -> dict:
     """Samples at ``n_phases`` equally spaced phases of one cycle (default the last).
 
     Parameters
@@ -464,7 +464,7 @@ def cycle_phase_indices(run: RunRecord, case: int | CaseRecord, n_phases: int = 
 # --------------------------------------------------------------------------- free flight
 
 
-def flight_events(case: CaseRecord) -> dict[str, float]:
+def flight_events(case) -> dict[str, float]:
     """Named event times [s] of a flight case, from its attributes.
 
     ``attrs["events"]`` if it is a mapping of name -> time, plus every
@@ -487,7 +487,7 @@ def flight_events(case: CaseRecord) -> dict[str, float]:
     return events
 
 
-def flight_snapshot_times(run: RunRecord, case: int | CaseRecord = 0) -> list[tuple[str, float]]:
+def flight_snapshot_times(run: RunRecord, case=0) -> list[tuple[str, float]]:
     """Default times for flight span-load snapshots: ``[(label, t [s]), ...]``.
 
     The stall penetration (``t_stall``, see `flight_events`) if recorded and

@@ -1,4 +1,4 @@
-"""In-memory results of a run: what the HDF5 file holds (docs/formats.md), as arrays.
+"""In-memory results of a run: what the HDF5 file holds (formats.md), as arrays.
 
 The rigs fill these; `tunnel.io.hdf5` writes and reads them; plots and the
 reduction read them.  Plain containers: no file access, no printing.
@@ -55,7 +55,7 @@ class RunRecord:
     specimen_name, specimen_source : str   name and verbatim TOML text
     rig : dict           every rig parameter actually used (scalars, strings, 1-D arrays)
     cases : list of CaseRecord
-    reduction : dict of ndarray, one row per case (docs/formats.md /reduction)
+    reduction : dict of ndarray, one row per case (formats.md /reduction)
     units : dict         unit string per dataset name, for the ``units`` attributes
     panel_geometry : dict of ndarray   panel positions for span-load plots
         (``span_station`` [length] of each panel's mid-span, ``surface`` index, ``chord``,

@@ -151,9 +151,7 @@ def _ratio(numerator: np.ndarray, denominator: np.ndarray, floor: np.ndarray) ->
     return np.where(zero_den, np.where(zero_num, 0.0, np.inf), out)[()]
 
 
-def harmonic_components(
-    t: np.ndarray, signal: np.ndarray, omega: float, n_discard_cycles: int, n_cycles: int | None = None
-) -> dict:
+def harmonic_components(t, signal, omega, n_discard_cycles, n_cycles=None) -> dict:
     """Mean, first harmonic, higher-harmonic share and cycle spread of a signal.
 
     Parameters
@@ -305,7 +303,7 @@ _PITCH_NAMES = {
 
 def oscillation_columns(kind: str) -> list[str]:
     """The `/reduction` columns of an oscillation run of ``kind`` ("roll-osc" or "pitch-osc"),
-    as `tunnel.rigs.runs.run_oscillation` writes them (docs/formats.md)."""
+    as `tunnel.rigs.runs.run_oscillation` writes them (formats.md)."""
     names, primary = {"roll-osc": (_ROLL_NAMES, "Cl"), "pitch-osc": (_PITCH_NAMES, "Cm")}[kind]
     out = ["alpha_deg", "reduced_frequency", "amplitude_deg", "frequency_hz", "velocity"]
     for coefficient, pair in names.items():
@@ -313,14 +311,7 @@ def oscillation_columns(kind: str) -> list[str]:
     return out + ["harmonic_share", "cycle_spread"] + [f"{name}_sem" for name in names[primary]]
 
 
-def roll_oscillation_derivatives(
-    t: np.ndarray,
-    coefficients: dict[str, np.ndarray],
-    amplitude_rad: float,
-    omega: float,
-    reduced_frequency: float,
-    n_discard: int,
-) -> dict:
+def roll_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
     """Combined roll derivatives from a forced roll oscillation (theory.md section 7).
 
     The rig rolls about the body x axis, ``phi(t) = phi_A sin(omega t)``, with
@@ -346,7 +337,7 @@ def roll_oscillation_derivatives(
     Returns
     -------
     dict of ndarray, shape (...)
-        The docs/formats.md ``/reduction`` columns for roll-osc [1/rad for the
+        The formats.md ``/reduction`` columns for roll-osc [1/rad for the
         derivatives, 1 otherwise]:
         ``Clp_plus_Clbetadot_sin_alpha = Cl_out / (k phi_A)``,
         ``Clbeta_sin_alpha_minus_k2_Clpdot = Cl_in / phi_A``, likewise
@@ -362,14 +353,7 @@ def roll_oscillation_derivatives(
     )
 
 
-def pitch_oscillation_derivatives(
-    t: np.ndarray,
-    coefficients: dict[str, np.ndarray],
-    amplitude_rad: float,
-    omega: float,
-    reduced_frequency: float,
-    n_discard: int,
-) -> dict:
+def pitch_oscillation_derivatives(t, coefficients, amplitude_rad, omega, reduced_frequency, n_discard) -> dict:
     """Combined pitch derivatives from a forced pitch oscillation (theory.md section 7).
 
     ``theta(t) = alpha0 + theta_A sin(omega t)`` about the moment center.
@@ -393,7 +377,7 @@ def pitch_oscillation_derivatives(
     Returns
     -------
     dict of ndarray, shape (...)
-        The docs/formats.md ``/reduction`` columns for pitch-osc [1/rad for the
+        The formats.md ``/reduction`` columns for pitch-osc [1/rad for the
         derivatives, 1 otherwise]:
         ``Cmq_plus_Cmalphadot = Cm_out / (k theta_A)``,
         ``Cmalpha_minus_k2_Cmqdot = Cm_in / theta_A``,
@@ -431,9 +415,7 @@ def _infer_omega(t: np.ndarray, displacement: np.ndarray) -> float:
     return best[1]
 
 
-def hysteresis_loop(
-    t: np.ndarray, displacement: np.ndarray, signal: np.ndarray, n_discard: int, omega: float | None = None
-) -> dict:
+def hysteresis_loop(t, displacement, signal, n_discard, omega=None) -> dict:
     """The retained cycles' loop ``signal`` versus ``displacement`` and its area.
 
     Parameters

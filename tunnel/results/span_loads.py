@@ -9,8 +9,6 @@ stalled flag of each panel.  ``c_ref`` is `tunnel.results.plot_data.reference_ch
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
 from tunnel.results.plot_data import as_case, reference_chord
@@ -21,7 +19,7 @@ __all__ = ["panel_layout", "wing_surface", "panel_rows", "span_load"]
 # --------------------------------------------------------------------------- span loads
 
 
-def panel_layout(run: RunRecord, n_panels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[str]]:
+def panel_layout(run: RunRecord, n_panels: int):
     """Span station (n,) [length] (the panel index if the run stores none), surface index (n,),
     chord (n,) or None, and the surface names of a run's ``n_panels`` panels.
 
@@ -35,11 +33,9 @@ def panel_layout(run: RunRecord, n_panels: int) -> tuple[np.ndarray, np.ndarray,
     station = np.asarray(station, dtype=float) if station is not None else np.arange(n_panels, dtype=float)
     surface = np.asarray(geo.get("surface", np.zeros(n_panels, dtype=int)), dtype=int)
     chord = geo.get("chord")
-    stored = geo.get("surface_names")
+    names = geo.get("surface_names")
     n_surfaces = int(surface.max()) + 1 if surface.size else 1
-    names = (
-        [str(n) for n in np.atleast_1d(stored)] if stored is not None else [f"surface {k}" for k in range(n_surfaces)]
-    )
+    names = [str(n) for n in np.atleast_1d(names)] if names is not None else [f"surface {k}" for k in range(n_surfaces)]
     names += [f"surface {k}" for k in range(len(names), n_surfaces)]
     if station.shape != (n_panels,) or surface.shape != (n_panels,):
         raise ValueError(
@@ -71,12 +67,7 @@ def panel_rows(case: CaseRecord, name: str) -> np.ndarray | None:
 
 
 def span_load(
-    run: RunRecord,
-    case: int | CaseRecord,
-    index: int = -1,
-    *,
-    quantity: str = "cl_c",
-    surfaces: str | Sequence[str] = "wing",
+    run: RunRecord, case, index: int = -1, *, quantity: str = "cl_c", surfaces="wing"
 ) -> dict[str, dict[str, np.ndarray]]:
     """Span loading of one sample of a case, per surface.
 

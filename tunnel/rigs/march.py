@@ -43,7 +43,6 @@ class History:
     iterations: np.ndarray
     loads: np.ndarray | None = None  # (n_t, C, 6) body-axis force and moment [force, force length]
     separation: np.ndarray | None = None  # (n_t, C, n) separation point f, with separation memory only
-    deflection: np.ndarray | None = None  # (n_t, C, K) the controls' deflections [rad], where given
 
     def sample(self, k: int) -> History:
         """Step ``k`` alone, as a one-sample history at time 0 (a static sweep's angle)."""
@@ -61,7 +60,6 @@ class History:
             self.iterations[one],
             None if self.loads is None else self.loads[one],
             None if self.separation is None else self.separation[one],
-            None if self.deflection is None else self.deflection[one],
         )
 
 
@@ -75,7 +73,7 @@ class HistoryRecorder:
 
     def __init__(self):
         self.poses: list = []
-        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it", "loads", "f", "d")}
+        self._fields = {k: [] for k in ("gamma", "alpha", "cl", "stalled", "conv", "res", "it", "loads", "f")}
         self._coefficients: dict[str, list] = {}
 
     def append(self, pose: Pose, result: StepResult | None = None) -> None:
@@ -94,8 +92,6 @@ class HistoryRecorder:
         rec["loads"].append(np.concatenate([result.force, result.moment], axis=1))
         if result.separation is not None:
             rec["f"].append(result.separation)
-        if result.deflection is not None:
-            rec["d"].append(result.deflection)
         for name, value in result.coefficients.items():
             self._coefficients.setdefault(name, []).append(value)
 
@@ -114,7 +110,6 @@ class HistoryRecorder:
             np.array(rec["it"]),
             np.array(rec["loads"]) if rec["loads"] else None,
             np.array(rec["f"]) if rec["f"] else None,
-            np.array(rec["d"]) if rec["d"] else None,
         )
 
 
@@ -143,10 +138,6 @@ class Motion:
         """Give this step's guess the asymmetric seed (`tunnel.aero.guesses.seeded`)."""
         return False
 
-    def deflection(self, k: int, t: float):
-        """The controls' deflections (C, K) [rad] at this step (`tunnel.aero.controls`), or None."""
-        return None
-
     def guess(self, model, state: AeroState, pose: Pose):
         """The starting guess, or None for the paper's rule (`tunnel.aero.guesses.guess`)."""
         return None
@@ -164,23 +155,10 @@ class Prescribed(Motion):
     start; ``seed_steps`` steps from ``seed_start`` take the asymmetric seed."""
 
     def __init__(
-        self,
-        model,
-        rig,
-        dt: float,
-        density: float,
-        *,
-        start: str = "steady",
-        seed_steps: int = 0,
-        seed_start: int = 0,
-        deflection=None,
+        self, model, rig, dt: float, density: float, *, start: str = "steady", seed_steps: int = 0, seed_start: int = 0
     ):
         self._model, self.rig, self.dt, self._density = model, rig, dt, density
         self.start, self.seed_steps, self.seed_start = start, seed_steps, seed_start
-        self._deflection = deflection  # (C, K) held at every step, or None
-
-    def deflection(self, k, t):
-        return self._deflection
 
     def model(self, k, t):
         return self._model
@@ -204,13 +182,9 @@ class Sweep(Motion):
 
     start = "sweep"
 
-    def __init__(self, model, poses, dt: float, density: float, speed: np.ndarray, seeded_cases=None, deflection=None):
+    def __init__(self, model, poses, dt: float, density: float, speed: np.ndarray, seeded_cases=None):
         self._model, self.poses, self.dt, self._density = model, poses, dt, density
         self.speed, self.seeded_cases = speed, seeded_cases
-        self._deflection = deflection  # (C, K) held at every angle, or None
-
-    def deflection(self, k, t):
-        return self._deflection
 
     def model(self, k, t):
         return self._model
@@ -251,7 +225,6 @@ def march(motion: Motion, times: np.ndarray, *, state: AeroState | None = None, 
                 state = start_state(model, pose, dt, steady_start)
             steady = sweep or (k == 0 and steady_start and not given)
             before = state
-            deflection = motion.deflection(k, t)
             result, state = advance(
                 model,
                 before,
@@ -262,20 +235,9 @@ def march(motion: Motion, times: np.ndarray, *, state: AeroState | None = None, 
                 asymmetric=motion.asymmetric(k),
                 guess=motion.guess(model, before, pose),
                 settle=sweep,
-                deflection=deflection,
             )
             if motion.retry(k, t, result):
-                result, state = advance(
-                    model,
-                    before,
-                    pose,
-                    dt,
-                    density,
-                    steady=steady,
-                    asymmetric=True,
-                    settle=sweep,
-                    deflection=deflection,
-                )
+                result, state = advance(model, before, pose, dt, density, steady=steady, asymmetric=True, settle=sweep)
         recorder.append(pose, result)
         motion.feed(k, t, result)
         if progress is not None:
@@ -283,17 +245,14 @@ def march(motion: Motion, times: np.ndarray, *, state: AeroState | None = None, 
     return recorder.finish(times)
 
 
-def steady_solve(
-    model, pose: Pose, density: float, *, dt: float | None = None, guess=None, deflection=None
-) -> StepResult:
+def steady_solve(model, pose: Pose, density: float, *, dt: float | None = None, guess=None) -> StepResult:
     """The steady flat-wake solution in ``pose`` (a one-angle sweep): trim, derivatives,
     branch maps.  ``dt`` (default c_ref / 4V) sets the shedding line; ``guess``: the
-    starting (alpha, circulation), default Prandtl's downwash; ``deflection``: the controls'
-    (C, K) [rad] (`tunnel.aero.step.advance`)."""
+    starting (alpha, circulation), default Prandtl's downwash."""
     speed = speeds(pose)
     dt = model.reference_chord / (4 * float(np.max(speed))) if dt is None else dt
     state = AeroState(steady_wake(model, pose, dt), None, 1)
     if guess is None:
         guess = guesses.guess(model, None, guesses.kinematic_alpha(model, pose), speed)
-    result, _ = advance(model, state, pose, dt, density, steady=True, guess=guess, deflection=deflection)
+    result, _ = advance(model, state, pose, dt, density, steady=True, guess=guess)
     return result

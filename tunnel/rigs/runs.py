@@ -1,15 +1,13 @@
 """Rig runners: a specimen and rig parameters in, a `RunRecord` out.
 
 Pure orchestration (no files, no printing): build the model once, march the
-rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  `case_record`
-and `run_record` assemble what a result file holds, for these runners and for free flight
-(`tunnel.flight.free_flight.run_flight`).  `tunnel.run` calls them.
+rig's motion (`tunnel.rigs.march`), collect time histories, and reduce them.  The command
+line and the batch runner call these.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -33,6 +31,48 @@ def OscillationParameters(kind: str, **values) -> RollOscRig | PitchOscRig:
     if kind not in ("roll-osc", "pitch-osc"):
         raise ValueError(f"kind: must be 'roll-osc' or 'pitch-osc' (got {kind!r})")
     return rig_for(kind, values)
+
+
+def section_tables(source_text: str, source_path: str, used=None) -> dict:
+    """The section tables a specimen names, for its result file and its campaign task id.
+
+    Per ``[sections.NAME]`` with a ``table`` (restricted to the names in
+    ``used``, if given): ``path`` as the specimen gives it, ``sha256`` of the
+    file's bytes and ``text`` (the table verbatim), read relative to the
+    specimen file's directory.  A table that cannot be read gets
+    ``sha256 = "<unreadable: ...>"`` and no text (the run itself would have
+    refused it).
+    """
+    import hashlib
+    import tomllib
+    from pathlib import Path
+
+    try:
+        declared = tomllib.loads(source_text).get("sections") or {}
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return {}
+    base = Path(source_path).parent if source_path else Path(".")
+    out = {}
+    for name, sec in declared.items() if isinstance(declared, dict) else ():
+        table = sec.get("table") if isinstance(sec, dict) else None
+        if not isinstance(table, str) or (used is not None and name not in used):
+            continue
+        try:
+            data = (base / table).read_bytes()
+            out[name] = {
+                "path": table,
+                "sha256": hashlib.sha256(data).hexdigest(),
+                "text": data.decode("utf-8", errors="replace"),
+            }
+        except OSError as exc:
+            out[name] = {"path": table, "sha256": f"<unreadable: {exc.strerror or exc}>", "text": ""}
+    return out
+
+
+def specimen_section_tables(specimen) -> dict:
+    """`section_tables` of the sections a loaded specimen's surfaces use."""
+    used = {name for s in specimen.surfaces for name in s.sections}
+    return section_tables(specimen.source_text, specimen.source_path, used)
 
 
 def panel_geometry(model: Model) -> dict:
@@ -63,16 +103,15 @@ def unit_labels(unit_system: str) -> dict:
     }
 
 
-def pose_state(history, c: int) -> dict:
-    """Case ``c``'s state histories (formats.md names) from the poses of a history: degrees,
-    rad/s, velocity, length."""
+def case_record(history, c: int, attrs: dict) -> CaseRecord:
+    """Case ``c`` of a batched history, as the record a result file holds."""
     R = np.array([p.rotation[c] for p in history.poses])
     X = np.array([p.position[c] for p in history.poses])
     v = np.array([p.velocity[c] for p in history.poses])
     w = np.array([p.rates[c] for p in history.poses])
     phi, theta, psi = euler_angles(R)
     alpha, beta = air_angles(v)
-    return {
+    state = {
         "phi_deg": np.degrees(phi),
         "theta_deg": np.degrees(theta),
         "psi_deg": np.degrees(psi),
@@ -86,27 +125,6 @@ def pose_state(history, c: int) -> dict:
         "y": X[:, 1],
         "altitude": -X[:, 2],
     }
-
-
-def case_record(
-    history,
-    c: int,
-    attrs: dict,
-    *,
-    state: dict | None = None,
-    controls: dict | None = None,
-    control_names: tuple = (),
-) -> CaseRecord:
-    """Case ``c`` of a batched history, as the record a result file holds.
-
-    ``attrs`` gain the solver's status (``converged``, ``max_residual``, ``iterations_max``,
-    ``unconverged_steps``).  ``state``: the state histories (default: `pose_state`, from the
-    poses; a free flight gives its rigid body's); ``controls``: the control histories
-    (default none), with each of ``control_names`` (the controls of ``history.deflection``)
-    recorded as ``<name>_deg`` per step beside them.
-    """
-    if state is None:
-        state = pose_state(history, c)
     conv = history.converged[:, c]
     attrs = dict(attrs)
     attrs.update(
@@ -119,7 +137,7 @@ def case_record(
         attrs=attrs,
         time=history.time.copy(),
         state=state,
-        controls={**({} if controls is None else controls), **control_histories(history, control_names, c)},
+        controls={},
         coefficients={k: history.coefficients[k][:, c].copy() for k in COEFFICIENTS},
         solver={
             "converged": conv.copy(),
@@ -128,34 +146,6 @@ def case_record(
         },
         panels=panel_histories(history, c),
     )
-
-
-def control_histories(history, names, c: int) -> dict:
-    """Case ``c``'s control deflections, ``<name>_deg`` (n_t,) [deg] per control (empty without)."""
-    if history.deflection is None:
-        return {}
-    return {f"{name}_deg": np.degrees(history.deflection[:, c, k]) for k, name in enumerate(names)}
-
-
-def rig_deflection(model: Model, params, n_cases: int):
-    """The rig's ``controls`` (name -> deg, held) as the step loop's deflections (C, K) [rad]
-    in the model's control order (`tunnel.aero.controls.deflection_array`), or None when the rig
-    gives none; with the names they are recorded under."""
-    from tunnel.aero.controls import deflection_array
-
-    given = dict(getattr(params, "controls", None) or {})
-    if not given:
-        return None, ()
-    if model.controls is None:
-        raise ValueError(f"controls: the specimen has no control surfaces (given: {', '.join(given)})")
-    return deflection_array(model.controls.names, given, n_cases), model.controls.names
-
-
-def record_controls(rig_dict: dict, params) -> None:
-    """The rig's control deflections as one /rig attribute, ``controls = "name=deg; ..."``."""
-    given = getattr(params, "controls", None) or {}
-    if given:
-        rig_dict["controls"] = "; ".join(f"{k}={v:g}" for k, v in given.items())
 
 
 def panel_histories(history, c: int) -> dict:
@@ -172,40 +162,11 @@ def panel_histories(history, c: int) -> dict:
     return out
 
 
-def run_record(
-    specimen, model: Model, kind: str, rig: dict, cases: list, reduced: dict, command: str, units: dict | None = None
-) -> RunRecord:
-    """The `RunRecord` of a run of ``kind`` on ``specimen``: its ``rig`` attributes, its cases and
-    reduction, the panel geometry of ``model``, the unit labels (``units``: more of them) and the
-    section tables the specimen was loaded with (`tunnel.specimen.Specimen.section_files`)."""
-    labels = unit_labels(specimen.units)
-    labels.update(units or {})
-    return RunRecord(
-        command,
-        kind,
-        specimen.name,
-        specimen.source_text,
-        rig,
-        cases,
-        reduced,
-        labels,
-        panel_geometry(model),
-        specimen.units,
-        dict(specimen.section_files),
-    )
-
-
 # ---------------------------------------------------------------------------- static
 
 
 def run_static(
-    specimen,
-    params: StaticParameters,
-    options: SolverOptions,
-    *,
-    command: str = "",
-    progress=None,
-    notes: Sequence[str] | None = None,
+    specimen, params: StaticParameters, options: SolverOptions, *, command: str = "", progress=None
 ) -> RunRecord:
     """Static rig: a steady solve per angle, continued along the sweep.
 
@@ -214,11 +175,9 @@ def run_static(
     solution, which is what gives hysteresis).  ``seed="asymmetric"`` adds
     branch 1, whose guess at every angle has the right half of each mirrored
     surface stalled.  ``start="impulsive"`` instead marches every angle (as
-    one batch) from an impulsive start and keeps the time history.  ``notes``: the range
-    notes of `tunnel.config.rigs.assess` (as `tunnel.api.prepare` made them; None: assessed
-    here), recorded in ``/rig``.
+    one batch) from an impulsive start and keeps the time history.
     """
-    notes = assess(params, specimen, options.wake_chords) if notes is None else list(notes)
+    notes = assess(params, specimen, options.wake_chords)
     model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
     # body rates [rad/s] from pb/2V, qc/2V, rb/2V
@@ -251,9 +210,8 @@ def run_static(
         n_steps = int(math.ceil(params.impulsive_chords * params.steps_per_chord))
         C = len(alpha_deg)
         rig = FixedAttitude(np.radians(alpha_deg), np.full(C, beta), np.tile(rates, (C, 1)), V)
-        deflection, names = rig_deflection(model, params, C)
         hist = march(
-            Prescribed(model, rig, dt, params.density, start="impulsive", deflection=deflection),
+            Prescribed(model, rig, dt, params.density, start="impulsive"),
             np.arange(n_steps + 1) * dt,
             progress=progress,
         )
@@ -263,7 +221,6 @@ def run_static(
                     hist,
                     c,
                     {"alpha_deg": float(alpha_deg[c]), "beta_deg": params.beta_deg, "direction": "up", "branch": 0},
-                    control_names=names,
                 )
             )
         rig_dict.update(dt=dt, n_steps=n_steps)
@@ -283,25 +240,33 @@ def run_static(
             for k in range(n_alpha)
         ]
         seeded = np.array([b == 1 for _, b in combos])  # branch 1: right half of every mirrored surface stalled
-        deflection, names = rig_deflection(model, params, C)
         hist = march(
-            Sweep(model, poses, dt, params.density, np.full(C, V), seeded, deflection),
-            np.zeros(n_alpha),
-            progress=progress,
+            Sweep(model, poses, dt, params.density, np.full(C, V), seeded), np.zeros(n_alpha), progress=progress
         )
         histories = [hist.sample(k) for k in range(n_alpha)]
         for c, (d, b) in enumerate(combos):
             for k in range(n_alpha):
                 attrs = {"alpha_deg": float(order[d][k]), "beta_deg": params.beta_deg, "direction": d, "branch": b}
-                cases.append(case_record(histories[k], c, attrs, control_names=names))
+                cases.append(case_record(histories[k], c, attrs))
     red = {"alpha_deg": np.array([cr.attrs["alpha_deg"] for cr in cases])}
     for name in COEFFICIENTS:
         red[name] = np.array([cr.coefficients[name][-1] for cr in cases])
     red["direction"] = np.array([cr.attrs["direction"] for cr in cases])
     red["branch"] = np.array([cr.attrs["branch"] for cr in cases], dtype=np.int64)
     record_notes(rig_dict, notes)
-    record_controls(rig_dict, params)
-    return run_record(specimen, model, "static", rig_dict, cases, red, command)
+    return RunRecord(
+        command,
+        "static",
+        specimen.name,
+        specimen.source_text,
+        rig_dict,
+        cases,
+        red,
+        unit_labels(specimen.units),
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )
 
 
 def record_notes(rig_dict: dict, notes: list[str]) -> None:
@@ -311,17 +276,8 @@ def record_notes(rig_dict: dict, notes: list[str]) -> None:
 
 
 def options_dict(options: SolverOptions, model: Model) -> dict:
-    """The solver options as the /rig attributes record them; with the axial force table of
-    the specimen's ``[loads]`` also ``drag = "axial force table"`` and the table's path and
-    sha256 (without them the drag is the sections')."""
-    axial = getattr(model, "axial_force", None)
-    extra = (
-        {}
-        if axial is None
-        else {"drag": "axial force table", "axial_force_table": axial.path, "axial_force_sha256": axial.sha256}
-    )
+    """The solver options as the /rig attributes record them."""
     return {
-        **extra,
         "wake_chords": options.wake_chords,
         "far_wake": options.far_wake,
         "stall_model": options.stall_model,
@@ -337,21 +293,15 @@ def options_dict(options: SolverOptions, model: Model) -> dict:
 
 
 def run_oscillation(
-    specimen,
-    params: RollOscRig | PitchOscRig,
-    options: SolverOptions,
-    *,
-    command: str = "",
-    progress=None,
-    notes: Sequence[str] | None = None,
+    specimen, params: OscillationParameters, options: SolverOptions, *, command: str = "", progress=None
 ) -> RunRecord:
     """Forced roll (about body x) or pitch (about the moment centre) oscillation.
 
     Every mean angle is one case; all cases advance in lockstep from the
     steady flat-wake solution at t = 0.  The first ``discard_cycles`` cycles
-    are dropped as transient before the reduction.  ``notes``: as `run_static`'s.
+    are dropped as transient before the reduction.
     """
-    notes = assess(params, specimen, options.wake_chords) if notes is None else list(notes)
+    notes = assess(params, specimen, options.wake_chords)
     model = build_model(specimen, options, params.velocity, params.density)
     alpha_deg = np.asarray(params.alpha_deg, dtype=float)
     omega = 2 * math.pi * params.frequency_hz
@@ -365,22 +315,11 @@ def run_oscillation(
         k_red = omega * specimen.reference_chord / (2 * V)
     dt = 1.0 / (params.frequency_hz * params.steps_per_cycle)
     n_steps = params.cycles * params.steps_per_cycle
-    deflection, names = rig_deflection(model, params, len(alpha_deg))
     motion = Prescribed(
-        model,
-        rig,
-        dt,
-        params.density,
-        start="steady",
-        seed_steps=params.seed_steps,
-        seed_start=params.seed_start,
-        deflection=deflection,
+        model, rig, dt, params.density, start="steady", seed_steps=params.seed_steps, seed_start=params.seed_start
     )
     hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
-    cases = [
-        case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}, control_names=names)
-        for c in range(len(alpha_deg))
-    ]
+    cases = [case_record(hist, c, {"alpha_deg": float(alpha_deg[c]), "beta_deg": 0.0}) for c in range(len(alpha_deg))]
     t = hist.time
     coeffs = {k: hist.coefficients[k].T for k in COEFFICIENTS}  # (C, n_t)
     if params.kind == "roll-osc":
@@ -413,5 +352,16 @@ def run_oscillation(
         **options_dict(options, model),
     }
     record_notes(rig_dict, notes)
-    record_controls(rig_dict, params)
-    return run_record(specimen, model, params.kind, rig_dict, cases, red, command)
+    return RunRecord(
+        command,
+        params.kind,
+        specimen.name,
+        specimen.source_text,
+        rig_dict,
+        cases,
+        red,
+        unit_labels(specimen.units),
+        panel_geometry(model),
+        specimen.units,
+        specimen_section_tables(specimen),
+    )

@@ -5,8 +5,6 @@ module                      what it is
 ==========================  =======================================================================================
 `tunnel.sections.builder`   Building full -180..180 deg section tables, one module per input kind.
 `tunnel.sections.files`     Section tables as CSV files: read, write, and the in-memory equivalent of a round trip.
-`tunnel.sections.flaps`     Section increments of a deflected plain trailing-edge flap (thin airfoil, Roskam's K',
-                            Hoerner's drag).
 `tunnel.sections.reynolds`  Reynolds-number-indexed sections: one section given by tables at several Reynolds
                             numbers, and each panel's table at its own Reynolds number.
 `tunnel.sections.tables`    Two-dimensional section characteristics over the full circle of incidence.

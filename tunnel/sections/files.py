@@ -1,6 +1,6 @@
 """Section tables as CSV files: read, write, and the in-memory equivalent of a round trip.
 
-The file format (docs/formats.md): comment lines with the method and every input's
+The file format (formats.md): comment lines with the method and every input's
 source, then ``alpha_deg,cl,cd,cm`` rows from exactly -180 to exactly 180 deg.
 """
 
@@ -28,7 +28,7 @@ def _make_section(name: str, alpha_deg: np.ndarray, cl, cd, cm, source: str) -> 
 
 
 def read_section_csv(path: str | os.PathLike, name: str) -> Section:
-    """Read a section table (docs/formats.md, "Specimen file").
+    """Read a section table (formats.md, "Specimen file").
 
     The file has comment lines starting with ``#`` (at least one of them
     containing the word "source" and saying where the numbers come from), a

@@ -310,13 +310,6 @@ class SectionSet:
         The sections' derived angles [rad] (see `Section`).
     """
 
-    # the derived angles, set in __init__ by name (declared here for the type check)
-    alpha_zero_lift: np.ndarray
-    alpha_stall_pos: np.ndarray
-    alpha_stall_neg: np.ndarray
-    alpha_deep_pos: np.ndarray
-    alpha_deep_neg: np.ndarray
-
     def __init__(self, sections: Sequence[Section]):
         self.sections = tuple(sections)
         if not self.sections:

@@ -30,22 +30,18 @@ from __future__ import annotations
 import importlib.util
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tunnel.aero.induction import mirror_sum, ring_velocity
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.sections.tables import SectionSet
-
 #: numba importable (checked without importing it).
 AVAILABLE: bool = importlib.util.find_spec("numba") is not None
 
-_MODULE: Any = None  # the compiled module, False (none), or None (not decided yet)
+_MODULE = None
 
 
-def compiled() -> Any:
+def compiled():
     """`tunnel.aero.kernels._compiled`, or None (no numba, or ``TUNNEL_NUMBA=0``)."""
     global _MODULE
     if _MODULE is None:
@@ -98,20 +94,12 @@ def _i64(a) -> np.ndarray:
 # ---------------------------------------------------------------------------- numpy reference path
 
 
-def ring_field_numpy(points: np.ndarray, corners: np.ndarray, core: np.ndarray) -> np.ndarray:
+def ring_field_numpy(points, corners, core) -> np.ndarray:
     """The numpy path of `ring_field` (`tunnel.aero.induction.ring_velocity`)."""
     return ring_velocity(np.asarray(points, float), np.asarray(corners, float), np.asarray(core, float))
 
 
-def wake_velocity_sum_numpy(
-    points: np.ndarray,
-    corners: np.ndarray,
-    strength: np.ndarray,
-    core: np.ndarray,
-    pairs: np.ndarray,
-    singles: np.ndarray,
-    chunk_rows: int = 64,
-) -> np.ndarray:
+def wake_velocity_sum_numpy(points, corners, strength, core, pairs, singles, chunk_rows: int = 64) -> np.ndarray:
     """The numpy path of `wake_velocity_sum` (what `tunnel.aero.influence.wake_velocity` does)."""
     points = np.asarray(points, float)
     corners = np.asarray(corners, float)
@@ -136,7 +124,7 @@ def wake_velocity_sum_numpy(
 # ---------------------------------------------------------------------------- public API
 
 
-def ring_field(points: np.ndarray, corners: np.ndarray, core: np.ndarray) -> np.ndarray:
+def ring_field(points, corners, core) -> np.ndarray:
     """Unit-strength velocities of rings at points.
 
     Parameters
@@ -163,14 +151,7 @@ def ring_field(points: np.ndarray, corners: np.ndarray, core: np.ndarray) -> np.
     return f(_f64(points), corners, core)
 
 
-def wake_velocity_sum(
-    points: np.ndarray,
-    corners: np.ndarray,
-    strength: np.ndarray,
-    core: np.ndarray,
-    pairs: np.ndarray,
-    singles: np.ndarray,
-) -> np.ndarray:
+def wake_velocity_sum(points, corners, strength, core, pairs, singles) -> np.ndarray:
     """Velocity induced at points by wake rings of known strength.
 
     Parameters
@@ -216,7 +197,7 @@ def warm_up() -> float:
     return time.perf_counter() - t0
 
 
-def section_evaluate(sections: SectionSet, index: np.ndarray, alpha: np.ndarray) -> tuple:
+def section_evaluate(sections, index, alpha):
     """`SectionSet.evaluate` (cl, dcl/dalpha, cd, cm), compiled when available.
 
     The compiled loop repeats the same operations (the same bits); non-finite
@@ -254,14 +235,7 @@ def section_evaluate(sections: SectionSet, index: np.ndarray, alpha: np.ndarray)
     return tuple(x.reshape(a.shape) for x in out)
 
 
-def kirchhoff_static(
-    sections: SectionSet,
-    alpha_0: np.ndarray,
-    cl_alpha: np.ndarray,
-    attached_tol: float,
-    index: np.ndarray,
-    alpha: np.ndarray,
-) -> tuple | None:
+def kirchhoff_static(sections, alpha_0, cl_alpha, attached_tol, index, alpha):
     """The six arrays of `tunnel.aero.dynamic_stall.KirchhoffSections.static` (f, df, cl, dcl,
     delta, ddelta, each of the broadcast shape) from the compiled loop, which repeats its
     operations (the same bits), or None where the numpy path is to be taken: no compiled

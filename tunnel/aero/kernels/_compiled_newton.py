@@ -122,7 +122,6 @@ def _residual(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     n = g.shape[0]
     for j in range(n):
@@ -147,8 +146,7 @@ def _residual(
         cl[i] = c
         dcl[i] = d
         f[i] = g[i] - vn[i] * c / vref
-        # shift: the control surfaces' angle offsets (`lifting_line.Evaluator.residual`); 0 without them
-        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
+        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
     if kreg > 0.0:
         # the regularised stall model's smoothing, only past the stall, in F1 and in the
         # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
@@ -158,9 +156,7 @@ def _residual(
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
-                f[n + i] = _wrap(
-                    alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
-                )
+                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]))
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -244,13 +240,11 @@ def newton_case(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
-    control points); only the first n are read.  ``shift`` (n,): the control surfaces'
-    angle offsets in F2 (zeros without them)."""
+    control points); only the first n are read."""
     n = g.shape[0]
     f = np.empty(2 * n)
     uc = np.empty(n)
@@ -283,7 +277,6 @@ def newton_case(
         reg,
         nbr,
         nbc,
-        shift,
     )
     if res <= tol:
         return res, 0, False
@@ -344,7 +337,6 @@ def newton_case(
                 reg,
                 nbr,
                 nbc,
-                shift,
             )
             if nres < res or nres <= tol:
                 accepted = True
@@ -392,7 +384,6 @@ def newton_case(
                     reg,
                     nbr,
                     nbc,
-                    shift,
                 )
                 if nres < res:
                     accepted = True
@@ -447,7 +438,6 @@ def _newton_one(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     if not active[c]:
         return
@@ -478,7 +468,6 @@ def _newton_one(
         reg,
         nbr,
         nbc,
-        shift[c],
     )
     res[c] = r
     iterations[c] += it
@@ -517,7 +506,6 @@ def newton_batch(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
@@ -556,7 +544,6 @@ def newton_batch(
             reg,
             nbr,
             nbc,
-            shift,
         )
 
 
@@ -592,7 +579,6 @@ def newton_batch_serial(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
@@ -629,5 +615,4 @@ def newton_batch_serial(
             reg,
             nbr,
             nbc,
-            shift,
         )

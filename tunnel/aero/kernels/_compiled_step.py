@@ -470,10 +470,8 @@ def _step_newton(
     reg,
     nbr,
     nbc,
-    shift,
 ):
-    """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)
-    (``shift`` (C, n): the control surfaces' angle offsets, `tunnel.aero.lifting_line.solve`)."""
+    """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
     for j in range(n):
         scale[c, j] = (0.5 * chord[j]) * vref[c]
@@ -506,7 +504,6 @@ def _step_newton(
         reg,
         nbr,
         nbc,
-        shift[c],
     )
     res[c] = r
     iterations[c] = it
@@ -574,7 +571,6 @@ def fused_step_serial(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     """One step of every case (see the section comment); returns
     kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
@@ -650,7 +646,6 @@ def fused_step_serial(
             reg,
             nbr,
             nbc,
-            shift,
         )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
@@ -692,7 +687,6 @@ def fused_step_parallel(
     reg,
     nbr,
     nbc,
-    shift,
 ):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
     (even ones, then odd ones, so that the two halves of the range carry alike
@@ -790,7 +784,6 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
-                shift,
             )
     else:
         for c in range(C):
@@ -878,7 +871,6 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
-                shift,
             )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 

@@ -41,9 +41,6 @@ def airfoil_coordinates(airfoil: str) -> tuple[np.ndarray, str]:
     import warnings
     from pathlib import Path
 
-    from tunnel.extras import require
-
-    require("sections", "an airfoil's coordinates (AeroSandbox)")
     import aerosandbox as asb
 
     path = Path(airfoil)
@@ -96,9 +93,6 @@ def neuralfoil_polar(
     alpha_deg: np.ndarray = AIRFOIL_ALPHA_DEG,
 ) -> dict:
     """NeuralFoil's cl, cd, cm (c/4) and analysis confidence at ``alpha_deg`` [deg]."""
-    from tunnel.extras import require
-
-    require("sections", "a NeuralFoil polar")
     import neuralfoil as nf
 
     if not reynolds > 0:
@@ -264,9 +258,6 @@ def build_from_airfoil(
         ``cl_min``, ``alpha_cl_min``, ``reference_cl_max``, ``airfoil``, ``aspect_ratio``,
         ``blend_deg``.
     """
-    from tunnel.extras import require
-
-    require("sections", "a section table from an airfoil")
     coords, where = airfoil_coordinates(airfoil)
     polar = neuralfoil_polar(
         coords, reynolds, n_crit=n_crit, xtr_upper=xtr_upper, xtr_lower=xtr_lower, model_size=model_size
