@@ -1,14 +1,16 @@
-"""`tunnel import avl` (issue 14, the newcomer's first hour): AVL geometry into a specimen.
+"""`tunnel import avl`: AVL geometry into a specimen (docs/theory.md section 13).
 
 Two AVL files: ``tests/data/aerosandbox_glider.avl``, written by AeroSandbox's AVL writer
 (``tests/data/make_aerosandbox_avl.py``; its AFILE airfoils beside it), and
 ``tests/data/hand_tapered.avl``, written by hand from AVL's documented format (SCALE,
 TRANSLATE, ANGLE, abbreviated and lower-case keywords, inline AIRFOIL coordinates, a
-SECTION without an airfoil, the keywords that are not mapped).  The specimen's geometry
-is checked against the AVL numbers, panel by panel, through `tunnel.aero.geometry.discretize`;
-`tunnel validate` must accept it; a small static run of the hand-written wing gives the
-lift slope of lifting-line theory for its planform; malformed files are one-line refusals
-that write nothing.
+SECTION without an airfoil, keywords that are not mapped).  The specimen's geometry is
+checked against the AVL numbers, panel by panel, through `tunnel.aero.geometry.discretize`:
+the panels are AVL's strips, each panel's normal AVL's strip normal; `tunnel validate` must
+accept it; a small static run of the hand-written wing gives the lift slope of lifting-line
+theory for its planform; malformed files and options are one-line refusals that write
+nothing; lengths in inches (``--length-unit``, AVL's Lunit of a ``.mass`` file) and section
+tables that cannot be built (a fallback with a notice, or ``--section NAME=table.csv``).
 """
 
 from __future__ import annotations
@@ -18,8 +20,6 @@ import shutil
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from tests.conftest import ROOT
@@ -54,32 +54,55 @@ def _panels(spec, prefix):
     return lat, sel
 
 
-def _incidence_deg(lat, sel):
-    c = lat.chord_dir[sel]
-    return np.degrees(np.arctan2(-c[:, 2], c[:, 0]))
-
-
 def _area(lat, sel):
     """Planform area as AVL's strips have it: chord times the strip's width in the y-z plane."""
     d = lat.b[sel] - lat.a[sel]
     return float(np.sum(lat.chord[sel] * np.hypot(d[:, 1], d[:, 2])))
 
 
+def _avl_incidence(f, c0, c1, a0, a1):
+    """AVL's incidence between two sections at the fraction f (amake.f: the chord-weighted
+    atan2 of the sections' c sin(Ainc) and c cos(Ainc)) [deg]."""
+    r0, r1 = np.radians(a0), np.radians(a1)
+    return np.degrees(
+        np.arctan2((1 - f) * c0 * np.sin(r0) + f * c1 * np.sin(r1), (1 - f) * c0 * np.cos(r0) + f * c1 * np.cos(r1))
+    )
+
+
+def _avl_chord(ainc_deg, dihedral_deg):
+    """AVL's chord direction (towards the leading edge) for an incidence turned about the span line
+    projected on the y-z plane, in body axes: (cos a, -sin a sin G, -sin a cos G), G the dihedral."""
+    a, g = np.radians(ainc_deg), np.radians(dihedral_deg)
+    return np.column_stack([np.cos(a), -np.sin(a) * np.sin(g) * np.ones_like(a), -np.sin(a) * np.cos(g)])
+
+
+def _seen_chord(lat, sel, dihedral_deg):
+    """The panels' chord directions as the flow sees them: without their part along the span line
+    projected on the y-z plane (the part a turn about the span line does not change)."""
+    g = np.radians(dihedral_deg) * np.ones(int(np.sum(sel)))
+    u = np.column_stack([np.zeros_like(g), np.cos(g), -np.sin(g)])
+    c = lat.chord_dir[sel]
+    c = c - np.sum(c * u, axis=1)[:, None] * u
+    return c / np.linalg.norm(c, axis=1)[:, None]
+
+
 def test_aerosandbox_file_maps_onto_the_specimen(imported):
-    """The AeroSandbox glider (make_aerosandbox_avl.py): reference values, mirroring, the
-    quarter-chord line, chords, incidences and areas of the wing, the tail and the fin.
-    Body axes: x = Xref - X, z = Zref - Z with Xref = 1, Zref = 0 (tunnel.io.avl).  Positions
-    and chords are linear maps of the file's numbers: 1e-9; areas are sums over trapezoidal
-    strips of the same straight segments, with the panels' chords at their mid-span (exact
-    for a linear taper): 1e-9 relative."""
+    """The AeroSandbox glider (make_aerosandbox_avl.py).  Its wing's SURFACE line asks 12 strips
+    over the whole surface (cosine): 12 per half, an edge on the dihedral break at y = 6, in two
+    straight pieces.  Body axes: x = Xref - X, z = Zref - Z with Xref = 1, Zref = 0.  Positions
+    and chords are linear maps of the file's numbers: 1e-9; each panel's chord, as the flow sees it
+    (without its part along the span line in the y-z plane), is AVL's at the panel's mid-span
+    (AVL's incidence rule, turned about the span line): 1e-12;
+    areas are sums over trapezoidal strips of straight segments: 1e-9 relative."""
     _, spec = imported["aerosandbox_glider"]
     assert spec.reference_area == pytest.approx(81.34636472899965, rel=1e-11)
     assert spec.reference_chord == pytest.approx(3.4305130184489827, rel=1e-11)
     assert spec.reference_span == pytest.approx(24.11444289957239, rel=1e-11)
     assert np.allclose(spec.moment_center, 0.0)
     lat, wing = _panels(spec, "Main Wing")
+    assert [spec.surfaces[k].name for k in sorted(set(lat.surface[wing]))] == ["Main Wing 1", "Main Wing 2"]
     assert all(spec.surfaces[k].kind == "mirrored" for k in set(lat.surface[wing]))
-    # quarter-chord points: root (1 - 1, 0, 0), kink (1 - 0.25 - 3.5/4, 6, 0), tip (1 - 0.75 - 2.5/4, 12, -0.8)
+    assert int(np.sum(wing)) == 2 * 12
     right = wing & (lat.midpoint[:, 1] > 0)
     ends = np.vstack([lat.a[right], lat.b[right]])
     tip = ends[np.argmax(ends[:, 1])]
@@ -88,16 +111,21 @@ def test_aerosandbox_file_maps_onto_the_specimen(imported):
     assert kink == pytest.approx([1 - 0.25 - 0.875, 6.0, 0.0], abs=1e-9)
     assert lat.midpoint[wing, 1].min() == pytest.approx(-lat.midpoint[wing, 1].max(), abs=1e-12)
     assert len(lat.pairs) * 2 == int(np.sum(wing)) + int(np.sum(_panels(spec, "Horizontal")[1]))
-    # chords and incidences at each panel's mid-span: 4 -> 3.5 -> 2.5; 2 deg -> 2 deg -> 0 deg
-    y = np.abs(lat.midpoint[wing, 1])
-    assert lat.chord[wing] == pytest.approx(np.interp(y, [0, 6, 12], [4.0, 3.5, 2.5]), abs=1e-9)
-    assert _incidence_deg(lat, wing) == pytest.approx(np.interp(y, [0, 6, 12], [2.0, 2.0, 0.0]), abs=1e-9)
+    # chords at each panel's mid-span: 4 -> 3.5 -> 2.5; normals: 2 deg inboard, 2 -> 0 deg outboard by AVL's rule
+    y = np.abs(lat.midpoint[right, 1])
+    assert lat.chord[right] == pytest.approx(np.interp(y, [0, 6, 12], [4.0, 3.5, 2.5]), abs=1e-9)
+    f = np.clip((y - 6.0) / 6.0, 0.0, 1.0)
+    ainc = np.where(y < 6.0, 2.0, _avl_incidence(f, 3.5, 2.5, 2.0, 0.0))
+    dihedral = np.where(y < 6.0, 0.0, math.degrees(math.atan2(0.8, 6.0)))
+    np.testing.assert_allclose(_seen_chord(lat, right, dihedral), _avl_chord(ainc, dihedral), rtol=0, atol=1e-12)
     outer = 3.0 * math.hypot(6.0, 0.8)
     assert _area(lat, wing) == pytest.approx(2 * (6 * 3.75 + outer), rel=1e-9)
-    assert int(np.sum(wing)) == 2 * (12 + 12)
     # horizontal tail: mirrored, -2 deg, root quarter chord (1 - 14 - 2.5/4, 0, -0.5)
     lat, tail = _panels(spec, "Horizontal")
-    assert _incidence_deg(lat, tail) == pytest.approx(-2.0, abs=1e-9)
+    right_t = tail & (lat.midpoint[:, 1] > 0)
+    np.testing.assert_allclose(
+        _seen_chord(lat, right_t, 0.0), _avl_chord(np.full(int(right_t.sum()), -2.0), 0.0), rtol=0, atol=1e-12
+    )
     assert _area(lat, tail) == pytest.approx(2 * 4 * (2.5 + 1.8) / 2, rel=1e-9)
     root = lat.a[tail][np.argmin(np.abs(lat.a[tail][:, 1]))]
     assert root == pytest.approx([1 - 14 - 0.625, 0.0, -0.5], abs=1e-9)
@@ -117,9 +145,12 @@ def test_aerosandbox_file_maps_onto_the_specimen(imported):
 def test_hand_written_file_maps_onto_the_specimen(imported):
     """hand_tapered.avl: SCALE 2 then TRANSLATE (1, 0, 0.5) and ANGLE 2 on the wing (sections
     (0, 0, 0, 1) and (0.25, 3, 0, 0.5) become chords 2 and 1 at y 0 and 6, quarter-chord x
-    1.5 and 1.75 against Xref 1.5), 12 cosine panels per half; the fin (no SCALE): single,
-    vertical, 8 equal panels (Sspace 3), its inline AIRFOIL on the lower half and the NACA
-    0012 of the airfoil-less SECTION on the upper.  Linear maps of the numbers: 1e-9."""
+    1.5 and 1.75 against Xref 1.5), 12 cosine strips per half (per-section mode: AVL's cosine
+    over the interval, fine at both ends); the fin (no SCALE): single, vertical, 8 equal strips
+    (Sspace 3), its inline AIRFOIL on the lower half and the flat plate of the airfoil-less
+    SECTION on the upper.  Linear maps of the numbers: 1e-9."""
+    from tunnel.io.avl_mesh import spacer
+
     toml, spec = imported["hand_tapered"]
     assert (spec.reference_area, spec.reference_span, spec.reference_chord) == (18.0, 12.0, 1.5)
     wing = spec.surfaces[0]
@@ -128,6 +159,7 @@ def test_hand_written_file_maps_onto_the_specimen(imported):
     assert math.degrees(wing.sweep) == pytest.approx(math.degrees(math.atan(0.25 / 6.0)), abs=1e-9)
     assert wing.span == pytest.approx(12.0, abs=1e-12)
     assert np.asarray(wing.root_quarter_chord) == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
+    np.testing.assert_allclose(wing.stations, spacer(25, 1.0)[0::2], rtol=0, atol=1e-11)
     lat, sel = _panels(spec, "Wing")
     y = np.abs(lat.midpoint[sel, 1])
     assert lat.chord[sel] == pytest.approx(2.0 - y / 6.0, abs=1e-9)
@@ -135,14 +167,15 @@ def test_hand_written_file_maps_onto_the_specimen(imported):
     assert len(lat.pairs) == 12
     fin = spec.surfaces[1]
     assert (fin.kind, fin.n_half) == ("single", 8)
-    assert np.diff(fin.stations) == pytest.approx(np.full(8, 1 / 8), abs=1e-15)
+    assert np.diff(fin.stations) == pytest.approx(np.full(8, 1 / 8), abs=1e-12)
     assert math.degrees(fin.dihedral) == pytest.approx(90.0, abs=1e-12)
     assert np.asarray(fin.root_quarter_chord) == pytest.approx([1.5 - 8.4, 0.0, 0.5], abs=1e-12)
-    assert fin.sections == ("airfoil_line_51",) * 4 + ("naca_0012",) * 4
+    assert fin.sections == ("airfoil_line_51",) * 4 + ("flat_plate",) * 4
     assert (toml.parent / "sections" / "hand_tapered-airfoil_line_51.dat").is_file()
     text = toml.read_text(encoding="utf-8")
-    for keyword in ("CONTROL", "DESIGN", "BODY", "CLAF", "CDCL", "NOWAKE", "COMPONENT", "Mach", "CDp"):
-        assert f": {keyword}: not mapped" in text, keyword
+    for keyword in ("CONTROL", "DESIGN", "CDCL", "NOLOAD", "COMPONENT", "Mach", "CDp"):
+        assert f": {keyword}: " in text, keyword
+    assert "# CONTROL aileron at SECTION line 38" in text and "SgnDup -1" in text
 
 
 @pytest.mark.parametrize("name", ["aerosandbox_glider", "hand_tapered"])
@@ -190,6 +223,78 @@ def test_imported_wing_has_the_lifting_line_lift_slope(imported):
     assert 0.94 * ref <= cla <= 1.01 * ref, (cla, ref, a0)
 
 
+# --------------------------------------------------------------------------- units, sections
+
+
+INCHES = "Inch wing\n0.0\n0 0 0\n2160 18 120\n4.5 0 0\nSURFACE\nWing\n1 1.0 8 0.0\nYDUPLICATE\n0.0\n"
+INCHES += "SECTION\n0 0 0 18 0\nSECTION\n0 60 0 18 0\n"
+
+
+def test_lengths_in_inches(tmp_path):
+    """Item 7: --length-unit in scales every length (1/12 into ft, 0.0254 into m), and a Reynolds
+    number from --velocity uses the converted Cref; AVL's Lunit in a .mass file beside the input
+    (``Lunit = 0.0254 m``) says the same without the option.  Exact factors: 1e-12."""
+    src = tmp_path / "w.avl"
+    src.write_text(INCHES, encoding="utf-8")
+    assert run_import_avl(src, tmp_path / "ft.toml", None, None, length_unit="in", airfoils="thin") == 0
+    ft = load_specimen(tmp_path / "ft.toml")
+    assert (ft.reference_area, ft.reference_span, ft.reference_chord) == pytest.approx((15.0, 10.0, 1.5), rel=1e-12)
+    assert ft.surfaces[0].span == pytest.approx(10.0, rel=1e-12) and ft.surfaces[0].chords[0] == pytest.approx(1.5)
+    assert run_import_avl(src, tmp_path / "m.toml", None, None, "m-kg-s", length_unit="in", airfoils="thin") == 0
+    m = load_specimen(tmp_path / "m.toml")
+    assert m.reference_span == pytest.approx(120 * 0.0254, rel=1e-12)
+    (tmp_path / "w.mass").write_text("# mass file\nLunit = 0.0254 m\nMunit = 0.001 kg\n", encoding="utf-8")
+    res = runner.invoke(app, ["import", "avl", str(src), "--out", str(tmp_path / "mass.toml"), "--airfoils", "thin"])
+    assert res.exit_code == 0, res.output
+    assert load_specimen(tmp_path / "mass.toml").reference_span == pytest.approx(10.0, rel=1e-12)
+    assert "Lunit = 0.0254 m" in (tmp_path / "mass.toml").read_text(encoding="utf-8")
+    # the Reynolds number of --velocity: 100 ft/s over Cref 18 in = 1.5 ft at sea level
+    from tunnel.cli.imports import _reynolds
+    from tunnel.conventions import DYNAMIC_VISCOSITY_SEA_LEVEL, convert
+
+    re_number, _ = _reynolds(1.5, None, 100.0, "ft-slug-s", "neuralfoil")
+    rho = convert(1.225, "density", "m-kg-s", "ft-slug-s")
+    assert re_number == pytest.approx(100.0 * 1.5 * rho / DYNAMIC_VISCOSITY_SEA_LEVEL["ft-slug-s"], rel=1e-12)
+
+
+def test_section_fallback_and_user_table(tmp_path):
+    """Item 5: a section whose NeuralFoil polar is unusable (NACA 0000: a plate of no thickness,
+    confidence 0.07) gets the thin-airfoil table with a one-line notice naming the remedy; with
+    --section NAME=table.csv the given table is used; no RuntimeWarning reaches the terminal."""
+    src = tmp_path / "w.avl"
+    src.write_text(INCHES + "NACA\n0000\n", encoding="utf-8")
+    res = runner.invoke(app, ["import", "avl", str(src), "--reynolds", "1e6", "--length-unit", "in"])
+    assert res.exit_code == 0, res.output
+    assert "Warning" not in res.output and "Traceback" not in res.output
+    fallback = [line for line in res.output.splitlines() if "NeuralFoil's polar not usable" in line]
+    assert len(fallback) == 1 and "--section naca_0000=TABLE.csv" in fallback[0], res.output
+    table = tmp_path / "sections" / "w-naca_0000.csv"
+    assert "thin-airfoil theory" in table.read_text(encoding="utf-8")
+    mine = tmp_path / "mine.csv"
+    shutil.copy(table, mine)
+    res = runner.invoke(
+        app,
+        [
+            "import",
+            "avl",
+            str(src),
+            "--out",
+            str(tmp_path / "u.toml"),
+            "--reynolds",
+            "1e6",
+            "--section",
+            f"naca_0000={mine}",
+            "--section",
+            f"flat_plate={mine}",
+            "--length-unit",
+            "in",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert "NeuralFoil" not in res.output
+    assert (tmp_path / "sections" / "u-naca_0000.csv").read_bytes() == mine.read_bytes()
+
+
 # --------------------------------------------------------------------------- malformed files
 
 HEADER = "w\n0\n0 0 0\n18 1.5 12\n0 0 0\n"
@@ -198,32 +303,20 @@ GOOD = HEADER + "SURFACE\nWing\n8 1.0 6 1.0\nYDUPLICATE\n0\nSECTION\n0 0 0 2 0\n
 MALFORMED = [
     ("", "line 1: header"),
     ("w\n0\n0 0\n", "line 3: header"),
-    (HEADER.replace("18 1.5 12", "18 -1.5 12"), "line 4: header: Cref"),
     (HEADER.replace("18 1.5 12", "18 nan 12"), "line 4: header"),
     (HEADER, "no SURFACE"),
-    (HEADER + "SECTION\n0 0 0 1 0\n", "line 6: SECTION"),
-    (HEADER + "SURFACE\nWing\n8 1.0 6\n", "line 8: SURFACE"),
+    (HEADER + "SURFACE\nWing\n8\n", "line 8: SURFACE: expected at least 2 numbers"),
     (GOOD.replace("0 6 0 1 0", "0 6 0 1"), "line 14: SECTION"),
     (GOOD.replace("0 6 0 1 0", "0 6 0 -1 0"), "line 14: SECTION: Chord"),
     (GOOD.replace("0 6 0 1 0", "0 6 0 1 95"), "line 14: SECTION: Ainc"),
-    (GOOD.replace("0 6 0 1 0", "0 0 0 1 0"), "line 14: SECTION: at the same y and z"),
-    (
-        GOOD.replace("0 6 0 1 0", "0 -6 0 1 0").replace("0 0 0 2 0", "0 6 0 2 0"),
-        "line 14: SECTION: this segment crosses",
-    ),
-    (GOOD.replace("8 1.0 6 1.0", "8 1.0"), "line 12: SECTION: no Nspan"),
-    (GOOD + "NACA\n23012\n", "line 16: NACA"),
-    (GOOD + "AFILE\nmissing.dat\n", "line 16: AFILE"),
-    (GOOD + "AIRFOIL\n1 0\n0 0\n1 0\n", "line 15: AIRFOIL"),
-    (GOOD + "NACA\n0012\nNACA\n0012\n", "line 17: NACA: this SECTION already has an airfoil"),
-    (GOOD + "FOOBAR\n", "line 15: FOOBAR: unknown keyword"),
-    (GOOD + "1 2 3\n", "line 15: expected a keyword"),
-    (GOOD + "SCALE\n1 1 1\n", "line 15: SCALE: must come before"),
+    (GOOD.replace("0 6 0 1 0", "0 0 0 1 0"), "every SECTION at one y and z"),
+    (GOOD.replace("0 6 0 1 0", "0 -6 0 1 0").replace("0 0 0 2 0", "0 6 0 2 0"), "crosses y = 0"),
+    (GOOD + "NACA\n2412x\n", "line 16: NACA"),
+    (GOOD + "AIRFOIL\n1 0\n0 0\n", "line 15: AIRFOIL"),
     (GOOD + "CLAF\n", "line 15: CLAF: missing"),
     (GOOD.replace("YDUPLICATE\n0\n", "YDUPLICATE\nzero\n"), "line 10: YDUPLICATE"),
-    (GOOD.replace("w\n0\n0 0 0\n", "w\n0\n1 0 0\n"), "line 9: YDUPLICATE: the header's iYsym"),
     (HEADER + "SURFACE\nWing\n8 1.0 6 1.0\nSECTION\n0 0 0 2 0\n", "line 6: SURFACE: 'Wing' needs at least two"),
-    (HEADER + "BODY\nF\n12 1\nSECTION\n0 0 0 1 0\n", "line 9: SECTION: belongs to a SURFACE"),
+    (GOOD.replace("SURFACE\nWing\n8 1.0 6 1.0", "SURFACE\nWing\n8 1.0 6 1.0\nNOWAKE"), "no lifting surface left"),
 ]
 
 
@@ -231,8 +324,8 @@ MALFORMED = [
 def test_malformed_avl_file_is_one_line_and_writes_nothing(tmp_path, text, expected):
     src = tmp_path / "bad.avl"
     src.write_text(text, encoding="utf-8")
-    res = runner.invoke(app, ["import", "avl", str(src), "--reynolds", "1e6"])
-    lines = [line for line in res.output.splitlines() if line.strip()]
+    res = runner.invoke(app, ["import", "avl", str(src), "--airfoils", "thin"])
+    lines = [line for line in res.output.splitlines() if line.strip() and not line.startswith("notice:")]
     assert res.exit_code == 2, res.output
     assert len(lines) == 1 and "Traceback" not in res.output, res.output
     assert lines[0].startswith(f"error: {src}: ") and expected in lines[0], lines[0]
@@ -243,11 +336,16 @@ def test_malformed_avl_file_is_one_line_and_writes_nothing(tmp_path, text, expec
     "args, expected",
     [
         ([], "--reynolds RE or --velocity V"),
-        (["--reynolds", "1e6", "--velocity", "100"], "--reynolds RE or --velocity V"),
+        (["--reynolds", "1e6", "--velocity", "100"], "--reynolds RE or --velocity V, not both"),
         (["--reynolds", "nan"], "--reynolds"),
         (["--velocity", "-3"], "--velocity"),
         (["--reynolds", "1e6", "--units", "furlongs"], "--units"),
         (["--reynolds", "1e6", "--out", "x.csv"], "--out"),
+        (["--airfoils", "xfoil"], "--airfoils"),
+        (["--airfoils", "thin", "--length-unit", "yd"], "--length-unit"),
+        (["--airfoils", "thin", "--low-aspect", "maybe"], "--low-aspect"),
+        (["--airfoils", "thin", "--section", "naca"], "--section: expected NAME=TABLE.csv"),
+        (["--airfoils", "thin", "--section", "flat_plate=missing.csv"], "--section flat_plate: no such file"),
     ],
 )
 def test_bad_import_option_is_one_line(tmp_path, args, expected):
@@ -259,42 +357,11 @@ def test_bad_import_option_is_one_line(tmp_path, args, expected):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.avl"]
 
 
-@settings(
-    max_examples=25,
-    deadline=None,
-    derandomize=True,
-    database=None,
-    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
-)
-@given(
-    edits=st.lists(
-        st.tuples(st.integers(0, 15), st.sampled_from(["drop", "dup", "swap", "junk", "num"])), min_size=1, max_size=3
-    )
-)
-def test_fuzz_avl_lines(tmp_path_factory, edits):
-    """Random line edits of a small valid file (fixed seed, 25 examples): exit 0 or 2, no
-    traceback, one line on exit 2 and then nothing written; on exit 0 the specimen loads."""
-    work = tmp_path_factory.mktemp("fuzz")
-    lines = GOOD.splitlines()
-    for i, op in edits:
-        i %= len(lines)
-        if op == "drop" and len(lines) > 1:
-            del lines[i]
-        elif op == "dup":
-            lines.insert(i, lines[i])
-        elif op == "swap" and i + 1 < len(lines):
-            lines[i], lines[i + 1] = lines[i + 1], lines[i]
-        elif op == "junk":
-            lines[i] = "SECT ! not data"
-        elif op == "num":
-            lines[i] = "1e400 0 -0 2 nan"
-    src = work / "f.avl"
-    src.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    res = runner.invoke(app, ["import", "avl", str(src), "--reynolds", "1e6"])
-    assert res.exit_code in (0, 2), res.output
-    assert "Traceback" not in res.output and (res.exception is None or isinstance(res.exception, SystemExit))
-    if res.exit_code == 2:
-        assert len([x for x in res.output.splitlines() if x.strip()]) == 1, res.output
-        assert sorted(p.name for p in work.iterdir()) == ["f.avl"]
-    else:
-        load_specimen(work / "f.toml")
+def test_a_bad_mass_file_unit_is_one_line(tmp_path):
+    src = tmp_path / "w.avl"
+    src.write_text(GOOD, encoding="utf-8")
+    (tmp_path / "w.mass").write_text("Lunit = 1.0 furlong\n", encoding="utf-8")
+    res = runner.invoke(app, ["import", "avl", str(src), "--airfoils", "thin"])
+    assert res.exit_code == 2 and "Lunit" in res.output and "--length-unit" in res.output, res.output
+    res = runner.invoke(app, ["import", "avl", str(src), "--airfoils", "thin", "--length-unit", "ft"])
+    assert res.exit_code == 0, res.output

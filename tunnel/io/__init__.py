@@ -3,10 +3,10 @@
 ===========================  ======================================================================================
 module                       what it is
 ===========================  ======================================================================================
-`tunnel.io.avl`              AVL geometry files: reading one, and converting it into a specimen.
-`tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: surfaces, sections, mirroring, references, and the
-                             section tables to build (`tunnel.io.avl` reads the file; docs/theory.md section 11
-                             states the mapping).
+`tunnel.io.avl`              AVL geometry files read as AVL reads them (its lexical rules, keywords, notices).
+`tunnel.io.avl_mesh`         AVL's spanwise strips: its spacing function and its distribution over a surface.
+`tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: AVL's strips as panels, mirroring, references,
+                             bodies, and the section tables to build (docs/theory.md section 13 states the mapping).
 `tunnel.io.hdf5`             The HDF5 result file (formats.md, "Result file"): write, read, check.
 `tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
 `tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build
@@ -22,11 +22,19 @@ module                       what it is
 
 #: Each public name and the module that defines it (imported on first use).
 _EXPORTS = {
+    "AvlAirfoil": "tunnel.io.avl",
+    "AvlBody": "tunnel.io.avl",
+    "AvlControl": "tunnel.io.avl",
+    "AvlDesign": "tunnel.io.avl",
     "AvlGeometry": "tunnel.io.avl",
     "AvlSection": "tunnel.io.avl",
     "AvlSurface": "tunnel.io.avl",
+    "Notices": "tunnel.io.avl",
     "TableRequest": "tunnel.io.avl",
     "parse_avl": "tunnel.io.avl",
+    "spacer": "tunnel.io.avl_mesh",
+    "surface_strips": "tunnel.io.avl_mesh",
+    "ImportOptions": "tunnel.io.avl_specimen",
     "specimen_toml": "tunnel.io.avl_specimen",
     "check_reduction": "tunnel.io.hdf5",
     "write_file": "tunnel.io.hdf5",

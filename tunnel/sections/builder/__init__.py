@@ -9,6 +9,8 @@ module                                       builds a table from
                                              (`build_from_polar`)
 `tunnel.sections.builder.airfoil`             an airfoil and a Reynolds number through
                                              NeuralFoil (`build_from_airfoil`)
+`tunnel.sections.builder.thin`                a camber line by thin-airfoil theory
+                                             (`build_thin_airfoil`)
 `tunnel.io.section_recipe`                   a recipe file (`build_from_recipe`,
                                              ``tunnel sections build``)
 ===========================================  ==========================================
@@ -48,6 +50,13 @@ from tunnel.sections.builder.post_stall import (
 )
 from tunnel.sections.builder.summary import build_section_table
 from tunnel.sections.builder.table import SectionTable
+from tunnel.sections.builder.thin import (
+    THIN_STALL,
+    build_thin_airfoil,
+    camber_from_coordinates,
+    naca4_camber_slope,
+    thin_airfoil_coefficients,
+)
 
 __all__ = [
     "SHELDAHL_ALPHA_DEG",
@@ -69,4 +78,9 @@ __all__ = [
     "attached_range",
     "cap_stall",
     "build_from_airfoil",
+    "THIN_STALL",
+    "build_thin_airfoil",
+    "camber_from_coordinates",
+    "naca4_camber_slope",
+    "thin_airfoil_coefficients",
 ]
