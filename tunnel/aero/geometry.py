@@ -103,7 +103,9 @@ def _half_panels(surface: Surface, chords: np.ndarray, twist: np.ndarray | None 
     """Panels of one straight piece running from the root point outward.
 
     ``twist``: each panel's incidence added to the surface's [rad] (None: untwisted).
-    Returns a, b (inner and outer quarter-chord points), chord_dir, normal.
+    Returns a, b (inner and outer quarter-chord points), chord_dir, span_dir, normal, and the
+    chord directions at each panel's edges a and b, along which its trailing legs run to the
+    trailing edge (the panel's own chord direction on an untwisted surface).
     """
     cd, sd = _exact_trig(surface.dihedral)
     ci, si = _exact_trig(surface.incidence)
@@ -123,12 +125,22 @@ def _half_panels(surface: Surface, chords: np.ndarray, twist: np.ndarray | None 
         n0 = cross(np.array([0.0, cd, -sd]), e_x)
     if twist is None:
         chord_dir = np.broadcast_to(ci * e_x + si * n0, a.shape).copy()
+        edge_a = edge_b = chord_dir
     else:
-        trig = np.array([_exact_trig(surface.incidence + float(t)) for t in twist]).reshape(-1, 2)
-        chord_dir = trig[:, :1] * e_x + trig[:, 1:] * n0
+
+        def turned(angles):
+            trig = np.array([_exact_trig(surface.incidence + float(t)) for t in angles]).reshape(-1, 2)
+            return trig[:, :1] * e_x + trig[:, 1:] * n0
+
+        chord_dir = turned(twist)
+        # at each edge the chord of both panels that share it, at the mean of their twists (the
+        # ends at their panel's own), so that their trailing legs coincide (docs/theory.md section 1)
+        at_edges = np.concatenate([twist[:1], 0.5 * (twist[:-1] + twist[1:]), twist[-1:]])
+        edge_dir = turned(at_edges)
+        edge_a, edge_b = edge_dir[:-1], edge_dir[1:]
     span_dir = _unit(b - a)
     normal = _unit(cross(span_dir, chord_dir))
-    return a, b, chord_dir, span_dir, normal
+    return a, b, chord_dir, span_dir, normal, edge_a, edge_b
 
 
 def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattice:
@@ -139,7 +151,8 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     mirrored surface is built as the exact reflection of the right half.
     """
     names = tuple(specimen.sections)
-    cols = {k: [] for k in ("a", "b", "chord_dir", "span_dir", "normal", "chord", "section", "surface")}
+    keys = ("a", "b", "chord_dir", "span_dir", "normal", "edge_a", "edge_b")
+    cols = {k: [] for k in (*keys, "chord", "section", "surface")}
     for k_surf, surf in enumerate(specimen.surfaces):
         chords = np.asarray(surf.chords, dtype=float)
         sec = np.array([names.index(s) for s in surf.sections])
@@ -147,32 +160,35 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
         if surf.kind == "mirrored":
             right = slice(n, 2 * n)
             twist = None if surf.twist is None else np.asarray(surf.twist, dtype=float)[right]
-            a, b, cdir, sdir, nrm = _half_panels(surf, chords[right], twist)
+            a, b, cdir, sdir, nrm, ea, eb = _half_panels(surf, chords[right], twist)
             # left half, tip -> root: mirror of the right half, reversed, head/tail swapped
             la, lb = (b * MIRROR)[::-1], (a * MIRROR)[::-1]
             lc, ls, ln = (cdir * MIRROR)[::-1], (-sdir * MIRROR)[::-1], (nrm * MIRROR)[::-1]
+            lea, leb = (eb * MIRROR)[::-1], (ea * MIRROR)[::-1]
             parts = (
                 np.vstack([la, a]),
                 np.vstack([lb, b]),
                 np.vstack([lc, cdir]),
                 np.vstack([ls, sdir]),
                 np.vstack([ln, nrm]),
+                np.vstack([lea, ea]),
+                np.vstack([leb, eb]),
             )
         else:
             parts = _half_panels(surf, chords, None if surf.twist is None else np.asarray(surf.twist, dtype=float))
-        for key, arr in zip(("a", "b", "chord_dir", "span_dir", "normal"), parts):
+        for key, arr in zip(keys, parts):
             cols[key].append(arr)
         cols["chord"].append(chords)
         cols["section"].append(sec)
         cols["surface"].append(np.full(len(chords), k_surf))
-    a, b, cdir, sdir, nrm = (np.vstack(cols[k]) for k in ("a", "b", "chord_dir", "span_dir", "normal"))
+    a, b, cdir, sdir, nrm, edge_a, edge_b = (np.vstack(cols[k]) for k in keys)
     chord = np.concatenate(cols["chord"])
     section = np.concatenate(cols["section"])
     surface = np.concatenate(cols["surface"])
     mid = (a + b) / 2
     control = mid - 0.5 * chord[:, None] * cdir
-    te_a = a - 0.75 * chord[:, None] * cdir
-    te_b = b - 0.75 * chord[:, None] * cdir
+    te_a = a - 0.75 * chord[:, None] * edge_a
+    te_b = b - 0.75 * chord[:, None] * edge_b
     lvec = b - a
     lperp = lvec - np.sum(lvec * cdir, axis=1)[:, None] * cdir
     width = np.sqrt(np.sum(lperp**2, axis=1))
