@@ -49,6 +49,10 @@ class Surface:
     twist : ndarray, shape (n_panels,), optional
         Each panel's incidence added to ``incidence`` [rad], same order as ``chords``; on a
         mirrored surface the left half mirrors the right.  None: an untwisted surface.
+    control_fractions : ndarray, shape (n_panels,), optional
+        Where each panel's control point lies along its span, as a fraction of the panel from
+        its edge nearer the root (0 < f < 1), same order as ``chords``, the left half of a
+        mirrored surface mirroring the right.  None: at mid-span (0.5).
     """
 
     name: str
@@ -62,6 +66,7 @@ class Surface:
     chords: np.ndarray
     sections: tuple[str, ...]
     twist: np.ndarray | None = None
+    control_fractions: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("mirrored", "single"):
@@ -87,6 +92,14 @@ class Surface:
                 raise ValueError("twist: finite angles only")
             if self.kind == "mirrored" and not np.array_equal(tw[: n // 2][::-1], tw[n // 2 :]):
                 raise ValueError("twist: the left half of a mirrored surface must mirror the right")
+        if self.control_fractions is not None:
+            cf = np.asarray(self.control_fractions, dtype=float)
+            if cf.shape != (n,):
+                raise ValueError(f"control_fractions: {n} panels need {n} fractions (got {cf.size})")
+            if not np.all((cf > 0.0) & (cf < 1.0)):
+                raise ValueError("control_fractions: each must lie strictly between 0 and 1")
+            if self.kind == "mirrored" and not np.array_equal(cf[: n // 2][::-1], cf[n // 2 :]):
+                raise ValueError("control_fractions: the left half of a mirrored surface must mirror the right")
 
     @property
     def n_half(self) -> int:
@@ -110,6 +123,8 @@ class Surface:
             raise ValueError(f"surface {self.name!r}: uniform panels need one chord and one section")
         if self.twist is not None and np.any(np.asarray(self.twist) != 0.0):
             raise ValueError(f"surface {self.name!r}: uniform panels need an untwisted surface")
+        if self.control_fractions is not None:
+            raise ValueError(f"surface {self.name!r}: uniform panels need control points at mid-span")
         n = 2 * n_half if self.kind == "mirrored" else n_half
         return replace(
             self,
@@ -117,6 +132,7 @@ class Surface:
             chords=np.full(n, float(self.chords[0])),
             sections=(self.sections[0],) * n,
             twist=None,
+            control_fractions=None,
         )
 
     def with_split_panels(self, factor: int) -> Surface:
@@ -134,6 +150,7 @@ class Surface:
             chords=np.repeat(np.asarray(self.chords), factor),
             sections=tuple(x for x in self.sections for _ in range(factor)),
             twist=None if self.twist is None else np.repeat(np.asarray(self.twist, dtype=float), factor),
+            control_fractions=None,  # each new panel's control point at its mid-span
         )
 
     def with_tips_refined(self, tip_chords: float) -> Surface:
@@ -168,6 +185,9 @@ class Surface:
             chords=np.repeat(chords, times),
             sections=tuple(x for x, t in zip(self.sections, times) for _ in range(t)),
             twist=None if self.twist is None else np.repeat(np.asarray(self.twist, dtype=float), times),
+            control_fractions=None
+            if self.control_fractions is None
+            else np.where(np.repeat(times, times) == 2, 0.5, np.repeat(np.asarray(self.control_fractions), times)),
         )
 
     def with_incidence(self, incidence: float) -> Surface:

@@ -90,10 +90,11 @@ def test_aerosandbox_file_maps_onto_the_specimen(imported):
     """The AeroSandbox glider (make_aerosandbox_avl.py).  Its wing's SURFACE line asks 12 strips
     over the whole surface (cosine): 12 per half, an edge on the dihedral break at y = 6, in two
     straight pieces.  Body axes: x = Xref - X, z = Zref - Z with Xref = 1, Zref = 0.  Positions
-    and chords are linear maps of the file's numbers: 1e-9; each panel's chord, as the flow sees it
-    (without its part along the span line in the y-z plane), is AVL's at the panel's mid-span
-    (AVL's incidence rule, turned about the span line): 1e-12;
-    areas are sums over trapezoidal strips of straight segments: 1e-9 relative."""
+    and chords are linear maps of the file's numbers: 1e-9; each panel's chord and chord direction,
+    as the flow sees it (without its part along the span line in the y-z plane), are AVL's at
+    AVL's control station of the strip, where the panel's control point is (AVL's incidence rule,
+    turned about the span line): 1e-12; areas are AVL's strip areas (the chord at the control
+    station times the width), within 0.3 % of the planform's for these 12 cosine strips."""
     _, spec = imported["aerosandbox_glider"]
     assert spec.reference_area == pytest.approx(81.34636472899965, rel=1e-11)
     assert spec.reference_chord == pytest.approx(3.4305130184489827, rel=1e-11)
@@ -111,22 +112,23 @@ def test_aerosandbox_file_maps_onto_the_specimen(imported):
     assert kink == pytest.approx([1 - 0.25 - 0.875, 6.0, 0.0], abs=1e-9)
     assert lat.midpoint[wing, 1].min() == pytest.approx(-lat.midpoint[wing, 1].max(), abs=1e-12)
     assert len(lat.pairs) * 2 == int(np.sum(wing)) + int(np.sum(_panels(spec, "Horizontal")[1]))
-    # chords at each panel's mid-span: 4 -> 3.5 -> 2.5; normals: 2 deg inboard, 2 -> 0 deg outboard by AVL's rule
-    y = np.abs(lat.midpoint[right, 1])
+    # chords at each panel's control station (AVL's): 4 -> 3.5 -> 2.5; chord directions there: 2 deg inboard,
+    # 2 -> 0 deg outboard by AVL's rule
+    y = np.abs(lat.control[right, 1])
     assert lat.chord[right] == pytest.approx(np.interp(y, [0, 6, 12], [4.0, 3.5, 2.5]), abs=1e-9)
     f = np.clip((y - 6.0) / 6.0, 0.0, 1.0)
     ainc = np.where(y < 6.0, 2.0, _avl_incidence(f, 3.5, 2.5, 2.0, 0.0))
     dihedral = np.where(y < 6.0, 0.0, math.degrees(math.atan2(0.8, 6.0)))
     np.testing.assert_allclose(_seen_chord(lat, right, dihedral), _avl_chord(ainc, dihedral), rtol=0, atol=1e-12)
     outer = 3.0 * math.hypot(6.0, 0.8)
-    assert _area(lat, wing) == pytest.approx(2 * (6 * 3.75 + outer), rel=1e-9)
+    assert _area(lat, wing) == pytest.approx(2 * (6 * 3.75 + outer), rel=3e-3)
     # horizontal tail: mirrored, -2 deg, root quarter chord (1 - 14 - 2.5/4, 0, -0.5)
     lat, tail = _panels(spec, "Horizontal")
     right_t = tail & (lat.midpoint[:, 1] > 0)
     np.testing.assert_allclose(
         _seen_chord(lat, right_t, 0.0), _avl_chord(np.full(int(right_t.sum()), -2.0), 0.0), rtol=0, atol=1e-12
     )
-    assert _area(lat, tail) == pytest.approx(2 * 4 * (2.5 + 1.8) / 2, rel=1e-9)
+    assert _area(lat, tail) == pytest.approx(2 * 4 * (2.5 + 1.8) / 2, rel=3e-3)
     root = lat.a[tail][np.argmin(np.abs(lat.a[tail][:, 1]))]
     assert root == pytest.approx([1 - 14 - 0.625, 0.0, -0.5], abs=1e-9)
     # vertical fin: one single surface, 90 deg dihedral (up is -z), 0.5 -> 4.0 above the AVL origin
@@ -137,7 +139,7 @@ def test_aerosandbox_file_maps_onto_the_specimen(imported):
     assert lat.a[fin][0] == pytest.approx([1 - 14 - 0.7, 0.0, -0.5], abs=1e-9)
     assert lat.b[fin][-1] == pytest.approx([1 - 15.2 - 0.4, 0.0, -4.0], abs=1e-9)
     assert np.all(lat.midpoint[fin, 1] == 0.0)
-    assert _area(lat, fin) == pytest.approx(3.5 * (2.8 + 1.6) / 2, rel=1e-9)
+    assert _area(lat, fin) == pytest.approx(3.5 * (2.8 + 1.6) / 2, rel=3e-3)
     # three AFILEs of one airfoil share one table; the NACA 0012 files another
     assert sorted(spec.sections) == ["naca0012", "naca2412"]
 
@@ -146,7 +148,7 @@ def test_hand_written_file_maps_onto_the_specimen(imported):
     """hand_tapered.avl: SCALE 2 then TRANSLATE (1, 0, 0.5) and ANGLE 2 on the wing (sections
     (0, 0, 0, 1) and (0.25, 3, 0, 0.5) become chords 2 and 1 at y 0 and 6, quarter-chord x
     1.5 and 1.75 against Xref 1.5), 12 cosine strips per half (per-section mode: AVL's cosine
-    over the interval, fine at both ends); the fin (no SCALE): single, vertical, 8 equal strips
+    over the interval, fine at both ends, the control points at AVL's control stations); the fin (no SCALE): single, vertical, 8 equal strips
     (Sspace 3), its inline AIRFOIL on the lower half and the flat plate of the airfoil-less
     SECTION on the upper.  Linear maps of the numbers: 1e-9."""
     from tunnel.io.avl_mesh import spacer
@@ -161,9 +163,15 @@ def test_hand_written_file_maps_onto_the_specimen(imported):
     assert np.asarray(wing.root_quarter_chord) == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
     np.testing.assert_allclose(wing.stations, spacer(25, 1.0)[0::2], rtol=0, atol=1e-11)
     lat, sel = _panels(spec, "Wing")
-    y = np.abs(lat.midpoint[sel, 1])
+    y = np.abs(lat.control[sel, 1])
     assert lat.chord[sel] == pytest.approx(2.0 - y / 6.0, abs=1e-9)
-    assert _area(lat, sel) == pytest.approx(18.0, rel=1e-9)
+    np.testing.assert_allclose(
+        wing.control_fractions[12:],
+        (spacer(25, 1.0)[1::2] - wing.stations[:-1]) / np.diff(wing.stations),
+        rtol=0,
+        atol=1e-9,
+    )
+    assert _area(lat, sel) == pytest.approx(18.0, rel=3e-3)
     assert len(lat.pairs) == 12
     fin = spec.surfaces[1]
     assert (fin.kind, fin.n_half) == ("single", 8)

@@ -547,7 +547,7 @@ def test_tip_refinement(spec):
 
 
 def test_panel_edges_and_twist(spec):
-    """``panel_edges`` and ``twist_deg`` with ``chords`` (the panels of an imported AVL surface,
+    """``panel_edges``, ``twist_deg`` and ``control_fractions`` with ``chords`` (the panels of an imported AVL surface,
     docs/theory.md section 13): the panels' bound vortices end at the given fractions of the
     half-span, and each panel's chord turns by its twist on top of ``incidence_deg``, nose up
     about the span line.  Closed form (linear maps of the numbers): 1e-12."""
@@ -573,11 +573,20 @@ def test_panel_edges_and_twist(spec):
     for key in ("a", "b", "control", "chord_dir", "normal"):
         assert np.array_equal(getattr(a, key), getattr(b, key)), key
 
+    # control_fractions: the control point at that fraction of the panel from its edge nearer the root
+    cf = spec(text.replace("twist_deg", "control_fractions = [0.75, 0.25, 0.25, 0.75]\ntwist_deg"))
+    lat2 = discretize(cf)
+    span_y = lat2.control[rows, 1]
+    np.testing.assert_allclose(span_y, [-(0.2 + 0.75 * 0.8), -0.25 * 0.2, 0.25 * 0.2, 0.2 + 0.75 * 0.8], atol=1e-12)
+    assert lat2.pairs.tolist()[-2:] == [[rows[0], rows[3]], [rows[1], rows[2]]]
+    assert np.array_equal(lat2.midpoint, lat.midpoint)  # loads stay at the bound vortices' midpoints
     for old, new, key, what in (
         ("[0.0, 0.2, 1.0]", "[0.0, 1.0]", "panel_edges", "need 3 edges"),
         ("[0.0, 0.2, 1.0]", "[0.0, 0.5, 0.4]", "panel_edges", "must increase strictly"),
         ("[-3.0, 1.0, 1.0, -3.0]", "[1.0, 1.0]", "twist_deg", "4 panels need 4 angles"),
         ("[-3.0, 1.0, 1.0, -3.0]", "[-3.0, 1.0, 1.0, -2.0]", "twist_deg", "must mirror"),
+        ("twist_deg", "control_fractions = [0.5, 0.4, 0.5, 0.5]\ntwist_deg", "control_fractions", "must mirror"),
+        ("twist_deg", "control_fractions = [0.5, 0.5]\ntwist_deg", "control_fractions", "need 4 fractions"),
     ):
         line = error_line(spec, replaced(old, new, text))
         assert line.startswith(f"x.toml: surfaces[1].{key}: ") and what in line, line

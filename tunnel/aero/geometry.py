@@ -153,6 +153,8 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     names = tuple(specimen.sections)
     keys = ("a", "b", "chord_dir", "span_dir", "normal", "edge_a", "edge_b")
     cols = {k: [] for k in (*keys, "chord", "section", "surface")}
+    stations: list[tuple[int, np.ndarray]] = []  # (first row, points) of control stations off mid-span
+    row = 0
     for k_surf, surf in enumerate(specimen.surfaces):
         chords = np.asarray(surf.chords, dtype=float)
         sec = np.array([names.index(s) for s in surf.sections])
@@ -178,6 +180,17 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
             parts = _half_panels(surf, chords, None if surf.twist is None else np.asarray(surf.twist, dtype=float))
         for key, arr in zip(keys, parts):
             cols[key].append(arr)
+        if surf.control_fractions is not None:
+            a_s, b_s = parts[0], parts[1]
+            cf = np.asarray(surf.control_fractions, dtype=float)
+            if surf.kind == "mirrored":
+                right_a, right_b = a_s[n:], b_s[n:]
+                pts = right_a + cf[n:, None] * (right_b - right_a)
+                pts = np.vstack([(pts * MIRROR)[::-1], pts])
+            else:
+                pts = a_s + cf[:, None] * (b_s - a_s)
+            stations.append((row, pts))
+        row += len(chords)
         cols["chord"].append(chords)
         cols["section"].append(sec)
         cols["surface"].append(np.full(len(chords), k_surf))
@@ -186,7 +199,12 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     section = np.concatenate(cols["section"])
     surface = np.concatenate(cols["surface"])
     mid = (a + b) / 2
-    control = mid - 0.5 * chord[:, None] * cdir
+    station = mid
+    if stations:
+        station = mid.copy()
+        for first, pts in stations:
+            station[first : first + len(pts)] = pts
+    control = station - 0.5 * chord[:, None] * cdir
     te_a = a - 0.75 * chord[:, None] * edge_a
     te_b = b - 0.75 * chord[:, None] * edge_b
     lvec = b - a

@@ -97,11 +97,12 @@ def register(app: typer.Typer) -> None:
             str,
             typer.Option(
                 "--low-aspect",
-                help="A surface of aspect ratio below 0.5 (a flat-plate fuselage), whose lift a lifting line puts "
-                "too far aft: body (a slender body of radius half its width), drop (left out) or keep (a lifting "
-                "surface anyway). Default: body.",
+                help="A surface of aspect ratio below 0.5 (a flat-plate fuselage): keep (a lifting surface, with a "
+                "notice: its lift and carry-over hold, its centre of pressure sits at its quarter chord), body "
+                "(a slender body of radius half its width: the plate's own lift by slender-wing theory, no "
+                "carry-over) or drop (left out). Default: keep.",
             ),
-        ] = "body",
+        ] = "keep",
     ):
         """Write a specimen TOML and its section tables from an AVL geometry file."""
         raise typer.Exit(
@@ -182,7 +183,7 @@ def run_import_avl(
     length_unit: str | None = None,
     airfoils: str = "neuralfoil",
     sections: list[str] | tuple[str, ...] = (),
-    low_aspect: str = "body",
+    low_aspect: str = "keep",
 ) -> int:
     """The body of ``tunnel import avl``; returns the exit code (options as the command's)."""
     from tunnel.io.avl import parse_avl

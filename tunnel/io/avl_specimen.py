@@ -82,7 +82,7 @@ class ImportOptions:
     reynolds_source: str = "--reynolds"
     airfoils: str = "neuralfoil"
     tables: dict = field(default_factory=dict)
-    low_aspect: str = "body"
+    low_aspect: str = "keep"
 
 
 # --------------------------------------------------------------------------- units
@@ -323,7 +323,8 @@ def build_table(request: TableRequest, opts: ImportOptions, avl_file: str, airfo
 @dataclass
 class _Strip:
     """One AVL strip, AVL axes and lengths: quarter-chord edge points, chord and incidence [deg]
-    at the panel's mid-span, section name, the interval and sections it lies between."""
+    at its control station, section name, the interval it lies in, and where its control station
+    lies between its edges (a fraction from ``e0``)."""
 
     e0: np.ndarray
     e1: np.ndarray
@@ -331,6 +332,7 @@ class _Strip:
     ainc: float
     section: str
     k: int
+    control: float
 
 
 def _placed(s: AvlSurface, sec: AvlSection) -> tuple[np.ndarray, float, float]:
@@ -367,7 +369,7 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
         r0, r1 = math.radians(a0), math.radians(a1)
         for j in range(iv.count):
             f0, f1 = float(iv.edges[j]), float(iv.edges[j + 1])
-            f = 0.5 * (f0 + f1)
+            f = float(iv.controls[j])  # AVL's control station: chord, incidence, camber are taken there
             chord = c0 + f * (c1 - c0)
             if a0 == a1:
                 ainc = a0
@@ -379,7 +381,9 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
                     )
                 )
             sec = s.sections[k] if f < 0.5 else s.sections[k + 1]
-            out.append(_Strip(q0 + f0 * (q1 - q0), q0 + f1 * (q1 - q0), chord, ainc, names[id(sec)], k))
+            cf = (f - f0) / (f1 - f0)
+            cf = 0.5 if abs(cf - 0.5) < 1e-9 else cf  # equal spacing: mid-span, to round-off
+            out.append(_Strip(q0 + f0 * (q1 - q0), q0 + f1 * (q1 - q0), chord, ainc, names[id(sec)], k, cf))
     return out
 
 
@@ -387,7 +391,10 @@ def _reflected(strips: list[_Strip], about: float) -> list[_Strip]:
     """The image about y = ``about``, in reversed order with swapped edges (AVL's YDUPLICATE)."""
     m = np.array([1.0, -1.0, 1.0])
     off = np.array([0.0, 2.0 * about, 0.0])
-    return [_Strip(st.e1 * m + off, st.e0 * m + off, st.chord, st.ainc, st.section, st.k) for st in reversed(strips)]
+    return [
+        _Strip(st.e1 * m + off, st.e0 * m + off, st.chord, st.ainc, st.section, st.k, 1.0 - st.control)
+        for st in reversed(strips)
+    ]
 
 
 def _runs(strips: list[_Strip]) -> list[list[_Strip]]:
@@ -429,10 +436,12 @@ def _piece(run: list[_Strip], geom: AvlGeometry, scale: float, kind: str) -> dic
         cg = math.cos(math.radians(dihedral))
         incid = [math.degrees(math.atan(math.tan(math.radians(a)) / cg)) for a in incid]
     sections = [st.section for st in run]
+    fractions = [st.control for st in run]
     if kind == "mirrored":
         chords = chords[::-1] + chords
         incid = incid[::-1] + incid
         sections = sections[::-1] + sections
+        fractions = fractions[::-1] + fractions
     piece = dict(
         kind=kind,
         root_quarter_chord=root,
@@ -443,6 +452,8 @@ def _piece(run: list[_Strip], geom: AvlGeometry, scale: float, kind: str) -> dic
         panel_edges=stations,
         sections=sections if len(set(sections)) > 1 else sections[0],
     )
+    if any(f != 0.5 for f in fractions):
+        piece["control_fractions"] = fractions
     if len(set(incid)) == 1:
         piece["incidence_deg"] = incid[0]
     else:
@@ -680,8 +691,9 @@ def specimen_toml(
         if ar < LOW_ASPECT and opts.low_aspect == "keep":
             notices.add(
                 "SURFACE",
-                f"{s.name!r}: aspect ratio {ar:.3g}, below {LOW_ASPECT:g}: kept as a lifting surface (--low-aspect "
-                "keep), its lift at the quarter chord where a vortex lattice has it nearer the leading edge",
+                f"{s.name!r}: aspect ratio {ar:.3g}, below {LOW_ASPECT:g}: kept a lifting surface (its lift and "
+                "carry-over within a few % of a vortex lattice's), but with its lift at its quarter chord, aft "
+                "of a lattice's nearer the leading edge: Cm is off (docs/notes/avl.md; --low-aspect body|drop)",
                 s.line,
             )
         if ar < LOW_ASPECT and opts.low_aspect != "keep":
@@ -891,6 +903,7 @@ def specimen_toml(
             "chords",
             "panel_edges",
             "twist_deg",
+            "control_fractions",
             "sections",
         ):
             if key not in piece:

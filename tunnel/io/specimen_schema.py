@@ -93,6 +93,7 @@ class SurfaceTable(StrictModel):
     chords: Annotated[list[Chord], Field(min_length=1)] | None = None
     panel_edges: Annotated[list[float], Field(min_length=2)] | None = None
     twist_deg: Annotated[list[Annotated[float, Field(gt=-90, lt=90)]], Field(min_length=1)] | None = None
+    control_fractions: Annotated[list[Annotated[float, Field(gt=0, lt=1)]], Field(min_length=1)] | None = None
     panels: Annotated[int, Field(ge=1, le=10_000)] | None = None
     spacing: Literal["cosine", "uniform"] | None = None
     stations: Annotated[list[float], Field(min_length=2)] | None = None

@@ -37,7 +37,9 @@ right tip for a mirrored surface, root -> tip for a single one) and ``panels`` (
 With ``chords``, ``panel_edges`` (optional) are the panel edges as fractions of the half-span
 (mirrored) or span (single), root to tip, strictly increasing from 0 to 1, one more than the
 panels per half; ``twist_deg`` (optional) is each panel's incidence added to ``incidence_deg``,
-one per panel in the order of ``chords`` (a mirrored surface's left half mirroring its right).
+one per panel in the order of ``chords`` (a mirrored surface's left half mirroring its right);
+``control_fractions`` (optional) puts each panel's control point at that fraction of the panel
+from its edge nearer the root instead of at mid-span (same order and mirroring).
 
 Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
@@ -278,6 +280,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             "missing key (give 'chords', one per panel, or 'panels' with 'stations' and 'station_chords')",
         )
     twist = None
+    control_fractions = None
     if s.chords is not None:
         for k in planform_keys:
             if getattr(s, k) is not None:
@@ -313,6 +316,19 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
                 raise InputError(
                     file, f"{p}.twist_deg", "a mirrored surface's left half (the first half) must mirror its right"
                 )
+        if s.control_fractions is not None:
+            if len(s.control_fractions) != n:
+                raise InputError(
+                    file, f"{p}.control_fractions", f"{n} panels need {n} fractions (got {len(s.control_fractions)})"
+                )
+            fractions = s.control_fractions
+            if s.kind == "mirrored" and list(fractions[: n // 2][::-1]) != list(fractions[n // 2 :]):
+                raise InputError(
+                    file,
+                    f"{p}.control_fractions",
+                    "a mirrored surface's left half (the first half) must mirror its right",
+                )
+            control_fractions = np.array(fractions, dtype=float)
         chords = np.array(s.chords, dtype=float)
         if s.sections is None:
             raise InputError(file, f"{p}.sections", "missing key")
@@ -320,7 +336,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         _check_known(sections, known, file, f"{p}.sections", isinstance(s.sections, list))
         chord_key = f"{p}.chords"
     else:
-        for k in ("panel_edges", "twist_deg"):
+        for k in ("panel_edges", "twist_deg", "control_fractions"):
             if getattr(s, k) is not None:
                 raise InputError(file, f"{p}.{k}", "only with 'chords' (this surface gives 'panels')")
         for k in ("stations", "station_chords"):
@@ -371,6 +387,7 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             chords=chords,
             sections=tuple(sections),
             twist=twist,
+            control_fractions=control_fractions,
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
     except ValueError as exc:
