@@ -101,6 +101,8 @@ def _main(path: str, out: str, alpha: float) -> None:  # pragma: no cover - runs
         "rle2": strips("RLE2"),
         "rle": strips("RLE"),
         "chord": strips("CHORD"),
+        "chord1": strips("CHORD1"),
+        "chord2": strips("CHORD2"),
         "ainc": strips("AINC"),
         "wstrip": strips("WSTRIP"),
         "bodies": list(s.get_body_names()),

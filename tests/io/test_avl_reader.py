@@ -2,7 +2,7 @@
 
 Every case is written from the behaviour of AVL's own reader (``ainput.f`` INPUT and RDLINE,
 ``userio.f`` GETFLT, ``amake.f`` MAKESURF of AVL 3.32 and 3.40, as the project's reference notes
-on AVL's reader set them out; docs/theory.md section 13) and, where optvl (AVL's Fortran with a
+on AVL's reader set them out; docs/theory.md section 11) and, where optvl (AVL's Fortran with a
 Python interface, the ``avl`` extra) is installed, checked against AVL itself: optvl reads the
 same file and its values per surface and section (the header, SCALE, TRANSLATE, ANGLE, each
 SECTION's numbers, Nspan and Sspace, CLAF, CONTROL and DESIGN data) and its strip counts must be

@@ -1,4 +1,4 @@
-"""`tunnel import avl`: AVL geometry into a specimen (docs/theory.md section 13).
+"""`tunnel import avl`: AVL geometry into a specimen (docs/theory.md section 11).
 
 Two AVL files: ``tests/data/aerosandbox_glider.avl``, written by AeroSandbox's AVL writer
 (``tests/data/make_aerosandbox_avl.py``; its AFILE airfoils beside it), and
@@ -148,7 +148,8 @@ def test_hand_written_file_maps_onto_the_specimen(imported):
     """hand_tapered.avl: SCALE 2 then TRANSLATE (1, 0, 0.5) and ANGLE 2 on the wing (sections
     (0, 0, 0, 1) and (0.25, 3, 0, 0.5) become chords 2 and 1 at y 0 and 6, quarter-chord x
     1.5 and 1.75 against Xref 1.5), 12 cosine strips per half (per-section mode: AVL's cosine
-    over the interval, fine at both ends, the control points at AVL's control stations); the fin (no SCALE): single, vertical, 8 equal strips
+    over the interval, fine at both ends, the control points at AVL's control stations); the fin
+    (no SCALE): single, vertical, 8 equal strips
     (Sspace 3), its inline AIRFOIL on the lower half and the flat plate of the airfoil-less
     SECTION on the upper.  Linear maps of the numbers: 1e-9."""
     from tunnel.io.avl_mesh import spacer

@@ -548,7 +548,7 @@ def test_tip_refinement(spec):
 
 def test_panel_edges_and_twist(spec):
     """``panel_edges``, ``twist_deg`` and ``control_fractions`` with ``chords`` (the panels of an imported AVL surface,
-    docs/theory.md section 13): the panels' bound vortices end at the given fractions of the
+    docs/theory.md section 11): the panels' bound vortices end at the given fractions of the
     half-span, and each panel's chord turns by its twist on top of ``incidence_deg``, nose up
     about the span line.  Closed form (linear maps of the numbers): 1e-12."""
     from tunnel.aero.geometry import discretize

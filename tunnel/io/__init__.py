@@ -6,7 +6,7 @@ module                       what it is
 `tunnel.io.avl`              AVL geometry files read as AVL reads them (its lexical rules, keywords, notices).
 `tunnel.io.avl_mesh`         AVL's spanwise strips: its spacing function and its distribution over a surface.
 `tunnel.io.avl_specimen`     An AVL geometry as a specimen TOML: AVL's strips as panels, mirroring, references,
-                             bodies, and the section tables to build (docs/theory.md section 13 states the mapping).
+                             bodies, and the section tables to build (docs/theory.md section 11 states the mapping).
 `tunnel.io.hdf5`             The HDF5 result file (formats.md, "Result file"): write, read, check.
 `tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
 `tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build

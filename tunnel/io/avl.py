@@ -1,7 +1,7 @@
 """AVL geometry files read as AVL reads them.
 
 `parse_avl` reads the keyword file of Drela & Youngren's AVL (3.3x-3.4x) by the rules of AVL's
-own reader (``ainput.f`` INPUT and RDLINE, ``userio.f`` GETFLT; docs/theory.md section 13
+own reader (``ainput.f`` INPUT and RDLINE, ``userio.f`` GETFLT; docs/theory.md section 11
 states them with the mapping onto a specimen).  It returns an `AvlGeometry`: the header, the
 surfaces with their sections, airfoils, controls and design variables, the bodies, and the
 notices AVL itself would print (an ignored line, a misplaced keyword) beside what the

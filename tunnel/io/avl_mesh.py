@@ -14,7 +14,7 @@
   interval with Nspan 0 has no strips.
 
 Of the 2N + 1 points of a SPACER call the odd ones are the strip edges and the even ones the
-strips' control stations, where AVL evaluates chord and incidence (docs/theory.md section 13).
+strips' control stations, where AVL evaluates chord and incidence (docs/theory.md section 11).
 """
 
 from __future__ import annotations

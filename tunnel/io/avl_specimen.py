@@ -1,7 +1,7 @@
 """An AVL geometry as a specimen TOML: AVL's own strips as the specimen's panels.
 
 `tunnel.io.avl` reads the file; this module maps what it read onto the specimen
-(docs/theory.md section 13 states every rule once):
+(docs/theory.md section 11 states every rule once):
 
 * Lengths: AVL's numbers times a length factor (``--length-unit``, or AVL's ``Lunit`` from a
   ``.mass`` file beside the input) into the specimen's unit system.  Axes: AVL's x aft, y
@@ -847,7 +847,7 @@ def specimen_toml(
         "# Panels: AVL's own strips (count, spacing and snapping to the sections over each surface), one panel",
         "# per strip, chord and incidence as AVL interpolates them at each panel's mid-span, the airfoil of the",
         "# nearer SECTION; one specimen surface per straight piece of the quarter-chord line",
-        '# (docs/theory.md section 13, "Importing AVL geometry").',
+        '# (docs/theory.md section 11, "Importing AVL geometry").',
     ]
     if opts.airfoils == "thin":
         head.append(
