@@ -787,8 +787,8 @@ def specimen_toml(
         raise InputError(
             geom.path,
             "",
-            "no lifting surface left to import (every SURFACE is left out, a body or without strips; "
-            "--low-aspect keep keeps low-aspect surfaces)",
+            "no lifting surface left to import: every SURFACE is NOWAKE, has no strips (Nspan 0), or is a "
+            "low-aspect surface made a body or dropped (--low-aspect)",
         )
     used = set()
     for _, piece, _ in pieces:
