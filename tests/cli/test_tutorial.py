@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import h5py
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -68,10 +69,19 @@ def test_tutorial_commands_run(tmp_path, monkeypatch, capsys):
         assert list(f["reduction/alpha_deg"][:]) == [0.0, 12.0]
     assert (tmp_path / "report" / "my_wing-roll-osc-damping.png").is_file()
     assert (tmp_path / "my_wing_avl.toml").is_file()
-    # section 8 says the AVL file is the same wing: the same panels, to the 5 decimals of its numbers
+    # section 8 says the AVL file is the same wing: the same panel edges (AVL's -sine spacing is the
+    # specimen's cosine), to the 5 decimals of its numbers; the import puts each control point at
+    # AVL's control station, where the chord is the planform's (docs/theory.md section 11)
     from tunnel.aero.geometry import discretize
     from tunnel.io.toml import load_specimen
 
     a, b = (discretize(load_specimen(tmp_path / n)) for n in ("my_wing.toml", "my_wing_avl.toml"))
-    for key in ("a", "b", "control", "chord", "chord_dir"):
+    for key in ("a", "b"):
         assert getattr(a, key) == pytest.approx(getattr(b, key), abs=1e-5), key
+    # AVL turns the 2 deg about the span line, 3 deg of dihedral: atan(tan 2 / cos 3) = 2.0027 deg here
+    assert b.chord_dir == pytest.approx(a.chord_dir, abs=1e-4)
+    inc = np.degrees(np.arctan2(-b.chord_dir[:, 2], b.chord_dir[:, 0]))
+    assert inc == pytest.approx(np.degrees(np.arctan(np.tan(np.radians(2.0)) / np.cos(np.radians(3.0)))), abs=1e-3)
+    y = np.abs(b.control[:, 1])
+    assert b.chord == pytest.approx(1.6 - 0.8 * y / 4.99315, abs=1e-5)  # the planform's chord at the control station
+    assert np.all(np.abs(b.control[:, 1]) > np.minimum(np.abs(b.a[:, 1]), np.abs(b.b[:, 1])))

@@ -134,7 +134,7 @@ def _half_panels(surface: Surface, chords: np.ndarray, twist: np.ndarray | None 
 
         chord_dir = turned(twist)
         # at each edge the chord of both panels that share it, at the mean of their twists (the
-        # ends at their panel's own), so that their trailing legs coincide (docs/theory.md section 1)
+        # ends at their panel's own), so that their trailing legs coincide (docs/theory.md section 11)
         at_edges = np.concatenate([twist[:1], 0.5 * (twist[:-1] + twist[1:]), twist[-1:]])
         edge_dir = turned(at_edges)
         edge_a, edge_b = edge_dir[:-1], edge_dir[1:]
