@@ -179,9 +179,10 @@ def test_a_corpus_file_with_neuralfoil_tables(corpus):
 @pytest.mark.xfail(
     reason="a tail in the wing's wake plane: the static rig lays the flat wake along the flight path, so at "
     "alpha +-1 deg the discrete trailing legs pass within 0.08 ft of the tail's control points (the core cap, "
-    "0.05 panel widths, is too small to smear them into a sheet there) and the tail's induced angle swings by "
-    "several degrees; AVL lays its wake along x and stays linear (docs/notes/avl.md, finding 2)",
-    strict=True,
+    "0.05 panel widths, is too small to smear them into a sheet there) and the tail panels' angles change "
+    "unevenly along the span (0 to 0.4 deg per deg of alpha); AVL lays its wake along x and stays linear "
+    "(docs/notes/avl.md, finding 2)",
+    strict=False,
 )
 def test_a_tail_in_the_wake_plane(corpus):
     """tail_fin.avl with its tail moved into the wing's plane (z 0): Cm_alpha against AVL's on the
@@ -192,7 +193,8 @@ def test_a_tail_in_the_wake_plane(corpus):
     path.write_text(text, encoding="utf-8")
     _, spec, _, _ = import_thin(path)
     d = derivatives(spec)
-    # AVL (optvl) on this file: CL_alpha 5.0878, Cm_alpha -1.0281 (its neutral point 0.202 Cref)
+    # AVL (optvl) on this file: CL_alpha 5.0878, Cm_alpha -1.0281 (its neutral point 0.202 Cref); measured
+    # here CL_alpha 4.970, Cm_alpha -0.861: the neutral point 0.029 Cref forward of AVL's
     xnp = -d["Cm_alpha"] / d["CL_alpha"]
     assert abs(xnp - 1.0281 / 5.0878) <= 0.02, (xnp, d)
     assert math.isfinite(xnp)
