@@ -152,7 +152,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     """
     names = tuple(specimen.sections)
     keys = ("a", "b", "chord_dir", "span_dir", "normal", "edge_a", "edge_b")
-    cols = {k: [] for k in (*keys, "chord", "section", "surface")}
+    cols: dict[str, list] = {k: [] for k in (*keys, "chord", "section", "surface")}
     stations: list[tuple[int, np.ndarray]] = []  # (first row, points) of control stations off mid-span
     row = 0
     for k_surf, surf in enumerate(specimen.surfaces):
@@ -240,7 +240,7 @@ def discretize(specimen: Specimen, core_fraction: float | None = None) -> Lattic
     )
 
 
-def mirror_map(a, b, control, chord, section) -> np.ndarray:
+def mirror_map(a: np.ndarray, b: np.ndarray, control: np.ndarray, chord: np.ndarray, section: np.ndarray) -> np.ndarray:
     """Index of each panel's exact mirror image (equal coordinates after y -> -y, equal chord
     and section), or -1; the first such panel if there are several.  Panels are looked up
     by their coordinates' bytes (with -0.0 made +0.0, so that the lookup is the

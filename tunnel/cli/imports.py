@@ -9,7 +9,8 @@ files: the tables under ``sections/`` beside the specimen (``<stem>-<name>.csv``
 hidden staging directory beside the output and checked, so a refused import writes nothing.
 
 Exit codes: 0 written, 2 bad AVL file or option (one line naming the file, the line and the
-keyword; nothing written).
+keyword; nothing written), or, with ``--airfoils neuralfoil``, the ``[sections]`` extra
+(NeuralFoil, AeroSandbox) not installed.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Annotated
 
 import typer
 
-EXIT_INPUT = 2
+from tunnel.cli.exits import EXIT_INPUT
 
 #: ISA sea-level density, ISO 2533 [kg/m^3], for a Reynolds number from --velocity.
 SEA_LEVEL_DENSITY_SI = 1.225
@@ -186,6 +187,7 @@ def run_import_avl(
     low_aspect: str = "keep",
 ) -> int:
     """The body of ``tunnel import avl``; returns the exit code (options as the command's)."""
+    from tunnel.extras import MissingExtra, require
     from tunnel.io.avl import parse_avl
     from tunnel.io.avl_specimen import ImportOptions, specimen_toml
     from tunnel.io.toml import InputError
@@ -195,6 +197,8 @@ def run_import_avl(
             raise _Refused(f"--units: expected 'ft-slug-s' or 'm-kg-s' (got {units!r})")
         if airfoils not in ("neuralfoil", "thin"):
             raise _Refused(f"--airfoils: expected 'neuralfoil' or 'thin' (got {airfoils!r})")
+        if airfoils == "neuralfoil":
+            require("sections", "tunnel import avl (its section tables, through NeuralFoil; or give --airfoils thin)")
         if low_aspect not in ("body", "drop", "keep"):
             raise _Refused(f"--low-aspect: expected 'body', 'drop' or 'keep' (got {low_aspect!r})")
         tables = {}
@@ -227,7 +231,7 @@ def run_import_avl(
         )
         text, requests, notices = specimen_toml(geom, opts, stem=target.stem, version=__version__)
         written, build_notices = _stage_and_install(Path(file), target, text, requests, opts)
-    except (InputError, _Refused) as exc:
+    except (InputError, _Refused, MissingExtra) as exc:
         typer.echo(f"error: {exc}", err=True)
         return EXIT_INPUT
     for n in unit_notices + notices.lines(geom.path) + build_notices:
