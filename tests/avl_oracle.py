@@ -112,6 +112,8 @@ def _main(path: str, out: str, alpha: float) -> None:  # pragma: no cover - runs
         s.execute_run()
         data["forces"] = {k: float(v) for k, v in s.get_total_forces().items()}
         data["derivatives"] = {k: float(v) for k, v in s.get_stab_derivs().items()}
+        if data["controls"]:
+            data["control_derivatives"] = {k: float(v) for k, v in s.get_control_stab_derivs().items()}
     Path(out).write_text(json.dumps(data))
 
 

@@ -39,7 +39,16 @@ from pathlib import Path
 
 import numpy as np
 
-from tunnel.io.avl import AvlBody, AvlGeometry, AvlSection, AvlSurface, Notices, TableRequest, read_coordinates
+from tunnel.io.avl import (
+    AvlBody,
+    AvlGeometry,
+    AvlSection,
+    AvlSurface,
+    Notices,
+    TableRequest,
+    line_list,
+    read_coordinates,
+)
 from tunnel.io.avl_mesh import spacer, surface_strips
 from tunnel.io.toml import InputError
 
@@ -333,6 +342,69 @@ class _Strip:
     section: str
     k: int
     control: float
+    flaps: tuple[_Flap, ...] = ()
+
+
+@dataclass(frozen=True)
+class _Flap:
+    """A CONTROL on one strip: its deflection per unit control on this strip and on the strip's
+    mirror image (in the specimen's sign, trailing edge against the panel normal positive), its
+    flap chord over the strip's chord (None: a leading-edge flap), and its CONTROL lines."""
+
+    name: str
+    gain: float
+    image_gain: float
+    chord_fraction: float | None
+    lines: tuple[int, int]
+
+    def mirrored(self) -> _Flap:
+        return replace(self, gain=self.image_gain, image_gain=self.gain)
+
+
+def _interval_flaps(s: AvlSurface, k: int, placed: list, symmetric_image: bool):
+    """The controls of interval ``k`` (declared on both its sections, AVL's rule) as functions
+    of the strip's fraction f along the interval: AVL interpolates the gain and the hinge's
+    distance from the leading edge (Xhinge x chord) linearly, and takes the hinge vector and
+    SgnDup from the section of the lower index.  AVL deflects the normals by a rotation about
+    the hinge vector; in the lifting line's section plane that is the deflection times the hinge
+    vector's component along the span line (in the y-z plane, in section order): 1 for a hinge
+    along the span, cos of the hinge line's sweep otherwise, and its sign (a hinge vector against
+    the section order deflects the other way).  On the mirror image AVL deflects by SgnDup times
+    the deflection (mirrored); under the header's iYsym the image is the flow's and deflects
+    symmetrically."""
+    lo, hi = s.sections[k], s.sections[k + 1]
+    (p0, ch0, _), (p1, ch1, _) = placed[k], placed[k + 1]
+    span = np.array([0.0, p1[1] - p0[1], p1[2] - p0[2]])
+    span /= np.linalg.norm(span)
+    later = {}
+    for c in hi.controls:
+        later.setdefault(c.name, c)
+    out = []
+    seen = set()
+    for c0 in lo.controls:
+        c1 = later.get(c0.name)
+        if c1 is None or c0.name in seen:
+            continue
+        seen.add(c0.name)
+        if c0.hinge == (0.0, 0.0, 0.0):
+            h = (p1 + np.array([c1.xhinge * ch1, 0.0, 0.0])) - (p0 + np.array([c0.xhinge * ch0, 0.0, 0.0]))
+        else:
+            h = np.array(c0.hinge, dtype=float)
+        hn = float(np.linalg.norm(h))
+        along = float(np.dot(h, span)) / hn if hn > 0 else 0.0
+        sgn = 1.0 if symmetric_image else c0.sgndup
+
+        def flap(f: float, chord: float, c0=c0, c1=c1, along=along, sgn=sgn) -> _Flap:
+            gain = (c0.gain * (1.0 - f) + c1.gain * f) * along
+            if c0.xhinge < 0.0 or c1.xhinge < 0.0:
+                fraction = None
+            else:
+                xh = c0.xhinge * ch0 * (1.0 - f) + c1.xhinge * ch1 * f
+                fraction = 1.0 - xh / chord
+            return _Flap(c0.name, gain + 0.0, sgn * gain + 0.0, fraction, (c0.line, c1.line))
+
+        out.append(flap)
+    return out
 
 
 def _placed(s: AvlSurface, sec: AvlSection) -> tuple[np.ndarray, float, float]:
@@ -349,6 +421,7 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
     out = []
     for iv in intervals:
         k = iv.k
+        flaps = _interval_flaps(s, k, placed, geom.iysym != 0) if iv.count else []
         (p0, c0, a0), (p1, c1, a1) = placed[k], placed[k + 1]
         if iv.count and (p0[1] == p1[1] and p0[2] == p1[2]):
             raise InputError(
@@ -383,7 +456,8 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
             sec = s.sections[k] if f < 0.5 else s.sections[k + 1]
             cf = (f - f0) / (f1 - f0)
             cf = 0.5 if abs(cf - 0.5) < 1e-9 else cf  # equal spacing: mid-span, to round-off
-            out.append(_Strip(q0 + f0 * (q1 - q0), q0 + f1 * (q1 - q0), chord, ainc, names[id(sec)], k, cf))
+            here = tuple(fl(f, chord) for fl in flaps)
+            out.append(_Strip(q0 + f0 * (q1 - q0), q0 + f1 * (q1 - q0), chord, ainc, names[id(sec)], k, cf, here))
     return out
 
 
@@ -392,7 +466,16 @@ def _reflected(strips: list[_Strip], about: float) -> list[_Strip]:
     m = np.array([1.0, -1.0, 1.0])
     off = np.array([0.0, 2.0 * about, 0.0])
     return [
-        _Strip(st.e1 * m + off, st.e0 * m + off, st.chord, st.ainc, st.section, st.k, 1.0 - st.control)
+        _Strip(
+            st.e1 * m + off,
+            st.e0 * m + off,
+            st.chord,
+            st.ainc,
+            st.section,
+            st.k,
+            1.0 - st.control,
+            tuple(fl.mirrored() for fl in st.flaps),
+        )
         for st in reversed(strips)
     ]
 
@@ -454,11 +537,96 @@ def _piece(run: list[_Strip], geom: AvlGeometry, scale: float, kind: str) -> dic
     )
     if any(f != 0.5 for f in fractions):
         piece["control_fractions"] = fractions
+    piece["controls"], piece["control_notes"] = _piece_controls(run, stations, kind)
     if len(set(incid)) == 1:
         piece["incidence_deg"] = incid[0]
     else:
         piece["twist_deg"] = incid
     return piece
+
+
+def _piece_controls(run: list[_Strip], stations: list[float], kind: str) -> tuple[list[dict], list[tuple]]:
+    """The ``[[surfaces.controls]]`` of one piece from its strips' CONTROLs, and the notices
+    (label, message, lines) of what they cannot carry exactly.
+
+    A control covers the strips of the intervals declared on both their sections, so its span
+    range runs between panel edges (``panel_edges``).  The specimen's control has one gain and
+    one chord fraction: where AVL interpolates different values between sections, the
+    width-weighted means over the range are taken, with a notice.
+    """
+    widths = np.diff(np.asarray(stations, dtype=float))
+    names: list[str] = []
+    for st in run:
+        names += [fl.name for fl in st.flaps if fl.name not in names]
+    out: list[dict] = []
+    notes: list[tuple] = []
+    for name in names:
+        idx = [i for i, st in enumerate(run) if any(fl.name == name for fl in st.flaps)]
+        flaps = [next(fl for fl in run[i].flaps if fl.name == name) for i in idx]
+        lines = sorted({x for fl in flaps for x in fl.lines})
+        ranges = np.split(np.array(idx), np.nonzero(np.diff(idx) > 1)[0] + 1)
+        if len(ranges) > 1:
+            notes.append(
+                (
+                    "CONTROL",
+                    f"{name}: on {len(ranges)} separate span ranges of one straight piece; the specimen holds one "
+                    "range per control and surface: only the innermost is mapped",
+                    lines,
+                )
+            )
+            idx = [int(i) for i in ranges[0]]
+            flaps = flaps[: len(idx)]
+        if any(fl.chord_fraction is None for fl in flaps):
+            notes.append(("CONTROL", f"{name}: a leading-edge flap (Xhinge < 0): not mapped", lines))
+            continue
+        w = widths[idx]
+        gain = float(np.dot(w, [fl.gain for fl in flaps]) / w.sum())
+        image = float(np.dot(w, [fl.image_gain for fl in flaps]) / w.sum())
+        frac = float(np.dot(w, [fl.chord_fraction for fl in flaps]) / w.sum())
+        spread = [np.ptp([getattr(fl, k) for fl in flaps]) for k in ("gain", "image_gain", "chord_fraction")]
+        if max(spread) > 1e-9:
+            notes.append(
+                (
+                    "CONTROL",
+                    f"{name}: its gain or hinge chord fraction varies along the span (AVL interpolates them between "
+                    f"sections); the specimen's control has one of each: the span-weighted means, gain {gain:.4g}, "
+                    f"flap chord {frac:.4g} of the chord",
+                    lines,
+                )
+            )
+        if not 0.0 < frac <= 0.5:
+            what = "an all-moving surface (Xhinge 0)" if abs(frac - 1.0) < 1e-9 else f"a flap chord of {frac:.3g} c"
+            if frac <= 0.0:
+                what = "no flap chord (Xhinge >= 1)"
+            notes.append(
+                (
+                    "CONTROL",
+                    f"{name}: {what}, outside the flap model's range of flap chords (0, 0.5] c: not mapped"
+                    + ("; set its incidence instead" if "all-moving" in what else ""),
+                    lines,
+                )
+            )
+            continue
+        if gain == 0.0 and image == 0.0:
+            notes.append(("CONTROL", f"{name}: its hinge vector lies along the flow: no deflection; not mapped", lines))
+            continue
+        c = dict(
+            name=name,
+            span_fractions=[float(stations[idx[0]]), float(stations[idx[-1] + 1])],
+            chord_fraction=frac,
+            gain=gain,
+            lines=lines,
+        )
+        if kind == "mirrored":
+            c["left_gain"] = image
+        out.append(c)
+    return out, notes
+
+
+def _controls_lost(notices: Notices, s: AvlSurface, why: str) -> None:
+    lines = [c.line for sec in s.sections for c in sec.controls]
+    if lines:
+        notices.add("CONTROL", f"on SURFACE {s.name!r}, {why}: not mapped", lines)
 
 
 def _low_aspect(run_strips: list[_Strip], duplicated: bool) -> float:
@@ -650,14 +818,23 @@ def specimen_toml(
             for sec in s.sections:
                 if sec.claf_line is not None and sec.claf != 1.0:
                     note("CLAF", sec.claf_line)
+        if geom.iysym != 0:
+            odd = [c.line for sec in s.sections for c in sec.controls if c.sgndup != 1.0]
+            if odd:
+                notices.add(
+                    "CONTROL",
+                    "SgnDup: under the header's iYsym AVL solves the symmetric flow, whose image deflects "
+                    "symmetrically: the left half's gain is the right's",
+                    odd,
+                )
         for sec in s.sections:
-            for c in sec.controls:
-                note("CONTROL", c.line)
             for d in sec.designs:
                 note("DESIGN", d.line)
         strips = _strips(geom, s, names)
+
         if not strips:
             notices.add("SURFACE", f"{s.name!r}: no strips (every interval has Nspan 0): nothing to map", s.line)
+            _controls_lost(notices, s, "which has no strips")
             continue
         for sec in s.sections:
             if not -90.0 < sec.ainc + s.angle < 90.0:
@@ -686,6 +863,7 @@ def specimen_toml(
                 "left out of the specimen",
                 s.nowake,
             )
+            _controls_lost(notices, s, "left out (NOWAKE)")
             continue
         ar = _low_aspect(strips, mirrored or (s.ydup is not None))
         if ar < LOW_ASPECT and opts.low_aspect == "keep":
@@ -703,6 +881,7 @@ def specimen_toml(
                     f"{s.name!r}: aspect ratio {ar:.3g}, below {LOW_ASPECT:g}: left out (--low-aspect drop)",
                     s.line,
                 )
+                _controls_lost(notices, s, "left out (--low-aspect drop)")
                 continue
             copies = [strips] if not (s.ydup not in (None, 0.0)) else [strips, _reflected(strips, s.ydup)]
             for k, cs in enumerate(copies):
@@ -720,6 +899,7 @@ def specimen_toml(
                 "--low-aspect keep|drop)",
                 s.line,
             )
+            _controls_lost(notices, s, "made a slender body (--low-aspect body)")
             continue
         copies: list[tuple[list[_Strip], str, str]] = []
         if mirrored:
@@ -781,6 +961,12 @@ def specimen_toml(
         ctl = _control_comments(s)
         if ctl:
             pieces[-1] = (pieces[-1][0], pieces[-1][1], pieces[-1][2] + "\n# " + "\n# ".join(ctl))
+    done = set()
+    for _, piece, _ in pieces:
+        for label, message, lines in piece["control_notes"]:
+            if (label, message) not in done:
+                done.add((label, message))
+                notices.add(label, message, lines)
     for b in geom.bodies:
         bodies.extend(_avl_body(b, geom, scale, notices))
     if not pieces:
@@ -809,7 +995,6 @@ def specimen_toml(
         "NOLOAD": "every surface's loads count in the totals",
         "CDCL": "the profile drag comes from the section tables",
         "CLAF": "the lift slope comes from the section table built for the airfoil (--airfoils thin applies CLAF)",
-        "CONTROL": "control surfaces are written into the specimen's comments, not yet modelled",
         "DESIGN": "AVL's design variables are 0 unless a run sets them: no change to Ainc",
     }
     for kw, lines in unmapped.items():
@@ -910,6 +1095,19 @@ def specimen_toml(
                 continue
             out.append(f"{key} = {_value(piece[key])}")
         out.append("")
+        for c in piece["controls"]:
+            out += [
+                "[[surfaces.controls]]",
+                f"# AVL CONTROL {c['name']} ({line_list(c['lines'])}): the strips of the intervals it is declared "
+                "on at both ends",
+                f"name = {json.dumps(c['name'])}",
+                f"span_fractions = {_value(c['span_fractions'])}",
+                f"chord_fraction = {_g(c['chord_fraction'])}   # 1 - Xhinge",
+                f"gain = {_g(c['gain'])}",
+            ]
+            if "left_gain" in c:
+                out.append(f"left_gain = {_g(c['left_gain'])}   # the mirror image's: SgnDup x gain (iYsym: gain)")
+            out.append("")
     for b in bodies:
         out += ["[[bodies]]"]
         if "comment" in b:
