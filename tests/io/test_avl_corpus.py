@@ -142,11 +142,12 @@ def test_inches_and_the_mass_file(solved):
 
 def test_the_corpus_notices(solved):
     """What the corpus has that the tunnel does not model is said, one line per kind, in the
-    import's output: the controls and design variables, CDCL, the nacelle bodies mapped, the
+    import's output: the all-moving rudder and the design variables, CDCL, the nacelle bodies mapped, the
     kept low-aspect plate, the 3.32-style X1 X2 of a quoted AFILE name being the whole chord (no
     notice), END skipped."""
     lines = {name: "\n".join(v[2]) for name, v in solved.items()}
-    assert "CONTROL: not mapped" in lines["tail_fin.avl"] and "DESIGN: not mapped" in lines["tail_fin.avl"]
+    assert "CONTROL: rudder: an all-moving surface (Xhinge 0)" in lines["tail_fin.avl"]
+    assert "DESIGN: not mapped" in lines["tail_fin.avl"]
     assert "CDCL: not mapped" in lines["dihedral_break.avl"]
     assert "airfoil X1 X2" not in lines["dihedral_break.avl"]
     assert "aspect ratio 0.117" in lines["flat_fuselage.avl"] and "kept a lifting surface" in lines["flat_fuselage.avl"]
@@ -156,6 +157,8 @@ def test_the_corpus_notices(solved):
     assert spec.bodies[0].y == -spec.bodies[1].y == pytest.approx(1.8)
     text = solved["tail_fin.avl"][0].read_text(encoding="utf-8")
     assert "# CONTROL aileron" in text and "SgnDup -1" in text and "# CONTROL rudder" in text
+    _, spec, _, _ = solved["tail_fin.avl"]
+    assert spec.control_names == ("flap", "aileron", "elevator")
 
 
 def test_a_corpus_file_with_neuralfoil_tables(corpus):
