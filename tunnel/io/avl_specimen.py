@@ -26,6 +26,9 @@
 * A surface of aspect ratio below `LOW_ASPECT` (a flat-plate fuselage) is a slender body
   (``--low-aspect body``, default), left out (``drop``) or kept (``keep``); NOWAKE surfaces
   are left out.  BODY blocks with a BFILE become ``[[bodies]]``.
+* CONTROL lines become ``[[surfaces.controls]]`` over the intervals declared on both their
+  sections: chord fraction 1 - Xhinge, AVL's gain times the hinge's component along the span
+  line, the mirror image's gain SgnDup times it (`_interval_flaps`, `_piece_controls`).
 """
 
 from __future__ import annotations
