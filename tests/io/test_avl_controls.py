@@ -118,18 +118,20 @@ def _one(tmp_path, c0, c1, *, iysym=0, ydup="YDUPLICATE\n0.0", y0=0.0, y1=5.0):
 
 
 def test_what_cannot_be_mapped_is_said(tmp_path):
-    """A leading-edge flap, an all-moving surface, a flap chord above 0.5 c: not mapped, with a
-    notice each; a control on one section only acts nowhere, as in AVL."""
+    """A leading-edge flap, an all-moving surface, a flap chord above 0.5 c, a hinge vector
+    normal to the span line (a rotation about z of a wing's normals leaves them in place): not
+    mapped, with a notice each; a control on one section only acts nowhere, as in AVL (noticed)."""
     cases = [
         ("CONTROL\nslat 1.0 -0.2", "a leading-edge flap"),
         ("CONTROL\nstab", "an all-moving surface (Xhinge 0)"),
         ("CONTROL\nbig 1.0 0.3", "a flap chord of 0.7 c"),
+        ("CONTROL\nodd 1.0 0.75 0 0 1", "no component along the span line"),
     ]
     for c, said in cases:
         _, spec, lines, _ = _one(tmp_path, c, c)
         assert spec.surfaces[0].controls == () and said in lines and "not mapped" in lines, lines
     _, spec, lines, _ = _one(tmp_path, "CONTROL\nflap 1.0 0.75", "")
-    assert spec.surfaces[0].controls == () and "CONTROL" not in lines
+    assert spec.surfaces[0].controls == () and "it acts on no interval" in lines
 
 
 def test_varying_gain_and_hinge_take_the_span_weighted_mean(tmp_path):

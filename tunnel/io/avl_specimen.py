@@ -424,7 +424,6 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
     out = []
     for iv in intervals:
         k = iv.k
-        flaps = _interval_flaps(s, k, placed, geom.iysym != 0) if iv.count else []
         (p0, c0, a0), (p1, c1, a1) = placed[k], placed[k + 1]
         if iv.count and (p0[1] == p1[1] and p0[2] == p1[2]):
             raise InputError(
@@ -433,7 +432,7 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
                 f"SECTION: at the y and z of the SECTION before it (line {s.sections[k].line}) after SCALE: strips "
                 "of zero width",
             )
-        if iv.count and c0 <= 0 or c1 <= 0:
+        if iv.count and (c0 <= 0 or c1 <= 0):
             bad = s.sections[k] if c0 <= 0 else s.sections[k + 1]
             raise InputError(
                 geom.path,
@@ -441,6 +440,7 @@ def _strips(geom: AvlGeometry, s: AvlSurface, names: dict) -> list[_Strip]:
                 f"SECTION: Chord must be > 0 (got {bad.chord * s.scale[0]:g} "
                 "after SCALE): a lifting line needs a chord at every strip",
             )
+        flaps = _interval_flaps(s, k, placed, geom.iysym != 0) if iv.count else []
         q0, q1 = p0 + np.array([0.25 * c0, 0, 0]), p1 + np.array([0.25 * c1, 0, 0])
         r0, r1 = math.radians(a0), math.radians(a1)
         for j in range(iv.count):
@@ -611,7 +611,14 @@ def _piece_controls(run: list[_Strip], stations: list[float], kind: str) -> tupl
             )
             continue
         if gain == 0.0 and image == 0.0:
-            notes.append(("CONTROL", f"{name}: its hinge vector lies along the flow: no deflection; not mapped", lines))
+            notes.append(
+                (
+                    "CONTROL",
+                    f"{name}: its hinge vector has no component along the span line (in the y-z plane): its rotation "
+                    "does not turn the strips' normals in their section planes; not mapped",
+                    lines,
+                )
+            )
             continue
         c = dict(
             name=name,
@@ -830,6 +837,21 @@ def specimen_toml(
                     "symmetrically: the left half's gain is the right's",
                     odd,
                 )
+        lone = [
+            c.line
+            for k, sec in enumerate(s.sections)
+            for c in sec.controls
+            if not any(
+                c.name in {x.name for x in s.sections[j].controls} for j in (k - 1, k + 1) if 0 <= j < len(s.sections)
+            )
+        ]
+        if lone:
+            notices.add(
+                "CONTROL",
+                "on a SECTION whose neighbours do not declare it: it acts on no interval (AVL deflects a control "
+                "only between two sections that both declare it)",
+                lone,
+            )
         for sec in s.sections:
             for d in sec.designs:
                 note("DESIGN", d.line)
