@@ -23,6 +23,7 @@ import contextlib
 import io
 import os
 
+import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -180,6 +181,9 @@ def test_fuzz_of_the_keyword_grammar(tmp_path_factory, text):
         assert sorted(p.name for p in work.iterdir()) == ["f.avl"]
     else:
         spec = load_specimen(work / "f.toml")
+        for surf in spec.surfaces:  # a control covers whole panels: AVL's intervals end on panel edges
+            for c in surf.controls:
+                assert set(np.unique(c.panel_weights(surf.stations))) <= {0.0, 1.0}, text
     if not have_optvl():
         return
     data = avl(src)
