@@ -70,6 +70,24 @@ def _import(tmp_path: Path, text: str, name: str = "c.avl"):
     return p, spec, "\n".join(lines), toml.read_text(encoding="utf-8")
 
 
+def _rate(spec, name: str, q: str) -> float:
+    """d q / d delta [per deg] of the control ``name`` at alpha 0: central differences of the
+    static rig at -1 and +1 deg (the flap model is linear there: its large-deflection factor K'
+    is 1 up to 10 deg, `tunnel.sections.flaps.K_PRIME`)."""
+    from tunnel.aero.options import SolverOptions
+    from tunnel.rigs.runs import StaticParameters, run_static
+
+    out = []
+    for deg in (-1.0, 1.0):
+        params = StaticParameters(
+            alpha_deg=np.array([0.0]), velocity=100.0, density=0.002377, direction="up", controls={name: deg}
+        )
+        r = run_static(spec, params, SolverOptions())
+        assert all(bool(c.attrs["converged"]) for c in r.cases), name
+        out.append(float(r.reduction[q][0]))
+    return 0.5 * (out[1] - out[0])
+
+
 def test_controls_land_on_the_sections_that_carry_them(tmp_path):
     """Span ranges between the sections' panel edges, chord fraction 1 - Xhinge, gain times the
     cosine of the hinge line's sweep (AVL rotates the normals about the hinge line), the image's
@@ -183,33 +201,53 @@ def test_control_derivatives_against_avl(tmp_path):
     flap moment from thin-airfoil theory, 0.95-1.07); the outboard aileron 0.88-1.0 (as
     tests/aero/test_controls.py finds on the AA-1 planform, 0.934); the rudder on a fin of
     aspect ratio 1.8, 0.85-1.0.  Signs: equal (the same conventions, checked here)."""
-    from tunnel.aero.options import SolverOptions
-    from tunnel.rigs.runs import StaticParameters, run_static
-
     path, spec, _, _ = _import(tmp_path, FILE.format(nc=24))
     ref = avl(path)
     assert "failed" not in ref, ref["output"][-2000:]
     d = ref["control_derivatives"]
-
-    def rate(name: str, q: str) -> float:
-        out = []
-        for deg in (-1.0, 1.0):
-            r = run_static(
-                spec,
-                StaticParameters(
-                    alpha_deg=np.array([0.0]), velocity=100.0, density=0.002377, direction="up", controls={name: deg}
-                ),
-                SolverOptions(),
-            )
-            assert all(bool(c.attrs["converged"]) for c in r.cases), name
-            out.append(float(r.reduction[q][0]))
-        return 0.5 * (out[1] - out[0])
-
     for name, q, lo, hi in (
         ("flap", "CL", 0.97, 1.05),
         ("flap", "Cm", 0.95, 1.07),
         ("aileron", "Cl", 0.88, 1.0),
         ("rudder", "Cn", 0.85, 1.0),
     ):
-        ours, theirs = rate(name, q), d[f"d{q}/d{name}"]
+        ours, theirs = _rate(spec, name, q), d[f"d{q}/d{name}"]
         assert lo < ours / theirs < hi, (name, q, ours, theirs)
+
+
+#: Twin fins at y = +-2 (one fin and YDUPLICATE 0), each with a rudder: SgnDup -1 deflects the
+#: image's trailing edge to the same side (a mirrored rotation of the opposite sign), +1 to the
+#: opposite side (the yawing moments cancel).
+TWIN = """Twin fins
+0.0
+0  0  0.0
+3.0  0.85  3.0
+0.0  0.0  0.0
+SURFACE
+Fin
+24  1.0  12  1.0
+YDUPLICATE
+0.0
+SECTION
+4.0  2.0  0.2  1.0  0.0
+CONTROL
+rudder  1.0  0.7  0 0 0  {sgn}
+SECTION
+4.4  2.0  1.7  0.7  0.0
+CONTROL
+rudder  1.0  0.7  0 0 0  {sgn}
+"""
+
+
+@pytest.mark.skipif(not have_optvl(), reason="optvl (the avl extra) is not installed")
+def test_twin_rudders_follow_sgndup_as_avl(tmp_path):
+    """Twin fins as one mirrored surface: with SgnDup -1 the rudders yaw together, the tunnel's
+    Cn_delta within 0.85-1.0 of AVL's (the fin of aspect ratio 1.8 of the test above: measured
+    0.91 there); with SgnDup +1 they cancel, in AVL and here (Cn_delta 0 to round-off)."""
+    got = {}
+    for sgn in (-1, 1):
+        path, spec, _, _ = _import(tmp_path, TWIN.format(sgn=sgn), name=f"twin{sgn}.avl")
+        got[sgn] = (_rate(spec, "rudder", "Cn"), avl(path)["control_derivatives"]["dCn/drudder"])
+    ours, theirs = got[-1]
+    assert 0.85 < ours / theirs < 1.0, got
+    assert abs(got[1][0]) < 1e-9 * abs(ours) and abs(got[1][1]) < 1e-9 * abs(theirs), got
