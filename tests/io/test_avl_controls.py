@@ -242,8 +242,9 @@ rudder  1.0  0.7  0 0 0  {sgn}
 @pytest.mark.skipif(not have_optvl(), reason="optvl (the avl extra) is not installed")
 def test_twin_rudders_follow_sgndup_as_avl(tmp_path):
     """Twin fins as one mirrored surface: with SgnDup -1 the rudders yaw together, the tunnel's
-    Cn_delta within 0.85-1.0 of AVL's (the fin of aspect ratio 1.8 of the test above: measured
-    0.91 there); with SgnDup +1 they cancel, in AVL and here (Cn_delta 0 to round-off)."""
+    Cn_delta within 0.85-1.0 of AVL's (the fins of aspect ratio 1.8 of the test above; measured
+    0.913, AVL at Nchord 24); with SgnDup +1 they cancel, in AVL and here (Cn_delta 0 to
+    round-off)."""
     got = {}
     for sgn in (-1, 1):
         path, spec, _, _ = _import(tmp_path, TWIN.format(sgn=sgn), name=f"twin{sgn}.avl")
