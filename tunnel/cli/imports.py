@@ -105,7 +105,12 @@ def register(app: typer.Typer) -> None:
             ),
         ] = "keep",
     ):
-        """Write a specimen TOML and its section tables from an AVL geometry file."""
+        """Write a specimen TOML and its section tables from an AVL geometry file.
+
+        The file is read as AVL reads it; AVL's spanwise strips become the panels and its CONTROL
+        lines the specimen's control surfaces; whatever has no counterpart is named in one notice
+        line per kind (docs/theory.md section 11).
+        """
         raise typer.Exit(
             run_import_avl(
                 file,
