@@ -72,6 +72,16 @@ def test_import_avl_without_neuralfoil(tmp_path, monkeypatch):
     assert not list(tmp_path.iterdir())
 
 
+def test_import_avl_with_thin_airfoil_tables_needs_no_neuralfoil(tmp_path, monkeypatch):
+    _absent(monkeypatch, "neuralfoil")
+    out = tmp_path / "wing.toml"
+    res = runner.invoke(
+        app, ["import", "avl", str(ROOT / "tests/data/hand_tapered.avl"), "--out", str(out), "--airfoils", "thin"]
+    )
+    assert res.exit_code == 0, res.output
+    assert out.is_file() and "thin-airfoil tables" in out.read_text(encoding="utf-8")
+
+
 def test_batch_on_a_dask_cluster_without_dask(tmp_path, monkeypatch):
     campaign = tmp_path / "c.toml"
     campaign.write_text(
