@@ -123,6 +123,9 @@ class SurfaceTable(StrictModel):
     incidence_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
     sweep_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
     chords: Annotated[list[Chord], Field(min_length=1)] | None = None
+    panel_edges: Annotated[list[float], Field(min_length=2)] | None = None
+    twist_deg: Annotated[list[Annotated[float, Field(gt=-90, lt=90)]], Field(min_length=1)] | None = None
+    control_fractions: Annotated[list[Annotated[float, Field(gt=0, lt=1)]], Field(min_length=1)] | None = None
     panels: Annotated[int, Field(ge=1, le=10_000)] | None = None
     spacing: Literal["cosine", "uniform"] | None = None
     stations: Annotated[list[float], Field(min_length=2)] | None = None

@@ -18,8 +18,8 @@ with code 2.
 
 Specimen translation rules
 --------------------------
-``chords`` (one per panel, equal panel spans; left tip -> right tip for a
-mirrored surface, root -> tip for a single one) and ``panels`` (with
+``chords`` (one per panel, equal panel spans unless ``panel_edges`` gives them; left tip ->
+right tip for a mirrored surface, root -> tip for a single one) and ``panels`` (with
 ``spacing``, ``stations``, ``station_chords`` and ``station_sections`` or
 ``sections``) are mutually exclusive.  For the planform form:
 
@@ -33,6 +33,13 @@ mirrored surface, root -> tip for a single one) and ``panels`` (with
   panel's mid-span fraction;
 * each panel's section is that of the nearest station at or inboard of the
   panel's mid-span fraction.
+
+With ``chords``, ``panel_edges`` (optional) are the panel edges as fractions of the half-span
+(mirrored) or span (single), root to tip, strictly increasing from 0 to 1, one more than the
+panels per half; ``twist_deg`` (optional) is each panel's incidence added to ``incidence_deg``,
+one per panel in the order of ``chords`` (a mirrored surface's left half mirroring its right);
+``control_fractions`` (optional) puts each panel's control point at that fraction of the panel
+from its edge nearer the root instead of at mid-span (same order and mirroring).
 
 Either form takes ``tip_refinement_chords`` (default 0): each panel whose inner
 edge lies within that many tip chords of a tip is then cut into two equal
@@ -318,6 +325,8 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             f"{p}.chords",
             "missing key (give 'chords', one per panel, or 'panels' with 'stations' and 'station_chords')",
         )
+    twist = None
+    control_fractions = None
     if s.chords is not None:
         for k in planform_keys:
             if getattr(s, k) is not None:
@@ -330,7 +339,42 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
                 f"a mirrored surface needs an even number of chords, left tip to right tip (got {n})",
             )
         n_half = n // 2 if s.kind == "mirrored" else n
-        stations = np.linspace(0.0, 1.0, n_half + 1)
+        if s.panel_edges is None:
+            stations = np.linspace(0.0, 1.0, n_half + 1)
+        else:
+            stations = np.array(s.panel_edges, dtype=float)
+            if len(stations) != n_half + 1:
+                raise InputError(
+                    file,
+                    f"{p}.panel_edges",
+                    f"{n_half} panels{' per half' if s.kind == 'mirrored' else ''} need {n_half + 1} edges "
+                    f"(got {len(stations)})",
+                )
+            if stations[0] != 0.0 or stations[-1] != 1.0 or np.any(np.diff(stations) <= 0):
+                raise InputError(
+                    file, f"{p}.panel_edges", f"must increase strictly from 0 to 1 (got {list(s.panel_edges)})"
+                )
+        if s.twist_deg is not None:
+            if len(s.twist_deg) != n:
+                raise InputError(file, f"{p}.twist_deg", f"{n} panels need {n} angles (got {len(s.twist_deg)})")
+            twist = np.radians(np.array(s.twist_deg, dtype=float))
+            if s.kind == "mirrored" and list(s.twist_deg[: n // 2][::-1]) != list(s.twist_deg[n // 2 :]):
+                raise InputError(
+                    file, f"{p}.twist_deg", "a mirrored surface's left half (the first half) must mirror its right"
+                )
+        if s.control_fractions is not None:
+            if len(s.control_fractions) != n:
+                raise InputError(
+                    file, f"{p}.control_fractions", f"{n} panels need {n} fractions (got {len(s.control_fractions)})"
+                )
+            fractions = s.control_fractions
+            if s.kind == "mirrored" and list(fractions[: n // 2][::-1]) != list(fractions[n // 2 :]):
+                raise InputError(
+                    file,
+                    f"{p}.control_fractions",
+                    "a mirrored surface's left half (the first half) must mirror its right",
+                )
+            control_fractions = np.array(fractions, dtype=float)
         chords = np.array(s.chords, dtype=float)
         if s.sections is None:
             raise InputError(file, f"{p}.sections", "missing key")
@@ -338,6 +382,9 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
         _check_known(sections, known, file, f"{p}.sections", isinstance(s.sections, list))
         chord_key = f"{p}.chords"
     else:
+        for k in ("panel_edges", "twist_deg", "control_fractions"):
+            if getattr(s, k) is not None:
+                raise InputError(file, f"{p}.{k}", "only with 'chords' (this surface gives 'panels')")
         for k in ("stations", "station_chords"):
             if getattr(s, k) is None:
                 raise InputError(file, f"{p}.{k}", "missing key (required with 'panels')")
@@ -386,6 +433,8 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             stations=stations,
             chords=chords,
             sections=tuple(sections),
+            twist=twist,
+            control_fractions=control_fractions,
             controls=controls,
         )
         return surface.with_tips_refined(s.tip_refinement_chords)
@@ -396,6 +445,8 @@ def _surface(s: SurfaceTable, i: int, known: dict, file: str):
             "stations": f"{p}.stations" if s.panels is not None else f"{p}.chords",
             "chords": chord_key,
             "sections": f"{p}.sections" if s.station_sections is None else f"{p}.station_sections",
+            "twist": f"{p}.twist_deg",
+            "control_fractions": f"{p}.control_fractions",
         }
         base = keymap.get(exc.field, p)
         if exc.index is not None and base == f"{p}.chords":
