@@ -22,7 +22,7 @@ from pathlib import Path
 from tunnel.config.validation import ConfigError
 
 #: The rig kinds `run` takes by name.
-KINDS = ("static", "roll-osc", "pitch-osc", "free-flight")
+KINDS = ("static", "roll-osc", "pitch-osc", "rotary", "free-flight")
 
 
 class UnitsMismatch(ConfigError):
@@ -85,6 +85,8 @@ def estimate(config, specimen, options):
         return resources.static_estimate(specimen, config, options)
     if config.kind == "free-flight":
         return resources.flight_estimate(specimen, config.maneuver(""), options)
+    if config.kind == "rotary":
+        return resources.rotary_estimate(specimen, config, options)
     return resources.oscillation_estimate(specimen, config, options)
 
 
@@ -96,7 +98,7 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
     specimen : Specimen or path
         As `load_specimen` returns it, or its file.
     rig : str, path or configuration
-        A kind ("static", "roll-osc", "pitch-osc", "free-flight": its defaults), a rig or
+        A kind ("static", "roll-osc", "pitch-osc", "rotary", "free-flight": its defaults), a rig or
         maneuver file, or a configuration (`load_rig`).
     progress : callable, optional
         ``progress(done, total)`` after every step.
@@ -126,6 +128,10 @@ def run(specimen, rig="roll-osc", *, progress=None, command: str = "", **overrid
         from tunnel.rigs.runs import run_static
 
         record = run_static(specimen, config, options, command=command, progress=progress)
+    elif config.kind == "rotary":
+        from tunnel.rigs.rotary import run_rotary
+
+        record = run_rotary(specimen, config, options, command=command, progress=progress)
     elif config.kind == "free-flight":
         from tunnel.flight.free_flight import run_flight
         from tunnel.io.maneuver import flight_table

@@ -60,6 +60,7 @@ __all__ = [
     "SEGMENT_MULTIPLY_ADDS",
     "oscillation_estimate",
     "static_estimate",
+    "rotary_estimate",
     "flight_estimate",
 ]
 
@@ -267,6 +268,37 @@ def static_estimate(specimen, params, options, panels: int | None = None) -> Est
         "panel system": pd,
         "influence matrices": pd + alpha,
         "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd,
+    }
+    return estimate(n, C, S, R, drivers=drivers)
+
+
+def rotary_estimate(specimen, params, options, panels: int | None = None) -> Estimate:
+    """A rotary-balance run (`tunnel.config.rigs.RotaryRig`): every (alpha, beta, Omega b/2V)
+    one case, ``wake_lengths`` retained wake lengths at ``steps_per_chord`` steps per chord."""
+    n = _panels(specimen) if panels is None else panels
+    C = len(params.alpha_deg) * len(params.beta_deg) * len(params.omega_b2v)
+    spc = params.steps_per_chord
+    S = math.ceil(params.wake_lengths * max(1, round(options.wake_chords * spc))) + 1
+    R = _rows(options.wake_chords, specimen.reference_chord, 1.0, 1.0 / spc)
+    d, w = _defaults("rotary")
+    cases = [
+        ("--alpha", len(params.alpha_deg), len(d.alpha_deg), 1),
+        ("--omega", len(params.omega_b2v), len(d.omega_b2v), 1),
+        ("--beta", len(params.beta_deg), len(d.beta_deg), 1),
+    ]
+    steps = [
+        ("--wake-lengths", params.wake_lengths, d.wake_lengths, 1),
+        ("--wake-chords", options.wake_chords, w, 1),
+        ("--steps-per-chord", spc, d.steps_per_chord, 1),
+    ]
+    wake = [("--wake-chords", options.wake_chords, w, 1), ("--steps-per-chord", spc, d.steps_per_chord, 1)]
+    pd = _panel_drivers(specimen, n)
+    drivers = {
+        "history": steps + cases + pd,
+        "wake": wake + cases + pd,
+        "panel system": pd,
+        "influence matrices": pd + cases,
+        "steady start (numpy path)": wake + cases + pd,
     }
     return estimate(n, C, S, R, drivers=drivers)
 

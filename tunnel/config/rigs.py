@@ -7,6 +7,8 @@ written once, here:
   `PitchOscRig` (``"pitch-osc"``): the constrained-motion rigs.  The committed
   ``rigs/static.toml``, ``rigs/roll_osc.toml`` and ``rigs/pitch_osc.toml``
   state the same defaults (``tests/config/test_config.py`` reads both);
+* `RotaryRig` (``"rotary"``): the rotary balance, coning about the velocity vector;
+  ``rigs/rotary.toml`` states its defaults;
 * `FlightRig` (``"free-flight"``): a maneuver file, translated into
   `tunnel.config.maneuver.Maneuver` by `FlightRig.maneuver` (the scenario defaults
   are those of `Maneuver`; a file or option states only what it changes).
@@ -53,6 +55,7 @@ from pydantic import (
 from tunnel.config.validation import (
     MAX_ANGLES,
     ConfigError,
+    SubKeyError,
     angle_range,
     angle_values,
     describe,
@@ -65,6 +68,7 @@ __all__ = [
     "StaticRig",
     "RollOscRig",
     "PitchOscRig",
+    "RotaryRig",
     "FlightRig",
     "RIGS",
     "Rig",
@@ -179,6 +183,14 @@ class ConfigModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
+def _sideslips(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Each sideslip of a list within [-90, 90] deg (the Euler construction of the static rig)."""
+    for i, v in enumerate(values):
+        if not -90.0 <= v <= 90.0:
+            raise SubKeyError(f"[{i}]", f"must be within -90 .. 90 deg (got {v!r})")
+    return values
+
+
 def _start_stop_step(start: float, stop: float, step: float):
     return Field(default_factory=lambda: angle_range(start, stop, step))
 
@@ -282,6 +294,27 @@ class PitchOscRig(_OscillationRig):
     alpha_deg: Angles = _start_stop_step(0.0, 20.0, 2.0)
     amplitude_deg: Amplitude = 5.0
     frequency_hz: Positive = 1.0
+
+
+class RotaryRig(_Sting):
+    """Rotary balance: the model coning about the velocity vector (`tunnel.rigs.motions.Coning`).
+
+    Every case is one (alpha, beta, Omega b/2V) of the three lists: the model is held at
+    alpha and beta and turned at the rate Omega about the free-stream direction through
+    the moment centre, Omega b/2V > 0 a right spin.  It flies ``wake_lengths`` retained
+    wake lengths (the solver's ``wake_chords``) at ``steps_per_chord`` time steps per
+    reference chord, from the steady flat-wake solution at rest; a case has settled when
+    no body-axis coefficient changed by more than ``settle_tolerance`` over the last
+    retained wake length (`tunnel.rigs.rotary`).
+    """
+
+    kind: Literal["rotary"] = "rotary"
+    alpha_deg: Angles = _start_stop_step(0.0, 90.0, 5.0)
+    beta_deg: Annotated[Angles, AfterValidator(_sideslips)] = (0.0,)
+    omega_b2v: Angles = _start_stop_step(-0.5, 0.5, 0.1)
+    steps_per_chord: Annotated[int, Field(ge=1)] = 4
+    wake_lengths: Annotated[float, Field(ge=2)] = 4.0
+    settle_tolerance: Positive = 1e-5
 
 
 def check_altitude(altitude: float, units: str) -> None:
@@ -461,13 +494,14 @@ class FlightRig(ConfigModel):
         return Maneuver(name=name, **kw)
 
 
-Rig = StaticRig | RollOscRig | PitchOscRig | FlightRig
+Rig = StaticRig | RollOscRig | PitchOscRig | RotaryRig | FlightRig
 
 #: The configuration class of each rig kind.
 RIGS: dict[str, type[BaseModel]] = {
     "static": StaticRig,
     "roll-osc": RollOscRig,
     "pitch-osc": PitchOscRig,
+    "rotary": RotaryRig,
     "free-flight": FlightRig,
 }
 
@@ -590,6 +624,10 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
             return notes
         V, dt, step_key = config.velocity, c / (config.steps_per_chord * config.velocity), "steps_per_chord"
         duration = config.impulsive_chords * c / V
+    elif isinstance(config, RotaryRig):
+        V, step_key = config.velocity, "steps_per_chord"
+        dt = c / (config.steps_per_chord * V)
+        duration = config.wake_lengths * wake_chords * c / V
     elif isinstance(config, FlightRig):
         from tunnel.config.maneuver import Maneuver
 

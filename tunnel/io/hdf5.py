@@ -80,7 +80,7 @@ _CASE_GROUPS = ("state", "controls", "coefficients", "solver", "panels")
 _COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 _SEQUENCE_MARK = "sequence"
 
-_BODY_COEFFICIENTS = ("CY", "Cl", "Cm", "Cn")
+_BODY_COEFFICIENTS = ("CX", "CY", "CZ", "Cl", "Cm", "Cn")
 _WIND_COEFFICIENTS = ("CL", "CD")
 
 

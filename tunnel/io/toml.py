@@ -77,7 +77,7 @@ from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
 
 __all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list"]
 
-RIG_KINDS = ("static", "pitch-osc", "roll-osc", "free-flight")
+RIG_KINDS = ("static", "pitch-osc", "roll-osc", "rotary", "free-flight")
 
 
 # --------------------------------------------------------------------------- errors

@@ -51,7 +51,7 @@ class RunRecord:
     """A whole run.
 
     command : str        the command line that made it
-    rig_kind : str       "static" | "pitch-osc" | "roll-osc" | "free-flight"
+    rig_kind : str       "static" | "pitch-osc" | "roll-osc" | "rotary" | "free-flight"
     specimen_name, specimen_source : str   name and verbatim TOML text
     rig : dict           every rig parameter actually used (scalars, strings, 1-D arrays)
     cases : list of CaseRecord
@@ -92,7 +92,7 @@ class RunRecord:
         oscillation runs, with ``alpha_deg``), and for an oscillation the
         ``cycles x steps_per_cycle + 1`` samples its rig states.
         """
-        kinds = ("static", "pitch-osc", "roll-osc", "free-flight")
+        kinds = ("static", "pitch-osc", "roll-osc", "rotary", "free-flight")
         if self.rig_kind not in kinds:
             raise ValueError(f"unknown rig kind {self.rig_kind!r} (expected one of {', '.join(kinds)})")
         if self.rig.get("kind", self.rig_kind) != self.rig_kind:

@@ -1,4 +1,4 @@
-"""The rigs: the one step loop, the prescribed motions, the runners of the static and oscillation rigs, the branch map.
+"""The rigs: the one step loop, the prescribed motions, the runners of the static, oscillation and rotary rigs, the branch map.
 
 ==========================  ======================================================================================
 module                      what it is
@@ -7,6 +7,7 @@ module                      what it is
 `tunnel.rigs.initial_wake`  The lattice and the steady initial wake of a specimen, in body axes (paper Figs.
 `tunnel.rigs.march`         The one step loop: a motion, stepped in time over `tunnel.aero.step.advance`.
 `tunnel.rigs.motions`       Rigs: prescribed motions, the pose of every case against time.
+`tunnel.rigs.rotary`        The rotary-balance runner: coning about the velocity vector, a `RunRecord` out.
 `tunnel.rigs.runs`          Rig runners: a specimen and rig parameters in, a `RunRecord` out.
 ==========================  ======================================================================================
 """
@@ -21,7 +22,8 @@ from tunnel.rigs.branches import (
 )
 from tunnel.rigs.initial_wake import initial_wake_rows
 from tunnel.rigs.march import History, HistoryRecorder, Motion, Prescribed, Sweep, steady_solve
-from tunnel.rigs.motions import FixedAttitude, PitchOscillation, RollOscillation, flight_pose
+from tunnel.rigs.motions import Coning, FixedAttitude, PitchOscillation, RollOscillation, flight_pose
+from tunnel.rigs.rotary import BODY_COEFFICIENTS, case_grid, rotary_steps, run_rotary
 from tunnel.rigs.runs import (
     OscillationParameters,
     StaticParameters,
@@ -55,6 +57,11 @@ __all__ = [
     "RollOscillation",
     "PitchOscillation",
     "FixedAttitude",
+    "Coning",
+    "BODY_COEFFICIENTS",
+    "case_grid",
+    "rotary_steps",
+    "run_rotary",
     "StaticParameters",
     "OscillationParameters",
     "section_tables",

@@ -85,3 +85,44 @@ class FixedAttitude:
     def pose(self, t: float) -> Pose:
         R = attitude_matrix(np.zeros(len(self.alpha)), self.alpha, -self.beta)
         return flight_pose(R, t, self.speed, self.rates)
+
+
+def _compose(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B for stacks (C, 3, 3), written out component by component (mirror-exact, no BLAS)."""
+    out = np.empty(np.broadcast_shapes(A.shape, B.shape))
+    for i in range(3):
+        for j in range(3):
+            out[..., i, j] = A[..., i, 0] * B[..., 0, j] + A[..., i, 1] * B[..., 1, j] + A[..., i, 2] * B[..., 2, j]
+    return out
+
+
+@dataclass(frozen=True)
+class Coning:
+    """Coning about the velocity vector (rotary balance): the model at fixed alpha, beta
+    turns at the rate Omega about the free-stream direction through the moment centre.
+
+    The moment centre moves along inertial +x at ``speed``; the attitude is
+    R(t) = R_x(Omega t) R_0 with R_0 the static rig's attitude (theta = alpha, psi = -beta)
+    and R_x a right-handed turn about inertial x, the direction of motion.  The body
+    velocity and the body rates are then constant: v = V v_hat and
+    (p, q, r) = Omega v_hat with v_hat = (cos a cos b, sin b, sin a cos b).  Omega > 0
+    turns the model clockwise seen from behind, looking along the velocity: a right
+    spin (p, r > 0 for 0 < alpha < 90 deg).
+    """
+
+    alpha: np.ndarray  # (C,) [rad]
+    beta: np.ndarray  # (C,) [rad]
+    omega: np.ndarray  # (C,) [rad/time]
+    speed: float
+
+    def pose(self, t: float) -> Pose:
+        C = len(self.alpha)
+        R0 = attitude_matrix(np.zeros(C), self.alpha, -self.beta)
+        turn = self.omega * t
+        c, s = np.cos(turn), np.sin(turn)
+        Rx = np.zeros((C, 3, 3))
+        Rx[:, 0, 0] = 1.0
+        Rx[:, 1, 1], Rx[:, 1, 2] = c, -s
+        Rx[:, 2, 1], Rx[:, 2, 2] = s, c
+        vhat = R0[:, 0, :]  # R_0^T e_x: the direction of motion in body axes
+        return flight_pose(_compose(Rx, R0), t, self.speed, self.omega[:, None] * vhat)
