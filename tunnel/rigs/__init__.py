@@ -1,4 +1,5 @@
-"""The rigs: the one step loop, the prescribed motions, the runners of the static, oscillation and rotary rigs, the branch map.
+"""The rigs: the one step loop, the prescribed motions, the runners of the static, oscillation and rotary
+rigs, the branch map.
 
 ==========================  ======================================================================================
 module                      what it is
