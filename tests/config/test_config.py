@@ -14,6 +14,7 @@ from tunnel.config.rigs import (
     FlightRig,
     PitchOscRig,
     RollOscRig,
+    RotaryRig,
     StaticRig,
     assess,
     override,
@@ -25,7 +26,10 @@ from tunnel.io.toml import load_rig, load_specimen
 BASIC = load_specimen(ROOT / "specimens" / "basic_wing.toml")
 
 
-@pytest.mark.parametrize("name, cls", [("static", StaticRig), ("roll_osc", RollOscRig), ("pitch_osc", PitchOscRig)])
+@pytest.mark.parametrize(
+    "name, cls",
+    [("static", StaticRig), ("roll_osc", RollOscRig), ("pitch_osc", PitchOscRig), ("rotary", RotaryRig)],
+)
 def test_committed_rig_files_state_every_default(name, cls):
     """Each default is written once in the configuration; rigs/<kind>.toml states the same values,
     every one of them (the solver options and notes excepted)."""
@@ -69,6 +73,10 @@ def test_override_validates_again_and_keeps_the_original():
         (StaticRig(), {"units": "SI"}, "units", "expected 'ft-slug-s' or 'm-kg-s' (got string 'SI')"),
         (RollOscRig(), {"alpha_deg": "0:1e9:1e-9"}, "alpha_deg", None),
         (RollOscRig(), {"alpha_deg": [0.0, math.nan]}, "alpha_deg[1]", "must be a finite number (got nan)"),
+        (RotaryRig(), {"beta_deg": [0.0, 91.0]}, "beta_deg[1]", "must be within -90 .. 90 deg (got 91.0)"),
+        (RotaryRig(), {"omega_b2v": [0.1, math.inf]}, "omega_b2v[1]", "must be a finite number (got inf)"),
+        (RotaryRig(), {"wake_lengths": 1.0}, "wake_lengths", "must be >= 2 (got 1.0)"),
+        (RotaryRig(), {"steps_per_chord": 0}, "steps_per_chord", "must be >= 1 (got 0)"),
         (FlightRig(), {"tail_incidence_deg": math.nan}, "tail_incidence_deg", "must be a finite number (got nan)"),
         (FlightRig(), {"altitude": 1e9}, "altitude", None),
         (FlightRig(units="m-kg-s"), {"altitude": -6000.0}, "altitude", None),

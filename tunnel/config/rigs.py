@@ -305,7 +305,8 @@ class RotaryRig(_Sting):
     wake lengths (the solver's ``wake_chords``) at ``steps_per_chord`` time steps per
     reference chord, from the steady flat-wake solution at rest; a case has settled when
     no body-axis coefficient changed by more than ``settle_tolerance`` over the last
-    retained wake length (`tunnel.rigs.rotary`).
+    retained wake length (`tunnel.rigs.rotary`).  At least two lengths: the first replaces the
+    initial flat wake, and the check looks at the last.
     """
 
     kind: Literal["rotary"] = "rotary"

@@ -9,6 +9,7 @@ module                       figures
 `tunnel.plots.static`        static coefficients, impulsive start, branch diagram
 `tunnel.plots.oscillation`   damping and derivative curves, loops, time histories
 `tunnel.plots.flight`        free-flight motion against time
+`tunnel.plots.rotary`        rotary-balance coefficients against Omega b/2V
 `tunnel.plots.span_loads`    span loads: static, through a cycle (and GIF), flight
 `tunnel.plots.comparison`    simulation against tunnel data; campaign overlays
 `tunnel.plots.sections`      a section table over -180..180 deg
@@ -42,6 +43,8 @@ roll-osc      ``damping``, ``derivatives``, ``loops``, ``time-history``,
               ``span-load-cycle``
 pitch-osc     ``damping``, ``derivatives``, ``loops``, ``time-history``,
               ``span-load-cycle``
+rotary        ``coefficients`` (one panel per body-axis coefficient), ``moments``
+              (Cl and Cn, one panel per alpha), at beta = 0 (else the first beta)
 free-flight   ``longitudinal``, ``lateral``, ``span-load``
 ============  ===========================================================
 
@@ -67,6 +70,7 @@ from tunnel.plots.oscillation import (
     roll_damping_figure,
 )
 from tunnel.plots.render import render_run
+from tunnel.plots.rotary import plot_rotary_coefficients, plot_rotary_moments
 from tunnel.plots.sections import plot_section_table
 from tunnel.plots.span_loads import (
     plot_span_load_cycle,
@@ -94,6 +98,8 @@ __all__ = [
     "write_span_load_animation",
     "plot_flight_longitudinal",
     "plot_flight_lateral",
+    "plot_rotary_coefficients",
+    "plot_rotary_moments",
     "plot_span_load_snapshots",
     "plot_compare",
     "plot_section_table",

@@ -15,6 +15,7 @@ from tunnel.plots.oscillation import (
     plot_time_histories,
     roll_damping_figure,
 )
+from tunnel.plots.rotary import plot_rotary_coefficients, plot_rotary_moments
 from tunnel.plots.span_loads import plot_span_load_cycle, plot_span_load_snapshots, plot_static_span_loads
 from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
 from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
@@ -88,6 +89,14 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
                 out.append(("separation-cycle", lambda: plot_span_load_cycle(run, quantity="separation")))
         else:
             skip("loops", "no frequency_hz")
+    elif kind == "rotary":
+        if all(k in run.reduction for k in ("alpha_deg", "beta_deg", "omega_b2v", "Cn")):
+            betas = np.unique(np.asarray(run.reduction["beta_deg"], float))
+            beta = 0.0 if np.any(betas == 0.0) else float(betas[0])
+            out.append(("coefficients", lambda: plot_rotary_coefficients(run, beta)))
+            out.append(("moments", lambda: plot_rotary_moments(run, beta)))
+        else:
+            skip("coefficients", "no rotary /reduction columns")
     elif kind == "free-flight":
         if run.cases:
             out.append(("longitudinal", lambda: plot_flight_longitudinal(run)))

@@ -9,6 +9,7 @@ module                       what it is
 `tunnel.results.plot_data`   The numbers behind the figures of a run: curves, loops, cycle phases, events.
 `tunnel.results.records`     In-memory results of a run: what the HDF5 file holds (docs/formats.md), as arrays.
 `tunnel.results.reduction`   Data reduction of forced-oscillation time histories (theory.md section 7).
+`tunnel.results.rotary`      Rotary-balance data as a grid: the coefficients against alpha, beta and Omega b/2V.
 `tunnel.results.span_loads`  Span loads of a run: section lift (or circulation) against the signed span station.
 ===========================  ======================================================================================
 """
@@ -54,6 +55,7 @@ from tunnel.results.reduction import (
     pitch_oscillation_derivatives,
     roll_oscillation_derivatives,
 )
+from tunnel.results.rotary import ROTARY_COEFFICIENTS, RotaryGrid, rotary_grid
 from tunnel.results.span_loads import panel_layout, panel_rows, span_load, wing_surface
 
 __all__ = [
@@ -89,6 +91,9 @@ __all__ = [
     "has_panels",
     "CaseRecord",
     "RunRecord",
+    "ROTARY_COEFFICIENTS",
+    "RotaryGrid",
+    "rotary_grid",
     "harmonic_components",
     "roll_oscillation_derivatives",
     "pitch_oscillation_derivatives",

@@ -1,0 +1,132 @@
+"""Rotary-balance figures, in the layout of the NASA rotary-balance data reports: coefficients
+against the rate parameter Omega b/2V, one panel per coefficient (a curve per alpha) and one
+panel per alpha (the rolling and yawing moments that decide a spin)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tunnel.plots.style import STALL_COLOR, few_ticks, figure_title, new_figure, quantity_label
+from tunnel.results.records import RunRecord
+from tunnel.results.rotary import rotary_grid
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
+__all__ = ["plot_rotary_coefficients", "plot_rotary_moments"]
+
+_RATE_LABEL = r"$\Omega b / 2V$"
+
+
+def _alpha_colors(n: int) -> list:
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    return [cmap(0.9 * j / max(n - 1, 1)) for j in range(n)]
+
+
+def _flag_bad(ax, w, values, good) -> None:
+    """Cases that did not settle or converge: open red markers on their points."""
+    bad = ~good
+    if np.any(bad):
+        ax.plot(w[bad], values[bad], "o", markerfacecolor="none", markeredgecolor=STALL_COLOR, markersize=7)
+
+
+def plot_rotary_coefficients(
+    run: RunRecord, beta_deg: float = 0.0, coefficients=("CX", "CY", "CZ", "Cl", "Cm", "Cn")
+) -> Figure:
+    """Each body-axis coefficient against Omega b/2V, one panel per coefficient, one curve per alpha.
+
+    Parameters
+    ----------
+    run : RunRecord
+        A rotary run (`tunnel.rigs.rotary.run_rotary`).
+    beta_deg : float
+        The sideslip drawn (one of the run's), default 0.
+    coefficients : sequence of str
+        One panel each, in a grid of three columns.
+
+    Cases that did not settle or whose solver did not converge are circled in red.
+    """
+    grid = rotary_grid(run)
+    data = grid.at_beta(beta_deg)
+    k = int(np.argmin(np.abs(grid.beta_deg - beta_deg)))
+    good = grid.settled[:, k, :] & grid.converged[:, k, :]
+    w = grid.omega_b2v
+    ncols = 3
+    nrows = math.ceil(len(coefficients) / ncols)
+    fig, axes = new_figure(nrows, ncols, figsize=(12.5, 3.3 * nrows + 0.9), sharex=True, left=0.75, right=1.3)
+    colors = _alpha_colors(len(grid.alpha_deg))
+    for ax, name in zip(axes.flat, coefficients):
+        for i, a in enumerate(grid.alpha_deg):
+            ax.plot(w, data[name][i], "-o", color=colors[i], markersize=2.5, linewidth=1.0, label=f"{a:g}")
+            _flag_bad(ax, w, data[name][i], good[i])
+        ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
+        ax.axvline(0.0, color="0.5", linewidth=0.6, zorder=0)
+        ax.set_ylabel(quantity_label(name))
+        ax.set_xlabel(_RATE_LABEL)
+        ax.grid(True, alpha=0.3)
+        few_ticks(ax, 6, 5)
+    for ax in list(axes.flat)[len(coefficients) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=7, title=r"$\alpha$ [deg]", title_fontsize=8)
+    fig.suptitle(figure_title(run, f"rotary balance, body axes, beta = {grid.beta_deg[k]:g} deg (> 0: right spin)"))
+    return fig
+
+
+def plot_rotary_moments(run: RunRecord, beta_deg: float = 0.0) -> Figure:
+    """The rolling and yawing moments Cl and Cn against Omega b/2V, one panel per alpha.
+
+    A Cn of the sign of Omega b/2V propels the rotation (pro-spin); the opposite sign damps it.
+    Cases that did not settle or whose solver did not converge are circled in red.
+    """
+    grid = rotary_grid(run)
+    data = grid.at_beta(beta_deg)
+    k = int(np.argmin(np.abs(grid.beta_deg - beta_deg)))
+    good = grid.settled[:, k, :] & grid.converged[:, k, :]
+    w = grid.omega_b2v
+    n = len(grid.alpha_deg)
+    ncols = min(5, n)
+    nrows = math.ceil(n / ncols)
+    fig, axes = new_figure(
+        nrows,
+        ncols,
+        figsize=(2.6 * ncols + 1.0, 2.1 * nrows + 1.0),
+        sharex=True,
+        left=0.75,
+        wspace=0.45,
+        hspace=0.35,
+        bottom=0.6,
+        top=0.7,
+    )
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        ax.plot(w, data["Cn"][i], "-o", color="tab:blue", markersize=2.5, linewidth=1.0, label=r"$C_n$")
+        ax.plot(w, data["Cl"][i], "--s", color="tab:orange", markersize=2.5, linewidth=1.0, label=r"$C_l$")
+        _flag_bad(ax, w, data["Cn"][i], good[i])
+        _flag_bad(ax, w, data["Cl"][i], good[i])
+        ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
+        ax.axvline(0.0, color="0.5", linewidth=0.6, zorder=0)
+        ax.text(0.04, 0.92, rf"$\alpha$ = {grid.alpha_deg[i]:g}", transform=ax.transAxes, fontsize=8, va="top")
+        ax.grid(True, alpha=0.3)
+        few_ticks(ax, 4, 4)
+        ax.tick_params(labelsize=7)
+        if i % ncols == 0:
+            ax.set_ylabel("coefficient")
+        if i >= n - ncols:
+            ax.set_xlabel(_RATE_LABEL)
+    axes.flat[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle(
+        figure_title(
+            run,
+            f"rotary balance: rolling and yawing moments, beta = {grid.beta_deg[k]:g} deg "
+            r"($C_n$ with the sign of $\Omega$: pro-spin)",
+        )
+    )
+    return fig
