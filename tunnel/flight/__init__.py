@@ -1,4 +1,5 @@
-"""Free flight: the atmosphere, the rigid body, trim, linear modes and the six-degree-of-freedom flight.
+"""Free flight: the atmosphere, the rigid body, trim, linear modes, steady spins and the six-degree-of-freedom
+flight.
 
 ===========================  =====================================================================================
 module                       what it is
@@ -9,6 +10,7 @@ module                       what it is
 `tunnel.flight.modes`        Linear modes about a trim: quasi-steady derivatives of the same model, w-dot from
                              forced pitch.
 `tunnel.flight.rigid_body`   The rigid body of free flight: state vector, mass model, equations of motion, RK4.
+`tunnel.flight.spin`         Steady spins from rotary-balance data: the classic rotary-balance spin analysis.
 `tunnel.flight.trim`         Trim: the steady equilibrium of the airplane at a speed and altitude.
 ===========================  =====================================================================================
 """
