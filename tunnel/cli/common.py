@@ -55,6 +55,10 @@ OPTIONS = {
     "stall_model": "--stall-model",
     "separation": "--separation",
     "controls": "--control",
+    "omega_b2v": "--omega",
+    "steps_per_chord": "--steps-per-chord",
+    "wake_lengths": "--wake-lengths",
+    "settle_tolerance": "--settle-tolerance",
 }
 
 

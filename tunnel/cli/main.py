@@ -1,4 +1,5 @@
-"""The command line: `tunnel static | roll-osc | pitch-osc | fly | batch | compare | report | show | validate`.
+"""The command line: `tunnel static | roll-osc | pitch-osc | rotary | spin | fly | batch | compare | report | show |
+validate`.
 
 Each command parses its options, loads through `tunnel.io`, calls one runner,
 writes through `tunnel.io`, and prints a summary.  Bad input prints one line
@@ -789,3 +790,7 @@ _register_sections(app)
 from tunnel.cli.imports import register as _register_import  # noqa: E402
 
 _register_import(app)
+
+from tunnel.cli.rotary import register as _register_rotary  # noqa: E402
+
+_register_rotary(app)

@@ -279,7 +279,12 @@ def rotary_estimate(specimen, params, options, panels: int | None = None) -> Est
     C = len(params.alpha_deg) * len(params.beta_deg) * len(params.omega_b2v)
     spc = params.steps_per_chord
     S = math.ceil(params.wake_lengths * max(1, round(options.wake_chords * spc))) + 1
-    R = _rows(options.wake_chords, specimen.reference_chord, 1.0, 1.0 / spc)
+    R = _rows(
+        options.wake_chords,
+        specimen.reference_chord,
+        params.velocity,
+        specimen.reference_chord / (spc * params.velocity),
+    )
     d, w = _defaults("rotary")
     cases = [
         ("--alpha", len(params.alpha_deg), len(d.alpha_deg), 1),

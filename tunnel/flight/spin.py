@@ -59,6 +59,7 @@ __all__ = [
     "pitch_balance",
     "yaw_residual",
     "spin_modes",
+    "spin_curves",
     "spin_maneuver",
     "check_in_flight",
     "FlightCheck",
@@ -310,30 +311,14 @@ def spin_modes(grid: RotaryGrid, specimen, density: float) -> list[SpinMode]:
             f"(the run has beta_deg {', '.join(f'{b:g}' for b in grid.beta_deg)})"
         )
     coef = SpinCoefficients(grid)
-    a0, a1 = float(grid.alpha_deg[0]), float(grid.alpha_deg[-1])
-    alphas = np.arange(a0, a1 + 1e-9, ALPHA_SCAN_STEP_DEG)
     modes: list[SpinMode] = []
-    for sign in (1, -1):
-        # the pitch-balance branches: roots W(alpha), followed by nearest W from angle to angle
-        rows = [(a, w) for a in alphas for w in pitch_balance(coef, specimen, density, float(a), sign)]
-        found: list[np.ndarray] = []
-        previous: dict[float, tuple[float, float, float]] = {}
-        for a in alphas:
-            here = [w for aa, w in rows if aa == a]
-            now = {}
-            for w in here:
-                e, beta = yaw_residual(coef, specimen, density, float(a), w)
-                match = min(previous, key=lambda k: abs(k - w)) if previous else None
-                if match is not None and abs(match - w) < 0.05:
-                    e0, beta0, a_prev = previous[match]
-                    if np.sign(e0) * np.sign(e) < 0:
-                        t = e0 / (e0 - e)
-                        found.append(
-                            np.array([a_prev + t * (a - a_prev), beta0 + t * (beta - beta0), match + t * (w - match)])
-                        )
-                now[w] = (e, beta, float(a))
-            previous = now
-        for x0 in found:
+    for branch in spin_curves(coef, specimen, density):
+        a, w, e, beta = (branch[k] for k in ("alpha_deg", "omega_b2v", "yaw_residual", "beta_deg"))
+        for k in np.nonzero(np.sign(e[:-1]) * np.sign(e[1:]) < 0)[0]:
+            t = e[k] / (e[k] - e[k + 1])
+            x0 = np.array(
+                [a[k] + t * (a[k + 1] - a[k]), beta[k] + t * (beta[k + 1] - beta[k]), w[k] + t * (w[k + 1] - w[k])]
+            )
             x, res, ok = _newton(coef, specimen, density, x0)
             if not coef.inside(x[0], x[2], x[1]):
                 continue
@@ -341,6 +326,50 @@ def spin_modes(grid: RotaryGrid, specimen, density: float) -> list[SpinMode]:
                 continue
             modes.append(_mode(coef, specimen, density, x, res, ok))
     return modes
+
+
+def spin_curves(coef: SpinCoefficients, specimen, density: float) -> list[dict]:
+    """The pitch-balance branches of the rotary data: on the alpha scan (`ALPHA_SCAN_STEP_DEG`)
+    the rates W of each sign at which the pitching moment balances at beta = 0, joined from
+    angle to angle into branches (the nearest W, within 0.05), each with the sideslip that
+    balances roll there and the yawing moment left over (`yaw_residual`).
+
+    Returns a list of branches, right spins first: dicts of arrays ``alpha_deg``,
+    ``omega_b2v``, ``beta_deg``, ``yaw_residual``, and ``sign`` (+1 right, -1 left).
+    """
+    grid = coef.grid
+    alphas = np.arange(float(grid.alpha_deg[0]), float(grid.alpha_deg[-1]) + 1e-9, ALPHA_SCAN_STEP_DEG)
+    branches: list[dict] = []
+    for sign in (1, -1):
+        open_: list[dict] = []
+        for a in alphas:
+            roots = pitch_balance(coef, specimen, density, float(a), sign)
+            now: list[dict] = []
+            for w in roots:
+                e, beta = yaw_residual(coef, specimen, density, float(a), w)
+                point = (float(a), w, beta, e)
+                near = [br for br in open_ if abs(br["points"][-1][1] - w) < 0.05 and br not in now]
+                if near:
+                    br = min(near, key=lambda br: abs(br["points"][-1][1] - w))
+                    br["points"].append(point)
+                else:
+                    br = {"sign": sign, "points": [point]}
+                    branches.append(br)
+                now.append(br)
+            open_ = now
+    out = []
+    for br in branches:
+        pts = np.array(br["points"], dtype=float)
+        out.append(
+            {
+                "sign": br["sign"],
+                "alpha_deg": pts[:, 0],
+                "omega_b2v": pts[:, 1],
+                "beta_deg": pts[:, 2],
+                "yaw_residual": pts[:, 3],
+            }
+        )
+    return out
 
 
 def _mode(coef, specimen, density, x, residual, converged) -> SpinMode:

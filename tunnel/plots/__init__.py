@@ -9,7 +9,7 @@ module                       figures
 `tunnel.plots.static`        static coefficients, impulsive start, branch diagram
 `tunnel.plots.oscillation`   damping and derivative curves, loops, time histories
 `tunnel.plots.flight`        free-flight motion against time
-`tunnel.plots.rotary`        rotary-balance coefficients against Omega b/2V
+`tunnel.plots.rotary`        rotary-balance coefficients against Omega b/2V, the spin balances
 `tunnel.plots.span_loads`    span loads: static, through a cycle (and GIF), flight
 `tunnel.plots.comparison`    simulation against tunnel data; campaign overlays
 `tunnel.plots.sections`      a section table over -180..180 deg
@@ -70,7 +70,7 @@ from tunnel.plots.oscillation import (
     roll_damping_figure,
 )
 from tunnel.plots.render import render_run
-from tunnel.plots.rotary import plot_rotary_coefficients, plot_rotary_moments
+from tunnel.plots.rotary import plot_rotary_coefficients, plot_rotary_moments, plot_spin_balances
 from tunnel.plots.sections import plot_section_table
 from tunnel.plots.span_loads import (
     plot_span_load_cycle,
@@ -100,6 +100,7 @@ __all__ = [
     "plot_flight_lateral",
     "plot_rotary_coefficients",
     "plot_rotary_moments",
+    "plot_spin_balances",
     "plot_span_load_snapshots",
     "plot_compare",
     "plot_section_table",

@@ -16,7 +16,7 @@ from tunnel.results.rotary import rotary_grid
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["plot_rotary_coefficients", "plot_rotary_moments"]
+__all__ = ["plot_rotary_coefficients", "plot_rotary_moments", "plot_spin_balances"]
 
 _RATE_LABEL = r"$\Omega b / 2V$"
 
@@ -129,4 +129,52 @@ def plot_rotary_moments(run: RunRecord, beta_deg: float = 0.0) -> Figure:
             r"($C_n$ with the sign of $\Omega$: pro-spin)",
         )
     )
+    return fig
+
+
+def plot_spin_balances(run: RunRecord, curves: list, modes: list) -> Figure:
+    """The steady-spin analysis of rotary data: against alpha, the rate Omega b/2V that balances
+    the pitching moment (each branch), the sideslip that balances the rolling moment there, and
+    the yawing moment left over; a steady spin is where that vanishes (marked: filled if stable
+    in rate and pitch, open if not).
+
+    Parameters
+    ----------
+    run : RunRecord
+        The rotary run (for the title).
+    curves : list of dict
+        `tunnel.flight.spin.spin_curves`.
+    modes : list of tunnel.flight.spin.SpinMode
+    """
+    fig, axes = new_figure(3, 1, figsize=(7.0, 8.4), sharex=True, left=0.95, hspace=0.3, top=0.6)
+    colors = {1: "tab:blue", -1: "tab:orange"}
+    labels = {1: "right spin", -1: "left spin"}
+    shown = set()
+    for br in curves:
+        s = br["sign"]
+        label = labels[s] if s not in shown else None
+        shown.add(s)
+        axes[0, 0].plot(br["alpha_deg"], br["omega_b2v"], color=colors[s], linewidth=1.2, label=label)
+        axes[1, 0].plot(br["alpha_deg"], br["beta_deg"], color=colors[s], linewidth=1.2)
+        axes[2, 0].plot(br["alpha_deg"], br["yaw_residual"], color=colors[s], linewidth=1.2)
+    for m in modes:
+        s = 1 if m.omega_b2v > 0 else -1
+        face = colors[s] if m.stable else "none"
+        for ax, y in zip(axes[:, 0], (m.omega_b2v, m.beta_deg, 0.0)):
+            ax.plot([m.alpha_deg], [y], "o", color=colors[s], markerfacecolor=face, markersize=7)
+    axes[0, 0].set_ylabel(r"$\Omega b/2V$ (pitch balance)")
+    axes[1, 0].set_ylabel(r"$\beta$ [deg] (roll balance)")
+    axes[2, 0].set_ylabel(r"$C_n$ left over")
+    axes[2, 0].set_xlabel(r"$\alpha$ [deg]")
+    for ax in axes[:, 0]:
+        ax.axhline(0.0, color="0.5", linewidth=0.6, zorder=0)
+        ax.grid(True, alpha=0.3)
+        few_ticks(ax, 8, 5)
+    if shown:
+        axes[0, 0].legend(fontsize=8)
+    n = len(modes)
+    fig.suptitle(
+        figure_title(run, f"steady spins from the rotary data: {n} mode{'s' if n != 1 else ''} "
+                     "(filled: stable in rate and pitch)")
+    )  # fmt: skip
     return fig

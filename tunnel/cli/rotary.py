@@ -1,0 +1,462 @@
+"""Rotary-balance commands: ``tunnel rotary`` and ``tunnel spin`` (added to the app by `register`).
+
+``tunnel rotary SPECIMEN [--rig FILE] [--alpha LIST] [--beta LIST] [--omega LIST] ...`` runs the
+rotary balance (`tunnel.rigs.rotary.run_rotary`) and writes ``reports/<specimen-stem>-rotary.h5``
+with its figures.
+
+``tunnel spin SPECIMEN [--rotary FILE.h5] [--density RHO | --altitude H] [--fly S] ...`` finds the
+steady spins (`tunnel.flight.spin.spin_modes`) from a rotary result file, or from a rotary run it
+makes first (then written as ``tunnel rotary`` writes it), prints them and draws the balances
+(``<stem>-spin.png`` beside the rotary file); ``--fly S`` flies S seconds of free flight from
+each mode and prints how far the airplane moves from it.
+"""
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+#: The defaults of a spin analysis's own rotary run: the rig's grid with sideslips on both
+#: sides of zero (the roll and yaw balance go through a small sideslip).
+SPIN_BETA_DEG = "-5,0,5"
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``rotary`` and ``spin`` commands to a typer app."""
+    from tunnel.cli.common import (
+        CoreOpt,
+        DensityOpt,
+        FarOpt,
+        OutOpt,
+        PngOpt,
+        RigOpt,
+        SepOpt,
+        SpecimenArg,
+        StallOpt,
+        VelocityOpt,
+        WakeOpt,
+        default_of,
+    )
+
+    StrictOpt = Annotated[
+        bool,
+        typer.Option(
+            "--strict",
+            help="Exit with code 3 if any solver step did not converge or any case did not settle. Default: off.",
+        ),
+    ]
+    RotAlphaOpt = Annotated[
+        str | None,
+        typer.Option(
+            "--alpha",
+            help="Angles of attack held while coning: start:stop:step (stop included) or a comma list [deg]. "
+            f"Default: the rig file's, else {default_of('rotary', 'alpha_deg')}.",
+        ),
+    ]
+    BetaListOpt = Annotated[
+        str | None,
+        typer.Option(
+            "--beta",
+            help="Sideslips held while coning, a list as --alpha [deg], each within -90..90. "
+            "Default: the rig file's, else 0.",
+        ),
+    ]
+    OmegaOpt = Annotated[
+        str | None,
+        typer.Option(
+            "--omega",
+            help="Rates Omega b/2V of the coning about the velocity vector, a list as --alpha [1]; > 0 a right "
+            f"spin (clockwise seen from behind). Default: the rig file's, else {_range_text('omega_b2v')}.",
+        ),
+    ]
+    SpcOpt = Annotated[
+        int | None,
+        typer.Option(
+            "--steps-per-chord",
+            help="Time steps per reference chord flown [1]: dt = c_ref / (N V). "
+            f"Default: the rig file's, else {default_of('rotary', 'steps_per_chord')}.",
+        ),
+    ]
+    LengthsOpt = Annotated[
+        float | None,
+        typer.Option(
+            "--wake-lengths",
+            help="Distance flown, in retained wake lengths (--wake-chords) [1], at least 2. "
+            f"Default: the rig file's, else {default_of('rotary', 'wake_lengths'):g}.",
+        ),
+    ]
+    SettleOpt = Annotated[
+        float | None,
+        typer.Option(
+            "--settle-tolerance",
+            help="A case has settled when no body-axis coefficient changed by more than this over the "
+            "last retained wake length [1]. Default: the rig file's, else "
+            f"{default_of('rotary', 'settle_tolerance'):g}.",
+        ),
+    ]
+
+    @app.command()
+    def rotary(
+        specimen: SpecimenArg,
+        rig: RigOpt = None,
+        alpha: RotAlphaOpt = None,
+        beta: BetaListOpt = None,
+        omega: OmegaOpt = None,
+        velocity: VelocityOpt = None,
+        density: DensityOpt = None,
+        steps_per_chord: SpcOpt = None,
+        wake_lengths: LengthsOpt = None,
+        settle_tolerance: SettleOpt = None,
+        wake_chords: WakeOpt = None,
+        far_wake: FarOpt = None,
+        core_radius: CoreOpt = None,
+        stall_model: StallOpt = None,
+        separation: SepOpt = None,
+        strict: StrictOpt = False,
+        out: OutOpt = None,
+        png: PngOpt = True,
+    ):
+        """Rotary balance: the model cones about the velocity vector at each alpha, beta and Omega b/2V."""
+        from tunnel.cli.common import run_command
+
+        def body():
+            changes = _changes(
+                alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
+                wake_chords, far_wake, core_radius, stall_model, separation,
+            )  # fmt: skip
+            run, written = _run_rotary(specimen, rig, changes, out, png)
+            _rotary_summary(run, written, strict)
+
+        run_command(body)
+
+    @app.command()
+    def spin(
+        specimen: SpecimenArg,
+        rotary_file: Annotated[
+            Path | None,
+            typer.Option(
+                "--rotary",
+                help="A rotary result file (tunnel rotary) to analyse. Default: none, a rotary run is made "
+                f"first (the rotary options below; sideslips {SPIN_BETA_DEG} deg unless --beta is given).",
+            ),
+        ] = None,
+        spin_density: Annotated[
+            float | None,
+            typer.Option(
+                "--spin-density",
+                help="Air density of the spin [specimen units: slug/ft^3 or kg/m^3]. "
+                "Default: the rotary run's density, else the ISA density at --altitude.",
+            ),
+        ] = None,
+        altitude: Annotated[
+            float | None,
+            typer.Option(
+                "--altitude",
+                help="Altitude of the spin [specimen length: ft or m], for the ISA density. "
+                "Default: none (the rotary run's density).",
+            ),
+        ] = None,
+        fly: Annotated[
+            float | None,
+            typer.Option(
+                "--fly",
+                help="Fly this many seconds of free flight from each mode (tunnel fly's model) and print "
+                "the largest departure from it after the first second [s]. Default: none.",
+            ),
+        ] = None,
+        rig: RigOpt = None,
+        alpha: RotAlphaOpt = None,
+        beta: BetaListOpt = None,
+        omega: OmegaOpt = None,
+        velocity: VelocityOpt = None,
+        density: DensityOpt = None,
+        steps_per_chord: SpcOpt = None,
+        wake_lengths: LengthsOpt = None,
+        settle_tolerance: SettleOpt = None,
+        wake_chords: WakeOpt = None,
+        far_wake: FarOpt = None,
+        core_radius: CoreOpt = None,
+        stall_model: StallOpt = None,
+        separation: SepOpt = None,
+        strict: StrictOpt = False,
+        out: OutOpt = None,
+        png: PngOpt = True,
+    ):
+        """Steady spins: the equilibria of the rotary data and the mass properties, with their stability."""
+        from tunnel.cli.common import fail, load_specimen_file, run_command
+
+        def body():
+            spec = load_specimen_file(specimen)
+            if spec.mass is None:
+                fail(f"{specimen}: mass: the spin analysis needs a [mass] block")
+            if spin_density is not None and altitude is not None:
+                fail("--spin-density, --altitude: give one of them")
+            if rotary_file is not None:
+                given = [
+                    name
+                    for name, value in (
+                        ("--rig", rig),
+                        ("--alpha", alpha),
+                        ("--beta", beta),
+                        ("--omega", omega),
+                        ("--velocity", velocity),
+                        ("--density", density),
+                        ("--steps-per-chord", steps_per_chord),
+                        ("--wake-lengths", wake_lengths),
+                        ("--settle-tolerance", settle_tolerance),
+                        ("--wake-chords", wake_chords),
+                        ("--far-wake", far_wake),
+                        ("--core-radius", core_radius),
+                        ("--stall-model", stall_model),
+                        ("--separation", separation),
+                        ("--out", out),
+                    )  # fmt: skip
+                    if value is not None
+                ]
+                if given:
+                    fail(f"{given[0]}: a rotary run's option, but --rotary gives the data (run nothing)")
+                run, key = _read_rotary(rotary_file), rotary_file
+                written: list[Path] = []
+            else:
+                changes = _changes(
+                    alpha, beta if beta is not None else (None if rig is not None else SPIN_BETA_DEG), omega,
+                    velocity, density, steps_per_chord, wake_lengths, settle_tolerance, wake_chords, far_wake,
+                    core_radius, stall_model, separation,
+                )  # fmt: skip
+                run, written = _run_rotary(specimen, rig, changes, out, png)
+                _rotary_summary(run, written, strict, table=False)
+                key = written[-1] if written else Path("reports") / f"{specimen.stem}-rotary.h5"
+            _spin(spec, run, key, spin_density, altitude, fly, png)
+
+        run_command(body)
+
+
+def _range_text(key: str) -> str:
+    """A rotary default list as start:stop:step (from its one definition, `tunnel.config.rigs.RotaryRig`)."""
+    from tunnel.config.rigs import rig_for
+
+    v = [float(x) for x in getattr(rig_for("rotary"), key)]
+    step = round(v[1] - v[0], 10) if len(v) > 1 else 0.0
+    return f"{v[0]:g}:{v[-1]:g}:{step:g}"
+
+
+def _changes(
+    alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
+    wake_chords, far_wake, core_radius, stall_model, separation,
+) -> dict:  # fmt: skip
+    return dict(
+        alpha_deg=alpha,
+        beta_deg=beta,
+        omega_b2v=omega,
+        velocity=velocity,
+        density=density,
+        steps_per_chord=steps_per_chord,
+        wake_lengths=wake_lengths,
+        settle_tolerance=settle_tolerance,
+        wake_chords=wake_chords,
+        far_wake=far_wake,
+        core_radius=core_radius,
+        stall_model=stall_model,
+        separation=separation,
+    )
+
+
+def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool):
+    """Configure, check, estimate, run and write a rotary run (as the other rig commands do)."""
+    from tunnel.cli.common import (
+        assess_run,
+        command_line,
+        configure_run,
+        default_out,
+        guard,
+        load_specimen_file,
+        run_and_write,
+        solver_options_of,
+    )
+    from tunnel.config.resources import rotary_estimate
+    from tunnel.rigs.rotary import run_rotary
+
+    spec = load_specimen_file(specimen)
+    params = configure_run("rotary", rig, changes, spec, specimen)
+    opts = solver_options_of(params)
+    source = rig or "the rotary defaults"
+    assess_run(params, spec, opts, changes, source)
+    guard(lambda: rotary_estimate(spec, params, opts))
+    assess_run(params, spec, opts, changes, source, distance=True)
+    return run_and_write(
+        "rotary",
+        run_rotary,
+        default_out(specimen, "rotary", out),
+        png,
+        specimen=spec,
+        params=params,
+        options=opts,
+        command=command_line(),
+    )
+
+
+def _rotary_summary(run, written, strict: bool, table: bool = True) -> None:
+    """The summary table (every case), the unsettled cases, and --strict (exit 3 on either)."""
+    from tunnel.cli.common import EXIT_UNCONVERGED, Failure, make_console, summary
+
+    columns = [
+        ("alpha", "alpha_deg"),
+        ("beta", "beta_deg"),
+        ("W=Ob/2V", "omega_b2v"),
+        ("CX", "CX"),
+        ("CY", "CY"),
+        ("CZ", "CZ"),
+        ("Cl", "Cl"),
+        ("Cm", "Cm"),
+        ("Cn", "Cn"),
+        ("settled", "settled"),
+    ]
+    if table:
+        summary(run, written, False, columns)
+    else:
+        for p in written:
+            make_console().print(f"wrote {p}")
+    red = run.reduction
+    unsettled = int(sum(1 for s in red["settled"] if not s))
+    unconverged = sum(1 for c in run.cases if not c.attrs["converged"])
+    console = make_console()
+    if unsettled:
+        worst = max(float(x) for x in red["settle_change"])
+        console.print(
+            f"[red]{unsettled} case(s) did not settle[/red]: a coefficient changed by up to {worst:.2g} over the "
+            f"last retained wake length (settle_tolerance {run.rig['settle_tolerance']:g}); fly more with "
+            "--wake-lengths"
+        )
+    if not table and unconverged:
+        console.print(f"[red]{unconverged} case(s) had solver steps that did not converge[/red] (solver/ in the file)")
+    if strict and (unsettled or unconverged):
+        raise Failure(f"--strict: {unconverged} case(s) did not converge, {unsettled} did not settle", EXIT_UNCONVERGED)
+
+
+def _read_rotary(path: Path):
+    from tunnel.cli.common import fail
+    from tunnel.cli.main import _check_run
+
+    run = _check_run(path)
+    if run.rig_kind != "rotary":
+        fail(f"{path}: rig: not a rotary run (rig kind {run.rig_kind!r})")
+    return run
+
+
+def _spin(spec, run, key: Path, spin_density, altitude, fly, png: bool) -> None:
+    """The spin analysis of a rotary run: the table of modes, the figure, the flights."""
+    from rich.table import Table
+
+    from tunnel.cli.common import fail, make_console
+    from tunnel.flight.spin import inertia_factors, spin_modes
+    from tunnel.results.rotary import rotary_grid
+
+    try:
+        grid = rotary_grid(run)
+    except ValueError as exc:
+        fail(f"{key}: {exc}")
+    if altitude is not None:
+        from tunnel.config.rigs import check_altitude
+        from tunnel.flight.atmosphere import density_at
+
+        try:
+            check_altitude(altitude, spec.units)
+        except ValueError as exc:
+            fail(f"--altitude: {exc}")
+        rho = density_at(altitude, spec.units)
+    elif spin_density is not None:
+        if not (math.isfinite(spin_density) and spin_density > 0):
+            fail(f"--spin-density: must be a finite number > 0 (got {spin_density!r})")
+        rho = spin_density
+    else:
+        rho = float(run.rig["density"])
+    try:
+        modes = spin_modes(grid, spec, rho)
+    except ValueError as exc:
+        fail(f"{key}: {exc}")
+    console = make_console()
+    k = inertia_factors(spec, rho)
+    u = _units(spec.units)
+    console.print(
+        f"{spec.name}: steady spins at density {rho:.6g} {u['density']} "
+        f"(K_m {k['K_m']:.3g}, K_l {k['K_l']:.3g}, K_n {k['K_n']:.3g}) from the rotary data of {run.specimen_name}",
+        markup=False,
+    )
+    bad = int(sum(1 for s, c in zip(grid.settled.flat, grid.converged.flat) if not (s and c)))
+    if bad:
+        console.print(
+            f"[yellow]{bad} rotary case(s) did not settle or converge[/yellow]: the modes near them are suspect"
+        )
+    if not modes:
+        console.print(
+            f"no steady spin: pitch, roll and yaw do not balance together within alpha "
+            f"{grid.alpha_deg[0]:g}..{grid.alpha_deg[-1]:g} deg and |Omega b/2V| <= {max(abs(grid.omega_b2v)):g}"
+        )
+    else:
+        table = Table(title="steady spins (stability: one-degree-of-freedom, in rate and in pitch)", box=None)
+        for h in (
+            "spin", "alpha deg", "beta deg", "W=Ob/2V", "Omega deg/s", "turn s", f"V {u['velocity']}",
+            f"radius {u['length']}", "helix deg", "CD", "rate", "pitch", "residual",
+        ):  # fmt: skip
+            table.add_column(h, justify="right")
+        for m in modes:
+            table.add_row(
+                m.direction, f"{m.alpha_deg:.2f}", f"{m.beta_deg:.2f}", f"{m.omega_b2v:.4f}",
+                f"{math.degrees(m.omega):.1f}", f"{m.turn_time:.2f}", f"{m.velocity:.1f}", f"{m.radius:.2f}",
+                f"{m.helix_deg:.2f}", f"{m.CD:.3f}", "stable" if m.stable_rate else "unstable",
+                "stable" if m.stable_pitch else "unstable",
+                f"{m.residual:.1e}" + ("" if m.converged else " NOT CONVERGED"),
+            )  # fmt: skip
+        console.print(table)
+    if png:
+        _spin_figure(run, grid, spec, rho, modes, key)
+    if fly:
+        _fly_checks(spec, run, modes, rho, fly)
+
+
+def _units(units: str) -> dict:
+    from tunnel.conventions import UNIT_LABELS
+
+    return UNIT_LABELS[units]
+
+
+def _spin_figure(run, grid, spec, rho, modes, key: Path) -> None:
+    from tunnel.cli.common import make_console
+    from tunnel.cli.main import _write_figures
+    from tunnel.flight.spin import SpinCoefficients, spin_curves
+    from tunnel.plots.rotary import plot_spin_balances
+
+    curves = spin_curves(SpinCoefficients(grid), spec, rho)
+    fig = plot_spin_balances(run, curves, modes)
+    target = key.with_name(f"{key.stem}-spin.png")
+    for p in _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=100)):
+        make_console().print(f"wrote {p}")
+
+
+def _fly_checks(spec, run, modes, rho: float, seconds: float) -> None:
+    from rich.table import Table
+
+    from tunnel.cli.common import fail, make_console, solver_options_of
+    from tunnel.config.rigs import rig_for
+    from tunnel.flight.spin import check_in_flight
+
+    if not (math.isfinite(seconds) and seconds > 1.0):
+        fail(f"--fly: must be a number of seconds > 1 (got {seconds!r})")
+    keys = ("wake_chords", "far_wake", "stall_model", "separation")
+    values = {k: run.rig.get(k) for k in keys if run.rig.get(k) is not None}
+    if run.rig.get("core_radius_setting") not in (None, "auto"):
+        values["core_radius"] = float(run.rig["core_radius_setting"])
+    opts = solver_options_of(rig_for("free-flight", values))
+    table = Table(
+        title=f"free flight from each mode, {seconds:g} s (largest departure after the first second)", box=None
+    )
+    for h in ("spin", "alpha deg", "d alpha deg", "d beta deg", "d W", "d V / V", "solver"):
+        table.add_column(h, justify="right")
+    for m in modes:
+        chk = check_in_flight(spec, m, rho, opts, duration=seconds)
+        table.add_row(
+            m.direction, f"{m.alpha_deg:.2f}", f"{chk.alpha_error:.2f}", f"{chk.beta_error:.2f}",
+            f"{chk.omega_error:.4f}", f"{chk.velocity_error:.3f}", "ok" if chk.converged else "NOT CONVERGED",
+        )  # fmt: skip
+    make_console().print(table)
