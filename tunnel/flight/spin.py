@@ -22,7 +22,8 @@ The procedure (in the spirit of Bihrle and Barnhart, "Spin Prediction Techniques
    (`pitch_balance`);
 2. along each such branch, the sideslip that balances the rolling moment and the yawing moment
    left over there (`yaw_residual`): a spin mode is where it vanishes, i.e. where pitch, roll
-   and yaw balance together;
+   and yaw balance together (found as the sign changes of the pole-free determinant of the roll
+   and yaw balances);
 3. from each sign change, Newton on the three balances in (alpha, beta, W) (`spin_modes`);
 4. the speed from the vertical force balance, drag against weight: V = sqrt(2 m g / (rho S CD))
    (the descent rate), Omega = 2 V W / b, the spin radius from the horizontal one,
@@ -195,16 +196,23 @@ def _beta_slopes(coef, specimen, density, alpha_deg, w):
     return (lp - lm) / (2 * h), (np_ - nm) / (2 * h)
 
 
-def yaw_residual(coef: SpinCoefficients, specimen, density: float, alpha_deg: float, w: float) -> tuple[float, float]:
-    """(the yawing moment left over, the sideslip [deg] that balances the rolling moment) at a
-    pitch-balanced (alpha, W): beta_l = -Cl_net / (d Cl_net / d beta), then Cn_net + (d Cn_net /
-    d beta) beta_l, linear in the small sideslip."""
+def yaw_residual(
+    coef: SpinCoefficients, specimen, density: float, alpha_deg: float, w: float
+) -> tuple[float, float, float]:
+    """(the yawing moment left over, the sideslip [deg] that balances the rolling moment, the
+    determinant of the two) at a pitch-balanced (alpha, W).
+
+    Linear in the small sideslip: beta_l = -Cl_net / (d Cl_net / d beta), and the yawing moment
+    left over is E = Cn_net + (d Cn_net / d beta) beta_l.  E has a pole where d Cl_net / d beta
+    vanishes; D = Cn_net (d Cl_net / d beta) - Cl_net (d Cn_net / d beta) = E d Cl_net / d beta
+    has none, and vanishes where roll and yaw balance together: the scan looks for its sign
+    changes.
+    """
     cl, _, cn = _net(coef, specimen, density, alpha_deg, 0.0, w)
-    if len(coef.grid.beta_deg) < 2:
-        return float(cn), 0.0
     dl, dn = _beta_slopes(coef, specimen, density, alpha_deg, w)
+    det = float(cn * dl - cl * dn)
     beta = -float(cl) / float(dl) if dl != 0 else math.nan
-    return float(cn + dn * beta), beta
+    return float(cn + dn * beta), beta, det
 
 
 @dataclass(frozen=True)
@@ -313,9 +321,9 @@ def spin_modes(grid: RotaryGrid, specimen, density: float) -> list[SpinMode]:
     coef = SpinCoefficients(grid)
     modes: list[SpinMode] = []
     for branch in spin_curves(coef, specimen, density):
-        a, w, e, beta = (branch[k] for k in ("alpha_deg", "omega_b2v", "yaw_residual", "beta_deg"))
-        for k in np.nonzero(np.sign(e[:-1]) * np.sign(e[1:]) < 0)[0]:
-            t = e[k] / (e[k] - e[k + 1])
+        a, w, d, beta = (branch[k] for k in ("alpha_deg", "omega_b2v", "determinant", "beta_deg"))
+        for k in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
+            t = d[k] / (d[k] - d[k + 1])
             x0 = np.array(
                 [a[k] + t * (a[k + 1] - a[k]), beta[k] + t * (beta[k + 1] - beta[k]), w[k] + t * (w[k + 1] - w[k])]
             )
@@ -332,10 +340,11 @@ def spin_curves(coef: SpinCoefficients, specimen, density: float) -> list[dict]:
     """The pitch-balance branches of the rotary data: on the alpha scan (`ALPHA_SCAN_STEP_DEG`)
     the rates W of each sign at which the pitching moment balances at beta = 0, joined from
     angle to angle into branches (the nearest W, within 0.05), each with the sideslip that
-    balances roll there and the yawing moment left over (`yaw_residual`).
+    balances roll there, the yawing moment left over and the determinant (`yaw_residual`).
 
     Returns a list of branches, right spins first: dicts of arrays ``alpha_deg``,
-    ``omega_b2v``, ``beta_deg``, ``yaw_residual``, and ``sign`` (+1 right, -1 left).
+    ``omega_b2v``, ``beta_deg``, ``yaw_residual``, ``determinant``, and ``sign`` (+1 right,
+    -1 left).
     """
     grid = coef.grid
     alphas = np.arange(float(grid.alpha_deg[0]), float(grid.alpha_deg[-1]) + 1e-9, ALPHA_SCAN_STEP_DEG)
@@ -346,8 +355,8 @@ def spin_curves(coef: SpinCoefficients, specimen, density: float) -> list[dict]:
             roots = pitch_balance(coef, specimen, density, float(a), sign)
             now: list[dict] = []
             for w in roots:
-                e, beta = yaw_residual(coef, specimen, density, float(a), w)
-                point = (float(a), w, beta, e)
+                e, beta, det = yaw_residual(coef, specimen, density, float(a), w)
+                point = (float(a), w, beta, e, det)
                 near = [br for br in open_ if abs(br["points"][-1][1] - w) < 0.05 and br not in now]
                 if near:
                     br = min(near, key=lambda br: abs(br["points"][-1][1] - w))
@@ -367,6 +376,7 @@ def spin_curves(coef: SpinCoefficients, specimen, density: float) -> list[dict]:
                 "omega_b2v": pts[:, 1],
                 "beta_deg": pts[:, 2],
                 "yaw_residual": pts[:, 3],
+                "determinant": pts[:, 4],
             }
         )
     return out

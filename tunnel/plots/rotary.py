@@ -135,8 +135,9 @@ def plot_rotary_moments(run: RunRecord, beta_deg: float = 0.0) -> Figure:
 def plot_spin_balances(run: RunRecord, curves: list, modes: list) -> Figure:
     """The steady-spin analysis of rotary data: against alpha, the rate Omega b/2V that balances
     the pitching moment (each branch), the sideslip that balances the rolling moment there, and
-    the yawing moment left over; a steady spin is where that vanishes (marked: filled if stable
-    in rate and pitch, open if not).
+    the yawing moment left over (both drawn where that sideslip lies inside the data's); a
+    steady spin is where the yawing moment left over vanishes (marked: filled if stable in rate
+    and pitch, open if not).
 
     Parameters
     ----------
@@ -150,13 +151,19 @@ def plot_spin_balances(run: RunRecord, curves: list, modes: list) -> Figure:
     colors = {1: "tab:blue", -1: "tab:orange"}
     labels = {1: "right spin", -1: "left spin"}
     shown = set()
+    betas = np.asarray(run.reduction["beta_deg"], float)
+    reach = float(np.max(np.abs(betas))) if betas.size else 0.0
     for br in curves:
         s = br["sign"]
         label = labels[s] if s not in shown else None
         shown.add(s)
+        # the roll-balancing sideslip and the yaw left over only where that sideslip is inside the data
+        inside = np.abs(br["beta_deg"]) <= reach
+        beta = np.where(inside, br["beta_deg"], np.nan)
+        left = np.where(inside, br["yaw_residual"], np.nan)
         axes[0, 0].plot(br["alpha_deg"], br["omega_b2v"], color=colors[s], linewidth=1.2, label=label)
-        axes[1, 0].plot(br["alpha_deg"], br["beta_deg"], color=colors[s], linewidth=1.2)
-        axes[2, 0].plot(br["alpha_deg"], br["yaw_residual"], color=colors[s], linewidth=1.2)
+        axes[1, 0].plot(br["alpha_deg"], beta, color=colors[s], linewidth=1.2)
+        axes[2, 0].plot(br["alpha_deg"], left, color=colors[s], linewidth=1.2)
     for m in modes:
         s = 1 if m.omega_b2v > 0 else -1
         face = colors[s] if m.stable else "none"
