@@ -38,7 +38,9 @@ def test_committed_rig_files_state_every_default(name, cls):
     default = cls()
     assert load_rig(path) == default
     stated = set(raw) - {"notes"}
-    expected = set(cls.model_fields) - {"notes", "wake_chords", "far_wake", "core_radius", "stall_model", "separation"}
+    # tail_incidence_deg: default None, the specimen's own (no TOML value states it)
+    unstated = {"notes", "wake_chords", "far_wake", "core_radius", "stall_model", "separation", "tail_incidence_deg"}
+    expected = set(cls.model_fields) - unstated
     assert stated == expected, f"{path.name} does not state: {sorted(expected - stated)}"
 
 

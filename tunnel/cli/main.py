@@ -140,6 +140,14 @@ def static(
     seed: Annotated[
         str | None, typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")
     ] = None,
+    tail_incidence: Annotated[
+        float | None,
+        typer.Option(
+            "--tail-incidence",
+            help="Incidence of the all-moving surface named 'tail' [deg], the pitch control as in tunnel fly. "
+            "Default: the rig file's, else the specimen's.",
+        ),
+    ] = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
     control: ControlOpt = None,
@@ -175,6 +183,7 @@ def static(
             rb2v=rb2v,
             start=start,
             seed=seed,
+            tail_incidence_deg=tail_incidence,
             velocity=velocity,
             density=density,
             wake_chords=wake_chords,
@@ -193,6 +202,8 @@ def static(
         assess_run(params, spec, opts, changes, rig or "the static defaults", distance=True)
         if branches:
             _no_branches_with_controls(params, rig or "the static defaults")
+            if params.tail_incidence_deg is not None:
+                fail("--tail-incidence: not with --branches (the branch map uses the specimen's tail)")
             _static_branches(spec, specimen, params, opts, out, png, strict)
             return
         run, written = run_and_write(

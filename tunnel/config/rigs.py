@@ -246,7 +246,9 @@ class StaticRig(_Sting):
     ``impulsive_chords`` and ``steps_per_chord`` set the impulsive start
     (``start = "impulsive"``): distance travelled [c_ref] and time step
     c_ref / (steps_per_chord V).  ``wake_chords`` / ``far_wake`` None take
-    the solver's defaults (`tunnel.aero.options.SolverOptions`).
+    the solver's defaults (`tunnel.aero.options.SolverOptions`).  ``tail_incidence_deg``: the
+    all-moving surface named "tail" set to this incidence [deg] (the pitch control, as in free
+    flight: `tunnel.flight.trim.AeroCache`); None: the specimen's.
     """
 
     kind: Literal["static"] = "static"
@@ -260,6 +262,7 @@ class StaticRig(_Sting):
     seed: Literal["symmetric", "asymmetric"] = "symmetric"
     impulsive_chords: Positive = 20.0
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
+    tail_incidence_deg: Annotated[float, Field(gt=-90, lt=90)] | None = None
 
 
 class _OscillationRig(_Sting):
@@ -601,6 +604,9 @@ def assess(config, specimen, wake_chords: float, *, distance: bool = True) -> li
     check_controls(config, specimen)
     c = specimen.reference_chord
     notes: list[str] = []
+    if getattr(config, "tail_incidence_deg", None) is not None and isinstance(config, StaticRig):
+        if not any(s.name == "tail" for s in specimen.surfaces):
+            raise ConfigError("tail_incidence_deg", "the specimen has no surface named 'tail' (the all-moving tail)")
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
         dt = 1.0 / (f * config.steps_per_cycle)

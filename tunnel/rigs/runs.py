@@ -207,6 +207,11 @@ def run_static(
     one batch) from an impulsive start and keeps the time history.
     """
     notes = assess(params, specimen, options.wake_chords)
+    if params.tail_incidence_deg is not None:  # the all-moving tail at another incidence (the pitch control)
+        k = specimen.surface_index("tail")
+        specimen = specimen.with_surface(
+            k, specimen.surfaces[k].with_incidence(math.radians(params.tail_incidence_deg))
+        )
     model = build_model(specimen, options, params.velocity, params.density)
     V = params.velocity
     # body rates [rad/s] from pb/2V, qc/2V, rb/2V
@@ -233,6 +238,8 @@ def run_static(
         "density": params.density,
         **options_dict(options, model),
     }
+    if params.tail_incidence_deg is not None:  # recorded only when set (the specimen's otherwise)
+        rig_dict["tail_incidence_deg"] = params.tail_incidence_deg
     cases: list[CaseRecord] = []
     if params.start == "impulsive":
         dt = specimen.reference_chord / (params.steps_per_chord * V)
