@@ -39,17 +39,30 @@ RIG_DEFAULT_UNITS = "ft-slug-s"
 
 
 def convert(value: float, quantity: str, from_units: str, to_units: str) -> float:
-    """A velocity [length/time] or a density [mass/length^3] in another unit system.
+    """A quantity in another unit system: "velocity" [length/time], "density" [mass/length^3],
+    "length", "area" [length^2], "mass", "force" [mass length/time^2] or "inertia"
+    [mass length^2].
 
     Identity (the same float) when the systems are the same.
     """
     if from_units == to_units:
         return value
     length = METRES_PER_LENGTH[from_units] / METRES_PER_LENGTH[to_units]
+    mass = KILOGRAMS_PER_MASS[from_units] / KILOGRAMS_PER_MASS[to_units]
     if quantity == "velocity":
         return value * length
     if quantity == "density":
-        return value * (KILOGRAMS_PER_MASS[from_units] / KILOGRAMS_PER_MASS[to_units]) / length**3
+        return value * mass / length**3
+    if quantity == "length":
+        return value * length
+    if quantity == "area":
+        return value * length**2
+    if quantity == "mass":
+        return value * mass
+    if quantity == "force":
+        return value * mass * length
+    if quantity == "inertia":
+        return value * mass * length**2
     raise ValueError(f"convert: unknown quantity {quantity!r}")
 
 

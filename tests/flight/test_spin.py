@@ -136,23 +136,33 @@ def test_no_sideslip_data_is_refused(yankee):
     assert SpinCoefficients(one)("Cm", 30.0, 0.0, 0.1) == pytest.approx(float(grid.values["Cm"][15, 2, 18]), abs=0.1)
 
 
-def test_the_flight_starts_on_the_spin_axis(yankee):
-    """The free-flight start of a mode: velocity straight down (inertial z), the body rates
-    Omega v_hat, so the angular velocity is vertical too: R v = (0, 0, V), R w = (0, 0, Omega)
-    (closed form; round-off)."""
+def test_the_flight_starts_on_the_helix(yankee):
+    """The free-flight start of a mode (closed form; round-off): the angular velocity is
+    vertical, Omega (0, 0, 1); the velocity has the mode's speed, tilted from the vertical by the
+    helix angle along the turn; the aerodynamic force normal to it points at the spin axis
+    (inertial -x); the body sees the mode's alpha and beta."""
+    from tunnel.frames import air_angles
+
     slopes = {"m_alpha": -0.01, "l_beta": -0.004, "l_alpha": 0.002, "n_w": -0.08, "n_beta": -0.003}
-    mode = spin_modes(_known_spin_grid(yankee, (52.0, 1.5, 0.33), slopes), yankee, RHO)[0]
-    man = spin_maneuver(mode, RHO, altitude=10000.0, duration=1.0)
-    x = initial_state(
-        man.velocity,
-        math.radians(man.alpha_deg),
-        math.radians(man.beta_deg),
-        math.radians(man.alpha_deg + man.gamma_deg),
-        math.radians(man.phi_deg),
-        0.0,
-        man.altitude,
-        np.radians(man.rates_deg_s),
-    )
-    R = quaternion_matrix(x[6:10])
-    np.testing.assert_allclose(R @ x[3:6], [0.0, 0.0, mode.velocity], atol=1e-12 * mode.velocity)
-    np.testing.assert_allclose(R @ x[10:13], [0.0, 0.0, mode.omega], atol=1e-12)
+    modes = spin_modes(_known_spin_grid(yankee, (52.0, 1.5, 0.33), slopes), yankee, RHO)
+    for mode in modes:
+        man = spin_maneuver(mode, RHO, altitude=10000.0, duration=1.0)
+        x = initial_state(
+            man.velocity,
+            math.radians(man.alpha_deg),
+            math.radians(man.beta_deg),
+            math.radians(man.alpha_deg + man.gamma_deg),
+            math.radians(man.phi_deg),
+            math.radians(man.psi_deg),
+            man.altitude,
+            np.radians(man.rates_deg_s),
+        )
+        R = quaternion_matrix(x[6:10])
+        eta = math.radians(mode.helix_deg)
+        side = math.copysign(1.0, mode.omega)
+        v = mode.velocity
+        np.testing.assert_allclose(R @ x[3:6], [0.0, side * v * math.sin(eta), v * math.cos(eta)], atol=1e-12 * v)
+        np.testing.assert_allclose(R @ x[10:13], [0.0, 0.0, mode.omega], atol=1e-12)
+        np.testing.assert_allclose(R @ np.array(mode.normal_dir), [-1.0, 0.0, 0.0], atol=1e-12)
+        alpha, beta = air_angles(x[3:6])
+        assert abs(math.degrees(alpha) - mode.alpha_deg) < 1e-9 and abs(math.degrees(beta) - mode.beta_deg) < 1e-9

@@ -805,3 +805,7 @@ _register_import(app)
 from tunnel.cli.rotary import register as _register_rotary  # noqa: E402
 
 _register_rotary(app)
+
+from tunnel.cli.export import register as _register_export  # noqa: E402
+
+_register_export(app)

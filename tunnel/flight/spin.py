@@ -61,6 +61,7 @@ __all__ = [
     "yaw_residual",
     "spin_modes",
     "spin_curves",
+    "spin_start",
     "spin_maneuver",
     "check_in_flight",
     "FlightCheck",
@@ -243,6 +244,7 @@ class SpinMode:
     stable_pitch: bool
     residual: float
     converged: bool
+    normal_dir: tuple = (0.0, 0.0, -1.0)  # body-axis unit vector of the aerodynamic force normal to the velocity
 
     @property
     def direction(self) -> str:
@@ -391,7 +393,8 @@ def _mode(coef, specimen, density, x, residual, converged) -> SpinMode:
     a, bt = math.radians(a_deg), math.radians(b_deg)
     vhat = np.array([math.cos(a) * math.cos(bt), math.sin(bt), math.sin(a) * math.cos(bt)])
     force = np.array([float(coef(k, a_deg, b_deg, w)) for k in ("CX", "CY", "CZ")])
-    normal = float(np.linalg.norm(force - (force @ vhat) * vhat))  # the force normal to the velocity
+    normal_force = force - (force @ vhat) * vhat  # the aerodynamic force normal to the velocity
+    normal = float(np.linalg.norm(normal_force))
     velocity = math.sqrt(2.0 * weight / (density * S * CD)) if CD > 0 else math.nan
     omega = 2.0 * velocity * w / b
     radius = g * normal / (CD * omega * omega) if CD > 0 and omega != 0 else math.nan
@@ -426,24 +429,49 @@ def _mode(coef, specimen, density, x, residual, converged) -> SpinMode:
         pitch_slope < 0,
         residual,
         converged,
+        tuple(float(x) for x in normal_force / normal) if normal > 0 else (0.0, 0.0, -1.0),
     )
 
 
-def spin_maneuver(mode: SpinMode, density: float, *, altitude: float, duration: float, dt: float = 0.01):
-    """The free-flight start at a spin mode (`tunnel.config.maneuver.Maneuver`): the mode's speed
-    along a vertical spin axis, its alpha and beta, the body rates Omega v_hat, the density held
-    fixed at the analysis's, no thrust, the specimen's tail incidence.
+def spin_start(mode: SpinMode) -> tuple[np.ndarray, np.ndarray]:
+    """The attitude (body -> inertial direction cosines) and body rates [rad/s] of a mode flown
+    on its helix: the spin axis vertical (inertial z), the moment centre a radius R from it, its
+    velocity along the helix (V cos(eta) down, V sin(eta) along the turn, eta the helix angle)
+    and the aerodynamic force normal to the velocity pointing at the axis (the centripetal
+    force); the angular velocity Omega about the vertical.
 
-    The attitude puts the velocity straight down: with v_hat = (cos a cos b, sin b, sin a cos b),
-    R^T e_z = v_hat gives theta = -asin(cos a cos b), phi = atan2(sin b, sin a cos b).
+    The body sees the mode's alpha and beta: R v_hat = the velocity's direction and R n = -x
+    (inertial), n the body direction of the normal force, so R = [v_in, n_in, v_in x n_in]
+    [v_hat, n, v_hat x n]^T.  As the helix angle goes to 0 the velocity is vertical and the body
+    rates are Omega v_hat, the rotary balance's coning.
     """
-    from tunnel.config.maneuver import Maneuver
+    from tunnel.frames import cross
 
     a, b = math.radians(mode.alpha_deg), math.radians(mode.beta_deg)
-    vhat = (math.cos(a) * math.cos(b), math.sin(b), math.sin(a) * math.cos(b))
-    theta = -math.asin(vhat[0])
-    phi = math.atan2(vhat[1], vhat[2])
-    rates = tuple(math.degrees(mode.omega * v) for v in vhat)
+    vb = np.array([math.cos(a) * math.cos(b), math.sin(b), math.sin(a) * math.cos(b)])
+    nb = np.asarray(mode.normal_dir, float)
+    nb = nb - (nb @ vb) * vb
+    nb = nb / np.linalg.norm(nb)
+    eta = math.radians(mode.helix_deg)
+    side = 1.0 if mode.omega > 0 else -1.0
+    vi = np.array([0.0, side * math.sin(eta), math.cos(eta)])
+    ni = np.array([-1.0, 0.0, 0.0])
+    body = np.stack([vb, nb, cross(vb, nb)], axis=1)
+    inertial = np.stack([vi, ni, cross(vi, ni)], axis=1)
+    R = inertial @ body.T
+    return R, R.T @ np.array([0.0, 0.0, mode.omega])
+
+
+def spin_maneuver(mode: SpinMode, density: float, *, altitude: float, duration: float, dt: float = 0.01):
+    """The free-flight start at a spin mode (`tunnel.config.maneuver.Maneuver`): on its helix
+    (`spin_start`: attitude, and body rates Omega about the vertical), at the mode's speed,
+    alpha and beta, the density held at the analysis's, no thrust, the specimen's tail incidence.
+    """
+    from tunnel.config.maneuver import Maneuver
+    from tunnel.frames import euler_angles
+
+    R, rates = spin_start(mode)
+    phi, theta, psi = (float(x) for x in euler_angles(R))
     return Maneuver(
         velocity=mode.velocity,
         altitude=altitude,
@@ -452,7 +480,8 @@ def spin_maneuver(mode: SpinMode, density: float, *, altitude: float, duration: 
         beta_deg=mode.beta_deg,
         gamma_deg=math.degrees(theta) - mode.alpha_deg,
         phi_deg=math.degrees(phi),
-        rates_deg_s=rates,
+        psi_deg=math.degrees(psi),
+        rates_deg_s=tuple(math.degrees(float(x)) for x in rates),
         duration=duration,
         dt=dt,
         name=f"spin-{mode.direction}-{mode.alpha_deg:.1f}",
