@@ -168,7 +168,7 @@ def aircraft_xml(
     )
     mc = [eng(x, "length") for x in specimen.moment_center]
     loc = (-12.0 * mc[0], 12.0 * mc[1], -12.0 * mc[2])  # structural frame: x aft, y right, z up [in]
-    where = f"<x>{_num(loc[0])}</x> <y>{_num(loc[1])}</y> <z>{_num(loc[2])}</z>"
+    where = f"<x>{_num(loc[0] + 0.0)}</x> <y>{_num(loc[1] + 0.0)}</y> <z>{_num(loc[2] + 0.0)}</z>"
     m = specimen.mass
     weight = eng(m.weight, "force")
     inertia = {k: eng(getattr(m, k), "inertia") for k in ("Ixx", "Iyy", "Izz", "Ixz")}

@@ -356,10 +356,26 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
         rates["r"] = (sr[0], sr[1], "static sweep with a steady yaw rate (quasi-steady)")
     else:
         raise EnvelopeError("r", "no static sweep with rb2v != 0 (tunnel static --rb2v R)")
+    # a symmetric airplane (the lateral coefficients of the plain sweep at beta = 0 exactly zero,
+    # as the solver's mirror symmetry gives them): the longitudinal coefficients are even in p and r,
+    # the lateral ones even in q, so those derivatives are zero (a one-sided steady-rate sweep would
+    # give them its second-order part)
+    symmetric = all(np.all(ref.values[c] == 0.0) for c in _LATERAL)
+    if symmetric:
+        notes.append("symmetric airplane: no longitudinal derivative in p or r, no lateral one in q")
     for k, (d, srcs, what) in rates.items():
         for c in BODY:
+            zero = symmetric and ((k in "pr") != (c in _LATERAL))
             tables.append(
-                Table(f"{c}_{k}", c, (("alpha_deg", alpha),), d[c], k, tuple(srcs), f"d{c}/d({k}-hat): {what}")
+                Table(
+                    f"{c}_{k}",
+                    c,
+                    (("alpha_deg", alpha),),
+                    np.zeros(alpha.shape) if zero else d[c],
+                    k,
+                    tuple(srcs),
+                    f"d{c}/d({k}-hat): " + ("zero by symmetry" if zero else what),
+                )
             )
 
     # rotary dC(alpha, W)
