@@ -17,7 +17,7 @@ from tunnel.results.records import RunRecord
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["plot_flight_longitudinal", "plot_flight_lateral"]
+__all__ = ["plot_flight_longitudinal", "plot_flight_lateral", "plot_flight_comparison"]
 
 _LONGITUDINAL = ("V", "alpha_deg", "theta_deg", "q", "altitude")
 _LONGITUDINAL_CONTROLS = ("tail_incidence_deg", "elevator_deg", "throttle")
@@ -71,3 +71,39 @@ def plot_flight_longitudinal(run: RunRecord, case=0) -> Figure:
 def plot_flight_lateral(run: RunRecord, case=0) -> Figure:
     """Lateral-directional motion against time: beta, phi, p, r, psi (+ controls)."""
     return _plot_flight(run, case, _LATERAL + _LATERAL_CONTROLS, "lateral-directional motion")
+
+
+def plot_flight_comparison(
+    time: np.ndarray, flights: dict, names: Sequence[str] = ("alpha_deg", "theta_deg", "phi_deg", "V"), title: str = ""
+) -> Figure:
+    """Several flights of the same maneuver against time, one panel per state (a tunnel flight
+    beside its JSBSim table model, docs/notes/jsbsim.md).
+
+    Parameters
+    ----------
+    time : ndarray (n_t,)
+        [s], shared.
+    flights : dict
+        label -> {state name: ndarray (n_t,)} (`tunnel.flight.free_flight.flight_state` names).
+    names : sequence of str
+        The states drawn, one panel each.
+    """
+    from tunnel.plots.style import quantity_label
+
+    units = {"alpha_deg": "deg", "theta_deg": "deg", "phi_deg": "deg", "beta_deg": "deg", "psi_deg": "deg",
+             "p": "rad/s", "q": "rad/s", "r": "rad/s", "V": "ft/s", "altitude": "ft"}  # fmt: skip
+    fig, axes = new_figure(len(names), 1, figsize=(6.8, 1.6 * len(names) + 0.9), sharex=True, left=0.9,
+                           hspace=0.15, top=0.6)  # fmt: skip
+    styles = ({"color": "k", "linewidth": 1.4}, {"color": "tab:blue", "linewidth": 1.2, "linestyle": "--"},
+              {"color": "tab:orange", "linewidth": 1.0, "linestyle": ":"})  # fmt: skip
+    for ax, name in zip(axes[:, 0], names):
+        for (label, states), style in zip(flights.items(), styles):
+            ax.plot(time, states[name], label=label, **style)
+        ax.set_ylabel(quantity_label(name, units.get(name)))
+        ax.grid(True, alpha=0.3)
+        few_ticks(ax, 8, 4)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig

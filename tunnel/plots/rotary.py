@@ -16,7 +16,7 @@ from tunnel.results.rotary import rotary_grid
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-__all__ = ["plot_rotary_coefficients", "plot_rotary_moments", "plot_spin_balances"]
+__all__ = ["plot_rotary_coefficients", "plot_rotary_moments", "plot_spin_balances", "plot_spin_flight"]
 
 _RATE_LABEL = r"$\Omega b / 2V$"
 
@@ -181,7 +181,31 @@ def plot_spin_balances(run: RunRecord, curves: list, modes: list) -> Figure:
         axes[0, 0].legend(fontsize=8)
     n = len(modes)
     fig.suptitle(
-        figure_title(run, f"steady spins from the rotary data: {n} mode{'s' if n != 1 else ''} "
-                     "(filled: stable in rate and pitch)")
-    )  # fmt: skip
+        figure_title(run, "steady spins from the rotary data")
+        + f"\n{n} mode{'s' if n != 1 else ''} (filled: stable in rate and pitch)",
+        fontsize=10,
+    )
+    return fig
+
+
+def plot_spin_flight(check, title: str = "") -> Figure:
+    """A free flight started at a spin mode (`tunnel.flight.spin.check_in_flight`): alpha, beta,
+    Omega b/2V and the speed against time, the mode's values dashed."""
+    m = check.mode
+    fig, axes = new_figure(4, 1, figsize=(7.0, 8.0), sharex=True, left=0.95, hspace=0.25, top=0.6)
+    rows = (
+        (check.alpha_deg, m.alpha_deg, r"$\alpha$ [deg]"),
+        (check.beta_deg, m.beta_deg, r"$\beta$ [deg]"),
+        (check.omega_b2v, m.omega_b2v, r"$\Omega b/2V$"),
+        (check.velocity, m.velocity, "V"),
+    )
+    for ax, (y, ref, label) in zip(axes[:, 0], rows):
+        ax.plot(check.time, y, color="tab:blue", linewidth=1.2, label="free flight")
+        ax.axhline(ref, color="tab:red", linestyle="--", linewidth=1.0, label="spin mode")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        few_ticks(ax, 8, 4)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(title or f"free flight from the {m.direction} spin mode at alpha {m.alpha_deg:.1f} deg", fontsize=10)
     return fig
