@@ -168,9 +168,10 @@ def test_the_wake_settles_and_the_loads_repeat_every_turn():
     """Periodicity: once the retained wake has been shed along the helix the flow is steady in
     body axes, so the loads are the same after a whole turn.  W = 4 pi (b/c) / 160 makes one
     turn exactly 160 steps of a quarter chord; after 4 retained wake lengths (the default
-    distance) and one more turn, no coefficient changes over that turn by more than 1e-9
-    (measured below 3e-10 over the AA-1's 0-90 deg at W 0.1-0.5, docs/notes/rotary.md), and the
-    rig's own criterion (the change over the last retained wake length) is met."""
+    distance) and one more turn, 9 lengths in all, no coefficient changes over that turn by
+    more than 1e-9 (the change over one length, measured over the AA-1's 0-90 deg at W 0.1-0.5:
+    6e-8 after 4 lengths, 2e-11 after 6; docs/notes/rotary.md), and the rig's own criterion (the
+    change over the last retained wake length) is met."""
     yankee = load_specimen(YANKEE)
     turn_steps = 160
     W = 4 * math.pi * (yankee.reference_span / yankee.reference_chord) / turn_steps
