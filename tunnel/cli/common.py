@@ -605,3 +605,51 @@ CoreOpt = Annotated[
         "trailing-edge boundary layer, capped at 0.05 panel widths.",
     ),
 ]
+
+
+def write_figures(key: Path, draw) -> list[Path]:
+    """Figures drawn by ``draw(staging directory)``, installed together through the
+    output transaction of ``key`` (its lock; no partial or mixed set)."""
+    from tunnel.io.transaction import OutputBusy, Transaction
+
+    try:
+        with Transaction(key) as txn:
+            INTERRUPTS.deferred = True
+            try:
+                draw(txn.staging)
+                INTERRUPTS.check()
+                return txn.commit()
+            finally:
+                INTERRUPTS.deferred = False
+    except OutputBusy as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")
+
+
+def check_run(path: Path):
+    """A result file read and checked (`tunnel.io.hdf5.read_run`, `RunRecord.check`); one line
+    naming the file, exit 2, if it is not one."""
+    from tunnel.io.hdf5 import check_run_file, read_run
+
+    if path.is_dir():
+        fail(f"{path}: is a directory, not a result file")
+    try:
+        check_run_file(path)
+        run = read_run(path)
+        run.check()
+        return run
+    except (ValueError, OSError, KeyError, TypeError) as exc:
+        fail(named(path, exc))
+
+
+def named(path: Path, exc: Exception) -> str:
+    """``path: message`` on one line, the path only once."""
+    from tunnel.config.validation import one_line
+
+    if isinstance(exc, KeyError) and exc.args:
+        text = str(exc.args[0])
+    else:
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    msg = one_line(text)
+    return msg if msg.startswith(str(path)) else f"{path}: {msg}"

@@ -55,8 +55,8 @@ def _export(specimen: Path, runs: list[Path], out: Path | None, name: str | None
     import re
 
     from tunnel import __version__
+    from tunnel.cli.common import check_run as _check_run
     from tunnel.cli.common import fail, load_specimen_file, make_console
-    from tunnel.cli.main import _check_run
     from tunnel.io.jsbsim import aircraft_xml, file_sha256, write_aircraft
     from tunnel.results.table_model import EnvelopeError, build_table_model
 

@@ -24,9 +24,8 @@ except ImportError:  # pragma: no cover - older typer on click
     _NoArgsIsHelp = ()
 from typer.core import TyperGroup
 
-from tunnel.cli.common import (
+from tunnel.cli.common import (  # check_run, named, write_figures: moved to common (shared by the command modules)
     DEFAULT_MAX_WORK,
-    INTERRUPTS,
     SETTINGS,
     AlphaOpt,
     BranchesOpt,
@@ -59,6 +58,9 @@ from tunnel.cli.common import (
     summary,
     with_branches,
 )
+from tunnel.cli.common import check_run as _check_run
+from tunnel.cli.common import named as _named
+from tunnel.cli.common import write_figures as _write_figures
 
 
 class _OneLineUsage(TyperGroup):
@@ -430,26 +432,6 @@ def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Path | N
     return _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
 
 
-def _write_figures(key: Path, draw) -> list[Path]:
-    """Figures drawn by ``draw(staging directory)``, installed together through the
-    output transaction of ``key`` (its lock; no partial or mixed set)."""
-    from tunnel.io.transaction import OutputBusy, Transaction
-
-    try:
-        with Transaction(key) as txn:
-            INTERRUPTS.deferred = True
-            try:
-                draw(txn.staging)
-                INTERRUPTS.check()
-                return txn.commit()
-            finally:
-                INTERRUPTS.deferred = False
-    except OutputBusy as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"{key.parent}: cannot write the figures ({exc.strerror or exc})")
-
-
 AmpOpt = Annotated[
     float | None,
     typer.Option(
@@ -602,32 +584,6 @@ def pitch_osc(
             control,
         )
     )
-
-
-def _check_run(path: Path):
-    from tunnel.io.hdf5 import check_run_file, read_run
-
-    if path.is_dir():
-        fail(f"{path}: is a directory, not a result file")
-    try:
-        check_run_file(path)
-        run = read_run(path)
-        run.check()
-        return run
-    except (ValueError, OSError, KeyError, TypeError) as exc:
-        fail(_named(path, exc))
-
-
-def _named(path: Path, exc: Exception) -> str:
-    """``path: message`` on one line, the path only once."""
-    from tunnel.config.validation import one_line
-
-    if isinstance(exc, KeyError) and exc.args:
-        text = str(exc.args[0])
-    else:
-        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-    msg = one_line(text)
-    return msg if msg.startswith(str(path)) else f"{path}: {msg}"
 
 
 @app.command("compare")

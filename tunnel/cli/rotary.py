@@ -335,8 +335,8 @@ def _rotary_summary(run, written, strict: bool, table: bool = True) -> None:
 
 
 def _read_rotary(path: Path):
+    from tunnel.cli.common import check_run as _check_run
     from tunnel.cli.common import fail
-    from tunnel.cli.main import _check_run
 
     run = _check_run(path)
     if run.rig_kind != "rotary":
@@ -423,7 +423,7 @@ def _units(units: str) -> dict:
 
 def _spin_figure(run, grid, spec, rho, modes, key: Path) -> None:
     from tunnel.cli.common import make_console
-    from tunnel.cli.main import _write_figures
+    from tunnel.cli.common import write_figures as _write_figures
     from tunnel.flight.spin import SpinCoefficients, spin_curves
     from tunnel.plots.rotary import plot_spin_balances
 
