@@ -8,6 +8,8 @@ module                       what it is
                              section tables to build (`tunnel.io.avl` reads the file; docs/theory.md section 11
                              states the mapping).
 `tunnel.io.hdf5`             The HDF5 result file (docs/formats.md, "Result file"): write, read, check.
+`tunnel.io.jsbsim`           A JSBSim aircraft from the tunnel's runs: the table model as JSBSim's XML.
+`tunnel.io.jsbsim_flight`    Fly an exported aircraft in the `jsbsim` package (the optional extra ``jsbsim``).
 `tunnel.io.maneuver`         Maneuver files (``kind = "free-flight"``): TOML -> `tunnel.config.maneuver.Maneuver`.
 `tunnel.io.section_recipe`   Recipe files (``tunnel sections build RECIPE.toml``): read a recipe, check it, build
                              its table by the method it names (summary values, a polar CSV, an airfoil through
@@ -38,6 +40,9 @@ _EXPORTS = {
     "default_frame": "tunnel.io.hdf5",
     "FORMAT": "tunnel.io.hdf5",
     "SCHEMA_VERSION": "tunnel.io.hdf5",
+    "aircraft_xml": "tunnel.io.jsbsim",
+    "write_aircraft": "tunnel.io.jsbsim",
+    "fly_jsbsim": "tunnel.io.jsbsim_flight",
     "load_flight_rig": "tunnel.io.maneuver",
     "flight_table": "tunnel.io.maneuver",
     "maneuver_name": "tunnel.io.maneuver",

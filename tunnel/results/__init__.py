@@ -1,6 +1,5 @@
 """Results of a run in memory, and what is computed from them: records, reduction, the numbers behind the figures.
 
-===========================  ======================================================================================
 module                       what it is
 ===========================  ======================================================================================
 `tunnel.results.comparison`  A run against tabulated tunnel data: the rows compared, the simulation interpolated
@@ -12,6 +11,20 @@ module                       what it is
 `tunnel.results.rotary`      Rotary-balance data as a grid: the coefficients against alpha, beta and Omega b/2V.
 `tunnel.results.span_loads`  Span loads of a run: section lift (or circulation) against the signed span station.
 ===========================  ======================================================================================
+=======
+============================  ======================================================================================
+module                        what it is
+============================  ======================================================================================
+`tunnel.results.comparison`   A run against tabulated tunnel data: the rows compared, the simulation interpolated
+                              onto the data's angles, the RMS and largest difference per column (`compare`), and the
+                              summary table of it.
+`tunnel.results.plot_data`    The numbers behind the figures of a run: curves, loops, cycle phases, events.
+`tunnel.results.records`      In-memory results of a run: what the HDF5 file holds (docs/formats.md), as arrays.
+`tunnel.results.reduction`    Data reduction of forced-oscillation time histories (theory.md section 7).
+`tunnel.results.rotary`       Rotary-balance data as a grid: the coefficients against alpha, beta and Omega b/2V.
+`tunnel.results.span_loads`   Span loads of a run: section lift (or circulation) against the signed span station.
+`tunnel.results.table_model`  A quasi-steady table model of the aerodynamics, assembled from result records.
+============================  ======================================================================================
 """
 
 from tunnel.results.comparison import (
@@ -57,6 +70,7 @@ from tunnel.results.reduction import (
 )
 from tunnel.results.rotary import ROTARY_COEFFICIENTS, RotaryGrid, rotary_grid
 from tunnel.results.span_loads import panel_layout, panel_rows, span_load, wing_surface
+from tunnel.results.table_model import EnvelopeError, TableModel, body_coefficients, build_table_model
 
 __all__ = [
     "compare",
@@ -94,6 +108,10 @@ __all__ = [
     "ROTARY_COEFFICIENTS",
     "RotaryGrid",
     "rotary_grid",
+    "EnvelopeError",
+    "TableModel",
+    "body_coefficients",
+    "build_table_model",
     "harmonic_components",
     "roll_oscillation_derivatives",
     "pitch_oscillation_derivatives",
