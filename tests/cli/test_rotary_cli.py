@@ -68,8 +68,11 @@ def test_spin_refuses_what_it_cannot_analyse(tmp_path):
         (["spin", YANKEE, "--rotary", str(static)], "not a rotary run"),
         (["spin", YANKEE, "--rotary", str(rot), "--alpha", "5"], "--alpha: a rotary run's option"),
         (["spin", YANKEE, "--rotary", str(rot), "--altitude", "1e9"], "--altitude: must be within"),
+        (["spin", YANKEE, "--rotary", str(rot), "--fly", "0.5"], "--fly: must be a number of seconds > 1"),
+        (["spin", YANKEE, "--beta", "0,5", "--out", str(tmp_path / "never.h5")], "--beta: the spin analysis balances"),
     ):
         res = runner.invoke(app, args)
         assert res.exit_code == 2, (args, res.output)
         lines = [ln for ln in res.output.splitlines() if ln.strip()]
         assert len(lines) == 1 and message in lines[0], res.output
+    assert not (tmp_path / "never.h5").exists()

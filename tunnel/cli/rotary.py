@@ -216,18 +216,33 @@ def register(app: typer.Typer) -> None:
                 ]
                 if given:
                     fail(f"{given[0]}: a rotary run's option, but --rotary gives the data (run nothing)")
-                run, key = _read_rotary(rotary_file), rotary_file
-                written: list[Path] = []
+            _check_spin_options(spec, spin_density, altitude, fly)
+            if rotary_file is not None:
+                run = _read_rotary(rotary_file)
+                analysis = _spin_analysis(spec, run, rotary_file, spin_density, altitude)
+                if png:
+                    _spin_figure(run, analysis, rotary_file)
             else:
                 changes = _changes(
                     alpha, beta if beta is not None else (None if rig is not None else SPIN_BETA_DEG), omega,
                     velocity, density, steps_per_chord, wake_lengths, settle_tolerance, wake_chords, far_wake,
                     core_radius, stall_model, separation,
                 )  # fmt: skip
-                run, written = _run_rotary(specimen, rig, changes, out, png)
+                found = {}
+                target = out if out is not None else Path("reports") / f"{specimen.stem}-rotary.h5"
+
+                def spin_figure(run):  # the spin figure in the rotary run's own output transaction
+                    found["analysis"] = _spin_analysis(spec, run, target, spin_density, altitude)
+                    if not png:
+                        return []
+                    return [(f"{target.stem}-spin.png", _spin_figure_of(run, found["analysis"]))]
+
+                run, written = _run_rotary(specimen, rig, changes, out, png, extra=spin_figure, check=_straddles)
                 _rotary_summary(run, written, strict, table=False)
-                key = written[-1] if written else Path("reports") / f"{specimen.stem}-rotary.h5"
-            _spin(spec, run, key, spin_density, altitude, fly, png)
+                analysis = found["analysis"]
+            _spin_report(spec, run, analysis)
+            if fly:
+                _fly_checks(spec, run, analysis["modes"], analysis["density"], fly)
 
         run_command(body)
 
@@ -262,8 +277,11 @@ def _changes(
     )
 
 
-def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool):
-    """Configure, check, estimate, run and write a rotary run (as the other rig commands do)."""
+def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool, *, extra=None, check=None):
+    """Configure, check, estimate, run and write a rotary run (as the other rig commands do).
+
+    ``check(params)``: a further check of the configuration before the run; ``extra(run)``:
+    more figures [(file name, Figure)] written in the run's output transaction."""
     from tunnel.cli.common import (
         assess_run,
         command_line,
@@ -279,6 +297,8 @@ def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool):
 
     spec = load_specimen_file(specimen)
     params = configure_run("rotary", rig, changes, spec, specimen)
+    if check is not None:
+        check(params)
     opts = solver_options_of(params)
     source = rig or "the rotary defaults"
     assess_run(params, spec, opts, changes, source)
@@ -289,6 +309,7 @@ def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool):
         run_rotary,
         default_out(specimen, "rotary", out),
         png,
+        extra=extra,
         specimen=spec,
         params=params,
         options=opts,
@@ -344,12 +365,41 @@ def _read_rotary(path: Path):
     return run
 
 
-def _spin(spec, run, key: Path, spin_density, altitude, fly, png: bool) -> None:
-    """The spin analysis of a rotary run: the table of modes, the figure, the flights."""
-    from rich.table import Table
+def _check_spin_options(spec, spin_density, altitude, fly) -> None:
+    """The spin's own options, refused before anything runs."""
+    from tunnel.cli.common import fail
 
-    from tunnel.cli.common import fail, make_console
-    from tunnel.flight.spin import inertia_factors, spin_modes
+    if spin_density is not None and altitude is not None:
+        fail("--spin-density, --altitude: give one of them")
+    if altitude is not None:
+        from tunnel.config.rigs import check_altitude
+
+        try:
+            check_altitude(altitude, spec.units)
+        except ValueError as exc:
+            fail(f"--altitude: {exc}")
+    if spin_density is not None and not (math.isfinite(spin_density) and spin_density > 0):
+        fail(f"--spin-density: must be a finite number > 0 (got {spin_density!r})")
+    if fly is not None and not (math.isfinite(fly) and fly > 1.0):
+        fail(f"--fly: must be a number of seconds > 1 (got {fly!r})")
+
+
+def _straddles(params) -> None:
+    """A spin analysis's own rotary run needs sideslips on both sides of zero."""
+    from tunnel.cli.common import fail
+
+    b = sorted(params.beta_deg)
+    if not (b[0] < 0.0 < b[-1]):
+        fail(
+            "--beta: the spin analysis balances roll and yaw through sideslip: give sideslips on both sides of 0 "
+            f"(default {SPIN_BETA_DEG})"
+        )
+
+
+def _spin_analysis(spec, run, key: Path, spin_density, altitude) -> dict:
+    """The grid, density, modes and balance curves of a rotary run (one line, exit 2, if it has none)."""
+    from tunnel.cli.common import fail
+    from tunnel.flight.spin import SpinCoefficients, spin_curves, spin_modes
     from tunnel.results.rotary import rotary_grid
 
     try:
@@ -357,24 +407,26 @@ def _spin(spec, run, key: Path, spin_density, altitude, fly, png: bool) -> None:
     except ValueError as exc:
         fail(f"{key}: {exc}")
     if altitude is not None:
-        from tunnel.config.rigs import check_altitude
         from tunnel.flight.atmosphere import density_at
 
-        try:
-            check_altitude(altitude, spec.units)
-        except ValueError as exc:
-            fail(f"--altitude: {exc}")
         rho = density_at(altitude, spec.units)
-    elif spin_density is not None:
-        if not (math.isfinite(spin_density) and spin_density > 0):
-            fail(f"--spin-density: must be a finite number > 0 (got {spin_density!r})")
-        rho = spin_density
     else:
-        rho = float(run.rig["density"])
+        rho = spin_density if spin_density is not None else float(run.rig["density"])
     try:
         modes = spin_modes(grid, spec, rho)
     except ValueError as exc:
         fail(f"{key}: {exc}")
+    return {"grid": grid, "density": rho, "modes": modes, "curves": spin_curves(SpinCoefficients(grid), spec, rho)}
+
+
+def _spin_report(spec, run, analysis: dict) -> None:
+    """The table of modes (alpha, Omega, the descent rate, the stabilities)."""
+    from rich.table import Table
+
+    from tunnel.cli.common import make_console
+    from tunnel.flight.spin import inertia_factors
+
+    grid, rho, modes = analysis["grid"], analysis["density"], analysis["modes"]
     console = make_console()
     k = inertia_factors(spec, rho)
     u = _units(spec.units)
@@ -393,26 +445,22 @@ def _spin(spec, run, key: Path, spin_density, altitude, fly, png: bool) -> None:
             f"no steady spin: pitch, roll and yaw do not balance together within alpha "
             f"{grid.alpha_deg[0]:g}..{grid.alpha_deg[-1]:g} deg and |Omega b/2V| <= {max(abs(grid.omega_b2v)):g}"
         )
-    else:
-        table = Table(title="steady spins (stability: one-degree-of-freedom, in rate and in pitch)", box=None)
-        for h in (
-            "spin", "alpha deg", "beta deg", "W=Ob/2V", "Omega deg/s", "turn s", f"V {u['velocity']}",
-            f"radius {u['length']}", "helix deg", "CD", "rate", "pitch", "residual",
-        ):  # fmt: skip
-            table.add_column(h, justify="right")
-        for m in modes:
-            table.add_row(
-                m.direction, f"{m.alpha_deg:.2f}", f"{m.beta_deg:.2f}", f"{m.omega_b2v:.4f}",
-                f"{math.degrees(m.omega):.1f}", f"{m.turn_time:.2f}", f"{m.velocity:.1f}", f"{m.radius:.2f}",
-                f"{m.helix_deg:.2f}", f"{m.CD:.3f}", "stable" if m.stable_rate else "unstable",
-                "stable" if m.stable_pitch else "unstable",
-                f"{m.residual:.1e}" + ("" if m.converged else " NOT CONVERGED"),
-            )  # fmt: skip
-        console.print(table)
-    if png:
-        _spin_figure(run, grid, spec, rho, modes, key)
-    if fly:
-        _fly_checks(spec, run, modes, rho, fly)
+        return
+    table = Table(title="steady spins (stability: one-degree-of-freedom, in rate and in pitch)", box=None)
+    for h in (
+        "spin", "alpha deg", "beta deg", "W=Ob/2V", "Omega deg/s", "turn s", f"V {u['velocity']}",
+        f"radius {u['length']}", "helix deg", "CD", "rate", "pitch", "residual",
+    ):  # fmt: skip
+        table.add_column(h, justify="right")
+    for m in modes:
+        table.add_row(
+            m.direction, f"{m.alpha_deg:.2f}", f"{m.beta_deg:.2f}", f"{m.omega_b2v:.4f}",
+            f"{math.degrees(m.omega):.1f}", f"{m.turn_time:.2f}", f"{m.velocity:.1f}", f"{m.radius:.2f}",
+            f"{m.helix_deg:.2f}", f"{m.CD:.3f}", "stable" if m.stable_rate else "unstable",
+            "stable" if m.stable_pitch else "unstable",
+            f"{m.residual:.1e}" + ("" if m.converged else " NOT CONVERGED"),
+        )  # fmt: skip
+    console.print(table)
 
 
 def _units(units: str) -> dict:
@@ -421,14 +469,18 @@ def _units(units: str) -> dict:
     return UNIT_LABELS[units]
 
 
-def _spin_figure(run, grid, spec, rho, modes, key: Path) -> None:
-    from tunnel.cli.common import make_console
-    from tunnel.cli.common import write_figures as _write_figures
-    from tunnel.flight.spin import SpinCoefficients, spin_curves
+def _spin_figure_of(run, analysis: dict):
     from tunnel.plots.rotary import plot_spin_balances
 
-    curves = spin_curves(SpinCoefficients(grid), spec, rho)
-    fig = plot_spin_balances(run, curves, modes)
+    return plot_spin_balances(run, analysis["curves"], analysis["modes"])
+
+
+def _spin_figure(run, analysis: dict, key: Path) -> None:
+    """``<key stem>-spin.png`` beside a rotary file read (its own output transaction)."""
+    from tunnel.cli.common import make_console
+    from tunnel.cli.common import write_figures as _write_figures
+
+    fig = _spin_figure_of(run, analysis)
     target = key.with_name(f"{key.stem}-spin.png")
     for p in _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=100)):
         make_console().print(f"wrote {p}")
@@ -437,12 +489,10 @@ def _spin_figure(run, grid, spec, rho, modes, key: Path) -> None:
 def _fly_checks(spec, run, modes, rho: float, seconds: float) -> None:
     from rich.table import Table
 
-    from tunnel.cli.common import fail, make_console, solver_options_of
+    from tunnel.cli.common import make_console, solver_options_of
     from tunnel.config.rigs import rig_for
     from tunnel.flight.spin import check_in_flight
 
-    if not (math.isfinite(seconds) and seconds > 1.0):
-        fail(f"--fly: must be a number of seconds > 1 (got {seconds!r})")
     keys = ("wake_chords", "far_wake", "stall_model", "separation")
     values = {k: run.rig.get(k) for k in keys if run.rig.get(k) is not None}
     if run.rig.get("core_radius_setting") not in (None, "auto"):
