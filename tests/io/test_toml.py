@@ -398,7 +398,7 @@ def test_rig_errors(rig):
         == "x.toml: amplitude_deg: must be <= 90 (got 91.0)"
     )
     assert rig_error(rig, OSC.replace('"roll-osc"', '"yaw-osc"')).startswith(
-        "x.toml: kind: expected 'static', 'pitch-osc', 'roll-osc' or 'free-flight' (got string 'yaw-osc')"
+        "x.toml: kind: expected 'static', 'pitch-osc', 'roll-osc', 'rotary' or 'free-flight' (got string 'yaw-osc')"
     )
     assert rig_error(rig, OSC.replace('kind = "roll-osc"\n', "")) == "x.toml: kind: missing key"
     assert rig_error(rig, OSC.replace('units = "ft-slug-s"\n', "")) == "x.toml: units: missing key"
