@@ -25,6 +25,7 @@ SPIN_BETA_DEG = "-5,0,5"
 def register(app: typer.Typer) -> None:
     """Add the ``rotary`` and ``spin`` commands to a typer app."""
     from tunnel.cli.common import (
+        ControlOpt,
         CoreOpt,
         DensityOpt,
         FarOpt,
@@ -108,6 +109,7 @@ def register(app: typer.Typer) -> None:
         steps_per_chord: SpcOpt = None,
         wake_lengths: LengthsOpt = None,
         settle_tolerance: SettleOpt = None,
+        control: ControlOpt = None,
         wake_chords: WakeOpt = None,
         far_wake: FarOpt = None,
         core_radius: CoreOpt = None,
@@ -123,7 +125,7 @@ def register(app: typer.Typer) -> None:
         def body():
             changes = _changes(
                 alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
-                wake_chords, far_wake, core_radius, stall_model, separation,
+                wake_chords, far_wake, core_radius, stall_model, separation, control,
             )  # fmt: skip
             run, written = _run_rotary(specimen, rig, changes, out, png)
             _rotary_summary(run, written, strict)
@@ -174,6 +176,7 @@ def register(app: typer.Typer) -> None:
         steps_per_chord: SpcOpt = None,
         wake_lengths: LengthsOpt = None,
         settle_tolerance: SettleOpt = None,
+        control: ControlOpt = None,
         wake_chords: WakeOpt = None,
         far_wake: FarOpt = None,
         core_radius: CoreOpt = None,
@@ -210,6 +213,7 @@ def register(app: typer.Typer) -> None:
                         ("--core-radius", core_radius),
                         ("--stall-model", stall_model),
                         ("--separation", separation),
+                        ("--control", control),
                         ("--out", out),
                     )  # fmt: skip
                     if value is not None
@@ -226,7 +230,7 @@ def register(app: typer.Typer) -> None:
                 changes = _changes(
                     alpha, beta if beta is not None else (None if rig is not None else SPIN_BETA_DEG), omega,
                     velocity, density, steps_per_chord, wake_lengths, settle_tolerance, wake_chords, far_wake,
-                    core_radius, stall_model, separation,
+                    core_radius, stall_model, separation, control,
                 )  # fmt: skip
                 found = {}
                 target = out if out is not None else Path("reports") / f"{specimen.stem}-rotary.h5"
@@ -258,8 +262,10 @@ def _range_text(key: str) -> str:
 
 def _changes(
     alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
-    wake_chords, far_wake, core_radius, stall_model, separation,
+    wake_chords, far_wake, core_radius, stall_model, separation, control,
 ) -> dict:  # fmt: skip
+    from tunnel.cli.common import control_option
+
     return dict(
         alpha_deg=alpha,
         beta_deg=beta,
@@ -274,6 +280,7 @@ def _changes(
         core_radius=core_radius,
         stall_model=stall_model,
         separation=separation,
+        controls=control_option(control),
     )
 
 

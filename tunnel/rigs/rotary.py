@@ -32,7 +32,9 @@ from tunnel.rigs.runs import (
     case_record,
     options_dict,
     panel_geometry,
+    record_controls,
     record_notes,
+    rig_deflection,
     specimen_section_tables,
     unit_labels,
 )
@@ -92,7 +94,10 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
     C = len(alpha_deg)
     omega = 2.0 * V * w / b
     dt, n_steps, per_wake = rotary_steps(params, specimen, options.wake_chords)
-    motion = Prescribed(model, Coning(np.radians(alpha_deg), np.radians(beta_deg), omega, V), dt, rho)
+    deflection, names = rig_deflection(model, params, C)
+    motion = Prescribed(
+        model, Coning(np.radians(alpha_deg), np.radians(beta_deg), omega, V), dt, rho, deflection=deflection
+    )
     hist = march(motion, np.arange(n_steps + 1) * dt, progress=progress)
 
     qs = 0.5 * rho * V * V * specimen.reference_area
@@ -118,7 +123,7 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
             "settled": bool(settled[k]),
             "settle_change": float(change[k]),
         }
-        record = case_record(hist, k, attrs)
+        record = case_record(hist, k, attrs, names)
         record.coefficients["CX"] = body["CX"][:, k].copy()
         record.coefficients["CZ"] = body["CZ"][:, k].copy()
         cases.append(record)
@@ -155,6 +160,7 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
         **options_dict(options, model),
     }
     record_notes(rig_dict, notes)
+    record_controls(rig_dict, params)
     return RunRecord(
         command,
         "rotary",
