@@ -1,9 +1,10 @@
 """The AA-1 exported to JSBSim and flown beside tunnel fly (docs/notes/jsbsim.md).
 
-Makes the runs of the export in DIR (static sweeps 0..40 deg at 1-deg steps at beta 0 and 5 and
-at tail incidences -15, -9, -5 and 5 deg, one with r b/2V = 0.05; roll and pitch oscillations and
-the rotary balance at 0..40 deg), exports them (tunnel export jsbsim), starts JSBSim from the
-130-ft/s trim of tunnel.flight.trim and flies the paper's seeded departure
+Makes the runs of the export in DIR (static sweeps 0..40 deg at 1-deg steps at beta 0 and 5,
+at tail incidences -15, -9, -5 and 5 deg, with r b/2V = 0.05, and with the aileron and the rudder
+at -15 and 15 deg; roll and pitch oscillations and the rotary balance at 0..40 deg), exports
+them (tunnel export jsbsim), starts JSBSim from the 130-ft/s trim of tunnel.flight.trim and flies
+the paper's seeded departure
 (rigs/departure_seeded.toml) in JSBSim and in tunnel fly; prints the numbers and writes
 docs/figures/jsbsim-departure.png.  Usage:
 
@@ -40,6 +41,9 @@ def make_runs(d: Path) -> list[Path]:
     for it in (-15, -9, -5, 5):
         static(f"static-t{it}", "--tail-incidence", it)
     static("static-r", "--rb2v", "0.05")
+    for d in (-15, 15):
+        static(f"static-aileron{d}", "--control", f"aileron={d}")
+        static(f"static-rudder{d}", "--control", f"rudder={d}")
     for kind in ("roll-osc", "pitch-osc"):
         files.append(d / f"{kind}.h5")
         tunnel_cli(kind, YANKEE, "--alpha", "0:40:4", "--out", files[-1], "--no-png")
@@ -55,6 +59,7 @@ def main() -> None:
     args = ap.parse_args()
     args.dir.mkdir(parents=True, exist_ok=True)
     names = ["static", "static-b5", "static-t-15", "static-t-9", "static-t-5", "static-t5", "static-r",
+             "static-aileron-15", "static-aileron15", "static-rudder-15", "static-rudder15",
              "roll-osc", "pitch-osc", "rotary"]  # fmt: skip
     files = [args.dir / f"{n}.h5" for n in names] if args.reuse else make_runs(args.dir)
     tunnel_cli("export", "jsbsim", YANKEE, *files, "--out", args.dir / "aa1", "--name", "aa1")

@@ -17,8 +17,8 @@ jsbsim = pytest.importorskip("jsbsim")
 runner = CliRunner()
 
 #: The runs of the export: static sweeps at 1-deg steps over 0..24 deg (the departure's range),
-#: at beta 0 and 5, at four other tail incidences, with a steady yaw rate; roll and pitch
-#: oscillations and a rotary run at four angles over the same range.
+#: at beta 0 and 5, at four other tail incidences, with a steady yaw rate, with 10 deg of aileron
+#: and -8 deg of rudder; roll and pitch oscillations and a rotary run at four angles.
 ALPHA = "0:24:1"
 ALPHA_DYNAMIC = "0,8,16,24"
 
@@ -43,6 +43,8 @@ def export(tmp_path_factory):
     for it in (-15, -9, -5, 5):
         static(f"static-t{it}", "--tail-incidence", it)
     static("static-r", "--rb2v", "0.05")
+    static("static-aileron", "--control", "aileron=10")
+    static("static-rudder", "--control", "rudder=-8")
     for kind in ("roll-osc", "pitch-osc"):
         files.append(d / f"{kind}.h5")
         _invoke(kind, YANKEE, "--alpha", ALPHA_DYNAMIC, "--cycles", "2", "--steps-per-cycle", "60",
@@ -51,7 +53,7 @@ def export(tmp_path_factory):
     _invoke("rotary", YANKEE, "--alpha", ALPHA_DYNAMIC, "--omega", "-0.3:0.3:0.15", "--wake-lengths", "3",
             "--out", files[-1], "--no-png")  # fmt: skip
     res = _invoke("export", "jsbsim", YANKEE, *files, "--out", d / "aa1", "--name", "aa1")
-    assert "rotary, pitch control" in res.output
+    assert "rotary, pitch control, controls aileron, rudder" in res.output
     return d / "aa1" / "aa1.xml", files
 
 
@@ -118,6 +120,29 @@ def test_the_tables_are_the_runs(export):
     for key, value in expected.items():
         prop = f"forces/{key}-aero-lbs" if key.startswith("f") else f"moments/{key}-aero-lbsft"
         assert fdm[prop] / scale[key] == pytest.approx(value, rel=1e-8, abs=1e-10), key
+
+
+def test_the_control_tables_are_the_runs(export):
+    """The control surfaces: with fcs/tunnel/aileron-deg = 10 (or half of it) and the rudder at -8,
+    JSBSim's loads at alpha 8 deg are the sweeps' with those deflections (reference: the result
+    files; at 5 deg the table's linear interpolation between 0 and 10 deg).  Tolerance: the
+    tables' 10 digits."""
+    from tunnel.io.jsbsim_flight import load_aircraft
+
+    xml, files = export
+    runs = _records(files)
+    a, b = 8.0, 24.46
+    i = int(np.nonzero(np.asarray(runs["static"].reduction["alpha_deg"]) == a)[0][0])
+    for name, deg, scale in (("aileron", 10.0, 1.0), ("aileron", 5.0, 0.5), ("rudder", -8.0, 1.0)):
+        fdm = load_aircraft(xml, 0.01)
+        fdm["ic/h-sl-ft"], fdm["ic/vt-fps"], fdm["ic/alpha-deg"], fdm["ic/theta-deg"] = 3000.0, 103.0, a, a
+        fdm[f"fcs/tunnel/{name}-deg"] = deg
+        assert fdm.run_ic()
+        qs = fdm["aero/qbar-area"]
+        swept, plain = runs[f"static-{name}"].reduction, runs["static"].reduction
+        for prop, c, length in (("moments/l-aero-lbsft", "Cl", b), ("moments/n-aero-lbsft", "Cn", b)):
+            expected = plain[c][i] + scale * (swept[c][i] - plain[c][i])
+            assert fdm[prop] / (qs * length) == pytest.approx(expected, rel=1e-8, abs=1e-10), (name, deg, c)
 
 
 def test_the_mass_balance_is_the_specimens(export, tmp_path):

@@ -25,8 +25,9 @@ def register(app: typer.Typer) -> None:
             list[Path],
             typer.Argument(
                 help="Result files (HDF5): static sweeps at beta = 0 and another sideslip (and at other tail "
-                "incidences, --tail-incidence, for the pitch control), a static sweep with --rb2v, a roll-osc "
-                "and a pitch-osc run (else static sweeps with --pb2v, --qc2v), optionally a rotary run."
+                "incidences, --tail-incidence, for the pitch control; with one --control NAME=DEG each, for "
+                "the control surfaces), a static sweep with --rb2v, a roll-osc and a pitch-osc run (else "
+                "static sweeps with --pb2v, --qc2v), optionally a rotary run."
             ),
         ],
         out: Annotated[
@@ -101,7 +102,8 @@ def _export(specimen: Path, runs: list[Path], out: Path | None, name: str | None
         f"{spec.name}: alpha {model.alpha_range[0]:g}..{model.alpha_range[1]:g} deg, beta "
         f"{model.beta_range[0]:g}..{model.beta_range[1]:g} deg, {len(model.tables)} tables"
         + (", rotary" if model.rotary else "")
-        + (", pitch control" if model.tail_incidence_deg is not None else ""),
+        + (", pitch control" if model.tail_incidence_deg is not None else "")
+        + (f", controls {', '.join(model.controls)}" if model.controls else ""),
         markup=False,
     )
     for note in model.notes:

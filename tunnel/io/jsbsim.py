@@ -11,7 +11,9 @@ The file (layout of JSBSim's FGAircraft, FGMassBalance and FGAerodynamics, jsbsi
 - ``external_reactions``: a force ``thrust`` along body x through the CG, its magnitude the
   property ``external_reactions/thrust/magnitude`` [lbf] (JSBSim's trim needs an engine; the
   thrust of a level-flight start is set here instead, from `tunnel.flight.trim`);
-- ``aerodynamics``: helper functions for the nondimensional rates, then the six body axes
+- ``aerodynamics``: the control surfaces' deflections as properties ``fcs/tunnel/<name>-deg``
+  (declared, 0; the specimen's sign convention), helper functions for the nondimensional rates,
+  then the six body axes
   (X, Y, Z forces; ROLL, PITCH, YAW moments about AERORP), each a sum of the model's tables
   times q S (and b or c), each table with its source runs (file and sha256) in a comment.
 
@@ -31,7 +33,15 @@ from xml.sax.saxutils import escape
 
 from tunnel.results.table_model import TableModel
 
-__all__ = ["aircraft_xml", "write_aircraft", "file_sha256", "RATE_PROPERTIES", "TAIL_PROPERTY", "STALL_PROPERTY"]
+__all__ = [
+    "aircraft_xml",
+    "write_aircraft",
+    "file_sha256",
+    "control_property",
+    "RATE_PROPERTIES",
+    "TAIL_PROPERTY",
+    "STALL_PROPERTY",
+]
 
 #: The property of each rate factor of a table (`tunnel.results.table_model.Table.factor`).
 RATE_PROPERTIES = {"p": "aero/tunnel/p-b2v", "q": "aero/tunnel/q-c2v", "r": "aero/tunnel/r-b2v"}
@@ -53,18 +63,27 @@ def _num(x: float) -> str:
     return f"{float(x):.10g}"
 
 
+def control_property(name: str) -> str:
+    """The property of a control surface's deflection [deg] in the aircraft (declared in it, 0)."""
+    return f"fcs/tunnel/{name}-deg"
+
+
+def _variable(axis: str) -> str:
+    return control_property(axis.split(":", 1)[1]) if axis.startswith("control:") else _AXIS_VARIABLE[axis]
+
+
 def _table(table, indent: str) -> str:
     names = [n for n, _ in table.axes]
     vals = table.values
     lines = [f"{indent}<table>"]
     if len(names) == 1:
-        lines.append(f"{indent}  <independentVar>{_AXIS_VARIABLE[names[0]]}</independentVar>")
+        lines.append(f"{indent}  <independentVar>{_variable(names[0])}</independentVar>")
         lines.append(f"{indent}  <tableData>")
         for a, v in zip(table.axes[0][1], vals):
             lines.append(f"{indent}    {_num(a):>10} {_num(v):>18}")
     else:
-        lines.append(f'{indent}  <independentVar lookup="row">{_AXIS_VARIABLE[names[0]]}</independentVar>')
-        lines.append(f'{indent}  <independentVar lookup="column">{_AXIS_VARIABLE[names[1]]}</independentVar>')
+        lines.append(f'{indent}  <independentVar lookup="row">{_variable(names[0])}</independentVar>')
+        lines.append(f'{indent}  <independentVar lookup="column">{_variable(names[1])}</independentVar>')
         lines.append(f"{indent}  <tableData>")
         lines.append(f"{indent}    {'':>10} " + " ".join(f"{_num(c):>18}" for c in table.axes[1][1]))
         for a, row in zip(table.axes[0][1], vals):
@@ -221,6 +240,9 @@ def aircraft_xml(
         "  </external_reactions>",
         "  <aerodynamics>",
     ]
+    for name in model.controls:
+        xml.append(ind + _comment(f"the control {name}'s deflection [deg], the specimen's sense; set it directly"))
+        xml.append(f'{ind}<property value="0">{control_property(name)}</property>')
     xml += _rate_functions(model, ind)
     if model.tail_incidence_deg is not None:
         xml.append(

@@ -3,7 +3,9 @@
 
 `fly_jsbsim` runs a `tunnel.config.maneuver.Maneuver` in JSBSim as `tunnel.flight.free_flight.fly`
 runs it in the tunnel: the same initial state (speed, alpha, beta, theta = alpha + gamma,
-phi, psi, body rates, altitude), time step and tail-incidence schedule.  What JSBSim cannot do
+phi, psi, body rates, altitude), time step, tail-incidence schedule (at times, or after the
+stall or drop events with their delays, from the step after the event) and control-surface
+histories (``fcs/tunnel/<name>-deg``).  What JSBSim cannot do
 the same way, said once here:
 
 - trim: JSBSim's trim needs an engine and a flight control system (jsbsim 1.3.3, FGTrim), which
@@ -67,6 +69,8 @@ class JSBSimFlight:
     state: dict
     tail_incidence_deg: np.ndarray
     t_stall: float
+    controls: dict  # name -> deflection [deg] per step
+    t_drop: float = math.nan
 
 
 _STATE = {
@@ -120,39 +124,67 @@ def fly_jsbsim(
     has_tail = "aero/tunnel/tail-incidence-deg" in "".join(fdm.query_property_catalog("tail-incidence"))
     if incidence is not None and not has_tail:
         raise ValueError(f"{xml_path}: the maneuver sets the tail incidence, the aircraft has no pitch-control table")
-    stall_alpha = fdm["aero/tunnel/stall-alpha-deg"] if "stall-alpha" in "".join(
-        fdm.query_property_catalog("stall-alpha")
-    ) else None  # fmt: skip
+    has_stall = "stall-alpha" in "".join(fdm.query_property_catalog("stall-alpha"))
+    stall_alpha = fdm["aero/tunnel/stall-alpha-deg"] if has_stall else None
 
     def set_tail(deg):
         if deg is not None:
             fdm["fcs/elevator-pos-rad"] = math.radians(deg)
 
+    catalog = "".join(fdm.query_property_catalog("fcs/tunnel/"))
+    for h in man.controls:
+        if f"fcs/tunnel/{h.name}-deg" not in catalog:
+            raise ValueError(f"{xml_path}: the maneuver's control {h.name!r} has no table in the aircraft")
     set_tail(incidence)
     timed = sorted([s for s in man.schedule if s.time is not None], key=lambda s: s.time)
-    on_stall = [s for s in man.schedule if s.event == "stall"]
-    if on_stall and stall_alpha is None:
+    on_event = [s for s in man.schedule if s.event is not None]
+    wanted = {s.event for s in on_event} | {h.event for h in man.controls if h.event is not None}
+    if "stall" in wanted and stall_alpha is None:
         raise ValueError(f"{xml_path}: the maneuver's stall event needs the aircraft's stall alpha (none in the file)")
+    if "drop" in wanted and getattr(man, "drop_bank_deg", None) is None:
+        raise ValueError("drop_bank_deg: the maneuver's drop event needs it")
     n = int(round(man.duration / man.dt))
     rec = {k: [] for k in _STATE}
-    tails, t_stall = [], math.nan
+    tails: list[float] = []
+    controls = {h.name: [] for h in man.controls}
+    events: dict[str, tuple[int, float]] = {}
+    applied: set[int] = set()
     current = incidence
     for k in range(n + 1):
         t = k * man.dt
         for s in timed:
             if s.time <= t + 1e-9 * man.dt:
                 current = s.tail_incidence_deg
+        for i, s in enumerate(on_event):  # from the step after the event, ``delay`` after it (as tunnel fly)
+            seen = events.get(s.event)
+            if i not in applied and seen is not None and k > seen[0] and t >= seen[1] + s.delay - 1e-9 * man.dt:
+                current = s.tail_incidence_deg
+                applied.add(i)
         set_tail(current)
+        for h in man.controls:
+            seen = events.get(h.event) if h.event is not None else None
+            deg = h.at(t, None if seen is None else seen[1])
+            fdm[f"fcs/tunnel/{h.name}-deg"] = deg
+            controls[h.name].append(deg)
         for name, prop in _STATE.items():
             rec[name].append(fdm[prop])
         tails.append(current if current is not None else math.nan)
-        if on_stall and math.isnan(t_stall) and fdm["aero/alpha-deg"] > stall_alpha:
-            t_stall = t
-            current = on_stall[-1].tail_incidence_deg  # from the next step, as the tunnel's event
+        if stall_alpha is not None and "stall" not in events and fdm["aero/alpha-deg"] > stall_alpha:
+            events["stall"] = (k, t)
+        drop = getattr(man, "drop_bank_deg", None)
+        if drop is not None and "drop" not in events and abs(fdm["attitude/phi-deg"]) > drop:
+            events["drop"] = (k, t)
         if k < n:
             fdm.run()
     state = {k: np.array(v, float) for k, v in rec.items()}
     for k in ("V", "altitude"):  # back to the maneuver's units
         q = "velocity" if k == "V" else "length"
         state[k] = np.array([convert(float(x), q, "ft-slug-s", units) for x in state[k]])
-    return JSBSimFlight(np.arange(n + 1) * man.dt, state, np.array(tails, float), t_stall)
+    return JSBSimFlight(
+        np.arange(n + 1) * man.dt,
+        state,
+        np.array(tails, float),
+        events["stall"][1] if "stall" in events else math.nan,
+        {name: np.array(v, float) for name, v in controls.items()},
+        events["drop"][1] if "drop" in events else math.nan,
+    )

@@ -8,6 +8,8 @@ about the moment centre over q S b, q S c, q S b):
   has one value per angle, so it keeps the branch a sweep from attached flow follows);
 - pitch control, dC(alpha, i_t): the sweeps at beta = 0 with the all-moving tail at other
   incidences (``tail_incidence_deg``), less the sweep at the specimen's incidence (optional);
+- control surfaces, dC(alpha, delta) per control: the sweeps at beta = 0 with that control
+  alone deflected (``controls``), less the sweep without (optional);
 - rates, dC/d(p b/2V), dC/d(q c/2V), dC/d(r b/2V) against alpha: roll from the forced roll
   oscillation's out-of-phase derivatives (Clp + Clbetadot sin alpha, ...), pitch from the
   forced pitch oscillation's (Cmq + Cmalphadot, CLq + CLalphadot, the lift increment normal to
@@ -63,7 +65,8 @@ class Table:
     """One coefficient's term: values on the axes, times a rate factor.
 
     name: e.g. ``"CX_static"``; coefficient: one of `BODY`; axes: (axis name, breakpoints)
-    pairs, ``alpha_deg`` first (others: ``beta_deg``, ``tail_incidence_deg``, ``omega_b2v``);
+    pairs, ``alpha_deg`` first (others: ``beta_deg``, ``tail_incidence_deg``, ``omega_b2v``,
+    ``control:<name>`` [deg]);
     values: shaped by the axes; factor: None, or the nondimensional rate it multiplies
     (``p``, ``q``, ``r``: p b/2V, q c/2V, r b/2V, or with rotary data their oscillatory parts);
     sources: the runs.
@@ -80,7 +83,8 @@ class Table:
 
 @dataclass(frozen=True)
 class TableModel:
-    """The tables, the envelope (alpha and beta ranges [deg]) and what the model holds."""
+    """The tables, the envelope (alpha and beta ranges [deg]) and what the model holds
+    (``controls``: the names of the control surfaces with a table)."""
 
     tables: tuple
     alpha_range: tuple
@@ -89,6 +93,7 @@ class TableModel:
     tail_incidence_deg: float | None  # the specimen's incidence of the tail, when the model has the control
     notes: tuple
     stall_alpha_deg: float | None = None  # the static sweep's first angle with a stalled wing panel
+    controls: tuple = ()
 
 
 def body_coefficients(alpha_deg, beta_deg, CL, CD, CY) -> tuple[np.ndarray, np.ndarray]:
@@ -131,6 +136,7 @@ class _Sweep:
     incidence: float | None
     rates: tuple
     stall_alpha: float | None = None
+    controls: tuple = ()  # ((name, deg), ...) of the deflections held, none zero
 
 
 def _static_sweep(record: RunRecord, source: Source) -> _Sweep:
@@ -147,7 +153,23 @@ def _static_sweep(record: RunRecord, source: Source) -> _Sweep:
     values = {"CX": cx, "CY": col["CY"], "CZ": cz, "Cl": col["Cl"], "Cm": col["Cm"], "Cn": col["Cn"]}
     inc = record.rig.get("tail_incidence_deg")
     rates = tuple(float(_rig(record, k)) for k in ("pb2v", "qc2v", "rb2v"))
-    return _Sweep(a, values, source, beta, None if inc is None else float(inc), rates, _stall_alpha(record, keep))
+    controls = _controls(record.rig.get("controls"))
+    return _Sweep(
+        a, values, source, beta, None if inc is None else float(inc), rates, _stall_alpha(record, keep), controls
+    )
+
+
+def _controls(text) -> tuple:
+    """The /rig ``controls`` attribute ("name=deg; ...", `tunnel.rigs.runs.record_controls`) as
+    ((name, deg), ...), the zero ones left out."""
+    if not text:
+        return ()
+    out = []
+    for item in str(text).split(";"):
+        name, _, deg = item.strip().partition("=")
+        if name and float(deg) != 0.0:
+            out.append((name.strip(), float(deg)))
+    return tuple(sorted(out))
 
 
 def _stall_alpha(record: RunRecord, keep: np.ndarray) -> float | None:
@@ -205,7 +227,7 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
             rotary.append((rec, Source(path, sha, "rotary balance at beta = 0")))
 
     def plain(s: _Sweep) -> bool:
-        return s.rates == (0.0, 0.0, 0.0)
+        return s.rates == (0.0, 0.0, 0.0) and not s.controls
 
     def own_tail(s: _Sweep) -> bool:
         return s.incidence is None or (base_incidence is not None and abs(s.incidence - base_incidence) < 1e-12)
@@ -291,6 +313,40 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
             )
     else:
         notes.append("no sweeps at other tail incidences: no pitch-control table")
+
+    # control surfaces dC(alpha, delta), one table per control: the sweeps at beta = 0 with the
+    # specimen's tail and that control alone deflected, less the plain sweep
+    by_control: dict[str, dict[float, _Sweep]] = {}
+    for s in sweeps:
+        if s.rates == (0.0, 0.0, 0.0) and s.beta == 0.0 and own_tail(s) and len(s.controls) == 1:
+            name, deg = s.controls[0]
+            by_control.setdefault(name, {}).setdefault(deg, s)
+    for name, runs_c in sorted(by_control.items()):
+        degs = np.array(sorted(set(runs_c) | {0.0}))
+        for c in BODY:
+            cols = [
+                np.zeros(alpha.shape)
+                if d == 0.0
+                else _on(
+                    alpha, runs_c[d].alpha, runs_c[d].values[c], f"control {name}", f"the sweep at {name} {d:g} deg"
+                )
+                - ref.values[c]
+                for d in degs
+            ]
+            srcs = tuple({**{ref.source: None}, **{runs_c[d].source: None for d in degs if d in runs_c}})
+            tables.append(
+                Table(
+                    f"{c}_control_{name}",
+                    c,
+                    (("alpha_deg", alpha), (f"control:{name}", degs)),
+                    np.stack(cols, axis=1),
+                    None,
+                    srcs,
+                    f"d{c}(alpha, delta): the control {name} deflected delta [deg], less the sweep without",
+                )
+            )
+    if not by_control:
+        notes.append("no sweeps with a control deflected: no control-surface table")
 
     # rate derivatives
     def static_rate(k: int, axis: str):
@@ -417,4 +473,5 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
         incidence,
         tuple(notes),
         ref.stall_alpha,
+        tuple(sorted(by_control)),
     )
