@@ -333,9 +333,10 @@ def test_formats_section_table_columns():
 
 #: Small runs of every kind, between them writing every dataset and attribute of the result
 #: file: static (a Reynolds-indexed specimen; an impulsive start; separation memory; the
-#: branch map), roll with separation memory and the branches, pitch, a flight, and a static
-#: sweep and a flight with control deflections, and a static sweep with the axial-force drag
-#: (``{axial}``: specimens/yankee.toml with ``[loads] axial_force``, written by the fixture).
+#: branch map), roll with separation memory and the branches, pitch, a flight, a static sweep
+#: and a flight with control deflections, a static sweep with the axial-force drag
+#: (``{axial}``: specimens/yankee.toml with ``[loads] axial_force``, written by the fixture),
+#: and a short rotary run.
 PROBE_RUNS = {
     "static-re": ["static", "specimens/basic_wing_re.toml", "--alpha", "4", "--direction", "up"],
     "static-impulsive": [
@@ -393,6 +394,7 @@ PROBE_RUNS = {
         "0.02",
     ],
     "static-axial": ["static", "{axial}", "--alpha", "4", "--direction", "up"],
+    "rotary": ["rotary", "specimens/basic_wing.toml", "--alpha", "4", "--omega", "0,0.1", "--wake-lengths", "2"],
 }
 
 #: Documented attributes that only `tunnel batch` writes (a campaign is too long a probe; the
