@@ -14,7 +14,7 @@ import typer
 
 def register(app: typer.Typer) -> None:
     """Add ``export jsbsim`` to ``app``."""
-    from tunnel.cli.common import SpecimenArg
+    from tunnel.cli.options import SpecimenArg
 
     export = typer.Typer(help="Export the tunnel's results to other programs.", no_args_is_help=True)
 
@@ -45,7 +45,7 @@ def register(app: typer.Typer) -> None:
         ] = None,
     ):
         """Write a JSBSim aircraft: metrics, mass balance, the aerodynamic tables with their source runs."""
-        from tunnel.cli.common import run_command
+        from tunnel.cli.exits import run_command
 
         run_command(lambda: _export(specimen, runs, out, name))
 
@@ -56,8 +56,9 @@ def _export(specimen: Path, runs: list[Path], out: Path | None, name: str | None
     import re
 
     from tunnel import __version__
-    from tunnel.cli.common import check_run as _check_run
-    from tunnel.cli.common import fail, load_specimen_file, make_console
+    from tunnel.cli.console import make_console
+    from tunnel.cli.exits import fail
+    from tunnel.cli.setup import check_run, load_specimen_file
     from tunnel.io.jsbsim import aircraft_xml, file_sha256, write_aircraft
     from tunnel.results.table_model import EnvelopeError, build_table_model
 
@@ -69,7 +70,7 @@ def _export(specimen: Path, runs: list[Path], out: Path | None, name: str | None
         fail(f"--name: {name!r}: use letters, digits, - and _ only")
     records = []
     for path in runs:
-        run = _check_run(path)
+        run = check_run(path)
         if run.specimen_name != spec.name:
             fail(f"{path}: specimen: the run is of {run.specimen_name!r}, not of {spec.name!r} ({specimen})")
         records.append((str(path), file_sha256(path), run))

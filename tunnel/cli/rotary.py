@@ -24,7 +24,7 @@ SPIN_BETA_DEG = "-5,0,5"
 
 def register(app: typer.Typer) -> None:
     """Add the ``rotary`` and ``spin`` commands to a typer app."""
-    from tunnel.cli.common import (
+    from tunnel.cli.options import (
         ControlOpt,
         CoreOpt,
         DensityOpt,
@@ -120,15 +120,15 @@ def register(app: typer.Typer) -> None:
         png: PngOpt = True,
     ):
         """Rotary balance: the model cones about the velocity vector at each alpha, beta and Omega b/2V."""
-        from tunnel.cli.common import run_command
+        from tunnel.cli.exits import run_command
 
         def body():
             changes = _changes(
                 alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
                 wake_chords, far_wake, core_radius, stall_model, separation, control,
             )  # fmt: skip
-            run, written = _run_rotary(specimen, rig, changes, out, png)
-            _rotary_summary(run, written, strict)
+            run, written, prepared = _run_rotary(specimen, rig, changes, out, png)
+            _rotary_summary(run, written, strict, estimate=prepared.estimate)
 
         run_command(body)
 
@@ -187,7 +187,8 @@ def register(app: typer.Typer) -> None:
         png: PngOpt = True,
     ):
         """Steady spins: the equilibria of the rotary data and the mass properties, with their stability."""
-        from tunnel.cli.common import fail, load_specimen_file, run_command
+        from tunnel.cli.exits import fail, run_command
+        from tunnel.cli.setup import load_specimen_file
 
         def body():
             spec = load_specimen_file(specimen)
@@ -241,8 +242,10 @@ def register(app: typer.Typer) -> None:
                         return []
                     return [(f"{target.stem}-spin.png", _spin_figure_of(run, found["analysis"]))]
 
-                run, written = _run_rotary(specimen, rig, changes, out, png, extra=spin_figure, check=_straddles)
-                _rotary_summary(run, written, strict, table=False)
+                run, written, prepared = _run_rotary(
+                    specimen, rig, changes, out, png, extra=spin_figure, check=_straddles
+                )
+                _rotary_summary(run, written, strict, table=False, estimate=prepared.estimate)
                 analysis = found["analysis"]
             _spin_report(spec, run, analysis)
             if fly:
@@ -264,7 +267,7 @@ def _changes(
     alpha, beta, omega, velocity, density, steps_per_chord, wake_lengths, settle_tolerance,
     wake_chords, far_wake, core_radius, stall_model, separation, control,
 ) -> dict:  # fmt: skip
-    from tunnel.cli.common import control_option
+    from tunnel.cli.options import control_option
 
     return dict(
         alpha_deg=alpha,
@@ -285,48 +288,28 @@ def _changes(
 
 
 def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool, *, extra=None, check=None):
-    """Configure, check, estimate, run and write a rotary run (as the other rig commands do).
+    """Prepare (`tunnel.cli.setup.prepare_run`: configuration, checks, estimate), run and write
+    a rotary run, as the other rig commands do.
 
-    ``check(params)``: a further check of the configuration before the run; ``extra(run)``:
-    more figures [(file name, Figure)] written in the run's output transaction."""
-    from tunnel.cli.common import (
-        assess_run,
-        command_line,
-        configure_run,
-        default_out,
-        guard,
-        load_specimen_file,
-        run_and_write,
-        solver_options_of,
-    )
-    from tunnel.config.resources import rotary_estimate
-    from tunnel.rigs.rotary import run_rotary
+    ``check(config)``: a further check of the configuration before the run; ``extra(run)``:
+    more figures [(file name, Figure)] written in the run's output transaction.  Returns
+    (run record, written paths, the prepared run)."""
+    from tunnel.cli.execute import run_and_write
+    from tunnel.cli.setup import default_out, prepare_run
 
-    spec = load_specimen_file(specimen)
-    params = configure_run("rotary", rig, changes, spec, specimen)
+    prepared = prepare_run("rotary", specimen, rig, changes)
     if check is not None:
-        check(params)
-    opts = solver_options_of(params)
-    source = rig or "the rotary defaults"
-    assess_run(params, spec, opts, changes, source)
-    guard(lambda: rotary_estimate(spec, params, opts))
-    assess_run(params, spec, opts, changes, source, distance=True)
-    return run_and_write(
-        "rotary",
-        run_rotary,
-        default_out(specimen, "rotary", out),
-        png,
-        extra=extra,
-        specimen=spec,
-        params=params,
-        options=opts,
-        command=command_line(),
-    )
+        check(prepared.config)
+    run, written = run_and_write("rotary", prepared, default_out(specimen, "rotary", out), png, extra=extra)
+    return run, written, prepared
 
 
-def _rotary_summary(run, written, strict: bool, table: bool = True) -> None:
-    """The summary table (every case), the unsettled cases, and --strict (exit 3 on either)."""
-    from tunnel.cli.common import EXIT_UNCONVERGED, Failure, make_console, summary
+def _rotary_summary(run, written, strict: bool, table: bool = True, estimate=None) -> None:
+    """The summary table (every case) with the run's resource ``estimate``, the unsettled cases,
+    and --strict (exit 3 on either)."""
+    from tunnel.cli.console import make_console
+    from tunnel.cli.exits import EXIT_UNCONVERGED, Failure
+    from tunnel.cli.summary import summary
 
     columns = [
         ("alpha", "alpha_deg"),
@@ -341,7 +324,7 @@ def _rotary_summary(run, written, strict: bool, table: bool = True) -> None:
         ("settled", "settled"),
     ]
     if table:
-        summary(run, written, False, columns)
+        summary(run, written, False, columns, estimate)
     else:
         for p in written:
             make_console().print(f"wrote {p}")
@@ -363,10 +346,10 @@ def _rotary_summary(run, written, strict: bool, table: bool = True) -> None:
 
 
 def _read_rotary(path: Path):
-    from tunnel.cli.common import check_run as _check_run
-    from tunnel.cli.common import fail
+    from tunnel.cli.exits import fail
+    from tunnel.cli.setup import check_run
 
-    run = _check_run(path)
+    run = check_run(path)
     if run.rig_kind != "rotary":
         fail(f"{path}: rig: not a rotary run (rig kind {run.rig_kind!r})")
     return run
@@ -374,7 +357,7 @@ def _read_rotary(path: Path):
 
 def _check_spin_options(spec, spin_density, altitude, fly) -> None:
     """The spin's own options, refused before anything runs."""
-    from tunnel.cli.common import fail
+    from tunnel.cli.exits import fail
 
     if spin_density is not None and altitude is not None:
         fail("--spin-density, --altitude: give one of them")
@@ -393,7 +376,7 @@ def _check_spin_options(spec, spin_density, altitude, fly) -> None:
 
 def _straddles(params) -> None:
     """A spin analysis's own rotary run needs sideslips on both sides of zero."""
-    from tunnel.cli.common import fail
+    from tunnel.cli.exits import fail
 
     b = sorted(params.beta_deg)
     if not (b[0] < 0.0 < b[-1]):
@@ -405,7 +388,7 @@ def _straddles(params) -> None:
 
 def _spin_analysis(spec, run, key: Path, spin_density, altitude) -> dict:
     """The grid, density, modes and balance curves of a rotary run (one line, exit 2, if it has none)."""
-    from tunnel.cli.common import fail
+    from tunnel.cli.exits import fail
     from tunnel.flight.spin import SpinCoefficients, spin_curves, spin_modes
     from tunnel.results.rotary import rotary_grid
 
@@ -430,7 +413,7 @@ def _spin_report(spec, run, analysis: dict) -> None:
     """The table of modes (alpha, Omega, the descent rate, the stabilities)."""
     from rich.table import Table
 
-    from tunnel.cli.common import make_console
+    from tunnel.cli.console import make_console
     from tunnel.flight.spin import inertia_factors
 
     grid, rho, modes = analysis["grid"], analysis["density"], analysis["modes"]
@@ -484,27 +467,31 @@ def _spin_figure_of(run, analysis: dict):
 
 def _spin_figure(run, analysis: dict, key: Path) -> None:
     """``<key stem>-spin.png`` beside a rotary file read (its own output transaction)."""
-    from tunnel.cli.common import make_console
-    from tunnel.cli.common import write_figures as _write_figures
+    from tunnel.cli.console import make_console
+    from tunnel.cli.output import write_figures
 
     fig = _spin_figure_of(run, analysis)
     target = key.with_name(f"{key.stem}-spin.png")
-    for p in _write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=100)):
+    for p in write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=100)):
         make_console().print(f"wrote {p}")
 
 
 def _fly_checks(spec, run, modes, rho: float, seconds: float) -> None:
     from rich.table import Table
 
-    from tunnel.cli.common import make_console, solver_options_of
-    from tunnel.config.rigs import rig_for
+    from tunnel.cli.console import make_console
+    from tunnel.cli.exits import fail
+    from tunnel.config.rigs import rig_for, solver_options
     from tunnel.flight.spin import check_in_flight
 
     keys = ("wake_chords", "far_wake", "stall_model", "separation")
     values = {k: run.rig.get(k) for k in keys if run.rig.get(k) is not None}
     if run.rig.get("core_radius_setting") not in (None, "auto"):
         values["core_radius"] = float(run.rig["core_radius_setting"])
-    opts = solver_options_of(rig_for("free-flight", values))
+    try:
+        opts = solver_options(rig_for("free-flight", values))
+    except ValueError as exc:  # a combination the options refuse (the rotary file's own settings)
+        fail(f"{run.rig.get('stall_model')} / {run.rig.get('separation')} (the rotary run's): {exc}")
     table = Table(
         title=f"free flight from each mode, {seconds:g} s (largest departure after the first second)", box=None
     )

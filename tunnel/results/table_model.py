@@ -31,6 +31,7 @@ import tomllib
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from tunnel.results.records import RunRecord
 
@@ -96,7 +97,9 @@ class TableModel:
     controls: tuple = ()
 
 
-def body_coefficients(alpha_deg, beta_deg, CL, CD, CY) -> tuple[np.ndarray, np.ndarray]:
+def body_coefficients(
+    alpha_deg: ArrayLike, beta_deg: ArrayLike, CL: ArrayLike, CD: ArrayLike, CY: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """CX, CZ (body axes) from the lift, drag and side force the rigs record.
 
     The rigs define CL = CX sin a - CZ cos a and CD = -(CX, CY, CZ) . v_hat with
@@ -105,7 +108,8 @@ def body_coefficients(alpha_deg, beta_deg, CL, CD, CY) -> tuple[np.ndarray, np.n
     """
     a, b = np.radians(alpha_deg), np.radians(beta_deg)
     A = -np.asarray(CD) - np.asarray(CY) * np.sin(b)
-    return A * np.cos(a) / np.cos(b) + CL * np.sin(a), A * np.sin(a) / np.cos(b) - CL * np.cos(a)
+    lift = np.asarray(CL)
+    return A * np.cos(a) / np.cos(b) + lift * np.sin(a), A * np.sin(a) / np.cos(b) - lift * np.cos(a)
 
 
 def _tail_incidence(record: RunRecord) -> float | None:
@@ -241,7 +245,7 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
     tables: list[Table] = []
 
     # static C(alpha, beta)
-    by_beta = {}
+    by_beta: dict[float, _Sweep] = {}
     for s in sweeps:
         if plain(s) and own_tail(s):
             by_beta.setdefault(s.beta, s)
@@ -280,9 +284,9 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
         )
 
     # pitch control dC(alpha, i_t)
-    tail = {}
+    tail: dict[float, _Sweep] = {}
     for s in sweeps:
-        if plain(s) and s.beta == 0.0 and not own_tail(s):
+        if plain(s) and s.beta == 0.0 and not own_tail(s) and s.incidence is not None:
             tail.setdefault(s.incidence, s)
     incidence = None
     if tail and base_incidence is not None:
@@ -439,23 +443,23 @@ def build_table_model(runs: list[tuple[str, str, RunRecord]]) -> TableModel:
         rec, src = rotary[0]
         from tunnel.results.rotary import rotary_grid
 
-        grid = rotary_grid(rec)
-        sl = grid.at_beta(0.0)
-        w = grid.omega_b2v
+        rgrid = rotary_grid(rec)
+        sl = rgrid.at_beta(0.0)
+        w = rgrid.omega_b2v
         if not np.any(w == 0.0):
             raise EnvelopeError("W", f"{src.path}: the rotary run has no Omega b/2V = 0 (the increments' origin)")
         k0 = int(np.nonzero(w == 0.0)[0][0])
         for c in BODY:
             inc = sl[c] - sl[c][:, k0 : k0 + 1]
-            cols = np.stack(
-                [_on(alpha, grid.alpha_deg, inc[:, j], "W", "the rotary run") for j in range(len(w))], axis=1
+            wcols = np.stack(
+                [_on(alpha, rgrid.alpha_deg, inc[:, j], "W", "the rotary run") for j in range(len(w))], axis=1
             )
             tables.append(
                 Table(
                     f"{c}_rotary",
                     c,
                     (("alpha_deg", alpha), ("omega_b2v", w)),
-                    cols,
+                    wcols,
                     None,
                     (src,),
                     f"d{c}(alpha, W): rotary balance, coning about the velocity vector",

@@ -19,6 +19,8 @@ Pure orchestration (no files, no printing), like `tunnel.rigs.runs`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,13 +33,14 @@ from tunnel.rigs.motions import Coning
 from tunnel.rigs.runs import (
     case_record,
     options_dict,
-    panel_geometry,
     record_controls,
     record_notes,
     rig_deflection,
-    specimen_section_tables,
-    unit_labels,
+    run_record,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.specimen import Specimen
 
 __all__ = ["BODY_COEFFICIENTS", "run_rotary", "rotary_steps", "case_grid"]
 
@@ -64,7 +67,15 @@ def case_grid(params: RotaryRig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return a.ravel(), b.ravel(), w.ravel()
 
 
-def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: str = "", progress=None) -> RunRecord:
+def run_rotary(
+    specimen: Specimen,
+    params: RotaryRig,
+    options: SolverOptions,
+    *,
+    command: str = "",
+    progress: Callable[[int, int], None] | None = None,
+    notes: Sequence[str] | None = None,
+) -> RunRecord:
     """Rotary balance: every (alpha, beta, Omega b/2V) coning about the velocity vector.
 
     Parameters
@@ -76,6 +87,9 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
         The command line, for the file.
     progress : callable, optional
         ``progress(done, total)`` after every step.
+    notes : sequence of str, optional
+        The range notes of `tunnel.config.rigs.assess` (as `tunnel.api.prepare` made them;
+        None: assessed here), recorded in ``/rig``.
 
     Returns
     -------
@@ -86,7 +100,7 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
         coefficients ``CX CY CZ Cl Cm Cn`` and the wind-axis ``CL CD`` of the last step,
         ``revolutions`` flown, ``settle_change`` and ``settled``.
     """
-    notes = assess(params, specimen, options.wake_chords)
+    notes = assess(params, specimen, options.wake_chords) if notes is None else list(notes)
     model = build_model(specimen, options, params.velocity, params.density)
     V, rho = params.velocity, params.density
     b, c = specimen.reference_span, specimen.reference_chord
@@ -123,7 +137,7 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
             "settled": bool(settled[k]),
             "settle_change": float(change[k]),
         }
-        record = case_record(hist, k, attrs, names)
+        record = case_record(hist, k, attrs, control_names=names)
         record.coefficients["CX"] = body["CX"][:, k].copy()
         record.coefficients["CZ"] = body["CZ"][:, k].copy()
         cases.append(record)
@@ -161,16 +175,4 @@ def run_rotary(specimen, params: RotaryRig, options: SolverOptions, *, command: 
     }
     record_notes(rig_dict, notes)
     record_controls(rig_dict, params)
-    return RunRecord(
-        command,
-        "rotary",
-        specimen.name,
-        specimen.source_text,
-        rig_dict,
-        cases,
-        red,
-        unit_labels(specimen.units),
-        panel_geometry(model),
-        specimen.units,
-        specimen_section_tables(specimen),
-    )
+    return run_record(specimen, model, "rotary", rig_dict, cases, red, command)
