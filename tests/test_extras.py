@@ -1,4 +1,4 @@
-"""The optional extras ([batch], [sections]): a command that needs a missing one says so.
+"""The optional extras ([batch], [sections], [jsbsim]): a command that needs a missing one says so.
 
 Reference: pyproject.toml's ``[project.optional-dependencies]`` (`tunnel.extras.EXTRAS` must
 name the same libraries).  A missing library is simulated by ``sys.modules[name] = None``,
@@ -87,6 +87,17 @@ def test_batch_on_a_dask_cluster_without_dask(tmp_path, monkeypatch):
     )
 
 
+def test_flying_an_export_without_jsbsim(monkeypatch):
+    """The export's flight driver needs the [jsbsim] extra: one line naming it, before any file is read."""
+    from tunnel.io.jsbsim_flight import load_aircraft
+
+    _absent(monkeypatch, "jsbsim")
+    with pytest.raises(MissingExtra) as err:
+        load_aircraft("no/such/aircraft.xml", 0.01)
+    assert (err.value.extra, err.value.module) == ("jsbsim", "jsbsim")
+    assert str(err.value).endswith("pip install 'tunnel[jsbsim]'")
+
+
 def test_the_core_install_runs_without_the_extras(tmp_path):
     """``pip install .`` alone (no extras): a rig runs and writes its result file; the
     extras' libraries are never imported (each made unimportable in a fresh interpreter)."""
@@ -96,7 +107,7 @@ def test_the_core_install_runs_without_the_extras(tmp_path):
     out = tmp_path / "r.h5"
     code = (
         "import sys\n"
-        "for m in ('dask', 'distributed', 'neuralfoil', 'aerosandbox'):\n"
+        "for m in ('dask', 'distributed', 'neuralfoil', 'aerosandbox', 'jsbsim'):\n"
         "    sys.modules[m] = None\n"
         "from tunnel.cli import app\n"
         f"app(['roll-osc', {str(ROOT / 'specimens' / 'basic_wing.toml')!r}, '--alpha', '4', '--cycles', '2',"

@@ -8,6 +8,9 @@ extra        libraries                        what needs them
 ``sections`` neuralfoil, aerosandbox          section tables from an airfoil (``tunnel
                                               sections build`` with ``method = "airfoil"``,
                                               ``tunnel import avl``)
+``jsbsim``   jsbsim                           flying an exported JSBSim aircraft
+                                              (`tunnel.io.jsbsim_flight`); ``tunnel export
+                                              jsbsim`` writes the XML without it
 ===========  ===============================  ================================================
 
 `require` checks that an extra's libraries are installed (without importing them) and
@@ -25,6 +28,7 @@ __all__ = ["EXTRAS", "MissingExtra", "require"]
 EXTRAS: dict[str, tuple[str, ...]] = {
     "batch": ("dask", "distributed"),
     "sections": ("neuralfoil", "aerosandbox"),
+    "jsbsim": ("jsbsim",),
 }
 
 

@@ -31,18 +31,16 @@ import numpy as np
 
 from tunnel.conventions import convert
 
-__all__ = ["JSBSimFlight", "fly_jsbsim", "load_aircraft", "MissingExtra"]
-
-
-class MissingExtra(RuntimeError):
-    """The `jsbsim` package is not installed (the optional extra ``jsbsim``)."""
+__all__ = ["JSBSimFlight", "fly_jsbsim", "load_aircraft"]
 
 
 def _jsbsim():
-    try:
-        import jsbsim
-    except ImportError:
-        raise MissingExtra('the jsbsim package is not installed: pip install "tunnel[jsbsim]"') from None
+    """The jsbsim package; `tunnel.extras.MissingExtra` (one line naming the extra) without it."""
+    from tunnel.extras import require
+
+    require("jsbsim", "flying an exported aircraft (tunnel.io.jsbsim_flight)")
+    import jsbsim
+
     return jsbsim
 
 
