@@ -363,3 +363,31 @@ def test_the_resource_guard_covers_batch_tasks(tmp_path, monkeypatch):
     result = run_task(task)
     assert result.status == "failed" and "of memory" in result.message and "more than the" in result.message
     assert not Path(task.out).exists()
+
+
+def test_a_rotary_campaign_runs_as_tunnel_run(tmp_path):
+    """A campaign of kind "rotary" (its grid keys as any rig's): each task is prepared and run
+    through tunnel.api like the other kinds, so its reduction is tunnel.run's bit for bit."""
+    import numpy as np
+
+    import tunnel
+
+    p = tmp_path / "rot.toml"
+    p.write_text(
+        f'root = "{ROOT.as_posix()}"\nout = "{(tmp_path / "out").as_posix()}"\n'
+        'specimens = ["specimens/basic_wing.toml"]\npng = false\n'
+        '[[runs]]\nkind = "rotary"\nalpha_deg = [4.0]\nomega_b2v = [0.0, 0.2]\nwake_lengths = 2.0\n'
+        "velocity = [20.0, 25.0]\n",
+        encoding="utf-8",
+    )
+    camp = load_campaign(p)
+    tasks = plan(camp)
+    assert len(tasks) == 2 and {t.kind for t in tasks} == {"rotary"}
+    results = execute(camp, workers=1)
+    assert [r.status for r in results] == ["ok", "ok"]
+    for t in tasks:
+        got = tunnel.open(t.out).record
+        ref = tunnel.run(ROOT / "specimens" / "basic_wing.toml", "rotary", **t.changes).record
+        assert got.rig_kind == "rotary"
+        for key in ("CX", "CY", "CZ", "Cl", "Cm", "Cn", "settle_change"):
+            assert np.array_equal(got.reduction[key], ref.reduction[key]), key

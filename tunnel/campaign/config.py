@@ -36,7 +36,7 @@ class CampaignRun(BaseModel):
 
     label: Annotated[Name, AfterValidator(_label)] | None = None
     rig: Name | None = None
-    kind: Literal["static", "roll-osc", "pitch-osc"] | None = None
+    kind: Literal["static", "roll-osc", "pitch-osc", "rotary"] | None = None
     specimens: Names | None = None
     strict: bool | None = None
     png: bool | None = None

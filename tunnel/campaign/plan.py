@@ -48,7 +48,7 @@ __all__ = [
     "task_outputs",
 ]
 
-KINDS = ("static", "roll-osc", "pitch-osc")
+KINDS = ("static", "roll-osc", "pitch-osc", "rotary")
 
 #: Grid dimensions (a list gives one task per value) and their file-name tags.
 GRID = {"frequency_hz": "f", "amplitude_deg": "a", "velocity": "v"}
@@ -205,7 +205,9 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
             base = load_rig(rig_path)
             if base.kind not in KINDS:
                 raise InputError(
-                    file, f"{where}.rig", f"a campaign runs static, roll-osc or pitch-osc rigs (got {base.kind!r})"
+                    file,
+                    f"{where}.rig",
+                    f"a campaign runs static, roll-osc, pitch-osc or rotary rigs (got {base.kind!r})",
                 )
             if entry.kind is not None and entry.kind != base.kind:
                 raise InputError(file, f"{where}.kind", f"{entry.kind!r} contradicts the rig's kind {base.kind!r}")
