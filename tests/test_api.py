@@ -163,3 +163,39 @@ def test_errors_carry_their_file_key_and_option(tmp_path):
     with pytest.raises(ConfigError) as err:
         tunnel.api.prepare(BASIC, rig, cycles=0)
     assert (err.value.key, err.value.override) == ("cycles", "cycles")
+
+
+def test_rotary_is_a_kind_of_run_and_of_the_estimate(monkeypatch, tmp_path):
+    """`tunnel.run(specimen, "rotary")` goes through `prepare` like every rig: its estimate
+    counts every (alpha, beta, W) case and the steps of ``wake_lengths`` retained wake lengths,
+    it is assessed once (by `prepare`, not again by the runner), and the file is the command
+    line's bit for bit."""
+    import tunnel.config.rigs
+    import tunnel.rigs.rotary
+
+    cheap = dict(alpha_deg=[4.0, 8.0], omega_b2v=[-0.2, 0.0, 0.2], wake_lengths=2.0)
+    p = tunnel.prepare(BASIC, "rotary", **cheap)
+    # 4 steps per chord, 8 retained chords: 32 steps per wake length, 2 lengths, and step 0
+    assert p.kind == "rotary" and p.estimate.cases == 6 and p.estimate.samples == 2 * 32 + 1
+    calls = []
+    real = tunnel.config.rigs.assess
+
+    def counted(*args, **kwargs):
+        calls.append(kwargs.get("distance", True))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(tunnel.config.rigs, "assess", counted)
+    monkeypatch.setattr(tunnel.rigs.rotary, "assess", counted)
+    api = tmp_path / "api.h5"
+    tunnel.run(BASIC, "rotary", **cheap).save(api)
+    assert calls == [False]
+    cli = tmp_path / "cli.h5"
+    args = ["--alpha", "4,8", "--omega", "-0.2,0,0.2", "--wake-lengths", "2", "--no-png", "--out", str(cli)]
+    res = subprocess.run(
+        [sys.executable, "-m", "tunnel", "rotary", str(BASIC), *args], capture_output=True, text=True, timeout=600
+    )
+    assert res.returncode == 0, res.stderr
+    a, b = _datasets(cli), _datasets(api)
+    assert a.keys() == b.keys()
+    for name in a:
+        assert np.array_equal(a[name], b[name], equal_nan=a[name].dtype.kind == "f"), name
