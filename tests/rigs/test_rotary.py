@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from tests.conftest import BASIC, YANKEE
 from tunnel.aero import guesses
@@ -146,16 +145,10 @@ def test_plus_and_minus_omega_are_mirror_images_bit_for_bit():
             assert np.array_equal(run.cases[i].coefficients[name], sign * run.cases[j].coefficients[name])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the lifting line's angle residual is wrapped as (a + pi) % 2 pi - pi "
-    "(tunnel.aero.lifting_line._wrap, tunnel.aero.kernels._compiled_newton._wrap), which is not odd in "
-    "floating point for |a| > 4 - pi: a fin panel's residual of about -1 rad at 60-90 deg breaks the "
-    "mirror of the two cases at round-off (2e-16 to 6e-9 in the loads, the most at 80 deg).  With "
-    "a - 2 pi round(a / 2 pi) the cases are exact mirrors (measured on the numpy path).",
-)
 def test_mirror_images_at_deep_stall_angles():
-    """As above at 70 and 80 deg, where the fin's angle residual exceeds 4 - pi in the first iterations."""
+    """As above at 70 and 80 deg, where the fin's angle residual exceeds 4 - pi in the first
+    iterations: exact only because the residual's wrap into [-pi, pi] is odd in floating point
+    (tunnel.aero.lifting_line._wrap; tests/aero/test_stall_and_symmetry.py)."""
     yankee = load_specimen(YANKEE)
     run = _rotary(yankee, alpha_deg=[70.0, 80.0], omega_b2v=[-0.3, 0.3], wake_lengths=2.0)
     red = run.reduction

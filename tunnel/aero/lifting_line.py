@@ -187,7 +187,9 @@ def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + np.pi) % TWO_PI - np.pi
+    """The angle residual into [-pi, pi], odd in floating point (a mirrored case's residual is
+    exactly minus its twin's) and exact for |angle| < pi, as the section lookup's reduction."""
+    return angle - TWO_PI * np.rint(angle / TWO_PI)
 
 
 class Evaluator:

@@ -91,7 +91,8 @@ def _second_difference(gamma, nbr, nbc, i):
 
 @njit(cache=True)
 def _wrap(a):
-    return (a + math.pi) % TWO_PI - math.pi
+    """`tunnel.aero.lifting_line._wrap`: odd in floating point, exact for |a| < pi."""
+    return a - TWO_PI * np.rint(a / TWO_PI)
 
 
 @njit(cache=True)
