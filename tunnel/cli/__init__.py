@@ -1,5 +1,5 @@
-"""The command line: ``tunnel static | roll-osc | pitch-osc | fly | modes | batch | compare | report | show | validate |
-sections | import``; `app` is the typer application (`tunnel.cli:app`).
+"""The command line: ``tunnel static | roll-osc | pitch-osc | rotary | spin | fly | modes | batch | compare | report |
+show | validate | sections | import | export``; `app` is the typer application (`tunnel.cli:app`).
 
 A layer over the interface: a command that runs prepares its run with `tunnel.api.prepare`
 and runs it with `tunnel.run`, its progress bar and interrupt check as the callback.
@@ -12,8 +12,11 @@ module                     what it is
 `tunnel.cli.batch`         ``batch``
 `tunnel.cli.sections`      ``sections build``
 `tunnel.cli.imports`       ``import avl``
+`tunnel.cli.rotary`        ``rotary`` and ``spin`` (the rotary balance, the steady spins from its data)
+`tunnel.cli.export`        ``export jsbsim`` (a JSBSim aircraft from result files)
 `tunnel.cli.options`       the options the commands share (typer types, help with defaults and units)
-`tunnel.cli.setup`         from the options to a prepared run (`tunnel.api.prepare`, errors as one line)
+`tunnel.cli.setup`         from the options to a prepared run (`tunnel.api.prepare`, errors as one line); a
+                           result file read and checked (`check_run`)
 `tunnel.cli.execute`       the run-and-write step (`tunnel.run` with the progress bar and interrupt check)
 `tunnel.cli.output`        the output's lock and transaction, the writers preloaded during the run
 `tunnel.cli.summary`       the summary table after a run, --strict

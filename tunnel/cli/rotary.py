@@ -1,10 +1,11 @@
 """Rotary-balance commands: ``tunnel rotary`` and ``tunnel spin`` (added to the app by `register`).
 
-``tunnel rotary SPECIMEN [--rig FILE] [--alpha LIST] [--beta LIST] [--omega LIST] ...`` runs the
-rotary balance (`tunnel.rigs.rotary.run_rotary`) and writes ``reports/<specimen-stem>-rotary.h5``
-with its figures.
+``tunnel rotary SPECIMEN [--rig FILE] [--alpha LIST] [--beta LIST] [--omega LIST] ...`` prepares
+the rotary balance as every rig command does (`tunnel.cli.setup.prepare_run`, i.e.
+`tunnel.api.prepare`), runs it through `tunnel.run` (`tunnel.rigs.rotary.run_rotary`) and writes
+``reports/<specimen-stem>-rotary.h5`` with its figures.
 
-``tunnel spin SPECIMEN [--rotary FILE.h5] [--density RHO | --altitude H] [--fly S] ...`` finds the
+``tunnel spin SPECIMEN [--rotary FILE.h5] [--spin-density RHO | --altitude H] [--fly S] ...`` finds the
 steady spins (`tunnel.flight.spin.spin_modes`) from a rotary result file, or from a rotary run it
 makes first (then written as ``tunnel rotary`` writes it), prints them and draws the balances
 (``<stem>-spin.png`` beside the rotary file); ``--fly S`` flies S seconds of free flight from
