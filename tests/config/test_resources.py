@@ -142,6 +142,8 @@ def test_validate_shows_the_estimate(tmp_path):
     res = runner.invoke(app, ["validate", BASIC], terminal_width=200)
     assert res.exit_code == 0, res.output
     assert "resources of the default rigs" in res.output and "roll-osc" in res.output
+    # the rotary rig's defaults: 19 alphas x 11 rates, 4 wake lengths of 8 chords at 4 steps per chord
+    assert any(line.split()[:3] == ["rotary", "209", "129"] for line in res.output.splitlines()), res.output
 
 
 def test_validate_refuses_a_specimen_too_large_for_any_run(tmp_path, monkeypatch):

@@ -631,7 +631,13 @@ def _validate_resources(spec, n_panels: int):
     from rich.table import Table
 
     from tunnel.aero.options import SolverOptions
-    from tunnel.config.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
+    from tunnel.config.resources import (
+        available_memory,
+        format_bytes,
+        oscillation_estimate,
+        rotary_estimate,
+        static_estimate,
+    )
     from tunnel.config.rigs import override, rig_for
 
     opts = SolverOptions()
@@ -649,6 +655,7 @@ def _validate_resources(spec, n_panels: int):
     rows = [("static", static_estimate(spec, rig_for("static"), opts, n_panels))]
     for kind in ("roll-osc", "pitch-osc"):
         rows.append((kind, oscillation_estimate(spec, rig_for(kind), opts, n_panels)))
+    rows.append(("rotary", rotary_estimate(spec, rig_for("rotary"), opts, n_panels)))
     for kind, e in rows:
         table.add_row(kind, str(e.cases), str(e.samples), str(e.wake_rows), format_bytes(e.memory), f"{e.work:.2g}")
     return table
