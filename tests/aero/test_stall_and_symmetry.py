@@ -147,26 +147,28 @@ def test_a_solution_is_found_where_the_continued_branch_ends(monkeypatch):
     assert len(calls) > 0
 
 
-def test_the_angle_residual_wrap_is_odd_and_exact_below_pi():
+def test_the_angle_residual_wrap_is_odd():
     """The angle residual's wrap into [-pi, pi] (both Newton paths) must be odd in floating point,
     or a mirrored case's residual is not exactly minus its twin's and the mirror symmetry of the
-    solution is lost at round-off (theory.md section 8, "Symmetry"; the fin's residual reaches
-    about 1 rad in the first iterations of a deep-stall rotary case, tests/rigs/test_rotary.py).
-    Reference: exact arithmetic, so the checks are bitwise: w(-a) = -w(a); w(a) = a for
-    |a| < pi; w(a) - a a multiple of 2 pi to round-off of 2 pi k (1 ulp of the product)."""
+    solution is lost at round-off (theory.md section 2, "Exact mirror symmetry"; the fin's residual
+    reaches about 1 rad in the first iterations of a deep-stall rotary case, tests/rigs/test_rotary.py).
+    (a + pi) mod 2 pi - pi is odd only while pi + a and pi - a share a binade, |a| < 4 - pi; the
+    wrap keeps its rounding there bit for bit (so that no other result moves) and is odd beyond.
+    Reference: exact arithmetic, so the checks are bitwise; w(a) - a is a multiple of 2 pi to the
+    round-off of pi + a (1e-15)."""
     from tunnel.aero.kernels._compiled_newton import _wrap as wrap_compiled
     from tunnel.aero.lifting_line import _wrap as wrap_numpy
 
     rng = np.random.default_rng(7)
     a = np.concatenate(
-        [rng.uniform(-3.14, 3.14, 2000), rng.uniform(-20.0, 20.0, 2000), [0.9, 1.0, 4 - np.pi, 3.0, 1e-17]]
+        [rng.uniform(-3.14, 3.14, 2000), rng.uniform(-20.0, 20.0, 2000), [0.9, 1.0, 4 - np.pi, 3.0, 1e-17, 0.0]]
     )
     for w in (wrap_numpy, lambda x: np.array([wrap_compiled(float(v)) for v in x])):
         assert np.array_equal(w(-a), -w(a))
-        small = np.abs(a) < np.pi
-        assert np.array_equal(w(a[small]), a[small])
         out = w(a)
         assert np.all(np.abs(out) <= np.pi)
         k = (a - out) / (2 * np.pi)
-        assert np.allclose(k, np.rint(k), rtol=0, atol=1e-14)
+        assert np.allclose(k, np.rint(k), rtol=0, atol=1e-15)
+        below = np.abs(a) < 4 - np.pi
+        assert np.array_equal(out[below], (a[below] + np.pi) % (2 * np.pi) - np.pi)
     assert np.array_equal(wrap_numpy(a), np.array([wrap_compiled(float(v)) for v in a]))

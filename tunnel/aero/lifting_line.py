@@ -187,9 +187,11 @@ def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
-    """The angle residual into [-pi, pi], odd in floating point (a mirrored case's residual is
-    exactly minus its twin's) and exact for |angle| < pi, as the section lookup's reduction."""
-    return angle - TWO_PI * np.rint(angle / TWO_PI)
+    """The angle residual into [-pi, pi], odd in floating point: a mirrored case's residual is
+    exactly minus its twin's.  (|a| + pi) mod 2 pi - pi with the sign of a, which is the rounding
+    of (a + pi) mod 2 pi - pi (bit for bit wherever |a| < 4 - pi), made odd for larger |a|."""
+    r = (np.abs(angle) + np.pi) % TWO_PI - np.pi
+    return np.where(angle < 0.0, -r, r)
 
 
 class Evaluator:

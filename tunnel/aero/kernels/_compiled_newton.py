@@ -91,8 +91,10 @@ def _second_difference(gamma, nbr, nbc, i):
 
 @njit(cache=True)
 def _wrap(a):
-    """`tunnel.aero.lifting_line._wrap`: odd in floating point, exact for |a| < pi."""
-    return a - TWO_PI * np.rint(a / TWO_PI)
+    """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
+    if a < 0.0:
+        return -((-a + math.pi) % TWO_PI - math.pi)
+    return (a + math.pi) % TWO_PI - math.pi
 
 
 @njit(cache=True)
