@@ -36,7 +36,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from tunnel.specimen import Specimen
 
 #: The rig kinds `run` takes by name.
-KINDS = ("static", "roll-osc", "pitch-osc", "free-flight")
+KINDS = ("static", "roll-osc", "pitch-osc", "rotary", "free-flight")
 
 #: Where a setting of a prepared run comes from (`Prepared.sources`), lowest precedence first:
 #: the configuration's default, the specimen's ``[model]`` table, the rig (or maneuver) file
@@ -220,6 +220,8 @@ def estimate(config: Any, specimen: Specimen, options: SolverOptions) -> Estimat
         return resources.static_estimate(specimen, config, options)
     if config.kind == "free-flight":
         return resources.flight_estimate(specimen, config.maneuver(""), options)
+    if config.kind == "rotary":
+        return resources.rotary_estimate(specimen, config, options)
     return resources.oscillation_estimate(specimen, config, options)
 
 
@@ -307,8 +309,8 @@ def prepare(
     ----------
     specimen : Specimen or path
     rig : str, path or configuration
-        A kind ("static", "roll-osc", "pitch-osc", "free-flight": its defaults), a rig or
-        maneuver file, or a configuration (`load_rig`).
+        A kind ("static", "roll-osc", "pitch-osc", "rotary", "free-flight": its defaults), a
+        rig or maneuver file, or a configuration (`load_rig`).
     kind : str, optional
         The kind the caller runs: a rig file of another kind is refused.
     origin : str
@@ -405,7 +407,7 @@ def run(
         A prepared run (`prepare`; then ``rig`` and ``overrides`` must not be given), or the
         specimen as `load_specimen` returns it, or its file.
     rig : str, path or configuration
-        A kind ("static", "roll-osc", "pitch-osc", "free-flight": its defaults), a rig or
+        A kind ("static", "roll-osc", "pitch-osc", "rotary", "free-flight": its defaults), a rig or
         maneuver file, or a configuration (`load_rig`).
     progress : callable, optional
         ``progress(done, total)`` after every solver step; what it raises stops the run
@@ -438,8 +440,8 @@ def run(
 
 
 def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: str, branches: bool) -> RunRecord:
-    """The runner of the prepared run's kind (`tunnel.rigs.runs`, `tunnel.flight.free_flight`,
-    `tunnel.rigs.branches`)."""
+    """The runner of the prepared run's kind (`tunnel.rigs.runs`, `tunnel.rigs.rotary`,
+    `tunnel.flight.free_flight`, `tunnel.rigs.branches`)."""
     spec, config, options = p.specimen, p.config, p.options
     if config.kind == "static" and branches:
         from tunnel.rigs.branches import map_branches
@@ -468,6 +470,12 @@ def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: 
             specimen=spec, man=p.maneuver, options=options, command=command, progress=progress, maneuver_dict=p.table
         )
         velocity, density = p.maneuver.velocity, free_flight.initial_density(p.maneuver, spec.units)
+    elif config.kind == "rotary":
+        from tunnel.rigs import rotary
+
+        record = rotary.run_rotary(
+            specimen=spec, params=config, options=options, command=command, progress=progress, notes=p.notes
+        )
     else:
         from tunnel.rigs import runs
 

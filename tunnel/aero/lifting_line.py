@@ -187,7 +187,11 @@ def _dot3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
-    return (angle + np.pi) % TWO_PI - np.pi
+    """The angle residual into [-pi, pi], odd in floating point: a mirrored case's residual is
+    exactly minus its twin's.  (|a| + pi) mod 2 pi - pi with the sign of a, which is the rounding
+    of (a + pi) mod 2 pi - pi (bit for bit wherever |a| < 4 - pi), made odd for larger |a|."""
+    r = (np.abs(angle) + np.pi) % TWO_PI - np.pi
+    return np.where(angle < 0.0, -r, r)
 
 
 class Evaluator:

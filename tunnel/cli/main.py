@@ -1,4 +1,5 @@
-"""The command line: `tunnel static | roll-osc | pitch-osc | fly | batch | compare | report | show | validate`.
+"""The command line: `tunnel static | roll-osc | pitch-osc | rotary | spin | fly | batch | compare | report | show |
+validate | export`.
 
 Each command parses its options, loads through `tunnel.io`, calls one runner,
 writes through `tunnel.io`, and prints a summary.  Bad input prints one line
@@ -47,6 +48,8 @@ from tunnel.cli.options import (
 )
 from tunnel.cli.output import write_figures
 from tunnel.cli.setup import SETTINGS, configure_view, default_out, load_specimen_file, prepare_run
+from tunnel.cli.setup import check_run as _check_run
+from tunnel.cli.setup import named as _named
 from tunnel.cli.summary import summary
 from tunnel.config.resources import DEFAULT_MAX_WORK
 
@@ -130,6 +133,14 @@ def static(
     seed: Annotated[
         str | None, typer.Option("--seed", help="symmetric or asymmetric (adds branch 1). Default: symmetric.")
     ] = None,
+    tail_incidence: Annotated[
+        float | None,
+        typer.Option(
+            "--tail-incidence",
+            help="Incidence of the all-moving surface named 'tail' [deg], the pitch control as in tunnel fly. "
+            "Default: the rig file's, else the specimen's.",
+        ),
+    ] = None,
     velocity: VelocityOpt = None,
     density: DensityOpt = None,
     control: ControlOpt = None,
@@ -162,6 +173,7 @@ def static(
             rb2v=rb2v,
             start=start,
             seed=seed,
+            tail_incidence_deg=tail_incidence,
             velocity=velocity,
             density=density,
             wake_chords=wake_chords,
@@ -174,6 +186,8 @@ def static(
         prepared = prepare_run("static", specimen, rig, changes)
         if branches:
             _no_branches_with_controls(prepared.config, str(rig) if rig else "the static defaults")
+            if prepared.config.tail_incidence_deg is not None:
+                fail("--tail-incidence: not with --branches (the branch map uses the specimen's tail)")
             _static_branches(prepared, specimen, out, png, strict)
             return
         run, written = run_and_write("static", prepared, default_out(specimen, "static", out), png)
@@ -522,32 +536,6 @@ def pitch_osc(
     )
 
 
-def _check_run(path: Path):
-    from tunnel.io.hdf5 import check_run_file, read_run
-
-    if path.is_dir():
-        fail(f"{path}: is a directory, not a result file")
-    try:
-        check_run_file(path)
-        run = read_run(path)
-        run.check()
-        return run
-    except (ValueError, OSError, KeyError, TypeError) as exc:
-        fail(_named(path, exc))
-
-
-def _named(path: Path, exc: Exception) -> str:
-    """``path: message`` on one line, the path only once."""
-    from tunnel.config.validation import one_line
-
-    if isinstance(exc, KeyError) and exc.args:
-        text = str(exc.args[0])
-    else:
-        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-    msg = one_line(text)
-    return msg if msg.startswith(str(path)) else f"{path}: {msg}"
-
-
 @app.command("compare")
 def compare_cmd(
     run_file: Annotated[Path, typer.Argument(help="Result file (HDF5).")],
@@ -643,7 +631,13 @@ def _validate_resources(spec, n_panels: int):
     from rich.table import Table
 
     from tunnel.aero.options import SolverOptions
-    from tunnel.config.resources import available_memory, format_bytes, oscillation_estimate, static_estimate
+    from tunnel.config.resources import (
+        available_memory,
+        format_bytes,
+        oscillation_estimate,
+        rotary_estimate,
+        static_estimate,
+    )
     from tunnel.config.rigs import override, rig_for
 
     opts = SolverOptions()
@@ -661,6 +655,7 @@ def _validate_resources(spec, n_panels: int):
     rows = [("static", static_estimate(spec, rig_for("static"), opts, n_panels))]
     for kind in ("roll-osc", "pitch-osc"):
         rows.append((kind, oscillation_estimate(spec, rig_for(kind), opts, n_panels)))
+    rows.append(("rotary", rotary_estimate(spec, rig_for("rotary"), opts, n_panels)))
     for kind, e in rows:
         table.add_row(kind, str(e.cases), str(e.samples), str(e.wake_rows), format_bytes(e.memory), f"{e.work:.2g}")
     return table
@@ -724,3 +719,11 @@ _register_sections(app)
 from tunnel.cli.imports import register as _register_import  # noqa: E402
 
 _register_import(app)
+
+from tunnel.cli.rotary import register as _register_rotary  # noqa: E402
+
+_register_rotary(app)
+
+from tunnel.cli.export import register as _register_export  # noqa: E402
+
+_register_export(app)

@@ -51,6 +51,10 @@ OPTIONS = {
     "stall_model": "--stall-model",
     "separation": "--separation",
     "controls": "--control",
+    "omega_b2v": "--omega",
+    "steps_per_chord": "--steps-per-chord",
+    "wake_lengths": "--wake-lengths",
+    "settle_tolerance": "--settle-tolerance",
 }
 
 
@@ -62,6 +66,34 @@ def load_specimen_file(path: Path) -> Any:
         return load_specimen(path)
     except InputError as exc:
         fail(str(exc))
+
+
+def check_run(path: Path) -> Any:
+    """A result file read and checked (`tunnel.io.hdf5.read_run`, `RunRecord.check`); one line
+    naming the file, exit 2, if it is not one."""
+    from tunnel.io.hdf5 import check_run_file, read_run
+
+    if path.is_dir():
+        fail(f"{path}: is a directory, not a result file")
+    try:
+        check_run_file(path)
+        run = read_run(path)
+        run.check()
+        return run
+    except (ValueError, OSError, KeyError, TypeError) as exc:
+        fail(named(path, exc))
+
+
+def named(path: Path, exc: Exception) -> str:
+    """``path: message`` on one line, the path only once."""
+    from tunnel.config.validation import one_line
+
+    if isinstance(exc, KeyError) and exc.args:
+        text = str(exc.args[0])
+    else:
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+    msg = one_line(text)
+    return msg if msg.startswith(str(path)) else f"{path}: {msg}"
 
 
 def option_name(key: str) -> str:

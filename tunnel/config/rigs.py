@@ -7,6 +7,8 @@ written once, here:
   `PitchOscRig` (``"pitch-osc"``): the constrained-motion rigs.  The committed
   ``rigs/static.toml``, ``rigs/roll_osc.toml`` and ``rigs/pitch_osc.toml``
   state the same defaults (``tests/config/test_config.py`` reads both);
+* `RotaryRig` (``"rotary"``): the rotary balance, coning about the velocity vector;
+  ``rigs/rotary.toml`` states its defaults;
 * `FlightRig` (``"free-flight"``): a maneuver file, translated into
   `tunnel.config.maneuver.Maneuver` by `FlightRig.maneuver` (the scenario defaults
   are those of `Maneuver`; a file or option states only what it changes).
@@ -53,6 +55,7 @@ from pydantic import (
 from tunnel.config.validation import (
     MAX_ANGLES,
     ConfigError,
+    SubKeyError,
     angle_range,
     angle_values,
     describe,
@@ -70,6 +73,7 @@ __all__ = [
     "StaticRig",
     "RollOscRig",
     "PitchOscRig",
+    "RotaryRig",
     "FlightRig",
     "RIGS",
     "Rig",
@@ -185,6 +189,14 @@ class ConfigModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
+def _sideslips(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Each sideslip of a list within [-90, 90] deg (the Euler construction of the static rig)."""
+    for i, v in enumerate(values):
+        if not -90.0 <= v <= 90.0:
+            raise SubKeyError(f"[{i}]", f"must be within -90 .. 90 deg (got {v!r})")
+    return values
+
+
 def _start_stop_step(start: float, stop: float, step: float):
     return Field(default_factory=lambda: angle_range(start, stop, step))
 
@@ -240,7 +252,9 @@ class StaticRig(_Sting):
     ``impulsive_chords`` and ``steps_per_chord`` set the impulsive start
     (``start = "impulsive"``): distance travelled [c_ref] and time step
     c_ref / (steps_per_chord V).  ``wake_chords`` / ``far_wake`` None take
-    the solver's defaults (`tunnel.aero.options.SolverOptions`).
+    the solver's defaults (`tunnel.aero.options.SolverOptions`).  ``tail_incidence_deg``: the
+    all-moving surface named "tail" set to this incidence [deg] (the pitch control, as in free
+    flight: `tunnel.flight.trim.AeroCache`); None: the specimen's.
     """
 
     kind: Literal["static"] = "static"
@@ -254,6 +268,7 @@ class StaticRig(_Sting):
     seed: Literal["symmetric", "asymmetric"] = "symmetric"
     impulsive_chords: Positive = 20.0
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
+    tail_incidence_deg: Annotated[float, Field(gt=-90, lt=90)] | None = None
 
 
 class _OscillationRig(_Sting):
@@ -288,6 +303,28 @@ class PitchOscRig(_OscillationRig):
     alpha_deg: Angles = _start_stop_step(0.0, 20.0, 2.0)
     amplitude_deg: Amplitude = 5.0
     frequency_hz: Positive = 1.0
+
+
+class RotaryRig(_Sting):
+    """Rotary balance: the model coning about the velocity vector (`tunnel.rigs.motions.Coning`).
+
+    Every case is one (alpha, beta, Omega b/2V) of the three lists: the model is held at
+    alpha and beta and turned at the rate Omega about the free-stream direction through
+    the moment centre, Omega b/2V > 0 a right spin.  It flies ``wake_lengths`` retained
+    wake lengths (the solver's ``wake_chords``) at ``steps_per_chord`` time steps per
+    reference chord, from the steady flat-wake solution at rest; a case has settled when
+    no body-axis coefficient changed by more than ``settle_tolerance`` over the last
+    retained wake length (`tunnel.rigs.rotary`).  At least two lengths: the first replaces the
+    initial flat wake, and the check looks at the last.
+    """
+
+    kind: Literal["rotary"] = "rotary"
+    alpha_deg: Angles = _start_stop_step(0.0, 90.0, 5.0)
+    beta_deg: Annotated[Angles, AfterValidator(_sideslips)] = (0.0,)
+    omega_b2v: Angles = _start_stop_step(-0.5, 0.5, 0.1)
+    steps_per_chord: Annotated[int, Field(ge=1)] = 4
+    wake_lengths: Annotated[float, Field(ge=2)] = 4.0
+    settle_tolerance: Positive = 1e-5
 
 
 def check_altitude(altitude: float, units: str) -> None:
@@ -471,13 +508,14 @@ class FlightRig(ConfigModel):
         return Maneuver(name=name, **kw)
 
 
-Rig = StaticRig | RollOscRig | PitchOscRig | FlightRig
+Rig = StaticRig | RollOscRig | PitchOscRig | RotaryRig | FlightRig
 
 #: The configuration class of each rig kind.
 RIGS: dict[str, type[BaseModel]] = {
     "static": StaticRig,
     "roll-osc": RollOscRig,
     "pitch-osc": PitchOscRig,
+    "rotary": RotaryRig,
     "free-flight": FlightRig,
 }
 
@@ -557,9 +595,12 @@ def check_controls(config: Any, specimen: Specimen) -> None:
                 raise ConfigError(f"controls[{i}].deflection_deg[{j}]", problem)
 
 
-def _time_stepping(config: Any, specimen: Specimen) -> tuple[float, float, float, str] | None:
+def _time_stepping(
+    config: Any, specimen: Specimen, wake_chords: float | None = None
+) -> tuple[float, float, float, str] | None:
     """(velocity, time step, duration, the key that sets the step) of a marched run; None for
-    a steady static sweep, which marches nothing."""
+    a steady static sweep, which marches nothing.  A rotary run's duration is ``wake_lengths``
+    retained wake lengths of ``wake_chords`` chords (None: the configuration's solver option)."""
     c = specimen.reference_chord
     if isinstance(config, (RollOscRig, PitchOscRig)):
         f = config.frequency_hz
@@ -569,6 +610,10 @@ def _time_stepping(config: Any, specimen: Specimen) -> tuple[float, float, float
             return None
         V = config.velocity
         return V, c / (config.steps_per_chord * V), config.impulsive_chords * c / V, "steps_per_chord"
+    if isinstance(config, RotaryRig):
+        V = config.velocity
+        chords = solver_options(config).wake_chords if wake_chords is None else wake_chords
+        return V, c / (config.steps_per_chord * V), config.wake_lengths * chords * c / V, "steps_per_chord"
     if isinstance(config, FlightRig):
         from tunnel.config.maneuver import Maneuver
 
@@ -599,6 +644,9 @@ def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: boo
     check_controls(config, specimen)
     c = specimen.reference_chord
     notes: list[str] = []
+    if getattr(config, "tail_incidence_deg", None) is not None and isinstance(config, StaticRig):
+        if not any(s.name == "tail" for s in specimen.surfaces):
+            raise ConfigError("tail_incidence_deg", "the specimen has no surface named 'tail' (the all-moving tail)")
     if isinstance(config, (RollOscRig, PitchOscRig)):
         V, f = config.velocity, config.frequency_hz
         k_c = 2 * math.pi * f * c / (2 * V)
@@ -615,7 +663,7 @@ def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: boo
                 f"frequency_hz: reduced frequency omega c/2V = {k_c:.3g} is above the verified "
                 f"{VERIFIED_REDUCED_FREQUENCY:g}"
             )
-    stepping = _time_stepping(config, specimen)
+    stepping = _time_stepping(config, specimen, wake_chords)
     if stepping is None:
         return notes
     V, dt, _, step_key = stepping

@@ -91,6 +91,9 @@ def _second_difference(gamma, nbr, nbc, i):
 
 @njit(cache=True)
 def _wrap(a):
+    """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
+    if a < 0.0:
+        return -((-a + math.pi) % TWO_PI - math.pi)
     return (a + math.pi) % TWO_PI - math.pi
 
 
