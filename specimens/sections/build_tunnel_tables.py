@@ -99,10 +99,24 @@ HEADER = """# {what}, with {whose} inferred from the complete airplane's own sta
 # NASA TM-86309 Table III (tests/data/tunnel_static_aa1.csv), under the prediction model, by
 #   tunnel sections infer specimens/yankee_tips.toml tests/data/tunnel_static_aa1.csv \\
 #       --surface wing --surface tail --stall-model spread --separation memory
-# (specimens/sections/build_tunnel_tables.py wrote this file; docs/notes/infer.md).  Run it with the
-# model the tables were inferred under: --stall-model spread --separation memory.  Geometry, mass
-# and mesh: {base} (whose comments give the sources).
+# (specimens/sections/build_tunnel_tables.py wrote this file; docs/notes/infer.md).  Its [model]
+# table states the model the tables were inferred under (spread + memory): run it with that model.
+# Geometry, mass and mesh: {base} (whose comments give the sources).
 """
+
+#: The model the tables were inferred under, stated in each specimen that uses them.
+MODEL = """
+[model]                            # the model the tables were inferred under (docs/notes/infer.md)
+stall_model = "spread"
+separation = "memory"
+"""
+
+
+def _with_model(text: str) -> str:
+    """``text`` with the `MODEL` table after its ``units`` line."""
+    i = text.index("\nunits = ")
+    j = text.index("\n", i + 1) + 1
+    return text[:j] + MODEL + text[j:]
 
 
 def specimens() -> dict:
@@ -150,7 +164,14 @@ def specimens() -> dict:
         '[sections.naca_64_2_415_drooped]\ntable = "sections/tunnel/naca_64_2-415_drooped.csv"\n\n[[surfaces]]',
         1,
     )
-    return {"yankee_tunnel.toml": y, "basic_wing_tunnel.toml": basic, "drooped_wing_tunnel.toml": droop}
+    return {
+        name: _with_model(text)
+        for name, text in (
+            ("yankee_tunnel.toml", y),
+            ("basic_wing_tunnel.toml", basic),
+            ("drooped_wing_tunnel.toml", droop),
+        )
+    }
 
 
 if __name__ == "__main__":
