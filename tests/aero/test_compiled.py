@@ -122,3 +122,160 @@ def test_compiled_kernels_are_found_in_their_cache():
         SolverOptions(),
     )  # the fused step, compiled
     assert kernels_cached()
+
+
+# ---------------------------------------------------------------------------- every stall model, compiled
+
+
+def _lift_states(model_name, memory_on, n_half=8):
+    """Post-stall states of the basic wing (`tests.stall_states.post_stall_state`) under the
+    stall model ``model_name``, with a separation state before the step (random f, the angles
+    within 1 deg of the step's, ds of 0.05-0.3 chords) if ``memory_on``: the evaluators of every
+    band (the drop, past it, past the negative stall, a band across the stall), and the held stall
+    sides of the spread model without memory (its own, and every panel on the other side)."""
+    from tests import stall_states
+    from tunnel.aero import lifting_line, stall_model
+    from tunnel.aero.dynamic_stall import SeparationLag, StepMemory
+
+    real = stall_states.build_model
+    out = []
+    for band in (*stall_states.POST_STALL_RANGES, (10.0, 16.0)):
+        stall_states.build_model = lambda spec, opts, *a: real(
+            spec, SolverOptions(stall_model=model_name, wake_chords=2.0), *a
+        )
+        try:
+            aero, ev, g, alpha = stall_states.post_stall_state(n_half=n_half, band=band)
+        finally:
+            stall_states.build_model = real
+        s = aero.system
+        memory = None
+        if memory_on:
+            rng = np.random.default_rng(5)
+            lag = SeparationLag(s.sections)
+            a_old = alpha + np.radians(rng.uniform(-1.0, 1.0, alpha.shape))
+            ds = rng.uniform(0.05, 0.3, alpha.shape)
+            memory = StepMemory(
+                lag,
+                s.section,
+                rng.uniform(0.0, 1.0, alpha.shape),
+                a_old,
+                ds,
+                stall_model.memory_coefficient(s, lag, a_old, ds),
+                stall_model.SharedSeparation(s) if s.spread is not None else None,
+            )
+        regimes = [None]
+        if s.spread is not None and memory is None:
+            own = stall_model.regimes(s, alpha)
+            regimes += [own, np.where(own == 1, 0, 1).astype(np.int8)]
+        for regime in regimes:
+            out.append((lifting_line.Evaluator(s, ev.v_fixed, ev.A, ev.v_ref, memory, regime), g, alpha))
+    return out
+
+
+MODELS = [("paper", True), ("regularised", True), ("spread", False), ("spread", True)]
+
+
+@pytest.mark.parametrize("model_name,memory_on", MODELS)
+def test_compiled_lift_is_numpys_bit_for_bit(model_name, memory_on):
+    """The compiled section lift (`tunnel.aero.kernels._compiled_lift`) repeats the numpy lift's
+    operations in their order: the spread model's (with its held stall sides), the separation
+    lag's with the table's or the spread model's separation point, and their angle derivatives,
+    d cl_i / d alpha_i and the full d cl_i / d alpha_j, bit for bit (the spread model's row sums
+    are numpy's pairwise sums)."""
+    from tunnel.aero import lifting_line, stall_model
+    from tunnel.aero.kernels import _compiled_lift as lift_kernels
+    from tunnel.sections import tables as sec
+
+    for ev, _g, alpha in _lift_states(model_name, memory_on):
+        s = ev.s
+        cl, dcl = ev.lift(alpha)
+        lift = lifting_line.lift_arguments(s, ev.memory, ev.regime)
+        table = (s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP)
+        n = alpha.shape[1]
+        work = lift_kernels.lift_scratch(n)
+        if s.spread is not None:
+            D = (
+                stall_model.spread_lift(s, alpha, matrix=True, regime=ev.regime)
+                if ev.memory is None
+                else ev.memory.section_lift(alpha, matrix=True)
+            )[1]
+        for c in range(alpha.shape[0]):
+            a = np.ascontiguousarray(alpha[c])
+            ccl, cdcl = np.empty(n), np.empty(n)
+            lift_kernels.case_lift(lift, c, *table, a, ccl, cdcl, work)
+            assert np.array_equal(ccl, cl[c]) and np.array_equal(cdcl, dcl[c])
+            if s.spread is not None:
+                Dc = np.empty((n, n))
+                lift_kernels.lift_matrix(lift, c, *table, a, Dc, work)
+                assert np.array_equal(Dc, D[c])
+
+
+@pytest.mark.parametrize("model_name,memory_on", MODELS)
+def test_compiled_residual_and_jacobian_of_every_model(model_name, memory_on):
+    """The compiled residual and Jacobian of every stall model with and without memory equal the
+    numpy ones within 1e-13 of the largest entry: the lift is the same bits (above), and the
+    velocity sums of the in-plane panels are added in another order (none here: measured 0)."""
+    from tests.jacobians import compiled_residual_and_jacobian
+
+    for ev, g, alpha in _lift_states(model_name, memory_on):
+        f1, f2, aux = ev.residual(g, alpha)
+        J = ev.jacobian(aux, slice(None), alpha)
+        F, Jc = compiled_residual_and_jacobian(ev, g, alpha)
+        ref = np.concatenate([f1, f2], axis=1)
+        assert np.max(np.abs(F - ref)) <= 1e-13 * np.max(np.abs(ref))
+        assert np.max(np.abs(Jc - J)) <= 1e-13 * np.max(np.abs(J))
+
+
+@pytest.mark.parametrize("name,alpha0", [("spread_kink_step", 14.0), ("spread_tip_fold", 30.0)])
+def test_compiled_recovery_of_stored_spread_steps_equals_numpy(numpy_path, name, alpha0):
+    """Two stored steps of the spread model's forced roll that need the fallbacks (tests/aero/
+    test_spread.py): one across the lift's kink at the stall (the solve with the stall sides held,
+    `fixed_regimes`), one at the end of a branch (the branch search, `nearest_branch`, from the
+    branch's end).  The whole recovery (`solve_step`) on the compiled Newton gives the numpy
+    path's solution, the same branch, within 1e-12 in circulation over 1/2 c V (measured: the same
+    bits, both paths calling the same LAPACK on the same numbers)."""
+    from tunnel.aero import recovery
+    from tunnel.aero.model import build_model
+
+    n_half = {"spread_kink_step": 8, "spread_tip_fold": 16}[name]
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha0]))
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml").with_uniform_panels(0, n_half)
+    data = np.load(ROOT / "tests" / "data" / f"{name}.npz")
+    v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+
+    def solved():
+        model = build_model(spec, SolverOptions(stall_model="spread"), params.velocity, params.density)
+        return recovery.solve_step(model, v_fixed, A, speed, ag, gg, lambda: data["alpha_kin"])
+
+    fast = solved()
+    numpy_path()
+    slow = solved()
+    assert fast.converged.all() and slow.converged.all()
+    scale = 0.5 * 4.0 * speed[:, None]
+    assert np.max(np.abs(fast.circulation - slow.circulation) / scale) < 1e-12
+    assert np.max(np.abs(fast.alpha_eff - slow.alpha_eff)) < 1e-12
+
+
+@pytest.mark.parametrize("separation", ["static", "memory"])
+def test_compiled_spread_roll_equals_numpy(numpy_path, separation):
+    """The airplane's forced roll through the stall under the spread model, with and without
+    memory (the fused step's first pass with the lag's lift, the compiled Newton, the fallbacks):
+    coefficients within 1e-9 of the numpy path's and the damping within 1e-8, as for the paper
+    model above (both converge to the Newton tolerance, 1e-10, on the same branch; the fin's
+    in-plane panels are summed in another order; measured 2e-15)."""
+    spec = load_specimen(ROOT / "specimens" / "yankee.toml")
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([18.0, 30.0]), cycles=2, steps_per_cycle=24)
+    opts = SolverOptions(wake_chords=6.0, stall_model="spread", separation=separation)
+    fast = run_oscillation(spec, params, opts)
+    numpy_path()
+    slow = run_oscillation(spec, params, opts)
+    for a, b in zip(fast.cases, slow.cases):
+        assert a.attrs["converged"] and b.attrs["converged"]
+        for name in ("CL", "Cl", "Cm", "Cn", "CY"):
+            assert np.max(np.abs(a.coefficients[name] - b.coefficients[name])) < 1e-9
+    assert np.allclose(
+        fast.reduction["Clp_plus_Clbetadot_sin_alpha"],
+        slow.reduction["Clp_plus_Clbetadot_sin_alpha"],
+        rtol=0,
+        atol=1e-8,
+    )

@@ -121,75 +121,16 @@ def test_jacobian_matches_finite_differences(band):
 def test_compiled_residual_and_jacobian_equal_numpy(band):
     """The compiled residual and Jacobian carry the same term: equal to the numpy ones within
     1e-13 of the largest entry (the velocity sums are added in another order)."""
-    from tunnel.aero.kernels import _compiled_newton as cm
-    from tunnel.sections import tables as sec
+    from tests.jacobians import compiled_residual_and_jacobian
 
     aero, ev, g, alpha = post_stall_state(band=band)
-    s = aero.system
     f1, f2, aux = ev.residual(g, alpha)
     J = ev.jacobian(aux, slice(None), alpha)
-    n = g.shape[1]
-    args = stall_model.smoothing_arguments(s)
+    F, Jc = compiled_residual_and_jacobian(ev, g, alpha)
     for c in range(g.shape[0]):
-        f = np.empty(2 * n)
-        V = np.empty((n, 3))
-        uc = np.empty(n)
-        un = np.empty(n)
-        vn = np.empty(n)
-        cl = np.empty(n)
-        dcl = np.empty(n)
-        gam = np.empty(n)
-        cm._residual(
-            g[c].copy(),
-            alpha[c].copy(),
-            np.ascontiguousarray(ev.v_fixed[c]),
-            np.ascontiguousarray(ev.A[c]),
-            s.chord_dir,
-            s.normal,
-            s.section.astype(np.int64),
-            s.sections.rows,
-            sec.TABLE_POINTS,
-            sec.TABLE_STEP,
-            ev.scale[c].copy(),
-            float(ev.v_ref[c]),
-            s.pairs.astype(np.int64),
-            s.singles.astype(np.int64),
-            f,
-            V,
-            uc,
-            un,
-            vn,
-            cl,
-            dcl,
-            gam,
-            *args,
-        )
         ref = np.concatenate([f1[c], f2[c]])
-        assert np.max(np.abs(f - ref)) <= 1e-13 * np.max(np.abs(ref))
-        ac = np.empty((n, n))
-        an = np.empty((n, n))
-        cm._influence_dots(np.ascontiguousarray(ev.A[c]), s.chord_dir, s.normal, ac, an)
-        Jc = np.empty((2 * n, 2 * n))
-        cm._jacobian(
-            ac,
-            an,
-            ev.scale[c].copy(),
-            float(ev.v_ref[c]),
-            uc,
-            un,
-            vn,
-            cl,
-            dcl,
-            Jc,
-            *args,
-            alpha[c].copy(),
-            gam,
-            s.section.astype(np.int64),
-            s.sections.rows,
-            sec.TABLE_POINTS,
-            sec.TABLE_STEP,
-        )
-        assert np.max(np.abs(Jc - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
+        assert np.max(np.abs(F[c] - ref)) <= 1e-13 * np.max(np.abs(ref))
+        assert np.max(np.abs(Jc[c] - J[c])) <= 1e-13 * np.max(np.abs(J[c]))
 
 
 def test_below_the_stall_the_models_are_bitwise_equal():

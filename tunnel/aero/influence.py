@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tunnel.aero import kernels
+from tunnel.aero import kernels, lifting_line
 from tunnel.aero.wake import CLOSURE_LENGTH_SPANS, WakeState, flight_direction, shedding_line, wake_rings
 from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
 
@@ -113,12 +113,23 @@ def induce_call_by_call(model, compiled, pose: Pose, wake: WakeState, dt: float,
 
 
 def induce_fused(
-    model, compiled, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool
+    model,
+    compiled,
+    pose: Pose,
+    wake: WakeState,
+    dt: float,
+    alpha_guess,
+    gamma_guess,
+    speed,
+    steady: bool,
+    memory=None,
 ):
     """Geometry, induction and the first Newton pass of every case in one compiled
     call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
-    and the Newton state for `lifting_line.resume`."""
-    system = model.system
+    and the Newton state for `lifting_line.resume`.  The pass solves the table's lift (the
+    paper's and the regularised model's; the spread model's first solve, `recovery.solve_step`),
+    or with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`) the separation lag's."""
+    system = model.system if memory is not None else model.table_system
     C, n = alpha_guess.shape
     P = 2 * n
     nodes = wake.nodes
@@ -164,23 +175,33 @@ def induce_fused(
         float(o.tolerance),
         int(o.max_newton),
         *model.smoothing,
+        lifting_line.lift_arguments(system, memory),
     )
     kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
 def induce(
-    model, pose: Pose, wake: WakeState, dt: float, alpha_guess, gamma_guess, speed, steady: bool, fused: bool = True
+    model,
+    pose: Pose,
+    wake: WakeState,
+    dt: float,
+    alpha_guess,
+    gamma_guess,
+    speed,
+    steady: bool,
+    fused: bool = True,
+    memory=None,
 ):
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
-    the call-by-call path only (the fused pass's Newton knows the table's lift only, not
-    the separation memory)."""
+    the call-by-call path only.  ``memory``: the step's separation state, which the fused
+    pass solves with (`induce_fused`)."""
     compiled = kernels.compiled()
     if compiled is not None and fused:
         try:
-            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady)
+            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, memory)
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

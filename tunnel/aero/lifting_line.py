@@ -34,8 +34,9 @@ alike; the smoothing coefficient keeps the table's slope and is a state of the
 step, relaxed with the separation lag from the angles before it
 (`tunnel.aero.stall_model.memory_coefficient`, `Evaluator.step_coefficient`).  Under the spread
 stall model the lag's input is the shared separation point, so the lagged lift too depends on
-every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton
-does not know the lag: with memory the numpy Newton runs.
+every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton carries
+every stall model and the lag (`lift_arguments`, `tunnel.aero.kernels._compiled_lift`); this
+module's numpy code is the reference it is tested against.
 
 Newton's method with the analytic Jacobian and a backtracking line search
 solves the 2N equations; a case that does not converge falls back to an
@@ -331,6 +332,64 @@ def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
 
+_NONE = np.zeros((0, 0))
+
+
+def lift_arguments(system: PanelSystem, memory=None, regime=None) -> tuple:
+    """The section lift of a solve as the compiled kernels take it (the ``lift`` tuple of
+    `tunnel.aero.kernels._compiled_lift`): the table's, the spread model's (``system.spread``,
+    with the stall sides ``regime`` held, (C, n) int8, or None), and with ``memory``
+    (`tunnel.aero.dynamic_stall.StepMemory`, C rows) the separation lag's.  The same types
+    for every model (arrays a model does not use have no elements), so the kernels have
+    one signature."""
+    from tunnel.aero.dynamic_stall import ATTACHED_TOL
+
+    sp = system.spread
+    lag = None if memory is None else memory.lag
+    kirchhoff = sp.kirchhoff if sp is not None else (None if lag is None else lag.kirchhoff)
+    f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)
+    if kirchhoff is None:
+        kirch = np.zeros((2, 0))
+    else:
+        kirch = f64(np.stack([kirchhoff.alpha_0, kirchhoff.cl_alpha]))
+    if sp is None:
+        stall = f_stall = weight = kernel = _NONE
+        order = np.zeros((0, 0), dtype=np.int64)
+    else:
+        stall, f_stall, weight, kernel = f64(system.stall), f64(sp.f_stall), f64(sp.weight), f64(sp.kernel)
+        order = np.ascontiguousarray(sp.order, dtype=np.int64)
+    held = regime is not None
+    regime = np.ascontiguousarray(regime, dtype=np.int8) if held else np.zeros((0, 0), dtype=np.int8)
+    if memory is None:
+        tau1 = tau2 = 0.0
+        f_old = alpha_old = ds = mu = _NONE
+    else:
+        tau1, tau2 = float(lag.constants.tau1), float(lag.constants.tau2)
+        f_old, alpha_old = f64(memory.f_old), f64(memory.alpha_old)
+        ds = f64(np.broadcast_to(memory.ds, memory.f_old.shape))
+        mu = _NONE if memory.mu is None else f64(memory.mu)
+    return (
+        sp is not None,
+        memory is not None,
+        held,
+        memory is not None and memory.mu is not None,
+        tau1,
+        tau2,
+        float(ATTACHED_TOL),
+        kirch,
+        stall,
+        f_stall,
+        order,
+        weight,
+        kernel,
+        regime,
+        f_old,
+        alpha_old,
+        ds,
+        mu,
+    )
+
+
 def solve(
     system: PanelSystem,
     v_fixed: np.ndarray,
@@ -365,7 +424,7 @@ def solve(
         Convergence bound on the residual max-norm.
     memory : tunnel.aero.dynamic_stall.StepMemory or None
         The separation state before the step (n_cases rows): the section lift with
-        memory, solved on the numpy path.  None: the table.
+        memory.  None: the table.
     regime : ndarray, shape (n_cases, n), int8, or None
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
@@ -406,7 +465,7 @@ def _solve(
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled() is not None and memory is None and system.spread is None:  # the compiled Newton evaluates it
+    if compiled() is not None:  # the compiled Newton evaluates it
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -435,15 +494,17 @@ def resume(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
+    memory=None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
-    ``res`` and ``iterations``: the same solution `solve` gives from the same guess.
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess
+    (``memory``: the separation state that pass solved with, as `solve` takes it).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float))
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory)
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
@@ -472,8 +533,7 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
 
 
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    # the compiled Newton knows the table's lift only (neither memory nor the spread model's)
-    mod = compiled() if ev.memory is None and system.spread is None else None
+    mod = compiled()
     if mod is not None:
         try:
             return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)
@@ -530,6 +590,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         its,
         stuck,
         *smoothing_arguments(system),
+        lift_arguments(system, ev.memory, ev.regime),
     )
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]

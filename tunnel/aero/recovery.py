@@ -57,9 +57,9 @@ def solve_step(model, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, fi
     ``first`` included), and that solution is kept if it converged with no panel past a
     stall: there the two models' equations are the same bit for bit
     (`tunnel.aero.stall_model.spread_lift`).  Every other case, and every case whose guess is
-    past the stall, is solved with the spread lift from the step's guesses (on the numpy
-    path); a case solved both ways reports the iterations of both.  With separation memory
-    (``memory``) every case is solved with the lagged spread lift (the numpy path either way).
+    past the stall, is solved with the spread lift from the step's guesses; a case solved both
+    ways reports the iterations of both.  With separation memory (``memory``) every case is
+    solved with the lagged spread lift (the fused pass ``first`` with it).
     """
     if model.system.spread is None or memory is not None:
         return solve_system(model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory)
@@ -120,7 +120,7 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
     if first is None:
         sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
-        sol = lifting_line.resume(system, v_fixed, A, speed, *first, **kw)
+        sol = lifting_line.resume(system, v_fixed, A, speed, *first, memory=memory, **kw)
     margin = math.radians(2.0)
     for attempt in range(2):
         bad = np.nonzero(~sol.converged)[0]

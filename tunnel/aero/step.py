@@ -14,7 +14,9 @@ new pose); a steady solve, and the first step of an impulsive start, use the
 table, and their state is the static f_st(alpha_eff) of a section held at its
 angle (docs/theory.md section 2).  A static sweep's steady step after a step with
 a state settles instead (`settle_separation`): the state relaxes at the held
-attitude, and the table's steady solve from where it settles gives the step.
+attitude, and the table's steady solve from where it settles gives the step.  An unsteady
+step with memory runs the fused compiled step like any other, its first Newton pass with the
+lagged lift (`tunnel.aero.influence.induce_fused`); the settle solves call by call.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tunnel.aero import guesses, lifting_line, stall_model
-from tunnel.aero.influence import induce
+from tunnel.aero.influence import induce, kinematic_velocity
 from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
@@ -77,13 +79,15 @@ def step(
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
     settling = held and steady and settle
+    # the step's separation state: its ds takes the kinematic air speed at the control points
+    # (the fused pass's own, bit for bit), so that the fused pass can solve with it
+    memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
-        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling)
+        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not settling, memory=memory
     )
     solve = functools.partial(
         solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=lambda: guesses.flow_angle(model, kin[:, :n])
     )
-    memory = None
     if settling:  # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
         sol = settle_separation(
@@ -94,7 +98,6 @@ def step(
             functools.partial(stall_model.memory_coefficient, model.system, held_state.lag),
         )
     else:
-        memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)

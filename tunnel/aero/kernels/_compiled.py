@@ -17,8 +17,9 @@ path.  ``fastmath`` is off (no reassociation, no contraction).
 up to the loads in one call.  The batch entry points release the GIL
 (``nogil``), so other Python threads run while a step computes.
 
-The kernels live in three modules, this one gathers them (`tunnel.aero.kernels` loads it):
-`tunnel.aero.kernels._compiled_newton` (the Newton iteration and the section lookup),
+The kernels live in four modules, this one gathers them (`tunnel.aero.kernels` loads it):
+`tunnel.aero.kernels._compiled_lift` (the section lookup and lift of every stall model),
+`tunnel.aero.kernels._compiled_newton` (the Newton iteration),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
 `tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the fused step).
 """
@@ -55,7 +56,8 @@ if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
     numba.config.CACHE_DIR = _cache_dir()
 
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
-from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case, section_at
+from tunnel.aero.kernels._compiled_lift import section_at
+from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case
 from tunnel.aero.kernels._compiled_step import (
     fused_step_parallel,
     fused_step_serial,

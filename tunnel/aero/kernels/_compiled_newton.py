@@ -1,7 +1,9 @@
 """Compiled (numba) Newton iteration of the lifting line, case by case (`tunnel.aero.kernels._compiled`).
 
 The same residual, analytic Jacobian, mirror-adapted basis, line search and
-Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, and the section lookup.
+Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, with the section lift of every
+stall model and separation option (`tunnel.aero.kernels._compiled_lift`: the ``lift`` tuple
+each function below takes, and the case ``c`` its per-case arrays are read at).
 """
 
 from __future__ import annotations
@@ -16,41 +18,9 @@ from numba import njit, prange
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
 
+from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scratch, section_d2
+
 TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True)
-def _table_row(rows, n_half, h, index, alpha):
-    """The table row of one section at one angle, the position in its interval and whether
-    the angle is negative (its mirrored curve), as `tunnel.sections.tables.SectionSet._locate`."""
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
-    x = abs(r)
-    u = x / h
-    j = min(math.floor(u), n_half - 1)
-    s = u - j
-    neg = r < 0.0
-    return rows[index * (2 * n_half) + (n_half if neg else 0) + int(j)], s, neg
-
-
-@njit(cache=True)
-def section_at(rows, n_half, h, index, alpha):
-    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
-    c, s, neg = _table_row(rows, n_half, h, index, alpha)
-    cl_t = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
-    dcl = c[4] + s * (c[5] + s * c[6])
-    cd = c[7] + s * (c[8] + s * (c[9] + s * c[10]))
-    cm_t = c[11] + s * (c[12] + s * (c[13] + s * c[14]))
-    if neg:
-        return -cl_t, dcl, cd, -cm_t
-    return cl_t, dcl, cd, cm_t
-
-
-@njit(cache=True)
-def _section_d2(rows, n_half, h, index, alpha):
-    """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.tables.SectionSet.curvature`)."""
-    c, s, neg = _table_row(rows, n_half, h, index, alpha)
-    d2 = (c[5] + 2.0 * s * c[6]) / h
-    return -d2 if neg else d2
 
 
 @njit(cache=True)
@@ -122,7 +92,12 @@ def _residual(
     reg,
     nbr,
     nbc,
+    lift,
+    c,
+    work,
 ):
+    """The residual (F1 then F2 into ``f``) of case c at (g, alpha), the velocity and the
+    lift on the way, and its max-norm (inf if any part is not finite)."""
     n = g.shape[0]
     for j in range(n):
         gamma[j] = g[j] * scale[j]
@@ -138,21 +113,23 @@ def _residual(
                 acc += A[i, s, k] * gamma[s]
             V[i, k] = vfix[i, k] + acc
     worst = 0.0
+    case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
     for i in range(n):
         uc[i] = -(V[i, 0] * cdir[i, 0] + V[i, 1] * cdir[i, 1] + V[i, 2] * cdir[i, 2])
         un[i] = V[i, 0] * nrm[i, 0] + V[i, 1] * nrm[i, 1] + V[i, 2] * nrm[i, 2]
         vn[i] = math.sqrt(uc[i] * uc[i] + un[i] * un[i])
-        c, d, _, _ = section_at(rows, n_half, h, sec[i], alpha[i])
-        cl[i] = c
-        dcl[i] = d
-        f[i] = g[i] - vn[i] * c / vref
-        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]))
+        f[i] = g[i] - vn[i] * cl[i] / vref
+        f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]))
     if kreg > 0.0:
         # the regularised stall model's smoothing, only past the stall, in F1 and in the
-        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
+        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
+        # memory its coefficient is the step's (`Evaluator.step_coefficient`)
         for i in range(n):
-            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
-            mu = kreg * reg[i, 0] * m
+            if lift[3]:
+                mu = lift[17][c, i]
+            else:
+                m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+                mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
@@ -175,7 +152,34 @@ def _influence_dots(A, cdir, nrm, ac, an):
 
 
 @njit(cache=True)
-def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h):
+def _jacobian(
+    ac,
+    an,
+    scale,
+    vref,
+    uc,
+    un,
+    vn,
+    cl,
+    dcl,
+    J,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    alpha,
+    gamma,
+    sec,
+    rows,
+    n_half,
+    h,
+    lift,
+    c,
+    work,
+    Dm,
+):
+    """The Jacobian of case c (`lifting_line.Evaluator.jacobian`); ``Dm``: (n, n) scratch for
+    the lift's angle derivatives where it couples the panels (the spread model)."""
     n = uc.shape[0]
     for i in range(n):
         for j in range(n):
@@ -188,11 +192,16 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
     if kreg > 0.0:
-        # `lifting_line.Evaluator._smoothing_jacobian`
+        # `lifting_line.Evaluator._smoothing_jacobian` (with memory the step's coefficient,
+        # derivative 0)
         for i in range(n):
-            d2 = _section_d2(rows, n_half, h, sec[i], alpha[i])
-            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
-            mu = kreg * reg[i, 0] * m
+            if lift[3]:
+                mu = lift[17][c, i]
+                dm = 0.0
+            else:
+                d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
+                m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+                mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 q = vref / (TWO_PI * vn[i])
                 D = _second_difference(gamma, nbr, nbc, i)
@@ -207,9 +216,16 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
                         J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
                 J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
                 J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = kreg * reg[i, 0] * dm
+                dmu = dm if lift[3] else kreg * reg[i, 0] * dm
                 J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
                 J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+    if lift[0]:
+        # the spread lift depends on every panel's angle (`Evaluator.jacobian`)
+        lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
+        for i in range(n):
+            for j in range(n):
+                J[i, n + j] = (-vn[i]) * Dm[i, j] / vref
+                J[n + i, n + j] = (1.0 if i == j else 0.0) - Dm[i, j] / TWO_PI
 
 
 @njit(cache=True)
@@ -240,12 +256,17 @@ def newton_case(
     reg,
     nbr,
     nbc,
+    lift,
+    c,
 ):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
-    control points); only the first n are read."""
+    control points); only the first n are read.  ``lift``: the lift model
+    (`tunnel.aero.kernels._compiled_lift`), ``c`` the case's row in its per-case arrays."""
     n = g.shape[0]
+    work = lift_scratch(n)
+    Dm = np.empty((n, n)) if lift[0] else np.empty((0, 0))
     f = np.empty(2 * n)
     uc = np.empty(n)
     un = np.empty(n)
@@ -277,6 +298,9 @@ def newton_case(
         reg,
         nbr,
         nbc,
+        lift,
+        c,
+        work,
     )
     if res <= tol:
         return res, 0, False
@@ -299,7 +323,32 @@ def newton_case(
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h)
+        _jacobian(
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            J,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            lift,
+            c,
+            work,
+            Dm,
+        )
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
@@ -337,6 +386,9 @@ def newton_case(
                 reg,
                 nbr,
                 nbc,
+                lift,
+                c,
+                work,
             )
             if nres < res or nres <= tol:
                 accepted = True
@@ -384,6 +436,9 @@ def newton_case(
                     reg,
                     nbr,
                     nbc,
+                    lift,
+                    c,
+                    work,
                 )
                 if nres < res:
                     accepted = True
@@ -438,6 +493,7 @@ def _newton_one(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     if not active[c]:
         return
@@ -468,6 +524,8 @@ def _newton_one(
         reg,
         nbr,
         nbc,
+        lift,
+        c,
     )
     res[c] = r
     iterations[c] += it
@@ -506,6 +564,7 @@ def newton_batch(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
@@ -544,6 +603,7 @@ def newton_batch(
             reg,
             nbr,
             nbc,
+            lift,
         )
 
 
@@ -579,6 +639,7 @@ def newton_batch_serial(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
@@ -615,4 +676,5 @@ def newton_batch_serial(
             reg,
             nbr,
             nbc,
+            lift,
         )

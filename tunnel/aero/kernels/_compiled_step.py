@@ -14,7 +14,8 @@ from numba import njit, prange
 numba.config.THREADING_LAYER = "workqueue"
 
 from tunnel.aero.kernels._compiled_induction import segment
-from tunnel.aero.kernels._compiled_newton import newton_case, section_at
+from tunnel.aero.kernels._compiled_lift import kirchhoff_at, section_at
+from tunnel.aero.kernels._compiled_newton import newton_case
 
 # ---------------------------------------------------------------------------- step geometry and sections
 # The same elementwise operations, in the same order, as the numpy helpers of
@@ -115,38 +116,10 @@ def kirchhoff_static(rows, n_half, h, index, alpha, alpha_0, cl_alpha, attached_
     rows f, df, cl, dcl, delta, ddelta (6, m), with its operations in its order."""
     m = alpha.shape[0]
     out = np.empty((6, m))
-    half_pi = 0.5 * math.pi
     for k in range(m):
-        a = alpha[k]
-        i = index[k]
-        cl, dcl, _, _ = section_at(rows, n_half, h, i, a)
-        cla = cl_alpha[i]
-        x = (a - alpha_0[i] + math.pi) % (2.0 * math.pi) - math.pi
-        forward = abs(x) <= half_pi
-        cl_inv = cla * x
-        if cl_inv != 0.0:
-            r = cl / cl_inv
-            dr = (dcl * cl_inv - cl * cla) / (cl_inv * cl_inv)
-        else:
-            r = 1.0
-            dr = 0.0
-        sign = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-        full = forward and ((r >= 1.0) or ((cl - cl_inv) * sign >= -attached_tol))
-        mid = forward and not full and r > 0.25 and r < 1.0
-        sr = math.sqrt(r) if mid else 1.0
-        q = 2.0 * sr - 1.0
-        dq = dr / sr if mid else 0.0
-        onep = 1.0 + q
-        g = (3.0 + q) / (4.0 * onep)
-        dg = -1.0 / (2.0 * (onep * onep))
-        if not forward:
-            f, df, delta, ddelta = 0.0, 0.0, 0.0, 0.0
-        elif full:
-            f, df, delta, ddelta = 1.0, 0.0, 0.5 * cl_inv, 0.5 * cla
-        elif mid:
-            f, df, delta, ddelta = q * q, 2.0 * q * dq, cl_inv * g, cla * g + cl_inv * dg * dq
-        else:
-            f, df, delta, ddelta = 0.0, 0.0, cl_inv - cl, cla - dcl
+        f, df, cl, dcl, delta, ddelta = kirchhoff_at(
+            rows, n_half, h, index[k], alpha[k], alpha_0, cl_alpha, attached_tol
+        )
         out[0, k] = f
         out[1, k] = df
         out[2, k] = cl
@@ -470,6 +443,7 @@ def _step_newton(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)."""
     n = ag.shape[1]
@@ -504,6 +478,8 @@ def _step_newton(
         reg,
         nbr,
         nbc,
+        lift,
+        c,
     )
     res[c] = r
     iterations[c] = it
@@ -571,6 +547,7 @@ def fused_step_serial(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     """One step of every case (see the section comment); returns
     kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
@@ -646,6 +623,7 @@ def fused_step_serial(
             reg,
             nbr,
             nbc,
+            lift,
         )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
@@ -687,6 +665,7 @@ def fused_step_parallel(
     reg,
     nbr,
     nbc,
+    lift,
 ):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
     (even ones, then odd ones, so that the two halves of the range carry alike
@@ -784,6 +763,7 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
+                lift,
             )
     else:
         for c in range(C):
@@ -871,6 +851,7 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
+                lift,
             )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
