@@ -72,3 +72,41 @@ def rectangular_wing(
         tuple([sec.name] * 2 * n_half),
     )
     return Specimen("rectangular", "m-kg-s", span * c, span, c, np.zeros(3), (surf,), {sec.name: sec})
+
+
+def avl_spacing(n_strips: int, sspace: float) -> np.ndarray:
+    """Strip edges on [0, 1] as AVL spaces ``n_strips`` strips with the spacing parameter
+    ``sspace`` (AVL's SPACER, sgutil.f, Drela & Youngren): 2 n + 1 points at frac = k / (2 n),
+    theta = pi frac, equal = frac, cosine = (1 - cos theta) / 2 (fine at both ends), sine
+    = 1 - cos(theta / 2) for sspace > 0 (fine at 0), sin(theta / 2) for sspace < 0 (fine at 1),
+    blended by |sspace| (0 equal, 1 cosine, 2 sine, 3 equal again, linearly between); the
+    strips' edges are the even points (the odd ones are AVL's control stations)."""
+    frac = np.arange(2 * n_strips + 1) / (2 * n_strips)
+    theta = np.pi * frac
+    cosine = 0.5 * (1.0 - np.cos(theta))
+    sine = 1.0 - np.cos(0.5 * theta) if sspace > 0 else np.sin(0.5 * theta)
+    p = abs(sspace)
+    if p < 1.0:
+        x = (1.0 - p) * frac + p * cosine
+    elif p < 2.0:
+        x = (2.0 - p) * cosine + (p - 1.0) * sine
+    else:
+        x = (p - 2.0) * frac + (3.0 - p) * sine
+    edges = x[::2].copy()
+    edges[0], edges[-1] = 0.0, 1.0
+    return edges
+
+
+def with_half_span_edges(specimen: Specimen, edges: np.ndarray, surface: int = 0) -> Specimen:
+    """``specimen`` with the mirrored surface ``surface`` (constant chord and one section) cut at
+    the half-span fractions ``edges`` (root -> tip) on each side."""
+    from dataclasses import replace
+
+    s = specimen.surfaces[surface]
+    n = 2 * (len(edges) - 1)
+    return specimen.with_surface(
+        surface,
+        replace(
+            s, stations=np.asarray(edges, dtype=float), chords=np.full(n, s.chords[0]), sections=(s.sections[0],) * n
+        ),
+    )

@@ -64,6 +64,8 @@ from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
     SeparationSpread,
+    clear_of_stall,
+    past_stall,
     smoothing_arguments,
     smoothing_coefficient,
     spanwise_neighbours,
@@ -298,6 +300,53 @@ class Evaluator:
             J[:, n:, n:] = eye - D / TWO_PI
         return J
 
+    def components(self, g, alpha, sel=slice(None)):
+        """The velocity-component form of the residual at (g, alpha): with theta = alpha -
+        cl / (2 pi), the direction the panel's flow takes at a solution (F2 = 0),
+
+            F1c = g - (uc cos theta + un sin theta) cl / v_ref,   F2c = (uc sin theta - un cos theta) / v_ref
+
+        (docs/theory.md section 2, "Narrow panels"): linear in the circulation.  Returns f1c,
+        f2c and `residual`'s f1, f2, aux at the same point.  Without the regularised model's
+        smoothing, which is zero in attached flow, where this form is solved (`_attached`)."""
+        f1, f2, aux = self.residual(g, alpha, sel)
+        V, uc, un, vn, cl, dcl, gamma = aux
+        th = alpha - cl / TWO_PI
+        cs, sn = np.cos(th), np.sin(th)
+        vref = self.v_ref[sel, None]
+        return g - (uc * cs + un * sn) * cl / vref, (uc * sn - un * cs) / vref, f1, f2, aux
+
+    def component_jacobian(self, aux, alpha, sel=slice(None)):
+        """The Jacobian of `components` (C, 2n, 2n), columns as `jacobian`'s."""
+        s = self.s
+        V, uc, un, vn, cl, dcl, gamma = aux
+        A = self.A[sel]
+        sc = self.scale[sel][:, None, :]
+        ac = -_dot3(A, s.chord_dir[None, :, None, :]) * sc  # d uc_i / d g_j
+        an = _dot3(A, s.normal[None, :, None, :]) * sc
+        th = alpha - cl / TWO_PI
+        cs, sn = np.cos(th), np.sin(th)
+        p = uc * cs + un * sn  # the velocity along theta, |V_N| at a solution
+        q = un * cs - uc * sn  # its derivative in theta
+        vref = self.v_ref[sel][:, None]
+        n = uc.shape[1]
+        eye = np.eye(n)
+        if s.spread is not None:
+            D = (
+                spread_lift(s, alpha, matrix=True, regime=self._held(sel))
+                if self.memory is None
+                else self.memory.section_lift(alpha, sel, matrix=True)
+            )[1]
+        else:
+            D = eye * dcl[..., None]
+        dth = eye - D / TWO_PI  # d theta_i / d alpha_j
+        J = np.empty((uc.shape[0], 2 * n, 2 * n))
+        J[:, :n, :n] = eye - (cl / vref)[..., None] * (cs[..., None] * ac + sn[..., None] * an)
+        J[:, n:, :n] = (sn[..., None] * ac - cs[..., None] * an) / vref[..., None]
+        J[:, :n, n:] = -((q * cl)[..., None] * dth + p[..., None] * D) / vref[..., None]
+        J[:, n:, n:] = p[..., None] * dth / vref[..., None]
+        return J
+
     def _smoothing_jacobian(self, J, cl, dcl, gamma, vn, dvn, alpha, sel):
         """Add the smoothing term's derivatives to J (in place): in F1 and, through the own
         induced angle t v_ref / (2 pi |V_N|), in F2; d/dg through the second difference
@@ -473,7 +522,8 @@ def _solve(
         f1, f2, aux = ev.residual(g, alpha)
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
-    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None)
+    guess = (g.copy(), alpha.copy())
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
 
 
 def resume(
@@ -495,12 +545,14 @@ def resume(
     max_relaxation: int = 400,
     relaxation: float = 0.15,
     memory=None,
+    guess=None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
-    (``memory``: the separation state that pass solved with, as `solve` takes it).
+    ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
+    as `solve` takes it).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -510,13 +562,18 @@ def resume(
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
     state = [g, alpha, f1, f2, aux, res]
     failed = np.nonzero(~(res <= tolerance))[0]
+    start = None if guess is None else (np.asarray(guess[1], dtype=float) / ev.scale, np.array(guess[0], dtype=float))
     with one_blas_thread():
-        return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
+        return _attempts(
+            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start
+        )
 
 
-def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
     """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
-    cases the first Newton pass left, when it has already run."""
+    cases the first Newton pass left, when it has already run.  A case the first pass leaves
+    whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
+    form from that guess first (`_attached`)."""
     # a case thrown far off (a flip of the branch search that diverges) overflows in its own
     # rows; the iteration judges those by their residual (non-finite: not converged), so the
     # floating-point warnings would only be noise on the user's terminal
@@ -524,12 +581,134 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
         for attempt in range(3):
             if attempt or failed is None:
                 failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+            if attempt == 0 and failed.size:
+                failed = _attached(ev, system, state, iterations, tolerance, max_newton, failed, guess)
             if failed.size == 0:
                 break
             _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
     g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
+
+
+def _attached(ev, system, state, iterations, tolerance, budget, failed, guess) -> np.ndarray:
+    """The cases ``failed`` whose guess is clear of the stall (every panel more than 2 deg inside
+    its stalls, `tunnel.aero.stall_model.clear_of_stall`), solved again from that guess in the
+    velocity-component form (`Evaluator.components`); returns the cases still failed.
+
+    The paper's form's Newton converges within about a panel's width over its chord of the
+    solution in circulation: the velocity its trailing legs induce at a control point is the
+    circulation's jump over pi w, and F2's atan2 and F1's |V_N| turn that nonlinear.  The
+    component form is linear in the circulation, so its Newton converges from the guess in
+    a count of iterations that does not depend on the panel widths (docs/theory.md section 2,
+    "Narrow panels").  In attached flow the step has one solution; only a solution with no
+    panel past a stall is taken (past the stall the branch a step takes stays the one the
+    paper's form and its fallbacks reach), and the residual judged is the paper's form's.
+    The iterations are counted whether or not the case converges; a case that does not keeps
+    the state the first pass left it."""
+    if guess is None:
+        return failed
+    g0, a0 = guess
+    rows = failed[clear_of_stall(system, a0[failed])]
+    if rows.size == 0:
+        return failed
+    mod = compiled()
+    if mod is not None:
+        trial = _components_compiled(mod, ev, system, rows, g0[rows], a0[rows], tolerance, budget)
+    else:
+        trial = _components_numpy(ev, system, rows, g0[rows], a0[rows], tolerance, budget)
+    gn, an, f1, f2, aux, res, its = trial
+    iterations[rows] += its
+    ok = (res <= tolerance) & ~np.any(past_stall(system, an), axis=1)
+    _accept(state, rows, ok, gn, an, f1, f2, aux, res)
+    return np.nonzero(~(state[5] <= tolerance))[0]
+
+
+def _components_numpy(ev, system, rows, g, alpha, tolerance, budget):
+    """Damped Newton on the velocity-component form for cases ``rows`` from (g, alpha): each
+    step solved in the mirror-adapted basis, a backtracking line search (12 halvings) on the
+    form's own max-norm, convergence on the paper's form's residual (`residual`).  A case stops
+    when its line search finds no decrease, or where the form is solved and the paper's form is
+    not (its spurious root, the flow reversed at a panel: uc sin - un cos = 0 with the velocity
+    against theta).  Returns g, alpha, f1, f2, aux, the residual and the iterations of each case."""
+    g, alpha = g.copy(), alpha.copy()
+    n = alpha.shape[1]
+    B, Binv = system.basis, system.basis_inv
+    c1, c2, f1, f2, aux = ev.components(g, alpha, rows)
+    res, rc = _norm(f1, f2), _norm(c1, c2)
+    state = [g, alpha, f1, f2, aux, res]
+    its = np.zeros(rows.size, dtype=int)
+    live = np.ones(rows.size, dtype=bool)
+    for _ in range(budget):
+        live &= ~(res <= tolerance) & ~(rc <= tolerance)
+        act = np.nonzero(live)[0]
+        if act.size == 0:
+            break
+        sel = rows[act]
+        J = ev.component_jacobian(tuple(x[act] for x in aux), alpha[act], sel)
+        rhs = -_rowwise(np.concatenate([c1[act], c2[act]], axis=1), B.T)
+        step = _rowwise(np.linalg.solve(B @ J @ Binv, rhs[..., None])[..., 0], Binv.T)
+        lam = np.ones(act.size)
+        pending = np.ones(act.size, dtype=bool)
+        for _ls in range(12):
+            idx = np.nonzero(pending)[0]
+            gt = g[act[idx]] + lam[idx, None] * step[idx, :n]
+            at = alpha[act[idx]] + lam[idx, None] * step[idx, n:]
+            t1, t2, n1, n2, naux = ev.components(gt, at, sel[idx])
+            nrc, nres = _norm(t1, t2), _norm(n1, n2)
+            ok = (nrc < rc[act[idx]]) | (nres <= tolerance)
+            _accept(state, act[idx], ok, gt, at, n1, n2, naux, nres)
+            rc[act[idx[ok]]] = nrc[ok]
+            c1[act[idx[ok]]], c2[act[idx[ok]]] = t1[ok], t2[ok]
+            pending[idx[ok]] = False
+            if not pending.any():
+                break
+            lam[idx[~ok]] *= 0.5
+        its[act] += 1
+        live[act[pending]] = False
+    return g, alpha, f1, f2, aux, res, its
+
+
+def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget):
+    """`_components_numpy`, compiled case by case (`tunnel.aero.kernels._compiled_newton.newton_components_case`)."""
+    from tunnel.sections import tables as sec
+
+    C, n = alpha.shape
+    g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
+    V, cl, dcl, gamma = np.zeros((C, n, 3)), np.zeros((C, n)), np.zeros((C, n)), np.zeros((C, n))
+    res, its = np.zeros(C), np.zeros(C, dtype=np.int64)
+    memory = None if ev.memory is None else ev.memory.take(rows)
+    regime = None if ev.regime is None else ev.regime[rows]
+    compiled.newton_components_batch(
+        g,
+        alpha,
+        np.ascontiguousarray(ev.v_fixed[rows]),
+        np.ascontiguousarray(ev.A[rows]),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        system.sections.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale[rows]),
+        np.ascontiguousarray(ev.v_ref[rows]),
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+        system.basis,
+        system.basis_inv,
+        float(tolerance),
+        int(budget),
+        V,
+        cl,
+        dcl,
+        gamma,
+        res,
+        its,
+        *smoothing_arguments(system),
+        lift_arguments(system, memory, regime),
+    )
+    zeros = np.zeros((C, n))  # the compiled path's state keeps g, alpha, V, cl, dcl, gamma and res
+    return g, alpha, zeros, zeros, (V, zeros, zeros, zeros, cl, dcl, gamma), res, its
 
 
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 
 from tunnel.aero import lifting_line
 from tunnel.aero.guesses import circulation_for
-from tunnel.aero.stall_model import past_stall, regimes
+from tunnel.aero.stall_model import AT_STALL_MARGIN, past_stall, regimes
 
 
 def merge_solution(base, other, rows, other_rows):
@@ -120,8 +120,10 @@ def solve_system(model, system, v_fixed, A, speed, alpha_guess, gamma_guess, alp
     if first is None:
         sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
     else:
-        sol = lifting_line.resume(system, v_fixed, A, speed, *first, memory=memory, **kw)
-    margin = math.radians(2.0)
+        sol = lifting_line.resume(
+            system, v_fixed, A, speed, *first, memory=memory, guess=(alpha_guess, gamma_guess), **kw
+        )
+    margin = AT_STALL_MARGIN
     for attempt in range(2):
         bad = np.nonzero(~sol.converged)[0]
         if bad.size == 0:
@@ -277,7 +279,7 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     solution with each case's nearest converged candidate merged in, and which cases got one."""
     groups = model.flip_groups
     G, nb = len(groups), bad.size
-    at_stall = (a0 > model.stall_pos - math.radians(2.0)) | (a0 < model.stall_neg + math.radians(2.0))
+    at_stall = (a0 > model.stall_pos - AT_STALL_MARGIN) | (a0 < model.stall_neg + AT_STALL_MARGIN)
     attached = np.where(a0 >= 0.0, model.stall_pos - math.radians(3.0), model.stall_neg + math.radians(3.0))
     deep = np.where(a0 >= 0.0, model.deep_pos, model.deep_neg)
     flipped = np.where(at_stall, attached, deep)  # (nb, n)

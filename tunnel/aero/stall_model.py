@@ -16,6 +16,8 @@ below is a `tunnel.aero.lifting_line.PanelSystem`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 TWO_PI = 2.0 * np.pi
@@ -36,6 +38,12 @@ SMOOTHING_K = 0.035
 #: of 2 chords to 29 % and one of a chord to 0.7 %: the separated flow is not resolved below the
 #: chord, the scale of the separated region itself.
 SPREAD_SIGMA_CHORDS = 0.5
+
+
+#: A panel within this of its section's stall angle is at the stall: the retries of a step guess
+#: it past the stall, the branch search flips it attached (`tunnel.aero.recovery`), and a guess
+#: with every panel further inside its stalls is one of attached flow (`clear_of_stall`).
+AT_STALL_MARGIN = math.radians(2.0)
 
 
 def _wrapped(alpha):
@@ -200,6 +208,14 @@ def past_stall(system, alpha) -> np.ndarray:
     """Panels past either stall angle of their section (``alpha`` wrapped as the lookup wraps it):
     those whose side of the stalls (`regimes`) is not 0."""
     return regimes(system, alpha) != 0
+
+
+def clear_of_stall(system, alpha) -> np.ndarray:
+    """(C,) bool: the cases whose every panel lies more than AT_STALL_MARGIN inside both of its
+    section's stall angles at ``alpha`` (C, n) (wrapped as the lookup wraps it): attached flow,
+    away from the stall, where the step's solution is the one attached solution."""
+    r = _wrapped(alpha)
+    return np.all((r < system.stall[:, 0] - AT_STALL_MARGIN) & (r > system.stall[:, 2] + AT_STALL_MARGIN), axis=-1)
 
 
 def regimes(system, alpha) -> np.ndarray:

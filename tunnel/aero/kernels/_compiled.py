@@ -57,7 +57,12 @@ if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
 
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
 from tunnel.aero.kernels._compiled_lift import section_at
-from tunnel.aero.kernels._compiled_newton import newton_batch, newton_batch_serial, newton_case
+from tunnel.aero.kernels._compiled_newton import (
+    newton_batch,
+    newton_batch_serial,
+    newton_case,
+    newton_components_batch,
+)
 from tunnel.aero.kernels._compiled_step import (
     fused_step_parallel,
     fused_step_serial,
@@ -76,6 +81,7 @@ __all__ = [
     "newton_batch",
     "newton_batch_serial",
     "newton_case",
+    "newton_components_batch",
     "ring_field",
     "rotate_back",
     "section_at",

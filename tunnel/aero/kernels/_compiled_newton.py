@@ -678,3 +678,290 @@ def newton_batch_serial(
             nbc,
             lift,
         )
+
+
+# ---------------------------------------------------------------------------- the velocity-component form
+# `tunnel.aero.lifting_line.Evaluator.components`: the same equations written with the
+# velocity's components along and across the direction theta = alpha - cl / (2 pi) the panel's
+# flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
+
+
+@njit(cache=True)
+def _components(g, alpha, uc, un, cl, vref, fc):
+    """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
+    of `_residual`, and its max-norm (inf if not finite)."""
+    n = g.shape[0]
+    worst = 0.0
+    for i in range(n):
+        th = alpha[i] - cl[i] / TWO_PI
+        cs = math.cos(th)
+        sn = math.sin(th)
+        fc[i] = g[i] - (uc[i] * cs + un[i] * sn) * cl[i] / vref
+        fc[n + i] = (uc[i] * sn - un[i] * cs) / vref
+    for m in range(2 * n):
+        a = abs(fc[m])
+        if not a <= worst:
+            worst = a if a == a else np.inf
+    return worst
+
+
+@njit(cache=True)
+def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, J, coupled, Dm):
+    """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
+    angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
+    n = uc.shape[0]
+    for i in range(n):
+        th = alpha[i] - cl[i] / TWO_PI
+        cs = math.cos(th)
+        sn = math.sin(th)
+        p = uc[i] * cs + un[i] * sn
+        q = un[i] * cs - uc[i] * sn
+        for j in range(n):
+            J[i, j] = (1.0 if i == j else 0.0) - (cl[i] / vref) * ((cs * ac[i, j] + sn * an[i, j]) * scale[j])
+            J[n + i, j] = (sn * ac[i, j] - cs * an[i, j]) * scale[j] / vref
+            if coupled:
+                d = Dm[i, j]
+                dth = (1.0 if i == j else 0.0) - d / TWO_PI
+                J[i, n + j] = -(q * dth * cl[i] + p * d) / vref
+                J[n + i, n + j] = p * dth / vref
+            else:
+                J[i, n + j] = 0.0
+                J[n + i, n + j] = 0.0
+        if not coupled:
+            dth = 1.0 - dcl[i] / TWO_PI
+            J[i, n + i] = -(q * dth * cl[i] + p * dcl[i]) / vref
+            J[n + i, n + i] = p * dth / vref
+
+
+@njit(cache=True)
+def newton_components_case(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    V,
+    cl,
+    dcl,
+    gamma,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    lift,
+    c,
+):
+    """`newton_case` on the velocity-component form (`_components`), in place: the Newton
+    step and its line search on that form, convergence on the residual of the paper's form
+    (`_residual`, the tolerance's).  Returns (residual, iterations, failed): failed when a
+    line search finds no decrease, or the component form is solved where the paper's is not
+    (its spurious root, the flow reversed at a panel)."""
+    n = g.shape[0]
+    work = lift_scratch(n)
+    coupled = lift[0]
+    Dm = np.empty((n, n)) if coupled else np.empty((0, 0))
+    f = np.empty(2 * n)
+    fc = np.empty(2 * n)
+    uc = np.empty(n)
+    un = np.empty(n)
+    vn = np.empty(n)
+    res = _residual(
+        g,
+        alpha,
+        vfix,
+        A,
+        cdir,
+        nrm,
+        sec,
+        rows,
+        n_half,
+        h,
+        scale,
+        vref,
+        pairs,
+        singles,
+        f,
+        V,
+        uc,
+        un,
+        vn,
+        cl,
+        dcl,
+        gamma,
+        kreg,
+        reg,
+        nbr,
+        nbc,
+        lift,
+        c,
+        work,
+    )
+    if res <= tol:
+        return res, 0, False
+    rc = _components(g, alpha, uc, un, cl, vref, fc)
+    ac = np.empty((n, n))
+    an = np.empty((n, n))
+    _influence_dots(A, cdir, nrm, ac, an)
+    J = np.empty((2 * n, 2 * n))
+    gt = np.empty(n)
+    at = np.empty(n)
+    ft = np.empty(2 * n)
+    fct = np.empty(2 * n)
+    Vt = np.empty((n, 3))
+    uct = np.empty(n)
+    unt = np.empty(n)
+    vnt = np.empty(n)
+    clt = np.empty(n)
+    dclt = np.empty(n)
+    gamt = np.empty(n)
+    its = 0
+    for _ in range(budget):
+        if coupled:
+            lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
+        _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, J, coupled, Dm)
+        Jb = np.dot(np.dot(B, J), Binv)
+        rhs = -np.dot(B, fc)
+        step = np.dot(Binv, np.linalg.solve(Jb, rhs))
+        lam = 1.0
+        accepted = False
+        for _ls in range(12):
+            for j in range(n):
+                gt[j] = g[j] + lam * step[j]
+                at[j] = alpha[j] + lam * step[n + j]
+            nres = _residual(
+                gt,
+                at,
+                vfix,
+                A,
+                cdir,
+                nrm,
+                sec,
+                rows,
+                n_half,
+                h,
+                scale,
+                vref,
+                pairs,
+                singles,
+                ft,
+                Vt,
+                uct,
+                unt,
+                vnt,
+                clt,
+                dclt,
+                gamt,
+                kreg,
+                reg,
+                nbr,
+                nbc,
+                lift,
+                c,
+                work,
+            )
+            nrc = _components(gt, at, uct, unt, clt, vref, fct)
+            if nrc < rc or nres <= tol:
+                accepted = True
+                break
+            lam *= 0.5
+        its += 1
+        if not accepted:
+            return res, its, True
+        g[:] = gt
+        alpha[:] = at
+        V[:, :] = Vt
+        uc[:] = uct
+        un[:] = unt
+        cl[:] = clt
+        dcl[:] = dclt
+        gamma[:] = gamt
+        fc[:] = fct
+        res = nres
+        rc = nrc
+        if res <= tol:
+            return res, its, False
+        if rc <= tol:  # the component form's spurious root: the flow reversed at a panel
+            return res, its, True
+    return res, its, True
+
+
+@njit(cache=True, nogil=True)
+def newton_components_batch(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    lift,
+):
+    """`newton_components_case` for every case (arrays with a leading case axis, in place), in
+    one thread: the stage runs on the few cases the first Newton pass leaves."""
+    for c in range(g.shape[0]):
+        r, it, _ = newton_components_case(
+            g[c],
+            alpha[c],
+            vfix[c],
+            A[c],
+            cdir,
+            nrm,
+            sec,
+            rows,
+            n_half,
+            h,
+            scale[c],
+            vref[c],
+            pairs,
+            singles,
+            B,
+            Binv,
+            tol,
+            budget,
+            V[c],
+            cl[c],
+            dcl[c],
+            gamma[c],
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        )
+        res[c] = r
+        iterations[c] = it
