@@ -36,6 +36,7 @@ def compiled_residual_and_jacobian(ev, g, alpha):
     s = ev.s
     C, n = g.shape
     args = smoothing_arguments(s)
+    shift = lifting_line.shift_argument(ev.shift, g.shape)
     lift = lifting_line.lift_arguments(s, ev.memory, ev.regime)
     F = np.empty((C, 2 * n))
     J = np.empty((C, 2 * n, 2 * n))
@@ -64,6 +65,7 @@ def compiled_residual_and_jacobian(ev, g, alpha):
             dcl,
             gam,
             *args,
+            shift[c],
             lift,
             c,
             work,

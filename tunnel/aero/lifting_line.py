@@ -54,6 +54,7 @@ Newton step then keeps the symmetry bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -72,6 +73,11 @@ from tunnel.aero.stall_model import (
     spread_lift,
     stall_points,
 )
+
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.aero.dynamic_stall import StepMemory
+    from tunnel.aero.geometry import Lattice
+    from tunnel.sections.tables import SectionSet
 
 TWO_PI = 2.0 * np.pi
 
@@ -121,7 +127,7 @@ class PanelSystem:
     normal: np.ndarray
     chord: np.ndarray
     section: np.ndarray
-    sections: object
+    sections: SectionSet
     pairs: np.ndarray
     singles: np.ndarray
     basis: np.ndarray
@@ -134,7 +140,7 @@ class PanelSystem:
     spread: SeparationSpread | None = None
 
     @classmethod
-    def build(cls, lattice, sections, stall_model: str = "paper") -> PanelSystem:
+    def build(cls, lattice: Lattice, sections: SectionSet, stall_model: str = "paper") -> PanelSystem:
         if stall_model not in STALL_MODELS:
             raise ValueError(f"stall_model: must be one of {', '.join(STALL_MODELS)} (got {stall_model!r})")
         n = lattice.n_panels
@@ -190,7 +196,16 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 class Evaluator:
     """Residual and Jacobian of the system for a batch of cases."""
 
-    def __init__(self, system: PanelSystem, v_fixed, influence, v_ref, memory=None, regime=None):
+    def __init__(
+        self,
+        system: PanelSystem,
+        v_fixed: np.ndarray,
+        influence: np.ndarray,
+        v_ref: np.ndarray,
+        memory: StepMemory | None = None,
+        regime: np.ndarray | None = None,
+        shift: np.ndarray | None = None,
+    ) -> None:
         self.s = system
         self.v_fixed = v_fixed  # (C, n, 3)
         self.A = influence  # (C, n, n, 3)
@@ -200,8 +215,9 @@ class Evaluator:
         if regime is not None and (system.spread is None or memory is not None):
             raise ValueError("regime: only for the spread stall model without memory")
         self.regime = regime  # (C, n) the spread model's stall sides held fixed, or None
+        self.shift = shift  # (C, n) the controls' angle offsets (tunnel.aero.controls), or None: none
 
-    def lift(self, alpha, sel=slice(None)):
+    def lift(self, alpha: np.ndarray, sel: Any = slice(None)) -> tuple[np.ndarray, np.ndarray]:
         """The section cl (C, n) and d cl / d alpha of cases ``sel`` at angles ``alpha``: the
         table's, or with memory the lift of the separation point advanced with the step
         and its total derivative."""
@@ -217,11 +233,13 @@ class Evaluator:
         """The held stall sides of cases ``sel`` (`tunnel.aero.stall_model.regimes`), or None."""
         return None if self.regime is None else self.regime[sel]
 
-    def velocity(self, gamma, sel=slice(None)):
+    def velocity(self, gamma: np.ndarray, sel: Any = slice(None)) -> np.ndarray:
         A = self.A[sel]
         return self.v_fixed[sel] + mirror_sum(A * gamma[:, None, :, None], 2, self.s.pairs, self.s.singles)
 
-    def residual(self, g, alpha, sel=slice(None)):
+    def residual(
+        self, g: np.ndarray, alpha: np.ndarray, sel: Any = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, tuple]:
         s = self.s
         gamma = g * self.scale[sel]
         V = self.velocity(gamma, sel)
@@ -233,26 +251,35 @@ class Evaluator:
         own = cl / TWO_PI
         if s.smoothing > 0.0:
             f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
-        f2 = _wrap(alpha - own - np.arctan2(un, uc))
+        if self.shift is None:
+            f2 = _wrap(alpha - own - np.arctan2(un, uc))
+        else:  # the section angle is the flow's plus the flaps' equivalent angle
+            f2 = _wrap(alpha - own - np.arctan2(un, uc) - self.shift[sel])
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
-    def second_difference(self, gamma):
+    def second_difference(self, gamma: np.ndarray) -> np.ndarray:
         s = self.s
         nb, cf = s.neighbour, s.neighbour_coef
+        assert nb is not None and cf is not None  # the regularised model's neighbours
         left = np.where(nb[:, 0] >= 0, gamma[:, np.maximum(nb[:, 0], 0)] - gamma, 0.0)
         right = np.where(nb[:, 1] >= 0, gamma[:, np.maximum(nb[:, 1], 0)] - gamma, 0.0)
         return cf[:, 0] * left + cf[:, 1] * right
 
-    def smoothing_coefficient(self, alpha, cl, dcl, derivative: bool = True):
+    def smoothing_coefficient(
+        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, derivative: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         return smoothing_coefficient(self.s, alpha, cl, dcl, derivative)
 
-    def step_coefficient(self, alpha, cl, dcl, sel, derivative: bool = True):
+    def step_coefficient(
+        self, alpha: np.ndarray, cl: np.ndarray, dcl: np.ndarray, sel: Any, derivative: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """The smoothing coefficient of the step and its derivative: `smoothing_coefficient`
         at the step's angles without memory; with memory the step's own, ``memory.mu``
         (`memory_coefficient`), a constant of the step like the separation state itself
         (derivative 0)."""
         if self.memory is None:
             return self.smoothing_coefficient(alpha, cl, dcl, derivative)
+        assert self.memory.mu is not None  # the regularised model's step coefficient
         mu = self.memory.mu[sel]
         return mu, (np.zeros_like(mu) if derivative else None)
 
@@ -271,7 +298,7 @@ class Evaluator:
         term = mu * self.second_difference(gamma) / self.scale[sel]
         return (np.where(on, f1 - term, f1), np.where(on, own + term * self.v_ref[sel, None] / (TWO_PI * vn), own))
 
-    def jacobian(self, aux, sel=slice(None), alpha=None):
+    def jacobian(self, aux: tuple, sel: Any = slice(None), alpha: Any = None) -> np.ndarray:
         s = self.s
         V, uc, un, vn, cl, dcl, gamma = aux
         A = self.A[sel]
@@ -300,9 +327,17 @@ class Evaluator:
             J[:, n:, n:] = eye - D / TWO_PI
         return J
 
-    def components(self, g, alpha, sel=slice(None)):
+    def _direction(self, alpha: np.ndarray, cl: np.ndarray, sel: Any) -> np.ndarray:
+        """theta = alpha - cl / (2 pi) - shift: the flow's direction at a solution of F2."""
+        th = alpha - cl / TWO_PI
+        return th if self.shift is None else th - self.shift[sel]
+
+    def components(
+        self, g: np.ndarray, alpha: np.ndarray, sel: Any = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
         """The velocity-component form of the residual at (g, alpha): with theta = alpha -
-        cl / (2 pi), the direction the panel's flow takes at a solution (F2 = 0),
+        cl / (2 pi) (less the controls' offset ``shift``), the direction the panel's flow
+        takes at a solution (F2 = 0),
 
             F1c = g - (uc cos theta + un sin theta) cl / v_ref,   F2c = (uc sin theta - un cos theta) / v_ref
 
@@ -311,12 +346,12 @@ class Evaluator:
         smoothing, which is zero in attached flow, where this form is solved (`_attached`)."""
         f1, f2, aux = self.residual(g, alpha, sel)
         V, uc, un, vn, cl, dcl, gamma = aux
-        th = alpha - cl / TWO_PI
+        th = self._direction(alpha, cl, sel)
         cs, sn = np.cos(th), np.sin(th)
         vref = self.v_ref[sel, None]
         return g - (uc * cs + un * sn) * cl / vref, (uc * sn - un * cs) / vref, f1, f2, aux
 
-    def component_jacobian(self, aux, alpha, sel=slice(None)):
+    def component_jacobian(self, aux: tuple, alpha: np.ndarray, sel: Any = slice(None)) -> np.ndarray:
         """The Jacobian of `components` (C, 2n, 2n), columns as `jacobian`'s."""
         s = self.s
         V, uc, un, vn, cl, dcl, gamma = aux
@@ -324,7 +359,7 @@ class Evaluator:
         sc = self.scale[sel][:, None, :]
         ac = -_dot3(A, s.chord_dir[None, :, None, :]) * sc  # d uc_i / d g_j
         an = _dot3(A, s.normal[None, :, None, :]) * sc
-        th = alpha - cl / TWO_PI
+        th = self._direction(alpha, cl, sel)
         cs, sn = np.cos(th), np.sin(th)
         p = uc * cs + un * sn  # the velocity along theta, |V_N| at a solution
         q = un * cs - uc * sn  # its derivative in theta
@@ -353,6 +388,7 @@ class Evaluator:
         (frozen mu) and |V_N|, and d/dalpha_i through mu_i = k c_i^2 m(alpha_i)."""
         s = self.s
         mu, dmu = self.step_coefficient(alpha, cl, dcl, sel)  # (C, n)
+        assert dmu is not None  # asked for
         rows_c, rows_i = np.nonzero(mu > 0.0)
         if rows_c.size == 0:
             return
@@ -361,6 +397,7 @@ class Evaluator:
         vref = self.v_ref[sel]
         D = self.second_difference(gamma)
         cf = s.neighbour_coef
+        assert cf is not None and s.neighbour is not None  # the regularised model's neighbours
         for c, i in zip(rows_c, rows_i):
             m = mu[c, i]
             q = vref[c] / (TWO_PI * vn[c, i])  # d(own angle) / dt
@@ -377,6 +414,14 @@ class Evaluator:
             J[c, n + i, n + i] -= q * dmu[c, i] * D[c, i] / scale[c, i]
 
 
+def shift_argument(shift: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
+    """The compiled Newton's ``shift`` input: the controls' angle offsets (C, n), zeros
+    without them (subtracting +0.0 leaves every residual's bits as they are)."""
+    if shift is None:
+        return np.zeros(shape)
+    return np.ascontiguousarray(shift, dtype=float)
+
+
 def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
@@ -384,7 +429,7 @@ def _norm(f1, f2):
 _NONE = np.zeros((0, 0))
 
 
-def lift_arguments(system: PanelSystem, memory=None, regime=None) -> tuple:
+def lift_arguments(system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None) -> tuple:
     """The section lift of a solve as the compiled kernels take it (the ``lift`` tuple of
     `tunnel.aero.kernels._compiled_lift`): the table's, the spread model's (``system.spread``,
     with the stall sides ``regime`` held, (C, n) int8, or None), and with ``memory``
@@ -413,6 +458,7 @@ def lift_arguments(system: PanelSystem, memory=None, regime=None) -> tuple:
         tau1 = tau2 = 0.0
         f_old = alpha_old = ds = mu = _NONE
     else:
+        assert lag is not None  # a memory's lag
         tau1, tau2 = float(lag.constants.tau1), float(lag.constants.tau2)
         f_old, alpha_old = f64(memory.f_old), f64(memory.alpha_old)
         ds = f64(np.broadcast_to(memory.ds, memory.f_old.shape))
@@ -451,8 +497,9 @@ def solve(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
-    memory=None,
-    regime=None,
+    memory: StepMemory | None = None,
+    regime: np.ndarray | None = None,
+    shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -477,6 +524,10 @@ def solve(
     regime : ndarray, shape (n_cases, n), int8, or None
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
+    shift : ndarray, shape (n_cases, n), or None
+        The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
+        to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
+        equivalent angle.  None: no deflection.
     """
     with one_blas_thread():
         return _solve(
@@ -492,6 +543,7 @@ def solve(
             relaxation,
             memory,
             regime,
+            shift,
         )
 
 
@@ -508,8 +560,9 @@ def _solve(
     relaxation,
     memory,
     regime,
+    shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
@@ -531,32 +584,33 @@ def resume(
     v_fixed: np.ndarray,
     influence: np.ndarray,
     v_ref: np.ndarray,
-    g,
-    alpha,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
+    g: np.ndarray,
+    alpha: np.ndarray,
+    V: np.ndarray,
+    cl: np.ndarray,
+    dcl: np.ndarray,
+    gamma: np.ndarray,
+    res: np.ndarray,
+    iterations: np.ndarray,
     *,
     tolerance: float = 1e-10,
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
-    memory=None,
-    guess=None,
+    memory: StepMemory | None = None,
+    guess: tuple[np.ndarray, np.ndarray] | None = None,
+    shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
     ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
-    as `solve` takes it).
+    and ``shift``, as `solve` takes them).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, shift=shift)
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
@@ -705,6 +759,7 @@ def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget
         res,
         its,
         *smoothing_arguments(system),
+        shift_argument(None if ev.shift is None else ev.shift[rows], (C, n)),
         lift_arguments(system, memory, regime),
     )
     zeros = np.zeros((C, n))  # the compiled path's state keeps g, alpha, V, cl, dcl, gamma and res
@@ -769,6 +824,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         its,
         stuck,
         *smoothing_arguments(system),
+        shift_argument(ev.shift, alpha.shape),
         lift_arguments(system, ev.memory, ev.regime),
     )
     iterations[:] = its
@@ -880,6 +936,8 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
             V, uc, un, vn, cl, dcl, gamma = naux
             a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            if ev.shift is not None:
+                a_new = a_new + ev.shift[rows]
             clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
             gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
             als[live] = a_new

@@ -92,6 +92,7 @@ def _residual(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
     c,
     work,
@@ -119,7 +120,7 @@ def _residual(
         un[i] = V[i, 0] * nrm[i, 0] + V[i, 1] * nrm[i, 1] + V[i, 2] * nrm[i, 2]
         vn[i] = math.sqrt(uc[i] * uc[i] + un[i] * un[i])
         f[i] = g[i] - vn[i] * cl[i] / vref
-        f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]))
+        f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
     if kreg > 0.0:
         # the regularised stall model's smoothing, only past the stall, in F1 and in the
         # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
@@ -133,7 +134,9 @@ def _residual(
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
-                f[n + i] = _wrap(alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]))
+                f[n + i] = _wrap(
+                    alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
+                )
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -256,13 +259,15 @@ def newton_case(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
     c,
 ):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
-    control points); only the first n are read.  ``lift``: the lift model
+    control points); only the first n are read.  ``shift`` (n,): the control surfaces'
+    angle offsets in F2 (zeros without them).  ``lift``: the lift model
     (`tunnel.aero.kernels._compiled_lift`), ``c`` the case's row in its per-case arrays."""
     n = g.shape[0]
     work = lift_scratch(n)
@@ -298,6 +303,7 @@ def newton_case(
         reg,
         nbr,
         nbc,
+        shift,
         lift,
         c,
         work,
@@ -386,6 +392,7 @@ def newton_case(
                 reg,
                 nbr,
                 nbc,
+                shift,
                 lift,
                 c,
                 work,
@@ -436,6 +443,7 @@ def newton_case(
                     reg,
                     nbr,
                     nbc,
+                    shift,
                     lift,
                     c,
                     work,
@@ -493,6 +501,7 @@ def _newton_one(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     if not active[c]:
@@ -524,6 +533,7 @@ def _newton_one(
         reg,
         nbr,
         nbc,
+        shift[c],
         lift,
         c,
     )
@@ -564,6 +574,7 @@ def newton_batch(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
@@ -603,6 +614,7 @@ def newton_batch(
             reg,
             nbr,
             nbc,
+            shift,
             lift,
         )
 
@@ -639,6 +651,7 @@ def newton_batch_serial(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
@@ -676,6 +689,7 @@ def newton_batch_serial(
             reg,
             nbr,
             nbc,
+            shift,
             lift,
         )
 
@@ -687,13 +701,13 @@ def newton_batch_serial(
 
 
 @njit(cache=True)
-def _components(g, alpha, uc, un, cl, vref, fc):
+def _components(g, alpha, uc, un, cl, vref, shift, fc):
     """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
     of `_residual`, and its max-norm (inf if not finite)."""
     n = g.shape[0]
     worst = 0.0
     for i in range(n):
-        th = alpha[i] - cl[i] / TWO_PI
+        th = alpha[i] - cl[i] / TWO_PI - shift[i]
         cs = math.cos(th)
         sn = math.sin(th)
         fc[i] = g[i] - (uc[i] * cs + un[i] * sn) * cl[i] / vref
@@ -706,12 +720,12 @@ def _components(g, alpha, uc, un, cl, vref, fc):
 
 
 @njit(cache=True)
-def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, J, coupled, Dm):
+def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
     """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
     angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
     n = uc.shape[0]
     for i in range(n):
-        th = alpha[i] - cl[i] / TWO_PI
+        th = alpha[i] - cl[i] / TWO_PI - shift[i]
         cs = math.cos(th)
         sn = math.sin(th)
         p = uc[i] * cs + un[i] * sn
@@ -761,6 +775,7 @@ def newton_components_case(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
     c,
 ):
@@ -805,13 +820,14 @@ def newton_components_case(
         reg,
         nbr,
         nbc,
+        shift,
         lift,
         c,
         work,
     )
     if res <= tol:
         return res, 0, False
-    rc = _components(g, alpha, uc, un, cl, vref, fc)
+    rc = _components(g, alpha, uc, un, cl, vref, shift, fc)
     ac = np.empty((n, n))
     an = np.empty((n, n))
     _influence_dots(A, cdir, nrm, ac, an)
@@ -831,7 +847,7 @@ def newton_components_case(
     for _ in range(budget):
         if coupled:
             lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
-        _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, J, coupled, Dm)
+        _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm)
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, fc)
         step = np.dot(Binv, np.linalg.solve(Jb, rhs))
@@ -868,11 +884,12 @@ def newton_components_case(
                 reg,
                 nbr,
                 nbc,
+                shift,
                 lift,
                 c,
                 work,
             )
-            nrc = _components(gt, at, uct, unt, clt, vref, fct)
+            nrc = _components(gt, at, uct, unt, clt, vref, shift, fct)
             if nrc < rc or nres <= tol:
                 accepted = True
                 break
@@ -928,6 +945,7 @@ def newton_components_batch(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     """`newton_components_case` for every case (arrays with a leading case axis, in place), in
@@ -960,6 +978,7 @@ def newton_components_batch(
             reg,
             nbr,
             nbc,
+            shift[c],
             lift,
             c,
         )

@@ -443,9 +443,11 @@ def _step_newton(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
-    """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)."""
+    """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)
+    (``shift`` (C, n): the control surfaces' angle offsets, `tunnel.aero.lifting_line.solve`)."""
     n = ag.shape[1]
     for j in range(n):
         scale[c, j] = (0.5 * chord[j]) * vref[c]
@@ -478,6 +480,7 @@ def _step_newton(
         reg,
         nbr,
         nbc,
+        shift[c],
         lift,
         c,
     )
@@ -547,6 +550,7 @@ def fused_step_serial(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     """One step of every case (see the section comment); returns
@@ -623,6 +627,7 @@ def fused_step_serial(
             reg,
             nbr,
             nbc,
+            shift,
             lift,
         )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
@@ -665,6 +670,7 @@ def fused_step_parallel(
     reg,
     nbr,
     nbc,
+    shift,
     lift,
 ):
     """`fused_step_serial` shared among the threads: with several cases, whole cases
@@ -763,6 +769,7 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
+                shift,
                 lift,
             )
     else:
@@ -851,6 +858,7 @@ def fused_step_parallel(
                 reg,
                 nbr,
                 nbc,
+                shift,
                 lift,
             )
     return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
