@@ -93,7 +93,10 @@ def step(
     lagged = held and not steady
     settling = held and steady and settle
     # the step's separation state: its ds takes the kinematic air speed at the control points
-    # (the fused pass's own, bit for bit), so that the fused pass can solve with it
+    # (the fused pass's own, bit for bit).  A step with memory takes the call-by-call induction
+    # and the compiled Newton batch: the fused kernel can solve with the lagged lift, but with
+    # it the threaded kernel cost 3.9x main's numpy path in CPU on the airplane's 21-angle roll
+    # (docs/notes/solver.md section 3), the call-by-call path 0.4x.
     memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
         model,
@@ -104,7 +107,7 @@ def step(
         gamma_guess,
         speed,
         steady,
-        fused=not settling,
+        fused=not (lagged or settling),
         memory=memory,
         shift=shift,
     )
