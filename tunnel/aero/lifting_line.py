@@ -34,8 +34,9 @@ alike; the smoothing coefficient keeps the table's slope and is a state of the
 step, relaxed with the separation lag from the angles before it
 (`tunnel.aero.stall_model.memory_coefficient`, `Evaluator.step_coefficient`).  Under the spread
 stall model the lag's input is the shared separation point, so the lagged lift too depends on
-every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton
-does not know the lag: with memory the numpy Newton runs.
+every panel's angle (the Jacobian takes d cl_i / d alpha_j).  The compiled Newton carries
+every stall model and the lag (`lift_arguments`, `tunnel.aero.kernels._compiled_lift`); this
+module's numpy code is the reference it is tested against.
 
 Newton's method with the analytic Jacobian and a backtracking line search
 solves the 2N equations; a case that does not converge falls back to an
@@ -64,6 +65,8 @@ from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
     SeparationSpread,
+    clear_of_stall,
+    past_stall,
     smoothing_arguments,
     smoothing_coefficient,
     spanwise_neighbours,
@@ -328,6 +331,61 @@ class Evaluator:
             J[:, n:, n:] = eye - D / TWO_PI
         return J
 
+    def _direction(self, alpha: np.ndarray, cl: np.ndarray, sel: Any) -> np.ndarray:
+        """theta = alpha - cl / (2 pi) - shift: the flow's direction at a solution of F2."""
+        th = alpha - cl / TWO_PI
+        return th if self.shift is None else th - self.shift[sel]
+
+    def components(
+        self, g: np.ndarray, alpha: np.ndarray, sel: Any = slice(None)
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
+        """The velocity-component form of the residual at (g, alpha): with theta = alpha -
+        cl / (2 pi) (less the controls' offset ``shift``), the direction the panel's flow
+        takes at a solution (F2 = 0),
+
+            F1c = g - (uc cos theta + un sin theta) cl / v_ref,   F2c = (uc sin theta - un cos theta) / v_ref
+
+        (docs/theory.md section 2, "Narrow panels"): linear in the circulation.  Returns f1c,
+        f2c and `residual`'s f1, f2, aux at the same point.  Without the regularised model's
+        smoothing, which is zero in attached flow, where this form is solved (`_attached`)."""
+        f1, f2, aux = self.residual(g, alpha, sel)
+        V, uc, un, vn, cl, dcl, gamma = aux
+        th = self._direction(alpha, cl, sel)
+        cs, sn = np.cos(th), np.sin(th)
+        vref = self.v_ref[sel, None]
+        return g - (uc * cs + un * sn) * cl / vref, (uc * sn - un * cs) / vref, f1, f2, aux
+
+    def component_jacobian(self, aux: tuple, alpha: np.ndarray, sel: Any = slice(None)) -> np.ndarray:
+        """The Jacobian of `components` (C, 2n, 2n), columns as `jacobian`'s."""
+        s = self.s
+        V, uc, un, vn, cl, dcl, gamma = aux
+        A = self.A[sel]
+        sc = self.scale[sel][:, None, :]
+        ac = -_dot3(A, s.chord_dir[None, :, None, :]) * sc  # d uc_i / d g_j
+        an = _dot3(A, s.normal[None, :, None, :]) * sc
+        th = self._direction(alpha, cl, sel)
+        cs, sn = np.cos(th), np.sin(th)
+        p = uc * cs + un * sn  # the velocity along theta, |V_N| at a solution
+        q = un * cs - uc * sn  # its derivative in theta
+        vref = self.v_ref[sel][:, None]
+        n = uc.shape[1]
+        eye = np.eye(n)
+        if s.spread is not None:
+            D = (
+                spread_lift(s, alpha, matrix=True, regime=self._held(sel))
+                if self.memory is None
+                else self.memory.section_lift(alpha, sel, matrix=True)
+            )[1]
+        else:
+            D = eye * dcl[..., None]
+        dth = eye - D / TWO_PI  # d theta_i / d alpha_j
+        J = np.empty((uc.shape[0], 2 * n, 2 * n))
+        J[:, :n, :n] = eye - (cl / vref)[..., None] * (cs[..., None] * ac + sn[..., None] * an)
+        J[:, n:, :n] = (sn[..., None] * ac - cs[..., None] * an) / vref[..., None]
+        J[:, :n, n:] = -((q * cl)[..., None] * dth + p[..., None] * D) / vref[..., None]
+        J[:, n:, n:] = p[..., None] * dth / vref[..., None]
+        return J
+
     def _smoothing_jacobian(self, J, cl, dcl, gamma, vn, dvn, alpha, sel):
         """Add the smoothing term's derivatives to J (in place): in F1 and, through the own
         induced angle t v_ref / (2 pi |V_N|), in F2; d/dg through the second difference
@@ -372,6 +430,65 @@ def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
 
+_NONE = np.zeros((0, 0))
+
+
+def lift_arguments(system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None) -> tuple:
+    """The section lift of a solve as the compiled kernels take it (the ``lift`` tuple of
+    `tunnel.aero.kernels._compiled_lift`): the table's, the spread model's (``system.spread``,
+    with the stall sides ``regime`` held, (C, n) int8, or None), and with ``memory``
+    (`tunnel.aero.dynamic_stall.StepMemory`, C rows) the separation lag's.  The same types
+    for every model (arrays a model does not use have no elements), so the kernels have
+    one signature."""
+    from tunnel.aero.dynamic_stall import ATTACHED_TOL
+
+    sp = system.spread
+    lag = None if memory is None else memory.lag
+    kirchhoff = sp.kirchhoff if sp is not None else (None if lag is None else lag.kirchhoff)
+    f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)
+    if kirchhoff is None:
+        kirch = np.zeros((2, 0))
+    else:
+        kirch = f64(np.stack([kirchhoff.alpha_0, kirchhoff.cl_alpha]))
+    if sp is None:
+        stall = f_stall = weight = kernel = _NONE
+        order = np.zeros((0, 0), dtype=np.int64)
+    else:
+        stall, f_stall, weight, kernel = f64(system.stall), f64(sp.f_stall), f64(sp.weight), f64(sp.kernel)
+        order = np.ascontiguousarray(sp.order, dtype=np.int64)
+    held = regime is not None
+    regime = np.ascontiguousarray(regime, dtype=np.int8) if held else np.zeros((0, 0), dtype=np.int8)
+    if memory is None:
+        tau1 = tau2 = np.zeros(0)
+        f_old = alpha_old = ds = mu = _NONE
+    else:
+        assert lag is not None  # a memory's lag
+        tau1, tau2 = f64(lag.tau1[memory.index]), f64(lag.tau2[memory.index])  # each panel's section's
+        f_old, alpha_old = f64(memory.f_old), f64(memory.alpha_old)
+        ds = f64(np.broadcast_to(memory.ds, memory.f_old.shape))
+        mu = _NONE if memory.mu is None else f64(memory.mu)
+    return (
+        sp is not None,
+        memory is not None,
+        held,
+        memory is not None and memory.mu is not None,
+        tau1,
+        tau2,
+        float(ATTACHED_TOL),
+        kirch,
+        stall,
+        f_stall,
+        order,
+        weight,
+        kernel,
+        regime,
+        f_old,
+        alpha_old,
+        ds,
+        mu,
+    )
+
+
 def solve(
     system: PanelSystem,
     v_fixed: np.ndarray,
@@ -407,7 +524,7 @@ def solve(
         Convergence bound on the residual max-norm.
     memory : tunnel.aero.dynamic_stall.StepMemory or None
         The separation state before the step (n_cases rows): the section lift with
-        memory, solved on the numpy path.  None: the table.
+        memory.  None: the table.
     regime : ndarray, shape (n_cases, n), int8, or None
         The spread model's side of the stalls of each panel, held fixed
         (`tunnel.aero.stall_model.regimes`; `tunnel.aero.recovery.fixed_regimes`).  None: from the angles.
@@ -454,7 +571,7 @@ def _solve(
     alpha = np.array(alpha_guess, dtype=float)
     n_cases, n = alpha.shape
     iterations = np.zeros(n_cases, dtype=int)
-    if compiled() is not None and memory is None and system.spread is None:  # the compiled Newton evaluates it
+    if compiled() is not None:  # the compiled Newton evaluates it
         f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
         aux = (np.zeros((n_cases, n, 3)),) + tuple(np.zeros((n_cases, n)) for _ in range(6))
         res = np.full(n_cases, np.inf)
@@ -462,7 +579,8 @@ def _solve(
         f1, f2, aux = ev.residual(g, alpha)
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
-    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None)
+    guess = (g.copy(), alpha.copy())
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
 
 
 def resume(
@@ -483,28 +601,37 @@ def resume(
     max_newton: int = 30,
     max_relaxation: int = 400,
     relaxation: float = 0.15,
+    memory: StepMemory | None = None,
+    guess: tuple[np.ndarray, np.ndarray] | None = None,
     shift: np.ndarray | None = None,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
-    ``res`` and ``iterations``: the same solution `solve` gives from the same guess (``shift``: as `solve`).
+    ``res`` and ``iterations``: the same solution `solve` gives from the same guess
+    ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
+    and ``shift``, as `solve` takes them).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
-    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), shift=shift)
+    ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, shift=shift)
     n_cases, n = alpha.shape
     f1, f2 = np.zeros((n_cases, n)), np.zeros((n_cases, n))
     aux = (V,) + tuple(np.zeros((n_cases, n)) for _ in range(3)) + (cl, dcl, gamma)
     state = [g, alpha, f1, f2, aux, res]
     failed = np.nonzero(~(res <= tolerance))[0]
+    start = None if guess is None else (np.asarray(guess[1], dtype=float) / ev.scale, np.array(guess[0], dtype=float))
     with one_blas_thread():
-        return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed)
+        return _attempts(
+            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start
+        )
 
 
-def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed):
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
     """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
-    cases the first Newton pass left, when it has already run."""
+    cases the first Newton pass left, when it has already run.  A case the first pass leaves
+    whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
+    form from that guess first (`_attached`)."""
     # a case thrown far off (a flip of the branch search that diverges) overflows in its own
     # rows; the iteration judges those by their residual (non-finite: not converged), so the
     # floating-point warnings would only be noise on the user's terminal
@@ -512,6 +639,8 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
         for attempt in range(3):
             if attempt or failed is None:
                 failed = _newton(ev, system, state, iterations, tolerance, max_newton)
+            if attempt == 0 and failed.size:
+                failed = _attached(ev, system, state, iterations, tolerance, max_newton, failed, guess)
             if failed.size == 0:
                 break
             _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
@@ -520,9 +649,129 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
 
 
+def _attached(ev, system, state, iterations, tolerance, budget, failed, guess) -> np.ndarray:
+    """The cases ``failed`` whose guess is clear of the stall (every panel more than 2 deg inside
+    its stalls, `tunnel.aero.stall_model.clear_of_stall`), solved again from that guess in the
+    velocity-component form (`Evaluator.components`); returns the cases still failed.
+
+    The paper's form's Newton converges within about a panel's width over its chord of the
+    solution in circulation: the velocity its trailing legs induce at a control point is the
+    circulation's jump over pi w, and F2's atan2 and F1's |V_N| turn that nonlinear.  The
+    component form is linear in the circulation, so its Newton converges from the guess in
+    a count of iterations that does not depend on the panel widths (docs/theory.md section 2,
+    "Narrow panels").  In attached flow the step has one solution; only a solution with no
+    panel past a stall is taken (past the stall the branch a step takes stays the one the
+    paper's form and its fallbacks reach), and the residual judged is the paper's form's.
+    The iterations are counted whether or not the case converges; a case that does not keeps
+    the state the first pass left it."""
+    if guess is None:
+        return failed
+    g0, a0 = guess
+    rows = failed[clear_of_stall(system, a0[failed])]
+    if rows.size == 0:
+        return failed
+    mod = compiled()
+    if mod is not None:
+        trial = _components_compiled(mod, ev, system, rows, g0[rows], a0[rows], tolerance, budget)
+    else:
+        trial = _components_numpy(ev, system, rows, g0[rows], a0[rows], tolerance, budget)
+    gn, an, f1, f2, aux, res, its = trial
+    iterations[rows] += its
+    ok = (res <= tolerance) & ~np.any(past_stall(system, an), axis=1)
+    _accept(state, rows, ok, gn, an, f1, f2, aux, res)
+    return np.nonzero(~(state[5] <= tolerance))[0]
+
+
+def _components_numpy(ev, system, rows, g, alpha, tolerance, budget):
+    """Damped Newton on the velocity-component form for cases ``rows`` from (g, alpha): each
+    step solved in the mirror-adapted basis, a backtracking line search (12 halvings) on the
+    form's own max-norm, convergence on the paper's form's residual (`residual`).  A case stops
+    when its line search finds no decrease, or where the form is solved and the paper's form is
+    not (its spurious root, the flow reversed at a panel: uc sin - un cos = 0 with the velocity
+    against theta).  Returns g, alpha, f1, f2, aux, the residual and the iterations of each case."""
+    g, alpha = g.copy(), alpha.copy()
+    n = alpha.shape[1]
+    B, Binv = system.basis, system.basis_inv
+    c1, c2, f1, f2, aux = ev.components(g, alpha, rows)
+    res, rc = _norm(f1, f2), _norm(c1, c2)
+    state = [g, alpha, f1, f2, aux, res]
+    its = np.zeros(rows.size, dtype=int)
+    live = np.ones(rows.size, dtype=bool)
+    for _ in range(budget):
+        live &= ~(res <= tolerance) & ~(rc <= tolerance)
+        act = np.nonzero(live)[0]
+        if act.size == 0:
+            break
+        sel = rows[act]
+        J = ev.component_jacobian(tuple(x[act] for x in aux), alpha[act], sel)
+        rhs = -_rowwise(np.concatenate([c1[act], c2[act]], axis=1), B.T)
+        step = _rowwise(np.linalg.solve(B @ J @ Binv, rhs[..., None])[..., 0], Binv.T)
+        lam = np.ones(act.size)
+        pending = np.ones(act.size, dtype=bool)
+        for _ls in range(12):
+            idx = np.nonzero(pending)[0]
+            gt = g[act[idx]] + lam[idx, None] * step[idx, :n]
+            at = alpha[act[idx]] + lam[idx, None] * step[idx, n:]
+            t1, t2, n1, n2, naux = ev.components(gt, at, sel[idx])
+            nrc, nres = _norm(t1, t2), _norm(n1, n2)
+            ok = (nrc < rc[act[idx]]) | (nres <= tolerance)
+            _accept(state, act[idx], ok, gt, at, n1, n2, naux, nres)
+            rc[act[idx[ok]]] = nrc[ok]
+            c1[act[idx[ok]]], c2[act[idx[ok]]] = t1[ok], t2[ok]
+            pending[idx[ok]] = False
+            if not pending.any():
+                break
+            lam[idx[~ok]] *= 0.5
+        its[act] += 1
+        live[act[pending]] = False
+    return g, alpha, f1, f2, aux, res, its
+
+
+def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget):
+    """`_components_numpy`, compiled case by case (`tunnel.aero.kernels._compiled_newton.newton_components_case`)."""
+    from tunnel.sections import tables as sec
+
+    C, n = alpha.shape
+    g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
+    V, cl, dcl, gamma = np.zeros((C, n, 3)), np.zeros((C, n)), np.zeros((C, n)), np.zeros((C, n))
+    res, its = np.zeros(C), np.zeros(C, dtype=np.int64)
+    memory = None if ev.memory is None else ev.memory.take(rows)
+    regime = None if ev.regime is None else ev.regime[rows]
+    compiled.newton_components_batch(
+        g,
+        alpha,
+        np.ascontiguousarray(ev.v_fixed[rows]),
+        np.ascontiguousarray(ev.A[rows]),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        system.sections.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale[rows]),
+        np.ascontiguousarray(ev.v_ref[rows]),
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+        system.basis,
+        system.basis_inv,
+        float(tolerance),
+        int(budget),
+        V,
+        cl,
+        dcl,
+        gamma,
+        res,
+        its,
+        *smoothing_arguments(system),
+        shift_argument(None if ev.shift is None else ev.shift[rows], (C, n)),
+        lift_arguments(system, memory, regime),
+    )
+    zeros = np.zeros((C, n))  # the compiled path's state keeps g, alpha, V, cl, dcl, gamma and res
+    return g, alpha, zeros, zeros, (V, zeros, zeros, zeros, cl, dcl, gamma), res, its
+
+
 def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    # the compiled Newton knows the table's lift only (neither memory nor the spread model's)
-    mod = compiled() if ev.memory is None and system.spread is None else None
+    mod = compiled()
     if mod is not None:
         try:
             return _newton_compiled(mod, ev, system, state, iterations, tolerance, budget)
@@ -580,6 +829,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         stuck,
         *smoothing_arguments(system),
         shift_argument(ev.shift, alpha.shape),
+        lift_arguments(system, ev.memory, ev.regime),
     )
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]

@@ -14,7 +14,9 @@ new pose); a steady solve, and the first step of an impulsive start, use the
 table, and their state is the static f_st(alpha_eff) of a section held at its
 angle (docs/theory.md section 2).  A static sweep's steady step after a step with
 a state settles instead (`settle_separation`): the state relaxes at the held
-attitude, and the table's steady solve from where it settles gives the step.
+attitude, and the table's steady solve from where it settles gives the step.  An unsteady
+step with memory runs the fused compiled step like any other, its first Newton pass with the
+lagged lift (`tunnel.aero.influence.induce_fused`); the settle solves call by call.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tunnel.aero import guesses, lifting_line, stall_model
-from tunnel.aero.influence import induce
+from tunnel.aero.influence import induce, kinematic_velocity
 from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
@@ -90,8 +92,24 @@ def step(
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
     settling = held and steady and settle
+    # the step's separation state: its ds takes the kinematic air speed at the control points
+    # (the fused pass's own, bit for bit).  A step with memory takes the call-by-call induction
+    # and the compiled Newton batch: the fused kernel can solve with the lagged lift, but with
+    # it the threaded kernel cost 3.9x main's numpy path in CPU on the airplane's 21-angle roll
+    # (docs/notes/solver.md section 3), the call-by-call path 0.4x.
+    memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
-        model, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, fused=not (lagged or settling), shift=shift
+        model,
+        pose,
+        wake,
+        dt,
+        alpha_guess,
+        gamma_guess,
+        speed,
+        steady,
+        fused=not (lagged or settling),
+        memory=memory,
+        shift=shift,
     )
 
     def alpha_kin():  # the kinematic section angles: the flow's, plus the flaps' equivalent angle
@@ -99,7 +117,6 @@ def step(
         return flow if shift is None else flow + shift
 
     solve = functools.partial(solve_step, model, v_fixed[:, :n], A_body[:, :n], speed, alpha_kin=alpha_kin, shift=shift)
-    memory = None
     if settling:  # pseudo-steps of SETTLE_STEP reference chords travelled
         held_state = step_memory(model, previous, kin[:, :n], (SETTLE_STEP * model.reference_chord / speed)[:, None])
         sol = settle_separation(
@@ -110,7 +127,6 @@ def step(
             functools.partial(stall_model.memory_coefficient, model.system, held_state.lag),
         )
     else:
-        memory = step_memory(model, previous, kin[:, :n], dt) if lagged else None
         sol = solve(alpha_guess, gamma_guess, first=first, memory=memory)
     force, moment, coeffs = loads(model, pose, sol, v_fixed[:, n:], A_body[:, n:], density, speed, increments)
     stalled = (sol.alpha_eff > model.stall_pos) | (sol.alpha_eff < model.stall_neg)

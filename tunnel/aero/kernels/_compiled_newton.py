@@ -1,7 +1,9 @@
 """Compiled (numba) Newton iteration of the lifting line, case by case (`tunnel.aero.kernels._compiled`).
 
 The same residual, analytic Jacobian, mirror-adapted basis, line search and
-Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, and the section lookup.
+Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, with the section lift of every
+stall model and separation option (`tunnel.aero.kernels._compiled_lift`: the ``lift`` tuple
+each function below takes, and the case ``c`` its per-case arrays are read at).
 """
 
 from __future__ import annotations
@@ -16,41 +18,9 @@ from numba import njit, prange
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
 
+from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scratch, section_d2
+
 TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True)
-def _table_row(rows, n_half, h, index, alpha):
-    """The table row of one section at one angle, the position in its interval and whether
-    the angle is negative (its mirrored curve), as `tunnel.sections.tables.SectionSet._locate`."""
-    r = alpha - TWO_PI * np.rint(alpha / TWO_PI)
-    x = abs(r)
-    u = x / h
-    j = min(math.floor(u), n_half - 1)
-    s = u - j
-    neg = r < 0.0
-    return rows[index * (2 * n_half) + (n_half if neg else 0) + int(j)], s, neg
-
-
-@njit(cache=True)
-def section_at(rows, n_half, h, index, alpha):
-    """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`)."""
-    c, s, neg = _table_row(rows, n_half, h, index, alpha)
-    cl_t = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
-    dcl = c[4] + s * (c[5] + s * c[6])
-    cd = c[7] + s * (c[8] + s * (c[9] + s * c[10]))
-    cm_t = c[11] + s * (c[12] + s * (c[13] + s * c[14]))
-    if neg:
-        return -cl_t, dcl, cd, -cm_t
-    return cl_t, dcl, cd, cm_t
-
-
-@njit(cache=True)
-def _section_d2(rows, n_half, h, index, alpha):
-    """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.tables.SectionSet.curvature`)."""
-    c, s, neg = _table_row(rows, n_half, h, index, alpha)
-    d2 = (c[5] + 2.0 * s * c[6]) / h
-    return -d2 if neg else d2
 
 
 @njit(cache=True)
@@ -126,7 +96,12 @@ def _residual(
     nbr,
     nbc,
     shift,
+    lift,
+    c,
+    work,
 ):
+    """The residual (F1 then F2 into ``f``) of case c at (g, alpha), the velocity and the
+    lift on the way, and its max-norm (inf if any part is not finite)."""
     n = g.shape[0]
     for j in range(n):
         gamma[j] = g[j] * scale[j]
@@ -142,22 +117,23 @@ def _residual(
                 acc += A[i, s, k] * gamma[s]
             V[i, k] = vfix[i, k] + acc
     worst = 0.0
+    case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
     for i in range(n):
         uc[i] = -(V[i, 0] * cdir[i, 0] + V[i, 1] * cdir[i, 1] + V[i, 2] * cdir[i, 2])
         un[i] = V[i, 0] * nrm[i, 0] + V[i, 1] * nrm[i, 1] + V[i, 2] * nrm[i, 2]
         vn[i] = math.sqrt(uc[i] * uc[i] + un[i] * un[i])
-        c, d, _, _ = section_at(rows, n_half, h, sec[i], alpha[i])
-        cl[i] = c
-        dcl[i] = d
-        f[i] = g[i] - vn[i] * c / vref
-        # shift: the control surfaces' angle offsets (`lifting_line.Evaluator.residual`); 0 without them
-        f[n + i] = _wrap(alpha[i] - c / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
+        f[i] = g[i] - vn[i] * cl[i] / vref
+        f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
     if kreg > 0.0:
         # the regularised stall model's smoothing, only past the stall, in F1 and in the
-        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`)
+        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
+        # memory its coefficient is the step's (`Evaluator.step_coefficient`)
         for i in range(n):
-            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
-            mu = kreg * reg[i, 0] * m
+            if lift[3]:
+                mu = lift[17][c, i]
+            else:
+                m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+                mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
                 f[i] = f[i] - t
@@ -182,7 +158,34 @@ def _influence_dots(A, cdir, nrm, ac, an):
 
 
 @njit(cache=True)
-def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h):
+def _jacobian(
+    ac,
+    an,
+    scale,
+    vref,
+    uc,
+    un,
+    vn,
+    cl,
+    dcl,
+    J,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    alpha,
+    gamma,
+    sec,
+    rows,
+    n_half,
+    h,
+    lift,
+    c,
+    work,
+    Dm,
+):
+    """The Jacobian of case c (`lifting_line.Evaluator.jacobian`); ``Dm``: (n, n) scratch for
+    the lift's angle derivatives where it couples the panels (the spread model)."""
     n = uc.shape[0]
     for i in range(n):
         for j in range(n):
@@ -195,11 +198,16 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
     if kreg > 0.0:
-        # `lifting_line.Evaluator._smoothing_jacobian`
+        # `lifting_line.Evaluator._smoothing_jacobian` (with memory the step's coefficient,
+        # derivative 0)
         for i in range(n):
-            d2 = _section_d2(rows, n_half, h, sec[i], alpha[i])
-            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
-            mu = kreg * reg[i, 0] * m
+            if lift[3]:
+                mu = lift[17][c, i]
+                dm = 0.0
+            else:
+                d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
+                m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+                mu = kreg * reg[i, 0] * m
             if mu > 0.0:
                 q = vref / (TWO_PI * vn[i])
                 D = _second_difference(gamma, nbr, nbc, i)
@@ -214,9 +222,16 @@ def _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, 
                         J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
                 J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
                 J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = kreg * reg[i, 0] * dm
+                dmu = dm if lift[3] else kreg * reg[i, 0] * dm
                 J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
                 J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+    if lift[0]:
+        # the spread lift depends on every panel's angle (`Evaluator.jacobian`)
+        lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
+        for i in range(n):
+            for j in range(n):
+                J[i, n + j] = (-vn[i]) * Dm[i, j] / vref
+                J[n + i, n + j] = (1.0 if i == j else 0.0) - Dm[i, j] / TWO_PI
 
 
 @njit(cache=True)
@@ -248,13 +263,18 @@ def newton_case(
     nbr,
     nbc,
     shift,
+    lift,
+    c,
 ):
     """Damped Newton for one case, in place.  Returns (residual, iterations, stuck).
 
     A and vfix may have more rows than panels (the step's midpoints follow the
     control points); only the first n are read.  ``shift`` (n,): the control surfaces'
-    angle offsets in F2 (zeros without them)."""
+    angle offsets in F2 (zeros without them).  ``lift``: the lift model
+    (`tunnel.aero.kernels._compiled_lift`), ``c`` the case's row in its per-case arrays."""
     n = g.shape[0]
+    work = lift_scratch(n)
+    Dm = np.empty((n, n)) if lift[0] else np.empty((0, 0))
     f = np.empty(2 * n)
     uc = np.empty(n)
     un = np.empty(n)
@@ -287,6 +307,9 @@ def newton_case(
         nbr,
         nbc,
         shift,
+        lift,
+        c,
+        work,
     )
     if res <= tol:
         return res, 0, False
@@ -309,7 +332,32 @@ def newton_case(
     for _ in range(budget):
         if res <= tol:
             return res, its, False
-        _jacobian(ac, an, scale, vref, uc, un, vn, cl, dcl, J, kreg, reg, nbr, nbc, alpha, gamma, sec, rows, n_half, h)
+        _jacobian(
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            J,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            lift,
+            c,
+            work,
+            Dm,
+        )
         Jb = np.dot(np.dot(B, J), Binv)
         rhs = -np.dot(B, f)
         step_b = np.linalg.solve(Jb, rhs)
@@ -348,6 +396,9 @@ def newton_case(
                 nbr,
                 nbc,
                 shift,
+                lift,
+                c,
+                work,
             )
             if nres < res or nres <= tol:
                 accepted = True
@@ -396,6 +447,9 @@ def newton_case(
                     nbr,
                     nbc,
                     shift,
+                    lift,
+                    c,
+                    work,
                 )
                 if nres < res:
                     accepted = True
@@ -451,6 +505,7 @@ def _newton_one(
     nbr,
     nbc,
     shift,
+    lift,
 ):
     if not active[c]:
         return
@@ -482,6 +537,8 @@ def _newton_one(
         nbr,
         nbc,
         shift[c],
+        lift,
+        c,
     )
     res[c] = r
     iterations[c] += it
@@ -521,6 +578,7 @@ def newton_batch(
     nbr,
     nbc,
     shift,
+    lift,
 ):
     """`newton_case` for every active case (arrays with a leading case axis, updated in place).
 
@@ -560,6 +618,7 @@ def newton_batch(
             nbr,
             nbc,
             shift,
+            lift,
         )
 
 
@@ -596,6 +655,7 @@ def newton_batch_serial(
     nbr,
     nbc,
     shift,
+    lift,
 ):
     """`newton_batch` in one thread (small batches, where starting the threads costs more
     than they save); the same results."""
@@ -633,4 +693,297 @@ def newton_batch_serial(
             nbr,
             nbc,
             shift,
+            lift,
         )
+
+
+# ---------------------------------------------------------------------------- the velocity-component form
+# `tunnel.aero.lifting_line.Evaluator.components`: the same equations written with the
+# velocity's components along and across the direction theta = alpha - cl / (2 pi) the panel's
+# flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
+
+
+@njit(cache=True)
+def _components(g, alpha, uc, un, cl, vref, shift, fc):
+    """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
+    of `_residual`, and its max-norm (inf if not finite)."""
+    n = g.shape[0]
+    worst = 0.0
+    for i in range(n):
+        th = alpha[i] - cl[i] / TWO_PI - shift[i]
+        cs = math.cos(th)
+        sn = math.sin(th)
+        fc[i] = g[i] - (uc[i] * cs + un[i] * sn) * cl[i] / vref
+        fc[n + i] = (uc[i] * sn - un[i] * cs) / vref
+    for m in range(2 * n):
+        a = abs(fc[m])
+        if not a <= worst:
+            worst = a if a == a else np.inf
+    return worst
+
+
+@njit(cache=True)
+def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
+    """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
+    angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
+    n = uc.shape[0]
+    for i in range(n):
+        th = alpha[i] - cl[i] / TWO_PI - shift[i]
+        cs = math.cos(th)
+        sn = math.sin(th)
+        p = uc[i] * cs + un[i] * sn
+        q = un[i] * cs - uc[i] * sn
+        for j in range(n):
+            J[i, j] = (1.0 if i == j else 0.0) - (cl[i] / vref) * ((cs * ac[i, j] + sn * an[i, j]) * scale[j])
+            J[n + i, j] = (sn * ac[i, j] - cs * an[i, j]) * scale[j] / vref
+            if coupled:
+                d = Dm[i, j]
+                dth = (1.0 if i == j else 0.0) - d / TWO_PI
+                J[i, n + j] = -(q * dth * cl[i] + p * d) / vref
+                J[n + i, n + j] = p * dth / vref
+            else:
+                J[i, n + j] = 0.0
+                J[n + i, n + j] = 0.0
+        if not coupled:
+            dth = 1.0 - dcl[i] / TWO_PI
+            J[i, n + i] = -(q * dth * cl[i] + p * dcl[i]) / vref
+            J[n + i, n + i] = p * dth / vref
+
+
+@njit(cache=True)
+def newton_components_case(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    V,
+    cl,
+    dcl,
+    gamma,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    shift,
+    lift,
+    c,
+):
+    """`newton_case` on the velocity-component form (`_components`), in place: the Newton
+    step and its line search on that form, convergence on the residual of the paper's form
+    (`_residual`, the tolerance's).  Returns (residual, iterations, failed): failed when a
+    line search finds no decrease, or the component form is solved where the paper's is not
+    (its spurious root, the flow reversed at a panel)."""
+    n = g.shape[0]
+    work = lift_scratch(n)
+    coupled = lift[0]
+    Dm = np.empty((n, n)) if coupled else np.empty((0, 0))
+    f = np.empty(2 * n)
+    fc = np.empty(2 * n)
+    uc = np.empty(n)
+    un = np.empty(n)
+    vn = np.empty(n)
+    res = _residual(
+        g,
+        alpha,
+        vfix,
+        A,
+        cdir,
+        nrm,
+        sec,
+        rows,
+        n_half,
+        h,
+        scale,
+        vref,
+        pairs,
+        singles,
+        f,
+        V,
+        uc,
+        un,
+        vn,
+        cl,
+        dcl,
+        gamma,
+        kreg,
+        reg,
+        nbr,
+        nbc,
+        shift,
+        lift,
+        c,
+        work,
+    )
+    if res <= tol:
+        return res, 0, False
+    rc = _components(g, alpha, uc, un, cl, vref, shift, fc)
+    ac = np.empty((n, n))
+    an = np.empty((n, n))
+    _influence_dots(A, cdir, nrm, ac, an)
+    J = np.empty((2 * n, 2 * n))
+    gt = np.empty(n)
+    at = np.empty(n)
+    ft = np.empty(2 * n)
+    fct = np.empty(2 * n)
+    Vt = np.empty((n, 3))
+    uct = np.empty(n)
+    unt = np.empty(n)
+    vnt = np.empty(n)
+    clt = np.empty(n)
+    dclt = np.empty(n)
+    gamt = np.empty(n)
+    its = 0
+    for _ in range(budget):
+        if coupled:
+            lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
+        _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm)
+        Jb = np.dot(np.dot(B, J), Binv)
+        rhs = -np.dot(B, fc)
+        step = np.dot(Binv, np.linalg.solve(Jb, rhs))
+        lam = 1.0
+        accepted = False
+        for _ls in range(12):
+            for j in range(n):
+                gt[j] = g[j] + lam * step[j]
+                at[j] = alpha[j] + lam * step[n + j]
+            nres = _residual(
+                gt,
+                at,
+                vfix,
+                A,
+                cdir,
+                nrm,
+                sec,
+                rows,
+                n_half,
+                h,
+                scale,
+                vref,
+                pairs,
+                singles,
+                ft,
+                Vt,
+                uct,
+                unt,
+                vnt,
+                clt,
+                dclt,
+                gamt,
+                kreg,
+                reg,
+                nbr,
+                nbc,
+                shift,
+                lift,
+                c,
+                work,
+            )
+            nrc = _components(gt, at, uct, unt, clt, vref, shift, fct)
+            if nrc < rc or nres <= tol:
+                accepted = True
+                break
+            lam *= 0.5
+        its += 1
+        if not accepted:
+            return res, its, True
+        g[:] = gt
+        alpha[:] = at
+        V[:, :] = Vt
+        uc[:] = uct
+        un[:] = unt
+        cl[:] = clt
+        dcl[:] = dclt
+        gamma[:] = gamt
+        fc[:] = fct
+        res = nres
+        rc = nrc
+        if res <= tol:
+            return res, its, False
+        if rc <= tol:  # the component form's spurious root: the flow reversed at a panel
+            return res, its, True
+    return res, its, True
+
+
+@njit(cache=True, nogil=True)
+def newton_components_batch(
+    g,
+    alpha,
+    vfix,
+    A,
+    cdir,
+    nrm,
+    sec,
+    rows,
+    n_half,
+    h,
+    scale,
+    vref,
+    pairs,
+    singles,
+    B,
+    Binv,
+    tol,
+    budget,
+    V,
+    cl,
+    dcl,
+    gamma,
+    res,
+    iterations,
+    kreg,
+    reg,
+    nbr,
+    nbc,
+    shift,
+    lift,
+):
+    """`newton_components_case` for every case (arrays with a leading case axis, in place), in
+    one thread: the stage runs on the few cases the first Newton pass leaves."""
+    for c in range(g.shape[0]):
+        r, it, _ = newton_components_case(
+            g[c],
+            alpha[c],
+            vfix[c],
+            A[c],
+            cdir,
+            nrm,
+            sec,
+            rows,
+            n_half,
+            h,
+            scale[c],
+            vref[c],
+            pairs,
+            singles,
+            B,
+            Binv,
+            tol,
+            budget,
+            V[c],
+            cl[c],
+            dcl[c],
+            gamma[c],
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            shift[c],
+            lift,
+            c,
+        )
+        res[c] = r
+        iterations[c] = it
