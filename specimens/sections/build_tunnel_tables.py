@@ -137,6 +137,22 @@ def specimens() -> dict:
     )
     y = y.replace('table = "sections/naca_64_2-415.csv"', 'table = "sections/tunnel/naca_64_2-415.csv"')
     y = y.replace('table = "sections/naca_65_1-012.csv"', 'table = "sections/tunnel/naca_65_1-012.csv"')
+    # The fin keeps the paper's symmetric section: the data (a longitudinal sweep at beta 0) say
+    # nothing of it, and the tail's inferred table is not odd in alpha (cl(0) = -0.024), which on
+    # the fin would give the symmetric airplane a side force, rolling and yawing moments at beta 0.
+    fin = y.index('name = "fin"')
+    y = y[:fin] + y[fin:].replace(
+        'sections = "naca_65_1_012"         # not printed in the paper; assumed the tail\'s section',
+        "sections = \"naca_65_1_012_fin\"     # the paper's assumption (the tail's section), not inferred",
+        1,
+    )
+    y = y.replace(
+        "[[surfaces]]",
+        "[sections.naca_65_1_012_fin]\n"
+        'table = "sections/naca_65_1-012.csv"   # the fin: the paper\'s section (not inferred)\n'
+        "\n[[surfaces]]",
+        1,
+    )
     w = (spec / "basic_wing_tips.toml").read_text()
     body = w[w.index("name = ") :].replace(
         'table = "sections/naca_64_2-415.csv"', 'table = "sections/tunnel/naca_64_2-415.csv"'
