@@ -160,3 +160,25 @@ def test_main_job_on_a_truncated_cache(tmp_path):
     notes = [l for l in again.stderr.splitlines() if "kernel" in l]
     assert len(notes) == 1 and "damaged" in notes[0], again.stderr
     assert again.stdout == first.stdout  # the same table, to the digits printed
+
+
+def test_every_kernel_module_has_the_guarded_cache():
+    """Every cached dispatcher of every kernel module (`tunnel/aero/kernels/_compiled_*.py`) has the
+    guarded cache, so that a new kernel module cannot bring back the traceback on a damaged file."""
+    import importlib
+
+    numba = pytest.importorskip("numba")
+
+    if kernels.compiled() is None:
+        pytest.skip("the compiled kernels are off (TUNNEL_NUMBA=0)")
+    here = Path(kernels.__file__).parent
+    names = sorted(p.stem for p in here.glob("_compiled_*.py"))
+    assert names, "no kernel modules found"
+    unguarded = []
+    for name in names:
+        module = importlib.import_module(f"tunnel.aero.kernels.{name}")
+        for key, value in vars(module).items():
+            if isinstance(value, numba.core.registry.CPUDispatcher) and value._cache is not None:
+                if type(value._cache).__name__ == "FunctionCache":
+                    unguarded.append(f"{name}.{key}")
+    assert not unguarded, f"kernels without the guarded cache: {unguarded}"
