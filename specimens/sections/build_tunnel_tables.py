@@ -17,7 +17,8 @@ basic table plus the paper variant's droop increment,
 
 so the drooped panels keep their increment (no drooped-wing data are in the reference set).
 It then writes the specimens that use them: specimens/yankee_tunnel.toml (yankee_tips.toml with
-the inferred tables), specimens/basic_wing_tunnel.toml and specimens/drooped_wing_tunnel.toml
+the inferred tables), specimens/yankee_drooped_tunnel.toml (the same with the drooped outer half of
+each semi-span), specimens/basic_wing_tunnel.toml and specimens/drooped_wing_tunnel.toml
 (basic_wing_tips.toml's mesh with the inferred wing section, and with the drooped outer half
 of each semi-span).  Regenerate, do not edit the tables or those specimens.
 """
@@ -180,10 +181,32 @@ def specimens() -> dict:
         '[sections.naca_64_2_415_drooped]\ntable = "sections/tunnel/naca_64_2-415_drooped.csv"\n\n[[surfaces]]',
         1,
     )
+    yd = y.replace(
+        "# AA-1 Yankee, complete configuration, with",
+        "# AA-1 Yankee, complete configuration with the drooped outboard wing (the outer half of each\n"
+        "# semi-span, the paper's model; the drooped panels keep the paper variant's increment), with",
+        1,
+    ).replace(
+        'name = "AA-1 Yankee, complete configuration, sections from its static tunnel data"',
+        'name = "AA-1 Yankee, complete configuration, drooped wing, sections from its static tunnel data"',
+    )
+    wing = yd.index('name = "wing"')
+    yd = yd[:wing] + yd[wing:].replace(
+        'sections = "naca_64_2_415"',
+        listed + "  # left tip -> right tip: drooped on the outer 8 of 16 per half",
+        1,
+    )
+    yd = yd.replace(
+        "[sections.naca_65_1_012]",
+        '[sections.naca_64_2_415_drooped]\ntable = "sections/tunnel/naca_64_2-415_drooped.csv"\n\n'
+        "[sections.naca_65_1_012]",
+        1,
+    )
     return {
         name: _with_model(text)
         for name, text in (
             ("yankee_tunnel.toml", y),
+            ("yankee_drooped_tunnel.toml", yd),
             ("basic_wing_tunnel.toml", basic),
             ("drooped_wing_tunnel.toml", droop),
         )
