@@ -172,6 +172,23 @@ def _lift_states(model_name, memory_on, n_half=8):
     return out
 
 
+def _compiled_case_lift(s, memory, regime, alpha):
+    """The compiled section lift (`_compiled_lift.case_lift`) of every case of ``alpha``: cl and
+    d cl_i / d alpha_i, (C, n) each, from the ``lift`` tuple `lifting_line.lift_arguments` builds."""
+    from tunnel.aero import lifting_line
+    from tunnel.aero.kernels import _compiled_lift as lift_kernels
+    from tunnel.sections import tables as sec
+
+    lift = lifting_line.lift_arguments(s, memory, regime)
+    table = (s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP)
+    n = alpha.shape[1]
+    work = lift_kernels.lift_scratch(n)
+    cl, dcl = np.empty(alpha.shape), np.empty(alpha.shape)
+    for c in range(alpha.shape[0]):
+        lift_kernels.case_lift(lift, c, *table, np.ascontiguousarray(alpha[c]), cl[c], dcl[c], work)
+    return cl, dcl
+
+
 MODELS = [("paper", True), ("regularised", True), ("spread", False), ("spread", True)]
 
 
@@ -289,8 +306,6 @@ def test_compiled_lift_takes_each_sections_time_constants(model_name):
     as above), and it differs from the lift at the published constants (so they are read)."""
     from tunnel.aero import lifting_line
     from tunnel.aero.dynamic_stall import SeparationLag, StepMemory, TimeConstants
-    from tunnel.aero.kernels import _compiled_lift as lift_kernels
-    from tunnel.sections import tables as sec
 
     for ev, _g, alpha in _lift_states(model_name, True)[:2]:
         s, m = ev.s, ev.memory
@@ -299,12 +314,5 @@ def test_compiled_lift_takes_each_sections_time_constants(model_name):
         ev_own = lifting_line.Evaluator(s, ev.v_fixed, ev.A, ev.v_ref, memory, ev.regime)
         cl, dcl = ev_own.lift(alpha)
         assert not np.array_equal(cl, ev.lift(alpha)[0])
-        lift = lifting_line.lift_arguments(s, memory, ev.regime)
-        table = (s.section.astype(np.int64), s.sections.rows, sec.TABLE_POINTS, sec.TABLE_STEP)
-        n = alpha.shape[1]
-        work = lift_kernels.lift_scratch(n)
-        for c in range(alpha.shape[0]):
-            a = np.ascontiguousarray(alpha[c])
-            ccl, cdcl = np.empty(n), np.empty(n)
-            lift_kernels.case_lift(lift, c, *table, a, ccl, cdcl, work)
-            assert np.array_equal(ccl, cl[c]) and np.array_equal(cdcl, dcl[c])
+        ccl, cdcl = _compiled_case_lift(s, memory, ev.regime, alpha)
+        assert np.array_equal(ccl, cl) and np.array_equal(cdcl, dcl)
