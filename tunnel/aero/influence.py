@@ -137,13 +137,16 @@ def induce_fused(
     steady: bool,
     memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
+    newton: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
     """Geometry, induction and the first Newton pass of every case in one compiled
     call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
     and the Newton state for `lifting_line.resume`.  The pass solves the table's lift (the
     paper's and the regularised model's; the spread model's first solve, `recovery.solve_step`),
     or with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`) the separation lag's
-    (``shift``: the controls' angle offsets (C, n), `tunnel.aero.lifting_line.solve`)."""
+    (``shift``: the controls' angle offsets (C, n), `tunnel.aero.lifting_line.solve`).
+    ``newton``: the pass's iteration budget (None: the options' ``max_newton``; 0: the
+    induction alone, the Newton state being that of the guess)."""
     system = model.system if memory is not None else model.table_system
     C, n = alpha_guess.shape
     P = 2 * n
@@ -188,7 +191,7 @@ def induce_fused(
         system.basis,
         system.basis_inv,
         float(o.tolerance),
-        int(o.max_newton),
+        int(o.max_newton if newton is None else newton),
         *model.smoothing,
         lifting_line.shift_argument(shift, (C, n)),
         lifting_line.lift_arguments(system, memory),
@@ -209,17 +212,22 @@ def induce(
     fused: bool = True,
     memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
+    newton: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
     the call-by-call path only.  ``memory``: the step's separation state, which the fused
     pass solves with (`induce_fused`); ``shift``: the controls' angle offsets of the fused
-    pass's Newton."""
+    pass's Newton; ``newton``: its budget (`induce_fused`; 0: the fused induction alone, and the
+    Newton state returned is None, as on the call-by-call path)."""
     compiled = kernels.compiled()
     if compiled is not None and fused:
         try:
-            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, memory, shift)
+            out = induce_fused(
+                model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, memory, shift, newton
+            )
+            return out if newton != 0 else (*out[:4], None)
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

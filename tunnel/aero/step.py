@@ -15,8 +15,8 @@ table, and their state is the static f_st(alpha_eff) of a section held at its
 angle (docs/theory.md section 2).  A static sweep's steady step after a step with
 a state settles instead (`settle_separation`): the state relaxes at the held
 attitude, and the table's steady solve from where it settles gives the step.  An unsteady
-step with memory runs the fused compiled step like any other, its first Newton pass with the
-lagged lift (`tunnel.aero.influence.induce_fused`); the settle solves call by call.
+step with memory, and a settling one, take the fused compiled step's induction alone (its
+Newton budget 0, `tunnel.aero.influence.induce`) and solve from the step's guesses.
 """
 
 from __future__ import annotations
@@ -93,10 +93,10 @@ def step(
     lagged = held and not steady
     settling = held and steady and settle
     # the step's separation state: its ds takes the kinematic air speed at the control points
-    # (the fused pass's own, bit for bit).  A step with memory takes the call-by-call induction
-    # and the compiled Newton batch: the fused kernel can solve with the lagged lift, but with
-    # it the threaded kernel cost 3.9x main's numpy path in CPU on the airplane's 21-angle roll
-    # (docs/notes/solver.md section 3), the call-by-call path 0.4x.
+    # (the fused pass's own, bit for bit).  A step with memory takes the fused kernel's
+    # induction alone (a Newton budget of 0) and solves with the compiled Newton batch: the
+    # fused kernel can solve with the lagged lift, but with it the threaded kernel cost 3.9x
+    # main's numpy path in CPU on the airplane's 21-angle roll (docs/notes/solver.md section 3).
     memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
         model,
@@ -107,9 +107,8 @@ def step(
         gamma_guess,
         speed,
         steady,
-        fused=not (lagged or settling),
-        memory=memory,
         shift=shift,
+        newton=0 if (lagged or settling) else None,
     )
 
     def alpha_kin():  # the kinematic section angles: the flow's, plus the flaps' equivalent angle
