@@ -621,3 +621,21 @@ def test_panel_edges_and_twist(spec):
         spec, replaced(TAIL_CHORDS, PLANFORM).replace("station_sections", "twist_deg = [1.0]\nstation_sections")
     )
     assert line.startswith("x.toml: surfaces[1].twist_deg: only with 'chords'"), line
+
+
+def test_close_pairs_are_the_k_d_tree_pairs():
+    """The coincident-panel check finds its pairs without scipy.spatial below 4096 points; the
+    reference is scipy's k-d tree (`cKDTree.query_pairs`, Euclidean distance <= r), on
+    integer-lattice points (many exact ties, scaled by 1e-10 to 1) at radii 0 to 1."""
+    from scipy.spatial import cKDTree
+
+    from tunnel.io.toml import _close_pairs
+
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        n = int(rng.integers(2, 40))
+        points = rng.integers(0, 4, (n, 3)).astype(float) * rng.choice([1e-10, 0.3, 1.0])
+        tolerance = float(rng.choice([0.0, 1e-9, 0.5, 1.0]))
+        expected = cKDTree(points).query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
+        expected = expected[np.lexsort((expected[:, 1], expected[:, 0]))]
+        np.testing.assert_array_equal(_close_pairs(points, tolerance), expected)

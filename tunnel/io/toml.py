@@ -711,18 +711,42 @@ def _axial_force(name: str, file: str):
         raise InputError(file, "loads.axial_force", f"{path}: {exc}") from None
 
 
+# `_close_pairs`: above this many points the pairs are found by a k-d tree (scipy), below it
+# by comparing every pair (no scipy import for the usual lattice of tens to hundreds of panels).
+_CLOSE_PAIRS_BRUTE_MAX = 4096
+
+
+def _close_pairs(points: np.ndarray, tolerance: float) -> np.ndarray:
+    """The pairs (i, j), i < j, of ``points`` (n, 3) no farther apart than ``tolerance``, in
+    lexicographic order, as an (m, 2) int array (`scipy.spatial.cKDTree.query_pairs`'s pairs,
+    sorted)."""
+    points = np.asarray(points, dtype=float)
+    n = len(points)
+    if n > _CLOSE_PAIRS_BRUTE_MAX:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(points).query_pairs(tolerance, output_type="ndarray").astype(np.int64)
+        pairs = np.sort(pairs, axis=1)
+        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else np.zeros((0, 2), np.int64)
+    found = []
+    for i in range(n - 1):  # row by row: memory O(n)
+        d = points[i + 1 :] - points[i]
+        near = np.flatnonzero(np.sqrt(np.sum(d * d, axis=1)) <= tolerance)
+        if near.size:
+            found.append(np.stack([np.full(near.size, i), near + i + 1], axis=1))
+    return np.concatenate(found).astype(np.int64) if found else np.zeros((0, 2), np.int64)
+
+
 def _check_no_coincident_panels(specimen, file: str) -> None:
     """Refuse two panels whose control points coincide (e.g. a surface given twice): their
     influence coefficients are equal rows and the circulation system is singular."""
-    from scipy.spatial import cKDTree
-
     from tunnel.aero.geometry import discretize
 
     lat = discretize(specimen)
     tolerance = 1e-9 * max(specimen.reference_span, specimen.reference_chord)
-    pairs = cKDTree(lat.control).query_pairs(tolerance, output_type="ndarray")
+    pairs = _close_pairs(lat.control, tolerance)
     if len(pairs):
-        i, j = sorted(pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0])
+        i, j = (int(k) for k in pairs[0])
         si, sj = int(lat.surface[i]), int(lat.surface[j])
         other = f"surfaces[{si}] ({lat.surface_names[si]!r})" if si != sj else "another panel of the same surface"
         raise InputError(
