@@ -120,7 +120,8 @@ def test_second_run_on_the_same_out_is_refused(tmp_path):
 
 _KILLER = textwrap.dedent("""
     # Write a result over an existing one, with an action at each write event of the transaction:
-    # every rename, file flush, figure save and HDF5 dataset write counts.  K > 0: SIGKILL this
+    # every rename, file flush, figure save (or write of a figure drawn by a forked child: the
+    # children write nothing) and HDF5 dataset write counts.  K > 0: SIGKILL this
     # process at event number K.  K = 0: at every event copy the output directory, as it stands,
     # to <argv[3]>/<event>: what a SIGKILL at that event would leave (the process is stopped
     # while it copies; data it still holds in its own buffers is in neither).
@@ -129,8 +130,11 @@ _KILLER = textwrap.dedent("""
     K = int(sys.argv[1])
     out = sys.argv[2]
     count = [0]
+    writer = os.getpid()
 
     def tick():
+        if os.getpid() != writer:  # a forked child drawing a figure into memory
+            return
         count[0] += 1
         if K == 0:
             shutil.copytree(os.path.dirname(out), os.path.join(sys.argv[3], str(count[0])), symlinks=True)
@@ -149,6 +153,10 @@ _KILLER = textwrap.dedent("""
     def write_case(*a):
         tick(); real_case(*a)
     hdf5._write_case = write_case
+    real_figure = transaction._write_figure
+    def write_figure(*a):
+        tick(); real_figure(*a)
+    transaction._write_figure = write_figure
     from matplotlib.figure import Figure
     real_save = Figure.savefig
     def savefig(self, *a, **k):
@@ -156,7 +164,7 @@ _KILLER = textwrap.dedent("""
     Figure.savefig = savefig
 
     from factories import {factory}
-    transaction.write_result(out, {factory}(), "new", dpi=30)
+    transaction.write_result(out, {factory}(), "new", dpi=30, fork={fork})
     print("events", count[0])
 """)
 
@@ -191,14 +199,17 @@ def _fresh_copy(directory: Path, old: dict[str, bytes]) -> None:
         (directory / name).write_bytes(data)
 
 
-def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
+@pytest.mark.parametrize("fork", [False, True], ids=["figures-here", "figures-forked"])
+def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path, fork):
     """The kill test, deterministic part: a kill at each of the transaction's write events in
     turn.  After the next writer's recovery the directory holds the old set byte for byte or
     the new set complete; before recovery no figure is ever truncated.
 
     One writer copies the directory at every event (the state a SIGKILL there leaves, recovered
     and checked one copy at a time), and real SIGKILLs at the last event that leaves the old set
-    and the first that leaves the new one must give the same outcomes as the copies."""
+    and the first that leaves the new one must give the same outcomes as the copies.  With
+    ``fork`` the figures are drawn by forked children (the command line's way) and written by
+    the writer."""
     from factories import roll_osc_run
 
     from tunnel.io.transaction import write_result
@@ -207,7 +218,7 @@ def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path):
     write_result(base / "r.h5", roll_osc_run(alphas_deg=(0.0, 30.0)), "old", dpi=30)
     old = _snapshot(base)
     script = tmp_path / "killer.py"
-    script.write_text(_KILLER.format(tests=str(ROOT / "tests"), factory="roll_osc_run"))
+    script.write_text(_KILLER.format(tests=str(ROOT / "tests"), factory="roll_osc_run", fork=fork))
 
     out_dir, states = tmp_path / "out", tmp_path / "states"
     _fresh_copy(out_dir, old)

@@ -27,7 +27,8 @@ def open_output(out: Path) -> Any:
 
 
 class PreloadWriters:
-    """Imports the result writers (HDF5; matplotlib for the figures) in a background
+    """Imports the result writers (HDF5; matplotlib for the figures, with its fonts loaded by
+    `tunnel.plots.workers.warm_up` where the figures are drawn in forked processes) in a background
     thread while the solver runs.  The compiled steps release the GIL, so these imports
     overlap the time loop instead of following it.  Started at the first progress
     report, once the first step (numba's start-up, itself interpreter-bound) is done;
@@ -48,6 +49,10 @@ class PreloadWriters:
                 import matplotlib.ticker  # noqa: F401
 
                 import tunnel.plots  # noqa: F401
+                from tunnel.plots.workers import available, warm_up
+
+                if available():  # the figures are drawn by forked children: load the fonts once, here
+                    warm_up()
         except Exception:  # noqa: BLE001 - reported by the main thread's own import
             pass
 
@@ -67,14 +72,15 @@ def write_outputs(
     run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=()
 ) -> list[Path]:
     """The result file, its figures and ``extra`` figures, as one transaction
-    (`tunnel.io.transaction.write_result`)."""
+    (`tunnel.io.transaction.write_result`; the figures drawn in forked processes while the
+    HDF5 file is written, `tunnel.plots.workers`)."""
     if preload is not None:
         preload.join()
     from tunnel import __version__
     from tunnel.io.transaction import write_result
 
     try:
-        return write_result(out, run, __version__, png=png, extra=extra, txn=txn, check=INTERRUPTS.check)
+        return write_result(out, run, __version__, png=png, extra=extra, txn=txn, check=INTERRUPTS.check, fork=True)
     except OSError as exc:
         fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
 

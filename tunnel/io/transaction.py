@@ -283,6 +283,12 @@ class Transaction:
             self.release()
 
 
+def _write_figure(path: Path, png: bytes) -> None:
+    """A figure drawn elsewhere (`tunnel.plots.workers`), written to its staging path."""
+    with open(path, "wb") as handle:
+        handle.write(png)
+
+
 def write_result(
     path,
     run,
@@ -293,6 +299,7 @@ def write_result(
     txn: Transaction | None = None,
     check=None,
     dpi: int | None = None,
+    fork: bool = False,
 ) -> list[Path]:
     """Write a run's whole output set in one transaction: the figures, the HDF5 file, extra figures.
 
@@ -314,6 +321,13 @@ def write_result(
     check : callable, optional
         Called between the pieces; raising from it (e.g. on Ctrl-C) aborts
         the transaction, leaving the old set untouched.
+    fork : bool
+        Draw the rig's figures in forked processes while this one writes the HDF5 file
+        (`tunnel.plots.workers.ForkedFigures`, where `tunnel.plots.workers.available`;
+        elsewhere they are drawn here).  The children only draw: this process writes
+        every file, the figures' bytes included, so the files and the guarantees are
+        those of the default (the figures drawn here, before the HDF5 file).  For a
+        short-lived process such as the command line's, not for a library caller's.
 
     Returns
     -------
@@ -326,12 +340,23 @@ def write_result(
     own = txn is None
     if own:
         txn = Transaction(path)
+    kwargs = {} if dpi is None else {"dpi": dpi}
+    drawing = None
     try:
         figures: list[str] = []
-        if png:
+        if png and fork:
+            from tunnel.plots.workers import ForkedFigures, available
+
+            drawing = ForkedFigures(run, path.stem, fork=available(), **kwargs)
+            figures += drawing.names
+            if check is not None:
+                check()
+            write_file(txn.stage(path.name), run, tunnel_version, figures + [name for name, _ in extra])
+            for name, data in drawing.collect(check):
+                _write_figure(txn.stage(name), data)
+        elif png:
             from tunnel.plots.render import render_run
 
-            kwargs = {} if dpi is None else {"dpi": dpi}
             figures += [p.name for p in render_run(run, txn.staging, path.stem, **kwargs)]
         for name, fig in extra:
             if check is not None:
@@ -340,11 +365,14 @@ def write_result(
             figures.append(name)
         if check is not None:
             check()
-        write_file(txn.stage(path.name), run, tunnel_version, figures)
-        if check is not None:
-            check()
+        if drawing is None:
+            write_file(txn.stage(path.name), run, tunnel_version, figures)
+            if check is not None:
+                check()
         txn.commit(remove=previous_outputs(path))
     except BaseException:
+        if drawing is not None:
+            drawing.cancel()
         txn.abort()
         raise
     return [path] + [path.parent / name for name in figures]

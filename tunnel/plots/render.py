@@ -1,4 +1,9 @@
-"""Every figure of a run as PNG files: `render_run` (the file table is in `tunnel.plots`)."""
+"""Every figure of a run as PNG files: `render_run` (the file table is in `tunnel.plots`).
+
+`figure_names` gives the file names before anything is drawn, and `render_png` draws
+chosen figures into memory (the PNG bytes `render_run` would write), for figures drawn in
+other processes (`tunnel.plots.workers`) and written by the output transaction.
+"""
 
 from __future__ import annotations
 
@@ -21,7 +26,7 @@ from tunnel.plots.static import plot_impulsive_start, plot_nearest_branches, plo
 from tunnel.results.plot_data import DAMPING_COLUMN, has_panels, static_curves
 from tunnel.results.records import RunRecord
 
-__all__ = ["render_run"]
+__all__ = ["figure_names", "render_png", "render_run"]
 
 log = logging.getLogger(__name__)
 
@@ -112,6 +117,46 @@ def _figures_for(run: RunRecord, data) -> list[tuple[str, Any]]:
     return out
 
 
+def figure_names(run: RunRecord, stem: str, *, data=None) -> list[str]:
+    """The file names `render_run` writes for this run, in order (``<stem>-<what>.png``),
+    without drawing."""
+    return [f"{stem}-{what}.png" for what, _ in _figures_for(run, data)]
+
+
+def _save(fig, target, dpi: int) -> None:
+    """A figure as PNG into ``target`` (a path or a binary file object): the same bytes either way."""
+    # zlib level 1: a third less encoding time than the default 6 for ~8 % more bytes
+    fig.savefig(target, dpi=dpi, format="png", pil_kwargs={"compress_level": 1})
+
+
+def render_png(run: RunRecord, which, *, data=None, dpi: int = 90) -> list[bytes]:
+    """The PNG bytes of the figures ``which`` (indices into `figure_names`' order), as
+    `render_run` writes them (the same bytes: the same drawing, in memory).
+
+    Parameters
+    ----------
+    run : RunRecord
+    which : iterable of int
+        Positions in the run's figure list.
+    data, dpi
+        As for `render_run`.
+
+    Returns
+    -------
+    list of bytes
+        One PNG per index, in the order given.
+    """
+    import io
+
+    figures = _figures_for(run, data)
+    out = []
+    for i in which:
+        buffer = io.BytesIO()
+        _save(figures[i][1](), buffer, dpi)
+        out.append(buffer.getvalue())
+    return out
+
+
 def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) -> list[Path]:
     """Write every figure of the run's rig kind as ``<out_dir>/<stem>-<what>.png``.
 
@@ -141,7 +186,6 @@ def render_run(run: RunRecord, out_dir, stem: str, *, data=None, dpi: int = 90) 
     for what, build in _figures_for(run, data):
         fig = build()
         path = out_dir / f"{stem}-{what}.png"
-        # zlib level 1: a third less encoding time than the default 6 for ~8 % more bytes
-        fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": 1})
+        _save(fig, path, dpi)
         written.append(path)
     return written
