@@ -164,7 +164,9 @@ _KILLER = textwrap.dedent("""
     Figure.savefig = savefig
 
     from factories import {factory}
-    transaction.write_result(out, {factory}(), "new", dpi=30, fork={fork})
+    from tunnel.plots.workers import FigureServer, available
+    draw = FigureServer().draw if {server} and available() else None
+    transaction.write_result(out, {factory}(), "new", dpi=30, draw=draw)
     print("events", count[0])
 """)
 
@@ -199,8 +201,8 @@ def _fresh_copy(directory: Path, old: dict[str, bytes]) -> None:
         (directory / name).write_bytes(data)
 
 
-@pytest.mark.parametrize("fork", [False, True], ids=["figures-here", "figures-forked"])
-def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path, fork):
+@pytest.mark.parametrize("server", [False, True], ids=["figures-here", "figures-forked"])
+def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path, server):
     """The kill test, deterministic part: a kill at each of the transaction's write events in
     turn.  After the next writer's recovery the directory holds the old set byte for byte or
     the new set complete; before recovery no figure is ever truncated.
@@ -208,8 +210,8 @@ def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path, fork):
     One writer copies the directory at every event (the state a SIGKILL there leaves, recovered
     and checked one copy at a time), and real SIGKILLs at the last event that leaves the old set
     and the first that leaves the new one must give the same outcomes as the copies.  With
-    ``fork`` the figures are drawn by forked children (the command line's way) and written by
-    the writer."""
+    ``server`` the figures are drawn by a forked figure server's children (the command line's
+    way, `tunnel.plots.workers.FigureServer`) and written by the writer."""
     from factories import roll_osc_run
 
     from tunnel.io.transaction import write_result
@@ -218,7 +220,7 @@ def test_sigkill_at_every_write_point_leaves_old_or_new_set(tmp_path, fork):
     write_result(base / "r.h5", roll_osc_run(alphas_deg=(0.0, 30.0)), "old", dpi=30)
     old = _snapshot(base)
     script = tmp_path / "killer.py"
-    script.write_text(_KILLER.format(tests=str(ROOT / "tests"), factory="roll_osc_run", fork=fork))
+    script.write_text(_KILLER.format(tests=str(ROOT / "tests"), factory="roll_osc_run", server=server))
 
     out_dir, states = tmp_path / "out", tmp_path / "states"
     _fresh_copy(out_dir, old)

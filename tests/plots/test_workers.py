@@ -20,6 +20,7 @@ from tunnel.plots.render import figure_names, render_png, render_run
 pytestmark = pytest.mark.skipif(not workers.available(), reason="figures are forked on Linux with 2+ processors only")
 
 DPI = 40
+EXPECTED = ["damping", "derivatives", "loops", "time-history", "span-load-cycle"]  # a roll run's figures
 
 
 @pytest.fixture(scope="module")
@@ -69,12 +70,14 @@ def test_an_error_in_the_parent_leaves_no_child(run):
             os.waitpid(pid, os.WNOHANG)
 
 
-def test_write_result_with_forked_figures_writes_the_same_set(run, tmp_path):
+@pytest.mark.parametrize("how", ["forked", "server"])
+def test_write_result_with_figures_drawn_elsewhere_writes_the_same_set(run, tmp_path, how):
     from tunnel.io.hdf5 import read_metadata
     from tunnel.io.transaction import write_result
 
+    draw = workers.ForkedFigures if how == "forked" else workers.FigureServer().draw
     one = write_result(tmp_path / "one" / "r.h5", run, "v", dpi=DPI)
-    two = write_result(tmp_path / "two" / "r.h5", run, "v", dpi=DPI, fork=True)
+    two = write_result(tmp_path / "two" / "r.h5", run, "v", dpi=DPI, draw=draw)
     assert [p.name for p in one] == [p.name for p in two]
     for a, b in zip(one[1:], two[1:]):
         assert a.read_bytes() == b.read_bytes(), a.name
@@ -91,9 +94,23 @@ def _alive(pid: int) -> bool:
         return False
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="prctl")
-def test_a_child_dies_with_its_parent(tmp_path):
-    """A child drawing when its parent is SIGKILLed is killed too (PR_SET_PDEATHSIG)."""
+def _children_of(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    if int(handle.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(entry))
+            except OSError:
+                continue
+    return out
+
+
+@pytest.mark.parametrize("how", ["forked", "server"])
+def test_every_drawing_process_dies_with_the_writer(tmp_path, how):
+    """The children drawing when their parent, the writer, is SIGKILLed are killed too
+    (PR_SET_PDEATHSIG), and so are a figure server and its own children."""
     import signal
     import subprocess
     import textwrap
@@ -111,20 +128,78 @@ def test_a_child_dies_with_its_parent(tmp_path):
             time.sleep(600)
 
         workers.render_png = slow
-        drawing = workers.ForkedFigures(factories.roll_osc_run(alphas_deg=(0.0,)), "r", dpi=20)
-        print(" ".join(str(pid) for pid, _ in drawing._children.values()), flush=True)
+        run = factories.roll_osc_run(alphas_deg=(0.0,))
+        if {how!r} == "server":
+            server = workers.FigureServer()
+            server.draw(run, "r", dpi=20)
+            print(server.pid, flush=True)
+        else:
+            drawing = workers.ForkedFigures(run, "r", dpi=20)
+            print(os.getpid(), flush=True)
         time.sleep(600)
         """)
     )
     proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     try:
-        children = [int(p) for p in proc.stdout.readline().split()]
-        assert children
+        top = int(proc.stdout.readline())
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(_children_of(top)) < len(EXPECTED):
+            time.sleep(0.05)
+        drawing = [top] if how == "server" else []
+        drawing += _children_of(top)
+        assert len(drawing) >= len(EXPECTED)
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
         deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and any(_alive(pid) for pid in children):
+        while time.monotonic() < deadline and any(_alive(pid) for pid in drawing):
             time.sleep(0.05)
-        assert not any(_alive(pid) for pid in children)
+        assert not any(_alive(pid) for pid in drawing)
     finally:
         proc.kill()
+
+
+# --------------------------------------------------------------------------- the figure server
+
+
+def test_the_server_draws_the_bytes_drawn_here(run):
+    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+    server = workers.FigureServer()
+    drawing = server.draw(run, "r", dpi=DPI)
+    assert drawing.names == figure_names(run, "r")
+    got = drawing.collect()
+    assert [png for _, png in got] == serial and not drawing.failed
+    assert server.pid == 0  # ended and reaped
+
+
+def test_a_dead_server_is_replaced_by_drawing_here(run):
+    import signal
+
+    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+    server = workers.FigureServer()
+    os.kill(server.pid, signal.SIGKILL)
+    got = server.draw(run, "r", dpi=DPI).collect()
+    assert [png for _, png in got] == serial
+
+
+def test_an_unused_server_is_closed(run):
+    server = workers.FigureServer()
+    pid = server.pid
+    server.close()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
+    server.close()  # idempotent
+
+
+def test_an_error_in_the_parent_ends_the_server_and_its_children(run):
+    server = workers.FigureServer()
+    pid = server.pid
+    drawing = server.draw(run, "r", dpi=DPI)
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        drawing.collect(interrupted)
+    assert server.pid == 0
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)

@@ -29,8 +29,8 @@ def run_and_write(
 
     The output's lock is taken first.  ``extra(run)`` may return more figures
     of the result, [(file name, Figure)], written in the same transaction.
-    The writers are imported in the background from the first progress report
-    on (`PreloadWriters`).
+    The writers are loaded while the run computes (`PreloadWriters`: the HDF5 writer in a
+    thread, matplotlib in a forked figure server that then draws the figures).
     """
     import tunnel
 
@@ -57,6 +57,7 @@ def run_and_write(
             written = write_outputs(run, out, png, preload, txn=txn, extra=figures)
     finally:
         INTERRUPTS.deferred = False
+        preload.close()
     if INTERRUPTS.count:
         raise KeyboardInterrupt
     return run, written

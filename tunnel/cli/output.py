@@ -27,32 +27,40 @@ def open_output(out: Path) -> Any:
 
 
 class PreloadWriters:
-    """Imports the result writers (HDF5; matplotlib for the figures, with its fonts loaded by
-    `tunnel.plots.workers.warm_up` where the figures are drawn in forked processes) in a background
-    thread while the solver runs.  The compiled steps release the GIL, so these imports
-    overlap the time loop instead of following it.  Started at the first progress
-    report, once the first step (numba's start-up, itself interpreter-bound) is done;
-    `write_outputs` joins it.  A failed import is left to `write_outputs`, which imports again and
-    reports it."""
+    """Loads the result writers while the solver runs: HDF5 in a background thread (the
+    compiled steps release the GIL, so the import overlaps the time loop instead of following
+    it), and the figures' matplotlib in a forked `tunnel.plots.workers.FigureServer` where
+    `tunnel.plots.workers.available` (it then draws the figures in its own children while
+    this process writes the HDF5 file); elsewhere matplotlib is imported in the thread too
+    and the figures are drawn here.  The server is forked here, before the run starts any
+    thread; the thread is started at the first progress report, once the first step
+    (numba's start-up, itself interpreter-bound) is done; `write_outputs` joins it.  A failed
+    import is left to `write_outputs`, which imports again and reports it; `close` ends an
+    unused server."""
 
     def __init__(self, png: bool):
         self.png = png
         self.thread = None
+        self.server = None
+        if png:
+            from tunnel.plots.workers import FigureServer, available
+
+            if available():
+                try:
+                    self.server = FigureServer()
+                except OSError:  # no process to spare: the figures are drawn here
+                    self.server = None
 
     def _work(self):
         try:
             import tunnel.io.hdf5  # noqa: F401
 
-            if self.png:
+            if self.png and self.server is None:
                 import matplotlib.backends.backend_agg  # noqa: F401
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
 
                 import tunnel.plots  # noqa: F401
-                from tunnel.plots.workers import available, warm_up
-
-                if available():  # the figures are drawn by forked children: load the fonts once, here
-                    warm_up()
         except Exception:  # noqa: BLE001 - reported by the main thread's own import
             pass
 
@@ -67,6 +75,15 @@ class PreloadWriters:
         if self.thread is not None:
             self.thread.join()
 
+    @property
+    def draw(self) -> Callable[..., Any] | None:
+        """The figure server's ``draw`` (`tunnel.io.transaction.write_result`'s), or None."""
+        return None if self.server is None else self.server.draw
+
+    def close(self):
+        if self.server is not None:
+            self.server.close()
+
 
 def write_outputs(
     run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=()
@@ -80,7 +97,16 @@ def write_outputs(
     from tunnel.io.transaction import write_result
 
     try:
-        return write_result(out, run, __version__, png=png, extra=extra, txn=txn, check=INTERRUPTS.check, fork=True)
+        return write_result(
+            out,
+            run,
+            __version__,
+            png=png,
+            extra=extra,
+            txn=txn,
+            check=INTERRUPTS.check,
+            draw=None if preload is None else preload.draw,
+        )
     except OSError as exc:
         fail(f"{out}: cannot write the result file ({exc.strerror or exc})")
 

@@ -299,7 +299,7 @@ def write_result(
     txn: Transaction | None = None,
     check=None,
     dpi: int | None = None,
-    fork: bool = False,
+    draw=None,
 ) -> list[Path]:
     """Write a run's whole output set in one transaction: the figures, the HDF5 file, extra figures.
 
@@ -321,12 +321,14 @@ def write_result(
     check : callable, optional
         Called between the pieces; raising from it (e.g. on Ctrl-C) aborts
         the transaction, leaving the old set untouched.
-    fork : bool
-        Draw the rig's figures in forked processes while this one writes the HDF5 file
-        (`tunnel.plots.workers.ForkedFigures`, where `tunnel.plots.workers.available`;
-        elsewhere they are drawn here).  The children only draw: this process writes
+    draw : callable, optional
+        ``draw(run, stem, dpi=...)`` starts drawing the rig's figures elsewhere and returns
+        the drawing (`tunnel.plots.workers.ForkedFigures`, or a
+        `tunnel.plots.workers.FigureServer`'s ``draw``): its ``names``, then its
+        ``collect(check)``, the (file name, PNG bytes) pairs, after this process has
+        written the HDF5 file meanwhile.  The other processes only draw: this one writes
         every file, the figures' bytes included, so the files and the guarantees are
-        those of the default (the figures drawn here, before the HDF5 file).  For a
+        those of the default (None: the figures drawn here, before the HDF5 file).  For a
         short-lived process such as the command line's, not for a library caller's.
 
     Returns
@@ -344,10 +346,8 @@ def write_result(
     drawing = None
     try:
         figures: list[str] = []
-        if png and fork:
-            from tunnel.plots.workers import ForkedFigures, available
-
-            drawing = ForkedFigures(run, path.stem, fork=available(), **kwargs)
+        if png and draw is not None:
+            drawing = draw(run, path.stem, **kwargs)
             figures += drawing.names
             if check is not None:
                 check()

@@ -1,32 +1,41 @@
 """A run's figures drawn in forked processes while the caller writes the result file.
 
-`ForkedFigures` forks one process per figure of a run (`tunnel.plots.render`'s list), right
-after the run: each child inherits the run record and matplotlib as the parent holds them,
-draws its one figure into memory (`render_png`) and sends the PNG bytes back through a pipe;
-`ForkedFigures.collect` gathers them, in the figures' order.  The children never write a
-file: the parent stays the only writer of the output (`tunnel.io.transaction.write_result`
-writes the bytes into its staging directory), so the transaction's guarantees and its
-kill test hold as they are.  The bytes are those of drawing the figure in the parent (the
-same code on the same data; tests/plots/test_workers.py compares them).
+Two pieces, both Linux-only (`available`):
 
-The figures then cost their sum of CPU spread over the processors, beside the parent's
-HDF5 file, instead of their sum of wall time after it.
+- `ForkedFigures` forks one child per figure of a run (`tunnel.plots.render`'s list): each
+  inherits the run record and matplotlib as its parent holds them, draws its one figure into
+  memory (`render_png`) and sends the PNG bytes back through a pipe; `ForkedFigures.collect`
+  gathers them in the figures' order.
+- `FigureServer` is a process forked before the run (the command line's): it imports
+  matplotlib and loads its fonts (`warm_up`) while the run computes, on the processor the
+  run's interpreter-bound parts leave idle, then takes the run record (pickled through a
+  pipe), draws its figures with `ForkedFigures` in its own children and sends back the
+  bytes.  The run's process then never imports matplotlib for the rig's figures.
 
-- Where: Linux with two or more processors available to the process (`available`).  fork
-  beside the solver's threads is safe there since they are idle between kernel calls and
-  the children never call the kernels; elsewhere every figure is drawn in the caller.
-- A child that fails (an exception, a signal, short data) is replaced by drawing its figure
-  in the parent, which then raises what the drawing raises, as the serial path would.
-- A child dies with its parent (``PR_SET_PDEATHSIG``), and `ForkedFigures.cancel` (an error
-  or Ctrl-C in the parent) kills and reaps every child; Ctrl-C itself stops the children
-  (they keep SIGINT's default action) and the parent's ``check`` reports it.
+The children never write a file: the caller stays the only writer of the output
+(`tunnel.io.transaction.write_result` writes the bytes into its staging directory), so the
+transaction's guarantees and its kill test hold as they are.  The bytes are those of
+drawing the figure in the caller (the same code on the same data; tests/plots/test_workers.py
+compares them).  The figures then cost their sum of CPU spread over the processors, beside
+the HDF5 file, instead of their sum of wall time after it.
+
+- fork beside the solver's threads is safe on Linux since they are idle between kernel
+  calls and the children never call the kernels; elsewhere every figure is drawn in the caller.
+- A child that fails (an exception, a signal, short data), or a server that does, is
+  replaced by drawing the figure in the caller, which then raises what the drawing raises,
+  as the serial path would.
+- Every child dies with its parent (``PR_SET_PDEATHSIG``); `cancel` (an error or Ctrl-C in
+  the caller) kills and reaps them; Ctrl-C itself stops them (they keep SIGINT's default
+  action) and the caller's ``check`` reports it.
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import pickle
 import signal
+import struct
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -34,7 +43,7 @@ from typing import Any
 from tunnel.plots.render import figure_names, render_png
 from tunnel.results.records import RunRecord
 
-__all__ = ["ForkedFigures", "available", "warm_up"]
+__all__ = ["FigureServer", "ForkedFigures", "available", "warm_up"]
 
 log = logging.getLogger(__name__)
 
@@ -83,6 +92,13 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
+def _child_setup(parent: int) -> None:
+    """In a freshly forked child: default SIGINT and SIGTERM, death with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with(parent)
+
+
 def _write_all(fd: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
@@ -96,6 +112,32 @@ def _read_all(fd: int) -> bytes:
         if not chunk:
             return b"".join(chunks)
         chunks.append(chunk)
+
+
+def _read_exactly(fd: int, size: int) -> bytes | None:
+    """``size`` bytes from ``fd``, or None at an early end of file."""
+    chunks, left = [], size
+    while left:
+        chunk = os.read(fd, min(left, 1 << 20))
+        if not chunk:
+            return None
+        chunks.append(chunk)
+        left -= len(chunk)
+    return b"".join(chunks)
+
+
+_LENGTH = struct.Struct("<Q")  # the length before each message on a server's pipes
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        pass
+    try:
+        os.waitpid(pid, 0)
+    except OSError:
+        pass
 
 
 class ForkedFigures:
@@ -152,9 +194,7 @@ class ForkedFigures:
                     os.close(read)
                     for _, fd in self._children.values():  # the pipes of earlier siblings
                         os.close(fd)
-                    signal.signal(signal.SIGINT, signal.SIG_DFL)
-                    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-                    _die_with(parent)
+                    _child_setup(parent)
                     (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
                     _write_all(write, png)
                     code = 0
@@ -204,15 +244,138 @@ class ForkedFigures:
         """Kill and reap every child still drawing."""
         for pid, fd in self._children.values():
             try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
-            try:
                 os.close(fd)
             except OSError:
                 pass
-            try:
-                os.waitpid(pid, 0)
-            except OSError:
-                pass
+            _kill(pid)
         self._children.clear()
+
+
+class FigureServer:
+    """A forked process that loads matplotlib now and draws a run's figures later (see the
+    module docstring); `available` must be true.
+
+    Start it before the run (no other thread running); `draw` the run's figures once, then
+    `ServerFigures.collect` them.  `close` ends a server that was not used (the run failed);
+    a server also ends when its parent dies.
+    """
+
+    def __init__(self):
+        parent = os.getpid()
+        request_read, self._request = os.pipe()
+        self._response, response_write = os.pipe()
+        self.pid = os.fork()
+        if self.pid == 0:
+            code = 1
+            try:
+                os.close(self._request)
+                os.close(self._response)
+                _child_setup(parent)
+                _serve(request_read, response_write)
+                code = 0
+            except BaseException:  # noqa: BLE001 - the caller draws what it does not receive
+                pass
+            finally:
+                os._exit(code)
+        os.close(request_read)
+        os.close(response_write)
+        self._used = False
+
+    def draw(self, run: RunRecord, stem: str, *, data=None, dpi: int = 90) -> ServerFigures:
+        """Send ``run`` to the server, which starts drawing its figures; the bytes come back
+        through `ServerFigures.collect` (drawn in the caller where the server fails)."""
+        if self._used:
+            raise RuntimeError("a figure server draws one run")
+        self._used = True
+        figures = ServerFigures(self, run, stem, data=data, dpi=dpi)
+        try:
+            message = pickle.dumps((run, stem, data, dpi), protocol=pickle.HIGHEST_PROTOCOL)
+            _write_all(self._request, _LENGTH.pack(len(message)) + message)
+        except (OSError, pickle.PicklingError, TypeError, AttributeError) as exc:
+            log.info("figures drawn in this process (the figure server: %s)", exc)
+            figures.failed = True
+        finally:
+            os.close(self._request)
+            self._request = -1
+        return figures
+
+    def receive(self) -> bytes | None:
+        """The next message from the server, or None (it ended or failed)."""
+        try:
+            head = _read_exactly(self._response, _LENGTH.size)
+            if head is None:
+                return None
+            return _read_exactly(self._response, _LENGTH.unpack(head)[0])
+        except OSError:
+            return None
+
+    def close(self) -> None:
+        """End the server (killed if still running) and reap it; idempotent."""
+        for fd in (self._request, self._response):
+            if fd >= 0:
+                try:
+                    os.close(fd)
+                except OSError:
+                    pass
+        self._request = self._response = -1
+        if self.pid:
+            _kill(self.pid)
+            self.pid = 0
+
+
+class ServerFigures:
+    """The figures a `FigureServer` draws for one run: `names` now, `collect` the bytes."""
+
+    def __init__(self, server: FigureServer, run: RunRecord, stem: str, *, data=None, dpi: int = 90):
+        self.server, self.run, self.data, self.dpi = server, run, data, dpi
+        self.names = figure_names(run, stem, data=data)
+        self.failed = False
+
+    def collect(self, check: Callable[[], Any] | None = None) -> list[tuple[str, bytes]]:
+        """Every figure as (file name, PNG bytes), in order: from the server, else drawn here.
+        ``check`` as for `ForkedFigures.collect`."""
+        out = []
+        try:
+            for i, name in enumerate(self.names):
+                if check is not None:
+                    check()
+                png = None if self.failed else self.server.receive()
+                if png is None or not (png.startswith(_PNG_START) and png.endswith(_PNG_END)):
+                    if not self.failed:
+                        log.warning("the figure server failed at %s; drawing the rest here", name)
+                    self.failed = True
+                    if check is not None:
+                        check()
+                    (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
+                out.append((name, png))
+        except BaseException:
+            self.cancel()
+            raise
+        self.server.close()
+        return out
+
+    def cancel(self) -> None:
+        """Kill the server (its children die with it)."""
+        self.server.close()
+
+
+def _serve(request: int, response: int) -> None:
+    """The server's life: load matplotlib and its fonts, wait for one run, draw its figures in
+    forked children (`ForkedFigures`), send each figure's bytes in order."""
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
+    import matplotlib.ticker  # noqa: F401
+
+    import tunnel.plots  # noqa: F401
+
+    warm_up()
+    head = _read_exactly(request, _LENGTH.size)
+    if head is None:  # the caller closed without a run
+        return
+    message = _read_exactly(request, _LENGTH.unpack(head)[0])
+    os.close(request)
+    if message is None:
+        return
+    run, stem, data, dpi = pickle.loads(message)
+    for _, png in ForkedFigures(run, stem, data=data, dpi=dpi).collect():
+        _write_all(response, _LENGTH.pack(len(png)) + png)
