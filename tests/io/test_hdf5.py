@@ -282,3 +282,19 @@ def test_empty_run(tmp_path):
     back = read_run(write_run(tmp_path / "empty.h5", run, "0.1.0"))
     assert back.cases == [] and back.reduction == {} and back.panel_geometry == {}
     assert back.rig == {} and back.unit_system == "m-kg-s"
+
+
+@pytest.mark.parametrize("value", ["1/rad", "", "ft/s", "bödy ∮ α₀"])
+def test_string_attributes_are_those_of_the_high_level_call(tmp_path, value):
+    """The units and frame attributes are written by h5py's low-level calls (`_string_attr`);
+    the reference is h5py's own ``attrs[key] = value``: the same HDF5 type (H5Tequal), the
+    same scalar dataspace and the same value read back."""
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        low, high = f.create_dataset("low", data=np.arange(3.0)), f.create_dataset("high", data=np.arange(3.0))
+        hdf5._string_attr(low, "units", value)
+        high.attrs["units"] = value
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        a, b = f["low"].attrs.get_id("units"), f["high"].attrs.get_id("units")
+        assert a.get_type() == b.get_type()
+        assert a.get_space().get_simple_extent_type() == b.get_space().get_simple_extent_type() == h5py.h5s.SCALAR
+        assert f["low"].attrs["units"] == f["high"].attrs["units"] == value

@@ -244,8 +244,28 @@ def _write_dataset(node: h5py.Group, run: RunRecord, group: str, name: str, valu
         ds = node.create_dataset(name, data=array, **options)
     else:
         raise TypeError(f"dataset {group}/{name}: cannot store dtype {array.dtype} in HDF5")
-    ds.attrs["units"] = _units_for(run, group, name, array.dtype)
-    ds.attrs["frame"] = default_frame(group, name)
+    _string_attr(ds, "units", _units_for(run, group, name, array.dtype))
+    _string_attr(ds, "frame", default_frame(group, name))
+
+
+_STRING = h5py.string_dtype("utf-8")
+# what ``node.attrs[key] = "text"`` creates: a scalar variable-length UTF-8 string (its file
+# type, its memory type and the scalar dataspace, made once here instead of at every call)
+_STRING_FILE_TYPE = h5py.h5t.py_create(_STRING, logical=True)
+_STRING_MEMORY_TYPE = h5py.h5t.py_create(_STRING)
+_SCALAR = h5py.h5s.create(h5py.h5s.SCALAR)
+
+
+def _string_attr(node, key: str, value: str) -> None:
+    """``node.attrs[key] = value`` for a str ``value`` on a node that has no attribute ``key``
+    yet: the same attribute (type, dataspace, value), by h5py's low-level calls (a third of
+    the high-level call's time, which the result file's 1136 units and frame attributes
+    repeat)."""
+    attr = h5py.h5a.create(node.id, key.encode("utf-8"), _STRING_FILE_TYPE, _SCALAR)
+    try:
+        attr.write(np.array(value, dtype=_STRING), mtype=_STRING_MEMORY_TYPE)
+    finally:
+        attr.close()
 
 
 def _read_dataset(ds: h5py.Dataset) -> np.ndarray:
