@@ -186,7 +186,7 @@ def _dynamic_pressure_ok(velocity: float, density: float) -> None:
 
 
 class ConfigModel(BaseModel):
-    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True, defer_build=True)
 
 
 def _sideslips(values: tuple[float, ...]) -> tuple[float, ...]:
