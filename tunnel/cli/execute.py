@@ -35,7 +35,7 @@ def run_and_write(
     import tunnel
 
     first_run_notice()
-    preload = PreloadWriters(png)
+    preload = PreloadWriters(png, extra=extra is not None)
     bar, update = progress_bar(label, sys.stdout.isatty())
 
     def progress(done, total):

@@ -36,10 +36,11 @@ class PreloadWriters:
     thread; the thread is started at the first progress report, once the first step
     (numba's start-up, itself interpreter-bound) is done; `write_outputs` joins it.  A failed
     import is left to `write_outputs`, which imports again and reports it; `close` ends an
-    unused server."""
+    unused server.  ``extra``: the command draws figures of its own here (``--compare``), so
+    matplotlib is imported in the thread as well."""
 
-    def __init__(self, png: bool):
-        self.png = png
+    def __init__(self, png: bool, extra: bool = False):
+        self.png, self.extra = png, extra  # extra: figures of the command drawn here (a comparison)
         self.thread = None
         self.server = None
         if png:
@@ -55,7 +56,7 @@ class PreloadWriters:
         try:
             import tunnel.io.hdf5  # noqa: F401
 
-            if self.png and self.server is None:
+            if (self.png and self.server is None) or self.extra:
                 import matplotlib.backends.backend_agg  # noqa: F401
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
