@@ -61,7 +61,7 @@ class PreloadWriters:
                 import matplotlib.figure  # noqa: F401
                 import matplotlib.ticker  # noqa: F401
 
-                import tunnel.plots  # noqa: F401
+                import tunnel.plots.render  # noqa: F401 - every figure module
         except Exception:  # noqa: BLE001 - reported by the main thread's own import
             pass
 

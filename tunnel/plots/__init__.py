@@ -15,6 +15,7 @@ module                       figures
 `tunnel.plots.sections`      a section table over -180..180 deg
 `tunnel.plots.geometry`      panels, control points and the initial wake
 `tunnel.plots.render`        `render_run`: every figure of a rig kind as PNG
+`tunnel.plots.workers`       the figures drawn in forked processes, as PNG bytes
 ===========================  ==================================================
 
 The plotting modules only draw: the numbers behind the figures come from the
@@ -25,7 +26,8 @@ Every public ``plot_*`` function takes arrays or a `RunRecord` and returns a
 new `matplotlib.figure.Figure` with an Agg canvas attached; nothing touches
 pyplot's global state, so figures can be built in threads or worker processes
 and are freed when dropped.  matplotlib is imported inside the functions that
-need it: importing this package loads numpy only.
+need it, and the package's names are imported from their modules on first use:
+importing this package loads numpy only.
 
 Drawing time matters (the PNGs are part of the main job): figures use fixed
 margins rather than a layout engine, few ticks, one axes per quantity rather
@@ -59,52 +61,43 @@ of each panel; stalled panels are drawn as filled red markers
 (`tunnel.results.span_loads`).
 """
 
-from tunnel.plots.comparison import plot_compare, plot_damping_overlay
-from tunnel.plots.flight import plot_flight_lateral, plot_flight_longitudinal
-from tunnel.plots.geometry import plot_specimen
-from tunnel.plots.oscillation import (
-    plot_damping,
-    plot_hysteresis_loops,
-    plot_reduction_columns,
-    plot_time_histories,
-    roll_damping_figure,
-)
-from tunnel.plots.render import render_run
-from tunnel.plots.rotary import plot_rotary_coefficients, plot_rotary_moments, plot_spin_balances
-from tunnel.plots.sections import plot_section_table
-from tunnel.plots.span_loads import (
-    plot_span_load_cycle,
-    plot_span_load_snapshots,
-    plot_static_span_loads,
-    write_span_load_animation,
-)
-from tunnel.plots.static import plot_branches, plot_impulsive_start, plot_nearest_branches, plot_static_coefficients
-from tunnel.plots.style import quantity_label, unit_of
+#: The public names and the module of each, imported on first use (``tunnel.plots.X``), so
+#: that importing the package, or one of its modules such as `tunnel.plots.workers`, does not
+#: load every figure module.
+_EXPORTS = {
+    "quantity_label": "tunnel.plots.style",
+    "unit_of": "tunnel.plots.style",
+    "plot_static_coefficients": "tunnel.plots.static",
+    "plot_branches": "tunnel.plots.static",
+    "plot_nearest_branches": "tunnel.plots.static",
+    "plot_impulsive_start": "tunnel.plots.static",
+    "plot_static_span_loads": "tunnel.plots.span_loads",
+    "plot_span_load_cycle": "tunnel.plots.span_loads",
+    "write_span_load_animation": "tunnel.plots.span_loads",
+    "plot_span_load_snapshots": "tunnel.plots.span_loads",
+    "plot_damping": "tunnel.plots.oscillation",
+    "roll_damping_figure": "tunnel.plots.oscillation",
+    "plot_reduction_columns": "tunnel.plots.oscillation",
+    "plot_hysteresis_loops": "tunnel.plots.oscillation",
+    "plot_time_histories": "tunnel.plots.oscillation",
+    "plot_flight_longitudinal": "tunnel.plots.flight",
+    "plot_flight_lateral": "tunnel.plots.flight",
+    "plot_rotary_coefficients": "tunnel.plots.rotary",
+    "plot_rotary_moments": "tunnel.plots.rotary",
+    "plot_spin_balances": "tunnel.plots.rotary",
+    "plot_compare": "tunnel.plots.comparison",
+    "plot_damping_overlay": "tunnel.plots.comparison",
+    "plot_section_table": "tunnel.plots.sections",
+    "plot_specimen": "tunnel.plots.geometry",
+    "render_run": "tunnel.plots.render",
+}
 
-__all__ = [
-    "quantity_label",
-    "unit_of",
-    "plot_static_coefficients",
-    "plot_branches",
-    "plot_nearest_branches",
-    "plot_static_span_loads",
-    "plot_impulsive_start",
-    "plot_damping",
-    "roll_damping_figure",
-    "plot_reduction_columns",
-    "plot_hysteresis_loops",
-    "plot_time_histories",
-    "plot_span_load_cycle",
-    "write_span_load_animation",
-    "plot_flight_longitudinal",
-    "plot_flight_lateral",
-    "plot_rotary_coefficients",
-    "plot_rotary_moments",
-    "plot_spin_balances",
-    "plot_span_load_snapshots",
-    "plot_compare",
-    "plot_damping_overlay",
-    "plot_section_table",
-    "plot_specimen",
-    "render_run",
-]
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        import importlib
+
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -38,10 +38,10 @@ import signal
 import struct
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from tunnel.plots.render import figure_names, render_png
-from tunnel.results.records import RunRecord
+if TYPE_CHECKING:  # pragma: no cover
+    from tunnel.results.records import RunRecord
 
 __all__ = ["FigureServer", "ForkedFigures", "available", "warm_up"]
 
@@ -49,6 +49,20 @@ log = logging.getLogger(__name__)
 
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 _PNG_START, _PNG_END = b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"
+
+
+def figure_names(run: RunRecord, stem: str, *, data=None) -> list[str]:
+    """`tunnel.plots.render.figure_names` (the figure modules imported on first use)."""
+    from tunnel.plots.render import figure_names as names
+
+    return names(run, stem, data=data)
+
+
+def render_png(run: RunRecord, which, *, data=None, dpi: int = 90) -> list[bytes]:
+    """`tunnel.plots.render.render_png` (the figure modules imported on first use)."""
+    from tunnel.plots.render import render_png as draw
+
+    return draw(run, which, data=data, dpi=dpi)
 
 
 def available() -> bool:
@@ -287,17 +301,22 @@ class FigureServer:
         if self._used:
             raise RuntimeError("a figure server draws one run")
         self._used = True
-        figures = ServerFigures(self, run, stem, data=data, dpi=dpi)
+        names = None
         try:
             message = pickle.dumps((run, stem, data, dpi), protocol=pickle.HIGHEST_PROTOCOL)
             _write_all(self._request, _LENGTH.pack(len(message)) + message)
         except (OSError, pickle.PicklingError, TypeError, AttributeError) as exc:
             log.info("figures drawn in this process (the figure server: %s)", exc)
-            figures.failed = True
+        else:
+            reply = self.receive()  # the figures' names come first
+            try:
+                names = None if reply is None else pickle.loads(reply)
+            except Exception:  # noqa: BLE001 - a broken reply: drawn here
+                names = None
         finally:
             os.close(self._request)
             self._request = -1
-        return figures
+        return ServerFigures(self, run, stem, names, data=data, dpi=dpi)
 
     def receive(self) -> bytes | None:
         """The next message from the server, or None (it ended or failed)."""
@@ -324,12 +343,15 @@ class FigureServer:
 
 
 class ServerFigures:
-    """The figures a `FigureServer` draws for one run: `names` now, `collect` the bytes."""
+    """The figures a `FigureServer` draws for one run: `names` now, `collect` the bytes.
 
-    def __init__(self, server: FigureServer, run: RunRecord, stem: str, *, data=None, dpi: int = 90):
+    ``names``: the file names as the server sent them, None if it failed (then they are
+    found here, and every figure is drawn here)."""
+
+    def __init__(self, server: FigureServer, run: RunRecord, stem: str, names, *, data=None, dpi: int = 90):
         self.server, self.run, self.data, self.dpi = server, run, data, dpi
-        self.names = figure_names(run, stem, data=data)
-        self.failed = False
+        self.failed = not (isinstance(names, list) and all(isinstance(n, str) for n in names))
+        self.names = figure_names(run, stem, data=data) if self.failed else names
 
     def collect(self, check: Callable[[], Any] | None = None) -> list[tuple[str, bytes]]:
         """Every figure as (file name, PNG bytes), in order: from the server, else drawn here.
@@ -366,7 +388,7 @@ def _serve(request: int, response: int) -> None:
     import matplotlib.figure  # noqa: F401
     import matplotlib.ticker  # noqa: F401
 
-    import tunnel.plots  # noqa: F401
+    import tunnel.plots.render  # noqa: F401 - every figure module
 
     warm_up()
     head = _read_exactly(request, _LENGTH.size)
@@ -377,5 +399,8 @@ def _serve(request: int, response: int) -> None:
     if message is None:
         return
     run, stem, data, dpi = pickle.loads(message)
-    for _, png in ForkedFigures(run, stem, data=data, dpi=dpi).collect():
+    drawing = ForkedFigures(run, stem, data=data, dpi=dpi)
+    names = pickle.dumps(drawing.names, protocol=pickle.HIGHEST_PROTOCOL)
+    _write_all(response, _LENGTH.pack(len(names)) + names)
+    for _, png in drawing.collect():
         _write_all(response, _LENGTH.pack(len(png)) + png)
