@@ -203,3 +203,26 @@ def test_an_error_in_the_parent_ends_the_server_and_its_children(run):
     assert server.pid == 0
     with pytest.raises(ChildProcessError):
         os.waitpid(pid, os.WNOHANG)
+
+
+def test_a_silent_server_is_given_up_and_replaced(run, monkeypatch):
+    """A server whose figures never come (a hang) is taken for dead after SERVER_TIMEOUT: the
+    figures are drawn here, the same bytes, and the server is killed."""
+    import time
+
+    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+    parent = os.getpid()
+
+    def hangs_elsewhere(run_, which, **kwargs):
+        if os.getpid() != parent:
+            time.sleep(600)
+        return render_png(run_, which, **kwargs)
+
+    monkeypatch.setattr(workers, "render_png", hangs_elsewhere)
+    monkeypatch.setattr(workers, "SERVER_TIMEOUT", 1.0)
+    server = workers.FigureServer()
+    pid = server.pid
+    got = server.draw(run, "r", dpi=DPI).collect()
+    assert [png for _, png in got] == serial
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)

@@ -128,10 +128,16 @@ def _read_all(fd: int) -> bytes:
         chunks.append(chunk)
 
 
-def _read_exactly(fd: int, size: int) -> bytes | None:
-    """``size`` bytes from ``fd``, or None at an early end of file."""
+def _read_exactly(fd: int, size: int, timeout: float | None = None) -> bytes | None:
+    """``size`` bytes from ``fd``, or None at an early end of file (or when no byte came for
+    ``timeout`` seconds)."""
     chunks, left = [], size
     while left:
+        if timeout is not None:
+            import select
+
+            if not select.select([fd], [], [], timeout)[0]:
+                return None
         chunk = os.read(fd, min(left, 1 << 20))
         if not chunk:
             return None
@@ -141,6 +147,11 @@ def _read_exactly(fd: int, size: int) -> bytes | None:
 
 
 _LENGTH = struct.Struct("<Q")  # the length before each message on a server's pipes
+
+#: A figure server silent for this long is taken for dead (killed, its figures drawn here): far
+#: beyond any figure's drawing time (under a second on the project's machine) or
+#: matplotlib's first import on a fresh installation (it builds its font cache once).
+SERVER_TIMEOUT = 600.0
 
 
 def _kill(pid: int) -> None:
@@ -319,12 +330,13 @@ class FigureServer:
         return ServerFigures(self, run, stem, names, data=data, dpi=dpi)
 
     def receive(self) -> bytes | None:
-        """The next message from the server, or None (it ended or failed)."""
+        """The next message from the server, or None (it ended, failed, or was silent for
+        `SERVER_TIMEOUT` seconds)."""
         try:
-            head = _read_exactly(self._response, _LENGTH.size)
+            head = _read_exactly(self._response, _LENGTH.size, SERVER_TIMEOUT)
             if head is None:
                 return None
-            return _read_exactly(self._response, _LENGTH.unpack(head)[0])
+            return _read_exactly(self._response, _LENGTH.unpack(head)[0], SERVER_TIMEOUT)
         except OSError:
             return None
 
