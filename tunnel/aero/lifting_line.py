@@ -920,24 +920,47 @@ def _accept(state, rows, ok, g_new, alpha_new, f1_new, f2_new, aux_new, res_new)
         x[acc] = y[ok]
 
 
+#: `_relax`: a case whose residual has risen to this many times the least it has had is
+#: diverging, and is abandoned at its least-residual iterate.  A relaxation that converges
+#: may first rise as the angles settle onto the iteration's own: by 3.5x and 8x on the stored
+#: fold steps of tests/aero/test_spread.py (then falling below 1e-3 within 55 and 34 sweeps);
+#: the diverging ones rise by 10^3 to 10^9 (docs/theory.md, "Solver").
+RELAX_DIVERGED = 100.0
+#: `_relax`: a case whose residual has set no new least value for this many sweeps is
+#: cycling, and is abandoned at its least-residual iterate: the converging relaxations of the
+#: stored fold steps set a new least value within 26 sweeps of the last; four times that.
+RELAX_PATIENCE = 100
+
+
 def _relax(ev, system, state, iterations, which, n_iter, omega):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
     1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), each case
-    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  Each
-    case stops on its own, so its result does not depend on the cases relaxed
-    beside it.  Updates ``state`` in place, for Newton to polish (or to report
-    unconverged).
+    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  A case that
+    diverges (its residual `RELAX_DIVERGED` times its least) or cycles (no new least
+    residual in `RELAX_PATIENCE` sweeps), as the classical iteration does past the stall
+    where the lift slope is negative, stops there and returns to its least-residual
+    iterate (the state Newton left it in, when nothing was better).  Each case stops on
+    its own, so its result does not depend on the cases relaxed beside it.  Updates
+    ``state`` in place, for Newton to polish (or to report unconverged).
     """
     g, alpha, f1, f2, aux, res = state
     sel = which
     gs, als = g[sel].copy(), alpha[sel].copy()
+    best_g, best_a = gs.copy(), als.copy()
+    best = np.full(len(sel), np.inf)
+    since = np.zeros(len(sel), dtype=int)
     live = np.arange(len(sel))
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(n_iter):
             rows = sel[live]
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
+            r = _norm(nf1, nf2)
+            lower = r < best[live]
+            at = live[lower]
+            best[at], best_g[at], best_a[at], since[at] = r[lower], gs[at], als[at], 0
+            since[live[~lower]] += 1
             V, uc, un, vn, cl, dcl, gamma = naux
             a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
             if ev.shift is not None:
@@ -946,7 +969,11 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
             als[live] = a_new
             iterations[rows] += 1
-            live = live[~(_norm(nf1, nf2) <= 1e-3)]
+            done = r <= 1e-3
+            stalled = ~done & ((since[live] >= RELAX_PATIENCE) | ~(r <= RELAX_DIVERGED * best[live]))
+            back = live[stalled]
+            gs[back], als[back] = best_g[back], best_a[back]
+            live = live[~done & ~stalled]
             if live.size == 0:
                 break
         nf1, nf2, naux = ev.residual(gs, als, sel)
