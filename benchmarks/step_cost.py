@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.wings import with_half_span_edges  # noqa: E402
+from tunnel.aero.geometry import discretize  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
 from tunnel.io.toml import load_specimen, panel_edges  # noqa: E402
 from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
@@ -87,7 +88,7 @@ def main(argv=None) -> None:
     meshes = [None] if a.specimen else [int(x) for x in a.panels.split(",")]
     for p in meshes:
         spec = load_specimen(a.specimen) if p is None else wing(p, a.tips)
-        n = sum(2 * (len(s.stations) - 1) for s in spec.surfaces)
+        n = discretize(spec).n_panels
         for name in a.models.split(","):
             opts = MODELS[name]
             one(spec, opts, float(a.alpha.split(",")[0]), 8)  # compile and warm
