@@ -35,7 +35,8 @@ class SolverOptions:
         The section lift from the table (the flow separation in equilibrium with
         the angle), or with the one-state separation lag of `tunnel.aero.dynamic_stall`
         in every unsteady step (docs/theory.md section 2, "Separation with
-        memory"); memory takes the numpy Newton path.
+        memory"); both, and every stall model, are solved by the compiled Newton where
+        the kernels exist (the numpy Newton is the reference, `tunnel.aero.lifting_line`).
     tolerance, max_newton, max_relaxation : solver controls.
     """
 
