@@ -504,7 +504,6 @@ def solve(
     memory: StepMemory | None = None,
     regime: np.ndarray | None = None,
     shift: np.ndarray | None = None,
-    rounds: int = 3,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -533,10 +532,6 @@ def solve(
         The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
         to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
         equivalent angle.  None: no deflection.
-    rounds : int
-        Newton passes of ``max_newton`` iterations, each but the first after a relaxation
-        of the cases left (`_attempts`); 1: one Newton pass (the branch search's first solve
-        of its flips, `tunnel.aero.recovery.nearest_branch`).
     """
     with one_blas_thread():
         return _solve(
@@ -553,7 +548,6 @@ def solve(
             memory,
             regime,
             shift,
-            rounds,
         )
 
 
@@ -571,7 +565,6 @@ def _solve(
     memory,
     regime,
     shift: np.ndarray | None = None,
-    rounds: int = 3,
 ) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
@@ -587,9 +580,7 @@ def _solve(
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
     guess = (g.copy(), alpha.copy())
-    return _attempts(
-        ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess, rounds
-    )
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
 
 
 def resume(
@@ -636,10 +627,8 @@ def resume(
         )
 
 
-def _attempts(
-    ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess, rounds=3
-):
-    """Newton, and on failure relaxation and Newton again (``rounds`` times); ``failed``: the
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
+    """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
     cases the first Newton pass left, when it has already run.  A case the first pass leaves
     whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
     form from that guess first (`_attached`)."""
@@ -647,7 +636,7 @@ def _attempts(
     # rows; the iteration judges those by their residual (non-finite: not converged), so the
     # floating-point warnings would only be noise on the user's terminal
     with np.errstate(over="ignore", invalid="ignore"):
-        for attempt in range(rounds):
+        for attempt in range(3):
             if attempt or failed is None:
                 failed = _newton(ev, system, state, iterations, tolerance, max_newton)
             if attempt == 0 and failed.size:

@@ -304,11 +304,7 @@ def nearest_branch(
     whose candidates converges gets the same flips of the end of its branch
     (`branch_end`: where Newton from the guess stalls, the residual's least
     value along the branch), and the nearest of those converged is taken the
-    same way (``from_end=False``: the flips of the guess only).  Both sets are
-    solved by one Newton pass alone first, and only for the cases that leaves
-    without a solution through the fallback chain (relaxation and Newton, as
-    `tunnel.aero.lifting_line.solve` runs it): the likelier candidates first, the
-    costlier ones only when those have failed.
+    same way (``from_end=False``: the flips of the guess only).
     Flipping whole
     mirror groups keeps a symmetric state's guesses symmetric, except for a
     panel in the mirror plane (a fin), which a symmetric state holds at zero:
@@ -324,61 +320,16 @@ def nearest_branch(
         if odd.any()
         else np.zeros(bad.size, dtype=bool)
     )
-    left, at = bad, np.arange(bad.size)  # the cases still without a solution, and where they are in bad
-    end = None  # the branch ends of the cases the first flips leave (`branch_end`), in bad's order
-    ends = np.full(bad.size, -1)
-    for newton_alone in (True, False):
-        # every candidate by Newton alone first, the likelier to succeed: a flip's guess is a
-        # small change of a state on or at the end of the branch, and Newton converges from a
-        # guess within its reach; only then the same candidates through the fallback chain
-        # (relaxation and Newton, `tunnel.aero.lifting_line.solve`), costlier and farther
-        kw_now, rounds = (dict(kw, max_relaxation=0), 1) if newton_alone else (kw, 3)
-        sol, ok = _jump(
-            model,
-            sol,
-            left,
-            alpha_guess[left],
-            sym[at],
-            v_fixed,
-            A,
-            speed,
-            gamma_guess,
-            kw_now,
-            memory,
-            system,
-            rounds=rounds,
+    sol, ok = _jump(model, sol, bad, alpha_guess[bad], sym, v_fixed, A, speed, gamma_guess, kw, memory, system)
+    if from_end and not ok.all():
+        left = bad[~ok]
+        end = branch_end(model, left, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
+        its = sol.iterations.copy()
+        its[left] += end.iterations  # every solve's iterations are counted
+        sol = replace(sol, iterations=its)  # (a new solution: the caller's is left as it was)
+        sol, _ = _jump(
+            model, sol, left, end.alpha_eff, sym[~ok], v_fixed, A, speed, gamma_guess, kw, memory, system, end.velocity
         )
-        left, at = left[~ok], at[~ok]
-        if not from_end or left.size == 0:
-            if left.size == 0:
-                break
-            continue
-        if end is None:
-            end = branch_end(model, left, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
-            ends[at] = np.arange(left.size)
-            its = sol.iterations.copy()
-            its[left] += end.iterations  # every solve's iterations are counted
-            sol = replace(sol, iterations=its)  # (a new solution: the caller's is left as it was)
-        k = ends[at]
-        sol, ok = _jump(
-            model,
-            sol,
-            left,
-            end.alpha_eff[k],
-            sym[at],
-            v_fixed,
-            A,
-            speed,
-            gamma_guess,
-            kw_now,
-            memory,
-            system,
-            end.velocity[k],
-            rounds,
-        )
-        left, at = left[~ok], at[~ok]
-        if left.size == 0:
-            break
     return sol
 
 
@@ -403,7 +354,7 @@ def branch_end(
     )
 
 
-def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw, rounds=3):
+def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw):
     """`lifting_line.solve` of the cases ``rows`` (repeats allowed) from ``alpha``, ``gamma``
     (one row each), on ``system`` (None: the model's), with their separation state."""
     return lifting_line.solve(
@@ -414,17 +365,15 @@ def _solve_rows(model, system, rows, v_fixed, A, speed, alpha, gamma, memory, kw
         alpha,
         gamma,
         memory=None if memory is None else memory.take(rows),
-        rounds=rounds,
         **_take(kw, rows),
     )
 
 
-def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system, velocity=None, rounds=3):
+def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, system, velocity=None):
     """`nearest_branch`'s flips of the angles ``a0`` (one row per case of ``bad``), solved as
-    one batch (``kw``, ``rounds``: `tunnel.aero.lifting_line.solve`'s); ``sym``: the cases that
-    are their own mirror image; ``velocity`` (one row per case) the flow the flips'
-    circulations are guessed from (None: ``sol``'s).  Returns the solution with each case's
-    nearest converged candidate merged in, and which cases got one."""
+    one batch; ``sym``: the cases that are their own mirror image; ``velocity`` (one row per
+    case) the flow the flips' circulations are guessed from (None: ``sol``'s).  Returns the
+    solution with each case's nearest converged candidate merged in, and which cases got one."""
     groups = model.flip_groups
     G, nb = len(groups), bad.size
     at_stall = (a0 > model.stall_pos - AT_STALL_MARGIN) | (a0 < model.stall_neg + AT_STALL_MARGIN)
@@ -438,7 +387,7 @@ def _jump(model, sol, bad, a0, sym, v_fixed, A, speed, gamma_guess, kw, memory, 
     rows = np.repeat(bad, G)
     v = sol.velocity[rows] if velocity is None else np.repeat(velocity, G, axis=0)
     g_new = circulation_for(model, a_new, np.sqrt(np.sum(v**2, axis=-1)))
-    cand = _solve_rows(model, system, rows, v_fixed, A, speed, a_new, g_new, memory, kw, rounds)
+    cand = _solve_rows(model, system, rows, v_fixed, A, speed, a_new, g_new, memory, kw)
     dist = np.sqrt(np.mean((cand.circulation - gamma_guess[rows]) ** 2, axis=-1)).reshape(nb, G)
     dist = np.where(cand.converged.reshape(nb, G), dist, np.inf)
     dist = np.where(sym[:, None] & model.flip_in_plane[None, :], np.inf, dist)
