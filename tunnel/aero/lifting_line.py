@@ -504,6 +504,7 @@ def solve(
     memory: StepMemory | None = None,
     regime: np.ndarray | None = None,
     shift: np.ndarray | None = None,
+    judged: bool = True,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -532,6 +533,10 @@ def solve(
         The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
         to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
         equivalent angle.  None: no deflection.
+    judged : bool
+        The relaxation fallback judged from its residual history (`_relax`); False: left to
+        run its ``max_relaxation`` sweeps, the step's last resort
+        (`tunnel.aero.recovery.solve_system`).
     """
     with one_blas_thread():
         return _solve(
@@ -548,6 +553,7 @@ def solve(
             memory,
             regime,
             shift,
+            judged,
         )
 
 
@@ -565,6 +571,7 @@ def _solve(
     memory,
     regime,
     shift: np.ndarray | None = None,
+    judged: bool = True,
 ) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
@@ -580,7 +587,9 @@ def _solve(
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
     guess = (g.copy(), alpha.copy())
-    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
+    return _attempts(
+        ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess, judged
+    )
 
 
 def resume(
@@ -604,13 +613,14 @@ def resume(
     memory: StepMemory | None = None,
     guess: tuple[np.ndarray, np.ndarray] | None = None,
     shift: np.ndarray | None = None,
+    judged: bool = True,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
     ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
-    and ``shift``, as `solve` takes them).
+    and ``shift`` and ``judged``, as `solve` takes them).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -623,12 +633,14 @@ def resume(
     start = None if guess is None else (np.asarray(guess[1], dtype=float) / ev.scale, np.array(guess[0], dtype=float))
     with one_blas_thread():
         return _attempts(
-            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start
+            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start, judged
         )
 
 
-def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
-    """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
+def _attempts(
+    ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess, judged=True
+):
+    """Newton, and on failure relaxation and Newton again (three times; ``judged``: `_relax`'s); ``failed``: the
     cases the first Newton pass left, when it has already run.  A case the first pass leaves
     whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
     form from that guess first (`_attached`)."""
@@ -643,7 +655,7 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
                 failed = _attached(ev, system, state, iterations, tolerance, max_newton, failed, guess)
             if failed.size == 0:
                 break
-            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
+            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt), judged)
     g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -932,7 +944,7 @@ RELAX_DIVERGED = 100.0
 RELAX_PATIENCE = 100
 
 
-def _relax(ev, system, state, iterations, which, n_iter, omega):
+def _relax(ev, system, state, iterations, which, n_iter, omega, judged=True):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
@@ -941,7 +953,8 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     diverges (its residual `RELAX_DIVERGED` times its least) or cycles (no new least
     residual in `RELAX_PATIENCE` sweeps), as the classical iteration does past the stall
     where the lift slope is negative, stops there and returns to its least-residual
-    iterate (the state Newton left it in, when nothing was better).  Each case stops on
+    iterate (the state Newton left it in, when nothing was better); ``judged=False``: the
+    iteration left to run, as the step's last resort.  Each case stops on
     its own, so its result does not depend on the cases relaxed beside it.  Updates
     ``state`` in place, for Newton to polish (or to report unconverged).
     """
@@ -971,6 +984,7 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             iterations[rows] += 1
             done = r <= 1e-3
             stalled = ~done & ((since[live] >= RELAX_PATIENCE) | ~(r <= RELAX_DIVERGED * best[live]))
+            stalled &= judged
             back = live[stalled]
             gs[back], als[back] = best_g[back], best_a[back]
             live = live[~done & ~stalled]
