@@ -119,7 +119,7 @@ StallOpt = Annotated[
         "--stall-model",
         help="paper (the seed paper's lifting line), regularised (the circulation "
         "smoothed on the chord above the stall) or spread (the separation past the stall "
-        "shared along the span over half a chord; numpy path); "
+        "shared along the span over half a chord; the prediction model with memory); "
         "docs/theory.md section 2. Default: the rig file's stall_model, else the specimen's "
         "[model] stall_model, else paper.",
     ),
@@ -130,7 +130,7 @@ SepOpt = Annotated[
         "--separation",
         help="static (the section table's lift) or memory (the separation point lags "
         "the angle, Goman-Khrabrov with the Hansen-Gaunaa-Madsen time constants, in every "
-        "unsteady step; solved on the numpy path, slower; docs/theory.md section 2). "
+        "unsteady step; docs/theory.md section 2). "
         "Default: the rig file's separation, else the specimen's [model] separation, else static.",
     ),
 ]
