@@ -414,23 +414,17 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
     and the two outer ones halved (docs/validation.md section 10, `tiprefine`): at the 5th step
     a panel at 17.96 deg, in the band where the lift at a fixed separation point falls, reaches
     a fold.  Newton from the step's guess stalls near it (measured: residual 2.2e-3), and the
-    relaxation that follows, left to run (as it did before it was judged from its residual
-    history, and as this test runs it to reach that step), throws the case off the branch
-    (measured: 2.7e6, angles to -134 deg).
+    relaxation that follows throws the case off the branch (measured: 2.7e6, angles to -134 deg).
 
     - The branch search jumps from the end of the branch (`recovery.branch_end`: Newton from
       the guess without the relaxation), not from the failed solve's final state: the end lies
       within 1 deg of the guess at every panel and its residual is below 1e-2.
     - With that, every step of the roll converges.  With the jump taken from the failed
       solve's final state instead, two steps stay unconverged and this test fails (checked).
-    - The relaxation judged from its residual history (`tunnel.aero.lifting_line._relax`) is
-      abandoned at its least-residual iterate, and the solve of that step ends on the branch
-      (its residual below 1e-2) or converges.  (Judged, the roll takes other branches in its
-      first steps and does not reach this fold.)
     """
     from dataclasses import replace
 
-    from tunnel.aero import lifting_line, recovery
+    from tunnel.aero import recovery
 
     spec = _spec().with_uniform_panels(0, 16)
     s0 = spec.surfaces[0]
@@ -448,8 +442,6 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
         return real(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system, **k)
 
     monkeypatch.setattr(recovery, "nearest_branch", watched)
-    monkeypatch.setattr(lifting_line, "RELAX_DIVERGED", np.inf)  # the relaxation left to run
-    monkeypatch.setattr(lifting_line, "RELAX_PATIENCE", 10**9)
     run = run_oscillation(
         spec,
         OscillationParameters(kind="roll-osc", alpha_deg=np.array([28.0]), cycles=2, steps_per_cycle=60),
@@ -462,11 +454,6 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
     end = recovery.branch_end(model, bad, v_fixed, A, speed, ag, gg, kw, memory, system)
     assert np.all(end.residual < 1e-2)
     assert np.degrees(np.max(np.abs(end.alpha_eff - ag[bad]))) < 1.0
-    monkeypatch.undo()  # the relaxation judged
-    judged = lifting_line.solve(
-        system, v_fixed[bad], A[bad], speed[bad], ag[bad], gg[bad], memory=memory.take(bad), **kw
-    )
-    assert np.all(judged.converged | (judged.residual < 1e-2))
 
 
 def test_the_tip_refined_specimen_is_the_studys_mesh():

@@ -504,7 +504,6 @@ def solve(
     memory: StepMemory | None = None,
     regime: np.ndarray | None = None,
     shift: np.ndarray | None = None,
-    judged: bool = True,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -533,10 +532,6 @@ def solve(
         The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
         to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
         equivalent angle.  None: no deflection.
-    judged : bool
-        The relaxation fallback judged from its residual history (`_relax`); False: left to
-        run its ``max_relaxation`` sweeps, the step's last resort
-        (`tunnel.aero.recovery.solve_system`).
     """
     with one_blas_thread():
         return _solve(
@@ -553,7 +548,6 @@ def solve(
             memory,
             regime,
             shift,
-            judged,
         )
 
 
@@ -571,7 +565,6 @@ def _solve(
     memory,
     regime,
     shift: np.ndarray | None = None,
-    judged: bool = True,
 ) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
@@ -587,9 +580,7 @@ def _solve(
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
     guess = (g.copy(), alpha.copy())
-    return _attempts(
-        ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess, judged
-    )
+    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
 
 
 def resume(
@@ -613,14 +604,13 @@ def resume(
     memory: StepMemory | None = None,
     guess: tuple[np.ndarray, np.ndarray] | None = None,
     shift: np.ndarray | None = None,
-    judged: bool = True,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step
     kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
     ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
-    and ``shift`` and ``judged``, as `solve` takes them).
+    and ``shift``, as `solve` takes them).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -633,14 +623,12 @@ def resume(
     start = None if guess is None else (np.asarray(guess[1], dtype=float) / ev.scale, np.array(guess[0], dtype=float))
     with one_blas_thread():
         return _attempts(
-            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start, judged
+            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start
         )
 
 
-def _attempts(
-    ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess, judged=True
-):
-    """Newton, and on failure relaxation and Newton again (three times; ``judged``: `_relax`'s); ``failed``: the
+def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
+    """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
     cases the first Newton pass left, when it has already run.  A case the first pass leaves
     whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
     form from that guess first (`_attached`)."""
@@ -655,7 +643,7 @@ def _attempts(
                 failed = _attached(ev, system, state, iterations, tolerance, max_newton, failed, guess)
             if failed.size == 0:
                 break
-            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt), judged)
+            _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
     g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -932,48 +920,24 @@ def _accept(state, rows, ok, g_new, alpha_new, f1_new, f2_new, aux_new, res_new)
         x[acc] = y[ok]
 
 
-#: `_relax`: a case whose residual has risen to this many times the least it has had is
-#: diverging, and is abandoned at its least-residual iterate.  A relaxation that converges
-#: may first rise as the angles settle onto the iteration's own: by 3.5x and 8x on the stored
-#: fold steps of tests/aero/test_spread.py (then falling below 1e-3 within 55 and 34 sweeps);
-#: the diverging ones rise by 10^3 to 10^9 (docs/theory.md, "Solver").
-RELAX_DIVERGED = 100.0
-#: `_relax`: a case whose residual has set no new least value for this many sweeps is
-#: cycling, and is abandoned at its least-residual iterate: the converging relaxations of the
-#: stored fold steps set a new least value within 26 sweeps of the last; four times that.
-RELAX_PATIENCE = 100
-
-
-def _relax(ev, system, state, iterations, which, n_iter, omega, judged=True):
+def _relax(ev, system, state, iterations, which, n_iter, omega):
     """Under-relaxed fixed-point iteration on the circulation (the classical scheme).
 
     Gamma -> alpha_eff = atan2(V.n, -V.c) + Gamma / (pi c |V_N|) -> Gamma_new =
     1/2 c |V_N| cl(alpha_eff); Gamma += omega (Gamma_new - Gamma), each case
-    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  A case that
-    diverges (its residual `RELAX_DIVERGED` times its least) or cycles (no new least
-    residual in `RELAX_PATIENCE` sweeps), as the classical iteration does past the stall
-    where the lift slope is negative, stops there and returns to its least-residual
-    iterate (the state Newton left it in, when nothing was better); ``judged=False``: the
-    iteration left to run, as the step's last resort.  Each case stops on
-    its own, so its result does not depend on the cases relaxed beside it.  Updates
-    ``state`` in place, for Newton to polish (or to report unconverged).
+    until the sweep that starts within 1e-3 of it, or ``n_iter`` sweeps.  Each
+    case stops on its own, so its result does not depend on the cases relaxed
+    beside it.  Updates ``state`` in place, for Newton to polish (or to report
+    unconverged).
     """
     g, alpha, f1, f2, aux, res = state
     sel = which
     gs, als = g[sel].copy(), alpha[sel].copy()
-    best_g, best_a = gs.copy(), als.copy()
-    best = np.full(len(sel), np.inf)
-    since = np.zeros(len(sel), dtype=int)
     live = np.arange(len(sel))
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(n_iter):
             rows = sel[live]
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
-            r = _norm(nf1, nf2)
-            lower = r < best[live]
-            at = live[lower]
-            best[at], best_g[at], best_a[at], since[at] = r[lower], gs[at], als[at], 0
-            since[live[~lower]] += 1
             V, uc, un, vn, cl, dcl, gamma = naux
             a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
             if ev.shift is not None:
@@ -982,12 +946,7 @@ def _relax(ev, system, state, iterations, which, n_iter, omega, judged=True):
             gs[live] = gs[live] + omega * (vn * clx / ev.v_ref[rows, None] - gs[live])
             als[live] = a_new
             iterations[rows] += 1
-            done = r <= 1e-3
-            stalled = ~done & ((since[live] >= RELAX_PATIENCE) | ~(r <= RELAX_DIVERGED * best[live]))
-            stalled &= judged
-            back = live[stalled]
-            gs[back], als[back] = best_g[back], best_a[back]
-            live = live[~done & ~stalled]
+            live = live[~(_norm(nf1, nf2) <= 1e-3)]
             if live.size == 0:
                 break
         nf1, nf2, naux = ev.residual(gs, als, sel)

@@ -155,7 +155,6 @@ def solve_system(
     first: tuple | None = None,
     memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
-    judged: bool = True,
 ) -> LiftingLineSolution:
     """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
     re-solve unconverged cases from other starting guesses.
@@ -167,12 +166,9 @@ def solve_system(
     ``first``: the state the fused step's first Newton pass left (then the solve
     resumes from it).  ``memory``: the separation state before the step
     (`tunnel.aero.dynamic_stall.StepMemory`), for every solve of the step, retries included.
-    ``shift``: the control surfaces' angle offsets (C, n), for every solve too.  Every solve
-    judges its relaxation from its residual history (`tunnel.aero.lifting_line._relax`); the
-    cases this leaves unconverged are searched again, as the last resort, with the relaxation
-    left to run (``judged=False``), which costs up to ten times as much.
+    ``shift``: the control surfaces' angle offsets (C, n), for every solve too.
     """
-    kw = dict(solver_keywords(model.options), judged=judged)
+    kw = solver_keywords(model.options)
     if shift is not None:
         kw["shift"] = shift
     if first is None:
@@ -212,29 +208,6 @@ def solve_system(
         bad = np.nonzero(~sol.converged)[0]
     if bad.size:
         sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
-        bad = np.nonzero(~sol.converged)[0]
-    if bad.size and judged:
-        # the last resort: the whole search again with the relaxation left to run, which can
-        # land on a solution none of the bounded solves reached (a solution found is taken;
-        # every solve's iterations are counted)
-        free = solve_system(
-            model,
-            system,
-            v_fixed[bad],
-            A[bad],
-            speed[bad],
-            alpha_guess[bad],
-            gamma_guess[bad],
-            lambda: alpha_kin()[bad],
-            memory=None if memory is None else memory.take(bad),
-            shift=_rows(shift, bad),
-            judged=False,
-        )
-        its = sol.iterations.copy()
-        its[bad[~free.converged]] += free.iterations[~free.converged]  # (merging adds the others')
-        sol = replace(sol, iterations=its)
-        if free.converged.any():
-            sol = merge_solution(sol, free, bad[free.converged], np.nonzero(free.converged)[0])
     return sol
 
 
