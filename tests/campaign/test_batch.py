@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import os
-import threading
-import time
 from pathlib import Path
 
 import pytest
@@ -178,42 +176,48 @@ def test_dask_scheduler_two_workers(tmp_path):
     ]
 
 
-def _kill_a_busy_worker(cluster_address: str, stop: threading.Event, killed: list):
-    """Kill the process of a Dask worker that is running a task (once)."""
-    import psutil
-    from distributed import Client
-
-    with Client(cluster_address) as client:
-        pids = client.run(os.getpid)
-        while not stop.is_set() and not killed:
-            busy = [addr for addr, keys in client.processing().items() if keys]
-            if busy:
-                time.sleep(0.8)  # let the task get going
-                busy = [addr for addr, keys in client.processing().items() if keys]
-                if busy and busy[0] in pids:
-                    psutil.Process(pids[busy[0]]).kill()
-                    killed.append(pids[busy[0]])
-                    return
-            time.sleep(0.05)
-
-
 def test_killed_dask_worker_is_retried(tmp_path):
+    """A Dask worker killed (SIGKILL) while it runs a task: the task is run again and both
+    results are intact, complete files.  The worker kills itself as the first task to start
+    goes to executing (a worker plugin, registered on the cluster before the campaign): that
+    is inside the task whatever the machine's load, so the tasks can be the tiny campaign's
+    (2 cycles of 16 steps); a kill from outside needs tasks long enough to be caught running
+    (4 cycles of 600 steps, three times over)."""
     distributed = pytest.importorskip("distributed")
-    pytest.importorskip("psutil")
-    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    flag = tmp_path / "killed"
+
+    class KillOnce(WorkerPlugin):
+        """Kill this worker's process when the first task of the campaign starts executing."""
+
+        name = "kill-once"
+
+        def __init__(self, flag: str):
+            self.flag = flag
+
+        def transition(self, key, start, finish, **kwargs):
+            if finish == "executing" and str(key).startswith("tunnel-"):
+                import os
+                import signal
+
+                try:  # once for the whole cluster, the restarted worker included
+                    with open(self.flag, "x") as f:
+                        f.write(str(os.getpid()))
+                except FileExistsError:
+                    return
+                os.kill(os.getpid(), signal.SIGKILL)
+
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     camp = load_campaign(p)
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     ) as cluster:
-        stop, killed = threading.Event(), []
-        killer = threading.Thread(target=_kill_a_busy_worker, args=(cluster.scheduler_address, stop, killed))
-        killer.start()
-        try:
-            results = execute(camp, scheduler=cluster.scheduler_address)
-        finally:
-            stop.set()
-            killer.join(30)
-    assert killed, "no worker was killed (the tasks finished too fast?)"
+        with distributed.Client(cluster.scheduler_address) as client:
+            client.register_plugin(KillOnce(flag.as_posix()))
+        results = execute(camp, scheduler=cluster.scheduler_address)
+    assert flag.is_file(), "no worker was killed"
+    assert int(flag.read_text()) != os.getpid()  # a worker died, not this process
     assert [r.status for r in results] == ["ok", "ok"]
     from tunnel.io.hdf5 import read_run
 
@@ -223,38 +227,40 @@ def test_killed_dask_worker_is_retried(tmp_path):
     assert not list(camp.out.glob(".*tmp*"))
 
 
-def test_killed_local_worker_is_retried(tmp_path):
-    psutil = pytest.importorskip("psutil")
-    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"], cycles=4, steps=600)
+def test_killed_local_worker_is_retried(tmp_path, monkeypatch):
+    """A local worker killed (SIGKILL) in the middle of a task: the task is run again and both
+    tasks end ok.  The worker kills itself at the 3rd solver step of the first task to start:
+    the pool's workers are forked, so the wrapped `tunnel.api.run` set here is theirs.  A kill
+    at a step is inside the task whatever the machine's load, so the tasks can be the tiny
+    campaign's (2 cycles of 16 steps); a kill from outside needs tasks long enough to be caught
+    running (4 cycles of 600 steps, three times over)."""
+    import signal
+
+    import tunnel.api
+
+    flag = tmp_path / "killed"
+    real = tunnel.api.run
+
+    def run_and_die(prepared, progress=None, **kw):
+        try:  # the first task to start, in whichever worker: created once, atomically
+            flag.open("x").write(str(os.getpid()))
+        except FileExistsError:
+            return real(prepared, progress=progress, **kw)
+
+        def die(done, total):
+            if done == 3:
+                os.kill(os.getpid(), signal.SIGKILL)
+            if progress is not None:
+                progress(done, total)
+
+        return real(prepared, progress=die, **kw)
+
+    monkeypatch.setattr(tunnel.api, "run", run_and_die)
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml", "specimens/drooped_wing.toml"])
     camp = load_campaign(p)
-    me = psutil.Process()
-    stop, killed = threading.Event(), []
-
-    def cpu_seconds(proc) -> float:
-        try:
-            return proc.cpu_times().user
-        except psutil.Error:  # gone meanwhile
-            return 0.0
-
-    def killer():
-        # A worker that has used 2 s of CPU is past its imports and inside a task (each task is
-        # 4 cycles of 600 steps): the CPU it has used, not its share of a busy machine, says so.
-        while not stop.is_set() and not killed:
-            busy = [c for c in me.children(recursive=True) if cpu_seconds(c) > 2.0]
-            if busy:
-                busy[0].kill()
-                killed.append(busy[0].pid)
-                return
-            time.sleep(0.2)
-
-    th = threading.Thread(target=killer)
-    th.start()
-    try:
-        results = execute(camp, workers=2)
-    finally:
-        stop.set()
-        th.join()
-    assert killed, "no worker was killed (the tasks finished before one had used 2 s of CPU?)"
+    results = execute(camp, workers=2)
+    assert flag.is_file(), "no worker was killed"
+    assert int(flag.read_text()) != os.getpid()  # a worker died, not this process
     assert [r.status for r in results] == ["ok", "ok"], [r.message for r in results]
     assert max(r.attempts for r in results) >= 2
 
