@@ -6,8 +6,8 @@ chord to the trailing edge, in the panel's plane; and the near-wake ring from th
 trailing edge to the shedding line, whose rear edge is the newest shed segment
 (the legs turn at the trailing edge: docs/theory.md).
 
-`induce` is the one entry: the fused compiled step (geometry, induction and the
-first Newton pass in one call) where the compiled kernels exist, the call-by-call
+`induce` is the one entry: the fused compiled step (geometry and induction in one
+compiled call, then the first Newton pass) where the compiled kernels exist, the call-by-call
 path otherwise, and the call-by-call path again when the fused pass meets a
 singular Jacobian.  The two paths give the same values (tests/aero/test_kernels.py).
 """
@@ -139,29 +139,34 @@ def induce_fused(
     shift: np.ndarray | None = None,
     newton: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
-    """Geometry, induction and the first Newton pass of every case in one compiled
-    call (`tunnel.aero.kernels._compiled.fused_step_serial`): the values of `induce_call_by_call`,
-    and the Newton state for `lifting_line.resume`.  The pass solves the table's lift (the
-    paper's and the regularised model's; the spread model's first solve, `recovery.solve_step`),
-    or with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`) the separation lag's
-    (``shift``: the controls' angle offsets (C, n), `tunnel.aero.lifting_line.solve`).
-    ``newton``: the pass's iteration budget (None: the options' ``max_newton``; 0: the
-    induction alone, the Newton state being that of the guess)."""
-    system = model.system if memory is not None else model.table_system
+    """Geometry and induction of every case in one compiled call
+    (`tunnel.aero.kernels._compiled.step_induction`), then the first Newton pass
+    (`newton_batch_serial`, the one compiled Newton entry): the values of
+    `induce_call_by_call`, and the Newton state for `lifting_line.resume`.  The pass solves
+    the table's lift (the paper's and the regularised model's; the spread model's first
+    solve, `recovery.solve_step`), or with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`)
+    the separation lag's (``shift``: the controls' angle offsets (C, n),
+    `tunnel.aero.lifting_line.solve`).  ``newton``: the pass's iteration budget (None: the
+    options' ``max_newton``; 0: the induction alone, the Newton state being that of the
+    guess).  Above a work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are
+    shared among threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
+    single case by points; every case and point writes only its own rows, so the values do
+    not depend on the sharing."""
     C, n = alpha_guess.shape
     P = 2 * n
-    nodes = wake.nodes
+    nodes = np.ascontiguousarray(wake.nodes, dtype=float)
+    K = nodes.shape[1]
     closure = bool(wake.closed and model.options.far_wake == "closure")
-    ring_rows = 2 + nodes.shape[1] + closure  # chord and near-wake rings, rows, closure
-    parallel = kernels.parallel_worth(
-        C * P * ring_rows * n,
-        kernels.STEP_PARALLEL_WORK if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW,
-    )
-    fn = compiled.fused_step_parallel if parallel else compiled.fused_step_serial
+    ring_rows = 2 + K + closure  # chord and near-wake rings, rows, closure
+    threshold = kernels.STEP_PARALLEL_WORK if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW
+    parts = kernels.threads() if kernels.parallel_worth(C * P * ring_rows * n, threshold) else 1
     f64 = np.ascontiguousarray
-    o = model.options
-    out = fn(
-        f64(pose.rotation, dtype=float),
+    rotation = f64(pose.rotation, dtype=float)
+    points_in, kin, v_fixed = np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, P, 3))
+    shed, A_body = np.empty((C, n, 2, 3)), np.empty((C, P, n, 3))
+    lines = np.zeros(compiled.step_lines_size(C, n, K, closure))
+    geometry = (
+        rotation,
         f64(pose.position, dtype=float),
         f64(pose.velocity, dtype=float),
         f64(pose.rates, dtype=float),
@@ -171,7 +176,7 @@ def induce_fused(
         model.bound_a,
         model.bound_b,
         float(dt),
-        f64(nodes, dtype=float),
+        nodes,
         f64(wake.strength, dtype=float),
         closure,
         CLOSURE_LENGTH_SPANS * model.reference_span,
@@ -179,24 +184,67 @@ def induce_fused(
         model.pairs,
         model.singles,
         bool(steady),
-        f64(alpha_guess, dtype=float),
-        f64(gamma_guess, dtype=float),
-        model.chord,
-        model.chord_dir,
-        model.normal,
-        model.section_index,
-        model.sections.rows,
-        model.table_points,
-        model.table_step,
-        system.basis,
-        system.basis_inv,
-        float(o.tolerance),
-        int(o.max_newton if newton is None else newton),
-        *model.smoothing,
-        lifting_line.shift_argument(shift, (C, n)),
-        lifting_line.lift_arguments(system, memory),
     )
-    kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, _scale, res, its, _stuck = out
+    outputs = (points_in, kin, shed, lines, A_body, v_fixed)
+    everyone = np.arange(C, dtype=np.int64)
+
+    def induction(cases, lo, hi, setup):
+        return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)
+
+    if parts == 1:
+        induction(everyone, 0, P, True)()
+    elif C > 1:
+        kernels.in_threads([induction(cases, 0, P, True) for cases in kernels.shares(C, parts)])
+    else:  # one case: its set-up, then its points shared
+        induction(everyone, 0, 0, True)()
+        bounds = np.linspace(0, P, parts + 1).astype(int)
+        kernels.in_threads([induction(everyone, lo, hi, False) for lo, hi in zip(bounds[:-1], bounds[1:])])
+    budget = int(model.options.max_newton if newton is None else newton)
+    scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
+    g = gamma_guess / scale
+    alpha = np.array(alpha_guess, dtype=float)
+    V = np.empty((C, n, 3))
+    cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
+    res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
+    if newton != 0:  # (0: the induction alone, the state unused)
+        system = model.system if memory is not None else model.table_system
+        o = model.options
+        arguments = (
+            g,
+            alpha,
+            v_fixed,
+            A_body,
+            model.chord_dir,
+            model.normal,
+            model.section_index,
+            model.sections.rows,
+            model.table_points,
+            model.table_step,
+            scale,
+            speed,
+            model.pairs,
+            model.singles,
+            system.basis,
+            system.basis_inv,
+            float(o.tolerance),
+            budget,
+        )
+        state = (V, cl, dcl, gamma, res, its, stuck)
+        rest = (
+            *model.smoothing,
+            lifting_line.shift_argument(shift, (C, n)),
+            lifting_line.lift_arguments(system, memory),
+        )
+
+        def newton(active):
+            return lambda: compiled.newton_batch_serial(*arguments, active, *state, *rest)
+
+        masks = []
+        for cases in kernels.shares(C, parts):
+            mask = np.zeros(C, dtype=bool)
+            mask[cases] = True
+            masks.append(mask)
+        kernels.in_threads([newton(mask) for mask in masks])
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 

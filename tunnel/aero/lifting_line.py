@@ -60,7 +60,7 @@ import numpy as np
 
 from tunnel.aero.blas import one_blas_thread
 from tunnel.aero.induction import mirror_sum
-from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, parallel_worth
+from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, in_threads, parallel_worth, shares, threads
 from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
@@ -807,12 +807,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
     its = iterations.astype(np.int64)
     secs = system.sections
     n = alpha.shape[1]
-    batch = (
-        compiled.newton_batch
-        if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK)
-        else compiled.newton_batch_serial
-    )
-    batch(
+    arguments = (
         g,
         alpha,
         np.ascontiguousarray(ev.v_fixed),
@@ -831,18 +826,23 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         system.basis_inv,
         float(tolerance),
         int(budget),
-        active,
-        V,
-        cl,
-        dcl,
-        gamma,
-        res,
-        its,
-        stuck,
+    )
+    outputs = (V, cl, dcl, gamma, res, its, stuck)
+    rest = (
         *smoothing_arguments(system),
         shift_argument(ev.shift, alpha.shape),
         lift_arguments(system, ev.memory, ev.regime),
     )
+    # above the work threshold the active cases are dealt to threads in turn (each case writes
+    # only its own rows: the same results as one call)
+    live = np.nonzero(active)[0]
+    parts = threads() if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK) else 1
+    masks = []
+    for share in shares(live.size, parts):
+        mask = np.zeros(len(res), dtype=bool)
+        mask[live[share]] = True
+        masks.append(mask)
+    in_threads([lambda mask=mask: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest) for mask in masks])
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
 

@@ -15,11 +15,11 @@ floating-point operation of `tunnel.aero.induction.segment_velocity` in the same
 order and association (``fastmath`` off: no reassociation, no contraction),
 so the values are numpy's bits, and the mirror symmetry carries over.
 
-`tunnel.aero.step.step` itself calls one compiled function per step on the
-compiled path (`tunnel.aero.kernels._compiled.fused_step_serial` / ``_parallel``: the
-geometry, both induction sums, the rotation to body axes and the first
-Newton pass, with the values of the kernels above); `parallel_worth` picks
-the threaded variant only above a work threshold, the results being the same.
+`tunnel.aero.step.step` itself calls two compiled functions per step on the
+compiled path (`tunnel.aero.kernels._compiled.step_induction`: the geometry, both induction
+sums and the rotation to body axes, with the values of the kernels above; then the first
+Newton pass, `newton_batch_serial`); above a work threshold (`parallel_worth`) each call is
+shared among threads by cases or points (`in_threads`), the results being the same.
 
 `compiled()` decides once per process: the compiled module, or None when
 numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -59,8 +60,8 @@ def compiled() -> Any:
     return (_MODULE or None) if AVAILABLE else None
 
 
-#: Work below which a compiled batch runs in one thread: starting numba's threads
-#: costs tens of microseconds, more than they save on a small step.  Step:
+#: Work below which a compiled batch runs in one thread: handing half a step to another
+#: thread costs tens of microseconds, more than it saves on a small step.  Step:
 #: (cases x points x ring rows x panels) ring evaluations, with fewer than
 #: STEP_PARALLEL_CASES cases (threads then share the points of a case, which
 #: paid only on large problems on the project's machine) STEP_PARALLEL_WORK_FEW;
@@ -70,20 +71,61 @@ STEP_PARALLEL_CASES = 4
 STEP_PARALLEL_WORK_FEW = 4_000_000
 NEWTON_PARALLEL_WORK = 200_000
 
-_THREADS = None
+
+def threads() -> int:
+    """The threads a compiled step is shared among: numba's configured count
+    (``NUMBA_NUM_THREADS``, by default the processor count), without starting numba's own
+    thread pool (the kernels are serial; `in_threads` runs them)."""
+    import numba
+
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
 def parallel_worth(work: int, threshold: int) -> bool:
-    """Whether a compiled call of this much work runs on numba's threads (the results
-    are the same either way: every case and point writes only its own output)."""
-    global _THREADS
-    if work < threshold:
-        return False
-    if _THREADS is None:
-        import numba
+    """Whether a compiled call of this much work is shared among threads (`in_threads`; the
+    results are the same either way: every case and point writes only its own output)."""
+    return work >= threshold and threads() > 1
 
-        _THREADS = numba.get_num_threads()
-    return _THREADS > 1
+
+_POOL: dict[int, Any] = {}  # process id -> its thread pool (a forked process makes its own)
+
+
+def in_threads(tasks: list[Callable[[], Any]]) -> list[Any]:
+    """Run the calls ``tasks`` at once, the first in this thread and the others in a thread pool
+    of this process, and return their results in order, once all have finished.
+
+    Meant for compiled kernels that release the GIL, each call writing only its own rows of
+    the arrays they share.  An exception of any call is raised (the first in order) after
+    every call has ended, so no call is still writing when the caller sees it."""
+    if len(tasks) == 1:
+        return [tasks[0]()]
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = _POOL.get(os.getpid())
+    if pool is None:
+        _POOL.clear()  # a forked process has its parent's pool object, but not its threads
+        pool = _POOL[os.getpid()] = ThreadPoolExecutor(max_workers=threads() - 1, thread_name_prefix="tunnel-kernel")
+    futures = [pool.submit(task) for task in tasks[1:]]
+    outcomes: list[tuple[bool, Any]] = []
+    try:
+        outcomes.append((True, tasks[0]()))
+    except BaseException as exc:  # noqa: BLE001 - raised below, once the other calls have ended
+        outcomes.append((False, exc))
+    for future in futures:
+        try:
+            outcomes.append((True, future.result()))
+        except BaseException as exc:  # noqa: BLE001
+            outcomes.append((False, exc))
+    for ok, value in outcomes:
+        if not ok:
+            raise value
+    return [value for _, value in outcomes]
+
+
+def shares(count: int, parts: int) -> list[np.ndarray]:
+    """Indices 0 .. count-1 dealt to ``parts`` threads in turn (part t: t, t + parts, ...), so
+    that neighbouring cases, which carry alike work, go to different threads."""
+    return [np.arange(t, count, parts, dtype=np.int64) for t in range(min(parts, count))]
 
 
 def _f64(a) -> np.ndarray:
@@ -297,8 +339,8 @@ def kirchhoff_static(
 
 
 def cached() -> bool:
-    """Whether numba's cache holds the fused step of this installation (either variant of
-    `tunnel.aero.kernels._compiled_step.fused_step_serial`), where numba itself looks for it
+    """Whether numba's cache holds the step's induction kernel of this installation
+    (`tunnel.aero.kernels._compiled_step.step_induction`), where numba itself looks for it
     (`tunnel.aero.kernels._cache.choose_directory`).
 
     A caller that gets False is expected to tell the user that the kernels compile; the
@@ -308,12 +350,10 @@ def cached() -> bool:
         return True  # numpy path: nothing to compile
     from tunnel.aero.kernels import _cache, _compiled
 
-    found = False
-    for kernel in (_compiled.fused_step_serial, _compiled.fused_step_parallel):
-        try:
-            found = found or os.path.exists(kernel._cache._cache_file._index_path)
-        except AttributeError:  # caching off (a numba without it): nothing is kept
-            pass
+    try:
+        found = os.path.exists(_compiled.step_induction._cache._cache_file._index_path)
+    except AttributeError:  # caching off (a numba without it): nothing is kept
+        found = False
     if not found:
         _cache.note_announced()
     return found

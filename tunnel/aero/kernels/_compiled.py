@@ -1,6 +1,6 @@
 """Compiled (numba) inner loops of the solver; imported only when numba is present.
 
-`newton_batch` runs the damped Newton iteration of `tunnel.aero.lifting_line` for
+`newton_batch_serial` runs the damped Newton iteration of `tunnel.aero.lifting_line` for
 every case of a batch in one compiled call: the same residual, the same
 analytic Jacobian, the same mirror-adapted basis, the same backtracking line
 search and Levenberg-Marquardt fallback, case by case.  What it saves is the
@@ -13,15 +13,17 @@ all other operations are elementwise in a fixed order; the linear solve is
 done in the mirror-adapted basis (LAPACK through numba), as in the numpy
 path.  ``fastmath`` is off (no reassociation, no contraction).
 
-`fused_step_serial` / `fused_step_parallel` (at the end) are the whole step
-up to the loads in one call.  The batch entry points release the GIL
-(``nogil``), so other Python threads run while a step computes.
+`step_induction` is the step's geometry and induction in one call, and
+`newton_batch_serial` its first Newton pass and the fallbacks' (the one entry point of the
+Newton iteration, so that numba optimises its code once).  Both release the GIL (``nogil``):
+the package shares a step among threads by calling them on disjoint cases or points
+(`tunnel.aero.kernels.in_threads`), each of which writes only its own rows.
 
 The kernels live in four modules, this one gathers them (`tunnel.aero.kernels` loads it):
 `tunnel.aero.kernels._compiled_lift` (the section lookup and lift of every stall model),
 `tunnel.aero.kernels._compiled_newton` (the Newton iteration),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
-`tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the fused step).
+`tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ def _cache_dir(here: Path | None = None) -> str:
     """The on-disk cache of the kernels beside them, named by a hash of their sources.
 
     numba keys a cached function on its own file only, so a kernel that calls into
-    another module (the fused step into the Newton iteration) would keep the old
+    another module (the Newton iteration into the lift) would keep the old
     callee after that module changed.  One directory per state of all the kernel
     sources makes every change of any of them compile everything afresh.  Where it
     cannot be written, `tunnel.aero.kernels._cache.choose_directory` takes the user's own
@@ -58,20 +60,15 @@ if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
 from tunnel.aero.kernels import _compiled_induction, _compiled_lift, _compiled_newton, _compiled_step
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
 from tunnel.aero.kernels._compiled_lift import section_at
-from tunnel.aero.kernels._compiled_newton import (
-    newton_batch,
-    newton_batch_serial,
-    newton_case,
-    newton_components_batch,
-)
+from tunnel.aero.kernels._compiled_newton import newton_batch_serial, newton_case, newton_components_batch
 from tunnel.aero.kernels._compiled_step import (
-    fused_step_parallel,
-    fused_step_serial,
     kirchhoff_static,
     rotate_back,
     section_eval,
     section_eval_panels,
     step_geometry,
+    step_induction,
+    step_lines_size,
 )
 
 # a damaged cache file is a miss, a failed write a notice (`tunnel.aero.kernels._cache`): every
@@ -85,10 +82,7 @@ _cache.install(
 
 #: The kernels the package calls (`tunnel.aero.kernels`, `tunnel.aero.step`, ...), from their modules.
 __all__ = [
-    "fused_step_parallel",
-    "fused_step_serial",
     "kirchhoff_static",
-    "newton_batch",
     "newton_batch_serial",
     "newton_case",
     "newton_components_batch",
@@ -99,5 +93,7 @@ __all__ = [
     "section_eval_panels",
     "segment",
     "step_geometry",
+    "step_induction",
+    "step_lines_size",
     "wake_velocity_sum",
 ]

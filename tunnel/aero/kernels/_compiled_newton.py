@@ -12,7 +12,7 @@ import math
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -471,157 +471,6 @@ def newton_case(
     return res, its, False
 
 
-@njit(cache=True)
-def _newton_one(
-    c,
-    g,
-    alpha,
-    vfix,
-    A,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    scale,
-    vref,
-    pairs,
-    singles,
-    B,
-    Binv,
-    tol,
-    budget,
-    active,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
-    stuck,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    if not active[c]:
-        return
-    r, it, st = newton_case(
-        g[c],
-        alpha[c],
-        vfix[c],
-        A[c],
-        cdir,
-        nrm,
-        sec,
-        rows,
-        n_half,
-        h,
-        scale[c],
-        vref[c],
-        pairs,
-        singles,
-        B,
-        Binv,
-        tol,
-        budget,
-        V[c],
-        cl[c],
-        dcl[c],
-        gamma[c],
-        kreg,
-        reg,
-        nbr,
-        nbc,
-        shift[c],
-        lift,
-        c,
-    )
-    res[c] = r
-    iterations[c] += it
-    stuck[c] = st
-
-
-@njit(cache=True, parallel=True, nogil=True)
-def newton_batch(
-    g,
-    alpha,
-    vfix,
-    A,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    scale,
-    vref,
-    pairs,
-    singles,
-    B,
-    Binv,
-    tol,
-    budget,
-    active,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
-    stuck,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    """`newton_case` for every active case (arrays with a leading case axis, updated in place).
-
-    Cases run in parallel; each writes only its own rows, so the result does not
-    depend on the number of threads or their scheduling."""
-    for c in prange(g.shape[0]):
-        _newton_one(
-            c,
-            g,
-            alpha,
-            vfix,
-            A,
-            cdir,
-            nrm,
-            sec,
-            rows,
-            n_half,
-            h,
-            scale,
-            vref,
-            pairs,
-            singles,
-            B,
-            Binv,
-            tol,
-            budget,
-            active,
-            V,
-            cl,
-            dcl,
-            gamma,
-            res,
-            iterations,
-            stuck,
-            kreg,
-            reg,
-            nbr,
-            nbc,
-            shift,
-            lift,
-        )
-
-
 @njit(cache=True, nogil=True)
 def newton_batch_serial(
     g,
@@ -657,44 +506,51 @@ def newton_batch_serial(
     shift,
     lift,
 ):
-    """`newton_batch` in one thread (small batches, where starting the threads costs more
-    than they save); the same results."""
+    """`newton_case` for every active case (arrays with a leading case axis, updated in place),
+    in one thread.
+
+    Each case writes only its own rows, so calls on disjoint sets of active cases may run at
+    once in several threads (the kernel releases the GIL; `tunnel.aero.kernels.in_threads`)
+    with the results of one call on all of them.  The one compiled entry of the Newton
+    iteration: the step's first pass (`tunnel.aero.influence.induce_fused`) and the fallbacks
+    (`tunnel.aero.lifting_line`) call it."""
     for c in range(g.shape[0]):
-        _newton_one(
-            c,
-            g,
-            alpha,
-            vfix,
-            A,
+        if not active[c]:
+            continue
+        r, it, st = newton_case(
+            g[c],
+            alpha[c],
+            vfix[c],
+            A[c],
             cdir,
             nrm,
             sec,
             rows,
             n_half,
             h,
-            scale,
-            vref,
+            scale[c],
+            vref[c],
             pairs,
             singles,
             B,
             Binv,
             tol,
             budget,
-            active,
-            V,
-            cl,
-            dcl,
-            gamma,
-            res,
-            iterations,
-            stuck,
+            V[c],
+            cl[c],
+            dcl[c],
+            gamma[c],
             kreg,
             reg,
             nbr,
             nbc,
-            shift,
+            shift[c],
             lift,
+            c,
         )
+        res[c] = r
+        iterations[c] += it
+        stuck[c] = st
 
 
 # ---------------------------------------------------------------------------- the velocity-component form

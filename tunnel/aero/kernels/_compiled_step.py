@@ -1,5 +1,5 @@
-"""Compiled (numba) step: the step's geometry, the section evaluation and the fused step
-(geometry, induction and the first Newton pass in one call; `tunnel.aero.kernels._compiled`)."""
+"""Compiled (numba) step: the step's geometry, the section evaluation and the step's induction
+(geometry and both induction sums in one call, `step_induction`; `tunnel.aero.kernels._compiled`)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -15,7 +15,6 @@ numba.config.THREADING_LAYER = "workqueue"
 
 from tunnel.aero.kernels._compiled_induction import segment
 from tunnel.aero.kernels._compiled_lift import kirchhoff_at, section_at
-from tunnel.aero.kernels._compiled_newton import newton_case
 
 # ---------------------------------------------------------------------------- step geometry and sections
 # The same elementwise operations, in the same order, as the numpy helpers of
@@ -129,12 +128,14 @@ def kirchhoff_static(rows, n_half, h, index, alpha, alpha_0, cl_alpha, attached_
     return out
 
 
-# ---------------------------------------------------------------------------- the fused step
-# One call per step: the geometry of `step_geometry`, the bound-ring field of
-# `ring_field`, the known-wake velocity of `wake_velocity_sum` (or, on a steady
-# step, the unit wake rings added to the bound-ring field), the rotation back
-# to body axes of `rotate_back`, and the first Newton pass of `newton_batch`,
-# case by case, with the same operations on the same values as those kernels.
+# ---------------------------------------------------------------------------- the step's induction
+# One call per step (`step_induction`): the geometry of `step_geometry`, the bound-ring field of
+# `ring_field`, the known-wake velocity of `wake_velocity_sum` (or, on a steady step, the unit
+# wake rings added to the bound-ring field) and the rotation back to body axes of
+# `rotate_back`, case by case, with the same operations on the same values as those kernels.
+# The first Newton pass is then `tunnel.aero.kernels._compiled_newton.newton_batch_serial`,
+# called on its result (`tunnel.aero.influence.induce_fused`): the Newton code is compiled in
+# one entry point only.
 #
 # The rings of a step form "lines" of panel-edge points: the bound vortices
 # a-b, the trailing edge, the shedding line, the stored rows, the far edge of
@@ -408,113 +409,8 @@ def _step_point(
         v_fixed[c, i, k] = kin[c, i, k] + (r[0, k] * tx + r[1, k] * ty + r[2, k] * tz)
 
 
-@njit(cache=True)
-def _step_newton(
-    c,
-    ag,
-    gg,
-    chord,
-    vref,
-    A_body,
-    v_fixed,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    pairs,
-    singles,
-    B,
-    Binv,
-    tol,
-    budget,
-    g,
-    alpha,
-    V,
-    cl,
-    dcl,
-    gamma,
-    scale,
-    res,
-    iterations,
-    stuck,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    """The first Newton pass of `tunnel.aero.lifting_line.solve` for case c, from the guess (ag, gg)
-    (``shift`` (C, n): the control surfaces' angle offsets, `tunnel.aero.lifting_line.solve`)."""
-    n = ag.shape[1]
-    for j in range(n):
-        scale[c, j] = (0.5 * chord[j]) * vref[c]
-        g[c, j] = gg[c, j] / scale[c, j]
-        alpha[c, j] = ag[c, j]
-    r, it, st = newton_case(
-        g[c],
-        alpha[c],
-        v_fixed[c],
-        A_body[c],
-        cdir,
-        nrm,
-        sec,
-        rows,
-        n_half,
-        h,
-        scale[c],
-        vref[c],
-        pairs,
-        singles,
-        B,
-        Binv,
-        tol,
-        budget,
-        V[c],
-        cl[c],
-        dcl[c],
-        gamma[c],
-        kreg,
-        reg,
-        nbr,
-        nbc,
-        shift[c],
-        lift,
-        c,
-    )
-    res[c] = r
-    iterations[c] = it
-    stuck[c] = st
-
-
-@njit(cache=True)
-def _step_arrays(C, P, n, K, closure):
-    L = 3 + K + (1 if closure else 0)
-    nb = (n + _W - 1) // _W
-    return (
-        np.empty((C, P, 3)),
-        np.empty((C, P, 3)),
-        np.empty((C, n, 2, 3)),
-        np.zeros(C * L * nb * 6 * _W),
-        np.empty((C, P, n, 3)),
-        np.empty((C, P, 3)),
-        np.empty((C, n)),
-        np.empty((C, n)),
-        np.empty((C, n, 3)),
-        np.empty((C, n)),
-        np.empty((C, n)),
-        np.empty((C, n)),
-        np.empty((C, n)),
-        np.empty(C),
-        np.zeros(C, dtype=np.int64),
-        np.zeros(C, dtype=np.bool_),
-    )
-
-
 @njit(cache=True, nogil=True)
-def fused_step_serial(
+def step_induction(
     R,
     X,
     v,
@@ -533,44 +429,56 @@ def fused_step_serial(
     pairs,
     singles,
     steady,
-    ag,
-    gg,
-    chord,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    B,
-    Binv,
-    tol,
-    budget,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
+    cases,
+    lo,
+    hi,
+    setup,
+    points_in,
+    kin,
+    shed,
+    lines,
+    A_body,
+    v_fixed,
 ):
-    """One step of every case (see the section comment); returns
-    kin (C, P, 3), shed (C, n, 2, 3), A_body (C, P, n, 3), v_fixed (C, P, 3) and the
-    Newton state g, alpha, V, cl, dcl, gamma, scale, res, iterations, stuck."""
-    C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
-    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck) = _step_arrays(
-        C, P, n, K, closure
-    )
+    """The step's geometry and induction (see the section comment) for the cases ``cases``,
+    into the arrays given: with ``setup``, each case's points, kinematic velocities, shedding
+    line and lines (``points_in``, ``kin`` (C, P, 3), ``shed`` (C, n, 2, 3), ``lines``, zeros
+    of `step_lines_size`); then, at its points ``lo`` to ``hi``, ``A_body`` (C, P, n, 3) and
+    ``v_fixed`` (C, P, 3).  Every case and point writes only its own rows, so calls on
+    disjoint cases or points may run at once (the kernel releases the GIL) and give the
+    same values as one call on all of them."""
+    n, K = a.shape[0], nodes.shape[1]
     L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
     corep[:n] = core
-    for c in range(C):
-        _step_setup(
-            c, R, X, v, w, speed, pts, te, a, b, 0.5 * dt, nodes, far_len, closure, points_in, kin, shed, lines, L, nb
-        )
+    if setup:
+        for c in cases:
+            _step_setup(
+                c,
+                R,
+                X,
+                v,
+                w,
+                speed,
+                pts,
+                te,
+                a,
+                b,
+                0.5 * dt,
+                nodes,
+                far_len,
+                closure,
+                points_in,
+                kin,
+                shed,
+                lines,
+                L,
+                nb,
+            )
     cd0, cd1, ring, acc = _point_scratch(nb)
-    for c in range(C):
-        for i in range(P):
+    for c in cases:
+        for i in range(lo, hi):
             _step_point(
                 c,
                 i,
@@ -593,275 +501,11 @@ def fused_step_serial(
                 ring,
                 acc,
             )
-        _step_newton(
-            c,
-            ag,
-            gg,
-            chord,
-            speed,
-            A_body,
-            v_fixed,
-            cdir,
-            nrm,
-            sec,
-            rows,
-            n_half,
-            h,
-            pairs,
-            singles,
-            B,
-            Binv,
-            tol,
-            budget,
-            g,
-            alpha,
-            V,
-            cl,
-            dcl,
-            gamma,
-            scale,
-            res,
-            its,
-            stuck,
-            kreg,
-            reg,
-            nbr,
-            nbc,
-            shift,
-            lift,
-        )
-    return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
 
 
-@njit(cache=True, parallel=True, nogil=True)
-def fused_step_parallel(
-    R,
-    X,
-    v,
-    w,
-    speed,
-    pts,
-    te,
-    a,
-    b,
-    dt,
-    nodes,
-    strength,
-    closure,
-    far_len,
-    core,
-    pairs,
-    singles,
-    steady,
-    ag,
-    gg,
-    chord,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    B,
-    Binv,
-    tol,
-    budget,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    """`fused_step_serial` shared among the threads: with several cases, whole cases
-    (even ones, then odd ones, so that the two halves of the range carry alike
-    Newton work); with one, its points, then its Newton pass.  Every point and
-    every case writes only its own rows (the same results)."""
-    C, P, n, K = R.shape[0], pts.shape[0], a.shape[0], nodes.shape[1]
-    (points_in, kin, shed, lines, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck) = _step_arrays(
-        C, P, n, K, closure
-    )
-    L = 3 + K + (1 if closure else 0)
-    nb = (n + _W - 1) // _W
-    corep = np.zeros(nb * _W)
-    corep[:n] = core
-    half = (C + 1) // 2
-    if C > 1:
-        for t in prange(C):
-            c = 2 * t if t < half else 2 * (t - half) + 1
-            _step_setup(
-                c,
-                R,
-                X,
-                v,
-                w,
-                speed,
-                pts,
-                te,
-                a,
-                b,
-                0.5 * dt,
-                nodes,
-                far_len,
-                closure,
-                points_in,
-                kin,
-                shed,
-                lines,
-                L,
-                nb,
-            )
-            cd0, cd1, ring, acc = _point_scratch(nb)
-            for i in range(P):
-                _step_point(
-                    c,
-                    i,
-                    R,
-                    points_in,
-                    kin,
-                    lines,
-                    L,
-                    nb,
-                    n,
-                    strength,
-                    steady,
-                    corep,
-                    pairs,
-                    singles,
-                    A_body,
-                    v_fixed,
-                    cd0,
-                    cd1,
-                    ring,
-                    acc,
-                )
-            _step_newton(
-                c,
-                ag,
-                gg,
-                chord,
-                speed,
-                A_body,
-                v_fixed,
-                cdir,
-                nrm,
-                sec,
-                rows,
-                n_half,
-                h,
-                pairs,
-                singles,
-                B,
-                Binv,
-                tol,
-                budget,
-                g,
-                alpha,
-                V,
-                cl,
-                dcl,
-                gamma,
-                scale,
-                res,
-                its,
-                stuck,
-                kreg,
-                reg,
-                nbr,
-                nbc,
-                shift,
-                lift,
-            )
-    else:
-        for c in range(C):
-            _step_setup(
-                c,
-                R,
-                X,
-                v,
-                w,
-                speed,
-                pts,
-                te,
-                a,
-                b,
-                0.5 * dt,
-                nodes,
-                far_len,
-                closure,
-                points_in,
-                kin,
-                shed,
-                lines,
-                L,
-                nb,
-            )
-        chunk = 8
-        for t in prange((C * P + chunk - 1) // chunk):
-            cd0, cd1, ring, acc = _point_scratch(nb)
-            for cp in range(t * chunk, min((t + 1) * chunk, C * P)):
-                c = cp // P
-                _step_point(
-                    c,
-                    cp - c * P,
-                    R,
-                    points_in,
-                    kin,
-                    lines,
-                    L,
-                    nb,
-                    n,
-                    strength,
-                    steady,
-                    corep,
-                    pairs,
-                    singles,
-                    A_body,
-                    v_fixed,
-                    cd0,
-                    cd1,
-                    ring,
-                    acc,
-                )
-        for c in range(C):
-            _step_newton(
-                c,
-                ag,
-                gg,
-                chord,
-                speed,
-                A_body,
-                v_fixed,
-                cdir,
-                nrm,
-                sec,
-                rows,
-                n_half,
-                h,
-                pairs,
-                singles,
-                B,
-                Binv,
-                tol,
-                budget,
-                g,
-                alpha,
-                V,
-                cl,
-                dcl,
-                gamma,
-                scale,
-                res,
-                its,
-                stuck,
-                kreg,
-                reg,
-                nbr,
-                nbc,
-                shift,
-                lift,
-            )
-    return kin, shed, A_body, v_fixed, g, alpha, V, cl, dcl, gamma, scale, res, its, stuck
+def step_lines_size(C: int, n: int, K: int, closure: bool) -> int:
+    """The length of `step_induction`'s ``lines`` for C cases of n panels and K stored rows."""
+    return C * (3 + K + (1 if closure else 0)) * ((n + _W - 1) // _W) * 6 * _W
 
 
 @njit(cache=True)
