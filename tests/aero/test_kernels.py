@@ -309,22 +309,38 @@ def _same_result(a, b):
 
 @needs_numba
 def test_fused_step_equals_call_by_call(monkeypatch):
-    """The fused compiled step (one call: geometry, induction, first Newton pass) gives the
-    call-by-call compiled path's bits, serial and threaded, on every kind of wake."""
+    """The fused compiled step (the induction in one call, then the first Newton pass) gives
+    the call-by-call compiled path's bits, in one thread and shared among threads (three
+    cases dealt by cases, one case's induction by points), on every kind of wake."""
     mod = kernels.compiled()
-    used = []
-    for name in ("fused_step_serial", "fused_step_parallel"):
-        fn = getattr(mod, name)
-        monkeypatch.setattr(mod, name, lambda *a, fn=fn, name=name: used.append(name) or fn(*a))
+    calls = []
+    fn = mod.step_induction
+    monkeypatch.setattr(mod, "step_induction", lambda *a: calls.append(a[18:22]) or fn(*a))
+    monkeypatch.setattr(kernels, "threads", lambda: 2)
     for aero, pose, wake, dt, steady in _fused_cases():
-        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: False)
-        serial = _step(aero, pose, wake, dt, steady)
-        monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: True)
-        threaded = _step(aero, pose, wake, dt, steady)
-        calls = _step_call_by_call(aero, pose, wake, dt, steady)
-        _same_result(serial, calls)
-        _same_result(threaded, calls)
-    assert used.count("fused_step_serial") == used.count("fused_step_parallel") == len(_fused_cases())
+        one = Pose(pose.rotation[1:2], pose.position[1:2], pose.velocity[1:2], pose.rates[1:2])
+        one_wake = WakeState(wake.nodes[1:2], wake.strength[1:2], wake.closed)
+        for p, w in ((pose, wake), (one, one_wake)):
+            reference = _step_call_by_call(aero, p, w, dt, steady)
+            monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: False)
+            calls.clear()
+            _same_result(_step(aero, p, w, dt, steady), reference)
+            assert len(calls) == 1  # one call, every case and point
+            monkeypatch.setattr(kernels, "parallel_worth", lambda work, threshold: True)
+            calls.clear()
+            _same_result(_step(aero, p, w, dt, steady), reference)
+            C, P = p.rotation.shape[0], 2 * aero.lattice.n_panels
+            if C > 1:  # two calls on cases 0, 2 and 1, every point
+                assert [(list(c), lo, hi, setup) for c, lo, hi, setup in calls] == [
+                    ([0, 2], 0, P, True),
+                    ([1], 0, P, True),
+                ]
+            else:  # the set-up, then the two halves of the points
+                assert [(lo, hi, setup) for _, lo, hi, setup in calls] == [
+                    (0, 0, True),
+                    (0, P // 2, False),
+                    (P // 2, P, False),
+                ]
 
 
 @needs_numba
@@ -352,7 +368,8 @@ def test_fused_step_batched_equals_unbatched_and_numpy(monkeypatch):
 
 @needs_numba
 def test_newton_batch_serial_equals_threaded(monkeypatch):
-    """`newton_batch_serial` and `newton_batch` (threads) give the same bits."""
+    """`newton_batch_serial` in one call and shared among two threads (the cases dealt in
+    turn, `tunnel.aero.kernels.in_threads`) gives the same bits."""
     from tunnel.aero import lifting_line
 
     aero, pose, wake, dt, _ = _fused_cases()[0]
@@ -368,11 +385,35 @@ def test_newton_batch_serial_equals_threaded(monkeypatch):
     speed = np.sqrt(np.sum(pose.velocity**2, axis=1))
     ag, gg = guesses.guess(aero, None, guesses.kinematic_alpha(aero, pose), speed)
     out = []
+    monkeypatch.setattr(lifting_line, "threads", lambda: 2)
     for flag in (False, True):
         monkeypatch.setattr(lifting_line, "parallel_worth", lambda work, threshold, flag=flag: flag)
         out.append(lifting_line.solve(aero.system, v, A_body, speed, ag, gg))
     assert np.array_equal(out[0].circulation, out[1].circulation)
     assert np.array_equal(out[0].iterations, out[1].iterations)
+
+
+def test_in_threads_raises_after_every_call_has_ended():
+    """`kernels.in_threads` returns the results in order, and raises a call's error only once
+    every call has ended (no call still writes the shared arrays when the caller sees it)."""
+    import time
+
+    done = []
+
+    def slow():
+        time.sleep(0.2)
+        done.append("slow")
+        return 2
+
+    def failing():
+        raise np.linalg.LinAlgError("singular")
+
+    assert kernels.in_threads([lambda: 1, slow]) == [1, 2]
+    with pytest.raises(np.linalg.LinAlgError):
+        kernels.in_threads([failing, slow])
+    assert done == ["slow", "slow"]
+    assert [list(s) for s in kernels.shares(5, 2)] == [[0, 2, 4], [1, 3]]
+    assert [list(s) for s in kernels.shares(1, 2)] == [[0]]
 
 
 @needs_numba

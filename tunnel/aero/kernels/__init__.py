@@ -104,7 +104,9 @@ def in_threads(tasks: list[Callable[[], Any]]) -> list[Any]:
     pool = _POOL.get(os.getpid())
     if pool is None:
         _POOL.clear()  # a forked process has its parent's pool object, but not its threads
-        pool = _POOL[os.getpid()] = ThreadPoolExecutor(max_workers=threads() - 1, thread_name_prefix="tunnel-kernel")
+        pool = _POOL[os.getpid()] = ThreadPoolExecutor(
+            max_workers=max(1, threads() - 1), thread_name_prefix="tunnel-kernel"
+        )
     futures = [pool.submit(task) for task in tasks[1:]]
     outcomes: list[tuple[bool, Any]] = []
     try:

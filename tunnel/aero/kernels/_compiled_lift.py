@@ -48,7 +48,7 @@ TWO_PI = 2.0 * math.pi
 SCRATCH_ROWS = 30
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def table_row(rows, n_half, h, index, alpha):
     """The table row of one section at one angle, the position in its interval and whether
     the angle is negative (its mirrored curve), as `tunnel.sections.tables.SectionSet._locate`."""
@@ -61,7 +61,7 @@ def table_row(rows, n_half, h, index, alpha):
     return rows[index * (2 * n_half) + (n_half if neg else 0) + int(j)], s, neg
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def section_at(rows, n_half, h, index, alpha):
     """cl, dcl/dalpha, cd, cm of one section at one angle (as `SectionSet.evaluate`; NaN for a
     non-finite angle, as there)."""
@@ -77,7 +77,7 @@ def section_at(rows, n_half, h, index, alpha):
     return cl_t, dcl, cd, cm_t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def section_d2(rows, n_half, h, index, alpha):
     """d2 cl / d alpha2 of one section at one angle (as `tunnel.sections.tables.SectionSet.curvature`)."""
     if not math.isfinite(alpha):
@@ -223,7 +223,7 @@ def pairwise_sum(a, lo, n):
     return _pairwise_5(a, lo, n2) + _pairwise_5(a, lo + n2, n - n2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lift_scratch(n):
     """Scratch rows for `case_lift` and `lift_matrix` (SCRATCH_ROWS x n)."""
     return np.empty((SCRATCH_ROWS, n))
@@ -266,7 +266,7 @@ def _deficit(lift, c, sec, rows, n_half, h, alpha, st, d, dd, lag, terms, use_re
         lag[i] = d[i] - pairwise_sum(terms, 0, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lag_weights(ds, tau):
     """`tunnel.aero.dynamic_stall.lag_step`'s weights e, w_old, beta of one element."""
     if not tau > 0.0:
@@ -278,7 +278,7 @@ def _lag_weights(ds, tau):
     return e, one_minus_e - beta, beta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lagged_angles(lift, c, alpha, j):
     """The lag's input angles at the step's two ends (alpha_old and alpha_new less tau2 times the
     step's rate) and c = tau2 / ds (`SeparationLag.step`)."""
@@ -292,7 +292,7 @@ def _lagged_angles(lift, c, alpha, j):
     return a_old, a_new, tau2 / ds
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
     """The section lift cl (n,) of case c at angles ``alpha`` and d cl_i / d alpha_i into ``cl``,
     ``dcl``, as `tunnel.aero.lifting_line.Evaluator.lift` gives them (``work``: `lift_scratch`)."""
@@ -353,7 +353,7 @@ def case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
         dcl[j] = sdcl + (df - sdf) * delta + lag * ddelta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
     """d cl_i / d alpha_j (n, n) of case c at angles ``alpha`` into ``D`` for the models whose lift
     couples the panels' angles (the spread model's, with or without the lag), as

@@ -23,7 +23,7 @@ from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scra
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
     (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
@@ -50,7 +50,7 @@ def _stall_slope(reg, i, alpha, cl, dcl, d2):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _second_difference(gamma, nbr, nbc, i):
     """The regularised model's spanwise second difference of Gamma at panel i
     (`lifting_line._Evaluator._second_difference`)."""
@@ -59,7 +59,7 @@ def _second_difference(gamma, nbr, nbc, i):
     return nbc[i, 0] * left + nbc[i, 1] * right
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrap(a):
     """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
     if a < 0.0:
@@ -147,7 +147,7 @@ def _residual(
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _influence_dots(A, cdir, nrm, ac, an):
     """d uc_i / d Gamma_j and d un_i / d Gamma_j (the same for every Newton iteration of a step)."""
     n = ac.shape[0]
@@ -157,7 +157,7 @@ def _influence_dots(A, cdir, nrm, ac, an):
             an[i, j] = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _jacobian(
     ac,
     an,
@@ -234,7 +234,7 @@ def _jacobian(
                 J[n + i, n + j] = (1.0 if i == j else 0.0) - Dm[i, j] / TWO_PI
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def newton_case(
     g,
     alpha,
@@ -559,7 +559,7 @@ def newton_batch_serial(
 # flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _components(g, alpha, uc, un, cl, vref, shift, fc):
     """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
     of `_residual`, and its max-norm (inf if not finite)."""
@@ -578,7 +578,7 @@ def _components(g, alpha, uc, un, cl, vref, shift, fc):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
     """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
     angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
@@ -606,7 +606,7 @@ def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, c
             J[n + i, n + i] = p * dth / vref
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def newton_components_case(
     g,
     alpha,
