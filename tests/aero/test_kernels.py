@@ -330,17 +330,12 @@ def test_fused_step_equals_call_by_call(monkeypatch):
             calls.clear()
             _same_result(_step(aero, p, w, dt, steady), reference)
             C, P = p.rotation.shape[0], 2 * aero.lattice.n_panels
+            shared = sorted((list(map(int, c)), lo, hi, setup) for c, lo, hi, setup in calls)  # any order
             if C > 1:  # two calls on cases 0, 2 and 1, every point
-                assert [(list(c), lo, hi, setup) for c, lo, hi, setup in calls] == [
-                    ([0, 2], 0, P, True),
-                    ([1], 0, P, True),
-                ]
-            else:  # the set-up, then the two halves of the points
-                assert [(lo, hi, setup) for _, lo, hi, setup in calls] == [
-                    (0, 0, True),
-                    (0, P // 2, False),
-                    (P // 2, P, False),
-                ]
+                assert shared == [([0, 2], 0, P, True), ([1], 0, P, True)]
+            else:  # the set-up (first), then the two halves of the points
+                assert calls[0][1:] == (0, 0, True)
+                assert shared == [([0], 0, 0, True), ([0], 0, P // 2, False), ([0], P // 2, P, False)]
 
 
 @needs_numba

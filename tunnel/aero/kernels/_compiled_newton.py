@@ -24,6 +24,22 @@ TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True, inline="always")
+def _put(dst, src):
+    """``dst[:] = src`` for 1-d arrays of one length, element by element (numba's slice
+    assignment brings its shape check, whose error message alone costs seconds of compile)."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
+
+
+@njit(cache=True, inline="always")
+def _put3(dst, src):
+    """``dst[:, :] = src`` for (n, 3) arrays, element by element (as `_put`)."""
+    for j in range(src.shape[0]):
+        for k in range(3):
+            dst[j, k] = src[j, k]
+
+
+@njit(cache=True, inline="always")
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
     (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
@@ -457,16 +473,16 @@ def newton_case(
         its += 1
         if not accepted:
             return res, its, True
-        g[:] = gt
-        alpha[:] = at
-        f[:] = ft
-        V[:, :] = Vt
-        uc[:] = uct
-        un[:] = unt
-        vn[:] = vnt
-        cl[:] = clt
-        dcl[:] = dclt
-        gamma[:] = gamt
+        _put(g, gt)
+        _put(alpha, at)
+        _put(f, ft)
+        _put3(V, Vt)
+        _put(uc, uct)
+        _put(un, unt)
+        _put(vn, vnt)
+        _put(cl, clt)
+        _put(dcl, dclt)
+        _put(gamma, gamt)
         res = nres
     return res, its, False
 
@@ -756,15 +772,15 @@ def newton_components_case(
         its += 1
         if not accepted:
             return res, its, True
-        g[:] = gt
-        alpha[:] = at
-        V[:, :] = Vt
-        uc[:] = uct
-        un[:] = unt
-        cl[:] = clt
-        dcl[:] = dclt
-        gamma[:] = gamt
-        fc[:] = fct
+        _put(g, gt)
+        _put(alpha, at)
+        _put3(V, Vt)
+        _put(uc, uct)
+        _put(un, unt)
+        _put(cl, clt)
+        _put(dcl, dclt)
+        _put(gamma, gamt)
+        _put(fc, fct)
         res = nres
         rc = nrc
         if res <= tol:

@@ -451,7 +451,8 @@ def step_induction(
     L = 3 + K + (1 if closure else 0)
     nb = (n + _W - 1) // _W
     corep = np.zeros(nb * _W)
-    corep[:n] = core
+    for j in range(n):
+        corep[j] = core[j]
     if setup:
         for c in cases:
             _step_setup(
