@@ -615,8 +615,8 @@ def resume(
     shift: np.ndarray | None = None,
     judged: bool = True,
 ) -> LiftingLineSolution:
-    """`solve` after its first compiled Newton pass, run elsewhere (the fused step
-    kernel, `tunnel.aero.kernels._compiled.fused_step_serial`), left the state ``g`` (the
+    """`solve` after its first compiled Newton pass, run elsewhere (the fused step,
+    `tunnel.aero.influence.induce_fused`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
     ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
