@@ -12,7 +12,7 @@ import math
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -23,7 +23,23 @@ from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scra
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _put(dst, src):
+    """``dst[:] = src`` for 1-d arrays of one length, element by element (numba's slice
+    assignment brings its shape check, whose error message alone costs seconds of compile)."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
+
+
+@njit(cache=True, inline="always")
+def _put3(dst, src):
+    """``dst[:, :] = src`` for (n, 3) arrays, element by element (as `_put`)."""
+    for j in range(src.shape[0]):
+        for k in range(3):
+            dst[j, k] = src[j, k]
+
+
+@njit(cache=True, inline="always")
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
     (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
@@ -50,7 +66,7 @@ def _stall_slope(reg, i, alpha, cl, dcl, d2):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _second_difference(gamma, nbr, nbc, i):
     """The regularised model's spanwise second difference of Gamma at panel i
     (`lifting_line._Evaluator._second_difference`)."""
@@ -59,7 +75,7 @@ def _second_difference(gamma, nbr, nbc, i):
     return nbc[i, 0] * left + nbc[i, 1] * right
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wrap(a):
     """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
     if a < 0.0:
@@ -147,7 +163,7 @@ def _residual(
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _influence_dots(A, cdir, nrm, ac, an):
     """d uc_i / d Gamma_j and d un_i / d Gamma_j (the same for every Newton iteration of a step)."""
     n = ac.shape[0]
@@ -157,7 +173,7 @@ def _influence_dots(A, cdir, nrm, ac, an):
             an[i, j] = A[i, j, 0] * nrm[i, 0] + A[i, j, 1] * nrm[i, 1] + A[i, j, 2] * nrm[i, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _jacobian(
     ac,
     an,
@@ -234,7 +250,7 @@ def _jacobian(
                 J[n + i, n + j] = (1.0 if i == j else 0.0) - Dm[i, j] / TWO_PI
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def newton_case(
     g,
     alpha,
@@ -457,169 +473,18 @@ def newton_case(
         its += 1
         if not accepted:
             return res, its, True
-        g[:] = gt
-        alpha[:] = at
-        f[:] = ft
-        V[:, :] = Vt
-        uc[:] = uct
-        un[:] = unt
-        vn[:] = vnt
-        cl[:] = clt
-        dcl[:] = dclt
-        gamma[:] = gamt
+        _put(g, gt)
+        _put(alpha, at)
+        _put(f, ft)
+        _put3(V, Vt)
+        _put(uc, uct)
+        _put(un, unt)
+        _put(vn, vnt)
+        _put(cl, clt)
+        _put(dcl, dclt)
+        _put(gamma, gamt)
         res = nres
     return res, its, False
-
-
-@njit(cache=True)
-def _newton_one(
-    c,
-    g,
-    alpha,
-    vfix,
-    A,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    scale,
-    vref,
-    pairs,
-    singles,
-    B,
-    Binv,
-    tol,
-    budget,
-    active,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
-    stuck,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    if not active[c]:
-        return
-    r, it, st = newton_case(
-        g[c],
-        alpha[c],
-        vfix[c],
-        A[c],
-        cdir,
-        nrm,
-        sec,
-        rows,
-        n_half,
-        h,
-        scale[c],
-        vref[c],
-        pairs,
-        singles,
-        B,
-        Binv,
-        tol,
-        budget,
-        V[c],
-        cl[c],
-        dcl[c],
-        gamma[c],
-        kreg,
-        reg,
-        nbr,
-        nbc,
-        shift[c],
-        lift,
-        c,
-    )
-    res[c] = r
-    iterations[c] += it
-    stuck[c] = st
-
-
-@njit(cache=True, parallel=True, nogil=True)
-def newton_batch(
-    g,
-    alpha,
-    vfix,
-    A,
-    cdir,
-    nrm,
-    sec,
-    rows,
-    n_half,
-    h,
-    scale,
-    vref,
-    pairs,
-    singles,
-    B,
-    Binv,
-    tol,
-    budget,
-    active,
-    V,
-    cl,
-    dcl,
-    gamma,
-    res,
-    iterations,
-    stuck,
-    kreg,
-    reg,
-    nbr,
-    nbc,
-    shift,
-    lift,
-):
-    """`newton_case` for every active case (arrays with a leading case axis, updated in place).
-
-    Cases run in parallel; each writes only its own rows, so the result does not
-    depend on the number of threads or their scheduling."""
-    for c in prange(g.shape[0]):
-        _newton_one(
-            c,
-            g,
-            alpha,
-            vfix,
-            A,
-            cdir,
-            nrm,
-            sec,
-            rows,
-            n_half,
-            h,
-            scale,
-            vref,
-            pairs,
-            singles,
-            B,
-            Binv,
-            tol,
-            budget,
-            active,
-            V,
-            cl,
-            dcl,
-            gamma,
-            res,
-            iterations,
-            stuck,
-            kreg,
-            reg,
-            nbr,
-            nbc,
-            shift,
-            lift,
-        )
 
 
 @njit(cache=True, nogil=True)
@@ -657,44 +522,51 @@ def newton_batch_serial(
     shift,
     lift,
 ):
-    """`newton_batch` in one thread (small batches, where starting the threads costs more
-    than they save); the same results."""
+    """`newton_case` for every active case (arrays with a leading case axis, updated in place),
+    in one thread.
+
+    Each case writes only its own rows, so calls on disjoint sets of active cases may run at
+    once in several threads (the kernel releases the GIL; `tunnel.aero.kernels.in_threads`)
+    with the results of one call on all of them.  The one compiled entry of the Newton
+    iteration: the step's first pass (`tunnel.aero.influence.induce_fused`) and the fallbacks
+    (`tunnel.aero.lifting_line`) call it."""
     for c in range(g.shape[0]):
-        _newton_one(
-            c,
-            g,
-            alpha,
-            vfix,
-            A,
+        if not active[c]:
+            continue
+        r, it, st = newton_case(
+            g[c],
+            alpha[c],
+            vfix[c],
+            A[c],
             cdir,
             nrm,
             sec,
             rows,
             n_half,
             h,
-            scale,
-            vref,
+            scale[c],
+            vref[c],
             pairs,
             singles,
             B,
             Binv,
             tol,
             budget,
-            active,
-            V,
-            cl,
-            dcl,
-            gamma,
-            res,
-            iterations,
-            stuck,
+            V[c],
+            cl[c],
+            dcl[c],
+            gamma[c],
             kreg,
             reg,
             nbr,
             nbc,
-            shift,
+            shift[c],
             lift,
+            c,
         )
+        res[c] = r
+        iterations[c] += it
+        stuck[c] = st
 
 
 # ---------------------------------------------------------------------------- the velocity-component form
@@ -703,7 +575,7 @@ def newton_batch_serial(
 # flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _components(g, alpha, uc, un, cl, vref, shift, fc):
     """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
     of `_residual`, and its max-norm (inf if not finite)."""
@@ -722,7 +594,7 @@ def _components(g, alpha, uc, un, cl, vref, shift, fc):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
     """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
     angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
@@ -750,7 +622,7 @@ def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, c
             J[n + i, n + i] = p * dth / vref
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def newton_components_case(
     g,
     alpha,
@@ -900,15 +772,15 @@ def newton_components_case(
         its += 1
         if not accepted:
             return res, its, True
-        g[:] = gt
-        alpha[:] = at
-        V[:, :] = Vt
-        uc[:] = uct
-        un[:] = unt
-        cl[:] = clt
-        dcl[:] = dclt
-        gamma[:] = gamt
-        fc[:] = fct
+        _put(g, gt)
+        _put(alpha, at)
+        _put3(V, Vt)
+        _put(uc, uct)
+        _put(un, unt)
+        _put(cl, clt)
+        _put(dcl, dclt)
+        _put(gamma, gamt)
+        _put(fc, fct)
         res = nres
         rc = nrc
         if res <= tol:
