@@ -93,10 +93,9 @@ def step(
     lagged = held and not steady
     settling = held and steady and settle
     # the step's separation state: its ds takes the kinematic air speed at the control points
-    # (the fused pass's own, bit for bit).  A step with memory takes the fused kernel's
-    # induction alone (a Newton budget of 0) and solves with the compiled Newton batch: the
-    # fused kernel can solve with the lagged lift, but with it the threaded kernel cost 3.9x
-    # main's numpy path in CPU on the airplane's 21-angle roll (docs/notes/solver.md section 3).
+    # (the fused pass's own, bit for bit).  A step with memory takes the compiled step's
+    # induction alone (a Newton budget of 0) and solves from the step's guesses with the
+    # compiled Newton batch (`tunnel.aero.recovery.solve_step`).
     memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
         model,
