@@ -236,7 +236,7 @@ def induce_fused(
             lifting_line.lift_arguments(system, memory),
         )
 
-        def newton(active):
+        def pass_of(active):
             return lambda: compiled.newton_batch_serial(*arguments, active, *state, *rest)
 
         masks = []
@@ -244,7 +244,7 @@ def induce_fused(
             mask = np.zeros(C, dtype=bool)
             mask[cases] = True
             masks.append(mask)
-        kernels.in_threads([newton(mask) for mask in masks])
+        kernels.in_threads([pass_of(mask) for mask in masks])
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 

@@ -53,6 +53,7 @@ Newton step then keeps the symmetry bit for bit.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -830,7 +831,11 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         mask = np.zeros(len(res), dtype=bool)
         mask[live[share]] = True
         masks.append(mask)
-    in_threads([lambda mask=mask: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest) for mask in masks])
+
+    def pass_of(mask: np.ndarray) -> Callable[[], Any]:
+        return lambda: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest)
+
+    in_threads([pass_of(mask) for mask in masks])
     iterations[:] = its
     return np.nonzero(~(res <= tolerance))[0]
 
