@@ -23,6 +23,8 @@ module                       what it is
 """
 
 #: Each public name and the module that defines it (imported on first use).
+from tunnel.lazy import exports
+
 _EXPORTS = {
     "AvlAirfoil": "tunnel.io.avl",
     "AvlBody": "tunnel.io.avl",
@@ -89,9 +91,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name):
-    if name in _EXPORTS:
-        import importlib
-
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = exports(__name__, _EXPORTS)

@@ -64,6 +64,8 @@ of each panel; stalled panels are drawn as filled red markers
 #: The public names and the module of each, imported on first use (``tunnel.plots.X``), so
 #: that importing the package, or one of its modules such as `tunnel.plots.workers`, does not
 #: load every figure module.
+from tunnel.lazy import exports
+
 _EXPORTS = {
     "quantity_label": "tunnel.plots.style",
     "unit_of": "tunnel.plots.style",
@@ -95,9 +97,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name):
-    if name in _EXPORTS:
-        import importlib
-
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = exports(__name__, _EXPORTS)
