@@ -24,7 +24,6 @@ from tunnel.aero.wake import CLOSURE_LENGTH_SPANS, WakeState, flight_direction, 
 from tunnel.frames import Pose, inertial_points, point_velocity, rotate_back
 
 if TYPE_CHECKING:  # pragma: no cover
-    from tunnel.aero.dynamic_stall import StepMemory
     from tunnel.aero.model import Model
 
 
@@ -135,21 +134,20 @@ def induce_fused(
     gamma_guess: np.ndarray,
     speed: np.ndarray,
     steady: bool,
-    memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
     newton: int | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
     """Geometry and induction of every case in one compiled call
     (`tunnel.aero.kernels._compiled.step_induction`), then the first Newton pass
     (`newton_batch_serial`, the one compiled Newton entry): the values of
     `induce_call_by_call`, and the Newton state for `lifting_line.resume`.  The pass solves
     the table's lift (the paper's and the regularised model's; the spread model's first
-    solve, `recovery.solve_step`), or with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`)
-    the separation lag's (``shift``: the controls' angle offsets (C, n),
+    solve, `recovery.solve_step`; ``shift``: the controls' angle offsets (C, n),
     `tunnel.aero.lifting_line.solve`).  ``newton``: the pass's iteration budget (None: the
-    options' ``max_newton``; 0: the induction alone, the Newton state being that of the
-    guess).  Above a work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are
-    shared among threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
+    options' ``max_newton``; 0: the induction alone, and the state None, as on the
+    call-by-call path: a step with separation memory solves from its guesses).  Above a
+    work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are shared among
+    threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
     single case by points; every case and point writes only its own rows, so the values do
     not depend on the sharing."""
     C, n = alpha_guess.shape
@@ -199,52 +197,39 @@ def induce_fused(
         induction(everyone, 0, 0, True)()
         bounds = np.linspace(0, P, parts + 1).astype(int)
         kernels.in_threads([induction(everyone, lo, hi, False) for lo, hi in zip(bounds[:-1], bounds[1:])])
-    budget = int(model.options.max_newton if newton is None else newton)
+    if newton == 0:
+        return kin, shed, A_body, v_fixed, None
+    system = model.table_system
+    o = model.options
     scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
     g = gamma_guess / scale
     alpha = np.array(alpha_guess, dtype=float)
     V = np.empty((C, n, 3))
     cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
     res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
-    if newton != 0:  # (0: the induction alone, the state unused)
-        system = model.system if memory is not None else model.table_system
-        o = model.options
-        arguments = (
-            g,
-            alpha,
-            v_fixed,
-            A_body,
-            model.chord_dir,
-            model.normal,
-            model.section_index,
-            model.sections.rows,
-            model.table_points,
-            model.table_step,
-            scale,
-            speed,
-            model.pairs,
-            model.singles,
-            system.basis,
-            system.basis_inv,
-            float(o.tolerance),
-            budget,
-        )
-        state = (V, cl, dcl, gamma, res, its, stuck)
-        rest = (
-            *model.smoothing,
-            lifting_line.shift_argument(shift, (C, n)),
-            lifting_line.lift_arguments(system, memory),
-        )
-
-        def pass_of(active):
-            return lambda: compiled.newton_batch_serial(*arguments, active, *state, *rest)
-
-        masks = []
-        for cases in kernels.shares(C, parts):
-            mask = np.zeros(C, dtype=bool)
-            mask[cases] = True
-            masks.append(mask)
-        kernels.in_threads([pass_of(mask) for mask in masks])
+    arguments = (
+        g,
+        alpha,
+        v_fixed,
+        A_body,
+        model.chord_dir,
+        model.normal,
+        model.section_index,
+        model.sections.rows,
+        model.table_points,
+        model.table_step,
+        scale,
+        speed,
+        model.pairs,
+        model.singles,
+        system.basis,
+        system.basis_inv,
+        float(o.tolerance),
+        int(o.max_newton if newton is None else newton),
+    )
+    rest = (*model.smoothing, lifting_line.shift_argument(shift, (C, n)), lifting_line.lift_arguments(system))
+    state = (V, cl, dcl, gamma, res, its, stuck)
+    lifting_line.newton_passes(compiled, arguments, np.ones(C, dtype=bool), state, rest, parts)
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 
@@ -257,25 +242,18 @@ def induce(
     gamma_guess: np.ndarray,
     speed: np.ndarray,
     steady: bool,
-    fused: bool = True,
-    memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
     newton: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
-    the call-by-call path ran (then the solve starts from the guesses).  ``fused=False``:
-    the call-by-call path only.  ``memory``: the step's separation state, which the fused
-    pass solves with (`induce_fused`); ``shift``: the controls' angle offsets of the fused
-    pass's Newton; ``newton``: its budget (`induce_fused`; 0: the fused induction alone, and the
-    Newton state returned is None, as on the call-by-call path)."""
+    the call-by-call path ran (then the solve starts from the guesses).  ``shift``: the
+    controls' angle offsets of the fused pass's Newton; ``newton``: its budget
+    (`induce_fused`; 0: the fused induction alone, and the Newton state returned is None)."""
     compiled = kernels.compiled()
-    if compiled is not None and fused:
+    if compiled is not None:
         try:
-            out = induce_fused(
-                model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, memory, shift, newton
-            )
-            return out if newton != 0 else (*out[:4], None)
+            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, shift, newton)
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

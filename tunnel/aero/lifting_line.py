@@ -822,13 +822,22 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         shift_argument(ev.shift, alpha.shape),
         lift_arguments(system, ev.memory, ev.regime),
     )
-    # above the work threshold the active cases are dealt to threads in turn (each case writes
-    # only its own rows: the same results as one call)
-    live = np.nonzero(active)[0]
     parts = threads() if parallel_worth(len(res) * (2 * n) ** 3, NEWTON_PARALLEL_WORK) else 1
+    newton_passes(compiled, arguments, active, outputs, rest, parts)
+    iterations[:] = its
+    return np.nonzero(~(res <= tolerance))[0]
+
+
+def newton_passes(compiled: Any, arguments: tuple, active: np.ndarray, outputs: tuple, rest: tuple, parts: int) -> None:
+    """The compiled Newton (`newton_batch_serial`) of the cases ``active`` (bool, one per case),
+    dealt to ``parts`` threads in turn (`tunnel.aero.kernels.shares`, `in_threads`): each case
+    writes only its own rows of ``outputs``, so the results are those of one call.  The one
+    Newton entry of the fused step's first pass (`tunnel.aero.influence.induce_fused`) and of
+    the fallbacks (`_newton_compiled`)."""
+    live = np.nonzero(active)[0]
     masks = []
     for share in shares(live.size, parts):
-        mask = np.zeros(len(res), dtype=bool)
+        mask = np.zeros(active.size, dtype=bool)
         mask[live[share]] = True
         masks.append(mask)
 
@@ -836,8 +845,6 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         return lambda: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest)
 
     in_threads([pass_of(mask) for mask in masks])
-    iterations[:] = its
-    return np.nonzero(~(res <= tolerance))[0]
 
 
 def _newton_numpy(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
