@@ -54,6 +54,28 @@ def test_a_failing_child_is_replaced_by_drawing_here(run, monkeypatch):
     assert [png for _, png in got[:2]] == serial
 
 
+def test_a_child_draws_math_text_with_fonts_of_its_own(run, monkeypatch):
+    """The math texts the parent parsed (the warm-up's) hold its FreeType font objects, which
+    read their files through descriptors whose offsets a forked child shares with its
+    siblings: drawing glyphs from them at once failed in about one child in twenty
+    ("invalid outline") or drew a wrong glyph.  A child starts with that cache empty."""
+    from matplotlib.mathtext import MathTextParser
+
+    workers.warm_up(DPI)
+    assert MathTextParser._parse_cached.cache_info().currsize > 0  # the parent's, with its fonts
+    parent = os.getpid()
+
+    def cached_in_the_child(run_, which, **kwargs):
+        if os.getpid() == parent:
+            return [b"drawn in the parent"]
+        size = MathTextParser._parse_cached.cache_info().currsize
+        return [workers._PNG_START + str(size).encode() + workers._PNG_END]
+
+    monkeypatch.setattr(workers, "render_png", cached_in_the_child)
+    got = workers.ForkedFigures(run, "r", dpi=DPI).collect()
+    assert [png for _, png in got] == [workers._PNG_START + b"0" + workers._PNG_END] * len(got)
+
+
 def test_an_error_in_the_parent_leaves_no_child(run):
     drawing = workers.ForkedFigures(run, "r", dpi=DPI)
     pids = [pid for pid, _ in drawing._children.values()]

@@ -106,11 +106,29 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
+def _forget_inherited_fonts() -> None:
+    """In a forked child: drop the parsed math texts the parent cached, which hold the
+    parent's FreeType font objects.
+
+    A font object reads its file lazily, glyph by glyph, through the file descriptor it
+    opened, and a forked child shares that descriptor's offset with its parent and every
+    sibling: siblings loading glyphs at once read each other's bytes (FreeType's "invalid
+    outline" or "too many hints", or worse a wrong glyph drawn without error).  matplotlib
+    itself empties its font cache in a forked child (``os.register_at_fork``), but not its
+    math-text cache, whose parsed glyphs keep their font objects; once it is empty the child
+    parses again with fonts of its own, the same glyphs."""
+    mathtext = sys.modules.get("matplotlib.mathtext")
+    if mathtext is not None:
+        mathtext.MathTextParser._parse_cached.cache_clear()
+
+
 def _child_setup(parent: int) -> None:
-    """In a freshly forked child: default SIGINT and SIGTERM, death with the parent."""
+    """In a freshly forked child: default SIGINT and SIGTERM, death with the parent, no font
+    object shared with another process (`_forget_inherited_fonts`)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with(parent)
+    _forget_inherited_fonts()
 
 
 def _write_all(fd: int, data: bytes) -> None:
