@@ -183,6 +183,23 @@ def _kill(pid: int) -> None:
         pass
 
 
+def _gather(drawing, take: Callable[[int], bytes | None], check: Callable[[], Any] | None) -> list[tuple[str, bytes]]:
+    """Every figure of ``drawing`` (its ``names``, ``run``, ``data``, ``dpi``) as (file name,
+    PNG bytes), in order: ``take(i)`` gives figure i's bytes from where it was drawn, or None,
+    and then it is drawn here.  ``check`` is called before each figure is taken or drawn."""
+    out = []
+    for i, name in enumerate(drawing.names):
+        if check is not None:
+            check()
+        png = take(i)
+        if png is None:
+            if check is not None:
+                check()
+            (png,) = render_png(drawing.run, [i], data=drawing.data, dpi=drawing.dpi)
+        out.append((name, png))
+    return out
+
+
 class ForkedFigures:
     """The figures of ``run`` drawn by forked children, one per figure (see the module docstring).
 
@@ -267,21 +284,11 @@ class ForkedFigures:
         ``check`` is called before each figure is taken (raising from it, e.g. on Ctrl-C,
         kills the remaining children and propagates).
         """
-        out = []
         try:
-            for i, name in enumerate(self.names):
-                if check is not None:
-                    check()
-                png = self._receive(i) if i in self._children else None
-                if png is None:
-                    if check is not None:
-                        check()
-                    (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
-                out.append((name, png))
+            return _gather(self, lambda i: self._receive(i) if i in self._children else None, check)
         except BaseException:
             self.cancel()
             raise
-        return out
 
     def cancel(self) -> None:
         """Kill and reap every child still drawing."""
@@ -386,25 +393,23 @@ class ServerFigures:
     def collect(self, check: Callable[[], Any] | None = None) -> list[tuple[str, bytes]]:
         """Every figure as (file name, PNG bytes), in order: from the server, else drawn here.
         ``check`` as for `ForkedFigures.collect`."""
-        out = []
         try:
-            for i, name in enumerate(self.names):
-                if check is not None:
-                    check()
-                png = None if self.failed else self.server.receive()
-                if png is None or not (png.startswith(_PNG_START) and png.endswith(_PNG_END)):
-                    if not self.failed:
-                        log.warning("the figure server failed at %s; drawing the rest here", name)
-                    self.failed = True
-                    if check is not None:
-                        check()
-                    (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
-                out.append((name, png))
+            out = _gather(self, self._take, check)
         except BaseException:
             self.cancel()
             raise
         self.server.close()
         return out
+
+    def _take(self, i: int) -> bytes | None:
+        """Figure ``i``'s bytes from the server, or None from its first failure on."""
+        png = None if self.failed else self.server.receive()
+        if png is None or not (png.startswith(_PNG_START) and png.endswith(_PNG_END)):
+            if not self.failed:
+                log.warning("the figure server failed at %s; drawing the rest here", self.names[i])
+            self.failed = True
+            return None
+        return png
 
     def cancel(self) -> None:
         """Kill the server (its children die with it)."""
