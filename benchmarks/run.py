@@ -338,12 +338,14 @@ SPAN, CHORD, DIHEDRAL_DEG, N_HALF = 7.455, 1.2192, 5.0, 8
 V_PT, FREQ, AMP_DEG, STEPS, CYCLES, RHO = 31.39, 0.3, 15.0, 40, 3, 1.225
 
 
-def _tunnel_roll(alphas):
+def _tunnel_roll(alphas, n_half=None, steps=None):
     from tunnel.rigs.runs import OscillationParameters, run_oscillation
+
+    n_half, steps = n_half or N_HALF, steps or STEPS
 
     # linear to 75 deg: the 40-deg mean angle plus the roll never leaves the linear range, as in the UVLM
     spec = rectangular_wing(
-        SPAN / CHORD, N_HALF, span=SPAN, section=linear_section(linear_to_deg=75.0), dihedral=math.radians(DIHEDRAL_DEG)
+        SPAN / CHORD, n_half, span=SPAN, section=linear_section(linear_to_deg=75.0), dihedral=math.radians(DIHEDRAL_DEG)
     )
     params = OscillationParameters(
         "roll-osc",
@@ -354,7 +356,7 @@ def _tunnel_roll(alphas):
         velocity=V_PT,
         density=RHO,
         cycles=CYCLES,
-        steps_per_cycle=STEPS,
+        steps_per_cycle=steps,
         discard_cycles=CYCLES - 1,
     )
     t = time.perf_counter()
@@ -362,20 +364,21 @@ def _tunnel_roll(alphas):
     return time.perf_counter() - t, np.asarray(run.reduction["Clp_plus_Clbetadot_sin_alpha"], float)
 
 
-def _ptera_roll(ps, alpha):
+def _ptera_roll(ps, alpha, n_half=None, steps=None, chordwise=1):
     """PteraSoftware: the flat wing rolled about the geometry x axis through the root
     quarter chord (the body x axis), as one type-1 wing from left tip to right tip."""
     from tunnel.results import reduction
 
+    n_half, steps = n_half or N_HALF, steps or STEPS
     t = time.perf_counter()
     L = SPAN / 2
     dy, dz = L * math.cos(math.radians(DIHEDRAL_DEG)), L * math.sin(math.radians(DIHEDRAL_DEG))
     af = ps.geometry.airfoil.Airfoil(name="naca0012")  # UVLM uses the camber line only: a flat plate
     WCS = ps.geometry.wing_cross_section.WingCrossSection
     xs = [
-        WCS(airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, spanwise_spacing="uniform"),
+        WCS(airfoil=af, num_spanwise_panels=n_half, chord=CHORD, spanwise_spacing="uniform"),
         WCS(
-            airfoil=af, num_spanwise_panels=N_HALF, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, -dz), spanwise_spacing="uniform"
+            airfoil=af, num_spanwise_panels=n_half, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, -dz), spanwise_spacing="uniform"
         ),
         WCS(airfoil=af, num_spanwise_panels=None, chord=CHORD, Lp_Wcsp_Lpp=(0.0, dy, dz)),
     ]
@@ -384,7 +387,7 @@ def _ptera_roll(ps, alpha):
         wing_cross_sections=xs,
         name="wing",
         Ler_Gs_Cgs=(-CHORD / 4, -dy, dz),
-        num_chordwise_panels=1,
+        num_chordwise_panels=chordwise,
         chordwise_spacing="uniform",
     )
     plane = ps.geometry.airplane.Airplane(wings=[wing], name="flat", s_ref=SPAN * CHORD, c_ref=CHORD, b_ref=SPAN)
@@ -400,7 +403,7 @@ def _ptera_roll(ps, alpha):
     op = ps.operating_point.OperatingPoint(rho=RHO, vCg__E=V_PT, alpha=float(alpha), beta=0.0)
     opm = ps.movements.operating_point_movement.OperatingPointMovement(base_operating_point=op)
     mv = ps.movements.movement.Movement(
-        airplane_movements=[am], operating_point_movement=opm, delta_time=1 / (FREQ * STEPS), num_cycles=CYCLES
+        airplane_movements=[am], operating_point_movement=opm, delta_time=1 / (FREQ * steps), num_cycles=CYCLES
     )
     prob = ps.problems.UnsteadyProblem(movement=mv)
     solver = ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(prob)
@@ -422,7 +425,7 @@ def _ptera_roll(ps, alpha):
         C["CY"].append(-FB[1] / qs)
         theta.append(float(a.wings[0].angles_Gs_to_Wn_ixyz[0]))
     n_t = len(theta)
-    t_s = np.arange(n_t) / (FREQ * STEPS)
+    t_s = np.arange(n_t) / (FREQ * steps)
     omega = 2 * math.pi * FREQ
     k = omega * SPAN / (2 * V_PT)
     expected = AMP_DEG * np.sin(omega * t_s)
