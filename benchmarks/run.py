@@ -20,7 +20,7 @@ Sections (every timing next to a baseline measured in the same run):
 4. steady     steady nonlinear solve of a 64-panel NACA 64(2)-415 wing at
               alpha 10 and 16 deg (time per solve).
 5. pterasoftware  the same forced-roll rig on the same flat wing in
-              PteraSoftware 5.1.0 (UVLM, 1 chordwise panel, prescribed wake)
+              PteraSoftware 5.1.0 (UVLM, 1 chordwise panel, prescribed wake, 80 steps per cycle)
               and in tunnel: Clp + Clbetadot sin(alpha) of the last cycle and
               the ratio of set-up + solve times, one case and a 21-angle sweep
               (PteraSoftware on a subset of the angles, extrapolated).
@@ -335,7 +335,11 @@ def bench_steady(quick: bool) -> dict:
 # ---------------------------------------------------------------------------- 5. PteraSoftware
 
 SPAN, CHORD, DIHEDRAL_DEG, N_HALF = 7.455, 1.2192, 5.0, 8
-V_PT, FREQ, AMP_DEG, STEPS, CYCLES, RHO = 31.39, 0.3, 15.0, 40, 3, 1.225
+V_PT, FREQ, AMP_DEG, CYCLES, RHO = 31.39, 0.3, 15.0, 3, 1.225
+# Steps per cycle: 80, where both codes are converged in the step to what the comparison reads
+# (benchmarks/peer_convergence.py: from 80 to 160 steps PteraSoftware's damping moves 0.3 %,
+# tunnel's 0.02 %; at 40 PteraSoftware's is 1.5 % from its 80-step value).  `--peer-steps`.
+STEPS = 80
 
 
 def _tunnel_roll(alphas, n_half=None, steps=None):
@@ -478,7 +482,14 @@ def bench_ptera(quick: bool) -> dict:
     # threading layer for itself (fork safety), which would slow PteraSoftware's kernels
     subset = [20.0] if quick else [0.0, 20.0, 40.0]
     proc = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--ptera-worker", json.dumps([5.0] + subset)],
+        [
+            sys.executable,
+            str(Path(__file__).resolve()),
+            "--ptera-worker",
+            json.dumps([5.0] + subset),
+            "--peer-steps",
+            str(STEPS),
+        ],
         capture_output=True,
         text=True,
         check=True,
@@ -527,12 +538,15 @@ def _ptera_worker(angles) -> None:
 
 
 def main(argv=None):
+    global STEPS
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes, 1 main-job run, 2 PteraSoftware runs")
     ap.add_argument("--json", default="benchmarks/results.json", help="JSON output file")
     ap.add_argument("--only", default="kernel,step,main,steady,ptera", help="comma-separated sections")
     ap.add_argument("--ptera-worker", default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--peer-steps", type=int, default=STEPS, help="steps per cycle of the peers' roll rig")
     args = ap.parse_args(argv)
+    STEPS = args.peer_steps
     if args.ptera_worker is not None:
         _ptera_worker(json.loads(args.ptera_worker))
         return
