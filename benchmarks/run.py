@@ -622,8 +622,8 @@ def main(argv=None):
         print("pterasoftware ...", flush=True)
         res["pterasoftware"] = p = bench_ptera(args.quick)
         print(
-            "\n== forced roll, flat wing b 7.455 m c 1.2192 m dihedral 5 deg, 16 panels, "
-            "+-15 deg 0.3 Hz, 31.39 m/s, 40 steps/cycle, 3 cycles"
+            f"\n== forced roll, flat wing b {SPAN} m c {CHORD} m dihedral {DIHEDRAL_DEG:g} deg, {2 * N_HALF} panels, "
+            f"+-{AMP_DEG:g} deg {FREQ} Hz, {V_PT} m/s, {STEPS} steps/cycle, {CYCLES} cycles"
         )
         tu = p["tunnel"]
         print(
