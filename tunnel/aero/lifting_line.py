@@ -505,6 +505,7 @@ def solve(
     memory: StepMemory | None = None,
     regime: np.ndarray | None = None,
     shift: np.ndarray | None = None,
+    fallback: bool = True,
 ) -> LiftingLineSolution:
     """Solve the nonlinear lifting-line system of one step for a batch of cases.
 
@@ -533,6 +534,11 @@ def solve(
         The control surfaces' angle offsets [rad] (`tunnel.aero.controls.Increments.alpha`), added
         to the flow angle in F2: the section's angle alpha_i is the flow's plus its flaps'
         equivalent angle.  None: no deflection.
+    fallback : bool
+        After the first Newton pass (and the component form, `_attached`), the relaxation
+        fallback and Newton again (three rounds).  False: the first pass only, the cases it
+        leaves reported unconverged (`tunnel.aero.recovery.solve_system` under the transient
+        rule, docs/theory.md section 2, "When the continued branch ends").
     """
     with one_blas_thread():
         return _solve(
@@ -549,6 +555,7 @@ def solve(
             memory,
             regime,
             shift,
+            fallback,
         )
 
 
@@ -566,6 +573,7 @@ def _solve(
     memory,
     regime,
     shift: np.ndarray | None = None,
+    fallback: bool = True,
 ) -> LiftingLineSolution:
     ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, regime, shift)
     g = gamma_guess / ev.scale
@@ -581,7 +589,9 @@ def _solve(
         res = _norm(f1, f2)
     state = [g, alpha, f1, f2, aux, res]
     guess = (g.copy(), alpha.copy())
-    return _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess)
+    return _attempts(
+        ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, None, guess, fallback
+    )
 
 
 def resume(
@@ -605,13 +615,14 @@ def resume(
     memory: StepMemory | None = None,
     guess: tuple[np.ndarray, np.ndarray] | None = None,
     shift: np.ndarray | None = None,
+    fallback: bool = True,
 ) -> LiftingLineSolution:
     """`solve` after its first compiled Newton pass, run elsewhere (the fused step,
     `tunnel.aero.influence.induce_fused`), left the state ``g`` (the
     circulation over 1/2 c v_ref), ``alpha``, ``V``, ``cl``, ``dcl``, ``gamma``,
     ``res`` and ``iterations``: the same solution `solve` gives from the same guess
     ``guess`` (alpha, circulation; ``memory``: the separation state that pass solved with,
-    and ``shift``, as `solve` takes them).
+    and ``shift``, as `solve` takes them; ``fallback`` too).
     """
     if np.all(res <= tolerance):
         return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, iterations)
@@ -624,15 +635,18 @@ def resume(
     start = None if guess is None else (np.asarray(guess[1], dtype=float) / ev.scale, np.array(guess[0], dtype=float))
     with one_blas_thread():
         return _attempts(
-            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start
+            ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, start, fallback
         )
 
 
-def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess):
+def _attempts(
+    ev, system, state, iterations, tolerance, max_newton, max_relaxation, relaxation, failed, guess, fallback=True
+):
     """Newton, and on failure relaxation and Newton again (three times); ``failed``: the
     cases the first Newton pass left, when it has already run.  A case the first pass leaves
     whose guess ``guess`` (g, alpha) is clear of the stall is solved in the velocity-component
-    form from that guess first (`_attached`)."""
+    form from that guess first (`_attached`).  ``fallback`` False: the first pass (and
+    `_attached`) only."""
     # a case thrown far off (a flip of the branch search that diverges) overflows in its own
     # rows; the iteration judges those by their residual (non-finite: not converged), so the
     # floating-point warnings would only be noise on the user's terminal
@@ -642,7 +656,7 @@ def _attempts(ev, system, state, iterations, tolerance, max_newton, max_relaxati
                 failed = _newton(ev, system, state, iterations, tolerance, max_newton)
             if attempt == 0 and failed.size:
                 failed = _attached(ev, system, state, iterations, tolerance, max_newton, failed, guess)
-            if failed.size == 0:
+            if failed.size == 0 or not fallback:
                 break
             _relax(ev, system, state, iterations, failed, max_relaxation, relaxation / (1 + attempt))
     g, alpha, f1, f2, aux, res = state
@@ -965,3 +979,155 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     nres = _norm(nf1, nf2)
     # a case the iteration has thrown out of range (not finite) stays where Newton left it
     _accept(state, sel, np.isfinite(nres), gs, als, nf1, nf2, naux, nres)
+
+
+#: `transient`: the pseudo-time step of the time-accurate phase, in units of the circulation's
+#: relaxation time (the classical relaxation's omega = 0.15 is that flow's explicit step).
+#: Convergence study (docs/notes/solver.md section 6): on the 36-panel tip mesh's three steps
+#: whose transient the SER phase cannot settle, 0.075, 0.05, 0.0375 and 0.01875 reach the same
+#: solution within 1e-10 of the largest circulation; 0.15 does not (another solution, or a
+#: cycle of the iteration).  0.05: a factor 1.5 inside the coarsest step that agrees.
+TRANSIENT_STEP = 0.05
+#: `transient`: the steady residual below which the transient is near its steady state and
+#: the step grows by the residual's ratio (SER); 1e-3 reaches the same solutions (the study above).
+TRANSIENT_SWITCH = 1e-2
+#: `transient`: the longest transient followed, in relaxation times (pseudo-time).
+TRANSIENT_BUDGET = 30.0
+#: `transient`: a case whose steady residual has set no new least value for this long
+#: (relaxation times: a transient approaching a steady state decays as exp(-lambda tau)) is
+#: abandoned: it is not approaching a steady state.
+TRANSIENT_PATIENCE = 5.0
+#: `transient`: the largest pseudo-time step (then the iteration is Newton's on the system).
+TRANSIENT_STEP_MAX = 1e12
+#: `transient`: in the SER phase, a step that raises the residual by more than this factor is refused.
+TRANSIENT_REFUSE = 10.0
+
+
+def _transient_rows(ev, J, aux, g, rows):
+    """The rows of F2' (`transient`) in the Jacobian ``J`` (in place), and F2' itself needs
+    ``aux``'s flow; ``g`` the scaled circulation of cases ``rows``."""
+    s = ev.s
+    V, uc, un, vn, cl, dcl, gamma = aux
+    A = ev.A[rows]
+    n = uc.shape[1]
+    ac = -_dot3(A, s.chord_dir[None, :, None, :])
+    an = _dot3(A, s.normal[None, :, None, :])
+    sc = ev.scale[rows][:, None, :]
+    dvn = (uc[..., None] * ac + un[..., None] * an) / vn[..., None] * sc
+    datan = (uc[..., None] * an - un[..., None] * ac) / (vn * vn)[..., None] * sc
+    k = ev.v_ref[rows][:, None] / (TWO_PI * vn)  # d (own angle) / d g_i
+    J[:, n:, :n] = (g * k / vn)[..., None] * dvn - datan
+    J[:, n:, :n][:, np.arange(n), np.arange(n)] -= k
+    J[:, n:, n:] = np.eye(n)
+
+
+def _transient_angle(ev, g, alpha, aux, rows):
+    """F2' = alpha - Gamma / (pi c |V_N|) - atan2(V.n, -V.c) - shift: the section angle the
+    flow of the present circulation sets (the panel's own bound vortex's angle counted
+    from Gamma, as the classical relaxation counts it, `_relax`)."""
+    V, uc, un, vn, cl, dcl, gamma = aux
+    own = g * ev.v_ref[rows][:, None] / (TWO_PI * vn)
+    th = np.arctan2(un, uc)
+    if ev.shift is not None:
+        th = th + ev.shift[rows]
+    return _wrap(alpha - own - th)
+
+
+def transient(
+    system: PanelSystem,
+    v_fixed: np.ndarray,
+    influence: np.ndarray,
+    v_ref: np.ndarray,
+    alpha_start: np.ndarray,
+    gamma_start: np.ndarray,
+    *,
+    tolerance: float = 1e-10,
+    memory: StepMemory | None = None,
+    shift: np.ndarray | None = None,
+    step: float = TRANSIENT_STEP,
+    switch: float = TRANSIENT_SWITCH,
+    budget: float = TRANSIENT_BUDGET,
+    patience: float = TRANSIENT_PATIENCE,
+) -> LiftingLineSolution:
+    """The steady state the circulation's own transient reaches from (``alpha_start``,
+    ``gamma_start``): pseudo-transient continuation of the lifting line (docs/theory.md
+    section 2, "When the continued branch ends").
+
+    Each panel's circulation relaxes towards the section's value at its effective angle, on
+    a time scale proportional to its chord, while the angle follows the flow the present
+    circulation induces:
+
+        (c_i / c_mean) dg_i / dtau = -F1_i(g, alpha),   0 = F2'_i(g, alpha),
+
+    with g = Gamma / (1/2 c v_ref) and F2' (`_transient_angle`) the angle equation with the
+    panel's own bound-vortex angle counted from Gamma (F2' = F2 where F1 = 0).  The classical
+    relaxation (`_relax`) is this flow's explicit Euler integration, which diverges on the
+    stiff modes of narrow panels; here every pseudo-step is backward Euler, solved by one
+    Newton step of the system plus (c_i / c_mean) / dtau on the circulation rows, with dtau
+    grown by the ratio of the steady residuals (switched evolution relaxation: Mulder & van Leer
+    1985, AIAA 85-1489; Kelley & Keyes 1998, SIAM J. Numer. Anal. 35(2)), so the iteration is
+    Newton's once the transient is near its steady state.  A step that makes the
+    residual non-finite or grow tenfold is refused and dtau quartered (the flow's transient is
+    followed, not jumped).  Every case stops on its own: converged (the model's own residual,
+    F1 and F2, at most ``tolerance``), or abandoned when its steady residual has set no new
+    least value for ``patience`` steps, or after ``budget`` steps; its iterations are the
+    steps taken.  Each case's arithmetic is its own (row-wise products, one solve per case), so
+    its result does not depend on the cases solved beside it.
+    """
+    with one_blas_thread(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, shift=shift)
+        g = gamma_start / ev.scale
+        alpha = np.array(alpha_start, dtype=float)
+        C, n = alpha.shape
+        B, Binv = system.basis, system.basis_inv
+        mass = system.chord / np.mean(system.chord)
+        f1, f2, aux = ev.residual(g, alpha)
+        aux = tuple(np.array(x) for x in aux)
+        res = _norm(f1, f2)
+        fa = _transient_angle(ev, g, alpha, aux, np.arange(C))
+        r = _norm(f1, fa)
+        dtau = np.full(C, float(step))
+        least = res.copy()
+        since = np.zeros(C)  # pseudo-time since the least residual
+        its = np.zeros(C, dtype=int)
+        live = ~(res <= tolerance)
+        tau = np.zeros(C)
+        while True:
+            live &= tau < budget
+            act = np.nonzero(live)[0]
+            if act.size == 0:
+                break
+            sub = tuple(x[act] for x in aux)
+            J = ev.jacobian(sub, act, alpha[act])
+            _transient_rows(ev, J, sub, g[act], act)
+            J[:, np.arange(n), np.arange(n)] += mass[None, :] / dtau[act, None]
+            F = np.concatenate([f1[act], fa[act]], axis=1)
+            rhs = -_rowwise(F, B.T)
+            try:
+                sb = np.linalg.solve(B @ J @ Binv, rhs[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                sb = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(B @ J @ Binv, rhs)])
+            st = _rowwise(sb, Binv.T)
+            gt, at = g[act] + st[:, :n], alpha[act] + st[:, n:]
+            t1, t2, taux = ev.residual(gt, at, act)
+            tres = _norm(t1, t2)
+            tfa = _transient_angle(ev, gt, at, taux, act)
+            tr = _norm(t1, tfa)
+            its[act] += 1
+            tau[act] += step  # the budgets count steps at the time-accurate step
+            since[act] += step
+            accurate = r[act] > switch  # time-accurate: every finite step taken, dtau fixed
+            ok = np.isfinite(tr) & ((tr < TRANSIENT_REFUSE * r[act]) | accurate)
+            acc = act[ok]
+            growth = np.where(ok, r[act] / np.where(ok, tr, 1.0), 0.25)
+            g[acc], alpha[acc], f1[acc], f2[acc], fa[acc] = gt[ok], at[ok], t1[ok], t2[ok], tfa[ok]
+            for x, y in zip(aux, taux):
+                x[acc] = y[ok]
+            res[acc], r[acc] = tres[ok], tr[ok]
+            dtau[act] = np.where(accurate & ok, step, np.clip(dtau[act] * growth, 1e-3 * step, TRANSIENT_STEP_MAX))
+            better = ok & (tres < least[act])
+            least[act[better]] = tres[better]
+            since[act[better]] = 0.0
+            live[act] = ~(res[act] <= tolerance) & (since[act] < patience)
+    V, uc, un, vn, cl, dcl, gamma = aux
+    return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)

@@ -10,6 +10,7 @@ What could not be recovered stays flagged (converged, residual, iterations).
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING
@@ -171,12 +172,26 @@ def solve_system(
     kw = solver_keywords(model.options)
     if shift is not None:
         kw["shift"] = shift
+    rule = branch_rule()
+    fallback = rule == "search"
     if first is None:
-        sol = lifting_line.solve(system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, **kw)
+        sol = lifting_line.solve(
+            system, v_fixed, A, speed, alpha_guess, gamma_guess, memory=memory, fallback=fallback, **kw
+        )
     else:
         sol = lifting_line.resume(
-            system, v_fixed, A, speed, *first, memory=memory, guess=(alpha_guess, gamma_guess), **kw
+            system,
+            v_fixed,
+            A,
+            speed,
+            *first,
+            memory=memory,
+            guess=(alpha_guess, gamma_guess),
+            fallback=fallback,
+            **kw,
         )
+    if not fallback:
+        sol = _transient_first(system, sol, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory)
     margin = AT_STALL_MARGIN
     for attempt in range(2):
         bad = np.nonzero(~sol.converged)[0]
@@ -209,6 +224,50 @@ def solve_system(
     if bad.size:
         sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
     return sol
+
+
+#: The rules for the solution a step takes where its continued branch ends
+#: (docs/theory.md section 2, "When the continued branch ends"): "search", the fallback chain
+#: and the branch search in their order (the default); "transient", the steady state the
+#: circulation's own transient reaches from the step's guess (`lifting_line.transient`), the
+#: search only where that transient reaches none.
+BRANCH_RULES = ("search", "transient")
+
+
+def branch_rule() -> str:
+    """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`), "search" if unset."""
+    rule = os.environ.get("TUNNEL_BRANCH_RULE", "search")
+    if rule not in BRANCH_RULES:
+        raise ValueError(f"TUNNEL_BRANCH_RULE: must be one of {', '.join(BRANCH_RULES)} (got {rule!r})")
+    return rule
+
+
+def _transient_first(system, sol, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory):
+    """The transient rule: the cases the first Newton pass left, solved by the circulation's
+    transient from the step's guess (`lifting_line.transient`); a case whose transient reaches
+    no steady state is solved again from its guess with the whole fallback chain, as under the
+    "search" rule.  Every solve's iterations are counted."""
+    bad = np.nonzero(~sol.converged)[0]
+    if bad.size == 0:
+        return sol
+    tr = lifting_line.transient(
+        system,
+        v_fixed[bad],
+        A[bad],
+        speed[bad],
+        alpha_guess[bad],
+        gamma_guess[bad],
+        tolerance=kw["tolerance"],
+        memory=None if memory is None else memory.take(bad),
+        shift=_rows(kw.get("shift"), bad),
+    )
+    parts = [(sol, np.arange(sol.converged.size), slice(None)), (tr, bad, slice(None))]
+    left = ~tr.converged
+    if left.any():
+        rows = bad[left]
+        chain = _solve_rows(None, system, rows, v_fixed, A, speed, alpha_guess[rows], gamma_guess[rows], memory, kw)
+        parts.append((chain, rows, slice(None)))
+    return _assemble(sol.converged.size, parts)
 
 
 #: `fixed_regimes`: the most rounds of solves with the stall sides held fixed.

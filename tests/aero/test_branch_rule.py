@@ -1,0 +1,110 @@
+"""The rule for the solution a step takes where its continued branch ends (docs/theory.md
+section 2, "When the continued branch ends"): the steady state of the circulation's own
+transient from the step's guess (`tunnel.aero.lifting_line.transient`, `TUNNEL_BRANCH_RULE=transient`).
+
+References: central differences for the transient's Jacobian (the angle rows F2'); the
+model's own residual for every solution taken; a convergence study in the pseudo-time step
+for the claim that the step is a numerical parameter only (the same solution at half the
+step); the mirror-adapted basis for exact symmetry.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tests import stall_states as reg
+from tests.aero.test_spread import _stored_roll_step
+from tunnel.aero import lifting_line, recovery
+from tunnel.aero.options import SolverOptions
+
+
+def _transient_residual(ev, g, alpha):
+    f1, _, aux = ev.residual(g, alpha)
+    return f1, lifting_line._transient_angle(ev, g, alpha, aux, slice(None))
+
+
+def test_transient_jacobian_matches_central_differences(monkeypatch):
+    """The Jacobian of (F1, F2') that every pseudo-step solves with (`_transient_rows` on the
+    Newton Jacobian's F1 rows), against central differences of h = 1e-6 at a post-stall state
+    of the spread model (angles 14-22 deg, random circulations): truncation h^2 |F'''| / 6 and
+    round-off 1e-16 / h are both below 1e-8 of the largest entry; the bound 1e-6 is the one
+    the Newton Jacobian's own test takes (tests/aero/test_spread.py)."""
+    real = reg.build_model
+    monkeypatch.setattr(
+        reg, "build_model", lambda spec, opts, *a: real(spec, SolverOptions(stall_model="spread", wake_chords=2.0), *a)
+    )
+    aero, ev, g, alpha = reg.post_stall_state(band=(14.0, 22.0))
+    n = g.shape[1]
+    _, _, aux = ev.residual(g, alpha)
+    rows = np.arange(g.shape[0])
+    J = ev.jacobian(aux, rows, alpha)
+    lifting_line._transient_rows(ev, J, aux, g, rows)
+    h = 1e-6
+    fd = np.empty_like(J)
+    for k in range(2 * n):
+        dg, da = np.zeros_like(g), np.zeros_like(alpha)
+        (dg if k < n else da)[:, k % n] = h
+        p1, p2 = _transient_residual(ev, g + dg, alpha + da)
+        m1, m2 = _transient_residual(ev, g - dg, alpha - da)
+        fd[:, :, k] = np.concatenate([p1 - m1, p2 - m2], axis=1) / (2 * h)
+    assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+
+
+@pytest.mark.parametrize("name, n_half, alpha_deg", [("spread_kink_step", 8, 14.0), ("spread_tip_fold", 16, 30.0)])
+def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_deg):
+    """The two stored steps whose continued branch ends (tests/data/, make_spread_roll_steps.py:
+    the basic wing's spread roll at 16 panels and 14 deg, across the spread lift's kink; at 32
+    panels and 30 deg, a branch ending at a tip panel's stall angle).  The transient from the
+    step's guess converges, to a solution of the model's own equations (residual evaluated
+    afresh), and at half the pseudo-time step to the same solution within 1e-10 of the largest
+    circulation (measured 1e-13 and 4e-15): the step is a numerical parameter.  It is the
+    solution the "search" rule takes there too (measured within 1e-12): on these steps the
+    held stall sides and the branch search's nearest jump are what the flow's transient does."""
+    model, data, kw = _stored_roll_step(name, n_half, alpha_deg)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    a = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
+    b = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"], step=0.025)
+    assert a.converged[0] and b.converged[0]
+    big = np.max(np.abs(a.circulation))
+    assert np.max(np.abs(a.circulation - b.circulation)) < 1e-10 * big
+    ev = lifting_line.Evaluator(model.system, v, A, sp)
+    f1, f2, _ = ev.residual(a.circulation / ev.scale, a.alpha_eff)
+    assert max(np.abs(f1).max(), np.abs(f2).max()) <= kw["tolerance"]
+    searched = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    assert np.max(np.abs(searched.circulation - a.circulation)) < 1e-10 * big
+
+
+def test_rule_is_read_and_checked(monkeypatch):
+    """"search" by default (main's behaviour); an unknown rule is one clear error."""
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
+    assert recovery.branch_rule() == "search"
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
+    assert recovery.branch_rule() == "transient"
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "nearest")
+    with pytest.raises(ValueError, match="TUNNEL_BRANCH_RULE"):
+        recovery.branch_rule()
+
+
+def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
+    """The stored symmetric fold (tests/data/spread_symmetric_fold.npz, see
+    tests/aero/test_spread.py): its transient stays mirror-symmetric bit for bit (the
+    mirror-adapted basis) and reaches no steady state (the symmetric subspace has no stable
+    solution there; abandoned from its residual history), so the step goes on to the search
+    chain, which takes the symmetric solution bit for bit as under the "search" rule."""
+    from tests.aero.test_spread import ROOT, _spec
+    from tunnel.flight.atmosphere import density_at
+    from tunnel.flight.trim import AeroCache
+
+    data = np.load(ROOT / "tests" / "data" / "spread_symmetric_fold.npz")
+    spec = _spec("yankee").with_split_panels("wing", 2)
+    model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0, density_at(3000.0, spec.units)).get(-15.0)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    tr = lifting_line.transient(model.system, v, A, sp, ag, gg)
+    assert not tr.converged[0]
+    assert recovery.mirror_symmetric(model.lattice, v, A, tr.alpha_eff, tr.circulation).all()
+    searched = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
+    sol = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    assert sol.converged[0] and np.array_equal(sol.circulation, searched.circulation)
+    assert sol.iterations[0] > searched.iterations[0]  # the transient's steps are counted
