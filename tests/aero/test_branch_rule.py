@@ -76,7 +76,7 @@ def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_d
 
 
 def test_rule_is_read_and_checked(monkeypatch):
-    """"search" by default (main's behaviour); an unknown rule is one clear error."""
+    """The "search" rule by default (main's behaviour); an unknown rule is one clear error."""
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
     assert recovery.branch_rule() == "search"
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
