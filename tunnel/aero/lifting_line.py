@@ -1063,14 +1063,17 @@ def transient(
     panel's own bound-vortex angle counted from Gamma (F2' = F2 where F1 = 0).  The classical
     relaxation (`_relax`) is this flow's explicit Euler integration, which diverges on the
     stiff modes of narrow panels; here every pseudo-step is backward Euler, solved by one
-    Newton step of the system plus (c_i / c_mean) / dtau on the circulation rows, with dtau
-    grown by the ratio of the steady residuals (switched evolution relaxation: Mulder & van Leer
-    1985, AIAA 85-1489; Kelley & Keyes 1998, SIAM J. Numer. Anal. 35(2)), so the iteration is
-    Newton's once the transient is near its steady state.  A step that makes the
-    residual non-finite or grow tenfold is refused and dtau quartered (the flow's transient is
-    followed, not jumped).  Every case stops on its own: converged (the model's own residual,
-    F1 and F2, at most ``tolerance``), or abandoned when its steady residual has set no new
-    least value for ``patience`` steps, or after ``budget`` steps; its iterations are the
+    Newton step of the system plus (c_i / c_mean) / dtau on the circulation rows (linearly
+    implicit).  While the steady residual (F1, F2') is above ``switch`` the step is ``step``,
+    fixed, and every finite step is taken: the trajectory is the flow's, so the basin it ends
+    in is the flow's.  Below it dtau grows by the ratio of the residuals (switched evolution
+    relaxation: Mulder & van Leer 1985, AIAA paper 85-1489; Kelley & Keyes 1998, SIAM J.
+    Numer. Anal. 35(2)), so the iteration becomes Newton's on the model's equations; there a
+    step that makes the residual non-finite or raises it by more than `TRANSIENT_REFUSE` is
+    refused and dtau quartered.  Every case stops on its own: converged (the model's own
+    residual, F1 and F2, at most ``tolerance``), or abandoned when its residual has set no new
+    least value for ``patience`` relaxation times, or after ``budget`` relaxation times (both
+    counted as steps of ``step``, whatever the SER phase's dtau); its iterations are the
     steps taken.  Each case's arithmetic is its own (row-wise products, one solve per case), so
     its result does not depend on the cases solved beside it.
     """
