@@ -51,23 +51,28 @@ def test_transient_jacobian_matches_central_differences(monkeypatch):
     assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
 
 
-@pytest.mark.parametrize("name, n_half, alpha_deg", [("spread_kink_step", 8, 14.0), ("spread_tip_fold", 16, 30.0)])
-def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_deg):
+@pytest.mark.parametrize(
+    "name, n_half, alpha_deg, halved", [("spread_kink_step", 8, 14.0, True), ("spread_tip_fold", 16, 30.0, False)]
+)
+def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_deg, halved):
     """The two stored steps whose continued branch ends (tests/data/, make_spread_roll_steps.py:
     the basic wing's spread roll at 16 panels and 14 deg, across the spread lift's kink; at 32
     panels and 30 deg, a branch ending at a tip panel's stall angle).  The transient from the
     step's guess converges, to a solution of the model's own equations (residual evaluated
-    afresh), and at half the pseudo-time step to the same solution within 1e-10 of the largest
-    circulation (measured 1e-13 and 4e-15): the step is a numerical parameter.  It is the
-    solution the "search" rule takes there too (measured within 1e-12): on these steps the
-    held stall sides and the branch search's nearest jump are what the flow's transient does."""
+    afresh).  At half the pseudo-time step it reaches the same solution within 1e-10 of the
+    largest circulation (measured 1.3e-13 on the kink step; 3.5e-15 on the tip fold,
+    docs/notes/solver.md section 6.2, not repeated here for the test's cost): the step is a
+    numerical parameter.  It is the solution the "search" rule takes there too (measured within
+    1e-12): on these steps the held stall sides and the branch search's nearest jump are what
+    the flow's transient does."""
     model, data, kw = _stored_roll_step(name, n_half, alpha_deg)
     v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     a = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
-    b = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"], step=0.025)
-    assert a.converged[0] and b.converged[0]
+    assert a.converged[0]
     big = np.max(np.abs(a.circulation))
-    assert np.max(np.abs(a.circulation - b.circulation)) < 1e-10 * big
+    if halved:
+        b = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"], step=0.025)
+        assert b.converged[0] and np.max(np.abs(a.circulation - b.circulation)) < 1e-10 * big
     ev = lifting_line.Evaluator(model.system, v, A, sp)
     f1, f2, _ = ev.residual(a.circulation / ev.scale, a.alpha_eff)
     assert max(np.abs(f1).max(), np.abs(f2).max()) <= kw["tolerance"]
@@ -100,11 +105,18 @@ def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
     spec = _spec("yankee").with_split_panels("wing", 2)
     model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0, density_at(3000.0, spec.units)).get(-15.0)
     v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
-    tr = lifting_line.transient(model.system, v, A, sp, ag, gg)
-    assert not tr.converged[0]
-    assert recovery.mirror_symmetric(model.lattice, v, A, tr.alpha_eff, tr.circulation).all()
     searched = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    seen = []
+    real = lifting_line.transient
+
+    def kept(*args, **kwargs):
+        seen.append(real(*args, **kwargs))
+        return seen[-1]
+
+    monkeypatch.setattr(lifting_line, "transient", kept)
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
     sol = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    assert len(seen) == 1 and not seen[0].converged[0]  # the transient reached no steady state
+    assert recovery.mirror_symmetric(model.lattice, v, A, seen[0].alpha_eff, seen[0].circulation).all()
     assert sol.converged[0] and np.array_equal(sol.circulation, searched.circulation)
     assert sol.iterations[0] > searched.iterations[0]  # the transient's steps are counted

@@ -993,10 +993,13 @@ TRANSIENT_STEP = 0.05
 TRANSIENT_SWITCH = 1e-2
 #: `transient`: the longest transient followed, in relaxation times (pseudo-time).
 TRANSIENT_BUDGET = 30.0
-#: `transient`: a case whose steady residual has set no new least value for this long
-#: (relaxation times: a transient approaching a steady state decays as exp(-lambda tau)) is
-#: abandoned: it is not approaching a steady state.
-TRANSIENT_PATIENCE = 5.0
+#: `transient`: a case whose steady residual has set no new least value for this long (in
+#: relaxation times) is abandoned: it is not approaching a steady state.  A transient that
+#: passes near a saddle first falls towards it, then rises along its unstable direction, then
+#: settles: on the yankee's forced roll at 14 and 18 deg (tests/aero/test_compiled.py's rig)
+#: such passages took up to 10 relaxation times from their least residual to convergence
+#: (5 abandoned 6 of 8 of them); 15 is that with a half's margin.
+TRANSIENT_PATIENCE = 15.0
 #: `transient`: the largest pseudo-time step (then the iteration is Newton's on the system).
 TRANSIENT_STEP_MAX = 1e12
 #: `transient`: in the SER phase, a step that raises the residual by more than this factor is refused.
