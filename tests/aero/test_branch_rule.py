@@ -80,6 +80,20 @@ def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_d
     assert np.max(np.abs(searched.circulation - a.circulation)) < 1e-10 * big
 
 
+def test_the_default_rule_does_not_call_the_transient(monkeypatch):
+    """Under the default rule the step's solve is main's chain: the transient is never called
+    (benchmarks/outputs.py proves the bits; this guards the switch)."""
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the transient was called under the default rule")
+
+    monkeypatch.setattr(lifting_line, "transient", refuse)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    assert recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"]).converged[0]
+
+
 def test_rule_is_read_and_checked(monkeypatch):
     """The "search" rule by default (main's behaviour); an unknown rule is one clear error."""
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
@@ -101,6 +115,7 @@ def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
     from tunnel.flight.atmosphere import density_at
     from tunnel.flight.trim import AeroCache
 
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)  # the "search" solve first
     data = np.load(ROOT / "tests" / "data" / "spread_symmetric_fold.npz")
     spec = _spec("yankee").with_split_panels("wing", 2)
     model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0, density_at(3000.0, spec.units)).get(-15.0)
