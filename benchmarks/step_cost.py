@@ -2,6 +2,7 @@
 
     python benchmarks/step_cost.py [--panels 8,16,32,64,128] [--tips] [--specimen TOML] [--alpha 4,24]
                                    [--models paper,spread,spread+memory] [--steps 120] [--json FILE]
+                                   [--rule search|transient]
 
 The basic wing (specimens/basic_wing.toml) at ``panels`` uniform panels across the span (``--tips``:
 then the panels within 0.4 chord of each tip halved, as specimens/basic_wing_tips.toml does: 16 per
@@ -10,14 +11,17 @@ half gives 36, 32 per half 72), or a specimen (``--specimen``), in the default r
 that angle's).  For each model, mesh and angle: the wall and the process's CPU time per step of the
 time loop (`tunnel.rigs.runs.run_oscillation`, in process, the kernels compiled beforehand by a
 16-step run of the same model and mesh), the mean Newton iterations per step and the share of steps
-that needed a fallback (iterations above the first pass's budget).  Speed is never asserted; the
-machine is shared: compare rows of the same run.
+that needed a fallback (iterations above the first pass's budget).  ``--rule``: the rule for the
+solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``, `tunnel.aero.recovery.branch_rule`;
+default: the environment's, else "search").  Speed is never asserted; the machine is shared:
+compare rows of the same run.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -83,7 +87,10 @@ def main(argv=None) -> None:
     ap.add_argument("--models", default=",".join(MODELS), help="comma-separated: " + ", ".join(MODELS))
     ap.add_argument("--steps", type=int, default=120, help="steps per cycle (the default rig's 120)")
     ap.add_argument("--json", default=None, help="write the rows to this JSON file")
+    ap.add_argument("--rule", default=None, choices=("search", "transient"), help="TUNNEL_BRANCH_RULE for the runs")
     a = ap.parse_args(argv)
+    if a.rule is not None:
+        os.environ["TUNNEL_BRANCH_RULE"] = a.rule
     rows = []
     meshes = [None] if a.specimen else [int(x) for x in a.panels.split(",")]
     for p in meshes:
@@ -93,7 +100,8 @@ def main(argv=None) -> None:
             opts = MODELS[name]
             one(spec, opts, float(a.alpha.split(",")[0]), 8)  # compile and warm
             for alpha in (float(x) for x in a.alpha.split(",")):
-                r = dict(panels=n, model=name, alpha=alpha, **one(spec, opts, alpha, a.steps))
+                r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
+                r.update(one(spec, opts, alpha, a.steps))
                 rows.append(r)
                 print(
                     f"{n:4d} {name:14s} {alpha:5.1f}  {1e3 * r['s_per_step']:9.2f} ms/step "
