@@ -94,15 +94,19 @@ def test_the_default_rule_does_not_call_the_transient(monkeypatch):
     assert recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"]).converged[0]
 
 
-def test_rule_is_read_and_checked(monkeypatch):
-    """The "search" rule by default (main's behaviour); an unknown rule is one clear error."""
+def test_rule_is_read_and_checked(monkeypatch, capsys):
+    """The "search" rule by default (main's behaviour); an unknown rule is one line naming the
+    variable and exit code 2, no traceback."""
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
     assert recovery.branch_rule() == "search"
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
     assert recovery.branch_rule() == "transient"
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "nearest")
-    with pytest.raises(ValueError, match="TUNNEL_BRANCH_RULE"):
+    with pytest.raises(SystemExit) as stop:
         recovery.branch_rule()
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("TUNNEL_BRANCH_RULE: ") and "'nearest'" in err
 
 
 def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):

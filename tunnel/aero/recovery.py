@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING
@@ -235,10 +236,14 @@ BRANCH_RULES = ("search", "transient")
 
 
 def branch_rule() -> str:
-    """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`), "search" if unset."""
+    """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`), "search" if unset.
+
+    An unknown value is bad input from the environment: one line on stderr naming the
+    variable, exit code 2 (raised at the first solve, before any result is written)."""
     rule = os.environ.get("TUNNEL_BRANCH_RULE", "search")
     if rule not in BRANCH_RULES:
-        raise ValueError(f"TUNNEL_BRANCH_RULE: must be one of {', '.join(BRANCH_RULES)} (got {rule!r})")
+        print(f"TUNNEL_BRANCH_RULE: must be one of {', '.join(BRANCH_RULES)} (got {rule!r})", file=sys.stderr)
+        raise SystemExit(2)
     return rule
 
 
