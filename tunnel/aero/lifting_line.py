@@ -1079,6 +1079,28 @@ def transient(
     counted as steps of ``step``, whatever the SER phase's dtau); its iterations are the
     steps taken.  Each case's arithmetic is its own (row-wise products, one solve per case), so
     its result does not depend on the cases solved beside it.
+
+    Parameters
+    ----------
+    system, v_fixed, influence, v_ref : as `solve` takes them.
+    alpha_start, gamma_start : ndarray, shape (n_cases, n)
+        The state the transient starts from [rad], [length^2/time]: the step's guess.
+    tolerance : float
+        Convergence bound on the model's own residual max-norm (F1, F2).
+    memory, shift : as `solve` takes them.
+    step : float
+        The time-accurate phase's pseudo-time step, in relaxation times (`TRANSIENT_STEP`).
+    switch : float
+        The residual (F1, F2') below which the step grows (`TRANSIENT_SWITCH`).
+    budget, patience : float
+        The longest transient, and the longest without a new least residual, in relaxation
+        times counted at ``step`` (`TRANSIENT_BUDGET`, `TRANSIENT_PATIENCE`).
+
+    Returns
+    -------
+    LiftingLineSolution
+        Each case's last accepted state; ``converged`` where it reached a steady state,
+        ``iterations`` the pseudo-steps taken.
     """
     with one_blas_thread(), np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, shift=shift)

@@ -239,7 +239,13 @@ def branch_rule() -> str:
     """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`), "search" if unset.
 
     An unknown value is bad input from the environment: one line on stderr naming the
-    variable, exit code 2 (raised at the first solve, before any result is written)."""
+    variable, exit code 2 (raised at the first solve, before any result is written).
+
+    Returns
+    -------
+    str
+        "search" or "transient" (docs/theory.md section 2, "When the continued branch ends").
+    """
     rule = os.environ.get("TUNNEL_BRANCH_RULE", "search")
     if rule not in BRANCH_RULES:
         print(f"TUNNEL_BRANCH_RULE: must be one of {', '.join(BRANCH_RULES)} (got {rule!r})", file=sys.stderr)
