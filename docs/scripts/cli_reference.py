@@ -57,6 +57,10 @@ Conventions of every command:
   `tunnel --max-work 1e11 roll-osc ...`.
 - `TUNNEL_NUMBA=0` in the environment selects the numpy reference implementation of the
   solver's kernels (the same results to round-off, slower).
+- `TUNNEL_BRANCH_RULE=transient` (experimental) takes, where a step's continued branch ends
+  past the stall, the steady state of the circulation's own transient from its guess instead
+  of the default branch search (`search`); docs/theory.md section 2, "When the continued
+  branch ends".
 """
 
 
