@@ -57,13 +57,16 @@ def export(tmp_path_factory):
     return d / "aa1" / "aa1.xml", files
 
 
-def _records(files):
+@pytest.fixture(scope="module")
+def records(export):
+    """The export's result files, read once for the module (reading the 12 files is about 6 s:
+    h5py's cost per object, 8500 of them); the tests only read them."""
     from tunnel.io.hdf5 import read_run
 
-    return {f.stem: read_run(f) for f in files}
+    return {f.stem: read_run(f) for f in export[1]}
 
 
-def test_the_tables_are_the_runs(export):
+def test_the_tables_are_the_runs(export, records):
     """JSBSim's aerodynamic loads at a state are the tables' (reference: the result files): at
     alpha 8 deg (a grid angle), beta 0, the specimen's tail, with a roll rate alone making
     W = p cos(a) b/2V = 0.15 (a rotary grid rate), the body forces and moments are q S (b, c)
@@ -73,7 +76,7 @@ def test_the_tables_are_the_runs(export):
     from tunnel.results.table_model import body_coefficients
 
     xml, files = export
-    runs = _records(files)
+    runs = records
     from tunnel.io.jsbsim_flight import load_aircraft
 
     fdm = load_aircraft(xml, 0.01)
@@ -122,7 +125,7 @@ def test_the_tables_are_the_runs(export):
         assert fdm[prop] / scale[key] == pytest.approx(value, rel=1e-8, abs=1e-10), key
 
 
-def test_the_control_tables_are_the_runs(export):
+def test_the_control_tables_are_the_runs(export, records):
     """The control surfaces: with fcs/tunnel/aileron-deg = 10 (or half of it) and the rudder at -8,
     JSBSim's loads at alpha 8 deg are the sweeps' with those deflections (reference: the result
     files; at 5 deg the table's linear interpolation between 0 and 10 deg).  Tolerance: the
@@ -130,7 +133,7 @@ def test_the_control_tables_are_the_runs(export):
     from tunnel.io.jsbsim_flight import load_aircraft
 
     xml, files = export
-    runs = _records(files)
+    runs = records
     a, b = 8.0, 24.46
     i = int(np.nonzero(np.asarray(runs["static"].reduction["alpha_deg"]) == a)[0][0])
     for name, deg, scale in (("aileron", 10.0, 1.0), ("aileron", 5.0, 0.5), ("rudder", -8.0, 1.0)):
@@ -145,7 +148,7 @@ def test_the_control_tables_are_the_runs(export):
             assert fdm[prop] / (qs * length) == pytest.approx(expected, rel=1e-8, abs=1e-10), (name, deg, c)
 
 
-def test_the_mass_balance_is_the_specimens(export, tmp_path):
+def test_the_mass_balance_is_the_specimens(export, records, tmp_path):
     """Weight, inertia and reference values as JSBSim reads them; the product of inertia with
     JSBSim's sign: with a roll rate of 1 rad/s alone, Euler's equations give a specimen with
     Etkin's Ixz = 100 slug ft^2 the pitch acceleration -Ixz p^2 / Iyy more than the same
@@ -174,7 +177,7 @@ def test_the_mass_balance_is_the_specimens(export, tmp_path):
     ):
         assert fdm[prop] == pytest.approx(value, rel=1e-12), prop
     tilted = dataclasses.replace(spec, mass=dataclasses.replace(spec.mass, Ixz=100.0))
-    model = build_table_model([(str(f), "0", r) for f, r in zip(files, _records(files).values())])
+    model = build_table_model([(str(f), "0", r) for f, r in zip(files, records.values())])
     text = aircraft_xml(model, tilted, "tilted", sources=[], stall_alpha_deg=None)
     write_aircraft(tmp_path / "tilted", "tilted", text)
     qdot = []
