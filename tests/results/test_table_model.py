@@ -91,7 +91,7 @@ def test_the_command_names_the_missing_axis_in_one_line(runs, tmp_path):
     files = []
     for name in ("static", "static-b5", "roll", "pitch"):
         files.append(tmp_path / f"{name}.h5")
-        write_result(files[-1], runs[name], __version__)
+        write_result(files[-1], runs[name], __version__, png=False)  # the export reads the HDF5 files only
     res = CliRunner().invoke(app, ["export", "jsbsim", YANKEE, *map(str, files), "--out", str(tmp_path / "ac")])
     assert res.exit_code == 2
     lines = [ln for ln in res.output.splitlines() if ln.strip()]
