@@ -434,16 +434,22 @@ def _norm(f1, f2):
 _NONE = np.zeros((0, 0))
 
 
-def lift_arguments(system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None) -> tuple:
-    """The section lift of a solve as the compiled kernels take it (the ``lift`` tuple of
-    `tunnel.aero.kernels._compiled_lift`): the table's, the spread model's (``system.spread``,
-    with the stall sides ``regime`` held, (C, n) int8, or None), and with ``memory``
-    (`tunnel.aero.dynamic_stall.StepMemory`, C rows) the separation lag's.  The same types
-    for every model (arrays a model does not use have no elements), so the kernels have
-    one signature."""
+def lift_arguments(
+    system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None
+) -> tuple | None:
+    """The section lift of a solve as the compiled kernels take it (``lift`` of
+    `tunnel.aero.kernels._compiled_lift`): None for the table's lift (no spread model, no
+    memory: the held stall sides ``regime`` only matter to the spread model), else the
+    tuple of the spread model's (``system.spread``, with the stall sides ``regime`` held,
+    (C, n) int8, or None) and with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`, C
+    rows) the separation lag's.  The kernels compile once for the table's lift and once
+    for the tuple, whose types are the same for every model (arrays a model does not use
+    have no elements)."""
     from tunnel.aero.dynamic_stall import ATTACHED_TOL
 
     sp = system.spread
+    if sp is None and memory is None:
+        return None
     lag = None if memory is None else memory.lag
     kirchhoff = sp.kirchhoff if sp is not None else (None if lag is None else lag.kirchhoff)
     f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)

@@ -57,7 +57,7 @@ if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
     numba.config.CACHE_DIR, _where = _cache.choose_directory(Path(__file__).resolve().parent)
     _cache.set_location(numba.config.CACHE_DIR, _where)
 
-from tunnel.aero.kernels import _compiled_induction, _compiled_lift, _compiled_newton, _compiled_step
+from tunnel.aero.kernels import _compiled_induction, _compiled_lift, _compiled_linalg, _compiled_newton, _compiled_step
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
 from tunnel.aero.kernels._compiled_lift import section_at
 from tunnel.aero.kernels._compiled_newton import newton_batch_serial, newton_case, newton_components_batch
@@ -75,7 +75,7 @@ from tunnel.aero.kernels._compiled_step import (
 # kernel module's dispatchers
 _cache.install(
     value
-    for module in (_compiled_induction, _compiled_lift, _compiled_newton, _compiled_step)
+    for module in (_compiled_induction, _compiled_lift, _compiled_linalg, _compiled_newton, _compiled_step)
     for value in vars(module).values()
     if isinstance(value, numba.core.registry.CPUDispatcher)
 )

@@ -13,8 +13,9 @@ Each function repeats the operations of its numpy reference in their order and a
   model's separation point as its input.  The spread model's row sums over the Gaussian
   are numpy's pairwise sums (`pairwise_sum`), the order ``np.sum(..., axis=-1)`` adds them in.
 
-The lift model of a solve is one tuple, ``lift`` (`tunnel.aero.lifting_line.lift_arguments`
-builds it; the same types for every model, so the kernels have one signature):
+The lift model of a solve is ``lift`` (`tunnel.aero.lifting_line.lift_arguments` builds it):
+None for the table's lift (the paper's and the regularised model's without memory), else one
+tuple, of the same types for every other model:
 
     (spread, lag, held, mu_given, tau1 (n,), tau2 (n,): each panel's lag constants [chords]
      (empty without memory), attached_tol,
@@ -28,6 +29,12 @@ the step (memory), its input the spread model's point if ``spread``; ``held``: t
 model's stall sides held at ``regime`` (`tunnel.aero.stall_model.regimes`); ``mu_given``: the
 regularised model's smoothing coefficient is the step's ``mu`` (memory), not a function of the
 angle.  Per-case arrays a model does not use may have no columns.
+
+numba compiles a kernel once per type of its arguments, so the two kinds are two signatures:
+the functions below that read ``lift`` are chosen on its type when a kernel is compiled
+(`numba.extending.overload`: `lift_table`, `lift_coupled`, `lift_mu_given`, `lift_mu` and the
+models' lift, `_model_lift` / `_model_matrix`), and a table's solve compiles none of the spread
+model's, Kirchhoff's or the lag's code.
 """
 
 from __future__ import annotations
@@ -37,6 +44,8 @@ import math
 import numba
 import numpy as np
 from numba import njit
+from numba.core import types
+from numba.extending import overload
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -292,10 +301,128 @@ def _lagged_angles(lift, c, alpha, j):
     return a_old, a_new, tau2 / ds
 
 
+# ---------------------------------------------------------------------------- the lift chosen on its type
+# ``lift`` None: the table's lift, known when the kernel is compiled; a tuple: the model's flags
+# say at run time.  Each accessor below has one implementation per kind.
+
+
+def _table_kind(lift) -> bool:
+    """Whether the numba type ``lift`` is the table's lift (None)."""
+    return isinstance(lift, (types.NoneType, types.Omitted))
+
+
+def lift_table(lift):
+    """Whether the lift is the table's alone (no spread model, no lag); compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(lift_table, inline="always")
+def _ol_lift_table(lift):
+    if _table_kind(lift):
+        return lambda lift: True
+    return lambda lift: not lift[0] and not lift[1]
+
+
+def lift_coupled(lift):
+    """Whether the lift couples the panels' angles (the spread model); compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(lift_coupled, inline="always")
+def _ol_lift_coupled(lift):
+    if _table_kind(lift):
+        return lambda lift: False
+    return lambda lift: lift[0]
+
+
+def lift_mu_given(lift):
+    """Whether the regularised model's smoothing coefficient is the step's (memory); compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(lift_mu_given, inline="always")
+def _ol_lift_mu_given(lift):
+    if _table_kind(lift):
+        return lambda lift: False
+    return lambda lift: lift[3]
+
+
+def lift_mu(lift, c, i):
+    """The step's smoothing coefficient of case c at panel i (memory; 0 for the table's lift); compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(lift_mu, inline="always")
+def _ol_lift_mu(lift, c, i):
+    if _table_kind(lift):
+        return lambda lift, c, i: 0.0
+    return lambda lift, c, i: lift[17][c, i]
+
+
+def _model_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
+    """`_models_case_lift` for a model's tuple, nothing for the table's lift; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_model_lift, inline="always")
+def _ol_model_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
+    if _table_kind(lift):
+
+        def nothing(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
+            return None
+
+        return nothing
+
+    def models(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
+        _models_case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
+
+    return models
+
+
+def _model_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
+    """`_models_lift_matrix` for a model's tuple, nothing for the table's lift; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(_model_matrix, inline="always")
+def _ol_model_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
+    if _table_kind(lift):
+
+        def nothing(lift, c, sec, rows, n_half, h, alpha, D, work):
+            return None
+
+        return nothing
+
+    def models(lift, c, sec, rows, n_half, h, alpha, D, work):
+        _models_lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work)
+
+    return models
+
+
 @njit(cache=True, inline="always")
 def case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
     """The section lift cl (n,) of case c at angles ``alpha`` and d cl_i / d alpha_i into ``cl``,
-    ``dcl``, as `tunnel.aero.lifting_line.Evaluator.lift` gives them (``work``: `lift_scratch`)."""
+    ``dcl``, as `tunnel.aero.lifting_line.Evaluator.lift` gives them (``work``: `lift_scratch`;
+    ``lift`` None: the table's)."""
+    if lift_table(lift):
+        for j in range(alpha.shape[0]):
+            cl[j], dcl[j], _, _ = section_at(rows, n_half, h, sec[j], alpha[j])
+        return
+    _model_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
+
+
+@njit(cache=True, inline="always")
+def lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
+    """d cl_i / d alpha_j (n, n) of case c at angles ``alpha`` into ``D`` for the models whose lift
+    couples the panels' angles (the spread model's, with or without the lag), as
+    ``spread_lift(..., matrix=True)`` and ``SeparationLag.section_lift(..., matrix=True)``
+    (nothing for the table's lift, whose matrix is diagonal: `case_lift`'s ``dcl``)."""
+    _model_matrix(lift, c, sec, rows, n_half, h, alpha, D, work)
+
+
+@njit(cache=True, inline="always")
+def _models_case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
+    """`case_lift` of a model's tuple (the spread model's, the lag's or the table's by its flags)."""
     n = alpha.shape[0]
     spread, lagged, held = lift[0], lift[1], lift[2]
     kirch, kernel = lift[7], lift[12]
@@ -354,10 +481,8 @@ def case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
 
 
 @njit(cache=True, inline="always")
-def lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
-    """d cl_i / d alpha_j (n, n) of case c at angles ``alpha`` into ``D`` for the models whose lift
-    couples the panels' angles (the spread model's, with or without the lag), as
-    ``spread_lift(..., matrix=True)`` and ``SeparationLag.section_lift(..., matrix=True)``."""
+def _models_lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
+    """`lift_matrix` of a model's tuple."""
     n = alpha.shape[0]
     lagged, held = lift[1], lift[2]
     kirch, kernel = lift[7], lift[12]

@@ -18,9 +18,26 @@ from numba import njit
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
 
-from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scratch, section_d2
+from tunnel.aero.kernels._compiled_lift import (
+    case_lift,
+    lift_coupled,
+    lift_matrix,
+    lift_mu,
+    lift_mu_given,
+    lift_scratch,
+    section_d2,
+)
+from tunnel.aero.kernels._compiled_linalg import gram, mat_mat, mat_t_vec, mat_vec, solve
 
 TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, inline="always")
+def _negated(x):
+    """-x in place (numpy's negation, bit for bit), returned."""
+    for j in range(x.shape[0]):
+        x[j] = -x[j]
+    return x
 
 
 @njit(cache=True, inline="always")
@@ -145,8 +162,8 @@ def _residual(
         # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
         # memory its coefficient is the step's (`Evaluator.step_coefficient`)
         for i in range(n):
-            if lift[3]:
-                mu = lift[17][c, i]
+            if lift_mu_given(lift):
+                mu = lift_mu(lift, c, i)
             else:
                 m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
                 mu = kreg * reg[i, 0] * m
@@ -217,8 +234,8 @@ def _jacobian(
         # `lifting_line.Evaluator._smoothing_jacobian` (with memory the step's coefficient,
         # derivative 0)
         for i in range(n):
-            if lift[3]:
-                mu = lift[17][c, i]
+            if lift_mu_given(lift):
+                mu = lift_mu(lift, c, i)
                 dm = 0.0
             else:
                 d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
@@ -238,10 +255,10 @@ def _jacobian(
                         J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
                 J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
                 J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = dm if lift[3] else kreg * reg[i, 0] * dm
+                dmu = dm if lift_mu_given(lift) else kreg * reg[i, 0] * dm
                 J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
                 J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
-    if lift[0]:
+    if lift_coupled(lift):
         # the spread lift depends on every panel's angle (`Evaluator.jacobian`)
         lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
         for i in range(n):
@@ -290,7 +307,7 @@ def newton_case(
     (`tunnel.aero.kernels._compiled_lift`), ``c`` the case's row in its per-case arrays."""
     n = g.shape[0]
     work = lift_scratch(n)
-    Dm = np.empty((n, n)) if lift[0] else np.empty((0, 0))
+    Dm = np.empty((n, n)) if lift_coupled(lift) else np.empty((0, 0))
     f = np.empty(2 * n)
     uc = np.empty(n)
     un = np.empty(n)
@@ -374,10 +391,10 @@ def newton_case(
             work,
             Dm,
         )
-        Jb = np.dot(np.dot(B, J), Binv)
-        rhs = -np.dot(B, f)
-        step_b = np.linalg.solve(Jb, rhs)
-        step = np.dot(Binv, step_b)
+        Jb = mat_mat(mat_mat(B, J), Binv)
+        rhs = _negated(mat_vec(B, f))
+        step_b = solve(Jb, rhs)
+        step = mat_vec(Binv, step_b)
         lam = 1.0
         accepted = False
         for _ls in range(12):
@@ -421,8 +438,8 @@ def newton_case(
                 break
             lam *= 0.5
         if not accepted:
-            JtJ = np.dot(Jb.T, Jb)
-            Jtf = np.dot(Jb.T, rhs)
+            JtJ = gram(Jb)
+            Jtf = mat_t_vec(Jb, rhs)
             sc = 0.0
             for m in range(2 * n):
                 sc += JtJ[m, m]
@@ -431,7 +448,7 @@ def newton_case(
                 M = JtJ.copy()
                 for m in range(2 * n):
                     M[m, m] += mu * sc
-                st = np.dot(Binv, np.linalg.solve(M, Jtf))
+                st = mat_vec(Binv, solve(M, Jtf))
                 for j in range(n):
                     gt[j] = g[j] + st[j]
                     at[j] = alpha[j] + st[n + j]
@@ -661,7 +678,7 @@ def newton_components_case(
     (its spurious root, the flow reversed at a panel)."""
     n = g.shape[0]
     work = lift_scratch(n)
-    coupled = lift[0]
+    coupled = lift_coupled(lift)
     Dm = np.empty((n, n)) if coupled else np.empty((0, 0))
     f = np.empty(2 * n)
     fc = np.empty(2 * n)
@@ -723,9 +740,9 @@ def newton_components_case(
         if coupled:
             lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
         _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm)
-        Jb = np.dot(np.dot(B, J), Binv)
-        rhs = -np.dot(B, fc)
-        step = np.dot(Binv, np.linalg.solve(Jb, rhs))
+        Jb = mat_mat(mat_mat(B, J), Binv)
+        rhs = _negated(mat_vec(B, fc))
+        step = mat_vec(Binv, solve(Jb, rhs))
         lam = 1.0
         accepted = False
         for _ls in range(12):
