@@ -185,6 +185,42 @@ def induce_fused(
     )
     outputs = (points_in, kin, shed, lines, A_body, v_fixed)
     everyone = np.arange(C, dtype=np.int64)
+    if newton != 0:
+        # the first Newton pass's arguments (its unknowns from the guesses; v_fixed and A_body
+        # the induction's outputs), known before the induction: a first run compiles the
+        # Newton in a child process meanwhile (`kernels.compile_beside`)
+        system = model.table_system
+        o = model.options
+        scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
+        g = gamma_guess / scale
+        alpha = np.array(alpha_guess, dtype=float)
+        V = np.empty((C, n, 3))
+        cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
+        res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
+        arguments = (
+            g,
+            alpha,
+            v_fixed,
+            A_body,
+            model.chord_dir,
+            model.normal,
+            model.section_index,
+            model.sections.rows,
+            model.table_points,
+            model.table_step,
+            scale,
+            speed,
+            model.pairs,
+            model.singles,
+            system.basis,
+            system.basis_inv,
+            float(o.tolerance),
+            int(o.max_newton if newton is None else newton),
+        )
+        rest = (*model.smoothing, lifting_line.shift_argument(shift, (C, n)), lifting_line.lift_arguments(system))
+        state = (V, cl, dcl, gamma, res, its, stuck)
+        everything = np.ones(C, dtype=bool)
+        kernels.compile_beside(compiled.newton_batch_serial, (*arguments, everything, *state, *rest))
 
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)
@@ -199,37 +235,7 @@ def induce_fused(
         kernels.in_threads([induction(everyone, lo, hi, False) for lo, hi in zip(bounds[:-1], bounds[1:])])
     if newton == 0:
         return kin, shed, A_body, v_fixed, None
-    system = model.table_system
-    o = model.options
-    scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
-    g = gamma_guess / scale
-    alpha = np.array(alpha_guess, dtype=float)
-    V = np.empty((C, n, 3))
-    cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
-    res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
-    arguments = (
-        g,
-        alpha,
-        v_fixed,
-        A_body,
-        model.chord_dir,
-        model.normal,
-        model.section_index,
-        model.sections.rows,
-        model.table_points,
-        model.table_step,
-        scale,
-        speed,
-        model.pairs,
-        model.singles,
-        system.basis,
-        system.basis_inv,
-        float(o.tolerance),
-        int(o.max_newton if newton is None else newton),
-    )
-    rest = (*model.smoothing, lifting_line.shift_argument(shift, (C, n)), lifting_line.lift_arguments(system))
-    state = (V, cl, dcl, gamma, res, its, stuck)
-    lifting_line.newton_passes(compiled, arguments, np.ones(C, dtype=bool), state, rest, parts)
+    lifting_line.newton_passes(compiled, arguments, everything, state, rest, parts)
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
 
 

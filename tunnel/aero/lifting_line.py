@@ -61,7 +61,15 @@ import numpy as np
 
 from tunnel.aero.blas import one_blas_thread
 from tunnel.aero.induction import mirror_sum
-from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, in_threads, parallel_worth, shares, threads
+from tunnel.aero.kernels import (
+    NEWTON_PARALLEL_WORK,
+    await_compiled,
+    compiled,
+    in_threads,
+    parallel_worth,
+    shares,
+    threads,
+)
 from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
@@ -850,6 +858,7 @@ def newton_passes(compiled: Any, arguments: tuple, active: np.ndarray, outputs: 
     def pass_of(mask: np.ndarray) -> Callable[[], Any]:
         return lambda: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest)
 
+    await_compiled(compiled.newton_batch_serial)  # a first run's child compiling it (`compile_beside`)
     in_threads([pass_of(mask) for mask in masks])
 
 

@@ -340,6 +340,135 @@ def kirchhoff_static(
     return tuple(x.reshape(a.shape) for x in out)
 
 
+# ---------------------------------------------------------------------------- compiling beside the run
+# On a first run numba compiles the step's induction and then, at the first Newton pass, the
+# Newton iteration, one after the other in one process (numba's compiler lock is per process).
+# The fused step knows the Newton's argument types before its induction, so it forks a child
+# that compiles the Newton into the on-disk cache while this process compiles and runs the
+# induction; the first Newton pass waits for the child and loads the kernel from the cache.
+
+#: Seconds the first Newton pass waits for the child compiling it before it stops the child and
+#: compiles the kernel itself (a safety net: the child is not expected to hang).
+BESIDE_TIMEOUT = 600.0
+
+_BESIDE: dict[str, int] = {}  # kernel name -> process id of the child compiling it
+
+
+def _kernel_name(dispatcher: Any) -> str:
+    return f"{dispatcher.py_func.__module__}.{dispatcher.py_func.__qualname__}"
+
+
+def _needs_compiling(dispatcher: Any, signature: tuple) -> bool:
+    """Whether ``dispatcher`` has ``signature`` neither in this process nor in its on-disk cache."""
+    if signature in dispatcher.overloads:
+        return False
+    cache = getattr(dispatcher, "_cache", None)
+    if cache is None or not hasattr(cache, "_cache_file"):
+        return False  # no on-disk cache: a child's work would be lost
+    codegen = dispatcher.targetctx.codegen()
+    return cache._index_key(signature, codegen) not in cache._cache_file._load_index()
+
+
+def compile_beside(dispatcher: Any, args: tuple) -> bool:
+    """Compile the kernel ``dispatcher`` for the types of ``args`` in a forked child process,
+    which saves it in the on-disk cache, while this process goes on; `await_compiled` waits for
+    the child before the kernel's first call, which then loads it from the cache.
+
+    Only where it is safe and can pay: Linux, two or more processors, this process running one
+    thread (a fork copies no other thread, nor a lock another thread holds), the kernel in
+    neither this process nor the cache, and no child already compiling it.  Anything that goes
+    wrong (no fork, a failed or killed child) leaves the kernel to be compiled at its first
+    call, as without this.
+
+    Returns
+    -------
+    bool
+        Whether a child was started.
+    """
+    import sys
+    import threading
+
+    name = _kernel_name(dispatcher)
+    if name in _BESIDE or not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
+        return False
+    if threading.active_count() != 1:
+        return False
+    try:
+        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+        if not _needs_compiling(dispatcher, signature):
+            return False
+    except Exception:  # noqa: BLE001 - numba's cache internals moved: compile at the first call
+        return False
+    sys.stdout.flush()
+    sys.stderr.flush()
+    parent = os.getpid()
+    try:
+        pid = os.fork()
+    except OSError:
+        return False
+    if pid == 0:  # the child: compile, save, leave without running the parent's exit handlers
+        code = 1
+        try:
+            _die_with(parent)
+            from tunnel.aero.kernels import _cache
+
+            _cache.note_announced()  # the parent says what is happening
+            dispatcher.compile(signature)
+            code = 0
+        except BaseException:  # noqa: BLE001 - the parent compiles the kernel itself
+            code = 1
+        finally:
+            os._exit(code)
+    _BESIDE[name] = pid
+    return True
+
+
+def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
+    """Wait for the child that `compile_beside` started for ``dispatcher``, if any (at most
+    ``timeout`` seconds, `BESIDE_TIMEOUT` by default: then the child is killed, and the kernel's
+    first call compiles it).  Returns at once when there is none."""
+    import time
+
+    pid = _BESIDE.pop(_kernel_name(dispatcher), None)
+    if pid is None:
+        return
+    deadline = time.monotonic() + (BESIDE_TIMEOUT if timeout is None else timeout)
+    try:
+        while True:
+            done, _ = os.waitpid(pid, os.WNOHANG)
+            if done:
+                return
+            if time.monotonic() > deadline:
+                os.kill(pid, 9)
+                os.waitpid(pid, 0)
+                return
+            time.sleep(0.02)
+    except (ChildProcessError, ProcessLookupError):  # reaped elsewhere: nothing to wait for
+        return
+    except BaseException:
+        # Ctrl-C or an error while waiting: stop the child before going on
+        try:
+            os.kill(pid, 9)
+            os.waitpid(pid, 0)
+        except OSError:
+            pass
+        raise
+
+
+def _die_with(parent: int) -> None:
+    """In a child: SIGKILL when the parent dies (Linux ``prctl(PR_SET_PDEATHSIG)``), and exit now
+    if it already has."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
 def cached() -> bool:
     """Whether numba's cache holds the step's induction kernel of this installation
     (`tunnel.aero.kernels._compiled_step.step_induction`), where numba itself looks for it

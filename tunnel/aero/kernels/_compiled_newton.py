@@ -32,7 +32,7 @@ from tunnel.aero.kernels._compiled_linalg import gram, mat_mat, mat_t_vec, mat_v
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _negated(x):
     """-x in place (numpy's negation, bit for bit), returned."""
     for j in range(x.shape[0]):
@@ -40,7 +40,7 @@ def _negated(x):
     return x
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _put(dst, src):
     """``dst[:] = src`` for 1-d arrays of one length, element by element (numba's slice
     assignment brings its shape check, whose error message alone costs seconds of compile)."""
@@ -48,7 +48,7 @@ def _put(dst, src):
         dst[j] = src[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _put3(dst, src):
     """``dst[:, :] = src`` for (n, 3) arrays, element by element (as `_put`)."""
     for j in range(src.shape[0]):
@@ -56,7 +56,7 @@ def _put3(dst, src):
             dst[j, k] = src[j, k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
     (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
@@ -83,7 +83,7 @@ def _stall_slope(reg, i, alpha, cl, dcl, d2):
     return 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _second_difference(gamma, nbr, nbc, i):
     """The regularised model's spanwise second difference of Gamma at panel i
     (`lifting_line._Evaluator._second_difference`)."""
@@ -92,7 +92,7 @@ def _second_difference(gamma, nbr, nbc, i):
     return nbc[i, 0] * left + nbc[i, 1] * right
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wrap(a):
     """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
     if a < 0.0:
@@ -592,7 +592,7 @@ def newton_batch_serial(
 # flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _components(g, alpha, uc, un, cl, vref, shift, fc):
     """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
     of `_residual`, and its max-norm (inf if not finite)."""
@@ -611,7 +611,7 @@ def _components(g, alpha, uc, un, cl, vref, shift, fc):
     return worst
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
     """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
     angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
@@ -639,7 +639,7 @@ def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, c
             J[n + i, n + i] = p * dth / vref
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def newton_components_case(
     g,
     alpha,
