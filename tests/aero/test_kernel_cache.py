@@ -162,6 +162,67 @@ def test_main_job_on_a_truncated_cache(tmp_path):
     assert again.stdout == first.stdout  # the same table, to the digits printed
 
 
+#: A kernel compiled beside the run (`kernels.compile_beside`; not with {beside} False): {fail}
+#: makes the child fail.
+BESIDE = """
+import threading
+import numpy as np
+import numba
+import tunnel
+from tunnel.aero import kernels
+from tunnel.aero.kernels import _compiled
+print(tunnel.__file__)
+print(numba.config.CACHE_DIR)
+d = _compiled.section_eval
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
+args = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
+stop = threading.Event()
+other = threading.Thread(target=stop.wait)
+other.start()
+busy = kernels.compile_beside(d, args)  # another thread runs: no fork
+stop.set()
+other.join()
+def boom(signature):
+    raise RuntimeError("the child fails")
+if {fail}:
+    d.compile = boom  # the forked child inherits it
+started = kernels.compile_beside(d, args) if {beside} else True
+twice = kernels.compile_beside(d, args)  # a child is compiling it already
+if {fail}:
+    del d.compile
+kernels.await_compiled(d)
+out = d(*args)
+print(busy, started, twice, sum(d.stats.cache_hits.values()), sum(d.stats.cache_misses.values()))
+print([list(x) for x in out])
+print(kernels.compile_beside(d, args))  # compiled in this process now: nothing to do
+"""
+
+
+@needs_numba
+@pytest.mark.parametrize("fail", [False, True])
+def test_kernel_compiled_beside_the_run(tmp_path, fail):
+    """A first run compiles the Newton in a forked child while it computes the induction
+    (`kernels.compile_beside`, `await_compiled`).  The child's kernel is loaded from the cache
+    (a hit, no compilation in the run's process, no notice from the child); a child that fails
+    leaves the kernel to the first call, which compiles it with the first-run notice and the
+    same values; no child is forked while another thread runs, nor for a kernel already being
+    compiled or compiled."""
+    root = _tree(tmp_path)
+    proc = _run(root, tmp_path, BESIDE.format(fail=fail, beside=True))
+    flags = proc.stdout.splitlines()[2].split()
+    assert flags[:3] == ["False", "True", "False"], proc.stdout
+    assert proc.stdout.splitlines()[4] == "False"
+    if fail:
+        assert flags[3:] == ["0", "1"], proc.stdout  # compiled by the run's process
+        assert proc.stderr.startswith(_cache.COMPILING) and len(proc.stderr.splitlines()) == 1, proc.stderr
+    else:
+        assert flags[3:] == ["1", "0"], proc.stdout  # loaded from the child's cache
+        assert proc.stderr == "", proc.stderr
+    # the values: those of a run that compiled the kernel in its own process
+    plain = _run(_tree(tmp_path / "plain"), tmp_path / "plain", BESIDE.format(fail=False, beside=False))
+    assert plain.stdout.splitlines()[3] == proc.stdout.splitlines()[3]
+
+
 def test_every_kernel_module_has_the_guarded_cache():
     """Every cached dispatcher of every kernel module (`tunnel/aero/kernels/_compiled_*.py`) has the
     guarded cache, so that a new kernel module cannot bring back the traceback on a damaged file."""

@@ -217,7 +217,11 @@ def induce_fused(
             float(o.tolerance),
             int(o.max_newton if newton is None else newton),
         )
-        rest = (*model.smoothing, lifting_line.shift_argument(shift, (C, n)), lifting_line.lift_arguments(system))
+        rest = (
+            *lifting_line.smoothing_kernel_arguments(model.smoothing),
+            lifting_line.shift_argument(shift, (C, n)),
+            lifting_line.lift_arguments(system),
+        )
         state = (V, cl, dcl, gamma, res, its, stuck)
         everything = np.ones(C, dtype=bool)
         kernels.compile_beside(compiled.newton_batch_serial, (*arguments, everything, *state, *rest))

@@ -435,6 +435,15 @@ def shift_argument(shift: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarr
     return np.ascontiguousarray(shift, dtype=float)
 
 
+def smoothing_kernel_arguments(smoothing: tuple) -> tuple:
+    """The regularised model's constants (`tunnel.aero.stall_model.smoothing_arguments`: k, c^2
+    and the stall points, neighbours, coefficients) as the compiled Newton takes them: as they
+    are where k > 0, else k and None for the arrays, so that the kernels compile no smoothing
+    code for the other models (`tunnel.aero.kernels._compiled_newton.smoothed_residual`)."""
+    k = smoothing[0]
+    return tuple(smoothing) if k > 0.0 else (k, None, None, None)
+
+
 def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
@@ -777,7 +786,7 @@ def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget
         gamma,
         res,
         its,
-        *smoothing_arguments(system),
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
         shift_argument(None if ev.shift is None else ev.shift[rows], (C, n)),
         lift_arguments(system, memory, regime),
     )
@@ -832,7 +841,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
     )
     outputs = (V, cl, dcl, gamma, res, its, stuck)
     rest = (
-        *smoothing_arguments(system),
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
         shift_argument(ev.shift, alpha.shape),
         lift_arguments(system, ev.memory, ev.regime),
     )

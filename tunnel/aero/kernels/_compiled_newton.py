@@ -12,7 +12,8 @@ import math
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
@@ -100,6 +101,154 @@ def _wrap(a):
     return (a + math.pi) % TWO_PI - math.pi
 
 
+# ---------------------------------------------------------------------------- the regularised model's smoothing
+# Compiled only where the smoothing's arrays are given: the other models pass ``reg``, ``nbr`` and
+# ``nbc`` None (`tunnel.aero.lifting_line.smoothing_kernel_arguments`), and the overloads below
+# are then nothing.
+
+
+@njit(cache=True)
+def _smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    """The regularised stall model's smoothing in the residual ``f`` of case c, only past the
+    stall, in F1 and in the panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`);
+    with memory its coefficient is the step's (`Evaluator.step_coefficient`)."""
+    n = g.shape[0]
+    for i in range(n):
+        if lift_mu_given(lift):
+            mu = lift_mu(lift, c, i)
+        else:
+            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+            mu = kreg * reg[i, 0] * m
+        if mu > 0.0:
+            t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+            f[i] = f[i] - t
+            f[n + i] = _wrap(
+                alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
+            )
+
+
+@njit(cache=True)
+def _smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    """The regularised stall model's smoothing in the Jacobian ``J`` of case c
+    (`lifting_line.Evaluator._smoothing_jacobian`; with memory the step's coefficient, derivative 0)."""
+    n = uc.shape[0]
+    for i in range(n):
+        if lift_mu_given(lift):
+            mu = lift_mu(lift, c, i)
+            dm = 0.0
+        else:
+            d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
+            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+            mu = kreg * reg[i, 0] * m
+        if mu > 0.0:
+            q = vref / (TWO_PI * vn[i])
+            D = _second_difference(gamma, nbr, nbc, i)
+            t = mu * D / scale[i]
+            for j in range(n):
+                dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+                J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
+            for side in range(2):
+                j = nbr[i, side]
+                if j >= 0:
+                    J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
+                    J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
+            J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
+            J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
+            dmu = dm if lift_mu_given(lift) else kreg * reg[i, 0] * dm
+            J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
+            J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+
+
+def smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    """`_smoothed_residual`, nothing where ``reg`` is None; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(smoothed_residual)
+def _ol_smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    if isinstance(reg, types.NoneType):
+        return lambda f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c: None
+
+    def impl(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+        _smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c)
+
+    return impl
+
+
+def smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    """`_smoothed_jacobian`, nothing where ``reg`` is None; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(smoothed_jacobian)
+def _ol_smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    if isinstance(reg, types.NoneType):
+
+        def nothing(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        ):
+            return None
+
+        return nothing
+
+    def impl(
+        J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+    ):
+        _smoothed_jacobian(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        )
+
+    return impl
+
+
 @njit(cache=True)
 def _residual(
     g,
@@ -158,21 +307,8 @@ def _residual(
         f[i] = g[i] - vn[i] * cl[i] / vref
         f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
     if kreg > 0.0:
-        # the regularised stall model's smoothing, only past the stall, in F1 and in the
-        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
-        # memory its coefficient is the step's (`Evaluator.step_coefficient`)
-        for i in range(n):
-            if lift_mu_given(lift):
-                mu = lift_mu(lift, c, i)
-            else:
-                m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
-                mu = kreg * reg[i, 0] * m
-            if mu > 0.0:
-                t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
-                f[i] = f[i] - t
-                f[n + i] = _wrap(
-                    alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
-                )
+        # the regularised stall model's smoothing (nothing compiled for the other models)
+        smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c)
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -231,33 +367,31 @@ def _jacobian(
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
     if kreg > 0.0:
-        # `lifting_line.Evaluator._smoothing_jacobian` (with memory the step's coefficient,
-        # derivative 0)
-        for i in range(n):
-            if lift_mu_given(lift):
-                mu = lift_mu(lift, c, i)
-                dm = 0.0
-            else:
-                d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
-                m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
-                mu = kreg * reg[i, 0] * m
-            if mu > 0.0:
-                q = vref / (TWO_PI * vn[i])
-                D = _second_difference(gamma, nbr, nbc, i)
-                t = mu * D / scale[i]
-                for j in range(n):
-                    dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
-                    J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
-                for side in range(2):
-                    j = nbr[i, side]
-                    if j >= 0:
-                        J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
-                        J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
-                J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
-                J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = dm if lift_mu_given(lift) else kreg * reg[i, 0] * dm
-                J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
-                J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+        # the regularised stall model's smoothing (nothing compiled for the other models)
+        smoothed_jacobian(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        )
     if lift_coupled(lift):
         # the spread lift depends on every panel's angle (`Evaluator.jacobian`)
         lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
