@@ -227,7 +227,23 @@ def test_compiled_lift_is_numpys_bit_for_bit(model_name, memory_on):
                 assert np.array_equal(Dc, D[c])
 
 
-@pytest.mark.parametrize("model_name,memory_on", MODELS)
+def test_the_tables_lift_is_none():
+    """The compiled Newton takes the table's lift alone (no spread model, no memory) as None, so
+    its kernels compile none of the other models' code (`lifting_line.lift_arguments`), and
+    the smoothing's arrays as None where the model has none (`smoothing_kernel_arguments`)."""
+    from tunnel.aero import lifting_line, stall_model
+
+    for model_name, memory_on in [("paper", False), *MODELS]:
+        for ev, _g, _alpha in _lift_states(model_name, memory_on)[:1]:
+            lift = lifting_line.lift_arguments(ev.s, ev.memory, ev.regime)
+            assert (lift is None) == (ev.s.spread is None and ev.memory is None), model_name
+            smoothing = lifting_line.smoothing_kernel_arguments(stall_model.smoothing_arguments(ev.s))
+            assert (smoothing[1] is None) == (model_name != "regularised"), model_name
+
+
+#: the residual and Jacobian also of the regularised model without memory: the table's lift
+#: (None) with the smoothing's arrays
+@pytest.mark.parametrize("model_name,memory_on", [*MODELS, ("regularised", False)])
 def test_compiled_residual_and_jacobian_of_every_model(model_name, memory_on):
     """The compiled residual and Jacobian of every stall model with and without memory equal the
     numpy ones within 1e-13 of the largest entry: the lift is the same bits (above), and the

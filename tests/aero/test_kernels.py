@@ -434,6 +434,39 @@ def test_section_eval_panels_equals_numpy():
         assert np.array_equal(r, g, equal_nan=True)
 
 
+@needs_numba
+def test_newton_linear_algebra_is_numbas_np_dot_and_solve():
+    """The Newton's products and solves (`tunnel.aero.kernels._compiled_linalg`) call the BLAS
+    and LAPACK entries that numba's own ``np.dot`` and ``np.linalg.solve`` call, with their
+    arguments: the reference is numba's implementation itself, compiled here, and the results
+    must be the same bits (the same routine on the same operands in the same layout), for
+    every size from the smallest system (one panel: 2 x 2) past the 16-panel wing; a matrix or
+    right-hand side that is not finite, and a singular matrix, raise LinAlgError as there."""
+    from numba import njit
+
+    from tunnel.aero.kernels import _compiled_linalg as la
+
+    @njit
+    def reference(x, y, v):
+        return np.dot(x, y), np.dot(x.T, x), np.dot(x, v), np.dot(x.T, v), np.linalg.solve(x, v)
+
+    rng = np.random.default_rng(29)
+    for m in (2, 3, 8, 17, 32, 40):
+        x, y = rng.standard_normal((m, m)), rng.standard_normal((m, m))
+        v = rng.standard_normal(m)
+        want = reference(x, y, v)
+        got = (la.mat_mat(x, y), la.gram(x), la.mat_vec(x, v), la.mat_t_vec(x, v), la.solve(x, v))
+        for w, g in zip(want, got):
+            assert g.shape == w.shape and g.flags.c_contiguous and np.array_equal(g, w)
+    bad = np.eye(3)
+    bad[1, 2] = np.nan
+    for a, b in ((bad, np.ones(3)), (np.eye(3), np.array([1.0, np.inf, 0.0])), (np.ones((3, 3)), np.ones(3))):
+        with pytest.raises(np.linalg.LinAlgError):
+            la.solve(a, b)
+    with pytest.raises(ValueError, match="C-ordered"):
+        la.mat_mat(np.asfortranarray(rng.standard_normal((3, 3))), np.eye(3))
+
+
 def test_cross_and_rotate_equal_stacked_components():
     """`cross` and `rotate` assemble their components without np.stack: the same values."""
     from tunnel.frames import cross

@@ -149,7 +149,8 @@ def induce_fused(
     work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are shared among
     threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
     single case by points; every case and point writes only its own rows, so the values do
-    not depend on the sharing."""
+    not depend on the sharing.  On a first run the Newton is compiled in a child process
+    during the induction (`tunnel.aero.kernels.compile_beside`)."""
     C, n = alpha_guess.shape
     P = 2 * n
     nodes = np.ascontiguousarray(wake.nodes, dtype=float)

@@ -10,8 +10,8 @@ quarter of a millisecond of numpy dispatch.
 Mirror exactness carries over: every panel sum adds each mirror pair first
 (``A[i, l] G[l] + A[i, r] G[r]``) and then the pair sums in a fixed order;
 all other operations are elementwise in a fixed order; the linear solve is
-done in the mirror-adapted basis (LAPACK through numba), as in the numpy
-path.  ``fastmath`` is off (no reassociation, no contraction).
+done in the mirror-adapted basis (LAPACK through numba's own entry,
+`tunnel.aero.kernels._compiled_linalg`), as in the numpy path.  ``fastmath`` is off (no reassociation, no contraction).
 
 `step_induction` is the step's geometry and induction in one call, and
 `newton_batch_serial` its first Newton pass and the fallbacks' (the one entry point of the
@@ -19,9 +19,10 @@ Newton iteration, so that numba optimises its code once).  Both release the GIL 
 the package shares a step among threads by calling them on disjoint cases or points
 (`tunnel.aero.kernels.in_threads`), each of which writes only its own rows.
 
-The kernels live in four modules, this one gathers them (`tunnel.aero.kernels` loads it):
+The kernels live in five modules, this one gathers them (`tunnel.aero.kernels` loads it):
 `tunnel.aero.kernels._compiled_lift` (the section lookup and lift of every stall model),
 `tunnel.aero.kernels._compiled_newton` (the Newton iteration),
+`tunnel.aero.kernels._compiled_linalg` (its products and solves: numba's BLAS and LAPACK entries),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
 `tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction).
 """

@@ -4,6 +4,15 @@ The same residual, analytic Jacobian, mirror-adapted basis, line search and
 Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, with the section lift of every
 stall model and separation option (`tunnel.aero.kernels._compiled_lift`: the ``lift`` tuple
 each function below takes, and the case ``c`` its per-case arrays are read at).
+
+What a model does not use is not compiled: the table's lift is ``lift`` None, the smoothing
+of the regularised model is reached through overloads chosen on the type of its arrays
+(None for the other models), so the paper model's Newton has none of that code.  The
+products and solves are `tunnel.aero.kernels._compiled_linalg`'s (numba's BLAS and LAPACK
+entries, the same bits as ``np.dot`` and ``np.linalg.solve`` there).  ``newton_case``, the
+Jacobian and the influence dots are inlined in numba's IR (one call site each); the small
+helpers are plain functions, typed once per signature (an inlined call is typed at every
+call site) and left to LLVM to inline.
 """
 
 from __future__ import annotations
