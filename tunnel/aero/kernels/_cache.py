@@ -121,7 +121,7 @@ def announce_compile() -> None:
     _STATE["announced"] = True
     where = _STATE["where"]
     tail = "" if where in (None, "install") else f", in {where}"
-    _say(f"{COMPILING} for this installation (once; about a minute, later runs start in seconds{tail})")
+    _say(f"{COMPILING} for this installation (once; about half a minute, later runs start in seconds{tail})")
 
 
 def set_location(directory: str, kind: str) -> None:
