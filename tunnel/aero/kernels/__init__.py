@@ -356,10 +356,11 @@ def kirchhoff_static(
 BESIDE_TIMEOUT = 600.0
 
 _BESIDE: dict[str, int] = {}  # kernel name -> process id of the child compiling it
+_LOOKED: set[tuple[int, str]] = set()  # (process id, kernel name): asked once per process
 
 
 def _kernel_name(dispatcher: Any) -> str:
-    return f"{dispatcher.py_func.__module__}.{dispatcher.py_func.__qualname__}"
+    return dispatcher.py_func.__qualname__  # the kernels' names are unique across their modules
 
 
 def _needs_compiling(dispatcher: Any, signature: tuple) -> bool:
@@ -380,9 +381,10 @@ def compile_beside(dispatcher: Any, args: tuple) -> bool:
 
     Only where it is safe and can pay: Linux, two or more processors, this process running one
     thread (a fork copies no other thread, nor a lock another thread holds), the kernel in
-    neither this process nor the cache, and no child already compiling it.  Anything that goes
-    wrong (no fork, a failed or killed child) leaves the kernel to be compiled at its first
-    call, as without this.
+    neither this process nor the cache.  Asked once per process and kernel (the first call
+    of a run; the types of the arguments cost about 100 us, every step): later calls return
+    False at once.  Anything that goes wrong (no fork, a failed or killed child) leaves the
+    kernel to be compiled at its first call, as without this.
 
     Returns
     -------
@@ -393,9 +395,13 @@ def compile_beside(dispatcher: Any, args: tuple) -> bool:
     import threading
 
     name = _kernel_name(dispatcher)
-    if name in _BESIDE or not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
+    looked = (os.getpid(), name)
+    if looked in _LOOKED or name in _BESIDE:
         return False
     if threading.active_count() != 1:
+        return False  # asked again at the next call (this check costs a microsecond)
+    _LOOKED.add(looked)
+    if not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
         return False
     try:
         signature = tuple(dispatcher.typeof_pyval(a) for a in args)
