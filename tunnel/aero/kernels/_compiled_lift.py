@@ -43,8 +43,7 @@ import math
 
 import numba
 import numpy as np
-from numba import njit
-from numba.core import types
+from numba import njit, types
 from numba.extending import overload
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
