@@ -223,6 +223,29 @@ def test_kernel_compiled_beside_the_run(tmp_path, fail):
     assert plain.stdout.splitlines()[3] == proc.stdout.splitlines()[3]
 
 
+@needs_numba
+@pytest.mark.slow
+def test_first_run_loads_the_newton_its_child_compiled(tmp_path):
+    """On a first run of a roll the Newton is compiled by the child, not by the run's process:
+    the run's `newton_batch_serial` is a cache hit and never a miss (a miss would mean that
+    the child compiled another signature than the run calls, and the run compiled the
+    kernel again)."""
+    root = _tree(tmp_path)
+    job = (
+        "import sys\nimport tunnel\nprint(tunnel.__file__)\n"
+        "from tunnel.cli import app\n"
+        f"sys.argv = ['tunnel', 'roll-osc', {BASIC!r}, '--alpha', '10', '--cycles', '2',"
+        " '--steps-per-cycle', '8', '--no-png', '--out', 'out.h5']\n"
+        "try:\n    app()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+        "from tunnel.aero.kernels import _compiled\n"
+        "s = _compiled.newton_batch_serial.stats\n"
+        "print('newton', sum(s.cache_hits.values()), sum(s.cache_misses.values()))\n"
+    )
+    proc = _run(root, tmp_path, job)
+    assert proc.stdout.splitlines()[-1] == "newton 1 0", proc.stdout
+    assert proc.stderr.count(_cache.COMPILING) == 1, proc.stderr  # the notice, once
+
+
 def test_every_kernel_module_has_the_guarded_cache():
     """Every cached dispatcher of every kernel module (`tunnel/aero/kernels/_compiled_*.py`) has the
     guarded cache, so that a new kernel module cannot bring back the traceback on a damaged file."""
