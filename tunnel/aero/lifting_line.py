@@ -61,7 +61,15 @@ import numpy as np
 
 from tunnel.aero.blas import one_blas_thread
 from tunnel.aero.induction import mirror_sum
-from tunnel.aero.kernels import NEWTON_PARALLEL_WORK, compiled, in_threads, parallel_worth, shares, threads
+from tunnel.aero.kernels import (
+    NEWTON_PARALLEL_WORK,
+    await_compiled,
+    compiled,
+    in_threads,
+    parallel_worth,
+    shares,
+    threads,
+)
 from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
@@ -427,6 +435,15 @@ def shift_argument(shift: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarr
     return np.ascontiguousarray(shift, dtype=float)
 
 
+def smoothing_kernel_arguments(smoothing: tuple) -> tuple:
+    """The regularised model's constants (`tunnel.aero.stall_model.smoothing_arguments`: k, c^2
+    and the stall points, neighbours, coefficients) as the compiled Newton takes them: as they
+    are where k > 0, else k and None for the arrays, so that the kernels compile no smoothing
+    code for the other models (`tunnel.aero.kernels._compiled_newton.smoothed_residual`)."""
+    k = smoothing[0]
+    return tuple(smoothing) if k > 0.0 else (k, None, None, None)
+
+
 def _norm(f1, f2):
     return np.maximum(np.max(np.abs(f1), axis=1), np.max(np.abs(f2), axis=1))
 
@@ -434,16 +451,22 @@ def _norm(f1, f2):
 _NONE = np.zeros((0, 0))
 
 
-def lift_arguments(system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None) -> tuple:
-    """The section lift of a solve as the compiled kernels take it (the ``lift`` tuple of
-    `tunnel.aero.kernels._compiled_lift`): the table's, the spread model's (``system.spread``,
-    with the stall sides ``regime`` held, (C, n) int8, or None), and with ``memory``
-    (`tunnel.aero.dynamic_stall.StepMemory`, C rows) the separation lag's.  The same types
-    for every model (arrays a model does not use have no elements), so the kernels have
-    one signature."""
+def lift_arguments(
+    system: PanelSystem, memory: StepMemory | None = None, regime: np.ndarray | None = None
+) -> tuple | None:
+    """The section lift of a solve as the compiled kernels take it (``lift`` of
+    `tunnel.aero.kernels._compiled_lift`): None for the table's lift (no spread model, no
+    memory: the held stall sides ``regime`` only matter to the spread model), else the
+    tuple of the spread model's (``system.spread``, with the stall sides ``regime`` held,
+    (C, n) int8, or None) and with ``memory`` (`tunnel.aero.dynamic_stall.StepMemory`, C
+    rows) the separation lag's.  The kernels compile once for the table's lift and once
+    for the tuple, whose types are the same for every model (arrays a model does not use
+    have no elements)."""
     from tunnel.aero.dynamic_stall import ATTACHED_TOL
 
     sp = system.spread
+    if sp is None and memory is None:
+        return None
     lag = None if memory is None else memory.lag
     kirchhoff = sp.kirchhoff if sp is not None else (None if lag is None else lag.kirchhoff)
     f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)
@@ -777,7 +800,7 @@ def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget
         gamma,
         res,
         its,
-        *smoothing_arguments(system),
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
         shift_argument(None if ev.shift is None else ev.shift[rows], (C, n)),
         lift_arguments(system, memory, regime),
     )
@@ -832,7 +855,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
     )
     outputs = (V, cl, dcl, gamma, res, its, stuck)
     rest = (
-        *smoothing_arguments(system),
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
         shift_argument(ev.shift, alpha.shape),
         lift_arguments(system, ev.memory, ev.regime),
     )
@@ -858,6 +881,7 @@ def newton_passes(compiled: Any, arguments: tuple, active: np.ndarray, outputs: 
     def pass_of(mask: np.ndarray) -> Callable[[], Any]:
         return lambda: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest)
 
+    await_compiled(compiled.newton_batch_serial)  # a first run's child compiling it (`compile_beside`)
     in_threads([pass_of(mask) for mask in masks])
 
 

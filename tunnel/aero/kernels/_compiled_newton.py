@@ -4,6 +4,15 @@ The same residual, analytic Jacobian, mirror-adapted basis, line search and
 Levenberg-Marquardt fallback as `tunnel.aero.lifting_line`, with the section lift of every
 stall model and separation option (`tunnel.aero.kernels._compiled_lift`: the ``lift`` tuple
 each function below takes, and the case ``c`` its per-case arrays are read at).
+
+What a model does not use is not compiled: the table's lift is ``lift`` None, the smoothing
+of the regularised model is reached through overloads chosen on the type of its arrays
+(None for the other models), so the paper model's Newton has none of that code.  The
+products and solves are `tunnel.aero.kernels._compiled_linalg`'s (numba's BLAS and LAPACK
+entries, the same bits as ``np.dot`` and ``np.linalg.solve`` there).  ``newton_case``, the
+Jacobian and the influence dots are inlined in numba's IR (one call site each); the small
+helpers are plain functions, typed once per signature (an inlined call is typed at every
+call site) and left to LLVM to inline.
 """
 
 from __future__ import annotations
@@ -12,18 +21,36 @@ import math
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 # numba's own thread pool rather than GNU OpenMP: OpenMP does not survive a
 # fork, and the batch runner's local workers are forked processes
 numba.config.THREADING_LAYER = "workqueue"
 
-from tunnel.aero.kernels._compiled_lift import case_lift, lift_matrix, lift_scratch, section_d2
+from tunnel.aero.kernels._compiled_lift import (
+    case_lift,
+    lift_coupled,
+    lift_matrix,
+    lift_mu,
+    lift_mu_given,
+    lift_scratch,
+    section_d2,
+)
+from tunnel.aero.kernels._compiled_linalg import gram, mat_mat, mat_t_vec, mat_vec, solve
 
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
+def _negated(x):
+    """-x in place (numpy's negation, bit for bit), returned."""
+    for j in range(x.shape[0]):
+        x[j] = -x[j]
+    return x
+
+
+@njit(cache=True)
 def _put(dst, src):
     """``dst[:] = src`` for 1-d arrays of one length, element by element (numba's slice
     assignment brings its shape check, whose error message alone costs seconds of compile)."""
@@ -31,7 +58,7 @@ def _put(dst, src):
         dst[j] = src[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _put3(dst, src):
     """``dst[:, :] = src`` for (n, 3) arrays, element by element (as `_put`)."""
     for j in range(src.shape[0]):
@@ -39,7 +66,7 @@ def _put3(dst, src):
             dst[j, k] = src[j, k]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _stall_slope(reg, i, alpha, cl, dcl, d2):
     """The regularised model's post-stall slope m and dm/dalpha at panel i
     (`tunnel.aero.stall_model.stall_slope`); ``reg[i]`` = c^2, alpha_stall_pos, cl there,
@@ -66,7 +93,7 @@ def _stall_slope(reg, i, alpha, cl, dcl, d2):
     return 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _second_difference(gamma, nbr, nbc, i):
     """The regularised model's spanwise second difference of Gamma at panel i
     (`lifting_line._Evaluator._second_difference`)."""
@@ -75,12 +102,160 @@ def _second_difference(gamma, nbr, nbc, i):
     return nbc[i, 0] * left + nbc[i, 1] * right
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wrap(a):
     """`tunnel.aero.lifting_line._wrap`: odd in floating point, (a + pi) mod 2 pi - pi for |a| < 4 - pi."""
     if a < 0.0:
         return -((-a + math.pi) % TWO_PI - math.pi)
     return (a + math.pi) % TWO_PI - math.pi
+
+
+# ---------------------------------------------------------------------------- the regularised model's smoothing
+# Compiled only where the smoothing's arrays are given: the other models pass ``reg``, ``nbr`` and
+# ``nbc`` None (`tunnel.aero.lifting_line.smoothing_kernel_arguments`), and the overloads below
+# are then nothing.
+
+
+@njit(cache=True)
+def _smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    """The regularised stall model's smoothing in the residual ``f`` of case c, only past the
+    stall, in F1 and in the panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`);
+    with memory its coefficient is the step's (`Evaluator.step_coefficient`)."""
+    n = g.shape[0]
+    for i in range(n):
+        if lift_mu_given(lift):
+            mu = lift_mu(lift, c, i)
+        else:
+            m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
+            mu = kreg * reg[i, 0] * m
+        if mu > 0.0:
+            t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
+            f[i] = f[i] - t
+            f[n + i] = _wrap(
+                alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
+            )
+
+
+@njit(cache=True)
+def _smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    """The regularised stall model's smoothing in the Jacobian ``J`` of case c
+    (`lifting_line.Evaluator._smoothing_jacobian`; with memory the step's coefficient, derivative 0)."""
+    n = uc.shape[0]
+    for i in range(n):
+        if lift_mu_given(lift):
+            mu = lift_mu(lift, c, i)
+            dm = 0.0
+        else:
+            d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
+            m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
+            mu = kreg * reg[i, 0] * m
+        if mu > 0.0:
+            q = vref / (TWO_PI * vn[i])
+            D = _second_difference(gamma, nbr, nbc, i)
+            t = mu * D / scale[i]
+            for j in range(n):
+                dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
+                J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
+            for side in range(2):
+                j = nbr[i, side]
+                if j >= 0:
+                    J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
+                    J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
+            J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
+            J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
+            dmu = dm if lift_mu_given(lift) else kreg * reg[i, 0] * dm
+            J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
+            J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
+
+
+def smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    """`_smoothed_residual`, nothing where ``reg`` is None; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(smoothed_residual)
+def _ol_smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+    if isinstance(reg, types.NoneType):
+        return lambda f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c: None
+
+    def impl(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c):
+        _smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c)
+
+    return impl
+
+
+def smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    """`_smoothed_jacobian`, nothing where ``reg`` is None; compiled code only."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(smoothed_jacobian)
+def _ol_smoothed_jacobian(
+    J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+):
+    if isinstance(reg, types.NoneType):
+
+        def nothing(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        ):
+            return None
+
+        return nothing
+
+    def impl(
+        J, ac, an, scale, vref, uc, un, vn, cl, dcl, alpha, gamma, sec, rows, n_half, h, kreg, reg, nbr, nbc, lift, c
+    ):
+        _smoothed_jacobian(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        )
+
+    return impl
 
 
 @njit(cache=True)
@@ -141,21 +316,8 @@ def _residual(
         f[i] = g[i] - vn[i] * cl[i] / vref
         f[n + i] = _wrap(alpha[i] - cl[i] / TWO_PI - math.atan2(un[i], uc[i]) - shift[i])
     if kreg > 0.0:
-        # the regularised stall model's smoothing, only past the stall, in F1 and in the
-        # panel's own induced angle in F2 (`lifting_line.Evaluator._smoothed`); with
-        # memory its coefficient is the step's (`Evaluator.step_coefficient`)
-        for i in range(n):
-            if lift[3]:
-                mu = lift[17][c, i]
-            else:
-                m, _ = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], 0.0)
-                mu = kreg * reg[i, 0] * m
-            if mu > 0.0:
-                t = mu * _second_difference(gamma, nbr, nbc, i) / scale[i]
-                f[i] = f[i] - t
-                f[n + i] = _wrap(
-                    alpha[i] - (cl[i] / TWO_PI + t * vref / (TWO_PI * vn[i])) - math.atan2(un[i], uc[i]) - shift[i]
-                )
+        # the regularised stall model's smoothing (nothing compiled for the other models)
+        smoothed_residual(f, g, alpha, cl, dcl, gamma, scale, vref, uc, un, vn, shift, kreg, reg, nbr, nbc, lift, c)
     for m in range(2 * n):
         a = abs(f[m])
         if not a <= worst:
@@ -214,34 +376,32 @@ def _jacobian(
         J[i, n + i] = -vn[i] * dcl[i] / vref
         J[n + i, n + i] = 1.0 - dcl[i] / TWO_PI
     if kreg > 0.0:
-        # `lifting_line.Evaluator._smoothing_jacobian` (with memory the step's coefficient,
-        # derivative 0)
-        for i in range(n):
-            if lift[3]:
-                mu = lift[17][c, i]
-                dm = 0.0
-            else:
-                d2 = section_d2(rows, n_half, h, sec[i], alpha[i])
-                m, dm = _stall_slope(reg, i, alpha[i], cl[i], dcl[i], d2)
-                mu = kreg * reg[i, 0] * m
-            if mu > 0.0:
-                q = vref / (TWO_PI * vn[i])
-                D = _second_difference(gamma, nbr, nbc, i)
-                t = mu * D / scale[i]
-                for j in range(n):
-                    dvn = (uc[i] * ac[i, j] + un[i] * an[i, j]) / vn[i] * scale[j]
-                    J[n + i, j] = J[n + i, j] + (t * q / vn[i]) * dvn
-                for side in range(2):
-                    j = nbr[i, side]
-                    if j >= 0:
-                        J[i, j] = J[i, j] - mu * nbc[i, side] * scale[j] / scale[i]
-                        J[n + i, j] = J[n + i, j] - q * mu * nbc[i, side] * scale[j] / scale[i]
-                J[i, i] = J[i, i] + mu * (nbc[i, 0] + nbc[i, 1])
-                J[n + i, i] = J[n + i, i] + q * mu * (nbc[i, 0] + nbc[i, 1])
-                dmu = dm if lift[3] else kreg * reg[i, 0] * dm
-                J[i, n + i] = J[i, n + i] - dmu * D / scale[i]
-                J[n + i, n + i] = J[n + i, n + i] - q * dmu * D / scale[i]
-    if lift[0]:
+        # the regularised stall model's smoothing (nothing compiled for the other models)
+        smoothed_jacobian(
+            J,
+            ac,
+            an,
+            scale,
+            vref,
+            uc,
+            un,
+            vn,
+            cl,
+            dcl,
+            alpha,
+            gamma,
+            sec,
+            rows,
+            n_half,
+            h,
+            kreg,
+            reg,
+            nbr,
+            nbc,
+            lift,
+            c,
+        )
+    if lift_coupled(lift):
         # the spread lift depends on every panel's angle (`Evaluator.jacobian`)
         lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
         for i in range(n):
@@ -290,7 +450,7 @@ def newton_case(
     (`tunnel.aero.kernels._compiled_lift`), ``c`` the case's row in its per-case arrays."""
     n = g.shape[0]
     work = lift_scratch(n)
-    Dm = np.empty((n, n)) if lift[0] else np.empty((0, 0))
+    Dm = np.empty((n, n)) if lift_coupled(lift) else np.empty((0, 0))
     f = np.empty(2 * n)
     uc = np.empty(n)
     un = np.empty(n)
@@ -374,10 +534,10 @@ def newton_case(
             work,
             Dm,
         )
-        Jb = np.dot(np.dot(B, J), Binv)
-        rhs = -np.dot(B, f)
-        step_b = np.linalg.solve(Jb, rhs)
-        step = np.dot(Binv, step_b)
+        Jb = mat_mat(mat_mat(B, J), Binv)
+        rhs = _negated(mat_vec(B, f))
+        step_b = solve(Jb, rhs)
+        step = mat_vec(Binv, step_b)
         lam = 1.0
         accepted = False
         for _ls in range(12):
@@ -421,8 +581,8 @@ def newton_case(
                 break
             lam *= 0.5
         if not accepted:
-            JtJ = np.dot(Jb.T, Jb)
-            Jtf = np.dot(Jb.T, rhs)
+            JtJ = gram(Jb)
+            Jtf = mat_t_vec(Jb, rhs)
             sc = 0.0
             for m in range(2 * n):
                 sc += JtJ[m, m]
@@ -431,7 +591,7 @@ def newton_case(
                 M = JtJ.copy()
                 for m in range(2 * n):
                     M[m, m] += mu * sc
-                st = np.dot(Binv, np.linalg.solve(M, Jtf))
+                st = mat_vec(Binv, solve(M, Jtf))
                 for j in range(n):
                     gt[j] = g[j] + st[j]
                     at[j] = alpha[j] + st[n + j]
@@ -575,7 +735,7 @@ def newton_batch_serial(
 # flow takes at a solution, linear in the circulation (docs/theory.md section 2, "Narrow panels").
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _components(g, alpha, uc, un, cl, vref, shift, fc):
     """The component form of case's residual into ``fc`` (F1 then F2) from the velocity and lift
     of `_residual`, and its max-norm (inf if not finite)."""
@@ -594,7 +754,7 @@ def _components(g, alpha, uc, un, cl, vref, shift, fc):
     return worst
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm):
     """The Jacobian of `_components` (`Evaluator.component_jacobian`); ``coupled``: the lift's
     angle derivatives are the full ``Dm`` (the spread model), else the diagonal ``dcl``."""
@@ -622,7 +782,7 @@ def _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, c
             J[n + i, n + i] = p * dth / vref
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def newton_components_case(
     g,
     alpha,
@@ -661,7 +821,7 @@ def newton_components_case(
     (its spurious root, the flow reversed at a panel)."""
     n = g.shape[0]
     work = lift_scratch(n)
-    coupled = lift[0]
+    coupled = lift_coupled(lift)
     Dm = np.empty((n, n)) if coupled else np.empty((0, 0))
     f = np.empty(2 * n)
     fc = np.empty(2 * n)
@@ -723,9 +883,9 @@ def newton_components_case(
         if coupled:
             lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
         _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm)
-        Jb = np.dot(np.dot(B, J), Binv)
-        rhs = -np.dot(B, fc)
-        step = np.dot(Binv, np.linalg.solve(Jb, rhs))
+        Jb = mat_mat(mat_mat(B, J), Binv)
+        rhs = _negated(mat_vec(B, fc))
+        step = mat_vec(Binv, solve(Jb, rhs))
         lam = 1.0
         accepted = False
         for _ls in range(12):
