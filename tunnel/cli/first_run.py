@@ -10,8 +10,4 @@ def first_run_notice() -> None:
     from tunnel.aero import kernels
 
     if not kernels.cached():
-        typer.echo(
-            "compiling the solver's kernels for this installation (once; about 1-2 minutes, "
-            "later runs start in seconds)",
-            err=True,
-        )
+        typer.echo(kernels.compile_notice(), err=True)

@@ -479,6 +479,14 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
+def compile_notice() -> str:
+    """The first-run notice's one line, the same wherever it is said
+    (`tunnel.aero.kernels._cache.compile_notice`)."""
+    from tunnel.aero.kernels import _cache
+
+    return _cache.compile_notice()
+
+
 def cached() -> bool:
     """Whether numba's cache holds the step's induction kernel of this installation
     (`tunnel.aero.kernels._compiled_step.step_induction`), where numba itself looks for it

@@ -114,14 +114,23 @@ def note_announced() -> None:
     _STATE["announced"] = True
 
 
+def compile_notice() -> str:
+    """The first-run notice's one line (the command line's and the kernels' own): what
+    compiles, how long it takes once, and where the kernels go when not beside the install."""
+    where = _STATE["where"]
+    tail = "" if where in (None, "install") else f", in {where}"
+    return (
+        f"{COMPILING} for this installation (once per stall model: about 15 s for the paper's, "
+        f"up to 2 minutes for spread with memory; later runs start in seconds{tail})"
+    )
+
+
 def announce_compile() -> None:
     """The first-run notice, once per process: a kernel is about to be compiled."""
     if _STATE["announced"]:
         return
     _STATE["announced"] = True
-    where = _STATE["where"]
-    tail = "" if where in (None, "install") else f", in {where}"
-    _say(f"{COMPILING} for this installation (once; about half a minute, later runs start in seconds{tail})")
+    _say(compile_notice())
 
 
 def set_location(directory: str, kind: str) -> None:
