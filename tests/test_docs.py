@@ -360,6 +360,7 @@ PROBE_RUNS = {
         "memory",
     ],
     "static-branches": ["static", "specimens/basic_wing.toml", "--alpha", "4", "--branches"],
+    "static-branch-rule": ["static", "specimens/basic_wing.toml", "--alpha", "4", "--direction", "up"],
     "roll": [
         "roll-osc",
         "specimens/basic_wing.toml",
@@ -428,7 +429,8 @@ def probe_files(tmp_path_factory):
         args = [str(ROOT / a) if a.startswith(("specimens/", "rigs/")) else a for a in args]
         args = [str(out / "axial.toml") if a == "{axial}" else a for a in args]
         path = out / f"{name}.h5"
-        res = runner.invoke(app, [*args, "--no-png", "--out", str(path)])
+        env = {"TUNNEL_BRANCH_RULE": "transient"} if name == "static-branch-rule" else None  # its /rig branch_rule
+        res = runner.invoke(app, [*args, "--no-png", "--out", str(path)], env=env)
         assert res.exit_code == 0, f"{' '.join(args)}: exit {res.exit_code}\n{res.output}"
         files[name] = path
     return files

@@ -112,6 +112,21 @@ def test_the_result_file_records_each_source(tmp_path):
         assert (rig["separation"], rig["separation_source"]) == ("memory", "specimen")
 
 
+def test_the_result_file_says_when_the_opt_in_branch_rule_made_it(tmp_path, monkeypatch):
+    """A run under ``TUNNEL_BRANCH_RULE=transient`` records ``/rig`` ``branch_rule``; under the
+    default the attribute is absent (the default's files stay as they were)."""
+    import h5py
+
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
+    tunnel.run(PREDICT, "static", stall_model="paper", **STATIC).save(tmp_path / "default.h5")
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
+    tunnel.run(PREDICT, "static", stall_model="paper", **STATIC).save(tmp_path / "rule.h5")
+    with h5py.File(tmp_path / "default.h5") as f:
+        assert "branch_rule" not in f["rig"].attrs
+    with h5py.File(tmp_path / "rule.h5") as f:
+        assert f["rig"].attrs["branch_rule"] == "transient"
+
+
 def test_a_campaign_run_takes_the_specimens_model_and_records_its_own_keys(tmp_path):
     """A campaign task is configured with the specimen's [model] (its id and options say so);
     a campaign key overrides it and is recorded as "campaign"."""
