@@ -368,22 +368,12 @@ def _worker_init(parent: int) -> None:
     SIGINT is ignored: the parent handles Ctrl-C and stops the workers.
     """
     import signal
-    import sys
     import threading
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    armed = False
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
+    from tunnel.aero.kernels import die_with
 
-            libc = ctypes.CDLL(None, use_errno=True)
-            armed = libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) == 0  # 1 = PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            armed = False
-    if os.getppid() != parent:
-        os._exit(1)
-    if not armed:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if not die_with(parent):
 
         def watch():
             while os.getppid() == parent:

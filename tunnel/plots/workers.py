@@ -40,6 +40,8 @@ import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+from tunnel.aero.kernels import die_with  # imported by the parent, so that no child imports it
+
 if TYPE_CHECKING:  # pragma: no cover
     from tunnel.results.records import RunRecord
 
@@ -47,7 +49,6 @@ __all__ = ["FigureServer", "ForkedFigures", "available", "warm_up"]
 
 log = logging.getLogger(__name__)
 
-_PR_SET_PDEATHSIG = 1  # linux/prctl.h
 _PNG_START, _PNG_END = b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"
 
 
@@ -94,18 +95,6 @@ def warm_up(dpi: int = 90) -> None:
     fig.savefig(io.BytesIO(), dpi=dpi, format="png")
 
 
-def _die_with(parent: int) -> None:
-    """In a child: SIGKILL when the parent dies (Linux prctl), and exit now if it already has."""
-    try:
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):  # pragma: no cover - no prctl: the broken pipe ends the child
-        pass
-    if os.getppid() != parent:
-        os._exit(1)
-
-
 def _forget_inherited_fonts() -> None:
     """In a forked child: drop the parsed math texts the parent cached, which hold the
     parent's FreeType font objects.
@@ -127,7 +116,7 @@ def _child_setup(parent: int) -> None:
     object shared with another process (`_forget_inherited_fonts`)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _die_with(parent)
+    die_with(parent)  # without prctl the broken pipe ends the child
     _forget_inherited_fonts()
 
 

@@ -419,7 +419,7 @@ def compile_beside(dispatcher: Any, args: tuple) -> bool:
     if pid == 0:  # the child: compile, save, leave without running the parent's exit handlers
         code = 1
         try:
-            _die_with(parent)
+            die_with(parent)
             from tunnel.aero.kernels import _cache
 
             _cache.note_announced()  # the parent says what is happening
@@ -465,18 +465,35 @@ def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
         raise
 
 
-def _die_with(parent: int) -> None:
-    """In a child: SIGKILL when the parent dies (Linux ``prctl(PR_SET_PDEATHSIG)``), and exit now
-    if it already has."""
-    import ctypes
-    import signal
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
+
+def die_with(parent: int) -> bool:
+    """In a child of ``parent``: ask the kernel to SIGKILL this process when the parent dies
+    (Linux ``prctl(PR_SET_PDEATHSIG)``, through ctypes), and exit now if the parent has already
+    died (before the request took effect).  The one definition for every child the product
+    forks or spawns: the Newton's compiling child here (`compile_beside`), the figure processes
+    (`tunnel.plots.workers`), the local campaign workers (`tunnel.campaign.batch`).
+
+    Returns
+    -------
+    bool
+        Whether the kernel took the request (False elsewhere or when the call failed: then the
+        caller watches the parent itself, or relies on a broken pipe)."""
+    import signal
+    import sys
+
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            armed = ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
     if os.getppid() != parent:
         os._exit(1)
+    return armed
 
 
 def compile_notice() -> str:
