@@ -524,3 +524,127 @@ def test_mirror_map_is_the_brute_force_equality_search():
         chord, section = rng.integers(1, 3, 2 * n).astype(float), rng.integers(0, 2, 2 * n)
         for bb in (b, swapped):
             assert np.array_equal(mirror_map(a, bb, c, chord, section), brute(a, bb, c, chord, section))
+
+
+def _panel_inputs(rng, C, n, pairs, singles):
+    """A stand-in model and step state for the loads of n panels: the fields `loads` reads."""
+    from types import SimpleNamespace
+
+    def unit(x):
+        return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+    lattice = SimpleNamespace(
+        pairs=np.asarray(pairs, dtype=np.int64).reshape(-1, 2),
+        chord_dir=unit(rng.normal(size=(n, 3))),
+        normal=unit(rng.normal(size=(n, 3))),
+        chord=rng.uniform(0.5, 1.5, n),
+        width=rng.uniform(0.1, 0.6, n),
+        midpoint=rng.normal(size=(n, 3)),
+    )
+    model = SimpleNamespace(
+        lattice=lattice,
+        system=SimpleNamespace(singles=np.asarray(singles, dtype=np.int64)),
+        bound_a=rng.normal(size=(n, 3)),
+        bound_b=rng.normal(size=(n, 3)),
+        moment_center=rng.normal(size=3),
+        axial_force=None,
+        section_moment=True,
+    )
+    from tunnel.aero.lifting_line import LiftingLineSolution
+
+    gamma = rng.normal(size=(C, n)) * 10.0 ** rng.integers(-3, 3, (C, n))
+    gamma[0, 0] = -0.0  # signed zeros: numpy's sums start from +0.0, so must the kernel's
+    sol = LiftingLineSolution(gamma, None, None, None, rng.normal(size=(C, n, 3)) * 30.0, None, None, None)
+    full = rng.normal(size=(C, 2 * n, n, 3))
+    A_mid = full[:, n:]  # a view of the step's array, as `step` passes it
+    return model, sol, rng.normal(size=(C, n, 3)), A_mid, rng.normal(size=(C, n)), rng.normal(size=(C, n))
+
+
+@needs_compiled
+@pytest.mark.parametrize(
+    "pairs, singles",
+    [
+        ([(0, 5), (1, 4), (2, 3)], []),  # a mirrored wing
+        ([(0, 4), (1, 3)], [2, 5]),  # with panels in the mirror plane (a fin)
+        ([], [0, 1, 2, 3, 4, 5]),  # no mirror pairs: the sums start from zero
+    ],
+)
+@pytest.mark.parametrize("section_moment", [True, False])
+def test_panel_loads_equals_numpy(pairs, singles, section_moment):
+    """The compiled loads of a solved step (`panel_loads`) are the numpy reference's
+    (`tunnel.aero.loads._panel_loads`) bit for bit: the same operations in the same order,
+    the panel sums (mirror pairs first) sequential from +0.0 as numpy's axis sums are."""
+    from tunnel.aero.loads import _panel_loads
+
+    rng = np.random.default_rng(11)
+    C, n = 3, 6
+    model, sol, v_fixed, A_mid, cd, cm = _panel_inputs(rng, C, n, pairs, singles)
+    model.section_moment = section_moment
+    ref_f, ref_m = _panel_loads(model, None, sol, v_fixed, A_mid, 1.225, cd, cm)
+    force, moment = np.empty((C, 3)), np.empty((C, 3))
+    kernels.compiled().panel_loads(
+        v_fixed,
+        A_mid,
+        sol.circulation,
+        model.bound_a,
+        model.bound_b,
+        sol.velocity,
+        model.lattice.chord_dir,
+        model.lattice.normal,
+        cd,
+        cm,
+        model.lattice.chord,
+        model.lattice.width,
+        model.lattice.midpoint,
+        model.moment_center,
+        1.225,
+        np.empty((0, 0)),
+        False,
+        section_moment,
+        model.lattice.pairs,
+        model.system.singles,
+        force,
+        moment,
+    )
+    assert np.array_equal(force, ref_f) and np.array_equal(moment, ref_m)
+    assert np.array_equal(np.signbit(force), np.signbit(ref_f))
+
+
+@needs_compiled
+@pytest.mark.parametrize("specimen, axial", [("basic_wing.toml", False), ("yankee.toml", False), ("yankee.toml", True)])
+def test_step_loads_compiled_equal_numpy(tmp_path, monkeypatch, specimen, axial):
+    """`tunnel.aero.loads.loads` of real steps (a rolled wing, the airplane with its fin in
+    the mirror plane, and with the paper's axial-force table) on the compiled path and on
+    the numpy path (``kernels.compiled`` off): the same force, moment and coefficients, bit
+    for bit."""
+    from pathlib import Path
+
+    import tunnel.aero.step as step_module
+    from tunnel.io.toml import load_specimen
+
+    root = Path(__file__).resolve().parents[2]
+    path = root / "specimens" / specimen
+    if axial:
+        text = path.read_text().replace('"sections/', f'"{root}/specimens/sections/')
+        (tmp_path / "axial.csv").write_text("# source: a test table\nalpha_deg,CA\n-20,0.08\n0,0.03\n25,0.05\n45,0.3\n")
+        text = text.replace("section_moment = false ", 'section_moment = false\naxial_force = "axial.csv"  ', 1)
+        path = tmp_path / "yankee.toml"
+        path.write_text(text)
+    spec = load_specimen(path)
+    assert (spec.axial_force is not None) == axial
+    model = build_model(spec, SolverOptions(), 30.0, 1.2)
+    rig = RollOscillation(np.radians(np.array([4.0, 14.0, 22.0])), np.radians(15.0), 2 * np.pi * 0.3, 30.0)
+    pose = rig.pose(0.4)
+    dt = spec.reference_chord / (4 * 30.0)
+    wake = initial_wake(model, pose, dt, True)
+    ag, gg = guesses.guess(model, None, pose, np.full(3, 30.0))
+    seen = []
+    real = step_module.loads
+    monkeypatch.setattr(step_module, "loads", lambda *a: seen.append(a) or real(*a))
+    step(model, pose, wake, dt, ag, gg, steady=True, density=1.2)
+    (args,) = seen
+    compiled = real(*args)
+    monkeypatch.setattr(kernels, "compiled", lambda: None)
+    reference = real(*args)
+    assert np.array_equal(compiled[0], reference[0]) and np.array_equal(compiled[1], reference[1])
+    assert all(np.array_equal(compiled[2][k], reference[2][k]) for k in reference[2])

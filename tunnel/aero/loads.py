@@ -45,6 +45,71 @@ def loads(
     lat = model.lattice
     gamma = sol.circulation
     singles = model.system.singles
+    _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
+    if increments is not None:
+        cd, cm = cd + increments.cd, cm + increments.cm
+    compiled = kernels.compiled()
+    if compiled is not None:  # the same operations in one compiled call (the same bits)
+        C = gamma.shape[0]
+        force, moment = np.empty((C, 3)), np.empty((C, 3))
+        axial = axial_components(model, pose, density) if model.axial_force is not None else np.empty((0, 0))
+        f64 = np.ascontiguousarray
+        compiled.panel_loads(
+            f64(v_fixed_mid, dtype=float),
+            np.asarray(A_mid, dtype=float),
+            f64(gamma, dtype=float),
+            model.bound_a,
+            model.bound_b,
+            f64(sol.velocity, dtype=float),
+            lat.chord_dir,
+            lat.normal,
+            _per_panel(cd, gamma.shape),
+            _per_panel(cm, gamma.shape),
+            lat.chord,
+            lat.width,
+            lat.midpoint,
+            np.asarray(model.moment_center, dtype=float),
+            float(density),
+            f64(axial, dtype=float),
+            model.axial_force is not None,
+            bool(model.section_moment),
+            lat.pairs,
+            singles,
+            force,
+            moment,
+        )
+    else:
+        force, moment = _panel_loads(model, pose, sol, v_fixed_mid, A_mid, density, cd, cm)
+    if model.bodies:  # fuselage: no circulation, its own loads (tunnel.aero.bodies)
+        from tunnel.aero.bodies import body_loads
+
+        f_b, m_b = body_loads(model.bodies, pose.velocity, pose.rates, density, model.moment_center)
+        force, moment = force + f_b, moment + m_b
+    return force, moment, coefficients(model, pose, force, moment, density, speed)
+
+
+def _per_panel(x: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``x`` as a contiguous float array of ``shape`` (C, n), broadcast if it is not."""
+    if x.shape != shape:
+        x = np.broadcast_to(x, shape)
+    return np.ascontiguousarray(x, dtype=float)
+
+
+def _panel_loads(
+    model: Model,
+    pose: Pose,
+    sol: LiftingLineSolution,
+    v_fixed_mid: np.ndarray,
+    A_mid: np.ndarray,
+    density: float,
+    cd: np.ndarray,
+    cm: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The panels' force and moment (C, 3) of `loads`, in numpy: the reference of the compiled
+    `tunnel.aero.kernels._compiled_step.panel_loads` (the same operations, the same bits)."""
+    lat = model.lattice
+    gamma = sol.circulation
+    singles = model.system.singles
     V = v_fixed_mid + mirror_sum(A_mid * gamma[:, None, :, None], 2, lat.pairs, singles)
     seg = model.bound_b - model.bound_a  # (n, 3)
     f_kj = density * gamma[..., None] * cross(V, np.broadcast_to(seg, V.shape))
@@ -52,9 +117,6 @@ def loads(
     uc = -(Vc[..., 0] * lat.chord_dir[:, 0] + Vc[..., 1] * lat.chord_dir[:, 1] + Vc[..., 2] * lat.chord_dir[:, 2])
     un = Vc[..., 0] * lat.normal[:, 0] + Vc[..., 1] * lat.normal[:, 1] + Vc[..., 2] * lat.normal[:, 2]
     vn2 = uc * uc + un * un
-    _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
-    if increments is not None:
-        cd, cm = cd + increments.cd, cm + increments.cm
     qa = 0.5 * density * vn2 * lat.chord * lat.width
     vn = np.sqrt(vn2)[..., None]
     drag_dir = (-uc[..., None] * lat.chord_dir + un[..., None] * lat.normal) / vn  # along the local flow
@@ -67,14 +129,7 @@ def loads(
     if model.section_moment:
         pitch_axis = cross(lat.chord_dir, lat.normal)
         m = m + (qa * lat.chord * cm)[..., None] * pitch_axis
-    force = mirror_sum(f, 1, lat.pairs, singles)
-    moment = mirror_sum(m, 1, lat.pairs, singles)
-    if model.bodies:  # fuselage: no circulation, its own loads (tunnel.aero.bodies)
-        from tunnel.aero.bodies import body_loads
-
-        f_b, m_b = body_loads(model.bodies, pose.velocity, pose.rates, density, model.moment_center)
-        force, moment = force + f_b, moment + m_b
-    return force, moment, coefficients(model, pose, force, moment, density, speed)
+    return mirror_sum(f, 1, lat.pairs, singles), mirror_sum(m, 1, lat.pairs, singles)
 
 
 def axial_force(model: Model, pose: Pose, f: np.ndarray, density: float) -> np.ndarray:
@@ -85,6 +140,13 @@ def axial_force(model: Model, pose: Pose, f: np.ndarray, density: float) -> np.n
     midpoint's motion through the air (rates included, induction not).  In a static test
     the panels' shares add up to the table's axial force, ``q S CA(alpha)``
     (docs/theory.md section 13)."""
+    out = np.array(f, dtype=float, copy=True)
+    out[..., 0] = axial_components(model, pose, density)
+    return out
+
+
+def axial_components(model: Model, pose: Pose, density: float) -> np.ndarray:
+    """The panels' body-x forces (C, n) of `axial_force`, ``-q_i S (A_i / A) CA(alpha_i)``."""
     from tunnel.frames import point_velocity
 
     lat = model.lattice
@@ -96,9 +158,7 @@ def axial_force(model: Model, pose: Pose, f: np.ndarray, density: float) -> np.n
     share = model.reference_area * area / float(np.sum(area))
     table = model.axial_force
     assert table is not None, "axial_force: the model has no axial force table"
-    out = np.array(f, dtype=float, copy=True)
-    out[..., 0] = -q * share * table(alpha)
-    return out
+    return -q * share * table(alpha)
 
 
 def coefficients(

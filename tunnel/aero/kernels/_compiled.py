@@ -24,7 +24,8 @@ The kernels live in five modules, this one gathers them (`tunnel.aero.kernels` l
 `tunnel.aero.kernels._compiled_newton` (the Newton iteration),
 `tunnel.aero.kernels._compiled_linalg` (its products and solves: numba's BLAS and LAPACK entries),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
-`tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction).
+`tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction,
+the solved step's loads).
 """
 
 from __future__ import annotations
@@ -64,6 +65,7 @@ from tunnel.aero.kernels._compiled_lift import section_at
 from tunnel.aero.kernels._compiled_newton import newton_batch_serial, newton_case, newton_components_batch
 from tunnel.aero.kernels._compiled_step import (
     kirchhoff_static,
+    panel_loads,
     rotate_back,
     section_eval,
     section_eval_panels,
@@ -87,6 +89,7 @@ __all__ = [
     "newton_batch_serial",
     "newton_case",
     "newton_components_batch",
+    "panel_loads",
     "ring_field",
     "rotate_back",
     "section_at",

@@ -525,3 +525,114 @@ def section_eval_panels(rows, n_half, h, index, alpha):
                 return cl, dcl, cd, cm, False
             cl[c, j], dcl[c, j], cd[c, j], cm[c, j] = section_at(rows, n_half, h, index[j], a)
     return cl, dcl, cd, cm, True
+
+
+# ---------------------------------------------------------------------------- a solved step's loads
+# The operations of `tunnel.aero.loads.loads` (its numpy path), in the same order and
+# association: a panel sum (`tunnel.aero.induction.mirror_sum`) adds each mirror pair first and
+# the pair sums onto zero in pair order, then the other panels onto zero in order, the two added
+# last; numpy's sum over an axis that is not the last is that same sequence, from zero.
+
+
+@njit(cache=True, error_model="numpy")
+def panel_loads(
+    v_fixed,
+    A,
+    gamma,
+    bound_a,
+    bound_b,
+    vel,
+    chord_dir,
+    normal,
+    cd,
+    cm,
+    chord,
+    width,
+    midpoint,
+    centre,
+    density,
+    axial,
+    has_axial,
+    section_moment,
+    pairs,
+    singles,
+    force,
+    moment,
+):
+    """Body-axis force and moment (C, 3), into ``force`` and ``moment``, of the panels'
+    vector Kutta-Joukowski force at the bound-vortex midpoints (the known velocity ``v_fixed``
+    (C, n, 3) plus the bound rings' ``A`` (C, n, n, 3) times ``gamma`` (C, n)), the sections'
+    drag ``cd`` (C, n) along the local flow ``vel`` (C, n, 3) and, if ``section_moment``, their
+    moment ``cm``; with ``has_axial``, the panels' body-x force replaced by ``axial`` (C, n)."""
+    C, n = gamma.shape
+    n_pairs = pairs.shape[0]
+    n_singles = singles.shape[0]
+    h = 0.5 * density
+    V = np.empty(3)
+    f = np.empty((n, 3))
+    m = np.empty((n, 3))
+    for c in range(C):
+        for i in range(n):
+            for k in range(3):
+                s = 0.0
+                for p in range(n_pairs):
+                    left, right = pairs[p, 0], pairs[p, 1]
+                    s += A[c, i, left, k] * gamma[c, left] + A[c, i, right, k] * gamma[c, right]
+                if n_singles:
+                    t = 0.0
+                    for q in range(n_singles):
+                        j = singles[q]
+                        t += A[c, i, j, k] * gamma[c, j]
+                    s = s + t
+                V[k] = v_fixed[c, i, k] + s
+            s0 = bound_b[i, 0] - bound_a[i, 0]
+            s1 = bound_b[i, 1] - bound_a[i, 1]
+            s2 = bound_b[i, 2] - bound_a[i, 2]
+            g = density * gamma[c, i]
+            kj0 = g * (V[1] * s2 - V[2] * s1)
+            kj1 = g * (V[2] * s0 - V[0] * s2)
+            kj2 = g * (V[0] * s1 - V[1] * s0)
+            cd0, cd1, cd2 = chord_dir[i, 0], chord_dir[i, 1], chord_dir[i, 2]
+            nd0, nd1, nd2 = normal[i, 0], normal[i, 1], normal[i, 2]
+            v0, v1, v2 = vel[c, i, 0], vel[c, i, 1], vel[c, i, 2]
+            uc = -(v0 * cd0 + v1 * cd1 + v2 * cd2)
+            un = v0 * nd0 + v1 * nd1 + v2 * nd2
+            vn2 = uc * uc + un * un
+            qa = h * vn2 * chord[i] * width[i]
+            vn = math.sqrt(vn2)
+            qcd = qa * cd[c, i]
+            f0 = kj0 + qcd * ((-uc * cd0 + un * nd0) / vn)
+            f1 = kj1 + qcd * ((-uc * cd1 + un * nd1) / vn)
+            f2 = kj2 + qcd * ((-uc * cd2 + un * nd2) / vn)
+            if has_axial:
+                f0 = axial[c, i]
+            f[i, 0], f[i, 1], f[i, 2] = f0, f1, f2
+            r0 = midpoint[i, 0] - centre[0]
+            r1 = midpoint[i, 1] - centre[1]
+            r2 = midpoint[i, 2] - centre[2]
+            m0 = r1 * f2 - r2 * f1
+            m1 = r2 * f0 - r0 * f2
+            m2 = r0 * f1 - r1 * f0
+            if section_moment:
+                qm = qa * chord[i] * cm[c, i]
+                m0 = m0 + qm * (cd1 * nd2 - cd2 * nd1)
+                m1 = m1 + qm * (cd2 * nd0 - cd0 * nd2)
+                m2 = m2 + qm * (cd0 * nd1 - cd1 * nd0)
+            m[i, 0], m[i, 1], m[i, 2] = m0, m1, m2
+        for k in range(3):
+            sf = 0.0
+            sm = 0.0
+            for p in range(n_pairs):
+                left, right = pairs[p, 0], pairs[p, 1]
+                sf += f[left, k] + f[right, k]
+                sm += m[left, k] + m[right, k]
+            if n_singles:
+                tf = 0.0
+                tm = 0.0
+                for q in range(n_singles):
+                    tf += f[singles[q], k]
+                    tm += m[singles[q], k]
+                sf = sf + tf
+                sm = sm + tm
+            force[c, k] = sf
+            moment[c, k] = sm
