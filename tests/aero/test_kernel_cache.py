@@ -266,3 +266,39 @@ def test_every_kernel_module_has_the_guarded_cache():
                 if type(value._cache).__name__ == "FunctionCache":
                     unguarded.append(f"{name}.{key}")
     assert not unguarded, f"kernels without the guarded cache: {unguarded}"
+
+
+#: A cached kernel loaded in a fresh process while numba's registry refresh is watched, then a
+#: signature the cache does not have (the table in Fortran order) compiled in the same process.
+LOAD_WITHOUT_REFRESH = """
+import numpy as np
+import numba.core.base
+import tunnel
+from tunnel.aero.kernels import _compiled
+calls = []
+refresh = numba.core.base.BaseContext.refresh
+numba.core.base.BaseContext.refresh = lambda self: calls.append(1) or refresh(self)
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
+print(tunnel.__file__)
+value = _compiled.section_at(rows, 4, 0.1, 0, 0.05)
+print(len(calls), _compiled.section_at.stats.cache_hits.most_common(1)[0][1], value)
+again = _compiled.section_at(np.asfortranarray(rows), 4, 0.1, 0, 0.05)
+print(len(calls) > 0, again)
+"""
+
+
+@needs_numba
+def test_a_cached_kernel_loads_without_numbas_refresh(tmp_path):
+    """A kernel in the cache is loaded without numba's registry refresh (`_cache._load`: 0.25 s
+    of CPU per process), from the cache (a cache hit), with the value it has when compiled; a
+    signature that is not cached still compiles, numba's compiler refreshing the contexts
+    itself.  Fails if numba's caching internals change (then numba's own load runs, and
+    the refresh with it)."""
+    root = _tree(tmp_path)
+    compiled = _run(root, tmp_path).stdout.splitlines()[2]  # compiles and saves the kernel
+    lines = _run(root, tmp_path, LOAD_WITHOUT_REFRESH).stdout.splitlines()
+    refreshes, hits, value = lines[1].split(" ", 2)
+    assert (refreshes, hits) == ("0", "1")
+    assert value == compiled
+    refreshed, again = lines[2].split(" ", 1)
+    assert refreshed == "True" and again == compiled

@@ -177,7 +177,7 @@ def _guarded_class(base: Any) -> Any:
 
         def load_overload(self, sig, target_context):
             try:
-                data = super().load_overload(sig, target_context)
+                data = _load(self, super(), sig, target_context)
             except Exception as exc:  # noqa: BLE001 - any unreadable entry: compile afresh
                 _discard(self, exc)
                 data = None
@@ -198,6 +198,29 @@ def _guarded_class(base: Any) -> Any:
 
     _GUARDED = GuardedCache
     return GuardedCache
+
+
+def _load(cache: Any, base: Any, sig: Any, target_context: Any) -> Any:
+    """A cached kernel's machine code, loaded without numba's registry refresh.
+
+    numba's ``Cache.load_overload`` first calls ``target_context.refresh()``, which imports
+    and installs every lowering and typing registry of numba (typed containers, cffi,
+    ``np.random``, ...: about 0.25 s of CPU per process) although loading compiled code needs
+    only its runtime (NRT), which the refresh initialises first.  This initialises the runtime
+    and loads, as numba's ``load_overload`` does after its refresh (its guard against spurious
+    I/O errors included); a kernel that is not in the cache is compiled by numba's compiler,
+    which refreshes the contexts itself.  If numba's internals are not those this is written
+    against, numba's own ``load_overload`` (``base``) runs instead."""
+    try:
+        from numba.core.runtime.nrt import rtsys
+
+        guard, load = cache._guard_against_spurious_io_errors, cache._load_overload
+    except (ImportError, AttributeError):
+        return base.load_overload(sig, target_context)
+    rtsys.initialize(target_context)
+    with guard():
+        return load(sig, target_context)
+    return None  # the guard swallowed a spurious I/O error: a miss, as in numba
 
 
 def _reason(exc: BaseException) -> str:
