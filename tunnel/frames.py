@@ -80,8 +80,10 @@ def attitude_matrix(phi, theta, psi) -> np.ndarray:
     Written out so that phi = psi = 0 gives exact zeros off the x-z block
     (symmetric motion stays exactly symmetric).
     """
-    phi, theta, psi = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (phi, theta, psi))
-    phi, theta, psi = np.broadcast_arrays(phi, theta, psi)
+    given = (phi, theta, psi)
+    if not all(type(x) is np.ndarray and x.dtype == np.float64 and x.ndim and x.shape == phi.shape for x in given):
+        phi, theta, psi = (np.atleast_1d(np.asarray(x, dtype=float)) for x in given)
+        phi, theta, psi = np.broadcast_arrays(phi, theta, psi)
     cf, sf = np.cos(phi), np.sin(phi)
     ct, st = np.cos(theta), np.sin(theta)
     cp, sp = np.cos(psi), np.sin(psi)

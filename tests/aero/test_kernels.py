@@ -432,6 +432,10 @@ def test_section_eval_panels_equals_numpy():
     got = kernels.section_evaluate(secs, index, alpha)
     for r, g in zip(ref, got):
         assert np.array_equal(r, g, equal_nan=True)
+    # an index outside the table raises as the numpy path does (the kernel checks the bounds)
+    for bad in (np.array([0, 1, 2, 0, 1]), np.array([0, -1, 1, 0, 1])):
+        with pytest.raises(IndexError, match="out of range"):
+            kernels.section_evaluate(secs, bad, np.zeros((3, 5)))
 
 
 @needs_numba

@@ -225,7 +225,8 @@ def induce_fused(
         )
         state = (V, cl, dcl, gamma, res, its, stuck)
         everything = np.ones(C, dtype=bool)
-        kernels.compile_beside(compiled.newton_batch_serial, (*arguments, everything, *state, *rest))
+        if not kernels.beside_asked(compiled.newton_batch_serial):
+            kernels.compile_beside(compiled.newton_batch_serial, (*arguments, everything, *state, *rest))
 
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)

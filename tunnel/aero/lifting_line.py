@@ -67,6 +67,7 @@ from tunnel.aero.kernels import (
     compiled,
     in_threads,
     parallel_worth,
+    section_evaluate,
     shares,
     threads,
 )
@@ -237,7 +238,7 @@ class Evaluator:
         if self.memory is None:
             if self.s.spread is not None:
                 return spread_lift(self.s, alpha, regime=self._held(sel))
-            cl, dcl, _, _ = self.s.sections.evaluate(self.s.section, alpha)
+            cl, dcl, _, _ = section_evaluate(self.s.sections, self.s.section, alpha)  # compiled: the same bits
             return cl, dcl
         cl, dcl, _ = self.memory.section_lift(alpha, sel)
         return cl, dcl
@@ -871,12 +872,15 @@ def newton_passes(compiled: Any, arguments: tuple, active: np.ndarray, outputs: 
     writes only its own rows of ``outputs``, so the results are those of one call.  The one
     Newton entry of the fused step's first pass (`tunnel.aero.influence.induce_fused`) and of
     the fallbacks (`_newton_compiled`)."""
-    live = np.nonzero(active)[0]
-    masks = []
-    for share in shares(live.size, parts):
-        mask = np.zeros(active.size, dtype=bool)
-        mask[live[share]] = True
-        masks.append(mask)
+    if parts == 1:
+        masks = [active]
+    else:
+        live = np.nonzero(active)[0]
+        masks = []
+        for share in shares(live.size, parts):
+            mask = np.zeros(active.size, dtype=bool)
+            mask[live[share]] = True
+            masks.append(mask)
 
     def pass_of(mask: np.ndarray) -> Callable[[], Any]:
         return lambda: compiled.newton_batch_serial(*arguments, mask, *outputs, *rest)

@@ -71,6 +71,7 @@ def step(
     previous: StepResult | None = None,
     settle: bool = False,
     increments: Increments | None = None,
+    speed: np.ndarray | None = None,
 ) -> StepResult:
     """One solver step: induce -> solve the lifting line -> loads.
 
@@ -83,11 +84,13 @@ def step(
     pose until it settles (`settle_separation`), and the step is the steady
     solution it settles on.  ``increments``: the control surfaces' per-panel
     increments (`tunnel.aero.controls.Increments`; None: no deflection), the angle
-    offsets in every solve of the step and the moment and drag in its loads.
+    offsets in every solve of the step and the moment and drag in its loads.  ``speed``: the
+    speeds of ``pose`` (`tunnel.frames.speeds`), if the caller has them.
     """
     n = model.lattice.n_panels
     shift = None if increments is None else increments.alpha
-    speed = speeds(pose)
+    if speed is None:
+        speed = speeds(pose)
     lag = model.separation_lag
     held = lag is not None and previous is not None and previous.separation is not None
     lagged = held and not steady
@@ -267,8 +270,9 @@ def advance(
     (None: none); the guess's angles move by the change of the controls' angle offsets
     since the previous step.
     """
+    speed = speeds(pose)
     if guess is None:
-        guess = guesses.guess(model, state.previous, pose, speeds(pose), asymmetric=asymmetric)
+        guess = guesses.guess(model, state.previous, pose, speed, asymmetric=asymmetric)
     increments = None
     if deflection is not None:
         if model.controls is None:
@@ -290,6 +294,7 @@ def advance(
         previous=state.previous,
         settle=settle,
         increments=increments,
+        speed=speed,
     )
     if deflection is not None:
         result = dataclasses.replace(result, deflection=np.asarray(deflection, dtype=float))

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tunnel.frames import Pose, attitude_matrix, rotate_back
+from tunnel.aero import kernels
+from tunnel.frames import Pose, attitude_matrix
 
 
 def flight_pose(R, t, speed, rates) -> Pose:
@@ -25,7 +26,7 @@ def flight_pose(R, t, speed, rates) -> Pose:
     C = R.shape[0]
     v_in = np.zeros((C, 1, 3))
     v_in[:, 0, 0] = speed
-    velocity = rotate_back(R, v_in)[:, 0]
+    velocity = kernels.rotate_back(R, v_in)[:, 0]
     position = np.zeros((C, 3))
     position[:, 0] = speed * t
     return Pose(R, position, velocity, rates)

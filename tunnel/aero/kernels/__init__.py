@@ -263,6 +263,17 @@ def warm_up() -> float:
     return time.perf_counter() - t0
 
 
+def rotate_back(R: np.ndarray, vec: np.ndarray) -> np.ndarray:
+    """R^T v for R (C, 3, 3) and vec (C, M, 3): `tunnel.frames.rotate_back`, compiled when
+    available (the same operations in the same order: the same bits)."""
+    mod = compiled()
+    if mod is None or vec.ndim != 3:
+        from tunnel.frames import rotate_back as rotate_back_numpy
+
+        return rotate_back_numpy(R, vec)
+    return mod.rotate_back(_f64(R), _f64(vec))
+
+
 def section_evaluate(sections: SectionSet, index: np.ndarray, alpha: np.ndarray) -> tuple:
     """`SectionSet.evaluate` (cl, dcl/dalpha, cd, cm), compiled when available.
 
@@ -282,16 +293,12 @@ def section_evaluate(sections: SectionSet, index: np.ndarray, alpha: np.ndarray)
         and index.dtype == np.int64
         and alpha.shape[1] == index.shape[0]
         and alpha.flags.c_contiguous
-        and len(sections)
-        and index.size
-        and 0 <= index.min()
-        and index.max() < len(sections)
     ):
         # the usual call, angles (C, n) of the panels' sections: no broadcasting or copies
         out = mod.section_eval_panels(sections.rows, TABLE_POINTS, TABLE_STEP, index, alpha)
         if out[4]:
             return out[:4]
-        return sections.evaluate(index, alpha)  # non-finite angles: NaN where they are
+        return sections.evaluate(index, alpha)  # non-finite angles (NaN where they are), or a bad index
     if not np.all(np.isfinite(alpha)):
         return sections.evaluate(index, alpha)
     a, i = np.broadcast_arrays(alpha, index)
@@ -374,6 +381,13 @@ def _needs_compiling(dispatcher: Any, signature: tuple) -> bool:
     return cache._index_key(signature, codegen) not in cache._cache_file._load_index()
 
 
+def beside_asked(dispatcher: Any) -> bool:
+    """Whether `compile_beside` has been asked about ``dispatcher`` in this process (then it
+    returns False at once: a caller can skip building its arguments)."""
+    name = _kernel_name(dispatcher)
+    return (os.getpid(), name) in _LOOKED or name in _BESIDE
+
+
 def compile_beside(dispatcher: Any, args: tuple) -> bool:
     """Compile the kernel ``dispatcher`` for the types of ``args`` in a forked child process,
     which saves it in the on-disk cache, while this process goes on; `await_compiled` waits for
@@ -394,10 +408,10 @@ def compile_beside(dispatcher: Any, args: tuple) -> bool:
     import sys
     import threading
 
+    if beside_asked(dispatcher):
+        return False
     name = _kernel_name(dispatcher)
     looked = (os.getpid(), name)
-    if looked in _LOOKED or name in _BESIDE:
-        return False
     if threading.active_count() != 1:
         return False  # asked again at the next call (this check costs a microsecond)
     _LOOKED.add(looked)

@@ -512,12 +512,17 @@ def step_lines_size(C: int, n: int, K: int, closure: bool) -> int:
 @njit(cache=True)
 def section_eval_panels(rows, n_half, h, index, alpha):
     """`section_eval` of angles alpha (C, n) at the panels' sections index (n,): cl, dcl/dalpha,
-    cd, cm (C, n), and whether every angle was finite (if not, the values are not used)."""
+    cd, cm (C, n), and whether every angle was finite and every index a section of the table
+    (if not, the values are not used)."""
     C, n = alpha.shape
     cl = np.empty((C, n))
     dcl = np.empty((C, n))
     cd = np.empty((C, n))
     cm = np.empty((C, n))
+    n_sections = rows.shape[0] // (2 * n_half)
+    for j in range(n):
+        if index[j] < 0 or index[j] >= n_sections:
+            return cl, dcl, cd, cm, False
     for c in range(C):
         for j in range(n):
             a = alpha[c, j]
