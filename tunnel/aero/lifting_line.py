@@ -984,6 +984,10 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     beside it.  Updates ``state`` in place, for Newton to polish (or to report
     unconverged).
     """
+    mod = compiled()
+    if mod is not None and system.smoothing <= 0.0:
+        _relax_compiled(mod, ev, system, state, iterations, which, n_iter, omega)
+        return
     g, alpha, f1, f2, aux, res = state
     sel = which
     gs, als = g[sel].copy(), alpha[sel].copy()
@@ -1007,6 +1011,54 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     nres = _norm(nf1, nf2)
     # a case the iteration has thrown out of range (not finite) stays where Newton left it
     _accept(state, sel, np.isfinite(nres), gs, als, nf1, nf2, naux, nres)
+
+
+def _relax_compiled(mod, ev, system, state, iterations, which, n_iter, omega) -> None:
+    """`_relax` in one compiled call (`tunnel.aero.kernels._compiled_relax.relax_batch`: every
+    operation of the numpy sweep and residual in the same order, the same bits), for the
+    models without the regularised smoothing."""
+    from tunnel.sections import tables as sec
+
+    g, alpha = state[0], state[1]
+    sel = np.asarray(which, dtype=np.int64)
+    K, n = sel.size, alpha.shape[1]
+    if K == 0:
+        return
+    its = iterations.astype(np.int64)
+    gs, als = np.empty((K, n)), np.empty((K, n))
+    flow, V, nres = np.empty((K, 8, n)), np.empty((K, n, 3)), np.empty(K)
+    mod.relax_batch(
+        np.ascontiguousarray(g, dtype=float),
+        np.ascontiguousarray(alpha, dtype=float),
+        np.ascontiguousarray(ev.v_fixed, dtype=float),
+        np.ascontiguousarray(ev.A, dtype=float),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        system.sections.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale, dtype=float),
+        np.ascontiguousarray(ev.v_ref, dtype=float),
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+        np.ascontiguousarray(system.chord, dtype=float),
+        shift_argument(ev.shift, alpha.shape),
+        ev.shift is not None,
+        lift_arguments(system, ev.memory, ev.regime),
+        sel,
+        int(n_iter),
+        float(omega),
+        its,
+        gs,
+        als,
+        flow,
+        V,
+        nres,
+    )
+    iterations[:] = its
+    f1, f2, uc, un, vn, cl, dcl, gamma = (flow[:, i] for i in range(8))
+    _accept(state, sel, np.isfinite(nres), gs, als, f1, f2, (V, uc, un, vn, cl, dcl, gamma), nres)
 
 
 #: `transient`: the pseudo-time step of the time-accurate phase, in units of the circulation's

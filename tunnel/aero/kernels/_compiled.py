@@ -19,9 +19,10 @@ Newton iteration, so that numba optimises its code once).  Both release the GIL 
 the package shares a step among threads by calling them on disjoint cases or points
 (`tunnel.aero.kernels.in_threads`), each of which writes only its own rows.
 
-The kernels live in five modules, this one gathers them (`tunnel.aero.kernels` loads it):
+The kernels live in six modules, this one gathers them (`tunnel.aero.kernels` loads it):
 `tunnel.aero.kernels._compiled_lift` (the section lookup and lift of every stall model),
 `tunnel.aero.kernels._compiled_newton` (the Newton iteration),
+`tunnel.aero.kernels._compiled_relax` (the relaxation fallback),
 `tunnel.aero.kernels._compiled_linalg` (its products and solves: numba's BLAS and LAPACK entries),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
 `tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction,
@@ -59,10 +60,18 @@ if not os.environ.get("NUMBA_CACHE_DIR"):  # a user's own choice stands
     numba.config.CACHE_DIR, _where = _cache.choose_directory(Path(__file__).resolve().parent)
     _cache.set_location(numba.config.CACHE_DIR, _where)
 
-from tunnel.aero.kernels import _compiled_induction, _compiled_lift, _compiled_linalg, _compiled_newton, _compiled_step
+from tunnel.aero.kernels import (
+    _compiled_induction,
+    _compiled_lift,
+    _compiled_linalg,
+    _compiled_newton,
+    _compiled_relax,
+    _compiled_step,
+)
 from tunnel.aero.kernels._compiled_induction import ring_field, segment, wake_velocity_sum
 from tunnel.aero.kernels._compiled_lift import section_at
 from tunnel.aero.kernels._compiled_newton import newton_batch_serial, newton_case, newton_components_batch
+from tunnel.aero.kernels._compiled_relax import relax_batch
 from tunnel.aero.kernels._compiled_step import (
     kirchhoff_static,
     panel_loads,
@@ -78,7 +87,14 @@ from tunnel.aero.kernels._compiled_step import (
 # kernel module's dispatchers
 _cache.install(
     value
-    for module in (_compiled_induction, _compiled_lift, _compiled_linalg, _compiled_newton, _compiled_step)
+    for module in (
+        _compiled_induction,
+        _compiled_lift,
+        _compiled_linalg,
+        _compiled_newton,
+        _compiled_relax,
+        _compiled_step,
+    )
     for value in vars(module).values()
     if isinstance(value, numba.core.registry.CPUDispatcher)
 )
@@ -90,6 +106,7 @@ __all__ = [
     "newton_case",
     "newton_components_batch",
     "panel_loads",
+    "relax_batch",
     "ring_field",
     "rotate_back",
     "section_at",

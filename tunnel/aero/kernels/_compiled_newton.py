@@ -110,6 +110,10 @@ def _wrap(a):
     return (a + math.pi) % TWO_PI - math.pi
 
 
+#: `_wrap` for the other kernel modules (the relaxation's, `tunnel.aero.kernels._compiled_relax`).
+wrap_angle = _wrap
+
+
 # ---------------------------------------------------------------------------- the regularised model's smoothing
 # Compiled only where the smoothing's arrays are given: the other models pass ``reg``, ``nbr`` and
 # ``nbc`` None (`tunnel.aero.lifting_line.smoothing_kernel_arguments`), and the overloads below
