@@ -226,7 +226,15 @@ def induce_fused(
         state = (V, cl, dcl, gamma, res, its, stuck)
         everything = np.ones(C, dtype=bool)
         if not kernels.beside_asked(compiled.newton_batch_serial):
-            kernels.compile_beside(compiled.newton_batch_serial, (*arguments, everything, *state, *rest))
+            # and after it what a step calls next: its loads, and the fallbacks' relaxation
+            from tunnel.aero.loads import panel_loads_arguments
+
+            also = [(compiled.panel_loads, panel_loads_arguments(model, v_fixed[:, n:], A_body[:, n:]))]
+            relaxation = lifting_line.relaxation_arguments(model.system)
+            if relaxation is not None:
+                also.append((compiled.relax_batch, relaxation))
+            first_pass = (*arguments, everything, *state, *rest)
+            kernels.compile_beside(compiled.newton_batch_serial, first_pass, also=tuple(also))
 
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)

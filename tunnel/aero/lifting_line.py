@@ -1017,48 +1017,91 @@ def _relax_compiled(mod, ev, system, state, iterations, which, n_iter, omega) ->
     """`_relax` in one compiled call (`tunnel.aero.kernels._compiled_relax.relax_batch`: every
     operation of the numpy sweep and residual in the same order, the same bits), for the
     models without the regularised smoothing."""
+    sel = np.asarray(which, dtype=np.int64)
+    if sel.size == 0:
+        return
+    lift = lift_arguments(system, ev.memory, ev.regime)
+    out = _relax_kernel(
+        mod,
+        system,
+        state[0],
+        state[1],
+        ev.v_fixed,
+        ev.A,
+        ev.scale,
+        ev.v_ref,
+        ev.shift,
+        lift,
+        sel,
+        n_iter,
+        omega,
+        iterations,
+    )
+    gs, als, flow, V, nres = out
+    f1, f2, uc, un, vn, cl, dcl, gamma = (flow[:, i] for i in range(8))
+    _accept(state, sel, np.isfinite(nres), gs, als, f1, f2, (V, uc, un, vn, cl, dcl, gamma), nres)
+
+
+def _relax_kernel(mod, system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations):
+    """`relax_batch` of the cases ``sel`` (int64), ``iterations`` counted in place; returns its
+    outputs (g, alpha, flow, V, residual; row k is case sel[k])."""
+    args = _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations)
+    await_compiled(mod.relax_batch)  # a first run's child compiling it (`compile_beside`)
+    mod.relax_batch(*args)
+    iterations[:] = args[21]
+    return args[22:]
+
+
+def _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations) -> tuple:
     from tunnel.sections import tables as sec
 
-    g, alpha = state[0], state[1]
-    sel = np.asarray(which, dtype=np.int64)
     K, n = sel.size, alpha.shape[1]
-    if K == 0:
-        return
-    its = iterations.astype(np.int64)
-    gs, als = np.empty((K, n)), np.empty((K, n))
-    flow, V, nres = np.empty((K, 8, n)), np.empty((K, n, 3)), np.empty(K)
-    mod.relax_batch(
-        np.ascontiguousarray(g, dtype=float),
-        np.ascontiguousarray(alpha, dtype=float),
-        np.ascontiguousarray(ev.v_fixed, dtype=float),
-        np.ascontiguousarray(ev.A, dtype=float),
+    f64 = np.ascontiguousarray
+    return (
+        f64(g, dtype=float),
+        f64(alpha, dtype=float),
+        f64(v_fixed, dtype=float),
+        f64(A, dtype=float),
         system.chord_dir,
         system.normal,
         system.section.astype(np.int64),
         system.sections.rows,
         sec.TABLE_POINTS,
         sec.TABLE_STEP,
-        np.ascontiguousarray(ev.scale, dtype=float),
-        np.ascontiguousarray(ev.v_ref, dtype=float),
+        f64(scale, dtype=float),
+        f64(v_ref, dtype=float),
         system.pairs.astype(np.int64),
         system.singles.astype(np.int64),
-        np.ascontiguousarray(system.chord, dtype=float),
-        shift_argument(ev.shift, alpha.shape),
-        ev.shift is not None,
-        lift_arguments(system, ev.memory, ev.regime),
+        f64(system.chord, dtype=float),
+        shift_argument(shift, alpha.shape),
+        shift is not None,
+        lift,
         sel,
         int(n_iter),
         float(omega),
-        its,
-        gs,
-        als,
-        flow,
-        V,
-        nres,
+        iterations.astype(np.int64),
+        np.empty((K, n)),
+        np.empty((K, n)),
+        np.empty((K, 8, n)),
+        np.empty((K, n, 3)),
+        np.empty(K),
     )
-    iterations[:] = its
-    f1, f2, uc, un, vn, cl, dcl, gamma = (flow[:, i] for i in range(8))
-    _accept(state, sel, np.isfinite(nres), gs, als, f1, f2, (V, uc, un, vn, cl, dcl, gamma), nres)
+
+
+def relaxation_arguments(system: PanelSystem) -> tuple | None:
+    """Arguments of the relaxation kernel of the types a relaxation of ``system``'s lift
+    (without memory) has, on one zero case: what a first run's compiling child compiles it for
+    (`tunnel.aero.kernels.compile_beside`, from `tunnel.aero.influence.induce_fused`); None for
+    the regularised model (its relaxation is numpy's)."""
+    if system.smoothing > 0.0:
+        return None
+    n = system.chord.shape[0]
+    z = np.zeros((1, n))
+    one = np.zeros(1, dtype=np.int64)
+    return _relax_arguments(
+        system, z, z, np.zeros((1, n, 3)), np.zeros((1, n, n, 3)), np.ones((1, n)), np.ones(1), None,
+        lift_arguments(system), one, 1, 0.1, one,
+    )  # fmt: skip
 
 
 #: `transient`: the pseudo-time step of the time-accurate phase, in units of the circulation's

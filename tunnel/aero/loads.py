@@ -3,7 +3,7 @@ sections' drag and moment along the local flow, the bodies' loads, and coefficie
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -44,39 +44,14 @@ def loads(
     """
     lat = model.lattice
     gamma = sol.circulation
-    singles = model.system.singles
     _, _, cd, cm = kernels.section_evaluate(model.sections, lat.section, sol.alpha_eff)
     if increments is not None:
         cd, cm = cd + increments.cd, cm + increments.cm
     compiled = kernels.compiled()
     if compiled is not None:  # the same operations in one compiled call (the same bits)
-        C = gamma.shape[0]
-        force, moment = np.empty((C, 3)), np.empty((C, 3))
-        axial = axial_components(model, pose, density) if model.axial_force is not None else np.empty((0, 0))
-        f64 = np.ascontiguousarray
-        compiled.panel_loads(
-            f64(v_fixed_mid, dtype=float),
-            np.asarray(A_mid, dtype=float),
-            f64(gamma, dtype=float),
-            model.bound_a,
-            model.bound_b,
-            f64(sol.velocity, dtype=float),
-            lat.chord_dir,
-            lat.normal,
-            _per_panel(cd, gamma.shape),
-            _per_panel(cm, gamma.shape),
-            lat.chord,
-            lat.width,
-            lat.midpoint,
-            np.asarray(model.moment_center, dtype=float),
-            float(density),
-            f64(axial, dtype=float),
-            model.axial_force is not None,
-            bool(model.section_moment),
-            lat.pairs,
-            singles,
-            force,
-            moment,
+        axial = axial_components(model, pose, density) if model.axial_force is not None else None
+        force, moment = _compiled_panel_loads(
+            compiled, model, gamma, sol.velocity, v_fixed_mid, A_mid, cd, cm, axial, density
         )
     else:
         force, moment = _panel_loads(model, pose, sol, v_fixed_mid, A_mid, density, cd, cm)
@@ -86,6 +61,65 @@ def loads(
         f_b, m_b = body_loads(model.bodies, pose.velocity, pose.rates, density, model.moment_center)
         force, moment = force + f_b, moment + m_b
     return force, moment, coefficients(model, pose, force, moment, density, speed)
+
+
+def _compiled_panel_loads(
+    compiled: Any,
+    model: Model,
+    gamma: np.ndarray,
+    velocity: np.ndarray,
+    v_fixed_mid: np.ndarray,
+    A_mid: np.ndarray,
+    cd: np.ndarray,
+    cm: np.ndarray,
+    axial: np.ndarray | None,
+    density: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The panels' force and moment (C, 3) by `tunnel.aero.kernels._compiled_step.panel_loads`
+    (``axial``: the body-x forces of `axial_components`, or None)."""
+    args = _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density)
+    kernels.await_compiled(compiled.panel_loads)  # a first run's child compiling it
+    compiled.panel_loads(*args)
+    return args[-2], args[-1]
+
+
+def _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density) -> tuple:
+    lat = model.lattice
+    C = gamma.shape[0]
+    f64 = np.ascontiguousarray
+    return (
+        f64(v_fixed_mid, dtype=float),
+        np.asarray(A_mid, dtype=float),
+        f64(gamma, dtype=float),
+        model.bound_a,
+        model.bound_b,
+        f64(velocity, dtype=float),
+        lat.chord_dir,
+        lat.normal,
+        _per_panel(cd, gamma.shape),
+        _per_panel(cm, gamma.shape),
+        lat.chord,
+        lat.width,
+        lat.midpoint,
+        np.asarray(model.moment_center, dtype=float),
+        float(density),
+        np.empty((0, 0)) if axial is None else f64(axial, dtype=float),
+        axial is not None,
+        bool(model.section_moment),
+        lat.pairs,
+        model.system.singles,
+        np.empty((C, 3)),
+        np.empty((C, 3)),
+    )
+
+
+def panel_loads_arguments(model: Model, v_fixed_mid: np.ndarray, A_mid: np.ndarray) -> tuple:
+    """Arguments of the loads kernel of the types a step's call has (``v_fixed_mid``, ``A_mid``
+    as `loads` takes them; zero loads otherwise): what a first run's compiling child compiles
+    it for (`tunnel.aero.kernels.compile_beside`, from `tunnel.aero.influence.induce_fused`)."""
+    z = np.zeros(A_mid.shape[:2])
+    axial = z if model.axial_force is not None else None
+    return _panel_loads_arguments(model, z, np.ones(v_fixed_mid.shape), v_fixed_mid, A_mid, z, z, axial, 1.0)
 
 
 def _per_panel(x: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:

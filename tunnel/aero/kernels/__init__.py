@@ -362,7 +362,8 @@ def kirchhoff_static(
 #: compiles the kernel itself (a safety net: the child is not expected to hang).
 BESIDE_TIMEOUT = 600.0
 
-_BESIDE: dict[str, int] = {}  # kernel name -> process id of the child compiling it
+_BESIDE: dict[str, tuple[int, Any, tuple]] = {}  # kernel name -> (child's pid, kernel, signature)
+_EXITED: set[int] = set()  # the compiling children reaped
 _LOOKED: set[tuple[int, str]] = set()  # (process id, kernel name): asked once per process
 
 
@@ -388,10 +389,13 @@ def beside_asked(dispatcher: Any) -> bool:
     return (os.getpid(), name) in _LOOKED or name in _BESIDE
 
 
-def compile_beside(dispatcher: Any, args: tuple) -> bool:
+def compile_beside(dispatcher: Any, args: tuple, also: tuple = ()) -> bool:
     """Compile the kernel ``dispatcher`` for the types of ``args`` in a forked child process,
     which saves it in the on-disk cache, while this process goes on; `await_compiled` waits for
-    the child before the kernel's first call, which then loads it from the cache.
+    the child before the kernel's first call, which then loads it from the cache.  ``also``:
+    further (kernel, args) pairs a second child compiles, in order, each awaited on its own
+    (`await_compiled` returns once that kernel is in the cache): on a first run the run's
+    process, the kernel's child and that one keep two processors busy.
 
     Only where it is safe and can pay: Linux, two or more processors, this process running one
     thread (a fork copies no other thread, nor a lock another thread holds), the kernel in
@@ -410,41 +414,68 @@ def compile_beside(dispatcher: Any, args: tuple) -> bool:
 
     if beside_asked(dispatcher):
         return False
-    name = _kernel_name(dispatcher)
-    looked = (os.getpid(), name)
     if threading.active_count() != 1:
         return False  # asked again at the next call (this check costs a microsecond)
-    _LOOKED.add(looked)
-    if not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
-        return False
-    try:
-        signature = tuple(dispatcher.typeof_pyval(a) for a in args)
-        if not _needs_compiling(dispatcher, signature):
-            return False
-    except Exception:  # noqa: BLE001 - numba's cache internals moved: compile at the first call
+    jobs = []
+    for d, a in ((dispatcher, args), *also):
+        if beside_asked(d):
+            continue
+        _LOOKED.add((os.getpid(), _kernel_name(d)))
+        if not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
+            continue
+        try:
+            signature = tuple(d.typeof_pyval(x) for x in a)
+            if _needs_compiling(d, signature):
+                jobs.append((d, signature))
+        except Exception:  # noqa: BLE001 - numba's cache internals moved: compile at the first call
+            continue
+    if not jobs or jobs[0][0] is not dispatcher:
         return False
     sys.stdout.flush()
     sys.stderr.flush()
+    started = False
+    for group in ([jobs[0]], jobs[1:]):  # the kernel in one child, the others in a second
+        if group and _fork_compiling(group):
+            started = True
+    return started
+
+
+def _fork_compiling(jobs: list) -> bool:
+    """Fork a child that compiles the (kernel, signature) pairs ``jobs`` in order into the cache;
+    each kernel is then awaited on its own (`await_compiled`)."""
     parent = os.getpid()
     try:
         pid = os.fork()
     except OSError:
         return False
     if pid == 0:  # the child: compile, save, leave without running the parent's exit handlers
-        code = 1
+        code = 0
         try:
             die_with(parent)
             from tunnel.aero.kernels import _cache
 
             _cache.note_announced()  # the parent says what is happening
-            dispatcher.compile(signature)
-            code = 0
-        except BaseException:  # noqa: BLE001 - the parent compiles the kernel itself
+            for d, signature in jobs:
+                try:
+                    d.compile(signature)
+                except Exception:  # noqa: BLE001 - the parent compiles this kernel itself
+                    code = 1
+        except BaseException:  # noqa: BLE001 - the parent compiles the kernels itself
             code = 1
         finally:
             os._exit(code)
-    _BESIDE[name] = pid
+    for d, signature in jobs:
+        _BESIDE[_kernel_name(d)] = (pid, d, signature)
     return True
+
+
+def _saved(dispatcher: Any, signature: tuple) -> bool:
+    """Whether the child has saved ``dispatcher``'s ``signature`` in the cache (its index is
+    written after its data, and replaced whole)."""
+    try:
+        return not _needs_compiling(dispatcher, signature)
+    except Exception:  # noqa: BLE001 - unreadable now: not yet
+        return False
 
 
 def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
@@ -453,21 +484,29 @@ def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
     first call compiles it).  Returns at once when there is none."""
     import time
 
-    pid = _BESIDE.pop(_kernel_name(dispatcher), None)
-    if pid is None:
+    entry = _BESIDE.pop(_kernel_name(dispatcher), None)
+    if entry is None:
         return
+    pid, _, signature = entry
     deadline = time.monotonic() + (BESIDE_TIMEOUT if timeout is None else timeout)
     try:
         while True:
-            done, _ = os.waitpid(pid, os.WNOHANG)
-            if done:
+            if pid not in _EXITED:
+                try:
+                    done, _ = os.waitpid(pid, os.WNOHANG)
+                except ChildProcessError:  # reaped elsewhere
+                    done = pid
+                if done:
+                    _EXITED.add(pid)
+            if pid in _EXITED or _saved(dispatcher, signature):
                 return
             if time.monotonic() > deadline:
                 os.kill(pid, 9)
                 os.waitpid(pid, 0)
+                _EXITED.add(pid)
                 return
             time.sleep(0.02)
-    except (ChildProcessError, ProcessLookupError):  # reaped elsewhere: nothing to wait for
+    except ProcessLookupError:  # gone already: nothing to wait for
         return
     except BaseException:
         # Ctrl-C or an error while waiting: stop the child before going on
