@@ -69,6 +69,7 @@ from tunnel.aero.kernels import (
     parallel_worth,
     shares,
     threads,
+    transient_kernels,
 )
 from tunnel.aero.stall_model import (
     SMOOTHING_K,
@@ -1130,56 +1131,144 @@ def transient(
         ev = Evaluator(system, v_fixed, influence, np.asarray(v_ref, dtype=float), memory, shift=shift)
         g = gamma_start / ev.scale
         alpha = np.array(alpha_start, dtype=float)
-        C, n = alpha.shape
-        B, Binv = system.basis, system.basis_inv
-        mass = system.chord / np.mean(system.chord)
-        f1, f2, aux = ev.residual(g, alpha)
-        aux = tuple(np.array(x) for x in aux)
-        res = _norm(f1, f2)
-        fa = _transient_angle(ev, g, alpha, aux, np.arange(C))
-        r = _norm(f1, fa)
-        dtau = np.full(C, float(step))
-        least = res.copy()
-        since = np.zeros(C)  # pseudo-time since the least residual
-        its = np.zeros(C, dtype=int)
-        live = ~(res <= tolerance)
-        tau = np.zeros(C)
-        while True:
-            live &= tau < budget
-            act = np.nonzero(live)[0]
-            if act.size == 0:
-                break
-            sub = tuple(x[act] for x in aux)
-            J = ev.jacobian(sub, act, alpha[act])
-            _transient_rows(ev, J, sub, g[act], act)
-            J[:, np.arange(n), np.arange(n)] += mass[None, :] / dtau[act, None]
-            F = np.concatenate([f1[act], fa[act]], axis=1)
-            rhs = -_rowwise(F, B.T)
-            try:
-                sb = np.linalg.solve(B @ J @ Binv, rhs[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                sb = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(B @ J @ Binv, rhs)])
-            st = _rowwise(sb, Binv.T)
-            gt, at = g[act] + st[:, :n], alpha[act] + st[:, n:]
-            t1, t2, taux = ev.residual(gt, at, act)
-            tres = _norm(t1, t2)
-            tfa = _transient_angle(ev, gt, at, taux, act)
-            tr = _norm(t1, tfa)
-            its[act] += 1
-            tau[act] += step  # the budgets count steps at the time-accurate step
-            since[act] += step
-            accurate = r[act] > switch  # time-accurate: every finite step taken, dtau fixed
-            ok = np.isfinite(tr) & ((tr < TRANSIENT_REFUSE * r[act]) | accurate)
-            acc = act[ok]
-            growth = np.where(ok, r[act] / np.where(ok, tr, 1.0), 0.25)
-            g[acc], alpha[acc], f1[acc], f2[acc], fa[acc] = gt[ok], at[ok], t1[ok], t2[ok], tfa[ok]
-            for x, y in zip(aux, taux):
-                x[acc] = y[ok]
-            res[acc], r[acc] = tres[ok], tr[ok]
-            dtau[act] = np.where(accurate & ok, step, np.clip(dtau[act] * growth, 1e-3 * step, TRANSIENT_STEP_MAX))
-            better = ok & (tres < least[act])
-            least[act[better]] = tres[better]
-            since[act[better]] = 0.0
-            live[act] = ~(res[act] <= tolerance) & (since[act] < patience)
+        knobs = (float(step), float(switch), float(budget), float(patience))
+        mod = transient_kernels()
+        if mod is not None:
+            return _transient_compiled(mod, ev, system, g, alpha, tolerance, *knobs)
+        return _transient_numpy(ev, system, g, alpha, tolerance, *knobs)
+
+
+def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, patience) -> LiftingLineSolution:
+    """`transient`'s iteration in numpy, vectorised over the cases (the reference of the
+    compiled one, `_transient_compiled`); ``g`` the scaled circulation, ``alpha`` the angles
+    (both updated in place)."""
+    C, n = alpha.shape
+    B, Binv = system.basis, system.basis_inv
+    mass = system.chord / np.mean(system.chord)
+    f1, f2, aux = ev.residual(g, alpha)
+    aux = tuple(np.array(x) for x in aux)
+    res = _norm(f1, f2)
+    fa = _transient_angle(ev, g, alpha, aux, np.arange(C))
+    r = _norm(f1, fa)
+    dtau = np.full(C, float(step))
+    least = res.copy()
+    since = np.zeros(C)  # pseudo-time since the least residual
+    its = np.zeros(C, dtype=int)
+    live = ~(res <= tolerance)
+    tau = np.zeros(C)
+    while True:
+        live &= tau < budget
+        act = np.nonzero(live)[0]
+        if act.size == 0:
+            break
+        sub = tuple(x[act] for x in aux)
+        J = ev.jacobian(sub, act, alpha[act])
+        _transient_rows(ev, J, sub, g[act], act)
+        J[:, np.arange(n), np.arange(n)] += mass[None, :] / dtau[act, None]
+        F = np.concatenate([f1[act], fa[act]], axis=1)
+        rhs = -_rowwise(F, B.T)
+        try:
+            sb = np.linalg.solve(B @ J @ Binv, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            sb = np.stack([np.linalg.lstsq(j, f, rcond=None)[0] for j, f in zip(B @ J @ Binv, rhs)])
+        st = _rowwise(sb, Binv.T)
+        gt, at = g[act] + st[:, :n], alpha[act] + st[:, n:]
+        t1, t2, taux = ev.residual(gt, at, act)
+        tres = _norm(t1, t2)
+        tfa = _transient_angle(ev, gt, at, taux, act)
+        tr = _norm(t1, tfa)
+        its[act] += 1
+        tau[act] += step  # the budgets count steps at the time-accurate step
+        since[act] += step
+        accurate = r[act] > switch  # time-accurate: every finite step taken, dtau fixed
+        ok = np.isfinite(tr) & ((tr < TRANSIENT_REFUSE * r[act]) | accurate)
+        acc = act[ok]
+        growth = np.where(ok, r[act] / np.where(ok, tr, 1.0), 0.25)
+        g[acc], alpha[acc], f1[acc], f2[acc], fa[acc] = gt[ok], at[ok], t1[ok], t2[ok], tfa[ok]
+        for x, y in zip(aux, taux):
+            x[acc] = y[ok]
+        res[acc], r[acc] = tres[ok], tr[ok]
+        dtau[act] = np.where(accurate & ok, step, np.clip(dtau[act] * growth, 1e-3 * step, TRANSIENT_STEP_MAX))
+        better = ok & (tres < least[act])
+        least[act[better]] = tres[better]
+        since[act[better]] = 0.0
+        live[act] = ~(res[act] <= tolerance) & (since[act] < patience)
     V, uc, un, vn, cl, dcl, gamma = aux
+    return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
+
+
+def _transient_compiled(
+    kernels, ev, system, g, alpha, tolerance, step, switch, budget, patience
+) -> LiftingLineSolution:
+    """`_transient_numpy`, compiled case by case (`tunnel.aero.kernels._compiled_transient.
+    transient_batch`: the same iteration; agreement to round-off, docs/notes/solver.md section
+    7), shared among threads by cases above the Newton's work threshold.  A case whose
+    pseudo-step matrix LAPACK finds singular is solved again by the numpy reference from its
+    start (which takes a least-squares step there)."""
+    from tunnel.sections import tables as sec
+
+    C, n = alpha.shape
+    g0, a0 = g.copy(), alpha.copy()
+    g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
+    V, cl, dcl, gamma = np.zeros((C, n, 3)), np.zeros((C, n)), np.zeros((C, n)), np.zeros((C, n))
+    res, its, singular = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
+    mass = np.ascontiguousarray(system.chord / np.mean(system.chord))
+    arguments = (
+        g,
+        alpha,
+        np.ascontiguousarray(ev.v_fixed),
+        np.ascontiguousarray(ev.A),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        system.sections.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(ev.scale),
+        np.ascontiguousarray(ev.v_ref),
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+        system.basis,
+        system.basis_inv,
+        float(tolerance),
+        mass,
+        step,
+        switch,
+        budget,
+        patience,
+        float(TRANSIENT_STEP_MAX),
+        float(TRANSIENT_REFUSE),
+    )
+    outputs = (V, cl, dcl, gamma, res, its, singular)
+    rest = (
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
+        shift_argument(ev.shift, alpha.shape),
+        lift_arguments(system, ev.memory),
+    )
+    parts = threads() if parallel_worth(C * (2 * n) ** 3, NEWTON_PARALLEL_WORK) else 1
+
+    def part(mask: np.ndarray) -> Callable[[], Any]:
+        return lambda: kernels.transient_batch(*arguments, mask, *outputs, *rest)
+
+    masks = []
+    for share in shares(C, parts):
+        mask = np.zeros(C, dtype=bool)
+        mask[share] = True
+        masks.append(mask)
+    in_threads([part(mask) for mask in masks])
+    its = its.astype(int)
+    if singular.any():  # the numpy reference from the start; the steps of both are counted
+        rows = np.nonzero(singular)[0]
+        sub = Evaluator(
+            system,
+            ev.v_fixed[rows],
+            ev.A[rows],
+            ev.v_ref[rows],
+            None if ev.memory is None else ev.memory.take(rows),
+            shift=None if ev.shift is None else ev.shift[rows],
+        )
+        again = _transient_numpy(sub, system, g0[rows], a0[rows], tolerance, step, switch, budget, patience)
+        gamma[rows], alpha[rows], V[rows] = again.circulation, again.alpha_eff, again.velocity
+        cl[rows], dcl[rows], res[rows] = again.lift_coefficient, again.lift_slope, again.residual
+        its[rows] += again.iterations
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)

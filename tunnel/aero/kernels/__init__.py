@@ -64,6 +64,17 @@ def compiled() -> Any:
     return (_MODULE or None) if AVAILABLE else None
 
 
+def transient_kernels() -> Any:
+    """`tunnel.aero.kernels._compiled_transient` (the transient branch rule's compiled
+    pseudo-steps), imported at the first call, or None where `compiled` is None.  Only the
+    transient rule asks for it, so the default path neither imports nor compiles it."""
+    if compiled() is None:
+        return None
+    from tunnel.aero.kernels import _compiled_transient
+
+    return _compiled_transient
+
+
 #: Work below which a compiled batch runs in one thread: handing half a step to another
 #: thread costs tens of microseconds, more than it saves on a small step.  Step:
 #: (cases x points x ring rows x panels) ring evaluations, with fewer than
