@@ -9,8 +9,9 @@ then the panels within 0.4 chord of each tip halved, as specimens/basic_wing_tip
 half gives 36, 32 per half 72), or a specimen (``--specimen``), in the default roll rig (15 deg,
 0.3 Hz) for two cycles of ``steps`` steps at each mean angle, one angle per run (so a run's cost is
 that angle's).  For each model, mesh and angle: the wall and the process's CPU time per step of the
-time loop (`tunnel.rigs.runs.run_oscillation`, in process, the kernels compiled beforehand by a
-16-step run of the same model and mesh), the mean Newton iterations per step and the share of steps
+time loop (`tunnel.rigs.runs.run_oscillation`, in process, the kernels compiled or loaded beforehand
+by a 16-step run of the same model and mesh at each angle, so that a kernel only post-stall steps
+call, the transient rule's, is loaded too), the mean Newton iterations per step and the share of steps
 that needed a fallback (iterations above the first pass's budget).  ``--rule``: the rule for the
 solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``, `tunnel.aero.recovery.branch_rule`;
 default: the environment's, else "search").  Speed is never asserted; the machine is shared:
@@ -98,8 +99,10 @@ def main(argv=None) -> None:
         n = discretize(spec).n_panels
         for name in a.models.split(","):
             opts = MODELS[name]
-            one(spec, opts, float(a.alpha.split(",")[0]), 8)  # compile and warm
-            for alpha in (float(x) for x in a.alpha.split(",")):
+            angles = [float(x) for x in a.alpha.split(",")]
+            for alpha in angles:  # compile and warm, at every angle: the kernels a post-stall run loads too
+                one(spec, opts, alpha, 8)
+            for alpha in angles:
                 r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
                 r.update(one(spec, opts, alpha, a.steps))
                 rows.append(r)

@@ -15,7 +15,7 @@ import pytest
 
 from tests import stall_states as reg
 from tests.aero.test_spread import _stored_roll_step
-from tunnel.aero import lifting_line, recovery
+from tunnel.aero import kernels, lifting_line, recovery
 from tunnel.aero.options import SolverOptions
 
 
@@ -130,7 +130,10 @@ def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
 
     def kept(*args, **kwargs):
         seen.append(real(*args, **kwargs))
+        calls.append((args, kwargs))
         return seen[-1]
+
+    calls = []
 
     monkeypatch.setattr(lifting_line, "transient", kept)
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
@@ -139,3 +142,145 @@ def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
     assert recovery.mirror_symmetric(model.lattice, v, A, seen[0].alpha_eff, seen[0].circulation).all()
     assert sol.converged[0] and np.array_equal(sol.circulation, searched.circulation)
     assert sol.iterations[0] > searched.iterations[0]  # the transient's steps are counted
+    # the numpy reference (the compiled transient above, where numba is present): symmetric bit
+    # for bit too, the same history (the fin's velocity sums in another order: round-off)
+    ref = _numpy_transient(monkeypatch, *calls[0][0], **calls[0][1])
+    assert not ref.converged[0] and ref.iterations[0] == seen[0].iterations[0]
+    assert recovery.mirror_symmetric(model.lattice, v, A, ref.alpha_eff, ref.circulation).all()
+    scale = 0.5 * model.system.chord * sp[0]
+    assert np.max(np.abs(ref.circulation - seen[0].circulation) / scale) < 1e-12
+
+
+# ---------------------------------------------------------------------------- the compiled pseudo-steps
+# `tunnel.aero.kernels._compiled_transient` repeats the numpy iteration (`lifting_line._transient_numpy`)
+# case by case.  The reference is the numpy iteration itself: on a wing (no panel in the mirror plane)
+# every operation is the same on the same numbers (the residual's velocity sums pair by pair, the
+# lift overloads numpy's bits, the same BLAS and LAPACK calls), so the bits are the same; with panels
+# in the mirror plane (a fin) the velocity sums add those panels in another order, a few units in the
+# last place per evaluation, which the transient's contraction towards its steady state does not grow.
+
+needs_numba = pytest.mark.skipif(kernels.compiled() is None, reason="numba not installed")
+
+
+_TRANSIENT = lifting_line.transient  # the tests below wrap the module's
+
+
+def _numpy_transient(monkeypatch, *args, **kwargs):
+    """`lifting_line.transient` on the numpy reference path."""
+    with monkeypatch.context() as m:
+        m.setattr(kernels, "_MODULE", False)
+        return _TRANSIENT(*args, **kwargs)
+
+
+def _same(a, b) -> bool:
+    return all(
+        np.array_equal(x, y)
+        for x, y in zip(
+            (a.circulation, a.alpha_eff, a.lift_coefficient, a.lift_slope, a.velocity, a.converged, a.residual),
+            (b.circulation, b.alpha_eff, b.lift_coefficient, b.lift_slope, b.velocity, b.converged, b.residual),
+        )
+    ) and np.array_equal(a.iterations, b.iterations)
+
+
+@needs_numba
+@pytest.mark.parametrize(
+    "model_name,memory_on", [("paper", False), ("regularised", False), ("spread", False), ("spread", True)]
+)
+def test_compiled_transient_is_numpys_bit_for_bit(monkeypatch, model_name, memory_on):
+    """The three stall models, the spread model also with separation memory, at the post-stall
+    states of tests/aero/test_compiled.py (the basic wing at 16 panels, every panel's angle in a
+    band past the stall or across it, random circulations): the compiled transient from each
+    state equals the numpy reference bit for bit, state, residual and pseudo-steps, over 10
+    relaxation times (200 pseudo-steps, most of them time-accurate, the rest SER)."""
+    from tests.aero.test_compiled import _lift_states
+
+    for ev, g, alpha in _lift_states(model_name, memory_on):
+        if ev.regime is not None:  # the transient holds no stall sides
+            continue
+        args = (ev.s, ev.v_fixed, ev.A, ev.v_ref, alpha, g * ev.scale)
+        fast = lifting_line.transient(*args, memory=ev.memory, budget=10.0)
+        slow = _numpy_transient(monkeypatch, *args, memory=ev.memory, budget=10.0)
+        assert slow.iterations.min() > 20 and _same(fast, slow)
+
+
+@needs_numba
+@pytest.mark.parametrize("model_name", ["paper", "regularised", "spread"])
+def test_compiled_transient_through_the_stall_on_the_airplane(monkeypatch, model_name):
+    """The airplane's forced roll at 14, 18 and 30 deg under the rule (yankee.toml: the fin's panels
+    in the mirror plane), every transient of the run solved on both paths from the same inputs:
+    circulation over 1/2 c V and angles within 1e-12, the same cases converged in the same
+    pseudo-steps.  The bound: the fin's velocity sums differ in order (a few units of 1e-16 per
+    evaluation); a transient contracts towards its steady state, so the difference at the end is
+    the solution's sensitivity to round-off (measured at most 9e-16 for the three models).  A
+    transient near the boundary of two basins could part where the numpy one does not; none of
+    these does (the same convergence and step counts are asserted)."""
+    from tests.conftest import ROOT
+    from tunnel.io.toml import load_specimen
+    from tunnel.rigs.runs import OscillationParameters, run_oscillation
+
+    real = lifting_line.transient
+    seen = []
+
+    def both(system, v, A, sp, ag, gg, **kw):
+        fast = real(system, v, A, sp, ag, gg, **kw)
+        slow = _numpy_transient(monkeypatch, system, v, A, sp, ag, gg, **kw)
+        scale = 0.5 * system.chord[None, :] * sp[:, None]
+        seen.append(fast.converged.size)
+        assert np.array_equal(fast.converged, slow.converged) and np.array_equal(fast.iterations, slow.iterations)
+        assert np.max(np.abs(fast.circulation - slow.circulation) / scale) < 1e-12
+        assert np.max(np.abs(fast.alpha_eff - slow.alpha_eff)) < 1e-12
+        return fast
+
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
+    monkeypatch.setattr(lifting_line, "transient", both)
+    spec = load_specimen(ROOT / "specimens" / "yankee.toml")
+    params = OscillationParameters(
+        kind="roll-osc", alpha_deg=np.array([14.0, 18.0, 30.0]), cycles=2, steps_per_cycle=24
+    )
+    run = run_oscillation(spec, params, SolverOptions(wake_chords=6.0, stall_model=model_name))
+    assert sum(seen) >= 3 and all(case.attrs["converged"] for case in run.cases)
+
+
+@needs_numba
+def test_a_singular_pseudo_step_goes_to_the_numpy_reference(monkeypatch):
+    """A case the compiled kernel flags singular (LAPACK's dgesv found its matrix singular) is
+    solved again by the numpy reference from its start, which takes a least-squares step there:
+    its result is the reference's, its pseudo-steps both paths' (here a stand-in kernel flags
+    every case after no step)."""
+    model, data, kw = _stored_roll_step("spread_tip_fold", 16, 30.0)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+
+    class Singular:
+        @staticmethod
+        def transient_batch(*args):
+            active, iterations, singular = args[24], args[30], args[31]
+            iterations[active] = 3
+            singular[active] = True
+
+    ref = _numpy_transient(monkeypatch, model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
+    monkeypatch.setattr(lifting_line, "transient_kernels", lambda: Singular)
+    sol = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
+    assert ref.converged[0] and np.array_equal(sol.circulation, ref.circulation)
+    assert np.array_equal(sol.alpha_eff, ref.alpha_eff) and sol.iterations[0] == ref.iterations[0] + 3
+
+
+def test_the_default_path_does_not_load_the_transient_kernels():
+    """The transient's kernels are imported (and compiled) only when the rule runs: a step through
+    the stall under the default rule, in a fresh process, leaves them unimported."""
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    code = (
+        "import sys\n"
+        "from tests.aero.test_spread import _stored_roll_step\n"
+        "from tunnel.aero import recovery\n"
+        "model, data, kw = _stored_roll_step('spread_kink_step', 8, 14.0)\n"
+        "v, A, sp, ag, gg = (data[k] for k in ('v_fixed', 'influence', 'speed', 'alpha_guess', 'gamma_guess'))\n"
+        "assert recovery.solve_step(model, v, A, sp, ag, gg, lambda: data['alpha_kin']).converged[0]\n"
+        "print('tunnel.aero.kernels._compiled_transient' in sys.modules)\n"
+    )
+    env = {k: x for k, x in __import__("os").environ.items() if k != "TUNNEL_BRANCH_RULE"}
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -1105,6 +1105,12 @@ def transient(
     steps taken.  Each case's arithmetic is its own (row-wise products, one solve per case), so
     its result does not depend on the cases solved beside it.
 
+    With numba the iteration is compiled case by case (`tunnel.aero.kernels._compiled_transient`,
+    loaded only here), for every stall model and separation option; the numpy iteration
+    (`_transient_numpy`) is its reference: the same bits on a wing, within a few units of
+    1e-16 where panels lie in the mirror plane (their velocity sums in another order;
+    docs/notes/solver.md section 7).
+
     Parameters
     ----------
     system, v_fixed, influence, v_ref : as `solve` takes them.
