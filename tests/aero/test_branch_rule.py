@@ -253,7 +253,7 @@ def test_a_singular_pseudo_step_goes_to_the_numpy_reference(monkeypatch):
     class Singular:
         @staticmethod
         def transient_batch(*args):
-            active, iterations, singular = args[24], args[30], args[31]
+            active, iterations, singular = args[-14], args[-8], args[-7]  # after them: the lift's and options
             iterations[active] = 3
             singular[active] = True
 

@@ -1203,6 +1203,33 @@ def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, pati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
 
 
+_BASIS_NONZEROS: list = [None, None]  # the last basis asked for, and its `_basis_nonzeros`
+
+
+def _basis_nonzeros(system: PanelSystem) -> tuple:
+    """The mirror-adapted basis for the compiled transient's products (`_compiled_transient.
+    _basis_product`): whether it qualifies (one or two nonzeros in each row of ``basis`` and
+    each column of ``basis_inv``, each +-1 or +-1/2, as `PanelSystem.build` makes them), and
+    their indices (-1: none) and values, rows of B then columns of Binv.  The last system's
+    is kept (a run asks for the same one at every step)."""
+    if _BASIS_NONZEROS[0] is system.basis:
+        return _BASIS_NONZEROS[1]
+    out: list = []
+    ok = True
+    for M in (system.basis, system.basis_inv.T):
+        nonzero = M != 0.0
+        counts = nonzero.sum(axis=1)
+        ok &= bool(counts.min() >= 1 and counts.max() <= 2 and np.all(np.isin(np.abs(M[nonzero]), (0.5, 1.0))))
+        first = np.argsort(~nonzero, axis=1, kind="stable")[:, :2]  # the nonzero columns first, in order
+        idx = np.where(np.arange(2)[None, :] < counts[:, None], first, -1).astype(np.int64)
+        out += [
+            np.ascontiguousarray(idx),
+            np.ascontiguousarray(np.where(idx >= 0, np.take_along_axis(M, first, 1), 0.0)),
+        ]
+    _BASIS_NONZEROS[:] = [system.basis, (ok, *out)]
+    return _BASIS_NONZEROS[1]
+
+
 def _transient_compiled(
     kernels, ev, system, g, alpha, tolerance, step, switch, budget, patience
 ) -> LiftingLineSolution:
@@ -1236,6 +1263,7 @@ def _transient_compiled(
         system.singles.astype(np.int64),
         system.basis,
         system.basis_inv,
+        *_basis_nonzeros(system),
         float(tolerance),
         mass,
         step,
