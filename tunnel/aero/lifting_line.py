@@ -490,7 +490,9 @@ def lift_arguments(
         assert lag is not None  # a memory's lag
         tau1, tau2 = f64(lag.tau1[memory.index]), f64(lag.tau2[memory.index])  # each panel's section's
         f_old, alpha_old = f64(memory.f_old), f64(memory.alpha_old)
-        ds = f64(np.broadcast_to(memory.ds, memory.f_old.shape))
+        # a writable copy: a read-only array (``broadcast_to``'s view) is another numba type, and
+        # the tuple's types are then the spread model's without memory (one compiled signature)
+        ds = np.array(np.broadcast_to(memory.ds, memory.f_old.shape), dtype=np.float64)
         mu = _NONE if memory.mu is None else f64(memory.mu)
     return (
         sp is not None,
