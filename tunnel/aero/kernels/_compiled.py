@@ -23,6 +23,8 @@ The kernels live in six modules, this one gathers them (`tunnel.aero.kernels` lo
 `tunnel.aero.kernels._compiled_lift` (the section lookup and lift of every stall model),
 `tunnel.aero.kernels._compiled_newton` (the Newton iteration),
 `tunnel.aero.kernels._compiled_relax` (the relaxation fallback),
+(and, loaded apart only when the stated branch rule runs, `tunnel.aero.kernels._compiled_transient`,
+its pseudo-steps: `tunnel.aero.kernels.transient_kernels`),
 `tunnel.aero.kernels._compiled_linalg` (its products and solves: numba's BLAS and LAPACK entries),
 `tunnel.aero.kernels._compiled_induction` (ring and wake induction) and
 `tunnel.aero.kernels._compiled_step` (step geometry, section evaluation, the step's induction,
