@@ -379,7 +379,8 @@ _LOOKED: set[tuple[int, str]] = set()  # (process id, kernel name): asked once p
 
 
 def _kernel_name(dispatcher: Any) -> str:
-    return dispatcher.py_func.__qualname__  # the kernels' names are unique across their modules
+    # the kernels' names are unique across their modules (a plain function: its own name)
+    return getattr(dispatcher, "py_func", dispatcher).__qualname__
 
 
 def _needs_compiling(dispatcher: Any, signature: tuple) -> bool:
