@@ -318,10 +318,12 @@ a1 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
 a2 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([[0.05, -0.2]]))
 started = kernels.compile_beside(first, a1, also=((second, a2),))
 pids = {kernels._BESIDE.get(kernels._kernel_name(d), (None,))[0] for d in (first, second)}
-kernels.await_compiled(second)
+while not kernels.ready(second):  # the second child's kernel, asked for without waiting
+    pass
 kernels.await_compiled(first)
 out1, out2 = first(*a1), second(*a2)
-print(started, len(pids), [sum(d.stats.cache_hits.values()) for d in (first, second)],
+ok = started and kernels.ready(first) and kernels.ready(print)
+print(ok, len(pids), [sum(d.stats.cache_hits.values()) for d in (first, second)],
       [sum(d.stats.cache_misses.values()) for d in (first, second)])
 print([list(x) for x in out1], [x.tolist() for x in out2[:4]])
 """
@@ -330,8 +332,9 @@ print([list(x) for x in out1], [x.tolist() for x in out2[:4]])
 @needs_numba
 def test_kernels_compiled_beside_by_two_children(tmp_path):
     """`compile_beside` with ``also``: the first kernel in one child, the others in a second
-    (so that with the run's process two processors compile); each is awaited on its own and
-    loaded from the cache (hits, no miss), with the values of the kernels compiled here."""
+    (so that with the run's process two processors compile); each is awaited (`await_compiled`)
+    or asked for (`ready`) on its own and loaded from the cache (hits, no miss), with the values
+    of the kernels compiled here."""
     root = _tree(tmp_path)
     lines = _run(root, tmp_path, BESIDE_ALSO).stdout.splitlines()
     assert lines[1] == "True 2 [1, 1] [0, 0]", lines

@@ -72,6 +72,7 @@ from tunnel.aero.kernels import (
     threads,
     transient_kernels,
 )
+from tunnel.aero.kernels import ready as kernels_ready
 from tunnel.aero.stall_model import (
     SMOOTHING_K,
     STALL_MODELS,
@@ -988,7 +989,8 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
     unconverged).
     """
     mod = compiled()
-    if mod is not None and system.smoothing <= 0.0:
+    # compiled, the same bits (on a first run the numpy sweep until the child has compiled it)
+    if mod is not None and system.smoothing <= 0.0 and kernels_ready(mod.relax_batch):
         _relax_compiled(mod, ev, system, state, iterations, which, n_iter, omega)
         return
     g, alpha, f1, f2, aux, res = state
@@ -1049,7 +1051,6 @@ def _relax_kernel(mod, system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, 
     """`relax_batch` of the cases ``sel`` (int64), ``iterations`` counted in place; returns its
     outputs (g, alpha, flow, V, residual; row k is case sel[k])."""
     args = _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations)
-    await_compiled(mod.relax_batch)  # a first run's child compiling it (`compile_beside`)
     mod.relax_batch(*args)
     iterations[:] = args[21]
     return args[22:]

@@ -48,7 +48,7 @@ def loads(
     if increments is not None:
         cd, cm = cd + increments.cd, cm + increments.cm
     compiled = kernels.compiled()
-    if compiled is not None:  # the same operations in one compiled call (the same bits)
+    if compiled is not None and kernels.ready(compiled.panel_loads):  # one compiled call, the same bits
         axial = axial_components(model, pose, density) if model.axial_force is not None else None
         force, moment = _compiled_panel_loads(
             compiled, model, gamma, sol.velocity, v_fixed_mid, A_mid, cd, cm, axial, density
@@ -78,7 +78,6 @@ def _compiled_panel_loads(
     """The panels' force and moment (C, 3) by `tunnel.aero.kernels._compiled_step.panel_loads`
     (``axial``: the body-x forces of `axial_components`, or None)."""
     args = _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density)
-    kernels.await_compiled(compiled.panel_loads)  # a first run's child compiling it
     compiled.panel_loads(*args)
     return args[-2], args[-1]
 

@@ -405,9 +405,9 @@ def compile_beside(dispatcher: Any, args: tuple, also: tuple = ()) -> bool:
     """Compile the kernel ``dispatcher`` for the types of ``args`` in a forked child process,
     which saves it in the on-disk cache, while this process goes on; `await_compiled` waits for
     the child before the kernel's first call, which then loads it from the cache.  ``also``:
-    further (kernel, args) pairs a second child compiles, in order, each awaited on its own
-    (`await_compiled` returns once that kernel is in the cache): on a first run the run's
-    process, the kernel's child and that one keep two processors busy.
+    further (kernel, args) pairs a second child compiles, in order, each on its own
+    (`await_compiled` waits until that kernel is in the cache, `ready` asks without waiting):
+    on a first run the run's process, the kernel's child and that one keep two processors busy.
 
     Only where it is safe and can pay: Linux, two or more processors, this process running one
     thread (a fork copies no other thread, nor a lock another thread holds), the kernel in
@@ -446,15 +446,17 @@ def compile_beside(dispatcher: Any, args: tuple, also: tuple = ()) -> bool:
     sys.stdout.flush()
     sys.stderr.flush()
     started = False
-    for group in ([jobs[0]], jobs[1:]):  # the kernel in one child, the others in a second
-        if group and _fork_compiling(group):
+    # the kernel in one child, the others in a second at a lower priority: they have numpy
+    # code with the same bits (`ready`), so they take the processors only when they are idle
+    for group, nice in (([jobs[0]], 0), (jobs[1:], 10)):
+        if group and _fork_compiling(group, nice):
             started = True
     return started
 
 
-def _fork_compiling(jobs: list) -> bool:
-    """Fork a child that compiles the (kernel, signature) pairs ``jobs`` in order into the cache;
-    each kernel is then awaited on its own (`await_compiled`)."""
+def _fork_compiling(jobs: list, nice: int = 0) -> bool:
+    """Fork a child that compiles the (kernel, signature) pairs ``jobs`` in order into the cache,
+    at ``nice`` (`os.nice`); each kernel is then awaited or asked for on its own."""
     parent = os.getpid()
     try:
         pid = os.fork()
@@ -464,6 +466,8 @@ def _fork_compiling(jobs: list) -> bool:
         code = 0
         try:
             die_with(parent)
+            if nice:
+                os.nice(nice)
             from tunnel.aero.kernels import _cache
 
             _cache.note_announced()  # the parent says what is happening
@@ -488,6 +492,29 @@ def _saved(dispatcher: Any, signature: tuple) -> bool:
         return not _needs_compiling(dispatcher, signature)
     except Exception:  # noqa: BLE001 - unreadable now: not yet
         return False
+
+
+def ready(dispatcher: Any) -> bool:
+    """Whether ``dispatcher`` can be called without waiting: no child of `compile_beside` is
+    compiling it, or its child has saved it (or exited).  For kernels whose numpy code gives
+    the same bits (the loads, the relaxation): a first run takes the numpy path until the child
+    is done, instead of waiting for it."""
+    name = _kernel_name(dispatcher)
+    entry = _BESIDE.get(name)
+    if entry is None:
+        return True
+    pid, _, signature = entry
+    if pid not in _EXITED:
+        try:
+            done, _ = os.waitpid(pid, os.WNOHANG)
+        except ChildProcessError:  # reaped elsewhere
+            done = pid
+        if done:
+            _EXITED.add(pid)
+    if pid in _EXITED or _saved(dispatcher, signature):
+        _BESIDE.pop(name, None)
+        return True
+    return False
 
 
 def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:

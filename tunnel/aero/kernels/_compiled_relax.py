@@ -35,7 +35,7 @@ from tunnel.aero.kernels._compiled_newton import wrap_angle
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _residual_numpy_order(
     g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
     shift, has_shift, lift, c, out, work,
@@ -135,11 +135,15 @@ def relax_batch(
         flow = flow_out[k]
         out = (flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7], V_out[k])
         uc, un, vn, gamma = flow[2], flow[3], flow[4], flow[7]
-        for _ in range(n_iter):
+        stopped = False
+        for sweep in range(n_iter + 1):  # the residual at each state, the last one the result's
             worst = _residual_numpy_order(
                 gs, als, vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c], vref[c], pairs, singles,
                 shift[c], has_shift, lift, c, out, work,
             )  # fmt: skip
+            if stopped or sweep == n_iter:
+                res_out[k] = worst
+                break
             for j in range(n):
                 a = math.atan2(un[j], uc[j]) + gamma[j] / (math.pi * chord[j] * vn[j])
                 if has_shift:
@@ -151,9 +155,4 @@ def relax_batch(
                 gs[j] = gs[j] + omega * (vn[j] * clx[j] / vref[c] - gs[j])
                 als[j] = a_new[j]
             iterations[c] += 1
-            if worst <= 1e-3:
-                break
-        res_out[k] = _residual_numpy_order(
-            gs, als, vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c], vref[c], pairs, singles,
-            shift[c], has_shift, lift, c, out, work,
-        )  # fmt: skip
+            stopped = worst <= 1e-3  # the sweep started within 1e-3: the next state is the result
