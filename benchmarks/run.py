@@ -340,6 +340,9 @@ V_PT, FREQ, AMP_DEG, CYCLES, RHO = 31.39, 0.3, 15.0, 3, 1.225
 # (benchmarks/peer_convergence.py: from 80 to 160 steps PteraSoftware's damping moves 0.3 %,
 # tunnel's 0.02 %; at 40 PteraSoftware's is 1.5 % from its 80-step value).  `--peer-steps`.
 STEPS = 80
+#: tunnel's one case and sweep are timed as the median of this many runs (the same numbers each time)
+ONE_CASE_REPEATS = 5
+SWEEP_REPEATS = 3
 
 
 def _tunnel_roll(alphas, n_half=None, steps=None):
@@ -467,10 +470,16 @@ def bench_ptera(quick: bool) -> dict:
     _tunnel_roll([5.0])  # warm-up of both sizes, not counted (PteraSoftware gets one too)
     _tunnel_roll(sweep)
     out["tunnel_warmup_s"] = time.perf_counter() - t
-    t_one, clp_one = _tunnel_roll([5.0])
-    t_sweep, clp_sweep = _tunnel_roll(sweep)
+    # the median of repeated runs: one case is a tenth of a second, and on a shared machine one
+    # sample of it varies by a factor of two (PteraSoftware's 3-4 s run varies by a few per cent)
+    ones = [_tunnel_roll([5.0]) for _ in range(ONE_CASE_REPEATS)]
+    t_one, clp_one = statistics.median(t for t, _ in ones), ones[0][1]
+    sweeps = [_tunnel_roll(sweep) for _ in range(SWEEP_REPEATS)]
+    t_sweep, clp_sweep = statistics.median(t for t, _ in sweeps), sweeps[0][1]
     out["tunnel"] = {
         "one_case_s": t_one,
+        "one_case_runs_s": [t for t, _ in ones],
+        "sweep_runs_s": [t for t, _ in sweeps],
         "Clp_alpha5": float(clp_one[0]),
         "sweep_s": t_sweep,
         "sweep_alpha_deg": sweep.tolist(),
