@@ -825,10 +825,33 @@ def _newton(ev, system, state, iterations, tolerance, budget) -> np.ndarray:
     return _newton_numpy(ev, system, state, iterations, tolerance, budget)
 
 
-def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget) -> np.ndarray:
-    """`_newton_numpy`, compiled case by case (same iteration, same results to round-off)."""
+def _case_arguments(system, g, alpha, v_fixed, A, scale, v_ref) -> tuple:
+    """The leading arguments every compiled solve of ``system`` takes (the Newton's, the
+    relaxation's, the transient's): the unknowns ``g``, ``alpha`` (C, n) as given (the Newton
+    updates them in place), the step's known velocity and bound-ring field, the panels'
+    directions and sections, the section table, the unknowns' scale and the reference speeds."""
     from tunnel.sections import tables as sec
 
+    return (
+        g,
+        alpha,
+        np.ascontiguousarray(v_fixed),
+        np.ascontiguousarray(A),
+        system.chord_dir,
+        system.normal,
+        system.section.astype(np.int64),
+        system.sections.rows,
+        sec.TABLE_POINTS,
+        sec.TABLE_STEP,
+        np.ascontiguousarray(scale),
+        np.ascontiguousarray(v_ref),
+        system.pairs.astype(np.int64),
+        system.singles.astype(np.int64),
+    )
+
+
+def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget) -> np.ndarray:
+    """`_newton_numpy`, compiled case by case (same iteration, same results to round-off)."""
     g, alpha, f1, f2, aux, res = state
     V, uc, un, vn, cl, dcl, gamma = aux
     active = ~(res <= tolerance)
@@ -836,23 +859,9 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         return np.zeros(0, dtype=int)
     stuck = np.zeros(len(res), dtype=bool)
     its = iterations.astype(np.int64)
-    secs = system.sections
     n = alpha.shape[1]
     arguments = (
-        g,
-        alpha,
-        np.ascontiguousarray(ev.v_fixed),
-        np.ascontiguousarray(ev.A),
-        system.chord_dir,
-        system.normal,
-        system.section.astype(np.int64),
-        secs.rows,
-        sec.TABLE_POINTS,
-        sec.TABLE_STEP,
-        np.ascontiguousarray(ev.scale),
-        ev.v_ref,
-        system.pairs.astype(np.int64),
-        system.singles.astype(np.int64),
+        *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
         float(tolerance),
@@ -1057,25 +1066,10 @@ def _relax_kernel(mod, system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, 
 
 
 def _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations) -> tuple:
-    from tunnel.sections import tables as sec
-
     K, n = sel.size, alpha.shape[1]
     f64 = np.ascontiguousarray
     return (
-        f64(g, dtype=float),
-        f64(alpha, dtype=float),
-        f64(v_fixed, dtype=float),
-        f64(A, dtype=float),
-        system.chord_dir,
-        system.normal,
-        system.section.astype(np.int64),
-        system.sections.rows,
-        sec.TABLE_POINTS,
-        sec.TABLE_STEP,
-        f64(scale, dtype=float),
-        f64(v_ref, dtype=float),
-        system.pairs.astype(np.int64),
-        system.singles.astype(np.int64),
+        *_case_arguments(system, f64(g, dtype=float), f64(alpha, dtype=float), v_fixed, A, scale, v_ref),
         f64(system.chord, dtype=float),
         shift_argument(shift, alpha.shape),
         shift is not None,
@@ -1340,8 +1334,6 @@ def _transient_compiled(
     7), shared among threads by cases above the Newton's work threshold.  A case whose
     pseudo-step matrix LAPACK finds singular is solved again by the numpy reference from its
     start (which takes a least-squares step there)."""
-    from tunnel.sections import tables as sec
-
     C, n = alpha.shape
     g0, a0 = g.copy(), alpha.copy()
     g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
@@ -1349,20 +1341,7 @@ def _transient_compiled(
     res, its, singular = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
     mass = np.ascontiguousarray(system.chord / np.mean(system.chord))
     arguments = (
-        g,
-        alpha,
-        np.ascontiguousarray(ev.v_fixed),
-        np.ascontiguousarray(ev.A),
-        system.chord_dir,
-        system.normal,
-        system.section.astype(np.int64),
-        system.sections.rows,
-        sec.TABLE_POINTS,
-        sec.TABLE_STEP,
-        np.ascontiguousarray(ev.scale),
-        np.ascontiguousarray(ev.v_ref),
-        system.pairs.astype(np.int64),
-        system.singles.astype(np.int64),
+        *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
         *_basis_nonzeros(system),

@@ -504,6 +504,14 @@ def ready(dispatcher: Any) -> bool:
     if entry is None:
         return True
     pid, _, signature = entry
+    if _exited(pid) or _saved(dispatcher, signature):
+        _BESIDE.pop(name, None)
+        return True
+    return False
+
+
+def _exited(pid: int) -> bool:
+    """Whether the compiling child ``pid`` has exited (reaped here, once)."""
     if pid not in _EXITED:
         try:
             done, _ = os.waitpid(pid, os.WNOHANG)
@@ -511,10 +519,7 @@ def ready(dispatcher: Any) -> bool:
             done = pid
         if done:
             _EXITED.add(pid)
-    if pid in _EXITED or _saved(dispatcher, signature):
-        _BESIDE.pop(name, None)
-        return True
-    return False
+    return pid in _EXITED
 
 
 def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
@@ -530,14 +535,7 @@ def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
     deadline = time.monotonic() + (BESIDE_TIMEOUT if timeout is None else timeout)
     try:
         while True:
-            if pid not in _EXITED:
-                try:
-                    done, _ = os.waitpid(pid, os.WNOHANG)
-                except ChildProcessError:  # reaped elsewhere
-                    done = pid
-                if done:
-                    _EXITED.add(pid)
-            if pid in _EXITED or _saved(dispatcher, signature):
+            if _exited(pid) or _saved(dispatcher, signature):
                 return
             if time.monotonic() > deadline:
                 os.kill(pid, 9)

@@ -87,16 +87,10 @@ from tunnel.aero.kernels._compiled_step import (
 
 # a damaged cache file is a miss, a failed write a notice (`tunnel.aero.kernels._cache`): every
 # kernel module's dispatchers
+_MODULES = (_compiled_induction, _compiled_lift, _compiled_linalg, _compiled_newton, _compiled_relax, _compiled_step)
 _cache.install(
     value
-    for module in (
-        _compiled_induction,
-        _compiled_lift,
-        _compiled_linalg,
-        _compiled_newton,
-        _compiled_relax,
-        _compiled_step,
-    )
+    for module in _MODULES
     for value in vars(module).values()
     if isinstance(value, numba.core.registry.CPUDispatcher)
 )
