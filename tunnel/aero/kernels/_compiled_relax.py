@@ -35,7 +35,7 @@ from tunnel.aero.kernels._compiled_newton import wrap_angle
 TWO_PI = 2.0 * math.pi
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _residual_numpy_order(
     g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
     shift, has_shift, lift, c, out, work,
