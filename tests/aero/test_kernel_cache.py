@@ -325,7 +325,7 @@ out1, out2 = first(*a1), second(*a2)
 ok = started and kernels.ready(first) and kernels.ready(print)
 print(ok, len(pids), [sum(d.stats.cache_hits.values()) for d in (first, second)],
       [sum(d.stats.cache_misses.values()) for d in (first, second)])
-print([list(x) for x in out1], [x.tolist() for x in out2[:4]])
+print("same values", bool(out2[4]) and all(np.array_equal(a, b[0]) for a, b in zip(out1, out2[:4])))
 """
 
 
@@ -333,10 +333,9 @@ print([list(x) for x in out1], [x.tolist() for x in out2[:4]])
 def test_kernels_compiled_beside_by_two_children(tmp_path):
     """`compile_beside` with ``also``: the first kernel in one child, the others in a second
     (so that with the run's process two processors compile); each is awaited (`await_compiled`)
-    or asked for (`ready`) on its own and loaded from the cache (hits, no miss), with the values
-    of the kernels compiled here."""
+    or asked for (`ready`) on its own and loaded from the cache (hits, no miss), and the two
+    give the same values at the same angles (the lookup of 1-d and of (C, n) angles)."""
     root = _tree(tmp_path)
     lines = _run(root, tmp_path, BESIDE_ALSO).stdout.splitlines()
     assert lines[1] == "True 2 [1, 1] [0, 0]", lines
-    plain = _run(_tree(tmp_path / "plain"), tmp_path / "plain", BESIDE_ALSO.replace("also=((second, a2),)", "also=()"))
-    assert plain.stdout.splitlines()[2] == lines[2]
+    assert lines[2] == "same values True", lines

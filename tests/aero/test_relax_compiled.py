@@ -121,27 +121,21 @@ def test_compiled_relaxation_with_the_controls_offsets(monkeypatch):
 
 @needs_compiled
 def test_regularised_relaxation_stays_in_numpy(monkeypatch):
-    """The regularised model's smoothing is not in the compiled sweep: its relaxations run the
-    numpy sweep (the kernel is never called)."""
+    """The regularised model's smoothing is not in the compiled sweep: its relaxation runs the
+    numpy sweep (the kernel is never called), and the paper model's the kernel."""
+    from tunnel.aero.model import build_model
+
     called = []
     mod = kernels.compiled()
     monkeypatch.setattr(mod, "relax_batch", lambda *a: called.append(1))
-    rig = OscillationParameters(
-        "roll-osc",
-        units="ft-slug-s",
-        alpha_deg=np.array([24.0]),
-        amplitude_deg=15.0,
-        frequency_hz=0.3,
-        velocity=103.0,
-        density=0.002378,
-        cycles=2,
-        steps_per_cycle=8,
-        discard_cycles=1,
-    )
-    seen = []
-    real = lifting_line._relax
-    monkeypatch.setattr(lifting_line, "_relax", lambda *a: seen.append(1) or real(*a))
-    run_oscillation(
-        load_specimen(ROOT / "specimens" / "basic_wing_tips.toml"), rig, SolverOptions(stall_model="regularised")
-    )
-    assert seen and not called
+    spec = load_specimen(ROOT / "specimens" / "basic_wing_tips.toml")
+    for stall_model, expected in (("regularised", []), ("paper", [1])):
+        system = build_model(spec, SolverOptions(stall_model=stall_model), 103.0, 0.002378).system
+        n = system.chord.shape[0]
+        ev = lifting_line.Evaluator(system, np.ones((1, n, 3)), np.zeros((1, n, n, 3)), np.ones(1))
+        z = np.zeros((1, n))
+        aux = (np.zeros((1, n, 3)),) + tuple(np.zeros((1, n)) for _ in range(6))
+        state = [z.copy(), np.full((1, n), 0.1), z.copy(), z.copy(), aux, np.ones(1)]
+        called.clear()
+        lifting_line._relax(ev, system, state, np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), 2, 0.1)
+        assert called == expected, stall_model
