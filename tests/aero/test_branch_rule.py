@@ -182,9 +182,21 @@ def _same(a, b) -> bool:
     ) and np.array_equal(a.iterations, b.iterations)
 
 
+#: The compiled transient's kernel signatures are three (the table's lift, the regularised model's
+#: smoothing, the spread and lag lift's tuple), each 7-16 s of compile on CI's empty cache: the
+#: fast lane compiles the table's and the tuple's, the opt-in lane (--runslow) the rest.
+SLOW = pytest.mark.slow
+
+
 @needs_numba
 @pytest.mark.parametrize(
-    "model_name,memory_on", [("paper", False), ("regularised", False), ("spread", False), ("spread", True)]
+    "model_name,memory_on",
+    [
+        ("paper", False),
+        pytest.param("regularised", False, marks=SLOW),
+        pytest.param("spread", False, marks=SLOW),
+        ("spread", True),
+    ],
 )
 def test_compiled_transient_is_numpys_bit_for_bit(monkeypatch, model_name, memory_on):
     """The three stall models, the spread model also with separation memory, at the post-stall
@@ -204,7 +216,9 @@ def test_compiled_transient_is_numpys_bit_for_bit(monkeypatch, model_name, memor
 
 
 @needs_numba
-@pytest.mark.parametrize("model_name", ["paper", "regularised", "spread"])
+@pytest.mark.parametrize(
+    "model_name", [pytest.param("paper", marks=SLOW), pytest.param("regularised", marks=SLOW), "spread"]
+)
 def test_compiled_transient_through_the_stall_on_the_airplane(monkeypatch, model_name):
     """The airplane's forced roll at 14, 18 and 30 deg under the rule (yankee.toml: the fin's panels
     in the mirror plane), every transient of the run solved on both paths from the same inputs:
