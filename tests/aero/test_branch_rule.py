@@ -54,7 +54,7 @@ def test_transient_jacobian_matches_central_differences(monkeypatch):
 @pytest.mark.parametrize(
     "name, n_half, alpha_deg, halved", [("spread_kink_step", 8, 14.0, True), ("spread_tip_fold", 16, 30.0, False)]
 )
-def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_deg, halved):
+def test_stored_folds_reach_one_solution_whatever_the_step(monkeypatch, name, n_half, alpha_deg, halved):
     """The two stored steps whose continued branch ends (tests/data/, make_spread_roll_steps.py:
     the basic wing's spread roll at 16 panels and 14 deg, across the spread lift's kink; at 32
     panels and 30 deg, a branch ending at a tip panel's stall angle).  The transient from the
@@ -64,14 +64,15 @@ def test_stored_folds_reach_one_solution_whatever_the_step(name, n_half, alpha_d
     docs/notes/solver.md section 6.2, not repeated here for the test's cost): the step is a
     numerical parameter.  It is the solution the "search" rule takes there too (measured within
     1e-12): on these steps the held stall sides and the branch search's nearest jump are what
-    the flow's transient does."""
+    the flow's transient does.  On the numpy reference path (the compiled transient's equality
+    with it is tested below; here it would compile the spread lift's signature, 16 s of CI)."""
     model, data, kw = _stored_roll_step(name, n_half, alpha_deg)
     v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
-    a = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
+    a = _numpy_transient(monkeypatch, model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
     assert a.converged[0]
     big = np.max(np.abs(a.circulation))
     if halved:
-        b = lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"], step=0.025)
+        b = _numpy_transient(monkeypatch, model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"], step=0.025)
         assert b.converged[0] and np.max(np.abs(a.circulation - b.circulation)) < 1e-10 * big
     ev = lifting_line.Evaluator(model.system, v, A, sp)
     f1, f2, _ = ev.residual(a.circulation / ev.scale, a.alpha_eff)
@@ -184,7 +185,7 @@ def _same(a, b) -> bool:
 
 #: The compiled transient's kernel signatures are three (the table's lift, the regularised model's
 #: smoothing, the spread and lag lift's tuple), each 7-16 s of compile on CI's empty cache: the
-#: fast lane compiles the table's and the tuple's, the opt-in lane (--runslow) the rest.
+#: fast lane compiles the table's and the tuple's, the opt-in lane (--runslow) the regularised one.
 SLOW = pytest.mark.slow
 
 
@@ -217,7 +218,7 @@ def test_compiled_transient_is_numpys_bit_for_bit(monkeypatch, model_name, memor
 
 @needs_numba
 @pytest.mark.parametrize(
-    "model_name", [pytest.param("paper", marks=SLOW), pytest.param("regularised", marks=SLOW), "spread"]
+    "model_name", ["paper", pytest.param("regularised", marks=SLOW), pytest.param("spread", marks=SLOW)]
 )
 def test_compiled_transient_through_the_stall_on_the_airplane(monkeypatch, model_name):
     """The airplane's forced roll at 14, 18 and 30 deg under the rule (yankee.toml: the fin's panels
