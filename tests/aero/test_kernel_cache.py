@@ -330,6 +330,7 @@ print("same values", bool(out2[4]) and all(np.array_equal(a, b[0]) for a, b in z
 
 
 @needs_numba
+@pytest.mark.slow
 def test_kernels_compiled_beside_by_two_children(tmp_path):
     """`compile_beside` with ``also``: the first kernel in one child, the others in a second
     (so that with the run's process two processors compile); each is awaited (`await_compiled`)

@@ -91,7 +91,8 @@ def _assert_same(a, b):
     "specimen, alpha_deg, options",
     [
         ("basic_wing_tips.toml", 24.0, {}),
-        ("basic_wing_tips.toml", 24.0, {"stall_model": "spread"}),
+        # the spread model's relaxation has the same kernel signature as with memory: opt-in lane
+        pytest.param("basic_wing_tips.toml", 24.0, {"stall_model": "spread"}, marks=pytest.mark.slow),
         ("basic_wing_tips.toml", 30.0, {"stall_model": "spread", "separation": "memory"}),
         ("yankee.toml", 18.0, {}),
     ],
