@@ -1034,39 +1034,21 @@ def _relax_compiled(mod, ev, system, state, iterations, which, n_iter, omega) ->
     sel = np.asarray(which, dtype=np.int64)
     if sel.size == 0:
         return
-    lift = lift_arguments(system, ev.memory, ev.regime)
-    out = _relax_kernel(
-        mod,
-        system,
-        state[0],
-        state[1],
-        ev.v_fixed,
-        ev.A,
-        ev.scale,
-        ev.v_ref,
-        ev.shift,
-        lift,
-        sel,
-        n_iter,
-        omega,
-        iterations,
-    )
-    gs, als, flow, V, nres = out
+    K, n = sel.size, state[1].shape[1]
+    its = iterations.astype(np.int64)
+    gs, als, flow, V, nres = np.empty((K, n)), np.empty((K, n)), np.empty((K, 8, n)), np.empty((K, n, 3)), np.empty(K)
+    inputs = _relax_inputs(
+        system, state[0], state[1], ev.v_fixed, ev.A, ev.scale, ev.v_ref, ev.shift,
+        lift_arguments(system, ev.memory, ev.regime), sel, n_iter, omega,
+    )  # fmt: skip
+    mod.relax_batch(*inputs, its, gs, als, flow, V, nres)
+    iterations[:] = its
     f1, f2, uc, un, vn, cl, dcl, gamma = (flow[:, i] for i in range(8))
     _accept(state, sel, np.isfinite(nres), gs, als, f1, f2, (V, uc, un, vn, cl, dcl, gamma), nres)
 
 
-def _relax_kernel(mod, system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations):
-    """`relax_batch` of the cases ``sel`` (int64), ``iterations`` counted in place; returns its
-    outputs (g, alpha, flow, V, residual; row k is case sel[k])."""
-    args = _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations)
-    mod.relax_batch(*args)
-    iterations[:] = args[21]
-    return args[22:]
-
-
-def _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega, iterations) -> tuple:
-    K, n = sel.size, alpha.shape[1]
+def _relax_inputs(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, sel, n_iter, omega) -> tuple:
+    """`relax_batch`'s arguments before its iteration counts and outputs."""
     f64 = np.ascontiguousarray
     return (
         *_case_arguments(system, f64(g, dtype=float), f64(alpha, dtype=float), v_fixed, A, scale, v_ref),
@@ -1077,12 +1059,6 @@ def _relax_arguments(system, g, alpha, v_fixed, A, scale, v_ref, shift, lift, se
         sel,
         int(n_iter),
         float(omega),
-        iterations.astype(np.int64),
-        np.empty((K, n)),
-        np.empty((K, n)),
-        np.empty((K, 8, n)),
-        np.empty((K, n, 3)),
-        np.empty(K),
     )
 
 
@@ -1096,10 +1072,11 @@ def relaxation_arguments(system: PanelSystem) -> tuple | None:
     n = system.chord.shape[0]
     z = np.zeros((1, n))
     one = np.zeros(1, dtype=np.int64)
-    return _relax_arguments(
+    inputs = _relax_inputs(
         system, z, z, np.zeros((1, n, 3)), np.zeros((1, n, n, 3)), np.ones((1, n)), np.ones(1), None,
-        lift_arguments(system), one, 1, 0.1, one,
+        lift_arguments(system), one, 1, 0.1,
     )  # fmt: skip
+    return (*inputs, one.copy(), z.copy(), z.copy(), np.empty((1, 8, n)), np.empty((1, n, 3)), np.empty(1))
 
 
 #: `transient`: the pseudo-time step of the time-accurate phase, in units of the circulation's
