@@ -419,7 +419,7 @@ def lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
     _model_matrix(lift, c, sec, rows, n_half, h, alpha, D, work)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _models_case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
     """`case_lift` of a model's tuple (the spread model's, the lag's or the table's by its flags)."""
     n = alpha.shape[0]
@@ -479,7 +479,7 @@ def _models_case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work):
         dcl[j] = sdcl + (df - sdf) * delta + lag * ddelta
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _models_lift_matrix(lift, c, sec, rows, n_half, h, alpha, D, work):
     """`lift_matrix` of a model's tuple."""
     n = alpha.shape[0]
