@@ -34,7 +34,11 @@ numba compiles a kernel once per type of its arguments, so the two kinds are two
 the functions below that read ``lift`` are chosen on its type when a kernel is compiled
 (`numba.extending.overload`: `lift_table`, `lift_coupled`, `lift_mu_given`, `lift_mu` and the
 models' lift, `_model_lift` / `_model_matrix`), and a table's solve compiles none of the spread
-model's, Kirchhoff's or the lag's code.
+model's, Kirchhoff's or the lag's code.  The models' own lift (`_models_case_lift`,
+`_models_lift_matrix`) is a plain function, not inlined in numba's IR: an inlined function is
+typed and lowered again at each call site (six: the Newton's residual and Jacobian, the
+relaxation's residual and sweep, the transient's), which made a spread model's first
+compile about 30 s longer; LLVM may still inline it.
 """
 
 from __future__ import annotations
