@@ -227,6 +227,32 @@ def test_compiled_lift_is_numpys_bit_for_bit(model_name, memory_on):
                 assert np.array_equal(Dc, D[c])
 
 
+def test_pairwise_sum_is_numpys_for_any_length():
+    """`pairwise_sum` adds in numpy's pairwise order (`np.add.reduce` along a contiguous row:
+    numpy/_core/src/umath/loops_utils.h.src, ``pairwise_sum``), bit for bit, below 8 terms, in
+    one block of up to 128, and through the halving tree above (to 20000 terms, five levels past
+    the largest mesh).  Terms of mixed sign over twelve decades make the order show: the
+    one-after-the-other sum differs from numpy's for most lengths above 8 (checked too, so the
+    comparison can fail)."""
+    from tunnel.aero.kernels._compiled_lift import pairwise_nodes, pairwise_sum
+
+    rng = np.random.default_rng(29)
+    lengths = [*range(0, 300), 383, 384, 385, 511, 1000, 1031, 2048, 4031, 4032, 4033, 5000, 20000]
+    nodes = pairwise_nodes()
+    differs = 0
+    for n in lengths:
+        x = rng.standard_normal(n + 7) * 10.0 ** rng.uniform(-6, 6, n + 7)
+        row = x[3 : 3 + n]
+        total = pairwise_sum(x, 3, n, *nodes)
+        assert total == np.sum(row) or (n == 0 and total == 0.0), n
+        assert total == np.sum(np.vstack([row, row]), axis=-1)[1], n  # a row of a 2-D array, as the lift sums
+        sequential = 0.0
+        for v in row:
+            sequential += v
+        differs += sequential != total
+    assert differs > len(lengths) // 2
+
+
 def test_the_tables_lift_is_none():
     """The compiled Newton takes the table's lift alone (no spread model, no memory) as None, so
     its kernels compile none of the other models' code (`lifting_line.lift_arguments`), and

@@ -167,72 +167,54 @@ def _pairwise_block(a, lo, n):
     return res
 
 
-# numpy splits a sum of more than 128 terms into two halves (the first a multiple of 8 long)
-# and adds their pairwise sums.  numba's on-disk cache does not hold recursive functions, so
-# the halving is written out, one function per level: up to 128 * 2**6 terms.
+#: the levels of numpy's halving tree `pairwise_sum` can walk: any length that fits in memory
+PAIRWISE_LEVELS = 64
 
 
 @njit(cache=True)
-def _pairwise_1(a, lo, n):
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_block(a, lo, n2) + _pairwise_block(a, lo + n2, n - n2)
+def pairwise_nodes():
+    """The scratch of `pairwise_sum`: a stack of the halving tree's nodes (lo, n, whether the
+    right half is the one being summed) and their left halves' sums."""
+    return np.empty((PAIRWISE_LEVELS, 3), np.int64), np.empty(PAIRWISE_LEVELS)
 
 
 @njit(cache=True)
-def _pairwise_2(a, lo, n):
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_1(a, lo, n2) + _pairwise_1(a, lo + n2, n - n2)
-
-
-@njit(cache=True)
-def _pairwise_3(a, lo, n):
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_2(a, lo, n2) + _pairwise_2(a, lo + n2, n - n2)
-
-
-@njit(cache=True)
-def _pairwise_4(a, lo, n):
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_3(a, lo, n2) + _pairwise_3(a, lo + n2, n - n2)
-
-
-@njit(cache=True)
-def _pairwise_5(a, lo, n):
-    if n <= 128:
-        return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_4(a, lo, n2) + _pairwise_4(a, lo + n2, n - n2)
-
-
-#: the most terms `pairwise_sum` adds in numpy's order
-PAIRWISE_MAX = 128 * 2**5 - 64
-
-
-@njit(cache=True)
-def pairwise_sum(a, lo, n):
+def pairwise_sum(a, lo, n, nodes, left):
     """sum(a[lo:lo + n]) in numpy's pairwise order (`np.add.reduce` along a contiguous axis):
     below 8 terms one after the other; up to 128 in eight interleaved partial sums,
     ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7)), then the rest; above, the two halves
-    (the first a multiple of 8 long) summed so and added.  In that order up to PAIRWISE_MAX
-    terms (far more panels than a lifting line has); beyond, the same sum in another order."""
+    (the first a multiple of 8 long) summed so and added, left + right.  numba's on-disk cache
+    does not hold a recursive function, so the halving tree is walked depth first, its nodes
+    on a stack (``nodes``, ``left``: `pairwise_nodes`)."""
     if n <= 128:
         return _pairwise_block(a, lo, n)
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_5(a, lo, n2) + _pairwise_5(a, lo + n2, n - n2)
+    nodes[0, 0] = lo
+    nodes[0, 1] = n
+    top = 0
+    while True:
+        m = nodes[top, 1]
+        if m > 128:  # a node: its left half first
+            n2 = m // 2
+            n2 -= n2 % 8
+            nodes[top, 2] = 0
+            nodes[top + 1, 0] = nodes[top, 0]
+            nodes[top + 1, 1] = n2
+            top += 1
+            continue
+        value = _pairwise_block(a, nodes[top, 0], m)
+        top -= 1
+        while top >= 0 and nodes[top, 2]:  # both halves known: the node's sum, up the tree
+            value = left[top] + value
+            top -= 1
+        if top < 0:
+            return value
+        left[top] = value  # the left half known: the right half next
+        nodes[top, 2] = 1
+        n2 = nodes[top, 1] // 2
+        n2 -= n2 % 8
+        nodes[top + 1, 0] = nodes[top, 0] + n2
+        nodes[top + 1, 1] = nodes[top, 1] - n2
+        top += 1
 
 
 @njit(cache=True, inline="always")
@@ -272,10 +254,11 @@ def _deficit(lift, c, sec, rows, n_half, h, alpha, st, d, dd, lag, terms, use_re
         else:
             d[j] = 0.0
             dd[j] = 0.0
+    nodes, left = pairwise_nodes()
     for i in range(n):
         for k in range(n):
             terms[k] = weight[i, k] * d[order[i, k]]
-        lag[i] = d[i] - pairwise_sum(terms, 0, n)
+        lag[i] = d[i] - pairwise_sum(terms, 0, n, nodes, left)
 
 
 @njit(cache=True, inline="always")
