@@ -215,6 +215,7 @@ def induce_fused(
             model.singles,
             system.basis,
             system.basis_inv,
+            lifting_line.basis_nonzeros(system),
             float(o.tolerance),
             int(o.max_newton if newton is None else newton),
         )

@@ -797,6 +797,7 @@ def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget
         system.singles.astype(np.int64),
         system.basis,
         system.basis_inv,
+        basis_nonzeros(system),
         float(tolerance),
         int(budget),
         V,
@@ -864,6 +865,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
+        basis_nonzeros(system),
         float(tolerance),
         int(budget),
     )
@@ -1276,15 +1278,16 @@ def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, pati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
 
 
-_BASIS_NONZEROS: list = [None, None]  # the last basis asked for, and its `_basis_nonzeros`
+_BASIS_NONZEROS: list = [None, None]  # the last basis asked for, and its `basis_nonzeros`
 
 
-def _basis_nonzeros(system: PanelSystem) -> tuple:
-    """The mirror-adapted basis for the compiled transient's products (`_compiled_transient.
-    _basis_product`): whether it qualifies (one or two nonzeros in each row of ``basis`` and
-    each column of ``basis_inv``, each +-1 or +-1/2, as `PanelSystem.build` makes them), and
-    their indices (-1: none) and values, rows of B then columns of Binv.  The last system's
-    is kept (a run asks for the same one at every step)."""
+def basis_nonzeros(system: PanelSystem) -> tuple:
+    """The mirror-adapted basis for the compiled kernels' products ``B @ J @ Binv`` (the Newton's
+    and the transient's, `tunnel.aero.kernels._compiled_linalg.basis_product`): whether it
+    qualifies (one or two nonzeros in each row of ``basis`` and each column of ``basis_inv``,
+    each +-1 or +-1/2, as `PanelSystem.build` makes them), and their indices (-1: none) and
+    values, rows of B then columns of Binv.  The last system's is kept (a run asks for the same
+    one at every step)."""
     if _BASIS_NONZEROS[0] is system.basis:
         return _BASIS_NONZEROS[1]
     out: list = []
@@ -1321,7 +1324,7 @@ def _transient_compiled(
         *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
-        *_basis_nonzeros(system),
+        *basis_nonzeros(system),
         float(tolerance),
         mass,
         step,

@@ -174,3 +174,49 @@ def solve(a, b):
     if r > 0:
         raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
     return x
+
+
+@njit(cache=True)
+def basis_product(J, rows_b, vals_b, cols_i, vals_i, X, out):
+    """``B @ J @ Binv`` into ``out`` from the nonzeros of the mirror-adapted basis (``X``: scratch
+    of J's shape): each row of B, ``rows_b[i]`` (two columns, -1: none) with ``vals_b[i]``, and
+    each column of Binv, ``cols_i[j]`` with ``vals_i[j]`` (`tunnel.aero.lifting_line.
+    basis_nonzeros`).  Where those are at most two per row and column and each +-1 or +-1/2,
+    every product is exact and every entry one rounding of the sum of at most two of them,
+    added onto +0 as the BLAS's accumulators start (a zero entry is +0 there whatever the
+    signs of the zero products): `mat_mat` twice, bit for bit, in O(n^2) operations rather
+    than O(n^3).  (A product with a subnormal J entry could round; the Jacobian's entries are
+    far from that range.)"""
+    m = J.shape[0]
+    for i in range(m):
+        k0 = rows_b[i, 0]
+        k1 = rows_b[i, 1]
+        v0 = vals_b[i, 0]
+        v1 = vals_b[i, 1]
+        for j in range(m):
+            x = 0.0 + v0 * J[k0, j]
+            if k1 >= 0:
+                x = x + v1 * J[k1, j]
+            X[i, j] = x
+    for j in range(m):
+        k0 = cols_i[j, 0]
+        k1 = cols_i[j, 1]
+        v0 = vals_i[j, 0]
+        v1 = vals_i[j, 1]
+        for i in range(m):
+            x = 0.0 + X[i, k0] * v0
+            if k1 >= 0:
+                x = x + X[i, k1] * v1
+            out[i, j] = x
+
+
+@njit(cache=True)
+def in_basis(B, Binv, basis, J, X, out):
+    """``B @ J @ Binv``: `basis_product` into ``out`` where ``basis`` (`tunnel.aero.lifting_line.
+    basis_nonzeros`: whether it qualifies, then the nonzeros) allows, else `mat_mat` twice (a new
+    array); the same bits either way."""
+    sparse, rows_b, vals_b, cols_i, vals_i = basis
+    if sparse:
+        basis_product(J, rows_b, vals_b, cols_i, vals_i, X, out)
+        return out
+    return mat_mat(mat_mat(B, J), Binv)

@@ -37,7 +37,7 @@ from tunnel.aero.kernels._compiled_lift import (
     lift_scratch,
     section_d2,
 )
-from tunnel.aero.kernels._compiled_linalg import gram, mat_mat, mat_t_vec, mat_vec, solve
+from tunnel.aero.kernels._compiled_linalg import gram, in_basis, mat_t_vec, mat_vec, solve
 
 TWO_PI = 2.0 * math.pi
 
@@ -432,6 +432,7 @@ def newton_case(
     singles,
     B,
     Binv,
+    basis,
     tol,
     budget,
     V,
@@ -497,6 +498,8 @@ def newton_case(
     an = np.empty((n, n))
     _influence_dots(A, cdir, nrm, ac, an)
     J = np.empty((2 * n, 2 * n))
+    X = np.empty((2 * n, 2 * n))
+    Jb = np.empty((2 * n, 2 * n))
     gt = np.empty(n)
     at = np.empty(n)
     ft = np.empty(2 * n)
@@ -538,7 +541,7 @@ def newton_case(
             work,
             Dm,
         )
-        Jb = mat_mat(mat_mat(B, J), Binv)
+        Jb = in_basis(B, Binv, basis, J, X, Jb)
         rhs = _negated(mat_vec(B, f))
         step_b = solve(Jb, rhs)
         step = mat_vec(Binv, step_b)
@@ -669,6 +672,7 @@ def newton_batch_serial(
     singles,
     B,
     Binv,
+    basis,
     tol,
     budget,
     active,
@@ -714,6 +718,7 @@ def newton_batch_serial(
             singles,
             B,
             Binv,
+            basis,
             tol,
             budget,
             V[c],
@@ -804,6 +809,7 @@ def newton_components_case(
     singles,
     B,
     Binv,
+    basis,
     tol,
     budget,
     V,
@@ -871,6 +877,8 @@ def newton_components_case(
     an = np.empty((n, n))
     _influence_dots(A, cdir, nrm, ac, an)
     J = np.empty((2 * n, 2 * n))
+    X = np.empty((2 * n, 2 * n))
+    Jb = np.empty((2 * n, 2 * n))
     gt = np.empty(n)
     at = np.empty(n)
     ft = np.empty(2 * n)
@@ -887,7 +895,7 @@ def newton_components_case(
         if coupled:
             lift_matrix(lift, c, sec, rows, n_half, h, alpha, Dm, work)
         _component_jacobian(ac, an, scale, vref, uc, un, cl, dcl, alpha, shift, J, coupled, Dm)
-        Jb = mat_mat(mat_mat(B, J), Binv)
+        Jb = in_basis(B, Binv, basis, J, X, Jb)
         rhs = _negated(mat_vec(B, fc))
         step = mat_vec(Binv, solve(Jb, rhs))
         lam = 1.0
@@ -972,6 +980,7 @@ def newton_components_batch(
     singles,
     B,
     Binv,
+    basis,
     tol,
     budget,
     V,
@@ -1007,6 +1016,7 @@ def newton_components_batch(
             singles,
             B,
             Binv,
+            basis,
             tol,
             budget,
             V[c],

@@ -71,38 +71,6 @@ def _solve_or_singular(a, b):
 
 
 @njit(cache=True)
-def _basis_product(J, rows_b, vals_b, cols_i, vals_i, X, out):
-    """``B @ J @ Binv`` into ``out`` from the nonzeros of the mirror-adapted basis (``X``: scratch
-    of J's shape): each row of B, ``rows_b[i]`` (two columns, -1: none) with ``vals_b[i]``, and
-    each column of Binv, ``cols_i[j]`` with ``vals_i[j]``.  Where those are at most two per row
-    and column and each a power of two (+-1, +-1/2: `lifting_line._transient_compiled` checks),
-    every entry is one rounding of a sum of at most two exact products, so the product is that
-    of the BLAS (`_compiled_linalg.mat_mat` twice) bit for bit, but for the sign of a zero; in
-    O(n^2) operations rather than O(n^3)."""
-    m = J.shape[0]
-    for i in range(m):
-        k0 = rows_b[i, 0]
-        k1 = rows_b[i, 1]
-        v0 = vals_b[i, 0]
-        v1 = vals_b[i, 1]
-        for j in range(m):
-            x = v0 * J[k0, j]
-            if k1 >= 0:
-                x = x + v1 * J[k1, j]
-            X[i, j] = x
-    for j in range(m):
-        k0 = cols_i[j, 0]
-        k1 = cols_i[j, 1]
-        v0 = vals_i[j, 0]
-        v1 = vals_i[j, 1]
-        for i in range(m):
-            x = X[i, k0] * v0
-            if k1 >= 0:
-                x = x + X[i, k1] * v1
-            out[i, j] = x
-
-
-@njit(cache=True)
 def _angle_residual(g, alpha, uc, un, vn, vref, shift, fa):
     """F2' of one case into ``fa`` (`lifting_line._transient_angle`: alpha - g v_ref / (2 pi |V_N|)
     - (atan2(V.n, -V.c) + shift), wrapped)."""
@@ -290,7 +258,7 @@ def transient_case(
             F[i] = f[i]
             F[n + i] = fa[i]
         if sparse:
-            _basis_product(J, rows_b, vals_b, cols_i, vals_i, X, Jb)
+            linalg.basis_product(J, rows_b, vals_b, cols_i, vals_i, X, Jb)
         else:
             Jb = linalg.mat_mat(linalg.mat_mat(B, J), Binv)
         rhs = newton._negated(linalg.mat_vec(B, F))
