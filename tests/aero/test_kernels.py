@@ -471,6 +471,45 @@ def test_newton_linear_algebra_is_numbas_np_dot_and_solve():
         la.mat_mat(np.asfortranarray(rng.standard_normal((3, 3))), np.eye(3))
 
 
+@pytest.mark.parametrize("specimen", ["basic_wing.toml", "basic_wing_tips.toml", "yankee.toml"])
+def test_basis_product_is_the_two_blas_products(specimen):
+    """``B @ J @ Binv`` from the mirror-adapted basis's nonzeros (`_compiled_linalg.in_basis`,
+    the Newton's and the transient's) is the two BLAS products it replaces, bit for bit, signs
+    of zeros included, and numpy's ``B @ J @ Binv`` (the numpy Newton's): on the bases of a
+    wing, a tip-resolving wing and the airplane (the fin's panels in the mirror plane, one
+    nonzero in their rows), for Jacobians with entries over twenty decades, exact zeros of
+    both signs and whole zero rows.  A basis that does not qualify takes the BLAS products."""
+    from tests.conftest import SPECIMENS
+    from tunnel.aero import lifting_line
+    from tunnel.aero.kernels import _compiled_linalg as la
+    from tunnel.io.toml import load_specimen
+
+    aero = build_model(load_specimen(str(SPECIMENS / specimen)), SolverOptions(), 30.0, 1.2)
+    system = aero.system
+    B, Binv = system.basis, system.basis_inv
+    basis = lifting_line.basis_nonzeros(system)
+    assert basis[0], "PanelSystem.build's basis qualifies"
+    m = B.shape[0]
+    rng = np.random.default_rng(7)
+    X, out = np.empty((m, m)), np.empty((m, m))
+    for trial in range(4):
+        J = rng.standard_normal((m, m)) * 10.0 ** rng.uniform(-10, 10, (m, m))
+        zero = rng.random((m, m)) < 0.3
+        J[zero] = np.where(rng.random(zero.sum()) < 0.5, 0.0, -0.0)
+        J[rng.integers(m)] = -0.0
+        if trial == 3:  # a row and its mirror image equal and opposite: sums exactly zero
+            left, right = system.pairs[0]
+            J[right] = -J[left]
+        want = la.mat_mat(la.mat_mat(B, J), Binv)
+        got = la.in_basis(B, Binv, basis, J, X, out)
+        assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
+        assert np.array_equal(B @ J @ Binv, want)
+    other = rng.standard_normal((m, m))
+    unqualified = (False, *basis[1:])
+    got = la.in_basis(other, np.linalg.inv(other), unqualified, J, X, out)
+    assert got is not out and np.array_equal(got, la.mat_mat(la.mat_mat(other, J), np.linalg.inv(other)))
+
+
 def test_cross_and_rotate_equal_stacked_components():
     """`cross` and `rotate` assemble their components without np.stack: the same values."""
     from tunnel.frames import cross
