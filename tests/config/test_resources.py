@@ -32,12 +32,16 @@ def test_estimate_terms_follow_the_array_shapes():
     assert e.terms["wake"] == 160 * C * R * n
     assert e.terms["history"] == 75 * C * S * n
     assert e.memory == BASE_BYTES + sum(e.terms.values())
-    # work: induction 8 n^2 (R + 2) and the Newton solve, 4 iterations of 56/3 n^3 multiply-adds
-    # at 40 multiply-adds per evaluation, per step and case
+    # work: induction 8 n^2 (R + 2) and the Newton solve, 4 iterations of the LU solve's
+    # (2n)^3 / 3 multiply-adds and the change of basis (compiled: 2 x 2 x (2n)^2 from the basis's
+    # nonzeros; numpy: two dense products, 2 x (2n)^3) at 40 multiply-adds per evaluation, per
+    # step and case
     assert e.work_terms["induction"] == C * S * 8 * n * n * (R + 2)
-    assert e.work_terms["newton"] == pytest.approx(C * S * 4 * (56 / 3) * n**3 / 40, rel=1e-15)
+    assert e.work_terms["newton"] == pytest.approx(C * S * 4 * ((2 * n) ** 3 / 3 + 16 * n**2) / 40, rel=1e-15)
     assert e.work == e.work_terms["induction"] + e.work_terms["newton"]
-    assert "steady start (numpy path)" in estimate(100, 3, 65, 12, compiled=False).terms
+    numpy_path = estimate(100, 3, 65, 12, compiled=False)
+    assert "steady start (numpy path)" in numpy_path.terms
+    assert numpy_path.work_terms["newton"] == pytest.approx(C * S * 4 * (56 / 3) * n**3 / 40, rel=1e-15)
 
 
 def test_main_job_estimate():
@@ -64,12 +68,15 @@ def test_refusal_names_the_option_and_the_estimate():
 
 def test_newton_work_dominates_a_many_panel_steady_solve():
     """One steady solve on 2000 panels (R = 1): the induction is 8 n^2 (R + 2) = 9.6e7 per
-    solve, the Newton algebra 4 x 56/3 n^3 / 40 = 1.5e10 evaluation-equivalents; on the main
-    job's 8 panels with 12 wake rows it is a small share (955 against 7168 per step)."""
+    solve, the compiled Newton's algebra 4 x (8/3 n^3 + 16 n^2) / 40 = 2.14e9 evaluation-
+    equivalents (1.5e10 on the numpy path, its change of basis two dense products); on the main
+    job's 8 panels with 12 wake rows it is a small share (239 against 7168 per step)."""
     big = estimate(2000, 1, 1, 1, compiled=True)
-    assert big.work_terms["newton"] > 100 * big.work_terms["induction"]
+    assert big.work_terms["newton"] > 20 * big.work_terms["induction"]
+    assert big.work_terms["newton"] == pytest.approx(2.14e9, rel=1e-3)
+    assert estimate(2000, 1, 1, 1, compiled=False).work_terms["newton"] == pytest.approx(1.49e10, rel=3e-3)
     small = estimate(8, 1, 1, 12, compiled=True)
-    assert small.work_terms["newton"] == pytest.approx(955.7, rel=1e-3)
+    assert small.work_terms["newton"] == pytest.approx(238.9, rel=1e-3)
     assert small.work_terms["induction"] == 7168
 
 

@@ -29,11 +29,14 @@ terms, per step and case (times ``C S``):
 * induction: 2n points (control points and load points) see 4n bound
   segments, 4n segments per wake row and one closure row, ``8 n^2 (R + 2)``;
 * the Newton solve of the 2n equations, ``NEWTON_ITERATIONS`` iterations,
-  each the change of basis of the (2n, 2n) Jacobian (two dense products,
-  ``16 n^3`` multiply-adds) and its LU solve (``(2n)^3 / 3``): ``56/3 n^3``
-  multiply-adds, counted as ``56/3 n^3 / SEGMENT_MULTIPLY_ADDS``
-  evaluations, about ``0.47 n^3``.  It is the larger term from about
-  n = 17 (R + 2) / I panels on: a many-panel steady solve is Newton work.
+  each the change of basis of the (2n, 2n) Jacobian and its LU solve
+  (``(2n)^3 / 3 = 8/3 n^3`` multiply-adds).  The compiled Newton changes
+  the basis from its nonzeros (two or fewer per row and column:
+  ``16 n^2``); the numpy path's two dense products take ``16 n^3``.  Counted
+  as multiply-adds / ``SEGMENT_MULTIPLY_ADDS`` evaluations: about
+  ``0.067 n^3`` compiled, ``0.47 n^3`` on the numpy path.  It is the larger
+  term from about n = 120 (R + 2) / I panels on compiled (17 (R + 2) / I on
+  the numpy path): a many-panel steady solve is Newton work.
 
 `check` refuses a run whose memory estimate exceeds what the machine has
 available (`available_memory`), naming the option that drives the largest
@@ -156,6 +159,13 @@ def _threads() -> int:
         return 1
 
 
+def _newton_multiply_adds(n: float, compiled: bool) -> float:
+    """One Newton iteration's linear algebra on n panels: the LU solve of the 2n equations and
+    the Jacobian's change of basis (from the basis's nonzeros compiled, two dense products on
+    the numpy path)."""
+    return (8.0 / 3.0) * n**3 + (16.0 * n * n if compiled else 16.0 * n**3)
+
+
 def estimate(
     panels: int,
     cases: int,
@@ -183,7 +193,7 @@ def estimate(
     memory = BASE_BYTES + sum(terms.values())
     work_terms = {
         "induction": C * S * 8 * n * n * (R + 2),
-        "newton": C * S * NEWTON_ITERATIONS * (56.0 / 3.0) * n**3 / SEGMENT_MULTIPLY_ADDS,
+        "newton": C * S * NEWTON_ITERATIONS * _newton_multiply_adds(n, compiled) / SEGMENT_MULTIPLY_ADDS,
     }
     work = work_terms["induction"] + work_terms["newton"]
     return Estimate(
