@@ -121,7 +121,7 @@ def compile_notice() -> str:
     tail = "" if where in (None, "install") else f", in {where}"
     return (
         f"{COMPILING} for this installation (once per stall model: about 15 s for the paper's, "
-        f"up to 2 minutes for spread with memory; later runs start in seconds{tail})"
+        f"about a minute for spread with memory; later runs start in seconds{tail})"
     )
 
 
