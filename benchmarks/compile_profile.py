@@ -84,9 +84,11 @@ def events(argv: list[str], top: int = 30) -> None:
     t0 = time.perf_counter()
     beside, wait = kernels.compile_beside, kernels.await_compiled
 
-    def compile_beside(dispatcher, args):
-        marks.append(("forked", time.perf_counter() - t0, _cpu()))
-        return beside(dispatcher, args)
+    def compile_beside(dispatcher, args, also=()):
+        started = beside(dispatcher, args, also=also)
+        if started:
+            marks.append(("forked", time.perf_counter() - t0, _cpu()))
+        return started
 
     def await_compiled(dispatcher, timeout=None):
         pending = kernels._kernel_name(dispatcher) in kernels._BESIDE
