@@ -11,7 +11,8 @@ half gives 36, 32 per half 72), or a specimen (``--specimen``), in the default r
 that angle's).  For each model, mesh and angle: the wall and the process's CPU time per step of the
 time loop (`tunnel.rigs.runs.run_oscillation`, in process, the kernels compiled or loaded beforehand
 by a 16-step run of the same model and mesh at each angle, so that a kernel only post-stall steps
-call, the transient rule's, is loaded too), the mean Newton iterations per step and the share of steps
+call, the transient rule's, is loaded too, and the children that compile kernels beside a first run
+awaited), the mean Newton iterations per step and the share of steps
 that needed a fallback (iterations above the first pass's budget).  ``--rule``: the rule for the
 solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``, `tunnel.aero.recovery.branch_rule`;
 default: the environment's, else "search").  Speed is never asserted; the machine is shared:
@@ -77,6 +78,18 @@ def one(spec, options: SolverOptions, alpha: float, steps: int) -> dict:
     }
 
 
+def _await_children() -> None:
+    """Wait for the kernels a first run compiles in children beside it (`tunnel.aero.kernels.
+    compile_beside`): until one is saved the run takes its numpy code (the loads, the relaxation),
+    which on an empty cache would put numpy's time into the measured run."""
+    from tunnel.aero import kernels
+
+    mod = kernels.compiled()
+    if mod is not None:
+        for dispatcher in (mod.newton_batch_serial, mod.panel_loads, mod.relax_batch):
+            kernels.await_compiled(dispatcher)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--panels", default="8,16,32,64,128", help="panels across the span (even), comma-separated")
@@ -102,6 +115,7 @@ def main(argv=None) -> None:
             angles = [float(x) for x in a.alpha.split(",")]
             for alpha in angles:  # compile and warm, at every angle: the kernels a post-stall run loads too
                 one(spec, opts, alpha, 8)
+            _await_children()
             for alpha in angles:
                 r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
                 r.update(one(spec, opts, alpha, a.steps))
