@@ -72,6 +72,64 @@ def test_user_cache_root_by_platform():
 
 
 @needs_numba
+def test_stale_cache_directories_of_other_sources_are_removed(tmp_path):
+    """`_cache.prune`: the directory in use is marked used now; beside it, the ``numba-*``
+    directories of other kernel sources last used more than `STALE_DAYS` days ago go (by their
+    ``last-used`` file, else by their newest file, which then becomes their ``last-used``
+    time), those used more recently stay, and so does anything that is not a cache directory."""
+    import time
+
+    day = 86400.0
+    now = time.time()
+    parent = tmp_path / "__pycache__"
+    current = parent / "numba-current"
+
+    def cache_dir(name: str, age_days: float, marker: bool) -> Path:
+        d = parent / name / "kernels_0"
+        d.mkdir(parents=True)
+        f = d / "k.nbi"
+        f.write_bytes(b"x")
+        t = now - age_days * day
+        os.utime(f, (t, t))
+        if marker:
+            (parent / name / _cache.USED).touch()
+            os.utime(parent / name / _cache.USED, (t, t))
+        return parent / name
+
+    current.mkdir(parents=True)
+    old_marked = cache_dir("numba-old1", _cache.STALE_DAYS + 1, marker=True)
+    old_files = cache_dir("numba-old2", _cache.STALE_DAYS + 5, marker=False)
+    recent = cache_dir("numba-recent", _cache.STALE_DAYS - 1, marker=False)
+    used = cache_dir("numba-used", _cache.STALE_DAYS + 10, marker=True)
+    os.utime(used / _cache.USED, (now - day, now - day))  # its kernels old, used yesterday
+    other = parent / "something-else"
+    other.mkdir()
+    os.utime(other, (now - 400 * day, now - 400 * day))
+
+    removed = _cache.prune(current, now=now)
+    assert sorted(p.name for p in removed) == ["numba-old1", "numba-old2"]
+    assert not old_marked.exists() and not old_files.exists()
+    assert recent.exists() and used.exists() and other.exists() and current.exists()
+    assert abs((current / _cache.USED).stat().st_mtime - now) < 60
+    # the recent directory's time, read from its files once, is kept in a marker
+    assert abs((recent / _cache.USED).stat().st_mtime - (now - (_cache.STALE_DAYS - 1) * day)) < 1
+    assert _cache.prune(current, now=now) == []  # nothing more to remove
+
+
+def test_choose_directory_prunes_beside_the_install(tmp_path):
+    """The kernels' own start-up (`choose_directory`) prunes beside the directory it picks: a
+    copy of the package with a stale cache directory of other sources starts without it."""
+    root = _tree(tmp_path)
+    stale = root / "tunnel" / "aero" / "kernels" / "__pycache__" / "numba-0123456789abcdef"
+    stale.mkdir(parents=True)
+    t = os.path.getmtime(stale) - (_cache.STALE_DAYS + 1) * 86400.0
+    (stale / _cache.USED).touch()
+    os.utime(stale / _cache.USED, (t, t))
+    proc = _run(root, tmp_path)
+    assert not stale.exists()
+    assert Path(proc.stdout.splitlines()[1], _cache.USED).exists()
+
+
 def test_unwritable_install_falls_back_to_the_user_cache(tmp_path):
     """An installation the user cannot write (a system-wide install): the kernels are
     cached in the user's own cache directory, and the second run loads them from there."""

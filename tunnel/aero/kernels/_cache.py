@@ -18,6 +18,12 @@ temporary directory for this process only.  The ``<hash>`` is that of all the ke
 sources, so that a change of any of them compiles everything afresh (numba keys a cached
 function on its own file only).
 
+Each kernel-source change leaves the previous sources' ``numba-<hash>`` directory behind (7-10
+MB).  `prune` marks the directory a process uses (its ``last-used`` file) and removes the other
+``numba-*`` directories beside it that no process has used for `STALE_DAYS` days (by that file,
+else by their newest file): an upgrade's old kernels go within a month, while checkouts that
+switch between sources, or several installations sharing the user's cache, keep theirs.
+
 `announce_compile` prints the first-run notice when numba is about to compile a kernel
 that is not in the cache, once per process, unless the command line has already said it
 (`note_announced`).
@@ -26,6 +32,7 @@ that is not in the cache, once per process, unless the command line has already 
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import sys
 import tempfile
@@ -84,8 +91,67 @@ def writable(path: Path) -> bool:
     return True
 
 
+#: A cache directory of other kernel sources that no process has used for this many days is
+#: removed (`prune`).
+STALE_DAYS = 30
+#: The file whose modification time says when a process last used a cache directory.
+USED = "last-used"
+
+
+def _last_used(directory: Path) -> float:
+    """When a process last used ``directory``: its `USED` file's time, else its newest file's
+    (a directory from before the `USED` files), which is then written into a `USED` file so
+    that the next process reads one file, not every one."""
+    marker = directory / USED
+    try:
+        return marker.stat().st_mtime
+    except OSError:
+        pass
+    newest = -math.inf
+    for root, _, files in os.walk(directory):
+        for name in files:
+            try:
+                newest = max(newest, os.stat(os.path.join(root, name)).st_mtime)
+            except OSError:
+                pass
+    if newest == -math.inf:  # no file: the directory's own time
+        newest = directory.stat().st_mtime
+    try:
+        marker.touch()
+        os.utime(marker, (newest, newest))
+    except OSError:
+        pass
+    return newest
+
+
+def prune(directory: Path, now: float | None = None) -> list[Path]:
+    """Mark ``directory`` (the cache this process uses) used now and remove the ``numba-*``
+    directories beside it that were last used more than `STALE_DAYS` days ago.  Best effort:
+    what cannot be read or removed is left as it is.  Returns the directories removed."""
+    import shutil
+    import time
+
+    now = time.time() if now is None else now
+    removed: list[Path] = []
+    try:
+        (directory / USED).touch()
+        siblings = [d for d in directory.parent.glob("numba-*") if d.name != directory.name and d.is_dir()]
+    except OSError:
+        return removed
+    for d in siblings:
+        try:
+            stale = now - _last_used(d) > STALE_DAYS * 86400.0
+        except OSError:
+            continue
+        if stale:
+            shutil.rmtree(d, ignore_errors=True)
+            if not d.exists():
+                removed.append(d)
+    return removed
+
+
 def choose_directory(here: Path) -> tuple[str, str]:
-    """The cache directory of the kernels in ``here`` and which kind it is.
+    """The cache directory of the kernels in ``here`` and which kind it is (`prune` run beside it).
 
     Returns
     -------
@@ -97,9 +163,11 @@ def choose_directory(here: Path) -> tuple[str, str]:
     name = f"numba-{source_digest(here)}"
     install = here / "__pycache__" / name
     if writable(install):
+        prune(install)
         return str(install), "install"
     user = user_cache_root() / name
     if writable(user):
+        prune(user)
         return str(user), "user"
     return tempfile.mkdtemp(prefix=f"tunnel-{name}-"), "temporary"
 
