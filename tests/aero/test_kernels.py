@@ -480,14 +480,13 @@ def test_basis_product_is_the_two_blas_products(specimen):
     nonzero in their rows), for Jacobians with entries over twenty decades, exact zeros of
     both signs and whole zero rows.  A basis that does not qualify takes the BLAS products."""
     from tests.conftest import SPECIMENS
-    from tunnel.aero import lifting_line
     from tunnel.aero.kernels import _compiled_linalg as la
     from tunnel.io.toml import load_specimen
 
     aero = build_model(load_specimen(str(SPECIMENS / specimen)), SolverOptions(), 30.0, 1.2)
     system = aero.system
     B, Binv = system.basis, system.basis_inv
-    basis = lifting_line.basis_nonzeros(system)
+    basis = system.basis_nonzeros
     assert basis[0], "PanelSystem.build's basis qualifies"
     m = B.shape[0]
     rng = np.random.default_rng(7)

@@ -215,7 +215,7 @@ def induce_fused(
             model.singles,
             system.basis,
             system.basis_inv,
-            lifting_line.basis_nonzeros(system),
+            system.basis_nonzeros,
             float(o.tolerance),
             int(o.max_newton if newton is None else newton),
         )

@@ -55,6 +55,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -150,6 +151,27 @@ class PanelSystem:
     neighbour_coef: np.ndarray | None = None
     stall: np.ndarray | None = None
     spread: SeparationSpread | None = None
+
+    @cached_property
+    def basis_nonzeros(self) -> tuple:
+        """The mirror-adapted basis for the compiled kernels' products ``B @ J @ Binv`` (the
+        Newton's and the transient's, `tunnel.aero.kernels._compiled_linalg.in_basis`): whether
+        it qualifies (one or two nonzeros in each row of ``basis`` and each column of
+        ``basis_inv``, each +-1 or +-1/2, as `build` makes them), and their indices (-1: none)
+        and values, rows of B then columns of Binv; computed once per system."""
+        out: list = []
+        ok = True
+        for M in (self.basis, self.basis_inv.T):
+            nonzero = M != 0.0
+            counts = nonzero.sum(axis=1)
+            ok &= bool(counts.min() >= 1 and counts.max() <= 2 and np.all(np.isin(np.abs(M[nonzero]), (0.5, 1.0))))
+            first = np.argsort(~nonzero, axis=1, kind="stable")[:, :2]  # the nonzero columns first, in order
+            idx = np.where(np.arange(2)[None, :] < counts[:, None], first, -1).astype(np.int64)
+            out += [
+                np.ascontiguousarray(idx),
+                np.ascontiguousarray(np.where(idx >= 0, np.take_along_axis(M, first, 1), 0.0)),
+            ]
+        return (ok, *out)
 
     @classmethod
     def build(cls, lattice: Lattice, sections: SectionSet, stall_model: str = "paper") -> PanelSystem:
@@ -797,7 +819,7 @@ def _components_compiled(compiled, ev, system, rows, g, alpha, tolerance, budget
         system.singles.astype(np.int64),
         system.basis,
         system.basis_inv,
-        basis_nonzeros(system),
+        system.basis_nonzeros,
         float(tolerance),
         int(budget),
         V,
@@ -865,7 +887,7 @@ def _newton_compiled(compiled, ev, system, state, iterations, tolerance, budget)
         *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
-        basis_nonzeros(system),
+        system.basis_nonzeros,
         float(tolerance),
         int(budget),
     )
@@ -1278,34 +1300,6 @@ def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, pati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
 
 
-_BASIS_NONZEROS: list = [None, None]  # the last basis asked for, and its `basis_nonzeros`
-
-
-def basis_nonzeros(system: PanelSystem) -> tuple:
-    """The mirror-adapted basis for the compiled kernels' products ``B @ J @ Binv`` (the Newton's
-    and the transient's, `tunnel.aero.kernels._compiled_linalg.basis_product`): whether it
-    qualifies (one or two nonzeros in each row of ``basis`` and each column of ``basis_inv``,
-    each +-1 or +-1/2, as `PanelSystem.build` makes them), and their indices (-1: none) and
-    values, rows of B then columns of Binv.  The last system's is kept (a run asks for the same
-    one at every step)."""
-    if _BASIS_NONZEROS[0] is system.basis:
-        return _BASIS_NONZEROS[1]
-    out: list = []
-    ok = True
-    for M in (system.basis, system.basis_inv.T):
-        nonzero = M != 0.0
-        counts = nonzero.sum(axis=1)
-        ok &= bool(counts.min() >= 1 and counts.max() <= 2 and np.all(np.isin(np.abs(M[nonzero]), (0.5, 1.0))))
-        first = np.argsort(~nonzero, axis=1, kind="stable")[:, :2]  # the nonzero columns first, in order
-        idx = np.where(np.arange(2)[None, :] < counts[:, None], first, -1).astype(np.int64)
-        out += [
-            np.ascontiguousarray(idx),
-            np.ascontiguousarray(np.where(idx >= 0, np.take_along_axis(M, first, 1), 0.0)),
-        ]
-    _BASIS_NONZEROS[:] = [system.basis, (ok, *out)]
-    return _BASIS_NONZEROS[1]
-
-
 def _transient_compiled(
     kernels, ev, system, g, alpha, tolerance, step, switch, budget, patience
 ) -> LiftingLineSolution:
@@ -1324,7 +1318,7 @@ def _transient_compiled(
         *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
         system.basis,
         system.basis_inv,
-        *basis_nonzeros(system),
+        system.basis_nonzeros,
         float(tolerance),
         mass,
         step,

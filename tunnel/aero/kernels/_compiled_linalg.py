@@ -181,7 +181,7 @@ def basis_product(J, rows_b, vals_b, cols_i, vals_i, X, out):
     """``B @ J @ Binv`` into ``out`` from the nonzeros of the mirror-adapted basis (``X``: scratch
     of J's shape): each row of B, ``rows_b[i]`` (two columns, -1: none) with ``vals_b[i]``, and
     each column of Binv, ``cols_i[j]`` with ``vals_i[j]`` (`tunnel.aero.lifting_line.
-    basis_nonzeros`).  Where those are at most two per row and column and each +-1 or +-1/2,
+    PanelSystem.basis_nonzeros`).  Where those are at most two per row and column and each +-1 or +-1/2,
     every product is exact and every entry one rounding of the sum of at most two of them,
     added onto +0 as the BLAS's accumulators start (a zero entry is +0 there whatever the
     signs of the zero products): `mat_mat` twice, bit for bit, in O(n^2) operations rather
@@ -213,7 +213,7 @@ def basis_product(J, rows_b, vals_b, cols_i, vals_i, X, out):
 @njit(cache=True)
 def in_basis(B, Binv, basis, J, X, out):
     """``B @ J @ Binv``: `basis_product` into ``out`` where ``basis`` (`tunnel.aero.lifting_line.
-    basis_nonzeros`: whether it qualifies, then the nonzeros) allows, else `mat_mat` twice (a new
+    PanelSystem.basis_nonzeros`: whether it qualifies, then the nonzeros) allows, else `mat_mat` twice (a new
     array); the same bits either way."""
     sparse, rows_b, vals_b, cols_i, vals_i = basis
     if sparse:

@@ -129,11 +129,7 @@ def transient_case(
     singles,
     B,
     Binv,
-    sparse,
-    rows_b,
-    vals_b,
-    cols_i,
-    vals_i,
+    basis,
     tol,
     mass,
     step,
@@ -257,10 +253,7 @@ def transient_case(
             J[i, i] = J[i, i] + mass[i] / dtau
             F[i] = f[i]
             F[n + i] = fa[i]
-        if sparse:
-            linalg.basis_product(J, rows_b, vals_b, cols_i, vals_i, X, Jb)
-        else:
-            Jb = linalg.mat_mat(linalg.mat_mat(B, J), Binv)
+        Jb = linalg.in_basis(B, Binv, basis, J, X, Jb)
         rhs = newton._negated(linalg.mat_vec(B, F))
         sb, singular = _solve_or_singular(Jb, rhs)
         if singular:
@@ -355,11 +348,7 @@ def transient_batch(
     singles,
     B,
     Binv,
-    sparse,
-    rows_b,
-    vals_b,
-    cols_i,
-    vals_i,
+    basis,
     tol,
     mass,
     step,
@@ -407,11 +396,7 @@ def transient_batch(
             singles,
             B,
             Binv,
-            sparse,
-            rows_b,
-            vals_b,
-            cols_i,
-            vals_i,
+            basis,
             tol,
             mass,
             step,
