@@ -77,14 +77,17 @@ def _compiled_panel_loads(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The panels' force and moment (C, 3) by `tunnel.aero.kernels._compiled_step.panel_loads`
     (``axial``: the body-x forces of `axial_components`, or None)."""
-    args = _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density)
-    compiled.panel_loads(*args)
-    return args[-2], args[-1]
+    C = gamma.shape[0]
+    force, moment = np.empty((C, 3)), np.empty((C, 3))
+    compiled.panel_loads(
+        *_panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density), force, moment
+    )
+    return force, moment
 
 
 def _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, axial, density) -> tuple:
+    """`panel_loads`' arguments before its outputs (the force and moment, (C, 3) each)."""
     lat = model.lattice
-    C = gamma.shape[0]
     f64 = np.ascontiguousarray
     return (
         f64(v_fixed_mid, dtype=float),
@@ -107,8 +110,6 @@ def _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, a
         bool(model.section_moment),
         lat.pairs,
         model.system.singles,
-        np.empty((C, 3)),
-        np.empty((C, 3)),
     )
 
 
@@ -118,7 +119,9 @@ def panel_loads_arguments(model: Model, v_fixed_mid: np.ndarray, A_mid: np.ndarr
     it for (`tunnel.aero.kernels.compile_beside`, from `tunnel.aero.influence.induce_fused`)."""
     z = np.zeros(A_mid.shape[:2])
     axial = z if model.axial_force is not None else None
-    return _panel_loads_arguments(model, z, np.ones(v_fixed_mid.shape), v_fixed_mid, A_mid, z, z, axial, 1.0)
+    inputs = _panel_loads_arguments(model, z, np.ones(v_fixed_mid.shape), v_fixed_mid, A_mid, z, z, axial, 1.0)
+    C = A_mid.shape[0]
+    return (*inputs, np.empty((C, 3)), np.empty((C, 3)))
 
 
 def _per_panel(x: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
