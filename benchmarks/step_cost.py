@@ -34,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from tests.wings import with_half_span_edges  # noqa: E402
+from tunnel.aero import kernels  # noqa: E402
 from tunnel.aero.geometry import discretize  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
 from tunnel.io.toml import load_specimen, panel_edges  # noqa: E402
@@ -78,18 +79,6 @@ def one(spec, options: SolverOptions, alpha: float, steps: int) -> dict:
     }
 
 
-def _await_children() -> None:
-    """Wait for the kernels a first run compiles in children beside it (`tunnel.aero.kernels.
-    compile_beside`): until one is saved the run takes its numpy code (the loads, the relaxation),
-    which on an empty cache would put numpy's time into the measured run."""
-    from tunnel.aero import kernels
-
-    mod = kernels.compiled()
-    if mod is not None:
-        for dispatcher in (mod.newton_batch_serial, mod.panel_loads, mod.relax_batch):
-            kernels.await_compiled(dispatcher)
-
-
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--panels", default="8,16,32,64,128", help="panels across the span (even), comma-separated")
@@ -115,7 +104,9 @@ def main(argv=None) -> None:
             angles = [float(x) for x in a.alpha.split(",")]
             for alpha in angles:  # compile and warm, at every angle: the kernels a post-stall run loads too
                 one(spec, opts, alpha, 8)
-            _await_children()
+            # the kernels a first run compiles in children beside it: until one is saved the run
+            # takes its numpy code (the loads, the relaxation), numpy's time in the measured run
+            kernels.await_every_compiled()
             for alpha in angles:
                 r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
                 r.update(one(spec, opts, alpha, a.steps))

@@ -555,6 +555,13 @@ def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
         raise
 
 
+def await_every_compiled(timeout: float | None = None) -> None:
+    """`await_compiled` for every kernel a child of `compile_beside` is compiling (a benchmark's
+    warm-up, so that its measured run takes none of their numpy code)."""
+    for _, dispatcher, _ in list(_BESIDE.values()):
+        await_compiled(dispatcher, timeout)
+
+
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
