@@ -38,11 +38,13 @@ TWO_PI = 2.0 * math.pi
 @njit(cache=True, error_model="numpy")
 def _residual_numpy_order(
     g, alpha, vfix, A, cdir, nrm, sec, rows, n_half, h, scale, vref, pairs, singles,
-    shift, has_shift, lift, c, out, work,
+    shift, has_shift, lift, c, out, work, lift_known,
 ):  # fmt: skip
     """`Evaluator.residual` of case c at (g, alpha): F1, F2, the flow and the velocity into
     ``out`` (f1, f2, uc, un, vn, cl, dcl, gamma (n,) and V (n, 3)); returns the max-norm
-    ``max(max |F1|, max |F2|)`` of `lifting_line._norm`, NaN if any part is NaN (numpy's max)."""
+    ``max(max |F1|, max |F2|)`` of `lifting_line._norm`, NaN if any part is NaN (numpy's max).
+    ``lift_known``: ``out``'s cl and dcl already hold the lift at ``alpha`` (`case_lift`'s, a
+    function of the angles alone), which is then not evaluated again."""
     f1, f2, uc, un, vn, cl, dcl, gamma, V = out
     n = g.shape[0]
     for j in range(n):
@@ -62,7 +64,8 @@ def _residual_numpy_order(
                     t += A[i, j, k] * gamma[j]
                 s = s + t
             V[i, k] = vfix[i, k] + s
-    case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
+    if not lift_known:
+        case_lift(lift, c, sec, rows, n_half, h, alpha, cl, dcl, work)
     m1 = -math.inf
     m2 = -math.inf
     nan = False
@@ -134,25 +137,35 @@ def relax_batch(
             als[j] = alpha[c, j]
         flow = flow_out[k]
         out = (flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7], V_out[k])
-        uc, un, vn, gamma = flow[2], flow[3], flow[4], flow[7]
+        uc, un, vn, cl, dcl, gamma = flow[2], flow[3], flow[4], flow[5], flow[6], flow[7]
         stopped = False
+        known = False  # the flow's cl, dcl hold the lift at als (the last sweep's lift at its new angles)
         for sweep in range(n_iter + 1):  # the residual at each state, the last one the result's
             worst = _residual_numpy_order(
                 gs, als, vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c], vref[c], pairs, singles,
-                shift[c], has_shift, lift, c, out, work,
+                shift[c], has_shift, lift, c, out, work, known,
             )  # fmt: skip
             if stopped or sweep == n_iter:
                 res_out[k] = worst
                 break
+            finite = True
             for j in range(n):
                 a = math.atan2(un[j], uc[j]) + gamma[j] / (math.pi * chord[j] * vn[j])
                 if has_shift:
                     a = a + shift[c, j]
                 a_new[j] = a
+                finite = finite and math.isfinite(a)
                 a_lift[j] = a if math.isfinite(a) else 0.0
             case_lift(lift, c, sec, rows, n_half, h, a_lift, clx, dclx, work)
             for j in range(n):
                 gs[j] = gs[j] + omega * (vn[j] * clx[j] / vref[c] - gs[j])
                 als[j] = a_new[j]
+            # every new angle finite: the lift just evaluated is the next residual's (the same
+            # function of the same angles, so the same bits), kept instead of evaluated again
+            known = finite
+            if known:
+                for j in range(n):
+                    cl[j] = clx[j]
+                    dcl[j] = dclx[j]
             iterations[c] += 1
             stopped = worst <= 1e-3  # the sweep started within 1e-3: the next state is the result
