@@ -1,22 +1,23 @@
 """The cost of a roll step against the panel count, stall model and flow regime.
 
     python benchmarks/step_cost.py [--panels 8,16,32,64,128] [--tips] [--specimen TOML] [--alpha 4,24]
-                                   [--models paper,spread,spread+memory] [--steps 120] [--json FILE]
-                                   [--rule search|transient]
+                                   [--models paper,spread,spread+memory] [--steps 120] [--cycles 2]
+                                   [--json FILE] [--rule search|transient]
 
 The basic wing (specimens/basic_wing.toml) at ``panels`` uniform panels across the span (``--tips``:
 then the panels within 0.4 chord of each tip halved, as specimens/basic_wing_tips.toml does: 16 per
 half gives 36, 32 per half 72), or a specimen (``--specimen``), in the default roll rig (15 deg,
-0.3 Hz) for two cycles of ``steps`` steps at each mean angle, one angle per run (so a run's cost is
-that angle's).  For each model, mesh and angle: the wall and the process's CPU time per step of the
-time loop (`tunnel.rigs.runs.run_oscillation`, in process, the kernels compiled or loaded beforehand
-by a 16-step run of the same model and mesh at each angle, so that a kernel only post-stall steps
-call, the transient rule's, is loaded too, and the children that compile kernels beside a first run
-awaited), the mean Newton iterations per step and the share of steps
-that needed a fallback (iterations above the first pass's budget).  ``--rule``: the rule for the
-solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``, `tunnel.aero.recovery.branch_rule`;
-default: the environment's, else "search").  Speed is never asserted; the machine is shared:
-compare rows of the same run.
+0.3 Hz) for ``cycles`` cycles (two; the default rig's is three) of ``steps`` steps at each mean
+angle, one angle per run (so a run's cost is that angle's).  For each model, mesh and angle: the
+wall and the process's CPU time per step of the time loop (`tunnel.rigs.runs.run_oscillation`, in
+process, the kernels compiled or loaded beforehand by a 16-step run of the same model and mesh at
+each angle, so that a kernel only post-stall steps call, the transient rule's, is loaded too, and
+the children that compile kernels beside a first run awaited), the mean Newton iterations per
+step, those of the first step (the impulsive start's solve, which the run's steps share) and the
+share of steps that needed a fallback (iterations above the first pass's budget).  ``--rule``: the
+rule for the solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``,
+`tunnel.aero.recovery.branch_rule`; default: the environment's, else "search").  Speed is never
+asserted; the machine is shared: compare rows of the same run.
 """
 
 from __future__ import annotations
@@ -60,10 +61,10 @@ def wing(panels: int, tips: bool):
     return spec
 
 
-def one(spec, options: SolverOptions, alpha: float, steps: int) -> dict:
-    """Time per step, iterations per step and fallback share of two cycles at ``alpha``."""
+def one(spec, options: SolverOptions, alpha: float, steps: int, cycles: int = 2) -> dict:
+    """Time per step, iterations per step and fallback share of ``cycles`` cycles at ``alpha``."""
     params = OscillationParameters(
-        "roll-osc", alpha_deg=np.array([alpha]), cycles=2, steps_per_cycle=steps, discard_cycles=1
+        "roll-osc", alpha_deg=np.array([alpha]), cycles=cycles, steps_per_cycle=steps, discard_cycles=1
     )
     t, cpu = time.perf_counter(), time.process_time()
     run = run_oscillation(spec, params, options)
@@ -74,6 +75,7 @@ def one(spec, options: SolverOptions, alpha: float, steps: int) -> dict:
         "s_per_step": wall / its.size,
         "cpu_s_per_step": cpu / its.size,
         "iterations_mean": float(its.mean()),
+        "iterations_first": int(its[0]),
         "fallback_share": float(np.mean(its > options.max_newton)),
         "converged_share": float(conv.mean()),
     }
@@ -89,6 +91,7 @@ def main(argv=None) -> None:
     ap.add_argument("--alpha", default="4,24", help="mean angles [deg], comma-separated (below, above the stall)")
     ap.add_argument("--models", default=",".join(MODELS), help="comma-separated: " + ", ".join(MODELS))
     ap.add_argument("--steps", type=int, default=120, help="steps per cycle (the default rig's 120)")
+    ap.add_argument("--cycles", type=int, default=2, help="cycles, the first discarded (the default rig's 3)")
     ap.add_argument("--json", default=None, help="write the rows to this JSON file")
     ap.add_argument("--rule", default=None, choices=("search", "transient"), help="TUNNEL_BRANCH_RULE for the runs")
     a = ap.parse_args(argv)
@@ -109,12 +112,13 @@ def main(argv=None) -> None:
             kernels.await_every_compiled()
             for alpha in angles:
                 r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
-                r.update(one(spec, opts, alpha, a.steps))
+                r.update(one(spec, opts, alpha, a.steps, a.cycles))
                 rows.append(r)
                 print(
                     f"{n:4d} {name:14s} {alpha:5.1f}  {1e3 * r['s_per_step']:9.2f} ms/step "
                     f"(cpu {1e3 * r['cpu_s_per_step']:8.2f})  "
-                    f"{r['iterations_mean']:7.1f} it/step  fallback {100 * r['fallback_share']:5.1f} %  "
+                    f"{r['iterations_mean']:7.1f} it/step (first {r['iterations_first']})  "
+                    f"fallback {100 * r['fallback_share']:5.1f} %  "
                     f"converged {100 * r['converged_share']:5.1f} %",
                     flush=True,
                 )
