@@ -63,12 +63,33 @@ def seeded(model: Model, alpha: np.ndarray) -> np.ndarray:
     return np.where(seed_panels(model), np.maximum(alpha, model.deep_pos), alpha)
 
 
+def moves_stalled(model: Model) -> bool:
+    """Whether a step's guess follows the paper's rule (`guess`): the panels stalled at the
+    previous step moved to the deep-stall angle and the circulation that goes with the
+    angles under the table's lift, ``1/2 c V_N cl(alpha)``.  Under the paper's stall model
+    only; the other models' guess is the previous solution, angles and circulation.
+
+    The rule is the paper's procedure for its own model, kept where its results are
+    reproduced.  Past the stall the other models' lift (the spread model's) or circulation
+    equation (the regularised model's smoothing) is not the table's, so that circulation
+    does not go with the angles, and the moved angles start Newton off the branch being
+    followed, which moves by the step's change.  On the tip-resolving basic wing
+    (specimens/basic_wing_tips.toml) rolled at 24 deg the rule sent 31-65 % of the spread
+    model's steps out of the first Newton pass, more as the step shrank, and the damping did
+    not converge in the time step (docs/theory.md section 6).  A case with no stalled panel
+    gets the paper's guess bit for bit (there the models' equations are the table's).
+    """
+    return model.options.stall_model == "paper"
+
+
 def guess(
     model: Model, previous: Any, alpha_kin: np.ndarray | Pose, speed: np.ndarray, asymmetric: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Starting guess (alpha (C, n) [rad], circulation (C, n)): the paper's default
     (the previous step's solution for unstalled panels, an angle well past the stall
-    for stalled ones), optionally with the asymmetric seed.
+    for stalled ones, and the circulation that goes with those angles under the table's
+    lift), under the other stall models the previous solution (`moves_stalled`),
+    optionally with the asymmetric seed.
 
     ``previous``: the previous `tunnel.aero.step.StepResult`, or None; ``alpha_kin``: the
     kinematic angles (C, n) [rad], or the Pose to take them from, needed only when
@@ -96,13 +117,20 @@ def guess(
     else:
         sol = previous.solution
         alpha = sol.alpha_eff.copy()
-        alpha = np.where(previous.stalled & (sol.alpha_eff > 0), model.deep_pos, alpha)
-        alpha = np.where(previous.stalled & (sol.alpha_eff < 0), model.deep_neg, alpha)
+        if moves_stalled(model):
+            alpha = np.where(previous.stalled & (sol.alpha_eff > 0), model.deep_pos, alpha)
+            alpha = np.where(previous.stalled & (sol.alpha_eff < 0), model.deep_neg, alpha)
         V = sol.velocity
         vn = np.sqrt(np.sum(V**2, axis=-1))
     if asymmetric:
         alpha = seeded(model, alpha)
-    return alpha, circulation_for(model, alpha, vn)
+    gamma = circulation_for(model, alpha, vn)
+    if previous is not None and not asymmetric and not moves_stalled(model):
+        # past the stall the model's lift (or circulation equation) is not the table's, whose
+        # circulation `circulation_for` gives: a case with a stalled panel keeps its solution's
+        keep = np.any(previous.stalled, axis=1)
+        gamma = np.where(keep[:, None], previous.solution.circulation, gamma)
+    return alpha, gamma
 
 
 def continuation(
