@@ -1,5 +1,6 @@
 """A step's starting guess (`tunnel.aero.guesses.guess`, docs/theory.md section 6): the paper's
-rule under the paper's stall model, the previous solution under the others.
+rule where the section lift is the table's (the paper's and the regularised model), the previous
+solution under the spread model.
 
 References: the rule itself (which panels move, which circulation goes with the angles), and a
 time-step study of the spread model past the stall.  The study's bound is the one the roll
@@ -46,7 +47,7 @@ def _previous(model):
 
 
 @pytest.mark.parametrize("stall_model", ["paper", "spread", "regularised"])
-def test_the_paper_rule_under_the_paper_model_the_previous_solution_under_the_others(stall_model):
+def test_the_paper_rule_with_the_tables_lift_the_previous_solution_under_the_spread_model(stall_model):
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
     model = build_model(spec, SolverOptions(stall_model=stall_model), 103.0, 0.002377)
     prev = _previous(model)
@@ -56,7 +57,7 @@ def test_the_paper_rule_under_the_paper_model_the_previous_solution_under_the_ot
     # no panel stalled: the paper's guess, whatever the model (bit for bit)
     assert np.array_equal(alpha[0], prev.solution.alpha_eff[0])
     assert np.array_equal(gamma[0], table[0])
-    if stall_model == "paper":
+    if stall_model != "spread":
         assert guesses.moves_stalled(model)
         assert alpha[1, -1] == model.deep_pos[-1]  # moved to the deep stall
         assert np.array_equal(alpha[1, :-1], prev.solution.alpha_eff[1, :-1])

@@ -65,21 +65,22 @@ def seeded(model: Model, alpha: np.ndarray) -> np.ndarray:
 
 def moves_stalled(model: Model) -> bool:
     """Whether a step's guess follows the paper's rule (`guess`): the panels stalled at the
-    previous step moved to the deep-stall angle and the circulation that goes with the
-    angles under the table's lift, ``1/2 c V_N cl(alpha)``.  Under the paper's stall model
-    only; the other models' guess is the previous solution, angles and circulation.
+    previous step moved to the deep-stall angle, where the table's lift has its post-stall
+    branch, and the circulation that goes with the angles under the table's lift,
+    ``1/2 c V_N cl(alpha)``.  Where the section lift is the table's: the paper's and the
+    regularised model (whose smoothing is in the circulation equation).  Under the spread
+    model the guess is the previous solution, angles and circulation.
 
-    The rule is the paper's procedure for its own model, kept where its results are
-    reproduced.  Past the stall the other models' lift (the spread model's) or circulation
-    equation (the regularised model's smoothing) is not the table's, so that circulation
-    does not go with the angles, and the moved angles start Newton off the branch being
-    followed, which moves by the step's change.  On the tip-resolving basic wing
-    (specimens/basic_wing_tips.toml) rolled at 24 deg the rule sent 31-65 % of the spread
+    The spread model's lift past the stall is not the table's (the separation deficit is
+    shared along the span), so neither that circulation nor that angle goes with its
+    post-stall branch, and the guess started Newton off the branch being followed, which
+    moves by the step's change.  On the tip-resolving basic wing
+    (specimens/basic_wing_tips.toml) rolled at 24 deg the rule sent 31-61 % of the spread
     model's steps out of the first Newton pass, more as the step shrank, and the damping did
     not converge in the time step (docs/theory.md section 6).  A case with no stalled panel
-    gets the paper's guess bit for bit (there the models' equations are the table's).
+    gets the paper's guess bit for bit (there the spread lift is the table's).
     """
-    return model.options.stall_model == "paper"
+    return model.system.spread is None
 
 
 def guess(
@@ -88,8 +89,8 @@ def guess(
     """Starting guess (alpha (C, n) [rad], circulation (C, n)): the paper's default
     (the previous step's solution for unstalled panels, an angle well past the stall
     for stalled ones, and the circulation that goes with those angles under the table's
-    lift), under the other stall models the previous solution (`moves_stalled`),
-    optionally with the asymmetric seed.
+    lift), under the spread model the previous solution (`moves_stalled`), optionally
+    with the asymmetric seed.
 
     ``previous``: the previous `tunnel.aero.step.StepResult`, or None; ``alpha_kin``: the
     kinematic angles (C, n) [rad], or the Pose to take them from, needed only when
@@ -126,8 +127,8 @@ def guess(
         alpha = seeded(model, alpha)
     gamma = circulation_for(model, alpha, vn)
     if previous is not None and not asymmetric and not moves_stalled(model):
-        # past the stall the model's lift (or circulation equation) is not the table's, whose
-        # circulation `circulation_for` gives: a case with a stalled panel keeps its solution's
+        # past the stall the spread lift is not the table's, whose circulation
+        # `circulation_for` gives: a case with a stalled panel keeps its solution's
         keep = np.any(previous.stalled, axis=1)
         gamma = np.where(keep[:, None], previous.solution.circulation, gamma)
     return alpha, gamma
