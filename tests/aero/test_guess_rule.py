@@ -86,3 +86,16 @@ def test_the_spread_model_past_the_stall_converges_in_the_time_step():
         assert np.all(run.cases[0].solver["converged"])
         damping.append(float(run.reduction["Clp_plus_Clbetadot_sin_alpha"][0]))
     assert abs(damping[1] - damping[0]) <= 0.03 * abs(damping[1]), damping
+
+
+def test_a_step_the_previous_solution_cannot_reach_is_solved_from_the_papers_guess():
+    """The basic wing at 32 uniform panels under the spread model rolled at 24 deg, 120 steps
+    per cycle: from the previous solution every retry and every flip of one step in each half
+    cycle ended on a residual of 7.7e-4 (steps 52, 112, 172, 232); solved again from the paper's
+    guess of it (`tunnel.aero.recovery.solve_system`'s last resort) each converges, as every step
+    did under the paper's rule."""
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml").with_uniform_panels(0, 16)
+    rig = OscillationParameters("roll-osc", alpha_deg=np.array([24.0]), cycles=2, steps_per_cycle=120, discard_cycles=1)
+    run = run_oscillation(spec, rig, SolverOptions(stall_model="spread"))
+    solver = run.cases[0].solver
+    assert np.all(solver["converged"]), np.nonzero(~np.asarray(solver["converged"]))[0]

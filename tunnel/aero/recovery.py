@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tunnel.aero import lifting_line
+from tunnel.aero import guesses, lifting_line
 from tunnel.aero.guesses import circulation_for
 from tunnel.aero.stall_model import AT_STALL_MARGIN, past_stall, regimes
 
@@ -157,13 +157,19 @@ def solve_system(
     first: tuple | None = None,
     memory: StepMemory | None = None,
     shift: np.ndarray | None = None,
+    paper_guess: bool = True,
 ) -> LiftingLineSolution:
     """Solve the lifting line ``system`` (the model's, or its table's: `solve_step`), and
     re-solve unconverged cases from other starting guesses.
 
     First with every panel within 2 deg of its stall angle guessed past the stall
     (the paper's rule for stalled panels, extended to panels at the stall), then
-    from the kinematic angles, then `nearest_branch`.  ``alpha_kin`` is a callable
+    from the kinematic angles, then `nearest_branch`.  Under the spread model without
+    memory, whose step guess is the previous solution (`tunnel.aero.guesses.moves_stalled`),
+    a case none of these converged is then solved again, the same way, from the guess the
+    paper's rule makes of it (``paper_guess``: the stalled panels at the deep stall, the
+    table's circulation at the angles), and takes that solve's result if it converged or
+    ended on a lower residual.  ``alpha_kin`` is a callable
     giving the kinematic angles (C, n), evaluated only for the second retry.
     ``first``: the state the fused step's first Newton pass left (then the solve
     resumes from it).  ``memory``: the separation state before the step
@@ -224,6 +230,39 @@ def solve_system(
         bad = np.nonzero(~sol.converged)[0]
     if bad.size:
         sol = nearest_branch(model, sol, bad, v_fixed, A, speed, alpha_guess, gamma_guess, kw, memory, system)
+    bad = np.nonzero(~sol.converged)[0]
+    if bad.size and paper_guess and memory is None and not guesses.moves_stalled(model):
+        sol = _from_paper_guess(model, system, sol, bad, v_fixed, A, speed, alpha_guess, alpha_kin, shift)
+    return sol
+
+
+def _from_paper_guess(model, system, sol, bad, v_fixed, A, speed, alpha_guess, alpha_kin, shift):
+    """`solve_system`'s last resort: the cases ``bad`` solved again from the paper's guess of
+    them (`guesses.guess`'s rule on the step's guess: the panels past a stall moved to the deep
+    stall, the table's circulation at the angles); a case takes that solve's result if it
+    converged or ended on a lower residual, and every solve's iterations are counted."""
+    a0 = alpha_guess[bad]
+    a_new = np.where(a0 > model.stall_pos, model.deep_pos, a0)
+    a_new = np.where(a0 < model.stall_neg, model.deep_neg, a_new)
+    g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
+    again = solve_system(
+        model,
+        system,
+        v_fixed[bad],
+        A[bad],
+        speed[bad],
+        a_new,
+        g_new,
+        lambda: alpha_kin()[bad],
+        shift=_rows(shift, bad),
+        paper_guess=False,
+    )
+    better = again.converged | (again.residual < sol.residual[bad])
+    its = sol.iterations.copy()
+    its[bad[~better]] += again.iterations[~better]  # the solves not taken are counted too
+    sol = replace(sol, iterations=its)
+    if np.any(better):
+        sol = merge_solution(sol, again, bad[better], np.nonzero(better)[0])
     return sol
 
 
