@@ -204,13 +204,11 @@ def solve_system(
         bad = np.nonzero(~sol.converged)[0]
         if bad.size == 0:
             break
-        a0 = alpha_guess[bad]
         if attempt == 0:
-            a_new = np.where(a0 > model.stall_pos - margin, model.deep_pos, a0)
-            a_new = np.where(a0 < model.stall_neg + margin, model.deep_neg, a_new)
+            a_new, g_new = _past_stall_guess(model, sol, bad, alpha_guess[bad], margin)
         else:
             a_new = alpha_kin()[bad]
-        g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
+            g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
         retry = lifting_line.solve(
             system,
             v_fixed[bad],
@@ -236,15 +234,21 @@ def solve_system(
     return sol
 
 
+def _past_stall_guess(model, sol, bad, a0, margin):
+    """A retry's guess of the cases ``bad`` from their guessed angles ``a0``: the panels within
+    ``margin`` of a stall (0: past it) at the deep-stall angle beyond it, and the circulation
+    that goes with the angles under the table's lift at the speeds ``sol`` reached."""
+    a_new = np.where(a0 > model.stall_pos - margin, model.deep_pos, a0)
+    a_new = np.where(a0 < model.stall_neg + margin, model.deep_neg, a_new)
+    return a_new, circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
+
+
 def _from_paper_guess(model, system, sol, bad, v_fixed, A, speed, alpha_guess, alpha_kin, shift):
     """`solve_system`'s last resort: the cases ``bad`` solved again from the paper's guess of
     them (`guesses.guess`'s rule on the step's guess: the panels past a stall moved to the deep
     stall, the table's circulation at the angles); a case takes that solve's result if it
     converged or ended on a lower residual, and every solve's iterations are counted."""
-    a0 = alpha_guess[bad]
-    a_new = np.where(a0 > model.stall_pos, model.deep_pos, a0)
-    a_new = np.where(a0 < model.stall_neg, model.deep_neg, a_new)
-    g_new = circulation_for(model, a_new, np.sqrt(np.sum(sol.velocity[bad] ** 2, axis=-1)))
+    a_new, g_new = _past_stall_guess(model, sol, bad, alpha_guess[bad], 0.0)
     again = solve_system(
         model,
         system,
