@@ -127,8 +127,6 @@ def relax_batch(
     work = lift_scratch(n)
     a_new = np.empty(n)
     a_lift = np.empty(n)
-    clx = np.empty(n)
-    dclx = np.empty(n)
     for k in range(which.shape[0]):
         c = which[k]
         gs, als = g_out[k], alpha_out[k]
@@ -139,7 +137,7 @@ def relax_batch(
         out = (flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7], V_out[k])
         uc, un, vn, cl, dcl, gamma = flow[2], flow[3], flow[4], flow[5], flow[6], flow[7]
         stopped = False
-        known = False  # the flow's cl, dcl hold the lift at als (the last sweep's lift at its new angles)
+        known = False  # the flow's cl, dcl hold the lift at als (the last sweep's, at its new angles)
         for sweep in range(n_iter + 1):  # the residual at each state, the last one the result's
             worst = _residual_numpy_order(
                 gs, als, vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c], vref[c], pairs, singles,
@@ -148,24 +146,21 @@ def relax_batch(
             if stopped or sweep == n_iter:
                 res_out[k] = worst
                 break
-            finite = True
+            known = True
             for j in range(n):
                 a = math.atan2(un[j], uc[j]) + gamma[j] / (math.pi * chord[j] * vn[j])
                 if has_shift:
                     a = a + shift[c, j]
                 a_new[j] = a
-                finite = finite and math.isfinite(a)
-                a_lift[j] = a if math.isfinite(a) else 0.0
-            case_lift(lift, c, sec, rows, n_half, h, a_lift, clx, dclx, work)
+                finite = math.isfinite(a)
+                known = known and finite
+                a_lift[j] = a if finite else 0.0
+            # the residual's cl, dcl are not read again: the sweep's lift takes their place, and
+            # with every new angle finite it is the next residual's (the same function of the
+            # same angles, so the same bits), which then does not evaluate it again
+            case_lift(lift, c, sec, rows, n_half, h, a_lift, cl, dcl, work)
             for j in range(n):
-                gs[j] = gs[j] + omega * (vn[j] * clx[j] / vref[c] - gs[j])
+                gs[j] = gs[j] + omega * (vn[j] * cl[j] / vref[c] - gs[j])
                 als[j] = a_new[j]
-            # every new angle finite: the lift just evaluated is the next residual's (the same
-            # function of the same angles, so the same bits), kept instead of evaluated again
-            known = finite
-            if known:
-                for j in range(n):
-                    cl[j] = clx[j]
-                    dcl[j] = dclx[j]
             iterations[c] += 1
             stopped = worst <= 1e-3  # the sweep started within 1e-3: the next state is the result
