@@ -495,14 +495,8 @@ def _execute(p: Prepared, progress: Callable[[int, int], None] | None, command: 
 
 def _with_sources(record: RunRecord, p: Prepared) -> RunRecord:
     """``record`` with the source of each `MODEL_KEYS` setting in its ``/rig`` attributes
-    (``stall_model_source``, ``separation_source``: one of `SOURCES`), and ``branch_rule``
-    where the environment chose a branch rule other than the default search."""
+    (``stall_model_source``, ``separation_source``: one of `SOURCES`)."""
     record.rig.update({f"{k}_source": p.sources.get(k, "default") for k in MODEL_KEYS})
-    from tunnel.aero.recovery import branch_rule
-
-    rule = branch_rule()
-    if rule != "search":  # the opt-in rule (TUNNEL_BRANCH_RULE), said in the file; the default's file is as before
-        record.rig["branch_rule"] = rule
     return record
 
 

@@ -11,6 +11,18 @@ from dataclasses import dataclass
 
 from tunnel.aero import dynamic_stall, stall_model
 
+#: The rules for the solution a step takes where its continued branch ends
+#: (docs/theory.md section 2, "When the continued branch ends"): "search", the fallback chain
+#: and the branch search in their order; "transient", the steady state the circulation's own
+#: transient reaches from the step's guess (`tunnel.aero.lifting_line.transient`), the search
+#: only where that transient reaches none.
+BRANCH_RULES = ("search", "transient")
+
+
+def default_branch_rule(stall_model_name: str) -> str:
+    """The branch rule of a stall model: "search" for every model."""
+    return "search"
+
 
 @dataclass(frozen=True)
 class SolverOptions:
@@ -37,6 +49,12 @@ class SolverOptions:
         in every unsteady step (docs/theory.md section 2, "Separation with
         memory"); both, and every stall model, are solved by the compiled Newton where
         the kernels exist (the numpy Newton is the reference, `tunnel.aero.lifting_line`).
+    branch_rule : {None, "search", "transient"}
+        Where a step's continued branch ends, the solution it takes (docs/theory.md section
+        2, "When the continued branch ends"): the fallback chain and branch search in their
+        order, or the steady state the flow's own transient reaches.  None: the stall model's
+        own (`default_branch_rule`).  ``TUNNEL_BRANCH_RULE`` in the environment overrides
+        both (`tunnel.aero.recovery.branch_rule`).
     tolerance, max_newton, max_relaxation : solver controls.
     """
 
@@ -49,6 +67,7 @@ class SolverOptions:
     max_relaxation: int = 400
     stall_model: str = "paper"
     separation: str = "static"
+    branch_rule: str | None = None
 
     def __post_init__(self):
         if self.far_wake not in ("closure", "truncate"):
@@ -61,6 +80,8 @@ class SolverOptions:
             raise ValueError(
                 f"stall_model: must be one of {', '.join(stall_model.STALL_MODELS)} (got {self.stall_model!r})"
             )
+        if self.branch_rule is not None and self.branch_rule not in BRANCH_RULES:
+            raise ValueError(f"branch_rule: must be one of {', '.join(BRANCH_RULES)} (got {self.branch_rule!r})")
         if self.separation not in dynamic_stall.SEPARATIONS:
             raise ValueError(
                 f"separation: must be one of {', '.join(dynamic_stall.SEPARATIONS)} (got {self.separation!r})"

@@ -20,6 +20,7 @@ import numpy as np
 
 from tunnel.aero import guesses, lifting_line
 from tunnel.aero.guesses import circulation_for
+from tunnel.aero.options import BRANCH_RULES, SolverOptions, default_branch_rule
 from tunnel.aero.stall_model import AT_STALL_MARGIN, past_stall, regimes
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -27,7 +28,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from tunnel.aero.geometry import Lattice
     from tunnel.aero.lifting_line import LiftingLineSolution
     from tunnel.aero.model import Model
-    from tunnel.aero.options import SolverOptions
 
 
 def merge_solution(
@@ -179,7 +179,7 @@ def solve_system(
     kw = solver_keywords(model.options)
     if shift is not None:
         kw["shift"] = shift
-    rule = branch_rule()
+    rule = branch_rule(model.options)
     fallback = rule == "search"
     if first is None:
         sol = lifting_line.solve(
@@ -270,16 +270,10 @@ def _from_paper_guess(model, system, sol, bad, v_fixed, A, speed, alpha_guess, a
     return sol
 
 
-#: The rules for the solution a step takes where its continued branch ends
-#: (docs/theory.md section 2, "When the continued branch ends"): "search", the fallback chain
-#: and the branch search in their order (the default); "transient", the steady state the
-#: circulation's own transient reaches from the step's guess (`lifting_line.transient`), the
-#: search only where that transient reaches none.
-BRANCH_RULES = ("search", "transient")
-
-
-def branch_rule() -> str:
-    """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`), "search" if unset.
+def branch_rule(options: SolverOptions | None = None) -> str:
+    """The rule in force: ``TUNNEL_BRANCH_RULE`` (one of `BRANCH_RULES`) where it is set, else
+    ``options.branch_rule``, else the stall model's own (`default_branch_rule`; "search"
+    without ``options``).
 
     An unknown value is bad input from the environment: one line on stderr naming the
     variable, exit code 2 (raised at the first solve, before any result is written).
@@ -289,7 +283,11 @@ def branch_rule() -> str:
     str
         "search" or "transient" (docs/theory.md section 2, "When the continued branch ends").
     """
-    rule = os.environ.get("TUNNEL_BRANCH_RULE", "search")
+    rule = os.environ.get("TUNNEL_BRANCH_RULE")
+    if rule is None:
+        if options is None:
+            return "search"
+        return options.branch_rule or default_branch_rule(options.stall_model)
     if rule not in BRANCH_RULES:
         print(f"TUNNEL_BRANCH_RULE: must be one of {', '.join(BRANCH_RULES)} (got {rule!r})", file=sys.stderr)
         raise SystemExit(2)

@@ -32,6 +32,7 @@ branch.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -180,6 +181,11 @@ def map_branches(
     ``stalled_panels`` per case.
     """
     options = options or SolverOptions()
+    if options.branch_rule is None:
+        # the map wants every solution, unstable ones too: a seed is solved by the search,
+        # whose chain reaches solutions the flow's transient (the spread model's rule) would
+        # leave for an attracting one (docs/notes/solver.md section 6.4)
+        options = replace(options, branch_rule="search")
     model = build_model(specimen, options, velocity, density)
     alpha_deg = np.sort(np.asarray(alpha_deg, dtype=float))
     beta = math.radians(beta_deg)

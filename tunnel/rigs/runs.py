@@ -16,6 +16,7 @@ import numpy as np
 from tunnel.aero.loads import COEFFICIENT_NAMES as COEFFICIENTS
 from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
+from tunnel.aero.recovery import branch_rule
 from tunnel.config.rigs import PitchOscRig, RollOscRig, StaticRig, assess, rig_for
 from tunnel.frames import air_angles, euler_angles
 from tunnel.results import reduction
@@ -320,7 +321,10 @@ def record_notes(rig_dict: dict, notes: list[str]) -> None:
 def options_dict(options: SolverOptions, model: Model) -> dict:
     """The solver options as the /rig attributes record them; with the axial force table of
     the specimen's ``[loads]`` also ``drag = "axial force table"`` and the table's path and
-    sha256 (without them the drag is the sections')."""
+    sha256 (without them the drag is the sections'); and ``branch_rule`` where the rule in force
+    is not the search (`tunnel.aero.recovery.branch_rule`: the spread model's own, or
+    ``TUNNEL_BRANCH_RULE``), so that a search's file is as before the rule existed."""
+    rule = branch_rule(options)
     axial = getattr(model, "axial_force", None)
     extra = (
         {}
@@ -337,6 +341,7 @@ def options_dict(options: SolverOptions, model: Model) -> dict:
         "core_radius": model.core,
         "core_radius_setting": "auto" if options.core_radius is None else float(options.core_radius),
         "tolerance": options.tolerance,
+        **({} if rule == "search" else {"branch_rule": rule}),
     }
 
 
