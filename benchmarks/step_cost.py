@@ -16,7 +16,8 @@ the children that compile kernels beside a first run awaited), the mean Newton i
 step, those of the first step (the impulsive start's solve, which the run's steps share) and the
 share of steps that needed a fallback (iterations above the first pass's budget).  ``--rule``: the
 rule for the solution a step takes where its branch ends (``TUNNEL_BRANCH_RULE``,
-`tunnel.aero.recovery.branch_rule`; default: the environment's, else "search").  Speed is never
+`tunnel.aero.recovery.branch_rule`; default: the environment's, else each model's own: the
+search for the paper model, the transient for the spread model).  Speed is never
 asserted; the machine is shared: compare rows of the same run.
 """
 
@@ -38,6 +39,7 @@ from tests.wings import with_half_span_edges  # noqa: E402
 from tunnel.aero import kernels  # noqa: E402
 from tunnel.aero.geometry import discretize  # noqa: E402
 from tunnel.aero.options import SolverOptions  # noqa: E402
+from tunnel.aero.recovery import branch_rule  # noqa: E402
 from tunnel.io.toml import load_specimen, panel_edges  # noqa: E402
 from tunnel.rigs.runs import OscillationParameters, run_oscillation  # noqa: E402
 
@@ -111,11 +113,11 @@ def main(argv=None) -> None:
             # takes its numpy code (the loads, the relaxation), numpy's time in the measured run
             kernels.await_every_compiled()
             for alpha in angles:
-                r = dict(panels=n, model=name, alpha=alpha, rule=os.environ.get("TUNNEL_BRANCH_RULE", "search"))
+                r = dict(panels=n, model=name, alpha=alpha, rule=branch_rule(opts))
                 r.update(one(spec, opts, alpha, a.steps, a.cycles))
                 rows.append(r)
                 print(
-                    f"{n:4d} {name:14s} {alpha:5.1f}  {1e3 * r['s_per_step']:9.2f} ms/step "
+                    f"{n:4d} {name:14s} {r['rule']:9s} {alpha:5.1f}  {1e3 * r['s_per_step']:9.2f} ms/step "
                     f"(cpu {1e3 * r['cpu_s_per_step']:8.2f})  "
                     f"{r['iterations_mean']:7.1f} it/step (first {r['iterations_first']})  "
                     f"fallback {100 * r['fallback_share']:5.1f} %  "

@@ -112,19 +112,23 @@ def test_the_result_file_records_each_source(tmp_path):
         assert (rig["separation"], rig["separation_source"]) == ("memory", "specimen")
 
 
-def test_the_result_file_says_when_the_opt_in_branch_rule_made_it(tmp_path, monkeypatch):
-    """A run under ``TUNNEL_BRANCH_RULE=transient`` records ``/rig`` ``branch_rule``; under the
-    default the attribute is absent (the default's files stay as they were)."""
+def test_the_result_file_says_when_a_branch_rule_other_than_the_search_made_it(tmp_path, monkeypatch):
+    """A run whose rule is not the search records ``/rig`` ``branch_rule``: the spread model's own
+    (the transient) and a run under ``TUNNEL_BRANCH_RULE=transient``; under the search (the
+    paper model's own) the attribute is absent (those files stay as they were), and
+    ``TUNNEL_BRANCH_RULE=search`` takes the spread model back to the search."""
     import h5py
 
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
     tunnel.run(PREDICT, "static", stall_model="paper", **STATIC).save(tmp_path / "default.h5")
+    tunnel.run(PREDICT, "static", **STATIC).save(tmp_path / "spread.h5")  # the specimen's spread + memory
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
     tunnel.run(PREDICT, "static", stall_model="paper", **STATIC).save(tmp_path / "rule.h5")
-    with h5py.File(tmp_path / "default.h5") as f:
-        assert "branch_rule" not in f["rig"].attrs
-    with h5py.File(tmp_path / "rule.h5") as f:
-        assert f["rig"].attrs["branch_rule"] == "transient"
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "search")
+    tunnel.run(PREDICT, "static", **STATIC).save(tmp_path / "spread-search.h5")
+    for name, rule in (("default", None), ("spread", "transient"), ("rule", "transient"), ("spread-search", None)):
+        with h5py.File(tmp_path / f"{name}.h5") as f:
+            assert f["rig"].attrs.get("branch_rule") == rule, name
 
 
 def test_a_campaign_run_takes_the_specimens_model_and_records_its_own_keys(tmp_path):

@@ -57,10 +57,13 @@ Conventions of every command:
   `tunnel --max-work 1e11 roll-osc ...`.
 - `TUNNEL_NUMBA=0` in the environment selects the numpy reference implementation of the
   solver's kernels (the same results to round-off, slower).
-- `TUNNEL_BRANCH_RULE=transient` (experimental) takes, where a step's continued branch ends
-  past the stall, the steady state of the circulation's own transient from its guess instead
-  of the default branch search (`search`); docs/theory.md section 2, "When the continued
-  branch ends".
+- `TUNNEL_BRANCH_RULE=search|transient` sets, for every stall model, what a step takes where
+  its continued branch ends past the stall: the fallback chain and branch search (`search`,
+  the paper's and the regularised model's own) or the steady state of the circulation's own
+  transient from its guess (`transient`, the spread model's own, with or without memory);
+  unset, each model takes its own (docs/theory.md section 2, "When the continued branch
+  ends").  A branch map (`static --branches`) solves its seeds by the search unless the
+  variable says otherwise.
 """
 
 

@@ -81,27 +81,71 @@ def test_stored_folds_reach_one_solution_whatever_the_step(monkeypatch, name, n_
     assert np.max(np.abs(searched.circulation - a.circulation)) < 1e-10 * big
 
 
-def test_the_default_rule_does_not_call_the_transient(monkeypatch):
-    """Under the default rule the step's solve is main's chain: the transient is never called
-    (benchmarks/outputs.py proves the bits; this guards the switch)."""
+def test_the_search_rule_does_not_call_the_transient(monkeypatch):
+    """Under the search rule (the paper's and the regularised model's own, any model's under
+    ``branch_rule="search"``) the step's solve is the fallback chain and the branch search: the
+    transient is never called (benchmarks/outputs.py proves the paper model's bits; this guards
+    the switch)."""
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
-    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0, branch_rule="search")
 
     def refuse(*args, **kwargs):
-        raise AssertionError("the transient was called under the default rule")
+        raise AssertionError("the transient was called under the search rule")
 
     monkeypatch.setattr(lifting_line, "transient", refuse)
     v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     assert recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"]).converged[0]
 
 
+def test_the_spread_model_takes_the_transient_by_default(monkeypatch):
+    """The spread model's own rule is the transient (`tunnel.aero.options.default_branch_rule`):
+    its stored kink step, solved with the default options and no ``TUNNEL_BRANCH_RULE``, calls
+    the transient, takes its solution, and that is a solution of the model's own equations
+    (residual evaluated afresh within the tolerance); under the search rule the step reaches
+    the same solution by the held stall sides (within 1e-10 of the largest circulation)."""
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    seen = []
+    real = lifting_line.transient
+
+    def kept(*args, **kwargs):
+        seen.append(real(*args, **kwargs))
+        return seen[-1]
+
+    monkeypatch.setattr(lifting_line, "transient", kept)
+    sol = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    assert len(seen) == 1 and seen[0].converged[0] and sol.converged[0]
+    assert np.array_equal(sol.circulation, seen[0].circulation)
+    ev = lifting_line.Evaluator(model.system, v, A, sp)
+    f1, f2, _ = ev.residual(sol.circulation / ev.scale, sol.alpha_eff)
+    assert max(np.abs(f1).max(), np.abs(f2).max()) <= kw["tolerance"]
+    monkeypatch.setattr(lifting_line, "transient", real)
+    searched_model, _, _ = _stored_roll_step("spread_kink_step", 8, 14.0, branch_rule="search")
+    searched = recovery.solve_step(searched_model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
+    assert np.max(np.abs(searched.circulation - sol.circulation)) < 1e-10 * np.max(np.abs(sol.circulation))
+
+
 def test_rule_is_read_and_checked(monkeypatch, capsys):
-    """The "search" rule by default (main's behaviour); an unknown rule is one line naming the
-    variable and exit code 2, no traceback."""
+    """Each stall model's own rule (the search for the paper's and the regularised model, the
+    transient for the spread model, with or without memory), ``branch_rule`` over it, and
+    ``TUNNEL_BRANCH_RULE`` over both; an unknown rule is one line naming the variable and exit
+    code 2, no traceback, and an unknown option value a ValueError naming the key."""
     monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
     assert recovery.branch_rule() == "search"
+    assert recovery.branch_rule(SolverOptions()) == "search"
+    assert recovery.branch_rule(SolverOptions(stall_model="regularised", separation="memory")) == "search"
+    assert recovery.branch_rule(SolverOptions(stall_model="spread")) == "transient"
+    assert recovery.branch_rule(SolverOptions(stall_model="spread", separation="memory")) == "transient"
+    assert recovery.branch_rule(SolverOptions(stall_model="spread", branch_rule="search")) == "search"
+    assert recovery.branch_rule(SolverOptions(branch_rule="transient")) == "transient"
+    with pytest.raises(ValueError, match="branch_rule"):
+        SolverOptions(branch_rule="nearest")
+    monkeypatch.setenv("TUNNEL_BRANCH_RULE", "search")
+    assert recovery.branch_rule(SolverOptions(stall_model="spread")) == "search"
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "transient")
     assert recovery.branch_rule() == "transient"
+    assert recovery.branch_rule(SolverOptions(branch_rule="search")) == "transient"
     monkeypatch.setenv("TUNNEL_BRANCH_RULE", "nearest")
     with pytest.raises(SystemExit) as stop:
         recovery.branch_rule()
@@ -120,10 +164,11 @@ def test_a_symmetric_fold_under_the_transient_rule(monkeypatch):
     from tunnel.flight.atmosphere import density_at
     from tunnel.flight.trim import AeroCache
 
-    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)  # the "search" solve first
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)  # the "search" solve first (the model's option)
     data = np.load(ROOT / "tests" / "data" / "spread_symmetric_fold.npz")
     spec = _spec("yankee").with_split_panels("wing", 2)
-    model = AeroCache(spec, SolverOptions(stall_model="spread"), 103.0, density_at(3000.0, spec.units)).get(-15.0)
+    options = SolverOptions(stall_model="spread", branch_rule="search")
+    model = AeroCache(spec, options, 103.0, density_at(3000.0, spec.units)).get(-15.0)
     v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     searched = recovery.solve_step(model, v, A, sp, ag, gg, lambda: data["alpha_kin"])
     seen = []
@@ -281,7 +326,8 @@ def test_a_singular_pseudo_step_goes_to_the_numpy_reference(monkeypatch):
 
 def test_the_default_path_does_not_load_the_transient_kernels():
     """The transient's kernels are imported (and compiled) only when the rule runs: a step through
-    the stall under the default rule, in a fresh process, leaves them unimported."""
+    the stall under the search rule (the paper model's default path), in a fresh process,
+    leaves them unimported."""
     import subprocess
     import sys
 
@@ -291,7 +337,7 @@ def test_the_default_path_does_not_load_the_transient_kernels():
         "import sys\n"
         "from tests.aero.test_spread import _stored_roll_step\n"
         "from tunnel.aero import recovery\n"
-        "model, data, kw = _stored_roll_step('spread_kink_step', 8, 14.0)\n"
+        "model, data, kw = _stored_roll_step('spread_kink_step', 8, 14.0, branch_rule='search')\n"
         "v, A, sp, ag, gg = (data[k] for k in ('v_fixed', 'influence', 'speed', 'alpha_guess', 'gamma_guess'))\n"
         "assert recovery.solve_step(model, v, A, sp, ag, gg, lambda: data['alpha_kin']).converged[0]\n"
         "print('tunnel.aero.kernels._compiled_transient' in sys.modules)\n"

@@ -93,9 +93,11 @@ def test_a_step_the_previous_solution_cannot_reach_is_solved_from_the_papers_gue
     per cycle: from the previous solution every retry and every flip of one step in each half
     cycle ended on a residual of 7.7e-4 (steps 52, 112, 172, 232); solved again from the paper's
     guess of it (`tunnel.aero.recovery.solve_system`'s last resort) each converges, as every step
-    did under the paper's rule."""
+    did under the paper's rule.  Under the search rule, whose chain this is (the spread model's
+    own rule, the transient, converges those steps before the chain: docs/notes/solver.md
+    section 11)."""
     spec = load_specimen(ROOT / "specimens" / "basic_wing.toml").with_uniform_panels(0, 16)
     rig = OscillationParameters("roll-osc", alpha_deg=np.array([24.0]), cycles=2, steps_per_cycle=120, discard_cycles=1)
-    run = run_oscillation(spec, rig, SolverOptions(stall_model="spread"))
+    run = run_oscillation(spec, rig, SolverOptions(stall_model="spread", branch_rule="search"))
     solver = run.cases[0].solver
     assert np.all(solver["converged"]), np.nonzero(~np.asarray(solver["converged"]))[0]

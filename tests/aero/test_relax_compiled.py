@@ -91,9 +91,13 @@ def _assert_same(a, b):
     "specimen, alpha_deg, options",
     [
         ("basic_wing_tips.toml", 24.0, {}),
-        # the spread model's relaxation has the same kernel signature as with memory: opt-in lane
-        pytest.param("basic_wing_tips.toml", 24.0, {"stall_model": "spread"}, marks=pytest.mark.slow),
-        ("basic_wing_tips.toml", 30.0, {"stall_model": "spread", "separation": "memory"}),
+        # the spread model's relaxation has the same kernel signature as with memory: opt-in lane;
+        # under the search rule, whose chain relaxes (the spread model's own rule, the transient,
+        # relaxes only where its transient reaches no steady state)
+        pytest.param(
+            "basic_wing_tips.toml", 24.0, {"stall_model": "spread", "branch_rule": "search"}, marks=pytest.mark.slow
+        ),
+        ("basic_wing_tips.toml", 30.0, {"stall_model": "spread", "separation": "memory", "branch_rule": "search"}),
         ("yankee.toml", 18.0, {}),
     ],
 )

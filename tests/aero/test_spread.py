@@ -262,16 +262,20 @@ def test_held_regimes_lift_and_jacobian(monkeypatch):
         lifting_line.Evaluator(aero.table_system, ev.v_fixed, ev.A, ev.v_ref, regime=own)
 
 
-def _stored_roll_step(name, n_half, alpha_deg):
+def _stored_roll_step(name, n_half, alpha_deg, branch_rule=None):
     """A stored step of the basic wing's forced roll under the spread model (tests/data/
     ``name``.npz, written by make_spread_roll_steps.py at ``n_half`` uniform panels per half
-    and ``alpha_deg``): the model of that roll, the stored inputs, the solver's keywords."""
+    and ``alpha_deg``): the model of that roll, the stored inputs, the solver's keywords.
+    ``branch_rule``: `SolverOptions.branch_rule` (None: the spread model's own, the transient)."""
     from tunnel.aero import recovery
     from tunnel.aero.model import build_model
 
     params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([alpha_deg]))
     model = build_model(
-        _spec().with_uniform_panels(0, n_half), SolverOptions(stall_model="spread"), params.velocity, params.density
+        _spec().with_uniform_panels(0, n_half),
+        SolverOptions(stall_model="spread", branch_rule=branch_rule),
+        params.velocity,
+        params.density,
     )
     return model, np.load(ROOT / "tests" / "data" / f"{name}.npz"), recovery.solver_keywords(model.options)
 
@@ -283,11 +287,13 @@ def test_a_step_across_the_kink_converges():
     spread lift at the stall angle.  Solved with each panel's side of its stalls held
     (`tunnel.aero.recovery.fixed_regimes`), it converges: to a solution of the model's own
     equations (the residual evaluated afresh within the tolerance) with the stall pattern
-    of the step's guess, the continued branch, and that is the step's solution (the
-    branch search's jump from the branch's end, which comes after, would converge it too)."""
+    of the step's guess, the continued branch, and that is the step's solution under the search
+    rule (the branch search's jump from the branch's end, which comes after, would converge it
+    too; the spread model's own rule, the transient, reaches the same solution:
+    tests/aero/test_branch_rule.py)."""
     from tunnel.aero import lifting_line, recovery
 
-    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0, branch_rule="search")
     v_fixed, A, speed, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
     plain = lifting_line.solve(model.system, v_fixed, A, speed, ag, gg, **kw)
     assert not plain.converged[0] and plain.residual[0] > 1e-4
@@ -445,7 +451,7 @@ def test_a_fold_with_memory_jumps_from_where_newton_stalled(monkeypatch):
     run = run_oscillation(
         spec,
         OscillationParameters(kind="roll-osc", alpha_deg=np.array([28.0]), cycles=2, steps_per_cycle=60),
-        SolverOptions(stall_model="spread", separation="memory"),
+        SolverOptions(stall_model="spread", separation="memory", branch_rule="search"),
     )
     assert run.cases[0].attrs["converged"]
     assert seen, "the fold was not reached: the test no longer exercises the branch search"

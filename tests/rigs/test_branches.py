@@ -137,3 +137,22 @@ def test_roll_oscillation_records_its_nearest_static_branch(tmp_path):
         assert row.size == 1
         assert bm["stalled_panels"][row[0]] == np.count_nonzero(high.panels["stalled"][t])
         assert high.branch["Cl"][t] == bm["Cl"][row[0]]
+
+
+def test_the_map_solves_its_seeds_by_the_search_under_the_spread_model(monkeypatch):
+    """A branch map wants every steady solution, unstable ones too, so its seeds are solved by
+    the search whatever the stall model's own rule (the spread model's is the transient, which
+    leaves a seed whose Newton fails for an attracting solution): under the spread model the
+    map never calls the transient and its file records no ``branch_rule``, and a seed's
+    solutions are those of the model's equations (every branch converged)."""
+    from tunnel.aero import lifting_line
+
+    monkeypatch.delenv("TUNNEL_BRANCH_RULE", raising=False)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the map's seeds were solved by the transient")
+
+    monkeypatch.setattr(lifting_line, "transient", refuse)
+    run = _run("spread", alpha=(17.0,))
+    assert "branch_rule" not in run.rig
+    assert run.cases and all(c.attrs["converged"] for c in run.cases)

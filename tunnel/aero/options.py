@@ -20,8 +20,19 @@ BRANCH_RULES = ("search", "transient")
 
 
 def default_branch_rule(stall_model_name: str) -> str:
-    """The branch rule of a stall model: "search" for every model."""
-    return "search"
+    """The branch rule of a stall model: "transient" for the spread model, "search" for the
+    paper's and the regularised model.
+
+    The paper model keeps the paper's procedure: its picks at a fold are those of an
+    iteration from the previous state (the paper's Levinsky iteration, a relaxation, as the
+    search's fallback chain is), and Fig. 6 is reproduced with them.  The regularised model
+    keeps the search because the transient's answer on its stall-cell patterns is not
+    converged in the pseudo-time step (docs/notes/solver.md section 6.4).  The spread model
+    takes the stated rule: on the tip-resolving basic wing its roll damping under the search
+    moved with the time step (72 panels, 36 deg: -0.1781 / -0.1804 / -0.1877 at 60 / 120 /
+    240 steps a cycle) where the rule's is converged (-0.18776 / -0.18771 / -0.18770), the
+    search's 240-step value (docs/notes/solver.md section 11)."""
+    return "transient" if stall_model_name == "spread" else "search"
 
 
 @dataclass(frozen=True)
