@@ -345,3 +345,28 @@ def test_the_default_path_does_not_load_the_transient_kernels():
     env = {k: x for k, x in __import__("os").environ.items() if k != "TUNNEL_BRANCH_RULE"}
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_transient_a_first_run_compiles_beside_is_the_one_its_steps_call(monkeypatch):
+    """A first run of a model whose branch rule is the transient compiles `transient_batch` in
+    the child that `tunnel.aero.kernels.compile_beside` starts, for the types of
+    `lifting_line.transient_arguments` (one zero case).  Those must be the types of the call
+    the run's steps make, or the run would compile a second signature itself: compared by
+    numba's own typing of each argument (nothing is compiled; the spread lift's tuple has the
+    same types with separation memory, `lifting_line.lift_arguments`).  The stored kink step is
+    the call's input."""
+    if kernels.transient_kernels() is None:
+        pytest.skip("numba not available")
+    from tunnel.aero.kernels import _compiled_transient as tk
+
+    real = tk.transient_batch
+    seen = []
+    monkeypatch.setattr(tk, "transient_batch", lambda *args: seen.append(args))
+    monkeypatch.setattr(lifting_line, "await_compiled", lambda dispatcher: None)
+    model, data, kw = _stored_roll_step("spread_kink_step", 8, 14.0)
+    v, A, sp, ag, gg = (data[k] for k in ("v_fixed", "influence", "speed", "alpha_guess", "gamma_guess"))
+    lifting_line.transient(model.system, v, A, sp, ag, gg, tolerance=kw["tolerance"])
+    assert seen
+    called = tuple(real.typeof_pyval(x) for x in seen[0])
+    compiled_for = tuple(real.typeof_pyval(x) for x in lifting_line.transient_arguments(model.system))
+    assert called == compiled_for

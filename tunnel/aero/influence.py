@@ -227,10 +227,17 @@ def induce_fused(
         state = (V, cl, dcl, gamma, res, its, stuck)
         everything = np.ones(C, dtype=bool)
         if not kernels.beside_asked(compiled.newton_batch_serial):
-            # and after it what a step calls next: its loads, and the fallbacks' relaxation
+            # and after it what a step calls next: its loads, the transient, the fallbacks' relaxation
             from tunnel.aero.loads import panel_loads_arguments
 
             also = [(compiled.panel_loads, panel_loads_arguments(model, v_fixed[:, n:], A_body[:, n:]))]
+            # the transient where it is the model's branch rule (the spread model's), which its
+            # first step past the stall calls
+            from tunnel.aero.recovery import branch_rule
+
+            transient = kernels.transient_kernels() if branch_rule(model.options) == "transient" else None
+            if transient is not None:
+                also.append((transient.transient_batch, lifting_line.transient_arguments(model.system)))
             relaxation = lifting_line.relaxation_arguments(model.system)
             if relaxation is not None:
                 also.append((compiled.relax_batch, relaxation))

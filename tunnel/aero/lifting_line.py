@@ -1300,6 +1300,47 @@ def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, pati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
 
 
+def _transient_inputs(system, g, alpha, v_fixed, A, scale, v_ref, tolerance, knobs, ev=None) -> tuple:
+    """`transient_batch`'s arguments before its case mask, and those after its outputs: the
+    transient of ``system`` from ``g``, ``alpha`` (C, n), with ``ev``'s controls' offsets and
+    separation memory (None: neither)."""
+    step, switch, budget, patience = knobs
+    arguments = (
+        *_case_arguments(system, g, alpha, v_fixed, A, scale, v_ref),
+        system.basis,
+        system.basis_inv,
+        system.basis_nonzeros,
+        float(tolerance),
+        np.ascontiguousarray(system.chord / np.mean(system.chord)),
+        step,
+        switch,
+        budget,
+        patience,
+        float(TRANSIENT_STEP_MAX),
+        float(TRANSIENT_REFUSE),
+    )
+    rest = (
+        *smoothing_kernel_arguments(smoothing_arguments(system)),
+        shift_argument(None if ev is None else ev.shift, alpha.shape),
+        lift_arguments(system, None if ev is None else ev.memory),
+    )
+    return arguments, rest
+
+
+def transient_arguments(system: PanelSystem) -> tuple:
+    """Arguments of `transient_batch` of the types a transient of ``system``'s lift has, on one
+    zero case: what a first run's compiling child compiles it for (`tunnel.aero.kernels.
+    compile_beside`, from `tunnel.aero.influence.induce_fused`).  With separation memory the
+    lift's tuple has the same types (`lift_arguments`), so one signature serves both."""
+    n = system.chord.shape[0]
+    z = np.zeros((1, n))
+    knobs = (TRANSIENT_STEP, TRANSIENT_SWITCH, TRANSIENT_BUDGET, TRANSIENT_PATIENCE)
+    v_fixed, A, scale = np.zeros((1, n, 3)), np.zeros((1, n, n, 3)), np.ones((1, n))
+    arguments, rest = _transient_inputs(system, z.copy(), z.copy(), v_fixed, A, scale, np.ones(1), 1e-10, knobs)
+    outputs = (np.zeros((1, n, 3)), z.copy(), z.copy(), z.copy(), np.zeros(1), np.zeros(1, dtype=np.int64))
+    return (*arguments, np.ones(1, dtype=bool), *outputs, np.zeros(1, dtype=bool), *rest)
+
+
 def _transient_compiled(
     kernels, ev, system, g, alpha, tolerance, step, switch, budget, patience
 ) -> LiftingLineSolution:
@@ -1313,27 +1354,11 @@ def _transient_compiled(
     g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
     V, cl, dcl, gamma = np.zeros((C, n, 3)), np.zeros((C, n)), np.zeros((C, n)), np.zeros((C, n))
     res, its, singular = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
-    mass = np.ascontiguousarray(system.chord / np.mean(system.chord))
-    arguments = (
-        *_case_arguments(system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref),
-        system.basis,
-        system.basis_inv,
-        system.basis_nonzeros,
-        float(tolerance),
-        mass,
-        step,
-        switch,
-        budget,
-        patience,
-        float(TRANSIENT_STEP_MAX),
-        float(TRANSIENT_REFUSE),
+    arguments, rest = _transient_inputs(
+        system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref, tolerance, (step, switch, budget, patience), ev
     )
     outputs = (V, cl, dcl, gamma, res, its, singular)
-    rest = (
-        *smoothing_kernel_arguments(smoothing_arguments(system)),
-        shift_argument(ev.shift, alpha.shape),
-        lift_arguments(system, ev.memory),
-    )
+    await_compiled(kernels.transient_batch)  # a first run's child compiling it (`compile_beside`)
     parts = threads() if parallel_worth(C * (2 * n) ** 3, NEWTON_PARALLEL_WORK) else 1
 
     def part(mask: np.ndarray) -> Callable[[], Any]:
