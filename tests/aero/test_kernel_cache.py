@@ -398,3 +398,61 @@ def test_kernels_compiled_beside_by_two_children(tmp_path):
     lines = _run(root, tmp_path, BESIDE_ALSO).stdout.splitlines()
     assert lines[1] == "True 2 [1, 1] [0, 0]", lines
     assert lines[2] == "same values True", lines
+
+
+#: `SMALL`, started at a signal: each process says it is ready, waits for the file ``go``, calls
+#: the kernel, then prints its cache hits and misses of it.
+AT_ONCE = """
+import sys, time
+from pathlib import Path
+import numpy as np
+import numba
+import tunnel
+from tunnel.aero.kernels import _compiled
+print(tunnel.__file__)
+Path(sys.argv[1] + ".ready").write_text("")
+while not Path("go").exists():
+    time.sleep(0.005)
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
+print(_compiled.section_at(rows, 4, 0.1, 0, 0.05))
+s = _compiled.section_at.stats
+print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))
+"""
+
+
+@needs_numba
+def test_processes_compiling_at_once_compile_a_kernel_once(tmp_path):
+    """Two processes of one installation that need the same kernel at the same moment on an
+    empty cache (a campaign's workers, a test suite's, two commands of a user): one compiles it
+    and the other waits for its lock (`_cache._compile_lock`), then loads what the first saved:
+    one cache miss between the two, the same values.  Without the lock both miss (the compile
+    takes far longer than the two processes' start apart)."""
+    root = _tree(tmp_path)
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "TUNNEL_NUMBA")}
+    env.update(PYTHONPATH=str(root), HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"))
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", AT_ONCE, str(k)],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        for k in range(2)
+    ]
+    try:
+        for k in range(2):
+            while not (tmp_path / f"{k}.ready").exists():
+                assert procs[k].poll() is None, procs[k].communicate()
+        (tmp_path / "go").write_text("")
+        outs = [p.communicate(timeout=600) for p in procs]
+    finally:
+        for p in procs:
+            p.kill()
+    for p, (_out, err) in zip(procs, outs):
+        assert p.returncode == 0 and "Traceback" not in err, err
+    values = [out.splitlines()[1] for out, _ in outs]
+    counts = [tuple(int(x) for x in out.splitlines()[2].split()) for out, _ in outs]
+    assert values[0] == values[1]
+    assert sorted(counts) == [(0, 1), (1, 0)], counts  # one compiled (a miss), one loaded (a hit)

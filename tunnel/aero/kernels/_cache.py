@@ -10,6 +10,11 @@ numba keeps each compiled kernel in an index file (``.nbi``) and a data file per
 - a write that fails (a full disk) raised out of the run that had just compiled; it is
   now reported in one line and the run goes on (the kernels are compiled again next run).
 
+Processes that need the same kernel at once on an empty cache (a campaign's workers, a test
+suite's, two commands of a user) compile it once: at a miss a process takes the lock of that
+kernel's signature (`_compile_lock`, a file beside the index), waiting while another holds it,
+reads the cache again, and holds the lock until it has saved what it compiled.
+
 `choose_directory` picks the cache directory: beside the kernels
 (``tunnel/aero/kernels/__pycache__/numba-<hash>``) when that can be written, else the
 user's own cache directory (``$XDG_CACHE_HOME/tunnel`` or ``~/.cache/tunnel`` on Linux,
@@ -244,14 +249,26 @@ def _guarded_class(base: Any) -> Any:
         """numba's function cache, with a damaged file a miss and a failed write a notice."""
 
         def load_overload(self, sig, target_context):
-            try:
-                data = _load(self, super(), sig, target_context)
-            except Exception as exc:  # noqa: BLE001 - any unreadable entry: compile afresh
-                _discard(self, exc)
-                data = None
+            data = self._load_or_discard(sig, target_context)
+            if data is None and _lock_key(self, sig) not in _HELD:
+                # a miss: compile only once another process compiling it has saved it, or not
+                lock = _compile_lock(self, sig)
+                if lock is not None:
+                    data = self._load_or_discard(sig, target_context)
+                    if data is None:
+                        _HELD[_lock_key(self, sig)] = lock  # this process compiles it
+                    else:
+                        _unlock(lock)
             if data is None:
                 announce_compile()
             return data
+
+        def _load_or_discard(self, sig, target_context):
+            try:
+                return _load(self, super(), sig, target_context)
+            except Exception as exc:  # noqa: BLE001 - any unreadable entry: compile afresh
+                _discard(self, exc)
+                return None
 
         def save_overload(self, sig, data):
             try:
@@ -263,9 +280,76 @@ def _guarded_class(base: Any) -> Any:
                         f"the compiled kernels could not be saved in {self._cache_path} "
                         f"({_reason(exc)}); the next run compiles them again"
                     )
+            finally:
+                lock = _HELD.pop(_lock_key(self, sig), None)
+                if lock is not None:
+                    _unlock(lock)
 
     _GUARDED = GuardedCache
     return GuardedCache
+
+
+#: The longest a process waits for another that compiles the same kernel (`_compile_lock`)
+#: before it compiles the kernel itself: several times the longest kernel's compile on the
+#: project's machine (about a minute), so that only a process that hangs is not waited for.
+LOCK_WAIT = 600.0
+
+_HELD: dict[tuple[str, str], int] = {}  # (kernel, signature) -> the lock this process holds
+
+
+def _lock_key(cache: Any, sig: Any) -> tuple[str, str]:
+    return str(cache._cache_file._index_path), repr(sig)
+
+
+def lock_path(cache: Any, sig: Any) -> Path:
+    """The lock file of a kernel's signature: beside the kernel's index, named by a hash of the
+    signature's text (the same in every process)."""
+    index = Path(cache._cache_file._index_path)
+    tag = hashlib.sha256(repr(sig).encode()).hexdigest()[:16]
+    return index.with_name(f"{index.name[: -len('.nbi')]}.{tag}.lock")
+
+
+def _compile_lock(cache: Any, sig: Any) -> int | None:
+    """The lock of a kernel's signature that a process holds while it compiles and saves it, so
+    that processes compiling at once (a campaign's workers, a test suite's, a user's second
+    command on a fresh install) compile each kernel once: taken at a cache miss, waiting while
+    another process holds it (with the compile notice), then the cache is read again.  None
+    where no lock can be had (no ``fcntl``, a directory that cannot be written, `LOCK_WAIT`
+    passed): then the kernel is compiled as without it."""
+    try:
+        import fcntl
+        import time
+    except ImportError:  # pragma: no cover - not POSIX
+        return None
+    try:
+        fd = os.open(lock_path(cache, sig), os.O_RDWR | os.O_CREAT, 0o644)
+    except (OSError, AttributeError):
+        return None
+    deadline = None
+    while True:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return fd
+        except BlockingIOError:
+            if deadline is None:
+                announce_compile()  # another process is compiling the kernels for this installation
+                deadline = time.monotonic() + LOCK_WAIT
+            if time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        except OSError:
+            break
+    os.close(fd)
+    return None
+
+
+def _unlock(fd: int) -> None:
+    import fcntl
+
+    try:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
 
 
 def _load(cache: Any, base: Any, sig: Any, target_context: Any) -> Any:
