@@ -1300,10 +1300,10 @@ def _transient_numpy(ev, system, g, alpha, tolerance, step, switch, budget, pati
     return LiftingLineSolution(gamma, alpha, cl, dcl, V, res <= tolerance, res, its)
 
 
-def _transient_inputs(system, g, alpha, v_fixed, A, scale, v_ref, tolerance, knobs, ev=None) -> tuple:
+def _transient_inputs(system, g, alpha, v_fixed, A, scale, v_ref, tolerance, knobs, shift=None, memory=None) -> tuple:
     """`transient_batch`'s arguments before its case mask, and those after its outputs: the
-    transient of ``system`` from ``g``, ``alpha`` (C, n), with ``ev``'s controls' offsets and
-    separation memory (None: neither)."""
+    transient of ``system`` from ``g``, ``alpha`` (C, n), with the controls' offsets ``shift``
+    and the separation ``memory`` (None: neither)."""
     step, switch, budget, patience = knobs
     arguments = (
         *_case_arguments(system, g, alpha, v_fixed, A, scale, v_ref),
@@ -1321,8 +1321,8 @@ def _transient_inputs(system, g, alpha, v_fixed, A, scale, v_ref, tolerance, kno
     )
     rest = (
         *smoothing_kernel_arguments(smoothing_arguments(system)),
-        shift_argument(None if ev is None else ev.shift, alpha.shape),
-        lift_arguments(system, None if ev is None else ev.memory),
+        shift_argument(shift, alpha.shape),
+        lift_arguments(system, memory),
     )
     return arguments, rest
 
@@ -1338,7 +1338,8 @@ def transient_arguments(system: PanelSystem) -> tuple:
     v_fixed, A, scale = np.zeros((1, n, 3)), np.zeros((1, n, n, 3)), np.ones((1, n))
     arguments, rest = _transient_inputs(system, z.copy(), z.copy(), v_fixed, A, scale, np.ones(1), 1e-10, knobs)
     outputs = (np.zeros((1, n, 3)), z.copy(), z.copy(), z.copy(), np.zeros(1), np.zeros(1, dtype=np.int64))
-    return (*arguments, np.ones(1, dtype=bool), *outputs, np.zeros(1, dtype=bool), *rest)
+    singular = np.zeros(1, dtype=bool)
+    return (*arguments, np.ones(1, dtype=bool), *outputs, singular, *rest)
 
 
 def _transient_compiled(
@@ -1354,8 +1355,9 @@ def _transient_compiled(
     g, alpha = np.ascontiguousarray(g), np.ascontiguousarray(alpha)
     V, cl, dcl, gamma = np.zeros((C, n, 3)), np.zeros((C, n)), np.zeros((C, n)), np.zeros((C, n))
     res, its, singular = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
+    knobs = (step, switch, budget, patience)
     arguments, rest = _transient_inputs(
-        system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref, tolerance, (step, switch, budget, patience), ev
+        system, g, alpha, ev.v_fixed, ev.A, ev.scale, ev.v_ref, tolerance, knobs, ev.shift, ev.memory
     )
     outputs = (V, cl, dcl, gamma, res, its, singular)
     await_compiled(kernels.transient_batch)  # a first run's child compiling it (`compile_beside`)

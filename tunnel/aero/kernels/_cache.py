@@ -250,13 +250,14 @@ def _guarded_class(base: Any) -> Any:
 
         def load_overload(self, sig, target_context):
             data = self._load_or_discard(sig, target_context)
-            if data is None and _lock_key(self, sig) not in _HELD:
+            key = _lock_key(self, sig)
+            if data is None and key is not None and key not in _HELD:
                 # a miss: compile only once another process compiling it has saved it, or not
-                lock = _compile_lock(self, sig)
+                lock = _compile_lock(key)
                 if lock is not None:
                     data = self._load_or_discard(sig, target_context)
                     if data is None:
-                        _HELD[_lock_key(self, sig)] = lock  # this process compiles it
+                        _HELD[key] = lock  # this process compiles it
                     else:
                         _unlock(lock)
             if data is None:
@@ -281,7 +282,8 @@ def _guarded_class(base: Any) -> Any:
                         f"({_reason(exc)}); the next run compiles them again"
                     )
             finally:
-                lock = _HELD.pop(_lock_key(self, sig), None)
+                key = _lock_key(self, sig)
+                lock = None if key is None else _HELD.pop(key, None)
                 if lock is not None:
                     _unlock(lock)
 
@@ -297,19 +299,22 @@ LOCK_WAIT = 600.0
 _HELD: dict[tuple[str, str], int] = {}  # (kernel, signature) -> the lock this process holds
 
 
-def _lock_key(cache: Any, sig: Any) -> tuple[str, str]:
-    return str(cache._cache_file._index_path), repr(sig)
+def _lock_key(cache: Any, sig: Any) -> tuple[str, str] | None:
+    """A kernel's signature as `_HELD` keys it: its index file and the signature's text (the same
+    in every process); None where numba's cache object has no index path (then no lock)."""
+    index = getattr(getattr(cache, "_cache_file", None), "_index_path", None)
+    return None if index is None else (str(index), repr(sig))
 
 
-def lock_path(cache: Any, sig: Any) -> Path:
+def _lock_path(key: tuple[str, str]) -> Path:
     """The lock file of a kernel's signature: beside the kernel's index, named by a hash of the
-    signature's text (the same in every process)."""
-    index = Path(cache._cache_file._index_path)
-    tag = hashlib.sha256(repr(sig).encode()).hexdigest()[:16]
+    signature's text."""
+    index, text = Path(key[0]), key[1]
+    tag = hashlib.sha256(text.encode()).hexdigest()[:16]
     return index.with_name(f"{index.name[: -len('.nbi')]}.{tag}.lock")
 
 
-def _compile_lock(cache: Any, sig: Any) -> int | None:
+def _compile_lock(key: tuple[str, str]) -> int | None:
     """The lock of a kernel's signature that a process holds while it compiles and saves it, so
     that processes compiling at once (a campaign's workers, a test suite's, a user's second
     command on a fresh install) compile each kernel once: taken at a cache miss, waiting while
@@ -322,8 +327,8 @@ def _compile_lock(cache: Any, sig: Any) -> int | None:
     except ImportError:  # pragma: no cover - not POSIX
         return None
     try:
-        fd = os.open(lock_path(cache, sig), os.O_RDWR | os.O_CREAT, 0o644)
-    except (OSError, AttributeError):
+        fd = os.open(_lock_path(key), os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:
         return None
     deadline = None
     while True:
