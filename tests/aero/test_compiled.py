@@ -89,6 +89,43 @@ def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
         assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
 
 
+def test_spread_first_pass_solves_only_the_cases_the_step_takes_it_for(monkeypatch):
+    """Under the spread model without memory the fused step's first Newton pass (the table's
+    lift) is run only on the cases whose guess is before the stall, the only ones whose state
+    `recovery.solve_step` resumes (`recovery.table_first`): the run through the stall, with
+    cases on both sides of it in one batch, gives the bits of the pass run on every case."""
+    from tunnel.aero import influence, step
+
+    spec = load_specimen(ROOT / "specimens" / "yankee.toml")
+    params = OscillationParameters(kind="roll-osc", alpha_deg=np.array([4.0, 18.0, 30.0]), cycles=2, steps_per_cycle=24)
+    opts = SolverOptions(wake_chords=6.0, stall_model="spread")
+    fused, masks = influence.induce_fused, []
+
+    def spy(*args):
+        masks.append(None if args[-1] is None else args[-1].copy())
+        return fused(*args)
+
+    monkeypatch.setattr(influence, "induce_fused", spy)
+    own = run_oscillation(spec, params, opts)
+    assert all(m is not None for m in masks)
+    assert any(m.any() and not m.all() for m in masks)  # a batch on both sides of the stall
+    assert sum(int((~m).sum()) for m in masks) > len(masks)  # the pass skipped past-stall cases
+    monkeypatch.setattr(step, "table_first", lambda *a: None)
+    every = run_oscillation(spec, params, opts)
+    for a, b in zip(own.cases, every.cases):
+        for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
+            assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
+        for name in ("gamma", "alpha_eff_deg", "stalled"):
+            assert np.array_equal(a.panels[name], b.panels[name]), name
+        assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
+        assert np.array_equal(a.solver["converged"], b.solver["converged"])
+    # a batch wholly past the stall: no case for the pass, in one thread or shared among several
+    from tunnel.aero.lifting_line import newton_passes
+
+    for parts in (1, 2):
+        newton_passes(kernels.compiled(), (), np.zeros(3, dtype=bool), (), (), parts)
+
+
 @pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed")
 def test_kernel_cache_is_named_by_every_kernel_source(tmp_path):
     """numba keys a cached function on its own file only: the fused step, which calls the

@@ -136,6 +136,7 @@ def induce_fused(
     steady: bool,
     shift: np.ndarray | None = None,
     newton: int | None = None,
+    newton_cases: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
     """Geometry and induction of every case in one compiled call
     (`tunnel.aero.kernels._compiled.step_induction`), then the first Newton pass
@@ -145,7 +146,10 @@ def induce_fused(
     solve, `recovery.solve_step`; ``shift``: the controls' angle offsets (C, n),
     `tunnel.aero.lifting_line.solve`).  ``newton``: the pass's iteration budget (None: the
     options' ``max_newton``; 0: the induction alone, and the state None, as on the
-    call-by-call path: a step with separation memory solves from its guesses).  Above a
+    call-by-call path: a step with separation memory solves from its guesses);
+    ``newton_cases`` (C,) bool: the cases the pass solves (None: every case; the others' rows of
+    the state are left unset: the spread model's cases that `recovery.solve_step` solves from
+    their guesses, `recovery.table_first`).  Above a
     work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are shared among
     threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
     single case by points; every case and point writes only its own rows, so the values do
@@ -225,7 +229,7 @@ def induce_fused(
             lifting_line.lift_arguments(system),
         )
         state = (V, cl, dcl, gamma, res, its, stuck)
-        everything = np.ones(C, dtype=bool)
+        everything = np.ones(C, dtype=bool) if newton_cases is None else np.array(newton_cases, dtype=bool)
         if not kernels.beside_asked(compiled.newton_batch_serial):
             # and after it what a step calls next: its loads, the transient, the fallbacks' relaxation
             from tunnel.aero.loads import panel_loads_arguments
@@ -272,16 +276,20 @@ def induce(
     steady: bool,
     shift: np.ndarray | None = None,
     newton: int | None = None,
+    newton_cases: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple | None]:
     """The step's induction by the fastest path there is: kin, shed, A_body, v_fixed (as
     `induce_call_by_call` returns them) and the fused pass's Newton state, or None when
     the call-by-call path ran (then the solve starts from the guesses).  ``shift``: the
-    controls' angle offsets of the fused pass's Newton; ``newton``: its budget
-    (`induce_fused`; 0: the fused induction alone, and the Newton state returned is None)."""
+    controls' angle offsets of the fused pass's Newton; ``newton``: its budget, and
+    ``newton_cases`` the cases it solves (`induce_fused`; 0: the fused induction alone, and the
+    Newton state returned is None)."""
     compiled = kernels.compiled()
     if compiled is not None:
         try:
-            return induce_fused(model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, shift, newton)
+            return induce_fused(
+                model, compiled, pose, wake, dt, alpha_guess, gamma_guess, speed, steady, shift, newton, newton_cases
+            )
         except np.linalg.LinAlgError:
             pass  # a singular Jacobian: the step again call by call, which handles it
     return (*induce_call_by_call(model, compiled, pose, wake, dt, speed, steady), None)

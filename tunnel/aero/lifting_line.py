@@ -909,6 +909,8 @@ def newton_passes(compiled: Any, arguments: tuple, active: np.ndarray, outputs: 
     writes only its own rows of ``outputs``, so the results are those of one call.  The one
     Newton entry of the fused step's first pass (`tunnel.aero.influence.induce_fused`) and of
     the fallbacks (`_newton_compiled`)."""
+    if not active.any():
+        return
     if parts == 1:
         masks = [active]
     else:

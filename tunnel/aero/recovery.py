@@ -62,6 +62,17 @@ def solver_keywords(options: SolverOptions) -> dict:
     return dict(tolerance=options.tolerance, max_newton=options.max_newton, max_relaxation=options.max_relaxation)
 
 
+def table_first(model: Model, alpha_guess: np.ndarray, memory: StepMemory | None = None) -> np.ndarray | None:
+    """The cases (C,) bool that `solve_step` solves with the table's lift first: under the
+    spread model without separation memory, those whose guess ``alpha_guess`` (C, n) has no panel
+    past a stall; None (every case) under every other model.  The fused step's first Newton
+    pass, which solves the table's lift, is run on these cases alone
+    (`tunnel.aero.influence.induce_fused`): `solve_step` solves the others from their guesses."""
+    if model.system.spread is None or memory is not None:
+        return None
+    return ~np.any(past_stall(model.system, alpha_guess), axis=1)
+
+
 def solve_step(
     model: Model,
     v_fixed: np.ndarray,
@@ -86,12 +97,13 @@ def solve_step(
     solved with the lagged spread lift (the fused pass ``first`` with it).
     ``shift``: the control surfaces' angle offsets (C, n) of every solve (`tunnel.aero.lifting_line.solve`).
     """
-    if model.system.spread is None or memory is not None:
+    on_table = table_first(model, alpha_guess, memory)
+    if on_table is None:
         return solve_system(
             model, model.system, v_fixed, A, speed, alpha_guess, gamma_guess, alpha_kin, first, memory, shift
         )
     C = alpha_guess.shape[0]
-    rows = np.nonzero(~np.any(past_stall(model.system, alpha_guess), axis=1))[0]
+    rows = np.nonzero(on_table)[0]
     parts, own = [], np.ones(C, dtype=bool)
     if rows.size:
         sub = None if first is None else tuple(x[rows] for x in first)

@@ -32,7 +32,7 @@ import numpy as np
 from tunnel.aero import guesses, lifting_line, stall_model
 from tunnel.aero.influence import induce, kinematic_velocity
 from tunnel.aero.loads import loads
-from tunnel.aero.recovery import solve_step
+from tunnel.aero.recovery import solve_step, table_first
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
 from tunnel.frames import Pose, speeds
 
@@ -98,7 +98,8 @@ def step(
     # the step's separation state: its ds takes the kinematic air speed at the control points
     # (the fused pass's own, bit for bit).  A step with memory takes the compiled step's
     # induction alone (a Newton budget of 0) and solves from the step's guesses with the
-    # compiled Newton batch (`tunnel.aero.recovery.solve_step`).
+    # compiled Newton batch (`tunnel.aero.recovery.solve_step`).  The spread model's first pass
+    # solves only the cases `solve_step` takes it for (`recovery.table_first`).
     memory = step_memory(model, previous, kinematic_velocity(model, pose)[:, :n], dt) if lagged else None
     kin, shed_line, A_body, v_fixed, first = induce(
         model,
@@ -111,6 +112,7 @@ def step(
         steady,
         shift=shift,
         newton=0 if (lagged or settling) else None,
+        newton_cases=table_first(model, alpha_guess, memory),
     )
 
     def alpha_kin():  # the kinematic section angles: the flow's, plus the flaps' equivalent angle
