@@ -70,6 +70,32 @@ def test_round_trip(tmp_path):
     assert back.units["state/V"] == "ft/s" and back.units["panels/gamma"] == "ft^2/s"
 
 
+def test_units_are_those_of_every_dataset_in_the_files_order(tmp_path):
+    """`read_run`'s ``units`` (collected as the datasets are read) are those of a visit of every
+    dataset of the file, in HDF5's visit order (each group's members by name, depth first),
+    with the bare name of a units shared by all datasets of that name: the reference is the
+    visit itself, on a file with cases, reduction, geometry and a branch map."""
+    run = _run()
+    run.branch_map.update({"alpha_deg": np.array([0.0, 5.0]), "CL": np.array([0.1, 0.6])})
+    path = write_run(tmp_path / "run.h5", run, "0.1.0")
+    units, bare = {}, {}
+
+    def collect(name, node):
+        if isinstance(node, h5py.Dataset) and "units" in node.attrs:
+            parts = name.split("/")
+            value = hdf5._read_value(node.attrs["units"])
+            units["/".join(parts[2:]) if parts[0] == "cases" else name] = value
+            bare.setdefault(parts[-1], set()).add(value)
+
+    with h5py.File(path, "r") as f:
+        assert "branch_map" in f
+        f.visititems(collect)
+    for name, values in bare.items():
+        if len(values) == 1:
+            units.setdefault(name, values.pop())
+    assert list(read_run(path).units.items()) == list(units.items())
+
+
 def test_layout_and_root_attrs(tmp_path):
     path = write_run(tmp_path / "run.h5", _run(), "0.1.0")
     with h5py.File(path, "r") as f:

@@ -268,7 +268,13 @@ def _string_attr(node, key: str, value: str) -> None:
         attr.close()
 
 
-def _read_dataset(ds: h5py.Dataset) -> np.ndarray:
+def _read_dataset(ds: h5py.Dataset, path: tuple[str, ...] = (), units: list | None = None) -> np.ndarray:
+    """The values of ``ds``; its ``units`` attribute, if it has one, appended to ``units`` as
+    (``path``, value)."""
+    if units is not None:
+        value = ds.attrs.get("units")
+        if value is not None:
+            units.append((path, str(_read_value(value))))
     if h5py.check_string_dtype(ds.dtype) is not None:
         return np.asarray(ds.asstr()[()], dtype=str)
     return ds[()]
@@ -284,12 +290,18 @@ def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
             _write_dataset(node, run, sub, name, value)
 
 
-def _read_case(group: h5py.Group) -> CaseRecord:
+def _read_group(group: h5py.Group, path: tuple[str, ...], units: list) -> dict[str, np.ndarray]:
+    """The datasets of ``group`` (its path in the file ``path``) by name; each one's ``units``
+    attribute is appended to ``units`` as (path of the dataset, value)."""
+    return {name: _read_dataset(ds, path + (name,), units) for name, ds in group.items()}
+
+
+def _read_case(group: h5py.Group, path: tuple[str, ...], units: list) -> CaseRecord:
     subs = _CASE_GROUPS + ("branch",)
-    parts = {sub: {name: _read_dataset(ds) for name, ds in group[sub].items()} for sub in subs if sub in group}
+    parts = {sub: _read_group(group[sub], path + (sub,), units) for sub in subs if sub in group}
     return CaseRecord(
         attrs=_read_attrs(group, nested=False),
-        time=_read_dataset(group["time"]),
+        time=_read_dataset(group["time"], path + ("time",), units),
         **{sub: parts.get(sub, {}) for sub in subs},
     )
 
@@ -446,22 +458,20 @@ def read_run(path) -> RunRecord:
     """
     check_run_file(path)
     with h5py.File(path, "r") as f:
-        cases = [_read_case(f["cases"][name]) for name in sorted(f["cases"])]
-        reduction = {name: _read_dataset(ds) for name, ds in f["reduction"].items()}
-        geometry = {name: _read_dataset(ds) for name, ds in f["geometry"].items()} if "geometry" in f else {}
+        found: list[tuple[tuple[str, ...], str]] = []  # every dataset's units, as its values are read
+        cases = [_read_case(f["cases"][name], ("cases", name), found) for name in sorted(f["cases"])]
+        reduction = _read_group(f["reduction"], ("reduction",), found)
+        geometry = _read_group(f["geometry"], ("geometry",), found) if "geometry" in f else {}
+        branch_map = _read_group(f["branch_map"], ("branch_map",), found) if "branch_map" in f else {}
         units: dict[str, str] = {}
         bare: dict[str, set[str]] = {}
-
-        def collect(name: str, node) -> None:
-            if isinstance(node, h5py.Dataset) and "units" in node.attrs:
-                parts = name.split("/")
-                # cases/0000/state/V -> state/V; cases/0000/time -> time; reduction/x -> reduction/x
-                key = "/".join(parts[2:]) if parts[0] == "cases" else name
-                value = str(_read_value(node.attrs["units"]))
-                units[key] = value
-                bare.setdefault(parts[-1], set()).add(value)
-
-        f.visititems(collect)
+        # in the file's order (HDF5's visit: each group's members by name, depth first, which is
+        # the order of the paths' names compared in turn)
+        for parts, value in sorted(found):
+            # cases/0000/state/V -> state/V; cases/0000/time -> time; reduction/x -> reduction/x
+            key = "/".join(parts[2:]) if parts[0] == "cases" else "/".join(parts)
+            units[key] = value
+            bare.setdefault(parts[-1], set()).add(value)
         for name, values in bare.items():
             if len(values) == 1:
                 units.setdefault(name, values.pop())
@@ -475,7 +485,7 @@ def read_run(path) -> RunRecord:
             reduction=reduction,
             units=units,
             panel_geometry=geometry,
-            branch_map=({name: _read_dataset(ds) for name, ds in f["branch_map"].items()} if "branch_map" in f else {}),
+            branch_map=branch_map,
             unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
             section_tables=(
                 {
