@@ -64,3 +64,49 @@ def test_the_limit_holds_for_numpy_and_scipy_whatever_was_imported_first():
     )
     assert theirs and set(ours) == set(theirs), (ours, theirs)
     assert all(n == 1 for n in ours.values()), ours
+
+
+_LOW_LEVEL_RUN = """
+import json, sys
+{first}
+import numpy as np
+from tunnel.aero.options import SolverOptions
+from tunnel.io.toml import load_specimen
+from tunnel.rigs.runs import StaticParameters, run_static
+from tunnel.aero import kernels
+assert kernels.compiled() is not None
+run = run_static(load_specimen(sys.argv[1]), StaticParameters(alpha_deg=np.array([4.0, 18.0])), SolverOptions())
+package = "scipy.linalg" in sys.modules
+import scipy.linalg
+from scipy.linalg import cython_blas, cython_lapack
+assert cython_lapack is sys.modules["scipy.linalg.cython_lapack"]
+assert cython_blas is sys.modules["scipy.linalg.cython_blas"]
+assert scipy.linalg.solve([[2.0]], [4.0])[0] == 2.0
+print(json.dumps([package, run.reduction["CL"].tolist(), run.reduction["Cm"].tolist()]))
+"""
+
+
+def _low_level_run(first: str) -> list:
+    import json
+    import subprocess
+    import sys
+
+    from tests.conftest import SPECIMENS
+
+    code = _LOW_LEVEL_RUN.format(first=first)
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(SPECIMENS / "basic_wing.toml")], capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout.splitlines()[-1])
+
+
+def test_the_kernels_run_on_scipys_lapack_without_its_linalg_package():
+    """The compiled solve calls scipy's BLAS and LAPACK for Cython through numba; `tunnel.aero.blas`
+    loads those two modules alone (`load_low_level`), not ``scipy.linalg``'s package (0.2-0.3 s of
+    a command's start-up).  A static sweep through the stall in a fresh process: the package
+    never imported, the results the same bits as in a process that imported it first, and a
+    later ``import scipy.linalg`` works, finding the same two modules."""
+    ours = _low_level_run("")
+    theirs = _low_level_run("import scipy.linalg")
+    assert ours[0] is False and theirs[0] is True
+    assert ours[1:] == theirs[1:]

@@ -12,16 +12,64 @@ compiled path calls LAPACK on one case at a time and was bitwise the same either
 
 from __future__ import annotations
 
+import importlib.machinery
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
 from typing import Any
+
+import numpy.linalg
+
+#: scipy's BLAS and LAPACK for Cython: the routines numba's compiled ``np.dot`` and
+#: ``np.linalg.solve`` call (numba's runtime imports these two modules at a kernel's first
+#: call into them), on scipy's OpenBLAS, which they load.
+LOW_LEVEL = ("scipy.linalg.cython_blas", "scipy.linalg.cython_lapack")
+
+
+def load_low_level() -> tuple[ModuleType, ...]:
+    """The modules `LOW_LEVEL`, each loaded from its extension file alone where it is not
+    loaded yet, without ``scipy.linalg``'s package, whose import (its array-API layer pulls
+    numpy.f2py and numpy.testing) cost a command 0.2-0.3 s of start-up for a kernel that needs
+    only these two.  Registered under their own names, they are the modules numba's runtime and
+    a later ``import scipy.linalg`` find (Python takes a loaded module from ``sys.modules``
+    without importing its parent).  Where scipy's layout is not the expected one: the package
+    imported as usual."""
+    found = []
+    try:
+        import scipy
+
+        here = Path(scipy.__file__).parent / "linalg"
+        for name in LOW_LEVEL:
+            module = sys.modules.get(name)
+            if module is None:
+                stem = name.rsplit(".", 1)[1]
+                path = next(
+                    here / f"{stem}{suffix}"
+                    for suffix in importlib.machinery.EXTENSION_SUFFIXES
+                    if (here / f"{stem}{suffix}").is_file()
+                )
+                spec = importlib.util.spec_from_file_location(
+                    name, path, loader=importlib.machinery.ExtensionFileLoader(name, str(path))
+                )
+                assert spec is not None and spec.loader is not None
+                module = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(module)
+                sys.modules[name] = module
+            found.append(module)
+    except (ImportError, OSError, StopIteration, AssertionError):
+        import scipy.linalg.cython_blas
+        import scipy.linalg.cython_lapack
+
+        return (scipy.linalg.cython_blas, scipy.linalg.cython_lapack)
+    return tuple(found)
+
 
 # The libraries the solve calls, loaded before the first call finds them: numpy's
 # (`numpy.linalg`, the numpy path) and scipy's (its LAPACK, which the compiled path calls
 # through numba).  Found once, they stay the ones the solve uses; a BLAS loaded later by
 # other code is not the solve's.
-import numpy.linalg
-import scipy.linalg
-
-_SOLVE_LIBRARIES = (numpy.linalg, scipy.linalg)
+_SOLVE_LIBRARIES = (numpy.linalg, *load_low_level())
 
 _controller = None
 
