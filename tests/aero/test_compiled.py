@@ -81,12 +81,18 @@ def test_fused_step_equals_call_by_call_through_the_stall(monkeypatch):
     monkeypatch.setattr(influence, "induce_fused", no_fused)
     calls = _roll(spec)
     assert any(c.attrs["iterations_max"] > 30 for c in calls.cases)  # the fallbacks ran
-    for a, b in zip(fused.cases, calls.cases):
+    _assert_same_bits(fused, calls)
+
+
+def _assert_same_bits(one, other) -> None:
+    """Two runs' coefficients, panel histories and solver records, bit for bit."""
+    for a, b in zip(one.cases, other.cases, strict=True):
         for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
             assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
         for name in ("gamma", "alpha_eff_deg", "stalled"):
             assert np.array_equal(a.panels[name], b.panels[name]), name
-        assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
+        for name in ("iterations", "converged"):
+            assert np.array_equal(a.solver[name], b.solver[name]), name
 
 
 def test_spread_first_pass_solves_only_the_cases_the_step_takes_it_for(monkeypatch):
@@ -111,14 +117,7 @@ def test_spread_first_pass_solves_only_the_cases_the_step_takes_it_for(monkeypat
     assert any(m.any() and not m.all() for m in masks)  # a batch on both sides of the stall
     assert sum(int((~m).sum()) for m in masks) > len(masks)  # the pass skipped past-stall cases
     monkeypatch.setattr(step, "table_first", lambda *a: None)
-    every = run_oscillation(spec, params, opts)
-    for a, b in zip(own.cases, every.cases):
-        for name in ("CL", "CD", "CY", "Cl", "Cm", "Cn"):
-            assert np.array_equal(a.coefficients[name], b.coefficients[name]), name
-        for name in ("gamma", "alpha_eff_deg", "stalled"):
-            assert np.array_equal(a.panels[name], b.panels[name]), name
-        assert np.array_equal(a.solver["iterations"], b.solver["iterations"])
-        assert np.array_equal(a.solver["converged"], b.solver["converged"])
+    _assert_same_bits(own, run_oscillation(spec, params, opts))
     # a batch wholly past the stall: no case for the pass, in one thread or shared among several
     from tunnel.aero.lifting_line import newton_passes
 
