@@ -110,3 +110,21 @@ def test_the_kernels_run_on_scipys_lapack_without_its_linalg_package():
     theirs = _low_level_run("import scipy.linalg")
     assert ours[0] is False and theirs[0] is True
     assert ours[1:] == theirs[1:]
+
+
+def test_a_scipy_of_another_layout_falls_back_to_its_package():
+    """Where the two extension files are not where `load_low_level` looks (another layout of
+    scipy), the package is imported as usual, and its two modules are the libraries the solve
+    finds."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, scipy\n"
+        "scipy.__file__ = '/nonexistent/scipy/__init__.py'\n"
+        "from tunnel.aero import blas\n"
+        "low = [sys.modules[name] for name in blas.LOW_LEVEL]\n"
+        "print('scipy.linalg' in sys.modules, list(blas._SOLVE_LIBRARIES[1:]) == low)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True"], out
