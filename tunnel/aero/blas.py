@@ -49,19 +49,19 @@ def load_low_level() -> tuple[ModuleType, ...]:
                     for suffix in importlib.machinery.EXTENSION_SUFFIXES
                     if (here / f"{stem}{suffix}").is_file()
                 )
-                spec = importlib.util.spec_from_file_location(
-                    name, path, loader=importlib.machinery.ExtensionFileLoader(name, str(path))
-                )
-                assert spec is not None and spec.loader is not None
+                loader = importlib.machinery.ExtensionFileLoader(name, str(path))
+                spec = importlib.util.spec_from_file_location(name, path, loader=loader)
+                if spec is None:
+                    raise ImportError(name)
                 module = importlib.util.module_from_spec(spec)
-                spec.loader.exec_module(module)
+                loader.exec_module(module)
                 sys.modules[name] = module
             found.append(module)
-    except (ImportError, OSError, StopIteration, AssertionError):
+    except (ImportError, OSError, StopIteration):
         import scipy.linalg.cython_blas
-        import scipy.linalg.cython_lapack
+        import scipy.linalg.cython_lapack  # noqa: F401
 
-        return (scipy.linalg.cython_blas, scipy.linalg.cython_lapack)
+        return tuple(sys.modules[name] for name in LOW_LEVEL)
     return tuple(found)
 
 
