@@ -246,7 +246,9 @@ def induce_fused(
             if relaxation is not None:
                 also.append((compiled.relax_batch, relaxation))
             first_pass = (*arguments, everything, *state, *rest)
-            kernels.compile_beside(compiled.newton_batch_serial, first_pass, also=tuple(also))
+            if kernels.compile_beside(compiled.newton_batch_serial, first_pass, also=tuple(also)):
+                # the Newton's change of basis here, before the induction: the child loads it
+                compiled.compile_basis_change(system.basis, system.basis_inv, system.basis_nonzeros)
 
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)

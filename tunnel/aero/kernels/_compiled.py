@@ -37,6 +37,7 @@ import os
 from pathlib import Path
 
 import numba
+import numpy as np
 
 from tunnel.aero.kernels import _cache
 
@@ -95,8 +96,22 @@ _cache.install(
     if isinstance(value, numba.core.registry.CPUDispatcher)
 )
 
+
+def compile_basis_change(basis, basis_inv, nonzeros) -> None:
+    """The Newton's change of basis (`_compiled_linalg.in_basis`, with the products it calls)
+    compiled in this process for the types the Newton passes it, by calling it once on the
+    lifting line's mirror basis.  A first run calls it while a child compiles the Newton
+    (`tunnel.aero.kernels.compile_beside`): each kernel signature is compiled by one process (the
+    cache's lock, `_cache`), so the child, which reaches it after the residual, loads it instead
+    of compiling it, and the run's process, whose induction compiles in less time than the
+    child's Newton, takes that share of the child's work."""
+    m = basis.shape[0]
+    _compiled_linalg.in_basis(basis, basis_inv, nonzeros, np.eye(m), np.empty((m, m)), np.empty((m, m)))
+
+
 #: The kernels the package calls (`tunnel.aero.kernels`, `tunnel.aero.step`, ...), from their modules.
 __all__ = [
+    "compile_basis_change",
     "kirchhoff_static",
     "newton_batch_serial",
     "newton_case",
