@@ -229,7 +229,7 @@ def induce_fused(
             lifting_line.lift_arguments(system),
         )
         state = (V, cl, dcl, gamma, res, its, stuck)
-        everything = np.ones(C, dtype=bool) if newton_cases is None else np.array(newton_cases, dtype=bool)
+        everything = np.ones(C, dtype=bool) if newton_cases is None else np.asarray(newton_cases, dtype=bool)
         if not kernels.beside_asked(compiled.newton_batch_serial):
             # and after it what a step calls next: its loads, the transient, the fallbacks' relaxation
             from tunnel.aero.loads import panel_loads_arguments

@@ -268,13 +268,12 @@ def _string_attr(node, key: str, value: str) -> None:
         attr.close()
 
 
-def _read_dataset(ds: h5py.Dataset, path: tuple[str, ...] = (), units: list | None = None) -> np.ndarray:
+def _read_dataset(ds: h5py.Dataset, path: tuple[str, ...], units: list) -> np.ndarray:
     """The values of ``ds``; its ``units`` attribute, if it has one, appended to ``units`` as
     (``path``, value)."""
-    if units is not None:
-        value = ds.attrs.get("units")
-        if value is not None:
-            units.append((path, str(_read_value(value))))
+    value = ds.attrs.get("units")
+    if value is not None:
+        units.append((path, str(_read_value(value))))
     if h5py.check_string_dtype(ds.dtype) is not None:
         return np.asarray(ds.asstr()[()], dtype=str)
     return ds[()]
