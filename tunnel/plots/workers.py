@@ -31,6 +31,7 @@ the HDF5 file, instead of their sum of wall time after it.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import pickle
@@ -112,10 +113,17 @@ def _forget_inherited_fonts() -> None:
 
 
 def _child_setup(parent: int) -> None:
-    """In a freshly forked child: default SIGINT and SIGTERM, death with the parent, no font
-    object shared with another process (`_forget_inherited_fonts`)."""
+    """In a freshly forked child: default SIGINT and SIGTERM, no cyclic garbage collection,
+    death with the parent, no font object shared with another process
+    (`_forget_inherited_fonts`).
+
+    A drawing process lives for one run's figures and then exits, so the artists' reference
+    cycles it leaves need no collector: the collections a figure's allocations trigger were
+    about a tenth of a child's CPU (the children's CPU of the main job 2.6 -> 2.3 s, median of
+    6 runs each), and the PNG bytes are the same."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    gc.disable()
     die_with(parent)  # without prctl the broken pipe ends the child
     _forget_inherited_fonts()
 
