@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tunnel.aero import libm
 from tunnel.aero.kernels import kirchhoff_static
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -132,8 +133,8 @@ def lag_step(
     tau = np.asarray(tau, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         h = ds / tau
-        e = np.exp(-h)
-        one_minus_e = -np.expm1(-h)
+        e = libm.exp(-h)
+        one_minus_e = -libm.expm1(-h)
         # beta = 1 - (1 - e) / h: the weight of the input's change over the step
         beta = np.where(h > 1e-4, 1.0 - one_minus_e / h, h * (0.5 - h / 6.0))
     e = np.where(tau > 0.0, e, 0.0)

@@ -60,6 +60,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tunnel.aero import libm
 from tunnel.aero.blas import one_blas_thread
 from tunnel.aero.induction import mirror_sum
 from tunnel.aero.kernels import (
@@ -290,9 +291,9 @@ class Evaluator:
         if s.smoothing > 0.0:
             f1, own = self._smoothed(f1, own, alpha, cl, dcl, gamma, vn, sel)
         if self.shift is None:
-            f2 = _wrap(alpha - own - np.arctan2(un, uc))
+            f2 = _wrap(alpha - own - libm.atan2(un, uc))
         else:  # the section angle is the flow's plus the flaps' equivalent angle
-            f2 = _wrap(alpha - own - np.arctan2(un, uc) - self.shift[sel])
+            f2 = _wrap(alpha - own - libm.atan2(un, uc) - self.shift[sel])
         return f1, f2, (V, uc, un, vn, cl, dcl, gamma)
 
     def second_difference(self, gamma: np.ndarray) -> np.ndarray:
@@ -1037,7 +1038,7 @@ def _relax(ev, system, state, iterations, which, n_iter, omega):
             rows = sel[live]
             nf1, nf2, naux = ev.residual(gs[live], als[live], rows)
             V, uc, un, vn, cl, dcl, gamma = naux
-            a_new = np.arctan2(un, uc) + gamma / (np.pi * system.chord * vn)
+            a_new = libm.atan2(un, uc) + gamma / (np.pi * system.chord * vn)
             if ev.shift is not None:
                 a_new = a_new + ev.shift[rows]
             clx, _ = ev.lift(np.where(np.isfinite(a_new), a_new, 0.0), rows)
@@ -1154,7 +1155,7 @@ def _transient_angle(ev, g, alpha, aux, rows):
     from Gamma, as the classical relaxation counts it, `_relax`)."""
     V, uc, un, vn, cl, dcl, gamma = aux
     own = g * ev.v_ref[rows][:, None] / (TWO_PI * vn)
-    th = np.arctan2(un, uc)
+    th = libm.atan2(un, uc)
     if ev.shift is not None:
         th = th + ev.shift[rows]
     return _wrap(alpha - own - th)
