@@ -193,62 +193,15 @@ def induce_fused(
     if newton != 0:
         # the first Newton pass's arguments (its unknowns from the guesses; v_fixed and A_body
         # the induction's outputs), known before the induction: a first run compiles the
-        # Newton in a child process meanwhile (`kernels.compile_beside`)
-        system = model.table_system
-        o = model.options
-        scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
-        g = gamma_guess / scale
-        alpha = np.array(alpha_guess, dtype=float)
-        V = np.empty((C, n, 3))
-        cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
-        res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
-        arguments = (
-            g,
-            alpha,
-            v_fixed,
-            A_body,
-            model.chord_dir,
-            model.normal,
-            model.section_index,
-            model.sections.rows,
-            model.table_points,
-            model.table_step,
-            scale,
-            speed,
-            model.pairs,
-            model.singles,
-            system.basis,
-            system.basis_inv,
-            system.basis_nonzeros,
-            float(o.tolerance),
-            int(o.max_newton if newton is None else newton),
+        # Newton in a child process meanwhile (`compile_first_pass_beside`, asked by the first
+        # step before its guesses, or here)
+        arguments, everything, state, rest = _first_pass(
+            model, alpha_guess, gamma_guess, speed, v_fixed, A_body, shift, newton, newton_cases
         )
-        rest = (
-            *lifting_line.smoothing_kernel_arguments(model.smoothing),
-            lifting_line.shift_argument(shift, (C, n)),
-            lifting_line.lift_arguments(system),
-        )
-        state = (V, cl, dcl, gamma, res, its, stuck)
-        everything = np.ones(C, dtype=bool) if newton_cases is None else np.asarray(newton_cases, dtype=bool)
+        g, alpha = arguments[0], arguments[1]
+        V, cl, dcl, gamma, res, its, stuck = state
         if not kernels.beside_asked(compiled.newton_batch_serial):
-            # and after it what a step calls next: its loads, the transient, the fallbacks' relaxation
-            from tunnel.aero.loads import panel_loads_arguments
-
-            also = [(compiled.panel_loads, panel_loads_arguments(model, v_fixed[:, n:], A_body[:, n:]))]
-            # the transient where it is the model's branch rule (the spread model's), which its
-            # first step past the stall calls
-            from tunnel.aero.recovery import branch_rule
-
-            transient = kernels.transient_kernels() if branch_rule(model.options) == "transient" else None
-            if transient is not None:
-                also.append((transient.transient_batch, lifting_line.transient_arguments(model.system)))
-            relaxation = lifting_line.relaxation_arguments(model.system)
-            if relaxation is not None:
-                also.append((compiled.relax_batch, relaxation))
-            first_pass = (*arguments, everything, *state, *rest)
-            if kernels.compile_beside(compiled.newton_batch_serial, first_pass, also=tuple(also)):
-                # the Newton's change of basis here, before the induction: the child loads it
-                compiled.compile_basis_change(system.basis, system.basis_inv, system.basis_nonzeros)
+            _compile_beside(model, compiled, (*arguments, everything, *state, *rest), v_fixed, A_body)
 
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)
@@ -265,6 +218,88 @@ def induce_fused(
         return kin, shed, A_body, v_fixed, None
     lifting_line.newton_passes(compiled, arguments, everything, state, rest, parts)
     return kin, shed, A_body, v_fixed, (g, alpha, V, cl, dcl, gamma, res, its)
+
+
+def _first_pass(model, alpha_guess, gamma_guess, speed, v_fixed, A_body, shift, newton, newton_cases):
+    """The first Newton pass's (arguments, cases, state, rest) (`newton_batch_serial`'s, as
+    `lifting_line.newton_passes` takes them), its unknowns from the guesses."""
+    C, n = alpha_guess.shape
+    system = model.table_system
+    o = model.options
+    scale = (0.5 * model.chord)[None, :] * speed[:, None]  # (0.5 c_j) v_ref, the Newton's unit
+    arguments = (
+        gamma_guess / scale,
+        np.array(alpha_guess, dtype=float),
+        v_fixed,
+        A_body,
+        model.chord_dir,
+        model.normal,
+        model.section_index,
+        model.sections.rows,
+        model.table_points,
+        model.table_step,
+        scale,
+        speed,
+        model.pairs,
+        model.singles,
+        system.basis,
+        system.basis_inv,
+        system.basis_nonzeros,
+        float(o.tolerance),
+        int(o.max_newton if newton is None else newton),
+    )
+    rest = (
+        *lifting_line.smoothing_kernel_arguments(model.smoothing),
+        lifting_line.shift_argument(shift, (C, n)),
+        lifting_line.lift_arguments(system),
+    )
+    V = np.empty((C, n, 3))
+    cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
+    res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
+    state = (V, cl, dcl, gamma, res, its, stuck)
+    everything = np.ones(C, dtype=bool) if newton_cases is None else np.asarray(newton_cases, dtype=bool)
+    return arguments, everything, state, rest
+
+
+def _compile_beside(model: Model, compiled: Any, first_pass: tuple, v_fixed: np.ndarray, A_body: np.ndarray) -> None:
+    """`kernels.compile_beside` of the first pass's Newton, and after it what a step calls next:
+    its loads, the transient where it is the model's branch rule (the spread model's, which its
+    first step past the stall calls), the fallbacks' relaxation.  Where a child was started, the
+    Newton's change of basis is compiled here meanwhile: the child loads it."""
+    from tunnel.aero.loads import panel_loads_arguments
+    from tunnel.aero.recovery import branch_rule
+
+    n = model.lattice.n_panels
+    also = [(compiled.panel_loads, panel_loads_arguments(model, v_fixed[:, n:], A_body[:, n:]))]
+    transient = kernels.transient_kernels() if branch_rule(model.options) == "transient" else None
+    if transient is not None:
+        also.append((transient.transient_batch, lifting_line.transient_arguments(model.system)))
+    relaxation = lifting_line.relaxation_arguments(model.system)
+    if relaxation is not None:
+        also.append((compiled.relax_batch, relaxation))
+    if kernels.compile_beside(compiled.newton_batch_serial, first_pass, also=tuple(also)):
+        system = model.table_system
+        compiled.compile_basis_change(system.basis, system.basis_inv, system.basis_nonzeros)
+
+
+def compile_first_pass_beside(model: Model, cases: int) -> None:
+    """Ask `kernels.compile_beside` for the fused step's first Newton pass of ``cases`` cases
+    before the step's guesses, which compile kernels of their own on a first run: the child then
+    compiles the Newton (the first run's longest compile) while this process compiles those and
+    the induction.  The arguments are the first pass's own (`_first_pass`) on arrays of the
+    step's shapes, so the child compiles the signatures the step calls (only the types count);
+    nothing is solved.  Once asked, and where the fused step will not run, it does nothing."""
+    compiled = kernels.compiled()
+    if compiled is None or kernels.beside_asked(compiled.newton_batch_serial):
+        return
+    n = model.lattice.n_panels
+    P = 2 * n
+    v_fixed, A_body = np.zeros((cases, P, 3)), np.zeros((cases, P, n, 3))
+    zeros = np.zeros((cases, n))
+    arguments, everything, state, rest = _first_pass(
+        model, zeros, zeros, np.ones(cases), v_fixed, A_body, None, None, None
+    )
+    _compile_beside(model, compiled, (*arguments, everything, *state, *rest), v_fixed, A_body)
 
 
 def induce(

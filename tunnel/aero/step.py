@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tunnel.aero import guesses, lifting_line, stall_model
-from tunnel.aero.influence import induce, kinematic_velocity
+from tunnel.aero.influence import compile_first_pass_beside, induce, kinematic_velocity
 from tunnel.aero.loads import loads
 from tunnel.aero.recovery import solve_step, table_first
 from tunnel.aero.wake import WakeState, initial_wake, shed, wake_rows
@@ -273,6 +273,8 @@ def advance(
     since the previous step.
     """
     speed = speeds(pose)
+    # a first run: the Newton's compile begun in a child before the guesses compile theirs
+    compile_first_pass_beside(model, speed.shape[0])
     if guess is None:
         guess = guesses.guess(model, state.previous, pose, speed, asymmetric=asymmetric)
     increments = None
