@@ -15,6 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.conftest import BASIC, ROOT
@@ -456,3 +457,61 @@ def test_processes_compiling_at_once_compile_a_kernel_once(tmp_path):
     counts = [tuple(int(x) for x in out.splitlines()[2].split()) for out, _ in outs]
     assert values[0] == values[1]
     assert sorted(counts) == [(0, 1), (1, 0)], counts  # one compiled (a miss), one loaded (a hit)
+
+
+@pytest.mark.parametrize(
+    "specimen,options",
+    [
+        ("basic_wing.toml", {}),
+        ("yankee.toml", {}),
+        ("basic_wing_tips.toml", {"stall_model": "spread"}),
+        ("yankee.toml", {"stall_model": "spread", "separation": "memory"}),
+    ],
+)
+def test_the_first_pass_asked_before_the_guesses_has_the_steps_types(monkeypatch, specimen, options):
+    """A first run asks for the Newton's compile before the step's guesses
+    (`tunnel.aero.influence.compile_first_pass_beside`), on zero arrays of the step's shapes.
+    Their types must be those of the first pass the step then makes (`induce_fused`'s), or the
+    child would compile a signature nobody calls and the run would compile the right one itself:
+    compared by numba's own typing of each argument, of the Newton's and of the loads' kernel
+    that the child compiles next (nothing is compiled).  The paper model on a wing and on the
+    airplane (its fin's unpaired panels), the spread model, and the spread model with memory
+    (whose first step, the impulsive start, makes the table's first pass)."""
+    from tunnel.aero import influence
+    from tunnel.aero import step as step_module
+    from tunnel.aero.loads import panel_loads_arguments
+    from tunnel.aero.options import SolverOptions
+    from tunnel.io.toml import load_specimen
+    from tunnel.rigs.runs import OscillationParameters, run_oscillation
+
+    compiled = kernels.compiled()
+    if compiled is None:
+        pytest.skip("numba not available")
+    calls = []
+    monkeypatch.setattr(influence, "_compile_beside", lambda m, c, first, v, A: calls.append((m, first, v, A)))
+    monkeypatch.setattr(kernels, "beside_asked", lambda dispatcher: False)
+    monkeypatch.setattr(step_module, "compile_first_pass_beside", lambda model, cases: None)
+    spec = load_specimen(ROOT / "specimens" / specimen)
+    alphas = np.array([4.0, 18.0, 26.0])
+    rig = OscillationParameters("roll-osc", alpha_deg=alphas, cycles=2, steps_per_cycle=8, discard_cycles=1)
+    run_oscillation(spec, rig, SolverOptions(**options))
+    assert calls, "the step made no first pass"
+    model, real, v_real, A_real = calls[0]
+    calls.clear()
+    monkeypatch.undo()  # the early call itself, as a first run makes it
+    monkeypatch.setattr(influence, "_compile_beside", lambda m, c, first, v, A: calls.append((m, first, v, A)))
+    monkeypatch.setattr(kernels, "beside_asked", lambda dispatcher: False)
+    influence.compile_first_pass_beside(model, len(alphas))
+    (_, early, v_early, A_early) = calls[0]
+
+    def types(dispatcher, args):
+        return [dispatcher.typeof_pyval(x) for x in args]
+
+    newton = compiled.newton_batch_serial
+    assert len(early) == len(real)
+    assert types(newton, early) == types(newton, real)
+    n = model.lattice.n_panels
+    loads = compiled.panel_loads
+    assert types(loads, panel_loads_arguments(model, v_early[:, n:], A_early[:, n:])) == types(
+        loads, panel_loads_arguments(model, v_real[:, n:], A_real[:, n:])
+    )
