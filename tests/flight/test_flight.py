@@ -181,6 +181,33 @@ def test_symmetric_departure_stays_symmetric(yankee, monkeypatch):
         assert np.max(np.abs(st[name])) < 1e-9, name
 
 
+def test_the_spread_models_departure_is_the_same_under_round_off(yankee):
+    """The seeded departure (rigs/departure_seeded.toml, 4 of its 6 s) under the spread model's
+    stated branch rule, the flow's own transient (docs/theory.md section 2), from the committed
+    initial speed and from the next float above it (a change of 1.4e-14 ft/s, the size of the
+    last-bit differences between hosts' arithmetic: docs/validation.md section 18).  Reference:
+    the departure itself; the two must agree far below any physical scale: bank, pitch, yaw,
+    angle of attack and sideslip within 1e-8 deg (measured 3.4e-12 deg over the whole 6 s;
+    the margin is for the growth of round-off through the unstable departure on other hosts).
+    A choice between post-stall solutions made at round-off would move them by degrees: the
+    paper model's search, given the same change, converges on another solution at 1.93 s and
+    ends the 6 s at a bank of +9.6 deg instead of -10.6 deg (not asserted: that model's picks
+    are its known sensitivity, docs/validation.md section 18)."""
+    import dataclasses
+
+    from tunnel.io.maneuver import load_maneuver
+
+    man, _ = load_maneuver(ROOT / "rigs" / "departure_seeded.toml")
+    man = dataclasses.replace(man, duration=4.0)
+    nudged = dataclasses.replace(man, velocity=math.nextafter(man.velocity, math.inf))
+    assert nudged.velocity != man.velocity
+    options = SolverOptions(stall_model="spread")
+    a, b = (flight_state(fly(yankee, m, options)) for m in (man, nudged))
+    assert np.max(np.abs(a["phi_deg"])) > 30.0  # it departs: the wing drops (past 30 deg at 2.97 s)
+    for name in ("phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg"):
+        assert np.max(np.abs(a[name] - b[name])) < 1e-8, name
+
+
 def test_dt_convergence(yankee):
     """Convergence study (docs/scripts/flight_dt_study.py, docs/validation.md section 7): the
     paper's entry, tail -9 deg then -15 deg at stall penetration (0.49-0.50 s).  Halving dt
