@@ -489,7 +489,7 @@ def test_the_first_pass_asked_before_the_guesses_has_the_steps_types(monkeypatch
         pytest.skip("numba not available")
     calls = []
     monkeypatch.setattr(influence, "_compile_beside", lambda m, c, first, v, A: calls.append((m, first, v, A)))
-    monkeypatch.setattr(kernels, "beside_asked", lambda dispatcher: False)
+    monkeypatch.setattr(kernels, "beside_idle", lambda dispatcher: False)
     monkeypatch.setattr(step_module, "compile_first_pass_beside", lambda model, cases: None)
     spec = load_specimen(ROOT / "specimens" / specimen)
     alphas = np.array([4.0, 18.0, 26.0])
@@ -500,7 +500,7 @@ def test_the_first_pass_asked_before_the_guesses_has_the_steps_types(monkeypatch
     calls.clear()
     monkeypatch.undo()  # the early call itself, as a first run makes it
     monkeypatch.setattr(influence, "_compile_beside", lambda m, c, first, v, A: calls.append((m, first, v, A)))
-    monkeypatch.setattr(kernels, "beside_asked", lambda dispatcher: False)
+    monkeypatch.setattr(kernels, "beside_idle", lambda dispatcher: False)
     influence.compile_first_pass_beside(model, len(alphas))
     (_, early, v_early, A_early) = calls[0]
 

@@ -200,7 +200,7 @@ def induce_fused(
         )
         g, alpha = arguments[0], arguments[1]
         V, cl, dcl, gamma, res, its, stuck = state
-        if not kernels.beside_asked(compiled.newton_batch_serial):
+        if not kernels.beside_idle(compiled.newton_batch_serial):
             _compile_beside(model, compiled, (*arguments, everything, *state, *rest), v_fixed, A_body)
 
     def induction(cases, lo, hi, setup):
@@ -257,7 +257,7 @@ def _first_pass(model, alpha_guess, gamma_guess, speed, v_fixed, A_body, shift, 
     cl, dcl, gamma = np.empty((C, n)), np.empty((C, n)), np.empty((C, n))
     res, its, stuck = np.zeros(C), np.zeros(C, dtype=np.int64), np.zeros(C, dtype=bool)
     state = (V, cl, dcl, gamma, res, its, stuck)
-    everything = np.ones(C, dtype=bool) if newton_cases is None else np.asarray(newton_cases, dtype=bool)
+    everything = np.ones(C, dtype=bool) if newton_cases is None else np.array(newton_cases, dtype=bool)
     return arguments, everything, state, rest
 
 
@@ -288,9 +288,10 @@ def compile_first_pass_beside(model: Model, cases: int) -> None:
     compiles the Newton (the first run's longest compile) while this process compiles those and
     the induction.  The arguments are the first pass's own (`_first_pass`) on arrays of the
     step's shapes, so the child compiles the signatures the step calls (only the types count);
-    nothing is solved.  Once asked, and where the fused step will not run, it does nothing."""
+    nothing is solved.  Once asked, while another thread runs (`kernels.beside_idle`), and where
+    the fused step will not run, it does nothing."""
     compiled = kernels.compiled()
-    if compiled is None or kernels.beside_asked(compiled.newton_batch_serial):
+    if compiled is None or kernels.beside_idle(compiled.newton_batch_serial):
         return
     n = model.lattice.n_panels
     P = 2 * n

@@ -401,6 +401,17 @@ def beside_asked(dispatcher: Any) -> bool:
     return (os.getpid(), name) in _LOOKED or name in _BESIDE
 
 
+def beside_idle(dispatcher: Any) -> bool:
+    """Whether `compile_beside` would return False at once for ``dispatcher`` now, so that a
+    caller can skip building its arguments: it has been asked (`beside_asked`), or another
+    thread runs (it is asked again at a call when none does).  A process that always runs
+    other threads (a notebook's kernel, a campaign's worker) then builds no arguments at
+    every step."""
+    import threading
+
+    return beside_asked(dispatcher) or threading.active_count() != 1
+
+
 def compile_beside(dispatcher: Any, args: tuple, also: tuple = ()) -> bool:
     """Compile the kernel ``dispatcher`` for the types of ``args`` in a forked child process,
     which saves it in the on-disk cache, while this process goes on; `await_compiled` waits for
