@@ -10,8 +10,11 @@ library itself (through Python's ``math``, the same library the kernels call): t
 then agree bit for bit on every host, and the numpy path gives the same bits on every host
 with the same C library.
 
-They cost about 0.1 us an element (a Python call each), against numpy's 2 ns; they are
-used on the numpy reference's per-section arrays only, never on the induction's.
+They cost about 0.1 us an element (a Python call each), against numpy's 2 ns, and are used on
+per-section arrays only, never on the induction's: the numpy reference's residual, transient and
+relaxation, and on both paths the separation memory's state update (`dynamic_stall.lag_step`,
+whose weights must be the compiled lift's): 0.34 ms a step for 21 cases of the 47-panel
+airplane, about 1 % of its spread + memory step.
 """
 
 from __future__ import annotations
@@ -23,24 +26,20 @@ import numpy as np
 _ATAN2 = np.frompyfunc(math.atan2, 2, 1)
 
 
-def _exp_scalar(x: float) -> float:
-    """math.exp, with +inf (numpy's answer) where the result overflows."""
-    try:
-        return math.exp(x)
-    except OverflowError:
-        return math.inf
+def _inf_on_overflow(function):
+    """``function`` of one float, with +inf (numpy's answer) where the result overflows."""
+
+    def scalar(x: float) -> float:
+        try:
+            return function(x)
+        except OverflowError:
+            return math.inf
+
+    return scalar
 
 
-def _expm1_scalar(x: float) -> float:
-    """math.expm1, with +inf (numpy's answer) where the result overflows."""
-    try:
-        return math.expm1(x)
-    except OverflowError:
-        return math.inf
-
-
-_EXP = np.frompyfunc(_exp_scalar, 1, 1)
-_EXPM1 = np.frompyfunc(_expm1_scalar, 1, 1)
+_EXP = np.frompyfunc(_inf_on_overflow(math.exp), 1, 1)
+_EXPM1 = np.frompyfunc(_inf_on_overflow(math.expm1), 1, 1)
 
 
 def atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
