@@ -40,6 +40,40 @@ def test_forked_figures_are_the_bytes_drawn_here(run, tmp_path):
     assert [png for _, png in got] == serial
 
 
+@pytest.mark.parametrize("count", [1, 2, 3])
+def test_children_taking_figures_from_one_queue_send_the_bytes_drawn_here(run, count):
+    """`count` children share the five figures (one child draws all five in turn): each
+    figure's bytes are those drawn here, whichever child drew it and after whichever others."""
+    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+    workers.warm_up(DPI)
+    drawing = workers.ForkedFigures(run, "r", dpi=DPI, workers=count)
+    assert len(drawing._children) == count
+    assert [png for _, png in drawing.collect()] == serial
+    assert not drawing._children
+
+
+def test_the_other_children_draw_what_a_failed_child_leaves(run, monkeypatch):
+    """A child that dies at one figure loses that figure only: the other child goes on taking
+    figures from the queue, and the lost one is drawn here."""
+    parent = os.getpid()
+    lost = 1
+
+    def dies_at_one(run_, which, **kwargs):
+        if os.getpid() == parent:
+            return render_png(run_, which, **kwargs)
+        (i,) = which
+        if i == lost:
+            os._exit(7)
+        return [workers._PNG_START + b"child %d" % i + workers._PNG_END]
+
+    monkeypatch.setattr(workers, "render_png", dies_at_one)
+    got = [png for _, png in workers.ForkedFigures(run, "r", dpi=DPI, workers=2).collect()]
+    assert got[lost] == render_png(run, [lost], dpi=DPI)[0]
+    assert [png for i, png in enumerate(got) if i != lost] == [
+        workers._PNG_START + b"child %d" % i + workers._PNG_END for i in range(len(got)) if i != lost
+    ]
+
+
 def test_a_failing_child_is_replaced_by_drawing_here(run, monkeypatch):
     serial = render_png(run, [0, 1], dpi=DPI)
     parent = os.getpid()
@@ -79,7 +113,7 @@ def test_a_child_draws_math_text_with_fonts_of_its_own(run, monkeypatch):
 def test_an_error_in_the_parent_leaves_no_child(run):
     drawing = workers.ForkedFigures(run, "r", dpi=DPI)
     pids = [pid for pid, _ in drawing._children.values()]
-    assert len(pids) == len(drawing.names)
+    assert len(pids) == min(len(drawing.names), workers.processors())
 
     def interrupted():
         raise KeyboardInterrupt
@@ -165,11 +199,12 @@ def test_every_drawing_process_dies_with_the_writer(tmp_path, how):
     try:
         top = int(proc.stdout.readline())
         deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and len(_children_of(top)) < len(EXPECTED):
+        expected = min(len(EXPECTED), workers.processors())  # one drawing process per processor
+        while time.monotonic() < deadline and len(_children_of(top)) < expected:
             time.sleep(0.05)
         drawing = [top] if how == "server" else []
         drawing += _children_of(top)
-        assert len(drawing) >= len(EXPECTED)
+        assert len(drawing) >= expected
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
         deadline = time.monotonic() + 20

@@ -2,10 +2,11 @@
 
 Two pieces, both Linux-only (`available`):
 
-- `ForkedFigures` forks one child per figure of a run (`tunnel.plots.render`'s list): each
-  inherits the run record and matplotlib as its parent holds them, draws its one figure into
-  memory (`render_png`) and sends the PNG bytes back through a pipe; `ForkedFigures.collect`
-  gathers them in the figures' order.
+- `ForkedFigures` forks one child per processor (at most one per figure of a run,
+  `tunnel.plots.render`'s list): each inherits the run record and matplotlib as its parent
+  holds them, takes the next figure from a queue the children share, draws it into memory
+  (`render_png`) and sends the PNG bytes back through its pipe, until the queue is empty;
+  `ForkedFigures.collect` gathers them in the figures' order.
 - `FigureServer` is a process forked before the run (the command line's): it imports
   matplotlib and loads its fonts (`warm_up`) while the run computes, on the processor the
   run's interpreter-bound parts leave idle, then takes the run record (pickled through a
@@ -21,8 +22,8 @@ the HDF5 file, instead of their sum of wall time after it.
 
 - fork beside the solver's threads is safe on Linux since they are idle between kernel
   calls and the children never call the kernels; elsewhere every figure is drawn in the caller.
-- A child that fails (an exception, a signal, short data), or a server that does, is
-  replaced by drawing the figure in the caller, which then raises what the drawing raises,
+- The figures a child that fails (an exception, a signal, short data) did not send, or a
+  server that fails, are drawn in the caller, which then raises what the drawing raises,
   as the serial path would.
 - Every child dies with its parent (``PR_SET_PDEATHSIG``); `cancel` (an error or Ctrl-C in
   the caller) kills and reaps them; Ctrl-C itself stops them (they keep SIGINT's default
@@ -46,7 +47,7 @@ from tunnel.aero.kernels import die_with  # imported by the parent, so that no c
 if TYPE_CHECKING:  # pragma: no cover
     from tunnel.results.records import RunRecord
 
-__all__ = ["FigureServer", "ForkedFigures", "available", "warm_up"]
+__all__ = ["FigureServer", "ForkedFigures", "available", "processors", "warm_up"]
 
 log = logging.getLogger(__name__)
 
@@ -72,10 +73,7 @@ def available() -> bool:
     more processors in the process's affinity mask."""
     if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return False
-    try:
-        return len(os.sched_getaffinity(0)) > 1
-    except OSError:
-        return False
+    return processors() > 1
 
 
 def warm_up(dpi: int = 90) -> None:
@@ -197,8 +195,30 @@ def _gather(drawing, take: Callable[[int], bytes | None], check: Callable[[], An
     return out
 
 
+#: a figure's index on the queue the drawing processes take their figures from
+_INDEX = struct.Struct("<I")
+#: before each figure a drawing process sends back: its index and its length in bytes
+_FRAME = struct.Struct("<IQ")
+
+
+def processors() -> int:
+    """The processors in this process's affinity mask (1 where it cannot be read)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return 1
+
+
 class ForkedFigures:
-    """The figures of ``run`` drawn by forked children, one per figure (see the module docstring).
+    """The figures of ``run`` drawn by forked children (see the module docstring): as many
+    children as processors, at most one per figure, each taking the next figure from a queue
+    shared by all of them (a pipe holding the figures' indices, in order) until it is empty.
+
+    One process per processor rather than one per figure: every process pays its own start
+    (its first figure's cold caches, the pages it copies from its parent), which five children
+    on two processors paid five times (a roll run's five figures: 1.42 s of CPU in five
+    children, 1.17 s in two, 1.09 s drawn in one).  The queue shares out figures whose cost is
+    not known before they are drawn.
 
     Parameters
     ----------
@@ -211,6 +231,8 @@ class ForkedFigures:
     fork : bool
         False: nothing is forked and `collect` draws every figure here (the fallback where
         `available` is False).
+    workers : int, optional
+        The number of children (at most one per figure); `processors` by default.
 
     Attributes
     ----------
@@ -218,62 +240,101 @@ class ForkedFigures:
         The figure file names, in order (known before anything is drawn).
     """
 
-    def __init__(self, run: RunRecord, stem: str, *, data=None, dpi: int = 90, fork: bool = True):
+    def __init__(
+        self, run: RunRecord, stem: str, *, data=None, dpi: int = 90, fork: bool = True, workers: int | None = None
+    ):
         self.run, self.data, self.dpi = run, data, dpi
         self.names = figure_names(run, stem, data=data)
-        self._children: dict[int, tuple[int, int]] = {}  # figure index -> (pid, read fd)
-        if fork:
-            self._start()
+        self._children: dict[int, tuple[int, int]] = {}  # child number -> (pid, read fd)
+        self._pending: dict[int, bytearray] = {}  # child number -> bytes read, not yet a whole figure
+        self._received: dict[int, bytes] = {}  # figure index -> its bytes, from whichever child
+        if fork and self.names:
+            self._start(min(len(self.names), processors() if workers is None else max(1, workers)))
 
-    def _start(self) -> None:
+    def _start(self, count: int) -> None:
         import gc
 
         parent = os.getpid()
+        queue, fill = os.pipe()
+        try:
+            # every index before any child starts, then end of file: a child's read of one
+            # index (4 bytes, below the pipe's atomic size) takes a whole one or finds none
+            _write_all(fill, b"".join(_INDEX.pack(i) for i in range(len(self.names))))
+        finally:
+            os.close(fill)
         gc.freeze()  # the children's collector leaves the inherited objects (and their pages) alone
         try:
-            self._fork_all(parent)
+            self._fork_all(parent, queue, count)
         finally:
             gc.unfreeze()
+            os.close(queue)
 
-    def _fork_all(self, parent: int) -> None:
-        for i in range(len(self.names)):
+    def _fork_all(self, parent: int, queue: int, count: int) -> None:
+        for k in range(count):
             read, write = os.pipe()
             try:
                 pid = os.fork()
-            except OSError as exc:  # no more processes: the rest are drawn here
+            except OSError as exc:  # no more processes: the others draw the rest, or this one
                 os.close(read)
                 os.close(write)
-                log.info("figure %s drawn in this process (fork failed: %s)", self.names[i], exc)
+                log.info("%d figure process(es) instead of %d (fork failed: %s)", k, count, exc)
                 break
-            if pid == 0:  # the child: its figure, then out without the parent's exit handlers
+            if pid == 0:  # the child: figures from the queue, then out without the parent's exit handlers
                 code = 1
                 try:
                     os.close(read)
                     for _, fd in self._children.values():  # the pipes of earlier siblings
                         os.close(fd)
                     _child_setup(parent)
-                    (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
-                    _write_all(write, png)
+                    while True:
+                        item = os.read(queue, _INDEX.size)
+                        if len(item) < _INDEX.size:
+                            break
+                        (i,) = _INDEX.unpack(item)
+                        (png,) = render_png(self.run, [i], data=self.data, dpi=self.dpi)
+                        _write_all(write, _FRAME.pack(i, len(png)) + png)
                     code = 0
                 except BaseException:  # noqa: BLE001 - reported by the parent's own drawing of it
                     pass
                 finally:
                     os._exit(code)
             os.close(write)
-            self._children[i] = (pid, read)
+            self._children[k] = (pid, read)
+            self._pending[k] = bytearray()
 
-    def _receive(self, i: int) -> bytes | None:
-        """Figure ``i``'s bytes from its child (None if it failed); the child is reaped."""
-        pid, fd = self._children.pop(i)
-        try:
-            data = _read_all(fd)
-        finally:
-            os.close(fd)
+    def _read_some(self, k: int) -> None:
+        """What child ``k`` has sent, its whole figures into ``_received``; at its end of file
+        it is reaped (a failed child's figures not sent are drawn by the caller)."""
+        pid, fd = self._children[k]
+        chunk = os.read(fd, 1 << 20)
+        buffer = self._pending[k]
+        if chunk:
+            buffer += chunk
+            while len(buffer) >= _FRAME.size:
+                i, size = _FRAME.unpack_from(buffer)
+                if len(buffer) < _FRAME.size + size:
+                    break
+                png = bytes(buffer[_FRAME.size : _FRAME.size + size])
+                del buffer[: _FRAME.size + size]
+                if i < len(self.names) and png.startswith(_PNG_START) and png.endswith(_PNG_END):
+                    self._received[i] = png
+            return
+        os.close(fd)
+        del self._children[k], self._pending[k]
         _, status = os.waitpid(pid, 0)
         if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
-            log.warning("the process drawing %s failed (status %s); drawing it here", self.names[i], status)
-            return None
-        return data if data.startswith(_PNG_START) and data.endswith(_PNG_END) else None
+            log.warning("a figure process failed (status %s); what it did not send is drawn here", status)
+
+    def _receive(self, i: int) -> bytes | None:
+        """Figure ``i``'s bytes from the child that drew it, or None once every child has ended
+        without sending it."""
+        import select
+
+        while i not in self._received and self._children:
+            fds = {fd: k for k, (_, fd) in self._children.items()}
+            for fd in select.select(list(fds), [], [])[0]:
+                self._read_some(fds[fd])
+        return self._received.pop(i, None)
 
     def collect(self, check: Callable[[], Any] | None = None) -> list[tuple[str, bytes]]:
         """Every figure as (file name, PNG bytes), in order: from the children, else drawn here.
@@ -282,10 +343,12 @@ class ForkedFigures:
         kills the remaining children and propagates).
         """
         try:
-            return _gather(self, lambda i: self._receive(i) if i in self._children else None, check)
+            out = _gather(self, self._receive, check)
         except BaseException:
             self.cancel()
             raise
+        self.cancel()  # none is left unless one sent a figure twice; reaped either way
+        return out
 
     def cancel(self) -> None:
         """Kill and reap every child still drawing."""
@@ -296,6 +359,7 @@ class ForkedFigures:
                 pass
             _kill(pid)
         self._children.clear()
+        self._pending.clear()
 
 
 class FigureServer:
