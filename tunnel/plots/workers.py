@@ -132,15 +132,6 @@ def _write_all(fd: int, data: bytes) -> None:
         view = view[os.write(fd, view) :]
 
 
-def _read_all(fd: int) -> bytes:
-    chunks = []
-    while True:
-        chunk = os.read(fd, 1 << 20)
-        if not chunk:
-            return b"".join(chunks)
-        chunks.append(chunk)
-
-
 def _read_exactly(fd: int, size: int, timeout: float | None = None) -> bytes | None:
     """``size`` bytes from ``fd``, or None at an early end of file (or when no byte came for
     ``timeout`` seconds)."""
@@ -252,8 +243,6 @@ class ForkedFigures:
             self._start(min(len(self.names), processors() if workers is None else max(1, workers)))
 
     def _start(self, count: int) -> None:
-        import gc
-
         parent = os.getpid()
         queue, fill = os.pipe()
         try:
@@ -347,7 +336,9 @@ class ForkedFigures:
         except BaseException:
             self.cancel()
             raise
-        self.cancel()  # none is left unless one sent a figure twice; reaped either way
+        # a child that sent the last figure it drew may not have been read to its end of file
+        # yet (it exits once the queue is empty): every figure is in, so it is killed and reaped
+        self.cancel()
         return out
 
     def cancel(self) -> None:
