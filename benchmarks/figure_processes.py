@@ -63,7 +63,7 @@ def main(argv=None) -> None:
     names = figure_names(run, "r")
     reference = render_png(run, range(len(names)))  # the bytes drawn here (and matplotlib loaded)
     workers.warm_up()
-    counts = sorted({1, 2, len(names)} | set(range(1, min(len(names), workers.processors()) + 1)))
+    counts = sorted(set(range(1, min(len(names), workers.processors()) + 1)) | {len(names)})
     rows: dict[int, list[tuple[float, float]]] = {k: [] for k in counts}
     for _ in range(args.rounds):
         for k in counts:
