@@ -137,7 +137,10 @@ def relax_batch(
         out = (flow[0], flow[1], flow[2], flow[3], flow[4], flow[5], flow[6], flow[7], V_out[k])
         uc, un, vn, cl, dcl, gamma = flow[2], flow[3], flow[4], flow[5], flow[6], flow[7]
         stopped = False
-        known = False  # the flow's cl, dcl hold the lift at als (the last sweep's, at its new angles)
+        # the flow's cl, dcl hold the lift at als (the last sweep's, at its new angles); False,
+        # typed as a run-time bool: a literal False would have numba compile the residual for
+        # it too, a second signature of the same code (1.7 s of a first run)
+        known = n < 0
         for sweep in range(n_iter + 1):  # the residual at each state, the last one the result's
             worst = _residual_numpy_order(
                 gs, als, vfix[c], A[c], cdir, nrm, sec, rows, n_half, h, scale[c], vref[c], pairs, singles,
