@@ -401,6 +401,71 @@ def test_kernels_compiled_beside_by_two_children(tmp_path):
     assert lines[2] == "same values True", lines
 
 
+#: `compile_beside` of two kernels (one in each child), then the process ends at once, not
+#: waiting for either; a second process then calls both.
+BESIDE_EXIT = """
+import sys
+import numpy as np
+import tunnel
+from tunnel.aero import kernels
+from tunnel.aero.kernels import _compiled
+print(tunnel.__file__)
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
+first, second = _compiled.section_eval, _compiled.section_eval_panels
+a1 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
+a2 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([[0.05, -0.2]]))
+if sys.argv[1] == "fork":
+    print(kernels.compile_beside(first, a1, also=((second, a2),)), flush=True)
+else:
+    first(*a1), second(*a2)
+    print([sum(d.stats.cache_hits.values()) for d in (first, second)],
+          [sum(d.stats.cache_misses.values()) for d in (first, second)])
+"""
+
+
+def _run_argv(root: Path, tmp_path: Path, code: str, *argv: str) -> subprocess.CompletedProcess:
+    return _run(root, tmp_path, f"import sys; sys.argv[1:] = {list(argv)!r}\n" + code)
+
+
+@needs_numba
+def test_a_run_that_ends_first_waits_for_its_compiling_children(tmp_path):
+    """A process that ends while the children of `compile_beside` still compile waits for them
+    at its exit, so that the next run finds every kernel it asked for in the cache (hits, no
+    miss).  Without the wait the children die with it (`die_with`), and the next run compiles
+    them itself, with the first-run notice again: a main job shorter than its second child's
+    compile of the relaxation did exactly that."""
+    root = _tree(tmp_path)
+    forked = _run_argv(root, tmp_path, BESIDE_EXIT, "fork")
+    assert forked.stdout.splitlines()[1] == "True", forked.stdout
+    later = _run_argv(root, tmp_path, BESIDE_EXIT, "call")
+    assert later.stdout.splitlines()[1] == "[1, 1] [0, 0]", later.stdout
+    assert later.stderr == "", later.stderr  # nothing compiled, so no notice
+
+
+@needs_numba
+def test_ctrl_c_while_waiting_for_the_children_at_exit(tmp_path):
+    """Ctrl-C while a process waits at its exit for the children of `compile_beside` stops them
+    and ends the process without a traceback, with its own exit code (its work was done)."""
+    import signal
+    import time
+
+    root = _tree(tmp_path)
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "TUNNEL_NUMBA")}
+    env.update(PYTHONPATH=str(root), HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"))
+    code = f"import sys; sys.argv[1:] = ['fork']\n{BESIDE_EXIT}"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert proc.stdout is not None
+    proc.stdout.readline()  # the package's path
+    assert proc.stdout.readline().strip() == "True"  # forked: the process is now at (or near) its exit
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert proc.returncode == 0, (proc.returncode, err)
+
+
 #: `SMALL`, started at a signal: each process says it is ready, waits for the file ``go``, calls
 #: the kernel, then prints its cache hits and misses of it.
 AT_ONCE = """

@@ -376,6 +376,7 @@ BESIDE_TIMEOUT = 600.0
 _BESIDE: dict[str, tuple[int, Any, tuple]] = {}  # kernel name -> (child's pid, kernel, signature)
 _EXITED: set[int] = set()  # the compiling children reaped
 _LOOKED: set[tuple[int, str]] = set()  # (process id, kernel name): asked once per process
+_AT_EXIT: set[int] = set()  # the processes that wait for their children at exit
 
 
 def _kernel_name(dispatcher: Any) -> str:
@@ -493,7 +494,31 @@ def _fork_compiling(jobs: list, nice: int = 0) -> bool:
             os._exit(code)
     for d, signature in jobs:
         _BESIDE[_kernel_name(d)] = (pid, d, signature)
+    if parent not in _AT_EXIT:
+        import atexit
+
+        _AT_EXIT.add(parent)
+        atexit.register(_finish_at_exit, parent)
     return True
+
+
+def _finish_at_exit(owner: int) -> None:
+    """At the exit of the process that forked them, wait for the children of `compile_beside`
+    still compiling (`await_every_compiled`), so that a first run leaves every kernel it
+    asked for in the cache.  Without it, a run shorter than the second child's compile kills
+    that child (`die_with`) and the next run compiles the rest itself, with the first-run
+    notice again.  A Ctrl-C here stops the children (the next run compiles what they had not
+    saved) and exits without a traceback: the run's own outputs are already written."""
+    if os.getpid() != owner:
+        return  # a forked child of the owner (a figure or campaign process): not its children
+    try:
+        await_every_compiled()
+    except BaseException:  # noqa: BLE001 - Ctrl-C while waiting: the children are stopped
+        for pid, _, _ in list(_BESIDE.values()):
+            try:
+                os.kill(pid, 9)
+            except OSError:
+                pass
 
 
 def _saved(dispatcher: Any, signature: tuple) -> bool:
