@@ -4,6 +4,7 @@ a result file that can be repeated from itself, --version, defaults and units in
 from __future__ import annotations
 
 import hashlib
+import os
 
 import h5py
 import pytest
@@ -14,6 +15,7 @@ from tests.conftest import BASIC, ROOT
 from tunnel import __version__
 from tunnel.cli.main import app
 from tunnel.io.hdf5 import read_run
+from tunnel.plots import workers
 
 S = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]
 runner = CliRunner()
@@ -96,3 +98,65 @@ _QUANTITIES = {
     "--core-radius",
     "--workers",
 }
+
+
+def _recorded_servers(monkeypatch) -> tuple[list, list]:
+    """Every figure server a command forks, and the order of its forks and preparations."""
+    import tunnel.api
+
+    servers: list = []
+    events: list[str] = []
+
+    class Recorded(workers.FigureServer):
+        def __init__(self):
+            super().__init__()
+            self.forked = self.pid
+            servers.append(self)
+            events.append("server")
+
+    prepare = tunnel.api.prepare
+
+    def prepared(*args, **kwargs):
+        events.append("prepare")
+        return prepare(*args, **kwargs)
+
+    monkeypatch.setattr(workers, "FigureServer", Recorded)
+    monkeypatch.setattr(tunnel.api, "prepare", prepared)
+    return servers, events
+
+
+@pytest.mark.skipif(not workers.available(), reason="figures are forked on Linux with 2+ processors only")
+def test_the_figure_server_is_forked_before_the_run_is_prepared(tmp_path, monkeypatch):
+    """The command forks its figure server before it prepares the run (so that matplotlib
+    loads while the kernels are imported and the input checked), once, and that server draws
+    the run's figures: they are the bytes drawn in this process (`render_png`)."""
+    from tunnel.plots.render import figure_names, render_png
+
+    servers, events = _recorded_servers(monkeypatch)
+    out = tmp_path / "o.h5"
+    fast = [x for x in S if x != "--no-png"]
+    res = runner.invoke(app, ["roll-osc", BASIC, *fast, "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert events == ["server", "prepare"]
+    assert servers[0].pid == 0  # used and ended
+    run = read_run(out)
+    names = figure_names(run, "o")
+    here = render_png(run, range(len(names)))
+    assert [(tmp_path / name).read_bytes() for name in names] == here
+
+
+@pytest.mark.skipif(not workers.available(), reason="figures are forked on Linux with 2+ processors only")
+def test_a_command_refused_before_its_run_ends_its_figure_server(tmp_path, monkeypatch):
+    """Bad input (a rig key out of range, exit 2) after the figure server was forked: the
+    command ends the server and reaps it, and the next command forks its own."""
+    servers, events = _recorded_servers(monkeypatch)
+    res = runner.invoke(app, ["roll-osc", BASIC, "--cycles", "0", "--out", str(tmp_path / "o.h5")])
+    assert res.exit_code == 2, res.output
+    assert len(servers) == 1 and servers[0].pid == 0
+    assert not (tmp_path / "o.h5").exists()
+    res = runner.invoke(app, ["roll-osc", BASIC, *[x for x in S if x != "--no-png"], "--out", str(tmp_path / "o.h5")])
+    assert res.exit_code == 0, res.output
+    assert len(servers) == 2 and events[-2:] == ["server", "prepare"]
+    for server in servers:
+        with pytest.raises(ChildProcessError):
+            os.waitpid(server.forked, os.WNOHANG)  # reaped

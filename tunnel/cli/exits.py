@@ -52,3 +52,7 @@ def run_command(fn: Callable[[], None]) -> None:
     except KeyboardInterrupt:
         typer.echo(INTERRUPTS.message(), err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    finally:
+        from tunnel.cli.output import discard_figure_server
+
+        discard_figure_server()  # forked for a run the command did not start

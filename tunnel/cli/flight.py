@@ -101,7 +101,7 @@ def register(app: typer.Typer) -> None:
                 "stall_model": stall_model,
                 "separation": separation,
             }
-            prepared = prepare_run("free-flight", specimen, maneuver, changes)
+            prepared = prepare_run("free-flight", specimen, maneuver, changes, figures=png)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             try:
                 if branches and prepared.maneuver.controls:

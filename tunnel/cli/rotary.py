@@ -298,7 +298,7 @@ def _run_rotary(specimen: Path, rig, changes: dict, out, png: bool, *, extra=Non
     from tunnel.cli.execute import run_and_write
     from tunnel.cli.setup import default_out, prepare_run
 
-    prepared = prepare_run("rotary", specimen, rig, changes)
+    prepared = prepare_run("rotary", specimen, rig, changes, figures=png)
     if check is not None:
         check(prepared.config)
     run, written = run_and_write("rotary", prepared, default_out(specimen, "rotary", out), png, extra=extra)

@@ -122,10 +122,13 @@ def configure_view(kind: str, changes: dict, source: Any) -> Any:
         config_failure(exc, source)
 
 
-def prepare_run(kind: str, specimen_path: Path, rig_path: Path | None, changes: dict, spec: Any = None) -> Any:
+def prepare_run(
+    kind: str, specimen_path: Path, rig_path: Path | None, changes: dict, spec: Any = None, figures: bool = False
+) -> Any:
     """The run the command starts (`tunnel.api.prepare`): the specimen, the rig file (else the
     kind's defaults) with the options ``changes`` (config key -> value; None: not given), and
-    every check before the run.
+    every check before the run.  ``figures``: the command draws the run's figures, and their
+    server is forked first (`tunnel.cli.output.start_figure_server`).
 
     A problem is one line naming the option or the file and key (exit 2).  A rig file must
     be in the specimen's unit system (else refused, naming both files); the defaults are
@@ -137,6 +140,10 @@ def prepare_run(kind: str, specimen_path: Path, rig_path: Path | None, changes: 
     from tunnel.conventions import RIG_DEFAULT_UNITS, UNIT_LABELS
     from tunnel.io.toml import InputError
 
+    if figures:
+        from tunnel.cli.output import start_figure_server
+
+        start_figure_server()
     spec = spec if spec is not None else load_specimen_file(specimen_path)
     changes = dict(changes, core_radius=core_option(changes.get("core_radius")))
     try:
