@@ -19,6 +19,7 @@ module                     what it is
                            result file read and checked (`check_run`)
 `tunnel.cli.execute`       the run-and-write step (`tunnel.run` with the progress bar and interrupt check)
 `tunnel.cli.output`        the output's lock and transaction, the writers preloaded during the run
+`tunnel.cli.figure_server` the figure server forked before a run is prepared, until the writers take it
 `tunnel.cli.summary`       the summary table after a run, --strict
 `tunnel.cli.console`       the console and the progress bar
 `tunnel.cli.interrupts`    Ctrl-C: one line, exit code 130, never a half-written output

@@ -53,6 +53,6 @@ def run_command(fn: Callable[[], None]) -> None:
         typer.echo(INTERRUPTS.message(), err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     finally:
-        from tunnel.cli.output import discard_figure_server
+        from tunnel.cli.figure_server import discard_figure_server
 
         discard_figure_server()  # forked for a run the command did not start

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from tunnel.cli.exits import fail
+from tunnel.cli.figure_server import take_figure_server
 from tunnel.cli.interrupts import INTERRUPTS
 
 
@@ -26,36 +27,6 @@ def open_output(out: Path) -> Any:
     return txn
 
 
-class _Waiting:
-    """The figure server forked before the run's preparation (`start_figure_server`), until
-    the command's `PreloadWriters` takes it."""
-
-    server: Any = None
-
-
-def start_figure_server() -> None:
-    """Fork the figure server now (`tunnel.plots.workers.FigureServer`), before the run is
-    prepared: its matplotlib then loads on the other processor while this one imports the
-    solver's kernels and checks the configuration, instead of beside the run's first steps.
-    The command's `PreloadWriters` takes it; a command that ends before (bad input) ends it
-    (`discard_figure_server`, from `tunnel.cli.exits.run_command`).  Nothing where figures
-    are not drawn in other processes (`tunnel.plots.workers.available`), or one is waiting."""
-    from tunnel.plots.workers import FigureServer, available
-
-    if _Waiting.server is None and available():
-        try:
-            _Waiting.server = FigureServer()
-        except OSError:  # no process to spare: the figures are drawn here
-            _Waiting.server = None
-
-
-def discard_figure_server() -> None:
-    """End the server `start_figure_server` forked, if no command took it; idempotent."""
-    server, _Waiting.server = _Waiting.server, None
-    if server is not None:
-        server.close()
-
-
 class PreloadWriters:
     """Loads the result writers while the solver runs: HDF5 in a background thread (the
     compiled steps release the GIL, so the import overlaps the time loop instead of following
@@ -63,8 +34,8 @@ class PreloadWriters:
     `tunnel.plots.workers.available` (it then draws the figures in its own children while
     this process writes the HDF5 file); elsewhere matplotlib is imported in the thread too
     and the figures are drawn here.  The server is the one forked before the run's
-    preparation (`start_figure_server`, from `tunnel.cli.setup.prepare_run`), else it is
-    forked here, before the run starts any thread; the thread is started at the first
+    preparation (`tunnel.cli.figure_server`, from `tunnel.cli.setup.prepare_run`), else it
+    is forked here, before the run starts any thread; the thread is started at the first
     progress report, once the first step (numba's start-up, itself interpreter-bound) is
     done; `write_outputs` joins it.  A failed import is left to `write_outputs`, which
     imports again and reports it; `close` ends an unused server.  ``extra``: the command
@@ -76,8 +47,7 @@ class PreloadWriters:
         self.thread = None
         self.server = None
         if png:
-            start_figure_server()  # unless it was forked before the run's preparation
-            self.server, _Waiting.server = _Waiting.server, None
+            self.server = take_figure_server()  # forked before the run's preparation, else now
 
     def _work(self):
         try:

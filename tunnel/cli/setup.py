@@ -128,7 +128,7 @@ def prepare_run(
     """The run the command starts (`tunnel.api.prepare`): the specimen, the rig file (else the
     kind's defaults) with the options ``changes`` (config key -> value; None: not given), and
     every check before the run.  ``figures``: the command draws the run's figures, and their
-    server is forked first (`tunnel.cli.output.start_figure_server`).
+    server is forked first (`tunnel.cli.figure_server.start_figure_server`).
 
     A problem is one line naming the option or the file and key (exit 2).  A rig file must
     be in the specimen's unit system (else refused, naming both files); the defaults are
@@ -141,7 +141,7 @@ def prepare_run(
     from tunnel.io.toml import InputError
 
     if figures:
-        from tunnel.cli.output import start_figure_server
+        from tunnel.cli.figure_server import start_figure_server
 
         start_figure_server()
     spec = spec if spec is not None else load_specimen_file(specimen_path)
