@@ -466,6 +466,48 @@ def test_ctrl_c_while_waiting_for_the_children_at_exit(tmp_path):
     assert proc.returncode == 0, (proc.returncode, err)
 
 
+#: A command interrupted while a kernel compiles beside it (`tunnel.cli.exits.run_command`).
+BESIDE_INTERRUPTED = """
+import os
+import numpy as np
+import typer
+import tunnel
+from tunnel.aero import kernels
+from tunnel.aero.kernels import _compiled
+from tunnel.cli.exits import run_command
+print(tunnel.__file__)
+rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
+d = _compiled.section_eval
+args = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
+started = kernels.compile_beside(d, args)
+pid = kernels._BESIDE[kernels._kernel_name(d)][0]
+def interrupted():
+    raise KeyboardInterrupt
+try:
+    run_command(interrupted)
+except typer.Exit as exc:
+    code = exc.exit_code
+try:
+    os.waitpid(pid, os.WNOHANG)
+    reaped = False
+except ChildProcessError:
+    reaped = True
+print(started, code, reaped, kernels.ready(d))
+"""
+
+
+@needs_numba
+def test_an_interrupted_command_stops_its_compiling_children(tmp_path):
+    """Ctrl-C in a command (`run_command`: one line, exit code 130) kills and reaps the children
+    of `compile_beside` at once, so that the process does not wait for them at its exit; the
+    next process compiles the kernel itself (a miss)."""
+    root = _tree(tmp_path)
+    proc = _run(root, tmp_path, BESIDE_INTERRUPTED)
+    assert proc.stdout.splitlines()[1] == "True 130 True True", proc.stdout
+    later = _run_argv(root, tmp_path, BESIDE_EXIT, "call")
+    assert later.stdout.splitlines()[1] == "[0, 0] [1, 1]", later.stdout  # not saved: compiled here
+
+
 #: `SMALL`, started at a signal: each process says it is ready, waits for the file ``go``, calls
 #: the kernel, then prints its cache hits and misses of it.
 AT_ONCE = """

@@ -50,6 +50,9 @@ def run_command(fn: Callable[[], None]) -> None:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(EXIT_INPUT) from None
     except KeyboardInterrupt:
+        from tunnel.aero.kernels import stop_compiling
+
+        stop_compiling()  # a first run's compiling children: not waited for at the exit
         typer.echo(INTERRUPTS.message(), err=True)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     finally:

@@ -514,11 +514,24 @@ def _finish_at_exit(owner: int) -> None:
     try:
         await_every_compiled()
     except BaseException:  # noqa: BLE001 - Ctrl-C while waiting: the children are stopped
-        for pid, _, _ in list(_BESIDE.values()):
-            try:
-                os.kill(pid, 9)
-            except OSError:
-                pass
+        stop_compiling()
+
+
+def stop_compiling() -> None:
+    """Kill and reap every child of `compile_beside` still compiling: a run interrupted by the
+    user does not wait for them at its exit (`_finish_at_exit`).  The next run compiles what
+    they had not saved (a kernel's index is written after its data, so nothing half-saved is
+    read)."""
+    for name, (pid, _, _) in list(_BESIDE.items()):
+        _BESIDE.pop(name, None)
+        if pid in _EXITED:
+            continue
+        try:
+            os.kill(pid, 9)
+            os.waitpid(pid, 0)
+        except OSError:  # gone already, or reaped elsewhere
+            pass
+        _EXITED.add(pid)
 
 
 def _saved(dispatcher: Any, signature: tuple) -> bool:
