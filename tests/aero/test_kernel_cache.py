@@ -363,10 +363,11 @@ def test_a_cached_kernel_loads_without_numbas_refresh(tmp_path):
     assert refreshed == "True" and again == compiled
 
 
-#: Two kernels compiled beside the run: the first by one child, the second (``also``) by another.
-BESIDE_ALSO = """
+#: The start of the scripts below: the package's path, then two kernels and their arguments (the
+#: section lookup of 1-d angles and of (C, n) angles).
+TWO_KERNELS = """
+import sys
 import numpy as np
-import numba
 import tunnel
 from tunnel.aero import kernels
 from tunnel.aero.kernels import _compiled
@@ -375,6 +376,12 @@ rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
 first, second = _compiled.section_eval, _compiled.section_eval_panels
 a1 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
 a2 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([[0.05, -0.2]]))
+"""
+
+#: Two kernels compiled beside the run: the first by one child, the second (``also``) by another.
+BESIDE_ALSO = (
+    TWO_KERNELS
+    + """
 started = kernels.compile_beside(first, a1, also=((second, a2),))
 pids = {kernels._BESIDE.get(kernels._kernel_name(d), (None,))[0] for d in (first, second)}
 while not kernels.ready(second):  # the second child's kernel, asked for without waiting
@@ -386,6 +393,7 @@ print(ok, len(pids), [sum(d.stats.cache_hits.values()) for d in (first, second)]
       [sum(d.stats.cache_misses.values()) for d in (first, second)])
 print("same values", bool(out2[4]) and all(np.array_equal(a, b[0]) for a, b in zip(out1, out2[:4])))
 """
+)
 
 
 @needs_numba
@@ -403,17 +411,9 @@ def test_kernels_compiled_beside_by_two_children(tmp_path):
 
 #: `compile_beside` of two kernels (one in each child), then the process ends at once, not
 #: waiting for either; a second process then calls both.
-BESIDE_EXIT = """
-import sys
-import numpy as np
-import tunnel
-from tunnel.aero import kernels
-from tunnel.aero.kernels import _compiled
-print(tunnel.__file__)
-rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
-first, second = _compiled.section_eval, _compiled.section_eval_panels
-a1 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
-a2 = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([[0.05, -0.2]]))
+BESIDE_EXIT = (
+    TWO_KERNELS
+    + """
 if sys.argv[1] == "fork":
     print(kernels.compile_beside(first, a1, also=((second, a2),)), flush=True)
 else:
@@ -421,6 +421,7 @@ else:
     print([sum(d.stats.cache_hits.values()) for d in (first, second)],
           [sum(d.stats.cache_misses.values()) for d in (first, second)])
 """
+)
 
 
 def _run_argv(root: Path, tmp_path: Path, code: str, *argv: str) -> subprocess.CompletedProcess:
@@ -467,20 +468,14 @@ def test_ctrl_c_while_waiting_for_the_children_at_exit(tmp_path):
 
 
 #: A command interrupted while a kernel compiles beside it (`tunnel.cli.exits.run_command`).
-BESIDE_INTERRUPTED = """
+BESIDE_INTERRUPTED = (
+    TWO_KERNELS
+    + """
 import os
-import numpy as np
 import typer
-import tunnel
-from tunnel.aero import kernels
-from tunnel.aero.kernels import _compiled
 from tunnel.cli.exits import run_command
-print(tunnel.__file__)
-rows = np.arange(8 * 15, dtype=float).reshape(8, 15)
-d = _compiled.section_eval
-args = (rows, 4, 0.1, np.zeros(2, dtype=np.int64), np.array([0.05, -0.2]))
-started = kernels.compile_beside(d, args)
-pid = kernels._BESIDE[kernels._kernel_name(d)][0]
+started = kernels.compile_beside(first, a1)
+pid = kernels._BESIDE[kernels._kernel_name(first)][0]
 def interrupted():
     raise KeyboardInterrupt
 try:
@@ -492,8 +487,9 @@ try:
     reaped = False
 except ChildProcessError:
     reaped = True
-print(started, code, reaped, kernels.ready(d))
+print(started, code, reaped, kernels.ready(first))
 """
+)
 
 
 @needs_numba
