@@ -368,6 +368,9 @@ def kirchhoff_static(
 # The fused step knows the Newton's argument types before its induction, so it forks a child
 # that compiles the Newton into the on-disk cache while this process compiles and runs the
 # induction; the first Newton pass waits for the child and loads the kernel from the cache.
+# The process waits at its exit for the children still compiling (`_finish_at_exit`), so that a
+# first run leaves in the cache every kernel it asked for; an interrupted run stops them
+# (`stop_compiling`).
 
 #: Seconds the first Newton pass waits for the child compiling it before it stops the child and
 #: compiles the kernel itself (a safety net: the child is not expected to hang).
