@@ -527,14 +527,19 @@ def stop_compiling() -> None:
     read)."""
     for name, (pid, _, _) in list(_BESIDE.items()):
         _BESIDE.pop(name, None)
-        if pid in _EXITED:
-            continue
-        try:
-            os.kill(pid, 9)
-            os.waitpid(pid, 0)
-        except OSError:  # gone already, or reaped elsewhere
-            pass
-        _EXITED.add(pid)
+        _stop(pid)
+
+
+def _stop(pid: int) -> None:
+    """Kill and reap the compiling child ``pid`` (once: several kernels may share a child)."""
+    if pid in _EXITED:
+        return
+    try:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+    except OSError:  # gone already, or reaped elsewhere
+        pass
+    _EXITED.add(pid)
 
 
 def _saved(dispatcher: Any, signature: tuple) -> bool:
@@ -590,20 +595,13 @@ def await_compiled(dispatcher: Any, timeout: float | None = None) -> None:
             if _exited(pid) or _saved(dispatcher, signature):
                 return
             if time.monotonic() > deadline:
-                os.kill(pid, 9)
-                os.waitpid(pid, 0)
-                _EXITED.add(pid)
+                _stop(pid)
                 return
             time.sleep(0.02)
     except ProcessLookupError:  # gone already: nothing to wait for
         return
     except BaseException:
-        # Ctrl-C or an error while waiting: stop the child before going on
-        try:
-            os.kill(pid, 9)
-            os.waitpid(pid, 0)
-        except OSError:
-            pass
+        _stop(pid)  # Ctrl-C or an error while waiting: stop the child before going on
         raise
 
 
