@@ -44,11 +44,21 @@ def _tree(tmp_path: Path) -> Path:
     return root
 
 
-def _run(root: Path, tmp_path: Path, code: str = SMALL, **env_extra) -> subprocess.CompletedProcess:
+def _env(root: Path, tmp_path: Path, **env_extra) -> dict[str, str]:
+    """The environment of a test's process: the copy ``root`` on the path, its own home and caches."""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "TUNNEL_NUMBA")}
     env.update(PYTHONPATH=str(root), HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"), **env_extra)
+    return env
+
+
+def _run(root: Path, tmp_path: Path, code: str = SMALL, **env_extra) -> subprocess.CompletedProcess:
     proc = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        env=_env(root, tmp_path, **env_extra),
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert "Traceback" not in proc.stderr, proc.stderr
     assert proc.returncode == 0, proc.stderr
@@ -424,8 +434,12 @@ else:
 )
 
 
+def _with_argv(code: str, *argv: str) -> str:
+    return f"import sys; sys.argv[1:] = {list(argv)!r}\n" + code
+
+
 def _run_argv(root: Path, tmp_path: Path, code: str, *argv: str) -> subprocess.CompletedProcess:
-    return _run(root, tmp_path, f"import sys; sys.argv[1:] = {list(argv)!r}\n" + code)
+    return _run(root, tmp_path, _with_argv(code, *argv))
 
 
 @needs_numba
@@ -451,11 +465,13 @@ def test_ctrl_c_while_waiting_for_the_children_at_exit(tmp_path):
     import time
 
     root = _tree(tmp_path)
-    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "TUNNEL_NUMBA")}
-    env.update(PYTHONPATH=str(root), HOME=str(tmp_path / "home"), XDG_CACHE_HOME=str(tmp_path / "xdg"))
-    code = f"import sys; sys.argv[1:] = ['fork']\n{BESIDE_EXIT}"
     proc = subprocess.Popen(
-        [sys.executable, "-c", code], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", _with_argv(BESIDE_EXIT, "fork")],
+        cwd=tmp_path,
+        env=_env(root, tmp_path),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     assert proc.stdout is not None
     proc.stdout.readline()  # the package's path

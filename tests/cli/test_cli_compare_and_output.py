@@ -18,6 +18,7 @@ from tunnel.io.hdf5 import read_run
 from tunnel.plots import workers
 
 S = ["--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png"]
+S_PNG = [x for x in S if x != "--no-png"]  # the same run with its figures
 runner = CliRunner()
 
 
@@ -134,8 +135,7 @@ def test_the_figure_server_is_forked_before_the_run_is_prepared(tmp_path, monkey
 
     servers, events = _recorded_servers(monkeypatch)
     out = tmp_path / "o.h5"
-    fast = [x for x in S if x != "--no-png"]
-    res = runner.invoke(app, ["roll-osc", BASIC, *fast, "--out", str(out)])
+    res = runner.invoke(app, ["roll-osc", BASIC, *S_PNG, "--out", str(out)])
     assert res.exit_code == 0, res.output
     assert events == ["server", "prepare"]
     assert servers[0].pid == 0  # used and ended
@@ -154,7 +154,7 @@ def test_a_command_refused_before_its_run_ends_its_figure_server(tmp_path, monke
     assert res.exit_code == 2, res.output
     assert len(servers) == 1 and servers[0].pid == 0
     assert not (tmp_path / "o.h5").exists()
-    res = runner.invoke(app, ["roll-osc", BASIC, *[x for x in S if x != "--no-png"], "--out", str(tmp_path / "o.h5")])
+    res = runner.invoke(app, ["roll-osc", BASIC, *S_PNG, "--out", str(tmp_path / "o.h5")])
     assert res.exit_code == 0, res.output
     assert len(servers) == 2 and events[-2:] == ["server", "prepare"]
     for server in servers:
