@@ -1,3 +1,3 @@
-from tunnel.cli.main import app
+from tunnel.cli.main import main
 
-app(prog_name="tunnel")
+main()

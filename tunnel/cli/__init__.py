@@ -1,5 +1,6 @@
 """The command line: ``tunnel static | roll-osc | pitch-osc | rotary | spin | fly | modes | batch | compare | report |
-show | validate | sections | import | export``; `app` is the typer application (`tunnel.cli:app`).
+show | validate | sections | import | export``; `app` is the typer application, run by the console entry
+`tunnel.cli.main:main`.
 
 A layer over the interface: a command that runs prepares its run with `tunnel.api.prepare`
 and runs it with `tunnel.run`, its progress bar and interrupt check as the callback.
