@@ -634,3 +634,28 @@ def test_the_first_pass_asked_before_the_guesses_has_the_steps_types(monkeypatch
     assert types(loads, panel_loads_arguments(model, v_early[:, n:], A_early[:, n:])) == types(
         loads, panel_loads_arguments(model, v_real[:, n:], A_real[:, n:])
     )
+
+
+@needs_numba
+@pytest.mark.parametrize("collecting", [True, False])
+def test_the_kernels_import_pauses_the_collector_and_restores_it(tmp_path, collecting):
+    """numba's import (`kernels.compiled`, the first call) runs without a collection, and the
+    collector is then on again only if it was on: the import builds some 40 000 long-lived
+    objects, which the default thresholds walk over and over while they are built (the
+    import without the pause: 109 collections, one of them full)."""
+    code = f"""
+import gc
+import tunnel
+print(tunnel.__file__)
+{"" if collecting else "gc.disable()"}
+from tunnel.aero import kernels
+collections = []
+gc.callbacks.append(lambda phase, info: collections.append(info["generation"]) if phase == "start" else None)
+assert kernels.compiled() is not None
+print(gc.isenabled(), collections)
+"""
+    proc = _run(_tree(tmp_path), tmp_path, code)
+    enabled, collections = proc.stdout.splitlines()[1].split(" ", 1)
+    assert enabled == str(collecting)
+    # at most the one collection that the collector's return lets run, over what the import built
+    assert len(eval(collections)) <= (1 if collecting else 0), collections

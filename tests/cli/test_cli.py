@@ -150,50 +150,61 @@ def test_main_job_end_to_end(tmp_path):
 
 _EXIT_PROBE = """
 import atexit, gc, runpy, sys
-atexit.register(lambda: print("frozen", gc.get_freeze_count() > 0, file=sys.stderr))
+atexit.register(lambda: print("frozen", gc.get_freeze_count() > 0, "collecting", gc.isenabled(), file=sys.stderr))
 sys.argv = ["tunnel", *ARGS]
 if ENTRY == "module":
     runpy.run_module("tunnel", run_name="__main__")
+elif ENTRY == "script":
+    from tunnel.__main__ import main
+    main()
 else:
     from tunnel.cli import app
     app(sys.argv[1:], prog_name="tunnel")
 """
 
 
-@pytest.mark.parametrize("entry", ["module", "app"])
+@pytest.mark.parametrize("entry", ["module", "script", "app"])
 @pytest.mark.parametrize("args, code", [(["--help"], 0), (["roll-osc", BASIC, "--alpha", "0:x", "--no-png"], 2)])
 def test_the_console_entry_ends_with_the_collector_frozen(entry, args, code):
-    """`python -m tunnel` ends through `main`, which freezes the objects alive at its end.
+    """`python -m tunnel` and the `tunnel` script (`tunnel.__main__.main`) freeze the objects
+    alive at the command's end, and leave the collector running (`tunnel.cli.collector`).
 
     The interpreter's finalisation would otherwise walk all of them with the cyclic collector,
     0.4 s of the main job (docs/notes/startup.md 3.10).  The exit code and the one-line error
     are those of the application; a process that calls `app` itself keeps its collector.
     """
     script = _EXIT_PROBE.replace("ARGS", repr(args)).replace("ENTRY", repr(entry))
-    proc = subprocess.run(
-        [sys.executable, "-c", script],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    proc = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == code, proc.stderr
-    assert proc.stderr.splitlines()[-1] == f"frozen {entry == 'module'}", proc.stderr
+    assert proc.stderr.splitlines()[-1] == f"frozen {entry != 'app'} collecting True", proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
     if code == 2:
         lines = [line for line in proc.stderr.splitlines()[:-1] if line.strip()]
         assert len(lines) == 1 and "--alpha" in lines[0], proc.stderr
 
 
+def test_the_collector_is_left_alone_outside_the_console_entry():
+    """`tunnel.cli.collector.settle` (called when a run is prepared) and `finish` freeze nothing
+    in a process that imports the command line itself, as this one does."""
+    import gc
+
+    from tunnel.cli.collector import finish, settle
+
+    frozen, collecting = gc.get_freeze_count(), gc.isenabled()
+    settle()
+    finish()
+    assert (gc.get_freeze_count(), gc.isenabled()) == (frozen, collecting)
+
+
 def test_the_installed_script_is_the_console_entry():
-    """The `tunnel` script runs `main` (above), as `python -m tunnel` does."""
+    """The `tunnel` script runs `tunnel.__main__.main`, as `python -m tunnel` does."""
     from importlib.metadata import entry_points
 
-    import tunnel.cli.main
+    import tunnel.__main__
 
     (script,) = entry_points(group="console_scripts", name="tunnel")
-    assert script.value == "tunnel.cli.main:main"
-    assert script.load() is tunnel.cli.main.main
+    assert script.value == "tunnel.__main__:main"
+    assert script.load() is tunnel.__main__.main
 
 
 def test_show_and_validate(tmp_path):

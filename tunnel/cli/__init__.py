@@ -1,6 +1,6 @@
 """The command line: ``tunnel static | roll-osc | pitch-osc | rotary | spin | fly | modes | batch | compare | report |
 show | validate | sections | import | export``; `app` is the typer application, run by the console entry
-`tunnel.cli.main:main`.
+`tunnel.__main__.main`.
 
 A layer over the interface: a command that runs prepares its run with `tunnel.api.prepare`
 and runs it with `tunnel.run`, its progress bar and interrupt check as the callback.
@@ -26,6 +26,7 @@ module                     what it is
 `tunnel.cli.interrupts`    Ctrl-C: one line, exit code 130, never a half-written output
 `tunnel.cli.exits`         exit codes and one line per error (`Failure`, `run_command`)
 `tunnel.cli.first_run`     the notice of the run that compiles the kernels
+`tunnel.cli.collector`     the cyclic collector in the command line's own process
 =========================  =========================================================================================
 """
 

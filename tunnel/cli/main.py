@@ -10,7 +10,6 @@ evidence is kept).
 
 from __future__ import annotations
 
-import gc
 from pathlib import Path
 from typing import Annotated
 
@@ -699,22 +698,6 @@ def _figure_target(out: Path | None, default: Path, option: str = "--out") -> Pa
     if out.suffix.lower() != ".png":
         fail(f"{option}: {str(out)!r}: the figure is written as PNG; give a name ending in .png")
     return out
-
-
-def main() -> None:
-    """The console entry (``tunnel`` and ``python -m tunnel``): the application, then a prompt exit.
-
-    When a process ends, the interpreter clears its modules and runs the cyclic collector
-    over every object still alive, several times: 0.4 s for the main job, whose outputs are
-    by then written, committed and closed.  The objects alive when the command returns are
-    frozen (`gc.freeze`) first.  The exit handlers still run, the streams are flushed and
-    the modules cleared, but those collections no longer walk the frozen objects.  A
-    process that imports `app` (the tests, a notebook) keeps its collector as it was.
-    """
-    try:
-        app(prog_name="tunnel")
-    finally:
-        gc.freeze()
 
 
 from tunnel.cli.batch import register as _register_batch  # noqa: E402  (commands defined in their own modules)

@@ -13,6 +13,7 @@ from typing import Any
 
 import typer
 
+from tunnel.cli.collector import settle
 from tunnel.cli.console import make_console
 from tunnel.cli.exits import fail
 from tunnel.cli.options import core_option
@@ -167,6 +168,7 @@ def prepare_run(
         config_failure(exc, rig_path or f"the {kind} defaults")
     except ResourceError as exc:
         fail(str(exc))
+    settle()  # the start's objects, the kernels among them, out of the collector's walks
     if prepared.converted and spec.units != RIG_DEFAULT_UNITS:
         labels = UNIT_LABELS[spec.units]
         make_console().print(

@@ -31,6 +31,7 @@ two largest kernels on the two processors, the same kernels and the same values.
 
 from __future__ import annotations
 
+import gc
 import importlib.util
 import os
 from collections.abc import Callable
@@ -55,12 +56,20 @@ def compiled() -> Any:
     if _MODULE is None:
         _MODULE = False
         if AVAILABLE and os.environ.get("TUNNEL_NUMBA", "1") != "0":
+            # numba's import builds some 40 000 objects that live to the end: the collector,
+            # paused until they are built, walks them once afterwards instead of at every
+            # collection during the import (its state restored as it was)
+            collecting = gc.isenabled()
+            gc.disable()
             try:
                 from tunnel.aero.kernels import _compiled
 
                 _MODULE = _compiled
             except ImportError:
                 _MODULE = False
+            finally:
+                if collecting:
+                    gc.enable()
     return (_MODULE or None) if AVAILABLE else None
 
 
