@@ -183,6 +183,37 @@ def test_the_console_entry_ends_with_the_collector_frozen(entry, args, code):
         assert len(lines) == 1 and "--alpha" in lines[0], proc.stderr
 
 
+_SETTLE_PROBE = """
+import gc, sys
+import tunnel.cli.setup as setup
+seen = []
+settle = setup.settle
+def recording():
+    before = gc.get_freeze_count()
+    settle()
+    seen.append((gc.get_freeze_count() > before, gc.isenabled()))
+setup.settle = recording
+sys.argv = ["tunnel", "roll-osc", BASIC, "--alpha", "4", "--cycles", "2", "--steps-per-cycle", "16", "--no-png",
+            "--out", OUT]
+from tunnel.__main__ import main
+try:
+    main()
+finally:
+    print("settled", seen, file=sys.stderr)
+"""
+
+
+def test_a_prepared_run_settles_the_collector_in_the_console_entry(tmp_path):
+    """In the entry's process the run's preparation freezes what the start built (numba and the
+    kernels among it) and leaves the collector on for the run (`tunnel.cli.collector.settle`)."""
+    out = tmp_path / "x.h5"
+    script = _SETTLE_PROBE.replace("BASIC", repr(BASIC)).replace("OUT", repr(str(out)))
+    proc = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.splitlines()[-1] == "settled [(True, True)]", proc.stderr
+    assert out.is_file()
+
+
 def test_the_collector_is_left_alone_outside_the_console_entry():
     """`tunnel.cli.collector.settle` (called when a run is prepared) and `finish` freeze nothing
     in a process that imports the command line itself, as this one does."""
