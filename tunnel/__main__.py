@@ -1,6 +1,11 @@
 """The command line's entry: ``python -m tunnel`` and the installed ``tunnel`` script."""
 
 import gc
+import os
+
+#: The variables OpenBLAS reads for its thread count, in its order: a user who sets any of them
+#: keeps what they set.
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
 
 
 def main() -> None:
@@ -8,7 +13,16 @@ def main() -> None:
 
     The cyclic collector is off while the command line is imported; `tunnel.cli.collector`
     says why, and when it runs again.
+
+    numpy's and scipy's OpenBLAS get one thread, unless the environment states a count
+    (`BLAS_THREAD_VARIABLES`).  The solve runs its BLAS on one thread in any case
+    (`tunnel.aero.blas`); the command's other BLAS calls are small.  A threaded OpenBLAS
+    starts its threads when it is loaded, and they spin for a while after they start and
+    after each call before they sleep: 0.35 s of the main job's 3.3 s of CPU, in its own
+    process and in the figure processes it forks (docs/notes/startup.md section 3.11).
     """
+    if not any(os.environ.get(name) for name in BLAS_THREAD_VARIABLES):
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
     gc.disable()
     from tunnel.cli import collector
     from tunnel.cli.main import app

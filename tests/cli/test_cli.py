@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -212,6 +213,43 @@ def test_a_prepared_run_settles_the_collector_in_the_console_entry(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.splitlines()[-1] == "settled [(True, True)]", proc.stderr
     assert out.is_file()
+
+
+_BLAS_PROBE = """
+import atexit, os, sys
+from threadpoolctl import threadpool_info
+
+def report():
+    counts = sorted({i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas"})
+    print("openblas", os.environ.get("OPENBLAS_NUM_THREADS"), counts, file=sys.stderr)
+
+atexit.register(report)
+sys.argv = ["tunnel", "--help"]
+from tunnel.__main__ import main
+main()
+"""
+
+
+@pytest.mark.parametrize(
+    "stated, expected",
+    [
+        ({}, "openblas 1 [1]"),
+        ({"OMP_NUM_THREADS": "2"}, "openblas None [2]"),
+        ({"OPENBLAS_NUM_THREADS": "2"}, "openblas 2 [2]"),
+    ],
+)
+def test_the_console_entry_starts_openblas_on_one_thread_unless_told(stated, expected):
+    """The entry sets ``OPENBLAS_NUM_THREADS=1`` before numpy loads, so that numpy's and scipy's
+    OpenBLAS start no threads to spin (docs/notes/startup.md 3.11); a count the environment
+    states in any variable OpenBLAS reads is kept (two threads here, whatever the processors)."""
+    from tunnel.__main__ import BLAS_THREAD_VARIABLES
+
+    env = {k: v for k, v in os.environ.items() if k not in BLAS_THREAD_VARIABLES} | stated
+    proc = subprocess.run(
+        [sys.executable, "-c", _BLAS_PROBE], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.splitlines()[-1] == expected, proc.stderr
 
 
 def test_the_collector_is_left_alone_outside_the_console_entry():
