@@ -64,6 +64,10 @@ Conventions of every command:
   unset, each model takes its own (docs/theory.md section 2, "When the continued branch
   ends").  A branch map (`static --branches`) solves its seeds by the search unless the
   variable says otherwise.
+- The command line runs numpy's and scipy's OpenBLAS on one thread (`OPENBLAS_NUM_THREADS=1`,
+  which the processes it starts inherit) unless the environment sets one of
+  BLAS_VARIABLES; the solve's BLAS runs on one thread either way
+  (docs/theory.md section 9).
 """
 
 
@@ -219,7 +223,10 @@ def _anchor(title: str) -> str:
 def render() -> str:
     """The text of docs/cli.md."""
     root = _cli()
-    out = [HEADER.rstrip("\n"), "", "Exit codes:", "", "| code | meaning |", "|---|---|"]
+    from tunnel.__main__ import BLAS_THREAD_VARIABLES
+
+    header = HEADER.replace("BLAS_VARIABLES", ", ".join(f"`{name}`" for name in BLAS_THREAD_VARIABLES))
+    out = [header.rstrip("\n"), "", "Exit codes:", "", "| code | meaning |", "|---|---|"]
     out += [f"| {code} | {meaning} |" for code, meaning in _exit_codes()]
     _command([], root, out)
     return "\n".join(out).rstrip("\n") + "\n"
