@@ -66,8 +66,8 @@ Conventions of every command:
   variable says otherwise.
 - The command line runs numpy's and scipy's OpenBLAS on one thread (`OPENBLAS_NUM_THREADS=1`,
   which the processes it starts inherit) unless the environment sets one of
-  BLAS_VARIABLES; the solve's BLAS runs on one thread either way
-  (docs/theory.md section 9).
+  BLAS_VARIABLES;
+  the solve's BLAS runs on one thread either way (docs/theory.md section 9).
 """
 
 
