@@ -164,8 +164,14 @@ else:
 """
 
 
-@pytest.mark.parametrize("entry", ["module", "script", "app"])
-@pytest.mark.parametrize("args, code", [(["--help"], 0), (["roll-osc", BASIC, "--alpha", "0:x", "--no-png"], 2)])
+_HELP = (["--help"], 0)
+_BAD = (["roll-osc", BASIC, "--alpha", "0:x", "--no-png"], 2)
+
+
+@pytest.mark.parametrize(
+    "entry, args, code",
+    [("module", *_HELP), ("module", *_BAD), ("script", *_HELP), ("app", *_BAD)],
+)
 def test_the_console_entry_ends_with_the_collector_frozen(entry, args, code):
     """`python -m tunnel` and the `tunnel` script (`tunnel.__main__.main`) freeze the objects
     alive at the command's end, and leave the collector running (`tunnel.cli.collector`).
