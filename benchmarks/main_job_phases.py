@@ -9,7 +9,8 @@ collected, the commit and the summary.  Prints one line per phase (and per gap b
 phases) on stderr: wall and CPU seconds of this process (``time.process_time``: every
 thread), then the CPU of its reaped children (the figure server and its figure processes).
 A checkout's own tree is imported when run from it with ``PYTHONPATH=.``; the output goes
-where ``--out`` says.
+where ``--out`` says.  The process is set up as the console entry sets up its own
+(`tunnel.__main__.start`, then `tunnel.cli.collector`), where the tree has one.
 """
 
 from __future__ import annotations
@@ -20,6 +21,25 @@ import time
 
 MARKS: list[tuple[str, float, float]] = []
 T0_WALL, T0_CPU = time.perf_counter(), time.process_time()
+
+
+def _entry_start():
+    """The console entry's set-up of its process (the BLAS threads, the collector), as
+    `tunnel` has it; None for an older tree, whose ``tunnel/__main__.py`` runs the
+    application when imported (told apart by its file, before anything heavy is imported)."""
+    from importlib.util import find_spec
+    from pathlib import Path
+
+    spec = find_spec("tunnel")
+    if spec is None or spec.origin is None or not (Path(spec.origin).parent / "cli" / "collector.py").is_file():
+        return None
+    from tunnel.__main__ import start
+
+    start()
+    return start
+
+
+_ENTRY = _entry_start()
 
 
 def mark(name: str) -> None:
@@ -66,11 +86,19 @@ def main() -> None:
     if workers is not None:
         wrap(workers.FigureServer, "draw", "record sent to the server")
         wrap(workers.ServerFigures, "collect", "figures collected")
+    collector = None
+    if _ENTRY is not None:
+        from tunnel.cli import collector
+
+        collector.own()
     mark("harness")
     try:
         cli.app(prog_name="tunnel", args=sys.argv[1:], standalone_mode=False)
     except SystemExit:
         pass
+    finally:
+        if collector is not None:
+            collector.finish()
     mark("end")
     last_wall, last_cpu = T0_WALL, T0_CPU
     for name, wall, cpu in MARKS:

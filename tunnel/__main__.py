@@ -8,11 +8,8 @@ import os
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
 
 
-def main() -> None:
-    """Run the command line (`tunnel.cli`) in a process of its own.
-
-    The cyclic collector is off while the command line is imported; `tunnel.cli.collector`
-    says why, and when it runs again.
+def start() -> None:
+    """What the entry does before it imports the command line (numpy with it).
 
     numpy's and scipy's OpenBLAS get one thread, unless the environment states a count
     (`BLAS_THREAD_VARIABLES`).  The solve runs its BLAS on one thread in any case
@@ -20,10 +17,19 @@ def main() -> None:
     starts its threads when it is loaded, and they spin for a while after they start and
     after each call before they sleep: 0.35 s of the main job's 3.3 s of CPU, in its own
     process and in the figure processes it forks (docs/notes/startup.md section 3.11).
+
+    The cyclic collector is turned off; `tunnel.cli.collector` says why, and when it runs
+    again.
     """
     if not any(os.environ.get(name) for name in BLAS_THREAD_VARIABLES):
         os.environ["OPENBLAS_NUM_THREADS"] = "1"
     gc.disable()
+
+
+def main() -> None:
+    """Run the command line (`tunnel.cli`) in a process of its own (`start`, then the
+    application; `tunnel.cli.collector` before and after it)."""
+    start()
     from tunnel.cli import collector
     from tunnel.cli.main import app
 
