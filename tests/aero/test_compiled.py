@@ -394,3 +394,23 @@ def test_compiled_lift_takes_each_sections_time_constants(model_name):
         assert not np.array_equal(cl, ev.lift(alpha)[0])
         ccl, cdcl = _compiled_case_lift(s, memory, ev.regime, alpha)
         assert np.array_equal(ccl, cl) and np.array_equal(cdcl, dcl)
+
+
+@pytest.mark.parametrize("cases", [1, 3])
+def test_the_loads_kernel_has_one_signature_for_any_number_of_cases(cases):
+    """`panel_loads` takes contiguous arrays whatever the case count: the step hands it
+    ``A_body[:, n:]``, contiguous for one case and strided for several, which numba types as two
+    layouts and compiled twice (a single-angle run after the main job printed the first-run
+    notice again for the paper model)."""
+    import numba
+
+    from tunnel.aero.loads import panel_loads_arguments
+    from tunnel.aero.model import build_model
+
+    spec = load_specimen(ROOT / "specimens" / "basic_wing.toml")
+    model = build_model(spec, SolverOptions(), 100.0, 0.002377)
+    n = model.chord.size
+    v_fixed, A_body = np.zeros((cases, 2 * n, 3)), np.zeros((cases, 2 * n, n, 3))
+    arguments = panel_loads_arguments(model, v_fixed[:, n:], A_body[:, n:])
+    layouts = {numba.typeof(a).layout for a in arguments if isinstance(a, np.ndarray) and a.ndim > 1}
+    assert layouts == {"C"}

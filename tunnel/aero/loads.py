@@ -91,7 +91,7 @@ def _panel_loads_arguments(model, gamma, velocity, v_fixed_mid, A_mid, cd, cm, a
     f64 = np.ascontiguousarray
     return (
         f64(v_fixed_mid, dtype=float),
-        np.asarray(A_mid, dtype=float),
+        f64(A_mid, dtype=float),
         f64(gamma, dtype=float),
         model.bound_a,
         model.bound_b,
