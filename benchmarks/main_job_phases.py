@@ -23,20 +23,20 @@ MARKS: list[tuple[str, float, float]] = []
 T0_WALL, T0_CPU = time.perf_counter(), time.process_time()
 
 
-def _entry_start():
+def _entry_start() -> bool:
     """The console entry's set-up of its process (the BLAS threads, the collector), as
-    `tunnel` has it; None for an older tree, whose ``tunnel/__main__.py`` runs the
-    application when imported (told apart by its file, before anything heavy is imported)."""
+    `tunnel` has it; False (nothing done) for an older tree, whose ``tunnel/__main__.py`` runs
+    the application when imported (told apart by its file, before anything heavy is imported)."""
     from importlib.util import find_spec
     from pathlib import Path
 
     spec = find_spec("tunnel")
     if spec is None or spec.origin is None or not (Path(spec.origin).parent / "cli" / "collector.py").is_file():
-        return None
+        return False
     from tunnel.__main__ import start
 
     start()
-    return start
+    return True
 
 
 _ENTRY = _entry_start()
@@ -87,7 +87,7 @@ def main() -> None:
         wrap(workers.FigureServer, "draw", "record sent to the server")
         wrap(workers.ServerFigures, "collect", "figures collected")
     collector = None
-    if _ENTRY is not None:
+    if _ENTRY:
         from tunnel.cli import collector
 
         collector.own()
