@@ -317,10 +317,60 @@ def test_string_attributes_are_those_of_the_high_level_call(tmp_path, value):
     same scalar dataspace and the same value read back."""
     with h5py.File(tmp_path / "a.h5", "w") as f:
         low, high = f.create_dataset("low", data=np.arange(3.0)), f.create_dataset("high", data=np.arange(3.0))
-        hdf5._string_attr(low, "units", value)
+        hdf5._string_attr(low.id, "units", value)
         high.attrs["units"] = value
     with h5py.File(tmp_path / "a.h5", "r") as f:
         a, b = f["low"].attrs.get_id("units"), f["high"].attrs.get_id("units")
         assert a.get_type() == b.get_type()
         assert a.get_space().get_simple_extent_type() == b.get_space().get_simple_extent_type() == h5py.h5s.SCALAR
         assert f["low"].attrs["units"] == f["high"].attrs["units"] == value
+
+
+#: arrays of every kind the result file holds: flags, counts, numbers (1-D, per panel, empty, 0-d)
+_DATASET_CASES = {
+    "time": np.linspace(0.0, 1.0, 361),
+    "stalled": np.arange(361 * 8).reshape(361, 8) % 3 == 0,
+    "iterations": np.arange(361, dtype=np.int64),
+    "cl": np.sin(np.arange(361 * 8.0)).reshape(361, 8),
+    "gamma": np.cos(np.arange(16 * 3.0)).reshape(16, 3)[:, ::2],  # not contiguous
+    "empty": np.zeros(0),
+    "empty_panels": np.zeros((0, 8)),
+    "scalar": np.array(2.5),
+    "small": np.float32([1.0, 2.0]),
+}
+
+
+def test_numeric_datasets_are_those_of_the_high_level_call(tmp_path):
+    """The numeric datasets are written by h5py's low-level calls (`_numeric_dataset`); the
+    reference is h5py's own ``create_dataset(name, data=array, **options)`` with the
+    writer's options (gzip and shuffle for 2-D, none otherwise).  The same calls in the same
+    order leave the same file, byte for byte: the type, dataspace, layout, chunk shape,
+    filters and values of every dataset, and HDF5's own bookkeeping of them."""
+
+    def write(path, low):
+        with h5py.File(path, "w") as f:
+            for name, array in _DATASET_CASES.items():
+                compress = array.ndim >= 2 and array.size > 0
+                if low:
+                    hdf5._numeric_dataset(f.id, name, array, compress)
+                else:
+                    f.create_dataset(name, data=array, **(hdf5._COMPRESSION if compress else {}))
+
+    write(tmp_path / "low.h5", True)
+    write(tmp_path / "high.h5", False)
+    assert (tmp_path / "low.h5").read_bytes() == (tmp_path / "high.h5").read_bytes()
+    with h5py.File(tmp_path / "low.h5", "r") as f:
+        for name, array in _DATASET_CASES.items():
+            back = f[name][()]
+            assert back.dtype == array.dtype and np.array_equal(back, array)
+        assert f["cl"].compression == "gzip" and f["cl"].shuffle and f["cl"].chunks is not None
+        assert f["time"].compression is None and f["time"].chunks is None
+
+
+def test_a_dataset_with_a_name_beyond_ascii(tmp_path):
+    """A control named by its user in any language: its dataset keeps its name (a UTF-8 link,
+    h5py's own call) and its values."""
+    run = _run()
+    run.cases[0].controls["höhenruder_deg"] = np.linspace(0.0, 2.0, run.cases[0].time.size)
+    back = read_run(write_run(tmp_path / "utf8.h5", run, "0.1.0"))
+    assert np.array_equal(back.cases[0].controls["höhenruder_deg"], run.cases[0].controls["höhenruder_deg"])

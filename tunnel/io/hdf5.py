@@ -238,14 +238,71 @@ def _write_dataset(node: h5py.Group, run: RunRecord, group: str, name: str, valu
     array = np.asarray(value)
     if array.dtype.kind in "USO":
         data = np.array([str(v) for v in array.flat], dtype=object).reshape(array.shape)
-        ds = node.create_dataset(name, data=data, dtype=h5py.string_dtype("utf-8"))
+        ds = node.create_dataset(name, data=data, dtype=h5py.string_dtype("utf-8")).id
     elif array.dtype.kind in "biuf":
-        options = _COMPRESSION if array.ndim >= 2 and array.size > 0 else {}
-        ds = node.create_dataset(name, data=array, **options)
+        compress = array.ndim >= 2 and array.size > 0
+        if name.isascii():
+            ds = _numeric_dataset(node.id, name, array, compress)
+        else:  # a UTF-8 link name (a control's, say): h5py's own call sets its encoding
+            ds = node.create_dataset(name, data=array, **(_COMPRESSION if compress else {})).id
     else:
         raise TypeError(f"dataset {group}/{name}: cannot store dtype {array.dtype} in HDF5")
     _string_attr(ds, "units", _units_for(run, group, name, array.dtype))
     _string_attr(ds, "frame", default_frame(group, name))
+
+
+#: `_numeric_dataset`'s file types (by dtype) and creation property lists (by shape, dtype and
+#: compression), made once per process: HDF5 copies both into each dataset it creates.
+_FILE_TYPES: dict = {}
+_CREATION: dict = {}
+
+
+def _creation_list(shape: tuple, dtype: np.dtype, compress: bool):
+    """The dataset creation property list ``create_dataset(name, data=array, **options)``
+    makes for such an array (``options`` `_COMPRESSION` if ``compress``, else none): h5py's
+    own `h5py.filters.fill_dcpl` (its chunk shape for a compressed one), no time tracking,
+    attribute creation order not tracked (h5py's default configuration)."""
+    key = (shape, dtype.str, compress)
+    dcpl = _CREATION.get(key)
+    if dcpl is None:
+        options = _COMPRESSION if compress else {}
+        dcpl = h5py.filters.fill_dcpl(
+            h5py.h5p.create(h5py.h5p.DATASET_CREATE),
+            shape,
+            dtype,
+            None,
+            options.get("compression"),
+            options.get("compression_opts"),
+            options.get("shuffle"),
+            None,
+            None,
+            None,
+            None,
+            False,
+        )
+        dcpl.set_obj_track_times(False)
+        dcpl.set_attr_creation_order(0)
+        _CREATION[key] = dcpl
+    return dcpl
+
+
+def _numeric_dataset(parent, name: str, array: np.ndarray, compress: bool):
+    """The dataset ``name`` (ASCII) of the numbers (or bools) ``array`` under the group whose
+    identifier is ``parent``, as ``Group.create_dataset(name, data=array, **options)`` makes
+    it (the same type, dataspace, layout, filters and values; ``options`` as
+    `_creation_list` says), by h5py's low-level calls: its identifier.  The high-level call
+    builds the same objects anew for each of the result file's datasets (568 in the main
+    job's), and a `h5py.Dataset` each, which the writer does not use."""
+    array = np.asarray(array, order="C")  # as h5py makes it (0-d stays 0-d)
+    dtype = array.dtype
+    file_type = _FILE_TYPES.get(dtype.str)
+    if file_type is None:
+        file_type = _FILE_TYPES[dtype.str] = h5py.h5t.py_create(dtype, logical=True)
+    space = h5py.h5s.create_simple(array.shape)
+    dcpl = _creation_list(array.shape, dtype, compress)
+    ds = h5py.h5d.create(parent, name.encode("ascii"), file_type, space, dcpl=dcpl)
+    ds.write(h5py.h5s.ALL, h5py.h5s.ALL, array)
+    return ds
 
 
 _STRING = h5py.string_dtype("utf-8")
@@ -256,12 +313,12 @@ _STRING_MEMORY_TYPE = h5py.h5t.py_create(_STRING)
 _SCALAR = h5py.h5s.create(h5py.h5s.SCALAR)
 
 
-def _string_attr(node, key: str, value: str) -> None:
-    """``node.attrs[key] = value`` for a str ``value`` on a node that has no attribute ``key``
-    yet: the same attribute (type, dataspace, value), by h5py's low-level calls (a third of
-    the high-level call's time, which the result file's 1136 units and frame attributes
-    repeat)."""
-    attr = h5py.h5a.create(node.id, key.encode("utf-8"), _STRING_FILE_TYPE, _SCALAR)
+def _string_attr(node_id, key: str, value: str) -> None:
+    """``node.attrs[key] = value`` for a str ``value`` on a node (its identifier
+    ``node_id``) that has no attribute ``key`` yet: the same attribute (type, dataspace,
+    value), by h5py's low-level calls (a third of the high-level call's time, which the result
+    file's 1136 units and frame attributes repeat)."""
+    attr = h5py.h5a.create(node_id, key.encode("utf-8"), _STRING_FILE_TYPE, _SCALAR)
     try:
         attr.write(np.array(value, dtype=_STRING), mtype=_STRING_MEMORY_TYPE)
     finally:
