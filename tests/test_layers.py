@@ -12,7 +12,7 @@ Four checks:
 - there is no import cycle, between the packages' modules or inside a package (among the
   imports that run: those under ``if TYPE_CHECKING:`` are read by the type check only);
 - each layer imports (its modules at module level) with every higher layer's modules
-  made unimportable, in a fresh interpreter.
+  made unimportable, in a fresh interpreter (one for all the layers, lowest first).
 """
 
 from __future__ import annotations
@@ -22,8 +22,6 @@ import re
 import subprocess
 import sys
 import textwrap
-
-import pytest
 
 from tests.conftest import ROOT
 
@@ -199,26 +197,45 @@ def test_no_import_cycles():
     assert not cycle, " -> ".join(cycle)
 
 
-@pytest.mark.parametrize("k", range(len(LAYERS)))
-def test_each_layer_imports_without_the_layers_above(k):
-    """In a fresh interpreter, imports of the higher layers' modules raise; the layer's
-    own modules still import."""
-    above = sorted(n for n in MODULES if n != "tunnel" and _layer(n) > k)
-    mine = sorted(n for n in MODULES if n != "tunnel" and _layer(n) <= k and n != "tunnel.__main__")
+def test_each_layer_imports_without_the_layers_above():
+    """In a fresh interpreter, layer after layer from the lowest: the layer's modules import
+    while every module of the higher layers raises at its import.  The layers below were
+    imported at their own turn, under a block that also held this layer, so each layer is
+    checked as in an interpreter of its own (the modules of its layer and below imported, every
+    higher one unimportable), in one interpreter instead of one per layer."""
+    steps = [
+        (
+            LAYERS[k][0],
+            sorted(n for n in MODULES if n != "tunnel" and _layer(n) > k),
+            sorted(n for n in MODULES if n != "tunnel" and _layer(n) == k and n != "tunnel.__main__"),
+        )
+        for k in range(len(LAYERS))
+    ]
     code = textwrap.dedent(f"""
         import importlib, importlib.abc, sys
-        BLOCKED = set({above!r})
+        BLOCKED = set()
         class Block(importlib.abc.MetaPathFinder):
             def find_spec(self, name, path=None, target=None):
                 if name in BLOCKED:
                     raise ImportError(f"{{name}} is above the layer")
                 return None
         sys.meta_path.insert(0, Block())
-        for name in {mine!r}:
-            importlib.import_module(name)
+        for layer, above, mine in {steps!r}:
+            BLOCKED.clear()
+            BLOCKED.update(above)
+            loaded = sorted(set(above) & set(sys.modules))
+            if loaded:
+                sys.exit(f"layer {{layer}}: {{loaded[0]}} (above it) was imported by a layer below")
+            for name in mine:
+                try:
+                    importlib.import_module(name)
+                except ImportError as exc:
+                    sys.exit(f"layer {{layer}}: {{name}}: {{exc}}")
+        print(len({steps!r}))
     """)
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, f"layer {LAYERS[k][0]}: {res.stderr.strip().splitlines()[-1:]}"
+    assert res.returncode == 0, res.stderr.strip().splitlines()[-1:]
+    assert res.stdout.split() == [str(len(LAYERS))]  # every layer was checked
 
 
 def test_ci_runs_the_linter_of_the_lint_extra():

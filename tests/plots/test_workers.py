@@ -28,8 +28,15 @@ def run():
     return factories.roll_osc_run(alphas_deg=(0.0, 20.0))
 
 
-def test_forked_figures_are_the_bytes_drawn_here(run, tmp_path):
-    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+@pytest.fixture(scope="module")
+def serial(run):
+    """The reference: every figure of ``run`` drawn in this process (`render_png`), once for
+    the module; the bytes do not depend on what this process drew before (the first test
+    also compares them with `render_run`'s files)."""
+    return render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+
+
+def test_forked_figures_are_the_bytes_drawn_here(run, serial, tmp_path):
     files = render_run(run, tmp_path, "r", dpi=DPI)
     assert [p.read_bytes() for p in files] == serial  # to a file or to memory: the same bytes
     workers.warm_up(DPI)
@@ -41,10 +48,9 @@ def test_forked_figures_are_the_bytes_drawn_here(run, tmp_path):
 
 
 @pytest.mark.parametrize("count", [1, 2, 3])
-def test_children_taking_figures_from_one_queue_send_the_bytes_drawn_here(run, count):
+def test_children_taking_figures_from_one_queue_send_the_bytes_drawn_here(run, serial, count):
     """`count` children share the five figures (one child draws all five in turn): each
     figure's bytes are those drawn here, whichever child drew it and after whichever others."""
-    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
     workers.warm_up(DPI)
     drawing = workers.ForkedFigures(run, "r", dpi=DPI, workers=count)
     assert len(drawing._children) == count
@@ -74,8 +80,7 @@ def test_the_other_children_draw_what_a_failed_child_leaves(run, monkeypatch):
     ]
 
 
-def test_a_failing_child_is_replaced_by_drawing_here(run, monkeypatch):
-    serial = render_png(run, [0, 1], dpi=DPI)
+def test_a_failing_child_is_replaced_by_drawing_here(run, serial, monkeypatch):
     parent = os.getpid()
 
     def fails_in_a_child(run_, which, **kwargs):
@@ -85,7 +90,7 @@ def test_a_failing_child_is_replaced_by_drawing_here(run, monkeypatch):
 
     monkeypatch.setattr(workers, "render_png", fails_in_a_child)
     got = workers.ForkedFigures(run, "r", dpi=DPI).collect()
-    assert [png for _, png in got[:2]] == serial
+    assert [png for _, png in got[:2]] == serial[:2]
 
 
 def test_a_child_draws_math_text_with_fonts_of_its_own(run, monkeypatch):
@@ -218,8 +223,7 @@ def test_every_drawing_process_dies_with_the_writer(tmp_path, how):
 # --------------------------------------------------------------------------- the figure server
 
 
-def test_the_server_draws_the_bytes_drawn_here(run):
-    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
+def test_the_server_draws_the_bytes_drawn_here(run, serial):
     server = workers.FigureServer()
     drawing = server.draw(run, "r", dpi=DPI)
     assert drawing.names == figure_names(run, "r")
@@ -228,10 +232,9 @@ def test_the_server_draws_the_bytes_drawn_here(run):
     assert server.pid == 0  # ended and reaped
 
 
-def test_a_dead_server_is_replaced_by_drawing_here(run):
+def test_a_dead_server_is_replaced_by_drawing_here(run, serial):
     import signal
 
-    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
     server = workers.FigureServer()
     os.kill(server.pid, signal.SIGKILL)
     got = server.draw(run, "r", dpi=DPI).collect()
@@ -262,12 +265,11 @@ def test_an_error_in_the_parent_ends_the_server_and_its_children(run):
         os.waitpid(pid, os.WNOHANG)
 
 
-def test_a_silent_server_is_given_up_and_replaced(run, monkeypatch):
+def test_a_silent_server_is_given_up_and_replaced(run, serial, monkeypatch):
     """A server whose figures never come (a hang) is taken for dead after SERVER_TIMEOUT: the
     figures are drawn here, the same bytes, and the server is killed."""
     import time
 
-    serial = render_png(run, range(len(figure_names(run, "r"))), dpi=DPI)
     parent = os.getpid()
 
     def hangs_elsewhere(run_, which, **kwargs):
