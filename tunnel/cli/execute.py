@@ -3,6 +3,7 @@ and interrupt check as the callback, then its outputs as one transaction."""
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -22,6 +23,7 @@ def run_and_write(
     png: bool,
     extra: Callable[[Any], list] | None = None,
     branches: bool = False,
+    columns: list[tuple[str, str]] | None = None,
 ) -> tuple[Any, list[Path]]:
     """Run a prepared run (`tunnel.run`) with a progress bar on a terminal and the interrupt
     check as its progress callback, then write its result file and PNGs in one transaction:
@@ -30,7 +32,9 @@ def run_and_write(
     The output's lock is taken first.  ``extra(run)`` may return more figures
     of the result, [(file name, Figure)], written in the same transaction.
     The writers are loaded while the run computes (`PreloadWriters`: the HDF5 writer in a
-    thread, matplotlib in a forked figure server that then draws the figures).
+    thread, matplotlib in a forked figure server that then draws the figures).  ``columns``:
+    those of the summary the command prints next (`tunnel.cli.summary.summary`), whose table
+    is then rendered while the figures are drawn (`tunnel.cli.summary.render_table`).
     """
     import tunnel
 
@@ -54,7 +58,12 @@ def run_and_write(
                     run = tunnel.run(prepared, progress=progress, command=command_line(), branches=branches).record
             INTERRUPTS.check()
             figures = extra(run) if extra is not None else []
-            written = write_outputs(run, out, png, preload, txn=txn, extra=figures)
+            meanwhile = None
+            if columns is not None:
+                from tunnel.cli.summary import render_table
+
+                meanwhile = functools.partial(render_table, run, columns)
+            written = write_outputs(run, out, png, preload, txn=txn, extra=figures, meanwhile=meanwhile)
     finally:
         INTERRUPTS.deferred = False
         preload.close()

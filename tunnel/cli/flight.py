@@ -103,22 +103,17 @@ def register(app: typer.Typer) -> None:
             }
             prepared = prepare_run("free-flight", specimen, maneuver, changes, figures=png)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
+            columns = [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")]
             try:
                 if branches and prepared.maneuver.controls:
                     fail(
                         f"--branches: the branch map is of the specimen without deflections; {maneuver} "
                         "deflects its controls (run without --branches)"
                     )
-                run, written = run_and_write("fly", prepared, target, png, branches=branches)
+                run, written = run_and_write("fly", prepared, target, png, branches=branches, columns=columns)
             except TrimError as exc:
                 fail(f"{maneuver}: trim: {exc}")
-            summary(
-                run,
-                written,
-                strict,
-                [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")],
-                prepared.estimate,
-            )
+            summary(run, written, strict, columns, prepared.estimate)
 
         run_command(body)
 

@@ -190,23 +190,18 @@ def static(
                 fail("--tail-incidence: not with --branches (the branch map uses the specimen's tail)")
             _static_branches(prepared, specimen, out, png, strict)
             return
-        run, written = run_and_write("static", prepared, default_out(specimen, "static", out), png)
-        summary(
-            run,
-            written,
-            strict,
-            [
-                ("alpha", "alpha_deg"),
-                ("dir", "direction"),
-                ("branch", "branch"),
-                ("CL", "CL"),
-                ("CD", "CD"),
-                ("Cm", "Cm"),
-                ("Cl", "Cl"),
-                ("Cn", "Cn"),
-            ],
-            prepared.estimate,
-        )
+        columns = [
+            ("alpha", "alpha_deg"),
+            ("dir", "direction"),
+            ("branch", "branch"),
+            ("CL", "CL"),
+            ("CD", "CD"),
+            ("Cm", "Cm"),
+            ("Cl", "Cl"),
+            ("Cn", "Cn"),
+        ]
+        run, written = run_and_write("static", prepared, default_out(specimen, "static", out), png, columns=columns)
+        summary(run, written, strict, columns, prepared.estimate)
 
     run_command(body)
 
@@ -300,7 +295,6 @@ def _oscillation(
 
     if branches:
         _no_branches_with_controls(prepared.config, str(rig) if rig else f"the {kind} defaults")
-    run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches)
     if kind == "roll-osc":
         cols = [
             ("alpha0", "alpha_deg"),
@@ -323,6 +317,7 @@ def _oscillation(
             ("spread", "cycle_spread"),
             ("damp. s.e.", "Cmq_plus_Cmalphadot_sem"),
         ]
+    run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches, columns=cols)
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols, prepared.estimate)

@@ -84,11 +84,12 @@ class PreloadWriters:
 
 
 def write_outputs(
-    run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=()
+    run, out: Path, png: bool, preload: PreloadWriters | None = None, *, txn=None, extra=(), meanwhile=None
 ) -> list[Path]:
     """The result file, its figures and ``extra`` figures, as one transaction
     (`tunnel.io.transaction.write_result`; the figures drawn in forked processes while the
-    HDF5 file is written, `tunnel.plots.workers`)."""
+    HDF5 file is written, `tunnel.plots.workers`, and ``meanwhile()`` called while they are
+    drawn)."""
     if preload is not None:
         preload.join()
     from tunnel import __version__
@@ -104,6 +105,7 @@ def write_outputs(
             txn=txn,
             check=INTERRUPTS.check,
             draw=None if preload is None else preload.draw,
+            meanwhile=meanwhile,
         )
     except OSError as exc:
         fail(f"{out}: cannot write the result file ({exc.strerror or exc})")

@@ -9,13 +9,12 @@ from tunnel.cli.console import make_console
 from tunnel.cli.exits import EXIT_UNCONVERGED, Failure
 
 
-def summary(run: Any, written: list[Path], strict: bool, columns: list[tuple[str, str]], estimate: Any = None) -> None:
-    """Print the summary table (and the run's resource ``estimate``), flag unconverged steps,
-    apply --strict."""
+def _table(run: Any, columns: list[tuple[str, str]]) -> tuple[Any, int]:
+    """The summary's table of ``run`` (one row per case: the ``columns``' values, then the
+    solver's status) and the number of cases with unconverged steps."""
     import numpy as np
     from rich.table import Table
 
-    console = make_console()
     table = Table(title=f"{run.specimen_name} — {run.rig_kind}", show_lines=False, box=None, pad_edge=False)
     for title, _ in columns:
         table.add_column(title, justify="right")
@@ -43,7 +42,42 @@ def summary(run: Any, written: list[Path], strict: bool, columns: list[tuple[str
                 f"res {attrs['max_residual']:.1e}"
             )
         table.add_row(*cells, status)
-    console.print(table)
+    return table, bad
+
+
+class _Rendered:
+    """The summary table `render_table` rendered ahead: (the run, its columns, the text, the
+    count of unconverged cases), or None."""
+
+    table: tuple[Any, list[tuple[str, str]], str, int] | None = None
+
+
+def render_table(run: Any, columns: list[tuple[str, str]]) -> None:
+    """Render the summary's table of ``run`` now, as `summary` would print it on this
+    process's console (its width and colours), for `summary` to print later.  The command
+    line calls it while the figures are drawn in other processes and this one waits for them
+    (`tunnel.cli.execute.run_and_write`), so that the rendering leaves the command's last,
+    serial moments.  Nothing is printed here."""
+    console = make_console()
+    table, bad = _table(run, columns)
+    with console.capture() as captured:
+        console.print(table)
+    _Rendered.table = (run, list(columns), captured.get(), bad)
+
+
+def summary(run: Any, written: list[Path], strict: bool, columns: list[tuple[str, str]], estimate: Any = None) -> None:
+    """Print the summary table (and the run's resource ``estimate``), flag unconverged steps,
+    apply --strict.  The table is the one `render_table` rendered for this run and these
+    columns, if it did (the same text), else it is rendered now."""
+    console = make_console()
+    ahead, _Rendered.table = _Rendered.table, None
+    if ahead is not None and ahead[0] is run and ahead[1] == list(columns):
+        _, _, text, bad = ahead
+        console.file.write(text)
+        console.file.flush()
+    else:
+        table, bad = _table(run, columns)
+        console.print(table)
     if run.rig.get("outside_verified_range"):
         console.print(
             f"[yellow]outside the verified range[/yellow] (recorded in the file): {run.rig['outside_verified_range']}"

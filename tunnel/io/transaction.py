@@ -300,6 +300,7 @@ def write_result(
     check=None,
     dpi: int | None = None,
     draw=None,
+    meanwhile=None,
 ) -> list[Path]:
     """Write a run's whole output set in one transaction: the figures, the HDF5 file, extra figures.
 
@@ -330,6 +331,11 @@ def write_result(
         every file, the figures' bytes included, so the files and the guarantees are
         those of the default (None: the figures drawn here, before the HDF5 file).  For a
         short-lived process such as the command line's, not for a library caller's.
+    meanwhile : callable, optional
+        Called with no argument once the HDF5 file is written, while ``draw``'s figures are
+        drawn elsewhere and before they are collected: work of the caller's that would
+        otherwise wait until the end (the command line's summary, rendered).  Not called
+        without ``draw``, nor when no figures are drawn.
 
     Returns
     -------
@@ -352,6 +358,8 @@ def write_result(
             if check is not None:
                 check()
             write_file(txn.stage(path.name), run, tunnel_version, figures + [name for name, _ in extra])
+            if meanwhile is not None:
+                meanwhile()
             for name, data in drawing.collect(check):
                 _write_figure(txn.stage(name), data)
         elif png:
