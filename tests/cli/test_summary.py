@@ -75,6 +75,20 @@ def test_a_table_rendered_for_another_run_or_columns_is_not_printed(run, monkeyp
         assert summary_module._Rendered.table is None  # used or dropped, never kept
 
 
+def test_no_table_is_rendered_ahead_for_a_console_that_styles_by_its_own_calls(run, monkeypatch):
+    """A legacy Windows console takes its styles through the console's own calls, not the
+    rendered text: nothing is rendered ahead for it, and `summary` renders the table itself."""
+
+    def legacy():
+        console = Console(file=io.StringIO(), highlight=False, width=160)
+        monkeypatch.setattr(console, "legacy_windows", True)
+        return console
+
+    monkeypatch.setattr(summary_module, "make_console", legacy)
+    summary_module.render_table(run, COLUMNS)
+    assert summary_module._Rendered.table is None
+
+
 class _Drawing:
     """Figures drawn 'elsewhere': their names first, their bytes at `collect`."""
 
