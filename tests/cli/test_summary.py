@@ -89,6 +89,17 @@ def test_no_table_is_rendered_ahead_for_a_console_that_styles_by_its_own_calls(r
     assert summary_module._Rendered.table is None
 
 
+def test_a_table_that_fails_to_render_ahead_fails_where_it_did(run, monkeypatch):
+    """`render_table` runs inside the output transaction: a table that cannot be built (a case
+    without its solver status) raises nothing there, so the files are installed, and `summary`
+    raises after them, as before."""
+    broken = dataclasses.replace(run, cases=[dataclasses.replace(run.cases[0], attrs={})])
+    summary_module.render_table(broken, COLUMNS)
+    assert summary_module._Rendered.table is None
+    with pytest.raises(KeyError):
+        _printed(monkeypatch, False, lambda: summary_module.summary(broken, [], False, COLUMNS))
+
+
 class _Drawing:
     """Figures drawn 'elsewhere': their names first, their bytes at `collect`."""
 

@@ -57,15 +57,20 @@ def render_table(run: Any, columns: list[tuple[str, str]]) -> None:
     process's console (its width and colours), for `summary` to print later.  The command
     line calls it while the figures are drawn in other processes and this one waits for them
     (`tunnel.cli.execute.run_and_write`), so that the rendering leaves the command's last,
-    serial moments.  Nothing is printed here.  Not on a console that does not take the text as
+    serial moments.  Nothing is printed here, and nothing raised: it is called inside the output
+    transaction, which a failure of the table's must not undo (`summary`, after the commit,
+    meets it again and reports it as before).  Not on a console that does not take the text as
     it is rendered (a legacy Windows console, styled through its own calls; a notebook's):
     there `summary` renders the table itself."""
     console = make_console()
     if console.legacy_windows or console.is_jupyter:
         return
-    table, bad = _table(run, columns)
-    with console.capture() as captured:
-        console.print(table)
+    try:
+        table, bad = _table(run, columns)
+        with console.capture() as captured:
+            console.print(table)
+    except Exception:  # noqa: BLE001 - `summary` renders it again after the commit, and raises there
+        return
     _Rendered.table = (run, list(columns), captured.get(), bad)
 
 

@@ -335,7 +335,8 @@ def write_result(
         Called with no argument once the HDF5 file is written, while ``draw``'s figures are
         drawn elsewhere and before they are collected: work of the caller's that would
         otherwise wait until the end (the command line's summary, rendered).  Not called
-        without ``draw``, nor when no figures are drawn.
+        without ``draw``, nor when no figures are drawn.  What it raises aborts the
+        transaction, as ``check`` does.
 
     Returns
     -------
