@@ -11,19 +11,11 @@ from rich.console import Console
 
 from tests import factories
 from tunnel.cli import summary as summary_module
+from tunnel.cli.main import OSCILLATION_COLUMNS
 from tunnel.io.transaction import write_result
 
 #: the main job's columns: a table wider than a terminal of 120 columns with the red status
-COLUMNS = [
-    ("alpha0", "alpha_deg"),
-    ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
-    ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
-    ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"),
-    ("Cl mean", "Cl_mean"),
-    ("harm.", "harmonic_share"),
-    ("spread", "cycle_spread"),
-    ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem"),
-]
+COLUMNS = OSCILLATION_COLUMNS["roll-osc"]
 
 
 @pytest.fixture(scope="module")

@@ -235,6 +235,31 @@ def _static_branches(prepared, specimen: Path, out, png: bool, strict: bool):
     )
 
 
+#: The summary's columns of each oscillation rig: (title, reduction column).
+OSCILLATION_COLUMNS = {
+    "roll-osc": [
+        ("alpha0", "alpha_deg"),
+        ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
+        ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
+        ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"),
+        ("Cl mean", "Cl_mean"),
+        ("harm.", "harmonic_share"),
+        ("spread", "cycle_spread"),
+        ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem"),
+    ],
+    "pitch-osc": [
+        ("alpha0", "alpha_deg"),
+        ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
+        ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"),
+        ("CLq+CLadot", "CLq_plus_CLalphadot"),
+        ("CL mean", "CL_mean"),
+        ("harm.", "harmonic_share"),
+        ("spread", "cycle_spread"),
+        ("damp. s.e.", "Cmq_plus_Cmalphadot_sem"),
+    ],
+}
+
+
 def _oscillation(
     kind,
     specimen,
@@ -295,28 +320,7 @@ def _oscillation(
 
     if branches:
         _no_branches_with_controls(prepared.config, str(rig) if rig else f"the {kind} defaults")
-    if kind == "roll-osc":
-        cols = [
-            ("alpha0", "alpha_deg"),
-            ("Clp+Clbdot sin a", "Clp_plus_Clbetadot_sin_alpha"),
-            ("Clb sin a-k2 Clpdot", "Clbeta_sin_alpha_minus_k2_Clpdot"),
-            ("Cnp+Cnbdot sin a", "Cnp_plus_Cnbetadot_sin_alpha"),
-            ("Cl mean", "Cl_mean"),
-            ("harm.", "harmonic_share"),
-            ("spread", "cycle_spread"),
-            ("damp. s.e.", "Clp_plus_Clbetadot_sin_alpha_sem"),
-        ]
-    else:
-        cols = [
-            ("alpha0", "alpha_deg"),
-            ("Cmq+Cmadot", "Cmq_plus_Cmalphadot"),
-            ("Cma-k2 Cmqdot", "Cmalpha_minus_k2_Cmqdot"),
-            ("CLq+CLadot", "CLq_plus_CLalphadot"),
-            ("CL mean", "CL_mean"),
-            ("harm.", "harmonic_share"),
-            ("spread", "cycle_spread"),
-            ("damp. s.e.", "Cmq_plus_Cmalphadot_sem"),
-        ]
+    cols = OSCILLATION_COLUMNS[kind]
     run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches, columns=cols)
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
