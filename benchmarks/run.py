@@ -23,7 +23,10 @@ Sections (every timing next to a baseline measured in the same run):
               PteraSoftware 5.1.0 (UVLM, 1 chordwise panel, prescribed wake, 80 steps per cycle)
               and in tunnel: Clp + Clbetadot sin(alpha) of the last cycle and
               the ratio of set-up + solve times, one case and a 21-angle sweep
-              (PteraSoftware on a subset of the angles, extrapolated).
+              (PteraSoftware on a subset of the angles, extrapolated).  The two codes run
+              in turn, each tunnel sample just before the PteraSoftware run it is paired
+              with: the one-case ratio is the median of 3 pairs' ratios, the sweep's
+              from 4 pairs (a tunnel sweep, then PteraSoftware at one angle).
 
 PteraSoftware is an optional benchmark-only extra (``pip install .[bench]``);
 the product never imports it.  No timing is asserted anywhere.
@@ -443,6 +446,52 @@ def _ptera_roll(ps, alpha, n_half=None, steps=None, chordwise=1):
     return t_setup, t_total, float(red["Clp_plus_Clbetadot_sin_alpha"])
 
 
+#: the peers' timing protocol: tunnel and PteraSoftware in turn, each tunnel sample taken just before
+#: the PteraSoftware run it is paired with (the load of a shared machine moves within minutes)
+ONE_CASE_PAIRS = 3
+SWEEP_SUBSET_DEG = (0.0, 20.0, 40.0)
+
+
+class _PteraWorker:
+    """PteraSoftware in a process of its own (tunnel selects numba's workqueue threading layer
+    for itself, for fork safety, which would slow PteraSoftware's kernels), kept running so
+    that its runs can alternate with tunnel's: `run` sends it an angle and reads back
+    (alpha, set-up s, total s, Clp + Clbetadot sin alpha)."""
+
+    def __init__(self) -> None:
+        self.proc = subprocess.Popen(
+            [sys.executable, str(Path(__file__).resolve()), "--ptera-worker", "serve", "--peer-steps", str(STEPS)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        self.started: dict | None = None
+
+    def wait_started(self) -> dict:
+        """import_s, warmup_s, threading_layer: read once the worker has warmed up."""
+        if self.started is None:
+            self.started = self._read()
+        return self.started
+
+    def _read(self):
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"the PteraSoftware worker exited ({self.proc.wait()})")
+        return json.loads(line)
+
+    def run(self, alpha: float) -> list:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(f"{alpha!r}\n")
+        self.proc.stdin.flush()
+        return self._read()
+
+    def close(self) -> None:
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        self.proc.wait()
+
+
 def bench_ptera(quick: bool) -> dict:
     out = {
         "rig": {
@@ -464,86 +513,109 @@ def bench_ptera(quick: bool) -> dict:
     if ps is None:
         out["skipped"] = "pterasoftware not installed"
         print("  skipped: pterasoftware not installed")
+    worker = _PteraWorker() if ps is not None else None  # its import and warm-up beside tunnel's (not timed)
     # tunnel warm-up (imports, numba cache load) reported separately
     sweep = np.arange(0.0, 41.0, 2.0)
     t = time.perf_counter()
     _tunnel_roll([5.0])  # warm-up of both sizes, not counted (PteraSoftware gets one too)
     _tunnel_roll(sweep)
     out["tunnel_warmup_s"] = time.perf_counter() - t
-    # the median of repeated runs: one case is a tenth of a second, and on a shared machine one
-    # sample of it varies by a factor of two (PteraSoftware's 3-4 s run varies by a few per cent)
-    ones = [_tunnel_roll([5.0]) for _ in range(ONE_CASE_REPEATS)]
-    t_one, clp_one = statistics.median(t for t, _ in ones), ones[0][1]
-    sweeps = [_tunnel_roll(sweep) for _ in range(SWEEP_REPEATS)]
-    t_sweep, clp_sweep = statistics.median(t for t, _ in sweeps), sweeps[0][1]
-    out["tunnel"] = {
-        "one_case_s": t_one,
-        "one_case_runs_s": [t for t, _ in ones],
-        "sweep_runs_s": [t for t, _ in sweeps],
-        "Clp_alpha5": float(clp_one[0]),
-        "sweep_s": t_sweep,
-        "sweep_alpha_deg": sweep.tolist(),
-        "sweep_Clp": clp_sweep.tolist(),
-    }
-    if ps is None:
+
+    def one_case():
+        # the median of repeated runs: one case is a tenth of a second, and on a shared machine
+        # one sample of it varies by a factor of two (PteraSoftware's 3-4 s run by a few per cent)
+        ones = [_tunnel_roll([5.0]) for _ in range(ONE_CASE_REPEATS)]
+        return statistics.median(t for t, _ in ones), ones[0][1]
+
+    def whole_sweep():
+        return _tunnel_roll(sweep)
+
+    pairs, subset = (1, SWEEP_SUBSET_DEG[1:2]) if quick else (ONE_CASE_PAIRS, SWEEP_SUBSET_DEG)
+    if worker is None:  # tunnel alone
+        t_one, clp_one = one_case()
+        sweeps = [whole_sweep() for _ in range(SWEEP_REPEATS)]
+        out["tunnel"] = {
+            "one_case_s": t_one,
+            "Clp_alpha5": float(clp_one[0]),
+            "sweep_s": statistics.median(t for t, _ in sweeps),
+            "sweep_runs_s": [t for t, _ in sweeps],
+            "sweep_alpha_deg": sweep.tolist(),
+            "sweep_Clp": sweeps[0][1].tolist(),
+        }
         return out
-    # PteraSoftware runs in a process of its own: tunnel selects numba's workqueue
-    # threading layer for itself (fork safety), which would slow PteraSoftware's kernels
-    subset = [20.0] if quick else [0.0, 20.0, 40.0]
-    proc = subprocess.run(
-        [
-            sys.executable,
-            str(Path(__file__).resolve()),
-            "--ptera-worker",
-            json.dumps([5.0] + subset),
-            "--peer-steps",
-            str(STEPS),
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    runs = json.loads(proc.stdout.strip().splitlines()[-1])
-    (_, setup1, total1, clp1), sub = runs["runs"][0], runs["runs"][1:]
-    out["pterasoftware_import_s"] = runs["import_s"]
-    out["pterasoftware_warmup_s"] = runs["warmup_s"]
-    out["pterasoftware_threading_layer"] = runs["threading_layer"]
-    per_angle = statistics.mean([s[2] for s in sub] + [total1])
+    started = worker.wait_started()
+    # in turn: [tunnel's one case, PteraSoftware at 5 deg, tunnel's sweep] x pairs, then
+    # [tunnel's sweep, PteraSoftware at a] for the subset's angles a.  The one-case ratio is the
+    # median of the pairs' ratios; the sweep's is 21 x the mean PteraSoftware run over the angles
+    # (5 deg: its first run) over the mean of the tunnel sweeps taken beside those runs.
+    try:
+        one_pairs, sweep_pairs = [], []
+        for _ in range(pairs):
+            t_one, clp_one = one_case()
+            ptera = worker.run(5.0)
+            one_pairs.append((t_one, ptera))
+            if not sweep_pairs:
+                sweep_pairs.append((whole_sweep(), ptera))
+        for a in subset:
+            t_sweep = whole_sweep()
+            sweep_pairs.append((t_sweep, worker.run(a)))
+    finally:
+        worker.close()
+    (_, setup1, total1, clp1) = one_pairs[0][1]
+    one_ratios = [p[2] / t for t, p in one_pairs]
+    t_sweeps = [s[0] for s, _ in sweep_pairs]
+    per_angle = statistics.mean(p[2] for _, p in sweep_pairs)
+    out["tunnel"] = {
+        "one_case_s": statistics.median(t for t, _ in one_pairs),
+        "one_case_pairs_s": [t for t, _ in one_pairs],
+        "Clp_alpha5": float(clp_one[0]),
+        "sweep_s": statistics.mean(t_sweeps),
+        "sweep_pairs_s": t_sweeps,
+        "sweep_alpha_deg": sweep.tolist(),
+        "sweep_Clp": sweep_pairs[0][0][1].tolist(),
+    }
+    out["pterasoftware_import_s"] = started["import_s"]
+    out["pterasoftware_warmup_s"] = started["warmup_s"]
+    out["pterasoftware_threading_layer"] = started["threading_layer"]
     out["pterasoftware"] = {
         "one_case_setup_s": setup1,
-        "one_case_s": total1,
+        "one_case_s": statistics.median(p[2] for _, p in one_pairs),
+        "one_case_pairs_s": [p[2] for _, p in one_pairs],
         "Clp_alpha5": clp1,
-        "subset_alpha_deg": subset,
-        "subset_total_s": [s[2] for s in sub],
-        "subset_Clp": [s[3] for s in sub],
+        "subset_alpha_deg": list(subset),
+        "subset_total_s": [p[2] for _, p in sweep_pairs[1:]],
+        "subset_Clp": [p[3] for _, p in sweep_pairs[1:]],
         "sweep_s_extrapolated": per_angle * len(sweep),
-        "note": f"sweep time extrapolated from {len(subset) + 1} runs x {len(sweep)} angles",
+        "note": f"sweep time extrapolated from {len(sweep_pairs)} runs x {len(sweep)} angles",
     }
-    out["ratio_one_case"] = total1 / t_one
-    out["ratio_sweep"] = per_angle * len(sweep) / t_sweep
+    out["one_case_pair_ratios"] = one_ratios
+    out["ratio_one_case"] = statistics.median(one_ratios)
+    out["ratio_sweep"] = per_angle * len(sweep) / statistics.mean(t_sweeps)
     out["Clp_ratio_alpha5"] = clp1 / float(clp_one[0])
     return out
 
 
-# ---------------------------------------------------------------------------- report
-
-
-def _ptera_worker(angles) -> None:
-    """Child process: PteraSoftware alone (its own numba threading layer); prints JSON."""
+def _ptera_worker(mode: str) -> None:
+    """Child process: PteraSoftware alone (its own numba threading layer).  After its import and
+    warm-up it prints one JSON line, then for each angle read from stdin one JSON line
+    (alpha, set-up s, total s, Clp + Clbetadot sin alpha), until stdin closes."""
+    assert mode == "serve", mode
     t = time.perf_counter()
     import numba
     import pterasoftware as ps
 
     import_s = time.perf_counter() - t
     t = time.perf_counter()
-    _ptera_roll(ps, angles[0])  # compilation / cache warm-up, not counted
+    _ptera_roll(ps, 5.0)  # compilation / cache warm-up, not counted
     warmup_s = time.perf_counter() - t
-    runs = [(a, *_ptera_roll(ps, a)) for a in angles]
-    print(
-        json.dumps(
-            {"import_s": import_s, "warmup_s": warmup_s, "runs": runs, "threading_layer": numba.threading_layer()}
-        )
-    )
+    started = {"import_s": import_s, "warmup_s": warmup_s, "threading_layer": numba.threading_layer()}
+    print(json.dumps(started), flush=True)
+    for line in sys.stdin:
+        alpha = float(line)
+        print(json.dumps([alpha, *_ptera_roll(ps, alpha)]), flush=True)
+
+
+# ---------------------------------------------------------------------------- report
 
 
 def main(argv=None):
@@ -557,7 +629,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     STEPS = args.peer_steps
     if args.ptera_worker is not None:
-        _ptera_worker(json.loads(args.ptera_worker))
+        _ptera_worker(args.ptera_worker)
         return
     only = set(args.only.split(","))
     res = {
