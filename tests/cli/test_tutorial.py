@@ -57,6 +57,44 @@ def test_tutorial_lists_its_steps():
     assert all(tutorial.cheap(c) != c for c in commands if c.split()[1:2] in (["static"], ["roll-osc"]))
 
 
+def test_tutorial_installs_the_extras_its_steps_need():
+    """The tutorial's install line names every optional extra its commands need
+    (`tunnel.extras`): a section table from an airfoil and the AVL import need ``sections``.
+    The slow test below runs with every extra installed, so it cannot see a missing one."""
+    import re
+
+    text = tutorial.TUTORIAL.read_text(encoding="utf-8")
+    steps = tutorial.steps(text)
+    files = {name: body for kind, name, body in steps if kind == "file"}
+    needed = set()
+    for command in (c for kind, c, _ in steps if kind == "run"):
+        words = command.split()
+        if words[:3] == ["tunnel", "import", "avl"]:
+            needed.add("sections")
+        if words[:3] == ["tunnel", "sections", "build"] and re.search(r'method\s*=\s*"airfoil"', files[words[3]]):
+            needed.add("sections")
+    installs = re.findall(r"^pip install (.+)$", text, re.M)
+    assert installs, "the tutorial has no install line"
+    named = set(re.findall(r"\[([\w,]+)\]", installs[0]))
+    named = {extra for group in named for extra in group.split(",")}
+    assert needed == {"sections"} and needed <= named, (needed, installs[0])
+
+
+def test_the_tutorials_table_is_checked_against_the_program():
+    """docs/scripts/tutorial.py, which runs the tutorial in full and makes its figures, reports
+    the rows of its shown table that the program no longer prints (`table_drift`)."""
+    (command, rows), *others = tutorial.shown_tables()
+    assert command == "tunnel roll-osc my_wing.toml --alpha 0:24:4" and not others
+    assert [r.split()[0] for r in rows] == ["0.0", "4.0", "8.0", "12.0", "16.0", "20.0", "24.0"]
+    # the program's rows as it prints them (the columns the table leaves out in between)
+    printed = "\n".join(f"{row.split('...')[0]} -0.0081 -0.1909 -0.0000 {row.split('...')[1]}  " for row in rows)
+    assert tutorial.table_drift({command: printed}) == []
+    moved = printed.replace("ok (35 it)", "ok (753 it)")
+    (drift,) = tutorial.table_drift({command: moved})
+    assert "ok (35 it)" in drift and "ok (753 it)" in drift
+    assert len(tutorial.table_drift({command: ""})) == len(rows)
+
+
 @pytest.mark.slow
 def test_tutorial_commands_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
