@@ -41,9 +41,9 @@ def make_runs(d: Path) -> list[Path]:
     for it in (-15, -9, -5, 5):
         static(f"static-t{it}", "--tail-incidence", it)
     static("static-r", "--rb2v", "0.05")
-    for d in (-15, 15):
-        static(f"static-aileron{d}", "--control", f"aileron={d}")
-        static(f"static-rudder{d}", "--control", f"rudder={d}")
+    for deflection in (-15, 15):
+        static(f"static-aileron{deflection}", "--control", f"aileron={deflection}")
+        static(f"static-rudder{deflection}", "--control", f"rudder={deflection}")
     for kind in ("roll-osc", "pitch-osc"):
         files.append(d / f"{kind}.h5")
         tunnel_cli(kind, YANKEE, "--alpha", "0:40:4", "--out", files[-1], "--no-png")

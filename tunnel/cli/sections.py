@@ -259,13 +259,13 @@ def run_infer(
             for d, a, vals in raw
         ]
     sweeps, axial_rows = [], []
-    for direction, alpha, values in raw:
+    for direction, angles, values in raw:
         values = dict(values)
         if "CA" in values and "CD" not in values and "CL" in values:  # the axial force: CD from CA and CL
-            a = np.radians(alpha)
+            a = np.radians(angles)
             values["CD"] = (values["CA"] + values["CL"] * np.sin(a)) / np.cos(a)
         if axial_force:
-            a = np.radians(alpha)
+            a = np.radians(angles)
             if "CA" in values:
                 ca = values["CA"]
             elif "CD" in values and "CL" in values:
@@ -273,10 +273,10 @@ def run_infer(
             else:
                 echo(f"error: {data_path}: CD: --axial-force needs CA, or CD and CL, in the data", err=True)
                 return EXIT_INPUT
-            axial_rows.append((direction, alpha, ca))
+            axial_rows.append((direction, angles, ca))
             values.pop("CD", None)
         values = {k: v for k, v in values.items() if k in ("CL", "CD", "Cm")}
-        sweeps.append(SweepData(direction, alpha, values))
+        sweeps.append(SweepData(direction, angles, values))
     try:
         settings = InferenceSettings(step_deg=step, smoothing_deg=smoothing, max_sweeps=max_sweeps)
     except InferenceError as exc:
@@ -410,8 +410,8 @@ def run_infer(
                     "or CD cos(alpha) - CL sin(alpha)",
                     "alpha_deg,CA",
                 ]
-                for _direction, alpha, ca in axial_rows[:1]:
-                    lines += [f"{a:g},{c:.6f}" for a, c in zip(alpha, ca) if math.isfinite(c)]
+                for _direction, angles, ca in axial_rows[:1]:
+                    lines += [f"{a:g},{c:.6f}" for a, c in zip(angles, ca) if math.isfinite(c)]
                 txn.stage("axial-force.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
                 written.append("axial-force.csv")
             if png:

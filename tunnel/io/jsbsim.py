@@ -240,9 +240,9 @@ def aircraft_xml(
         "  </external_reactions>",
         "  <aerodynamics>",
     ]
-    for name in model.controls:
-        xml.append(ind + _comment(f"the control {name}'s deflection [deg], the specimen's sense; set it directly"))
-        xml.append(f'{ind}<property value="0">{control_property(name)}</property>')
+    for control in model.controls:
+        xml.append(ind + _comment(f"the control {control}'s deflection [deg], the specimen's sense; set it directly"))
+        xml.append(f'{ind}<property value="0">{control_property(control)}</property>')
     xml += _rate_functions(model, ind)
     if model.tail_incidence_deg is not None:
         xml.append(
