@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import io
 
+import numpy as np
 import pytest
 from rich.console import Console
 
@@ -90,6 +91,59 @@ def test_a_table_that_fails_to_render_ahead_fails_where_it_did(run, monkeypatch)
     assert summary_module._Rendered.table is None
     with pytest.raises(KeyError):
         _printed(monkeypatch, False, lambda: summary_module.summary(broken, [], False, COLUMNS))
+
+
+def _table_at(run, width: int, terminal: bool = False) -> list[str]:
+    """The summary's lines for ``run`` on a console of ``width`` columns (escape codes of a
+    colour terminal removed)."""
+    import re
+
+    out = io.StringIO()
+    console = Console(file=out, force_terminal=terminal, color_system="truecolor", width=width, highlight=False)
+    table, at, _, notes = summary_module._table(run, COLUMNS, console)
+    summary_module._print_table(console, table, at)
+    for note in notes:
+        console.print(note, markup=False)
+    assert console.width == width  # the console is left as it was
+    return re.sub(r"\x1b\[[0-9;]*m", "", out.getvalue()).splitlines()
+
+
+def _cells(lines: list[str], alpha: str) -> list[str]:
+    return next(line.split() for line in lines if line.split()[:1] == [alpha])
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_on_a_narrow_console_no_number_or_ok_status_is_broken(run, terminal):
+    """The main job's table (about 110 columns) on a terminal of 80: the headers wrap at their
+    spaces, and every row keeps its numbers and its ``ok (N it)`` status on one line, within 80
+    columns; only a NOT CONVERGED status wraps.  Below the narrow layout's own width (60
+    columns) the table is printed at that width rather than cutting a number."""
+    wide = _table_at(run, 160, terminal)
+    first = _cells(wide, "0.0")
+    assert first[-3:] == ["ok", "(5", "it)"] and len(first) == len(COLUMNS) + 3
+    for width in (80, 60):
+        lines = _table_at(run, width, terminal)
+        assert not any("…" in line for line in lines), lines
+        assert _cells(lines, "0.0") == first  # the same words: nothing cut, nothing wrapped
+        assert _cells(lines, "20.0")[: len(COLUMNS)] == _cells(wide, "20.0")[: len(COLUMNS)]
+        table = lines[: lines.index(next(line for line in lines if line.startswith("-")))]
+        assert max(len(line.rstrip()) for line in table) <= max(width, 75)
+    assert "Clp+Clbdot" in " ".join(_table_at(run, 80, terminal))  # the header's words whole
+
+
+def test_a_value_not_defined_is_shown_as_such_and_said_why(run):
+    """One kept cycle: the cycles' spread and the damping's standard error are NaN in the file;
+    the table shows ``-`` and one line says why (``nan`` before)."""
+    assert all(np.isnan(run.reduction[k]).all() for k in ("cycle_spread", "Clp_plus_Clbetadot_sin_alpha_sem"))
+    lines = _table_at(run, 160)
+    assert _cells(lines, "0.0")[len(COLUMNS) - 2 : len(COLUMNS)] == ["-", "-"]
+    assert not any("nan" in line for line in lines)
+    notes = [line for line in lines if line.startswith("- in ")]
+    assert notes == [
+        "- in spread, damp. s.e.: need two kept cycles, and the run kept one (--cycles minus --discard-cycles)"
+    ]
+    kept = factories.roll_osc_run(alphas_deg=(0.0,), cycles=3, steps_per_cycle=8)
+    assert not [line for line in _table_at(kept, 160) if line.startswith("- in ")]
 
 
 class _Drawing:

@@ -8,27 +8,44 @@ from typing import Any
 from tunnel.cli.console import make_console
 from tunnel.cli.exits import EXIT_UNCONVERGED, Failure
 
+#: A value the table shows as `UNDEFINED` (NaN in the file): why, by reduction column (a
+#: column ending in ``_sem`` is a damping's standard error over the kept cycles).
+UNDEFINED = "-"
+_ONE_CYCLE = "need two kept cycles, and the run kept one (--cycles minus --discard-cycles)"
+_UNDEFINED_WHY = {"cycle_spread": _ONE_CYCLE, "_sem": _ONE_CYCLE}
 
-def _table(run: Any, columns: list[tuple[str, str]]) -> tuple[Any, int]:
-    """The summary's table of ``run`` (one row per case: the ``columns``' values, then the
-    solver's status) and the number of cases with unconverged steps."""
+
+def _why_undefined(key: str) -> str:
+    return _UNDEFINED_WHY.get(key) or (_UNDEFINED_WHY["_sem"] if key.endswith("_sem") else "not defined for that case")
+
+
+def _table(run: Any, columns: list[tuple[str, str]], console: Any) -> tuple[Any, int | None, int, list[str]]:
+    """The summary's table of ``run`` for ``console`` (one row per case: the ``columns``'
+    values, then the solver's status), the width to print it at (None: the console's), the
+    number of cases with unconverged steps, and the notes that go under it (for the values
+    shown as `UNDEFINED`).
+
+    A number or an ``ok (N it)`` status is never broken across lines: on a console narrower
+    than the table, the headers wrap at their spaces and the columns are one space apart
+    (`_fit`); only a NOT CONVERGED status wraps."""
     import numpy as np
-    from rich.table import Table
 
-    table = Table(title=f"{run.specimen_name} — {run.rig_kind}", show_lines=False, box=None, pad_edge=False)
-    for title, _ in columns:
-        table.add_column(title, justify="right")
-    table.add_column("solver", justify="left")
     red = run.reduction
     n = len(run.cases)
     bad = 0
+    rows: list[tuple[list[str], str]] = []
+    undefined: list[tuple[str, str]] = []
     for i in range(n):
         attrs = run.cases[i].attrs
         cells = []
-        for _, key in columns:
+        for title, key in columns:
             v = red[key][i] if key in red else attrs.get(key, "")
             if key == "alpha_deg":
                 cells.append(f"{float(v):.1f}")
+            elif isinstance(v, (float, np.floating)) and np.isnan(v):
+                cells.append(UNDEFINED)
+                if (title, key) not in undefined:
+                    undefined.append((title, key))
             elif isinstance(v, (float, np.floating)):
                 cells.append(f"{v:.4f}")
             else:
@@ -41,8 +58,68 @@ def _table(run: Any, columns: list[tuple[str, str]]) -> tuple[Any, int]:
                 f"[red]NOT CONVERGED[/red] {attrs.get('unconverged_steps', '?')} step(s), "
                 f"res {attrs['max_residual']:.1e}"
             )
-        table.add_row(*cells, status)
-    return table, bad
+        rows.append((cells, status))
+    title = f"{run.specimen_name} — {run.rig_kind}"
+    table, width = _fit(title, [t for t, _ in columns], rows, console)
+    why: dict[str, list[str]] = {}
+    for t, key in undefined:
+        why.setdefault(_why_undefined(key), []).append(t)
+    notes = [f"{UNDEFINED} in {', '.join(titles)}: {reason}" for reason, titles in why.items()]
+    return table, width, bad, notes
+
+
+def _fit(title: str, heads: list[str], rows: list[tuple[list[str], str]], console: Any) -> tuple[Any, int | None]:
+    """The rich table of ``rows`` (cells, status) under ``heads``, and the width to print it at
+    (None: the console's).  As it is where the console is wide enough; else each column as wide
+    as its widest number and its header's longest word, one space apart, the headers wrapped at
+    their spaces; on a console narrower than that too, at that width (the terminal then breaks
+    the lines, but no number is cut)."""
+    from rich.measure import Measurement
+    from rich.table import Table
+    from rich.text import Text
+
+    def build(widths: list[int] | None) -> Any:
+        table = Table(
+            title=title,
+            show_lines=False,
+            box=None,
+            pad_edge=False,
+            collapse_padding=widths is not None,
+            padding=(0, 1),
+        )
+        for j, head in enumerate(heads):
+            table.add_column(head, justify="right", width=None if widths is None else widths[j])
+        table.add_column("solver", justify="left", width=None if widths is None else widths[-1])
+        for cells, status in rows:
+            table.add_row(*cells, status)
+        return table
+
+    table = build(None)
+    if Measurement.get(console, console.options.update_width(1 << 16), table).maximum <= console.width:
+        return table, None
+    widths = [
+        max([len(cells[j]) for cells, _ in rows] + [len(w) for w in head.split()]) for j, head in enumerate(heads)
+    ]
+    # the status: an ok (N it) whole, and what the console has left (a NOT CONVERGED status wraps)
+    done = max([len(status) for _, status in rows if not status.startswith("[")] + [len("solver")])
+    longest = max(len(Text.from_markup(status)) for _, status in rows)
+    widths.append(min(longest, max(done, console.width - sum(widths) - len(widths))))
+    needed = sum(widths) + len(widths) - 1
+    return build(widths), (needed if needed > console.width else None)
+
+
+def _print_table(console: Any, table: Any, width: int | None) -> None:
+    """Print ``table`` on ``console``, at ``width`` columns if given (wider than the console:
+    rich would otherwise fit it to the console's width)."""
+    if width is None:
+        console.print(table)
+        return
+    wide = console.width
+    console.width = width
+    try:
+        console.print(table)
+    finally:
+        console.width = wide
 
 
 class _Rendered:
@@ -66,9 +143,11 @@ def render_table(run: Any, columns: list[tuple[str, str]]) -> None:
     if console.legacy_windows or console.is_jupyter:
         return
     try:
-        table, bad = _table(run, columns)
+        table, width, bad, notes = _table(run, columns, console)
         with console.capture() as captured:
-            console.print(table)
+            _print_table(console, table, width)
+            for note in notes:
+                console.print(note, markup=False)
     except Exception:  # noqa: BLE001 - `summary` renders it again after the commit, and raises there
         return
     _Rendered.table = (run, list(columns), captured.get(), bad)
@@ -85,8 +164,10 @@ def summary(run: Any, written: list[Path], strict: bool, columns: list[tuple[str
         console.file.write(text)
         console.file.flush()
     else:
-        table, bad = _table(run, columns)
-        console.print(table)
+        table, width, bad, notes = _table(run, columns, console)
+        _print_table(console, table, width)
+        for note in notes:
+            console.print(note, markup=False)
     if run.rig.get("outside_verified_range"):
         console.print(
             f"[yellow]outside the verified range[/yellow] (recorded in the file): {run.rig['outside_verified_range']}"
