@@ -151,6 +151,8 @@ def test_validate_shows_the_estimate(tmp_path):
     assert "resources of the default rigs" in res.output and "roll-osc" in res.output
     # the rotary rig's defaults: 19 alphas x 11 rates, 4 wake lengths of 8 chords at 4 steps per chord
     assert any(line.split()[:3] == ["rotary", "209", "129"] for line in res.output.splitlines()), res.output
+    # the static rig's up and down sweeps of its 29 angles
+    assert any(line.split()[:4] == ["static", "2", "sweeps", "29"] for line in res.output.splitlines()), res.output
 
 
 def test_validate_refuses_a_specimen_too_large_for_any_run(tmp_path, monkeypatch):
@@ -214,3 +216,8 @@ def test_static_estimate_counts_directions_and_branches():
         spec, StaticParameters(alpha_deg=np.arange(5.0), direction="both", seed="asymmetric"), SolverOptions()
     )
     assert (e.cases, e.samples, e.wake_rows) == (4, 5, 1)
+    # its cases marched together are sweeps (up and down, each seed), its steps the angles: the
+    # summary says so, since the result file has one case per angle and sweep (20 here)
+    assert e.summary().startswith("8 panels x 4 sweep(s) x 5 step(s)")
+    impulsive = static_estimate(spec, StaticParameters(alpha_deg=np.arange(5.0), start="impulsive"), SolverOptions())
+    assert impulsive.summary().startswith("8 panels x 5 case(s) x ")

@@ -656,7 +656,8 @@ def _validate_resources(spec, n_panels: int):
         rows.append((kind, oscillation_estimate(spec, rig_for(kind), opts, n_panels)))
     rows.append(("rotary", rotary_estimate(spec, rig_for("rotary"), opts, n_panels)))
     for kind, e in rows:
-        table.add_row(kind, str(e.cases), str(e.samples), str(e.wake_rows), format_bytes(e.memory), f"{e.work:.2g}")
+        marched = str(e.cases) if e.lanes == "case(s)" else f"{e.cases} {e.lanes.replace('(s)', 's')}"
+        table.add_row(kind, marched, str(e.samples), str(e.wake_rows), format_bytes(e.memory), f"{e.work:.2g}")
     return table
 
 

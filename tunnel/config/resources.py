@@ -46,6 +46,7 @@ term, and warns above a work threshold (`DEFAULT_MAX_WORK`, raised with
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
@@ -120,10 +121,13 @@ class Estimate:
     terms: dict = field(default_factory=dict)
     drivers: dict = field(default_factory=dict)
     work_terms: dict = field(default_factory=dict)  # "induction", "newton" [evaluations]
+    #: what one of the ``cases`` marched together is: a case, or (a steady static sweep,
+    #: whose cases are its angles, one per step) a sweep
+    lanes: str = "case(s)"
 
     def summary(self) -> str:
         return (
-            f"{self.panels} panels x {self.cases} case(s) x {self.samples} step(s), "
+            f"{self.panels} panels x {self.cases} {self.lanes} x {self.samples} step(s), "
             f"{self.wake_rows} wake row(s): about {format_bytes(self.memory)} of memory, "
             f"{self.work:.2g} segment-point evaluations"
         )
@@ -296,7 +300,8 @@ def static_estimate(
         "influence matrices": pd + alpha,
         "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd,
     }
-    return estimate(n, C, S, R, drivers=drivers)
+    est = estimate(n, C, S, R, drivers=drivers)
+    return est if params.start == "impulsive" else dataclasses.replace(est, lanes="sweep(s)")
 
 
 def rotary_estimate(
@@ -395,7 +400,7 @@ def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | Non
         who = est.culprit() or "the run"
         raise ResourceError(
             f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
-            f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} case(s), "
+            f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} {est.lanes}, "
             f"{est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than the "
             f"{format_bytes(memory)} available"
         )
