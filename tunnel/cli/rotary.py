@@ -64,6 +64,15 @@ def register(app: typer.Typer) -> None:
             "Default: the rig file's, else 0.",
         ),
     ]
+    SpinBetaOpt = Annotated[
+        str | None,
+        typer.Option(
+            "--beta",
+            help="Sideslips held while coning in the rotary run made first, a list as --alpha [deg], each "
+            f"within -90..90 (the spin balance needs both sides of 0). Default: the rig file's, else "
+            f"{SPIN_BETA_DEG}.",
+        ),
+    ]
     OmegaOpt = Annotated[
         str | None,
         typer.Option(
@@ -170,7 +179,7 @@ def register(app: typer.Typer) -> None:
         ] = None,
         rig: RigOpt = None,
         alpha: RotAlphaOpt = None,
-        beta: BetaListOpt = None,
+        beta: SpinBetaOpt = None,
         omega: OmegaOpt = None,
         velocity: VelocityOpt = None,
         density: DensityOpt = None,

@@ -193,8 +193,8 @@ def compile_notice() -> str:
     where = _STATE["where"]
     tail = "" if where in (None, "install") else f", in {where}"
     return (
-        f"{COMPILING} for this installation (once per stall model: about 15 s for the paper's, "
-        f"about a minute for spread with memory; later runs start in seconds{tail})"
+        f"{COMPILING} that this run needs, once for this installation (the paper model's about 15 s, "
+        f"spread with memory's about a minute; later runs that need them start in seconds{tail})"
     )
 
 
