@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT
+from tests.conftest import BASIC, ROOT
 from tests.wings import rectangular_wing
 from tunnel.aero import kernels
 from tunnel.aero.induction import ON_LINE_SIN2, ring_velocity, segment_velocity
@@ -426,3 +426,16 @@ def test_campaign_converts_defaults_and_refuses_a_rig_in_other_units(tmp_path):
     )
     with pytest.raises(InputError, match="runs\\[0\\].rig.*'ft-slug-s'.*'m-kg-s'"):
         plan(load_campaign(bad))
+
+
+def test_a_steady_wake_with_the_closure_builds_one_row_whatever_its_length():
+    """With the far-wake closure one row stands for the steady wake (`tunnel.aero.wake.steady_wake`):
+    a static sweep gives the same bits at 8 chords of retained wake and at 1e12, and the second
+    no longer builds the 1e12 chords' rows first (29 TiB) to keep one."""
+    import tunnel
+
+    wing = tunnel.load_specimen(BASIC)
+    short = tunnel.run(wing, "static", alpha_deg=[5.0, 15.0], direction="up").reduction
+    long = tunnel.run(wing, "static", alpha_deg=[5.0, 15.0], direction="up", wake_chords=1e12).reduction
+    for key in ("CL", "CD", "Cm"):
+        assert np.array_equal(short[key].to_numpy(), long[key].to_numpy()), key

@@ -98,8 +98,9 @@ def wake_rings(
     return np.concatenate(corners, axis=1), np.concatenate(strength, axis=1)
 
 
-def initial_wake(model: Model, pose: Pose, dt: float, steady: bool) -> WakeState:
-    """Flat wake along the flight path behind every panel (steady), or none (impulsive)."""
+def initial_wake(model: Model, pose: Pose, dt: float, steady: bool, rows: int | None = None) -> WakeState:
+    """Flat wake along the flight path behind every panel (steady), or none (impulsive).
+    ``rows``: its first rows only (None: the retained length, `wake_rows`)."""
     C = pose.rotation.shape[0]
     n = model.lattice.n_panels
     if not steady:
@@ -108,6 +109,8 @@ def initial_wake(model: Model, pose: Pose, dt: float, steady: bool) -> WakeState
     n_rows = wake_rows(model, float(np.max(speed)), dt)
     if model.options.keep_whole_wake:
         n_rows = max(1, math.ceil(model.options.wake_chords * model.reference_chord / (float(np.max(speed)) * dt)))
+    if rows is not None:
+        n_rows = min(n_rows, rows)
     shed = shedding_line(model, pose, dt)
     flight_dir = flight_direction(pose, speed)
     k = np.arange(1, n_rows + 1, dtype=float)
@@ -120,13 +123,11 @@ def steady_wake(model: Model, pose: Pose, dt: float) -> WakeState:
     """The flat wake of a steady solve (static rigs, trim, derivatives).
 
     With the far-wake closure one row stands for all of them (in a steady
-    wake every ring has the same circulation, so their shared edges cancel);
-    truncated, the wake spans the retained length.
+    wake every ring has the same circulation, so their shared edges cancel),
+    and only that row is built (the first of the retained length's, the same
+    numbers); truncated, the wake spans the retained length.
     """
-    wake = initial_wake(model, pose, dt, True)
-    if model.options.far_wake == "closure":
-        wake = WakeState(wake.nodes[:, :1], wake.strength[:, :1], True)
-    return wake
+    return initial_wake(model, pose, dt, True, rows=1 if model.options.far_wake == "closure" else None)
 
 
 def shed(wake: WakeState, circulation: np.ndarray, shedding: np.ndarray, max_rows: int, steady: bool) -> WakeState:
