@@ -183,6 +183,18 @@ def configure(
     changes = {k: v for k, v in (overrides or {}).items() if v is not None}
     base, defaults, file, table = _base(rig, kind)
     units = specimen if isinstance(specimen, str) or specimen is None else specimen.units
+    if units is not None and changes.get("units", units) != units:
+        # an override cannot move the run out of its specimen's unit system (a rig file in
+        # another one is refused below; the kind's defaults are converted into the specimen's)
+        raise _locate(
+            ConfigError(
+                "units",
+                f"{changes['units']!r} is not the specimen's unit system ({units!r}): a run is given in "
+                "its specimen's units",
+            ),
+            file,
+            changes,
+        )
     if model is None:
         model = {} if isinstance(specimen, str) or specimen is None else dict(specimen.model)
     keys = [k for k in type(base).model_fields if k not in ("kind", "units", "notes")]

@@ -428,6 +428,32 @@ def test_campaign_converts_defaults_and_refuses_a_rig_in_other_units(tmp_path):
         plan(load_campaign(bad))
 
 
+def test_a_units_override_cannot_move_a_run_out_of_its_specimens_units(tmp_path):
+    """A campaign's ``units = "m-kg-s"`` on a ft-slug-s specimen ran with the metric defaults'
+    velocity and density (31.39 and 1.225, read as ft/s and slug/ft^3) under the specimen's
+    ft-slug-s: refused now, naming the campaign's key, as a rig file in other units is; the
+    same through `tunnel.run`.  An override equal to the specimen's units changes nothing."""
+    import tunnel
+    from tunnel.campaign.plan import load_campaign, plan
+    from tunnel.config.validation import ConfigError
+    from tunnel.io.toml import InputError
+
+    campaign = tmp_path / "c.toml"
+    campaign.write_text(
+        f'specimens = ["{BASIC.replace(chr(92), "/")}"]\n'
+        '[[runs]]\nkind = "static"\nalpha_deg = [2.0]\nunits = "m-kg-s"\n'
+    )
+    with pytest.raises(
+        InputError, match=r"runs\[0\]\.units: 'm-kg-s' is not the specimen's unit system \('ft-slug-s'\)"
+    ):
+        plan(load_campaign(campaign))
+    wing = tunnel.load_specimen(BASIC)
+    with pytest.raises(ConfigError, match="'m-kg-s' is not the specimen's unit system"):
+        tunnel.run(wing, "static", alpha_deg=[2.0], units="m-kg-s")
+    same = tunnel.api.configure("static", wing, {"units": "ft-slug-s"}).config
+    assert same == tunnel.api.configure("static", wing, {}).config
+
+
 def test_a_steady_wake_with_the_closure_builds_one_row_whatever_its_length():
     """With the far-wake closure one row stands for the steady wake (`tunnel.aero.wake.steady_wake`):
     a static sweep gives the same bits at 8 chords of retained wake and at 1e12, and the second

@@ -221,3 +221,48 @@ def test_static_estimate_counts_directions_and_branches():
     assert e.summary().startswith("8 panels x 4 sweep(s) x 5 step(s)")
     impulsive = static_estimate(spec, StaticParameters(alpha_deg=np.arange(5.0), start="impulsive"), SolverOptions())
     assert impulsive.summary().startswith("8 panels x 5 case(s) x ")
+
+
+def test_a_run_of_hours_is_refused_naming_the_option_that_drives_it(tmp_path):
+    """A run above `REFUSE_FACTOR` x the work threshold (1e12 segment-point evaluations by
+    default: hours at the 1e8 per second of the reference machine, and the estimate is a lower
+    bound) is refused before it starts, with its size and the option furthest above its
+    default; `tunnel --max-work` raises both the warning and the refusal.  Before, such a run
+    (a 1e7-chord wake: 1.7e12 evaluations, about four hours) was only warned about, and held
+    13.7 GB after 24 s."""
+    from tunnel.config.resources import REFUSE_FACTOR
+
+    e = estimate(8, 1, 241, 1.4e7)
+    assert 1e12 < e.work < 1e13
+    with pytest.raises(ResourceError, match=r"needs about 1\.\de\+12 segment-point evaluations"):
+        check(e, memory=math.inf)
+    assert check(e, e.work / REFUSE_FACTOR, memory=math.inf) != []  # warned, not refused
+    out = tmp_path / "o.h5"
+    args = ["roll-osc", BASIC, "--alpha", "5", "--cycles", "2", "--wake-chords", "1e7", "--no-png", "--out", str(out)]
+    res = runner.invoke(app, args, terminal_width=300)
+    assert res.exit_code == 2, res.output
+    (line,) = res.output.strip().splitlines()
+    assert line.startswith("error: --wake-chords: the run needs about 1.7e+12 segment-point evaluations"), line
+    assert "tunnel --max-work N" in line and not out.exists()
+
+
+@pytest.mark.parametrize("value", ["nan", "-1", "0", "inf"])
+def test_max_work_must_be_a_positive_number(value, tmp_path):
+    """``--max-work nan`` turned the warning off (every comparison with NaN is false), and a
+    negative one was taken as it is: refused now, in one line."""
+    res = runner.invoke(app, ["--max-work", value, "roll-osc", BASIC, *S, "--out", str(tmp_path / "o.h5")])
+    assert res.exit_code == 2
+    assert res.output.strip().splitlines() == [
+        f"error: --max-work: expected a positive number of segment-point evaluations (got {float(value)!r})"
+    ]
+
+
+def test_show_refuses_a_wake_it_cannot_draw(tmp_path):
+    """`tunnel show` draws a row of the initial wake per chord: ``--wake-chords 1e12`` asked numpy
+    for 7 TiB (a traceback); refused now in one line, nothing written."""
+    out = tmp_path / "s.png"
+    res = runner.invoke(app, ["show", BASIC, "--wake-chords", "1e12", "--out", str(out)])
+    assert res.exit_code == 2 and not out.exists()
+    assert res.output.strip().splitlines() == [
+        "error: --wake-chords: the figure would draw 1e+12 wake rows, one per chord (at most 1000); give a shorter wake"
+    ]

@@ -333,3 +333,32 @@ def test_cli_fly_writes_run(tmp_path):
     bad = _write(tmp_path, "wat = 1\n")
     r = CliRunner().invoke(app, ["fly", str(ROOT / "specimens" / "yankee.toml"), "--maneuver", str(bad)])
     assert r.exit_code == 2 and "wat: unknown key" in r.output
+
+
+def test_a_flight_that_leaves_the_atmosphere_ends_in_one_line(tmp_path):
+    """A maneuver at 1e6 ft/s diverges within a step, out of the ISA's altitudes: ambiance's
+    ValueError was a traceback (exit 1).  It is one line now, naming the maneuver file, the time
+    and the altitude, exit 2, and no file is written; `density_at` itself refuses an altitude
+    outside the model (`tunnel.config.rigs.ALTITUDE_RANGE_M`)."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli.main import app
+    from tunnel.flight.atmosphere import OutsideAtmosphere, density_at
+
+    with pytest.raises(OutsideAtmosphere, match=r"altitude 300000 ft is outside the standard atmosphere"):
+        density_at(300000.0, "ft-slug-s")
+    assert density_at(0.0, "ft-slug-s") == pytest.approx(0.0023769, rel=1e-4)  # ISA sea level
+    maneuver = tmp_path / "m.toml"
+    maneuver.write_text(
+        'kind = "free-flight"\nunits = "ft-slug-s"\nvelocity = 1e6\naltitude = 3000.0\nalpha_deg = 10.0\n'
+        "tail_incidence_deg = -9.0\nduration = 0.2\ndt = 0.01\n"
+    )
+    out = tmp_path / "f.h5"
+    res = CliRunner().invoke(
+        app,
+        ["fly", str(ROOT / "specimens" / "yankee.toml"), "--maneuver", str(maneuver), "--no-png", "--out", str(out)],
+    )
+    assert res.exit_code == 2, res.output
+    (line,) = [ln for ln in res.output.strip().splitlines() if not ln.startswith("resources:")]
+    assert line.startswith(f"error: {maneuver}: the flight left the atmosphere at t = "), line
+    assert line.endswith("nothing written") and not out.exists()

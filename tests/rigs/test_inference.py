@@ -287,3 +287,23 @@ def test_read_sweeps_splits_up_and_down(tmp_path):
     path.write_text("# source: synthetic\nalpha_deg,direction,CL\n0,up,0.4\n5,sideways,0.8\n")
     with pytest.raises(ValueError, match="line 4, column direction: must be 'up' or 'down'"):
         read_sweeps(path)
+
+
+@pytest.mark.parametrize(
+    "settings, key",
+    [
+        ({"smoothing_deg": 1e9}, "smoothing_deg"),
+        ({"smoothing_deg": 179.0}, "smoothing_deg"),
+        ({"step_deg": 1e-9}, "step_deg"),
+    ],
+)
+def test_settings_beyond_the_grid_are_refused(settings, key):
+    """A correlation length beyond the correction grid's 178 deg made the prior's precision
+    singular (``--smoothing 1e9``: a math domain error), and a sweep step of 1e-9 deg asked for
+    89 GiB: both refused, naming the setting; the bounds themselves are accepted."""
+    from tunnel.rigs.inference import InferenceError
+
+    with pytest.raises(InferenceError) as err:
+        InferenceSettings(**settings)
+    assert err.value.key == key
+    InferenceSettings(smoothing_deg=178.0, step_deg=0.01)

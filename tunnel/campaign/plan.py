@@ -326,8 +326,12 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     The output file of a task is ``<out>/<specimen-stem>-<label>[-<grid label>].h5``;
     the grid label lists the grid dimensions the run gives more than one value
     (e.g. ``f0.3-a15``; a control axis ``aileron5``).  ``out`` overrides the campaign's directory.
+
+    The output directory and every task's output are checked first (`check_outputs`).
     """
     out_dir = Path(out) if out is not None else campaign.out
+    where = ("--out", "") if out is not None else (str(campaign.path), "out")
+    check_outputs(campaign, out_dir, where)
     tasks: list[Task] = []
     names: dict[str, str] = {}
     pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
@@ -362,6 +366,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                     f"two tasks write {name}.h5 ({names[name]} and {specimen}): specimen file stems must be distinct",
                 )
             names[name] = str(specimen)
+            check_outputs(campaign, out_dir / f"{name}.h5", where, task=True)
             digest = task_id(specimen, run.kind, params, options)
             tasks.append(
                 Task(
@@ -382,6 +387,36 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                 )
             )
     return tasks
+
+
+def campaign_inputs(campaign: Campaign) -> list[Path]:
+    """The input files of a campaign: the campaign file, its specimens, rig files and data files."""
+    files = [campaign.path, *campaign.specimens]
+    for run in campaign.runs:
+        files += [*(run.specimens or ()), *([Path(run.rig_path)] if run.rig_path else [])]
+    return files + [c.data for c in campaign.compare]
+
+
+def check_outputs(campaign: Campaign, path: Path, where: tuple[str, str], task: bool = False) -> None:
+    """The campaign's output directory ``path`` (with ``task``: a task's result file there, and its
+    figures ``<stem>-*.png``) checked before anything runs (`tunnel.io.transaction.check_output`):
+    a directory (or none yet), that can be written in, and no output one of `campaign_inputs`.
+
+    Raises `InputError` naming ``where``, (file, key): the campaign file and ``out``, or ``--out``."""
+    from tunnel.io.transaction import OutputRefused, check_output
+
+    try:
+        if task:
+            check_output(path, campaign_inputs(campaign))
+        else:
+            check_output(path, directory=True)
+    except OutputRefused as exc:
+        raise InputError(where[0], where[1], str(exc)) from None
+    except OSError as exc:
+        what = f"cannot write in {exc.filename or path} ({exc.strerror or exc})"
+        if exc.filename is not None and Path(exc.filename) != path:
+            what = f"{str(path)!r}: {what}"
+        raise InputError(where[0], where[1], what) from None
 
 
 def task_outputs(task: Task) -> list[str]:

@@ -10,10 +10,11 @@ from pathlib import Path
 from typing import Any
 
 from tunnel.cli.console import progress_bar
+from tunnel.cli.exits import fail
 from tunnel.cli.first_run import first_run_notice
 from tunnel.cli.interrupts import INTERRUPTS
 from tunnel.cli.output import PreloadWriters, open_output, write_outputs
-from tunnel.cli.setup import command_line
+from tunnel.cli.setup import check_out, command_line, run_inputs
 
 
 def run_and_write(
@@ -24,12 +25,16 @@ def run_and_write(
     extra: Callable[[Any], list] | None = None,
     branches: bool = False,
     columns: list[tuple[str, str]] | None = None,
+    inputs: tuple[Path | None, ...] = (),
 ) -> tuple[Any, list[Path]]:
     """Run a prepared run (`tunnel.run`) with a progress bar on a terminal and the interrupt
     check as its progress callback, then write its result file and PNGs in one transaction:
     returns (run record, written paths).
 
-    The output's lock is taken first.  ``extra(run)`` may return more figures
+    The output is checked first (`tunnel.cli.setup.check_out`: a file name, not a directory,
+    neither it nor a figure ``<stem>-*.png`` beside it one of the run's input files, the
+    specimen, the rig or maneuver file and ``inputs``, e.g. a --compare data file), then its
+    lock is taken, both before the run.  ``extra(run)`` may return more figures
     of the result, [(file name, Figure)], written in the same transaction.
     The writers are loaded while the run computes (`PreloadWriters`: the HDF5 writer in a
     thread, matplotlib in a forked figure server that then draws the figures).  ``columns``:
@@ -38,6 +43,7 @@ def run_and_write(
     """
     import tunnel
 
+    check_out(out, "--out", [*run_inputs(prepared), *inputs])
     first_run_notice()
     preload = PreloadWriters(png, extra=extra is not None)
     bar, update = progress_bar(label, sys.stdout.isatty())
@@ -47,6 +53,8 @@ def run_and_write(
         preload.start()
         if update is not None:
             update(done, total)
+
+    from tunnel.flight.atmosphere import OutsideAtmosphere
 
     INTERRUPTS.deferred = True
     try:
@@ -64,6 +72,8 @@ def run_and_write(
 
                 meanwhile = functools.partial(render_table, run, columns)
             written = write_outputs(run, out, png, preload, txn=txn, extra=figures, meanwhile=meanwhile)
+    except OutsideAtmosphere as exc:  # a flight the maneuver sent beyond the model's altitudes
+        fail(f"{prepared.file or 'the maneuver'}: {exc}; nothing written")
     finally:
         INTERRUPTS.deferred = False
         preload.close()

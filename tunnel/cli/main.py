@@ -10,6 +10,7 @@ evidence is kept).
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -47,11 +48,11 @@ from tunnel.cli.options import (
     default_of,
 )
 from tunnel.cli.output import write_figures
-from tunnel.cli.setup import SETTINGS, configure_view, default_out, load_specimen_file, prepare_run
+from tunnel.cli.setup import SETTINGS, check_out, configure_view, default_out, load_specimen_file, prepare_run
 from tunnel.cli.setup import check_run as _check_run
 from tunnel.cli.setup import named as _named
 from tunnel.cli.summary import summary
-from tunnel.config.resources import DEFAULT_MAX_WORK
+from tunnel.config.resources import DEFAULT_MAX_WORK, REFUSE_FACTOR
 
 
 class _OneLineUsage(TyperGroup):
@@ -104,12 +105,19 @@ def _root(
         float,
         typer.Option(
             "--max-work",
-            help="Warn before a run that needs more segment-point evaluations than this [1] "
-            "(the resource estimate; tunnel.config.resources).",
+            help="Warn before a run that needs more segment-point evaluations than this [1], and refuse "
+            f"one that needs more than {REFUSE_FACTOR:g} times it (the resource estimate; "
+            "tunnel.config.resources).",
         ),
     ] = DEFAULT_MAX_WORK,
 ):
     """tunnel: a virtual wind tunnel for aircraft at and beyond the stall."""
+
+    def check():
+        if not (math.isfinite(max_work) and max_work > 0):
+            fail(f"--max-work: expected a positive number of segment-point evaluations (got {max_work!r})")
+
+    run_command(check)
     SETTINGS["max_work"] = max_work
 
 
@@ -321,7 +329,9 @@ def _oscillation(
     if branches:
         _no_branches_with_controls(prepared.config, str(rig) if rig else f"the {kind} defaults")
     cols = OSCILLATION_COLUMNS[kind]
-    run, written = run_and_write(kind, prepared, target, png, extra=extra, branches=branches, columns=cols)
+    run, written = run_and_write(
+        kind, prepared, target, png, extra=extra, branches=branches, columns=cols, inputs=(compare,)
+    )
     if data is not None:
         _print_compare(compared["result"], written[0], compare)
     summary(run, written, strict, cols, prepared.estimate)
@@ -373,11 +383,16 @@ def _print_compare(result, run_path: Path, data_path: Path) -> None:
     make_console().print(table)
 
 
+def _compare_target(run_path: Path, data_path: Path, out: Path | None = None) -> Path:
+    """`tunnel compare`'s figure: ``out``, else ``<run-stem>-vs-<data-stem>.png`` beside the result."""
+    return out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
+
+
 def _compare_and_print(run, data, data_path: Path, run_path: Path, out: Path | None = None) -> list[Path]:
     """`tunnel compare`: the table and the overlay figure, written as its own output."""
     result, fig = _compare(run, data, data_path)
     _print_compare(result, run_path, data_path)
-    target = out or run_path.with_name(f"{run_path.stem}-vs-{data_path.stem}.png")
+    target = _compare_target(run_path, data_path, out)
     return write_figures(target, lambda staging: fig.savefig(staging / target.name, dpi=110))
 
 
@@ -552,6 +567,7 @@ def compare_cmd(
         target = _figure_target(out, None)
         run = _check_run(run_file)
         table = _read_data(data)
+        _check_figure_out(_compare_target(run_file, data, target), [run_file, data])
         for p in _compare_and_print(run, table, data, run_file, target):
             make_console().print(f"wrote {p}")
 
@@ -661,6 +677,11 @@ def _validate_resources(spec, n_panels: int):
     return table
 
 
+#: `tunnel show`: the longest initial wake drawn [reference chords]; the figure draws a row per
+#: chord, and far beyond the default's 8 chords the rows merge into a line (1e12 asked for 7 TiB)
+SHOW_MAX_WAKE_CHORDS = 1000.0
+
+
 @app.command()
 def show(
     specimen: SpecimenArg,
@@ -680,13 +701,29 @@ def show(
 
         changes = {"alpha_deg": alpha, "wake_chords": wake_chords}
         view = configure_view("static", changes, "the static defaults")
-        target = _figure_target(out, Path("reports") / f"{specimen.stem}-show.png")
-        fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=solver_options(view).wake_chords)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(target, dpi=120)
-        make_console().print(f"wrote {target}")
+        shown = solver_options(view).wake_chords  # one row per chord (`tunnel.plots.geometry.plot_specimen`)
+        if not shown <= SHOW_MAX_WAKE_CHORDS:
+            fail(
+                f"--wake-chords: the figure would draw {shown:.3g} wake rows, one per chord (at most "
+                f"{SHOW_MAX_WAKE_CHORDS:g}); give a shorter wake"
+            )
+        target = _check_figure_out(_figure_target(out, Path("reports") / f"{specimen.stem}-show.png"), [specimen])
+
+        def draw(staging: Path) -> None:
+            fig = plot_specimen(spec, alpha_deg=view.alpha_deg[0], wake_chords=shown)
+            fig.savefig(staging / target.name, dpi=120)
+
+        for p in write_figures(target, draw):  # the figure replaced whole, as the other commands' are
+            make_console().print(f"wrote {p}")
 
     run_command(body)
+
+
+def _check_figure_out(target: Path, inputs: list[Path]) -> Path:
+    """A figure file checked before any work (`tunnel.cli.setup.check_out`): not one of the
+    command's ``inputs``, and its directory writable (else ``<dir>: cannot write the figures``,
+    as `tunnel.cli.output.write_figures` says)."""
+    return check_out(target, "--out", inputs, figures=False, what="the figures", where=target.parent)
 
 
 def _figure_target(out: Path | None, default: Path, option: str = "--out") -> Path:

@@ -140,6 +140,7 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
     import os
     import tempfile
 
+    from tunnel.cli.exits import Failure
     from tunnel.extras import MissingExtra
     from tunnel.io.section_recipe import build_from_recipe
     from tunnel.io.toml import InputError
@@ -147,7 +148,15 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
     from tunnel.sections.files import write_section_csv
 
     try:
+        inputs, output = _recipe_files(recipe)
+        if out is not None:  # the output checked before the build
+            _check_table_out(Path(out), "--out", inputs)
+        elif output is not None:
+            _check_table_out(output, f"{recipe}: output", inputs)
         table, path = build_from_recipe(recipe)
+    except Failure as exc:
+        typer.echo(f"error: {exc}", err=True)
+        return exc.code
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         return EXIT_INPUT
@@ -177,6 +186,39 @@ def run_build(recipe: Path, out: Path | None = None) -> int:
     cl_max = float(table.cl[(table.alpha_deg >= -45) & (table.alpha_deg <= 45)].max())
     typer.echo(f"wrote {path} ({len(table.alpha_deg)} rows, cl_max {cl_max:.3f}) and {png}")
     return 0
+
+
+def _check_table_out(path: Path, option: str, inputs: list[Path]) -> None:
+    """The table and its figure (same name, ``.png``) checked before they are written
+    (`tunnel.cli.setup.check_out`): a file name, not a directory, not an input (``inputs``),
+    in a directory that can be written; else one line naming ``option`` (a `Failure`)."""
+    from tunnel.cli.setup import check_out
+
+    also = [path.with_suffix(".png")] if path.name else []
+    check_out(path, option, inputs, figures=False, also=also, what="the section table")
+
+
+def _recipe_files(recipe: Path) -> tuple[list[Path], Path | None]:
+    """(the input files of a recipe, its output table): the recipe itself and, for the polar
+    method, its polar CSV (``inputs.file``); the ``output`` key, else the recipe's name with
+    ``.csv`` (both relative to the recipe, as `tunnel.io.section_recipe.build_from_recipe` reads
+    them).  An ``output`` that is not a string is one line (a `Failure`); a recipe that cannot
+    be read is left to `build_from_recipe` to report (no output: None)."""
+    import tomllib
+
+    from tunnel.cli.exits import fail
+
+    try:
+        data = tomllib.loads(Path(recipe).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return [recipe], None
+    polar = data.get("inputs", {}).get("file") if isinstance(data.get("inputs"), dict) else None
+    inputs = [recipe] + ([Path(recipe).parent / polar] if isinstance(polar, str) and polar else [])
+    if "output" not in data:
+        return inputs, Path(recipe).with_suffix(".csv")
+    if not isinstance(data["output"], str):
+        fail(f"{recipe}: output: expected a string, the table's file name (got {data['output']!r})")
+    return inputs, Path(recipe).parent / data["output"]
 
 
 def _sha256(path: Path) -> str:

@@ -196,6 +196,37 @@ def command_line() -> str:
     return "tunnel " + " ".join(shlex.quote(a) for a in sys.argv[1:])
 
 
+def check_out(
+    path: Path,
+    option: str,
+    inputs: Any = (),
+    *,
+    figures: bool = True,
+    also: Any = (),
+    what: str = "the result file",
+    where: Path | None = None,
+) -> Path:
+    """An output path checked before any work (`tunnel.io.transaction.check_output`): one
+    line naming ``option`` (``--out``, or ``<file>: <key>``) and the path if it is empty, a
+    directory or one of the command's ``inputs`` (None entries skipped; with ``figures``, the
+    figures ``<stem>-*.png`` beside it count as outputs, and ``also`` are more outputs); if its
+    directory cannot be written, ``<where>: cannot write <what> (<reason>)`` (``where``: the
+    path itself by default), as the output's transaction would say.  Exit code 2."""
+    from tunnel.io.transaction import OutputRefused, check_output
+
+    try:
+        return check_output(path, inputs, figures=figures, also=also)
+    except OutputRefused as exc:
+        fail(f"{option}: {exc}")
+    except OSError as exc:
+        fail(f"{where if where is not None else path}: cannot write {what} ({exc.strerror or exc})")
+
+
+def run_inputs(prepared: Any) -> list[Any]:
+    """The input files of a prepared run: its specimen file and its rig or maneuver file."""
+    return [prepared.specimen.source_path or None, prepared.file]
+
+
 def default_out(specimen_path: Path, stem: str, out: Path | None) -> Path:
     """``out``, else ``reports/<specimen-stem>-<stem>.h5``."""
     if out is not None:

@@ -40,8 +40,8 @@ terms, per step and case (times ``C S``):
 
 `check` refuses a run whose memory estimate exceeds what the machine has
 available (`available_memory`), naming the option that drives the largest
-term, and warns above a work threshold (`DEFAULT_MAX_WORK`, raised with
-``tunnel --max-work N``).
+term, warns above a work threshold (`DEFAULT_MAX_WORK`, raised with
+``tunnel --max-work N``) and refuses a run above `REFUSE_FACTOR` times it.
 """
 
 from __future__ import annotations
@@ -95,6 +95,10 @@ NEWTON_ITERATIONS = 4
 #: job's 5.4e7 (which runs in about 3 s); at the 1e8 per second seen on the reference machine
 #: with large wakes, a run of a few minutes or more.
 DEFAULT_MAX_WORK = 1e10
+#: A run above this many times the warning threshold is refused (`check`): with the default,
+#: 1e12 evaluations, about three hours at 1e8 per second, and the work is a lower bound (the
+#: Newton iterations past the stall are counted at their attached-flow number).
+REFUSE_FACTOR = 100.0
 
 
 class ResourceError(Exception):
@@ -131,6 +135,16 @@ class Estimate:
             f"{self.wake_rows} wake row(s): about {format_bytes(self.memory)} of memory, "
             f"{self.work:.2g} segment-point evaluations"
         )
+
+    def work_culprit(self) -> str:
+        """The option (or specimen key) furthest above its reference among those that scale the
+        work (every term's drivers: the work is the product of cases, steps, wake rows and
+        panels)."""
+        best, score = "", -math.inf
+        for option, value, reference, exponent in {d for drivers in self.drivers.values() for d in drivers}:
+            if value > 0 and reference > 0 and exponent * math.log(value / reference) > score:
+                best, score = option, exponent * math.log(value / reference)
+        return best
 
     def largest_term(self) -> str:
         return max(self.terms, key=lambda term: self.terms[term])
@@ -393,7 +407,8 @@ def available_memory() -> float:
 
 def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | None = None) -> list[str]:
     """Refuse (`ResourceError`) a run that needs more memory than ``memory`` (default:
-    `available_memory`); return warnings (one line each) for work above ``max_work``."""
+    `available_memory`) or more work than `REFUSE_FACTOR` x ``max_work``; return warnings (one
+    line each) for work above ``max_work``."""
     memory = available_memory() if memory is None else memory
     if not est.memory <= memory:
         term = est.largest_term()
@@ -403,6 +418,14 @@ def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | Non
             f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} {est.lanes}, "
             f"{est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than the "
             f"{format_bytes(memory)} available"
+        )
+    if not est.work <= REFUSE_FACTOR * max_work:
+        who = est.work_culprit() or "the run"
+        raise ResourceError(
+            f"{who}: the run needs about {est.work:.2g} segment-point evaluations ({est.panels} panels, "
+            f"{est.cases} {est.lanes}, {est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than "
+            f"{REFUSE_FACTOR:g} x the {max_work:.2g} threshold: hours at the least "
+            "(tunnel --max-work N raises the threshold)"
         )
     warnings = []
     if est.work > max_work:

@@ -7,6 +7,10 @@ import numpy as np
 from tunnel.conventions import METRES_PER_LENGTH, convert
 
 
+class OutsideAtmosphere(ValueError):
+    """An altitude outside the standard atmosphere's range (`tunnel.config.rigs.ALTITUDE_RANGE_M`)."""
+
+
 def density_at(altitude: float, units: str) -> float:
     """ISA density at a geometric altitude, from `ambiance`.
 
@@ -20,9 +24,22 @@ def density_at(altitude: float, units: str) -> float:
     -------
     float
         Density [slug/ft^3 or kg/m^3].
+
+    Raises
+    ------
+    OutsideAtmosphere
+        Outside the model's altitudes.
     """
     from ambiance import Atmosphere
 
+    from tunnel.config.rigs import ALTITUDE_RANGE_M
+
     h_m = float(altitude) * METRES_PER_LENGTH[units]
+    lo, hi = ALTITUDE_RANGE_M
+    if not lo <= h_m <= hi:
+        raise OutsideAtmosphere(
+            f"altitude {float(altitude):.6g} {'ft' if units == 'ft-slug-s' else 'm'} is outside the standard "
+            f"atmosphere ({lo:g} .. {hi:g} m)"
+        )
     rho = float(np.asarray(Atmosphere(h_m).density).ravel()[0])
     return convert(rho, "density", "m-kg-s", units)

@@ -56,7 +56,7 @@ from tunnel.aero.loads import COEFFICIENT_NAMES
 from tunnel.aero.model import Model
 from tunnel.aero.options import SolverOptions
 from tunnel.config.maneuver import Maneuver
-from tunnel.flight.atmosphere import density_at
+from tunnel.flight.atmosphere import OutsideAtmosphere, density_at
 from tunnel.flight.rigid_body import QUAT, VEL, MassModel, initial_state, pose_of, quaternion_matrix, rk4
 from tunnel.flight.trim import AeroCache, Trim, trim, wing_panels
 from tunnel.frames import euler_angles
@@ -147,7 +147,13 @@ class RigidBodyFlight(Motion):
             if self.man.aerodynamics:
                 self._model = self.cache.get(self.incidence)
         man = self.man
-        self.rho = self.rho0 if man.density is not None else density_at(-self.x[2], self.specimen.units)
+        if man.density is not None:
+            self.rho = self.rho0
+        else:
+            try:
+                self.rho = density_at(-self.x[2], self.specimen.units)
+            except OutsideAtmosphere as exc:
+                raise OutsideAtmosphere(f"the flight left the atmosphere at t = {t:.4g} s: {exc}") from None
         return self._model
 
     def pose(self, k, t):

@@ -31,6 +31,10 @@ set complete:
 A transaction that is abandoned before its commit (`Transaction.abort`, or
 leaving the ``with`` block by an exception) removes its staging directory
 and leaves the old set as it was.
+
+`check_output` is the check of an output path before any work (the command line's, a
+campaign's): a file name, not a directory, none of the command's own input files, in a
+directory that can be written.  A `Transaction` on a directory is refused before its lock.
 """
 
 from __future__ import annotations
@@ -40,19 +44,135 @@ import json
 import os
 import secrets
 import shutil
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
     from tunnel.results.records import RunRecord
 
-__all__ = ["Transaction", "OutputBusy", "DirectoryLock", "recover", "COMMIT_RECORD", "write_run", "write_result"]
+__all__ = [
+    "Transaction",
+    "OutputBusy",
+    "OutputRefused",
+    "check_output",
+    "DirectoryLock",
+    "recover",
+    "COMMIT_RECORD",
+    "write_run",
+    "write_result",
+]
 
 COMMIT_RECORD = "COMMIT"
 
 
 class OutputBusy(Exception):
     """Another live process is writing the same output."""
+
+
+class OutputRefused(ValueError):
+    """An output path that cannot be written as asked (`check_output`); the message names the
+    path, the caller adds the option or the file and key that gave it."""
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):
+        return False
+
+
+def _clash(target: Path, stem: str | None, given: Path) -> str | None:
+    """Why writing ``target`` (and, with ``stem``, the figures ``<stem>-*.png`` beside it) would
+    replace the input file ``given``; None if it would not."""
+    if _same_file(target, given):
+        if os.path.normpath(target) == os.path.normpath(given):
+            return f"{str(target)!r} is an input of the command; give another output file"
+        return f"{str(target)!r} is the same file as the input {str(given)!r}; give another output file"
+    if stem is not None:
+        for named in (given, Path(os.path.realpath(given))):  # as given, and where a link leads
+            name = named.name
+            if name.startswith(f"{stem}-") and name.endswith(".png") and _same_file(named.parent, target.parent):
+                return (
+                    f"the input {str(given)!r} would be replaced by a figure of {str(target)!r} "
+                    f"({stem}-*.png beside it); give another output file"
+                )
+    return None
+
+
+def _probe(directory: Path) -> None:
+    """Raise the `OSError` of writing a file in ``directory``, else in the nearest directory above
+    it that exists (where ``directory`` would be made).  The probe is an unnamed temporary file
+    (``O_TMPFILE`` where the system has it): nothing is left, even if the process is killed."""
+    import tempfile
+
+    where = directory
+    while not where.exists() and where.parent != where:
+        where = where.parent
+    if not where.is_dir():
+        raise OutputRefused(f"{str(where)!r} is a file, not a directory")
+    try:
+        with tempfile.TemporaryFile(dir=where):
+            pass
+    except OSError as exc:  # named after the directory, not the probe's own name
+        raise type(exc)(exc.errno, exc.strerror, str(where)) from None
+
+
+def check_output(
+    path: str | os.PathLike,
+    inputs: Iterable[str | os.PathLike | None] = (),
+    *,
+    figures: bool = True,
+    also: Iterable[str | os.PathLike] = (),
+    directory: bool = False,
+) -> Path:
+    """Check before any work that ``path`` can be written as an output; returns it as a Path.
+
+    Parameters
+    ----------
+    path : path-like
+        The output file (with ``directory``: the output directory).
+    inputs : iterable of path-like or None
+        The command's input files (None entries are skipped): none of them may be an output,
+        whatever the spelling of the path (compared with `os.path.samefile`).
+    figures : bool
+        The command also writes (or removes) figures ``<stem>-*.png`` beside ``path``.
+    also : iterable of path-like
+        More output files of the command (e.g. a section table's figure).
+    directory : bool
+        ``path`` is an output directory: it may exist as a directory or not exist.
+
+    Raises
+    ------
+    OutputRefused
+        An empty name or ``'.'``, a directory where a file is wanted (or a file where a
+        directory is, here or above), or an output that is one of the ``inputs``.
+    OSError
+        The directory (or the nearest existing one above it, where it would be made) cannot
+        be written in: the error of a probe file there, its ``filename`` that directory.
+    """
+    path = Path(path)
+    if directory:
+        if path.exists() and not path.is_dir():
+            raise OutputRefused(f"{str(path)!r} is a file, not a directory")
+        _probe(path)
+        return path
+    if str(path) in ("", "."):
+        raise OutputRefused("an empty name (or '.') is not a file name; give the output file's name")
+    targets = [path, *(Path(p) for p in also)]
+    for target in targets:
+        if target.is_dir():
+            raise OutputRefused(f"{str(target)!r} is a directory, not a file; give the output file's name")
+    for given in inputs:
+        if given is None:
+            continue
+        for target in targets:
+            why = _clash(target, path.stem if figures and target == path else None, Path(given))
+            if why is not None:
+                raise OutputRefused(why)
+    for parent in dict.fromkeys(t.parent for t in targets):
+        _probe(parent)
+    return path
 
 
 def _lock_file(lock_path: Path, what: str):
@@ -201,7 +321,8 @@ class Transaction:
     path : path-like
         The result's main file (e.g. ``reports/basic_wing-roll-osc.h5``); its
         directory is created if missing.  The lock is taken here: the
-        constructor raises `OutputBusy` if another process holds it.
+        constructor raises `OutputBusy` if another process holds it, and
+        `IsADirectoryError` (before the lock) if ``path`` is a directory.
 
     Use as a context manager: leaving the block without `commit` aborts.
     """
@@ -210,6 +331,8 @@ class Transaction:
         self.path = Path(path)
         self.directory = self.path.parent
         self.name = self.path.name
+        if not self.name or self.path.is_dir():  # before the lock: nothing made to be left behind
+            raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(self.path))
         self._made_directory = not self.directory.exists()
         self._handle = _lock_file(self.directory / f".{self.name}.lock", str(self.path))
         self.recovered = recover(self.directory, self.name)

@@ -70,6 +70,8 @@ __all__ = [
 TABLE_GRID_DEG = np.arange(-180.0, 181.0, 1.0)
 #: The knots the inference may change [deg]: from 90 deg on the prior stands.
 ACTIVE_DEG = np.arange(-89.0, 90.0, 1.0)
+#: `InferenceSettings.step_deg` at least [deg]
+MIN_STEP_DEG = 0.01
 #: The trust region of a step: the largest change of any knot [coefficient units], at the
 #: start and at most (a section's lift moves by tenths past the stall; the Jacobian is local).
 TRUST_START = 0.1
@@ -150,6 +152,18 @@ class InferenceSettings:
         for name in ("max_sweeps", "max_inner"):
             if getattr(self, name) < 1:
                 raise InferenceError(name, f"{name}: must be >= 1 (got {getattr(self, name)})")
+        # a correlation longer than the correction's grid is a constant (and its precision
+        # matrix, l^4 / 4 times the second differences', is singular in floating point: 1e9
+        # failed); a sweep step below a hundredth of a degree resolves nothing a 1-deg table
+        # holds, and 1e-9 asked for 89 GiB
+        span = float(ACTIVE_DEG[-1] - ACTIVE_DEG[0])
+        if not self.smoothing_deg <= span:
+            raise InferenceError(
+                "smoothing_deg",
+                f"smoothing_deg: must be at most {span:g} deg, the grid's span (got {self.smoothing_deg!r})",
+            )
+        if not self.step_deg >= MIN_STEP_DEG:
+            raise InferenceError("step_deg", f"step_deg: must be at least {MIN_STEP_DEG:g} deg (got {self.step_deg!r})")
 
     def record(self) -> dict:
         """The settings as plain values (for headers and the summary file)."""
