@@ -382,7 +382,12 @@ def prepare(
     if notes and table is not None:
         table["outside_verified_range"] = "; ".join(notes)
     est = estimate(config, specimen, options)
-    warnings = resources.check(est, resources.DEFAULT_MAX_WORK if max_work is None else max_work)
+
+    def named(option: str) -> str:  # a value from the rig or maneuver file: its file and key
+        key = resources.OPTION_KEYS.get(option)
+        return f"{file}: {key}" if key is not None and file and made.sources.get(key) == "rig" else option
+
+    warnings = resources.check(est, resources.DEFAULT_MAX_WORK if max_work is None else max_work, name=named)
     try:
         check_distance(config, specimen)
     except ConfigError as exc:

@@ -223,7 +223,7 @@ def test_static_estimate_counts_directions_and_branches():
     assert impulsive.summary().startswith("8 panels x 5 case(s) x ")
 
 
-def test_a_run_of_hours_is_refused_naming_the_option_that_drives_it(tmp_path):
+def test_a_run_of_hours_is_refused_naming_the_option_that_drives_it(tmp_path, monkeypatch):
     """A run above `REFUSE_FACTOR` x the work threshold (1e12 segment-point evaluations by
     default: hours at the 1e8 per second of the reference machine, and the estimate is a lower
     bound) is refused before it starts, with its size and the option furthest above its
@@ -238,6 +238,7 @@ def test_a_run_of_hours_is_refused_naming_the_option_that_drives_it(tmp_path):
         check(e, memory=math.inf)
     assert check(e, e.work / REFUSE_FACTOR, memory=math.inf) != []  # warned, not refused
     out = tmp_path / "o.h5"
+    monkeypatch.setattr("tunnel.config.resources.available_memory", lambda: math.inf)  # its 17 GiB: not the point
     args = ["roll-osc", BASIC, "--alpha", "5", "--cycles", "2", "--wake-chords", "1e7", "--no-png", "--out", str(out)]
     res = runner.invoke(app, args, terminal_width=300)
     assert res.exit_code == 2, res.output
@@ -266,3 +267,16 @@ def test_show_refuses_a_wake_it_cannot_draw(tmp_path):
     assert res.output.strip().splitlines() == [
         "error: --wake-chords: the figure would draw 1e+12 wake rows, one per chord (at most 1000); give a shorter wake"
     ]
+
+
+def test_a_refusal_names_the_rig_files_key_when_the_value_is_the_files(tmp_path):
+    """A rig file's ``cycles = 100000000`` was refused as ``--cycles: ...``, an option the user
+    never gave: the refusal names the file and key now, and the option when it is the option's."""
+    rig = tmp_path / "huge.toml"
+    rig.write_text('kind = "roll-osc"\nunits = "ft-slug-s"\nalpha_deg = 5.0\ncycles = 100000000\n')
+    out = str(tmp_path / "o.h5")
+    res = runner.invoke(app, ["roll-osc", BASIC, "--rig", str(rig), "--no-png", "--out", out])
+    assert res.exit_code == 2
+    assert res.output.startswith(f"error: {rig}: cycles: the run needs an estimated "), res.output
+    res = runner.invoke(app, ["roll-osc", BASIC, "--rig", str(rig), "--cycles", "100000000", "--no-png", "--out", out])
+    assert res.exit_code == 2 and res.output.startswith("error: --cycles: the run needs an estimated "), res.output

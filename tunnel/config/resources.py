@@ -49,6 +49,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -405,14 +406,39 @@ def available_memory() -> float:
     return min(limits) if limits else math.inf
 
 
-def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | None = None) -> list[str]:
+#: The configuration key of each option the estimate's drivers name (`check`'s ``name``: a value
+#: that came from a rig or maneuver file is named by its file and key, not by the option).
+OPTION_KEYS = {
+    "--alpha": "alpha_deg",
+    "--beta": "beta_deg",
+    "--cycles": "cycles",
+    "--dt": "dt",
+    "--duration": "duration",
+    "--frequency": "frequency_hz",
+    "--omega": "omega_b2v",
+    "--steps-per-chord": "steps_per_chord",
+    "--steps-per-cycle": "steps_per_cycle",
+    "--velocity": "velocity",
+    "--wake-chords": "wake_chords",
+    "--wake-lengths": "wake_lengths",
+}
+
+
+def check(
+    est: Estimate,
+    max_work: float = DEFAULT_MAX_WORK,
+    memory: float | None = None,
+    name: Callable[[str], str] | None = None,
+) -> list[str]:
     """Refuse (`ResourceError`) a run that needs more memory than ``memory`` (default:
     `available_memory`) or more work than `REFUSE_FACTOR` x ``max_work``; return warnings (one
-    line each) for work above ``max_work``."""
+    line each) for work above ``max_work``.  ``name(option)``: how the refusal names the option
+    that drives the run (an option of the drivers, `OPTION_KEYS`), by default as it is."""
+    rename = name or (lambda option: option)
     memory = available_memory() if memory is None else memory
     if not est.memory <= memory:
         term = est.largest_term()
-        who = est.culprit() or "the run"
+        who = rename(est.culprit()) if est.culprit() else "the run"
         raise ResourceError(
             f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
             f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} {est.lanes}, "
@@ -420,7 +446,7 @@ def check(est: Estimate, max_work: float = DEFAULT_MAX_WORK, memory: float | Non
             f"{format_bytes(memory)} available"
         )
     if not est.work <= REFUSE_FACTOR * max_work:
-        who = est.work_culprit() or "the run"
+        who = rename(est.work_culprit()) if est.work_culprit() else "the run"
         raise ResourceError(
             f"{who}: the run needs about {est.work:.2g} segment-point evaluations ({est.panels} panels, "
             f"{est.cases} {est.lanes}, {est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than "
