@@ -258,9 +258,10 @@ def _inputs_text(specimen: Path) -> dict:
     """The specimen text and its section tables' hashes (the inputs of a task;
     `tunnel.io.toml.section_files`, as the result file records them)."""
     from tunnel.io.toml import section_files
+    from tunnel.sections.textfile import read_input
 
     try:
-        text = specimen.read_text(encoding="utf-8")
+        text = read_input(specimen).decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         return {"specimen": f"<unreadable: {exc}>", "tables": {}}
     tables = {t["path"]: t["sha256"] for t in section_files(text, str(specimen)).values()}
@@ -308,9 +309,10 @@ def _specimen_settings(specimen: Path) -> tuple[str | None, dict]:
     from typing import get_args
 
     from tunnel.config.rigs import UNITS, Separation, StallModel
+    from tunnel.sections.textfile import read_input
 
     try:
-        table = tomllib.loads(Path(specimen).read_text(encoding="utf-8"))
+        table = tomllib.loads(read_input(specimen).decode("utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return None, {}
     units = table.get("units")

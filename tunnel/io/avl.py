@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tunnel.io.toml import InputError
+from tunnel.sections.textfile import read_input
 
 __all__ = [
     "AvlAirfoil",
@@ -484,8 +485,8 @@ def _keyword(text: str) -> str:
 def _read_text(file: str, p: Path) -> str:
     if p.is_dir():
         raise InputError(file, "", "is a directory, not an AVL file")
-    try:
-        data = p.read_bytes()
+    try:  # bounded: not a device, a FIFO or a file over 64 MiB
+        data = read_input(p)
     except FileNotFoundError:
         raise InputError(file, "", "no such file") from None
     except OSError as exc:
@@ -548,8 +549,13 @@ def _keyword_numbers(text: str) -> list[float]:
 def read_coordinates(path: Path) -> tuple[str, list[tuple[float, float]]]:
     """An airfoil-format coordinate file as AVL reads it: a first line with any non-numeric
     character is the name; then x z pairs (blank, comma or tab separated) until a line that is
-    not a pair.  Returns the name ("" without one) and the pairs."""
-    text = path.read_text(encoding="utf-8", errors="replace")
+    not a pair.  Returns the name ("" without one) and the pairs.  Raises `InputError` (the
+    file, no key) for a file that cannot be read: `tunnel.sections.textfile.read_input`'s
+    refusals (not a regular file, over its limit) and the system's."""
+    try:
+        text = read_input(path).decode("utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(os.fspath(path), "", f"cannot read: {exc.strerror or type(exc).__name__}") from None
     rows = [r for r in text.splitlines() if r.strip()]
     name = ""
     pts: list[tuple[float, float]] = []

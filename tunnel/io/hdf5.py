@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
+from contextlib import contextmanager
 from pathlib import Path
 
 import h5py
@@ -219,16 +220,82 @@ def _read_value(value):
     return value
 
 
-def _read_attrs(node: h5py.Group, nested: bool):
-    out = {key: _read_value(value) for key, value in node.attrs.items()}
-    if nested:
-        for key, child in node.items():
-            if isinstance(child, h5py.Group):
-                if child.attrs.get(_SEQUENCE_MARK, False):
-                    out[key] = [_read_attrs(child[name], nested) for name in sorted(child)]
-                else:
-                    out[key] = _read_attrs(child, nested)
+def _read_attrs(node: h5py.Group, nested: bool, where: str = ""):
+    """The attributes of ``node`` (its path in the file ``where``), and with ``nested`` its
+    subgroups' as dicts (lists for those marked as a sequence); a part that cannot be read
+    raises `_Damaged` naming it."""
+    with _reading(where or "/"):
+        out = {key: _read_value(value) for key, value in node.attrs.items()}
+        names = list(node) if nested else []
+    for key in names:
+        path = f"{where}/{key}"
+        child = _member(node, key, path)
+        if isinstance(child, h5py.Group):
+            with _reading(path):
+                members = sorted(child) if child.attrs.get(_SEQUENCE_MARK, False) else None
+            if members is not None:
+                out[key] = [
+                    _read_attrs(_member(child, name, f"{path}/{name}"), nested, f"{path}/{name}") for name in members
+                ]
+            else:
+                out[key] = _read_attrs(child, nested, path)
     return out
+
+
+# --------------------------------------------------------------------------- damaged files
+
+#: What h5py raises on a damaged file (a bad signature, a heap, B-tree or symbol table that does
+#: not decode, a link that does not resolve, a chunk that does not inflate, an attribute or a
+#: string that does not decode, a type with no numpy equivalent, a size that cannot be
+#: allocated).  A damaged file is refused as a truncated one is: one line, the object named.
+_DAMAGE = (OSError, RuntimeError, KeyError, ValueError, TypeError, IndexError, OverflowError, MemoryError)
+
+
+class _Damaged(Exception):
+    """An object of a result file that cannot be read: ``where`` (its path in the file) and
+    ``detail`` (what h5py said)."""
+
+    def __init__(self, where: str, detail: str) -> None:
+        super().__init__(where, detail)
+        self.where = where
+        self.detail = detail
+
+
+def _detail(error: BaseException) -> str:
+    """What h5py said, on one line (a KeyError's text without the quotes of its repr)."""
+    text = str(error.args[0]) if isinstance(error, KeyError) and error.args else str(error)
+    return " ".join(text.split()) or type(error).__name__
+
+
+@contextmanager
+def _reading(where: str):
+    """Reading the object at ``where`` (a path in the file): h5py's errors become `_Damaged`
+    naming it (the innermost object being read, if nested)."""
+    try:
+        yield
+    except _Damaged:
+        raise
+    except _DAMAGE as error:
+        raise _Damaged(where, _detail(error)) from None
+
+
+@contextmanager
+def _refusing_damage(path):
+    """Reading the file ``path``: a damaged part is refused as a truncated file is, one
+    ValueError ``<path>: unreadable HDF5 file (<object>: <what h5py said>)``."""
+    try:
+        yield
+    except _Damaged as error:
+        raise ValueError(f"{path}: unreadable HDF5 file ({error.where}: {error.detail})") from None
+    except _DAMAGE as error:
+        raise ValueError(f"{path}: unreadable HDF5 file ({_detail(error)})") from None
+
+
+def _member(group: h5py.Group, name: str, where: str):
+    """``group[name]`` (at ``where`` in the file); `_Damaged` if its link does not resolve (where
+    ``group.items()`` gave None, and the reader an AttributeError)."""
+    with _reading(where):
+        return group[name]
 
 
 # --------------------------------------------------------------------------- datasets
@@ -327,13 +394,17 @@ def _string_attr(node_id, key: str, value: str) -> None:
 
 def _read_dataset(ds: h5py.Dataset, path: tuple[str, ...], units: list) -> np.ndarray:
     """The values of ``ds``; its ``units`` attribute, if it has one, appended to ``units`` as
-    (``path``, value)."""
-    value = ds.attrs.get("units")
-    if value is not None:
-        units.append((path, str(_read_value(value))))
-    if h5py.check_string_dtype(ds.dtype) is not None:
-        return np.asarray(ds.asstr()[()], dtype=str)
-    return ds[()]
+    (``path``, value).  `_Damaged` naming it if it cannot be read, or is not a dataset."""
+    where = "/" + "/".join(path)
+    if not isinstance(ds, h5py.Dataset):
+        raise _Damaged(where, f"a {type(ds).__name__.lower()} where a dataset belongs")
+    with _reading(where):
+        value = ds.attrs.get("units")
+        if value is not None:
+            units.append((path, str(_read_value(value))))
+        if h5py.check_string_dtype(ds.dtype) is not None:
+            return np.asarray(ds.asstr()[()], dtype=str)
+        return ds[()]
 
 
 def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
@@ -348,16 +419,23 @@ def _write_case(group: h5py.Group, run: RunRecord, case: CaseRecord) -> None:
 
 def _read_group(group: h5py.Group, path: tuple[str, ...], units: list) -> dict[str, np.ndarray]:
     """The datasets of ``group`` (its path in the file ``path``) by name; each one's ``units``
-    attribute is appended to ``units`` as (path of the dataset, value)."""
-    return {name: _read_dataset(ds, path + (name,), units) for name, ds in group.items()}
+    attribute is appended to ``units`` as (path of the dataset, value).  `_Damaged` naming the
+    group or the dataset that cannot be read."""
+    where = "/" + "/".join(path)
+    with _reading(where):
+        names = list(group)
+    return {name: _read_dataset(_member(group, name, f"{where}/{name}"), path + (name,), units) for name in names}
 
 
 def _read_case(group: h5py.Group, path: tuple[str, ...], units: list) -> CaseRecord:
     subs = _CASE_GROUPS + ("branch",)
-    parts = {sub: _read_group(group[sub], path + (sub,), units) for sub in subs if sub in group}
+    where = "/" + "/".join(path)
+    with _reading(where):
+        present = [sub for sub in subs if sub in group]
+    parts = {sub: _read_group(_member(group, sub, f"{where}/{sub}"), path + (sub,), units) for sub in present}
     return CaseRecord(
-        attrs=_read_attrs(group, nested=False),
-        time=_read_dataset(group["time"], path + ("time",), units),
+        attrs=_read_attrs(group, nested=False, where=where),
+        time=_read_dataset(_member(group, "time", f"{where}/time"), path + ("time",), units),
         **{sub: parts.get(sub, {}) for sub in subs},
     )
 
@@ -450,7 +528,7 @@ def previous_outputs(path) -> list[str]:
             if "figures" in f.attrs:
                 value = _read_value(f.attrs["figures"])
                 return [str(v) for v in np.atleast_1d(value)] if value is not None else []
-    except (OSError, ValueError):
+    except _DAMAGE:  # unreadable or damaged: none of its figures are known
         return []
     stem = path.stem
     others = [p.stem for p in path.parent.glob(f"{stem}-*{path.suffix}") if p != path]
@@ -462,21 +540,19 @@ def previous_outputs(path) -> list[str]:
 def check_run_file(path) -> None:
     """Raise ValueError (one line, naming the file) unless ``path`` is a tunnel run file.
 
-    Checks that the file exists, is HDF5, has ``format = "tunnel-run"`` and
-    ``schema_version = 1``.
+    Checks that the file exists, is HDF5 (not truncated, its root readable), has
+    ``format = "tunnel-run"`` and ``schema_version = 1``.
     """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     if not h5py.is_hdf5(path):
         raise ValueError(f"{path}: not an HDF5 file")
-    try:
-        with h5py.File(path, "r") as f:
+    with _refusing_damage(path), h5py.File(path, "r") as f:  # truncated or damaged: one line
+        with _reading("/"):
             fmt = _read_value(f.attrs["format"]) if "format" in f.attrs else None
             version = _read_value(f.attrs["schema_version"]) if "schema_version" in f.attrs else None
             missing = [g for g in ("specimen", "rig", "cases", "reduction") if g not in f]
-    except OSError as error:
-        raise ValueError(f"{path}: unreadable HDF5 file ({error})") from None
     if fmt is None:
         raise ValueError(f"{path}: not a tunnel run file (no 'format' attribute)")
     if fmt != FORMAT:
@@ -492,7 +568,7 @@ def check_run_file(path) -> None:
 def read_metadata(path) -> dict:
     """Root attributes of a run file (format, schema_version, tunnel_version, created_utc, ...)."""
     check_run_file(path)
-    with h5py.File(path, "r") as f:
+    with _refusing_damage(path), h5py.File(path, "r") as f, _reading("/"):
         return {key: _read_value(value) for key, value in f.attrs.items()}
 
 
@@ -510,45 +586,67 @@ def read_run(path) -> RunRecord:
     Raises
     ------
     ValueError
-        If the file is not a tunnel run file (see `check_run_file`).
+        If the file is not a tunnel run file (see `check_run_file`), or a part of it cannot
+        be read (a damaged file): one line, ``<path>: unreadable HDF5 file (<object>: <what
+        HDF5 said>)``, as for a truncated file.
     """
     check_run_file(path)
-    with h5py.File(path, "r") as f:
-        found: list[tuple[tuple[str, ...], str]] = []  # every dataset's units, as its values are read
-        cases = [_read_case(f["cases"][name], ("cases", name), found) for name in sorted(f["cases"])]
-        reduction = _read_group(f["reduction"], ("reduction",), found)
-        geometry = _read_group(f["geometry"], ("geometry",), found) if "geometry" in f else {}
-        branch_map = _read_group(f["branch_map"], ("branch_map",), found) if "branch_map" in f else {}
-        units: dict[str, str] = {}
-        bare: dict[str, set[str]] = {}
-        # in the file's order (HDF5's visit: each group's members by name, depth first, which is
-        # the order of the paths' names compared in turn)
-        for parts, value in sorted(found):
-            # cases/0000/state/V -> state/V; cases/0000/time -> time; reduction/x -> reduction/x
-            key = "/".join(parts[2:]) if parts[0] == "cases" else "/".join(parts)
-            units[key] = value
-            bare.setdefault(parts[-1], set()).add(value)
-        for name, values in bare.items():
-            if len(values) == 1:
-                units.setdefault(name, values.pop())
-        return RunRecord(
-            command=str(_read_value(f.attrs["command"])),
-            rig_kind=str(_read_value(f.attrs["rig"])),
-            specimen_name=str(_read_value(f.attrs["specimen_name"])),
-            specimen_source=str(_read_value(f["specimen"].attrs["source_toml"])),
-            rig=_read_attrs(f["rig"], nested=True),
-            cases=cases,
-            reduction=reduction,
-            units=units,
-            panel_geometry=geometry,
-            branch_map=branch_map,
-            unit_system=str(_read_value(f.attrs.get("unit_system", "ft-slug-s"))),
-            section_tables=(
-                {
-                    name: {k: str(_read_value(v)) for k, v in node.attrs.items()}
-                    for name, node in f["specimen"]["sections"].items()
-                }
-                if "sections" in f["specimen"]
-                else {}
-            ),
-        )
+    with _refusing_damage(path), h5py.File(path, "r") as f:
+        fields = _read_contents(f)
+    return RunRecord(**fields)
+
+
+def _read_contents(f: h5py.File) -> dict:
+    """`read_run`'s record, its fields by name, from the open file; `_Damaged` naming the object
+    that cannot be read."""
+    found: list[tuple[tuple[str, ...], str]] = []  # every dataset's units, as its values are read
+    group = _member(f, "cases", "/cases")
+    with _reading("/cases"):
+        names = sorted(group)
+    cases = [_read_case(_member(group, name, f"/cases/{name}"), ("cases", name), found) for name in names]
+    reduction = _read_group(_member(f, "reduction", "/reduction"), ("reduction",), found)
+    with _reading("/"):
+        has = {name: name in f for name in ("geometry", "branch_map")}
+        root = {key: _read_value(f.attrs[key]) for key in ("command", "rig", "specimen_name")}
+        unit_system = _read_value(f.attrs.get("unit_system", "ft-slug-s"))
+    geometry = _read_group(_member(f, "geometry", "/geometry"), ("geometry",), found) if has["geometry"] else {}
+    branch_map = (
+        _read_group(_member(f, "branch_map", "/branch_map"), ("branch_map",), found) if has["branch_map"] else {}
+    )
+    specimen = _member(f, "specimen", "/specimen")
+    with _reading("/specimen"):
+        source = _read_value(specimen.attrs["source_toml"])
+        section_names = list(_member(specimen, "sections", "/specimen/sections")) if "sections" in specimen else []
+    section_tables = {}
+    for name in section_names:
+        where = f"/specimen/sections/{name}"
+        node = _member(f, where, where)
+        with _reading(where):
+            section_tables[name] = {k: str(_read_value(v)) for k, v in node.attrs.items()}
+    rig = _read_attrs(_member(f, "rig", "/rig"), nested=True, where="/rig")
+    units: dict[str, str] = {}
+    bare: dict[str, set[str]] = {}
+    # in the file's order (HDF5's visit: each group's members by name, depth first, which is
+    # the order of the paths' names compared in turn)
+    for parts, value in sorted(found):
+        # cases/0000/state/V -> state/V; cases/0000/time -> time; reduction/x -> reduction/x
+        key = "/".join(parts[2:]) if parts[0] == "cases" else "/".join(parts)
+        units[key] = value
+        bare.setdefault(parts[-1], set()).add(value)
+    for name, values in bare.items():
+        if len(values) == 1:
+            units.setdefault(name, values.pop())
+    return dict(
+        command=str(root["command"]),
+        rig_kind=str(root["rig"]),
+        specimen_name=str(root["specimen_name"]),
+        specimen_source=str(source),
+        rig=rig,
+        cases=cases,
+        reduction=reduction,
+        units=units,
+        panel_geometry=geometry,
+        branch_map=branch_map,
+        unit_system=str(unit_system),
+        section_tables=section_tables,
+    )

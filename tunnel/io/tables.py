@@ -13,7 +13,9 @@ columns named exactly as the `/reduction` datasets they compare with::
 `read_tunnel_csv` checks the layout and the numbers (not the column names:
 `tunnel.results.comparison.compare` reports the columns a run does not hold).
 Empty cells are missing values.  An optional ``direction`` column (``up`` or ``down``)
-says which sweep of a static test a row belongs to (`read_sweeps`).  pandas is imported inside the functions.
+says which sweep of a static test a row belongs to (`read_sweeps`); within a sweep the angles
+are strictly monotone in file order, either way (refused otherwise, by `read_tunnel_csv`, for
+``tunnel compare`` and ``tunnel sections infer`` alike).  pandas is imported inside the functions.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from tunnel.sections.textfile import UnreadableInput, read_input
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -68,17 +72,23 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         with the wrong number of cells, a cell that is not a number (with its
         line and column), a non-finite number (``nan``, ``inf``: leave a
         missing value empty), a missing angle, a row repeating an earlier
-        row exactly, or no data rows.
+        row exactly, no data rows, or a sweep whose angles are not strictly
+        monotone in file order (`_check_sweeps`); a path that is not a regular
+        file or a file over `tunnel.sections.textfile.MAX_TEXT_BYTES`.
     """
     import pandas as pd
 
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{path}: is a directory, not a tunnel-data CSV file")
-    if not path.is_file():
-        raise ValueError(f"{path}: no such file")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
+    try:  # bounded: not a device, a FIFO or a file over 64 MiB
+        text = read_input(path).decode("utf-8-sig")
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except UnreadableInput as error:
+        raise ValueError(str(error)) from None
+    except OSError as error:
+        raise ValueError(f"{path}: cannot read: {error.strerror or type(error).__name__}") from None
     except UnicodeDecodeError as error:
         raise ValueError(f"{path}: not UTF-8 text ({error.reason} at byte {error.start})") from None
 
@@ -159,6 +169,7 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         seen_rows[row] = number
     if not columns["alpha_deg"]:
         raise ValueError(f"{path}: no data rows after the header")
+    _check_sweeps(path, columns["alpha_deg"], columns.get(DIRECTION), lines)
 
     frame = pd.DataFrame(
         {name: np.asarray(values, dtype=object if name == DIRECTION else float) for name, values in columns.items()}
@@ -167,6 +178,25 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         source=source, comments=comments, metadata=metadata, path=str(path), label=path.stem, lines=lines
     )
     return frame
+
+
+def _check_sweeps(path, alpha: list, direction: list | None, lines: list[int]) -> None:
+    """docs/formats.md: within a sweep (the rows of one ``direction``, every row without the
+    column) the angles are strictly monotone in file order, either way.  Raises ValueError
+    naming the file, the line and ``alpha_deg`` at the first angle that breaks it."""
+    a_all = np.asarray(alpha, dtype=float)
+    d_all = np.asarray(direction, dtype=object).astype(str) if direction is not None else np.full(a_all.size, "up")
+    for d in ("up", "down"):
+        rows = np.flatnonzero(d_all == d)
+        a = a_all[rows]
+        steps = np.diff(a)
+        if steps.size and not (np.all(steps > 0) or np.all(steps < 0)):
+            sign = np.sign(steps[0]) if steps[0] != 0 else 1.0
+            k = int(np.flatnonzero(np.sign(steps) != sign)[0]) + 1
+            raise ValueError(
+                f"{path}: line {lines[rows[k]]}: alpha_deg: the {d} sweep is not monotone "
+                f"({a[k - 1]:g} then {a[k]:g} deg; a sweep's angles must increase or decrease strictly)"
+            )
 
 
 def read_sweeps(path) -> list[tuple[str, np.ndarray, dict[str, np.ndarray]]]:
@@ -185,11 +215,10 @@ def read_sweeps(path) -> list[tuple[str, np.ndarray, dict[str, np.ndarray]]]:
     Raises
     ------
     ValueError
-        One line naming the file, the line and ``alpha_deg``: a sweep whose angles are
-        not strictly monotone; and everything `read_tunnel_csv` refuses.
+        Everything `read_tunnel_csv` refuses, among it (one line naming the file, the line
+        and ``alpha_deg``) a sweep whose angles are not strictly monotone.
     """
-    frame = read_tunnel_csv(path)
-    lines = frame.attrs["lines"]
+    frame = read_tunnel_csv(path)  # its sweeps are strictly monotone (`_check_sweeps`)
     if DIRECTION in frame:
         direction = np.asarray(frame[DIRECTION]).astype(str)
     else:
@@ -201,14 +230,6 @@ def read_sweeps(path) -> list[tuple[str, np.ndarray, dict[str, np.ndarray]]]:
         if not rows.size:
             continue
         a = np.asarray(frame["alpha_deg"], dtype=float)[rows]
-        steps = np.diff(a)
-        if steps.size and not (np.all(steps > 0) or np.all(steps < 0)):
-            sign = np.sign(steps[0]) if steps[0] != 0 else 1.0
-            k = int(np.flatnonzero(np.sign(steps) != sign)[0]) + 1
-            raise ValueError(
-                f"{path}: line {lines[rows[k]]}: alpha_deg: the {d} sweep is not monotone "
-                f"({a[k - 1]:g} then {a[k]:g} deg; a sweep's angles must increase or decrease strictly)"
-            )
         order = np.argsort(a)
         out.append((d, a[order], {c: np.asarray(frame[c], dtype=float)[rows][order] for c in columns}))
     return out

@@ -85,6 +85,7 @@ from tunnel.config.validation import (
     validate,
 )
 from tunnel.io.specimen_schema import SpecimenFile, SurfaceTable
+from tunnel.sections.textfile import read_input
 
 __all__ = ["InputError", "load_specimen", "load_rig", "panel_edges", "parse_alpha_list", "section_files"]
 
@@ -140,10 +141,13 @@ def _validate(model: type[BaseModel], data: dict, file: str) -> Any:
 
 
 def read_toml(path: str | os.PathLike) -> tuple[str, str, dict]:
-    """Read and parse a TOML file; returns (file as given, text, table)."""
+    """Read and parse a TOML file; returns (file as given, text, table).
+
+    The file is read by `tunnel.sections.textfile.read_input`: a path that is not a regular
+    file, or a file over its limit, is refused (``<file>: cannot read file: <why>``)."""
     file = os.fspath(path)
     try:
-        data = Path(file).read_bytes()
+        data = read_input(file)  # bounded: not a device, a FIFO, a directory or over 64 MiB
     except OSError as exc:
         raise InputError(file, "", f"cannot read file: {exc.strerror or exc}") from None
     try:
@@ -244,9 +248,10 @@ def section_files(source_text: str, source_path: str, used=None) -> dict:
 
     Per ``[sections.NAME]`` with a ``table`` (restricted to the names in ``used``, if
     given): ``path`` as the specimen gives it, ``sha256`` of the file's bytes and ``text``
-    (the table verbatim), read relative to the specimen file's directory.  A table that
-    cannot be read gets ``sha256 = "<unreadable: ...>"`` and no text (a run would have
-    refused it).  `load_specimen` records it on the specimen (`Specimen.section_files`),
+    (the table verbatim), read relative to the specimen file's directory (bounded, by
+    `tunnel.sections.textfile.read_input`).  A table that cannot be read (or is not a regular
+    file, or is over the limit) gets ``sha256 = "<unreadable: ...>"`` and no text (a run would
+    have refused it).  `load_specimen` records it on the specimen (`Specimen.section_files`),
     every result file holds it, and a campaign task's id hashes it
     (`tunnel.campaign.plan.task_id`).
     """
@@ -263,7 +268,7 @@ def section_files(source_text: str, source_path: str, used=None) -> dict:
         if not isinstance(table, str) or (used is not None and name not in used):
             continue
         try:
-            data = (base / table).read_bytes()
+            data = read_input(base / table)
             out[name] = {
                 "path": table,
                 "sha256": hashlib.sha256(data).hexdigest(),
@@ -694,8 +699,11 @@ def _axial_force(name: str, file: str):
     path = Path(file).parent / name
     try:
         frame = read_tunnel_csv(path)
-    except ValueError as exc:
+        digest = hashlib.sha256(read_input(path)).hexdigest()
+    except ValueError as exc:  # the bounded reader's refusals are ValueErrors too
         raise InputError(file, "loads.axial_force", str(exc)) from None
+    except OSError as exc:
+        raise InputError(file, "loads.axial_force", f"{path}: cannot read: {exc.strerror or exc}") from None
     if "CA" not in frame:
         raise InputError(file, "loads.axial_force", f"{path}: no CA column (the axial force coefficient)")
     keep = np.isfinite(np.asarray(frame["CA"], dtype=float))
@@ -704,7 +712,7 @@ def _axial_force(name: str, file: str):
             np.asarray(frame["alpha_deg"], dtype=float)[keep],
             np.asarray(frame["CA"], dtype=float)[keep],
             name,
-            hashlib.sha256(path.read_bytes()).hexdigest(),
+            digest,
             frame.attrs.get("source", ""),
         )
     except ValueError as exc:

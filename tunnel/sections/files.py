@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from tunnel.sections.tables import Section
+from tunnel.sections.textfile import read_input
 
 #: Decimals written to (and assumed of) section CSV files.
 CSV_DECIMALS = 6
@@ -52,14 +53,15 @@ def read_section_csv(path: str | os.PathLike, name: str) -> Section:
     ------
     ValueError
         One line, without the path (the caller prefixes the file and key):
-        unreadable or malformed file, missing or unknown columns, a value
-        that is not a number or not finite, non-increasing alpha, a table not
-        covering -180..180 deg (naming the range it covers), rows at -180 and
-        180 that differ, or no source comment.
+        unreadable or malformed file (a path that is not a regular file, or a
+        file over `tunnel.sections.textfile.MAX_TEXT_BYTES`, is unreadable),
+        missing or unknown columns, a value that is not a number or not
+        finite, non-increasing alpha, a table not covering -180..180 deg
+        (naming the range it covers), rows at -180 and 180 that differ, or no
+        source comment.
     """
-    try:
-        with open(path, encoding="utf-8-sig") as f:
-            text = f.read()
+    try:  # bounded: not a device, a FIFO, a directory or a file over 64 MiB
+        text = read_input(path).decode("utf-8-sig")
     except UnicodeDecodeError:
         raise ValueError("cannot read table: not a UTF-8 text file") from None
     except OSError as exc:
