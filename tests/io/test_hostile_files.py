@@ -448,3 +448,30 @@ def _is_tunnel_data(path: Path) -> bool:
 
 if sys.platform != "linux":  # pragma: no cover
     pytestmark = pytest.mark.skip("FIFOs, /dev/zero and RLIMIT_AS as on Linux")
+
+
+@pytest.mark.parametrize("per_section", [False, True])
+def test_an_avl_surface_with_more_strips_than_avl_takes_is_refused(tmp_path, per_section):
+    """A SURFACE with Nspan = 1e8 was meshed until memory ran out; 20002 gave a 40004-panel
+    specimen that nothing could run.  AVL 3.40 takes at most 500 spanwise strips on a surface
+    (`tunnel.io.avl_mesh.AVL_MAX_STRIPS`): more is refused before the mesh, naming the SURFACE
+    line, in surface mode and in per-section mode (the intervals' Nspan summed)."""
+    from typer.testing import CliRunner
+
+    from tunnel.cli.main import app
+
+    nspan, section = ("0 1.0", " 300 1.0") if per_section else ("100000000 1.0", "")
+    path = tmp_path / "w.avl"
+    path.write_text(
+        "Wing test\n0.0\n0 0 0.0\n8.0 1.0 8.0\n0.25 0.0 0.0\n0.0\nSURFACE\nWing\n"
+        f"8 1.0 {nspan}\nSECTION\n0.0 0.0 0.0 1.0 0.0{section}\nSECTION\n0.0 2.0 0.0 1.0 0.0{section}\n"
+        f"SECTION\n0.0 4.0 0.0 1.0 0.0{section}\n"
+    )
+    out = tmp_path / "w.toml"
+    res = CliRunner().invoke(app, ["import", "avl", str(path), "--airfoils", "thin", "--out", str(out)])
+    assert res.exit_code == 2 and not out.exists(), res.output
+    strips = 600 if per_section else 100000000
+    assert res.output.strip().splitlines()[-1] == (
+        f"error: {path}: line 7: SURFACE: 'Wing': {strips} spanwise strips, "
+        "more than the 500 AVL 3.40 takes on a surface"
+    )

@@ -67,6 +67,12 @@ class IntervalStrips:
         return max(len(self.edges) - 1, 0)
 
 
+#: The most spanwise strips AVL 3.40 takes on one surface (its array limit; 6000 vortices and 500
+#: strips in all): a file beyond it is not one AVL runs, and its mesh (Nspan = 1e8 filled the
+#: memory) is refused before it is built.
+AVL_MAX_STRIPS = 500
+
+
 def surface_strips(
     file: str,
     line: int,
@@ -95,9 +101,17 @@ def surface_strips(
     ------
     InputError
         Two sections on one strip edge in surface mode (AVL stops: "Cannot adjust spanwise
-        spacing"), or an interval of zero length carrying strips.
+        spacing"), an interval of zero length carrying strips, or more strips than AVL takes
+        (`AVL_MAX_STRIPS`).
     """
     nsec = len(sections)
+    strips = nspan if nspan > 0 else sum(max(0, sec[2]) for sec in sections[:-1])
+    if strips > AVL_MAX_STRIPS:
+        raise InputError(
+            file,
+            f"line {line}",
+            f"SURFACE: {name!r}: {strips} spanwise strips, more than the {AVL_MAX_STRIPS} AVL 3.40 takes on a surface",
+        )
     out: list[IntervalStrips] = []
     yz = np.zeros(nsec)
     for k in range(1, nsec):
