@@ -361,3 +361,17 @@ def test_help_keeps_the_units_in_brackets(command, unit):
     res = runner.invoke(app, [command, "--help"], terminal_width=200)
     assert res.exit_code == 0
     assert unit in " ".join(res.output.split())
+
+
+def test_an_oscillation_run_does_not_import_the_flight_package(tmp_path):
+    """The command line's run path catches a flight that leaves the atmosphere
+    (`tunnel.config.rigs.OutsideAtmosphere`) without importing `tunnel.flight`, whose package
+    import (free flight, trim, modes: 70 ms) the main job had not paid before."""
+    code = (
+        "import sys; from typer.testing import CliRunner; from tunnel.cli.main import app; "
+        f"r = CliRunner().invoke(app, ['roll-osc', {BASIC!r}, '--alpha', '5', '--cycles', '2', "
+        f"'--steps-per-cycle', '8', '--no-png', '--out', {str(tmp_path / 'r.h5')!r}]); "
+        "print(r.exit_code, sorted(m for m in sys.modules if m.startswith('tunnel.flight')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.strip().splitlines()[-1] == "0 []", out.stdout + out.stderr

@@ -54,7 +54,7 @@ def run_and_write(
         if update is not None:
             update(done, total)
 
-    from tunnel.flight.atmosphere import OutsideAtmosphere
+    from tunnel.config.rigs import OutsideAtmosphere  # not tunnel.flight's: that package is heavy
 
     INTERRUPTS.deferred = True
     try:

@@ -70,6 +70,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "ConfigError",
+    "OutsideAtmosphere",
     "StaticRig",
     "RollOscRig",
     "PitchOscRig",
@@ -100,6 +101,13 @@ UNITS = ("ft-slug-s", "m-kg-s")
 
 #: Geopotential altitude range of the atmosphere model (`ambiance`, ISA 1976 to 81 km) [m].
 ALTITUDE_RANGE_M = (-5000.0, 81020.0)
+
+
+class OutsideAtmosphere(ValueError):
+    """An altitude outside the standard atmosphere's range (`ALTITUDE_RANGE_M`;
+    `tunnel.flight.atmosphere.density_at` raises it).  Defined here, beside the range, so that
+    the command line catches it without importing the flight package on every run."""
+
 
 #: Largest chord-based reduced frequency omega c_ref / 2V verified against Theodorsen's C(k)
 #: with a bound (docs/validation.md section 2: k = 0.05, 0.1, 0.2 within 3 %).

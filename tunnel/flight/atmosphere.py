@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from tunnel.config.rigs import ALTITUDE_RANGE_M, OutsideAtmosphere
 from tunnel.conventions import METRES_PER_LENGTH, convert
 
-
-class OutsideAtmosphere(ValueError):
-    """An altitude outside the standard atmosphere's range (`tunnel.config.rigs.ALTITUDE_RANGE_M`)."""
+__all__ = ["OutsideAtmosphere", "density_at"]
 
 
 def density_at(altitude: float, units: str) -> float:
@@ -31,8 +30,6 @@ def density_at(altitude: float, units: str) -> float:
         Outside the model's altitudes.
     """
     from ambiance import Atmosphere
-
-    from tunnel.config.rigs import ALTITUDE_RANGE_M
 
     h_m = float(altitude) * METRES_PER_LENGTH[units]
     lo, hi = ALTITUDE_RANGE_M
