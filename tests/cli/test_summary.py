@@ -100,10 +100,7 @@ def _table_at(run, width: int, terminal: bool = False) -> list[str]:
 
     out = io.StringIO()
     console = Console(file=out, force_terminal=terminal, color_system="truecolor", width=width, highlight=False)
-    table, at, _, notes = summary_module._table(run, COLUMNS, console)
-    summary_module._print_table(console, table, at)
-    for note in notes:
-        console.print(note, markup=False)
+    summary_module._show(console, run, COLUMNS)
     assert console.width == width  # the console is left as it was
     return re.sub(r"\x1b\[[0-9;]*m", "", out.getvalue()).splitlines()
 

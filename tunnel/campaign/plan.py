@@ -333,7 +333,8 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
     """
     out_dir = Path(out) if out is not None else campaign.out
     where = ("--out", "") if out is not None else (str(campaign.path), "out")
-    check_outputs(campaign, out_dir, where)
+    check_outputs(out_dir, where)
+    inputs = campaign_inputs(campaign)
     tasks: list[Task] = []
     names: dict[str, str] = {}
     pairs = [(i, sp, run) for i, run in enumerate(campaign.runs) for sp in (run.specimens or campaign.specimens)]
@@ -368,7 +369,7 @@ def plan(campaign: Campaign, out: str | os.PathLike | None = None) -> list[Task]
                     f"two tasks write {name}.h5 ({names[name]} and {specimen}): specimen file stems must be distinct",
                 )
             names[name] = str(specimen)
-            check_outputs(campaign, out_dir / f"{name}.h5", where, task=True)
+            check_outputs(out_dir / f"{name}.h5", where, inputs)
             digest = task_id(specimen, run.kind, params, options)
             tasks.append(
                 Task(
@@ -399,17 +400,18 @@ def campaign_inputs(campaign: Campaign) -> list[Path]:
     return files + [c.data for c in campaign.compare]
 
 
-def check_outputs(campaign: Campaign, path: Path, where: tuple[str, str], task: bool = False) -> None:
-    """The campaign's output directory ``path`` (with ``task``: a task's result file there, and its
-    figures ``<stem>-*.png``) checked before anything runs (`tunnel.io.transaction.check_output`):
-    a directory (or none yet), that can be written in, and no output one of `campaign_inputs`.
+def check_outputs(path: Path, where: tuple[str, str], inputs: list[Path] | None = None) -> None:
+    """The campaign's output directory ``path`` (with ``inputs``, the campaign's input files,
+    `campaign_inputs`: a task's result file there, and its figures ``<stem>-*.png``) checked
+    before anything runs (`tunnel.io.transaction.check_output`): a directory (or none yet) that
+    can be written in (probed once, for the directory), and no output one of ``inputs``.
 
     Raises `InputError` naming ``where``, (file, key): the campaign file and ``out``, or ``--out``."""
     from tunnel.io.transaction import OutputRefused, check_output
 
     try:
-        if task:
-            check_output(path, campaign_inputs(campaign))
+        if inputs is not None:
+            check_output(path, inputs, probe=False)
         else:
             check_output(path, directory=True)
     except OutputRefused as exc:

@@ -8,15 +8,16 @@ from typing import Any
 from tunnel.cli.console import make_console
 from tunnel.cli.exits import EXIT_UNCONVERGED, Failure
 
-#: A value the table shows as `UNDEFINED` (NaN in the file): why, by reduction column (a
-#: column ending in ``_sem`` is a damping's standard error over the kept cycles).
+#: A value the table shows as `UNDEFINED` (NaN in the file), said why under it (`_why_undefined`).
 UNDEFINED = "-"
-_ONE_CYCLE = "need two kept cycles, and the run kept one (--cycles minus --discard-cycles)"
-_UNDEFINED_WHY = {"cycle_spread": _ONE_CYCLE, "_sem": _ONE_CYCLE}
 
 
 def _why_undefined(key: str) -> str:
-    return _UNDEFINED_WHY.get(key) or (_UNDEFINED_WHY["_sem"] if key.endswith("_sem") else "not defined for that case")
+    """Why the reduction column ``key`` holds NaN: the cycles' spread and a damping's standard
+    error (a column ending in ``_sem``) over the kept cycles need two of them."""
+    if key == "cycle_spread" or key.endswith("_sem"):
+        return "need two kept cycles, and the run kept one (--cycles minus --discard-cycles)"
+    return "not defined for that case"
 
 
 def _table(run: Any, columns: list[tuple[str, str]], console: Any) -> tuple[Any, int | None, int, list[str]]:
@@ -108,18 +109,21 @@ def _fit(title: str, heads: list[str], rows: list[tuple[list[str], str]], consol
     return build(widths), (needed if needed > console.width else None)
 
 
-def _print_table(console: Any, table: Any, width: int | None) -> None:
-    """Print ``table`` on ``console``, at ``width`` columns if given (wider than the console:
-    rich would otherwise fit it to the console's width)."""
-    if width is None:
-        console.print(table)
-        return
+def _show(console: Any, run: Any, columns: list[tuple[str, str]]) -> int:
+    """Print the summary's table of ``run`` on ``console`` (`_table`; at its own width where it
+    is wider than the console: rich would otherwise fit it to the console's width) and the
+    notes under it; returns the number of cases with unconverged steps."""
+    table, width, bad, notes = _table(run, columns, console)
     wide = console.width
-    console.width = width
+    if width is not None:
+        console.width = width
     try:
         console.print(table)
     finally:
         console.width = wide
+    for note in notes:
+        console.print(note, markup=False)
+    return bad
 
 
 class _Rendered:
@@ -143,11 +147,8 @@ def render_table(run: Any, columns: list[tuple[str, str]]) -> None:
     if console.legacy_windows or console.is_jupyter:
         return
     try:
-        table, width, bad, notes = _table(run, columns, console)
         with console.capture() as captured:
-            _print_table(console, table, width)
-            for note in notes:
-                console.print(note, markup=False)
+            bad = _show(console, run, columns)
     except Exception:  # noqa: BLE001 - `summary` renders it again after the commit, and raises there
         return
     _Rendered.table = (run, list(columns), captured.get(), bad)
@@ -164,10 +165,7 @@ def summary(run: Any, written: list[Path], strict: bool, columns: list[tuple[str
         console.file.write(text)
         console.file.flush()
     else:
-        table, width, bad, notes = _table(run, columns, console)
-        _print_table(console, table, width)
-        for note in notes:
-            console.print(note, markup=False)
+        bad = _show(console, run, columns)
     if run.rig.get("outside_verified_range"):
         console.print(
             f"[yellow]outside the verified range[/yellow] (recorded in the file): {run.rig['outside_verified_range']}"

@@ -139,27 +139,29 @@ class Estimate:
 
     def work_culprit(self) -> str:
         """The option (or specimen key) furthest above its reference among those that scale the
-        work (every term's drivers: the work is the product of cases, steps, wake rows and
-        panels)."""
-        best, score = "", -math.inf
-        for option, value, reference, exponent in {d for drivers in self.drivers.values() for d in drivers}:
-            if value > 0 and reference > 0 and exponent * math.log(value / reference) > score:
-                best, score = option, exponent * math.log(value / reference)
-        return best
+        work (every term's drivers, in order, each once: the work is the product of cases,
+        steps, wake rows and panels)."""
+        return _furthest(dict.fromkeys(d for drivers in self.drivers.values() for d in drivers))
 
     def largest_term(self) -> str:
         return max(self.terms, key=lambda term: self.terms[term])
 
     def culprit(self) -> str:
         """The option (or specimen key) most responsible for the largest memory term."""
-        best, score = "", -math.inf
-        for option, value, reference, exponent in self.drivers.get(self.largest_term(), ()):
-            if not (value > 0 and reference > 0):
-                continue
-            s = exponent * math.log(value / reference)
-            if s > score:
-                best, score = option, s
-        return best
+        return _furthest(self.drivers.get(self.largest_term(), ()))
+
+
+def _furthest(drivers) -> str:
+    """Of (option, value, reference, exponent) drivers, the option whose value is furthest above
+    its reference in the direction that grows the term (the first of equals; "" if none is)."""
+    best, score = "", -math.inf
+    for option, value, reference, exponent in drivers:
+        if not (value > 0 and reference > 0):
+            continue
+        s = exponent * math.log(value / reference)
+        if s > score:
+            best, score = option, s
+    return best
 
 
 def format_bytes(n: float) -> str:
@@ -438,7 +440,7 @@ def check(
     memory = available_memory() if memory is None else memory
     if not est.memory <= memory:
         term = est.largest_term()
-        who = rename(est.culprit()) if est.culprit() else "the run"
+        who = rename(culprit) if (culprit := est.culprit()) else "the run"
         raise ResourceError(
             f"{who}: the run needs an estimated {format_bytes(est.memory)} of memory "
             f"({term} {format_bytes(est.terms[term])}; {est.panels} panels, {est.cases} {est.lanes}, "
@@ -446,7 +448,7 @@ def check(
             f"{format_bytes(memory)} available"
         )
     if not est.work <= REFUSE_FACTOR * max_work:
-        who = rename(est.work_culprit()) if est.work_culprit() else "the run"
+        who = rename(culprit) if (culprit := est.work_culprit()) else "the run"
         raise ResourceError(
             f"{who}: the run needs about {est.work:.2g} segment-point evaluations ({est.panels} panels, "
             f"{est.cases} {est.lanes}, {est.samples:.3g} steps, {est.wake_rows:.3g} wake rows), more than "

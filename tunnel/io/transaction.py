@@ -125,6 +125,7 @@ def check_output(
     figures: bool = True,
     also: Iterable[str | os.PathLike] = (),
     directory: bool = False,
+    probe: bool = True,
 ) -> Path:
     """Check before any work that ``path`` can be written as an output; returns it as a Path.
 
@@ -141,6 +142,9 @@ def check_output(
         More output files of the command (e.g. a section table's figure).
     directory : bool
         ``path`` is an output directory: it may exist as a directory or not exist.
+    probe : bool
+        Whether the directories are probed for writing (False: the caller has probed them,
+        e.g. a campaign's output directory before its tasks' files).
 
     Raises
     ------
@@ -170,7 +174,7 @@ def check_output(
             why = _clash(target, path.stem if figures and target == path else None, Path(given))
             if why is not None:
                 raise OutputRefused(why)
-    for parent in dict.fromkeys(t.parent for t in targets):
+    for parent in dict.fromkeys(t.parent for t in targets) if probe else ():
         _probe(parent)
     return path
 
