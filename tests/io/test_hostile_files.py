@@ -167,6 +167,7 @@ def test_the_reader_refuses_a_file_over_the_limit_with_its_size(tmp_path):
 def _readers():
     from tunnel.io.avl import parse_avl
     from tunnel.io.maneuver import load_maneuver
+    from tunnel.io.section_recipe import build_from_recipe, read_polar_csv
     from tunnel.io.tables import read_sweeps, read_tunnel_csv
     from tunnel.io.toml import load_rig, load_specimen, read_toml
     from tunnel.sections.files import read_section_csv
@@ -180,11 +181,14 @@ def _readers():
         "tunnel data": read_tunnel_csv,
         "static data": read_sweeps,
         "avl": parse_avl,
+        "recipe": build_from_recipe,
+        "polar": read_polar_csv,
     }
 
 
 @pytest.mark.parametrize(
-    "reader", ["specimen", "rig", "maneuver", "toml", "section table", "tunnel data", "static data", "avl"]
+    "reader",
+    ["specimen", "rig", "maneuver", "toml", "section table", "tunnel data", "static data", "avl", "recipe", "polar"],
 )
 def test_every_text_reader_refuses_an_oversized_file(tmp_path, reader):
     path = oversized(tmp_path / "big.txt")
@@ -192,11 +196,13 @@ def test_every_text_reader_refuses_an_oversized_file(tmp_path, reader):
         _readers()[reader](path)
     msg = str(info.value)
     assert "\n" not in msg and f"{path.stat().st_size} bytes" in msg, msg
-    if reader != "section table":  # that one leaves the path to its caller (the specimen's key)
+    if reader not in ("section table", "polar"):  # these leave the path to their caller (with the key)
         assert str(path) in msg
 
 
-@pytest.mark.parametrize("reader", ["specimen", "rig", "toml", "section table", "tunnel data", "static data", "avl"])
+@pytest.mark.parametrize(
+    "reader", ["specimen", "rig", "toml", "section table", "tunnel data", "static data", "avl", "recipe", "polar"]
+)
 def test_every_text_reader_refuses_a_device(reader):
     """/dev/zero never ends: refused before it is opened (in this process, with bounds)."""
     with in_process_bounds(), pytest.raises((ValueError, InputError)) as info:

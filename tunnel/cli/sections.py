@@ -207,9 +207,10 @@ def _recipe_files(recipe: Path) -> tuple[list[Path], Path | None]:
     import tomllib
 
     from tunnel.cli.exits import fail
+    from tunnel.sections.textfile import read_input
 
     try:
-        data = tomllib.loads(Path(recipe).read_text(encoding="utf-8"))
+        data = tomllib.loads(read_input(Path(recipe)).decode("utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
         return [recipe], None
     polar = data.get("inputs", {}).get("file") if isinstance(data.get("inputs"), dict) else None

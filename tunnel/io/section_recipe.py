@@ -54,8 +54,10 @@ def read_polar_csv(path) -> dict:
     zero), one row per angle.  Returns the columns and the comment lines."""
     from pathlib import Path
 
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
+    from tunnel.sections.textfile import read_input
+
+    try:  # bounded: not a device, a FIFO, a directory or a file over 64 MiB
+        text = read_input(Path(path)).decode("utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"cannot read polar: {getattr(exc, 'strerror', None) or type(exc).__name__}") from None
     comments, header, rows = [], None, []
@@ -109,11 +111,12 @@ def build_from_recipe(path) -> tuple[SectionTable, object]:
     from pathlib import Path
 
     from tunnel.io.toml import InputError
+    from tunnel.sections.textfile import read_input
 
     file = str(path)
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    try:  # bounded, as every input (`tunnel.sections.textfile.read_input`)
+        data = tomllib.loads(read_input(p).decode("utf-8"))
     except OSError as exc:
         raise InputError(file, "", f"cannot read: {exc.strerror or type(exc).__name__}") from None
     except UnicodeDecodeError:
