@@ -137,6 +137,77 @@ def test_unknown_top_key_and_missing_specimen(tmp_path):
     assert info.value.key == "specimens[0]"
 
 
+def test_campaign_size_refused_before_planning(tmp_path, monkeypatch):
+    """More tasks than the limit (`MAX_CAMPAIGN_TASKS`, or ``max_tasks``) are refused with the
+    size, counted from the lists' lengths: no grid point is expanded or validated (a grid of
+    millions of points would take an hour and its memory to plan), and the count includes every
+    axis, the controls' too, and every specimen."""
+    import tunnel.campaign.config as config
+    from tunnel.config.resources import MAX_CAMPAIGN_TASKS
+
+    expanded = []
+    grid_points = config.grid_points
+    monkeypatch.setattr(config, "grid_points", lambda *a: expanded.append(a) or grid_points(*a))
+    frequencies = ", ".join(f"{0.1 + 0.001 * i:.3f}" for i in range(200))
+    amplitudes = ", ".join(f"{5 + 0.01 * i:.2f}" for i in range(200))
+    velocities = ", ".join(f"{80 + 0.1 * i:.1f}" for i in range(100))
+    extra = f"frequency_hz = [{frequencies}]\namplitude_deg = [{amplitudes}]\nvelocity = [{velocities}]\n"
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra=extra)
+    with pytest.raises(InputError) as info:
+        load_campaign(p)
+    assert info.value.key == "runs[0]" and info.value.file == str(p)
+    assert info.value.message.startswith(
+        "4000000 tasks (1 specimen(s) x 200 frequency_hz x 200 amplitude_deg x 100 velocity), "
+        f"more than the {MAX_CAMPAIGN_TASKS} a campaign may hold"
+    )
+    assert "--max-tasks" in info.value.message and not expanded
+    # the campaign format's page states the limit the code has
+    assert (
+        f"more than {MAX_CAMPAIGN_TASKS:,} tasks".replace(",", " ") in (ROOT / "rigs/campaigns/README.md").read_text()
+    )
+
+    # 2 specimens x 3 frequencies x 2 aileron deflections = 12 tasks: at the limit it plans, one below it
+    # is refused; a second run counts on top of the first
+    extra = "frequency_hz = [0.2, 0.3, 0.4]\n"
+    two = ["specimens/yankee.toml", "specimens/yankee_drooped.toml"]
+    p = _campaign(tmp_path, two, extra=extra + "controls = { aileron = [0.0, 5.0] }\n")
+    assert len(plan(load_campaign(p, max_tasks=12))) == 12
+    with pytest.raises(InputError) as info:
+        load_campaign(p, max_tasks=11)
+    assert info.value.message.startswith(
+        "12 tasks (2 specimen(s) x 3 frequency_hz x 2 controls.aileron), more than the 11"
+    )
+    p.write_text(p.read_text() + "\n[[runs]]\nlabel = 'again'\nrig = 'rigs/roll_osc.toml'\nalpha_deg = [4]\n")
+    with pytest.raises(InputError) as info:
+        load_campaign(p, max_tasks=12)
+    assert info.value.key == "runs[1]"
+    assert info.value.message.startswith(
+        "2 tasks (2 specimen(s)), bringing the campaign to at least 14, more than the 12"
+    )
+
+
+def test_batch_command_max_tasks_and_interrupted_planning(tmp_path, monkeypatch, capsys):
+    """``tunnel batch --max-tasks``: a bad value and a campaign over it get one line and exit 2;
+    Ctrl-C while the campaign is planned says so and exits 130, nothing written."""
+    import tunnel.campaign.plan as plan_module
+    from tunnel.cli.batch import run_batch
+
+    p = _campaign(tmp_path, ["specimens/basic_wing.toml"], extra="frequency_hz = [0.2, 0.3]\n")
+    assert run_batch(p, 1, None, None, max_tasks=0) == 2
+    assert capsys.readouterr().err == "error: --max-tasks: must be >= 1 (got 0)\n"
+    assert run_batch(p, 1, None, None, max_tasks=1) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {p}: runs[0]: 2 tasks") and err.count("\n") == 1
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plan_module, "plan", interrupted)
+    assert run_batch(p, 1, None, None) == 130
+    assert capsys.readouterr().err == "interrupted while planning the campaign; nothing was run or written\n"
+    assert not (tmp_path / "out").exists()
+
+
 # --------------------------------------------------------------------------- execution
 
 

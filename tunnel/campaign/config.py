@@ -76,6 +76,16 @@ class CampaignFile(ConfigModel):
     notes: str | None = None
 
 
+def grid_axes(values: dict) -> list[tuple[str, int]]:
+    """The grid axes of a campaign run's parameters, (key, number of values) in `grid_points`'
+    order, counted without expanding them: the `GRID` keys and the controls given a list."""
+    axes = [(k, len(v)) for k in GRID if isinstance(v := values.get(k), list)]
+    controls = values.get("controls")
+    if isinstance(controls, dict):
+        axes += [(f"controls.{name}", len(v)) for name, v in controls.items() if isinstance(v, list)]
+    return axes
+
+
 def grid_points(config, values: dict) -> list[dict]:
     """Expand a campaign run's parameters into its grid points and validate each against ``config``.
 

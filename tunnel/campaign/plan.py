@@ -20,6 +20,7 @@ import functools
 import glob
 import hashlib
 import json
+import math
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ from typing import Any
 
 import tunnel
 from tunnel.api import UnitsMismatch, configure
+from tunnel.config.resources import MAX_CAMPAIGN_TASKS
 from tunnel.config.rigs import SOLVER_KEYS, solver_options
 from tunnel.config.validation import ConfigError
 from tunnel.io.toml import InputError
@@ -162,7 +164,7 @@ def _specimen_list(value, root: Path, file: str, where: str) -> list[Path]:
     return specimens
 
 
-def load_campaign(path: str | os.PathLike) -> Campaign:
+def load_campaign(path: str | os.PathLike, max_tasks: int = MAX_CAMPAIGN_TASKS) -> Campaign:
     """Read and validate a campaign file (`tunnel.campaign.config.CampaignFile`).
 
     Relative paths in the file (``out``, ``specimens``, ``[[runs]].rig``,
@@ -173,14 +175,18 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
     the kind's defaults) by `tunnel.config.rigs.override`, grid point by grid
     point, so every rule of a rig file holds here too.
 
+    The tasks are counted run by run before any grid is expanded (specimens x the lengths of
+    the grid's lists): a campaign of more than ``max_tasks`` is refused with its size, before
+    its planning takes the time and the memory that many tasks would.
+
     Raises
     ------
     InputError
         Unreadable file, bad TOML, unknown key, wrong type or value, a
-        specimen path or glob that matches no file, a bad rig file, or two
-        runs with the same label.
+        specimen path or glob that matches no file, a bad rig file, two
+        runs with the same label, or more than ``max_tasks`` tasks.
     """
-    from tunnel.campaign.config import CampaignFile, grid_points
+    from tunnel.campaign.config import CampaignFile, grid_axes, grid_points
     from tunnel.config.rigs import rig_for
     from tunnel.config.validation import ConfigError, validate
     from tunnel.io.toml import load_rig, read_toml
@@ -197,6 +203,7 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
     specimens = _specimen_list(camp.specimens, root, file, "specimens") if camp.specimens is not None else []
 
     runs: list[RunSpec] = []
+    counted = 0  # tasks of the runs so far
     for i, entry in enumerate(camp.runs):
         where = f"runs[{i}]"
         rig_path = None
@@ -213,13 +220,6 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
                 raise InputError(file, f"{where}.kind", f"{entry.kind!r} contradicts the rig's kind {base.kind!r}")
         else:
             base = rig_for(entry.kind)
-        try:
-            points = grid_points(base, dict(entry.model_extra or {}))
-        except ConfigError as exc:
-            raise InputError(file, f"{where}.{exc.key}", exc.message) from None
-        label = entry.label or base.kind
-        if any(r.label == label for r in runs):
-            raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
         own = (
             tuple(_specimen_list(entry.specimens, root, file, f"{where}.specimens"))
             if entry.specimens is not None
@@ -227,6 +227,27 @@ def load_campaign(path: str | os.PathLike) -> Campaign:
         )
         if own is None and not specimens:
             raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
+        values = dict(entry.model_extra or {})
+        axes = grid_axes(values)
+        count = len(own if own is not None else specimens) * math.prod(size for _, size in axes)
+        counted += count
+        if counted > max_tasks:
+            sizes = "".join(f" x {size} {key}" for key, size in axes)
+            total = "" if counted == count else f", bringing the campaign to at least {counted}"
+            raise InputError(
+                file,
+                where,
+                f"{count} tasks ({len(own if own is not None else specimens)} specimen(s){sizes}){total}, more "
+                f"than the {max_tasks} a campaign may hold; refused before planning "
+                "(tunnel batch --max-tasks N raises the limit)",
+            )
+        try:
+            points = grid_points(base, values)
+        except ConfigError as exc:
+            raise InputError(file, f"{where}.{exc.key}", exc.message) from None
+        label = entry.label or base.kind
+        if any(r.label == label for r in runs):
+            raise InputError(file, f"{where}.label", f"two runs named {label!r}: give each run its own 'label'")
         runs.append(
             RunSpec(
                 label,

@@ -1,4 +1,4 @@
-"""``tunnel batch CAMPAIGN.toml [--workers N] [--scheduler ADDRESS] [--out DIR]``.
+"""``tunnel batch CAMPAIGN.toml [--workers N] [--scheduler ADDRESS] [--out DIR] [--max-tasks N]``.
 
 `register(app)` adds the command to a typer app (tunnel.cli.main calls it).  The
 work is in `tunnel.campaign.plan` (loading, planning), `tunnel.campaign.batch` (running) and
@@ -6,7 +6,8 @@ work is in `tunnel.campaign.plan` (loading, planning), `tunnel.campaign.batch` (
 bar with one line per finished run, prints the final table (run, status,
 seconds, message) and writes the report index.
 
-Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input, a
+Exit codes: 0 every run ok (or kept), 1 any run failed, 2 bad campaign input (more tasks
+than ``--max-tasks`` among them, refused before planning), a
 Dask scheduler without the ``[batch]`` extra (dask, distributed) installed, or an
 output directory that another campaign is writing (the directory is locked for the
 whole campaign), 130 interrupted (Ctrl-C: the workers are stopped; every result is
@@ -24,6 +25,7 @@ from typing import Annotated
 import typer
 
 from tunnel.cli.exits import EXIT_INPUT, EXIT_INTERRUPTED
+from tunnel.config.resources import MAX_CAMPAIGN_TASKS
 
 #: Exit code of a campaign with a failed run.
 EXIT_FAILED = 1
@@ -57,12 +59,26 @@ def register(app: typer.Typer) -> None:
             ),
         ] = None,
         force: Annotated[bool, typer.Option("--force", help="Rerun every task, even unchanged ones.")] = False,
+        max_tasks: Annotated[
+            int,
+            typer.Option(
+                "--max-tasks",
+                help="Refuse a campaign of more tasks than this, counted before it is planned [1].",
+            ),
+        ] = MAX_CAMPAIGN_TASKS,
     ):
         """Run a campaign (specimens x rigs x parameters) on local workers or a Dask cluster."""
-        raise typer.Exit(run_batch(campaign, workers, scheduler, out, force))
+        raise typer.Exit(run_batch(campaign, workers, scheduler, out, force, max_tasks))
 
 
-def run_batch(campaign_path: Path, workers: int, scheduler: str | None, out: Path | None, force: bool = False) -> int:
+def run_batch(
+    campaign_path: Path,
+    workers: int,
+    scheduler: str | None,
+    out: Path | None,
+    force: bool = False,
+    max_tasks: int = MAX_CAMPAIGN_TASKS,
+) -> int:
     """The body of ``tunnel batch``; returns the exit code."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -74,6 +90,9 @@ def run_batch(campaign_path: Path, workers: int, scheduler: str | None, out: Pat
     if workers < 1:
         typer.echo(f"error: --workers: must be >= 1 (got {workers})", err=True)
         return EXIT_INPUT
+    if max_tasks < 1:
+        typer.echo(f"error: --max-tasks: must be >= 1 (got {max_tasks})", err=True)
+        return EXIT_INPUT
     if scheduler is not None:
         from tunnel.extras import MissingExtra, require
 
@@ -83,11 +102,14 @@ def run_batch(campaign_path: Path, workers: int, scheduler: str | None, out: Pat
             typer.echo(f"error: --scheduler: {exc}", err=True)
             return EXIT_INPUT
     try:
-        camp = load_campaign(campaign_path)
+        camp = load_campaign(campaign_path, max_tasks)
         tasks = plan(camp, out)
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         return EXIT_INPUT
+    except KeyboardInterrupt:
+        typer.echo("interrupted while planning the campaign; nothing was run or written", err=True)
+        return EXIT_INTERRUPTED
     out_dir = Path(out) if out is not None else camp.out
     where = f"scheduler {scheduler}" if scheduler else f"{workers} local worker(s)"
     console.print(f"{camp.name}: {len(tasks)} run(s) on {where} -> {out_dir}")

@@ -67,6 +67,7 @@ __all__ = [
     "ResourceError",
     "format_bytes",
     "DEFAULT_MAX_WORK",
+    "MAX_CAMPAIGN_TASKS",
     "BASE_BYTES",
     "NEWTON_ITERATIONS",
     "SEGMENT_MULTIPLY_ADDS",
@@ -100,6 +101,15 @@ DEFAULT_MAX_WORK = 1e10
 #: 1e12 evaluations, about three hours at 1e8 per second, and the work is a lower bound (the
 #: Newton iterations past the stall are counted at their attached-flow number).
 REFUSE_FACTOR = 100.0
+
+
+#: Tasks a campaign may hold before `tunnel.campaign.plan.load_campaign` refuses it, unless
+#: raised (``tunnel batch --max-tasks``).  Planning costs about 0.8 ms and 7 kB a task (10 000
+#: tasks: 8 s and 70 MiB on the reference machine), and a task is at least one run of seconds
+#: (the main job: about 2 s), so 10 000 tasks are hours on a machine's workers; a grid of a few
+#: lists of a few hundred values each (millions of tasks) would spend its first hour and its
+#: memory on planning alone.
+MAX_CAMPAIGN_TASKS = 10_000
 
 
 class ResourceError(Exception):
