@@ -188,6 +188,45 @@ def test_negative_chord(spec):
     assert line == "x.toml: surfaces[1].chords[3]: chord must be > 0 (got -4.0)"
 
 
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        (
+            TAIL_CHORDS,
+            "chords = [1.0, 1.0, 1.0, 4e155]",
+            "surfaces[1].chords[3]: a chord must be within 1e-30 .. 1e+30",
+        ),
+        (
+            TAIL_CHORDS,
+            "chords = [1.0, 1.0, 1.0, 1e-31]",
+            "surfaces[1].chords[3]: a chord must be within 1e-30 .. 1e+30",
+        ),
+        ("span = 5.0\nchord", "span = 1e300\nchord", "reference.span: a length must be within 1e-30 .. 1e+30"),
+        ("area = 10.0", "area = 1e61", "reference.area: an area must be within 1e-60 .. 1e+60"),
+        (
+            "[-4.0, 0.0, 0.0]",
+            "[-4.0, 0.0, -2e30]",
+            "surfaces[1].root_quarter_chord[2]: a length must be within 0 .. 1e+30",
+        ),
+        ("span = 2.0", "span = 1e31", "surfaces[1].span: a length must be within 1e-30 .. 1e+30"),
+    ],
+)
+def test_lengths_outside_what_the_solver_computes_with(spec, old, new, message):
+    """A length beyond 1e30 (or a chord or span below 1e-30, an area outside their squares) is
+    refused in one line: the segment law's products of four lengths would overflow (a chord of
+    4e155 ended in a LinAlgError traceback, a span of 1e300 in a result of NaN) or sink under
+    its 1e-300 guard.  The bounds themselves load."""
+    from tunnel.io.specimen_schema import MAX_LENGTH, MIN_LENGTH
+
+    got = {"4e155": 4e155, "1e-31": 1e-31, "1e300": 1e300, "1e61": 1e61, "-2e30": -2e30, "1e31": 1e31}
+    (value,) = (v for k, v in got.items() if k in new)
+    assert error_line(spec, replaced(old, new)) == (
+        f"x.toml: {message} in magnitude, the lengths the solver computes with (got {value!r})"
+    )
+    edge = replaced(TAIL_CHORDS, f"chords = [1.0, 1.0, {MAX_LENGTH!r}, {MIN_LENGTH!r}]")
+    assert list(spec(edge).surfaces[1].chords[2:]) == [MAX_LENGTH, MIN_LENGTH]
+
+
 def test_missing_key(spec):
     assert error_line(spec, replaced("area = 10.0\n", "")) == "x.toml: reference.area: missing key"
     assert error_line(spec, replaced('name = "tail"\n', "")) == "x.toml: surfaces[1].name: missing key"

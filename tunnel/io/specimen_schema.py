@@ -17,6 +17,10 @@ from tunnel.config.rigs import Separation, StallModel
 __all__ = [
     "StrictModel",
     "Positive",
+    "Length",
+    "PositiveLength",
+    "MAX_LENGTH",
+    "MIN_LENGTH",
     "Vector3",
     "Chord",
     "Name",
@@ -37,10 +41,46 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False)
 
 
+#: The lengths a specimen may give, in its own length unit: the induction's segment law forms
+#: products of four lengths (|r1 x r2|^2 and rc^2 |r0|^2 in
+#: `tunnel.aero.kernels._compiled_induction.segment`), which a double holds from about 1e-77 to
+#: 1e77 and which its 1e-300 guard must not swamp; lengths from 1e-30 to 1e30 keep them within
+#: 1e-120 .. 1e120, and a reference area within MIN_LENGTH^2 .. MAX_LENGTH^2.  (A chord of
+#: 4e155 overflowed into a Jacobian of NaN, a span of 1e300 into a result of NaN.)
+MAX_LENGTH = 1e30
+MIN_LENGTH = 1e-30
+
+
+def _length_range(value: float, low: float, high: float, what: str) -> float:
+    if not low <= abs(value) <= high and not (low == 0.0 and value == 0.0):
+        raise ValueError(
+            f"{what} must be within {low:g} .. {high:g} in magnitude, the lengths the solver computes "
+            f"with (got {value!r})"
+        )
+    return value
+
+
+def length(value: float) -> float:
+    """A coordinate or offset: zero or up to `MAX_LENGTH` in magnitude."""
+    return _length_range(value, 0.0, MAX_LENGTH, "a length")
+
+
+def positive_length(value: float) -> float:
+    if not value > 0:
+        raise ValueError(f"must be > 0 (got {value!r})")
+    return _length_range(value, MIN_LENGTH, MAX_LENGTH, "a length")
+
+
+def positive_area(value: float) -> float:
+    if not value > 0:
+        raise ValueError(f"must be > 0 (got {value!r})")
+    return _length_range(value, MIN_LENGTH**2, MAX_LENGTH**2, "an area")
+
+
 def positive_chord(value: float) -> float:
     if not value > 0:
         raise ValueError(f"chord must be > 0 (got {value!r})")
-    return value
+    return _length_range(value, MIN_LENGTH, MAX_LENGTH, "a chord")
 
 
 def three_values(value: list[float]) -> list[float]:
@@ -50,15 +90,17 @@ def three_values(value: list[float]) -> list[float]:
 
 
 Positive = Annotated[float, Field(gt=0)]
-Vector3 = Annotated[list[float], AfterValidator(three_values)]
+Length = Annotated[float, AfterValidator(length)]
+PositiveLength = Annotated[float, AfterValidator(positive_length)]
+Vector3 = Annotated[list[Length], AfterValidator(three_values)]
 Chord = Annotated[float, AfterValidator(positive_chord)]
 Name = Annotated[str, Field(min_length=1)]
 
 
 class ReferenceTable(StrictModel):
-    area: Positive
-    span: Positive
-    chord: Positive
+    area: Annotated[float, AfterValidator(positive_area)]
+    span: PositiveLength
+    chord: PositiveLength
     moment_center: Vector3
     notes: str | None = None
 
@@ -118,7 +160,7 @@ class SurfaceTable(StrictModel):
     name: Name
     kind: Literal["mirrored", "single"]
     root_quarter_chord: Vector3
-    span: Positive
+    span: PositiveLength
     dihedral_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
     incidence_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
     sweep_deg: Annotated[float, Field(gt=-90, lt=90)] = 0.0
@@ -154,9 +196,9 @@ class ModelTable(StrictModel):
 
 class BodyTable(StrictModel):
     name: Name
-    stations: Annotated[list[float], Field(min_length=2)]  # body-axis x, nose first
-    radii: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2)]
-    axis: Annotated[list[float], Field(min_length=2, max_length=2)] = [0.0, 0.0]  # y, z of the axis
+    stations: Annotated[list[Length], Field(min_length=2)]  # body-axis x, nose first
+    radii: Annotated[list[Annotated[Length, Field(ge=0)]], Field(min_length=2)]
+    axis: Annotated[list[Length], Field(min_length=2, max_length=2)] = [0.0, 0.0]  # y, z of the axis
     crossflow_cd: Annotated[float, Field(ge=0)] = 1.2
     crossflow_eta: Annotated[float, Field(gt=0, le=1)] = 1.0
     notes: str | None = None
