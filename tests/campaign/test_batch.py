@@ -126,6 +126,30 @@ def test_bad_campaign_keys(tmp_path, extra, key, message):
         assert info.value.message == message
 
 
+@pytest.mark.parametrize(
+    "value, key, message",
+    [
+        ("[]", "specimens", "expected at least 1 value (got 0)"),
+        ("5", "specimens", "expected a string or an array (got number 5)"),
+        ('[""]', "specimens[0]", "must not be empty"),
+        ('["a.toml", 3]', "specimens[1]", "expected a string (got number 3)"),
+    ],
+)
+def test_specimens_name_or_list_errors(tmp_path, value, key, message):
+    """``specimens`` is a name or a list of names: a value that is neither is reported at the
+    key the file has (not at pydantic's member tag, ``specimens.constrained-str``), with the
+    message of the member of its own kind, or every kind expected."""
+    p = tmp_path / "c.toml"
+    for where, text in (
+        ("", f"specimens = {value}\n[[runs]]\nkind = 'roll-osc'\n"),
+        ("runs[0].", f"[[runs]]\nkind = 'roll-osc'\nspecimens = {value}\n"),
+    ):
+        p.write_text(text)
+        with pytest.raises(InputError) as info:
+            load_campaign(p)
+        assert (info.value.key, info.value.message) == (where + key, message)
+
+
 def test_unknown_top_key_and_missing_specimen(tmp_path):
     p = tmp_path / "c.toml"
     p.write_text("speciments = []\n[[runs]]\nkind = 'roll-osc'\n")

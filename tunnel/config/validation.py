@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Annotated, Any
 
 import numpy as np
@@ -176,6 +176,8 @@ def error_of(err: Mapping[str, Any], root: type[BaseModel]) -> tuple[str, str]:
     if kind in bounds:
         name, op = bounds[kind]
         return key_path(loc), f"must be {op} {number_text(ctx[name])} (got {value!r})"
+    if kind == "string_too_short":
+        return key_path(loc), "must not be empty"
     if kind in ("too_short", "too_long"):
         lo, hi, n = ctx.get("min_length"), ctx.get("max_length"), ctx.get("actual_length")
         if kind == "too_short" and ctx.get("field_type") == "String":
@@ -206,12 +208,55 @@ def _split_sub(sub: str) -> list:
     return [sub]
 
 
+#: Names pydantic gives the members of a union in an error's location (besides tags such as
+#: ``constrained-str`` and ``list[...]``, which hold a character no key name has).
+_MEMBER_NAMES = {"str", "int", "float", "bool", "list", "dict", "tuple", "none"}
+
+
+def _member_at(loc: tuple) -> int | None:
+    """The position of the first union member's tag in an error's location, or None."""
+    for k, part in enumerate(loc):
+        if isinstance(part, str) and (part in _MEMBER_NAMES or any(c in part for c in "[-")):
+            return k
+    return None
+
+
+def first_error(errors: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The error to report of a failed validation, its location without union member tags.
+
+    A value that fits no member of a union (``specimens``: a name or a list of names) gets one
+    error per member; reported is the first member of the value's own kind (an empty list: the
+    list's "at least 1 value"), or, where the value is of none of their kinds, one line naming
+    every kind expected."""
+    err = errors[0]
+    k = _member_at(tuple(err["loc"]))
+    if k is None:
+        return err
+    prefix = tuple(err["loc"])[:k]
+    group = [e for e in errors if tuple(e["loc"])[:k] == prefix and _member_at(tuple(e["loc"])) == k]
+    mismatch = [e for e in group if e["type"] in _EXPECTED and len(e["loc"]) == k + 1]
+    own = [e for e in group if e not in mismatch]
+    if own:
+        err = own[0]
+    elif len(mismatch) > 1:
+        kinds = list(dict.fromkeys(_EXPECTED[e["type"]] for e in mismatch))
+        return {
+            **err,
+            "type": "union",
+            "loc": prefix,
+            "msg": f"expected {' or '.join(kinds)} (got {describe(err.get('input'))})",
+        }
+    loc = tuple(p for i, p in enumerate(err["loc"]) if not (i >= k and _member_at((p,)) == 0))
+    return {**err, "loc": loc}
+
+
 def validate(model: type[BaseModel], data: dict) -> Any:
-    """``model`` validated from ``data``; the first problem raised as a `ConfigError`."""
+    """``model`` validated from ``data``; the first problem raised as a `ConfigError`
+    (`first_error`)."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        key, msg = error_of(exc.errors()[0], model)
+        key, msg = error_of(first_error(exc.errors()), model)
         raise ConfigError(key or "(top level)", msg) from None
 
 
