@@ -17,6 +17,7 @@ from tunnel.config.rigs import (
     RotaryRig,
     StaticRig,
     assess,
+    check_distance,
     override,
     rig_for,
 )
@@ -119,6 +120,31 @@ def test_assess_refuses_a_run_too_long_to_resolve():
     with pytest.raises(ConfigError) as info:
         assess(override(RollOscRig(), {"velocity": 1e30, "steps_per_cycle": 16}), BASIC, 8.0)
     assert info.value.key == "velocity" and "flies" in info.value.message
+
+
+@pytest.mark.parametrize(
+    "kind, changes, key, related",
+    [
+        # 1e-7 Hz: 3 cycles of 1e7 s at 206 ft/s; velocity and cycles at their defaults
+        ("roll-osc", {"frequency_hz": 1e-7}, "frequency_hz", ("velocity", "cycles")),
+        ("pitch-osc", {"cycles": 10**7}, "cycles", ("velocity", "frequency_hz")),
+        # the rotary rig flies wake_lengths x wake_chords chords at any velocity
+        ("rotary", {"wake_lengths": 2e5}, "wake_lengths", ("wake_chords",)),
+        ("rotary", {"wake_chords": 1e6}, "wake_chords", ("wake_lengths",)),
+        # an impulsive start flies impulsive_chords chords at any velocity
+        ("static", {"start": "impulsive", "impulsive_chords": 2e6, "velocity": 1.0}, "impulsive_chords", ()),
+        ("flight", {"duration": 1e6}, "duration", ("velocity",)),
+        ("flight", {"velocity": 1e7}, "velocity", ("duration",)),
+    ],
+)
+def test_a_run_too_long_names_what_makes_it_long(kind, changes, key, related):
+    """The distance rule names the key furthest beyond its default in the direction that
+    lengthens the flight, not always the velocity (which a rotary run or an impulsive start
+    does not even depend on); the others are related (the command line names the one given)."""
+    with pytest.raises(ConfigError) as info:
+        check_distance(override(FlightRig() if kind == "flight" else rig_for(kind), changes), BASIC)
+    assert info.value.key == key and info.value.related == related
+    assert info.value.message.startswith("the run flies ") and f"({key} " in info.value.message
 
 
 def test_assess_accepts_a_wake_row_longer_than_the_wake():

@@ -53,6 +53,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from tunnel.config.validation import furthest
+
 if TYPE_CHECKING:  # pragma: no cover
     from tunnel.aero.options import SolverOptions
     from tunnel.config.maneuver import Maneuver
@@ -151,27 +153,14 @@ class Estimate:
         """The option (or specimen key) furthest above its reference among those that scale the
         work (every term's drivers, in order, each once: the work is the product of cases,
         steps, wake rows and panels)."""
-        return _furthest(dict.fromkeys(d for drivers in self.drivers.values() for d in drivers))
+        return furthest(dict.fromkeys(d for drivers in self.drivers.values() for d in drivers))
 
     def largest_term(self) -> str:
         return max(self.terms, key=lambda term: self.terms[term])
 
     def culprit(self) -> str:
         """The option (or specimen key) most responsible for the largest memory term."""
-        return _furthest(self.drivers.get(self.largest_term(), ()))
-
-
-def _furthest(drivers) -> str:
-    """Of (option, value, reference, exponent) drivers, the option whose value is furthest above
-    its reference in the direction that grows the term (the first of equals; "" if none is)."""
-    best, score = "", -math.inf
-    for option, value, reference, exponent in drivers:
-        if not (value > 0 and reference > 0):
-            continue
-        s = exponent * math.log(value / reference)
-        if s > score:
-            best, score = option, s
-    return best
+        return furthest(self.drivers.get(self.largest_term(), ()))
 
 
 def format_bytes(n: float) -> str:

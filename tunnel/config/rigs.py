@@ -59,6 +59,7 @@ from tunnel.config.validation import (
     angle_range,
     angle_values,
     describe,
+    furthest,
     parse_angles,
     validate,
 )
@@ -685,19 +686,52 @@ def assess(config: Any, specimen: Specimen, wake_chords: float, *, distance: boo
     return notes
 
 
+def _distance_drivers(config: Any) -> list[tuple[str, float, float, float]]:
+    """What sets the distance a marched run flies, as (key, value, default, exponent): the
+    distance grows as value^exponent (a rotary run and an impulsive start fly a number of
+    chords that no velocity changes)."""
+    if isinstance(config, (RollOscRig, PitchOscRig)):
+        d = rig_for(config.kind)
+        return [
+            ("velocity", config.velocity, d.velocity, 1.0),
+            ("cycles", config.cycles, d.cycles, 1.0),
+            ("frequency_hz", config.frequency_hz, d.frequency_hz, -1.0),
+        ]
+    if isinstance(config, StaticRig):
+        return [("impulsive_chords", config.impulsive_chords, rig_for("static").impulsive_chords, 1.0)]
+    if isinstance(config, RotaryRig):
+        from tunnel.aero.options import SolverOptions
+
+        return [
+            ("wake_lengths", config.wake_lengths, rig_for("rotary").wake_lengths, 1.0),
+            ("wake_chords", solver_options(config).wake_chords, SolverOptions().wake_chords, 1.0),
+        ]
+    from tunnel.config.maneuver import Maneuver
+
+    return [
+        ("velocity", config.velocity if config.velocity is not None else Maneuver.velocity, Maneuver.velocity, 1.0),
+        ("duration", config.duration if config.duration is not None else Maneuver.duration, Maneuver.duration, 1.0),
+    ]
+
+
 def check_distance(config: Any, specimen: Specimen) -> None:
     """Refuse (`ConfigError`) a run that flies more than `MAX_FLOWN_CHORDS` reference chords:
-    beyond it the round-off of the wing's inertial coordinates reaches its panel widths."""
+    beyond it the round-off of the wing's inertial coordinates reaches its panel widths.  The
+    key named is the one furthest beyond its default in the direction that lengthens the
+    flight (`tunnel.config.validation.furthest`), the others related."""
     stepping = _time_stepping(config, specimen)
     if stepping is None:
         return
     V, _, duration, _ = stepping
     flown = V * duration / specimen.reference_chord
     if not flown <= MAX_FLOWN_CHORDS:
+        drivers = _distance_drivers(config)
+        key = furthest(drivers) or drivers[0][0]
+        value = next(v for k, v, _, _ in drivers if k == key)
         raise ConfigError(
-            "velocity",
-            f"the run flies {flown:.3g} reference chords (velocity {V:g}); beyond "
+            key,
+            f"the run flies {flown:.3g} reference chords ({key} {value:g}); beyond "
             f"{MAX_FLOWN_CHORDS:.0e} the round-off of the wing's coordinates reaches "
             "its panel widths",
-            related=("cycles", "frequency_hz", "duration"),
+            related=tuple(k for k, _, _, _ in drivers if k != key),
         )

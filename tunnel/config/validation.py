@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Annotated, Any
 
 import numpy as np
@@ -199,6 +199,21 @@ def error_of(err: Mapping[str, Any], root: type[BaseModel]) -> tuple[str, str]:
                 msg = msg[len(prefix) :]
         return path, one_line(msg)
     return key_path(loc), one_line(err["msg"])
+
+
+def furthest(drivers: Iterable[tuple[str, float, float, float]]) -> str:
+    """Of (option, value, reference, exponent) drivers, the option whose value is furthest above
+    its reference in the direction that grows the term (the first of equals; "" if none is): the
+    key a refusal names (`tunnel.config.resources.Estimate.culprit`,
+    `tunnel.config.rigs.check_distance`)."""
+    best, score = "", -math.inf
+    for option, value, reference, exponent in drivers:
+        if not (value > 0 and reference > 0):
+            continue
+        s = exponent * math.log(value / reference)
+        if s > score:
+            best, score = option, s
+    return best
 
 
 def _split_sub(sub: str) -> list:
