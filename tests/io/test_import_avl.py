@@ -366,6 +366,23 @@ def test_bad_import_option_is_one_line(tmp_path, args, expected):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.avl"]
 
 
+def test_a_mass_file_is_read_as_every_input_is(tmp_path, monkeypatch):
+    """The .mass file beside the AVL file goes through the bounded reader: one larger than the
+    limit (`tunnel.sections.textfile.MAX_TEXT_BYTES`, lowered here) is refused in one line
+    naming it and its size, before it is read, and nothing is written."""
+    from tunnel.sections import textfile
+
+    src = tmp_path / "w.avl"
+    src.write_text(GOOD, encoding="utf-8")
+    (tmp_path / "w.mass").write_text("# mass file\n" + "#\n" * 600 + "Lunit = 0.0254 m\n", encoding="utf-8")
+    monkeypatch.setattr(textfile, "MAX_TEXT_BYTES", 1000)
+    res = runner.invoke(app, ["import", "avl", str(src), "--out", str(tmp_path / "w.toml"), "--airfoils", "thin"])
+    lines = [line for line in res.output.splitlines() if line.strip()]
+    assert res.exit_code == 2 and len(lines) == 1, res.output
+    assert "w.mass" in lines[0] and "1000" in lines[0], res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["w.avl", "w.mass"]
+
+
 def test_a_bad_mass_file_unit_is_one_line(tmp_path):
     src = tmp_path / "w.avl"
     src.write_text(GOOD, encoding="utf-8")

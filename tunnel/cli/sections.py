@@ -223,9 +223,14 @@ def _recipe_files(recipe: Path) -> tuple[list[Path], Path | None]:
 
 
 def _sha256(path: Path) -> str:
+    """sha256 of a text input, read as every input is (`tunnel.sections.textfile.read_input`:
+    the file was read and checked before; should it have changed since into something else,
+    it is refused rather than read without a bound)."""
     import hashlib
 
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    from tunnel.sections.textfile import read_input
+
+    return hashlib.sha256(read_input(path)).hexdigest()
 
 
 def run_infer(

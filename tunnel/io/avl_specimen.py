@@ -54,6 +54,7 @@ from tunnel.io.avl import (
 )
 from tunnel.io.avl_mesh import spacer, surface_strips
 from tunnel.io.toml import InputError
+from tunnel.sections.textfile import UnreadableInput, read_input
 
 __all__ = [
     "LENGTH_UNITS",
@@ -123,7 +124,13 @@ def mass_file_length_unit(avl_path: Path) -> tuple[Path, float, str] | None:
     for mass in candidates:
         if not mass.is_file():
             continue
-        for raw in mass.read_text(encoding="utf-8", errors="replace").splitlines():
+        try:  # bounded, as every input (`tunnel.sections.textfile.read_input`)
+            text = read_input(mass).decode("utf-8", errors="replace")
+        except UnreadableInput as exc:
+            raise ValueError(str(exc)) from None
+        except OSError as exc:
+            raise ValueError(f"{mass}: cannot be read ({exc.strerror or exc})") from None
+        for raw in text.splitlines():
             if raw[:1] in ("#", "!") or "=" not in raw:
                 continue
             before, after = raw.split("=", 1)
@@ -209,8 +216,8 @@ def _airfoils(geom: AvlGeometry, opts: ImportOptions, notices: Notices) -> tuple
                     TableRequest("", a.naca, f"NACA {a.naca} (AVL NACA, line {a.line})", claf=claf),
                 )
             elif a.kind == "file":
-                data = a.path.read_bytes()
-                label, pts = read_coordinates(a.path)
+                label, pts = read_coordinates(a.path)  # refuses what is not a readable text file
+                data = read_input(a.path)
                 if len(pts) < 3:
                     raise InputError(geom.path, f"line {a.line}", f"AFILE: {a.written!r}: no coordinates x z in it")
                 name = add(
