@@ -20,6 +20,7 @@ check as the ``progress`` callback, and write through `Result.save`'s writer
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -224,17 +225,34 @@ def configure(
     return Configuration(config, tuple(converted), sources, file, table)
 
 
-def estimate(config: Any, specimen: Specimen, options: SolverOptions) -> Estimate:
-    """The resource estimate (`tunnel.config.resources.Estimate`) of a run of ``config``."""
+def estimate(config: Any, specimen: Specimen, options: SolverOptions, branches: bool = False) -> Estimate:
+    """The resource estimate (`tunnel.config.resources.Estimate`) of a run of ``config``; with
+    ``branches`` (`run`), of its branch map too: a static rig's map over its angles instead of
+    the sweep, any other's over the whole degrees its angles of attack span at the least
+    (`tunnel.rigs.branches.map_angles` reads them from the run; a pitch oscillation's
+    amplitude counted, a roll's not)."""
     from tunnel.config import resources
 
     if config.kind == "static":
+        if branches:
+            return resources.branch_map_estimate(specimen, len(set(config.alpha_deg)), options)
         return resources.static_estimate(specimen, config, options)
     if config.kind == "free-flight":
-        return resources.flight_estimate(specimen, config.maneuver(""), options)
-    if config.kind == "rotary":
-        return resources.rotary_estimate(specimen, config, options)
-    return resources.oscillation_estimate(specimen, config, options)
+        est = resources.flight_estimate(specimen, config.maneuver(""), options)
+    elif config.kind == "rotary":
+        est = resources.rotary_estimate(specimen, config, options)
+    else:
+        est = resources.oscillation_estimate(specimen, config, options)
+    if not branches:
+        return est
+    if config.kind == "free-flight":
+        spread = 0.0  # the angles a flight passes through are not known before it flies
+        alpha = [0.0]
+    else:
+        spread = config.amplitude_deg if config.kind == "pitch-osc" else 0.0
+        alpha = list(config.alpha_deg)
+    lo, hi = math.floor(min(alpha) - spread), math.ceil(max(alpha) + spread)
+    return resources.with_branch_map(est, resources.branch_map_estimate(specimen, hi - lo + 1, options))
 
 
 @dataclass(frozen=True)
@@ -305,6 +323,7 @@ def prepare(
     kind: str | None = None,
     origin: str = "option",
     max_work: float | None = None,
+    branches: bool = False,
     **overrides: Any,
 ) -> Prepared:
     """Everything a run needs, checked, in one place (the command line, `run` and the
@@ -330,6 +349,8 @@ def prepare(
     max_work : float, optional
         The work threshold of the estimate's warning [segment-point evaluations]
         (default `tunnel.config.resources.DEFAULT_MAX_WORK`).
+    branches : bool
+        The run maps the static branches (`run`): its estimate counts the map (`estimate`).
     **overrides
         Configuration keys, e.g. ``alpha_deg=[0, 10]``, ``cycles=2``, ``velocity=...``,
         ``wake_chords=...``, ``core_radius=0.0``, ``stall_model="spread"``,
@@ -381,7 +402,7 @@ def prepare(
         raise _locate(exc, file, changes) from None
     if notes and table is not None:
         table["outside_verified_range"] = "; ".join(notes)
-    est = estimate(config, specimen, options)
+    est = estimate(config, specimen, options, branches)
 
     def named(option: str) -> str:  # a value from the rig or maneuver file: its file and key
         key = resources.OPTION_KEYS.get(option)
@@ -452,7 +473,7 @@ def run(
             raise TypeError("run(prepared): the rig and its overrides are the prepared run's")
         prepared = specimen
     else:
-        prepared = prepare(specimen, rig, **overrides)
+        prepared = prepare(specimen, rig, branches=branches, **overrides)
     return Result(_execute(prepared, progress, command, branches))
 
 

@@ -223,6 +223,53 @@ def test_static_estimate_counts_directions_and_branches():
     assert impulsive.summary().startswith("8 panels x 5 case(s) x ")
 
 
+def test_branch_map_estimate_counts_the_search():
+    """``--branches`` maps every angle's branches (`tunnel.rigs.branches.map_branches`): at
+    least the seed family solved at each angle (4 + 5 stations x 3 surfaces = 19 guesses for
+    yankee.toml), one branch solved on the way down and at the end, and marched 10 chords (40
+    steps of c / 4V, 8 chords of wake: 32 rows) twice for its stability.  The estimate was the
+    sweep's: 2 cases x 21 steps, 4.6e5 evaluations where the map needs 1.7e8."""
+    from tunnel.aero.options import SolverOptions
+    from tunnel.api import estimate as run_estimate
+    from tunnel.config.resources import branch_map_estimate
+    from tunnel.config.rigs import override, rig_for
+    from tunnel.io.toml import load_specimen
+
+    spec, options = load_specimen(YANKEE), SolverOptions()
+    n = 19  # yankee.toml's panels
+    e = branch_map_estimate(spec, 21, options)
+    parts = [estimate(n, 19, 21, 1), estimate(n, 1, 42, 1), estimate(n, 2, 21 * 40, 32)]
+    assert e.work == pytest.approx(sum(p.work for p in parts), rel=1e-15)
+    assert e.memory == max(p.memory for p in parts)
+    assert e.summary().startswith("19 panels x 19 case(s) x 903 step(s), 32 wake row(s)")
+    static = override(rig_for("static"), {"alpha_deg": "0:40:2"})
+    assert run_estimate(static, spec, options, branches=True).work == e.work
+    assert run_estimate(static, spec, options).work < e.work / 300
+    # another rig: its own run plus the map over the whole degrees its angles span (a pitch
+    # oscillation's amplitude included: 10 +- 15 deg is -5 .. 25, 31 angles)
+    pitch = override(rig_for("pitch-osc"), {"alpha_deg": "10", "amplitude_deg": 15.0})
+    alone = run_estimate(pitch, spec, options)
+    mapped = run_estimate(pitch, spec, options, branches=True)
+    assert mapped.work == pytest.approx(alone.work + branch_map_estimate(spec, 31, options).work, rel=1e-15)
+
+
+def test_the_branch_map_is_warned_about(tmp_path, monkeypatch):
+    """The command line checks the map's estimate: a threshold the sweep passes under warns
+    with ``--branches`` (the run replaced by a stub: only the warning is under test)."""
+    import tunnel.rigs.branches
+
+    def stop(*args, **kwargs):
+        raise SystemExit(0)
+
+    monkeypatch.setattr(tunnel.rigs.branches, "map_branches", stop)
+    args = ["static", YANKEE, "--alpha", "0:40:2", "--no-png", "--out", str(tmp_path / "o.h5")]
+    res = runner.invoke(app, ["--max-work", "1e7", *args, "--branches"], terminal_width=300)
+    assert "warning: this run needs about 1.7e+08 segment-point evaluations" in " ".join(res.output.split())
+    monkeypatch.setattr(tunnel.rigs.runs, "run_static", stop)
+    res = runner.invoke(app, ["--max-work", "1e7", *args], terminal_width=300)
+    assert "warning" not in res.output
+
+
 def test_a_run_of_hours_is_refused_naming_the_option_that_drives_it(tmp_path, monkeypatch):
     """A run above `REFUSE_FACTOR` x the work threshold (1e12 segment-point evaluations by
     default: hours at the 1e8 per second of the reference machine, and the estimate is a lower

@@ -101,7 +101,7 @@ def register(app: typer.Typer) -> None:
                 "stall_model": stall_model,
                 "separation": separation,
             }
-            prepared = prepare_run("free-flight", specimen, maneuver, changes, figures=png)
+            prepared = prepare_run("free-flight", specimen, maneuver, changes, figures=png, branches=branches)
             target = out if out is not None else Path("reports") / f"{specimen.stem}-{maneuver.stem}.h5"
             columns = [("t_stall s", "t_stall"), ("phi_max deg", "phi_max_deg"), ("t_roll_90 s", "t_roll_90")]
             try:

@@ -191,7 +191,7 @@ def static(
             separation=separation,
             controls=control_option(control),
         )
-        prepared = prepare_run("static", specimen, rig, changes, figures=png and not branches)
+        prepared = prepare_run("static", specimen, rig, changes, figures=png and not branches, branches=branches)
         if branches:
             _no_branches_with_controls(prepared.config, str(rig) if rig else "the static defaults")
             if prepared.config.tail_incidence_deg is not None:
@@ -308,7 +308,7 @@ def _oscillation(
         separation=separation,
         controls=control_option(control),
     )
-    prepared = prepare_run(kind, specimen, rig, changes, figures=png)
+    prepared = prepare_run(kind, specimen, rig, changes, figures=png, branches=branches)
     target = default_out(specimen, kind, out)
     data = extra = None
     compared = {}

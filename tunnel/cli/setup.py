@@ -124,12 +124,19 @@ def configure_view(kind: str, changes: dict, source: Any) -> Any:
 
 
 def prepare_run(
-    kind: str, specimen_path: Path, rig_path: Path | None, changes: dict, spec: Any = None, figures: bool = False
+    kind: str,
+    specimen_path: Path,
+    rig_path: Path | None,
+    changes: dict,
+    spec: Any = None,
+    figures: bool = False,
+    branches: bool = False,
 ) -> Any:
     """The run the command starts (`tunnel.api.prepare`): the specimen, the rig file (else the
     kind's defaults) with the options ``changes`` (config key -> value; None: not given), and
     every check before the run.  ``figures``: the command draws the run's figures, and their
-    server is forked first (`tunnel.cli.figure_server.start_figure_server`).
+    server is forked first (`tunnel.cli.figure_server.start_figure_server`).  ``branches``: the
+    run maps the static branches too (``--branches``), and its estimate counts the map.
 
     A problem is one line naming the option or the file and key (exit 2).  A rig file must
     be in the specimen's unit system (else refused, naming both files); the defaults are
@@ -153,6 +160,7 @@ def prepare_run(
             rig_path if rig_path is not None else kind,
             kind=kind,
             max_work=SETTINGS.get("max_work", DEFAULT_MAX_WORK),
+            branches=branches,
             **changes,
         )
     except InputError as exc:

@@ -76,6 +76,8 @@ __all__ = [
     "oscillation_estimate",
     "static_estimate",
     "rotary_estimate",
+    "branch_map_estimate",
+    "with_branch_map",
     "flight_estimate",
 ]
 
@@ -318,6 +320,58 @@ def static_estimate(
     }
     est = estimate(n, C, S, R, drivers=drivers)
     return est if params.start == "impulsive" else dataclasses.replace(est, lanes="sweep(s)")
+
+
+def branch_map_estimate(specimen: Specimen, angles: int, options: SolverOptions, panels: int | None = None) -> Estimate:
+    """The branch map (`tunnel.rigs.branches.map_branches`) over ``angles`` angles, a lower
+    bound: at each angle a steady solve of the seed family (attached, stalled, each half
+    stalled, and a stalled patch at `BRANCH_SEED_CELLS` stations of every surface), then at
+    least one branch solved on the way down and once more at the end, and marched
+    `BRANCH_MARCH_CHORDS` chords twice (the perturbation and its mirror image) for its
+    stability; the branches found add to every count but the seeds'.  The work is the sum of
+    the three, the memory the largest."""
+    from tunnel.config.rigs import BRANCH_MARCH_CHORDS, BRANCH_SEED_CELLS
+
+    n = _panels(specimen) if panels is None else panels
+    A = max(1, int(angles))
+    c = specimen.reference_chord
+    seeds = 4 + BRANCH_SEED_CELLS * len(specimen.surfaces)
+    steady_rows = 1 if options.far_wake == "closure" else _rows(options.wake_chords, c, 1.0, 0.25)
+    march_rows = _rows(options.wake_chords, c, 1.0, 0.25 * c)  # steps of c / 4V
+    march_steps = max(2, math.ceil(BRANCH_MARCH_CHORDS * 4))
+    d, w = _defaults("static")
+    pd = _panel_drivers(specimen, n)
+    alpha = [("--alpha", A, len(d.alpha_deg), 1)]
+    drivers = {
+        "history": alpha + pd,
+        "wake": [("--wake-chords", options.wake_chords, w, 1)] + alpha + pd,
+        "panel system": pd,
+        "influence matrices": pd,
+        "steady start (numpy path)": [("--wake-chords", options.wake_chords, w, 1)] + pd,
+    }
+    parts = [
+        estimate(n, seeds, A, steady_rows, drivers=drivers),  # the seeds, angle by angle
+        estimate(n, 1, 2 * A, steady_rows, drivers=drivers),  # down, and the final solve
+        estimate(n, 2, A * march_steps, march_rows, drivers=drivers),  # the stability marches
+    ]
+    largest = max(parts, key=lambda e: e.memory)
+    work_terms = {k: sum(e.work_terms[k] for e in parts) for k in largest.work_terms}
+    return dataclasses.replace(
+        largest,
+        cases=seeds,
+        samples=A * (3 + march_steps),
+        work=sum(e.work for e in parts),
+        work_terms=work_terms,
+        lanes="case(s)",
+    )
+
+
+def with_branch_map(est: Estimate, branch_map: Estimate) -> Estimate:
+    """A run's estimate with the branch map of the angles it passes through added
+    (`tunnel.api.run` with ``branches``): the work summed, the memory the larger."""
+    larger = est if est.memory >= branch_map.memory else branch_map
+    work_terms = {k: est.work_terms.get(k, 0.0) + branch_map.work_terms.get(k, 0.0) for k in est.work_terms}
+    return dataclasses.replace(larger, work=est.work + branch_map.work, work_terms=work_terms)
 
 
 def rotary_estimate(

@@ -83,6 +83,8 @@ __all__ = [
     "validate",
     "assess",
     "check_distance",
+    "BRANCH_SEED_CELLS",
+    "BRANCH_MARCH_CHORDS",
     "rig_for",
     "solver_options",
     "angle_range",
@@ -121,6 +123,13 @@ MAX_REDUCED_FREQUENCY = math.pi
 #: Largest wake-row spacing V dt / c_ref verified: the Theodorsen check at k = 0.05 with
 #: 40 steps per cycle sheds rows pi / (40 k) = 1.57 chords apart (docs/validation.md section 2).
 VERIFIED_ROW_CHORDS = math.pi / (40 * 0.05)
+
+#: The branch map's search (`tunnel.rigs.branches.map_branches`): the stations across each
+#: surface where a seed guess stalls a patch of panels, and the reference chords each branch is
+#: marched for its stability test (steps of c / 4V).  Defined here, below the rigs, because
+#: the resource estimate counts them too (`tunnel.config.resources.branch_map_estimate`).
+BRANCH_SEED_CELLS = 5
+BRANCH_MARCH_CHORDS = 10.0
 
 #: Longest run, as the distance flown in reference chords: the inertial coordinates of the
 #: wing then carry round-off of at most about 1e-10 reference chords, far below any panel

@@ -42,6 +42,7 @@ from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
 from tunnel.aero.step import AeroState
 from tunnel.aero.wake import WakeState, initial_wake, wake_rows
+from tunnel.config.rigs import BRANCH_MARCH_CHORDS, BRANCH_SEED_CELLS
 from tunnel.results.records import CaseRecord, RunRecord
 from tunnel.rigs.march import HistoryRecorder, Prescribed, march, steady_solve
 from tunnel.rigs.motions import FixedAttitude
@@ -123,7 +124,7 @@ def stability(
     alpha_eff: np.ndarray,
     *,
     epsilon: float = 1e-3,
-    march_chords: float = 10.0,
+    march_chords: float = BRANCH_MARCH_CHORDS,
 ):
     """March perturbed branches (rows of ``gamma``/``alpha_eff``) and return
     (stable (B,), growth (B,) = distance at the end / after the first step, end distance (B,))."""
@@ -164,10 +165,10 @@ def map_branches(
     velocity: float,
     density: float,
     beta_deg: float = 0.0,
-    cells: int = 5,
+    cells: int = BRANCH_SEED_CELLS,
     same: float = 1e-6,
     epsilon: float = 1e-3,
-    march_chords: float = 10.0,
+    march_chords: float = BRANCH_MARCH_CHORDS,
     command: str = "",
     progress=None,
 ) -> RunRecord:
