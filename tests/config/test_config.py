@@ -147,6 +147,18 @@ def test_a_run_too_long_names_what_makes_it_long(kind, changes, key, related):
     assert info.value.message.startswith("the run flies ") and f"({key} " in info.value.message
 
 
+@pytest.mark.parametrize("kind", ["static", "roll-osc", "pitch-osc", "rotary"])
+def test_angles_of_attack_within_a_turn(kind):
+    """An angle of attack beyond +-180 deg is refused at its index (1e300 deg swept "ok" with
+    the sine of an angle that has no digit left); the turn's ends are accepted."""
+    with pytest.raises(ConfigError) as info:
+        override(rig_for(kind), {"alpha_deg": [0.0, 1e300]})
+    assert (info.value.key, info.value.message) == ("alpha_deg[1]", "must be within -180 .. 180 deg (got 1e+300)")
+    with pytest.raises(ConfigError, match=r"within -180 \.\. 180 deg \(got 200\.0\)"):
+        override(rig_for(kind), {"alpha_deg": "0:200:50"})
+    assert override(rig_for(kind), {"alpha_deg": [-180.0, 180.0]}).alpha_deg == (-180.0, 180.0)
+
+
 def test_assess_accepts_a_wake_row_longer_than_the_wake():
     """12.5 chords per step (issue 10's forced roll at 0.02 Hz): legal and flagged; the wake keeps
     one row and the closure, and the quasi-steady damping is right (validation.md section 2b)."""

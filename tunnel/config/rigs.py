@@ -141,7 +141,20 @@ MAX_FLOWN_CHORDS = 1e6
 
 Finite = float
 Positive = Annotated[float, Field(gt=0)]
+
+
+def _attack_angles(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Each angle of attack of a list within [-180, 180] deg: the section tables' turn
+    (docs/formats.md, section tables), beyond which an angle names the same attitude as
+    one within it (and 1e300 deg names none: its sine has no digit left)."""
+    for i, v in enumerate(values):
+        if not -180.0 <= v <= 180.0:
+            raise SubKeyError(f"[{i}]", f"must be within -180 .. 180 deg (got {v!r})")
+    return values
+
+
 Angles = Annotated[tuple[float, ...], BeforeValidator(angle_values), Field(min_length=1)]
+AttackAngles = Annotated[Angles, AfterValidator(_attack_angles)]
 Amplitude = Annotated[float, Field(gt=0, le=90)]
 Sideslip = Annotated[float, Field(ge=-90, le=90)]
 AirAngle = Annotated[float, Field(gt=-90, lt=90)]
@@ -276,7 +289,7 @@ class StaticRig(_Sting):
     """
 
     kind: Literal["static"] = "static"
-    alpha_deg: Angles = _start_stop_step(-4.0, 24.0, 1.0)
+    alpha_deg: AttackAngles = _start_stop_step(-4.0, 24.0, 1.0)
     beta_deg: Sideslip = 0.0
     direction: Literal["up", "down", "both"] = "both"
     pb2v: float = 0.0
@@ -309,7 +322,7 @@ class RollOscRig(_OscillationRig):
     """Forced roll oscillation about body x: phi = A sin(2 pi f t) at each mean alpha."""
 
     kind: Literal["roll-osc"] = "roll-osc"
-    alpha_deg: Angles = _start_stop_step(0.0, 40.0, 2.0)
+    alpha_deg: AttackAngles = _start_stop_step(0.0, 40.0, 2.0)
     amplitude_deg: Amplitude = 15.0
     frequency_hz: Positive = 0.3
 
@@ -318,7 +331,7 @@ class PitchOscRig(_OscillationRig):
     """Forced pitch oscillation about the moment centre: theta = alpha0 + A sin(2 pi f t)."""
 
     kind: Literal["pitch-osc"] = "pitch-osc"
-    alpha_deg: Angles = _start_stop_step(0.0, 20.0, 2.0)
+    alpha_deg: AttackAngles = _start_stop_step(0.0, 20.0, 2.0)
     amplitude_deg: Amplitude = 5.0
     frequency_hz: Positive = 1.0
 
@@ -337,7 +350,7 @@ class RotaryRig(_Sting):
     """
 
     kind: Literal["rotary"] = "rotary"
-    alpha_deg: Angles = _start_stop_step(0.0, 90.0, 5.0)
+    alpha_deg: AttackAngles = _start_stop_step(0.0, 90.0, 5.0)
     beta_deg: Annotated[Angles, AfterValidator(_sideslips)] = (0.0,)
     omega_b2v: Angles = _start_stop_step(-0.5, 0.5, 0.1)
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
