@@ -159,6 +159,28 @@ def test_angles_of_attack_within_a_turn(kind):
     assert override(rig_for(kind), {"alpha_deg": [-180.0, 180.0]}).alpha_deg == (-180.0, 180.0)
 
 
+@pytest.mark.parametrize(
+    "kind, key, value, where",
+    [
+        ("static", "pb2v", 1e300, "pb2v"),
+        ("static", "qc2v", -1.5, "qc2v"),
+        ("static", "rb2v", 1.01, "rb2v"),
+        ("rotary", "omega_b2v", [0.5, 1e6], "omega_b2v[1]"),
+    ],
+)
+def test_rates_within_the_flight_speed_at_the_tip(kind, key, value, where):
+    """A rate past `MAX_RATE` (the tip faster than the air: a yaw rate or a spin reverses the
+    retreating tip's chordwise flow) is refused at its key (Omega b/2V = 1e300 ran to NaN);
+    the bounds themselves are accepted."""
+    from tunnel.config.rigs import MAX_RATE
+
+    with pytest.raises(ConfigError) as info:
+        override(rig_for(kind), {key: value})
+    assert info.value.key == where
+    edge = [-MAX_RATE, MAX_RATE] if isinstance(value, list) else MAX_RATE
+    assert getattr(override(rig_for(kind), {key: edge}), key) == (tuple(edge) if isinstance(edge, list) else edge)
+
+
 def test_assess_accepts_a_wake_row_longer_than_the_wake():
     """12.5 chords per step (issue 10's forced roll at 0.02 Hz): legal and flagged; the wake keeps
     one row and the closure, and the quasi-steady damping is right (validation.md section 2b)."""

@@ -84,6 +84,7 @@ __all__ = [
     "assess",
     "check_distance",
     "BRANCH_SEED_CELLS",
+    "MAX_RATE",
     "BRANCH_MARCH_CHORDS",
     "rig_for",
     "solver_options",
@@ -153,8 +154,25 @@ def _attack_angles(values: tuple[float, ...]) -> tuple[float, ...]:
     return values
 
 
+#: The largest steady rate, as the speed it gives the wingtip (p b/2, r b/2, a rotary
+#: balance's Omega b/2) or a point half a chord from the moment centre (q c/2), over the flight
+#: speed.  Past 1 a yaw rate or a spin (r = Omega sin alpha cos beta) runs the chordwise flow at
+#: the retreating tip backwards (V - r b/2 < 0), where each panel's wake would be shed into the
+#: oncoming air; rotary-balance tests reach Omega b/2V = 0.3-0.9.
+MAX_RATE = 1.0
+
+
+def _rates(values: tuple[float, ...]) -> tuple[float, ...]:
+    """Each rate of a list within [-`MAX_RATE`, `MAX_RATE`]."""
+    for i, v in enumerate(values):
+        if not -MAX_RATE <= v <= MAX_RATE:
+            raise SubKeyError(f"[{i}]", f"must be within -{MAX_RATE:g} .. {MAX_RATE:g} (got {v!r})")
+    return values
+
+
 Angles = Annotated[tuple[float, ...], BeforeValidator(angle_values), Field(min_length=1)]
 AttackAngles = Annotated[Angles, AfterValidator(_attack_angles)]
+Rate = Annotated[float, Field(ge=-MAX_RATE, le=MAX_RATE)]
 Amplitude = Annotated[float, Field(gt=0, le=90)]
 Sideslip = Annotated[float, Field(ge=-90, le=90)]
 AirAngle = Annotated[float, Field(gt=-90, lt=90)]
@@ -292,9 +310,9 @@ class StaticRig(_Sting):
     alpha_deg: AttackAngles = _start_stop_step(-4.0, 24.0, 1.0)
     beta_deg: Sideslip = 0.0
     direction: Literal["up", "down", "both"] = "both"
-    pb2v: float = 0.0
-    qc2v: float = 0.0
-    rb2v: float = 0.0
+    pb2v: Rate = 0.0
+    qc2v: Rate = 0.0
+    rb2v: Rate = 0.0
     start: Literal["steady", "impulsive"] = "steady"
     seed: Literal["symmetric", "asymmetric"] = "symmetric"
     impulsive_chords: Positive = 20.0
@@ -352,7 +370,7 @@ class RotaryRig(_Sting):
     kind: Literal["rotary"] = "rotary"
     alpha_deg: AttackAngles = _start_stop_step(0.0, 90.0, 5.0)
     beta_deg: Annotated[Angles, AfterValidator(_sideslips)] = (0.0,)
-    omega_b2v: Angles = _start_stop_step(-0.5, 0.5, 0.1)
+    omega_b2v: Annotated[Angles, AfterValidator(_rates)] = _start_stop_step(-0.5, 0.5, 0.1)
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
     wake_lengths: Annotated[float, Field(ge=2)] = 4.0
     settle_tolerance: Positive = 1e-5
