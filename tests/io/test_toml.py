@@ -227,6 +227,17 @@ def test_lengths_outside_what_the_solver_computes_with(spec, old, new, message):
     assert list(spec(edge).surfaces[1].chords[2:]) == [MAX_LENGTH, MIN_LENGTH]
 
 
+def test_a_key_shaped_like_a_union_tag_stays_in_the_path(spec):
+    """Section names with a dash (``wing-tip``) have the form of pydantic's union member tags
+    (``constrained-str``), which the error's key path drops after a union field; after a table
+    of sections they are the file's keys and stay, with two sections wrong at once too."""
+    text = replaced("[sections.a]\n", "[sections.wing-tip]\ntau_separation = -1.0\n")
+    text = replaced("[sections.b]\n", "[sections.root-cut]\ntau_separation = -2.0\n", text)
+    text = replaced('sections = "a"', 'sections = "wing-tip"', text)
+    text = replaced('sections = "b"', 'sections = "root-cut"', text)
+    assert error_line(spec, text) == "x.toml: sections.wing-tip.tau_separation: must be >= 0 (got -1.0)"
+
+
 def test_missing_key(spec):
     assert error_line(spec, replaced("area = 10.0\n", "")) == "x.toml: reference.area: missing key"
     assert error_line(spec, replaced('name = "tail"\n', "")) == "x.toml: surfaces[1].name: missing key"

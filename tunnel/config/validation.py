@@ -10,6 +10,7 @@ tables) are expanded here, once for every source.
 from __future__ import annotations
 
 import math
+import re
 import types
 import typing
 from collections.abc import Iterable, Mapping, Sequence
@@ -223,46 +224,61 @@ def _split_sub(sub: str) -> list:
     return [sub]
 
 
-#: Names pydantic gives the members of a union in an error's location (besides tags such as
-#: ``constrained-str`` and ``list[...]``, which hold a character no key name has).
-_MEMBER_NAMES = {"str", "int", "float", "bool", "list", "dict", "tuple", "none"}
+#: The forms of pydantic's names for the members of a union in an error's location
+#: (``str``, ``constrained-str``, ``list[constrained-str]``, ``function-after[...]``, ...).
+_MEMBER_TAG = re.compile(r"(str|int|float|bool|none|[a-z]+(-[a-z]+)+|[a-z-]+\[.*\])")
 
 
-def _member_at(loc: tuple) -> int | None:
-    """The position of the first union member's tag in an error's location, or None."""
-    for k, part in enumerate(loc):
-        if isinstance(part, str) and (part in _MEMBER_NAMES or any(c in part for c in "[-")):
+def _is_union(annotation: Any) -> bool:
+    """A union of two or more members besides None (``Names | None``, ``str | list[str]``)."""
+    origin = typing.get_origin(annotation)
+    if origin is Annotated:
+        return _is_union(typing.get_args(annotation)[0])
+    if origin in (typing.Union, types.UnionType):
+        members = [a for a in typing.get_args(annotation) if a is not type(None)]
+        return len(members) > 1 or (len(members) == 1 and _is_union(members[0]))
+    return False
+
+
+def _union_at(err: Mapping[str, Any], root: type[BaseModel]) -> int | None:
+    """The position in ``err``'s location of the tag of the union member that failed, or None:
+    a part of a member tag's form right after a field whose annotation is a union (a key of the
+    file that looks like a tag, a section named ``wing-tip``, is not after one)."""
+    loc = tuple(err["loc"])
+    for k in range(1, len(loc)):
+        part, name = loc[k], loc[k - 1]
+        if not (isinstance(part, str) and isinstance(name, str) and _MEMBER_TAG.fullmatch(part)):
+            continue
+        model = _model_at(root, loc[: k - 1])
+        field = model.model_fields.get(name) if model is not None else None
+        if field is not None and _is_union(field.annotation):
             return k
     return None
 
 
-def first_error(errors: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
-    """The error to report of a failed validation, its location without union member tags.
+def first_error(errors: Sequence[Mapping[str, Any]], root: type[BaseModel]) -> Mapping[str, Any]:
+    """The error to report of a failed validation, at its location without union member tags.
 
     A value that fits no member of a union (``specimens``: a name or a list of names) gets one
     error per member; reported is the first member of the value's own kind (an empty list: the
     list's "at least 1 value"), or, where the value is of none of their kinds, one line naming
     every kind expected."""
     err = errors[0]
-    k = _member_at(tuple(err["loc"]))
+    k = _union_at(err, root)
     if k is None:
         return err
     prefix = tuple(err["loc"])[:k]
-    group = [e for e in errors if tuple(e["loc"])[:k] == prefix and _member_at(tuple(e["loc"])) == k]
+    group = [e for e in errors if tuple(e["loc"])[:k] == prefix and _union_at(e, root) == k]
     mismatch = [e for e in group if e["type"] in _EXPECTED and len(e["loc"]) == k + 1]
     own = [e for e in group if e not in mismatch]
     if own:
         err = own[0]
     elif len(mismatch) > 1:
         kinds = list(dict.fromkeys(_EXPECTED[e["type"]] for e in mismatch))
-        return {
-            **err,
-            "type": "union",
-            "loc": prefix,
-            "msg": f"expected {' or '.join(kinds)} (got {describe(err.get('input'))})",
-        }
-    loc = tuple(p for i, p in enumerate(err["loc"]) if not (i >= k and _member_at((p,)) == 0))
-    return {**err, "loc": loc}
+        message = f"expected {' or '.join(kinds)} (got {describe(err.get('input'))})"
+        return {**err, "type": "union", "loc": prefix, "msg": message}
+    loc = tuple(err["loc"])
+    return {**err, "loc": loc[:k] + loc[k + 1 :]}
 
 
 def validate(model: type[BaseModel], data: dict) -> Any:
@@ -271,7 +287,7 @@ def validate(model: type[BaseModel], data: dict) -> Any:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        key, msg = error_of(first_error(exc.errors()), model)
+        key, msg = error_of(first_error(exc.errors(), model), model)
         raise ConfigError(key or "(top level)", msg) from None
 
 
