@@ -519,6 +519,11 @@ def bench_ptera(quick: bool) -> dict:
     t = time.perf_counter()
     _tunnel_roll([5.0])  # warm-up of both sizes, not counted (PteraSoftware gets one too)
     _tunnel_roll(sweep)
+    # on a cold kernel cache a child may still be compiling (`kernels.compile_beside`): its
+    # processor is not the timed runs'.  Even then a process that compiled its kernels runs
+    # them 2.5-2.7x slower than one that loads them from the cache (README section 28): on a
+    # fresh tree, time the second run
+    kernels.await_every_compiled()
     out["tunnel_warmup_s"] = time.perf_counter() - t
 
     def one_case():
