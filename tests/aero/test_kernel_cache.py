@@ -295,10 +295,11 @@ def test_kernel_compiled_beside_the_run(tmp_path, fail):
 @needs_numba
 @pytest.mark.slow
 def test_first_run_loads_the_newton_its_child_compiled(tmp_path):
-    """On a first run of a roll the Newton is compiled by the child, not by the run's process:
-    the run's `newton_batch_serial` is a cache hit and never a miss (a miss would mean that
-    the child compiled another signature than the run calls, and the run compiled the
-    kernel again)."""
+    """On a first run of a roll the Newton and the induction are compiled by children, not by
+    the run's process: the run's `newton_batch_serial` and `step_induction` are cache hits and
+    never misses (a miss would mean that a child compiled another signature than the run
+    calls, and the run compiled the kernel again; a kernel the run's process compiles runs
+    2.5-2.7x slower than one it loads, benchmarks/README.md section 28)."""
     root = _tree(tmp_path)
     job = (
         "import sys\nimport tunnel\nprint(tunnel.__file__)\n"
@@ -309,9 +310,11 @@ def test_first_run_loads_the_newton_its_child_compiled(tmp_path):
         "from tunnel.aero.kernels import _compiled\n"
         "s = _compiled.newton_batch_serial.stats\n"
         "print('newton', sum(s.cache_hits.values()), sum(s.cache_misses.values()))\n"
+        "s = _compiled.step_induction.stats\n"
+        "print('induction', sum(s.cache_hits.values()), sum(s.cache_misses.values()))\n"
     )
     proc = _run(root, tmp_path, job)
-    assert proc.stdout.splitlines()[-1] == "newton 1 0", proc.stdout
+    assert proc.stdout.splitlines()[-2:] == ["newton 1 0", "induction 1 0"], proc.stdout
     assert proc.stderr.count(_cache.COMPILING) == 1, proc.stderr  # the notice, once
 
 

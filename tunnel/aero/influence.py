@@ -124,6 +124,48 @@ def induce_call_by_call(
     return kin, shed, A_body, kin + w_body
 
 
+def _induction_arguments(
+    model: Model,
+    compiled: Any,
+    pose: Pose,
+    wake: WakeState,
+    dt: float,
+    speed: np.ndarray,
+    steady: bool,
+    closure: bool,
+) -> tuple[tuple, tuple]:
+    """`step_induction`'s geometry arguments and its outputs, allocated, for the step's
+    cases (`induce_fused`; `compile_first_pass_beside` on zeros of the step's shapes)."""
+    C, n = pose.rotation.shape[0], model.lattice.n_panels
+    P = 2 * n
+    f64 = np.ascontiguousarray
+    nodes = f64(wake.nodes, dtype=float)
+    points_in, kin, v_fixed = np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, P, 3))
+    shed, A_body = np.empty((C, n, 2, 3)), np.empty((C, P, n, 3))
+    lines = np.zeros(compiled.step_lines_size(C, n, nodes.shape[1], closure))
+    geometry = (
+        f64(pose.rotation, dtype=float),
+        f64(pose.position, dtype=float),
+        f64(pose.velocity, dtype=float),
+        f64(pose.rates, dtype=float),
+        speed,
+        model.points,
+        model.trailing_edge,
+        model.bound_a,
+        model.bound_b,
+        float(dt),
+        nodes,
+        f64(wake.strength, dtype=float),
+        closure,
+        CLOSURE_LENGTH_SPANS * model.reference_span,
+        model.core,
+        model.pairs,
+        model.singles,
+        bool(steady),
+    )
+    return geometry, (points_in, kin, shed, lines, A_body, v_fixed)
+
+
 def induce_fused(
     model: Model,
     compiled: Any,
@@ -153,8 +195,9 @@ def induce_fused(
     work threshold (`tunnel.aero.kernels.parallel_worth`) both calls are shared among
     threads (`tunnel.aero.kernels.in_threads`): by cases, or the induction of a
     single case by points; every case and point writes only its own rows, so the values do
-    not depend on the sharing.  On a first run the Newton is compiled in a child process
-    during the induction (`tunnel.aero.kernels.compile_beside`)."""
+    not depend on the sharing.  On a first run the induction and the Newton are compiled in
+    child processes (`compile_first_pass_beside`, `tunnel.aero.kernels.compile_beside`) and
+    loaded here from the cache."""
     C, n = alpha_guess.shape
     P = 2 * n
     nodes = np.ascontiguousarray(wake.nodes, dtype=float)
@@ -163,32 +206,8 @@ def induce_fused(
     ring_rows = 2 + K + closure  # chord and near-wake rings, rows, closure
     threshold = kernels.STEP_PARALLEL_WORK if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW
     parts = kernels.threads() if kernels.parallel_worth(C * P * ring_rows * n, threshold) else 1
-    f64 = np.ascontiguousarray
-    rotation = f64(pose.rotation, dtype=float)
-    points_in, kin, v_fixed = np.empty((C, P, 3)), np.empty((C, P, 3)), np.empty((C, P, 3))
-    shed, A_body = np.empty((C, n, 2, 3)), np.empty((C, P, n, 3))
-    lines = np.zeros(compiled.step_lines_size(C, n, K, closure))
-    geometry = (
-        rotation,
-        f64(pose.position, dtype=float),
-        f64(pose.velocity, dtype=float),
-        f64(pose.rates, dtype=float),
-        speed,
-        model.points,
-        model.trailing_edge,
-        model.bound_a,
-        model.bound_b,
-        float(dt),
-        nodes,
-        f64(wake.strength, dtype=float),
-        closure,
-        CLOSURE_LENGTH_SPANS * model.reference_span,
-        model.core,
-        model.pairs,
-        model.singles,
-        bool(steady),
-    )
-    outputs = (points_in, kin, shed, lines, A_body, v_fixed)
+    geometry, outputs = _induction_arguments(model, compiled, pose, wake, dt, speed, steady, closure)
+    points_in, kin, shed, lines, A_body, v_fixed = outputs
     everyone = np.arange(C, dtype=np.int64)
     if newton != 0:
         # the first Newton pass's arguments (its unknowns from the guesses; v_fixed and A_body
@@ -206,6 +225,7 @@ def induce_fused(
     def induction(cases, lo, hi, setup):
         return lambda: compiled.step_induction(*geometry, cases, lo, hi, setup, *outputs)
 
+    kernels.await_compiled(compiled.step_induction)  # a first run's child compiling it
     if parts == 1:
         induction(everyone, 0, P, True)()
     elif C > 1:
@@ -283,13 +303,14 @@ def _compile_beside(model: Model, compiled: Any, first_pass: tuple, v_fixed: np.
 
 
 def compile_first_pass_beside(model: Model, cases: int) -> None:
-    """Ask `kernels.compile_beside` for the fused step's first Newton pass of ``cases`` cases
-    before the step's guesses, which compile kernels of their own on a first run: the child then
-    compiles the Newton (the first run's longest compile) while this process compiles those and
-    the induction.  The arguments are the first pass's own (`_first_pass`) on arrays of the
-    step's shapes, so the child compiles the signatures the step calls (only the types count);
-    nothing is solved.  Once asked, while another thread runs (`kernels.beside_idle`), and where
-    the fused step will not run, it does nothing."""
+    """Ask `kernels.compile_beside` for the fused step's induction and first Newton pass of
+    ``cases`` cases before the step's guesses, which compile kernels of their own on a first
+    run: a child compiles the induction and another the Newton (the first run's longest
+    compile) while this process compiles those.  The arguments are the step's own
+    (`_induction_arguments`, `_first_pass`) on arrays of the step's shapes, so the children
+    compile the signatures the step calls (only the types count); nothing is solved.  Once
+    asked, while another thread runs (`kernels.beside_idle`), and where the fused step will not
+    run, it does nothing."""
     compiled = kernels.compiled()
     if compiled is None or kernels.beside_idle(compiled.newton_batch_serial):
         return
@@ -300,6 +321,15 @@ def compile_first_pass_beside(model: Model, cases: int) -> None:
     arguments, everything, state, rest = _first_pass(
         model, zeros, zeros, np.ones(cases), v_fixed, A_body, None, None, None
     )
+    # the induction in a child of its own, first: a kernel this process compiled runs 2.5-2.7x
+    # slower than the same kernel loaded from the cache (benchmarks/README.md section 28), so
+    # the first run's time loop loads it from the cache as every later run does
+    pose = Pose(np.tile(np.eye(3), (cases, 1, 1)), np.zeros((cases, 3)), np.ones((cases, 3)), np.zeros((cases, 3)))
+    wake = WakeState(np.zeros((cases, 1, n, 2, 3)), np.zeros((cases, 1, n)), True)
+    closure = model.options.far_wake == "closure"
+    geometry, outputs = _induction_arguments(model, compiled, pose, wake, 1.0, np.ones(cases), False, closure)
+    everyone = np.arange(cases, dtype=np.int64)
+    kernels.compile_beside(compiled.step_induction, (*geometry, everyone, 0, P, True, *outputs))
     _compile_beside(model, compiled, (*arguments, everything, *state, *rest), v_fixed, A_body)
 
 

@@ -24,9 +24,11 @@ shared among threads by cases or points (`in_threads`), the results being the sa
 `compiled()` decides once per process: the compiled module, or None when
 numba is missing or ``TUNNEL_NUMBA=0`` (the numpy reference path).
 
-On a first run (the kernels not in the cache) the fused step compiles the Newton in a forked
-child while its own process compiles the induction (`compile_beside`, `await_compiled`): the
-two largest kernels on the two processors, the same kernels and the same values.
+On a first run (the kernels not in the cache) the fused step compiles the induction and the
+Newton in forked children (`compile_beside`, `await_compiled`): the two largest kernels on
+the two processors, the same kernels and the same values.  The run's process loads both from
+the cache, since a kernel it compiled itself would run 2.5-2.7x slower (benchmarks/README.md
+section 28).
 """
 
 from __future__ import annotations
