@@ -200,14 +200,13 @@ def induce_fused(
     loaded here from the cache."""
     C, n = alpha_guess.shape
     P = 2 * n
-    nodes = np.ascontiguousarray(wake.nodes, dtype=float)
-    K = nodes.shape[1]
+    K = wake.nodes.shape[1]
     closure = bool(wake.closed and model.options.far_wake == "closure")
     ring_rows = 2 + K + closure  # chord and near-wake rings, rows, closure
     threshold = kernels.STEP_PARALLEL_WORK if C >= kernels.STEP_PARALLEL_CASES else kernels.STEP_PARALLEL_WORK_FEW
     parts = kernels.threads() if kernels.parallel_worth(C * P * ring_rows * n, threshold) else 1
     geometry, outputs = _induction_arguments(model, compiled, pose, wake, dt, speed, steady, closure)
-    points_in, kin, shed, lines, A_body, v_fixed = outputs
+    _, kin, shed, _, A_body, v_fixed = outputs
     everyone = np.arange(C, dtype=np.int64)
     if newton != 0:
         # the first Newton pass's arguments (its unknowns from the guesses; v_fixed and A_body

@@ -229,7 +229,8 @@ def load_campaign(path: str | os.PathLike, max_tasks: int = MAX_CAMPAIGN_TASKS) 
             raise InputError(file, f"{where}.specimens", "missing key (the campaign has no 'specimens' list)")
         values = dict(entry.model_extra or {})
         axes = grid_axes(values)
-        count = len(own if own is not None else specimens) * math.prod(size for _, size in axes)
+        run_specimens = len(own if own is not None else specimens)
+        count = run_specimens * math.prod(size for _, size in axes)
         counted += count
         if counted > max_tasks:
             sizes = "".join(f" x {size} {key}" for key, size in axes)
@@ -237,7 +238,7 @@ def load_campaign(path: str | os.PathLike, max_tasks: int = MAX_CAMPAIGN_TASKS) 
             raise InputError(
                 file,
                 where,
-                f"{count} tasks ({len(own if own is not None else specimens)} specimen(s){sizes}){total}, more "
+                f"{count} tasks ({run_specimens} specimen(s){sizes}){total}, more "
                 f"than the {max_tasks} a campaign may hold; refused before planning "
                 "(tunnel batch --max-tasks N raises the limit)",
             )

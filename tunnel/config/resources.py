@@ -354,24 +354,21 @@ def branch_map_estimate(specimen: Specimen, angles: int, options: SolverOptions,
         estimate(n, 1, 2 * A, steady_rows, drivers=drivers),  # down, and the final solve
         estimate(n, 2, A * march_steps, march_rows, drivers=drivers),  # the stability marches
     ]
+    return dataclasses.replace(_in_turn(parts), cases=seeds, samples=A * (3 + march_steps), lanes="case(s)")
+
+
+def _in_turn(parts: list[Estimate]) -> Estimate:
+    """Estimates of computations run one after another: the one of the largest memory (the
+    first of equals), with the work and its terms summed."""
     largest = max(parts, key=lambda e: e.memory)
     work_terms = {k: sum(e.work_terms[k] for e in parts) for k in largest.work_terms}
-    return dataclasses.replace(
-        largest,
-        cases=seeds,
-        samples=A * (3 + march_steps),
-        work=sum(e.work for e in parts),
-        work_terms=work_terms,
-        lanes="case(s)",
-    )
+    return dataclasses.replace(largest, work=sum(e.work for e in parts), work_terms=work_terms)
 
 
 def with_branch_map(est: Estimate, branch_map: Estimate) -> Estimate:
     """A run's estimate with the branch map of the angles it passes through added
     (`tunnel.api.run` with ``branches``): the work summed, the memory the larger."""
-    larger = est if est.memory >= branch_map.memory else branch_map
-    work_terms = {k: est.work_terms.get(k, 0.0) + branch_map.work_terms.get(k, 0.0) for k in est.work_terms}
-    return dataclasses.replace(larger, work=est.work + branch_map.work, work_terms=work_terms)
+    return _in_turn([est, branch_map])
 
 
 def rotary_estimate(
