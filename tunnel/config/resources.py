@@ -330,15 +330,15 @@ def branch_map_estimate(specimen: Specimen, angles: int, options: SolverOptions,
     `BRANCH_MARCH_CHORDS` chords twice (the perturbation and its mirror image) for its
     stability; the branches found add to every count but the seeds'.  The work is the sum of
     the three, the memory the largest."""
-    from tunnel.config.rigs import BRANCH_MARCH_CHORDS, BRANCH_SEED_CELLS
+    from tunnel.config.rigs import BRANCH_SEED_CELLS, BRANCH_STEPS_PER_CHORD, branch_march_steps
 
     n = _panels(specimen) if panels is None else panels
     A = max(1, int(angles))
     c = specimen.reference_chord
     seeds = 4 + BRANCH_SEED_CELLS * len(specimen.surfaces)
     steady_rows = 1 if options.far_wake == "closure" else _rows(options.wake_chords, c, 1.0, 0.25)
-    march_rows = _rows(options.wake_chords, c, 1.0, 0.25 * c)  # steps of c / 4V
-    march_steps = max(2, math.ceil(BRANCH_MARCH_CHORDS * 4))
+    march_rows = _rows(options.wake_chords, c, 1.0, c / BRANCH_STEPS_PER_CHORD)  # steps of c / 4V
+    march_steps = branch_march_steps()
     d, w = _defaults("static")
     pd = _panel_drivers(specimen, n)
     alpha = [("--alpha", A, len(d.alpha_deg), 1)]

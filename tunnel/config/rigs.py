@@ -86,6 +86,8 @@ __all__ = [
     "BRANCH_SEED_CELLS",
     "MAX_RATE",
     "BRANCH_MARCH_CHORDS",
+    "BRANCH_STEPS_PER_CHORD",
+    "branch_march_steps",
     "rig_for",
     "solver_options",
     "angle_range",
@@ -131,6 +133,14 @@ VERIFIED_ROW_CHORDS = math.pi / (40 * 0.05)
 #: the resource estimate counts them too (`tunnel.config.resources.branch_map_estimate`).
 BRANCH_SEED_CELLS = 5
 BRANCH_MARCH_CHORDS = 10.0
+#: The branch map's time steps per reference chord (its solves and its marches: dt = c / 4V).
+BRANCH_STEPS_PER_CHORD = 4
+
+
+def branch_march_steps(march_chords: float = BRANCH_MARCH_CHORDS) -> int:
+    """The steps of a branch's stability march of ``march_chords`` chords (at least 2)."""
+    return max(2, int(math.ceil(march_chords * BRANCH_STEPS_PER_CHORD)))
+
 
 #: Longest run, as the distance flown in reference chords: the inertial coordinates of the
 #: wing then carry round-off of at most about 1e-10 reference chords, far below any panel
@@ -144,16 +154,6 @@ Finite = float
 Positive = Annotated[float, Field(gt=0)]
 
 
-def _attack_angles(values: tuple[float, ...]) -> tuple[float, ...]:
-    """Each angle of attack of a list within [-180, 180] deg: the section tables' turn
-    (docs/formats.md, section tables), beyond which an angle names the same attitude as
-    one within it (and 1e300 deg names none: its sine has no digit left)."""
-    for i, v in enumerate(values):
-        if not -180.0 <= v <= 180.0:
-            raise SubKeyError(f"[{i}]", f"must be within -180 .. 180 deg (got {v!r})")
-    return values
-
-
 #: The largest steady rate, as the speed it gives the wingtip (p b/2, r b/2, a rotary
 #: balance's Omega b/2) or a point half a chord from the moment centre (q c/2), over the flight
 #: speed.  Past 1 a yaw rate or a spin (r = Omega sin alpha cos beta) runs the chordwise flow at
@@ -162,17 +162,27 @@ def _attack_angles(values: tuple[float, ...]) -> tuple[float, ...]:
 MAX_RATE = 1.0
 
 
-def _rates(values: tuple[float, ...]) -> tuple[float, ...]:
-    """Each rate of a list within [-`MAX_RATE`, `MAX_RATE`]."""
-    for i, v in enumerate(values):
-        if not -MAX_RATE <= v <= MAX_RATE:
-            raise SubKeyError(f"[{i}]", f"must be within -{MAX_RATE:g} .. {MAX_RATE:g} (got {v!r})")
-    return values
+def _each_within(low: float, high: float, unit: str = ""):
+    """A list's validator: each value within [low, high], else refused at its index."""
+
+    def check(values: tuple[float, ...]) -> tuple[float, ...]:
+        for i, v in enumerate(values):
+            if not low <= v <= high:
+                raise SubKeyError(f"[{i}]", f"must be within {low:g} .. {high:g}{unit} (got {v!r})")
+        return values
+
+    return check
 
 
 Angles = Annotated[tuple[float, ...], BeforeValidator(angle_values), Field(min_length=1)]
-AttackAngles = Annotated[Angles, AfterValidator(_attack_angles)]
+#: Angles of attack, each within [-180, 180] deg: the section tables' turn (docs/formats.md,
+#: section tables), beyond which an angle names the same attitude as one within it (and 1e300
+#: deg names none: its sine has no digit left).
+AttackAngles = Annotated[Angles, AfterValidator(_each_within(-180.0, 180.0, " deg"))]
+#: Sideslips of a list, each within [-90, 90] deg (the Euler construction of the static rig).
+Sideslips = Annotated[Angles, AfterValidator(_each_within(-90.0, 90.0, " deg"))]
 Rate = Annotated[float, Field(ge=-MAX_RATE, le=MAX_RATE)]
+Rates = Annotated[Angles, AfterValidator(_each_within(-MAX_RATE, MAX_RATE))]
 Amplitude = Annotated[float, Field(gt=0, le=90)]
 Sideslip = Annotated[float, Field(ge=-90, le=90)]
 AirAngle = Annotated[float, Field(gt=-90, lt=90)]
@@ -236,14 +246,6 @@ def _dynamic_pressure_ok(velocity: float, density: float) -> None:
 
 class ConfigModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True, defer_build=True)
-
-
-def _sideslips(values: tuple[float, ...]) -> tuple[float, ...]:
-    """Each sideslip of a list within [-90, 90] deg (the Euler construction of the static rig)."""
-    for i, v in enumerate(values):
-        if not -90.0 <= v <= 90.0:
-            raise SubKeyError(f"[{i}]", f"must be within -90 .. 90 deg (got {v!r})")
-    return values
 
 
 def _start_stop_step(start: float, stop: float, step: float):
@@ -369,8 +371,8 @@ class RotaryRig(_Sting):
 
     kind: Literal["rotary"] = "rotary"
     alpha_deg: AttackAngles = _start_stop_step(0.0, 90.0, 5.0)
-    beta_deg: Annotated[Angles, AfterValidator(_sideslips)] = (0.0,)
-    omega_b2v: Annotated[Angles, AfterValidator(_rates)] = _start_stop_step(-0.5, 0.5, 0.1)
+    beta_deg: Sideslips = (0.0,)
+    omega_b2v: Rates = _start_stop_step(-0.5, 0.5, 0.1)
     steps_per_chord: Annotated[int, Field(ge=1)] = 4
     wake_lengths: Annotated[float, Field(ge=2)] = 4.0
     settle_tolerance: Positive = 1e-5

@@ -42,7 +42,7 @@ from tunnel.aero.model import Model, build_model
 from tunnel.aero.options import SolverOptions
 from tunnel.aero.step import AeroState
 from tunnel.aero.wake import WakeState, initial_wake, wake_rows
-from tunnel.config.rigs import BRANCH_MARCH_CHORDS, BRANCH_SEED_CELLS
+from tunnel.config.rigs import BRANCH_MARCH_CHORDS, BRANCH_SEED_CELLS, BRANCH_STEPS_PER_CHORD, branch_march_steps
 from tunnel.results.records import CaseRecord, RunRecord
 from tunnel.rigs.march import HistoryRecorder, Prescribed, march, steady_solve
 from tunnel.rigs.motions import FixedAttitude
@@ -134,7 +134,7 @@ def stability(
     gamma = np.concatenate([gamma, gamma])
     alpha_eff = np.concatenate([alpha_eff, alpha_eff])
     B = 2 * B0
-    dt = model.reference_chord / (4 * V)
+    dt = model.reference_chord / (BRANCH_STEPS_PER_CHORD * V)
     rig = FixedAttitude(np.full(B, alpha_rad), np.full(B, beta), np.zeros((B, 3)), V)
     pose = rig.pose(0.0)
     wake = initial_wake(model, pose, dt, True)
@@ -145,7 +145,7 @@ def stability(
     mirrored[pairs[:, 0]], mirrored[pairs[:, 1]] = p[pairs[:, 1]], p[pairs[:, 0]]
     pert = epsilon * scale * np.concatenate([np.tile(p, (B0, 1)), np.tile(mirrored, (B0, 1))])
     wake = WakeState(wake.nodes, np.broadcast_to((gamma + pert)[:, None, :], wake.strength.shape).copy(), wake.closed)
-    n_steps = max(2, int(math.ceil(march_chords * 4)))
+    n_steps = branch_march_steps(march_chords)
     motion = _Held(model, rig, dt, density, (alpha_eff.copy(), gamma.copy()))
     hist = march(motion, np.arange(n_steps) * dt, state=AeroState(wake, None, wake_rows(model, V, dt)))
     dist = np.max(np.abs(hist.circulation - gamma[None]), axis=2)  # (n_steps, B)
@@ -191,7 +191,7 @@ def map_branches(
     alpha_deg = np.sort(np.asarray(alpha_deg, dtype=float))
     beta = math.radians(beta_deg)
     V = velocity
-    dt = specimen.reference_chord / (4 * V)
+    dt = specimen.reference_chord / (BRANCH_STEPS_PER_CHORD * V)
     n_alpha = len(alpha_deg)
     found: list[list[tuple]] = [[] for _ in range(n_alpha)]  # (alpha_eff, gamma) per branch
 
