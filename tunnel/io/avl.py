@@ -546,16 +546,26 @@ def _keyword_numbers(text: str) -> list[float]:
     return []
 
 
-def read_coordinates(path: Path) -> tuple[str, list[tuple[float, float]]]:
-    """An airfoil-format coordinate file as AVL reads it: a first line with any non-numeric
-    character is the name; then x z pairs (blank, comma or tab separated) until a line that is
-    not a pair.  Returns the name ("" without one) and the pairs.  Raises `InputError` (the
-    file, no key) for a file that cannot be read: `tunnel.sections.textfile.read_input`'s
+def read_coordinate_file(path: Path) -> bytes:
+    """The bytes of an airfoil-format coordinate file (an AFILE, a BFILE).  Raises `InputError`
+    (the file, no key) for a file that cannot be read: `tunnel.sections.textfile.read_input`'s
     refusals (not a regular file, over its limit) and the system's."""
     try:
-        text = read_input(path).decode("utf-8", errors="replace")
+        return read_input(path)
     except OSError as exc:
         raise InputError(os.fspath(path), "", f"cannot read: {exc.strerror or type(exc).__name__}") from None
+
+
+def read_coordinates(path: Path) -> tuple[str, list[tuple[float, float]]]:
+    """`parse_coordinates` of the file ``path`` (`read_coordinate_file`)."""
+    return parse_coordinates(read_coordinate_file(path))
+
+
+def parse_coordinates(data: bytes) -> tuple[str, list[tuple[float, float]]]:
+    """An airfoil-format coordinate file's bytes as AVL reads them: a first line with any
+    non-numeric character is the name; then x z pairs (blank, comma or tab separated) until a
+    line that is not a pair.  Returns the name ("" without one) and the pairs."""
+    text = data.decode("utf-8", errors="replace")
     rows = [r for r in text.splitlines() if r.strip()]
     name = ""
     pts: list[tuple[float, float]] = []

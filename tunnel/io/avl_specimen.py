@@ -50,6 +50,8 @@ from tunnel.io.avl import (
     Notices,
     TableRequest,
     line_list,
+    parse_coordinates,
+    read_coordinate_file,
     read_coordinates,
 )
 from tunnel.io.avl_mesh import spacer, surface_strips
@@ -216,8 +218,8 @@ def _airfoils(geom: AvlGeometry, opts: ImportOptions, notices: Notices) -> tuple
                     TableRequest("", a.naca, f"NACA {a.naca} (AVL NACA, line {a.line})", claf=claf),
                 )
             elif a.kind == "file":
-                label, pts = read_coordinates(a.path)  # refuses what is not a readable text file
-                data = read_input(a.path)
+                data = read_coordinate_file(a.path)  # read once: the coordinates parsed are the bytes hashed
+                label, pts = parse_coordinates(data)
                 if len(pts) < 3:
                     raise InputError(geom.path, f"line {a.line}", f"AFILE: {a.written!r}: no coordinates x z in it")
                 name = add(
