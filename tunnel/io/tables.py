@@ -21,6 +21,7 @@ are strictly monotone in file order, either way (refused otherwise, by `read_tun
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 import re
 from pathlib import Path
@@ -60,8 +61,8 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         order (empty cells are NaN).  ``attrs`` holds ``source`` (text of the
         ``# source:`` line), ``comments`` (every comment line without its
         ``#``), ``metadata`` (``key: value`` comment lines as a dict, e.g.
-        ``specimen``, ``conditions``), ``path`` and ``label`` (for legends:
-        the file stem).
+        ``specimen``, ``conditions``), ``path``, ``label`` (for legends:
+        the file stem) and ``sha256`` (of the bytes read).
 
     Raises
     ------
@@ -82,7 +83,8 @@ def read_tunnel_csv(path) -> pd.DataFrame:
     if path.is_dir():
         raise ValueError(f"{path}: is a directory, not a tunnel-data CSV file")
     try:  # bounded: not a device, a FIFO or a file over 64 MiB
-        text = read_input(path).decode("utf-8-sig")
+        raw = read_input(path)
+        text = raw.decode("utf-8-sig")
     except FileNotFoundError:
         raise ValueError(f"{path}: no such file") from None
     except UnreadableInput as error:
@@ -175,7 +177,13 @@ def read_tunnel_csv(path) -> pd.DataFrame:
         {name: np.asarray(values, dtype=object if name == DIRECTION else float) for name, values in columns.items()}
     )
     frame.attrs.update(
-        source=source, comments=comments, metadata=metadata, path=str(path), label=path.stem, lines=lines
+        source=source,
+        comments=comments,
+        metadata=metadata,
+        path=str(path),
+        label=path.stem,
+        lines=lines,
+        sha256=hashlib.sha256(raw).hexdigest(),
     )
     return frame
 

@@ -691,19 +691,15 @@ def load_specimen(path: str | os.PathLike):
 def _axial_force(name: str, file: str):
     """The ``[loads] axial_force`` table: a tunnel-data CSV (`tunnel.io.tables.read_tunnel_csv`)
     with ``alpha_deg`` strictly increasing and ``CA``, read relative to the specimen file."""
-    import hashlib
-
     from tunnel.io.tables import read_tunnel_csv
     from tunnel.specimen import AxialForceTable
 
     path = Path(file).parent / name
     try:
-        frame = read_tunnel_csv(path)
-        digest = hashlib.sha256(read_input(path)).hexdigest()
-    except ValueError as exc:  # the bounded reader's refusals are ValueErrors too
+        frame = read_tunnel_csv(path)  # its read's refusals are ValueErrors, naming the file
+    except ValueError as exc:
         raise InputError(file, "loads.axial_force", str(exc)) from None
-    except OSError as exc:
-        raise InputError(file, "loads.axial_force", f"{path}: cannot read: {exc.strerror or exc}") from None
+    digest = frame.attrs["sha256"]  # of the bytes read
     if "CA" not in frame:
         raise InputError(file, "loads.axial_force", f"{path}: no CA column (the axial force coefficient)")
     keep = np.isfinite(np.asarray(frame["CA"], dtype=float))
